@@ -1,0 +1,1 @@
+"""Runs conditional plans in worlds, grounding plan symbols through anchoring; the CLI."""

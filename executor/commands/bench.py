@@ -1,0 +1,28 @@
+"""``anchorplan bench TARGET``: benchmark scripts that print figures."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+
+HELP = "run a benchmark and print its figures (planner, ...)"
+
+#: Benchmark target -> module path; each module has ``add_arguments`` and ``run``.
+TARGETS: dict[str, str] = {
+    "planner": "executor.commands.bench_planner",
+}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add one sub-parser per benchmark target."""
+    sub = parser.add_subparsers(dest="target", metavar="TARGET", required=True)
+    for name, path in TARGETS.items():
+        module = importlib.import_module(path)
+        target_parser = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        module.add_arguments(target_parser)
+        target_parser.set_defaults(_bench_module=module)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the chosen benchmark target."""
+    return int(args._bench_module.run(args))

@@ -1,0 +1,1 @@
+"""Simulated worlds (pybullet scenarios) and their sensors; each scenario ships its PDDL."""
