@@ -1,4 +1,62 @@
 """Conditional planning for contingent PDDL problems, on top of unified-planning.
 
-The only package of anchorplan that imports ``unified_planning``.
+The only package of anchorplan that imports ``unified_planning``. The facade is
+:func:`solve` (a ``Problem``/``ContingentProblem`` in, a :class:`PlanResult` out) and
+:func:`validate`; :func:`read_problem` reads PDDL (also the CLG dialect as distributed).
 """
+
+from planner.classical import (
+    DEFAULT_ENGINE,
+    ENGINES,
+    EngineUnavailable,
+    available_engines,
+)
+from planner.formats import (
+    FORMATS,
+    PlanFormatError,
+    node_from_json,
+    node_to_json,
+    plan_from_document,
+    result_to_json,
+    to_dot,
+    to_lisp,
+    to_tree,
+)
+from planner.grounding import GroundingError, GroundTask, ground
+from planner.pddl import PddlError, read_problem, read_problem_text
+from planner.plan import ActionNode, Node, SenseNode, plan_stats
+from planner.solve import PlanResult, Status, solve, solve_files
+from planner.validate import ValidationReport, WorldFailure, validate
+
+__all__ = [
+    "DEFAULT_ENGINE",
+    "ENGINES",
+    "FORMATS",
+    "ActionNode",
+    "EngineUnavailable",
+    "GroundTask",
+    "GroundingError",
+    "Node",
+    "PddlError",
+    "PlanFormatError",
+    "PlanResult",
+    "SenseNode",
+    "Status",
+    "ValidationReport",
+    "WorldFailure",
+    "available_engines",
+    "ground",
+    "node_from_json",
+    "node_to_json",
+    "plan_from_document",
+    "plan_stats",
+    "read_problem",
+    "read_problem_text",
+    "result_to_json",
+    "solve",
+    "solve_files",
+    "to_dot",
+    "to_lisp",
+    "to_tree",
+    "validate",
+]

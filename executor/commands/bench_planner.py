@@ -1,0 +1,125 @@
+"""``anchorplan bench planner``: the shipped domains and the public contingent benchmarks."""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import json
+import sys
+from pathlib import Path
+
+import planner
+from executor.errors import EXIT_OK, CliError
+from executor.scenarios_pddl import PDDL_SCENARIOS
+from planner.bench import TABLE_HEADER, bench, format_row
+
+HELP = "run the planner on the shipped domains and the public contingent benchmarks"
+REPO = Path(__file__).resolve().parents[2]
+DEFAULT_DIR = REPO.parent / "shared" / "benchmarks" / "contingent"
+
+#: The instances the default run covers (``--all`` runs every pair of INDEX.md).
+DEFAULT_SELECTION = (
+    "blocks/*",
+    "ebtcs/*",
+    "ctp/p[1-9]",
+    "ctp/p1[0-4]",
+    "unix/unix[1-4]",
+    "doors/doors[579]",
+    "doors-prp/n0[579]-clg",
+    "medpks/medpks0[1-9]?",
+    "colorballs/colorballs-02-[23]",
+    "colorballs/colorballs-0[3-9]-1",
+    "colorballs/colorballs-1?-1",
+    "colorballs/colorballs-0[34]-2",
+    "localize/localize[35]",
+    "wumpus/wumpus05",
+    "clog/*",
+    "elog/*",
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare the arguments of ``anchorplan bench planner``."""
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--timeout", type=float, default=60.0, help="seconds per instance"
+    )
+    parser.add_argument(
+        "--engine", default=planner.DEFAULT_ENGINE, help="classical engine"
+    )
+    parser.add_argument(
+        "--dir", type=Path, default=DEFAULT_DIR, help="benchmark folder"
+    )
+    parser.add_argument("--all", action="store_true", help="every pair of INDEX.md")
+    parser.add_argument(
+        "--only", action="append", default=[], help="glob on DOMAIN/INSTANCE"
+    )
+    parser.add_argument(
+        "--no-shipped", action="store_true", help="skip the shipped domains"
+    )
+
+
+def benchmark_pairs(folder: Path) -> list[tuple[str, Path, Path]]:
+    """Read INDEX.md of the benchmark folder: ``(domain/instance, domain, problem)``."""
+    index = folder / "INDEX.md"
+    if not index.is_file():
+        raise CliError(f"{index}: no benchmark index there (use --dir)")
+    pairs = []
+    for line in index.read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) > 4 and cells[2].endswith(".pddl") and cells[3].endswith(".pddl"):
+            pairs.append(
+                (f"{cells[0]}/{cells[1]}", folder / cells[2], folder / cells[3])
+            )
+    return pairs
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmark and print the table (or JSON)."""
+    selected: list[tuple[str, Path, Path]] = []
+    if not args.no_shipped:
+        for name, folder in PDDL_SCENARIOS.items():
+            selected.append((name, folder / "domain.pddl", folder / "problem.pddl"))
+    patterns = args.only or ([] if args.all else list(DEFAULT_SELECTION))
+    for name, d, p in benchmark_pairs(args.dir):
+        if (
+            args.all
+            and not args.only
+            or any(fnmatch.fnmatch(name, pat) for pat in patterns)
+        ):
+            selected.append((name, d, p))
+    if args.only:
+        selected = [
+            s for s in selected if any(fnmatch.fnmatch(s[0], pat) for pat in args.only)
+        ]
+    if args.engine not in planner.available_engines():
+        raise CliError(
+            f"unknown or unavailable engine {args.engine!r}; "
+            f"available: {', '.join(planner.available_engines())}"
+        )
+    rows = []
+    if not args.json:
+        print(TABLE_HEADER)
+    for row in bench(selected, args.engine, args.timeout):
+        rows.append(row)
+        if not args.json:
+            print(format_row(row), flush=True)
+    if args.json:
+        doc = {
+            "problems": [
+                {
+                    "name": r.name,
+                    "solved": r.solved,
+                    "time_s": round(r.time_s, 4),
+                    "nodes": r.nodes,
+                    "validated": r.validated,
+                }
+                for r in rows
+            ]
+        }
+        json.dump(doc, sys.stdout, indent=2)
+        print()
+    else:
+        solved = sum(r.solved and r.validated for r in rows)
+        print(f"\n{solved} of {len(rows)} solved and validated", file=sys.stderr)
+    return EXIT_OK

@@ -1,0 +1,98 @@
+"""``anchorplan plan``: a conditional plan for a PDDL problem (default: the suitcase scenario)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import planner
+from executor.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    EXIT_TIMEOUT,
+    EXIT_UNSOLVABLE,
+    CliError,
+)
+from executor.scenarios_pddl import DEFAULT_SCENARIO, scenario_files
+
+HELP = "compute a conditional plan for a PDDL domain and problem"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare the arguments of ``anchorplan plan``."""
+    parser.add_argument(
+        "domain", nargs="?", help="domain file (default: the suitcase scenario)"
+    )
+    parser.add_argument("problem", nargs="?", help="problem file")
+    parser.add_argument(
+        "--engine",
+        default=planner.DEFAULT_ENGINE,
+        help="classical engine (default %(default)s)",
+    )
+    parser.add_argument(
+        "--timeout", type=float, default=60.0, help="seconds (default 60)"
+    )
+    parser.add_argument(
+        "--format", choices=planner.FORMATS, default="tree", help="output form"
+    )
+
+
+def load_problem(domain: str | None, problem: str | None):  # type: ignore[no-untyped-def]
+    """Read the problem named on the command line (or the default scenario's)."""
+    if (domain is None) != (problem is None):
+        raise CliError(
+            "give both DOMAIN and PROBLEM, or neither (the suitcase scenario)"
+        )
+    if domain is None:
+        d, p = scenario_files(DEFAULT_SCENARIO)
+        domain, problem = str(d), str(p)
+    assert problem is not None
+    try:
+        return planner.read_problem(domain, problem)
+    except planner.PddlError as error:
+        raise CliError(str(error), EXIT_BAD_INPUT) from None
+
+
+def plan_problem(args: argparse.Namespace) -> planner.PlanResult:
+    """Read and solve the problem of ``args``; bad input becomes a :class:`CliError`."""
+    if args.timeout <= 0:
+        raise CliError(f"--timeout must be positive, got {args.timeout}")
+    problem = load_problem(args.domain, args.problem)
+    try:
+        return planner.solve(problem, engine=args.engine, timeout=args.timeout)
+    except planner.EngineUnavailable as error:
+        raise CliError(str(error), EXIT_BAD_INPUT) from None
+    except planner.GroundingError as error:
+        raise CliError(f"unsupported problem: {error}", EXIT_BAD_INPUT) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan and print the result in the chosen format."""
+    result = plan_problem(args)
+    if args.format == "json":
+        print(json.dumps(planner.result_to_json(result), indent=2))
+    elif result.status is planner.Status.SOLVED:
+        text = {
+            "tree": planner.to_tree,
+            "lisp": planner.to_lisp,
+            "dot": planner.to_dot,
+        }[args.format](result.plan)
+        print(text)
+    if result.status is planner.Status.SOLVED:
+        if args.format != "json":
+            print(
+                f"; solved in {result.time_s:.3f} s: {result.nodes} nodes, "
+                f"{result.sensing} sensing, depth {result.depth}, "
+                f"{result.classical_calls} classical calls, {result.worlds} worlds",
+                file=sys.stderr,
+            )
+        return EXIT_OK
+    if result.status is planner.Status.TIMEOUT:
+        print(f"anchorplan: timeout: {result.message}", file=sys.stderr)
+        return EXIT_TIMEOUT
+    if result.status is planner.Status.UNSOLVABLE:
+        print(f"anchorplan: {result.message}", file=sys.stderr)
+        return EXIT_UNSOLVABLE
+    print(f"anchorplan: error: {result.message}", file=sys.stderr)
+    return EXIT_BAD_INPUT

@@ -1,0 +1,196 @@
+"""Initial worlds and beliefs: a belief is the frozen set of states the agent cannot tell apart.
+
+Actions are deterministic and uncertainty lies in the initial state only, so every initial world
+evolves along its own path; a belief is the set of states of the worlds that agree on every
+observation so far. States are ``int`` bit sets over the atoms of a :class:`GroundTask`.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterator
+
+import numpy as np
+
+from planner.grounding import GroundAction, GroundTask
+
+Belief = frozenset[int]
+
+
+class TooManyWorlds(ValueError):
+    """The initial constraints admit more worlds than the explicit belief may list."""
+
+    def __init__(self, limit: int) -> None:
+        super().__init__(f"more than {limit} initial worlds")
+        self.limit = limit
+
+
+def world_components(task: GroundTask) -> list[list[int]]:
+    """Return, per group of hidden atoms linked by constraints, its admissible bit masks.
+
+    The initial worlds are the cartesian product of these groups (each world ORs one mask
+    of every group onto ``task.init``), so their number is the product of the group sizes
+    and a uniform sample draws one mask per group uniformly.
+    """
+    hidden = list(task.hidden)
+    parent = {a: a for a in hidden}
+
+    def find(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    constraints = [("oneof", c) for c in task.oneof] + [
+        ("or", c) for c in task.disjunctions
+    ]
+    for _, lits in constraints:
+        atoms = [a for a, _ in lits]
+        for a in atoms[1:]:
+            parent[find(a)] = find(atoms[0])
+    groups: dict[int, list[int]] = {}
+    for a in hidden:
+        groups.setdefault(find(a), []).append(a)
+    by_group: dict[int, list[tuple[str, tuple[tuple[int, bool], ...]]]] = {}
+    for kind, lits in constraints:
+        by_group.setdefault(find(lits[0][0]), []).append((kind, lits))
+    return [
+        _solve_group(atoms, by_group.get(root, [])) for root, atoms in groups.items()
+    ]
+
+
+def _solve_group(
+    atoms: list[int], cons: list[tuple[str, tuple[tuple[int, bool], ...]]]
+) -> list[int]:
+    """List the masks of ``atoms`` satisfying ``cons`` by backtracking with early pruning."""
+    position = {a: i for i, a in enumerate(atoms)}
+    touching: list[list[int]] = [[] for _ in atoms]
+    closing: list[list[int]] = [[] for _ in atoms]
+    for ci, (_, lits) in enumerate(cons):
+        for a, _ in lits:
+            touching[position[a]].append(ci)
+        closing[max(position[a] for a, _ in lits)].append(ci)
+    hits = [0] * len(cons)
+    masks: list[int] = []
+
+    def rec(i: int, mask: int) -> None:
+        if i == len(atoms):
+            masks.append(mask)
+            return
+        for value in (False, True):
+            ok = True
+            changed = []
+            for ci in touching[i]:
+                kind, lits = cons[ci]
+                if any(a == atoms[i] and value == positive for a, positive in lits):
+                    hits[ci] += 1
+                    changed.append(ci)
+                    if kind == "oneof" and hits[ci] > 1:
+                        ok = False
+            if ok:
+                ok = all(hits[ci] >= 1 for ci in closing[i])
+            if ok:
+                rec(i + 1, mask | (1 << atoms[i]) if value else mask)
+            for ci in changed:
+                hits[ci] -= 1
+
+    rec(0, 0)
+    return masks
+
+
+def _holds(
+    kind: str, lits: tuple[tuple[int, bool], ...], value: dict[int, bool]
+) -> bool:
+    count = sum(1 for a, positive in lits if value[a] == positive)
+    return count == 1 if kind == "oneof" else count >= 1
+
+
+def count_worlds(task: GroundTask) -> int:
+    """Return the number of initial worlds (without listing them)."""
+    return math.prod(len(masks) for masks in world_components(task))
+
+
+def iter_worlds(task: GroundTask) -> Iterator[int]:
+    """Yield every initial state consistent with the ``oneof`` and ``or`` constraints.
+
+    Hidden atoms in no constraint take both values. The order is deterministic.
+    """
+    components = world_components(task)
+    for choice in itertools.product(*components):
+        yield task.init | sum(choice)
+
+
+def sample_worlds(task: GroundTask, n: int, rng: np.random.Generator) -> list[int]:
+    """Draw ``n`` initial worlds uniformly at random (with replacement)."""
+    components = world_components(task)
+    picks = [rng.integers(0, len(masks), size=n) for masks in components]
+    return [
+        task.init
+        | sum(masks[int(p[i])] for masks, p in zip(components, picks, strict=True))
+        for i in range(n)
+    ]
+
+
+def initial_worlds(task: GroundTask, limit: int | None = None) -> list[int]:
+    """Return the initial worlds as a list of states.
+
+    Args:
+        task: the ground task.
+        limit: refuse beyond this many worlds.
+
+    Raises:
+        TooManyWorlds: if there are more than ``limit`` worlds.
+        ValueError: if the constraints admit no world at all.
+    """
+    if limit is not None and count_worlds(task) > limit:
+        raise TooManyWorlds(limit)
+    worlds = list(iter_worlds(task))
+    if not worlds:
+        raise ValueError("the initial constraints admit no world")
+    return worlds
+
+
+def known_applicable(action: GroundAction, belief: Belief) -> bool:
+    """Return whether ``action``'s precondition holds in every state of ``belief``."""
+    test = action.test
+    return all(test(s) for s in belief)
+
+
+def progress(action: GroundAction, belief: Belief) -> Belief:
+    """Apply ``action`` to every state of ``belief``."""
+    return frozenset(action.apply(s) for s in belief)
+
+
+def outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
+    """Return the values of the atoms ``action`` observes in ``state``."""
+    return tuple(bool(state >> a & 1) for a in action.observes)
+
+
+def split(action: GroundAction, belief: Belief) -> dict[tuple[bool, ...], Belief]:
+    """Partition ``belief`` by the outcome of sensing ``action``."""
+    parts: dict[tuple[bool, ...], set[int]] = {}
+    for s in belief:
+        parts.setdefault(outcome(action, s), set()).add(s)
+    return {k: frozenset(v) for k, v in sorted(parts.items(), reverse=True)}
+
+
+def uncertain_mask(belief: Belief) -> int:
+    """Return the bits on which the states of ``belief`` disagree."""
+    it = iter(belief)
+    first = next(it)
+    both_and = first
+    both_or = first
+    for s in it:
+        both_and &= s
+        both_or |= s
+    return both_and ^ both_or
+
+
+def known_true_mask(belief: Belief) -> int:
+    """Return the bits set in every state of ``belief``."""
+    it = iter(belief)
+    acc = next(it)
+    for s in it:
+        acc &= s
+    return acc

@@ -1,0 +1,311 @@
+"""Classical planner calls through unified-planning, each in its own process group.
+
+Each call runs in a forked child that starts a new session (process group), works in a private
+temporary directory (unified-planning's fast-downward writes ``output.sas`` into the working
+directory, so calls sharing one corrupt each other) and runs under an address-space limit that
+its own children (the fast-downward translator and search) inherit. When a call runs past its
+time limit, the parent kills the whole process group: no process outlives a call. Several
+calls can run side by side, one child each.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import signal
+import tempfile
+import time
+import traceback
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import Enum
+from multiprocessing import get_context
+from multiprocessing.connection import Connection, wait
+
+from unified_planning.engines import CompilationKind, PlanGenerationResultStatus
+from unified_planning.model import Problem
+from unified_planning.shortcuts import And, Compiler, FluentExp, Not, OneshotPlanner, Or
+
+from planner.formula import Formula
+from planner.grounding import GroundTask
+
+#: CLI engine name -> unified-planning engine name (the one table of engine names).
+ENGINES: dict[str, str] = {
+    "fast-downward": "fast-downward",
+    "pyperplan": "pyperplan",
+    "tamer": "tamer",
+}
+DEFAULT_ENGINE = "fast-downward"
+#: Default address-space limit of one classical call (bytes), children included.
+DEFAULT_MEMORY_LIMIT = 4 * 1024**3
+
+_COMPILATIONS = (
+    CompilationKind.GROUNDING,
+    CompilationKind.QUANTIFIERS_REMOVING,
+    CompilationKind.DISJUNCTIVE_CONDITIONS_REMOVING,
+    CompilationKind.CONDITIONAL_EFFECTS_REMOVING,
+    CompilationKind.NEGATIVE_CONDITIONS_REMOVING,
+)
+
+
+class CallStatus(Enum):
+    """How a classical call ended."""
+
+    SOLVED = "solved"
+    UNSOLVABLE = "unsolvable"  # proven: the engine exhausted the search space
+    GAVE_UP = "gave-up"  # unsolvable as far as the (incomplete) engine could tell
+    TIMEOUT = "timeout"
+    ERROR = "error"
+
+
+@dataclass(frozen=True, slots=True)
+class Query:
+    """One classical problem: a fully known state and a goal (``None``: the task's)."""
+
+    state: int
+    goal: Formula | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class CallResult:
+    """A classical call's outcome: the plan as ground action indices, or why there is none."""
+
+    status: CallStatus
+    plan: tuple[int, ...] = ()
+    message: str = ""
+    time_s: float = 0.0
+
+
+class EngineUnavailable(ValueError):
+    """The named engine is unknown or not installed."""
+
+
+def available_engines() -> list[str]:
+    """Return the engine names of :data:`ENGINES` that are installed."""
+    from unified_planning.environment import get_environment
+
+    installed = set(get_environment().factory.engines)
+    return [name for name, up_name in ENGINES.items() if up_name in installed]
+
+
+def check_engine(name: str) -> str:
+    """Return the unified-planning name of engine ``name``.
+
+    Raises:
+        EngineUnavailable: naming the available engines.
+    """
+    available = available_engines()
+    if name not in ENGINES or name not in available:
+        raise EngineUnavailable(
+            f"unknown or unavailable engine {name!r}; available: {', '.join(available)}"
+        )
+    return ENGINES[name]
+
+
+class ClassicalPlanner:
+    """Turn ground queries into unified-planning problems and solve them in child processes.
+
+    Args:
+        problem: the original (lifted) problem; its sensing actions are left out.
+        task: its grounding (atoms and action labels).
+        engine: a key of :data:`ENGINES`.
+        memory_limit: address-space limit per call in bytes.
+    """
+
+    def __init__(
+        self,
+        problem: Problem,
+        task: GroundTask,
+        engine: str = DEFAULT_ENGINE,
+        memory_limit: int = DEFAULT_MEMORY_LIMIT,
+    ) -> None:
+        self.engine = engine
+        self.up_engine = check_engine(engine)
+        self.task = task
+        self.memory_limit = memory_limit
+        self.base = _classical_base(problem)
+        self._fluent = {f.name: f for f in self.base.fluents}
+        self._object = {o.name: o for o in self.base.all_objects}
+        self.calls = 0
+        self.call_time = 0.0
+
+    def solve(self, queries: Sequence[Query], timeout: float) -> list[CallResult]:
+        """Solve ``queries`` side by side (one child each, at most ``os.cpu_count()`` at once).
+
+        Args:
+            queries: the classical problems.
+            timeout: wall-clock limit per call, seconds.
+
+        Returns:
+            One result per query, in order.
+        """
+        jobs = max(1, min(len(queries), os.cpu_count() or 1))
+        results: list[CallResult | None] = [None] * len(queries)
+        pending = list(enumerate(queries))
+        running: dict[Connection, tuple[int, object, float]] = {}
+        ctx = get_context("fork")
+        while pending or running:
+            while pending and len(running) < jobs:
+                i, query = pending.pop(0)
+                parent, child = ctx.Pipe(duplex=False)
+                proc = ctx.Process(
+                    target=self._child, args=(child, query), daemon=False
+                )
+                proc.start()
+                child.close()
+                running[parent] = (i, proc, time.monotonic() + timeout)
+            now = time.monotonic()
+            next_deadline = min(d for _, _, d in running.values())
+            ready = wait(list(running), timeout=max(0.0, next_deadline - now))
+            now = time.monotonic()
+            for conn in list(running):
+                i, proc, deadline = running[conn]
+                if conn in ready:
+                    try:
+                        results[i] = conn.recv()
+                    except EOFError:
+                        results[i] = CallResult(
+                            CallStatus.ERROR, message="engine process died"
+                        )
+                elif now >= deadline:
+                    results[i] = CallResult(
+                        CallStatus.TIMEOUT, message="classical call timed out"
+                    )
+                else:
+                    continue
+                _kill_group(proc.pid)  # type: ignore[attr-defined]
+                proc.join()  # type: ignore[attr-defined]
+                conn.close()
+                del running[conn]
+        self.calls += len(queries)
+        out = [r for r in results if r is not None]
+        self.call_time += sum(r.time_s for r in out)
+        return out
+
+    def _child(self, conn: Connection, query: Query) -> None:
+        os.setsid()
+        try:
+            resource.setrlimit(
+                resource.RLIMIT_AS, (self.memory_limit, self.memory_limit)
+            )
+            with tempfile.TemporaryDirectory(prefix="anchorplan-") as tmp:
+                os.chdir(tmp)
+                start = time.perf_counter()
+                result = self._run(query)
+                result = CallResult(
+                    result.status,
+                    result.plan,
+                    result.message,
+                    time.perf_counter() - start,
+                )
+            conn.send(result)
+        except MemoryError:
+            conn.send(CallResult(CallStatus.ERROR, message="memory limit reached"))
+        except BaseException as error:  # report, never hang the parent
+            last = traceback.format_exception_only(type(error), error)[-1].strip()
+            conn.send(CallResult(CallStatus.ERROR, message=last))
+        finally:
+            conn.close()
+            os._exit(0)
+
+    def to_problem(self, query: Query) -> Problem:
+        """Build the unified-planning classical problem of ``query``."""
+        problem = self.base.clone()
+        for name, args in self.task.static_true:
+            problem.set_initial_value(self._node(name, args), True)
+        for name, args in self.task.state_atoms(query.state):
+            problem.set_initial_value(self._node(name, args), True)
+        if query.goal is not None:
+            problem.clear_goals()
+            problem.add_goal(self._formula(query.goal))
+        return problem
+
+    def _run(self, query: Query) -> CallResult:
+        problem = self.to_problem(query)
+        maps = []
+        with OneshotPlanner(name=self.up_engine) as planner:
+            for kind in _COMPILATIONS:
+                if planner.supports(problem.kind):
+                    break
+                with Compiler(
+                    problem_kind=problem.kind, compilation_kind=kind
+                ) as compiler:
+                    compiled = compiler.compile(problem, kind)
+                problem = compiled.problem
+                maps.append(compiled.map_back_action_instance)
+            result = planner.solve(problem)
+        status = result.status
+        if status in (
+            PlanGenerationResultStatus.SOLVED_SATISFICING,
+            PlanGenerationResultStatus.SOLVED_OPTIMALLY,
+        ):
+            indices = []
+            for step in result.plan.actions:
+                instance = step
+                for back in reversed(maps):
+                    instance = back(instance)
+                    if instance is None:
+                        break  # an auxiliary action of a compilation
+                if instance is None:
+                    continue
+                label = " ".join(
+                    (
+                        instance.action.name.lower(),
+                        *(p.object().name for p in instance.actual_parameters),
+                    )
+                )
+                indices.append(self.task.by_label[label])
+            return CallResult(CallStatus.SOLVED, tuple(indices))
+        if status == PlanGenerationResultStatus.UNSOLVABLE_PROVEN:
+            return CallResult(CallStatus.UNSOLVABLE)
+        if status == PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY:
+            return CallResult(CallStatus.GAVE_UP)
+        if status == PlanGenerationResultStatus.TIMEOUT:
+            return CallResult(CallStatus.TIMEOUT)
+        if status == PlanGenerationResultStatus.MEMOUT:
+            return CallResult(CallStatus.ERROR, message="engine ran out of memory")
+        log = " ".join(str(m.message) for m in result.log_messages or [])[-300:]
+        return CallResult(
+            CallStatus.ERROR, message=f"engine status {status.name} {log}".strip()
+        )
+
+    def _node(self, name: str, args: tuple[str, ...]):  # type: ignore[no-untyped-def]
+        return FluentExp(self._fluent[name], [self._object[a] for a in args])
+
+    def _formula(self, f: Formula):  # type: ignore[no-untyped-def]
+        tag = f[0]
+        em = self.base.environment.expression_manager
+        if tag == "T":
+            return em.TRUE()
+        if tag == "F":
+            return em.FALSE()
+        if tag == "atom":
+            return self._node(*self.task.atoms[f[1]])
+        if tag == "not":
+            return Not(self._formula(f[1]))
+        parts = [self._formula(g) for g in f[1]]
+        return And(parts) if tag == "and" else Or(parts)
+
+
+def _classical_base(problem: Problem) -> Problem:
+    """Copy ``problem`` without sensing actions, initial state or uncertainty."""
+    from unified_planning.model.action import SensingAction
+
+    base = Problem(f"{problem.name}-classical", problem.environment)
+    for fluent in problem.fluents:
+        base.add_fluent(fluent, default_initial_value=False)
+    base.add_objects(problem.all_objects)
+    for action in problem.actions:
+        if isinstance(action, SensingAction):
+            continue
+        base.add_action(action)
+    for goal in problem.goals:
+        base.add_goal(goal)
+    return base
+
+
+def _kill_group(pid: int) -> None:
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass

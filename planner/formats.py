@@ -1,0 +1,256 @@
+"""Write conditional plans as text trees, seed-paper Lisp, Graphviz DOT and JSON; read JSON back.
+
+Shared sub-plans (a DAG) are written once: in JSON the first occurrence carries ``"id"`` and
+later ones are ``{"ref": id}``; the text and Lisp forms label a shared node ``@id`` where it first
+appears and write ``goto @id`` / ``(:goto id)`` where it recurs, so no format grows
+exponentially when the plan does not.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from typing import Any
+
+from planner.plan import ActionNode, Node, Outcome, SenseNode, iter_nodes
+
+FORMATS = ("tree", "lisp", "json", "dot")
+
+
+class PlanFormatError(ValueError):
+    """A plan document that does not describe a plan."""
+
+
+def _shared(plan: Node | None) -> dict[int, int]:
+    """Number the nodes with more than one parent: ``id(node) -> label``."""
+    parents: Counter[int] = Counter()
+    for node in iter_nodes(plan):
+        kids = (
+            [node.next]
+            if isinstance(node, ActionNode)
+            else [c for _, c in node.branches]
+        )
+        for kid in kids:
+            if kid is not None:
+                parents[id(kid)] += 1
+    shared = [n for n in iter_nodes(plan) if parents[id(n)] > 1]
+    return {id(n): i for i, n in enumerate(shared, start=1)}
+
+
+def outcome_key(outcome: Outcome) -> str:
+    """Return the JSON branch key of ``outcome``: ``"true"``, ``"false"``, ``"true,false"``."""
+    return ",".join("true" if v else "false" for v in outcome)
+
+
+def parse_outcome_key(key: str) -> Outcome:
+    """Invert :func:`outcome_key`."""
+    values = []
+    for part in key.split(","):
+        if part not in ("true", "false"):
+            raise PlanFormatError(f"bad branch label {key!r}")
+        values.append(part == "true")
+    return tuple(values)
+
+
+def to_tree(plan: Node | None) -> str:
+    """Return a readable indented tree of ``plan``."""
+    labels = _shared(plan)
+    seen: set[int] = set()
+    lines: list[str] = []
+
+    def walk(node: Node | None, indent: str) -> None:
+        while True:
+            if node is None:
+                lines.append(f"{indent}(goal)")
+                return
+            tag = labels.get(id(node))
+            if tag is not None and id(node) in seen:
+                lines.append(f"{indent}goto @{tag}")
+                return
+            seen.add(id(node))
+            prefix = f"@{tag}: " if tag is not None else ""
+            if isinstance(node, ActionNode):
+                lines.append(f"{indent}{prefix}{node.action}")
+                node = node.next
+                continue
+            lines.append(f"{indent}{prefix}{node.action}  ? {', '.join(node.observes)}")
+            for outcome, child in node.branches:
+                lines.append(f"{indent}  if {outcome_key(outcome)}:")
+                walk(child, indent + "    ")
+            return
+
+    walk(plan, "")
+    return "\n".join(lines)
+
+
+def to_lisp(plan: Node | None) -> str:
+    """Return ``plan`` in the Lisp-like form of the seed paper (Section 4.1).
+
+    >>> from planner.plan import SenseNode
+    >>> to_lisp(SenseNode("observe c", ("white-label c",), (((True,), None),)))
+    '((observe c) (if ((white-label c . true)) (:success)))'
+    """
+    labels = _shared(plan)
+    seen: set[int] = set()
+
+    def seq(node: Node | None) -> str:
+        if node is None:
+            return "(:success)"
+        items: list[str] = []
+        while node is not None:
+            tag = labels.get(id(node))
+            if tag is not None:
+                if id(node) in seen:
+                    items.append(f"(:goto {tag})")
+                    break
+                seen.add(id(node))
+                items.append(f"(:label {tag})")
+            items.append(f"({node.action})")
+            if isinstance(node, ActionNode):
+                node = node.next
+                if node is None:
+                    items.append("(:success)")
+                continue
+            for outcome, child in node.branches:
+                facts = " ".join(
+                    f"({atom} . {'true' if v else 'false'})"
+                    for atom, v in zip(node.observes, outcome, strict=True)
+                )
+                items.append(f"(if ({facts}) {seq(child)})")
+            break
+        return "(" + " ".join(items) + ")"
+
+    return seq(plan)
+
+
+def to_dot(plan: Node | None, name: str = "plan") -> str:
+    """Return ``plan`` as a Graphviz digraph (one node per distinct plan node)."""
+    index = {id(n): i for i, n in enumerate(iter_nodes(plan))}
+    lines = [f'digraph "{name}" {{', "  node [shape=box, fontname=Helvetica];"]
+    lines.append('  goal [label="goal", shape=doublecircle];')
+    for node in iter_nodes(plan):
+        i = index[id(node)]
+        shape = "box" if isinstance(node, ActionNode) else "diamond"
+        label = node.action.replace('"', r"\"")
+        lines.append(f'  n{i} [label="{label}", shape={shape}];')
+        if isinstance(node, ActionNode):
+            target = "goal" if node.next is None else f"n{index[id(node.next)]}"
+            lines.append(f"  n{i} -> {target};")
+        else:
+            for outcome, child in node.branches:
+                target = "goal" if child is None else f"n{index[id(child)]}"
+                lines.append(f'  n{i} -> {target} [label="{outcome_key(outcome)}"];')
+    if plan is not None:
+        lines.append(f"  start [shape=point]; start -> n{index[id(plan)]};")
+    lines.append("}")
+    return "\n".join(lines)
+
+
+def node_to_json(plan: Node | None) -> Any:
+    """Return the JSON value (dicts and lists) of ``plan``; see the module docstring."""
+    labels = _shared(plan)
+    seen: set[int] = set()
+
+    def enc(node: Node | None) -> Any:
+        if node is None:
+            return None
+        tag = labels.get(id(node))
+        if tag is not None and id(node) in seen:
+            return {"ref": tag}
+        out: dict[str, Any] = {}
+        if tag is not None:
+            seen.add(id(node))
+            out["id"] = tag
+        out["action"] = node.action
+        if isinstance(node, ActionNode):
+            out["next"] = enc(node.next)
+        else:
+            out["observes"] = (
+                node.observes[0] if len(node.observes) == 1 else list(node.observes)
+            )
+            out["branches"] = {outcome_key(o): enc(c) for o, c in node.branches}
+        return out
+
+    return enc(plan)
+
+
+def node_from_json(value: Any) -> Node | None:
+    """Rebuild a plan from :func:`node_to_json` output.
+
+    Raises:
+        PlanFormatError: for anything that is not a plan, or a ``ref`` to an unknown id.
+    """
+    by_id: dict[int, Node] = {}
+
+    def dec(v: Any) -> Node | None:
+        if v is None:
+            return None
+        if not isinstance(v, dict):
+            raise PlanFormatError(f"a plan node must be an object or null, not {v!r}")
+        if "ref" in v:
+            ref = v["ref"]
+            if ref not in by_id:
+                raise PlanFormatError(f"ref {ref!r} points to no earlier node")
+            return by_id[ref]
+        action = v.get("action")
+        if not isinstance(action, str) or not action.strip():
+            raise PlanFormatError(f"a plan node needs an action, got {v!r}")
+        action = " ".join(action.lower().split())
+        node: Node
+        if "branches" in v:
+            observes = v.get("observes")
+            obs = (observes,) if isinstance(observes, str) else tuple(observes or ())
+            branches = v["branches"]
+            if not isinstance(branches, dict):
+                raise PlanFormatError(f"branches of {action!r} must be an object")
+            try:
+                node = SenseNode(
+                    action,
+                    tuple(" ".join(o.lower().split()) for o in obs),
+                    tuple((parse_outcome_key(k), dec(c)) for k, c in branches.items()),
+                )
+            except ValueError as error:
+                raise PlanFormatError(str(error)) from None
+        else:
+            node = ActionNode(action, dec(v.get("next")))
+        if "id" in v:
+            by_id[v["id"]] = node
+        return node
+
+    return dec(value)
+
+
+def result_to_json(result: Any) -> dict[str, Any]:
+    """Return the JSON document of a :class:`planner.solve.PlanResult`."""
+    return {
+        "status": result.status.value,
+        "engine": result.engine,
+        "time_s": round(result.time_s, 4),
+        "plan": node_to_json(result.plan) if result.status.value == "solved" else None,
+        "stats": {
+            "nodes": result.nodes,
+            "sensing": result.sensing,
+            "depth": result.depth,
+            "classical_calls": result.classical_calls,
+        },
+        **({"message": result.message} if result.message else {}),
+    }
+
+
+def plan_from_document(text: str) -> Node | None:
+    """Read a plan from JSON text: a result document (with ``"plan"``) or a bare node.
+
+    Raises:
+        PlanFormatError: if the text is not JSON or not a plan.
+    """
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise PlanFormatError(f"not JSON: {error.msg} at line {error.lineno}") from None
+    if isinstance(value, dict) and "status" in value and "plan" in value:
+        if value["status"] != "solved":
+            raise PlanFormatError(
+                f"the document holds no plan (status {value['status']!r})"
+            )
+        value = value["plan"]
+    return node_from_json(value)

@@ -1,0 +1,387 @@
+"""Offline conditional planning by per-branch replanning over explicit beliefs.
+
+The belief at a plan node is the set of states of the initial worlds that reach it. For a
+belief, a classical planner (through unified-planning) plans for one *sample world* in it; the
+plan is then walked in the belief:
+
+* an action is added only when its precondition holds in **every** state of the belief (so the
+  plan is sound by construction);
+* before each action, if an atom that a remaining step's precondition (or the goal) depends on
+  is uncertain and an applicable sensing action observes it, that sensing action is added and
+  the belief split by its outcomes: the sample world's part goes on with the plan, each other
+  part is planned recursively. A sensing action whose outcome is already known never splits,
+  so it is never added;
+* when a needed precondition is uncertain and nothing applicable can tell, a classical call
+  plans a way to a state where an informative sensing action applies.
+
+Plans stay compact: a belief met before gets the node built for it, and a node built for a
+belief with the same known non-hidden atoms is reused when simulating it on the new belief
+succeeds (knowledge about facts the rest of the plan never uses does not fork the plan). Classical
+plans are cached and a cached plan (or any suffix) that reaches the goal from a world's state is
+used instead of a new call; calls for two worlds of a belief run side by side.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from planner import formula as fm
+from planner.belief import (
+    Belief,
+    known_applicable,
+    known_true_mask,
+    progress,
+    split,
+    uncertain_mask,
+)
+from planner.classical import CallStatus, ClassicalPlanner, Query
+from planner.grounding import GroundAction, GroundTask
+from planner.plan import ActionNode, Node, SenseNode
+
+_GOAL = object()  # memo marker for "the goal holds here" (plan node None)
+
+
+class SearchFailed(Exception):
+    """No plan was found for some belief (the search is incomplete: not a proof)."""
+
+
+class Unsolvable(Exception):
+    """A world admits no classical plan at all, so no conditional plan exists."""
+
+
+class SearchTimeout(Exception):
+    """The time limit ran out."""
+
+
+@dataclass(frozen=True, slots=True)
+class SearchLimits:
+    """Bounds of one search: wall clock, per-call limit, recursion depth, world tries."""
+
+    deadline: float
+    call_timeout: float = 60.0
+    max_depth: int = 2000
+    world_tries: int = 3
+    reuse_candidates: int = 6
+
+
+class ConditionalSearch:
+    """Build a conditional plan for a ground task; see the module docstring.
+
+    Args:
+        task: the ground task.
+        classical: the classical planner facade.
+        limits: time and size bounds.
+    """
+
+    def __init__(
+        self, task: GroundTask, classical: ClassicalPlanner, limits: SearchLimits
+    ):
+        self.task = task
+        self.classical = classical
+        self.limits = limits
+        self.memo: dict[Belief, object] = {}
+        self.by_key: dict[tuple[int, int], list[object]] = {}
+        self.in_progress: set[Belief] = set()
+        self.plans: list[tuple[int, ...]] = []
+        self.initial: frozenset[int] = frozenset()
+        hidden = 0
+        for a in task.hidden:
+            hidden |= 1 << a
+        self.visible = ~hidden
+        self.pre_mask = [
+            self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
+        ]
+        self.goal_mask = self._mask(fm.atoms_of(task.goal))
+        self.sensing = [a for a in task.actions if a.is_sensing]
+        self.observe_mask = {a.index: self._mask(a.observes) for a in self.sensing}
+
+    @staticmethod
+    def _mask(atoms) -> int:  # type: ignore[no-untyped-def]
+        m = 0
+        for a in atoms:
+            m |= 1 << a
+        return m
+
+    def _cond_mask(self, action: GroundAction) -> int:
+        m = 0
+        for cond, _, _ in action.conditional:
+            m |= self._mask(fm.atoms_of(cond))
+        return m
+
+    def run(self, worlds: Sequence[int]) -> Node | None:
+        """Return a plan that reaches the goal from every state in ``worlds``.
+
+        Raises:
+            Unsolvable: some initial world has no classical plan (proven by the engine).
+            SearchFailed: the search gave up (incomplete, not a proof).
+            SearchTimeout: the deadline passed.
+        """
+        belief = frozenset(worlds)
+        self.initial = belief
+        return self.solve(belief, 0)
+
+    # The AND/OR recursion.
+
+    def solve(self, belief: Belief, depth: int) -> Node | None:
+        """Return a plan node for ``belief`` (``None`` when the goal already holds)."""
+        self._check(depth)
+        found, node = self._lookup(belief)
+        if found:
+            return node
+        if belief in self.in_progress:
+            raise SearchFailed("the plan would loop")
+        self.in_progress.add(belief)
+        try:
+            last: SearchFailed | None = None
+            for world, guide in self._guides(belief):
+                try:
+                    node = self._walk(belief, world, guide, depth)
+                except SearchFailed as failure:
+                    last = failure
+                    continue
+                self._remember(belief, node)
+                return node
+            raise last or SearchFailed(
+                "no classical plan leads anywhere from this belief"
+            )
+        finally:
+            self.in_progress.discard(belief)
+
+    def _walk(
+        self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
+    ) -> Node | None:
+        """Follow ``guide`` (a plan for ``world``) in ``belief``; see the module docstring."""
+        acts = self.task.actions
+        steps: list[
+            tuple[Belief, GroundAction, dict | None, tuple[bool, ...] | None]
+        ] = []
+        suffix = [0] * (len(guide) + 1)
+        for i in range(len(guide) - 1, -1, -1):
+            suffix[i] = suffix[i + 1] | self.pre_mask[guide[i]]
+        i = 0
+        tail: object = _GOAL
+        b = belief
+        while True:
+            self._check(depth + len(steps))
+            if b is not belief:
+                found, node = self._lookup(b)
+                if found:
+                    tail = node
+                    break
+            if self._goal_known(b):
+                break
+            unknown = uncertain_mask(b)
+            needed = (suffix[i] | self.goal_mask) & unknown
+            blocking = acts[guide[i]].pre if i < len(guide) else self.task.goal
+            sensing = (
+                self._pick_sensing(b, world, needed, blocking) if unknown else None
+            )
+            if sensing is not None:
+                parts = split(sensing, b)
+                mine = _outcome(sensing, world)
+                branches: dict = {}
+                for key, part in parts.items():
+                    if key != mine:
+                        branches[key] = self.solve(part, depth + len(steps) + 1)
+                steps.append((b, sensing, branches, mine))
+                b = parts[mine]
+                continue
+            if i < len(guide) and known_applicable(acts[guide[i]], b):
+                action = acts[guide[i]]
+                steps.append((b, action, None, None))
+                b = progress(action, b)
+                world = action.apply(world)
+                i += 1
+                continue
+            # Stuck: the next step (or the goal) is uncertain and no applicable sensing helps.
+            tail = self._to_sensing_position(
+                b, world, needed | unknown, depth + len(steps)
+            )
+            break
+        node: Node | None = None if tail is _GOAL else tail  # type: ignore[assignment]
+        for b_k, action, branches, mine in reversed(steps):
+            if branches is None:
+                node = ActionNode(action.label, node)
+            else:
+                all_branches = {**branches, mine: node}
+                node = SenseNode(
+                    action.label,
+                    tuple(self.task.atom_label(a) for a in action.observes),
+                    tuple(sorted(all_branches.items(), reverse=True)),
+                )
+            self._remember(b_k, node)
+        return node
+
+    def _to_sensing_position(
+        self, b: Belief, world: int, wanted: int, depth: int
+    ) -> Node | None:
+        """Plan (for ``world``) a way to where a sensing action on ``wanted`` atoms applies."""
+        candidates = [s for s in self.sensing if self.observe_mask[s.index] & wanted]
+        if not candidates:
+            raise SearchFailed("an uncertain precondition cannot be observed")
+        goal = fm.disjoin(s.pre for s in candidates)
+        if fm.compile_test(goal)(world):
+            raise SearchFailed("sensing applies in the sample world but tells nothing")
+        result = self._call([Query(world, goal)])[0]
+        if result.status is not CallStatus.SOLVED or not result.plan:
+            raise SearchFailed(
+                f"no way to an informative sensing position ({result.status.value})"
+            )
+        steps: list[tuple[Belief, GroundAction]] = []
+        acts = self.task.actions
+        for index in result.plan:
+            action = acts[index]
+            if not known_applicable(action, b):
+                raise SearchFailed(
+                    "the way to a sensing position is not known to be safe"
+                )
+            steps.append((b, action))
+            b = progress(action, b)
+        node = self.solve(b, depth + len(steps))
+        for b_k, action in reversed(steps):
+            node = ActionNode(action.label, node)
+            self._remember(b_k, node)
+        return node
+
+    def _pick_sensing(
+        self, b: Belief, world: int, needed: int, blocking: fm.Formula
+    ) -> GroundAction | None:
+        """Choose an applicable, informative sensing action (directly relevant ones first)."""
+        direct = [s for s in self.sensing if self.observe_mask[s.index] & needed]
+        for s in direct:
+            if known_applicable(s, b) and len(split(s, b)) > 1:
+                return s
+        if not needed:
+            return None
+        test = fm.compile_test(blocking)
+        bad = sum(1 for s in b if not test(s))
+        if bad == 0:
+            return None
+        for s in self.sensing:
+            if s in direct or not known_applicable(s, b):
+                continue
+            parts = split(s, b)
+            if len(parts) < 2:
+                continue
+            mine = parts[_outcome(s, world)]
+            if sum(1 for x in mine if not test(x)) < bad:
+                return s
+        return None
+
+    # Plans for sample worlds.
+
+    def _guides(self, belief: Belief):  # type: ignore[no-untyped-def]
+        """Yield (world, classical plan) pairs for ``belief``: cached ones first, then calls."""
+        ordered = sorted(belief)
+        tried = 0
+        for world in ordered[:8]:
+            plan = self._cached_plan(world)
+            if plan is not None:
+                yield world, plan
+                tried += 1
+                if tried >= self.limits.world_tries:
+                    return
+        picks = [ordered[0]] if len(ordered) == 1 else [ordered[0], ordered[-1]]
+        results = self._call([Query(w) for w in picks])
+        for world, result in zip(picks, results, strict=True):
+            if result.status is CallStatus.SOLVED:
+                self.plans.append(result.plan)
+            elif result.status is CallStatus.UNSOLVABLE and world in self.initial:
+                raise Unsolvable("an initial world admits no plan")
+            elif result.status is CallStatus.TIMEOUT:
+                raise SearchTimeout(result.message)
+            elif result.status is CallStatus.ERROR:
+                raise SearchFailed(f"classical engine error: {result.message}")
+        for world, result in zip(picks, results, strict=True):
+            if result.status is CallStatus.SOLVED:
+                yield world, result.plan
+
+    def _cached_plan(self, world: int) -> tuple[int, ...] | None:
+        acts = self.task.actions
+        for plan in reversed(self.plans[-64:]):
+            for start in range(len(plan) + 1):
+                s = world
+                ok = True
+                for index in plan[start:]:
+                    a = acts[index]
+                    if not a.test(s):
+                        ok = False
+                        break
+                    s = a.apply(s)
+                if ok and self.task.goal_test(s):
+                    return plan[start:]
+        return None
+
+    def _call(self, queries: list[Query]):  # type: ignore[no-untyped-def]
+        remaining = self.limits.deadline - time.monotonic()
+        if remaining <= 0:
+            raise SearchTimeout("time limit reached")
+        return self.classical.solve(queries, min(self.limits.call_timeout, remaining))
+
+    # Memo and reuse.
+
+    def _key(self, b: Belief) -> tuple[int, int]:
+        return known_true_mask(b) & self.visible, uncertain_mask(b) & self.visible
+
+    def _lookup(self, b: Belief) -> tuple[bool, Node | None]:
+        if self._goal_known(b):
+            return True, None
+        hit = self.memo.get(b)
+        if hit is not None:
+            return True, None if hit is _GOAL else hit  # type: ignore[return-value]
+        for candidate in reversed(
+            self.by_key.get(self._key(b), [])[-self.limits.reuse_candidates :]
+        ):
+            node = None if candidate is _GOAL else candidate
+            if self._works(node, b):  # type: ignore[arg-type]
+                self.memo[b] = candidate
+                return True, node  # type: ignore[return-value]
+        return False, None
+
+    def _remember(self, b: Belief, node: Node | None) -> None:
+        value = _GOAL if node is None else node
+        self.memo[b] = value
+        self.by_key.setdefault(self._key(b), []).append(value)
+
+    def _works(self, node: Node | None, b: Belief) -> bool:
+        """Return whether ``node`` reaches the goal from every state of ``b``, soundly."""
+        stack = [(node, b)]
+        acts = self.task.actions
+        by_label = self.task.by_label
+        while stack:
+            n, bel = stack.pop()
+            if n is None:
+                if not self._goal_known(bel):
+                    return False
+                continue
+            action = acts[by_label[n.action]]
+            if not known_applicable(action, bel):
+                return False
+            if isinstance(n, ActionNode):
+                stack.append((n.next, progress(action, bel)))
+                continue
+            parts = split(action, bel)
+            if len(parts) < 2:
+                return False  # a sensing action with a known outcome
+            for key, part in parts.items():
+                ok, child = n.branch(key)
+                if not ok:
+                    return False
+                stack.append((child, part))
+        return True
+
+    def _goal_known(self, b: Belief) -> bool:
+        test = self.task.goal_test
+        return all(test(s) for s in b)
+
+    def _check(self, depth: int) -> None:
+        if time.monotonic() > self.limits.deadline:
+            raise SearchTimeout("time limit reached")
+        if depth > self.limits.max_depth:
+            raise SearchFailed(f"plan deeper than {self.limits.max_depth} steps")
+
+
+def _outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
+    return tuple(bool(state >> a & 1) for a in action.observes)

@@ -1,0 +1,162 @@
+"""The planner facade: ``planner.solve(...)`` returns a :class:`PlanResult` with a status."""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+
+from unified_planning.model import Problem
+
+from planner.belief import TooManyWorlds, initial_worlds
+from planner.classical import (
+    DEFAULT_ENGINE,
+    DEFAULT_MEMORY_LIMIT,
+    ClassicalPlanner,
+    check_engine,
+)
+from planner.grounding import GroundTask, ground
+from planner.pddl import read_problem
+from planner.plan import Node, plan_stats
+from planner.search import (
+    ConditionalSearch,
+    SearchFailed,
+    SearchLimits,
+    SearchTimeout,
+    Unsolvable,
+)
+
+#: The explicit belief lists every initial world; beyond this many the planner declines.
+MAX_WORLDS = 1 << 16
+
+
+class Status(Enum):
+    """How a planning call ended (the JSON ``status`` field)."""
+
+    SOLVED = "solved"
+    UNSOLVABLE = "unsolvable"
+    TIMEOUT = "timeout"
+    ERROR = "error"
+
+
+@dataclass(frozen=True, slots=True)
+class PlanResult:
+    """The outcome of :func:`solve`.
+
+    Attributes:
+        status: solved, unsolvable, timeout or error.
+        engine: the classical engine used.
+        time_s: wall-clock seconds of the whole call.
+        plan: the conditional plan (``None`` if not solved, or if the goal holds initially).
+        nodes, sensing, depth: size of the plan (distinct nodes, sensing nodes, longest path).
+        classical_calls: classical planner calls made.
+        worlds: initial worlds in the belief.
+        message: why the plan is missing, when it is.
+        proven: for ``unsolvable``: whether it is proven (a world has no classical plan) or
+            only that the incomplete search found none.
+    """
+
+    status: Status
+    engine: str
+    time_s: float
+    plan: Node | None = None
+    nodes: int = 0
+    sensing: int = 0
+    depth: int = 0
+    classical_calls: int = 0
+    worlds: int = 0
+    message: str = ""
+    proven: bool = False
+    task: GroundTask | None = field(default=None, repr=False, compare=False)
+
+
+def solve(
+    problem: Problem,
+    engine: str = DEFAULT_ENGINE,
+    timeout: float = 60.0,
+    memory_limit: int = DEFAULT_MEMORY_LIMIT,
+) -> PlanResult:
+    """Find a conditional plan that reaches the goal in every initial world of ``problem``.
+
+    A classical ``Problem`` gives a plan without branches.
+
+    Args:
+        problem: a unified-planning ``Problem`` or ``ContingentProblem``.
+        engine: classical engine (a key of ``planner.classical.ENGINES``).
+        timeout: wall-clock limit in seconds for the whole call.
+        memory_limit: address-space limit of each classical call (bytes, children included).
+
+    Returns:
+        The result; never raises for unsolvable problems or timeouts.
+
+    Raises:
+        planner.classical.EngineUnavailable: for an unknown or missing engine.
+        planner.grounding.GroundingError: for unsupported problem features.
+    """
+    start = time.monotonic()
+    check_engine(engine)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        task = ground(problem)
+
+    def result(status: Status, **kw) -> PlanResult:  # type: ignore[no-untyped-def]
+        return PlanResult(status, engine, time.monotonic() - start, task=task, **kw)
+
+    try:
+        worlds = initial_worlds(task, MAX_WORLDS)
+    except TooManyWorlds as error:
+        return result(
+            Status.ERROR,
+            message=f"{error}: the explicit belief lists every world (limit {MAX_WORLDS})",
+        )
+    except ValueError as error:
+        return result(Status.UNSOLVABLE, message=str(error), proven=True)
+    classical = ClassicalPlanner(problem, task, engine, memory_limit)
+    search = ConditionalSearch(task, classical, SearchLimits(deadline=start + timeout))
+    common = {"worlds": len(worlds)}
+    try:
+        plan = search.run(worlds)
+    except Unsolvable as error:
+        return result(
+            Status.UNSOLVABLE,
+            message=f"no conditional plan exists: {error}",
+            proven=True,
+            classical_calls=classical.calls,
+            **common,
+        )
+    except SearchFailed as error:
+        return result(
+            Status.UNSOLVABLE,
+            message=f"no conditional plan found (the search is incomplete): {error}",
+            classical_calls=classical.calls,
+            **common,
+        )
+    except SearchTimeout as error:
+        return result(
+            Status.TIMEOUT,
+            message=str(error),
+            classical_calls=classical.calls,
+            **common,
+        )
+    stats = plan_stats(plan)
+    return result(
+        Status.SOLVED,
+        plan=plan,
+        nodes=stats.nodes,
+        sensing=stats.sensing,
+        depth=stats.depth,
+        classical_calls=classical.calls,
+        **common,
+    )
+
+
+def solve_files(
+    domain: str | Path,
+    problem: str | Path,
+    engine: str = DEFAULT_ENGINE,
+    timeout: float = 60.0,
+) -> PlanResult:
+    """Read ``domain`` and ``problem`` PDDL files and :func:`solve` them."""
+    return solve(read_problem(domain, problem), engine=engine, timeout=timeout)

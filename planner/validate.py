@@ -1,0 +1,174 @@
+"""Execute a conditional plan in every initial world and report where it fails.
+
+All worlds are checked while there are at most ``max_worlds`` (2^16 by default); beyond that a
+seeded uniform sample of them, and the report says so. Worlds that follow the same path form
+the belief of that path; a sensing node whose outcome is the same in every world of the path's
+belief is reported too (a plan must never sense what it already knows).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.belief import count_worlds, iter_worlds, outcome, sample_worlds
+from planner.grounding import GroundTask
+from planner.plan import ActionNode, Node, SenseNode
+
+DEFAULT_MAX_WORLDS = 1 << 16
+
+
+@dataclass(frozen=True, slots=True)
+class WorldFailure:
+    """Where the plan failed in one world.
+
+    Attributes:
+        world: index of the world among those checked.
+        step: number of plan steps executed before the failure (0 = the first step).
+        action: the plan action at the failure, or ``None`` at a goal leaf.
+        reason: why it failed.
+    """
+
+    world: int
+    step: int
+    action: str | None
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class ValidationReport:
+    """Outcome of :func:`validate`.
+
+    Attributes:
+        total_worlds: initial worlds admitted by the constraints.
+        checked: worlds executed.
+        sampled: whether ``checked`` is a seeded sample rather than all worlds.
+        reached: worlds in which the goal was reached.
+        failures: one entry per failing world, plus sensing-known-outcome findings.
+    """
+
+    total_worlds: int
+    checked: int
+    sampled: bool
+    reached: int
+    failures: tuple[WorldFailure, ...]
+
+    @property
+    def valid(self) -> bool:
+        """Return whether the goal was reached in every checked world, soundly."""
+        return not self.failures
+
+    def first_failure(self) -> WorldFailure | None:
+        """Return the failure at the earliest step (the first bad step), if any."""
+        return min(self.failures, key=lambda f: (f.step, f.world), default=None)
+
+
+def validate(
+    task: GroundTask,
+    plan: Node | None,
+    max_worlds: int = DEFAULT_MAX_WORLDS,
+    seed: int = 0,
+) -> ValidationReport:
+    """Execute ``plan`` against the initial worlds of ``task``.
+
+    Args:
+        task: the ground task (see :func:`planner.grounding.ground`).
+        plan: the conditional plan.
+        max_worlds: check all worlds up to this many, else a sample of this size.
+        seed: seed of the sample.
+
+    Returns:
+        The report; ``report.valid`` tells whether the plan works.
+    """
+    total = count_worlds(task)
+    sampled = total > max_worlds
+    if sampled:
+        worlds = sample_worlds(task, max_worlds, np.random.default_rng(seed))
+    else:
+        worlds = list(iter_worlds(task))
+    failures: list[WorldFailure] = []
+    reached = 0
+    acts = task.actions
+    stack: list[tuple[Node | None, list[tuple[int, int]], int]] = [
+        (plan, list(enumerate(worlds)), 0)
+    ]
+    while stack:
+        node, group, step = stack.pop()
+        if node is None:
+            for w, s in group:
+                if task.goal_test(s):
+                    reached += 1
+                else:
+                    failures.append(
+                        WorldFailure(w, step, None, "the goal does not hold")
+                    )
+            continue
+        index = task.by_label.get(node.action)
+        if index is None:
+            failures.extend(
+                WorldFailure(w, step, node.action, "unknown or never applicable action")
+                for w, _ in group
+            )
+            continue
+        action = acts[index]
+        ok: list[tuple[int, int]] = []
+        for w, s in group:
+            if action.test(s):
+                ok.append((w, s))
+            else:
+                failures.append(
+                    WorldFailure(w, step, node.action, "precondition does not hold")
+                )
+        if isinstance(node, ActionNode):
+            if action.is_sensing:
+                failures.extend(
+                    WorldFailure(
+                        w, step, node.action, "sensing action without branches"
+                    )
+                    for w, _ in ok
+                )
+                continue
+            if ok:
+                stack.append(
+                    (node.next, [(w, action.apply(s)) for w, s in ok], step + 1)
+                )
+            continue
+        if not _observes_match(task, action, node):
+            failures.extend(
+                WorldFailure(
+                    w, step, node.action, "observes other atoms than the action senses"
+                )
+                for w, _ in ok
+            )
+            continue
+        parts: dict[tuple[bool, ...], list[tuple[int, int]]] = {}
+        for w, s in ok:
+            parts.setdefault(outcome(action, s), []).append((w, s))
+        if len(parts) == 1 and len(ok) > 1 and not sampled:
+            w0 = ok[0][0]
+            failures.append(
+                WorldFailure(w0, step, node.action, "senses an outcome already known")
+            )
+        for key, members in parts.items():
+            found, child = node.branch(key)
+            if not found:
+                failures.extend(
+                    WorldFailure(
+                        w, step, node.action, f"no branch for observation {key}"
+                    )
+                    for w, _ in members
+                )
+                continue
+            stack.append((child, members, step + 1))
+    return ValidationReport(
+        total_worlds=total,
+        checked=len(worlds),
+        sampled=sampled,
+        reached=reached,
+        failures=tuple(sorted(failures, key=lambda f: (f.world, f.step))),
+    )
+
+
+def _observes_match(task: GroundTask, action, node: SenseNode) -> bool:  # type: ignore[no-untyped-def]
+    return tuple(task.atom_label(a) for a in action.observes) == node.observes
