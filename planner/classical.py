@@ -35,6 +35,9 @@ ENGINES: dict[str, str] = {
     "pyperplan": "pyperplan",
     "tamer": "tamer",
 }
+#: Engines whose "no plan" answer is a proof: they exhaust the finite state space (pyperplan's
+#: greedy search prunes only states whose relaxed goal distance is infinite).
+COMPLETE_ENGINES = frozenset({"fast-downward", "pyperplan"})
 DEFAULT_ENGINE = "fast-downward"
 #: Default address-space limit of one classical call (bytes), children included.
 DEFAULT_MEMORY_LIMIT = 4 * 1024**3
@@ -259,7 +262,8 @@ class ClassicalPlanner:
         if status == PlanGenerationResultStatus.UNSOLVABLE_PROVEN:
             return CallResult(CallStatus.UNSOLVABLE)
         if status == PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY:
-            return CallResult(CallStatus.GAVE_UP)
+            proven = self.engine in COMPLETE_ENGINES
+            return CallResult(CallStatus.UNSOLVABLE if proven else CallStatus.GAVE_UP)
         if status == PlanGenerationResultStatus.TIMEOUT:
             return CallResult(CallStatus.TIMEOUT)
         if status == PlanGenerationResultStatus.MEMOUT:

@@ -128,6 +128,7 @@ class _Grounder:
         self.all_objects = [o.name for o in problem.all_objects]
         hidden_keys = {self.key_of(_strip_not(h)) for h in _hidden_literals(problem)}
         self.hidden_keys = hidden_keys
+        self.hidden_names = {name for name, _ in hidden_keys}
         affected: set[str] = set()
         for action in problem.actions:
             for eff in action.effects:
@@ -232,7 +233,8 @@ class _Grounder:
             conjuncts.extend(pre.args if pre.is_and() else [pre])
         joins = []
         for c in conjuncts:
-            if c.is_fluent_exp() and c.fluent().name in self.static_names:
+            name = c.fluent().name if c.is_fluent_exp() else None
+            if name in self.static_names and name not in self.hidden_names:
                 if not any(self.key_of_partial(c)):
                     continue
                 joins.append(c)

@@ -1,0 +1,57 @@
+"""Convert anchorplan's conditional plans to unified-planning's ``ContingentPlan``."""
+
+from __future__ import annotations
+
+from unified_planning.model import Problem
+from unified_planning.plans import ActionInstance, ContingentPlan, ContingentPlanNode
+
+from planner.plan import ActionNode, Node
+
+
+def to_contingent_plan(plan: Node | None, problem: Problem) -> ContingentPlan:
+    """Return ``plan`` as a unified-planning ``ContingentPlan`` over ``problem``'s actions.
+
+    A branch that ends in the goal has no child node in unified-planning's tree, and shared
+    sub-plans are expanded (unified-planning's plan is a tree).
+
+    Raises:
+        ValueError: if ``plan`` is empty (the goal holds initially) or names an unknown action
+            or object.
+    """
+    if plan is None:
+        raise ValueError("the empty plan has no unified-planning ContingentPlan form")
+    actions = {a.name.lower(): a for a in problem.actions}
+    objects = {o.name.lower(): o for o in problem.all_objects}
+    fluents = {f.name.lower(): f for f in problem.fluents}
+    em = problem.environment.expression_manager
+
+    def instance(label: str) -> ActionInstance:
+        name, *args = label.split()
+        if name not in actions:
+            raise ValueError(f"unknown action {name!r}")
+        try:
+            return ActionInstance(actions[name], [objects[a] for a in args])
+        except KeyError as error:
+            raise ValueError(f"unknown object {error.args[0]!r} in {label!r}") from None
+
+    def atom(label: str):  # type: ignore[no-untyped-def]
+        name, *args = label.split()
+        return em.FluentExp(fluents[name], [objects[a] for a in args])
+
+    def build(node: Node) -> ContingentPlanNode:
+        out = ContingentPlanNode(instance(node.action))
+        if isinstance(node, ActionNode):
+            if node.next is not None:
+                out.add_child({}, build(node.next))
+            return out
+        for outcome, child in node.branches:
+            if child is None:
+                continue
+            observation = {
+                atom(label): em.Bool(value)
+                for label, value in zip(node.observes, outcome, strict=True)
+            }
+            out.add_child(observation, build(child))
+        return out
+
+    return ContingentPlan(build(plan), problem.environment)
