@@ -16,6 +16,7 @@ import signal
 import tempfile
 import time
 import traceback
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
@@ -35,9 +36,19 @@ ENGINES: dict[str, str] = {
     "pyperplan": "pyperplan",
     "tamer": "tamer",
 }
-#: Engines whose "no plan" answer is a proof: they exhaust the finite state space (pyperplan's
-#: greedy search prunes only states whose relaxed goal distance is infinite).
-COMPLETE_ENGINES = frozenset({"fast-downward", "pyperplan"})
+#: Engines whose "unsolvable, incompletely" answer is still a proof: pyperplan's greedy search
+#: runs in-process and exhausts the finite state space (it prunes only states whose relaxed goal
+#: distance is infinite). fast-downward's own proofs come as "unsolvable, proven"; its
+#: "incompletely" also covers a crashed driver, so it proves nothing.
+COMPLETE_ENGINES = frozenset({"pyperplan"})
+#: Log fragments that mean the engine ran out of memory rather than out of plans.
+_MEMORY_MARKERS = (
+    "MemoryError",
+    "failed to map",
+    "bad_alloc",
+    "out of memory",
+    "Memory limit",
+)
 DEFAULT_ENGINE = "fast-downward"
 #: Default address-space limit of one classical call (bytes), children included.
 DEFAULT_MEMORY_LIMIT = 4 * 1024**3
@@ -131,6 +142,7 @@ class ClassicalPlanner:
         self._object = {o.name: o for o in self.base.all_objects}
         self.calls = 0
         self.call_time = 0.0
+        self.last_pids: list[int] = []
 
     def solve(self, queries: Sequence[Query], timeout: float) -> list[CallResult]:
         """Solve ``queries`` side by side (one child each, at most ``os.cpu_count()`` at once).
@@ -147,6 +159,7 @@ class ClassicalPlanner:
         pending = list(enumerate(queries))
         running: dict[Connection, tuple[int, object, float]] = {}
         ctx = get_context("fork")
+        self.last_pids = []
         while pending or running:
             while pending and len(running) < jobs:
                 i, query = pending.pop(0)
@@ -155,6 +168,7 @@ class ClassicalPlanner:
                     target=self._child, args=(child, query), daemon=False
                 )
                 proc.start()
+                self.last_pids.append(proc.pid)
                 child.close()
                 running[parent] = (i, proc, time.monotonic() + timeout)
             now = time.monotonic()
@@ -187,6 +201,7 @@ class ClassicalPlanner:
 
     def _child(self, conn: Connection, query: Query) -> None:
         os.setsid()
+        warnings.simplefilter("ignore")  # "cannot establish whether ... can solve"
         try:
             resource.setrlimit(
                 resource.RLIMIT_AS, (self.memory_limit, self.memory_limit)
@@ -238,6 +253,9 @@ class ClassicalPlanner:
                 maps.append(compiled.map_back_action_instance)
             result = planner.solve(problem)
         status = result.status
+        log = " ".join(str(m.message) for m in result.log_messages or [])
+        if any(marker in log for marker in _MEMORY_MARKERS):
+            return CallResult(CallStatus.ERROR, message="memory limit reached")
         if status in (
             PlanGenerationResultStatus.SOLVED_SATISFICING,
             PlanGenerationResultStatus.SOLVED_OPTIMALLY,

@@ -14,7 +14,9 @@ def test_world_count(case):
 
 
 def test_static_atoms_are_folded_and_hidden_ones_kept():
-    task = ground(read_problem(WORLDS / "suitcase/domain.pddl", WORLDS / "suitcase/problem.pddl"))
+    task = ground(
+        read_problem(WORLDS / "suitcase/domain.pddl", WORLDS / "suitcase/problem.pddl")
+    )
     labels = {task.atom_label(i) for i in range(len(task.atoms))}
     assert "small b" not in labels  # static, known: folded into the formulas
     assert {"white-label b", "white-label c", "white-label a"} <= labels
@@ -22,7 +24,9 @@ def test_static_atoms_are_folded_and_hidden_ones_kept():
 
 
 def test_sensing_partitions_the_belief():
-    task = ground(read_problem(WORLDS / "coffee/domain.pddl", WORLDS / "coffee/problem.pddl"))
+    task = ground(
+        read_problem(WORLDS / "coffee/domain.pddl", WORLDS / "coffee/problem.pddl")
+    )
     worlds = frozenset(initial_worlds(task))
     smell = task.actions[task.by_label["smell cup1"]]
     parts = split(smell, worlds)
@@ -30,7 +34,7 @@ def test_sensing_partitions_the_belief():
 
 
 def test_numeric_fluents_are_refused():
-    from unified_planning.shortcuts import IntType, Problem, Fluent
+    from unified_planning.shortcuts import Fluent, IntType, Problem
 
     problem = Problem("numeric")
     problem.add_fluent(Fluent("level", IntType()), default_initial_value=0)

@@ -30,7 +30,9 @@ def test_reader_dialect_text_is_left_alone():
 def test_actions_without_parameters_get_them():
     text, changed = normalise_domain((BENCH / "localize/localize3/d.pddl").read_text())
     assert changed
-    actions = [e for e in parse_all(text)[0] if isinstance(e, list) and e[0] == ":action"]
+    actions = [
+        e for e in parse_all(text)[0] if isinstance(e, list) and e[0] == ":action"
+    ]
     assert all(":parameters" in a for a in actions)
 
 

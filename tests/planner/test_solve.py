@@ -21,7 +21,9 @@ def test_every_plan_validates_on_every_world(case, solve_cached):
 
 
 def test_suitcase_plan_is_the_papers_up_to_symmetry(solve_cached):
-    _, result = solve_cached(WORLDS / "suitcase/domain.pddl", WORLDS / "suitcase/problem.pddl")
+    _, result = solve_cached(
+        WORLDS / "suitcase/domain.pddl", WORLDS / "suitcase/problem.pddl"
+    )
     lisp = to_lisp(result.plan)
     first, second = ("b", "c") if lisp.startswith("((gonear b)") else ("c", "b")
     assert lisp == (
@@ -31,7 +33,9 @@ def test_suitcase_plan_is_the_papers_up_to_symmetry(solve_cached):
 
 
 def test_coffee_plan_smells_before_it_grasps(solve_cached):
-    _, result = solve_cached(WORLDS / "coffee/domain.pddl", WORLDS / "coffee/problem.pddl")
+    _, result = solve_cached(
+        WORLDS / "coffee/domain.pddl", WORLDS / "coffee/problem.pddl"
+    )
     root = result.plan
     assert isinstance(root, ActionNode) and root.action.startswith("gonear")
     assert isinstance(root.next, SenseNode) and root.next.action.startswith("smell")
@@ -53,7 +57,9 @@ def test_classical_problem_gives_a_plan_without_branches(solve_cached, tmp_path)
 def test_ctp_plans_grow_linearly(solve_cached):
     sizes = []
     for k in (3, 5, 7):
-        _, result = solve_cached(BENCH / "ctp/domain.pddl", BENCH / f"ctp/chain/p{k}.pddl")
+        _, result = solve_cached(
+            BENCH / "ctp/domain.pddl", BENCH / f"ctp/chain/p{k}.pddl"
+        )
         assert result.status is Status.SOLVED
         assert validate(result.task, result.plan).valid
         sizes.append(result.nodes)
@@ -72,7 +78,9 @@ def test_impossible_goal_is_unsolvable(tmp_path):
         " (:init (large a) (green a) (oneof (white-label b) (white-label c)))"
         " (:goal (exists (?x - suitcase) (and (small ?x) (near ?x)))))"
     )
-    result = solve(read_problem(WORLDS / "suitcase/domain.pddl", problem), engine="pyperplan")
+    result = solve(
+        read_problem(WORLDS / "suitcase/domain.pddl", problem), engine="pyperplan"
+    )
     assert result.status is Status.UNSOLVABLE and result.proven
     assert "no conditional plan exists" in result.message
 
@@ -81,6 +89,8 @@ def test_timeout_is_reported():
     from planner.pddl import read_problem
     from planner.solve import solve
 
-    problem = read_problem(BENCH / "ebtcs/ebtcs-30/d.pddl", BENCH / "ebtcs/ebtcs-30/p.pddl")
+    problem = read_problem(
+        BENCH / "ebtcs/ebtcs-30/d.pddl", BENCH / "ebtcs/ebtcs-30/p.pddl"
+    )
     result = solve(problem, engine="pyperplan", timeout=0.05)
     assert result.status is Status.TIMEOUT

@@ -1,0 +1,87 @@
+import os
+import time
+
+import pytest
+
+from planner.belief import initial_worlds
+from planner.classical import (
+    CallStatus,
+    ClassicalPlanner,
+    EngineUnavailable,
+    Query,
+    check_engine,
+)
+from planner.grounding import ground
+from planner.pddl import read_problem
+
+from .cases import BENCH, WORLDS
+
+
+def planner_for(domain, problem, engine="fast-downward", **kw):
+    up_problem = read_problem(domain, problem)
+    task = ground(up_problem)
+    return ClassicalPlanner(up_problem, task, engine, **kw), task
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.killpg(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def children_of(pid: int) -> list[int]:
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[2]) == pid:  # process group id
+                out.append(int(entry))
+    return out
+
+
+def test_unknown_engine_lists_the_available_ones():
+    with pytest.raises(EngineUnavailable, match="available: .*pyperplan"):
+        check_engine("nosuch")
+
+
+def test_timed_out_call_leaves_no_process_behind():
+    planner, task = planner_for(
+        BENCH / "colorballs/colorballs-11-1/d.pddl",
+        BENCH / "colorballs/colorballs-11-1/p.pddl",
+    )
+    world = initial_worlds(task)[0]
+    started = time.monotonic()
+    [result] = planner.solve([Query(world)], timeout=0.4)
+    assert result.status is CallStatus.TIMEOUT
+    assert time.monotonic() - started < 5
+    pid = planner.last_pids[0]
+    assert not _alive(pid) and children_of(pid) == []
+
+
+def test_memory_limit_is_enforced_and_reported():
+    planner, task = planner_for(
+        WORLDS / "suitcase/domain.pddl",
+        WORLDS / "suitcase/problem.pddl",
+        memory_limit=16 * 1024**2,
+    )
+    [result] = planner.solve([Query(initial_worlds(task)[0])], timeout=30)
+    assert result.status is CallStatus.ERROR
+    assert "memory" in result.message.lower()
+
+
+def test_calls_run_side_by_side_in_separate_directories():
+    planner, task = planner_for(
+        WORLDS / "coffee/domain.pddl", WORLDS / "coffee/problem.pddl"
+    )
+    worlds = initial_worlds(task)
+    results = planner.solve([Query(w) for w in worlds], timeout=30)
+    assert [r.status for r in results] == [CallStatus.SOLVED, CallStatus.SOLVED]
+    labels = [[task.actions[i].label for i in r.plan] for r in results]
+    assert labels[0] != labels[1]  # each world gets its own plan
+    assert not os.path.exists("output.sas")
