@@ -140,6 +140,8 @@ class ClassicalPlanner:
         self.base = _classical_base(problem)
         self._fluent = {f.name: f for f in self.base.fluents}
         self._object = {o.name: o for o in self.base.all_objects}
+        self.compilations = _needed_compilations(self.base, self.up_engine)
+        _prepare_plan_reader()
         self.calls = 0
         self.call_time = 0.0
         self.last_pids: list[int] = []
@@ -228,7 +230,7 @@ class ClassicalPlanner:
 
     def to_problem(self, query: Query) -> Problem:
         """Build the unified-planning classical problem of ``query``."""
-        problem = self.base.clone()
+        problem = _copy_base(self.base)
         for name, args in self.task.static_true:
             problem.set_initial_value(self._node(name, args), True)
         for name, args in self.task.state_atoms(query.state):
@@ -241,16 +243,13 @@ class ClassicalPlanner:
     def _run(self, query: Query) -> CallResult:
         problem = self.to_problem(query)
         maps = []
+        for kind in self.compilations:
+            with Compiler(problem_kind=problem.kind, compilation_kind=kind) as compiler:
+                compiled = compiler.compile(problem, kind)
+            problem = compiled.problem
+            maps.append(compiled.map_back_action_instance)
         with OneshotPlanner(name=self.up_engine) as planner:
-            for kind in _COMPILATIONS:
-                if planner.supports(problem.kind):
-                    break
-                with Compiler(
-                    problem_kind=problem.kind, compilation_kind=kind
-                ) as compiler:
-                    compiled = compiler.compile(problem, kind)
-                problem = compiled.problem
-                maps.append(compiled.map_back_action_instance)
+            planner.skip_checks = True  # checked once, on the base problem
             result = planner.solve(problem)
         status = result.status
         log = " ".join(str(m.message) for m in result.log_messages or [])
@@ -309,11 +308,37 @@ class ClassicalPlanner:
         return And(parts) if tag == "and" else Or(parts)
 
 
+class _ClosedWorldProblem(Problem):
+    """A classical problem whose ``initial_values`` lists only the explicit (true) atoms.
+
+    unified-planning's ``initial_values`` enumerates every grounding of every fluent (all object
+    tuples for untyped predicates) and its PDDL writer calls it once per problem: seconds on the
+    benchmark domains, for atoms that are false anyway. Every fluent defaults to false here, so
+    the explicit values are the whole initial state under the closed-world assumption.
+    """
+
+    @property
+    def initial_values(self):  # type: ignore[no-untyped-def,override]
+        """Return the explicit initial values (all true atoms; the rest default to false)."""
+        return self.explicit_initial_values
+
+
+def _copy_base(base: Problem) -> Problem:
+    copy = _ClosedWorldProblem(base.name, base.environment)
+    for fluent in base.fluents:
+        copy.add_fluent(fluent, default_initial_value=False)
+    copy.add_objects(base.all_objects)
+    copy.add_actions(base.actions)
+    for goal in base.goals:
+        copy.add_goal(goal)
+    return copy
+
+
 def _classical_base(problem: Problem) -> Problem:
     """Copy ``problem`` without sensing actions, initial state or uncertainty."""
     from unified_planning.model.action import SensingAction
 
-    base = Problem(f"{problem.name}-classical", problem.environment)
+    base = _ClosedWorldProblem(f"{problem.name}-classical", problem.environment)
     for fluent in problem.fluents:
         base.add_fluent(fluent, default_initial_value=False)
     base.add_objects(problem.all_objects)
@@ -324,6 +349,49 @@ def _classical_base(problem: Problem) -> Problem:
     for goal in problem.goals:
         base.add_goal(goal)
     return base
+
+
+def _needed_compilations(base: Problem, up_engine: str) -> tuple[CompilationKind, ...]:
+    """Return the compilations ``up_engine`` needs for ``base``'s kind (checked once)."""
+    kinds: list[CompilationKind] = []
+    problem = base
+    with OneshotPlanner(name=up_engine) as planner:
+        for kind in _COMPILATIONS:
+            if planner.supports(problem.kind):
+                return tuple(kinds)
+            try:
+                with Compiler(
+                    problem_kind=problem.kind, compilation_kind=kind
+                ) as compiler:
+                    problem = compiler.compile(problem, kind).problem
+            except Exception:  # a compiler that does not apply to this problem
+                continue
+            kinds.append(kind)
+    return tuple(kinds)
+
+
+_PLAN_READER = None
+
+
+def _prepare_plan_reader() -> None:
+    """Build one PDDL reader before forking, for the engines to parse their plan files.
+
+    unified-planning's PDDL planners build a new ``PDDLReader`` (its whole pyparsing grammar,
+    about 0.2 s) to read every plan file; a child forked after this inherits the built one.
+    """
+    global _PLAN_READER
+    if _PLAN_READER is not None:
+        return
+    import unified_planning.engines.pddl_planner as pddl_planner
+    from unified_planning.io import PDDLReader
+
+    reader = PDDLReader()
+    _PLAN_READER = reader
+
+    def shared_reader(environment=None):  # type: ignore[no-untyped-def]
+        return reader if environment in (None, reader._env) else PDDLReader(environment)
+
+    pddl_planner.PDDLReader = shared_reader  # type: ignore[attr-defined,assignment]
 
 
 def _kill_group(pid: int) -> None:

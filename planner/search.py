@@ -182,6 +182,8 @@ class ConditionalSearch:
                 parts = split(sensing, b)
                 mine = _outcome(sensing, world)
                 branches: dict = {}
+                others = [part for key, part in parts.items() if key != mine]
+                self._prefetch(others)
                 for key, part in parts.items():
                     if key != mine:
                         branches[key] = self.solve(part, depth + len(steps) + 1)
@@ -276,7 +278,7 @@ class ConditionalSearch:
         """Yield (world, classical plan) pairs for ``belief``: cached ones first, then calls."""
         ordered = sorted(belief)
         tried = 0
-        for world in ordered[:8]:
+        for world in _spread(belief, 32):
             plan = self._cached_plan(world)
             if plan is not None:
                 yield world, plan
@@ -297,6 +299,21 @@ class ConditionalSearch:
         for world, result in zip(picks, results, strict=True):
             if result.status is CallStatus.SOLVED:
                 yield world, result.plan
+
+    def _prefetch(self, beliefs: list[Belief]) -> None:
+        """Plan side by side for the sibling branches that no memo or cached plan covers."""
+        if len(beliefs) < 2:
+            return
+        need = []
+        for b in beliefs:
+            found, _ = self._lookup(b)
+            if not found and all(self._cached_plan(w) is None for w in _spread(b, 8)):
+                need.append(min(b))
+        if len(need) < 2:
+            return
+        for result in self._call([Query(w) for w in need]):
+            if result.status is CallStatus.SOLVED:
+                self.plans.append(result.plan)
 
     def _cached_plan(self, world: int) -> tuple[int, ...] | None:
         acts = self.task.actions
@@ -381,6 +398,15 @@ class ConditionalSearch:
             raise SearchTimeout("time limit reached")
         if depth > self.limits.max_depth:
             raise SearchFailed(f"plan deeper than {self.limits.max_depth} steps")
+
+
+def _spread(belief: Belief, k: int) -> list[int]:
+    """Return up to ``k`` states of ``belief`` spread evenly over its sorted order."""
+    ordered = sorted(belief)
+    if len(ordered) <= k:
+        return ordered
+    step = len(ordered) / k
+    return [ordered[int(i * step)] for i in range(k)]
 
 
 def _outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
