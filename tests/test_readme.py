@@ -1,0 +1,40 @@
+"""The README is the contract: its commands are the ones CI runs, its example runs."""
+
+import os
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+
+
+def section(title: str) -> str:
+    return README.split(f"## {title}", 1)[1].split("\n## ", 1)[0]
+
+
+def commands(title: str) -> list[str]:
+    blocks = re.findall(r"```sh\n(.*?)```", section(title), re.S)
+    return [line for block in blocks for line in block.splitlines() if line.strip()]
+
+
+def test_exactly_one_install_run_and_test_command():
+    assert len(commands("Install")) == 1
+    assert commands("Run the main job") == ["anchorplan plan"]
+    assert len(commands("Run the tests")) == 1
+
+
+def test_ci_runs_the_readmes_install_and_test_commands():
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert commands("Install")[0] in ci
+    assert commands("Run the tests")[0] in ci
+
+
+def test_python_example_runs(capsys):
+    [example] = re.findall(r"```python\n(.*?)```", section("Python API"), re.S)
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        exec(compile(example, "README.md", "exec"), {})
+    finally:
+        os.chdir(cwd)
+    assert "smell" in capsys.readouterr().out
