@@ -24,8 +24,8 @@ class SExprError(ValueError):
 def strip_comments(text: str) -> str:
     r"""Remove ``;`` comments, keeping line breaks so line numbers stay valid.
 
-    >>> strip_comments("(a ; note\\n b)")
-    '(a \\n b)'
+    >>> strip_comments("(a ; note\n b)")
+    '(a \n b)'
     """
     return "\n".join(line.split(";", 1)[0] for line in text.split("\n"))
 
