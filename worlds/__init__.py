@@ -1,1 +1,50 @@
-"""Simulated worlds (pybullet scenarios) and their sensors; each scenario ships its PDDL."""
+"""Simulated worlds (pybullet scenarios) and their sensors; scenarios ship PDDL."""
+
+from worlds.check import WorldCheckError, check_world
+from worlds.contract import (
+    AcquisitionCounter,
+    CameraRequest,
+    Command,
+    CommandResult,
+    Grasp,
+    HandCameraRequest,
+    MoveTo,
+    NoseRequest,
+    OperateHolder,
+    Place,
+    SenseRequest,
+    UserMoveObject,
+    UserMoveRobot,
+    Wait,
+    World,
+)
+from worlds.geometry import Pose2D
+from worlds.percepts import Percept, Technique
+from worlds.registry import WORLDS, make_world
+from worlds.render import render
+
+__all__ = [
+    "WORLDS",
+    "AcquisitionCounter",
+    "CameraRequest",
+    "Command",
+    "CommandResult",
+    "Grasp",
+    "HandCameraRequest",
+    "MoveTo",
+    "NoseRequest",
+    "OperateHolder",
+    "Percept",
+    "Place",
+    "Pose2D",
+    "SenseRequest",
+    "Technique",
+    "UserMoveObject",
+    "UserMoveRobot",
+    "Wait",
+    "World",
+    "WorldCheckError",
+    "check_world",
+    "make_world",
+    "render",
+]

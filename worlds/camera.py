@@ -1,0 +1,361 @@
+"""The simulated camera: render with TinyRenderer, then measure regions from pixels.
+
+The segmentation buffer is used only to say which pixels form one region; every
+attribute on a percept is computed from the colour and depth pixels of that
+region, and percepts get fresh ids in a shuffled order, so nothing on them
+identifies a body.
+"""
+
+from __future__ import annotations
+
+import colorsys
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from worlds.geometry import (
+    Pose2D,
+    convex_hull_area,
+    focal_px,
+    linear_depth,
+    project,
+    tan_half_fovs,
+)
+from worlds.noise import NOISE, NoiseModel, perturb_attributes, perturb_position
+from worlds.percepts import Percept, diagonal_cov
+from worlds.scene import ObjectSpec, silhouette_points
+
+
+@dataclass(frozen=True, slots=True)
+class CameraConfig:
+    """Image size, optics and detector behaviour of one camera.
+
+    Attributes:
+        width: Image width (px).
+        height: Image height (px).
+        fov_deg: Vertical field of view (degrees).
+        near: Near clipping distance (m).
+        far: Far clipping distance (m).
+        miss_probability: Chance that a visible object yields no percept.
+        min_pixels: Smallest region that counts as a detection.
+        label_range: Labels are readable up to this distance (m).
+        label_facing_deg: ...and when the label's face is turned at most this
+            far from the camera.
+
+    Raises:
+        ValueError: On non-positive sizes, ``near >= far``, or a probability
+            outside [0, 1].
+    """
+
+    width: int = 320
+    height: int = 240
+    fov_deg: float = 60.0
+    near: float = 0.05
+    far: float = 20.0
+    miss_probability: float = 0.0
+    min_pixels: int = 12
+    label_range: float = 1.5
+    label_facing_deg: float = 50.0
+
+    def __post_init__(self) -> None:
+        if self.width < 8 or self.height < 8:
+            raise ValueError(
+                f"image must be at least 8×8, got {self.width}×{self.height}"
+            )
+        if not 0.0 < self.fov_deg < 180.0:
+            raise ValueError(f"fov_deg must be in (0, 180), got {self.fov_deg}")
+        if not 0.0 < self.near < self.far or not math.isfinite(self.far):
+            raise ValueError(f"need 0 < near < far, got {self.near}, {self.far}")
+        if not 0.0 <= self.miss_probability <= 1.0:
+            raise ValueError(
+                f"miss_probability must be in [0, 1]: {self.miss_probability}"
+            )
+        if self.min_pixels < 1:
+            raise ValueError(f"min_pixels must be >= 1, got {self.min_pixels}")
+        if self.label_range < 0.0 or not 0.0 <= self.label_facing_deg <= 90.0:
+            raise ValueError("label_range must be >= 0 and label_facing_deg in [0, 90]")
+
+
+@dataclass(frozen=True, slots=True)
+class Frame:
+    """One rendered image with the camera pose it was taken from (world frame)."""
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    seg: np.ndarray
+    eye: np.ndarray
+    basis: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class Target:
+    """An object the requested detector can fire on, as the renderer knows it."""
+
+    spec: ObjectSpec
+    bodies: tuple[int, ...]
+    position: np.ndarray
+    yaw: float
+
+
+def render(
+    client: int, eye: np.ndarray, basis: np.ndarray, config: CameraConfig
+) -> Frame:
+    """Render colour, linear depth and segmentation from a camera pose.
+
+    Args:
+        client: The pybullet client id.
+        eye: Camera centre (world frame).
+        basis: Rows forward, right, up (world frame).
+        config: Image size and optics.
+
+    Returns:
+        The frame; ``depth`` is metric distance along the optical axis.
+    """
+    view = p.computeViewMatrix(
+        eye.tolist(),
+        (eye + basis[0]).tolist(),
+        basis[2].tolist(),
+        physicsClientId=client,
+    )
+    proj = p.computeProjectionMatrixFOV(
+        config.fov_deg,
+        config.width / config.height,
+        config.near,
+        config.far,
+        physicsClientId=client,
+    )
+    _, _, rgba, depth, seg = p.getCameraImage(
+        config.width,
+        config.height,
+        view,
+        proj,
+        renderer=p.ER_TINY_RENDERER,
+        physicsClientId=client,
+    )
+    shape = (config.height, config.width)
+    rgb = np.asarray(rgba, dtype=np.uint8).reshape(*shape, 4)[..., :3]
+    z = linear_depth(
+        np.asarray(depth, dtype=np.float64).reshape(shape), config.near, config.far
+    )
+    return Frame(rgb, z, np.asarray(seg, dtype=np.int64).reshape(shape), eye, basis)
+
+
+def region_stats(
+    frame: Frame, lut: np.ndarray, count: int, config: CameraConfig
+) -> dict:
+    """Measure every region of the frame at once (no per-pixel Python loops).
+
+    Args:
+        frame: The rendered frame.
+        lut: Maps a segmentation value (body id) to a region index or -1.
+        count: Number of regions.
+        config: The camera that took the frame.
+
+    Returns:
+        Arrays indexed by region: ``pixels``, ``rgb`` (mean), ``centroid``
+        (world, m), ``depth`` (mean), ``bbox`` (u0, v0, u1, v1), ``moments``
+        (xx, yy, xy of world x, y) and ``white`` (label-coloured pixel count).
+    """
+    h, w = frame.seg.shape
+    seg = frame.seg.ravel()
+    body = np.where(seg >= 0, seg & 0xFFFFFF, lut.size - 1)
+    region = lut[np.minimum(body, lut.size - 1)]
+    sel = np.flatnonzero(region >= 0)
+    idx = region[sel]
+    pixels = np.bincount(idx, minlength=count).astype(float)
+    safe = np.maximum(pixels, 1.0)
+    rgb = frame.rgb.reshape(-1, 3)[sel].astype(float)
+    mean_rgb = (
+        np.stack(
+            [np.bincount(idx, rgb[:, k], minlength=count) for k in range(3)], axis=1
+        )
+        / safe[:, None]
+    )
+    # Back-project each pixel: P = eye + z (f + x_n tan(h/2) r + y_n tan(v/2) u).
+    th, tv = tan_half_fovs(config.fov_deg, w, h)
+    v_px, u_px = np.divmod(sel, w)
+    xn = (2.0 * (u_px + 0.5) / w - 1.0) * th
+    yn = (1.0 - 2.0 * (v_px + 0.5) / h) * tv
+    z = frame.depth.ravel()[sel]
+    f, r, up = frame.basis
+    pts = frame.eye + z[:, None] * (f + xn[:, None] * r + yn[:, None] * up)
+    centroid = (
+        np.stack(
+            [np.bincount(idx, pts[:, k], minlength=count) for k in range(3)], axis=1
+        )
+        / safe[:, None]
+    )  # c = Σ P / n
+    dx = pts[:, 0] - centroid[idx, 0]
+    dy = pts[:, 1] - centroid[idx, 1]
+    moments = (
+        np.stack(
+            [np.bincount(idx, a, minlength=count) for a in (dx * dx, dy * dy, dx * dy)],
+            axis=1,
+        )
+        / safe[:, None]
+    )  # second central moments of the visible surface in x, y
+    mean_depth = np.bincount(idx, z, minlength=count) / safe
+    # A region's rows and columns, via presence counts per (region, column).
+    cols = np.bincount(idx * w + u_px, minlength=count * w).reshape(count, w) > 0
+    rows = np.bincount(idx * h + v_px, minlength=count * h).reshape(count, h) > 0
+    bbox = np.zeros((count, 4), dtype=int)
+    bbox[:, 0] = cols.argmax(axis=1)
+    bbox[:, 2] = w - 1 - cols[:, ::-1].argmax(axis=1)
+    bbox[:, 1] = rows.argmax(axis=1)
+    bbox[:, 3] = h - 1 - rows[:, ::-1].argmax(axis=1)
+    hi, lo = rgb.max(axis=1), rgb.min(axis=1)
+    is_white = (hi > 150.0) & (
+        hi - lo < 0.2 * hi
+    )  # bright and unsaturated (V > 0.6, S < 0.2)
+    white = np.bincount(idx, is_white.astype(float), minlength=count)
+    return {
+        "pixels": pixels,
+        "rgb": mean_rgb,
+        "centroid": centroid,
+        "depth": mean_depth,
+        "bbox": bbox,
+        "moments": moments,
+        "white": white,
+    }
+
+
+def shape_class(width: float, height: float) -> str:
+    """Classify a region coarsely by its measured aspect ratio.
+
+    >>> shape_class(0.2, 0.5), shape_class(0.5, 0.1), shape_class(0.3, 0.3)
+    ('tall', 'flat', 'compact')
+    """
+    ratio = height / max(width, 1e-9)
+    if ratio > 1.5:
+        return "tall"
+    if ratio < 1.0 / 1.5:
+        return "flat"
+    return "compact"
+
+
+def visible_fraction(
+    pixels: float, target: Target, frame: Frame, config: CameraConfig
+) -> float:
+    """Return the share of the object's full silhouette that shows in the image.
+
+    The unoccluded silhouette is the convex hull of the projected outline
+    points; parts hidden by other bodies or outside the image both count as
+    not visible.
+    """
+    pts = silhouette_points(target.spec, target.position, target.yaw)
+    uv, z = project(
+        pts, frame.eye, frame.basis, config.fov_deg, config.width, config.height
+    )
+    if np.any(z <= config.near):
+        # Part of the outline is behind the camera: the hull is unbounded.
+        return float(min(1.0, pixels / (config.width * config.height)))
+    area = convex_hull_area(uv)
+    return float(min(1.0, pixels / max(area, 1.0)))
+
+
+def detect(
+    frame: Frame,
+    targets: Sequence[Target],
+    robot: Pose2D,
+    config: CameraConfig,
+    rng: np.random.Generator,
+    *,
+    sensor: str,
+    category: str,
+    timestamp: float,
+    first_id: int,
+    noise: NoiseModel | None = None,
+) -> list[Percept]:
+    """Turn a frame into noisy percepts of the targets that are visible.
+
+    Args:
+        frame: The rendered frame.
+        targets: Objects of the requested category.
+        robot: The robot's true pose (the camera is calibrated to the base).
+        config: The camera.
+        rng: Source of noise, misses and the shuffle of percept order.
+        sensor: Sensor name on the percepts.
+        category: The requested detector.
+        timestamp: World time.
+        first_id: Id of the first percept of this cycle.
+        noise: Noise for every detection (``None``: per technique or spec).
+
+    Returns:
+        Percepts in random order with consecutive fresh ids.
+    """
+    if not targets:
+        return []
+    top = max(b for t in targets for b in t.bodies) + 2
+    lut = np.full(max(top, int(frame.seg.max()) + 2), -1, dtype=np.int64)
+    for i, target in enumerate(targets):
+        lut[list(target.bodies)] = i
+    stats = region_stats(frame, lut, len(targets), config)
+    focal = focal_px(config.fov_deg, config.height)
+    eye_robot = robot.to_frame(frame.eye[None, :])[0]
+    found: list[tuple[Target, dict[str, float], np.ndarray, tuple, NoiseModel]] = []
+    for i, target in enumerate(targets):
+        n = stats["pixels"][i]
+        if n < config.min_pixels or rng.random() < config.miss_probability:
+            continue
+        u0, v0, u1, v1 = (int(b) for b in stats["bbox"][i])
+        depth = stats["depth"][i]
+        width = (u1 - u0 + 1) * depth / focal  # metric extent: pixels · z / f
+        height = (v1 - v0 + 1) * depth / focal
+        hsv = colorsys.rgb_to_hsv(*(stats["rgb"][i] / 255.0))
+        sxx, syy, sxy = stats["moments"][i]
+        yaw_world = 0.5 * math.atan2(2.0 * sxy, sxx - syy)  # principal axis
+        centroid = robot.to_frame(stats["centroid"][i][None, :])[0]
+        attributes = {
+            "hue": hsv[0] * 360.0,
+            "saturation": hsv[1],
+            "value": hsv[2],
+            "width": width,
+            "height": height,
+            "size": max(width, height),
+            "yaw": math.degrees(yaw_world - robot.yaw) % 180.0,
+            "visible_fraction": visible_fraction(n, target, frame, config),
+            "distance": float(np.linalg.norm(centroid - eye_robot)),
+        }
+        if target.spec.readable_front and _label_readable(
+            target, frame, attributes["distance"], config
+        ):
+            attributes["label"] = float(stats["white"][i] >= max(4.0, 0.01 * n))
+        model = noise or target.spec.noise or NOISE[target.spec.technique]
+        bbox = (u0, v0, u1, v1)
+        found.append((target, attributes, centroid, bbox, model))
+    order = rng.permutation(len(found))
+    percepts = []
+    for k, j in enumerate(order):
+        target, attributes, centroid, bbox, model = found[j]
+        noisy = perturb_attributes(attributes, model, rng)
+        position = perturb_position(centroid, model, rng)
+        percepts.append(
+            Percept(
+                percept_id=first_id + k,
+                sensor=sensor,
+                timestamp=timestamp,
+                technique=target.spec.technique,
+                category=category,
+                attributes=noisy,
+                position=tuple(float(c) for c in position),
+                position_cov=diagonal_cov(model.position_var),
+                bbox=bbox,
+                shape=shape_class(noisy["width"], noisy["height"]),
+            )
+        )
+    return percepts
+
+
+def _label_readable(
+    target: Target, frame: Frame, distance: float, config: CameraConfig
+) -> bool:
+    """Say whether the front face is near enough and turned toward the camera."""
+    if distance > config.label_range:
+        return False
+    normal = np.array([math.cos(target.yaw), math.sin(target.yaw)])
+    to_eye = frame.eye[:2] - target.position[:2]
+    cos_angle = normal @ to_eye / max(float(np.linalg.norm(to_eye)), 1e-9)
+    return bool(cos_angle >= math.cos(math.radians(config.label_facing_deg)))

@@ -1,0 +1,67 @@
+"""A table-top of many coloured objects in view: the perception benchmark's scene."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from worlds.geometry import Pose2D
+from worlds.percepts import Technique
+from worlds.scene import ObjectSpec
+from worlds.world import BulletWorld, RobotConfig
+
+
+class ClutterWorld(BulletWorld):
+    """``n`` boxes and cylinders of random colours spread in front of the robot.
+
+    Args:
+        n: Number of objects (>= 1).
+        **kwargs: Passed to :class:`~worlds.world.BulletWorld`.
+
+    Raises:
+        ValueError: If ``n < 1``.
+    """
+
+    name = "clutter"
+
+    def __init__(self, *, n: int = 20, **kwargs) -> None:
+        if n < 1:
+            raise ValueError(f"clutter needs n >= 1 objects, got {n}")
+        self.n = n
+        super().__init__(**kwargs)
+
+    @classmethod
+    def default_robot(cls) -> RobotConfig:
+        """Return a robot whose camera looks down at the patch of objects."""
+        return RobotConfig(camera_pitch_deg=-30.0)
+
+    def _build(self, rng: np.random.Generator) -> Pose2D:
+        cols = math.ceil(math.sqrt(self.n * 1.5))
+        # A floor just larger than the patch: TinyRenderer's cost is per covered pixel.
+        self._floors = [
+            self._add_static(
+                (1.4, 1.6, 0.01), (2.4, 0.0, -0.01), (0.55, 0.55, 0.5, 1.0)
+            )
+        ]
+        for i in range(self.n):
+            row, col = divmod(i, cols)
+            x = 1.6 + 0.35 * row + rng.uniform(-0.04, 0.04)
+            y = (col - (cols - 1) / 2.0) * 0.3 + rng.uniform(-0.04, 0.04)
+            shape = "box" if i % 2 == 0 else "cylinder"
+            half = tuple(float(v) for v in rng.uniform(0.04, 0.09, 3))
+            spec = ObjectSpec(
+                name=f"obj{i}",
+                category="thing",
+                shape=shape,
+                half_extents=half,
+                rgba=(*(float(c) for c in rng.uniform(0.05, 1.0, 3)), 1.0),
+                technique=Technique.COLOUR_SEGMENTATION,
+                graspable=True,
+            )
+            self._add(spec, (x, y, half[2]), float(rng.uniform(-math.pi, math.pi)))
+        return Pose2D(0.0, 0.0, 0.0)
+
+    def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return an eye above and behind the robot, looking at the patch."""
+        return np.array([-0.5, -1.5, 2.5]), np.array([2.2, 0.0, 0.0])

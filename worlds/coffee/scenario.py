@@ -1,0 +1,107 @@
+"""The opening scenario of seed 001: fetch the cup of coffee, not the chocolate."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from worlds.geometry import Pose2D
+from worlds.percepts import Technique
+from worlds.scene import ObjectSpec
+from worlds.world import BulletWorld, RobotConfig
+
+#: Odour signatures over the nose's four channels (sensor units, before noise).
+ODOURS: dict[str, tuple[float, float, float, float]] = {
+    "coffee": (0.9, 0.3, 0.1, 0.2),
+    "chocolate": (0.3, 0.8, 0.4, 0.1),
+}
+
+#: Predicate grounding per object type (see ``worlds.suitcase.GROUNDING`` for the
+#: format). Odour predicates match the reading ``odour_0..3`` to a prototype: the
+#: membership is ``exp(-|z - prototype|² / (2 sd²))`` after scaling the reading to
+#: the prototype's norm (intensity falls with distance; the profile does not).
+GROUNDING: dict[str, dict[str, dict[str, object]]] = {
+    "cup": {
+        "coffee": {
+            "attribute": "odour",
+            "membership": "prototype",
+            "params": {
+                "prototype": ODOURS["coffee"],
+                "sd": 0.2,
+                "channels": ("odour_0", "odour_1", "odour_2", "odour_3"),
+            },
+        },
+        "chocolate": {
+            "attribute": "odour",
+            "membership": "prototype",
+            "params": {
+                "prototype": ODOURS["chocolate"],
+                "sd": 0.2,
+                "channels": ("odour_0", "odour_1", "odour_2", "odour_3"),
+            },
+        },
+        "white": {
+            "attribute": "saturation",
+            "membership": "trapezoid",
+            "params": (0.0, 0.0, 0.15, 0.3),
+        },
+    },
+    "table": {},
+}
+
+#: The world model: two cups it cannot tell apart by sight, and the table.
+DESCRIPTIONS: dict[str, dict[str, object]] = {
+    "cup1": {"type": "cup", "predicates": frozenset({"white"})},
+    "cup2": {"type": "cup", "predicates": frozenset({"white"})},
+    "table": {"type": "table", "predicates": frozenset()},
+}
+
+_CUP = (0.04, 0.04, 0.05)
+_TABLE = (0.4, 0.6, 0.36)
+
+
+class CoffeeWorld(BulletWorld):
+    """A kitchen table with cup1 and cup2; which holds coffee varies with the seed."""
+
+    name = "coffee"
+
+    @classmethod
+    def default_robot(cls) -> RobotConfig:
+        """Return a base with a nose at table height and a camera on the table."""
+        return RobotConfig(camera_pitch_deg=-35.0, nose_offset=(0.45, 0.0, 0.8))
+
+    def _build(self, rng: np.random.Generator) -> Pose2D:
+        self._floors = [
+            self._add_static((1.5, 1.5, 0.01), (0.8, 0.0, -0.01), (0.6, 0.55, 0.5, 1.0))
+        ]
+        table = ObjectSpec(
+            "table", "table", "box", _TABLE, (0.55, 0.35, 0.2, 1.0), surface=True
+        )
+        self._add(table, (1.2, 0.0, _TABLE[2]))
+        top = 2 * _TABLE[2]
+        self.coffee_in = "cup1" if rng.random() < 0.5 else "cup2"
+        self._expected: dict[str, tuple[float, float]] = {"table": (1.2, 0.0)}
+        for name, side in (("cup1", 1.0), ("cup2", -1.0)):
+            odour = ODOURS["coffee" if name == self.coffee_in else "chocolate"]
+            spec = ObjectSpec(
+                name,
+                "cup",
+                "cylinder",
+                _CUP,
+                (0.92, 0.92, 0.9, 1.0),
+                technique=Technique.COLOUR_SEGMENTATION,
+                graspable=True,
+                odour=odour,
+            )
+            x = 0.95 + float(rng.uniform(-0.05, 0.05))
+            y = side * 0.22 + float(rng.uniform(-0.05, 0.05))
+            self._add(spec, (x, y, top + _CUP[2]))
+            self._expected[name] = (1.0, 0.0)  # "on the kitchen table"
+        return Pose2D(0.0, 0.0, 0.0)
+
+    def expected_positions(self) -> dict[str, tuple[float, float]]:
+        """Return the world model's expected (x, y) per object ("on the table")."""
+        return dict(self._expected)
+
+    def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return an eye beside and above the table."""
+        return np.array([-0.5, -1.5, 2.0]), np.array([1.0, 0.0, 0.6])

@@ -1,0 +1,126 @@
+"""Three suitcases: A large and green, B and C small and black, one labelled."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from worlds.geometry import Pose2D
+from worlds.percepts import Technique
+from worlds.scene import ObjectSpec
+from worlds.world import BulletWorld, RobotConfig
+
+#: Predicate grounding per object type: predicate -> measured attribute, membership
+#: kind and its parameters. Trapezoids are (a, b, c, d): 0 below a, 1 on [b, c], 0
+#: above d. Hue in degrees, value in [0, 1], sizes in metres (the region's larger
+#: metric extent), ``label`` is the close-range reader's flag.
+GROUNDING: dict[str, dict[str, dict[str, object]]] = {
+    "suitcase": {
+        "large": {
+            "attribute": "size",
+            "membership": "trapezoid",
+            "params": (0.55, 0.65, 3.0, 3.0),
+        },
+        "small": {
+            "attribute": "size",
+            "membership": "trapezoid",
+            "params": (0.0, 0.0, 0.5, 0.6),
+        },
+        "green": {
+            "attribute": "hue",
+            "membership": "trapezoid",
+            "params": (80.0, 100.0, 150.0, 170.0),
+        },
+        "black": {
+            "attribute": "value",
+            "membership": "trapezoid",
+            "params": (0.0, 0.0, 0.2, 0.3),
+        },
+        "white-label": {"attribute": "label", "membership": "flag", "params": (0.5,)},
+    },
+}
+
+#: What the world model knows of each PDDL object: its type and predicates. It
+#: knows nothing about labels (seed 001, Sec. 4.1).
+DESCRIPTIONS: dict[str, dict[str, object]] = {
+    "a": {"type": "suitcase", "predicates": frozenset({"large", "green"})},
+    "b": {"type": "suitcase", "predicates": frozenset({"small", "black"})},
+    "c": {"type": "suitcase", "predicates": frozenset({"small", "black"})},
+}
+
+_LARGE = (0.12, 0.36, 0.32)  # half extents: depth, width, height (m)
+_SMALL = (0.1, 0.22, 0.2)
+_GREEN = (0.1, 0.55, 0.15, 1.0)
+_BLACK = (0.06, 0.06, 0.07, 1.0)
+_WHITE = (0.97, 0.97, 0.97, 1.0)
+
+
+class SuitcaseWorld(BulletWorld):
+    """A room with suitcases a, b, c whose positions and label vary with the seed.
+
+    The label is on the suitcase's front face, which faces the robot's start.
+
+    Args:
+        prior_sd: Error of the world model's expected positions (m).
+        **kwargs: Passed to :class:`~worlds.world.BulletWorld`.
+
+    Raises:
+        ValueError: If ``prior_sd`` is negative or not finite.
+    """
+
+    name = "suitcase"
+
+    def __init__(self, *, prior_sd: float = 0.15, **kwargs) -> None:
+        if not math.isfinite(prior_sd) or prior_sd < 0.0:
+            raise ValueError(f"prior_sd must be finite and >= 0, got {prior_sd}")
+        self.prior_sd = prior_sd
+        super().__init__(**kwargs)
+
+    @classmethod
+    def default_robot(cls) -> RobotConfig:
+        """Return the Nomad-like base with a camera looking slightly down."""
+        return RobotConfig(camera_pitch_deg=-25.0, nose_offset=None)
+
+    def _build(self, rng: np.random.Generator) -> Pose2D:
+        self._floors = [
+            self._add_static(
+                (2.5, 2.5, 0.01), (2.0, 0.0, -0.01), (0.72, 0.68, 0.6, 1.0)
+            )
+        ]
+        bearings = rng.permutation(np.radians([-22.0, 0.0, 22.0])) + rng.uniform(
+            -0.05, 0.05, 3
+        )
+        labelled = "b" if rng.random() < 0.5 else "c"
+        self.labelled = labelled
+        self._expected: dict[str, tuple[float, float]] = {}
+        for name, bearing in zip("abc", bearings, strict=True):
+            dist = float(rng.uniform(2.6, 3.4))
+            x, y = dist * math.cos(bearing), dist * math.sin(bearing)
+            spec = ObjectSpec(
+                name=name,
+                category="suitcase",
+                shape="box",
+                half_extents=_LARGE if name == "a" else _SMALL,
+                rgba=_GREEN if name == "a" else _BLACK,
+                technique=Technique.COLOUR_SEGMENTATION,
+                label_rgba=_WHITE if name == labelled else None,
+                readable_front=True,
+            )
+            yaw = math.atan2(-y, -x)  # front face toward the start
+            self._add(spec, (x, y, spec.half_extents[2]), yaw)
+            e = rng.normal(0.0, self.prior_sd, 2)
+            self._expected[name] = (x + float(e[0]), y + float(e[1]))
+        return Pose2D(0.0, 0.0, 0.0)
+
+    def expected_positions(self) -> dict[str, tuple[float, float]]:
+        """Return the world model's expected (x, y) of each suitcase (world frame).
+
+        These are the prior the robot turns toward before anchoring; they are off
+        the truth by ``prior_sd``.
+        """
+        return dict(self._expected)
+
+    def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return an eye behind and above the robot."""
+        return np.array([-1.5, -2.0, 3.0]), np.array([2.5, 0.0, 0.0])

@@ -1,0 +1,153 @@
+"""A helicopter's downward camera over a road network with a bridge."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from worlds.camera import CameraConfig
+from worlds.geometry import Pose2D
+from worlds.percepts import Technique
+from worlds.robot import MotionNoise
+from worlds.scene import ObjectSpec
+from worlds.world import BulletWorld, RobotConfig
+
+#: Symbolic knowledge of the road network: nodes with world (x, y) in metres and
+#: the level of the road through them (0 ground, 1 bridge deck), and roads as
+#: edges. Cars change roads only at a shared node; the two roads share none (the
+#: upper one passes over the lower one at the bridge).
+ROAD_GRAPH: dict[str, object] = {
+    "nodes": {
+        "west": {"xy": (-40.0, 0.0), "level": 0},
+        "under-bridge": {"xy": (0.0, 0.0), "level": 0},
+        "east": {"xy": (40.0, 0.0), "level": 0},
+        "south": {"xy": (0.0, -40.0), "level": 1},
+        "on-bridge": {"xy": (0.0, 0.0), "level": 1},
+        "north": {"xy": (0.0, 40.0), "level": 1},
+    },
+    "edges": [
+        {"from": "west", "to": "under-bridge", "road": "lower"},
+        {"from": "under-bridge", "to": "east", "road": "lower"},
+        {"from": "south", "to": "on-bridge", "road": "upper"},
+        {"from": "on-bridge", "to": "north", "road": "upper"},
+    ],
+    "bridge": {"road": "upper", "over": "lower", "x": (-4.0, 4.0), "y": (-15.0, 15.0)},
+}
+
+#: Predicate grounding per object type (format: see ``worlds.suitcase``).
+GROUNDING: dict[str, dict[str, dict[str, object]]] = {
+    "car": {
+        "red": {
+            "attribute": "hue",
+            "membership": "trapezoid",
+            "params": (-1.0, 0.0, 15.0, 30.0),
+        },
+        "small": {
+            "attribute": "size",
+            "membership": "trapezoid",
+            "params": (2.0, 3.0, 6.0, 7.0),
+        },
+    },
+}
+
+#: The world model: two cars that look the same; car1 is the one being followed.
+DESCRIPTIONS: dict[str, dict[str, object]] = {
+    "car1": {"type": "car", "predicates": frozenset({"red", "small", "on-lower"})},
+    "car2": {"type": "car", "predicates": frozenset({"red", "small", "on-upper"})},
+}
+
+DECK_HEIGHT = 5.0
+_CAR = (2.2, 0.9, 0.7)
+_RED = (0.8, 0.1, 0.1, 1.0)
+
+
+class TrafficWorld(BulletWorld):
+    """Car1 drives east on the lower road; car2 crosses the bridge northward.
+
+    Both reach the bridge's centre at the same time ``meet_time`` (which varies
+    a little with the seed), so car2 appears where car1 would have been.
+
+    Args:
+        speed: Car speed (m/s, > 0).
+        **kwargs: Passed to :class:`~worlds.world.BulletWorld`.
+
+    Raises:
+        ValueError: If ``speed`` is not positive and finite.
+    """
+
+    name = "traffic"
+
+    def __init__(self, *, speed: float = 5.0, **kwargs) -> None:
+        if not math.isfinite(speed) or speed <= 0.0:
+            raise ValueError(f"car speed must be finite and > 0, got {speed}")
+        self.speed = speed
+        super().__init__(**kwargs)
+
+    @classmethod
+    def default_robot(cls) -> RobotConfig:
+        """Return the helicopter: camera 40 m up looking down, no arm, no nose."""
+        return RobotConfig(
+            camera_height=40.0,
+            camera_forward=0.0,
+            camera_pitch_deg=-90.0,
+            motion=MotionNoise(0.01, 0.005, 0.001),
+            arm=None,
+            nose_offset=None,
+            speed=15.0,
+            body=False,
+        )
+
+    @classmethod
+    def default_camera(cls) -> CameraConfig:
+        """Return a camera that sees the ground from 40 m."""
+        return CameraConfig(near=1.0, far=100.0, min_pixels=20)
+
+    def _build(self, rng: np.random.Generator) -> Pose2D:
+        grass = (0.3, 0.5, 0.25, 1.0)
+        asphalt = (0.35, 0.35, 0.37, 1.0)
+        self._floors = [self._add_static((30.0, 30.0, 0.05), (0.0, 0.0, -0.05), grass)]
+        self._add_static((30.0, 3.5, 0.02), (0.0, 0.0, 0.02), asphalt)
+        deck = self._add_static(
+            (4.0, 15.0, 0.3), (0.0, 0.0, DECK_HEIGHT - 0.3), asphalt
+        )
+        self._floors.append(deck)
+        for sy in (-1, 1):
+            self._add_static(
+                (0.3, 15.0, 0.2),
+                (sy * 3.8, 0.0, DECK_HEIGHT + 0.2),
+                (0.6, 0.6, 0.6, 1.0),
+            )
+        self.meet_time = 6.0 + float(rng.uniform(-0.5, 0.5))
+        for name in ("car1", "car2"):
+            spec = ObjectSpec(
+                name, "car", "box", _CAR, _RED, technique=Technique.COLOUR_SEGMENTATION
+            )
+            self._add(spec, (0.0, 0.0, 0.0), 0.0)
+        self._place_cars(0.0)
+        return Pose2D(-self.speed * self.meet_time * 0.6, 0.0, 0.0)
+
+    def car_state(self, name: str, t: float) -> tuple[np.ndarray, float]:
+        """Return a car's scripted centre and heading at time ``t``.
+
+        Raises:
+            KeyError: If ``name`` is not a car.
+        """
+        s = self.speed * (t - self.meet_time)  # signed distance past the bridge centre
+        if name == "car1":
+            return np.array([s, 0.0, _CAR[2] + 0.04]), 0.0
+        if name == "car2":
+            return np.array([0.0, s, DECK_HEIGHT + _CAR[2]]), math.pi / 2.0
+        raise KeyError(f"no car {name!r}; the cars are car1 and car2")
+
+    def _place_cars(self, t: float) -> None:
+        for name in ("car1", "car2"):
+            position, yaw = self.car_state(name, t)
+            self._set_object(self._objects[name], position, yaw)
+
+    def _advance(self, seconds: float) -> None:
+        self._place_cars(self._time + seconds)
+
+    def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return an oblique eye over the bridge."""
+        return np.array([-35.0, -35.0, 30.0]), np.array([0.0, 0.0, 0.0])

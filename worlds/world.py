@@ -1,0 +1,569 @@
+"""The pybullet world every scenario builds on: scene, robot, sensors, commands."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from types import TracebackType
+
+import numpy as np
+import pybullet as p
+
+from worlds.camera import CameraConfig, Frame, Target, detect, render
+from worlds.connection import connect
+from worlds.contract import (
+    AcquisitionCounter,
+    CameraRequest,
+    Command,
+    CommandResult,
+    Grasp,
+    HandCameraRequest,
+    MoveTo,
+    NoseRequest,
+    OperateHolder,
+    Place,
+    SenseRequest,
+    UserMoveObject,
+    UserMoveRobot,
+    Wait,
+)
+from worlds.geometry import Pose2D, camera_basis
+from worlds.noise import HAND_CAMERA_NOISE
+from worlds.percepts import Percept, Technique, diagonal_cov
+from worlds.robot import ArmConfig, MotionNoise, grasp_reaches, move
+from worlds.scene import ObjectSpec, place_label, spawn
+
+
+@dataclass(frozen=True, slots=True)
+class RobotConfig:
+    """The robot's sensors and actuators.
+
+    Attributes:
+        camera_height: Head camera height above the floor (m).
+        camera_forward: Head camera offset ahead of the base centre (m).
+        camera_pitch_deg: Head camera elevation (negative looks down).
+        motion: Odometry error of the base.
+        arm: The manipulator, or ``None`` (the helicopter has none).
+        nose_offset: Electronic nose position in the robot frame, or ``None``.
+        nose_range: The nose smells objects within this distance (m).
+        nose_sd: Standard deviation of each odour channel.
+        user_move_sd: Deviation of the true pose after the user moves the robot
+            to a station (m, rad).
+        speed: Base speed (m/s), which sets how much time a move takes.
+        body: Whether the base is drawn (it shows in overview renders).
+
+    Raises:
+        ValueError: On negative noise, non-positive ranges or non-finite values.
+    """
+
+    camera_height: float = 1.2
+    camera_forward: float = 0.1
+    camera_pitch_deg: float = -25.0
+    motion: MotionNoise = field(default_factory=MotionNoise)
+    arm: ArmConfig | None = field(default_factory=ArmConfig)
+    nose_offset: tuple[float, float, float] | None = (0.45, 0.0, 0.8)
+    nose_range: float = 0.3
+    nose_sd: float = 0.02
+    user_move_sd: tuple[float, float] = (0.03, 0.03)
+    speed: float = 0.5
+    body: bool = True
+
+    def __post_init__(self) -> None:
+        values = (
+            self.camera_height,
+            self.camera_forward,
+            self.camera_pitch_deg,
+            self.nose_range,
+            self.nose_sd,
+            *self.user_move_sd,
+            self.speed,
+        )
+        if not all(map(math.isfinite, values)):
+            raise ValueError(f"robot parameters must be finite: {values}")
+        if not -90.0 <= self.camera_pitch_deg <= 90.0:
+            raise ValueError(
+                f"camera_pitch_deg must be in [-90, 90]: {self.camera_pitch_deg}"
+            )
+        if self.nose_range <= 0.0 or self.speed <= 0.0:
+            raise ValueError("nose_range and speed must be > 0")
+        if self.nose_sd < 0.0 or min(self.user_move_sd) < 0.0:
+            raise ValueError("noise deviations must be >= 0")
+
+
+#: The eye-in-hand camera: small image, short range, looking straight down.
+HAND_CAMERA = CameraConfig(
+    width=96, height=72, fov_deg=60.0, near=0.02, far=3.0, min_pixels=8
+)
+
+
+@dataclass(slots=True)
+class _Object:
+    """Runtime state of one object (mutable; the spec is frozen)."""
+
+    spec: ObjectSpec
+    body: int
+    label: int | None
+    position: np.ndarray
+    yaw: float
+    held: bool = False
+    open: bool = False
+
+
+class BulletWorld:
+    """A pybullet scene with one robot; scenarios override :meth:`_build`.
+
+    Args:
+        seed: Seed of the first :meth:`reset`.
+        camera: The head camera.
+        robot: The robot's sensors and actuators.
+        gui: Open a window if a display exists (otherwise warn, run headless).
+    """
+
+    name = "base"
+
+    def __init__(
+        self,
+        *,
+        seed: int = 0,
+        camera: CameraConfig | None = None,
+        robot: RobotConfig | None = None,
+        gui: bool = False,
+    ) -> None:
+        self.camera_config = camera or self.default_camera()
+        self.robot_config = robot or self.default_robot()
+        self.counters = AcquisitionCounter()
+        self.stations: dict[str, Pose2D] = {}
+        self._objects: dict[str, _Object] = {}
+        self._client: int | None = connect(gui)
+        self.reset(seed)
+
+    @classmethod
+    def default_robot(cls) -> RobotConfig:
+        """Return the robot this scenario uses unless told otherwise."""
+        return RobotConfig()
+
+    @classmethod
+    def default_camera(cls) -> CameraConfig:
+        """Return the head camera this scenario uses unless told otherwise."""
+        return CameraConfig()
+
+    def _build(self, rng: np.random.Generator) -> Pose2D:
+        """Create the scene's objects and return the robot's start pose."""
+        raise NotImplementedError
+
+    def _advance(self, seconds: float) -> None:
+        """Move scripted things along by ``seconds`` (nothing moves by default)."""
+
+    def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return the eye and target of the overview render (world frame)."""
+        return np.array([-2.0, -2.0, 3.5]), np.array([1.5, 0.0, 0.3])
+
+    @property
+    def client(self) -> int:
+        """Return the pybullet client id (raises once closed)."""
+        if self._client is None:
+            raise RuntimeError(f"world {self.name!r} is closed")
+        return self._client
+
+    @property
+    def time(self) -> float:
+        """World time in seconds."""
+        return self._time
+
+    @property
+    def categories(self) -> tuple[str, ...]:
+        """Object classes the head camera has detectors for."""
+        return tuple(sorted({o.spec.category for o in self._objects.values()}))
+
+    def reset(self, seed: int) -> None:
+        """Rebuild the scene for ``seed``, zero the counters and the clock.
+
+        Raises:
+            ValueError: If ``seed`` is negative.
+        """
+        if seed < 0:
+            raise ValueError(f"seed must be >= 0, got {seed}")
+        client = self.client
+        p.resetSimulation(physicsClientId=client)
+        self.seed = seed
+        self._rng = np.random.default_rng(seed)
+        self._objects = {}
+        self._time = 0.0
+        # Ids start at a random large offset so they cannot be mistaken for body ids.
+        self._next_id = int(self._rng.integers(1_000_000, 2_000_000))
+        self.counters = AcquisitionCounter()
+        self._robot_body: int | None = None
+        start = self._build(self._rng)
+        self._truth = start
+        self._belief = start
+        if self.robot_config.body:
+            self._robot_body = p.createMultiBody(
+                0.0,
+                -1,
+                p.createVisualShape(
+                    p.GEOM_CYLINDER,
+                    radius=0.22,
+                    length=0.4,
+                    rgbaColor=(0.3, 0.3, 0.35, 1),
+                    physicsClientId=client,
+                ),
+                physicsClientId=client,
+            )
+        self._sync_robot()
+
+    def _add(
+        self, spec: ObjectSpec, position: tuple[float, float, float], yaw: float = 0.0
+    ) -> None:
+        if spec.name in self._objects:
+            raise ValueError(f"object {spec.name!r} is already in the scene")
+        body, label = spawn(self.client, spec, position, yaw)
+        self._objects[spec.name] = _Object(
+            spec, body, label, np.array(position, float), yaw
+        )
+
+    def _add_static(
+        self,
+        half_extents: tuple[float, float, float],
+        position: tuple[float, float, float],
+        rgba: tuple[float, float, float, float],
+        yaw: float = 0.0,
+    ) -> int:
+        """Add scenery that no detector fires on (floor, walls, roads)."""
+        client = self.client
+        return p.createMultiBody(
+            0.0,
+            p.createCollisionShape(
+                p.GEOM_BOX, halfExtents=half_extents, physicsClientId=client
+            ),
+            p.createVisualShape(
+                p.GEOM_BOX,
+                halfExtents=half_extents,
+                rgbaColor=rgba,
+                physicsClientId=client,
+            ),
+            basePosition=position,
+            baseOrientation=(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)),
+            physicsClientId=client,
+        )
+
+    def _set_object(self, obj: _Object, position: np.ndarray, yaw: float) -> None:
+        obj.position = np.asarray(position, dtype=float)
+        obj.yaw = yaw
+        quat = (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+        p.resetBasePositionAndOrientation(
+            obj.body, obj.position.tolist(), quat, physicsClientId=self.client
+        )
+        if obj.label is not None:
+            place_label(self.client, obj.label, obj.spec, tuple(obj.position), yaw)
+
+    def _sync_robot(self) -> None:
+        """Move the drawn base and anything held to the robot's true pose."""
+        t = self._truth
+        if self._robot_body is not None:
+            p.resetBasePositionAndOrientation(
+                self._robot_body,
+                (t.x, t.y, 0.2),
+                (0.0, 0.0, math.sin(t.yaw / 2), math.cos(t.yaw / 2)),
+                physicsClientId=self.client,
+            )
+        for obj in self._objects.values():
+            if obj.held:
+                # Held objects ride in front of the base, above the floor.
+                hold = t.from_frame(np.array([[0.35, 0.0, 0.9]]))[0]
+                self._set_object(obj, hold, t.yaw)
+
+    def pose_belief(self) -> Pose2D:
+        """Return where the robot believes it is."""
+        self.client  # noqa: B018 - raises once closed
+        return self._belief
+
+    def true_pose(self) -> Pose2D:
+        """Return the robot's true pose (for tests and renders, not the executor)."""
+        self.client  # noqa: B018 - raises once closed
+        return self._truth
+
+    def object_names(self) -> tuple[str, ...]:
+        """Return the names of the scene's objects (the PDDL symbols)."""
+        return tuple(self._objects)
+
+    def true_position(self, name: str) -> tuple[float, float, float]:
+        """Return an object's true centre (for tests and scoring, not for anchoring).
+
+        Raises:
+            KeyError: If ``name`` is not an object of this world.
+        """
+        return tuple(float(c) for c in self._lookup(name).position)
+
+    def _lookup(self, name: str) -> _Object:
+        if name not in self._objects:
+            raise KeyError(
+                f"no object {name!r} in {self.name}; known: {sorted(self._objects)}"
+            )
+        return self._objects[name]
+
+    def apply(self, command: Command) -> CommandResult:
+        """Carry out one command and let the time it takes pass.
+
+        Raises:
+            TypeError: If ``command`` is not a known command.
+            RuntimeError: If the world is closed.
+        """
+        self.client  # noqa: B018 - raises once closed
+        handlers = {
+            MoveTo: self._move_to,
+            Grasp: self._grasp,
+            Place: self._place,
+            Wait: self._wait,
+            UserMoveRobot: self._user_move_robot,
+            UserMoveObject: self._user_move_object,
+            OperateHolder: self._operate_holder,
+        }
+        handler = handlers.get(type(command))
+        if handler is None:
+            raise TypeError(f"unknown command {command!r}")
+        return handler(command)
+
+    def _move_to(self, command: MoveTo) -> CommandResult:
+        before = self._truth
+        self._truth, self._belief = move(
+            self._truth,
+            self._belief,
+            command.target,
+            self.robot_config.motion,
+            self._rng,
+        )
+        self._sync_robot()
+        dist = math.hypot(self._truth.x - before.x, self._truth.y - before.y)
+        self._wait(Wait(dist / self.robot_config.speed))
+        return CommandResult(True)
+
+    def _wait(self, command: Wait) -> CommandResult:
+        self._advance(command.seconds)
+        self._time += command.seconds
+        return CommandResult(True)
+
+    def _user_move_robot(self, command: UserMoveRobot) -> CommandResult:
+        if command.station not in self.stations:
+            raise ValueError(
+                f"unknown station {command.station!r}; known: {sorted(self.stations)}"
+            )
+        nominal = self.stations[command.station]
+        sd_xy, sd_yaw = self.robot_config.user_move_sd
+        e = self._rng.normal(0.0, 1.0, 3)
+        # The robot registers that it was moved and where to, but not precisely.
+        self._truth = nominal.compose(Pose2D(sd_xy * e[0], sd_xy * e[1], sd_yaw * e[2]))
+        self._belief = nominal
+        self._sync_robot()
+        return CommandResult(True, f"moved to {command.station}")
+
+    def _user_move_object(self, command: UserMoveObject) -> CommandResult:
+        obj = self._lookup(command.name)
+        if obj.held:
+            return CommandResult(False, "the robot is holding it")
+        self._set_object(
+            obj, np.array([command.x, command.y, obj.position[2]]), obj.yaw
+        )
+        return CommandResult(True)
+
+    def _operate_holder(self, command: OperateHolder) -> CommandResult:
+        return CommandResult(False, f"{self.name} has no book holder")
+
+    def _held(self) -> _Object | None:
+        return next((o for o in self._objects.values() if o.held), None)
+
+    def _arm_point(self, point: tuple[float, float, float]) -> tuple[np.ndarray, str]:
+        arm = self.robot_config.arm
+        if arm is None:
+            return np.zeros(3), "this robot has no manipulator"
+        if math.hypot(point[0], point[1]) > arm.reach:
+            return np.zeros(3), f"point {point} is beyond the arm's reach {arm.reach} m"
+        return self._truth.from_frame(np.array([point], dtype=float))[0], ""
+
+    def _grasp(self, command: Grasp) -> CommandResult:
+        gripper, why = self._arm_point(command.point)
+        if why:
+            return CommandResult(False, why)
+        if self._held() is not None:
+            return CommandResult(False, "the gripper is already holding an object")
+        arm = self.robot_config.arm
+        assert arm is not None
+        for obj in self._objects.values():
+            if obj.spec.graspable and grasp_reaches(
+                gripper,
+                obj.position,
+                obj.spec.half_extents[2] + arm.tolerance,
+                arm.tolerance,
+            ):
+                if obj.open:
+                    return CommandResult(False, "the book is open on the holder")
+                obj.held = True
+                self._sync_robot()
+                return CommandResult(True)
+        return CommandResult(False, "the gripper closed on nothing")
+
+    def _place(self, command: Place) -> CommandResult:
+        held = self._held()
+        if held is None:
+            return CommandResult(False, "the gripper is empty")
+        point, why = self._arm_point(command.point)
+        if why:
+            return CommandResult(False, why)
+        # Park the held object out of the way so the ray sees what lies below.
+        self._set_object(held, np.array([0.0, 0.0, -50.0]), held.yaw)
+        hit = p.rayTest(
+            (point[0], point[1], point[2] + 0.3),
+            (point[0], point[1], -1.0),
+            physicsClientId=self.client,
+        )[0]
+        surfaces = {o.body for o in self._objects.values() if o.spec.surface}
+        if hit[0] not in surfaces | self._floor_bodies():
+            self._sync_robot()
+            return CommandResult(False, "there is no surface below the place point")
+        held.held = False
+        z = hit[3][2] + held.spec.half_extents[2]
+        self._set_object(held, np.array([point[0], point[1], z]), self._truth.yaw)
+        return CommandResult(True)
+
+    def _floor_bodies(self) -> set[int]:
+        return set(getattr(self, "_floors", ()))
+
+    def sense(self, request: SenseRequest) -> tuple[Percept, ...]:
+        """Acquire once from a sensor and return its percepts.
+
+        Raises:
+            ValueError: If the category has no detector in this world.
+            TypeError: If ``request`` is not a sense request.
+        """
+        self.client  # noqa: B018 - raises once closed
+        if isinstance(request, CameraRequest):
+            return self._camera(request.category)
+        if isinstance(request, HandCameraRequest):
+            return self._hand_camera(request)
+        if isinstance(request, NoseRequest):
+            return self._nose()
+        raise TypeError(f"unknown sense request {request!r}")
+
+    def _targets(self, category: str) -> list[Target]:
+        if category not in self.categories:
+            raise ValueError(
+                f"no detector for {category!r} in {self.name}; "
+                f"known: {list(self.categories)}"
+            )
+        return [
+            Target(
+                o.spec,
+                (o.body,) if o.label is None else (o.body, o.label),
+                o.position,
+                o.yaw,
+            )
+            for o in self._objects.values()
+            if o.spec.category == category
+        ]
+
+    def head_frame(self) -> Frame:
+        """Render the head camera's current image."""
+        rc, t = self.robot_config, self._truth
+        eye = t.from_frame(np.array([[rc.camera_forward, 0.0, rc.camera_height]]))[0]
+        basis = camera_basis(t.yaw, math.radians(rc.camera_pitch_deg))
+        return render(self.client, eye, basis, self.camera_config)
+
+    def _detect(
+        self,
+        frame: Frame,
+        targets: list[Target],
+        config: CameraConfig,
+        sensor: str,
+        category: str,
+        noise=None,
+    ) -> tuple[Percept, ...]:
+        percepts = detect(
+            frame,
+            targets,
+            self._truth,
+            config,
+            self._rng,
+            sensor=sensor,
+            category=category,
+            timestamp=self._time,
+            first_id=self._next_id,
+            noise=noise,
+        )
+        self._next_id += len(percepts)
+        return tuple(percepts)
+
+    def _camera(self, category: str) -> tuple[Percept, ...]:
+        targets = self._targets(category)
+        self.counters.camera[category] += 1
+        return self._detect(
+            self.head_frame(), targets, self.camera_config, "camera", category
+        )
+
+    def _hand_camera(self, request: HandCameraRequest) -> tuple[Percept, ...]:
+        targets = self._targets(request.category)
+        point, why = self._arm_point(request.point)
+        if why:
+            raise ValueError(f"hand camera: {why}")
+        arm = self.robot_config.arm
+        assert arm is not None
+        self.counters.hand_camera[request.category] += 1
+        eye = point + np.array([0.0, 0.0, arm.hand_height])
+        basis = camera_basis(self._truth.yaw, -math.pi / 2.0)
+        frame = render(self.client, eye, basis, HAND_CAMERA)
+        return self._detect(
+            frame,
+            targets,
+            HAND_CAMERA,
+            "hand_camera",
+            request.category,
+            noise=HAND_CAMERA_NOISE,
+        )
+
+    def _nose(self) -> tuple[Percept, ...]:
+        rc = self.robot_config
+        if rc.nose_offset is None:
+            raise ValueError(f"the robot in {self.name} has no electronic nose")
+        self.counters.nose += 1
+        nose = self._truth.from_frame(np.array([rc.nose_offset], dtype=float))[0]
+        sources = [o for o in self._objects.values() if o.spec.odour is not None]
+        channels = max((len(o.spec.odour or ()) for o in sources), default=4)
+        reading = np.zeros(channels)
+        for obj in sources:
+            d = float(np.linalg.norm(obj.position - nose))
+            if d < rc.nose_range:
+                # Concentration falls off linearly to zero at the nose's range.
+                reading += np.asarray(obj.spec.odour) * (1.0 - d / rc.nose_range)
+        reading = np.clip(
+            reading + self._rng.normal(0.0, rc.nose_sd, channels), 0.0, None
+        )
+        ball_var = rc.nose_range**2 / 5.0  # per-axis variance of a uniform ball
+        percept = Percept(
+            percept_id=self._next_id,
+            sensor="nose",
+            timestamp=self._time,
+            technique=Technique.OLFACTION,
+            category="odour",
+            attributes={f"odour_{i}": float(v) for i, v in enumerate(reading)},
+            position=tuple(float(c) for c in rc.nose_offset),
+            position_cov=diagonal_cov((ball_var, ball_var, ball_var)),
+        )
+        self._next_id += 1
+        return (percept,)
+
+    def close(self) -> None:
+        """Disconnect the pybullet client (idempotent)."""
+        if self._client is not None:
+            p.disconnect(physicsClientId=self._client)
+            self._client = None
+
+    def __enter__(self) -> BulletWorld:
+        """Return the world itself."""
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        """Close the world."""
+        self.close()
