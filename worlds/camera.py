@@ -295,41 +295,44 @@ def detect(
     stats = region_stats(frame, lut, len(targets), config)
     focal = focal_px(config.fov_deg, config.height)
     eye_robot = robot.to_frame(frame.eye[None, :])[0]
+    # Per-region maths for all regions at once; the loop below only packs values.
+    bbox = stats["bbox"]
+    extent_px = (bbox[:, 2:] - bbox[:, :2] + 1).astype(float)
+    metric = extent_px * stats["depth"][:, None] / focal  # length = pixels · z / f
+    sxx, syy, sxy = stats["moments"].T
+    yaw_world = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)  # principal axis of the surface
+    yaw_robot = np.degrees(yaw_world - robot.yaw) % 180.0
+    centroids = robot.to_frame(stats["centroid"])
+    distances = np.linalg.norm(centroids - eye_robot, axis=1)
     found: list[tuple[Target, dict[str, float], np.ndarray, tuple, NoiseModel]] = []
     for i, target in enumerate(targets):
-        n = stats["pixels"][i]
+        n = float(stats["pixels"][i])
         if n < config.min_pixels or rng.random() < config.miss_probability:
             continue
-        u0, v0, u1, v1 = (int(b) for b in stats["bbox"][i])
-        depth = stats["depth"][i]
-        width = (u1 - u0 + 1) * depth / focal  # metric extent: pixels · z / f
-        height = (v1 - v0 + 1) * depth / focal
-        hsv = colorsys.rgb_to_hsv(*(stats["rgb"][i] / 255.0))
-        sxx, syy, sxy = stats["moments"][i]
-        yaw_world = 0.5 * math.atan2(2.0 * sxy, sxx - syy)  # principal axis
-        centroid = robot.to_frame(stats["centroid"][i][None, :])[0]
+        hue, sat, val = colorsys.rgb_to_hsv(*(stats["rgb"][i] / 255.0))
+        width, height = float(metric[i, 0]), float(metric[i, 1])
         attributes = {
-            "hue": hsv[0] * 360.0,
-            "saturation": hsv[1],
-            "value": hsv[2],
+            "hue": hue * 360.0,
+            "saturation": sat,
+            "value": val,
             "width": width,
             "height": height,
             "size": max(width, height),
-            "yaw": math.degrees(yaw_world - robot.yaw) % 180.0,
+            "yaw": float(yaw_robot[i]),
             "visible_fraction": visible_fraction(n, target, frame, config),
-            "distance": float(np.linalg.norm(centroid - eye_robot)),
+            "distance": float(distances[i]),
         }
         if target.spec.readable_front and _label_readable(
             target, frame, attributes["distance"], config
         ):
             attributes["label"] = float(stats["white"][i] >= max(4.0, 0.01 * n))
         model = noise or target.spec.noise or NOISE[target.spec.technique]
-        bbox = (u0, v0, u1, v1)
-        found.append((target, attributes, centroid, bbox, model))
+        box = tuple(int(v) for v in bbox[i])
+        found.append((target, attributes, centroids[i], box, model))
     order = rng.permutation(len(found))
     percepts = []
     for k, j in enumerate(order):
-        target, attributes, centroid, bbox, model = found[j]
+        target, attributes, centroid, box, model = found[j]
         noisy = perturb_attributes(attributes, model, rng)
         position = perturb_position(centroid, model, rng)
         percepts.append(
@@ -342,7 +345,7 @@ def detect(
                 attributes=noisy,
                 position=tuple(float(c) for c in position),
                 position_cov=diagonal_cov(model.position_var),
-                bbox=bbox,
+                bbox=box,
                 shape=shape_class(noisy["width"], noisy["height"]),
             )
         )

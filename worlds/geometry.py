@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import ConvexHull, QhullError
 
 
 def _finite(name: str, *values: float) -> None:
@@ -178,28 +179,12 @@ def project(
 
 
 def convex_hull_area(points: np.ndarray) -> float:
-    """Return the area of the convex hull of 2D points (Andrew's monotone chain).
+    """Return the area of the convex hull of 2D points (0 when degenerate).
 
     >>> convex_hull_area(np.array([[0, 0], [2, 0], [2, 1], [0, 1], [1, 0.5]]))
     2.0
     """
-    pts = sorted(map(tuple, np.asarray(points, dtype=float)))
-    if len(pts) < 3:
+    try:
+        return float(ConvexHull(np.asarray(points, dtype=float)).volume)  # 2D volume
+    except (QhullError, ValueError):
         return 0.0
-
-    def cross(o: tuple, a: tuple, b: tuple) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple] = []
-    upper: list[tuple] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    hull = np.array(lower[:-1] + upper[:-1])
-    x, y = hull[:, 0], hull[:, 1]
-    return float(0.5 * abs(x @ np.roll(y, -1) - y @ np.roll(x, -1)))  # shoelace

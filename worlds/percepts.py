@@ -77,7 +77,7 @@ class Percept:
         cov = np.asarray(self.position_cov, dtype=float)
         if cov.shape != (3, 3) or not np.all(np.isfinite(cov)):
             raise ValueError("position_cov must be a finite 3×3 matrix")
-        if not np.allclose(cov, cov.T) or np.linalg.eigvalsh(cov).min() < -1e-12:
+        if np.abs(cov - cov.T).max() > 1e-12 or np.linalg.eigvalsh(cov).min() < -1e-12:
             raise ValueError("position_cov must be symmetric positive semi-definite")
         if self.shape not in SHAPES:
             raise ValueError(f"shape must be one of {SHAPES}, got {self.shape!r}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -166,44 +167,37 @@ def place_label(
     )
 
 
-def silhouette_points(
-    spec: ObjectSpec, position: np.ndarray, yaw: float, rim: int = 16
-) -> np.ndarray:
+def silhouette_points(spec: ObjectSpec, position: np.ndarray, yaw: float) -> np.ndarray:
     """Return world points whose convex hull is the object's outline from any view.
 
     Args:
         spec: The object.
         position: Its centre (3,).
         yaw: Its heading (rad).
-        rim: Points per circle for a cylinder.
 
     Returns:
-        Corners of a box (8×3), or points on a cylinder's two rims (2·rim×3).
+        Corners of a box (8×3), or points on a cylinder's two rims (32×3).
 
     >>> s = ObjectSpec("x", "box", "box", (1.0, 1.0, 1.0), (0, 0, 0, 1))
     >>> silhouette_points(s, np.zeros(3), 0.0).shape
     (8, 3)
     """
-    hx, hy, hz = spec.half_extents
-    if spec.shape == "box":
-        local = np.array(
-            [
-                [sx * hx, sy * hy, sz * hz]
-                for sx in (-1, 1)
-                for sy in (-1, 1)
-                for sz in (-1, 1)
-            ]
-        )
-    else:
-        t = np.linspace(0.0, 2.0 * math.pi, rim, endpoint=False)
-        # A rim polygon with the circle's area: R = r √(2π / (n sin(2π/n))).
-        radius = hx * math.sqrt(2.0 * math.pi / (rim * math.sin(2.0 * math.pi / rim)))
-        ring = np.stack([radius * np.cos(t), radius * np.sin(t)], axis=1)
-        local = np.concatenate(
-            [np.column_stack([ring, np.full(rim, z)]) for z in (-hz, hz)]
-        )
+    local = _outline(spec.shape, spec.half_extents)
     c, s = math.cos(yaw), math.sin(yaw)
-    world = local.copy()
-    world[:, 0] = c * local[:, 0] - s * local[:, 1]  # R(yaw) p
-    world[:, 1] = s * local[:, 0] + c * local[:, 1]
-    return world + position
+    rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return local @ rotation.T + position  # p_world = R(yaw) p + t
+
+
+@functools.lru_cache(maxsize=256)
+def _outline(
+    shape: str, half_extents: tuple[float, float, float], rim: int = 16
+) -> np.ndarray:
+    hx, hy, hz = half_extents
+    if shape == "box":
+        signs = np.array([(x, y, z) for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+        return signs * np.array(half_extents)
+    t = np.linspace(0.0, 2.0 * math.pi, rim, endpoint=False)
+    # A rim polygon with the circle's area: R = r √(2π / (n sin(2π/n))).
+    radius = hx * math.sqrt(2.0 * math.pi / (rim * math.sin(2.0 * math.pi / rim)))
+    ring = np.stack([radius * np.cos(t), radius * np.sin(t)], axis=1)
+    return np.concatenate([np.column_stack([ring, np.full(rim, z)]) for z in (-hz, hz)])

@@ -1,0 +1,63 @@
+"""``anchorplan bench perception``: camera percept cycles per second, one core."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+from executor.errors import CliError
+from worlds import CameraRequest, make_world
+from worlds.camera import CameraConfig
+
+HELP = "camera percept cycle (render + extraction) rate with N objects in view"
+
+TARGET_HZ = 30.0
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the benchmark's options."""
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--objects", type=int, default=20, help="objects in view")
+    parser.add_argument("--cycles", type=int, default=60, help="timed cycles")
+    parser.add_argument("--width", type=int, default=320, help="image width (px)")
+    parser.add_argument("--height", type=int, default=240, help="image height (px)")
+    parser.add_argument("--seed", type=int, default=0, help="scene seed")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Time camera acquisitions on the clutter scene and print the rate."""
+    if args.objects < 1 or args.cycles < 1:
+        raise CliError("--objects and --cycles must be >= 1")
+    if hasattr(os, "sched_setaffinity"):
+        # The target is for one core: pin so the renderer cannot spread out.
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    try:
+        camera = CameraConfig(width=args.width, height=args.height)
+        world = make_world("clutter", n=args.objects, seed=args.seed, camera=camera)
+    except ValueError as error:
+        raise CliError(str(error)) from error
+    with world:
+        request = CameraRequest("thing")
+        in_view = len(world.sense(request))  # also warms up the renderer
+        start = time.perf_counter()
+        for _ in range(args.cycles):
+            world.sense(request)
+        hz = args.cycles / (time.perf_counter() - start)
+    result = {
+        "hz": round(hz, 2),
+        "objects": in_view,
+        "width": args.width,
+        "height": args.height,
+    }
+    if args.json:
+        print(json.dumps(result))
+    else:
+        verdict = "meets" if hz >= TARGET_HZ else "misses"
+        print(
+            f"perception: {hz:.1f} Hz with {in_view} objects in view at "
+            f"{args.width}x{args.height} on one core ({verdict} the {TARGET_HZ:.0f} Hz "
+            "target)"
+        )
+    return 0
