@@ -1,0 +1,108 @@
+import dataclasses
+
+import numpy as np
+import pytest
+
+from worlds import CameraRequest, NoseRequest, Percept, Technique, make_world
+from worlds.percepts import diagonal_cov
+
+GOOD = dict(
+    percept_id=7,
+    sensor="camera",
+    timestamp=0.0,
+    technique=Technique.MARKER,
+    category="cup",
+    attributes={"hue": 10.0},
+    position=(1.0, 0.0, 0.5),
+    position_cov=diagonal_cov((0.01, 0.01, 0.01)),
+    bbox=(0, 0, 3, 4),
+    shape="compact",
+)
+
+
+@pytest.fixture(scope="module")
+def coffee():
+    with make_world("coffee", seed=5) as world:
+        yield world
+
+
+def test_a_valid_percept_is_frozen() -> None:
+    percept = Percept(**GOOD)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        percept.sensor = "nose"  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        percept.attributes["hue"] = 0.0  # type: ignore[index]
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"percept_id": -1}, "percept_id"),
+        ({"sensor": ""}, "sensor"),
+        ({"technique": "marker"}, "Technique"),
+        ({"timestamp": float("nan")}, "timestamp"),
+        ({"position": (0.0, float("nan"), 0.0)}, "position"),
+        ({"position": (0.0, 0.0)}, "position"),
+        ({"attributes": {"hue": float("inf")}}, "hue"),
+        (
+            {"position_cov": ((1.0, 2.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))},
+            "symmetric",
+        ),
+        ({"position_cov": diagonal_cov((-1.0, 1.0, 1.0))}, "semi-definite"),
+        ({"position_cov": ((1.0, 0.0), (0.0, 1.0))}, "3×3"),
+        ({"shape": "blob"}, "shape"),
+        ({"bbox": (5, 0, 3, 4)}, "bbox"),
+    ],
+)
+def test_invalid_percepts_are_rejected(change: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        Percept(**{**GOOD, **change})
+
+
+def _body_ids(world) -> set[int]:
+    return {o.body for o in world._objects.values()} | {
+        o.label for o in world._objects.values() if o.label is not None
+    }
+
+
+@pytest.mark.parametrize("name", ["suitcase", "coffee", "library", "traffic"])
+def test_no_percept_field_holds_a_body_id_or_an_object_name(name: str) -> None:
+    with make_world(name, seed=2) as world:
+        names = set(world.object_names()) - set(world.categories)
+        bodies = _body_ids(world)
+        percepts = [p for c in world.categories for p in world.sense(CameraRequest(c))]
+        if world.robot_config.nose_offset is not None:
+            percepts += world.sense(NoseRequest())
+    assert percepts
+    for percept in percepts:
+        for f in dataclasses.fields(percept):
+            value = getattr(percept, f.name)
+            if isinstance(value, str):
+                assert value not in names, f.name
+            if isinstance(value, int) and not isinstance(value, bool):
+                assert value not in bodies, f.name
+        for key, value in percept.attributes.items():
+            assert key not in names
+            assert isinstance(value, float)
+
+
+def test_percept_ids_are_fresh_every_cycle(coffee) -> None:
+    first = coffee.sense(CameraRequest("cup"))
+    second = coffee.sense(CameraRequest("cup"))
+    ids = [p.percept_id for p in first + second]
+    assert len(ids) == len(set(ids)) == 4
+
+
+def test_percept_order_does_not_follow_the_bodies(coffee) -> None:
+    # With ids assigned in a shuffled order, the left cup is not always the lower id.
+    lefts = []
+    for _ in range(12):
+        a, b = sorted(coffee.sense(CameraRequest("cup")), key=lambda p: p.percept_id)
+        lefts.append(a.position[1] > b.position[1])
+    assert 0 < sum(lefts) < len(lefts)
+
+
+def test_covariance_reports_the_technique_variance(coffee) -> None:
+    (table,) = coffee.sense(CameraRequest("table"))
+    assert table.technique is Technique.COLOUR_SEGMENTATION
+    assert np.allclose(np.diag(table.position_cov), (0.001, 0.0008, 0.001))
