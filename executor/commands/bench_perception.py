@@ -30,21 +30,16 @@ def run(args: argparse.Namespace) -> int:
     """Time camera acquisitions on the clutter scene and print the rate."""
     if args.objects < 1 or args.cycles < 1:
         raise CliError("--objects and --cycles must be >= 1")
-    if hasattr(os, "sched_setaffinity"):
+    pinned = hasattr(os, "sched_setaffinity")
+    if pinned:
         # The target is for one core: pin so the renderer cannot spread out.
-        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+        cores = os.sched_getaffinity(0)
+        os.sched_setaffinity(0, {min(cores)})
     try:
-        camera = CameraConfig(width=args.width, height=args.height)
-        world = make_world("clutter", n=args.objects, seed=args.seed, camera=camera)
-    except ValueError as error:
-        raise CliError(str(error)) from error
-    with world:
-        request = CameraRequest("thing")
-        in_view = len(world.sense(request))  # also warms up the renderer
-        start = time.perf_counter()
-        for _ in range(args.cycles):
-            world.sense(request)
-        hz = args.cycles / (time.perf_counter() - start)
+        hz, in_view = _measure(args)
+    finally:
+        if pinned:
+            os.sched_setaffinity(0, cores)
     result = {
         "hz": round(hz, 2),
         "objects": in_view,
@@ -61,3 +56,19 @@ def run(args: argparse.Namespace) -> int:
             "target)"
         )
     return 0
+
+
+def _measure(args: argparse.Namespace) -> tuple[float, int]:
+    """Return (cycles per second, objects detected) on the clutter scene."""
+    try:
+        camera = CameraConfig(width=args.width, height=args.height)
+        world = make_world("clutter", n=args.objects, seed=args.seed, camera=camera)
+    except ValueError as error:
+        raise CliError(str(error)) from error
+    with world:
+        request = CameraRequest("thing")
+        in_view = len(world.sense(request))  # also warms up the renderer
+        start = time.perf_counter()
+        for _ in range(args.cycles):
+            world.sense(request)
+        return args.cycles / (time.perf_counter() - start), in_view

@@ -1,0 +1,74 @@
+import argparse
+import json
+import warnings
+
+import matplotlib.image as mpimg
+import numpy as np
+import pytest
+
+from executor.commands import bench_perception
+from executor.errors import CliError
+from worlds import make_world, render
+from worlds.connection import connect, has_display
+
+
+@pytest.mark.parametrize("view", ["overview", "robot"])
+def test_render_writes_a_png_of_the_scene(tmp_path, view: str) -> None:
+    with make_world("suitcase", seed=0) as world:
+        path = render(world, tmp_path / f"{view}.png", view=view, width=160, height=120)
+    image = mpimg.imread(path)
+    assert image.shape[:2] == (120, 160)
+    assert np.std(image[..., :3]) > 0.02  # not a blank frame
+
+
+def test_render_rejects_an_unknown_view(tmp_path) -> None:
+    with (
+        make_world("clutter", n=1, seed=0) as world,
+        pytest.raises(ValueError, match="view"),
+    ):
+        render(world, tmp_path / "x.png", view="top")
+
+
+def test_gui_without_a_display_warns_and_runs_headless(monkeypatch) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    if has_display():
+        pytest.skip("this platform always has a display")
+    with pytest.warns(RuntimeWarning, match="no display.*headless"):
+        client = connect(gui=True)
+    import pybullet as p
+
+    assert p.getConnectionInfo(client)["connectionMethod"] == p.DIRECT
+    p.disconnect(physicsClientId=client)
+
+
+def test_headless_connect_is_silent() -> None:
+    import pybullet as p
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        client = connect(gui=False)
+    p.disconnect(physicsClientId=client)
+
+
+def bench_args(**overrides) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    bench_perception.add_arguments(parser)
+    args = parser.parse_args([])
+    for key, value in overrides.items():
+        setattr(args, key, value)
+    return args
+
+
+def test_bench_perception_prints_its_figures_as_json(capsys) -> None:
+    assert bench_perception.run(bench_args(json=True, objects=3, cycles=2)) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert set(result) == {"hz", "objects", "width", "height"}
+    assert result["objects"] == 3 and result["width"] == 320 and result["hz"] > 0
+
+
+@pytest.mark.parametrize("overrides", [{"objects": 0}, {"cycles": 0}, {"width": 2}])
+def test_bench_perception_bad_input_is_a_cli_error(overrides: dict) -> None:
+    with pytest.raises(CliError) as error:
+        bench_perception.run(bench_args(**overrides))
+    assert error.value.exit_code == 2
