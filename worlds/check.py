@@ -94,9 +94,8 @@ def check_world(world: World, seed: int = 0) -> None:
             percepts: list[Percept] = []
             for category in world.categories:
                 percepts.extend(world.sense(CameraRequest(category)))
-            if getattr(world, "robot_config", None) is not None and (
-                world.robot_config.nose_offset is not None
-            ):
+            robot = getattr(world, "robot_config", None)
+            if robot is not None and robot.nose_offset is not None:
                 percepts.extend(world.sense(NoseRequest()))
             runs.append(tuple(percepts))
         if not runs[0]:

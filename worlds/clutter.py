@@ -39,7 +39,7 @@ class ClutterWorld(BulletWorld):
     def _build(self, rng: np.random.Generator) -> Pose2D:
         cols = math.ceil(math.sqrt(self.n * 1.5))
         # A floor just larger than the patch: TinyRenderer's cost is per covered pixel.
-        self._floors = [
+        self._surfaces = [
             self._add_static(
                 (1.4, 1.6, 0.01), (2.4, 0.0, -0.01), (0.55, 0.55, 0.5, 1.0)
             )
@@ -49,17 +49,18 @@ class ClutterWorld(BulletWorld):
             x = 1.6 + 0.35 * row + rng.uniform(-0.04, 0.04)
             y = (col - (cols - 1) / 2.0) * 0.3 + rng.uniform(-0.04, 0.04)
             shape = "box" if i % 2 == 0 else "cylinder"
-            half = tuple(float(v) for v in rng.uniform(0.04, 0.09, 3))
+            hx, hy, hz = (float(v) for v in rng.uniform(0.04, 0.09, 3))
+            r, g, b = (float(c) for c in rng.uniform(0.05, 1.0, 3))
             spec = ObjectSpec(
                 name=f"obj{i}",
                 category="thing",
                 shape=shape,
-                half_extents=half,
-                rgba=(*(float(c) for c in rng.uniform(0.05, 1.0, 3)), 1.0),
+                half_extents=(hx, hy, hz),
+                rgba=(r, g, b, 1.0),
                 technique=Technique.COLOUR_SEGMENTATION,
                 graspable=True,
             )
-            self._add(spec, (x, y, half[2]), float(rng.uniform(-math.pi, math.pi)))
+            self._add(spec, (x, y, hz), float(rng.uniform(-math.pi, math.pi)))
         return Pose2D(0.0, 0.0, 0.0)
 
     def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:

@@ -29,6 +29,9 @@ class Pose2D:
 
     def __post_init__(self) -> None:
         _finite("Pose2D", self.x, self.y, self.yaw)
+        # Plain floats, whatever numeric type came in (numpy scalars, ints).
+        for name in ("x", "y", "yaw"):
+            object.__setattr__(self, name, float(getattr(self, name)))
 
     def compose(self, other: Pose2D) -> Pose2D:
         """Return ``self ⊕ other``: ``other`` (in this pose's frame) in the outer frame.

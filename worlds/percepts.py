@@ -55,8 +55,8 @@ class Percept:
     technique: Technique
     category: str
     attributes: Mapping[str, float]
-    position: tuple[float, float, float]
-    position_cov: tuple[tuple[float, float, float], ...]
+    position: tuple[float, ...]
+    position_cov: tuple[tuple[float, ...], ...]
     bbox: tuple[int, int, int, int] | None = None
     shape: str = field(default="none")
 

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import inspect
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import TracebackType
+from typing import Any
 
 import numpy as np
 import pybullet as p
@@ -158,6 +162,39 @@ class BulletWorld:
         """Return the eye and target of the overview render (world frame)."""
         return np.array([-2.0, -2.0, 3.5]), np.array([1.5, 0.0, 0.3])
 
+    def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
+        """Return the predicate grounding table: type -> predicate -> entry.
+
+        An entry is ``{"attribute": ..., "membership": ..., "params": ...}``
+        (plain data; the anchoring package interprets it).
+        """
+        return {}
+
+    def descriptions(self) -> dict[str, dict[str, object]]:
+        """Return the symbolic description of each PDDL object.
+
+        Returns:
+            symbol -> ``{"type": str, "predicates": frozenset[str]}``.
+        """
+        return {}
+
+    def expected_positions(self) -> dict[str, tuple[float, float]]:
+        """Return the world model's prior (x, y) per object (world frame)."""
+        return {}
+
+    def pddl_files(self) -> tuple[Path, Path]:
+        """Return the scenario's ``domain.pddl`` and ``problem.pddl``.
+
+        Raises:
+            FileNotFoundError: If the scenario ships no PDDL (yet), naming the path.
+        """
+        folder = Path(inspect.getfile(type(self))).parent
+        files = (folder / "domain.pddl", folder / "problem.pddl")
+        for path in files:
+            if not path.is_file():
+                raise FileNotFoundError(f"world {self.name!r} has no {path}")
+        return files
+
     @property
     def client(self) -> int:
         """Return the pybullet client id (raises once closed)."""
@@ -193,6 +230,7 @@ class BulletWorld:
         self._next_id = int(self._rng.integers(1_000_000, 2_000_000))
         self.counters = AcquisitionCounter()
         self._robot_body: int | None = None
+        self._surfaces: list[int] = []  # static scenery things may be placed on
         start = self._build(self._rng)
         self._truth = start
         self._belief = start
@@ -292,7 +330,8 @@ class BulletWorld:
         Raises:
             KeyError: If ``name`` is not an object of this world.
         """
-        return tuple(float(c) for c in self._lookup(name).position)
+        x, y, z = self._lookup(name).position
+        return float(x), float(y), float(z)
 
     def _lookup(self, name: str) -> _Object:
         if name not in self._objects:
@@ -309,7 +348,7 @@ class BulletWorld:
             RuntimeError: If the world is closed.
         """
         self.client  # noqa: B018 - raises once closed
-        handlers = {
+        handlers: dict[type, Callable[[Any], CommandResult]] = {
             MoveTo: self._move_to,
             Grasp: self._grasp,
             Place: self._place,
@@ -416,16 +455,13 @@ class BulletWorld:
             physicsClientId=self.client,
         )[0]
         surfaces = {o.body for o in self._objects.values() if o.spec.surface}
-        if hit[0] not in surfaces | self._floor_bodies():
+        if hit[0] not in surfaces | set(self._surfaces):
             self._sync_robot()
             return CommandResult(False, "there is no surface below the place point")
         held.held = False
         z = hit[3][2] + held.spec.half_extents[2]
         self._set_object(held, np.array([point[0], point[1], z]), self._truth.yaw)
         return CommandResult(True)
-
-    def _floor_bodies(self) -> set[int]:
-        return set(getattr(self, "_floors", ()))
 
     def sense(self, request: SenseRequest) -> tuple[Percept, ...]:
         """Acquire once from a sensor and return its percepts.

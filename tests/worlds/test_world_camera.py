@@ -25,7 +25,7 @@ class ScreenWorld(BulletWorld):
     name = "screen"
 
     def _build(self, rng):
-        self._floors = [
+        self._surfaces = [
             self._add_static((2.0, 2.0, 0.01), (2.0, 0.0, -0.01), (0.6, 0.6, 0.6, 1.0))
         ]
         self._add(TARGET, (3.0, 0.0, 0.25))

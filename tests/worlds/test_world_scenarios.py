@@ -90,7 +90,7 @@ def test_library_objects_and_seed_variances(library) -> None:
     assert np.diag(holder.position_cov).tolist()[:2] == list(
         HOLDER_NOISE.position_var[:2]
     )
-    # Both shelves' books are in view from the cart station.
+    # The first shelf's books are all in view from the cart station.
     assert len(library.sense(CameraRequest("book"))) == 6
     assert set(grounding(6)) == {"book", "cart", "holder", "table"}
 
@@ -126,11 +126,17 @@ def test_a_book_goes_from_cart_to_holder_and_opens(library) -> None:
     assert library.apply(OperateHolder(False)).success
     assert library.apply(Grasp(tuple(near))).success
     assert library.counters.hand_camera == {"book": 1}
+    # Task 5: back at the cart, onto the second shelf.
+    library.apply(UserMoveRobot("cart"))
+    shelf = np.array([[*library.second_shelf, 0.6]])
+    target = library.true_pose().to_frame(shelf)[0]
+    assert library.apply(Place(tuple(target))).success
+    assert library.true_position("book1")[2] == pytest.approx(0.43 + 0.11)
 
 
-@pytest.mark.parametrize("n", [0, -3, 41])
+@pytest.mark.parametrize("n", [0, -3, 21])
 def test_book_counts_out_of_range_are_rejected(n: int) -> None:
-    with pytest.raises(ValueError, match="1 <= n <= 40"):
+    with pytest.raises(ValueError, match="1 <= n <= 20"):
         make_world("library", n=n)
 
 
@@ -162,3 +168,23 @@ def test_the_helicopter_cannot_grasp() -> None:
     with make_world("traffic", seed=0) as world:
         result = world.apply(Grasp((0.0, 0.0, 0.0)))
     assert not result.success and "no manipulator" in result.message
+
+
+@pytest.mark.parametrize("name", ["suitcase", "coffee", "library", "traffic"])
+def test_scenarios_expose_their_grounding_and_descriptions(name: str) -> None:
+    with make_world(name, seed=0) as world:
+        table, described = world.grounding(), world.descriptions()
+        names = set(world.object_names())
+    assert set(described) <= names
+    for symbol, description in described.items():
+        assert description["type"] in table, symbol
+        assert isinstance(description["predicates"], frozenset)
+    for entries in table.values():
+        for entry in entries.values():
+            assert {"attribute", "membership", "params"} <= set(entry)
+
+
+def test_missing_pddl_is_named(tmp_path) -> None:
+    with make_world("clutter", n=1, seed=0) as world:
+        with pytest.raises(FileNotFoundError, match="clutter.*domain.pddl"):
+            world.pddl_files()

@@ -70,7 +70,7 @@ class CoffeeWorld(BulletWorld):
         return RobotConfig(camera_pitch_deg=-35.0, nose_offset=(0.45, 0.0, 0.8))
 
     def _build(self, rng: np.random.Generator) -> Pose2D:
-        self._floors = [
+        self._surfaces = [
             self._add_static((1.5, 1.5, 0.01), (0.8, 0.0, -0.01), (0.6, 0.55, 0.5, 1.0))
         ]
         table = ObjectSpec(
@@ -97,6 +97,14 @@ class CoffeeWorld(BulletWorld):
             self._add(spec, (x, y, top + _CUP[2]))
             self._expected[name] = (1.0, 0.0)  # "on the kitchen table"
         return Pose2D(0.0, 0.0, 0.0)
+
+    def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
+        """Return :data:`GROUNDING`."""
+        return GROUNDING
+
+    def descriptions(self) -> dict[str, dict[str, object]]:
+        """Return :data:`DESCRIPTIONS`."""
+        return DESCRIPTIONS
 
     def expected_positions(self) -> dict[str, tuple[float, float]]:
         """Return the world model's expected (x, y) per object ("on the table")."""

@@ -3,9 +3,19 @@
 from worlds.library.scenario import (
     CART_NOISE,
     HOLDER_NOISE,
+    MAX_BOOKS,
+    USER_MOVES,
     LibraryWorld,
     descriptions,
     grounding,
 )
 
-__all__ = ["CART_NOISE", "HOLDER_NOISE", "LibraryWorld", "descriptions", "grounding"]
+__all__ = [
+    "CART_NOISE",
+    "HOLDER_NOISE",
+    "MAX_BOOKS",
+    "USER_MOVES",
+    "LibraryWorld",
+    "descriptions",
+    "grounding",
+]

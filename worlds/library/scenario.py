@@ -26,12 +26,15 @@ HOLDER_NOISE = NoiseModel((0.001, 0.0008, 0.001), 5.0, 3.0, 0.03, 0.05)
 CART_MU = (0.6, -0.8, 90.0)
 HOLDER_MU = (1.6, -0.2, 5.0)
 
-MAX_BOOKS = 40
+#: The scripted user of Tasks 1–5: after which task it moves the robot where.
+USER_MOVES: dict[int, str] = {1: "holder", 4: "cart"}
+
+MAX_BOOKS = 20  # one shelf row at a 3.7 cm pitch; Table I counts 20 books
 _CART = (0.4, 0.22, 0.015)  # the upper shelf board: the marker-tagged part
 _HOLDER = (0.12, 0.16, 0.09)
 _TABLE = (0.35, 0.5, 0.36)
 _BOOK = (0.015, 0.09, 0.11)  # thickness, depth, height (halves)
-_SHELF_TOP = (0.78, 0.43)  # heights of the upper and lower shelf surfaces (m)
+_SHELF_TOP = (0.78, 0.43)  # heights of the first (upper) and second shelf (m)
 _PAPER = (0.96, 0.95, 0.9, 1.0)
 _STEP = 0.32  # how far the lower shelf stands out from under the upper one (m)
 
@@ -102,7 +105,7 @@ class LibraryWorld(BulletWorld):
     between the ``cart`` and ``holder`` stations (:class:`UserMoveRobot`).
 
     Args:
-        n: Number of books on the cart (1..40).
+        n: Number of books on the cart's first shelf (1..20).
         **kwargs: Passed to :class:`~worlds.world.BulletWorld`.
 
     Raises:
@@ -127,7 +130,7 @@ class LibraryWorld(BulletWorld):
         )
 
     def _build(self, rng: np.random.Generator) -> Pose2D:
-        self._floors = [
+        self._surfaces = [
             self._add_static(
                 (1.4, 1.4, 0.01), (1.0, -0.3, -0.01), (0.62, 0.6, 0.55, 1.0)
             )
@@ -147,11 +150,14 @@ class LibraryWorld(BulletWorld):
         )
         self._add(cart, (cx, cy, _SHELF_TOP[0] - _CART[2]), cart_yaw)
         c, s = math.cos(cart_yaw), math.sin(cart_yaw)
-        # The lower shelf steps out toward the robot (local +y) so its books show;
-        # it and the posts are scenery, the marker is on the upper shelf.
+        # The second shelf steps out toward the robot (local +y) so what is put on
+        # it shows; it is scenery one can place on, the marker is on the first.
         lower = (cx - s * _STEP, cy + c * _STEP)
-        self._add_static(
-            _CART, (*lower, _SHELF_TOP[1] - _CART[2]), (0.2, 0.3, 0.6, 1), cart_yaw
+        self.second_shelf = lower
+        self._surfaces.append(
+            self._add_static(
+                _CART, (*lower, _SHELF_TOP[1] - _CART[2]), (0.2, 0.3, 0.6, 1), cart_yaw
+            )
         )
         for lx in (-_CART[0], _CART[0]):
             for ly in (-_CART[1], _CART[1]):
@@ -165,7 +171,7 @@ class LibraryWorld(BulletWorld):
             "box",
             _HOLDER,
             (0.75, 0.2, 0.2, 1.0),
-            technique=Technique.COLOUR_SEGMENTATION,
+            technique=Technique.STEREO,  # Task 1.1: "using stereo vision"
             noise=HOLDER_NOISE,
             surface=True,
         )
@@ -179,13 +185,10 @@ class LibraryWorld(BulletWorld):
             "table", "table", "box", _TABLE, (0.55, 0.4, 0.25, 1.0), surface=True
         )
         self._add(table, (1.7, 0.55, _TABLE[2]), 0.0)
-        upper = math.ceil(self.n / 2)
+        # Task 1 takes books from the first shelf, Task 5 puts them on the second.
+        spacing = min(0.07, 2 * (_CART[0] - 0.03) / self.n)
         for i in range(self.n):
-            shelf = 0 if i < upper else 1
-            slot = i if shelf == 0 else i - upper
-            count = upper if shelf == 0 else self.n - upper
-            spacing = min(0.07, 2 * (_CART[0] - 0.03) / max(count, 1))
-            along = (slot - (count - 1) / 2.0) * spacing
+            along = (i - (self.n - 1) / 2.0) * spacing
             hue = rng.uniform(0.0, 1.0)
             colour = (*colorsys.hsv_to_rgb(hue, 0.7, 0.75), 1.0)
             spec = ObjectSpec(
@@ -198,15 +201,26 @@ class LibraryWorld(BulletWorld):
                 graspable=True,
             )
             # The cart's long axis is its local x; books stand across it.
-            ox, oy = (cx, cy) if shelf == 0 else lower
-            bx, by = ox + along * c, oy + along * s
-            self._add(spec, (bx, by, _SHELF_TOP[shelf] + _BOOK[2]), cart_yaw)
+            bx, by = cx + along * c, cy + along * s
+            self._add(spec, (bx, by, _SHELF_TOP[0] + _BOOK[2]), cart_yaw)
         self.stations = {
             "cart": Pose2D(0.0, 0.0, -0.6),
             "holder": Pose2D(1.05, 0.05, -0.35),
         }
         self._colours = {name: o.spec.rgba for name, o in self._objects.items()}
         return self.stations["cart"]
+
+    def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
+        """Return :func:`grounding` for this world's ``n``."""
+        return grounding(self.n)
+
+    def descriptions(self) -> dict[str, dict[str, object]]:
+        """Return :func:`descriptions` for this world's ``n``."""
+        return descriptions(self.n)
+
+    def expected_positions(self) -> dict[str, tuple[float, float]]:
+        """Return the seed's μ for the cart and the holder, and the table's place."""
+        return {"cart": CART_MU[:2], "holder": HOLDER_MU[:2], "table": (1.7, 0.55)}
 
     def _operate_holder(self, command: OperateHolder) -> CommandResult:
         holder = self._objects["holder"]

@@ -83,7 +83,7 @@ class SuitcaseWorld(BulletWorld):
         return RobotConfig(camera_pitch_deg=-25.0, nose_offset=None)
 
     def _build(self, rng: np.random.Generator) -> Pose2D:
-        self._floors = [
+        self._surfaces = [
             self._add_static(
                 (2.5, 2.5, 0.01), (2.0, 0.0, -0.01), (0.72, 0.68, 0.6, 1.0)
             )
@@ -112,6 +112,14 @@ class SuitcaseWorld(BulletWorld):
             e = rng.normal(0.0, self.prior_sd, 2)
             self._expected[name] = (x + float(e[0]), y + float(e[1]))
         return Pose2D(0.0, 0.0, 0.0)
+
+    def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
+        """Return :data:`GROUNDING`."""
+        return GROUNDING
+
+    def descriptions(self) -> dict[str, dict[str, object]]:
+        """Return :data:`DESCRIPTIONS`."""
+        return DESCRIPTIONS
 
     def expected_positions(self) -> dict[str, tuple[float, float]]:
         """Return the world model's expected (x, y) of each suitcase (world frame).

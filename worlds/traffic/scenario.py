@@ -106,12 +106,14 @@ class TrafficWorld(BulletWorld):
     def _build(self, rng: np.random.Generator) -> Pose2D:
         grass = (0.3, 0.5, 0.25, 1.0)
         asphalt = (0.35, 0.35, 0.37, 1.0)
-        self._floors = [self._add_static((30.0, 30.0, 0.05), (0.0, 0.0, -0.05), grass)]
+        self._surfaces = [
+            self._add_static((30.0, 30.0, 0.05), (0.0, 0.0, -0.05), grass)
+        ]
         self._add_static((30.0, 3.5, 0.02), (0.0, 0.0, 0.02), asphalt)
         deck = self._add_static(
             (4.0, 15.0, 0.3), (0.0, 0.0, DECK_HEIGHT - 0.3), asphalt
         )
-        self._floors.append(deck)
+        self._surfaces.append(deck)
         for sy in (-1, 1):
             self._add_static(
                 (0.3, 15.0, 0.2),
@@ -126,6 +128,18 @@ class TrafficWorld(BulletWorld):
             self._add(spec, (0.0, 0.0, 0.0), 0.0)
         self._place_cars(0.0)
         return Pose2D(-self.speed * self.meet_time * 0.6, 0.0, 0.0)
+
+    def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
+        """Return :data:`GROUNDING`."""
+        return GROUNDING
+
+    def descriptions(self) -> dict[str, dict[str, object]]:
+        """Return :data:`DESCRIPTIONS`."""
+        return DESCRIPTIONS
+
+    def road_graph(self) -> dict[str, object]:
+        """Return :data:`ROAD_GRAPH`, the symbolic knowledge of the roads."""
+        return ROAD_GRAPH
 
     def car_state(self, name: str, t: float) -> tuple[np.ndarray, float]:
         """Return a car's scripted centre and heading at time ``t``.
