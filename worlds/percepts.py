@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from enum import Enum
-from types import MappingProxyType
 
 import numpy as np
 
@@ -18,6 +17,38 @@ class Technique(Enum):
     COLOUR_SEGMENTATION = "colour_segmentation"
     STEREO = "stereo"
     OLFACTION = "olfaction"
+
+
+class Attributes(Mapping[str, float]):
+    """An immutable, hashable, picklable mapping of attribute names to values.
+
+    >>> a = Attributes({"hue": 10.0})
+    >>> a["hue"], len(a), a == {"hue": 10.0}
+    (10.0, 1, True)
+    """
+
+    __slots__ = ("_data",)
+
+    def __init__(self, data: Mapping[str, float]) -> None:
+        self._data = {str(k): float(v) for k, v in data.items()}
+
+    def __getitem__(self, key: str) -> float:
+        return self._data[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._data)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def __hash__(self) -> int:
+        return hash(tuple(sorted(self._data.items())))
+
+    def __repr__(self) -> str:
+        return f"Attributes({self._data!r})"
+
+    def __reduce__(self) -> tuple:
+        return (Attributes, (self._data,))
 
 
 #: Coarse shape classes the camera assigns from a region's measured aspect ratio.
@@ -72,7 +103,7 @@ class Percept:
         if len(self.position) != 3 or not all(map(math.isfinite, self.position)):
             raise ValueError(f"position must be 3 finite numbers, got {self.position}")
         for key, value in self.attributes.items():
-            if not math.isfinite(value):
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"attribute {key!r} is not finite: {value}")
         cov = np.asarray(self.position_cov, dtype=float)
         if cov.shape != (3, 3) or not np.all(np.isfinite(cov)):
@@ -88,7 +119,7 @@ class Percept:
         ):
             raise ValueError(f"bbox must be (u_min, v_min, u_max, v_max): {self.bbox}")
         # Freeze the mapping so a percept cannot be edited after the fact.
-        object.__setattr__(self, "attributes", MappingProxyType(dict(self.attributes)))
+        object.__setattr__(self, "attributes", Attributes(self.attributes))
 
 
 def diagonal_cov(

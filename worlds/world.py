@@ -139,7 +139,11 @@ class BulletWorld:
         self.stations: dict[str, Pose2D] = {}
         self._objects: dict[str, _Object] = {}
         self._client: int | None = connect(gui)
-        self.reset(seed)
+        try:
+            self.reset(seed)
+        except BaseException:
+            self.close()  # do not leak the client when the first reset fails
+            raise
 
     @classmethod
     def default_robot(cls) -> RobotConfig:
@@ -218,8 +222,12 @@ class BulletWorld:
         Raises:
             ValueError: If ``seed`` is negative.
         """
-        if seed < 0:
-            raise ValueError(f"seed must be >= 0, got {seed}")
+        if (
+            isinstance(seed, bool)
+            or not isinstance(seed, (int, np.integer))
+            or seed < 0
+        ):
+            raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
         client = self.client
         p.resetSimulation(physicsClientId=client)
         self.seed = seed

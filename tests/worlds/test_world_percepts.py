@@ -1,4 +1,6 @@
+import copy
 import dataclasses
+import pickle
 
 import numpy as np
 import pytest
@@ -26,12 +28,15 @@ def coffee():
         yield world
 
 
-def test_a_valid_percept_is_frozen() -> None:
+def test_a_valid_percept_is_frozen_hashable_and_picklable() -> None:
     percept = Percept(**GOOD)
     with pytest.raises(dataclasses.FrozenInstanceError):
         percept.sensor = "nose"  # type: ignore[misc]
     with pytest.raises(TypeError):
         percept.attributes["hue"] = 0.0  # type: ignore[index]
+    assert pickle.loads(pickle.dumps(percept)) == percept
+    assert copy.deepcopy(percept) == percept
+    assert len({percept, Percept(**GOOD)}) == 1
 
 
 @pytest.mark.parametrize(
@@ -44,6 +49,7 @@ def test_a_valid_percept_is_frozen() -> None:
         ({"position": (0.0, float("nan"), 0.0)}, "position"),
         ({"position": (0.0, 0.0)}, "position"),
         ({"attributes": {"hue": float("inf")}}, "hue"),
+        ({"attributes": {"hue": "green"}}, "hue"),
         (
             {"position_cov": ((1.0, 2.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))},
             "symmetric",

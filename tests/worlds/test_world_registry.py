@@ -31,3 +31,13 @@ def test_context_manager_closes() -> None:
         assert world.sense(worlds.CameraRequest("thing"))
     with pytest.raises(RuntimeError, match="closed"):
         world.pose_belief()
+
+
+@pytest.mark.parametrize("seed", [-1, "one"])
+def test_a_bad_seed_is_rejected_before_anything_starts(seed) -> None:
+    import pybullet as p
+
+    before = sum(p.isConnected(physicsClientId=c) for c in range(16))
+    with pytest.raises(ValueError, match="seed must be an integer >= 0"):
+        make_world("coffee", seed=seed)
+    assert sum(p.isConnected(physicsClientId=c) for c in range(16)) == before
