@@ -18,7 +18,6 @@ import pybullet as p
 
 from worlds.geometry import (
     Pose2D,
-    convex_hull_area,
     focal_px,
     linear_depth,
     project,
@@ -26,7 +25,7 @@ from worlds.geometry import (
 )
 from worlds.noise import NOISE, NoiseModel, perturb_attributes, perturb_position
 from worlds.percepts import Percept, diagonal_cov
-from worlds.scene import ObjectSpec, silhouette_points
+from worlds.scene import ObjectSpec, surface_triangles
 
 
 @dataclass(frozen=True, slots=True)
@@ -236,24 +235,66 @@ def shape_class(width: float, height: float) -> str:
     return "compact"
 
 
-def visible_fraction(
-    pixels: float, target: Target, frame: Frame, config: CameraConfig
-) -> float:
-    """Return the share of the object's full silhouette that shows in the image.
+def visible_fraction(pixels: float, area: float, config: CameraConfig) -> float:
+    """Return the share of the silhouette that shows: visible pixels over its area.
 
-    The unoccluded silhouette is the convex hull of the projected outline
-    points; parts hidden by other bodies or outside the image both count as
-    not visible.
+    Parts hidden by other bodies or outside the image both count as not
+    visible; with an unbounded silhouette the image size is the reference.
+
+    >>> visible_fraction(50.0, 100.0, CameraConfig())
+    0.5
     """
-    pts = silhouette_points(target.spec, target.position, target.yaw)
+    reference = config.width * config.height if math.isinf(area) else max(area, 1.0)
+    return float(min(1.0, pixels / reference))
+
+
+def silhouette_areas(
+    targets: Sequence[Target], frame: Frame, config: CameraConfig
+) -> np.ndarray:
+    """Return each object's unoccluded silhouette area in pixels (all at once).
+
+    The projected faces of a closed convex surface cover its silhouette exactly
+    twice (once by the faces toward the camera, once by those away), so the
+    area is half the sum of the projected triangle areas. An object reaching
+    behind the camera gets ``inf`` (its silhouette is unbounded).
+
+    Args:
+        targets: The objects.
+        frame: The camera pose.
+        config: The camera's optics.
+
+    Returns:
+        Areas (len(targets),) in square pixels.
+    """
+    tris = [surface_triangles(t.spec) for t in targets]
+    owner = np.repeat(np.arange(len(targets)), [len(t) for t in tris])
+    local = np.concatenate(tris)  # (T, 3, 3)
+    yaw = np.array([t.yaw for t in targets])[owner]
+    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+    world = np.empty_like(local)
+    world[..., 0] = c * local[..., 0] - s * local[..., 1]  # R(yaw) p
+    world[..., 1] = s * local[..., 0] + c * local[..., 1]
+    world[..., 2] = local[..., 2]
+    world += np.stack([t.position for t in targets])[owner][:, None, :]  # + t
     uv, z = project(
-        pts, frame.eye, frame.basis, config.fov_deg, config.width, config.height
+        world.reshape(-1, 3),
+        frame.eye,
+        frame.basis,
+        config.fov_deg,
+        config.width,
+        config.height,
     )
-    if np.any(z <= config.near):
-        # Part of the outline is behind the camera: the hull is unbounded.
-        return float(min(1.0, pixels / (config.width * config.height)))
-    area = convex_hull_area(uv)
-    return float(min(1.0, pixels / max(area, 1.0)))
+    uv = uv.reshape(-1, 3, 2)
+    e1, e2 = uv[:, 1] - uv[:, 0], uv[:, 2] - uv[:, 0]
+    tri_area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])  # ½|e1 × e2|
+    area = 0.5 * np.bincount(owner, tri_area, minlength=len(targets))  # A = ½ Σ|Aᵢ|
+    behind = (
+        np.bincount(
+            owner, (z.reshape(-1, 3) <= config.near).any(axis=1), minlength=len(targets)
+        )
+        > 0
+    )
+    return np.where(behind, np.inf, area)
 
 
 def detect(
@@ -304,6 +345,7 @@ def detect(
     yaw_robot = np.degrees(yaw_world - robot.yaw) % 180.0
     centroids = robot.to_frame(stats["centroid"])
     distances = np.linalg.norm(centroids - eye_robot, axis=1)
+    areas = silhouette_areas(targets, frame, config)
     found: list[tuple[Target, dict[str, float], np.ndarray, tuple, NoiseModel]] = []
     for i, target in enumerate(targets):
         n = float(stats["pixels"][i])
@@ -319,7 +361,7 @@ def detect(
             "height": height,
             "size": max(width, height),
             "yaw": float(yaw_robot[i]),
-            "visible_fraction": visible_fraction(n, target, frame, config),
+            "visible_fraction": visible_fraction(n, float(areas[i]), config),
             "distance": float(distances[i]),
         }
         if target.spec.readable_front and _label_readable(

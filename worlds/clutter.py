@@ -38,12 +38,12 @@ class ClutterWorld(BulletWorld):
 
     def _build(self, rng: np.random.Generator) -> Pose2D:
         cols = math.ceil(math.sqrt(self.n * 1.5))
-        # A floor just larger than the patch: TinyRenderer's cost is per covered pixel.
-        self._surfaces = [
-            self._add_static(
-                (1.4, 1.6, 0.01), (2.4, 0.0, -0.01), (0.55, 0.55, 0.5, 1.0)
-            )
-        ]
+        rows = math.ceil(self.n / cols)
+        # A floor patch just larger than the objects' grid (a 0.15 m margin):
+        # TinyRenderer's cost grows with the pixels it covers.
+        half = (rows * 0.35 / 2.0 + 0.15, cols * 0.3 / 2.0 + 0.15, 0.01)
+        centre = (1.6 + (rows - 1) * 0.35 / 2.0, 0.0, -0.01)
+        self._surfaces = [self._add_static(half, centre, (0.55, 0.55, 0.5, 1.0))]
         for i in range(self.n):
             row, col = divmod(i, cols)
             x = 1.6 + 0.35 * row + rng.uniform(-0.04, 0.04)

@@ -6,7 +6,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
 
 def _finite(name: str, *values: float) -> None:
@@ -179,15 +178,3 @@ def project(
     u = (1.0 + (rel @ basis[1]) / (safe * th)) * width / 2.0  # u = W/2 (1 + x/(z tan))
     v = (1.0 - (rel @ basis[2]) / (safe * tv)) * height / 2.0  # rows grow downward
     return np.stack([u, v], axis=1), z
-
-
-def convex_hull_area(points: np.ndarray) -> float:
-    """Return the area of the convex hull of 2D points (0 when degenerate).
-
-    >>> convex_hull_area(np.array([[0, 0], [2, 0], [2, 1], [0, 1], [1, 0.5]]))
-    2.0
-    """
-    try:
-        return float(ConvexHull(np.asarray(points, dtype=float)).volume)  # 2D volume
-    except (QhullError, ValueError):
-        return 0.0

@@ -167,37 +167,39 @@ def place_label(
     )
 
 
-def silhouette_points(spec: ObjectSpec, position: np.ndarray, yaw: float) -> np.ndarray:
-    """Return world points whose convex hull is the object's outline from any view.
+def surface_triangles(spec: ObjectSpec) -> np.ndarray:
+    """Return the object's closed surface as triangles in its own frame (T×3×3).
 
-    Args:
-        spec: The object.
-        position: Its centre (3,).
-        yaw: Its heading (rad).
-
-    Returns:
-        Corners of a box (8×3), or points on a cylinder's two rims (32×3).
+    A cylinder is a 16-sided prism whose cross-section has the circle's area.
 
     >>> s = ObjectSpec("x", "box", "box", (1.0, 1.0, 1.0), (0, 0, 0, 1))
-    >>> silhouette_points(s, np.zeros(3), 0.0).shape
-    (8, 3)
+    >>> surface_triangles(s).shape
+    (12, 3, 3)
     """
-    local = _outline(spec.shape, spec.half_extents)
-    c, s = math.cos(yaw), math.sin(yaw)
-    rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return local @ rotation.T + position  # p_world = R(yaw) p + t
+    return _triangles(spec.shape, spec.half_extents)
 
 
 @functools.lru_cache(maxsize=256)
-def _outline(
+def _triangles(
     shape: str, half_extents: tuple[float, float, float], rim: int = 16
 ) -> np.ndarray:
     hx, hy, hz = half_extents
     if shape == "box":
-        signs = np.array([(x, y, z) for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
-        return signs * np.array(half_extents)
-    t = np.linspace(0.0, 2.0 * math.pi, rim, endpoint=False)
-    # A rim polygon with the circle's area: R = r √(2π / (n sin(2π/n))).
-    radius = hx * math.sqrt(2.0 * math.pi / (rim * math.sin(2.0 * math.pi / rim)))
-    ring = np.stack([radius * np.cos(t), radius * np.sin(t)], axis=1)
-    return np.concatenate([np.column_stack([ring, np.full(rim, z)]) for z in (-hz, hz)])
+        ring = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+    else:
+        t = np.linspace(0.0, 2.0 * math.pi, rim, endpoint=False)
+        # A polygon with the circle's area: R = r √(2π / (n sin(2π/n))).
+        radius = hx * math.sqrt(2.0 * math.pi / (rim * math.sin(2.0 * math.pi / rim)))
+        ring = np.stack([radius * np.cos(t), radius * np.sin(t)], axis=1)
+    k = len(ring)
+    bottom = np.column_stack([ring, np.full(k, -hz)])
+    top = np.column_stack([ring, np.full(k, hz)])
+    tris = []
+    for i in range(k):
+        j = (i + 1) % k
+        tris += [(bottom[i], bottom[j], top[j]), (bottom[i], top[j], top[i])]
+    for cap in (bottom, top):
+        tris += [(cap[0], cap[i], cap[i + 1]) for i in range(1, k - 1)]
+    out = np.array(tris, dtype=float)
+    out.setflags(write=False)
+    return out

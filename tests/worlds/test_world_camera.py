@@ -1,9 +1,13 @@
 import math
 
+import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from worlds import CameraRequest, MoveTo, Pose2D, UserMoveObject
-from worlds.camera import CameraConfig, shape_class
+from worlds.camera import CameraConfig, Frame, Target, shape_class, silhouette_areas
+from worlds.geometry import camera_basis, focal_px
 from worlds.percepts import Technique
 from worlds.scene import ObjectSpec
 from worlds.world import BulletWorld
@@ -116,3 +120,34 @@ def test_invalid_camera_parameters_are_rejected(kwargs: dict) -> None:
 )
 def test_shape_class_follows_the_aspect(w: float, h: float, shape: str) -> None:
     assert shape_class(w, h) == shape
+
+
+@given(
+    st.floats(1.0, 10.0),
+    st.floats(0.02, 0.5),
+    st.floats(0.02, 0.5),
+    st.floats(0.02, 0.5),
+    st.floats(-math.pi, math.pi),
+)
+def test_silhouette_area_of_a_face_on_box_is_its_projected_rectangle(
+    d: float, hx: float, hy: float, hz: float, yaw: float
+) -> None:
+    # Orthographic limit: seen from far along its own axis, a box shows one face.
+    spec = ObjectSpec("x", "x", "box", (hx, hy, hz), (0, 0, 0, 1))
+    basis = camera_basis(yaw, 0.0)
+    eye = -1000.0 * d * basis[0]
+    frame = Frame(np.zeros((1, 1, 3)), np.zeros((1, 1)), np.zeros((1, 1)), eye, basis)
+    config = CameraConfig(fov_deg=0.5, far=1e5)
+    (area,) = silhouette_areas([Target(spec, (0,), np.zeros(3), yaw)], frame, config)
+    f = focal_px(config.fov_deg, config.height)
+    expected = (2 * hy * f / (1000.0 * d)) * (2 * hz * f / (1000.0 * d))
+    assert area == pytest.approx(expected, rel=0.02)
+
+
+def test_silhouette_areas_match_the_rendered_pixels(screen_world) -> None:
+    screen_world.reset(0)
+    frame = screen_world.head_frame()
+    (target,) = screen_world._targets("target")
+    (area,) = silhouette_areas([target], frame, screen_world.camera_config)
+    pixels = np.count_nonzero(frame.seg == target.bodies[0])
+    assert pixels == pytest.approx(area, rel=0.05)

@@ -8,7 +8,6 @@ from hypothesis import strategies as st
 from worlds.geometry import (
     Pose2D,
     camera_basis,
-    convex_hull_area,
     linear_depth,
     project,
     wrap_angle,
@@ -53,16 +52,6 @@ def test_camera_basis_is_orthonormal(yaw: float, pitch: float) -> None:
     b = camera_basis(yaw, pitch)
     assert np.allclose(b @ b.T, np.eye(3), atol=1e-9)
     assert np.allclose(np.cross(b[1], b[0]), b[2], atol=1e-9)
-
-
-@given(st.lists(st.tuples(coord, coord), min_size=3, max_size=20), coord, coord)
-def test_hull_area_is_nonnegative_and_translation_invariant(points, dx, dy) -> None:
-    pts = np.array(points)
-    area = convex_hull_area(pts)
-    assert area >= 0.0
-    assert math.isclose(
-        area, convex_hull_area(pts + [dx, dy]), rel_tol=1e-6, abs_tol=1e-6
-    )
 
 
 @given(st.floats(0.0, 1.0))
