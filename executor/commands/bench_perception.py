@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         cores = os.sched_getaffinity(0)
         os.sched_setaffinity(0, {min(cores)})
     try:
-        hz, in_view = _measure(args)
+        hz, cpu_hz, in_view = _measure(args)
     finally:
         if pinned:
             os.sched_setaffinity(0, cores)
@@ -53,13 +53,17 @@ def run(args: argparse.Namespace) -> int:
         print(
             f"perception: {hz:.1f} Hz with {in_view} objects in view at "
             f"{args.width}x{args.height} on one core ({verdict} the {TARGET_HZ:.0f} Hz "
-            "target)"
+            f"target); {cpu_hz:.1f} Hz by CPU time, {1000.0 / cpu_hz:.1f} ms a cycle"
         )
     return 0
 
 
-def _measure(args: argparse.Namespace) -> tuple[float, int]:
-    """Return (cycles per second, objects detected) on the clutter scene."""
+def _measure(args: argparse.Namespace) -> tuple[float, float, int]:
+    """Return (wall-clock Hz, CPU-time Hz, objects detected) on the clutter scene.
+
+    The CPU-time rate is what the core delivers when it is not shared; the
+    wall-clock rate (the reported figure) also pays for other processes.
+    """
     try:
         camera = CameraConfig(width=args.width, height=args.height)
         world = make_world("clutter", n=args.objects, seed=args.seed, camera=camera)
@@ -68,7 +72,8 @@ def _measure(args: argparse.Namespace) -> tuple[float, int]:
     with world:
         request = CameraRequest("thing")
         in_view = len(world.sense(request))  # also warms up the renderer
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         for _ in range(args.cycles):
             world.sense(request)
-        return args.cycles / (time.perf_counter() - start), in_view
+        wall = time.perf_counter() - start
+        return args.cycles / wall, args.cycles / (time.process_time() - cpu), in_view

@@ -72,3 +72,9 @@ def test_bench_perception_bad_input_is_a_cli_error(overrides: dict) -> None:
     with pytest.raises(CliError) as error:
         bench_perception.run(bench_args(**overrides))
     assert error.value.exit_code == 2
+
+
+def test_bench_perception_prints_a_readable_line(capsys) -> None:
+    assert bench_perception.run(bench_args(objects=2, cycles=2)) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("perception: ") and "2 objects in view at 320x240" in out
