@@ -42,6 +42,8 @@ def check_percept(percept: Percept, forbidden: set[str]) -> None:
     for key in percept.attributes:
         if key in forbidden or set(key.split("_")) & forbidden:
             raise WorldCheckError(f"percept attribute {key!r} names an object")
+    if percept.bbox is not None and min(percept.bbox) < 0:
+        raise WorldCheckError(f"bbox {percept.bbox} leaves the image")
     cov = np.asarray(percept.position_cov)
     if np.linalg.eigvalsh(cov).min() < -1e-12:
         raise WorldCheckError("position covariance is not positive semi-definite")
@@ -105,8 +107,12 @@ def check_world(world: World, seed: int = 0) -> None:
         ids = [p.percept_id for p in runs[0]]
         if len(set(ids)) != len(ids):
             raise _fail(world, "percept ids repeat within an episode")
+        camera = getattr(world, "camera_config", None)
         for percept in runs[0]:
             check_percept(percept, forbidden)
+            if camera is not None and percept.bbox is not None:
+                if percept.bbox[2] >= camera.width or percept.bbox[3] >= camera.height:
+                    raise _fail(world, f"bbox {percept.bbox} leaves the image")
         if sum(world.counters.camera.values()) != len(world.categories):
             raise _fail(world, "camera acquisitions were not counted per request")
         belief = world.pose_belief()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import TracebackType
 from typing import Protocol, runtime_checkable
 
@@ -170,3 +171,20 @@ class World(Protocol):
         tb: TracebackType | None,
     ) -> None:
         """Close the world."""
+
+
+@runtime_checkable
+class Scenario(World, Protocol):
+    """A world that also ships the symbolic side of its scenario (plain data)."""
+
+    def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
+        """Return type -> predicate -> ``{"attribute", "membership", "params"}``."""
+
+    def descriptions(self) -> dict[str, dict[str, object]]:
+        """Return symbol -> ``{"type": str, "predicates": frozenset[str]}``."""
+
+    def expected_positions(self) -> dict[str, tuple[float, float]]:
+        """Return the world model's prior (x, y) per symbol, world frame."""
+
+    def pddl_files(self) -> tuple[Path, Path]:
+        """Return the scenario's domain and problem files."""

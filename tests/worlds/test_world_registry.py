@@ -1,7 +1,10 @@
+import dataclasses
+
 import pytest
 
 import worlds
-from worlds import WORLDS, check_world, make_world
+from worlds import WORLDS, WorldCheckError, check_world, make_world
+from worlds.clutter import ClutterWorld
 
 
 @pytest.mark.parametrize("name", sorted(WORLDS))
@@ -41,3 +44,29 @@ def test_a_bad_seed_is_rejected_before_anything_starts(seed) -> None:
     with pytest.raises(ValueError, match="seed must be an integer >= 0"):
         make_world("coffee", seed=seed)
     assert sum(p.isConnected(physicsClientId=c) for c in range(16)) == before
+
+
+class LeakyWorld(ClutterWorld):
+    """Puts an object's name on its percepts, which the check must catch."""
+
+    def _camera(self, category):
+        return tuple(
+            dataclasses.replace(p, sensor="obj0") for p in super()._camera(category)
+        )
+
+
+class RestlessWorld(ClutterWorld):
+    """Ignores the seed, so two resets differ."""
+
+    def reset(self, seed):
+        super().reset(seed + int(self.__dict__.setdefault("_calls", 0)))
+        self._calls += 1
+
+
+@pytest.mark.parametrize(
+    ("world_class", "message"),
+    [(LeakyWorld, "sensor holds 'obj0'"), (RestlessWorld, "different percepts")],
+)
+def test_the_check_catches_a_broken_world(world_class, message: str) -> None:
+    with pytest.raises(WorldCheckError, match=message):
+        check_world(world_class(n=2, seed=0), seed=0)

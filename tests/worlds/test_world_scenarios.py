@@ -12,6 +12,7 @@ from worlds import (
     OperateHolder,
     Place,
     Pose2D,
+    Scenario,
     UserMoveRobot,
     Wait,
     make_world,
@@ -173,6 +174,7 @@ def test_the_helicopter_cannot_grasp() -> None:
 @pytest.mark.parametrize("name", ["suitcase", "coffee", "library", "traffic"])
 def test_scenarios_expose_their_grounding_and_descriptions(name: str) -> None:
     with make_world(name, seed=0) as world:
+        assert isinstance(world, Scenario)
         table, described = world.grounding(), world.descriptions()
         names = set(world.object_names())
     assert set(described) <= names
