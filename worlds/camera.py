@@ -43,6 +43,9 @@ class CameraConfig:
         label_range: Labels are readable up to this distance (m).
         label_facing_deg: ...and when the label's face is turned at most this
             far from the camera.
+        monocular: No depth: place each pixel where its ray meets the ground
+            (z = 0), as a single downward camera must (WITAS); things above
+            the ground are then placed, and sized, as if on it.
 
     Raises:
         ValueError: On non-positive sizes, ``near >= far``, or a probability
@@ -58,6 +61,7 @@ class CameraConfig:
     min_pixels: int = 12
     label_range: float = 1.5
     label_facing_deg: float = 50.0
+    monocular: bool = False
 
     def __post_init__(self) -> None:
         if self.width < 8 or self.height < 8:
@@ -178,9 +182,15 @@ def region_stats(
     v_px, u_px = np.divmod(sel, w)
     xn = (2.0 * (u_px + 0.5) / w - 1.0) * th
     yn = (1.0 - 2.0 * (v_px + 0.5) / h) * tv
-    z = frame.depth.ravel()[sel]
     f, r, up = frame.basis
-    pts = frame.eye + z[:, None] * (f + xn[:, None] * r + yn[:, None] * up)
+    rays = f + xn[:, None] * r + yn[:, None] * up  # unit forward component
+    if config.monocular:
+        # Flat-ground assumption: eye_z + t ray_z = 0, t is also the axial depth.
+        down = np.minimum(rays[:, 2], -1e-9)
+        z = -frame.eye[2] / down
+    else:
+        z = frame.depth.ravel()[sel]
+    pts = frame.eye + z[:, None] * rays
     centroid = (
         np.stack(
             [np.bincount(idx, pts[:, k], minlength=count) for k in range(3)], axis=1

@@ -146,14 +146,15 @@ def test_car1_vanishes_under_the_bridge_as_car2_appears_on_it() -> None:
         world.apply(MoveTo(Pose2D(0.0, 0.0, 0.0)))  # hover over the bridge
         world.apply(Wait(world.meet_time - world.time))
         (percept,) = world.sense(CameraRequest("car"))
-        # Car 2 is where car 1 would have been, but up on the deck.
+        # Car 2 shows where car 1 would have been: the monocular camera cannot
+        # tell that it is up on the deck.
         car1_expected = world.car_state("car1", world.time)[0]
         helicopter = world.true_pose()
         rel = helicopter.inverse().compose(Pose2D(*car1_expected[:2], 0.0))
         assert (
             math.hypot(percept.position[0] - rel.x, percept.position[1] - rel.y) < 1.5
         )
-        assert percept.position[2] > 4.0
+        assert abs(percept.position[2]) < 0.5
         world.apply(Wait(2.5))
         assert len(world.sense(CameraRequest("car"))) == 2
 

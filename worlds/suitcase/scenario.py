@@ -13,24 +13,28 @@ from worlds.world import BulletWorld, RobotConfig
 
 #: Predicate grounding per object type: predicate -> measured attribute, membership
 #: kind and its parameters. Trapezoids are (a, b, c, d): 0 below a, 1 on [b, c], 0
-#: above d. Hue in degrees, value in [0, 1], sizes in metres (the region's larger
-#: metric extent), ``label`` is the close-range reader's flag.
+#: above d. A ``period`` (hue: 360°) means the attribute is an angle: evaluate the
+#: trapezoid at the value shifted by whole periods and take the best. Hue in
+#: degrees, value in [0, 1], sizes in metres (the region's larger metric extent;
+#: an oblique small suitcase measures up to ~0.56 m, the large one from ~0.75 m),
+#: ``label`` is the close-range reader's flag (1 = white label seen).
 GROUNDING: dict[str, dict[str, dict[str, object]]] = {
     "suitcase": {
         "large": {
             "attribute": "size",
             "membership": "trapezoid",
-            "params": (0.55, 0.65, 3.0, 3.0),
+            "params": (0.6, 0.72, 3.0, 3.0),
         },
         "small": {
             "attribute": "size",
             "membership": "trapezoid",
-            "params": (0.0, 0.0, 0.5, 0.6),
+            "params": (0.0, 0.0, 0.58, 0.7),
         },
         "green": {
             "attribute": "hue",
             "membership": "trapezoid",
             "params": (80.0, 100.0, 150.0, 170.0),
+            "period": 360.0,
         },
         "black": {
             "attribute": "value",

@@ -41,7 +41,8 @@ GROUNDING: dict[str, dict[str, dict[str, object]]] = {
         "red": {
             "attribute": "hue",
             "membership": "trapezoid",
-            "params": (-1.0, 0.0, 15.0, 30.0),
+            "params": (-30.0, -15.0, 15.0, 30.0),
+            "period": 360.0,  # red straddles 0°: 358° is as red as 2°
         },
         "small": {
             "attribute": "size",
@@ -53,9 +54,12 @@ GROUNDING: dict[str, dict[str, dict[str, object]]] = {
 
 #: The world model: two cars that look the same; car1 is the one being followed.
 DESCRIPTIONS: dict[str, dict[str, object]] = {
-    "car1": {"type": "car", "predicates": frozenset({"red", "small", "on-lower"})},
-    "car2": {"type": "car", "predicates": frozenset({"red", "small", "on-upper"})},
+    "car1": {"type": "car", "predicates": frozenset({"red", "small"})},
+    "car2": {"type": "car", "predicates": frozenset({"red", "small"})},
 }
+
+#: Symbolic knowledge of which road each car drives on (not perceivable).
+ROADS: dict[str, str] = {"car1": "lower", "car2": "upper"}
 
 DECK_HEIGHT = 5.0
 _CAR = (2.2, 0.9, 0.7)
@@ -100,8 +104,12 @@ class TrafficWorld(BulletWorld):
 
     @classmethod
     def default_camera(cls) -> CameraConfig:
-        """Return a camera that sees the ground from 40 m."""
-        return CameraConfig(near=1.0, far=100.0, min_pixels=20)
+        """Return a monocular camera that sees the ground from 40 m.
+
+        Without depth, car 2 on the deck is placed on the ground under it: at
+        the bridge it shows where car 1 would have been (seed 001, Fig. 10).
+        """
+        return CameraConfig(near=1.0, far=100.0, min_pixels=20, monocular=True)
 
     def _build(self, rng: np.random.Generator) -> Pose2D:
         grass = (0.3, 0.5, 0.25, 1.0)
