@@ -46,6 +46,9 @@ class CameraConfig:
         monocular: No depth: place each pixel where its ray meets the ground
             (z = 0), as a single downward camera must (WITAS); things above
             the ground are then placed, and sized, as if on it.
+        top_surface: If set, positions come from each region's top face only
+            (points within this many metres of its highest point), as the
+            eye-in-hand camera's disparity-based fine approach does.
 
     Raises:
         ValueError: On non-positive sizes, ``near >= far``, or a probability
@@ -62,6 +65,7 @@ class CameraConfig:
     label_range: float = 1.5
     label_facing_deg: float = 50.0
     monocular: bool = False
+    top_surface: float | None = None
 
     def __post_init__(self) -> None:
         if self.width < 8 or self.height < 8:
@@ -78,6 +82,8 @@ class CameraConfig:
             )
         if self.min_pixels < 1:
             raise ValueError(f"min_pixels must be >= 1, got {self.min_pixels}")
+        if self.top_surface is not None and not 0.0 < self.top_surface < math.inf:
+            raise ValueError(f"top_surface must be > 0 m, got {self.top_surface}")
         if self.label_range < 0.0 or not 0.0 <= self.label_facing_deg <= 90.0:
             raise ValueError("label_range must be >= 0 and label_facing_deg in [0, 90]")
 
@@ -191,21 +197,35 @@ def region_stats(
     else:
         z = frame.depth.ravel()[sel]
     pts = frame.eye + z[:, None] * rays
+    if config.top_surface is not None:
+        # Keep each region's top face only (within the tolerance of its highest
+        # point): seen from above, its centroid is the axis of an upright object.
+        top = np.full(count, -np.inf)
+        np.maximum.at(top, idx, pts[:, 2])
+        keep = pts[:, 2] >= top[idx] - config.top_surface
+        c_idx, c_pts = idx[keep], pts[keep]
+    else:
+        c_idx, c_pts = idx, pts
+    c_safe = np.maximum(np.bincount(c_idx, minlength=count), 1.0)
     centroid = (
         np.stack(
-            [np.bincount(idx, pts[:, k], minlength=count) for k in range(3)], axis=1
-        )
-        / safe[:, None]
-    )  # c = Σ P / n
-    dx = pts[:, 0] - centroid[idx, 0]
-    dy = pts[:, 1] - centroid[idx, 1]
-    moments = (
-        np.stack(
-            [np.bincount(idx, a, minlength=count) for a in (dx * dx, dy * dy, dx * dy)],
+            [np.bincount(c_idx, c_pts[:, k], minlength=count) for k in range(3)],
             axis=1,
         )
-        / safe[:, None]
-    )  # second central moments of the visible surface in x, y
+        / c_safe[:, None]
+    )  # c = Σ P / n
+    dx = c_pts[:, 0] - centroid[c_idx, 0]
+    dy = c_pts[:, 1] - centroid[c_idx, 1]
+    moments = (
+        np.stack(
+            [
+                np.bincount(c_idx, a, minlength=count)
+                for a in (dx * dx, dy * dy, dx * dy)
+            ],
+            axis=1,
+        )
+        / c_safe[:, None]
+    )  # second central moments of the measured surface in x, y
     mean_depth = np.bincount(idx, z, minlength=count) / safe
     # A region's rows and columns, via presence counts per (region, column).
     cols = np.bincount(idx * w + u_px, minlength=count * w).reshape(count, w) > 0

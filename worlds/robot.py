@@ -90,7 +90,7 @@ class ArmConfig:
 
     tolerance: float = 0.01
     reach: float = 1.0
-    hand_height: float = 0.25
+    hand_height: float = 0.4
 
     def __post_init__(self) -> None:
         for value in (self.tolerance, self.reach, self.hand_height):

@@ -96,7 +96,13 @@ class RobotConfig:
 
 #: The eye-in-hand camera: small image, short range, looking straight down.
 HAND_CAMERA = CameraConfig(
-    width=96, height=72, fov_deg=60.0, near=0.02, far=3.0, min_pixels=8
+    top_surface=0.01,
+    width=96,
+    height=72,
+    fov_deg=60.0,
+    near=0.02,
+    far=3.0,
+    min_pixels=8,
 )
 
 

@@ -151,3 +151,9 @@ def test_silhouette_areas_match_the_rendered_pixels(screen_world) -> None:
     (area,) = silhouette_areas([target], frame, screen_world.camera_config)
     pixels = np.count_nonzero(frame.seg == target.bodies[0])
     assert pixels == pytest.approx(area, rel=0.05)
+
+
+@pytest.mark.parametrize("bad", [0.0, -0.01, float("inf")])
+def test_top_surface_tolerance_must_be_positive(bad: float) -> None:
+    with pytest.raises(ValueError, match="top_surface"):
+        CameraConfig(top_surface=bad)

@@ -4,6 +4,8 @@ import pickle
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from worlds import CameraRequest, NoseRequest, Percept, Technique, make_world
 from worlds.percepts import diagonal_cov
@@ -112,3 +114,12 @@ def test_covariance_reports_the_technique_variance(coffee) -> None:
     (table,) = coffee.sense(CameraRequest("table"))
     assert table.technique is Technique.COLOUR_SEGMENTATION
     assert np.allclose(np.diag(table.position_cov), (0.001, 0.0008, 0.001))
+
+
+@given(st.tuples(*[st.floats(0.0, 10.0)] * 3), st.integers(0, 10**9))
+def test_diagonal_covariances_are_valid_percept_covariances(variances, pid) -> None:
+    percept = Percept(
+        **{**GOOD, "percept_id": pid, "position_cov": diagonal_cov(variances)}
+    )
+    cov = np.asarray(percept.position_cov)
+    assert np.allclose(cov, cov.T) and np.linalg.eigvalsh(cov).min() >= 0.0

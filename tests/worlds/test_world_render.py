@@ -6,6 +6,7 @@ import matplotlib.image as mpimg
 import numpy as np
 import pytest
 
+import worlds
 from executor.commands import bench_perception
 from executor.errors import CliError
 from worlds import make_world, render
@@ -78,3 +79,14 @@ def test_bench_perception_prints_a_readable_line(capsys) -> None:
     assert bench_perception.run(bench_args(objects=2, cycles=2)) == 0
     out = capsys.readouterr().out
     assert out.startswith("perception: ") and "2 objects in view at 320x240" in out
+
+
+def test_make_world_with_gui_but_no_display_runs_headless(monkeypatch) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    if has_display():
+        pytest.skip("this platform always has a display")
+    with pytest.warns(RuntimeWarning, match="headless"):
+        world = make_world("clutter", n=1, seed=0, gui=True)
+    with world:
+        assert world.sense(worlds.CameraRequest("thing"))
