@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from worlds.camera import CameraConfig
 from worlds.geometry import Pose2D, wrap_angle
 
 
@@ -125,3 +126,71 @@ def grasp_reaches(
     """
     horizontal = math.hypot(gripper[0] - centre[0], gripper[1] - centre[1])
     return bool(horizontal <= tolerance and abs(gripper[2] - centre[2]) <= half_height)
+
+
+@dataclass(frozen=True, slots=True)
+class RobotConfig:
+    """The robot's sensors and actuators.
+
+    Attributes:
+        camera_height: Head camera height above the floor (m).
+        camera_forward: Head camera offset ahead of the base centre (m).
+        camera_pitch_deg: Head camera elevation (negative looks down).
+        motion: Odometry error of the base.
+        arm: The manipulator, or ``None`` (the helicopter has none).
+        nose_offset: Electronic nose position in the robot frame, or ``None``.
+        nose_range: The nose smells objects within this distance (m).
+        nose_sd: Standard deviation of each odour channel.
+        user_move_sd: Deviation of the true pose after the user moves the robot
+            to a station (m, rad).
+        speed: Base speed (m/s), which sets how much time a move takes.
+        body: Whether the base is drawn (it shows in overview renders).
+
+    Raises:
+        ValueError: On negative noise, non-positive ranges or non-finite values.
+    """
+
+    camera_height: float = 1.2
+    camera_forward: float = 0.1
+    camera_pitch_deg: float = -25.0
+    motion: MotionNoise = field(default_factory=MotionNoise)
+    arm: ArmConfig | None = field(default_factory=ArmConfig)
+    nose_offset: tuple[float, float, float] | None = (0.45, 0.0, 0.8)
+    nose_range: float = 0.3
+    nose_sd: float = 0.02
+    user_move_sd: tuple[float, float] = (0.03, 0.03)
+    speed: float = 0.5
+    body: bool = True
+
+    def __post_init__(self) -> None:
+        values = (
+            self.camera_height,
+            self.camera_forward,
+            self.camera_pitch_deg,
+            self.nose_range,
+            self.nose_sd,
+            *self.user_move_sd,
+            self.speed,
+        )
+        if not all(map(math.isfinite, values)):
+            raise ValueError(f"robot parameters must be finite: {values}")
+        if not -90.0 <= self.camera_pitch_deg <= 90.0:
+            raise ValueError(
+                f"camera_pitch_deg must be in [-90, 90]: {self.camera_pitch_deg}"
+            )
+        if self.nose_range <= 0.0 or self.speed <= 0.0:
+            raise ValueError("nose_range and speed must be > 0")
+        if self.nose_sd < 0.0 or min(self.user_move_sd) < 0.0:
+            raise ValueError("noise deviations must be >= 0")
+
+
+#: The eye-in-hand camera: small image, short range, looking straight down.
+HAND_CAMERA = CameraConfig(
+    top_surface=0.01,
+    width=96,
+    height=72,
+    fov_deg=60.0,
+    near=0.02,
+    far=3.0,
+    min_pixels=8,
+)

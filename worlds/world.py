@@ -5,7 +5,7 @@ from __future__ import annotations
 import inspect
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -33,77 +33,10 @@ from worlds.contract import (
 )
 from worlds.geometry import Pose2D, camera_basis
 from worlds.noise import HAND_CAMERA_NOISE
+from worlds.nose import odour_reading
 from worlds.percepts import Percept, Technique, diagonal_cov
-from worlds.robot import ArmConfig, MotionNoise, grasp_reaches, move
+from worlds.robot import HAND_CAMERA, RobotConfig, grasp_reaches, move
 from worlds.scene import ObjectSpec, place_label, spawn
-
-
-@dataclass(frozen=True, slots=True)
-class RobotConfig:
-    """The robot's sensors and actuators.
-
-    Attributes:
-        camera_height: Head camera height above the floor (m).
-        camera_forward: Head camera offset ahead of the base centre (m).
-        camera_pitch_deg: Head camera elevation (negative looks down).
-        motion: Odometry error of the base.
-        arm: The manipulator, or ``None`` (the helicopter has none).
-        nose_offset: Electronic nose position in the robot frame, or ``None``.
-        nose_range: The nose smells objects within this distance (m).
-        nose_sd: Standard deviation of each odour channel.
-        user_move_sd: Deviation of the true pose after the user moves the robot
-            to a station (m, rad).
-        speed: Base speed (m/s), which sets how much time a move takes.
-        body: Whether the base is drawn (it shows in overview renders).
-
-    Raises:
-        ValueError: On negative noise, non-positive ranges or non-finite values.
-    """
-
-    camera_height: float = 1.2
-    camera_forward: float = 0.1
-    camera_pitch_deg: float = -25.0
-    motion: MotionNoise = field(default_factory=MotionNoise)
-    arm: ArmConfig | None = field(default_factory=ArmConfig)
-    nose_offset: tuple[float, float, float] | None = (0.45, 0.0, 0.8)
-    nose_range: float = 0.3
-    nose_sd: float = 0.02
-    user_move_sd: tuple[float, float] = (0.03, 0.03)
-    speed: float = 0.5
-    body: bool = True
-
-    def __post_init__(self) -> None:
-        values = (
-            self.camera_height,
-            self.camera_forward,
-            self.camera_pitch_deg,
-            self.nose_range,
-            self.nose_sd,
-            *self.user_move_sd,
-            self.speed,
-        )
-        if not all(map(math.isfinite, values)):
-            raise ValueError(f"robot parameters must be finite: {values}")
-        if not -90.0 <= self.camera_pitch_deg <= 90.0:
-            raise ValueError(
-                f"camera_pitch_deg must be in [-90, 90]: {self.camera_pitch_deg}"
-            )
-        if self.nose_range <= 0.0 or self.speed <= 0.0:
-            raise ValueError("nose_range and speed must be > 0")
-        if self.nose_sd < 0.0 or min(self.user_move_sd) < 0.0:
-            raise ValueError("noise deviations must be >= 0")
-
-
-#: The eye-in-hand camera: small image, short range, looking straight down.
-HAND_CAMERA = CameraConfig(
-    top_surface=0.01,
-    width=96,
-    height=72,
-    fov_deg=60.0,
-    near=0.02,
-    far=3.0,
-    min_pixels=8,
-)
 
 
 @dataclass(slots=True)
@@ -574,17 +507,12 @@ class BulletWorld:
             raise ValueError(f"the robot in {self.name} has no electronic nose")
         self.counters.nose += 1
         nose = self._truth.from_frame(np.array([rc.nose_offset], dtype=float))[0]
-        sources = [o for o in self._objects.values() if o.spec.odour is not None]
-        channels = max((len(o.spec.odour or ()) for o in sources), default=4)
-        reading = np.zeros(channels)
-        for obj in sources:
-            d = float(np.linalg.norm(obj.position - nose))
-            if d < rc.nose_range:
-                # Concentration falls off linearly to zero at the nose's range.
-                reading += np.asarray(obj.spec.odour) * (1.0 - d / rc.nose_range)
-        reading = np.clip(
-            reading + self._rng.normal(0.0, rc.nose_sd, channels), 0.0, None
-        )
+        sources = [
+            (o.position, o.spec.odour)
+            for o in self._objects.values()
+            if o.spec.odour is not None
+        ]
+        reading = odour_reading(nose, sources, rc.nose_range, rc.nose_sd, self._rng)
         ball_var = rc.nose_range**2 / 5.0  # per-axis variance of a uniform ball
         percept = Percept(
             percept_id=self._next_id,

@@ -15,8 +15,7 @@ from worlds import (
     UserMoveObject,
     make_world,
 )
-from worlds.robot import ArmConfig, MotionNoise, grasp_reaches, move
-from worlds.world import RobotConfig
+from worlds.robot import ArmConfig, MotionNoise, RobotConfig, grasp_reaches, move
 
 
 @pytest.fixture()

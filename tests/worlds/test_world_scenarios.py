@@ -2,6 +2,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from worlds import (
     CameraRequest,
@@ -21,6 +23,7 @@ from worlds.coffee import DESCRIPTIONS as COFFEE
 from worlds.coffee import GROUNDING as COFFEE_G
 from worlds.coffee import ODOURS
 from worlds.library import CART_NOISE, HOLDER_NOISE, descriptions, grounding
+from worlds.nose import odour_reading
 from worlds.traffic import ROAD_GRAPH
 
 
@@ -191,3 +194,30 @@ def test_missing_pddl_is_named(tmp_path) -> None:
     with make_world("clutter", n=1, seed=0) as world:
         with pytest.raises(FileNotFoundError, match="clutter.*domain.pddl"):
             world.pddl_files()
+
+
+@given(
+    st.floats(0.0, 0.6),
+    st.lists(st.floats(0.0, 2.0), min_size=4, max_size=4),
+    st.integers(0, 1000),
+)
+def test_the_nose_smells_only_within_its_reach(d: float, vector, seed: int) -> None:
+    source = [(np.array([d, 0.0, 0.0]), tuple(vector))]
+    reading = odour_reading(np.zeros(3), source, 0.3, 0.0, np.random.default_rng(seed))
+    if d >= 0.3:
+        assert not reading.any()
+    else:
+        assert np.allclose(reading, np.array(vector) * (1.0 - d / 0.3))
+
+
+@pytest.mark.parametrize(
+    ("reach", "sd", "sources", "message"),
+    [
+        (0.0, 0.1, [], "reach"),
+        (0.3, -0.1, [], "noise"),
+        (0.3, 0.1, [(np.zeros(3), (1.0,)), (np.zeros(3), (1.0, 2.0))], "differ"),
+    ],
+)
+def test_bad_nose_parameters_are_rejected(reach, sd, sources, message) -> None:
+    with pytest.raises(ValueError, match=message):
+        odour_reading(np.zeros(3), sources, reach, sd, np.random.default_rng(0))

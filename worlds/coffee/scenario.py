@@ -6,8 +6,9 @@ import numpy as np
 
 from worlds.geometry import Pose2D
 from worlds.percepts import Technique
+from worlds.robot import RobotConfig
 from worlds.scene import ObjectSpec
-from worlds.world import BulletWorld, RobotConfig
+from worlds.world import BulletWorld
 
 #: Odour signatures over the nose's four channels (sensor units, before noise).
 ODOURS: dict[str, tuple[float, float, float, float]] = {

@@ -12,9 +12,9 @@ from worlds.contract import CommandResult, OperateHolder
 from worlds.geometry import Pose2D
 from worlds.noise import NoiseModel
 from worlds.percepts import Technique
-from worlds.robot import ArmConfig
+from worlds.robot import ArmConfig, RobotConfig
 from worlds.scene import ObjectSpec
-from worlds.world import BulletWorld, RobotConfig
+from worlds.world import BulletWorld
 
 #: Seed 000, Sec. III: σ² of the book cart O1 (marker) and the book holder O2, as
 #: [x (m²), y (m²), rotation (deg²)]; z takes the larger planar variance.

@@ -8,8 +8,9 @@ import numpy as np
 
 from worlds.geometry import Pose2D
 from worlds.percepts import Technique
+from worlds.robot import RobotConfig
 from worlds.scene import ObjectSpec
-from worlds.world import BulletWorld, RobotConfig
+from worlds.world import BulletWorld
 
 #: Predicate grounding per object type: predicate -> measured attribute, membership
 #: kind and its parameters. Trapezoids are (a, b, c, d): 0 below a, 1 on [b, c], 0

@@ -9,9 +9,9 @@ import numpy as np
 from worlds.camera import CameraConfig
 from worlds.geometry import Pose2D
 from worlds.percepts import Technique
-from worlds.robot import MotionNoise
+from worlds.robot import MotionNoise, RobotConfig
 from worlds.scene import ObjectSpec
-from worlds.world import BulletWorld, RobotConfig
+from worlds.world import BulletWorld
 
 #: Symbolic knowledge of the road network: nodes with world (x, y) in metres and
 #: the level of the road through them (0 ground, 1 bridge deck), and roads as
