@@ -339,6 +339,7 @@ def detect(
     timestamp: float,
     first_id: int,
     noise: NoiseModel | None = None,
+    technique: Technique | None = None,
 ) -> list[Percept]:
     """Turn a frame into noisy percepts of the targets that are visible.
 
@@ -353,6 +354,7 @@ def detect(
         timestamp: World time.
         first_id: Id of the first percept of this cycle.
         noise: Noise for every detection (``None``: per technique or spec).
+        technique: Technique for every detection (``None``: the spec's).
 
     Returns:
         Percepts in random order with consecutive fresh ids.
@@ -412,7 +414,7 @@ def detect(
                 percept_id=first_id + k,
                 sensor=sensor,
                 timestamp=timestamp,
-                technique=target.spec.technique,
+                technique=technique or target.spec.technique,
                 category=category,
                 attributes=noisy,
                 position=tuple(float(c) for c in position),

@@ -32,7 +32,7 @@ from worlds.contract import (
     Wait,
 )
 from worlds.geometry import Pose2D, camera_basis
-from worlds.noise import HAND_CAMERA_NOISE
+from worlds.noise import HAND_CAMERA_NOISE, NoiseModel
 from worlds.nose import odour_reading
 from worlds.percepts import Percept, Technique, diagonal_cov
 from worlds.robot import HAND_CAMERA, RobotConfig, grasp_reaches, move
@@ -457,7 +457,8 @@ class BulletWorld:
         config: CameraConfig,
         sensor: str,
         category: str,
-        noise=None,
+        noise: NoiseModel | None = None,
+        technique: Technique | None = None,
     ) -> tuple[Percept, ...]:
         percepts = detect(
             frame,
@@ -470,6 +471,7 @@ class BulletWorld:
             timestamp=self._time,
             first_id=self._next_id,
             noise=noise,
+            technique=technique,
         )
         self._next_id += len(percepts)
         return tuple(percepts)
@@ -499,6 +501,7 @@ class BulletWorld:
             "hand_camera",
             request.category,
             noise=HAND_CAMERA_NOISE,
+            technique=Technique.STEREO,  # disparity-based fine approach (Task 1.4)
         )
 
     def _nose(self) -> tuple[Percept, ...]:

@@ -12,6 +12,7 @@ from worlds import (
     MoveTo,
     Place,
     Pose2D,
+    Technique,
     UserMoveObject,
     make_world,
 )
@@ -68,6 +69,7 @@ def test_the_head_camera_is_too_coarse_and_the_hand_camera_fine_enough(coffee) -
     (fine,) = coffee.sense(HandCameraRequest("cup", head.position))
     assert np.hypot(*(np.array(fine.position[:2]) - truth[:2])) < 0.008
     assert coffee.counters.hand_camera == {"cup": 1}
+    assert fine.technique is Technique.STEREO and fine.sensor == "hand_camera"
     assert coffee.apply(Grasp(fine.position)).success
 
 
