@@ -24,7 +24,7 @@ from worlds.geometry import (
     tan_half_fovs,
 )
 from worlds.noise import NOISE, NoiseModel, perturb_attributes, perturb_position
-from worlds.percepts import Percept, diagonal_cov
+from worlds.percepts import Percept, Technique, diagonal_cov
 from worlds.scene import ObjectSpec, surface_triangles
 
 
