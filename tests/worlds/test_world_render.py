@@ -11,6 +11,7 @@ from executor.commands import bench_perception
 from executor.errors import CliError
 from worlds import make_world, render
 from worlds.connection import connect, has_display
+from worlds.render import encode_png
 
 
 @pytest.mark.parametrize("view", ["overview", "robot"])
@@ -90,3 +91,21 @@ def test_make_world_with_gui_but_no_display_runs_headless(monkeypatch) -> None:
         world = make_world("clutter", n=1, seed=0, gui=True)
     with world:
         assert world.sense(worlds.CameraRequest("thing"))
+
+
+@pytest.mark.parametrize(
+    "image",
+    [np.zeros((4, 4), np.uint8), np.zeros((4, 4, 4), np.uint8), np.zeros((4, 4, 3))],
+)
+def test_encode_png_rejects_what_is_not_rgb8(image: np.ndarray) -> None:
+    with pytest.raises(ValueError, match="uint8"):
+        encode_png(image)
+
+
+def test_encoded_png_decodes_to_the_same_pixels(tmp_path) -> None:
+    rgb = np.random.default_rng(0).integers(0, 256, (5, 7, 3), dtype=np.uint8)
+    path = tmp_path / "x.png"
+    path.write_bytes(encode_png(rgb))
+    assert np.array_equal(
+        (mpimg.imread(path)[..., :3] * 255).round().astype(np.uint8), rgb
+    )
