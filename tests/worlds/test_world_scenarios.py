@@ -185,6 +185,7 @@ def test_scenarios_expose_their_grounding_and_descriptions(name: str) -> None:
     for symbol, description in described.items():
         assert description["type"] in table, symbol
         assert isinstance(description["predicates"], frozenset)
+        assert description["predicates"] <= set(table[description["type"]]), symbol
     for entries in table.values():
         for entry in entries.values():
             assert {"attribute", "membership", "params"} <= set(entry)

@@ -89,7 +89,8 @@ def descriptions(n: int) -> dict[str, dict[str, object]]:
         "table": {"type": "table", "predicates": frozenset()},
     }
     for i in range(1, n + 1):
-        out[f"book{i}"] = {"type": "book", "predicates": frozenset({"on-cart"})}
+        # Books differ only in where they are: relations, not perceptual predicates.
+        out[f"book{i}"] = {"type": "book", "predicates": frozenset()}
     return out
 
 
