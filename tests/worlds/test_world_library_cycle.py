@@ -1,3 +1,5 @@
+import colorsys
+
 import numpy as np
 import pytest
 
@@ -33,16 +35,18 @@ def fine_approach(world, coarse):
     return same_colour(world.sense(HandCameraRequest("book", coarse.position)), coarse)
 
 
-@pytest.mark.parametrize("n", [1, 3])
+@pytest.mark.parametrize("n", [1, 3, pytest.param(20, marks=pytest.mark.slow)])
 def test_the_cataloguing_cycle_runs_for_every_book(n: int) -> None:
     """Tasks 1-5 for each book, with the user's moves from the task list."""
     with make_world("library", n=n, seed=9) as world:
         for i in range(1, n + 1):
-            # Task 1: the head camera finds the book roughly, the hand camera finely.
-            truth = robot_frame(world, world.true_position(f"book{i}"))
+            # Task 1: the head camera finds the book (the test knows its colour; the
+            # executor would have it from the anchor), the hand camera finely.
+            r, g, b, _ = world._objects[f"book{i}"].spec.rgba
+            hue = colorsys.rgb_to_hsv(r, g, b)[0] * 360.0
             coarse = min(
                 world.sense(CameraRequest("book")),
-                key=lambda p: np.hypot(*(np.array(p.position[:2]) - truth[:2])),
+                key=lambda p: hue_gap(p.attributes["hue"], hue),
             )
             fine = fine_approach(world, coarse)
             assert world.apply(Grasp(fine.position)).success, i
@@ -61,7 +65,7 @@ def test_the_cataloguing_cycle_runs_for_every_book(n: int) -> None:
             world.apply(UserMoveRobot(USER_MOVES[4]))
             # Task 5: onto the second shelf, side by side.
             x, y = world.second_shelf
-            slot = robot_frame(world, (x, y + 0.07 * (i - 2), 0.6))
+            slot = robot_frame(world, (x, y + 0.035 * (i - (n + 1) / 2), 0.6))
             assert world.apply(Place(tuple(slot))).success, i
             assert world.true_position(f"book{i}")[2] == pytest.approx(0.54)
         assert world.counters.hand_camera["book"] == 2 * n

@@ -36,6 +36,7 @@ _TABLE = (0.35, 0.5, 0.36)
 _BOOK = (0.015, 0.09, 0.11)  # thickness, depth, height (halves)
 _SHELF_TOP = (0.78, 0.43)  # heights of the first (upper) and second shelf (m)
 _PAPER = (0.96, 0.95, 0.9, 1.0)
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 _STEP = 0.32  # how far the lower shelf stands out from under the upper one (m)
 
 
@@ -188,9 +189,12 @@ class LibraryWorld(BulletWorld):
         self._add(table, (1.7, 0.55, _TABLE[2]), 0.0)
         # Task 1 takes books from the first shelf, Task 5 puts them on the second.
         spacing = min(0.07, 2 * (_CART[0] - 0.03) / self.n)
+        hue0 = rng.uniform(0.0, 1.0)
         for i in range(self.n):
             along = (i - (self.n - 1) / 2.0) * spacing
-            hue = rng.uniform(0.0, 1.0)
+            # Golden-ratio hue steps: every book's colour differs from its
+            # neighbours' by ~140°, so colour tells adjacent books apart.
+            hue = (hue0 + i * _GOLDEN) % 1.0
             colour = (*colorsys.hsv_to_rgb(hue, 0.7, 0.75), 1.0)
             spec = ObjectSpec(
                 f"book{i + 1}",
