@@ -65,7 +65,7 @@ def bench_args(**overrides) -> argparse.Namespace:
 def test_bench_perception_prints_its_figures_as_json(capsys) -> None:
     assert bench_perception.run(bench_args(json=True, objects=3, cycles=2)) == 0
     result = json.loads(capsys.readouterr().out)
-    assert set(result) == {"hz", "objects", "width", "height"}
+    assert set(result) >= {"hz", "objects", "width", "height"}
     assert result["objects"] == 3 and result["width"] == 320 and result["hz"] > 0
 
 
