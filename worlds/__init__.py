@@ -1,5 +1,6 @@
 """Simulated worlds (pybullet scenarios) and their sensors; scenarios ship PDDL."""
 
+from worlds.camera import CameraConfig
 from worlds.check import WorldCheckError, check_world
 from worlds.contract import (
     AcquisitionCounter,
@@ -20,24 +21,32 @@ from worlds.contract import (
     World,
 )
 from worlds.geometry import Pose2D
+from worlds.noise import NOISE, NoiseModel
 from worlds.percepts import Percept, Technique
 from worlds.registry import WORLDS, make_world
 from worlds.render import render
+from worlds.robot import ArmConfig, MotionNoise, RobotConfig
 
 __all__ = [
+    "NOISE",
     "WORLDS",
     "AcquisitionCounter",
+    "ArmConfig",
+    "CameraConfig",
     "CameraRequest",
     "Command",
     "CommandResult",
     "Grasp",
     "HandCameraRequest",
+    "MotionNoise",
     "MoveTo",
+    "NoiseModel",
     "NoseRequest",
     "OperateHolder",
     "Percept",
     "Place",
     "Pose2D",
+    "RobotConfig",
     "Scenario",
     "SenseRequest",
     "Technique",
