@@ -16,7 +16,7 @@ from worlds.world import BulletWorld
 #: Symbolic knowledge of the road network: nodes with world (x, y) in metres and
 #: the level of the road through them (0 ground, 1 bridge deck), and roads as
 #: edges. Cars change roads only at a shared node; the two roads share none (the
-#: upper one passes over the lower one at the bridge).
+#: upper one runs on an elevated deck and passes over the lower one at the bridge).
 ROAD_GRAPH: dict[str, object] = {
     "nodes": {
         "west": {"xy": (-40.0, 0.0), "level": 0},
@@ -32,7 +32,7 @@ ROAD_GRAPH: dict[str, object] = {
         {"from": "south", "to": "on-bridge", "road": "upper"},
         {"from": "on-bridge", "to": "north", "road": "upper"},
     ],
-    "bridge": {"road": "upper", "over": "lower", "x": (-4.0, 4.0), "y": (-15.0, 15.0)},
+    "bridge": {"road": "upper", "over": "lower", "x": (-4.0, 4.0), "y": (-30.0, 30.0)},
 }
 
 #: Predicate grounding per object type (format: see ``worlds.suitcase``).
@@ -119,12 +119,12 @@ class TrafficWorld(BulletWorld):
         ]
         self._add_static((30.0, 3.5, 0.02), (0.0, 0.0, 0.02), asphalt)
         deck = self._add_static(
-            (4.0, 15.0, 0.3), (0.0, 0.0, DECK_HEIGHT - 0.3), asphalt
+            (4.0, 30.0, 0.3), (0.0, 0.0, DECK_HEIGHT - 0.3), asphalt
         )
         self._surfaces.append(deck)
         for sy in (-1, 1):
             self._add_static(
-                (0.3, 15.0, 0.2),
+                (0.3, 30.0, 0.2),
                 (sy * 3.8, 0.0, DECK_HEIGHT + 0.2),
                 (0.6, 0.6, 0.6, 1.0),
             )
