@@ -4,9 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import worlds
+from importlib.util import find_spec
 
-WORLDS_DIR = Path(worlds.__file__).resolve().parent
+# Located without importing ``worlds`` (which loads pybullet and prints its banner).
+_spec = find_spec("worlds")
+assert _spec is not None and _spec.submodule_search_locations is not None
+WORLDS_DIR = Path(next(iter(_spec.submodule_search_locations))).resolve()
 #: Scenario name -> its directory holding ``domain.pddl`` and ``problem.pddl``.
 PDDL_SCENARIOS: dict[str, Path] = {
     name: WORLDS_DIR / name for name in ("suitcase", "coffee", "library")

@@ -14,8 +14,6 @@ import os
 import time
 
 from executor.errors import CliError
-from worlds import CameraRequest, make_world
-from worlds.camera import CameraConfig
 
 HELP = "camera percept cycle (render + extraction) rate with N objects in view"
 
@@ -71,6 +69,9 @@ def _measure(args: argparse.Namespace) -> tuple[float, float, int]:
     The CPU-time rate is what the core delivers when it is not shared; the
     wall-clock rate (the reported figure) also pays for other processes.
     """
+    from worlds import CameraRequest, make_world  # pybullet prints a banner on import
+    from worlds.camera import CameraConfig
+
     try:
         camera = CameraConfig(width=args.width, height=args.height)
         world = make_world("clutter", n=args.objects, seed=args.seed, camera=camera)
