@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from importlib.util import find_spec
+from pathlib import Path
 
 # Located without importing ``worlds`` (which loads pybullet and prints its banner).
 _spec = find_spec("worlds")
