@@ -11,6 +11,7 @@ COMMANDS: dict[str, str] = {
     "plan": "executor.commands.plan",
     "validate": "executor.commands.validate",
     "bench": "executor.commands.bench",
+    "experiment": "executor.commands.experiment",
 }
 
 
