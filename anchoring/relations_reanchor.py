@@ -176,14 +176,16 @@ def covariance_intersection(
 def reanchor(
     graph: nx.Graph,
     roots: Mapping[str, PoseEstimate],
-    gate_probability: float = 0.999,
+    gate_probability: float | None = 0.999,
 ) -> Reanchoring:
     """Derive the absolute pose of every anchor reachable from the roots.
 
     Args:
         graph: The relation graph (nodes are anchor symbols).
         roots: The anchors grounded directly in the current pose epoch, by symbol.
-        gate_probability: χ² probability beyond which path estimates contradict.
+        gate_probability: χ² probability beyond which path estimates contradict;
+            ``None`` disables the gate (only for predicting covariances, whose
+            values do not depend on the means agreeing).
 
     Returns:
         The derived poses of the non-root anchors reachable from the roots.
@@ -205,7 +207,9 @@ def reanchor(
         if est.symbol not in graph:
             raise RelationError(f"root {est.symbol!r} is not in the relation net")
     group = GROUPS[space]
-    threshold = chi2.ppf(gate_probability, group.dim)
+    threshold = np.inf
+    if gate_probability is not None:
+        threshold = chi2.ppf(gate_probability, group.dim)
     means = {s: e.mean for s, e in roots.items()}
     covs = {s: e.cov for s, e in roots.items()}
     out_symbols: list[str] = []
