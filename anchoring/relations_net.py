@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 
-from anchoring.poses import GROUPS, PoseEstimate, check_covariance, check_mean
+from anchoring.poses import GROUPS, PoseEstimate, Space, check_covariance, check_mean
 from anchoring.relations import (
     ContradictionError,
     NetConfig,
@@ -36,7 +36,13 @@ from anchoring.relations import (
     fuse_relation,
     relation_from,
 )
-from anchoring.relations_reanchor import RELATION, Reanchoring, reanchor
+from anchoring.relations_reanchor import (
+    RELATION,
+    EdgeTable,
+    Reanchoring,
+    compile_graph,
+    reanchor,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,7 +95,10 @@ class RelationNet:
         self._epoch = 0
         self._grounded: dict[str, PoseEstimate] = {}
         self._derived: Reanchoring | None = None
-        self._last: dict[str, PoseEstimate] = {}
+        self._table: EdgeTable | None = None  # compiled graph, None when stale
+        # Last known poses: grounded ones, or the Reanchoring they were derived in
+        # (kept as arrays, so that a robot move costs no per-anchor work).
+        self._last: dict[str, PoseEstimate | Reanchoring] = {}
 
     @property
     def epoch(self) -> int:
@@ -100,6 +109,15 @@ class RelationNet:
     def graph(self) -> nx.Graph:
         """Return a read-only view of the graph (for queries and drawing)."""
         return nx.graphviews.generic_graph_view(self._graph)
+
+    @property
+    def table(self) -> EdgeTable:
+        """Return the graph compiled to arrays (cached until the graph changes)."""
+        if self._table is None:
+            grounded = list(self._grounded.values())
+            space = grounded[0].space if grounded else Space.SE2
+            self._table = compile_graph(self._graph, space)
+        return self._table
 
     @property
     def symbols(self) -> tuple[str, ...]:
@@ -131,13 +149,17 @@ class RelationNet:
         """
         if symbol in self._grounded:
             return self._grounded[symbol]
-        if self._derived is not None and symbol in self._derived.symbols:
+        if self._derived is not None and symbol in self._derived:
             return self._derived.estimate(symbol)
         return None
 
     def last_known(self, symbol: str) -> PoseEstimate | None:
         """Return the most recent absolute pose of ``symbol``, obsolete or not."""
-        return self.estimate(symbol) or self._last.get(symbol)
+        current = self.estimate(symbol)
+        if current is not None:
+            return current
+        last = self._last.get(symbol)
+        return last.estimate(symbol) if isinstance(last, Reanchoring) else last
 
     @property
     def reanchoring(self) -> Reanchoring | None:
@@ -150,10 +172,9 @@ class RelationNet:
         Returns:
             The new epoch.
         """
-        for symbol in self._graph.nodes:
-            est = self.estimate(symbol)
-            if est is not None:
-                self._last[symbol] = est
+        if self._derived is not None:
+            self._last.update(dict.fromkeys(self._derived.symbols, self._derived))
+        self._last.update(self._grounded)
         self._grounded.clear()
         self._derived = None
         self._epoch += 1
@@ -185,7 +206,9 @@ class RelationNet:
                 f"net is in epoch {self._epoch}; call robot_moved() when it moves"
             )
         symbol = estimate.symbol
-        self._graph.add_node(symbol)
+        if symbol not in self._graph:
+            self._graph.add_node(symbol)
+            self._table = None
         distance, moved, dropped = None, False, ()
         if symbol in self._grounded:
             # Grounded again in the same epoch (tracking): the relations made from
@@ -319,12 +342,28 @@ class RelationNet:
             rel.observations + 1,
         )
         self._graph.add_edge(reference, target, **{RELATION: refined})
+        self._table = None
         self._refresh()
         return RefineReport(True, float(d2), refined)
+
+    def add_relation(self, relation: Relation) -> None:
+        """Insert a relation made elsewhere (restored from storage, or built in bulk).
+
+        It replaces any relation between the same two anchors; anchors grounded in
+        this epoch are re-anchored afterwards.
+
+        Args:
+            relation: The relation, e.g. from :func:`relation_from`.
+        """
+        ends = (relation.reference, relation.target)
+        self._graph.add_edge(*ends, **{RELATION: relation})
+        self._table = None
+        self._refresh()
 
     def _add_relation(self, a: PoseEstimate, b: PoseEstimate) -> Relation:
         """Create ``γρ(a, b)``; fuse it into an existing edge, gated."""
         new = relation_from(a, b, self.config)
+        self._table = None
         if not self._graph.has_edge(a.symbol, b.symbol):
             self._graph.add_edge(a.symbol, b.symbol, **{RELATION: new})
             return new
@@ -357,6 +396,7 @@ class RelationNet:
             return ()
         dropped = tuple((symbol, other) for other in self._graph.adj[symbol])
         self._graph.remove_edges_from(dropped)
+        self._table = None
         return dropped
 
     def _refresh(self) -> None:
@@ -368,5 +408,5 @@ class RelationNet:
         self._derived = None
         if self._grounded:
             self._derived = reanchor(
-                self._graph, self._grounded, self.config.gate_probability
+                self.table, self._grounded, self.config.gate_probability
             )

@@ -1,8 +1,11 @@
 """Re-anchoring through a net of relations: multi-hop composition and path fusion.
 
-Pure functions over the networkx graph that :class:`anchoring.relations.RelationNet`
+Pure functions over the networkx graph that :class:`anchoring.relations_net.RelationNet`
 wraps (edge attribute :data:`RELATION` holds a :class:`Relation`, stored once in one
-direction and inverted when read the other way).
+direction). :func:`compile_graph` turns the graph into flat arrays with every relation
+in both directions (``γρ(b, a) = γρ(a, b)⁻¹``, covariance ``J Σ Jᵀ``), which the net
+caches until its edges change; :func:`reanchor` then works layer by layer on arrays,
+so re-anchoring 1000 objects costs a few dozen vectorised steps.
 
 How several paths are fused, and why. A breadth-first search from the anchors grounded
 in this pose epoch (the roots) gives every other reachable anchor a hop count. Each
@@ -13,12 +16,15 @@ paths share the roots' detection errors and their common edges, and relations cr
 in the same epoch share detection errors. A Kalman/information-form fusion would count
 the shared errors twice and report a variance below the truth. They are therefore
 fused by **covariance intersection** (Julier & Uhlmann 1997),
-``P⁻¹ = ω P₁⁻¹ + (1 − ω) P₂⁻¹``, which is consistent for *any* unknown
-cross-correlation; ``ω`` minimises ``det P`` on a grid (any ``ω`` is consistent, the
-grid only affects tightness). Longer paths and edges within one hop layer are not used:
-they add error and more correlation.
+``P⁻¹ = Σ ω_i P_i⁻¹`` with convex weights, which is consistent for *any* unknown
+cross-correlation whatever the weights. The weights are closed form,
+``ω_i ∝ det(P_i)^(−1/d)`` (the fast CI of Niehsen 2002 with the determinant instead of
+the trace, which would add metres² to radians²), so one layer is fused in a few
+vectorised steps; if the result is less tight (larger ``det``) than the best single
+path, the best path is kept instead. Longer paths and edges within one hop layer are
+not used: they add error and more correlation.
 
-Contradictions. Before two path estimates are fused their difference is gated:
+Contradictions. Before path estimates are fused, each is gated against the first:
 ``Cov(e₁ − e₂) = P₁ + P₂ − C − Cᵀ ⪯ 2 (P₁ + P₂)`` for any cross-covariance ``C``, so
 ``d² = δᵀ (2 (P₁ + P₂))⁻¹ δ`` above the χ² quantile means the cycle's relations cannot
 all hold (an object moved unseen). That raises :class:`ContradictionError` naming the
@@ -28,18 +34,24 @@ anchor and the relations; no fused pose is returned.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import networkx as nx
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import shortest_path
 from scipy.stats import chi2
 
-from anchoring.poses import GROUPS, Group, PoseEstimate, Space, propagate
+from anchoring.poses import (
+    GROUPS,
+    Group,
+    PoseEstimate,
+    Space,
+    propagate,
+)
 
 #: Edge attribute key holding the Relation of an edge.
 RELATION = "relation"
-#: Number of ω values tried by covariance intersection.
-CI_GRID = 41
 
 
 class RelationError(ValueError):
@@ -62,6 +74,82 @@ class ContradictionError(RelationError):
 
 
 @dataclass(frozen=True, slots=True, eq=False)
+class EdgeTable:
+    """A relation graph flattened into arrays, every relation in both directions.
+
+    Attributes:
+        space: The pose space of every relation.
+        symbols: Node symbols; node ``i`` is ``symbols[i]``.
+        src: Reference node of each directed relation, ``(2E,)``.
+        dst: Target node of each directed relation, ``(2E,)``.
+        means: ``γρ(src, dst)``, ``(2E, 3)`` or ``(2E, 4, 4)``.
+        covs: Their covariances, ``(2E, d, d)``.
+        adjacency: Sparse ``n x n`` adjacency, for the breadth-first search.
+    """
+
+    space: Space
+    symbols: tuple[str, ...]
+    src: np.ndarray
+    dst: np.ndarray
+    means: np.ndarray
+    covs: np.ndarray
+    adjacency: csr_matrix
+    index: dict[str, int] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "index", {s: i for i, s in enumerate(self.symbols)})
+
+
+def compile_graph(graph: nx.Graph, space: Space = Space.SE2) -> EdgeTable:
+    """Flatten a relation graph into an :class:`EdgeTable`.
+
+    Args:
+        graph: Nodes are anchor symbols; each edge holds a :class:`Relation` under
+            :data:`RELATION`.
+        space: The pose space to assume when the graph has no edges.
+
+    Returns:
+        The table.
+
+    Raises:
+        RelationError: If the relations mix pose spaces.
+    """
+    symbols = tuple(graph.nodes)
+    index = {s: i for i, s in enumerate(symbols)}
+    rels = [data[RELATION] for _, _, data in graph.edges(data=True)]
+    if rels:
+        space = rels[0].space
+    group = GROUPS[space]
+    if any(r.space is not space for r in rels):
+        raise RelationError("the relation net mixes se2 and se3 relations")
+    n_e = len(rels)
+    fwd_src = np.fromiter((index[r.reference] for r in rels), int, n_e)
+    fwd_dst = np.fromiter((index[r.target] for r in rels), int, n_e)
+    if rels:
+        fwd_mean = np.stack([r.mean for r in rels])
+        fwd_cov = np.stack([r.cov for r in rels])
+        inv, jac = group.inverse(fwd_mean)  # γρ(b, a) = γρ(a, b)⁻¹
+        inv_cov = propagate([jac], [fwd_cov])  # Σ' = J⊖ Σ J⊖ᵀ
+    else:
+        fwd_mean = inv = np.empty((0, *group.mean_shape))
+        fwd_cov = inv_cov = np.empty((0, group.dim, group.dim))
+    src = np.concatenate([fwd_src, fwd_dst])
+    dst = np.concatenate([fwd_dst, fwd_src])
+    adjacency = csr_matrix(
+        (np.ones(2 * n_e), (src, dst)), shape=(len(symbols), len(symbols))
+    )
+    return EdgeTable(
+        space,
+        symbols,
+        src,
+        dst,
+        np.concatenate([fwd_mean, inv]),
+        np.concatenate([fwd_cov, inv_cov]),
+        adjacency,
+    )
+
+
+@dataclass(frozen=True, slots=True, eq=False)
 class Reanchoring:
     """Absolute poses derived through relations for one pose epoch (stored as arrays).
 
@@ -73,7 +161,8 @@ class Reanchoring:
         means: Their means, ``(n, 3)`` or ``(n, 4, 4)``.
         covs: Their covariances, ``(n, d, d)``.
         hops: Relations on the shortest path from a root, ``(n,)``.
-        parents: For each derived anchor, the anchors its fused estimates came from.
+        parent_ptr: Anchor ``i`` was fused from ``parent_symbols[ptr[i]:ptr[i+1]]``.
+        parent_symbols: The anchors each derived anchor's path estimates came from.
     """
 
     space: Space
@@ -83,18 +172,30 @@ class Reanchoring:
     means: np.ndarray
     covs: np.ndarray
     hops: np.ndarray
-    parents: tuple[tuple[str, ...], ...]
+    parent_ptr: np.ndarray
+    parent_symbols: tuple[str, ...]
+    _rows: dict[str, int] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         n = len(self.symbols)
         if len(self.means) != n or len(self.covs) != n or len(self.hops) != n:
             raise ValueError("symbols, means, covs and hops must have the same length")
-        if len(self.parents) != n:
-            raise ValueError("every derived anchor needs its parents")
+        if len(self.parent_ptr) != n + 1:
+            raise ValueError("parent_ptr needs one entry per derived anchor, plus one")
+        object.__setattr__(self, "_rows", {s: i for i, s in enumerate(self.symbols)})
+
+    def __contains__(self, symbol: object) -> bool:
+        """Return whether ``symbol`` was derived."""
+        return symbol in self._rows
 
     def index(self, symbol: str) -> int:
         """Return the row of ``symbol``; raise ``KeyError`` if it was not derived."""
-        return self.symbols.index(symbol)
+        return self._rows[symbol]
+
+    def parents_of(self, symbol: str) -> tuple[str, ...]:
+        """Return the anchors whose path estimates of ``symbol`` were fused."""
+        row = self._rows[symbol]
+        return self.parent_symbols[self.parent_ptr[row] : self.parent_ptr[row + 1]]
 
     def estimate(self, symbol: str) -> PoseEstimate:
         """Return the derived pose of ``symbol`` as a validated value.
@@ -108,80 +209,97 @@ class Reanchoring:
         Raises:
             KeyError: If ``symbol`` was not derived.
         """
-        row = self.symbols.index(symbol)
+        row = self._rows[symbol]
         return PoseEstimate(
             symbol, self.means[row], self.covs[row], self.epoch, self.time, "derived"
         )
 
 
-def edge_arrays(
-    graph: nx.Graph, pairs: list[tuple[str, str]], group: Group
-) -> tuple[np.ndarray, np.ndarray]:
-    """Return the relations ``γρ(p, c)`` of ``(p, c)`` pairs as stacked arrays.
+def _inverse_logdet(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Return ``(p⁻¹, log det p)`` for a batch ``(m, d, d)`` of SPD matrices.
 
-    Edges stored in the other direction are inverted in one batch:
-    ``γρ(p, c) = γρ(c, p)⁻¹`` with ``Σ = J Σ Jᵀ``.
-
-    Args:
-        graph: The relation graph.
-        pairs: ``(reference, target)`` symbol pairs joined by an edge.
-        group: The pose space operations.
-
-    Returns:
-        ``(means, covs)`` stacked along the first axis.
+    3x3 batches (SE(2)) use the closed-form adjugate: on the small batches of one
+    re-anchoring layer it costs a third of LAPACK's per-call overhead.
     """
-    rels = [graph.adj[p][c][RELATION] for p, c in pairs]
-    means = np.stack([r.mean for r in rels])
-    covs = np.stack([r.cov for r in rels])
-    flip = np.array([r.reference != p for r, (p, _) in zip(rels, pairs, strict=True)])
-    if flip.any():
-        inv, jac = group.inverse(means[flip])  # γρ(b, a) = γρ(a, b)⁻¹
-        means[flip] = inv
-        covs[flip] = propagate([jac], [covs[flip]])  # Σ' = J Σ Jᵀ
-    return means, covs
+    if p.shape[-1] != 3:
+        return np.linalg.inv(p), np.linalg.slogdet(p)[1]
+    a, b, c, d, e, f, g, h, i = p.reshape(-1, 9).T
+    co_a, co_b, co_c = e * i - f * h, f * g - d * i, d * h - e * g  # cofactors
+    det = a * co_a + b * co_b + c * co_c  # det p = a A + b B + c C
+    adj = np.stack(
+        [
+            co_a,
+            c * h - b * i,
+            b * f - c * e,
+            co_b,
+            a * i - c * g,
+            c * d - a * f,
+            co_c,
+            b * g - a * h,
+            a * e - b * d,
+        ],
+        axis=-1,
+    )  # adj p = cof(p)ᵀ, row by row
+    return (adj / det[:, None]).reshape(p.shape), np.log(det)  # p⁻¹ = adj p / det p
 
 
-def covariance_intersection(
-    x1: np.ndarray, p1: np.ndarray, x2: np.ndarray, p2: np.ndarray, group: Group
+def fuse_paths(
+    means: np.ndarray, covs: np.ndarray, starts: np.ndarray, group: Group
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Fuse batches of estimates of unknown correlation by covariance intersection.
+    """Fuse groups of path estimates of unknown correlation by covariance intersection.
 
     Args:
-        x1: First means, ``(k, 3)`` or ``(k, 4, 4)``.
-        p1: First covariances, ``(k, d, d)``.
-        x2: Second means.
-        p2: Second covariances.
+        means: Estimates ``(m, 3)`` or ``(m, 4, 4)``, grouped: the estimates of one
+            anchor are contiguous.
+        covs: Their covariances ``(m, d, d)``.
+        starts: Index of the first estimate of each group, increasing, ``starts[0]``
+            is 0.
         group: The pose space operations.
 
     Returns:
-        ``(x, P, d2)``: fused means and covariances, and the gate distance
-        ``d² = δᵀ (2 (P₁ + P₂))⁻¹ δ`` of each pair.
+        ``(x, P, d2)``: one fused mean and covariance per group, and for every input
+        the gate distance ``d² = δᵀ (2 (P₁ + P_i))⁻¹ δ`` to its group's first estimate.
     """
-    delta = group.difference(x1, x2)  # x2 = x1 ⊞ δ, fused in x1's tangent space
-    gate_cov = 2.0 * (p1 + p2)  # ⪰ Cov(e1 − e2) whatever the correlation
-    scaled = np.linalg.solve(gate_cov, delta[..., None])[..., 0]
-    d2 = np.einsum("ki,ki->k", delta, scaled)  # d² = δᵀ (2 (P₁ + P₂))⁻¹ δ
-    i1, i2 = np.linalg.inv(p1), np.linalg.inv(p2)
-    omega = np.linspace(0.0, 1.0, CI_GRID)[None, :, None, None]
-    info = omega * i1[:, None] + (1.0 - omega) * i2[:, None]  # ω P₁⁻¹ + (1−ω) P₂⁻¹
-    best = np.argmax(np.linalg.slogdet(info)[1], axis=1)  # min det P = max det P⁻¹
-    w = np.linspace(0.0, 1.0, CI_GRID)[best][:, None, None]
-    info_best = w * i1 + (1.0 - w) * i2
-    cov = np.linalg.inv(info_best)  # P = (ω P₁⁻¹ + (1−ω) P₂⁻¹)⁻¹
+    m, dim = len(covs), group.dim
+    counts = np.diff(np.append(starts, m))
+    grp = np.repeat(np.arange(len(starts)), counts)  # group of every row
+    first = starts[grp]
+    delta = group.difference(means[first], means)  # x_i = x₁ ⊞ δ_i
+    gate_info, _ = _inverse_logdet(
+        2.0 * (covs[first] + covs)
+    )  # 2(P₁+P_i) ⪰ Cov(e₁−e_i)
+    d2 = (delta * (gate_info @ delta[..., None])[..., 0]).sum(-1)  # δᵀ (2(P₁+P_i))⁻¹ δ
+    info, logdet = _inverse_logdet(covs)
+    raw = np.exp((logdet.min() - logdet) / dim)  # ω_i ∝ det(P_i)^(−1/d), rescaled
+    weight = raw / np.add.reduceat(raw, starts)[grp]
+    w_info = info * weight[:, None, None]  # ω_i P_i⁻¹
+    info_sum = np.add.reduceat(w_info, starts)  # Σ ω_i P_i⁻¹
+    vec_sum = np.add.reduceat((w_info @ delta[..., None])[..., 0], starts)
+    cov, neg_logdet = _inverse_logdet(info_sum)  # P = (Σ ω_i P_i⁻¹)⁻¹
     cov = 0.5 * (cov + np.swapaxes(cov, -1, -2))
-    step = np.einsum("kij,kj->ki", cov, np.einsum("kij,kj->ki", (1.0 - w) * i2, delta))
-    return group.retract(x1, step), cov, d2  # x = P (ω P₁⁻¹·0 + (1−ω) P₂⁻¹ δ) ⊞ x1
+    fused = group.retract(means[starts], (cov @ vec_sum[..., None])[..., 0])
+    # x = x₁ ⊞ P Σ ω_i P_i⁻¹ δ_i. Single paths are copied exactly, and a fusion less
+    # tight than its best single path gives way to that path.
+    single = counts == 1
+    fused[single], cov[single] = means[starts[single]], covs[starts[single]]
+    best_log = np.minimum.reduceat(logdet, starts)
+    worse = ~single & (-neg_logdet > best_log)
+    if worse.any():
+        is_best = logdet <= best_log[grp]
+        best = np.minimum.reduceat(np.where(is_best, np.arange(m), m), starts)
+        fused[worse], cov[worse] = means[best[worse]], covs[best[worse]]
+    return fused, cov, d2
 
 
 def reanchor(
-    graph: nx.Graph,
+    table: EdgeTable | nx.Graph,
     roots: Mapping[str, PoseEstimate],
     gate_probability: float | None = 0.999,
 ) -> Reanchoring:
     """Derive the absolute pose of every anchor reachable from the roots.
 
     Args:
-        graph: The relation graph (nodes are anchor symbols).
+        table: The compiled relation graph (a networkx graph is compiled first).
         roots: The anchors grounded directly in the current pose epoch, by symbol.
         gate_probability: χ² probability beyond which path estimates contradict;
             ``None`` disables the gate (only for predicting covariances, whose
@@ -198,75 +316,73 @@ def reanchor(
         raise RelationError("re-anchoring needs at least one grounded anchor")
     estimates = list(roots.values())
     space, epoch = estimates[0].space, estimates[0].epoch
+    if isinstance(table, nx.Graph):
+        table = compile_graph(table, space)
     for est in estimates:
         if est.space is not space or est.epoch != epoch:
             raise RelationError(
                 f"roots mix pose spaces or epochs ({est.symbol}: {est.space.value}, "
                 f"epoch {est.epoch}; expected {space.value}, epoch {epoch})"
             )
-        if est.symbol not in graph:
+        if est.symbol not in table.index:
             raise RelationError(f"root {est.symbol!r} is not in the relation net")
+    if len(table.src) and table.space is not space:
+        raise RelationError(
+            f"roots are {space.value} but the relations are {table.space.value}"
+        )
     group = GROUPS[space]
     threshold = np.inf
     if gate_probability is not None:
         threshold = chi2.ppf(gate_probability, group.dim)
-    means = {s: e.mean for s, e in roots.items()}
-    covs = {s: e.cov for s, e in roots.items()}
-    out_symbols: list[str] = []
-    out_means: list[np.ndarray] = []
-    out_covs: list[np.ndarray] = []
-    out_hops: list[int] = []
-    out_parents: list[tuple[str, ...]] = []
-    layers = nx.bfs_layers(graph, list(roots))
-    previous = set(next(layers))
-    for hop, layer in enumerate(layers, start=1):
-        pairs = [(p, c) for c in layer for p in graph.adj[c] if p in previous]
-        rel_means, rel_covs = edge_arrays(graph, pairs, group)
-        parent_means = np.stack([means[p] for p, _ in pairs])
-        parent_covs = np.stack([covs[p] for p, _ in pairs])
-        cand, j_p, j_r = group.compose(parent_means, rel_means)  # x_c = x_p ⊕ γρ(p, c)
-        cand_cov = propagate([j_p, j_r], [parent_covs, rel_covs])  # J Σ Jᵀ + J Σρ Jᵀ
-        # pairs are grouped by child; fold the 2nd, 3rd, ... estimate into the first.
-        children = [c for _, c in pairs]
-        first = np.array(
-            [i for i, c in enumerate(children) if i == 0 or children[i - 1] != c]
-        )
-        counts = np.diff(np.append(first, len(pairs)))
-        fused, fused_cov = cand[first].copy(), cand_cov[first].copy()
-        for extra in range(1, int(counts.max())):
-            rows = np.flatnonzero(counts > extra)
-            idx = first[rows] + extra
-            x, p, d2 = covariance_intersection(
-                fused[rows], fused_cov[rows], cand[idx], cand_cov[idx], group
-            )
-            bad = np.flatnonzero(d2 > threshold)
-            if bad.size:
-                row = rows[bad[0]]
-                child = children[first[row]]
-                raise ContradictionError(
-                    child,
-                    (pairs[first[row]][0], pairs[first[row] + extra][0]),
-                    float(d2[bad[0]]),
-                )
-            fused[rows], fused_cov[rows] = x, p
-        for row, start in enumerate(first):
-            child = children[start]
-            means[child], covs[child] = fused[row], fused_cov[row]
-            out_symbols.append(child)
-            out_hops.append(hop)
-            out_parents.append(tuple(p for p, _ in pairs[start : start + counts[row]]))
-        out_means.append(fused)
-        out_covs.append(fused_cov)
-        previous = set(layer)
-    dim = group.dim
-    empty_means = np.empty((0, *group.mean_shape))
+    n = len(table.symbols)
+    root_idx = np.array([table.index[s] for s in roots])
+    # Multi-source breadth-first search in C: hop count of every node.
+    hops = shortest_path(
+        table.adjacency, directed=True, unweighted=True, indices=root_idx
+    ).min(axis=0)
+    all_means = np.empty((n, *group.mean_shape))
+    all_covs = np.empty((n, group.dim, group.dim))
+    all_means[root_idx] = np.stack([e.mean for e in estimates])
+    all_covs[root_idx] = np.stack([e.cov for e in estimates])
+    # Directed relations from hop k − 1 to hop k, grouped by layer, then by child.
+    src_hop, dst_hop = hops[table.src], hops[table.dst]
+    forward = np.flatnonzero(np.isfinite(dst_hop) & (dst_hop == src_hop + 1))
+    forward = forward[np.lexsort((table.dst[forward], dst_hop[forward]))]
+    layer_of = dst_hop[forward].astype(int)
+    bounds = np.searchsorted(layer_of, np.arange(1, layer_of.max(initial=0) + 2))
+    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
+        edges = forward[lo:hi]
+        parents, children = table.src[edges], table.dst[edges]
+        cand, j_p, j_r = group.compose(all_means[parents], table.means[edges])
+        cand_cov = propagate([j_p, j_r], [all_covs[parents], table.covs[edges]])
+        # x_c = x_p ⊕ γρ(p, c), Σ_c = J_p Σ_p J_pᵀ + J_ρ Σ_ρ J_ρᵀ
+        starts = np.flatnonzero(np.diff(children, prepend=-1))
+        if len(starts) == len(edges):  # every child has one path: nothing to fuse
+            all_means[children], all_covs[children] = cand, cand_cov
+            continue
+        fused, fused_cov, d2 = fuse_paths(cand, cand_cov, starts, group)
+        bad = np.flatnonzero(d2 > threshold)
+        if bad.size:
+            child = children[bad[0]]
+            sources = tuple(table.symbols[p] for p in parents[children == child])
+            raise ContradictionError(table.symbols[child], sources, float(d2[bad[0]]))
+        all_means[children[starts]], all_covs[children[starts]] = fused, fused_cov
+    derived = np.unique(table.dst[forward])  # sorted node ids; reorder by hop
+    derived = derived[np.argsort(hops[derived], kind="stable")]
+    # the relations each derived node was fused from, in the order of `derived`
+    rank = np.empty(n, dtype=int)
+    rank[derived] = np.arange(len(derived))
+    by_child = forward[np.argsort(rank[table.dst[forward]], kind="stable")]
+    counts = np.bincount(rank[table.dst[by_child]], minlength=len(derived))
+    names = np.array(table.symbols, dtype=object)
     return Reanchoring(
         space=space,
         epoch=epoch,
         time=max(e.time for e in estimates),
-        symbols=tuple(out_symbols),
-        means=np.concatenate(out_means) if out_means else empty_means,
-        covs=np.concatenate(out_covs) if out_covs else np.empty((0, dim, dim)),
-        hops=np.array(out_hops, dtype=int),
-        parents=tuple(out_parents),
+        symbols=tuple(names[derived]),
+        means=all_means[derived],
+        covs=all_covs[derived],
+        hops=hops[derived].astype(int),
+        parent_ptr=np.concatenate([[0], np.cumsum(counts)]),
+        parent_symbols=tuple(names[table.src[by_child]]),
     )

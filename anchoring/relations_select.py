@@ -149,7 +149,7 @@ def _predicted_accuracies(
     root = PoseEstimate(symbol, mean, technique.cov, net.epoch)
     covs = {symbol: technique.cov}
     if symbol in net.graph:
-        derived = reanchor(net.graph, {symbol: root}, gate_probability=None)
+        derived = reanchor(net.table, {symbol: root}, gate_probability=None)
         covs.update(zip(derived.symbols, derived.covs, strict=True))
     return [requirement.accuracy(covs[s]) if s in covs else 0.0 for s in needed]
 

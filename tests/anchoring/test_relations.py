@@ -22,7 +22,7 @@ from anchoring.relations import (
     relation_from,
 )
 from anchoring.relations_net import RelationNet
-from anchoring.relations_reanchor import covariance_intersection, reanchor
+from anchoring.relations_reanchor import fuse_paths, reanchor
 
 DEG2 = np.radians(1.0) ** 2
 CART_COV = np.diag([0.000225, 0.0004, 5 * DEG2])
@@ -123,25 +123,36 @@ def test_net_reads_edges_both_ways() -> None:
         net.relation("cart", "table")
 
 
-@settings(max_examples=25, deadline=None)
-@given(st.integers(0, 2**32 - 1))
-def test_covariance_intersection_is_never_worse_than_either_input(seed: int) -> None:
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.lists(st.integers(1, 4), min_size=1, max_size=5))
+def test_path_fusion_is_never_worse_than_the_best_path(seed: int, sizes: list) -> None:
     rng = np.random.default_rng(seed)
     group = GROUPS[Space.SE2]
-
-    def cov() -> np.ndarray:
-        root = rng.normal(size=(4, 3, 3)) * 0.05
-        return root @ np.swapaxes(root, -1, -2) + 1e-4 * np.eye(3)
-
-    p1, p2 = cov(), cov()
-    x1 = rng.normal(size=(4, 3)) * 0.01
-    x2 = x1 + rng.normal(size=(4, 3)) * 0.01
-    _, p, d2 = covariance_intersection(x1, p1, x2, p2, group)
+    m = sum(sizes)
+    root = rng.normal(size=(m, 3, 3)) * 0.05
+    covs = root @ np.swapaxes(root, -1, -2) + 1e-4 * np.eye(3)
+    means = rng.normal(size=(m, 3)) * 0.01
+    starts = np.cumsum([0, *sizes[:-1]])
+    x, p, d2 = fuse_paths(means, covs, starts, group)
+    assert x.shape == (len(sizes), 3) and p.shape == (len(sizes), 3, 3)
     assert np.allclose(p, np.swapaxes(p, -1, -2))
     assert np.all(np.linalg.eigvalsh(p) > 0)
-    best_input = np.minimum(np.linalg.det(p1), np.linalg.det(p2))
-    assert np.all(np.linalg.det(p) <= best_input * 1.0001)
-    assert np.all(d2 >= 0)
+    dets = np.linalg.det(covs)
+    for g, (start, size) in enumerate(zip(starts, sizes, strict=True)):
+        assert np.linalg.det(p[g]) <= dets[start : start + size].min() * (1 + 1e-9)
+        if size == 1:
+            assert np.array_equal(p[g], covs[start])
+            assert np.array_equal(x[g], means[start])
+    assert np.all(d2 >= 0) and np.all(d2[starts] == 0)
+
+
+def test_path_fusion_is_a_weighted_information_mean() -> None:
+    """Two equal, agreeing estimates fuse to the same covariance (no double count)."""
+    group = GROUPS[Space.SE2]
+    cov = np.diag([1e-3, 2e-3, 1e-2])
+    x, p, _ = fuse_paths(np.zeros((2, 3)), np.stack([cov, cov]), np.array([0]), group)
+    assert np.allclose(p[0], cov)  # a Kalman fusion would claim cov / 2
+    assert np.allclose(x[0], 0.0)
 
 
 def chain_net(config: NetConfig = FAST) -> tuple[RelationNet, dict[str, np.ndarray]]:
@@ -223,7 +234,7 @@ def diamond(config: NetConfig = FAST, rng: np.random.Generator | None = None):
 def test_two_paths_are_fused_conservatively() -> None:
     net, truth = diamond()
     fused = net.estimate("d")
-    assert set(net.reanchoring.parents[net.reanchoring.index("d")]) == {"b", "c"}
+    assert set(net.reanchoring.parents_of("d")) == {"b", "c"}
     assert np.allclose(fused.mean, truth["d"], atol=1e-9)
     # Each single path's covariance, for comparison.
     singles = []
