@@ -125,6 +125,58 @@ def se2_inverse(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return inv, jac
 
 
+def se2_compose_gaussian(
+    a: np.ndarray, cov_a: np.ndarray, b: np.ndarray, cov_b: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Compose independent Gaussian SE(2) poses: ``a ⊕ b`` with first-order covariance.
+
+    The same result as :func:`se2_compose` followed by :func:`propagate`, written out
+    element by element: re-anchoring calls it on batches of a thousand poses, where
+    numpy's stacked 3x3 matrix products (one BLAS call per matrix) are far slower
+    than a few dozen vectorised element operations.
+
+    Args:
+        a: Poses ``(k, 3)``.
+        cov_a: Their covariances ``(k, 3, 3)``.
+        b: Poses ``(k, 3)`` in the frames of ``a``.
+        cov_b: Their covariances ``(k, 3, 3)``, independent of ``cov_a``.
+
+    Returns:
+        ``(c, cov_c)`` with ``cov_c = J_a Σ_a J_aᵀ + J_b Σ_b J_bᵀ``.
+
+    >>> c, cov = se2_compose_gaussian(
+    ...     np.array([[0.0, 0, np.pi / 2]]), np.eye(3)[None], np.array([[1.0, 0, 0]]),
+    ...     np.zeros((1, 3, 3)))
+    >>> (np.round(cov[0], 6) + 0.0).tolist()
+    [[2.0, 0.0, -1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 1.0]]
+    """
+    cos, sin = np.cos(a[:, 2]), np.sin(a[:, 2])
+    bx, by = b[:, 0], b[:, 1]
+    dx = cos * bx - sin * by  # R(θa) b_xy
+    dy = sin * bx + cos * by
+    c = np.stack([a[:, 0] + dx, a[:, 1] + dy, wrap_angle(a[:, 2] + b[:, 2])], -1)
+    sa, sb = cov_a.reshape(-1, 9).T, cov_b.reshape(-1, 9).T
+    xx, xy, xt, yy, yt, tt = sa[0], sa[1], sa[2], sa[4], sa[5], sa[8]
+    # J_a = [[1, 0, −dy], [0, 1, dx], [0, 0, 1]]: the rotation lever arm.
+    a_xt = xt - dy * tt
+    a_yt = yt + dx * tt
+    a_xx = xx - dy * (xt + a_xt)  # σxx − 2 dy σxθ + dy² σθθ
+    a_yy = yy + dx * (yt + a_yt)  # σyy + 2 dx σyθ + dx² σθθ
+    a_xy = xy + dx * xt - dy * yt - dx * dy * tt
+    # J_b = blockdiag(R(θa), 1): b's covariance rotated into a's parent frame.
+    pxx, pxy, pxt, pyy, pyt, ptt = sb[0], sb[1], sb[2], sb[4], sb[5], sb[8]
+    cc, ss, cs = cos * cos, sin * sin, cos * sin
+    b_xx = cc * pxx - 2 * cs * pxy + ss * pyy  # (R Σ Rᵀ)xx
+    b_yy = ss * pxx + 2 * cs * pxy + cc * pyy
+    b_xy = cs * (pxx - pyy) + (cc - ss) * pxy
+    b_xt = cos * pxt - sin * pyt  # (R Σ_xy,θ)
+    b_yt = sin * pxt + cos * pyt
+    o_xx, o_xy, o_xt = a_xx + b_xx, a_xy + b_xy, a_xt + b_xt
+    o_yy, o_yt, o_tt = a_yy + b_yy, a_yt + b_yt, tt + ptt
+    flat = [o_xx, o_xy, o_xt, o_xy, o_yy, o_yt, o_xt, o_yt, o_tt]
+    return c, np.stack(flat, -1).reshape(-1, 3, 3)
+
+
 def se2_relative(a: np.ndarray, b: np.ndarray) -> Jacobians3:
     """Return the pose of ``b`` in the frame of ``a`` (``⊖a ⊕ b``) with Jacobians.
 
@@ -259,6 +311,18 @@ def se2_retract(a: np.ndarray, delta: np.ndarray) -> np.ndarray:
     return out
 
 
+def _compose_gaussian(
+    compose: Callable[..., Jacobians3],
+    a: np.ndarray,
+    cov_a: np.ndarray,
+    b: np.ndarray,
+    cov_b: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Compose independent Gaussian poses with any compose-with-Jacobians function."""
+    c, j_a, j_b = compose(a, b)
+    return c, propagate([j_a, j_b], [cov_a, cov_b])  # J_a Σ_a J_aᵀ + J_b Σ_b J_bᵀ
+
+
 class Space(str, Enum):
     """The pose space of an estimate: planar ``se2`` or spatial ``se3``."""
 
@@ -278,6 +342,7 @@ class Group:
     relative: Callable[..., Jacobians3]
     difference: Callable[..., np.ndarray]
     retract: Callable[..., np.ndarray]
+    compose_gaussian: Callable[..., tuple[np.ndarray, np.ndarray]]
 
 
 #: Explicit registry of pose spaces.
@@ -291,6 +356,7 @@ GROUPS: dict[Space, Group] = {
         relative=se2_relative,
         difference=se2_difference,
         retract=se2_retract,
+        compose_gaussian=se2_compose_gaussian,
     ),
     Space.SE3: Group(
         dim=6,
@@ -301,6 +367,9 @@ GROUPS: dict[Space, Group] = {
         relative=se3_relative,
         difference=se3_difference,
         retract=se3_retract,
+        compose_gaussian=lambda a, ca, b, cb: _compose_gaussian(
+            se3_compose, a, ca, b, cb
+        ),
     ),
 }
 

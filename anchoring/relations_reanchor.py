@@ -4,25 +4,29 @@ Pure functions over the networkx graph that :class:`anchoring.relations_net.Rela
 wraps (edge attribute :data:`RELATION` holds a :class:`Relation`, stored once in one
 direction). :func:`compile_graph` turns the graph into flat arrays with every relation
 in both directions (``γρ(b, a) = γρ(a, b)⁻¹``, covariance ``J Σ Jᵀ``), which the net
-caches until its edges change; :func:`reanchor` then works layer by layer on arrays,
-so re-anchoring 1000 objects costs a few dozen vectorised steps.
+caches until its edges change.
 
-How several paths are fused, and why. A breadth-first search from the anchors grounded
-in this pose epoch (the roots) gives every other reachable anchor a hop count. Each
-anchor at hop ``k`` receives one estimate over every relation from an anchor at hop
-``k − 1`` (``parent ⊕ ρ``, first-order covariance ``J_p Σ_p J_pᵀ + J_ρ Σ_ρ J_ρᵀ``);
-recursively that covers every shortest path. Those estimates are *not* independent:
-paths share the roots' detection errors and their common edges, and relations created
-in the same epoch share detection errors. A Kalman/information-form fusion would count
-the shared errors twice and report a variance below the truth. They are therefore
-fused by **covariance intersection** (Julier & Uhlmann 1997),
-``P⁻¹ = Σ ω_i P_i⁻¹`` with convex weights, which is consistent for *any* unknown
-cross-correlation whatever the weights. The weights are closed form,
-``ω_i ∝ det(P_i)^(−1/d)`` (the fast CI of Niehsen 2002 with the determinant instead of
-the trace, which would add metres² to radians²), so one layer is fused in a few
-vectorised steps; if the result is less tight (larger ``det``) than the best single
-path, the best path is kept instead. Longer paths and edges within one hop layer are
-not used: they add error and more correlation.
+Composition. A breadth-first search from the anchors grounded in this pose epoch (the
+roots) gives every reachable anchor a hop count and a tree parent. Its pose along the
+tree path is ``x_root ⊕ ρ₁ ⊕ … ⊕ ρ_k`` with first-order covariance; the path
+compositions are computed by pointer jumping, ``⌈log₂ k⌉`` vectorised rounds for the
+whole net (re-anchoring 1000 objects is a handful of array operations, not 1000 small
+ones).
+
+How several paths are fused, and why. An anchor at hop ``k`` with several neighbours
+at hop ``k − 1`` gets one estimate through each (``x_p ⊕ γρ(p, c)``, with ``x_p`` the
+parent's tree-path pose). Those estimates are *not* independent: paths share the
+roots' detection errors and their common edges, and relations created in the same
+epoch share detection errors. A Kalman/information-form fusion would count the shared
+errors twice and report a variance below the truth. They are therefore fused by
+**covariance intersection** (Julier & Uhlmann 1997), ``P⁻¹ = Σ ω_i P_i⁻¹`` with convex
+weights, which is consistent for *any* unknown cross-correlation whatever the weights.
+The weights are closed form, ``ω_i ∝ det(P_i)^(−1/d)`` (the fast CI of Niehsen 2002
+with the determinant instead of the trace, which would add metres² to radians²); if
+the result is less tight (larger ``det``) than the best single path, that path is kept
+instead. Fused poses are not propagated further (descendants use tree paths), and
+longer paths and edges within one hop layer are not used: each would add error and
+more correlation, and the fusion would have to run hop by hop.
 
 Contradictions. Before path estimates are fused, each is gated against the first:
 ``Cov(e₁ − e₂) = P₁ + P₂ − C − Cᵀ ⪯ 2 (P₁ + P₂)`` for any cross-covariance ``C``, so
@@ -84,7 +88,8 @@ class EdgeTable:
         dst: Target node of each directed relation, ``(2E,)``.
         means: ``γρ(src, dst)``, ``(2E, 3)`` or ``(2E, 4, 4)``.
         covs: Their covariances, ``(2E, d, d)``.
-        adjacency: Sparse ``n x n`` adjacency, for the breadth-first search.
+        edge_ids: Sparse ``n x n`` matrix holding ``row + 1`` of the directed
+            relation ``(i, j)``; also the adjacency of the breadth-first search.
     """
 
     space: Space
@@ -93,7 +98,7 @@ class EdgeTable:
     dst: np.ndarray
     means: np.ndarray
     covs: np.ndarray
-    adjacency: csr_matrix
+    edge_ids: csr_matrix
     index: dict[str, int] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -135,8 +140,8 @@ def compile_graph(graph: nx.Graph, space: Space = Space.SE2) -> EdgeTable:
         fwd_cov = inv_cov = np.empty((0, group.dim, group.dim))
     src = np.concatenate([fwd_src, fwd_dst])
     dst = np.concatenate([fwd_dst, fwd_src])
-    adjacency = csr_matrix(
-        (np.ones(2 * n_e), (src, dst)), shape=(len(symbols), len(symbols))
+    edge_ids = csr_matrix(
+        (np.arange(1, 2 * n_e + 1), (src, dst)), shape=(len(symbols), len(symbols))
     )
     return EdgeTable(
         space,
@@ -145,7 +150,7 @@ def compile_graph(graph: nx.Graph, space: Space = Space.SE2) -> EdgeTable:
         dst,
         np.concatenate([fwd_mean, inv]),
         np.concatenate([fwd_cov, inv_cov]),
-        adjacency,
+        edge_ids,
     )
 
 
@@ -335,45 +340,57 @@ def reanchor(
     if gate_probability is not None:
         threshold = chi2.ppf(gate_probability, group.dim)
     n = len(table.symbols)
+    nodes = np.arange(n)
     root_idx = np.array([table.index[s] for s in roots])
-    # Multi-source breadth-first search in C: hop count of every node.
-    hops = shortest_path(
-        table.adjacency, directed=True, unweighted=True, indices=root_idx
-    ).min(axis=0)
+    # Multi-source breadth-first search in C: hop count and tree parent of each node.
+    dist, pred = shortest_path(
+        table.edge_ids,
+        directed=True,
+        unweighted=True,
+        indices=root_idx,
+        return_predecessors=True,
+    )
+    nearest = dist.argmin(axis=0)
+    hops, parent = dist[nearest, nodes], pred[nearest, nodes]
+    derived = np.flatnonzero(np.isfinite(hops) & (hops > 0))
+    derived = derived[np.argsort(hops[derived], kind="stable")]
     all_means = np.empty((n, *group.mean_shape))
     all_covs = np.empty((n, group.dim, group.dim))
     all_means[root_idx] = np.stack([e.mean for e in estimates])
     all_covs[root_idx] = np.stack([e.cov for e in estimates])
-    # Directed relations from hop k − 1 to hop k, grouped by layer, then by child.
+    if derived.size:
+        means, covs = _tree_estimates(
+            table, group, derived, parent, hops, all_means, all_covs
+        )
+        all_means[derived], all_covs[derived] = means, covs
+    # Relations from hop k − 1 to hop k, grouped by child: every shortest-path parent.
     src_hop, dst_hop = hops[table.src], hops[table.dst]
     forward = np.flatnonzero(np.isfinite(dst_hop) & (dst_hop == src_hop + 1))
-    forward = forward[np.lexsort((table.dst[forward], dst_hop[forward]))]
-    layer_of = dst_hop[forward].astype(int)
-    bounds = np.searchsorted(layer_of, np.arange(1, layer_of.max(initial=0) + 2))
-    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
-        edges = forward[lo:hi]
-        parents, children = table.src[edges], table.dst[edges]
-        cand, j_p, j_r = group.compose(all_means[parents], table.means[edges])
-        cand_cov = propagate([j_p, j_r], [all_covs[parents], table.covs[edges]])
-        # x_c = x_p ⊕ γρ(p, c), Σ_c = J_p Σ_p J_pᵀ + J_ρ Σ_ρ J_ρᵀ
-        starts = np.flatnonzero(np.diff(children, prepend=-1))
-        if len(starts) == len(edges):  # every child has one path: nothing to fuse
-            all_means[children], all_covs[children] = cand, cand_cov
-            continue
-        fused, fused_cov, d2 = fuse_paths(cand, cand_cov, starts, group)
+    forward = forward[np.argsort(table.dst[forward], kind="stable")]
+    children = table.dst[forward]
+    starts = np.flatnonzero(np.diff(children, prepend=-1))
+    counts = np.diff(np.append(starts, len(forward)))
+    multi = np.repeat(counts > 1, counts)
+    if multi.any():
+        edges, kids = forward[multi], children[multi]
+        parents = table.src[edges]
+        cand, cand_cov = group.compose_gaussian(
+            all_means[parents], all_covs[parents], table.means[edges], table.covs[edges]
+        )  # x_c = x_p ⊕ γρ(p, c), Σ_c = J_p Σ_p J_pᵀ + J_ρ Σ_ρ J_ρᵀ, each parent p
+        group_starts = np.flatnonzero(np.diff(kids, prepend=-1))
+        fused, fused_cov, d2 = fuse_paths(cand, cand_cov, group_starts, group)
         bad = np.flatnonzero(d2 > threshold)
         if bad.size:
-            child = children[bad[0]]
-            sources = tuple(table.symbols[p] for p in parents[children == child])
+            child = kids[bad[0]]
+            sources = tuple(table.symbols[p] for p in parents[kids == child])
             raise ContradictionError(table.symbols[child], sources, float(d2[bad[0]]))
-        all_means[children[starts]], all_covs[children[starts]] = fused, fused_cov
-    derived = np.unique(table.dst[forward])  # sorted node ids; reorder by hop
-    derived = derived[np.argsort(hops[derived], kind="stable")]
+        all_means[kids[group_starts]] = fused
+        all_covs[kids[group_starts]] = fused_cov
     # the relations each derived node was fused from, in the order of `derived`
     rank = np.empty(n, dtype=int)
     rank[derived] = np.arange(len(derived))
-    by_child = forward[np.argsort(rank[table.dst[forward]], kind="stable")]
-    counts = np.bincount(rank[table.dst[by_child]], minlength=len(derived))
+    by_child = forward[np.argsort(rank[children], kind="stable")]
+    per_child = np.bincount(rank[table.dst[by_child]], minlength=len(derived))
     names = np.array(table.symbols, dtype=object)
     return Reanchoring(
         space=space,
@@ -383,6 +400,44 @@ def reanchor(
         means=all_means[derived],
         covs=all_covs[derived],
         hops=hops[derived].astype(int),
-        parent_ptr=np.concatenate([[0], np.cumsum(counts)]),
+        parent_ptr=np.concatenate([[0], np.cumsum(per_child)]),
         parent_symbols=tuple(names[table.src[by_child]]),
     )
+
+
+def _tree_estimates(
+    table: EdgeTable,
+    group: Group,
+    derived: np.ndarray,
+    parent: np.ndarray,
+    hops: np.ndarray,
+    root_means: np.ndarray,
+    root_covs: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Compose every derived node's breadth-first tree path by pointer jumping.
+
+    Each node starts with the relation from its tree parent; every round composes it
+    with its ancestor's accumulated relation and jumps the ancestor pointer
+    (Wyllie's list ranking), so a path of ``k`` hops takes ``⌈log₂ k⌉`` vectorised
+    rounds instead of ``k``. Composition is associative and first-order covariance
+    propagation follows the chain rule, so the result equals hop-by-hop composition.
+
+    Returns:
+        Means and covariances of ``derived``, in that order.
+    """
+    pos = np.full(len(hops), -1)
+    pos[derived] = np.arange(len(derived))
+    edge = np.asarray(table.edge_ids[parent[derived], derived]).ravel() - 1
+    acc_mean, acc_cov = table.means[edge], table.covs[edge]  # γρ(parent, node)
+    anc = parent[derived]
+    while True:
+        active = np.flatnonzero(hops[anc] > 0)  # the ancestor is not a root yet
+        if not active.size:
+            break
+        up = pos[anc[active]]
+        mean, cov = group.compose_gaussian(
+            acc_mean[up], acc_cov[up], acc_mean[active], acc_cov[active]
+        )  # γ(anc(anc), node) = γ(anc(anc), anc) ⊕ γ(anc, node): disjoint path parts
+        acc_mean[active], acc_cov[active], anc[active] = mean, cov, anc[up]
+    # x = x_root ⊕ γ(root, node), Σ = J Σ_root Jᵀ + J Σ_γ Jᵀ
+    return group.compose_gaussian(root_means[anc], root_covs[anc], acc_mean, acc_cov)

@@ -248,3 +248,17 @@ def test_pose_estimate_checks_fire(kwargs: dict, message: str) -> None:
     args.update(kwargs)
     with pytest.raises(ValueError, match=message):
         PoseEstimate(**args)
+
+
+@settings(max_examples=40)
+@given(st.lists(se2, min_size=1, max_size=6), st.integers(0, 2**32 - 1))
+def test_compose_gaussian_equals_jacobian_propagation(poses, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    a = np.array(poses)
+    b = np.roll(a, 1, axis=0)
+    cov_a = np.stack([random_cov(rng, 3) for _ in poses])
+    cov_b = np.stack([random_cov(rng, 3) for _ in poses])
+    c, cov = GROUPS[Space.SE2].compose_gaussian(a, cov_a, b, cov_b)
+    ref, ja, jb = se2_compose(a, b)
+    np.testing.assert_allclose(c, ref, atol=1e-12)
+    np.testing.assert_allclose(cov, propagate([ja, jb], [cov_a, cov_b]), atol=1e-12)

@@ -420,3 +420,28 @@ def test_net_config_checks_fire() -> None:
         NetConfig(translation_tolerance=0.0)
     with pytest.raises(ValueError, match="mode"):
         NetConfig(accuracy_mode="ellipse")
+
+
+def test_pointer_jumping_equals_hop_by_hop_composition() -> None:
+    """A 13-hop chain: the tree path composed in log rounds, checked hop by hop."""
+    rng = np.random.default_rng(8)
+    g = nx.Graph()
+    rels = []
+    for k in range(13):
+        cov = np.diag(rng.uniform(1e-5, 1e-3, 3))
+        mean = rng.normal(size=3) * [1.0, 1.0, 0.5]
+        reference, target = (f"n{k}", f"n{k + 1}") if k % 2 else (f"n{k + 1}", f"n{k}")
+        r = Relation(f"n{k}", f"n{k + 1}", mean, cov, 0, 0.0, 0.5)
+        rels.append(r)
+        stored = r if reference == f"n{k}" else r.inverse()
+        g.add_edge(reference, target, **{relations_reanchor.RELATION: stored})
+    root = est("n0", [0.1, 0.2, 0.3], CART_COV, epoch=1)
+    result = reanchor(g, {"n0": root})
+    mean, cov = root.mean, root.cov
+    for k, r in enumerate(rels, start=1):
+        mean, ja, jb = se2_compose(mean, r.mean)
+        cov = ja @ cov @ ja.T + jb @ r.cov @ jb.T
+        got = result.estimate(f"n{k}")
+        np.testing.assert_allclose(got.mean, mean, atol=1e-9)
+        np.testing.assert_allclose(got.cov, cov, rtol=1e-8, atol=1e-14)
+        assert result.hops[result.index(f"n{k}")] == k
