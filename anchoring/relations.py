@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import chi2
 
 from anchoring.accuracy import AccuracyRequirement
 from anchoring.poses import (
@@ -25,7 +24,11 @@ from anchoring.poses import (
     propagate,
     space_of,
 )
-from anchoring.relations_reanchor import ContradictionError, RelationError
+from anchoring.relations_reanchor import (
+    ContradictionError,
+    RelationError,
+    gate_threshold,
+)
 
 __all__ = [
     "ContradictionError",
@@ -153,7 +156,7 @@ class NetConfig:
 
     def gate(self, space: Space) -> float:
         """Return the χ² threshold of the gates for poses of ``space``."""
-        return float(chi2.ppf(self.gate_probability, GROUPS[space].dim))
+        return gate_threshold(self.gate_probability, GROUPS[space].dim)
 
 
 def relation_from(

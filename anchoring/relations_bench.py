@@ -6,8 +6,9 @@ neighbours (so paths are multi-hop and the net has cycles). After a robot move o
 object is detected again and every other object is re-anchored through the net; the
 time of :meth:`RelationNet.ground` (gate, re-anchoring, fusion) is what is measured.
 
-Run ``python -m anchoring.relations_bench [--json]`` (the executor's
-``anchorplan bench relations`` calls :func:`benchmark_reanchor`).
+Run ``python -m anchoring.relations_bench [--json]``. The module has the
+``HELP``/``add_arguments``/``run`` of a bench target, so ``anchorplan bench relations``
+is one line in ``executor/commands/bench.py``'s ``TARGETS``.
 """
 
 from __future__ import annotations
@@ -118,12 +119,15 @@ def benchmark_reanchor(
     for n in sizes:
         net, truth = build_net(n, rng)
         times = [time_reanchor(net, truth, rng) for _ in range(repeats)]
+        derived = net.reanchoring
+        if derived is None:  # pragma: no cover - time_reanchor checked it
+            raise RuntimeError("nothing was re-anchored")
         results.append(
             {
                 "n": n,
                 "reanchor_ms": float(np.median(times)),
                 "min_ms": float(np.min(times)),
-                "max_hops": int(net.reanchoring.hops.max()),
+                "max_hops": int(derived.hops.max()),
                 "edges": net.graph.number_of_edges(),
             }
         )
@@ -141,16 +145,41 @@ def format_results(result: dict) -> str:
     return "\n".join(lines)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the benchmark from the command line and print its figures."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+HELP = "time re-anchoring N = 10, 100, 1000 related objects after a robot move"
+
+
+def _positive_int(text: str) -> int:
+    """Parse a positive integer option (argparse reports the error, exit code 2)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the benchmark's options (also used by ``anchorplan bench relations``)."""
     parser.add_argument("--json", action="store_true", help="print JSON")
-    parser.add_argument("--repeats", type=int, default=20)
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args(argv)
+    parser.add_argument(
+        "--repeats", type=_positive_int, default=20, help="timed runs per N"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="random seed")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmark and print its figures; return the exit code."""
     result = benchmark_reanchor(repeats=args.repeats, seed=args.seed)
     print(json.dumps(result, indent=2) if args.json else format_results(result))
     return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark from the command line."""
+    parser = argparse.ArgumentParser(description=HELP)
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
 
 
 if __name__ == "__main__":  # pragma: no cover

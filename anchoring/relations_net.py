@@ -209,14 +209,17 @@ class RelationNet:
         if symbol not in self._graph:
             self._graph.add_node(symbol)
             self._table = None
-        distance, moved, dropped = None, False, ()
+        distance, moved = None, False
+        dropped: tuple[tuple[str, str], ...] = ()
         if symbol in self._grounded:
             # Grounded again in the same epoch (tracking): the relations made from
             # the earlier detection stay; relating again would reuse the partners'
             # detection errors.
             link = False
         derived = self.estimate(symbol) if symbol not in self._grounded else None
-        if derived is not None:
+        if derived is not None and estimate.source == "detected":
+            # A placed object moved on purpose; only a detection can reveal an
+            # unseen movement.
             group = GROUPS[estimate.space]
             nu = group.difference(derived.mean, estimate.mean)
             s = derived.cov + estimate.cov  # independent: detection vs net

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import networkx as nx
 import numpy as np
@@ -56,6 +57,20 @@ from anchoring.poses import (
 
 #: Edge attribute key holding the Relation of an edge.
 RELATION = "relation"
+
+
+@lru_cache(maxsize=64)
+def gate_threshold(probability: float, dim: int) -> float:
+    """Return the χ² quantile of a gate (cached: scipy's ppf costs milliseconds).
+
+    Args:
+        probability: The gate's probability, in ``(0, 1)``.
+        dim: Degrees of freedom (the tangent dimension).
+
+    Returns:
+        ``χ²_dim⁻¹(probability)``.
+    """
+    return float(chi2.ppf(probability, dim))
 
 
 class RelationError(ValueError):
@@ -338,7 +353,7 @@ def reanchor(
     group = GROUPS[space]
     threshold = np.inf
     if gate_probability is not None:
-        threshold = chi2.ppf(gate_probability, group.dim)
+        threshold = gate_threshold(gate_probability, group.dim)
     n = len(table.symbols)
     nodes = np.arange(n)
     root_idx = np.array([table.index[s] for s in roots])

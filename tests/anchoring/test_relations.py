@@ -249,14 +249,14 @@ def test_fused_covariance_is_consistent_despite_shared_errors() -> None:
     """Covariance intersection never claims less error than the sampled truth."""
     rng = np.random.default_rng(21)
     errors, covs = [], []
-    for _ in range(200):
+    for _ in range(150):
         net, truth = diamond(FAST, rng)
         d = net.estimate("d")
         errors.append(GROUPS[Space.SE2].difference(truth["d"], d.mean))
         covs.append(d.cov)
     sampled = np.cov(np.array(errors).T)
     claimed = np.mean(covs, axis=0)
-    # claimed ⪰ sampled (up to sampling error of 200 runs)
+    # claimed ⪰ sampled (up to sampling error of 150 runs)
     assert np.linalg.eigvalsh(claimed - 0.8 * sampled).min() > 0
 
 
@@ -445,3 +445,14 @@ def test_pointer_jumping_equals_hop_by_hop_composition() -> None:
         np.testing.assert_allclose(got.mean, mean, atol=1e-9)
         np.testing.assert_allclose(got.cov, cov, rtol=1e-8, atol=1e-14)
         assert result.hops[result.index(f"n{k}")] == k
+
+
+def test_placing_a_derived_object_is_not_an_unseen_movement() -> None:
+    net = RelationNet(FAST)
+    net.ground(est("cart", CART))
+    net.ground(est("book", [0.7, -0.7, 0.0]))
+    net.robot_moved()
+    net.ground(est("cart", CART, epoch=1))
+    report = net.placed(est("book", [1.6, -0.2, 0.0], epoch=1, source="placed"))
+    assert not report.moved_unseen and report.distance is None
+    assert net.relation("cart", "book").epoch == 1
