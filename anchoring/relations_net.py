@@ -194,7 +194,8 @@ class RelationNet:
             What changed.
 
         Raises:
-            RelationError: If the estimate is derived, or of another epoch.
+            RelationError: If the estimate is derived, of another epoch, or of
+                another pose space than the net's.
             ContradictionError: If re-anchoring finds contradictory cycles; the
                 estimate stays grounded and no derived pose is kept.
         """
@@ -205,6 +206,7 @@ class RelationNet:
                 f"{estimate.symbol!r} was grounded in epoch {estimate.epoch} but the "
                 f"net is in epoch {self._epoch}; call robot_moved() when it moves"
             )
+        self._check_space(estimate)
         symbol = estimate.symbol
         if symbol not in self._graph:
             self._graph.add_node(symbol)
@@ -393,6 +395,17 @@ class RelationNet:
         )
         self._graph.add_edge(a.symbol, b.symbol, **{RELATION: fused})
         return fused
+
+    def _check_space(self, estimate: PoseEstimate) -> None:
+        """Refuse a pose of another space than the net's, before changing anything."""
+        spaces = {e.space for e in self._grounded.values()}
+        if self._graph.number_of_edges():
+            spaces.add(self.table.space)
+        if spaces and estimate.space not in spaces:
+            raise RelationError(
+                f"{estimate.symbol!r} is a {estimate.space.value} pose but the net "
+                f"holds {spaces.pop().value} poses"
+            )
 
     def _drop_relations(self, symbol: str) -> tuple[tuple[str, str], ...]:
         if symbol not in self._graph:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -58,6 +59,9 @@ def run_variance(args: argparse.Namespace) -> int:
         )
     except ValueError as error:
         raise CliError(f"experiment variance: {error}", EXIT_BAD_INPUT) from None
+    if args.plot and not Path(args.plot).resolve().parent.is_dir():
+        message = f"experiment variance: no directory for --plot {args.plot!r}"
+        raise CliError(message, EXIT_BAD_INPUT)
     run = simulate(config, np.random.default_rng(args.seed))
     result = summarise(run, config)
     result["seed"] = args.seed

@@ -456,3 +456,15 @@ def test_placing_a_derived_object_is_not_an_unseen_movement() -> None:
     report = net.placed(est("book", [1.6, -0.2, 0.0], epoch=1, source="placed"))
     assert not report.moved_unseen and report.distance is None
     assert net.relation("cart", "book").epoch == 1
+
+
+def test_mixing_pose_spaces_is_refused_before_any_change() -> None:
+    net = RelationNet(FAST)
+    net.ground(est("cart", CART))
+    net.ground(est("holder", HOLDER, HOLDER_COV))
+    with pytest.raises(RelationError, match="se3 pose but the net holds se2"):
+        net.ground(PoseEstimate("arm", np.eye(4), np.eye(6) * 1e-4, 0))
+    assert "arm" not in net.symbols
+    net.robot_moved()
+    with pytest.raises(RelationError, match="se3 pose"):
+        net.ground(PoseEstimate("arm", np.eye(4), np.eye(6) * 1e-4, 1))

@@ -133,3 +133,11 @@ def test_cli_bad_input_exits_2() -> None:
     with pytest.raises(CliError, match="runs must be at least 2") as info:
         experiment.run(parse("variance", "--runs", "1"))
     assert info.value.exit_code == 2
+
+
+def test_cli_refuses_a_plot_in_a_missing_directory(tmp_path: Path) -> None:
+    args = parse("variance", "--runs", "10", "--iterations", "2")
+    args.plot = str(tmp_path / "missing" / "variance.png")
+    with pytest.raises(CliError, match="no directory") as info:
+        experiment.run(args)
+    assert info.value.exit_code == 2
