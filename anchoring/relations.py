@@ -52,7 +52,8 @@ class Relation:
         epoch: Pose epoch of the two anchors it was created from.
         time: ``max(t1, t2)`` of the two groundings (Definition 2), or of the latest
             refinement.
-        probability: ``ρ^prob``: the Eq. 1 accuracy of the signature, in ``[0, 1]``.
+        probability: ``ρ^prob``: the Eq. 1 accuracy of the signature, in ``[0, 1]``,
+            a property of the relative anchor (kept when it is read the other way).
         observations: How many observations were fused into it (1 at creation).
     """
 

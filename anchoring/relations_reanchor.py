@@ -69,6 +69,9 @@ def gate_threshold(probability: float, dim: int) -> float:
 
     Returns:
         ``χ²_dim⁻¹(probability)``.
+
+    >>> round(gate_threshold(0.95, 1), 3)
+    3.841
     """
     return float(chi2.ppf(probability, dim))
 
@@ -279,6 +282,12 @@ def fuse_paths(
     Returns:
         ``(x, P, d2)``: one fused mean and covariance per group, and for every input
         the gate distance ``d² = δᵀ (2 (P₁ + P_i))⁻¹ δ`` to its group's first estimate.
+
+    >>> covs = np.stack([np.eye(3), np.eye(3)])
+    >>> x, p, d2 = fuse_paths(np.array([[0.0, 0, 0], [0.2, 0, 0]]), covs,
+    ...                       np.array([0]), GROUPS[Space.SE2])
+    >>> x.round(3).tolist(), np.diag(p[0]).tolist(), d2.round(3).tolist()
+    ([[0.1, 0.0, 0.0]], [1.0, 1.0, 1.0], [0.0, 0.01])
     """
     m, dim = len(covs), group.dim
     counts = np.diff(np.append(starts, m))

@@ -468,3 +468,64 @@ def test_mixing_pose_spaces_is_refused_before_any_change() -> None:
     net.robot_moved()
     with pytest.raises(RelationError, match="se3 pose"):
         net.ground(PoseEstimate("arm", np.eye(4), np.eye(6) * 1e-4, 1))
+
+
+def test_reanchor_doctests_pass() -> None:
+    result = doctest.testmod(relations_reanchor)
+    assert result.attempted > 0
+    assert result.failed == 0
+
+
+def test_se3_paths_are_fused() -> None:
+    """The diamond in SE(3): d reached through b and through c."""
+    cov = np.diag([1e-4, 1e-4, 1e-4, 1e-3, 1e-3, 1e-3])
+    truth = {
+        "a": se3_exp(np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])),
+        "b": se3_exp(np.array([1.0, 1.0, 0.2, 0.1, 0.0, 0.5])),
+        "c": se3_exp(np.array([1.0, -1.0, 0.1, 0.0, 0.2, -0.5])),
+        "d": se3_exp(np.array([2.0, 0.0, 0.3, 0.1, 0.1, 1.0])),
+    }
+    g = nx.Graph()
+    for ref, tgt in [("a", "b"), ("a", "c"), ("b", "d"), ("c", "d")]:
+        r = relation_from(
+            PoseEstimate(ref, truth[ref], cov, 0),
+            PoseEstimate(tgt, truth[tgt], cov, 0),
+            FAST,
+        )
+        g.add_edge(ref, tgt, **{relations_reanchor.RELATION: r})
+    result = reanchor(g, {"a": PoseEstimate("a", truth["a"], cov, 1)})
+    d = result.estimate("d")
+    assert set(result.parents_of("d")) == {"b", "c"}
+    np.testing.assert_allclose(d.mean, truth["d"], atol=1e-9)
+    single = reanchor(
+        g.edge_subgraph([("a", "b"), ("b", "d")]).copy(),
+        {"a": PoseEstimate("a", truth["a"], cov, 1)},
+    )
+    assert np.linalg.det(d.cov) <= np.linalg.det(single.estimate("d").cov) * 1.0001
+
+
+def test_reanchoring_checks_fire() -> None:
+    with pytest.raises(ValueError, match="same length"):
+        relations_reanchor.Reanchoring(
+            Space.SE2,
+            0,
+            0.0,
+            ("a",),
+            np.zeros((2, 3)),
+            np.zeros((1, 3, 3)),
+            np.zeros(1),
+            np.array([0, 0]),
+            (),
+        )
+    with pytest.raises(ValueError, match="parent_ptr"):
+        relations_reanchor.Reanchoring(
+            Space.SE2,
+            0,
+            0.0,
+            ("a",),
+            np.zeros((1, 3)),
+            np.zeros((1, 3, 3)),
+            np.zeros(1),
+            np.array([0]),
+            (),
+        )
