@@ -18,6 +18,21 @@ Invalidation rules (Section II-B of the relative-anchors paper):
   (:meth:`RelationNet.unseen_movement`) deletes that object's relations;
 * eye-in-hand observation within the gate: fused into the relation, so its variance
   shrinks and anchors derived through it grow more accurate with use.
+
+Example (the paper's Fig. 2: relate cart and holder, move, re-detect the cart):
+
+>>> cov = np.diag([0.000225, 0.0004, 0.0015])
+>>> net = RelationNet()
+>>> _ = net.ground(PoseEstimate("cart", np.array([0.6, -0.8, 1.571]), cov, epoch=0))
+>>> _ = net.ground(PoseEstimate("holder", np.array([1.6, -0.2, 0.087]), cov, epoch=0))
+>>> epoch = net.robot_moved()
+>>> net.estimate("holder") is None
+True
+>>> report = net.ground(PoseEstimate("cart", np.array([0.6, -0.8, 1.571]), cov, epoch))
+>>> report.derived
+('holder',)
+>>> (np.round(net.estimate("holder").mean, 3) + 0.0).tolist()
+[1.6, -0.2, 0.087]
 """
 
 from __future__ import annotations

@@ -529,3 +529,11 @@ def test_reanchoring_checks_fire() -> None:
             np.array([0]),
             (),
         )
+
+
+def test_net_doctests_pass() -> None:
+    from anchoring import relations_net
+
+    result = doctest.testmod(relations_net)
+    assert result.attempted > 0
+    assert result.failed == 0
