@@ -118,9 +118,11 @@ class EdgeTable:
     covs: np.ndarray
     edge_ids: csr_matrix
     index: dict[str, int] = field(init=False, repr=False)
+    names: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "index", {s: i for i, s in enumerate(self.symbols)})
+        object.__setattr__(self, "names", np.array(self.symbols, dtype=object))
 
 
 def compile_graph(graph: nx.Graph, space: Space = Space.SE2) -> EdgeTable:
@@ -197,7 +199,9 @@ class Reanchoring:
     hops: np.ndarray
     parent_ptr: np.ndarray
     parent_symbols: tuple[str, ...]
-    _rows: dict[str, int] = field(init=False, repr=False, compare=False)
+    _rows: dict[str, int] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         n = len(self.symbols)
@@ -205,19 +209,27 @@ class Reanchoring:
             raise ValueError("symbols, means, covs and hops must have the same length")
         if len(self.parent_ptr) != n + 1:
             raise ValueError("parent_ptr needs one entry per derived anchor, plus one")
-        object.__setattr__(self, "_rows", {s: i for i, s in enumerate(self.symbols)})
+
+    @property
+    def rows(self) -> dict[str, int]:
+        """Return symbol -> row, built on first use (re-anchoring itself needs none)."""
+        rows = self._rows
+        if rows is None:
+            rows = {s: i for i, s in enumerate(self.symbols)}
+            object.__setattr__(self, "_rows", rows)
+        return rows
 
     def __contains__(self, symbol: object) -> bool:
         """Return whether ``symbol`` was derived."""
-        return symbol in self._rows
+        return symbol in self.rows
 
     def index(self, symbol: str) -> int:
         """Return the row of ``symbol``; raise ``KeyError`` if it was not derived."""
-        return self._rows[symbol]
+        return self.rows[symbol]
 
     def parents_of(self, symbol: str) -> tuple[str, ...]:
         """Return the anchors whose path estimates of ``symbol`` were fused."""
-        row = self._rows[symbol]
+        row = self.rows[symbol]
         return self.parent_symbols[self.parent_ptr[row] : self.parent_ptr[row + 1]]
 
     def estimate(self, symbol: str) -> PoseEstimate:
@@ -232,7 +244,7 @@ class Reanchoring:
         Raises:
             KeyError: If ``symbol`` was not derived.
         """
-        row = self._rows[symbol]
+        row = self.rows[symbol]
         return PoseEstimate(
             symbol, self.means[row], self.covs[row], self.epoch, self.time, "derived"
         )
@@ -415,7 +427,7 @@ def reanchor(
     rank[derived] = np.arange(len(derived))
     by_child = forward[np.argsort(rank[children], kind="stable")]
     per_child = np.bincount(rank[table.dst[by_child]], minlength=len(derived))
-    names = np.array(table.symbols, dtype=object)
+    names = table.names
     return Reanchoring(
         space=space,
         epoch=epoch,
