@@ -246,18 +246,46 @@ def test_two_paths_are_fused_conservatively() -> None:
 
 
 def test_fused_covariance_is_consistent_despite_shared_errors() -> None:
-    """Covariance intersection never claims less error than the sampled truth."""
+    """Covariance intersection never claims less error than the sampled truth.
+
+    The diamond's two paths share the root's detection error and, per epoch, the
+    detection errors of b and c; each run draws fresh detections.
+    """
     rng = np.random.default_rng(21)
+    _, truth = diamond()
     errors, covs = [], []
-    for _ in range(150):
-        net, truth = diamond(FAST, rng)
-        d = net.estimate("d")
+    for _ in range(300):
+
+        def seen(symbol: str, epoch: int) -> PoseEstimate:
+            mean = rng.multivariate_normal(truth[symbol], CART_COV)
+            return est(symbol, mean, CART_COV, epoch)
+
+        first = {s: seen(s, 0) for s in "abc"}
+        second = {s: seen(s, 1) for s in "bcd"}
+        g = nx.Graph()
+        for ref, tgt, views in [
+            ("a", "b", first),
+            ("a", "c", first),
+            ("b", "d", second),
+            ("c", "d", second),
+        ]:
+            r = relation_from(views[ref], views[tgt], FAST)
+            g.add_edge(ref, tgt, **{relations_reanchor.RELATION: r})
+        d = reanchor(g, {"a": seen("a", 2)}).estimate("d")
         errors.append(GROUPS[Space.SE2].difference(truth["d"], d.mean))
         covs.append(d.cov)
     sampled = np.cov(np.array(errors).T)
     claimed = np.mean(covs, axis=0)
-    # claimed ⪰ sampled (up to sampling error of 150 runs)
+    # claimed ⪰ sampled (up to the sampling error of 300 runs)
     assert np.linalg.eigvalsh(claimed - 0.8 * sampled).min() > 0
+    # ... where a Kalman fusion of the two paths, blind to shared errors, is not.
+    net, _ = diamond()
+    singles = []
+    for mid in ("b", "c"):
+        path = net.graph.edge_subgraph([("a", mid), (mid, "d")]).copy()
+        singles.append(reanchor(path, {"a": net.estimate("a")}).estimate("d").cov)
+    naive = np.linalg.inv(np.linalg.inv(singles[0]) + np.linalg.inv(singles[1]))
+    assert np.linalg.eigvalsh(naive - sampled).min() < 0
 
 
 def test_contradictory_cycle_is_an_error() -> None:
