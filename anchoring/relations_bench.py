@@ -114,9 +114,9 @@ def benchmark_reanchor(
     Returns:
         ``{"results": [{"n", "reanchor_ms", "min_ms", "max_hops", "edges"}, ...]}``.
     """
-    rng = np.random.default_rng(seed)
     results = []
     for n in sizes:
+        rng = np.random.default_rng([seed, n])  # each net independent of the others
         net, truth = build_net(n, rng)
         times = [time_reanchor(net, truth, rng) for _ in range(repeats)]
         derived = net.reanchoring
