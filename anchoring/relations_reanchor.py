@@ -11,7 +11,7 @@ roots) gives every reachable anchor a hop count and a tree parent. Its pose alon
 tree path is ``x_root ⊕ ρ₁ ⊕ … ⊕ ρ_k`` with first-order covariance; the path
 compositions are computed by pointer jumping, ``⌈log₂ k⌉`` vectorised rounds for the
 whole net (re-anchoring 1000 objects is a handful of array operations, not 1000 small
-ones).
+ones; see :mod:`anchoring.relations_tree`, whose SE(2) path uses path sums).
 
 How several paths are fused, and why. An anchor at hop ``k`` with several neighbours
 at hop ``k − 1`` gets one estimate through each (``x_p ⊕ γρ(p, c)``, with ``x_p`` the
@@ -54,6 +54,7 @@ from anchoring.poses import (
     Space,
     propagate,
 )
+from anchoring.relations_tree import se2_tree_estimates, tree_estimates
 
 #: Edge attribute key holding the Relation of an edge.
 RELATION = "relation"
@@ -395,9 +396,22 @@ def reanchor(
     all_means[root_idx] = np.stack([e.mean for e in estimates])
     all_covs[root_idx] = np.stack([e.cov for e in estimates])
     if derived.size:
-        means, covs = _tree_estimates(
-            table, group, derived, parent, hops, all_means, all_covs
+        pos = np.full(n, -1)
+        pos[derived] = np.arange(len(derived))
+        edge = np.asarray(table.edge_ids[parent[derived], derived]).ravel() - 1
+        parent_pos = pos[parent[derived]]  # -1 where the parent is a root
+        roots_of = _roots_of(parent, derived, parent_pos)
+        args = (
+            table.means[edge],  # γρ(parent, node)
+            table.covs[edge],
+            parent_pos,
+            all_means[roots_of],
+            all_covs[roots_of],
         )
+        if space is Space.SE2:
+            means, covs = se2_tree_estimates(*args)
+        else:
+            means, covs = tree_estimates(group, *args)
         all_means[derived], all_covs[derived] = means, covs
     # Relations from hop k − 1 to hop k, grouped by child: every shortest-path parent.
     src_hop, dst_hop = hops[table.src], hops[table.dst]
@@ -441,39 +455,15 @@ def reanchor(
     )
 
 
-def _tree_estimates(
-    table: EdgeTable,
-    group: Group,
-    derived: np.ndarray,
-    parent: np.ndarray,
-    hops: np.ndarray,
-    root_means: np.ndarray,
-    root_covs: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Compose every derived node's breadth-first tree path by pointer jumping.
-
-    Each node starts with the relation from its tree parent; every round composes it
-    with its ancestor's accumulated relation and jumps the ancestor pointer
-    (Wyllie's list ranking), so a path of ``k`` hops takes ``⌈log₂ k⌉`` vectorised
-    rounds instead of ``k``. Composition is associative and first-order covariance
-    propagation follows the chain rule, so the result equals hop-by-hop composition.
-
-    Returns:
-        Means and covariances of ``derived``, in that order.
-    """
-    pos = np.full(len(hops), -1)
-    pos[derived] = np.arange(len(derived))
-    edge = np.asarray(table.edge_ids[parent[derived], derived]).ravel() - 1
-    acc_mean, acc_cov = table.means[edge], table.covs[edge]  # γρ(parent, node)
-    anc = parent[derived]
+def _roots_of(
+    parent: np.ndarray, derived: np.ndarray, parent_pos: np.ndarray
+) -> np.ndarray:
+    """Return the root node of every derived node's tree path (pointer jumping)."""
+    top = parent[derived].copy()  # node ids; jump while the parent is not a root
+    anc = parent_pos.copy()
     while True:
-        active = np.flatnonzero(hops[anc] > 0)  # the ancestor is not a root yet
+        active = np.flatnonzero(anc >= 0)
         if not active.size:
-            break
-        up = pos[anc[active]]
-        mean, cov = group.compose_gaussian(
-            acc_mean[up], acc_cov[up], acc_mean[active], acc_cov[active]
-        )  # γ(anc(anc), node) = γ(anc(anc), anc) ⊕ γ(anc, node): disjoint path parts
-        acc_mean[active], acc_cov[active], anc[active] = mean, cov, anc[up]
-    # x = x_root ⊕ γ(root, node), Σ = J Σ_root Jᵀ + J Σ_γ Jᵀ
-    return group.compose_gaussian(root_means[anc], root_covs[anc], acc_mean, acc_cov)
+            return top
+        up = anc[active]
+        top[active], anc[active] = top[up], anc[up]
