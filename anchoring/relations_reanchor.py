@@ -1,0 +1,469 @@
+"""Re-anchoring through a net of relations: multi-hop composition and path fusion.
+
+Pure functions over the networkx graph that :class:`anchoring.relations_net.RelationNet`
+wraps (edge attribute :data:`RELATION` holds a :class:`Relation`, stored once in one
+direction). :func:`compile_graph` turns the graph into flat arrays with every relation
+in both directions (``γρ(b, a) = γρ(a, b)⁻¹``, covariance ``J Σ Jᵀ``), which the net
+caches until its edges change.
+
+Composition. A breadth-first search from the anchors grounded in this pose epoch (the
+roots) gives every reachable anchor a hop count and a tree parent. Its pose along the
+tree path is ``x_root ⊕ ρ₁ ⊕ … ⊕ ρ_k`` with first-order covariance; the path
+compositions are computed by pointer jumping, ``⌈log₂ k⌉`` vectorised rounds for the
+whole net (re-anchoring 1000 objects is a handful of array operations, not 1000 small
+ones; see :mod:`anchoring.relations_tree`, whose SE(2) path uses path sums).
+
+How several paths are fused, and why. An anchor at hop ``k`` with several neighbours
+at hop ``k − 1`` gets one estimate through each (``x_p ⊕ γρ(p, c)``, with ``x_p`` the
+parent's tree-path pose). Those estimates are *not* independent: paths share the
+roots' detection errors and their common edges, and relations created in the same
+epoch share detection errors. A Kalman/information-form fusion would count the shared
+errors twice and report a variance below the truth. They are therefore fused by
+**covariance intersection** (Julier & Uhlmann 1997), ``P⁻¹ = Σ ω_i P_i⁻¹`` with convex
+weights, which is consistent for *any* unknown cross-correlation whatever the weights.
+The weights are closed form, ``ω_i ∝ det(P_i)^(−1/d)`` (the fast CI of Niehsen 2002
+with the determinant instead of the trace, which would add metres² to radians²); if
+the result is less tight (larger ``det``) than the best single path, that path is kept
+instead. Fused poses are not propagated further (descendants use tree paths), and
+longer paths and edges within one hop layer are not used: each would add error and
+more correlation, and the fusion would have to run hop by hop.
+
+Contradictions. Before path estimates are fused, each is gated against the first:
+``Cov(e₁ − e₂) = P₁ + P₂ − C − Cᵀ ⪯ 2 (P₁ + P₂)`` for any cross-covariance ``C``, so
+``d² = δᵀ (2 (P₁ + P₂))⁻¹ δ`` above the χ² quantile means the cycle's relations cannot
+all hold (an object moved unseen). That raises :class:`ContradictionError` naming the
+anchor and the relations; no fused pose is returned.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import networkx as nx
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import shortest_path
+from scipy.stats import chi2
+
+from anchoring.poses import (
+    GROUPS,
+    Group,
+    PoseEstimate,
+    Space,
+    propagate,
+)
+from anchoring.relations_tree import se2_tree_estimates, tree_estimates
+
+#: Edge attribute key holding the Relation of an edge.
+RELATION = "relation"
+
+
+@lru_cache(maxsize=64)
+def gate_threshold(probability: float, dim: int) -> float:
+    """Return the χ² quantile of a gate (cached: scipy's ppf costs milliseconds).
+
+    Args:
+        probability: The gate's probability, in ``(0, 1)``.
+        dim: Degrees of freedom (the tangent dimension).
+
+    Returns:
+        ``χ²_dim⁻¹(probability)``.
+
+    >>> round(gate_threshold(0.95, 1), 3)
+    3.841
+    """
+    return float(chi2.ppf(probability, dim))
+
+
+class RelationError(ValueError):
+    """A relation or a net operation is refused; the message names the cause."""
+
+
+class ContradictionError(RelationError):
+    """Relations of a cycle disagree beyond the gate (an object moved unseen)."""
+
+    def __init__(self, symbol: str, sources: tuple[str, ...], distance: float) -> None:
+        super().__init__(
+            f"estimates of {symbol!r} through relations with "
+            f"{', '.join(repr(s) for s in sources)} contradict each other "
+            f"(Mahalanobis d² = {distance:.1f}); an object moved unseen: re-detect it "
+            "and drop its relations (RelationNet.unseen_movement)"
+        )
+        self.symbol = symbol
+        self.sources = sources
+        self.distance = distance
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class EdgeTable:
+    """A relation graph flattened into arrays, every relation in both directions.
+
+    Attributes:
+        space: The pose space of every relation.
+        symbols: Node symbols; node ``i`` is ``symbols[i]``.
+        src: Reference node of each directed relation, ``(2E,)``.
+        dst: Target node of each directed relation, ``(2E,)``.
+        means: ``γρ(src, dst)``, ``(2E, 3)`` or ``(2E, 4, 4)``.
+        covs: Their covariances, ``(2E, d, d)``.
+        edge_ids: Sparse ``n x n`` matrix holding ``row + 1`` of the directed
+            relation ``(i, j)``; also the adjacency of the breadth-first search.
+    """
+
+    space: Space
+    symbols: tuple[str, ...]
+    src: np.ndarray
+    dst: np.ndarray
+    means: np.ndarray
+    covs: np.ndarray
+    edge_ids: csr_matrix
+    index: dict[str, int] = field(init=False, repr=False)
+    names: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "index", {s: i for i, s in enumerate(self.symbols)})
+        object.__setattr__(self, "names", np.array(self.symbols, dtype=object))
+
+
+def compile_graph(graph: nx.Graph, space: Space = Space.SE2) -> EdgeTable:
+    """Flatten a relation graph into an :class:`EdgeTable`.
+
+    Args:
+        graph: Nodes are anchor symbols; each edge holds a :class:`Relation` under
+            :data:`RELATION`.
+        space: The pose space to assume when the graph has no edges.
+
+    Returns:
+        The table.
+
+    Raises:
+        RelationError: If the relations mix pose spaces.
+    """
+    symbols = tuple(graph.nodes)
+    index = {s: i for i, s in enumerate(symbols)}
+    rels = [data[RELATION] for _, _, data in graph.edges(data=True)]
+    if rels:
+        space = rels[0].space
+    group = GROUPS[space]
+    if any(r.space is not space for r in rels):
+        raise RelationError("the relation net mixes se2 and se3 relations")
+    n_e = len(rels)
+    fwd_src = np.fromiter((index[r.reference] for r in rels), int, n_e)
+    fwd_dst = np.fromiter((index[r.target] for r in rels), int, n_e)
+    if rels:
+        fwd_mean = np.stack([r.mean for r in rels])
+        fwd_cov = np.stack([r.cov for r in rels])
+        inv, jac = group.inverse(fwd_mean)  # γρ(b, a) = γρ(a, b)⁻¹
+        inv_cov = propagate([jac], [fwd_cov])  # Σ' = J⊖ Σ J⊖ᵀ
+    else:
+        fwd_mean = inv = np.empty((0, *group.mean_shape))
+        fwd_cov = inv_cov = np.empty((0, group.dim, group.dim))
+    src = np.concatenate([fwd_src, fwd_dst])
+    dst = np.concatenate([fwd_dst, fwd_src])
+    edge_ids = csr_matrix(
+        (np.arange(1, 2 * n_e + 1), (src, dst)), shape=(len(symbols), len(symbols))
+    )
+    return EdgeTable(
+        space,
+        symbols,
+        src,
+        dst,
+        np.concatenate([fwd_mean, inv]),
+        np.concatenate([fwd_cov, inv_cov]),
+        edge_ids,
+    )
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Reanchoring:
+    """Absolute poses derived through relations for one pose epoch (stored as arrays).
+
+    Attributes:
+        space: The pose space of every pose here.
+        epoch: The pose epoch of the roots.
+        time: The latest root time (the derived poses are as recent as their roots).
+        symbols: The derived anchors, in breadth-first order.
+        means: Their means, ``(n, 3)`` or ``(n, 4, 4)``.
+        covs: Their covariances, ``(n, d, d)``.
+        hops: Relations on the shortest path from a root, ``(n,)``.
+        parent_ptr: Anchor ``i`` was fused from ``parent_symbols[ptr[i]:ptr[i+1]]``.
+        parent_symbols: The anchors each derived anchor's path estimates came from.
+    """
+
+    space: Space
+    epoch: int
+    time: float
+    symbols: tuple[str, ...]
+    means: np.ndarray
+    covs: np.ndarray
+    hops: np.ndarray
+    parent_ptr: np.ndarray
+    parent_symbols: tuple[str, ...]
+    _rows: dict[str, int] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
+
+    def __post_init__(self) -> None:
+        n = len(self.symbols)
+        if len(self.means) != n or len(self.covs) != n or len(self.hops) != n:
+            raise ValueError("symbols, means, covs and hops must have the same length")
+        if len(self.parent_ptr) != n + 1:
+            raise ValueError("parent_ptr needs one entry per derived anchor, plus one")
+
+    @property
+    def rows(self) -> dict[str, int]:
+        """Return symbol -> row, built on first use (re-anchoring itself needs none)."""
+        rows = self._rows
+        if rows is None:
+            rows = {s: i for i, s in enumerate(self.symbols)}
+            object.__setattr__(self, "_rows", rows)
+        return rows
+
+    def __contains__(self, symbol: object) -> bool:
+        """Return whether ``symbol`` was derived."""
+        return symbol in self.rows
+
+    def index(self, symbol: str) -> int:
+        """Return the row of ``symbol``; raise ``KeyError`` if it was not derived."""
+        return self.rows[symbol]
+
+    def parents_of(self, symbol: str) -> tuple[str, ...]:
+        """Return the anchors whose path estimates of ``symbol`` were fused."""
+        row = self.rows[symbol]
+        return self.parent_symbols[self.parent_ptr[row] : self.parent_ptr[row + 1]]
+
+    def estimate(self, symbol: str) -> PoseEstimate:
+        """Return the derived pose of ``symbol`` as a validated value.
+
+        Args:
+            symbol: A derived anchor.
+
+        Returns:
+            Its :class:`PoseEstimate` with ``source="derived"``.
+
+        Raises:
+            KeyError: If ``symbol`` was not derived.
+        """
+        row = self.rows[symbol]
+        return PoseEstimate(
+            symbol, self.means[row], self.covs[row], self.epoch, self.time, "derived"
+        )
+
+
+def _inverse_logdet(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Return ``(p⁻¹, log det p)`` for a batch ``(m, d, d)`` of SPD matrices.
+
+    3x3 batches (SE(2)) use the closed-form adjugate: on the small batches of one
+    re-anchoring layer it costs a third of LAPACK's per-call overhead.
+    """
+    if p.shape[-1] != 3:
+        return np.linalg.inv(p), np.linalg.slogdet(p)[1]
+    a, b, c, d, e, f, g, h, i = p.reshape(-1, 9).T
+    co_a, co_b, co_c = e * i - f * h, f * g - d * i, d * h - e * g  # cofactors
+    det = a * co_a + b * co_b + c * co_c  # det p = a A + b B + c C
+    adj = np.stack(
+        [
+            co_a,
+            c * h - b * i,
+            b * f - c * e,
+            co_b,
+            a * i - c * g,
+            c * d - a * f,
+            co_c,
+            b * g - a * h,
+            a * e - b * d,
+        ],
+        axis=-1,
+    )  # adj p = cof(p)ᵀ, row by row
+    return (adj / det[:, None]).reshape(p.shape), np.log(det)  # p⁻¹ = adj p / det p
+
+
+def fuse_paths(
+    means: np.ndarray, covs: np.ndarray, starts: np.ndarray, group: Group
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fuse groups of path estimates of unknown correlation by covariance intersection.
+
+    Args:
+        means: Estimates ``(m, 3)`` or ``(m, 4, 4)``, grouped: the estimates of one
+            anchor are contiguous.
+        covs: Their covariances ``(m, d, d)``.
+        starts: Index of the first estimate of each group, increasing, ``starts[0]``
+            is 0.
+        group: The pose space operations.
+
+    Returns:
+        ``(x, P, d2)``: one fused mean and covariance per group, and for every input
+        the gate distance ``d² = δᵀ (2 (P₁ + P_i))⁻¹ δ`` to its group's first estimate.
+
+    >>> covs = np.stack([np.eye(3), np.eye(3)])
+    >>> x, p, d2 = fuse_paths(np.array([[0.0, 0, 0], [0.2, 0, 0]]), covs,
+    ...                       np.array([0]), GROUPS[Space.SE2])
+    >>> x.round(3).tolist(), np.diag(p[0]).tolist(), d2.round(3).tolist()
+    ([[0.1, 0.0, 0.0]], [1.0, 1.0, 1.0], [0.0, 0.01])
+    """
+    m, dim = len(covs), group.dim
+    counts = np.diff(np.append(starts, m))
+    grp = np.repeat(np.arange(len(starts)), counts)  # group of every row
+    first = starts[grp]
+    delta = group.difference(means[first], means)  # x_i = x₁ ⊞ δ_i
+    gate_info, _ = _inverse_logdet(
+        2.0 * (covs[first] + covs)
+    )  # 2(P₁+P_i) ⪰ Cov(e₁−e_i)
+    d2 = (delta * (gate_info @ delta[..., None])[..., 0]).sum(-1)  # δᵀ (2(P₁+P_i))⁻¹ δ
+    info, logdet = _inverse_logdet(covs)
+    raw = np.exp((logdet.min() - logdet) / dim)  # ω_i ∝ det(P_i)^(−1/d), rescaled
+    weight = raw / np.add.reduceat(raw, starts)[grp]
+    w_info = info * weight[:, None, None]  # ω_i P_i⁻¹
+    info_sum = np.add.reduceat(w_info, starts)  # Σ ω_i P_i⁻¹
+    vec_sum = np.add.reduceat((w_info @ delta[..., None])[..., 0], starts)
+    cov, neg_logdet = _inverse_logdet(info_sum)  # P = (Σ ω_i P_i⁻¹)⁻¹
+    cov = 0.5 * (cov + np.swapaxes(cov, -1, -2))
+    fused = group.retract(means[starts], (cov @ vec_sum[..., None])[..., 0])
+    # x = x₁ ⊞ P Σ ω_i P_i⁻¹ δ_i. Single paths are copied exactly, and a fusion less
+    # tight than its best single path gives way to that path.
+    single = counts == 1
+    fused[single], cov[single] = means[starts[single]], covs[starts[single]]
+    best_log = np.minimum.reduceat(logdet, starts)
+    worse = ~single & (-neg_logdet > best_log)
+    if worse.any():
+        is_best = logdet <= best_log[grp]
+        best = np.minimum.reduceat(np.where(is_best, np.arange(m), m), starts)
+        fused[worse], cov[worse] = means[best[worse]], covs[best[worse]]
+    return fused, cov, d2
+
+
+def reanchor(
+    table: EdgeTable | nx.Graph,
+    roots: Mapping[str, PoseEstimate],
+    gate_probability: float | None = 0.999,
+) -> Reanchoring:
+    """Derive the absolute pose of every anchor reachable from the roots.
+
+    Args:
+        table: The compiled relation graph (a networkx graph is compiled first).
+        roots: The anchors grounded directly in the current pose epoch, by symbol.
+        gate_probability: χ² probability beyond which path estimates contradict;
+            ``None`` disables the gate (only for predicting covariances, whose
+            values do not depend on the means agreeing).
+
+    Returns:
+        The derived poses of the non-root anchors reachable from the roots.
+
+    Raises:
+        RelationError: If roots are missing from the graph, or mix epochs or spaces.
+        ContradictionError: If two paths to one anchor disagree beyond the gate.
+    """
+    if not roots:
+        raise RelationError("re-anchoring needs at least one grounded anchor")
+    estimates = list(roots.values())
+    space, epoch = estimates[0].space, estimates[0].epoch
+    if isinstance(table, nx.Graph):
+        table = compile_graph(table, space)
+    for est in estimates:
+        if est.space is not space or est.epoch != epoch:
+            raise RelationError(
+                f"roots mix pose spaces or epochs ({est.symbol}: {est.space.value}, "
+                f"epoch {est.epoch}; expected {space.value}, epoch {epoch})"
+            )
+        if est.symbol not in table.index:
+            raise RelationError(f"root {est.symbol!r} is not in the relation net")
+    if len(table.src) and table.space is not space:
+        raise RelationError(
+            f"roots are {space.value} but the relations are {table.space.value}"
+        )
+    group = GROUPS[space]
+    threshold = np.inf
+    if gate_probability is not None:
+        threshold = gate_threshold(gate_probability, group.dim)
+    n = len(table.symbols)
+    nodes = np.arange(n)
+    root_idx = np.array([table.index[s] for s in roots])
+    # Multi-source breadth-first search in C: hop count and tree parent of each node.
+    dist, pred = shortest_path(
+        table.edge_ids,
+        directed=True,
+        unweighted=True,
+        indices=root_idx,
+        return_predecessors=True,
+    )
+    nearest = dist.argmin(axis=0)
+    hops, parent = dist[nearest, nodes], pred[nearest, nodes]
+    derived = np.flatnonzero(np.isfinite(hops) & (hops > 0))
+    derived = derived[np.argsort(hops[derived], kind="stable")]
+    all_means = np.empty((n, *group.mean_shape))
+    all_covs = np.empty((n, group.dim, group.dim))
+    all_means[root_idx] = np.stack([e.mean for e in estimates])
+    all_covs[root_idx] = np.stack([e.cov for e in estimates])
+    if derived.size:
+        pos = np.full(n, -1)
+        pos[derived] = np.arange(len(derived))
+        edge = np.asarray(table.edge_ids[parent[derived], derived]).ravel() - 1
+        parent_pos = pos[parent[derived]]  # -1 where the parent is a root
+        roots_of = _roots_of(parent, derived, parent_pos)
+        args = (
+            table.means[edge],  # γρ(parent, node)
+            table.covs[edge],
+            parent_pos,
+            all_means[roots_of],
+            all_covs[roots_of],
+        )
+        if space is Space.SE2:
+            means, covs = se2_tree_estimates(*args)
+        else:
+            means, covs = tree_estimates(group, *args)
+        all_means[derived], all_covs[derived] = means, covs
+    # Relations from hop k − 1 to hop k, grouped by child: every shortest-path parent.
+    src_hop, dst_hop = hops[table.src], hops[table.dst]
+    forward = np.flatnonzero(np.isfinite(dst_hop) & (dst_hop == src_hop + 1))
+    forward = forward[np.argsort(table.dst[forward], kind="stable")]
+    children = table.dst[forward]
+    starts = np.flatnonzero(np.diff(children, prepend=-1))
+    counts = np.diff(np.append(starts, len(forward)))
+    multi = np.repeat(counts > 1, counts)
+    if multi.any():
+        edges, kids = forward[multi], children[multi]
+        parents = table.src[edges]
+        cand, cand_cov = group.compose_gaussian(
+            all_means[parents], all_covs[parents], table.means[edges], table.covs[edges]
+        )  # x_c = x_p ⊕ γρ(p, c), Σ_c = J_p Σ_p J_pᵀ + J_ρ Σ_ρ J_ρᵀ, each parent p
+        group_starts = np.flatnonzero(np.diff(kids, prepend=-1))
+        fused, fused_cov, d2 = fuse_paths(cand, cand_cov, group_starts, group)
+        bad = np.flatnonzero(d2 > threshold)
+        if bad.size:
+            child = kids[bad[0]]
+            sources = tuple(table.symbols[p] for p in parents[kids == child])
+            raise ContradictionError(table.symbols[child], sources, float(d2[bad[0]]))
+        all_means[kids[group_starts]] = fused
+        all_covs[kids[group_starts]] = fused_cov
+    # the relations each derived node was fused from, in the order of `derived`
+    rank = np.empty(n, dtype=int)
+    rank[derived] = np.arange(len(derived))
+    by_child = forward[np.argsort(rank[children], kind="stable")]
+    per_child = np.bincount(rank[table.dst[by_child]], minlength=len(derived))
+    names = table.names
+    return Reanchoring(
+        space=space,
+        epoch=epoch,
+        time=max(e.time for e in estimates),
+        symbols=tuple(names[derived]),
+        means=all_means[derived],
+        covs=all_covs[derived],
+        hops=hops[derived].astype(int),
+        parent_ptr=np.concatenate([[0], np.cumsum(per_child)]),
+        parent_symbols=tuple(names[table.src[by_child]]),
+    )
+
+
+def _roots_of(
+    parent: np.ndarray, derived: np.ndarray, parent_pos: np.ndarray
+) -> np.ndarray:
+    """Return the root node of every derived node's tree path (pointer jumping)."""
+    top = parent[derived].copy()  # node ids; jump while the parent is not a root
+    anc = parent_pos.copy()
+    while True:
+        active = np.flatnonzero(anc >= 0)
+        if not active.size:
+            return top
+        up = anc[active]
+        top[active], anc[active] = top[up], anc[up]
