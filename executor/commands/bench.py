@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 import importlib
 
-HELP = "run a benchmark and print its figures (planner, ...)"
+HELP = "run a benchmark and print its figures (planner, perception, relations, ...)"
 
 #: Benchmark target -> module path; each module has ``add_arguments`` and ``run``.
 TARGETS: dict[str, str] = {
     "planner": "executor.commands.bench_planner",
     "perception": "executor.commands.bench_perception",
+    "relations": "anchoring.relations_bench",
 }
 
 
