@@ -1,0 +1,205 @@
+"""Find: create an anchor for a symbol from its symbolic description (seed 001, Fig. 5).
+
+The percepts whose signature matches the description (possibility at least
+``min_degree``) are the candidates. A *definite* description ("the cup of coffee")
+with two candidates whose degrees are closer than ``margin`` is :class:`Ambiguous`: the
+result names the candidates, their degree intervals and the unobserved predicates that
+could tell them apart (go and smell the cups). An *indefinite* description ("a cup")
+takes the best candidate by a replaceable selection function.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Collection, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from anchoring.anchor import DEFAULT_EPSILON, Anchor, AnchorStatus, SpatialState
+from anchoring.description import SymbolicDescription
+from anchoring.kalman import initial_state
+from anchoring.matching import TNORMS, MatchResult, match
+from anchoring.percept import POSITION, Percept, check_unique_ids
+from anchoring.predicates import Grounding
+
+
+@dataclass(frozen=True, slots=True)
+class Candidate:
+    """A percept that matches a description, with its degree interval."""
+
+    percept: Percept
+    match: MatchResult
+
+
+def select_best(candidates: Sequence[Candidate]) -> Candidate:
+    """Return the candidate of highest possibility, then necessity, then first seen."""
+    if not candidates:
+        raise ValueError("select_best needs at least one candidate")
+    return max(candidates, key=lambda c: (c.match.possibility, c.match.necessity))
+
+
+#: A selection function: picks one of several matching candidates.
+Selection = Callable[[Sequence[Candidate]], Candidate]
+
+
+@dataclass(frozen=True, slots=True)
+class Ambiguous:
+    """A definite description matched by several percepts that cannot be told apart.
+
+    Attributes:
+        symbol: The symbol that was to be anchored.
+        candidates: The competing candidates, best first.
+        distinguishing: Predicates unobserved on some candidate: observing them
+            could resolve the ambiguity (empty if perception cannot tell them apart).
+    """
+
+    symbol: str
+    candidates: tuple[Candidate, ...]
+    distinguishing: frozenset[str]
+
+
+@dataclass(frozen=True, slots=True)
+class NotFound:
+    """No percept matches the description well enough.
+
+    Attributes:
+        symbol: The symbol that was to be anchored.
+        best: The highest possibility seen (0 if there were no percepts).
+    """
+
+    symbol: str
+    best: float
+
+
+@dataclass(frozen=True, slots=True)
+class FindParams:
+    """Configuration of Find.
+
+    Attributes:
+        tnorm: Name of the t-norm combining predicate degrees.
+        min_degree: Least possibility a percept needs to be a candidate.
+        margin: A definite description is ambiguous when the runner-up's
+            possibility is within ``margin`` of the best.
+        selection: Picks one candidate for an indefinite description.
+        position: Name of the spatial attribute.
+        default_position_std: Per-axis std (m) for a position without covariance.
+        velocity_std: Initial velocity std (m/s) of a new anchor.
+        epsilon: ε (m) of the accuracy P(|O - μ| < ε).
+    """
+
+    tnorm: str = "min"
+    min_degree: float = 0.5
+    margin: float = 0.1
+    selection: Selection = select_best
+    position: str = POSITION
+    default_position_std: float = 0.05
+    velocity_std: float = 1.0
+    epsilon: float = DEFAULT_EPSILON
+
+    def __post_init__(self) -> None:
+        if self.tnorm not in TNORMS:
+            raise ValueError(
+                f"unknown t-norm {self.tnorm!r}; choose from {sorted(TNORMS)}"
+            )
+        if not 0.0 < self.min_degree <= 1.0:
+            raise ValueError(f"min_degree must be in (0, 1], got {self.min_degree}")
+        if not 0.0 <= self.margin <= 1.0:
+            raise ValueError(f"margin must be in [0, 1], got {self.margin}")
+        for name in ("default_position_std", "velocity_std", "epsilon"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be positive, got {value}")
+
+
+def ground(
+    symbol: str,
+    description: SymbolicDescription,
+    percept: Percept,
+    result: MatchResult,
+    params: FindParams,
+    status: AnchorStatus = AnchorStatus.GROUNDED,
+) -> Anchor:
+    """Return a new anchor storing the symbol, the percept and its signature."""
+    state = None
+    position = percept.position(params.position)
+    if position is not None:
+        cov = percept.covariances.get(params.position)
+        if cov is None:
+            cov = np.eye(position.size) * params.default_position_std**2
+        state = SpatialState(*initial_state(position, cov, params.velocity_std))
+    anchor = Anchor(
+        symbol=symbol,
+        description=description,
+        percept=percept,
+        signature=dict(percept.attributes),
+        state=state,
+        time=percept.timestamp,
+        time_grounded=percept.timestamp,
+        status=status,
+        match=result,
+        position_name=params.position,
+    )
+    return anchor.evolve(params.epsilon)
+
+
+def candidates(
+    description: SymbolicDescription,
+    percepts: Sequence[Percept],
+    grounding: Grounding,
+    params: FindParams,
+    exclude: Collection[str] = (),
+) -> tuple[list[Candidate], float]:
+    """Return the candidates best first, and the best possibility over all percepts."""
+    description.groundings(
+        grounding
+    )  # an ungrounded predicate fails even with no percept
+    found, best = [], 0.0
+    for percept in percepts:
+        if percept.id in exclude:
+            continue
+        result = match(description, percept.attributes, grounding, params.tnorm)
+        best = max(best, result.possibility)
+        if result.possibility >= params.min_degree:
+            found.append(Candidate(percept, result))
+    found.sort(key=lambda c: (-c.match.possibility, -c.match.necessity))
+    return found, best
+
+
+def find(
+    symbol: str,
+    description: SymbolicDescription,
+    percepts: Sequence[Percept],
+    grounding: Grounding,
+    params: FindParams | None = None,
+    exclude: Collection[str] = (),
+) -> Anchor | Ambiguous | NotFound:
+    """Anchor ``symbol`` to the percept that matches its description (seed 001, Fig. 5).
+
+    Args:
+        symbol: The symbol to anchor.
+        description: Its symbolic description.
+        percepts: The percepts of the current cycle.
+        grounding: The predicate grounding relation g.
+        params: Configuration; defaults to :class:`FindParams`.
+        exclude: Ids of percepts already anchored to other symbols this cycle.
+
+    Returns:
+        A new anchor with status GROUNDED, or :class:`Ambiguous`, or :class:`NotFound`.
+
+    Raises:
+        UnknownPredicateError: If the description uses a predicate with no grounding.
+        InvalidPerceptError: If two percepts share an id.
+    """
+    params = params or FindParams()
+    percepts = check_unique_ids(percepts)
+    found, best = candidates(description, percepts, grounding, params, exclude)
+    if not found:
+        return NotFound(symbol, best)
+    if description.definite and len(found) > 1:
+        top = found[0].match.possibility
+        close = tuple(c for c in found if top - c.match.possibility < params.margin)
+        if len(close) > 1:
+            unobserved = frozenset().union(*(c.match.unobserved for c in close))
+            return Ambiguous(symbol, close, unobserved)
+    chosen = found[0] if description.definite else params.selection(found)
+    return ground(symbol, description, chosen.percept, chosen.match, params)

@@ -1,0 +1,216 @@
+"""Kalman filtering of an anchor's spatial state: constant-velocity models, gating.
+
+Seed 001 (Section 3.2, Section 4.2): the anchor dynamics is a predict-measure-update
+cycle "relying mainly on a Kalman filter". The state is ``[position, velocity]`` in 2D
+or 3D (n = 2d); only the position is measured (H = [I 0]).
+
+Every function is pure and broadcasts over leading batch axes, so one call updates a
+thousand anchors: ``x`` is (..., n), ``P`` is (..., n, n). The covariance update uses
+the Joseph form and re-symmetrises, so P stays symmetric positive semi-definite.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.stats import chi2
+
+from anchoring.percept import validate_covariance
+
+
+def _t(a: np.ndarray) -> np.ndarray:
+    """Transpose the last two axes."""
+    return np.swapaxes(a, -1, -2)
+
+
+def symmetrize(P: np.ndarray) -> np.ndarray:
+    """Return (P + Pᵀ) / 2, removing the asymmetry rounding leaves behind."""
+    return (P + _t(P)) / 2.0
+
+
+def constant_velocity(
+    dim: int, dt: float, accel_std: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return the transition F and process noise Q of a constant-velocity model.
+
+    The acceleration is white noise of standard deviation ``accel_std`` (m/s²) on each
+    axis (the continuous white-noise-acceleration model).
+
+    Args:
+        dim: Spatial dimension, 2 or 3.
+        dt: Time step in seconds, >= 0.
+        accel_std: Standard deviation of the acceleration noise, >= 0.
+
+    Returns:
+        ``(F, Q)``, each (2 dim, 2 dim).
+
+    Raises:
+        ValueError: If ``dim`` is not 2 or 3, or ``dt`` or ``accel_std`` is negative
+            or not finite.
+
+    >>> F, Q = constant_velocity(2, 0.5, 1.0)
+    >>> F[0].tolist(), float(Q[0, 0])
+    ([1.0, 0.0, 0.5, 0.0], 0.041666666666666664)
+    """
+    if dim not in (2, 3):
+        raise ValueError(f"spatial dimension must be 2 or 3, got {dim}")
+    if not (np.isfinite(dt) and dt >= 0):
+        raise ValueError(f"dt must be a finite time step >= 0, got {dt}")
+    if not (np.isfinite(accel_std) and accel_std >= 0):
+        raise ValueError(f"accel_std must be finite and >= 0, got {accel_std}")
+    F = np.kron([[1.0, dt], [0.0, 1.0]], np.eye(dim))  # x' = x + v dt
+    q = accel_std**2
+    Q = q * np.kron(  # Q = q [[dt³/3, dt²/2], [dt²/2, dt]] ⊗ I
+        [[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]], np.eye(dim)
+    )
+    return F, Q
+
+
+def position_observation(dim: int) -> np.ndarray:
+    """Return H = [I 0], which reads the position out of a [position, velocity] state.
+
+    >>> position_observation(2).tolist()
+    [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]
+    """
+    return np.hstack([np.eye(dim), np.zeros((dim, dim))])
+
+
+def inverse_spd(S: np.ndarray) -> np.ndarray:
+    """Return S⁻¹ for stacked symmetric positive-definite matrices.
+
+    2x2 and 3x3 blocks use the closed-form adjugate (vectorised, far faster than a
+    batched LAPACK call for thousands of tiny matrices); larger ones use LAPACK.
+
+    >>> (inverse_spd(np.diag([2.0, 4.0])) + 0.0).tolist()
+    [[0.5, 0.0], [0.0, 0.25]]
+    """
+    m = S.shape[-1]
+    if m == 2:
+        a, b, d = S[..., 0, 0], S[..., 0, 1], S[..., 1, 1]
+        det = a * d - b * b
+        inv = np.stack([np.stack([d, -b], -1), np.stack([-b, a], -1)], -2)
+        return inv / det[..., None, None]  # S⁻¹ = adj(S) / det S
+    if m == 3:
+        a, b, c = S[..., 0, 0], S[..., 0, 1], S[..., 0, 2]
+        e, f, i = S[..., 1, 1], S[..., 1, 2], S[..., 2, 2]
+        A, B, C = e * i - f * f, c * f - b * i, b * f - c * e  # cofactors, row 0
+        E, F, I_ = a * i - c * c, b * c - a * f, a * e - b * b
+        det = a * A + b * B + c * C
+        inv = np.stack(
+            [
+                np.stack([A, B, C], -1),
+                np.stack([B, E, F], -1),
+                np.stack([C, F, I_], -1),
+            ],
+            -2,
+        )
+        return inv / det[..., None, None]  # S⁻¹ = adj(S) / det S
+    return np.linalg.inv(S)
+
+
+def predict(
+    x: np.ndarray, P: np.ndarray, F: np.ndarray, Q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Propagate the state and covariance by one step.
+
+    >>> x, P = predict(np.array([0.0, 1.0]), np.eye(2), np.array([[1, 1], [0, 1.0]]),
+    ...                np.zeros((2, 2)))
+    >>> x.tolist(), P.tolist()
+    ([1.0, 1.0], [[2.0, 1.0], [1.0, 1.0]])
+    """
+    x = np.einsum("...ij,...j->...i", F, x)  # x⁻ = F x
+    P = symmetrize(F @ P @ _t(F) + Q)  # P⁻ = F P Fᵀ + Q
+    return x, P
+
+
+@dataclass(frozen=True, slots=True)
+class Innovation:
+    """The result of a measurement update.
+
+    Attributes:
+        x: Updated state (..., n).
+        P: Updated covariance (..., n, n).
+        y: Innovation z - H x⁻ (..., m).
+        S: Innovation covariance (..., m, m).
+        d2: Squared Mahalanobis distance yᵀ S⁻¹ y (...).
+    """
+
+    x: np.ndarray
+    P: np.ndarray
+    y: np.ndarray
+    S: np.ndarray
+    d2: np.ndarray
+
+
+def update(
+    x: np.ndarray, P: np.ndarray, z: np.ndarray, R: np.ndarray, H: np.ndarray
+) -> Innovation:
+    """Correct the predicted state with a measurement ``z`` of covariance ``R``.
+
+    >>> out = update(np.zeros(2), np.eye(2), np.array([2.0]), np.eye(1),
+    ...              np.array([[1.0, 0.0]]))
+    >>> out.x.tolist(), out.P.tolist(), float(out.d2)
+    ([1.0, 0.0], [[0.5, 0.0], [0.0, 1.0]], 2.0)
+    """
+    y = z - np.einsum("ij,...j->...i", H, x)  # y = z - H x⁻
+    PHt = P @ H.T  # P⁻ Hᵀ
+    S = symmetrize(H @ PHt + R)  # S = H P⁻ Hᵀ + R
+    S_inv = inverse_spd(S)
+    K = PHt @ S_inv  # K = P⁻ Hᵀ S⁻¹
+    x_new = x + np.einsum("...ij,...j->...i", K, y)  # x = x⁻ + K y
+    IKH = np.eye(P.shape[-1]) - K @ H  # I - K H
+    P_new = symmetrize(
+        IKH @ P @ _t(IKH) + K @ R @ _t(K)
+    )  # Joseph: (I-KH)P(I-KH)ᵀ + KRKᵀ
+    d2 = np.einsum("...i,...ij,...j->...", y, S_inv, y)  # d² = yᵀ S⁻¹ y
+    return Innovation(x_new, P_new, y, S, d2)
+
+
+def mahalanobis2(y: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """Return yᵀ S⁻¹ y over batch axes (S must be positive definite).
+
+    >>> float(mahalanobis2(np.array([2.0, 0.0]), np.diag([4.0, 1.0])))
+    1.0
+    """
+    return np.einsum("...i,...ij,...j->...", y, inverse_spd(S), y)
+
+
+@functools.lru_cache(maxsize=64)
+def gate_threshold(probability: float, dim: int) -> float:
+    """Return the χ² quantile that keeps a true measurement with ``probability``.
+
+    >>> round(gate_threshold(0.99, 2), 3)
+    9.21
+    """
+    if not 0.0 < probability < 1.0:
+        raise ValueError(f"gate probability must be in (0, 1), got {probability}")
+    return float(chi2.ppf(probability, dim))
+
+
+def initial_state(
+    position: np.ndarray, position_cov: np.ndarray, velocity_std: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return a [position, 0] state with the given position covariance.
+
+    The velocity is unknown at first sight, so it starts at 0 with standard
+    deviation ``velocity_std`` on each axis.
+
+    Raises:
+        ValueError: If the position is not 2D/3D or the covariance is invalid.
+    """
+    position = np.asarray(position, dtype=float)
+    dim = position.size
+    if position.ndim != 1 or dim not in (2, 3):
+        raise ValueError(
+            f"position must be a 2D or 3D vector, got shape {position.shape}"
+        )
+    if not (np.isfinite(velocity_std) and velocity_std > 0):
+        raise ValueError(f"velocity_std must be positive, got {velocity_std}")
+    cov = validate_covariance(position_cov, dim, "position covariance")
+    x = np.concatenate([position, np.zeros(dim)])
+    P = np.zeros((2 * dim, 2 * dim))
+    P[:dim, :dim] = cov
+    P[dim:, dim:] = np.eye(dim) * velocity_std**2
+    return x, P

@@ -1,0 +1,304 @@
+"""The anchoring manager: anchors by symbol, their histories, snapshots and events.
+
+The executor keeps one :class:`Anchoring` and calls :meth:`Anchoring.find` when a plan
+step first needs a symbol, :meth:`Anchoring.track_all` once per perception cycle, and
+:meth:`Anchoring.reacquire` for anchors that were lost. Every change is published as an
+:class:`AnchorEvent` to the subscribers. Each call validates everything before it
+changes anything, so a bad percept or argument never loses an anchor.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+from anchoring.anchor import Anchor, AnchorStatus, AnchorTimeline
+from anchoring.description import SymbolicDescription
+from anchoring.find import Ambiguous, FindParams, NotFound, find
+from anchoring.percept import Percept, check_unique_ids
+from anchoring.predicates import Grounding
+from anchoring.reacquire import ReacquireParams, SymbolicPrediction, reacquire_many
+from anchoring.track import Constraint, TrackOutcome, TrackParams, check_dt, track_many
+
+
+class EventKind(enum.Enum):
+    """What happened to an anchor."""
+
+    FOUND = "found"
+    AMBIGUOUS = "ambiguous"
+    NOT_FOUND = "not_found"
+    TRACKED = "tracked"
+    PREDICTED = "predicted"
+    OBSOLETE = "obsolete"
+    REACQUIRED = "reacquired"
+    VETOED = "vetoed"
+    RESTORED = "restored"
+
+
+@dataclass(frozen=True, slots=True)
+class AnchorEvent:
+    """One change, as published to subscribers.
+
+    Attributes:
+        kind: What happened.
+        symbol: The symbol concerned.
+        anchor: The anchor's new value (None for AMBIGUOUS / NOT_FOUND).
+        detail: The :class:`Ambiguous` / :class:`NotFound` result, the veto, or the
+            reason an anchor was invalidated.
+    """
+
+    kind: EventKind
+    symbol: str
+    anchor: Anchor | None = None
+    detail: object = None
+
+
+@dataclass(frozen=True, slots=True)
+class AnchoringSnapshot:
+    """The current anchor of every symbol, to restore later (e.g. after a replan)."""
+
+    anchors: Mapping[str, Anchor] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "anchors", MappingProxyType(dict(self.anchors)))
+
+
+Subscriber = Callable[[AnchorEvent], None]
+
+_TRACK_EVENTS = {
+    AnchorStatus.TRACKED: EventKind.TRACKED,
+    AnchorStatus.GROUNDED: EventKind.REACQUIRED,
+    AnchorStatus.PREDICTED: EventKind.PREDICTED,
+    AnchorStatus.OBSOLETE: EventKind.OBSOLETE,
+}
+
+
+class Anchoring:
+    """Holds the anchors of the symbols in play and runs Find, Track and Reacquire.
+
+    Args:
+        grounding: The predicate grounding relation g.
+        find_params: Configuration of Find.
+        track_params: Configuration of Track.
+        reacquire_params: Configuration of Reacquire.
+        constraints: Symbolic constraints consulted by Track and Reacquire.
+        prediction: Symbolic prediction hook consulted by Reacquire.
+    """
+
+    def __init__(
+        self,
+        grounding: Grounding,
+        *,
+        find_params: FindParams | None = None,
+        track_params: TrackParams | None = None,
+        reacquire_params: ReacquireParams | None = None,
+        constraints: Sequence[Constraint] = (),
+        prediction: SymbolicPrediction | None = None,
+    ) -> None:
+        self.grounding = grounding
+        self.find_params = find_params or FindParams()
+        self.track_params = track_params or TrackParams()
+        self.reacquire_params = reacquire_params or ReacquireParams()
+        self.constraints = tuple(constraints)
+        self.prediction = prediction
+        self._timelines: dict[str, AnchorTimeline] = {}
+        self._subscribers: list[tuple[Subscriber, frozenset[EventKind] | None]] = []
+
+    def subscribe(
+        self, callback: Subscriber, kinds: Iterable[EventKind] | None = None
+    ) -> Callable[[], None]:
+        """Call ``callback`` on every event (or only those of ``kinds``).
+
+        Returns:
+            A function that cancels the subscription.
+        """
+        entry = (callback, None if kinds is None else frozenset(kinds))
+        self._subscribers.append(entry)
+
+        def unsubscribe() -> None:
+            if entry in self._subscribers:
+                self._subscribers.remove(entry)
+
+        return unsubscribe
+
+    def _emit(self, event: AnchorEvent) -> None:
+        for callback, kinds in list(self._subscribers):
+            if kinds is None or event.kind in kinds:
+                callback(event)
+
+    @property
+    def anchors(self) -> Mapping[str, Anchor]:
+        """Return the current anchor of every symbol (read-only)."""
+        return MappingProxyType(
+            {s: t.latest for s, t in self._timelines.items() if t.latest is not None}
+        )
+
+    def __getitem__(self, symbol: str) -> Anchor:
+        """Return the current anchor of ``symbol``.
+
+        Raises:
+            KeyError: If the symbol was never anchored.
+        """
+        timeline = self._timelines.get(symbol)
+        if timeline is None or timeline.latest is None:
+            raise KeyError(f"symbol {symbol!r} is not anchored")
+        return timeline.latest
+
+    def __contains__(self, symbol: object) -> bool:
+        return symbol in self._timelines
+
+    def history(self, symbol: str) -> AnchorTimeline:
+        """Return the anchor of ``symbol`` as a partial function of time.
+
+        Raises:
+            KeyError: If the symbol was never anchored.
+        """
+        if symbol not in self._timelines:
+            raise KeyError(f"symbol {symbol!r} is not anchored")
+        return self._timelines[symbol]
+
+    def _record(self, anchor: Anchor) -> None:
+        self._timelines.setdefault(anchor.symbol, AnchorTimeline(anchor.symbol)).append(
+            anchor
+        )
+
+    def find(
+        self,
+        symbol: str,
+        description: SymbolicDescription,
+        percepts: Sequence[Percept],
+        *,
+        exclude_anchored: bool = False,
+    ) -> Anchor | Ambiguous | NotFound:
+        """Run Find for ``symbol``; a new anchor replaces any previous one.
+
+        Args:
+            symbol: The symbol.
+            description: Its symbolic description.
+            percepts: The percepts of the current cycle.
+            exclude_anchored: Skip percepts that are the last percept of another
+                symbol's anchor (they already denote something else).
+
+        Returns:
+            The anchor, or the :class:`Ambiguous` / :class:`NotFound` result.
+        """
+        exclude: Collection[str] = ()
+        if exclude_anchored:
+            exclude = {
+                a.percept.id
+                for s, a in self.anchors.items()
+                if s != symbol and a.percept is not None
+            }
+        result = find(
+            symbol, description, percepts, self.grounding, self.find_params, exclude
+        )
+        if isinstance(result, Anchor):
+            self._record(result)
+            self._emit(AnchorEvent(EventKind.FOUND, symbol, result))
+        elif isinstance(result, Ambiguous):
+            self._emit(AnchorEvent(EventKind.AMBIGUOUS, symbol, None, result))
+        else:
+            self._emit(AnchorEvent(EventKind.NOT_FOUND, symbol, None, result))
+        return result
+
+    def _commit(self, outcomes: Sequence[TrackOutcome]) -> dict[str, TrackOutcome]:
+        for outcome in outcomes:
+            self._record(outcome.anchor)
+        for outcome in outcomes:
+            for veto in outcome.vetoes:
+                self._emit(
+                    AnchorEvent(EventKind.VETOED, veto.symbol, outcome.anchor, veto)
+                )
+            kind = _TRACK_EVENTS[outcome.anchor.status]
+            self._emit(AnchorEvent(kind, outcome.anchor.symbol, outcome.anchor))
+        return {o.anchor.symbol: o for o in outcomes}
+
+    def track_all(
+        self, percepts: Sequence[Percept], dt: float
+    ) -> dict[str, TrackOutcome]:
+        """Run Track on every anchor that is not obsolete, assigning percepts globally.
+
+        Returns:
+            Symbol -> outcome for every tracked anchor.
+        """
+        dt = check_dt(dt)
+        percepts = check_unique_ids(percepts)
+        live = [
+            a for a in self.anchors.values() if a.status is not AnchorStatus.OBSOLETE
+        ]
+        outcomes = track_many(
+            live, percepts, dt, self.grounding, self.track_params, self.constraints
+        )
+        return self._commit(outcomes)
+
+    def reacquire(
+        self,
+        percepts: Sequence[Percept],
+        elapsed: float,
+        symbols: Iterable[str] | None = None,
+    ) -> dict[str, TrackOutcome]:
+        """Run Reacquire on the given symbols (default: PREDICTED and OBSOLETE ones).
+
+        Raises:
+            KeyError: If a symbol is not anchored (nothing is changed).
+        """
+        elapsed = check_dt(elapsed)
+        percepts = check_unique_ids(percepts)
+        if symbols is None:
+            lost = [
+                a
+                for a in self.anchors.values()
+                if a.status in (AnchorStatus.PREDICTED, AnchorStatus.OBSOLETE)
+            ]
+        else:
+            lost = [self[s] for s in symbols]
+        outcomes = reacquire_many(
+            lost,
+            percepts,
+            elapsed,
+            self.grounding,
+            self.reacquire_params,
+            self.prediction,
+            self.constraints,
+        )
+        return self._commit(outcomes)
+
+    def invalidate(self, symbol: str, time: float, reason: str) -> Anchor:
+        """Mark the anchor of ``symbol`` OBSOLETE (e.g. the object was moved unseen).
+
+        Raises:
+            KeyError: If the symbol is not anchored.
+            ValueError: If ``time`` is before the anchor's time.
+        """
+        current = self[symbol]
+        if time < current.time:
+            raise ValueError(
+                f"cannot invalidate {symbol} at {time} before {current.time}"
+            )
+        anchor = current.evolve(
+            self.track_params.epsilon, time=float(time), status=AnchorStatus.OBSOLETE
+        )
+        self._record(anchor)
+        self._emit(AnchorEvent(EventKind.OBSOLETE, symbol, anchor, reason))
+        return anchor
+
+    def snapshot(self) -> AnchoringSnapshot:
+        """Return the current anchors as an immutable snapshot."""
+        return AnchoringSnapshot(dict(self.anchors))
+
+    def restore(self, snapshot: AnchoringSnapshot) -> None:
+        """Make the snapshot's anchors current again (the histories keep growing).
+
+        A restored value is re-recorded at the latest time its timeline has reached,
+        so the timeline stays a function of time.
+        """
+        for symbol, anchor in snapshot.anchors.items():
+            timeline = self._timelines.get(symbol)
+            now = anchor.time
+            if timeline is not None and timeline.latest is not None:
+                now = max(now, timeline.latest.time)
+            restored = anchor.evolve(self.track_params.epsilon, time=now)
+            self._record(restored)
+            self._emit(AnchorEvent(EventKind.RESTORED, symbol, restored))

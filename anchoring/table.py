@@ -1,0 +1,175 @@
+"""A columnar view of one cycle's percepts, so matching and gating run vectorised.
+
+Percepts stay the unit of meaning; the table only rearranges their attributes into one
+array per attribute (with an ``observed`` mask, because a percept may lack an attribute
+that another one has) and their positions into a (P, d) array with (P, d, d)
+covariances. Building it is the only per-percept Python loop of an anchoring cycle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from anchoring.percept import POSITION, InvalidPerceptError, Percept, check_unique_ids
+
+
+@dataclass(frozen=True, slots=True)
+class Column:
+    """One attribute over all percepts of a table.
+
+    Attributes:
+        values: (P,) floats, (P, k) vectors, or (P,) object array of labels; entries
+            of unobserved rows are placeholders (0.0 or ``""``) and never read.
+        observed: (P,) bool, True where the percept carries the attribute.
+        kind: ``"scalar"``, ``"vector"`` or ``"label"``.
+        levels: For labels, the distinct observed labels.
+        codes: For labels, (P,) index into ``levels`` (0 where unobserved), so a
+            membership is evaluated once per distinct label.
+    """
+
+    values: np.ndarray
+    observed: np.ndarray
+    kind: str
+    levels: np.ndarray | None = None
+    codes: np.ndarray | None = None
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PerceptTable:
+    """The percepts of one cycle as columns.
+
+    Attributes:
+        ids: Percept ids, in row order.
+        columns: Attribute name -> :class:`Column`.
+        positions: (P, d) spatial attribute (zeros where unobserved).
+        position_cov: (P, d, d) measurement covariances of the positions.
+        has_position: (P,) bool.
+        percepts: The percepts themselves, in row order (empty for synthetic tables).
+    """
+
+    ids: tuple[str, ...]
+    columns: Mapping[str, Column]
+    positions: np.ndarray
+    position_cov: np.ndarray
+    has_position: np.ndarray
+    percepts: tuple[Percept, ...] = ()
+
+    def __post_init__(self) -> None:
+        n = len(self.ids)
+        if self.positions.ndim != 2 or self.positions.shape[0] != n:
+            raise ValueError(f"positions must be ({n}, d), got {self.positions.shape}")
+        d = self.positions.shape[1]
+        if self.position_cov.shape != (n, d, d):
+            raise ValueError(f"position_cov must be ({n}, {d}, {d})")
+        if self.has_position.shape != (n,):
+            raise ValueError(f"has_position must be ({n},)")
+        for name, column in self.columns.items():
+            if column.values.shape[0] != n or column.observed.shape != (n,):
+                raise ValueError(f"column {name!r} does not have {n} rows")
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    @property
+    def dim(self) -> int:
+        """Return the spatial dimension (2 or 3; 0 if no percept has a position)."""
+        return int(self.positions.shape[1])
+
+    def column(self, name: str) -> Column | None:
+        """Return the column of attribute ``name``, or None if no percept has it."""
+        return self.columns.get(name)
+
+    @classmethod
+    def from_percepts(
+        cls,
+        percepts: Sequence[Percept],
+        *,
+        position: str = POSITION,
+        default_position_std: float = 0.05,
+    ) -> PerceptTable:
+        """Build the table of ``percepts``.
+
+        Args:
+            percepts: The percepts of one cycle (unique ids).
+            position: Name of the spatial attribute.
+            default_position_std: Standard deviation (m) per axis assumed for a
+                position that arrives without a covariance.
+
+        Raises:
+            InvalidPerceptError: On duplicate ids, on positions of different
+                dimensions, on an attribute that is a label in one percept and a
+                number in another, or on vectors of one attribute with different sizes.
+        """
+        percepts = check_unique_ids(percepts)
+        if not default_position_std > 0:
+            raise ValueError("default_position_std must be positive")
+        n = len(percepts)
+        raw: dict[str, list[tuple[int, object]]] = {}
+        dims = set()
+        for row, percept in enumerate(percepts):
+            for name, value in percept.attributes.items():
+                raw.setdefault(name, []).append((row, value))
+                if name == position:
+                    if isinstance(value, (str, float)):
+                        raise InvalidPerceptError(
+                            f"percept {percept.id}: {position!r} must be a 2D/3D vector"
+                        )
+                    dims.add(value.size)
+        if len(dims) > 1:
+            raise InvalidPerceptError(f"positions of mixed dimensions {sorted(dims)}")
+        d = dims.pop() if dims else 0
+        if d not in (0, 2, 3):
+            raise InvalidPerceptError(f"positions must be 2D or 3D, got {d}D")
+        columns = {name: _column(name, entries, n) for name, entries in raw.items()}
+        positions = np.zeros((n, d))
+        cov = np.broadcast_to(np.eye(d) * default_position_std**2, (n, d, d)).copy()
+        has = np.zeros(n, dtype=bool)
+        if d:
+            col = columns[position]
+            positions[col.observed] = col.values[col.observed]
+            has = col.observed.copy()
+            for row, percept in enumerate(percepts):
+                given = percept.covariances.get(position)
+                if given is not None:
+                    cov[row] = given
+        return cls(
+            tuple(p.id for p in percepts), columns, positions, cov, has, percepts
+        )
+
+
+def _column(name: str, entries: list[tuple[int, object]], n: int) -> Column:
+    """Stack one attribute's values into a column, checking they agree in kind."""
+    observed = np.zeros(n, dtype=bool)
+    rows = [row for row, _ in entries]
+    observed[rows] = True
+    first = entries[0][1]
+    if isinstance(first, str):
+        if not all(isinstance(v, str) for _, v in entries):
+            raise InvalidPerceptError(f"attribute {name!r} mixes labels and numbers")
+        values = np.full(n, "", dtype=object)
+        labels = [v for _, v in entries]
+        values[rows] = labels
+        index: dict[str, int] = {}
+        codes = np.zeros(n, dtype=int)
+        codes[rows] = [index.setdefault(v, len(index)) for v in labels]
+        levels = np.array(list(index), dtype=object)
+        return Column(values, observed, "label", levels, codes)
+    if any(isinstance(v, str) for _, v in entries):
+        raise InvalidPerceptError(f"attribute {name!r} mixes labels and numbers")
+    if isinstance(first, float):
+        if not all(isinstance(v, float) for _, v in entries):
+            raise InvalidPerceptError(f"attribute {name!r} mixes numbers and vectors")
+        values = np.zeros(n)
+        values[rows] = [v for _, v in entries]
+        return Column(values, observed, "scalar")
+    sizes = {np.size(v) for _, v in entries}
+    if len(sizes) != 1 or any(isinstance(v, float) for _, v in entries):
+        raise InvalidPerceptError(
+            f"attribute {name!r} has vectors of sizes {sorted(sizes)}"
+        )
+    values = np.zeros((n, sizes.pop()))
+    values[rows] = np.stack([v for _, v in entries])  # type: ignore[arg-type]
+    return Column(values, observed, "vector")

@@ -1,0 +1,311 @@
+"""Track: keep anchors up to date as time passes and percepts arrive (seed 001, Fig. 6).
+
+For each anchor: predict its signature at the current time (Kalman, constant
+velocity), select a percept that matches both the symbolic description and the
+predicted signature (Mahalanobis gate), ask the symbolic constraints whether the
+percept is acceptable, and update by combining prediction and percept. With no
+acceptable percept the anchor is updated by prediction only (status PREDICTED, its
+covariance grows); once unseen for longer than ``obsolete_after`` it becomes OBSOLETE.
+
+A symbolic constraint is a callable ``(predicted_anchor, percept) -> str | None``; a
+string vetoes the percept and says why. This is how the UAV of seed 001, Section 4.2
+refuses the look-alike car on the bridge: "the car is on the lower road; cars change
+road only at crossings".
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+from anchoring.anchor import (
+    DEFAULT_EPSILON,
+    Anchor,
+    AnchorStatus,
+    SpatialState,
+    merge_signature,
+)
+from anchoring.cycle import CycleParams, CycleResult, predict_states, run_cycle
+from anchoring.matching import match, signature_similarity
+from anchoring.percept import POSITION, Percept, check_unique_ids
+from anchoring.predicates import Grounding
+from anchoring.table import PerceptTable
+
+#: A symbolic constraint: returns a reason to veto the percept, or None to accept it.
+Constraint = Callable[[Anchor, Percept], "str | None"]
+
+
+@dataclass(frozen=True, slots=True)
+class TrackParams:
+    """Configuration of Track.
+
+    Attributes:
+        cycle: Prediction noise, gate, minimum degree and t-norm.
+        signature_tolerances: Attribute -> tolerance for comparing a percept with
+            the anchor's remembered signature (empty: the description and the
+            position decide alone).
+        obsolete_after: Seconds without a matching percept after which the anchor
+            is OBSOLETE.
+        position: Name of the spatial attribute.
+        default_position_std: Per-axis std (m) for a position without covariance.
+        epsilon: ε (m) of the accuracy P(|O - μ| < ε).
+    """
+
+    cycle: CycleParams = field(default_factory=CycleParams)
+    signature_tolerances: Mapping[str, float] = field(default_factory=dict)
+    obsolete_after: float = 5.0
+    position: str = POSITION
+    default_position_std: float = 0.05
+    epsilon: float = DEFAULT_EPSILON
+
+    def __post_init__(self) -> None:
+        for name, tol in self.signature_tolerances.items():
+            if not (np.isfinite(tol) and tol > 0):
+                raise ValueError(f"tolerance of {name!r} must be positive, got {tol}")
+        if not self.obsolete_after > 0:
+            raise ValueError(
+                f"obsolete_after must be positive, got {self.obsolete_after}"
+            )
+        for name in ("default_position_std", "epsilon"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be positive, got {value}")
+        object.__setattr__(
+            self,
+            "signature_tolerances",
+            MappingProxyType(dict(self.signature_tolerances)),
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class Veto:
+    """A percept refused to an anchor by a symbolic constraint."""
+
+    symbol: str
+    percept_id: str
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class TrackOutcome:
+    """The new value of one anchor after a cycle.
+
+    Attributes:
+        anchor: The updated anchor.
+        percept_id: The percept used, or None if updated by prediction only.
+        vetoes: The percepts the symbolic constraints refused to this anchor.
+    """
+
+    anchor: Anchor
+    percept_id: str | None
+    vetoes: tuple[Veto, ...] = ()
+
+
+def check_dt(dt: float) -> float:
+    """Return ``dt`` as a float after checking it is a finite time step >= 0.
+
+    Raises:
+        ValueError: If ``dt`` is negative, NaN or infinite.
+    """
+    dt = float(dt)
+    if not (np.isfinite(dt) and dt >= 0.0):
+        raise ValueError(f"dt must be a finite time step >= 0, got {dt}")
+    return dt
+
+
+def stack_states(
+    anchors: Sequence[Anchor],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stack the anchors' spatial states into (A, n), (A, n, n) and a has-state mask.
+
+    Raises:
+        ValueError: If anchors with states mix 2D and 3D.
+    """
+    dims = {a.state.dim for a in anchors if a.state is not None}
+    if len(dims) > 1:
+        raise ValueError(f"cannot track 2D and 3D anchors together: {sorted(dims)}")
+    n = 2 * (dims.pop() if dims else 2)
+    x, P = np.zeros((len(anchors), n)), np.tile(np.eye(n), (len(anchors), 1, 1))
+    has = np.zeros(len(anchors), dtype=bool)
+    for i, anchor in enumerate(anchors):
+        if anchor.state is not None:
+            x[i], P[i], has[i] = anchor.state.x, anchor.state.P, True
+    return x, P, has
+
+
+def track_many(
+    anchors: Sequence[Anchor],
+    percepts: Sequence[Percept],
+    dt: float,
+    grounding: Grounding,
+    params: TrackParams | None = None,
+    constraints: Sequence[Constraint] = (),
+    *,
+    extra_score: Callable[[Anchor, Percept], float] | None = None,
+    prediction: tuple[np.ndarray, np.ndarray] | None = None,
+    matched_status: AnchorStatus = AnchorStatus.TRACKED,
+) -> list[TrackOutcome]:
+    """Track several anchors at once, assigning percepts globally (one per anchor).
+
+    Args:
+        anchors: The anchors (obsolete ones are passed through unchanged).
+        percepts: The percepts of this cycle.
+        dt: Seconds since the anchors' time, >= 0.
+        grounding: The predicate grounding relation g.
+        params: Configuration; defaults to :class:`TrackParams`.
+        constraints: Symbolic constraints that may veto a (predicted anchor,
+            percept) pair.
+        extra_score: Further score of a (predicted anchor, percept) pair in [0, 1];
+            defaults to the remembered-signature similarity under
+            ``params.signature_tolerances``.
+        prediction: Stacked predicted ``(x, P)`` replacing the constant-velocity
+            prediction (Reacquire).
+        matched_status: Status given to anchors that matched a percept.
+
+    Returns:
+        One outcome per anchor, in input order.
+
+    Raises:
+        ValueError: On negative ``dt`` or mixed dimensions.
+        UnknownPredicateError: If a description uses an ungrounded predicate.
+        InvalidPerceptError: If two percepts share an id.
+    """
+    params = params or TrackParams()
+    dt = check_dt(dt)
+    percepts = check_unique_ids(percepts)
+    live = [i for i, a in enumerate(anchors) if a.status is not AnchorStatus.OBSOLETE]
+    outcomes = [TrackOutcome(a, None) for a in anchors]
+    if not live:
+        return outcomes
+    active = [anchors[i] for i in live]
+    table = PerceptTable.from_percepts(
+        percepts,
+        position=params.position,
+        default_position_std=params.default_position_std,
+    )
+    x, P, has = stack_states(active)
+    if prediction is None:
+        prediction = predict_states(x, P, dt, params.cycle.accel_std)
+    predicted = [_predicted(a, prediction, i, dt, params) for i, a in enumerate(active)]
+    vetoes: dict[int, list[Veto]] = {}
+
+    def veto(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        mask = np.zeros(rows.size, dtype=bool)
+        for k, (r, c) in enumerate(zip(rows.tolist(), cols.tolist(), strict=True)):
+            for constraint in constraints:
+                reason = constraint(predicted[r], percepts[c])
+                if reason:
+                    mask[k] = True
+                    vetoes.setdefault(r, []).append(
+                        Veto(active[r].symbol, percepts[c].id, str(reason))
+                    )
+                    break
+        return mask
+
+    score = extra_score
+    if score is None and params.signature_tolerances:
+
+        def score(anchor: Anchor, percept: Percept) -> float:
+            return signature_similarity(
+                anchor.signature,
+                percept.attributes,
+                params.signature_tolerances,
+                params.cycle.tnorm,
+            )
+
+    def pair_score(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        assert score is not None
+        return np.array(
+            [score(predicted[r], percepts[c]) for r, c in zip(rows, cols, strict=True)]
+        )
+
+    result = run_cycle(
+        x,
+        P,
+        has,
+        [a.description for a in active],
+        table,
+        dt,
+        grounding,
+        params.cycle,
+        extra_score=pair_score if score is not None else None,
+        veto=veto if constraints else None,
+        prediction=prediction,
+    )
+    for i, index in enumerate(live):
+        outcomes[index] = _outcome(
+            predicted[i],
+            i,
+            result,
+            percepts,
+            vetoes.get(i, []),
+            grounding,
+            params,
+            matched_status,
+        )
+    return outcomes
+
+
+def _predicted(
+    anchor: Anchor,
+    prediction: tuple[np.ndarray, np.ndarray],
+    row: int,
+    dt: float,
+    params: TrackParams,
+) -> Anchor:
+    """Return the anchor's predicted value (what constraints and scores look at)."""
+    state = None
+    if anchor.state is not None:
+        state = SpatialState(prediction[0][row], prediction[1][row])
+    status = AnchorStatus.PREDICTED
+    if anchor.time + dt - anchor.time_grounded > params.obsolete_after:
+        status = AnchorStatus.OBSOLETE
+    return anchor.evolve(
+        params.epsilon, state=state, time=anchor.time + dt, status=status
+    )
+
+
+def _outcome(
+    predicted: Anchor,
+    row: int,
+    result: CycleResult,
+    percepts: Sequence[Percept],
+    vetoes: list[Veto],
+    grounding: Grounding,
+    params: TrackParams,
+    matched_status: AnchorStatus,
+) -> TrackOutcome:
+    """Build the anchor's new value from the cycle's decision for its row."""
+    col = int(result.assigned[row])
+    if col < 0:
+        return TrackOutcome(predicted, None, tuple(vetoes))
+    percept = percepts[col]
+    state = predicted.state
+    if state is not None and percept.position(params.position) is not None:
+        state = SpatialState(result.x[row], result.P[row])
+    signature = merge_signature(predicted.signature, percept)
+    anchor = predicted.evolve(
+        params.epsilon,
+        percept=percept,
+        signature=signature,
+        state=state,
+        time_grounded=predicted.time,  # the cycle's time, when the percept was used
+        status=matched_status,
+        match=match(predicted.description, signature, grounding, params.cycle.tnorm),
+    )
+    return TrackOutcome(anchor, percept.id, tuple(vetoes))
+
+
+def track(
+    anchor: Anchor,
+    percepts: Sequence[Percept],
+    dt: float,
+    grounding: Grounding,
+    params: TrackParams | None = None,
+    constraints: Sequence[Constraint] = (),
+) -> TrackOutcome:
+    """Track one anchor (seed 001, Fig. 6); see :func:`track_many`."""
+    return track_many([anchor], percepts, dt, grounding, params, constraints)[0]
