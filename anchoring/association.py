@@ -83,8 +83,9 @@ def gate(
             f"anchors are {predicted.shape[1]}D but percepts are {measured.shape[1]}D"
         )
     # S = P_a + R_p ⪯ P_a + r_max I, so d² >= ‖y‖² / λ_max(P_a + r_max I): a radius.
-    r_max = float(np.linalg.eigvalsh(measured_cov)[:, -1].max())
-    lam = np.linalg.eigvalsh(predicted_cov)[:, -1] + r_max
+    # λ_max <= trace for a PSD matrix: a looser but much cheaper bound than eigvalsh.
+    r_max = float(np.trace(measured_cov, axis1=1, axis2=2).max())
+    lam = np.trace(predicted_cov, axis1=1, axis2=2) + r_max
     radius2 = threshold * lam * (1 + 1e-9) + 1e-12  # ‖y‖² beyond this cannot pass
     rows, cols = _within(predicted, measured, radius2)
     if rows.size == 0:
@@ -105,8 +106,11 @@ def _within(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Return the (anchor, percept) index pairs with ‖z_p - ẑ_a‖² <= radius2[a]."""
     if predicted.shape[0] * measured.shape[0] <= TREE_LIMIT:
-        diff = measured[None, :, :] - predicted[:, None, :]
-        dist2 = np.einsum("api,api->ap", diff, diff)
+        dist2 = (  # ‖z - ẑ‖² = ‖ẑ‖² + ‖z‖² - 2 ẑ·z, without an (A, P, d) array
+            np.einsum("ai,ai->a", predicted, predicted)[:, None]
+            + np.einsum("pi,pi->p", measured, measured)[None, :]
+            - 2.0 * (predicted @ measured.T)
+        )
         return np.nonzero(dist2 <= radius2[:, None])
     near = cKDTree(predicted).sparse_distance_matrix(
         cKDTree(measured), float(np.sqrt(radius2.max())), output_type="ndarray"

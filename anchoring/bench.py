@@ -29,6 +29,7 @@ from anchoring.anchor import Anchor, AnchorStatus, SpatialState
 from anchoring.cycle import CycleParams, run_cycle
 from anchoring.description import SymbolicDescription, the
 from anchoring.manager import Anchoring, AnchoringSnapshot
+from anchoring.matching import index_descriptions
 from anchoring.percept import Percept
 from anchoring.predicates import (
     Categorical,
@@ -158,7 +159,8 @@ def bench_cycle(n: int, repeats: int, seed: int = 0) -> dict[str, float | int]:
     grounding = bench_grounding()
     params = CycleParams()
     x, P, has = stack_states(scene.anchors)
-    descriptions = [a.description for a in scene.anchors]
+    # The anchors' descriptions persist across cycles, so they are indexed once.
+    descriptions = index_descriptions([a.description for a in scene.anchors], grounding)
     table = PerceptTable.from_percepts(scene.percepts)
 
     def cycle(_: object = None):

@@ -24,7 +24,14 @@ from anchoring.description import SymbolicDescription
 from anchoring.kalman import constant_velocity, gate_threshold, position_observation
 from anchoring.kalman import predict as kf_predict
 from anchoring.kalman import update as kf_update
-from anchoring.matching import TNORMS, compile_descriptions, pair_degrees, tnorm
+from anchoring.matching import (
+    TNORMS,
+    DescriptionIndex,
+    evaluate,
+    index_descriptions,
+    pair_degrees,
+    tnorm,
+)
 from anchoring.predicates import Grounding
 from anchoring.table import PerceptTable
 
@@ -147,7 +154,7 @@ def run_cycle(
     x: np.ndarray,
     P: np.ndarray,
     has_state: np.ndarray,
-    descriptions: Sequence[SymbolicDescription],
+    descriptions: Sequence[SymbolicDescription] | DescriptionIndex,
     table: PerceptTable,
     dt: float,
     grounding: Grounding,
@@ -163,7 +170,8 @@ def run_cycle(
         x: (A, n) states (rows without a state are ignored placeholders).
         P: (A, n, n) covariances.
         has_state: (A,) bool.
-        descriptions: The A symbolic descriptions.
+        descriptions: The A symbolic descriptions, or their index (built once with
+            :func:`anchoring.matching.index_descriptions` and reused across cycles).
         table: The percepts of this cycle.
         dt: Time since the states' time, >= 0.
         grounding: The predicate grounding relation g.
@@ -189,7 +197,9 @@ def run_cycle(
         else predict_states(x, P, dt, params.accel_std)
     )
     dim = x.shape[-1] // 2
-    compiled = compile_descriptions(descriptions, table, grounding)
+    if not isinstance(descriptions, DescriptionIndex):
+        descriptions = index_descriptions(descriptions, grounding)
+    compiled = evaluate(descriptions, table)
     threshold = gate_threshold(params.gate_probability, dim)
     pairs = candidate_pairs(xp, Pp, has_state, table, threshold)
     _, possibility, _ = pair_degrees(compiled, pairs.rows, pairs.cols, params.tnorm)

@@ -60,11 +60,19 @@ def constant_velocity(
         raise ValueError(f"dt must be a finite time step >= 0, got {dt}")
     if not (np.isfinite(accel_std) and accel_std >= 0):
         raise ValueError(f"accel_std must be finite and >= 0, got {accel_std}")
+    return _constant_velocity(dim, float(dt), float(accel_std))
+
+
+@functools.lru_cache(maxsize=256)
+def _constant_velocity(dim: int, dt: float, accel_std: float) -> tuple[np.ndarray, ...]:
+    # Cached because a tracker calls it every cycle with the same few arguments.
     F = np.kron([[1.0, dt], [0.0, 1.0]], np.eye(dim))  # x' = x + v dt
     q = accel_std**2
     Q = q * np.kron(  # Q = q [[dt³/3, dt²/2], [dt²/2, dt]] ⊗ I
         [[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]], np.eye(dim)
     )
+    F.setflags(write=False)
+    Q.setflags(write=False)
     return F, Q
 
 

@@ -210,6 +210,69 @@ def _predicate_row(
     return degrees, observed
 
 
+@dataclass(frozen=True, slots=True, eq=False)
+class DescriptionIndex:
+    """A sequence of descriptions resolved against g once, reusable across cycles.
+
+    Attributes:
+        descriptions: The descriptions, in order.
+        inverse: (A,) index of each description among the distinct ones.
+        uses: (U, K) bool, distinct description u uses predicate key k.
+        keys: The K predicate keys with their groundings.
+    """
+
+    descriptions: tuple[SymbolicDescription, ...]
+    inverse: np.ndarray
+    uses: np.ndarray
+    keys: tuple[tuple[str, PredicateGrounding], ...]
+
+    def __len__(self) -> int:
+        return len(self.descriptions)
+
+
+def index_descriptions(
+    descriptions: Sequence[SymbolicDescription], grounding: Grounding
+) -> DescriptionIndex:
+    """Resolve every predicate of every description once.
+
+    Raises:
+        UnknownPredicateError: If a predicate has no grounding.
+    """
+    distinct: dict[SymbolicDescription, int] = {}
+    inverse = np.array(
+        [distinct.setdefault(d, len(distinct)) for d in descriptions], dtype=int
+    )
+    keys: dict[tuple[str, str | None], int] = {}
+    resolved: list[tuple[str, PredicateGrounding]] = []
+    members: list[list[int]] = []
+    for description in distinct:
+        mine = []
+        for predicate, g in description.groundings(grounding).items():
+            key = (predicate, description.object_type)
+            if key not in keys:
+                keys[key] = len(resolved)
+                resolved.append((predicate, g))
+            mine.append(keys[key])
+        members.append(mine)
+    uses = np.zeros((len(distinct), len(resolved)), dtype=bool)
+    for u, mine in enumerate(members):
+        uses[u, mine] = True
+    return DescriptionIndex(tuple(descriptions), inverse, uses, tuple(resolved))
+
+
+def evaluate(index: DescriptionIndex, table: PerceptTable) -> CompiledDescriptions:
+    """Evaluate every predicate key of ``index`` once over the whole table.
+
+    Raises:
+        ValueError: If an attribute has the wrong kind for its predicate.
+    """
+    rows = [_predicate_row(g, predicate, table) for predicate, g in index.keys]
+    n = len(table)
+    degrees = np.stack([r[0] for r in rows]) if rows else np.ones((0, n))
+    observed = np.stack([r[1] for r in rows]) if rows else np.ones((0, n), bool)
+    return CompiledDescriptions(index.inverse, index.uses, degrees, observed)
+
+
 def compile_descriptions(
     descriptions: Sequence[SymbolicDescription],
     table: PerceptTable,
@@ -221,29 +284,7 @@ def compile_descriptions(
         UnknownPredicateError: If a predicate has no grounding.
         ValueError: If an attribute has the wrong kind for its predicate.
     """
-    distinct: dict[SymbolicDescription, int] = {}
-    inverse = np.array(
-        [distinct.setdefault(d, len(distinct)) for d in descriptions], dtype=int
-    )
-    keys: dict[tuple[str, str | None], int] = {}
-    rows: list[tuple[np.ndarray, np.ndarray]] = []
-    members: list[list[int]] = []
-    for description in distinct:
-        mine = []
-        for predicate, g in description.groundings(grounding).items():
-            key = (predicate, description.object_type)
-            if key not in keys:
-                keys[key] = len(rows)
-                rows.append(_predicate_row(g, predicate, table))
-            mine.append(keys[key])
-        members.append(mine)
-    uses = np.zeros((len(distinct), len(rows)), dtype=bool)
-    for u, mine in enumerate(members):
-        uses[u, mine] = True
-    n = len(table)
-    degrees = np.stack([r[0] for r in rows]) if rows else np.ones((0, n))
-    observed = np.stack([r[1] for r in rows]) if rows else np.ones((0, n), bool)
-    return CompiledDescriptions(inverse, uses, degrees, observed)
+    return evaluate(index_descriptions(descriptions, grounding), table)
 
 
 def pair_degrees(

@@ -89,11 +89,11 @@ def _check_finite(name: str, *values: float) -> None:
         raise ValueError(f"{name}: parameters must be finite, got {values}")
 
 
-def _periodic(fn, x: np.ndarray, period: float | None) -> np.ndarray:
-    """Evaluate ``fn`` on a circular quantity (e.g. hue) by taking the best wrap."""
+def _wrap(x: np.ndarray, start: float, period: float | None) -> np.ndarray:
+    """Map a circular quantity (e.g. hue) into [start, start + period)."""
     if period is None:
-        return fn(x)
-    return np.maximum(np.maximum(fn(x), fn(x - period)), fn(x + period))
+        return x
+    return start + np.mod(np.asarray(x, dtype=float) - start, period)
 
 
 @dataclass(frozen=True, slots=True)
@@ -114,14 +114,15 @@ class Trapezoid:
                 "Trapezoid needs a <= b <= c <= d, got "
                 f"{self.a, self.b, self.c, self.d}"
             )
-        if self.period is not None and not self.period > 0:
-            raise ValueError(f"Trapezoid period must be positive, got {self.period}")
+        if self.period is not None and not 0 < self.d - self.a <= self.period:
+            raise ValueError(
+                f"Trapezoid period must be positive and cover [a, d], got {self.period}"
+            )
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
         """Return the degree of each value."""
-        return _periodic(
-            lambda x: trapezoid(x, self.a, self.b, self.c, self.d), values, self.period
-        )
+        x = _wrap(values, self.a, self.period)
+        return trapezoid(x, self.a, self.b, self.c, self.d)
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,14 +141,15 @@ class Triangle:
             raise ValueError(
                 f"Triangle needs a <= b <= c and a < c, got {self.a, self.b, self.c}"
             )
-        if self.period is not None and not self.period > 0:
-            raise ValueError(f"Triangle period must be positive, got {self.period}")
+        if self.period is not None and not 0 < self.c - self.a <= self.period:
+            raise ValueError(
+                f"Triangle period must be positive and cover [a, c], got {self.period}"
+            )
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
         """Return the degree of each value."""
-        return _periodic(
-            lambda x: trapezoid(x, self.a, self.b, self.b, self.c), values, self.period
-        )
+        x = _wrap(values, self.a, self.period)
+        return trapezoid(x, self.a, self.b, self.b, self.c)
 
 
 @dataclass(frozen=True, slots=True)

@@ -10,6 +10,7 @@ HELP = "run a benchmark and print its figures (planner, ...)"
 #: Benchmark target -> module path; each module has ``add_arguments`` and ``run``.
 TARGETS: dict[str, str] = {
     "planner": "executor.commands.bench_planner",
+    "anchoring": "executor.commands.bench_anchoring",
 }
 
 
