@@ -45,6 +45,12 @@ def trapezoid(x: np.ndarray, a: float, b: float, c: float, d: float) -> np.ndarr
     [0.0, 0.5, 1.0, 0.5, 0.0]
     """
     x = np.asarray(x, dtype=float)
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        # an edge narrower than rounding overflows to ±inf, which the clip makes 0 or 1
+        return _trapezoid(x, a, b, c, d)
+
+
+def _trapezoid(x: np.ndarray, a: float, b: float, c: float, d: float) -> np.ndarray:
     # rising edge (x - a)/(b - a); a vertical edge (a == b) is a step at a
     rise = np.where(x >= b, 1.0, (x - a) / (b - a) if b > a else 0.0)
     # falling edge (d - x)/(d - c); a vertical edge (c == d) is a step at d

@@ -38,7 +38,7 @@ SymbolicPrediction = Callable[[Anchor, float], "tuple[np.ndarray, np.ndarray] | 
 def _default_track() -> TrackParams:
     # Looser than Track: the object may have moved a lot while unseen.
     return TrackParams(
-        cycle=CycleParams(accel_std=2.0, gate_probability=0.999, min_degree=0.5),
+        cycle=CycleParams(accel_std=0.5, gate_probability=0.999, min_degree=0.5),
         obsolete_after=600.0,
     )
 

@@ -1,0 +1,131 @@
+import numpy as np
+import pytest
+from anchoring_cases import COFFEE, cup, scene_grounding, suitcase
+
+from anchoring.anchor import AnchorStatus
+from anchoring.description import the
+from anchoring.find import Ambiguous, NotFound
+from anchoring.manager import Anchoring, AnchoringSnapshot, EventKind
+from anchoring.percept import InvalidPerceptError
+from anchoring.predicates import UnknownPredicateError
+
+
+def manager_with_events(**kw):
+    manager = Anchoring(scene_grounding(), **kw)
+    events = []
+    manager.subscribe(events.append)
+    return manager, events
+
+
+def test_find_track_and_lose_publish_events_and_history():
+    manager, events = manager_with_events()
+    anchor = manager.find("mycup", the("cup"), [cup("p0", [0.5, 0.0, 0.8])])
+    assert manager["mycup"] is anchor and "mycup" in manager
+    manager.track_all([cup("p1", [0.5, 0.0, 0.8], 0.1)], 0.1)
+    manager.track_all([], 0.1)
+    kinds = [e.kind for e in events]
+    assert kinds == [EventKind.FOUND, EventKind.TRACKED, EventKind.PREDICTED]
+    history = manager.history("mycup")
+    assert len(history) == 3
+    assert history.at(0.05).percept.id == "p0"
+    assert history.at(0.15).percept.id == "p1"
+    assert history.at(0.25).status is AnchorStatus.PREDICTED
+    assert history.at(-1.0) is None
+
+
+def test_ambiguous_and_not_found_are_published_and_nothing_is_anchored():
+    manager, events = manager_with_events()
+    cups = [cup("p1", [1.0, 0.2, 0.8]), cup("p2", [1.0, -0.2, 0.8])]
+    result = manager.find("mycup", the("cup", "coffee"), cups)
+    assert isinstance(result, Ambiguous)
+    assert isinstance(manager.find("car", the("car"), cups), NotFound)
+    assert [e.kind for e in events] == [EventKind.AMBIGUOUS, EventKind.NOT_FOUND]
+    assert events[0].detail is result and events[0].anchor is None
+    assert "mycup" not in manager and dict(manager.anchors) == {}
+    with pytest.raises(KeyError, match="not anchored"):
+        manager["mycup"]
+    with pytest.raises(KeyError, match="not anchored"):
+        manager.history("mycup")
+
+
+def test_subscription_filters_and_unsubscribes():
+    manager = Anchoring(scene_grounding())
+    found = []
+    cancel = manager.subscribe(found.append, kinds=[EventKind.FOUND])
+    manager.find("a", the("cup"), [cup("p0", [0.0, 0.0, 0.0])])
+    manager.track_all([], 0.1)
+    cancel()
+    manager.find("b", the("cup"), [cup("p1", [1.0, 0.0, 0.0])])
+    assert [e.symbol for e in found] == ["a"]
+
+
+def test_exclude_anchored_percepts_in_find():
+    manager = Anchoring(scene_grounding())
+    cups = [cup("p1", [1.0, 0.2, 0.8]), cup("p2", [1.0, -0.2, 0.8])]
+    manager.find("cup1", the("cup", "coffee"), cups[:1])
+    second = manager.find("cup2", the("cup"), cups, exclude_anchored=True)
+    assert second.percept.id == "p2"
+
+
+def test_vetoes_are_published():
+    def no_suitcases_far_away(anchor, p):
+        return "too far" if p.position()[0] > 0.005 else None
+
+    manager, events = manager_with_events(constraints=[no_suitcases_far_away])
+    manager.find("B", the("suitcase"), [suitcase("p", [0, 0, 0], 0.3, [0, 0, 0.1])])
+    manager.track_all([suitcase("q", [0.01, 0, 0], 0.3, [0, 0, 0.1], 0.1)], 0.1)
+    vetoed = [e for e in events if e.kind is EventKind.VETOED]
+    assert len(vetoed) == 1 and vetoed[0].detail.reason == "too far"
+    assert manager["B"].status is AnchorStatus.PREDICTED
+
+
+def test_bad_input_loses_nothing_already_anchored():
+    manager = Anchoring(scene_grounding())
+    manager.find("mycup", the("cup"), [cup("p0", [0.5, 0.0, 0.8])])
+    before = manager.snapshot()
+    p = cup("dup", [0.5, 0.0, 0.8], 0.1)
+    with pytest.raises(InvalidPerceptError, match="twice"):
+        manager.track_all([p, p], 0.1)
+    with pytest.raises(ValueError, match="dt must be"):
+        manager.track_all([], -0.1)
+    with pytest.raises(ValueError, match="3D"):
+        manager.track_all([cup("flat", [0.5, 0.0], 0.1)], 0.1)
+    with pytest.raises(UnknownPredicateError, match="'hot'"):
+        manager.find("other", the("cup", "hot"), [p])
+    with pytest.raises(KeyError):
+        manager.reacquire([], 1.0, symbols=["nobody"])
+    assert manager["mycup"] is before.anchors["mycup"]
+    assert len(manager.history("mycup")) == 1
+
+
+def test_snapshot_and_restore():
+    manager, events = manager_with_events()
+    manager.find("mycup", the("cup"), [cup("p0", [0.5, 0.0, 0.8], odour=COFFEE)])
+    snap = manager.snapshot()
+    assert isinstance(snap, AnchoringSnapshot)
+    manager.invalidate("mycup", 2.0, "the user moved it")
+    assert manager["mycup"].status is AnchorStatus.OBSOLETE
+    assert (
+        events[-1].kind is EventKind.OBSOLETE
+        and events[-1].detail == "the user moved it"
+    )
+    assert manager.track_all([], 0.1) == {}  # obsolete anchors are not tracked
+    manager.restore(snap)
+    restored = manager["mycup"]
+    assert restored.status is AnchorStatus.GROUNDED and restored.time == 2.0
+    np.testing.assert_array_equal(restored.position, [0.5, 0.0, 0.8])
+    assert events[-1].kind is EventKind.RESTORED
+    with pytest.raises(ValueError, match="before"):
+        manager.invalidate("mycup", 1.0, "late")
+    with pytest.raises(TypeError):
+        snap.anchors["x"] = restored  # type: ignore[index]
+
+
+def test_reacquire_default_targets_lost_anchors_and_publishes_reacquired():
+    manager, events = manager_with_events()
+    manager.find("mycup", the("cup"), [cup("p0", [0.5, 0.0, 0.8])])
+    manager.find("other", the("cup"), [cup("p1", [1.5, 0.0, 0.8])])
+    manager.track_all([cup("q1", [1.5, 0.0, 0.8], 0.1)], 0.1)
+    outcomes = manager.reacquire([cup("r", [0.5, 0.01, 0.8], 2.0)], 1.9)
+    assert set(outcomes) == {"mycup"}
+    assert events[-1].kind is EventKind.REACQUIRED and events[-1].symbol == "mycup"
