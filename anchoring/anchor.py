@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import bisect
 import enum
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
@@ -58,12 +57,40 @@ def position_accuracy(cov: np.ndarray, epsilon: float = DEFAULT_EPSILON) -> floa
     >>> position_accuracy(np.zeros((2, 2)))
     1.0
     """
+    return float(position_accuracies(np.asarray(cov, dtype=float), epsilon))
+
+
+def position_accuracies(
+    cov: np.ndarray, epsilon: float = DEFAULT_EPSILON
+) -> np.ndarray:
+    """Return :func:`position_accuracy` for stacked covariances (..., d, d).
+
+    >>> position_accuracies(np.stack([np.eye(2) * 1e-8, np.eye(2)])).round(3).tolist()
+    [1.0, 0.0]
+    """
     if not (np.isfinite(epsilon) and epsilon > 0):
         raise ValueError(f"epsilon must be positive, got {epsilon}")
-    sigma = np.sqrt(np.clip(np.diagonal(np.asarray(cov, dtype=float)), 0.0, None))
+    variance = np.maximum(np.diagonal(cov, axis1=-2, axis2=-1), 0.0)
+    # erf(ε / (σ √2)) with σ = 0 is erf(inf) = 1: a perfectly known axis
     with np.errstate(divide="ignore"):
-        per_axis = np.where(sigma > 0, erf(epsilon / (sigma * math.sqrt(2.0))), 1.0)
-    return float(np.prod(per_axis))  # α = Π_i erf(ε / (σ_i √2))
+        per_axis = erf(epsilon / np.sqrt(2.0 * variance))
+    return np.prod(per_axis, axis=-1)  # α = Π_i erf(ε / (σ_i √2))
+
+
+def check_covariances(P: np.ndarray, what: str = "state covariance") -> None:
+    """Check stacked covariances are finite, symmetric and PSD, in one batched call.
+
+    Raises:
+        ValueError: Naming the first offending index.
+    """
+    scale = np.maximum(1.0, np.abs(P).max(axis=(-2, -1)))
+    bad = ~np.isfinite(P).all(axis=(-2, -1))
+    bad |= (np.abs(P - np.swapaxes(P, -1, -2)).max(axis=(-2, -1))) > 1e-9 * scale
+    if not bad.any():
+        bad |= np.linalg.eigvalsh(P)[..., 0] < -1e-9 * scale
+    if bad.any():
+        index = int(np.flatnonzero(bad.ravel())[0])
+        raise ValueError(f"{what} {index} is not finite, symmetric and PSD")
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -99,6 +126,21 @@ class SpatialState:
         P.setflags(write=False)
         object.__setattr__(self, "x", x)
         object.__setattr__(self, "P", P)
+
+    @classmethod
+    def trusted(cls, x: np.ndarray, P: np.ndarray) -> SpatialState:
+        """Build a state without re-checking it.
+
+        Only for filter outputs whose whole batch was checked with
+        :func:`check_covariances`; everything else goes through the constructor.
+        """
+        state = object.__new__(cls)
+        x, P = np.array(x, dtype=float), np.array(P, dtype=float)
+        x.setflags(write=False)
+        P.setflags(write=False)
+        object.__setattr__(state, "x", x)
+        object.__setattr__(state, "P", P)
+        return state
 
     @property
     def dim(self) -> int:
@@ -183,9 +225,15 @@ class Anchor:
         return self.time - self.time_grounded
 
     def evolve(self, epsilon: float = DEFAULT_EPSILON, **changes: object) -> Anchor:
-        """Return a copy with ``changes`` applied and the accuracy recomputed with ε."""
-        new = replace(self, **changes)  # type: ignore[arg-type]
-        return replace(new, accuracy=accuracy_of(new.state, epsilon))
+        """Return a copy with ``changes`` applied and the accuracy recomputed with ε.
+
+        An ``accuracy`` among the changes (computed in batch by the caller) is used
+        as given.
+        """
+        if "accuracy" not in changes:
+            state = changes.get("state", self.state)
+            changes["accuracy"] = accuracy_of(state, epsilon)  # type: ignore[arg-type]
+        return replace(self, **changes)  # type: ignore[arg-type]
 
 
 def accuracy_of(state: SpatialState | None, epsilon: float = DEFAULT_EPSILON) -> float:

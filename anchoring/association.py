@@ -142,6 +142,27 @@ def assign(pairs: Pairs, cost: np.ndarray, n_rows: int, n_cols: int) -> np.ndarr
     >>> assign(pairs, np.array([0.1, 0.2, 0.1]), 2, 2).tolist()
     [1, 0]
     """
+    return pair_columns(pairs, assign_pairs(pairs, cost, n_rows, n_cols))
+
+
+def pair_columns(pairs: Pairs, chosen: np.ndarray) -> np.ndarray:
+    """Map chosen pair indices (-1 for none) to percept indices (-1 for none)."""
+    result = np.full(chosen.shape, -1, dtype=int)
+    hit = chosen >= 0
+    result[hit] = pairs.cols[chosen[hit]]
+    return result
+
+
+def assign_pairs(
+    pairs: Pairs, cost: np.ndarray, n_rows: int, n_cols: int
+) -> np.ndarray:
+    """Return, per anchor, the index of its assigned pair in ``pairs`` (-1 if none).
+
+    See :func:`assign`, which maps these to percept indices.
+
+    Raises:
+        ValueError: If a cost is not finite or not below :data:`INFEASIBLE`.
+    """
     result = np.full(n_rows, -1, dtype=int)
     if len(pairs) == 0:
         return result
@@ -151,13 +172,13 @@ def assign(pairs: Pairs, cost: np.ndarray, n_rows: int, n_cols: int) -> np.ndarr
     row_degree = np.bincount(pairs.rows, minlength=n_rows)
     col_degree = np.bincount(pairs.cols, minlength=n_cols)
     single = (row_degree[pairs.rows] == 1) & (col_degree[pairs.cols] == 1)
-    result[pairs.rows[single]] = pairs.cols[single]
-    rest = ~single
-    if not rest.any():
+    result[pairs.rows[single]] = np.flatnonzero(single)
+    rest = np.flatnonzero(~single)
+    if rest.size == 0:
         return result
     rows, cols, c = pairs.rows[rest], pairs.cols[rest], cost[rest]
     if np.unique(rows).size <= DENSE_LIMIT:
-        _solve(rows, cols, c, result)
+        _solve(rows, cols, c, rest, result)
         return result
     graph = coo_matrix(
         (np.ones(rows.size), (rows, n_rows + cols)),
@@ -168,7 +189,7 @@ def assign(pairs: Pairs, cost: np.ndarray, n_rows: int, n_cols: int) -> np.ndarr
     order = np.argsort(label, kind="stable")
     bounds = np.flatnonzero(np.diff(label[order])) + 1
     for part in np.split(order, bounds):
-        _solve(rows[part], cols[part], c[part], result)
+        _solve(rows[part], cols[part], c[part], rest[part], result)
     return result
 
 
@@ -177,13 +198,19 @@ DENSE_LIMIT = 64
 
 
 def _solve(
-    rows: np.ndarray, cols: np.ndarray, cost: np.ndarray, out: np.ndarray
+    rows: np.ndarray,
+    cols: np.ndarray,
+    cost: np.ndarray,
+    ids: np.ndarray,
+    out: np.ndarray,
 ) -> None:
-    """Solve one block densely with ``linear_sum_assignment`` and write into ``out``."""
+    """Solve one block densely; write the chosen pair ids (``ids``) into ``out``."""
     row_ids, r = np.unique(rows, return_inverse=True)
     col_ids, k = np.unique(cols, return_inverse=True)
     dense = np.full((row_ids.size, col_ids.size), INFEASIBLE)
     dense[r, k] = cost
+    which = np.full((row_ids.size, col_ids.size), -1)
+    which[r, k] = ids
     chosen_r, chosen_k = linear_sum_assignment(dense)
     ok = dense[chosen_r, chosen_k] < INFEASIBLE
-    out[row_ids[chosen_r[ok]]] = col_ids[chosen_k[ok]]
+    out[row_ids[chosen_r[ok]]] = which[chosen_r[ok], chosen_k[ok]]

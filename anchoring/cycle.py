@@ -19,11 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from anchoring.association import Pairs, assign, gate
+from anchoring.association import Pairs, assign_pairs, gate, pair_columns
 from anchoring.description import SymbolicDescription
-from anchoring.kalman import constant_velocity, gate_threshold, position_observation
+from anchoring.kalman import constant_velocity, gate_threshold, update_position
 from anchoring.kalman import predict as kf_predict
-from anchoring.kalman import update as kf_update
 from anchoring.matching import (
     TNORMS,
     DescriptionIndex,
@@ -118,6 +117,16 @@ def candidate_pairs(
     """Return spatially gated pairs, plus every pair of an anchor without a state."""
     n_p = len(table)
     dim = xp.shape[-1] // 2
+    if has_state.all() and table.has_position.all() and n_p:  # the common case
+        if table.dim != dim:
+            raise ValueError(f"anchors are {dim}D but percepts are {table.dim}D")
+        return gate(
+            xp[:, :dim],
+            Pp[:, :dim, :dim],
+            table.positions,
+            table.position_cov,
+            threshold,
+        )
     stated = np.flatnonzero(has_state)
     located = np.flatnonzero(table.has_position)
     parts = []
@@ -213,34 +222,27 @@ def run_cycle(
             pairs.subset(~mask),
             possibility[~mask],
         )
-    factors = [possibility, np.exp(-0.5 * pairs.d2)]  # spatial degree e^{-d²/2}
+    op = tnorm(params.tnorm)
+    score = op(possibility, np.exp(-0.5 * pairs.d2))  # spatial degree e^{-d²/2}
     if extra_score is not None and len(pairs):
-        factors.append(
-            np.clip(np.asarray(extra_score(pairs.rows, pairs.cols), float), 0, 1)
-        )
-    score = (
-        tnorm(params.tnorm).reduce(np.stack(factors), axis=0)
-        if len(pairs)
-        else np.zeros(0)
-    )
-    assigned = assign(pairs, 1.0 - score, n_a, len(table))
+        extra = np.asarray(extra_score(pairs.rows, pairs.cols), float)
+        score = op(score, np.minimum(np.maximum(extra, 0.0), 1.0))
+    chosen = assign_pairs(pairs, 1.0 - score, n_a, len(table))
+    assigned = pair_columns(pairs, chosen)
     x_new, P_new = xp.copy(), Pp.copy()
     best_score, best_d2 = np.zeros(n_a), np.full(n_a, np.nan)
-    hit = np.flatnonzero(assigned >= 0)
+    hit = np.flatnonzero(chosen >= 0)
     if hit.size:
-        keys = pairs.rows * len(table) + pairs.cols  # each pair appears once
-        order = np.argsort(keys)
-        index = order[np.searchsorted(keys[order], hit * len(table) + assigned[hit])]
+        index = chosen[hit]
         best_score[hit], best_d2[hit] = score[index], pairs.d2[index]
         spatial = hit[has_state[hit] & table.has_position[assigned[hit]]]
         if spatial.size:
             cols = assigned[spatial]
-            out = kf_update(
+            out = update_position(
                 xp[spatial],
                 Pp[spatial],
                 table.positions[cols],
                 table.position_cov[cols],
-                position_observation(dim),
             )
             x_new[spatial], P_new[spatial] = out.x, out.P
     return CycleResult(x_new, P_new, xp, Pp, assigned, best_score, best_d2, vetoed)

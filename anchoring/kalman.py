@@ -95,27 +95,25 @@ def inverse_spd(S: np.ndarray) -> np.ndarray:
     [[0.5, 0.0], [0.0, 0.25]]
     """
     m = S.shape[-1]
+    if m not in (2, 3):
+        return np.linalg.inv(S)
+    inv = np.empty(S.shape)
     if m == 2:
         a, b, d = S[..., 0, 0], S[..., 0, 1], S[..., 1, 1]
         det = a * d - b * b
-        inv = np.stack([np.stack([d, -b], -1), np.stack([-b, a], -1)], -2)
-        return inv / det[..., None, None]  # S⁻¹ = adj(S) / det S
-    if m == 3:
+        inv[..., 0, 0], inv[..., 1, 1] = d, a
+        inv[..., 0, 1] = inv[..., 1, 0] = -b
+    else:
         a, b, c = S[..., 0, 0], S[..., 0, 1], S[..., 0, 2]
         e, f, i = S[..., 1, 1], S[..., 1, 2], S[..., 2, 2]
         A, B, C = e * i - f * f, c * f - b * i, b * f - c * e  # cofactors, row 0
-        E, F, I_ = a * i - c * c, b * c - a * f, a * e - b * b
+        inv[..., 0, 0], inv[..., 1, 1], inv[..., 2, 2] = A, a * i - c * c, a * e - b * b
+        inv[..., 0, 1] = inv[..., 1, 0] = B
+        inv[..., 0, 2] = inv[..., 2, 0] = C
+        inv[..., 1, 2] = inv[..., 2, 1] = b * c - a * f
         det = a * A + b * B + c * C
-        inv = np.stack(
-            [
-                np.stack([A, B, C], -1),
-                np.stack([B, E, F], -1),
-                np.stack([C, F, I_], -1),
-            ],
-            -2,
-        )
-        return inv / det[..., None, None]  # S⁻¹ = adj(S) / det S
-    return np.linalg.inv(S)
+    inv /= det[..., None, None]  # S⁻¹ = adj(S) / det S
+    return inv
 
 
 def predict(
@@ -172,6 +170,34 @@ def update(
     P_new = symmetrize(
         IKH @ P @ _t(IKH) + K @ R @ _t(K)
     )  # Joseph: (I-KH)P(I-KH)ᵀ + KRKᵀ
+    d2 = np.einsum("...i,...ij,...j->...", y, S_inv, y)  # d² = yᵀ S⁻¹ y
+    return Innovation(x_new, P_new, y, S, d2)
+
+
+def update_position(
+    x: np.ndarray, P: np.ndarray, z: np.ndarray, R: np.ndarray
+) -> Innovation:
+    """Return :func:`update` for H = [I 0] (position measured), using slices for H.
+
+    Equal to ``update(x, P, z, R, position_observation(d))`` but without the
+    matrix products by H, which dominate for thousands of small states.
+
+    >>> x, P = np.zeros(4), np.eye(4)
+    >>> a = update_position(x, P, np.ones(2), np.eye(2))
+    >>> b = update(x, P, np.ones(2), np.eye(2), position_observation(2))
+    >>> bool(np.allclose(a.x, b.x) and np.allclose(a.P, b.P))
+    True
+    """
+    d = z.shape[-1]
+    y = z - x[..., :d]  # y = z - H x⁻
+    PHt = P[..., :, :d]  # P⁻ Hᵀ
+    S = symmetrize(P[..., :d, :d] + R)  # S = H P⁻ Hᵀ + R
+    S_inv = inverse_spd(S)
+    K = PHt @ S_inv  # K = P⁻ Hᵀ S⁻¹
+    x_new = x + np.einsum("...ij,...j->...i", K, y)  # x = x⁻ + K y
+    IKH = -np.concatenate([K, np.zeros(K.shape[:-1] + (P.shape[-1] - d,))], -1)
+    IKH += np.eye(P.shape[-1])  # I - K H
+    P_new = symmetrize(IKH @ P @ _t(IKH) + K @ R @ _t(K))  # Joseph form
     d2 = np.einsum("...i,...ij,...j->...", y, S_inv, y)  # d² = yᵀ S⁻¹ y
     return Innovation(x_new, P_new, y, S, d2)
 

@@ -199,14 +199,17 @@ def _predicate_row(
             f"predicate {predicate!r} cannot read {column.kind} "
             f"attribute {g.attribute!r}"
         )
-    degrees = np.ones(n)
     observed = column.observed
     if column.levels is not None and column.codes is not None:
-        degrees = np.where(observed, g.degrees(column.levels)[column.codes], 1.0)
+        degrees = g.degrees(column.levels)[column.codes]  # once per distinct label
+        if not observed.all():
+            degrees = np.where(observed, degrees, 1.0)
     elif observed.all():
         degrees = g.degrees(column.values)
-    elif observed.any():
-        degrees[observed] = g.degrees(column.values[observed])
+    else:
+        degrees = np.ones(n)  # neutral where unobserved
+        if observed.any():
+            degrees[observed] = g.degrees(column.values[observed])
     return degrees, observed
 
 

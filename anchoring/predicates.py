@@ -45,17 +45,19 @@ def trapezoid(x: np.ndarray, a: float, b: float, c: float, d: float) -> np.ndarr
     [0.0, 0.5, 1.0, 0.5, 0.0]
     """
     x = np.asarray(x, dtype=float)
-    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
-        # an edge narrower than rounding overflows to ±inf, which the clip makes 0 or 1
-        return _trapezoid(x, a, b, c, d)
+    if _sloped(a, b) and _sloped(c, d):
+        # piecewise linear through (a, 0), (b, 1), (c, 1), (d, 0): one C loop
+        return np.interp(x, (a, b, c, d), (0.0, 1.0, 1.0, 0.0))
+    # rising edge (x - a)/(b - a); an edge narrower than rounding is a vertical step
+    rise = np.where(x >= b, 1.0, (x - a) / (b - a) if _sloped(a, b) else 0.0)
+    # falling edge (d - x)/(d - c)
+    fall = np.where(x <= c, 1.0, (d - x) / (d - c) if _sloped(c, d) else 0.0)
+    return np.maximum(np.minimum(rise, fall), 0.0)
 
 
-def _trapezoid(x: np.ndarray, a: float, b: float, c: float, d: float) -> np.ndarray:
-    # rising edge (x - a)/(b - a); a vertical edge (a == b) is a step at a
-    rise = np.where(x >= b, 1.0, (x - a) / (b - a) if b > a else 0.0)
-    # falling edge (d - x)/(d - c); a vertical edge (c == d) is a step at d
-    fall = np.where(x <= c, 1.0, (d - x) / (d - c) if d > c else 0.0)
-    return np.clip(np.minimum(rise, fall), 0.0, 1.0)
+def _sloped(lo: float, hi: float) -> bool:
+    """Return True if [lo, hi] is wide enough to divide by (else it is a step)."""
+    return hi - lo > 1e-12 * max(1.0, abs(lo), abs(hi))
 
 
 def triangle(x: np.ndarray, a: float, b: float, c: float) -> np.ndarray:

@@ -26,7 +26,9 @@ from anchoring.anchor import (
     Anchor,
     AnchorStatus,
     SpatialState,
+    check_covariances,
     merge_signature,
+    position_accuracies,
 )
 from anchoring.cycle import CycleParams, CycleResult, predict_states, run_cycle
 from anchoring.matching import match, signature_similarity
@@ -189,7 +191,14 @@ def track_many(
     x, P, has = stack_states(active)
     if prediction is None:
         prediction = predict_states(x, P, dt, params.cycle.accel_std)
-    predicted = [_predicted(a, prediction, i, dt, params) for i, a in enumerate(active)]
+    check_covariances(prediction[1][has], "predicted covariance")
+    accuracy = position_accuracies(
+        prediction[1][:, : x.shape[1] // 2, : x.shape[1] // 2], params.epsilon
+    )
+    predicted = [
+        _predicted(a, prediction, i, dt, params, float(accuracy[i]))
+        for i, a in enumerate(active)
+    ]
     vetoes: dict[int, list[Veto]] = {}
 
     def veto(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
@@ -235,8 +244,12 @@ def track_many(
         veto=veto if constraints else None,
         prediction=prediction,
     )
+    check_covariances(result.P[has], "updated covariance")
+    d = x.shape[1] // 2
+    updated_accuracy = position_accuracies(result.P[:, :d, :d], params.epsilon)
     for i, index in enumerate(live):
         outcomes[index] = _outcome(
+            float(updated_accuracy[i]),
             predicted[i],
             i,
             result,
@@ -255,20 +268,28 @@ def _predicted(
     row: int,
     dt: float,
     params: TrackParams,
+    accuracy: float,
 ) -> Anchor:
     """Return the anchor's predicted value (what constraints and scores look at)."""
     state = None
     if anchor.state is not None:
-        state = SpatialState(prediction[0][row], prediction[1][row])
+        state = SpatialState.trusted(prediction[0][row], prediction[1][row])
+    else:
+        accuracy = 0.0
     status = AnchorStatus.PREDICTED
     if anchor.time + dt - anchor.time_grounded > params.obsolete_after:
         status = AnchorStatus.OBSOLETE
     return anchor.evolve(
-        params.epsilon, state=state, time=anchor.time + dt, status=status
+        params.epsilon,
+        state=state,
+        time=anchor.time + dt,
+        status=status,
+        accuracy=accuracy,
     )
 
 
 def _outcome(
+    accuracy: float,
     predicted: Anchor,
     row: int,
     result: CycleResult,
@@ -283,12 +304,14 @@ def _outcome(
     if col < 0:
         return TrackOutcome(predicted, None, tuple(vetoes))
     percept = percepts[col]
-    state = predicted.state
+    state, new_accuracy = predicted.state, predicted.accuracy
     if state is not None and percept.position(params.position) is not None:
-        state = SpatialState(result.x[row], result.P[row])
+        state = SpatialState.trusted(result.x[row], result.P[row])
+        new_accuracy = accuracy
     signature = merge_signature(predicted.signature, percept)
     anchor = predicted.evolve(
         params.epsilon,
+        accuracy=new_accuracy,
         percept=percept,
         signature=signature,
         state=state,
