@@ -11,6 +11,9 @@ percepts. Two figures per N, both medians over repeats:
   new ``Anchor`` values and events, i.e. the cycle plus building the table and the
   per-anchor Python objects.
 
+Each figure is also given as CPU time (``*_cpu_ms``), which other processes on a
+shared machine do not inflate.
+
 The scene generator knows which percept came from which object and reports the
 fraction of anchors assigned to their own object (``correct``): a check that the fast
 path is also right. The anchoring code never sees that truth.
@@ -135,24 +138,30 @@ def make_scene(n: int, rng: np.random.Generator, dt: float = 0.1) -> Scene:
     return Scene(tuple(anchors), tuple(p for p in percepts if p is not None), truth, dt)
 
 
-def _median_ms(fn, repeats: int, setup=None) -> float:
-    """Return the median wall time of ``fn(setup())`` in ms; ``setup`` is not timed."""
+def _median_ms(fn, repeats: int, setup=None) -> tuple[float, float]:
+    """Return the median wall and CPU time of ``fn(setup())`` in ms.
+
+    ``setup`` is not timed. CPU time is reported beside wall time because on a
+    shared machine the wall time also counts the time other processes hold the core.
+    """
     prepare = setup or (lambda: None)
     fn(prepare())  # warm caches and lazy imports once
-    times = []
+    wall, cpu = [], []
     for _ in range(repeats):
         argument = prepare()
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         fn(argument)
-        times.append((time.perf_counter() - start) * 1e3)
-    return statistics.median(times)
+        cpu.append((time.process_time() - start_cpu) * 1e3)
+        wall.append((time.perf_counter() - start) * 1e3)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def bench_cycle(n: int, repeats: int, seed: int = 0) -> dict[str, float | int]:
     """Time one cycle for ``n`` anchors and ``n`` percepts.
 
     Returns:
-        ``{"n", "cycle_ms", "full_ms", "correct", "repeats"}``.
+        ``{"n", "cycle_ms", "cycle_cpu_ms", "full_ms", "full_cpu_ms", "correct",
+        "repeats"}`` (medians in ms).
     """
     rng = np.random.default_rng(seed)
     scene = make_scene(n, rng)
@@ -177,10 +186,14 @@ def bench_cycle(n: int, repeats: int, seed: int = 0) -> dict[str, float | int]:
     def full(manager: Anchoring):
         return manager.track_all(scene.percepts, scene.dt)
 
+    cycle_ms, cycle_cpu_ms = _median_ms(cycle, repeats)
+    full_ms, full_cpu_ms = _median_ms(full, max(3, repeats // 10), fresh_manager)
     return {
         "n": n,
-        "cycle_ms": _median_ms(cycle, repeats),
-        "full_ms": _median_ms(full, max(3, repeats // 10), fresh_manager),
+        "cycle_ms": cycle_ms,
+        "cycle_cpu_ms": cycle_cpu_ms,
+        "full_ms": full_ms,
+        "full_cpu_ms": full_cpu_ms,
         "correct": correct,
         "repeats": repeats,
     }

@@ -202,9 +202,9 @@ def _predicate_row(
     observed = column.observed
     if column.levels is not None and column.codes is not None:
         degrees = g.degrees(column.levels)[column.codes]  # once per distinct label
-        if not observed.all():
+        if not column.everywhere:
             degrees = np.where(observed, degrees, 1.0)
-    elif observed.all():
+    elif column.everywhere:
         degrees = g.degrees(column.values)
     else:
         degrees = np.ones(n)  # neutral where unobserved

@@ -9,7 +9,7 @@ covariances. Building it is the only per-percept Python loop of an anchoring cyc
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -28,6 +28,7 @@ class Column:
         levels: For labels, the distinct observed labels.
         codes: For labels, (P,) index into ``levels`` (0 where unobserved), so a
             membership is evaluated once per distinct label.
+        everywhere: True if every percept carries the attribute.
     """
 
     values: np.ndarray
@@ -35,6 +36,11 @@ class Column:
     kind: str
     levels: np.ndarray | None = None
     codes: np.ndarray | None = None
+    everywhere: bool = field(init=False)
+
+    def __post_init__(self) -> None:
+        # Matching asks this for every predicate of every cycle: answer it once.
+        object.__setattr__(self, "everywhere", bool(self.observed.all()))
 
 
 @dataclass(frozen=True, slots=True, eq=False)

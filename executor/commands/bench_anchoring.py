@@ -40,10 +40,14 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(figures))
         return 0
-    print(f"{'N':>6} {'cycle ms':>10} {'full ms':>10} {'correct':>8} {'repeats':>8}")
+    print(
+        f"{'N':>6} {'cycle ms':>10} {'(cpu)':>8} {'full ms':>10} {'(cpu)':>8} "
+        f"{'correct':>8} {'repeats':>8}"
+    )
     for row in figures["results"]:
         print(
-            f"{row['n']:>6} {row['cycle_ms']:>10.3f} {row['full_ms']:>10.2f} "
+            f"{row['n']:>6} {row['cycle_ms']:>10.3f} {row['cycle_cpu_ms']:>8.3f} "
+            f"{row['full_ms']:>10.2f} {row['full_cpu_ms']:>8.2f} "
             f"{row['correct']:>8.3f} {row['repeats']:>8}"
         )
     return 0
