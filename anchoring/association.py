@@ -111,7 +111,8 @@ def _within(
             + np.einsum("pi,pi->p", measured, measured)[None, :]
             - 2.0 * (predicted @ measured.T)
         )
-        return np.nonzero(dist2 <= radius2[:, None])
+        rows, cols = np.nonzero(dist2 <= radius2[:, None])
+        return rows, cols
     near = cKDTree(predicted).sparse_distance_matrix(
         cKDTree(measured), float(np.sqrt(radius2.max())), output_type="ndarray"
     )

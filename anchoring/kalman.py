@@ -64,7 +64,9 @@ def constant_velocity(
 
 
 @functools.lru_cache(maxsize=256)
-def _constant_velocity(dim: int, dt: float, accel_std: float) -> tuple[np.ndarray, ...]:
+def _constant_velocity(
+    dim: int, dt: float, accel_std: float
+) -> tuple[np.ndarray, np.ndarray]:
     # Cached because a tracker calls it every cycle with the same few arguments.
     F = np.kron([[1.0, dt], [0.0, 1.0]], np.eye(dim))  # x' = x + v dt
     q = accel_std**2

@@ -85,8 +85,9 @@ def gaussian(x: np.ndarray, mean: np.ndarray | float, sigma: float) -> np.ndarra
 class Membership(Protocol):
     """A fuzzy membership function over an array of attribute values."""
 
-    #: ``"numeric"`` (float arrays) or ``"label"`` (arrays of strings).
-    kind: str
+    @property
+    def kind(self) -> str:
+        """Return ``"numeric"`` (float arrays) or ``"label"`` (arrays of strings)."""
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
         """Return the degree of each value, in [0, 1]."""

@@ -13,7 +13,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from anchoring.percept import POSITION, InvalidPerceptError, Percept, check_unique_ids
+from anchoring.percept import (
+    POSITION,
+    AttributeValue,
+    InvalidPerceptError,
+    Percept,
+    check_unique_ids,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -113,7 +119,7 @@ class PerceptTable:
         if not default_position_std > 0:
             raise ValueError("default_position_std must be positive")
         n = len(percepts)
-        raw: dict[str, list[tuple[int, object]]] = {}
+        raw: dict[str, list[tuple[int, AttributeValue]]] = {}
         dims = set()
         for row, percept in enumerate(percepts):
             for name, value in percept.attributes.items():
@@ -146,7 +152,7 @@ class PerceptTable:
         )
 
 
-def _column(name: str, entries: list[tuple[int, object]], n: int) -> Column:
+def _column(name: str, entries: list[tuple[int, AttributeValue]], n: int) -> Column:
     """Stack one attribute's values into a column, checking they agree in kind."""
     observed = np.zeros(n, dtype=bool)
     rows = [row for row, _ in entries]
@@ -156,7 +162,7 @@ def _column(name: str, entries: list[tuple[int, object]], n: int) -> Column:
         if not all(isinstance(v, str) for _, v in entries):
             raise InvalidPerceptError(f"attribute {name!r} mixes labels and numbers")
         values = np.full(n, "", dtype=object)
-        labels = [v for _, v in entries]
+        labels = [str(v) for _, v in entries]
         values[rows] = labels
         index: dict[str, int] = {}
         codes = np.zeros(n, dtype=int)
@@ -169,7 +175,7 @@ def _column(name: str, entries: list[tuple[int, object]], n: int) -> Column:
         if not all(isinstance(v, float) for _, v in entries):
             raise InvalidPerceptError(f"attribute {name!r} mixes numbers and vectors")
         values = np.zeros(n)
-        values[rows] = [v for _, v in entries]
+        values[rows] = [float(v) for _, v in entries]  # type: ignore[arg-type]
         return Column(values, observed, "scalar")
     sizes = {np.size(v) for _, v in entries}
     if len(sizes) != 1 or any(isinstance(v, float) for _, v in entries):
@@ -177,5 +183,5 @@ def _column(name: str, entries: list[tuple[int, object]], n: int) -> Column:
             f"attribute {name!r} has vectors of sizes {sorted(sizes)}"
         )
     values = np.zeros((n, sizes.pop()))
-    values[rows] = np.stack([v for _, v in entries])  # type: ignore[arg-type]
+    values[rows] = np.stack([np.asarray(v, dtype=float) for _, v in entries])
     return Column(values, observed, "vector")
