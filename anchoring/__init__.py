@@ -1,4 +1,124 @@
 """Perceptual anchoring: percepts, fuzzy grounding, anchors, Find/Track/Reacquire.
 
 Knows nothing of pybullet or of planning; it works on percepts from any source.
+The model is that of Coradeschi & Saffiotti (seed 001, Sections 3.1-3.3) with the
+accuracy component of seed 000 (Definition 1).
 """
+
+from anchoring.anchor import (
+    DEFAULT_EPSILON,
+    Anchor,
+    AnchorStatus,
+    AnchorTimeline,
+    SpatialState,
+    position_accuracy,
+)
+from anchoring.association import assign, gate
+from anchoring.cycle import CycleParams, CycleResult, run_cycle
+from anchoring.description import SymbolicDescription, a, describe, the
+from anchoring.find import Ambiguous, Candidate, FindParams, NotFound, find, select_best
+from anchoring.manager import AnchorEvent, Anchoring, AnchoringSnapshot, EventKind
+from anchoring.matching import (
+    TNORMS,
+    DegreeMatrix,
+    DescriptionIndex,
+    MatchResult,
+    degree_matrix,
+    index_descriptions,
+    match,
+    signature_similarity,
+)
+from anchoring.percept import (
+    POSITION,
+    InvalidPerceptError,
+    Percept,
+    PerceptBatch,
+    Rejection,
+    percepts_from_records,
+    validate_covariance,
+)
+from anchoring.predicates import (
+    Categorical,
+    Gaussian,
+    Grounding,
+    PredicateGrounding,
+    Trapezoid,
+    Triangle,
+    UnknownPredicateError,
+)
+from anchoring.reacquire import (
+    ReacquireParams,
+    SymbolicPrediction,
+    reacquire,
+    reacquire_many,
+)
+from anchoring.table import PerceptTable
+from anchoring.track import (
+    Constraint,
+    TrackOutcome,
+    TrackParams,
+    Veto,
+    track,
+    track_many,
+)
+
+__all__ = [
+    "DEFAULT_EPSILON",
+    "POSITION",
+    "TNORMS",
+    "Ambiguous",
+    "Anchor",
+    "AnchorEvent",
+    "AnchorStatus",
+    "AnchorTimeline",
+    "Anchoring",
+    "AnchoringSnapshot",
+    "Candidate",
+    "Categorical",
+    "Constraint",
+    "CycleParams",
+    "CycleResult",
+    "DegreeMatrix",
+    "DescriptionIndex",
+    "EventKind",
+    "FindParams",
+    "Gaussian",
+    "Grounding",
+    "InvalidPerceptError",
+    "MatchResult",
+    "NotFound",
+    "Percept",
+    "PerceptBatch",
+    "PerceptTable",
+    "PredicateGrounding",
+    "ReacquireParams",
+    "Rejection",
+    "SpatialState",
+    "SymbolicDescription",
+    "SymbolicPrediction",
+    "TrackOutcome",
+    "TrackParams",
+    "Trapezoid",
+    "Triangle",
+    "UnknownPredicateError",
+    "Veto",
+    "a",
+    "assign",
+    "degree_matrix",
+    "describe",
+    "find",
+    "gate",
+    "index_descriptions",
+    "match",
+    "percepts_from_records",
+    "position_accuracy",
+    "reacquire",
+    "reacquire_many",
+    "run_cycle",
+    "select_best",
+    "signature_similarity",
+    "the",
+    "track",
+    "track_many",
+    "validate_covariance",
+]
