@@ -25,6 +25,7 @@ from anchoring.kalman import constant_velocity, gate_threshold, update_position
 from anchoring.kalman import predict as kf_predict
 from anchoring.matching import (
     TNORMS,
+    CompiledDescriptions,
     DescriptionIndex,
     evaluate,
     index_descriptions,
@@ -82,6 +83,8 @@ class CycleResult:
         score: (A,) score of the assigned pair (0 where none).
         d2: (A,) squared Mahalanobis distance of the assigned pair (nan where none).
         vetoed: Candidate pairs removed by the veto hook.
+        index: The resolved descriptions.
+        compiled: The membership degrees of every predicate on every percept.
     """
 
     x: np.ndarray
@@ -92,6 +95,8 @@ class CycleResult:
     score: np.ndarray
     d2: np.ndarray
     vetoed: Pairs
+    index: DescriptionIndex
+    compiled: CompiledDescriptions
 
 
 def predict_states(
@@ -245,4 +250,15 @@ def run_cycle(
                 table.position_cov[cols],
             )
             x_new[spatial], P_new[spatial] = out.x, out.P
-    return CycleResult(x_new, P_new, xp, Pp, assigned, best_score, best_d2, vetoed)
+    return CycleResult(
+        x_new,
+        P_new,
+        xp,
+        Pp,
+        assigned,
+        best_score,
+        best_d2,
+        vetoed,
+        descriptions,
+        compiled,
+    )

@@ -310,6 +310,38 @@ def pair_degrees(
     return necessity, possibility, complete
 
 
+def match_from_compiled(
+    index: DescriptionIndex,
+    compiled: CompiledDescriptions,
+    row: int,
+    col: int,
+    previous: MatchResult | None,
+    tnorm_name: str = "min",
+) -> MatchResult:
+    """Return the match of description ``row`` on percept ``col`` merged with memory.
+
+    Predicates the percept observed take their degree from ``compiled``; those it did
+    not observe keep their degree from ``previous`` (the match on the remembered
+    signature, whose attribute is unchanged), else they are unobserved. This equals
+    :func:`match` on the merged signature without re-evaluating any membership.
+    """
+    known: dict[str, float] = {}
+    unknown: set[str] = set()
+    for k in np.flatnonzero(index.uses[index.inverse[row]]):
+        predicate = index.keys[k][0]
+        if compiled.observed[k, col]:
+            known[predicate] = float(compiled.degrees[k, col])
+        elif previous is not None and predicate in previous.degrees:
+            known[predicate] = previous.degrees[predicate]
+        else:
+            unknown.add(predicate)
+    op = tnorm(tnorm_name)
+    values = list(known.values())
+    possibility = float(op.reduce(np.array(values + [1.0])))
+    necessity = float(op.reduce(np.array(values + [0.0]))) if unknown else possibility
+    return MatchResult(necessity, possibility, known, frozenset(unknown))
+
+
 def degree_matrix(
     descriptions: Sequence[SymbolicDescription],
     table: PerceptTable,

@@ -31,7 +31,7 @@ from anchoring.anchor import (
     position_accuracies,
 )
 from anchoring.cycle import CycleParams, CycleResult, predict_states, run_cycle
-from anchoring.matching import match, signature_similarity
+from anchoring.matching import match_from_compiled, signature_similarity
 from anchoring.percept import POSITION, Percept, check_unique_ids
 from anchoring.predicates import Grounding
 from anchoring.table import PerceptTable
@@ -255,7 +255,6 @@ def track_many(
             result,
             percepts,
             vetoes.get(i, []),
-            grounding,
             params,
             matched_status,
         )
@@ -295,7 +294,6 @@ def _outcome(
     result: CycleResult,
     percepts: Sequence[Percept],
     vetoes: list[Veto],
-    grounding: Grounding,
     params: TrackParams,
     matched_status: AnchorStatus,
 ) -> TrackOutcome:
@@ -317,7 +315,9 @@ def _outcome(
         state=state,
         time_grounded=predicted.time,  # the cycle's time, when the percept was used
         status=matched_status,
-        match=match(predicted.description, signature, grounding, params.cycle.tnorm),
+        match=match_from_compiled(
+            result.index, result.compiled, row, col, predicted.match, params.cycle.tnorm
+        ),
     )
     return TrackOutcome(anchor, percept.id, tuple(vetoes))
 

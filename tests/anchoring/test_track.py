@@ -221,3 +221,24 @@ def test_uav_car_is_reacquired_at_the_far_end_of_the_bridge():
     assert out.percept_id == "back"
     assert out.anchor.status is AnchorStatus.GROUNDED
     assert out.anchor.time_grounded == pytest.approx(11.5)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_tracked_match_equals_matching_the_merged_signature(seed):
+    from anchoring_cases import CHOCOLATE, COFFEE
+
+    from anchoring.matching import match
+
+    rng = np.random.default_rng(seed)
+    description = the("cup", "coffee", "small")
+    anchor = grounded(cup("p0", [0.0, 0.0, 0.0]), description)
+    for k in range(1, 8):
+        extra = {}
+        if rng.random() < 0.5:
+            extra["odour"] = COFFEE if rng.random() < 0.5 else CHOCOLATE
+        if rng.random() < 0.5:
+            extra["size"] = np.array([rng.uniform(0.0, 0.8), 0.1, 0.1])
+        p = percept(f"p{k}", [0.0, 0.0, 0.0], 0.1 * k, shape="cup", **extra)
+        anchor = track(anchor, [p], 0.1, G).anchor
+        expected = match(description, anchor.signature, G)
+        assert anchor.match == expected
