@@ -241,6 +241,9 @@ class Anchoring:
     ) -> dict[str, TrackOutcome]:
         """Run Reacquire on the given symbols (default: PREDICTED and OBSOLETE ones).
 
+        Percepts that are the current percept of another anchor are left out, so
+        Reacquire can follow ``track_all`` on the same percepts of one cycle.
+
         Raises:
             KeyError: If a symbol is not anchored (nothing is changed).
         """
@@ -254,6 +257,15 @@ class Anchoring:
             ]
         else:
             lost = [self[s] for s in symbols]
+        # A percept already feeding another anchor this cycle denotes that object;
+        # compared by identity, since ids are only unique within one cycle.
+        targets = {a.symbol for a in lost}
+        used = {
+            id(a.percept)
+            for a in self.anchors.values()
+            if a.symbol not in targets and a.percept is not None
+        }
+        percepts = tuple(p for p in percepts if id(p) not in used)
         outcomes = reacquire_many(
             lost,
             percepts,

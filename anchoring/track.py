@@ -206,10 +206,11 @@ def track_many(
         for k, (r, c) in enumerate(zip(rows.tolist(), cols.tolist(), strict=True)):
             for constraint in constraints:
                 reason = constraint(predicted[r], percepts[c])
-                if reason:
+                if reason is not None:
+                    why = str(reason) or f"vetoed by {constraint!r}"
                     mask[k] = True
                     vetoes.setdefault(r, []).append(
-                        Veto(active[r].symbol, percepts[c].id, str(reason))
+                        Veto(active[r].symbol, percepts[c].id, why)
                     )
                     break
         return mask

@@ -129,3 +129,27 @@ def test_reacquire_default_targets_lost_anchors_and_publishes_reacquired():
     outcomes = manager.reacquire([cup("r", [0.5, 0.01, 0.8], 2.0)], 1.9)
     assert set(outcomes) == {"mycup"}
     assert events[-1].kind is EventKind.REACQUIRED and events[-1].symbol == "mycup"
+
+
+def test_reacquire_after_track_all_does_not_steal_the_percept_of_a_tracked_anchor():
+    manager = Anchoring(scene_grounding())
+    manager.find("kept", the("cup"), [cup("p0", [0.5, 0.0, 0.8])])
+    manager.find("lost", the("cup"), [cup("p1", [0.6, 0.0, 0.8])])
+    manager.track_all([cup("q0", [0.5, 0.0, 0.8], 0.1)], 0.1)
+    assert manager["lost"].status is AnchorStatus.PREDICTED
+    same_cycle = [cup("r0", [0.5, 0.0, 0.8], 0.2)]
+    manager.track_all(same_cycle, 0.1)  # "kept" takes r0
+    assert manager["kept"].percept is same_cycle[0]
+    outcomes = manager.reacquire(same_cycle, 0.0)
+    assert outcomes["lost"].percept_id is None
+    # On its own, the percept would have been reacquired by "lost".
+    alone = manager.reacquire([cup("r1", [0.5, 0.0, 0.8], 0.2)], 0.0)
+    assert alone["lost"].percept_id == "r1"
+
+
+def test_an_empty_veto_reason_still_vetoes():
+    manager, events = manager_with_events(constraints=[lambda a, p: ""])
+    manager.find("B", the("cup"), [cup("p", [0, 0, 0])])
+    manager.track_all([cup("q", [0, 0, 0], 0.1)], 0.1)
+    (veto,) = [e.detail for e in events if e.kind is EventKind.VETOED]
+    assert "vetoed by" in veto.reason
