@@ -197,9 +197,9 @@ def update_position(
     S_inv = inverse_spd(S)
     K = PHt @ S_inv  # K = P⁻ Hᵀ S⁻¹
     x_new = x + np.einsum("...ij,...j->...i", K, y)  # x = x⁻ + K y
-    IKH = -np.concatenate([K, np.zeros(K.shape[:-1] + (P.shape[-1] - d,))], -1)
-    IKH += np.eye(P.shape[-1])  # I - K H
-    P_new = symmetrize(IKH @ P @ _t(IKH) + K @ R @ _t(K))  # Joseph form
+    IKH = np.broadcast_to(np.eye(P.shape[-1]), P.shape).copy()
+    IKH[..., :, :d] -= K  # I - K H, with H = [I 0]
+    P_new = symmetrize(IKH @ P @ _t(IKH) + K @ (R @ _t(K)))  # Joseph form
     d2 = np.einsum("...i,...ij,...j->...", y, S_inv, y)  # d² = yᵀ S⁻¹ y
     return Innovation(x_new, P_new, y, S, d2)
 

@@ -269,10 +269,32 @@ def evaluate(index: DescriptionIndex, table: PerceptTable) -> CompiledDescriptio
     Raises:
         ValueError: If an attribute has the wrong kind for its predicate.
     """
-    rows = [_predicate_row(g, predicate, table) for predicate, g in index.keys]
     n = len(table)
-    degrees = np.stack([r[0] for r in rows]) if rows else np.ones((0, n))
-    observed = np.stack([r[1] for r in rows]) if rows else np.ones((0, n), bool)
+    degrees = np.ones((len(index.keys), n))
+    observed = np.zeros((len(index.keys), n), dtype=bool)
+    labels: dict[str, list[int]] = {}
+    for k, (predicate, g) in enumerate(index.keys):
+        column = table.column(g.attribute)
+        if (
+            column is not None
+            and column.kind == "label"
+            and g.membership.kind == "label"
+        ):
+            labels.setdefault(g.attribute, []).append(k)  # done together below
+            continue
+        degrees[k], observed[k] = _predicate_row(g, predicate, table)
+    for attribute, ks in labels.items():
+        # All label predicates of one attribute in one gather: degree of each
+        # (predicate, distinct label), then indexed by every percept's label code.
+        column = table.columns[attribute]
+        assert column.levels is not None and column.codes is not None
+        per_level = np.array(
+            [index.keys[k][1].degrees(column.levels) for k in ks], dtype=float
+        )
+        degrees[ks] = per_level[:, column.codes]
+        observed[ks] = column.observed
+        if not column.everywhere:
+            degrees[np.ix_(ks, ~column.observed)] = 1.0  # neutral where unobserved
     return CompiledDescriptions(index.inverse, index.uses, degrees, observed)
 
 
