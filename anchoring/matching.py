@@ -294,7 +294,7 @@ def evaluate(index: DescriptionIndex, table: PerceptTable) -> CompiledDescriptio
         degrees[ks] = per_level[:, column.codes]
         observed[ks] = column.observed
         if not column.everywhere:
-            degrees[np.ix_(ks, ~column.observed)] = 1.0  # neutral where unobserved
+            degrees[np.ix_(np.array(ks), ~column.observed)] = 1.0  # neutral if unseen
     return CompiledDescriptions(index.inverse, index.uses, degrees, observed)
 
 
