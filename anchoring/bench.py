@@ -12,7 +12,8 @@ percepts. Two figures per N, both medians over repeats:
   per-anchor Python objects.
 
 Each figure is also given as CPU time (``*_cpu_ms``), which other processes on a
-shared machine do not inflate.
+shared machine inflate less, and the cycle also as its least wall time
+(``cycle_min_ms``), the run least disturbed by them.
 
 The scene generator knows which percept came from which object and reports the
 fraction of anchors assigned to their own object (``correct``): a check that the fast
@@ -99,8 +100,14 @@ def make_scene(n: int, rng: np.random.Generator, dt: float = 0.1) -> Scene:
     cov = np.eye(3) * noise**2
     anchors = []
     for i in range(n):
+        # One predicate on each of the five non-spatial attributes; the sixth,
+        # the position, is matched by the gate.
         description: SymbolicDescription = the(
-            str(shape[i]), str(colour[i]), "small" if small[i] else "large"
+            str(shape[i]),
+            str(colour[i]),
+            "small" if small[i] else "large",
+            "visible",
+            str(odour[i]),
         )
         state_x = np.concatenate([position[i], velocity[i]])
         state_P = np.diag([noise**2] * 3 + [0.05**2] * 3)
@@ -138,8 +145,8 @@ def make_scene(n: int, rng: np.random.Generator, dt: float = 0.1) -> Scene:
     return Scene(tuple(anchors), tuple(p for p in percepts if p is not None), truth, dt)
 
 
-def _median_ms(fn, repeats: int, setup=None) -> tuple[float, float]:
-    """Return the median wall and CPU time of ``fn(setup())`` in ms.
+def _median_ms(fn, repeats: int, setup=None) -> tuple[float, float, float]:
+    """Return the median wall time, median CPU time and least wall time in ms.
 
     ``setup`` is not timed. CPU time is reported beside wall time because on a
     shared machine the wall time also counts the time other processes hold the core.
@@ -153,15 +160,15 @@ def _median_ms(fn, repeats: int, setup=None) -> tuple[float, float]:
         fn(argument)
         cpu.append((time.process_time() - start_cpu) * 1e3)
         wall.append((time.perf_counter() - start) * 1e3)
-    return statistics.median(wall), statistics.median(cpu)
+    return statistics.median(wall), statistics.median(cpu), min(wall)
 
 
 def bench_cycle(n: int, repeats: int, seed: int = 0) -> dict[str, float | int]:
     """Time one cycle for ``n`` anchors and ``n`` percepts.
 
     Returns:
-        ``{"n", "cycle_ms", "cycle_cpu_ms", "full_ms", "full_cpu_ms", "correct",
-        "repeats"}`` (medians in ms).
+        ``{"n", "cycle_ms", "cycle_cpu_ms", "cycle_min_ms", "full_ms",
+        "full_cpu_ms", "correct", "repeats"}`` (medians, and the least cycle, in ms).
     """
     rng = np.random.default_rng(seed)
     scene = make_scene(n, rng)
@@ -186,12 +193,13 @@ def bench_cycle(n: int, repeats: int, seed: int = 0) -> dict[str, float | int]:
     def full(manager: Anchoring):
         return manager.track_all(scene.percepts, scene.dt)
 
-    cycle_ms, cycle_cpu_ms = _median_ms(cycle, repeats)
-    full_ms, full_cpu_ms = _median_ms(full, max(3, repeats // 10), fresh_manager)
+    cycle_ms, cycle_cpu_ms, cycle_min_ms = _median_ms(cycle, repeats)
+    full_ms, full_cpu_ms, _ = _median_ms(full, max(3, repeats // 10), fresh_manager)
     return {
         "n": n,
         "cycle_ms": cycle_ms,
         "cycle_cpu_ms": cycle_cpu_ms,
+        "cycle_min_ms": cycle_min_ms,
         "full_ms": full_ms,
         "full_cpu_ms": full_cpu_ms,
         "correct": correct,

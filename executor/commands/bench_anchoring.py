@@ -41,12 +41,13 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(figures))
         return 0
     print(
-        f"{'N':>6} {'cycle ms':>10} {'(cpu)':>8} {'full ms':>10} {'(cpu)':>8} "
-        f"{'correct':>8} {'repeats':>8}"
+        f"{'N':>6} {'cycle ms':>10} {'(cpu)':>8} {'(min)':>8} {'full ms':>10} "
+        f"{'(cpu)':>8} {'correct':>8} {'repeats':>8}"
     )
     for row in figures["results"]:
         print(
             f"{row['n']:>6} {row['cycle_ms']:>10.3f} {row['cycle_cpu_ms']:>8.3f} "
+            f"{row['cycle_min_ms']:>8.3f} "
             f"{row['full_ms']:>10.2f} {row['full_cpu_ms']:>8.2f} "
             f"{row['correct']:>8.3f} {row['repeats']:>8}"
         )
