@@ -193,7 +193,7 @@ def update_position(
     d = z.shape[-1]
     y = z - x[..., :d]  # y = z - H x⁻
     PHt = P[..., :, :d]  # P⁻ Hᵀ
-    S = symmetrize(P[..., :d, :d] + R)  # S = H P⁻ Hᵀ + R
+    S = P[..., :d, :d] + R  # S = H P⁻ Hᵀ + R (a sum of symmetric blocks)
     S_inv = inverse_spd(S)
     K = PHt @ S_inv  # K = P⁻ Hᵀ S⁻¹
     x_new = x + np.einsum("...ij,...j->...i", K, y)  # x = x⁻ + K y
