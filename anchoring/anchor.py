@@ -12,7 +12,7 @@ from __future__ import annotations
 import bisect
 import enum
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 
 import numpy as np
@@ -233,7 +233,14 @@ class Anchor:
         if "accuracy" not in changes:
             state = changes.get("state", self.state)
             changes["accuracy"] = accuracy_of(state, epsilon)  # type: ignore[arg-type]
-        return replace(self, **changes)  # type: ignore[arg-type]
+        # Direct construction: dataclasses.replace costs several times more, and
+        # Track builds one value per anchor per cycle.
+        values = {name: getattr(self, name) for name in _ANCHOR_FIELDS}
+        values.update(changes)
+        return Anchor(**values)  # type: ignore[arg-type]
+
+
+_ANCHOR_FIELDS = tuple(f.name for f in fields(Anchor))
 
 
 def accuracy_of(state: SpatialState | None, epsilon: float = DEFAULT_EPSILON) -> float:

@@ -195,17 +195,23 @@ def track_many(
     accuracy = position_accuracies(
         prediction[1][:, : x.shape[1] // 2, : x.shape[1] // 2], params.epsilon
     )
-    predicted = [
-        _predicted(a, prediction, i, dt, params, float(accuracy[i]))
-        for i, a in enumerate(active)
-    ]
+    cache: dict[int, Anchor] = {}
+
+    def predicted(i: int) -> Anchor:
+        # Built only where needed (hooks, unmatched anchors): most anchors match.
+        if i not in cache:
+            cache[i] = _predicted(
+                active[i], prediction, i, dt, params, float(accuracy[i])
+            )
+        return cache[i]
+
     vetoes: dict[int, list[Veto]] = {}
 
     def veto(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         mask = np.zeros(rows.size, dtype=bool)
         for k, (r, c) in enumerate(zip(rows.tolist(), cols.tolist(), strict=True)):
             for constraint in constraints:
-                reason = constraint(predicted[r], percepts[c])
+                reason = constraint(predicted(r), percepts[c])
                 if reason is not None:
                     why = str(reason) or f"vetoed by {constraint!r}"
                     mask[k] = True
@@ -229,7 +235,7 @@ def track_many(
     def pair_score(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         assert score is not None
         return np.array(
-            [score(predicted[r], percepts[c]) for r, c in zip(rows, cols, strict=True)]
+            [score(predicted(r), percepts[c]) for r, c in zip(rows, cols, strict=True)]
         )
 
     result = run_cycle(
@@ -249,16 +255,23 @@ def track_many(
     d = x.shape[1] // 2
     updated_accuracy = position_accuracies(result.P[:, :d, :d], params.epsilon)
     for i, index in enumerate(live):
-        outcomes[index] = _outcome(
-            float(updated_accuracy[i]),
-            predicted[i],
+        why = tuple(vetoes.get(i, []))
+        col = int(result.assigned[i])
+        if col < 0:
+            outcomes[index] = TrackOutcome(predicted(i), None, why)
+            continue
+        new = _updated(
+            active[i],
             i,
+            percepts[col],
             result,
-            percepts,
-            vetoes.get(i, []),
+            dt,
             params,
             matched_status,
+            float(accuracy[i]),
+            float(updated_accuracy[i]),
         )
+        outcomes[index] = TrackOutcome(new, percepts[col].id, why)
     return outcomes
 
 
@@ -288,39 +301,47 @@ def _predicted(
     )
 
 
-def _outcome(
-    accuracy: float,
-    predicted: Anchor,
+def _updated(
+    anchor: Anchor,
     row: int,
+    percept: Percept,
     result: CycleResult,
-    percepts: Sequence[Percept],
-    vetoes: list[Veto],
+    dt: float,
     params: TrackParams,
-    matched_status: AnchorStatus,
-) -> TrackOutcome:
-    """Build the anchor's new value from the cycle's decision for its row."""
-    col = int(result.assigned[row])
-    if col < 0:
-        return TrackOutcome(predicted, None, tuple(vetoes))
-    percept = percepts[col]
-    state, new_accuracy = predicted.state, predicted.accuracy
-    if state is not None and percept.position(params.position) is not None:
-        state = SpatialState.trusted(result.x[row], result.P[row])
-        new_accuracy = accuracy
-    signature = merge_signature(predicted.signature, percept)
-    anchor = predicted.evolve(
+    status: AnchorStatus,
+    predicted_accuracy: float,
+    updated_accuracy: float,
+) -> Anchor:
+    """Return the anchor combined with the percept the cycle assigned to its row."""
+    state, accuracy = None, 0.0
+    if anchor.state is not None:
+        if percept.position(params.position) is not None:
+            state = SpatialState.trusted(result.x[row], result.P[row])
+            accuracy = updated_accuracy
+        else:  # matched on other attributes only: the position stays predicted
+            state = SpatialState.trusted(
+                result.predicted_x[row], result.predicted_P[row]
+            )
+            accuracy = predicted_accuracy
+    time = anchor.time + dt
+    return anchor.evolve(
         params.epsilon,
-        accuracy=new_accuracy,
+        accuracy=accuracy,
         percept=percept,
-        signature=signature,
+        signature=merge_signature(anchor.signature, percept),
         state=state,
-        time_grounded=predicted.time,  # the cycle's time, when the percept was used
-        status=matched_status,
+        time=time,
+        time_grounded=time,  # the cycle's time, when the percept was used
+        status=status,
         match=match_from_compiled(
-            result.index, result.compiled, row, col, predicted.match, params.cycle.tnorm
+            result.index,
+            result.compiled,
+            row,
+            int(result.assigned[row]),
+            anchor.match,
+            params.cycle.tnorm,
         ),
     )
-    return TrackOutcome(anchor, percept.id, tuple(vetoes))
 
 
 def track(
