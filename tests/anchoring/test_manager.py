@@ -1,6 +1,8 @@
 import numpy as np
 import pytest
 from anchoring_cases import COFFEE, cup, scene_grounding, suitcase
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from anchoring.anchor import AnchorStatus
 from anchoring.description import the
@@ -153,3 +155,32 @@ def test_an_empty_veto_reason_still_vetoes():
     manager.track_all([cup("q", [0, 0, 0], 0.1)], 0.1)
     (veto,) = [e.detail for e in events if e.kind is EventKind.VETOED]
     assert "vetoed by" in veto.reason
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 10_000),
+    steps=st.lists(
+        st.tuples(st.floats(0.0, 1.0), st.integers(0, 6), st.booleans()),
+        min_size=1,
+        max_size=8,
+    ),
+)
+def test_any_sequence_of_cycles_keeps_anchors_consistent(seed, steps):
+    rng = np.random.default_rng(seed)
+    manager = Anchoring(scene_grounding())
+    for i in range(3):
+        manager.find(f"cup{i}", the("cup"), [cup(f"f{i}", rng.uniform(0, 1, 3))])
+    t = 0.0
+    for k, (dt, count, lost) in enumerate(steps):
+        t += dt
+        seen = [cup(f"s{k}-{j}", rng.uniform(0, 1, 3), t) for j in range(count)]
+        outcomes = manager.reacquire(seen, dt) if lost else manager.track_all(seen, dt)
+        used = [o.percept_id for o in outcomes.values() if o.percept_id is not None]
+        assert len(used) == len(set(used))  # no percept feeds two anchors
+        for anchor in manager.anchors.values():
+            assert 0.0 <= anchor.accuracy <= 1.0
+            assert anchor.time_grounded <= anchor.time
+            P = anchor.state.P
+            np.testing.assert_allclose(P, P.T, atol=1e-12)
+            assert np.linalg.eigvalsh(P).min() >= -1e-12
