@@ -19,7 +19,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from anchoring.kalman import mahalanobis2
+from anchoring.kalman import inverse_spd
 
 #: Cost of a pair that is not allowed (kept finite so the solver always has a solution).
 INFEASIBLE = 1e6
@@ -33,18 +33,22 @@ class Pairs:
         rows: (k,) anchor indices.
         cols: (k,) percept indices.
         d2: (k,) squared Mahalanobis distances (0 for pairs not gated in space).
+        S_inv: (k, d, d) inverse innovation covariances of spatially gated pairs,
+            kept for the Kalman update of the chosen ones; None otherwise.
     """
 
     rows: np.ndarray
     cols: np.ndarray
     d2: np.ndarray
+    S_inv: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.rows.size)
 
     def subset(self, keep: np.ndarray) -> Pairs:
         """Return the pairs where ``keep`` is True."""
-        return Pairs(self.rows[keep], self.cols[keep], self.d2[keep])
+        S_inv = None if self.S_inv is None else self.S_inv[keep]
+        return Pairs(self.rows[keep], self.cols[keep], self.d2[keep], S_inv)
 
 
 def gate(
@@ -91,10 +95,10 @@ def gate(
     if rows.size == 0:
         return empty
     y = measured[cols] - predicted[rows]  # y = z - H x⁻
-    S = predicted_cov[rows] + measured_cov[cols]  # S = H P Hᵀ + R per pair
-    d2 = mahalanobis2(y, S)
+    S_inv = inverse_spd(predicted_cov[rows] + measured_cov[cols])  # S = H P Hᵀ + R
+    d2 = np.einsum("ki,kij,kj->k", y, S_inv, y)  # d² = yᵀ S⁻¹ y
     keep = d2 <= threshold
-    return Pairs(rows[keep], cols[keep], d2[keep])
+    return Pairs(rows[keep], cols[keep], d2[keep], S_inv[keep])
 
 
 #: Above this many anchor-percept pairs, near pairs are found with a k-d tree.

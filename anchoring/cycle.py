@@ -243,11 +243,15 @@ def run_cycle(
         spatial = hit[has_state[hit] & table.has_position[assigned[hit]]]
         if spatial.size:
             cols = assigned[spatial]
+            S_inv = None
+            if pairs.S_inv is not None and spatial.size == hit.size:
+                S_inv = pairs.S_inv[index]  # computed by the gate for these pairs
             out = update_position(
                 xp[spatial],
                 Pp[spatial],
                 table.positions[cols],
                 table.position_cov[cols],
+                S_inv,
             )
             x_new[spatial], P_new[spatial] = out.x, out.P
     return CycleResult(

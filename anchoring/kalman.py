@@ -177,12 +177,18 @@ def update(
 
 
 def update_position(
-    x: np.ndarray, P: np.ndarray, z: np.ndarray, R: np.ndarray
+    x: np.ndarray,
+    P: np.ndarray,
+    z: np.ndarray,
+    R: np.ndarray,
+    S_inv: np.ndarray | None = None,
 ) -> Innovation:
     """Return :func:`update` for H = [I 0] (position measured), using slices for H.
 
     Equal to ``update(x, P, z, R, position_observation(d))`` but without the
     matrix products by H, which dominate for thousands of small states.
+    ``S_inv``, the inverse of H P Hᵀ + R, may be passed when the gate has already
+    computed it.
 
     >>> x, P = np.zeros(4), np.eye(4)
     >>> a = update_position(x, P, np.ones(2), np.eye(2))
@@ -194,7 +200,8 @@ def update_position(
     y = z - x[..., :d]  # y = z - H x⁻
     PHt = P[..., :, :d]  # P⁻ Hᵀ
     S = P[..., :d, :d] + R  # S = H P⁻ Hᵀ + R (a sum of symmetric blocks)
-    S_inv = inverse_spd(S)
+    if S_inv is None:
+        S_inv = inverse_spd(S)
     K = PHt @ S_inv  # K = P⁻ Hᵀ S⁻¹
     x_new = x + np.einsum("...ij,...j->...i", K, y)  # x = x⁻ + K y
     IKH = np.broadcast_to(np.eye(P.shape[-1]), P.shape).copy()

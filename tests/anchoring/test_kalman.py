@@ -133,3 +133,19 @@ def test_covariance_stays_symmetric_psd_through_any_sequence(dim, steps, std):
             x, P = out.x, out.P
         assert np.all(np.isfinite(x))
         assert is_symmetric_psd(P)
+
+
+def test_position_update_with_the_gates_inverse_equals_the_generic_update():
+    from anchoring.kalman import inverse_spd, update_position
+
+    rng = np.random.default_rng(7)
+    A = rng.normal(size=(4, 6, 6))
+    P = A @ np.swapaxes(A, -1, -2) + np.eye(6)
+    x, z = rng.normal(size=(4, 6)), rng.normal(size=(4, 3))
+    R = np.tile(np.eye(3) * 0.1, (4, 1, 1))
+    generic = update(x, P, z, R, position_observation(3))
+    for S_inv in (None, inverse_spd(P[:, :3, :3] + R)):
+        fast = update_position(x, P, z, R, S_inv)
+        np.testing.assert_allclose(fast.x, generic.x)
+        np.testing.assert_allclose(fast.P, generic.P)
+        np.testing.assert_allclose(fast.d2, generic.d2)
