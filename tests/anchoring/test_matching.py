@@ -94,6 +94,7 @@ def random_percepts(rng, n):
 
 DESCRIPTIONS = [
     the("cup", "coffee"),
+    the("small", "large", "black", "green"),
     a("suitcase", "small", "black"),
     the("car", "red"),
     the("red", object_type="wine"),
@@ -111,8 +112,9 @@ def test_degree_matrix_agrees_with_match(name, seed):
     for i, description in enumerate(DESCRIPTIONS + DESCRIPTIONS[:2]):
         for j, p in enumerate(percepts):
             expected = match(description, p.attributes, G, name)
-            assert matrix.possibility[i, j] == pytest.approx(expected.possibility)
-            assert matrix.necessity[i, j] == pytest.approx(expected.necessity)
+            # exactly equal: grouped and single evaluation share one formula
+            assert matrix.possibility[i, j] == expected.possibility
+            assert matrix.necessity[i, j] == expected.necessity
             assert matrix.complete[i, j] == expected.complete
 
 
