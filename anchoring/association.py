@@ -2,11 +2,13 @@
 
 Two steps. :func:`gate` finds the (anchor, percept) pairs whose squared Mahalanobis
 distance d² = yᵀ (P_a + R_p)⁻¹ y is below a χ² threshold, without forming all A x P
-innovation covariances: a per-anchor lower bound on d² (P_a + R_p ⪯ P_a + r_max I, so
-d² ≥ yᵀ (P_a + r_max I)⁻¹ y) discards the far pairs first, and only the survivors get
-the exact test. :func:`assign` then solves the assignment over the surviving pairs with
-``scipy.optimize.linear_sum_assignment``, split into independent connected components
-so that well-separated objects cost almost nothing; no percept feeds two anchors.
+innovation covariances: since P_a + R_p ⪯ P_a + r_max I, d² ≥ ‖y‖² / λ_max, so a
+Euclidean radius per anchor (λ_max bounded by the trace) discards the far pairs first
+(by a k-d tree for large A x P), and only the survivors get the exact test.
+:func:`assign` then solves the assignment over the surviving pairs with
+``scipy.optimize.linear_sum_assignment``: an anchor and a percept that are each
+other's only candidate are paired directly, the rest is solved per connected
+component; no percept feeds two anchors.
 """
 
 from __future__ import annotations
