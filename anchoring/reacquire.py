@@ -35,6 +35,10 @@ from anchoring.track import (
 SymbolicPrediction = Callable[[Anchor, float], "tuple[np.ndarray, np.ndarray] | None"]
 
 
+#: Remembered-signature tolerances used by default: what was perceived before.
+DEFAULT_TOLERANCES = {"hsv": 0.1, "size": 0.05}
+
+
 def _default_track() -> TrackParams:
     # Looser than Track: the object may have moved a lot while unseen.
     return TrackParams(
@@ -51,12 +55,16 @@ class ReacquireParams:
         track: Matching, gating and motion model used over the elapsed time; its
             ``obsolete_after`` is how long an unseen anchor is still worth
             predicting before it is given up as OBSOLETE.
-        signature_tolerances: Attribute -> tolerance for the remembered signature
-            (e.g. ``{"hsv": 0.1, "size": 0.05}``); overrides ``track``'s.
+        signature_tolerances: Attribute -> tolerance for comparing a percept with
+            the remembered signature; overrides ``track``'s, None keeps them. The
+            default names the camera attributes of the worlds (colour as hsv, size
+            in metres); attributes a percept lacks are simply not compared.
     """
 
     track: TrackParams = field(default_factory=_default_track)
-    signature_tolerances: Mapping[str, float] | None = None
+    signature_tolerances: Mapping[str, float] | None = field(
+        default_factory=lambda: dict(DEFAULT_TOLERANCES)
+    )
 
     def effective_track(self) -> TrackParams:
         """Return the track parameters with this configuration's tolerances."""

@@ -37,6 +37,9 @@ def test_reacquire_uses_the_remembered_signature_not_just_the_description():
     out = reacquire(anchor, [red_cup, blue_cup], 29.0, G, params)
     assert out.percept_id == "blue"
     assert out.anchor.status is AnchorStatus.GROUNDED
+    assert reacquire(anchor, [red_cup, blue_cup], 29.0, G).percept_id == "blue"
+    blind = ReacquireParams(signature_tolerances={})  # the position alone decides
+    assert reacquire(anchor, [red_cup, blue_cup], 29.0, G, blind).percept_id == "red"
     # Find alone cannot tell them apart: both are "the cup".
     assert find("cup-22", the("cup"), [red_cup, blue_cup], G).__class__.__name__ == (
         "Ambiguous"
