@@ -12,6 +12,7 @@ TARGETS: dict[str, str] = {
     "planner": "executor.commands.bench_planner",
     "perception": "executor.commands.bench_perception",
     "relations": "anchoring.relations_bench",
+    "anchoring": "executor.commands.bench_anchoring",
 }
 
 
