@@ -141,6 +141,7 @@ class ClassicalPlanner:
         self._fluent = {f.name: f for f in self.base.fluents}
         self._object = {o.name: o for o in self.base.all_objects}
         self.compilations = _needed_compilations(self.base, self.up_engine)
+        self.goal_compilations: tuple[CompilationKind, ...] | None = None
         _prepare_plan_reader()
         self.calls = 0
         self.call_time = 0.0
@@ -156,6 +157,12 @@ class ClassicalPlanner:
         Returns:
             One result per query, in order.
         """
+        if self.goal_compilations is None:
+            custom = next((q for q in queries if q.goal is not None), None)
+            if custom is not None:  # a disjunctive goal may need more compilations
+                self.goal_compilations = _needed_compilations(
+                    self.to_problem(custom), self.up_engine
+                )
         jobs = max(1, min(len(queries), os.cpu_count() or 1))
         results: list[CallResult | None] = [None] * len(queries)
         pending = list(enumerate(queries))
@@ -243,7 +250,10 @@ class ClassicalPlanner:
     def _run(self, query: Query) -> CallResult:
         problem = self.to_problem(query)
         maps = []
-        for kind in self.compilations:
+        kinds = (
+            self.compilations if query.goal is None else self.goal_compilations or ()
+        )
+        for kind in kinds:
             with Compiler(problem_kind=problem.kind, compilation_kind=kind) as compiler:
                 compiled = compiler.compile(problem, kind)
             problem = compiled.problem
