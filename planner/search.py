@@ -38,6 +38,7 @@ from planner.belief import (
 )
 from planner.classical import CallStatus, ClassicalPlanner, Query
 from planner.grounding import GroundAction, GroundTask
+from planner.plan_cache import SuffixCache
 from planner.plan import ActionNode, Node, SenseNode
 
 _GOAL = object()  # memo marker for "the goal holds here" (plan node None)
@@ -84,12 +85,12 @@ class ConditionalSearch:
         self.memo: dict[Belief, object] = {}
         self.by_key: dict[tuple[int, int], list[object]] = {}
         self.in_progress: set[Belief] = set()
-        self.plans: list[tuple[int, ...]] = []
         self.initial: frozenset[int] = frozenset()
         hidden = 0
         for a in task.hidden:
             hidden |= 1 << a
-        self.visible = ~hidden
+        self.visible = ~hidden & ((1 << len(task.atoms)) - 1)
+        self.cache = SuffixCache(task, self.visible)
         self.pre_mask = [
             self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
         ]
@@ -276,20 +277,14 @@ class ConditionalSearch:
 
     def _guides(self, belief: Belief):  # type: ignore[no-untyped-def]
         """Yield (world, classical plan) pairs for ``belief``: cached ones first, then calls."""
+        for world, suffix in self.cache.find(belief, self.limits.world_tries):
+            yield world, suffix.actions
         ordered = sorted(belief)
-        tried = 0
-        for world in _spread(belief, 32):
-            plan = self._cached_plan(world)
-            if plan is not None:
-                yield world, plan
-                tried += 1
-                if tried >= self.limits.world_tries:
-                    return
         picks = [ordered[0]] if len(ordered) == 1 else [ordered[0], ordered[-1]]
         results = self._call([Query(w) for w in picks])
         for world, result in zip(picks, results, strict=True):
             if result.status is CallStatus.SOLVED:
-                self.plans.append(result.plan)
+                self.cache.add(world, result.plan)
             elif result.status is CallStatus.UNSOLVABLE and world in self.initial:
                 raise Unsolvable("an initial world admits no plan")
             elif result.status is CallStatus.TIMEOUT:
@@ -307,29 +302,15 @@ class ConditionalSearch:
         need = []
         for b in beliefs:
             found, _ = self._lookup(b)
-            if not found and all(self._cached_plan(w) is None for w in _spread(b, 8)):
+            if not found and not self.cache.find(b, 1):
                 need.append(min(b))
         if len(need) < 2:
             return
-        for result in self._call([Query(w) for w in need]):
+        for world, result in zip(
+            need, self._call([Query(w) for w in need]), strict=True
+        ):
             if result.status is CallStatus.SOLVED:
-                self.plans.append(result.plan)
-
-    def _cached_plan(self, world: int) -> tuple[int, ...] | None:
-        acts = self.task.actions
-        for plan in reversed(self.plans[-64:]):
-            for start in range(len(plan) + 1):
-                s = world
-                ok = True
-                for index in plan[start:]:
-                    a = acts[index]
-                    if not a.test(s):
-                        ok = False
-                        break
-                    s = a.apply(s)
-                if ok and self.task.goal_test(s):
-                    return plan[start:]
-        return None
+                self.cache.add(world, result.plan)
 
     def _call(self, queries: list[Query]):  # type: ignore[no-untyped-def]
         remaining = self.limits.deadline - time.monotonic()

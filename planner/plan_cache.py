@@ -1,0 +1,107 @@
+"""A cache of classical plan suffixes, found again by what they read.
+
+A deterministic action sequence behaves the same from any state that agrees on the atoms the
+sequence *reads before writing them* (preconditions, conditions of effects, and finally the
+goal). Each suffix of every classical plan found is stored with the state it started from in
+the world it was planned for and that read set; a suffix then serves any state ``s`` with
+``(s ^ start) & reads == 0``, a single bit test, with no new classical call.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from planner import formula as fm
+from planner.grounding import GroundTask
+
+
+@dataclass(frozen=True, slots=True)
+class Suffix:
+    """A plan suffix that reaches the goal from ``start``, reading only ``reads`` first."""
+
+    actions: tuple[int, ...]
+    start: int
+    reads: int
+
+
+class SuffixCache:
+    """Classical plan suffixes indexed by the visible (non-hidden) part of their start state.
+
+    Args:
+        task: the ground task.
+        visible: bit mask of the atoms that are not hidden.
+        per_key: how many suffixes to keep per visible state (newest first).
+    """
+
+    def __init__(self, task: GroundTask, visible: int, per_key: int = 256) -> None:
+        self.task = task
+        self.visible = visible
+        self.per_key = per_key
+        self.index: dict[int, list[Suffix]] = {}
+        self._reads = [
+            _mask(fm.atoms_of(a.pre))
+            | _mask(a for cond, _, _ in a.conditional for a in fm.atoms_of(cond))
+            for a in task.actions
+        ]
+        self._goal_reads = _mask(fm.atoms_of(task.goal))
+
+    def add(self, state: int, plan: tuple[int, ...]) -> None:
+        """Store every suffix of ``plan``, which reaches the goal from ``state``."""
+        acts = self.task.actions
+        states = [state]
+        writes = []
+        for index in plan:
+            action = acts[index]
+            before = states[-1]
+            after = action.apply(before)
+            states.append(after)
+            written = action.add | action.delete
+            for test, (_, c_add, c_del) in zip(
+                action.cond_tests, action.conditional, strict=True
+            ):
+                if test(before):
+                    written |= c_add | c_del
+            writes.append(written)
+        reads = self._goal_reads
+        for k in range(len(plan), -1, -1):
+            if k < len(plan):
+                reads = self._reads[plan[k]] | (reads & ~writes[k])
+            suffix = Suffix(plan[k:], states[k], reads)
+            bucket = self.index.setdefault(states[k] & self.visible, [])
+            if not any(
+                s.actions == suffix.actions
+                and s.reads == reads
+                and not (s.start ^ suffix.start) & reads
+                for s in bucket
+            ):
+                bucket.insert(0, suffix)
+                del bucket[self.per_key :]
+
+    def find(self, states: Iterable[int], limit: int) -> list[tuple[int, Suffix]]:
+        """Return up to ``limit`` (state, suffix) pairs, distinct suffixes, that serve ``states``."""
+        found: list[tuple[int, Suffix]] = []
+        used: set[tuple[int, ...]] = set()
+        by_key: dict[int, list[int]] = {}
+        for s in states:
+            by_key.setdefault(s & self.visible, []).append(s)
+        for key, members in by_key.items():
+            for suffix in self.index.get(key, ()):
+                if suffix.actions in used:
+                    continue
+                start, reads = suffix.start, suffix.reads
+                for s in members:
+                    if not (s ^ start) & reads:
+                        found.append((s, suffix))
+                        used.add(suffix.actions)
+                        break
+                if len(found) >= limit:
+                    return found
+        return found
+
+
+def _mask(atoms: Iterable[int]) -> int:
+    m = 0
+    for a in atoms:
+        m |= 1 << a
+    return m
