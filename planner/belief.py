@@ -68,7 +68,7 @@ def _solve_group(
     touching: list[list[int]] = [[] for _ in atoms]
     closing: list[list[int]] = [[] for _ in atoms]
     for ci, (_, lits) in enumerate(cons):
-        for a, _ in lits:
+        for a in dict.fromkeys(a for a, _ in lits):  # oneof(p, not p) names p twice
             touching[position[a]].append(ci)
         closing[max(position[a] for a, _ in lits)].append(ci)
     hits = [0] * len(cons)

@@ -199,6 +199,13 @@ class ConditionalSearch:
                 i += 1
                 continue
             # Stuck: the next step (or the goal) is uncertain and no applicable sensing helps.
+            # One safe action may make a sensing action informative (stain, then inspect).
+            informing = self._informing_step(b, world, needed, blocking)
+            if informing is not None:
+                steps.append((b, informing, None, None))
+                b = progress(informing, b)
+                world = informing.apply(world)
+                continue
             tail = self._to_sensing_position(
                 b, world, needed | unknown, depth + len(steps)
             )
@@ -216,6 +223,31 @@ class ConditionalSearch:
                 )
             self._remember(b_k, node)
         return node
+
+    def _informing_step(
+        self, b: Belief, world: int, needed: int, blocking: fm.Formula
+    ) -> GroundAction | None:
+        """Return a known-applicable action after which some sensing action is informative.
+
+        A one-step look-ahead in belief space, for domains where an action's conditional
+        effects copy a hidden fact into an observable one before it can be sensed.
+        """
+        for action in self.task.actions:
+            if (
+                action.is_sensing
+                or not action.conditional
+                or not known_applicable(action, b)
+            ):
+                continue
+            after = progress(action, b)
+            if uncertain_mask(after) & ~uncertain_mask(b) == 0:
+                continue  # makes nothing new uncertain, so nothing new to observe
+            if (
+                self._pick_sensing(after, action.apply(world), needed, blocking)
+                is not None
+            ):
+                return action
+        return None
 
     def _to_sensing_position(
         self, b: Belief, world: int, wanted: int, depth: int
