@@ -79,7 +79,7 @@ class SuffixCache:
                 del bucket[self.per_key :]
 
     def find(self, states: Iterable[int], limit: int) -> list[tuple[int, Suffix]]:
-        """Return up to ``limit`` (state, suffix) pairs, distinct suffixes, that serve ``states``."""
+        """Return up to ``limit`` (state, suffix) pairs, one per suffix, serving ``states``."""
         found: list[tuple[int, Suffix]] = []
         used: set[tuple[int, ...]] = set()
         by_key: dict[int, list[int]] = {}

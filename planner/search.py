@@ -38,8 +38,8 @@ from planner.belief import (
 )
 from planner.classical import CallStatus, ClassicalPlanner, Query
 from planner.grounding import GroundAction, GroundTask
-from planner.plan_cache import SuffixCache
 from planner.plan import ActionNode, Node, SenseNode
+from planner.plan_cache import SuffixCache
 
 _GOAL = object()  # memo marker for "the goal holds here" (plan node None)
 
