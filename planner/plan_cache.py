@@ -26,19 +26,23 @@ class Suffix:
 
 
 class SuffixCache:
-    """Classical plan suffixes indexed by the visible (non-hidden) part of their start state.
+    """Classical plan suffixes indexed by the visible (non-hidden) atoms they read.
+
+    Suffixes are grouped by the mask ``R`` of visible atoms they read, and within a group by
+    the values of those atoms at their start; a state is matched group by group on ``s & R``,
+    then on the hidden atoms read.
 
     Args:
         task: the ground task.
         visible: bit mask of the atoms that are not hidden.
-        per_key: how many suffixes to keep per visible state (newest first).
+        per_key: how many suffixes to keep per group and start values (newest first).
     """
 
-    def __init__(self, task: GroundTask, visible: int, per_key: int = 256) -> None:
+    def __init__(self, task: GroundTask, visible: int, per_key: int = 64) -> None:
         self.task = task
         self.visible = visible
         self.per_key = per_key
-        self.index: dict[int, list[Suffix]] = {}
+        self.groups: dict[int, dict[int, list[Suffix]]] = {}
         self._reads = [
             _mask(fm.atoms_of(a.pre))
             | _mask(a for cond, _, _ in a.conditional for a in fm.atoms_of(cond))
@@ -54,8 +58,7 @@ class SuffixCache:
         for index in plan:
             action = acts[index]
             before = states[-1]
-            after = action.apply(before)
-            states.append(after)
+            states.append(action.apply(before))
             written = action.add | action.delete
             for test, (_, c_add, c_del) in zip(
                 action.cond_tests, action.conditional, strict=True
@@ -67,36 +70,35 @@ class SuffixCache:
         for k in range(len(plan), -1, -1):
             if k < len(plan):
                 reads = self._reads[plan[k]] | (reads & ~writes[k])
-            suffix = Suffix(plan[k:], states[k], reads)
-            bucket = self.index.setdefault(states[k] & self.visible, [])
+            seen = reads & self.visible
+            bucket = self.groups.setdefault(seen, {}).setdefault(states[k] & seen, [])
             if not any(
-                s.actions == suffix.actions
-                and s.reads == reads
-                and not (s.start ^ suffix.start) & reads
-                for s in bucket
+                x.actions == plan[k:] and not (x.start ^ states[k]) & reads
+                for x in bucket
             ):
-                bucket.insert(0, suffix)
+                bucket.insert(0, Suffix(plan[k:], states[k], reads))
                 del bucket[self.per_key :]
 
     def find(self, states: Iterable[int], limit: int) -> list[tuple[int, Suffix]]:
         """Return up to ``limit`` (state, suffix) pairs, one per suffix, serving ``states``."""
         found: list[tuple[int, Suffix]] = []
         used: set[tuple[int, ...]] = set()
-        by_key: dict[int, list[int]] = {}
+        by_visible: dict[int, list[int]] = {}
         for s in states:
-            by_key.setdefault(s & self.visible, []).append(s)
-        for key, members in by_key.items():
-            for suffix in self.index.get(key, ()):
-                if suffix.actions in used:
-                    continue
-                start, reads = suffix.start, suffix.reads
-                for s in members:
-                    if not (s ^ start) & reads:
-                        found.append((s, suffix))
-                        used.add(suffix.actions)
-                        break
-                if len(found) >= limit:
-                    return found
+            by_visible.setdefault(s & self.visible, []).append(s)
+        for shown, members in by_visible.items():
+            for seen, index in self.groups.items():
+                for suffix in index.get(shown & seen, ()):
+                    if suffix.actions in used:
+                        continue
+                    start, reads = suffix.start, suffix.reads
+                    for s in members:
+                        if not (s ^ start) & reads:
+                            found.append((s, suffix))
+                            used.add(suffix.actions)
+                            break
+                    if len(found) >= limit:
+                        return found
         return found
 
 
