@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -29,6 +30,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI and return its exit code (2 for bad input, never a traceback)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    # SIGTERM unwinds like Ctrl-C, so running planner calls are killed with their children.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     try:
         return int(args._module.run(args))
     except CliError as error:

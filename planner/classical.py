@@ -167,8 +167,19 @@ class ClassicalPlanner:
         results: list[CallResult | None] = [None] * len(queries)
         pending = list(enumerate(queries))
         running: dict[Connection, tuple[int, object, float]] = {}
-        ctx = get_context("fork")
         self.last_pids = []
+        try:
+            self._run_all(pending, running, results, jobs, timeout)
+        finally:  # interrupted (Ctrl-C, SIGTERM): leave no engine running
+            for _, proc, _ in running.values():
+                _kill_tree(proc.pid)  # type: ignore[attr-defined]
+        self.calls += len(queries)
+        out = [r for r in results if r is not None]
+        self.call_time += sum(r.time_s for r in out)
+        return out
+
+    def _run_all(self, pending, running, results, jobs, timeout) -> None:  # type: ignore[no-untyped-def]
+        ctx = get_context("fork")
         while pending or running:
             while pending and len(running) < jobs:
                 i, query = pending.pop(0)
@@ -199,17 +210,14 @@ class ClassicalPlanner:
                     )
                 else:
                     continue
-                _kill_group(proc.pid)  # type: ignore[attr-defined]
+                _kill_tree(proc.pid)  # type: ignore[attr-defined]
                 proc.join()  # type: ignore[attr-defined]
                 conn.close()
                 del running[conn]
-        self.calls += len(queries)
-        out = [r for r in results if r is not None]
-        self.call_time += sum(r.time_s for r in out)
-        return out
 
     def _child(self, conn: Connection, query: Query) -> None:
         os.setsid()
+        _become_subreaper()  # orphaned engine processes stay below us, where we find them
         warnings.simplefilter("ignore")  # "cannot establish whether ... can solve"
         try:
             resource.setrlimit(
@@ -404,8 +412,70 @@ def _prepare_plan_reader() -> None:
     pddl_planner.PDDLReader = shared_reader  # type: ignore[attr-defined,assignment]
 
 
-def _kill_group(pid: int) -> None:
+def _become_subreaper() -> None:
+    """Make orphaned descendants re-parent to this process (Linux), not to init."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(36, 1, 0, 0, 0)  # PR_SET_CHILD_SUBREAPER
+    except (OSError, AttributeError):
+        pass
+
+
+def _parents() -> dict[int, int]:
+    """Return ``pid -> parent pid`` for every process, read from ``/proc``."""
+    out: dict[int, int] = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            out[int(entry)] = int(fields[1])
+    return out
+
+
+def descendants(pid: int) -> list[int]:
+    """Return the pids of every process below ``pid``."""
+    children: dict[int, list[int]] = {}
+    for child, parent in _parents().items():
+        children.setdefault(parent, []).append(child)
+    found: list[int] = []
+    stack = [pid]
+    while stack:
+        for child in children.get(stack.pop(), ()):
+            found.append(child)
+            stack.append(child)
+    return found
+
+
+def _kill_tree(pid: int) -> None:
+    """Kill ``pid`` and everything below it, whatever session or group they moved to.
+
+    unified-planning starts fast-downward with ``start_new_session=True``, so killing the
+    call's process group alone misses the driver, translator and search. The tree is frozen
+    first (SIGSTOP), so nothing forks while it is collected, then killed.
+    """
+    victims: set[int] = set()
+    for _ in range(3):
+        new = [p for p in [pid, *descendants(pid)] if p not in victims]
+        if not new:
+            break
+        for p in new:
+            _signal(p, signal.SIGSTOP)
+        victims.update(new)
+    for p in victims:
+        _signal(p, signal.SIGKILL)
     try:
         os.killpg(pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def _signal(pid: int, sig: int) -> None:
+    try:
+        os.kill(pid, sig)
     except (ProcessLookupError, PermissionError):
         pass

@@ -50,18 +50,36 @@ def test_unknown_engine_lists_the_available_ones():
         check_engine("nosuch")
 
 
+def engine_processes() -> set[int]:
+    out = set()
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/cmdline", "rb") as f:
+                    cmdline = f.read()
+            except OSError:
+                continue
+            if b"fast_downward" in cmdline or b"fast-downward" in cmdline:
+                out.add(int(entry))
+    return out
+
+
 def test_timed_out_call_leaves_no_process_behind():
+    # localize11's translation runs for minutes: the call is cut while the translator runs,
+    # in the session unified-planning started for it (not our process group).
     planner, task = planner_for(
-        BENCH / "colorballs/colorballs-11-1/d.pddl",
-        BENCH / "colorballs/colorballs-11-1/p.pddl",
+        BENCH / "localize/localize11/d.pddl", BENCH / "localize/localize11/p.pddl"
     )
     world = initial_worlds(task)[0]
+    before = engine_processes()
     started = time.monotonic()
-    [result] = planner.solve([Query(world)], timeout=0.4)
+    [result] = planner.solve([Query(world)], timeout=4)
     assert result.status is CallStatus.TIMEOUT
-    assert time.monotonic() - started < 5
+    assert time.monotonic() - started < 10
     pid = planner.last_pids[0]
+    time.sleep(0.2)
     assert not _alive(pid) and children_of(pid) == []
+    assert engine_processes() <= before
 
 
 def test_memory_limit_is_enforced_and_reported():

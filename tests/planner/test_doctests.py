@@ -3,7 +3,12 @@ import importlib
 
 import pytest
 
-MODULES = ["planner.formula", "planner.sexpr", "planner.formats", "worlds.library.problem_pddl"]
+MODULES = [
+    "planner.formula",
+    "planner.sexpr",
+    "planner.formats",
+    "worlds.library.problem_pddl",
+]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -7,7 +7,9 @@ from .cases import WORLDS
 
 
 def coffee():
-    task = ground(read_problem(WORLDS / "coffee/domain.pddl", WORLDS / "coffee/problem.pddl"))
+    task = ground(
+        read_problem(WORLDS / "coffee/domain.pddl", WORLDS / "coffee/problem.pddl")
+    )
     visible = ((1 << len(task.atoms)) - 1) & ~sum(1 << a for a in task.hidden)
     return task, visible, initial_worlds(task)
 
@@ -24,7 +26,10 @@ def test_a_suffix_serves_states_that_differ_only_in_what_it_never_reads():
     cache.add(world, plan)
     near_cup1 = task.actions[task.by_label["gonear cup1"]].apply(world)
     [(state, suffix)] = cache.find([near_cup1], limit=1)
-    assert state == near_cup1 and labels(task, suffix.actions) == ["gonear cup2", "grasp cup2"]
+    assert state == near_cup1 and labels(task, suffix.actions) == [
+        "gonear cup2",
+        "grasp cup2",
+    ]
 
 
 def test_a_suffix_does_not_serve_a_world_that_differs_in_what_it_reads():
