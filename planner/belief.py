@@ -26,7 +26,11 @@ class TooManyWorlds(ValueError):
         self.limit = limit
 
 
-def world_components(task: GroundTask) -> list[list[int]]:
+#: No group of linked hidden atoms is listed beyond this many assignments.
+GROUP_LIMIT = 1 << 17
+
+
+def world_components(task: GroundTask, limit: int = GROUP_LIMIT) -> list[list[int]]:
     """Return, per group of hidden atoms linked by constraints, its admissible bit masks.
 
     The initial worlds are the cartesian product of these groups (each world ORs one mask
@@ -56,14 +60,18 @@ def world_components(task: GroundTask) -> list[list[int]]:
     for kind, lits in constraints:
         by_group.setdefault(find(lits[0][0]), []).append((kind, lits))
     return [
-        _solve_group(atoms, by_group.get(root, [])) for root, atoms in groups.items()
+        _solve_group(atoms, by_group.get(root, []), limit) for root, atoms in groups.items()
     ]
 
 
 def _solve_group(
-    atoms: list[int], cons: list[tuple[str, tuple[tuple[int, bool], ...]]]
+    atoms: list[int], cons: list[tuple[str, tuple[tuple[int, bool], ...]]], limit: int
 ) -> list[int]:
-    """List the masks of ``atoms`` satisfying ``cons`` by backtracking with early pruning."""
+    """List the masks of ``atoms`` satisfying ``cons`` by backtracking with early pruning.
+
+    Raises:
+        TooManyWorlds: past ``limit`` masks (the group alone has more worlds than that).
+    """
     position = {a: i for i, a in enumerate(atoms)}
     touching: list[list[int]] = [[] for _ in atoms]
     closing: list[list[int]] = [[] for _ in atoms]
@@ -77,6 +85,8 @@ def _solve_group(
     def rec(i: int, mask: int) -> None:
         if i == len(atoms):
             masks.append(mask)
+            if len(masks) > limit:
+                raise TooManyWorlds(limit)
             return
         for value in (False, True):
             ok = True
@@ -106,9 +116,13 @@ def _holds(
     return count == 1 if kind == "oneof" else count >= 1
 
 
-def count_worlds(task: GroundTask) -> int:
-    """Return the number of initial worlds (without listing them)."""
-    return math.prod(len(masks) for masks in world_components(task))
+def count_worlds(task: GroundTask, limit: int = GROUP_LIMIT) -> int:
+    """Return the number of initial worlds (without listing them).
+
+    Raises:
+        TooManyWorlds: if one group of linked hidden atoms alone has more than ``limit``.
+    """
+    return math.prod(len(masks) for masks in world_components(task, limit))
 
 
 def iter_worlds(task: GroundTask) -> Iterator[int]:
