@@ -11,6 +11,7 @@ HELP = "run a benchmark and print its figures (planner, ...)"
 TARGETS: dict[str, str] = {
     "planner": "executor.commands.bench_planner",
     "perception": "executor.commands.bench_perception",
+    "anchoring": "executor.commands.bench_anchoring",
 }
 
 
