@@ -12,6 +12,8 @@ COMMANDS: dict[str, str] = {
     "validate": "executor.commands.validate",
     "bench": "executor.commands.bench",
     "experiment": "executor.commands.experiment",
+    "run": "executor.commands.run",
+    "scenarios": "executor.commands.scenarios",
 }
 
 

@@ -1,0 +1,104 @@
+"""``anchorplan run SCENARIO``: plan a scenario and carry the plan out in its world."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import IO, TYPE_CHECKING
+
+from executor.context import MODES
+from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.scenarios import SCENARIOS
+from executor.trace import Trace
+
+if TYPE_CHECKING:
+    from executor.runner import RunReport
+
+HELP = "run a scenario: plan, anchor every symbol, execute (suitcase, coffee, ...)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the scenario, seed, mode and output options."""
+    parser.add_argument("scenario", metavar="SCENARIO", help=", ".join(SCENARIOS))
+    parser.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
+    parser.add_argument("--mode", choices=MODES, default="absolute")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines)")
+    parser.add_argument("--gui", action="store_true", help="open the pybullet GUI")
+
+
+def account(report: RunReport, trace: Trace) -> str:
+    """Return a readable account of a run: the plan, each step, the outcome."""
+    lines = [f"scenario {report.scenario} (seed {report.seed}, mode {report.mode})"]
+    for record in trace.records:
+        kind = record["kind"]
+        if kind == "plan":
+            lines.append(f"plan ({record['purpose']}): {record['plan']}")
+        elif kind == "step":
+            used = ", ".join(
+                f"{s} at ({', '.join(f'{v:.2f}' for v in p[:2])})"
+                for s, p in record["anchors"].items()
+                if p is not None
+            )
+            lines.append(f"  t={record['time']:6.2f}  {record['action']:<32} {used}")
+        elif kind == "branch":
+            observed = ", ".join(
+                f"{a} = {str(v).lower()}" for a, v in record["observed"].items()
+            )
+            lines.append(f"           branch: {observed}")
+        elif kind == "ambiguity":
+            lines.append(
+                f"           {record['symbol']} is ambiguous: "
+                f"{record['candidates']} candidates, observe "
+                f"{', '.join(record['distinguishing'])}"
+            )
+        elif kind == "anchoring" and record["operation"] == "disambiguated":
+            lines.append(f"           {record['symbol']} is {record['candidate']}")
+    counts = ", ".join(f"{k} {v}" for k, v in report.anchoring.items())
+    outcome = "success" if report.success else f"FAILED: {report.reason}"
+    lines.append(
+        f"{outcome}: {report.steps} steps, {report.mv_operations} camera "
+        f"acquisitions, {report.replans} replans; anchoring: {counts}"
+    )
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the scenario; exit 0 on success, 1 if the goal was not reached."""
+    if args.scenario not in SCENARIOS:
+        raise CliError(
+            f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}",
+            EXIT_BAD_INPUT,
+        )
+    # The simulator is imported only by the commands that simulate.
+    from executor.execute import SetupError
+    from executor.runner import run_scenario
+    from executor.symbols import SymbolTableError
+
+    sink: IO[str] | None = None
+    try:
+        if args.trace:
+            try:
+                sink = open(args.trace, "w", encoding="utf-8")  # noqa: SIM115
+            except OSError as error:
+                raise CliError(f"cannot write trace {args.trace}: {error}") from None
+        trace = Trace(sink)
+        try:
+            report = run_scenario(
+                args.scenario, args.seed, args.mode, trace=trace, gui=args.gui
+            )
+        except (SetupError, SymbolTableError) as error:
+            raise CliError(str(error), EXIT_BAD_INPUT) from None
+    finally:
+        if sink is not None:
+            sink.close()
+    if args.json:
+        print(json.dumps(report.to_json()))
+    else:
+        print(account(report, trace))
+    if not report.success:
+        if args.json:
+            print(f"anchorplan: run failed: {report.reason}", file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_OK

@@ -1,0 +1,117 @@
+"""The context-aware module (seed 000, Section II-B): events and invalidation rules.
+
+The executor reports what happens (a task started, an acquisition failed, the robot
+moved, an object was manipulated); :func:`decide` says, as pure data, which anchors
+become obsolete and which relations are deleted. The executor applies the decisions.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Collection
+from dataclasses import dataclass
+
+#: The anchoring modes compared in the experiments.
+MODES = ("none", "absolute", "relative")
+
+
+class Event(enum.Enum):
+    """What the context-aware module is told."""
+
+    TASK_STARTED = "task_started"
+    TASK_FINISHED = "task_finished"
+    TASK_ABORTED = "task_aborted"
+    ACQUISITION_SUCCEEDED = "acquisition_succeeded"
+    ACQUISITION_FAILED = "acquisition_failed"
+    ROBOT_MOVED = "robot_moved"
+    OBJECT_MANIPULATED = "object_manipulated"
+
+
+class Verdict(enum.Enum):
+    """What becomes of an anchor or a relation."""
+
+    OBSOLETE = "obsolete"
+    DELETE = "delete"
+
+
+@dataclass(frozen=True, slots=True)
+class Occurrence:
+    """One event, with the symbol it concerns (if any).
+
+    Raises:
+        ValueError: If an event about one object names none, or vice versa.
+    """
+
+    event: Event
+    symbol: str | None = None
+
+    def __post_init__(self) -> None:
+        about_object = self.event in (
+            Event.OBJECT_MANIPULATED,
+            Event.ACQUISITION_FAILED,
+            Event.ACQUISITION_SUCCEEDED,
+        )
+        if about_object and not self.symbol:
+            raise ValueError(f"event {self.event.value} needs the symbol it concerns")
+        if not about_object and self.symbol is not None:
+            raise ValueError(f"event {self.event.value} concerns no single symbol")
+
+
+@dataclass(frozen=True, slots=True)
+class Decision:
+    """One consequence of an event: an anchor (or its relations) and its verdict."""
+
+    symbol: str
+    verdict: Verdict
+    relations: bool
+    reason: str
+
+
+def decide(
+    occurrence: Occurrence, mode: str, anchored: Collection[str]
+) -> tuple[Decision, ...]:
+    """Return the decisions the context rules take on one event.
+
+    Rules: when the robot moves, absolute anchors (positions in the robot's frame
+    of reference, trusted only while it stands still) become obsolete, while in
+    ``relative`` mode they stay and are re-anchored through the relation net; a
+    manipulated object's anchor becomes obsolete and its relations are deleted
+    (they no longer describe where it is); a failed acquisition makes that anchor
+    obsolete; an aborted task makes every anchor obsolete. Finishing a task and
+    successful acquisitions change nothing.
+
+    Args:
+        occurrence: The event.
+        mode: One of :data:`MODES`.
+        anchored: The symbols that have an anchor now.
+
+    Returns:
+        The decisions, in the order of ``anchored``.
+
+    Raises:
+        ValueError: If ``mode`` is unknown.
+
+    >>> [d.symbol for d in decide(Occurrence(Event.ROBOT_MOVED), "absolute", ["a"])]
+    ['a']
+    >>> decide(Occurrence(Event.ROBOT_MOVED), "relative", ["a"])
+    ()
+    >>> decide(Occurrence(Event.OBJECT_MANIPULATED, "b"), "relative", ["a", "b"])[0].relations
+    True
+    """
+    if mode not in MODES:
+        raise ValueError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
+    event, symbol = occurrence.event, occurrence.symbol
+    if event is Event.ROBOT_MOVED and mode != "relative":
+        return tuple(
+            Decision(s, Verdict.OBSOLETE, False, "the robot moved") for s in anchored
+        )
+    if event is Event.OBJECT_MANIPULATED and symbol in anchored:
+        return (Decision(symbol, Verdict.OBSOLETE, True, "the object was moved"),)
+    if event is Event.ACQUISITION_FAILED and symbol in anchored:
+        return (Decision(symbol, Verdict.OBSOLETE, False, "the object was not seen"),)
+    if event is Event.TASK_ABORTED:
+        return tuple(
+            Decision(s, Verdict.OBSOLETE, True, "the task was aborted")
+            for s in anchored
+        )
+    return ()

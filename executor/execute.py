@@ -1,0 +1,331 @@
+"""The execution core: walk a conditional plan, anchoring every symbol before use.
+
+Before each action the executor resolves its symbol arguments to anchors (Find the
+first time, the tracked anchor while it is current, Reacquire once it is obsolete),
+runs the registered skill, reports what happened to the context-aware module and
+applies its decisions. A sensing action's truth values pick the branch. A definite
+description that Find finds ambiguous is disambiguated by planning and running a
+contingent sub-problem (:mod:`executor.disambiguate`).
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import anchoring
+import planner
+from executor.context import MODES, Event, Occurrence, Verdict, decide
+from executor.disambiguate import identify_problem, witness
+from executor.port import WorldPort
+from executor.resolve import ResolutionError, Resolver
+from executor.skills import (
+    SKILLS,
+    Skill,
+    SkillCall,
+    SkillConfig,
+    SkillError,
+    split_atom,
+)
+from executor.symbols import SymbolTable, SymbolTableError
+from executor.trace import Trace
+from planner.plan import iter_nodes
+
+#: Plans a contingent problem given as (domain text, problem text).
+Solver = Callable[[str, str], "planner.Node | None"]
+
+
+class SetupError(ValueError):
+    """The plan cannot be executed at all (checked before the first step)."""
+
+
+class Status(enum.Enum):
+    """How a run ended."""
+
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+
+
+class StepFailure(RuntimeError):
+    """A step could not be carried out; the reason says why."""
+
+
+@dataclass(frozen=True, slots=True)
+class Outcome:
+    """The result of executing a plan.
+
+    Attributes:
+        status: Succeeded or failed.
+        steps: Plan actions carried out (sub-plans included).
+        reason: Why the run failed (empty on success).
+        observations: Atom -> observed truth value.
+    """
+
+    status: Status
+    steps: int
+    reason: str = ""
+    observations: Mapping[str, bool] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        """Return True if the goal was reached."""
+        return self.status is Status.SUCCEEDED
+
+
+def plan_symbols(plan: planner.Node | None) -> tuple[set[str], set[str]]:
+    """Return the action names and the symbol arguments used anywhere in ``plan``."""
+    names: set[str] = set()
+    symbols: set[str] = set()
+    for node in iter_nodes(plan):
+        name, args = split_atom(node.action)
+        names.add(name)
+        symbols.update(args)
+    return names, symbols
+
+
+class Executor:
+    """Carries out conditional plans in one world.
+
+    Args:
+        world: The world port.
+        table: Groundings and descriptions of the symbols.
+        skills: Action name -> skill.
+        mode: One of :data:`executor.context.MODES`.
+        skill_config: Parameters of the default skills.
+        trace: Where every step and operation is recorded.
+        expected: Prior (x, y) of symbols, to look toward when not in view.
+        solver: Plans contingent sub-problems (ambiguity); None disables them.
+    """
+
+    def __init__(
+        self,
+        world: WorldPort,
+        table: SymbolTable,
+        *,
+        skills: Mapping[str, Skill] | None = None,
+        mode: str = "absolute",
+        skill_config: SkillConfig | None = None,
+        trace: Trace | None = None,
+        expected: Mapping[str, tuple[float, float]] | None = None,
+        solver: Solver | None = None,
+    ) -> None:
+        if mode not in MODES:
+            raise SetupError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
+        self.world = world
+        self.table = table
+        self.skills = dict(SKILLS if skills is None else skills)
+        self.mode = mode
+        self.skill_config = skill_config or SkillConfig()
+        self.trace = trace or Trace()
+        self.solver = solver
+        self.resolver = Resolver(
+            world, table, mode, self.trace, expected, on_moved=self._robot_moved
+        )
+        self.held: dict[str, tuple[float, float, float]] = {}
+        self.observations: dict[str, bool] = {}
+        self.steps = 0
+        self._subproblems = 0
+
+    def check(self, plan: planner.Node | None) -> None:
+        """Check that every action has a skill and every symbol a description.
+
+        Raises:
+            SetupError: Naming the first action or object that cannot be executed.
+        """
+        names, symbols = plan_symbols(plan)
+        missing = sorted(names - set(self.skills))
+        if missing:
+            raise SetupError(
+                f"no skill registered for action {missing[0]!r} "
+                f"(registered: {', '.join(sorted(self.skills))})"
+            )
+        for node in iter_nodes(plan):
+            name, args = split_atom(node.action)
+            if len(args) != self.skills[name].arity:
+                raise SetupError(
+                    f"action {node.action!r}: skill {name!r} takes "
+                    f"{self.skills[name].arity} argument(s)"
+                )
+        for symbol in sorted(symbols):
+            try:
+                self.table.description(symbol)
+            except SymbolTableError as error:
+                raise SetupError(str(error)) from None
+
+    def execute(self, plan: planner.Node | None) -> Outcome:
+        """Check ``plan``, then carry it out to the goal or to the first failure.
+
+        Raises:
+            SetupError: If the plan cannot be executed at all (see :meth:`check`).
+        """
+        self.check(plan)
+        self._notify(Occurrence(Event.TASK_STARTED))
+        try:
+            self.walk(plan)
+        except (StepFailure, ResolutionError) as error:
+            self._notify(Occurrence(Event.TASK_ABORTED))
+            self.trace.emit(
+                "outcome", self.world.time, success=False, reason=str(error)
+            )
+            return Outcome(
+                Status.FAILED, self.steps, str(error), dict(self.observations)
+            )
+        self._notify(Occurrence(Event.TASK_FINISHED))
+        self.trace.emit("outcome", self.world.time, success=True)
+        return Outcome(Status.SUCCEEDED, self.steps, "", dict(self.observations))
+
+    def walk(self, plan: planner.Node | None) -> None:
+        """Carry out ``plan`` (already checked) until its goal leaf.
+
+        Raises:
+            StepFailure: If a skill fails or an observation has no branch.
+            ResolutionError: If a symbol cannot be anchored.
+        """
+        node = plan
+        while node is not None:
+            name, args = split_atom(node.action)
+            anchors = {symbol: self.anchor(symbol) for symbol in args}
+            observes = node.observes if isinstance(node, planner.SenseNode) else ()
+            call = SkillCall(name, args, anchors, observes)
+            self.trace.emit(
+                "step",
+                self.world.time,
+                action=node.action,
+                anchors={s: a.position for s, a in anchors.items()},
+            )
+            try:
+                result = self.skills[name].run(self, call)
+            except SkillError as error:
+                raise StepFailure(f"{node.action}: {error}") from None
+            self.steps += 1
+            self.trace.emit(
+                "skill",
+                self.world.time,
+                action=node.action,
+                success=result.success,
+                message=result.message,
+                observations=dict(result.observations),
+            )
+            if result.moved:
+                self._robot_moved()
+            for symbol in result.manipulated:
+                self._notify(Occurrence(Event.OBJECT_MANIPULATED, symbol))
+            if not result.success:
+                raise StepFailure(f"{node.action} failed: {result.message}")
+            if isinstance(node, planner.SenseNode):
+                missing = [a for a in node.observes if a not in result.observations]
+                if missing:
+                    raise StepFailure(f"{node.action} did not observe {missing}")
+                outcome = tuple(result.observations[a] for a in node.observes)
+                self.observations.update(result.observations)
+                found, child = node.branch(outcome)
+                self.trace.emit(
+                    "branch",
+                    self.world.time,
+                    action=node.action,
+                    observed=dict(zip(node.observes, outcome, strict=True)),
+                )
+                if not found:
+                    raise StepFailure(
+                        f"{node.action}: observed {outcome}, for which the plan has "
+                        "no branch"
+                    )
+                node = child
+            else:
+                node = node.next
+
+    def anchor(self, symbol: str) -> anchoring.Anchor:
+        """Return the anchor of ``symbol``, disambiguating an ambiguous Find.
+
+        Raises:
+            ResolutionError: If the symbol cannot be anchored.
+        """
+        result = self.resolver.resolve(symbol)
+        if isinstance(result, anchoring.Ambiguous):
+            return self._disambiguate(symbol, result)
+        return result
+
+    def _disambiguate(
+        self, symbol: str, ambiguous: anchoring.Ambiguous
+    ) -> anchoring.Anchor:
+        description = self.table.description(symbol)
+        self.trace.emit(
+            "ambiguity",
+            self.world.time,
+            symbol=symbol,
+            candidates=len(ambiguous.candidates),
+            distinguishing=ambiguous.distinguishing,
+        )
+        if self.solver is None:
+            raise ResolutionError(f"{symbol} is ambiguous and sub-planning is off")
+        object_type = self.table.types[symbol]
+        predicate, sensing = None, []
+        for name in sorted(ambiguous.distinguishing):
+            attribute = self.table.grounding.lookup(name, object_type).attribute
+            sensing = sorted(n for n, s in self.skills.items() if attribute in s.senses)
+            if sensing:
+                predicate = name
+                break
+        if predicate is None:
+            raise ResolutionError(
+                f"{symbol} is ambiguous ({len(ambiguous.candidates)} candidates) and "
+                f"no registered skill senses {sorted(ambiguous.distinguishing)}"
+            )
+        self._subproblems += 1
+        observed = description.predicates - {predicate}
+        candidates = []
+        for i, candidate in enumerate(ambiguous.candidates):
+            name = f"{symbol}-k{self._subproblems}-{i}"
+            self.table = self.table.with_symbol(
+                name,
+                anchoring.describe(
+                    observed or description.predicates, object_type=object_type
+                ),
+            )
+            self.resolver.table = self.table
+            self.resolver.bind(name, candidate.percept)
+            candidates.append(name)
+        move = "gonear" if "gonear" in self.skills else None
+        sub = identify_problem(predicate, candidates, sensing, move)
+        plan = self.solver(sub.domain, sub.problem)
+        self.trace.emit(
+            "plan", self.world.time, purpose=f"disambiguate {symbol}", plan=_lisp(plan)
+        )
+        self.check(plan)
+        self.walk(plan)
+        chosen = witness(sub, self.observations)
+        if chosen is None:
+            raise ResolutionError(f"{symbol}: the observations did not single it out")
+        self.observations[f"{predicate} {symbol}"] = True
+        percept = self.resolver.manager[chosen].percept
+        if percept is None:
+            raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
+        self.trace.emit(
+            "anchoring",
+            self.world.time,
+            operation="disambiguated",
+            symbol=symbol,
+            candidate=chosen,
+        )
+        return self.resolver.bind(symbol, percept)
+
+    def _robot_moved(self) -> None:
+        self._notify(Occurrence(Event.ROBOT_MOVED))
+
+    def _notify(self, occurrence: Occurrence) -> None:
+        anchored = list(self.resolver.manager.anchors)
+        decisions = decide(occurrence, self.mode, anchored)
+        self.trace.emit(
+            "event",
+            self.world.time,
+            event=occurrence.event.value,
+            symbol=occurrence.symbol,
+            obsolete=[d.symbol for d in decisions if d.verdict is Verdict.OBSOLETE],
+        )
+        for decision in decisions:
+            self.resolver.invalidate(decision.symbol, decision.reason)
+
+
+def _lisp(plan: planner.Node | None) -> str:
+    return planner.to_lisp(plan) if plan is not None else "()"

@@ -1,0 +1,295 @@
+"""Resolve plan symbols to anchors: Find, Track and Reacquire over head-camera cycles.
+
+One :class:`Resolver` per run holds the :class:`anchoring.Anchoring` manager, the
+latest acquisition of each object class and the operation counters. An acquisition
+is reused while the robot has not moved and no time has passed (it is still the
+current image); every new acquisition tracks the anchors that are still live.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import anchoring
+import worlds
+from executor.context import MODES
+from executor.percepts import convert_all
+from executor.port import WorldPort
+from executor.symbols import SymbolTable
+from executor.trace import Trace
+
+_COUNTED = {
+    anchoring.EventKind.FOUND: "find",
+    anchoring.EventKind.TRACKED: "track",
+    anchoring.EventKind.REACQUIRED: "reacquire",
+}
+
+
+class ResolutionError(RuntimeError):
+    """A symbol could not be anchored (nothing matches its description)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Acquisition:
+    """One head-camera cycle, in the believed world frame."""
+
+    category: str
+    time: float
+    pose: worlds.Pose2D
+    percepts: tuple[anchoring.Percept, ...]
+
+
+class Resolver:
+    """Anchors the symbols of one run.
+
+    Args:
+        world: The world port.
+        table: Groundings and descriptions.
+        mode: ``none`` (acquire and re-anchor before every use), ``absolute`` or
+            ``relative``.
+        trace: Where operations are recorded.
+        expected: Prior (x, y) per symbol, to turn toward when a symbol is not in
+            view.
+        find_params: Configuration of Find.
+        on_moved: Called after the resolver turned the robot (the executor applies
+            the context rules).
+
+    Raises:
+        ValueError: If ``mode`` is unknown.
+    """
+
+    def __init__(
+        self,
+        world: WorldPort,
+        table: SymbolTable,
+        mode: str,
+        trace: Trace,
+        expected: Mapping[str, tuple[float, float]] | None = None,
+        find_params: anchoring.FindParams | None = None,
+        on_moved: Callable[[], None] | None = None,
+    ) -> None:
+        if mode not in MODES:
+            raise ValueError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
+        self.world = world
+        self.table = table
+        self.mode = mode
+        self.trace = trace
+        self.expected = dict(expected or {})
+        self.on_moved = on_moved
+        self.manager = anchoring.Anchoring(table.grounding, find_params=find_params)
+        self.counts: Counter[str] = Counter(
+            {"find": 0, "track": 0, "reacquire": 0, "relative": 0}
+        )
+        self._latest: dict[str, Acquisition] = {}
+        self._last_track: float | None = None
+        self.manager.subscribe(self._on_event)
+
+    def _on_event(self, event: anchoring.AnchorEvent) -> None:
+        name = _COUNTED.get(event.kind)
+        if name is not None:
+            self.counts[name] += 1
+        position = None if event.anchor is None else event.anchor.position
+        self.trace.emit(
+            "anchoring",
+            self.world.time,
+            operation=event.kind.value,
+            symbol=event.symbol,
+            position=position,
+            detail=None if event.detail is None else str(event.detail)[:200],
+        )
+
+    def category_of(self, symbol: str) -> str:
+        """Return the object class whose detector perceives ``symbol``."""
+        return self.table.types[symbol]
+
+    def acquire(self, category: str, fresh: bool = False) -> Acquisition:
+        """Return the current head-camera cycle for ``category``, acquiring if needed.
+
+        Args:
+            category: The detector to run.
+            fresh: Acquire even if the last image is still current.
+        """
+        pose, now = self.world.pose_belief(), self.world.time
+        last = self._latest.get(category)
+        if not fresh and last is not None and last.time == now and last.pose == pose:
+            return last
+        raw = self.world.sense(worlds.CameraRequest(category))
+        percepts = convert_all(raw, pose, self.table.vectors)
+        acquisition = Acquisition(category, now, pose, percepts)
+        self._latest[category] = acquisition
+        self.trace.emit(
+            "acquisition", now, sensor="camera", category=category, percepts=len(raw)
+        )
+        live = [
+            s
+            for s, a in self.manager.anchors.items()
+            if a.status is not anchoring.AnchorStatus.OBSOLETE
+            and self.table.types.get(s) == category
+        ]
+        if live and self.mode != "none":
+            dt = 0.0 if self._last_track is None else now - self._last_track
+            self.manager.track_all(percepts, max(dt, 0.0))
+            self._last_track = now
+        return acquisition
+
+    def forget_images(self) -> None:
+        """Drop the current images (the scene changed in front of the camera)."""
+        self._latest.clear()
+
+    def resolve(self, symbol: str) -> anchoring.Anchor | anchoring.Ambiguous:
+        """Return the anchor of ``symbol``: Find, Reacquire or the tracked anchor.
+
+        Raises:
+            ResolutionError: If nothing in view or at the expected place matches.
+            SymbolTableError: If the symbol has no description.
+        """
+        description = self.table.description(symbol)
+        category = self.category_of(symbol)
+        anchor = self.manager.anchors.get(symbol)
+        if anchor is None:
+            return self._find(symbol, description, category)
+        current = anchor.status in (
+            anchoring.AnchorStatus.GROUNDED,
+            anchoring.AnchorStatus.TRACKED,
+        )
+        if current and self.mode != "none":
+            return anchor
+        if self.mode == "none":
+            # No anchoring: every use is a new acquisition and a new Find,
+            # kept apart from the symbols already in use.
+            acquisition = self.acquire(category, fresh=True)
+            result = self.manager.find(
+                symbol, description, self._unclaimed(symbol, acquisition)
+            )
+            if isinstance(result, anchoring.NotFound):
+                raise ResolutionError(
+                    f"{symbol}: nothing in view matches {description}"
+                )
+            return result
+        acquisition = self.acquire(category)
+        anchor = self.manager[symbol]
+        if anchor.status not in (
+            anchoring.AnchorStatus.GROUNDED,
+            anchoring.AnchorStatus.TRACKED,
+        ):
+            self.manager.reacquire(
+                acquisition.percepts, max(self.world.time - anchor.time, 0.0), [symbol]
+            )
+            anchor = self.manager[symbol]
+        if anchor.status is anchoring.AnchorStatus.OBSOLETE:
+            self._turn_toward(
+                anchor.position[:2] if anchor.position is not None else None
+            )
+            acquisition = self.acquire(category)
+            self.manager.reacquire(
+                acquisition.percepts, max(self.world.time - anchor.time, 0.0), [symbol]
+            )
+            anchor = self.manager[symbol]
+        if anchor.status is anchoring.AnchorStatus.OBSOLETE:
+            raise ResolutionError(
+                f"{symbol}: its anchor is lost and was not reacquired"
+            )
+        return anchor
+
+    def _unclaimed(
+        self, symbol: str, acquisition: Acquisition
+    ) -> tuple[anchoring.Percept, ...]:
+        """Return the percepts not closest to another symbol's last position."""
+        others = [
+            a.position
+            for s, a in self.manager.anchors.items()
+            if s != symbol and a.position is not None
+        ]
+        if not others:
+            return acquisition.percepts
+        claimed = set()
+        for position in others:
+            best = min(
+                acquisition.percepts,
+                key=lambda p: float(
+                    ((p.position() - position)[:2] ** 2).sum()  # type: ignore[operator]
+                ),
+                default=None,
+            )
+            if best is not None:
+                claimed.add(best.id)
+        return tuple(p for p in acquisition.percepts if p.id not in claimed)
+
+    def _find(
+        self,
+        symbol: str,
+        description: anchoring.SymbolicDescription,
+        category: str,
+    ) -> anchoring.Anchor | anchoring.Ambiguous:
+        acquisition = self.acquire(category)
+        result = self.manager.find(
+            symbol, description, acquisition.percepts, exclude_anchored=True
+        )
+        if isinstance(result, anchoring.NotFound) and symbol in self.expected:
+            self._turn_toward(self.expected[symbol])
+            acquisition = self.acquire(category)
+            result = self.manager.find(
+                symbol, description, acquisition.percepts, exclude_anchored=True
+            )
+        if isinstance(result, anchoring.NotFound):
+            raise ResolutionError(
+                f"{symbol}: nothing in view matches {description} "
+                f"(best degree {result.best:.2f})"
+            )
+        return result
+
+    def _turn_toward(self, point: object) -> None:
+        if point is None:
+            return
+        pose = self.world.pose_belief()
+        x, y = float(point[0]), float(point[1])  # type: ignore[index]
+        yaw = math.atan2(y - pose.y, x - pose.x)
+        if abs(math.remainder(yaw - pose.yaw, math.tau)) < 1e-3:
+            return
+        self.world.apply(worlds.MoveTo(worlds.Pose2D(pose.x, pose.y, yaw)))
+        self.trace.emit("event", self.world.time, event="robot_turned", toward=(x, y))
+        if self.on_moved is not None:
+            self.on_moved()
+
+    def invalidate(self, symbol: str, reason: str) -> None:
+        """Make the anchor of ``symbol`` obsolete (the context rules decided so)."""
+        anchor = self.manager.anchors.get(symbol)
+        if anchor is None or anchor.status is anchoring.AnchorStatus.OBSOLETE:
+            return
+        self.manager.invalidate(symbol, max(self.world.time, anchor.time), reason)
+
+    def bind(self, symbol: str, percept: anchoring.Percept) -> anchoring.Anchor:
+        """Anchor ``symbol`` to one chosen percept (after disambiguation).
+
+        Raises:
+            ResolutionError: If the percept does not match the symbol's description.
+        """
+        description = self.table.description(symbol)
+        result = self.manager.find(symbol, description, [percept])
+        if not isinstance(result, anchoring.Anchor):
+            raise ResolutionError(f"{symbol}: the chosen percept does not match")
+        return result
+
+    def current_percept(self, symbol: str) -> anchoring.Percept | None:
+        """Return the percept of ``symbol`` in the current image, or None.
+
+        Acquires if the last image is stale (the robot moved since), then tracks or
+        reacquires the anchor in it.
+        """
+        category = self.category_of(symbol)
+        acquisition = self.acquire(category)
+        in_image = {id(p) for p in acquisition.percepts}
+        anchor = self.manager.anchors.get(symbol)
+        if anchor is not None and anchor.percept is not None:
+            if id(anchor.percept) in in_image:
+                return anchor.percept
+            self.manager.reacquire(
+                acquisition.percepts, max(self.world.time - anchor.time, 0.0), [symbol]
+            )
+            anchor = self.manager[symbol]
+            if anchor.percept is not None and id(anchor.percept) in in_image:
+                return anchor.percept
+        return None

@@ -1,0 +1,278 @@
+"""Skills: what each plan action does in the world, registered explicitly by name.
+
+A skill receives the resolved anchors of its arguments and returns a
+:class:`SkillResult`; a sensing skill also returns the truth value of every atom the
+plan's sensing node observes, computed by the predicate grounding on what the
+sensor measured. :data:`SKILLS` is the default registry; a custom domain passes its
+own mapping.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Protocol
+
+import numpy as np
+
+import anchoring
+import worlds
+from executor.percepts import convert, to_robot_frame
+from executor.resolve import Resolver
+from executor.symbols import SymbolTable
+
+#: Degree at or above which an observed fuzzy predicate counts as true.
+TRUTH_THRESHOLD = 0.5
+
+
+class SkillError(ValueError):
+    """A skill called with arguments it cannot use (a setup error, not a failure)."""
+
+
+@dataclass(frozen=True, slots=True)
+class SkillConfig:
+    """Parameters of the default skills.
+
+    Attributes:
+        standoff: Object type -> distance (m) at which ``gonear`` stops in front of
+            the object; ``default_standoff`` for other types.
+        default_standoff: Stand-off for types not listed.
+    """
+
+    standoff: Mapping[str, float] = field(default_factory=dict)
+    default_standoff: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name, value in {
+            **self.standoff,
+            "<default>": self.default_standoff,
+        }.items():
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"stand-off for {name} must be > 0, got {value}")
+        object.__setattr__(self, "standoff", MappingProxyType(dict(self.standoff)))
+
+    def standoff_for(self, object_type: str) -> float:
+        """Return the stand-off distance for ``object_type``."""
+        return self.standoff.get(object_type, self.default_standoff)
+
+
+@dataclass(frozen=True, slots=True)
+class SkillCall:
+    """One plan action to carry out.
+
+    Attributes:
+        name: The action's name (``"gonear"``).
+        args: Its symbol arguments.
+        anchors: The anchor resolved for each argument.
+        observes: For a sensing action, the atoms whose values it must return.
+    """
+
+    name: str
+    args: tuple[str, ...]
+    anchors: Mapping[str, anchoring.Anchor]
+    observes: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class SkillResult:
+    """What a skill did.
+
+    Attributes:
+        success: Whether it did what it was asked.
+        message: Why not, or a note.
+        observations: Atom -> truth value, for sensing skills.
+        moved: The robot's base moved.
+        manipulated: Symbols of objects the skill moved.
+    """
+
+    success: bool
+    message: str = ""
+    observations: Mapping[str, bool] = field(default_factory=dict)
+    moved: bool = False
+    manipulated: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.success and not self.message:
+            raise ValueError("a failed skill must say why")
+        object.__setattr__(
+            self, "observations", MappingProxyType(dict(self.observations))
+        )
+
+
+class SkillContext(Protocol):
+    """What a skill may use: the world, the resolver, the symbols and its settings."""
+
+    world: worlds.World
+    resolver: Resolver
+    table: SymbolTable
+    skill_config: SkillConfig
+    held: dict[str, tuple[float, float, float]]
+
+
+SkillFn = Callable[[SkillContext, SkillCall], SkillResult]
+
+
+@dataclass(frozen=True, slots=True)
+class Skill:
+    """A registered skill.
+
+    Attributes:
+        run: The function that carries the action out.
+        senses: Percept attributes the skill measures (so the executor knows which
+            sensing skill can observe a predicate grounded on that attribute).
+        arity: Number of symbol arguments it takes.
+    """
+
+    run: SkillFn
+    senses: frozenset[str] = frozenset()
+    arity: int = 1
+
+    def __post_init__(self) -> None:
+        if not callable(self.run):
+            raise TypeError("a skill needs a callable run")
+        if self.arity < 0:
+            raise ValueError(f"arity must be >= 0, got {self.arity}")
+        object.__setattr__(self, "senses", frozenset(self.senses))
+
+
+def split_atom(atom: str) -> tuple[str, tuple[str, ...]]:
+    """Return the predicate and arguments of an atom label.
+
+    >>> split_atom("white-label b")
+    ('white-label', ('b',))
+    """
+    name, *args = atom.split()
+    return name, tuple(args)
+
+
+def truth_of(atom: str, percept: anchoring.Percept, table: SymbolTable) -> bool | None:
+    """Return the truth of a unary ``atom`` on a percept, or None if unmeasured.
+
+    Raises:
+        SkillError: If the atom is not unary.
+    """
+    predicate, args = split_atom(atom)
+    if len(args) != 1:
+        raise SkillError(f"cannot observe the non-unary atom {atom!r}")
+    grounding = table.grounding.lookup(predicate, table.types.get(args[0]))
+    value = percept.attributes.get(grounding.attribute)
+    if value is None:
+        return None
+    return grounding.degree(value) >= TRUTH_THRESHOLD
+
+
+def _position(call: SkillCall, symbol: str) -> np.ndarray:
+    anchor = call.anchors[symbol]
+    if anchor.position is None:
+        raise SkillError(f"the anchor of {symbol} has no position")
+    return anchor.position
+
+
+def gonear(ctx: SkillContext, call: SkillCall) -> SkillResult:
+    """Drive to a stand-off pose in front of the object, facing it."""
+    (symbol,) = call.args
+    target = _position(call, symbol)
+    pose = ctx.world.pose_belief()
+    dx, dy = target[0] - pose.x, target[1] - pose.y
+    distance = math.hypot(dx, dy)
+    standoff = ctx.skill_config.standoff_for(ctx.table.types[symbol])
+    yaw = math.atan2(dy, dx) if distance > 1e-9 else pose.yaw
+    # Stop on the line of sight, standoff short of the estimate: p = t - d u
+    goal = worlds.Pose2D(
+        target[0] - standoff * math.cos(yaw), target[1] - standoff * math.sin(yaw), yaw
+    )
+    result = ctx.world.apply(worlds.MoveTo(goal))
+    if not result.success:
+        return SkillResult(False, result.message or "the base did not move")
+    return SkillResult(True, f"stand-off {standoff:.2f} m", moved=True)
+
+
+def observe(ctx: SkillContext, call: SkillCall) -> SkillResult:
+    """Read the close-range feature (the label) of the object in the current image."""
+    (symbol,) = call.args
+    percept = ctx.resolver.current_percept(symbol)
+    if percept is None:
+        return SkillResult(False, f"{symbol} is not in the current image")
+    return _observations(ctx, call, percept, "camera")
+
+
+def smell(ctx: SkillContext, call: SkillCall) -> SkillResult:
+    """Take one electronic-nose reading near the object."""
+    readings = ctx.world.sense(worlds.NoseRequest())
+    ctx.resolver.trace.emit("acquisition", ctx.world.time, sensor="nose", percepts=1)
+    pose = ctx.world.pose_belief()
+    percept = convert(readings[0], pose, ctx.table.vectors)
+    return _observations(ctx, call, percept, "nose")
+
+
+def _observations(
+    ctx: SkillContext, call: SkillCall, percept: anchoring.Percept, sensor: str
+) -> SkillResult:
+    values: dict[str, bool] = {}
+    for atom in call.observes:
+        truth = truth_of(atom, percept, ctx.table)
+        if truth is None:
+            return SkillResult(False, f"the {sensor} could not measure {atom}")
+        values[atom] = truth
+    return SkillResult(True, observations=values)
+
+
+def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
+    """Send the gripper to the object: hand-camera fine approach, then close."""
+    (symbol,) = call.args
+    pose = ctx.world.pose_belief()
+    estimate = to_robot_frame(_position(call, symbol), pose)
+    category = ctx.table.types[symbol]
+    try:
+        seen = ctx.world.sense(
+            worlds.HandCameraRequest(category, tuple(float(v) for v in estimate))
+        )
+    except ValueError as error:
+        return SkillResult(False, f"fine approach impossible: {error}")
+    ctx.resolver.trace.emit(
+        "acquisition", ctx.world.time, sensor="hand_camera", percepts=len(seen)
+    )
+    description = ctx.table.description(symbol)
+    best, best_d = None, math.inf
+    for raw in seen:
+        percept = convert(raw, pose, ctx.table.vectors)
+        degree = anchoring.match(description, percept.attributes, ctx.table.grounding)
+        if degree.possibility < TRUTH_THRESHOLD:
+            continue
+        # the neighbour of the right colour closest to the head-camera estimate
+        d = math.hypot(raw.position[0] - estimate[0], raw.position[1] - estimate[1])
+        if d < best_d:
+            best, best_d = raw, d
+    if best is None:
+        return SkillResult(False, f"the hand camera does not see {symbol}")
+    point = tuple(float(v) for v in best.position)
+    result = ctx.world.apply(worlds.Grasp(point))  # type: ignore[arg-type]
+    if not result.success:
+        return SkillResult(False, result.message or "the grasp failed")
+    ctx.held[symbol] = point  # type: ignore[assignment]
+    return SkillResult(True, manipulated=(symbol,))
+
+
+def release(ctx: SkillContext, call: SkillCall) -> SkillResult:
+    """Put the held object down where it was picked up (robot frame)."""
+    (symbol,) = call.args
+    point = ctx.held.get(symbol)
+    if point is None:
+        return SkillResult(False, f"the robot is not holding {symbol}")
+    result = ctx.world.apply(worlds.Place(point))
+    if not result.success:
+        return SkillResult(False, result.message or "the release failed")
+    del ctx.held[symbol]
+    return SkillResult(True, manipulated=(symbol,))
+
+
+#: The default skills: action name -> skill.
+SKILLS: dict[str, Skill] = {
+    "gonear": Skill(gonear),
+    "observe": Skill(observe, senses=frozenset({"label"})),
+    "smell": Skill(smell, senses=frozenset({"odour"})),
+    "grasp": Skill(grasp),
+    "release": Skill(release),
+}

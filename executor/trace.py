@@ -1,0 +1,81 @@
+"""The run's trace: JSON lines of steps, branches, anchoring and events.
+
+One record for every plan step, branch taken, anchoring operation, camera
+acquisition, context event and replan.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+#: Record kinds, in the order they usually appear.
+KINDS = (
+    "plan",
+    "step",
+    "branch",
+    "anchoring",
+    "acquisition",
+    "event",
+    "skill",
+    "ambiguity",
+    "replan",
+    "outcome",
+)
+
+
+def _plain(value: Any) -> Any:
+    """Return ``value`` made JSON-serialisable (arrays and tuples as lists)."""
+    if isinstance(value, np.ndarray):
+        return [round(float(v), 4) for v in value.ravel()]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (tuple, list, set, frozenset)):
+        items = sorted(value) if isinstance(value, (set, frozenset)) else value
+        return [_plain(v) for v in items]
+    if isinstance(value, float):
+        return round(value, 4)
+    return value
+
+
+class Trace:
+    """Collects records in memory and, optionally, writes them as JSON lines.
+
+    Args:
+        sink: A text stream to write each record to as it happens, or None.
+    """
+
+    def __init__(self, sink: IO[str] | None = None) -> None:
+        self.records: list[dict[str, Any]] = []
+        self._sink = sink
+
+    def emit(self, kind: str, time: float, **fields: Any) -> dict[str, Any]:
+        """Record one entry of ``kind`` at world time ``time``.
+
+        Raises:
+            ValueError: If ``kind`` is not one of :data:`KINDS`.
+        """
+        if kind not in KINDS:
+            raise ValueError(f"unknown trace kind {kind!r}")
+        record = {"kind": kind, "time": round(float(time), 4), **_plain(fields)}
+        self.records.append(record)
+        if self._sink is not None:
+            self._sink.write(json.dumps(record) + "\n")
+        return record
+
+    def of_kind(self, kind: str) -> list[dict[str, Any]]:
+        """Return the records of one kind, in order."""
+        return [r for r in self.records if r["kind"] == kind]
+
+
+def write_jsonl(records: list[dict[str, Any]], path: str | Path) -> None:
+    """Write records to ``path``, one JSON object a line."""
+    with open(path, "w", encoding="utf-8") as stream:
+        for record in records:
+            stream.write(json.dumps(record) + "\n")
