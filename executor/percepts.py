@@ -108,14 +108,18 @@ def convert(
         vectors: Vector attributes to assemble from scalar channels.
 
     Returns:
-        A percept with the measured attributes (``shape`` as a label), the vector
-        attributes and ``position`` with its covariance.
+        A percept with the measured attributes (``shape`` as a label, ``yaw`` in
+        the believed frame), the vector attributes and ``position`` with its
+        covariance.
 
     Raises:
         ValueError: If a vector attribute's channels are partly missing.
     """
     attributes: dict[str, object] = dict(percept.attributes)
     attributes["shape"] = percept.shape
+    if "yaw" in attributes:
+        # an axis (mod 180°) measured in the robot frame, kept in the believed frame
+        attributes["yaw"] = (float(attributes["yaw"]) + math.degrees(pose.yaw)) % 180.0
     for vector in vectors:
         present = [c in percept.attributes for c in vector.channels]
         if not any(present):

@@ -170,18 +170,32 @@ def _position(call: SkillCall, symbol: str) -> np.ndarray:
     return anchor.position
 
 
+def standoff_pose(
+    robot: tuple[float, float], target: tuple[float, float], distance: float
+) -> worlds.Pose2D:
+    """Return the pose ``distance`` short of ``target`` on the line of sight, facing it.
+
+    >>> p = standoff_pose((0.0, 0.0), (3.0, 0.0), 1.0)
+    >>> round(p.x, 6), round(p.y, 6), round(p.yaw, 6)
+    (2.0, 0.0, 0.0)
+    """
+    dx, dy = target[0] - robot[0], target[1] - robot[1]
+    norm = math.hypot(dx, dy)
+    u = (dx / norm, dy / norm) if norm > 1e-9 else (1.0, 0.0)
+    # p = t - d û, heading û
+    return worlds.Pose2D(
+        target[0] - distance * u[0], target[1] - distance * u[1], math.atan2(u[1], u[0])
+    )
+
+
 def gonear(ctx: SkillContext, call: SkillCall) -> SkillResult:
-    """Drive to a stand-off pose in front of the object, facing it."""
+    """Drive to a stand-off pose in front of the object (line of sight), facing it."""
     (symbol,) = call.args
     target = _position(call, symbol)
     pose = ctx.world.pose_belief()
-    dx, dy = target[0] - pose.x, target[1] - pose.y
-    distance = math.hypot(dx, dy)
     standoff = ctx.skill_config.standoff_for(ctx.table.types[symbol])
-    yaw = math.atan2(dy, dx) if distance > 1e-9 else pose.yaw
-    # Stop on the line of sight, standoff short of the estimate: p = t - d u
-    goal = worlds.Pose2D(
-        target[0] - standoff * math.cos(yaw), target[1] - standoff * math.sin(yaw), yaw
+    goal = standoff_pose(
+        (pose.x, pose.y), (float(target[0]), float(target[1])), standoff
     )
     result = ctx.world.apply(worlds.MoveTo(goal))
     if not result.success:

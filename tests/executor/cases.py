@@ -1,0 +1,78 @@
+"""Tiny named cases shared by the executor tests: tables and scripted scenes."""
+
+from __future__ import annotations
+
+from executor.double import ScriptedObject, ScriptedWorld
+from executor.symbols import SymbolTable, symbol_table
+
+GROUNDING = {
+    "box": {
+        "small": {
+            "attribute": "size",
+            "membership": "trapezoid",
+            "params": (0, 0, 0.5, 0.7),
+        },
+        "large": {
+            "attribute": "size",
+            "membership": "trapezoid",
+            "params": (0.6, 0.8, 3, 3),
+        },
+        "red": {
+            "attribute": "hue",
+            "membership": "trapezoid",
+            "params": (-30, -10, 10, 30),
+            "period": 360.0,
+        },
+        "tagged": {"attribute": "label", "membership": "flag", "params": (0.5,)},
+        "sweet": {
+            "attribute": "odour",
+            "membership": "prototype",
+            "params": {
+                "prototype": (1.0, 0.0, 0.0, 0.0),
+                "sd": 0.2,
+                "channels": ("odour_0", "odour_1", "odour_2", "odour_3"),
+            },
+        },
+    }
+}
+
+DESCRIPTIONS = {
+    "big": {"type": "box", "predicates": frozenset({"large"})},
+    "p": {"type": "box", "predicates": frozenset({"small", "red"})},
+    "q": {"type": "box", "predicates": frozenset({"small", "red"})},
+    "the-sweet-box": {"type": "box", "predicates": frozenset({"small", "sweet"})},
+}
+
+
+def table() -> SymbolTable:
+    """Return the symbol table of the cases."""
+    return symbol_table(GROUNDING, DESCRIPTIONS)
+
+
+def boxes(tagged: str = "q", sweet: str = "p", **kwargs) -> ScriptedWorld:
+    """Return a scene: one large box, two small red ones (one tagged, one sweet)."""
+    small = {"size": 0.3, "hue": 5.0}
+    return ScriptedWorld(
+        [
+            ScriptedObject("big", "box", (3.0, 0.8, 0.3), {"size": 1.0, "hue": 120.0}),
+            ScriptedObject(
+                "p",
+                "box",
+                (3.0, 0.0, 0.8),
+                small,
+                label=tagged == "p",
+                odour=(1.0, 0.1, 0.0, 0.0) if sweet == "p" else (0.0, 1.0, 0.2, 0.0),
+                graspable=True,
+            ),
+            ScriptedObject(
+                "q",
+                "box",
+                (3.0, -0.8, 0.8),
+                small,
+                label=tagged == "q",
+                odour=(1.0, 0.1, 0.0, 0.0) if sweet == "q" else (0.0, 1.0, 0.2, 0.0),
+                graspable=True,
+            ),
+        ],
+        **kwargs,
+    )

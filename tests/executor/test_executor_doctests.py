@@ -1,0 +1,17 @@
+import doctest
+import importlib
+
+import pytest
+
+MODULES = [
+    "executor.context",
+    "executor.disambiguate",
+    "executor.percepts",
+    "executor.skills",
+]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_doctests(name) -> None:
+    result = doctest.testmod(importlib.import_module(name))
+    assert result.attempted > 0 and result.failed == 0
