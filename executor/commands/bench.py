@@ -12,6 +12,7 @@ TARGETS: dict[str, str] = {
     "planner": "executor.commands.bench_planner",
     "perception": "executor.commands.bench_perception",
     "anchoring": "executor.commands.bench_anchoring",
+    "executor": "executor.commands.bench_executor",
 }
 
 

@@ -1,0 +1,31 @@
+import json
+
+import pytest
+
+from executor.bench import chain_plan, run_bench
+from executor.cli import main
+from planner.plan import plan_stats
+
+
+def test_the_chain_plan_visits_every_box() -> None:
+    stats = plan_stats(chain_plan(4))
+    assert stats.sensing == 3 and stats.depth == 7
+
+
+def test_the_bench_runs_every_step_and_separates_world_time() -> None:
+    result = run_bench(boxes=3, runs=2)
+    assert result.steps == 2 * 5  # gonear+observe for b0, b1, then gonear b2
+    assert 0.0 <= result.world_s <= result.total_s
+
+
+def test_bench_executor_json(capsys) -> None:
+    assert main(["bench", "executor", "--json", "--runs", "1"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data) == {"overhead_ms_per_step"} and data["overhead_ms_per_step"] >= 0
+
+
+@pytest.mark.parametrize(("boxes", "runs"), [(1, 1), (3, 0)])
+def test_bad_bench_parameters_exit_2(boxes, runs, capsys) -> None:
+    argv = ["bench", "executor", "--boxes", str(boxes), "--runs", str(runs)]
+    assert main(argv) == 2
+    assert capsys.readouterr().err
