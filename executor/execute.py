@@ -18,6 +18,7 @@ import anchoring
 import planner
 from executor.context import MODES, Event, Occurrence, Verdict, decide
 from executor.disambiguate import identify_problem, witness
+from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
 from executor.port import WorldPort
 from executor.resolve import ResolutionError, Resolver
 from executor.skills import (
@@ -60,12 +61,14 @@ class Outcome:
         steps: Plan actions carried out (sub-plans included).
         reason: Why the run failed (empty on success).
         observations: Atom -> observed truth value.
+        replans: Plans made from the knowledge base after a failure.
     """
 
     status: Status
     steps: int
     reason: str = ""
     observations: Mapping[str, bool] = field(default_factory=dict)
+    replans: int = 0
 
     @property
     def success(self) -> bool:
@@ -95,7 +98,12 @@ class Executor:
         skill_config: Parameters of the default skills.
         trace: Where every step and operation is recorded.
         expected: Prior (x, y) of symbols, to look toward when not in view.
-        solver: Plans contingent sub-problems (ambiguity); None disables them.
+        solver: Plans contingent problems (the ambiguity sub-problems and the
+            replans); None disables both.
+        knowledge: The knowledge base of the plan's problem: preconditions are
+            monitored against it and replans are stated from it. None runs the
+            plan unmonitored.
+        max_replans: Replans allowed before the run gives up.
     """
 
     def __init__(
@@ -109,7 +117,11 @@ class Executor:
         trace: Trace | None = None,
         expected: Mapping[str, tuple[float, float]] | None = None,
         solver: Solver | None = None,
+        knowledge: KnowledgeBase | None = None,
+        max_replans: int = DEFAULT_MAX_REPLANS,
     ) -> None:
+        if max_replans < 0:
+            raise SetupError(f"max_replans must be >= 0, got {max_replans}")
         if mode not in MODES:
             raise SetupError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
         self.world = world
@@ -119,6 +131,9 @@ class Executor:
         self.skill_config = skill_config or SkillConfig()
         self.trace = trace or Trace()
         self.solver = solver
+        self.knowledge = knowledge
+        self.max_replans = max_replans
+        self.replans = 0
         self.resolver = Resolver(
             world, table, mode, self.trace, expected, on_moved=self._robot_moved
         )
@@ -154,29 +169,65 @@ class Executor:
                 raise SetupError(str(error)) from None
 
     def execute(self, plan: planner.Node | None) -> Outcome:
-        """Check ``plan``, then carry it out to the goal or to the first failure.
+        """Check ``plan``, then carry it out, replanning after failures.
+
+        A failed skill, an unmet precondition, an observation the plan has no
+        branch for or a lost anchor makes the executor state a new problem from
+        its knowledge base and plan again, up to ``max_replans`` times.
 
         Raises:
             SetupError: If the plan cannot be executed at all (see :meth:`check`).
         """
         self.check(plan)
         self._notify(Occurrence(Event.TASK_STARTED))
-        try:
-            self.walk(plan)
-        except (StepFailure, ResolutionError) as error:
-            self._notify(Occurrence(Event.TASK_ABORTED))
-            self.trace.emit(
-                "outcome", self.world.time, success=False, reason=str(error)
-            )
-            return Outcome(
-                Status.FAILED, self.steps, str(error), dict(self.observations)
-            )
+        while True:
+            try:
+                self.walk(plan, self.knowledge)
+                break
+            except (StepFailure, ResolutionError) as error:
+                replanned, plan, reason = self._replan(str(error))
+                if not replanned:
+                    return self._fail(reason)
         self._notify(Occurrence(Event.TASK_FINISHED))
         self.trace.emit("outcome", self.world.time, success=True)
-        return Outcome(Status.SUCCEEDED, self.steps, "", dict(self.observations))
+        return Outcome(
+            Status.SUCCEEDED, self.steps, "", dict(self.observations), self.replans
+        )
 
-    def walk(self, plan: planner.Node | None) -> None:
+    def _fail(self, reason: str) -> Outcome:
+        self._notify(Occurrence(Event.TASK_ABORTED))
+        self.trace.emit("outcome", self.world.time, success=False, reason=reason)
+        return Outcome(
+            Status.FAILED, self.steps, reason, dict(self.observations), self.replans
+        )
+
+    def _replan(self, reason: str) -> tuple[bool, planner.Node | None, str]:
+        """Return (True, new plan, reason) from the knowledge base, or (False, ...)."""
+        if self.knowledge is None or self.solver is None:
+            return False, None, reason
+        if self.replans >= self.max_replans:
+            self.trace.emit("replan", self.world.time, reason=reason, given_up=True)
+            return False, None, f"{reason} (gave up after {self.replans} replans)"
+        self.replans += 1
+        self.trace.emit("replan", self.world.time, reason=reason, number=self.replans)
+        try:
+            plan = self.solver(self.knowledge.domain, self.knowledge.problem_text())
+            self.check(plan)
+        except (SetupError, KnowledgeError) as error:
+            self.trace.emit("replan", self.world.time, reason=str(error), given_up=True)
+            return False, None, f"{reason}; replanning failed: {error}"
+        self.trace.emit("plan", self.world.time, purpose="replan", plan=_lisp(plan))
+        return True, plan, reason
+
+    def walk(
+        self, plan: planner.Node | None, knowledge: KnowledgeBase | None = None
+    ) -> None:
         """Carry out ``plan`` (already checked) until its goal leaf.
+
+        Args:
+            plan: The plan.
+            knowledge: Monitor preconditions against it and record effects and
+                observations in it (None for sub-plans outside the problem).
 
         Raises:
             StepFailure: If a skill fails or an observation has no branch.
@@ -185,6 +236,10 @@ class Executor:
         node = plan
         while node is not None:
             name, args = split_atom(node.action)
+            if knowledge is not None:
+                unmet = knowledge.check(node.action)
+                if unmet is not None:
+                    raise StepFailure(unmet)
             anchors = {symbol: self.anchor(symbol) for symbol in args}
             observes = node.observes if isinstance(node, planner.SenseNode) else ()
             call = SkillCall(name, args, anchors, observes)
@@ -219,6 +274,12 @@ class Executor:
                     raise StepFailure(f"{node.action} did not observe {missing}")
                 outcome = tuple(result.observations[a] for a in node.observes)
                 self.observations.update(result.observations)
+                if knowledge is not None:
+                    try:
+                        for atom, value in zip(node.observes, outcome, strict=True):
+                            knowledge.observe(atom, value)
+                    except KnowledgeError as error:
+                        raise StepFailure(f"{node.action}: {error}") from None
                 found, child = node.branch(outcome)
                 self.trace.emit(
                     "branch",
@@ -233,6 +294,8 @@ class Executor:
                     )
                 node = child
             else:
+                if knowledge is not None:
+                    knowledge.apply(node.action)
                 node = node.next
 
     def anchor(self, symbol: str) -> anchoring.Anchor:

@@ -10,6 +10,7 @@ from typing import Any
 import planner
 import worlds
 from executor.execute import Executor, SetupError
+from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.scenarios import SCENARIOS, ScenarioSpec
 from executor.skills import SkillConfig
 from executor.symbols import symbol_table
@@ -158,6 +159,10 @@ def run_in_world(
     table = symbol_table(
         world.grounding(), {**world.descriptions(), **spec.descriptions}
     )
+    try:
+        knowledge = KnowledgeBase(domain, problem)
+    except KnowledgeError as error:
+        raise SetupError(str(error)) from None
     executor = Executor(
         world,
         table,
@@ -166,6 +171,7 @@ def run_in_world(
         trace=trace,
         expected=world.expected_positions(),
         solver=plans,
+        knowledge=knowledge,
     )
     outcome = executor.execute(plan)
     return RunReport(
@@ -175,7 +181,7 @@ def run_in_world(
         success=outcome.success,
         steps=outcome.steps,
         mv_operations=world.counters.total_vision(),
-        replans=0,
+        replans=outcome.replans,
         anchoring=dict(executor.resolver.counts),
         reason=outcome.reason,
         plan=_lisp(plan),

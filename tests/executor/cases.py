@@ -76,3 +76,26 @@ def boxes(tagged: str = "q", sweet: str = "p", **kwargs) -> ScriptedWorld:
         ],
         **kwargs,
     )
+
+
+#: A suitcase-like domain over the boxes: go near, read the tag.
+DOMAIN = """(define (domain boxes)
+  (:requirements :strips :typing :conditional-effects :contingent)
+  (:types box)
+  (:predicates (small ?x - box) (red ?x - box) (tagged ?x - box) (near ?x - box))
+  (:action gonear
+    :parameters (?x - box)
+    :effect (and (near ?x)
+                 (forall (?y - box) (when (not (= ?y ?x)) (not (near ?y))))))
+  (:action observe
+    :parameters (?x - box)
+    :precondition (near ?x)
+    :observe (tagged ?x)))
+"""
+
+PROBLEM = """(define (problem boxes-1)
+  (:domain boxes)
+  (:objects p q - box)
+  (:init (small p) (red p) (small q) (red q) (oneof (tagged p) (tagged q)))
+  (:goal (exists (?x - box) (and (small ?x) (tagged ?x) (near ?x)))))
+"""

@@ -6,6 +6,7 @@ import pytest
 MODULES = [
     "executor.context",
     "executor.disambiguate",
+    "executor.knowledge",
     "executor.percepts",
     "executor.skills",
 ]
