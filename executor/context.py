@@ -72,9 +72,10 @@ def decide(
 ) -> tuple[Decision, ...]:
     """Return the decisions the context rules take on one event.
 
-    Rules: when the robot moves, absolute anchors (positions in the robot's frame
-    of reference, trusted only while it stands still) become obsolete, while in
-    ``relative`` mode they stay and are re-anchored through the relation net; a
+    Rules: when the robot moves, absolute anchors (trusted only while it stands
+    still: odometry drifts) become obsolete in every mode, and their relations are
+    kept (``relative`` mode re-anchors through them once a related object is seen
+    again); a
     manipulated object's anchor becomes obsolete and its relations are deleted
     (they no longer describe where it is); a failed acquisition makes that anchor
     obsolete; an aborted task makes every anchor obsolete. Finishing a task and
@@ -93,15 +94,15 @@ def decide(
 
     >>> [d.symbol for d in decide(Occurrence(Event.ROBOT_MOVED), "absolute", ["a"])]
     ['a']
-    >>> decide(Occurrence(Event.ROBOT_MOVED), "relative", ["a"])
-    ()
+    >>> decide(Occurrence(Event.ROBOT_MOVED), "relative", ["a"])[0].relations
+    False
     >>> decide(Occurrence(Event.OBJECT_MANIPULATED, "b"), "relative", ["a", "b"])[0].relations
     True
     """
     if mode not in MODES:
         raise ValueError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
     event, symbol = occurrence.event, occurrence.symbol
-    if event is Event.ROBOT_MOVED and mode != "relative":
+    if event is Event.ROBOT_MOVED:
         return tuple(
             Decision(s, Verdict.OBSOLETE, False, "the robot moved") for s in anchored
         )

@@ -374,6 +374,7 @@ class Executor:
         return self.resolver.bind(symbol, percept)
 
     def _robot_moved(self) -> None:
+        self.resolver.robot_moved()
         self._notify(Occurrence(Event.ROBOT_MOVED))
 
     def _notify(self, occurrence: Occurrence) -> None:
@@ -388,6 +389,8 @@ class Executor:
         )
         for decision in decisions:
             self.resolver.invalidate(decision.symbol, decision.reason)
+            if decision.relations:
+                self.resolver.manipulated(decision.symbol)
 
 
 def _lisp(plan: planner.Node | None) -> str:

@@ -18,6 +18,7 @@ import worlds
 from executor.context import MODES
 from executor.percepts import convert_all
 from executor.port import WorldPort
+from executor.relative import RelativeAnchors
 from executor.symbols import SymbolTable
 from executor.trace import Trace
 
@@ -85,12 +86,15 @@ class Resolver:
         )
         self._latest: dict[str, Acquisition] = {}
         self._last_track: float | None = None
+        self.relative = RelativeAnchors() if mode == "relative" else None
         self.manager.subscribe(self._on_event)
 
     def _on_event(self, event: anchoring.AnchorEvent) -> None:
         name = _COUNTED.get(event.kind)
         if name is not None:
             self.counts[name] += 1
+            if self.relative is not None and event.anchor is not None:
+                self.relative.grounded(event.anchor)
         position = None if event.anchor is None else event.anchor.position
         self.trace.emit(
             "anchoring",
@@ -157,18 +161,20 @@ class Resolver:
         )
         if current and self.mode != "none":
             return anchor
-        if self.mode == "none":
-            # No anchoring: every use is a new acquisition and a new Find,
-            # kept apart from the symbols already in use.
-            acquisition = self.acquire(category, fresh=True)
-            result = self.manager.find(
-                symbol, description, self._unclaimed(symbol, acquisition)
-            )
-            if isinstance(result, anchoring.NotFound):
-                raise ResolutionError(
-                    f"{symbol}: nothing in view matches {description}"
+        if self.relative is not None:
+            derived = self.relative.derived(anchor, self.world.time)
+            if derived is not None:
+                self.counts["relative"] += 1
+                self.trace.emit(
+                    "anchoring",
+                    self.world.time,
+                    operation="relative",
+                    symbol=symbol,
+                    position=derived.position,
                 )
-            return result
+                return derived
+        if self.mode == "none":
+            return self._detect_again(symbol, description, category, anchor)
         acquisition = self.acquire(category)
         anchor = self.manager[symbol]
         if anchor.status not in (
@@ -194,29 +200,37 @@ class Resolver:
             )
         return anchor
 
-    def _unclaimed(
-        self, symbol: str, acquisition: Acquisition
-    ) -> tuple[anchoring.Percept, ...]:
-        """Return the percepts not closest to another symbol's last position."""
-        others = [
-            a.position
-            for s, a in self.manager.anchors.items()
-            if s != symbol and a.position is not None
+    def _detect_again(
+        self,
+        symbol: str,
+        description: anchoring.SymbolicDescription,
+        category: str,
+        previous: anchoring.Anchor,
+    ) -> anchoring.Anchor:
+        """Detect ``symbol`` afresh (no anchoring): a new image and a new Find.
+
+        Nothing is tracked or predicted; of the percepts that match the
+        description, the one nearest where the symbol was last detected is taken
+        (look-alikes are told apart only by where they were).
+        """
+        acquisition = self.acquire(category, fresh=True)
+        matching = [
+            p
+            for p in acquisition.percepts
+            if anchoring.match(
+                description, p.attributes, self.table.grounding
+            ).possibility
+            >= self.manager.find_params.min_degree
         ]
-        if not others:
-            return acquisition.percepts
-        claimed = set()
-        for position in others:
-            best = min(
-                acquisition.percepts,
-                key=lambda p: float(
-                    ((p.position() - position)[:2] ** 2).sum()  # type: ignore[operator]
-                ),
-                default=None,
-            )
-            if best is not None:
-                claimed.add(best.id)
-        return tuple(p for p in acquisition.percepts if p.id not in claimed)
+        if not matching:
+            raise ResolutionError(f"{symbol}: nothing in view matches {description}")
+        last = previous.position
+        if last is not None:
+            matching.sort(key=lambda p: float(((p.position() - last)[:2] ** 2).sum()))
+        result = self.manager.find(symbol, description, matching[:1])
+        if not isinstance(result, anchoring.Anchor):
+            raise ResolutionError(f"{symbol}: the detection does not match")
+        return result
 
     def _find(
         self,
@@ -253,6 +267,16 @@ class Resolver:
         self.trace.emit("event", self.world.time, event="robot_turned", toward=(x, y))
         if self.on_moved is not None:
             self.on_moved()
+
+    def robot_moved(self) -> None:
+        """Start a new pose epoch of the relation net (relative mode)."""
+        if self.relative is not None:
+            self.relative.robot_moved()
+
+    def manipulated(self, symbol: str) -> None:
+        """Delete the relations of a manipulated object (relative mode)."""
+        if self.relative is not None:
+            self.relative.manipulated(symbol)
 
     def invalidate(self, symbol: str, reason: str) -> None:
         """Make the anchor of ``symbol`` obsolete (the context rules decided so)."""

@@ -8,7 +8,7 @@ from executor.context import Event, Occurrence, Verdict, decide
     [
         (Occurrence(Event.ROBOT_MOVED), "absolute", ["a", "b"], False),
         (Occurrence(Event.ROBOT_MOVED), "none", ["a", "b"], False),
-        (Occurrence(Event.ROBOT_MOVED), "relative", [], False),
+        (Occurrence(Event.ROBOT_MOVED), "relative", ["a", "b"], False),
         (Occurrence(Event.OBJECT_MANIPULATED, "b"), "relative", ["b"], True),
         (Occurrence(Event.OBJECT_MANIPULATED, "z"), "absolute", [], False),
         (Occurrence(Event.ACQUISITION_FAILED, "a"), "relative", ["a"], False),

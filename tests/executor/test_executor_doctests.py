@@ -8,6 +8,7 @@ MODULES = [
     "executor.disambiguate",
     "executor.knowledge",
     "executor.percepts",
+    "executor.relative",
     "executor.skills",
 ]
 

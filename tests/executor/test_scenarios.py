@@ -20,7 +20,7 @@ def near(world, name: str) -> float:
     return math.hypot(pose.x - x, pose.y - y)
 
 
-@pytest.mark.parametrize("mode", ["none", "absolute"])
+@pytest.mark.parametrize("mode", ["none", "absolute", "relative"])
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_suitcase_ends_before_the_labelled_suitcase(seed, mode, plans) -> None:
     with worlds.make_world("suitcase", seed=seed) as world:
