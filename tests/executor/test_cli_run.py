@@ -44,3 +44,19 @@ def test_run_prints_a_readable_account(capsys) -> None:
 def test_bad_input_exits_2(argv, message, capsys) -> None:
     assert main(argv) == 2
     assert message in capsys.readouterr().err
+
+
+def test_a_run_that_cannot_reach_its_goal_exits_1_with_the_reason(
+    monkeypatch, capsys
+) -> None:
+    from executor.scenarios import SCENARIOS, ScenarioSpec
+
+    # From 2.5 m no label can be read: observe fails, every replan fails again.
+    far = ScenarioSpec("suitcase", "labels out of reach", standoff={"suitcase": 2.5})
+    monkeypatch.setitem(SCENARIOS, "far-suitcase", far)
+    assert main(["run", "far-suitcase", "--json"]) == 1
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    assert data["success"] is False and data["replans"] == 3
+    assert "could not measure white-label" in data["reason"]
+    assert "gave up after 3 replans" in captured.err
