@@ -19,7 +19,7 @@ from executor.skills import SkillConfig
 from executor.symbols import symbol_table
 from planner import ActionNode, SenseNode
 
-_GROUNDING = {
+_GROUNDING: dict[str, dict[str, dict[str, object]]] = {
     "box": {
         "small": {
             "attribute": "size",

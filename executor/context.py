@@ -106,6 +106,8 @@ def decide(
         return tuple(
             Decision(s, Verdict.OBSOLETE, False, "the robot moved") for s in anchored
         )
+    if symbol is None:
+        return ()
     if event is Event.OBJECT_MANIPULATED and symbol in anchored:
         return (Decision(symbol, Verdict.OBSOLETE, True, "the object was moved"),)
     if event is Event.ACQUISITION_FAILED and symbol in anchored:

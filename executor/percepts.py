@@ -86,7 +86,9 @@ def to_world_frame(position: Sequence[float], pose: worlds.Pose2D) -> np.ndarray
     return pose.from_frame(np.array([position], dtype=float))[0]
 
 
-def to_robot_frame(point: Sequence[float], pose: worlds.Pose2D) -> np.ndarray:
+def to_robot_frame(
+    point: Sequence[float] | np.ndarray, pose: worlds.Pose2D
+) -> np.ndarray:
     """Return a believed-world-frame point in the robot frame (inverse of the above).
 
     >>> to_robot_frame((1.0, 3.0, 0.5), worlds.Pose2D(1.0, 2.0, math.pi / 2)).round(9)
@@ -115,7 +117,7 @@ def convert(
     Raises:
         ValueError: If a vector attribute's channels are partly missing.
     """
-    attributes: dict[str, object] = dict(percept.attributes)
+    attributes: dict[str, float | str | np.ndarray] = dict(percept.attributes)
     attributes["shape"] = percept.shape
     if "yaw" in attributes:
         # an axis (mod 180°) measured in the robot frame, kept in the believed frame

@@ -20,6 +20,7 @@ import numpy as np
 import anchoring
 import worlds
 from executor.percepts import convert, to_robot_frame
+from executor.port import WorldPort
 from executor.resolve import Resolver
 from executor.symbols import SymbolTable
 
@@ -104,7 +105,7 @@ class SkillResult:
 class SkillContext(Protocol):
     """What a skill may use: the world, the resolver, the symbols and its settings."""
 
-    world: worlds.World
+    world: WorldPort
     resolver: Resolver
     table: SymbolTable
     skill_config: SkillConfig
@@ -241,7 +242,9 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
     category = ctx.table.types[symbol]
     try:
         seen = ctx.world.sense(
-            worlds.HandCameraRequest(category, tuple(float(v) for v in estimate))
+            worlds.HandCameraRequest(
+                category, (float(estimate[0]), float(estimate[1]), float(estimate[2]))
+            )
         )
     except ValueError as error:
         return SkillResult(False, f"fine approach impossible: {error}")

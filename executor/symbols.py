@@ -149,7 +149,7 @@ def convert_grounding(
                     f"predicate {predicate!r} of {object_type!r}: {error}"
                 ) from None
             if kind == "prototype":
-                channels = tuple(params.get("channels", ()))  # type: ignore[union-attr]
+                channels = tuple(params.get("channels", ()))  # type: ignore[attr-defined]
                 vector = VectorAttribute(attribute, channels, normalise=True)
                 if vectors.setdefault(attribute, vector) != vector:
                     raise SymbolTableError(
@@ -188,7 +188,7 @@ def convert_descriptions(
         if isinstance(names, str):
             raise SymbolTableError(f"predicates of {symbol!r} must be a set of names")
         if names:
-            predicates[symbol] = frozenset(names)  # type: ignore[arg-type]
+            predicates[symbol] = frozenset(names)  # type: ignore[call-overload]
     shared = {
         s
         for s, p in predicates.items()
