@@ -106,15 +106,15 @@ def decide(
         return tuple(
             Decision(s, Verdict.OBSOLETE, False, "the robot moved") for s in anchored
         )
-    if symbol is None:
-        return ()
-    if event is Event.OBJECT_MANIPULATED and symbol in anchored:
-        return (Decision(symbol, Verdict.OBSOLETE, True, "the object was moved"),)
-    if event is Event.ACQUISITION_FAILED and symbol in anchored:
-        return (Decision(symbol, Verdict.OBSOLETE, False, "the object was not seen"),)
     if event is Event.TASK_ABORTED:
         return tuple(
             Decision(s, Verdict.OBSOLETE, True, "the task was aborted")
             for s in anchored
         )
+    if symbol is None or symbol not in anchored:
+        return ()
+    if event is Event.OBJECT_MANIPULATED:
+        return (Decision(symbol, Verdict.OBSOLETE, True, "the object was moved"),)
+    if event is Event.ACQUISITION_FAILED:
+        return (Decision(symbol, Verdict.OBSOLETE, False, "the object was not seen"),)
     return ()
