@@ -152,3 +152,26 @@ def test_the_trace_is_json_lines_of_known_kinds() -> None:
 def test_unknown_mode_is_a_setup_error() -> None:
     with pytest.raises(SetupError, match="unknown mode"):
         executor(cases.boxes(), mode="magic")
+
+
+def test_an_anchor_observed_while_standing_still_is_tracked() -> None:
+    import worlds
+    from executor.skills import Skill, SkillResult
+
+    def look(ctx, call):
+        seen = ctx.resolver.current_percept(call.args[0])
+        return SkillResult(seen is not None, "" if seen else "not in view")
+
+    def pause(ctx, call):
+        ctx.world.apply(worlds.Wait(0.5))
+        return SkillResult(True)
+
+    skills = {**SKILLS, "look": Skill(look), "pause": Skill(pause, arity=0)}
+    plan = ActionNode("look p", ActionNode("pause", ActionNode("look p", None)))
+    world = cases.boxes()
+    run = executor(world, skills=skills)
+    outcome = run.execute(plan)
+    assert outcome.success, outcome.reason
+    assert run.resolver.counts["find"] == 1
+    assert run.resolver.counts["track"] == 1
+    assert world.counters.camera["box"] == 2
