@@ -1,0 +1,33 @@
+import math
+
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+
+from executor.skills import SkillConfig, SkillResult, split_atom, standoff_pose
+
+coord = st.floats(-20, 20, allow_nan=False)
+
+
+@given(coord, coord, coord, coord, st.floats(0.1, 3.0))
+def test_the_standoff_pose_faces_the_target_at_the_distance(rx, ry, tx, ty, d) -> None:
+    assume(math.hypot(tx - rx, ty - ry) > 1e-3)
+    pose = standoff_pose((rx, ry), (tx, ty), d)
+    assert math.hypot(tx - pose.x, ty - pose.y) == pytest.approx(d, rel=1e-9)
+    bearing = math.atan2(ty - pose.y, tx - pose.x)
+    assert math.remainder(bearing - pose.yaw, math.tau) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_failed_skill_must_say_why() -> None:
+    with pytest.raises(ValueError, match="must say why"):
+        SkillResult(False)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.inf, math.nan])
+def test_standoff_must_be_positive(bad) -> None:
+    with pytest.raises(ValueError, match="stand-off"):
+        SkillConfig(standoff={"box": bad})
+
+
+def test_split_atom() -> None:
+    assert split_atom("near a b") == ("near", ("a", "b"))
