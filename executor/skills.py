@@ -27,6 +27,10 @@ from executor.symbols import SymbolTable
 #: Degree at or above which an observed fuzzy predicate counts as true.
 TRUTH_THRESHOLD = 0.5
 
+#: A stand-off pose this close to the robot's (m, rad) is already reached.
+ALREADY_THERE_M = 0.03
+ALREADY_THERE_RAD = math.radians(3.0)
+
 
 class SkillError(ValueError):
     """A skill called with arguments it cannot use (a setup error, not a failure)."""
@@ -198,6 +202,12 @@ def gonear(ctx: SkillContext, call: SkillCall) -> SkillResult:
     goal = standoff_pose(
         (pose.x, pose.y), (float(target[0]), float(target[1])), standoff
     )
+    if (
+        math.hypot(goal.x - pose.x, goal.y - pose.y) < ALREADY_THERE_M
+        and abs(math.remainder(goal.yaw - pose.yaw, math.tau)) < ALREADY_THERE_RAD
+    ):
+        # Not moving keeps the anchors current (no new image is needed).
+        return SkillResult(True, "already there")
     result = ctx.world.apply(worlds.MoveTo(goal))
     if not result.success:
         return SkillResult(False, result.message or "the base did not move")
