@@ -304,9 +304,14 @@ class Executor:
         Raises:
             ResolutionError: If the symbol cannot be anchored.
         """
-        result = self.resolver.resolve(symbol)
-        if isinstance(result, anchoring.Ambiguous):
-            return self._disambiguate(symbol, result)
+        try:
+            result = self.resolver.resolve(symbol)
+            if isinstance(result, anchoring.Ambiguous):
+                result = self._disambiguate(symbol, result)
+        except ResolutionError:
+            self._notify(Occurrence(Event.ACQUISITION_FAILED, symbol))
+            raise
+        self._notify(Occurrence(Event.ACQUISITION_SUCCEEDED, symbol))
         return result
 
     def _disambiguate(

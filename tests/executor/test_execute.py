@@ -175,3 +175,13 @@ def test_an_anchor_observed_while_standing_still_is_tracked() -> None:
     assert run.resolver.counts["find"] == 1
     assert run.resolver.counts["track"] == 1
     assert world.counters.camera["box"] == 2
+
+
+def test_acquisition_events_reach_the_context_module() -> None:
+    run = executor(cases.boxes(tagged="p"))
+    assert run.execute(TAGGED).success
+    events = [r["event"] for r in run.trace.of_kind("event")]
+    assert events[0] == "task_started" and events[-1] == "task_finished"
+    assert events.count("acquisition_succeeded") == 2  # gonear p, observe p
+    failed = executor(cases.boxes(hidden={"p", "q"})).execute(TAGGED)
+    assert not failed.success
