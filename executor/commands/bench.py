@@ -13,6 +13,7 @@ TARGETS: dict[str, str] = {
     "perception": "executor.commands.bench_perception",
     "relations": "anchoring.relations_bench",
     "anchoring": "executor.commands.bench_anchoring",
+    "executor": "executor.commands.bench_executor",
 }
 
 
