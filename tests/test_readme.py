@@ -19,7 +19,7 @@ def commands(title: str) -> list[str]:
 
 def test_exactly_one_install_run_and_test_command():
     assert len(commands("Install")) == 1
-    assert commands("Run the main job") == ["anchorplan plan"]
+    assert commands("Run the main job") == ["anchorplan run suitcase"]
     assert len(commands("Run the tests")) == 1
 
 
