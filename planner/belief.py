@@ -82,7 +82,12 @@ def _solve_group(
     hits = [0] * len(cons)
     masks: list[int] = []
 
+    budget = [4 * limit]  # partial assignments tried: bounds the time as well as the count
+
     def rec(i: int, mask: int) -> None:
+        budget[0] -= 1
+        if budget[0] < 0:
+            raise TooManyWorlds(limit)
         if i == len(atoms):
             masks.append(mask)
             if len(masks) > limit:
