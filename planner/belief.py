@@ -60,7 +60,8 @@ def world_components(task: GroundTask, limit: int = GROUP_LIMIT) -> list[list[in
     for kind, lits in constraints:
         by_group.setdefault(find(lits[0][0]), []).append((kind, lits))
     return [
-        _solve_group(atoms, by_group.get(root, []), limit) for root, atoms in groups.items()
+        _solve_group(atoms, by_group.get(root, []), limit)
+        for root, atoms in groups.items()
     ]
 
 
@@ -82,7 +83,9 @@ def _solve_group(
     hits = [0] * len(cons)
     masks: list[int] = []
 
-    budget = [4 * limit]  # partial assignments tried: bounds the time as well as the count
+    budget = [
+        4 * limit
+    ]  # partial assignments tried: bounds the time as well as the count
 
     def rec(i: int, mask: int) -> None:
         budget[0] -= 1
@@ -112,13 +115,6 @@ def _solve_group(
 
     rec(0, 0)
     return masks
-
-
-def _holds(
-    kind: str, lits: tuple[tuple[int, bool], ...], value: dict[int, bool]
-) -> bool:
-    count = sum(1 for a, positive in lits if value[a] == positive)
-    return count == 1 if kind == "oneof" else count >= 1
 
 
 def count_worlds(task: GroundTask, limit: int = GROUP_LIMIT) -> int:

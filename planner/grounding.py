@@ -235,13 +235,10 @@ class _Grounder:
         for c in conjuncts:
             name = c.fluent().name if c.is_fluent_exp() else None
             if name in self.static_names and name not in self.hidden_names:
-                if not any(self.key_of_partial(c)):
+                if not any(a.is_parameter_exp() for a in c.args):
                     continue
                 joins.append(c)
         yield from self._join(joins, {}, params, types)
-
-    def key_of_partial(self, node: FNode) -> list[bool]:
-        return [a.is_parameter_exp() for a in node.args]
 
     def _join(self, joins, binding, params, types):  # type: ignore[no-untyped-def]
         if not joins:

@@ -265,17 +265,15 @@ def read_problem_text(
             if domain_changed or problem_changed
             else ""
         )
-        where = _blame(error, domain_name, problem_name, domain, problem)
+        where = _blame(error, domain_name, problem_name)
         message = str(error).strip().splitlines()[0] if str(error).strip() else ""
         message = message or type(error).__name__
         raise PddlError(where, f"{message}{note}") from None
 
 
-def _blame(error: Exception, domain_name: str, problem_name: str, *_: str) -> str:
-    text = str(error).lower()
-    if "problem" in text and "domain" not in text:
-        return problem_name
-    return domain_name if "problem" not in text else problem_name
+def _blame(error: Exception, domain_name: str, problem_name: str) -> str:
+    """Name the problem file when the reader's message speaks of the problem, else the domain."""
+    return problem_name if "problem" in str(error).lower() else domain_name
 
 
 def _read(path: str | Path) -> str:

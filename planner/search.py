@@ -175,7 +175,8 @@ class ConditionalSearch:
                 break
             unknown = uncertain_mask(b)
             needed = (suffix[i] | self.goal_mask) & unknown
-            blocking = acts[guide[i]].pre if i < len(guide) else self.task.goal
+            # The condition holding the plan up, as a compiled test (no compiling per step).
+            blocking = acts[guide[i]].test if i < len(guide) else self.task.goal_test
             sensing = (
                 self._pick_sensing(b, world, needed, blocking) if unknown else None
             )
@@ -225,7 +226,7 @@ class ConditionalSearch:
         return node
 
     def _informing_step(
-        self, b: Belief, world: int, needed: int, blocking: fm.Formula
+        self, b: Belief, world: int, needed: int, blocking: fm.Test
     ) -> GroundAction | None:
         """Return a known-applicable action after which some sensing action is informative.
 
@@ -281,7 +282,7 @@ class ConditionalSearch:
         return node
 
     def _pick_sensing(
-        self, b: Belief, world: int, needed: int, blocking: fm.Formula
+        self, b: Belief, world: int, needed: int, blocking: fm.Test
     ) -> GroundAction | None:
         """Choose an applicable, informative sensing action (directly relevant ones first)."""
         direct = [s for s in self.sensing if self.observe_mask[s.index] & needed]
@@ -290,7 +291,7 @@ class ConditionalSearch:
                 return s
         if not needed:
             return None
-        test = fm.compile_test(blocking)
+        test = blocking  # the blocking condition, compiled once by the caller
         bad = sum(1 for s in b if not test(s))
         if bad == 0:
             return None
