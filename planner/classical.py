@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import resource
+import shutil
 import signal
 import tempfile
 import time
@@ -184,19 +185,21 @@ class ClassicalPlanner:
             while pending and len(running) < jobs:
                 i, query = pending.pop(0)
                 parent, child = ctx.Pipe(duplex=False)
+                # The parent owns the work directory: a killed child cannot clean up.
+                workdir = tempfile.mkdtemp(prefix="anchorplan-")
                 proc = ctx.Process(
-                    target=self._child, args=(child, query), daemon=False
+                    target=self._child, args=(child, query, workdir), daemon=False
                 )
                 proc.start()
                 self.last_pids.append(proc.pid)
                 child.close()
-                running[parent] = (i, proc, time.monotonic() + timeout)
+                running[parent] = (i, proc, time.monotonic() + timeout, workdir)
             now = time.monotonic()
-            next_deadline = min(d for _, _, d in running.values())
+            next_deadline = min(entry[2] for entry in running.values())
             ready = wait(list(running), timeout=max(0.0, next_deadline - now))
             now = time.monotonic()
             for conn in list(running):
-                i, proc, deadline = running[conn]
+                i, proc, deadline, workdir = running[conn]
                 if conn in ready:
                     try:
                         results[i] = conn.recv()
@@ -212,10 +215,11 @@ class ClassicalPlanner:
                     continue
                 _kill_tree(proc.pid)  # type: ignore[attr-defined]
                 proc.join()  # type: ignore[attr-defined]
+                shutil.rmtree(workdir, ignore_errors=True)
                 conn.close()
                 del running[conn]
 
-    def _child(self, conn: Connection, query: Query) -> None:
+    def _child(self, conn: Connection, query: Query, workdir: str) -> None:
         os.setsid()
         _become_subreaper()  # orphaned engine processes stay below us, where we find them
         warnings.simplefilter("ignore")  # "cannot establish whether ... can solve"
@@ -223,16 +227,12 @@ class ClassicalPlanner:
             resource.setrlimit(
                 resource.RLIMIT_AS, (self.memory_limit, self.memory_limit)
             )
-            with tempfile.TemporaryDirectory(prefix="anchorplan-") as tmp:
-                os.chdir(tmp)
-                start = time.perf_counter()
-                result = self._run(query)
-                result = CallResult(
-                    result.status,
-                    result.plan,
-                    result.message,
-                    time.perf_counter() - start,
-                )
+            os.chdir(workdir)  # engines write their files here
+            start = time.perf_counter()
+            result = self._run(query)
+            result = CallResult(
+                result.status, result.plan, result.message, time.perf_counter() - start
+            )
             conn.send(result)
         except MemoryError:
             conn.send(CallResult(CallStatus.ERROR, message="memory limit reached"))

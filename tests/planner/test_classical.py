@@ -1,4 +1,6 @@
+import glob
 import os
+import tempfile
 import time
 
 import pytest
@@ -72,6 +74,7 @@ def test_timed_out_call_leaves_no_process_behind():
     )
     world = initial_worlds(task)[0]
     before = engine_processes()
+    workdirs = set(glob.glob(os.path.join(tempfile.gettempdir(), "anchorplan-*")))
     started = time.monotonic()
     [result] = planner.solve([Query(world)], timeout=4)
     assert result.status is CallStatus.TIMEOUT
@@ -80,6 +83,10 @@ def test_timed_out_call_leaves_no_process_behind():
     time.sleep(0.2)
     assert not _alive(pid) and children_of(pid) == []
     assert engine_processes() <= before
+    # The killed child could not remove its work directory; the parent did.
+    assert (
+        set(glob.glob(os.path.join(tempfile.gettempdir(), "anchorplan-*"))) <= workdirs
+    )
 
 
 def test_memory_limit_is_enforced_and_reported():
