@@ -30,6 +30,7 @@ from unified_planning.shortcuts import And, Compiler, FluentExp, Not, OneshotPla
 
 from planner.formula import Formula
 from planner.grounding import GroundTask
+from planner.product import ProductError, WorldProduct, world_of
 
 #: CLI engine name -> unified-planning engine name (the one table of engine names).
 ENGINES: dict[str, str] = {
@@ -51,6 +52,10 @@ _MEMORY_MARKERS = (
     "Memory limit",
 )
 DEFAULT_ENGINE = "fast-downward"
+#: Default number of worlds planned in one call (:mod:`planner.product`).
+DEFAULT_PRODUCT = 32
+#: Products stay under this many ground atoms (worlds times atoms per world).
+PRODUCT_ATOMS = 4000
 #: Default address-space limit of one classical call (bytes), children included.
 DEFAULT_MEMORY_LIMIT = 4 * 1024**3
 
@@ -125,6 +130,8 @@ class ClassicalPlanner:
         task: its grounding (atoms and action labels).
         engine: a key of :data:`ENGINES`.
         memory_limit: address-space limit per call in bytes.
+        product: at most this many queries share one engine call, as the worlds of a
+            product problem (:mod:`planner.product`); 1 turns products off.
     """
 
     def __init__(
@@ -133,7 +140,10 @@ class ClassicalPlanner:
         task: GroundTask,
         engine: str = DEFAULT_ENGINE,
         memory_limit: int = DEFAULT_MEMORY_LIMIT,
+        product: int = DEFAULT_PRODUCT,
     ) -> None:
+        if product < 1:
+            raise ValueError(f"product size must be >= 1, got {product}")
         self.engine = engine
         self.up_engine = check_engine(engine)
         self.task = task
@@ -143,10 +153,16 @@ class ClassicalPlanner:
         self._object = {o.name: o for o in self.base.all_objects}
         self.compilations = _needed_compilations(self.base, self.up_engine)
         self.goal_compilations: tuple[CompilationKind, ...] | None = None
+        # Products only where the product stays small for the engine's translator.
+        size = len(task.atoms) + len(task.static_true)
+        self.product = max(1, min(product, PRODUCT_ATOMS // max(1, size)))
+        self._product: WorldProduct | None = None
+        self._product_compilations: dict[bool, tuple[CompilationKind, ...]] = {}
         _prepare_plan_reader()
         self.calls = 0
         self.call_time = 0.0
         self.last_pids: list[int] = []
+        self.last_workdirs: list[str] = []
 
     def solve(self, queries: Sequence[Query], timeout: float) -> list[CallResult]:
         """Solve ``queries`` side by side (one child each, at most ``os.cpu_count()`` at once).
@@ -164,20 +180,58 @@ class ClassicalPlanner:
                 self.goal_compilations = _needed_compilations(
                     self.to_problem(custom), self.up_engine
                 )
-        jobs = max(1, min(len(queries), os.cpu_count() or 1))
-        results: list[CallResult | None] = [None] * len(queries)
-        pending = list(enumerate(queries))
-        running: dict[Connection, tuple[int, object, float]] = {}
+        groups = self._groups(len(queries))
+        if len(groups) < len(queries):
+            self._prepare_product(queries)
+            if self.product == 1:  # the product cannot be built for this problem
+                groups = [[i] for i in range(len(queries))]
+        jobs = max(1, min(len(groups), os.cpu_count() or 1))
+        grouped: list[list[CallResult] | None] = [None] * len(groups)
+        pending = [(k, [queries[i] for i in group]) for k, group in enumerate(groups)]
+        running: dict[Connection, tuple[int, object, float, str]] = {}
         self.last_pids = []
+        self.last_workdirs: list[str] = []
         try:
-            self._run_all(pending, running, results, jobs, timeout)
+            self._run_all(pending, running, grouped, jobs, timeout)
         finally:  # interrupted (Ctrl-C, SIGTERM): leave no engine running
-            for _, proc, _ in running.values():
+            for _, proc, _, _ in running.values():
                 _kill_tree(proc.pid)  # type: ignore[attr-defined]
-        self.calls += len(queries)
-        out = [r for r in results if r is not None]
+        self.calls += len(groups)
+        out: list[CallResult] = [CallResult(CallStatus.ERROR)] * len(queries)
+        for group, results in zip(groups, grouped, strict=True):
+            if results is None or len(results) != len(group):  # the whole call failed
+                failed = results[0] if results else CallResult(CallStatus.ERROR)
+                results = [failed] * len(group)
+            for i, result in zip(group, results, strict=True):
+                out[i] = result
         self.call_time += sum(r.time_s for r in out)
         return out
+
+    def _groups(self, n: int) -> list[list[int]]:
+        """Split query indices into calls: one per core, each at most ``product`` worlds."""
+        if self.product == 1 or n <= 1:
+            return [[i] for i in range(n)]
+        count = max(min(os.cpu_count() or 1, n), -(-n // self.product))
+        return [list(range(i, n, count)) for i in range(count)]
+
+    def _prepare_product(self, queries: Sequence[Query]) -> None:
+        """Build the product domain and its compilations once, before forking."""
+        if self._product is None:
+            try:
+                self._product = WorldProduct(self.base)
+            except ProductError:
+                self.product = 1
+                return
+        plain = Query(queries[0].state)
+        samples = {False: [plain, plain]}
+        custom = next((q for q in queries if q.goal is not None), None)
+        if custom is not None:  # a disjunctive goal may need more compilations
+            samples[True] = [plain, custom]
+        for key, sample in samples.items():
+            if key not in self._product_compilations:
+                self._product_compilations[key] = _needed_compilations(
+                    self._product_problem(sample), self.up_engine
+                )
 
     def _run_all(self, pending, running, results, jobs, timeout) -> None:  # type: ignore[no-untyped-def]
         ctx = get_context("fork")
@@ -192,6 +246,7 @@ class ClassicalPlanner:
                 )
                 proc.start()
                 self.last_pids.append(proc.pid)
+                self.last_workdirs.append(workdir)
                 child.close()
                 running[parent] = (i, proc, time.monotonic() + timeout, workdir)
             now = time.monotonic()
@@ -204,13 +259,15 @@ class ClassicalPlanner:
                     try:
                         results[i] = conn.recv()
                     except EOFError:
-                        results[i] = CallResult(
-                            CallStatus.ERROR, message="engine process died"
-                        )
+                        results[i] = [
+                            CallResult(CallStatus.ERROR, message="engine process died")
+                        ]
                 elif now >= deadline:
-                    results[i] = CallResult(
-                        CallStatus.TIMEOUT, message="classical call timed out"
-                    )
+                    results[i] = [
+                        CallResult(
+                            CallStatus.TIMEOUT, message="classical call timed out"
+                        )
+                    ]
                 else:
                     continue
                 _kill_tree(proc.pid)  # type: ignore[attr-defined]
@@ -219,7 +276,7 @@ class ClassicalPlanner:
                 conn.close()
                 del running[conn]
 
-    def _child(self, conn: Connection, query: Query, workdir: str) -> None:
+    def _child(self, conn: Connection, group: list[Query], workdir: str) -> None:
         os.setsid()
         _become_subreaper()  # orphaned engine processes stay below us, where we find them
         warnings.simplefilter("ignore")  # "cannot establish whether ... can solve"
@@ -228,20 +285,69 @@ class ClassicalPlanner:
                 resource.RLIMIT_AS, (self.memory_limit, self.memory_limit)
             )
             os.chdir(workdir)  # engines write their files here
-            start = time.perf_counter()
-            result = self._run(query)
-            result = CallResult(
-                result.status, result.plan, result.message, time.perf_counter() - start
-            )
-            conn.send(result)
+            conn.send(self._run_group(group))
         except MemoryError:
-            conn.send(CallResult(CallStatus.ERROR, message="memory limit reached"))
+            conn.send([CallResult(CallStatus.ERROR, message="memory limit reached")])
         except BaseException as error:  # report, never hang the parent
             last = traceback.format_exception_only(type(error), error)[-1].strip()
-            conn.send(CallResult(CallStatus.ERROR, message=last))
+            conn.send([CallResult(CallStatus.ERROR, message=last)])
         finally:
             conn.close()
             os._exit(0)
+
+    def _run_group(self, group: list[Query]) -> list[CallResult]:
+        """Solve ``group`` in this process: as one product, halved while that fails."""
+        start = time.perf_counter()
+        if len(group) == 1:
+            results = [self._run(group[0])]
+        else:
+            results = self._run_product(group)
+            if results is None:  # some world failed: find it by halving
+                half = len(group) // 2
+                return self._run_group(group[:half]) + self._run_group(group[half:])
+        spent = (time.perf_counter() - start) / len(results)
+        return [CallResult(r.status, r.plan, r.message, spent) for r in results]
+
+    def _product_problem(self, group: list[Query]) -> Problem:
+        assert self._product is not None
+        task = self.task
+        return self._product.problem(
+            f"{self.base.name}-x{len(group)}",
+            [[*task.static_true, *task.state_atoms(q.state)] for q in group],
+            [task.goal if q.goal is None else q.goal for q in group],
+            task.atoms,
+            _ClosedWorldProblem,
+        )
+
+    def _run_product(self, group: list[Query]) -> list[CallResult] | None:
+        """Plan every query of ``group`` in one call; None if the product is not solved."""
+        problem = self._product_problem(group)
+        custom = any(q.goal is not None for q in group)
+        result, maps = self._solve_up(problem, self._product_compilations[custom])
+        if result.status not in _SOLVED:
+            if result.status == PlanGenerationResultStatus.TIMEOUT:
+                return [CallResult(CallStatus.TIMEOUT)] * len(group)
+            return None
+        plans: list[list[int]] = [[] for _ in group]
+        for instance in _mapped_back(result.plan.actions, maps):
+            world, args = world_of(
+                [p.object().name for p in instance.actual_parameters]
+            )
+            label = " ".join((instance.action.name.lower(), *args))
+            plans[world].append(self.task.by_label[label])
+        return [CallResult(CallStatus.SOLVED, tuple(plan)) for plan in plans]
+
+    def _solve_up(self, problem: Problem, kinds):  # type: ignore[no-untyped-def]
+        """Compile ``problem`` by ``kinds`` and solve it; return the result and map-backs."""
+        maps = []
+        for kind in kinds:
+            with Compiler(problem_kind=problem.kind, compilation_kind=kind) as compiler:
+                compiled = compiler.compile(problem, kind)
+            problem = compiled.problem
+            maps.append(compiled.map_back_action_instance)
+        with OneshotPlanner(name=self.up_engine) as planner:
+            planner.skip_checks = True  # checked once, on the base problem
+            return planner.solve(problem), maps
 
     def to_problem(self, query: Query) -> Problem:
         """Build the unified-planning classical problem of ``query``."""
@@ -256,36 +362,17 @@ class ClassicalPlanner:
         return problem
 
     def _run(self, query: Query) -> CallResult:
-        problem = self.to_problem(query)
-        maps = []
         kinds = (
             self.compilations if query.goal is None else self.goal_compilations or ()
         )
-        for kind in kinds:
-            with Compiler(problem_kind=problem.kind, compilation_kind=kind) as compiler:
-                compiled = compiler.compile(problem, kind)
-            problem = compiled.problem
-            maps.append(compiled.map_back_action_instance)
-        with OneshotPlanner(name=self.up_engine) as planner:
-            planner.skip_checks = True  # checked once, on the base problem
-            result = planner.solve(problem)
+        result, maps = self._solve_up(self.to_problem(query), kinds)
         status = result.status
         log = " ".join(str(m.message) for m in result.log_messages or [])
         if any(marker in log for marker in _MEMORY_MARKERS):
             return CallResult(CallStatus.ERROR, message="memory limit reached")
-        if status in (
-            PlanGenerationResultStatus.SOLVED_SATISFICING,
-            PlanGenerationResultStatus.SOLVED_OPTIMALLY,
-        ):
+        if status in _SOLVED:
             indices = []
-            for step in result.plan.actions:
-                instance = step
-                for back in reversed(maps):
-                    instance = back(instance)
-                    if instance is None:
-                        break  # an auxiliary action of a compilation
-                if instance is None:
-                    continue
+            for instance in _mapped_back(result.plan.actions, maps):
                 label = " ".join(
                     (
                         instance.action.name.lower(),
@@ -339,6 +426,24 @@ class _ClosedWorldProblem(Problem):
     def initial_values(self):  # type: ignore[no-untyped-def,override]
         """Return the explicit initial values (all true atoms; the rest default to false)."""
         return self.explicit_initial_values
+
+
+_SOLVED = (
+    PlanGenerationResultStatus.SOLVED_SATISFICING,
+    PlanGenerationResultStatus.SOLVED_OPTIMALLY,
+)
+
+
+def _mapped_back(steps, maps):  # type: ignore[no-untyped-def]
+    """Yield the base action instances of compiled plan ``steps`` (auxiliary ones dropped)."""
+    for step in steps:
+        instance = step
+        for back in reversed(maps):
+            instance = back(instance)
+            if instance is None:
+                break  # an auxiliary action of a compilation
+        if instance is not None:
+            yield instance
 
 
 def _copy_base(base: Problem) -> Problem:

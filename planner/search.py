@@ -18,7 +18,9 @@ Plans stay compact: a belief met before gets the node built for it, and a node b
 belief with the same known non-hidden atoms is reused when simulating it on the new belief
 succeeds (knowledge about facts the rest of the plan never uses does not fork the plan). Classical
 plans are cached and a cached plan (or any suffix) that reaches the goal from a world's state is
-used instead of a new call; calls for two worlds of a belief run side by side.
+used instead of a new call. Calls are batched level by level (the open outcomes of a walk, then
+those of their traced walks) into product problems that plan many worlds per engine call
+(:mod:`planner.product`).
 """
 
 from __future__ import annotations
@@ -45,7 +47,21 @@ _GOAL = object()  # memo marker for "the goal holds here" (plan node None)
 
 
 class SearchFailed(Exception):
-    """No plan was found for some belief (the search is incomplete: not a proof)."""
+    """No plan was found for some belief (the search is incomplete: not a proof).
+
+    Args:
+        message: why.
+        loop: whether the failure depends on the current path (a loop, or the depth bound),
+            so the same belief reached by another path may still succeed.
+    """
+
+    def __init__(self, message: str, *, loop: bool = False) -> None:
+        super().__init__(message)
+        self.loop = loop
+
+
+class SearchExhausted(SearchFailed):
+    """Too many walks failed (``SearchLimits.max_failures``): the search gives up as a whole."""
 
 
 class Unsolvable(Exception):
@@ -65,6 +81,9 @@ class SearchLimits:
     max_depth: int = 2000
     world_tries: int = 3
     reuse_candidates: int = 6
+    lookahead: int = 8
+    frontier: int = 256
+    max_failures: int = 100
 
 
 class ConditionalSearch:
@@ -83,6 +102,8 @@ class ConditionalSearch:
         self.classical = classical
         self.limits = limits
         self.memo: dict[Belief, object] = {}
+        self.failed: dict[Belief, SearchFailed] = {}
+        self.failures = 0
         self.by_key: dict[tuple[int, int], list[object]] = {}
         self.in_progress: set[Belief] = set()
         self.initial: frozenset[int] = frozenset()
@@ -132,21 +153,35 @@ class ConditionalSearch:
         if found:
             return node
         if belief in self.in_progress:
-            raise SearchFailed("the plan would loop")
+            raise SearchFailed("the plan would loop", loop=True)
+        failed = self.failed.get(belief)
+        if failed is not None:  # tried before from elsewhere in the tree: fail fast
+            raise failed
         self.in_progress.add(belief)
         try:
             last: SearchFailed | None = None
+            on_path = False
             for world, guide in self._guides(belief):
                 try:
                     node = self._walk(belief, world, guide, depth)
+                except SearchExhausted:
+                    raise
                 except SearchFailed as failure:
                     last = failure
+                    on_path = on_path or failure.loop
+                    self.failures += 1
+                    if self.failures > self.limits.max_failures:
+                        raise SearchExhausted(
+                            f"{self.failures} sample-world plans failed; last: {failure}"
+                        ) from None
                     continue
                 self._remember(belief, node)
                 return node
-            raise last or SearchFailed(
-                "no classical plan leads anywhere from this belief"
-            )
+            message = str(last or "no classical plan leads anywhere from this belief")
+            if on_path:  # the failure depends on the path here, not on the belief alone
+                raise SearchFailed(message, loop=True)
+            self.failed[belief] = SearchFailed(message)
+            raise self.failed[belief]
         finally:
             self.in_progress.discard(belief)
 
@@ -154,6 +189,45 @@ class ConditionalSearch:
         self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
     ) -> Node | None:
         """Follow ``guide`` (a plan for ``world``) in ``belief``; see the module docstring."""
+        steps, end = self._trace(belief, world, guide, depth)
+        if end[0] == "stuck":
+            _, b, world, wanted = end
+            tail = self._to_sensing_position(b, world, wanted, depth + len(steps))
+        else:
+            tail = end[1]
+        # The other outcomes are solved after the walk, so that one batch of classical
+        # calls plans for all of them, and for what their own walks will need.
+        self._prefetch([p for _, _, o, _ in steps if o for p in o.values()])
+        # Built from the end, each node remembered before the other outcomes of the steps
+        # above it are solved, so those can share it.
+        node: Node | None = None if tail is _GOAL else tail  # type: ignore[assignment]
+        for k in range(len(steps) - 1, -1, -1):
+            b_k, action, others, mine = steps[k]
+            if others is None:
+                node = ActionNode(action.label, node)
+            else:
+                branches = {
+                    key: self.solve(part, depth + k + 1) for key, part in others.items()
+                }
+                branches[mine] = node
+                node = SenseNode(
+                    action.label,
+                    tuple(self.task.atom_label(a) for a in action.observes),
+                    tuple(sorted(branches.items(), reverse=True)),
+                )
+            self._remember(b_k, node)
+        return node
+
+    def _trace(
+        self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
+    ) -> tuple[list, tuple]:
+        """Walk ``guide`` in ``belief``, leaving the other outcomes of sensing unsolved.
+
+        Returns:
+            The steps ``(belief, action, other outcomes or None, own outcome)`` and how the
+            walk ended: ``("node", tail)`` (the goal, or a node built before) or
+            ``("stuck", belief, world, wanted atoms)`` where sensing must be reached first.
+        """
         acts = self.task.actions
         steps: list[
             tuple[Belief, GroundAction, dict | None, tuple[bool, ...] | None]
@@ -162,17 +236,15 @@ class ConditionalSearch:
         for i in range(len(guide) - 1, -1, -1):
             suffix[i] = suffix[i + 1] | self.pre_mask[guide[i]]
         i = 0
-        tail: object = _GOAL
         b = belief
         while True:
             self._check(depth + len(steps))
             if b is not belief:
                 found, node = self._lookup(b)
                 if found:
-                    tail = node
-                    break
+                    return steps, ("node", _GOAL if node is None else node)
             if self._goal_known(b):
-                break
+                return steps, ("node", _GOAL)
             unknown = uncertain_mask(b)
             needed = (suffix[i] | self.goal_mask) & unknown
             # The condition holding the plan up, as a compiled test (no compiling per step).
@@ -183,13 +255,8 @@ class ConditionalSearch:
             if sensing is not None:
                 parts = split(sensing, b)
                 mine = _outcome(sensing, world)
-                branches: dict = {}
-                others = [part for key, part in parts.items() if key != mine]
-                self._prefetch(others)
-                for key, part in parts.items():
-                    if key != mine:
-                        branches[key] = self.solve(part, depth + len(steps) + 1)
-                steps.append((b, sensing, branches, mine))
+                others = {key: part for key, part in parts.items() if key != mine}
+                steps.append((b, sensing, others, mine))
                 b = parts[mine]
                 continue
             if i < len(guide) and known_applicable(acts[guide[i]], b):
@@ -207,23 +274,7 @@ class ConditionalSearch:
                 b = progress(informing, b)
                 world = informing.apply(world)
                 continue
-            tail = self._to_sensing_position(
-                b, world, needed | unknown, depth + len(steps)
-            )
-            break
-        node: Node | None = None if tail is _GOAL else tail  # type: ignore[assignment]
-        for b_k, action, branches, mine in reversed(steps):
-            if branches is None:
-                node = ActionNode(action.label, node)
-            else:
-                all_branches = {**branches, mine: node}
-                node = SenseNode(
-                    action.label,
-                    tuple(self.task.atom_label(a) for a in action.observes),
-                    tuple(sorted(all_branches.items(), reverse=True)),
-                )
-            self._remember(b_k, node)
-        return node
+            return steps, ("stuck", b, world, needed | unknown)
 
     def _informing_step(
         self, b: Belief, world: int, needed: int, blocking: fm.Test
@@ -329,21 +380,49 @@ class ConditionalSearch:
                 yield world, result.plan
 
     def _prefetch(self, beliefs: list[Belief]) -> None:
-        """Plan side by side for the sibling branches that no memo or cached plan covers."""
-        if len(beliefs) < 2:
-            return
-        need = []
-        for b in beliefs:
-            found, _ = self._lookup(b)
-            if not found and not self.cache.find(b, 1):
-                need.append(min(b))
-        if len(need) < 2:
-            return
-        for world, result in zip(
-            need, self._call([Query(w) for w in need]), strict=True
-        ):
-            if result.status is CallStatus.SOLVED:
-                self.cache.add(world, result.plan)
+        """Plan, in batched calls, for beliefs the search will solve next.
+
+        ``beliefs`` are the other outcomes of a walk. Those no memo or cached plan covers get a
+        plan for one of their worlds; then each one's own walk is traced (without solving
+        anything) to find the outcomes *it* will leave open, and so on for
+        ``limits.lookahead`` levels: one product call (:mod:`planner.product`) plans a whole
+        level of the AND/OR tree instead of one call per leaf.
+        """
+        frontier = beliefs
+        for level in range(self.limits.lookahead + 1):
+            need: list[Belief] = []
+            guided: list[tuple[Belief, int, tuple[int, ...]]] = []
+            for b in frontier:
+                found, _ = self._lookup(b)
+                if found:
+                    continue
+                hits = self.cache.find(b, 1)
+                if hits:
+                    world, suffix = hits[0]
+                    guided.append((b, world, suffix.actions))
+                else:
+                    need.append(b)
+            if need:
+                worlds = [min(b) for b in need]
+                for b, world, result in zip(
+                    need, worlds, self._call([Query(w) for w in worlds]), strict=True
+                ):
+                    if result.status is CallStatus.SOLVED:
+                        self.cache.add(world, result.plan)
+                        guided.append((b, world, result.plan))
+            if level == self.limits.lookahead:
+                return
+            frontier = []
+            for b, world, guide in guided:
+                try:
+                    steps, _ = self._trace(b, world, guide, 0)
+                except SearchFailed:
+                    continue
+                frontier.extend(p for _, _, o, _ in steps if o for p in o.values())
+                if len(frontier) > self.limits.frontier:
+                    return  # the tree fans out: plan it level by level later
+            if not frontier:
+                return
 
     def _call(self, queries: list[Query]):  # type: ignore[no-untyped-def]
         remaining = self.limits.deadline - time.monotonic()
@@ -411,7 +490,9 @@ class ConditionalSearch:
         if time.monotonic() > self.limits.deadline:
             raise SearchTimeout("time limit reached")
         if depth > self.limits.max_depth:
-            raise SearchFailed(f"plan deeper than {self.limits.max_depth} steps")
+            raise SearchFailed(
+                f"plan deeper than {self.limits.max_depth} steps", loop=True
+            )
 
 
 def _spread(belief: Belief, k: int) -> list[int]:

@@ -1,6 +1,4 @@
-import glob
 import os
-import tempfile
 import time
 
 import pytest
@@ -52,16 +50,19 @@ def test_unknown_engine_lists_the_available_ones():
         check_engine("nosuch")
 
 
-def engine_processes() -> set[int]:
+def engine_processes(workdirs) -> set[int]:
+    """Fast-downward processes working in one of ``workdirs`` (other sessions' do not count)."""
     out = set()
     for entry in os.listdir("/proc"):
         if entry.isdigit():
             try:
                 with open(f"/proc/{entry}/cmdline", "rb") as f:
                     cmdline = f.read()
+                cwd = os.readlink(f"/proc/{entry}/cwd")
             except OSError:
                 continue
-            if b"fast_downward" in cmdline or b"fast-downward" in cmdline:
+            engine = b"fast_downward" in cmdline or b"fast-downward" in cmdline
+            if engine and any(cwd.startswith(w) for w in workdirs):
                 out.add(int(entry))
     return out
 
@@ -73,8 +74,6 @@ def test_timed_out_call_leaves_no_process_behind():
         BENCH / "localize/localize11/d.pddl", BENCH / "localize/localize11/p.pddl"
     )
     world = initial_worlds(task)[0]
-    before = engine_processes()
-    workdirs = set(glob.glob(os.path.join(tempfile.gettempdir(), "anchorplan-*")))
     started = time.monotonic()
     [result] = planner.solve([Query(world)], timeout=4)
     assert result.status is CallStatus.TIMEOUT
@@ -82,11 +81,9 @@ def test_timed_out_call_leaves_no_process_behind():
     pid = planner.last_pids[0]
     time.sleep(0.2)
     assert not _alive(pid) and children_of(pid) == []
-    assert engine_processes() <= before
+    assert not engine_processes(planner.last_workdirs)
     # The killed child could not remove its work directory; the parent did.
-    assert (
-        set(glob.glob(os.path.join(tempfile.gettempdir(), "anchorplan-*"))) <= workdirs
-    )
+    assert planner.last_workdirs and not any(map(os.path.exists, planner.last_workdirs))
 
 
 def test_memory_limit_is_enforced_and_reported():

@@ -1,6 +1,6 @@
 """Property: every plan the planner returns validates on every world of random problems."""
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from unified_planning.model import ContingentProblem
 from unified_planning.model.action import SensingAction
@@ -66,8 +66,14 @@ def hunts(draw):
     return n, candidates, blind, noise
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=12,
+    deadline=None,
+    derandomize=True,  # the same examples in every run: CI is not a lottery
+    suppress_health_check=[HealthCheck.too_slow],
+)
 @given(hunts())
+@example((5, [0, 1, 2, 3, 4], [0, 4], 0))  # unknowable: once searched until the timeout
 def test_returned_plans_validate_on_every_world(params):
     n, candidates, blind, noise = params
     problem = treasure_hunt(n, candidates, blind, noise)
