@@ -27,7 +27,9 @@ def _t(a: np.ndarray) -> np.ndarray:
 
 def symmetrize(P: np.ndarray) -> np.ndarray:
     """Return (P + Pᵀ) / 2, removing the asymmetry rounding leaves behind."""
-    return (P + _t(P)) / 2.0
+    out = P + _t(P)
+    out *= 0.5  # in place: bit for bit (P + Pᵀ) / 2, one temporary fewer
+    return out
 
 
 def constant_velocity(
@@ -198,17 +200,48 @@ def update_position(
     """
     d = z.shape[-1]
     y = z - x[..., :d]  # y = z - H x⁻
-    PHt = P[..., :, :d]  # P⁻ Hᵀ
     S = P[..., :d, :d] + R  # S = H P⁻ Hᵀ + R (a sum of symmetric blocks)
     if S_inv is None:
         S_inv = inverse_spd(S)
-    K = PHt @ S_inv  # K = P⁻ Hᵀ S⁻¹
-    x_new = x + np.einsum("...ij,...j->...i", K, y)  # x = x⁻ + K y
-    IKH = np.broadcast_to(np.eye(P.shape[-1]), P.shape).copy()
-    IKH[..., :, :d] -= K  # I - K H, with H = [I 0]
-    P_new = symmetrize(IKH @ P @ _t(IKH) + K @ (R @ _t(K)))  # Joseph form
+    x_new, P_new = correct_position(x, P, z, R, S_inv)
     d2 = np.einsum("...i,...ij,...j->...", y, S_inv, y)  # d² = yᵀ S⁻¹ y
     return Innovation(x_new, P_new, y, S, d2)
+
+
+def correct_position(
+    x: np.ndarray, P: np.ndarray, z: np.ndarray, R: np.ndarray, S_inv: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return the updated ``(x, P)`` of :func:`update_position`, nothing else.
+
+    The Joseph form (I - KH) P (I - KH)ᵀ + K R Kᵀ is evaluated without forming
+    I - KH: with H = [I 0], (I - KH) P = P - K P[:d, :] =: M and
+    M (I - KH)ᵀ = M - M[:, :d] Kᵀ, so the update is M + (K R - M[:, :d]) Kᵀ, three
+    small products instead of five (n, n) ones. This is what the anchoring cycle
+    calls once for all matched anchors, with the ``S_inv`` the gate computed.
+
+    Args:
+        x: (..., n) predicted states.
+        P: (..., n, n) predicted covariances.
+        z: (..., d) measured positions.
+        R: (..., d, d) their covariances.
+        S_inv: (..., d, d) inverses of P[:d, :d] + R.
+
+    Returns:
+        The updated states and covariances (symmetrised).
+
+    >>> x, P = correct_position(np.zeros(4), np.eye(4), np.ones(2), np.eye(2),
+    ...                         np.eye(2) / 2)
+    >>> x.tolist(), np.diag(P).tolist()
+    ([0.5, 0.5, 0.0, 0.0], [0.5, 0.5, 1.0, 1.0])
+    """
+    d = z.shape[-1]
+    y = z - x[..., :d]  # y = z - H x⁻
+    K = P[..., :, :d] @ S_inv  # K = P⁻ Hᵀ S⁻¹
+    x_new = x + (K @ y[..., None])[..., 0]  # x = x⁻ + K y
+    M = P - K @ P[..., :d, :]  # (I - K H) P⁻
+    Kt = np.ascontiguousarray(_t(K))  # a contiguous Kᵀ makes the product faster
+    P_new = M + (K @ R - M[..., :, :d]) @ Kt  # Joseph: M (I-KH)ᵀ + K R Kᵀ
+    return x_new, symmetrize(P_new)
 
 
 def mahalanobis2(y: np.ndarray, S: np.ndarray) -> np.ndarray:

@@ -27,6 +27,7 @@ from types import MappingProxyType
 import numpy as np
 
 from anchoring.description import SymbolicDescription
+from anchoring.membership_batch import EvaluationPlan, evaluate_plan, plan_evaluation
 from anchoring.percept import AttributeValue
 from anchoring.predicates import Grounding, PredicateGrounding
 from anchoring.table import PerceptTable
@@ -186,33 +187,6 @@ class CompiledDescriptions:
     observed: np.ndarray
 
 
-def _predicate_row(
-    g: PredicateGrounding, predicate: str, table: PerceptTable
-) -> tuple[np.ndarray, np.ndarray]:
-    """Return (degrees, observed) of one predicate over every row of the table."""
-    n = len(table)
-    column = table.column(g.attribute)
-    if column is None:
-        return np.ones(n), np.zeros(n, dtype=bool)
-    if (column.kind == "label") != (g.membership.kind == "label"):
-        raise ValueError(
-            f"predicate {predicate!r} cannot read {column.kind} "
-            f"attribute {g.attribute!r}"
-        )
-    observed = column.observed
-    if column.levels is not None and column.codes is not None:
-        degrees = g.degrees(column.levels)[column.codes]  # once per distinct label
-        if not column.everywhere:
-            degrees = np.where(observed, degrees, 1.0)
-    elif column.everywhere:
-        degrees = g.degrees(column.values)
-    else:
-        degrees = np.ones(n)  # neutral where unobserved
-        if observed.any():
-            degrees[observed] = g.degrees(column.values[observed])
-    return degrees, observed
-
-
 @dataclass(frozen=True, slots=True, eq=False)
 class DescriptionIndex:
     """A sequence of descriptions resolved against g once, reusable across cycles.
@@ -222,12 +196,18 @@ class DescriptionIndex:
         inverse: (A,) index of each description among the distinct ones.
         uses: (U, K) bool, distinct description u uses predicate key k.
         keys: The K predicate keys with their groundings.
+        plan: The keys grouped for evaluation (built from ``keys`` if not given).
     """
 
     descriptions: tuple[SymbolicDescription, ...]
     inverse: np.ndarray
     uses: np.ndarray
     keys: tuple[tuple[str, PredicateGrounding], ...]
+    plan: EvaluationPlan | None = None
+
+    def __post_init__(self) -> None:
+        if self.plan is None:
+            object.__setattr__(self, "plan", plan_evaluation(self.keys))
 
     def __len__(self) -> int:
         return len(self.descriptions)
@@ -266,35 +246,15 @@ def index_descriptions(
 def evaluate(index: DescriptionIndex, table: PerceptTable) -> CompiledDescriptions:
     """Evaluate every predicate key of ``index`` once over the whole table.
 
+    The keys are evaluated group by group (:mod:`anchoring.membership_batch`): all
+    trapezoids on one attribute in one pass, all labels of one attribute in one
+    gather, and so on.
+
     Raises:
         ValueError: If an attribute has the wrong kind for its predicate.
     """
-    n = len(table)
-    degrees = np.ones((len(index.keys), n))
-    observed = np.zeros((len(index.keys), n), dtype=bool)
-    labels: dict[str, list[int]] = {}
-    for k, (predicate, g) in enumerate(index.keys):
-        column = table.column(g.attribute)
-        if (
-            column is not None
-            and column.kind == "label"
-            and g.membership.kind == "label"
-        ):
-            labels.setdefault(g.attribute, []).append(k)  # done together below
-            continue
-        degrees[k], observed[k] = _predicate_row(g, predicate, table)
-    for attribute, ks in labels.items():
-        # All label predicates of one attribute in one gather: degree of each
-        # (predicate, distinct label), then indexed by every percept's label code.
-        column = table.columns[attribute]
-        assert column.levels is not None and column.codes is not None
-        per_level = np.array(
-            [index.keys[k][1].degrees(column.levels) for k in ks], dtype=float
-        )
-        degrees[ks] = per_level[:, column.codes]
-        observed[ks] = column.observed
-        if not column.everywhere:
-            degrees[np.ix_(np.array(ks), ~column.observed)] = 1.0  # neutral if unseen
+    assert index.plan is not None  # set by __post_init__
+    degrees, observed = evaluate_plan(index.plan, table)
     return CompiledDescriptions(index.inverse, index.uses, degrees, observed)
 
 

@@ -253,6 +253,14 @@ class PredicateGrounding:
         """
         if self.membership.kind == "label":
             return self.membership(values)
+        return self.membership(self.select(values))
+
+    def select(self, values: np.ndarray) -> np.ndarray:
+        """Return the numeric values the membership reads (the component, if any).
+
+        Raises:
+            ValueError: If the values do not have the shape the grounding needs.
+        """
         values = np.asarray(values, dtype=float)
         if self.component is not None:
             if values.ndim != 2 or values.shape[1] <= self.component:
@@ -273,7 +281,7 @@ class PredicateGrounding:
                 f"attribute {self.attribute!r} is a vector; "
                 "give the grounding a component"
             )
-        return self.membership(values)
+        return values
 
     def degree(self, value: object) -> float:
         """Return the degree of one attribute value."""
