@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import bisect
 import enum
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
@@ -200,7 +201,9 @@ class Anchor:
             raise ValueError("an anchor needs a non-empty symbol")
         if not isinstance(self.status, AnchorStatus):
             raise TypeError(f"status must be an AnchorStatus, got {self.status!r}")
-        if not (np.isfinite(self.time) and np.isfinite(self.time_grounded)):
+        # math.isfinite: a tenth of np.isfinite's cost on a number, and an anchor
+        # value is built per anchor per cycle.
+        if not (math.isfinite(self.time) and math.isfinite(self.time_grounded)):
             raise ValueError("anchor times must be finite")
         if self.time_grounded > self.time:
             raise ValueError(

@@ -27,8 +27,8 @@ from anchoring.matching import (
     TNORMS,
     CompiledDescriptions,
     DescriptionIndex,
+    cached_index,
     evaluate,
-    index_descriptions,
     pair_degrees,
     tnorm,
 )
@@ -212,7 +212,7 @@ def run_cycle(
     )
     dim = x.shape[-1] // 2
     if not isinstance(descriptions, DescriptionIndex):
-        descriptions = index_descriptions(descriptions, grounding)
+        descriptions = cached_index(descriptions, grounding)
     compiled = evaluate(descriptions, table)
     threshold = gate_threshold(params.gate_probability, dim)
     pairs = candidate_pairs(xp, Pp, has_state, table, threshold)

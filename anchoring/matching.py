@@ -20,8 +20,10 @@ plan can decide to go and observe them.
 
 from __future__ import annotations
 
+import math
+import weakref
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
@@ -37,6 +39,10 @@ TNORMS: dict[str, np.ufunc] = {
     "min": np.minimum,
     "product": np.multiply,
 }
+
+#: The same t-norms folding a short list of Python floats (left to right, like the
+#: ufunc's ``reduce``), for per-anchor results where an array costs more than it saves.
+_FOLDS = {"min": min, "product": math.prod}
 
 
 def tnorm(name: str) -> np.ufunc:
@@ -197,6 +203,7 @@ class DescriptionIndex:
         uses: (U, K) bool, distinct description u uses predicate key k.
         keys: The K predicate keys with their groundings.
         plan: The keys grouped for evaluation (built from ``keys`` if not given).
+        members: Per distinct description, its (key, predicate) pairs (derived).
     """
 
     descriptions: tuple[SymbolicDescription, ...]
@@ -204,10 +211,16 @@ class DescriptionIndex:
     uses: np.ndarray
     keys: tuple[tuple[str, PredicateGrounding], ...]
     plan: EvaluationPlan | None = None
+    members: tuple[tuple[tuple[int, str], ...], ...] = field(init=False)
 
     def __post_init__(self) -> None:
         if self.plan is None:
             object.__setattr__(self, "plan", plan_evaluation(self.keys))
+        members = tuple(
+            tuple((int(k), self.keys[k][0]) for k in np.flatnonzero(row))
+            for row in self.uses
+        )
+        object.__setattr__(self, "members", members)
 
     def __len__(self) -> int:
         return len(self.descriptions)
@@ -241,6 +254,39 @@ def index_descriptions(
     for u, mine in enumerate(members):
         uses[u, mine] = True
     return DescriptionIndex(tuple(descriptions), inverse, uses, tuple(resolved))
+
+
+#: Per grounding, the last few (version, descriptions, index) that were resolved.
+_INDEXES: weakref.WeakKeyDictionary[
+    Grounding, list[tuple[int, tuple[SymbolicDescription, ...], DescriptionIndex]]
+] = weakref.WeakKeyDictionary()
+_INDEXES_KEPT = 8
+
+
+def cached_index(
+    descriptions: Sequence[SymbolicDescription], grounding: Grounding
+) -> DescriptionIndex:
+    """Return :func:`index_descriptions`, reusing a recent index of the same inputs.
+
+    The anchors tracked from one cycle to the next mostly keep their description
+    objects, so comparing the sequence with a recent one is a pass of identity
+    checks, where resolving it again costs a grounding lookup per predicate. An
+    index is reused only while no grounding was registered since it was built.
+
+    Raises:
+        UnknownPredicateError: If a predicate has no grounding.
+    """
+    descriptions = tuple(descriptions)
+    recent = _INDEXES.setdefault(grounding, [])
+    for i, (version, seen, index) in enumerate(recent):
+        if version == grounding.version and seen == descriptions:
+            if i:
+                recent.insert(0, recent.pop(i))  # most recent first
+            return index
+    index = index_descriptions(descriptions, grounding)
+    recent.insert(0, (grounding.version, descriptions, index))
+    del recent[_INDEXES_KEPT:]
+    return index
 
 
 def evaluate(index: DescriptionIndex, table: PerceptTable) -> CompiledDescriptions:
@@ -307,21 +353,51 @@ def match_from_compiled(
     signature, whose attribute is unchanged), else they are unobserved. This equals
     :func:`match` on the merged signature without re-evaluating any membership.
     """
-    known: dict[str, float] = {}
-    unknown: set[str] = set()
-    for k in np.flatnonzero(index.uses[index.inverse[row]]):
-        predicate = index.keys[k][0]
-        if compiled.observed[k, col]:
-            known[predicate] = float(compiled.degrees[k, col])
-        elif previous is not None and predicate in previous.degrees:
-            known[predicate] = previous.degrees[predicate]
-        else:
-            unknown.add(predicate)
-    op = tnorm(tnorm_name)
-    values = list(known.values())
-    possibility = float(op.reduce(np.array(values + [1.0])))
-    necessity = float(op.reduce(np.array(values + [0.0]))) if unknown else possibility
-    return MatchResult(necessity, possibility, known, frozenset(unknown))
+    return matches_from_compiled(index, compiled, [row], [col], [previous], tnorm_name)[
+        0
+    ]
+
+
+def matches_from_compiled(
+    index: DescriptionIndex,
+    compiled: CompiledDescriptions,
+    rows: Sequence[int],
+    cols: Sequence[int],
+    previous: Sequence[MatchResult | None],
+    tnorm_name: str = "min",
+) -> list[MatchResult]:
+    """Return :func:`match_from_compiled` for many (row, col) pairs at once.
+
+    The degrees of all the pairs' predicates are read from ``compiled`` in one
+    gather, so the per-pair work is only building the result.
+    """
+    fold = _FOLDS.get(tnorm_name)
+    if fold is None:
+        tnorm(tnorm_name)  # raises the error naming the t-norms
+    assert fold is not None
+    members = [index.members[index.inverse[row]] for row in rows]
+    flat_keys = [k for mine in members for k, _ in mine]
+    flat_cols = [c for mine, c in zip(members, cols, strict=True) for _ in mine]
+    degrees = compiled.degrees[flat_keys, flat_cols].tolist()
+    observed = compiled.observed[flat_keys, flat_cols].tolist()
+    results = []
+    at = 0
+    for mine, memory in zip(members, previous, strict=True):
+        remembered = {} if memory is None else memory.degrees
+        known: dict[str, float] = {}
+        unknown: set[str] = set()
+        for _, predicate in mine:
+            if observed[at]:
+                known[predicate] = degrees[at]
+            elif predicate in remembered:
+                known[predicate] = remembered[predicate]
+            else:
+                unknown.add(predicate)
+            at += 1
+        possibility = float(fold([*known.values(), 1.0]))
+        necessity = 0.0 if unknown else possibility  # T(x, 0) = 0
+        results.append(MatchResult(necessity, possibility, known, frozenset(unknown)))
+    return results
 
 
 def degree_matrix(

@@ -305,6 +305,15 @@ class Grounding:
 
     def __init__(self) -> None:
         self._table: dict[tuple[str, str | None], PredicateGrounding] = {}
+        self._version = 0
+
+    @property
+    def version(self) -> int:
+        """Return how many groundings were registered (what was resolved may change).
+
+        Caches of resolved descriptions compare it to know they are still valid.
+        """
+        return self._version
 
     def register(
         self,
@@ -334,6 +343,7 @@ class Grounding:
                 f"predicate {predicate!r} already grounded for {object_type!r}"
             )
         self._table[key] = grounding
+        self._version += 1
 
     def lookup(
         self, predicate: str, object_type: str | None = None

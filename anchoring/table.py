@@ -119,23 +119,36 @@ class PerceptTable:
         if not default_position_std > 0:
             raise ValueError("default_position_std must be positive")
         n = len(percepts)
-        raw: dict[str, list[tuple[int, AttributeValue]]] = {}
-        dims = set()
+        # One pass gathering (rows, values) per attribute; the kind checks then run
+        # per column, not per value.
+        raw: dict[str, tuple[list[int], list[AttributeValue]]] = {}
         for row, percept in enumerate(percepts):
             for name, value in percept.attributes.items():
-                raw.setdefault(name, []).append((row, value))
-                if name == position:
-                    if isinstance(value, (str, float)):
-                        raise InvalidPerceptError(
-                            f"percept {percept.id}: {position!r} must be a 2D/3D vector"
-                        )
-                    dims.add(value.size)
-        if len(dims) > 1:
-            raise InvalidPerceptError(f"positions of mixed dimensions {sorted(dims)}")
-        d = dims.pop() if dims else 0
+                entry = raw.get(name)
+                if entry is None:
+                    raw[name] = entry = ([], [])
+                entry[0].append(row)
+                entry[1].append(value)
+        d = 0
+        if position in raw:
+            rows, values = raw[position]
+            for row, value in zip(rows, values, strict=True):
+                if isinstance(value, (str, float)):
+                    raise InvalidPerceptError(
+                        f"percept {percepts[row].id}: {position!r} must be a 2D/3D "
+                        "vector"
+                    )
+            dims = {value.size for value in values}  # type: ignore[union-attr]
+            if len(dims) > 1:
+                raise InvalidPerceptError(
+                    f"positions of mixed dimensions {sorted(dims)}"
+                )
+            d = dims.pop()
         if d not in (0, 2, 3):
             raise InvalidPerceptError(f"positions must be 2D or 3D, got {d}D")
-        columns = {name: _column(name, entries, n) for name, entries in raw.items()}
+        columns = {
+            name: _column(name, rows, values, n) for name, (rows, values) in raw.items()
+        }
         positions = np.zeros((n, d))
         cov = np.broadcast_to(np.eye(d) * default_position_std**2, (n, d, d)).copy()
         has = np.zeros(n, dtype=bool)
@@ -143,45 +156,50 @@ class PerceptTable:
             col = columns[position]
             positions[col.observed] = col.values[col.observed]
             has = col.observed.copy()
-            for row, percept in enumerate(percepts):
-                given = percept.covariances.get(position)
-                if given is not None:
-                    cov[row] = given
+            given = [
+                (row, c)
+                for row, percept in enumerate(percepts)
+                if (c := percept.covariances.get(position)) is not None
+            ]
+            if given:
+                cov[[row for row, _ in given]] = [c for _, c in given]
         return cls(
             tuple(p.id for p in percepts), columns, positions, cov, has, percepts
         )
 
 
-def _column(name: str, entries: list[tuple[int, AttributeValue]], n: int) -> Column:
-    """Stack one attribute's values into a column, checking they agree in kind."""
+def _column(name: str, rows: list[int], values: list[AttributeValue], n: int) -> Column:
+    """Stack one attribute's values into a column, checking they agree in kind.
+
+    Percepts hold only non-empty labels, floats and 1-D float arrays (see
+    :class:`anchoring.percept.Percept`), so the kind of a value is its type.
+    """
     observed = np.zeros(n, dtype=bool)
-    rows = [row for row, _ in entries]
     observed[rows] = True
-    first = entries[0][1]
-    if isinstance(first, str):
-        if not all(isinstance(v, str) for _, v in entries):
+    labels = sum(isinstance(v, str) for v in values)
+    if labels:
+        if labels != len(values):
             raise InvalidPerceptError(f"attribute {name!r} mixes labels and numbers")
-        values = np.full(n, "", dtype=object)
-        labels = [str(v) for _, v in entries]
-        values[rows] = labels
+        names = [str(v) for v in values]
+        column = np.full(n, "", dtype=object)
+        column[rows] = names
         index: dict[str, int] = {}
         codes = np.zeros(n, dtype=int)
-        codes[rows] = [index.setdefault(v, len(index)) for v in labels]
+        codes[rows] = [index.setdefault(v, len(index)) for v in names]
         levels = np.array(list(index), dtype=object)
-        return Column(values, observed, "label", levels, codes)
-    if any(isinstance(v, str) for _, v in entries):
-        raise InvalidPerceptError(f"attribute {name!r} mixes labels and numbers")
-    if isinstance(first, float):
-        if not all(isinstance(v, float) for _, v in entries):
+        return Column(column, observed, "label", levels, codes)
+    floats = sum(isinstance(v, float) for v in values)
+    if isinstance(values[0], float):
+        if floats != len(values):
             raise InvalidPerceptError(f"attribute {name!r} mixes numbers and vectors")
-        values = np.zeros(n)
-        values[rows] = [float(v) for _, v in entries]  # type: ignore[arg-type]
-        return Column(values, observed, "scalar")
-    sizes = {np.size(v) for _, v in entries}
-    if len(sizes) != 1 or any(isinstance(v, float) for _, v in entries):
+        column = np.zeros(n)
+        column[rows] = values
+        return Column(column, observed, "scalar")
+    sizes = {1 if isinstance(v, float) else v.size for v in values}  # type: ignore[union-attr]
+    if len(sizes) != 1 or floats:
         raise InvalidPerceptError(
             f"attribute {name!r} has vectors of sizes {sorted(sizes)}"
         )
-    values = np.zeros((n, sizes.pop()))
-    values[rows] = np.stack([np.asarray(v, dtype=float) for _, v in entries])
-    return Column(values, observed, "vector")
+    column = np.zeros((n, sizes.pop()))
+    column[rows] = values
+    return Column(column, observed, "vector")

@@ -31,7 +31,11 @@ from anchoring.anchor import (
     position_accuracies,
 )
 from anchoring.cycle import CycleParams, CycleResult, predict_states, run_cycle
-from anchoring.matching import match_from_compiled, signature_similarity
+from anchoring.matching import (
+    MatchResult,
+    matches_from_compiled,
+    signature_similarity,
+)
 from anchoring.percept import POSITION, Percept, check_unique_ids
 from anchoring.predicates import Grounding
 from anchoring.table import PerceptTable
@@ -254,9 +258,26 @@ def track_many(
     check_covariances(result.P[has], "updated covariance")
     d = x.shape[1] // 2
     updated_accuracy = position_accuracies(result.P[:, :d, :d], params.epsilon)
+    assigned = result.assigned.tolist()
+    matched = [i for i, col in enumerate(assigned) if col >= 0]
+    matches = dict(
+        zip(
+            matched,
+            matches_from_compiled(
+                result.index,
+                result.compiled,
+                matched,
+                [assigned[i] for i in matched],
+                [active[i].match for i in matched],
+                params.cycle.tnorm,
+            ),
+            strict=True,
+        )
+    )
+    accuracy_list, updated_list = accuracy.tolist(), updated_accuracy.tolist()
     for i, index in enumerate(live):
         why = tuple(vetoes.get(i, []))
-        col = int(result.assigned[i])
+        col = assigned[i]
         if col < 0:
             outcomes[index] = TrackOutcome(predicted(i), None, why)
             continue
@@ -268,8 +289,9 @@ def track_many(
             dt,
             params,
             matched_status,
-            float(accuracy[i]),
-            float(updated_accuracy[i]),
+            accuracy_list[i],
+            updated_list[i],
+            matches[i],
         )
         outcomes[index] = TrackOutcome(new, percepts[col].id, why)
     return outcomes
@@ -311,6 +333,7 @@ def _updated(
     status: AnchorStatus,
     predicted_accuracy: float,
     updated_accuracy: float,
+    match: MatchResult,
 ) -> Anchor:
     """Return the anchor combined with the percept the cycle assigned to its row."""
     state, accuracy = None, 0.0
@@ -333,14 +356,7 @@ def _updated(
         time=time,
         time_grounded=time,  # the cycle's time, when the percept was used
         status=status,
-        match=match_from_compiled(
-            result.index,
-            result.compiled,
-            row,
-            int(result.assigned[row]),
-            anchor.match,
-            params.cycle.tnorm,
-        ),
+        match=match,
     )
 
 
