@@ -88,7 +88,14 @@ def check_covariances(P: np.ndarray, what: str = "state covariance") -> None:
     bad = ~np.isfinite(P).all(axis=(-2, -1))
     bad |= (np.abs(P - np.swapaxes(P, -1, -2)).max(axis=(-2, -1))) > 1e-9 * scale
     if not bad.any():
-        bad |= np.linalg.eigvalsh(P)[..., 0] < -1e-9 * scale
+        # λ_min(P) >= -tol  <=>  P + tol I is positive definite: one batched
+        # Cholesky, several times cheaper than the eigenvalues, which are computed
+        # only to name the offender (or settle a case on the rounding boundary).
+        tol = 1e-9 * scale
+        try:
+            np.linalg.cholesky(P + tol[..., None, None] * np.eye(P.shape[-1]))
+        except np.linalg.LinAlgError:
+            bad |= np.linalg.eigvalsh(P)[..., 0] < -tol
     if bad.any():
         index = int(np.flatnonzero(bad.ravel())[0])
         raise ValueError(f"{what} {index} is not finite, symmetric and PSD")

@@ -100,6 +100,8 @@ def gate(
     S_inv = inverse_spd(predicted_cov[rows] + measured_cov[cols])  # S = H P Hᵀ + R
     d2 = np.einsum("ki,kij,kj->k", y, S_inv, y)  # d² = yᵀ S⁻¹ y
     keep = d2 <= threshold
+    if keep.all():  # the radius is tight: often nothing more to drop
+        return Pairs(rows, cols, d2, S_inv)
     return Pairs(rows[keep], cols[keep], d2[keep], S_inv[keep])
 
 

@@ -21,7 +21,12 @@ import numpy as np
 
 from anchoring.association import Pairs, assign_pairs, gate, pair_columns
 from anchoring.description import SymbolicDescription
-from anchoring.kalman import constant_velocity, gate_threshold, update_position
+from anchoring.kalman import (
+    constant_velocity,
+    correct_position,
+    gate_threshold,
+    inverse_spd,
+)
 from anchoring.kalman import predict as kf_predict
 from anchoring.matching import (
     TNORMS,
@@ -73,6 +78,9 @@ class CycleParams:
 @dataclass(frozen=True, slots=True, eq=False)
 class CycleResult:
     """What one cycle decided.
+
+    The arrays are results, not buffers: ``x`` and ``P`` are the very arrays of the
+    prediction when no anchor was updated, so nothing may write into them.
 
     Attributes:
         x: (A, n) states after update (prediction only where nothing was assigned).
@@ -218,7 +226,8 @@ def run_cycle(
     pairs = candidate_pairs(xp, Pp, has_state, table, threshold)
     _, possibility, _ = pair_degrees(compiled, pairs.rows, pairs.cols, params.tnorm)
     keep = possibility >= params.min_degree
-    pairs, possibility = pairs.subset(keep), possibility[keep]
+    if not keep.all():
+        pairs, possibility = pairs.subset(keep), possibility[keep]
     vetoed = Pairs(np.zeros(0, int), np.zeros(0, int), np.zeros(0))
     if veto is not None and len(pairs):
         mask = np.asarray(veto(pairs.rows, pairs.cols), dtype=bool)
@@ -234,7 +243,7 @@ def run_cycle(
         score = op(score, np.minimum(np.maximum(extra, 0.0), 1.0))
     chosen = assign_pairs(pairs, 1.0 - score, n_a, len(table))
     assigned = pair_columns(pairs, chosen)
-    x_new, P_new = xp.copy(), Pp.copy()
+    x_new, P_new = xp, Pp
     best_score, best_d2 = np.zeros(n_a), np.full(n_a, np.nan)
     hit = np.flatnonzero(chosen >= 0)
     if hit.size:
@@ -243,17 +252,19 @@ def run_cycle(
         spatial = hit[has_state[hit] & table.has_position[assigned[hit]]]
         if spatial.size:
             cols = assigned[spatial]
-            S_inv = None
+            R = table.position_cov[cols]
             if pairs.S_inv is not None and spatial.size == hit.size:
                 S_inv = pairs.S_inv[index]  # computed by the gate for these pairs
-            out = update_position(
-                xp[spatial],
-                Pp[spatial],
-                table.positions[cols],
-                table.position_cov[cols],
-                S_inv,
+            else:
+                S_inv = inverse_spd(Pp[spatial, :dim, :dim] + R)  # S = H P Hᵀ + R
+            x_up, P_up = correct_position(
+                xp[spatial], Pp[spatial], table.positions[cols], R, S_inv
             )
-            x_new[spatial], P_new[spatial] = out.x, out.P
+            if spatial.size == n_a:  # every anchor updated: no copy to patch
+                x_new, P_new = x_up, P_up
+            else:
+                x_new, P_new = xp.copy(), Pp.copy()
+                x_new[spatial], P_new[spatial] = x_up, P_up
     return CycleResult(
         x_new,
         P_new,

@@ -130,6 +130,15 @@ def predict(
     >>> x.tolist(), P.tolist()
     ([1.0, 1.0], [[2.0, 1.0], [1.0, 1.0]])
     """
+    if F.ndim == 2 and P.ndim == 3 and x.ndim == 2:
+        # One F for a stack of states: each product is a single (A n, n) x (n, n)
+        # matrix product, where a stacked matmul loops over A small products.
+        a, n = P.shape[0], P.shape[-1]
+        x = x @ F.T  # x⁻ = F x, row by row
+        PFt = (P.reshape(a * n, n) @ F.T).reshape(a, n, n)  # P Fᵀ
+        FP = np.ascontiguousarray(_t(PFt))  # (P Fᵀ)ᵀ = F P, P being symmetric
+        FPFt = (FP.reshape(a * n, n) @ F.T).reshape(a, n, n)  # F P Fᵀ
+        return x, symmetrize(FPFt + Q)  # P⁻ = F P Fᵀ + Q
     x = np.einsum("...ij,...j->...i", F, x)  # x⁻ = F x
     P = symmetrize(F @ P @ _t(F) + Q)  # P⁻ = F P Fᵀ + Q
     return x, P

@@ -132,12 +132,13 @@ class PerceptTable:
         d = 0
         if position in raw:
             rows, values = raw[position]
-            for row, value in zip(rows, values, strict=True):
-                if isinstance(value, (str, float)):
-                    raise InvalidPerceptError(
-                        f"percept {percepts[row].id}: {position!r} must be a 2D/3D "
-                        "vector"
-                    )
+            if not all(issubclass(k, np.ndarray) for k in set(map(type, values))):
+                for row, value in zip(rows, values, strict=True):
+                    if isinstance(value, (str, float)):
+                        raise InvalidPerceptError(
+                            f"percept {percepts[row].id}: {position!r} must be a "
+                            "2D/3D vector"
+                        )
             dims = {value.size for value in values}  # type: ignore[union-attr]
             if len(dims) > 1:
                 raise InvalidPerceptError(
@@ -176,30 +177,37 @@ def _column(name: str, rows: list[int], values: list[AttributeValue], n: int) ->
     """
     observed = np.zeros(n, dtype=bool)
     observed[rows] = True
-    labels = sum(isinstance(v, str) for v in values)
-    if labels:
-        if labels != len(values):
-            raise InvalidPerceptError(f"attribute {name!r} mixes labels and numbers")
-        names = [str(v) for v in values]
-        column = np.full(n, "", dtype=object)
-        column[rows] = names
-        index: dict[str, int] = {}
-        codes = np.zeros(n, dtype=int)
-        codes[rows] = [index.setdefault(v, len(index)) for v in names]
-        levels = np.array(list(index), dtype=object)
-        return Column(column, observed, "label", levels, codes)
-    floats = sum(isinstance(v, float) for v in values)
-    if isinstance(values[0], float):
-        if floats != len(values):
-            raise InvalidPerceptError(f"attribute {name!r} mixes numbers and vectors")
+    kinds = set(map(type, values))  # a few types: checked per type, not per value
+    if all(issubclass(kind, float) for kind in kinds):
         column = np.zeros(n)
         column[rows] = values
         return Column(column, observed, "scalar")
-    sizes = {1 if isinstance(v, float) else v.size for v in values}  # type: ignore[union-attr]
-    if len(sizes) != 1 or floats:
-        raise InvalidPerceptError(
-            f"attribute {name!r} has vectors of sizes {sorted(sizes)}"
-        )
-    column = np.zeros((n, sizes.pop()))
-    column[rows] = values
-    return Column(column, observed, "vector")
+    if all(issubclass(kind, np.ndarray) for kind in kinds):
+        sizes = {v.size for v in values}  # type: ignore[union-attr]
+        if len(sizes) != 1:
+            raise InvalidPerceptError(
+                f"attribute {name!r} has vectors of sizes {sorted(sizes)}"
+            )
+        column = np.zeros((n, sizes.pop()))
+        column[rows] = values
+        return Column(column, observed, "vector")
+    if not all(issubclass(kind, str) for kind in kinds):
+        raise _mixed(name, values)
+    labels = [str(v) for v in values]
+    column = np.full(n, "", dtype=object)
+    column[rows] = labels
+    index: dict[str, int] = {}
+    codes = np.zeros(n, dtype=int)
+    codes[rows] = [index.setdefault(v, len(index)) for v in labels]
+    levels = np.array(list(index), dtype=object)
+    return Column(column, observed, "label", levels, codes)
+
+
+def _mixed(name: str, values: list[AttributeValue]) -> InvalidPerceptError:
+    """Return the error for an attribute whose values are of several kinds."""
+    if any(isinstance(v, str) for v in values):
+        return InvalidPerceptError(f"attribute {name!r} mixes labels and numbers")
+    if isinstance(values[0], float):
+        return InvalidPerceptError(f"attribute {name!r} mixes numbers and vectors")
+    sizes = sorted({np.size(v) for v in values})
+    return InvalidPerceptError(f"attribute {name!r} has vectors of sizes {sizes}")
