@@ -2,6 +2,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.special import erf
 
 from anchoring.anchor import (
@@ -9,6 +11,7 @@ from anchoring.anchor import (
     AnchorStatus,
     AnchorTimeline,
     SpatialState,
+    check_covariances,
     position_accuracy,
 )
 from anchoring.description import the
@@ -106,3 +109,32 @@ def test_timeline_refuses_other_symbols_and_going_back_in_time():
         timeline.append(anchor(1.0))
     with pytest.raises(ValueError, match="cannot hold"):
         timeline.append(anchor(3.0, symbol="cup-23"))
+
+
+def eigen_reference(P):
+    """The PSD rule of check_covariances, decided by the eigenvalues."""
+    scale = np.maximum(1.0, np.abs(P).max(axis=(-2, -1)))
+    return np.linalg.eigvalsh(P)[..., 0] < -1e-9 * scale
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    count=st.integers(1, 30),
+    n=st.sampled_from([2, 4, 6]),
+    shift=st.sampled_from([0.0, 1e-6, -1e-6, -1e-3, -1.0]),
+)
+def test_covariance_check_agrees_with_the_eigenvalues(seed, count, n, shift):
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(count, n, n - 1))  # rank n - 1: PSD with a zero eigenvalue
+    P = A @ np.swapaxes(A, -1, -2)
+    P = (P + np.swapaxes(P, -1, -2)) / 2
+    bad = rng.random(count) < 0.3
+    P[bad] += shift * np.eye(n)  # some matrices pushed below (or above) zero
+    expected = eigen_reference(P)
+    if expected.any():
+        first = int(np.flatnonzero(expected)[0])
+        with pytest.raises(ValueError, match=f"covariance {first} is not"):
+            check_covariances(P, "covariance")
+    else:
+        check_covariances(P, "covariance")

@@ -68,3 +68,41 @@ def test_shapes_are_checked():
     table = PerceptTable.from_percepts([cup_at("a", [0, 0, 0])])
     with pytest.raises(ValueError, match="need 2 states"):
         run_cycle(x, P, has, [the("cup"), the("cup")], table, 0.1, G, PARAMS)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(1, 30), dt=st.floats(0.0, 0.3))
+def test_the_vectorised_cycle_equals_the_scalar_filter_and_match(seed, n, dt):
+    from anchoring.bench import bench_grounding, make_scene
+    from anchoring.kalman import (
+        constant_velocity,
+        position_observation,
+        predict,
+        update,
+    )
+    from anchoring.matching import match
+    from anchoring.track import stack_states
+
+    scene = make_scene(n, np.random.default_rng(seed), dt=0.1)
+    g = bench_grounding()
+    x, P, has = stack_states(scene.anchors)
+    table = PerceptTable.from_percepts(scene.percepts)
+    descriptions = [anchor.description for anchor in scene.anchors]
+    out = run_cycle(x, P, has, descriptions, table, dt, g, PARAMS)
+    F, Q = constant_velocity(3, dt, PARAMS.accel_std)
+    H = position_observation(3)
+    for i, col in enumerate(out.assigned.tolist()):
+        xp, Pp = predict(x[i], P[i], F, Q)  # one state, the generic products
+        np.testing.assert_allclose(out.predicted_x[i], xp, atol=1e-12)
+        np.testing.assert_allclose(out.predicted_P[i], Pp, atol=1e-12)
+        if col < 0:
+            np.testing.assert_array_equal(out.x[i], out.predicted_x[i])
+            continue
+        p = scene.percepts[col]
+        one = update(xp, Pp, p.position(), p.covariances["position"], H)
+        np.testing.assert_allclose(out.x[i], one.x, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(out.P[i], one.P, rtol=1e-9, atol=1e-12)
+        assert out.d2[i] == pytest.approx(float(one.d2), rel=1e-9)
+        possibility = match(descriptions[i], p.attributes, g).possibility
+        expected = min(possibility, float(np.exp(-0.5 * one.d2)))
+        assert out.score[i] == pytest.approx(expected, rel=1e-9, abs=1e-12)

@@ -149,3 +149,57 @@ def test_position_update_with_the_gates_inverse_equals_the_generic_update():
         np.testing.assert_allclose(fast.x, generic.x)
         np.testing.assert_allclose(fast.P, generic.P)
         np.testing.assert_allclose(fast.d2, generic.d2)
+
+
+def random_covariances(rng, count, n, rank=None):
+    A = rng.normal(size=(count, n, rank or n)) * rng.uniform(1e-3, 10.0, (count, 1, 1))
+    return (
+        A @ np.swapaxes(A, -1, -2) + np.swapaxes(A @ np.swapaxes(A, -1, -2), -1, -2)
+    ) / 2
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    count=st.integers(1, 40),
+    dim=st.sampled_from([2, 3]),
+    dt=st.floats(0.0, 3.0),
+    accel=st.floats(0.0, 5.0),
+)
+def test_stacked_prediction_equals_one_state_at_a_time(seed, count, dim, dt, accel):
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=(count, 2 * dim))
+    P = random_covariances(rng, count, 2 * dim)
+    F, Q = constant_velocity(dim, dt, accel)
+    xs, Ps = predict(x, P, F, Q)  # the one-product path for a stack with one F
+    for i in range(count):
+        x1, P1 = predict(x[i], P[i], F, Q)  # the generic path, one state
+        scale = max(1.0, float(np.abs(P1).max()))
+        np.testing.assert_allclose(xs[i], x1, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(Ps[i], P1, rtol=1e-12, atol=1e-12 * scale)
+    assert np.array_equal(Ps, np.swapaxes(Ps, -1, -2))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    count=st.integers(1, 40),
+    dim=st.sampled_from([2, 3]),
+)
+def test_batched_joseph_update_equals_the_generic_update(seed, count, dim):
+    from anchoring.kalman import correct_position
+
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=(count, 2 * dim))
+    P = random_covariances(rng, count, 2 * dim, rank=rng.integers(1, 2 * dim + 1))
+    z = rng.normal(size=(count, dim))
+    R = random_covariances(rng, count, dim) + np.eye(dim) * 1e-4
+    S_inv = inverse_spd(P[:, :dim, :dim] + R)
+    xs, Ps = correct_position(x, P, z, R, S_inv)
+    H = position_observation(dim)
+    for i in range(count):
+        one = update(x[i], P[i], z[i], R[i], H)
+        scale = max(1.0, float(np.abs(P[i]).max()))
+        np.testing.assert_allclose(xs[i], one.x, rtol=1e-7, atol=1e-9 * scale)
+        np.testing.assert_allclose(Ps[i], one.P, rtol=1e-7, atol=1e-9 * scale)
+        assert is_symmetric_psd(Ps[i], tol=1e-7)

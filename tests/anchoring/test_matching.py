@@ -7,15 +7,23 @@ from hypothesis import strategies as st
 from anchoring.description import a, the
 from anchoring.matching import (
     MatchResult,
+    cached_index,
     combine,
     degree_matrix,
+    evaluate,
     index_descriptions,
     match,
+    matches_from_compiled,
     signature_similarity,
     tnorm,
 )
 from anchoring.percept import Percept
-from anchoring.predicates import UnknownPredicateError
+from anchoring.predicates import (
+    Grounding,
+    PredicateGrounding,
+    Trapezoid,
+    UnknownPredicateError,
+)
 from anchoring.table import PerceptTable
 
 G = scene_grounding()
@@ -112,7 +120,7 @@ def test_degree_matrix_agrees_with_match(name, seed):
     for i, description in enumerate(DESCRIPTIONS + DESCRIPTIONS[:2]):
         for j, p in enumerate(percepts):
             expected = match(description, p.attributes, G, name)
-            # exactly equal: grouped and single evaluation share one formula
+            # exactly equal: the grouped pass computes each edge as np.interp does
             assert matrix.possibility[i, j] == expected.possibility
             assert matrix.necessity[i, j] == expected.necessity
             assert matrix.complete[i, j] == expected.complete
@@ -168,3 +176,43 @@ def test_signature_similarity_compares_remembered_attributes():
     assert signature_similarity(remembered, other, tol) < 0.05
     with pytest.raises(ValueError, match="tolerance"):
         signature_similarity(remembered, same, {"hsv": 0.0})
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), name=st.sampled_from(["min", "product"]))
+def test_batched_matches_equal_match_on_the_merged_signature(seed, name):
+    rng = np.random.default_rng(seed)
+    remembered = random_percepts(rng, len(DESCRIPTIONS))
+    seen = random_percepts(rng, len(DESCRIPTIONS))
+    cols = rng.permutation(len(seen)).tolist()
+    index = index_descriptions(DESCRIPTIONS, G)
+    compiled = evaluate(index, PerceptTable.from_percepts(seen))
+    previous = [
+        match(d, r.attributes, G, name) if rng.random() < 0.7 else None
+        for d, r in zip(DESCRIPTIONS, remembered, strict=True)
+    ]
+    rows = list(range(len(DESCRIPTIONS)))
+    results = matches_from_compiled(index, compiled, rows, cols, previous, name)
+    for row, col, memory, result in zip(rows, cols, previous, results, strict=True):
+        merged = dict(seen[col].attributes)
+        if memory is not None:  # what the previous match was computed on
+            merged = {**remembered[row].attributes, **merged}
+        expected = match(DESCRIPTIONS[row], merged, G, name)
+        assert result.degrees == pytest.approx(dict(expected.degrees), abs=1e-12)
+        assert result.unobserved == expected.unobserved
+        assert result.possibility == pytest.approx(expected.possibility, abs=1e-12)
+        assert result.necessity == pytest.approx(expected.necessity, abs=1e-12)
+
+
+def test_cached_index_is_reused_until_the_grounding_changes():
+    g = Grounding()
+    g.register("small", PredicateGrounding("size", Trapezoid(0, 0, 0.3, 0.5)))
+    descriptions = [the("small"), the("small", object_type="truck")]
+    first = cached_index(descriptions, g)
+    assert cached_index(list(descriptions), g) is first
+    assert cached_index(descriptions[:1], g) is not first
+    wide = PredicateGrounding("size", Trapezoid(0, 0, 2, 4))
+    g.register("small", wide, "truck")  # what "small" means for a truck changed
+    second = cached_index(descriptions, g)
+    assert second is not first
+    assert [grounding for _, grounding in second.keys][-1] is wide
