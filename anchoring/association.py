@@ -176,7 +176,7 @@ def assign_pairs(
     if len(pairs) == 0:
         return result
     cost = np.asarray(cost, dtype=float)
-    if not (np.all(np.isfinite(cost)) and np.all(cost < INFEASIBLE)):
+    if not (np.isfinite(cost).all() and (cost < INFEASIBLE).all()):
         raise ValueError("pair costs must be finite and below INFEASIBLE")
     row_degree = np.bincount(pairs.rows, minlength=n_rows)
     col_degree = np.bincount(pairs.cols, minlength=n_cols)

@@ -34,7 +34,7 @@ from anchoring.matching import (
     DescriptionIndex,
     cached_index,
     evaluate,
-    pair_degrees,
+    pair_possibility,
     tnorm,
 )
 from anchoring.predicates import Grounding
@@ -105,6 +105,16 @@ class CycleResult:
     vetoed: Pairs
     index: DescriptionIndex
     compiled: CompiledDescriptions
+
+
+def _no_pairs() -> Pairs:
+    empty = Pairs(np.zeros(0, int), np.zeros(0, int), np.zeros(0))
+    for array in (empty.rows, empty.cols, empty.d2):
+        array.setflags(write=False)  # shared by every cycle without a veto
+    return empty
+
+
+_NO_PAIRS = _no_pairs()
 
 
 def predict_states(
@@ -224,11 +234,11 @@ def run_cycle(
     compiled = evaluate(descriptions, table)
     threshold = gate_threshold(params.gate_probability, dim)
     pairs = candidate_pairs(xp, Pp, has_state, table, threshold)
-    _, possibility, _ = pair_degrees(compiled, pairs.rows, pairs.cols, params.tnorm)
+    possibility = pair_possibility(compiled, pairs.rows, pairs.cols, params.tnorm)
     keep = possibility >= params.min_degree
     if not keep.all():
         pairs, possibility = pairs.subset(keep), possibility[keep]
-    vetoed = Pairs(np.zeros(0, int), np.zeros(0, int), np.zeros(0))
+    vetoed = _NO_PAIRS
     if veto is not None and len(pairs):
         mask = np.asarray(veto(pairs.rows, pairs.cols), dtype=bool)
         vetoed, pairs, possibility = (

@@ -12,6 +12,7 @@ the Joseph form and re-symmetrises, so P stays symmetric positive semi-definite.
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,11 +59,12 @@ def constant_velocity(
     """
     if dim not in (2, 3):
         raise ValueError(f"spatial dimension must be 2 or 3, got {dim}")
-    if not (np.isfinite(dt) and dt >= 0):
+    dt, accel_std = float(dt), float(accel_std)  # math.isfinite: no numpy scalar
+    if not (math.isfinite(dt) and dt >= 0):
         raise ValueError(f"dt must be a finite time step >= 0, got {dt}")
-    if not (np.isfinite(accel_std) and accel_std >= 0):
+    if not (math.isfinite(accel_std) and accel_std >= 0):
         raise ValueError(f"accel_std must be finite and >= 0, got {accel_std}")
-    return _constant_velocity(dim, float(dt), float(accel_std))
+    return _constant_velocity(dim, dt, accel_std)
 
 
 @functools.lru_cache(maxsize=256)
@@ -101,23 +103,20 @@ def inverse_spd(S: np.ndarray) -> np.ndarray:
     m = S.shape[-1]
     if m not in (2, 3):
         return np.linalg.inv(S)
-    inv = np.empty(S.shape)
+    s = S.reshape(*S.shape[:-2], m * m)  # entries along one axis: one stack below
     if m == 2:
-        a, b, d = S[..., 0, 0], S[..., 0, 1], S[..., 1, 1]
+        a, b, d = s[..., 0], s[..., 1], s[..., 3]
         det = a * d - b * b
-        inv[..., 0, 0], inv[..., 1, 1] = d, a
-        inv[..., 0, 1] = inv[..., 1, 0] = -b
+        inv = np.stack([d, -b, -b, a], axis=-1)
     else:
-        a, b, c = S[..., 0, 0], S[..., 0, 1], S[..., 0, 2]
-        e, f, i = S[..., 1, 1], S[..., 1, 2], S[..., 2, 2]
+        a, b, c = s[..., 0], s[..., 1], s[..., 2]
+        e, f, i = s[..., 4], s[..., 5], s[..., 8]
         A, B, C = e * i - f * f, c * f - b * i, b * f - c * e  # cofactors, row 0
-        inv[..., 0, 0], inv[..., 1, 1], inv[..., 2, 2] = A, a * i - c * c, a * e - b * b
-        inv[..., 0, 1] = inv[..., 1, 0] = B
-        inv[..., 0, 2] = inv[..., 2, 0] = C
-        inv[..., 1, 2] = inv[..., 2, 1] = b * c - a * f
+        D, E, F = a * i - c * c, b * c - a * f, a * e - b * b
         det = a * A + b * B + c * C
-    inv /= det[..., None, None]  # S⁻¹ = adj(S) / det S
-    return inv
+        inv = np.stack([A, B, C, B, D, E, C, E, F], axis=-1)
+    inv /= det[..., None]  # S⁻¹ = adj(S) / det S
+    return inv.reshape(S.shape)
 
 
 def predict(

@@ -329,13 +329,32 @@ def pair_degrees(
     Unknown predicates enter the t-norm as 1 for the possibility; the necessity is 0
     wherever one is unknown, because T(x, 0) = 0 for every t-norm.
     """
-    op = tnorm(tnorm_name)
     uses = compiled.uses[compiled.inverse[rows]].T  # (K, k)
-    known = np.where(uses, compiled.degrees[:, cols], 1.0)
-    possibility = op.reduce(known, axis=0) if known.shape[0] else np.ones(rows.size)
+    possibility = _possibility(compiled, uses, cols, tnorm_name)
     complete = ~(uses & ~compiled.observed[:, cols]).any(axis=0)
     necessity = np.where(complete, possibility, 0.0)  # T(x, 0) = 0
     return necessity, possibility, complete
+
+
+def pair_possibility(
+    compiled: CompiledDescriptions,
+    rows: np.ndarray,
+    cols: np.ndarray,
+    tnorm_name: str = "min",
+) -> np.ndarray:
+    """Return the possibility of :func:`pair_degrees` alone (what a cycle ranks by)."""
+    uses = compiled.uses[compiled.inverse[rows]].T  # (K, k)
+    return _possibility(compiled, uses, cols, tnorm_name)
+
+
+def _possibility(
+    compiled: CompiledDescriptions, uses: np.ndarray, cols: np.ndarray, name: str
+) -> np.ndarray:
+    """Return T over the used predicates of each pair, unknown ones counting as 1."""
+    if uses.shape[0] == 0:
+        return np.ones(cols.size)
+    known = np.where(uses, compiled.degrees[:, cols], 1.0)
+    return tnorm(name).reduce(known, axis=0)
 
 
 def match_from_compiled(

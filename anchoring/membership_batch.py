@@ -1,21 +1,22 @@
-"""Evaluate many predicate groundings over a percept table in a few array operations.
+"""Evaluate many predicate groundings over a percept table with little Python per key.
 
 An anchoring cycle needs the degree of every predicate key of the anchors'
-descriptions on every percept, a (K, P) array. Evaluating it key by key costs a
-dozen Python calls per key, which at a hundred anchors is most of the cycle. Keys are
-therefore grouped once, when the descriptions are indexed, by the attribute (and
-component) they read and the family of their membership, and each group is evaluated
-in one broadcast pass with its parameters stacked along a first axis:
+descriptions on every percept, a (K, P) array. Going through
+:meth:`~anchoring.predicates.PredicateGrounding.degrees` key by key costs a dozen
+Python calls per key (shape checks, wrapping, dispatch), which at a hundred anchors
+was a third of the cycle. Keys are therefore grouped once, when the descriptions are
+indexed, by the attribute (and component) they read and the family of their
+membership, and each group is evaluated with its checks done once:
 
-* trapezoids and triangles (with or without a period): one piecewise-linear pass;
+* trapezoids and triangles: the periodic wrap of all keys in one broadcast, then one
+  ``np.interp`` per key;
 * Gaussian prototypes of one width: one pass over (keys x percepts x width);
-* label memberships: once per distinct label, then gathered by label code;
+* categorical labels: once per distinct label, then gathered by label code;
 * any other membership: on its own, through its ``degrees``.
 
-The result equals evaluating each key with
-:meth:`anchoring.predicates.PredicateGrounding.degrees` (to rounding: a trapezoid edge
-is x times the reciprocal slope, as ``np.interp`` computes it), which the tests check
-on random groundings and tables.
+Each group computes exactly what the membership itself computes (the same numpy
+operations, element by element), so the result equals evaluating each key alone,
+bit for bit; the tests check that on random groundings and tables.
 """
 
 from __future__ import annotations
@@ -25,7 +26,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from anchoring.predicates import Gaussian, PredicateGrounding, Trapezoid, Triangle
+from anchoring.predicates import (
+    Categorical,
+    Gaussian,
+    PredicateGrounding,
+    Trapezoid,
+    Triangle,
+    trapezoid,
+)
 from anchoring.table import Column, PerceptTable
 
 
@@ -35,17 +43,19 @@ class KeyGroup:
 
     Attributes:
         family: ``"trapezoid"``, ``"gaussian"``, ``"label"`` or ``"single"``.
-        keys: (k,) indices of the keys among the plan's keys, ascending.
+        keys: The indices of the keys among the plan's keys, ascending.
         entries: The (predicate, grounding) of each key, in the order of ``keys``.
-        params: Family parameters stacked over the keys, each (k, 1) or (k, w):
-            trapezoid (a, b, c, d, rise slope, fall slope, fall offset, period or
-            None); gaussian (means, 2 sigma²); empty for the other families.
+        params: Family parameters: trapezoid ((k, 1) wrap starts and periods, or
+            None without a period; then per key its corners and whether both edges
+            are sloped); gaussian ((k,) or (k, w) means, (k, 1) 2 sigma²); label
+            (per key its degree table, or None to call the membership); empty for
+            ``"single"``.
     """
 
     family: str
-    keys: np.ndarray
+    keys: tuple[int, ...]
     entries: tuple[tuple[str, PredicateGrounding], ...]
-    params: tuple[np.ndarray | None, ...] = ()
+    params: tuple[object, ...] = ()
 
     @property
     def grounding(self) -> PredicateGrounding:
@@ -95,76 +105,92 @@ def _family(g: PredicateGrounding) -> tuple[str, object]:
 
 def _trapezoid_params(
     entries: Sequence[tuple[str, PredicateGrounding]],
-) -> tuple[np.ndarray | None, ...]:
+) -> tuple[object, ...]:
     corners = [_corners(g.membership) for _, g in entries]
-    a, b, c, d = (np.array([[t[i]] for t in corners]) for i in range(4))
-    # Edge as np.interp evaluates it: slope (x - a) with slope 1 / (b - a) rising,
-    # 1 - (x - c) / (d - c) falling; a step (too narrow an edge) has slope 0.
-    rise = np.array(
-        [[1.0 / (t[1] - t[0]) if _sloped(t[0], t[1]) else 0.0] for t in corners]
-    )
-    fall = np.array(
-        [[-1.0 / (t[3] - t[2]) if _sloped(t[2], t[3]) else 0.0] for t in corners]
-    )
-    offset = np.array([[1.0 if _sloped(t[2], t[3]) else 0.0] for t in corners])
-    period = None
+    starts = periods = None
     if corners[0][4] is not None:
-        period = np.array([[t[4]] for t in corners], dtype=float)
-    return a, b, c, d, rise, fall, offset, period
+        starts = np.array([[t[0]] for t in corners], dtype=float)
+        periods = np.array([[t[4]] for t in corners], dtype=float)
+    shapes = tuple(
+        ((a, b, c, d), _sloped(a, b) and _sloped(c, d)) for a, b, c, d, _ in corners
+    )
+    return starts, periods, shapes
 
 
 def _gaussian_params(
     entries: Sequence[tuple[str, PredicateGrounding]],
-) -> tuple[np.ndarray | None, ...]:
+) -> tuple[object, ...]:
     memberships = [g.membership for _, g in entries]
     means = np.array([m.mean for m in memberships], dtype=float)  # (k,) or (k, w)
     sigma = np.array([[m.sigma] for m in memberships], dtype=float)
-    return means, 2.0 * sigma * sigma
+    return means, 2.0 * sigma * sigma  # as gaussian() computes 2.0 * sigma * sigma
+
+
+def _label_params(
+    entries: Sequence[tuple[str, PredicateGrounding]],
+) -> tuple[object, ...]:
+    tables = []
+    for _, g in entries:
+        m = g.membership
+        tables.append((m.degrees, m.default) if type(m) is Categorical else None)
+    return tuple(tables)
 
 
 def plan_evaluation(keys: Sequence[tuple[str, PredicateGrounding]]) -> EvaluationPlan:
     """Group the (predicate, grounding) keys for :func:`evaluate_plan`.
 
-    >>> from anchoring.predicates import Categorical
     >>> plan = plan_evaluation([
     ...     ("small", PredicateGrounding("size", Trapezoid(0, 0, 0.1, 0.2))),
     ...     ("cup", PredicateGrounding("shape", Categorical({"cup": 1.0}))),
     ...     ("large", PredicateGrounding("size", Trapezoid(0.1, 0.2, 1, 2))),
     ... ])
-    >>> [(group.family, group.keys.tolist()) for group in plan.groups]
-    [('trapezoid', [0, 2]), ('label', [1])]
+    >>> [(group.family, group.keys) for group in plan.groups]
+    [('trapezoid', (0, 2)), ('label', (1,))]
     """
     members: dict[tuple[object, ...], list[int]] = {}
     for k, (_, g) in enumerate(keys):
         family, agree = _family(g)
         members.setdefault((g.attribute, g.component, family, agree), []).append(k)
     groups = []
+    build = {
+        "trapezoid": _trapezoid_params,
+        "gaussian": _gaussian_params,
+        "label": _label_params,
+    }
     for (_, _, family, _), ks in members.items():
         entries = tuple(keys[k] for k in ks)
-        params: tuple[np.ndarray | None, ...] = ()
-        if family == "trapezoid":
-            params = _trapezoid_params(entries)
-        elif family == "gaussian":
-            params = _gaussian_params(entries)
-        groups.append(KeyGroup(family, np.array(ks, dtype=int), entries, params))
+        params = build[family](entries) if family in build else ()
+        groups.append(KeyGroup(family, tuple(ks), entries, params))
     return EvaluationPlan(len(keys), tuple(groups))
 
 
-def _trapezoids(x: np.ndarray, params: tuple[np.ndarray | None, ...]) -> np.ndarray:
-    """Return the (k, m) degrees of k trapezoids on m values (see :func:`trapezoid`)."""
-    a, b, c, d, rise_slope, fall_slope, fall_offset, period = params
-    x = x[None, :]
-    if period is not None:
-        x = a + np.mod(x - a, period)  # circular quantity mapped into [a, a + period)
-    rise = np.where(x >= b, 1.0, (x - a) * rise_slope)
-    fall = np.where(x <= c, 1.0, (x - c) * fall_slope + fall_offset)
-    return np.maximum(np.minimum(rise, fall), 0.0) + 0.0  # + 0.0: no -0.0 degrees
+def _trapezoids(x: np.ndarray, params: tuple[object, ...]) -> list[np.ndarray]:
+    """Return the degrees of each trapezoid of a group on the values ``x``.
+
+    Exactly what :class:`~anchoring.predicates.Trapezoid` computes: the periodic
+    wrap for all keys in one broadcast, then :func:`np.interp` per key (or the
+    step formula of :func:`~anchoring.predicates.trapezoid` for a vertical edge).
+    """
+    starts, periods, shapes = params
+    assert isinstance(shapes, tuple)
+    if starts is not None:
+        wrapped = starts + np.mod(x[None, :] - starts, periods)  # as _wrap does
+        rows = list(wrapped)
+    else:
+        rows = [x] * len(shapes)
+    return [
+        np.interp(row, corners, _PLATEAU) if sloped else trapezoid(row, *corners)
+        for row, (corners, sloped) in zip(rows, shapes, strict=True)
+    ]
 
 
-def _gaussians(x: np.ndarray, params: tuple[np.ndarray | None, ...]) -> np.ndarray:
+_PLATEAU = (0.0, 1.0, 1.0, 0.0)
+
+
+def _gaussians(x: np.ndarray, params: tuple[object, ...]) -> np.ndarray:
     """Return the (k, m) degrees of k Gaussian prototypes on m values."""
     means, two_sigma2 = params
-    assert means is not None and two_sigma2 is not None
+    assert isinstance(means, np.ndarray) and isinstance(two_sigma2, np.ndarray)
     if means.ndim == 1:
         delta = x[None, :] - means[:, None]
         squared = delta * delta
@@ -172,6 +198,23 @@ def _gaussians(x: np.ndarray, params: tuple[np.ndarray | None, ...]) -> np.ndarr
         delta = x[None, :, :] - means[:, None, :]
         squared = np.sum(delta * delta, axis=-1)
     return np.exp(-squared / two_sigma2)  # μ = exp(-d² / 2σ²)
+
+
+def _labels(group: KeyGroup, column: Column) -> np.ndarray:
+    """Return the (k, P) degrees of label memberships, once per distinct label."""
+    assert column.levels is not None and column.codes is not None
+    levels = column.levels.tolist()
+    per_level = []
+    for (_, g), table in zip(group.entries, group.params, strict=True):
+        if table is None:
+            per_level.append(g.degrees(column.levels))
+        else:
+            degrees, default = table  # type: ignore[misc]
+            per_level.append([degrees.get(v, default) for v in levels])
+    values = np.array(per_level, dtype=float)[:, column.codes]
+    if not column.everywhere:
+        values[:, ~column.observed] = 1.0  # neutral where unobserved
+    return values
 
 
 def _check_kind(group: KeyGroup, column: Column) -> None:
@@ -196,36 +239,37 @@ def evaluate_plan(
             (naming the first such key).
     """
     n = len(table)
-    degrees = np.ones((plan.n_keys, n))
-    observed = np.zeros((plan.n_keys, n), dtype=bool)
+    degrees: list[np.ndarray | None] = [None] * plan.n_keys
+    observed: list[np.ndarray | None] = [None] * plan.n_keys
     for group in plan.groups:
         column = table.column(group.grounding.attribute)
         if column is None:
             continue  # nobody carries the attribute: neutral and unobserved
         _check_kind(group, column)
-        keys = group.keys
-        observed[keys] = column.observed
         if group.family == "label":
-            assert column.levels is not None and column.codes is not None
-            per_level = np.array(
-                [g.degrees(column.levels) for _, g in group.entries], dtype=float
-            )
-            values = per_level[:, column.codes]  # once per distinct label
+            rows = list(_labels(group, column))
+        else:
+            seen = column.values
             if not column.everywhere:
-                values[:, ~column.observed] = 1.0
-            degrees[keys] = values
-            continue
-        seen = column.values if column.everywhere else column.values[column.observed]
-        if group.family == "single":
-            values = group.grounding.degrees(seen)[None, :]
-        else:
-            x = group.grounding.select(seen)  # the shape checks, once per group
-            if group.family == "trapezoid":
-                values = _trapezoids(x, group.params)
+                seen = seen[column.observed]
+            if group.family == "single":
+                rows = [group.grounding.degrees(seen)] * len(group.keys)
             else:
-                values = _gaussians(x, group.params)
-        if column.everywhere:
-            degrees[keys] = values
-        else:
-            degrees[np.ix_(keys, column.observed)] = values
-    return degrees, observed
+                x = group.grounding.select(seen)  # the shape checks, once per group
+                if group.family == "trapezoid":
+                    rows = _trapezoids(x, group.params)
+                else:
+                    rows = list(_gaussians(x, group.params))
+            if not column.everywhere:
+                full = np.ones((len(rows), n))  # neutral where unobserved
+                full[:, column.observed] = rows
+                rows = list(full)
+        for k, row in zip(group.keys, rows, strict=True):
+            degrees[k], observed[k] = row, column.observed
+    if not plan.n_keys:
+        return np.ones((0, n)), np.zeros((0, n), dtype=bool)
+    ones, nothing = np.ones(n), np.zeros(n, dtype=bool)
+    return (
+        np.array([ones if r is None else r for r in degrees], dtype=float),
+        np.array([nothing if r is None else r for r in observed], dtype=bool),
+    )

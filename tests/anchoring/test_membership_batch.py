@@ -108,7 +108,7 @@ def test_grouped_evaluation_equals_each_key_alone(groundings, labels, ramp, seen
     degrees, observed = evaluate_plan(plan_evaluation(keys), table)
     expected_degrees, expected_observed = reference(keys, table)
     np.testing.assert_array_equal(observed, expected_observed)
-    np.testing.assert_allclose(degrees, expected_degrees, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(degrees, expected_degrees)  # bit for bit
     assert np.all((degrees >= 0.0) & (degrees <= 1.0))
 
 
@@ -118,7 +118,7 @@ def test_keys_are_grouped_by_attribute_and_family():
     hue = PredicateGrounding("hsv", Trapezoid(0.9, 0.95, 1.05, 1.1, period=1.0), 0)
     odour = PredicateGrounding("odour", Gaussian((1.0, 0.0), 0.3))
     plan = plan_evaluation([("small", small), ("hue", hue), ("large", large)])
-    assert [g.keys.tolist() for g in plan.groups] == [[0, 2], [1]]
+    assert [g.keys for g in plan.groups] == [(0, 2), (1,)]
     plan = plan_evaluation(
         [("odour", odour), ("ramp", PredicateGrounding("x", Ramp()))]
     )
