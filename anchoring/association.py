@@ -114,13 +114,13 @@ def _within(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Return the (anchor, percept) index pairs with ‖z_p - ẑ_a‖² <= radius2[a]."""
     if predicted.shape[0] * measured.shape[0] <= TREE_LIMIT:
-        dist2 = (  # ‖z - ẑ‖² = ‖ẑ‖² + ‖z‖² - 2 ẑ·z, without an (A, P, d) array
-            np.einsum("ai,ai->a", predicted, predicted)[:, None]
-            + np.einsum("pi,pi->p", measured, measured)[None, :]
-            - 2.0 * (predicted @ measured.T)
-        )
-        rows, cols = np.nonzero(dist2 <= radius2[:, None])
-        return rows, cols
+        # ‖z - ẑ‖² = ‖ẑ‖² + ‖z‖² - 2 ẑ·z, without an (A, P, d) array, summed in
+        # place. Only a pre-filter: its rounding is far inside the radius' margin.
+        dist2 = (predicted * -2.0) @ measured.T
+        dist2 += np.einsum("ai,ai->a", predicted, predicted)[:, None]
+        dist2 += np.einsum("pi,pi->p", measured, measured)
+        near = np.flatnonzero(dist2 <= radius2[:, None])  # row-major, like nonzero
+        return np.divmod(near, measured.shape[0])  # a 2-D nonzero costs 4x more
     near = cKDTree(predicted).sparse_distance_matrix(
         cKDTree(measured), float(np.sqrt(radius2.max())), output_type="ndarray"
     )

@@ -112,7 +112,8 @@ def _trapezoid_params(
         starts = np.array([[t[0]] for t in corners], dtype=float)
         periods = np.array([[t[4]] for t in corners], dtype=float)
     shapes = tuple(
-        ((a, b, c, d), _sloped(a, b) and _sloped(c, d)) for a, b, c, d, _ in corners
+        (np.array([a, b, c, d]), _sloped(a, b) and _sloped(c, d))
+        for a, b, c, d, _ in corners
     )
     return starts, periods, shapes
 
@@ -184,7 +185,8 @@ def _trapezoids(x: np.ndarray, params: tuple[object, ...]) -> list[np.ndarray]:
     ]
 
 
-_PLATEAU = (0.0, 1.0, 1.0, 0.0)
+#: The degrees at the corners a, b, c, d (an array: np.interp converts no tuple).
+_PLATEAU = np.array([0.0, 1.0, 1.0, 0.0])
 
 
 def _gaussians(x: np.ndarray, params: tuple[object, ...]) -> np.ndarray:
