@@ -267,12 +267,11 @@ def run_cycle(
                 S_inv = pairs.S_inv[index]  # computed by the gate for these pairs
             else:
                 S_inv = inverse_spd(Pp[spatial, :dim, :dim] + R)  # S = H P Hᵀ + R
-            x_up, P_up = correct_position(
-                xp[spatial], Pp[spatial], table.positions[cols], R, S_inv
-            )
-            if spatial.size == n_a:  # every anchor updated: no copy to patch
-                x_new, P_new = x_up, P_up
+            z = table.positions[cols]
+            if spatial.size == n_a:  # every anchor updated: no gather, no patch
+                x_new, P_new = correct_position(xp, Pp, z, R, S_inv)
             else:
+                x_up, P_up = correct_position(xp[spatial], Pp[spatial], z, R, S_inv)
                 x_new, P_new = xp.copy(), Pp.copy()
                 x_new[spatial], P_new[spatial] = x_up, P_up
     return CycleResult(
