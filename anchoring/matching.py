@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 import weakref
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -42,7 +42,7 @@ TNORMS: dict[str, np.ufunc] = {
 
 #: The same t-norms folding a short list of Python floats (left to right, like the
 #: ufunc's ``reduce``), for per-anchor results where an array costs more than it saves.
-_FOLDS = {"min": min, "product": math.prod}
+_FOLDS: dict[str, Callable[[list[float]], float]] = {"min": min, "product": math.prod}
 
 
 def tnorm(name: str) -> np.ufunc:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 
@@ -55,7 +56,7 @@ class KeyGroup:
     family: str
     keys: tuple[int, ...]
     entries: tuple[tuple[str, PredicateGrounding], ...]
-    params: tuple[object, ...] = ()
+    params: tuple[Any, ...] = ()
 
     @property
     def grounding(self) -> PredicateGrounding:
@@ -105,7 +106,7 @@ def _family(g: PredicateGrounding) -> tuple[str, object]:
 
 def _trapezoid_params(
     entries: Sequence[tuple[str, PredicateGrounding]],
-) -> tuple[object, ...]:
+) -> tuple[Any, ...]:
     corners = [_corners(g.membership) for _, g in entries]
     starts = periods = None
     if corners[0][4] is not None:
@@ -120,20 +121,23 @@ def _trapezoid_params(
 
 def _gaussian_params(
     entries: Sequence[tuple[str, PredicateGrounding]],
-) -> tuple[object, ...]:
-    memberships = [g.membership for _, g in entries]
-    means = np.array([m.mean for m in memberships], dtype=float)  # (k,) or (k, w)
-    sigma = np.array([[m.sigma] for m in memberships], dtype=float)
+) -> tuple[Any, ...]:
+    memberships = [cast(Gaussian, g.membership) for _, g in entries]
+    means = np.array([m.mean for m in memberships], dtype=np.float64)  # (k,), (k, w)
+    sigma = np.array([[m.sigma] for m in memberships], dtype=np.float64)
     return means, 2.0 * sigma * sigma  # as gaussian() computes 2.0 * sigma * sigma
 
 
 def _label_params(
     entries: Sequence[tuple[str, PredicateGrounding]],
-) -> tuple[object, ...]:
-    tables = []
+) -> tuple[Any, ...]:
+    tables: list[tuple[Any, float] | None] = []
     for _, g in entries:
         m = g.membership
-        tables.append((m.degrees, m.default) if type(m) is Categorical else None)
+        if type(m) is Categorical:
+            tables.append((m.degrees, m.default))
+        else:
+            tables.append(None)  # another label membership: called on the levels
     return tuple(tables)
 
 
@@ -148,7 +152,7 @@ def plan_evaluation(keys: Sequence[tuple[str, PredicateGrounding]]) -> Evaluatio
     >>> [(group.family, group.keys) for group in plan.groups]
     [('trapezoid', (0, 2)), ('label', (1,))]
     """
-    members: dict[tuple[object, ...], list[int]] = {}
+    members: dict[tuple[str, int | None, str, object], list[int]] = {}
     for k, (_, g) in enumerate(keys):
         family, agree = _family(g)
         members.setdefault((g.attribute, g.component, family, agree), []).append(k)
@@ -165,7 +169,7 @@ def plan_evaluation(keys: Sequence[tuple[str, PredicateGrounding]]) -> Evaluatio
     return EvaluationPlan(len(keys), tuple(groups))
 
 
-def _trapezoids(x: np.ndarray, params: tuple[object, ...]) -> list[np.ndarray]:
+def _trapezoids(x: np.ndarray, params: tuple[Any, ...]) -> list[np.ndarray]:
     """Return the degrees of each trapezoid of a group on the values ``x``.
 
     Exactly what :class:`~anchoring.predicates.Trapezoid` computes: the periodic
@@ -189,7 +193,7 @@ def _trapezoids(x: np.ndarray, params: tuple[object, ...]) -> list[np.ndarray]:
 _PLATEAU = np.array([0.0, 1.0, 1.0, 0.0])
 
 
-def _gaussians(x: np.ndarray, params: tuple[object, ...]) -> np.ndarray:
+def _gaussians(x: np.ndarray, params: tuple[Any, ...]) -> np.ndarray:
     """Return the (k, m) degrees of k Gaussian prototypes on m values."""
     means, two_sigma2 = params
     assert isinstance(means, np.ndarray) and isinstance(two_sigma2, np.ndarray)
@@ -206,12 +210,12 @@ def _labels(group: KeyGroup, column: Column) -> np.ndarray:
     """Return the (k, P) degrees of label memberships, once per distinct label."""
     assert column.levels is not None and column.codes is not None
     levels = column.levels.tolist()
-    per_level = []
+    per_level: list[Any] = []
     for (_, g), table in zip(group.entries, group.params, strict=True):
         if table is None:
             per_level.append(g.degrees(column.levels))
         else:
-            degrees, default = table  # type: ignore[misc]
+            degrees, default = table
             per_level.append([degrees.get(v, default) for v in levels])
     values = np.array(per_level, dtype=float)[:, column.codes]
     if not column.everywhere:
