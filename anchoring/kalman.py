@@ -135,7 +135,7 @@ def predict(
         a, n = P.shape[0], P.shape[-1]
         x = x @ F.T  # x⁻ = F x, row by row
         PFt = (P.reshape(a * n, n) @ F.T).reshape(a, n, n)  # P Fᵀ
-        FP = np.ascontiguousarray(_t(PFt))  # (P Fᵀ)ᵀ = F P, P being symmetric
+        FP = np.ascontiguousarray(_t(PFt))  # (P Fᵀ)ᵀ = F Pᵀ: F P once symmetrised
         FPFt = (FP.reshape(a * n, n) @ F.T).reshape(a, n, n)  # F P Fᵀ
         return x, symmetrize(FPFt + Q)  # P⁻ = F P Fᵀ + Q
     x = np.einsum("...ij,...j->...i", F, x)  # x⁻ = F x
