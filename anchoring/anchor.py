@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import bisect
 import enum
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
@@ -87,7 +88,14 @@ def check_covariances(P: np.ndarray, what: str = "state covariance") -> None:
     bad = ~np.isfinite(P).all(axis=(-2, -1))
     bad |= (np.abs(P - np.swapaxes(P, -1, -2)).max(axis=(-2, -1))) > 1e-9 * scale
     if not bad.any():
-        bad |= np.linalg.eigvalsh(P)[..., 0] < -1e-9 * scale
+        # λ_min(P) >= -tol  <=>  P + tol I is positive definite: one batched
+        # Cholesky, several times cheaper than the eigenvalues, which are computed
+        # only to name the offender (or settle a case on the rounding boundary).
+        tol = 1e-9 * scale
+        try:
+            np.linalg.cholesky(P + tol[..., None, None] * np.eye(P.shape[-1]))
+        except np.linalg.LinAlgError:
+            bad |= np.linalg.eigvalsh(P)[..., 0] < -tol
     if bad.any():
         index = int(np.flatnonzero(bad.ravel())[0])
         raise ValueError(f"{what} {index} is not finite, symmetric and PSD")
@@ -200,7 +208,9 @@ class Anchor:
             raise ValueError("an anchor needs a non-empty symbol")
         if not isinstance(self.status, AnchorStatus):
             raise TypeError(f"status must be an AnchorStatus, got {self.status!r}")
-        if not (np.isfinite(self.time) and np.isfinite(self.time_grounded)):
+        # math.isfinite: a tenth of np.isfinite's cost on a number, and an anchor
+        # value is built per anchor per cycle.
+        if not (math.isfinite(self.time) and math.isfinite(self.time_grounded)):
             raise ValueError("anchor times must be finite")
         if self.time_grounded > self.time:
             raise ValueError(

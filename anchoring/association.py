@@ -100,6 +100,8 @@ def gate(
     S_inv = inverse_spd(predicted_cov[rows] + measured_cov[cols])  # S = H P Hᵀ + R
     d2 = np.einsum("ki,kij,kj->k", y, S_inv, y)  # d² = yᵀ S⁻¹ y
     keep = d2 <= threshold
+    if keep.all():  # the radius is tight: often nothing more to drop
+        return Pairs(rows, cols, d2, S_inv)
     return Pairs(rows[keep], cols[keep], d2[keep], S_inv[keep])
 
 
@@ -112,13 +114,13 @@ def _within(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Return the (anchor, percept) index pairs with ‖z_p - ẑ_a‖² <= radius2[a]."""
     if predicted.shape[0] * measured.shape[0] <= TREE_LIMIT:
-        dist2 = (  # ‖z - ẑ‖² = ‖ẑ‖² + ‖z‖² - 2 ẑ·z, without an (A, P, d) array
-            np.einsum("ai,ai->a", predicted, predicted)[:, None]
-            + np.einsum("pi,pi->p", measured, measured)[None, :]
-            - 2.0 * (predicted @ measured.T)
-        )
-        rows, cols = np.nonzero(dist2 <= radius2[:, None])
-        return rows, cols
+        # ‖z - ẑ‖² = ‖ẑ‖² + ‖z‖² - 2 ẑ·z, without an (A, P, d) array, summed in
+        # place. Only a pre-filter: its rounding is far inside the radius' margin.
+        dist2 = (predicted * -2.0) @ measured.T
+        dist2 += np.einsum("ai,ai->a", predicted, predicted)[:, None]
+        dist2 += np.einsum("pi,pi->p", measured, measured)
+        near = np.flatnonzero(dist2 <= radius2[:, None])  # row-major, like nonzero
+        return np.divmod(near, measured.shape[0])  # a 2-D nonzero costs 4x more
     near = cKDTree(predicted).sparse_distance_matrix(
         cKDTree(measured), float(np.sqrt(radius2.max())), output_type="ndarray"
     )
@@ -174,7 +176,7 @@ def assign_pairs(
     if len(pairs) == 0:
         return result
     cost = np.asarray(cost, dtype=float)
-    if not (np.all(np.isfinite(cost)) and np.all(cost < INFEASIBLE)):
+    if not (np.isfinite(cost).all() and (cost < INFEASIBLE).all()):
         raise ValueError("pair costs must be finite and below INFEASIBLE")
     row_degree = np.bincount(pairs.rows, minlength=n_rows)
     col_degree = np.bincount(pairs.cols, minlength=n_cols)

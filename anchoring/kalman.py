@@ -12,6 +12,7 @@ the Joseph form and re-symmetrises, so P stays symmetric positive semi-definite.
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +28,9 @@ def _t(a: np.ndarray) -> np.ndarray:
 
 def symmetrize(P: np.ndarray) -> np.ndarray:
     """Return (P + Pᵀ) / 2, removing the asymmetry rounding leaves behind."""
-    return (P + _t(P)) / 2.0
+    out = P + _t(P)
+    out *= 0.5  # in place: bit for bit (P + Pᵀ) / 2, one temporary fewer
+    return out
 
 
 def constant_velocity(
@@ -56,11 +59,12 @@ def constant_velocity(
     """
     if dim not in (2, 3):
         raise ValueError(f"spatial dimension must be 2 or 3, got {dim}")
-    if not (np.isfinite(dt) and dt >= 0):
+    dt, accel_std = float(dt), float(accel_std)  # math.isfinite: no numpy scalar
+    if not (math.isfinite(dt) and dt >= 0):
         raise ValueError(f"dt must be a finite time step >= 0, got {dt}")
-    if not (np.isfinite(accel_std) and accel_std >= 0):
+    if not (math.isfinite(accel_std) and accel_std >= 0):
         raise ValueError(f"accel_std must be finite and >= 0, got {accel_std}")
-    return _constant_velocity(dim, float(dt), float(accel_std))
+    return _constant_velocity(dim, dt, accel_std)
 
 
 @functools.lru_cache(maxsize=256)
@@ -99,23 +103,20 @@ def inverse_spd(S: np.ndarray) -> np.ndarray:
     m = S.shape[-1]
     if m not in (2, 3):
         return np.linalg.inv(S)
-    inv = np.empty(S.shape)
+    s = S.reshape(*S.shape[:-2], m * m)  # entries along one axis: one stack below
     if m == 2:
-        a, b, d = S[..., 0, 0], S[..., 0, 1], S[..., 1, 1]
+        a, b, d = s[..., 0], s[..., 1], s[..., 3]
         det = a * d - b * b
-        inv[..., 0, 0], inv[..., 1, 1] = d, a
-        inv[..., 0, 1] = inv[..., 1, 0] = -b
+        inv = np.stack([d, -b, -b, a], axis=-1)
     else:
-        a, b, c = S[..., 0, 0], S[..., 0, 1], S[..., 0, 2]
-        e, f, i = S[..., 1, 1], S[..., 1, 2], S[..., 2, 2]
+        a, b, c = s[..., 0], s[..., 1], s[..., 2]
+        e, f, i = s[..., 4], s[..., 5], s[..., 8]
         A, B, C = e * i - f * f, c * f - b * i, b * f - c * e  # cofactors, row 0
-        inv[..., 0, 0], inv[..., 1, 1], inv[..., 2, 2] = A, a * i - c * c, a * e - b * b
-        inv[..., 0, 1] = inv[..., 1, 0] = B
-        inv[..., 0, 2] = inv[..., 2, 0] = C
-        inv[..., 1, 2] = inv[..., 2, 1] = b * c - a * f
+        D, E, F = a * i - c * c, b * c - a * f, a * e - b * b
         det = a * A + b * B + c * C
-    inv /= det[..., None, None]  # S⁻¹ = adj(S) / det S
-    return inv
+        inv = np.stack([A, B, C, B, D, E, C, E, F], axis=-1)
+    inv /= det[..., None]  # S⁻¹ = adj(S) / det S
+    return inv.reshape(S.shape)
 
 
 def predict(
@@ -128,6 +129,15 @@ def predict(
     >>> x.tolist(), P.tolist()
     ([1.0, 1.0], [[2.0, 1.0], [1.0, 1.0]])
     """
+    if F.ndim == 2 and P.ndim == 3 and x.ndim == 2:
+        # One F for a stack of states: each product is a single (A n, n) x (n, n)
+        # matrix product, where a stacked matmul loops over A small products.
+        a, n = P.shape[0], P.shape[-1]
+        x = x @ F.T  # x⁻ = F x, row by row
+        PFt = (P.reshape(a * n, n) @ F.T).reshape(a, n, n)  # P Fᵀ
+        FP = np.ascontiguousarray(_t(PFt))  # (P Fᵀ)ᵀ = F Pᵀ: F P once symmetrised
+        FPFt = (FP.reshape(a * n, n) @ F.T).reshape(a, n, n)  # F P Fᵀ
+        return x, symmetrize(FPFt + Q)  # P⁻ = F P Fᵀ + Q
     x = np.einsum("...ij,...j->...i", F, x)  # x⁻ = F x
     P = symmetrize(F @ P @ _t(F) + Q)  # P⁻ = F P Fᵀ + Q
     return x, P
@@ -198,17 +208,48 @@ def update_position(
     """
     d = z.shape[-1]
     y = z - x[..., :d]  # y = z - H x⁻
-    PHt = P[..., :, :d]  # P⁻ Hᵀ
     S = P[..., :d, :d] + R  # S = H P⁻ Hᵀ + R (a sum of symmetric blocks)
     if S_inv is None:
         S_inv = inverse_spd(S)
-    K = PHt @ S_inv  # K = P⁻ Hᵀ S⁻¹
-    x_new = x + np.einsum("...ij,...j->...i", K, y)  # x = x⁻ + K y
-    IKH = np.broadcast_to(np.eye(P.shape[-1]), P.shape).copy()
-    IKH[..., :, :d] -= K  # I - K H, with H = [I 0]
-    P_new = symmetrize(IKH @ P @ _t(IKH) + K @ (R @ _t(K)))  # Joseph form
+    x_new, P_new = correct_position(x, P, z, R, S_inv)
     d2 = np.einsum("...i,...ij,...j->...", y, S_inv, y)  # d² = yᵀ S⁻¹ y
     return Innovation(x_new, P_new, y, S, d2)
+
+
+def correct_position(
+    x: np.ndarray, P: np.ndarray, z: np.ndarray, R: np.ndarray, S_inv: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return the updated ``(x, P)`` of :func:`update_position`, nothing else.
+
+    The Joseph form (I - KH) P (I - KH)ᵀ + K R Kᵀ is evaluated without forming
+    I - KH: with H = [I 0], (I - KH) P = P - K P[:d, :] =: M and
+    M (I - KH)ᵀ = M - M[:, :d] Kᵀ, so the update is M + (K R - M[:, :d]) Kᵀ, three
+    small products instead of five (n, n) ones. This is what the anchoring cycle
+    calls once for all matched anchors, with the ``S_inv`` the gate computed.
+
+    Args:
+        x: (..., n) predicted states.
+        P: (..., n, n) predicted covariances.
+        z: (..., d) measured positions.
+        R: (..., d, d) their covariances.
+        S_inv: (..., d, d) inverses of P[:d, :d] + R.
+
+    Returns:
+        The updated states and covariances (symmetrised).
+
+    >>> x, P = correct_position(np.zeros(4), np.eye(4), np.ones(2), np.eye(2),
+    ...                         np.eye(2) / 2)
+    >>> x.tolist(), np.diag(P).tolist()
+    ([0.5, 0.5, 0.0, 0.0], [0.5, 0.5, 1.0, 1.0])
+    """
+    d = z.shape[-1]
+    y = z - x[..., :d]  # y = z - H x⁻
+    K = P[..., :, :d] @ S_inv  # K = P⁻ Hᵀ S⁻¹
+    x_new = x + (K @ y[..., None])[..., 0]  # x = x⁻ + K y
+    M = P - K @ P[..., :d, :]  # (I - K H) P⁻
+    Kt = np.ascontiguousarray(_t(K))  # a contiguous Kᵀ makes the product faster
+    P_new = M + (K @ R - M[..., :, :d]) @ Kt  # Joseph: M (I-KH)ᵀ + K R Kᵀ
+    return x_new, symmetrize(P_new)
 
 
 def mahalanobis2(y: np.ndarray, S: np.ndarray) -> np.ndarray:

@@ -20,13 +20,16 @@ plan can decide to go and observe them.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+import math
+import weakref
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
 
 from anchoring.description import SymbolicDescription
+from anchoring.membership_batch import EvaluationPlan, evaluate_plan, plan_evaluation
 from anchoring.percept import AttributeValue
 from anchoring.predicates import Grounding, PredicateGrounding
 from anchoring.table import PerceptTable
@@ -36,6 +39,10 @@ TNORMS: dict[str, np.ufunc] = {
     "min": np.minimum,
     "product": np.multiply,
 }
+
+#: The same t-norms folding a short list of Python floats (left to right, like the
+#: ufunc's ``reduce``), for per-anchor results where an array costs more than it saves.
+_FOLDS: dict[str, Callable[[list[float]], float]] = {"min": min, "product": math.prod}
 
 
 def tnorm(name: str) -> np.ufunc:
@@ -186,33 +193,6 @@ class CompiledDescriptions:
     observed: np.ndarray
 
 
-def _predicate_row(
-    g: PredicateGrounding, predicate: str, table: PerceptTable
-) -> tuple[np.ndarray, np.ndarray]:
-    """Return (degrees, observed) of one predicate over every row of the table."""
-    n = len(table)
-    column = table.column(g.attribute)
-    if column is None:
-        return np.ones(n), np.zeros(n, dtype=bool)
-    if (column.kind == "label") != (g.membership.kind == "label"):
-        raise ValueError(
-            f"predicate {predicate!r} cannot read {column.kind} "
-            f"attribute {g.attribute!r}"
-        )
-    observed = column.observed
-    if column.levels is not None and column.codes is not None:
-        degrees = g.degrees(column.levels)[column.codes]  # once per distinct label
-        if not column.everywhere:
-            degrees = np.where(observed, degrees, 1.0)
-    elif column.everywhere:
-        degrees = g.degrees(column.values)
-    else:
-        degrees = np.ones(n)  # neutral where unobserved
-        if observed.any():
-            degrees[observed] = g.degrees(column.values[observed])
-    return degrees, observed
-
-
 @dataclass(frozen=True, slots=True, eq=False)
 class DescriptionIndex:
     """A sequence of descriptions resolved against g once, reusable across cycles.
@@ -222,12 +202,25 @@ class DescriptionIndex:
         inverse: (A,) index of each description among the distinct ones.
         uses: (U, K) bool, distinct description u uses predicate key k.
         keys: The K predicate keys with their groundings.
+        plan: The keys grouped for evaluation (built from ``keys`` if not given).
+        members: Per distinct description, its (key, predicate) pairs (derived).
     """
 
     descriptions: tuple[SymbolicDescription, ...]
     inverse: np.ndarray
     uses: np.ndarray
     keys: tuple[tuple[str, PredicateGrounding], ...]
+    plan: EvaluationPlan | None = None
+    members: tuple[tuple[tuple[int, str], ...], ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        if self.plan is None:
+            object.__setattr__(self, "plan", plan_evaluation(self.keys))
+        members = tuple(
+            tuple((int(k), self.keys[k][0]) for k in np.flatnonzero(row))
+            for row in self.uses
+        )
+        object.__setattr__(self, "members", members)
 
     def __len__(self) -> int:
         return len(self.descriptions)
@@ -263,38 +256,51 @@ def index_descriptions(
     return DescriptionIndex(tuple(descriptions), inverse, uses, tuple(resolved))
 
 
+#: Per grounding, the last few (version, descriptions, index) that were resolved.
+_INDEXES: weakref.WeakKeyDictionary[
+    Grounding, list[tuple[int, tuple[SymbolicDescription, ...], DescriptionIndex]]
+] = weakref.WeakKeyDictionary()
+_INDEXES_KEPT = 8
+
+
+def cached_index(
+    descriptions: Sequence[SymbolicDescription], grounding: Grounding
+) -> DescriptionIndex:
+    """Return :func:`index_descriptions`, reusing a recent index of the same inputs.
+
+    The anchors tracked from one cycle to the next mostly keep their description
+    objects, so comparing the sequence with a recent one is a pass of identity
+    checks, where resolving it again costs a grounding lookup per predicate. An
+    index is reused only while no grounding was registered since it was built.
+
+    Raises:
+        UnknownPredicateError: If a predicate has no grounding.
+    """
+    descriptions = tuple(descriptions)
+    recent = _INDEXES.setdefault(grounding, [])
+    for i, (version, seen, index) in enumerate(recent):
+        if version == grounding.version and seen == descriptions:
+            if i:
+                recent.insert(0, recent.pop(i))  # most recent first
+            return index
+    index = index_descriptions(descriptions, grounding)
+    recent.insert(0, (grounding.version, descriptions, index))
+    del recent[_INDEXES_KEPT:]
+    return index
+
+
 def evaluate(index: DescriptionIndex, table: PerceptTable) -> CompiledDescriptions:
     """Evaluate every predicate key of ``index`` once over the whole table.
+
+    The keys are evaluated group by group (:mod:`anchoring.membership_batch`): all
+    trapezoids on one attribute in one pass, all labels of one attribute in one
+    gather, and so on.
 
     Raises:
         ValueError: If an attribute has the wrong kind for its predicate.
     """
-    n = len(table)
-    degrees = np.ones((len(index.keys), n))
-    observed = np.zeros((len(index.keys), n), dtype=bool)
-    labels: dict[str, list[int]] = {}
-    for k, (predicate, g) in enumerate(index.keys):
-        column = table.column(g.attribute)
-        if (
-            column is not None
-            and column.kind == "label"
-            and g.membership.kind == "label"
-        ):
-            labels.setdefault(g.attribute, []).append(k)  # done together below
-            continue
-        degrees[k], observed[k] = _predicate_row(g, predicate, table)
-    for attribute, ks in labels.items():
-        # All label predicates of one attribute in one gather: degree of each
-        # (predicate, distinct label), then indexed by every percept's label code.
-        column = table.columns[attribute]
-        assert column.levels is not None and column.codes is not None
-        per_level = np.array(
-            [index.keys[k][1].degrees(column.levels) for k in ks], dtype=float
-        )
-        degrees[ks] = per_level[:, column.codes]
-        observed[ks] = column.observed
-        if not column.everywhere:
-            degrees[np.ix_(np.array(ks), ~column.observed)] = 1.0  # neutral if unseen
+    assert index.plan is not None  # set by __post_init__
+    degrees, observed = evaluate_plan(index.plan, table)
     return CompiledDescriptions(index.inverse, index.uses, degrees, observed)
 
 
@@ -323,13 +329,32 @@ def pair_degrees(
     Unknown predicates enter the t-norm as 1 for the possibility; the necessity is 0
     wherever one is unknown, because T(x, 0) = 0 for every t-norm.
     """
-    op = tnorm(tnorm_name)
     uses = compiled.uses[compiled.inverse[rows]].T  # (K, k)
-    known = np.where(uses, compiled.degrees[:, cols], 1.0)
-    possibility = op.reduce(known, axis=0) if known.shape[0] else np.ones(rows.size)
+    possibility = _possibility(compiled, uses, cols, tnorm_name)
     complete = ~(uses & ~compiled.observed[:, cols]).any(axis=0)
     necessity = np.where(complete, possibility, 0.0)  # T(x, 0) = 0
     return necessity, possibility, complete
+
+
+def pair_possibility(
+    compiled: CompiledDescriptions,
+    rows: np.ndarray,
+    cols: np.ndarray,
+    tnorm_name: str = "min",
+) -> np.ndarray:
+    """Return the possibility of :func:`pair_degrees` alone (what a cycle ranks by)."""
+    uses = compiled.uses[compiled.inverse[rows]].T  # (K, k)
+    return _possibility(compiled, uses, cols, tnorm_name)
+
+
+def _possibility(
+    compiled: CompiledDescriptions, uses: np.ndarray, cols: np.ndarray, name: str
+) -> np.ndarray:
+    """Return T over the used predicates of each pair, unknown ones counting as 1."""
+    if uses.shape[0] == 0:
+        return np.ones(cols.size)
+    known = np.where(uses, compiled.degrees[:, cols], 1.0)
+    return tnorm(name).reduce(known, axis=0)
 
 
 def match_from_compiled(
@@ -347,21 +372,51 @@ def match_from_compiled(
     signature, whose attribute is unchanged), else they are unobserved. This equals
     :func:`match` on the merged signature without re-evaluating any membership.
     """
-    known: dict[str, float] = {}
-    unknown: set[str] = set()
-    for k in np.flatnonzero(index.uses[index.inverse[row]]):
-        predicate = index.keys[k][0]
-        if compiled.observed[k, col]:
-            known[predicate] = float(compiled.degrees[k, col])
-        elif previous is not None and predicate in previous.degrees:
-            known[predicate] = previous.degrees[predicate]
-        else:
-            unknown.add(predicate)
-    op = tnorm(tnorm_name)
-    values = list(known.values())
-    possibility = float(op.reduce(np.array(values + [1.0])))
-    necessity = float(op.reduce(np.array(values + [0.0]))) if unknown else possibility
-    return MatchResult(necessity, possibility, known, frozenset(unknown))
+    return matches_from_compiled(index, compiled, [row], [col], [previous], tnorm_name)[
+        0
+    ]
+
+
+def matches_from_compiled(
+    index: DescriptionIndex,
+    compiled: CompiledDescriptions,
+    rows: Sequence[int],
+    cols: Sequence[int],
+    previous: Sequence[MatchResult | None],
+    tnorm_name: str = "min",
+) -> list[MatchResult]:
+    """Return :func:`match_from_compiled` for many (row, col) pairs at once.
+
+    The degrees of all the pairs' predicates are read from ``compiled`` in one
+    gather, so the per-pair work is only building the result.
+    """
+    fold = _FOLDS.get(tnorm_name)
+    if fold is None:
+        tnorm(tnorm_name)  # raises the error naming the t-norms
+    assert fold is not None
+    members = [index.members[index.inverse[row]] for row in rows]
+    flat_keys = [k for mine in members for k, _ in mine]
+    flat_cols = [c for mine, c in zip(members, cols, strict=True) for _ in mine]
+    degrees = compiled.degrees[flat_keys, flat_cols].tolist()
+    observed = compiled.observed[flat_keys, flat_cols].tolist()
+    results = []
+    at = 0
+    for mine, memory in zip(members, previous, strict=True):
+        remembered = {} if memory is None else memory.degrees
+        known: dict[str, float] = {}
+        unknown: set[str] = set()
+        for _, predicate in mine:
+            if observed[at]:
+                known[predicate] = degrees[at]
+            elif predicate in remembered:
+                known[predicate] = remembered[predicate]
+            else:
+                unknown.add(predicate)
+            at += 1
+        possibility = float(fold([*known.values(), 1.0]))
+        necessity = 0.0 if unknown else possibility  # T(x, 0) = 0
+        results.append(MatchResult(necessity, possibility, known, frozenset(unknown)))
+    return results
 
 
 def degree_matrix(

@@ -253,6 +253,14 @@ class PredicateGrounding:
         """
         if self.membership.kind == "label":
             return self.membership(values)
+        return self.membership(self.select(values))
+
+    def select(self, values: np.ndarray) -> np.ndarray:
+        """Return the numeric values the membership reads (the component, if any).
+
+        Raises:
+            ValueError: If the values do not have the shape the grounding needs.
+        """
         values = np.asarray(values, dtype=float)
         if self.component is not None:
             if values.ndim != 2 or values.shape[1] <= self.component:
@@ -273,7 +281,7 @@ class PredicateGrounding:
                 f"attribute {self.attribute!r} is a vector; "
                 "give the grounding a component"
             )
-        return self.membership(values)
+        return values
 
     def degree(self, value: object) -> float:
         """Return the degree of one attribute value."""
@@ -297,6 +305,15 @@ class Grounding:
 
     def __init__(self) -> None:
         self._table: dict[tuple[str, str | None], PredicateGrounding] = {}
+        self._version = 0
+
+    @property
+    def version(self) -> int:
+        """Return how many groundings were registered (what was resolved may change).
+
+        Caches of resolved descriptions compare it to know they are still valid.
+        """
+        return self._version
 
     def register(
         self,
@@ -326,6 +343,7 @@ class Grounding:
                 f"predicate {predicate!r} already grounded for {object_type!r}"
             )
         self._table[key] = grounding
+        self._version += 1
 
     def lookup(
         self, predicate: str, object_type: str | None = None
