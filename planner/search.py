@@ -102,7 +102,7 @@ class ConditionalSearch:
         self.classical = classical
         self.limits = limits
         self.memo: dict[Belief, object] = {}
-        self.failed: dict[Belief, SearchFailed] = {}
+        self.failed: dict[Belief, str] = {}  # beliefs that failed, not by the path: why
         self.failures = 0
         self.by_key: dict[tuple[int, int], list[object]] = {}
         self.in_progress: set[Belief] = set()
@@ -156,7 +156,7 @@ class ConditionalSearch:
             raise SearchFailed("the plan would loop", loop=True)
         failed = self.failed.get(belief)
         if failed is not None:  # tried before from elsewhere in the tree: fail fast
-            raise failed
+            raise SearchFailed(failed)
         self.in_progress.add(belief)
         try:
             last: SearchFailed | None = None
@@ -180,8 +180,8 @@ class ConditionalSearch:
             message = str(last or "no classical plan leads anywhere from this belief")
             if on_path:  # the failure depends on the path here, not on the belief alone
                 raise SearchFailed(message, loop=True)
-            self.failed[belief] = SearchFailed(message)
-            raise self.failed[belief]
+            self.failed[belief] = message
+            raise SearchFailed(message)
         finally:
             self.in_progress.discard(belief)
 
