@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import planner
 import worlds
@@ -13,8 +13,23 @@ from executor.execute import Executor, SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.scenarios import SCENARIOS, ScenarioSpec
 from executor.skills import SkillConfig
-from executor.symbols import symbol_table
+from executor.symbols import SymbolTable, symbol_table
 from executor.trace import Trace
+from executor.traffic_run import TrafficExtension
+
+
+class Extension(Protocol):
+    """A scenario's own executor set-up and extra report figures."""
+
+    def make_executor(self, world: Any, table: SymbolTable, **kwargs: Any) -> Executor:
+        """Return the executor to run (as ``Executor(world, table, **kwargs)``)."""
+
+    def results(self) -> dict[str, Any]:
+        """Return extra keys of the run's JSON, once the run is over."""
+
+
+#: Scenario name -> its extension, built as ``(world, mode=..., constraint=...)``.
+EXTENSIONS: dict[str, Callable[..., Extension]] = {"traffic": TrafficExtension}
 
 
 @dataclass(frozen=True, slots=True)
@@ -31,6 +46,7 @@ class RunReport:
     anchoring: Mapping[str, int]
     reason: str = ""
     plan: str = ""
+    extra: Mapping[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
         """Return the JSON object of the issue (and ``reason`` when it failed)."""
@@ -44,6 +60,7 @@ class RunReport:
             "replans": self.replans,
             "anchoring": dict(self.anchoring),
         }
+        data.update(self.extra)
         if not self.success:
             data["reason"] = self.reason
         return data
@@ -98,6 +115,7 @@ def run_scenario(
     gui: bool = False,
     plans: PlanCache | None = None,
     on_plan: Callable[[planner.Node | None], None] | None = None,
+    constraint: bool = True,
 ) -> RunReport:
     """Plan and run one scenario for one seed.
 
@@ -109,6 +127,8 @@ def run_scenario(
         gui: Open the pybullet GUI (headless without a display).
         plans: Plan cache to share between runs.
         on_plan: Called with the plan before execution starts.
+        constraint: Use the scenario's symbolic constraints (traffic: the road
+            topology); False measures what happens without them.
 
     Raises:
         SetupError: For an unknown scenario, a plan that cannot be executed, or a
@@ -117,7 +137,14 @@ def run_scenario(
     spec = scenario(name)
     with worlds.make_world(spec.world, seed=seed, gui=gui) as world:
         return run_in_world(
-            name, world, seed, mode, trace=trace, plans=plans, on_plan=on_plan
+            name,
+            world,
+            seed,
+            mode,
+            trace=trace,
+            plans=plans,
+            on_plan=on_plan,
+            constraint=constraint,
         )
 
 
@@ -142,13 +169,21 @@ def run_in_world(
     trace: Trace | None = None,
     plans: PlanCache | None = None,
     on_plan: Callable[[planner.Node | None], None] | None = None,
+    constraint: bool = True,
 ) -> RunReport:
     """Run scenario ``name`` in a world the caller made (and will close).
 
     Raises:
-        SetupError: As :func:`run_scenario`.
+        SetupError: As :func:`run_scenario`, or ``constraint=False`` for a
+            scenario without symbolic constraints.
     """
     spec = scenario(name)
+    build = EXTENSIONS.get(name)
+    if build is None and not constraint:
+        raise SetupError(f"scenario {name!r} has no symbolic constraint to switch off")
+    extension = (
+        None if build is None else build(world, mode=mode, constraint=constraint)
+    )
     trace = trace or Trace()
     plans = plans or PlanCache()
     domain, problem = scenario_texts(spec, world)
@@ -163,7 +198,8 @@ def run_in_world(
         knowledge = KnowledgeBase(domain, problem)
     except KnowledgeError as error:
         raise SetupError(str(error)) from None
-    executor = Executor(
+    make = Executor if extension is None else extension.make_executor
+    executor = make(
         world,
         table,
         mode=mode,
@@ -185,6 +221,7 @@ def run_in_world(
         anchoring=dict(executor.resolver.counts),
         reason=outcome.reason,
         plan=_lisp(plan),
+        extra={} if extension is None else extension.results(),
     )
 
 

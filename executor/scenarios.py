@@ -71,4 +71,9 @@ SCENARIOS: dict[str, ScenarioSpec] = {
         },
         standoff={"cup": 0.45},
     ),
+    "traffic": ScenarioSpec(
+        "traffic",
+        "follow car1 under the bridge while its twin crosses over it (seed 001, "
+        "Sec. 4.2)",
+    ),
 }

@@ -25,6 +25,7 @@ KINDS = (
     "ambiguity",
     "replan",
     "outcome",
+    "follow",
 )
 
 

@@ -26,6 +26,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines)")
     parser.add_argument("--gui", action="store_true", help="open the pybullet GUI")
+    parser.add_argument(
+        "--no-constraint",
+        action="store_true",
+        help="traffic: switch the road-topology constraint off (to measure it)",
+    )
 
 
 def account(report: RunReport, trace: Trace) -> str:
@@ -55,12 +60,22 @@ def account(report: RunReport, trace: Trace) -> str:
             )
         elif kind == "anchoring" and record["operation"] == "disambiguated":
             lines.append(f"           {record['symbol']} is {record['candidate']}")
+        elif kind == "follow":
+            lines.append(f"  t={record['start']:6.2f}    {record['summary']}")
     counts = ", ".join(f"{k} {v}" for k, v in report.anchoring.items())
     outcome = "success" if report.success else f"FAILED: {report.reason}"
     lines.append(
         f"{outcome}: {report.steps} steps, {report.mv_operations} camera "
         f"acquisitions, {report.replans} replans; anchoring: {counts}"
     )
+    if "referential_correctness" in report.extra:
+        x = report.extra
+        lines.append(
+            f"referential correctness {x['referential_correctness']:.1%} over "
+            f"{x['frames']} frames (constraint {'on' if x['constraint'] else 'off'}): "
+            f"{x['wrong_switches']} wrong switches, {x['vetoed']} vetoes, "
+            f"{x['reacquired']} reacquisitions"
+        )
     return "\n".join(lines)
 
 
@@ -86,7 +101,12 @@ def run(args: argparse.Namespace) -> int:
         trace = Trace(sink)
         try:
             report = run_scenario(
-                args.scenario, args.seed, args.mode, trace=trace, gui=args.gui
+                args.scenario,
+                args.seed,
+                args.mode,
+                trace=trace,
+                gui=args.gui,
+                constraint=not args.no_constraint,
             )
         except (SetupError, SymbolTableError) as error:
             raise CliError(str(error), EXIT_BAD_INPUT) from None

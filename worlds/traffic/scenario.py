@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 
-from worlds.camera import CameraConfig
+from worlds.camera import CameraConfig, Frame
 from worlds.geometry import Pose2D
-from worlds.percepts import Technique
+from worlds.percepts import Percept, Technique
 from worlds.robot import MotionNoise, RobotConfig
 from worlds.scene import ObjectSpec
 from worlds.world import BulletWorld
@@ -72,20 +72,30 @@ class TrafficWorld(BulletWorld):
     Both reach the bridge's centre at the same time ``meet_time`` (which varies
     a little with the seed), so car2 appears where car1 would have been.
 
+    The helicopter's camera runs at ``frame_rate`` images a second: a follower
+    takes one head-camera image every ``1 / frame_rate`` seconds of world time.
+
     Args:
         speed: Car speed (m/s, > 0).
+        frame_rate: Head-camera images per second (Hz, > 0).
         **kwargs: Passed to :class:`~worlds.world.BulletWorld`.
 
     Raises:
-        ValueError: If ``speed`` is not positive and finite.
+        ValueError: If ``speed`` or ``frame_rate`` is not positive and finite.
     """
 
     name = "traffic"
 
-    def __init__(self, *, speed: float = 5.0, **kwargs) -> None:
+    def __init__(
+        self, *, speed: float = 5.0, frame_rate: float = 10.0, **kwargs
+    ) -> None:
         if not math.isfinite(speed) or speed <= 0.0:
             raise ValueError(f"car speed must be finite and > 0, got {speed}")
+        if not math.isfinite(frame_rate) or frame_rate <= 0.0:
+            raise ValueError(f"frame rate must be finite and > 0, got {frame_rate}")
         self.speed = speed
+        self.frame_rate = frame_rate
+        self._sources: dict[int, str] = {}
         super().__init__(**kwargs)
 
     @classmethod
@@ -128,6 +138,7 @@ class TrafficWorld(BulletWorld):
                 (sy * 3.8, 0.0, DECK_HEIGHT + 0.2),
                 (0.6, 0.6, 0.6, 1.0),
             )
+        self._sources = {}
         self.meet_time = 6.0 + float(rng.uniform(-0.5, 0.5))
         for name in ("car1", "car2"):
             spec = ObjectSpec(
@@ -161,6 +172,51 @@ class TrafficWorld(BulletWorld):
         if name == "car2":
             return np.array([0.0, s, DECK_HEIGHT + _CAR[2]]), math.pi / 2.0
         raise KeyError(f"no car {name!r}; the cars are car1 and car2")
+
+    def percept_source(self, percept_id: int) -> str | None:
+        """Return which car produced a head-camera percept. EVALUATOR ONLY.
+
+        The percepts themselves carry no identity; this private record exists so
+        that a benchmark or test can score referential correctness afterwards. An
+        executor must never consult it to decide anything (the world port does not
+        offer it).
+
+        Args:
+            percept_id: ``percept_id`` of a head-camera percept since the last reset.
+
+        Returns:
+            ``"car1"`` or ``"car2"``, or None for an id this world did not emit.
+        """
+        return self._sources.get(int(percept_id))
+
+    def _camera(self, category: str) -> tuple[Percept, ...]:
+        targets = self._targets(category)
+        self.counters.camera[category] += 1
+        frame = self.head_frame()
+        percepts = self._detect(frame, targets, self.camera_config, "camera", category)
+        self._record_sources(frame, percepts)
+        return percepts
+
+    def _record_sources(self, frame: Frame, percepts: tuple[Percept, ...]) -> None:
+        # A percept's bbox is its region's exact pixel box (noise perturbs the
+        # attributes and the position, not the box), so the segmentation says
+        # which body's pixels have that box.
+        body = np.where(frame.seg >= 0, frame.seg & 0xFFFFFF, -1)
+        boxes: dict[tuple[int, int, int, int], list[str]] = {}
+        for name, obj in self._objects.items():
+            rows, cols = np.nonzero(body == obj.body)
+            if rows.size:
+                box = (
+                    int(cols.min()),
+                    int(rows.min()),
+                    int(cols.max()),
+                    int(rows.max()),
+                )
+                boxes.setdefault(box, []).append(name)
+        for percept in percepts:
+            names = boxes.get(percept.bbox) if percept.bbox is not None else None
+            if names is not None and len(names) == 1:
+                self._sources[percept.percept_id] = names[0]
 
     def _place_cars(self, t: float) -> None:
         for name in ("car1", "car2"):

@@ -1,0 +1,116 @@
+"""End to end: follow car1 under the bridge in the pybullet traffic world.
+
+The images are shrunk to 160×120 to keep the tests quick (the default run uses
+320×240); the cars still cover some 50 pixels each from 40 m up.
+"""
+
+import json
+
+import pytest
+
+from executor.cli import main
+from executor.commands.run import account
+from executor.execute import SetupError
+from executor.runner import PlanCache, run_in_world
+from executor.trace import Trace
+from worlds.camera import CameraConfig
+from worlds.traffic import TrafficWorld
+
+SMALL = CameraConfig(
+    width=160, height=120, near=1.0, far=100.0, min_pixels=10, monocular=True
+)
+
+
+@pytest.fixture(scope="module")
+def plans() -> PlanCache:
+    return PlanCache()
+
+
+@pytest.fixture(scope="module")
+def runs(plans):
+    """Each (seed, constraint) run once per module: (report, trace)."""
+    done = {}
+
+    def get(seed, constraint=True):
+        if (seed, constraint) not in done:
+            trace = Trace()
+            done[seed, constraint] = (run(seed, plans, constraint, trace), trace)
+        return done[seed, constraint]
+
+    return get
+
+
+def run(seed, plans, constraint=True, trace=None):
+    with TrafficWorld(seed=seed, camera=SMALL) as world:
+        return run_in_world(
+            "traffic", world, seed, plans=plans, constraint=constraint, trace=trace
+        )
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_with_the_road_constraint_car1_is_followed_without_a_wrong_frame(seed, runs):
+    report, trace = runs(seed)
+    assert report.success, report.reason
+    extra = report.extra
+    assert extra["referential_correctness"] == 1.0
+    assert extra["wrong_switches"] == extra["wrong_frames"] == 0
+    assert extra["vetoed"] >= 1  # car2 on the deck was offered and refused
+    assert extra["reacquired"] >= 1 and report.anchoring["reacquire"] >= 1
+    assert extra["predicted_frames"] >= 5  # under the bridge: prediction only
+    follow = trace.of_kind("follow")
+    predicted = [r for r in follow if r["status"] == "predicted"]
+    assert any(r["modality"] == "track" for r in predicted)
+    assert any(r["modality"] == "reacquire" and r["vetoes"] for r in predicted)
+    # Reacquired after the bridge, east of it (the far end), on the lower road.
+    reacquired = next(r for r in follow if r["status"] == "grounded")
+    assert reacquired["start"] > predicted[0]["start"]
+    vetoes = [r for r in trace.of_kind("anchoring") if r["operation"] == "vetoed"]
+    assert "car1 is on the lower road" in vetoes[0]["detail"]
+    text = account(report, trace)
+    assert "predicted only by reacquire" in text and "vetoed" in text
+    assert "referential correctness 100.0%" in text
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_without_the_constraint_the_anchor_switches_to_car2(seed, runs):
+    report, _ = runs(seed, constraint=False)
+    extra = report.extra
+    assert extra["vetoed"] == 0 and extra["constraint"] is False
+    # Measured over 20 seeds (executor.traffic_experiment): the anchor takes
+    # car2 on the bridge in every seed, so the scored seeds must show it.
+    assert extra["wrong_switches"] >= 1
+    assert extra["referential_correctness"] < 1.0
+    if not report.success:
+        assert "left the road" in report.reason
+
+
+def test_the_run_json_has_the_standard_and_the_traffic_keys(runs):
+    data = runs(0)[0].to_json()
+    standard = {"scenario", "seed", "mode", "success", "steps", "mv_operations"}
+    assert standard | {"replans", "anchoring"} <= set(data)
+    assert {"referential_correctness", "wrong_switches", "vetoed"} <= set(data)
+    assert data["steps"] == 2  # follow west -> under-bridge, under-bridge -> east
+    assert data["mv_operations"] >= data["frames"]
+    json.dumps(data)
+
+
+def test_traffic_runs_in_absolute_mode_only(plans):
+    with TrafficWorld(seed=0, camera=SMALL) as world:
+        with pytest.raises(SetupError, match="absolute mode only"):
+            run_in_world("traffic", world, 0, "relative", plans=plans)
+
+
+def test_no_constraint_is_refused_for_a_scenario_without_one(capsys):
+    assert main(["run", "suitcase", "--no-constraint"]) == 2
+    assert "no symbolic constraint" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("constraint", [True, False])
+def test_twenty_seeds(constraint, plans):
+    reports = [run(seed, plans, constraint=constraint) for seed in range(20)]
+    correct = [r.extra["referential_correctness"] for r in reports]
+    if constraint:
+        assert all(r.success for r in reports) and min(correct) == 1.0
+    else:
+        assert all(r.extra["wrong_switches"] >= 1 for r in reports)
