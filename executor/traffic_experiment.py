@@ -68,7 +68,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error("--seeds must be >= 1")
     seeds = range(args.seeds)
     arms = {"constraint": run_seeds(seeds, True), "none": run_seeds(seeds, False)}
-    result = {
+    result: dict[str, dict[str, Any]] = {
         name: {"summary": summarise(rows), "runs": rows} for name, rows in arms.items()
     }
     if args.json:

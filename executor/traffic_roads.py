@@ -21,6 +21,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
@@ -154,7 +155,7 @@ class RoadMap:
 
     @classmethod
     def from_graph(
-        cls, graph: Mapping[str, object], car_roads: Mapping[str, str]
+        cls, graph: Mapping[str, Any], car_roads: Mapping[str, str]
     ) -> RoadMap:
         """Return the map of a world's ``ROAD_GRAPH`` and ``ROADS`` tables.
 
@@ -164,10 +165,10 @@ class RoadMap:
         try:
             nodes = {
                 name: (float(entry["xy"][0]), float(entry["xy"][1]))
-                for name, entry in graph["nodes"].items()  # type: ignore[index,union-attr]
+                for name, entry in graph["nodes"].items()
             }
             segments = []
-            for edge in graph["edges"]:  # type: ignore[index,union-attr]
+            for edge in graph["edges"]:
                 start, end = edge["from"], edge["to"]
                 for node in (start, end):
                     if node not in nodes:
@@ -176,14 +177,14 @@ class RoadMap:
                     Segment(edge["road"], start, end, nodes[start], nodes[end])
                 )
             bridges = []
-            bridge = graph.get("bridge")  # type: ignore[union-attr]
+            bridge = graph.get("bridge")
             if bridge is not None:
                 bridges.append(
                     Bridge(
                         bridge["road"],
                         bridge["over"],
-                        tuple(map(float, bridge["x"])),  # type: ignore[arg-type]
-                        tuple(map(float, bridge["y"])),  # type: ignore[arg-type]
+                        (float(bridge["x"][0]), float(bridge["x"][1])),
+                        (float(bridge["y"][0]), float(bridge["y"][1])),
                     )
                 )
         except (KeyError, TypeError, IndexError) as error:
@@ -370,14 +371,14 @@ class RoadTopology:
 def _axis(percept: anchoring.Percept, min_elongation: float) -> float | None:
     """Return the percept's long axis (deg mod 180) if its region is elongated."""
     attrs = percept.attributes
-    yaw, width, height = attrs.get("yaw"), attrs.get("width"), attrs.get("height")
-    if not all(isinstance(v, (int, float)) for v in (yaw, width, height)):
+    values = [attrs.get(k) for k in ("yaw", "width", "height")]
+    if not all(isinstance(v, (int, float)) for v in values):
         return None
-    short = min(float(width), float(height))  # type: ignore[arg-type]
-    long = max(float(width), float(height))  # type: ignore[arg-type]
+    yaw, width, height = (float(v) for v in values)  # type: ignore[arg-type]
+    short, long = min(width, height), max(width, height)
     if short <= 0.0 or long / short < min_elongation:
         return None
-    return float(yaw) % 180.0  # type: ignore[arg-type]
+    return yaw % 180.0
 
 
 @dataclass(frozen=True, slots=True)
