@@ -50,6 +50,9 @@ def summarise(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
             (r["referential_correctness"] for r in rows), default=1.0
         ),
         "seeds_with_wrong_switch": sum(r["wrong_switches"] > 0 for r in rows),
+        "switched_by_reacquire": sum(
+            r.get("first_wrong_by") == "reacquire" for r in rows
+        ),
         "wrong_switches": sum(r["wrong_switches"] for r in rows),
         "wrong_frame_share": round(wrong / frames, 4) if frames else 0.0,
         "vetoes_per_run": round(sum(r["vetoed"] for r in rows) / n, 2) if n else 0.0,

@@ -43,6 +43,7 @@ class FollowScore:
         wrong_switches: Times the anchor went from the followed car to another.
         wrong_frames: Frames grounded on another car (or an unknown percept).
         first_wrong: World time of the first wrong frame, or None.
+        first_wrong_by: Modality (track / reacquire) of the first wrong frame.
     """
 
     frames: int
@@ -50,6 +51,7 @@ class FollowScore:
     wrong_switches: int
     wrong_frames: int
     first_wrong: float | None
+    first_wrong_by: str | None = None
 
     @property
     def correctness(self) -> float:
@@ -75,6 +77,7 @@ def score(records: Sequence[FrameRecord], source: Source, target: str) -> Follow
     """
     correct = switches = 0
     first_wrong: float | None = None
+    first_wrong_by: str | None = None
     was_right = True
     for record in records:
         pid = world_id(record.grounded_on)
@@ -85,8 +88,13 @@ def score(records: Sequence[FrameRecord], source: Source, target: str) -> Follow
             if was_right:
                 switches += 1
             if first_wrong is None:
-                first_wrong = record.time
+                first_wrong, first_wrong_by = record.time, record.modality
         was_right = right
     return FollowScore(
-        len(records), correct, switches, len(records) - correct, first_wrong
+        len(records),
+        correct,
+        switches,
+        len(records) - correct,
+        first_wrong,
+        first_wrong_by,
     )

@@ -65,7 +65,10 @@ class TrafficExecutor(Executor):
         names, symbols = plan_symbols(plan)
         missing = sorted(names - set(self.skills))
         if missing:
-            raise SetupError(f"no skill registered for action {missing[0]!r}")
+            raise SetupError(
+                f"no skill registered for action {missing[0]!r} "
+                f"(registered: {', '.join(sorted(self.skills))})"
+            )
         for node in iter_nodes(plan):
             name, *args = node.action.split()
             if len(args) != self.skills[name].arity:
@@ -178,6 +181,7 @@ class TrafficExtension:
             "referential_correctness": round(s.correctness, 4),
             "wrong_switches": s.wrong_switches,
             "wrong_frames": s.wrong_frames,
+            "first_wrong_by": s.first_wrong_by,
             "vetoed": self.vetoed,
             "reacquired": self.reacquired,
             "predicted_frames": sum(f.used is None for f in self.frames),

@@ -65,6 +65,25 @@ def test_the_twin_on_the_bridge_is_vetoed_for_car1():
     assert "upper road" in reason and "shared nodes" in reason
 
 
+@pytest.mark.parametrize("constrained", [True, False])
+def test_track_refuses_the_twin_only_with_the_constraint(constrained):
+    constraints = (RoadTopology(ROAD_MAP),) if constrained else ()
+    manager = anchoring.Anchoring(
+        TABLE.grounding,
+        find_params=anchoring.FindParams(velocity_std=15.0),
+        constraints=constraints,
+    )
+    manager.find("car1", TABLE.description("car1"), [car_percept("c0", -2.0, 0.0, 0.0)])
+    manager.track_all([car_percept("c1", -1.5, 0.0, 0.0, t=0.1)], 0.1)
+    # car1 is under the deck now; its twin shows where car1 would be.
+    out = manager.track_all([car_percept("twin", -1.0, 0.1, 90.0, t=0.2)], 0.1)["car1"]
+    if constrained:
+        assert out.percept_id is None and len(out.vetoes) == 1
+        assert out.anchor.status is anchoring.AnchorStatus.PREDICTED
+    else:
+        assert out.percept_id == "twin" and not out.vetoes
+
+
 def test_car1_itself_is_accepted_along_its_road():
     veto = RoadTopology(ROAD_MAP)
     assert (
