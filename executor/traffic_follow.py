@@ -43,7 +43,8 @@ class FollowParams:
         frame_period: World seconds between two head-camera images.
         max_speed: The helicopter's speed (m/s): how far it may fly in one frame.
         track_horizon: Seconds of prediction-only updates after which continuous
-            tracking counts as failed and Reacquire takes over.
+            tracking counts as failed and Reacquire takes over (1 s: ten frames at
+            10 Hz without an acceptable percept).
         arrive_tolerance: The car has reached the end node when its estimate is
             this close to it along the edge (m).
         min_speed: Slowest plausible car (m/s): the action fails if the edge takes
@@ -54,7 +55,7 @@ class FollowParams:
 
     frame_period: float = 0.1
     max_speed: float = 15.0
-    track_horizon: float = 0.5
+    track_horizon: float = 1.0
     arrive_tolerance: float = 0.5
     min_speed: float = 1.0
     off_road: float = 10.0

@@ -59,8 +59,10 @@ def test_with_the_road_constraint_car1_is_followed_without_a_wrong_frame(seed, r
     assert extra["predicted_frames"] >= 5  # under the bridge: prediction only
     follow = trace.of_kind("follow")
     predicted = [r for r in follow if r["status"] == "predicted"]
-    assert any(r["modality"] == "track" for r in predicted)
-    assert any(r["modality"] == "reacquire" and r["vetoes"] for r in predicted)
+    # Seed 001, Sec. 4.2: Track is offered car2 where car1 would be and vetoes
+    # it; the anchor goes on by prediction, then Reacquire takes over.
+    assert any(r["modality"] == "track" and r["vetoes"] for r in predicted)
+    assert any(r["modality"] == "reacquire" for r in predicted)
     # Reacquired after the bridge, east of it (the far end), on the lower road.
     reacquired = next(r for r in follow if r["status"] == "grounded")
     assert reacquired["start"] > predicted[0]["start"]
@@ -76,8 +78,8 @@ def test_without_the_constraint_the_anchor_switches_to_car2(seed, runs):
     report, _ = runs(seed, constraint=False)
     extra = report.extra
     assert extra["vetoed"] == 0 and extra["constraint"] is False
-    # Measured over 20 seeds (executor.traffic_experiment): the anchor takes
-    # car2 on the bridge in every seed, so the scored seeds must show it.
+    # Measured over 20 seeds (executor.traffic_experiment): Track takes car2 on
+    # the bridge in every seed, so the scored seeds must show it.
     assert extra["wrong_switches"] >= 1
     assert extra["referential_correctness"] < 1.0
     if not report.success:
