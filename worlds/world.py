@@ -280,6 +280,18 @@ class BulletWorld:
         x, y, z = self._lookup(name).position
         return float(x), float(y), float(z)
 
+    def held_object(self) -> str | None:
+        """Return the name of the object the gripper truly holds, or None.
+
+        Evaluator-only ground truth, like :meth:`true_position`: for tests and for
+        scoring experiments after a run (did the robot grasp the coffee or the
+        chocolate?). The executor must never call it; it learns what it holds only
+        from its own skills and percepts.
+        """
+        self.client  # noqa: B018 - raises once closed
+        held = self._held()
+        return held.spec.name if held is not None else None
+
     def _lookup(self, name: str) -> _Object:
         if name not in self._objects:
             raise KeyError(
