@@ -1,19 +1,29 @@
-"""``anchorplan experiment NAME``: reproduce a paper's experiment, print its table."""
+"""``anchorplan experiment NAME``: reproduce a paper's experiment, print its table.
+
+``anchorplan experiment report`` runs every registered experiment of
+:mod:`executor.experiments` and writes the markdown of ``docs/experiments.md``.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import time
 from collections.abc import Callable
+from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
 
 from anchoring.accuracy import region_accuracy
 from anchoring.variance import VarianceConfig, VarianceRun, simulate, summarise
-from executor.errors import EXIT_BAD_INPUT, CliError
+from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
 
-HELP = "run a paper's experiment and print its table (variance, ...)"
+HELP = "run a paper's experiment and print its table (variance, report, ...)"
+
+#: World seeds of the report's scenario experiments unless told otherwise.
+REPORT_SEEDS = 20
 
 
 def add_variance_arguments(parser: argparse.ArgumentParser) -> None:
@@ -159,6 +169,111 @@ def plot_variance(
     plt.close(fig)
 
 
+def add_report_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``experiment report``."""
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        default=REPORT_SEEDS,
+        metavar="N",
+        help=f"world seeds 0..N-1 per scenario (default {REPORT_SEEDS})",
+    )
+    parser.add_argument(
+        "--only",
+        nargs="+",
+        metavar="NAME",
+        help="run only these experiments (default: all registered: suitcase, "
+        "coffee, variance, ...)",
+    )
+    parser.add_argument(
+        "--out", metavar="FILE", help="write the markdown here (default: stdout)"
+    )
+
+
+def _check_out(path: str) -> None:
+    """Refuse an ``--out`` that cannot be written, before anything runs.
+
+    Raises:
+        CliError: If the path is a directory, its directory is missing, or either
+            is not writable.
+    """
+    target = Path(path)
+    parent = target.resolve().parent
+    if target.is_dir():
+        raise CliError(f"experiment report: --out {path!r} is a directory")
+    if not parent.is_dir():
+        raise CliError(f"experiment report: no directory for --out {path!r}")
+    writable = (
+        os.access(target, os.W_OK) if target.exists() else os.access(parent, os.W_OK)
+    )
+    if not writable:
+        raise CliError(f"experiment report: cannot write --out {path!r}")
+
+
+def report_command(args: argparse.Namespace) -> str:
+    """Return the command line that reproduces a report (for its header)."""
+    words = ["anchorplan experiment report", f"--seeds {args.seeds}"]
+    if args.only:
+        words.append("--only " + " ".join(args.only))
+    if args.out:
+        words.append(f"--out {args.out}")
+    return " ".join(words)
+
+
+def run_report(args: argparse.Namespace) -> int:
+    """Run the registered experiments and print or write their markdown.
+
+    Returns:
+        0 when every experiment meets its claim, 1 when one does not (the
+        document is written either way).
+
+    Raises:
+        CliError: For an unknown experiment, ``--seeds`` below 1, an unwritable
+            ``--out``, or a scenario that cannot be set up (exit 2).
+    """
+    if args.seeds < 1:
+        raise CliError(f"experiment report: --seeds must be >= 1, got {args.seeds}")
+    if args.out:
+        _check_out(args.out)
+    # The simulator is imported only when experiments run.
+    from executor.execute import SetupError
+    from executor.experiments import EXPERIMENTS, Settings, report, run_experiments
+
+    names = args.only or list(EXPERIMENTS)
+    unknown = [n for n in names if n not in EXPERIMENTS]
+    if unknown:
+        raise CliError(
+            f"experiment report: unknown experiment {unknown[0]!r}; "
+            f"known: {', '.join(EXPERIMENTS)}"
+        )
+    settings = Settings(seeds=tuple(range(args.seeds)))
+    start = time.perf_counter()
+    try:
+        results = run_experiments(names, settings)
+    except SetupError as error:
+        raise CliError(f"experiment report: {error}") from None
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    text = report(
+        results,
+        settings,
+        command=report_command(args),
+        when=datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        load=load,
+        seconds=time.perf_counter() - start,
+    )
+    if args.out:
+        try:
+            Path(args.out).write_text(text, encoding="utf-8")
+        except OSError as error:
+            raise CliError(
+                f"experiment report: cannot write {args.out}: {error}"
+            ) from None
+        print(f"wrote {args.out}: {', '.join(n for n, _ in results)}")
+    else:
+        print(text, end="")
+    return EXIT_OK if all(r.met for _, r in results) else EXIT_FAILED
+
+
 #: Experiment name -> (help, add_arguments, run).
 EXPERIMENTS: dict[
     str,
@@ -168,6 +283,12 @@ EXPERIMENTS: dict[
         "relative-anchors paper, Section III: O2 variance over iterations",
         add_variance_arguments,
         run_variance,
+    ),
+    "report": (
+        "run the registered experiments (suitcase, coffee, variance, ...) and "
+        "write their markdown (docs/experiments.md)",
+        add_report_arguments,
+        run_report,
     ),
 }
 

@@ -1,0 +1,248 @@
+"""The coffee experiment (seed 001, Sec. 1): fetch the coffee, never the chocolate.
+
+Two white cups stand on the table; the world draws per seed which one holds coffee
+(``CoffeeWorld._build``: one uniform draw, below 0.5 ``cup1``, otherwise ``cup2``).
+"The cup of coffee" is a definite description the camera cannot settle, so Find is
+Ambiguous and the executor plans and runs the information gathering with the
+electronic nose. After each run the evaluator asks the world's evaluator-only truth
+which object the gripper holds (``held_object``) and compares it with where the
+coffee is; the disambiguation itself is read from the trace.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+from executor.experiments.runs import (
+    MODE_HEADERS,
+    ModeSummary,
+    Settings,
+    run_seeds,
+    table,
+    tick,
+)
+from executor.runner import PlanCache, RunReport
+from executor.trace import Trace
+
+#: The task's symbol for the cup to fetch (``executor.scenarios.COFFEE_TASK``).
+SYMBOL = "the-coffee-cup"
+
+
+@dataclass(frozen=True, slots=True)
+class CoffeeEvidence:
+    """What the evaluator measured after one run.
+
+    Attributes:
+        coffee_in: World truth: the cup that holds coffee.
+        held: World truth: the object the gripper holds at the end, or None.
+        ambiguous: Find on the task's symbol was Ambiguous (trace).
+        distinguishing: The predicates the sub-plan observes to disambiguate.
+        disambiguated: The sub-plan settled the symbol on a candidate (trace).
+        smells: Nose readings taken (the world's counter).
+    """
+
+    coffee_in: str
+    held: str | None
+    ambiguous: bool
+    distinguishing: tuple[str, ...]
+    disambiguated: bool
+    smells: int
+
+
+def evaluate(world: Any, trace: Trace, report: RunReport) -> CoffeeEvidence:
+    """Score a coffee run from the world's truth and the trace."""
+    ambiguity = [r for r in trace.of_kind("ambiguity") if r["symbol"] == SYMBOL]
+    settled = [
+        r
+        for r in trace.of_kind("anchoring")
+        if r["operation"] == "disambiguated" and r["symbol"] == SYMBOL
+    ]
+    return CoffeeEvidence(
+        coffee_in=world.coffee_in,
+        held=world.held_object(),
+        ambiguous=bool(ambiguity),
+        distinguishing=tuple(ambiguity[0]["distinguishing"]) if ambiguity else (),
+        disambiguated=bool(settled),
+        smells=world.counters.nose,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class CoffeeRun:
+    """One seed in one mode, scored.
+
+    Attributes:
+        seed: The world seed.
+        mode: The anchoring mode.
+        evidence: The evaluator's measurements.
+        report: The executor's report.
+    """
+
+    seed: int
+    mode: str
+    evidence: CoffeeEvidence
+    report: RunReport
+
+    @property
+    def success(self) -> bool:
+        """Return whether the executor succeeded and truly holds the coffee."""
+        return self.report.success and self.evidence.held == self.evidence.coffee_in
+
+    @property
+    def chocolate(self) -> bool:
+        """Return whether the gripper truly holds the chocolate cup."""
+        held = self.evidence.held
+        return held is not None and held != self.evidence.coffee_in
+
+    @property
+    def nose_disambiguated(self) -> bool:
+        """Return whether Find was Ambiguous and the nose settled it."""
+        e = self.evidence
+        return e.ambiguous and e.disambiguated and e.smells > 0
+
+
+@dataclass(frozen=True, slots=True)
+class CoffeeResult:
+    """The coffee experiment over seeds and modes.
+
+    Attributes:
+        runs: Every run, mode by mode, seed by seed.
+        seeds: The seeds.
+        modes: The modes.
+    """
+
+    runs: tuple[CoffeeRun, ...]
+    seeds: tuple[int, ...]
+    modes: tuple[str, ...]
+
+    title: ClassVar[str] = "Coffee (seed 001, Sec. 1)"
+    claim: ClassVar[str] = (
+        "Find is Ambiguous, the nose disambiguates, the coffee is grasped on every "
+        "seed, the chocolate never"
+    )
+
+    def __post_init__(self) -> None:
+        if len(self.runs) != len(self.seeds) * len(self.modes):
+            raise ValueError("one run per seed and mode is needed")
+
+    def of_mode(self, mode: str) -> tuple[CoffeeRun, ...]:
+        """Return the runs of one mode, in seed order."""
+        return tuple(r for r in self.runs if r.mode == mode)
+
+    @property
+    def chocolate_grasps(self) -> int:
+        """Return how many runs ended holding the chocolate cup."""
+        return sum(r.chocolate for r in self.runs)
+
+    @property
+    def met(self) -> bool:
+        """Return whether every run succeeded through the nose, never chocolate."""
+        return all(r.success and r.nose_disambiguated for r in self.runs) and (
+            self.chocolate_grasps == 0
+        )
+
+    def measured(self) -> str:
+        """Return the headline figures in one line."""
+        parts = [
+            f"{m} {sum(r.success for r in self.of_mode(m))}/{len(self.seeds)}"
+            for m in self.modes
+        ]
+        nosed = sum(r.nose_disambiguated for r in self.runs)
+        return (
+            f"success {', '.join(parts)}; chocolate held in {self.chocolate_grasps} "
+            f"of {len(self.runs)} runs; Ambiguous and settled by the nose in "
+            f"{nosed}/{len(self.runs)}"
+        )
+
+    def markdown(self) -> str:
+        """Render the section: per-mode table, per-seed table, verdict."""
+        summaries = [
+            ModeSummary.of(
+                m,
+                [r.report for r in self.of_mode(m)],
+                sum(r.success for r in self.of_mode(m)),
+            )
+            for m in self.modes
+        ]
+        nose_rows = []
+        for mode in self.modes:
+            runs = self.of_mode(mode)
+            smells = [r.evidence.smells for r in runs]
+            nose_rows.append(
+                [
+                    mode,
+                    f"{sum(r.evidence.ambiguous for r in runs)}/{len(runs)}",
+                    f"{sum(r.nose_disambiguated for r in runs)}/{len(runs)}",
+                    f"{sum(smells) / len(smells):.2f}",
+                    f"{min(smells)}–{max(smells)}",
+                    sum(r.chocolate for r in runs),
+                ]
+            )
+        seed_rows = []
+        for i, seed in enumerate(self.seeds):
+            runs = [self.of_mode(m)[i] for m in self.modes]
+            seed_rows.append(
+                [
+                    seed,
+                    runs[0].evidence.coffee_in,
+                    *(
+                        f"{tick(r.success)} holds {r.evidence.held}, "
+                        f"{r.evidence.smells} smell(s)"
+                        for r in runs
+                    ),
+                ]
+            )
+        one_smell = sum(r.evidence.smells == 1 for r in self.runs)
+        distinguishing = sorted(
+            {p for r in self.runs for p in r.evidence.distinguishing}
+        )
+        return "\n\n".join(
+            [
+                f"## {self.title}",
+                'The seed claims (the opening scenario): both cups match "cup of '
+                'coffee" in the camera image, so the robot gathers information with '
+                "its electronic nose, smells the first cup (not coffee), then the "
+                "second (coffee), and grasps it. "
+                f"Measured: {self.measured()}. The sub-plan observes "
+                f"{', '.join(f'`{p}`' for p in distinguishing) or 'nothing'}. "
+                f"{one_smell} of {len(self.runs)} runs smelled once: when the first "
+                "cup is not coffee the planner knows the other one is (the "
+                "candidates are a `oneof`) and goes to it without smelling it, "
+                "where the seed's robot smelled both.",
+                table(MODE_HEADERS, [s.row() for s in summaries]),
+                "Disambiguation (trace) and the grasped cup (world truth):",
+                table(
+                    [
+                        "mode",
+                        "Find Ambiguous",
+                        "settled by the nose",
+                        "mean smells",
+                        "smells range",
+                        "chocolate held",
+                    ],
+                    nose_rows,
+                ),
+                "Per seed (coffee in = world truth; holds = what the gripper truly "
+                "holds after the run):",
+                table(["seed", "coffee in", *self.modes], seed_rows),
+            ]
+        )
+
+
+def run(settings: Settings, plans: PlanCache) -> CoffeeResult:
+    """Run the coffee scenario on every seed in every mode and score it.
+
+    Args:
+        settings: Seeds and modes.
+        plans: The shared plan cache (the sub-plans of the nose are cached too).
+
+    Returns:
+        The scored runs.
+    """
+    runs = [
+        CoffeeRun(seed_run.report.seed, mode, seed_run.evidence, seed_run.report)
+        for mode in settings.modes
+        for seed_run in run_seeds("coffee", settings.seeds, mode, plans, evaluate)
+    ]
+    return CoffeeResult(tuple(runs), settings.seeds, settings.modes)

@@ -1,0 +1,188 @@
+"""Run one scenario over many seeds in-process and summarise the runs per mode.
+
+The shared machinery of the scenario experiments: every run goes through the
+public :func:`executor.runner.run_in_world` with one plan cache, and an
+*evaluator* callback scores it against the world's ground truth while the world
+is still open. Evaluators may use the worlds' evaluator-only truth API
+(``true_pose``, ``true_position``, ``held_object`` and the scenario's drawn facts
+such as ``labelled``); the executor never does.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Generic, TypeVar
+
+import worlds
+from executor.context import MODES
+from executor.runner import PlanCache, RunReport, run_in_world, scenario
+from executor.trace import Trace
+
+E = TypeVar("E")
+
+#: Anchoring operations counted by the resolver, in the order tables show them.
+OPERATIONS = ("find", "track", "reacquire", "relative")
+
+
+@dataclass(frozen=True, slots=True)
+class Settings:
+    """What the report runs: the world seeds, the anchoring modes, the rng seed.
+
+    Attributes:
+        seeds: World seeds of the scenario experiments (distinct, >= 0).
+        modes: Anchoring modes to run each scenario seed in.
+        seed: Seed of the random generator of pure simulations (variance).
+
+    Raises:
+        ValueError: If there are no seeds, a seed is negative or repeated, or a
+            mode is unknown.
+    """
+
+    seeds: tuple[int, ...] = tuple(range(20))
+    modes: tuple[str, ...] = MODES
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.seeds:
+            raise ValueError("at least one seed is needed")
+        if any(s < 0 for s in self.seeds) or len(set(self.seeds)) != len(self.seeds):
+            raise ValueError(f"seeds must be distinct and >= 0, got {self.seeds}")
+        unknown = [m for m in self.modes if m not in MODES]
+        if not self.modes or unknown:
+            raise ValueError(f"modes must be some of {', '.join(MODES)}, got {unknown}")
+        if self.seed < 0:
+            raise ValueError(f"seed must be >= 0, got {self.seed}")
+
+
+@dataclass(frozen=True, slots=True)
+class SeedRun(Generic[E]):
+    """One run of a scenario: the executor's report and the evaluator's verdict.
+
+    Attributes:
+        report: What the executor reported (its own belief of success).
+        evidence: What the evaluator measured on the world's ground truth.
+    """
+
+    report: RunReport
+    evidence: E
+
+
+#: Scores a finished run: (open world, its trace, the report) -> evidence.
+Evaluator = Callable[[worlds.Scenario, Trace, RunReport], E]
+
+
+def run_seeds(
+    name: str,
+    seeds: Iterable[int],
+    mode: str,
+    plans: PlanCache,
+    evaluate: Evaluator[E],
+) -> tuple[SeedRun[E], ...]:
+    """Run scenario ``name`` once per seed and score each run before closing its world.
+
+    Args:
+        name: A registered scenario.
+        seeds: World seeds.
+        mode: Anchoring mode.
+        plans: Plan cache shared by all runs (the plan does not depend on the seed).
+        evaluate: The evaluator, called with the world still open.
+
+    Returns:
+        One :class:`SeedRun` per seed, in order.
+
+    Raises:
+        SetupError: If the scenario is unknown or cannot be planned.
+    """
+    spec = scenario(name)
+    runs = []
+    for seed in seeds:
+        with worlds.make_world(spec.world, seed=seed) as world:
+            trace = Trace()
+            report = run_in_world(name, world, seed, mode, trace=trace, plans=plans)
+            runs.append(SeedRun(report, evaluate(world, trace, report)))
+    return tuple(runs)
+
+
+@dataclass(frozen=True, slots=True)
+class ModeSummary:
+    """Means over the runs of one mode.
+
+    Attributes:
+        mode: The anchoring mode.
+        runs: How many runs.
+        successes: Runs that succeeded by the evaluator's verdict.
+        steps: Mean plan steps executed.
+        camera: Mean head-camera acquisitions (``mv_operations``).
+        anchoring: Mean count of each anchoring operation.
+    """
+
+    mode: str
+    runs: int
+    successes: int
+    steps: float
+    camera: float
+    anchoring: Mapping[str, float]
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.successes <= self.runs or self.runs < 1:
+            raise ValueError(f"bad counts: {self.successes} of {self.runs} runs")
+        object.__setattr__(self, "anchoring", MappingProxyType(dict(self.anchoring)))
+
+    @classmethod
+    def of(cls, mode: str, reports: Sequence[RunReport], successes: int) -> ModeSummary:
+        """Summarise ``reports`` (all of ``mode``), ``successes`` as judged."""
+        n = len(reports)
+        return cls(
+            mode=mode,
+            runs=n,
+            successes=successes,
+            steps=sum(r.steps for r in reports) / n,
+            camera=sum(r.mv_operations for r in reports) / n,
+            anchoring={
+                op: sum(r.anchoring.get(op, 0) for r in reports) / n
+                for op in OPERATIONS
+            },
+        )
+
+    def row(self) -> list[str]:
+        """Return the cells of :data:`MODE_HEADERS`."""
+        return [
+            self.mode,
+            f"{self.successes}/{self.runs}",
+            f"{self.steps:.2f}",
+            f"{self.camera:.2f}",
+            *(f"{self.anchoring[op]:.2f}" for op in OPERATIONS),
+        ]
+
+
+#: Column headers of :meth:`ModeSummary.row`.
+MODE_HEADERS = (
+    "mode",
+    "success",
+    "mean steps",
+    "mean camera acquisitions",
+    *(f"mean {op}" for op in OPERATIONS),
+)
+
+
+def table(headers: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
+    """Return a GitHub-flavoured markdown table.
+
+    >>> print(table(["a", "b"], [[1, "x"]]))
+    | a | b |
+    |---|---|
+    | 1 | x |
+    """
+    lines = [
+        "| " + " | ".join(headers) + " |",
+        "|" + "---|" * len(headers),
+    ]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def tick(ok: bool) -> str:
+    """Return a check mark or a cross."""
+    return "✓" if ok else "✗"

@@ -1,0 +1,195 @@
+"""End to end: the seed papers' experiments, scored against the worlds' ground truth."""
+
+import ast
+import doctest
+import importlib
+from pathlib import Path
+
+import pytest
+
+from executor.cli import main
+from executor.experiments import EXPERIMENTS, Experiment, Settings, coffee, suitcase
+from executor.experiments.runs import ModeSummary
+from executor.runner import PlanCache
+
+ROOT = Path(__file__).resolve().parents[2]
+SEEDS = range(20)
+#: Mode ``none`` (a fresh Find at every use) is the baseline; half the seeds keep the
+#: test time down and still contain two of its known misses.
+NONE_SEEDS = range(10)
+
+#: Seeds on which the executor is known to miss, with the cause. Strict: once the
+#: executor is fixed the test passes unexpectedly and fails, so remove the entry.
+SUITCASE_KNOWN = {
+    3: "the second Find anchors c to the suitcase b already denotes (exclusion by "
+    "percept id does not survive a new image); the robot ends before the "
+    "unlabelled one and reports success",
+    12: "reacquire fails after gonear b; observe b fails on the predicted anchor and "
+    "every replan retries it on the same image",
+    16: "as seed 3",
+}
+COFFEE_NONE_KNOWN = {
+    seed: "mode none: gonear of the second candidate re-detects from the current "
+    "image, where only the first (chocolate) cup is in view, and grasps it"
+    for seed in (1, 9)
+}
+
+
+def known(table: dict[int, str], seeds) -> list:
+    return [
+        pytest.param(s, marks=pytest.mark.xfail(strict=True, reason=table[s]))
+        if s in table
+        else s
+        for s in seeds
+    ]
+
+
+@pytest.fixture(scope="module")
+def plans() -> PlanCache:
+    return PlanCache()
+
+
+@pytest.fixture(scope="module")
+def suitcases(plans) -> suitcase.SuitcaseResult:
+    return suitcase.run(Settings(seeds=tuple(SEEDS), modes=("absolute",)), plans)
+
+
+@pytest.mark.parametrize("seed", known(SUITCASE_KNOWN, SEEDS))
+def test_suitcase_ends_before_the_labelled_case(seed, suitcases) -> None:
+    (run,) = [r for r in suitcases.runs if r.seed == seed]
+    assert run.report.success, run.report.reason
+    assert run.ends_before == run.labelled
+    assert run.report.steps == (2 if run.found_first else 3)
+
+
+def test_suitcase_label_placements_both_occur_and_succeed(suitcases) -> None:
+    good = [r for r in suitcases.runs if r.seed not in SUITCASE_KNOWN]
+    for case in ("b", "c"):
+        assert any(r.labelled == case and r.success for r in good)
+    # Either branch of the plan is taken: the label is found at the first visit or not.
+    assert {r.found_first for r in good if r.success} == {True, False}
+    assert len(suitcases.plans) == 1 and "(gonear b) (observe b)" in suitcases.plans[0]
+
+
+def test_suitcase_failures_are_exactly_the_known_ones(suitcases) -> None:
+    assert {r.seed for r in suitcases.runs if not r.success} == set(SUITCASE_KNOWN)
+    assert not suitcases.met
+    assert "executor reports success" in suitcases.markdown()
+
+
+@pytest.fixture(scope="module")
+def cups(plans) -> tuple[coffee.CoffeeResult, coffee.CoffeeResult]:
+    absolute = coffee.run(Settings(seeds=tuple(SEEDS), modes=("absolute",)), plans)
+    none = coffee.run(Settings(seeds=tuple(NONE_SEEDS), modes=("none",)), plans)
+    return absolute, none
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_coffee_holds_the_coffee_after_the_nose_disambiguated(seed, cups) -> None:
+    (run,) = [r for r in cups[0].runs if r.seed == seed]
+    assert run.report.success, run.report.reason
+    assert run.evidence.held == run.evidence.coffee_in and not run.chocolate
+    assert run.evidence.ambiguous and run.evidence.distinguishing == ("coffee",)
+    assert run.evidence.disambiguated and run.evidence.smells >= 1
+
+
+@pytest.mark.parametrize("seed", known(COFFEE_NONE_KNOWN, NONE_SEEDS))
+def test_coffee_without_anchors_never_holds_the_chocolate(seed, cups) -> None:
+    (run,) = [r for r in cups[1].runs if r.seed == seed]
+    assert not run.chocolate and run.success
+
+
+def test_coffee_both_cups_hold_the_coffee_on_some_seed(cups) -> None:
+    absolute, none = cups
+    assert {r.evidence.coffee_in for r in absolute.runs} == {"cup1", "cup2"}
+    assert absolute.met and absolute.chocolate_grasps == 0
+    assert none.chocolate_grasps == len(COFFEE_NONE_KNOWN) and not none.met
+
+
+def test_report_writes_every_section(tmp_path, capsys) -> None:
+    out = tmp_path / "experiments.md"
+    code = main(["experiment", "report", "--seeds", "1", "--out", str(out)])
+    assert code in (0, 1)  # 1: a claim is not met on seed 0 (the document says which)
+    text = out.read_text()
+    for result_title in (
+        suitcase.SuitcaseResult.title,
+        coffee.CoffeeResult.title,
+        "Variance of the relative anchor",
+    ):
+        assert f"## {result_title}" in text
+    assert "anchorplan experiment report --seeds 1 --out" in text
+    assert "| `suitcase` |" in text and "(:success)" in text
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_report_only_prints_the_chosen_experiment(capsys) -> None:
+    code = main(["experiment", "report", "--only", "variance"])
+    text = capsys.readouterr().out
+    assert code == 0
+    assert text.startswith("# Experiments") and "## Variance" in text
+    assert "## Suitcase" not in text and "| k |" in text
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--only", "nowhere"], "unknown experiment 'nowhere'"),
+        (["--seeds", "0"], "--seeds must be >= 1"),
+        (["--out", "/nonexistent/dir/e.md"], "no directory for --out"),
+        (["--out", "."], "is a directory"),
+    ],
+)
+def test_report_bad_input_exits_2_with_one_line(argv, message, capsys) -> None:
+    assert main(["experiment", "report", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_variance_experiment_still_runs(capsys) -> None:
+    assert main(["experiment", "variance", "--runs", "50", "--iterations", "3"]) == 0
+    assert "Book holder O2" in capsys.readouterr().out
+
+
+def test_settings_and_summaries_check_their_values() -> None:
+    with pytest.raises(ValueError, match="at least one seed"):
+        Settings(seeds=())
+    with pytest.raises(ValueError, match="distinct"):
+        Settings(seeds=(1, 1))
+    with pytest.raises(ValueError, match="modes"):
+        Settings(modes=("sideways",))
+    with pytest.raises(ValueError, match="bad counts"):
+        ModeSummary("none", 2, 3, 0.0, 0.0, {})
+    with pytest.raises(ValueError, match="help"):
+        Experiment("", suitcase.run)
+
+
+def test_every_registered_experiment_has_help() -> None:
+    assert list(EXPERIMENTS) == ["suitcase", "coffee", "variance"]
+    assert all(e.help for e in EXPERIMENTS.values())
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "executor.experiments",
+        "executor.experiments.runs",
+        "executor.experiments.report",
+        "executor.experiments.variance",
+    ],
+)
+def test_doctests(name) -> None:
+    result = doctest.testmod(importlib.import_module(name))
+    assert result.attempted > 0 and result.failed == 0
+
+
+#: The worlds' evaluator-only truth: only the experiments may read it.
+TRUTH = {"held_object", "true_pose", "true_position", "labelled", "coffee_in"}
+
+
+def test_only_the_evaluators_read_the_worlds_truth() -> None:
+    for path in sorted((ROOT / "executor").rglob("*.py")):
+        if "experiments" in path.parts:
+            continue
+        tree = ast.parse(path.read_text(), filename=str(path))
+        used = {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
+        assert not used & TRUTH, f"{path.relative_to(ROOT)} reads {used & TRUTH}"
