@@ -3,9 +3,10 @@
 Each experiment is a function ``(settings, plans) -> result``: it runs its
 scenario(s) in-process through the public runner (or a pure simulation), scores
 the runs against the world's evaluator-only truth, and returns a frozen result
-with ``title``, ``claim``, ``met``, ``measured()`` and ``markdown()``. To add one,
-write its module and add a line to :data:`EXPERIMENTS`; :func:`report` and
-``anchorplan experiment report`` pick it up.
+(:class:`Result`: class-level ``title`` and ``claim``, ``met``, ``measured()``,
+``markdown()``). To add one, write its module (``executor.experiments.runs`` has
+``run_seeds``, ``ModeSummary`` and ``table`` to share) and add a line to
+:data:`EXPERIMENTS`; :func:`report` and ``anchorplan experiment report`` pick it up.
 
 >>> sorted(EXPERIMENTS)
 ['coffee', 'suitcase', 'variance']
@@ -15,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 from executor.experiments import coffee, suitcase, variance
 from executor.experiments.report import report
@@ -26,8 +27,8 @@ from executor.runner import PlanCache
 class Result(Protocol):
     """What an experiment returns."""
 
-    title: str
-    claim: str
+    title: ClassVar[str]
+    claim: ClassVar[str]
 
     @property
     def met(self) -> bool:

@@ -155,6 +155,40 @@ class CoffeeResult:
             f"{nosed}/{len(self.runs)}"
         )
 
+    def _failures(self) -> str:
+        """Describe the failed runs in one sentence per mode."""
+        sentences = []
+        for mode in self.modes:
+            failed = [r for r in self.of_mode(mode) if not r.success]
+            if not failed:
+                continue
+            chocolate = [r.seed for r in failed if r.chocolate]
+            believed = sum(r.report.success for r in failed)
+            text = (
+                f"In mode `{mode}`, {len(failed)} run(s) fail (seeds "
+                f"{', '.join(str(r.seed) for r in failed)})"
+            )
+            if chocolate:
+                text += (
+                    f"; the gripper truly holds the chocolate on seeds "
+                    f"{', '.join(map(str, chocolate))}"
+                )
+            sentences.append(
+                f"{text}, and the executor reports success in {believed} of them. "
+            )
+        return "".join(sentences)
+
+    def _smell_note(self) -> str:
+        smells = [r.evidence.smells for r in self.runs]
+        if all(n == 1 for n in smells):
+            return (
+                "Every run smelled once: when the first cup is not coffee the "
+                "planner knows the other one is (the candidates are a `oneof`) and "
+                "goes to it without smelling it, where the seed's robot smelled both."
+            )
+        once = sum(n == 1 for n in smells)
+        return f"{once} of {len(smells)} runs smelled once, the others up to {max(smells)}."
+
     def markdown(self) -> str:
         """Render the section: per-mode table, per-seed table, verdict."""
         summaries = [
@@ -181,19 +215,18 @@ class CoffeeResult:
             )
         seed_rows = []
         for i, seed in enumerate(self.seeds):
-            runs = [self.of_mode(m)[i] for m in self.modes]
+            of_seed = [self.of_mode(m)[i] for m in self.modes]
             seed_rows.append(
                 [
                     seed,
-                    runs[0].evidence.coffee_in,
+                    of_seed[0].evidence.coffee_in,
                     *(
                         f"{tick(r.success)} holds {r.evidence.held}, "
                         f"{r.evidence.smells} smell(s)"
-                        for r in runs
+                        for r in of_seed
                     ),
                 ]
             )
-        one_smell = sum(r.evidence.smells == 1 for r in self.runs)
         distinguishing = sorted(
             {p for r in self.runs for p in r.evidence.distinguishing}
         )
@@ -204,12 +237,10 @@ class CoffeeResult:
                 'coffee" in the camera image, so the robot gathers information with '
                 "its electronic nose, smells the first cup (not coffee), then the "
                 "second (coffee), and grasps it. "
-                f"Measured: {self.measured()}. The sub-plan observes "
+                f"Measured: {self.measured()}. {self._failures()}"
+                "The sub-plan observes "
                 f"{', '.join(f'`{p}`' for p in distinguishing) or 'nothing'}. "
-                f"{one_smell} of {len(self.runs)} runs smelled once: when the first "
-                "cup is not coffee the planner knows the other one is (the "
-                "candidates are a `oneof`) and goes to it without smelling it, "
-                "where the seed's robot smelled both.",
+                + self._smell_note(),
                 table(MODE_HEADERS, [s.row() for s in summaries]),
                 "Disambiguation (trace) and the grasped cup (world truth):",
                 table(
