@@ -167,12 +167,18 @@ class SuitcaseResult:
             f"{', '.join(map(str, seeds))})"
         )
         if believed:
-            wrong = sorted({f"{r.seed}: before {r.ends_before}" for r in believed})
+            wrong = {r.seed: r.ends_before or "none" for r in believed}
+            where = ", ".join(
+                f"seed {k} before `{v}`" for k, v in sorted(wrong.items())
+            )
             text += (
                 f"; in {len(believed)} of them the executor reports success while "
-                f"the robot truly stands before an unlabelled case "
-                f"(seed {'; '.join(wrong)})"
+                f"the robot truly stands before an unlabelled case ({where})"
             )
+        reported = {r.seed: r.report.reason for r in failed if not r.report.success}
+        if reported:
+            why = "; ".join(f"seed {k}: {v}" for k, v in sorted(reported.items()))
+            text += f"; the executor itself reports the failure of the others ({why})"
         return text + "."
 
     def markdown(self) -> str:
