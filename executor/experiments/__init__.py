@@ -9,7 +9,7 @@ the runs against the world's evaluator-only truth, and returns a frozen result
 :data:`EXPERIMENTS`; :func:`report` and ``anchorplan experiment report`` pick it up.
 
 >>> sorted(EXPERIMENTS)
-['coffee', 'suitcase', 'variance']
+['coffee', 'suitcase', 'traffic', 'variance']
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import ClassVar, Protocol
 
-from executor.experiments import coffee, suitcase, variance
+from executor.experiments import coffee, suitcase, traffic, variance
 from executor.experiments.report import report
 from executor.experiments.runs import Settings
 from executor.runner import PlanCache
@@ -67,6 +67,10 @@ EXPERIMENTS: dict[str, Experiment] = {
     "coffee": Experiment(
         "seed 001, Sec. 1: the cup of coffee, disambiguated by the nose",
         coffee.run,
+    ),
+    "traffic": Experiment(
+        "seed 001, Sec. 4.2: car 1 followed under the bridge, car 2 vetoed by the roads",
+        traffic.run,
     ),
     "variance": Experiment(
         "seed 000, Figs. 5-7: the book holder's variance through the relative anchor",

@@ -8,7 +8,14 @@ from pathlib import Path
 import pytest
 
 from executor.cli import main
-from executor.experiments import EXPERIMENTS, Experiment, Settings, coffee, suitcase
+from executor.experiments import (
+    EXPERIMENTS,
+    Experiment,
+    Settings,
+    coffee,
+    suitcase,
+    traffic,
+)
 from executor.experiments.runs import ModeSummary
 from executor.runner import PlanCache
 
@@ -114,6 +121,7 @@ def test_report_writes_every_section(tmp_path, capsys) -> None:
     for result_title in (
         suitcase.SuitcaseResult.title,
         coffee.CoffeeResult.title,
+        traffic.TrafficResult.title,
         "Variance of the relative anchor",
     ):
         assert f"## {result_title}" in text
@@ -164,7 +172,7 @@ def test_settings_and_summaries_check_their_values() -> None:
 
 
 def test_every_registered_experiment_has_help() -> None:
-    assert list(EXPERIMENTS) == ["suitcase", "coffee", "variance"]
+    assert list(EXPERIMENTS) == ["suitcase", "coffee", "traffic", "variance"]
     assert all(e.help for e in EXPERIMENTS.values())
 
 
@@ -175,6 +183,7 @@ def test_every_registered_experiment_has_help() -> None:
         "executor.experiments.runs",
         "executor.experiments.report",
         "executor.experiments.variance",
+        "executor.traffic_experiment",
     ],
 )
 def test_doctests(name) -> None:
@@ -193,3 +202,23 @@ def test_only_the_evaluators_read_the_worlds_truth() -> None:
         tree = ast.parse(path.read_text(), filename=str(path))
         used = {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
         assert not used & TRUTH, f"{path.relative_to(ROOT)} reads {used & TRUTH}"
+
+
+def test_traffic_result_is_met_only_when_every_frame_is_car1() -> None:
+    arm = {
+        "seeds": 2,
+        "successes": 2,
+        "frames": 100,
+        "referential_correctness": 1.0,
+        "min_correctness": 1.0,
+        "seeds_with_wrong_switch": 0,
+        "wrong_frame_share": 0.0,
+        "vetoes_per_run": 8.0,
+        "frames_per_run": 50.0,
+    }
+    wrong = {**arm, "referential_correctness": 0.9, "seeds_with_wrong_switch": 2}
+    assert traffic.TrafficResult(arm, wrong).met
+    assert not traffic.TrafficResult(wrong, wrong).met
+    assert "2/2 seeds switch" in traffic.TrafficResult(arm, wrong).measured()
+    with pytest.raises(ValueError, match="no seeds"):
+        traffic.TrafficResult({**arm, "seeds": 0}, arm)
