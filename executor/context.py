@@ -25,6 +25,7 @@ class Event(enum.Enum):
     ACQUISITION_FAILED = "acquisition_failed"
     ROBOT_MOVED = "robot_moved"
     OBJECT_MANIPULATED = "object_manipulated"
+    OBJECT_REPLACED = "object_replaced"
 
 
 class Verdict(enum.Enum):
@@ -48,6 +49,7 @@ class Occurrence:
     def __post_init__(self) -> None:
         about_object = self.event in (
             Event.OBJECT_MANIPULATED,
+            Event.OBJECT_REPLACED,
             Event.ACQUISITION_FAILED,
             Event.ACQUISITION_SUCCEEDED,
         )
@@ -75,11 +77,11 @@ def decide(
     Rules: when the robot moves, absolute anchors (trusted only while it stands
     still: odometry drifts) become obsolete in every mode, and their relations are
     kept (``relative`` mode re-anchors through them once a related object is seen
-    again); a
-    manipulated object's anchor becomes obsolete and its relations are deleted
-    (they no longer describe where it is); a failed acquisition makes that anchor
-    obsolete; an aborted task makes every anchor obsolete. Finishing a task and
-    successful acquisitions change nothing.
+    again); a manipulated object's anchor becomes obsolete and its relations are
+    deleted (they no longer describe where it is), and so does a replaced one's
+    (the finished book cart: a new one stands about where it stood); a failed
+    acquisition makes that anchor obsolete; an aborted task makes every anchor
+    obsolete. Finishing a task and successful acquisitions change nothing.
 
     Args:
         occurrence: The event.
@@ -115,6 +117,8 @@ def decide(
         return ()
     if event is Event.OBJECT_MANIPULATED:
         return (Decision(symbol, Verdict.OBSOLETE, True, "the object was moved"),)
+    if event is Event.OBJECT_REPLACED:
+        return (Decision(symbol, Verdict.OBSOLETE, True, "the object was replaced"),)
     if event is Event.ACQUISITION_FAILED:
         return (Decision(symbol, Verdict.OBSOLETE, False, "the object was not seen"),)
     return ()

@@ -104,6 +104,8 @@ class Executor:
             monitored against it and replans are stated from it. None runs the
             plan unmonitored.
         max_replans: Replans allowed before the run gives up.
+        retries: Head-camera acquisitions repeated after one returned nothing
+            (a failed detection), before the resolver works with the empty image.
     """
 
     def __init__(
@@ -119,6 +121,7 @@ class Executor:
         solver: Solver | None = None,
         knowledge: KnowledgeBase | None = None,
         max_replans: int = DEFAULT_MAX_REPLANS,
+        retries: int = 0,
     ) -> None:
         if max_replans < 0:
             raise SetupError(f"max_replans must be >= 0, got {max_replans}")
@@ -135,7 +138,13 @@ class Executor:
         self.max_replans = max_replans
         self.replans = 0
         self.resolver = Resolver(
-            world, table, mode, self.trace, expected, on_moved=self._robot_moved
+            world,
+            table,
+            mode,
+            self.trace,
+            expected,
+            on_moved=self._robot_moved,
+            retries=retries,
         )
         self.held: dict[str, tuple[float, float, float]] = {}
         self.observations: dict[str, bool] = {}
@@ -148,7 +157,7 @@ class Executor:
         Raises:
             SetupError: Naming the first action or object that cannot be executed.
         """
-        names, symbols = plan_symbols(plan)
+        names, _ = plan_symbols(plan)
         missing = sorted(names - set(self.skills))
         if missing:
             raise SetupError(
@@ -162,7 +171,15 @@ class Executor:
                     f"action {node.action!r}: skill {name!r} takes "
                     f"{self.skills[name].arity} argument(s)"
                 )
-        for symbol in sorted(symbols):
+        anchored: set[str] = set()
+        for node in iter_nodes(plan):
+            name, args = split_atom(node.action)
+            try:
+                anchored.update(s for s, _ in self.skills[name].anchored(args))
+            except SkillError as error:
+                raise SetupError(f"action {node.action!r}: {error}") from None
+        # Only what a skill needs anchored must have a perceptual description.
+        for symbol in sorted(anchored):
             try:
                 self.table.description(symbol)
             except SymbolTableError as error:
@@ -240,7 +257,8 @@ class Executor:
                 unmet = knowledge.check(node.action)
                 if unmet is not None:
                     raise StepFailure(unmet)
-            anchors = {symbol: self.anchor(symbol) for symbol in args}
+            needed = self.skills[name].anchored(args)
+            anchors = {symbol: self.anchor(symbol) for symbol, _ in needed}
             observes = node.observes if isinstance(node, planner.SenseNode) else ()
             call = SkillCall(name, args, anchors, observes)
             self.trace.emit(
@@ -248,6 +266,7 @@ class Executor:
                 self.world.time,
                 action=node.action,
                 anchors={s: a.position for s, a in anchors.items()},
+                roles=dict(needed),
             )
             try:
                 result = self.skills[name].run(self, call)
@@ -266,6 +285,8 @@ class Executor:
                 self._robot_moved()
             for symbol in result.manipulated:
                 self._notify(Occurrence(Event.OBJECT_MANIPULATED, symbol))
+            for symbol in result.replaced:
+                self._notify(Occurrence(Event.OBJECT_REPLACED, symbol))
             if not result.success:
                 raise StepFailure(f"{node.action} failed: {result.message}")
             if isinstance(node, planner.SenseNode):

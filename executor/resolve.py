@@ -57,9 +57,12 @@ class Resolver:
         find_params: Configuration of Find.
         on_moved: Called after the resolver turned the robot (the executor applies
             the context rules).
+        retries: How often an acquisition that returned nothing is repeated (a
+            failed detection is counted by the world and recorded here with
+            ``failed=True``); 0 takes the empty image as it is.
 
     Raises:
-        ValueError: If ``mode`` is unknown.
+        ValueError: If ``mode`` is unknown or ``retries`` negative.
     """
 
     def __init__(
@@ -71,9 +74,13 @@ class Resolver:
         expected: Mapping[str, tuple[float, float]] | None = None,
         find_params: anchoring.FindParams | None = None,
         on_moved: Callable[[], None] | None = None,
+        retries: int = 0,
     ) -> None:
         if mode not in MODES:
             raise ValueError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
+        if retries < 0:
+            raise ValueError(f"retries must be >= 0, got {retries}")
+        self.retries = retries
         self.world = world
         self.table = table
         self.mode = mode
@@ -121,6 +128,18 @@ class Resolver:
         if not fresh and last is not None and last.time == now and last.pose == pose:
             return last
         raw = self.world.sense(worlds.CameraRequest(category))
+        for _ in range(self.retries):
+            if raw:
+                break
+            self.trace.emit(
+                "acquisition",
+                now,
+                sensor="camera",
+                category=category,
+                percepts=0,
+                failed=True,
+            )
+            raw = self.world.sense(worlds.CameraRequest(category))
         percepts = convert_all(raw, pose, self.table.vectors)
         acquisition = Acquisition(category, now, pose, percepts)
         self._latest[category] = acquisition
@@ -269,7 +288,13 @@ class Resolver:
             self.on_moved()
 
     def robot_moved(self) -> None:
-        """Start a new pose epoch of the relation net (relative mode)."""
+        """Drop the images (they show the old view); new relation-net epoch.
+
+        The images must go even when the belief and the clock did not change: the
+        user parks the robot at a station it believes exactly, without a clock
+        tick, and an image from the earlier visit there is not the current one.
+        """
+        self._latest.clear()
         if self.relative is not None:
             self.relative.robot_moved()
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +13,7 @@ from executor.execute import Executor, SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.scenarios import SCENARIOS, ScenarioSpec
 from executor.skills import SkillConfig
+from executor.skillsets import SKILL_SETS
 from executor.symbols import symbol_table
 from executor.trace import Trace
 
@@ -31,9 +32,17 @@ class RunReport:
     anchoring: Mapping[str, int]
     reason: str = ""
     plan: str = ""
+    hand_camera: int = 0
+    failed_acquisitions: int = 0
+    extra: Mapping[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
-        """Return the JSON object of the issue (and ``reason`` when it failed)."""
+        """Return the JSON object of the issue (and ``reason`` when it failed).
+
+        ``mv_operations`` counts the head camera's (stereo) acquisitions, failed
+        ones included; the hand camera's fine approaches are ``hand_camera``;
+        the skill set may add keys (the library's ``holder_variance``).
+        """
         data: dict[str, Any] = {
             "scenario": self.scenario,
             "seed": self.seed,
@@ -43,6 +52,9 @@ class RunReport:
             "mv_operations": self.mv_operations,
             "replans": self.replans,
             "anchoring": dict(self.anchoring),
+            "hand_camera": self.hand_camera,
+            "failed_acquisitions": self.failed_acquisitions,
+            **self.extra,
         }
         if not self.success:
             data["reason"] = self.reason
@@ -83,10 +95,45 @@ class PlanCache:
 
 def scenario_texts(spec: ScenarioSpec, world: worlds.Scenario) -> tuple[str, str]:
     """Return the (domain, problem) text a scenario plans."""
-    domain_file, problem_file = world.pddl_files()
+    domain_file, _ = world.pddl_files()
     domain = Path(domain_file).read_text(encoding="utf-8")
-    problem = spec.task or Path(problem_file).read_text(encoding="utf-8")
+    problem = spec.task or world.problem_text()
     return domain, problem
+
+
+def world_params(
+    spec: ScenarioSpec, options: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
+    """Return the world's parameters: the scenario's, overridden by run options.
+
+    Options: ``books`` (the library world's ``n``), ``carts``, and
+    ``detection_failure`` (the head camera's ``failure_probability``).
+
+    Raises:
+        SetupError: If the scenario does not take an option given, or its value
+            is out of range.
+    """
+    params: dict[str, Any] = dict(spec.world_params)
+    for name, value in (options or {}).items():
+        if value is None:
+            continue
+        if name not in spec.options:
+            takes = ", ".join(spec.options) or "none"
+            raise SetupError(
+                f"this scenario takes no --{name.replace('_', '-')} "
+                f"(its options: {takes})"
+            )
+        if name == "books":
+            params["n"] = value
+        elif name == "carts":
+            params["carts"] = value
+        elif name == "detection_failure":
+            camera = worlds.WORLDS[spec.world].default_camera()  # type: ignore[attr-defined]
+            try:
+                params["camera"] = replace(camera, failure_probability=value)
+            except ValueError as error:
+                raise SetupError(str(error)) from None
+    return params
 
 
 def run_scenario(
@@ -98,6 +145,7 @@ def run_scenario(
     gui: bool = False,
     plans: PlanCache | None = None,
     on_plan: Callable[[planner.Node | None], None] | None = None,
+    options: Mapping[str, Any] | None = None,
 ) -> RunReport:
     """Plan and run one scenario for one seed.
 
@@ -109,13 +157,19 @@ def run_scenario(
         gui: Open the pybullet GUI (headless without a display).
         plans: Plan cache to share between runs.
         on_plan: Called with the plan before execution starts.
+        options: Run options the scenario takes (see :func:`world_params`).
 
     Raises:
-        SetupError: For an unknown scenario, a plan that cannot be executed, or a
-            problem without a plan.
+        SetupError: For an unknown scenario, a plan that cannot be executed, a
+            problem without a plan, or a bad option.
     """
     spec = scenario(name)
-    with worlds.make_world(spec.world, seed=seed, gui=gui) as world:
+    params = world_params(spec, options)
+    try:
+        world = worlds.make_world(spec.world, seed=seed, gui=gui, **params)
+    except ValueError as error:
+        raise SetupError(str(error)) from None
+    with world:
         return run_in_world(
             name, world, seed, mode, trace=trace, plans=plans, on_plan=on_plan
         )
@@ -163,28 +217,35 @@ def run_in_world(
         knowledge = KnowledgeBase(domain, problem)
     except KnowledgeError as error:
         raise SetupError(str(error)) from None
+    skill_set = SKILL_SETS[spec.skills]()
     executor = Executor(
         world,
         table,
+        skills=skill_set.skills,
         mode=mode,
         skill_config=SkillConfig(standoff=spec.standoff),
         trace=trace,
         expected=world.expected_positions(),
         solver=plans,
         knowledge=knowledge,
+        retries=spec.retries,
     )
     outcome = executor.execute(plan)
+    counters = world.counters
     return RunReport(
         scenario=name,
         seed=seed,
         mode=mode,
         success=outcome.success,
         steps=outcome.steps,
-        mv_operations=world.counters.total_vision(),
+        mv_operations=sum(counters.camera.values()),
         replans=outcome.replans,
         anchoring=dict(executor.resolver.counts),
         reason=outcome.reason,
         plan=_lisp(plan),
+        hand_camera=sum(counters.hand_camera.values()),
+        failed_acquisitions=sum(counters.failed.values()),
+        extra=skill_set.report(),
     )
 
 

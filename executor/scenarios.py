@@ -25,6 +25,14 @@ COFFEE_TASK = """(define (problem fetch-the-coffee)
 """
 
 
+#: Run options a scenario may accept: name -> what it sets.
+OPTIONS: dict[str, str] = {
+    "books": "books per cart (the library's n)",
+    "carts": "carts catalogued one after the other",
+    "detection_failure": "probability that a head-camera acquisition fails",
+}
+
+
 @dataclass(frozen=True, slots=True)
 class ScenarioSpec:
     """How to run one scenario.
@@ -35,6 +43,12 @@ class ScenarioSpec:
         task: Problem text over the world's domain, or None for the world's problem.
         descriptions: Extra symbol -> ``{"type", "predicates"}`` the task uses.
         standoff: Object type -> stand-off distance (m) of ``gonear``.
+        skills: Name of the skill set in ``executor.skillsets.SKILL_SETS``.
+        options: Run options the scenario takes (``books``, ``carts``,
+            ``detection_failure``; see :func:`executor.runner.world_params`).
+        world_params: Parameters its world is made with unless an option says
+            otherwise.
+        retries: Head-camera acquisitions repeated after one returned nothing.
     """
 
     world: str
@@ -42,10 +56,22 @@ class ScenarioSpec:
     task: str | None = None
     descriptions: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     standoff: Mapping[str, float] = field(default_factory=dict)
+    skills: str = "default"
+    options: tuple[str, ...] = ()
+    world_params: Mapping[str, Any] = field(default_factory=dict)
+    retries: int = 0
 
     def __post_init__(self) -> None:
         if not self.world or not self.help:
             raise ValueError("a scenario needs a world name and a help line")
+        unknown = set(self.options) - set(OPTIONS)
+        if unknown:
+            raise ValueError(f"unknown scenario options {sorted(unknown)}")
+        if self.retries < 0:
+            raise ValueError(f"retries must be >= 0, got {self.retries}")
+        object.__setattr__(
+            self, "world_params", MappingProxyType(dict(self.world_params))
+        )
         object.__setattr__(
             self, "descriptions", MappingProxyType(dict(self.descriptions))
         )
@@ -70,5 +96,13 @@ SCENARIOS: dict[str, ScenarioSpec] = {
             }
         },
         standoff={"cup": 0.45},
+    ),
+    "library": ScenarioSpec(
+        "library",
+        "catalogue the books of a cart, Tasks 1-5 per book (seed 000, Sec. III)",
+        skills="library",
+        options=("books", "carts", "detection_failure"),
+        world_params={"n": 20},
+        retries=5,
     ),
 }

@@ -13,7 +13,7 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -90,6 +90,7 @@ class SkillResult:
         observations: Atom -> truth value, for sensing skills.
         moved: The robot's base moved.
         manipulated: Symbols of objects the skill moved.
+        replaced: Symbols whose object was swapped for another one (unseen).
     """
 
     success: bool
@@ -97,6 +98,7 @@ class SkillResult:
     observations: Mapping[str, bool] = field(default_factory=dict)
     moved: bool = False
     manipulated: tuple[str, ...] = ()
+    replaced: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not self.success and not self.message:
@@ -119,6 +121,66 @@ class SkillContext(Protocol):
 SkillFn = Callable[[SkillContext, SkillCall], SkillResult]
 
 
+#: The role of an object a skill needs anchored.
+TARGET = "target"
+OBSTACLE = "obstacle"
+
+
+@dataclass(frozen=True, slots=True)
+class Needs:
+    """The objects a skill needs anchored before it runs, by role (plain data).
+
+    An entry is a symbol (a constant of the domain, ``"cart"``) or the position
+    of one of the action's arguments (``0`` for the first). Targets are what the
+    skill acts on; obstacles are what it must avoid. The executor resolves the
+    targets first: after a robot move, ``relative`` mode then acquires a target
+    directly and re-anchors an obstacle related to it without a new image.
+
+    Attributes:
+        targets: Objects acted on.
+        obstacles: Objects to keep clear of.
+
+    Raises:
+        ValueError: If an entry is empty or negative, or named twice.
+
+    >>> Needs(targets=("cart",), obstacles=("holder",)).resolve(("book1",))
+    (('cart', 'target'), ('holder', 'obstacle'))
+    >>> Needs(targets=(0,)).resolve(("book1",))
+    (('book1', 'target'),)
+    """
+
+    targets: tuple[str | int, ...] = ()
+    obstacles: tuple[str | int, ...] = ()
+
+    def __post_init__(self) -> None:
+        entries = (*self.targets, *self.obstacles)
+        for entry in entries:
+            bad_int = isinstance(entry, int) and (isinstance(entry, bool) or entry < 0)
+            if bad_int or (isinstance(entry, str) and not entry):
+                raise ValueError(f"bad needs entry {entry!r}")
+        if len(set(entries)) != len(entries):
+            raise ValueError(f"an object is named twice in {entries}")
+
+    def resolve(self, args: tuple[str, ...]) -> tuple[tuple[str, str], ...]:
+        """Return ``(symbol, role)`` pairs for an action's arguments, targets first.
+
+        Raises:
+            SkillError: If a position is beyond the arguments.
+        """
+        out: list[tuple[str, str]] = []
+        for role, entries in ((TARGET, self.targets), (OBSTACLE, self.obstacles)):
+            for entry in entries:
+                if isinstance(entry, int):
+                    if entry >= len(args):
+                        raise SkillError(
+                            f"needs argument {entry} but the action has {len(args)}"
+                        )
+                    entry = args[entry]
+                if all(entry != s for s, _ in out):
+                    out.append((entry, role))
+        return tuple(out)
+
+
 @dataclass(frozen=True, slots=True)
 class Skill:
     """A registered skill.
@@ -128,11 +190,14 @@ class Skill:
         senses: Percept attributes the skill measures (so the executor knows which
             sensing skill can observe a predicate grounded on that attribute).
         arity: Number of symbol arguments it takes.
+        needs: The objects it needs anchored first; ``None`` means every argument
+            is a target (the default skills).
     """
 
     run: SkillFn
     senses: frozenset[str] = frozenset()
     arity: int = 1
+    needs: Needs | None = None
 
     def __post_init__(self) -> None:
         if not callable(self.run):
@@ -140,6 +205,12 @@ class Skill:
         if self.arity < 0:
             raise ValueError(f"arity must be >= 0, got {self.arity}")
         object.__setattr__(self, "senses", frozenset(self.senses))
+
+    def anchored(self, args: tuple[str, ...]) -> tuple[tuple[str, str], ...]:
+        """Return the ``(symbol, role)`` pairs to resolve before running on ``args``."""
+        if self.needs is None:
+            return tuple((symbol, TARGET) for symbol in dict.fromkeys(args))
+        return self.needs.resolve(args)
 
 
 def split_atom(atom: str) -> tuple[str, tuple[str, ...]]:
@@ -293,6 +364,19 @@ def release(ctx: SkillContext, call: SkillCall) -> SkillResult:
         return SkillResult(False, result.message or "the release failed")
     del ctx.held[symbol]
     return SkillResult(True, manipulated=(symbol,))
+
+
+@dataclass(frozen=True, slots=True)
+class SkillSet:
+    """The skills of one run, and what they add to its report.
+
+    Attributes:
+        skills: Action name -> skill.
+        report: Returns extra keys for the run's JSON report (after the run).
+    """
+
+    skills: Mapping[str, Skill]
+    report: Callable[[], dict[str, Any]] = dict
 
 
 #: The default skills: action name -> skill.

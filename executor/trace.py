@@ -1,7 +1,8 @@
 """The run's trace: JSON lines of steps, branches, anchoring and events.
 
 One record for every plan step, branch taken, anchoring operation, camera
-acquisition, context event and replan.
+acquisition, context event and replan; the library adds relation refinements and
+the holder's variance per book.
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ KINDS = (
     "skill",
     "ambiguity",
     "replan",
+    "refine",
+    "holder_variance",
     "outcome",
 )
 

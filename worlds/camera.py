@@ -39,6 +39,10 @@ class CameraConfig:
         near: Near clipping distance (m).
         far: Far clipping distance (m).
         miss_probability: Chance that a visible object yields no percept.
+        failure_probability: Chance that a whole acquisition fails: the
+            detector runs (it is counted) but returns nothing, as a stereo
+            matcher or marker detector sometimes does; drawn from a generator of
+            its own so the noise of the other acquisitions does not change.
         min_pixels: Smallest region that counts as a detection.
         label_range: Labels are readable up to this distance (m).
         label_facing_deg: ...and when the label's face is turned at most this
@@ -61,6 +65,7 @@ class CameraConfig:
     near: float = 0.05
     far: float = 20.0
     miss_probability: float = 0.0
+    failure_probability: float = 0.0
     min_pixels: int = 12
     label_range: float = 1.5
     label_facing_deg: float = 50.0
@@ -79,6 +84,10 @@ class CameraConfig:
         if not 0.0 <= self.miss_probability <= 1.0:
             raise ValueError(
                 f"miss_probability must be in [0, 1]: {self.miss_probability}"
+            )
+        if not 0.0 <= self.failure_probability < 1.0:
+            raise ValueError(
+                f"failure_probability must be in [0, 1): {self.failure_probability}"
             )
         if self.min_pixels < 1:
             raise ValueError(f"min_pixels must be >= 1, got {self.min_pixels}")

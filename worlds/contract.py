@@ -81,7 +81,31 @@ class OperateHolder:
     open: bool
 
 
-Command = MoveTo | Grasp | Place | Wait | UserMoveRobot | UserMoveObject | OperateHolder
+@dataclass(frozen=True, slots=True)
+class CatalogueBook:
+    """The user catalogues the open book on the book holder (library only)."""
+
+
+@dataclass(frozen=True, slots=True)
+class ReplaceCart:
+    """The finished book cart leaves; a new one with new books takes its place.
+
+    The new cart stands roughly where the old one stood, put there unseen by the
+    robot (library only).
+    """
+
+
+Command = (
+    MoveTo
+    | Grasp
+    | Place
+    | Wait
+    | UserMoveRobot
+    | UserMoveObject
+    | OperateHolder
+    | CatalogueBook
+    | ReplaceCart
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -120,11 +144,16 @@ class CommandResult:
 
 @dataclass(slots=True)
 class AcquisitionCounter:
-    """Sensor acquisitions per requested object class (machine-vision operations)."""
+    """Sensor acquisitions per requested object class (machine-vision operations).
+
+    ``failed`` counts the head-camera acquisitions (already in ``camera``) that
+    failed and returned nothing (``CameraConfig.failure_probability``).
+    """
 
     camera: Counter[str] = field(default_factory=Counter)
     hand_camera: Counter[str] = field(default_factory=Counter)
     nose: int = 0
+    failed: Counter[str] = field(default_factory=Counter)
 
     def total_vision(self) -> int:
         """Return all camera acquisitions, head and hand."""
@@ -188,3 +217,6 @@ class Scenario(World, Protocol):
 
     def pddl_files(self) -> tuple[Path, Path]:
         """Return the scenario's domain and problem files."""
+
+    def problem_text(self) -> str:
+        """Return the PDDL problem the scenario's task states (for its parameters)."""

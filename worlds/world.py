@@ -18,6 +18,7 @@ from worlds.connection import connect
 from worlds.contract import (
     AcquisitionCounter,
     CameraRequest,
+    CatalogueBook,
     Command,
     CommandResult,
     Grasp,
@@ -26,6 +27,7 @@ from worlds.contract import (
     NoseRequest,
     OperateHolder,
     Place,
+    ReplaceCart,
     SenseRequest,
     UserMoveObject,
     UserMoveRobot,
@@ -138,6 +140,14 @@ class BulletWorld:
                 raise FileNotFoundError(f"world {self.name!r} has no {path}")
         return files
 
+    def problem_text(self) -> str:
+        """Return the text of the scenario's problem file (see :meth:`pddl_files`).
+
+        Worlds whose problem depends on their parameters (the library's number of
+        books) generate it instead.
+        """
+        return self.pddl_files()[1].read_text(encoding="utf-8")
+
     @property
     def client(self) -> int:
         """Return the pybullet client id (raises once closed)."""
@@ -171,6 +181,9 @@ class BulletWorld:
         p.resetSimulation(physicsClientId=client)
         self.seed = seed
         self._rng = np.random.default_rng(seed)
+        # Failures have their own stream: the noise of every other acquisition
+        # is the same whatever the failure rate.
+        self._failure_rng = np.random.default_rng((seed, 0xFA11))
         self._objects = {}
         self._time = 0.0
         # Ids start at a random large offset so they cannot be mistaken for body ids.
@@ -303,6 +316,8 @@ class BulletWorld:
             UserMoveRobot: self._user_move_robot,
             UserMoveObject: self._user_move_object,
             OperateHolder: self._operate_holder,
+            CatalogueBook: self._catalogue_book,
+            ReplaceCart: self._replace_cart,
         }
         handler = handlers.get(type(command))
         if handler is None:
@@ -353,6 +368,12 @@ class BulletWorld:
 
     def _operate_holder(self, command: OperateHolder) -> CommandResult:
         return CommandResult(False, f"{self.name} has no book holder")
+
+    def _catalogue_book(self, command: CatalogueBook) -> CommandResult:
+        return CommandResult(False, f"{self.name} has no book holder")
+
+    def _replace_cart(self, command: ReplaceCart) -> CommandResult:
+        return CommandResult(False, f"{self.name} has no book cart")
 
     def _held(self) -> _Object | None:
         return next((o for o in self._objects.values() if o.held), None)
@@ -479,6 +500,10 @@ class BulletWorld:
     def _camera(self, category: str) -> tuple[Percept, ...]:
         targets = self._targets(category)
         self.counters.camera[category] += 1
+        failure = self.camera_config.failure_probability
+        if failure > 0.0 and self._failure_rng.random() < failure:
+            self.counters.failed[category] += 1
+            return ()
         return self._detect(
             self.head_frame(), targets, self.camera_config, "camera", category
         )

@@ -26,6 +26,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines)")
     parser.add_argument("--gui", action="store_true", help="open the pybullet GUI")
+    parser.add_argument("--books", type=int, help="library: books per cart (1-20)")
+    parser.add_argument("--carts", type=int, help="library: carts, one after another")
+    parser.add_argument(
+        "--detection-failure",
+        type=float,
+        metavar="P",
+        help="library: chance that a head-camera acquisition fails (retried)",
+    )
 
 
 def account(report: RunReport, trace: Trace) -> str:
@@ -55,12 +63,26 @@ def account(report: RunReport, trace: Trace) -> str:
             )
         elif kind == "anchoring" and record["operation"] == "disambiguated":
             lines.append(f"           {record['symbol']} is {record['candidate']}")
+        elif kind == "holder_variance":
+            vx, vy = record["variance"]
+            lines.append(
+                f"           holder for {record['book']} ({record['source']}): "
+                f"σ² x {vx:.6f} y {vy:.6f} m², accuracy {record['accuracy']:.3f}"
+            )
+        elif kind == "acquisition" and record.get("failed"):
+            lines.append(f"           {record['category']}: acquisition failed, again")
     counts = ", ".join(f"{k} {v}" for k, v in report.anchoring.items())
     outcome = "success" if report.success else f"FAILED: {report.reason}"
     lines.append(
-        f"{outcome}: {report.steps} steps, {report.mv_operations} camera "
-        f"acquisitions, {report.replans} replans; anchoring: {counts}"
+        f"{outcome}: {report.steps} steps, {report.replans} replans; anchoring: "
+        f"{counts}; hand camera {report.hand_camera}"
     )
+    failed = (
+        f" ({report.failed_acquisitions} failed and repeated)"
+        if report.failed_acquisitions
+        else ""
+    )
+    lines.append(f"MV operations (head camera): {report.mv_operations}{failed}")
     return "\n".join(lines)
 
 
@@ -85,8 +107,18 @@ def run(args: argparse.Namespace) -> int:
                 raise CliError(f"cannot write trace {args.trace}: {error}") from None
         trace = Trace(sink)
         try:
+            options = {
+                "books": args.books,
+                "carts": args.carts,
+                "detection_failure": args.detection_failure,
+            }
             report = run_scenario(
-                args.scenario, args.seed, args.mode, trace=trace, gui=args.gui
+                args.scenario,
+                args.seed,
+                args.mode,
+                trace=trace,
+                gui=args.gui,
+                options=options,
             )
         except (SetupError, SymbolTableError) as error:
             raise CliError(str(error), EXIT_BAD_INPUT) from None

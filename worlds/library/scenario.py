@@ -4,17 +4,26 @@ from __future__ import annotations
 
 import colorsys
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
 
-from worlds.contract import CommandResult, OperateHolder
+from worlds.contract import (
+    CatalogueBook,
+    CommandResult,
+    OperateHolder,
+    ReplaceCart,
+    UserMoveRobot,
+    Wait,
+)
 from worlds.geometry import Pose2D
+from worlds.library.problem_pddl import library_problem
 from worlds.noise import NoiseModel
 from worlds.percepts import Technique
 from worlds.robot import ArmConfig, RobotConfig
 from worlds.scene import ObjectSpec
-from worlds.world import BulletWorld
+from worlds.world import BulletWorld, _Object
 
 #: Seed 000, Sec. III: σ² of the book cart O1 (marker) and the book holder O2, as
 #: [x (m²), y (m²), rotation (deg²)]; z takes the larger planar variance.
@@ -33,6 +42,7 @@ MAX_BOOKS = 20  # one shelf row at a 3.7 cm pitch; Table I counts 20 books
 _CART = (0.4, 0.22, 0.015)  # the upper shelf board: the marker-tagged part
 _HOLDER = (0.12, 0.16, 0.09)
 _TABLE = (0.35, 0.5, 0.36)
+_TABLE_XY = (2.3, -0.7)  # beyond the holder, out of the user's way
 _BOOK = (0.015, 0.09, 0.11)  # thickness, depth, height (halves)
 _SHELF_TOP = (0.78, 0.43)  # heights of the first (upper) and second shelf (m)
 _PAPER = (0.96, 0.95, 0.9, 1.0)
@@ -44,7 +54,9 @@ def grounding(n: int) -> dict[str, dict[str, dict[str, object]]]:
     """Return the predicate grounding per object type (see ``worlds.suitcase``).
 
     The library's objects are told apart by detector (category) and by their
-    relations, so the table is mostly empty; ``open`` is the page colour.
+    relations; the cart's marker board is blue and the holder red (their
+    symbolic descriptions γ₁, γ₂ in the seed's Fig. 2); ``open`` is the page
+    colour.
 
     Args:
         n: Number of books (the table does not depend on it; kept for symmetry).
@@ -61,74 +73,126 @@ def grounding(n: int) -> dict[str, dict[str, dict[str, object]]]:
                 "params": (0.0, 0.0, 0.1, 0.2),
             },
         },
-        "cart": {},
-        "holder": {},
+        "cart": {
+            "blue": {
+                "attribute": "hue",
+                "membership": "trapezoid",
+                "params": (190.0, 205.0, 245.0, 260.0),
+                "period": 360.0,
+            },
+        },
+        "holder": {
+            "red": {
+                "attribute": "hue",
+                "membership": "trapezoid",
+                "params": (-30.0, -15.0, 15.0, 30.0),
+                "period": 360.0,
+            },
+        },
         "table": {},
     }
 
 
-def descriptions(n: int) -> dict[str, dict[str, object]]:
+def book_names(n: int, carts: int = 1) -> tuple[str, ...]:
+    """Return the books of every cart in order: cart k holds the k-th run of ``n``.
+
+    >>> book_names(2, carts=2)
+    ('book1', 'book2', 'book3', 'book4')
+    """
+    return tuple(f"book{i}" for i in range(1, n * carts + 1))
+
+
+def descriptions(n: int, carts: int = 1) -> dict[str, dict[str, object]]:
     """Return the symbolic description of each PDDL object.
 
     Args:
-        n: Number of books.
+        n: Number of books per cart.
+        carts: Number of carts catalogued one after the other.
 
     Returns:
         symbol -> ``{"type": ..., "predicates": frozenset(...)}`` for ``cart``,
-        ``holder``, ``table`` and ``book1..bookN``.
+        ``holder``, ``table`` and ``book1..book(n·carts)``.
 
     Raises:
-        ValueError: If ``n`` is out of range.
+        ValueError: If ``n`` or ``carts`` is out of range.
 
     >>> sorted(descriptions(2))
     ['book1', 'book2', 'cart', 'holder', 'table']
     """
     _check_n(n)
+    _check_carts(carts)
     out: dict[str, dict[str, object]] = {
-        "cart": {"type": "cart", "predicates": frozenset()},
-        "holder": {"type": "holder", "predicates": frozenset()},
+        "cart": {"type": "cart", "predicates": frozenset({"blue"})},
+        "holder": {"type": "holder", "predicates": frozenset({"red"})},
         "table": {"type": "table", "predicates": frozenset()},
     }
-    for i in range(1, n + 1):
+    for name in book_names(n, carts):
         # Books differ only in where they are: relations, not perceptual predicates.
-        out[f"book{i}"] = {"type": "book", "predicates": frozenset()}
+        out[name] = {"type": "book", "predicates": frozenset()}
     return out
 
 
 def _check_n(n: int) -> None:
-    if not isinstance(n, int) or not 1 <= n <= MAX_BOOKS:
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_BOOKS:
         raise ValueError(f"the library needs 1 <= n <= {MAX_BOOKS} books, got {n!r}")
+
+
+def _check_carts(carts: int) -> None:
+    if isinstance(carts, bool) or not isinstance(carts, int) or carts < 1:
+        raise ValueError(f"the library needs at least 1 cart, got {carts!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class BookState:
+    """Where a book ended up (ground truth, for tests and scoring).
+
+    Attributes:
+        catalogued: The user catalogued it while it lay open on the holder.
+        on_second_shelf: It stands on its cart's second shelf.
+    """
+
+    catalogued: bool
+    on_second_shelf: bool
 
 
 class LibraryWorld(BulletWorld):
     """A cart with two shelves of books, a book holder and a table.
 
     The robot starts at the ``cart`` station; the scripted user moves it
-    between the ``cart`` and ``holder`` stations (:class:`UserMoveRobot`).
+    between the ``cart`` and ``holder`` stations (:class:`UserMoveRobot`). With
+    several carts, :class:`ReplaceCart` swaps the finished cart (and its books)
+    for the next one, standing roughly at the same place.
 
     Args:
-        n: Number of books on the cart's first shelf (1..20).
+        n: Number of books on each cart's first shelf (1..20).
+        carts: Number of carts, catalogued one after the other.
         **kwargs: Passed to :class:`~worlds.world.BulletWorld`.
 
     Raises:
-        ValueError: If ``n`` is out of range.
+        ValueError: If ``n`` or ``carts`` is out of range.
     """
 
     name = "library"
 
-    def __init__(self, *, n: int = 4, **kwargs) -> None:
+    def __init__(self, *, n: int = 4, carts: int = 1, **kwargs) -> None:
         _check_n(n)
+        _check_carts(carts)
         self.n = n
+        self.carts = carts
         super().__init__(**kwargs)
 
     @classmethod
     def default_robot(cls) -> RobotConfig:
-        """Return FRIEND: a wheelchair base with an arm and a head camera."""
+        """Return FRIEND: a wheelchair base with an arm and a head camera.
+
+        The arm reaches 1.4 m: the far end of a 20-book shelf row is 1.3 m from
+        the cart station, and the user parks the wheelchair only roughly.
+        """
         return RobotConfig(
             camera_pitch_deg=-35.0,
             camera_height=1.4,
             nose_offset=None,
-            arm=ArmConfig(reach=1.3),
+            arm=ArmConfig(reach=1.4),
         )
 
     def _build(self, rng: np.random.Generator) -> Pose2D:
@@ -138,33 +202,10 @@ class LibraryWorld(BulletWorld):
             )
         ]
         jitter = rng.uniform(-0.02, 0.02, 4)
-        cx, cy = CART_MU[0] + jitter[0], CART_MU[1] + jitter[1]
-        cart_yaw = math.radians(CART_MU[2])
-        cart = ObjectSpec(
-            "cart",
-            "cart",
-            "box",
-            _CART,
-            (0.2, 0.3, 0.6, 1.0),
-            technique=Technique.MARKER,
-            noise=CART_NOISE,
-            surface=True,
-        )
-        self._add(cart, (cx, cy, _SHELF_TOP[0] - _CART[2]), cart_yaw)
-        c, s = math.cos(cart_yaw), math.sin(cart_yaw)
-        # The second shelf steps out toward the robot (local +y) so what is put on
-        # it shows; it is scenery one can place on, the marker is on the first.
-        lower = (cx - s * _STEP, cy + c * _STEP)
-        self.second_shelf = lower
-        self._surfaces.append(
-            self._add_static(
-                _CART, (*lower, _SHELF_TOP[1] - _CART[2]), (0.2, 0.3, 0.6, 1), cart_yaw
-            )
-        )
-        for lx in (-_CART[0], _CART[0]):
-            for ly in (-_CART[1], _CART[1]):
-                post = (cx + c * lx - s * ly, cy + s * lx + c * ly, 0.39)  # t + R p
-                self._add_static((0.012, 0.012, 0.39), post, (0.4, 0.4, 0.45, 1))
+        self.load = 1
+        self.catalogued: set[str] = set()
+        self._finished: dict[str, BookState] = {}
+        self._spawn_cart(jitter[:2], rng.uniform(0.0, 1.0))
         hx, hy = HOLDER_MU[0] + jitter[2], HOLDER_MU[1] + jitter[3]
         holder_top = 0.74
         holder = ObjectSpec(
@@ -186,10 +227,48 @@ class LibraryWorld(BulletWorld):
         table = ObjectSpec(
             "table", "table", "box", _TABLE, (0.55, 0.4, 0.25, 1.0), surface=True
         )
-        self._add(table, (1.7, 0.55, _TABLE[2]), 0.0)
+        self._add(table, (*_TABLE_XY, _TABLE[2]), 0.0)
+        self.stations = {
+            "cart": Pose2D(0.0, 0.0, -0.6),
+            # In front of the holder, the cart still in view (Task 2.2 acquires it).
+            "holder": Pose2D(1.45, 0.45, -1.75),
+        }
+        return self.stations["cart"]
+
+    def _spawn_cart(self, jitter: np.ndarray, hue0: float) -> None:
+        """Create the cart of ``self.load`` with its books on the first shelf."""
+        cx, cy = CART_MU[0] + jitter[0], CART_MU[1] + jitter[1]
+        cart_yaw = math.radians(CART_MU[2])
+        cart = ObjectSpec(
+            "cart",
+            "cart",
+            "box",
+            _CART,
+            (0.2, 0.3, 0.6, 1.0),
+            technique=Technique.MARKER,
+            noise=CART_NOISE,
+            surface=True,
+        )
+        self._add(cart, (cx, cy, _SHELF_TOP[0] - _CART[2]), cart_yaw)
+        c, s = math.cos(cart_yaw), math.sin(cart_yaw)
+        # The second shelf steps out toward the robot (local +y) so what is put on
+        # it shows; it is scenery one can place on, the marker is on the first.
+        lower = (cx - s * _STEP, cy + c * _STEP)
+        self.second_shelf = lower
+        shelf = self._add_static(
+            _CART, (*lower, _SHELF_TOP[1] - _CART[2]), (0.2, 0.3, 0.6, 1), cart_yaw
+        )
+        self._surfaces.append(shelf)
+        self._cart_bodies = [shelf]
+        for lx in (-_CART[0], _CART[0]):
+            for ly in (-_CART[1], _CART[1]):
+                post = (cx + c * lx - s * ly, cy + s * lx + c * ly, 0.39)  # t + R p
+                self._cart_bodies.append(
+                    self._add_static((0.012, 0.012, 0.39), post, (0.4, 0.4, 0.45, 1))
+                )
         # Task 1 takes books from the first shelf, Task 5 puts them on the second.
         spacing = min(0.07, 2 * (_CART[0] - 0.03) / self.n)
-        hue0 = rng.uniform(0.0, 1.0)
+        first = (self.load - 1) * self.n
         for i in range(self.n):
             along = (i - (self.n - 1) / 2.0) * spacing
             # Golden-ratio hue steps: every book's colour differs from its
@@ -197,7 +276,7 @@ class LibraryWorld(BulletWorld):
             hue = (hue0 + i * _GOLDEN) % 1.0
             colour = (*colorsys.hsv_to_rgb(hue, 0.7, 0.75), 1.0)
             spec = ObjectSpec(
-                f"book{i + 1}",
+                f"book{first + i + 1}",
                 "book",
                 "box",
                 _BOOK,
@@ -208,38 +287,106 @@ class LibraryWorld(BulletWorld):
             # The cart's long axis is its local x; books stand across it.
             bx, by = cx + along * c, cy + along * s
             self._add(spec, (bx, by, _SHELF_TOP[0] + _BOOK[2]), cart_yaw)
-        self.stations = {
-            "cart": Pose2D(0.0, 0.0, -0.6),
-            "holder": Pose2D(1.05, 0.05, -0.35),
-        }
         self._colours = {name: o.spec.rgba for name, o in self._objects.items()}
-        return self.stations["cart"]
+
+    def _user_move_robot(self, command: UserMoveRobot) -> CommandResult:
+        """Let the user push the wheelchair; the push takes its time (base speed)."""
+        before = self._truth
+        result = super()._user_move_robot(command)
+        dist = math.hypot(self._truth.x - before.x, self._truth.y - before.y)
+        self._wait(Wait(dist / self.robot_config.speed))
+        return result
+
+    def _replace_cart(self, command: ReplaceCart) -> CommandResult:
+        if self.load >= self.carts:
+            return CommandResult(False, f"all {self.carts} cart(s) are done")
+        if self._held() is not None:
+            return CommandResult(False, "the robot holds a book of this cart")
+        books = [f"book{(self.load - 1) * self.n + i + 1}" for i in range(self.n)]
+        if any(b not in self._objects for b in books) or any(
+            self._on_holder(self._objects[b]) for b in books
+        ):
+            return CommandResult(False, "a book of this cart is not on it")
+        for name in books:
+            self._finished[name] = self._state_of(name)
+        for name in ("cart", *books):
+            p.removeBody(self._objects.pop(name).body, physicsClientId=self.client)
+        for body in self._cart_bodies:
+            p.removeBody(body, physicsClientId=self.client)
+            if body in self._surfaces:
+                self._surfaces.remove(body)
+        self.load += 1
+        # The new cart is pushed in by someone else: about the same place, unseen.
+        self._spawn_cart(self._rng.uniform(-0.02, 0.02, 2), self._rng.uniform(0, 1))
+        return CommandResult(True, f"cart {self.load} of {self.carts} in place")
+
+    def _on_holder(self, book: _Object) -> bool:
+        holder = self._objects["holder"]
+        return bool(
+            not book.held
+            and np.hypot(*(book.position[:2] - holder.position[:2])) < max(_HOLDER[:2])
+            and abs(book.position[2] - _BOOK[2] - (holder.position[2] + _HOLDER[2]))
+            < 0.02
+        )
+
+    def _on_second_shelf(self, book: _Object) -> bool:
+        yaw = math.radians(CART_MU[2])
+        local = Pose2D(*self.second_shelf, yaw).to_frame(
+            np.array([book.position], dtype=float)
+        )[0]
+        return bool(
+            not book.held
+            and abs(local[0]) <= _CART[0]
+            and abs(local[1]) <= _CART[1]
+            and abs(book.position[2] - _BOOK[2] - _SHELF_TOP[1]) < 0.02
+        )
+
+    def _state_of(self, name: str) -> BookState:
+        return BookState(
+            name in self.catalogued, self._on_second_shelf(self._objects[name])
+        )
+
+    def book_states(self) -> dict[str, BookState]:
+        """Return every book's end state so far, the replaced carts' books included.
+
+        Ground truth, for tests and scoring, never for the executor.
+        """
+        states = dict(self._finished)
+        for name, obj in self._objects.items():
+            if obj.spec.category == "book":
+                states[name] = self._state_of(name)
+        return states
 
     def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
         """Return :func:`grounding` for this world's ``n``."""
         return grounding(self.n)
 
     def descriptions(self) -> dict[str, dict[str, object]]:
-        """Return :func:`descriptions` for this world's ``n``."""
-        return descriptions(self.n)
+        """Return :func:`descriptions` for this world's ``n`` and ``carts``."""
+        return descriptions(self.n, self.carts)
+
+    def problem_text(self) -> str:
+        """Return the PDDL problem of cataloguing every book of every cart."""
+        return library_problem(self.n, self.carts)
 
     def expected_positions(self) -> dict[str, tuple[float, float]]:
         """Return the seed's μ for the cart and the holder, and the table's place."""
-        return {"cart": CART_MU[:2], "holder": HOLDER_MU[:2], "table": (1.7, 0.55)}
+        return {"cart": CART_MU[:2], "holder": HOLDER_MU[:2], "table": _TABLE_XY}
+
+    def _book_on_holder(self) -> _Object | None:
+        return next(
+            (
+                o
+                for o in self._objects.values()
+                if o.spec.category == "book" and self._on_holder(o)
+            ),
+            None,
+        )
 
     def _operate_holder(self, command: OperateHolder) -> CommandResult:
-        holder = self._objects["holder"]
-        on_holder = [
-            o
-            for o in self._objects.values()
-            if o.spec.category == "book"
-            and not o.held
-            and np.hypot(*(o.position[:2] - holder.position[:2])) < max(_HOLDER[:2])
-            and abs(o.position[2] - _BOOK[2] - (holder.position[2] + _HOLDER[2])) < 0.02
-        ]
-        if not on_holder:
+        book = self._book_on_holder()
+        if book is None:
             return CommandResult(False, "there is no book on the holder")
-        book = on_holder[0]
         if book.open == command.open:
             return CommandResult(
                 False, f"the book is already {'open' if book.open else 'closed'}"
@@ -251,6 +398,13 @@ class LibraryWorld(BulletWorld):
             book.body, -1, rgbaColor=colour, physicsClientId=self.client
         )
         return CommandResult(True, "opened" if book.open else "closed")
+
+    def _catalogue_book(self, command: CatalogueBook) -> CommandResult:
+        book = self._book_on_holder()
+        if book is None or not book.open:
+            return CommandResult(False, "there is no open book on the holder")
+        self.catalogued.add(book.spec.name)
+        return CommandResult(True, f"catalogued {book.spec.name}")
 
     def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:
         """Return an eye behind the cart station, above the scene."""

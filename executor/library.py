@@ -1,0 +1,395 @@
+"""The library's skills (seed 000, Section III, Tasks 1–5), registered with their needs.
+
+Each PDDL action of ``worlds/library/domain.pddl`` is one task step of the book
+cataloguing, and :data:`NEEDS` declares, as data, which objects the step needs
+anchored by the head camera (``MV::AcquireObjectBySCam``) as target and which as
+obstacle; the executor resolves them by the anchoring mode before the skill runs, so
+the machine-vision counts of Table I follow from execution:
+
+========================  ===========================  ==========================
+action                    seed task                    target / obstacle
+========================  ===========================  ==========================
+``take-from-cart b l``    Task 1 (1.1 Bh, 1.2 Bc)      cart / holder
+``user-moves-robot f t``  the user moves FRIEND        — (the robot moved)
+``place-on-holder b``     Task 2 (2.1 Bh, 2.2 Bc)      holder / cart
+``open-book b``           Task 3 (3.1 Bh, open)        holder / —
+``catalog-book b``        Task 3 (the user)            —
+``close-book b``          Task 3 (close)               —
+``take-from-holder b``    Task 4 (4.1 Bh)              holder / —
+``put-on-cart b l``       Task 5 (5.1 Bc, 5.2 Bh)      cart / holder
+``replace-cart l m``      a new cart (Sec. III end)    — (the cart is replaced)
+========================  ===========================  ==========================
+
+Books are not head-camera objects: the hand camera finds them (fine approach), on the
+cart's first shelf or on the holder. The hand camera also measures the holder while
+placing, which refines the cart–holder relation (:mod:`executor.library_relation`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+import worlds
+from executor.library_relation import HolderRelation
+from executor.percepts import to_robot_frame, to_world_frame
+from executor.skills import (
+    Needs,
+    Skill,
+    SkillCall,
+    SkillContext,
+    SkillResult,
+    SkillSet,
+)
+
+#: Action -> the objects it needs anchored (targets first, then obstacles).
+NEEDS: dict[str, Needs] = {
+    "take-from-cart": Needs(targets=("cart",), obstacles=("holder",)),
+    "user-moves-robot": Needs(),
+    "place-on-holder": Needs(targets=("holder",), obstacles=("cart",)),
+    "open-book": Needs(targets=("holder",)),
+    "catalog-book": Needs(),
+    "close-book": Needs(),
+    "take-from-holder": Needs(targets=("holder",)),
+    "put-on-cart": Needs(targets=("cart",), obstacles=("holder",)),
+    "replace-cart": Needs(),
+}
+
+#: Action -> number of PDDL arguments.
+ARITY: dict[str, int] = {
+    "take-from-cart": 2,
+    "user-moves-robot": 2,
+    "put-on-cart": 2,
+    "replace-cart": 2,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class LibraryConfig:
+    """What the robot knows of the library's furniture, and how it looks.
+
+    Attributes:
+        overview_height: Height (m) above a shelf from which the hand camera
+            takes an overview (it sees a whole row of books from there).
+        shelf_step: How far the second shelf stands out from the first toward
+            the robot (m), and ``shelf_drop`` how much lower it is (m).
+        book_top: Height (m) of a standing book's top above its shelf.
+        grasp_depth: The gripper closes this far below a book's top face (m).
+        place_height: A book is let go this far above the surface (m).
+        spacing: Gap (m) between books put on the second shelf when the first
+            shelf's row did not show it (a cart of one book).
+        move_sd: How precisely the user parks the robot at a station (m, rad),
+            as the robot believes it.
+
+    Raises:
+        ValueError: If a length is not positive and finite.
+    """
+
+    overview_height: float = 0.5
+    shelf_step: float = 0.32
+    shelf_drop: float = 0.35
+    book_top: float = 0.22
+    grasp_depth: float = 0.05
+    place_height: float = 0.12
+    spacing: float = 0.05
+    move_sd: tuple[float, float] = (0.03, 0.03)
+
+    def __post_init__(self) -> None:
+        values = (
+            self.overview_height,
+            self.shelf_step,
+            self.shelf_drop,
+            self.book_top,
+            self.grasp_depth,
+            self.place_height,
+            self.spacing,
+            *self.move_sd,
+        )
+        if not all(math.isfinite(v) and v > 0.0 for v in values):
+            raise ValueError(f"library lengths must be finite and > 0, got {values}")
+
+
+@dataclass(slots=True)
+class CartLayout:
+    """What the first look at a cart's first shelf showed (runtime state).
+
+    Attributes:
+        offset: Row centre minus the cart anchor's position (world x, y).
+        axis: Unit vector along the row (world frame).
+        spacing: Distance between neighbouring books (m).
+        books: How many books stood in the row.
+    """
+
+    offset: np.ndarray
+    axis: np.ndarray
+    spacing: float
+    books: int
+
+
+@dataclass(slots=True)
+class LibraryState:
+    """Runtime state of the library skills over one run."""
+
+    layout: CartLayout | None = None
+    books_done: int = 0
+    relation: HolderRelation = field(default_factory=HolderRelation)
+
+
+class LibrarySkills:
+    """The skills of the library actions, sharing one run's state.
+
+    Args:
+        config: The robot's knowledge of the furniture and its look heights.
+    """
+
+    def __init__(self, config: LibraryConfig | None = None) -> None:
+        self.config = config or LibraryConfig()
+        self.state = LibraryState(relation=HolderRelation(self.config.move_sd))
+
+    def report(self) -> dict[str, Any]:
+        """Return what the run adds to its JSON report: the holder's accuracy per book."""
+        relation = self.state.relation
+        return {
+            "holder_variance": [entry["variance"] for entry in relation.variances],
+            "holder_accuracy": [entry["accuracy"] for entry in relation.variances],
+            "refinements": relation.refinements,
+        }
+
+    def skill_set(self) -> SkillSet:
+        """Return the registry with this instance's report."""
+        return SkillSet(self.registry(), self.report)
+
+    def registry(self) -> dict[str, Skill]:
+        """Return action name -> skill, with the declared needs and arities."""
+        runs = {
+            "take-from-cart": self.take_from_cart,
+            "user-moves-robot": self.user_moves_robot,
+            "place-on-holder": self.place_on_holder,
+            "open-book": self.open_book,
+            "catalog-book": self.catalog_book,
+            "close-book": self.close_book,
+            "take-from-holder": self.take_from_holder,
+            "put-on-cart": self.put_on_cart,
+            "replace-cart": self.replace_cart,
+        }
+        return {
+            name: Skill(run, arity=ARITY.get(name, 1), needs=NEEDS[name])
+            for name, run in runs.items()
+        }
+
+    def user_moves_robot(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """The user pushes FRIEND to the other station; the robot knows it moved."""
+        _, station = call.args
+        result = ctx.world.apply(worlds.UserMoveRobot(station))
+        if not result.success:
+            return SkillResult(False, result.message or f"not moved to {station}")
+        return SkillResult(True, result.message, moved=True)
+
+    def take_from_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 1: fine approach by hand camera to a book on the first shelf, grasp.
+
+        The coarse approach is the arm's: it brings the hand camera above the
+        cart's first shelf (the cart anchor), whose overview shows the books
+        standing there; the nearest one is looked at closely and grasped.
+        """
+        book = call.args[0]
+        cart = _position(call, "cart")
+        pose = ctx.world.pose_belief()
+        layout = self.state.layout
+        centre = cart[:2] + (layout.offset if layout is not None else 0.0)
+        top = cart[2] + self.config.book_top
+        seen = self._look(ctx, (*centre, top + self.config.overview_height))
+        row = [p for p in seen if p[2] > cart[2] + 0.5 * self.config.book_top]
+        if not row:
+            return SkillResult(False, "the hand camera sees no book on the first shelf")
+        if layout is None:
+            percept = call.anchors["cart"].percept
+            yaw = None if percept is None else percept.attributes.get("yaw")
+            self.state.layout = layout = _layout(
+                row, cart, self.config.spacing, None if yaw is None else float(yaw)
+            )
+        self.state.relation.cart_seen(ctx)
+        robot = np.array([pose.x, pose.y])
+        chosen = min(row, key=lambda p: float(np.hypot(*(p[:2] - robot))))
+        close = self._look(ctx, tuple(chosen))
+        near = [p for p in close if p[2] > cart[2] + 0.5 * self.config.book_top]
+        if not near:
+            return SkillResult(False, "the close look lost the book")
+        fine = min(near, key=lambda p: float(np.hypot(*(p[:2] - chosen[:2]))))
+        return self._grasp(ctx, book, fine)
+
+    def place_on_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 2: place the held book on the holder (hand camera + force control).
+
+        The hand camera measures the holder's top precisely; the measurement
+        also refines the cart–holder relation (relative mode).
+        """
+        book = call.args[0]
+        holder = _position(call, "holder")
+        pose = ctx.world.pose_belief()
+        above = to_robot_frame((*holder[:2], holder[2] + 0.3), pose)
+        raw = ctx.world.sense(worlds.HandCameraRequest("holder", _point(above)))
+        _trace_hand(ctx, "holder", len(raw))
+        if not raw:
+            return SkillResult(False, "the hand camera does not see the holder")
+        best = min(
+            raw, key=lambda p: float(np.hypot(*(np.array(p.position[:2]) - above[:2])))
+        )
+        self.state.relation.holder_measured(ctx, best)
+        x, y, z = to_world_frame(best.position, pose)
+        return self._place(ctx, book, (x, y, z + self.config.place_height))
+
+    def open_book(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 3: the automated holder opens the book."""
+        return _command(ctx, worlds.OperateHolder(True))
+
+    def catalog_book(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 3: the user catalogues the open book."""
+        return _command(ctx, worlds.CatalogueBook())
+
+    def close_book(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 3: the holder closes the book."""
+        return _command(ctx, worlds.OperateHolder(False))
+
+    def take_from_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 4: coarse approach above the holder, fine approach to the book, grasp."""
+        book = call.args[0]
+        holder = _position(call, "holder")
+        top = holder[2] + self.config.book_top
+        seen = self._look(ctx, (*holder[:2], top))
+        on_it = [p for p in seen if p[2] > holder[2] + 0.5 * self.config.book_top]
+        if not on_it:
+            return SkillResult(False, "the hand camera sees no book on the holder")
+        fine = min(on_it, key=lambda p: float(np.hypot(*(p[:2] - holder[:2]))))
+        return self._grasp(ctx, book, fine)
+
+    def put_on_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 5: put the book on the cart's second shelf, next to the ones there.
+
+        The hand camera's overview of the second shelf shows the books already
+        put there; the new one goes beside the row's end nearer the shelf's
+        middle (the first one in the middle).
+        """
+        book = call.args[0]
+        cart = _position(call, "cart")
+        self.state.relation.cart_seen(ctx)
+        self.state.relation.record_holder(ctx, book, call.anchors["holder"])
+        layout = self.state.layout
+        if layout is None:
+            return SkillResult(False, "the cart's shelves were never looked at")
+        pose = ctx.world.pose_belief()
+        normal = np.array([-layout.axis[1], layout.axis[0]])
+        row = cart[:2] + layout.offset
+        if float(normal @ (np.array([pose.x, pose.y]) - row)) < 0.0:
+            normal = -normal
+        middle = row + self.config.shelf_step * normal
+        shelf = cart[2] - self.config.shelf_drop
+        seen = self._look(ctx, (*middle, shelf + self.config.overview_height))
+        placed = [p for p in seen if p[2] < cart[2] - 0.5 * self.config.book_top]
+        if placed:
+            along = [float((p[:2] - middle) @ layout.axis) for p in placed]
+            right = max(along) + layout.spacing
+            left = min(along) - layout.spacing
+            step = right if abs(right) <= abs(left) else left
+            across = float(np.mean([(p[:2] - middle) @ normal for p in placed]))
+            spot = middle + step * layout.axis + across * normal
+        else:
+            spot = middle
+        self.state.books_done += 1
+        return self._place(ctx, book, (*spot, shelf + self.config.place_height))
+
+    def replace_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """The finished cart is replaced; its anchor and relations no longer hold."""
+        result = ctx.world.apply(worlds.ReplaceCart())
+        if not result.success:
+            return SkillResult(False, result.message or "the cart was not replaced")
+        self.state.layout = None
+        self.state.relation.cart_replaced()
+        return SkillResult(True, result.message, replaced=("cart",))
+
+    def _look(
+        self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray
+    ) -> list[np.ndarray]:
+        """Return the book top faces the hand camera sees from above a world point.
+
+        Positions are in the believed world frame.
+        """
+        pose = ctx.world.pose_belief()
+        local = to_robot_frame(point, pose)
+        raw = ctx.world.sense(worlds.HandCameraRequest("book", _point(local)))
+        _trace_hand(ctx, "book", len(raw))
+        return [to_world_frame(p.position, pose) for p in raw]
+
+    def _grasp(self, ctx: SkillContext, book: str, top: np.ndarray) -> SkillResult:
+        pose = ctx.world.pose_belief()
+        point = to_robot_frame((*top[:2], top[2] - self.config.grasp_depth), pose)
+        result = ctx.world.apply(worlds.Grasp(_point(point)))
+        if not result.success:
+            return SkillResult(False, result.message or f"{book} was not grasped")
+        ctx.held[book] = _point(point)
+        return SkillResult(True, manipulated=(book,))
+
+    def _place(
+        self, ctx: SkillContext, book: str, spot: tuple[float, ...]
+    ) -> SkillResult:
+        if book not in ctx.held:
+            return SkillResult(False, f"the robot is not holding {book}")
+        pose = ctx.world.pose_belief()
+        local = to_robot_frame(spot, pose)
+        result = ctx.world.apply(worlds.Place(_point(local)))
+        if not result.success:
+            return SkillResult(False, result.message or f"{book} was not put down")
+        del ctx.held[book]
+        return SkillResult(True, manipulated=(book,))
+
+
+def _layout(
+    row: list[np.ndarray], cart: np.ndarray, spacing: float, yaw: float | None
+) -> CartLayout:
+    """Fit the row of books: centre, direction (principal axis) and spacing.
+
+    With a single book the row shows no direction; the cart's own axis (the
+    head camera's ``yaw`` of its marker board, degrees) stands in for it.
+    """
+    xy = np.array([p[:2] for p in row])
+    centre = xy.mean(axis=0)
+    if len(row) >= 2:
+        _, _, vt = np.linalg.svd(xy - centre)
+        axis = vt[0] / np.linalg.norm(vt[0])
+        gaps = np.diff(np.sort((xy - centre) @ axis))
+        spacing = float(np.median(gaps))
+    else:
+        angle = math.radians(yaw if yaw is not None else 0.0)
+        axis = np.array([math.cos(angle), math.sin(angle)])
+    return CartLayout(centre - cart[:2], axis, spacing, len(row))
+
+
+def _position(call: SkillCall, symbol: str) -> np.ndarray:
+    anchor = call.anchors[symbol]
+    if anchor.position is None:
+        raise ValueError(f"the anchor of {symbol} has no position")
+    return np.asarray(anchor.position, dtype=float)
+
+
+def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _trace_hand(ctx: SkillContext, category: str, percepts: int) -> None:
+    ctx.resolver.trace.emit(
+        "acquisition",
+        ctx.world.time,
+        sensor="hand_camera",
+        category=category,
+        percepts=percepts,
+    )
+
+
+def _command(ctx: SkillContext, command: worlds.Command) -> SkillResult:
+    result = ctx.world.apply(command)
+    if not result.success:
+        return SkillResult(False, result.message or f"{command} failed")
+    return SkillResult(True, result.message)
