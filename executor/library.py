@@ -28,6 +28,7 @@ placing, which refines the cart–holder relation (:mod:`executor.library_relati
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -77,10 +78,19 @@ class LibraryConfig:
         shelf_step: How far the second shelf stands out from the first toward
             the robot (m), and ``shelf_drop`` how much lower it is (m).
         book_top: Height (m) of a standing book's top above its shelf.
+        level_tolerance: A top face seen within this height (m) of where a
+            standing book's top would be counts as a book on that shelf.
+        shelf_depth: Half the second shelf's depth (m), across the row.
+        shelf_length: Half the second shelf's length (m), along the row.
         grasp_depth: The gripper closes this far below a book's top face (m).
+        close_looks: Most close looks of one fine approach.
+        settle: The fine approach stops when its estimate moves less (m).
         place_height: A book is let go this far above the surface (m).
-        spacing: Gap (m) between books put on the second shelf when the first
-            shelf's row did not show it (a cart of one book).
+        spacing: Distance (m) between books when the first shelf's row did not
+            show it (a cart of one book).
+        shelf2_spacing: Largest distance (m) between books put on the second
+            shelf: a full row then leaves room at both ends for the error of
+            where the first one goes (it is placed from the cart anchor).
         move_sd: How precisely the user parks the robot at a station (m, rad),
             as the robot believes it.
 
@@ -92,9 +102,15 @@ class LibraryConfig:
     shelf_step: float = 0.32
     shelf_drop: float = 0.35
     book_top: float = 0.22
+    level_tolerance: float = 0.1
+    shelf_depth: float = 0.2
+    shelf_length: float = 0.42
     grasp_depth: float = 0.05
+    close_looks: int = 3
+    settle: float = 0.003
     place_height: float = 0.12
     spacing: float = 0.05
+    shelf2_spacing: float = 0.035
     move_sd: tuple[float, float] = (0.03, 0.03)
 
     def __post_init__(self) -> None:
@@ -103,13 +119,19 @@ class LibraryConfig:
             self.shelf_step,
             self.shelf_drop,
             self.book_top,
+            self.level_tolerance,
+            self.shelf_depth,
+            self.shelf_length,
             self.grasp_depth,
             self.place_height,
             self.spacing,
+            self.shelf2_spacing,
             *self.move_sd,
         )
         if not all(math.isfinite(v) and v > 0.0 for v in values):
             raise ValueError(f"library lengths must be finite and > 0, got {values}")
+        if self.close_looks < 1:
+            raise ValueError(f"close_looks must be >= 1, got {self.close_looks}")
 
 
 @dataclass(slots=True)
@@ -193,7 +215,8 @@ class LibrarySkills:
 
         The coarse approach is the arm's: it brings the hand camera above the
         cart's first shelf (the cart anchor), whose overview shows the books
-        standing there; the nearest one is looked at closely and grasped.
+        standing there (if none, it looks above the row's two ends, where the
+        last ones stand); the nearest one is looked at closely and grasped.
         """
         book = call.args[0]
         cart = _position(call, "cart")
@@ -201,8 +224,17 @@ class LibrarySkills:
         layout = self.state.layout
         centre = cart[:2] + (layout.offset if layout is not None else 0.0)
         top = cart[2] + self.config.book_top
-        seen = self._look(ctx, (*centre, top + self.config.overview_height))
-        row = [p for p in seen if p[2] > cart[2] + 0.5 * self.config.book_top]
+        looks = [centre]
+        if layout is not None:
+            # The last books stand at the row's ends: look there if not in view.
+            half = 0.5 * (layout.books - 1) * layout.spacing * layout.axis
+            looks += [centre + half, centre - half]
+        row: list[np.ndarray] = []
+        for point in looks:
+            seen = self._look(ctx, (*point, top + self.config.overview_height))
+            row = [p for p in seen if self._on_shelf(p, cart, 0.0)]
+            if row:
+                break
         if not row:
             return SkillResult(False, "the hand camera sees no book on the first shelf")
         if layout is None:
@@ -214,11 +246,9 @@ class LibrarySkills:
         self.state.relation.cart_seen(ctx)
         robot = np.array([pose.x, pose.y])
         chosen = min(row, key=lambda p: float(np.hypot(*(p[:2] - robot))))
-        close = self._look(ctx, tuple(chosen))
-        near = [p for p in close if p[2] > cart[2] + 0.5 * self.config.book_top]
-        if not near:
+        fine = self._fine_approach(ctx, chosen, lambda p: self._on_shelf(p, cart, 0.0))
+        if fine is None:
             return SkillResult(False, "the close look lost the book")
-        fine = min(near, key=lambda p: float(np.hypot(*(p[:2] - chosen[:2]))))
         return self._grasp(ctx, book, fine)
 
     def place_on_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
@@ -263,15 +293,21 @@ class LibrarySkills:
         on_it = [p for p in seen if p[2] > holder[2] + 0.5 * self.config.book_top]
         if not on_it:
             return SkillResult(False, "the hand camera sees no book on the holder")
-        fine = min(on_it, key=lambda p: float(np.hypot(*(p[:2] - holder[:2]))))
+        coarse = min(on_it, key=lambda p: float(np.hypot(*(p[:2] - holder[:2]))))
+        fine = self._fine_approach(
+            ctx, coarse, lambda p: p[2] > holder[2] + 0.5 * self.config.book_top
+        )
+        if fine is None:
+            return SkillResult(False, "the close look lost the book")
         return self._grasp(ctx, book, fine)
 
     def put_on_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """Task 5: put the book on the cart's second shelf, next to the ones there.
 
         The hand camera's overview of the second shelf shows the books already
-        put there; the new one goes beside the row's end nearer the shelf's
-        middle (the first one in the middle).
+        put there; the new one goes beside the end of their row. The first goes
+        where the row must start to end up centred on the shelf (from the cart
+        anchor and the first shelf's layout).
         """
         book = call.args[0]
         cart = _position(call, "cart")
@@ -288,16 +324,21 @@ class LibrarySkills:
         middle = row + self.config.shelf_step * normal
         shelf = cart[2] - self.config.shelf_drop
         seen = self._look(ctx, (*middle, shelf + self.config.overview_height))
-        placed = [p for p in seen if p[2] < cart[2] - 0.5 * self.config.book_top]
+        placed = [
+            p
+            for p in seen
+            if self._on_shelf(p, cart, self.config.shelf_drop)
+            and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
+            and abs(float((p[:2] - middle) @ layout.axis)) < self.config.shelf_length
+        ]
+        spacing = min(layout.spacing, self.config.shelf2_spacing)
         if placed:
-            along = [float((p[:2] - middle) @ layout.axis) for p in placed]
-            right = max(along) + layout.spacing
-            left = min(along) - layout.spacing
-            step = right if abs(right) <= abs(left) else left
+            # Next to the row's end: one direction only, so no gap ever opens.
+            end = max(float((p[:2] - middle) @ layout.axis) for p in placed)
             across = float(np.mean([(p[:2] - middle) @ normal for p in placed]))
-            spot = middle + step * layout.axis + across * normal
+            spot = middle + (end + spacing) * layout.axis + across * normal
         else:
-            spot = middle
+            spot = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
         self.state.books_done += 1
         return self._place(ctx, book, (*spot, shelf + self.config.place_height))
 
@@ -309,6 +350,39 @@ class LibrarySkills:
         self.state.layout = None
         self.state.relation.cart_replaced()
         return SkillResult(True, result.message, replaced=("cart",))
+
+    def _fine_approach(
+        self,
+        ctx: SkillContext,
+        coarse: np.ndarray,
+        accept: Callable[[np.ndarray], bool],
+    ) -> np.ndarray | None:
+        """Visual servoing: centre the hand camera over the book until it settles.
+
+        Each close look is taken from straight above the last estimate (a book
+        seen off-centre shows its top face partly); it stops once the estimate
+        moves less than ``settle`` or after ``close_looks`` looks.
+        """
+        estimate = coarse
+        for _ in range(self.config.close_looks):
+            seen = [p for p in self._look(ctx, tuple(estimate)) if accept(p)]
+            if not seen:
+                return None
+            fine = min(seen, key=lambda p: float(np.hypot(*(p[:2] - estimate[:2]))))
+            moved = float(np.hypot(*(fine[:2] - estimate[:2])))
+            estimate = fine
+            if moved < self.config.settle:
+                break
+        return estimate
+
+    def _on_shelf(self, top: np.ndarray, cart: np.ndarray, drop: float) -> bool:
+        """Say whether a seen top face is a book standing on the shelf ``drop`` below.
+
+        The top face of a standing book is ``book_top`` above its shelf; a face
+        seen lower is the side of a book whose top is hidden, or the held one.
+        """
+        expected = cart[2] - drop + self.config.book_top
+        return abs(float(top[2]) - expected) < self.config.level_tolerance
 
     def _look(
         self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray

@@ -13,6 +13,7 @@ from worlds.contract import (
     CatalogueBook,
     CommandResult,
     OperateHolder,
+    Place,
     ReplaceCart,
     UserMoveRobot,
     Wait,
@@ -295,6 +296,23 @@ class LibraryWorld(BulletWorld):
         result = super()._user_move_robot(command)
         dist = math.hypot(self._truth.x - before.x, self._truth.y - before.y)
         self._wait(Wait(dist / self.robot_config.speed))
+        return result
+
+    def _place(self, command: Place) -> CommandResult:
+        """Put the held book down; placing by force-torque control squares it up.
+
+        A book put on the second shelf ends standing across it as the books of
+        the first shelf do (the cart's yaw), one put on the holder along the
+        holder, whatever the wheelchair's heading.
+        """
+        held = self._held()
+        result = super()._place(command)
+        if not result.success or held is None or held.spec.category != "book":
+            return result
+        if self._on_second_shelf(held):
+            self._set_object(held, held.position, math.radians(CART_MU[2]))
+        elif self._on_holder(held):
+            self._set_object(held, held.position, self._objects["holder"].yaw)
         return result
 
     def _replace_cart(self, command: ReplaceCart) -> CommandResult:
