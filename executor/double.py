@@ -67,6 +67,10 @@ class ScriptedWorld:
         hidden: Names of objects the camera does not see.
         rng: Random generator for measurement noise (with ``noise``).
         noise: Standard deviation (m) of position noise.
+        stations: Station name -> pose the user can push the robot to
+            (:class:`worlds.UserMoveRobot`; exact, like the double's odometry).
+        fail_acquisitions: Numbers (0-based, over head-camera acquisitions) of
+            acquisitions that fail: counted, and return nothing.
 
     Raises:
         ValueError: On duplicate object names or bad parameters.
@@ -85,6 +89,8 @@ class ScriptedWorld:
         hidden: Iterable[str] = (),
         rng: np.random.Generator | None = None,
         noise: float = 0.0,
+        stations: Mapping[str, worlds.Pose2D] | None = None,
+        fail_acquisitions: Iterable[int] = (),
     ) -> None:
         self.objects = {o.name: o for o in objects}
         if len(self.objects) == 0:
@@ -102,6 +108,8 @@ class ScriptedWorld:
         self.hidden = set(hidden)
         self.rng = rng
         self.noise = noise
+        self.stations = dict(stations or {})
+        self.fail_acquisitions = frozenset(fail_acquisitions)
         self.counters = worlds.AcquisitionCounter()
         self.held: str | None = None
         self.commands: list[worlds.Command] = []
@@ -143,6 +151,16 @@ class ScriptedWorld:
             return self._grasp(command.point)
         if isinstance(command, worlds.Place):
             return self._place(command.point)
+        if (
+            isinstance(command, worlds.UserMoveRobot)
+            and command.station in self.stations
+        ):
+            t = self.stations[command.station]
+            self._time += (
+                math.hypot(t.x - self._pose.x, t.y - self._pose.y) / self.speed
+            )
+            self._pose = t
+            return worlds.CommandResult(True, f"moved to {command.station}")
         return worlds.CommandResult(
             False, f"the double cannot {type(command).__name__}"
         )
@@ -172,7 +190,11 @@ class ScriptedWorld:
     def sense(self, request: worlds.SenseRequest) -> tuple[worlds.Percept, ...]:
         """Acquire once from the camera, the hand camera or the nose."""
         if isinstance(request, worlds.CameraRequest):
+            number = sum(self.counters.camera.values())
             self.counters.camera[request.category] += 1
+            if number in self.fail_acquisitions:
+                self.counters.failed[request.category] += 1
+                return ()
             return tuple(self._camera(request.category))
         if isinstance(request, worlds.HandCameraRequest):
             self.counters.hand_camera[request.category] += 1

@@ -106,6 +106,7 @@ class Executor:
         max_replans: Replans allowed before the run gives up.
         retries: Head-camera acquisitions repeated after one returned nothing
             (a failed detection), before the resolver works with the empty image.
+        reacquire_params: Configuration of Reacquire; None for the default.
     """
 
     def __init__(
@@ -122,6 +123,7 @@ class Executor:
         knowledge: KnowledgeBase | None = None,
         max_replans: int = DEFAULT_MAX_REPLANS,
         retries: int = 0,
+        reacquire_params: anchoring.ReacquireParams | None = None,
     ) -> None:
         if max_replans < 0:
             raise SetupError(f"max_replans must be >= 0, got {max_replans}")
@@ -145,6 +147,7 @@ class Executor:
             expected,
             on_moved=self._robot_moved,
             retries=retries,
+            reacquire_params=reacquire_params,
         )
         self.held: dict[str, tuple[float, float, float]] = {}
         self.observations: dict[str, bool] = {}
@@ -268,6 +271,7 @@ class Executor:
                 anchors={s: a.position for s, a in anchors.items()},
                 roles=dict(needed),
             )
+            started = self.world.time
             try:
                 result = self.skills[name].run(self, call)
             except SkillError as error:
@@ -282,9 +286,12 @@ class Executor:
                 observations=dict(result.observations),
             )
             if result.moved:
-                self._robot_moved()
+                self._robot_moved(since=started)
             for symbol in result.manipulated:
                 self._notify(Occurrence(Event.OBJECT_MANIPULATED, symbol))
+            if result.replaced:
+                # The images show the old object: none of them is current now.
+                self.resolver.forget_images()
             for symbol in result.replaced:
                 self._notify(Occurrence(Event.OBJECT_REPLACED, symbol))
             if not result.success:
@@ -399,11 +406,11 @@ class Executor:
         )
         return self.resolver.bind(symbol, percept)
 
-    def _robot_moved(self) -> None:
+    def _robot_moved(self, since: float | None = None) -> None:
         self.resolver.robot_moved()
-        self._notify(Occurrence(Event.ROBOT_MOVED))
+        self._notify(Occurrence(Event.ROBOT_MOVED), since=since)
 
-    def _notify(self, occurrence: Occurrence) -> None:
+    def _notify(self, occurrence: Occurrence, since: float | None = None) -> None:
         anchored = list(self.resolver.manager.anchors)
         decisions = decide(occurrence, self.mode, anchored)
         self.trace.emit(
@@ -414,7 +421,7 @@ class Executor:
             obsolete=[d.symbol for d in decisions if d.verdict is Verdict.OBSOLETE],
         )
         for decision in decisions:
-            self.resolver.invalidate(decision.symbol, decision.reason)
+            self.resolver.invalidate(decision.symbol, decision.reason, since)
             if decision.relations:
                 self.resolver.manipulated(decision.symbol)
 

@@ -55,6 +55,8 @@ class Resolver:
         expected: Prior (x, y) per symbol, to turn toward when a symbol is not in
             view.
         find_params: Configuration of Find.
+        reacquire_params: Configuration of Reacquire (its remembered-signature
+            tolerances); None for the anchoring default.
         on_moved: Called after the resolver turned the robot (the executor applies
             the context rules).
         retries: How often an acquisition that returned nothing is repeated (a
@@ -73,6 +75,7 @@ class Resolver:
         trace: Trace,
         expected: Mapping[str, tuple[float, float]] | None = None,
         find_params: anchoring.FindParams | None = None,
+        reacquire_params: anchoring.ReacquireParams | None = None,
         on_moved: Callable[[], None] | None = None,
         retries: int = 0,
     ) -> None:
@@ -87,7 +90,11 @@ class Resolver:
         self.trace = trace
         self.expected = dict(expected or {})
         self.on_moved = on_moved
-        self.manager = anchoring.Anchoring(table.grounding, find_params=find_params)
+        self.manager = anchoring.Anchoring(
+            table.grounding,
+            find_params=find_params,
+            reacquire_params=reacquire_params,
+        )
         self.counts: Counter[str] = Counter(
             {"find": 0, "track": 0, "reacquire": 0, "relative": 0}
         )
@@ -303,12 +310,21 @@ class Resolver:
         if self.relative is not None:
             self.relative.manipulated(symbol)
 
-    def invalidate(self, symbol: str, reason: str) -> None:
-        """Make the anchor of ``symbol`` obsolete (the context rules decided so)."""
+    def invalidate(self, symbol: str, reason: str, since: float | None = None) -> None:
+        """Make the anchor of ``symbol`` obsolete (the context rules decided so).
+
+        Args:
+            symbol: The anchor's symbol.
+            reason: Why.
+            since: When it stopped holding (default now). A robot move makes the
+                anchors obsolete from its start: Reacquire then predicts over
+                the whole move, not from its end.
+        """
         anchor = self.manager.anchors.get(symbol)
         if anchor is None or anchor.status is anchoring.AnchorStatus.OBSOLETE:
             return
-        self.manager.invalidate(symbol, max(self.world.time, anchor.time), reason)
+        time = self.world.time if since is None else since
+        self.manager.invalidate(symbol, max(time, anchor.time), reason)
 
     def bind(self, symbol: str, percept: anchoring.Percept) -> anchoring.Anchor:
         """Anchor ``symbol`` to one chosen percept (after disambiguation).

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import anchoring
 import planner
 import worlds
 from executor.execute import Executor, SetupError
@@ -229,6 +230,9 @@ def run_in_world(
         solver=plans,
         knowledge=knowledge,
         retries=spec.retries,
+        reacquire_params=None
+        if spec.signature is None
+        else anchoring.ReacquireParams(signature_tolerances=dict(spec.signature)),
     )
     outcome = executor.execute(plan)
     counters = world.counters

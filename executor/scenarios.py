@@ -49,6 +49,8 @@ class ScenarioSpec:
         world_params: Parameters its world is made with unless an option says
             otherwise.
         retries: Head-camera acquisitions repeated after one returned nothing.
+        signature: Attribute -> tolerance with which Reacquire compares a percept
+            with what was perceived before; None keeps the anchoring default.
     """
 
     world: str
@@ -60,6 +62,7 @@ class ScenarioSpec:
     options: tuple[str, ...] = ()
     world_params: Mapping[str, Any] = field(default_factory=dict)
     retries: int = 0
+    signature: Mapping[str, float] | None = None
 
     def __post_init__(self) -> None:
         if not self.world or not self.help:
@@ -104,5 +107,9 @@ SCENARIOS: dict[str, ScenarioSpec] = {
         options=("books", "carts", "detection_failure"),
         world_params={"n": 20},
         retries=5,
+        # Colour only: a region's size changes with the viewpoint (the holder is
+        # seen close up from its station, far off from the cart's) and with what
+        # lies on it (a book on the holder, books leaving the cart).
+        signature={"hsv": 0.1},
     ),
 }

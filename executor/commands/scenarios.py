@@ -17,5 +17,6 @@ def run(args: argparse.Namespace) -> int:
     """Print one line per scenario."""
     width = max(len(name) for name in SCENARIOS)
     for name, spec in SCENARIOS.items():
-        print(f"{name:<{width}}  {spec.help}")
+        options = "".join(f" [--{o.replace('_', '-')}]" for o in spec.options)
+        print(f"{name:<{width}}  {spec.help}{options}")
     return 0

@@ -10,7 +10,8 @@ from executor.cli import main
 def test_scenarios_lists_one_line_each(capsys) -> None:
     assert main(["scenarios"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
-    assert [line.split()[0] for line in lines] == ["suitcase", "coffee"]
+    assert [line.split()[0] for line in lines] == ["suitcase", "coffee", "library"]
+    assert "--books" in lines[2] and "--books" not in lines[0]
 
 
 def test_run_json_and_trace(tmp_path, capsys) -> None:

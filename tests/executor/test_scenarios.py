@@ -32,7 +32,8 @@ def test_suitcase_ends_before_the_labelled_suitcase(seed, mode, plans) -> None:
         # black suitcase Find chose, so the label read decides the branch.
         observed = trace.of_kind("branch")[0]["observed"]["white-label b"]
         assert report.steps == (2 if observed else 3)
-        assert report.mv_operations == world.counters.total_vision() > 0
+        assert report.mv_operations == sum(world.counters.camera.values()) > 0
+        assert report.hand_camera == sum(world.counters.hand_camera.values())
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
@@ -63,6 +64,8 @@ def test_report_json_has_the_issue_keys(plans) -> None:
         "mv_operations",
         "replans",
         "anchoring",
+        "hand_camera",
+        "failed_acquisitions",
     }
     assert set(data["anchoring"]) == {"find", "track", "reacquire", "relative"}
 

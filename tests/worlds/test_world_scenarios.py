@@ -105,7 +105,9 @@ def test_the_user_moves_the_robot_between_stations(library) -> None:
     assert library.pose_belief() == library.stations["holder"]
     truth = library.true_pose()
     assert truth != library.stations["holder"]
-    assert math.hypot(truth.x - 1.05, truth.y - 0.05) < 0.2
+    nominal = library.stations["holder"]
+    assert math.hypot(truth.x - nominal.x, truth.y - nominal.y) < 0.2
+    assert library.time > 0.0  # the push takes its time
     with pytest.raises(ValueError, match="unknown station 'kitchen'.*cart"):
         library.apply(UserMoveRobot("kitchen"))
 
