@@ -82,9 +82,12 @@ class LibraryConfig:
             standing book's top would be counts as a book on that shelf.
         shelf_depth: Half the second shelf's depth (m), across the row.
         shelf_length: Half the second shelf's length (m), along the row.
+        holder_radius: A book seen this close (m) to the holder lies on it.
         grasp_depth: The gripper closes this far below a book's top face (m).
         close_looks: Most close looks of one fine approach.
         settle: The fine approach stops when its estimate moves less (m).
+        close_drop: A close look is taken this much nearer (m) than the hand
+            camera's standard height above the book's top.
         place_height: A book is let go this far above the surface (m).
         spacing: Distance (m) between books when the first shelf's row did not
             show it (a cart of one book).
@@ -102,12 +105,14 @@ class LibraryConfig:
     shelf_step: float = 0.32
     shelf_drop: float = 0.35
     book_top: float = 0.22
-    level_tolerance: float = 0.1
+    level_tolerance: float = 0.06
     shelf_depth: float = 0.2
     shelf_length: float = 0.42
+    holder_radius: float = 0.2
     grasp_depth: float = 0.05
     close_looks: int = 3
     settle: float = 0.003
+    close_drop: float = 0.15
     place_height: float = 0.12
     spacing: float = 0.05
     shelf2_spacing: float = 0.035
@@ -122,10 +127,12 @@ class LibraryConfig:
             self.level_tolerance,
             self.shelf_depth,
             self.shelf_length,
+            self.holder_radius,
             self.grasp_depth,
             self.place_height,
             self.spacing,
             self.shelf2_spacing,
+            self.close_drop,
             *self.move_sd,
         )
         if not all(math.isfinite(v) and v > 0.0 for v in values):
@@ -143,12 +150,14 @@ class CartLayout:
         axis: Unit vector along the row (world frame).
         spacing: Distance between neighbouring books (m).
         books: How many books stood in the row.
+        top: Height of their top faces (m), the first shelf's level.
     """
 
     offset: np.ndarray
     axis: np.ndarray
     spacing: float
     books: int
+    top: float
 
 
 @dataclass(slots=True)
@@ -223,7 +232,9 @@ class LibrarySkills:
         pose = ctx.world.pose_belief()
         layout = self.state.layout
         centre = cart[:2] + (layout.offset if layout is not None else 0.0)
-        top = cart[2] + self.config.book_top
+        # The row's height as the hand camera measured it (heights do not change
+        # with the robot's parking); the head camera's cart height for the first.
+        top = layout.top if layout is not None else cart[2] + self.config.book_top
         looks = [centre]
         if layout is not None:
             # The last books stand at the row's ends: look there if not in view.
@@ -232,7 +243,7 @@ class LibrarySkills:
         row: list[np.ndarray] = []
         for point in looks:
             seen = self._look(ctx, (*point, top + self.config.overview_height))
-            row = [p for p in seen if self._on_shelf(p, cart, 0.0)]
+            row = _level(seen, None if layout is None else layout.top, self.config)
             if row:
                 break
         if not row:
@@ -246,7 +257,10 @@ class LibrarySkills:
         self.state.relation.cart_seen(ctx)
         robot = np.array([pose.x, pose.y])
         chosen = min(row, key=lambda p: float(np.hypot(*(p[:2] - robot))))
-        fine = self._fine_approach(ctx, chosen, lambda p: self._on_shelf(p, cart, 0.0))
+        level = float(np.median([p[2] for p in row]))
+        fine = self._fine_approach(
+            ctx, chosen, lambda p: abs(p[2] - level) < self.config.level_tolerance
+        )
         if fine is None:
             return SkillResult(False, "the close look lost the book")
         return self._grasp(ctx, book, fine)
@@ -290,12 +304,17 @@ class LibrarySkills:
         holder = _position(call, "holder")
         top = holder[2] + self.config.book_top
         seen = self._look(ctx, (*holder[:2], top))
-        on_it = [p for p in seen if p[2] > holder[2] + 0.5 * self.config.book_top]
+        # Only the book on the holder stands there (the holder is no book).
+        on_it = [
+            p
+            for p in seen
+            if np.hypot(*(p[:2] - holder[:2])) < self.config.holder_radius
+        ]
         if not on_it:
             return SkillResult(False, "the hand camera sees no book on the holder")
         coarse = min(on_it, key=lambda p: float(np.hypot(*(p[:2] - holder[:2]))))
         fine = self._fine_approach(
-            ctx, coarse, lambda p: p[2] > holder[2] + 0.5 * self.config.book_top
+            ctx, coarse, lambda p: abs(p[2] - coarse[2]) < self.config.level_tolerance
         )
         if fine is None:
             return SkillResult(False, "the close look lost the book")
@@ -322,12 +341,13 @@ class LibrarySkills:
         if float(normal @ (np.array([pose.x, pose.y]) - row)) < 0.0:
             normal = -normal
         middle = row + self.config.shelf_step * normal
-        shelf = cart[2] - self.config.shelf_drop
-        seen = self._look(ctx, (*middle, shelf + self.config.overview_height))
+        level = layout.top - self.config.shelf_drop  # book tops on the second shelf
+        shelf = level - self.config.book_top
+        seen = self._look(ctx, (*middle, level + self.config.overview_height))
         placed = [
             p
             for p in seen
-            if self._on_shelf(p, cart, self.config.shelf_drop)
+            if abs(p[2] - level) < self.config.level_tolerance
             and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
             and abs(float((p[:2] - middle) @ layout.axis)) < self.config.shelf_length
         ]
@@ -360,12 +380,14 @@ class LibrarySkills:
         """Visual servoing: centre the hand camera over the book until it settles.
 
         Each close look is taken from straight above the last estimate (a book
-        seen off-centre shows its top face partly); it stops once the estimate
-        moves less than ``settle`` or after ``close_looks`` looks.
+        seen off-centre shows its top face partly), the hand lowered by
+        ``close_drop`` (closer is finer); it stops once the estimate moves less
+        than ``settle`` or after ``close_looks`` looks.
         """
         estimate = coarse
         for _ in range(self.config.close_looks):
-            seen = [p for p in self._look(ctx, tuple(estimate)) if accept(p)]
+            near = (*estimate[:2], estimate[2] - self.config.close_drop)
+            seen = [p for p in self._look(ctx, near) if accept(p)]
             if not seen:
                 return None
             fine = min(seen, key=lambda p: float(np.hypot(*(p[:2] - estimate[:2]))))
@@ -374,15 +396,6 @@ class LibrarySkills:
             if moved < self.config.settle:
                 break
         return estimate
-
-    def _on_shelf(self, top: np.ndarray, cart: np.ndarray, drop: float) -> bool:
-        """Say whether a seen top face is a book standing on the shelf ``drop`` below.
-
-        The top face of a standing book is ``book_top`` above its shelf; a face
-        seen lower is the side of a book whose top is hidden, or the held one.
-        """
-        expected = cart[2] - drop + self.config.book_top
-        return abs(float(top[2]) - expected) < self.config.level_tolerance
 
     def _look(
         self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray
@@ -438,7 +451,24 @@ def _layout(
     else:
         angle = math.radians(yaw if yaw is not None else 0.0)
         axis = np.array([math.cos(angle), math.sin(angle)])
-    return CartLayout(centre - cart[:2], axis, spacing, len(row))
+    top = float(np.median([p[2] for p in row]))
+    return CartLayout(centre - cart[:2], axis, spacing, len(row), top)
+
+
+def _level(
+    seen: list[np.ndarray], top: float | None, config: LibraryConfig
+) -> list[np.ndarray]:
+    """Return the top faces of the books standing on the first shelf.
+
+    A face is taken when it is within ``level_tolerance`` of the shelf's known
+    level ``top``, or, before the level is known, of the highest face seen (the
+    first shelf is the upper one); a face seen lower is the side of a book whose
+    top is hidden.
+    """
+    if not seen:
+        return []
+    level = top if top is not None else max(float(p[2]) for p in seen)
+    return [p for p in seen if abs(float(p[2]) - level) < config.level_tolerance]
 
 
 def _position(call: SkillCall, symbol: str) -> np.ndarray:
