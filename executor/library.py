@@ -165,7 +165,7 @@ class LibraryState:
     """Runtime state of the library skills over one run."""
 
     layout: CartLayout | None = None
-    books_done: int = 0
+    on_second_shelf: int = 0
     relation: HolderRelation = field(default_factory=HolderRelation)
 
 
@@ -324,7 +324,7 @@ class LibrarySkills:
         """Task 5: put the book on the cart's second shelf, next to the ones there.
 
         The hand camera's overview of the second shelf shows the books already
-        put there; the new one goes beside the end of their row. The first goes
+        put there; the new one goes at the end of their row. The first goes
         where the row must start to end up centred on the shelf (from the cart
         anchor and the first shelf's layout).
         """
@@ -352,15 +352,20 @@ class LibrarySkills:
             and abs(float((p[:2] - middle) @ layout.axis)) < self.config.shelf_length
         ]
         spacing = min(layout.spacing, self.config.shelf2_spacing)
-        if placed:
-            # Next to the row's end: one direction only, so no gap ever opens.
-            end = max(float((p[:2] - middle) @ layout.axis) for p in placed)
+        done = self.state.on_second_shelf
+        if placed and done:
+            # The row grows from its first book, seen now: the k-th goes k
+            # spacings from it (a seen position's bias is the same for every
+            # book, so it does not add up along the row).
+            start = min(float((p[:2] - middle) @ layout.axis) for p in placed)
             across = float(np.mean([(p[:2] - middle) @ normal for p in placed]))
-            spot = middle + (end + spacing) * layout.axis + across * normal
+            spot = middle + (start + done * spacing) * layout.axis + across * normal
         else:
             spot = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
-        self.state.books_done += 1
-        return self._place(ctx, book, (*spot, shelf + self.config.place_height))
+        result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
+        if result.success:
+            self.state.on_second_shelf += 1
+        return result
 
     def replace_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """The finished cart is replaced; its anchor and relations no longer hold."""
@@ -368,6 +373,7 @@ class LibrarySkills:
         if not result.success:
             return SkillResult(False, result.message or "the cart was not replaced")
         self.state.layout = None
+        self.state.on_second_shelf = 0
         self.state.relation.cart_replaced()
         return SkillResult(True, result.message, replaced=("cart",))
 

@@ -42,7 +42,8 @@ class CameraConfig:
         failure_probability: Chance that a whole acquisition fails: the
             detector runs (it is counted) but returns nothing, as a stereo
             matcher or marker detector sometimes does; drawn from a generator of
-            its own so the noise of the other acquisitions does not change.
+            its own (seeded by the world's seed), so which acquisitions fail
+            does not depend on the noise, and a zero rate draws nothing.
         min_pixels: Smallest region that counts as a detection.
         label_range: Labels are readable up to this distance (m).
         label_facing_deg: ...and when the label's face is turned at most this

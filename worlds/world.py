@@ -181,8 +181,8 @@ class BulletWorld:
         p.resetSimulation(physicsClientId=client)
         self.seed = seed
         self._rng = np.random.default_rng(seed)
-        # Failures have their own stream: the noise of every other acquisition
-        # is the same whatever the failure rate.
+        # Failures have their own stream: which acquisitions fail does not
+        # depend on the noise drawn, and a zero failure rate draws nothing.
         self._failure_rng = np.random.default_rng((seed, 0xFA11))
         self._objects = {}
         self._time = 0.0

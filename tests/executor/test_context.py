@@ -11,6 +11,8 @@ from executor.context import Event, Occurrence, Verdict, decide
         (Occurrence(Event.ROBOT_MOVED), "relative", ["a", "b"], False),
         (Occurrence(Event.OBJECT_MANIPULATED, "b"), "relative", ["b"], True),
         (Occurrence(Event.OBJECT_MANIPULATED, "z"), "absolute", [], False),
+        (Occurrence(Event.OBJECT_REPLACED, "a"), "relative", ["a"], True),
+        (Occurrence(Event.OBJECT_REPLACED, "a"), "absolute", ["a"], True),
         (Occurrence(Event.ACQUISITION_FAILED, "a"), "relative", ["a"], False),
         (Occurrence(Event.ACQUISITION_SUCCEEDED, "a"), "absolute", [], False),
         (Occurrence(Event.TASK_ABORTED), "relative", ["a", "b"], True),
@@ -41,3 +43,8 @@ def test_unknown_mode_is_named() -> None:
 def test_occurrence_checks_fire(event, symbol, message) -> None:
     with pytest.raises(ValueError, match=message):
         Occurrence(event, symbol)
+
+
+def test_a_replacement_names_the_object() -> None:
+    with pytest.raises(ValueError, match="object_replaced needs the symbol"):
+        Occurrence(Event.OBJECT_REPLACED)

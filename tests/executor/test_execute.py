@@ -185,3 +185,39 @@ def test_acquisition_events_reach_the_context_module() -> None:
     assert events.count("acquisition_succeeded") == 2  # gonear p, observe p
     failed = executor(cases.boxes(hidden={"p", "q"})).execute(TAGGED)
     assert not failed.success
+
+
+def test_needs_pick_what_is_anchored_and_roles_are_traced() -> None:
+    from executor.skills import OBSTACLE, TARGET, Needs, Skill, SkillResult
+
+    world = cases.boxes(tagged="p")
+    seen = {}
+
+    def look(ctx, call) -> SkillResult:
+        seen.update(call.anchors)
+        return SkillResult(True)
+
+    # "mark p q" needs only q (a target) and p (an obstacle): never "tag".
+    skills = {"mark": Skill(look, arity=3, needs=Needs(targets=(1,), obstacles=(0,)))}
+    run = executor(world, skills=skills)
+    outcome = run.execute(ActionNode("mark p q tag", None))
+    assert outcome.success, outcome.reason
+    assert set(seen) == {"p", "q"}
+    (step,) = run.trace.of_kind("step")
+    assert step["roles"] == {"q": TARGET, "p": OBSTACLE}
+    # An argument without a description is fine when no skill needs it anchored;
+    # a needed argument position beyond the action's is a setup error.
+    skills = {"mark": Skill(look, arity=3, needs=Needs(targets=(5,)))}
+    with pytest.raises(SetupError, match="needs argument 5"):
+        executor(world, skills=skills).execute(ActionNode("mark p q tag", None))
+
+
+def test_a_move_drops_the_images() -> None:
+    world = cases.boxes(tagged="p")
+    run = executor(world)
+    run.resolver.acquire("box")
+    run.resolver.acquire("box")  # the same image: the robot stood still
+    assert world.counters.camera["box"] == 1
+    run.resolver.robot_moved()
+    run.resolver.acquire("box")
+    assert world.counters.camera["box"] == 2

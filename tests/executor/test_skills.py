@@ -31,3 +31,21 @@ def test_standoff_must_be_positive(bad) -> None:
 
 def test_split_atom() -> None:
     assert split_atom("near a b") == ("near", ("a", "b"))
+
+
+def test_needs_resolve_targets_first_and_check_their_entries() -> None:
+    from executor.skills import OBSTACLE, TARGET, Needs, Skill, SkillResult
+
+    needs = Needs(targets=("cart", 0), obstacles=("holder",))
+    assert needs.resolve(("book1",)) == (
+        ("cart", TARGET),
+        ("book1", TARGET),
+        ("holder", OBSTACLE),
+    )
+    for bad in ({"targets": ("",)}, {"targets": (-1,)}, {"targets": (True,)}):
+        with pytest.raises(ValueError, match="bad needs entry"):
+            Needs(**bad)
+    with pytest.raises(ValueError, match="named twice"):
+        Needs(targets=("cart",), obstacles=("cart",))
+    plain = Skill(lambda ctx, call: SkillResult(True), arity=2)
+    assert plain.anchored(("a", "a")) == (("a", TARGET),)
