@@ -133,6 +133,7 @@ class LibraryConfig:
             self.spacing,
             self.shelf2_spacing,
             self.close_drop,
+            self.settle,
             *self.move_sd,
         )
         if not all(math.isfinite(v) and v > 0.0 for v in values):

@@ -98,7 +98,7 @@ class HolderRelation:
         self._used.add(epoch)
         pose = ctx.world.pose_belief()
         hand = convert(raw, pose)
-        position = hand.attributes[anchoring.POSITION]
+        position = np.asarray(hand.attributes[anchoring.POSITION], dtype=float)
         holder = np.array([position[0], position[1], 0.0])
         cov = np.zeros((3, 3))
         cov[:2, :2] = hand.covariances[anchoring.POSITION][:2, :2]

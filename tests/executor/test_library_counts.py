@@ -187,3 +187,15 @@ def test_the_library_needs_name_objects_of_the_domain() -> None:
         assert set(needs.targets) | set(needs.obstacles) <= {"cart", "holder"}
     assert book_names(1, 2) == ("book1", "book2")
     assert not math.isnan(STATIONS["holder"].yaw)
+
+
+@pytest.mark.parametrize(
+    "bad", [{"spacing": -0.1}, {"settle": 0.0}, {"move_sd": (0.03, math.inf)}]
+)
+def test_library_config_is_checked(bad) -> None:
+    from executor.library import LibraryConfig
+
+    with pytest.raises(ValueError, match="finite and > 0"):
+        LibraryConfig(**bad)
+    with pytest.raises(ValueError, match="close_looks"):
+        LibraryConfig(close_looks=0)
