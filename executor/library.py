@@ -94,6 +94,7 @@ class LibraryConfig:
         shelf2_spacing: Largest distance (m) between books put on the second
             shelf: a full row then leaves room at both ends for the error of
             where the first one goes (it is placed from the cart anchor).
+        min_spacing: Smallest distance (m) between them (a book's thickness).
         move_sd: How precisely the user parks the robot at a station (m, rad),
             as the robot believes it.
 
@@ -116,6 +117,7 @@ class LibraryConfig:
     place_height: float = 0.12
     spacing: float = 0.05
     shelf2_spacing: float = 0.035
+    min_spacing: float = 0.032
     move_sd: tuple[float, float] = (0.03, 0.03)
 
     def __post_init__(self) -> None:
@@ -132,6 +134,7 @@ class LibraryConfig:
             self.place_height,
             self.spacing,
             self.shelf2_spacing,
+            self.min_spacing,
             self.close_drop,
             self.settle,
             *self.move_sd,
@@ -325,9 +328,9 @@ class LibrarySkills:
         """Task 5: put the book on the cart's second shelf, next to the ones there.
 
         The hand camera's overview of the second shelf shows the books already
-        put there; the new one goes at the end of their row. The first goes
-        where the row must start to end up centred on the shelf (from the cart
-        anchor and the first shelf's layout).
+        put there; a close look at the last of their row places the new one
+        beside it. The first goes where the row must start to end up centred on
+        the shelf (from the cart anchor and the first shelf's layout).
         """
         book = call.args[0]
         cart = _position(call, "cart")
@@ -352,15 +355,20 @@ class LibrarySkills:
             and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
             and abs(float((p[:2] - middle) @ layout.axis)) < self.config.shelf_length
         ]
-        spacing = min(layout.spacing, self.config.shelf2_spacing)
+        spacing = min(
+            max(layout.spacing, self.config.min_spacing), self.config.shelf2_spacing
+        )
         done = self.state.on_second_shelf
         if placed and done:
-            # The row grows from its first book, seen now: the k-th goes k
-            # spacings from it (a seen position's bias is the same for every
-            # book, so it does not add up along the row).
-            start = min(float((p[:2] - middle) @ layout.axis) for p in placed)
-            across = float(np.mean([(p[:2] - middle) @ normal for p in placed]))
-            spot = middle + (start + done * spacing) * layout.axis + across * normal
+            # Next to the row's end book, looked at closely: seen from afar a
+            # book's position is biased toward the middle of the view.
+            end = max(placed, key=lambda p: float((p[:2] - middle) @ layout.axis))
+            fine = self._fine_approach(
+                ctx, end, lambda p: abs(p[2] - level) < self.config.level_tolerance
+            )
+            if fine is None:
+                return SkillResult(False, "the close look lost the row's last book")
+            spot = fine[:2] + spacing * layout.axis
         else:
             spot = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
         result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
@@ -445,21 +453,45 @@ def _layout(
 ) -> CartLayout:
     """Fit the row of books: centre, direction (principal axis) and spacing.
 
-    With a single book the row shows no direction; the cart's own axis (the
-    head camera's ``yaw`` of its marker board, degrees) stands in for it.
+    Faces off the row's line (more than ``_OFF_LINE``) are dropped and faces
+    closer along it than ``_SAME_BOOK`` are one book seen twice (split regions),
+    so the count and the spacing are the books'. With a single book the row
+    shows no direction; the cart's own axis (the head camera's ``yaw`` of its
+    marker board, degrees) stands in for it.
     """
     xy = np.array([p[:2] for p in row])
-    centre = xy.mean(axis=0)
-    if len(row) >= 2:
+    angle = math.radians(yaw if yaw is not None else 0.0)
+    axis = np.array([math.cos(angle), math.sin(angle)])
+    for _ in range(2):
+        if len(xy) < 2:
+            break
+        centre = xy.mean(axis=0)
         _, _, vt = np.linalg.svd(xy - centre)
         axis = vt[0] / np.linalg.norm(vt[0])
-        gaps = np.diff(np.sort((xy - centre) @ axis))
-        spacing = float(np.median(gaps))
-    else:
-        angle = math.radians(yaw if yaw is not None else 0.0)
-        axis = np.array([math.cos(angle), math.sin(angle)])
+        across = (xy - centre) @ np.array([-axis[1], axis[0]])
+        keep = np.abs(across - np.median(across)) < _OFF_LINE
+        if keep.all() or keep.sum() < 2:
+            break
+        xy = xy[keep]
+    centre = xy.mean(axis=0)
+    along = np.sort((xy - centre) @ axis)
+    books = [[along[0]]]
+    for a in along[1:]:
+        if a - books[-1][-1] < _SAME_BOOK:
+            books[-1].append(a)
+        else:
+            books.append([a])
+    positions = np.array([np.mean(b) for b in books])
+    if len(positions) >= 2:
+        spacing = float(np.median(np.diff(positions)))
     top = float(np.median([p[2] for p in row]))
-    return CartLayout(centre - cart[:2], axis, spacing, len(row), top)
+    return CartLayout(centre - cart[:2], axis, spacing, len(positions), top)
+
+
+#: A face farther than this (m) from the row's line is no book of the row.
+_OFF_LINE = 0.03
+#: Faces closer than this (m) along the row are one book (half its thickness).
+_SAME_BOOK = 0.015
 
 
 def _level(
