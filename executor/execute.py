@@ -104,6 +104,9 @@ class Executor:
             monitored against it and replans are stated from it. None runs the
             plan unmonitored.
         max_replans: Replans allowed before the run gives up.
+        retries: Head-camera acquisitions repeated after one returned nothing
+            (a failed detection), before the resolver works with the empty image.
+        reacquire_params: Configuration of Reacquire; None for the default.
     """
 
     def __init__(
@@ -119,6 +122,8 @@ class Executor:
         solver: Solver | None = None,
         knowledge: KnowledgeBase | None = None,
         max_replans: int = DEFAULT_MAX_REPLANS,
+        retries: int = 0,
+        reacquire_params: anchoring.ReacquireParams | None = None,
     ) -> None:
         if max_replans < 0:
             raise SetupError(f"max_replans must be >= 0, got {max_replans}")
@@ -135,7 +140,14 @@ class Executor:
         self.max_replans = max_replans
         self.replans = 0
         self.resolver = Resolver(
-            world, table, mode, self.trace, expected, on_moved=self._robot_moved
+            world,
+            table,
+            mode,
+            self.trace,
+            expected,
+            on_moved=self._robot_moved,
+            retries=retries,
+            reacquire_params=reacquire_params,
         )
         self.held: dict[str, tuple[float, float, float]] = {}
         self.observations: dict[str, bool] = {}
@@ -148,7 +160,7 @@ class Executor:
         Raises:
             SetupError: Naming the first action or object that cannot be executed.
         """
-        names, symbols = plan_symbols(plan)
+        names, _ = plan_symbols(plan)
         missing = sorted(names - set(self.skills))
         if missing:
             raise SetupError(
@@ -162,7 +174,15 @@ class Executor:
                     f"action {node.action!r}: skill {name!r} takes "
                     f"{self.skills[name].arity} argument(s)"
                 )
-        for symbol in sorted(symbols):
+        anchored: set[str] = set()
+        for node in iter_nodes(plan):
+            name, args = split_atom(node.action)
+            try:
+                anchored.update(s for s, _ in self.skills[name].anchored(args))
+            except SkillError as error:
+                raise SetupError(f"action {node.action!r}: {error}") from None
+        # Only what a skill needs anchored must have a perceptual description.
+        for symbol in sorted(anchored):
             try:
                 self.table.description(symbol)
             except SymbolTableError as error:
@@ -240,7 +260,8 @@ class Executor:
                 unmet = knowledge.check(node.action)
                 if unmet is not None:
                     raise StepFailure(unmet)
-            anchors = {symbol: self.anchor(symbol) for symbol in args}
+            needed = self.skills[name].anchored(args)
+            anchors = {symbol: self.anchor(symbol) for symbol, _ in needed}
             observes = node.observes if isinstance(node, planner.SenseNode) else ()
             call = SkillCall(name, args, anchors, observes)
             self.trace.emit(
@@ -248,7 +269,9 @@ class Executor:
                 self.world.time,
                 action=node.action,
                 anchors={s: a.position for s, a in anchors.items()},
+                roles=dict(needed),
             )
+            started = self.world.time
             try:
                 result = self.skills[name].run(self, call)
             except SkillError as error:
@@ -263,9 +286,14 @@ class Executor:
                 observations=dict(result.observations),
             )
             if result.moved:
-                self._robot_moved()
+                self._robot_moved(since=started)
             for symbol in result.manipulated:
                 self._notify(Occurrence(Event.OBJECT_MANIPULATED, symbol))
+            if result.replaced:
+                # The images show the old object: none of them is current now.
+                self.resolver.forget_images()
+            for symbol in result.replaced:
+                self._notify(Occurrence(Event.OBJECT_REPLACED, symbol))
             if not result.success:
                 raise StepFailure(f"{node.action} failed: {result.message}")
             if isinstance(node, planner.SenseNode):
@@ -378,11 +406,11 @@ class Executor:
         )
         return self.resolver.bind(symbol, percept)
 
-    def _robot_moved(self) -> None:
+    def _robot_moved(self, since: float | None = None) -> None:
         self.resolver.robot_moved()
-        self._notify(Occurrence(Event.ROBOT_MOVED))
+        self._notify(Occurrence(Event.ROBOT_MOVED), since=since)
 
-    def _notify(self, occurrence: Occurrence) -> None:
+    def _notify(self, occurrence: Occurrence, since: float | None = None) -> None:
         anchored = list(self.resolver.manager.anchors)
         decisions = decide(occurrence, self.mode, anchored)
         self.trace.emit(
@@ -393,7 +421,7 @@ class Executor:
             obsolete=[d.symbol for d in decisions if d.verdict is Verdict.OBSOLETE],
         )
         for decision in decisions:
-            self.resolver.invalidate(decision.symbol, decision.reason)
+            self.resolver.invalidate(decision.symbol, decision.reason, since)
             if decision.relations:
                 self.resolver.manipulated(decision.symbol)
 

@@ -55,11 +55,16 @@ class Resolver:
         expected: Prior (x, y) per symbol, to turn toward when a symbol is not in
             view.
         find_params: Configuration of Find.
+        reacquire_params: Configuration of Reacquire (its remembered-signature
+            tolerances); None for the anchoring default.
         on_moved: Called after the resolver turned the robot (the executor applies
             the context rules).
+        retries: How often an acquisition that returned nothing is repeated (a
+            failed detection is counted by the world and recorded here with
+            ``failed=True``); 0 takes the empty image as it is.
 
     Raises:
-        ValueError: If ``mode`` is unknown.
+        ValueError: If ``mode`` is unknown or ``retries`` negative.
     """
 
     def __init__(
@@ -70,17 +75,26 @@ class Resolver:
         trace: Trace,
         expected: Mapping[str, tuple[float, float]] | None = None,
         find_params: anchoring.FindParams | None = None,
+        reacquire_params: anchoring.ReacquireParams | None = None,
         on_moved: Callable[[], None] | None = None,
+        retries: int = 0,
     ) -> None:
         if mode not in MODES:
             raise ValueError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
+        if retries < 0:
+            raise ValueError(f"retries must be >= 0, got {retries}")
+        self.retries = retries
         self.world = world
         self.table = table
         self.mode = mode
         self.trace = trace
         self.expected = dict(expected or {})
         self.on_moved = on_moved
-        self.manager = anchoring.Anchoring(table.grounding, find_params=find_params)
+        self.manager = anchoring.Anchoring(
+            table.grounding,
+            find_params=find_params,
+            reacquire_params=reacquire_params,
+        )
         self.counts: Counter[str] = Counter(
             {"find": 0, "track": 0, "reacquire": 0, "relative": 0}
         )
@@ -121,6 +135,18 @@ class Resolver:
         if not fresh and last is not None and last.time == now and last.pose == pose:
             return last
         raw = self.world.sense(worlds.CameraRequest(category))
+        for _ in range(self.retries):
+            if raw:
+                break
+            self.trace.emit(
+                "acquisition",
+                now,
+                sensor="camera",
+                category=category,
+                percepts=0,
+                failed=True,
+            )
+            raw = self.world.sense(worlds.CameraRequest(category))
         percepts = convert_all(raw, pose, self.table.vectors)
         acquisition = Acquisition(category, now, pose, percepts)
         self._latest[category] = acquisition
@@ -269,7 +295,13 @@ class Resolver:
             self.on_moved()
 
     def robot_moved(self) -> None:
-        """Start a new pose epoch of the relation net (relative mode)."""
+        """Drop the images (they show the old view); new relation-net epoch.
+
+        The images must go even when the belief and the clock did not change: the
+        user parks the robot at a station it believes exactly, without a clock
+        tick, and an image from the earlier visit there is not the current one.
+        """
+        self._latest.clear()
         if self.relative is not None:
             self.relative.robot_moved()
 
@@ -278,12 +310,21 @@ class Resolver:
         if self.relative is not None:
             self.relative.manipulated(symbol)
 
-    def invalidate(self, symbol: str, reason: str) -> None:
-        """Make the anchor of ``symbol`` obsolete (the context rules decided so)."""
+    def invalidate(self, symbol: str, reason: str, since: float | None = None) -> None:
+        """Make the anchor of ``symbol`` obsolete (the context rules decided so).
+
+        Args:
+            symbol: The anchor's symbol.
+            reason: Why.
+            since: When it stopped holding (default now). A robot move makes the
+                anchors obsolete from its start: Reacquire then predicts over
+                the whole move, not from its end.
+        """
         anchor = self.manager.anchors.get(symbol)
         if anchor is None or anchor.status is anchoring.AnchorStatus.OBSOLETE:
             return
-        self.manager.invalidate(symbol, max(self.world.time, anchor.time), reason)
+        time = self.world.time if since is None else since
+        self.manager.invalidate(symbol, max(time, anchor.time), reason)
 
     def bind(self, symbol: str, percept: anchoring.Percept) -> anchoring.Anchor:
         """Anchor ``symbol`` to one chosen percept (after disambiguation).

@@ -149,7 +149,7 @@ class TrafficExtension:
 
     def make_executor(self, world: Any, table: SymbolTable, **kwargs: Any) -> Executor:
         """Return the executor with the follow skill and the road hooks installed."""
-        skills = {**SKILLS, "follow": Skill(self.follow, arity=3)}
+        skills = {**kwargs.pop("skills", SKILLS), "follow": Skill(self.follow, arity=3)}
         executor = TrafficExecutor(
             world, table, places=self.roads.nodes, skills=skills, **kwargs
         )

@@ -1,0 +1,538 @@
+"""The library's skills (seed 000, Section III, Tasks 1–5), registered with their needs.
+
+Each PDDL action of ``worlds/library/domain.pddl`` is one task step of the book
+cataloguing, and :data:`NEEDS` declares, as data, which objects the step needs
+anchored by the head camera (``MV::AcquireObjectBySCam``) as target and which as
+obstacle; the executor resolves them by the anchoring mode before the skill runs, so
+the machine-vision counts of Table I follow from execution:
+
+========================  ===========================  ==========================
+action                    seed task                    target / obstacle
+========================  ===========================  ==========================
+``take-from-cart b l``    Task 1 (1.1 Bh, 1.2 Bc)      cart / holder
+``user-moves-robot f t``  the user moves FRIEND        — (the robot moved)
+``place-on-holder b``     Task 2 (2.1 Bh, 2.2 Bc)      holder / cart
+``open-book b``           Task 3 (3.1 Bh, open)        holder / —
+``catalog-book b``        Task 3 (the user)            —
+``close-book b``          Task 3 (close)               —
+``take-from-holder b``    Task 4 (4.1 Bh)              holder / —
+``put-on-cart b l``       Task 5 (5.1 Bc, 5.2 Bh)      cart / holder
+``replace-cart l m``      a new cart (Sec. III end)    — (the cart is replaced)
+========================  ===========================  ==========================
+
+Books are not head-camera objects: the hand camera finds them (fine approach), on the
+cart's first shelf or on the holder. The hand camera also measures the holder while
+placing, which refines the cart–holder relation (:mod:`executor.library_relation`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+import worlds
+from executor.library_relation import HolderRelation
+from executor.percepts import to_robot_frame, to_world_frame
+from executor.skills import (
+    Needs,
+    Skill,
+    SkillCall,
+    SkillContext,
+    SkillResult,
+    SkillSet,
+)
+
+#: Action -> the objects it needs anchored (targets first, then obstacles).
+NEEDS: dict[str, Needs] = {
+    "take-from-cart": Needs(targets=("cart",), obstacles=("holder",)),
+    "user-moves-robot": Needs(),
+    "place-on-holder": Needs(targets=("holder",), obstacles=("cart",)),
+    "open-book": Needs(targets=("holder",)),
+    "catalog-book": Needs(),
+    "close-book": Needs(),
+    "take-from-holder": Needs(targets=("holder",)),
+    "put-on-cart": Needs(targets=("cart",), obstacles=("holder",)),
+    "replace-cart": Needs(),
+}
+
+#: Action -> number of PDDL arguments.
+ARITY: dict[str, int] = {
+    "take-from-cart": 2,
+    "user-moves-robot": 2,
+    "put-on-cart": 2,
+    "replace-cart": 2,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class LibraryConfig:
+    """What the robot knows of the library's furniture, and how it looks.
+
+    Attributes:
+        overview_height: Height (m) above a shelf from which the hand camera
+            takes an overview (it sees a whole row of books from there).
+        shelf_step: How far the second shelf stands out from the first toward
+            the robot (m), and ``shelf_drop`` how much lower it is (m).
+        book_top: Height (m) of a standing book's top above its shelf.
+        level_tolerance: A top face seen within this height (m) of where a
+            standing book's top would be counts as a book on that shelf.
+        shelf_depth: Half the second shelf's depth (m), across the row.
+        shelf_length: Half the second shelf's length (m), along the row.
+        holder_radius: A book seen this close (m) to the holder lies on it.
+        grasp_depth: The gripper closes this far below a book's top face (m).
+        close_looks: Most close looks of one fine approach.
+        settle: The fine approach stops when its estimate moves less (m).
+        close_drop: A close look is taken this much nearer (m) than the hand
+            camera's standard height above the book's top.
+        place_height: A book is let go this far above the surface (m).
+        spacing: Distance (m) between books when the first shelf's row did not
+            show it (a cart of one book).
+        shelf2_spacing: Largest distance (m) between books put on the second
+            shelf: a full row then leaves room at both ends for the error of
+            where the first one goes (it is placed from the cart anchor).
+        min_spacing: Smallest distance (m) between them (a book's thickness).
+        move_sd: How precisely the user parks the robot at a station (m, rad),
+            as the robot believes it.
+
+    Raises:
+        ValueError: If a length is not positive and finite.
+    """
+
+    overview_height: float = 0.5
+    shelf_step: float = 0.32
+    shelf_drop: float = 0.35
+    book_top: float = 0.22
+    level_tolerance: float = 0.06
+    shelf_depth: float = 0.2
+    shelf_length: float = 0.42
+    holder_radius: float = 0.2
+    grasp_depth: float = 0.05
+    close_looks: int = 3
+    settle: float = 0.003
+    close_drop: float = 0.15
+    place_height: float = 0.12
+    spacing: float = 0.05
+    shelf2_spacing: float = 0.035
+    min_spacing: float = 0.032
+    move_sd: tuple[float, float] = (0.03, 0.03)
+
+    def __post_init__(self) -> None:
+        values = (
+            self.overview_height,
+            self.shelf_step,
+            self.shelf_drop,
+            self.book_top,
+            self.level_tolerance,
+            self.shelf_depth,
+            self.shelf_length,
+            self.holder_radius,
+            self.grasp_depth,
+            self.place_height,
+            self.spacing,
+            self.shelf2_spacing,
+            self.min_spacing,
+            self.close_drop,
+            self.settle,
+            *self.move_sd,
+        )
+        if not all(math.isfinite(v) and v > 0.0 for v in values):
+            raise ValueError(f"library lengths must be finite and > 0, got {values}")
+        if self.close_looks < 1:
+            raise ValueError(f"close_looks must be >= 1, got {self.close_looks}")
+
+
+@dataclass(slots=True)
+class CartLayout:
+    """What the first look at a cart's first shelf showed (runtime state).
+
+    Attributes:
+        offset: Row centre minus the cart anchor's position (world x, y).
+        axis: Unit vector along the row (world frame).
+        spacing: Distance between neighbouring books (m).
+        books: How many books stood in the row.
+        top: Height of their top faces (m), the first shelf's level.
+    """
+
+    offset: np.ndarray
+    axis: np.ndarray
+    spacing: float
+    books: int
+    top: float
+
+
+@dataclass(slots=True)
+class LibraryState:
+    """Runtime state of the library skills over one run."""
+
+    layout: CartLayout | None = None
+    on_second_shelf: int = 0
+    relation: HolderRelation = field(default_factory=HolderRelation)
+
+
+class LibrarySkills:
+    """The skills of the library actions, sharing one run's state.
+
+    Args:
+        config: The robot's knowledge of the furniture and its look heights.
+    """
+
+    def __init__(self, config: LibraryConfig | None = None) -> None:
+        self.config = config or LibraryConfig()
+        self.state = LibraryState(relation=HolderRelation(self.config.move_sd))
+
+    def report(self) -> dict[str, Any]:
+        """Return what the run adds to its JSON report: the holder's accuracy per book."""
+        relation = self.state.relation
+        return {
+            "holder_variance": [entry["variance"] for entry in relation.variances],
+            "holder_accuracy": [entry["accuracy"] for entry in relation.variances],
+            "refinements": relation.refinements,
+        }
+
+    def skill_set(self) -> SkillSet:
+        """Return the registry with this instance's report."""
+        return SkillSet(self.registry(), self.report)
+
+    def registry(self) -> dict[str, Skill]:
+        """Return action name -> skill, with the declared needs and arities."""
+        runs = {
+            "take-from-cart": self.take_from_cart,
+            "user-moves-robot": self.user_moves_robot,
+            "place-on-holder": self.place_on_holder,
+            "open-book": self.open_book,
+            "catalog-book": self.catalog_book,
+            "close-book": self.close_book,
+            "take-from-holder": self.take_from_holder,
+            "put-on-cart": self.put_on_cart,
+            "replace-cart": self.replace_cart,
+        }
+        return {
+            name: Skill(run, arity=ARITY.get(name, 1), needs=NEEDS[name])
+            for name, run in runs.items()
+        }
+
+    def user_moves_robot(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """The user pushes FRIEND to the other station; the robot knows it moved."""
+        _, station = call.args
+        result = ctx.world.apply(worlds.UserMoveRobot(station))
+        if not result.success:
+            return SkillResult(False, result.message or f"not moved to {station}")
+        return SkillResult(True, result.message, moved=True)
+
+    def take_from_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 1: fine approach by hand camera to a book on the first shelf, grasp.
+
+        The coarse approach is the arm's: it brings the hand camera above the
+        cart's first shelf (the cart anchor), whose overview shows the books
+        standing there (if none, it looks above the row's two ends, where the
+        last ones stand); the nearest one is looked at closely and grasped.
+        """
+        book = call.args[0]
+        cart = _position(call, "cart")
+        pose = ctx.world.pose_belief()
+        layout = self.state.layout
+        centre = cart[:2] + (layout.offset if layout is not None else 0.0)
+        # The row's height as the hand camera measured it (heights do not change
+        # with the robot's parking); the head camera's cart height for the first.
+        top = layout.top if layout is not None else cart[2] + self.config.book_top
+        looks = [centre]
+        if layout is not None:
+            # The last books stand at the row's ends: look there if not in view.
+            half = 0.5 * (layout.books - 1) * layout.spacing * layout.axis
+            looks += [centre + half, centre - half]
+        row: list[np.ndarray] = []
+        for point in looks:
+            seen = self._look(ctx, (*point, top + self.config.overview_height))
+            row = _level(seen, None if layout is None else layout.top, self.config)
+            if row:
+                break
+        if not row:
+            return SkillResult(False, "the hand camera sees no book on the first shelf")
+        if layout is None:
+            percept = call.anchors["cart"].percept
+            yaw = None if percept is None else percept.attributes.get("yaw")
+            self.state.layout = layout = _layout(
+                row, cart, self.config.spacing, None if yaw is None else float(yaw)
+            )
+        self.state.relation.cart_seen(ctx)
+        robot = np.array([pose.x, pose.y])
+        chosen = min(row, key=lambda p: float(np.hypot(*(p[:2] - robot))))
+        level = float(np.median([p[2] for p in row]))
+        fine = self._fine_approach(
+            ctx, chosen, lambda p: abs(p[2] - level) < self.config.level_tolerance
+        )
+        if fine is None:
+            return SkillResult(False, "the close look lost the book")
+        return self._grasp(ctx, book, fine)
+
+    def place_on_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 2: place the held book on the holder (hand camera + force control).
+
+        The hand camera measures the holder's top precisely; the measurement
+        also refines the cart–holder relation (relative mode).
+        """
+        book = call.args[0]
+        holder = _position(call, "holder")
+        pose = ctx.world.pose_belief()
+        above = to_robot_frame((*holder[:2], holder[2] + 0.3), pose)
+        raw = ctx.world.sense(worlds.HandCameraRequest("holder", _point(above)))
+        _trace_hand(ctx, "holder", len(raw))
+        if not raw:
+            return SkillResult(False, "the hand camera does not see the holder")
+        best = min(
+            raw, key=lambda p: float(np.hypot(*(np.array(p.position[:2]) - above[:2])))
+        )
+        self.state.relation.holder_measured(ctx, best)
+        x, y, z = to_world_frame(best.position, pose)
+        return self._place(ctx, book, (x, y, z + self.config.place_height))
+
+    def open_book(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 3: the automated holder opens the book."""
+        return _command(ctx, worlds.OperateHolder(True))
+
+    def catalog_book(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 3: the user catalogues the open book."""
+        return _command(ctx, worlds.CatalogueBook())
+
+    def close_book(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 3: the holder closes the book."""
+        return _command(ctx, worlds.OperateHolder(False))
+
+    def take_from_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 4: coarse approach above the holder, fine approach to the book, grasp."""
+        book = call.args[0]
+        holder = _position(call, "holder")
+        top = holder[2] + self.config.book_top
+        seen = self._look(ctx, (*holder[:2], top))
+        # Only the book on the holder stands there (the holder is no book).
+        on_it = [
+            p
+            for p in seen
+            if np.hypot(*(p[:2] - holder[:2])) < self.config.holder_radius
+        ]
+        if not on_it:
+            return SkillResult(False, "the hand camera sees no book on the holder")
+        coarse = min(on_it, key=lambda p: float(np.hypot(*(p[:2] - holder[:2]))))
+        fine = self._fine_approach(
+            ctx, coarse, lambda p: abs(p[2] - coarse[2]) < self.config.level_tolerance
+        )
+        if fine is None:
+            return SkillResult(False, "the close look lost the book")
+        return self._grasp(ctx, book, fine)
+
+    def put_on_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 5: put the book on the cart's second shelf, next to the ones there.
+
+        The hand camera's overview of the second shelf shows the books already
+        put there; a close look at the last of their row places the new one
+        beside it. The first goes where the row must start to end up centred on
+        the shelf (from the cart anchor and the first shelf's layout).
+        """
+        book = call.args[0]
+        cart = _position(call, "cart")
+        self.state.relation.cart_seen(ctx)
+        self.state.relation.record_holder(ctx, book, call.anchors["holder"])
+        layout = self.state.layout
+        if layout is None:
+            return SkillResult(False, "the cart's shelves were never looked at")
+        pose = ctx.world.pose_belief()
+        normal = np.array([-layout.axis[1], layout.axis[0]])
+        row = cart[:2] + layout.offset
+        if float(normal @ (np.array([pose.x, pose.y]) - row)) < 0.0:
+            normal = -normal
+        middle = row + self.config.shelf_step * normal
+        level = layout.top - self.config.shelf_drop  # book tops on the second shelf
+        shelf = level - self.config.book_top
+        seen = self._look(ctx, (*middle, level + self.config.overview_height))
+        placed = [
+            p
+            for p in seen
+            if abs(p[2] - level) < self.config.level_tolerance
+            and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
+            and abs(float((p[:2] - middle) @ layout.axis)) < self.config.shelf_length
+        ]
+        spacing = min(
+            max(layout.spacing, self.config.min_spacing), self.config.shelf2_spacing
+        )
+        done = self.state.on_second_shelf
+        if placed and done:
+            # Next to the row's end book, looked at closely: seen from afar a
+            # book's position is biased toward the middle of the view.
+            end = max(placed, key=lambda p: float((p[:2] - middle) @ layout.axis))
+            fine = self._fine_approach(
+                ctx, end, lambda p: abs(p[2] - level) < self.config.level_tolerance
+            )
+            if fine is None:
+                return SkillResult(False, "the close look lost the row's last book")
+            spot = fine[:2] + spacing * layout.axis
+        else:
+            spot = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
+        result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
+        if result.success:
+            self.state.on_second_shelf += 1
+        return result
+
+    def replace_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """The finished cart is replaced; its anchor and relations no longer hold."""
+        result = ctx.world.apply(worlds.ReplaceCart())
+        if not result.success:
+            return SkillResult(False, result.message or "the cart was not replaced")
+        self.state.layout = None
+        self.state.on_second_shelf = 0
+        self.state.relation.cart_replaced()
+        return SkillResult(True, result.message, replaced=("cart",))
+
+    def _fine_approach(
+        self,
+        ctx: SkillContext,
+        coarse: np.ndarray,
+        accept: Callable[[np.ndarray], bool],
+    ) -> np.ndarray | None:
+        """Visual servoing: centre the hand camera over the book until it settles.
+
+        Each close look is taken from straight above the last estimate (a book
+        seen off-centre shows its top face partly), the hand lowered by
+        ``close_drop`` (closer is finer); it stops once the estimate moves less
+        than ``settle`` or after ``close_looks`` looks.
+        """
+        estimate = coarse
+        for _ in range(self.config.close_looks):
+            near = (*estimate[:2], estimate[2] - self.config.close_drop)
+            seen = [p for p in self._look(ctx, near) if accept(p)]
+            if not seen:
+                return None
+            fine = min(seen, key=lambda p: float(np.hypot(*(p[:2] - estimate[:2]))))
+            moved = float(np.hypot(*(fine[:2] - estimate[:2])))
+            estimate = fine
+            if moved < self.config.settle:
+                break
+        return estimate
+
+    def _look(
+        self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray
+    ) -> list[np.ndarray]:
+        """Return the book top faces the hand camera sees from above a world point.
+
+        Positions are in the believed world frame.
+        """
+        pose = ctx.world.pose_belief()
+        local = to_robot_frame(point, pose)
+        raw = ctx.world.sense(worlds.HandCameraRequest("book", _point(local)))
+        _trace_hand(ctx, "book", len(raw))
+        return [to_world_frame(p.position, pose) for p in raw]
+
+    def _grasp(self, ctx: SkillContext, book: str, top: np.ndarray) -> SkillResult:
+        pose = ctx.world.pose_belief()
+        point = to_robot_frame((*top[:2], top[2] - self.config.grasp_depth), pose)
+        result = ctx.world.apply(worlds.Grasp(_point(point)))
+        if not result.success:
+            return SkillResult(False, result.message or f"{book} was not grasped")
+        ctx.held[book] = _point(point)
+        return SkillResult(True, manipulated=(book,))
+
+    def _place(
+        self, ctx: SkillContext, book: str, spot: tuple[float, ...]
+    ) -> SkillResult:
+        if book not in ctx.held:
+            return SkillResult(False, f"the robot is not holding {book}")
+        pose = ctx.world.pose_belief()
+        local = to_robot_frame(spot, pose)
+        result = ctx.world.apply(worlds.Place(_point(local)))
+        if not result.success:
+            return SkillResult(False, result.message or f"{book} was not put down")
+        del ctx.held[book]
+        return SkillResult(True, manipulated=(book,))
+
+
+def _layout(
+    row: list[np.ndarray], cart: np.ndarray, spacing: float, yaw: float | None
+) -> CartLayout:
+    """Fit the row of books: centre, direction (principal axis) and spacing.
+
+    Faces off the row's line (more than ``_OFF_LINE``) are dropped and faces
+    closer along it than ``_SAME_BOOK`` are one book seen twice (split regions),
+    so the count and the spacing are the books'. With a single book the row
+    shows no direction; the cart's own axis (the head camera's ``yaw`` of its
+    marker board, degrees) stands in for it.
+    """
+    xy = np.array([p[:2] for p in row])
+    angle = math.radians(yaw if yaw is not None else 0.0)
+    axis = np.array([math.cos(angle), math.sin(angle)])
+    for _ in range(2):
+        if len(xy) < 2:
+            break
+        centre = xy.mean(axis=0)
+        _, _, vt = np.linalg.svd(xy - centre)
+        axis = vt[0] / np.linalg.norm(vt[0])
+        across = (xy - centre) @ np.array([-axis[1], axis[0]])
+        keep = np.abs(across - np.median(across)) < _OFF_LINE
+        if keep.all() or keep.sum() < 2:
+            break
+        xy = xy[keep]
+    centre = xy.mean(axis=0)
+    along = np.sort((xy - centre) @ axis)
+    books = [[along[0]]]
+    for a in along[1:]:
+        if a - books[-1][-1] < _SAME_BOOK:
+            books[-1].append(a)
+        else:
+            books.append([a])
+    positions = np.array([np.mean(b) for b in books])
+    if len(positions) >= 2:
+        spacing = float(np.median(np.diff(positions)))
+    top = float(np.median([p[2] for p in row]))
+    return CartLayout(centre - cart[:2], axis, spacing, len(positions), top)
+
+
+#: A face farther than this (m) from the row's line is no book of the row.
+_OFF_LINE = 0.03
+#: Faces closer than this (m) along the row are one book (half its thickness).
+_SAME_BOOK = 0.015
+
+
+def _level(
+    seen: list[np.ndarray], top: float | None, config: LibraryConfig
+) -> list[np.ndarray]:
+    """Return the top faces of the books standing on the first shelf.
+
+    A face is taken when it is within ``level_tolerance`` of the shelf's known
+    level ``top``, or, before the level is known, of the highest face seen (the
+    first shelf is the upper one); a face seen lower is the side of a book whose
+    top is hidden.
+    """
+    if not seen:
+        return []
+    level = top if top is not None else max(float(p[2]) for p in seen)
+    return [p for p in seen if abs(float(p[2]) - level) < config.level_tolerance]
+
+
+def _position(call: SkillCall, symbol: str) -> np.ndarray:
+    anchor = call.anchors[symbol]
+    if anchor.position is None:
+        raise ValueError(f"the anchor of {symbol} has no position")
+    return np.asarray(anchor.position, dtype=float)
+
+
+def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _trace_hand(ctx: SkillContext, category: str, percepts: int) -> None:
+    ctx.resolver.trace.emit(
+        "acquisition",
+        ctx.world.time,
+        sensor="hand_camera",
+        category=category,
+        percepts=percepts,
+    )
+
+
+def _command(ctx: SkillContext, command: worlds.Command) -> SkillResult:
+    result = ctx.world.apply(command)
+    if not result.success:
+        return SkillResult(False, result.message or f"{command} failed")
+    return SkillResult(True, result.message)
