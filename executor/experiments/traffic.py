@@ -77,7 +77,9 @@ class TrafficResult:
             cells = []
             for arm in (self.on, self.off):
                 value = arm[key]
-                cells.append(f"{100 * value:.1f}%" if fmt == "pct" else fmt.format(value))
+                cells.append(
+                    f"{100 * value:.1f}%" if fmt == "pct" else fmt.format(value)
+                )
             rows.append([label, *cells])
         seeds = self.on["seeds"]
         return "\n".join(
