@@ -286,7 +286,7 @@ class Executor:
                 observations=dict(result.observations),
             )
             if result.moved:
-                self._robot_moved(since=started)
+                self._robot_moved(since=started if result.pushed else None)
             for symbol in result.manipulated:
                 self._notify(Occurrence(Event.OBJECT_MANIPULATED, symbol))
             if result.replaced:

@@ -221,7 +221,7 @@ class LibrarySkills:
         result = ctx.world.apply(worlds.UserMoveRobot(station))
         if not result.success:
             return SkillResult(False, result.message or f"not moved to {station}")
-        return SkillResult(True, result.message, moved=True)
+        return SkillResult(True, result.message, moved=True, pushed=True)
 
     def take_from_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """Task 1: fine approach by hand camera to a book on the first shelf, grasp.

@@ -89,6 +89,10 @@ class SkillResult:
         message: Why not, or a note.
         observations: Atom -> truth value, for sensing skills.
         moved: The robot's base moved.
+        pushed: Someone else moved it (the user's push): the anchors are obsolete
+            from the move's start, so Reacquire predicts over the whole move. A move
+            of the robot's own (``gonear``) makes them obsolete at its end: the
+            objects stood still, only the robot's odometry moved.
         manipulated: Symbols of objects the skill moved.
         replaced: Symbols whose object was swapped for another one (unseen).
     """
@@ -97,6 +101,7 @@ class SkillResult:
     message: str = ""
     observations: Mapping[str, bool] = field(default_factory=dict)
     moved: bool = False
+    pushed: bool = False
     manipulated: tuple[str, ...] = ()
     replaced: tuple[str, ...] = ()
 
