@@ -9,7 +9,7 @@ the runs against the world's evaluator-only truth, and returns a frozen result
 :data:`EXPERIMENTS`; :func:`report` and ``anchorplan experiment report`` pick it up.
 
 >>> sorted(EXPERIMENTS)
-['coffee', 'suitcase', 'traffic', 'variance']
+['coffee', 'library', 'suitcase', 'traffic', 'variance']
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import ClassVar, Protocol
 
-from executor.experiments import coffee, suitcase, traffic, variance
+from executor.experiments import coffee, library, suitcase, traffic, variance
 from executor.experiments.report import report
 from executor.experiments.runs import Settings
 from executor.runner import PlanCache
@@ -71,6 +71,10 @@ EXPERIMENTS: dict[str, Experiment] = {
     "traffic": Experiment(
         "seed 001, Sec. 4.2: car 1 followed under the bridge, car 2 vetoed by the roads",
         traffic.run,
+    ),
+    "library": Experiment(
+        "seed 000, Sec. III, Table I: machine-vision operations per book and mode",
+        library.run,
     ),
     "variance": Experiment(
         "seed 000, Figs. 5-7: the book holder's variance through the relative anchor",

@@ -13,6 +13,7 @@ from executor.experiments import (
     Experiment,
     Settings,
     coffee,
+    library,
     suitcase,
     traffic,
 )
@@ -122,6 +123,7 @@ def test_report_writes_every_section(tmp_path, capsys) -> None:
         suitcase.SuitcaseResult.title,
         coffee.CoffeeResult.title,
         traffic.TrafficResult.title,
+        library.LibraryResult.title,
         "Variance of the relative anchor",
     ):
         assert f"## {result_title}" in text
@@ -172,7 +174,7 @@ def test_settings_and_summaries_check_their_values() -> None:
 
 
 def test_every_registered_experiment_has_help() -> None:
-    assert list(EXPERIMENTS) == ["suitcase", "coffee", "traffic", "variance"]
+    assert list(EXPERIMENTS) == ["suitcase", "coffee", "traffic", "library", "variance"]
     assert all(e.help for e in EXPERIMENTS.values())
 
 
@@ -184,6 +186,7 @@ def test_every_registered_experiment_has_help() -> None:
         "executor.experiments.report",
         "executor.experiments.variance",
         "executor.traffic_experiment",
+        "executor.experiments.library",
     ],
 )
 def test_doctests(name) -> None:
@@ -222,3 +225,16 @@ def test_traffic_result_is_met_only_when_every_frame_is_car1() -> None:
     assert "2/2 seeds switch" in traffic.TrafficResult(arm, wrong).measured()
     with pytest.raises(ValueError, match="no seeds"):
         traffic.TrafficResult({**arm, "seeds": 0}, arm)
+
+
+def test_library_result_is_met_only_with_the_table_one_counts_and_every_book() -> None:
+    def run(mode, mv, done=20):
+        return library.LibraryRun(mode, mv, 200, done, 20, 0, True, ((1e-3, 1e-3),), (0.1,))
+
+    good = {"none": run("none", 160), "absolute": run("absolute", 82)}
+    assert library.LibraryResult(good, 0).met
+    assert not library.LibraryResult({**good, "none": run("none", 161)}, 0).met
+    assert not library.LibraryResult({**good, "none": run("none", 160, done=19)}, 0).met
+    assert "absolute 82" in library.LibraryResult(good, 0).measured()
+    with pytest.raises(ValueError, match="no mode"):
+        library.LibraryResult({}, 0)
