@@ -363,8 +363,7 @@ class ConditionalSearch:
         """Yield (world, classical plan) pairs for ``belief``: cached ones first, then calls."""
         for world, suffix in self.cache.find(belief, self.limits.world_tries):
             yield world, suffix.actions
-        ordered = sorted(belief)
-        picks = [ordered[0]] if len(ordered) == 1 else [ordered[0], ordered[-1]]
+        picks = _ends(belief)
         results = self._call([Query(w) for w in picks])
         for world, result in zip(picks, results, strict=True):
             if result.status is CallStatus.SOLVED:
@@ -403,12 +402,16 @@ class ConditionalSearch:
                 else:
                     need.append(b)
             if need:
-                worlds = [min(b) for b in need]
-                for b, world, result in zip(
-                    need, worlds, self._call([Query(w) for w in worlds]), strict=True
-                ):
-                    if result.status is CallStatus.SOLVED:
-                        self.cache.add(world, result.plan)
+                # Two worlds of each belief, as _guides picks them: in a chain of single
+                # outcomes the other end's plan serves a later belief, and the second
+                # world costs little in a product (or runs on the other core).
+                picks = [(b, w) for b in need for w in _ends(b)]
+                results = self._call([Query(w) for _, w in picks])
+                for (b, world), result in zip(picks, results, strict=True):
+                    if result.status is not CallStatus.SOLVED:
+                        continue
+                    self.cache.add(world, result.plan)
+                    if world == min(b):
                         guided.append((b, world, result.plan))
             if level == self.limits.lookahead:
                 return
@@ -493,6 +496,12 @@ class ConditionalSearch:
             raise SearchFailed(
                 f"plan deeper than {self.limits.max_depth} steps", loop=True
             )
+
+
+def _ends(belief: Belief) -> list[int]:
+    """Return the first and the last state of ``belief`` (one if it has one)."""
+    low, high = min(belief), max(belief)
+    return [low] if low == high else [low, high]
 
 
 def _spread(belief: Belief, k: int) -> list[int]:
