@@ -17,7 +17,15 @@ from anchoring.anchor import (
 from anchoring.association import assign, gate
 from anchoring.cycle import CycleParams, CycleResult, run_cycle
 from anchoring.description import SymbolicDescription, a, describe, the
-from anchoring.find import Ambiguous, Candidate, FindParams, NotFound, find, select_best
+from anchoring.find import (
+    Ambiguous,
+    Candidate,
+    FindParams,
+    NotFound,
+    SpatialPrior,
+    find,
+    select_best,
+)
 from anchoring.manager import AnchorEvent, Anchoring, AnchoringSnapshot, EventKind
 from anchoring.matching import (
     TNORMS,
@@ -98,6 +106,7 @@ __all__ = [
     "InvalidPerceptError",
     "MatchResult",
     "NotFound",
+    "SpatialPrior",
     "Percept",
     "PerceptBatch",
     "PerceptTable",

@@ -6,6 +6,12 @@ with two candidates whose degrees are closer than ``margin`` is :class:`Ambiguou
 result names the candidates, their degree intervals and the unobserved predicates that
 could tell them apart (go and smell the cups). An *indefinite* description ("a cup")
 takes the best candidate by a replaceable selection function.
+
+A :class:`SpatialPrior` says where the object is expected (the world model's prior,
+or where it was last seen): a percept outside the prior's gate is no candidate, and
+of equally good candidates the nearest to the prior comes first, so look-alikes are
+told apart by where they are expected ("turned toward the expected position of B
+... anchored B", seed 001, Sec. 4.1).
 """
 
 from __future__ import annotations
@@ -17,9 +23,14 @@ import numpy as np
 
 from anchoring.anchor import DEFAULT_EPSILON, Anchor, AnchorStatus, SpatialState
 from anchoring.description import SymbolicDescription
-from anchoring.kalman import initial_state
+from anchoring.kalman import gate_threshold, initial_state
 from anchoring.matching import TNORMS, MatchResult, match
-from anchoring.percept import POSITION, Percept, check_unique_ids
+from anchoring.percept import (
+    POSITION,
+    Percept,
+    check_unique_ids,
+    validate_covariance,
+)
 from anchoring.predicates import Grounding
 
 
@@ -40,6 +51,59 @@ def select_best(candidates: Sequence[Candidate]) -> Candidate:
 
 #: A selection function: picks one of several matching candidates.
 Selection = Callable[[Sequence[Candidate]], Candidate]
+
+
+@dataclass(frozen=True, slots=True)
+class SpatialPrior:
+    """Where an object is expected: a Gaussian on the first ``d`` position axes.
+
+    Attributes:
+        mean: (d,) expected position (e.g. only x, y of a 3D percept position).
+        cov: (d, d) its covariance (positive definite).
+        probability: Probability that the gate keeps the object's percept.
+
+    Raises:
+        ValueError: If the mean is not a finite vector, the covariance does not
+            fit it, or the probability is not in (0, 1).
+
+    >>> prior = SpatialPrior((1.0, 2.0), ((0.04, 0.0), (0.0, 0.04)))
+    >>> round(prior.distance2(np.array([1.2, 2.0, 0.3]), np.eye(3) * 1e-4), 3)
+    0.998
+    """
+
+    mean: np.ndarray
+    cov: np.ndarray
+    probability: float = 0.99
+
+    def __post_init__(self) -> None:
+        mean = np.asarray(self.mean, dtype=float)
+        if mean.ndim != 1 or not mean.size or not np.all(np.isfinite(mean)):
+            raise ValueError(f"prior mean must be a finite vector, got {self.mean!r}")
+        cov = validate_covariance(self.cov, mean.size, "prior covariance")
+        if not 0.0 < self.probability < 1.0:
+            raise ValueError(
+                f"prior gate probability must be in (0, 1), got {self.probability}"
+            )
+        object.__setattr__(self, "mean", mean)
+        object.__setattr__(self, "cov", cov)
+
+    def distance2(self, position: np.ndarray, cov: np.ndarray) -> float:
+        """Return d² = yᵀ (P + R)⁻¹ y of a position with covariance R to the prior.
+
+        Raises:
+            ValueError: If the position has fewer axes than the prior.
+        """
+        d = self.mean.size
+        if position.size < d:
+            raise ValueError(f"a {position.size}D position against a {d}D prior")
+        y = position[:d] - self.mean  # y = z - μ
+        S = self.cov + np.asarray(cov)[:d, :d]  # S = P + R
+        return float(y @ np.linalg.solve(S, y))
+
+    def admits(self, position: np.ndarray, cov: np.ndarray) -> bool:
+        """Return whether the position lies inside the prior's χ² gate."""
+        threshold = gate_threshold(self.probability, self.mean.size)
+        return self.distance2(position, cov) <= threshold
 
 
 @dataclass(frozen=True, slots=True)
@@ -148,20 +212,42 @@ def candidates(
     grounding: Grounding,
     params: FindParams,
     exclude: Collection[str] = (),
+    prior: SpatialPrior | None = None,
 ) -> tuple[list[Candidate], float]:
-    """Return the candidates best first, and the best possibility over all percepts."""
+    """Return the candidates best first, and the best possibility over all percepts.
+
+    With a ``prior``, percepts without a position or outside its gate are left out,
+    and equal degrees are ordered by the distance to the prior (nearest first).
+    """
     description.groundings(
         grounding
     )  # an ungrounded predicate fails even with no percept
     found, best = [], 0.0
+    distance: dict[str, float] = {}
     for percept in percepts:
         if percept.id in exclude:
             continue
+        if prior is not None:
+            position = percept.position(params.position)
+            if position is None:
+                continue
+            cov = percept.covariances.get(params.position)
+            if cov is None:
+                cov = np.eye(position.size) * params.default_position_std**2
+            if not prior.admits(position, cov):
+                continue
+            distance[percept.id] = prior.distance2(position, cov)
         result = match(description, percept.attributes, grounding, params.tnorm)
         best = max(best, result.possibility)
         if result.possibility >= params.min_degree:
             found.append(Candidate(percept, result))
-    found.sort(key=lambda c: (-c.match.possibility, -c.match.necessity))
+    found.sort(
+        key=lambda c: (
+            -c.match.possibility,
+            -c.match.necessity,
+            distance.get(c.percept.id, 0.0),
+        )
+    )
     return found, best
 
 
@@ -172,6 +258,7 @@ def find(
     grounding: Grounding,
     params: FindParams | None = None,
     exclude: Collection[str] = (),
+    prior: SpatialPrior | None = None,
 ) -> Anchor | Ambiguous | NotFound:
     """Anchor ``symbol`` to the percept that matches its description (seed 001, Fig. 5).
 
@@ -182,6 +269,9 @@ def find(
         grounding: The predicate grounding relation g.
         params: Configuration; defaults to :class:`FindParams`.
         exclude: Ids of percepts already anchored to other symbols this cycle.
+        prior: Where the object is expected: only percepts inside its gate are
+            candidates, nearest first among equal degrees (an indefinite
+            description's default selection then takes the nearest).
 
     Returns:
         A new anchor with status GROUNDED, or :class:`Ambiguous`, or :class:`NotFound`.
@@ -189,10 +279,11 @@ def find(
     Raises:
         UnknownPredicateError: If the description uses a predicate with no grounding.
         InvalidPerceptError: If two percepts share an id.
+        ValueError: If a percept's position has fewer axes than the prior.
     """
     params = params or FindParams()
     percepts = check_unique_ids(percepts)
-    found, best = candidates(description, percepts, grounding, params, exclude)
+    found, best = candidates(description, percepts, grounding, params, exclude, prior)
     if not found:
         return NotFound(symbol, best)
     if description.definite and len(found) > 1:

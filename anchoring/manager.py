@@ -16,7 +16,7 @@ from types import MappingProxyType
 
 from anchoring.anchor import Anchor, AnchorStatus, AnchorTimeline
 from anchoring.description import SymbolicDescription
-from anchoring.find import Ambiguous, FindParams, NotFound, find
+from anchoring.find import Ambiguous, FindParams, NotFound, SpatialPrior, find
 from anchoring.percept import Percept, check_unique_ids
 from anchoring.predicates import Grounding
 from anchoring.reacquire import ReacquireParams, SymbolicPrediction, reacquire_many
@@ -171,6 +171,7 @@ class Anchoring:
         percepts: Sequence[Percept],
         *,
         exclude_anchored: bool = False,
+        prior: SpatialPrior | None = None,
     ) -> Anchor | Ambiguous | NotFound:
         """Run Find for ``symbol``; a new anchor replaces any previous one.
 
@@ -180,6 +181,7 @@ class Anchoring:
             percepts: The percepts of the current cycle.
             exclude_anchored: Skip percepts that are the last percept of another
                 symbol's anchor (they already denote something else).
+            prior: Where the object is expected (see :func:`anchoring.find.find`).
 
         Returns:
             The anchor, or the :class:`Ambiguous` / :class:`NotFound` result.
@@ -192,7 +194,13 @@ class Anchoring:
                 if s != symbol and a.percept is not None
             }
         result = find(
-            symbol, description, percepts, self.grounding, self.find_params, exclude
+            symbol,
+            description,
+            percepts,
+            self.grounding,
+            self.find_params,
+            exclude,
+            prior,
         )
         if isinstance(result, Anchor):
             self._record(result)

@@ -4,14 +4,21 @@ One :class:`Resolver` per run holds the :class:`anchoring.Anchoring` manager, th
 latest acquisition of each object class and the operation counters. An acquisition
 is reused while the robot has not moved and no time has passed (it is still the
 current image); every new acquisition tracks the anchors that are still live.
+
+Look-alikes are told apart by where they are: a symbol with an expected position
+(the world model's prior) is found only near it, nearest first, and a percept lying
+where another symbol's anchor places its object is not anchored to a second symbol
+(compared by position, since every new image has new percept ids).
 """
 
 from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+
+import numpy as np
 
 import anchoring
 import worlds
@@ -27,6 +34,22 @@ _COUNTED = {
     anchoring.EventKind.TRACKED: "track",
     anchoring.EventKind.REACQUIRED: "reacquire",
 }
+
+
+#: Per-axis standard deviation (m) of an expected position: the world model's prior
+#: error (0.15 m in the suitcase world) and the offset between an object's centre and
+#: the centroid of its visible surface, which the camera measures (~0.1 m).
+PRIOR_STD = 0.2
+
+#: Per-axis standard deviation (m) added to a believed position once the robot has
+#: moved since the object was seen: odometry drift over a move of a few metres
+#: (2 cm/m, about 1 degree of heading at 1-3 m range) and the change of viewpoint
+#: (from 3 m away the camera sees the front face, from 1 m also the top: the
+#: measured centroid moves by up to ~0.15 m).
+MOVED_STD = 0.1
+
+#: Probability that a position gate keeps the right object.
+GATE_PROBABILITY = 0.99
 
 
 class ResolutionError(RuntimeError):
@@ -86,6 +109,7 @@ class Resolver:
         )
         self._latest: dict[str, Acquisition] = {}
         self._last_track: float | None = None
+        self._displaced: set[str] = set()
         self.relative = RelativeAnchors() if mode == "relative" else None
         self.manager.subscribe(self._on_event)
 
@@ -93,6 +117,7 @@ class Resolver:
         name = _COUNTED.get(event.kind)
         if name is not None:
             self.counts[name] += 1
+            self._displaced.discard(event.symbol)  # seen again where it is now
             if self.relative is not None and event.anchor is not None:
                 self.relative.grounded(event.anchor)
         position = None if event.anchor is None else event.anchor.position
@@ -238,22 +263,77 @@ class Resolver:
         description: anchoring.SymbolicDescription,
         category: str,
     ) -> anchoring.Anchor | anchoring.Ambiguous:
+        """Find ``symbol`` in the current image, else toward its expected position.
+
+        With an expected position only the percepts near it are candidates (the
+        nearest first), so of two look-alikes each symbol takes its own; percepts
+        where another symbol's anchor places its object are left out either way.
+        """
+        expected = self.expected.get(symbol)
+        prior = None
+        if expected is not None:
+            prior = anchoring.SpatialPrior(
+                np.asarray(expected, dtype=float)[:2],
+                np.eye(2) * PRIOR_STD**2,
+                GATE_PROBABILITY,
+            )
         acquisition = self.acquire(category)
         result = self.manager.find(
-            symbol, description, acquisition.percepts, exclude_anchored=True
+            symbol,
+            description,
+            self._unclaimed(symbol, acquisition.percepts),
+            exclude_anchored=True,
+            prior=prior,
         )
-        if isinstance(result, anchoring.NotFound) and symbol in self.expected:
-            self._turn_toward(self.expected[symbol])
+        if isinstance(result, anchoring.NotFound) and expected is not None:
+            self._turn_toward(expected)
             acquisition = self.acquire(category)
             result = self.manager.find(
-                symbol, description, acquisition.percepts, exclude_anchored=True
+                symbol,
+                description,
+                self._unclaimed(symbol, acquisition.percepts),
+                exclude_anchored=True,
+                prior=prior,
             )
         if isinstance(result, anchoring.NotFound):
+            where = "" if expected is None else f" near {tuple(expected)}"
             raise ResolutionError(
-                f"{symbol}: nothing in view matches {description} "
+                f"{symbol}: nothing in view matches {description}{where} "
                 f"(best degree {result.best:.2f})"
             )
         return result
+
+    def _unclaimed(
+        self, symbol: str, percepts: Sequence[anchoring.Percept]
+    ) -> tuple[anchoring.Percept, ...]:
+        """Return the percepts not lying where another symbol's anchor places its object.
+
+        Every anchor of another symbol of the same class counts, obsolete ones too
+        (a robot move makes an anchor obsolete, not its object gone), except those
+        of objects the robot moved since (:meth:`manipulated`): their last position
+        is stale. A percept is claimed when it lies inside the planar χ² gate of
+        the anchor's position (:func:`_near`).
+        """
+        category = self.category_of(symbol)
+        claims = [
+            claim
+            for other, anchor in self.manager.anchors.items()
+            if other != symbol
+            and other not in self._displaced
+            and self.table.types.get(other) == category
+            and (claim := _near(anchor)) is not None
+        ]
+        if not claims:
+            return tuple(percepts)
+        free = []
+        for percept in percepts:
+            position = percept.position()
+            if position is not None:
+                cov = _covariance(percept, self.manager.find_params)
+                if any(claim.admits(position, cov) for claim in claims):
+                    continue
+            free.append(percept)
+        return tuple(free)
 
     def _turn_toward(self, point: object) -> None:
         if point is None:
@@ -274,7 +354,11 @@ class Resolver:
             self.relative.robot_moved()
 
     def manipulated(self, symbol: str) -> None:
-        """Delete the relations of a manipulated object (relative mode)."""
+        """Note that the object moved (its anchor claims no place); drop its relations.
+
+        The relations are deleted in relative mode.
+        """
+        self._displaced.add(symbol)
         if self.relative is not None:
             self.relative.manipulated(symbol)
 
@@ -317,3 +401,26 @@ class Resolver:
             if anchor.percept is not None and id(anchor.percept) in in_image:
                 return anchor.percept
         return None
+
+
+def _near(anchor: anchoring.Anchor) -> anchoring.SpatialPrior | None:
+    """Return the planar prior "where the anchor places its object", or None.
+
+    Its covariance is the anchor's, widened by :data:`MOVED_STD` (the robot may
+    have moved since); only (x, y) are compared, since the height of a region's
+    centroid changes with the viewpoint.
+    """
+    if anchor.position is None or anchor.state is None:
+        return None
+    cov = anchor.state.P[:2, :2] + np.eye(2) * MOVED_STD**2
+    return anchoring.SpatialPrior(anchor.position[:2], cov, GATE_PROBABILITY)
+
+
+def _covariance(percept: anchoring.Percept, params: anchoring.FindParams) -> np.ndarray:
+    """Return the percept's position covariance (Find's default if it has none)."""
+    position = percept.position(params.position)
+    size = 3 if position is None else position.size
+    cov = percept.covariances.get(params.position)
+    if cov is None:
+        return np.eye(size) * params.default_position_std**2
+    return np.asarray(cov)

@@ -4,7 +4,14 @@ from anchoring_cases import CHOCOLATE, COFFEE, cup, scene_grounding, suitcase
 
 from anchoring.anchor import Anchor, AnchorStatus
 from anchoring.description import a, the
-from anchoring.find import Ambiguous, FindParams, NotFound, find, select_best
+from anchoring.find import (
+    Ambiguous,
+    FindParams,
+    NotFound,
+    SpatialPrior,
+    find,
+    select_best,
+)
 from anchoring.percept import InvalidPerceptError
 from anchoring.predicates import UnknownPredicateError
 
@@ -139,3 +146,47 @@ def test_find_params_checks_fire(kw, message):
 def test_select_best_needs_candidates():
     with pytest.raises(ValueError):
         select_best([])
+
+
+def prior_at(x: float, y: float, std: float = 0.2) -> SpatialPrior:
+    return SpatialPrior(np.array([x, y]), np.eye(2) * std**2)
+
+
+@pytest.mark.parametrize(
+    ("where", "chosen"), [((3.1, -0.9), "pB"), ((1.4, -0.4), "pC")]
+)
+def test_a_spatial_prior_tells_look_alikes_apart(where, chosen):
+    # Seed 001, Sec. 4.1: B and C look alike; each is found at its expected place.
+    for description in (
+        a("suitcase", "small", "black"),
+        the("suitcase", "small", "black"),
+    ):
+        result = find("x", description, suitcases(), G, prior=prior_at(*where))
+        assert isinstance(result, Anchor) and result.percept.id == chosen
+
+
+def test_a_spatial_prior_orders_equal_candidates_nearest_first():
+    wide = prior_at(2.0, -0.7, std=2.0)  # both small black cases inside the gate
+    result = find("x", a("suitcase", "small", "black"), suitcases(), G, prior=wide)
+    assert result.percept.id == "pC"
+    result = find("x", the("suitcase", "small", "black"), suitcases(), G, prior=wide)
+    assert isinstance(result, Ambiguous)
+    assert [c.percept.id for c in result.candidates] == ["pC", "pB"]
+
+
+def test_nothing_inside_the_prior_gate_is_not_found():
+    result = find(
+        "x", a("suitcase", "small", "black"), suitcases(), G, prior=prior_at(0.0, 3.0)
+    )
+    assert isinstance(result, NotFound) and result.best == 0.0
+
+
+def test_the_spatial_prior_checks_its_values():
+    with pytest.raises(ValueError, match="finite vector"):
+        SpatialPrior(np.array([np.nan, 0.0]), np.eye(2))
+    with pytest.raises(ValueError, match="prior covariance"):
+        SpatialPrior(np.array([0.0, 0.0]), np.eye(3))
+    with pytest.raises(ValueError, match="probability"):
+        SpatialPrior(np.array([0.0, 0.0]), np.eye(2), probability=1.0)
+    with pytest.raises(ValueError, match="against a 2D prior"):
+        prior_at(0.0, 0.0).distance2(np.array([1.0]), np.eye(1))

@@ -21,12 +21,8 @@ NONE_SEEDS = range(10)
 #: Seeds on which the executor is known to miss, with the cause. Strict: once the
 #: executor is fixed the test passes unexpectedly and fails, so remove the entry.
 SUITCASE_KNOWN = {
-    3: "the second Find anchors c to the suitcase b already denotes (exclusion by "
-    "percept id does not survive a new image); the robot ends before the "
-    "unlabelled one and reports success",
     12: "reacquire fails after gonear b; observe b fails on the predicted anchor and "
     "every replan retries it on the same image",
-    16: "as seed 3",
 }
 COFFEE_NONE_KNOWN = {
     seed: "mode none: gonear of the second candidate re-detects from the current "
@@ -73,8 +69,10 @@ def test_suitcase_label_placements_both_occur_and_succeed(suitcases) -> None:
 
 def test_suitcase_failures_are_exactly_the_known_ones(suitcases) -> None:
     assert {r.seed for r in suitcases.runs if not r.success} == set(SUITCASE_KNOWN)
-    assert not suitcases.met
-    assert "executor reports success" in suitcases.markdown()
+    assert suitcases.met == (not SUITCASE_KNOWN)
+    # A false success (the robot before an unlabelled case) is named as such.
+    believed = any(r.report.success and not r.success for r in suitcases.runs)
+    assert ("executor reports success" in suitcases.markdown()) == believed
 
 
 @pytest.fixture(scope="module")

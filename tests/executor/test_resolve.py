@@ -1,0 +1,81 @@
+"""The resolver tells look-alikes apart by where they are (the scripted double)."""
+
+import numpy as np
+import pytest
+
+import anchoring
+import worlds
+from executor.double import ScriptedObject, ScriptedWorld
+from executor.resolve import ResolutionError, Resolver
+from executor.trace import Trace
+from tests.executor import cases
+
+SMALL_RED = {"size": 0.3, "hue": 5.0}
+
+
+def twins(*positions, **kwargs) -> ScriptedWorld:
+    """Return identical small red boxes at the given (x, y) (named t0, t1, ...)."""
+    return ScriptedWorld(
+        [
+            ScriptedObject(f"t{i}", "box", (x, y, 0.3), SMALL_RED)
+            for i, (x, y) in enumerate(positions)
+        ],
+        **kwargs,
+    )
+
+
+def resolver(world, mode="absolute", expected=None) -> Resolver:
+    return Resolver(world, cases.table(), mode, Trace(), expected)
+
+
+def planar(anchor: anchoring.Anchor) -> tuple[float, float]:
+    return tuple(np.round(anchor.position[:2], 3).tolist())
+
+
+def turn(world, yaw: float) -> None:
+    pose = world.pose_belief()
+    world.apply(worlds.MoveTo(worlds.Pose2D(pose.x, pose.y, yaw)))
+
+
+def test_each_look_alike_is_found_at_its_own_expected_position() -> None:
+    # t0 is seen first, but the world model expects p where t1 stands.
+    world = twins((3.0, 0.0), (3.0, -0.8))
+    run = resolver(world, expected={"p": (3.1, -0.75), "q": (2.9, 0.1)})
+    assert planar(run.resolve("p")) == (3.0, -0.8)
+    assert planar(run.resolve("q")) == (3.0, 0.0)
+
+
+def test_a_look_alike_far_from_the_expected_position_is_not_taken() -> None:
+    # Only t0 is in view; p is expected well off to the left, out of the view,
+    # where nothing stands: turning there finds nothing, so p is not anchored.
+    world = twins((3.0, 0.0))
+    run = resolver(world, expected={"p": (1.0, 2.5)})
+    with pytest.raises(ResolutionError, match=r"nothing in view matches .* near"):
+        run.resolve("p")
+    assert world.pose_belief().yaw == pytest.approx(np.arctan2(2.5, 1.0))
+    assert "p" not in run.manager.anchors
+
+
+def test_a_new_image_of_an_anchored_object_is_not_anchored_to_a_second_symbol() -> None:
+    # No priors: p takes one twin; after a move p is obsolete and the new image
+    # has new percept ids, yet q must take the other twin, by position.
+    world = twins((3.0, 0.0), (3.0, -0.8))
+    run = resolver(world)
+    first = planar(run.resolve("p"))
+    turn(world, -0.05)
+    run.invalidate("p", "the robot moved")
+    second = planar(run.resolve("q"))
+    assert {first, second} == {(3.0, 0.0), (3.0, -0.8)}
+
+
+def test_a_moved_object_no_longer_claims_its_old_place() -> None:
+    world = twins((3.0, 0.0))
+    run = resolver(world)
+    assert planar(run.resolve("p")) == (3.0, 0.0)
+    turn(world, 0.01)
+    run.invalidate("p", "the robot moved")
+    with pytest.raises(ResolutionError):
+        run.resolve("q")  # the only twin is p's
+    run.manipulated("p")
+    run.invalidate("p", "the object was moved")
+    assert planar(run.resolve("q")) == (3.0, 0.0)
