@@ -234,27 +234,42 @@ class Resolver:
     ) -> anchoring.Anchor:
         """Detect ``symbol`` afresh (no anchoring): a new image and a new Find.
 
-        Nothing is tracked or predicted; of the percepts that match the
-        description, the one nearest where the symbol was last detected is taken
-        (look-alikes are told apart only by where they were).
+        Nothing is tracked or predicted; look-alikes are told apart only by where
+        they were. So only the percepts near where the symbol was last detected are
+        candidates, the nearest first; a match elsewhere is another object (the
+        chocolate cup in view while the coffee is out of it). When none is near,
+        the robot turns toward that spot and looks again.
+
+        Raises:
+            ResolutionError: If nothing matching is near the last position.
         """
+        prior = _near(previous)
         acquisition = self.acquire(category, fresh=True)
-        matching = [
-            p
-            for p in acquisition.percepts
-            if anchoring.match(
-                description, p.attributes, self.table.grounding
-            ).possibility
-            >= self.manager.find_params.min_degree
-        ]
-        if not matching:
-            raise ResolutionError(f"{symbol}: nothing in view matches {description}")
-        last = previous.position
-        if last is not None:
-            matching.sort(key=lambda p: float(((p.position() - last)[:2] ** 2).sum()))
-        result = self.manager.find(symbol, description, matching[:1])
+        result = self.manager.find(
+            symbol, description, acquisition.percepts, prior=prior
+        )
+        if isinstance(result, anchoring.NotFound) and prior is not None:
+            self._turn_toward(prior.mean)
+            acquisition = self.acquire(category, fresh=True)
+            result = self.manager.find(
+                symbol, description, acquisition.percepts, prior=prior
+            )
+        if isinstance(result, anchoring.Ambiguous):
+            # Several look-alikes near the spot: the nearest is taken.
+            nearest = result.candidates[0].percept
+            if prior is not None:
+                nearest = min(
+                    (c.percept for c in result.candidates),
+                    key=lambda p: prior.distance2(
+                        p.position(), _covariance(p, self.manager.find_params)
+                    ),
+                )
+            result = self.manager.find(symbol, description, [nearest])
         if not isinstance(result, anchoring.Anchor):
-            raise ResolutionError(f"{symbol}: the detection does not match")
+            where = "" if prior is None else f" near {tuple(prior.mean.round(2))}"
+            raise ResolutionError(
+                f"{symbol}: nothing in view{where} matches {description}"
+            )
         return result
 
     def _find(

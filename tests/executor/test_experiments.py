@@ -15,7 +15,7 @@ from executor.runner import PlanCache
 ROOT = Path(__file__).resolve().parents[2]
 SEEDS = range(20)
 #: Mode ``none`` (a fresh Find at every use) is the baseline; half the seeds keep the
-#: test time down and still contain two of its known misses.
+#: test time down and still contain two seeds it once missed (1, 9).
 NONE_SEEDS = range(10)
 
 #: Seeds on which the executor is known to miss, with the cause. Strict: once the
@@ -24,11 +24,9 @@ SUITCASE_KNOWN = {
     12: "reacquire fails after gonear b; observe b fails on the predicted anchor and "
     "every replan retries it on the same image",
 }
-COFFEE_NONE_KNOWN = {
-    seed: "mode none: gonear of the second candidate re-detects from the current "
-    "image, where only the first (chocolate) cup is in view, and grasps it"
-    for seed in (1, 9)
-}
+#: (Mode none used to re-detect the second candidate in the current image, where
+#: only the first, chocolate cup was in view, and grasp it: seeds 1 and 9 here.)
+COFFEE_NONE_KNOWN: dict[int, str] = {}
 
 
 def known(table: dict[int, str], seeds) -> list:
@@ -101,7 +99,8 @@ def test_coffee_both_cups_hold_the_coffee_on_some_seed(cups) -> None:
     absolute, none = cups
     assert {r.evidence.coffee_in for r in absolute.runs} == {"cup1", "cup2"}
     assert absolute.met and absolute.chocolate_grasps == 0
-    assert none.chocolate_grasps == len(COFFEE_NONE_KNOWN) and not none.met
+    assert none.chocolate_grasps == len(COFFEE_NONE_KNOWN)
+    assert none.met == (not COFFEE_NONE_KNOWN)
 
 
 def test_report_writes_every_section(tmp_path, capsys) -> None:

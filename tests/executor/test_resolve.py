@@ -79,3 +79,24 @@ def test_a_moved_object_no_longer_claims_its_old_place() -> None:
     run.manipulated("p")
     run.invalidate("p", "the object was moved")
     assert planar(run.resolve("q")) == (3.0, 0.0)
+
+
+def test_none_mode_rejects_a_look_alike_far_from_the_anchored_spot() -> None:
+    # p is anchored at t0 (left, out of view once the robot faces t1): re-detecting
+    # p must not take t1, in view 2 m from where p was; it turns back to t0.
+    world = twins((2.0, 1.5), (3.0, 0.0))
+    run = resolver(world, "none", expected={"p": (2.0, 1.5)})
+    assert planar(run.resolve("p")) == (2.0, 1.5)
+    turn(world, 0.0)
+    assert planar(run.resolve("p")) == (2.0, 1.5)
+    assert world.pose_belief().yaw == pytest.approx(np.arctan2(1.5, 2.0))
+
+
+def test_none_mode_fails_rather_than_take_the_look_alike() -> None:
+    world = twins((2.0, 1.5), (3.0, 0.0))
+    run = resolver(world, "none", expected={"p": (2.0, 1.5)})
+    run.resolve("p")
+    world.hidden.add("t0")  # p's object is no longer seen anywhere
+    turn(world, 0.0)
+    with pytest.raises(ResolutionError, match="nothing in view near"):
+        run.resolve("p")
