@@ -246,11 +246,20 @@ class Anchoring:
         percepts: Sequence[Percept],
         elapsed: float,
         symbols: Iterable[str] | None = None,
+        *,
+        prediction: SymbolicPrediction | None = None,
     ) -> dict[str, TrackOutcome]:
         """Run Reacquire on the given symbols (default: PREDICTED and OBSOLETE ones).
 
         Percepts that are the current percept of another anchor are left out, so
         Reacquire can follow ``track_all`` on the same percepts of one cycle.
+
+        Args:
+            percepts: The percepts of this cycle.
+            elapsed: Seconds since the anchors' time, >= 0.
+            symbols: The symbols to reacquire.
+            prediction: Symbolic prediction for this call, in place of the
+                manager's own hook (which it may consult).
 
         Raises:
             KeyError: If a symbol is not anchored (nothing is changed).
@@ -280,7 +289,7 @@ class Anchoring:
             elapsed,
             self.grounding,
             self.reacquire_params,
-            self.prediction,
+            self.prediction if prediction is None else prediction,
             self.constraints,
         )
         return self._commit(outcomes)

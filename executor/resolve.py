@@ -22,6 +22,7 @@ import numpy as np
 
 import anchoring
 import worlds
+from anchoring.cycle import predict_states
 from executor.context import MODES
 from executor.percepts import convert_all
 from executor.port import WorldPort
@@ -200,30 +201,42 @@ class Resolver:
                 return derived
         if self.mode == "none":
             return self._detect_again(symbol, description, category, anchor)
-        acquisition = self.acquire(category)
-        anchor = self.manager[symbol]
-        if anchor.status not in (
-            anchoring.AnchorStatus.GROUNDED,
-            anchoring.AnchorStatus.TRACKED,
-        ):
-            self.manager.reacquire(
-                acquisition.percepts, max(self.world.time - anchor.time, 0.0), [symbol]
-            )
-            anchor = self.manager[symbol]
-        if anchor.status is anchoring.AnchorStatus.OBSOLETE:
-            self._turn_toward(
-                anchor.position[:2] if anchor.position is not None else None
-            )
-            acquisition = self.acquire(category)
-            self.manager.reacquire(
-                acquisition.percepts, max(self.world.time - anchor.time, 0.0), [symbol]
-            )
-            anchor = self.manager[symbol]
+        anchor = self._reacquire(symbol, self.acquire(category))
+        if not _grounded(anchor):
+            # Not in that image: look again before giving up (a replan, too,
+            # acquires again instead of retrying the image that failed).
+            anchor = self._reacquire(symbol, self.acquire(category, fresh=True))
+        if not _grounded(anchor) and anchor.position is not None:
+            self._turn_toward(anchor.position[:2])
+            anchor = self._reacquire(symbol, self.acquire(category))
         if anchor.status is anchoring.AnchorStatus.OBSOLETE:
             raise ResolutionError(
                 f"{symbol}: its anchor is lost and was not reacquired"
             )
         return anchor
+
+    def _reacquire(self, symbol: str, acquisition: Acquisition) -> anchoring.Anchor:
+        """Return the anchor of ``symbol``, reacquired in ``acquisition`` if needed.
+
+        The prediction is the anchor's (and the manager's hook, if any), its
+        position covariance at least :data:`MOVED_STD` along every axis: the
+        robot has moved since the object was seen, and neither the anchor's
+        covariance (that of one detection) nor the object's motion model accounts
+        for the odometry drift and the change of viewpoint.
+        """
+        anchor = self.manager[symbol]
+        if _grounded(anchor):
+            return anchor
+        self.manager.reacquire(
+            acquisition.percepts,
+            max(self.world.time - anchor.time, 0.0),
+            [symbol],
+            prediction=_after_move(
+                self.manager.prediction,
+                self.manager.reacquire_params.effective_track().cycle.accel_std,
+            ),
+        )
+        return self.manager[symbol]
 
     def _detect_again(
         self,
@@ -403,32 +416,83 @@ class Resolver:
         reacquires the anchor in it.
         """
         category = self.category_of(symbol)
-        acquisition = self.acquire(category)
-        in_image = {id(p) for p in acquisition.percepts}
         anchor = self.manager.anchors.get(symbol)
-        if anchor is not None and anchor.percept is not None:
+        for fresh in (False, True):  # not in the current image: look once more
+            acquisition = self.acquire(category, fresh=fresh)
+            in_image = {id(p) for p in acquisition.percepts}
+            if anchor is None or anchor.percept is None:
+                return None
             if id(anchor.percept) in in_image:
                 return anchor.percept
-            self.manager.reacquire(
-                acquisition.percepts, max(self.world.time - anchor.time, 0.0), [symbol]
-            )
-            anchor = self.manager[symbol]
+            anchor = self._reacquire(symbol, acquisition)
             if anchor.percept is not None and id(anchor.percept) in in_image:
                 return anchor.percept
         return None
 
 
+def _grounded(anchor: anchoring.Anchor) -> bool:
+    """Return whether the anchor was updated from a percept of the current cycle."""
+    return anchor.status in (
+        anchoring.AnchorStatus.GROUNDED,
+        anchoring.AnchorStatus.TRACKED,
+    )
+
+
+def _after_move(
+    hook: anchoring.SymbolicPrediction | None, accel_std: float
+) -> anchoring.SymbolicPrediction:
+    """Return Reacquire's prediction after a robot move.
+
+    The hook's prediction if it makes one, else the constant-velocity one
+    (``accel_std`` as Reacquire's), its position covariance at least
+    :data:`MOVED_STD` along every axis (:func:`_floored`). Measured in the
+    suitcase world (20 seeds): after ``gonear`` the same case is seen up to 0.21 m
+    from its anchor (0.13 m of it in height), where the anchor's and the
+    detection's covariances (~3 cm each) gated it out; a look-alike is at least
+    0.7 m away, outside the widened gate (~0.4 m).
+    """
+
+    def predict(
+        anchor: anchoring.Anchor, elapsed: float
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        guess = None if hook is None else hook(anchor, elapsed)
+        if guess is None:
+            if anchor.state is None:
+                return None
+            x, P = predict_states(
+                anchor.state.x[None], anchor.state.P[None], elapsed, accel_std
+            )
+            d = anchor.state.dim
+            guess = (x[0, :d], P[0, :d, :d])
+        return np.asarray(guess[0], dtype=float), _floored(guess[1])
+
+    return predict
+
+
 def _near(anchor: anchoring.Anchor) -> anchoring.SpatialPrior | None:
     """Return the planar prior "where the anchor places its object", or None.
 
-    Its covariance is the anchor's, widened by :data:`MOVED_STD` (the robot may
-    have moved since); only (x, y) are compared, since the height of a region's
+    Its covariance is the anchor's, at least :data:`MOVED_STD` along every axis
+    (the robot may have moved since); only (x, y) are compared, since the height of a region's
     centroid changes with the viewpoint.
     """
     if anchor.position is None or anchor.state is None:
         return None
-    cov = anchor.state.P[:2, :2] + np.eye(2) * MOVED_STD**2
+    cov = _floored(anchor.state.P[:2, :2])
     return anchoring.SpatialPrior(anchor.position[:2], cov, GATE_PROBABILITY)
+
+
+def _floored(cov: np.ndarray, std: float = MOVED_STD) -> np.ndarray:
+    """Return ``cov`` with every variance along its principal axes at least std².
+
+    A floor, not a sum: reacquiring again and again at one time does not widen
+    the prediction further (a failed Reacquire keeps the prediction).
+
+    >>> _floored(np.diag([0.001, 0.04]), 0.1).round(3).tolist()
+    [[0.01, 0.0], [0.0, 0.04]]
+    """
+    w, V = np.linalg.eigh(np.asarray(cov, dtype=float))
+    return (V * np.maximum(w, std**2)) @ V.T  # V max(Λ, σ²) Vᵀ
 
 
 def _covariance(percept: anchoring.Percept, params: anchoring.FindParams) -> np.ndarray:

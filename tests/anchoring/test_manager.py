@@ -6,7 +6,7 @@ from hypothesis import strategies as st
 
 from anchoring.anchor import AnchorStatus
 from anchoring.description import the
-from anchoring.find import Ambiguous, NotFound
+from anchoring.find import Ambiguous, NotFound, SpatialPrior
 from anchoring.manager import Anchoring, AnchoringSnapshot, EventKind
 from anchoring.percept import InvalidPerceptError
 from anchoring.predicates import UnknownPredicateError
@@ -33,6 +33,14 @@ def test_find_track_and_lose_publish_events_and_history():
     assert history.at(0.15).percept.id == "p1"
     assert history.at(0.25).status is AnchorStatus.PREDICTED
     assert history.at(-1.0) is None
+
+
+def test_find_with_a_prior_takes_the_look_alike_near_it():
+    manager = Anchoring(scene_grounding())
+    cups = [cup("p1", [1.0, 0.2, 0.8]), cup("p2", [1.0, -0.2, 0.8])]
+    prior = SpatialPrior(np.array([1.0, -0.25]), np.eye(2) * 0.01)
+    result = manager.find("mycup", the("cup"), cups, prior=prior)
+    assert result.percept.id == "p2" and manager["mycup"] is result
 
 
 def test_ambiguous_and_not_found_are_published_and_nothing_is_anchored():
@@ -147,6 +155,22 @@ def test_reacquire_after_track_all_does_not_steal_the_percept_of_a_tracked_ancho
     # On its own, the percept would have been reacquired by "lost".
     alone = manager.reacquire([cup("r1", [0.5, 0.0, 0.8], 0.2)], 0.0)
     assert alone["lost"].percept_id == "r1"
+
+
+def test_a_prediction_for_one_reacquire_replaces_the_managers_hook():
+    def nowhere(anchor, elapsed):
+        return np.array([9.0, 9.0, 0.8]), np.eye(3) * 1e-4
+
+    def here(anchor, elapsed):
+        return np.array([0.5, 0.0, 0.8]), np.eye(3) * 0.01
+
+    manager = Anchoring(scene_grounding(), prediction=nowhere)
+    manager.find("mycup", the("cup"), [cup("p0", [0.5, 0.0, 0.8])])
+    manager.invalidate("mycup", 1.0, "the robot moved")
+    seen = [cup("r", [0.5, 0.2, 0.8], 1.0)]
+    assert manager.reacquire(seen, 0.0)["mycup"].percept_id is None
+    assert manager.reacquire(seen, 0.0, prediction=here)["mycup"].percept_id == "r"
+    assert manager.prediction is nowhere
 
 
 def test_an_empty_veto_reason_still_vetoes():

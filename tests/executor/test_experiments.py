@@ -20,10 +20,10 @@ NONE_SEEDS = range(10)
 
 #: Seeds on which the executor is known to miss, with the cause. Strict: once the
 #: executor is fixed the test passes unexpectedly and fails, so remove the entry.
-SUITCASE_KNOWN = {
-    12: "reacquire fails after gonear b; observe b fails on the predicted anchor and "
-    "every replan retries it on the same image",
-}
+#: (Fixed: seeds 3 and 16 anchored c to the case b denoted, compared by percept
+#: id across images; seed 12 failed to reacquire b after gonear b, its gate too
+#: tight for the move, and every replan retried the same image.)
+SUITCASE_KNOWN: dict[int, str] = {}
 #: (Mode none used to re-detect the second candidate in the current image, where
 #: only the first, chocolate cup was in view, and grasp it: seeds 1 and 9 here.)
 COFFEE_NONE_KNOWN: dict[int, str] = {}

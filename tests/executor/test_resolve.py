@@ -100,3 +100,46 @@ def test_none_mode_fails_rather_than_take_the_look_alike() -> None:
     turn(world, 0.0)
     with pytest.raises(ResolutionError, match="nothing in view near"):
         run.resolve("p")
+
+
+def approach(world, run, x: float) -> None:
+    """Drive straight toward +x (the anchors become obsolete, as after gonear)."""
+    world.apply(worlds.MoveTo(worlds.Pose2D(x, 0.0, 0.0)))
+    for symbol in list(run.manager.anchors):
+        run.invalidate(symbol, "the robot moved")
+
+
+def test_reacquire_after_a_move_accepts_the_object_a_little_off() -> None:
+    # From close by the object is measured 0.18 m from where it was seen from
+    # afar (odometry, viewpoint): the detections' own 1 cm would gate it out.
+    world = twins((3.0, 0.0), (3.0, -0.8))
+    run = resolver(world, expected={"p": (3.0, 0.0)})
+    run.resolve("p")
+    approach(world, run, 1.5)
+    world.move_object("t0", 3.1, 0.15)
+    anchor = run.resolve("p")
+    assert anchor.status is anchoring.AnchorStatus.GROUNDED
+    assert planar(anchor) == pytest.approx((3.1, 0.15), abs=0.02)
+    assert run.counts["reacquire"] == 1
+
+
+def test_reacquire_takes_a_fresh_image_before_giving_up_and_again_on_replan() -> None:
+    world = twins((3.0, 0.0), (3.0, -0.8))
+    run = resolver(world, expected={"p": (3.0, 0.0)})
+    run.resolve("p")
+    approach(world, run, 1.5)
+    world.hidden.add("t0")  # missed by the detector, the look-alike in view
+    images = world.counters.camera["box"]
+    anchor = run.resolve("p")
+    assert anchor.status is anchoring.AnchorStatus.PREDICTED
+    assert planar(anchor) == (3.0, 0.0)  # the look-alike 0.8 m off is not taken
+    assert world.counters.camera["box"] == images + 2
+    assert run.current_percept("p") is None
+    world.hidden.clear()  # seen in the next image: a replan's resolve takes one
+    anchor = run.resolve("p")
+    assert anchor.status in (
+        anchoring.AnchorStatus.GROUNDED,
+        anchoring.AnchorStatus.TRACKED,
+    )
+    assert planar(anchor) == (3.0, 0.0)
+    assert run.current_percept("p") is anchor.percept
