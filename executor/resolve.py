@@ -206,8 +206,10 @@ class Resolver:
             # Not in that image: look again before giving up (a replan, too,
             # acquires again instead of retrying the image that failed).
             anchor = self._reacquire(symbol, self.acquire(category, fresh=True))
-        if not _grounded(anchor) and anchor.position is not None:
-            self._turn_toward(anchor.position[:2])
+        if anchor.status is anchoring.AnchorStatus.OBSOLETE:
+            self._turn_toward(
+                anchor.position[:2] if anchor.position is not None else None
+            )
             anchor = self._reacquire(symbol, self.acquire(category))
         if anchor.status is anchoring.AnchorStatus.OBSOLETE:
             raise ResolutionError(
