@@ -273,11 +273,10 @@ class Resolver:
             # Several look-alikes near the spot: the nearest is taken.
             nearest = result.candidates[0].percept
             if prior is not None:
+                params = self.manager.find_params
                 nearest = min(
                     (c.percept for c in result.candidates),
-                    key=lambda p: prior.distance2(
-                        p.position(), _covariance(p, self.manager.find_params)
-                    ),
+                    key=lambda p: _distance2(prior, p, params),
                 )
             result = self.manager.find(symbol, description, [nearest])
         if not isinstance(result, anchoring.Anchor):
@@ -495,6 +494,18 @@ def _floored(cov: np.ndarray, std: float = MOVED_STD) -> np.ndarray:
     """
     w, V = np.linalg.eigh(np.asarray(cov, dtype=float))
     return (V * np.maximum(w, std**2)) @ V.T  # V max(Λ, σ²) Vᵀ
+
+
+def _distance2(
+    prior: anchoring.SpatialPrior,
+    percept: anchoring.Percept,
+    params: anchoring.FindParams,
+) -> float:
+    """Return the percept's d² to the prior (infinite without a position)."""
+    position = percept.position(params.position)
+    if position is None:
+        return math.inf
+    return prior.distance2(position, _covariance(percept, params))
 
 
 def _covariance(percept: anchoring.Percept, params: anchoring.FindParams) -> np.ndarray:

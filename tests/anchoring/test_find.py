@@ -190,3 +190,12 @@ def test_the_spatial_prior_checks_its_values():
         SpatialPrior(np.array([0.0, 0.0]), np.eye(2), probability=1.0)
     with pytest.raises(ValueError, match="against a 2D prior"):
         prior_at(0.0, 0.0).distance2(np.array([1.0]), np.eye(1))
+
+
+def test_doctests_pass():
+    import doctest
+
+    import anchoring.find
+
+    result = doctest.testmod(anchoring.find)
+    assert result.attempted > 0 and result.failed == 0

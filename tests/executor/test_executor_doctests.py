@@ -9,6 +9,7 @@ MODULES = [
     "executor.knowledge",
     "executor.percepts",
     "executor.relative",
+    "executor.resolve",
     "executor.skills",
 ]
 
