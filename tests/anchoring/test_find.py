@@ -1,3 +1,6 @@
+import doctest
+import importlib
+
 import numpy as np
 import pytest
 from anchoring_cases import CHOCOLATE, COFFEE, cup, scene_grounding, suitcase
@@ -193,9 +196,7 @@ def test_the_spatial_prior_checks_its_values():
 
 
 def test_doctests_pass():
-    import doctest
-
-    import anchoring.find
-
-    result = doctest.testmod(anchoring.find)
+    # anchoring.find is also the function the package exports: import the module.
+    module = importlib.import_module("anchoring.find")
+    result = doctest.testmod(module)
     assert result.attempted > 0 and result.failed == 0
