@@ -224,13 +224,15 @@ class Resolver:
         position covariance at least :data:`MOVED_STD` along every axis: the
         robot has moved since the object was seen, and neither the anchor's
         covariance (that of one detection) nor the object's motion model accounts
-        for the odometry drift and the change of viewpoint.
+        for the odometry drift and the change of viewpoint. Percepts where another
+        symbol's anchor places its object are left out (:meth:`_unclaimed`), so a
+        wider prediction cannot take a look-alike that is denoted already.
         """
         anchor = self.manager[symbol]
         if _grounded(anchor):
             return anchor
         self.manager.reacquire(
-            acquisition.percepts,
+            self._unclaimed(symbol, acquisition.percepts),
             max(self.world.time - anchor.time, 0.0),
             [symbol],
             prediction=_after_move(
@@ -341,9 +343,13 @@ class Resolver:
         (a robot move makes an anchor obsolete, not its object gone), except those
         of objects the robot moved since (:meth:`manipulated`): their last position
         is stale. A percept is claimed when it lies inside the planar χ² gate of
-        the anchor's position (:func:`_near`).
+        the anchor's position (:func:`_near`). An anchor within :data:`MOVED_STD`
+        of the symbol's own anchor claims nothing from it: both denote one object
+        (a disambiguation candidate and the symbol it was chosen for).
         """
         category = self.category_of(symbol)
+        own = self.manager.anchors.get(symbol)
+        here = None if own is None or own.position is None else own.position[:2]
         claims = [
             claim
             for other, anchor in self.manager.anchors.items()
@@ -351,6 +357,7 @@ class Resolver:
             and other not in self._displaced
             and self.table.types.get(other) == category
             and (claim := _near(anchor)) is not None
+            and not (here is not None and np.hypot(*(claim.mean - here)) < MOVED_STD)
         ]
         if not claims:
             return tuple(percepts)

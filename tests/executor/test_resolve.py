@@ -143,3 +143,18 @@ def test_reacquire_takes_a_fresh_image_before_giving_up_and_again_on_replan() ->
     )
     assert planar(anchor) == (3.0, 0.0)
     assert run.current_percept("p") is anchor.percept
+
+
+def test_reacquire_does_not_take_a_look_alike_another_symbol_denotes() -> None:
+    # q's twin is 0.35 m from p: inside p's Reacquire gate after the move, but
+    # q's (obsolete) anchor places q there, so p is only predicted.
+    world = twins((3.0, 0.0), (3.0, -0.35))
+    run = resolver(world, expected={"p": (3.0, 0.0), "q": (3.0, -0.35)})
+    run.resolve("p")
+    run.resolve("q")
+    approach(world, run, 1.5)
+    world.hidden.add("t0")
+    anchor = run.resolve("p")
+    assert anchor.status is anchoring.AnchorStatus.PREDICTED
+    assert planar(anchor) == (3.0, 0.0)
+    assert planar(run.resolve("q")) == (3.0, -0.35)
