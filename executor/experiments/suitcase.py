@@ -4,8 +4,9 @@ The world draws, per seed, where the three suitcases stand and which of the two
 small black ones carries the white label (``SuitcaseWorld._build``: after the
 bearings and their jitter, one uniform draw; below 0.5 the label is on ``b``,
 otherwise on ``c``). The world model knows nothing of labels, and ``b`` and ``c``
-look alike, so the plan's symbol ``b`` denotes whichever small black case Find
-picks first: the label is found either at the first visit or at the second. The
+look alike: Find tells them apart by the world model's expected positions, so the
+plan's symbol ``b`` denotes the case near ``b``'s, and the label is found at the
+first visit when it is on ``b``, at the second when it is on ``c``. The
 evaluator reads the label's placement from the world's truth (``labelled``) and
 checks, from the robot's true pose, that the run ended in front of that case (a run
 the executor believes successful may still end before the wrong one).
