@@ -4,17 +4,25 @@ One :class:`Resolver` per run holds the :class:`anchoring.Anchoring` manager, th
 latest acquisition of each object class and the operation counters. An acquisition
 is reused while the robot has not moved and no time has passed (it is still the
 current image); every new acquisition tracks the anchors that are still live.
+
+Look-alikes are told apart by where they are: a symbol with an expected position
+(the world model's prior) is found only near it, nearest first, and a percept lying
+where another symbol's anchor places its object is not anchored to a second symbol
+(compared by position, since every new image has new percept ids).
 """
 
 from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+
+import numpy as np
 
 import anchoring
 import worlds
+from anchoring.cycle import predict_states
 from executor.context import MODES
 from executor.percepts import convert_all
 from executor.port import WorldPort
@@ -27,6 +35,22 @@ _COUNTED = {
     anchoring.EventKind.TRACKED: "track",
     anchoring.EventKind.REACQUIRED: "reacquire",
 }
+
+
+#: Per-axis standard deviation (m) of an expected position: the world model's prior
+#: error (0.15 m in the suitcase world) and the offset between an object's centre and
+#: the centroid of its visible surface, which the camera measures (~0.1 m).
+PRIOR_STD = 0.2
+
+#: Per-axis standard deviation (m) added to a believed position once the robot has
+#: moved since the object was seen: odometry drift over a move of a few metres
+#: (2 cm/m, about 1 degree of heading at 1-3 m range) and the change of viewpoint
+#: (from 3 m away the camera sees the front face, from 1 m also the top: the
+#: measured centroid moves by up to ~0.15 m).
+MOVED_STD = 0.1
+
+#: Probability that a position gate keeps the right object.
+GATE_PROBABILITY = 0.99
 
 
 class ResolutionError(RuntimeError):
@@ -100,6 +124,7 @@ class Resolver:
         )
         self._latest: dict[str, Acquisition] = {}
         self._last_track: float | None = None
+        self._displaced: set[str] = set()
         self.relative = RelativeAnchors() if mode == "relative" else None
         self.manager.subscribe(self._on_event)
 
@@ -107,6 +132,7 @@ class Resolver:
         name = _COUNTED.get(event.kind)
         if name is not None:
             self.counts[name] += 1
+            self._displaced.discard(event.symbol)  # seen again where it is now
             if self.relative is not None and event.anchor is not None:
                 self.relative.grounded(event.anchor)
         position = None if event.anchor is None else event.anchor.position
@@ -201,30 +227,46 @@ class Resolver:
                 return derived
         if self.mode == "none":
             return self._detect_again(symbol, description, category, anchor)
-        acquisition = self.acquire(category)
-        anchor = self.manager[symbol]
-        if anchor.status not in (
-            anchoring.AnchorStatus.GROUNDED,
-            anchoring.AnchorStatus.TRACKED,
-        ):
-            self.manager.reacquire(
-                acquisition.percepts, max(self.world.time - anchor.time, 0.0), [symbol]
-            )
-            anchor = self.manager[symbol]
+        anchor = self._reacquire(symbol, self.acquire(category))
+        if not _grounded(anchor):
+            # Not in that image: look again before giving up (a replan, too,
+            # acquires again instead of retrying the image that failed).
+            anchor = self._reacquire(symbol, self.acquire(category, fresh=True))
         if anchor.status is anchoring.AnchorStatus.OBSOLETE:
             self._turn_toward(
                 anchor.position[:2] if anchor.position is not None else None
             )
-            acquisition = self.acquire(category)
-            self.manager.reacquire(
-                acquisition.percepts, max(self.world.time - anchor.time, 0.0), [symbol]
-            )
-            anchor = self.manager[symbol]
+            anchor = self._reacquire(symbol, self.acquire(category))
         if anchor.status is anchoring.AnchorStatus.OBSOLETE:
             raise ResolutionError(
                 f"{symbol}: its anchor is lost and was not reacquired"
             )
         return anchor
+
+    def _reacquire(self, symbol: str, acquisition: Acquisition) -> anchoring.Anchor:
+        """Return the anchor of ``symbol``, reacquired in ``acquisition`` if needed.
+
+        The prediction is the anchor's (and the manager's hook, if any), its
+        position covariance at least :data:`MOVED_STD` along every axis: the
+        robot has moved since the object was seen, and neither the anchor's
+        covariance (that of one detection) nor the object's motion model accounts
+        for the odometry drift and the change of viewpoint. Percepts where another
+        symbol's anchor places its object are left out (:meth:`_unclaimed`), so a
+        wider prediction cannot take a look-alike that is denoted already.
+        """
+        anchor = self.manager[symbol]
+        if _grounded(anchor):
+            return anchor
+        self.manager.reacquire(
+            self._unclaimed(symbol, acquisition.percepts),
+            max(self.world.time - anchor.time, 0.0),
+            [symbol],
+            prediction=_after_move(
+                self.manager.prediction,
+                self.manager.reacquire_params.effective_track().cycle.accel_std,
+            ),
+        )
+        return self.manager[symbol]
 
     def _detect_again(
         self,
@@ -235,27 +277,41 @@ class Resolver:
     ) -> anchoring.Anchor:
         """Detect ``symbol`` afresh (no anchoring): a new image and a new Find.
 
-        Nothing is tracked or predicted; of the percepts that match the
-        description, the one nearest where the symbol was last detected is taken
-        (look-alikes are told apart only by where they were).
+        Nothing is tracked or predicted; look-alikes are told apart only by where
+        they were. So only the percepts near where the symbol was last detected are
+        candidates, the nearest first; a match elsewhere is another object (the
+        chocolate cup in view while the coffee is out of it). When none is near,
+        the robot turns toward that spot and looks again.
+
+        Raises:
+            ResolutionError: If nothing matching is near the last position.
         """
+        prior = _near(previous)
         acquisition = self.acquire(category, fresh=True)
-        matching = [
-            p
-            for p in acquisition.percepts
-            if anchoring.match(
-                description, p.attributes, self.table.grounding
-            ).possibility
-            >= self.manager.find_params.min_degree
-        ]
-        if not matching:
-            raise ResolutionError(f"{symbol}: nothing in view matches {description}")
-        last = previous.position
-        if last is not None:
-            matching.sort(key=lambda p: float(((p.position() - last)[:2] ** 2).sum()))
-        result = self.manager.find(symbol, description, matching[:1])
+        result = self.manager.find(
+            symbol, description, acquisition.percepts, prior=prior
+        )
+        if isinstance(result, anchoring.NotFound) and prior is not None:
+            self._turn_toward(prior.mean)
+            acquisition = self.acquire(category, fresh=True)
+            result = self.manager.find(
+                symbol, description, acquisition.percepts, prior=prior
+            )
+        if isinstance(result, anchoring.Ambiguous):
+            # Several look-alikes near the spot: the nearest is taken.
+            nearest = result.candidates[0].percept
+            if prior is not None:
+                params = self.manager.find_params
+                nearest = min(
+                    (c.percept for c in result.candidates),
+                    key=lambda p: _distance2(prior, p, params),
+                )
+            result = self.manager.find(symbol, description, [nearest])
         if not isinstance(result, anchoring.Anchor):
-            raise ResolutionError(f"{symbol}: the detection does not match")
+            where = "" if prior is None else f" near {tuple(prior.mean.round(2))}"
+            raise ResolutionError(
+                f"{symbol}: nothing in view{where} matches {description}"
+            )
         return result
 
     def _find(
@@ -264,22 +320,82 @@ class Resolver:
         description: anchoring.SymbolicDescription,
         category: str,
     ) -> anchoring.Anchor | anchoring.Ambiguous:
+        """Find ``symbol`` in the current image, else toward its expected position.
+
+        With an expected position only the percepts near it are candidates (the
+        nearest first), so of two look-alikes each symbol takes its own; percepts
+        where another symbol's anchor places its object are left out either way.
+        """
+        expected = self.expected.get(symbol)
+        prior = None
+        if expected is not None:
+            prior = anchoring.SpatialPrior(
+                np.asarray(expected, dtype=float)[:2],
+                np.eye(2) * PRIOR_STD**2,
+                GATE_PROBABILITY,
+            )
         acquisition = self.acquire(category)
         result = self.manager.find(
-            symbol, description, acquisition.percepts, exclude_anchored=True
+            symbol,
+            description,
+            self._unclaimed(symbol, acquisition.percepts),
+            exclude_anchored=True,
+            prior=prior,
         )
-        if isinstance(result, anchoring.NotFound) and symbol in self.expected:
-            self._turn_toward(self.expected[symbol])
+        if isinstance(result, anchoring.NotFound) and expected is not None:
+            self._turn_toward(expected)
             acquisition = self.acquire(category)
             result = self.manager.find(
-                symbol, description, acquisition.percepts, exclude_anchored=True
+                symbol,
+                description,
+                self._unclaimed(symbol, acquisition.percepts),
+                exclude_anchored=True,
+                prior=prior,
             )
         if isinstance(result, anchoring.NotFound):
+            where = "" if expected is None else f" near {tuple(expected)}"
             raise ResolutionError(
-                f"{symbol}: nothing in view matches {description} "
+                f"{symbol}: nothing in view matches {description}{where} "
                 f"(best degree {result.best:.2f})"
             )
         return result
+
+    def _unclaimed(
+        self, symbol: str, percepts: Sequence[anchoring.Percept]
+    ) -> tuple[anchoring.Percept, ...]:
+        """Return the percepts not lying where another symbol's anchor places its object.
+
+        Every anchor of another symbol of the same class counts, obsolete ones too
+        (a robot move makes an anchor obsolete, not its object gone), except those
+        of objects the robot moved since (:meth:`manipulated`): their last position
+        is stale. A percept is claimed when it lies inside the planar χ² gate of
+        the anchor's position (:func:`_near`). An anchor within :data:`MOVED_STD`
+        of the symbol's own anchor claims nothing from it: both denote one object
+        (a disambiguation candidate and the symbol it was chosen for).
+        """
+        category = self.category_of(symbol)
+        own = self.manager.anchors.get(symbol)
+        here = None if own is None or own.position is None else own.position[:2]
+        claims = [
+            claim
+            for other, anchor in self.manager.anchors.items()
+            if other != symbol
+            and other not in self._displaced
+            and self.table.types.get(other) == category
+            and (claim := _near(anchor)) is not None
+            and not (here is not None and np.hypot(*(claim.mean - here)) < MOVED_STD)
+        ]
+        if not claims:
+            return tuple(percepts)
+        free = []
+        for percept in percepts:
+            position = percept.position()
+            if position is not None:
+                cov = _covariance(percept, self.manager.find_params)
+                if any(claim.admits(position, cov) for claim in claims):
+                    continue
+            free.append(percept)
+        return tuple(free)
 
     def _turn_toward(self, point: object) -> None:
         if point is None:
@@ -306,7 +422,11 @@ class Resolver:
             self.relative.robot_moved()
 
     def manipulated(self, symbol: str) -> None:
-        """Delete the relations of a manipulated object (relative mode)."""
+        """Note that the object moved (its anchor claims no place); drop its relations.
+
+        The relations are deleted in relative mode.
+        """
+        self._displaced.add(symbol)
         if self.relative is not None:
             self.relative.manipulated(symbol)
 
@@ -345,16 +465,102 @@ class Resolver:
         reacquires the anchor in it.
         """
         category = self.category_of(symbol)
-        acquisition = self.acquire(category)
-        in_image = {id(p) for p in acquisition.percepts}
         anchor = self.manager.anchors.get(symbol)
-        if anchor is not None and anchor.percept is not None:
+        for fresh in (False, True):  # not in the current image: look once more
+            acquisition = self.acquire(category, fresh=fresh)
+            in_image = {id(p) for p in acquisition.percepts}
+            if anchor is None or anchor.percept is None:
+                return None
             if id(anchor.percept) in in_image:
                 return anchor.percept
-            self.manager.reacquire(
-                acquisition.percepts, max(self.world.time - anchor.time, 0.0), [symbol]
-            )
-            anchor = self.manager[symbol]
+            anchor = self._reacquire(symbol, acquisition)
             if anchor.percept is not None and id(anchor.percept) in in_image:
                 return anchor.percept
         return None
+
+
+def _grounded(anchor: anchoring.Anchor) -> bool:
+    """Return whether the anchor was updated from a percept of the current cycle."""
+    return anchor.status in (
+        anchoring.AnchorStatus.GROUNDED,
+        anchoring.AnchorStatus.TRACKED,
+    )
+
+
+def _after_move(
+    hook: anchoring.SymbolicPrediction | None, accel_std: float
+) -> anchoring.SymbolicPrediction:
+    """Return Reacquire's prediction after a robot move.
+
+    The hook's prediction if it makes one, else the constant-velocity one
+    (``accel_std`` as Reacquire's), its position covariance at least
+    :data:`MOVED_STD` along every axis (:func:`_floored`). Measured in the
+    suitcase world (20 seeds): after ``gonear`` the same case is seen up to 0.21 m
+    from its anchor (0.13 m of it in height), where the anchor's and the
+    detection's covariances (~3 cm each) gated it out; a look-alike is at least
+    0.7 m away, outside the widened gate (~0.4 m).
+    """
+
+    def predict(
+        anchor: anchoring.Anchor, elapsed: float
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        guess = None if hook is None else hook(anchor, elapsed)
+        if guess is None:
+            if anchor.state is None:
+                return None
+            x, P = predict_states(
+                anchor.state.x[None], anchor.state.P[None], elapsed, accel_std
+            )
+            d = anchor.state.dim
+            guess = (x[0, :d], P[0, :d, :d])
+        return np.asarray(guess[0], dtype=float), _floored(guess[1])
+
+    return predict
+
+
+def _near(anchor: anchoring.Anchor) -> anchoring.SpatialPrior | None:
+    """Return the planar prior "where the anchor places its object", or None.
+
+    Its covariance is the anchor's, at least :data:`MOVED_STD` along every axis
+    (the robot may have moved since); only (x, y) are compared, since the height of a region's
+    centroid changes with the viewpoint.
+    """
+    if anchor.position is None or anchor.state is None:
+        return None
+    cov = _floored(anchor.state.P[:2, :2])
+    return anchoring.SpatialPrior(anchor.position[:2], cov, GATE_PROBABILITY)
+
+
+def _floored(cov: np.ndarray, std: float = MOVED_STD) -> np.ndarray:
+    """Return ``cov`` with every variance along its principal axes at least std².
+
+    A floor, not a sum: reacquiring again and again at one time does not widen
+    the prediction further (a failed Reacquire keeps the prediction).
+
+    >>> _floored(np.diag([0.001, 0.04]), 0.1).round(3).tolist()
+    [[0.01, 0.0], [0.0, 0.04]]
+    """
+    w, V = np.linalg.eigh(np.asarray(cov, dtype=float))
+    return (V * np.maximum(w, std**2)) @ V.T  # V max(Λ, σ²) Vᵀ
+
+
+def _distance2(
+    prior: anchoring.SpatialPrior,
+    percept: anchoring.Percept,
+    params: anchoring.FindParams,
+) -> float:
+    """Return the percept's d² to the prior (infinite without a position)."""
+    position = percept.position(params.position)
+    if position is None:
+        return math.inf
+    return prior.distance2(position, _covariance(percept, params))
+
+
+def _covariance(percept: anchoring.Percept, params: anchoring.FindParams) -> np.ndarray:
+    """Return the percept's position covariance (Find's default if it has none)."""
+    position = percept.position(params.position)
+    size = 3 if position is None else position.size
+    cov = percept.covariances.get(params.position)
+    if cov is None:
+        return np.eye(size) * params.default_position_std**2
+    return np.asarray(cov)

@@ -23,24 +23,18 @@ from executor.runner import PlanCache
 ROOT = Path(__file__).resolve().parents[2]
 SEEDS = range(20)
 #: Mode ``none`` (a fresh Find at every use) is the baseline; half the seeds keep the
-#: test time down and still contain two of its known misses.
+#: test time down and still contain two seeds it once missed (1, 9).
 NONE_SEEDS = range(10)
 
 #: Seeds on which the executor is known to miss, with the cause. Strict: once the
 #: executor is fixed the test passes unexpectedly and fails, so remove the entry.
-SUITCASE_KNOWN = {
-    3: "the second Find anchors c to the suitcase b already denotes (exclusion by "
-    "percept id does not survive a new image); the robot ends before the "
-    "unlabelled one and reports success",
-    12: "reacquire fails after gonear b; observe b fails on the predicted anchor and "
-    "every replan retries it on the same image",
-    16: "as seed 3",
-}
-COFFEE_NONE_KNOWN = {
-    seed: "mode none: gonear of the second candidate re-detects from the current "
-    "image, where only the first (chocolate) cup is in view, and grasps it"
-    for seed in (1, 9)
-}
+#: (Fixed: seeds 3 and 16 anchored c to the case b denoted, compared by percept
+#: id across images; seed 12 failed to reacquire b after gonear b, its gate too
+#: tight for the move, and every replan retried the same image.)
+SUITCASE_KNOWN: dict[int, str] = {}
+#: (Mode none used to re-detect the second candidate in the current image, where
+#: only the first, chocolate cup was in view, and grasp it: seeds 1 and 9 here.)
+COFFEE_NONE_KNOWN: dict[int, str] = {}
 
 
 def known(table: dict[int, str], seeds) -> list:
@@ -81,8 +75,10 @@ def test_suitcase_label_placements_both_occur_and_succeed(suitcases) -> None:
 
 def test_suitcase_failures_are_exactly_the_known_ones(suitcases) -> None:
     assert {r.seed for r in suitcases.runs if not r.success} == set(SUITCASE_KNOWN)
-    assert not suitcases.met
-    assert "executor reports success" in suitcases.markdown()
+    assert suitcases.met == (not SUITCASE_KNOWN)
+    # A false success (the robot before an unlabelled case) is named as such.
+    believed = any(r.report.success and not r.success for r in suitcases.runs)
+    assert ("executor reports success" in suitcases.markdown()) == believed
 
 
 @pytest.fixture(scope="module")
@@ -111,7 +107,8 @@ def test_coffee_both_cups_hold_the_coffee_on_some_seed(cups) -> None:
     absolute, none = cups
     assert {r.evidence.coffee_in for r in absolute.runs} == {"cup1", "cup2"}
     assert absolute.met and absolute.chocolate_grasps == 0
-    assert none.chocolate_grasps == len(COFFEE_NONE_KNOWN) and not none.met
+    assert none.chocolate_grasps == len(COFFEE_NONE_KNOWN)
+    assert none.met == (not COFFEE_NONE_KNOWN)
 
 
 def test_report_writes_every_section(tmp_path, capsys) -> None:
