@@ -287,16 +287,18 @@ class Resolver:
             ResolutionError: If nothing matching is near the last position.
         """
         prior = _near(previous)
+        expected = self.expected.get(symbol)
+        # Near where it was last detected; failing that near the world model's
+        # expected place: seen from elsewhere (the user pushed the robot to another
+        # station) an object's detected centre moves with the viewpoint by more than
+        # the last detection's spread.
+        priors = [p for p in (prior, expected and _expected_prior(expected)) if p]
         acquisition = self.acquire(category, fresh=True)
-        result = self.manager.find(
-            symbol, description, acquisition.percepts, prior=prior
-        )
+        result = self._find_near(symbol, description, acquisition.percepts, priors)
         if isinstance(result, anchoring.NotFound) and prior is not None:
             self._turn_toward(prior.mean)
             acquisition = self.acquire(category, fresh=True)
-            result = self.manager.find(
-                symbol, description, acquisition.percepts, prior=prior
-            )
+            result = self._find_near(symbol, description, acquisition.percepts, priors)
         if isinstance(result, anchoring.Ambiguous):
             # Several look-alikes near the spot: the nearest is taken.
             nearest = result.candidates[0].percept
@@ -314,6 +316,22 @@ class Resolver:
             )
         return result
 
+    def _find_near(
+        self,
+        symbol: str,
+        description: anchoring.SymbolicDescription,
+        percepts: tuple[anchoring.Percept, ...],
+        priors: list[anchoring.SpatialPrior],
+    ) -> anchoring.Anchor | anchoring.Ambiguous | anchoring.NotFound:
+        """Find ``symbol`` under the first prior that admits a match (none: anywhere)."""
+        if not priors:
+            return self.manager.find(symbol, description, percepts)
+        for prior in priors:
+            result = self.manager.find(symbol, description, percepts, prior=prior)
+            if not isinstance(result, anchoring.NotFound):
+                break
+        return result
+
     def _find(
         self,
         symbol: str,
@@ -327,13 +345,7 @@ class Resolver:
         where another symbol's anchor places its object are left out either way.
         """
         expected = self.expected.get(symbol)
-        prior = None
-        if expected is not None:
-            prior = anchoring.SpatialPrior(
-                np.asarray(expected, dtype=float)[:2],
-                np.eye(2) * PRIOR_STD**2,
-                GATE_PROBABILITY,
-            )
+        prior = None if expected is None else _expected_prior(expected)
         acquisition = self.acquire(category)
         result = self.manager.find(
             symbol,
@@ -529,6 +541,15 @@ def _near(anchor: anchoring.Anchor) -> anchoring.SpatialPrior | None:
         return None
     cov = _floored(anchor.state.P[:2, :2])
     return anchoring.SpatialPrior(anchor.position[:2], cov, GATE_PROBABILITY)
+
+
+def _expected_prior(expected: tuple[float, float]) -> anchoring.SpatialPrior:
+    """Return the prior of a symbol's expected position (world model, :data:`PRIOR_STD`)."""
+    return anchoring.SpatialPrior(
+        np.asarray(expected, dtype=float)[:2],
+        np.eye(2) * PRIOR_STD**2,
+        GATE_PROBABILITY,
+    )
 
 
 def _floored(cov: np.ndarray, std: float = MOVED_STD) -> np.ndarray:

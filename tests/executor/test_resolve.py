@@ -102,6 +102,20 @@ def test_none_mode_fails_rather_than_take_the_look_alike() -> None:
         run.resolve("p")
 
 
+def test_none_mode_falls_back_to_the_expected_place_when_the_view_moved() -> None:
+    # Seen from another station the detected centre moved 0.45 m from where it was
+    # detected (the library's cart once books have left it): too far for the last
+    # detection's gate, near the world model's expected place. One image, no turn.
+    world = twins((2.0, 0.0))
+    run = resolver(world, "none", expected={"p": (2.2, 0.0)})
+    assert planar(run.resolve("p")) == (2.0, 0.0)
+    world.move_object("t0", 2.45, 0.0)
+    before = sum(world.counters.camera.values())
+    assert planar(run.resolve("p")) == (2.45, 0.0)
+    assert sum(world.counters.camera.values()) == before + 1
+    assert world.pose_belief().yaw == 0.0
+
+
 def approach(world, run, x: float) -> None:
     """Drive straight toward +x (the anchors become obsolete, as after gonear)."""
     world.apply(worlds.MoveTo(worlds.Pose2D(x, 0.0, 0.0)))
