@@ -182,11 +182,19 @@ class Executor:
             except SkillError as error:
                 raise SetupError(f"action {node.action!r}: {error}") from None
         # Only what a skill needs anchored must have a perceptual description.
-        for symbol in sorted(anchored):
+        for symbol in sorted(s for s in anchored if self.needs_description(s)):
             try:
                 self.table.description(symbol)
             except SymbolTableError as error:
                 raise SetupError(str(error)) from None
+
+    def needs_description(self, symbol: str) -> bool:
+        """Return whether ``symbol`` must have a perceptual description to be anchored.
+
+        Every anchored symbol here; a subclass whose map symbols are anchored without
+        perception (traffic's road nodes) says no for those.
+        """
+        return True
 
     def execute(self, plan: planner.Node | None) -> Outcome:
         """Check ``plan``, then carry it out, replanning after failures.

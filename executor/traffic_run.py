@@ -16,14 +16,12 @@ from typing import Any
 import numpy as np
 
 import anchoring
-import planner
-from executor.execute import Executor, SetupError, plan_symbols
+from executor.execute import Executor, SetupError
 from executor.skills import SKILLS, Skill
-from executor.symbols import SymbolTable, SymbolTableError
+from executor.symbols import SymbolTable
 from executor.traffic_follow import Follow, FollowParams, FrameRecord
 from executor.traffic_metrics import score
 from executor.traffic_roads import BridgeExit, RoadMap, RoadTopology
-from planner.plan import iter_nodes
 
 #: Find: a car's speed is unknown at first sight, but may well be 15 m/s.
 FIND = anchoring.FindParams(velocity_std=15.0)
@@ -56,31 +54,9 @@ class TrafficExecutor(Executor):
         super().__init__(*args, **kwargs)
         self.places = dict(places)
 
-    def check(self, plan: planner.Node | None) -> None:
-        """Check the plan as the base executor does, road nodes needing no description.
-
-        Raises:
-            SetupError: Naming the first action or object that cannot be executed.
-        """
-        names, symbols = plan_symbols(plan)
-        missing = sorted(names - set(self.skills))
-        if missing:
-            raise SetupError(
-                f"no skill registered for action {missing[0]!r} "
-                f"(registered: {', '.join(sorted(self.skills))})"
-            )
-        for node in iter_nodes(plan):
-            name, *args = node.action.split()
-            if len(args) != self.skills[name].arity:
-                raise SetupError(
-                    f"action {node.action!r}: skill {name!r} takes "
-                    f"{self.skills[name].arity} argument(s)"
-                )
-        for symbol in sorted(symbols - set(self.places)):
-            try:
-                self.table.description(symbol)
-            except SymbolTableError as error:
-                raise SetupError(str(error)) from None
+    def needs_description(self, symbol: str) -> bool:
+        """Return whether ``symbol`` is perceived: road nodes are map symbols."""
+        return symbol not in self.places
 
     def anchor(self, symbol: str) -> anchoring.Anchor:
         """Return the map anchor of a road node, or anchor a perceived symbol."""
