@@ -56,6 +56,8 @@ DEFAULT_ENGINE = "fast-downward"
 DEFAULT_PRODUCT = 32
 #: Products stay under this many ground atoms (worlds times atoms per world).
 PRODUCT_ATOMS = 4000
+#: A product must cost less than this fraction of a single call per world, or it shrinks.
+PRODUCT_PAYS = 0.75
 #: Default address-space limit of one classical call (bytes), children included.
 DEFAULT_MEMORY_LIMIT = 4 * 1024**3
 
@@ -159,8 +161,11 @@ class ClassicalPlanner:
         self._product: WorldProduct | None = None
         self._product_compilations: dict[bool, tuple[CompilationKind, ...]] = {}
         _prepare_plan_reader()
+        self._plain_kind = self.to_problem(Query(0)).kind
+        self._product_kind = None
         self.calls = 0
         self.call_time = 0.0
+        self._singles = [0.0, 0]  # total time and number of solved single-world calls
         self.last_pids: list[int] = []
         self.last_workdirs: list[str] = []
 
@@ -185,27 +190,42 @@ class ClassicalPlanner:
             self._prepare_product(queries)
             if self.product == 1:  # the product cannot be built for this problem
                 groups = [[i] for i in range(len(queries))]
-        jobs = max(1, min(len(groups), os.cpu_count() or 1))
-        grouped: list[list[CallResult] | None] = [None] * len(groups)
-        pending = [(k, [queries[i] for i in group]) for k, group in enumerate(groups)]
-        running: dict[Connection, tuple[int, object, float, str]] = {}
+        out: list[CallResult | None] = [None] * len(queries)
+        running: dict[Connection, tuple[list[int], object, float, str, float]] = {}
         self.last_pids = []
         self.last_workdirs: list[str] = []
         try:
-            self._run_all(pending, running, grouped, jobs, timeout)
+            self._run_all(queries, groups, running, out, timeout)
         finally:  # interrupted (Ctrl-C, SIGTERM): leave no engine running
-            for _, proc, _, _ in running.values():
-                _kill_tree(proc.pid)  # type: ignore[attr-defined]
-        self.calls += len(groups)
-        out: list[CallResult] = [CallResult(CallStatus.ERROR)] * len(queries)
-        for group, results in zip(groups, grouped, strict=True):
-            if results is None or len(results) != len(group):  # the whole call failed
-                failed = results[0] if results else CallResult(CallStatus.ERROR)
-                results = [failed] * len(group)
-            for i, result in zip(group, results, strict=True):
-                out[i] = result
-        self.call_time += sum(r.time_s for r in out)
-        return out
+            for entry in running.values():
+                _kill_tree(entry[1].pid)  # type: ignore[attr-defined]
+        results = [CallResult(CallStatus.ERROR) if r is None else r for r in out]
+        self.call_time += sum(r.time_s for r in results)
+        return results
+
+    def _learn(self, size: int, seconds: float, results: list[CallResult]) -> bool:
+        """Learn from one finished call; return whether the product size shrank.
+
+        A product of ``k`` worlds is one engine call, but the engine's search grows faster
+        than ``k`` on large groundings (16 colorballs-11 worlds: 10 s, against 0.35 s for
+        one; unix4 gains nothing at any size). Each solved product's wall time per world is
+        compared with the mean wall time of solved single-world calls; if it saves less than
+        a quarter, the product size is halved below that product's size (and never grown
+        back), and the calls of the batch not yet started are split to the new size.
+        """
+        if any(r.status is not CallStatus.SOLVED for r in results):
+            return False  # a failed product was halved inside: its time says little
+        if size == 1:
+            self._singles[0] += seconds
+            self._singles[1] += 1
+            return False
+        if not self._singles[1]:
+            return False
+        single = self._singles[0] / self._singles[1]
+        if seconds / size <= PRODUCT_PAYS * single or self.product <= size // 2:
+            return False
+        self.product = max(1, size // 2)
+        return True
 
     def _groups(self, n: int) -> list[list[int]]:
         """Split query indices into calls: one per core, each at most ``product`` worlds."""
@@ -233,37 +253,43 @@ class ClassicalPlanner:
                     self._product_problem(sample), self.up_engine
                 )
 
-    def _run_all(self, pending, running, results, jobs, timeout) -> None:  # type: ignore[no-untyped-def]
+    def _run_all(self, queries, pending, running, out, timeout) -> None:  # type: ignore[no-untyped-def]
+        """Run the calls of ``pending`` (lists of query indices), filling ``out``."""
         ctx = get_context("fork")
+        jobs = max(1, min(len(pending), os.cpu_count() or 1))
         while pending or running:
             while pending and len(running) < jobs:
-                i, query = pending.pop(0)
+                group = pending.pop(0)
                 parent, child = ctx.Pipe(duplex=False)
                 # The parent owns the work directory: a killed child cannot clean up.
                 workdir = tempfile.mkdtemp(prefix="anchorplan-")
                 proc = ctx.Process(
-                    target=self._child, args=(child, query, workdir), daemon=False
+                    target=self._child,
+                    args=(child, [queries[i] for i in group], workdir),
+                    daemon=False,
                 )
+                started = time.monotonic()
                 proc.start()
+                self.calls += 1
                 self.last_pids.append(proc.pid)
                 self.last_workdirs.append(workdir)
                 child.close()
-                running[parent] = (i, proc, time.monotonic() + timeout, workdir)
+                running[parent] = (group, proc, started + timeout, workdir, started)
             now = time.monotonic()
             next_deadline = min(entry[2] for entry in running.values())
             ready = wait(list(running), timeout=max(0.0, next_deadline - now))
             now = time.monotonic()
             for conn in list(running):
-                i, proc, deadline, workdir = running[conn]
+                group, proc, deadline, workdir, started = running[conn]
                 if conn in ready:
                     try:
-                        results[i] = conn.recv()
+                        results = conn.recv()
                     except EOFError:
-                        results[i] = [
+                        results = [
                             CallResult(CallStatus.ERROR, message="engine process died")
                         ]
                 elif now >= deadline:
-                    results[i] = [
+                    results = [
                         CallResult(
                             CallStatus.TIMEOUT, message="classical call timed out"
                         )
@@ -275,6 +301,16 @@ class ClassicalPlanner:
                 shutil.rmtree(workdir, ignore_errors=True)
                 conn.close()
                 del running[conn]
+                if len(results) != len(group):  # the whole call failed
+                    results = [results[0] if results else CallResult(CallStatus.ERROR)]
+                    results = results * len(group)
+                for i, result in zip(group, results, strict=True):
+                    out[i] = result
+                if self._learn(len(group), now - started, results):
+                    k = self.product
+                    pending[:] = [
+                        g[j : j + k] for g in pending for j in range(0, len(g), k)
+                    ]
 
     def _child(self, conn: Connection, group: list[Query], workdir: str) -> None:
         os.setsid()
@@ -311,13 +347,18 @@ class ClassicalPlanner:
     def _product_problem(self, group: list[Query]) -> Problem:
         assert self._product is not None
         task = self.task
-        return self._product.problem(
+        problem = self._product.problem(
             f"{self.base.name}-x{len(group)}",
             [[*task.static_true, *task.state_atoms(q.state)] for q in group],
             [task.goal if q.goal is None else q.goal for q in group],
             task.atoms,
             _ClosedWorldProblem,
         )
+        if all(q.goal is None for q in group):  # the number of worlds leaves it alone
+            if self._product_kind is None:
+                self._product_kind = problem.kind
+            problem.fixed_kind = self._product_kind
+        return problem
 
     def _run_product(self, group: list[Query]) -> list[CallResult] | None:
         """Plan every query of ``group`` in one call; None if the product is not solved."""
@@ -359,6 +400,8 @@ class ClassicalPlanner:
         if query.goal is not None:
             problem.clear_goals()
             problem.add_goal(self._formula(query.goal))
+        else:
+            problem.fixed_kind = getattr(self, "_plain_kind", None)
         return problem
 
     def _run(self, query: Query) -> CallResult:
@@ -422,10 +465,26 @@ class _ClosedWorldProblem(Problem):
     the explicit values are the whole initial state under the closed-world assumption.
     """
 
+    #: The problem kind, when known in advance (see :attr:`kind`).
+    fixed_kind = None
+
     @property
     def initial_values(self):  # type: ignore[no-untyped-def,override]
         """Return the explicit initial values (all true atoms; the rest default to false)."""
         return self.explicit_initial_values
+
+    @property
+    def kind(self):  # type: ignore[no-untyped-def,override]
+        """Return ``fixed_kind`` if set, else the kind unified-planning computes.
+
+        unified-planning recomputes the kind (a walk over every action) each time it is
+        asked, seven times per engine call; the queries of one task differ only in their
+        boolean initial values, which do not change it, so it is computed once per task
+        (and once per product of that task) before the children fork.
+        """
+        if self.fixed_kind is not None:
+            return self.fixed_kind
+        return super().kind
 
 
 _SOLVED = (

@@ -74,7 +74,21 @@ class SearchTimeout(Exception):
 
 @dataclass(frozen=True, slots=True)
 class SearchLimits:
-    """Bounds of one search: wall clock, per-call limit, recursion depth, world tries."""
+    """Bounds and switches of one search.
+
+    Attributes:
+        deadline: wall-clock end (``time.monotonic()``).
+        call_timeout: limit of one classical call, seconds.
+        max_depth: longest plan path before a branch counts as looping.
+        world_tries: sample worlds tried per belief before it fails.
+        reuse_candidates: nodes with the same visible knowledge tried for reuse.
+        lookahead: levels of open outcomes planned ahead in batches.
+        frontier: open beliefs per look-ahead level, at most.
+        max_failures: failed sample-world plans before the whole search gives up.
+        guides: worlds planned per large open belief (capped by the product size), the
+            walk of each traced and the one that senses the most kept.
+        passing: sense, on the way, atoms that settle what the plan needs.
+    """
 
     deadline: float
     call_timeout: float = 60.0
@@ -84,6 +98,8 @@ class SearchLimits:
     lookahead: int = 8
     frontier: int = 256
     max_failures: int = 100
+    guides: int = 8
+    passing: bool = True
 
 
 class ConditionalSearch:
@@ -106,6 +122,8 @@ class ConditionalSearch:
         self.failures = 0
         self.by_key: dict[tuple[int, int], list[object]] = {}
         self.in_progress: set[Belief] = set()
+        # The guide a look-ahead chose for a belief: the plan whose walk senses the most.
+        self.preferred: dict[Belief, tuple[int, tuple[int, ...]]] = {}
         self.initial: frozenset[int] = frozenset()
         hidden = 0
         for a in task.hidden:
@@ -118,6 +136,7 @@ class ConditionalSearch:
         self.goal_mask = self._mask(fm.atoms_of(task.goal))
         self.sensing = [a for a in task.actions if a.is_sensing]
         self.observe_mask = {a.index: self._mask(a.observes) for a in self.sensing}
+        self.sense_masks = {a.index: fm.literal_masks(a.pre) for a in self.sensing}
 
     @staticmethod
     def _mask(atoms) -> int:  # type: ignore[no-untyped-def]
@@ -260,6 +279,18 @@ class ConditionalSearch:
                 b = parts[mine]
                 continue
             if i < len(guide) and known_applicable(acts[guide[i]], b):
+                passing = (
+                    self._passing_sensing(b, needed, unknown)
+                    if needed and self.limits.passing
+                    else None
+                )
+                if passing is not None:
+                    parts = split(passing, b)
+                    mine = _outcome(passing, world)
+                    others = {key: part for key, part in parts.items() if key != mine}
+                    steps.append((b, passing, others, mine))
+                    b = parts[mine]
+                    continue
                 action = acts[guide[i]]
                 steps.append((b, action, None, None))
                 b = progress(action, b)
@@ -275,6 +306,36 @@ class ConditionalSearch:
                 world = informing.apply(world)
                 continue
             return steps, ("stuck", b, world, needed | unknown)
+
+    def _passing_sensing(
+        self, b: Belief, needed: int, unknown: int
+    ) -> GroundAction | None:
+        """Return an applicable sensing action that settles a needed atom in some outcome.
+
+        The plan does not wait for it, but sensing on the way pays: a ball seen (or not) in a
+        cell the robot passes rules that cell in or out for the rest of the search, so one
+        classical plan serves as many levels of the AND/OR tree as the cells it passes.
+        Only atoms correlated with what the remaining plan needs qualify (the ball is in one
+        cell only), so facts independent of the plan never fork it.
+        """
+        known = known_true_mask(b)
+        never = ~(known | unknown)
+        for s in self.sensing:
+            if not self.observe_mask[s.index] & unknown:
+                continue
+            masks = self.sense_masks[s.index]
+            if masks is not None:
+                pos, neg = masks
+                if pos & ~known or neg & ~never:
+                    continue
+            elif not known_applicable(s, b):
+                continue
+            parts = split(s, b)
+            if len(parts) > 1 and any(
+                uncertain_mask(p) & needed != needed for p in parts.values()
+            ):
+                return s
+        return None
 
     def _informing_step(
         self, b: Belief, world: int, needed: int, blocking: fm.Test
@@ -361,8 +422,12 @@ class ConditionalSearch:
 
     def _guides(self, belief: Belief):  # type: ignore[no-untyped-def]
         """Yield (world, classical plan) pairs for ``belief``: cached ones first, then calls."""
+        preferred = self.preferred.pop(belief, None)
+        if preferred is not None:
+            yield preferred
         for world, suffix in self.cache.find(belief, self.limits.world_tries):
-            yield world, suffix.actions
+            if preferred is None or suffix.actions != preferred[1]:
+                yield world, suffix.actions
         picks = _ends(belief)
         results = self._call([Query(w) for w in picks])
         for world, result in zip(picks, results, strict=True):
@@ -402,26 +467,42 @@ class ConditionalSearch:
                 else:
                     need.append(b)
             if need:
-                # Two worlds of each belief, as _guides picks them: in a chain of single
-                # outcomes the other end's plan serves a later belief, and the second
-                # world costs little in a product (or runs on the other core).
-                picks = [(b, w) for b in need for w in _ends(b)]
+                # Both ends of each belief, as _guides picks them (in a chain of single
+                # outcomes the other end's plan serves a later belief), and more worlds
+                # of the largest one while products make them cheap: the walk of each
+                # is traced and the one that senses the most guides the belief.
+                k = min(self.limits.guides, getattr(self.classical, "product", 1))
+                largest = max(need, key=len)
+                picks = [
+                    (b, w)
+                    for b in need
+                    for w in (_candidates(b, k) if b is largest else _ends(b))
+                ]
                 results = self._call([Query(w) for _, w in picks])
+                found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
                 for (b, world), result in zip(picks, results, strict=True):
                     if result.status is not CallStatus.SOLVED:
                         continue
                     self.cache.add(world, result.plan)
-                    if world == min(b):
-                        guided.append((b, world, result.plan))
+                    found.setdefault(b, []).append((world, result.plan))
+                guided.extend(
+                    (b, *pair) for b, pairs in found.items() for pair in pairs
+                )
             if level == self.limits.lookahead:
                 return
             frontier = []
+            best: dict[Belief, tuple[int, list]] = {}
             for b, world, guide in guided:
                 try:
                     steps, _ = self._trace(b, world, guide, 0)
                 except SearchFailed:
                     continue
-                frontier.extend(p for _, _, o, _ in steps if o for p in o.values())
+                opened = [p for _, _, o, _ in steps if o for p in o.values()]
+                if b not in best or len(opened) > best[b][0]:
+                    best[b] = (len(opened), opened)
+                    self.preferred[b] = (world, guide)
+            for _, opened in best.values():
+                frontier.extend(opened)
                 if len(frontier) > self.limits.frontier:
                     return  # the tree fans out: plan it level by level later
             if not frontier:
@@ -502,6 +583,14 @@ def _ends(belief: Belief) -> list[int]:
     """Return the first and the last state of ``belief`` (one if it has one)."""
     low, high = min(belief), max(belief)
     return [low] if low == high else [low, high]
+
+
+def _candidates(belief: Belief, k: int) -> list[int]:
+    """Return both ends of ``belief`` and, for a larger one, ``k`` states spread over it."""
+    ends = _ends(belief)
+    if len(belief) <= 2 * k:
+        return ends
+    return ends + [w for w in _spread(belief, k) if w not in ends][: k - 2]
 
 
 def _spread(belief: Belief, k: int) -> list[int]:
