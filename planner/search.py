@@ -271,6 +271,11 @@ class ConditionalSearch:
             sensing = (
                 self._pick_sensing(b, world, needed, blocking) if unknown else None
             )
+            applicable = False
+            if sensing is None:
+                applicable = i < len(guide) and known_applicable(acts[guide[i]], b)
+                if applicable and needed and self.limits.passing:
+                    sensing = self._passing_sensing(b, needed, unknown)
             if sensing is not None:
                 parts = split(sensing, b)
                 mine = _outcome(sensing, world)
@@ -278,19 +283,7 @@ class ConditionalSearch:
                 steps.append((b, sensing, others, mine))
                 b = parts[mine]
                 continue
-            if i < len(guide) and known_applicable(acts[guide[i]], b):
-                passing = (
-                    self._passing_sensing(b, needed, unknown)
-                    if needed and self.limits.passing
-                    else None
-                )
-                if passing is not None:
-                    parts = split(passing, b)
-                    mine = _outcome(passing, world)
-                    others = {key: part for key, part in parts.items() if key != mine}
-                    steps.append((b, passing, others, mine))
-                    b = parts[mine]
-                    continue
+            if applicable:
                 action = acts[guide[i]]
                 steps.append((b, action, None, None))
                 b = progress(action, b)
