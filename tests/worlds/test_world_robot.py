@@ -2,7 +2,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from worlds import (
@@ -150,5 +150,7 @@ def test_noise_free_motion_reaches_the_target(
 
 @given(st.floats(0.0, 0.05), st.floats(0.0, 2 * math.pi))
 def test_grasp_tolerance_is_a_horizontal_radius(r: float, theta: float) -> None:
+    # On the rim itself, r cos(theta) and r sin(theta) round to a radius a hair either side.
+    assume(abs(r - 0.01) > 1e-12)
     gripper = np.array([r * math.cos(theta), r * math.sin(theta), 0.0])
     assert grasp_reaches(gripper, np.zeros(3), 0.1, 0.01) is (r <= 0.01)
