@@ -161,6 +161,7 @@ class ClassicalPlanner:
         self._product: WorldProduct | None = None
         self._product_compilations: dict[bool, tuple[CompilationKind, ...]] = {}
         _prepare_plan_reader()
+        self._plain_kind = None
         self._plain_kind = self.to_problem(Query(0)).kind
         self._product_kind = None
         self.calls = 0
@@ -401,7 +402,7 @@ class ClassicalPlanner:
             problem.clear_goals()
             problem.add_goal(self._formula(query.goal))
         else:
-            problem.fixed_kind = getattr(self, "_plain_kind", None)
+            problem.fixed_kind = self._plain_kind
         return problem
 
     def _run(self, query: Query) -> CallResult:

@@ -85,8 +85,8 @@ class SearchLimits:
         lookahead: levels of open outcomes planned ahead in batches.
         frontier: open beliefs per look-ahead level, at most.
         max_failures: failed sample-world plans before the whole search gives up.
-        guides: worlds planned per large open belief (capped by the product size), the
-            walk of each traced and the one that senses the most kept.
+        guides: worlds planned for the largest open belief of a look-ahead batch (capped
+            by the product size), the walk of each traced and the one that senses most kept.
         passing: sense, on the way, atoms that settle what the plan needs.
     """
 
