@@ -9,11 +9,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from executor.execute import Executor, Outcome, SetupError
-from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
+from executor.configuration import AnchoringConfig
+from executor.execute import Outcome
+from executor.knowledge import DEFAULT_MAX_REPLANS
+from executor.plans import PlanCache
 from executor.port import WorldPort
-from executor.runner import PlanCache
-from executor.skills import Skill, SkillConfig
+from executor.runner import execute_problem
+from executor.skills import Binding, Skill, SkillConfig
 from executor.symbols import symbol_table
 from executor.trace import Trace
 
@@ -26,12 +28,14 @@ def run_problem(
     grounding: Mapping[str, Mapping[str, Mapping[str, Any]]],
     descriptions: Mapping[str, Mapping[str, Any]],
     skills: Mapping[str, Skill] | None = None,
+    actions: Mapping[str, str | Binding | tuple[str, tuple[int, ...]]] | None = None,
     mode: str = "absolute",
     skill_config: SkillConfig | None = None,
     expected: Mapping[str, tuple[float, float]] | None = None,
     trace: Trace | None = None,
     plans: PlanCache | None = None,
     max_replans: int = DEFAULT_MAX_REPLANS,
+    anchoring_config: AnchoringConfig | None = None,
 ) -> Outcome:
     """Plan a contingent PDDL problem and carry the plan out in ``world``.
 
@@ -41,47 +45,43 @@ def run_problem(
         world: Any world port (a ``worlds`` world, the scripted double, yours).
         grounding: ``type -> predicate -> {"attribute", "membership", "params"}``.
         descriptions: ``symbol -> {"type", "predicates"}``.
-        skills: Action name -> skill (default: :data:`executor.skills.SKILLS`).
+        skills: Skill name -> skill (default: :data:`executor.skills.SKILLS`).
+        actions: Action name -> skill name, ``(skill name, argument positions)``
+            or :class:`~executor.skills.Binding`: ``{"look-in": ("observe",
+            (1,))}`` runs ``(look-in r1 box)`` as ``observe box``. An action not
+            listed runs the skill of its own name.
         mode: ``none``, ``absolute`` or ``relative``.
         skill_config: Parameters of the default skills.
         expected: Prior (x, y) per symbol, looked toward when it is not in view.
         trace: Where to record the run.
         plans: Plan cache (shared between runs).
         max_replans: Replans allowed after failures.
+        anchoring_config: Find / Track / Reacquire parameters, constraints,
+            prediction, retries (default: the anchoring defaults).
 
     Returns:
         The outcome (``success``, ``steps``, ``reason``, ``replans``).
 
     Raises:
-        SetupError: Bad PDDL, no plan, an action without a skill or an object
+        SetupError: Bad PDDL, no plan, actions without a skill (all named at
+            once), a skill given the wrong number of arguments, or an object
             without a description, before anything is executed.
         SymbolTableError: A malformed grounding or description table.
     """
-    plans = plans or PlanCache()
-    plan = plans(domain, problem)
-    try:
-        knowledge = KnowledgeBase(domain, problem)
-    except KnowledgeError as error:
-        raise SetupError(str(error)) from None
-    executor = Executor(
+    _, outcome, _ = execute_problem(
+        domain,
+        problem,
         world,
         symbol_table(grounding, descriptions),
+        purpose="task",
+        plans=plans,
+        trace=trace,
         skills=skills,
+        actions=actions,
         mode=mode,
         skill_config=skill_config,
-        trace=trace,
         expected=expected,
-        solver=plans,
-        knowledge=knowledge,
         max_replans=max_replans,
+        anchoring_config=anchoring_config,
     )
-    if trace is not None:
-        trace.emit("plan", world.time, purpose="task", plan=plan_text(plan))
-    return executor.execute(plan)
-
-
-def plan_text(plan: object) -> str:
-    """Return a plan in the seed paper's Lisp form."""
-    import planner
-
-    return planner.to_lisp(plan) if plan is not None else "()"  # type: ignore[arg-type]
+    return outcome

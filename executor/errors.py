@@ -16,3 +16,11 @@ class CliError(Exception):
     def __init__(self, message: str, exit_code: int = EXIT_BAD_INPUT) -> None:
         super().__init__(message)
         self.exit_code = exit_code
+
+
+class SetupError(ValueError):
+    """The plan cannot be executed at all (checked before the first step).
+
+    Bad PDDL, no plan, an action without a skill, a skill of the wrong arity, an
+    object without a description, a bad run option: the CLI exits 2.
+    """

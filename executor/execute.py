@@ -14,19 +14,27 @@ import enum
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
+import numpy as np
+
 import anchoring
 import planner
+from executor.configuration import AnchoringConfig
 from executor.context import MODES, Event, Occurrence, Verdict, decide
 from executor.disambiguate import identify_problem, witness
+from executor.errors import SetupError
 from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
+from executor.plans import plan_text
 from executor.port import WorldPort
 from executor.resolve import ResolutionError, Resolver
 from executor.skills import (
     SKILLS,
+    Binding,
     Skill,
     SkillCall,
     SkillConfig,
+    SkillContext,
     SkillError,
+    bindings,
     split_atom,
 )
 from executor.symbols import SymbolTable, SymbolTableError
@@ -35,10 +43,6 @@ from planner.plan import iter_nodes
 
 #: Plans a contingent problem given as (domain text, problem text).
 Solver = Callable[[str, str], "planner.Node | None"]
-
-
-class SetupError(ValueError):
-    """The plan cannot be executed at all (checked before the first step)."""
 
 
 class Status(enum.Enum):
@@ -93,7 +97,11 @@ class Executor:
     Args:
         world: The world port.
         table: Groundings and descriptions of the symbols.
-        skills: Action name -> skill.
+        skills: Skill name -> skill (default :data:`executor.skills.SKILLS`).
+        actions: Action name -> the skill that carries it out (a skill name, a
+            ``(skill, argument positions)`` pair or a
+            :class:`~executor.skills.Binding`); an action not listed is the
+            skill of its own name.
         mode: One of :data:`executor.context.MODES`.
         skill_config: Parameters of the default skills.
         trace: Where every step and operation is recorded.
@@ -104,9 +112,13 @@ class Executor:
             monitored against it and replans are stated from it. None runs the
             plan unmonitored.
         max_replans: Replans allowed before the run gives up.
-        retries: Head-camera acquisitions repeated after one returned nothing
-            (a failed detection), before the resolver works with the empty image.
-        reacquire_params: Configuration of Reacquire; None for the default.
+        anchoring_config: Find / Track / Reacquire parameters, constraints, prediction,
+            retries and event observers; None for the defaults.
+        map_symbols: Symbol -> (x, y) of symbols anchored to map coordinates,
+            never perceived (traffic's road nodes).
+
+    Raises:
+        SetupError: For a bad mode, ``max_replans`` or action table.
     """
 
     def __init__(
@@ -115,6 +127,8 @@ class Executor:
         table: SymbolTable,
         *,
         skills: Mapping[str, Skill] | None = None,
+        actions: Mapping[str, str | Binding | tuple[str, tuple[int, ...]]]
+        | None = None,
         mode: str = "absolute",
         skill_config: SkillConfig | None = None,
         trace: Trace | None = None,
@@ -122,8 +136,8 @@ class Executor:
         solver: Solver | None = None,
         knowledge: KnowledgeBase | None = None,
         max_replans: int = DEFAULT_MAX_REPLANS,
-        retries: int = 0,
-        reacquire_params: anchoring.ReacquireParams | None = None,
+        anchoring_config: AnchoringConfig | None = None,
+        map_symbols: Mapping[str, tuple[float, float]] | None = None,
     ) -> None:
         if max_replans < 0:
             raise SetupError(f"max_replans must be >= 0, got {max_replans}")
@@ -132,6 +146,11 @@ class Executor:
         self.world = world
         self.table = table
         self.skills = dict(SKILLS if skills is None else skills)
+        try:
+            self.actions = bindings(actions)
+        except ValueError as error:
+            raise SetupError(str(error)) from None
+        self.map_symbols = dict(map_symbols or {})
         self.mode = mode
         self.skill_config = skill_config or SkillConfig()
         self.trace = trace or Trace()
@@ -145,40 +164,52 @@ class Executor:
             mode,
             self.trace,
             expected,
+            config=anchoring_config,
             on_moved=self._robot_moved,
-            retries=retries,
-            reacquire_params=reacquire_params,
         )
         self.held: dict[str, tuple[float, float, float]] = {}
         self.observations: dict[str, bool] = {}
         self.steps = 0
         self._subproblems = 0
 
+    def binding(self, action: str) -> Binding:
+        """Return how the action named ``action`` is carried out."""
+        return self.actions.get(action) or Binding(action)
+
     def check(self, plan: planner.Node | None) -> None:
         """Check that every action has a skill and every symbol a description.
 
         Raises:
-            SetupError: Naming the first action or object that cannot be executed.
+            SetupError: Naming every action without a skill at once, or the
+                first action whose skill takes other arguments, or the first
+                object that cannot be anchored.
         """
         names, _ = plan_symbols(plan)
-        missing = sorted(names - set(self.skills))
+        missing = sorted(n for n in names if self.binding(n).skill not in self.skills)
         if missing:
-            raise SetupError(
-                f"no skill registered for action {missing[0]!r} "
-                f"(registered: {', '.join(sorted(self.skills))})"
+            listed = ", ".join(
+                repr(n)
+                if self.binding(n).skill == n
+                else f"{n!r} (as {self.binding(n).skill!r})"
+                for n in missing
             )
-        for node in iter_nodes(plan):
-            name, args = split_atom(node.action)
-            if len(args) != self.skills[name].arity:
-                raise SetupError(
-                    f"action {node.action!r}: skill {name!r} takes "
-                    f"{self.skills[name].arity} argument(s)"
-                )
+            raise SetupError(
+                f"no skill registered for action{'s' if len(missing) > 1 else ''} "
+                f"{listed} (registered: {', '.join(sorted(self.skills))})"
+            )
         anchored: set[str] = set()
         for node in iter_nodes(plan):
             name, args = split_atom(node.action)
+            binding = self.binding(name)
+            skill = self.skills[binding.skill]
             try:
-                anchored.update(s for s, _ in self.skills[name].anchored(args))
+                skill_args = binding.skill_args(args)
+                if skill.arity is not None and len(skill_args) != skill.arity:
+                    raise SkillError(
+                        f"skill {binding.skill!r} takes {skill.arity} argument(s), "
+                        f"given {len(skill_args)}"
+                    )
+                anchored.update(s for s, _ in skill.anchored(skill_args))
             except SkillError as error:
                 raise SetupError(f"action {node.action!r}: {error}") from None
         # Only what a skill needs anchored must have a perceptual description.
@@ -191,10 +222,24 @@ class Executor:
     def needs_description(self, symbol: str) -> bool:
         """Return whether ``symbol`` must have a perceptual description to be anchored.
 
-        Every anchored symbol here; a subclass whose map symbols are anchored without
-        perception (traffic's road nodes) says no for those.
+        Every anchored symbol but the map symbols (anchored to coordinates).
         """
-        return True
+        return symbol not in self.map_symbols
+
+    def context(self) -> SkillContext:
+        """Return what a skill sees of this run (not the executor itself)."""
+        relative = self.resolver.relative
+        return SkillContext(
+            world=self.world,
+            trace=self.trace,
+            table=self.table,
+            skill_config=self.skill_config,
+            held=self.held,
+            current_percept=self.resolver.current_percept,
+            image=self.resolver.image,
+            manager=self.resolver.manager,
+            relations=None if relative is None else relative.net,
+        )
 
     def execute(self, plan: planner.Node | None) -> Outcome:
         """Check ``plan``, then carry it out, replanning after failures.
@@ -244,7 +289,7 @@ class Executor:
         except (SetupError, KnowledgeError) as error:
             self.trace.emit("replan", self.world.time, reason=str(error), given_up=True)
             return False, None, f"{reason}; replanning failed: {error}"
-        self.trace.emit("plan", self.world.time, purpose="replan", plan=_lisp(plan))
+        self.trace.emit("plan", self.world.time, purpose="replan", plan=plan_text(plan))
         return True, plan, reason
 
     def walk(
@@ -268,10 +313,13 @@ class Executor:
                 unmet = knowledge.check(node.action)
                 if unmet is not None:
                     raise StepFailure(unmet)
-            needed = self.skills[name].anchored(args)
+            binding = self.binding(name)
+            skill = self.skills[binding.skill]
+            skill_args = binding.skill_args(args)
+            needed = skill.anchored(skill_args)
             anchors = {symbol: self.anchor(symbol) for symbol, _ in needed}
             observes = node.observes if isinstance(node, planner.SenseNode) else ()
-            call = SkillCall(name, args, anchors, observes)
+            call = SkillCall(name, skill_args, anchors, observes)
             self.trace.emit(
                 "step",
                 self.world.time,
@@ -281,7 +329,7 @@ class Executor:
             )
             started = self.world.time
             try:
-                result = self.skills[name].run(self, call)
+                result = skill.run(self.context(), call)
             except SkillError as error:
                 raise StepFailure(f"{node.action}: {error}") from None
             self.steps += 1
@@ -337,9 +385,14 @@ class Executor:
     def anchor(self, symbol: str) -> anchoring.Anchor:
         """Return the anchor of ``symbol``, disambiguating an ambiguous Find.
 
+        A map symbol is anchored to its coordinates (a fixed, exact anchor that
+        no percept ever updates).
+
         Raises:
             ResolutionError: If the symbol cannot be anchored.
         """
+        if symbol in self.map_symbols:
+            return map_anchor(symbol, self.map_symbols[symbol], self.world.time)
         try:
             result = self.resolver.resolve(symbol)
             if isinstance(result, anchoring.Ambiguous):
@@ -394,7 +447,10 @@ class Executor:
         sub = identify_problem(predicate, candidates, sensing, move)
         plan = self.solver(sub.domain, sub.problem)
         self.trace.emit(
-            "plan", self.world.time, purpose=f"disambiguate {symbol}", plan=_lisp(plan)
+            "plan",
+            self.world.time,
+            purpose=f"disambiguate {symbol}",
+            plan=plan_text(plan),
         )
         self.check(plan)
         self.walk(plan)
@@ -434,5 +490,19 @@ class Executor:
                 self.resolver.manipulated(decision.symbol)
 
 
-def _lisp(plan: planner.Node | None) -> str:
-    return planner.to_lisp(plan) if plan is not None else "()"
+def map_anchor(symbol: str, xy: tuple[float, float], now: float) -> anchoring.Anchor:
+    """Return the anchor of a map symbol: grounded at ``xy``, exact, never perceived."""
+    x, y = xy
+    return anchoring.Anchor(
+        symbol=symbol,
+        description=anchoring.describe(("place",), object_type="node"),
+        percept=None,
+        signature={},
+        state=anchoring.SpatialState(
+            np.array([x, y, 0.0, 0.0, 0.0, 0.0]), np.zeros((6, 6))
+        ),
+        time=now,
+        time_grounded=now,
+        status=anchoring.AnchorStatus.GROUNDED,
+        accuracy=1.0,
+    )

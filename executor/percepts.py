@@ -11,7 +11,7 @@ acquisition's fresh number, valid for that cycle only).
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -159,12 +159,3 @@ def convert_all(
     """Return the anchoring percepts of one acquisition (see :func:`convert`)."""
     vectors = tuple(vectors)
     return tuple(convert(p, pose, vectors) for p in percepts)
-
-
-def label_of(percept: anchoring.Percept) -> Mapping[str, object]:
-    """Return the attributes of a percept without its position (for the trace)."""
-    return {
-        k: (round(v, 4) if isinstance(v, float) else v)
-        for k, v in percept.attributes.items()
-        if k != anchoring.POSITION and not isinstance(v, np.ndarray)
-    }

@@ -23,6 +23,7 @@ import numpy as np
 import anchoring
 import worlds
 from anchoring.cycle import predict_states
+from executor.configuration import AnchoringConfig
 from executor.context import MODES
 from executor.percepts import convert_all
 from executor.port import WorldPort
@@ -78,17 +79,14 @@ class Resolver:
         trace: Where operations are recorded.
         expected: Prior (x, y) per symbol, to turn toward when a symbol is not in
             view.
-        find_params: Configuration of Find.
-        reacquire_params: Configuration of Reacquire (its remembered-signature
-            tolerances); None for the anchoring default.
+        config: Find / Track / Reacquire parameters, constraints, prediction,
+            retries and observers of the anchoring manager (see
+            :class:`executor.configuration.AnchoringConfig`).
         on_moved: Called after the resolver turned the robot (the executor applies
             the context rules).
-        retries: How often an acquisition that returned nothing is repeated (a
-            failed detection is counted by the world and recorded here with
-            ``failed=True``); 0 takes the empty image as it is.
 
     Raises:
-        ValueError: If ``mode`` is unknown or ``retries`` negative.
+        ValueError: If ``mode`` is unknown.
     """
 
     def __init__(
@@ -98,27 +96,20 @@ class Resolver:
         mode: str,
         trace: Trace,
         expected: Mapping[str, tuple[float, float]] | None = None,
-        find_params: anchoring.FindParams | None = None,
-        reacquire_params: anchoring.ReacquireParams | None = None,
+        config: AnchoringConfig | None = None,
         on_moved: Callable[[], None] | None = None,
-        retries: int = 0,
     ) -> None:
         if mode not in MODES:
             raise ValueError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
-        if retries < 0:
-            raise ValueError(f"retries must be >= 0, got {retries}")
-        self.retries = retries
+        config = config or AnchoringConfig()
+        self.retries = config.retries
         self.world = world
         self.table = table
         self.mode = mode
         self.trace = trace
         self.expected = dict(expected or {})
         self.on_moved = on_moved
-        self.manager = anchoring.Anchoring(
-            table.grounding,
-            find_params=find_params,
-            reacquire_params=reacquire_params,
-        )
+        self.manager = config.manager(table.grounding)
         self.counts: Counter[str] = Counter(
             {"find": 0, "track": 0, "reacquire": 0, "relative": 0}
         )
@@ -127,6 +118,7 @@ class Resolver:
         self._displaced: set[str] = set()
         self.relative = RelativeAnchors() if mode == "relative" else None
         self.manager.subscribe(self._on_event)
+        config.subscribe(self.manager)
 
     def _on_event(self, event: anchoring.AnchorEvent) -> None:
         name = _COUNTED.get(event.kind)
@@ -149,17 +141,15 @@ class Resolver:
         """Return the object class whose detector perceives ``symbol``."""
         return self.table.types[symbol]
 
-    def acquire(self, category: str, fresh: bool = False) -> Acquisition:
-        """Return the current head-camera cycle for ``category``, acquiring if needed.
+    def image(self, category: str) -> Acquisition:
+        """Take one new head-camera image of ``category`` and record it in the trace.
 
-        Args:
-            category: The detector to run.
-            fresh: Acquire even if the last image is still current.
+        A failed detection (an empty image) is repeated up to ``retries`` times.
+        The image is neither kept as the current one nor used to track the
+        anchors: :meth:`acquire` does both; a skill that updates its anchor
+        itself, frame by frame (traffic's ``follow``), takes its images here.
         """
         pose, now = self.world.pose_belief(), self.world.time
-        last = self._latest.get(category)
-        if not fresh and last is not None and last.time == now and last.pose == pose:
-            return last
         raw = self.world.sense(worlds.CameraRequest(category))
         for _ in range(self.retries):
             if raw:
@@ -174,11 +164,28 @@ class Resolver:
             )
             raw = self.world.sense(worlds.CameraRequest(category))
         percepts = convert_all(raw, pose, self.table.vectors)
-        acquisition = Acquisition(category, now, pose, percepts)
-        self._latest[category] = acquisition
         self.trace.emit(
             "acquisition", now, sensor="camera", category=category, percepts=len(raw)
         )
+        return Acquisition(category, now, pose, percepts)
+
+    def acquire(self, category: str, fresh: bool = False) -> Acquisition:
+        """Return the current head-camera cycle for ``category``, acquiring if needed.
+
+        A new image becomes the current one and tracks the live anchors of its
+        category (not in mode ``none``).
+
+        Args:
+            category: The detector to run.
+            fresh: Acquire even if the last image is still current.
+        """
+        pose, now = self.world.pose_belief(), self.world.time
+        last = self._latest.get(category)
+        if not fresh and last is not None and last.time == now and last.pose == pose:
+            return last
+        acquisition = self.image(category)
+        percepts = acquisition.percepts
+        self._latest[category] = acquisition
         live = [
             s
             for s, a in self.manager.anchors.items()

@@ -1,37 +1,63 @@
-"""Run a registered scenario: make its world, plan its task, execute, report."""
+"""Run a plan in a world: the one run assembly, and running a registered scenario.
+
+:func:`execute_problem` is the assembly every run goes through (the scenarios here
+and :func:`executor.api.run_problem` for custom domains): plan the problem, state
+its knowledge base, build the executor with its whole configuration, execute.
+:func:`run_in_world` and :func:`run_scenario` run a registered scenario
+(:data:`executor.scenarios.SCENARIOS`) with it and make its report.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
-from pathlib import Path
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-import anchoring
 import planner
 import worlds
-from executor.execute import Executor, SetupError
+from executor.configuration import AnchoringConfig
+from executor.errors import SetupError
+from executor.execute import Executor, Outcome
 from executor.knowledge import KnowledgeBase, KnowledgeError
-from executor.scenarios import SCENARIOS, ScenarioSpec
-from executor.skills import SkillConfig
-from executor.skillsets import SKILL_SETS
+from executor.plans import PlanCache, plan_text
+from executor.port import WorldPort
+from executor.scenario import RUN_OPTIONS, Scenario, load
+from executor.scenarios import scenario
+from executor.skills import Skill, SkillConfig, SkillSet
 from executor.symbols import SymbolTable, symbol_table
 from executor.trace import Trace
-from executor.traffic_run import TrafficExtension
+
+__all__ = [
+    "Extension",
+    "PlanCache",
+    "RunReport",
+    "execute_problem",
+    "run_in_world",
+    "run_scenario",
+    "scenario",
+    "world_params",
+]
 
 
 class Extension(Protocol):
-    """A scenario's own executor set-up and extra report figures."""
+    """What a scenario adds to a run that needs its world, and its extra figures.
 
-    def make_executor(self, world: Any, table: SymbolTable, **kwargs: Any) -> Executor:
-        """Return the executor to run (as ``Executor(world, table, **kwargs)``)."""
+    Built as ``(world, mode=..., constraint=...)`` (see ``Scenario.extension``).
+    """
+
+    @property
+    def skills(self) -> Mapping[str, Skill]:
+        """Return skills added to the scenario's skill table."""
+
+    @property
+    def map_symbols(self) -> Mapping[str, tuple[float, float]]:
+        """Return symbols anchored to map coordinates."""
+
+    def anchoring_config(self, base: AnchoringConfig) -> AnchoringConfig:
+        """Return the scenario's anchoring configuration with the world's hooks."""
 
     def results(self) -> dict[str, Any]:
         """Return extra keys of the run's JSON, once the run is over."""
-
-
-#: Scenario name -> its extension, built as ``(world, mode=..., constraint=...)``.
-EXTENSIONS: dict[str, Callable[..., Extension]] = {"traffic": TrafficExtension}
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,53 +103,14 @@ class RunReport:
         return data
 
 
-class PlanCache:
-    """Plans by PDDL text: a plan does not depend on the seed, so runs share it.
-
-    Args:
-        engine: The planner's classical engine.
-        timeout: Seconds per planning call.
-    """
-
-    def __init__(self, engine: str = planner.DEFAULT_ENGINE, timeout: float = 60.0):
-        self.engine = engine
-        self.timeout = timeout
-        self._plans: dict[tuple[str, str], planner.Node | None] = {}
-
-    def __call__(self, domain: str, problem: str) -> planner.Node | None:
-        """Return the conditional plan of a problem given as text.
-
-        Raises:
-            SetupError: If the problem does not parse or has no plan.
-        """
-        key = (domain, problem)
-        if key not in self._plans:
-            try:
-                parsed = planner.read_problem_text(domain, problem)
-            except planner.PddlError as error:
-                raise SetupError(f"bad PDDL: {error}") from None
-            result = planner.solve(parsed, engine=self.engine, timeout=self.timeout)
-            if result.status is not planner.Status.SOLVED:
-                raise SetupError(f"no plan: {result.status.value}: {result.message}")
-            self._plans[key] = result.plan
-        return self._plans[key]
-
-
-def scenario_texts(spec: ScenarioSpec, world: worlds.Scenario) -> tuple[str, str]:
-    """Return the (domain, problem) text a scenario plans."""
-    domain_file, _ = world.pddl_files()
-    domain = Path(domain_file).read_text(encoding="utf-8")
-    problem = spec.task or world.problem_text()
-    return domain, problem
-
-
 def world_params(
-    spec: ScenarioSpec, options: Mapping[str, Any] | None = None
+    spec: Scenario, options: Mapping[str, Any] | None = None
 ) -> dict[str, Any]:
     """Return the world's parameters: the scenario's, overridden by run options.
 
-    Options: ``books`` (the library world's ``n``), ``carts``, and
-    ``detection_failure`` (the head camera's ``failure_probability``).
+    Options are the names of :data:`executor.scenario.RUN_OPTIONS` (``books``
+    sets the library world's ``n``, ``detection_failure`` the head camera's
+    ``failure_probability``); None values are ignored.
 
     Raises:
         SetupError: If the scenario does not take an option given, or its value
@@ -139,16 +126,11 @@ def world_params(
                 f"this scenario takes no --{name.replace('_', '-')} "
                 f"(its options: {takes})"
             )
-        if name == "books":
-            params["n"] = value
-        elif name == "carts":
-            params["carts"] = value
-        elif name == "detection_failure":
-            camera = worlds.WORLDS[spec.world].default_camera()  # type: ignore[attr-defined]
-            try:
-                params["camera"] = replace(camera, failure_probability=value)
-            except ValueError as error:
-                raise SetupError(str(error)) from None
+        option = RUN_OPTIONS[name]
+        try:
+            params[option.world_param] = option.world_value(value, spec.world)
+        except ValueError as error:
+            raise SetupError(str(error)) from None
     return params
 
 
@@ -167,7 +149,7 @@ def run_scenario(
     """Plan and run one scenario for one seed.
 
     Args:
-        name: A key of :data:`SCENARIOS`.
+        name: A key of :data:`executor.scenarios.SCENARIOS`.
         seed: The world's seed.
         mode: Anchoring mode.
         trace: Where to record the run.
@@ -201,18 +183,6 @@ def run_scenario(
         )
 
 
-def scenario(name: str) -> ScenarioSpec:
-    """Return the spec of scenario ``name``.
-
-    Raises:
-        SetupError: If no scenario has that name.
-    """
-    spec = SCENARIOS.get(name)
-    if spec is None:
-        raise SetupError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
-    return spec
-
-
 def run_in_world(
     name: str,
     world: worlds.Scenario,
@@ -231,44 +201,41 @@ def run_in_world(
             scenario without symbolic constraints.
     """
     spec = scenario(name)
-    build = EXTENSIONS.get(name)
-    if build is None and not constraint:
+    if spec.extension is None and not constraint:
         raise SetupError(f"scenario {name!r} has no symbolic constraint to switch off")
-    extension = (
-        None if build is None else build(world, mode=mode, constraint=constraint)
+    extension: Extension | None = (
+        None
+        if spec.extension is None
+        else load(spec.extension)(world, mode=mode, constraint=constraint)
     )
-    trace = trace or Trace()
-    plans = plans or PlanCache()
-    domain, problem = scenario_texts(spec, world)
-    plan = plans(domain, problem)
-    trace.emit("plan", world.time, purpose=name, plan=_lisp(plan))
-    if on_plan is not None:
-        on_plan(plan)
+    domain, problem = spec.texts(world)
     table = symbol_table(
         world.grounding(), {**world.descriptions(), **spec.descriptions}
     )
-    try:
-        knowledge = KnowledgeBase(domain, problem)
-    except KnowledgeError as error:
-        raise SetupError(str(error)) from None
-    skill_set = SKILL_SETS[spec.skills]()
-    make = Executor if extension is None else extension.make_executor
-    executor = make(
+    skill_set: SkillSet = load(spec.skills)()
+    config: AnchoringConfig = (
+        AnchoringConfig() if spec.anchoring is None else load(spec.anchoring)
+    )
+    skills: dict[str, Skill] = dict(skill_set.skills)
+    if extension is not None:
+        skills.update(extension.skills)
+        config = extension.anchoring_config(config)
+    executor, outcome, plan = execute_problem(
+        domain,
+        problem,
         world,
         table,
-        skills=skill_set.skills,
+        purpose=name,
+        plans=plans,
+        trace=trace,
+        on_plan=on_plan,
+        skills=skills,
         mode=mode,
         skill_config=SkillConfig(standoff=spec.standoff),
-        trace=trace,
         expected=world.expected_positions(),
-        solver=plans,
-        knowledge=knowledge,
-        retries=spec.retries,
-        reacquire_params=None
-        if spec.signature is None
-        else anchoring.ReacquireParams(signature_tolerances=dict(spec.signature)),
+        anchoring_config=config,
+        map_symbols=None if extension is None else extension.map_symbols,
     )
-    outcome = executor.execute(plan)
     counters = world.counters
     return RunReport(
         scenario=name,
@@ -280,7 +247,7 @@ def run_in_world(
         replans=outcome.replans,
         anchoring=dict(executor.resolver.counts),
         reason=outcome.reason,
-        plan=_lisp(plan),
+        plan=plan_text(plan),
         hand_camera=sum(counters.hand_camera.values()),
         failed_acquisitions=sum(counters.failed.values()),
         extra={
@@ -290,5 +257,49 @@ def run_in_world(
     )
 
 
-def _lisp(plan: planner.Node | None) -> str:
-    return planner.to_lisp(plan) if plan is not None else "()"
+def execute_problem(
+    domain: str,
+    problem: str,
+    world: WorldPort,
+    table: SymbolTable,
+    *,
+    purpose: str,
+    plans: PlanCache | None = None,
+    trace: Trace | None = None,
+    on_plan: Callable[[planner.Node | None], None] | None = None,
+    **options: Any,
+) -> tuple[Executor, Outcome, planner.Node | None]:
+    """Plan a problem and carry the plan out in ``world``: the one run assembly.
+
+    Args:
+        domain: Domain text.
+        problem: Problem text.
+        world: The world port.
+        table: Groundings and descriptions of the symbols.
+        purpose: What the plan is for, in the trace (the scenario's name).
+        plans: Plan cache (shared between runs); a fresh one by default.
+        trace: Where to record the run; a fresh one by default.
+        on_plan: Called with the plan before execution starts.
+        **options: The rest of :class:`~executor.execute.Executor`'s
+            configuration (skills, actions, mode, anchoring_config, ...).
+
+    Returns:
+        The executor (for its counters), the outcome and the plan.
+
+    Raises:
+        SetupError: Bad PDDL, no plan, or a plan that cannot be executed.
+    """
+    plans = plans or PlanCache()
+    trace = trace or Trace()
+    plan = plans(domain, problem)
+    try:
+        knowledge = KnowledgeBase(domain, problem)
+    except KnowledgeError as error:
+        raise SetupError(str(error)) from None
+    trace.emit("plan", world.time, purpose=purpose, plan=plan_text(plan))
+    if on_plan is not None:
+        on_plan(plan)
+    executor = Executor(
+        world, table, trace=trace, solver=plans, knowledge=knowledge, **options
+    )
+    return executor, executor.execute(plan), plan

@@ -13,7 +13,7 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 
@@ -21,8 +21,9 @@ import anchoring
 import worlds
 from executor.percepts import convert, to_robot_frame
 from executor.port import WorldPort
-from executor.resolve import Resolver
+from executor.resolve import Acquisition
 from executor.symbols import SymbolTable
+from executor.trace import Trace
 
 #: Degree at or above which an observed fuzzy predicate counts as true.
 TRUTH_THRESHOLD = 0.5
@@ -113,14 +114,38 @@ class SkillResult:
         )
 
 
-class SkillContext(Protocol):
-    """What a skill may use: the world, the resolver, the symbols and its settings."""
+@dataclass(frozen=True, slots=True)
+class SkillContext:
+    """What a skill sees: the port, the trace, the symbols and narrow services.
+
+    Never the executor or its resolver: a skill gets the anchors it declared in
+    its :class:`SkillCall` and, through this context, only what is listed here.
+
+    Attributes:
+        world: The world port.
+        trace: The run's trace.
+        table: Groundings, descriptions and types of the symbols.
+        skill_config: Parameters of the default skills.
+        held: Symbol -> robot-frame point of each object in the hand (kept over
+            the run; a grasp adds to it, a release removes from it).
+        current_percept: Symbol -> its percept in the current head-camera image
+            (a new image is taken, and the anchor tracked, if the last is
+            stale), or None.
+        image: Category -> one new head-camera image, for a skill that updates
+            its anchor itself frame by frame (see ``Resolver.image``).
+        manager: The anchoring manager, for such a skill.
+        relations: The relation net (``relative`` mode), or None.
+    """
 
     world: WorldPort
-    resolver: Resolver
+    trace: Trace
     table: SymbolTable
     skill_config: SkillConfig
     held: dict[str, tuple[float, float, float]]
+    current_percept: Callable[[str], anchoring.Percept | None]
+    image: Callable[[str], Acquisition]
+    manager: anchoring.Anchoring
+    relations: anchoring.RelationNet | None = None
 
 
 SkillFn = Callable[[SkillContext, SkillCall], SkillResult]
@@ -194,20 +219,21 @@ class Skill:
         run: The function that carries the action out.
         senses: Percept attributes the skill measures (so the executor knows which
             sensing skill can observe a predicate grounded on that attribute).
-        arity: Number of symbol arguments it takes.
-        needs: The objects it needs anchored first; ``None`` means every argument
-            is a target (the default skills).
+        arity: Number of arguments it takes; None takes any number.
+        needs: Which arguments (and constants) are anchored symbols, as target
+            or obstacle; ``None`` means every argument is a target (the default
+            skills).
     """
 
     run: SkillFn
     senses: frozenset[str] = frozenset()
-    arity: int = 1
+    arity: int | None = 1
     needs: Needs | None = None
 
     def __post_init__(self) -> None:
         if not callable(self.run):
             raise TypeError("a skill needs a callable run")
-        if self.arity < 0:
+        if self.arity is not None and self.arity < 0:
             raise ValueError(f"arity must be >= 0, got {self.arity}")
         object.__setattr__(self, "senses", frozenset(self.senses))
 
@@ -216,6 +242,85 @@ class Skill:
         if self.needs is None:
             return tuple((symbol, TARGET) for symbol in dict.fromkeys(args))
         return self.needs.resolve(args)
+
+
+@dataclass(frozen=True, slots=True)
+class Binding:
+    """How a plan action is carried out: by which skill, with which arguments.
+
+    A domain need not name its actions after the skills: ``(look-in ?r ?x)`` is
+    ``Binding("observe", (1,))``, the ``observe`` skill on the action's second
+    argument.
+
+    Attributes:
+        skill: Name of the skill in the skill table.
+        args: Positions of the action's arguments passed to the skill, in order;
+            None passes them all.
+
+    Raises:
+        ValueError: If the skill name is empty or a position is negative.
+
+    >>> Binding("observe", (1,)).skill_args(("robot", "box2"))
+    ('box2',)
+    >>> Binding("gonear").skill_args(("box2",))
+    ('box2',)
+    """
+
+    skill: str
+    args: tuple[int, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if not self.skill:
+            raise ValueError("a binding needs a skill name")
+        if self.args is not None:
+            object.__setattr__(self, "args", tuple(self.args))
+            if any(isinstance(a, bool) or a < 0 for a in self.args):
+                raise ValueError(f"argument positions must be >= 0, got {self.args}")
+
+    def skill_args(self, args: tuple[str, ...]) -> tuple[str, ...]:
+        """Return the skill's arguments from the action's.
+
+        Raises:
+            SkillError: If a position is beyond the action's arguments.
+        """
+        if self.args is None:
+            return args
+        if any(a >= len(args) for a in self.args):
+            raise SkillError(
+                f"the binding to {self.skill!r} uses argument positions {self.args} "
+                f"but the action has {len(args)} argument(s)"
+            )
+        return tuple(args[a] for a in self.args)
+
+
+def bindings(
+    actions: Mapping[str, str | Binding | tuple[str, tuple[int, ...]]] | None,
+) -> dict[str, Binding]:
+    """Return action name -> :class:`Binding` from a table of a user's.
+
+    An entry is a skill name (all the action's arguments), a ``(skill,
+    positions)`` pair or a :class:`Binding`.
+
+    Raises:
+        ValueError: For an entry of another kind.
+
+    >>> bindings({"look-in": ("observe", (1,)), "go": "gonear"})["look-in"]
+    Binding(skill='observe', args=(1,))
+    """
+    out: dict[str, Binding] = {}
+    for action, entry in (actions or {}).items():
+        if isinstance(entry, Binding):
+            out[action] = entry
+        elif isinstance(entry, str):
+            out[action] = Binding(entry)
+        elif isinstance(entry, tuple) and len(entry) == 2:
+            out[action] = Binding(entry[0], tuple(entry[1]))
+        else:
+            raise ValueError(
+                f"action {action!r}: expected a skill name, (skill, positions) or "
+                f"a Binding, got {entry!r}"
+            )
+    return out
 
 
 def split_atom(atom: str) -> tuple[str, tuple[str, ...]]:
@@ -244,11 +349,17 @@ def truth_of(atom: str, percept: anchoring.Percept, table: SymbolTable) -> bool 
     return grounding.degree(value) >= TRUTH_THRESHOLD
 
 
-def _position(call: SkillCall, symbol: str) -> np.ndarray:
+def position_of(call: SkillCall, symbol: str) -> np.ndarray:
+    """Return the position of ``symbol``'s anchor in the call, as floats.
+
+    Raises:
+        SkillError: If the anchor has no position (the step fails, the run
+            replans; it is no crash).
+    """
     anchor = call.anchors[symbol]
     if anchor.position is None:
         raise SkillError(f"the anchor of {symbol} has no position")
-    return anchor.position
+    return np.asarray(anchor.position, dtype=float)
 
 
 def standoff_pose(
@@ -272,7 +383,7 @@ def standoff_pose(
 def gonear(ctx: SkillContext, call: SkillCall) -> SkillResult:
     """Drive to a stand-off pose in front of the object (line of sight), facing it."""
     (symbol,) = call.args
-    target = _position(call, symbol)
+    target = position_of(call, symbol)
     pose = ctx.world.pose_belief()
     standoff = ctx.skill_config.standoff_for(ctx.table.types[symbol])
     goal = standoff_pose(
@@ -293,7 +404,7 @@ def gonear(ctx: SkillContext, call: SkillCall) -> SkillResult:
 def observe(ctx: SkillContext, call: SkillCall) -> SkillResult:
     """Read the close-range feature (the label) of the object in the current image."""
     (symbol,) = call.args
-    percept = ctx.resolver.current_percept(symbol)
+    percept = ctx.current_percept(symbol)
     if percept is None:
         return SkillResult(False, f"{symbol} is not in the current image")
     return _observations(ctx, call, percept, "camera")
@@ -302,7 +413,7 @@ def observe(ctx: SkillContext, call: SkillCall) -> SkillResult:
 def smell(ctx: SkillContext, call: SkillCall) -> SkillResult:
     """Take one electronic-nose reading near the object."""
     readings = ctx.world.sense(worlds.NoseRequest())
-    ctx.resolver.trace.emit("acquisition", ctx.world.time, sensor="nose", percepts=1)
+    ctx.trace.emit("acquisition", ctx.world.time, sensor="nose", percepts=1)
     pose = ctx.world.pose_belief()
     percept = convert(readings[0], pose, ctx.table.vectors)
     return _observations(ctx, call, percept, "nose")
@@ -324,7 +435,7 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
     """Send the gripper to the object: hand-camera fine approach, then close."""
     (symbol,) = call.args
     pose = ctx.world.pose_belief()
-    estimate = to_robot_frame(_position(call, symbol), pose)
+    estimate = to_robot_frame(position_of(call, symbol), pose)
     category = ctx.table.types[symbol]
     try:
         seen = ctx.world.sense(
@@ -334,7 +445,7 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
         )
     except ValueError as error:
         return SkillResult(False, f"fine approach impossible: {error}")
-    ctx.resolver.trace.emit(
+    ctx.trace.emit(
         "acquisition", ctx.world.time, sensor="hand_camera", percepts=len(seen)
     )
     description = ctx.table.description(symbol)
@@ -392,3 +503,8 @@ SKILLS: dict[str, Skill] = {
     "grasp": Skill(grasp),
     "release": Skill(release),
 }
+
+
+def default_skill_set() -> SkillSet:
+    """Return the default skills (:data:`SKILLS`) as one run's skill set."""
+    return SkillSet(SKILLS)

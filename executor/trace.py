@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping
-from pathlib import Path
 from typing import IO, Any
 
 import numpy as np
@@ -76,10 +75,3 @@ class Trace:
     def of_kind(self, kind: str) -> list[dict[str, Any]]:
         """Return the records of one kind, in order."""
         return [r for r in self.records if r["kind"] == kind]
-
-
-def write_jsonl(records: list[dict[str, Any]], path: str | Path) -> None:
-    """Write records to ``path``, one JSON object a line."""
-    with open(path, "w", encoding="utf-8") as stream:
-        for record in records:
-            stream.write(json.dumps(record) + "\n")

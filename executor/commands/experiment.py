@@ -275,7 +275,7 @@ def run_report(args: argparse.Namespace) -> int:
 
 
 #: Experiment name -> (help, add_arguments, run).
-EXPERIMENTS: dict[
+SUBCOMMANDS: dict[
     str,
     tuple[str, Callable[[argparse.ArgumentParser], None], Callable[..., int]],
 ] = {
@@ -296,7 +296,7 @@ EXPERIMENTS: dict[
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add one sub-parser per experiment."""
     sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", required=True)
-    for name, (help_text, add, run_fn) in EXPERIMENTS.items():
+    for name, (help_text, add, run_fn) in SUBCOMMANDS.items():
         exp_parser = sub.add_parser(name, help=help_text, description=help_text)
         add(exp_parser)
         exp_parser.set_defaults(_experiment=run_fn)

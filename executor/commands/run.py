@@ -9,6 +9,7 @@ from typing import IO, TYPE_CHECKING
 
 from executor.context import MODES
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.scenario import RUN_OPTIONS
 from executor.scenarios import SCENARIOS
 from executor.trace import Trace
 
@@ -31,14 +32,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="traffic: switch the road-topology constraint off (to measure it)",
     )
-    parser.add_argument("--books", type=int, help="library: books per cart (1-20)")
-    parser.add_argument("--carts", type=int, help="library: carts, one after another")
-    parser.add_argument(
-        "--detection-failure",
-        type=float,
-        metavar="P",
-        help="library: chance that a head-camera acquisition fails (retried)",
-    )
+    for name, option in RUN_OPTIONS.items():
+        takers = [s for s, spec in SCENARIOS.items() if name in spec.options]
+        parser.add_argument(
+            f"--{name.replace('_', '-')}",
+            dest=name,
+            type=option.type,
+            metavar=option.metavar,
+            help=f"{', '.join(takers)}: {option.help}",
+        )
 
 
 def account(report: RunReport, trace: Trace) -> str:
@@ -109,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
             EXIT_BAD_INPUT,
         )
     # The simulator is imported only by the commands that simulate.
-    from executor.execute import SetupError
+    from executor.errors import SetupError
     from executor.runner import run_scenario
     from executor.symbols import SymbolTableError
 
@@ -122,11 +124,7 @@ def run(args: argparse.Namespace) -> int:
                 raise CliError(f"cannot write trace {args.trace}: {error}") from None
         trace = Trace(sink)
         try:
-            options = {
-                "books": args.books,
-                "carts": args.carts,
-                "detection_failure": args.detection_failure,
-            }
+            options = {name: getattr(args, name) for name in RUN_OPTIONS}
             report = run_scenario(
                 args.scenario,
                 args.seed,

@@ -1,27 +1,29 @@
-"""The seed papers' experiments, registered explicitly, and the report that runs them.
+"""The seed papers' experiments and the report that runs them.
 
-Each experiment is a function ``(settings, plans) -> result``: it runs its
-scenario(s) in-process through the public runner (or a pure simulation), scores
-the runs against the world's evaluator-only truth, and returns a frozen result
-(:class:`Result`: class-level ``title`` and ``claim``, ``met``, ``measured()``,
-``markdown()``). To add one, write its module (``executor.experiments.runs`` has
-``run_seeds``, ``ModeSummary`` and ``table`` to share) and add a line to
-:data:`EXPERIMENTS`; :func:`report` and ``anchorplan experiment report`` pick it up.
+Each experiment belongs to the scenario it runs (``Scenario.experiments``: a name,
+a help line and the entry point of a function ``(settings, plans) -> result``); it
+runs its scenario in-process through the public runner (or a pure simulation),
+scores the runs against the world's evaluator-only truth, and returns a frozen
+result (:class:`Result`: class-level ``title`` and ``claim``, ``met``,
+``measured()``, ``markdown()``). To add one, write its module in the scenario's
+folder (``executor.experiments.runs`` has ``run_seeds``, ``ModeSummary`` and
+``table`` to share) and list it in the scenario's record; :data:`EXPERIMENTS`,
+:func:`report` and ``anchorplan experiment report`` pick it up.
 
->>> sorted(EXPERIMENTS)
-['coffee', 'library', 'suitcase', 'traffic', 'variance']
+>>> list(EXPERIMENTS)
+['suitcase', 'coffee', 'library', 'variance', 'traffic']
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from typing import ClassVar, Protocol
 
-from executor.experiments import coffee, library, suitcase, traffic, variance
 from executor.experiments.report import report
 from executor.experiments.runs import Settings
-from executor.runner import PlanCache
+from executor.plans import PlanCache
+from executor.scenario import Experiment, load
+from executor.scenarios import SCENARIOS
 
 
 class Result(Protocol):
@@ -41,45 +43,12 @@ class Result(Protocol):
         """Return the experiment's section (a ``##`` heading, prose, tables)."""
 
 
-@dataclass(frozen=True, slots=True)
-class Experiment:
-    """A registered experiment.
-
-    Attributes:
-        help: One line: the paper and section it reproduces.
-        run: ``(settings, plans) -> Result``.
-    """
-
-    help: str
-    run: Callable[[Settings, PlanCache], Result]
-
-    def __post_init__(self) -> None:
-        if not self.help:
-            raise ValueError("an experiment needs a help line")
-
-
-#: Experiment name -> how to run it, in the order the report shows them.
+#: Experiment name -> its record, in report order: the scenarios' experiments, as
+#: registered in :data:`executor.scenarios.SCENARIOS` (a view, not a registry).
 EXPERIMENTS: dict[str, Experiment] = {
-    "suitcase": Experiment(
-        "seed 001, Sec. 4.1: the conditional plan to the labelled suitcase",
-        suitcase.run,
-    ),
-    "coffee": Experiment(
-        "seed 001, Sec. 1: the cup of coffee, disambiguated by the nose",
-        coffee.run,
-    ),
-    "traffic": Experiment(
-        "seed 001, Sec. 4.2: car 1 followed under the bridge, car 2 vetoed by the roads",
-        traffic.run,
-    ),
-    "library": Experiment(
-        "seed 000, Sec. III, Table I: machine-vision operations per book and mode",
-        library.run,
-    ),
-    "variance": Experiment(
-        "seed 000, Figs. 5-7: the book holder's variance through the relative anchor",
-        variance.run,
-    ),
+    experiment.name: experiment
+    for spec in SCENARIOS.values()
+    for experiment in spec.experiments
 }
 
 
@@ -106,7 +75,7 @@ def run_experiments(
         )
     plans = plans or PlanCache()
     return [
-        (name, EXPERIMENTS[name].run(settings, plans))
+        (name, load(EXPERIMENTS[name].run)(settings, plans))
         for name in EXPERIMENTS
         if name in names
     ]

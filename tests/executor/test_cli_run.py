@@ -55,10 +55,18 @@ def test_bad_input_exits_2(argv, message, capsys) -> None:
 def test_a_run_that_cannot_reach_its_goal_exits_1_with_the_reason(
     monkeypatch, capsys
 ) -> None:
-    from executor.scenarios import SCENARIOS, ScenarioSpec
+    from dataclasses import replace
+
+    from executor.scenarios import SCENARIOS
 
     # From 2.5 m no label can be read: observe fails, every replan fails again.
-    far = ScenarioSpec("suitcase", "labels out of reach", standoff={"suitcase": 2.5})
+    far = replace(
+        SCENARIOS["suitcase"],
+        name="far-suitcase",
+        help="labels out of reach",
+        standoff={"suitcase": 2.5},
+        experiments=(),
+    )
     monkeypatch.setitem(SCENARIOS, "far-suitcase", far)
     assert main(["run", "far-suitcase", "--json"]) == 1
     captured = capsys.readouterr()

@@ -159,7 +159,7 @@ def test_an_anchor_observed_while_standing_still_is_tracked() -> None:
     from executor.skills import Skill, SkillResult
 
     def look(ctx, call):
-        seen = ctx.resolver.current_percept(call.args[0])
+        seen = ctx.current_percept(call.args[0])
         return SkillResult(seen is not None, "" if seen else "not in view")
 
     def pause(ctx, call):

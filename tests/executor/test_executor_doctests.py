@@ -4,12 +4,15 @@ import importlib
 import pytest
 
 MODULES = [
+    "executor.configuration",
     "executor.context",
     "executor.disambiguate",
     "executor.knowledge",
     "executor.percepts",
     "executor.relative",
     "executor.resolve",
+    "executor.scenario",
+    "executor.scenarios",
     "executor.skills",
 ]
 

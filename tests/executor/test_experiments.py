@@ -8,17 +8,13 @@ from pathlib import Path
 import pytest
 
 from executor.cli import main
-from executor.experiments import (
-    EXPERIMENTS,
-    Experiment,
-    Settings,
-    coffee,
-    library,
-    suitcase,
-    traffic,
-)
+from executor.experiments import EXPERIMENTS, Experiment, Settings
 from executor.experiments.runs import ModeSummary
-from executor.runner import PlanCache
+from executor.plans import PlanCache
+from executor.scenarios.coffee import experiment as coffee
+from executor.scenarios.library import experiment as library
+from executor.scenarios.suitcase import experiment as suitcase
+from executor.scenarios.traffic import experiment as traffic
 
 ROOT = Path(__file__).resolve().parents[2]
 SEEDS = range(20)
@@ -167,11 +163,17 @@ def test_settings_and_summaries_check_their_values() -> None:
     with pytest.raises(ValueError, match="bad counts"):
         ModeSummary("none", 2, 3, 0.0, 0.0, {})
     with pytest.raises(ValueError, match="help"):
-        Experiment("", suitcase.run)
+        Experiment("", "", "executor.scenarios.suitcase.experiment:run")
 
 
 def test_every_registered_experiment_has_help() -> None:
-    assert list(EXPERIMENTS) == ["suitcase", "coffee", "traffic", "library", "variance"]
+    assert list(EXPERIMENTS) == [
+        "suitcase",
+        "coffee",
+        "library",
+        "variance",
+        "traffic",
+    ]
     assert all(e.help for e in EXPERIMENTS.values())
 
 
@@ -181,9 +183,9 @@ def test_every_registered_experiment_has_help() -> None:
         "executor.experiments",
         "executor.experiments.runs",
         "executor.experiments.report",
-        "executor.experiments.variance",
-        "executor.traffic_experiment",
-        "executor.experiments.library",
+        "executor.scenarios.library.variance",
+        "executor.scenarios.traffic.seeds",
+        "executor.scenarios.library.experiment",
     ],
 )
 def test_doctests(name) -> None:
@@ -197,7 +199,8 @@ TRUTH = {"held_object", "true_pose", "true_position", "labelled", "coffee_in"}
 
 def test_only_the_evaluators_read_the_worlds_truth() -> None:
     for path in sorted((ROOT / "executor").rglob("*.py")):
-        if "experiments" in path.parts:
+        # The evaluators: the experiments' shared machinery and each scenario's.
+        if "experiments" in path.parts or path.name == "experiment.py":
             continue
         tree = ast.parse(path.read_text(), filename=str(path))
         used = {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
@@ -226,7 +229,9 @@ def test_traffic_result_is_met_only_when_every_frame_is_car1() -> None:
 
 def test_library_result_is_met_only_with_the_table_one_counts_and_every_book() -> None:
     def run(mode, mv, done=20):
-        return library.LibraryRun(mode, mv, 200, done, 20, 0, True, ((1e-3, 1e-3),), (0.1,))
+        return library.LibraryRun(
+            mode, mv, 200, done, 20, 0, True, ((1e-3, 1e-3),), (0.1,)
+        )
 
     good = {"none": run("none", 160), "absolute": run("absolute", 82)}
     assert library.LibraryResult(good, 0).met

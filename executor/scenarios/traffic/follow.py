@@ -27,12 +27,12 @@ import numpy as np
 
 import anchoring
 import worlds
-from executor.percepts import convert_all
+from executor.scenarios.traffic.roads import RoadMap, RoadMapError
 from executor.skills import SkillCall, SkillContext, SkillError, SkillResult
-from executor.traffic_roads import RoadMap, RoadMapError
 
-TRACK = "track"
-REACQUIRE = "reacquire"
+#: The modality of a frame: updated by Track, or by Reacquire.
+BY_TRACK = "track"
+BY_REACQUIRE = "reacquire"
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,7 +126,7 @@ class Follow:
             edge = self.roads.edge(start, end)
         except RoadMapError as error:
             raise SkillError(str(error)) from None
-        manager, world = ctx.resolver.manager, ctx.world
+        manager, world = ctx.manager, ctx.world
         category = ctx.table.types[car]
         deadline = world.time + edge.length / self.params.min_speed
         summary = _Summary(ctx, car)
@@ -189,13 +189,9 @@ class Follow:
 
     def _cycle(self, ctx: SkillContext, car: str, category: str) -> FrameRecord:
         """Take one image and update the anchor by Track or by Reacquire."""
-        world, manager = ctx.world, ctx.resolver.manager
-        pose, now = world.pose_belief(), world.time
-        raw = world.sense(worlds.CameraRequest(category))
-        percepts = convert_all(raw, pose, ctx.table.vectors)
-        ctx.resolver.trace.emit(
-            "acquisition", now, sensor="camera", category=category, percepts=len(raw)
-        )
+        manager = ctx.manager
+        image = ctx.image(category)
+        now, percepts = image.time, image.percepts
         anchor = manager[car]
         dt = max(now - anchor.time, 0.0)
         tracking = (
@@ -216,14 +212,14 @@ class Follow:
         return FrameRecord(
             time=now,
             symbol=car,
-            modality=TRACK if tracking else REACQUIRE,
+            modality=BY_TRACK if tracking else BY_REACQUIRE,
             status=new.status.value,
             used=outcome.percept_id,
             grounded_on=None if new.percept is None else new.percept.id,
             vetoes=tuple(v.reason for v in outcome.vetoes),
             position=(float(new.state.position[0]), float(new.state.position[1])),
             sd=float(math.sqrt(max(np.linalg.eigvalsh(cov).max(), 0.0))),
-            percepts=len(raw),
+            percepts=len(percepts),
         )
 
 
@@ -259,7 +255,7 @@ class _Summary:
         if vetoes:
             text += f"; {len(vetoes)} percept{'s' if len(vetoes) > 1 else ''} "
             text += f"vetoed: {vetoes[0]}"
-        self.ctx.resolver.trace.emit(
+        self.ctx.trace.emit(
             "follow",
             last.time,
             symbol=self.car,

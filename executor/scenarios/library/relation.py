@@ -115,7 +115,7 @@ class HolderRelation:
         noise[:2, :2] += move * np.eye(2)  # + Σ_move of the two parkings
         report = net.refine("cart", "holder", observed, noise, ctx.world.time)
         self.refinements += int(report.accepted)
-        ctx.resolver.trace.emit(
+        ctx.trace.emit(
             "refine",
             ctx.world.time,
             reference="cart",
@@ -146,9 +146,8 @@ class HolderRelation:
             "source": source,
         }
         self.variances.append(entry)
-        ctx.resolver.trace.emit("holder_variance", ctx.world.time, **entry)
+        ctx.trace.emit("holder_variance", ctx.world.time, **entry)
 
 
 def _net(ctx: SkillContext) -> Any:
-    relative = ctx.resolver.relative
-    return None if relative is None else relative.net
+    return ctx.relations

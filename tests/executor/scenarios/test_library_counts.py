@@ -1,6 +1,6 @@
 """The counting rules of Table I on the scripted double (no simulator, fast).
 
-The library's task steps run with their declared needs (``executor.library.NEEDS``)
+The library's task steps run with their declared needs (``executor.scenarios.library.skills.NEEDS``)
 against a double holding a cart and a holder; the skills only succeed (the user's
 move is the real skill), so what is counted is the resolver's work alone.
 """
@@ -10,10 +10,11 @@ import math
 import pytest
 
 import worlds
+from executor.configuration import AnchoringConfig
 from executor.double import ScriptedObject, ScriptedWorld
 from executor.execute import Executor
-from executor.library import ARITY, NEEDS, LibrarySkills
 from executor.runner import PlanCache
+from executor.scenarios.library.skills import ARITY, NEEDS, LibrarySkills
 from executor.skills import Needs, Skill, SkillResult
 from executor.symbols import symbol_table
 from worlds.library import descriptions, grounding
@@ -75,7 +76,13 @@ def run(mode, n, plans, domain, *, carts=1, needs=NEEDS, world=None):
     world = world or double()
     table = symbol_table(grounding(n), descriptions(n, carts))
     plan = plans(domain, library_problem(n, carts))
-    executor = Executor(world, table, skills=skills(needs), mode=mode, retries=3)
+    executor = Executor(
+        world,
+        table,
+        skills=skills(needs),
+        mode=mode,
+        anchoring_config=AnchoringConfig(retries=3),
+    )
     outcome = executor.execute(plan)
     assert outcome.success, outcome.reason
     return world, executor
@@ -193,7 +200,7 @@ def test_the_library_needs_name_objects_of_the_domain() -> None:
     "bad", [{"spacing": -0.1}, {"settle": 0.0}, {"move_sd": (0.03, math.inf)}]
 )
 def test_library_config_is_checked(bad) -> None:
-    from executor.library import LibraryConfig
+    from executor.scenarios.library.skills import LibraryConfig
 
     with pytest.raises(ValueError, match="finite and > 0"):
         LibraryConfig(**bad)

@@ -1,12 +1,14 @@
 """End to end: plan, anchor and execute the seed scenarios in their pybullet worlds."""
 
 import math
+from pathlib import Path
 
 import pytest
 
 import worlds
 from executor.runner import PlanCache, run_in_world
-from executor.scenarios import SCENARIOS, ScenarioSpec
+from executor.scenario import Scenario
+from executor.scenarios import SCENARIOS
 from executor.trace import Trace
 
 
@@ -73,4 +75,4 @@ def test_report_json_has_the_issue_keys(plans) -> None:
 def test_every_scenario_names_a_registered_world() -> None:
     assert all(spec.world in worlds.WORLDS for spec in SCENARIOS.values())
     with pytest.raises(ValueError, match="world name"):
-        ScenarioSpec("", "")
+        Scenario("", "", "", Path("."))

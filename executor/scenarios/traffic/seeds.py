@@ -1,6 +1,6 @@
 """The traffic experiment: referential correctness over seeds, with and without the veto.
 
-``python -m executor.traffic_experiment [--seeds N] [--json]`` runs the traffic
+``python -m executor.scenarios.traffic.seeds [--seeds N] [--json]`` runs the traffic
 scenario for seeds 0..N-1, once with the road-topology constraint and once without,
 and prints per-seed figures and their summary: the share of frames whose anchor is
 grounded on car1 (or on a prediction from car1), the wrong switches to car2, the

@@ -17,6 +17,7 @@ from typing import ClassVar
 import worlds
 from executor.experiments.runs import Settings, table, tick
 from executor.runner import PlanCache, run_in_world, scenario, world_params
+from worlds.library import LibraryWorld
 
 #: Books per cart in the seed's Table I.
 BOOKS = 20
@@ -167,6 +168,7 @@ def run_library(mode: str, seed: int, books: int, plans: PlanCache) -> LibraryRu
     spec = scenario("library")
     params = world_params(spec, {"books": books})
     with worlds.make_world(spec.world, seed=seed, **params) as world:
+        assert isinstance(world, LibraryWorld)
         report = run_in_world("library", world, seed, mode, plans=plans)
         states = world.book_states()
     extra = report.extra

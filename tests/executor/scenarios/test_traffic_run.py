@@ -78,7 +78,7 @@ def test_without_the_constraint_the_anchor_switches_to_car2(seed, runs):
     report, _ = runs(seed, constraint=False)
     extra = report.extra
     assert extra["vetoed"] == 0 and extra["constraint"] is False
-    # Measured over 20 seeds (executor.traffic_experiment): Track takes car2 on
+    # Measured over 20 seeds (executor.scenarios.traffic.seeds): Track takes car2 on
     # the bridge in every seed, so the scored seeds must show it.
     assert extra["wrong_switches"] >= 1
     assert extra["referential_correctness"] < 1.0

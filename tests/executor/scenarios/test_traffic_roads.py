@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 
 import anchoring
-from executor.symbols import symbol_table
-from executor.traffic_roads import (
+from executor.scenarios.traffic.roads import (
     BridgeExit,
     RoadMap,
     RoadMapError,
     RoadTopology,
     axis_difference,
 )
+from executor.symbols import symbol_table
 from worlds.traffic import DESCRIPTIONS, GROUNDING, ROAD_GRAPH, ROADS
 
 TABLE = symbol_table(GROUNDING, DESCRIPTIONS)
@@ -222,9 +222,8 @@ def test_bridge_exit_parameter_checks_fire():
 @pytest.mark.parametrize(
     "name",
     [
-        "executor.traffic_roads",
-        "executor.traffic_metrics",
-        "executor.traffic_experiment",
+        "executor.scenarios.traffic.roads",
+        "executor.scenarios.traffic.metrics",
     ],
 )
 def test_doctests(name):

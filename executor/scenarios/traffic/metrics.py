@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from executor.traffic_follow import FrameRecord
+from executor.scenarios.traffic.follow import FrameRecord
 
 #: Asks the world who produced a (world) percept id: a car's name, or None.
 Source = Callable[[int], "str | None"]

@@ -4,7 +4,7 @@ Car 1 is followed by Track; under the bridge its anchor is updated by prediction
 car 2 on the bridge shows (monocular) where car 1 would be and is vetoed by the
 road-topology constraint; car 1 is reacquired at the far end. Every run is scored
 afterwards against the world's evaluator-only percept sources
-(:mod:`executor.traffic_metrics`); the second arm switches the constraint off.
+(:mod:`executor.scenarios.traffic.metrics`); the second arm switches the constraint off.
 """
 
 from __future__ import annotations
@@ -16,12 +16,12 @@ from typing import Any, ClassVar
 
 from executor.experiments.runs import Settings, table
 from executor.runner import PlanCache, run_scenario
-from executor.traffic_experiment import summarise
+from executor.scenarios.traffic.seeds import summarise
 
 
 @dataclass(frozen=True, slots=True)
 class TrafficResult:
-    """Both arms' summaries (see :func:`executor.traffic_experiment.summarise`).
+    """Both arms' summaries (see :func:`executor.scenarios.traffic.seeds.summarise`).
 
     Attributes:
         on: Summary with the road-topology constraint.

@@ -22,7 +22,8 @@ action                    seed task                    target / obstacle
 
 Books are not head-camera objects: the hand camera finds them (fine approach), on the
 cart's first shelf or on the holder. The hand camera also measures the holder while
-placing, which refines the cart–holder relation (:mod:`executor.library_relation`).
+placing, which refines the cart–holder relation
+(:mod:`executor.scenarios.library.relation`).
 """
 
 from __future__ import annotations
@@ -34,9 +35,11 @@ from typing import Any
 
 import numpy as np
 
+import anchoring
 import worlds
-from executor.library_relation import HolderRelation
+from executor.configuration import AnchoringConfig
 from executor.percepts import to_robot_frame, to_world_frame
+from executor.scenarios.library.relation import HolderRelation
 from executor.skills import (
     Needs,
     Skill,
@@ -44,6 +47,16 @@ from executor.skills import (
     SkillContext,
     SkillResult,
     SkillSet,
+    position_of,
+)
+
+#: How the library anchors: a failed head-camera acquisition is repeated up to
+#: five times; Reacquire compares colour only, since a region's size changes with
+#: the viewpoint (the holder is seen close up from its station, far off from the
+#: cart's) and with what lies on it (a book on the holder, books leaving the cart).
+ANCHORING = AnchoringConfig(
+    retries=5,
+    reacquire=anchoring.ReacquireParams(signature_tolerances={"hsv": 0.1}),
 )
 
 #: Action -> the objects it needs anchored (targets first, then obstacles).
@@ -232,7 +245,7 @@ class LibrarySkills:
         last ones stand); the nearest one is looked at closely and grasped.
         """
         book = call.args[0]
-        cart = _position(call, "cart")
+        cart = position_of(call, "cart")
         pose = ctx.world.pose_belief()
         layout = self.state.layout
         centre = cart[:2] + (layout.offset if layout is not None else 0.0)
@@ -276,7 +289,7 @@ class LibrarySkills:
         also refines the cart–holder relation (relative mode).
         """
         book = call.args[0]
-        holder = _position(call, "holder")
+        holder = position_of(call, "holder")
         pose = ctx.world.pose_belief()
         above = to_robot_frame((*holder[:2], holder[2] + 0.3), pose)
         raw = ctx.world.sense(worlds.HandCameraRequest("holder", _point(above)))
@@ -305,7 +318,7 @@ class LibrarySkills:
     def take_from_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """Task 4: coarse approach above the holder, fine approach to the book, grasp."""
         book = call.args[0]
-        holder = _position(call, "holder")
+        holder = position_of(call, "holder")
         top = holder[2] + self.config.book_top
         seen = self._look(ctx, (*holder[:2], top))
         # Only the book on the holder stands there (the holder is no book).
@@ -333,7 +346,7 @@ class LibrarySkills:
         the shelf (from the cart anchor and the first shelf's layout).
         """
         book = call.args[0]
-        cart = _position(call, "cart")
+        cart = position_of(call, "cart")
         self.state.relation.cart_seen(ctx)
         self.state.relation.record_holder(ctx, book, call.anchors["holder"])
         layout = self.state.layout
@@ -510,19 +523,12 @@ def _level(
     return [p for p in seen if abs(float(p[2]) - level) < config.level_tolerance]
 
 
-def _position(call: SkillCall, symbol: str) -> np.ndarray:
-    anchor = call.anchors[symbol]
-    if anchor.position is None:
-        raise ValueError(f"the anchor of {symbol} has no position")
-    return np.asarray(anchor.position, dtype=float)
-
-
 def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:
     return (float(v[0]), float(v[1]), float(v[2]))
 
 
 def _trace_hand(ctx: SkillContext, category: str, percepts: int) -> None:
-    ctx.resolver.trace.emit(
+    ctx.trace.emit(
         "acquisition",
         ctx.world.time,
         sensor="hand_camera",
@@ -536,3 +542,8 @@ def _command(ctx: SkillContext, command: worlds.Command) -> SkillResult:
     if not result.success:
         return SkillResult(False, result.message or f"{command} failed")
     return SkillResult(True, result.message)
+
+
+def skill_set() -> SkillSet:
+    """Return a fresh library skill set (its state starts clean every run)."""
+    return LibrarySkills().skill_set()

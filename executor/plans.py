@@ -1,0 +1,43 @@
+"""Plans by PDDL text, shared between runs, and the one plan-to-Lisp helper."""
+
+from __future__ import annotations
+
+import planner
+from executor.errors import SetupError
+
+
+def plan_text(plan: planner.Node | None) -> str:
+    """Return a plan in the seed paper's Lisp form (``()`` for the empty plan)."""
+    return planner.to_lisp(plan) if plan is not None else "()"
+
+
+class PlanCache:
+    """Plans by PDDL text: a plan does not depend on the seed, so runs share it.
+
+    Args:
+        engine: The planner's classical engine.
+        timeout: Seconds per planning call.
+    """
+
+    def __init__(self, engine: str = planner.DEFAULT_ENGINE, timeout: float = 60.0):
+        self.engine = engine
+        self.timeout = timeout
+        self._plans: dict[tuple[str, str], planner.Node | None] = {}
+
+    def __call__(self, domain: str, problem: str) -> planner.Node | None:
+        """Return the conditional plan of a problem given as text.
+
+        Raises:
+            SetupError: If the problem does not parse or has no plan.
+        """
+        key = (domain, problem)
+        if key not in self._plans:
+            try:
+                parsed = planner.read_problem_text(domain, problem)
+            except planner.PddlError as error:
+                raise SetupError(f"bad PDDL: {error}") from None
+            result = planner.solve(parsed, engine=self.engine, timeout=self.timeout)
+            if result.status is not planner.Status.SOLVED:
+                raise SetupError(f"no plan: {result.status.value}: {result.message}")
+            self._plans[key] = result.plan
+        return self._plans[key]

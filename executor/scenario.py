@@ -1,0 +1,199 @@
+"""A scenario as one frozen record, and the run options, defined once.
+
+A :class:`Scenario` holds everything about one scenario: its world factory (a name
+in ``worlds.WORLDS``), its PDDL, the descriptions its task adds, its skill table,
+its anchoring configuration (Find / Track / Reacquire parameters, retries and, via
+its extension, constraints and prediction), its run options and its experiments.
+Heavy parts are named by *entry points* (``"module:attribute"``, as Gymnasium's
+``register(entry_point=...)``) and imported only when a run needs them, so listing
+the scenarios loads neither the simulator nor the planner. The registry is
+:data:`executor.scenarios.SCENARIOS`.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from importlib.util import find_spec
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+#: The default skill table (:data:`executor.skills.SKILLS`), as an entry point.
+DEFAULT_SKILLS = "executor.skills:default_skill_set"
+
+
+def load(entry: str) -> Any:
+    """Return the object an entry point ``"package.module:attribute"`` names.
+
+    Raises:
+        ValueError: If ``entry`` is not of that form.
+        ImportError: If the module does not exist.
+        AttributeError: If the module has no such attribute.
+
+    >>> load("executor.scenario:DEFAULT_SKILLS")
+    'executor.skills:default_skill_set'
+    """
+    module, sep, attribute = entry.partition(":")
+    if not sep or not module or not attribute:
+        raise ValueError(f"an entry point is 'module:attribute', got {entry!r}")
+    return getattr(importlib.import_module(module), attribute)
+
+
+def _check_entry(entry: str | None, what: str) -> None:
+    if entry is not None and entry.count(":") != 1:
+        raise ValueError(
+            f"{what} must be an entry point 'module:attribute', got {entry!r}"
+        )
+
+
+def worlds_folder(name: str) -> Path:
+    """Return ``worlds/<name>``, located without importing ``worlds`` (pybullet)."""
+    spec = find_spec("worlds")
+    assert spec is not None and spec.submodule_search_locations is not None
+    return Path(next(iter(spec.submodule_search_locations))).resolve() / name
+
+
+@dataclass(frozen=True, slots=True)
+class RunOption:
+    """A run option a scenario may take (``anchorplan run --NAME``, ``options=``).
+
+    Attributes:
+        help: One line for ``--help``.
+        type: The value's type (``int`` or ``float``).
+        world_param: The world parameter it sets.
+        camera_field: If set, the option sets this field of the world's default
+            camera, and ``world_param`` names the camera parameter.
+        metavar: Placeholder in ``--help``.
+    """
+
+    help: str
+    type: type
+    world_param: str
+    camera_field: str | None = None
+    metavar: str | None = None
+
+    def world_value(self, value: Any, world: str) -> Any:
+        """Return what the option sets ``world_param`` to in world ``world``.
+
+        Raises:
+            ValueError: If the value is out of range for the world.
+        """
+        if self.camera_field is None:
+            return value
+        from dataclasses import replace
+
+        import worlds
+
+        camera = worlds.WORLDS[world].default_camera()  # type: ignore[attr-defined]
+        return replace(camera, **{self.camera_field: value})
+
+
+#: Every run option: name -> what it sets. The CLI's ``run`` flags come from here.
+RUN_OPTIONS: dict[str, RunOption] = {
+    "books": RunOption("books per cart (1-20)", int, "n"),
+    "carts": RunOption("carts, catalogued one after another", int, "carts"),
+    "detection_failure": RunOption(
+        "chance that a head-camera acquisition fails (retried)",
+        float,
+        "camera",
+        camera_field="failure_probability",
+        metavar="P",
+    ),
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Experiment:
+    """A seed paper's experiment a scenario reproduces.
+
+    Attributes:
+        name: Its name in ``anchorplan experiment report --only``.
+        help: One line: the paper and section it reproduces.
+        run: Entry point of ``(settings, plans) -> Result``
+            (see :class:`executor.experiments.Result`).
+    """
+
+    name: str
+    help: str
+    run: str
+
+    def __post_init__(self) -> None:
+        if not self.name or not self.help:
+            raise ValueError("an experiment needs a name and a help line")
+        _check_entry(self.run, "an experiment's run")
+
+
+@dataclass(frozen=True, slots=True)
+class Scenario:
+    """Everything about one scenario (plain data and entry points).
+
+    Attributes:
+        name: Its name in ``anchorplan run NAME``.
+        help: One line for ``anchorplan scenarios``.
+        world: Name of its world factory in ``worlds.WORLDS``.
+        pddl: Folder holding ``domain.pddl`` and ``problem.pddl``.
+        task: Problem text over the domain replacing ``problem.pddl``, or None.
+        descriptions: Extra symbol -> ``{"type", "predicates"}`` the task uses
+            (the groundings and the other descriptions are the world's).
+        standoff: Object type -> stand-off distance (m) of ``gonear``.
+        skills: Entry point of a factory ``() -> SkillSet``: a fresh skill table
+            per run (skills may keep state over a run).
+        anchoring: Entry point of its :class:`executor.configuration.AnchoringConfig`
+            (Find / Track / Reacquire parameters, retries); None for the defaults.
+        extension: Entry point of a class ``(world, mode=, constraint=)`` adding
+            skills, map symbols, constraints and prediction that need the world,
+            and figures to the report (see :class:`executor.runner.Extension`).
+        options: Names in :data:`RUN_OPTIONS` the scenario takes.
+        world_params: Parameters its world is made with unless an option says
+            otherwise.
+        experiments: The seed papers' experiments run on it, in report order.
+        planner_benchmark: Whether ``anchorplan bench planner`` plans its PDDL.
+
+    Raises:
+        ValueError: If a name, the help or the world is empty, an option is
+            unknown, or an entry point is malformed.
+    """
+
+    name: str
+    help: str
+    world: str
+    pddl: Path
+    task: str | None = None
+    descriptions: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    standoff: Mapping[str, float] = field(default_factory=dict)
+    skills: str = DEFAULT_SKILLS
+    anchoring: str | None = None
+    extension: str | None = None
+    options: tuple[str, ...] = ()
+    world_params: Mapping[str, Any] = field(default_factory=dict)
+    experiments: tuple[Experiment, ...] = ()
+    planner_benchmark: bool = True
+
+    def __post_init__(self) -> None:
+        if not self.name or not self.world or not self.help:
+            raise ValueError("a scenario needs a name, a world name and a help line")
+        unknown = set(self.options) - set(RUN_OPTIONS)
+        if unknown:
+            raise ValueError(f"unknown scenario options {sorted(unknown)}")
+        _check_entry(self.skills, "skills")
+        _check_entry(self.anchoring, "anchoring")
+        _check_entry(self.extension, "extension")
+        for name in ("world_params", "descriptions", "standoff"):
+            object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
+        object.__setattr__(self, "experiments", tuple(self.experiments))
+
+    def pddl_files(self) -> tuple[Path, Path]:
+        """Return the paths of (domain, problem)."""
+        return self.pddl / "domain.pddl", self.pddl / "problem.pddl"
+
+    def texts(self, world: Any) -> tuple[str, str]:
+        """Return the (domain, problem) text the scenario plans in ``world``.
+
+        The problem is the task, or the world's own (the library's depends on
+        its number of books).
+        """
+        domain_file, _ = world.pddl_files()
+        domain = Path(domain_file).read_text(encoding="utf-8")
+        return domain, self.task or world.problem_text()

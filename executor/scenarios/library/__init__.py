@@ -1,0 +1,32 @@
+"""The library scenario (seed 000, Sec. III): cataloguing books, Tasks 1-5 per book.
+
+Its skills are :mod:`executor.scenarios.library.skills` (with the cart-holder
+relation of :mod:`executor.scenarios.library.relation`); its anchoring
+configuration is :data:`executor.scenarios.library.skills.ANCHORING`.
+"""
+
+from executor.scenario import Experiment, Scenario, worlds_folder
+
+SCENARIO = Scenario(
+    name="library",
+    help="catalogue the books of a cart, Tasks 1-5 per book (seed 000, Sec. III)",
+    world="library",
+    pddl=worlds_folder("library"),
+    skills="executor.scenarios.library.skills:skill_set",
+    anchoring="executor.scenarios.library.skills:ANCHORING",
+    options=("books", "carts", "detection_failure"),
+    world_params={"n": 20},
+    experiments=(
+        Experiment(
+            "library",
+            "seed 000, Sec. III, Table I: machine-vision operations per book and mode",
+            "executor.scenarios.library.experiment:run",
+        ),
+        Experiment(
+            "variance",
+            "seed 000, Figs. 5-7: the book holder's variance through the relative "
+            "anchor",
+            "executor.scenarios.library.variance:run",
+        ),
+    ),
+)
