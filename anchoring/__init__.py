@@ -62,8 +62,13 @@ from anchoring.reacquire import (
     reacquire,
     reacquire_many,
 )
-from anchoring.relations import ContradictionError, NetConfig, Relation, RelationError
-from anchoring.relations_net import RelationNet
+from anchoring.relations.net import RelationNet
+from anchoring.relations.relation import (
+    ContradictionError,
+    NetConfig,
+    Relation,
+    RelationError,
+)
 from anchoring.table import PerceptTable
 from anchoring.track import (
     Constraint,

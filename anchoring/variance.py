@@ -35,7 +35,7 @@ from scipy.stats import chi2
 
 from anchoring.accuracy import region_accuracy
 from anchoring.poses import propagate, se2_compose, se2_difference, se2_relative
-from anchoring.relations import fuse_relation
+from anchoring.relations.relation import fuse_relation
 
 
 def _to_radians(values: tuple[float, float, float]) -> np.ndarray:

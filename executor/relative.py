@@ -1,7 +1,7 @@
 """Relative mode: feed the relation net from anchors and re-anchor through it.
 
 Every anchor grounded from a percept (Find, Track, Reacquire) is also grounded in
-the :class:`~anchoring.relations_net.RelationNet` as a pose of the current robot
+the :class:`~anchoring.relations.net.RelationNet` as a pose of the current robot
 epoch; the net relates anchors grounded in the same epoch. When the robot moves, a
 new epoch starts; as soon as one related object is seen again, the poses of the
 others are derived through the relations (seed 000, Section II-B, Fig. 2) and used
@@ -19,8 +19,8 @@ import numpy as np
 
 import anchoring
 from anchoring.poses import PoseEstimate
-from anchoring.relations import RelationError
-from anchoring.relations_net import RelationNet
+from anchoring.relations.net import RelationNet
+from anchoring.relations.relation import RelationError
 
 #: Variance (rad²) of the conventional object heading θ = 0.
 THETA_VARIANCE = 1e-6

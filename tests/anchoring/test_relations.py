@@ -10,10 +10,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from anchoring import relations, relations_reanchor
 from anchoring.poses import GROUPS, PoseEstimate, Space, se2_compose, se2_relative
 from anchoring.poses_se3 import se3_exp
-from anchoring.relations import (
+from anchoring.relations import reanchor as relations_reanchor
+from anchoring.relations import relation
+from anchoring.relations.net import RelationNet
+from anchoring.relations.reanchor import fuse_paths, reanchor
+from anchoring.relations.relation import (
     ContradictionError,
     NetConfig,
     Relation,
@@ -21,8 +24,6 @@ from anchoring.relations import (
     fuse_relation,
     relation_from,
 )
-from anchoring.relations_net import RelationNet
-from anchoring.relations_reanchor import fuse_paths, reanchor
 
 DEG2 = np.radians(1.0) ** 2
 CART_COV = np.diag([0.000225, 0.0004, 5 * DEG2])
@@ -38,7 +39,7 @@ def est(symbol, mean, cov=CART_COV, epoch=0, source="detected", time=0.0):
 
 
 def test_doctests_pass() -> None:
-    result = doctest.testmod(relations)
+    result = doctest.testmod(relation)
     assert result.attempted > 0
     assert result.failed == 0
 
@@ -560,8 +561,8 @@ def test_reanchoring_checks_fire() -> None:
 
 
 def test_net_doctests_pass() -> None:
-    from anchoring import relations_net
+    from anchoring.relations import net
 
-    result = doctest.testmod(relations_net)
+    result = doctest.testmod(net)
     assert result.attempted > 0
     assert result.failed == 0

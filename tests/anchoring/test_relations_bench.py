@@ -9,8 +9,8 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from anchoring import relations_bench
-from anchoring.relations_bench import benchmark_reanchor, build_net
+from anchoring.relations import bench as relations_bench
+from anchoring.relations.bench import benchmark_reanchor, build_net
 
 
 def test_benchmark_net_is_connected_and_multi_hop() -> None:

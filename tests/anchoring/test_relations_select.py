@@ -7,9 +7,9 @@ import pytest
 
 from anchoring.accuracy import AccuracyRequirement
 from anchoring.poses import PoseEstimate
-from anchoring.relations import NetConfig, RelationError
-from anchoring.relations_net import RelationNet
-from anchoring.relations_select import (
+from anchoring.relations.net import RelationNet
+from anchoring.relations.relation import NetConfig, RelationError
+from anchoring.relations.select import (
     DetectionTechnique,
     detect_with_fallback,
     rank_detections,

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from anchoring.poses import GROUPS, Space, se2_compose
-from anchoring.relations_tree import se2_tree_estimates, tree_estimates
+from anchoring.relations.tree import se2_tree_estimates, tree_estimates
 
 
 def random_forest(rng: np.random.Generator, m: int, n_roots: int):

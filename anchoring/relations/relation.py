@@ -5,7 +5,7 @@ relative-anchors paper) holds the relation signature ``γρ`` (Definition 3): th
 the target in the frame of the reference, here a Gaussian ``(mean, cov)`` on SE(2) or
 SE(3) (conventions in :mod:`anchoring.poses`). Reading a relation the other way gives
 ``γρ(b, a) = γρ(a, b)⁻¹`` with its covariance transformed by the inverse's Jacobian.
-:class:`~anchoring.relations_net.RelationNet` keeps them in a networkx graph.
+:class:`~anchoring.relations.net.RelationNet` keeps them in a networkx graph.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from anchoring.poses import (
     propagate,
     space_of,
 )
-from anchoring.relations_reanchor import (
+from anchoring.relations.reanchor import (
     ContradictionError,
     RelationError,
     gate_threshold,

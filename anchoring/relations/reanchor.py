@@ -1,6 +1,6 @@
 """Re-anchoring through a net of relations: multi-hop composition and path fusion.
 
-Pure functions over the networkx graph that :class:`anchoring.relations_net.RelationNet`
+Pure functions over the networkx graph that :class:`anchoring.relations.net.RelationNet`
 wraps (edge attribute :data:`RELATION` holds a :class:`Relation`, stored once in one
 direction). :func:`compile_graph` turns the graph into flat arrays with every relation
 in both directions (``γρ(b, a) = γρ(a, b)⁻¹``, covariance ``J Σ Jᵀ``), which the net
@@ -11,7 +11,7 @@ roots) gives every reachable anchor a hop count and a tree parent. Its pose alon
 tree path is ``x_root ⊕ ρ₁ ⊕ … ⊕ ρ_k`` with first-order covariance; the path
 compositions are computed by pointer jumping, ``⌈log₂ k⌉`` vectorised rounds for the
 whole net (re-anchoring 1000 objects is a handful of array operations, not 1000 small
-ones; see :mod:`anchoring.relations_tree`, whose SE(2) path uses path sums).
+ones; see :mod:`anchoring.relations.tree`, whose SE(2) path uses path sums).
 
 How several paths are fused, and why. An anchor at hop ``k`` with several neighbours
 at hop ``k − 1`` gets one estimate through each (``x_p ⊕ γρ(p, c)``, with ``x_p`` the
@@ -54,7 +54,7 @@ from anchoring.poses import (
     Space,
     propagate,
 )
-from anchoring.relations_tree import se2_tree_estimates, tree_estimates
+from anchoring.relations.tree import se2_tree_estimates, tree_estimates
 
 #: Edge attribute key holding the Relation of an edge.
 RELATION = "relation"

@@ -6,7 +6,7 @@ neighbours (so paths are multi-hop and the net has cycles). After a robot move o
 object is detected again and every other object is re-anchored through the net; the
 time of :meth:`RelationNet.ground` (gate, re-anchoring, fusion) is what is measured.
 
-Run ``python -m anchoring.relations_bench [--json]``. The module has the
+Run ``python -m anchoring.relations.bench [--json]``. The module has the
 ``HELP``/``add_arguments``/``run`` of a bench target, so ``anchorplan bench relations``
 is one line in ``executor/commands/bench.py``'s ``TARGETS``.
 """
@@ -23,8 +23,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from anchoring.poses import PoseEstimate, se2_relative
-from anchoring.relations import NetConfig, relation_from
-from anchoring.relations_net import RelationNet
+from anchoring.relations.net import RelationNet
+from anchoring.relations.relation import NetConfig, relation_from
 
 #: Detection covariance of the simulated stereo camera (m², m², rad²).
 DETECTION_COV = np.diag([0.000225, 0.0004, 5 * np.radians(1.0) ** 2])

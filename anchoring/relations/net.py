@@ -43,20 +43,20 @@ import networkx as nx
 import numpy as np
 
 from anchoring.poses import GROUPS, PoseEstimate, Space, check_covariance, check_mean
-from anchoring.relations import (
+from anchoring.relations.reanchor import (
+    RELATION,
+    EdgeTable,
+    Reanchoring,
+    compile_graph,
+    reanchor,
+)
+from anchoring.relations.relation import (
     ContradictionError,
     NetConfig,
     Relation,
     RelationError,
     fuse_relation,
     relation_from,
-)
-from anchoring.relations_reanchor import (
-    RELATION,
-    EdgeTable,
-    Reanchoring,
-    compile_graph,
-    reanchor,
 )
 
 

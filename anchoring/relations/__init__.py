@@ -1,0 +1,36 @@
+"""Relative anchors: relations between anchors, the relation net and re-anchoring.
+
+Modules:
+
+* :mod:`~anchoring.relations.relation`: the relation signature of a relative anchor
+  (:class:`Relation`), the net's configuration (:class:`NetConfig`), making and fusing
+  relations.
+* :mod:`~anchoring.relations.net`: :class:`RelationNet`, the networkx graph of relations
+  and its invalidation rules.
+* :mod:`~anchoring.relations.reanchor`: re-anchoring over paths (multi-hop composition and
+  path fusion), the error types.
+* :mod:`~anchoring.relations.tree`: tree-path estimates (prefix sums over a spanning tree).
+* :mod:`~anchoring.relations.select`: choosing a detection technique, relative fallback.
+* :mod:`~anchoring.relations.bench`: the re-anchoring benchmark (``anchorplan bench
+  relations``).
+"""
+
+from anchoring.relations.net import RelationNet
+from anchoring.relations.relation import (
+    ContradictionError,
+    NetConfig,
+    Relation,
+    RelationError,
+    fuse_relation,
+    relation_from,
+)
+
+__all__ = [
+    "ContradictionError",
+    "NetConfig",
+    "Relation",
+    "RelationError",
+    "RelationNet",
+    "fuse_relation",
+    "relation_from",
+]
