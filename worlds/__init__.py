@@ -22,7 +22,9 @@ from worlds.contract import (
     Wait,
     World,
 )
+from worlds.custom import CustomWorld
 from worlds.geometry import Pose2D
+from worlds.layout import LaidOutWorld, Layout, Placed, Scenery
 from worlds.noise import NOISE, NoiseModel
 from worlds.percepts import Percept, Technique
 from worlds.registry import WORLDS, make_world
@@ -39,8 +41,11 @@ __all__ = [
     "CatalogueBook",
     "Command",
     "CommandResult",
+    "CustomWorld",
     "Grasp",
     "HandCameraRequest",
+    "LaidOutWorld",
+    "Layout",
     "MotionNoise",
     "MoveTo",
     "NoiseModel",
@@ -48,10 +53,12 @@ __all__ = [
     "OperateHolder",
     "Percept",
     "Place",
+    "Placed",
     "ReplaceCart",
     "Pose2D",
     "RobotConfig",
     "Scenario",
+    "Scenery",
     "SenseRequest",
     "Technique",
     "UserMoveObject",

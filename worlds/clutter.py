@@ -7,13 +7,13 @@ import math
 import numpy as np
 
 from worlds.geometry import Pose2D
+from worlds.layout import LaidOutWorld, Layout, Placed, Scenery
 from worlds.percepts import Technique
 from worlds.robot import RobotConfig
 from worlds.scene import ObjectSpec
-from worlds.world import BulletWorld
 
 
-class ClutterWorld(BulletWorld):
+class ClutterWorld(LaidOutWorld):
     """``n`` boxes and cylinders of random colours spread in front of the robot.
 
     Args:
@@ -37,14 +37,16 @@ class ClutterWorld(BulletWorld):
         """Return a robot whose camera looks down at the patch of objects."""
         return RobotConfig(camera_pitch_deg=-30.0)
 
-    def _build(self, rng: np.random.Generator) -> Pose2D:
+    def layout(self, rng: np.random.Generator) -> Layout:
+        """Return ``n`` objects on a grid with jitter, random sizes and colours."""
         cols = math.ceil(math.sqrt(self.n * 1.5))
         rows = math.ceil(self.n / cols)
         # A floor patch just larger than the objects' grid (a 0.15 m margin):
         # TinyRenderer's cost grows with the pixels it covers.
         half = (rows * 0.35 / 2.0 + 0.15, cols * 0.3 / 2.0 + 0.15, 0.01)
         centre = (1.6 + (rows - 1) * 0.35 / 2.0, 0.0, -0.01)
-        self._surfaces = [self._add_static(half, centre, (0.55, 0.55, 0.5, 1.0))]
+        floor = Scenery(half, centre, (0.55, 0.55, 0.5, 1.0))
+        objects = []
         for i in range(self.n):
             row, col = divmod(i, cols)
             x = 1.6 + 0.35 * row + rng.uniform(-0.04, 0.04)
@@ -61,8 +63,10 @@ class ClutterWorld(BulletWorld):
                 technique=Technique.COLOUR_SEGMENTATION,
                 graspable=True,
             )
-            self._add(spec, (x, y, hz), float(rng.uniform(-math.pi, math.pi)))
-        return Pose2D(0.0, 0.0, 0.0)
+            yaw = float(rng.uniform(-math.pi, math.pi))
+            objects.append(Placed(spec, float(x), float(y), yaw))
+        # The benchmark's world model has no prior: it knows no object.
+        return Layout(tuple(objects), (floor,), Pose2D(0.0, 0.0, 0.0), expected={})
 
     def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:
         """Return an eye above and behind the robot, looking at the patch."""

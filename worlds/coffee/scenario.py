@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from worlds.geometry import Pose2D
+from worlds.layout import LaidOutWorld, Layout, Placed, Scenery
 from worlds.percepts import Technique
 from worlds.robot import RobotConfig
 from worlds.scene import ObjectSpec
-from worlds.world import BulletWorld
 
 #: Odour signatures over the nose's four channels (sensor units, before noise).
 ODOURS: dict[str, tuple[float, float, float, float]] = {
@@ -60,7 +60,7 @@ _CUP = (0.04, 0.04, 0.05)
 _TABLE = (0.4, 0.6, 0.36)
 
 
-class CoffeeWorld(BulletWorld):
+class CoffeeWorld(LaidOutWorld):
     """A kitchen table with cup1 and cup2; which holds coffee varies with the seed."""
 
     name = "coffee"
@@ -70,17 +70,15 @@ class CoffeeWorld(BulletWorld):
         """Return a base with a nose at table height and a camera on the table."""
         return RobotConfig(camera_pitch_deg=-35.0, nose_offset=(0.45, 0.0, 0.8))
 
-    def _build(self, rng: np.random.Generator) -> Pose2D:
-        self._surfaces = [
-            self._add_static((1.5, 1.5, 0.01), (0.8, 0.0, -0.01), (0.6, 0.55, 0.5, 1.0))
-        ]
+    def layout(self, rng: np.random.Generator) -> Layout:
+        """Return the kitchen for this reset: which cup holds coffee, where cups are."""
+        floor = Scenery((1.5, 1.5, 0.01), (0.8, 0.0, -0.01), (0.6, 0.55, 0.5, 1.0))
         table = ObjectSpec(
             "table", "table", "box", _TABLE, (0.55, 0.35, 0.2, 1.0), surface=True
         )
-        self._add(table, (1.2, 0.0, _TABLE[2]))
-        top = 2 * _TABLE[2]
+        objects = [Placed(table, 1.2, 0.0)]
         self.coffee_in = "cup1" if rng.random() < 0.5 else "cup2"
-        self._expected: dict[str, tuple[float, float]] = {"table": (1.2, 0.0)}
+        expected: dict[str, tuple[float, float]] = {"table": (1.2, 0.0)}
         for name, side in (("cup1", 1.0), ("cup2", -1.0)):
             odour = ODOURS["coffee" if name == self.coffee_in else "chocolate"]
             spec = ObjectSpec(
@@ -95,9 +93,9 @@ class CoffeeWorld(BulletWorld):
             )
             x = 0.95 + float(rng.uniform(-0.05, 0.05))
             y = side * 0.22 + float(rng.uniform(-0.05, 0.05))
-            self._add(spec, (x, y, top + _CUP[2]))
-            self._expected[name] = (1.0, 0.0)  # "on the kitchen table"
-        return Pose2D(0.0, 0.0, 0.0)
+            objects.append(Placed(spec, x, y, on="table"))
+            expected[name] = (1.0, 0.0)  # "on the kitchen table"
+        return Layout(tuple(objects), (floor,), Pose2D(0.0, 0.0, 0.0), expected)
 
     def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
         """Return :data:`GROUNDING`."""
@@ -109,7 +107,7 @@ class CoffeeWorld(BulletWorld):
 
     def expected_positions(self) -> dict[str, tuple[float, float]]:
         """Return the world model's expected (x, y) per object ("on the table")."""
-        return dict(self._expected)
+        return super().expected_positions()
 
     def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:
         """Return an eye beside and above the table."""

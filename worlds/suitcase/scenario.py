@@ -7,10 +7,10 @@ import math
 import numpy as np
 
 from worlds.geometry import Pose2D
+from worlds.layout import LaidOutWorld, Layout, Placed, Scenery
 from worlds.percepts import Technique
 from worlds.robot import RobotConfig
 from worlds.scene import ObjectSpec
-from worlds.world import BulletWorld
 
 #: Predicate grounding per object type: predicate -> measured attribute, membership
 #: kind and its parameters. Trapezoids are (a, b, c, d): 0 below a, 1 on [b, c], 0
@@ -61,7 +61,7 @@ _BLACK = (0.06, 0.06, 0.07, 1.0)
 _WHITE = (0.97, 0.97, 0.97, 1.0)
 
 
-class SuitcaseWorld(BulletWorld):
+class SuitcaseWorld(LaidOutWorld):
     """A room with suitcases a, b, c whose positions and label vary with the seed.
 
     The label is on the suitcase's front face, which faces the robot's start.
@@ -87,18 +87,16 @@ class SuitcaseWorld(BulletWorld):
         """Return the Nomad-like base with a camera looking slightly down."""
         return RobotConfig(camera_pitch_deg=-25.0, nose_offset=None)
 
-    def _build(self, rng: np.random.Generator) -> Pose2D:
-        self._surfaces = [
-            self._add_static(
-                (2.5, 2.5, 0.01), (2.0, 0.0, -0.01), (0.72, 0.68, 0.6, 1.0)
-            )
-        ]
+    def layout(self, rng: np.random.Generator) -> Layout:
+        """Return the room for this reset: bearings, distances, label and prior."""
+        floor = Scenery((2.5, 2.5, 0.01), (2.0, 0.0, -0.01), (0.72, 0.68, 0.6, 1.0))
         bearings = rng.permutation(np.radians([-22.0, 0.0, 22.0])) + rng.uniform(
             -0.05, 0.05, 3
         )
         labelled = "b" if rng.random() < 0.5 else "c"
         self.labelled = labelled
-        self._expected: dict[str, tuple[float, float]] = {}
+        objects: list[Placed] = []
+        expected: dict[str, tuple[float, float]] = {}
         for name, bearing in zip("abc", bearings, strict=True):
             dist = float(rng.uniform(2.6, 3.4))
             x, y = dist * math.cos(bearing), dist * math.sin(bearing)
@@ -113,10 +111,10 @@ class SuitcaseWorld(BulletWorld):
                 readable_front=True,
             )
             yaw = math.atan2(-y, -x)  # front face toward the start
-            self._add(spec, (x, y, spec.half_extents[2]), yaw)
+            objects.append(Placed(spec, x, y, yaw))
             e = rng.normal(0.0, self.prior_sd, 2)
-            self._expected[name] = (x + float(e[0]), y + float(e[1]))
-        return Pose2D(0.0, 0.0, 0.0)
+            expected[name] = (x + float(e[0]), y + float(e[1]))
+        return Layout(tuple(objects), (floor,), Pose2D(0.0, 0.0, 0.0), expected)
 
     def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
         """Return :data:`GROUNDING`."""
@@ -132,7 +130,7 @@ class SuitcaseWorld(BulletWorld):
         These are the prior the robot turns toward before anchoring; they are off
         the truth by ``prior_sd``.
         """
-        return dict(self._expected)
+        return super().expected_positions()
 
     def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:
         """Return an eye behind and above the robot."""
