@@ -2,11 +2,8 @@
 
 import contextlib
 import io
-import math
 import re
 from pathlib import Path
-
-import pytest
 
 README = Path(__file__).resolve().parents[2] / "executor" / "README.md"
 
@@ -17,8 +14,8 @@ def example() -> str:
     return blocks[0]
 
 
-def test_the_example_is_about_thirty_lines() -> None:
-    assert 20 <= len(example().strip().splitlines()) <= 40
+def test_the_example_is_about_forty_lines() -> None:
+    assert 30 <= len(example().strip().splitlines()) <= 45
 
 
 def test_the_custom_domain_example_runs_and_reaches_its_goal() -> None:
@@ -26,9 +23,9 @@ def test_the_custom_domain_example_runs_and_reaches_its_goal() -> None:
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         exec(compile(example(), str(README), "exec"), namespace)  # noqa: S102
-    outcome, world = namespace["outcome"], namespace["world"]
+    outcome = namespace["outcome"]
     assert outcome.success, outcome.reason
-    pose = world.pose_belief()
-    # it ends at the stand-off from the marked crate (odometry is exact here)
-    assert math.hypot(pose.x - 2.0, pose.y + 0.4) == pytest.approx(1.0, abs=1e-6)
-    assert out.getvalue().split()[0] == "True"
+    # the unlabelled crate was looked at, then the robot drove to the other one
+    assert outcome.steps == 3
+    assert dict(outcome.observations) == {"marked left": False}
+    assert out.getvalue().split()[:2] == ["True", "3"]

@@ -76,3 +76,61 @@ def test_every_scenario_names_a_registered_world() -> None:
     assert all(spec.world in worlds.WORLDS for spec in SCENARIOS.values())
     with pytest.raises(ValueError, match="world name"):
         Scenario("", "", "", Path("."))
+
+
+def test_every_entry_point_of_every_record_loads() -> None:
+    from executor.configuration import AnchoringConfig
+    from executor.scenario import load
+    from executor.skills import SkillSet
+
+    for spec in SCENARIOS.values():
+        assert isinstance(load(spec.skills)(), SkillSet)
+        if spec.anchoring is not None:
+            assert isinstance(load(spec.anchoring), AnchoringConfig)
+        if spec.extension is not None:
+            assert callable(load(spec.extension))
+        assert all(callable(load(e.run)) for e in spec.experiments)
+        domain, problem = spec.pddl_files()
+        assert domain.is_file() and problem.is_file()
+
+
+def test_a_bad_record_is_refused() -> None:
+    with pytest.raises(ValueError, match="unknown scenario options"):
+        Scenario("x", "help", "suitcase", Path("."), options=("wheels",))
+    with pytest.raises(ValueError, match="entry point"):
+        Scenario("x", "help", "suitcase", Path("."), skills="executor.skills")
+    from executor.configuration import AnchoringConfig
+
+    with pytest.raises(ValueError, match="retries"):
+        AnchoringConfig(retries=-1)
+
+
+#: Attributes of the anchoring manager that are configuration, given at construction.
+CONFIGURATION = {"find_params", "track_params", "reacquire_params", "prediction"}
+
+
+def test_no_module_assigns_configuration_into_a_built_manager() -> None:
+    import ast
+
+    root = Path(__file__).resolve().parents[3] / "executor"
+    for path in sorted(root.rglob("*.py")):
+        tree = ast.parse(path.read_text(), filename=str(path))
+        for node in ast.walk(tree):
+            targets = node.targets if isinstance(node, ast.Assign) else []
+            for target in targets:
+                if isinstance(target, ast.Attribute) and target.attr in (
+                    CONFIGURATION | {"constraints"}
+                ):
+                    assert isinstance(target.value, ast.Name), path
+                    assert target.value.id == "self", f"{path}: {ast.unparse(node)}"
+
+
+def test_the_library_run_gets_its_anchoring_at_construction() -> None:
+    from executor.execute import Executor
+    from executor.scenarios.library.skills import ANCHORING
+    from tests.executor import cases
+
+    run = Executor(cases.boxes(), cases.table(), anchoring_config=ANCHORING)
+    manager = run.resolver.manager
+    assert manager.reacquire_params is ANCHORING.reacquire
+    assert run.resolver.retries == 5
