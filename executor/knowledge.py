@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import planner
+from planner import sexpr
 
 #: Replans a run may make before it gives up.
 DEFAULT_MAX_REPLANS = 3
@@ -22,48 +23,30 @@ class KnowledgeError(ValueError):
     """An action or atom the problem does not have, or a contradiction."""
 
 
-def _sexpr_span(text: str, start: int) -> int:
-    """Return the index just past the balanced expression opening at ``start``.
-
-    >>> _sexpr_span("(a (b) c) d", 0)
-    9
-    """
-    depth = 0
-    for i in range(start, len(text)):
-        if text[i] == "(":
-            depth += 1
-        elif text[i] == ")":
-            depth -= 1
-            if depth == 0:
-                return i + 1
-    raise KnowledgeError("unbalanced parentheses in the problem text")
-
-
-def strip_comments(text: str) -> str:
-    r"""Return PDDL text without ``;`` comments.
-
-    >>> strip_comments("(a) ; note\n(b)")
-    '(a) \n(b)'
-    """
-    return "\n".join(line.split(";", 1)[0] for line in text.splitlines())
-
-
 def replace_init(problem_text: str, items: Iterable[str]) -> str:
     """Return the problem text with its ``(:init ...)`` section replaced.
 
+    The text is read and written by :mod:`planner.sexpr` (comments dropped,
+    atoms lower-cased, as the planner reads them).
+
     Raises:
-        KnowledgeError: If the problem has no ``:init`` section.
+        KnowledgeError: If the text is malformed or the problem has no ``:init``
+            section.
 
     >>> replace_init("(define (problem p) (:init (a)) (:goal (b)))", ["(c)", "(d)"])
     '(define (problem p) (:init (c) (d)) (:goal (b)))'
     """
-    text = strip_comments(problem_text)
-    lowered = text.lower()
-    key = lowered.find("(:init")
-    if key < 0:
-        raise KnowledgeError("the problem has no (:init ...) section")
-    end = _sexpr_span(text, key)
-    return text[:key] + "(:init " + " ".join(items) + ")" + text[end:]
+    try:
+        (problem,) = sexpr.parse_all(problem_text)
+        init = [item for text in items for item in sexpr.parse_all(text)]
+    except (sexpr.SExprError, ValueError) as error:
+        raise KnowledgeError(f"cannot restate the problem: {error}") from None
+    if not isinstance(problem, list):
+        raise KnowledgeError("the problem text is not a (define ...) expression")
+    for i, section in enumerate(problem):
+        if isinstance(section, list) and section[:1] == [":init"]:
+            return sexpr.to_text([*problem[:i], [":init", *init], *problem[i + 1 :]])
+    raise KnowledgeError("the problem has no (:init ...) section")
 
 
 class KnowledgeBase:

@@ -52,3 +52,39 @@ def test_the_checker_sees_a_wrong_arrow(tmp_path: Path) -> None:
     bad = tmp_path / "bad.py"
     bad.write_text("import worlds.suitcase\nfrom planner import solve\n")
     assert imported_top_levels(bad) == {"worlds", "planner"}
+
+
+def imported_modules(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text(), filename=str(path))
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names.add(node.module)
+    return names
+
+
+def test_scenario_folders_are_plug_ins() -> None:
+    """The core never imports a scenario's folder; scenarios do not import each other.
+
+    Only the registry (``executor/scenarios/__init__.py``) imports the records of
+    the folders; everything else a scenario holds is reached through the entry
+    points of its record.
+    """
+    scenarios = ROOT / "executor" / "scenarios"
+    folders = sorted(
+        p.name for p in scenarios.iterdir() if (p / "__init__.py").is_file()
+    )
+    assert folders, "executor/scenarios/ has no scenario folder"
+    for path in python_files("executor"):
+        own = (
+            path.relative_to(scenarios).parts[0] if scenarios in path.parents else None
+        )
+        for module in imported_modules(path):
+            parts = module.split(".")
+            if parts[:2] != ["executor", "scenarios"] or len(parts) < 3:
+                continue
+            if path == scenarios / "__init__.py" and len(parts) == 3:
+                continue  # the registry imports each folder's record
+            assert parts[2] == own, f"{path.relative_to(ROOT)} imports {module}"

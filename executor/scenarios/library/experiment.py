@@ -33,6 +33,12 @@ def table_one(mode: str, books: int) -> int:
     return first + further * (books - 1)
 
 
+#: The totals for 20 books as Table I of seed 000 prints them (its prose says 140
+#: for ``none``). They are not what its own per-book counts give (160 / 82 / 42,
+#: :func:`table_one`): 42 and 22 are the totals for 10 books.
+PRINTED_TOTALS = {"none": 160, "absolute": 42, "relative": 22}
+
+
 @dataclass(frozen=True, slots=True)
 class LibraryRun:
     """One mode's run of the whole cart.
@@ -111,6 +117,7 @@ class LibraryResult:
                 r.mv_operations,
                 r.expected,
                 tick(r.mv_operations == r.expected),
+                PRINTED_TOTALS[r.mode] if r.books == BOOKS else "—",
                 r.hand_camera,
                 f"{r.done}/{r.books}",
                 r.replans,
@@ -123,14 +130,19 @@ class LibraryResult:
             f"One cart, world seed {self.seed}. `mv_operations` counts the stereo (head) "
             "camera acquisitions that happened, those of obstacles included; the hand "
             "camera of the fine approach is counted apart. Book end states are read from "
-            "the world's ground truth.",
+            "the world's ground truth. The expected count follows Table I's per-book "
+            "columns (8 / 8, 6 / 4, 4 / 2 for the first / each further book); the "
+            "totals for 20 books that Table I prints are 160 / 42 / 22 (and 140 in "
+            "its prose), which its own per-book counts do not give: 42 and 22 are "
+            "the totals for 10 books.",
             "",
             table(
                 [
                     "mode",
                     "MV operations",
-                    "Table I",
+                    "from Table I's per-book counts",
                     "",
+                    "Table I's printed total",
                     "hand camera",
                     "books done",
                     "replans",
