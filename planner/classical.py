@@ -194,7 +194,7 @@ class ClassicalPlanner:
         out: list[CallResult | None] = [None] * len(queries)
         running: dict[Connection, tuple[list[int], object, float, str, float]] = {}
         self.last_pids = []
-        self.last_workdirs: list[str] = []
+        self.last_workdirs = []
         try:
             self._run_all(queries, groups, running, out, timeout)
         finally:  # interrupted (Ctrl-C, SIGTERM): leave no engine running
@@ -272,6 +272,7 @@ class ClassicalPlanner:
                 started = time.monotonic()
                 proc.start()
                 self.calls += 1
+                assert proc.pid is not None  # start() has set it
                 self.last_pids.append(proc.pid)
                 self.last_workdirs.append(workdir)
                 child.close()
@@ -335,6 +336,7 @@ class ClassicalPlanner:
     def _run_group(self, group: list[Query]) -> list[CallResult]:
         """Solve ``group`` in this process: as one product, halved while that fails."""
         start = time.perf_counter()
+        results: list[CallResult] | None
         if len(group) == 1:
             results = [self._run(group[0])]
         else:

@@ -450,8 +450,8 @@ class ConditionalSearch:
             need: list[Belief] = []
             guided: list[tuple[Belief, int, tuple[int, ...]]] = []
             for b in frontier:
-                found, _ = self._lookup(b)
-                if found:
+                known, _ = self._lookup(b)
+                if known:
                     continue
                 hits = self.cache.find(b, 1)
                 if hits:

@@ -29,6 +29,17 @@ def test_ci_runs_the_readmes_install_and_test_commands():
     assert commands("Run the tests")[0] in ci
 
 
+def test_ci_runs_mypy_and_the_test_command_runs_every_doctest():
+    ci = (ROOT / ".ci" / "run").read_text().splitlines()
+    assert "mypy" in ci
+    pyproject = (ROOT / "pyproject.toml").read_text()
+    pytest_config = pyproject.split("[tool.pytest.ini_options]")[1].split("\n[", 1)[0]
+    assert re.search(r'^addopts = ".*--doctest-modules', pytest_config, re.M)
+    [paths] = re.findall(r"^testpaths = \[(.*)\]", pytest_config, re.M)
+    packages = {"tests", "planner", "anchoring", "worlds", "executor"}
+    assert {p.strip(' "') for p in paths.split(",")} == packages
+
+
 def test_python_example_runs(capsys):
     [example] = re.findall(r"```python\n(.*?)```", section("Python API"), re.S)
     cwd = os.getcwd()
