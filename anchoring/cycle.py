@@ -253,6 +253,51 @@ def run_cycle(
         score = op(score, np.minimum(np.maximum(extra, 0.0), 1.0))
     chosen = assign_pairs(pairs, 1.0 - score, n_a, len(table))
     assigned = pair_columns(pairs, chosen)
+    x_new, P_new, best_score, best_d2 = _correct_assigned(
+        xp, Pp, has_state, table, pairs, score, chosen, assigned
+    )
+    return CycleResult(
+        x_new,
+        P_new,
+        xp,
+        Pp,
+        assigned,
+        best_score,
+        best_d2,
+        vetoed,
+        descriptions,
+        compiled,
+    )
+
+
+def _correct_assigned(
+    xp: np.ndarray,
+    Pp: np.ndarray,
+    has_state: np.ndarray,
+    table: PerceptTable,
+    pairs: Pairs,
+    score: np.ndarray,
+    chosen: np.ndarray,
+    assigned: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Correct every anchor assigned a percept with a position (Kalman update).
+
+    Args:
+        xp: (A, n) predicted states.
+        Pp: (A, n, n) predicted covariances.
+        has_state: (A,) bool.
+        table: The percepts of this cycle.
+        pairs: The candidate pairs after gating and vetoes.
+        score: Each pair's score.
+        chosen: Per anchor, the index of its chosen pair, or -1.
+        assigned: Per anchor, the percept column assigned, or -1.
+
+    Returns:
+        ``(x, P, best_score, best_d2)``: the states after update (the predicted
+        arrays themselves when nothing is corrected), and each anchor's chosen
+        pair's score and squared Mahalanobis distance (0 and NaN without one).
+    """
+    n_a, dim = len(xp), xp.shape[-1] // 2
     x_new, P_new = xp, Pp
     best_score, best_d2 = np.zeros(n_a), np.full(n_a, np.nan)
     hit = np.flatnonzero(chosen >= 0)
@@ -274,15 +319,4 @@ def run_cycle(
                 x_up, P_up = correct_position(xp[spatial], Pp[spatial], z, R, S_inv)
                 x_new, P_new = xp.copy(), Pp.copy()
                 x_new[spatial], P_new[spatial] = x_up, P_up
-    return CycleResult(
-        x_new,
-        P_new,
-        xp,
-        Pp,
-        assigned,
-        best_score,
-        best_d2,
-        vetoed,
-        descriptions,
-        compiled,
-    )
+    return x_new, P_new, best_score, best_d2

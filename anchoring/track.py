@@ -199,49 +199,16 @@ def track_many(
     accuracy = position_accuracies(
         prediction[1][:, : x.shape[1] // 2, : x.shape[1] // 2], params.epsilon
     )
-    cache: dict[int, Anchor] = {}
-
-    def predicted(i: int) -> Anchor:
-        # Built only where needed (hooks, unmatched anchors): most anchors match.
-        if i not in cache:
-            cache[i] = _predicted(
-                active[i], prediction, i, dt, params, float(accuracy[i])
-            )
-        return cache[i]
-
-    vetoes: dict[int, list[Veto]] = {}
-
-    def veto(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        mask = np.zeros(rows.size, dtype=bool)
-        for k, (r, c) in enumerate(zip(rows.tolist(), cols.tolist(), strict=True)):
-            for constraint in constraints:
-                reason = constraint(predicted(r), percepts[c])
-                if reason is not None:
-                    why = str(reason) or f"vetoed by {constraint!r}"
-                    mask[k] = True
-                    vetoes.setdefault(r, []).append(
-                        Veto(active[r].symbol, percepts[c].id, why)
-                    )
-                    break
-        return mask
-
-    score = extra_score
-    if score is None and params.signature_tolerances:
-
-        def score(anchor: Anchor, percept: Percept) -> float:
-            return signature_similarity(
-                anchor.signature,
-                percept.attributes,
-                params.signature_tolerances,
-                params.cycle.tnorm,
-            )
-
-    def pair_score(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        assert score is not None
-        return np.array(
-            [score(predicted(r), percepts[c]) for r, c in zip(rows, cols, strict=True)]
-        )
-
+    hooks = _PairHooks(
+        active,
+        percepts,
+        prediction,
+        dt,
+        params,
+        accuracy,
+        constraints,
+        _pair_scorer(params, extra_score),
+    )
     result = run_cycle(
         x,
         P,
@@ -251,12 +218,108 @@ def track_many(
         dt,
         grounding,
         params.cycle,
-        extra_score=pair_score if score is not None else None,
-        veto=veto if constraints else None,
+        extra_score=hooks.pair_score if hooks.score is not None else None,
+        veto=hooks.veto if constraints else None,
         prediction=prediction,
     )
     check_covariances(result.P[has], "updated covariance")
-    d = x.shape[1] // 2
+    tracked = _outcomes(hooks, result, accuracy, matched_status)
+    for i, index in enumerate(live):
+        outcomes[index] = tracked[i]
+    return outcomes
+
+
+def _pair_scorer(
+    params: TrackParams, extra_score: Callable[[Anchor, Percept], float] | None
+) -> Callable[[Anchor, Percept], float] | None:
+    """Return the pair score: ``extra_score``, else the remembered-signature one."""
+    if extra_score is not None or not params.signature_tolerances:
+        return extra_score
+
+    def score(anchor: Anchor, percept: Percept) -> float:
+        return signature_similarity(
+            anchor.signature,
+            percept.attributes,
+            params.signature_tolerances,
+            params.cycle.tnorm,
+        )
+
+    return score
+
+
+class _PairHooks:
+    """The cycle's hooks of one :func:`track_many` call (runtime state, not a value).
+
+    Predicted anchors are built only where needed (hooks, unmatched anchors): most
+    anchors match. Vetoes are recorded per row for the outcomes.
+    """
+
+    def __init__(
+        self,
+        active: Sequence[Anchor],
+        percepts: Sequence[Percept],
+        prediction: tuple[np.ndarray, np.ndarray],
+        dt: float,
+        params: TrackParams,
+        accuracy: np.ndarray,
+        constraints: Sequence[Constraint],
+        score: Callable[[Anchor, Percept], float] | None,
+    ) -> None:
+        self.active, self.percepts = active, percepts
+        self.prediction, self.dt, self.params = prediction, dt, params
+        self.accuracy, self.constraints, self.score = accuracy, constraints, score
+        self.vetoes: dict[int, list[Veto]] = {}
+        self._cache: dict[int, Anchor] = {}
+
+    def predicted(self, i: int) -> Anchor:
+        """Return row ``i``'s predicted anchor (built once)."""
+        if i not in self._cache:
+            self._cache[i] = _predicted(
+                self.active[i],
+                self.prediction,
+                i,
+                self.dt,
+                self.params,
+                float(self.accuracy[i]),
+            )
+        return self._cache[i]
+
+    def veto(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """Return which (row, column) pairs a constraint vetoes, recording why."""
+        mask = np.zeros(rows.size, dtype=bool)
+        for k, (r, c) in enumerate(zip(rows.tolist(), cols.tolist(), strict=True)):
+            for constraint in self.constraints:
+                reason = constraint(self.predicted(r), self.percepts[c])
+                if reason is not None:
+                    why = str(reason) or f"vetoed by {constraint!r}"
+                    mask[k] = True
+                    self.vetoes.setdefault(r, []).append(
+                        Veto(self.active[r].symbol, self.percepts[c].id, why)
+                    )
+                    break
+        return mask
+
+    def pair_score(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """Return the pair score of each (row, column) pair."""
+        score = self.score
+        assert score is not None
+        return np.array(
+            [
+                score(self.predicted(r), self.percepts[c])
+                for r, c in zip(rows, cols, strict=True)
+            ]
+        )
+
+
+def _outcomes(
+    hooks: _PairHooks,
+    result: CycleResult,
+    accuracy: np.ndarray,
+    matched_status: AnchorStatus,
+) -> list[TrackOutcome]:
+    """Return the outcome of each active anchor once the cycle has assigned."""
+    active, percepts, params = hooks.active, hooks.percepts, hooks.params
+    d = result.P.shape[1] // 2
     updated_accuracy = position_accuracies(result.P[:, :d, :d], params.epsilon)
     assigned = result.assigned.tolist()
     matched = [i for i, col in enumerate(assigned) if col >= 0]
@@ -275,25 +338,26 @@ def track_many(
         )
     )
     accuracy_list, updated_list = accuracy.tolist(), updated_accuracy.tolist()
-    for i, index in enumerate(live):
-        why = tuple(vetoes.get(i, []))
+    outcomes = []
+    for i in range(len(active)):
+        why = tuple(hooks.vetoes.get(i, []))
         col = assigned[i]
         if col < 0:
-            outcomes[index] = TrackOutcome(predicted(i), None, why)
+            outcomes.append(TrackOutcome(hooks.predicted(i), None, why))
             continue
         new = _updated(
             active[i],
             i,
             percepts[col],
             result,
-            dt,
+            hooks.dt,
             params,
             matched_status,
             accuracy_list[i],
             updated_list[i],
             matches[i],
         )
-        outcomes[index] = TrackOutcome(new, percepts[col].id, why)
+        outcomes.append(TrackOutcome(new, percepts[col].id, why))
     return outcomes
 
 

@@ -360,18 +360,7 @@ def reanchor(
     space, epoch = estimates[0].space, estimates[0].epoch
     if isinstance(table, nx.Graph):
         table = compile_graph(table, space)
-    for est in estimates:
-        if est.space is not space or est.epoch != epoch:
-            raise RelationError(
-                f"roots mix pose spaces or epochs ({est.symbol}: {est.space.value}, "
-                f"epoch {est.epoch}; expected {space.value}, epoch {epoch})"
-            )
-        if est.symbol not in table.index:
-            raise RelationError(f"root {est.symbol!r} is not in the relation net")
-    if len(table.src) and table.space is not space:
-        raise RelationError(
-            f"roots are {space.value} but the relations are {table.space.value}"
-        )
+    _check_roots(table, estimates)
     group = GROUPS[space]
     threshold = np.inf
     if gate_probability is not None:
@@ -396,23 +385,107 @@ def reanchor(
     all_means[root_idx] = np.stack([e.mean for e in estimates])
     all_covs[root_idx] = np.stack([e.cov for e in estimates])
     if derived.size:
-        pos = np.full(n, -1)
-        pos[derived] = np.arange(len(derived))
-        edge = np.asarray(table.edge_ids[parent[derived], derived]).ravel() - 1
-        parent_pos = pos[parent[derived]]  # -1 where the parent is a root
-        roots_of = _roots_of(parent, derived, parent_pos)
-        args = (
-            table.means[edge],  # γρ(parent, node)
-            table.covs[edge],
-            parent_pos,
-            all_means[roots_of],
-            all_covs[roots_of],
+        _tree_poses(table, space, parent, derived, all_means, all_covs)
+    forward, children = _fuse_parallel_paths(
+        table, group, hops, threshold, all_means, all_covs
+    )
+    # the relations each derived node was fused from, in the order of `derived`
+    rank = np.empty(n, dtype=int)
+    rank[derived] = np.arange(len(derived))
+    by_child = forward[np.argsort(rank[children], kind="stable")]
+    per_child = np.bincount(rank[table.dst[by_child]], minlength=len(derived))
+    names = table.names
+    return Reanchoring(
+        space=space,
+        epoch=epoch,
+        time=max(e.time for e in estimates),
+        symbols=tuple(names[derived]),
+        means=all_means[derived],
+        covs=all_covs[derived],
+        hops=hops[derived].astype(int),
+        parent_ptr=np.concatenate([[0], np.cumsum(per_child)]),
+        parent_symbols=tuple(names[table.src[by_child]]),
+    )
+
+
+def _check_roots(table: EdgeTable, estimates: list[PoseEstimate]) -> None:
+    """Check that the roots share one space and epoch and are nodes of the net.
+
+    Raises:
+        RelationError: If they do not, or the net's relations are of another space.
+    """
+    space, epoch = estimates[0].space, estimates[0].epoch
+    for est in estimates:
+        if est.space is not space or est.epoch != epoch:
+            raise RelationError(
+                f"roots mix pose spaces or epochs ({est.symbol}: {est.space.value}, "
+                f"epoch {est.epoch}; expected {space.value}, epoch {epoch})"
+            )
+        if est.symbol not in table.index:
+            raise RelationError(f"root {est.symbol!r} is not in the relation net")
+    if len(table.src) and table.space is not space:
+        raise RelationError(
+            f"roots are {space.value} but the relations are {table.space.value}"
         )
-        if space is Space.SE2:
-            means, covs = se2_tree_estimates(*args)
-        else:
-            means, covs = tree_estimates(group, *args)
-        all_means[derived], all_covs[derived] = means, covs
+
+
+def _tree_poses(
+    table: EdgeTable,
+    space: Space,
+    parent: np.ndarray,
+    derived: np.ndarray,
+    all_means: np.ndarray,
+    all_covs: np.ndarray,
+) -> None:
+    """Write the tree-path pose of every derived node into ``all_means``/``all_covs``.
+
+    ``derived`` is sorted by hop count; the roots' rows must already be filled.
+    """
+    n = len(table.symbols)
+    pos = np.full(n, -1)
+    pos[derived] = np.arange(len(derived))
+    edge = np.asarray(table.edge_ids[parent[derived], derived]).ravel() - 1
+    parent_pos = pos[parent[derived]]  # -1 where the parent is a root
+    roots_of = _roots_of(parent, derived, parent_pos)
+    args = (
+        table.means[edge],  # γρ(parent, node)
+        table.covs[edge],
+        parent_pos,
+        all_means[roots_of],
+        all_covs[roots_of],
+    )
+    if space is Space.SE2:
+        means, covs = se2_tree_estimates(*args)
+    else:
+        means, covs = tree_estimates(GROUPS[space], *args)
+    all_means[derived], all_covs[derived] = means, covs
+
+
+def _fuse_parallel_paths(
+    table: EdgeTable,
+    group: Group,
+    hops: np.ndarray,
+    threshold: float,
+    all_means: np.ndarray,
+    all_covs: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fuse the shortest paths into nodes with several parents, in place.
+
+    Args:
+        table: The compiled relation graph.
+        group: The pose group of the roots (and of the relations).
+        hops: Hop count of each node from its nearest root (``inf``: unreachable).
+        threshold: The χ² gate on the disagreement of two paths.
+        all_means: Every node's mean (tree-path estimates); fused rows replaced.
+        all_covs: Every node's covariance, likewise.
+
+    Returns:
+        ``(forward, children)``: the relations from hop k − 1 to hop k, grouped by
+        child, and the child of each.
+
+    Raises:
+        ContradictionError: If a node's paths disagree beyond the gate.
+    """
     # Relations from hop k − 1 to hop k, grouped by child: every shortest-path parent.
     src_hop, dst_hop = hops[table.src], hops[table.dst]
     forward = np.flatnonzero(np.isfinite(dst_hop) & (dst_hop == src_hop + 1))
@@ -436,23 +509,7 @@ def reanchor(
             raise ContradictionError(table.symbols[child], sources, float(d2[bad[0]]))
         all_means[kids[group_starts]] = fused
         all_covs[kids[group_starts]] = fused_cov
-    # the relations each derived node was fused from, in the order of `derived`
-    rank = np.empty(n, dtype=int)
-    rank[derived] = np.arange(len(derived))
-    by_child = forward[np.argsort(rank[children], kind="stable")]
-    per_child = np.bincount(rank[table.dst[by_child]], minlength=len(derived))
-    names = table.names
-    return Reanchoring(
-        space=space,
-        epoch=epoch,
-        time=max(e.time for e in estimates),
-        symbols=tuple(names[derived]),
-        means=all_means[derived],
-        covs=all_covs[derived],
-        hops=hops[derived].astype(int),
-        parent_ptr=np.concatenate([[0], np.cumsum(per_child)]),
-        parent_symbols=tuple(names[table.src[by_child]]),
-    )
+    return forward, children
 
 
 def _roots_of(
