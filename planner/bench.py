@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 from planner.grounding import GroundingError
@@ -28,10 +28,6 @@ class BenchRow:
     worlds: int
     validated: bool
     message: str = ""
-
-    def as_json(self) -> dict:
-        """Return the row as a JSON object."""
-        return asdict(self)
 
 
 def bench_one(
