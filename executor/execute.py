@@ -226,8 +226,8 @@ class Executor:
         """
         return symbol not in self.map_symbols
 
-    def context(self) -> SkillContext:
-        """Return what a skill sees of this run (not the executor itself)."""
+    def context(self, skill: Skill) -> SkillContext:
+        """Return what ``skill`` sees of this run (never the executor itself)."""
         relative = self.resolver.relative
         return SkillContext(
             world=self.world,
@@ -236,9 +236,9 @@ class Executor:
             skill_config=self.skill_config,
             held=self.held,
             current_percept=self.resolver.current_percept,
-            image=self.resolver.image,
-            manager=self.resolver.manager,
             relations=None if relative is None else relative.net,
+            image=self.resolver.image if skill.tracks else None,
+            manager=self.resolver.manager if skill.tracks else None,
         )
 
     def execute(self, plan: planner.Node | None) -> Outcome:
@@ -329,7 +329,7 @@ class Executor:
             )
             started = self.world.time
             try:
-                result = skill.run(self.context(), call)
+                result = skill.run(self.context(skill), call)
             except SkillError as error:
                 raise StepFailure(f"{node.action}: {error}") from None
             self.steps += 1

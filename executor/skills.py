@@ -131,10 +131,11 @@ class SkillContext:
         current_percept: Symbol -> its percept in the current head-camera image
             (a new image is taken, and the anchor tracked, if the last is
             stale), or None.
-        image: Category -> one new head-camera image, for a skill that updates
-            its anchor itself frame by frame (see ``Resolver.image``).
-        manager: The anchoring manager, for such a skill.
         relations: The relation net (``relative`` mode), or None.
+        image: Category -> one new head-camera image (see ``Resolver.image``),
+            only for a skill declared ``Skill(tracks=True)``: one that updates
+            its anchor itself, frame by frame; None for the others.
+        manager: The anchoring manager, only for such a skill; None otherwise.
     """
 
     world: WorldPort
@@ -143,9 +144,9 @@ class SkillContext:
     skill_config: SkillConfig
     held: dict[str, tuple[float, float, float]]
     current_percept: Callable[[str], anchoring.Percept | None]
-    image: Callable[[str], Acquisition]
-    manager: anchoring.Anchoring
     relations: anchoring.RelationNet | None = None
+    image: Callable[[str], Acquisition] | None = None
+    manager: anchoring.Anchoring | None = None
 
 
 SkillFn = Callable[[SkillContext, SkillCall], SkillResult]
@@ -223,12 +224,16 @@ class Skill:
         needs: Which arguments (and constants) are anchored symbols, as target
             or obstacle; ``None`` means every argument is a target (the default
             skills).
+        tracks: The skill updates its anchors itself, image by image (traffic's
+            ``follow``): its context also holds the anchoring manager and a way
+            to take images.
     """
 
     run: SkillFn
     senses: frozenset[str] = frozenset()
     arity: int | None = 1
     needs: Needs | None = None
+    tracks: bool = False
 
     def __post_init__(self) -> None:
         if not callable(self.run):

@@ -124,3 +124,17 @@ def test_an_anchor_without_a_position_fails_the_step_not_the_run() -> None:
 
     with pytest.raises(SkillError, match="has no position"):
         LibrarySkills().take_from_cart(None, call)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("tracks", [False, True])
+def test_only_a_tracking_skill_sees_the_manager(tracks) -> None:
+    seen = []
+
+    def peek(ctx, call: SkillCall) -> SkillResult:
+        seen.append((ctx.manager is not None, ctx.image is not None))
+        return SkillResult(True)
+
+    skills = {**SKILLS, "peek": Skill(peek, tracks=tracks)}
+    outcome = executor(cases.boxes(), skills=skills).execute(ActionNode("peek p", None))
+    assert outcome.success, outcome.reason
+    assert seen == [(tracks, tracks)]

@@ -88,7 +88,7 @@ class TrafficExtension:
     @property
     def skills(self) -> Mapping[str, Skill]:
         """Return the skills the scenario adds: ``follow ?car ?from ?to``."""
-        return {"follow": Skill(self.follow, arity=3)}
+        return {"follow": Skill(self.follow, arity=3, tracks=True)}
 
     @property
     def map_symbols(self) -> Mapping[str, tuple[float, float]]:

@@ -127,6 +127,8 @@ class Follow:
         except RoadMapError as error:
             raise SkillError(str(error)) from None
         manager, world = ctx.manager, ctx.world
+        if manager is None:
+            raise SkillError("follow is registered without tracks=True")
         category = ctx.table.types[car]
         deadline = world.time + edge.length / self.params.min_speed
         summary = _Summary(ctx, car)
@@ -189,8 +191,9 @@ class Follow:
 
     def _cycle(self, ctx: SkillContext, car: str, category: str) -> FrameRecord:
         """Take one image and update the anchor by Track or by Reacquire."""
-        manager = ctx.manager
-        image = ctx.image(category)
+        manager, take = ctx.manager, ctx.image
+        assert manager is not None and take is not None  # checked in __call__
+        image = take(category)
         now, percepts = image.time, image.percepts
         anchor = manager[car]
         dt = max(now - anchor.time, 0.0)
