@@ -25,7 +25,7 @@ from executor.experiments.runs import (
 from executor.runner import PlanCache, RunReport
 from executor.trace import Trace
 
-#: The task's symbol for the cup to fetch (``executor.scenarios.COFFEE_TASK``).
+#: The task's symbol for the cup to fetch (``executor.scenarios.coffee.TASK``).
 SYMBOL = "the-coffee-cup"
 
 
