@@ -9,6 +9,7 @@ import numpy as np
 
 from worlds.camera import CameraConfig
 from worlds.geometry import Pose2D, wrap_angle
+from worlds.nose import NoseConfig
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,7 +141,7 @@ class RobotConfig:
         arm: The manipulator, or ``None`` (the helicopter has none).
         nose_offset: Electronic nose position in the robot frame, or ``None``.
         nose_range: The nose smells objects within this distance (m).
-        nose_sd: Standard deviation of each odour channel.
+        nose: The nose's noise and drift parameters (:class:`worlds.nose.NoseConfig`).
         user_move_sd: Deviation of the true pose after the user moves the robot
             to a station (m, rad).
         speed: Base speed (m/s), which sets how much time a move takes.
@@ -157,7 +158,7 @@ class RobotConfig:
     arm: ArmConfig | None = field(default_factory=ArmConfig)
     nose_offset: tuple[float, float, float] | None = (0.45, 0.0, 0.8)
     nose_range: float = 0.3
-    nose_sd: float = 0.02
+    nose: NoseConfig = field(default_factory=NoseConfig)
     user_move_sd: tuple[float, float] = (0.03, 0.03)
     speed: float = 0.5
     body: bool = True
@@ -168,7 +169,6 @@ class RobotConfig:
             self.camera_forward,
             self.camera_pitch_deg,
             self.nose_range,
-            self.nose_sd,
             *self.user_move_sd,
             self.speed,
         )
@@ -180,7 +180,7 @@ class RobotConfig:
             )
         if self.nose_range <= 0.0 or self.speed <= 0.0:
             raise ValueError("nose_range and speed must be > 0")
-        if self.nose_sd < 0.0 or min(self.user_move_sd) < 0.0:
+        if min(self.user_move_sd) < 0.0:
             raise ValueError("noise deviations must be >= 0")
 
 

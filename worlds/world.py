@@ -35,7 +35,7 @@ from worlds.contract import (
 )
 from worlds.geometry import Pose2D, camera_basis
 from worlds.noise import HAND_CAMERA_NOISE, NoiseModel
-from worlds.nose import odour_reading
+from worlds.nose import ATTRIBUTES, concentrations, draw_drift, odour_reading
 from worlds.percepts import Percept, Technique, diagonal_cov
 from worlds.robot import HAND_CAMERA, RobotConfig, grasp_reaches, move
 from worlds.scene import ObjectSpec, place_label, spawn
@@ -184,6 +184,10 @@ class BulletWorld:
         # Failures have their own stream: which acquisitions fail does not
         # depend on the noise drawn, and a zero failure rate draws nothing.
         self._failure_rng = np.random.default_rng((seed, 0xFA11))
+        # The nose has its own stream too: its sensor unit (drift state) and its
+        # noise leave the other sensors' draws as they were.
+        self._nose_rng = np.random.default_rng((seed, 0x0D0))
+        self._nose_drift = draw_drift(self.robot_config.nose, self._nose_rng)
         self._objects = {}
         self._time = 0.0
         # Ids start at a random large offset so they cannot be mistaken for body ids.
@@ -552,7 +556,10 @@ class BulletWorld:
             for o in self._objects.values()
             if o.spec.odour is not None
         ]
-        reading = odour_reading(nose, sources, rc.nose_range, rc.nose_sd, self._rng)
+        air = concentrations(nose, sources, rc.nose_range)
+        reading = odour_reading(
+            air, self._nose_drift, self._time, rc.nose, self._nose_rng
+        )
         ball_var = rc.nose_range**2 / 5.0  # per-axis variance of a uniform ball
         percept = Percept(
             percept_id=self._next_id,
@@ -560,7 +567,7 @@ class BulletWorld:
             timestamp=self._time,
             technique=Technique.OLFACTION,
             category="odour",
-            attributes={f"odour_{i}": float(v) for i, v in enumerate(reading)},
+            attributes=dict(zip(ATTRIBUTES, map(float, reading), strict=True)),
             position=tuple(float(c) for c in rc.nose_offset),
             position_cov=diagonal_cov((ball_var, ball_var, ball_var)),
         )

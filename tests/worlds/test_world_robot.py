@@ -16,6 +16,7 @@ from worlds import (
     UserMoveObject,
     make_world,
 )
+from worlds.nose import NoseConfig
 from worlds.robot import ArmConfig, MotionNoise, RobotConfig, grasp_reaches, move
 
 
@@ -119,7 +120,7 @@ def test_a_pose_with_nan_fails_before_anything_moves() -> None:
     [
         lambda: MotionNoise(trans_sd_per_m=-0.1),
         lambda: ArmConfig(tolerance=0.0),
-        lambda: RobotConfig(nose_sd=-1.0),
+        lambda: RobotConfig(nose=NoseConfig(noise_sd=-1.0)),
         lambda: RobotConfig(camera_pitch_deg=120.0),
         lambda: RobotConfig(speed=0.0),
         lambda: RobotConfig(camera_height=float("nan")),
