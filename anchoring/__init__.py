@@ -64,6 +64,13 @@ from anchoring.reacquire import (
 )
 from anchoring.relations import ContradictionError, NetConfig, Relation, RelationError
 from anchoring.relations_net import RelationNet
+from anchoring.smell import (
+    SmellMembership,
+    SmellModel,
+    SmellModelError,
+)
+from anchoring.smell import load_model as load_smell_model
+from anchoring.smell import save_model as save_smell_model
 from anchoring.table import PerceptTable
 from anchoring.track import (
     Constraint,
@@ -113,6 +120,9 @@ __all__ = [
     "PredicateGrounding",
     "ReacquireParams",
     "Rejection",
+    "SmellMembership",
+    "SmellModel",
+    "SmellModelError",
     "SpatialState",
     "SymbolicDescription",
     "SymbolicPrediction",
@@ -129,12 +139,14 @@ __all__ = [
     "find",
     "gate",
     "index_descriptions",
+    "load_smell_model",
     "match",
     "percepts_from_records",
     "position_accuracy",
     "reacquire",
     "reacquire_many",
     "run_cycle",
+    "save_smell_model",
     "select_best",
     "signature_similarity",
     "the",

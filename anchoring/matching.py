@@ -6,8 +6,10 @@ selectable; registry :data:`TNORMS`).
 
 Partial matching (seed 001, Section 5.2): a predicate whose attribute the percept does
 not carry (a label seen only from near, a smell sensed only when close) is *unknown*,
-not false. Its degree may be anything in [0, 1], so the match is the interval of
-degrees the full description can take:
+not false; so is one whose membership answers NaN, the way a learned grounding says
+it has never seen anything like the value (:mod:`anchoring.smell`). Its degree may
+be anything in [0, 1], so the match is the interval of degrees the full description
+can take:
 
 * possibility  Π = T(observed degrees, 1, ..., 1)  (every unknown turns out true)
 * necessity    N = T(observed degrees, 0, ..., 0)  (every unknown turns out false)
@@ -151,7 +153,11 @@ def match(
             unobserved.add(predicate)
             continue
         value = _value_array(g, predicate, attributes[g.attribute])
-        degrees[predicate] = float(g.degrees(value)[0])
+        degree = float(g.degrees(value)[0])
+        if math.isnan(degree):
+            unobserved.add(predicate)  # the grounding does not know this value
+            continue
+        degrees[predicate] = degree
     known = list(degrees.values())
     possibility = float(reduce.reduce(np.array(known + [1.0])))
     necessity = (

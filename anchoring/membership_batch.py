@@ -238,7 +238,8 @@ def evaluate_plan(
     """Return the (K, P) degrees and observed mask of every key on every percept.
 
     A degree is 1 where the percept does not carry the key's attribute (neutral for
-    the possibility) and ``observed`` is False there.
+    the possibility) and ``observed`` is False there; the same where the membership
+    answered NaN (it does not know the value).
 
     Raises:
         ValueError: If an attribute has the wrong kind or shape for its predicate
@@ -271,7 +272,13 @@ def evaluate_plan(
                 full[:, column.observed] = rows
                 rows = list(full)
         for k, row in zip(group.keys, rows, strict=True):
-            degrees[k], observed[k] = row, column.observed
+            unknown = np.isnan(row)
+            if unknown.any():
+                # a membership that does not know a value: neutral and unobserved
+                degrees[k] = np.where(unknown, 1.0, row)
+                observed[k] = column.observed & ~unknown
+            else:
+                degrees[k], observed[k] = row, column.observed
     if not plan.n_keys:
         return np.ones((0, n)), np.zeros((0, n), dtype=bool)
     ones, nothing = np.ones(n), np.zeros(n, dtype=bool)

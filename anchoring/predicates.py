@@ -90,7 +90,12 @@ class Membership(Protocol):
         """Return ``"numeric"`` (float arrays) or ``"label"`` (arrays of strings)."""
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
-        """Return the degree of each value, in [0, 1]."""
+        """Return the degree of each value, in [0, 1], or NaN where it is unknown.
+
+        NaN is how a membership says it cannot judge a value (a learned grounding
+        on a reading unlike its training data); matching then treats the predicate
+        as unobserved, not as a degree.
+        """
 
 
 def _check_finite(name: str, *values: float) -> None:

@@ -1,0 +1,334 @@
+"""A learned grounding: a smell predicate's degree is a calibrated probability.
+
+Seed 001 (Section 5.2): for the electronic nose "there is no well-established
+numerical model of the sensor", so the grounding of smell predicates "has to be
+learned rather than given a priori". A :class:`SmellModel` is a fitted binary
+classifier over a nose's reading vector, kept as plain parameters:
+
+* features: ``x = ln max(z, floor)`` per channel (MOX responses are power laws, so
+  a change of concentration is close to a shift in log space), standardised,
+  ``x̃ = (x - mean) / scale``;
+* decision: ``f = w · x̃ + w₀`` (logistic regression);
+* calibration (Platt): ``P(positive) = 1 / (1 + exp(a f + b))``, the other class
+  gets ``1 - P``;
+* novelty: ``D² = min_k (x̃ - μ_k)ᵀ Λ_k (x̃ - μ_k)``, the Mahalanobis distance to
+  the nearer class of the training readings (``Λ_k`` the inverse of class k's
+  covariance). A reading with ``D²`` above the model's threshold is unlike every
+  training reading: its degree is *unknown* (NaN, which matching reports as an
+  unobserved predicate, :mod:`anchoring.matching`), never a confident number.
+
+Models are written as JSON (:func:`save_model`) and read back by
+:func:`load_model`, which names the file and what is wrong with it; the format is
+in ``anchoring/README.md``. The numbers are rebuilt into numpy here, so reading a
+model runs no stored code and does not need scikit-learn.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+#: What the ``format`` key of a model file says.
+FORMAT = "anchorplan-smell-model"
+#: The format version this code reads and writes.
+VERSION = 1
+
+
+class SmellModelError(ValueError):
+    """A smell model file that is missing, corrupt or does not fit its use."""
+
+    def __init__(self, path: str | Path, problem: str) -> None:
+        super().__init__(f"smell model {path}: {problem}")
+        self.path = str(path)
+        self.problem = problem
+
+
+def features(readings: np.ndarray, floor: float) -> np.ndarray:
+    """Return ``ln max(z, floor)`` of every reading.
+
+    >>> features(np.array([[1.0, 0.0]]), 0.5).round(4).tolist()
+    [[0.0, -0.6931]]
+    """
+    return np.log(np.maximum(np.asarray(readings, dtype=float), floor))
+
+
+def _expit(t: np.ndarray) -> np.ndarray:
+    """Return 1 / (1 + exp(-t)) without overflow."""
+    out = np.empty_like(t)
+    positive = t >= 0
+    out[positive] = 1.0 / (1.0 + np.exp(-t[positive]))
+    e = np.exp(t[~positive])
+    out[~positive] = e / (1.0 + e)
+    return out
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class SmellModel:
+    """A fitted, calibrated binary classifier with a novelty gate.
+
+    Attributes:
+        channels: The feature layout: the attribute name of each input column.
+        classes: ``(negative, positive)`` class labels.
+        floor: Readings below this are taken as it before the logarithm.
+        mean: (C,) feature means (standardisation).
+        scale: (C,) feature deviations (> 0).
+        coef: (C,) logistic weights ``w`` on the standardised features.
+        intercept: Logistic intercept ``w₀``.
+        calibration: Platt parameters ``(a, b)``.
+        class_means: (2, C) standardised feature mean of each class.
+        class_precisions: (2, C, C) inverse covariance of each class.
+        threshold: Largest ``D²`` of a reading the model knows (> 0).
+        training: How the model was made and what it measured (informational).
+
+    Raises:
+        ValueError: If the parameters' shapes disagree with the layout, a value is
+            not finite, a scale is not positive or the classes are not two names.
+    """
+
+    channels: tuple[str, ...]
+    classes: tuple[str, str]
+    floor: float
+    mean: np.ndarray
+    scale: np.ndarray
+    coef: np.ndarray
+    intercept: float
+    calibration: tuple[float, float]
+    class_means: np.ndarray
+    class_precisions: np.ndarray
+    threshold: float
+    training: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        c = len(self.channels)
+        if c < 1 or len(set(self.channels)) != c:
+            raise ValueError(f"channels must be distinct names, got {self.channels}")
+        if len(self.classes) != 2 or len(set(self.classes)) != 2:
+            raise ValueError(f"classes must be two distinct labels: {self.classes}")
+        shapes = {
+            "mean": (self.mean, (c,)),
+            "scale": (self.scale, (c,)),
+            "coef": (self.coef, (c,)),
+            "class_means": (self.class_means, (2, c)),
+            "class_precisions": (self.class_precisions, (2, c, c)),
+        }
+        for name, (value, shape) in shapes.items():
+            array = np.asarray(value, dtype=float)
+            if array.shape != shape:
+                raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
+            if not np.all(np.isfinite(array)):
+                raise ValueError(f"{name} is not finite")
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+        scalars = (self.floor, self.intercept, *self.calibration, self.threshold)
+        if len(self.calibration) != 2 or not all(map(math.isfinite, scalars)):
+            raise ValueError("floor, intercept, calibration (a, b), threshold: finite")
+        if self.floor <= 0.0 or self.threshold <= 0.0 or np.any(self.scale <= 0.0):
+            raise ValueError("floor, threshold and every scale must be > 0")
+        object.__setattr__(self, "training", MappingProxyType(dict(self.training)))
+
+    def standardised(self, readings: np.ndarray) -> np.ndarray:
+        """Return ``x̃ = (ln max(z, floor) - mean) / scale`` of (n, C) readings.
+
+        Raises:
+            ValueError: If the readings do not have one column per channel.
+        """
+        z = np.asarray(readings, dtype=float)
+        if z.ndim != 2 or z.shape[1] != len(self.channels):
+            raise ValueError(
+                f"the smell model reads {len(self.channels)} channels, "
+                f"got readings of shape {z.shape}"
+            )
+        return (features(z, self.floor) - self.mean) / self.scale
+
+    def probability(self, readings: np.ndarray) -> np.ndarray:
+        """Return the calibrated P(positive class) of each reading."""
+        f = self.standardised(readings) @ self.coef + self.intercept  # f = w·x̃ + w₀
+        a, b = self.calibration
+        return _expit(-(a * f + b))  # P = 1 / (1 + exp(a f + b))
+
+    def novelty(self, readings: np.ndarray) -> np.ndarray:
+        """Return ``D²``, the Mahalanobis distance² to the nearer training class."""
+        x = self.standardised(readings)
+        delta = x[:, None, :] - self.class_means[None, :, :]  # (n, 2, C)
+        # D²_k = δ_kᵀ Λ_k δ_k
+        d2 = np.einsum("nki,kij,nkj->nk", delta, self.class_precisions, delta)
+        return np.min(d2, axis=1)
+
+    def known(self, readings: np.ndarray) -> np.ndarray:
+        """Return True where a reading is like the training readings (D² <= threshold)."""
+        return self.novelty(readings) <= self.threshold
+
+    def degrees(self, readings: np.ndarray, label: str) -> np.ndarray:
+        """Return P(label) per reading, NaN (unknown) where the reading is novel.
+
+        Raises:
+            ValueError: If ``label`` is not one of the model's classes.
+        """
+        if label not in self.classes:
+            raise ValueError(f"the smell model knows {self.classes}, not {label!r}")
+        p = self.probability(readings)
+        if label == self.classes[0]:
+            p = 1.0 - p
+        return np.where(self.known(readings), p, np.nan)
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the model as the plain data of its file."""
+        return {
+            "format": FORMAT,
+            "version": VERSION,
+            "features": {
+                "channels": list(self.channels),
+                "transform": "log",
+                "floor": self.floor,
+            },
+            "classes": list(self.classes),
+            "standardise": {"mean": self.mean.tolist(), "scale": self.scale.tolist()},
+            "logistic": {"coef": self.coef.tolist(), "intercept": self.intercept},
+            "calibration": {
+                "method": "sigmoid",
+                "a": self.calibration[0],
+                "b": self.calibration[1],
+            },
+            "novelty": {
+                "class_means": self.class_means.tolist(),
+                "class_precisions": self.class_precisions.tolist(),
+                "threshold": self.threshold,
+            },
+            "training": dict(self.training),
+        }
+
+
+def _get(data: Mapping[str, Any], path: str) -> Any:
+    """Return ``data[a][b]`` for ``path`` ``"a.b"``, naming the missing key."""
+    value: Any = data
+    for key in path.split("."):
+        if not isinstance(value, Mapping) or key not in value:
+            raise KeyError(path)
+        value = value[key]
+    return value
+
+
+def from_json(data: object, path: str | Path = "<data>") -> SmellModel:
+    """Return the model of a file's plain data.
+
+    Raises:
+        SmellModelError: On another format or version, a missing key or bad values.
+    """
+    if not isinstance(data, Mapping) or data.get("format") != FORMAT:
+        raise SmellModelError(path, f'not a smell model (no "format": "{FORMAT}")')
+    if data.get("version") != VERSION:
+        raise SmellModelError(
+            path, f"format version {data.get('version')!r}; this code reads {VERSION}"
+        )
+    try:
+        if _get(data, "features.transform") != "log":
+            raise SmellModelError(path, 'features.transform must be "log"')
+        if _get(data, "calibration.method") != "sigmoid":
+            raise SmellModelError(path, 'calibration.method must be "sigmoid"')
+        return SmellModel(
+            channels=tuple(_get(data, "features.channels")),
+            classes=tuple(_get(data, "classes")),  # type: ignore[arg-type]
+            floor=float(_get(data, "features.floor")),
+            mean=np.array(_get(data, "standardise.mean"), dtype=float),
+            scale=np.array(_get(data, "standardise.scale"), dtype=float),
+            coef=np.array(_get(data, "logistic.coef"), dtype=float),
+            intercept=float(_get(data, "logistic.intercept")),
+            calibration=(
+                float(_get(data, "calibration.a")),
+                float(_get(data, "calibration.b")),
+            ),
+            class_means=np.array(_get(data, "novelty.class_means"), dtype=float),
+            class_precisions=np.array(
+                _get(data, "novelty.class_precisions"), dtype=float
+            ),
+            threshold=float(_get(data, "novelty.threshold")),
+            training=data.get("training", {}),
+        )
+    except KeyError as error:
+        raise SmellModelError(path, f"missing key {error.args[0]!r}") from None
+    except (TypeError, ValueError) as error:
+        if isinstance(error, SmellModelError):
+            raise
+        raise SmellModelError(path, f"bad parameters: {error}") from None
+
+
+def save_model(model: SmellModel, path: str | Path) -> None:
+    """Write ``model`` as JSON (keys sorted, so equal models give equal files).
+
+    Raises:
+        OSError: If the file cannot be written.
+    """
+    text = json.dumps(model.to_json(), indent=1, sort_keys=True)
+    Path(path).write_text(text + "\n", encoding="utf-8")
+
+
+def load_model(path: str | Path, channels: Sequence[str] | None = None) -> SmellModel:
+    """Read a smell model, checking it reads the given feature layout.
+
+    Args:
+        path: The JSON file.
+        channels: The attribute of each column the caller will pass, in order;
+            None accepts the file's layout.
+
+    Raises:
+        SmellModelError: If the file is missing or unreadable, is not valid JSON,
+            is not a smell model of this version, has bad parameters, or was
+            trained on another feature layout (naming the file and the problem).
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SmellModelError(path, "no such file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise SmellModelError(path, f"cannot be read: {error}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise SmellModelError(path, f"not valid JSON ({error})") from None
+    model = from_json(data, path)
+    if channels is not None and tuple(channels) != model.channels:
+        raise SmellModelError(
+            path,
+            f"trained on channels {list(model.channels)}, "
+            f"but the readings have {list(channels)}",
+        )
+    return model
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class SmellMembership:
+    """The membership of a learned smell predicate: P(label), NaN when unknown.
+
+    Attributes:
+        model: The fitted model.
+        label: The class whose probability is the degree.
+
+    Raises:
+        ValueError: If ``label`` is not a class of the model.
+    """
+
+    model: SmellModel
+    label: str
+    kind: str = field(default="numeric", init=False)
+
+    def __post_init__(self) -> None:
+        if self.label not in self.model.classes:
+            raise ValueError(
+                f"the smell model knows {self.model.classes}, not {self.label!r}"
+            )
+
+    @property
+    def width(self) -> int:
+        """Return how many channels a reading must have."""
+        return len(self.model.channels)
+
+    def __call__(self, values: np.ndarray) -> np.ndarray:
+        """Return the degree of each (n, C) reading, NaN where it is unknown."""
+        return self.model.degrees(values, self.label)

@@ -1,0 +1,336 @@
+"""Fit a :class:`~anchoring.smell.SmellModel` and measure it, with scikit-learn.
+
+Pure: readings and labels in, a model and a report out; nothing is read or written.
+The classifier is scikit-learn's logistic regression on standardised log readings,
+calibrated by Platt scaling on cross-validated decisions
+(``CalibratedClassifierCV(method="sigmoid", ensemble=False)``); its fitted numbers
+are copied into a :class:`SmellModel`, which computes the same probabilities in
+numpy (the tests compare the two). The fit draws no random numbers, so the same
+readings give the same model.
+
+The report is measured by grouped cross-validation: the readings of one group
+(one sensor unit, i.e. one world with its own drift) are never split between the
+training and the held-out folds, so the figures say how the model does on a nose
+it has not seen. It gives the accuracy, the Brier score and reliability bins on the
+held-out readings the model knows, and how many held-out readings it called
+unknown.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from anchoring.smell import SmellModel, features
+
+
+@dataclass(frozen=True, slots=True)
+class TrainingConfig:
+    """How a smell model is fitted.
+
+    Attributes:
+        folds: Folds of the grouped cross-validation of the report (>= 2).
+        calibration_folds: Folds of the Platt calibration inside a fit (>= 2).
+        regularisation: Inverse regularisation strength ``C`` of the logistic fit.
+        floor: Readings below this are clipped before the logarithm (> 0).
+        novelty_margin: The unknown threshold is this times the largest ``D²`` of
+            a training reading (>= 1).
+        ridge: Added to each class covariance's diagonal before inverting (> 0).
+        bins: Reliability bins over [0, 1] (>= 1).
+
+    Raises:
+        ValueError: On a value outside its range.
+    """
+
+    folds: int = 5
+    calibration_folds: int = 5
+    regularisation: float = 1.0
+    floor: float = 1e-3
+    novelty_margin: float = 1.5
+    ridge: float = 1e-6
+    bins: int = 10
+
+    def __post_init__(self) -> None:
+        if self.folds < 2 or self.calibration_folds < 2 or self.bins < 1:
+            raise ValueError("need folds >= 2, calibration_folds >= 2 and bins >= 1")
+        if not (self.regularisation > 0 and self.floor > 0 and self.ridge > 0):
+            raise ValueError("regularisation, floor and ridge must be > 0")
+        if not self.novelty_margin >= 1.0:
+            raise ValueError(f"novelty_margin must be >= 1, got {self.novelty_margin}")
+
+
+@dataclass(frozen=True, slots=True)
+class ReliabilityBin:
+    """Predicted against observed frequency in one probability bin.
+
+    Attributes:
+        low: Lower edge of the bin.
+        high: Upper edge.
+        count: Held-out readings whose prediction fell in the bin.
+        predicted: Their mean predicted probability (NaN if empty).
+        observed: The fraction of them that truly were positive (NaN if empty).
+    """
+
+    low: float
+    high: float
+    count: int
+    predicted: float
+    observed: float
+
+
+def brier(p: np.ndarray, y: np.ndarray) -> float:
+    """Return the Brier score, the mean of ``(p - y)²`` (0 is perfect).
+
+    >>> brier(np.array([1.0, 0.5]), np.array([1, 0]))
+    0.125
+    """
+    p, y = np.asarray(p, dtype=float), np.asarray(y, dtype=float)
+    return float(np.mean((p - y) ** 2))
+
+
+def reliability(p: np.ndarray, y: np.ndarray, bins: int) -> tuple[ReliabilityBin, ...]:
+    """Return the reliability diagram of predictions ``p`` of outcomes ``y``.
+
+    >>> [b.count for b in reliability(np.array([0.1, 0.15, 0.9]), np.array([0, 1, 1]), 2)]
+    [2, 1]
+    """
+    p, y = np.asarray(p, dtype=float), np.asarray(y, dtype=float)
+    edges = np.linspace(0.0, 1.0, bins + 1)
+    which = np.clip(np.searchsorted(edges, p, side="right") - 1, 0, bins - 1)
+    out = []
+    for k in range(bins):
+        inside = which == k
+        n = int(inside.sum())
+        out.append(
+            ReliabilityBin(
+                float(edges[k]),
+                float(edges[k + 1]),
+                n,
+                float(p[inside].mean()) if n else math.nan,
+                float(y[inside].mean()) if n else math.nan,
+            )
+        )
+    return tuple(out)
+
+
+def calibration_error(bins: Sequence[ReliabilityBin]) -> float:
+    """Return the expected calibration error, Σ (n_k / n) |predicted_k - observed_k|.
+
+    >>> calibration_error([ReliabilityBin(0, 1, 2, 0.5, 0.25)])
+    0.25
+    """
+    total = sum(b.count for b in bins)
+    if total == 0:
+        return math.nan
+    return float(
+        sum(b.count * abs(b.predicted - b.observed) for b in bins if b.count) / total
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class TrainingReport:
+    """What grouped cross-validation measured.
+
+    Attributes:
+        readings: Readings used.
+        groups: Distinct groups (sensor units).
+        folds: Folds of the cross-validation.
+        accuracy: Held-out accuracy at 0.5, on the readings the models knew.
+        brier: Held-out Brier score, same readings.
+        calibration_error: Expected calibration error of the reliability bins.
+        reliability: The reliability bins.
+        unknown: Fraction of held-out readings the models called unknown.
+        positive_rate: Fraction of positive labels.
+    """
+
+    readings: int
+    groups: int
+    folds: int
+    accuracy: float
+    brier: float
+    calibration_error: float
+    reliability: tuple[ReliabilityBin, ...]
+    unknown: float
+    positive_rate: float
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the report as plain data (NaN of empty bins as None)."""
+        data = asdict(self)
+        data["reliability"] = [
+            {
+                k: (None if isinstance(v, float) and math.isnan(v) else v)
+                for k, v in b.items()
+            }
+            for b in data["reliability"]
+        ]
+        return data
+
+
+def _targets(labels: np.ndarray, positive: str) -> np.ndarray:
+    labels = np.asarray(labels)
+    classes = set(labels.tolist())
+    if positive not in classes or len(classes) != 2:
+        raise ValueError(
+            f"need readings of exactly two classes including {positive!r}, "
+            f"got {sorted(classes)}"
+        )
+    return (labels == positive).astype(int)
+
+
+def fit(
+    readings: np.ndarray,
+    labels: np.ndarray,
+    channels: Sequence[str],
+    positive: str,
+    config: TrainingConfig = TrainingConfig(),
+    training: Mapping[str, Any] | None = None,
+) -> SmellModel:
+    """Fit a calibrated smell model on labelled readings.
+
+    Args:
+        readings: (n, C) raw readings.
+        labels: (n,) class labels, two distinct values.
+        channels: The attribute of each column.
+        positive: The label whose probability the logistic models.
+        config: Fitting parameters.
+        training: Provenance to store in the model.
+
+    Raises:
+        ValueError: On mismatched shapes or labels that are not two classes.
+    """
+    from sklearn.calibration import CalibratedClassifierCV
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+
+    z = np.asarray(readings, dtype=float)
+    if z.ndim != 2 or z.shape[1] != len(channels) or len(z) != len(labels):
+        raise ValueError(
+            f"need ({len(labels)}, {len(channels)}) readings, got {z.shape}"
+        )
+    y = _targets(labels, positive)
+    (negative,) = sorted(set(np.asarray(labels).tolist()) - {positive})
+    x = features(z, config.floor)
+    pipeline = make_pipeline(
+        StandardScaler(), LogisticRegression(C=config.regularisation)
+    )
+    calibrated = CalibratedClassifierCV(
+        pipeline, method="sigmoid", cv=config.calibration_folds, ensemble=False
+    )
+    calibrated.fit(x, y)
+    (fitted,) = calibrated.calibrated_classifiers_
+    scaler, logistic = fitted.estimator[0], fitted.estimator[-1]
+    (platt,) = fitted.calibrators
+    standard = (x - scaler.mean_) / scaler.scale_
+    means, precisions = [], []
+    for k in (0, 1):
+        rows = standard[y == k]
+        cov = np.atleast_2d(np.cov(rows, rowvar=False)) + config.ridge * np.eye(
+            z.shape[1]
+        )
+        means.append(rows.mean(axis=0))
+        precisions.append(np.linalg.inv(cov))  # Λ_k = Σ_k⁻¹
+    model = SmellModel(
+        channels=tuple(channels),
+        classes=(negative, positive),
+        floor=config.floor,
+        mean=scaler.mean_,
+        scale=scaler.scale_,
+        coef=logistic.coef_[0],
+        intercept=float(logistic.intercept_[0]),
+        calibration=(float(platt.a_), float(platt.b_)),
+        class_means=np.array(means),
+        class_precisions=np.array(precisions),
+        threshold=1.0,  # replaced below, once D² of the training readings is known
+        training=dict(training or {}),
+    )
+    largest = float(model.novelty(z).max())
+    return _with_threshold(model, config.novelty_margin * largest)
+
+
+def _with_threshold(model: SmellModel, threshold: float) -> SmellModel:
+    return SmellModel(
+        model.channels,
+        model.classes,
+        model.floor,
+        model.mean,
+        model.scale,
+        model.coef,
+        model.intercept,
+        model.calibration,
+        model.class_means,
+        model.class_precisions,
+        threshold,
+        model.training,
+    )
+
+
+def cross_validate(
+    readings: np.ndarray,
+    labels: np.ndarray,
+    groups: np.ndarray,
+    channels: Sequence[str],
+    positive: str,
+    config: TrainingConfig = TrainingConfig(),
+) -> TrainingReport:
+    """Measure the fit by grouped cross-validation (no group in two folds).
+
+    Raises:
+        ValueError: With fewer groups than folds, or as :func:`fit`.
+    """
+    from sklearn.model_selection import GroupKFold
+
+    z = np.asarray(readings, dtype=float)
+    y = _targets(labels, positive)
+    groups = np.asarray(groups)
+    if len(set(groups.tolist())) < config.folds:
+        raise ValueError(
+            f"need at least {config.folds} groups for {config.folds} folds"
+        )
+    p = np.empty(len(y))
+    known = np.empty(len(y), dtype=bool)
+    for train, test in GroupKFold(config.folds).split(z, y, groups):
+        model = fit(z[train], np.asarray(labels)[train], channels, positive, config)
+        p[test] = model.probability(z[test])
+        known[test] = model.known(z[test])
+    bins = reliability(p[known], y[known], config.bins)
+    return TrainingReport(
+        readings=len(y),
+        groups=len(set(groups.tolist())),
+        folds=config.folds,
+        accuracy=float(np.mean((p[known] >= 0.5) == (y[known] == 1))),
+        brier=brier(p[known], y[known]),
+        calibration_error=calibration_error(bins),
+        reliability=bins,
+        unknown=float(1.0 - known.mean()),
+        positive_rate=float(y.mean()),
+    )
+
+
+def train(
+    readings: np.ndarray,
+    labels: np.ndarray,
+    groups: np.ndarray,
+    channels: Sequence[str],
+    positive: str,
+    config: TrainingConfig = TrainingConfig(),
+    provenance: Mapping[str, Any] | None = None,
+) -> tuple[SmellModel, TrainingReport]:
+    """Cross-validate, then fit on every reading; the model carries the report.
+
+    Returns:
+        The model fitted on all readings (its ``training`` holds ``provenance``,
+        the config and the report) and the report.
+    """
+    report = cross_validate(readings, labels, groups, channels, positive, config)
+    training = {
+        **dict(provenance or {}),
+        "config": asdict(config),
+        "report": report.to_json(),
+    }
+    model = fit(readings, labels, channels, positive, config, training)
+    return model, report
