@@ -229,7 +229,10 @@ def split_atom(atom: str) -> tuple[str, tuple[str, ...]]:
 
 
 def truth_of(atom: str, percept: anchoring.Percept, table: SymbolTable) -> bool | None:
-    """Return the truth of a unary ``atom`` on a percept, or None if unmeasured.
+    """Return the truth of a unary ``atom`` on a percept, or None if not known.
+
+    None when the percept does not carry the attribute, or when the grounding
+    declares the value unknown (a NaN degree: a learned model's novel reading).
 
     Raises:
         SkillError: If the atom is not unary.
@@ -241,7 +244,10 @@ def truth_of(atom: str, percept: anchoring.Percept, table: SymbolTable) -> bool 
     value = percept.attributes.get(grounding.attribute)
     if value is None:
         return None
-    return grounding.degree(value) >= TRUTH_THRESHOLD
+    degree = grounding.degree(value)
+    if math.isnan(degree):
+        return None  # a learned grounding that does not know this reading
+    return degree >= TRUTH_THRESHOLD
 
 
 def _position(call: SkillCall, symbol: str) -> np.ndarray:

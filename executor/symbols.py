@@ -92,6 +92,22 @@ def _prototype(predicate: str, params: object, entry: Mapping) -> anchoring.Gaus
     return anchoring.Gaussian(tuple(prototype / norm), float(params["sd"]) / norm)
 
 
+def _learned(
+    predicate: str, params: object, entry: Mapping
+) -> anchoring.SmellMembership:
+    if not isinstance(params, Mapping) or not {"model", "class", "channels"} <= set(
+        params
+    ):
+        raise SymbolTableError(
+            f"predicate {predicate!r}: a learned grounding needs 'model', 'class' "
+            "and 'channels'"
+        )
+    # A missing, corrupt or incompatible model raises, naming the file: never a
+    # fall-back to a hand-written grounding.
+    model = anchoring.load_smell_model(params["model"], tuple(params["channels"]))
+    return anchoring.SmellMembership(model, str(params["class"]))
+
+
 #: Membership kind -> builder(predicate, params, entry).
 MEMBERSHIPS: dict[
     str, Callable[[str, object, Mapping], anchoring.predicates.Membership]
@@ -99,7 +115,13 @@ MEMBERSHIPS: dict[
     "trapezoid": _trapezoid,
     "flag": _flag,
     "prototype": _prototype,
+    "learned": _learned,
 }
+
+#: Membership kinds over a vector assembled from ``params["channels"]`` -> whether
+#: the vector is scaled to unit length (a prototype compares profiles; a learned
+#: model reads the raw reading).
+VECTOR_KINDS: dict[str, bool] = {"prototype": True, "learned": False}
 
 
 def _floats(predicate: str, params: object, n: int) -> tuple[float, ...]:
@@ -148,9 +170,9 @@ def convert_grounding(
                 raise SymbolTableError(
                     f"predicate {predicate!r} of {object_type!r}: {error}"
                 ) from None
-            if kind == "prototype":
+            if kind in VECTOR_KINDS:
                 channels = tuple(params.get("channels", ()))  # type: ignore[attr-defined]
-                vector = VectorAttribute(attribute, channels, normalise=True)
+                vector = VectorAttribute(attribute, channels, VECTOR_KINDS[kind])
                 if vectors.setdefault(attribute, vector) != vector:
                     raise SymbolTableError(
                         f"attribute {attribute!r} is built from different channels"

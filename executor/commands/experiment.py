@@ -18,6 +18,7 @@ import numpy as np
 
 from anchoring.accuracy import region_accuracy
 from anchoring.variance import VarianceConfig, VarianceRun, simulate, summarise
+from executor.commands import experiment_nose
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
 
 HELP = "run a paper's experiment and print its table (variance, report, ...)"
@@ -289,6 +290,11 @@ EXPERIMENTS: dict[
         "write their markdown (docs/experiments.md)",
         add_report_arguments,
         run_report,
+    ),
+    "nose": (
+        experiment_nose.HELP,
+        experiment_nose.add_nose_arguments,
+        experiment_nose.run_nose,
     ),
 }
 

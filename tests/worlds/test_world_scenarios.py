@@ -2,8 +2,6 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
 
 from worlds import (
     CameraRequest,
@@ -21,24 +19,13 @@ from worlds import (
 )
 from worlds.coffee import DESCRIPTIONS as COFFEE
 from worlds.coffee import GROUNDING as COFFEE_G
-from worlds.coffee import ODOURS
 from worlds.library import CART_NOISE, HOLDER_NOISE, descriptions, grounding
-from worlds.nose import odour_reading
+from worlds.nose import ATTRIBUTES, CHANNELS
 from worlds.traffic import ROAD_GRAPH
 
 
 def odour(percept) -> np.ndarray:
-    return np.array([percept.attributes[f"odour_{i}"] for i in range(4)])
-
-
-def closest_odour(reading: np.ndarray) -> str:
-    scale = np.linalg.norm(reading)
-    return min(
-        ODOURS,
-        key=lambda k: np.linalg.norm(
-            reading / scale - np.array(ODOURS[k]) / np.linalg.norm(ODOURS[k])
-        ),
-    )
+    return np.array([percept.attributes[a] for a in ATTRIBUTES])
 
 
 def test_only_the_nose_tells_the_cups_apart() -> None:
@@ -48,15 +35,21 @@ def test_only_the_nose_tells_the_cups_apart() -> None:
         assert len(cups) == 2 and abs(hues[0] - hues[1]) < 10.0
         assert COFFEE["cup1"]["predicates"] == COFFEE["cup2"]["predicates"]
         (far,) = world.sense(NoseRequest())
-        assert np.linalg.norm(odour(far)) < 0.15  # nothing within 0.3 m
         smelled = {}
         for name in ("cup1", "cup2"):
             x, y, _ = world.true_position(name)
             world.apply(MoveTo(Pose2D(x - 0.45, y, 0.0)))
             (reading,) = world.sense(NoseRequest())
-            smelled[name] = closest_odour(odour(reading))
-        assert smelled[world.coffee_in] == "coffee"
-        assert set(smelled.values()) == {"coffee", "chocolate"}
+            smelled[name] = odour(reading)
+        coffee = smelled[world.coffee_in]
+        chocolate = smelled[({"cup1", "cup2"} - {world.coffee_in}).pop()]
+        assert np.all(coffee > odour(far)) and np.all(chocolate > odour(far))
+        # furans and acids (coffee) against Strecker aldehydes (cocoa)
+        sulphur, aldehyde, acid = (
+            CHANNELS.index(c) for c in ("sulphur", "aldehyde", "acid")
+        )
+        assert coffee[sulphur] > chocolate[sulphur] and coffee[acid] > chocolate[acid]
+        assert chocolate[aldehyde] > coffee[aldehyde]
         assert world.counters.nose == 3
     assert set(COFFEE_G["cup"]) >= {"coffee", "chocolate"}
 
@@ -197,30 +190,3 @@ def test_missing_pddl_is_named(tmp_path) -> None:
     with make_world("clutter", n=1, seed=0) as world:
         with pytest.raises(FileNotFoundError, match="clutter.*domain.pddl"):
             world.pddl_files()
-
-
-@given(
-    st.floats(0.0, 0.6),
-    st.lists(st.floats(0.0, 2.0), min_size=4, max_size=4),
-    st.integers(0, 1000),
-)
-def test_the_nose_smells_only_within_its_reach(d: float, vector, seed: int) -> None:
-    source = [(np.array([d, 0.0, 0.0]), tuple(vector))]
-    reading = odour_reading(np.zeros(3), source, 0.3, 0.0, np.random.default_rng(seed))
-    if d >= 0.3:
-        assert not reading.any()
-    else:
-        assert np.allclose(reading, np.array(vector) * (1.0 - d / 0.3))
-
-
-@pytest.mark.parametrize(
-    ("reach", "sd", "sources", "message"),
-    [
-        (0.0, 0.1, [], "reach"),
-        (0.3, -0.1, [], "noise"),
-        (0.3, 0.1, [(np.zeros(3), (1.0,)), (np.zeros(3), (1.0, 2.0))], "differ"),
-    ],
-)
-def test_bad_nose_parameters_are_rejected(reach, sd, sources, message) -> None:
-    with pytest.raises(ValueError, match=message):
-        odour_reading(np.zeros(3), sources, reach, sd, np.random.default_rng(0))

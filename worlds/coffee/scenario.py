@@ -2,44 +2,50 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from worlds.geometry import Pose2D
+from worlds.nose import ATTRIBUTES
 from worlds.percepts import Technique
 from worlds.robot import RobotConfig
 from worlds.scene import ObjectSpec
 from worlds.world import BulletWorld
 
-#: Odour signatures over the nose's four channels (sensor units, before noise).
-ODOURS: dict[str, tuple[float, float, float, float]] = {
-    "coffee": (0.9, 0.3, 0.1, 0.2),
-    "chocolate": (0.3, 0.8, 0.4, 0.1),
+#: What each drink emits, over the nose's compound classes ``worlds.nose.COMPOUNDS``
+#: (furans, pyrazines, aldehydes, acids, alcohols, water; concentration at the cup).
+#: Both are hot (water vapour) and roasted (pyrazines); coffee is rich in furans and
+#: acids, cocoa in Strecker aldehydes. Through the channels' cross-sensitivity the
+#: two readings overlap on every channel.
+ODOURS: dict[str, tuple[float, float, float, float, float, float]] = {
+    "coffee": (1.5, 0.5, 0.2, 1.0, 0.2, 1.0),
+    "chocolate": (0.1, 0.8, 1.2, 0.1, 0.3, 1.0),
 }
 
+#: The learned smell model the ``coffee`` and ``chocolate`` predicates read (JSON,
+#: written by ``anchorplan experiment nose``; format in ``anchoring/README.md``).
+SMELL_MODEL = str(Path(__file__).with_name("smell_model.json"))
+
+
+def _smell(drink: str) -> dict[str, object]:
+    """Return the grounding entry of a smell predicate: the model's probability."""
+    return {
+        "attribute": "odour",
+        "membership": "learned",
+        "params": {"model": SMELL_MODEL, "class": drink, "channels": ATTRIBUTES},
+    }
+
+
 #: Predicate grounding per object type (see ``worlds.suitcase.GROUNDING`` for the
-#: format). Odour predicates match the reading ``odour_0..3`` to a prototype: the
-#: membership is ``exp(-|z - prototype|² / (2 sd²))`` after scaling the reading to
-#: the prototype's norm (intensity falls with distance; the profile does not).
+#: format). The smell predicates are learned (seed 001, Sec. 5.2: "there is no
+#: well-established numerical model of the sensor"): their degree is the
+#: classifier's calibrated probability on the raw reading ``odour_0..7``, unknown
+#: for a reading unlike any it was trained on.
 GROUNDING: dict[str, dict[str, dict[str, object]]] = {
     "cup": {
-        "coffee": {
-            "attribute": "odour",
-            "membership": "prototype",
-            "params": {
-                "prototype": ODOURS["coffee"],
-                "sd": 0.2,
-                "channels": ("odour_0", "odour_1", "odour_2", "odour_3"),
-            },
-        },
-        "chocolate": {
-            "attribute": "odour",
-            "membership": "prototype",
-            "params": {
-                "prototype": ODOURS["chocolate"],
-                "sd": 0.2,
-                "channels": ("odour_0", "odour_1", "odour_2", "odour_3"),
-            },
-        },
+        "coffee": _smell("coffee"),
+        "chocolate": _smell("chocolate"),
         "white": {
             "attribute": "saturation",
             "membership": "trapezoid",

@@ -1,0 +1,58 @@
+"""``anchorplan experiment nose``: train the learned smell grounding and report it."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from executor.errors import EXIT_OK, CliError
+
+HELP = (
+    "seed 001, Sec. 5.2: collect labelled nose readings in coffee worlds, train the "
+    "calibrated smell classifier, report it and write the model"
+)
+
+
+def add_nose_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``experiment nose``."""
+    parser.add_argument("--seed", type=int, default=0, help="collection seed")
+    parser.add_argument(
+        "--worlds", type=int, default=60, help="coffee worlds (sensor units)"
+    )
+    parser.add_argument("--per-world", type=int, default=20, help="readings per world")
+    parser.add_argument(
+        "--out",
+        metavar="FILE.json",
+        help="write the model here (the coffee scenario reads "
+        "worlds/coffee/smell_model.json)",
+    )
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+
+
+def run_nose(args: argparse.Namespace) -> int:
+    """Train, print the report and write the model if asked.
+
+    Raises:
+        CliError: On bad settings or an ``--out`` that cannot be written (exit 2).
+    """
+    from executor.experiments.nose import NoseSettings, train_nose
+
+    try:
+        settings = NoseSettings(args.seed, args.worlds, args.per_world)
+    except ValueError as error:
+        raise CliError(f"experiment nose: {error}") from None
+    out = Path(args.out) if args.out else None
+    if out is not None and (out.is_dir() or not out.resolve().parent.is_dir()):
+        raise CliError(f"experiment nose: cannot write --out {args.out!r}")
+    try:
+        result = train_nose(settings, out)
+    except OSError as error:
+        raise CliError(f"experiment nose: cannot write {args.out}: {error}") from None
+    if args.json:
+        print(json.dumps(result.report.to_json()))
+    else:
+        print(result.text())
+        if out is not None:
+            print(f"wrote {out}")
+    return EXIT_OK
