@@ -50,7 +50,7 @@ class TrainingConfig:
     calibration_folds: int = 5
     regularisation: float = 1.0
     floor: float = 1e-3
-    novelty_margin: float = 1.5
+    novelty_margin: float = 1.2
     ridge: float = 1e-6
     bins: int = 10
 
@@ -139,8 +139,9 @@ class TrainingReport:
         readings: Readings used.
         groups: Distinct groups (sensor units).
         folds: Folds of the cross-validation.
-        accuracy: Held-out accuracy at 0.5, on the readings the models knew.
-        brier: Held-out Brier score, same readings.
+        accuracy: Held-out accuracy at 0.5, on the readings the models knew
+            (NaN if they knew none).
+        brier: Held-out Brier score, same readings (NaN if none).
         calibration_error: Expected calibration error of the reliability bins.
         reliability: The reliability bins.
         unknown: Fraction of held-out readings the models called unknown.
@@ -158,16 +159,22 @@ class TrainingReport:
     positive_rate: float
 
     def to_json(self) -> dict[str, Any]:
-        """Return the report as plain data (NaN of empty bins as None)."""
-        data = asdict(self)
+        """Return the report as plain data (NaN, nothing measured, as None)."""
+        data = {k: _plain(v) for k, v in asdict(self).items() if k != "reliability"}
         data["reliability"] = [
-            {
-                k: (None if isinstance(v, float) and math.isnan(v) else v)
-                for k, v in b.items()
-            }
-            for b in data["reliability"]
+            {k: _plain(v) for k, v in b.items()} for b in asdict(self)["reliability"]
         ]
         return data
+
+
+def _plain(value: Any) -> Any:
+    """Return ``value`` with a NaN float as None (JSON has no NaN)."""
+    return None if isinstance(value, float) and math.isnan(value) else value
+
+
+def _mean(values: np.ndarray) -> float:
+    """Return the mean, NaN for no values (every held-out reading was unknown)."""
+    return float(np.mean(values)) if np.size(values) else math.nan
 
 
 def _targets(labels: np.ndarray, positive: str) -> np.ndarray:
@@ -302,8 +309,8 @@ def cross_validate(
         readings=len(y),
         groups=len(set(groups.tolist())),
         folds=config.folds,
-        accuracy=float(np.mean((p[known] >= 0.5) == (y[known] == 1))),
-        brier=brier(p[known], y[known]),
+        accuracy=_mean((p[known] >= 0.5) == (y[known] == 1)),
+        brier=_mean((p[known] - y[known]) ** 2),
         calibration_error=calibration_error(bins),
         reliability=bins,
         unknown=float(1.0 - known.mean()),

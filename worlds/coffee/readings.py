@@ -85,7 +85,7 @@ def collect_readings(
     seed: int,
     worlds: int = 60,
     per_world: int = 20,
-    max_offset: float = 0.2,
+    max_offset: float = 0.15,
     max_wait: float = 30.0,
 ) -> LabelledReadings:
     """Smell near the cups of many coffee worlds and label every reading.

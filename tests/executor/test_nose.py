@@ -1,0 +1,167 @@
+"""The learned nose end to end: shipped model, held-out calibration, wiring, CLI."""
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+import anchoring
+import worlds.coffee.scenario as coffee_scenario
+from anchoring.smell import load_model
+from anchoring.smell_training import brier, calibration_error, reliability
+from executor.cli import main
+from executor.experiments.nose import DEFAULT_SEED, NoseSettings, train_nose
+from executor.percepts import convert
+from executor.skills import truth_of
+from executor.symbols import SymbolTableError, symbol_table
+from worlds import MoveTo, NoseRequest, Pose2D, make_world
+from worlds.coffee import DESCRIPTIONS, GROUNDING, SMELL_MODEL
+from worlds.coffee.readings import collect_readings
+from worlds.nose import ATTRIBUTES
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    return load_model(SMELL_MODEL, ATTRIBUTES)
+
+
+def test_retraining_with_the_default_seed_reproduces_the_shipped_model(
+    shipped, tmp_path
+) -> None:
+    out = tmp_path / "model.json"
+    result = train_nose(NoseSettings(seed=DEFAULT_SEED), out)
+    assert result.model.training["seed"] == DEFAULT_SEED
+    again, theirs = json.loads(out.read_text()), shipped.to_json()
+    assert again["training"] == theirs["training"]  # provenance and metrics
+    for section in ("standardise", "logistic", "calibration", "novelty"):
+        for key, value in theirs[section].items():
+            if key != "method":
+                assert np.allclose(again[section][key], value, rtol=1e-9), key
+    assert result.report.accuracy > 0.95 and result.report.brier < 0.03
+
+
+def test_the_shipped_model_is_calibrated_on_held_out_worlds(shipped) -> None:
+    held_out = collect_readings(seed=12345, worlds=20, per_world=20)
+    p = shipped.degrees(held_out.readings, "coffee")
+    known = ~np.isnan(p)
+    assert known.mean() >= 0.98
+    y = held_out.labels[known] == "coffee"
+    assert np.mean((p[known] >= 0.5) == y) > 0.95
+    assert brier(p[known], y) < 0.04
+    bins = reliability(p[known], y, 10)
+    assert calibration_error(bins) < 0.05
+    for b in bins:
+        if b.count >= 30:
+            assert abs(b.predicted - b.observed) < 0.1, b
+    # where the executor smells (the nose over the cup) it is right and sure
+    close = known & (held_out.distances < 0.1)
+    assert np.all((p[close] > 0.9) == (held_out.labels[close] == "coffee"))
+
+
+def test_clean_air_and_a_strange_smell_are_unknown_not_chocolate(shipped) -> None:
+    table = symbol_table(GROUNDING, DESCRIPTIONS)
+    with make_world("coffee", seed=2) as world:
+        (far,) = world.sense(NoseRequest())  # no cup within reach
+        pose = world.pose_belief()
+        percept = convert(far, pose, table.vectors)
+        assert np.isnan(shipped.degrees(percept.attributes["odour"][None], "coffee"))
+        assert truth_of("coffee cup1", percept, table) is None
+        x, y, _ = world.true_position(world.coffee_in)
+        world.apply(MoveTo(Pose2D(x - 0.45, y, 0.0)))
+        (near,) = world.sense(NoseRequest())
+        assert truth_of("coffee cup1", convert(near, pose, table.vectors), table)
+    solvent = np.full((1, len(ATTRIBUTES)), 1.0)
+    solvent[0, 1] = 4.0  # the alcohol channel alone, far above any drink
+    assert np.isnan(shipped.degrees(solvent, "chocolate")).all()
+
+
+def test_the_coffee_scenario_grounds_smell_in_the_learned_model() -> None:
+    table = symbol_table(GROUNDING, DESCRIPTIONS)
+    g = table.grounding.lookup("coffee", "cup")
+    assert isinstance(g.membership, anchoring.SmellMembership)
+    assert g.membership.label == "coffee"
+    assert [(v.name, v.channels, v.normalise) for v in table.vectors] == [
+        ("odour", ATTRIBUTES, False)
+    ]
+
+
+def _grounding_with(path: str) -> dict:
+    table = copy.deepcopy(GROUNDING)
+    for predicate in ("coffee", "chocolate"):
+        table["cup"][predicate]["params"]["model"] = path
+    return table
+
+
+def _bad_models(tmp_path):
+    corrupt = tmp_path / "corrupt.json"
+    corrupt.write_text("{ not json")
+    other = tmp_path / "other.json"  # a consistent model of a four-channel nose
+    c = 4
+    four = anchoring.SmellModel(
+        channels=tuple(f"odour_{i}" for i in range(c)),
+        classes=("chocolate", "coffee"),
+        floor=1e-3,
+        mean=np.zeros(c),
+        scale=np.ones(c),
+        coef=np.ones(c),
+        intercept=0.0,
+        calibration=(-1.0, 0.0),
+        class_means=np.zeros((2, c)),
+        class_precisions=np.stack([np.eye(c)] * 2),
+        threshold=10.0,
+    )
+    anchoring.save_smell_model(four, other)
+    return [
+        (tmp_path / "missing.json", "no such file"),
+        (corrupt, "not valid JSON"),
+        (other, "trained on channels"),
+    ]
+
+
+def test_a_bad_model_is_a_symbol_table_error_naming_the_file(tmp_path) -> None:
+    for path, problem in _bad_models(tmp_path):
+        with pytest.raises(SymbolTableError, match=problem) as caught:
+            symbol_table(_grounding_with(str(path)), DESCRIPTIONS)
+        assert str(path) in str(caught.value)
+
+
+def test_run_coffee_with_a_bad_model_exits_2_naming_it(
+    tmp_path, monkeypatch, capsys
+) -> None:
+    for path, problem in _bad_models(tmp_path):
+        monkeypatch.setattr(coffee_scenario, "GROUNDING", _grounding_with(str(path)))
+        assert main(["run", "coffee"]) == 2
+        err = capsys.readouterr().err
+        assert str(path) in err and problem in err and "Traceback" not in err
+
+
+def test_experiment_nose_writes_a_model_the_grounding_reads(tmp_path, capsys) -> None:
+    out = tmp_path / "small.json"
+    argv = [
+        "experiment",
+        "nose",
+        "--worlds",
+        "5",
+        "--per-world",
+        "6",
+        "--out",
+        str(out),
+    ]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "5-fold cross-validation" in text and "Brier" in text and str(out) in text
+    table = symbol_table(_grounding_with(str(out)), DESCRIPTIONS)
+    assert "coffee" in table.grounding
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["experiment", "nose", "--worlds", "2"], "worlds >= 5"),
+        (["experiment", "nose", "--out", "/nonexistent/dir/m.json"], "cannot write"),
+    ],
+)
+def test_experiment_nose_bad_input_exits_2(argv, message, capsys) -> None:
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
