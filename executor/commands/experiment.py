@@ -239,6 +239,7 @@ def run_report(args: argparse.Namespace) -> int:
     # The simulator is imported only when experiments run.
     from executor.execute import SetupError
     from executor.experiments import EXPERIMENTS, Settings, report, run_experiments
+    from executor.symbols import SymbolTableError
 
     names = args.only or list(EXPERIMENTS)
     unknown = [n for n in names if n not in EXPERIMENTS]
@@ -251,7 +252,7 @@ def run_report(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     try:
         results = run_experiments(names, settings)
-    except SetupError as error:
+    except (SetupError, SymbolTableError) as error:  # e.g. a bad smell model
         raise CliError(f"experiment report: {error}") from None
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     text = report(

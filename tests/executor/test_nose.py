@@ -136,6 +136,16 @@ def test_run_coffee_with_a_bad_model_exits_2_naming_it(
         assert str(path) in err and problem in err and "Traceback" not in err
 
 
+def test_experiment_report_with_a_bad_model_exits_2_naming_it(
+    tmp_path, monkeypatch, capsys
+) -> None:
+    missing = tmp_path / "missing.json"
+    monkeypatch.setattr(coffee_scenario, "GROUNDING", _grounding_with(str(missing)))
+    assert main(["experiment", "report", "--only", "coffee", "--seeds", "1"]) == 2
+    err = capsys.readouterr().err
+    assert str(missing) in err and "no such file" in err
+
+
 def test_experiment_nose_writes_a_model_the_grounding_reads(tmp_path, capsys) -> None:
     out = tmp_path / "small.json"
     argv = [
