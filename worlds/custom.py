@@ -84,7 +84,8 @@ def box(
         colour: RGBA in [0, 1].
         label: Whether a white label is on its front (+x) face; the camera reads
             it (attribute ``label`` 1/0) within ``label_range`` when facing it.
-        odour: The odour vector the nose smells near it, or ``None``.
+        odour: What it emits over ``worlds.nose.COMPOUNDS`` (furans, pyrazines,
+            aldehydes, acids, alcohols, water), or ``None``.
         graspable: Whether the arm can pick it up (no grasp succeeds otherwise).
         surface: Whether things may be placed on it (and stand on it in a layout).
         technique: How the head camera detects its class.

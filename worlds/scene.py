@@ -12,6 +12,7 @@ import pybullet as p
 
 from worlds.geometry import check_finite_point
 from worlds.noise import NoiseModel
+from worlds.nose import COMPOUNDS
 from worlds.percepts import Technique
 
 SHAPE_KINDS = ("box", "cylinder", "sphere", "urdf")
@@ -36,7 +37,8 @@ class ObjectSpec:
         surface: Whether things can be placed on top of it.
         label_rgba: Colour of a label on the front (+x) face, or ``None``.
         readable_front: Whether the front face is one a label reader inspects.
-        odour: The odour vector it emits, or ``None``.
+        odour: What it emits over ``worlds.nose.COMPOUNDS`` (one concentration
+            per compound class), or ``None``.
         urdf: The URDF file of a ``urdf`` shape (its base frame's origin is the
             object's centre; every link is drawn in ``rgba``), else ``None``.
 
@@ -89,6 +91,11 @@ class ObjectSpec:
             or not all(map(math.isfinite, self.odour))
         ):
             raise ValueError(f"odour must be finite and >= 0, got {self.odour}")
+        if self.odour is not None and len(self.odour) != len(COMPOUNDS):
+            raise ValueError(
+                f"odour gives one emission per compound class {COMPOUNDS}, "
+                f"got {len(self.odour)} values"
+            )
 
     @property
     def height(self) -> float:

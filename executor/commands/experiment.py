@@ -18,6 +18,7 @@ import numpy as np
 
 from anchoring.accuracy import region_accuracy
 from anchoring.variance import VarianceConfig, VarianceRun, simulate, summarise
+from executor.commands import experiment_nose
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
 
 HELP = "run a paper's experiment and print its table (variance, report, ...)"
@@ -238,6 +239,7 @@ def run_report(args: argparse.Namespace) -> int:
     # The simulator is imported only when experiments run.
     from executor.execute import SetupError
     from executor.experiments import EXPERIMENTS, Settings, report, run_experiments
+    from executor.symbols import SymbolTableError
 
     names = args.only or list(EXPERIMENTS)
     unknown = [n for n in names if n not in EXPERIMENTS]
@@ -250,7 +252,7 @@ def run_report(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     try:
         results = run_experiments(names, settings)
-    except SetupError as error:
+    except (SetupError, SymbolTableError) as error:  # e.g. a bad smell model
         raise CliError(f"experiment report: {error}") from None
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     text = report(
@@ -289,6 +291,11 @@ SUBCOMMANDS: dict[
         "write their markdown (docs/experiments.md)",
         add_report_arguments,
         run_report,
+    ),
+    "nose": (
+        experiment_nose.HELP,
+        experiment_nose.add_nose_arguments,
+        experiment_nose.run_nose,
     ),
 }
 

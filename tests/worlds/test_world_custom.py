@@ -56,7 +56,7 @@ def desk_layout(can_file: Path) -> Layout:
     desk = box("desk", "desk", (0.8, 1.2, 0.7), (0.55, 0.35, 0.2, 1.0), surface=True)
     mug = cylinder(
         "mug", "cup", 0.04, 0.1, (0.92, 0.92, 0.9, 1.0), graspable=True,
-        odour=(0.9, 0.3, 0.1, 0.2),
+        odour=(1.5, 0.5, 0.2, 1.0, 0.2, 1.0),
     )
     ball = sphere("ball", "ball", 0.06, (0.1, 0.3, 0.9, 1.0))
     can = urdf("can", "can", can_file, (0.9, 0.8, 0.1, 1.0), graspable=True)
