@@ -150,6 +150,9 @@ class Scenario:
             otherwise.
         experiments: The seed papers' experiments run on it, in report order.
         planner_benchmark: Whether ``anchorplan bench planner`` plans its PDDL.
+        trainers: Name -> entry point of a function ``(seed, worlds, per_world,
+            out) -> result`` that learns a grounding of the scenario from its
+            world (``anchorplan experiment nose`` runs coffee's ``nose``).
 
     Raises:
         ValueError: If a name, the help or the world is empty, an option is
@@ -170,6 +173,7 @@ class Scenario:
     world_params: Mapping[str, Any] = field(default_factory=dict)
     experiments: tuple[Experiment, ...] = ()
     planner_benchmark: bool = True
+    trainers: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.name or not self.world or not self.help:
@@ -180,7 +184,9 @@ class Scenario:
         _check_entry(self.skills, "skills")
         _check_entry(self.anchoring, "anchoring")
         _check_entry(self.extension, "extension")
-        for name in ("world_params", "descriptions", "standoff"):
+        for entry in self.trainers.values():
+            _check_entry(entry, "trainer")
+        for name in ("world_params", "descriptions", "standoff", "trainers"):
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, "experiments", tuple(self.experiments))
 

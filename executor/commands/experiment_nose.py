@@ -36,17 +36,17 @@ def run_nose(args: argparse.Namespace) -> int:
     Raises:
         CliError: On bad settings or an ``--out`` that cannot be written (exit 2).
     """
-    from executor.scenarios.coffee.nose import NoseSettings, train_nose
+    from executor.scenario import load
+    from executor.scenarios import SCENARIOS
 
-    try:
-        settings = NoseSettings(args.seed, args.worlds, args.per_world)
-    except ValueError as error:
-        raise CliError(f"experiment nose: {error}") from None
+    train = load(SCENARIOS["coffee"].trainers["nose"])
     out = Path(args.out) if args.out else None
     if out is not None and (out.is_dir() or not out.resolve().parent.is_dir()):
         raise CliError(f"experiment nose: cannot write --out {args.out!r}")
     try:
-        result = train_nose(settings, out)
+        result = train(args.seed, args.worlds, args.per_world, out)
+    except ValueError as error:
+        raise CliError(f"experiment nose: {error}") from None
     except OSError as error:
         raise CliError(f"experiment nose: cannot write {args.out}: {error}") from None
     if args.json:

@@ -21,6 +21,7 @@ SCENARIO = Scenario(
         "the-coffee-cup": {"type": "cup", "predicates": frozenset({"white", "coffee"})}
     },
     standoff={"cup": 0.45},
+    trainers={"nose": "executor.scenarios.coffee.nose:train_command"},
     experiments=(
         Experiment(
             "coffee",

@@ -120,3 +120,15 @@ def train_nose(
         save_model(model, out)
     coffee = int((data.labels == "coffee").sum())
     return NoseResult(settings, model, report, len(data), coffee)
+
+
+def train_command(
+    seed: int, worlds: int, per_world: int, out: Path | None
+) -> NoseResult:
+    """Train as ``anchorplan experiment nose`` asks (the coffee record's trainer).
+
+    Raises:
+        ValueError: If the settings are out of range (before anything is collected).
+        OSError: If ``out`` cannot be written.
+    """
+    return train_nose(NoseSettings(seed, worlds, per_world), out)
