@@ -5,7 +5,7 @@ The only package of anchorplan that imports ``unified_planning``. The facade is
 :func:`validate`; :func:`read_problem` reads PDDL (also the CLG dialect as distributed).
 """
 
-from planner.classical import (
+from planner.classical_engines import (
     DEFAULT_ENGINE,
     ENGINES,
     EngineUnavailable,

@@ -11,12 +11,8 @@ from pathlib import Path
 from unified_planning.model import Problem
 
 from planner.belief import TooManyWorlds, initial_worlds
-from planner.classical import (
-    DEFAULT_ENGINE,
-    DEFAULT_MEMORY_LIMIT,
-    ClassicalPlanner,
-    check_engine,
-)
+from planner.classical import DEFAULT_MEMORY_LIMIT, ClassicalPlanner
+from planner.classical_engines import DEFAULT_ENGINE, check_engine
 from planner.grounding import GroundTask, ground
 from planner.pddl import read_problem
 from planner.plan import Node, plan_stats
@@ -84,7 +80,7 @@ def solve(
 
     Args:
         problem: a unified-planning ``Problem`` or ``ContingentProblem``.
-        engine: classical engine (a key of ``planner.classical.ENGINES``).
+        engine: classical engine (a key of ``planner.classical_engines.ENGINES``).
         timeout: wall-clock limit in seconds for the whole call.
         memory_limit: address-space limit of each classical call (bytes, children included).
 
@@ -92,7 +88,7 @@ def solve(
         The result; never raises for unsolvable problems or timeouts.
 
     Raises:
-        planner.classical.EngineUnavailable: for an unknown or missing engine.
+        planner.classical_engines.EngineUnavailable: for an unknown or missing engine.
         planner.grounding.GroundingError: for unsupported problem features.
     """
     start = time.monotonic()

@@ -7,7 +7,15 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 WORLDS = ROOT / "worlds"
-BENCH = ROOT.parent / "shared" / "benchmarks" / "contingent"
+# The shared set sits beside the checkout (../shared), or beside the worktrees' folder.
+BENCH = (
+    next(
+        (p / "shared" for p in ROOT.parents if (p / "shared" / "benchmarks").is_dir()),
+        ROOT.parent / "shared",
+    )
+    / "benchmarks"
+    / "contingent"
+)
 
 
 @dataclass(frozen=True)
