@@ -74,7 +74,12 @@ _MEMORY_MARKERS = (
 DEFAULT_PRODUCT = 32
 #: Products stay under this many ground atoms (worlds times atoms per world).
 PRODUCT_ATOMS = 4000
-#: A product must cost less than this fraction of a single call per world, or it shrinks.
+#: Products stay under this many ground actions (worlds times ordinary actions per world):
+#: the engine's translator and search grow faster than the product there (unix4's 4 093
+#: actions gain nothing at 3, 6 or 12 worlds).
+PRODUCT_ACTIONS = 8000
+#: With ``adaptive_by_time``: a product must cost less than this fraction of a single call per
+#: world, or it shrinks.
 PRODUCT_PAYS = 0.75
 #: Default address-space limit of one classical call (bytes), children included.
 DEFAULT_MEMORY_LIMIT = 4 * 1024**3
@@ -98,7 +103,11 @@ class ClassicalPlanner:
         engine: a key of :data:`ENGINES`.
         memory_limit: address-space limit per call in bytes.
         product: at most this many queries share one engine call, as the worlds of a
-            product problem (:mod:`planner.product`); 1 turns products off.
+            product problem (:mod:`planner.product`); 1 turns products off. It is capped
+            by the task's size (:data:`PRODUCT_ATOMS`, :data:`PRODUCT_ACTIONS`).
+        adaptive_by_time: also shrink products whose measured wall time per world does not
+            beat single calls (see :meth:`_learn`). Off by default: it makes the plan depend
+            on the machine's load, where counts alone give the same plan every run.
     """
 
     def __init__(
@@ -108,6 +117,7 @@ class ClassicalPlanner:
         engine: str = DEFAULT_ENGINE,
         memory_limit: int = DEFAULT_MEMORY_LIMIT,
         product: int = DEFAULT_PRODUCT,
+        adaptive_by_time: bool = False,
     ) -> None:
         if product < 1:
             raise ValueError(f"product size must be >= 1, got {product}")
@@ -121,9 +131,8 @@ class ClassicalPlanner:
         self._object = {o.name: o for o in self.base.all_objects}
         self.compilations = needed_compilations(self.base, self.up_engine)
         self.goal_compilations: tuple[CompilationKind, ...] | None = None
-        # Products only where the product stays small for the engine's translator.
-        size = len(task.atoms) + len(task.static_true)
-        self.product = max(1, min(product, PRODUCT_ATOMS // max(1, size)))
+        self.adaptive_by_time = adaptive_by_time
+        self.product = product_size(task, product)
         self._product: WorldProduct | None = None
         self._product_compilations: dict[bool, tuple[CompilationKind, ...]] = {}
         prepare_plan_reader()
@@ -211,7 +220,9 @@ class ClassicalPlanner:
         return self._run_group(job[1])
 
     def _learn(self, size: int, seconds: float, results: list[CallResult]) -> bool:
-        """Learn from one finished call; return whether the product size shrank.
+        """Learn from one finished call's time; return whether the product size shrank.
+
+        Only with ``adaptive_by_time``; otherwise the size is fixed by :func:`product_size`.
 
         A product of ``k`` worlds is one engine call, but the engine's search grows faster
         than ``k`` on large groundings (16 colorballs-11 worlds: 10 s, against 0.35 s for
@@ -220,6 +231,8 @@ class ClassicalPlanner:
         a quarter, the product size is halved below that product's size (and never grown
         back), and the calls of the batch not yet started are split to the new size.
         """
+        if not self.adaptive_by_time:
+            return False
         if any(r.status is not CallStatus.SOLVED for r in results):
             return False  # a failed product was halved inside: its time says little
         if size == 1:
@@ -280,7 +293,7 @@ class ClassicalPlanner:
         task = self.task
         problem = self._product.problem(
             f"{self.base.name}-x{len(group)}",
-            [[*task.static_true, *task.state_atoms(q.state)] for q in group],
+            [[*sorted(task.static_true), *task.state_atoms(q.state)] for q in group],
             [task.goal if q.goal is None else q.goal for q in group],
             task.atoms,
             ClosedWorldProblem,
@@ -314,7 +327,7 @@ class ClassicalPlanner:
     def to_problem(self, query: Query) -> Problem:
         """Build the unified-planning classical problem of ``query``."""
         problem = copy_base(self.base)
-        for name, args in self.task.static_true:
+        for name, args in sorted(self.task.static_true):
             problem.set_initial_value(self._node(name, args), True)
         for name, args in self.task.state_atoms(query.state):
             problem.set_initial_value(self._node(name, args), True)
@@ -375,3 +388,20 @@ class ClassicalPlanner:
             return Not(self._formula(f[1]))
         parts = [self._formula(g) for g in f[1]]
         return And(parts) if tag == "and" else Or(parts)
+
+
+def product_size(task: GroundTask, wanted: int = DEFAULT_PRODUCT) -> int:
+    """Return how many worlds of ``task`` one product call plans: ``wanted``, capped by size.
+
+    Decided from counts only (atoms and ordinary ground actions per world), so the same task
+    gets the same products, hence the same plan, on every run.
+
+    Args:
+        task: the ground task.
+        wanted: the largest product asked for.
+    """
+    atoms = len(task.atoms) + len(task.static_true)
+    actions = sum(1 for a in task.actions if not a.is_sensing)
+    by_atoms = PRODUCT_ATOMS // max(1, atoms)
+    by_actions = PRODUCT_ACTIONS // max(1, actions)
+    return max(1, min(wanted, by_atoms, by_actions))

@@ -152,7 +152,8 @@ class _Grounder:
         static_names = {fl.name for fl in problem.fluents} - affected
         self.static_names = static_names
         self.static_instances: dict[str, list[tuple[str, ...]]] = {}
-        for name, args in self.init_true:
+        # Sorted: bindings (hence atom and action order) must not follow string hashing.
+        for name, args in sorted(self.init_true):
             if name in static_names:
                 self.static_instances.setdefault(name, []).append(args)
 

@@ -73,6 +73,7 @@ def solve(
     engine: str = DEFAULT_ENGINE,
     timeout: float = 60.0,
     memory_limit: int = DEFAULT_MEMORY_LIMIT,
+    adaptive_by_time: bool = False,
 ) -> PlanResult:
     """Find a conditional plan that reaches the goal in every initial world of ``problem``.
 
@@ -83,6 +84,9 @@ def solve(
         engine: classical engine (a key of ``planner.classical_engines.ENGINES``).
         timeout: wall-clock limit in seconds for the whole call.
         memory_limit: address-space limit of each classical call (bytes, children included).
+        adaptive_by_time: let measured call times shrink products (the plan then depends on
+            the machine's load); by default every choice follows counts, so the same
+            problem gives the same plan, byte for byte.
 
     Returns:
         The result; never raises for unsolvable problems or timeouts.
@@ -109,7 +113,9 @@ def solve(
         )
     except ValueError as error:
         return result(Status.UNSOLVABLE, message=str(error), proven=True)
-    classical = ClassicalPlanner(problem, task, engine, memory_limit)
+    classical = ClassicalPlanner(
+        problem, task, engine, memory_limit, adaptive_by_time=adaptive_by_time
+    )
     search = ConditionalSearch(task, classical, SearchLimits(deadline=start + timeout))
     common = {"worlds": len(worlds)}
     try:

@@ -119,7 +119,9 @@ def _result(seconds: float) -> CallResult:
 
 def test_products_that_do_not_pay_shrink(corridor):
     problem, task = corridor
-    classical = ClassicalPlanner(problem, task, "pyperplan", product=16)
+    classical = ClassicalPlanner(
+        problem, task, "pyperplan", product=16, adaptive_by_time=True
+    )
     start = classical.product
     # Products are judged against single calls; before one has been timed, nothing moves.
     assert not classical._learn(8, 2.4, [_result(0.3)] * 8)
@@ -136,9 +138,20 @@ def test_products_that_do_not_pay_shrink(corridor):
     assert classical.product == 4  # never grown back
 
 
+def test_without_the_flag_the_clock_changes_no_product(corridor):
+    problem, task = corridor
+    classical = ClassicalPlanner(problem, task, "pyperplan", product=16)
+    start = classical.product
+    assert not classical._learn(1, 0.3, [_result(0.3)])
+    assert not classical._learn(8, 24.0, [_result(3.0)] * 8)
+    assert classical.product == start
+
+
 def test_a_batch_is_regrouped_when_its_first_products_do_not_pay(corridor):
     problem, task = corridor
-    classical = ClassicalPlanner(problem, task, "pyperplan", product=4)
+    classical = ClassicalPlanner(
+        problem, task, "pyperplan", product=4, adaptive_by_time=True
+    )
     classical._singles = [
         0.001,
         1,
