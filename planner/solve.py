@@ -13,6 +13,7 @@ from unified_planning.model import Problem
 from planner.belief import TooManyWorlds, initial_worlds
 from planner.classical import DEFAULT_MEMORY_LIMIT, ClassicalPlanner
 from planner.classical_engines import DEFAULT_ENGINE, check_engine
+from planner.deadline import DeadlineReached, check_timeout, time_limit
 from planner.grounding import GroundTask, ground
 from planner.pddl import read_problem
 from planner.plan import Node, plan_stats
@@ -74,6 +75,7 @@ def solve(
     timeout: float = 60.0,
     memory_limit: int = DEFAULT_MEMORY_LIMIT,
     adaptive_by_time: bool = False,
+    started: float | None = None,
 ) -> PlanResult:
     """Find a conditional plan that reaches the goal in every initial world of ``problem``.
 
@@ -82,20 +84,52 @@ def solve(
     Args:
         problem: a unified-planning ``Problem`` or ``ContingentProblem``.
         engine: classical engine (a key of ``planner.classical_engines.ENGINES``).
-        timeout: wall-clock limit in seconds for the whole call.
+        timeout: wall-clock limit in seconds for the whole call: grounding and the
+            engine's compilations too, not only the search (a positive, finite number).
         memory_limit: address-space limit of each classical call (bytes, children included).
         adaptive_by_time: let measured call times shrink products (the plan then depends on
             the machine's load); by default every choice follows counts, so the same
             problem gives the same plan, byte for byte.
+        started: the ``time.monotonic()`` instant ``timeout`` counts from (default: now),
+            e.g. when the command started, so that reading the files counts too.
 
     Returns:
         The result; never raises for unsolvable problems or timeouts.
 
     Raises:
+        ValueError: for a timeout that is not a positive, finite number.
         planner.classical_engines.EngineUnavailable: for an unknown or missing engine.
         planner.grounding.GroundingError: for unsupported problem features.
     """
-    start = time.monotonic()
+    check_timeout(timeout)
+    start = time.monotonic() if started is None else started
+    try:
+        with time_limit(start + timeout):
+            return _solve(
+                problem, engine, start, timeout, memory_limit, adaptive_by_time
+            )
+    except DeadlineReached:
+        return _timed_out(engine, start, timeout)
+
+
+def _timed_out(engine: str, start: float, timeout: float) -> PlanResult:
+    return PlanResult(
+        Status.TIMEOUT,
+        engine,
+        time.monotonic() - start,
+        message=f"time limit reached ({timeout:g} s)",
+    )
+
+
+def _solve(
+    problem: Problem,
+    engine: str,
+    start: float,
+    timeout: float,
+    memory_limit: int,
+    adaptive_by_time: bool,
+) -> PlanResult:
+    """Do the work of :func:`solve` (the alarm of its time limit armed)."""
     check_engine(engine)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -160,5 +194,18 @@ def solve_files(
     engine: str = DEFAULT_ENGINE,
     timeout: float = 60.0,
 ) -> PlanResult:
-    """Read ``domain`` and ``problem`` PDDL files and :func:`solve` them."""
-    return solve(read_problem(domain, problem), engine=engine, timeout=timeout)
+    """Read ``domain`` and ``problem`` PDDL files and :func:`solve` them.
+
+    ``timeout`` covers the reading too.
+
+    Raises:
+        planner.pddl.PddlError: for a file that cannot be read or parsed.
+    """
+    check_timeout(timeout)
+    start = time.monotonic()
+    try:
+        with time_limit(start + timeout):
+            read = read_problem(domain, problem)
+    except DeadlineReached:
+        return _timed_out(engine, start, timeout)
+    return solve(read, engine=engine, timeout=timeout, started=start)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 import planner
@@ -38,29 +39,42 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def load_problem(domain: str | None, problem: str | None):  # type: ignore[no-untyped-def]
-    """Read the problem named on the command line (or the default scenario's)."""
+def problem_files(domain: str | None, problem: str | None) -> tuple[str, str]:
+    """Return the files named on the command line (or the default scenario's)."""
     if (domain is None) != (problem is None):
         raise CliError(
             "give both DOMAIN and PROBLEM, or neither (the suitcase scenario)"
         )
-    if domain is None:
+    if domain is None or problem is None:
         d, p = scenario_files(DEFAULT_SCENARIO)
-        domain, problem = str(d), str(p)
-    assert problem is not None
+        return str(d), str(p)
+    return domain, problem
+
+
+def load_problem(domain: str | None, problem: str | None):  # type: ignore[no-untyped-def]
+    """Read the problem named on the command line (or the default scenario's)."""
     try:
-        return planner.read_problem(domain, problem)
+        return planner.read_problem(*problem_files(domain, problem))
     except planner.PddlError as error:
         raise CliError(str(error), EXIT_BAD_INPUT) from None
 
 
 def plan_problem(args: argparse.Namespace) -> planner.PlanResult:
-    """Read and solve the problem of ``args``; bad input becomes a :class:`CliError`."""
-    if args.timeout <= 0:
-        raise CliError(f"--timeout must be positive, got {args.timeout}")
-    problem = load_problem(args.domain, args.problem)
+    """Read and solve the problem of ``args``; bad input becomes a :class:`CliError`.
+
+    ``--timeout`` covers reading, grounding and translation, not only the search.
+    """
+    if not math.isfinite(args.timeout) or args.timeout <= 0:
+        raise CliError(
+            f"--timeout must be a positive number of seconds, got {args.timeout}"
+        )
+    domain, problem = problem_files(args.domain, args.problem)
     try:
-        return planner.solve(problem, engine=args.engine, timeout=args.timeout)
+        return planner.solve_files(
+            domain, problem, engine=args.engine, timeout=args.timeout
+        )
+    except planner.PddlError as error:
+        raise CliError(str(error), EXIT_BAD_INPUT) from None
     except planner.EngineUnavailable as error:
         raise CliError(str(error), EXIT_BAD_INPUT) from None
     except planner.GroundingError as error:
