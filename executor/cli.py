@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+import warnings
 from collections.abc import Sequence
 
 from executor import commands
@@ -30,6 +31,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI and return its exit code (2 for bad input, never a traceback)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    # A warning (a problem naming another domain, say) is one line, like an error.
+    warnings.formatwarning = lambda message, *_, **__: f"anchorplan: warning: {message}\n"
     # SIGTERM unwinds like Ctrl-C, so running planner calls are killed with their children.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     try:

@@ -14,6 +14,7 @@ from planner.classical_engines import (
 from planner.formats import (
     FORMATS,
     PlanFormatError,
+    json_text,
     node_from_json,
     node_to_json,
     plan_from_document,
@@ -46,6 +47,7 @@ __all__ = [
     "WorldFailure",
     "available_engines",
     "ground",
+    "json_text",
     "node_from_json",
     "node_to_json",
     "plan_from_document",

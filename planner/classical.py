@@ -129,7 +129,11 @@ class ClassicalPlanner:
         self.base = classical_base(problem)
         self._fluent = {f.name: f for f in self.base.fluents}
         self._object = {o.name: o for o in self.base.all_objects}
-        self.compilations = needed_compilations(self.base, self.up_engine)
+        negated = next(
+            (a.label for a in task.actions if not a.is_sensing and _negates(a.pre)),
+            None,
+        )
+        self.compilations = needed_compilations(self.base, self.up_engine, negated)
         self.goal_compilations: tuple[CompilationKind, ...] | None = None
         self.adaptive_by_time = adaptive_by_time
         self.product = product_size(task, product)
@@ -405,3 +409,19 @@ def product_size(task: GroundTask, wanted: int = DEFAULT_PRODUCT) -> int:
     by_atoms = PRODUCT_ATOMS // max(1, atoms)
     by_actions = PRODUCT_ACTIONS // max(1, actions)
     return max(1, min(wanted, by_atoms, by_actions))
+
+
+def _negates(f: Formula) -> bool:
+    """Return whether formula ``f`` contains a negation.
+
+    >>> _negates(("and", (("atom", 0), ("not", ("atom", 1)))))
+    True
+    """
+    stack = [f]
+    while stack:
+        g = stack.pop()
+        if g[0] == "not":
+            return True
+        if g[0] in ("and", "or"):
+            stack.extend(g[1])
+    return False

@@ -80,6 +80,10 @@ class EngineUnavailable(ValueError):
     """The named engine is unknown or not installed."""
 
 
+class EngineLimitation(EngineUnavailable):
+    """The engine cannot handle a feature of the problem (another engine may)."""
+
+
 def available_engines() -> list[str]:
     """Return the engine names of :data:`ENGINES` that are installed."""
     from unified_planning.environment import get_environment

@@ -12,6 +12,8 @@ from unified_planning.engines import CompilationKind, PlanGenerationResultStatus
 from unified_planning.model import Problem
 from unified_planning.shortcuts import Compiler, OneshotPlanner
 
+from planner.classical_engines import EngineLimitation
+
 COMPILATIONS = (
     CompilationKind.GROUNDING,
     CompilationKind.QUANTIFIERS_REMOVING,
@@ -97,13 +99,27 @@ def classical_base(problem: Problem) -> Problem:
     return base
 
 
-def needed_compilations(base: Problem, up_engine: str) -> tuple[CompilationKind, ...]:
-    """Return the compilations ``up_engine`` needs for ``base``'s kind (checked once)."""
+def needed_compilations(
+    base: Problem, up_engine: str, negated: str | None = None
+) -> tuple[CompilationKind, ...]:
+    """Return the compilations ``up_engine`` needs for ``base``'s kind (checked once).
+
+    Args:
+        base: the classical problem.
+        up_engine: the unified-planning engine name.
+        negated: a ground action whose precondition keeps a negation after static atoms
+            are folded (``None``: none does); checked against what the engine handles.
+
+    Raises:
+        EngineLimitation: for negative preconditions the engine does not handle and no
+            compilation removes, naming the action.
+    """
     kinds: list[CompilationKind] = []
     problem = base
     with OneshotPlanner(name=up_engine) as planner:
         for kind in COMPILATIONS:
             if planner.supports(problem.kind):
+                _check_lost_features(negated, kinds, planner, up_engine)
                 return tuple(kinds)
             try:
                 with Compiler(
@@ -113,7 +129,32 @@ def needed_compilations(base: Problem, up_engine: str) -> tuple[CompilationKind,
             except Exception:  # a compiler that does not apply to this problem
                 continue
             kinds.append(kind)
+        _check_lost_features(negated, kinds, planner, up_engine)
     return tuple(kinds)
+
+
+#: Features that grounding hides from the problem kind although the engine still meets them
+#: (unified-planning 1.3: a grounded ``(not (lit kitchen))`` no longer counts as a negative
+#: condition, and pyperplan then fails on it), with the compilation that removes each.
+_HIDDEN_BY_GROUNDING = {
+    "NEGATIVE_CONDITIONS": (
+        CompilationKind.NEGATIVE_CONDITIONS_REMOVING,
+        "negative preconditions",
+    ),
+}
+
+
+def _check_lost_features(negated, kinds, planner, up_engine: str) -> None:  # type: ignore[no-untyped-def]
+    if negated is None:
+        return
+    supported = planner.supported_kind()
+    for feature, (removal, words) in _HIDDEN_BY_GROUNDING.items():
+        if feature in supported.features or removal in kinds:
+            continue
+        raise EngineLimitation(
+            f"{up_engine} does not support {words} (action {negated}): "
+            "use --engine fast-downward"
+        )
 
 
 def solve_compiled(problem: Problem, kinds, up_engine: str):  # type: ignore[no-untyped-def]

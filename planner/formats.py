@@ -12,6 +12,7 @@ import json
 from collections import Counter
 from typing import Any
 
+from planner import json_deep
 from planner.plan import ActionNode, Node, Outcome, SenseNode, iter_nodes
 
 FORMATS = ("tree", "lisp", "json", "dot")
@@ -53,7 +54,19 @@ def parse_outcome_key(key: str) -> Outcome:
 
 
 def to_tree(plan: Node | None) -> str:
-    """Return a readable indented tree of ``plan``."""
+    """Return a readable indented tree of ``plan``.
+
+    A branch that ends reads ``(goal)``; the empty plan (``None``) reads ``(empty plan)``,
+    which claims nothing: it is also what an unsolved result holds.
+
+    >>> print(to_tree(ActionNode("open c", None)))
+    open c
+    (goal)
+    >>> to_tree(None)
+    '(empty plan)'
+    """
+    if plan is None:
+        return "(empty plan)"
     labels = _shared(plan)
     seen: set[int] = set()
     lines: list[str] = []
@@ -147,77 +160,115 @@ def to_dot(plan: Node | None, name: str = "plan") -> str:
 
 
 def node_to_json(plan: Node | None) -> Any:
-    """Return the JSON value (dicts and lists) of ``plan``; see the module docstring."""
+    """Return the JSON value (dicts and lists) of ``plan``; see the module docstring.
+
+    Iterative, so a plan of any depth can be written (with :func:`json_text`).
+
+    >>> node_to_json(ActionNode("open c", None))
+    {'action': 'open c', 'next': None}
+    """
     labels = _shared(plan)
     seen: set[int] = set()
-
-    def enc(node: Node | None) -> Any:
+    root: dict[str, Any] = {"plan": None}
+    # Depth first, children pushed last-first: the order (and so which occurrence of a
+    # shared node is written whole) is that of a recursive walk.
+    stack: list[tuple[Node | None, dict[str, Any], str]] = [(plan, root, "plan")]
+    while stack:
+        node, parent, key = stack.pop()
         if node is None:
-            return None
+            parent[key] = None
+            continue
         tag = labels.get(id(node))
         if tag is not None and id(node) in seen:
-            return {"ref": tag}
+            parent[key] = {"ref": tag}
+            continue
         out: dict[str, Any] = {}
         if tag is not None:
             seen.add(id(node))
             out["id"] = tag
         out["action"] = node.action
+        parent[key] = out
         if isinstance(node, ActionNode):
-            out["next"] = enc(node.next)
-        else:
-            out["observes"] = (
-                node.observes[0] if len(node.observes) == 1 else list(node.observes)
-            )
-            out["branches"] = {outcome_key(o): enc(c) for o, c in node.branches}
-        return out
-
-    return enc(plan)
+            out["next"] = None
+            stack.append((node.next, out, "next"))
+            continue
+        out["observes"] = (
+            node.observes[0] if len(node.observes) == 1 else list(node.observes)
+        )
+        branches: dict[str, Any] = {outcome_key(o): None for o, _ in node.branches}
+        out["branches"] = branches
+        stack.extend((c, branches, outcome_key(o)) for o, c in reversed(node.branches))
+    return root["plan"]
 
 
 def node_from_json(value: Any) -> Node | None:
-    """Rebuild a plan from :func:`node_to_json` output.
+    """Rebuild a plan from :func:`node_to_json` output (iteratively: any depth).
 
     Raises:
         PlanFormatError: for anything that is not a plan, or a ``ref`` to an unknown id.
     """
-    by_id: dict[int, Node] = {}
-
-    def dec(v: Any) -> Node | None:
+    by_id: dict[Any, Node] = {}
+    root: list[Node | None] = [None]
+    # ("enter", value, slots, index) decodes value into slots[index]; ("exit", ...) builds
+    # a node once its children are decoded.
+    stack: list[tuple[Any, ...]] = [("enter", value, root, 0)]
+    while stack:
+        frame = stack.pop()
+        if frame[0] == "exit":
+            _, v, slots, index, action, observes, outcomes, built = frame
+            node: Node
+            if outcomes is None:
+                node = ActionNode(action, built[0])
+            else:
+                try:
+                    node = SenseNode(
+                        action, observes, tuple(zip(outcomes, built, strict=True))
+                    )
+                except ValueError as error:
+                    raise PlanFormatError(str(error)) from None
+            if "id" in v:
+                by_id[v["id"]] = node
+            slots[index] = node
+            continue
+        _, v, slots, index = frame
         if v is None:
-            return None
+            continue
         if not isinstance(v, dict):
             raise PlanFormatError(f"a plan node must be an object or null, not {v!r}")
         if "ref" in v:
             ref = v["ref"]
             if ref not in by_id:
                 raise PlanFormatError(f"ref {ref!r} points to no earlier node")
-            return by_id[ref]
+            slots[index] = by_id[ref]
+            continue
         action = v.get("action")
         if not isinstance(action, str) or not action.strip():
             raise PlanFormatError(f"a plan node needs an action, got {v!r}")
         action = " ".join(action.lower().split())
-        node: Node
-        if "branches" in v:
-            observes = v.get("observes")
-            obs = (observes,) if isinstance(observes, str) else tuple(observes or ())
-            branches = v["branches"]
-            if not isinstance(branches, dict):
-                raise PlanFormatError(f"branches of {action!r} must be an object")
-            try:
-                node = SenseNode(
-                    action,
-                    tuple(" ".join(o.lower().split()) for o in obs),
-                    tuple((parse_outcome_key(k), dec(c)) for k, c in branches.items()),
-                )
-            except ValueError as error:
-                raise PlanFormatError(str(error)) from None
-        else:
-            node = ActionNode(action, dec(v.get("next")))
-        if "id" in v:
-            by_id[v["id"]] = node
-        return node
+        if "branches" not in v:
+            after: list[Node | None] = [None]
+            stack.append(("exit", v, slots, index, action, (), None, after))
+            stack.append(("enter", v.get("next"), after, 0))
+            continue
+        raw = v.get("observes")
+        obs = (raw,) if isinstance(raw, str) else tuple(raw or ())
+        branches = v["branches"]
+        if not isinstance(branches, dict):
+            raise PlanFormatError(f"branches of {action!r} must be an object")
+        observes = tuple(" ".join(o.lower().split()) for o in obs)
+        outcomes = [parse_outcome_key(k) for k in branches]
+        kids: list[Node | None] = [None] * len(outcomes)
+        stack.append(("exit", v, slots, index, action, observes, outcomes, kids))
+        children = list(branches.values())
+        stack.extend(
+            ("enter", children[i], kids, i) for i in reversed(range(len(kids)))
+        )
+    return root[0]
 
-    return dec(value)
+
+def json_text(value: Any, indent: int | None = 2) -> str:
+    """Return JSON text of ``value`` (as ``json.dumps`` writes it) for plans of any depth."""
+    return json_deep.dumps(value, indent=indent)
 
 
 def result_to_json(result: Any) -> dict[str, Any]:
@@ -244,7 +295,7 @@ def plan_from_document(text: str) -> Node | None:
         PlanFormatError: if the text is not JSON or not a plan.
     """
     try:
-        value = json.loads(text)
+        value = json_deep.loads(text)
     except json.JSONDecodeError as error:
         raise PlanFormatError(f"not JSON: {error.msg} at line {error.lineno}") from None
     if isinstance(value, dict) and "status" in value and "plan" in value:

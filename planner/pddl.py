@@ -9,26 +9,42 @@ Text that already suits the reader is parsed unchanged, so the reader's line num
 
 from __future__ import annotations
 
+import re
 import warnings
-from dataclasses import dataclass
 from pathlib import Path
 
 from unified_planning.environment import Environment, get_environment
 from unified_planning.io import PDDLReader
 from unified_planning.model import Problem
 
+from planner.pddl_checks import (
+    at_line,
+    domain_defect,
+    domain_mismatch,
+    line_of,
+    problem_defect,
+)
 from planner.sexpr import SExpr, SExprError, parse_all, to_text
 
 _DOMAIN_ORDER = (":requirements", ":types", ":constants", ":predicates", ":functions")
 _CONTINGENT_WORDS = (":observe", "oneof", "unknown")
 
 
-@dataclass(frozen=True, slots=True)
 class PddlError(ValueError):
-    """PDDL that cannot be read: names the file and, where known, the line."""
+    """PDDL that cannot be read: names the file and, where known, the line.
 
-    path: str
-    message: str
+    Not a frozen dataclass: Python writes ``__traceback__`` into every exception it
+    propagates (through a ``with`` block, for one), which a frozen instance refuses.
+
+    Args:
+        path: the file at fault.
+        message: what is wrong, one line (it may start with ``line N:``).
+    """
+
+    def __init__(self, path: str, message: str) -> None:
+        super().__init__(path, message)
+        self.path = path
+        self.message = message
 
     def __str__(self) -> str:
         return f"{self.path}: {self.message}"
@@ -244,36 +260,61 @@ def read_problem_text(
     problem_name: str = "<problem>",
     environment: Environment | None = None,
 ) -> Problem:
-    """Parse PDDL text; see :func:`read_problem`."""
+    """Parse PDDL text; see :func:`read_problem`.
+
+    A defect is blamed on the file it is in: the domain is read (and built) alone before the
+    problem when the pair fails, and checks the reader words misleadingly run first
+    (:mod:`planner.pddl_checks`). A problem naming another domain gets a
+    :class:`PddlWarning` and is read on.
+    """
     env = environment or make_environment()
-    try:
-        domain, domain_changed = normalise_domain(domain_text)
-    except SExprError as error:
-        raise PddlError(domain_name, str(error)) from None
-    try:
-        problem, problem_changed = normalise_problem(problem_text)
-    except SExprError as error:
-        raise PddlError(problem_name, str(error)) from None
+    domain_exprs = _parsed(domain_text, domain_name)
+    problem_exprs = _parsed(problem_text, problem_name)
+    defect = domain_defect(domain_text, domain_exprs)
+    if defect is not None:
+        raise PddlError(domain_name, defect)
+    defect = problem_defect(problem_text, problem_exprs)
+    if defect is not None:
+        raise PddlError(problem_name, defect)
+    mismatch = domain_mismatch(domain_exprs, problem_exprs)
+    if mismatch is not None:
+        warnings.warn(f"{problem_name}: {mismatch}", PddlWarning, stacklevel=2)
+    domain, domain_changed = normalise_domain(domain_text)
+    problem, problem_changed = normalise_problem(problem_text)
+    note = " (after dialect normalisation)" if domain_changed or problem_changed else ""
     reader = PDDLReader(environment=env)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # "Name ... already defined" (medpks)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "Name ... already defined" (medpks)
+        try:
             return reader.parse_problem_string(domain, problem)
-    except Exception as error:  # the reader raises many kinds, some bare
-        note = (
-            " (after dialect normalisation)"
-            if domain_changed or problem_changed
-            else ""
-        )
-        where = _blame(error, domain_name, problem_name)
-        message = str(error).strip().splitlines()[0] if str(error).strip() else ""
-        message = message or type(error).__name__
-        raise PddlError(where, f"{message}{note}") from None
+        except Exception as error:  # the reader raises many kinds, some bare
+            failure = error
+        try:  # whose fault: the domain alone, or the problem
+            reader.parse_problem_string(domain)
+        except Exception as error:
+            raise PddlError(domain_name, _message(error, domain) + note) from None
+    raise PddlError(problem_name, _message(failure, problem) + note) from None
 
 
-def _blame(error: Exception, domain_name: str, problem_name: str) -> str:
-    """Name the problem file when the reader's message speaks of the problem, else the domain."""
-    return problem_name if "problem" in str(error).lower() else domain_name
+class PddlWarning(UserWarning):
+    """Readable PDDL with a defect worth telling (a problem naming another domain)."""
+
+
+def _parsed(text: str, name: str) -> list[SExpr]:
+    try:
+        return parse_all(text)
+    except SExprError as error:
+        raise PddlError(name, str(error)) from None
+
+
+def _message(error: Exception, text: str) -> str:
+    """Return the reader's whole message on one line, with the line of a bare name."""
+    if isinstance(error, KeyError) and error.args and isinstance(error.args[0], str):
+        name = error.args[0]
+        line = line_of(text, r"(?<![\w-])" + re.escape(name) + r"(?![\w-])")
+        return at_line(line, f"undefined name {name!r} (a type, object or predicate)")
+    words = " ".join(str(error).split())
+    return words or type(error).__name__
 
 
 def _read(path: str | Path) -> str:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 
@@ -85,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
     """Plan and print the result in the chosen format."""
     result = plan_problem(args)
     if args.format == "json":
-        print(json.dumps(planner.result_to_json(result), indent=2))
+        print(planner.json_text(planner.result_to_json(result)))
     elif result.status is planner.Status.SOLVED:
         text = {
             "tree": planner.to_tree,

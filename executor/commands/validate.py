@@ -27,11 +27,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Validate and print one summary line (and the first bad step)."""
+    if args.max_worlds < 1:
+        raise CliError(f"--max-worlds must be at least 1, got {args.max_worlds}")
     problem = load_problem(args.domain, args.problem)
     try:
         text = Path(args.plan).read_text()
     except OSError as error:
         raise CliError(f"{args.plan}: {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise CliError(f"{args.plan}: not a text file (a JSON plan is)") from None
     try:
         plan = planner.plan_from_document(text)
     except planner.PlanFormatError as error:
