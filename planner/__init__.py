@@ -3,62 +3,114 @@
 The only package of anchorplan that imports ``unified_planning``. The facade is
 :func:`solve` (a ``Problem``/``ContingentProblem`` in, a :class:`PlanResult` out) and
 :func:`validate`; :func:`read_problem` reads PDDL (also the CLG dialect as distributed).
+
+Names are imported when first used (``planner.FORMATS`` loads the plan formats only, not
+unified-planning): ``import planner`` costs nothing, so a command that never plans never pays
+for the planner, and one that plans pays for the engine layer only when it calls it.
 """
 
-from planner.classical_engines import (
-    DEFAULT_ENGINE,
-    ENGINES,
-    EngineUnavailable,
-    available_engines,
-)
-from planner.formats import (
-    FORMATS,
-    PlanFormatError,
-    json_text,
-    node_from_json,
-    node_to_json,
-    plan_from_document,
-    result_to_json,
-    to_dot,
-    to_lisp,
-    to_tree,
-)
-from planner.grounding import GroundingError, GroundTask, ground
-from planner.pddl import PddlError, read_problem, read_problem_text
-from planner.plan import ActionNode, Node, SenseNode, plan_stats
-from planner.solve import PlanResult, Status, solve, solve_files
-from planner.validate import ValidationReport, WorldFailure, validate
+from __future__ import annotations
 
-__all__ = [
-    "DEFAULT_ENGINE",
-    "ENGINES",
-    "FORMATS",
-    "ActionNode",
-    "EngineUnavailable",
-    "GroundTask",
-    "GroundingError",
-    "Node",
-    "PddlError",
-    "PlanFormatError",
-    "PlanResult",
-    "SenseNode",
-    "Status",
-    "ValidationReport",
-    "WorldFailure",
-    "available_engines",
-    "ground",
-    "json_text",
-    "node_from_json",
-    "node_to_json",
-    "plan_from_document",
-    "plan_stats",
-    "read_problem",
-    "read_problem_text",
-    "result_to_json",
-    "solve",
-    "solve_files",
-    "to_dot",
-    "to_lisp",
-    "to_tree",
-    "validate",
-]
+import importlib
+import sys
+import types
+from typing import TYPE_CHECKING, Any
+
+#: Public name -> the module that defines it (the one table of the facade).
+_EXPORTS: dict[str, str] = {
+    "DEFAULT_ENGINE": "planner.classical_engines",
+    "ENGINES": "planner.classical_engines",
+    "EngineLimitation": "planner.classical_engines",
+    "EngineUnavailable": "planner.classical_engines",
+    "available_engines": "planner.classical_engines",
+    "FORMATS": "planner.formats",
+    "PlanFormatError": "planner.formats",
+    "json_text": "planner.formats",
+    "node_from_json": "planner.formats",
+    "node_to_json": "planner.formats",
+    "plan_from_document": "planner.formats",
+    "result_to_json": "planner.formats",
+    "to_dot": "planner.formats",
+    "to_lisp": "planner.formats",
+    "to_tree": "planner.formats",
+    "GroundTask": "planner.grounding",
+    "GroundingError": "planner.grounding",
+    "ground": "planner.grounding",
+    "PddlError": "planner.pddl",
+    "PddlWarning": "planner.pddl",
+    "read_problem": "planner.pddl",
+    "read_problem_text": "planner.pddl",
+    "ActionNode": "planner.plan",
+    "Node": "planner.plan",
+    "SenseNode": "planner.plan",
+    "plan_stats": "planner.plan",
+    "PlanResult": "planner.solve",
+    "Status": "planner.solve",
+    "solve": "planner.solve",
+    "solve_files": "planner.solve",
+    "ValidationReport": "planner.validate",
+    "WorldFailure": "planner.validate",
+    "validate": "planner.validate",
+}
+
+__all__ = sorted(_EXPORTS)
+
+if TYPE_CHECKING:  # the names as the type checker sees them
+    from planner.classical_engines import (  # noqa: F401
+        DEFAULT_ENGINE,
+        ENGINES,
+        EngineLimitation,
+        EngineUnavailable,
+        available_engines,
+    )
+    from planner.formats import (  # noqa: F401
+        FORMATS,
+        PlanFormatError,
+        json_text,
+        node_from_json,
+        node_to_json,
+        plan_from_document,
+        result_to_json,
+        to_dot,
+        to_lisp,
+        to_tree,
+    )
+    from planner.grounding import GroundingError, GroundTask, ground  # noqa: F401
+    from planner.pddl import (  # noqa: F401
+        PddlError,
+        PddlWarning,
+        read_problem,
+        read_problem_text,
+    )
+    from planner.plan import ActionNode, Node, SenseNode, plan_stats  # noqa: F401
+    from planner.solve import PlanResult, Status, solve, solve_files  # noqa: F401
+    from planner.validate import ValidationReport, WorldFailure, validate  # noqa: F401
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'planner' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS})
+
+
+class _Facade(types.ModuleType):
+    """The package module: a submodule import never hides a facade function of its name.
+
+    Importing ``planner.solve`` (the module) sets the package attribute ``solve``; the
+    facade's ``planner.solve`` is the function, as it was when the package imported it.
+    """
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if isinstance(value, types.ModuleType) and _EXPORTS.get(name) == value.__name__:
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Facade

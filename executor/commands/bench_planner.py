@@ -11,7 +11,6 @@ from pathlib import Path
 import planner
 from executor.errors import EXIT_OK, CliError
 from executor.scenarios_pddl import PDDL_SCENARIOS
-from planner.bench import TABLE_HEADER, bench, format_row
 
 HELP = "run the planner on the shipped domains and the public contingent benchmarks"
 REPO = Path(__file__).resolve().parents[2]
@@ -97,6 +96,12 @@ def run(args: argparse.Namespace) -> int:
             f"unknown or unavailable engine {args.engine!r}; "
             f"available: {', '.join(planner.available_engines())}"
         )
+    from planner.bench import (  # the planner, when it runs
+        TABLE_HEADER,
+        bench,
+        format_row,
+    )
+
     rows = []
     if not args.json:
         print(TABLE_HEADER)
