@@ -12,14 +12,23 @@ from executor import commands
 from executor.errors import CliError
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Build the argument parser with every registered sub-command."""
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """Build the argument parser with every registered sub-command.
+
+    Args:
+        only: the sub-command about to run: only its module is imported (the others get
+            a bare entry), so ``anchorplan plan`` does not pay for the imports of
+            ``experiment`` or ``bench``.
+    """
     parser = argparse.ArgumentParser(
         prog="anchorplan",
         description="Plan-based robots with perceptual anchoring.",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in commands.COMMANDS:
+        if only is not None and name != only:
+            sub.add_parser(name)
+            continue
         module = commands.load(name)
         command_parser = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(command_parser)
@@ -29,7 +38,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI and return its exit code (2 for bad input, never a traceback)."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    named = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(named if named in commands.COMMANDS else None)
     args = parser.parse_args(argv)
     # A warning (a problem naming another domain, say) is one line, like an error.
     warnings.formatwarning = lambda message, *_, **__: f"anchorplan: warning: {message}\n"

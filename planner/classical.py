@@ -15,9 +15,7 @@ import time
 import warnings
 from collections.abc import Sequence
 
-from unified_planning.engines import CompilationKind, PlanGenerationResultStatus
 from unified_planning.model import Problem
-from unified_planning.shortcuts import And, FluentExp, Not, Or
 
 from planner.classical_engines import (
     COMPLETE_ENGINES,
@@ -31,9 +29,11 @@ from planner.classical_engines import (
     available_engines,
     check_engine,
 )
-from planner.classical_problem import (
+from planner.classical_problem import (  # before the engine layer: ConfigSpace deferred
     SOLVED,
     ClosedWorldProblem,
+    CompilationKind,
+    PlanGenerationResultStatus,
     classical_base,
     copy_base,
     mapped_back,
@@ -377,7 +377,8 @@ class ClassicalPlanner:
         )
 
     def _node(self, name: str, args: tuple[str, ...]):  # type: ignore[no-untyped-def]
-        return FluentExp(self._fluent[name], [self._object[a] for a in args])
+        em = self.base.environment.expression_manager
+        return em.FluentExp(self._fluent[name], [self._object[a] for a in args])
 
     def _formula(self, f: Formula):  # type: ignore[no-untyped-def]
         tag = f[0]
@@ -389,9 +390,9 @@ class ClassicalPlanner:
         if tag == "atom":
             return self._node(*self.task.atoms[f[1]])
         if tag == "not":
-            return Not(self._formula(f[1]))
+            return em.Not(self._formula(f[1]))
         parts = [self._formula(g) for g in f[1]]
-        return And(parts) if tag == "and" else Or(parts)
+        return em.And(parts) if tag == "and" else em.Or(parts)
 
 
 def product_size(task: GroundTask, wanted: int = DEFAULT_PRODUCT) -> int:

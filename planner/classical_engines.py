@@ -86,6 +86,9 @@ class EngineLimitation(EngineUnavailable):
 
 def available_engines() -> list[str]:
     """Return the engine names of :data:`ENGINES` that are installed."""
+    from planner import lazy_configspace
+
+    lazy_configspace.defer()  # before the engine layer imports it
     from unified_planning.environment import get_environment
 
     installed = set(get_environment().factory.engines)

@@ -8,11 +8,18 @@ by; :func:`mapped_back` turns a compiled plan back into the task's actions.
 
 from __future__ import annotations
 
-from unified_planning.engines import CompilationKind, PlanGenerationResultStatus
-from unified_planning.model import Problem
-from unified_planning.shortcuts import Compiler, OneshotPlanner
+from planner import lazy_configspace
 
-from planner.classical_engines import EngineLimitation
+lazy_configspace.defer()  # before the engine layer imports it
+
+from unified_planning.engines import (  # noqa: E402
+    CompilationKind,
+    PlanGenerationResultStatus,
+)
+from unified_planning.model import Problem  # noqa: E402
+from unified_planning.shortcuts import Compiler, OneshotPlanner  # noqa: E402
+
+from planner.classical_engines import EngineLimitation  # noqa: E402
 
 COMPILATIONS = (
     CompilationKind.GROUNDING,

@@ -100,7 +100,9 @@ def problem_defect(text: str, exprs: list[SExpr]) -> str | None:
     return None
 
 
-def domain_mismatch(domain_exprs: list[SExpr], problem_exprs: list[SExpr]) -> str | None:
+def domain_mismatch(
+    domain_exprs: list[SExpr], problem_exprs: list[SExpr]
+) -> str | None:
     """Return a warning if the problem names another domain than the domain's, else ``None``.
 
     >>> from planner.sexpr import parse_all
