@@ -43,7 +43,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser(named if named in commands.COMMANDS else None)
     args = parser.parse_args(argv)
     # A warning (a problem naming another domain, say) is one line, like an error.
-    warnings.formatwarning = lambda message, *_, **__: f"anchorplan: warning: {message}\n"
+    warnings.formatwarning = lambda message, *_, **__: (
+        f"anchorplan: warning: {message}\n"
+    )
     # SIGTERM unwinds like Ctrl-C, so running planner calls are killed with their children.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     try:

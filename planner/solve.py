@@ -193,16 +193,18 @@ def solve_files(
     problem: str | Path,
     engine: str = DEFAULT_ENGINE,
     timeout: float = 60.0,
+    started: float | None = None,
 ) -> PlanResult:
     """Read ``domain`` and ``problem`` PDDL files and :func:`solve` them.
 
-    ``timeout`` covers the reading too.
+    ``timeout`` covers the reading too, counted from ``started`` (a ``time.monotonic()``
+    instant, default now: a command passes its own start, so imports count as well).
 
     Raises:
         planner.pddl.PddlError: for a file that cannot be read or parsed.
     """
     check_timeout(timeout)
-    start = time.monotonic()
+    start = time.monotonic() if started is None else started
     try:
         with time_limit(start + timeout):
             read = read_problem(domain, problem)

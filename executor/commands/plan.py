@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import time
 
 import planner
 from executor.errors import (
@@ -15,6 +16,7 @@ from executor.errors import (
     CliError,
 )
 from executor.scenarios_pddl import DEFAULT_SCENARIO, scenario_files
+from planner.deadline import DeadlineReached, time_limit
 
 HELP = "compute a conditional plan for a PDDL domain and problem"
 
@@ -63,14 +65,27 @@ def plan_problem(args: argparse.Namespace) -> planner.PlanResult:
 
     ``--timeout`` covers reading, grounding and translation, not only the search.
     """
+    started = time.monotonic()  # before the planner is imported: that counts too
     if not math.isfinite(args.timeout) or args.timeout <= 0:
         raise CliError(
             f"--timeout must be a positive number of seconds, got {args.timeout}"
         )
     domain, problem = problem_files(args.domain, args.problem)
     try:
-        return planner.solve_files(
-            domain, problem, engine=args.engine, timeout=args.timeout
+        with time_limit(started + args.timeout):  # importing the planner counts too
+            return planner.solve_files(
+                domain,
+                problem,
+                engine=args.engine,
+                timeout=args.timeout,
+                started=started,
+            )
+    except DeadlineReached:
+        return planner.PlanResult(
+            planner.Status.TIMEOUT,
+            args.engine,
+            time.monotonic() - started,
+            message=f"time limit reached ({args.timeout:g} s)",
         )
     except planner.PddlError as error:
         raise CliError(str(error), EXIT_BAD_INPUT) from None
