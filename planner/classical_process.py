@@ -28,6 +28,8 @@ from multiprocessing.connection import Connection, wait
 from typing import Any, Generic, TypeVar
 
 Job = TypeVar("Job")
+#: Signals held while a child is forked and registered.
+_HELD = {signal.SIGALRM, signal.SIGINT, signal.SIGTERM}
 
 
 class Ended(Enum):
@@ -117,14 +119,20 @@ class Supervisor(Generic[Job]):
                         daemon=False,
                     )
                     started = time.monotonic()
-                    proc.start()
+                    # An alarm or Ctrl-C between the fork and the bookkeeping would leave
+                    # a child nobody kills: those signals wait until it is registered.
+                    held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+                    try:
+                        proc.start()
+                        running[parent] = _Running(
+                            job, proc, started + timeout, workdir, started
+                        )
+                    finally:
+                        signal.pthread_sigmask(signal.SIG_SETMASK, held)
                     self.started += 1
                     self.last_pids.append(proc.pid)  # type: ignore[arg-type]
                     self.last_workdirs.append(workdir)
                     child.close()
-                    running[parent] = _Running(
-                        job, proc, started + timeout, workdir, started
-                    )
                 now = time.monotonic()
                 next_deadline = min(r.deadline for r in running.values())
                 ready = wait(list(running), timeout=max(0.0, next_deadline - now))
@@ -160,6 +168,7 @@ class Supervisor(Generic[Job]):
     def _child(
         self, conn: Connection, work: Callable[[Job], Any], job: Job, workdir: str
     ) -> None:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)  # held by the parent at fork
         os.setsid()
         become_subreaper()  # orphaned engine processes stay below us, where we find them
         try:
