@@ -95,7 +95,6 @@ MAX_FUNCTION_LINES = 100
 #: Over the limits while other branches split them; the lead removes each entry as its
 #: split lands (an entry that is no longer over the limit fails the test below).
 OVER_THE_LIMIT_FOR_NOW = {
-    "planner/classical.py",  # 648 lines: being split on another branch
     "planner/validate.py::validate",  # 104 lines: being split on another branch
 }
 
