@@ -135,7 +135,18 @@ class Resolver:
             self._displaced.discard(event.symbol)  # seen again where it is now
             if self.relative is not None and event.anchor is not None:
                 self.relative.grounded(event.anchor)
-        position = None if event.anchor is None else event.anchor.position
+        anchor = event.anchor
+        position = None if anchor is None else anchor.position
+        # Which percept the anchor now rests on, and how well it matched: what a
+        # report draws on the image (a veto names the percept it refused).
+        percept = getattr(event.detail, "percept_id", None)
+        if anchor is not None and anchor.percept is not None:
+            percept = anchor.percept.id
+        match = cov = None
+        if anchor is not None and anchor.match is not None:
+            match = (anchor.match.necessity, anchor.match.possibility)
+        if anchor is not None and anchor.state is not None:
+            cov = anchor.state.position_cov
         self.trace.emit(
             "anchoring",
             self.world.time,
@@ -143,6 +154,9 @@ class Resolver:
             symbol=event.symbol,
             position=position,
             detail=None if event.detail is None else str(event.detail)[:200],
+            percept=percept,
+            match=match,
+            position_cov=cov,
         )
 
     def category_of(self, symbol: str) -> str:
@@ -217,12 +231,20 @@ class Resolver:
             derived = self.relative.derived(anchor, self.world.time)
             if derived is not None:
                 self.counts["relative"] += 1
+                relations = self.relative.net.relations_of(symbol)
                 self.trace.emit(
                     "anchoring",
                     self.world.time,
                     operation="relative",
                     symbol=symbol,
                     position=derived.position,
+                    position_cov=None
+                    if derived.state is None
+                    else derived.state.position_cov,
+                    related=sorted(
+                        {x for r in relations for x in (r.reference, r.target)}
+                        - {symbol}
+                    ),
                 )
                 return derived
         if self.mode == "none":

@@ -163,6 +163,7 @@ def run_scenario(
     on_plan: Callable[[planner.Node | None], None] | None = None,
     options: Mapping[str, Any] | None = None,
     constraint: bool = True,
+    frame_sink: worlds.FrameSink | None = None,
 ) -> RunReport:
     """Plan and run one scenario for one seed.
 
@@ -177,6 +178,8 @@ def run_scenario(
         options: Run options the scenario takes (see :func:`world_params`).
         constraint: Use the scenario's symbolic constraints (traffic: the road
             topology); False measures what happens without them.
+        frame_sink: Given every camera image the world renders (for a report
+            or a recording); None keeps no image.
 
     Raises:
         SetupError: For an unknown scenario, a plan that cannot be executed, a
@@ -184,6 +187,8 @@ def run_scenario(
     """
     spec = scenario(name)
     params = world_params(spec, options)
+    if frame_sink is not None:
+        params["frame_sink"] = frame_sink
     try:
         world = worlds.make_world(spec.world, seed=seed, gui=gui, **params)
     except ValueError as error:

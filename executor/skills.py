@@ -302,7 +302,13 @@ def observe(ctx: SkillContext, call: SkillCall) -> SkillResult:
 def smell(ctx: SkillContext, call: SkillCall) -> SkillResult:
     """Take one electronic-nose reading near the object."""
     readings = ctx.world.sense(worlds.NoseRequest())
-    ctx.resolver.trace.emit("acquisition", ctx.world.time, sensor="nose", percepts=1)
+    ctx.resolver.trace.emit(
+        "acquisition",
+        ctx.world.time,
+        sensor="nose",
+        percepts=1,
+        reading=dict(readings[0].attributes),
+    )
     pose = ctx.world.pose_belief()
     percept = convert(readings[0], pose, ctx.table.vectors)
     return _observations(ctx, call, percept, "nose")

@@ -1,6 +1,7 @@
 """Simulated worlds (pybullet scenarios) and their sensors; scenarios ship PDDL."""
 
 from worlds.camera import CameraConfig
+from worlds.capture import CapturedFrame, FrameSink
 from worlds.check import WorldCheckError, check_world
 from worlds.contract import (
     AcquisitionCounter,
@@ -36,9 +37,11 @@ __all__ = [
     "ArmConfig",
     "CameraConfig",
     "CameraRequest",
+    "CapturedFrame",
     "CatalogueBook",
     "Command",
     "CommandResult",
+    "FrameSink",
     "Grasp",
     "HandCameraRequest",
     "MotionNoise",

@@ -14,6 +14,7 @@ import numpy as np
 import pybullet as p
 
 from worlds.camera import CameraConfig, Frame, Target, detect, render
+from worlds.capture import CapturedFrame, FrameSink
 from worlds.connection import connect
 from worlds.contract import (
     AcquisitionCounter,
@@ -62,6 +63,8 @@ class BulletWorld:
         camera: The head camera.
         robot: The robot's sensors and actuators.
         gui: Open a window if a display exists (otherwise warn, run headless).
+        frame_sink: Called with every camera image rendered for a percept
+            request (see :mod:`worlds.capture`); None keeps no image.
     """
 
     name = "base"
@@ -73,7 +76,9 @@ class BulletWorld:
         camera: CameraConfig | None = None,
         robot: RobotConfig | None = None,
         gui: bool = False,
+        frame_sink: FrameSink | None = None,
     ) -> None:
+        self.frame_sink = frame_sink
         self.camera_config = camera or self.default_camera()
         self.robot_config = robot or self.default_robot()
         self.counters = AcquisitionCounter()
@@ -507,6 +512,18 @@ class BulletWorld:
             technique=technique,
         )
         self._next_id += len(percepts)
+        if self.frame_sink is not None:
+            self.frame_sink(
+                CapturedFrame(
+                    sensor=sensor,
+                    category=category,
+                    time=self._time,
+                    rgb=np.array(frame.rgb),
+                    percepts=tuple(percepts),
+                    believed_pose=self._belief,
+                    evaluator_pose=self._truth,
+                )
+            )
         return tuple(percepts)
 
     def _camera(self, category: str) -> tuple[Percept, ...]:

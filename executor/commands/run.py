@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import IO, TYPE_CHECKING
+from typing import IO, TYPE_CHECKING, Any
 
 from executor.context import MODES
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.report.outputs import OutputError, Outputs
 from executor.scenarios import SCENARIOS
 from executor.trace import Trace
 
@@ -26,6 +27,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines)")
     parser.add_argument("--gui", action="store_true", help="open the pybullet GUI")
+    parser.add_argument(
+        "--report", metavar="FILE.html", help="write a self-contained HTML report"
+    )
+    parser.add_argument(
+        "--mcap", metavar="FILE.mcap", help="write an MCAP recording (Foxglove)"
+    )
     parser.add_argument(
         "--no-constraint",
         action="store_true",
@@ -101,6 +108,30 @@ def account(report: RunReport, trace: Trace) -> str:
     return "\n".join(lines)
 
 
+def _write_outputs(
+    outputs: Outputs,
+    trace: Trace,
+    args: argparse.Namespace,
+    status: str,
+    reason: str,
+    summary: dict[str, Any] | None = None,
+) -> None:
+    """Write the report and recording asked for (a note on stderr for each)."""
+    if not outputs.wanted:
+        return
+    if summary is None:
+        summary = {"scenario": args.scenario, "seed": args.seed, "mode": args.mode}
+        summary["reason"] = reason
+    try:
+        written = outputs.write(
+            trace.records, summary, scenario=args.scenario, status=status
+        )
+    except OSError as error:
+        raise CliError(f"cannot write the report: {error}") from None
+    for path in written:
+        print(f"anchorplan: wrote {path} ({status})", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the scenario; exit 0 on success, 1 if the goal was not reached."""
     if args.scenario not in SCENARIOS:
@@ -108,6 +139,11 @@ def run(args: argparse.Namespace) -> int:
             f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}",
             EXIT_BAD_INPUT,
         )
+    outputs = Outputs(report=args.report, mcap=args.mcap)
+    try:
+        outputs.check()
+    except OutputError as error:
+        raise CliError(str(error), EXIT_BAD_INPUT) from None
     # The simulator is imported only by the commands that simulate.
     from executor.execute import SetupError
     from executor.runner import run_scenario
@@ -135,12 +171,25 @@ def run(args: argparse.Namespace) -> int:
                 gui=args.gui,
                 options=options,
                 constraint=not args.no_constraint,
+                frame_sink=outputs.frames if outputs.wanted else None,
             )
         except (SetupError, SymbolTableError) as error:
+            _write_outputs(outputs, trace, args, "failed", str(error))
             raise CliError(str(error), EXIT_BAD_INPUT) from None
+        except (KeyboardInterrupt, SystemExit):  # Ctrl-C, or SIGTERM (cli.py)
+            _write_outputs(outputs, trace, args, "interrupted", "interrupted")
+            raise
     finally:
         if sink is not None:
             sink.close()
+    _write_outputs(
+        outputs,
+        trace,
+        args,
+        "ok" if report.success else "failed",
+        report.reason,
+        report.to_json(),
+    )
     if args.json:
         print(json.dumps(report.to_json()))
     else:

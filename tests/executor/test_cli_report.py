@@ -1,0 +1,84 @@
+"""``anchorplan run --report/--mcap``: written after the run, failed or interrupted."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+
+from executor.cli import main
+from executor.scenarios import SCENARIOS, ScenarioSpec
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_report_and_recording_are_written(tmp_path, capsys) -> None:
+    html, mcap = tmp_path / "run.html", tmp_path / "run.mcap"
+    argv = ["run", "suitcase", "--json", "--report", str(html), "--mcap", str(mcap)]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    assert captured.out.count("\n") == 1  # --json output unchanged: one object
+    assert f"wrote {html} (ok)" in captured.err
+    assert 'class="status-ok"' in html.read_text(encoding="utf-8")
+    with open(mcap, "rb") as stream:
+        assert make_reader(stream).get_summary() is not None
+
+
+@pytest.mark.parametrize("option", ["--report", "--mcap"])
+def test_an_unwritable_path_is_refused_before_the_run(option, tmp_path, capsys):
+    started = time.perf_counter()
+    assert main(["run", "suitcase", option, "/nonexistent/dir/out"]) == 2
+    err = capsys.readouterr().err
+    assert f"no directory for {option} '/nonexistent/dir/out'" in err
+    assert main(["run", "suitcase", option, str(tmp_path)]) == 2
+    assert "is a directory" in capsys.readouterr().err
+    assert time.perf_counter() - started < 30  # no world was built (loose bound)
+
+
+def test_a_failed_run_still_writes_its_report(monkeypatch, tmp_path, capsys):
+    far = ScenarioSpec("suitcase", "labels out of reach", standoff={"suitcase": 2.5})
+    monkeypatch.setitem(SCENARIOS, "far-suitcase", far)
+    html = tmp_path / "failed.html"
+    assert main(["run", "far-suitcase", "--report", str(html)]) == 1
+    page = html.read_text(encoding="utf-8")
+    assert 'class="status-failed"' in page
+    assert "could not measure white-label" in page
+    assert "node sense taken failed" in page
+    assert "(failed)" in capsys.readouterr().err
+
+
+def test_an_interrupted_run_leaves_a_report_of_what_happened(tmp_path) -> None:
+    html = tmp_path / "interrupted.html"
+    command = [
+        sys.executable,
+        "-m",
+        "executor.cli",
+        "run",
+        "library",
+        "--books",
+        "20",
+        "--report",
+        str(html),
+        "--trace",
+        str(tmp_path / "t.jsonl"),
+    ]
+    process = subprocess.Popen(
+        command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    trace = tmp_path / "t.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (
+        not trace.exists() or trace.read_text().count('"kind": "step"') < 3
+    ):
+        time.sleep(0.2)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    page = html.read_text(encoding="utf-8")
+    assert page.endswith("</html>") and 'class="status-interrupted"' in page
+    assert "take-from-cart book1" in page
+    assert not [p for p in os.listdir(tmp_path) if p.startswith(".interrupted")]

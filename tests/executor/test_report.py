@@ -1,0 +1,171 @@
+"""The HTML report: plan tree, labelled frames, anchor timeline, figures, summary."""
+
+import doctest
+import importlib
+import re
+
+import pytest
+
+from executor.report.frames import Box, FrameStore, boxes, percept_labels
+from executor.report.html import build_html
+from executor.report.plan_svg import PlanTextError, mark_taken, parse_plan, plan_svg
+from executor.report.timeline import timeline_svg
+from executor.runner import run_scenario
+from executor.trace import Trace
+
+SUITCASE_PLAN = (
+    "((gonear b) (observe b) (if ((white-label b . true)) (:success)) "
+    "(if ((white-label b . false)) ((gonear c) (:success))))"
+)
+
+
+@pytest.fixture(scope="module")
+def suitcase_run():
+    store, trace = FrameStore(), Trace()
+    report = run_scenario("suitcase", 0, "absolute", trace=trace, frame_sink=store)
+    return report, trace.records, store.frames
+
+
+def test_parse_plan_reads_the_lisp_form_back() -> None:
+    root = parse_plan(SUITCASE_PLAN)
+    assert (root.kind, root.text) == ("action", "gonear b")
+    sense = root.children[0][1]
+    assert sense.kind == "sense" and [e for e, _ in sense.children] == [
+        "white-label b = true",
+        "white-label b = false",
+    ]
+    with pytest.raises(PlanTextError):
+        parse_plan("(a) (b)")
+
+
+def test_mark_taken_follows_the_observed_branch_and_marks_outcomes() -> None:
+    root = parse_plan(SUITCASE_PLAN)
+    records = [
+        {"kind": "step", "action": "gonear b"},
+        {"kind": "skill", "action": "gonear b", "success": True, "message": ""},
+        {"kind": "step", "action": "observe b"},
+        {"kind": "skill", "action": "observe b", "success": True, "message": ""},
+        {"kind": "branch", "action": "observe b", "observed": {"white-label b": False}},
+        {"kind": "step", "action": "gonear c"},
+        {"kind": "skill", "action": "gonear c", "success": False, "message": "blocked"},
+        {"kind": "outcome", "success": False, "reason": "gonear c failed"},
+    ]
+    mark_taken([root], records)
+    sense = root.children[0][1]
+    true_goal, false_branch = (c for _, c in sense.children)
+    assert root.outcome == sense.outcome == "ok"
+    assert not true_goal.taken and false_branch.taken
+    assert false_branch.outcome == "failed" and false_branch.message == "blocked"
+    svg = plan_svg(root)
+    assert svg.count("taken") == 3 and "✗" in svg
+
+
+def test_a_sub_plan_takes_its_own_steps_and_the_main_plan_resumes() -> None:
+    main = parse_plan("((gonear cup) (grasp cup) (:success))")
+    sub = parse_plan("((gonear k0) (:success))")
+    records = [
+        {"kind": "step", "action": "gonear k0"},
+        {"kind": "skill", "action": "gonear k0", "success": True},
+        {"kind": "step", "action": "gonear cup"},
+        {"kind": "skill", "action": "gonear cup", "success": True},
+        {"kind": "outcome", "success": True},
+    ]
+    mark_taken([main, sub], records)
+    assert sub.outcome == main.outcome == "ok"
+    assert main.children[0][1].taken is False  # grasp never ran
+
+
+def test_percept_labels_name_the_anchored_symbol_and_degree() -> None:
+    labels = percept_labels(
+        [
+            {
+                "kind": "anchoring",
+                "operation": "found",
+                "symbol": "b",
+                "percept": "camera:7",
+                "match": [0.8, 1.0],
+            },
+            {
+                "kind": "anchoring",
+                "operation": "obsolete",
+                "symbol": "b",
+                "percept": "camera:7",
+                "match": [0.8, 1.0],
+            },
+        ]
+    )
+    assert labels == {"camera:7": ("b", (0.8, 1.0), "")}
+    assert Box((0, 0, 3, 3), "camera:9", None, None).label == "unanchored"
+
+
+def test_boxes_come_from_the_percepts_segmented_regions(suitcase_run) -> None:
+    _, records, frames = suitcase_run
+    labels = percept_labels(records)
+    first = frames[0]
+    drawn = boxes(first, labels)
+    assert [b.bbox for b in drawn] == [p.bbox for p in first.percepts]
+    anchored = {b.symbol for f in frames for b in boxes(f, labels)} - {None}
+    assert anchored == {"b", "c"}
+    found = [r for r in records if r.get("operation") == "found"]
+    assert all(r["percept"].startswith("camera:") for r in found)
+
+
+def test_timeline_has_a_row_per_symbol_and_names_operations(suitcase_run) -> None:
+    _, records, _ = suitcase_run
+    svg = timeline_svg(records)
+    assert ">b</text>" in svg and ">c</text>" in svg
+    assert "Find (" in svg and "Reacquire (" in svg
+
+
+def test_the_report_is_self_contained(suitcase_run) -> None:
+    report, records, frames = suitcase_run
+    page = build_html(
+        records, frames, report.to_json(), scenario="suitcase", status="ok"
+    )
+    assert page.startswith("<!DOCTYPE html>")
+    assert '<svg class="plan"' in page and page.count('<svg class="frame"') == len(
+        frames
+    )
+    assert "data:image/jpeg;base64," in page and "<script" not in page
+    # Nothing is fetched: the only URLs are the SVG namespace.
+    urls = set(re.findall(r"https?://[^\s\"'<>)]+", page))
+    assert urls <= {"http://www.w3.org/2000/svg", "http://www.w3.org/1999/xlink"}
+    for key in ("mv_operations", "replans", "seed", "mode", "versions"):
+        assert f"<th>{key}</th>" in page
+
+
+def test_a_failed_run_shows_where_it_failed() -> None:
+    records = [
+        {"kind": "plan", "time": 0.0, "purpose": "suitcase", "plan": SUITCASE_PLAN},
+        {"kind": "step", "time": 0.0, "action": "gonear b", "anchors": {}},
+        {"kind": "outcome", "time": 1.0, "success": False, "reason": "b: not found"},
+    ]
+    page = build_html(
+        records, [], {"scenario": "suitcase"}, scenario="suitcase", status="failed"
+    )
+    assert 'class="status-failed"' in page and "FAILED: b: not found" in page
+    assert "node action taken failed" in page
+
+
+def test_the_frame_store_keeps_at_most_its_limit() -> None:
+    store = FrameStore(limit=1)
+    store("a")  # type: ignore[arg-type]
+    store("b")  # type: ignore[arg-type]
+    assert store.frames == ["a"] and store.dropped == 1
+    with pytest.raises(ValueError):
+        FrameStore(limit=-1)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "executor.progress",
+        "executor.report.frames",
+        "executor.report.plan_svg",
+        "executor.report.recording",
+        "executor.report.timeline",
+    ],
+)
+def test_doctests(name) -> None:
+    result = doctest.testmod(importlib.import_module(name))
+    assert result.attempted > 0 and result.failed == 0
