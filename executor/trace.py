@@ -8,7 +8,7 @@ the holder's variance per book.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import IO, Any
 
@@ -53,11 +53,18 @@ class Trace:
 
     Args:
         sink: A text stream to write each record to as it happens, or None.
+        on_record: Called with each record as it happens (e.g. a progress
+            bar), or None.
     """
 
-    def __init__(self, sink: IO[str] | None = None) -> None:
+    def __init__(
+        self,
+        sink: IO[str] | None = None,
+        on_record: Callable[[dict[str, Any]], None] | None = None,
+    ) -> None:
         self.records: list[dict[str, Any]] = []
         self._sink = sink
+        self._on_record = on_record
 
     def emit(self, kind: str, time: float, **fields: Any) -> dict[str, Any]:
         """Record one entry of ``kind`` at world time ``time``.
@@ -71,6 +78,8 @@ class Trace:
         self.records.append(record)
         if self._sink is not None:
             self._sink.write(json.dumps(record) + "\n")
+        if self._on_record is not None:
+            self._on_record(record)
         return record
 
     def of_kind(self, kind: str) -> list[dict[str, Any]]:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import planner
 from executor.errors import EXIT_OK, CliError
+from executor.progress import progress
 from executor.scenarios_pddl import PDDL_SCENARIOS
 from planner.bench import TABLE_HEADER, bench, format_row
 
@@ -100,10 +101,12 @@ def run(args: argparse.Namespace) -> int:
     rows = []
     if not args.json:
         print(TABLE_HEADER)
-    for row in bench(selected, args.engine, args.timeout):
-        rows.append(row)
-        if not args.json:
-            print(format_row(row), flush=True)
+    with progress(len(selected), "planner benchmark") as advance:
+        for row in bench(selected, args.engine, args.timeout):
+            rows.append(row)
+            advance(note=row.name)
+            if not args.json:
+                print(format_row(row), flush=True)
     if args.json:
         doc = {
             "problems": [

@@ -19,6 +19,7 @@ import numpy as np
 from anchoring.accuracy import region_accuracy
 from anchoring.variance import VarianceConfig, VarianceRun, simulate, summarise
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.progress import progress
 
 HELP = "run a paper's experiment and print its table (variance, report, ...)"
 
@@ -238,6 +239,7 @@ def run_report(args: argparse.Namespace) -> int:
     # The simulator is imported only when experiments run.
     from executor.execute import SetupError
     from executor.experiments import EXPERIMENTS, Settings, report, run_experiments
+    from executor.runner import PlanCache
 
     names = args.only or list(EXPERIMENTS)
     unknown = [n for n in names if n not in EXPERIMENTS]
@@ -248,8 +250,15 @@ def run_report(args: argparse.Namespace) -> int:
         )
     settings = Settings(seeds=tuple(range(args.seeds)))
     start = time.perf_counter()
+    plans = PlanCache()
+    results = []
+    ordered = [n for n in EXPERIMENTS if n in names]
     try:
-        results = run_experiments(names, settings)
+        with progress(len(ordered), "experiments") as advance:
+            for name in ordered:
+                advance(0, name)
+                results += run_experiments([name], settings, plans)
+                advance()
     except SetupError as error:
         raise CliError(f"experiment report: {error}") from None
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())

@@ -9,12 +9,17 @@ from typing import IO, TYPE_CHECKING, Any
 
 from executor.context import MODES
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.progress import StepProgress
 from executor.report.outputs import OutputError, Outputs
 from executor.scenarios import SCENARIOS
 from executor.trace import Trace
 
 if TYPE_CHECKING:
+    import planner
     from executor.runner import RunReport
+
+#: Plans at least this long (e.g. the library's 3 books) get a progress bar.
+LONG_PLAN = 24
 
 HELP = "run a scenario: plan, anchor every symbol, execute (suitcase, coffee, ...)"
 
@@ -132,6 +137,13 @@ def _write_outputs(
         print(f"anchorplan: wrote {path} ({status})", file=sys.stderr)
 
 
+def plan_length(plan: planner.Node | None) -> int:
+    """Return the steps on the plan's longest branch (0 without a plan)."""
+    import planner
+
+    return planner.plan_stats(plan).depth
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the scenario; exit 0 on success, 1 if the goal was not reached."""
     if args.scenario not in SCENARIOS:
@@ -156,7 +168,8 @@ def run(args: argparse.Namespace) -> int:
                 sink = open(args.trace, "w", encoding="utf-8")  # noqa: SIM115
             except OSError as error:
                 raise CliError(f"cannot write trace {args.trace}: {error}") from None
-        trace = Trace(sink)
+        steps = StepProgress(f"{args.scenario}: plan steps", minimum=LONG_PLAN)
+        trace = Trace(sink, on_record=steps.record)
         try:
             options = {
                 "books": args.books,
@@ -172,6 +185,7 @@ def run(args: argparse.Namespace) -> int:
                 options=options,
                 constraint=not args.no_constraint,
                 frame_sink=outputs.frames if outputs.wanted else None,
+                on_plan=lambda plan: steps.start(plan_length(plan)),
             )
         except (SetupError, SymbolTableError) as error:
             _write_outputs(outputs, trace, args, "failed", str(error))
@@ -179,6 +193,8 @@ def run(args: argparse.Namespace) -> int:
         except (KeyboardInterrupt, SystemExit):  # Ctrl-C, or SIGTERM (cli.py)
             _write_outputs(outputs, trace, args, "interrupted", "interrupted")
             raise
+        finally:
+            steps.close()
     finally:
         if sink is not None:
             sink.close()
