@@ -16,7 +16,7 @@ from importlib import metadata
 from typing import Any
 
 import worlds
-from executor.report.figures import FIGURES
+from executor.report.figures import FigureFunction
 from executor.report.frames import boxes, frame_svg, percept_labels
 from executor.report.plan_svg import (
     DisplayNode,
@@ -167,6 +167,7 @@ def build_html(
     *,
     scenario: str,
     status: str,
+    figures: FigureFunction | None = None,
 ) -> str:
     """Return the report page.
 
@@ -175,10 +176,10 @@ def build_html(
         frames: The images the run took, in order.
         summary: The run's summary (its ``--json`` object, or what is known of
             an unfinished run).
-        scenario: The scenario's name (selects its figures).
+        scenario: The scenario's name (the page's title).
         status: ``ok``, ``failed`` or ``interrupted``.
+        figures: The scenario's figures (``Scenario.figures``), or None.
     """
-    figures = FIGURES.get(scenario)
     drawn = [] if figures is None else figures(records, frames)
     figure_html = "".join(
         f"<figure>{svg}<figcaption>{escape(caption)}</figcaption></figure>"

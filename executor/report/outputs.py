@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from executor.report.figures import FigureFunction
 from executor.report.frames import FrameStore
 
 STATUSES = ("ok", "failed", "interrupted")
@@ -60,6 +61,18 @@ def replace_atomically(path: str | Path, data: bytes) -> Path:
         Path(temporary).unlink(missing_ok=True)
         raise
     return target
+
+
+def scenario_figures(name: str) -> FigureFunction | None:
+    """Return the figures a registered scenario draws in its report, or None."""
+    from executor.scenario import load
+    from executor.scenarios import SCENARIOS
+
+    spec = SCENARIOS.get(name)
+    if spec is None or spec.figures is None:
+        return None
+    figures: FigureFunction = load(spec.figures)
+    return figures
 
 
 @dataclass
@@ -120,7 +133,12 @@ class Outputs:
             from executor.report.html import build_html
 
             page = build_html(
-                list(records), frames, summary, scenario=scenario, status=status
+                list(records),
+                frames,
+                summary,
+                scenario=scenario,
+                status=status,
+                figures=scenario_figures(scenario),
             )
             replace_atomically(self.report, page.encode("utf-8"))
             written.append(self.report)

@@ -5,13 +5,14 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
 
 from executor.cli import main
-from executor.scenarios import SCENARIOS, ScenarioSpec
+from executor.scenarios import SCENARIOS
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -40,7 +41,13 @@ def test_an_unwritable_path_is_refused_before_the_run(option, tmp_path, capsys):
 
 
 def test_a_failed_run_still_writes_its_report(monkeypatch, tmp_path, capsys):
-    far = ScenarioSpec("suitcase", "labels out of reach", standoff={"suitcase": 2.5})
+    far = replace(
+        SCENARIOS["suitcase"],
+        name="far-suitcase",
+        help="labels out of reach",
+        standoff={"suitcase": 2.5},
+        experiments=(),
+    )
     monkeypatch.setitem(SCENARIOS, "far-suitcase", far)
     html = tmp_path / "failed.html"
     assert main(["run", "far-suitcase", "--report", str(html)]) == 1

@@ -169,3 +169,74 @@ def test_the_frame_store_keeps_at_most_its_limit() -> None:
 def test_doctests(name) -> None:
     result = doctest.testmod(importlib.import_module(name))
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_every_scenario_figure_entry_point_loads() -> None:
+    from executor.report.outputs import scenario_figures
+    from executor.scenarios import SCENARIOS
+
+    drawn = {name for name in SCENARIOS if scenario_figures(name) is not None}
+    assert drawn == {"library", "traffic", "coffee"}
+    assert scenario_figures("no-such-scenario") is None
+
+
+def test_scenario_figures_draw_what_the_trace_holds() -> None:
+    from executor.report.outputs import scenario_figures
+
+    records = [
+        {
+            "kind": "anchoring",
+            "time": 0.0,
+            "operation": "found",
+            "symbol": "cart",
+            "position": [0.5, -0.7, 0.7],
+        },
+        {
+            "kind": "anchoring",
+            "time": 1.0,
+            "operation": "relative",
+            "symbol": "holder",
+            "position": [1.5, -0.1, 0.7],
+            "related": ["cart"],
+        },
+        {
+            "kind": "refine",
+            "time": 2.0,
+            "reference": "cart",
+            "target": "holder",
+            "accepted": True,
+        },
+        {
+            "kind": "holder_variance",
+            "time": 3.0,
+            "book": "book1",
+            "variance": [0.001, 0.002],
+            "accuracy": 0.1,
+            "source": "relation",
+        },
+        {
+            "kind": "acquisition",
+            "time": 4.0,
+            "sensor": "nose",
+            "percepts": 1,
+            "reading": {"odour_0": 0.6, "odour_1": 0.2},
+        },
+        {
+            "kind": "anchoring",
+            "time": 5.0,
+            "operation": "vetoed",
+            "symbol": "car1",
+            "position": [-3.0, 0.2, 0.0],
+        },
+    ]
+    library = scenario_figures("library")(records, [])
+    assert [c for c, _ in library] == [
+        "library: the relation net",
+        "library: the holder's variance per book",
+    ]
+    assert all(svg.startswith("<svg") for _, svg in library)
+    (coffee,) = scenario_figures("coffee")(records, [])
+    assert "smell" in coffee[0]
+    (traffic,) = scenario_figures("traffic")(records, [])
+    assert "vetoed (1)" in traffic[1]
+    assert scenario_figures("coffee")([], []) == []
