@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 from collections.abc import Callable
 from datetime import datetime, timezone
@@ -189,9 +190,12 @@ def add_report_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", metavar="FILE", help="write the markdown here (default: stdout)"
     )
+    parser.add_argument(
+        "--html", metavar="FILE", help="also write the report as one HTML page"
+    )
 
 
-def _check_out(path: str) -> None:
+def _check_out(path: str, option: str = "--out") -> None:
     """Refuse an ``--out`` that cannot be written, before anything runs.
 
     Raises:
@@ -201,14 +205,14 @@ def _check_out(path: str) -> None:
     target = Path(path)
     parent = target.resolve().parent
     if target.is_dir():
-        raise CliError(f"experiment report: --out {path!r} is a directory")
+        raise CliError(f"experiment report: {option} {path!r} is a directory")
     if not parent.is_dir():
-        raise CliError(f"experiment report: no directory for --out {path!r}")
+        raise CliError(f"experiment report: no directory for {option} {path!r}")
     writable = (
         os.access(target, os.W_OK) if target.exists() else os.access(parent, os.W_OK)
     )
     if not writable:
-        raise CliError(f"experiment report: cannot write --out {path!r}")
+        raise CliError(f"experiment report: cannot write {option} {path!r}")
 
 
 def report_command(args: argparse.Namespace) -> str:
@@ -218,6 +222,8 @@ def report_command(args: argparse.Namespace) -> str:
         words.append("--only " + " ".join(args.only))
     if args.out:
         words.append(f"--out {args.out}")
+    if args.html:
+        words.append(f"--html {args.html}")
     return " ".join(words)
 
 
@@ -236,6 +242,8 @@ def run_report(args: argparse.Namespace) -> int:
         raise CliError(f"experiment report: --seeds must be >= 1, got {args.seeds}")
     if args.out:
         _check_out(args.out)
+    if args.html:
+        _check_out(args.html, "--html")
     # The simulator is imported only when experiments run.
     from executor.execute import SetupError
     from executor.experiments import EXPERIMENTS, Settings, report, run_experiments
@@ -270,6 +278,18 @@ def run_report(args: argparse.Namespace) -> int:
         load=load,
         seconds=time.perf_counter() - start,
     )
+    if args.html:
+        from executor.report.experiments_html import experiments_html
+
+        try:
+            Path(args.html).write_text(
+                experiments_html(text, results), encoding="utf-8"
+            )
+        except OSError as error:
+            raise CliError(
+                f"experiment report: cannot write {args.html}: {error}"
+            ) from None
+        print(f"wrote {args.html}", file=sys.stderr)
     if args.out:
         try:
             Path(args.out).write_text(text, encoding="utf-8")

@@ -89,3 +89,21 @@ def test_an_interrupted_run_leaves_a_report_of_what_happened(tmp_path) -> None:
     assert page.endswith("</html>") and 'class="status-interrupted"' in page
     assert "take-from-cart book1" in page
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".interrupted")]
+
+
+def test_experiment_report_html_beside_its_markdown(tmp_path, capsys) -> None:
+    out, html = tmp_path / "e.md", tmp_path / "e.html"
+    argv = ["experiment", "report", "--only", "variance", "--out", str(out)]
+    assert main([*argv, "--html", str(html)]) == 0
+    captured = capsys.readouterr()
+    assert f"wrote {html}" in captured.err
+    page = html.read_text(encoding="utf-8")
+    assert page.startswith("<!DOCTYPE html>") and "<table>" in page
+    assert "<h2>Variance of the relative anchor" in page
+    assert 'id="figure-variance"><svg' in page and "<script" not in page
+    assert "--html" in out.read_text(encoding="utf-8")  # the command line, as run
+
+
+def test_experiment_report_refuses_an_unwritable_html(capsys) -> None:
+    assert main(["experiment", "report", "--html", "/nonexistent/d/e.html"]) == 2
+    assert "no directory for --html" in capsys.readouterr().err

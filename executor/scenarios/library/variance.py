@@ -91,6 +91,51 @@ class VarianceResult:
             "arm between the two, the influence the seed mentions. "
         )
 
+    def figures(self) -> list[tuple[str, str]]:
+        """Return the holder's variance and accuracy per iteration (Figs. 6-7)."""
+        from matplotlib.figure import Figure
+
+        from executor.report.figures import svg_of
+
+        ks = [r["k"] for r in self.rows]
+        figure = Figure(figsize=(10.0, 3.4))
+        accuracy, variance = figure.subplots(1, 2)
+        accuracy.plot(ks, [r["accuracy"] for r in self.rows], "b-o", label="analytic")
+        accuracy.plot(
+            ks, [r["empirical_accuracy"] for r in self.rows], "bx", label="sampled"
+        )
+        accuracy.set(xlabel="iteration", ylabel="accuracy", title="holder accuracy")
+        accuracy.legend(fontsize=8)
+        for axis, colour in (("x", "red"), ("y", "blue")):
+            sampled = [r[f"var_{axis}"] for r in self.rows]
+            low = [
+                v - r[f"ci_{axis}"][0] for v, r in zip(sampled, self.rows, strict=True)
+            ]
+            high = [
+                r[f"ci_{axis}"][1] - v for v, r in zip(sampled, self.rows, strict=True)
+            ]
+            variance.errorbar(
+                ks,
+                sampled,
+                yerr=[low, high],
+                fmt="o",
+                color=colour,
+                capsize=3,
+                label=f"{axis}: sampled, χ² CI",
+            )
+            variance.plot(
+                ks,
+                [r[f"analytic_var_{axis}"] for r in self.rows],
+                "-",
+                color=colour,
+                label=f"{axis}: analytic",
+            )
+        variance.set(
+            xlabel="iteration", ylabel="variance (m²)", title="holder variance"
+        )
+        variance.legend(fontsize=8)
+        return [("variance: the holder over the iterations", svg_of(figure))]
+
     def markdown(self) -> str:
         """Render the section: the table of chosen iterations and the verdict."""
         s = self.summary
