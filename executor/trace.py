@@ -33,8 +33,14 @@ KINDS = (
 
 def _plain(value: Any) -> Any:
     """Return ``value`` made JSON-serialisable (arrays and tuples as lists)."""
+    kind = type(value)
+    if kind is float:  # the common leaves first: the trace is written every cycle
+        return round(value, 4)
+    if kind is str or kind is int or kind is bool or value is None:
+        return value
     if isinstance(value, np.ndarray):
-        return [round(float(v), 4) for v in value.ravel()]
+        # tolist() makes Python floats in one call (a numpy scalar each is slow)
+        return [round(v, 4) for v in np.asarray(value, dtype=float).ravel().tolist()]
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, Mapping):

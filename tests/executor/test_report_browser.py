@@ -40,8 +40,8 @@ pytestmark = pytest.mark.skipif(chromium is None, reason="no Chromium installed"
 
 
 def test_the_report_loads_cleanly_in_headless_chromium(tmp_path, capsys) -> None:
-    page = tmp_path / "coffee.html"
-    assert main(["run", "coffee", "--report", str(page)]) == 0
+    page = tmp_path / "suitcase.html"
+    assert main(["run", "suitcase", "--report", str(page)]) == 0
     capsys.readouterr()
     assert chromium is not None
     with Chromium(chromium) as browser:
@@ -52,9 +52,9 @@ def test_the_report_loads_cleanly_in_headless_chromium(tmp_path, capsys) -> None
     assert check["frames"] >= 1 and check["images"] == check["frames"]
     assert check["boxes"] >= 1 and check["taken"] >= 3
     ARTIFACTS.mkdir(exist_ok=True)
-    shot = ARTIFACTS / "report-coffee.png"
+    shot = ARTIFACTS / "report-suitcase.png"
     shot.write_bytes(loaded.screenshot)
-    (tmp_path / "report-coffee.png").write_bytes(loaded.screenshot)
+    (tmp_path / "report-suitcase.png").write_bytes(loaded.screenshot)
     image = Image.open(io.BytesIO(loaded.screenshot)).convert("L")
     low, high = image.getextrema()
     assert image.size == (1280, 1800) and high - low > 100  # drawn, not blank
