@@ -46,6 +46,8 @@ tr.failed td { background: #ffebee; }
 #: Head-camera images drawn in full; past this the rest are counted, not drawn.
 MAX_HEAD_FRAMES = 400
 MAX_HAND_FRAMES = 400
+#: Up to this many images of a camera are drawn at full scale.
+FEW_FRAMES = 12
 
 
 def versions() -> dict[str, str]:
@@ -144,6 +146,8 @@ def _frames(
     if not chosen:
         return f'<p class="empty">No {sensor.replace("_", " ")} image was taken.</p>'
     labels = percept_labels(records)
+    if len(chosen) > FEW_FRAMES:
+        scale /= 2.0  # many images (traffic follows a car every frame): smaller
     figures = []
     for frame in chosen[:limit]:
         drawn = boxes(frame, labels)
@@ -195,7 +199,7 @@ def build_html(
         f'<section id="plan"><h2>Plan</h2>{_plans(records)}</section>'
         f'<section id="steps"><h2>Steps</h2>{_steps(records)}</section>'
         f'<section id="head"><h2>Head camera</h2>'
-        f"{_frames(frames, records, 'camera', 2.0, MAX_HEAD_FRAMES)}</section>"
+        f"{_frames(frames, records, 'camera', 1.5, MAX_HEAD_FRAMES)}</section>"
         f'<section id="hand"><h2>Hand camera</h2>'
         f"{_frames(frames, records, 'hand_camera', 1.5, MAX_HAND_FRAMES)}</section>"
         f'<section id="anchors"><h2>Anchors</h2>{timeline_svg(records)}</section>'
