@@ -23,6 +23,7 @@ import numpy as np
 import anchoring
 import worlds
 from anchoring.cycle import predict_states
+from executor.anchor_records import event_fields, related_symbols
 from executor.configuration import AnchoringConfig
 from executor.context import MODES
 from executor.percepts import convert_all
@@ -127,29 +128,7 @@ class Resolver:
             self._displaced.discard(event.symbol)  # seen again where it is now
             if self.relative is not None and event.anchor is not None:
                 self.relative.grounded(event.anchor)
-        anchor = event.anchor
-        position = None if anchor is None else anchor.position
-        # Which percept the anchor now rests on, and how well it matched: what a
-        # report draws on the image (a veto names the percept it refused).
-        percept = getattr(event.detail, "percept_id", None)
-        if anchor is not None and anchor.percept is not None:
-            percept = anchor.percept.id
-        match = cov = None
-        if anchor is not None and anchor.match is not None:
-            match = (anchor.match.necessity, anchor.match.possibility)
-        if anchor is not None and anchor.state is not None:
-            cov = anchor.state.position_cov
-        self.trace.emit(
-            "anchoring",
-            self.world.time,
-            operation=event.kind.value,
-            symbol=event.symbol,
-            position=position,
-            detail=None if event.detail is None else str(event.detail)[:200],
-            percept=percept,
-            match=match,
-            position_cov=cov,
-        )
+        self.trace.emit("anchoring", self.world.time, **event_fields(event))
 
     def category_of(self, symbol: str) -> str:
         """Return the object class whose detector perceives ``symbol``."""
@@ -248,10 +227,7 @@ class Resolver:
                     position_cov=None
                     if derived.state is None
                     else derived.state.position_cov,
-                    related=sorted(
-                        {x for r in relations for x in (r.reference, r.target)}
-                        - {symbol}
-                    ),
+                    related=related_symbols(relations, symbol),
                 )
                 return derived
         if self.mode == "none":

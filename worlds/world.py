@@ -63,8 +63,7 @@ class BulletWorld:
         camera: The head camera.
         robot: The robot's sensors and actuators.
         gui: Open a window if a display exists (otherwise warn, run headless).
-        frame_sink: Called with every camera image rendered for a percept
-            request (see :mod:`worlds.capture`); None keeps no image.
+        frame_sink: Given every camera image taken (:mod:`worlds.capture`), or None.
     """
 
     name = "base"
@@ -513,17 +512,9 @@ class BulletWorld:
         )
         self._next_id += len(percepts)
         if self.frame_sink is not None:
-            self.frame_sink(
-                CapturedFrame(
-                    sensor=sensor,
-                    category=category,
-                    time=self._time,
-                    rgb=np.array(frame.rgb),
-                    percepts=tuple(percepts),
-                    believed_pose=self._belief,
-                    evaluator_pose=self._truth,
-                )
-            )
+            image = np.array(frame.rgb)  # a copy: the sink may keep it
+            args = (sensor, category, self._time, image, tuple(percepts))
+            self.frame_sink(CapturedFrame(*args, self._belief, self._truth))
         return tuple(percepts)
 
     def _camera(self, category: str) -> tuple[Percept, ...]:
