@@ -56,6 +56,7 @@ def replace_atomically(path: str | Path, data: bytes) -> Path:
     try:
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
+        os.chmod(temporary, _file_mode(target))  # mkstemp made it private (0600)
         os.replace(temporary, target)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
@@ -73,6 +74,15 @@ def scenario_figures(name: str) -> FigureFunction | None:
         return None
     figures: FigureFunction = load(spec.figures)
     return figures
+
+
+def _file_mode(target: Path) -> int:
+    """Return the mode a new file gets here (or the one ``target`` has)."""
+    if target.exists():
+        return target.stat().st_mode & 0o777
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
 
 
 @dataclass

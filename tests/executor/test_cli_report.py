@@ -25,6 +25,9 @@ def test_report_and_recording_are_written(tmp_path, capsys) -> None:
     assert captured.out.count("\n") == 1  # --json output unchanged: one object
     assert f"wrote {html} (ok)" in captured.err
     assert 'class="status-ok"' in html.read_text(encoding="utf-8")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert html.stat().st_mode & 0o777 == 0o666 & ~umask  # not mkstemp's 0600
     with open(mcap, "rb") as stream:
         assert make_reader(stream).get_summary() is not None
 
