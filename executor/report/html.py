@@ -33,7 +33,7 @@ h1 { font-size: 1.5em; } h2 { border-bottom: 1px solid #ccc; margin-top: 1.6em; 
 table.summary td, table.summary th { padding: 2px 10px; text-align: left; }
 .status-ok { color: #2e7d32; font-weight: bold; }
 .status-failed, .status-interrupted { color: #c62828; font-weight: bold; }
-.scroll { overflow-x: auto; border: 1px solid #eee; padding: 4px; }
+.scroll { overflow: auto; max-height: 640px; border: 1px solid #eee; padding: 4px; }
 .frames { display: flex; flex-wrap: wrap; gap: 10px; }
 .strip { display: flex; gap: 6px; overflow-x: auto; }
 svg.frame { border: 1px solid #999; }
@@ -72,8 +72,8 @@ def _summary(summary: Mapping[str, Any], status: str, records: Sequence) -> str:
     for key, value in summary.items():
         if isinstance(value, Mapping):
             value = ", ".join(f"{k} {v}" for k, v in value.items())
-        elif isinstance(value, list) and value and isinstance(value[0], Mapping):
-            value = f"{len(value)} entries"
+        elif isinstance(value, list) and len(value) > 4:
+            value = f"{len(value)} values (per book or frame: see the figures)"
         rows.append((key, escape(str(value))))
     rows.append(("observed atoms", escape(", ".join(observed) or "none")))
     rows.append(
