@@ -23,6 +23,7 @@ import numpy as np
 import anchoring
 import worlds
 from anchoring.cycle import predict_states
+from executor.anchor_records import event_fields, related_symbols
 from executor.configuration import AnchoringConfig
 from executor.context import MODES
 from executor.percepts import convert_all
@@ -127,15 +128,7 @@ class Resolver:
             self._displaced.discard(event.symbol)  # seen again where it is now
             if self.relative is not None and event.anchor is not None:
                 self.relative.grounded(event.anchor)
-        position = None if event.anchor is None else event.anchor.position
-        self.trace.emit(
-            "anchoring",
-            self.world.time,
-            operation=event.kind.value,
-            symbol=event.symbol,
-            position=position,
-            detail=None if event.detail is None else str(event.detail)[:200],
-        )
+        self.trace.emit("anchoring", self.world.time, **event_fields(event))
 
     def category_of(self, symbol: str) -> str:
         """Return the object class whose detector perceives ``symbol``."""
@@ -224,12 +217,17 @@ class Resolver:
             derived = self.relative.derived(anchor, self.world.time)
             if derived is not None:
                 self.counts["relative"] += 1
+                relations = self.relative.net.relations_of(symbol)
                 self.trace.emit(
                     "anchoring",
                     self.world.time,
                     operation="relative",
                     symbol=symbol,
                     position=derived.position,
+                    position_cov=None
+                    if derived.state is None
+                    else derived.state.position_cov,
+                    related=related_symbols(relations, symbol),
                 )
                 return derived
         if self.mode == "none":

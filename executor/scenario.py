@@ -145,6 +145,9 @@ class Scenario:
         extension: Entry point of a class ``(world, mode=, constraint=)`` adding
             skills, map symbols, constraints and prediction that need the world,
             and figures to the report (see :class:`executor.runner.Extension`).
+        figures: Entry point of ``(records, frames) -> [(caption, svg)]``: the
+            scenario's figures in a run's HTML report (see
+            :mod:`executor.report.figures`); None for none.
         options: Names in :data:`RUN_OPTIONS` the scenario takes.
         world_params: Parameters its world is made with unless an option says
             otherwise.
@@ -169,6 +172,7 @@ class Scenario:
     skills: str = DEFAULT_SKILLS
     anchoring: str | None = None
     extension: str | None = None
+    figures: str | None = None
     options: tuple[str, ...] = ()
     world_params: Mapping[str, Any] = field(default_factory=dict)
     experiments: tuple[Experiment, ...] = ()
@@ -186,6 +190,7 @@ class Scenario:
         _check_entry(self.extension, "extension")
         for entry in self.trainers.values():
             _check_entry(entry, "trainer")
+        _check_entry(self.figures, "figures")
         for name in ("world_params", "descriptions", "standoff", "trainers"):
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, "experiments", tuple(self.experiments))

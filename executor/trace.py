@@ -8,7 +8,7 @@ the holder's variance per book.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import IO, Any
 
 import numpy as np
@@ -33,8 +33,14 @@ KINDS = (
 
 def _plain(value: Any) -> Any:
     """Return ``value`` made JSON-serialisable (arrays and tuples as lists)."""
+    kind = type(value)
+    if kind is float:  # the common leaves first: the trace is written every cycle
+        return round(value, 4)
+    if kind is str or kind is int or kind is bool or value is None:
+        return value
     if isinstance(value, np.ndarray):
-        return [round(float(v), 4) for v in value.ravel()]
+        # tolist() makes Python floats in one call (a numpy scalar each is slow)
+        return [round(v, 4) for v in np.asarray(value, dtype=float).ravel().tolist()]
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, Mapping):
@@ -52,11 +58,18 @@ class Trace:
 
     Args:
         sink: A text stream to write each record to as it happens, or None.
+        on_record: Called with each record as it happens (e.g. a progress
+            bar), or None.
     """
 
-    def __init__(self, sink: IO[str] | None = None) -> None:
+    def __init__(
+        self,
+        sink: IO[str] | None = None,
+        on_record: Callable[[dict[str, Any]], None] | None = None,
+    ) -> None:
         self.records: list[dict[str, Any]] = []
         self._sink = sink
+        self._on_record = on_record
 
     def emit(self, kind: str, time: float, **fields: Any) -> dict[str, Any]:
         """Record one entry of ``kind`` at world time ``time``.
@@ -70,6 +83,8 @@ class Trace:
         self.records.append(record)
         if self._sink is not None:
             self._sink.write(json.dumps(record) + "\n")
+        if self._on_record is not None:
+            self._on_record(record)
         return record
 
     def of_kind(self, kind: str) -> list[dict[str, Any]]:

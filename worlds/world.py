@@ -14,6 +14,7 @@ import numpy as np
 import pybullet as p
 
 from worlds.camera import CameraConfig, Frame, Target, detect, render
+from worlds.capture import CapturedFrame, FrameSink
 from worlds.connection import connect
 from worlds.contract import (
     AcquisitionCounter,
@@ -62,6 +63,7 @@ class BulletWorld:
         camera: The head camera.
         robot: The robot's sensors and actuators.
         gui: Open a window if a display exists (otherwise warn, run headless).
+        frame_sink: Given every camera image taken (:mod:`worlds.capture`), or None.
     """
 
     name = "base"
@@ -73,7 +75,9 @@ class BulletWorld:
         camera: CameraConfig | None = None,
         robot: RobotConfig | None = None,
         gui: bool = False,
+        frame_sink: FrameSink | None = None,
     ) -> None:
+        self.frame_sink = frame_sink
         self.camera_config = camera or self.default_camera()
         self.robot_config = robot or self.default_robot()
         self.counters = AcquisitionCounter()
@@ -511,6 +515,10 @@ class BulletWorld:
             technique=technique,
         )
         self._next_id += len(percepts)
+        if self.frame_sink is not None:
+            image = np.array(frame.rgb)  # a copy: the sink may keep it
+            args = (sensor, category, self._time, image, tuple(percepts))
+            self.frame_sink(CapturedFrame(*args, self._belief, self._truth))
         return tuple(percepts)
 
     def _camera(self, category: str) -> tuple[Percept, ...]:

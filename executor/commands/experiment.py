@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 from collections.abc import Callable
 from datetime import datetime, timezone
@@ -20,6 +21,7 @@ from anchoring.accuracy import region_accuracy
 from anchoring.variance import VarianceConfig, VarianceRun, simulate, summarise
 from executor.commands import experiment_nose
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.progress import progress
 
 HELP = "run a paper's experiment and print its table (variance, report, ...)"
 
@@ -189,9 +191,12 @@ def add_report_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", metavar="FILE", help="write the markdown here (default: stdout)"
     )
+    parser.add_argument(
+        "--html", metavar="FILE", help="also write the report as one HTML page"
+    )
 
 
-def _check_out(path: str) -> None:
+def _check_out(path: str, option: str = "--out") -> None:
     """Refuse an ``--out`` that cannot be written, before anything runs.
 
     Raises:
@@ -201,14 +206,14 @@ def _check_out(path: str) -> None:
     target = Path(path)
     parent = target.resolve().parent
     if target.is_dir():
-        raise CliError(f"experiment report: --out {path!r} is a directory")
+        raise CliError(f"experiment report: {option} {path!r} is a directory")
     if not parent.is_dir():
-        raise CliError(f"experiment report: no directory for --out {path!r}")
+        raise CliError(f"experiment report: no directory for {option} {path!r}")
     writable = (
         os.access(target, os.W_OK) if target.exists() else os.access(parent, os.W_OK)
     )
     if not writable:
-        raise CliError(f"experiment report: cannot write --out {path!r}")
+        raise CliError(f"experiment report: cannot write {option} {path!r}")
 
 
 def report_command(args: argparse.Namespace) -> str:
@@ -218,6 +223,8 @@ def report_command(args: argparse.Namespace) -> str:
         words.append("--only " + " ".join(args.only))
     if args.out:
         words.append(f"--out {args.out}")
+    if args.html:
+        words.append(f"--html {args.html}")
     return " ".join(words)
 
 
@@ -236,9 +243,12 @@ def run_report(args: argparse.Namespace) -> int:
         raise CliError(f"experiment report: --seeds must be >= 1, got {args.seeds}")
     if args.out:
         _check_out(args.out)
+    if args.html:
+        _check_out(args.html, "--html")
     # The simulator is imported only when experiments run.
     from executor.execute import SetupError
     from executor.experiments import EXPERIMENTS, Settings, report, run_experiments
+    from executor.runner import PlanCache
     from executor.symbols import SymbolTableError
 
     names = args.only or list(EXPERIMENTS)
@@ -250,8 +260,15 @@ def run_report(args: argparse.Namespace) -> int:
         )
     settings = Settings(seeds=tuple(range(args.seeds)))
     start = time.perf_counter()
+    plans = PlanCache()
+    results = []
+    ordered = [n for n in EXPERIMENTS if n in names]
     try:
-        results = run_experiments(names, settings)
+        with progress(len(ordered), "experiments") as advance:
+            for name in ordered:
+                advance(0, name)
+                results += run_experiments([name], settings, plans)
+                advance()
     except (SetupError, SymbolTableError) as error:  # e.g. a bad smell model
         raise CliError(f"experiment report: {error}") from None
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
@@ -263,6 +280,18 @@ def run_report(args: argparse.Namespace) -> int:
         load=load,
         seconds=time.perf_counter() - start,
     )
+    if args.html:
+        from executor.report.experiments_html import experiments_html
+
+        try:
+            Path(args.html).write_text(
+                experiments_html(text, results), encoding="utf-8"
+            )
+        except OSError as error:
+            raise CliError(
+                f"experiment report: cannot write {args.html}: {error}"
+            ) from None
+        print(f"wrote {args.html}", file=sys.stderr)
     if args.out:
         try:
             Path(args.out).write_text(text, encoding="utf-8")

@@ -5,16 +5,22 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import IO, TYPE_CHECKING
+from typing import IO, TYPE_CHECKING, Any
 
 from executor.context import MODES
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.progress import StepProgress
+from executor.report.outputs import OutputError, Outputs
 from executor.scenario import RUN_OPTIONS
 from executor.scenarios import SCENARIOS
 from executor.trace import Trace
 
 if TYPE_CHECKING:
+    import planner
     from executor.runner import RunReport
+
+#: Plans at least this long (e.g. the library's 3 books) get a progress bar.
+LONG_PLAN = 24
 
 HELP = "run a scenario: plan, anchor every symbol, execute (suitcase, coffee, ...)"
 
@@ -27,6 +33,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines)")
     parser.add_argument("--gui", action="store_true", help="open the pybullet GUI")
+    parser.add_argument(
+        "--report", metavar="FILE.html", help="write a self-contained HTML report"
+    )
+    parser.add_argument(
+        "--mcap", metavar="FILE.mcap", help="write an MCAP recording (Foxglove)"
+    )
     parser.add_argument(
         "--no-constraint",
         action="store_true",
@@ -103,6 +115,37 @@ def account(report: RunReport, trace: Trace) -> str:
     return "\n".join(lines)
 
 
+def _write_outputs(
+    outputs: Outputs,
+    trace: Trace,
+    args: argparse.Namespace,
+    status: str,
+    reason: str,
+    summary: dict[str, Any] | None = None,
+) -> None:
+    """Write the report and recording asked for (a note on stderr for each)."""
+    if not outputs.wanted:
+        return
+    if summary is None:
+        summary = {"scenario": args.scenario, "seed": args.seed, "mode": args.mode}
+        summary["reason"] = reason
+    try:
+        written = outputs.write(
+            trace.records, summary, scenario=args.scenario, status=status
+        )
+    except OSError as error:
+        raise CliError(f"cannot write the report: {error}") from None
+    for path in written:
+        print(f"anchorplan: wrote {path} ({status})", file=sys.stderr)
+
+
+def plan_length(plan: planner.Node | None) -> int:
+    """Return the steps on the plan's longest branch (0 without a plan)."""
+    import planner
+
+    return planner.plan_stats(plan).depth
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the scenario; exit 0 on success, 1 if the goal was not reached."""
     if args.scenario not in SCENARIOS:
@@ -110,6 +153,11 @@ def run(args: argparse.Namespace) -> int:
             f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}",
             EXIT_BAD_INPUT,
         )
+    outputs = Outputs(report=args.report, mcap=args.mcap)
+    try:
+        outputs.check()
+    except OutputError as error:
+        raise CliError(str(error), EXIT_BAD_INPUT) from None
     # The simulator is imported only by the commands that simulate.
     from executor.errors import SetupError
     from executor.runner import run_scenario
@@ -122,7 +170,8 @@ def run(args: argparse.Namespace) -> int:
                 sink = open(args.trace, "w", encoding="utf-8")  # noqa: SIM115
             except OSError as error:
                 raise CliError(f"cannot write trace {args.trace}: {error}") from None
-        trace = Trace(sink)
+        steps = StepProgress(f"{args.scenario}: plan steps", minimum=LONG_PLAN)
+        trace = Trace(sink, on_record=steps.record)
         try:
             options = {name: getattr(args, name) for name in RUN_OPTIONS}
             report = run_scenario(
@@ -133,12 +182,28 @@ def run(args: argparse.Namespace) -> int:
                 gui=args.gui,
                 options=options,
                 constraint=not args.no_constraint,
+                frame_sink=outputs.frames if outputs.wanted else None,
+                on_plan=lambda plan: steps.start(plan_length(plan)),
             )
         except (SetupError, SymbolTableError) as error:
+            _write_outputs(outputs, trace, args, "failed", str(error))
             raise CliError(str(error), EXIT_BAD_INPUT) from None
+        except (KeyboardInterrupt, SystemExit):  # Ctrl-C, or SIGTERM (cli.py)
+            _write_outputs(outputs, trace, args, "interrupted", "interrupted")
+            raise
+        finally:
+            steps.close()
     finally:
         if sink is not None:
             sink.close()
+    _write_outputs(
+        outputs,
+        trace,
+        args,
+        "ok" if report.success else "failed",
+        report.reason,
+        report.to_json(),
+    )
     if args.json:
         print(json.dumps(report.to_json()))
     else:

@@ -15,6 +15,7 @@ SCENARIO = Scenario(
     name="coffee",
     help="fetch the cup of coffee, told from chocolate by smell (seed 001, Sec. 1)",
     world="coffee",
+    figures="executor.scenarios.coffee.figures:figures",
     pddl=worlds_folder("coffee"),
     task=TASK,
     descriptions={

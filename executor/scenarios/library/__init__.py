@@ -11,6 +11,7 @@ SCENARIO = Scenario(
     name="library",
     help="catalogue the books of a cart, Tasks 1-5 per book (seed 000, Sec. III)",
     world="library",
+    figures="executor.scenarios.library.figures:figures",
     pddl=worlds_folder("library"),
     skills="executor.scenarios.library.skills:skill_set",
     anchoring="executor.scenarios.library.skills:ANCHORING",

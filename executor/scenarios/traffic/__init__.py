@@ -12,6 +12,7 @@ SCENARIO = Scenario(
     help="follow car1 under the bridge while its twin crosses over it (seed 001, "
     "Sec. 4.2)",
     world="traffic",
+    figures="executor.scenarios.traffic.figures:figures",
     pddl=worlds_folder("traffic"),
     anchoring="executor.scenarios.traffic.extension:ANCHORING",
     extension="executor.scenarios.traffic.extension:TrafficExtension",
