@@ -13,6 +13,7 @@ from worlds.clutter import ClutterWorld
 from worlds.coffee import CoffeeWorld
 from worlds.custom import CustomWorld, box, cylinder, sphere, urdf
 from worlds.layout import LaidOutWorld, Layout, Placed, Scenery
+from worlds.nose import ATTRIBUTES
 from worlds.scene import ObjectSpec, surface_triangles, urdf_half_extents
 from worlds.suitcase import SuitcaseWorld
 
@@ -142,9 +143,14 @@ def test_the_nose_smells_the_mug_from_behind_it(can_file: Path) -> None:
     with desk_world(can_file) as world:
         x, y, _ = world.true_position("mug")
         world.apply(MoveTo(Pose2D(x - 0.45, y, 0.0)))
-        (reading,) = world.sense(NoseRequest())
-        odour = np.array([reading.attributes[f"odour_{i}"] for i in range(4)])
-        assert odour[0] > 0.5 and odour.argmax() == 0
+        (near,) = world.sense(NoseRequest())
+        world.apply(MoveTo(Pose2D(x - 2.0, y, 0.0)))
+        (away,) = world.sense(NoseRequest())
+        # Every channel of the array feels the mug's emission (cross-sensitivity);
+        # away from it the reading is the sensor unit's clean-air baseline.
+        smelt = np.array([near.attributes[a] for a in ATTRIBUTES])
+        clean = np.array([away.attributes[a] for a in ATTRIBUTES])
+        assert np.all(smelt > clean + 0.1)
 
 
 def test_only_graspable_objects_can_be_picked(can_file: Path) -> None:
