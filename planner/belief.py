@@ -1,180 +1,423 @@
-"""Initial worlds and beliefs: a belief is the frozen set of states the agent cannot tell apart.
+"""Factored beliefs: a known part and independent factors of uncertain atoms.
 
-Actions are deterministic and uncertainty lies in the initial state only, so every initial world
-evolves along its own path; a belief is the set of states of the worlds that agree on every
-observation so far. States are ``int`` bit sets over the atoms of a :class:`GroundTask`.
+Actions are deterministic and all uncertainty lies in the initial state, so a belief is the set
+of states of the initial worlds that agree on every observation so far. A :class:`Belief` never
+lists that set: it is a *known* state (the value of every atom outside the factors) and a tuple
+of :class:`Factor` s over disjoint sets of atoms, each the set of joint values its atoms take;
+the states of the belief are the known part combined with one value of every factor, all
+combinations. The initial factors are the constraint-linked groups of hidden atoms
+(:mod:`planner.initial`): ctp's 100 edges give 100 factors of two values (2^100 worlds in
+200 values), colorballs one factor per ball position and per ball colour.
+
+Factors merge only when an action's conditional effect has an uncertain condition (the merged
+factor is the joint values of the factors its condition and effects touch), and they shrink
+when an effect or an observation makes an atom known, so the size follows the problem's
+*width* — how many hidden atoms interact — not its number of worlds. The operations are exact:
+
+* **invariant**: every atom of a factor takes both values in it (constant atoms move to the
+  known part), so a conjunction of literals is known exactly when it mentions no factor atom
+  and holds in the known part — the common precondition costs two mask tests;
+* :func:`known` decides any formula: conjunctions part by part, a disjunction by independent
+  groups of disjuncts (a clause fails in some world iff each factor can falsify its part), the
+  rest by enumerating the joint values of the factors it touches;
+* :func:`progress` applies an action to all states, :func:`split` partitions by an outcome.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
 
-import numpy as np
-
+from planner import formula as fm
+from planner.formula import Formula
 from planner.grounding import GroundAction, GroundTask
+from planner.initial import (
+    GROUP_LIMIT,
+    TooManyWorlds,
+    count_worlds,
+    initial_worlds,
+    iter_worlds,
+    sample_worlds,
+    world_components,
+)
 
-Belief = frozenset[int]
+__all__ = [
+    "GROUP_LIMIT",
+    "Belief",
+    "Factor",
+    "TooManyWorlds",
+    "count_worlds",
+    "initial_belief",
+    "initial_worlds",
+    "iter_worlds",
+    "known",
+    "known_applicable",
+    "known_true_mask",
+    "outcome",
+    "progress",
+    "sample_worlds",
+    "split",
+    "uncertain_mask",
+]
 
 
-class TooManyWorlds(ValueError):
-    """The initial constraints admit more worlds than the explicit belief may list."""
+@dataclass(frozen=True, slots=True)
+class Factor:
+    """The joint values of a set of atoms that no other factor touches.
 
-    def __init__(self, limit: int) -> None:
-        super().__init__(f"more than {limit} initial worlds")
-        self.limit = limit
-
-
-#: No group of linked hidden atoms is listed beyond this many assignments.
-GROUP_LIMIT = 1 << 17
-
-
-def world_components(task: GroundTask, limit: int = GROUP_LIMIT) -> list[list[int]]:
-    """Return, per group of hidden atoms linked by constraints, its admissible bit masks.
-
-    The initial worlds are the cartesian product of these groups (each world ORs one mask
-    of every group onto ``task.init``), so their number is the product of the group sizes
-    and a uniform sample draws one mask per group uniformly.
+    Attributes:
+        mask: the atoms (bit mask).
+        values: the admissible joint values, each a subset of ``mask``.
     """
-    hidden = list(task.hidden)
-    parent = {a: a for a in hidden}
 
-    def find(a: int) -> int:
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
+    mask: int
+    values: frozenset[int]
 
-    constraints = [("oneof", c) for c in task.oneof] + [
-        ("or", c) for c in task.disjunctions
-    ]
-    for _, lits in constraints:
-        atoms = [a for a, _ in lits]
-        for a in atoms[1:]:
-            parent[find(a)] = find(atoms[0])
-    groups: dict[int, list[int]] = {}
-    for a in hidden:
-        groups.setdefault(find(a), []).append(a)
-    by_group: dict[int, list[tuple[str, tuple[tuple[int, bool], ...]]]] = {}
-    for kind, lits in constraints:
-        by_group.setdefault(find(lits[0][0]), []).append((kind, lits))
-    return [
-        _solve_group(atoms, by_group.get(root, []), limit)
-        for root, atoms in groups.items()
-    ]
+    def __post_init__(self) -> None:
+        if not self.values:
+            raise ValueError("a factor needs at least one value")
+        if any(v & ~self.mask for v in self.values):
+            raise ValueError("a factor value sets bits outside its mask")
+
+    def ordered(self) -> tuple[int, ...]:
+        """Return the values in increasing order (the order of :meth:`Belief.nth`)."""
+        return tuple(sorted(self.values))
 
 
-def _solve_group(
-    atoms: list[int], cons: list[tuple[str, tuple[tuple[int, bool], ...]]], limit: int
-) -> list[int]:
-    """List the masks of ``atoms`` satisfying ``cons`` by backtracking with early pruning.
+@dataclass(frozen=True, slots=True)
+class Belief:
+    """A set of states: ``known`` combined with one value of every factor.
+
+    Build one with :meth:`make` (which restores the invariant) or :func:`initial_belief`.
+
+    Attributes:
+        known: the values of the atoms outside every factor (bits inside factors are 0).
+        factors: factors over disjoint atom sets, ordered by mask; every atom of a factor
+            takes both values in it.
+    """
+
+    known: int
+    factors: tuple[Factor, ...]
+    free: int = field(default=0, compare=False, hash=False)
+
+    def __post_init__(self) -> None:
+        free = 0
+        for f in self.factors:
+            if f.mask & free:
+                raise ValueError("factors overlap")
+            free |= f.mask
+        if self.known & free:
+            raise ValueError("the known part sets bits of a factor")
+        object.__setattr__(self, "free", free)
+
+    @classmethod
+    def make(cls, known: int, factors: Iterable[Factor]) -> Belief:
+        """Return the belief with the constant atoms of ``factors`` moved into ``known``."""
+        out: list[Factor] = []
+        for f in factors:
+            it = iter(f.values)
+            both_and = both_or = next(it)
+            for v in it:
+                both_and &= v
+                both_or |= v
+            varying = both_and ^ both_or
+            known |= both_and & ~varying
+            if not varying:
+                continue
+            if varying == f.mask:
+                out.append(f)
+            else:
+                out.append(Factor(varying, frozenset(v & varying for v in f.values)))
+        out.sort(key=lambda f: f.mask)
+        return cls(known & ~_union(out), tuple(out))
+
+    @classmethod
+    def of_states(cls, states: Iterable[int]) -> Belief:
+        """Return the belief of an explicit set of states (one factor holds them all)."""
+        values = frozenset(states)
+        if not values:
+            raise ValueError("a belief needs at least one state")
+        mask = 0
+        for v in values:
+            mask |= v
+        return cls.make(0, [Factor(mask, values)])
+
+    @property
+    def count(self) -> int:
+        """Return the number of states (an exact integer, however large)."""
+        return math.prod(len(f.values) for f in self.factors)
+
+    def __iter__(self) -> Iterator[int]:
+        """Yield every state (all combinations: only for small beliefs)."""
+        for combo in itertools.product(*(f.ordered() for f in self.factors)):
+            yield self.known | sum(combo)
+
+    def __contains__(self, state: object) -> bool:
+        if not isinstance(state, int):
+            return False
+        if state & ~self.free != self.known:
+            return False
+        return all(state & f.mask in f.values for f in self.factors)
+
+    def first(self) -> int:
+        """Return the state made of every factor's smallest value."""
+        return self.known | sum(min(f.values) for f in self.factors)
+
+    def last(self) -> int:
+        """Return the state made of every factor's largest value."""
+        return self.known | sum(max(f.values) for f in self.factors)
+
+    def nth(self, index: int) -> int:
+        """Return state ``index`` in the mixed-radix order of the factors' sorted values."""
+        state = self.known
+        for f in reversed(self.factors):
+            ordered = f.ordered()
+            index, digit = divmod(index, len(ordered))
+            state |= ordered[digit]
+        return state
+
+    def spread(self, k: int) -> list[int]:
+        """Return up to ``k`` distinct states spread evenly over the order of :meth:`nth`."""
+        n = self.count
+        if n <= k:
+            return list(self)
+        return list(dict.fromkeys(self.nth(i * n // k) for i in range(k)))
+
+    def matching(self, start: int, reads: int) -> int | None:
+        """Return a state of the belief that agrees with ``start`` on ``reads``, if any.
+
+        Factors are independent, so each one picks its smallest agreeing value.
+        """
+        if (self.known ^ start) & reads & ~self.free:
+            return None
+        state = self.known
+        for f in self.factors:
+            r = reads & f.mask
+            if not r:
+                state |= min(f.values)
+                continue
+            want = start & r
+            pick = [v for v in f.values if v & r == want]
+            if not pick:
+                return None
+            state |= min(pick)
+        return state
+
+    def restrict(self, formula: Formula) -> Belief | None:
+        """Return the states of the belief that satisfy ``formula`` (``None`` if none)."""
+        mask = _atoms_mask(formula)
+        touched = [f for f in self.factors if f.mask & mask]
+        test = _test(formula)
+        if not touched:
+            return self if test(self.known) else None
+        merged = _merge(touched)
+        values = frozenset(v for v in merged.values if test(self.known | v))
+        if not values:
+            return None
+        rest = [f for f in self.factors if not f.mask & mask]
+        return Belief.make(self.known, [*rest, Factor(merged.mask, values)])
+
+
+def _union(factors: Iterable[Factor]) -> int:
+    m = 0
+    for f in factors:
+        m |= f.mask
+    return m
+
+
+def _merge(factors: Sequence[Factor]) -> Factor:
+    """Return the product of ``factors`` as one factor."""
+    if len(factors) == 1:
+        return factors[0]
+    values = frozenset(
+        sum(combo) for combo in itertools.product(*(f.values for f in factors))
+    )
+    return Factor(_union(factors), values)
+
+
+_ATOMS: dict[Formula, int] = {}
+_TESTS: dict[Formula, fm.Test] = {}
+_LITERALS: dict[Formula, tuple[int, int] | None] = {}
+
+
+def _atoms_mask(f: Formula) -> int:
+    m = _ATOMS.get(f)
+    if m is None:
+        m = 0
+        for a in fm.atoms_of(f):
+            m |= 1 << a
+        _ATOMS[f] = m
+    return m
+
+
+def _test(f: Formula) -> fm.Test:
+    t = _TESTS.get(f)
+    if t is None:
+        t = _TESTS[f] = fm.compile_test(f)
+    return t
+
+
+def _literals(f: Formula) -> tuple[int, int] | None:
+    if f not in _LITERALS:
+        _LITERALS[f] = fm.literal_masks(f)
+    return _LITERALS[f]
+
+
+def initial_belief(task: GroundTask, limit: int = GROUP_LIMIT) -> Belief:
+    """Return the belief of all initial worlds: one factor per group of linked hidden atoms.
 
     Raises:
-        TooManyWorlds: past ``limit`` masks (the group alone has more worlds than that).
+        TooManyWorlds: if one group alone has more than ``limit`` assignments.
+        ValueError: if the constraints admit no world.
     """
-    position = {a: i for i, a in enumerate(atoms)}
-    touching: list[list[int]] = [[] for _ in atoms]
-    closing: list[list[int]] = [[] for _ in atoms]
-    for ci, (_, lits) in enumerate(cons):
-        for a in dict.fromkeys(a for a, _ in lits):  # oneof(p, not p) names p twice
-            touching[position[a]].append(ci)
-        closing[max(position[a] for a, _ in lits)].append(ci)
-    hits = [0] * len(cons)
-    masks: list[int] = []
-
-    budget = [
-        4 * limit
-    ]  # partial assignments tried: bounds the time as well as the count
-
-    def rec(i: int, mask: int) -> None:
-        budget[0] -= 1
-        if budget[0] < 0:
-            raise TooManyWorlds(limit)
-        if i == len(atoms):
-            masks.append(mask)
-            if len(masks) > limit:
-                raise TooManyWorlds(limit)
-            return
-        for value in (False, True):
-            ok = True
-            changed = []
-            for ci in touching[i]:
-                kind, lits = cons[ci]
-                if any(a == atoms[i] and value == positive for a, positive in lits):
-                    hits[ci] += 1
-                    changed.append(ci)
-                    if kind == "oneof" and hits[ci] > 1:
-                        ok = False
-            if ok:
-                ok = all(hits[ci] >= 1 for ci in closing[i])
-            if ok:
-                rec(i + 1, mask | (1 << atoms[i]) if value else mask)
-            for ci in changed:
-                hits[ci] -= 1
-
-    rec(0, 0)
-    return masks
+    factors = []
+    for masks in world_components(task, limit):
+        if not masks:
+            raise ValueError("the initial constraints admit no world")
+        mask = 0
+        for m in masks:
+            mask |= m
+        factors.append(Factor(mask, frozenset(masks)))
+    hidden = 0
+    for a in task.hidden:
+        hidden |= 1 << a
+    return Belief.make(task.init & ~hidden, factors)
 
 
-def count_worlds(task: GroundTask, limit: int = GROUP_LIMIT) -> int:
-    """Return the number of initial worlds (without listing them).
-
-    Raises:
-        TooManyWorlds: if one group of linked hidden atoms alone has more than ``limit``.
-    """
-    return math.prod(len(masks) for masks in world_components(task, limit))
-
-
-def iter_worlds(task: GroundTask) -> Iterator[int]:
-    """Yield every initial state consistent with the ``oneof`` and ``or`` constraints.
-
-    Hidden atoms in no constraint take both values. The order is deterministic.
-    """
-    components = world_components(task)
-    for choice in itertools.product(*components):
-        yield task.init | sum(choice)
-
-
-def sample_worlds(task: GroundTask, n: int, rng: np.random.Generator) -> list[int]:
-    """Draw ``n`` initial worlds uniformly at random (with replacement)."""
-    components = world_components(task)
-    picks = [rng.integers(0, len(masks), size=n) for masks in components]
-    return [
-        task.init
-        | sum(masks[int(p[i])] for masks, p in zip(components, picks, strict=True))
-        for i in range(n)
-    ]
+def known(belief: Belief, formula: Formula) -> bool:
+    """Return whether ``formula`` holds in every state of ``belief`` (exactly)."""
+    mask = _atoms_mask(formula)
+    if not mask & belief.free:
+        return _test(formula)(belief.known)
+    literals = _literals(formula)
+    if literals is not None:
+        return False  # a literal on a factor atom: that atom takes both values
+    tag = formula[0]
+    if tag == "and":
+        return all(known(belief, part) for part in formula[1])
+    touched = [f for f in belief.factors if f.mask & mask]
+    if tag == "or" and len(touched) > 1:
+        groups = _independent(formula[1], touched)
+        if len(groups) > 1:
+            return any(known(belief, fm.disjoin(g)) for g in groups)
+    test = _test(formula)
+    base = belief.known
+    return all(
+        test(base | sum(combo))
+        for combo in itertools.product(*(f.values for f in touched))
+    )
 
 
-def initial_worlds(task: GroundTask, limit: int | None = None) -> list[int]:
-    """Return the initial worlds as a list of states.
+def _independent(parts: Sequence[Formula], factors: Sequence[Factor]) -> list[list]:
+    """Group ``parts`` so that no two groups touch the same factor."""
+    groups: list[tuple[int, list[Formula]]] = []  # (factor atoms touched, parts)
+    for part in parts:
+        m = _atoms_mask(part)
+        reach = _union(f for f in factors if f.mask & m)
+        joined = [part]
+        keep = []
+        for g_mask, g_parts in groups:
+            if reach and g_mask & reach:
+                reach |= g_mask
+                joined = g_parts + joined
+            else:
+                keep.append((g_mask, g_parts))
+        keep.append((reach, joined))
+        groups = keep
+    return [g for _, g in groups]
 
-    Args:
-        task: the ground task.
-        limit: refuse beyond this many worlds.
 
-    Raises:
-        TooManyWorlds: if there are more than ``limit`` worlds.
-        ValueError: if the constraints admit no world at all.
-    """
-    if limit is not None and count_worlds(task) > limit:
-        raise TooManyWorlds(limit)
-    worlds = list(iter_worlds(task))
-    if not worlds:
-        raise ValueError("the initial constraints admit no world")
-    return worlds
+def satisfying(belief: Belief, formula: Formula) -> int:
+    """Return how many states of ``belief`` satisfy ``formula`` (independent parts apart)."""
+    mask = _atoms_mask(formula)
+    touched = [f for f in belief.factors if f.mask & mask]
+    total = belief.count
+    if not touched:
+        return total if _test(formula)(belief.known) else 0
+    parts = formula[1] if formula[0] == "and" else (formula,)
+    untouched = math.prod(len(f.values) for f in belief.factors if not f.mask & mask)
+    count = untouched
+    for group in _independent(parts, touched):
+        g = fm.conjoin(group)
+        g_mask = _atoms_mask(g)
+        g_factors = [f for f in touched if f.mask & g_mask]
+        test = _test(g)
+        count *= sum(
+            1
+            for combo in itertools.product(*(f.values for f in g_factors))
+            if test(belief.known | sum(combo))
+        )
+        if not count:
+            return 0
+    return count
 
 
 def known_applicable(action: GroundAction, belief: Belief) -> bool:
     """Return whether ``action``'s precondition holds in every state of ``belief``."""
-    test = action.test
-    return all(test(s) for s in belief)
+    return known(belief, action.pre)
 
 
 def progress(action: GroundAction, belief: Belief) -> Belief:
     """Apply ``action`` to every state of ``belief``."""
-    return frozenset(action.apply(s) for s in belief)
+    free = belief.free
+    uncertain = [
+        (cond, c_add | c_del)
+        for cond, c_add, c_del in action.conditional
+        if _atoms_mask(cond) & free
+    ]
+    if not uncertain:
+        after = action.apply(belief.known)
+        written = action.add | action.delete
+        for test, (_, c_add, c_del) in zip(
+            action.cond_tests, action.conditional, strict=True
+        ):
+            if test(belief.known):
+                written |= c_add | c_del
+        if not written & free:
+            return Belief(after, belief.factors)
+        kept = [f for f in belief.factors if not f.mask & written]
+        cut = [
+            Factor(f.mask & ~written, frozenset(v & ~written for v in f.values))
+            for f in belief.factors
+            if f.mask & written and f.mask & ~written
+        ]
+        return Belief.make(after & ~_union(kept) & ~_union(cut), [*kept, *cut])
+    reach = 0
+    for cond, effects in uncertain:
+        reach |= _atoms_mask(cond) | effects
+    touched = [f for f in belief.factors if f.mask & reach]
+    rest = [f for f in belief.factors if not f.mask & reach]
+    mask = _union(touched) | (reach & ~free) & _effect_atoms(uncertain)
+    values = frozenset(
+        action.apply(belief.known | sum(combo)) & mask
+        for combo in itertools.product(*(f.values for f in touched))
+    )
+    # The other atoms change the same way in every state: take them from one.
+    probe = action.apply(belief.known | sum(min(f.values) for f in touched))
+    written = action.add | action.delete
+    for test, (_, c_add, c_del) in zip(
+        action.cond_tests, action.conditional, strict=True
+    ):
+        if test(belief.known):
+            written |= c_add | c_del
+    written &= ~mask
+    kept = [f for f in rest if not f.mask & written]
+    cut = [
+        Factor(f.mask & ~written, frozenset(v & ~written for v in f.values))
+        for f in rest
+        if f.mask & written and f.mask & ~written
+    ]
+    known_part = probe & ~mask & ~_union(kept) & ~_union(cut)
+    return Belief.make(known_part, [*kept, *cut, Factor(mask, values)])
+
+
+def _effect_atoms(uncertain: Sequence[tuple[Formula, int]]) -> int:
+    m = 0
+    for _, effects in uncertain:
+        m |= effects
+    return m
 
 
 def outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
@@ -183,29 +426,44 @@ def outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
 
 
 def split(action: GroundAction, belief: Belief) -> dict[tuple[bool, ...], Belief]:
-    """Partition ``belief`` by the outcome of sensing ``action``."""
-    parts: dict[tuple[bool, ...], set[int]] = {}
-    for s in belief:
-        parts.setdefault(outcome(action, s), set()).add(s)
-    return {k: frozenset(v) for k, v in sorted(parts.items(), reverse=True)}
+    """Partition ``belief`` by the outcome of sensing ``action`` (outcomes ordered high first).
+
+    Factors are independent, so the outcomes are the combinations of each touched factor's
+    own partition by the observed atoms it holds.
+    """
+    observed = 0
+    for a in action.observes:
+        observed |= 1 << a
+    touched = [f for f in belief.factors if f.mask & observed]
+    if not touched:
+        return {outcome(action, belief.known): belief}
+    rest = [f for f in belief.factors if not f.mask & observed]
+    partitions = []
+    for f in touched:
+        parts: dict[int, set[int]] = {}
+        r = f.mask & observed
+        for v in f.values:
+            parts.setdefault(v & r, set()).add(v)
+        partitions.append(
+            [
+                (seen, Factor(f.mask, frozenset(vs)))
+                for seen, vs in sorted(parts.items())
+            ]
+        )
+    out: dict[tuple[bool, ...], Belief] = {}
+    for combo in itertools.product(*partitions):
+        seen = belief.known | sum(s for s, _ in combo)
+        out[outcome(action, seen)] = Belief.make(
+            belief.known, [*rest, *(f for _, f in combo)]
+        )
+    return dict(sorted(out.items(), reverse=True))
 
 
 def uncertain_mask(belief: Belief) -> int:
     """Return the bits on which the states of ``belief`` disagree."""
-    it = iter(belief)
-    first = next(it)
-    both_and = first
-    both_or = first
-    for s in it:
-        both_and &= s
-        both_or |= s
-    return both_and ^ both_or
+    return belief.free
 
 
 def known_true_mask(belief: Belief) -> int:
     """Return the bits set in every state of ``belief``."""
-    it = iter(belief)
-    acc = next(it)
-    for s in it:
-        acc &= s
-    return acc
+    return belief.known

@@ -13,6 +13,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from planner import formula as fm
+from planner.belief import Belief
 from planner.grounding import GroundTask
 
 
@@ -79,24 +80,30 @@ class SuffixCache:
                 bucket.insert(0, Suffix(plan[k:], states[k], reads))
                 del bucket[self.per_key :]
 
-    def find(self, states: Iterable[int], limit: int) -> list[tuple[int, Suffix]]:
-        """Return up to ``limit`` (state, suffix) pairs, one per suffix, serving ``states``."""
+    def find(self, belief: Belief, limit: int) -> list[tuple[int, Suffix]]:
+        """Return up to ``limit`` (state, suffix) pairs, one per suffix, serving ``belief``.
+
+        The belief's states are never listed: a suffix serves it when some state agrees with
+        the suffix's start on what it reads (:meth:`planner.belief.Belief.matching`).
+        """
         found: list[tuple[int, Suffix]] = []
         used: set[tuple[int, ...]] = set()
-        by_visible: dict[int, list[int]] = {}
-        for s in states:
-            by_visible.setdefault(s & self.visible, []).append(s)
-        for shown, members in by_visible.items():
-            for seen, index in self.groups.items():
-                for suffix in index.get(shown & seen, ()):
+        shown, free = belief.known & self.visible, belief.free
+        for seen, index in self.groups.items():
+            if seen & free:
+                firm = seen & ~free
+                buckets = [b for key, b in index.items() if not (key ^ shown) & firm]
+            else:
+                buckets = [index.get(shown & seen, [])]
+            for bucket in buckets:
+                for suffix in bucket:
                     if suffix.actions in used:
                         continue
-                    start, reads = suffix.start, suffix.reads
-                    for s in members:
-                        if not (s ^ start) & reads:
-                            found.append((s, suffix))
-                            used.add(suffix.actions)
-                            break
+                    state = belief.matching(suffix.start, suffix.reads)
+                    if state is None:
+                        continue
+                    found.append((state, suffix))
+                    used.add(suffix.actions)
                     if len(found) >= limit:
                         return found
         return found

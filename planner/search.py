@@ -32,9 +32,11 @@ from dataclasses import dataclass
 from planner import formula as fm
 from planner.belief import (
     Belief,
+    known,
     known_applicable,
     known_true_mask,
     progress,
+    satisfying,
     split,
     uncertain_mask,
 )
@@ -124,7 +126,7 @@ class ConditionalSearch:
         self.in_progress: set[Belief] = set()
         # The guide a look-ahead chose for a belief: the plan whose walk senses the most.
         self.preferred: dict[Belief, tuple[int, tuple[int, ...]]] = {}
-        self.initial: frozenset[int] = frozenset()
+        self.initial: Belief | None = None
         hidden = 0
         for a in task.hidden:
             hidden |= 1 << a
@@ -151,15 +153,18 @@ class ConditionalSearch:
             m |= self._mask(fm.atoms_of(cond))
         return m
 
-    def run(self, worlds: Sequence[int]) -> Node | None:
-        """Return a plan that reaches the goal from every state in ``worlds``.
+    def run(self, worlds: Belief | Sequence[int]) -> Node | None:
+        """Return a plan that reaches the goal from every state of ``worlds``.
+
+        Args:
+            worlds: the initial belief, or its states listed (one explicit factor).
 
         Raises:
             Unsolvable: some initial world has no classical plan (proven by the engine).
             SearchFailed: the search gave up (incomplete, not a proof).
             SearchTimeout: the deadline passed.
         """
-        belief = frozenset(worlds)
+        belief = worlds if isinstance(worlds, Belief) else Belief.of_states(worlds)
         self.initial = belief
         return self.solve(belief, 0)
 
@@ -266,8 +271,8 @@ class ConditionalSearch:
                 return steps, ("node", _GOAL)
             unknown = uncertain_mask(b)
             needed = (suffix[i] | self.goal_mask) & unknown
-            # The condition holding the plan up, as a compiled test (no compiling per step).
-            blocking = acts[guide[i]].test if i < len(guide) else self.task.goal_test
+            # The condition holding the plan up (a precondition, or the goal).
+            blocking = acts[guide[i]].pre if i < len(guide) else self.task.goal
             sensing = (
                 self._pick_sensing(b, world, needed, blocking) if unknown else None
             )
@@ -331,7 +336,7 @@ class ConditionalSearch:
         return None
 
     def _informing_step(
-        self, b: Belief, world: int, needed: int, blocking: fm.Test
+        self, b: Belief, world: int, needed: int, blocking: fm.Formula
     ) -> GroundAction | None:
         """Return a known-applicable action after which some sensing action is informative.
 
@@ -387,7 +392,7 @@ class ConditionalSearch:
         return node
 
     def _pick_sensing(
-        self, b: Belief, world: int, needed: int, blocking: fm.Test
+        self, b: Belief, world: int, needed: int, blocking: fm.Formula
     ) -> GroundAction | None:
         """Choose an applicable, informative sensing action (directly relevant ones first)."""
         direct = [s for s in self.sensing if self.observe_mask[s.index] & needed]
@@ -396,8 +401,7 @@ class ConditionalSearch:
                 return s
         if not needed:
             return None
-        test = blocking  # the blocking condition, compiled once by the caller
-        bad = sum(1 for s in b if not test(s))
+        bad = b.count - satisfying(b, blocking)
         if bad == 0:
             return None
         for s in self.sensing:
@@ -407,7 +411,7 @@ class ConditionalSearch:
             if len(parts) < 2:
                 continue
             mine = parts[_outcome(s, world)]
-            if sum(1 for x in mine if not test(x)) < bad:
+            if mine.count - satisfying(mine, blocking) < bad:
                 return s
         return None
 
@@ -426,7 +430,11 @@ class ConditionalSearch:
         for world, result in zip(picks, results, strict=True):
             if result.status is CallStatus.SOLVED:
                 self.cache.add(world, result.plan)
-            elif result.status is CallStatus.UNSOLVABLE and world in self.initial:
+            elif (
+                result.status is CallStatus.UNSOLVABLE
+                and self.initial is not None
+                and world in self.initial
+            ):
                 raise Unsolvable("an initial world admits no plan")
             elif result.status is CallStatus.TIMEOUT:
                 raise SearchTimeout(result.message)
@@ -465,7 +473,7 @@ class ConditionalSearch:
                 # of the largest one while products make them cheap: the walk of each
                 # is traced and the one that senses the most guides the belief.
                 k = min(self.limits.guides, getattr(self.classical, "product", 1))
-                largest = max(need, key=len)
+                largest = max(need, key=lambda b: b.count)
                 picks = [
                     (b, w)
                     for b in need
@@ -560,8 +568,7 @@ class ConditionalSearch:
         return True
 
     def _goal_known(self, b: Belief) -> bool:
-        test = self.task.goal_test
-        return all(test(s) for s in b)
+        return known(b, self.task.goal)
 
     def _check(self, depth: int) -> None:
         if time.monotonic() > self.limits.deadline:
@@ -574,25 +581,16 @@ class ConditionalSearch:
 
 def _ends(belief: Belief) -> list[int]:
     """Return the first and the last state of ``belief`` (one if it has one)."""
-    low, high = min(belief), max(belief)
+    low, high = belief.first(), belief.last()
     return [low] if low == high else [low, high]
 
 
 def _candidates(belief: Belief, k: int) -> list[int]:
     """Return both ends of ``belief`` and, for a larger one, ``k`` states spread over it."""
     ends = _ends(belief)
-    if len(belief) <= 2 * k:
+    if belief.count <= 2 * k:
         return ends
-    return ends + [w for w in _spread(belief, k) if w not in ends][: k - 2]
-
-
-def _spread(belief: Belief, k: int) -> list[int]:
-    """Return up to ``k`` states of ``belief`` spread evenly over its sorted order."""
-    ordered = sorted(belief)
-    if len(ordered) <= k:
-        return ordered
-    step = len(ordered) / k
-    return [ordered[int(i * step)] for i in range(k)]
+    return ends + [w for w in belief.spread(k) if w not in ends][: k - 2]
 
 
 def _outcome(action: GroundAction, state: int) -> tuple[bool, ...]:

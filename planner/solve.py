@@ -10,7 +10,7 @@ from pathlib import Path
 
 from unified_planning.model import Problem
 
-from planner.belief import TooManyWorlds, initial_worlds
+from planner.belief import TooManyWorlds, initial_belief
 from planner.classical import (
     DEFAULT_ENGINE,
     DEFAULT_MEMORY_LIMIT,
@@ -27,9 +27,6 @@ from planner.search import (
     SearchTimeout,
     Unsolvable,
 )
-
-#: The explicit belief lists every initial world; beyond this many the planner declines.
-MAX_WORLDS = 1 << 16
 
 
 class Status(Enum):
@@ -105,17 +102,18 @@ def solve(
         return PlanResult(status, engine, time.monotonic() - start, task=task, **kw)
 
     try:
-        worlds = initial_worlds(task, MAX_WORLDS)
+        worlds = initial_belief(task)
     except TooManyWorlds as error:
         return result(
             Status.ERROR,
-            message=f"{error}: the explicit belief lists every world (limit {MAX_WORLDS})",
+            message=f"one group of linked hidden atoms has {error}: a factor lists "
+            "its values",
         )
     except ValueError as error:
         return result(Status.UNSOLVABLE, message=str(error), proven=True)
     classical = ClassicalPlanner(problem, task, engine, memory_limit)
     search = ConditionalSearch(task, classical, SearchLimits(deadline=start + timeout))
-    common = {"worlds": len(worlds)}
+    common = {"worlds": worlds.count}
     try:
         plan = search.run(worlds)
     except Unsolvable as error:

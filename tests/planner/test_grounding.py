@@ -1,6 +1,6 @@
 import pytest
 
-from planner.belief import count_worlds, initial_worlds, split
+from planner.belief import count_worlds, initial_belief, initial_worlds, split
 from planner.grounding import GroundingError, ground
 from planner.pddl import read_problem
 
@@ -27,10 +27,11 @@ def test_sensing_partitions_the_belief():
     task = ground(
         read_problem(WORLDS / "coffee/domain.pddl", WORLDS / "coffee/problem.pddl")
     )
-    worlds = frozenset(initial_worlds(task))
+    worlds = initial_belief(task)
     smell = task.actions[task.by_label["smell cup1"]]
     parts = split(smell, worlds)
-    assert sorted(len(p) for p in parts.values()) == [1, 1]
+    assert sorted(p.count for p in parts.values()) == [1, 1]
+    assert sorted(s for p in parts.values() for s in p) == sorted(initial_worlds(task))
 
 
 def test_numeric_fluents_are_refused():

@@ -1,4 +1,4 @@
-from planner.belief import initial_worlds
+from planner.belief import Belief, initial_worlds
 from planner.grounding import ground
 from planner.pddl import read_problem
 from planner.plan_cache import SuffixCache
@@ -25,7 +25,7 @@ def test_a_suffix_serves_states_that_differ_only_in_what_it_never_reads():
     plan = tuple(task.by_label[x] for x in ("gonear cup2", "grasp cup2"))
     cache.add(world, plan)
     near_cup1 = task.actions[task.by_label["gonear cup1"]].apply(world)
-    [(state, suffix)] = cache.find([near_cup1], limit=1)
+    [(state, suffix)] = cache.find(Belief.of_states([near_cup1]), limit=1)
     assert state == near_cup1 and labels(task, suffix.actions) == [
         "gonear cup2",
         "grasp cup2",
@@ -39,4 +39,4 @@ def test_a_suffix_does_not_serve_a_world_that_differs_in_what_it_reads():
     world = next(w for w in worlds if w >> coffee2 & 1)
     other = next(w for w in worlds if not w >> coffee2 & 1)
     cache.add(world, tuple(task.by_label[x] for x in ("gonear cup2", "grasp cup2")))
-    assert cache.find([other], limit=3) == []
+    assert cache.find(Belief.of_states([other]), limit=3) == []

@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from planner.belief import initial_worlds
+from planner.belief import initial_belief, initial_worlds
 from planner.classical import CallResult, CallStatus, ClassicalPlanner, Query
 from planner.grounding import ground
 from planner.pddl import read_problem
@@ -73,7 +73,7 @@ def _far_world_and_guide(task):
 def test_the_walk_senses_the_cells_it_passes(corridor):
     problem, task = corridor
     search = _search(problem, task)
-    belief = frozenset(initial_worlds(task))
+    belief = initial_belief(task)
     world, guide = _far_world_and_guide(task)
     steps, end = search._trace(belief, world, guide, 0)
     sensed = [action.label for _, action, others, _ in steps if others]
@@ -87,7 +87,7 @@ def test_the_walk_senses_the_cells_it_passes(corridor):
 def test_without_passing_sensing_the_walk_senses_only_what_it_needs(corridor):
     problem, task = corridor
     search = _search(problem, task, passing=False)
-    belief = frozenset(initial_worlds(task))
+    belief = initial_belief(task)
     world, guide = _far_world_and_guide(task)
     steps, _ = search._trace(belief, world, guide, 0)
     assert [a.label for _, a, others, _ in steps if others] == ["look c5"]
