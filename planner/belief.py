@@ -205,6 +205,24 @@ class Belief:
             state |= min(pick)
         return state
 
+    def project(self, mask: int) -> Belief:
+        """Return the belief over the atoms of ``mask`` only (the others read as false).
+
+        Factors are independent, so what a plan that reads only ``mask`` does is the same
+        on the projection as on the belief; projections make beliefs that differ only in
+        atoms nobody reads any more equal (ctp: which of two crossed edges was open).
+        """
+        if not self.free & ~mask and not self.known & ~mask:
+            return self
+        kept = [
+            f
+            if not f.mask & ~mask
+            else Factor(f.mask & mask, frozenset(v & mask for v in f.values))
+            for f in self.factors
+            if f.mask & mask
+        ]
+        return Belief.make(self.known & mask, kept)
+
     def restrict(self, formula: Formula) -> Belief | None:
         """Return the states of the belief that satisfy ``formula`` (``None`` if none)."""
         mask = _atoms_mask(formula)

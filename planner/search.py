@@ -40,6 +40,7 @@ from planner.belief import (
     split,
     uncertain_mask,
 )
+from planner.belief_check import BeliefChecker
 from planner.classical import CallStatus, ClassicalPlanner, Query
 from planner.grounding import GroundAction, GroundTask
 from planner.plan import ActionNode, Node, SenseNode
@@ -132,6 +133,7 @@ class ConditionalSearch:
             hidden |= 1 << a
         self.visible = ~hidden & ((1 << len(task.atoms)) - 1)
         self.cache = SuffixCache(task, self.visible)
+        self.checker = BeliefChecker(task)
         self.pre_mask = [
             self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
         ]
@@ -542,30 +544,7 @@ class ConditionalSearch:
 
     def _works(self, node: Node | None, b: Belief) -> bool:
         """Return whether ``node`` reaches the goal from every state of ``b``, soundly."""
-        stack = [(node, b)]
-        acts = self.task.actions
-        by_label = self.task.by_label
-        while stack:
-            n, bel = stack.pop()
-            if n is None:
-                if not self._goal_known(bel):
-                    return False
-                continue
-            action = acts[by_label[n.action]]
-            if not known_applicable(action, bel):
-                return False
-            if isinstance(n, ActionNode):
-                stack.append((n.next, progress(action, bel)))
-                continue
-            parts = split(action, bel)
-            if len(parts) < 2:
-                return False  # a sensing action with a known outcome
-            for key, part in parts.items():
-                ok, child = n.branch(key)
-                if not ok:
-                    return False
-                stack.append((child, part))
-        return True
+        return self.checker.check(node, b) is None
 
     def _goal_known(self, b: Belief) -> bool:
         return known(b, self.task.goal)

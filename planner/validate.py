@@ -1,9 +1,13 @@
-"""Execute a conditional plan in every initial world and report where it fails.
+"""Validate a conditional plan: exactly at the belief level, and world by world as a check.
 
-All worlds are checked while there are at most ``max_worlds`` (2^16 by default); beyond that a
-seeded uniform sample of them, and the report says so. Worlds that follow the same path form
-the belief of that path; a sensing node whose outcome is the same in every world of the path's
-belief is reported too (a plan must never sense what it already knows).
+The verdict is the belief-level check (:mod:`planner.belief_check`): every step's precondition
+known in its belief, every sensing step informative and with a branch per outcome, the goal
+known at every leaf. It is exact for any number of worlds and linear in the plan. As a
+cross-check the plan is also executed in the initial worlds themselves: all of them while
+there are at most ``max_worlds`` (2^16 by default), beyond that a seeded uniform sample of
+``min(max_worlds, SAMPLE)``; the report says which was done. Worlds that follow the same path
+form the belief of that path; a sensing node whose outcome is the same in every world of the
+path's belief is reported too (a plan must never sense what it already knows).
 """
 
 from __future__ import annotations
@@ -12,11 +16,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.belief import count_worlds, iter_worlds, outcome, sample_worlds
+from planner.belief import (
+    count_worlds,
+    initial_belief,
+    iter_worlds,
+    outcome,
+    sample_worlds,
+)
+from planner.belief_check import BeliefChecker, BeliefFailure
 from planner.grounding import GroundTask
 from planner.plan import ActionNode, Node, SenseNode
 
 DEFAULT_MAX_WORLDS = 1 << 16
+#: Worlds executed as the cross-check when there are more than ``max_worlds``.
+SAMPLE = 4096
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,10 +55,11 @@ class ValidationReport:
 
     Attributes:
         total_worlds: initial worlds admitted by the constraints.
-        checked: worlds executed.
+        checked: worlds executed (the cross-check; 0 when ``max_worlds`` is 0).
         sampled: whether ``checked`` is a seeded sample rather than all worlds.
         reached: worlds in which the goal was reached.
         failures: one entry per failing world, plus sensing-known-outcome findings.
+        belief_failure: the first failure of the belief-level check (``None``: valid).
     """
 
     total_worlds: int
@@ -53,15 +67,31 @@ class ValidationReport:
     sampled: bool
     reached: int
     failures: tuple[WorldFailure, ...]
+    belief_failure: BeliefFailure | None = None
 
     @property
     def valid(self) -> bool:
-        """Return whether the goal was reached in every checked world, soundly."""
-        return not self.failures
+        """Return whether the plan is valid at the belief level and in every world run."""
+        return self.belief_failure is None and not self.failures
+
+    @property
+    def cross_check(self) -> str:
+        """Return ``"all"``, ``"sample"`` or ``"none"``: which worlds were executed."""
+        if not self.checked:
+            return "none"
+        return "sample" if self.sampled else "all"
 
     def first_failure(self) -> WorldFailure | None:
-        """Return the failure at the earliest step (the first bad step), if any."""
-        return min(self.failures, key=lambda f: (f.step, f.world), default=None)
+        """Return the failure at the earliest step (the first bad step), if any.
+
+        A failure of the belief-level check alone (no world run fails) is returned with
+        ``world`` -1.
+        """
+        first = min(self.failures, key=lambda f: (f.step, f.world), default=None)
+        if first is None and self.belief_failure is not None:
+            b = self.belief_failure
+            return WorldFailure(-1, b.step, b.action, b.reason)
+        return first
 
 
 def validate(
@@ -70,21 +100,34 @@ def validate(
     max_worlds: int = DEFAULT_MAX_WORLDS,
     seed: int = 0,
 ) -> ValidationReport:
-    """Execute ``plan`` against the initial worlds of ``task``.
+    """Check ``plan`` on the initial belief of ``task``, and execute it in its worlds.
 
     Args:
         task: the ground task (see :func:`planner.grounding.ground`).
         plan: the conditional plan.
-        max_worlds: check all worlds up to this many, else a sample of this size.
+        max_worlds: execute all worlds up to this many, else a seeded sample of
+            ``min(max_worlds, SAMPLE)``; 0 runs the belief-level check alone.
         seed: seed of the sample.
 
     Returns:
         The report; ``report.valid`` tells whether the plan works.
+
+    Raises:
+        ValueError: for a negative ``max_worlds``.
     """
+    if max_worlds < 0:
+        raise ValueError(f"max_worlds must be at least 0, not {max_worlds}")
     total = count_worlds(task)
+    belief_failure = (
+        BeliefChecker(task).check(plan, initial_belief(task)) if total else None
+    )
     sampled = total > max_worlds
-    if sampled:
-        worlds = sample_worlds(task, max_worlds, np.random.default_rng(seed))
+    if not max_worlds:
+        worlds: list[int] = []
+    elif sampled:
+        worlds = sample_worlds(
+            task, min(max_worlds, SAMPLE), np.random.default_rng(seed)
+        )
     else:
         worlds = list(iter_worlds(task))
     failures: list[WorldFailure] = []
@@ -167,6 +210,7 @@ def validate(
         sampled=sampled,
         reached=reached,
         failures=tuple(sorted(failures, key=lambda f: (f.world, f.step))),
+        belief_failure=belief_failure,
     )
 
 
