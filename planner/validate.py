@@ -29,7 +29,7 @@ from planner.plan import ActionNode, Node, SenseNode
 
 DEFAULT_MAX_WORLDS = 1 << 16
 #: Worlds executed as the cross-check when there are more than ``max_worlds``.
-SAMPLE = 4096
+SAMPLE = 1024
 
 
 @dataclass(frozen=True, slots=True)

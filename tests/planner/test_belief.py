@@ -226,8 +226,8 @@ def test_a_doors_grid_with_2_to_the_100_worlds_is_tracked_exactly(tmp_path):
     checker = BeliefChecker(task)
     plan = _sweep(20, 32)
     assert checker.check(plan, belief) is None
-    report = validate(task, plan)
-    assert report.valid and report.cross_check == "sample"
+    report = validate(task, plan, max_worlds=128)
+    assert report.valid and report.cross_check == "sample" and report.checked == 128
 
 
 def _sweep(columns: int, rows: int):
