@@ -7,15 +7,14 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 WORLDS = ROOT / "worlds"
-# The shared benchmarks sit beside the checkout (``../shared``), or beside a folder of
-# worktrees holding it: the nearest ancestor that has them.
-BENCH = next(
-    (
-        p / "shared" / "benchmarks" / "contingent"
-        for p in ROOT.parents
-        if (p / "shared" / "benchmarks" / "contingent").is_dir()
-    ),
-    ROOT.parent / "shared" / "benchmarks" / "contingent",
+# The shared set sits beside the checkout (../shared), or beside the worktrees' folder.
+BENCH = (
+    next(
+        (p / "shared" for p in ROOT.parents if (p / "shared" / "benchmarks").is_dir()),
+        ROOT.parent / "shared",
+    )
+    / "benchmarks"
+    / "contingent"
 )
 
 
