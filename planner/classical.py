@@ -42,6 +42,7 @@ from planner.classical_problem import (
     solve_compiled,
 )
 from planner.classical_process import ChildOutcome, Ended, Supervisor
+from planner.effect_cases import base_name
 from planner.formula import Formula
 from planner.grounding import GroundTask
 from planner.product import ProductError, WorldProduct, world_of
@@ -320,7 +321,7 @@ class ClassicalPlanner:
             world, args = world_of(
                 [p.object().name for p in instance.actual_parameters]
             )
-            label = " ".join((instance.action.name.lower(), *args))
+            label = " ".join((base_name(instance.action.name).lower(), *args))
             plans[world].append(self.task.by_label[label])
         return [CallResult(CallStatus.SOLVED, tuple(plan)) for plan in plans]
 
@@ -352,7 +353,7 @@ class ClassicalPlanner:
             for instance in mapped_back(result.plan.actions, maps):
                 label = " ".join(
                     (
-                        instance.action.name.lower(),
+                        base_name(instance.action.name).lower(),
                         *(p.object().name for p in instance.actual_parameters),
                     )
                 )

@@ -82,7 +82,10 @@ def copy_base(base: Problem) -> Problem:
 
 def classical_base(problem: Problem) -> Problem:
     """Copy ``problem`` without sensing actions, initial state or uncertainty."""
+    from unified_planning.model import InstantaneousAction
     from unified_planning.model.action import SensingAction
+
+    from planner.effect_cases import split_cases
 
     base = ClosedWorldProblem(f"{problem.name}-classical", problem.environment)
     for fluent in problem.fluents:
@@ -91,7 +94,10 @@ def classical_base(problem: Problem) -> Problem:
     for action in problem.actions:
         if isinstance(action, SensingAction):
             continue
-        base.add_action(action)
+        if isinstance(action, InstantaneousAction):
+            base.add_actions(split_cases(action))  # what the translator grounds fast
+        else:
+            base.add_action(action)
     for goal in problem.goals:
         base.add_goal(goal)
     return base

@@ -7,6 +7,7 @@ MODULES = [
     "planner.formula",
     "planner.sexpr",
     "planner.formats",
+    "planner.effect_cases",
     "worlds.library.problem_pddl",
 ]
 
