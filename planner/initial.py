@@ -73,6 +73,7 @@ def _solve_group(
     Raises:
         TooManyWorlds: past ``limit`` masks (the group alone has more worlds than that).
     """
+    atoms = _closing_order(atoms, cons)
     position = {a: i for i, a in enumerate(atoms)}
     touching: list[list[int]] = [[] for _ in atoms]
     closing: list[list[int]] = [[] for _ in atoms]
@@ -115,6 +116,27 @@ def _solve_group(
 
     rec(0, 0)
     return masks
+
+
+def _closing_order(
+    atoms: list[int], cons: list[tuple[str, tuple[tuple[int, bool], ...]]]
+) -> list[int]:
+    """Order ``atoms`` so that constraints close (all their atoms assigned) early.
+
+    The backtracking prunes a partial assignment only when a constraint closes; taking next
+    the constraint with the fewest atoms still unplaced keeps each clause's atoms together
+    (wumpus: thousands of times fewer partial assignments than the declaration order).
+    """
+    placed: dict[int, None] = {}
+    pending = [dict.fromkeys(a for a, _ in lits) for _, lits in cons]
+    while pending:
+        best = min(
+            range(len(pending)),
+            key=lambda i: (sum(a not in placed for a in pending[i]), i),
+        )
+        for a in pending.pop(best):
+            placed.setdefault(a, None)
+    return list(placed) + [a for a in atoms if a not in placed]
 
 
 def count_worlds(task: GroundTask, limit: int = GROUP_LIMIT) -> int:
