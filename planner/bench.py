@@ -28,6 +28,16 @@ class BenchRow:
     worlds: int
     validated: bool
     message: str = ""
+    cross_check: str = "none"
+    total_s: float = 0.0  # reading, planning and validating, in this process
+
+    @property
+    def validation(self) -> str:
+        """Return how the plan was validated: ``yes (belief + all worlds)`` and the like."""
+        if not self.solved:
+            return "no"
+        verdict = "yes" if self.validated else "INVALID"
+        return f"{verdict} (belief + {self.cross_check} worlds)"
 
     def as_json(self) -> dict:
         """Return the row as a JSON object."""
@@ -58,9 +68,11 @@ def bench_one(
         )
     validated = False
     v_time = 0.0
+    cross_check = "none"
     if result.status is Status.SOLVED and result.task is not None:
         v_start = time.monotonic()
-        validated = validate(result.task, result.plan).valid
+        report = validate(result.task, result.plan)
+        validated, cross_check = report.valid, report.cross_check
         v_time = time.monotonic() - v_start
     return BenchRow(
         name=name,
@@ -74,6 +86,8 @@ def bench_one(
         worlds=result.worlds,
         validated=validated,
         message=result.message,
+        cross_check=cross_check,
+        total_s=time.monotonic() - start,
     )
 
 
@@ -85,16 +99,60 @@ def bench(
         yield bench_one(name, domain, problem, engine, timeout)
 
 
-def format_row(row: BenchRow) -> str:
-    """Return one table line for ``row``."""
+@dataclass(frozen=True, slots=True)
+class Reference:
+    """Another planner's figures for one instance (CPOR's, from ``CPOR.md``).
+
+    Attributes:
+        solved: ``"y"``, ``"n"``, ``"t/o"``, ``"error"``... as the table says.
+        wall_s: its whole-process wall time, seconds.
+    """
+
+    solved: str
+    wall_s: float | None
+
+
+def read_reference(path: Path) -> dict[str, Reference]:
+    """Read ``CPOR.md``'s table: ``domain/instance`` -> its first day's figures.
+
+    Rows of variants (``wumpus05 (d-dead)``) are skipped; a missing file gives ``{}``.
+    """
+    if not path.is_file():
+        return {}
+    out: dict[str, Reference] = {}
+    for line in path.read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) < 5 or cells[0] != "s" or " " in cells[2]:
+            continue
+        try:
+            wall: float | None = float(cells[4])
+        except ValueError:
+            wall = None
+        out[f"{cells[1]}/{cells[2]}"] = Reference(cells[3], wall)
+    return out
+
+
+def format_row(row: BenchRow, reference: Reference | None = None) -> str:
+    """Return one table line for ``row``, with the reference planner's columns."""
+    if reference is None:
+        ref = "| | |"
+    else:
+        ref_s = "" if reference.wall_s is None else f"{reference.wall_s:.2f}"
+        ratio = (
+            f"{(row.total_s - row.validate_s) / reference.wall_s:.2f}"
+            if reference.wall_s and reference.solved == "y" and row.solved
+            else ""
+        )
+        ref = f"| {reference.solved} {ref_s} | {ratio} |"
     return (
         f"| {row.name} | {'yes' if row.solved else row.status} | {row.time_s:.2f} | "
         f"{row.validate_s:.2f} | {row.nodes} | {row.depth} | {row.classical_calls} | "
-        f"{row.worlds} | {'yes' if row.validated else 'no'} |"
+        f"{row.worlds} | {row.validation} {ref}"
     )
 
 
 TABLE_HEADER = (
     "| problem | solved | plan s | validate s | nodes | depth | classical calls | worlds "
-    "| validated |\n| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |"
+    "| validated | CPOR s (other day) | ours/CPOR (read + plan) |\n"
+    "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | ---: |"
 )

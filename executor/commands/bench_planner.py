@@ -11,11 +11,19 @@ from pathlib import Path
 import planner
 from executor.errors import EXIT_OK, CliError
 from executor.scenarios_pddl import PDDL_SCENARIOS
-from planner.bench import TABLE_HEADER, bench, format_row
+from planner.bench import TABLE_HEADER, bench, format_row, read_reference
 
 HELP = "run the planner on the shipped domains and the public contingent benchmarks"
 REPO = Path(__file__).resolve().parents[2]
-DEFAULT_DIR = REPO.parent / "shared" / "benchmarks" / "contingent"
+# Beside the checkout (../shared), or beside the folder of worktrees holding it.
+DEFAULT_DIR = (
+    next(
+        (p / "shared" for p in REPO.parents if (p / "shared" / "benchmarks").is_dir()),
+        REPO.parent / "shared",
+    )
+    / "benchmarks"
+    / "contingent"
+)
 
 #: The instances the default run covers (``--all`` runs every pair of INDEX.md).
 DEFAULT_SELECTION = (
@@ -98,12 +106,13 @@ def run(args: argparse.Namespace) -> int:
             f"available: {', '.join(planner.available_engines())}"
         )
     rows = []
+    cpor = read_reference(args.dir / "CPOR.md")
     if not args.json:
         print(TABLE_HEADER)
     for row in bench(selected, args.engine, args.timeout):
         rows.append(row)
         if not args.json:
-            print(format_row(row), flush=True)
+            print(format_row(row, cpor.get(row.name)), flush=True)
     if args.json:
         doc = {
             "problems": [
