@@ -134,6 +134,15 @@ class Belief:
         return cls(known & ~_union(out), tuple(out))
 
     @classmethod
+    def rebuilt(
+        cls, known: int, kept: Sequence[Factor], changed: Iterable[Factor]
+    ) -> Belief:
+        """Return :meth:`make` of ``kept + changed`` where ``kept`` is already normalised."""
+        fresh = cls.make(known, changed)
+        factors = sorted((*kept, *fresh.factors), key=lambda f: f.mask)
+        return cls(fresh.known & ~_union(kept), tuple(factors))
+
+    @classmethod
     def of_states(cls, states: Iterable[int]) -> Belief:
         """Return the belief of an explicit set of states (one factor holds them all)."""
         values = frozenset(states)
@@ -401,7 +410,7 @@ def progress(action: GroundAction, belief: Belief) -> Belief:
             for f in belief.factors
             if f.mask & written and f.mask & ~written
         ]
-        return Belief.make(after & ~_union(kept) & ~_union(cut), [*kept, *cut])
+        return Belief.rebuilt(after & ~_union(kept) & ~_union(cut), kept, cut)
     reach = 0
     for cond, effects in uncertain:
         reach |= _atoms_mask(cond) | effects
@@ -428,7 +437,7 @@ def progress(action: GroundAction, belief: Belief) -> Belief:
         if f.mask & written and f.mask & ~written
     ]
     known_part = probe & ~mask & ~_union(kept) & ~_union(cut)
-    return Belief.make(known_part, [*kept, *cut, Factor(mask, values)])
+    return Belief.rebuilt(known_part, kept, [*cut, Factor(mask, values)])
 
 
 def _effect_atoms(uncertain: Sequence[tuple[Formula, int]]) -> int:
@@ -471,8 +480,8 @@ def split(action: GroundAction, belief: Belief) -> dict[tuple[bool, ...], Belief
     out: dict[tuple[bool, ...], Belief] = {}
     for combo in itertools.product(*partitions):
         seen = belief.known | sum(s for s, _ in combo)
-        out[outcome(action, seen)] = Belief.make(
-            belief.known, [*rest, *(f for _, f in combo)]
+        out[outcome(action, seen)] = Belief.rebuilt(
+            belief.known, rest, [f for _, f in combo]
         )
     return dict(sorted(out.items(), reverse=True))
 

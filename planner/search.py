@@ -140,6 +140,11 @@ class ConditionalSearch:
         self.goal_mask = self._mask(fm.atoms_of(task.goal))
         self.sensing = [a for a in task.actions if a.is_sensing]
         self.observe_mask = {a.index: self._mask(a.observes) for a in self.sensing}
+        self.observers: dict[int, list[GroundAction]] = {}
+        for a in self.sensing:
+            for atom in a.observes:
+                self.observers.setdefault(atom, []).append(a)
+        self.observed_any = self._mask(self.observers)
         self.sense_masks = {a.index: fm.literal_masks(a.pre) for a in self.sensing}
 
     @staticmethod
@@ -393,11 +398,22 @@ class ConditionalSearch:
             self._remember(b_k, node)
         return node
 
+    def _observing(self, atoms: int) -> list[GroundAction]:
+        """Return the sensing actions that observe some of ``atoms``, in task order."""
+        found: dict[int, GroundAction] = {}
+        atoms &= self.observed_any
+        while atoms:
+            low = atoms & -atoms
+            for s in self.observers.get(low.bit_length() - 1, ()):
+                found[s.index] = s
+            atoms ^= low
+        return [found[i] for i in sorted(found)]
+
     def _pick_sensing(
         self, b: Belief, world: int, needed: int, blocking: fm.Formula
     ) -> GroundAction | None:
         """Choose an applicable, informative sensing action (directly relevant ones first)."""
-        direct = [s for s in self.sensing if self.observe_mask[s.index] & needed]
+        direct = self._observing(needed)
         for s in direct:
             if known_applicable(s, b) and len(split(s, b)) > 1:
                 return s
