@@ -19,6 +19,7 @@ from unified_planning.model.action import InstantaneousAction, SensingAction
 
 from planner import formula as fm
 from planner.formula import Formula, Test
+from planner.vocabulary import VocabularyError, to_boolean
 
 AtomKey = tuple[str, tuple[str, ...]]  # (fluent name, object names)
 
@@ -134,20 +135,20 @@ class _Grounder:
             for eff in action.effects:
                 affected.add(eff.fluent.fluent().name)
         self.affected = affected
+        for fl in problem.fluents:
+            if not fl.type.is_bool_type():
+                raise GroundingError(
+                    f"fluent {fl.name} is not Boolean but {fl.type} (numeric planning)"
+                )
+            default = problem.fluents_defaults.get(fl)
+            if default is not None and default.bool_constant_value():
+                raise GroundingError(f"fluent {fl.name} defaults to true")
         init_true: set[AtomKey] = set()
         for fl, value in problem.explicit_initial_values.items():
             if not value.is_bool_constant():
                 raise GroundingError(f"non-Boolean initial value for {fl}")
             if value.bool_constant_value():
                 init_true.add(self.key_of(fl))
-        for fl in problem.fluents:
-            if not fl.type.is_bool_type():
-                raise GroundingError(
-                    f"fluent {fl.name} is not Boolean (numeric planning)"
-                )
-            default = problem.fluents_defaults.get(fl)
-            if default is not None and default.bool_constant_value():
-                raise GroundingError(f"fluent {fl.name} defaults to true")
         self.init_true = init_true - hidden_keys
         static_names = {fl.name for fl in problem.fluents} - affected
         self.static_names = static_names
@@ -289,12 +290,28 @@ def _hidden_literals(problem: Problem) -> list[FNode]:
     return hidden
 
 
+def boolean_problem(problem: Problem) -> Problem:
+    """Return ``problem`` in Boolean fluents (:func:`planner.vocabulary.to_boolean`).
+
+    Raises:
+        GroundingError: for a use of object-valued fluents the rewriting does not cover.
+    """
+    try:
+        return to_boolean(problem)
+    except VocabularyError as error:
+        raise GroundingError(str(error)) from None
+
+
 def ground(problem: Problem) -> GroundTask:
     """Ground ``problem`` (a ``Problem`` or ``ContingentProblem``) into a :class:`GroundTask`.
+
+    Object-valued fluents and true defaults are first rewritten into Boolean fluents
+    (:mod:`planner.vocabulary`).
 
     Raises:
         GroundingError: for numeric fluents, durative actions and other unsupported features.
     """
+    problem = boolean_problem(problem)
     if getattr(problem, "durative_actions", None) and list(problem.durative_actions):
         raise GroundingError("durative actions are not supported")
     g = _Grounder(problem)

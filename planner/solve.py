@@ -17,7 +17,7 @@ from planner.classical import (
     ClassicalPlanner,
     check_engine,
 )
-from planner.grounding import GroundTask, ground
+from planner.grounding import GroundTask, boolean_problem, ground
 from planner.pddl import read_problem
 from planner.plan import Node, plan_stats
 from planner.search import (
@@ -97,6 +97,7 @@ def solve(
     """
     start = time.monotonic()
     check_engine(engine)
+    problem = boolean_problem(problem)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         task = ground(problem)

@@ -7,7 +7,16 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 WORLDS = ROOT / "worlds"
-BENCH = ROOT.parent / "shared" / "benchmarks" / "contingent"
+# The shared set sits beside the checkout: ../shared for the main one, ../../shared for a
+# worktree under wt/; the nearest ancestor that has one.
+BENCH = next(
+    (
+        p / "shared" / "benchmarks" / "contingent"
+        for p in ROOT.parents
+        if (p / "shared" / "benchmarks" / "contingent").is_dir()
+    ),
+    ROOT.parent / "shared" / "benchmarks" / "contingent",
+)
 
 
 @dataclass(frozen=True)
