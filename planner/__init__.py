@@ -28,6 +28,18 @@ from planner.plan import ActionNode, Node, SenseNode, plan_stats
 from planner.solve import PlanResult, Status, solve, solve_files
 from planner.validate import ValidationReport, WorldFailure, validate
 
+
+def register_engine(environment=None) -> None:  # type: ignore[no-untyped-def]
+    """Add the ``"anchorplan"`` engine to unified-planning's factory (idempotent).
+
+    Then ``OneshotPlanner(name="anchorplan")`` solves a ``ContingentProblem`` and returns a
+    ``ContingentPlan`` (:mod:`planner.up_engine`).
+    """
+    from planner.up_engine import register_engine as register
+
+    register(environment)
+
+
 __all__ = [
     "DEFAULT_ENGINE",
     "ENGINES",
@@ -52,6 +64,7 @@ __all__ = [
     "plan_stats",
     "read_problem",
     "read_problem_text",
+    "register_engine",
     "result_to_json",
     "solve",
     "solve_files",

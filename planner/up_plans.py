@@ -34,9 +34,17 @@ def to_contingent_plan(plan: Node | None, problem: Problem) -> ContingentPlan:
         except KeyError as error:
             raise ValueError(f"unknown object {error.args[0]!r} in {label!r}") from None
 
-    def atom(label: str):  # type: ignore[no-untyped-def]
+    def fact(label: str, value: bool):  # type: ignore[no-untyped-def]
+        """Return the observed fact as a (fluent expression, value) pair."""
         name, *args = label.split()
-        return em.FluentExp(fluents[name], [objects[a] for a in args])
+        fluent = fluents[name]
+        if fluent.type.is_bool_type():
+            return em.FluentExp(fluent, [objects[a] for a in args]), em.Bool(value)
+        # An object-valued fluent observed as its Boolean atom f(x̄, v)
+        # (planner.vocabulary): f(x̄) = v when true, Equals(f(x̄), v) false otherwise.
+        term = em.FluentExp(fluent, [objects[a] for a in args[:-1]])
+        obj = em.ObjectExp(objects[args[-1]])
+        return (term, obj) if value else (em.Equals(term, obj), em.FALSE())
 
     def build(node: Node) -> ContingentPlanNode:
         out = ContingentPlanNode(instance(node.action))
@@ -47,9 +55,15 @@ def to_contingent_plan(plan: Node | None, problem: Problem) -> ContingentPlan:
         for outcome, child in node.branches:
             if child is None:
                 continue
-            observation = {
-                atom(label): em.Bool(value)
+            observation = dict(
+                fact(label, value)
                 for label, value in zip(node.observes, outcome, strict=True)
+            )
+            valued = {k for k in observation if k.is_fluent_exp()}
+            observation = {  # a value observed makes the others' falsity redundant
+                k: v
+                for k, v in observation.items()
+                if not (k.is_equals() and k.arg(0) in valued)
             }
             out.add_child(observation, build(child))
         return out
