@@ -247,9 +247,7 @@ class Executor:
         self.trace.emit("plan", self.world.time, purpose="replan", plan=_lisp(plan))
         return True, plan, reason
 
-    def walk(
-        self, plan: planner.Node | None, knowledge: KnowledgeBase | None = None
-    ) -> None:
+    def walk(self, plan: planner.Plan, knowledge: KnowledgeBase | None = None) -> None:
         """Carry out ``plan`` (already checked) until its goal leaf.
 
         Args:
@@ -263,6 +261,8 @@ class Executor:
         """
         node = plan
         while node is not None:
+            if isinstance(node, planner.FailNode):  # the plan's own (:fail) leaf
+                raise StepFailure("the plan ends in (:fail): this world admits no plan")
             name, args = split_atom(node.action)
             if knowledge is not None:
                 unmet = knowledge.check(node.action)

@@ -24,7 +24,7 @@ from planner.formats import (
 )
 from planner.grounding import GroundingError, GroundTask, ground
 from planner.pddl import PddlError, read_problem, read_problem_text
-from planner.plan import ActionNode, Node, SenseNode, plan_stats
+from planner.plan import FAIL, ActionNode, FailNode, Node, Plan, SenseNode, plan_stats
 from planner.solve import PlanResult, Status, solve, solve_files
 from planner.validate import ValidationReport, WorldFailure, validate
 
@@ -43,13 +43,16 @@ def register_engine(environment=None) -> None:  # type: ignore[no-untyped-def]
 __all__ = [
     "DEFAULT_ENGINE",
     "ENGINES",
+    "FAIL",
     "FORMATS",
     "ActionNode",
     "EngineUnavailable",
+    "FailNode",
     "GroundTask",
     "GroundingError",
     "Node",
     "PddlError",
+    "Plan",
     "PlanFormatError",
     "PlanResult",
     "SenseNode",

@@ -12,7 +12,16 @@ import json
 from collections import Counter
 from typing import Any
 
-from planner.plan import ActionNode, Node, Outcome, SenseNode, iter_nodes
+from planner.plan import (
+    FAIL,
+    ActionNode,
+    FailNode,
+    Node,
+    Outcome,
+    Plan,
+    SenseNode,
+    iter_nodes,
+)
 
 FORMATS = ("tree", "lisp", "json", "dot")
 
@@ -21,7 +30,7 @@ class PlanFormatError(ValueError):
     """A plan document that does not describe a plan."""
 
 
-def _shared(plan: Node | None) -> dict[int, int]:
+def _shared(plan: Plan) -> dict[int, int]:
     """Number the nodes with more than one parent: ``id(node) -> label``."""
     parents: Counter[int] = Counter()
     for node in iter_nodes(plan):
@@ -52,16 +61,19 @@ def parse_outcome_key(key: str) -> Outcome:
     return tuple(values)
 
 
-def to_tree(plan: Node | None) -> str:
-    """Return a readable indented tree of ``plan``."""
+def to_tree(plan: Plan) -> str:
+    """Return a readable indented tree of ``plan`` (``(fail)`` marks a fail leaf)."""
     labels = _shared(plan)
     seen: set[int] = set()
     lines: list[str] = []
 
-    def walk(node: Node | None, indent: str) -> None:
+    def walk(node: Plan, indent: str) -> None:
         while True:
             if node is None:
                 lines.append(f"{indent}(goal)")
+                return
+            if isinstance(node, FailNode):
+                lines.append(f"{indent}(fail)")
                 return
             tag = labels.get(id(node))
             if tag is not None and id(node) in seen:
@@ -83,7 +95,7 @@ def to_tree(plan: Node | None) -> str:
     return "\n".join(lines)
 
 
-def to_lisp(plan: Node | None) -> str:
+def to_lisp(plan: Plan) -> str:
     """Return ``plan`` in the Lisp-like form of the seed paper (Section 4.1).
 
     >>> from planner.plan import SenseNode
@@ -93,11 +105,16 @@ def to_lisp(plan: Node | None) -> str:
     labels = _shared(plan)
     seen: set[int] = set()
 
-    def seq(node: Node | None) -> str:
+    def seq(node: Plan) -> str:
         if node is None:
             return "(:success)"
+        if isinstance(node, FailNode):
+            return "(:fail)"
         items: list[str] = []
         while node is not None:
+            if isinstance(node, FailNode):
+                items.append("(:fail)")
+                break
             tag = labels.get(id(node))
             if tag is not None:
                 if id(node) in seen:
@@ -123,37 +140,51 @@ def to_lisp(plan: Node | None) -> str:
     return seq(plan)
 
 
-def to_dot(plan: Node | None, name: str = "plan") -> str:
+def to_dot(plan: Plan, name: str = "plan") -> str:
     """Return ``plan`` as a Graphviz digraph (one node per distinct plan node)."""
     index = {id(n): i for i, n in enumerate(iter_nodes(plan))}
     lines = [f'digraph "{name}" {{', "  node [shape=box, fontname=Helvetica];"]
     lines.append('  goal [label="goal", shape=doublecircle];')
+    lines.append('  fail [label="fail", shape=octagon];')
     for node in iter_nodes(plan):
         i = index[id(node)]
         shape = "box" if isinstance(node, ActionNode) else "diamond"
         label = node.action.replace('"', r"\"")
         lines.append(f'  n{i} [label="{label}", shape={shape}];')
         if isinstance(node, ActionNode):
-            target = "goal" if node.next is None else f"n{index[id(node.next)]}"
+            target = _dot_target(node.next, index)
             lines.append(f"  n{i} -> {target};")
         else:
             for outcome, child in node.branches:
-                target = "goal" if child is None else f"n{index[id(child)]}"
+                target = _dot_target(child, index)
                 lines.append(f'  n{i} -> {target} [label="{outcome_key(outcome)}"];')
     if plan is not None:
-        lines.append(f"  start [shape=point]; start -> n{index[id(plan)]};")
+        lines.append(f"  start [shape=point]; start -> {_dot_target(plan, index)};")
     lines.append("}")
     return "\n".join(lines)
 
 
-def node_to_json(plan: Node | None) -> Any:
-    """Return the JSON value (dicts and lists) of ``plan``; see the module docstring."""
+def _dot_target(plan: Plan, index: dict[int, int]) -> str:
+    if plan is None:
+        return "goal"
+    if isinstance(plan, FailNode):
+        return "fail"
+    return f"n{index[id(plan)]}"
+
+
+def node_to_json(plan: Plan) -> Any:
+    """Return the JSON value (dicts and lists) of ``plan``; see the module docstring.
+
+    The goal is ``null`` and a fail leaf ``{"fail": true}``.
+    """
     labels = _shared(plan)
     seen: set[int] = set()
 
-    def enc(node: Node | None) -> Any:
+    def enc(node: Plan) -> Any:
         if node is None:
             return None
+        if isinstance(node, FailNode):
+            return {"fail": True}
         tag = labels.get(id(node))
         if tag is not None and id(node) in seen:
             return {"ref": tag}
@@ -174,7 +205,7 @@ def node_to_json(plan: Node | None) -> Any:
     return enc(plan)
 
 
-def node_from_json(value: Any) -> Node | None:
+def node_from_json(value: Any) -> Plan:
     """Rebuild a plan from :func:`node_to_json` output.
 
     Raises:
@@ -182,11 +213,13 @@ def node_from_json(value: Any) -> Node | None:
     """
     by_id: dict[int, Node] = {}
 
-    def dec(v: Any) -> Node | None:
+    def dec(v: Any) -> Plan:
         if v is None:
             return None
         if not isinstance(v, dict):
             raise PlanFormatError(f"a plan node must be an object or null, not {v!r}")
+        if v.get("fail") is True and len(v) == 1:
+            return FAIL
         if "ref" in v:
             ref = v["ref"]
             if ref not in by_id:
@@ -232,12 +265,17 @@ def result_to_json(result: Any) -> dict[str, Any]:
             "sensing": result.sensing,
             "depth": result.depth,
             "classical_calls": result.classical_calls,
+            **(
+                {"failed_worlds": result.failed_worlds}
+                if getattr(result, "failed_worlds", 0)
+                else {}
+            ),
         },
         **({"message": result.message} if result.message else {}),
     }
 
 
-def plan_from_document(text: str) -> Node | None:
+def plan_from_document(text: str) -> Plan:
     """Read a plan from JSON text: a result document (with ``"plan"``) or a bare node.
 
     Raises:

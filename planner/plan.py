@@ -1,9 +1,11 @@
 """Conditional plans: trees (DAGs where knowledge states recur) of actions and sensing branches.
 
-A plan is a node or ``None``; ``None`` marks the place where the goal holds. An
-:class:`ActionNode` runs one action and continues; a :class:`SenseNode` runs a sensing action
-and continues on the branch labelled by the observed values. Nodes are immutable and may be
-shared by several parents (a compact plan is a DAG).
+A plan is a node, ``None`` or :data:`FAIL`; ``None`` marks the place where the goal holds,
+:data:`FAIL` (the seed paper's ``(:fail)``) a place where the plan gives up because the worlds
+that reach it admit no plan (``solve(..., allow_fail=True)``). An :class:`ActionNode` runs one
+action and continues; a :class:`SenseNode` runs a sensing action and continues on the branch
+labelled by the observed values. Nodes are immutable and may be shared by several parents (a
+compact plan is a DAG).
 """
 
 from __future__ import annotations
@@ -13,7 +15,21 @@ from dataclasses import dataclass
 from typing import Union
 
 Node = Union["ActionNode", "SenseNode"]
+#: What a plan, or the continuation of a node, is: a node, the goal (None) or FAIL.
+Plan = Union["ActionNode", "SenseNode", "FailNode", None]
 Outcome = tuple[bool, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class FailNode:
+    """A leaf where the plan fails: no plan exists for the worlds that reach it."""
+
+    def __repr__(self) -> str:
+        return "FAIL"
+
+
+#: The fail leaf (every fail leaf is this one value).
+FAIL = FailNode()
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -21,7 +37,7 @@ class ActionNode:
     """Run ``action`` (``"name arg1 arg2"``, lower case), then ``next`` (``None``: goal)."""
 
     action: str
-    next: Node | None
+    next: Plan
 
     def __post_init__(self) -> None:
         if not self.action or self.action != self.action.strip():
@@ -40,7 +56,7 @@ class SenseNode:
 
     action: str
     observes: tuple[str, ...]
-    branches: tuple[tuple[Outcome, Node | None], ...]
+    branches: tuple[tuple[Outcome, Plan], ...]
 
     def __post_init__(self) -> None:
         if not self.observes:
@@ -53,7 +69,7 @@ class SenseNode:
         if len({o for o, _ in self.branches}) != len(self.branches):
             raise ValueError(f"sensing action {self.action!r} repeats a branch")
 
-    def branch(self, outcome: Outcome) -> tuple[bool, Node | None]:
+    def branch(self, outcome: Outcome) -> tuple[bool, Plan]:
         """Return (found, sub-plan) for ``outcome``."""
         for key, node in self.branches:
             if key == outcome:
@@ -61,10 +77,18 @@ class SenseNode:
         return False, None
 
 
-def iter_nodes(plan: Node | None) -> Iterator[Node]:
-    """Yield every distinct node of ``plan`` once (depth first, parents before children)."""
+def is_leaf(plan: Plan) -> bool:
+    """Return whether ``plan`` is a leaf: the goal (``None``) or :data:`FAIL`."""
+    return plan is None or isinstance(plan, FailNode)
+
+
+def iter_nodes(plan: Plan) -> Iterator[Node]:
+    """Yield every distinct node of ``plan`` once (depth first, parents before children).
+
+    Leaves (the goal, :data:`FAIL`) are not nodes.
+    """
     seen: set[int] = set()
-    stack = [plan] if plan is not None else []
+    stack: list[Node] = [] if is_leaf(plan) else [plan]  # type: ignore[list-item]
     while stack:
         node = stack.pop()
         if id(node) in seen:
@@ -72,12 +96,21 @@ def iter_nodes(plan: Node | None) -> Iterator[Node]:
         seen.add(id(node))
         yield node
         if isinstance(node, ActionNode):
-            if node.next is not None:
-                stack.append(node.next)
+            if not is_leaf(node.next):
+                stack.append(node.next)  # type: ignore[arg-type]
         else:
             stack.extend(
-                child for _, child in reversed(node.branches) if child is not None
+                child  # type: ignore[misc]
+                for _, child in reversed(node.branches)
+                if not is_leaf(child)
             )
+
+
+def has_fail(plan: Plan) -> bool:
+    """Return whether some path of ``plan`` ends in :data:`FAIL`."""
+    if isinstance(plan, FailNode):
+        return True
+    return any(isinstance(c, FailNode) for n in iter_nodes(plan) for c in _children(n))
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,7 +122,7 @@ class PlanStats:
     depth: int
 
 
-def plan_stats(plan: Node | None) -> PlanStats:
+def plan_stats(plan: Plan) -> PlanStats:
     """Count the distinct nodes and sensing nodes and the depth of ``plan``."""
     nodes = list(iter_nodes(plan))
     depth: dict[int, int] = {}
@@ -99,7 +132,7 @@ def plan_stats(plan: Node | None) -> PlanStats:
             node, expanded = stack.pop()
             if id(node) in depth:
                 continue
-            kids = [c for c in _children(node) if c is not None]
+            kids: list[Node] = [c for c in _children(node) if not is_leaf(c)]  # type: ignore[misc]
             if expanded:
                 depth[id(node)] = 1 + max((depth[id(c)] for c in kids), default=0)
                 continue
@@ -108,11 +141,11 @@ def plan_stats(plan: Node | None) -> PlanStats:
     return PlanStats(
         nodes=len(nodes),
         sensing=sum(isinstance(n, SenseNode) for n in nodes),
-        depth=depth[id(plan)] if plan is not None else 0,
+        depth=0 if is_leaf(plan) else depth[id(plan)],
     )
 
 
-def _children(node: Node) -> list[Node | None]:
+def _children(node: Node) -> list[Plan]:
     if isinstance(node, ActionNode):
         return [node.next]
     return [child for _, child in node.branches]

@@ -40,7 +40,7 @@ from planner.belief import (
 )
 from planner.classical import CallStatus, ClassicalPlanner, Query
 from planner.grounding import GroundAction, GroundTask
-from planner.plan import ActionNode, Node, SenseNode
+from planner.plan import FAIL, ActionNode, FailNode, Plan, SenseNode
 from planner.plan_cache import SuffixCache
 
 _GOAL = object()  # memo marker for "the goal holds here" (plan node None)
@@ -88,6 +88,8 @@ class SearchLimits:
         guides: worlds planned for the largest open belief of a look-ahead batch (capped
             by the product size), the walk of each traced and the one that senses most kept.
         passing: sense, on the way, atoms that settle what the plan needs.
+        allow_fail: a belief whose states all admit no classical plan (proven by the
+            engine) gets a fail leaf instead of making the problem unsolvable.
     """
 
     deadline: float
@@ -100,6 +102,7 @@ class SearchLimits:
     max_failures: int = 100
     guides: int = 8
     passing: bool = True
+    allow_fail: bool = False
 
 
 class ConditionalSearch:
@@ -125,6 +128,7 @@ class ConditionalSearch:
         # The guide a look-ahead chose for a belief: the plan whose walk senses the most.
         self.preferred: dict[Belief, tuple[int, tuple[int, ...]]] = {}
         self.initial: frozenset[int] = frozenset()
+        self.dead: set[int] = set()  # states proven to admit no plan (allow_fail)
         hidden = 0
         for a in task.hidden:
             hidden |= 1 << a
@@ -151,7 +155,7 @@ class ConditionalSearch:
             m |= self._mask(fm.atoms_of(cond))
         return m
 
-    def run(self, worlds: Sequence[int]) -> Node | None:
+    def run(self, worlds: Sequence[int]) -> Plan:
         """Return a plan that reaches the goal from every state in ``worlds``.
 
         Raises:
@@ -165,7 +169,7 @@ class ConditionalSearch:
 
     # The AND/OR recursion.
 
-    def solve(self, belief: Belief, depth: int) -> Node | None:
+    def solve(self, belief: Belief, depth: int) -> Plan:
         """Return a plan node for ``belief`` (``None`` when the goal already holds)."""
         self._check(depth)
         found, node = self._lookup(belief)
@@ -196,6 +200,9 @@ class ConditionalSearch:
                     continue
                 self._remember(belief, node)
                 return node
+            if self.limits.allow_fail and belief <= self.dead:
+                self._remember(belief, FAIL)  # no world here can reach the goal
+                return FAIL
             message = str(last or "no classical plan leads anywhere from this belief")
             if on_path:  # the failure depends on the path here, not on the belief alone
                 raise SearchFailed(message, loop=True)
@@ -206,7 +213,7 @@ class ConditionalSearch:
 
     def _walk(
         self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
-    ) -> Node | None:
+    ) -> Plan:
         """Follow ``guide`` (a plan for ``world``) in ``belief``; see the module docstring."""
         steps, end = self._trace(belief, world, guide, depth)
         if end[0] == "stuck":
@@ -219,7 +226,7 @@ class ConditionalSearch:
         self._prefetch([p for _, _, o, _ in steps if o for p in o.values()])
         # Built from the end, each node remembered before the other outcomes of the steps
         # above it are solved, so those can share it.
-        node: Node | None = None if tail is _GOAL else tail  # type: ignore[assignment]
+        node: Plan = None if tail is _GOAL else tail  # type: ignore[assignment]
         for k in range(len(steps) - 1, -1, -1):
             b_k, action, others, mine = steps[k]
             if others is None:
@@ -357,7 +364,7 @@ class ConditionalSearch:
 
     def _to_sensing_position(
         self, b: Belief, world: int, wanted: int, depth: int
-    ) -> Node | None:
+    ) -> Plan:
         """Plan (for ``world``) a way to where a sensing action on ``wanted`` atoms applies."""
         candidates = [s for s in self.sensing if self.observe_mask[s.index] & wanted]
         if not candidates:
@@ -426,15 +433,34 @@ class ConditionalSearch:
         for world, result in zip(picks, results, strict=True):
             if result.status is CallStatus.SOLVED:
                 self.cache.add(world, result.plan)
+            elif result.status is CallStatus.UNSOLVABLE and self.limits.allow_fail:
+                self.dead.add(world)
             elif result.status is CallStatus.UNSOLVABLE and world in self.initial:
                 raise Unsolvable("an initial world admits no plan")
             elif result.status is CallStatus.TIMEOUT:
                 raise SearchTimeout(result.message)
             elif result.status is CallStatus.ERROR:
                 raise SearchFailed(f"classical engine error: {result.message}")
-        for world, result in zip(picks, results, strict=True):
+        solved = [
+            (w, r.plan)
+            for w, r in zip(picks, results, strict=True)
+            if r.status is CallStatus.SOLVED
+        ]
+        yield from solved
+        if self.limits.allow_fail and not solved:
+            yield from self._live_guides(belief)
+
+    def _live_guides(self, belief: Belief):  # type: ignore[no-untyped-def]
+        """Plan, in one batch, every state of ``belief`` not known to be dead (allow_fail)."""
+        rest = sorted(belief - self.dead)[: self.limits.frontier]
+        if not rest:
+            return
+        for world, result in zip(rest, self._call([Query(w) for w in rest]), strict=True):
             if result.status is CallStatus.SOLVED:
+                self.cache.add(world, result.plan)
                 yield world, result.plan
+            elif result.status is CallStatus.UNSOLVABLE:
+                self.dead.add(world)
 
     def _prefetch(self, beliefs: list[Belief]) -> None:
         """Plan, in batched calls, for beliefs the search will solve next.
@@ -474,6 +500,8 @@ class ConditionalSearch:
                 results = self._call([Query(w) for _, w in picks])
                 found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
                 for (b, world), result in zip(picks, results, strict=True):
+                    if result.status is CallStatus.UNSOLVABLE and self.limits.allow_fail:
+                        self.dead.add(world)
                     if result.status is not CallStatus.SOLVED:
                         continue
                     self.cache.add(world, result.plan)
@@ -512,7 +540,7 @@ class ConditionalSearch:
     def _key(self, b: Belief) -> tuple[int, int]:
         return known_true_mask(b) & self.visible, uncertain_mask(b) & self.visible
 
-    def _lookup(self, b: Belief) -> tuple[bool, Node | None]:
+    def _lookup(self, b: Belief) -> tuple[bool, Plan]:
         if self._goal_known(b):
             return True, None
         hit = self.memo.get(b)
@@ -527,20 +555,24 @@ class ConditionalSearch:
                 return True, node  # type: ignore[return-value]
         return False, None
 
-    def _remember(self, b: Belief, node: Node | None) -> None:
+    def _remember(self, b: Belief, node: Plan) -> None:
         value = _GOAL if node is None else node
         self.memo[b] = value
         self.by_key.setdefault(self._key(b), []).append(value)
 
-    def _works(self, node: Node | None, b: Belief) -> bool:
+    def _works(self, node: Plan, b: Belief) -> bool:
         """Return whether ``node`` reaches the goal from every state of ``b``, soundly."""
-        stack = [(node, b)]
+        stack: list[tuple[Plan, Belief]] = [(node, b)]
         acts = self.task.actions
         by_label = self.task.by_label
         while stack:
             n, bel = stack.pop()
             if n is None:
                 if not self._goal_known(bel):
+                    return False
+                continue
+            if isinstance(n, FailNode):
+                if not bel <= self.dead:
                     return False
                 continue
             action = acts[by_label[n.action]]

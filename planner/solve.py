@@ -19,7 +19,7 @@ from planner.classical import (
 )
 from planner.grounding import GroundTask, boolean_problem, ground
 from planner.pddl import read_problem
-from planner.plan import Node, plan_stats
+from planner.plan import FailNode, Node, Plan, plan_stats
 from planner.search import (
     ConditionalSearch,
     SearchFailed,
@@ -27,6 +27,7 @@ from planner.search import (
     SearchTimeout,
     Unsolvable,
 )
+from planner.validate import validate
 
 #: The explicit belief lists every initial world; beyond this many the planner declines.
 MAX_WORLDS = 1 << 16
@@ -53,6 +54,8 @@ class PlanResult:
         nodes, sensing, depth: size of the plan (distinct nodes, sensing nodes, longest path).
         classical_calls: classical planner calls made.
         worlds: initial worlds in the belief.
+        failed_worlds: initial worlds whose path ends in a fail leaf (``allow_fail``);
+            each was shown to admit no plan.
         message: why the plan is missing, when it is.
         proven: for ``unsolvable``: whether it is proven (a world has no classical plan) or
             only that the incomplete search found none.
@@ -67,6 +70,7 @@ class PlanResult:
     depth: int = 0
     classical_calls: int = 0
     worlds: int = 0
+    failed_worlds: int = 0
     message: str = ""
     proven: bool = False
     task: GroundTask | None = field(default=None, repr=False, compare=False)
@@ -77,16 +81,20 @@ def solve(
     engine: str = DEFAULT_ENGINE,
     timeout: float = 60.0,
     memory_limit: int = DEFAULT_MEMORY_LIMIT,
+    allow_fail: bool = False,
 ) -> PlanResult:
     """Find a conditional plan that reaches the goal in every initial world of ``problem``.
 
-    A classical ``Problem`` gives a plan without branches.
+    A classical ``Problem`` gives a plan without branches. With ``allow_fail``, a belief
+    whose worlds admit no plan gets a fail leaf (``(:fail)``) instead, the plan still reaches
+    the goal in every other world, and ``failed_worlds`` counts the worlds that fail.
 
     Args:
         problem: a unified-planning ``Problem`` or ``ContingentProblem``.
         engine: classical engine (a key of ``planner.classical.ENGINES``).
         timeout: wall-clock limit in seconds for the whole call.
         memory_limit: address-space limit of each classical call (bytes, children included).
+        allow_fail: end in a fail leaf where no plan exists instead of giving up.
 
     Returns:
         The result; never raises for unsolvable problems or timeouts.
@@ -115,7 +123,8 @@ def solve(
     except ValueError as error:
         return result(Status.UNSOLVABLE, message=str(error), proven=True)
     classical = ClassicalPlanner(problem, task, engine, memory_limit)
-    search = ConditionalSearch(task, classical, SearchLimits(deadline=start + timeout))
+    limits = SearchLimits(deadline=start + timeout, allow_fail=allow_fail)
+    search = ConditionalSearch(task, classical, limits)
     common = {"worlds": len(worlds)}
     try:
         plan = search.run(worlds)
@@ -141,6 +150,18 @@ def solve(
             classical_calls=classical.calls,
             **common,
         )
+    failed = 0
+    if allow_fail:
+        failed, problem_text = _check_fail_leaves(task, plan)
+        if problem_text:
+            return result(
+                Status.UNSOLVABLE,
+                message=problem_text,
+                proven=isinstance(plan, FailNode),
+                classical_calls=classical.calls,
+                **common,
+            )
+    assert not isinstance(plan, FailNode)  # a fail leaf at the root is unsolvable
     stats = plan_stats(plan)
     return result(
         Status.SOLVED,
@@ -149,8 +170,30 @@ def solve(
         sensing=stats.sensing,
         depth=stats.depth,
         classical_calls=classical.calls,
+        failed_worlds=failed,
         **common,
     )
+
+
+def _check_fail_leaves(task: GroundTask, plan: Plan) -> tuple[int, str]:
+    """Count the worlds that end in a fail leaf; say why the plan cannot stand, if so.
+
+    The search marks a state dead when the engine proves it has no plan, but a state
+    reached on the way might be dead although its initial world was not: the validator
+    (all worlds, since the belief lists them) accepts a fail leaf only where the initial
+    world has no plan.
+    """
+    if isinstance(plan, FailNode):
+        return 0, "no conditional plan exists: no initial world admits a plan"
+    report = validate(task, plan, max_worlds=MAX_WORLDS)
+    if not report.valid:
+        first = report.first_failure()
+        assert first is not None
+        return 0, (
+            "no conditional plan found (the search is incomplete): "
+            f"the plan found fails at step {first.step}: {first.reason}"
+        )
+    return report.failed, ""
 
 
 def solve_files(
@@ -158,6 +201,12 @@ def solve_files(
     problem: str | Path,
     engine: str = DEFAULT_ENGINE,
     timeout: float = 60.0,
+    allow_fail: bool = False,
 ) -> PlanResult:
     """Read ``domain`` and ``problem`` PDDL files and :func:`solve` them."""
-    return solve(read_problem(domain, problem), engine=engine, timeout=timeout)
+    return solve(
+        read_problem(domain, problem),
+        engine=engine,
+        timeout=timeout,
+        allow_fail=allow_fail,
+    )

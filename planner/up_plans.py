@@ -5,20 +5,22 @@ from __future__ import annotations
 from unified_planning.model import Problem
 from unified_planning.plans import ActionInstance, ContingentPlan, ContingentPlanNode
 
-from planner.plan import ActionNode, Node
+from planner.plan import ActionNode, Node, Plan, is_leaf
 
 
-def to_contingent_plan(plan: Node | None, problem: Problem) -> ContingentPlan:
+def to_contingent_plan(plan: Plan, problem: Problem) -> ContingentPlan:
     """Return ``plan`` as a unified-planning ``ContingentPlan`` over ``problem``'s actions.
 
     A branch that ends in the goal has no child node in unified-planning's tree, and shared
-    sub-plans are expanded (unified-planning's plan is a tree).
+    sub-plans are expanded (unified-planning's plan is a tree). unified-planning's plan has no
+    failure leaf: a branch that ends in ``FAIL`` has no child either (the engine's result
+    counts the worlds that fail in ``metrics["failed_worlds"]``).
 
     Raises:
         ValueError: if ``plan`` is empty (the goal holds initially) or names an unknown action
             or object.
     """
-    if plan is None:
+    if is_leaf(plan):
         raise ValueError("the empty plan has no unified-planning ContingentPlan form")
     actions = {a.name.lower(): a for a in problem.actions}
     objects = {o.name.lower(): o for o in problem.all_objects}
@@ -49,11 +51,11 @@ def to_contingent_plan(plan: Node | None, problem: Problem) -> ContingentPlan:
     def build(node: Node) -> ContingentPlanNode:
         out = ContingentPlanNode(instance(node.action))
         if isinstance(node, ActionNode):
-            if node.next is not None:
-                out.add_child({}, build(node.next))
+            if not is_leaf(node.next):
+                out.add_child({}, build(node.next))  # type: ignore[arg-type]
             return out
         for outcome, child in node.branches:
-            if child is None:
+            if is_leaf(child):
                 continue
             observation = dict(
                 fact(label, value)
@@ -65,7 +67,7 @@ def to_contingent_plan(plan: Node | None, problem: Problem) -> ContingentPlan:
                 for k, v in observation.items()
                 if not (k.is_equals() and k.arg(0) in valued)
             }
-            out.add_child(observation, build(child))
+            out.add_child(observation, build(child))  # type: ignore[arg-type]
         return out
 
-    return ContingentPlan(build(plan), problem.environment)
+    return ContingentPlan(build(plan), problem.environment)  # type: ignore[arg-type]

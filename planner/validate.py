@@ -3,7 +3,10 @@
 All worlds are checked while there are at most ``max_worlds`` (2^16 by default); beyond that a
 seeded uniform sample of them, and the report says so. Worlds that follow the same path form
 the belief of that path; a sensing node whose outcome is the same in every world of the path's
-belief is reported too (a plan must never sense what it already knows).
+belief is reported too (a plan must never sense what it already knows). A fail leaf
+(``(:fail)``) is accepted only in a world that truly has no plan: search in that world's states
+(:mod:`planner.dead_ends`) must show that no state reachable from its initial state satisfies
+the goal.
 """
 
 from __future__ import annotations
@@ -13,8 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.belief import count_worlds, iter_worlds, outcome, sample_worlds
+from planner.dead_ends import has_plan
 from planner.grounding import GroundTask
-from planner.plan import ActionNode, Node, SenseNode
+from planner.plan import ActionNode, FailNode, Plan, SenseNode
 
 DEFAULT_MAX_WORLDS = 1 << 16
 
@@ -46,6 +50,7 @@ class ValidationReport:
         sampled: whether ``checked`` is a seeded sample rather than all worlds.
         reached: worlds in which the goal was reached.
         failures: one entry per failing world, plus sensing-known-outcome findings.
+        failed: worlds that end in a fail leaf and truly have no plan (accepted).
     """
 
     total_worlds: int
@@ -53,6 +58,7 @@ class ValidationReport:
     sampled: bool
     reached: int
     failures: tuple[WorldFailure, ...]
+    failed: int = 0
 
     @property
     def valid(self) -> bool:
@@ -66,7 +72,7 @@ class ValidationReport:
 
 def validate(
     task: GroundTask,
-    plan: Node | None,
+    plan: Plan,
     max_worlds: int = DEFAULT_MAX_WORLDS,
     seed: int = 0,
 ) -> ValidationReport:
@@ -88,13 +94,30 @@ def validate(
     else:
         worlds = list(iter_worlds(task))
     failures: list[WorldFailure] = []
-    reached = 0
+    reached = failed = 0
     acts = task.actions
-    stack: list[tuple[Node | None, list[tuple[int, int]], int]] = [
+    solvable: dict[int, bool | None] = {}  # initial state -> has a plan (None: unknown)
+    stack: list[tuple[Plan, list[tuple[int, int]], int]] = [
         (plan, list(enumerate(worlds)), 0)
     ]
     while stack:
         node, group, step = stack.pop()
+        if isinstance(node, FailNode):
+            for w, _ in group:
+                start = worlds[w]
+                if start not in solvable:
+                    solvable[start] = has_plan(task, start)
+                verdict = solvable[start]
+                if verdict is False:
+                    failed += 1
+                    continue
+                reason = (
+                    "the plan fails in a world that has a plan"
+                    if verdict
+                    else "the plan fails where no plan could be ruled out (search limit)"
+                )
+                failures.append(WorldFailure(w, step, None, reason))
+            continue
         if node is None:
             for w, s in group:
                 if task.goal_test(s):
@@ -167,6 +190,7 @@ def validate(
         sampled=sampled,
         reached=reached,
         failures=tuple(sorted(failures, key=lambda f: (f.world, f.step))),
+        failed=failed,
     )
 
 

@@ -36,6 +36,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--format", choices=planner.FORMATS, default="tree", help="output form"
     )
+    parser.add_argument(
+        "--allow-fail",
+        action="store_true",
+        help="end in (:fail) where the worlds admit no plan, instead of giving up",
+    )
 
 
 def load_problem(domain: str | None, problem: str | None):  # type: ignore[no-untyped-def]
@@ -60,7 +65,12 @@ def plan_problem(args: argparse.Namespace) -> planner.PlanResult:
         raise CliError(f"--timeout must be positive, got {args.timeout}")
     problem = load_problem(args.domain, args.problem)
     try:
-        return planner.solve(problem, engine=args.engine, timeout=args.timeout)
+        return planner.solve(
+            problem,
+            engine=args.engine,
+            timeout=args.timeout,
+            allow_fail=getattr(args, "allow_fail", False),
+        )
     except planner.EngineUnavailable as error:
         raise CliError(str(error), EXIT_BAD_INPUT) from None
     except planner.GroundingError as error:
@@ -84,7 +94,12 @@ def run(args: argparse.Namespace) -> int:
             print(
                 f"; solved in {result.time_s:.3f} s: {result.nodes} nodes, "
                 f"{result.sensing} sensing, depth {result.depth}, "
-                f"{result.classical_calls} classical calls, {result.worlds} worlds",
+                f"{result.classical_calls} classical calls, {result.worlds} worlds"
+                + (
+                    f", {result.failed_worlds} of them end in (:fail)"
+                    if result.failed_worlds
+                    else ""
+                ),
                 file=sys.stderr,
             )
         return EXIT_OK

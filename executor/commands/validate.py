@@ -44,6 +44,12 @@ def run(args: argparse.Namespace) -> int:
     scope = (
         f"a sample of {report.checked}" if report.sampled else f"all {report.checked}"
     )
+    if report.valid and report.failed:
+        print(
+            f"valid: of {scope} of {report.total_worlds} worlds, {report.reached} reach "
+            f"the goal and {report.failed} end in (:fail), where no plan exists"
+        )
+        return EXIT_OK
     if report.valid:
         print(f"valid: the goal is reached in {scope} of {report.total_worlds} worlds")
         return EXIT_OK

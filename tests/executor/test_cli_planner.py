@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from executor.cli import main
+from tests.planner.cases import BENCH
 
 ROOT = Path(__file__).resolve().parents[2]
 SUITCASE = ROOT / "worlds" / "suitcase"
@@ -108,7 +109,7 @@ def test_unsolvable_exit_3(capsys, tmp_path):
 
 
 def test_timeout_exit_4(capsys):
-    bench = ROOT.parent / "shared/benchmarks/contingent/ebtcs/ebtcs-30"
+    bench = BENCH / "ebtcs/ebtcs-30"
     code, _, err = run_cli(
         capsys,
         "plan",
