@@ -83,3 +83,20 @@ def test_a_numeric_problem_is_not_claimed():
     problem.add_fluent(battery, default_initial_value=1.0)
     problem.add_goal(GE(battery, 0.5))
     assert not AnchorplanEngine.supports(problem.kind)
+
+
+def test_the_readmes_three_lines_run():
+    import re
+
+    readme = (WORLDS.parent / "planner" / "README.md").read_text()
+    part = readme.split("The planner is also a unified-planning engine", 1)[1]
+    example = re.findall(r"```python\n(.*?)```", part, re.S)[0]
+    assert len(example.strip().splitlines()) == 3
+    scope = {
+        "planner": planner,
+        "OneshotPlanner": OneshotPlanner,
+        "contingent_problem": ball_problem(),
+    }
+    exec(compile(example, "planner/README.md", "exec"), scope)
+    assert isinstance(scope["plan"], ContingentPlan)
+    assert str(scope["plan"].root_node.action_instance) == "look(room1)"

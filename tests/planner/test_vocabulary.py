@@ -156,3 +156,36 @@ def test_a_hidden_object_fluent_needs_its_values_named():
     problem.hidden_fluents.add(problem.fluent("robot_at")())
     with pytest.raises(GroundingError, match="name its values"):
         ground(problem)
+
+
+def test_object_fluents_with_parameters_and_as_arguments_of_other_fluents():
+    """``pos(r): Location`` per robot, and ``link(pos(r), dst)`` with ``pos(r)`` as an argument."""
+    Robot = UserType("Robot")
+    pos = Fluent("pos", Location, r=Robot)
+    link = Fluent("link", BoolType(), a=Location, b=Location)
+    home = Fluent("home", BoolType(), r=Robot)
+    go = InstantaneousAction("go", r=Robot, dst=Location)
+    r, dst = go.parameters
+    go.add_precondition(link(pos(r), dst))
+    go.add_effect(pos(r), dst)
+    rooms = [Object(f"room{i}", Location) for i in range(3)]
+    robots = [Object(f"bot{i}", Robot) for i in range(2)]
+    dock = InstantaneousAction("dock", r=Robot)
+    (rr,) = dock.parameters
+    dock.add_precondition(Equals(pos(rr), rooms[2]))
+    dock.add_effect(home(rr), True)
+    problem = ContingentProblem("bots")
+    problem.add_objects(rooms + robots)
+    problem.add_fluent(pos, default_initial_value=rooms[0])
+    problem.add_fluent(link, default_initial_value=False)
+    problem.add_fluent(home, default_initial_value=False)
+    problem.add_actions([go, dock])
+    problem.set_initial_value(link(rooms[0], rooms[1]), True)
+    problem.set_initial_value(link(rooms[1], rooms[2]), True)
+    problem.set_initial_value(pos(robots[1]), rooms[1])
+    for bot in robots:
+        problem.add_goal(home(bot))
+    result = solve(problem, engine="pyperplan", timeout=60)
+    assert result.status is Status.SOLVED, result.message
+    assert validate(result.task, result.plan).valid
+    assert result.nodes == 5  # bot0: two moves and dock; bot1: one move and dock
