@@ -28,7 +28,7 @@ from unified_planning.model import AbstractProblem, Problem, ProblemKind
 from unified_planning.model.problem_kind_versioning import LATEST_PROBLEM_KIND_VERSION
 from unified_planning.plans import ContingentPlan
 
-from planner.classical import DEFAULT_ENGINE, EngineUnavailable
+from planner.classical_engines import DEFAULT_ENGINE, EngineUnavailable
 from planner.grounding import GroundingError
 from planner.solve import Status, solve
 from planner.up_plans import to_contingent_plan
