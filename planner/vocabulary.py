@@ -291,7 +291,7 @@ class _Rewriter:
         existing = {frozenset(g) for g in groups}
         for term, values in hidden.items():
             atoms = [self.atom(term, v) for v in values]
-            if frozenset(atoms) not in existing:
+            if len(atoms) > 1 and frozenset(atoms) not in existing:
                 out.add_oneof_initial_constraint(atoms)
         for lit in source.hidden_fluents:
             node = lit.arg(0) if lit.is_not() else lit
