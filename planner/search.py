@@ -455,7 +455,8 @@ class ConditionalSearch:
         rest = sorted(belief - self.dead)[: self.limits.frontier]
         if not rest:
             return
-        for world, result in zip(rest, self._call([Query(w) for w in rest]), strict=True):
+        results = self._call([Query(w) for w in rest])
+        for world, result in zip(rest, results, strict=True):
             if result.status is CallStatus.SOLVED:
                 self.cache.add(world, result.plan)
                 yield world, result.plan
@@ -498,9 +499,10 @@ class ConditionalSearch:
                     for w in (_candidates(b, k) if b is largest else _ends(b))
                 ]
                 results = self._call([Query(w) for _, w in picks])
+                allow_fail = self.limits.allow_fail
                 found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
                 for (b, world), result in zip(picks, results, strict=True):
-                    if result.status is CallStatus.UNSOLVABLE and self.limits.allow_fail:
+                    if result.status is CallStatus.UNSOLVABLE and allow_fail:
                         self.dead.add(world)
                     if result.status is not CallStatus.SOLVED:
                         continue
