@@ -108,3 +108,50 @@ def test_the_dead_end_search_says_unknown_beyond_its_limit():
     verdicts = sorted(str(has_plan(task, w)) for w in iter_worlds(task))
     assert verdicts == ["False"] * 2 + ["True"] * 6
     assert {has_plan(task, w, limit=1) for w in iter_worlds(task)} == {None}
+
+
+def _seed_search(task, engine):
+    import time
+
+    from planner.search import ConditionalSearch, SearchLimits
+
+    limits = SearchLimits(deadline=time.monotonic() + 60, allow_fail=True)
+    return ConditionalSearch(task, engine, limits)
+
+
+def test_the_search_puts_fail_where_the_scripted_engine_proves_no_plan():
+    from planner.belief import initial_worlds
+    from planner.classical_script import ScriptedEngine, breadth_first
+
+    task = ground(read_problem(DOMAIN, SEED))
+    engine = ScriptedEngine(breadth_first(task))
+    plan = _seed_search(task, engine).run(initial_worlds(task))
+    assert has_fail(plan)
+    report = validate(task, plan)
+    assert report.valid and report.failed == 2 and report.reached == 6
+
+
+def test_an_engine_that_wrongly_proves_no_plan_is_caught_by_the_validator():
+    """A state the engine calls dead although it has a plan: the fail leaf is rejected."""
+    from planner.belief import initial_worlds
+    from planner.classical_engines import CallResult, CallStatus
+    from planner.classical_script import ScriptedEngine, breadth_first
+
+    task = ground(read_problem(DOMAIN, SEED))
+    honest = breadth_first(task)
+    label_b = task.atoms.index(("white-label", ("b",)))
+    label_c = task.atoms.index(("white-label", ("c",)))
+
+    def liar(query):  # "no plan" unless both are labelled: wrong where one is
+        both = query.state >> label_b & 1 and query.state >> label_c & 1
+        if query.goal is None and not both:
+            return CallResult(CallStatus.UNSOLVABLE)
+        return honest(query)
+
+    engine = ScriptedEngine(liar)
+    plan = _seed_search(task, engine).run(initial_worlds(task))
+    report = validate(task, plan)
+    assert not report.valid
+    assert {f.reason for f in report.failures} == {
+        "the plan fails in a world that has a plan"
+    }
