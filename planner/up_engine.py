@@ -88,6 +88,9 @@ class AnchorplanEngine(Engine, OneshotPlannerMixin):
         allow_fail: end the beliefs whose worlds admit no plan in a fail leaf
             (``planner.solve(..., allow_fail=True)``) instead of declaring the problem
             unsolvable.
+
+    ``solve(problem, timeout=...)`` bounds the whole call (60 s when not given); the
+    ``heuristic`` and ``output_stream`` arguments are not used.
     """
 
     def __init__(self, classical: str = DEFAULT_ENGINE, allow_fail: bool = False):
@@ -164,7 +167,7 @@ class AnchorplanEngine(Engine, OneshotPlannerMixin):
             "nodes": str(result.nodes),
             "classical_calls": str(result.classical_calls),
             "worlds": str(result.worlds),
-            "failed_worlds": str(getattr(result, "failed_worlds", 0)),
+            "failed_worlds": str(result.failed_worlds),
         }
         logs = [_log(result.message)] if result.message else None
         return PlanGenerationResult(

@@ -100,3 +100,17 @@ def test_the_readmes_three_lines_run():
     exec(compile(example, "planner/README.md", "exec"), scope)
     assert isinstance(scope["plan"], ContingentPlan)
     assert str(scope["plan"].root_node.action_instance) == "look(room1)"
+
+
+def test_allow_fail_through_the_factory_counts_the_failing_worlds():
+    problem = planner.read_problem(
+        WORLDS / "suitcase/domain.pddl", WORLDS / "suitcase/problem-seed.pddl"
+    )
+    params = {"classical": "pyperplan", "allow_fail": True}
+    with OneshotPlanner(name=ENGINE_NAME, params=params) as engine:
+        result = engine.solve(problem)
+    assert result.status is PlanGenerationResultStatus.SOLVED_SATISFICING
+    assert result.metrics["failed_worlds"] == "2"
+    with OneshotPlanner(name=ENGINE_NAME, params={"classical": "pyperplan"}) as engine:
+        result = engine.solve(problem)
+    assert result.status is PlanGenerationResultStatus.UNSOLVABLE_PROVEN
