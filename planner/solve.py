@@ -52,7 +52,8 @@ class PlanResult:
         classical_calls: classical planner calls made.
         worlds: initial worlds in the belief.
         failed_worlds: initial worlds whose path ends in a fail leaf (``allow_fail``);
-            each was shown to admit no plan.
+            each was shown to admit no plan (counted on every world; on the validator's
+            sample beyond its limit, and then ``message`` says so).
         message: why the plan is missing, when it is.
         proven: for ``unsolvable``: whether it is proven (a world has no classical plan) or
             only that the incomplete search found none.
@@ -193,9 +194,9 @@ def _solve(
             classical_calls=classical.calls,
             **common,
         )
-    failed = 0
+    failed, note = 0, ""
     if allow_fail:
-        failed, problem_text = _check_fail_leaves(task, plan)
+        failed, problem_text, note = _check_fail_leaves(task, plan)
         if problem_text:
             return result(
                 Status.UNSOLVABLE,
@@ -214,29 +215,40 @@ def _solve(
         depth=stats.depth,
         classical_calls=classical.calls,
         failed_worlds=failed,
+        message=note,
         **common,
     )
 
 
-def _check_fail_leaves(task: GroundTask, plan: Plan) -> tuple[int, str]:
+def _check_fail_leaves(task: GroundTask, plan: Plan) -> tuple[int, str, str]:
     """Count the worlds that end in a fail leaf; say why the plan cannot stand, if so.
 
     The search marks a state dead when the engine proves it has no plan, but a state
     reached on the way might be dead although its initial world was not: the validator
-    (all worlds, since the belief lists them) accepts a fail leaf only where the initial
-    world has no plan.
+    accepts a fail leaf only where the initial world has no plan.
+
+    Returns:
+        The worlds that fail, why the plan cannot stand (empty if it can), and a note
+        when the count is of a sample of the worlds only.
     """
     if isinstance(plan, FailNode):
-        return 0, "no conditional plan exists: no initial world admits a plan"
+        return 0, "no conditional plan exists: no initial world admits a plan", ""
     report = validate(task, plan, max_worlds=MAX_WORLDS)
     if not report.valid:
         first = report.first_failure()
         assert first is not None
-        return 0, (
+        return (
+            0,
             "no conditional plan found (the search is incomplete): "
-            f"the plan found fails at step {first.step}: {first.reason}"
+            f"the plan found fails at step {first.step}: {first.reason}",
+            "",
         )
-    return report.failed, ""
+    note = (
+        f"{report.failed} of a sample of {report.checked} worlds end in (:fail)"
+        if report.sampled
+        else ""
+    )
+    return report.failed, "", note
 
 
 def solve_files(
