@@ -276,11 +276,18 @@ def result_to_json(result: Any) -> dict[str, Any]:
 
 
 def plan_from_document(text: str) -> Plan:
-    """Read a plan from JSON text: a result document (with ``"plan"``) or a bare node.
+    """Read a plan from JSON text (a result document with ``"plan"``, or a bare node).
+
+    Text that starts with ``(`` is read as the seed paper's Lisp form
+    (:func:`planner.lisp_plan.from_lisp`).
 
     Raises:
         PlanFormatError: if the text is not JSON or not a plan.
     """
+    if text.lstrip().startswith("("):
+        from planner.lisp_plan import from_lisp  # it builds on this module
+
+        return from_lisp(text)
     try:
         value = json.loads(text)
     except json.JSONDecodeError as error:

@@ -30,3 +30,14 @@ def test_allow_fail_plans_the_seed_formulation_and_validate_accepts_it(
 def test_without_allow_fail_the_seed_formulation_has_no_plan(capsys):
     assert main(["plan", *FILES, "--engine", "pyperplan"]) == 3
     assert "no conditional plan exists" in capsys.readouterr().err
+
+
+def test_validate_reads_the_seed_papers_lisp_form(capsys, tmp_path):
+    code = main(
+        ["plan", *FILES, "--engine", "pyperplan", "--allow-fail", "--format", "lisp"]
+    )
+    plan_file = tmp_path / "plan.lisp"
+    plan_file.write_text(capsys.readouterr().out)
+    assert code == 0 and "(:fail)" in plan_file.read_text()
+    assert main(["validate", *FILES, str(plan_file)]) == 0
+    assert "2 end in (:fail)" in capsys.readouterr().out
