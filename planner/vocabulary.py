@@ -186,12 +186,27 @@ class _Rewriter:
             new = InstantaneousAction(action.name, params, env)
         for pre in action.preconditions:
             new.add_precondition(self.expr(pre))
+        pinned = self._pinned(action.preconditions)
         for eff in action.effects:
-            for effect in self._effects(eff):
+            for effect in self._effects(eff, pinned):
                 new._add_effect_instance(effect)
         return new
 
-    def _effects(self, eff: Effect) -> Iterable[Effect]:
+    def _pinned(self, preconditions: list[FNode]) -> dict[FNode, FNode]:
+        """Return the object-fluent terms whose value a precondition fixes: ``f(x̄) = p``."""
+        pinned: dict[FNode, FNode] = {}
+        conjuncts: list[FNode] = []
+        for pre in preconditions:
+            conjuncts.extend(pre.args if pre.is_and() else [pre])
+        for c in conjuncts:
+            if not c.is_equals():
+                continue
+            for term, value in (c.args, reversed(c.args)):
+                if self._is_valued(term) and not self._object_terms(value):
+                    pinned.setdefault(term, value)
+        return pinned
+
+    def _effects(self, eff: Effect, pinned: dict[FNode, FNode]) -> Iterable[Effect]:
         em = self.em
         cond = self.expr(eff.condition) if eff.is_conditional() else em.TRUE()
         kind, forall = eff.kind, eff.forall
@@ -216,6 +231,15 @@ class _Rewriter:
             return
         value = self.expr(eff.value)
         yield Effect(self.atom(eff.fluent, value), true, cond, kind, forall)
+        old = pinned.get(eff.fluent)
+        if old is not None and not forall:
+            # The precondition fixes the old value: clearing it alone keeps one value true
+            # (move(src, dst) deletes robot_at(src), as a Boolean domain would write it).
+            if old != value:
+                differ = em.Not(em.Equals(old, value)).simplify()
+                clear = em.And(cond, differ).simplify()
+                yield Effect(self.atom(eff.fluent, old), false, clear, kind, forall)
+            return
         for v in values:
             if value.is_object_exp():
                 if v == value:
