@@ -77,6 +77,11 @@ def test_object_fluents_are_rewritten_into_boolean_atoms():
     assert not needs_rewrite(boolean)
     assert to_boolean(boolean) is boolean
     assert all(f.type.is_bool_type() for f in boolean.fluents)
+    # The precondition Equals(robot_at, src) fixes the old value: set dst, clear src.
+    assert [str(e) for e in boolean.action("move").effects] == [
+        "robot_at(dst) := true",
+        "if (not (src == dst)) then robot_at(src) := false",
+    ]
     task = ground(problem)
     hidden = sorted(task.atom_label(a) for a in task.hidden)
     assert hidden == ["ball_at room1", "ball_at room2", "ball_at room3"]
