@@ -291,12 +291,28 @@ def _hidden_literals(problem: Problem) -> list[FNode]:
     return hidden
 
 
+#: Problem features outside the planner, with the ``Problem`` attribute that holds them.
+_OUTSIDE = (
+    ("durative actions", "durative_actions"),
+    ("quality metrics (the planner does not optimise)", "quality_metrics"),
+    ("timed effects", "timed_effects"),
+    ("timed goals", "timed_goals"),
+    ("trajectory constraints", "trajectory_constraints"),
+)
+
+
 def boolean_problem(problem: Problem) -> Problem:
     """Return ``problem`` in Boolean fluents (:func:`planner.vocabulary.to_boolean`).
 
     Raises:
-        GroundingError: for a use of object-valued fluents the rewriting does not cover.
+        GroundingError: for a feature outside the planner (durative actions, quality
+            metrics, timed effects or goals, trajectory constraints), or a use of
+            object-valued fluents the rewriting does not cover.
     """
+    for feature, attribute in _OUTSIDE:
+        present = getattr(problem, attribute, None)
+        if present is not None and list(present):
+            raise GroundingError(f"{feature} are not supported")
     try:
         return to_boolean(problem)
     except VocabularyError as error:
@@ -313,8 +329,6 @@ def ground(problem: Problem) -> GroundTask:
         GroundingError: for numeric fluents, durative actions and other unsupported features.
     """
     problem = boolean_problem(problem)
-    if getattr(problem, "durative_actions", None) and list(problem.durative_actions):
-        raise GroundingError("durative actions are not supported")
     g = _Grounder(problem)
     actions: list[GroundAction] = []
     for action in problem.actions:

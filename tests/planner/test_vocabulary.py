@@ -194,3 +194,19 @@ def test_object_fluents_with_parameters_and_as_arguments_of_other_fluents():
     assert result.status is Status.SOLVED, result.message
     assert validate(result.task, result.plan).valid
     assert result.nodes == 5  # bot0: two moves and dock; bot1: one move and dock
+
+
+@pytest.mark.parametrize("feature", ["metric", "timed-goal"])
+def test_features_the_planner_ignored_are_named(feature):
+    from unified_planning.model.metrics import MinimizeSequentialPlanLength
+    from unified_planning.shortcuts import GlobalStartTiming
+
+    problem = ball_problem()
+    if feature == "metric":
+        problem.add_quality_metric(MinimizeSequentialPlanLength())
+        match = "quality metrics"
+    else:
+        problem.add_timed_goal(GlobalStartTiming(5), problem.fluent("holding")())
+        match = "timed goals"
+    with pytest.raises(GroundingError, match=match):
+        ground(problem)
