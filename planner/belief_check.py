@@ -7,16 +7,21 @@ possible one, and the goal is known at every leaf. :class:`BeliefChecker` walks 
 projected onto the atoms that the node's sub-plan reads (preconditions, conditions of effects,
 observed atoms, the goal): independent factors nobody reads any more are dropped, so a shared
 sub-plan reached with beliefs that differ only in what it never reads is checked once.
+
+A fail leaf (``(:fail)``) is accepted where ``fail_ok`` says so: the search passes the states
+it has proven dead; the validator accepts every fail leaf here and decides them world by world
+(whether the world has a plan), in all its worlds or a sample.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from planner import formula as fm
 from planner.belief import Belief, known, known_applicable, progress, split
 from planner.grounding import GroundTask
-from planner.plan import ActionNode, Node
+from planner.plan import ActionNode, FailNode, Node, Plan
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,10 +44,14 @@ class BeliefChecker:
 
     Args:
         task: the ground task.
+        fail_ok: whether a fail leaf is acceptable for a belief (default: never).
     """
 
-    def __init__(self, task: GroundTask) -> None:
+    def __init__(
+        self, task: GroundTask, fail_ok: Callable[[Belief], bool] | None = None
+    ) -> None:
         self.task = task
+        self.fail_ok = fail_ok or (lambda b: False)
         self._goal_reads = _mask(fm.atoms_of(task.goal))
         self._action_reads = [
             _mask(fm.atoms_of(a.pre))
@@ -51,12 +60,14 @@ class BeliefChecker:
             for a in task.actions
         ]
         self._reads: dict[Node, int] = {}
-        self._passed: set[tuple[Node | None, Belief]] = set()
+        self._passed: set[tuple[Plan, Belief]] = set()
 
-    def reads(self, node: Node | None) -> int:
+    def reads(self, node: Plan) -> int:
         """Return the atoms that ``node``'s sub-plan reads (its goal leaves included)."""
         if node is None:
             return self._goal_reads
+        if isinstance(node, FailNode):
+            return 0
         done = self._reads.get(node)
         if done is not None:
             return done
@@ -66,7 +77,13 @@ class BeliefChecker:
             if n in self._reads:
                 continue
             kids = [n.next] if isinstance(n, ActionNode) else [c for _, c in n.branches]
-            pending = [k for k in kids if k is not None and k not in self._reads]
+            pending = [
+                k
+                for k in kids
+                if k is not None
+                and not isinstance(k, FailNode)
+                and k not in self._reads
+            ]
             if pending and not expanded:
                 stack.append((n, True))
                 stack.extend((k, False) for k in pending)
@@ -74,17 +91,27 @@ class BeliefChecker:
             index = self.task.by_label.get(n.action)
             m = self._action_reads[index] if index is not None else 0
             for k in kids:
-                m |= self._goal_reads if k is None else self._reads[k]
+                m |= (
+                    self.reads(k)
+                    if k is None or isinstance(k, FailNode)
+                    else self._reads[k]
+                )
             self._reads[n] = m
         return self._reads[node]
 
-    def check(self, plan: Node | None, belief: Belief) -> BeliefFailure | None:
+    def check(self, plan: Plan, belief: Belief) -> BeliefFailure | None:
         """Return the first failure of ``plan`` on ``belief``, or ``None`` if it is valid."""
         acts = self.task.actions
-        seen: set[tuple[Node | None, Belief]] = set()
-        stack: list[tuple[Node | None, Belief, int]] = [(plan, belief, 0)]
+        seen: set[tuple[Plan, Belief]] = set()
+        stack: list[tuple[Plan, Belief, int]] = [(plan, belief, 0)]
         while stack:
             node, b, step = stack.pop()
+            if isinstance(node, FailNode):
+                if not self.fail_ok(b):
+                    return BeliefFailure(
+                        step, None, "a fail leaf where a plan may exist"
+                    )
+                continue
             b = b.project(self.reads(node))
             key = (node, b)
             if key in self._passed or key in seen:

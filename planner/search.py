@@ -25,6 +25,7 @@ those of their traced walks) into product problems that plan many worlds per eng
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -43,7 +44,7 @@ from planner.belief import (
 from planner.belief_check import BeliefChecker
 from planner.classical import CallStatus, ClassicalPlanner, Query
 from planner.grounding import GroundAction, GroundTask
-from planner.plan import ActionNode, Node, SenseNode
+from planner.plan import FAIL, ActionNode, Plan, SenseNode
 from planner.plan_cache import SuffixCache
 
 _GOAL = object()  # memo marker for "the goal holds here" (plan node None)
@@ -91,6 +92,8 @@ class SearchLimits:
         guides: worlds planned for the largest open belief of a look-ahead batch (capped
             by the product size), the walk of each traced and the one that senses most kept.
         passing: sense, on the way, atoms that settle what the plan needs.
+        allow_fail: a belief whose states all admit no classical plan (proven by the
+            engine) gets a fail leaf instead of making the problem unsolvable.
     """
 
     deadline: float
@@ -103,6 +106,7 @@ class SearchLimits:
     max_failures: int = 100
     guides: int = 8
     passing: bool = True
+    allow_fail: bool = False
 
 
 class ConditionalSearch:
@@ -128,12 +132,13 @@ class ConditionalSearch:
         # The guide a look-ahead chose for a belief: the plan whose walk senses the most.
         self.preferred: dict[Belief, tuple[int, tuple[int, ...]]] = {}
         self.initial: Belief | None = None
+        self.dead: set[int] = set()  # states proven to admit no plan (allow_fail)
         hidden = 0
         for a in task.hidden:
             hidden |= 1 << a
         self.visible = ~hidden & ((1 << len(task.atoms)) - 1)
         self.cache = SuffixCache(task, self.visible)
-        self.checker = BeliefChecker(task)
+        self.checker = BeliefChecker(task, fail_ok=self._all_dead)
         self.pre_mask = [
             self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
         ]
@@ -141,9 +146,9 @@ class ConditionalSearch:
         self.sensing = [a for a in task.actions if a.is_sensing]
         self.observe_mask = {a.index: self._mask(a.observes) for a in self.sensing}
         self.observers: dict[int, list[GroundAction]] = {}
-        for a in self.sensing:
-            for atom in a.observes:
-                self.observers.setdefault(atom, []).append(a)
+        for sensing in self.sensing:
+            for atom in sensing.observes:
+                self.observers.setdefault(atom, []).append(sensing)
         self.observed_any = self._mask(self.observers)
         self.sense_masks = {a.index: fm.literal_masks(a.pre) for a in self.sensing}
 
@@ -160,7 +165,7 @@ class ConditionalSearch:
             m |= self._mask(fm.atoms_of(cond))
         return m
 
-    def run(self, worlds: Belief | Sequence[int]) -> Node | None:
+    def run(self, worlds: Belief | Sequence[int]) -> Plan:
         """Return a plan that reaches the goal from every state of ``worlds``.
 
         Args:
@@ -177,7 +182,7 @@ class ConditionalSearch:
 
     # The AND/OR recursion.
 
-    def solve(self, belief: Belief, depth: int) -> Node | None:
+    def solve(self, belief: Belief, depth: int) -> Plan:
         """Return a plan node for ``belief`` (``None`` when the goal already holds)."""
         self._check(depth)
         found, node = self._lookup(belief)
@@ -208,6 +213,9 @@ class ConditionalSearch:
                     continue
                 self._remember(belief, node)
                 return node
+            if self.limits.allow_fail and self._all_dead(belief):
+                self._remember(belief, FAIL)  # no world here can reach the goal
+                return FAIL
             message = str(last or "no classical plan leads anywhere from this belief")
             if on_path:  # the failure depends on the path here, not on the belief alone
                 raise SearchFailed(message, loop=True)
@@ -218,7 +226,7 @@ class ConditionalSearch:
 
     def _walk(
         self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
-    ) -> Node | None:
+    ) -> Plan:
         """Follow ``guide`` (a plan for ``world``) in ``belief``; see the module docstring."""
         steps, end = self._trace(belief, world, guide, depth)
         if end[0] == "stuck":
@@ -231,7 +239,7 @@ class ConditionalSearch:
         self._prefetch([p for _, _, o, _ in steps if o for p in o.values()])
         # Built from the end, each node remembered before the other outcomes of the steps
         # above it are solved, so those can share it.
-        node: Node | None = None if tail is _GOAL else tail  # type: ignore[assignment]
+        node: Plan = None if tail is _GOAL else tail  # type: ignore[assignment]
         for k in range(len(steps) - 1, -1, -1):
             b_k, action, others, mine = steps[k]
             if others is None:
@@ -369,7 +377,7 @@ class ConditionalSearch:
 
     def _to_sensing_position(
         self, b: Belief, world: int, wanted: int, depth: int
-    ) -> Node | None:
+    ) -> Plan:
         """Plan (for ``world``) a way to where a sensing action on ``wanted`` atoms applies."""
         candidates = [s for s in self.sensing if self.observe_mask[s.index] & wanted]
         if not candidates:
@@ -448,6 +456,8 @@ class ConditionalSearch:
         for world, result in zip(picks, results, strict=True):
             if result.status is CallStatus.SOLVED:
                 self.cache.add(world, result.plan)
+            elif result.status is CallStatus.UNSOLVABLE and self.limits.allow_fail:
+                self.dead.add(world)
             elif (
                 result.status is CallStatus.UNSOLVABLE
                 and self.initial is not None
@@ -458,9 +468,27 @@ class ConditionalSearch:
                 raise SearchTimeout(result.message)
             elif result.status is CallStatus.ERROR:
                 raise SearchFailed(f"classical engine error: {result.message}")
-        for world, result in zip(picks, results, strict=True):
+        solved = [
+            (w, r.plan)
+            for w, r in zip(picks, results, strict=True)
+            if r.status is CallStatus.SOLVED
+        ]
+        yield from solved
+        if self.limits.allow_fail and not solved:
+            yield from self._live_guides(belief)
+
+    def _live_guides(self, belief: Belief):  # type: ignore[no-untyped-def]
+        """Plan, in one batch, every state of ``belief`` not known to be dead (allow_fail)."""
+        rest = self._live(belief, self.limits.frontier)
+        if not rest:
+            return
+        results = self._call([Query(w) for w in rest])
+        for world, result in zip(rest, results, strict=True):
             if result.status is CallStatus.SOLVED:
+                self.cache.add(world, result.plan)
                 yield world, result.plan
+            elif result.status is CallStatus.UNSOLVABLE:
+                self.dead.add(world)
 
     def _prefetch(self, beliefs: list[Belief]) -> None:
         """Plan, in batched calls, for beliefs the search will solve next.
@@ -476,8 +504,8 @@ class ConditionalSearch:
             need: list[Belief] = []
             guided: list[tuple[Belief, int, tuple[int, ...]]] = []
             for b in frontier:
-                found, _ = self._lookup(b)
-                if found:
+                known_node, _ = self._lookup(b)
+                if known_node:
                     continue
                 hits = self.cache.find(b, 1)
                 if hits:
@@ -498,8 +526,11 @@ class ConditionalSearch:
                     for w in (_candidates(b, k) if b is largest else _ends(b))
                 ]
                 results = self._call([Query(w) for _, w in picks])
+                allow_fail = self.limits.allow_fail
                 found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
                 for (b, world), result in zip(picks, results, strict=True):
+                    if result.status is CallStatus.UNSOLVABLE and allow_fail:
+                        self.dead.add(world)
                     if result.status is not CallStatus.SOLVED:
                         continue
                     self.cache.add(world, result.plan)
@@ -538,7 +569,7 @@ class ConditionalSearch:
     def _key(self, b: Belief) -> tuple[int, int]:
         return known_true_mask(b) & self.visible, uncertain_mask(b) & self.visible
 
-    def _lookup(self, b: Belief) -> tuple[bool, Node | None]:
+    def _lookup(self, b: Belief) -> tuple[bool, Plan]:
         if self._goal_known(b):
             return True, None
         hit = self.memo.get(b)
@@ -553,14 +584,24 @@ class ConditionalSearch:
                 return True, node  # type: ignore[return-value]
         return False, None
 
-    def _remember(self, b: Belief, node: Node | None) -> None:
+    def _remember(self, b: Belief, node: Plan) -> None:
         value = _GOAL if node is None else node
         self.memo[b] = value
         self.by_key.setdefault(self._key(b), []).append(value)
 
-    def _works(self, node: Node | None, b: Belief) -> bool:
+    def _works(self, node: Plan, b: Belief) -> bool:
         """Return whether ``node`` reaches the goal from every state of ``b``, soundly."""
         return self.checker.check(node, b) is None
+
+    def _all_dead(self, b: Belief) -> bool:
+        """Return whether every state of ``b`` is known to admit no plan (allow_fail)."""
+        if b.count > len(self.dead):
+            return False
+        return all(s in self.dead for s in b)
+
+    def _live(self, b: Belief, n: int) -> list[int]:
+        """Return up to ``n`` states of ``b`` not known to be dead, in the belief's order."""
+        return list(itertools.islice((s for s in b if s not in self.dead), n))
 
     def _goal_known(self, b: Belief) -> bool:
         return known(b, self.task.goal)

@@ -8,6 +8,10 @@ there are at most ``max_worlds`` (2^16 by default), beyond that a seeded uniform
 ``min(max_worlds, SAMPLE)``; the report says which was done. Worlds that follow the same path
 form the belief of that path; a sensing node whose outcome is the same in every world of the
 path's belief is reported too (a plan must never sense what it already knows).
+A fail leaf (``(:fail)``) is accepted only in a world that truly has no plan: search in that
+world's states (:mod:`planner.dead_ends`) must show that no state reachable from its initial
+state satisfies the goal. That is decided world by world (the belief-level check lets fail
+leaves through), so beyond ``max_worlds`` it holds on the sample only.
 """
 
 from __future__ import annotations
@@ -24,8 +28,9 @@ from planner.belief import (
     sample_worlds,
 )
 from planner.belief_check import BeliefChecker, BeliefFailure
+from planner.dead_ends import has_plan
 from planner.grounding import GroundTask
-from planner.plan import ActionNode, Node, SenseNode
+from planner.plan import ActionNode, FailNode, Plan, SenseNode, has_fail
 
 DEFAULT_MAX_WORLDS = 1 << 16
 #: Worlds executed as the cross-check when there are more than ``max_worlds``.
@@ -60,6 +65,7 @@ class ValidationReport:
         reached: worlds in which the goal was reached.
         failures: one entry per failing world, plus sensing-known-outcome findings.
         belief_failure: the first failure of the belief-level check (``None``: valid).
+        failed: worlds that end in a fail leaf and truly have no plan (accepted).
     """
 
     total_worlds: int
@@ -68,6 +74,7 @@ class ValidationReport:
     reached: int
     failures: tuple[WorldFailure, ...]
     belief_failure: BeliefFailure | None = None
+    failed: int = 0
 
     @property
     def valid(self) -> bool:
@@ -96,7 +103,7 @@ class ValidationReport:
 
 def validate(
     task: GroundTask,
-    plan: Node | None,
+    plan: Plan,
     max_worlds: int = DEFAULT_MAX_WORLDS,
     seed: int = 0,
 ) -> ValidationReport:
@@ -119,8 +126,14 @@ def validate(
         raise ValueError(f"max_worlds must be at least 0, not {max_worlds}")
     total = count_worlds(task)
     belief_failure = (
-        BeliefChecker(task).check(plan, initial_belief(task)) if total else None
+        BeliefChecker(task, fail_ok=lambda b: True).check(plan, initial_belief(task))
+        if total
+        else None
     )
+    if belief_failure is None and not max_worlds and has_fail(plan):
+        belief_failure = BeliefFailure(
+            0, None, "fail leaves are checked world by world, and max_worlds is 0"
+        )
     sampled = total > max_worlds
     if not max_worlds:
         worlds: list[int] = []
@@ -131,13 +144,30 @@ def validate(
     else:
         worlds = list(iter_worlds(task))
     failures: list[WorldFailure] = []
-    reached = 0
+    reached = failed = 0
     acts = task.actions
-    stack: list[tuple[Node | None, list[tuple[int, int]], int]] = [
+    solvable: dict[int, bool | None] = {}  # initial state -> has a plan (None: unknown)
+    stack: list[tuple[Plan, list[tuple[int, int]], int]] = [
         (plan, list(enumerate(worlds)), 0)
     ]
     while stack:
         node, group, step = stack.pop()
+        if isinstance(node, FailNode):
+            for w, _ in group:
+                start = worlds[w]
+                if start not in solvable:
+                    solvable[start] = has_plan(task, start)
+                verdict = solvable[start]
+                if verdict is False:
+                    failed += 1
+                    continue
+                reason = (
+                    "the plan fails in a world that has a plan"
+                    if verdict
+                    else "the plan fails where no plan could be ruled out (search limit)"
+                )
+                failures.append(WorldFailure(w, step, None, reason))
+            continue
         if node is None:
             for w, s in group:
                 if task.goal_test(s):
@@ -211,6 +241,7 @@ def validate(
         reached=reached,
         failures=tuple(sorted(failures, key=lambda f: (f.world, f.step))),
         belief_failure=belief_failure,
+        failed=failed,
     )
 
 
