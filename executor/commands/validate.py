@@ -50,8 +50,17 @@ def run(args: argparse.Namespace) -> int:
             f"the goal and {report.failed} end in (:fail), where no plan exists"
         )
         return EXIT_OK
+    if report.valid and report.cross_check == "none":
+        print(
+            f"valid at the belief level (exact for all {report.total_worlds} worlds); "
+            "no world executed"
+        )
+        return EXIT_OK
     if report.valid:
-        print(f"valid: the goal is reached in {scope} of {report.total_worlds} worlds")
+        print(
+            f"valid: the goal is reached in {scope} of {report.total_worlds} worlds, "
+            "and at the belief level"
+        )
         return EXIT_OK
     first = report.first_failure()
     assert first is not None
@@ -61,6 +70,9 @@ def run(args: argparse.Namespace) -> int:
         if first.action
         else f"after step {first.step}"
     )
+    if not report.failures:  # the belief-level check alone found it
+        print(f"invalid at the belief level; first bad step: {where}: {first.reason}")
+        return EXIT_FAILED
     print(
         f"invalid: fails in {worlds} of {scope} worlds; first bad step: {where}: {first.reason}"
     )
