@@ -15,9 +15,7 @@ import time
 import warnings
 from collections.abc import Sequence
 
-from unified_planning.engines import CompilationKind, PlanGenerationResultStatus
 from unified_planning.model import Problem
-from unified_planning.shortcuts import And, FluentExp, Not, Or
 
 from planner.classical_engines import (
     COMPLETE_ENGINES,
@@ -31,9 +29,11 @@ from planner.classical_engines import (
     available_engines,
     check_engine,
 )
-from planner.classical_problem import (
+from planner.classical_problem import (  # before the engine layer: ConfigSpace deferred
     SOLVED,
     ClosedWorldProblem,
+    CompilationKind,
+    PlanGenerationResultStatus,
     classical_base,
     copy_base,
     mapped_back,
@@ -129,7 +129,11 @@ class ClassicalPlanner:
         self.base = classical_base(problem)
         self._fluent = {f.name: f for f in self.base.fluents}
         self._object = {o.name: o for o in self.base.all_objects}
-        self.compilations = needed_compilations(self.base, self.up_engine)
+        negated = next(
+            (a.label for a in task.actions if not a.is_sensing and _negates(a.pre)),
+            None,
+        )
+        self.compilations = needed_compilations(self.base, self.up_engine, negated)
         self.goal_compilations: tuple[CompilationKind, ...] | None = None
         self.adaptive_by_time = adaptive_by_time
         self.product = product_size(task, product)
@@ -373,7 +377,8 @@ class ClassicalPlanner:
         )
 
     def _node(self, name: str, args: tuple[str, ...]):  # type: ignore[no-untyped-def]
-        return FluentExp(self._fluent[name], [self._object[a] for a in args])
+        em = self.base.environment.expression_manager
+        return em.FluentExp(self._fluent[name], [self._object[a] for a in args])
 
     def _formula(self, f: Formula):  # type: ignore[no-untyped-def]
         tag = f[0]
@@ -385,9 +390,9 @@ class ClassicalPlanner:
         if tag == "atom":
             return self._node(*self.task.atoms[f[1]])
         if tag == "not":
-            return Not(self._formula(f[1]))
+            return em.Not(self._formula(f[1]))
         parts = [self._formula(g) for g in f[1]]
-        return And(parts) if tag == "and" else Or(parts)
+        return em.And(parts) if tag == "and" else em.Or(parts)
 
 
 def product_size(task: GroundTask, wanted: int = DEFAULT_PRODUCT) -> int:
@@ -405,3 +410,19 @@ def product_size(task: GroundTask, wanted: int = DEFAULT_PRODUCT) -> int:
     by_atoms = PRODUCT_ATOMS // max(1, atoms)
     by_actions = PRODUCT_ACTIONS // max(1, actions)
     return max(1, min(wanted, by_atoms, by_actions))
+
+
+def _negates(f: Formula) -> bool:
+    """Return whether formula ``f`` contains a negation.
+
+    >>> _negates(("and", (("atom", 0), ("not", ("atom", 1)))))
+    True
+    """
+    stack = [f]
+    while stack:
+        g = stack.pop()
+        if g[0] == "not":
+            return True
+        if g[0] in ("and", "or"):
+            stack.extend(g[1])
+    return False
