@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from unified_planning.model import ContingentProblem
 from unified_planning.model.action import SensingAction
 from unified_planning.shortcuts import (
@@ -210,3 +212,75 @@ def test_features_the_planner_ignored_are_named(feature):
         match = "timed goals"
     with pytest.raises(GroundingError, match=match):
         ground(problem)
+
+
+def _bots_classical():
+    """Two robots on a line of three rooms: ``pos(r): Location``, moves guarded by links."""
+    from unified_planning.shortcuts import Problem
+
+    Robot = UserType("Robot")
+    pos = Fluent("pos", Location, r=Robot)
+    link = Fluent("link", BoolType(), a=Location, b=Location)
+    home = Fluent("home", BoolType(), r=Robot)
+    go = InstantaneousAction("go", r=Robot, dst=Location)
+    r, dst = go.parameters
+    go.add_precondition(link(pos(r), dst))
+    go.add_effect(pos(r), dst)
+    swap = InstantaneousAction("swap", a=Robot, b=Robot)
+    a, b = swap.parameters
+    swap.add_precondition(Not(Equals(a, b)))
+    swap.add_effect(pos(a), pos(b))
+    swap.add_effect(pos(b), pos(a))
+    rooms = [Object(f"room{i}", Location) for i in range(3)]
+    robots = [Object(f"bot{i}", Robot) for i in range(2)]
+    dock = InstantaneousAction("dock", r=Robot)
+    (rr,) = dock.parameters
+    dock.add_precondition(Equals(pos(rr), rooms[2]))
+    dock.add_effect(home(rr), True)
+    problem = Problem("bots")
+    problem.add_objects(rooms + robots)
+    problem.add_fluent(pos, default_initial_value=rooms[0])
+    problem.add_fluent(link, default_initial_value=False)
+    problem.add_fluent(home, default_initial_value=False)
+    problem.add_actions([go, swap, dock])
+    for x, y in ((0, 1), (1, 2), (1, 0), (2, 1)):
+        problem.set_initial_value(link(rooms[x], rooms[y]), True)
+    problem.set_initial_value(pos(robots[1]), rooms[1])
+    problem.add_goal(home(robots[0]))
+    return problem, robots, rooms
+
+
+_BOTS = _bots_classical()
+_BOTS_TASK = ground(_BOTS[0])
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.integers(min_value=0, max_value=1000), max_size=8))
+def test_the_rewrite_follows_unified_plannings_own_simulator(choices):
+    """Every state and applicable-action set agrees with SequentialSimulator's."""
+    from unified_planning.shortcuts import SequentialSimulator
+
+    problem, robots, rooms = _BOTS
+    task = _BOTS_TASK
+    with SequentialSimulator(problem=problem) as sim:
+        state, ours = sim.get_initial_state(), task.init
+        for choice in [*choices, 0]:
+            theirs = {
+                " ".join([act.name, *(str(p) for p in params)]): (act, params)
+                for act, params in sim.get_applicable_actions(state)
+            }
+            mine = {
+                a.label: a for a in task.actions if not a.is_sensing and a.test(ours)
+            }
+            assert sorted(mine) == sorted(theirs)
+            for bot in robots:
+                value = str(state.get_value(problem.fluent("pos")(bot)))
+                held = [
+                    room.name
+                    for room in rooms
+                    if ours >> task.atoms.index(("pos", (bot.name, room.name))) & 1
+                ]
+                assert held == [value]
+            label = sorted(mine)[choice % len(mine)]
+            state = sim.apply(state, *theirs[label])
+            ours = mine[label].apply(ours)
