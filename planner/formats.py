@@ -188,8 +188,8 @@ def _dot_target(plan: Plan, index: dict[int, int]) -> str:
 def node_to_json(plan: Plan) -> Any:
     """Return the JSON value (dicts and lists) of ``plan``; see the module docstring.
 
-    The goal is ``null`` and a fail leaf ``{"fail": true}``. Iterative, so a plan of any
-    depth can be written (with :func:`json_text`).
+    Iterative, so a plan of any depth can be written (with :func:`json_text`). The goal is
+    ``null``, a fail leaf ``{"fail": true}``.
 
     >>> node_to_json(ActionNode("open c", None))
     {'action': 'open c', 'next': None}
