@@ -37,7 +37,6 @@ from planner.belief import (
     known_applicable,
     known_true_mask,
     progress,
-    satisfying,
     split,
     uncertain_mask,
 )
@@ -46,6 +45,7 @@ from planner.classical import CallStatus, ClassicalPlanner, Query
 from planner.grounding import GroundAction, GroundTask
 from planner.plan import FAIL, ActionNode, Plan, SenseNode
 from planner.plan_cache import SuffixCache
+from planner.sensing import SensingChoice
 
 _GOAL = object()  # memo marker for "the goal holds here" (plan node None)
 
@@ -143,14 +143,9 @@ class ConditionalSearch:
             self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
         ]
         self.goal_mask = self._mask(fm.atoms_of(task.goal))
-        self.sensing = [a for a in task.actions if a.is_sensing]
-        self.observe_mask = {a.index: self._mask(a.observes) for a in self.sensing}
-        self.observers: dict[int, list[GroundAction]] = {}
-        for sensing in self.sensing:
-            for atom in sensing.observes:
-                self.observers.setdefault(atom, []).append(sensing)
-        self.observed_any = self._mask(self.observers)
-        self.sense_masks = {a.index: fm.literal_masks(a.pre) for a in self.sensing}
+        self.senses = SensingChoice(task)
+        self.sensing = self.senses.sensing
+        self.observe_mask = self.senses.observe_mask
 
     @staticmethod
     def _mask(atoms) -> int:  # type: ignore[no-untyped-def]
@@ -288,14 +283,12 @@ class ConditionalSearch:
             needed = (suffix[i] | self.goal_mask) & unknown
             # The condition holding the plan up (a precondition, or the goal).
             blocking = acts[guide[i]].pre if i < len(guide) else self.task.goal
-            sensing = (
-                self._pick_sensing(b, world, needed, blocking) if unknown else None
-            )
+            sensing = self.senses.pick(b, world, needed, blocking) if unknown else None
             applicable = False
             if sensing is None:
                 applicable = i < len(guide) and known_applicable(acts[guide[i]], b)
                 if applicable and needed and self.limits.passing:
-                    sensing = self._passing_sensing(b, needed, unknown)
+                    sensing = self.senses.passing(b, needed, unknown)
             if sensing is not None:
                 parts = split(sensing, b)
                 mine = _outcome(sensing, world)
@@ -312,68 +305,13 @@ class ConditionalSearch:
                 continue
             # Stuck: the next step (or the goal) is uncertain and no applicable sensing helps.
             # One safe action may make a sensing action informative (stain, then inspect).
-            informing = self._informing_step(b, world, needed, blocking)
+            informing = self.senses.informing(b, world, needed, blocking)
             if informing is not None:
                 steps.append((b, informing, None, None))
                 b = progress(informing, b)
                 world = informing.apply(world)
                 continue
             return steps, ("stuck", b, world, needed | unknown)
-
-    def _passing_sensing(
-        self, b: Belief, needed: int, unknown: int
-    ) -> GroundAction | None:
-        """Return an applicable sensing action that settles a needed atom in some outcome.
-
-        The plan does not wait for it, but sensing on the way pays: a ball seen (or not) in a
-        cell the robot passes rules that cell in or out for the rest of the search, so one
-        classical plan serves as many levels of the AND/OR tree as the cells it passes.
-        Only atoms correlated with what the remaining plan needs qualify (the ball is in one
-        cell only), so facts independent of the plan never fork it.
-        """
-        known = known_true_mask(b)
-        never = ~(known | unknown)
-        for s in self.sensing:
-            if not self.observe_mask[s.index] & unknown:
-                continue
-            masks = self.sense_masks[s.index]
-            if masks is not None:
-                pos, neg = masks
-                if pos & ~known or neg & ~never:
-                    continue
-            elif not known_applicable(s, b):
-                continue
-            parts = split(s, b)
-            if len(parts) > 1 and any(
-                uncertain_mask(p) & needed != needed for p in parts.values()
-            ):
-                return s
-        return None
-
-    def _informing_step(
-        self, b: Belief, world: int, needed: int, blocking: fm.Formula
-    ) -> GroundAction | None:
-        """Return a known-applicable action after which some sensing action is informative.
-
-        A one-step look-ahead in belief space, for domains where an action's conditional
-        effects copy a hidden fact into an observable one before it can be sensed.
-        """
-        for action in self.task.actions:
-            if (
-                action.is_sensing
-                or not action.conditional
-                or not known_applicable(action, b)
-            ):
-                continue
-            after = progress(action, b)
-            if uncertain_mask(after) & ~uncertain_mask(b) == 0:
-                continue  # makes nothing new uncertain, so nothing new to observe
-            if (
-                self._pick_sensing(after, action.apply(world), needed, blocking)
-                is not None
-            ):
-                return action
-        return None
 
     def _to_sensing_position(
         self, b: Belief, world: int, wanted: int, depth: int
@@ -405,41 +343,6 @@ class ConditionalSearch:
             node = ActionNode(action.label, node)
             self._remember(b_k, node)
         return node
-
-    def _observing(self, atoms: int) -> list[GroundAction]:
-        """Return the sensing actions that observe some of ``atoms``, in task order."""
-        found: dict[int, GroundAction] = {}
-        atoms &= self.observed_any
-        while atoms:
-            low = atoms & -atoms
-            for s in self.observers.get(low.bit_length() - 1, ()):
-                found[s.index] = s
-            atoms ^= low
-        return [found[i] for i in sorted(found)]
-
-    def _pick_sensing(
-        self, b: Belief, world: int, needed: int, blocking: fm.Formula
-    ) -> GroundAction | None:
-        """Choose an applicable, informative sensing action (directly relevant ones first)."""
-        direct = self._observing(needed)
-        for s in direct:
-            if known_applicable(s, b) and len(split(s, b)) > 1:
-                return s
-        if not needed:
-            return None
-        bad = b.count - satisfying(b, blocking)
-        if bad == 0:
-            return None
-        for s in self.sensing:
-            if s in direct or not known_applicable(s, b):
-                continue
-            parts = split(s, b)
-            if len(parts) < 2:
-                continue
-            mine = parts[_outcome(s, world)]
-            if mine.count - satisfying(mine, blocking) < bad:
-                return s
-        return None
 
     # Plans for sample worlds.
 

@@ -1,0 +1,136 @@
+"""Which sensing action to add where: the choices the walk of :mod:`planner.search` makes.
+
+All of them are asked of a :class:`planner.belief.Belief`: is a sensing action applicable and
+informative here (does it split the belief), does one of its outcomes settle an atom the plan
+needs, which one shrinks the worlds where the blocking condition fails, and which one safe
+step makes a sensing action informative.
+"""
+
+from __future__ import annotations
+
+from planner import formula as fm
+from planner.belief import (
+    Belief,
+    known_applicable,
+    known_true_mask,
+    progress,
+    satisfying,
+    split,
+    uncertain_mask,
+)
+from planner.grounding import GroundAction, GroundTask
+
+
+class SensingChoice:
+    """The sensing actions of a task, indexed by the atoms they observe.
+
+    Args:
+        task: the ground task.
+    """
+
+    def __init__(self, task: GroundTask) -> None:
+        self.task = task
+        self.sensing = [a for a in task.actions if a.is_sensing]
+        self.observe_mask = {a.index: _mask(a.observes) for a in self.sensing}
+        self.observers: dict[int, list[GroundAction]] = {}
+        for sensing in self.sensing:
+            for atom in sensing.observes:
+                self.observers.setdefault(atom, []).append(sensing)
+        self.observed_any = _mask(self.observers)
+        self.sense_masks = {a.index: fm.literal_masks(a.pre) for a in self.sensing}
+
+    def passing(self, b: Belief, needed: int, unknown: int) -> GroundAction | None:
+        """Return an applicable sensing action that settles a needed atom in some outcome.
+
+        The plan does not wait for it, but sensing on the way pays: a ball seen (or not) in a
+        cell the robot passes rules that cell in or out for the rest of the search, so one
+        classical plan serves as many levels of the AND/OR tree as the cells it passes.
+        Only atoms correlated with what the remaining plan needs qualify (the ball is in one
+        cell only), so facts independent of the plan never fork it.
+        """
+        known = known_true_mask(b)
+        never = ~(known | unknown)
+        for s in self.sensing:
+            if not self.observe_mask[s.index] & unknown:
+                continue
+            masks = self.sense_masks[s.index]
+            if masks is not None:
+                pos, neg = masks
+                if pos & ~known or neg & ~never:
+                    continue
+            elif not known_applicable(s, b):
+                continue
+            parts = split(s, b)
+            if len(parts) > 1 and any(
+                uncertain_mask(p) & needed != needed for p in parts.values()
+            ):
+                return s
+        return None
+
+    def informing(
+        self, b: Belief, world: int, needed: int, blocking: fm.Formula
+    ) -> GroundAction | None:
+        """Return a known-applicable action after which some sensing action is informative.
+
+        A one-step look-ahead in belief space, for domains where an action's conditional
+        effects copy a hidden fact into an observable one before it can be sensed.
+        """
+        for action in self.task.actions:
+            if (
+                action.is_sensing
+                or not action.conditional
+                or not known_applicable(action, b)
+            ):
+                continue
+            after = progress(action, b)
+            if uncertain_mask(after) & ~uncertain_mask(b) == 0:
+                continue  # makes nothing new uncertain, so nothing new to observe
+            if self.pick(after, action.apply(world), needed, blocking) is not None:
+                return action
+        return None
+
+    def observing(self, atoms: int) -> list[GroundAction]:
+        """Return the sensing actions that observe some of ``atoms``, in task order."""
+        found: dict[int, GroundAction] = {}
+        atoms &= self.observed_any
+        while atoms:
+            low = atoms & -atoms
+            for s in self.observers.get(low.bit_length() - 1, ()):
+                found[s.index] = s
+            atoms ^= low
+        return [found[i] for i in sorted(found)]
+
+    def pick(
+        self, b: Belief, world: int, needed: int, blocking: fm.Formula
+    ) -> GroundAction | None:
+        """Choose an applicable, informative sensing action (directly relevant ones first)."""
+        direct = self.observing(needed)
+        for s in direct:
+            if known_applicable(s, b) and len(split(s, b)) > 1:
+                return s
+        if not needed:
+            return None
+        bad = b.count - satisfying(b, blocking)
+        if bad == 0:
+            return None
+        for s in self.sensing:
+            if s in direct or not known_applicable(s, b):
+                continue
+            parts = split(s, b)
+            if len(parts) < 2:
+                continue
+            mine = parts[_outcome(s, world)]
+            if mine.count - satisfying(mine, blocking) < bad:
+                return s
+        return None
+
+
+def _mask(atoms) -> int:  # type: ignore[no-untyped-def]
+    m = 0
+    for a in atoms:
+        m |= 1 << a
+    return m
+
+
+def _outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
+    return tuple(bool(state >> a & 1) for a in action.observes)
