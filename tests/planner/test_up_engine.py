@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 from unified_planning.engines import PlanGenerationResultStatus
+from unified_planning.exceptions import UPNoSuitableEngineAvailableException
 from unified_planning.plans import ContingentPlan
 from unified_planning.shortcuts import GE, Fluent, OneshotPlanner, RealType
 
@@ -83,6 +84,8 @@ def test_a_numeric_problem_is_not_claimed():
     problem.add_fluent(battery, default_initial_value=1.0)
     problem.add_goal(GE(battery, 0.5))
     assert not AnchorplanEngine.supports(problem.kind)
+    with pytest.raises(UPNoSuitableEngineAvailableException):
+        OneshotPlanner(problem_kind=problem.kind)
 
 
 def test_the_readmes_three_lines_run():
