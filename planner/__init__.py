@@ -41,7 +41,10 @@ _EXPORTS: dict[str, str] = {
     "read_problem": "planner.pddl",
     "read_problem_text": "planner.pddl",
     "ActionNode": "planner.plan",
+    "FAIL": "planner.plan",
+    "FailNode": "planner.plan",
     "Node": "planner.plan",
+    "Plan": "planner.plan",
     "SenseNode": "planner.plan",
     "plan_stats": "planner.plan",
     "PlanResult": "planner.solve",
@@ -51,6 +54,7 @@ _EXPORTS: dict[str, str] = {
     "ValidationReport": "planner.validate",
     "WorldFailure": "planner.validate",
     "validate": "planner.validate",
+    "register_engine": "planner.up_engine",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -82,8 +86,17 @@ if TYPE_CHECKING:  # the names as the type checker sees them
         read_problem,
         read_problem_text,
     )
-    from planner.plan import ActionNode, Node, SenseNode, plan_stats  # noqa: F401
+    from planner.plan import (  # noqa: F401
+        FAIL,
+        ActionNode,
+        FailNode,
+        Node,
+        Plan,
+        SenseNode,
+        plan_stats,
+    )
     from planner.solve import PlanResult, Status, solve, solve_files  # noqa: F401
+    from planner.up_engine import register_engine  # noqa: F401
     from planner.validate import ValidationReport, WorldFailure, validate  # noqa: F401
 
 

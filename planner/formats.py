@@ -13,7 +13,16 @@ from collections import Counter
 from typing import Any
 
 from planner import json_deep
-from planner.plan import ActionNode, Node, Outcome, SenseNode, iter_nodes
+from planner.plan import (
+    FAIL,
+    ActionNode,
+    FailNode,
+    Node,
+    Outcome,
+    Plan,
+    SenseNode,
+    iter_nodes,
+)
 
 FORMATS = ("tree", "lisp", "json", "dot")
 
@@ -22,7 +31,7 @@ class PlanFormatError(ValueError):
     """A plan document that does not describe a plan."""
 
 
-def _shared(plan: Node | None) -> dict[int, int]:
+def _shared(plan: Plan) -> dict[int, int]:
     """Number the nodes with more than one parent: ``id(node) -> label``."""
     parents: Counter[int] = Counter()
     for node in iter_nodes(plan):
@@ -53,11 +62,11 @@ def parse_outcome_key(key: str) -> Outcome:
     return tuple(values)
 
 
-def to_tree(plan: Node | None) -> str:
+def to_tree(plan: Plan) -> str:
     """Return a readable indented tree of ``plan``.
 
-    A branch that ends reads ``(goal)``; the empty plan (``None``) reads ``(empty plan)``,
-    which claims nothing: it is also what an unsolved result holds.
+    A branch that ends reads ``(goal)``, a fail leaf ``(fail)``; the empty plan (``None``)
+    reads ``(empty plan)``, which claims nothing: it is also what an unsolved result holds.
 
     >>> print(to_tree(ActionNode("open c", None)))
     open c
@@ -71,10 +80,13 @@ def to_tree(plan: Node | None) -> str:
     seen: set[int] = set()
     lines: list[str] = []
 
-    def walk(node: Node | None, indent: str) -> None:
+    def walk(node: Plan, indent: str) -> None:
         while True:
             if node is None:
                 lines.append(f"{indent}(goal)")
+                return
+            if isinstance(node, FailNode):
+                lines.append(f"{indent}(fail)")
                 return
             tag = labels.get(id(node))
             if tag is not None and id(node) in seen:
@@ -96,7 +108,7 @@ def to_tree(plan: Node | None) -> str:
     return "\n".join(lines)
 
 
-def to_lisp(plan: Node | None) -> str:
+def to_lisp(plan: Plan) -> str:
     """Return ``plan`` in the Lisp-like form of the seed paper (Section 4.1).
 
     >>> from planner.plan import SenseNode
@@ -106,11 +118,16 @@ def to_lisp(plan: Node | None) -> str:
     labels = _shared(plan)
     seen: set[int] = set()
 
-    def seq(node: Node | None) -> str:
+    def seq(node: Plan) -> str:
         if node is None:
             return "(:success)"
+        if isinstance(node, FailNode):
+            return "(:fail)"
         items: list[str] = []
         while node is not None:
+            if isinstance(node, FailNode):
+                items.append("(:fail)")
+                break
             tag = labels.get(id(node))
             if tag is not None:
                 if id(node) in seen:
@@ -136,33 +153,43 @@ def to_lisp(plan: Node | None) -> str:
     return seq(plan)
 
 
-def to_dot(plan: Node | None, name: str = "plan") -> str:
+def to_dot(plan: Plan, name: str = "plan") -> str:
     """Return ``plan`` as a Graphviz digraph (one node per distinct plan node)."""
     index = {id(n): i for i, n in enumerate(iter_nodes(plan))}
     lines = [f'digraph "{name}" {{', "  node [shape=box, fontname=Helvetica];"]
     lines.append('  goal [label="goal", shape=doublecircle];')
+    lines.append('  fail [label="fail", shape=octagon];')
     for node in iter_nodes(plan):
         i = index[id(node)]
         shape = "box" if isinstance(node, ActionNode) else "diamond"
         label = node.action.replace('"', r"\"")
         lines.append(f'  n{i} [label="{label}", shape={shape}];')
         if isinstance(node, ActionNode):
-            target = "goal" if node.next is None else f"n{index[id(node.next)]}"
+            target = _dot_target(node.next, index)
             lines.append(f"  n{i} -> {target};")
         else:
             for outcome, child in node.branches:
-                target = "goal" if child is None else f"n{index[id(child)]}"
+                target = _dot_target(child, index)
                 lines.append(f'  n{i} -> {target} [label="{outcome_key(outcome)}"];')
     if plan is not None:
-        lines.append(f"  start [shape=point]; start -> n{index[id(plan)]};")
+        lines.append(f"  start [shape=point]; start -> {_dot_target(plan, index)};")
     lines.append("}")
     return "\n".join(lines)
 
 
-def node_to_json(plan: Node | None) -> Any:
+def _dot_target(plan: Plan, index: dict[int, int]) -> str:
+    if plan is None:
+        return "goal"
+    if isinstance(plan, FailNode):
+        return "fail"
+    return f"n{index[id(plan)]}"
+
+
+def node_to_json(plan: Plan) -> Any:
     """Return the JSON value (dicts and lists) of ``plan``; see the module docstring.
 
-    Iterative, so a plan of any depth can be written (with :func:`json_text`).
+    Iterative, so a plan of any depth can be written (with :func:`json_text`). The goal is
+    ``null``, a fail leaf ``{"fail": true}``.
 
     >>> node_to_json(ActionNode("open c", None))
     {'action': 'open c', 'next': None}
@@ -172,11 +199,14 @@ def node_to_json(plan: Node | None) -> Any:
     root: dict[str, Any] = {"plan": None}
     # Depth first, children pushed last-first: the order (and so which occurrence of a
     # shared node is written whole) is that of a recursive walk.
-    stack: list[tuple[Node | None, dict[str, Any], str]] = [(plan, root, "plan")]
+    stack: list[tuple[Plan, dict[str, Any], str]] = [(plan, root, "plan")]
     while stack:
         node, parent, key = stack.pop()
         if node is None:
             parent[key] = None
+            continue
+        if isinstance(node, FailNode):
+            parent[key] = {"fail": True}
             continue
         tag = labels.get(id(node))
         if tag is not None and id(node) in seen:
@@ -201,14 +231,14 @@ def node_to_json(plan: Node | None) -> Any:
     return root["plan"]
 
 
-def node_from_json(value: Any) -> Node | None:
+def node_from_json(value: Any) -> Plan:
     """Rebuild a plan from :func:`node_to_json` output (iteratively: any depth).
 
     Raises:
         PlanFormatError: for anything that is not a plan, or a ``ref`` to an unknown id.
     """
     by_id: dict[Any, Node] = {}
-    root: list[Node | None] = [None]
+    root: list[Plan] = [None]
     # ("enter", value, slots, index) decodes value into slots[index]; ("exit", ...) builds
     # a node once its children are decoded.
     stack: list[tuple[Any, ...]] = [("enter", value, root, 0)]
@@ -235,6 +265,9 @@ def node_from_json(value: Any) -> Node | None:
             continue
         if not isinstance(v, dict):
             raise PlanFormatError(f"a plan node must be an object or null, not {v!r}")
+        if v.get("fail") is True and len(v) == 1:
+            slots[index] = FAIL
+            continue
         if "ref" in v:
             ref = v["ref"]
             if ref not in by_id:
@@ -246,7 +279,7 @@ def node_from_json(value: Any) -> Node | None:
             raise PlanFormatError(f"a plan node needs an action, got {v!r}")
         action = " ".join(action.lower().split())
         if "branches" not in v:
-            after: list[Node | None] = [None]
+            after: list[Plan] = [None]
             stack.append(("exit", v, slots, index, action, (), None, after))
             stack.append(("enter", v.get("next"), after, 0))
             continue
@@ -257,7 +290,7 @@ def node_from_json(value: Any) -> Node | None:
             raise PlanFormatError(f"branches of {action!r} must be an object")
         observes = tuple(" ".join(o.lower().split()) for o in obs)
         outcomes = [parse_outcome_key(k) for k in branches]
-        kids: list[Node | None] = [None] * len(outcomes)
+        kids: list[Plan] = [None] * len(outcomes)
         stack.append(("exit", v, slots, index, action, observes, outcomes, kids))
         children = list(branches.values())
         stack.extend(
@@ -283,17 +316,29 @@ def result_to_json(result: Any) -> dict[str, Any]:
             "sensing": result.sensing,
             "depth": result.depth,
             "classical_calls": result.classical_calls,
+            **(
+                {"failed_worlds": result.failed_worlds}
+                if getattr(result, "failed_worlds", 0)
+                else {}
+            ),
         },
         **({"message": result.message} if result.message else {}),
     }
 
 
-def plan_from_document(text: str) -> Node | None:
-    """Read a plan from JSON text: a result document (with ``"plan"``) or a bare node.
+def plan_from_document(text: str) -> Plan:
+    """Read a plan from JSON text (a result document with ``"plan"``, or a bare node).
+
+    Text that starts with ``(`` is read as the seed paper's Lisp form
+    (:func:`planner.lisp_plan.from_lisp`).
 
     Raises:
         PlanFormatError: if the text is not JSON or not a plan.
     """
+    if text.lstrip().startswith("("):
+        from planner.lisp_plan import from_lisp  # it builds on this module
+
+        return from_lisp(text)
     try:
         value = json_deep.loads(text)
     except json.JSONDecodeError as error:

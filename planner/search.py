@@ -25,6 +25,7 @@ those of their traced walks) into product problems that plan many worlds per eng
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -32,16 +33,19 @@ from dataclasses import dataclass
 from planner import formula as fm
 from planner.belief import (
     Belief,
+    known,
     known_applicable,
     known_true_mask,
     progress,
     split,
     uncertain_mask,
 )
+from planner.belief_check import BeliefChecker
 from planner.classical import CallStatus, ClassicalPlanner, Query
 from planner.grounding import GroundAction, GroundTask
-from planner.plan import ActionNode, Node, SenseNode
+from planner.plan import FAIL, ActionNode, Plan, SenseNode
 from planner.plan_cache import SuffixCache
+from planner.sensing import SensingChoice
 
 _GOAL = object()  # memo marker for "the goal holds here" (plan node None)
 
@@ -88,6 +92,8 @@ class SearchLimits:
         guides: worlds planned for the largest open belief of a look-ahead batch (capped
             by the product size), the walk of each traced and the one that senses most kept.
         passing: sense, on the way, atoms that settle what the plan needs.
+        allow_fail: a belief whose states all admit no classical plan (proven by the
+            engine) gets a fail leaf instead of making the problem unsolvable.
     """
 
     deadline: float
@@ -100,6 +106,7 @@ class SearchLimits:
     max_failures: int = 100
     guides: int = 8
     passing: bool = True
+    allow_fail: bool = False
 
 
 class ConditionalSearch:
@@ -124,19 +131,21 @@ class ConditionalSearch:
         self.in_progress: set[Belief] = set()
         # The guide a look-ahead chose for a belief: the plan whose walk senses the most.
         self.preferred: dict[Belief, tuple[int, tuple[int, ...]]] = {}
-        self.initial: frozenset[int] = frozenset()
+        self.initial: Belief | None = None
+        self.dead: set[int] = set()  # states proven to admit no plan (allow_fail)
         hidden = 0
         for a in task.hidden:
             hidden |= 1 << a
         self.visible = ~hidden & ((1 << len(task.atoms)) - 1)
         self.cache = SuffixCache(task, self.visible)
+        self.checker = BeliefChecker(task, fail_ok=self._all_dead)
         self.pre_mask = [
             self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
         ]
         self.goal_mask = self._mask(fm.atoms_of(task.goal))
-        self.sensing = [a for a in task.actions if a.is_sensing]
-        self.observe_mask = {a.index: self._mask(a.observes) for a in self.sensing}
-        self.sense_masks = {a.index: fm.literal_masks(a.pre) for a in self.sensing}
+        self.senses = SensingChoice(task)
+        self.sensing = self.senses.sensing
+        self.observe_mask = self.senses.observe_mask
 
     @staticmethod
     def _mask(atoms) -> int:  # type: ignore[no-untyped-def]
@@ -151,21 +160,24 @@ class ConditionalSearch:
             m |= self._mask(fm.atoms_of(cond))
         return m
 
-    def run(self, worlds: Sequence[int]) -> Node | None:
-        """Return a plan that reaches the goal from every state in ``worlds``.
+    def run(self, worlds: Belief | Sequence[int]) -> Plan:
+        """Return a plan that reaches the goal from every state of ``worlds``.
+
+        Args:
+            worlds: the initial belief, or its states listed (one explicit factor).
 
         Raises:
             Unsolvable: some initial world has no classical plan (proven by the engine).
             SearchFailed: the search gave up (incomplete, not a proof).
             SearchTimeout: the deadline passed.
         """
-        belief = frozenset(worlds)
+        belief = worlds if isinstance(worlds, Belief) else Belief.of_states(worlds)
         self.initial = belief
         return self.solve(belief, 0)
 
     # The AND/OR recursion.
 
-    def solve(self, belief: Belief, depth: int) -> Node | None:
+    def solve(self, belief: Belief, depth: int) -> Plan:
         """Return a plan node for ``belief`` (``None`` when the goal already holds)."""
         self._check(depth)
         found, node = self._lookup(belief)
@@ -196,6 +208,9 @@ class ConditionalSearch:
                     continue
                 self._remember(belief, node)
                 return node
+            if self.limits.allow_fail and self._all_dead(belief):
+                self._remember(belief, FAIL)  # no world here can reach the goal
+                return FAIL
             message = str(last or "no classical plan leads anywhere from this belief")
             if on_path:  # the failure depends on the path here, not on the belief alone
                 raise SearchFailed(message, loop=True)
@@ -206,7 +221,7 @@ class ConditionalSearch:
 
     def _walk(
         self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
-    ) -> Node | None:
+    ) -> Plan:
         """Follow ``guide`` (a plan for ``world``) in ``belief``; see the module docstring."""
         steps, end = self._trace(belief, world, guide, depth)
         if end[0] == "stuck":
@@ -219,7 +234,7 @@ class ConditionalSearch:
         self._prefetch([p for _, _, o, _ in steps if o for p in o.values()])
         # Built from the end, each node remembered before the other outcomes of the steps
         # above it are solved, so those can share it.
-        node: Node | None = None if tail is _GOAL else tail  # type: ignore[assignment]
+        node: Plan = None if tail is _GOAL else tail  # type: ignore[assignment]
         for k in range(len(steps) - 1, -1, -1):
             b_k, action, others, mine = steps[k]
             if others is None:
@@ -266,16 +281,14 @@ class ConditionalSearch:
                 return steps, ("node", _GOAL)
             unknown = uncertain_mask(b)
             needed = (suffix[i] | self.goal_mask) & unknown
-            # The condition holding the plan up, as a compiled test (no compiling per step).
-            blocking = acts[guide[i]].test if i < len(guide) else self.task.goal_test
-            sensing = (
-                self._pick_sensing(b, world, needed, blocking) if unknown else None
-            )
+            # The condition holding the plan up (a precondition, or the goal).
+            blocking = acts[guide[i]].pre if i < len(guide) else self.task.goal
+            sensing = self.senses.pick(b, world, needed, blocking) if unknown else None
             applicable = False
             if sensing is None:
                 applicable = i < len(guide) and known_applicable(acts[guide[i]], b)
                 if applicable and needed and self.limits.passing:
-                    sensing = self._passing_sensing(b, needed, unknown)
+                    sensing = self.senses.passing(b, needed, unknown)
             if sensing is not None:
                 parts = split(sensing, b)
                 mine = _outcome(sensing, world)
@@ -292,7 +305,7 @@ class ConditionalSearch:
                 continue
             # Stuck: the next step (or the goal) is uncertain and no applicable sensing helps.
             # One safe action may make a sensing action informative (stain, then inspect).
-            informing = self._informing_step(b, world, needed, blocking)
+            informing = self.senses.informing(b, world, needed, blocking)
             if informing is not None:
                 steps.append((b, informing, None, None))
                 b = progress(informing, b)
@@ -300,64 +313,9 @@ class ConditionalSearch:
                 continue
             return steps, ("stuck", b, world, needed | unknown)
 
-    def _passing_sensing(
-        self, b: Belief, needed: int, unknown: int
-    ) -> GroundAction | None:
-        """Return an applicable sensing action that settles a needed atom in some outcome.
-
-        The plan does not wait for it, but sensing on the way pays: a ball seen (or not) in a
-        cell the robot passes rules that cell in or out for the rest of the search, so one
-        classical plan serves as many levels of the AND/OR tree as the cells it passes.
-        Only atoms correlated with what the remaining plan needs qualify (the ball is in one
-        cell only), so facts independent of the plan never fork it.
-        """
-        known = known_true_mask(b)
-        never = ~(known | unknown)
-        for s in self.sensing:
-            if not self.observe_mask[s.index] & unknown:
-                continue
-            masks = self.sense_masks[s.index]
-            if masks is not None:
-                pos, neg = masks
-                if pos & ~known or neg & ~never:
-                    continue
-            elif not known_applicable(s, b):
-                continue
-            parts = split(s, b)
-            if len(parts) > 1 and any(
-                uncertain_mask(p) & needed != needed for p in parts.values()
-            ):
-                return s
-        return None
-
-    def _informing_step(
-        self, b: Belief, world: int, needed: int, blocking: fm.Test
-    ) -> GroundAction | None:
-        """Return a known-applicable action after which some sensing action is informative.
-
-        A one-step look-ahead in belief space, for domains where an action's conditional
-        effects copy a hidden fact into an observable one before it can be sensed.
-        """
-        for action in self.task.actions:
-            if (
-                action.is_sensing
-                or not action.conditional
-                or not known_applicable(action, b)
-            ):
-                continue
-            after = progress(action, b)
-            if uncertain_mask(after) & ~uncertain_mask(b) == 0:
-                continue  # makes nothing new uncertain, so nothing new to observe
-            if (
-                self._pick_sensing(after, action.apply(world), needed, blocking)
-                is not None
-            ):
-                return action
-        return None
-
     def _to_sensing_position(
         self, b: Belief, world: int, wanted: int, depth: int
-    ) -> Node | None:
+    ) -> Plan:
         """Plan (for ``world``) a way to where a sensing action on ``wanted`` atoms applies."""
         candidates = [s for s in self.sensing if self.observe_mask[s.index] & wanted]
         if not candidates:
@@ -386,31 +344,6 @@ class ConditionalSearch:
             self._remember(b_k, node)
         return node
 
-    def _pick_sensing(
-        self, b: Belief, world: int, needed: int, blocking: fm.Test
-    ) -> GroundAction | None:
-        """Choose an applicable, informative sensing action (directly relevant ones first)."""
-        direct = [s for s in self.sensing if self.observe_mask[s.index] & needed]
-        for s in direct:
-            if known_applicable(s, b) and len(split(s, b)) > 1:
-                return s
-        if not needed:
-            return None
-        test = blocking  # the blocking condition, compiled once by the caller
-        bad = sum(1 for s in b if not test(s))
-        if bad == 0:
-            return None
-        for s in self.sensing:
-            if s in direct or not known_applicable(s, b):
-                continue
-            parts = split(s, b)
-            if len(parts) < 2:
-                continue
-            mine = parts[_outcome(s, world)]
-            if sum(1 for x in mine if not test(x)) < bad:
-                return s
-        return None
-
     # Plans for sample worlds.
 
     def _guides(self, belief: Belief):  # type: ignore[no-untyped-def]
@@ -426,15 +359,39 @@ class ConditionalSearch:
         for world, result in zip(picks, results, strict=True):
             if result.status is CallStatus.SOLVED:
                 self.cache.add(world, result.plan)
-            elif result.status is CallStatus.UNSOLVABLE and world in self.initial:
+            elif result.status is CallStatus.UNSOLVABLE and self.limits.allow_fail:
+                self.dead.add(world)
+            elif (
+                result.status is CallStatus.UNSOLVABLE
+                and self.initial is not None
+                and world in self.initial
+            ):
                 raise Unsolvable("an initial world admits no plan")
             elif result.status is CallStatus.TIMEOUT:
                 raise SearchTimeout(result.message)
             elif result.status is CallStatus.ERROR:
                 raise SearchFailed(f"classical engine error: {result.message}")
-        for world, result in zip(picks, results, strict=True):
+        solved = [
+            (w, r.plan)
+            for w, r in zip(picks, results, strict=True)
+            if r.status is CallStatus.SOLVED
+        ]
+        yield from solved
+        if self.limits.allow_fail and not solved:
+            yield from self._live_guides(belief)
+
+    def _live_guides(self, belief: Belief):  # type: ignore[no-untyped-def]
+        """Plan, in one batch, every state of ``belief`` not known to be dead (allow_fail)."""
+        rest = self._live(belief, self.limits.frontier)
+        if not rest:
+            return
+        results = self._call([Query(w) for w in rest])
+        for world, result in zip(rest, results, strict=True):
             if result.status is CallStatus.SOLVED:
+                self.cache.add(world, result.plan)
                 yield world, result.plan
+            elif result.status is CallStatus.UNSOLVABLE:
+                self.dead.add(world)
 
     def _prefetch(self, beliefs: list[Belief]) -> None:
         """Plan, in batched calls, for beliefs the search will solve next.
@@ -450,8 +407,8 @@ class ConditionalSearch:
             need: list[Belief] = []
             guided: list[tuple[Belief, int, tuple[int, ...]]] = []
             for b in frontier:
-                known, _ = self._lookup(b)
-                if known:
+                known_node, _ = self._lookup(b)
+                if known_node:
                     continue
                 hits = self.cache.find(b, 1)
                 if hits:
@@ -465,15 +422,18 @@ class ConditionalSearch:
                 # of the largest one while products make them cheap: the walk of each
                 # is traced and the one that senses the most guides the belief.
                 k = min(self.limits.guides, getattr(self.classical, "product", 1))
-                largest = max(need, key=len)
+                largest = max(need, key=lambda b: b.count)
                 picks = [
                     (b, w)
                     for b in need
                     for w in (_candidates(b, k) if b is largest else _ends(b))
                 ]
                 results = self._call([Query(w) for _, w in picks])
+                allow_fail = self.limits.allow_fail
                 found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
                 for (b, world), result in zip(picks, results, strict=True):
+                    if result.status is CallStatus.UNSOLVABLE and allow_fail:
+                        self.dead.add(world)
                     if result.status is not CallStatus.SOLVED:
                         continue
                     self.cache.add(world, result.plan)
@@ -512,7 +472,7 @@ class ConditionalSearch:
     def _key(self, b: Belief) -> tuple[int, int]:
         return known_true_mask(b) & self.visible, uncertain_mask(b) & self.visible
 
-    def _lookup(self, b: Belief) -> tuple[bool, Node | None]:
+    def _lookup(self, b: Belief) -> tuple[bool, Plan]:
         if self._goal_known(b):
             return True, None
         hit = self.memo.get(b)
@@ -527,41 +487,27 @@ class ConditionalSearch:
                 return True, node  # type: ignore[return-value]
         return False, None
 
-    def _remember(self, b: Belief, node: Node | None) -> None:
+    def _remember(self, b: Belief, node: Plan) -> None:
         value = _GOAL if node is None else node
         self.memo[b] = value
         self.by_key.setdefault(self._key(b), []).append(value)
 
-    def _works(self, node: Node | None, b: Belief) -> bool:
+    def _works(self, node: Plan, b: Belief) -> bool:
         """Return whether ``node`` reaches the goal from every state of ``b``, soundly."""
-        stack = [(node, b)]
-        acts = self.task.actions
-        by_label = self.task.by_label
-        while stack:
-            n, bel = stack.pop()
-            if n is None:
-                if not self._goal_known(bel):
-                    return False
-                continue
-            action = acts[by_label[n.action]]
-            if not known_applicable(action, bel):
-                return False
-            if isinstance(n, ActionNode):
-                stack.append((n.next, progress(action, bel)))
-                continue
-            parts = split(action, bel)
-            if len(parts) < 2:
-                return False  # a sensing action with a known outcome
-            for key, part in parts.items():
-                ok, child = n.branch(key)
-                if not ok:
-                    return False
-                stack.append((child, part))
-        return True
+        return self.checker.check(node, b) is None
+
+    def _all_dead(self, b: Belief) -> bool:
+        """Return whether every state of ``b`` is known to admit no plan (allow_fail)."""
+        if b.count > len(self.dead):
+            return False
+        return all(s in self.dead for s in b)
+
+    def _live(self, b: Belief, n: int) -> list[int]:
+        """Return up to ``n`` states of ``b`` not known to be dead, in the belief's order."""
+        return list(itertools.islice((s for s in b if s not in self.dead), n))
 
     def _goal_known(self, b: Belief) -> bool:
-        test = self.task.goal_test
-        return all(test(s) for s in b)
+        return known(b, self.task.goal)
 
     def _check(self, depth: int) -> None:
         if time.monotonic() > self.limits.deadline:
@@ -574,25 +520,16 @@ class ConditionalSearch:
 
 def _ends(belief: Belief) -> list[int]:
     """Return the first and the last state of ``belief`` (one if it has one)."""
-    low, high = min(belief), max(belief)
+    low, high = belief.first(), belief.last()
     return [low] if low == high else [low, high]
 
 
 def _candidates(belief: Belief, k: int) -> list[int]:
     """Return both ends of ``belief`` and, for a larger one, ``k`` states spread over it."""
     ends = _ends(belief)
-    if len(belief) <= 2 * k:
+    if belief.count <= 2 * k:
         return ends
-    return ends + [w for w in _spread(belief, k) if w not in ends][: k - 2]
-
-
-def _spread(belief: Belief, k: int) -> list[int]:
-    """Return up to ``k`` states of ``belief`` spread evenly over its sorted order."""
-    ordered = sorted(belief)
-    if len(ordered) <= k:
-        return ordered
-    step = len(ordered) / k
-    return [ordered[int(i * step)] for i in range(k)]
+    return ends + [w for w in belief.spread(k) if w not in ends][: k - 2]
 
 
 def _outcome(action: GroundAction, state: int) -> tuple[bool, ...]:

@@ -10,13 +10,13 @@ from pathlib import Path
 
 from unified_planning.model import Problem
 
-from planner.belief import TooManyWorlds, initial_worlds
+from planner.belief import TooManyWorlds, initial_belief
 from planner.classical import DEFAULT_MEMORY_LIMIT, ClassicalPlanner
 from planner.classical_engines import DEFAULT_ENGINE, check_engine
 from planner.deadline import DeadlineReached, check_timeout, time_limit
-from planner.grounding import GroundTask, ground
+from planner.grounding import GroundTask, boolean_problem, ground
 from planner.pddl import read_problem
-from planner.plan import Node, plan_stats
+from planner.plan import FailNode, Node, Plan, plan_stats
 from planner.search import (
     ConditionalSearch,
     SearchFailed,
@@ -24,9 +24,7 @@ from planner.search import (
     SearchTimeout,
     Unsolvable,
 )
-
-#: The explicit belief lists every initial world; beyond this many the planner declines.
-MAX_WORLDS = 1 << 16
+from planner.validate import DEFAULT_MAX_WORLDS, validate
 
 
 class Status(Enum):
@@ -50,6 +48,9 @@ class PlanResult:
         nodes, sensing, depth: size of the plan (distinct nodes, sensing nodes, longest path).
         classical_calls: classical planner calls made.
         worlds: initial worlds in the belief.
+        failed_worlds: initial worlds whose path ends in a fail leaf (``allow_fail``);
+            each was shown to admit no plan (counted on every world; on the validator's
+            sample beyond its limit, and then ``message`` says so).
         message: why the plan is missing, when it is.
         proven: for ``unsolvable``: whether it is proven (a world has no classical plan) or
             only that the incomplete search found none.
@@ -64,6 +65,7 @@ class PlanResult:
     depth: int = 0
     classical_calls: int = 0
     worlds: int = 0
+    failed_worlds: int = 0
     message: str = ""
     proven: bool = False
     task: GroundTask | None = field(default=None, repr=False, compare=False)
@@ -74,12 +76,15 @@ def solve(
     engine: str = DEFAULT_ENGINE,
     timeout: float = 60.0,
     memory_limit: int = DEFAULT_MEMORY_LIMIT,
+    allow_fail: bool = False,
     adaptive_by_time: bool = False,
     started: float | None = None,
 ) -> PlanResult:
     """Find a conditional plan that reaches the goal in every initial world of ``problem``.
 
-    A classical ``Problem`` gives a plan without branches.
+    A classical ``Problem`` gives a plan without branches. With ``allow_fail``, a belief
+    whose worlds admit no plan gets a fail leaf (``(:fail)``) instead, the plan still reaches
+    the goal in every other world, and ``failed_worlds`` counts the worlds that fail.
 
     Args:
         problem: a unified-planning ``Problem`` or ``ContingentProblem``.
@@ -87,6 +92,7 @@ def solve(
         timeout: wall-clock limit in seconds for the whole call: grounding and the
             engine's compilations too, not only the search (a positive, finite number).
         memory_limit: address-space limit of each classical call (bytes, children included).
+        allow_fail: end in a fail leaf where no plan exists instead of giving up.
         adaptive_by_time: let measured call times shrink products (the plan then depends on
             the machine's load); by default every choice follows counts, so the same
             problem gives the same plan, byte for byte.
@@ -106,7 +112,13 @@ def solve(
     try:
         with time_limit(start + timeout):
             return _solve(
-                problem, engine, start, timeout, memory_limit, adaptive_by_time
+                problem,
+                engine,
+                start,
+                timeout,
+                memory_limit,
+                adaptive_by_time,
+                allow_fail=allow_fail,
             )
     except DeadlineReached:
         return _timed_out(engine, start, timeout)
@@ -128,9 +140,11 @@ def _solve(
     timeout: float,
     memory_limit: int,
     adaptive_by_time: bool,
+    allow_fail: bool = False,
 ) -> PlanResult:
     """Do the work of :func:`solve` (the alarm of its time limit armed)."""
     check_engine(engine)
+    problem = boolean_problem(problem)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         task = ground(problem)
@@ -139,19 +153,21 @@ def _solve(
         return PlanResult(status, engine, time.monotonic() - start, task=task, **kw)
 
     try:
-        worlds = initial_worlds(task, MAX_WORLDS)
+        worlds = initial_belief(task)
     except TooManyWorlds as error:
         return result(
             Status.ERROR,
-            message=f"{error}: the explicit belief lists every world (limit {MAX_WORLDS})",
+            message=f"one group of linked hidden atoms has {error}: a factor lists "
+            "its values",
         )
     except ValueError as error:
         return result(Status.UNSOLVABLE, message=str(error), proven=True)
     classical = ClassicalPlanner(
         problem, task, engine, memory_limit, adaptive_by_time=adaptive_by_time
     )
-    search = ConditionalSearch(task, classical, SearchLimits(deadline=start + timeout))
-    common = {"worlds": len(worlds)}
+    limits = SearchLimits(deadline=start + timeout, allow_fail=allow_fail)
+    search = ConditionalSearch(task, classical, limits)
+    common = {"worlds": worlds.count}
     try:
         plan = search.run(worlds)
     except Unsolvable as error:
@@ -176,6 +192,18 @@ def _solve(
             classical_calls=classical.calls,
             **common,
         )
+    failed, note = 0, ""
+    if allow_fail:
+        failed, problem_text, note = _check_fail_leaves(task, plan)
+        if problem_text:
+            return result(
+                Status.UNSOLVABLE,
+                message=problem_text,
+                proven=isinstance(plan, FailNode),
+                classical_calls=classical.calls,
+                **common,
+            )
+    assert not isinstance(plan, FailNode)  # a fail leaf at the root is unsolvable
     stats = plan_stats(plan)
     return result(
         Status.SOLVED,
@@ -184,8 +212,41 @@ def _solve(
         sensing=stats.sensing,
         depth=stats.depth,
         classical_calls=classical.calls,
+        failed_worlds=failed,
+        message=note,
         **common,
     )
+
+
+def _check_fail_leaves(task: GroundTask, plan: Plan) -> tuple[int, str, str]:
+    """Count the worlds that end in a fail leaf; say why the plan cannot stand, if so.
+
+    The search marks a state dead when the engine proves it has no plan, but a state
+    reached on the way might be dead although its initial world was not: the validator
+    accepts a fail leaf only where the initial world has no plan.
+
+    Returns:
+        The worlds that fail, why the plan cannot stand (empty if it can), and a note
+        when the count is of a sample of the worlds only.
+    """
+    if isinstance(plan, FailNode):
+        return 0, "no conditional plan exists: no initial world admits a plan", ""
+    report = validate(task, plan, max_worlds=DEFAULT_MAX_WORLDS)
+    if not report.valid:
+        first = report.first_failure()
+        assert first is not None
+        return (
+            0,
+            "no conditional plan found (the search is incomplete): "
+            f"the plan found fails at step {first.step}: {first.reason}",
+            "",
+        )
+    note = (
+        f"{report.failed} of a sample of {report.checked} worlds end in (:fail)"
+        if report.sampled
+        else ""
+    )
+    return report.failed, "", note
 
 
 def solve_files(
@@ -193,6 +254,7 @@ def solve_files(
     problem: str | Path,
     engine: str = DEFAULT_ENGINE,
     timeout: float = 60.0,
+    allow_fail: bool = False,
     started: float | None = None,
 ) -> PlanResult:
     """Read ``domain`` and ``problem`` PDDL files and :func:`solve` them.
@@ -210,4 +272,6 @@ def solve_files(
             read = read_problem(domain, problem)
     except DeadlineReached:
         return _timed_out(engine, start, timeout)
-    return solve(read, engine=engine, timeout=timeout, started=start)
+    return solve(
+        read, engine=engine, timeout=timeout, started=start, allow_fail=allow_fail
+    )

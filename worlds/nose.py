@@ -35,6 +35,8 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from worlds.percepts import Percept, Technique, diagonal_cov
+
 #: The volatile compound classes an odour is a mixture of (columns of SENSITIVITY).
 COMPOUNDS: tuple[str, ...] = (
     "furans",  # furfural, 2-furfurylthiol: the roasted note of coffee
@@ -255,3 +257,29 @@ def odour_reading(
     s = response(air)
     noise = rng.normal(0.0, 1.0, len(CHANNELS)) * config.noise_sd
     return np.clip(baseline + np.asarray(drift.gain) * s + noise, 0.0, None)
+
+
+def nose_percept(
+    percept_id: int,
+    timestamp: float,
+    reading: np.ndarray,
+    offset: tuple[float, float, float],
+    nose_range: float,
+) -> Percept:
+    """Return one reading as a percept: the channels as attributes ``odour_0..7``.
+
+    Its position is the nose's, in the robot frame; the smell comes from somewhere
+    within ``nose_range``, so the covariance is that of a uniform ball of that
+    radius (per axis ``r² / 5``).
+    """
+    ball_var = nose_range**2 / 5.0
+    return Percept(
+        percept_id=percept_id,
+        sensor="nose",
+        timestamp=timestamp,
+        technique=Technique.OLFACTION,
+        category="odour",
+        attributes=dict(zip(ATTRIBUTES, map(float, reading), strict=True)),
+        position=tuple(float(c) for c in offset),
+        position_cov=diagonal_cov((ball_var, ball_var, ball_var)),
+    )

@@ -36,8 +36,8 @@ from worlds.contract import (
 )
 from worlds.geometry import Pose2D, camera_basis
 from worlds.noise import HAND_CAMERA_NOISE, NoiseModel
-from worlds.nose import ATTRIBUTES, concentrations, draw_drift, odour_reading
-from worlds.percepts import Percept, Technique, diagonal_cov
+from worlds.nose import concentrations, draw_drift, nose_percept, odour_reading
+from worlds.percepts import Percept, Technique
 from worlds.robot import HAND_CAMERA, RobotConfig, grasp_reaches, move
 from worlds.scene import ObjectSpec, place_label, spawn
 
@@ -568,16 +568,8 @@ class BulletWorld:
         reading = odour_reading(
             air, self._nose_drift, self._time, rc.nose, self._nose_rng
         )
-        ball_var = rc.nose_range**2 / 5.0  # per-axis variance of a uniform ball
-        percept = Percept(
-            percept_id=self._next_id,
-            sensor="nose",
-            timestamp=self._time,
-            technique=Technique.OLFACTION,
-            category="odour",
-            attributes=dict(zip(ATTRIBUTES, map(float, reading), strict=True)),
-            position=tuple(float(c) for c in rc.nose_offset),
-            position_cov=diagonal_cov((ball_var, ball_var, ball_var)),
+        percept = nose_percept(
+            self._next_id, self._time, reading, rc.nose_offset, rc.nose_range
         )
         self._next_id += 1
         return (percept,)

@@ -15,7 +15,15 @@ from executor.scenarios_pddl import PDDL_SCENARIOS
 
 HELP = "run the planner on the shipped domains and the public contingent benchmarks"
 REPO = Path(__file__).resolve().parents[2]
-DEFAULT_DIR = REPO.parent / "shared" / "benchmarks" / "contingent"
+# Beside the checkout (../shared), or beside the folder of worktrees holding it.
+DEFAULT_DIR = (
+    next(
+        (p / "shared" for p in REPO.parents if (p / "shared" / "benchmarks").is_dir()),
+        REPO.parent / "shared",
+    )
+    / "benchmarks"
+    / "contingent"
+)
 
 #: The instances the default run covers (``--all`` runs every pair of INDEX.md).
 DEFAULT_SELECTION = (
@@ -101,9 +109,11 @@ def run(args: argparse.Namespace) -> int:
         TABLE_HEADER,
         bench,
         format_row,
+        read_reference,
     )
 
     rows = []
+    cpor = read_reference(args.dir / "CPOR.md")
     if not args.json:
         print(TABLE_HEADER)
     with progress(len(selected), "planner benchmark") as advance:
@@ -111,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
             rows.append(row)
             advance(note=row.name)
             if not args.json:
-                print(format_row(row), flush=True)
+                print(format_row(row, cpor.get(row.name)), flush=True)
     if args.json:
         doc = {
             "problems": [

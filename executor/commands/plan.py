@@ -38,6 +38,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--format", choices=planner.FORMATS, default="tree", help="output form"
     )
+    parser.add_argument(
+        "--allow-fail",
+        action="store_true",
+        help="end in (:fail) where the worlds admit no plan, instead of giving up",
+    )
 
 
 def problem_files(domain: str | None, problem: str | None) -> tuple[str, str]:
@@ -79,6 +84,7 @@ def plan_problem(args: argparse.Namespace) -> planner.PlanResult:
                 engine=args.engine,
                 timeout=args.timeout,
                 started=started,
+                allow_fail=getattr(args, "allow_fail", False),
             )
     except DeadlineReached:
         return planner.PlanResult(
@@ -112,7 +118,12 @@ def run(args: argparse.Namespace) -> int:
             print(
                 f"; solved in {result.time_s:.3f} s: {result.nodes} nodes, "
                 f"{result.sensing} sensing, depth {result.depth}, "
-                f"{result.classical_calls} classical calls, {result.worlds} worlds",
+                f"{result.classical_calls} classical calls, {result.worlds} worlds"
+                + (
+                    f", {result.failed_worlds} of them end in (:fail)"
+                    if result.failed_worlds
+                    else ""
+                ),
                 file=sys.stderr,
             )
         return EXIT_OK

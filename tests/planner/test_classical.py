@@ -67,9 +67,11 @@ def engine_processes(workdirs) -> set[int]:
     return out
 
 
-def test_timed_out_call_leaves_no_process_behind():
-    # localize11's translation runs for minutes: the call is cut while the translator runs,
-    # in the session unified-planning started for it (not our process group).
+def test_timed_out_call_leaves_no_process_behind(monkeypatch):
+    # localize11's translation, with its conditional effects handed over as they are (not
+    # as the cases of planner.effect_cases), runs for minutes: the call is cut while the
+    # translator runs, in the session unified-planning started for it (not our group).
+    monkeypatch.setattr("planner.effect_cases.MIN_CONDITIONS", 10**9)
     planner, task = planner_for(
         BENCH / "localize/localize11/d.pddl", BENCH / "localize/localize11/p.pddl"
     )
