@@ -24,7 +24,20 @@ from anchoring.find import (
     NotFound,
     SpatialPrior,
     find,
+    ground_hypotheses,
+    hypotheses,
+    missing_predicates,
     select_best,
+)
+from anchoring.hypotheses import (
+    Excluded,
+    Hypotheses,
+    Hypothesis,
+    HypothesisStatus,
+    Observed,
+    Reacquired,
+    SensingOption,
+    rank_sensing,
 )
 from anchoring.manager import AnchorEvent, Anchoring, AnchoringSnapshot, EventKind
 from anchoring.matching import (
@@ -100,6 +113,17 @@ __all__ = [
     "DegreeMatrix",
     "DescriptionIndex",
     "EventKind",
+    "Excluded",
+    "Hypotheses",
+    "Hypothesis",
+    "HypothesisStatus",
+    "Observed",
+    "Reacquired",
+    "SensingOption",
+    "ground_hypotheses",
+    "hypotheses",
+    "missing_predicates",
+    "rank_sensing",
     "FindParams",
     "Gaussian",
     "Grounding",

@@ -12,6 +12,17 @@ or where it was last seen): a percept outside the prior's gate is no candidate, 
 of equally good candidates the nearest to the prior comes first, so look-alikes are
 told apart by where they are expected ("turned toward the expected position of B
 ... anchored B", seed 001, Sec. 4.1).
+
+Partial matches (seed 001, Sec. 5.2): a candidate on which a predicate of the
+description is unobserved (the smell of a cup not yet smelled) has necessity 0 <
+possibility. With ``FindParams(partial="ground")`` (the default, what the executor
+has always used) Find still grounds such a candidate and the anchor's
+``match.unobserved`` names what is missing. With ``partial="hypothesis"`` it never
+does: it answers :class:`~anchoring.hypotheses.Hypotheses` (every candidate with its
+degrees and the missing predicates) unless a fully observed candidate is unique, so
+one visible cup of two is not "the cup of coffee" until smelled.
+:func:`hypotheses` always gives that value, and :func:`missing_predicates` reads
+the missing predicates off any result.
 """
 
 from __future__ import annotations
@@ -23,6 +34,7 @@ import numpy as np
 
 from anchoring.anchor import DEFAULT_EPSILON, Anchor, AnchorStatus, SpatialState
 from anchoring.description import SymbolicDescription
+from anchoring.hypotheses import Hypotheses, HypothesisStatus
 from anchoring.kalman import gate_threshold, initial_state
 from anchoring.matching import TNORMS, MatchResult, match
 from anchoring.percept import (
@@ -51,6 +63,10 @@ def select_best(candidates: Sequence[Candidate]) -> Candidate:
 
 #: A selection function: picks one of several matching candidates.
 Selection = Callable[[Sequence[Candidate]], Candidate]
+
+#: What Find does with a best candidate that matches only partially: ``ground`` it
+#: (the anchor's match names the unobserved predicates), or answer ``hypothesis``.
+PARTIAL_MODES = ("ground", "hypothesis")
 
 
 @dataclass(frozen=True, slots=True)
@@ -149,6 +165,9 @@ class FindParams:
         default_position_std: Per-axis std (m) for a position without covariance.
         velocity_std: Initial velocity std (m/s) of a new anchor.
         epsilon: ε (m) of the accuracy P(|O - μ| < ε).
+        partial: A mode of :data:`PARTIAL_MODES`: ``ground`` grounds a partial
+            best match as before; ``hypothesis`` answers :class:`Hypotheses`
+            instead, and grounds only a fully observed, unrivalled candidate.
     """
 
     tnorm: str = "min"
@@ -159,8 +178,14 @@ class FindParams:
     default_position_std: float = 0.05
     velocity_std: float = 1.0
     epsilon: float = DEFAULT_EPSILON
+    partial: str = "ground"
 
     def __post_init__(self) -> None:
+        if self.partial not in PARTIAL_MODES:
+            raise ValueError(
+                f"unknown partial-match mode {self.partial!r}; "
+                f"choose from {list(PARTIAL_MODES)}"
+            )
         if self.tnorm not in TNORMS:
             raise ValueError(
                 f"unknown t-norm {self.tnorm!r}; choose from {sorted(TNORMS)}"
@@ -259,7 +284,7 @@ def find(
     params: FindParams | None = None,
     exclude: Collection[str] = (),
     prior: SpatialPrior | None = None,
-) -> Anchor | Ambiguous | NotFound:
+) -> Anchor | Ambiguous | NotFound | Hypotheses:
     """Anchor ``symbol`` to the percept that matches its description (seed 001, Fig. 5).
 
     Args:
@@ -274,7 +299,9 @@ def find(
             description's default selection then takes the nearest).
 
     Returns:
-        A new anchor with status GROUNDED, or :class:`Ambiguous`, or :class:`NotFound`.
+        A new anchor with status GROUNDED, or :class:`Ambiguous`, or :class:`NotFound`;
+        with ``params.partial == "hypothesis"`` also :class:`Hypotheses` (see
+        :func:`hypotheses`), and the anchor is then always a full match.
 
     Raises:
         UnknownPredicateError: If the description uses a predicate with no grounding.
@@ -286,6 +313,8 @@ def find(
     found, best = candidates(description, percepts, grounding, params, exclude, prior)
     if not found:
         return NotFound(symbol, best)
+    if params.partial == "hypothesis":
+        return _verified(symbol, description, found, params)
     if description.definite and len(found) > 1:
         top = found[0].match.possibility
         close = tuple(c for c in found if top - c.match.possibility < params.margin)
@@ -294,3 +323,111 @@ def find(
             return Ambiguous(symbol, close, unobserved)
     chosen = found[0] if description.definite else params.selection(found)
     return ground(symbol, description, chosen.percept, chosen.match, params)
+
+
+def _hypotheses_of(
+    symbol: str,
+    description: SymbolicDescription,
+    found: Sequence[Candidate],
+    params: FindParams,
+) -> Hypotheses:
+    return Hypotheses.of(
+        symbol,
+        description,
+        [(c.percept, c.match) for c in found],
+        tnorm=params.tnorm,
+        min_degree=params.min_degree,
+        margin=params.margin,
+    )
+
+
+def _verified(
+    symbol: str,
+    description: SymbolicDescription,
+    found: Sequence[Candidate],
+    params: FindParams,
+) -> Anchor | Ambiguous | Hypotheses:
+    """Return Find's answer when a partial match must not be grounded."""
+    held = _hypotheses_of(symbol, description, found, params)
+    status = held.status
+    if status is HypothesisStatus.GROUNDED:
+        return ground_hypotheses(held, params)
+    if status is HypothesisStatus.AMBIGUOUS:
+        top = held.candidates[0].match.necessity
+        close = tuple(
+            Candidate(h.percept, h.match)
+            for h in held.candidates
+            if top - h.match.possibility < params.margin
+        )
+        return Ambiguous(symbol, close, frozenset())
+    return held
+
+
+def hypotheses(
+    symbol: str,
+    description: SymbolicDescription,
+    percepts: Sequence[Percept],
+    grounding: Grounding,
+    params: FindParams | None = None,
+    exclude: Collection[str] = (),
+    prior: SpatialPrior | None = None,
+) -> Hypotheses:
+    """Return every candidate of ``symbol`` as :class:`Hypotheses`, best first.
+
+    The arguments are those of :func:`find`; the candidates are Find's (inside
+    the prior's gate, possibility at least ``min_degree``, nearest the prior first
+    among equal degrees). The value's ``status`` says whether it grounds the
+    symbol, ``missing`` which predicates are unobserved, and evidence
+    (:meth:`Hypotheses.updated`) prunes it.
+
+    Raises:
+        UnknownPredicateError: If the description uses a predicate with no grounding.
+        InvalidPerceptError: If two percepts share an id.
+    """
+    params = params or FindParams()
+    percepts = check_unique_ids(percepts)
+    found, _ = candidates(description, percepts, grounding, params, exclude, prior)
+    return _hypotheses_of(symbol, description, found, params)
+
+
+def ground_hypotheses(held: Hypotheses, params: FindParams | None = None) -> Anchor:
+    """Return the anchor of hypotheses whose status is GROUNDED.
+
+    The anchor's match is the candidate's current one (with the degrees later
+    evidence added, such as the smell); an indefinite description takes
+    ``params.selection`` among the fully observed candidates.
+
+    Raises:
+        ValueError: If the hypotheses do not ground the symbol (naming why).
+    """
+    params = params or FindParams()
+    chosen = held.grounded()
+    if chosen is None:
+        raise ValueError(
+            f"{held.symbol!r} is not grounded: its hypotheses are "
+            f"{held.status.value} (missing {sorted(held.missing)})"
+        )
+    if not held.description.definite:
+        full = [
+            Candidate(h.percept, h.match) for h in held.candidates if h.match.complete
+        ]
+        pick = params.selection(full)
+        return ground(held.symbol, held.description, pick.percept, pick.match, params)
+    return ground(held.symbol, held.description, chosen.percept, chosen.match, params)
+
+
+def missing_predicates(
+    result: Anchor | Ambiguous | NotFound | Hypotheses,
+) -> frozenset[str]:
+    """Return the description's predicates that a Find result has not observed.
+
+    Empty for a full match and for :class:`NotFound`; for an anchor grounded on a
+    partial match (``partial="ground"``) the predicates it was grounded without.
+    """
+    if isinstance(result, Anchor):
+        return result.match.unobserved if result.match is not None else frozenset()
+    if isinstance(result, Ambiguous):
+        return result.distinguishing
+    if isinstance(result, Hypotheses):
+        return result.missing
+    return frozenset()

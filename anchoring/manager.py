@@ -17,6 +17,7 @@ from types import MappingProxyType
 from anchoring.anchor import Anchor, AnchorStatus, AnchorTimeline
 from anchoring.description import SymbolicDescription
 from anchoring.find import Ambiguous, FindParams, NotFound, SpatialPrior, find
+from anchoring.hypotheses import Hypotheses
 from anchoring.percept import Percept, check_unique_ids
 from anchoring.predicates import Grounding
 from anchoring.reacquire import ReacquireParams, SymbolicPrediction, reacquire_many
@@ -28,6 +29,7 @@ class EventKind(enum.Enum):
 
     FOUND = "found"
     AMBIGUOUS = "ambiguous"
+    HYPOTHESIS = "hypothesis"  # only with FindParams(partial="hypothesis")
     NOT_FOUND = "not_found"
     TRACKED = "tracked"
     PREDICTED = "predicted"
@@ -172,7 +174,7 @@ class Anchoring:
         *,
         exclude_anchored: bool = False,
         prior: SpatialPrior | None = None,
-    ) -> Anchor | Ambiguous | NotFound:
+    ) -> Anchor | Ambiguous | NotFound | Hypotheses:
         """Run Find for ``symbol``; a new anchor replaces any previous one.
 
         Args:
@@ -184,7 +186,8 @@ class Anchoring:
             prior: Where the object is expected (see :func:`anchoring.find.find`).
 
         Returns:
-            The anchor, or the :class:`Ambiguous` / :class:`NotFound` result.
+            The anchor, or the :class:`Ambiguous` / :class:`NotFound` result (or,
+            with ``find_params.partial == "hypothesis"``, :class:`Hypotheses`).
         """
         exclude: Collection[str] = ()
         if exclude_anchored:
@@ -207,6 +210,8 @@ class Anchoring:
             self._emit(AnchorEvent(EventKind.FOUND, symbol, result))
         elif isinstance(result, Ambiguous):
             self._emit(AnchorEvent(EventKind.AMBIGUOUS, symbol, None, result))
+        elif isinstance(result, Hypotheses):
+            self._emit(AnchorEvent(EventKind.HYPOTHESIS, symbol, None, result))
         else:
             self._emit(AnchorEvent(EventKind.NOT_FOUND, symbol, None, result))
         return result
