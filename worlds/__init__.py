@@ -22,6 +22,7 @@ from worlds.contract import (
     Wait,
     World,
 )
+from worlds.faults import SensorFaults
 from worlds.geometry import Pose2D
 from worlds.noise import NOISE, NoiseModel
 from worlds.percepts import Percept, Technique
@@ -53,6 +54,7 @@ __all__ = [
     "RobotConfig",
     "Scenario",
     "SenseRequest",
+    "SensorFaults",
     "Technique",
     "UserMoveObject",
     "UserMoveRobot",

@@ -23,7 +23,13 @@ from worlds.geometry import (
     project,
     tan_half_fovs,
 )
-from worlds.noise import NOISE, NoiseModel, perturb_attributes, perturb_position
+from worlds.noise import (
+    NOISE,
+    NoiseModel,
+    perturb_attributes,
+    perturb_position,
+    scaled_noise,
+)
 from worlds.percepts import Percept, Technique, diagonal_cov
 from worlds.scene import ObjectSpec, surface_triangles
 
@@ -350,6 +356,7 @@ def detect(
     first_id: int,
     noise: NoiseModel | None = None,
     technique: Technique | None = None,
+    noise_scale: float = 1.0,
 ) -> list[Percept]:
     """Turn a frame into noisy percepts of the targets that are visible.
 
@@ -365,6 +372,8 @@ def detect(
         first_id: Id of the first percept of this cycle.
         noise: Noise for every detection (``None``: per technique or spec).
         technique: Technique for every detection (``None``: the spec's).
+        noise_scale: Factor on every deviation of the noise (and the reported
+            covariance), the robustness knob K.
 
     Returns:
         Percepts in random order with consecutive fresh ids.
@@ -410,7 +419,9 @@ def detect(
             target, frame, attributes["distance"], config
         ):
             attributes["label"] = float(stats["white"][i] >= max(4.0, 0.01 * n))
-        model = noise or target.spec.noise or NOISE[target.spec.technique]
+        model = scaled_noise(
+            noise or target.spec.noise or NOISE[target.spec.technique], noise_scale
+        )
         box = tuple(int(v) for v in bbox[i])
         found.append((target, attributes, centroids[i], box, model))
     order = rng.permutation(len(found))

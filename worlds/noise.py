@@ -57,6 +57,31 @@ NOISE: dict[Technique, NoiseModel] = {
 HAND_CAMERA_NOISE = NoiseModel((4e-6, 4e-6, 4e-6), 1.0, 1.0, 0.01, 0.01)
 
 
+def scaled_noise(model: NoiseModel, k: float) -> NoiseModel:
+    """Return the model with every standard deviation times ``k`` (variances k²).
+
+    >>> scaled_noise(NOISE[Technique.STEREO], 2.0).position_var
+    (0.016, 0.0128, 0.016)
+    >>> scaled_noise(NOISE[Technique.STEREO], 1.0) is NOISE[Technique.STEREO]
+    True
+
+    Raises:
+        ValueError: If ``k`` is negative or not finite.
+    """
+    if not math.isfinite(k) or k < 0.0:
+        raise ValueError(f"a noise scale must be finite and >= 0, got {k}")
+    if k == 1.0:
+        return model
+    k2 = k * k  # σ' = k σ, so σ'² = k² σ²
+    return NoiseModel(
+        tuple(v * k2 for v in model.position_var),  # type: ignore[arg-type]
+        model.yaw_var * k2,
+        model.hue_sd * k,
+        model.sv_sd * k,
+        model.size_rel_sd * k,
+    )
+
+
 def perturb_position(
     position: np.ndarray, model: NoiseModel, rng: np.random.Generator
 ) -> np.ndarray:

@@ -203,3 +203,28 @@ def _triangles(
     out = np.array(tris, dtype=float)
     out.setflags(write=False)
     return out
+
+
+def add_static(
+    client: int,
+    half_extents: tuple[float, float, float],
+    position: tuple[float, float, float],
+    rgba: tuple[float, float, float, float],
+    yaw: float = 0.0,
+) -> int:
+    """Add a static box no detector fires on (floor, walls, roads); return its body."""
+    return p.createMultiBody(
+        0.0,
+        p.createCollisionShape(
+            p.GEOM_BOX, halfExtents=half_extents, physicsClientId=client
+        ),
+        p.createVisualShape(
+            p.GEOM_BOX,
+            halfExtents=half_extents,
+            rgbaColor=rgba,
+            physicsClientId=client,
+        ),
+        basePosition=position,
+        baseOrientation=(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)),
+        physicsClientId=client,
+    )

@@ -33,12 +33,14 @@ from worlds.contract import (
     UserMoveRobot,
     Wait,
 )
+from worlds.detector_faults import corrupt
+from worlds.faults import SensorFaults
 from worlds.geometry import Pose2D, camera_basis
 from worlds.noise import HAND_CAMERA_NOISE, NoiseModel
 from worlds.nose import odour_reading
 from worlds.percepts import Percept, Technique, diagonal_cov
 from worlds.robot import HAND_CAMERA, RobotConfig, grasp_reaches, move
-from worlds.scene import ObjectSpec, place_label, spawn
+from worlds.scene import ObjectSpec, add_static, place_label, spawn
 
 
 @dataclass(slots=True)
@@ -62,6 +64,8 @@ class BulletWorld:
         camera: The head camera.
         robot: The robot's sensors and actuators.
         gui: Open a window if a display exists (otherwise warn, run headless).
+        faults: Noise scale and detector fault rates (default: none), applied
+            to ``camera`` and ``robot`` (see :mod:`worlds.faults`).
     """
 
     name = "base"
@@ -73,9 +77,13 @@ class BulletWorld:
         camera: CameraConfig | None = None,
         robot: RobotConfig | None = None,
         gui: bool = False,
+        faults: SensorFaults | None = None,
     ) -> None:
-        self.camera_config = camera or self.default_camera()
-        self.robot_config = robot or self.default_robot()
+        if faults is not None and not isinstance(faults, SensorFaults):
+            raise ValueError(f"faults must be a SensorFaults, got {faults!r}")
+        self.faults = faults or SensorFaults()
+        self.camera_config = self.faults.camera(camera or self.default_camera())
+        self.robot_config = self.faults.robot(robot or self.default_robot())
         self.counters = AcquisitionCounter()
         self.stations: dict[str, Pose2D] = {}
         self._objects: dict[str, _Object] = {}
@@ -184,6 +192,7 @@ class BulletWorld:
         # Failures have their own stream: which acquisitions fail does not
         # depend on the noise drawn, and a zero failure rate draws nothing.
         self._failure_rng = np.random.default_rng((seed, 0xFA11))
+        self._fault_rng = np.random.default_rng((seed, 0xFA17))  # detector faults
         self._objects = {}
         self._time = 0.0
         # Ids start at a random large offset so they cannot be mistaken for body ids.
@@ -227,22 +236,7 @@ class BulletWorld:
         yaw: float = 0.0,
     ) -> int:
         """Add scenery that no detector fires on (floor, walls, roads)."""
-        client = self.client
-        return p.createMultiBody(
-            0.0,
-            p.createCollisionShape(
-                p.GEOM_BOX, halfExtents=half_extents, physicsClientId=client
-            ),
-            p.createVisualShape(
-                p.GEOM_BOX,
-                halfExtents=half_extents,
-                rgbaColor=rgba,
-                physicsClientId=client,
-            ),
-            basePosition=position,
-            baseOrientation=(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)),
-            physicsClientId=client,
-        )
+        return add_static(self.client, half_extents, position, rgba, yaw)
 
     def _set_object(self, obj: _Object, position: np.ndarray, yaw: float) -> None:
         obj.position = np.asarray(position, dtype=float)
@@ -459,7 +453,8 @@ class BulletWorld:
             return self._nose()
         raise TypeError(f"unknown sense request {request!r}")
 
-    def _targets(self, category: str) -> list[Target]:
+    def _targets(self, category: str, *, others: bool = False) -> list[Target]:
+        """Return the objects of ``category`` (``others``: of every other class)."""
         if category not in self.categories:
             raise ValueError(
                 f"no detector for {category!r} in {self.name}; "
@@ -473,7 +468,7 @@ class BulletWorld:
                 o.yaw,
             )
             for o in self._objects.values()
-            if o.spec.category == category
+            if (o.spec.category == category) != others
         ]
 
     def head_frame(self) -> Frame:
@@ -505,6 +500,7 @@ class BulletWorld:
             first_id=self._next_id,
             noise=noise,
             technique=technique,
+            noise_scale=self.faults.noise_scale,
         )
         self._next_id += len(percepts)
         return tuple(percepts)
@@ -516,9 +512,20 @@ class BulletWorld:
         if failure > 0.0 and self._failure_rng.random() < failure:
             self.counters.failed[category] += 1
             return ()
-        return self._detect(
-            self.head_frame(), targets, self.camera_config, "camera", category
+        frame = measured = self.head_frame()
+        if self.faults.corrupts_segmentation:
+            others = self._targets(category, others=True)
+            measured, targets = corrupt(
+                frame, targets, others, self.faults, self.camera_config, self._fault_rng
+            )
+        percepts = self._detect(
+            measured, targets, self.camera_config, "camera", category
         )
+        self._acquired(frame, percepts)
+        return percepts
+
+    def _acquired(self, frame: Frame, percepts: tuple[Percept, ...]) -> None:
+        """Let a scenario record a head-camera acquisition (its rendered frame)."""
 
     def _hand_camera(self, request: HandCameraRequest) -> tuple[Percept, ...]:
         targets = self._targets(request.category)
@@ -537,7 +544,7 @@ class BulletWorld:
             HAND_CAMERA,
             "hand_camera",
             request.category,
-            noise=HAND_CAMERA_NOISE,
+            noise=HAND_CAMERA_NOISE,  # scaled by K in _detect
             technique=Technique.STEREO,  # disparity-based fine approach (Task 1.4)
         )
 

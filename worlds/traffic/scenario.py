@@ -189,15 +189,8 @@ class TrafficWorld(BulletWorld):
         """
         return self._sources.get(int(percept_id))
 
-    def _camera(self, category: str) -> tuple[Percept, ...]:
-        targets = self._targets(category)
-        self.counters.camera[category] += 1
-        frame = self.head_frame()
-        percepts = self._detect(frame, targets, self.camera_config, "camera", category)
-        self._record_sources(frame, percepts)
-        return percepts
-
-    def _record_sources(self, frame: Frame, percepts: tuple[Percept, ...]) -> None:
+    def _acquired(self, frame: Frame, percepts: tuple[Percept, ...]) -> None:
+        """Record which car produced each percept (see :meth:`percept_source`)."""
         # A percept's bbox is its region's exact pixel box (noise perturbs the
         # attributes and the position, not the box), so the segmentation says
         # which body's pixels have that box.

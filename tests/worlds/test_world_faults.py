@@ -1,0 +1,214 @@
+"""The robustness knobs on every world: noise scale, misses, failures, false positives."""
+
+import hashlib
+
+import numpy as np
+import pytest
+
+from worlds import (
+    WORLDS,
+    CameraRequest,
+    MoveTo,
+    NoseRequest,
+    Pose2D,
+    SensorFaults,
+    check_world,
+    make_world,
+)
+
+NAMES = sorted(WORLDS)
+SMALL = {"library": {"n": 3}, "clutter": {"n": 6}}
+
+
+def world(name, seed=0, **faults):
+    return make_world(
+        name, seed=seed, faults=SensorFaults(**faults), **SMALL.get(name, {})
+    )
+
+
+def look(w, images=1):
+    """Return every head-camera percept of every category over ``images`` images."""
+    out = []
+    for _ in range(images):
+        for category in w.categories:
+            out.extend(w.sense(CameraRequest(category)))
+    return out
+
+
+def digest(percepts) -> str:
+    h = hashlib.sha256()
+    for p in percepts:
+        attrs = sorted(p.attributes.items())
+        h.update(repr((p.percept_id, p.category, attrs, p.position, p.bbox)).encode())
+    return h.hexdigest()
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_noise_scale_multiplies_every_deviation(name):
+    positions, covs = {}, {}
+    for k in (0.0, 1.0, 2.0):
+        with world(name, noise_scale=k) as w:
+            percepts = look(w)
+            positions[k] = np.array([p.position for p in percepts])
+            covs[k] = np.array([p.position_cov for p in percepts])
+            motion, nose_sd, push = (
+                w.robot_config.motion,
+                w.robot_config.nose_sd,
+                w.robot_config.user_move_sd,
+            )
+            default = type(w).default_robot()
+            assert motion.trans_sd_per_m == pytest.approx(
+                default.motion.trans_sd_per_m * k
+            )
+            assert motion.rot_sd_per_rad == pytest.approx(
+                default.motion.rot_sd_per_rad * k
+            )
+            assert nose_sd == pytest.approx(default.nose_sd * k)
+            assert push == pytest.approx(tuple(v * k for v in default.user_move_sd))
+    assert positions[1.0].size, f"{name}: nothing seen from the start"
+    # The same draws, scaled: z_K - z_0 = K (z_1 - z_0).
+    np.testing.assert_allclose(
+        positions[2.0] - positions[0.0],
+        2.0 * (positions[1.0] - positions[0.0]),
+        atol=1e-9,
+    )
+    np.testing.assert_allclose(covs[2.0], 4.0 * covs[1.0])
+    assert np.all(covs[0.0] == 0.0)
+
+
+def test_noise_scale_reaches_odometry_and_the_nose():
+    errors, spread = {}, {}
+    for k in (1.0, 3.0):
+        with world("coffee", seed=2, noise_scale=k) as w:
+            w.apply(MoveTo(Pose2D(0.5, 0.0, 0.0)))
+            t = w.true_pose()
+            errors[k] = np.hypot(t.x - 0.5, t.y)
+            readings = [w.sense(NoseRequest())[0] for _ in range(40)]
+            spread[k] = np.std([r.attributes["odour_0"] for r in readings])
+    assert errors[3.0] == pytest.approx(3.0 * errors[1.0], rel=1e-6)
+    assert spread[3.0] > 2.0 * spread[1.0]  # clipped at zero, so not exactly 3
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_miss_one_hides_every_object(name):
+    with world(name) as w:
+        assert look(w)
+    with world(name, miss=1.0) as w:
+        assert look(w, images=2) == []
+        assert sum(w.counters.camera.values()) == 2 * len(w.categories)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_miss_rate_drops_some_percepts(name):
+    with world(name) as w:
+        full = len(look(w, images=4))
+    with world(name, miss=0.5) as w:
+        half = len(look(w, images=4))
+    assert 0 < half < full
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_detection_failure_empties_whole_acquisitions(name):
+    with world(name, detection_failure=0.6) as w:
+        empty = 0
+        for _ in range(10):
+            got = w.sense(CameraRequest(w.categories[0]))
+            empty += not got
+        assert w.counters.failed[w.categories[0]] == empty
+        assert 0 < empty < 10  # traffic used to ignore the rate
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_false_positives_add_percepts_of_the_requested_class(name):
+    with world(name) as w:
+        clean = look(w, images=3)
+    with world(name, false_positives=4.0) as w:
+        noisy = []
+        for category in w.categories:
+            for _ in range(3):
+                got = w.sense(CameraRequest(category))
+                assert all(p.category == category for p in got)
+                noisy.extend(got)
+    assert len(noisy) > len(clean)
+
+
+def test_spurious_cups_look_like_cups():
+    with world("coffee") as w:
+        clean = w.sense(CameraRequest("cup"))
+    with world("coffee", seed=0, false_positives=6.0) as w:
+        noisy = w.sense(CameraRequest("cup"))
+    assert len(noisy) > len(clean)
+    assert all(p.category == "cup" for p in noisy)
+    assert all(p.attributes["saturation"] < 0.3 for p in noisy)  # white, as cups are
+
+
+def test_confusion_lets_the_table_fire_the_cup_detector():
+    with world("coffee") as w:
+        clean = w.sense(CameraRequest("cup"))
+    with world("coffee", confusion=1.0) as w:
+        confused = w.sense(CameraRequest("cup"))
+    assert len(confused) == len(clean) + 1
+    big = max(confused, key=lambda p: p.attributes["size"])
+    assert big.category == "cup" and big.attributes["size"] > 0.5  # the table
+
+
+def test_split_cuts_an_object_in_two():
+    with world("suitcase") as w:
+        clean = w.sense(CameraRequest("suitcase"))
+    with world("suitcase", split=1.0) as w:
+        split = w.sense(CameraRequest("suitcase"))
+    assert len(split) == 2 * len(clean)
+    assert max(p.attributes["size"] for p in split) < max(
+        p.attributes["size"] for p in clean
+    )
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_same_seed_and_knobs_give_the_same_percepts(name):
+    knobs = dict(
+        noise_scale=2.0,
+        miss=0.2,
+        detection_failure=0.2,
+        false_positives=1.0,
+        confusion=0.2,
+        merge=0.5,
+        split=0.2,
+    )
+    runs = []
+    for _ in range(2):
+        with world(name, seed=5, **knobs) as w:
+            runs.append(digest(look(w, images=3)))
+    assert runs[0] == runs[1]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_worlds_with_every_fault_pass_the_conformance_check(name):
+    w = world(name, miss=0.2, false_positives=2.0, confusion=0.3, merge=0.5, split=0.3)
+    check_world(w, 1)  # closes the world
+
+
+@pytest.mark.parametrize(
+    "knobs, message",
+    [
+        ({"miss": 1.5}, "miss"),
+        ({"detection_failure": 1.0}, "detection_failure"),
+        ({"false_positives": -1.0}, "false_positives"),
+        ({"noise_scale": float("nan")}, "noise_scale"),
+        ({"split": "lots"}, "split"),
+    ],
+)
+def test_bad_knobs_are_refused(knobs, message):
+    with pytest.raises(ValueError, match=message):
+        SensorFaults(**knobs)
+
+
+def test_a_world_refuses_faults_that_are_not_sensor_faults():
+    with pytest.raises(ValueError, match="SensorFaults"):
+        make_world("coffee", faults={"miss": 0.3})
+
+
+def test_default_faults_change_nothing():
+    with make_world("coffee", seed=4) as w:
+        plain = digest(look(w, images=2))
+    with make_world("coffee", seed=4, faults=SensorFaults()) as w:
+        assert digest(look(w, images=2)) == plain
