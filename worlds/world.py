@@ -512,20 +512,18 @@ class BulletWorld:
         if failure > 0.0 and self._failure_rng.random() < failure:
             self.counters.failed[category] += 1
             return ()
-        frame = measured = self.head_frame()
+        frame = self.head_frame()
         if self.faults.corrupts_segmentation:
             others = self._targets(category, others=True)
-            measured, targets = corrupt(
+            frame, targets = corrupt(
                 frame, targets, others, self.faults, self.camera_config, self._fault_rng
             )
-        percepts = self._detect(
-            measured, targets, self.camera_config, "camera", category
-        )
+        percepts = self._detect(frame, targets, self.camera_config, "camera", category)
         self._acquired(frame, percepts)
         return percepts
 
     def _acquired(self, frame: Frame, percepts: tuple[Percept, ...]) -> None:
-        """Let a scenario record a head-camera acquisition (its rendered frame)."""
+        """Let a scenario record a head-camera acquisition (the frame measured)."""
 
     def _hand_camera(self, request: HandCameraRequest) -> tuple[Percept, ...]:
         targets = self._targets(request.category)

@@ -212,3 +212,12 @@ def test_default_faults_change_nothing():
         plain = digest(look(w, images=2))
     with make_world("coffee", seed=4, faults=SensorFaults()) as w:
         assert digest(look(w, images=2)) == plain
+
+
+def test_traffic_sources_follow_the_measured_segmentation():
+    with world("traffic", split=1.0, false_positives=3.0) as w:
+        percepts = w.sense(CameraRequest("car"))
+        sources = [w.percept_source(p.percept_id) for p in percepts]
+    assert {"car1", "car2"} & set(sources)  # the part that keeps a car's pixels
+    assert None in sources  # cut-off parts and spurious cars have no source
+    assert len(percepts) > sum(s is not None for s in sources)
