@@ -21,7 +21,7 @@ has always used) Find still grounds such a candidate and the anchor's
 does: it answers :class:`~anchoring.hypotheses.Hypotheses` (every candidate with its
 degrees and the missing predicates) unless a fully observed candidate is unique, so
 one visible cup of two is not "the cup of coffee" until smelled.
-:func:`hypotheses` always gives that value, and :func:`missing_predicates` reads
+:func:`find_hypotheses` always gives that value, and :func:`missing_predicates` reads
 the missing predicates off any result.
 """
 
@@ -301,7 +301,7 @@ def find(
     Returns:
         A new anchor with status GROUNDED, or :class:`Ambiguous`, or :class:`NotFound`;
         with ``params.partial == "hypothesis"`` also :class:`Hypotheses` (see
-        :func:`hypotheses`), and the anchor is then always a full match.
+        :func:`find_hypotheses`), and the anchor is then always a full match.
 
     Raises:
         UnknownPredicateError: If the description uses a predicate with no grounding.
@@ -363,7 +363,7 @@ def _verified(
     return held
 
 
-def hypotheses(
+def find_hypotheses(
     symbol: str,
     description: SymbolicDescription,
     percepts: Sequence[Percept],

@@ -10,8 +10,8 @@ from anchoring.find import (
     FindParams,
     NotFound,
     find,
+    find_hypotheses,
     ground_hypotheses,
-    hypotheses,
     missing_predicates,
 )
 from anchoring.hypotheses import Hypotheses, HypothesisStatus, Observed, rank_sensing
@@ -86,8 +86,8 @@ def test_indefinite_partial_is_a_hypothesis_and_full_is_grounded():
 
 def test_hypotheses_returns_every_candidate_and_notfound_is_empty():
     cups = [cup("p1", [1.0, 0.2, 0.8], saturation=0.1)]
-    assert hypotheses("c", COFFEE_CUP, cups, G).ids == ("p1",)
-    assert hypotheses("c", COFFEE_CUP, [], G).status is HypothesisStatus.EMPTY
+    assert find_hypotheses("c", COFFEE_CUP, cups, G).ids == ("p1",)
+    assert find_hypotheses("c", COFFEE_CUP, [], G).status is HypothesisStatus.EMPTY
     assert isinstance(find("c", COFFEE_CUP, [], G, STRICT), NotFound)
     assert missing_predicates(NotFound("c", 0.0)) == frozenset()
 
