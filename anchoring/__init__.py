@@ -39,6 +39,7 @@ from anchoring.hypotheses import (
     SensingOption,
     rank_sensing,
 )
+from anchoring.hypotheses_follow import follow as follow_hypotheses
 from anchoring.manager import AnchorEvent, Anchoring, AnchoringSnapshot, EventKind
 from anchoring.matching import (
     TNORMS,
@@ -121,6 +122,7 @@ __all__ = [
     "Reacquired",
     "SensingOption",
     "find_hypotheses",
+    "follow_hypotheses",
     "ground_hypotheses",
     "missing_predicates",
     "rank_sensing",
