@@ -397,7 +397,7 @@ def detect(
     centroids = robot.to_frame(stats["centroid"])
     distances = np.linalg.norm(centroids - eye_robot, axis=1)
     areas = silhouette_areas(targets, frame, config)
-    found: list[tuple[Target, dict[str, float], np.ndarray, tuple, NoiseModel]] = []
+    found: list[_Found] = []
     for i, target in enumerate(targets):
         n = float(stats["pixels"][i])
         if n < config.min_pixels or rng.random() < config.miss_probability:
@@ -424,6 +424,32 @@ def detect(
         )
         box = tuple(int(v) for v in bbox[i])
         found.append((target, attributes, centroids[i], box, model))
+    return _noisy_percepts(
+        found,
+        rng,
+        first_id=first_id,
+        sensor=sensor,
+        timestamp=timestamp,
+        technique=technique,
+        category=category,
+    )
+
+
+#: One measured region: its target, attributes, centroid, box and noise model.
+_Found = tuple[Target, dict[str, float], np.ndarray, tuple, NoiseModel]
+
+
+def _noisy_percepts(
+    found: Sequence[_Found],
+    rng: np.random.Generator,
+    *,
+    first_id: int,
+    sensor: str,
+    timestamp: float,
+    technique: Technique | None,
+    category: str,
+) -> list[Percept]:
+    """Return the measured regions as noisy percepts, in a random order."""
     order = rng.permutation(len(found))
     percepts = []
     for k, j in enumerate(order):

@@ -221,3 +221,20 @@ def test_traffic_sources_follow_the_measured_segmentation():
     assert {"car1", "car2"} & set(sources)  # the part that keeps a car's pixels
     assert None in sources  # cut-off parts and spurious cars have no source
     assert len(percepts) > sum(s is not None for s in sources)
+
+
+def test_a_custom_world_takes_the_knobs_too():
+    from worlds.custom import CustomWorld, cylinder
+    from worlds.layout import Layout, Placed, Scenery
+
+    mug = cylinder("mug", "cup", 0.04, 0.1, (0.92, 0.92, 0.9, 1.0))
+    layout = Layout(
+        objects=(Placed(mug, 1.0, 0.0),),
+        scenery=(Scenery((2.0, 2.0, 0.01), (1.0, 0.0, -0.01), (0.6, 0.6, 0.55, 1.0)),),
+    )
+    with CustomWorld(layout, seed=0) as w:
+        assert len(w.sense(CameraRequest("cup"))) == 1
+    with CustomWorld(layout, seed=0, faults=SensorFaults(miss=1.0)) as w:
+        assert w.sense(CameraRequest("cup")) == ()
+    with CustomWorld(layout, seed=0, faults=SensorFaults(false_positives=5.0)) as w:
+        assert len(w.sense(CameraRequest("cup"))) > 1
