@@ -15,12 +15,12 @@ told apart by where they are expected ("turned toward the expected position of B
 
 Partial matches (seed 001, Sec. 5.2): a candidate on which a predicate of the
 description is unobserved (the smell of a cup not yet smelled) has necessity 0 <
-possibility. With ``FindParams(partial="ground")`` (the default, what the executor
-has always used) Find still grounds such a candidate and the anchor's
-``match.unobserved`` names what is missing. With ``partial="hypothesis"`` it never
-does: it answers :class:`~anchoring.hypotheses.Hypotheses` (every candidate with its
-degrees and the missing predicates) unless a fully observed candidate is unique, so
-one visible cup of two is not "the cup of coffee" until smelled.
+possibility. :func:`find` (what the executor has always used) still grounds such a
+candidate, and the anchor's ``match.unobserved`` names what is missing.
+:func:`find_verified` never does: it answers
+:class:`~anchoring.hypotheses.Hypotheses` (every candidate with its degrees and the
+missing predicates) unless a fully observed candidate is unrivalled, so one visible
+cup of two is not "the cup of coffee" until smelled.
 :func:`find_hypotheses` always gives that value, and :func:`missing_predicates` reads
 the missing predicates off any result.
 """
@@ -63,10 +63,6 @@ def select_best(candidates: Sequence[Candidate]) -> Candidate:
 
 #: A selection function: picks one of several matching candidates.
 Selection = Callable[[Sequence[Candidate]], Candidate]
-
-#: What Find does with a best candidate that matches only partially: ``ground`` it
-#: (the anchor's match names the unobserved predicates), or answer ``hypothesis``.
-PARTIAL_MODES = ("ground", "hypothesis")
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,9 +161,6 @@ class FindParams:
         default_position_std: Per-axis std (m) for a position without covariance.
         velocity_std: Initial velocity std (m/s) of a new anchor.
         epsilon: ε (m) of the accuracy P(|O - μ| < ε).
-        partial: A mode of :data:`PARTIAL_MODES`: ``ground`` grounds a partial
-            best match as before; ``hypothesis`` answers :class:`Hypotheses`
-            instead, and grounds only a fully observed, unrivalled candidate.
     """
 
     tnorm: str = "min"
@@ -178,14 +171,8 @@ class FindParams:
     default_position_std: float = 0.05
     velocity_std: float = 1.0
     epsilon: float = DEFAULT_EPSILON
-    partial: str = "ground"
 
     def __post_init__(self) -> None:
-        if self.partial not in PARTIAL_MODES:
-            raise ValueError(
-                f"unknown partial-match mode {self.partial!r}; "
-                f"choose from {list(PARTIAL_MODES)}"
-            )
         if self.tnorm not in TNORMS:
             raise ValueError(
                 f"unknown t-norm {self.tnorm!r}; choose from {sorted(TNORMS)}"
@@ -284,7 +271,7 @@ def find(
     params: FindParams | None = None,
     exclude: Collection[str] = (),
     prior: SpatialPrior | None = None,
-) -> Anchor | Ambiguous | NotFound | Hypotheses:
+) -> Anchor | Ambiguous | NotFound:
     """Anchor ``symbol`` to the percept that matches its description (seed 001, Fig. 5).
 
     Args:
@@ -299,9 +286,8 @@ def find(
             description's default selection then takes the nearest).
 
     Returns:
-        A new anchor with status GROUNDED, or :class:`Ambiguous`, or :class:`NotFound`;
-        with ``params.partial == "hypothesis"`` also :class:`Hypotheses` (see
-        :func:`find_hypotheses`), and the anchor is then always a full match.
+        A new anchor with status GROUNDED (possibly on a partial match: see
+        :func:`missing_predicates`), or :class:`Ambiguous`, or :class:`NotFound`.
 
     Raises:
         UnknownPredicateError: If the description uses a predicate with no grounding.
@@ -313,8 +299,6 @@ def find(
     found, best = candidates(description, percepts, grounding, params, exclude, prior)
     if not found:
         return NotFound(symbol, best)
-    if params.partial == "hypothesis":
-        return _verified(symbol, description, found, params)
     if description.definite and len(found) > 1:
         top = found[0].match.possibility
         close = tuple(c for c in found if top - c.match.possibility < params.margin)
@@ -341,13 +325,33 @@ def _hypotheses_of(
     )
 
 
-def _verified(
+def find_verified(
     symbol: str,
     description: SymbolicDescription,
-    found: Sequence[Candidate],
-    params: FindParams,
-) -> Anchor | Ambiguous | Hypotheses:
-    """Return Find's answer when a partial match must not be grounded."""
+    percepts: Sequence[Percept],
+    grounding: Grounding,
+    params: FindParams | None = None,
+    exclude: Collection[str] = (),
+    prior: SpatialPrior | None = None,
+) -> Anchor | Ambiguous | NotFound | Hypotheses:
+    """Find that never grounds a partial match (seed 001, Sec. 5.2).
+
+    The arguments and candidates are those of :func:`find`. The answer is an
+    anchor only for a fully observed candidate that every rival trails by
+    ``margin`` (:attr:`Hypotheses.status` GROUNDED); :class:`Ambiguous` for
+    fully observed look-alikes (nothing left to sense); :class:`NotFound`; and
+    otherwise :class:`Hypotheses`, which name the missing predicates.
+
+    Raises:
+        UnknownPredicateError: If the description uses a predicate with no grounding.
+        InvalidPerceptError: If two percepts share an id.
+        ValueError: If a percept's position has fewer axes than the prior.
+    """
+    params = params or FindParams()
+    percepts = check_unique_ids(percepts)
+    found, best = candidates(description, percepts, grounding, params, exclude, prior)
+    if not found:
+        return NotFound(symbol, best)
     held = _hypotheses_of(symbol, description, found, params)
     status = held.status
     if status is HypothesisStatus.GROUNDED:
@@ -421,8 +425,8 @@ def missing_predicates(
 ) -> frozenset[str]:
     """Return the description's predicates that a Find result has not observed.
 
-    Empty for a full match and for :class:`NotFound`; for an anchor grounded on a
-    partial match (``partial="ground"``) the predicates it was grounded without.
+    Empty for a full match and for :class:`NotFound`; for an anchor :func:`find`
+    grounded on a partial match, the predicates it was grounded without.
     """
     if isinstance(result, Anchor):
         return result.match.unobserved if result.match is not None else frozenset()

@@ -16,7 +16,14 @@ from types import MappingProxyType
 
 from anchoring.anchor import Anchor, AnchorStatus, AnchorTimeline
 from anchoring.description import SymbolicDescription
-from anchoring.find import Ambiguous, FindParams, NotFound, SpatialPrior, find
+from anchoring.find import (
+    Ambiguous,
+    FindParams,
+    NotFound,
+    SpatialPrior,
+    find,
+    find_verified,
+)
 from anchoring.hypotheses import Hypotheses
 from anchoring.percept import Percept, check_unique_ids
 from anchoring.predicates import Grounding
@@ -29,7 +36,7 @@ class EventKind(enum.Enum):
 
     FOUND = "found"
     AMBIGUOUS = "ambiguous"
-    HYPOTHESIS = "hypothesis"  # only with FindParams(partial="hypothesis")
+    HYPOTHESIS = "hypothesis"  # only from find_verified
     NOT_FOUND = "not_found"
     TRACKED = "tracked"
     PREDICTED = "predicted"
@@ -174,7 +181,7 @@ class Anchoring:
         *,
         exclude_anchored: bool = False,
         prior: SpatialPrior | None = None,
-    ) -> Anchor | Ambiguous | NotFound | Hypotheses:
+    ) -> Anchor | Ambiguous | NotFound:
         """Run Find for ``symbol``; a new anchor replaces any previous one.
 
         Args:
@@ -186,16 +193,9 @@ class Anchoring:
             prior: Where the object is expected (see :func:`anchoring.find.find`).
 
         Returns:
-            The anchor, or the :class:`Ambiguous` / :class:`NotFound` result (or,
-            with ``find_params.partial == "hypothesis"``, :class:`Hypotheses`).
+            The anchor, or the :class:`Ambiguous` / :class:`NotFound` result.
         """
-        exclude: Collection[str] = ()
-        if exclude_anchored:
-            exclude = {
-                a.percept.id
-                for s, a in self.anchors.items()
-                if s != symbol and a.percept is not None
-            }
+        exclude = self._anchored_elsewhere(symbol) if exclude_anchored else ()
         result = find(
             symbol,
             description,
@@ -205,6 +205,46 @@ class Anchoring:
             exclude,
             prior,
         )
+        self._found(symbol, result)
+        return result
+
+    def find_verified(
+        self,
+        symbol: str,
+        description: SymbolicDescription,
+        percepts: Sequence[Percept],
+        *,
+        exclude_anchored: bool = False,
+        prior: SpatialPrior | None = None,
+    ) -> Anchor | Ambiguous | NotFound | Hypotheses:
+        """Run :func:`anchoring.find.find_verified`: never ground a partial match.
+
+        The arguments are those of :meth:`find`. A :class:`Hypotheses` answer
+        publishes a HYPOTHESIS event and stores no anchor.
+        """
+        exclude = self._anchored_elsewhere(symbol) if exclude_anchored else ()
+        result = find_verified(
+            symbol,
+            description,
+            percepts,
+            self.grounding,
+            self.find_params,
+            exclude,
+            prior,
+        )
+        self._found(symbol, result)
+        return result
+
+    def _anchored_elsewhere(self, symbol: str) -> Collection[str]:
+        return {
+            a.percept.id
+            for s, a in self.anchors.items()
+            if s != symbol and a.percept is not None
+        }
+
+    def _found(
+        self, symbol: str, result: Anchor | Ambiguous | NotFound | Hypotheses
+    ) -> None:
         if isinstance(result, Anchor):
             self._record(result)
             self._emit(AnchorEvent(EventKind.FOUND, symbol, result))
@@ -214,7 +254,6 @@ class Anchoring:
             self._emit(AnchorEvent(EventKind.HYPOTHESIS, symbol, None, result))
         else:
             self._emit(AnchorEvent(EventKind.NOT_FOUND, symbol, None, result))
-        return result
 
     def _commit(self, outcomes: Sequence[TrackOutcome]) -> dict[str, TrackOutcome]:
         for outcome in outcomes:

@@ -2,9 +2,9 @@
 
 The coffee world with the issue's knobs shows, in its first image, either one cup
 of two (miss 0.3, seeds 4 and 7) or a noisy saturation that puts one cup outside
-Find's margin (noise x2, seed 3). Find's default grounds a cup there without
-smelling it (what made the executor grasp chocolate); with
-``partial="hypothesis"`` it answers Hypotheses that name the unsmelled "coffee".
+Find's margin (noise x2, seed 3). ``find`` grounds a cup there without smelling it
+(what made the executor grasp chocolate); ``find_verified`` answers Hypotheses that
+name the unsmelled "coffee".
 """
 
 import pytest
@@ -14,8 +14,6 @@ import worlds
 from executor.percepts import convert_all
 from executor.scenarios import SCENARIOS
 from executor.symbols import symbol_table
-
-STRICT = anchoring.FindParams(partial="hypothesis")
 
 
 def first_image(seed: int, **knobs):
@@ -40,7 +38,7 @@ def test_the_unsmelled_cup_is_a_hypothesis_not_an_anchor(seed, knobs, visible):
     legacy = anchoring.find("c", description, percepts, table.grounding)
     assert isinstance(legacy, anchoring.Anchor)  # the old false grounding
     assert anchoring.missing_predicates(legacy) == {"coffee"}
-    strict = anchoring.find("c", description, percepts, table.grounding, STRICT)
+    strict = anchoring.find_verified("c", description, percepts, table.grounding)
     assert isinstance(strict, anchoring.Hypotheses)
     assert strict.status is anchoring.HypothesisStatus.HYPOTHESIS
     assert len(strict) == visible and strict.missing == {"coffee"}
