@@ -81,13 +81,28 @@ def corrupt(
 
 def _boxes(body: np.ndarray, regions: Sequence[Target]) -> list[tuple | None]:
     """Return each region's pixel box (u0, v0, u1, v1), None if it shows nowhere."""
-    boxes: list[tuple | None] = []
-    for region in regions:
-        rows, cols = np.nonzero(np.isin(body, region.bodies))
-        boxes.append(
-            (cols.min(), rows.min(), cols.max(), rows.max()) if rows.size else None
-        )
-    return boxes
+    if not regions:
+        return []
+    top = max([int(body.max()), *(b for t in regions for b in t.bodies)]) + 2
+    lut = np.full(top, -1, dtype=np.int64)  # body id -> region, -1 for the rest
+    for i, region in enumerate(regions):
+        lut[list(region.bodies)] = i
+    index = lut[np.where(body >= 0, body, top - 1)]
+    v, u = np.nonzero(index >= 0)
+    k = index[v, u]
+    n = len(regions)
+    lo_u, lo_v = np.full(n, body.shape[1]), np.full(n, body.shape[0])
+    hi_u, hi_v = np.full(n, -1), np.full(n, -1)
+    np.minimum.at(lo_u, k, u)
+    np.minimum.at(lo_v, k, v)
+    np.maximum.at(hi_u, k, u)
+    np.maximum.at(hi_v, k, v)
+    return [
+        (int(lo_u[i]), int(lo_v[i]), int(hi_u[i]), int(hi_v[i]))
+        if hi_u[i] >= 0
+        else None
+        for i in range(n)
+    ]
 
 
 def _adjacent(a: tuple, b: tuple) -> bool:
