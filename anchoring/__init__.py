@@ -24,8 +24,23 @@ from anchoring.find import (
     NotFound,
     SpatialPrior,
     find,
+    find_hypotheses,
+    find_verified,
+    ground_hypotheses,
+    missing_predicates,
     select_best,
 )
+from anchoring.hypotheses import (
+    Excluded,
+    Hypotheses,
+    Hypothesis,
+    HypothesisStatus,
+    Observed,
+    Reacquired,
+    SensingOption,
+    rank_sensing,
+)
+from anchoring.hypotheses_follow import follow as follow_hypotheses
 from anchoring.manager import AnchorEvent, Anchoring, AnchoringSnapshot, EventKind
 from anchoring.matching import (
     TNORMS,
@@ -112,6 +127,19 @@ __all__ = [
     "DegreeMatrix",
     "DescriptionIndex",
     "EventKind",
+    "Excluded",
+    "Hypotheses",
+    "Hypothesis",
+    "HypothesisStatus",
+    "Observed",
+    "Reacquired",
+    "SensingOption",
+    "find_hypotheses",
+    "find_verified",
+    "follow_hypotheses",
+    "ground_hypotheses",
+    "missing_predicates",
+    "rank_sensing",
     "FindParams",
     "Gaussian",
     "Grounding",

@@ -16,7 +16,15 @@ from types import MappingProxyType
 
 from anchoring.anchor import Anchor, AnchorStatus, AnchorTimeline
 from anchoring.description import SymbolicDescription
-from anchoring.find import Ambiguous, FindParams, NotFound, SpatialPrior, find
+from anchoring.find import (
+    Ambiguous,
+    FindParams,
+    NotFound,
+    SpatialPrior,
+    find,
+    find_verified,
+)
+from anchoring.hypotheses import Hypotheses
 from anchoring.percept import Percept, check_unique_ids
 from anchoring.predicates import Grounding
 from anchoring.reacquire import ReacquireParams, SymbolicPrediction, reacquire_many
@@ -28,6 +36,7 @@ class EventKind(enum.Enum):
 
     FOUND = "found"
     AMBIGUOUS = "ambiguous"
+    HYPOTHESIS = "hypothesis"  # only from find_verified
     NOT_FOUND = "not_found"
     TRACKED = "tracked"
     PREDICTED = "predicted"
@@ -186,13 +195,7 @@ class Anchoring:
         Returns:
             The anchor, or the :class:`Ambiguous` / :class:`NotFound` result.
         """
-        exclude: Collection[str] = ()
-        if exclude_anchored:
-            exclude = {
-                a.percept.id
-                for s, a in self.anchors.items()
-                if s != symbol and a.percept is not None
-            }
+        exclude = self._anchored_elsewhere(symbol) if exclude_anchored else ()
         result = find(
             symbol,
             description,
@@ -202,14 +205,55 @@ class Anchoring:
             exclude,
             prior,
         )
+        self._found(symbol, result)
+        return result
+
+    def find_verified(
+        self,
+        symbol: str,
+        description: SymbolicDescription,
+        percepts: Sequence[Percept],
+        *,
+        exclude_anchored: bool = False,
+        prior: SpatialPrior | None = None,
+    ) -> Anchor | Ambiguous | NotFound | Hypotheses:
+        """Run :func:`anchoring.find.find_verified`: never ground a partial match.
+
+        The arguments are those of :meth:`find`. A :class:`Hypotheses` answer
+        publishes a HYPOTHESIS event and stores no anchor.
+        """
+        exclude = self._anchored_elsewhere(symbol) if exclude_anchored else ()
+        result = find_verified(
+            symbol,
+            description,
+            percepts,
+            self.grounding,
+            self.find_params,
+            exclude,
+            prior,
+        )
+        self._found(symbol, result)
+        return result
+
+    def _anchored_elsewhere(self, symbol: str) -> Collection[str]:
+        return {
+            a.percept.id
+            for s, a in self.anchors.items()
+            if s != symbol and a.percept is not None
+        }
+
+    def _found(
+        self, symbol: str, result: Anchor | Ambiguous | NotFound | Hypotheses
+    ) -> None:
         if isinstance(result, Anchor):
             self._record(result)
             self._emit(AnchorEvent(EventKind.FOUND, symbol, result))
         elif isinstance(result, Ambiguous):
             self._emit(AnchorEvent(EventKind.AMBIGUOUS, symbol, None, result))
+        elif isinstance(result, Hypotheses):
+            self._emit(AnchorEvent(EventKind.HYPOTHESIS, symbol, None, result))
         else:
             self._emit(AnchorEvent(EventKind.NOT_FOUND, symbol, None, result))
-        return result
 
     def _commit(self, outcomes: Sequence[TrackOutcome]) -> dict[str, TrackOutcome]:
         for outcome in outcomes:
