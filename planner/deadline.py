@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import signal
+import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -66,11 +67,23 @@ def time_limit(deadline: float) -> Iterator[None]:
     if now >= deadline:
         raise DeadlineReached("time limit reached")
     outer_handler = signal.signal(signal.SIGALRM, _raise)
+    outer_hook = sys.unraisablehook
+
+    def ring_again(unraisable: sys.UnraisableHookArgs) -> None:
+        # The alarm rang inside a __del__ or a gc callback, where Python prints the
+        # exception and drops it: ring again at once, in code that can raise.
+        if isinstance(unraisable.exc_value, DeadlineReached):
+            signal.setitimer(signal.ITIMER_REAL, 1e-3)
+        else:
+            outer_hook(unraisable)
+
+    sys.unraisablehook = ring_again
     signal.setitimer(signal.ITIMER_REAL, max(deadline - now, 1e-4))
     try:
         yield
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
+        sys.unraisablehook = outer_hook
         signal.signal(signal.SIGALRM, outer_handler)
         if outer_left:
             left = now + outer_left - time.monotonic()

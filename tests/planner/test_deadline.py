@@ -90,3 +90,20 @@ def test_outside_the_main_thread_the_block_runs_unguarded():
     thread.start()
     thread.join()
     assert seen == [0.0]
+
+
+def test_an_alarm_dropped_in_a_finaliser_rings_again():
+    """Python drops an exception raised in ``__del__``: the limit must still hold."""
+
+    class SlowToDie:
+        def __del__(self) -> None:
+            time.sleep(0.2)  # the alarm rings in here and is dropped
+
+    start = time.monotonic()
+    with pytest.raises(DeadlineReached):
+        with time_limit(time.monotonic() + 0.05):
+            obj = SlowToDie()
+            del obj
+            while time.monotonic() - start < 3.0:
+                time.sleep(0.01)
+    assert time.monotonic() - start < 2.0
