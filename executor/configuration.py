@@ -35,9 +35,12 @@ class AnchoringConfig:
             failed detection), before the resolver works with the empty image.
         observers: Called on anchoring events, after the resolver's own
             bookkeeping (e.g. a scenario's counters).
+        odometry: Per-move deviation of the robot's believed pose (m, rad), by
+            which ``--mode accuracy`` grows an earlier epoch's pose (default: the
+            resolver's ``MOVED_STD`` of 0.1 m, no heading term).
 
     Raises:
-        ValueError: If ``retries`` is negative.
+        ValueError: If ``retries`` is negative or a deviation is negative.
 
     >>> AnchoringConfig(retries=2).retries
     2
@@ -50,10 +53,13 @@ class AnchoringConfig:
     prediction: anchoring.SymbolicPrediction | None = None
     retries: int = 0
     observers: Sequence[Observer] = ()
+    odometry: tuple[float, float] = (0.1, 0.0)
 
     def __post_init__(self) -> None:
         if self.retries < 0:
             raise ValueError(f"retries must be >= 0, got {self.retries}")
+        if len(self.odometry) != 2 or not all(v >= 0.0 for v in self.odometry):
+            raise ValueError(f"odometry must be two deviations >= 0, {self.odometry}")
         object.__setattr__(self, "constraints", tuple(self.constraints))
         object.__setattr__(self, "observers", tuple(self.observers))
 

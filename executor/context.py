@@ -12,7 +12,7 @@ from collections.abc import Collection
 from dataclasses import dataclass
 
 #: The anchoring modes compared in the experiments.
-MODES = ("none", "absolute", "relative")
+MODES = ("none", "absolute", "relative", "accuracy")
 
 
 class Event(enum.Enum):

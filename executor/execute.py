@@ -18,6 +18,7 @@ import numpy as np
 
 import anchoring
 import planner
+from executor.acquisition import AccuracyAcquisition
 from executor.configuration import AnchoringConfig
 from executor.context import MODES, Event, Occurrence, Verdict, decide
 from executor.disambiguate import identify_problem, witness
@@ -167,6 +168,11 @@ class Executor:
             config=anchoring_config,
             on_moved=self._robot_moved,
         )
+        odometry = (anchoring_config or AnchoringConfig()).odometry
+        self.accuracy = (
+            AccuracyAcquisition(self.resolver, odometry) if mode == "accuracy" else None
+        )
+        self.recoveries = 0
         self.held: dict[str, tuple[float, float, float]] = {}
         self.observations: dict[str, bool] = {}
         self.steps = 0
@@ -198,6 +204,7 @@ class Executor:
                 f"{listed} (registered: {', '.join(sorted(self.skills))})"
             )
         anchored: set[str] = set()
+        unstated: set[str] = set()
         for node in iter_nodes(plan):
             name, args = split_atom(node.action)
             binding = self.binding(name)
@@ -209,9 +216,18 @@ class Executor:
                         f"skill {binding.skill!r} takes {skill.arity} argument(s), "
                         f"given {len(skill_args)}"
                     )
-                anchored.update(s for s, _ in skill.anchored(skill_args))
+                needed = skill.anchored(skill_args)
+                anchored.update(s for s, _ in needed)
             except SkillError as error:
                 raise SetupError(f"action {node.action!r}: {error}") from None
+            if needed and not (skill.needs is not None and skill.needs.stated):
+                unstated.add(binding.skill)
+        if self.accuracy is not None and unstated:
+            raise SetupError(
+                "--mode accuracy: skill(s) "
+                f"{', '.join(map(repr, sorted(unstated)))} state no tolerance for "
+                "the objects they need (Needs.tolerances)"
+            )
         # Only what a skill needs anchored must have a perceptual description.
         for symbol in sorted(s for s in anchored if self.needs_description(s)):
             try:
@@ -317,7 +333,7 @@ class Executor:
             skill = self.skills[binding.skill]
             skill_args = binding.skill_args(args)
             needed = skill.anchored(skill_args)
-            anchors = {symbol: self.anchor(symbol) for symbol, _ in needed}
+            anchors = self._anchors(skill, skill_args, needed)
             observes = node.observes if isinstance(node, planner.SenseNode) else ()
             call = SkillCall(name, skill_args, anchors, observes)
             self.trace.emit(
@@ -330,6 +346,9 @@ class Executor:
             started = self.world.time
             try:
                 result = skill.run(self.context(skill), call)
+                if not result.success and self._skipped(anchors):
+                    call = self._recover(node.action, call, result.message)
+                    result = skill.run(self.context(skill), call)
             except SkillError as error:
                 raise StepFailure(f"{node.action}: {error}") from None
             self.steps += 1
@@ -382,7 +401,43 @@ class Executor:
                     knowledge.apply(node.action)
                 node = node.next
 
-    def anchor(self, symbol: str) -> anchoring.Anchor:
+    def _anchors(
+        self, skill: Skill, args: tuple[str, ...], needed: tuple[tuple[str, str], ...]
+    ) -> dict[str, anchoring.Anchor]:
+        """Return the anchors a skill needs (``accuracy``: detecting only what falls short)."""
+        if self.accuracy is None or skill.needs is None:
+            return {symbol: self.anchor(symbol) for symbol, _ in needed}
+        return self.accuracy.anchors(
+            needed,
+            skill.needs.tolerance_of(args),
+            lambda symbol: self.anchor(symbol, detect=True),
+        )
+
+    def _skipped(self, anchors: Mapping[str, anchoring.Anchor]) -> list[str]:
+        """Return the symbols among ``anchors`` given without a head-camera image."""
+        if self.accuracy is None:
+            return []
+        return sorted(s for s in anchors if s in self.accuracy.skipped)
+
+    def _recover(self, action: str, call: SkillCall, message: str) -> SkillCall:
+        """Detect what a failed skill was given without an image; the call to retry.
+
+        The skipped acquisition proved needed: it is recorded (``recovery`` in the
+        trace, :attr:`recoveries`), the objects are detected and the skill is
+        run once more with their fresh anchors.
+        """
+        skipped = self._skipped(call.anchors)
+        self.recoveries += 1
+        self.trace.emit(
+            "recovery", self.world.time, action=action, skipped=skipped, reason=message
+        )
+        anchors = dict(call.anchors)
+        for symbol in skipped:
+            self.accuracy.skipped.discard(symbol)  # type: ignore[union-attr]
+            anchors[symbol] = self.anchor(symbol, detect=True)
+        return SkillCall(call.name, call.args, anchors, call.observes)
+
+    def anchor(self, symbol: str, detect: bool = False) -> anchoring.Anchor:
         """Return the anchor of ``symbol``, disambiguating an ambiguous Find.
 
         A map symbol is anchored to its coordinates (a fixed, exact anchor that
@@ -394,7 +449,7 @@ class Executor:
         if symbol in self.map_symbols:
             return map_anchor(symbol, self.map_symbols[symbol], self.world.time)
         try:
-            result = self.resolver.resolve(symbol)
+            result = self.resolver.resolve(symbol, detect)
             if isinstance(result, anchoring.Ambiguous):
                 result = self._disambiguate(symbol, result)
         except ResolutionError:

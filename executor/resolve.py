@@ -116,7 +116,7 @@ class Resolver:
         self._latest: dict[str, Acquisition] = {}
         self._last_track: float | None = None
         self._displaced: set[str] = set()
-        self.relative = RelativeAnchors() if mode == "relative" else None
+        self.relative = RelativeAnchors() if mode in ("relative", "accuracy") else None
         self.manager.subscribe(self._on_event)
         config.subscribe(self.manager)
 
@@ -202,8 +202,12 @@ class Resolver:
         """Drop the current images (the scene changed in front of the camera)."""
         self._latest.clear()
 
-    def resolve(self, symbol: str) -> anchoring.Anchor | anchoring.Ambiguous:
+    def resolve(
+        self, symbol: str, detect: bool = False
+    ) -> anchoring.Anchor | anchoring.Ambiguous:
         """Return the anchor of ``symbol``: Find, Reacquire or the tracked anchor.
+
+        ``detect``: acquire even if the relations could re-anchor it.
 
         Raises:
             ResolutionError: If nothing in view or at the expected place matches.
@@ -220,7 +224,7 @@ class Resolver:
         )
         if current and self.mode != "none":
             return anchor
-        if self.relative is not None:
+        if self.relative is not None and not detect:
             derived = self.relative.derived(anchor, self.world.time)
             if derived is not None:
                 self.counts["relative"] += 1

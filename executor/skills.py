@@ -170,9 +170,14 @@ class Needs:
     Attributes:
         targets: Objects acted on.
         obstacles: Objects to keep clear of.
+        tolerances: ``(entry, ε)``: the accuracy (m, per planar axis) the skill
+            needs of that object, from its own tolerance (``--mode accuracy``
+            acquires by vision only when the anchor's predicted accuracy falls
+            short of it); empty when the skill states none.
 
     Raises:
-        ValueError: If an entry is empty or negative, or named twice.
+        ValueError: If an entry is empty or negative, or named twice, or a
+            tolerance is not positive or names no entry.
 
     >>> Needs(targets=("cart",), obstacles=("holder",)).resolve(("book1",))
     (('cart', 'target'), ('holder', 'obstacle'))
@@ -182,6 +187,7 @@ class Needs:
 
     targets: tuple[str | int, ...] = ()
     obstacles: tuple[str | int, ...] = ()
+    tolerances: tuple[tuple[str | int, float], ...] = ()
 
     def __post_init__(self) -> None:
         entries = (*self.targets, *self.obstacles)
@@ -191,6 +197,26 @@ class Needs:
                 raise ValueError(f"bad needs entry {entry!r}")
         if len(set(entries)) != len(entries):
             raise ValueError(f"an object is named twice in {entries}")
+        for entry, eps in self.tolerances:
+            if entry not in entries or not (float(eps) > 0.0):
+                raise ValueError(f"bad tolerance {eps!r} of {entry!r} in {entries}")
+
+    @property
+    def stated(self) -> bool:
+        """Return whether every object needed has a tolerance (none needed: True)."""
+        named = {entry for entry, _ in self.tolerances}
+        return all(e in named for e in (*self.targets, *self.obstacles))
+
+    def tolerance_of(self, args: tuple[str, ...]) -> dict[str, float]:
+        """Return symbol -> the accuracy ε (m) the skill needs of it on ``args``.
+
+        >>> Needs(targets=(0,), tolerances=((0, 0.1),)).tolerance_of(("b1",))
+        {'b1': 0.1}
+        """
+        return {
+            args[e] if isinstance(e, int) else e: float(eps)
+            for e, eps in self.tolerances
+        }
 
     def resolve(self, args: tuple[str, ...]) -> tuple[tuple[str, str], ...]:
         """Return ``(symbol, role)`` pairs for an action's arguments, targets first.

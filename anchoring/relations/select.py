@@ -91,7 +91,7 @@ def rank_detections(
     net: RelationNet,
     needed: Iterable[str],
     techniques: Mapping[str, Sequence[DetectionTechnique]],
-    requirement: AccuracyRequirement,
+    requirement: AccuracyRequirement | Mapping[str, AccuracyRequirement],
 ) -> tuple[DetectionOption, ...]:
     """Rank every possible detection by the accuracy it yields for ``needed``.
 
@@ -99,7 +99,8 @@ def rank_detections(
         net: The relation net.
         needed: Symbols of the objects the next task needs.
         techniques: For each detectable object, the techniques that can detect it.
-        requirement: The task's Eq. 1 tolerances and level.
+        requirement: The task's Eq. 1 tolerances and level, one for every needed
+            object or one per needed object (symbol -> requirement).
 
     Returns:
         The options, best first.
@@ -121,7 +122,10 @@ def rank_detections(
                     technique.name,
                     worst,
                     tuple(zip(needed, accs, strict=True)),
-                    worst >= requirement.level,
+                    all(
+                        a >= _of(requirement, s).level
+                        for s, a in zip(needed, accs, strict=True)
+                    ),
                 )
             )
     options.sort(
@@ -140,7 +144,7 @@ def _predicted_accuracies(
     symbol: str,
     technique: DetectionTechnique,
     needed: tuple[str, ...],
-    requirement: AccuracyRequirement,
+    requirement: AccuracyRequirement | Mapping[str, AccuracyRequirement],
 ) -> list[float]:
     """Return the accuracy each needed object would have if ``symbol`` were detected."""
     last = net.last_known(symbol)
@@ -151,7 +155,27 @@ def _predicted_accuracies(
     if symbol in net.graph:
         derived = reanchor(net.table, {symbol: root}, gate_probability=None)
         covs.update(zip(derived.symbols, derived.covs, strict=True))
-    return [requirement.accuracy(covs[s]) if s in covs else 0.0 for s in needed]
+    return [
+        _of(requirement, s).accuracy(_marginal(covs[s], _of(requirement, s)))
+        if s in covs
+        else 0.0
+        for s in needed
+    ]
+
+
+def _of(
+    requirement: AccuracyRequirement | Mapping[str, AccuracyRequirement], symbol: str
+) -> AccuracyRequirement:
+    """Return the requirement of one needed object."""
+    if isinstance(requirement, AccuracyRequirement):
+        return requirement
+    return requirement[symbol]
+
+
+def _marginal(cov: np.ndarray, requirement: AccuracyRequirement) -> np.ndarray:
+    """Return the leading block of ``cov`` the requirement has tolerances for."""
+    d = len(requirement.epsilon)
+    return np.asarray(cov)[:d, :d]
 
 
 def detect_with_fallback(

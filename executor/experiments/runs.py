@@ -22,6 +22,9 @@ from executor.trace import Trace
 
 E = TypeVar("E")
 
+#: The modes the seeds compare (``accuracy`` is ours: the library runs it besides).
+SEED_MODES = ("none", "absolute", "relative")
+
 #: Anchoring operations counted by the resolver, in the order tables show them.
 OPERATIONS = ("find", "track", "reacquire", "relative")
 
@@ -41,7 +44,7 @@ class Settings:
     """
 
     seeds: tuple[int, ...] = tuple(range(20))
-    modes: tuple[str, ...] = MODES
+    modes: tuple[str, ...] = SEED_MODES
     seed: int = 0
 
     def __post_init__(self) -> None:

@@ -49,6 +49,7 @@ from executor.skills import (
     SkillSet,
     position_of,
 )
+from worlds.library import MAX_BOOKS
 
 #: How the library anchors: a failed head-camera acquisition is repeated up to
 #: five times; Reacquire compares colour only, since a region's size changes with
@@ -56,21 +57,9 @@ from executor.skills import (
 #: cart's) and with what lies on it (a book on the holder, books leaving the cart).
 ANCHORING = AnchoringConfig(
     retries=5,
+    odometry=(0.03, 0.03),  # the user's parking, as LibraryConfig.move_sd
     reacquire=anchoring.ReacquireParams(signature_tolerances={"hsv": 0.1}),
 )
-
-#: Action -> the objects it needs anchored (targets first, then obstacles).
-NEEDS: dict[str, Needs] = {
-    "take-from-cart": Needs(targets=("cart",), obstacles=("holder",)),
-    "user-moves-robot": Needs(),
-    "place-on-holder": Needs(targets=("holder",), obstacles=("cart",)),
-    "open-book": Needs(targets=("holder",)),
-    "catalog-book": Needs(),
-    "close-book": Needs(),
-    "take-from-holder": Needs(targets=("holder",)),
-    "put-on-cart": Needs(targets=("cart",), obstacles=("holder",)),
-    "replace-cart": Needs(),
-}
 
 #: Action -> number of PDDL arguments.
 ARITY: dict[str, int] = {
@@ -110,6 +99,13 @@ class LibraryConfig:
         min_spacing: Smallest distance (m) between them (a book's thickness).
         move_sd: How precisely the user parks the robot at a station (m, rad),
             as the robot believes it.
+        hand_view: How far (m) from where the hand camera looks an object may
+            lie and still be seen whole: half the smallest half-view of its
+            looks (±0.36 m from 0.62 m above the holder, 60° over 72 rows), the
+            rest left to the object's own extent.
+        clearance: How far off (m) an obstacle's anchor may be for the arm to
+            keep clear of it (the cart's shelves and the holder stand over
+            0.5 m apart at either station).
 
     Raises:
         ValueError: If a length is not positive and finite.
@@ -132,6 +128,8 @@ class LibraryConfig:
     shelf2_spacing: float = 0.035
     min_spacing: float = 0.032
     move_sd: tuple[float, float] = (0.03, 0.03)
+    hand_view: float = 0.2
+    clearance: float = 0.3
 
     def __post_init__(self) -> None:
         values = (
@@ -151,11 +149,54 @@ class LibraryConfig:
             self.close_drop,
             self.settle,
             *self.move_sd,
+            self.hand_view,
+            self.clearance,
         )
         if not all(math.isfinite(v) and v > 0.0 for v in values):
             raise ValueError(f"library lengths must be finite and > 0, got {values}")
         if self.close_looks < 1:
             raise ValueError(f"close_looks must be >= 1, got {self.close_looks}")
+
+
+def needs(config: LibraryConfig) -> dict[str, Needs]:
+    """Return action -> the objects it needs anchored, each with its tolerance.
+
+    The tolerances (m) follow from the skills' own: the hand camera must see
+    the cart's row or the holder (``hand_view``); a book is looked for on the
+    holder within ``holder_radius``; the first book on the second shelf is put
+    from the cart anchor, and a full row (:data:`worlds.library.MAX_BOOKS` at
+    ``shelf2_spacing``) leaves ``shelf_length`` minus its half length and half a
+    book at either end; an obstacle is kept clear within ``clearance``.
+
+    >>> needs(LibraryConfig())["put-on-cart"].tolerance_of(("book1", "cart1"))
+    {'cart': 0.0715, 'holder': 0.3}
+    """
+    shelf = config.shelf_length - 0.5 * (
+        (MAX_BOOKS - 1) * config.shelf2_spacing + config.min_spacing
+    )
+    view, clear = config.hand_view, config.clearance
+    return {
+        "take-from-cart": Needs(
+            ("cart",), ("holder",), (("cart", view), ("holder", clear))
+        ),
+        "user-moves-robot": Needs(),
+        "place-on-holder": Needs(
+            ("holder",), ("cart",), (("holder", view), ("cart", clear))
+        ),
+        "open-book": Needs(("holder",), (), (("holder", clear),)),
+        "catalog-book": Needs(),
+        "close-book": Needs(),
+        "take-from-holder": Needs(("holder",), (), (("holder", config.holder_radius),)),
+        "put-on-cart": Needs(
+            ("cart",), ("holder",), (("cart", round(shelf, 6)), ("holder", clear))
+        ),
+        "replace-cart": Needs(),
+    }
+
+
+#: Action -> the objects it needs anchored (targets first, then obstacles) and
+#: the accuracy it needs of each, for the default :class:`LibraryConfig`.
+NEEDS: dict[str, Needs] = needs(LibraryConfig())
 
 
 @dataclass(slots=True)
@@ -224,7 +265,7 @@ class LibrarySkills:
             "replace-cart": self.replace_cart,
         }
         return {
-            name: Skill(run, arity=ARITY.get(name, 1), needs=NEEDS[name])
+            name: Skill(run, arity=ARITY.get(name, 1), needs=needs(self.config)[name])
             for name, run in runs.items()
         }
 
