@@ -24,6 +24,7 @@ KINDS = (
     "skill",
     "ambiguity",
     "replan",
+    "recovery",
     "refine",
     "holder_variance",
     "outcome",

@@ -77,14 +77,44 @@ class HolderRelation:
         self._cart = None
 
     def holder_measured(self, ctx: SkillContext, raw: worlds.Percept) -> None:
-        """Refine the cart–holder relation from one hand-camera holder measurement.
+        """Feed one hand-camera holder measurement to the relation net.
 
-        Only in ``relative`` mode, only with a cart detection of an earlier epoch
-        that the relation does not already contain, and once per detection.
+        It refines the cart–holder relation (:meth:`_refine`), then grounds the
+        holder in this epoch if no head-camera detection of this epoch did
+        (``accuracy`` mode skips that detection): the holder's pose of this
+        visit is then the hand camera's, and the next visit predicts from it.
         """
         net = _net(ctx)
+        if net is None:
+            return
+        self._refine(ctx, net, raw)
+        current = net.estimate("holder")
+        if current is None or current.source == "derived":
+            pose = ctx.world.pose_belief()
+            hand = convert(raw, pose)
+            position = np.asarray(hand.attributes[anchoring.POSITION], dtype=float)
+            cov = np.zeros((3, 3))
+            cov[:2, :2] = hand.covariances[anchoring.POSITION][:2, :2]
+            cov[2, 2] = THETA_VARIANCE
+            mean = np.array([position[0], position[1], 0.0])
+            net.ground(PoseEstimate("holder", mean, cov, net.epoch, ctx.world.time))
+            ctx.trace.emit(
+                "anchoring",
+                ctx.world.time,
+                operation="hand",
+                symbol="holder",
+                position=mean[:2].tolist(),
+            )
+
+    def _refine(self, ctx: SkillContext, net: Any, raw: worlds.Percept) -> None:
+        """Refine the cart–holder relation from one hand-camera holder measurement.
+
+        Only in ``relative`` and ``accuracy`` mode, only with a cart detection of
+        an earlier epoch that the relation does not already contain, and once per
+        detection.
+        """
         sighting = self._cart
-        if net is None or sighting is None:
+        if sighting is None:
             return
         epoch = sighting.pose.epoch
         if epoch == net.epoch or epoch in self._used:
