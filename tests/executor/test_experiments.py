@@ -238,5 +238,20 @@ def test_library_result_is_met_only_with_the_table_one_counts_and_every_book() -
     assert not library.LibraryResult({**good, "none": run("none", 161)}, 0).met
     assert not library.LibraryResult({**good, "none": run("none", 160, done=19)}, 0).met
     assert "absolute 82" in library.LibraryResult(good, 0).measured()
+
+
+def test_library_accuracy_mode_is_met_within_its_target_and_failures() -> None:
+    def run(mode, mv, failed=0):
+        return library.LibraryRun(
+            mode, mv, 200, 20, 20, 0, True, (), (), failed_skills=failed
+        )
+
+    base = {"relative": run("relative", 42, failed=1)}
+    assert library.LibraryResult({**base, "accuracy": run("accuracy", 30, 1)}, 0).met
+    assert not library.LibraryResult({**base, "accuracy": run("accuracy", 31)}, 0).met
+    worse = {**base, "accuracy": run("accuracy", 22, failed=2)}
+    assert not library.LibraryResult(worse, 0).met
+    assert not library.LibraryResult(base, 0, (worse,)).met
+    assert "accuracy per book" in library.LibraryResult(worse, 0).markdown()
     with pytest.raises(ValueError, match="no mode"):
         library.LibraryResult({}, 0)

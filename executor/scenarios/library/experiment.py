@@ -4,12 +4,15 @@ The library scenario runs Tasks 1-5 for every book of a cart in the three modes;
 head-camera acquisitions that actually happen are counted (``mv_operations``), the hand
 camera's apart. Every book's end state is checked on the world's ground truth. The
 relative mode also shows the book holder's variance through the relation falling as the
-hand camera refines it (the seed's Figs. 6-7 on the real run).
+hand camera refines it (the seed's Figs. 6-7 on the real run). The ``accuracy`` mode
+(ours: it acquires only what a skill's tolerance needs) runs beside them, and with
+``relative`` on further seeds, its head-camera operations counted per book.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections import Counter
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import ClassVar
@@ -17,6 +20,7 @@ from typing import ClassVar
 import worlds
 from executor.experiments.runs import Settings, table, tick
 from executor.runner import PlanCache, run_in_world, scenario, world_params
+from executor.trace import Trace
 from worlds.library import LibraryWorld
 
 #: Books per cart in the seed's Table I.
@@ -38,6 +42,58 @@ def table_one(mode: str, books: int) -> int:
 #: :func:`table_one`): 42 and 22 are the totals for 10 books.
 PRINTED_TOTALS = {"none": 160, "absolute": 42, "relative": 22}
 
+#: Seeds (the report's first ones) on which ``relative`` and ``accuracy`` are compared.
+COMPARED_SEEDS = 5
+
+
+def accuracy_target(books: int) -> int:
+    """Return the ``accuracy`` mode's most head-camera operations (issue 16).
+
+    >>> accuracy_target(20)
+    30
+    """
+    return (3 * books) // 2
+
+
+def per_book(records: Sequence[Mapping[str, object]]) -> tuple[int, ...]:
+    """Return the head-camera acquisitions spent on each book, from a run's trace.
+
+    An acquisition counts for the book of the step it was made for (the next
+    step naming a book), or, after a recovery, for the step being recovered.
+
+    >>> per_book([{"kind": "acquisition", "sensor": "camera"},
+    ...           {"kind": "step", "action": "(take-from-cart book1 cart1)"},
+    ...           {"kind": "step", "action": "(take-from-cart book2 cart1)"}])
+    (1, 0)
+    """
+    counts: dict[str, int] = {}
+    pending, last, recovering = 0, None, False
+    for record in records:
+        kind = record["kind"]
+        if kind == "acquisition" and record.get("sensor") == "camera":
+            if recovering and last is not None:
+                counts[last] += 1
+            else:
+                pending += 1
+        elif kind == "recovery":
+            recovering = True
+        elif kind == "skill":
+            recovering = False
+        elif kind == "step":
+            books = [
+                a
+                for a in str(record["action"]).strip("()").split()
+                if a.startswith("book")
+            ]
+            if books:
+                last = books[0]
+                counts[last] = counts.get(last, 0) + pending
+                pending = 0
+    if last is not None:
+        counts[last] += pending
+    ordered = sorted(counts, key=lambda b: int(b[4:]) if b[4:].isdigit() else 0)
+    return tuple(counts[b] for b in ordered)
+
 
 @dataclass(frozen=True, slots=True)
 class LibraryRun:
@@ -53,6 +109,10 @@ class LibraryRun:
         success: What the executor reported.
         holder_variance: The holder's (σ²x, σ²y) per book, as used at the cart.
         holder_accuracy: Its Eq. 1 accuracy per book.
+        failed_skills: Skill runs that failed (grasps, places, looks).
+        recoveries: ``accuracy``: skipped acquisitions that proved needed.
+        per_book: Head-camera acquisitions per book (:func:`per_book`).
+        seed: The world seed.
     """
 
     mode: str
@@ -64,11 +124,24 @@ class LibraryRun:
     success: bool
     holder_variance: tuple[tuple[float, float], ...]
     holder_accuracy: tuple[float, ...]
+    failed_skills: int = 0
+    recoveries: int = 0
+    per_book: tuple[int, ...] = ()
+    seed: int = 0
 
     @property
     def expected(self) -> int:
-        """Return the seed's count for this mode and number of books."""
+        """Return the seed's count for this mode and number of books (our target)."""
+        if self.mode == "accuracy":
+            return accuracy_target(self.books)
         return table_one(self.mode, self.books)
+
+    @property
+    def counted(self) -> bool:
+        """Return whether the count is the seed's (``accuracy``: within the target)."""
+        if self.mode == "accuracy":
+            return self.mv_operations <= self.expected
+        return self.mv_operations == self.expected
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,24 +155,38 @@ class LibraryResult:
 
     runs: Mapping[str, LibraryRun]
     seed: int
+    compared: tuple[Mapping[str, LibraryRun], ...] = ()
 
     title: ClassVar[str] = "Library cataloguing, Table I (seed 000, Sec. III)"
     claim: ClassVar[str] = (
         "8 / 6+4(n-1) / 4+2(n-1) machine-vision operations (none / absolute / relative), "
-        "every book catalogued and returned"
+        "every book catalogued and returned; ours: accuracy at most 1.5 n, no more "
+        "failed skills than relative"
     )
 
     def __post_init__(self) -> None:
         if not self.runs:
             raise ValueError("the library experiment ran no mode")
         object.__setattr__(self, "runs", MappingProxyType(dict(self.runs)))
+        object.__setattr__(
+            self, "compared", tuple(MappingProxyType(dict(c)) for c in self.compared)
+        )
 
     @property
     def met(self) -> bool:
-        """Return whether every mode counted the seed's figure and finished every book."""
+        """Return whether every mode counted its figure and finished every book.
+
+        ``accuracy`` also fails no more skills than ``relative`` on the seed.
+        """
+        groups = [self.runs, *self.compared]
         return all(
-            r.mv_operations == r.expected and r.done == r.books and r.success
-            for r in self.runs.values()
+            r.counted and r.done == r.books and r.success
+            for runs in groups
+            for r in runs.values()
+        ) and all(
+            runs["accuracy"].failed_skills <= runs["relative"].failed_skills
+            for runs in groups
+            if "accuracy" in runs and "relative" in runs
         )
 
     def measured(self) -> str:
@@ -115,12 +202,13 @@ class LibraryResult:
             [
                 f"`{r.mode}`",
                 r.mv_operations,
-                r.expected,
-                tick(r.mv_operations == r.expected),
-                PRINTED_TOTALS[r.mode] if r.books == BOOKS else "—",
+                f"≤ {r.expected} (ours)" if r.mode == "accuracy" else r.expected,
+                tick(r.counted),
+                PRINTED_TOTALS.get(r.mode, "—") if r.books == BOOKS else "—",
                 r.hand_camera,
                 f"{r.done}/{r.books}",
                 r.replans,
+                r.failed_skills,
             ]
             for r in self.runs.values()
         ]
@@ -146,10 +234,12 @@ class LibraryResult:
                     "hand camera",
                     "books done",
                     "replans",
+                    "failed skills",
                 ],
                 rows,
             ),
         ]
+        lines += self._accuracy_lines()
         relative = self.runs.get("relative")
         if relative is not None and relative.holder_variance:
             shown = sorted({0, 1, 2, 4, len(relative.holder_variance) - 1})
@@ -174,16 +264,63 @@ class LibraryResult:
             ]
         return "\n".join(lines)
 
+    def _accuracy_lines(self) -> list[str]:
+        """Return the per-seed comparison and the per-book operations of ``accuracy``."""
+        rows = []
+        for runs in (self.runs, *self.compared):
+            acc, rel = runs.get("accuracy"), runs.get("relative")
+            if acc is None or rel is None:
+                continue
+            spread = Counter(acc.per_book)
+            rows.append(
+                [
+                    acc.seed,
+                    rel.mv_operations,
+                    acc.mv_operations,
+                    f"{acc.done}/{acc.books}",
+                    f"{rel.failed_skills} / {acc.failed_skills}",
+                    acc.recoveries,
+                    ", ".join(f"{n}×{k}" for k, n in sorted(spread.items())),
+                ]
+            )
+        if not rows:
+            return []
+        return [
+            "",
+            "`accuracy` (ours, issue 16): before each skill the Eq. 1 accuracy of every "
+            "anchor it needs is predicted (the relation net, the odometry since the "
+            "anchor's epoch, the hand camera's holder measurements) against the "
+            "tolerance the skill states, and the head camera acquires only what falls "
+            "short, choosing which object to detect (Sec. II-C). Per seed, beside "
+            "`relative`; the last column is the per-book distribution of head-camera "
+            "operations (count × operations a book):",
+            "",
+            table(
+                [
+                    "seed",
+                    "relative MV",
+                    "accuracy MV",
+                    "accuracy books done",
+                    "failed skills (relative / accuracy)",
+                    "recoveries",
+                    "accuracy per book",
+                ],
+                rows,
+            ),
+        ]
+
 
 def run_library(mode: str, seed: int, books: int, plans: PlanCache) -> LibraryRun:
     """Run one cart of ``books`` books in ``mode`` and score it on the world's truth."""
     spec = scenario("library")
     params = world_params(spec, {"books": books})
+    trace = Trace()
     with worlds.make_world(spec.world, seed=seed, **params) as world:
         assert isinstance(world, LibraryWorld)
-        report = run_in_world("library", world, seed, mode, plans=plans)
+        report = run_in_world("library", world, seed, mode, trace=trace, plans=plans)
         states = world.book_states()
     extra = report.extra
+    failed = sum(not r["success"] for r in trace.of_kind("skill"))
     return LibraryRun(
         mode=mode,
         mv_operations=report.mv_operations,
@@ -194,12 +331,28 @@ def run_library(mode: str, seed: int, books: int, plans: PlanCache) -> LibraryRu
         success=report.success,
         holder_variance=tuple(tuple(v) for v in extra.get("holder_variance", ())),
         holder_accuracy=tuple(extra.get("holder_accuracy", ())),
+        failed_skills=failed,
+        recoveries=len(trace.of_kind("recovery")),
+        per_book=per_book(trace.records),
+        seed=seed,
     )
 
 
 def run(settings: Settings, plans: PlanCache) -> LibraryResult:
-    """Run the library for the first seed in every mode of ``settings``."""
+    """Run the library for the first seed in every mode of ``settings`` and ``accuracy``.
+
+    ``relative`` and ``accuracy`` are also run on the next seeds (up to
+    :data:`COMPARED_SEEDS` in all).
+    """
     seed = settings.seeds[0]
+    modes = tuple(dict.fromkeys((*settings.modes, "accuracy")))
+    compared = tuple(
+        {
+            mode: run_library(mode, other, BOOKS, plans)
+            for mode in ("relative", "accuracy")
+        }
+        for other in settings.seeds[1:COMPARED_SEEDS]
+    )
     return LibraryResult(
-        {mode: run_library(mode, seed, BOOKS, plans) for mode in settings.modes}, seed
+        {mode: run_library(mode, seed, BOOKS, plans) for mode in modes}, seed, compared
     )
