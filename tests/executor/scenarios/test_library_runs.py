@@ -119,3 +119,31 @@ def test_cli_rejects_bad_library_options(argv, message, capsys) -> None:
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+def test_accuracy_mode_catalogues_every_book_with_fewer_acquisitions(plans) -> None:
+    """The cart and holder once at the start, then the cart once a book (Task 5)."""
+    report, trace, counters = catalogue("accuracy", plans, n=3)
+    assert report.mv_operations == 3 + 1 * (3 - 1) < TABLE_I["relative"](3)
+    assert not trace.of_kind("recovery")
+    assert report.anchoring["predicted"] > 0 and report.anchoring["hand"] > 0
+
+
+def test_accuracy_mode_counts_failed_detections_and_stays_correct(plans) -> None:
+    report, trace, counters = catalogue(
+        "accuracy",
+        plans,
+        n=2,
+        seed=4,
+        camera=worlds.CameraConfig(failure_probability=0.3),
+    )
+    failed = [r for r in trace.of_kind("acquisition") if r.get("failed")]
+    assert len(failed) == sum(counters.failed.values()) == report.failed_acquisitions
+    assert report.mv_operations == 3 + 1 + len(failed)
+
+
+@pytest.mark.slow
+def test_twenty_books_in_accuracy_mode_stay_within_the_target(plans) -> None:
+    report, trace, _ = catalogue("accuracy", plans, n=20)
+    assert report.mv_operations <= 30
+    assert not [r for r in trace.of_kind("skill") if not r["success"]]
