@@ -74,8 +74,8 @@ class Resolver:
     Args:
         world: The world port.
         table: Groundings and descriptions.
-        mode: ``none`` (acquire and re-anchor before every use), ``absolute`` or
-            ``relative``.
+        mode: ``none`` (acquire and re-anchor before every use), ``absolute``,
+            ``relative`` or ``accuracy`` (the relation net, as ``relative``).
         trace: Where operations are recorded.
         expected: Prior (x, y) per symbol, to turn toward when a symbol is not in
             view.
