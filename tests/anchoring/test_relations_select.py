@@ -120,3 +120,19 @@ def test_needed_objects_are_required(net) -> None:
 def test_technique_checks_fire(name: str, cov: np.ndarray, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         DetectionTechnique(name, cov)
+
+
+def test_each_needed_object_may_have_its_own_requirement(net) -> None:
+    loose = AccuracyRequirement((0.5, 0.5), level=0.9)
+    tight = AccuracyRequirement((0.001, 0.001), level=0.9)
+    options = rank_detections(
+        net, ["holder", "cart"], TECHNIQUES, {"holder": loose, "cart": tight}
+    )
+    by = {(o.symbol, o.technique): dict(o.accuracies) for o in options}
+    # The cart's marker: the holder through the relation is within the loose
+    # tolerance, the cart itself not within 1 mm at 90 %.
+    marker = by[("cart", "marker")]
+    assert marker["holder"] > 0.9 > marker["cart"]
+    assert not any(o.sufficient for o in options)
+    planar = rank_detections(net, ["holder"], TECHNIQUES, {"holder": loose})
+    assert planar[0].sufficient  # a 2-axis requirement reads the x-y block

@@ -214,3 +214,27 @@ def test_needs_tolerances_are_checked() -> None:
         Needs(("cart",), (), (("cart", 0.0),))
     assert not Needs(("cart",)).stated and Needs().stated
     assert math.isclose(NEEDS["take-from-holder"].tolerance_of(("b",))["holder"], 0.2)
+
+
+def test_the_detection_chosen_may_be_another_object_than_the_target(
+    plans, domain
+) -> None:
+    """Sec. II-C: detect what raises the needed accuracies most, here the obstacle.
+
+    The holder (the target, 10 cm) and the cart (an obstacle, 4 cm) are both
+    short after two parkings. Detecting the holder (σ² 1e-3) would leave the
+    cart derived through the relation, too coarse for 4 cm; detecting the cart
+    (σ² 1e-4) also gives the holder through the relation within 10 cm.
+    """
+    _, executor, plan = executor_for(1, plans, domain)
+    assert executor.execute(plan).success
+    acquisition = executor.accuracy
+    executor._robot_moved()
+    executor._robot_moved()
+    needed = {"holder": 0.1, "cart": 0.04}
+    assert all(acquisition.predict(s, e).accuracy < LEVEL for s, e in needed.items())
+    variances = {"cart": 1e-4, "holder": 1e-3}
+    acquisition._detection_cov = lambda s: np.diag([variances[s]] * 2 + [1e-6])
+    assert acquisition.choose(needed) == "cart"
+    variances.update(cart=1e-3, holder=1e-4)  # the other way round: the target
+    assert acquisition.choose({"holder": 0.04, "cart": 0.1}) == "holder"
