@@ -23,6 +23,7 @@ from worlds.contract import (
     World,
 )
 from worlds.custom import CustomWorld
+from worlds.faults import SensorFaults
 from worlds.geometry import Pose2D
 from worlds.layout import LaidOutWorld, Layout, Placed, Scenery
 from worlds.noise import NOISE, NoiseModel
@@ -60,6 +61,7 @@ __all__ = [
     "Scenario",
     "Scenery",
     "SenseRequest",
+    "SensorFaults",
     "Technique",
     "UserMoveObject",
     "UserMoveRobot",

@@ -23,7 +23,13 @@ from worlds.geometry import (
     project,
     tan_half_fovs,
 )
-from worlds.noise import NOISE, NoiseModel, perturb_attributes, perturb_position
+from worlds.noise import (
+    NOISE,
+    NoiseModel,
+    perturb_attributes,
+    perturb_position,
+    scaled_noise,
+)
 from worlds.percepts import Percept, Technique, diagonal_cov
 from worlds.scene import ObjectSpec, surface_triangles
 
@@ -350,6 +356,7 @@ def detect(
     first_id: int,
     noise: NoiseModel | None = None,
     technique: Technique | None = None,
+    noise_scale: float = 1.0,
 ) -> list[Percept]:
     """Turn a frame into noisy percepts of the targets that are visible.
 
@@ -365,6 +372,8 @@ def detect(
         first_id: Id of the first percept of this cycle.
         noise: Noise for every detection (``None``: per technique or spec).
         technique: Technique for every detection (``None``: the spec's).
+        noise_scale: Factor on every deviation of the noise (and the reported
+            covariance), the robustness knob K.
 
     Returns:
         Percepts in random order with consecutive fresh ids.
@@ -388,7 +397,7 @@ def detect(
     centroids = robot.to_frame(stats["centroid"])
     distances = np.linalg.norm(centroids - eye_robot, axis=1)
     areas = silhouette_areas(targets, frame, config)
-    found: list[tuple[Target, dict[str, float], np.ndarray, tuple, NoiseModel]] = []
+    found: list[_Found] = []
     for i, target in enumerate(targets):
         n = float(stats["pixels"][i])
         if n < config.min_pixels or rng.random() < config.miss_probability:
@@ -410,9 +419,37 @@ def detect(
             target, frame, attributes["distance"], config
         ):
             attributes["label"] = float(stats["white"][i] >= max(4.0, 0.01 * n))
-        model = noise or target.spec.noise or NOISE[target.spec.technique]
+        model = scaled_noise(
+            noise or target.spec.noise or NOISE[target.spec.technique], noise_scale
+        )
         box = tuple(int(v) for v in bbox[i])
         found.append((target, attributes, centroids[i], box, model))
+    return _noisy_percepts(
+        found,
+        rng,
+        first_id=first_id,
+        sensor=sensor,
+        timestamp=timestamp,
+        technique=technique,
+        category=category,
+    )
+
+
+#: One measured region: its target, attributes, centroid, box and noise model.
+_Found = tuple[Target, dict[str, float], np.ndarray, tuple, NoiseModel]
+
+
+def _noisy_percepts(
+    found: Sequence[_Found],
+    rng: np.random.Generator,
+    *,
+    first_id: int,
+    sensor: str,
+    timestamp: float,
+    technique: Technique | None,
+    category: str,
+) -> list[Percept]:
+    """Return the measured regions as noisy percepts, in a random order."""
     order = rng.permutation(len(found))
     percepts = []
     for k, j in enumerate(order):

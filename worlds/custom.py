@@ -253,7 +253,7 @@ class CustomWorld(LaidOutWorld):
             has its category as type and no predicates.
         pddl: The ``(domain, problem)`` files, or ``None`` (then
             :meth:`pddl_files` raises ``FileNotFoundError``).
-        **kwargs: ``seed``, ``camera``, ``robot``, ``gui`` of
+        **kwargs: ``seed``, ``camera``, ``robot``, ``gui``, ``faults`` of
             :class:`~worlds.world.BulletWorld`.
 
     Raises:
