@@ -22,6 +22,7 @@ from executor.configuration import AnchoringConfig
 from executor.context import MODES, Event, Occurrence, Verdict, decide
 from executor.disambiguate import identify_problem, witness
 from executor.errors import SetupError
+from executor.goal_check import GoalAtom, GoalContradicted, check_goal, goal_report
 from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
 from executor.plans import plan_text
 from executor.port import WorldPort
@@ -39,6 +40,7 @@ from executor.skills import (
 )
 from executor.symbols import SymbolTable, SymbolTableError
 from executor.trace import Trace
+from executor.verify import Verifier, needs_verification, verify_partial
 from planner.plan import iter_nodes
 
 #: Plans a contingent problem given as (domain text, problem text).
@@ -62,10 +64,17 @@ class Outcome:
 
     Attributes:
         status: Succeeded or failed.
-        steps: Plan actions carried out (sub-plans included).
+        steps: Plan actions carried out (sub-plans included; the steps of
+            verification are counted apart, in ``verification``).
         reason: Why the run failed (empty on success).
         observations: Atom -> observed truth value.
         replans: Plans made from the knowledge base after a failure.
+        goal: How each atom of the goal's witness is known (sensed, inferred
+            or assumed; empty for a plan run without a knowledge base).
+        verification: What verifying cost, counted apart from the plan's:
+            ``acquisitions`` (head-camera images taken to verify partial
+            matches and to check the goal), ``steps`` (actions run for it) and
+            ``sensing`` (candidates and goal atoms sensed).
     """
 
     status: Status
@@ -73,6 +82,8 @@ class Outcome:
     reason: str = ""
     observations: Mapping[str, bool] = field(default_factory=dict)
     replans: int = 0
+    goal: tuple[GoalAtom, ...] = ()
+    verification: Mapping[str, int] = field(default_factory=dict)
 
     @property
     def success(self) -> bool:
@@ -171,6 +182,9 @@ class Executor:
         self.observations: dict[str, bool] = {}
         self.steps = 0
         self._subproblems = 0
+        self.verifier = Verifier()
+        #: Goal atoms sensed by the goal check at the end of a run.
+        self.checked: set[str] = set()
 
     def binding(self, action: str) -> Binding:
         """Return how the action named ``action`` is carried out."""
@@ -256,22 +270,42 @@ class Executor:
         while True:
             try:
                 self.walk(plan, self.knowledge)
+                if self.knowledge is not None:
+                    check_goal(self, self.knowledge)
                 break
+            except GoalContradicted as error:
+                if error.final:
+                    return self._fail(str(error))
+                replanned, plan, reason = self._replan(str(error))
+                if not replanned:
+                    return self._fail(reason)
             except (StepFailure, ResolutionError) as error:
                 replanned, plan, reason = self._replan(str(error))
                 if not replanned:
                     return self._fail(reason)
         self._notify(Occurrence(Event.TASK_FINISHED))
         self.trace.emit("outcome", self.world.time, success=True)
-        return Outcome(
-            Status.SUCCEEDED, self.steps, "", dict(self.observations), self.replans
-        )
+        return self._outcome(Status.SUCCEEDED, "")
 
     def _fail(self, reason: str) -> Outcome:
         self._notify(Occurrence(Event.TASK_ABORTED))
         self.trace.emit("outcome", self.world.time, success=False, reason=reason)
+        return self._outcome(Status.FAILED, reason)
+
+    def _outcome(self, status: Status, reason: str) -> Outcome:
+        goal = () if self.knowledge is None else goal_report(self, self.knowledge)
         return Outcome(
-            Status.FAILED, self.steps, reason, dict(self.observations), self.replans
+            status,
+            self.steps - self.verifier.steps,
+            reason,
+            dict(self.observations),
+            self.replans,
+            goal,
+            {
+                "acquisitions": self.verifier.acquisitions,
+                "steps": self.verifier.steps,
+                "sensing": self.verifier.sensed + len(self.checked),
+            },
         )
 
     def _replan(self, reason: str) -> tuple[bool, planner.Node | None, str]:
@@ -397,6 +431,9 @@ class Executor:
             result = self.resolver.resolve(symbol)
             if isinstance(result, anchoring.Ambiguous):
                 result = self._disambiguate(symbol, result)
+                self.verifier.verified.add(symbol)
+            elif needs_verification(self, symbol, result):
+                result = verify_partial(self, symbol, result)
         except ResolutionError:
             self._notify(Occurrence(Event.ACQUISITION_FAILED, symbol))
             raise
@@ -434,13 +471,7 @@ class Executor:
         candidates = []
         for i, candidate in enumerate(ambiguous.candidates):
             name = f"{symbol}-k{self._subproblems}-{i}"
-            self.table = self.table.with_symbol(
-                name,
-                anchoring.describe(
-                    observed or description.predicates, object_type=object_type
-                ),
-            )
-            self.resolver.table = self.table
+            self.describe_candidate(name, symbol, observed or description.predicates)
             self.resolver.bind(name, candidate.percept)
             candidates.append(name)
         move = "gonear" if "gonear" in self.skills else None
@@ -457,6 +488,9 @@ class Executor:
         chosen = witness(sub, self.observations)
         if chosen is None:
             raise ResolutionError(f"{symbol}: the observations did not single it out")
+        if not self.observations.get(f"{predicate} {chosen}"):
+            # Singled out by the oneof (the others sensed false), not sensed.
+            self.verifier.inferred.add(f"{predicate} {symbol}")
         self.observations[f"{predicate} {symbol}"] = True
         percept = self.resolver.manager[chosen].percept
         if percept is None:
@@ -469,6 +503,16 @@ class Executor:
             candidate=chosen,
         )
         return self.resolver.bind(symbol, percept)
+
+    def describe_candidate(
+        self, name: str, symbol: str, predicates: frozenset[str]
+    ) -> None:
+        """Add ``name``, a candidate of ``symbol`` described by ``predicates``."""
+        self.table = self.table.with_symbol(
+            name,
+            anchoring.describe(predicates, object_type=self.table.types[symbol]),
+        )
+        self.resolver.table = self.table
 
     def _robot_moved(self, since: float | None = None) -> None:
         self.resolver.robot_moved()

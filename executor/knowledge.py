@@ -75,6 +75,14 @@ class KnowledgeBase:
         for i in self.task.hidden:
             hidden |= 1 << i
         self.unknown = hidden  # bits whose value is not known
+        # How each known atom came to be known: "init" (given), "effect" (an
+        # action carried out), "observed" (a skill sensed it) or "inferred"
+        # (a oneof implied it).
+        self.source: dict[int, str] = {
+            i: "init"
+            for i in range(len(self.task.atoms))
+            if not hidden >> i & 1 and self.task.init >> i & 1
+        }
 
     def _action(self, label: str):  # type: ignore[no-untyped-def]
         action = self._actions.get(label)
@@ -112,7 +120,11 @@ class KnowledgeBase:
         before = self.true
         self.true = action.apply(self.true)
         # an atom the action set or cleared is known from now on
-        self.unknown &= ~(before ^ self.true | action.add | action.delete)
+        changed = before ^ self.true | action.add | action.delete
+        self.unknown &= ~changed
+        for i in range(len(self.task.atoms)):
+            if changed >> i & 1:
+                self.source[i] = "effect"
 
     def observe(self, atom: str, value: bool) -> None:
         """Record an observation of ``atom``, and what the ``oneof`` constraints imply.
@@ -128,6 +140,47 @@ class KnowledgeBase:
         if known is not None and known != value:
             raise KnowledgeError(f"{atom} observed {value}, known {known}")
         self._set(index, value)
+        self.source[index] = "observed"
+        self._propagate()
+
+    def how_known(self, atom: str) -> str | None:
+        """Return how ``atom`` came to be known (see ``source``), None if unknown."""
+        index = self._atoms.get(atom)
+        if index is None or self.unknown >> index & 1:
+            return None
+        return self.source.get(index, "init")
+
+    def correct(self, atom: str, value: bool) -> None:
+        """Replace what was believed of ``atom`` by what a skill observed.
+
+        For an atom that was inferred or assumed: the observation overrides it,
+        and every atom inferred from the same ``oneof`` is unknown again before
+        the constraints are propagated anew.
+
+        Raises:
+            KnowledgeError: If the problem has no such atom, or the observation
+                leaves a ``oneof`` with no literal that can hold (the world
+                contradicts the problem).
+        """
+        index = self._atoms.get(atom)
+        if index is None:
+            raise KnowledgeError(f"the problem has no atom {atom!r}")
+        for group in self.task.oneof:
+            if any(a == index for a, _ in group):
+                for a, _ in group:
+                    if self.source.get(a) == "inferred":
+                        self.unknown |= 1 << a
+                        self.source.pop(a, None)
+        self._set(index, value)
+        self.source[index] = "observed"
+        for group in self.task.oneof:
+            values = [self._literal(a, positive) for a, positive in group]
+            if all(v is False for v in values):
+                literals = " ".join(self._fact(a, p) for a, p in group)
+                raise KnowledgeError(
+                    f"{atom} observed {value}: no literal of (oneof {literals}) "
+                    "holds, so the world contradicts the problem"
+                )
         self._propagate()
 
     def _set(self, index: int, value: bool) -> None:
@@ -148,10 +201,12 @@ class KnowledgeBase:
                     for (a, positive), v in zip(group, values, strict=True):
                         if v is None:
                             self._set(a, not positive)
+                            self.source[a] = "inferred"
                             changed = True
                 elif values.count(None) == 1:
                     a, positive = group[values.index(None)]
                     self._set(a, positive)
+                    self.source[a] = "inferred"
                     changed = True
 
     def _literal(self, atom: int, positive: bool) -> bool | None:

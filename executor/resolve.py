@@ -113,6 +113,8 @@ class Resolver:
         self.counts: Counter[str] = Counter(
             {"find": 0, "track": 0, "reacquire": 0, "relative": 0}
         )
+        #: Head-camera images taken (failed ones included), for counting apart.
+        self.images = 0
         self._latest: dict[str, Acquisition] = {}
         self._last_track: float | None = None
         self._displaced: set[str] = set()
@@ -151,6 +153,7 @@ class Resolver:
         """
         pose, now = self.world.pose_belief(), self.world.time
         raw = self.world.sense(worlds.CameraRequest(category))
+        self.images += 1
         for _ in range(self.retries):
             if raw:
                 break
@@ -163,6 +166,7 @@ class Resolver:
                 failed=True,
             )
             raw = self.world.sense(worlds.CameraRequest(category))
+            self.images += 1
         percepts = convert_all(raw, pose, self.table.vectors)
         self.trace.emit(
             "acquisition", now, sensor="camera", category=category, percepts=len(raw)
@@ -240,7 +244,7 @@ class Resolver:
             # acquires again instead of retrying the image that failed).
             anchor = self._reacquire(symbol, self.acquire(category, fresh=True))
         if anchor.status is anchoring.AnchorStatus.OBSOLETE:
-            self._turn_toward(
+            self.turn_toward(
                 anchor.position[:2] if anchor.position is not None else None
             )
             anchor = self._reacquire(symbol, self.acquire(category))
@@ -258,14 +262,14 @@ class Resolver:
         robot has moved since the object was seen, and neither the anchor's
         covariance (that of one detection) nor the object's motion model accounts
         for the odometry drift and the change of viewpoint. Percepts where another
-        symbol's anchor places its object are left out (:meth:`_unclaimed`), so a
+        symbol's anchor places its object are left out (:meth:`unclaimed`), so a
         wider prediction cannot take a look-alike that is denoted already.
         """
         anchor = self.manager[symbol]
         if _grounded(anchor):
             return anchor
         self.manager.reacquire(
-            self._unclaimed(symbol, acquisition.percepts),
+            self.unclaimed(symbol, acquisition.percepts),
             max(self.world.time - anchor.time, 0.0),
             [symbol],
             prediction=_after_move(
@@ -303,7 +307,7 @@ class Resolver:
         acquisition = self.acquire(category, fresh=True)
         result = self._find_near(symbol, description, acquisition.percepts, priors)
         if isinstance(result, anchoring.NotFound) and prior is not None:
-            self._turn_toward(prior.mean)
+            self.turn_toward(prior.mean)
             acquisition = self.acquire(category, fresh=True)
             result = self._find_near(symbol, description, acquisition.percepts, priors)
         if isinstance(result, anchoring.Ambiguous):
@@ -357,17 +361,17 @@ class Resolver:
         result = self.manager.find(
             symbol,
             description,
-            self._unclaimed(symbol, acquisition.percepts),
+            self.unclaimed(symbol, acquisition.percepts),
             exclude_anchored=True,
             prior=prior,
         )
         if isinstance(result, anchoring.NotFound) and expected is not None:
-            self._turn_toward(expected)
+            self.turn_toward(expected)
             acquisition = self.acquire(category)
             result = self.manager.find(
                 symbol,
                 description,
-                self._unclaimed(symbol, acquisition.percepts),
+                self.unclaimed(symbol, acquisition.percepts),
                 exclude_anchored=True,
                 prior=prior,
             )
@@ -379,7 +383,7 @@ class Resolver:
             )
         return result
 
-    def _unclaimed(
+    def unclaimed(
         self, symbol: str, percepts: Sequence[anchoring.Percept]
     ) -> tuple[anchoring.Percept, ...]:
         """Return the percepts not lying where another symbol's anchor places its object.
@@ -416,7 +420,8 @@ class Resolver:
             free.append(percept)
         return tuple(free)
 
-    def _turn_toward(self, point: object) -> None:
+    def turn_toward(self, point: object) -> None:
+        """Turn the robot on the spot toward ``point`` (x, y); None: stay."""
         if point is None:
             return
         pose = self.world.pose_belief()

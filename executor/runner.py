@@ -18,6 +18,7 @@ import worlds
 from executor.configuration import AnchoringConfig
 from executor.errors import SetupError
 from executor.execute import Executor, Outcome
+from executor.goal_check import GoalAtom
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import PlanCache, plan_text
 from executor.port import WorldPort
@@ -77,6 +78,8 @@ class RunReport:
     hand_camera: int = 0
     failed_acquisitions: int = 0
     extra: Mapping[str, Any] = field(default_factory=dict)
+    goal: tuple[GoalAtom, ...] = ()
+    verification: Mapping[str, int] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
         """Return the JSON object of the issue (and ``reason`` when it failed).
@@ -84,6 +87,9 @@ class RunReport:
         ``mv_operations`` counts the head camera's (stereo) acquisitions, failed
         ones included; the hand camera's fine approaches are ``hand_camera``;
         the skill set may add keys (the library's ``holder_variance``).
+        ``goal`` says how each goal atom is known (sensed, inferred, assumed);
+        ``verification`` what verifying cost (its head-camera acquisitions and
+        steps are not in ``mv_operations`` and ``steps``: counted here apart).
         """
         data: dict[str, Any] = {
             "scenario": self.scenario,
@@ -97,6 +103,8 @@ class RunReport:
             "hand_camera": self.hand_camera,
             "failed_acquisitions": self.failed_acquisitions,
             **self.extra,
+            "goal": [g.to_json() for g in self.goal],
+            "verification": dict(self.verification),
         }
         if not self.success:
             data["reason"] = self.reason
@@ -243,13 +251,17 @@ def run_in_world(
         mode=mode,
         success=outcome.success,
         steps=outcome.steps,
-        mv_operations=sum(counters.camera.values()),
+        # The paper's count: verification's acquisitions are reported apart.
+        mv_operations=sum(counters.camera.values())
+        - outcome.verification.get("acquisitions", 0),
         replans=outcome.replans,
         anchoring=dict(executor.resolver.counts),
         reason=outcome.reason,
         plan=plan_text(plan),
         hand_camera=sum(counters.hand_camera.values()),
         failed_acquisitions=sum(counters.failed.values()),
+        goal=outcome.goal,
+        verification=outcome.verification,
         extra={
             **skill_set.report(),
             **({} if extension is None else extension.results()),

@@ -23,6 +23,8 @@ KINDS = (
     "event",
     "skill",
     "ambiguity",
+    "hypothesis",
+    "verify",
     "replan",
     "refine",
     "holder_variance",

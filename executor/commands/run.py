@@ -5,10 +5,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections import Counter
+from collections.abc import Sequence
 from typing import IO, TYPE_CHECKING
 
 from executor.context import MODES
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.goal_check import STATUSES, GoalAtom
 from executor.scenario import RUN_OPTIONS
 from executor.scenarios import SCENARIOS
 from executor.trace import Trace
@@ -99,6 +102,15 @@ def account(report: RunReport, trace: Trace) -> str:
         if report.failed_acquisitions
         else ""
     )
+    verification = report.verification
+    if verification.get("acquisitions") or verification.get("sensing"):
+        lines.append(
+            f"verification (apart from the above): {verification.get('steps', 0)} "
+            f"steps, {verification.get('acquisitions', 0)} head-camera acquisitions, "
+            f"{verification.get('sensing', 0)} sensed"
+        )
+    if report.goal:
+        lines.append(f"goal: {goal_summary(report.goal)}")
     lines.append(f"MV operations (head camera): {report.mv_operations}{failed}")
     return "\n".join(lines)
 
@@ -148,3 +160,18 @@ def run(args: argparse.Namespace) -> int:
             print(f"anchorplan: run failed: {report.reason}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
+
+
+def goal_summary(goal: Sequence[GoalAtom], listed: int = 4) -> str:
+    """Return how the goal atoms are known, each (up to ``listed``) or counted.
+
+    >>> goal_summary([GoalAtom("near b", "assumed", "effect")])
+    '(near b) assumed'
+    >>> goal_summary([GoalAtom(f"done b{i}", "assumed", "effect") for i in range(5)])
+    '5 atoms: 5 assumed'
+    """
+    if len(goal) <= listed:
+        return ", ".join(f"({g.atom}) {g.status}" for g in goal)
+    counts = Counter(g.status for g in goal)
+    parts = ", ".join(f"{counts[s]} {s}" for s in STATUSES if counts[s])
+    return f"{len(goal)} atoms: {parts}"

@@ -27,5 +27,6 @@ def test_the_custom_domain_example_runs_and_reaches_its_goal() -> None:
     assert outcome.success, outcome.reason
     # the unlabelled crate was looked at, then the robot drove to the other one
     assert outcome.steps == 3
-    assert dict(outcome.observations) == {"marked left": False}
+    # the goal check then read the inferred label of the other crate
+    assert dict(outcome.observations) == {"marked left": False, "marked right": True}
     assert out.getvalue().split()[:2] == ["True", "3"]

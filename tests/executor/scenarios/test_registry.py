@@ -34,7 +34,10 @@ def test_suitcase_ends_before_the_labelled_suitcase(seed, mode, plans) -> None:
         # black suitcase Find chose, so the label read decides the branch.
         observed = trace.of_kind("branch")[0]["observed"]["white-label b"]
         assert report.steps == (2 if observed else 3)
-        assert report.mv_operations == sum(world.counters.camera.values()) > 0
+        # the goal check's acquisitions are counted apart from the paper's
+        extra = report.verification["acquisitions"]
+        assert report.mv_operations + extra == sum(world.counters.camera.values())
+        assert report.mv_operations > 0
         assert report.hand_camera == sum(world.counters.hand_camera.values())
 
 
@@ -68,7 +71,11 @@ def test_report_json_has_the_issue_keys(plans) -> None:
         "anchoring",
         "hand_camera",
         "failed_acquisitions",
+        "goal",
+        "verification",
     }
+    assert {g["status"] for g in data["goal"]} <= {"sensed", "inferred", "assumed"}
+    assert set(data["verification"]) == {"acquisitions", "steps", "sensing"}
     assert set(data["anchoring"]) == {"find", "track", "reacquire", "relative"}
 
 

@@ -1,0 +1,204 @@
+"""Verify what the plan assumed: the goal atoms, sensed, inferred or assumed.
+
+When a plan reaches its goal leaf, the goal holds in the knowledge base; that is
+not yet the world. Each atom of the goal's witness (the disjunct that holds) came
+to be known one of three ways:
+
+* **sensed**: a skill observed it (a sensing step of the plan, a disambiguation
+  or the verification of a partial match), or the check below did;
+* **inferred**: a ``oneof`` implied it from other observations (the box not
+  looked into holds the key because the other was empty);
+* **assumed**: the problem stated it, or it is the effect of an action whose
+  skill succeeded.
+
+:func:`check_goal` senses every goal atom that is not sensed yet and that some
+registered skill can check (its predicate is grounded on an attribute a skill
+senses), going near the object first. A check that cannot measure (the label
+unreadable from there) leaves the atom as it was known. An atom it finds false
+is a contradiction:
+the knowledge base is corrected (:meth:`KnowledgeBase.correct`) and the caller
+replans, or, when the correction leaves a ``oneof`` that cannot hold, the run
+fails with that cause. A run succeeds only when nothing checked contradicts it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import anchoring
+import planner
+from executor.errors import SetupError
+from executor.knowledge import KnowledgeBase, KnowledgeError
+from executor.resolve import ResolutionError
+from executor.skills import split_atom
+
+if TYPE_CHECKING:
+    from executor.execute import Executor
+
+#: How a goal atom is known, as reported.
+STATUSES = ("sensed", "inferred", "assumed")
+
+
+@dataclass(frozen=True, slots=True)
+class GoalAtom:
+    """One atom of the goal and how the run knows it.
+
+    Attributes:
+        atom: The atom (``"holding the-coffee-cup"``).
+        status: One of :data:`STATUSES`.
+        source: How, in a few words (``"init"``, ``"effect"``, ``"observed"``,
+            ``"inferred"``, ``"checked at the end"``).
+    """
+
+    atom: str
+    status: str
+    source: str
+
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise ValueError(f"status must be one of {STATUSES}, got {self.status!r}")
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the atom as JSON."""
+        return {"atom": self.atom, "status": self.status, "source": self.source}
+
+
+class GoalContradicted(RuntimeError):
+    """A goal atom was sensed false at the end; ``final`` if replanning cannot help."""
+
+    def __init__(self, message: str, final: bool) -> None:
+        super().__init__(message)
+        self.final = final
+
+
+def witness_atoms(knowledge: KnowledgeBase) -> list[str]:
+    """Return the atoms of the goal disjunct that holds in ``knowledge`` (positive ones).
+
+    For a goal that does not hold, every positive atom of the goal.
+    """
+    task = knowledge.task
+    state = knowledge.true & ~knowledge.unknown
+    found = _witness(task.goal, state)
+    indices = found if found is not None else planner.formula.atoms_of(task.goal)
+    return [task.atom_label(i) for i in sorted(indices)]
+
+
+def _witness(formula: Any, state: int) -> set[int] | None:
+    kind = formula[0]
+    if kind == "atom":
+        return {formula[1]} if state >> formula[1] & 1 else None
+    if kind == "and":
+        out: set[int] = set()
+        for part in formula[1]:
+            sub = _witness(part, state)
+            if sub is None:
+                return None
+            out |= sub
+        return out
+    if kind == "or":
+        for part in formula[1]:
+            sub = _witness(part, state)
+            if sub is not None:
+                return sub
+        return None
+    if kind == "not":
+        return set() if planner.formula.evaluate(formula, state) else None
+    return set() if planner.formula.evaluate(formula, state) else None
+
+
+def goal_report(executor: Executor, knowledge: KnowledgeBase) -> tuple[GoalAtom, ...]:
+    """Return how each atom of the goal's witness is known."""
+    out = []
+    for atom in witness_atoms(knowledge):
+        source = knowledge.how_known(atom) or "unknown"
+        if atom in executor.checked:
+            out.append(GoalAtom(atom, "sensed", "checked at the end"))
+        elif source == "observed" or _sensed_for_symbol(executor, atom):
+            out.append(GoalAtom(atom, "sensed", "observed"))
+        elif source == "inferred" or atom in executor.verifier.inferred:
+            out.append(GoalAtom(atom, "inferred", "inferred"))
+        else:
+            out.append(GoalAtom(atom, "assumed", source))
+    return tuple(out)
+
+
+def _sensed_for_symbol(executor: Executor, atom: str) -> bool:
+    """Return True if a disambiguation or verification sensed ``atom`` itself."""
+    return bool(
+        executor.observations.get(atom) and atom not in executor.verifier.inferred
+    )
+
+
+def checkable(executor: Executor, atom: str) -> str | None:
+    """Return a registered skill that can sense ``atom``, or None."""
+    predicate, args = split_atom(atom)
+    if len(args) != 1 or not executor.needs_description(args[0]):
+        return None
+    object_type = executor.table.types.get(args[0])
+    if object_type is None:
+        return None
+    try:
+        attribute = executor.table.grounding.lookup(predicate, object_type).attribute
+    except anchoring.UnknownPredicateError:
+        return None
+    skills = sorted(n for n, s in executor.skills.items() if attribute in s.senses)
+    return skills[0] if skills else None
+
+
+def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
+    """Sense every goal atom that is not sensed yet and that a skill can check.
+
+    Raises:
+        GoalContradicted: If one is sensed false (``final`` when the knowledge
+            base cannot be corrected consistently).
+    """
+    for goal_atom in goal_report(executor, knowledge):
+        if goal_atom.status == "sensed":
+            continue
+        skill = checkable(executor, goal_atom.atom)
+        if skill is None:
+            continue
+        before, steps = executor.resolver.images, executor.steps
+        value = _sense_atom(executor, goal_atom.atom, skill)
+        executor.verifier.acquisitions += executor.resolver.images - before
+        executor.verifier.steps += executor.steps - steps
+        executor.trace.emit(
+            "verify",
+            executor.world.time,
+            atom=goal_atom.atom,
+            was=goal_atom.status,
+            observed=value,
+        )
+        if value is None:
+            continue  # no evidence either way: it stays inferred or assumed
+        executor.checked.add(goal_atom.atom)
+        if value:
+            continue
+        reason = f"the goal atom {goal_atom.atom} ({goal_atom.status}) is false"
+        try:
+            knowledge.correct(goal_atom.atom, False)
+        except KnowledgeError as error:
+            raise GoalContradicted(f"{reason}: {error}", final=True) from None
+        raise GoalContradicted(reason, final=False)
+
+
+def _sense_atom(executor: Executor, atom: str, skill: str) -> bool | None:
+    """Go near the atom's object (unless held) and sense it; None if it cannot."""
+    from executor.execute import StepFailure
+
+    _, (symbol,) = split_atom(atom)
+    sense = planner.SenseNode(
+        f"{skill} {symbol}", (atom,), (((True,), None), ((False,), None))
+    )
+    plan: planner.Node = sense
+    if "gonear" in executor.skills and symbol not in executor.held:
+        plan = planner.ActionNode(f"gonear {symbol}", sense)
+    executor.observations.pop(atom, None)
+    try:
+        executor.check(plan)
+        executor.walk(plan)
+    except (StepFailure, ResolutionError, SetupError) as error:
+        executor.trace.emit("verify", executor.world.time, atom=atom, failed=str(error))
+        return None
+    return executor.observations.get(atom)

@@ -1,0 +1,295 @@
+"""A partial match is a hypothesis: verify it before the symbol is grounded.
+
+Find grounds a definite description on its best candidate even when a predicate
+of the description is unobserved on it (necessity < possibility: "coffee" before
+smelling). Seed 001, Sec. 5.2: such a match is only partial. One visible cup of
+two is not "the cup of coffee" until smelled. :func:`verify_partial` is what the
+executor does with it, the first time the symbol is anchored (so before any action
+on it):
+
+* If a registered skill senses the missing predicate's attribute (the nose:
+  smell), the candidates are sensed one by one, best first (go near the
+  candidate, sense it :data:`READINGS` times). The first one that every reading
+  says satisfies the predicate is the anchor; any other is excluded. When every
+  candidate in view was excluded, the robot searches for more.
+* Otherwise it searches for further candidates: it looks again, then turns toward
+  where the other objects of the class are expected. A single candidate left is
+  grounded with the predicate *assumed* (reported as such); several are ambiguous.
+
+Searching never asserts anything: it adds candidates. When neither sensing nor
+searching finds one that holds, the symbol cannot be anchored, and the run fails
+honestly with that cause. The head-camera images taken while verifying are counted
+apart (``Verifier.acquisitions``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+import anchoring
+import planner
+from executor.resolve import ResolutionError
+
+if TYPE_CHECKING:
+    from executor.execute import Executor
+
+#: Two percepts of different images closer than this (m) are taken as one object.
+SAME_OBJECT = 0.15
+
+#: Readings in a row that must all say that a candidate satisfies the predicate.
+READINGS = 3
+
+
+@dataclass(slots=True)
+class Verifier:
+    """What verification learned in one run (the executor holds one).
+
+    Attributes:
+        verified: Symbols whose partial match was verified (or searched).
+        assumed: Atoms a symbol was grounded with, unobserved (no sensor for them).
+        inferred: Atoms of a symbol singled out by elimination (a disambiguation
+            whose chosen candidate was not itself sensed).
+        failed: Symbol -> why it could not be verified (not tried again on a replan).
+        acquisitions: Head-camera images taken to verify (counted apart).
+        sensed: Candidates sensed to verify partial matches.
+        steps: Plan steps run to verify (counted apart from the plan's).
+    """
+
+    verified: set[str] = field(default_factory=set)
+    assumed: set[str] = field(default_factory=set)
+    inferred: set[str] = field(default_factory=set)
+    failed: dict[str, str] = field(default_factory=dict)
+    acquisitions: int = 0
+    sensed: int = 0
+    steps: int = 0
+
+
+def needs_verification(
+    executor: Executor, symbol: str, anchor: anchoring.Anchor
+) -> bool:
+    """Return True if ``anchor`` is a partial match of a definite description."""
+    if symbol in executor.verifier.verified:
+        return False
+    description = executor.table.description(symbol)
+    return description.definite and bool(anchoring.missing_predicates(anchor))
+
+
+def verify_partial(
+    executor: Executor, symbol: str, anchor: anchoring.Anchor
+) -> anchoring.Anchor:
+    """Return the anchor of ``symbol`` once its partial match is verified.
+
+    Raises:
+        ResolutionError: If no candidate can be shown to satisfy the description.
+    """
+    verifier = executor.verifier
+    if symbol in verifier.failed:
+        raise ResolutionError(verifier.failed[symbol])
+    before, steps = executor.resolver.images, executor.steps
+    try:
+        result = _verify(executor, symbol, anchor)
+    except ResolutionError as error:
+        verifier.failed[symbol] = str(error)
+        raise
+    finally:
+        verifier.acquisitions += executor.resolver.images - before
+        verifier.steps += executor.steps - steps
+    verifier.verified.add(symbol)
+    return result
+
+
+def _verify(
+    executor: Executor, symbol: str, anchor: anchoring.Anchor
+) -> anchoring.Anchor:
+    missing = sorted(anchoring.missing_predicates(anchor))
+    object_type = executor.table.types[symbol]
+    predicate, sensing = _sensable(executor, missing, object_type)
+    executor.trace.emit(
+        "hypothesis",
+        executor.world.time,
+        symbol=symbol,
+        missing=missing,
+        sensing=sensing,
+    )
+    if anchor.percept is None:
+        raise ResolutionError(f"{symbol}: a partial match without a percept")
+    if predicate is None:
+        return _search_only(executor, symbol, anchor, missing)
+    tried: list[np.ndarray] = []
+    candidates = [anchor.percept, *_others(executor, symbol, [anchor.percept])]
+    searched = False
+    while True:
+        for percept in candidates:
+            if _seen(percept, tried):
+                continue
+            tried.append(_xy(percept))
+            holds, name = _sense(executor, symbol, percept, predicate, sensing[0])
+            if holds:
+                executor.observations[f"{predicate} {symbol}"] = True
+                chosen = executor.resolver.manager[name].percept
+                return executor.resolver.bind(symbol, chosen or percept)
+        if searched:
+            raise ResolutionError(
+                f"{symbol}: none of the {len(tried)} candidate(s) found is "
+                f"{predicate} (sensed by {sensing[0]})"
+            )
+        candidates = _search(executor, symbol, tried)
+        searched = True
+
+
+def _sensable(
+    executor: Executor, missing: Sequence[str], object_type: str
+) -> tuple[str | None, list[str]]:
+    """Return the first missing predicate a registered skill senses, and those skills."""
+    for name in missing:
+        attribute = executor.table.grounding.lookup(name, object_type).attribute
+        skills = sorted(n for n, s in executor.skills.items() if attribute in s.senses)
+        if skills:
+            return name, skills
+    return None, []
+
+
+def _sense(
+    executor: Executor,
+    symbol: str,
+    percept: anchoring.Percept,
+    predicate: str,
+    sensing: str,
+) -> tuple[bool, str]:
+    """Go near one candidate and sense ``predicate`` on it: (holds, its name).
+
+    It holds only when :data:`READINGS` readings in a row all say so: one
+    reading of a noisy sensor is not evidence enough to ground a definite
+    description (a noisy nose reads chocolate as coffee now and then). A reading
+    the skill could not measure (the nose's unknown) or a disagreement leaves the
+    candidate unverified; the next is tried.
+    """
+    from executor.execute import StepFailure
+
+    executor.verifier.sensed += 1
+    description = executor.table.description(symbol)
+    observed = description.predicates - {predicate}
+    name = f"{symbol}-h{executor.verifier.sensed}"
+    executor.describe_candidate(name, symbol, observed or description.predicates)
+    executor.resolver.bind(name, percept)
+    atom = f"{predicate} {name}"
+    sense = planner.SenseNode(
+        f"{sensing} {name}", (atom,), (((True,), None), ((False,), None))
+    )
+    votes: list[bool | None] = []
+    try:
+        if "gonear" in executor.skills:
+            approach = planner.ActionNode(f"gonear {name}", None)
+            executor.check(approach)
+            executor.walk(approach)
+        executor.check(sense)
+        for _ in range(READINGS):
+            executor.observations.pop(atom, None)
+            try:
+                executor.walk(sense)
+            except StepFailure as error:
+                executor.trace.emit(
+                    "hypothesis",
+                    executor.world.time,
+                    symbol=symbol,
+                    unmeasured=str(error),
+                )
+            votes.append(executor.observations.get(atom))
+            if votes[-1] is not True:
+                break
+    except (StepFailure, ResolutionError) as error:
+        executor.trace.emit(
+            "hypothesis", executor.world.time, symbol=symbol, unverified=str(error)
+        )
+        return False, name
+    holds = len(votes) == READINGS and all(v is True for v in votes)
+    executor.observations[atom] = holds
+    executor.trace.emit(
+        "hypothesis", executor.world.time, symbol=symbol, candidate=name, votes=votes
+    )
+    return holds, name
+
+
+def _search_only(
+    executor: Executor,
+    symbol: str,
+    anchor: anchoring.Anchor,
+    missing: Sequence[str],
+) -> anchoring.Anchor:
+    """Ground on the only candidate a search finds, the predicates assumed."""
+    assert anchor.percept is not None
+    seen = [anchor.percept, *_others(executor, symbol, [anchor.percept])]
+    if len(seen) == 1:
+        seen += _search(executor, symbol, [_xy(anchor.percept)])
+    if len(seen) > 1:
+        raise ResolutionError(
+            f"{symbol}: {len(seen)} candidates match partially and no registered "
+            f"skill senses {list(missing)}"
+        )
+    executor.verifier.assumed.update(f"{p} {symbol}" for p in missing)
+    return executor.resolver.bind(symbol, anchor.percept)
+
+
+def _others(
+    executor: Executor, symbol: str, known: Sequence[anchoring.Percept]
+) -> list[anchoring.Percept]:
+    """Return the candidates in the current image other than ``known``, best first."""
+    resolver = executor.resolver
+    category = resolver.category_of(symbol)
+    percepts = resolver.unclaimed(symbol, resolver.acquire(category).percepts)
+    held = anchoring.find_hypotheses(
+        symbol,
+        executor.table.description(symbol),
+        percepts,
+        executor.table.grounding,
+        resolver.manager.find_params,
+    )
+    places = [_xy(p) for p in known]
+    return [c.percept for c in held.candidates if not _seen(c.percept, places)]
+
+
+def _search(
+    executor: Executor, symbol: str, tried: Sequence[np.ndarray]
+) -> list[anchoring.Percept]:
+    """Look again, then toward where the other objects of the class are expected.
+
+    Returns:
+        The new candidates (not where a tried one was), best first per image.
+    """
+    resolver = executor.resolver
+    category = resolver.category_of(symbol)
+    executor.trace.emit("hypothesis", executor.world.time, symbol=symbol, search=True)
+    found: list[anchoring.Percept] = []
+    places = list(tried)
+    resolver.acquire(category, fresh=True)
+    targets = [None] + [
+        xy
+        for other, xy in sorted(resolver.expected.items())
+        if other != symbol and executor.table.types.get(other) == category
+    ]
+    for target in targets:
+        if target is not None:
+            resolver.turn_toward(target)
+            resolver.acquire(category, fresh=True)
+        for percept in _others(executor, symbol, []):
+            if not _seen(percept, places):
+                found.append(percept)
+                places.append(_xy(percept))
+    return found
+
+
+def _xy(percept: anchoring.Percept) -> np.ndarray:
+    position = percept.position()
+    if position is None:
+        return np.full(2, np.nan)
+    return np.asarray(position[:2], dtype=float)
+
+
+def _seen(percept: anchoring.Percept, places: Sequence[np.ndarray]) -> bool:
+    """Return True if ``percept`` lies where one of ``places`` is (one object)."""
+    here = _xy(percept)
+    return any(float(np.hypot(*(here - p))) < SAME_OBJECT for p in places)

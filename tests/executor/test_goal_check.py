@@ -1,0 +1,94 @@
+"""End to end: a world that contradicts the problem's ``oneof`` is no success.
+
+The README's crates: ``(oneof (marked left) (marked right))``, but neither crate
+carries a label here. Looking at one and finding no label, the plan infers that
+the other is marked and drives to it; that inferred goal atom is checked at the
+end, found false, and the run fails naming the contradiction.
+"""
+
+import math
+from dataclasses import replace
+
+import pytest
+
+from executor.api import run_problem
+from executor.knowledge import KnowledgeBase, KnowledgeError
+from executor.skills import SkillConfig
+from worlds.custom import CustomWorld, box
+from worlds.layout import Layout, Placed
+
+DOMAIN = """(define (domain crates)
+  (:requirements :strips :typing :conditional-effects :contingent)
+  (:types robot crate)
+  (:predicates (blue ?x - crate) (marked ?x - crate) (near ?r - robot ?x - crate))
+  (:action drive-to :parameters (?r - robot ?x - crate)
+    :effect (and (near ?r ?x)
+                 (forall (?y - crate) (when (not (= ?y ?x)) (not (near ?r ?y))))))
+  (:action look-at :parameters (?r - robot ?x - crate) :precondition (near ?r ?x)
+    :observe (marked ?x)))"""
+PROBLEM = """(define (problem crates-1) (:domain crates)
+  (:objects me - robot left right - crate)
+  (:init (blue left) (blue right) (oneof (marked left) (marked right)))
+  (:goal (exists (?x - crate) (and (marked ?x) (near me ?x)))))"""
+GROUNDING = {
+    "crate": {
+        "blue": {
+            "attribute": "hue",
+            "membership": "trapezoid",
+            "params": (200.0, 210.0, 240.0, 250.0),
+            "period": 360.0,
+        },
+        "marked": {"attribute": "label", "membership": "flag", "params": (0.5,)},
+    }
+}
+DESCRIPTIONS = {
+    name: {"type": "crate", "predicates": frozenset({"blue"})}
+    for name in ("left", "right")
+}
+
+
+def crate(name, x, y, label):
+    spec = box(name, "crate", (0.3, 0.4, 0.3), (0.1, 0.3, 0.9, 1.0), label=label)
+    return Placed(replace(spec, readable_front=True), x, y, yaw=math.atan2(-y, -x))
+
+
+def run(west: bool, east: bool):
+    layout = Layout(
+        objects=(crate("west", 2.0, 0.5, west), crate("east", 2.0, -0.5, east))
+    )
+    with CustomWorld(layout, name="crates", grounding=GROUNDING, seed=0) as world:
+        return run_problem(
+            DOMAIN,
+            PROBLEM,
+            world,
+            grounding=GROUNDING,
+            descriptions=DESCRIPTIONS,
+            actions={"drive-to": ("gonear", (1,)), "look-at": ("observe", (1,))},
+            skill_config=SkillConfig(standoff={"crate": 1.0}),
+            expected={"left": (2.0, 0.5), "right": (2.0, -0.5)},
+        )
+
+
+def test_no_key_in_any_box_is_an_honest_failure():
+    outcome = run(False, False)
+    assert not outcome.success
+    assert (
+        "marked right" in outcome.reason and "contradicts the problem" in outcome.reason
+    )
+    assert outcome.observations == {"marked left": False, "marked right": False}
+
+
+def test_the_inferred_box_is_checked_and_reported_sensed():
+    outcome = run(False, True)
+    assert outcome.success, outcome.reason
+    status = {g.atom: g.status for g in outcome.goal}
+    assert status == {"marked right": "sensed", "near me right": "assumed"}
+    assert outcome.verification["sensing"] == 1
+
+
+def test_a_contradicted_inference_is_corrected_or_refused():
+    kb = KnowledgeBase(DOMAIN, PROBLEM)
+    kb.observe("marked left", False)
+    assert kb.how_known("marked right") == "inferred"
+    with pytest.raises(KnowledgeError, match="contradicts the problem"):
+        kb.correct("marked right", False)
