@@ -10,7 +10,7 @@ its knowledge base, build the executor with its whole configuration, execute.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import planner
@@ -22,7 +22,7 @@ from executor.goal_check import GoalAtom
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import PlanCache, plan_text
 from executor.port import WorldPort
-from executor.scenario import RUN_OPTIONS, Scenario, load
+from executor.scenario import FAULT_OPTIONS, RUN_OPTIONS, Scenario, load
 from executor.scenarios import scenario
 from executor.skills import Skill, SkillConfig, SkillSet
 from executor.symbols import SymbolTable, symbol_table
@@ -117,29 +117,52 @@ def world_params(
     """Return the world's parameters: the scenario's, overridden by run options.
 
     Options are the names of :data:`executor.scenario.RUN_OPTIONS` (``books``
-    sets the library world's ``n``, ``detection_failure`` the head camera's
-    ``failure_probability``); None values are ignored.
+    sets the library world's ``n``); the fault knobs (``noise_scale``, ``miss``,
+    ``detection_failure``, ``false_positives``) make the world's
+    ``worlds.SensorFaults``. None values are ignored.
 
     Raises:
-        SetupError: If the scenario does not take an option given, or its value
-            is out of range.
+        SetupError: If the scenario (or its world, for a fault knob) does not
+            take an option given, or its value is out of range.
     """
     params: dict[str, Any] = dict(spec.world_params)
+    knobs: dict[str, Any] = {}
     for name, value in (options or {}).items():
         if value is None:
             continue
-        if name not in spec.options:
+        flag = f"--{name.replace('_', '-')}"
+        if not spec.takes(name):
+            if name in FAULT_OPTIONS:
+                raise SetupError(
+                    f"the {spec.world} world cannot apply {flag} "
+                    f"(it applies: {', '.join(spec.faults) or 'none'})"
+                )
             takes = ", ".join(spec.options) or "none"
-            raise SetupError(
-                f"this scenario takes no --{name.replace('_', '-')} "
-                f"(its options: {takes})"
-            )
+            raise SetupError(f"this scenario takes no {flag} (its options: {takes})")
         option = RUN_OPTIONS[name]
+        if option.fault_field is not None:
+            knobs[option.fault_field] = value
+            continue
         try:
             params[option.world_param] = option.world_value(value, spec.world)
         except ValueError as error:
             raise SetupError(str(error)) from None
+    if knobs:
+        base = params.get("faults") or worlds.SensorFaults()
+        try:
+            params["faults"] = replace(base, **knobs)
+        except ValueError as error:
+            raise SetupError(f"{error} ({flag_list(knobs)})") from None
     return params
+
+
+def flag_list(knobs: Mapping[str, Any]) -> str:
+    """Return the command-line flags of fault knobs, for a message.
+
+    >>> flag_list({"miss": 0.3, "noise_scale": 2.0})
+    '--miss 0.3 --noise-scale 2.0'
+    """
+    return " ".join(f"--{k.replace('_', '-')} {v}" for k, v in knobs.items())
 
 
 def run_scenario(

@@ -66,6 +66,9 @@ class RunOption:
         camera_field: If set, the option sets this field of the world's default
             camera, and ``world_param`` names the camera parameter.
         metavar: Placeholder in ``--help``.
+        fault_field: If set, the option is a sensor-fault knob: it sets this
+            field of the world's ``worlds.SensorFaults`` (``world_param``
+            ``faults``), and every scenario whose world applies it takes it.
     """
 
     help: str
@@ -73,6 +76,7 @@ class RunOption:
     world_param: str
     camera_field: str | None = None
     metavar: str | None = None
+    fault_field: str | None = None
 
     def world_value(self, value: Any, world: str) -> Any:
         """Return what the option sets ``world_param`` to in world ``world``.
@@ -94,14 +98,41 @@ class RunOption:
 RUN_OPTIONS: dict[str, RunOption] = {
     "books": RunOption("books per cart (1-20)", int, "n"),
     "carts": RunOption("carts, catalogued one after another", int, "carts"),
+    "noise_scale": RunOption(
+        "every sensor's σ times K (cameras, odometry, nose)",
+        float,
+        "faults",
+        metavar="K",
+        fault_field="noise_scale",
+    ),
+    "miss": RunOption(
+        "chance that an object in view yields no percept, per image",
+        float,
+        "faults",
+        metavar="P",
+        fault_field="miss",
+    ),
     "detection_failure": RunOption(
         "chance that a head-camera acquisition fails (retried)",
         float,
-        "camera",
-        camera_field="failure_probability",
+        "faults",
         metavar="P",
+        fault_field="detection_failure",
+    ),
+    "false_positives": RunOption(
+        "mean spurious percepts per head-camera image (Poisson)",
+        float,
+        "faults",
+        metavar="R",
+        fault_field="false_positives",
     ),
 }
+
+#: The sensor-fault knobs (``worlds.SensorFaults`` fields), taken by every
+#: scenario whose world applies them (``Scenario.faults``).
+FAULT_OPTIONS: tuple[str, ...] = tuple(
+    name for name, option in RUN_OPTIONS.items() if option.fault_field is not None
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -145,7 +176,10 @@ class Scenario:
         extension: Entry point of a class ``(world, mode=, constraint=)`` adding
             skills, map symbols, constraints and prediction that need the world,
             and figures to the report (see :class:`executor.runner.Extension`).
-        options: Names in :data:`RUN_OPTIONS` the scenario takes.
+        options: Names in :data:`RUN_OPTIONS` the scenario takes besides the
+            fault knobs.
+        faults: The fault knobs (:data:`FAULT_OPTIONS`) its world applies; a
+            knob not listed is refused with a message (never ignored).
         world_params: Parameters its world is made with unless an option says
             otherwise.
         experiments: The seed papers' experiments run on it, in report order.
@@ -167,6 +201,7 @@ class Scenario:
     anchoring: str | None = None
     extension: str | None = None
     options: tuple[str, ...] = ()
+    faults: tuple[str, ...] = FAULT_OPTIONS
     world_params: Mapping[str, Any] = field(default_factory=dict)
     experiments: tuple[Experiment, ...] = ()
     planner_benchmark: bool = True
@@ -177,12 +212,19 @@ class Scenario:
         unknown = set(self.options) - set(RUN_OPTIONS)
         if unknown:
             raise ValueError(f"unknown scenario options {sorted(unknown)}")
+        if set(self.faults) - set(FAULT_OPTIONS):
+            bad = sorted(set(self.faults) - set(FAULT_OPTIONS))
+            raise ValueError(f"unknown fault knobs {bad}")
         _check_entry(self.skills, "skills")
         _check_entry(self.anchoring, "anchoring")
         _check_entry(self.extension, "extension")
         for name in ("world_params", "descriptions", "standoff"):
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, "experiments", tuple(self.experiments))
+
+    def takes(self, option: str) -> bool:
+        """Return True if the scenario takes run option ``option``."""
+        return option in self.options or option in self.faults
 
     def pddl_files(self) -> tuple[Path, Path]:
         """Return the paths of (domain, problem)."""

@@ -11,12 +11,12 @@ from typing import IO, TYPE_CHECKING
 
 from executor.context import MODES
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
-from executor.goal_check import STATUSES, GoalAtom
 from executor.scenario import RUN_OPTIONS
 from executor.scenarios import SCENARIOS
 from executor.trace import Trace
 
 if TYPE_CHECKING:
+    from executor.goal_check import GoalAtom
     from executor.runner import RunReport
 
 HELP = "run a scenario: plan, anchor every symbol, execute (suitcase, coffee, ...)"
@@ -36,7 +36,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="traffic: switch the road-topology constraint off (to measure it)",
     )
     for name, option in RUN_OPTIONS.items():
-        takers = [s for s, spec in SCENARIOS.items() if name in spec.options]
+        takers = [s for s, spec in SCENARIOS.items() if spec.takes(name)]
+        if len(takers) == len(SCENARIOS):
+            takers = ["every scenario"]
         parser.add_argument(
             f"--{name.replace('_', '-')}",
             dest=name,
@@ -165,11 +167,14 @@ def run(args: argparse.Namespace) -> int:
 def goal_summary(goal: Sequence[GoalAtom], listed: int = 4) -> str:
     """Return how the goal atoms are known, each (up to ``listed``) or counted.
 
+    >>> from executor.goal_check import GoalAtom
     >>> goal_summary([GoalAtom("near b", "assumed", "effect")])
     '(near b) assumed'
     >>> goal_summary([GoalAtom(f"done b{i}", "assumed", "effect") for i in range(5)])
     '5 atoms: 5 assumed'
     """
+    from executor.goal_check import STATUSES  # imports the simulator
+
     if len(goal) <= listed:
         return ", ".join(f"({g.atom}) {g.status}" for g in goal)
     counts = Counter(g.status for g in goal)

@@ -14,7 +14,7 @@ SCENARIO = Scenario(
     pddl=worlds_folder("library"),
     skills="executor.scenarios.library.skills:skill_set",
     anchoring="executor.scenarios.library.skills:ANCHORING",
-    options=("books", "carts", "detection_failure"),
+    options=("books", "carts"),
     world_params={"n": 20},
     experiments=(
         Experiment(

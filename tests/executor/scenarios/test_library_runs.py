@@ -112,7 +112,7 @@ def test_cli_account_ends_with_the_mv_count(capsys) -> None:
         (["run", "suitcase", "--books", "2"], "takes no --books"),
         (["run", "library", "--books", "0"], "1 <= n <= 20"),
         (["run", "library", "--carts", "0"], "at least 1 cart"),
-        (["run", "library", "--detection-failure", "1.5"], "failure_probability"),
+        (["run", "library", "--detection-failure", "1.5"], "detection_failure"),
     ],
 )
 def test_cli_rejects_bad_library_options(argv, message, capsys) -> None:
