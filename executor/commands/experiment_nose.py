@@ -36,10 +36,13 @@ def run_nose(args: argparse.Namespace) -> int:
     Raises:
         CliError: On bad settings or an ``--out`` that cannot be written (exit 2).
     """
-    from executor.scenarios.coffee.nose import NoseSettings, train_nose
+    from executor.scenario import load  # the coffee folder, by entry point
+
+    nose_settings = load("executor.scenarios.coffee.nose:NoseSettings")
+    train_nose = load("executor.scenarios.coffee.nose:train_nose")
 
     try:
-        settings = NoseSettings(args.seed, args.worlds, args.per_world)
+        settings = nose_settings(args.seed, args.worlds, args.per_world)
     except ValueError as error:
         raise CliError(f"experiment nose: {error}") from None
     out = Path(args.out) if args.out else None

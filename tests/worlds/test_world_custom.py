@@ -140,11 +140,17 @@ def test_the_label_is_read_from_close_by_and_facing_it(can_file: Path) -> None:
 
 def test_the_nose_smells_the_mug_from_behind_it(can_file: Path) -> None:
     with desk_world(can_file) as world:
+        def smell() -> np.ndarray:
+            (reading,) = world.sense(NoseRequest())
+            channels = sorted(k for k in reading.attributes if k.startswith("odour_"))
+            return np.array([reading.attributes[k] for k in channels])
+
+        away = smell()  # at the start, 1 m from the mug: the sensor's baseline
         x, y, _ = world.true_position("mug")
         world.apply(MoveTo(Pose2D(x - 0.45, y, 0.0)))
-        (reading,) = world.sense(NoseRequest())
-        odour = np.array([reading.attributes[f"odour_{i}"] for i in range(4)])
-        assert odour[0] > 0.5 and odour.argmax() == 0
+        near = smell()
+        # every channel responds to the mug's compounds (z = 1 + b + g s + noise)
+        assert (near > away + 0.1).all() and (near - away).mean() > 0.3
 
 
 def test_only_graspable_objects_can_be_picked(can_file: Path) -> None:
