@@ -49,11 +49,14 @@ class GoalAtom:
         status: One of :data:`STATUSES`.
         source: How, in a few words (``"init"``, ``"effect"``, ``"observed"``,
             ``"inferred"``, ``"checked at the end"``).
+        holds: What the run believes of it at the end (None: unknown); False
+            only in a run that did not reach its goal.
     """
 
     atom: str
     status: str
     source: str
+    holds: bool | None = True
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -61,7 +64,12 @@ class GoalAtom:
 
     def to_json(self) -> dict[str, Any]:
         """Return the atom as JSON."""
-        return {"atom": self.atom, "status": self.status, "source": self.source}
+        return {
+            "atom": self.atom,
+            "status": self.status,
+            "source": self.source,
+            "holds": self.holds,
+        }
 
 
 class GoalContradicted(RuntimeError):
@@ -112,14 +120,15 @@ def goal_report(executor: Executor, knowledge: KnowledgeBase) -> tuple[GoalAtom,
     out = []
     for atom in witness_atoms(knowledge):
         source = knowledge.how_known(atom) or "unknown"
+        holds = knowledge.holds(atom)
         if atom in executor.checked:
-            out.append(GoalAtom(atom, "sensed", "checked at the end"))
+            out.append(GoalAtom(atom, "sensed", "checked at the end", holds))
         elif source == "observed" or _sensed_for_symbol(executor, atom):
-            out.append(GoalAtom(atom, "sensed", "observed"))
+            out.append(GoalAtom(atom, "sensed", "observed", holds))
         elif source == "inferred" or atom in executor.verifier.inferred:
-            out.append(GoalAtom(atom, "inferred", "inferred"))
+            out.append(GoalAtom(atom, "inferred", "inferred", holds))
         else:
-            out.append(GoalAtom(atom, "assumed", source))
+            out.append(GoalAtom(atom, "assumed", source, holds))
     return tuple(out)
 
 

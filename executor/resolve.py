@@ -365,9 +365,10 @@ class Resolver:
             exclude_anchored=True,
             prior=prior,
         )
-        if isinstance(result, anchoring.NotFound) and expected is not None:
+        if isinstance(result, anchoring.NotFound):
+            # Toward the expected place, else a fresh look here (misses happen).
             self.turn_toward(expected)
-            acquisition = self.acquire(category)
+            acquisition = self.acquire(category, fresh=expected is None)
             result = self.manager.find(
                 symbol,
                 description,

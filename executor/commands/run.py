@@ -176,7 +176,10 @@ def goal_summary(goal: Sequence[GoalAtom], listed: int = 4) -> str:
     from executor.goal_check import STATUSES  # imports the simulator
 
     if len(goal) <= listed:
-        return ", ".join(f"({g.atom}) {g.status}" for g in goal)
+        return ", ".join(
+            f"({g.atom}) {g.status}" + ("" if g.holds else f", holds: {g.holds}")
+            for g in goal
+        )
     counts = Counter(g.status for g in goal)
     parts = ", ".join(f"{counts[s]} {s}" for s in STATUSES if counts[s])
     return f"{len(goal)} atoms: {parts}"

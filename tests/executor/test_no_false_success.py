@@ -34,3 +34,12 @@ def test_the_unsmelled_cup_is_smelled_before_it_is_grasped(seed, knobs):
         if r["kind"] == "step" and r["action"].startswith("smell")
     ]
     assert hypotheses and smells
+
+
+def test_a_first_image_without_any_cup_is_looked_at_again():
+    # seed 2, miss 0.3: both cups are missed in the first image; Find looks again
+    # instead of failing on the same image three replans in a row.
+    report, held, coffee_in, trace = coffee_run(2, miss=0.3)
+    assert report.success, report.reason
+    assert held == coffee_in
+    assert report.replans == 0
