@@ -10,7 +10,7 @@ its knowledge base, build the executor with its whole configuration, execute.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import planner
@@ -18,10 +18,11 @@ import worlds
 from executor.configuration import AnchoringConfig
 from executor.errors import SetupError
 from executor.execute import Executor, Outcome
+from executor.goal_check import GoalAtom
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import PlanCache, plan_text
 from executor.port import WorldPort
-from executor.scenario import RUN_OPTIONS, Scenario, load
+from executor.scenario import FAULT_OPTIONS, RUN_OPTIONS, Scenario, load
 from executor.scenarios import scenario
 from executor.skills import Skill, SkillConfig, SkillSet
 from executor.symbols import SymbolTable, symbol_table
@@ -77,6 +78,8 @@ class RunReport:
     hand_camera: int = 0
     failed_acquisitions: int = 0
     extra: Mapping[str, Any] = field(default_factory=dict)
+    goal: tuple[GoalAtom, ...] = ()
+    verification: Mapping[str, int] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
         """Return the JSON object of the issue (and ``reason`` when it failed).
@@ -84,6 +87,9 @@ class RunReport:
         ``mv_operations`` counts the head camera's (stereo) acquisitions, failed
         ones included; the hand camera's fine approaches are ``hand_camera``;
         the skill set may add keys (the library's ``holder_variance``).
+        ``goal`` says how each goal atom is known (sensed, inferred, assumed);
+        ``verification`` what verifying cost (its head-camera acquisitions and
+        steps are not in ``mv_operations`` and ``steps``: counted here apart).
         """
         data: dict[str, Any] = {
             "scenario": self.scenario,
@@ -97,6 +103,8 @@ class RunReport:
             "hand_camera": self.hand_camera,
             "failed_acquisitions": self.failed_acquisitions,
             **self.extra,
+            "goal": [g.to_json() for g in self.goal],
+            "verification": dict(self.verification),
         }
         if not self.success:
             data["reason"] = self.reason
@@ -109,29 +117,52 @@ def world_params(
     """Return the world's parameters: the scenario's, overridden by run options.
 
     Options are the names of :data:`executor.scenario.RUN_OPTIONS` (``books``
-    sets the library world's ``n``, ``detection_failure`` the head camera's
-    ``failure_probability``); None values are ignored.
+    sets the library world's ``n``); the fault knobs (``noise_scale``, ``miss``,
+    ``detection_failure``, ``false_positives``) make the world's
+    ``worlds.SensorFaults``. None values are ignored.
 
     Raises:
-        SetupError: If the scenario does not take an option given, or its value
-            is out of range.
+        SetupError: If the scenario (or its world, for a fault knob) does not
+            take an option given, or its value is out of range.
     """
     params: dict[str, Any] = dict(spec.world_params)
+    knobs: dict[str, Any] = {}
     for name, value in (options or {}).items():
         if value is None:
             continue
-        if name not in spec.options:
+        flag = f"--{name.replace('_', '-')}"
+        if not spec.takes(name):
+            if name in FAULT_OPTIONS:
+                raise SetupError(
+                    f"the {spec.world} world cannot apply {flag} "
+                    f"(it applies: {', '.join(spec.faults) or 'none'})"
+                )
             takes = ", ".join(spec.options) or "none"
-            raise SetupError(
-                f"this scenario takes no --{name.replace('_', '-')} "
-                f"(its options: {takes})"
-            )
+            raise SetupError(f"this scenario takes no {flag} (its options: {takes})")
         option = RUN_OPTIONS[name]
+        if option.fault_field is not None:
+            knobs[option.fault_field] = value
+            continue
         try:
             params[option.world_param] = option.world_value(value, spec.world)
         except ValueError as error:
             raise SetupError(str(error)) from None
+    if knobs:
+        base = params.get("faults") or worlds.SensorFaults()
+        try:
+            params["faults"] = replace(base, **knobs)
+        except ValueError as error:
+            raise SetupError(f"{error} ({flag_list(knobs)})") from None
     return params
+
+
+def flag_list(knobs: Mapping[str, Any]) -> str:
+    """Return the command-line flags of fault knobs, for a message.
+
+    >>> flag_list({"miss": 0.3, "noise_scale": 2.0})
+    '--miss 0.3 --noise-scale 2.0'
+    """
+    return " ".join(f"--{k.replace('_', '-')} {v}" for k, v in knobs.items())
 
 
 def run_scenario(
@@ -248,13 +279,17 @@ def run_in_world(
         mode=mode,
         success=outcome.success,
         steps=outcome.steps,
-        mv_operations=sum(counters.camera.values()),
+        # The paper's count: verification's acquisitions are reported apart.
+        mv_operations=sum(counters.camera.values())
+        - outcome.verification.get("acquisitions", 0),
         replans=outcome.replans,
         anchoring=dict(executor.resolver.counts),
         reason=outcome.reason,
         plan=plan_text(plan),
         hand_camera=sum(counters.hand_camera.values()),
         failed_acquisitions=sum(counters.failed.values()),
+        goal=outcome.goal,
+        verification=outcome.verification,
         extra={
             **skill_set.report(),
             **({} if extension is None else extension.results()),

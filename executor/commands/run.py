@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections import Counter
+from collections.abc import Sequence
 from typing import IO, TYPE_CHECKING, Any
 
 from executor.context import MODES
@@ -17,6 +19,7 @@ from executor.trace import Trace
 
 if TYPE_CHECKING:
     import planner
+    from executor.goal_check import GoalAtom
     from executor.runner import RunReport
 
 #: Plans at least this long (e.g. the library's 3 books) get a progress bar.
@@ -45,7 +48,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="traffic: switch the road-topology constraint off (to measure it)",
     )
     for name, option in RUN_OPTIONS.items():
-        takers = [s for s, spec in SCENARIOS.items() if name in spec.options]
+        takers = [s for s, spec in SCENARIOS.items() if spec.takes(name)]
+        if len(takers) == len(SCENARIOS):
+            takers = ["every scenario"]
         parser.add_argument(
             f"--{name.replace('_', '-')}",
             dest=name,
@@ -111,6 +116,15 @@ def account(report: RunReport, trace: Trace) -> str:
         if report.failed_acquisitions
         else ""
     )
+    verification = report.verification
+    if verification.get("acquisitions") or verification.get("sensing"):
+        lines.append(
+            f"verification (apart from the above): {verification.get('steps', 0)} "
+            f"steps, {verification.get('acquisitions', 0)} head-camera acquisitions, "
+            f"{verification.get('sensing', 0)} sensed"
+        )
+    if report.goal:
+        lines.append(f"goal: {goal_summary(report.goal)}")
     lines.append(f"MV operations (head camera): {report.mv_operations}{failed}")
     return "\n".join(lines)
 
@@ -213,3 +227,24 @@ def run(args: argparse.Namespace) -> int:
             print(f"anchorplan: run failed: {report.reason}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
+
+
+def goal_summary(goal: Sequence[GoalAtom], listed: int = 4) -> str:
+    """Return how the goal atoms are known, each (up to ``listed``) or counted.
+
+    >>> from executor.goal_check import GoalAtom
+    >>> goal_summary([GoalAtom("near b", "assumed", "effect")])
+    '(near b) assumed'
+    >>> goal_summary([GoalAtom(f"done b{i}", "assumed", "effect") for i in range(5)])
+    '5 atoms: 5 assumed'
+    """
+    from executor.goal_check import STATUSES  # imports the simulator
+
+    if len(goal) <= listed:
+        return ", ".join(
+            f"({g.atom}) {g.status}" + ("" if g.holds else f", holds: {g.holds}")
+            for g in goal
+        )
+    counts = Counter(g.status for g in goal)
+    parts = ", ".join(f"{counts[s]} {s}" for s in STATUSES if counts[s])
+    return f"{len(goal)} atoms: {parts}"
