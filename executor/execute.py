@@ -14,8 +14,6 @@ import enum
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
-import numpy as np
-
 import anchoring
 import planner
 from executor.acquisition import AccuracyAcquisition
@@ -25,7 +23,7 @@ from executor.disambiguate import identify_problem, witness
 from executor.errors import SetupError
 from executor.goal_check import GoalAtom, GoalContradicted, check_goal, goal_report
 from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
-from executor.plans import plan_text
+from executor.plans import plan_symbols, plan_text
 from executor.port import WorldPort
 from executor.resolve import ResolutionError, Resolver
 from executor.skills import (
@@ -39,7 +37,7 @@ from executor.skills import (
     bindings,
     split_atom,
 )
-from executor.symbols import SymbolTable, SymbolTableError
+from executor.symbols import SymbolTable, SymbolTableError, map_anchor
 from executor.trace import Trace
 from executor.verify import Verifier, needs_verification, verify_partial
 from planner.plan import iter_nodes
@@ -90,17 +88,6 @@ class Outcome:
     def success(self) -> bool:
         """Return True if the goal was reached."""
         return self.status is Status.SUCCEEDED
-
-
-def plan_symbols(plan: planner.Node | None) -> tuple[set[str], set[str]]:
-    """Return the action names and the symbol arguments used anywhere in ``plan``."""
-    names: set[str] = set()
-    symbols: set[str] = set()
-    for node in iter_nodes(plan):
-        name, args = split_atom(node.action)
-        names.add(name)
-        symbols.update(args)
-    return names, symbols
 
 
 class Executor:
@@ -587,21 +574,3 @@ class Executor:
             self.resolver.invalidate(decision.symbol, decision.reason, since)
             if decision.relations:
                 self.resolver.manipulated(decision.symbol)
-
-
-def map_anchor(symbol: str, xy: tuple[float, float], now: float) -> anchoring.Anchor:
-    """Return the anchor of a map symbol: grounded at ``xy``, exact, never perceived."""
-    x, y = xy
-    return anchoring.Anchor(
-        symbol=symbol,
-        description=anchoring.describe(("place",), object_type="node"),
-        percept=None,
-        signature={},
-        state=anchoring.SpatialState(
-            np.array([x, y, 0.0, 0.0, 0.0, 0.0]), np.zeros((6, 6))
-        ),
-        time=now,
-        time_grounded=now,
-        status=anchoring.AnchorStatus.GROUNDED,
-        accuracy=1.0,
-    )

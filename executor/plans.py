@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import planner
 from executor.errors import SetupError
+from planner.plan import iter_nodes
 
 
 def plan_text(plan: planner.Node | None) -> str:
@@ -41,3 +42,14 @@ class PlanCache:
                 raise SetupError(f"no plan: {result.status.value}: {result.message}")
             self._plans[key] = result.plan
         return self._plans[key]
+
+
+def plan_symbols(plan: planner.Node | None) -> tuple[set[str], set[str]]:
+    """Return the action names and the symbol arguments used anywhere in ``plan``."""
+    names: set[str] = set()
+    symbols: set[str] = set()
+    for node in iter_nodes(plan):
+        name, *args = node.action.split()  # an action label: name and arguments
+        names.add(name)
+        symbols.update(args)
+    return names, symbols

@@ -22,12 +22,19 @@ import numpy as np
 
 import anchoring
 import worlds
-from anchoring.cycle import predict_states
 from executor.anchor_records import event_fields, related_symbols
 from executor.configuration import AnchoringConfig
 from executor.context import MODES
 from executor.percepts import convert_all
 from executor.port import WorldPort
+from executor.priors import (
+    MOVED_STD,
+    after_move,
+    distance2,
+    expected_prior,
+    near_prior,
+    position_covariance,
+)
 from executor.relative import RelativeAnchors
 from executor.symbols import SymbolTable
 from executor.trace import Trace
@@ -39,20 +46,6 @@ _COUNTED = {
 }
 
 
-#: Per-axis standard deviation (m) of an expected position: the world model's prior
-#: error (0.15 m in the suitcase world) and the offset between an object's centre and
-#: the centroid of its visible surface, which the camera measures (~0.1 m).
-PRIOR_STD = 0.2
-
-#: Per-axis standard deviation (m) added to a believed position once the robot has
-#: moved since the object was seen: odometry drift over a move of a few metres
-#: (2 cm/m, about 1 degree of heading at 1-3 m range) and the change of viewpoint
-#: (from 3 m away the camera sees the front face, from 1 m also the top: the
-#: measured centroid moves by up to ~0.15 m).
-MOVED_STD = 0.1
-
-#: Probability that a position gate keeps the right object.
-GATE_PROBABILITY = 0.99
 
 
 class ResolutionError(RuntimeError):
@@ -274,7 +267,7 @@ class Resolver:
             self.unclaimed(symbol, acquisition.percepts),
             max(self.world.time - anchor.time, 0.0),
             [symbol],
-            prediction=_after_move(
+            prediction=after_move(
                 self.manager.prediction,
                 self.manager.reacquire_params.effective_track().cycle.accel_std,
             ),
@@ -299,19 +292,19 @@ class Resolver:
         Raises:
             ResolutionError: If nothing matching is near the last position.
         """
-        prior = _near(previous)
+        prior = near_prior(previous)
         expected = self.expected.get(symbol)
         # Near where it was last detected; failing that near the world model's
         # expected place: seen from elsewhere (the user pushed the robot to another
         # station) an object's detected centre moves with the viewpoint by more than
         # the last detection's spread.
-        priors = [p for p in (prior, expected and _expected_prior(expected)) if p]
+        priors = [p for p in (prior, expected and expected_prior(expected)) if p]
         acquisition = self.acquire(category, fresh=True)
-        result = self._find_near(symbol, description, acquisition.percepts, priors)
+        result = self._findnear_prior(symbol, description, acquisition.percepts, priors)
         if isinstance(result, anchoring.NotFound) and prior is not None:
             self.turn_toward(prior.mean)
             acquisition = self.acquire(category, fresh=True)
-            result = self._find_near(symbol, description, acquisition.percepts, priors)
+            result = self._findnear_prior(symbol, description, acquisition.percepts, priors)
         if isinstance(result, anchoring.Ambiguous):
             # Several look-alikes near the spot: the nearest is taken.
             nearest = result.candidates[0].percept
@@ -319,7 +312,7 @@ class Resolver:
                 params = self.manager.find_params
                 nearest = min(
                     (c.percept for c in result.candidates),
-                    key=lambda p: _distance2(prior, p, params),
+                    key=lambda p: distance2(prior, p, params),
                 )
             result = self.manager.find(symbol, description, [nearest])
         if not isinstance(result, anchoring.Anchor):
@@ -329,7 +322,7 @@ class Resolver:
             )
         return result
 
-    def _find_near(
+    def _findnear_prior(
         self,
         symbol: str,
         description: anchoring.SymbolicDescription,
@@ -358,7 +351,7 @@ class Resolver:
         where another symbol's anchor places its object are left out either way.
         """
         expected = self.expected.get(symbol)
-        prior = None if expected is None else _expected_prior(expected)
+        prior = None if expected is None else expected_prior(expected)
         acquisition = self.acquire(category)
         result = self.manager.find(
             symbol,
@@ -395,8 +388,9 @@ class Resolver:
         (a robot move makes an anchor obsolete, not its object gone), except those
         of objects the robot moved since (:meth:`manipulated`): their last position
         is stale. A percept is claimed when it lies inside the planar χ² gate of
-        the anchor's position (:func:`_near`). An anchor within :data:`MOVED_STD`
-        of the symbol's own anchor claims nothing from it: both denote one object
+        the anchor's position (:func:`executor.priors.near_prior`). An anchor
+        within :data:`MOVED_STD` of the symbol's own anchor claims nothing from it:
+        both denote one object
         (a disambiguation candidate and the symbol it was chosen for).
         """
         category = self.category_of(symbol)
@@ -408,7 +402,7 @@ class Resolver:
             if other != symbol
             and other not in self._displaced
             and self.table.types.get(other) == category
-            and (claim := _near(anchor)) is not None
+            and (claim := near_prior(anchor)) is not None
             and not (here is not None and np.hypot(*(claim.mean - here)) < MOVED_STD)
         ]
         if not claims:
@@ -417,7 +411,7 @@ class Resolver:
         for percept in percepts:
             position = percept.position()
             if position is not None:
-                cov = _covariance(percept, self.manager.find_params)
+                cov = position_covariance(percept, self.manager.find_params)
                 if any(claim.admits(position, cov) for claim in claims):
                     continue
             free.append(percept)
@@ -512,91 +506,3 @@ def _grounded(anchor: anchoring.Anchor) -> bool:
         anchoring.AnchorStatus.GROUNDED,
         anchoring.AnchorStatus.TRACKED,
     )
-
-
-def _after_move(
-    hook: anchoring.SymbolicPrediction | None, accel_std: float
-) -> anchoring.SymbolicPrediction:
-    """Return Reacquire's prediction after a robot move.
-
-    The hook's prediction if it makes one, else the constant-velocity one
-    (``accel_std`` as Reacquire's), its position covariance at least
-    :data:`MOVED_STD` along every axis (:func:`_floored`). Measured in the
-    suitcase world (20 seeds): after ``gonear`` the same case is seen up to 0.21 m
-    from its anchor (0.13 m of it in height), where the anchor's and the
-    detection's covariances (~3 cm each) gated it out; a look-alike is at least
-    0.7 m away, outside the widened gate (~0.4 m).
-    """
-
-    def predict(
-        anchor: anchoring.Anchor, elapsed: float
-    ) -> tuple[np.ndarray, np.ndarray] | None:
-        guess = None if hook is None else hook(anchor, elapsed)
-        if guess is None:
-            if anchor.state is None:
-                return None
-            x, P = predict_states(
-                anchor.state.x[None], anchor.state.P[None], elapsed, accel_std
-            )
-            d = anchor.state.dim
-            guess = (x[0, :d], P[0, :d, :d])
-        return np.asarray(guess[0], dtype=float), _floored(guess[1])
-
-    return predict
-
-
-def _near(anchor: anchoring.Anchor) -> anchoring.SpatialPrior | None:
-    """Return the planar prior "where the anchor places its object", or None.
-
-    Its covariance is the anchor's, at least :data:`MOVED_STD` along every axis
-    (the robot may have moved since); only (x, y) are compared, since the height of a region's
-    centroid changes with the viewpoint.
-    """
-    if anchor.position is None or anchor.state is None:
-        return None
-    cov = _floored(anchor.state.P[:2, :2])
-    return anchoring.SpatialPrior(anchor.position[:2], cov, GATE_PROBABILITY)
-
-
-def _expected_prior(expected: tuple[float, float]) -> anchoring.SpatialPrior:
-    """Return the prior of a symbol's expected position (world model, :data:`PRIOR_STD`)."""
-    return anchoring.SpatialPrior(
-        np.asarray(expected, dtype=float)[:2],
-        np.eye(2) * PRIOR_STD**2,
-        GATE_PROBABILITY,
-    )
-
-
-def _floored(cov: np.ndarray, std: float = MOVED_STD) -> np.ndarray:
-    """Return ``cov`` with every variance along its principal axes at least std².
-
-    A floor, not a sum: reacquiring again and again at one time does not widen
-    the prediction further (a failed Reacquire keeps the prediction).
-
-    >>> _floored(np.diag([0.001, 0.04]), 0.1).round(3).tolist()
-    [[0.01, 0.0], [0.0, 0.04]]
-    """
-    w, V = np.linalg.eigh(np.asarray(cov, dtype=float))
-    return (V * np.maximum(w, std**2)) @ V.T  # V max(Λ, σ²) Vᵀ
-
-
-def _distance2(
-    prior: anchoring.SpatialPrior,
-    percept: anchoring.Percept,
-    params: anchoring.FindParams,
-) -> float:
-    """Return the percept's d² to the prior (infinite without a position)."""
-    position = percept.position(params.position)
-    if position is None:
-        return math.inf
-    return prior.distance2(position, _covariance(percept, params))
-
-
-def _covariance(percept: anchoring.Percept, params: anchoring.FindParams) -> np.ndarray:
-    """Return the percept's position covariance (Find's default if it has none)."""
-    position = percept.position(params.position)
-    size = 3 if position is None else position.size
-    cov = percept.covariances.get(params.position)
-    if cov is None:
-        return np.eye(size) * params.default_position_std**2
-    return np.asarray(cov)

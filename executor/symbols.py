@@ -241,3 +241,21 @@ def symbol_table(
         except anchoring.UnknownPredicateError as error:
             raise SymbolTableError(f"description of {symbol!r}: {error}") from None
     return SymbolTable(relation, described, types, vectors)
+
+
+def map_anchor(symbol: str, xy: tuple[float, float], now: float) -> anchoring.Anchor:
+    """Return the anchor of a map symbol: grounded at ``xy``, exact, never perceived."""
+    x, y = xy
+    return anchoring.Anchor(
+        symbol=symbol,
+        description=anchoring.describe(("place",), object_type="node"),
+        percept=None,
+        signature={},
+        state=anchoring.SpatialState(
+            np.array([x, y, 0.0, 0.0, 0.0, 0.0]), np.zeros((6, 6))
+        ),
+        time=now,
+        time_grounded=now,
+        status=anchoring.AnchorStatus.GROUNDED,
+        accuracy=1.0,
+    )
