@@ -551,3 +551,26 @@ SKILLS: dict[str, Skill] = {
 def default_skill_set() -> SkillSet:
     """Return the default skills (:data:`SKILLS`) as one run's skill set."""
     return SkillSet(SKILLS)
+
+
+def hand_look(
+    ctx: SkillContext, category: str, point: tuple[float, float, float]
+) -> tuple[worlds.Percept, ...]:
+    """Take one hand-camera image around ``point`` (robot frame) and trace it.
+
+    Raises:
+        SkillError: If the point is beyond the arm's reach (the world refuses the
+            request): no fine approach from here, a failed skill, not a crash.
+    """
+    try:
+        raw = ctx.world.sense(worlds.HandCameraRequest(category, point))
+    except ValueError as error:
+        raise SkillError(f"fine approach impossible: {error}") from None
+    ctx.trace.emit(
+        "acquisition",
+        ctx.world.time,
+        sensor="hand_camera",
+        category=category,
+        percepts=len(raw),
+    )
+    return raw

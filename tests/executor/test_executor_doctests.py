@@ -10,7 +10,7 @@ MODULES = [
     "executor.knowledge",
     "executor.percepts",
     "executor.relative",
-    "executor.resolve",
+    "executor.priors",
     "executor.scenario",
     "executor.scenarios",
     "executor.skills",

@@ -49,3 +49,19 @@ def test_needs_resolve_targets_first_and_check_their_entries() -> None:
         Needs(targets=("cart",), obstacles=("cart",))
     plain = Skill(lambda ctx, call: SkillResult(True), arity=2)
     assert plain.anchored(("a", "a")) == (("a", TARGET),)
+
+
+def test_a_hand_camera_look_out_of_reach_is_a_failed_skill_not_a_crash() -> None:
+    """The world refuses a hand-camera point beyond the arm's reach (ValueError)."""
+    from types import SimpleNamespace
+
+    from executor.skills import SkillError, hand_look
+    from executor.trace import Trace
+
+    def sense(request):
+        raise ValueError("hand camera: point (1.3, -0.7, 0.8) is beyond the arm's reach")
+
+    world = SimpleNamespace(sense=sense, time=0.0)
+    ctx = SimpleNamespace(world=world, trace=Trace())
+    with pytest.raises(SkillError, match="fine approach impossible: hand camera"):
+        hand_look(ctx, "book", (1.3, -0.7, 0.8))  # type: ignore[arg-type]

@@ -47,6 +47,7 @@ from executor.skills import (
     SkillContext,
     SkillResult,
     SkillSet,
+    hand_look,
     position_of,
 )
 from worlds.library import MAX_BOOKS
@@ -333,8 +334,7 @@ class LibrarySkills:
         holder = position_of(call, "holder")
         pose = ctx.world.pose_belief()
         above = to_robot_frame((*holder[:2], holder[2] + 0.3), pose)
-        raw = ctx.world.sense(worlds.HandCameraRequest("holder", _point(above)))
-        _trace_hand(ctx, "holder", len(raw))
+        raw = hand_look(ctx, "holder", _point(above))
         if not raw:
             return SkillResult(False, "the hand camera does not see the holder")
         best = min(
@@ -475,8 +475,7 @@ class LibrarySkills:
         """
         pose = ctx.world.pose_belief()
         local = to_robot_frame(point, pose)
-        raw = ctx.world.sense(worlds.HandCameraRequest("book", _point(local)))
-        _trace_hand(ctx, "book", len(raw))
+        raw = hand_look(ctx, "book", _point(local))
         return [to_world_frame(p.position, pose) for p in raw]
 
     def _grasp(self, ctx: SkillContext, book: str, top: np.ndarray) -> SkillResult:
@@ -566,16 +565,6 @@ def _level(
 
 def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:
     return (float(v[0]), float(v[1]), float(v[2]))
-
-
-def _trace_hand(ctx: SkillContext, category: str, percepts: int) -> None:
-    ctx.trace.emit(
-        "acquisition",
-        ctx.world.time,
-        sensor="hand_camera",
-        category=category,
-        percepts=percepts,
-    )
 
 
 def _command(ctx: SkillContext, command: worlds.Command) -> SkillResult:
