@@ -61,6 +61,20 @@ def versions() -> dict[str, str]:
     return out
 
 
+def _goal_atom(atom: Mapping[str, Any]) -> str:
+    """Return one goal atom as the run knows it: sensed, or only believed.
+
+    >>> _goal_atom({"atom": "near c", "status": "assumed", "source": "effect",
+    ...             "holds": True})
+    'near c: assumed (effect), believed to hold'
+    """
+    if atom["status"] == "sensed":
+        verdict = "holds" if atom["holds"] else "does not hold"
+    else:
+        verdict = "believed to hold" if atom["holds"] else "believed not to hold"
+    return f"{atom['atom']}: {atom['status']} ({atom['source']}), {verdict}"
+
+
 def _summary(summary: Mapping[str, Any], status: str, records: Sequence) -> str:
     observed = [
         f"{atom} = {str(value).lower()}"
@@ -70,7 +84,9 @@ def _summary(summary: Mapping[str, Any], status: str, records: Sequence) -> str:
     ]
     rows = [("status", f'<span class="status-{status}">{escape(status)}</span>')]
     for key, value in summary.items():
-        if isinstance(value, Mapping):
+        if key == "goal" and isinstance(value, list):  # each goal atom, how known
+            value = "; ".join(_goal_atom(a) for a in value)
+        elif isinstance(value, Mapping):
             value = ", ".join(f"{k} {v}" for k, v in value.items())
         elif isinstance(value, list) and len(value) > 4:
             value = f"{len(value)} values (per book or frame: see the figures)"
