@@ -135,14 +135,7 @@ def validate(
             0, None, "fail leaves are checked world by world, and max_worlds is 0"
         )
     sampled = total > max_worlds
-    if not max_worlds:
-        worlds: list[int] = []
-    elif sampled:
-        worlds = sample_worlds(
-            task, min(max_worlds, SAMPLE), np.random.default_rng(seed)
-        )
-    else:
-        worlds = list(iter_worlds(task))
+    worlds = _worlds_to_run(task, max_worlds, sampled, seed)
     failures: list[WorldFailure] = []
     reached = failed = 0
     acts = task.actions
@@ -153,20 +146,7 @@ def validate(
     while stack:
         node, group, step = stack.pop()
         if isinstance(node, FailNode):
-            for w, _ in group:
-                start = worlds[w]
-                if start not in solvable:
-                    solvable[start] = has_plan(task, start)
-                verdict = solvable[start]
-                if verdict is False:
-                    failed += 1
-                    continue
-                reason = (
-                    "the plan fails in a world that has a plan"
-                    if verdict
-                    else "the plan fails where no plan could be ruled out (search limit)"
-                )
-                failures.append(WorldFailure(w, step, None, reason))
+            failed += _fail_leaf(task, worlds, group, step, solvable, failures)
             continue
         if node is None:
             for w, s in group:
@@ -207,33 +187,7 @@ def validate(
                     (node.next, [(w, action.apply(s)) for w, s in ok], step + 1)
                 )
             continue
-        if not _observes_match(task, action, node):
-            failures.extend(
-                WorldFailure(
-                    w, step, node.action, "observes other atoms than the action senses"
-                )
-                for w, _ in ok
-            )
-            continue
-        parts: dict[tuple[bool, ...], list[tuple[int, int]]] = {}
-        for w, s in ok:
-            parts.setdefault(outcome(action, s), []).append((w, s))
-        if len(parts) == 1 and len(ok) > 1 and not sampled:
-            w0 = ok[0][0]
-            failures.append(
-                WorldFailure(w0, step, node.action, "senses an outcome already known")
-            )
-        for key, members in parts.items():
-            found, child = node.branch(key)
-            if not found:
-                failures.extend(
-                    WorldFailure(
-                        w, step, node.action, f"no branch for observation {key}"
-                    )
-                    for w, _ in members
-                )
-                continue
-            stack.append((child, members, step + 1))
+        stack.extend(_sense(task, action, node, ok, step, sampled, failures))
     return ValidationReport(
         total_worlds=total,
         checked=len(worlds),
@@ -243,6 +197,93 @@ def validate(
         belief_failure=belief_failure,
         failed=failed,
     )
+
+
+def _worlds_to_run(
+    task: GroundTask, max_worlds: int, sampled: bool, seed: int
+) -> list[int]:
+    """Return the initial states to execute: none, a seeded sample, or all."""
+    if not max_worlds:
+        return []
+    if sampled:
+        return sample_worlds(task, min(max_worlds, SAMPLE), np.random.default_rng(seed))
+    return list(iter_worlds(task))
+
+
+def _fail_leaf(  # type: ignore[no-untyped-def]
+    task: GroundTask,
+    worlds: list[int],
+    group,
+    step: int,
+    solvable: dict[int, bool | None],
+    failures: list[WorldFailure],
+) -> int:
+    """Check a ``(:fail)`` leaf in each world of ``group``: right only where no plan exists.
+
+    Returns:
+        How many worlds truly end here (their initial state has no plan); the others
+        are added to ``failures``.
+    """
+    failed = 0
+    for w, _ in group:
+        start = worlds[w]
+        if start not in solvable:
+            solvable[start] = has_plan(task, start)
+        verdict = solvable[start]
+        if verdict is False:
+            failed += 1
+            continue
+        reason = (
+            "the plan fails in a world that has a plan"
+            if verdict
+            else "the plan fails where no plan could be ruled out (search limit)"
+        )
+        failures.append(WorldFailure(w, step, None, reason))
+    return failed
+
+
+def _sense(  # type: ignore[no-untyped-def]
+    task: GroundTask,
+    action,
+    node: SenseNode,
+    ok: list[tuple[int, int]],
+    step: int,
+    sampled: bool,
+    failures: list[WorldFailure],
+) -> list[tuple[Plan, list[tuple[int, int]], int]]:
+    """Split the worlds ``ok`` at a sensing node by what they observe.
+
+    Returns:
+        The branches to go on with, each with its worlds; mismatches are added to
+        ``failures``.
+    """
+    out: list[tuple[Plan, list[tuple[int, int]], int]] = []
+    if not _observes_match(task, action, node):
+        failures.extend(
+            WorldFailure(
+                w, step, node.action, "observes other atoms than the action senses"
+            )
+            for w, _ in ok
+        )
+        return out
+    parts: dict[tuple[bool, ...], list[tuple[int, int]]] = {}
+    for w, s in ok:
+        parts.setdefault(outcome(action, s), []).append((w, s))
+    if len(parts) == 1 and len(ok) > 1 and not sampled:
+        w0 = ok[0][0]
+        failures.append(
+            WorldFailure(w0, step, node.action, "senses an outcome already known")
+        )
+    for key, members in parts.items():
+        found, child = node.branch(key)
+        if not found:
+            failures.extend(
+                WorldFailure(w, step, node.action, f"no branch for observation {key}")
+                for w, _ in members
+            )
+            continue
+        out.append((child, members, step + 1))
+    return out
 
 
 def _observes_match(task: GroundTask, action, node: SenseNode) -> bool:  # type: ignore[no-untyped-def]

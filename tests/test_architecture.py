@@ -92,11 +92,9 @@ def test_scenario_folders_are_plug_ins() -> None:
 
 MAX_MODULE_LINES = 600
 MAX_FUNCTION_LINES = 100
-#: Over the limits while other branches split them; the lead removes each entry as its
-#: split lands (an entry that is no longer over the limit fails the test below).
-OVER_THE_LIMIT_FOR_NOW = {
-    "planner/validate.py::validate",  # 104 lines: being split on another branch
-}
+#: Over the limits while another branch splits them: empty now. An entry that is no
+#: longer over the limit fails the test below, so the list cannot go stale.
+OVER_THE_LIMIT_FOR_NOW: set[str] = set()
 
 
 def size_violations(path: Path, root: Path = ROOT) -> set[str]:
