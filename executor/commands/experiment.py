@@ -203,17 +203,12 @@ def _check_out(path: str, option: str = "--out") -> None:
         CliError: If the path is a directory, its directory is missing, or either
             is not writable.
     """
-    target = Path(path)
-    parent = target.resolve().parent
-    if target.is_dir():
-        raise CliError(f"experiment report: {option} {path!r} is a directory")
-    if not parent.is_dir():
-        raise CliError(f"experiment report: no directory for {option} {path!r}")
-    writable = (
-        os.access(target, os.W_OK) if target.exists() else os.access(parent, os.W_OK)
-    )
-    if not writable:
-        raise CliError(f"experiment report: cannot write {option} {path!r}")
+    from executor.report.outputs import OutputError, check_writable
+
+    try:
+        check_writable(path, option)
+    except OutputError as error:
+        raise CliError(f"experiment report: {error}") from None
 
 
 def report_command(args: argparse.Namespace) -> str:
