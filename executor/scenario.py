@@ -190,6 +190,11 @@ class Scenario:
         trainers: Name -> entry point of a function ``(seed, worlds, per_world,
             out) -> result`` that learns a grounding of the scenario from its
             world (``anchorplan experiment nose`` runs coffee's ``nose``).
+        truth: Entry point of ``(world, trace, report) -> Verdict``
+            (:class:`executor.experiments.robustness.truth.Verdict`): whether
+            what the run reports as done holds on the world's evaluator-only
+            truth, called with the world still open. None: the scenario cannot
+            be swept (``anchorplan experiment robustness``).
 
     Raises:
         ValueError: If a name, the help or the world is empty, an option is
@@ -213,6 +218,7 @@ class Scenario:
     experiments: tuple[Experiment, ...] = ()
     planner_benchmark: bool = True
     trainers: Mapping[str, str] = field(default_factory=dict)
+    truth: str | None = None
 
     def __post_init__(self) -> None:
         if not self.name or not self.world or not self.help:
@@ -229,6 +235,7 @@ class Scenario:
         for entry in self.trainers.values():
             _check_entry(entry, "trainer")
         _check_entry(self.figures, "figures")
+        _check_entry(self.truth, "truth")
         for name in ("world_params", "descriptions", "standoff", "trainers"):
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, "experiments", tuple(self.experiments))

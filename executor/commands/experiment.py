@@ -19,7 +19,7 @@ import numpy as np
 
 from anchoring.accuracy import region_accuracy
 from anchoring.variance import VarianceConfig, VarianceRun, simulate, summarise
-from executor.commands import experiment_nose
+from executor.commands import experiment_nose, experiment_robustness
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
 from executor.progress import progress
 
@@ -320,6 +320,11 @@ SUBCOMMANDS: dict[
         experiment_nose.HELP,
         experiment_nose.add_nose_arguments,
         experiment_nose.run_nose,
+    ),
+    "robustness": (
+        experiment_robustness.HELP,
+        experiment_robustness.add_robustness_arguments,
+        experiment_robustness.run_robustness,
     ),
 }
 

@@ -22,6 +22,7 @@ SCENARIO = Scenario(
         "the-coffee-cup": {"type": "cup", "predicates": frozenset({"white", "coffee"})}
     },
     standoff={"cup": 0.45},
+    truth="executor.scenarios.coffee.truth:truth",
     trainers={"nose": "executor.scenarios.coffee.nose:train_command"},
     experiments=(
         Experiment(

@@ -17,6 +17,7 @@ SCENARIO = Scenario(
     anchoring="executor.scenarios.library.skills:ANCHORING",
     options=("books", "carts"),
     world_params={"n": 20},
+    truth="executor.scenarios.library.truth:truth",
     experiments=(
         Experiment(
             "library",

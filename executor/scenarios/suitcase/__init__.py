@@ -8,6 +8,7 @@ SCENARIO = Scenario(
     world="suitcase",
     pddl=worlds_folder("suitcase"),
     standoff={"suitcase": 1.0},
+    truth="executor.scenarios.suitcase.truth:truth",
     experiments=(
         Experiment(
             "suitcase",

@@ -25,4 +25,5 @@ SCENARIO = Scenario(
         ),
     ),
     planner_benchmark=False,
+    truth="executor.scenarios.traffic.truth:truth",
 )

@@ -1,0 +1,302 @@
+"""``anchorplan experiment robustness``: every scenario under sensor faults, scored on truth.
+
+Runs each scenario over seeds and conditions of the four sensor-fault knobs
+(issue 13's presets, or the product of the values given), scores every run
+against its world's evaluator-only truth, and prints per scenario and
+condition the true successes, false successes (reported success, truth says
+no) and honest failures; ``--out`` writes the markdown report, ``--plot`` the
+figure. Exit 0 when no run was a false success or an error, 1 otherwise, 2 for
+bad input (checked before anything runs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.progress import progress
+
+HELP = (
+    "issue 13's sweep: every scenario under sensor faults, scored against the "
+    "world's truth (true / false successes, honest failures)"
+)
+
+#: Seeds per scenario and condition unless told otherwise.
+SEEDS = 50
+
+#: Books per cart of the library's runs unless told otherwise.
+BOOKS = 3
+
+#: Knob -> its flag's metavar.
+_KNOB_FLAGS = {
+    "noise_scale": "K",
+    "miss": "P",
+    "detection_failure": "P",
+    "false_positives": "R",
+}
+
+
+def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``experiment robustness``."""
+    from executor.scenarios import SCENARIOS
+
+    parser.add_argument(
+        "--scenarios",
+        metavar="A,B",
+        help=f"comma-separated scenarios (default: all: {','.join(SCENARIOS)})",
+    )
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        default=SEEDS,
+        metavar="N",
+        help=f"seeds per cell (default {SEEDS})",
+    )
+    parser.add_argument(
+        "--first-seed", type=int, default=0, metavar="S", help="first seed (default 0)"
+    )
+    for knob, metavar in _KNOB_FLAGS.items():
+        parser.add_argument(
+            f"--{knob.replace('_', '-')}",
+            dest=knob,
+            type=float,
+            nargs="+",
+            metavar=metavar,
+            help="values to sweep (the product of all given; none given: the presets)",
+        )
+    parser.add_argument(
+        "--books",
+        type=int,
+        default=BOOKS,
+        metavar="N",
+        help=f"library: books per cart (default {BOOKS})",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        metavar="N",
+        help="local worker processes (default: the core count; 1: in-process)",
+    )
+    parser.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        help='run on Ray: "local" (start one here), "auto" or a cluster address '
+        '(needs pip install -e ".[cluster]")',
+    )
+    parser.add_argument(
+        "--json", action="store_true", help="print the rows and summary"
+    )
+    parser.add_argument("--out", metavar="FILE", help="write the markdown report")
+    parser.add_argument(
+        "--plot", metavar="FILE.png", help="write the stacked-bar figure"
+    )
+
+
+def _bad(message: str) -> CliError:
+    return CliError(f"experiment robustness: {message}", EXIT_BAD_INPUT)
+
+
+def scenarios_of(text: str | None) -> list[str]:
+    """Return the scenarios asked for, in registry order.
+
+    Raises:
+        CliError: For an unknown or empty name.
+    """
+    from executor.scenarios import SCENARIOS
+
+    if text is None:
+        return list(SCENARIOS)
+    names = [n.strip() for n in text.split(",")]
+    for name in names:
+        if name not in SCENARIOS:
+            raise _bad(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
+    return [n for n in SCENARIOS if n in names]
+
+
+def check_settings(args: argparse.Namespace) -> None:
+    """Refuse bad counts, books and outputs before anything runs.
+
+    Raises:
+        CliError: Exit 2, naming the option.
+    """
+    from executor.report.outputs import OutputError, check_writable
+    from worlds.library.scenario import MAX_BOOKS
+
+    if args.seeds < 1:
+        raise _bad(f"--seeds must be >= 1, got {args.seeds}")
+    if args.first_seed < 0:
+        raise _bad(f"--first-seed must be >= 0, got {args.first_seed}")
+    if args.workers < 1:
+        raise _bad(f"--workers must be >= 1, got {args.workers}")
+    if not 1 <= args.books <= MAX_BOOKS:
+        raise _bad(f"--books must be in 1..{MAX_BOOKS}, got {args.books}")
+    for option in ("out", "plot"):
+        path = getattr(args, option)
+        if path:
+            try:
+                check_writable(path, f"--{option}")
+            except OutputError as error:
+                raise _bad(str(error)) from None
+    if args.ray is not None:
+        from executor.experiments.robustness.sweep import SweepError, import_ray
+
+        try:
+            import_ray()
+        except SweepError as error:
+            raise _bad(str(error)) from None
+
+
+def plan_tasks(args: argparse.Namespace) -> list[Any]:
+    """Return the sweep's tasks, every scenario and condition checked first.
+
+    Raises:
+        CliError: Exit 2 for a bad knob value, a knob a scenario's world does
+            not apply, or a scenario without a truth scorer.
+    """
+    from executor.errors import SetupError
+    from executor.experiments.robustness.conditions import KNOBS, product
+    from executor.experiments.robustness.sweep import Task, tasks_of
+    from executor.experiments.robustness.truth import truth_scorer
+    from executor.runner import world_params
+    from executor.scenarios import scenario
+
+    names = scenarios_of(args.scenarios)
+    try:
+        conditions = product({k: getattr(args, k) for k in KNOBS})
+    except ValueError as error:
+        raise _bad(str(error)) from None
+    for name in names:
+        spec = scenario(name)
+        try:
+            truth_scorer(spec)
+            for condition in conditions:
+                books = args.books if spec.takes("books") else None
+                world_params(spec, Task(name, 0, condition, books).options())
+        except SetupError as error:
+            raise _bad(f"{name}: {error}") from None
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    return tasks_of(names, conditions, seeds, args.books)
+
+
+def command_line(args: argparse.Namespace) -> str:
+    """Return the command line that reproduces the sweep (for its report)."""
+    from executor.experiments.robustness.conditions import KNOBS
+
+    words = ["anchorplan experiment robustness"]
+    if args.scenarios:
+        words.append(f"--scenarios {args.scenarios}")
+    words += [f"--seeds {args.seeds}", f"--first-seed {args.first_seed}"]
+    for knob in KNOBS:
+        values = getattr(args, knob)
+        if values:
+            words.append(
+                f"--{knob.replace('_', '-')} " + " ".join(f"{v:g}" for v in values)
+            )
+    words += [f"--books {args.books}", f"--workers {args.workers}"]
+    for option in ("ray", "out", "plot"):
+        if getattr(args, option):
+            words.append(f"--{option} {getattr(args, option)}")
+    if args.json:
+        words.append("--json")
+    return " ".join(words)
+
+
+def git_commit() -> str | None:
+    """Return the checkout's commit (``-dirty`` if changed), or None without git."""
+    root = Path(__file__).resolve().parents[2]
+    try:
+        done = subprocess.run(
+            ["git", "-C", str(root), "describe", "--always", "--dirty", "--abbrev=12"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=False,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return done.stdout.strip() or None if done.returncode == 0 else None
+
+
+def run_robustness(args: argparse.Namespace) -> int:
+    """Run the sweep; print the table (or JSON); write the report and figure.
+
+    Returns:
+        0 when no run was a false success or an error, else 1.
+
+    Raises:
+        CliError: For bad input (exit 2), checked before any run.
+    """
+    check_settings(args)
+    tasks = plan_tasks(args)
+    from executor.experiments.robustness.summary import summarise, text_table
+    from executor.experiments.robustness.sweep import SweepError, run_tasks
+
+    start = time.perf_counter()
+    with progress(len(tasks), "robustness runs") as advance:
+        try:
+            rows = run_tasks(
+                tasks, workers=args.workers, ray=args.ray, advance=lambda: advance()
+            )
+        except SweepError as error:
+            raise _bad(str(error)) from None
+    seconds = time.perf_counter() - start
+    summary = summarise(rows)
+    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    _write_outputs(args, rows, summary, seconds, load)
+    if args.json:
+        print(json.dumps({"runs": rows, "summary": summary}, indent=1))
+    else:
+        print(text_table(summary))
+        print(
+            f"{len(rows)} runs in {seconds:.0f} s ({seconds / len(rows):.1f} s a run, "
+            f"{args.workers if args.ray is None else 'Ray'} workers; load {load})"
+        )
+    bad = any(e["false_success"] or e["errors"] for e in summary)
+    return EXIT_FAILED if bad else EXIT_OK
+
+
+def _write_outputs(
+    args: argparse.Namespace,
+    rows: list[dict[str, Any]],
+    summary: list[dict[str, Any]],
+    seconds: float,
+    load: str,
+) -> None:
+    """Write ``--out`` and ``--plot`` (a note on stderr for each)."""
+    from executor.experiments.robustness.markdown import markdown
+    from executor.experiments.robustness.plot import plot
+    from executor.scenarios import scenario
+
+    try:
+        if args.out:
+            books = {
+                s["scenario"]: args.books
+                for s in summary
+                if scenario(s["scenario"]).takes("books")
+            }
+            text = markdown(
+                rows,
+                summary,
+                command=command_line(args),
+                books=books,
+                when=datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+                commit=git_commit(),
+                load=load,
+                seconds=seconds,
+            )
+            Path(args.out).write_text(text, encoding="utf-8")
+            print(f"anchorplan: wrote {args.out}", file=sys.stderr)
+        if args.plot:
+            plot(summary, args.plot)
+            print(f"anchorplan: wrote {args.plot}", file=sys.stderr)
+    except OSError as error:
+        raise CliError(f"experiment robustness: cannot write: {error}") from None

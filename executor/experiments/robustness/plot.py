@@ -1,0 +1,55 @@
+"""The sweep's figure: one panel per scenario, outcomes stacked per condition."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+#: Outcome -> (legend, colour), bottom to top of a bar.
+STACK = (
+    ("true_success", "true success", "#4c9a2a"),
+    ("false_success", "false success", "#d62728"),
+    ("honest_failure", "honest failure", "#9e9e9e"),
+    ("errors", "error", "#000000"),
+)
+
+
+def plot(summary: Sequence[Mapping[str, Any]], path: str) -> None:
+    """Write the stacked-bar figure of a summary to ``path`` (PNG, headless).
+
+    Raises:
+        ValueError: If the summary is empty.
+        OSError: If the file cannot be written.
+    """
+    if not summary:
+        raise ValueError("nothing to plot: the summary is empty")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scenarios = list(dict.fromkeys(e["scenario"] for e in summary))
+    fig, axes = plt.subplots(
+        len(scenarios),
+        1,
+        figsize=(10, 2.6 * len(scenarios) + 0.8),
+        squeeze=False,
+        sharex=True,
+    )
+    for axis, name in zip(axes[:, 0], scenarios, strict=True):
+        entries = [e for e in summary if e["scenario"] == name]
+        labels = [e["condition"] for e in entries]
+        bottom = [0] * len(entries)
+        for key, legend, colour in STACK:
+            heights = [e[key] for e in entries]
+            axis.bar(labels, heights, bottom=bottom, color=colour, label=legend)
+            bottom = [b + h for b, h in zip(bottom, heights, strict=True)]
+        axis.set_title(name)
+        axis.set_ylabel("runs")
+    axes[-1, 0].tick_params(axis="x", labelrotation=35)
+    for label in axes[-1, 0].get_xticklabels():
+        label.set_horizontalalignment("right")
+    axes[0, 0].legend(loc="upper right", fontsize=8, ncols=len(STACK))
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -1,0 +1,290 @@
+"""The sweep's runs: one task per (scenario, condition, seed), run where asked.
+
+:func:`run_task` is the one per-run function: it makes the world inside the
+process that runs it (pybullet is never shared across a fork), runs the
+scenario through :func:`executor.runner.run_in_world`, scores it with the
+scenario's truth scorer while the world is open, and returns the run's row (a
+plain JSON-able dict). A run that raises is an error row, never the end of the
+sweep. :func:`run_tasks` runs the tasks in-process (``workers=1``), in local
+worker processes (started with ``spawn``, so each creates its own simulator),
+or as Ray tasks, and returns the rows in task order whatever order they
+finish in.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from executor.experiments.robustness.conditions import Condition
+from executor.experiments.robustness.truth import (
+    ERROR,
+    classify,
+    error_line,
+    truth_scorer,
+)
+from executor.plans import PlanCache
+
+#: The anchoring mode of every swept run (the scenarios' default).
+MODE = "absolute"
+
+#: Object store of a local Ray instance (bytes): rows are small.
+RAY_OBJECT_STORE = 100 * 1024 * 1024
+
+#: One plan cache per scenario in this process (plans do not depend on the seed).
+_PLANS: dict[str, PlanCache] = {}
+
+
+class SweepError(RuntimeError):
+    """The sweep cannot run where it was asked to (e.g. Ray is not installed)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Task:
+    """One run of the sweep.
+
+    Attributes:
+        scenario: A registered scenario with a truth scorer.
+        seed: The world seed (>= 0).
+        condition: The knob settings.
+        books: Books per cart, for a scenario that takes ``books``; else None.
+
+    Raises:
+        ValueError: For a negative seed or fewer than one book.
+    """
+
+    scenario: str
+    seed: int
+    condition: Condition
+    books: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.seed < 0:
+            raise ValueError(f"a seed is >= 0, got {self.seed}")
+        if self.books is not None and self.books < 1:
+            raise ValueError(f"books must be >= 1, got {self.books}")
+
+    def options(self) -> dict[str, Any]:
+        """Return the run options of this task (the knobs off default, books)."""
+        options: dict[str, Any] = dict(self.condition.options())
+        if self.books is not None:
+            options["books"] = self.books
+        return options
+
+
+def tasks_of(
+    scenarios: Sequence[str],
+    conditions: Sequence[Condition],
+    seeds: Sequence[int],
+    books: int,
+) -> list[Task]:
+    """Return the tasks in row order: scenario, then condition, then seed.
+
+    ``books`` goes to the scenarios that take the ``books`` option.
+    """
+    from executor.scenarios import scenario
+
+    return [
+        Task(name, seed, condition, books if scenario(name).takes("books") else None)
+        for name in scenarios
+        for condition in conditions
+        for seed in seeds
+    ]
+
+
+def base_row(task: Task) -> dict[str, Any]:
+    """Return the columns that say which run a row is."""
+    return {"scenario": task.scenario, "seed": task.seed, **task.condition.knobs()}
+
+
+def run_task(task: Task) -> dict[str, Any]:
+    """Run one task and return its row; an exception becomes an error row.
+
+    The row: scenario, seed, the four knobs, ``success`` (reported), ``truth``
+    (the truth scorer's verdict), ``outcome``, ``reason`` (the reported
+    failure's, or the exception's line), ``truth_detail``, ``mv_operations``,
+    ``replans`` and ``verification``.
+    """
+    try:
+        return _run(task)
+    except Exception as error:  # noqa: BLE001 - a bug is a row, not the sweep's end
+        return error_row(task, error)
+
+
+def _run(task: Task) -> dict[str, Any]:
+    import worlds
+    from executor.runner import run_in_world, world_params
+    from executor.scenarios import scenario
+    from executor.trace import Trace
+
+    spec = scenario(task.scenario)
+    score = truth_scorer(spec)
+    params = world_params(spec, task.options())
+    plans = _PLANS.setdefault(task.scenario, PlanCache())
+    trace = Trace()
+    with worlds.make_world(spec.world, seed=task.seed, **params) as world:
+        report = run_in_world(
+            task.scenario, world, task.seed, MODE, trace=trace, plans=plans
+        )
+        verdict = score(world, trace, report)
+    return {
+        **base_row(task),
+        "success": report.success,
+        "truth": verdict.holds,
+        "outcome": classify(report.success, verdict.holds),
+        "reason": "" if report.success else report.reason,
+        "truth_detail": verdict.detail,
+        "mv_operations": report.mv_operations,
+        "replans": report.replans,
+        "verification": dict(sorted(report.verification.items())),
+    }
+
+
+#: Called once per finished run.
+Advance = Callable[[], None]
+
+
+def run_tasks(
+    tasks: Sequence[Task],
+    *,
+    workers: int = 1,
+    ray: str | None = None,
+    advance: Advance | None = None,
+) -> list[dict[str, Any]]:
+    """Run every task; return the rows in task order.
+
+    Args:
+        tasks: The runs.
+        workers: Local processes (1: in this process, no pool); with ``ray``
+            the CPUs of a ``local`` Ray instance.
+        ray: None for local workers, else ``local`` (start a Ray instance
+            here), ``auto`` or a cluster address (``ray.init(address=...)``).
+        advance: Called once per finished run (a progress bar).
+
+    Raises:
+        ValueError: If ``workers`` < 1.
+        SweepError: If Ray is asked for and not installed, or cannot start.
+    """
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    tick = advance or _nothing
+    if ray is not None:
+        return _run_ray(tasks, ray, workers, tick)
+    if workers == 1:
+        rows = []
+        for task in tasks:
+            rows.append(run_task(task))
+            tick()
+        return rows
+    return _run_pool(tasks, workers, tick)
+
+
+def _run_pool(
+    tasks: Sequence[Task], workers: int, tick: Advance
+) -> list[dict[str, Any]]:
+    """Run the tasks in ``workers`` spawned processes."""
+    rows: list[dict[str, Any] | None] = [None] * len(tasks)
+    # spawn: a child never inherits a parent's pybullet client or planner state.
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        futures: dict[Future[dict[str, Any]], int] = {
+            pool.submit(run_task, task): i for i, task in enumerate(tasks)
+        }
+        for future in as_completed(futures):
+            i = futures[future]
+            rows[i] = _result(future, tasks[i])
+            tick()
+    return [row for row in rows if row is not None]
+
+
+def _result(future: Future[dict[str, Any]], task: Task) -> dict[str, Any]:
+    """Return a finished future's row, or an error row if its worker died."""
+    error = future.exception()
+    return future.result() if error is None else error_row(task, error)
+
+
+def error_row(task: Task, error: BaseException) -> dict[str, Any]:
+    """Return the row of a run that raised ``error`` (counted apart, as ``errors``)."""
+    return {
+        **base_row(task),
+        "success": None,
+        "truth": None,
+        "outcome": ERROR,
+        "reason": error_line(error),
+        "truth_detail": "",
+        "mv_operations": None,
+        "replans": None,
+        "verification": {},
+    }
+
+
+def _run_ray(
+    tasks: Sequence[Task], address: str, workers: int, tick: Advance
+) -> list[dict[str, Any]]:
+    """Run the tasks as Ray remote tasks (``address``: local, auto or an address)."""
+    ray = import_ray()
+    root = str(Path(__file__).resolve().parents[3])
+    # Workers import anchorplan from this checkout, as the driver does.
+    path = os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)
+    runtime_env = {"env_vars": {"PYTHONPATH": path}}
+    try:
+        if address == "local":
+            ray.init(
+                num_cpus=workers,
+                include_dashboard=False,
+                object_store_memory=RAY_OBJECT_STORE,
+                runtime_env=runtime_env,
+                log_to_driver=False,
+                logging_level="WARNING",
+            )
+        else:
+            ray.init(
+                address=address,
+                runtime_env=runtime_env,
+                log_to_driver=False,
+                logging_level="WARNING",
+            )
+    except (ConnectionError, RuntimeError, ValueError) as error:
+        raise SweepError(f"--ray {address}: {error_line(error)}") from None
+    try:
+        remote = ray.remote(num_cpus=1)(run_task)
+        refs = [remote.remote(task) for task in tasks]
+        index = {ref: i for i, ref in enumerate(refs)}
+        rows: list[dict[str, Any] | None] = [None] * len(tasks)
+        pending = list(refs)
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            for ref in done:
+                i = index[ref]
+                try:
+                    rows[i] = ray.get(ref)
+                except Exception as error:  # noqa: BLE001 - a dead worker is a row
+                    rows[i] = error_row(tasks[i], error)
+                tick()
+        return [row for row in rows if row is not None]
+    finally:
+        ray.shutdown()
+
+
+def import_ray() -> Any:
+    """Return the ``ray`` module.
+
+    Raises:
+        SweepError: If Ray is not installed, saying how to install it.
+    """
+    try:
+        import ray
+    except ImportError:
+        raise SweepError(
+            '--ray needs Ray, an optional extra: pip install -e ".[cluster]"'
+        ) from None
+    return ray
+
+
+def _nothing() -> None:
+    """Count nothing."""

@@ -1,0 +1,65 @@
+"""The traffic run's truth: what ``followed car1 east`` claims, on the world's truth.
+
+A traffic run reports success when the follow skill's anchor of ``car1`` reached
+the east end of its road (within the skill's arrival tolerance). That claims two
+things, both checked on the world's evaluator-only truth:
+
+- the anchor still denotes car1: the last percept it was grounded on was produced
+  by car1 (``world.percept_source``), not by car2 nor a spurious percept;
+- car1 truly is at the east end: its true position at the end of the run
+  (``world.car_state``) is within :data:`REACHED` of the east node.
+
+Frames grounded on car2 in between (referential correctness below 100%) are in
+the run's report; they do not make the claim false if the anchor ended on car1
+at the east end.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from executor.experiments.robustness.truth import Verdict
+from executor.scenarios.traffic.metrics import world_id
+
+#: The followed car and the node the task follows it to (``worlds/traffic``'s problem).
+TARGET, END = "car1", "east"
+
+#: car1 has truly reached the end node when its true centre is this close (m).
+REACHED = 3.0
+
+
+def last_grounding(trace: Any, symbol: str) -> str | None:
+    """Return the percept id the anchor of ``symbol`` was last grounded on, or None.
+
+    >>> from executor.trace import Trace
+    >>> t = Trace()
+    >>> _ = t.emit("anchoring", 0.1, operation="tracked", symbol="car1", percept="camera:7")
+    >>> _ = t.emit("anchoring", 0.2, operation="predicted", symbol="car1", percept=None)
+    >>> last_grounding(t, "car1"), last_grounding(t, "car2")
+    ('camera:7', None)
+    """
+    for record in reversed(trace.of_kind("anchoring")):
+        if record.get("symbol") == symbol and record.get("percept"):
+            return str(record["percept"])
+    return None
+
+
+def truth(world: Any, trace: Any, report: Any) -> Verdict:
+    """Return whether car1's anchor ended on car1, and car1 truly at the east end.
+
+    Args:
+        world: The open traffic world (its evaluator-only truth).
+        trace: The run's trace (its anchoring records name the percepts used).
+        report: The run's report (unused).
+    """
+    pid = world_id(last_grounding(trace, TARGET))
+    source = None if pid is None else world.percept_source(pid)
+    position, _ = world.car_state(TARGET, world.time)
+    x, y = world.road_graph()["nodes"][END]["xy"]
+    distance = math.hypot(float(position[0]) - x, float(position[1]) - y)
+    return Verdict(
+        source == TARGET and distance <= REACHED,
+        f"anchor last grounded on {source or 'no known car'}, {TARGET} truly "
+        f"{distance:.1f} m from {END}",
+    )
