@@ -243,33 +243,40 @@ def run_robustness(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     with progress(len(tasks), "robustness runs") as advance:
         try:
-            rows = run_tasks(
+            finished = run_tasks(
                 tasks, workers=args.workers, ray=args.ray, advance=lambda: advance()
             )
         except SweepError as error:
             raise _bad(str(error)) from None
-    seconds = time.perf_counter() - start
+    rows = list(finished.rows)
     summary = summarise(rows)
-    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
-    _write_outputs(args, rows, summary, seconds, load)
+    footer = timing(args, len(rows), time.perf_counter() - start, finished)
+    _write_outputs(args, rows, summary, footer)
     if args.json:
         print(json.dumps({"runs": rows, "summary": summary}, indent=1))
     else:
         print(text_table(summary))
-        print(
-            f"{len(rows)} runs in {seconds:.0f} s ({seconds / len(rows):.1f} s a run, "
-            f"{args.workers if args.ray is None else 'Ray'} workers; load {load})"
-        )
+        print(footer)
     bad = any(e["false_success"] or e["errors"] for e in summary)
     return EXIT_FAILED if bad else EXIT_OK
+
+
+def timing(args: argparse.Namespace, runs: int, seconds: float, finished: Any) -> str:
+    """Return the footer's one line of wall times (never part of the rows)."""
+    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    where = f"Ray ({args.ray})" if args.ray else f"{args.workers} worker(s)"
+    each = ", ".join(f"{k} {v:.1f}" for k, v in finished.seconds_per_run().items())
+    return (
+        f"{runs} runs in {seconds:.0f} s on {where}, load average {load}; "
+        f"seconds per run in a worker: {each}"
+    )
 
 
 def _write_outputs(
     args: argparse.Namespace,
     rows: list[dict[str, Any]],
     summary: list[dict[str, Any]],
-    seconds: float,
-    load: str,
+    footer: str,
 ) -> None:
     """Write ``--out`` and ``--plot`` (a note on stderr for each)."""
     from executor.experiments.robustness.markdown import markdown
@@ -290,8 +297,7 @@ def _write_outputs(
                 books=books,
                 when=datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
                 commit=git_commit(),
-                load=load,
-                seconds=seconds,
+                timing=footer,
             )
             Path(args.out).write_text(text, encoding="utf-8")
             print(f"anchorplan: wrote {args.out}", file=sys.stderr)

@@ -2,7 +2,7 @@
 
 The table, the honest failures by cause, every false success with the command
 that replays it, the errors, and a footer: the command line, the commit, the
-date, the load and the total time (the only wall time the sweep reports).
+date, the load and the wall times (the only times the sweep reports).
 """
 
 from __future__ import annotations
@@ -57,8 +57,7 @@ def markdown(
     books: Mapping[str, int],
     when: str,
     commit: str | None,
-    load: str,
-    seconds: float,
+    timing: str,
 ) -> str:
     """Return the report.
 
@@ -69,8 +68,7 @@ def markdown(
         books: Scenario -> the books per cart it ran with (for the replays).
         when: The date (UTC).
         commit: The git commit, or None when unknown.
-        load: The load averages while it ran.
-        seconds: The sweep's wall time.
+        timing: One line of wall times and load (the only times reported).
     """
     false = sum(e["false_success"] for e in summary)
     errors = sum(e["errors"] for e in summary)
@@ -102,8 +100,9 @@ def markdown(
         "",
         "---",
         "",
-        f"Made by `{command}` at commit {commit or 'unknown'}, {when}; "
-        f"{seconds:.0f} s in all, load average {load}.",
+        f"Made by `{command}` at commit {commit or 'unknown'}, {when}.",
+        "",
+        f"{timing}.",
         "",
     ]
     return "\n".join(lines)

@@ -49,7 +49,8 @@ def plot(summary: Sequence[Mapping[str, Any]], path: str) -> None:
     axes[-1, 0].tick_params(axis="x", labelrotation=35)
     for label in axes[-1, 0].get_xticklabels():
         label.set_horizontalalignment("right")
-    axes[0, 0].legend(loc="upper right", fontsize=8, ncols=len(STACK))
-    fig.tight_layout()
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncols=len(STACK), fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / fig.get_figheight()))
     fig.savefig(path, dpi=100)
     plt.close(fig)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -145,8 +146,45 @@ def _run(task: Task) -> dict[str, Any]:
     }
 
 
+def timed_run(task: Task) -> tuple[dict[str, Any], float]:
+    """Return :func:`run_task`'s row and the run's wall time (s) in its worker."""
+    start = time.perf_counter()
+    row = run_task(task)
+    return row, time.perf_counter() - start
+
+
 #: Called once per finished run.
 Advance = Callable[[], None]
+
+#: A finished run: its row, and its wall time in its worker (None if it died).
+Done = tuple[dict[str, Any], "float | None"]
+
+
+@dataclass(frozen=True, slots=True)
+class Finished:
+    """The sweep's runs, in task order.
+
+    Attributes:
+        rows: Every run's row (deterministic for given tasks).
+        seconds: Every run's wall time in its worker (None where the worker
+            died): for the footer of a report, never in the rows.
+    """
+
+    rows: tuple[dict[str, Any], ...]
+    seconds: tuple[float | None, ...]
+
+    def seconds_per_run(self) -> dict[str, float]:
+        """Return scenario -> mean wall time of its runs in the workers (s)."""
+        times: dict[str, list[float]] = {}
+        for row, seconds in zip(self.rows, self.seconds, strict=True):
+            if seconds is not None:
+                times.setdefault(row["scenario"], []).append(seconds)
+        return {name: sum(t) / len(t) for name, t in times.items()}
+
+
+def _finished(done: Sequence[Done | None]) -> Finished:
+    kept = [d for d in done if d is not None]
+    return Finished(tuple(r for r, _ in kept), tuple(t for _, t in kept))
 
 
 def run_tasks(
@@ -155,8 +193,8 @@ def run_tasks(
     workers: int = 1,
     ray: str | None = None,
     advance: Advance | None = None,
-) -> list[dict[str, Any]]:
-    """Run every task; return the rows in task order.
+) -> Finished:
+    """Run every task; return the rows (and times) in task order.
 
     Args:
         tasks: The runs.
@@ -176,36 +214,34 @@ def run_tasks(
     if ray is not None:
         return _run_ray(tasks, ray, workers, tick)
     if workers == 1:
-        rows = []
+        done: list[Done | None] = []
         for task in tasks:
-            rows.append(run_task(task))
+            done.append(timed_run(task))
             tick()
-        return rows
+        return _finished(done)
     return _run_pool(tasks, workers, tick)
 
 
-def _run_pool(
-    tasks: Sequence[Task], workers: int, tick: Advance
-) -> list[dict[str, Any]]:
+def _run_pool(tasks: Sequence[Task], workers: int, tick: Advance) -> Finished:
     """Run the tasks in ``workers`` spawned processes."""
-    rows: list[dict[str, Any] | None] = [None] * len(tasks)
+    done: list[Done | None] = [None] * len(tasks)
     # spawn: a child never inherits a parent's pybullet client or planner state.
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        futures: dict[Future[dict[str, Any]], int] = {
-            pool.submit(run_task, task): i for i, task in enumerate(tasks)
+        futures: dict[Future[tuple[dict[str, Any], float]], int] = {
+            pool.submit(timed_run, task): i for i, task in enumerate(tasks)
         }
         for future in as_completed(futures):
             i = futures[future]
-            rows[i] = _result(future, tasks[i])
+            error = future.exception()
+            done[i] = future.result() if error is None else _died(tasks[i], error)
             tick()
-    return [row for row in rows if row is not None]
+    return _finished(done)
 
 
-def _result(future: Future[dict[str, Any]], task: Task) -> dict[str, Any]:
-    """Return a finished future's row, or an error row if its worker died."""
-    error = future.exception()
-    return future.result() if error is None else error_row(task, error)
+def _died(task: Task, error: BaseException) -> Done:
+    """Return the error row of a run whose worker died (``error``)."""
+    return error_row(task, error), None
 
 
 def error_row(task: Task, error: BaseException) -> dict[str, Any]:
@@ -225,50 +261,61 @@ def error_row(task: Task, error: BaseException) -> dict[str, Any]:
 
 def _run_ray(
     tasks: Sequence[Task], address: str, workers: int, tick: Advance
-) -> list[dict[str, Any]]:
+) -> Finished:
     """Run the tasks as Ray remote tasks (``address``: local, auto or an address)."""
     ray = import_ray()
-    root = str(Path(__file__).resolve().parents[3])
-    # Workers import anchorplan from this checkout, as the driver does.
-    path = os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)
-    runtime_env = {"env_vars": {"PYTHONPATH": path}}
+    _init_ray(ray, address, workers)
+    try:
+        remote = ray.remote(num_cpus=1)(timed_run)
+        refs = [remote.remote(task) for task in tasks]
+        index = {ref: i for i, ref in enumerate(refs)}
+        done: list[Done | None] = [None] * len(tasks)
+        pending = list(refs)
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            for ref in ready:
+                i = index[ref]
+                try:
+                    done[i] = tuple(ray.get(ref))  # type: ignore[assignment]
+                except Exception as error:  # noqa: BLE001 - a dead worker is a row
+                    done[i] = _died(tasks[i], error)
+                tick()
+        return _finished(done)
+    finally:
+        ray.shutdown()
+
+
+def _init_ray(ray: Any, address: str, workers: int) -> None:
+    """Connect to Ray, or start a local instance of ``workers`` CPUs.
+
+    A local instance's workers import anchorplan from this checkout, as the
+    driver does (its processes inherit ``PYTHONPATH``); a cluster's nodes need
+    anchorplan installed.
+
+    Raises:
+        SweepError: If Ray cannot start or connect.
+    """
+    quiet = {"log_to_driver": False, "logging_level": "WARNING"}
+    saved = os.environ.get("PYTHONPATH")
     try:
         if address == "local":
+            root = str(Path(__file__).resolve().parents[3])
+            os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (root, saved) if p)
             ray.init(
                 num_cpus=workers,
                 include_dashboard=False,
                 object_store_memory=RAY_OBJECT_STORE,
-                runtime_env=runtime_env,
-                log_to_driver=False,
-                logging_level="WARNING",
+                **quiet,
             )
         else:
-            ray.init(
-                address=address,
-                runtime_env=runtime_env,
-                log_to_driver=False,
-                logging_level="WARNING",
-            )
+            ray.init(address=address, **quiet)
     except (ConnectionError, RuntimeError, ValueError) as error:
         raise SweepError(f"--ray {address}: {error_line(error)}") from None
-    try:
-        remote = ray.remote(num_cpus=1)(run_task)
-        refs = [remote.remote(task) for task in tasks]
-        index = {ref: i for i, ref in enumerate(refs)}
-        rows: list[dict[str, Any] | None] = [None] * len(tasks)
-        pending = list(refs)
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            for ref in done:
-                i = index[ref]
-                try:
-                    rows[i] = ray.get(ref)
-                except Exception as error:  # noqa: BLE001 - a dead worker is a row
-                    rows[i] = error_row(tasks[i], error)
-                tick()
-        return [row for row in rows if row is not None]
     finally:
-        ray.shutdown()
+        if saved is None:
+            os.environ.pop("PYTHONPATH", None)
+        else:
+            os.environ["PYTHONPATH"] = saved
 
 
 def import_ray() -> Any:

@@ -83,14 +83,17 @@ def classify(reported: bool, holds: bool) -> str:
 
 
 def cause(reason: str) -> str:
-    """Return a failure reason reduced to its cause: numbers and quotes dropped.
+    """Return a failure reason reduced to its cause: its numbers dropped.
 
     >>> cause("gave up after 3 replans: cup2 unseen for 1.5 s")
     'gave up after N replans: cupN unseen for N s'
+    >>> cause("nothing near (2.6, -0.5)") == cause("nothing near (1.3, 0.4)")
+    True
     >>> cause("")
     'no reason given'
     """
-    text = re.sub(r"\d+(\.\d+)?", "N", reason.strip().splitlines()[0] if reason else "")
+    first = reason.strip().splitlines()[0] if reason.strip() else ""
+    text = re.sub(r"-?\d+(\.\d+)?", "N", first)
     return re.sub(r"\s+", " ", text).strip() or "no reason given"
 
 

@@ -1,0 +1,103 @@
+"""``anchorplan experiment robustness``: bad input, determinism, outputs, progress."""
+
+import json
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from executor.cli import main
+from executor.scenarios import SCENARIOS
+
+SMALL = [
+    "experiment",
+    "robustness",
+    "--scenarios",
+    "coffee",
+    "--seeds",
+    "2",
+    "--miss",
+    "0.1",
+]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--scenarios", "coffee,teapot"], "unknown scenario 'teapot'"),
+        (["--seeds", "0"], "--seeds must be >= 1"),
+        (["--first-seed", "-1"], "--first-seed must be >= 0"),
+        (["--workers", "0"], "--workers must be >= 1"),
+        (["--books", "0"], "--books must be in 1..20"),
+        (["--books", "21"], "--books must be in 1..20"),
+        (["--miss", "1.5"], "miss must be in [0, 1]"),
+        (["--detection-failure", "0", "1.0"], "detection_failure must be in [0, 1)"),
+        (["--noise-scale", "-1"], "noise_scale must be finite and >= 0"),
+        (["--out", "/no/such/dir/r.md"], "no directory for --out"),
+        (["--plot", "."], "--plot '.' is a directory"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(args, message, capsys) -> None:
+    assert main(["experiment", "robustness", *args]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_knob_the_world_does_not_apply_is_exit_2(monkeypatch, capsys) -> None:
+    spec = replace(SCENARIOS["coffee"], faults=("noise_scale",))
+    monkeypatch.setitem(SCENARIOS, "coffee", spec)
+    assert main([*SMALL[:4], "--miss", "0.3"]) == 2
+    assert "coffee: the coffee world cannot apply --miss" in capsys.readouterr().err
+
+
+def test_a_scenario_without_truth_is_exit_2_naming_it(monkeypatch, capsys) -> None:
+    monkeypatch.setitem(SCENARIOS, "traffic", replace(SCENARIOS["traffic"], truth=None))
+    assert main(["experiment", "robustness", "--seeds", "1"]) == 2
+    assert "traffic: scenario 'traffic' has no truth scorer" in capsys.readouterr().err
+
+
+def test_ray_missing_says_how_to_install_it(monkeypatch, capsys) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray raises ImportError
+    assert main([*SMALL, "--ray", "local"]) == 2
+    assert 'pip install -e ".[cluster]"' in capsys.readouterr().err
+
+
+def test_json_is_the_same_for_one_or_two_workers_and_outputs_are_written(
+    tmp_path: Path, capsys
+) -> None:
+    out, plot = tmp_path / "robustness.md", tmp_path / "robustness.png"
+    code = main(
+        [*SMALL, "--workers", "1", "--json", "--out", str(out), "--plot", str(plot)]
+    )
+    one = capsys.readouterr()
+    assert main([*SMALL, "--workers", "2", "--json"]) == code
+    two = capsys.readouterr()
+    assert one.out == two.out
+    assert "robustness runs" not in one.err + two.err  # no bar off a terminal
+    data = json.loads(one.out)
+    assert list(data) == ["runs", "summary"]
+    assert [(r["scenario"], r["seed"]) for r in data["runs"]] == [
+        ("coffee", 0),
+        ("coffee", 1),
+    ]
+    (entry,) = data["summary"]
+    assert list(entry)[:10] == [
+        "scenario",
+        "noise_scale",
+        "miss",
+        "detection_failure",
+        "false_positives",
+        "runs",
+        "true_success",
+        "false_success",
+        "honest_failure",
+        "mv_operations",
+    ]
+    assert entry["runs"] == 2 and entry["miss"] == 0.1
+    assert code == (1 if entry["false_success"] or entry["errors"] else 0)
+    assert "seconds" not in one.out
+    text = out.read_text()
+    assert "# Robustness sweep" in text and "anchorplan experiment robustness" in text
+    assert "| coffee | miss 0.1 | 2 |" in text
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,0 +1,90 @@
+"""Each scenario's truth scorer on a real run, and how a run's outcome is classified."""
+
+from dataclasses import replace
+
+import pytest
+
+from executor.errors import SetupError
+from executor.experiments.robustness import sweep
+from executor.experiments.robustness.conditions import Condition
+from executor.experiments.robustness.summary import summarise
+from executor.experiments.robustness.sweep import Task, run_task
+from executor.experiments.robustness.truth import Verdict, truth_scorer
+from executor.scenarios import SCENARIOS
+
+#: What the truth scorer says of seed 0 at default settings (the seeds' claims hold).
+DETAIL = {
+    "suitcase": "robot before",
+    "coffee": "coffee in",
+    "library": "1/1 books catalogued on the second shelf",
+    "traffic": "anchor last grounded on car1",
+}
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_every_scenario_is_scored_on_its_worlds_truth(name: str) -> None:
+    books = 1 if SCENARIOS[name].takes("books") else None
+    row = run_task(Task(name, 0, Condition(), books))
+    assert row["outcome"] == "true_success", row
+    assert row["success"] is True and row["truth"] is True
+    assert DETAIL[name] in row["truth_detail"]
+    assert row["mv_operations"] > 0 and row["replans"] >= 0
+
+
+def test_a_reported_success_the_truth_denies_is_a_false_success(monkeypatch) -> None:
+    def denies(world, trace, report):
+        return Verdict(False, f"{world.held_object()} held, truth says no")
+
+    monkeypatch.setattr(sweep, "truth_scorer", lambda spec: denies)
+    row = run_task(Task("coffee", 0, Condition()))
+    assert (row["success"], row["truth"], row["outcome"]) == (
+        True,
+        False,
+        "false_success",
+    )
+    (entry,) = summarise([row])
+    assert entry["false_success"] == 1 and entry["true_success"] == 0
+    assert entry["false_success_seeds"] == [0]
+
+
+def test_a_run_that_raises_is_an_error_row_counted_apart(monkeypatch) -> None:
+    def broken(world, trace, report):
+        raise RuntimeError("scorer bug\nsecond line")
+
+    monkeypatch.setattr(sweep, "truth_scorer", lambda spec: broken)
+    row = run_task(Task("coffee", 3, Condition(miss=0.1)))
+    assert row["outcome"] == "error" and row["success"] is None
+    assert row["reason"] == "RuntimeError: scorer bug"
+    (entry,) = summarise([row])
+    assert entry["errors"] == 1 and entry["runs"] == 1
+    assert entry["true_success"] + entry["false_success"] + entry["honest_failure"] == 0
+    assert entry["mv_operations"] is None and entry["error_seeds"] == [3]
+
+
+def test_honest_failures_are_grouped_by_cause() -> None:
+    base = {
+        "scenario": "suitcase",
+        "noise_scale": 1.0,
+        "miss": 0.0,
+        "detection_failure": 0.2,
+        "false_positives": 0.0,
+        "mv_operations": 5,
+        "replans": 3,
+        "outcome": "honest_failure",
+    }
+    rows = [
+        {**base, "seed": 1, "reason": "gave up after 3 replans: b unseen for 1.5 s"},
+        {**base, "seed": 2, "reason": "gave up after 3 replans: b unseen for 2.0 s"},
+        {**base, "seed": 3, "reason": "no percept of c"},
+    ]
+    (entry,) = summarise(rows)
+    assert entry["honest_failure"] == 3
+    assert entry["failure_causes"] == {
+        "gave up after N replans: b unseen for N s": 2,
+        "no percept of c": 1,
+    }
+
+
+def test_a_scenario_without_a_truth_scorer_cannot_be_swept() -> None:
+    with pytest.raises(SetupError, match="no truth scorer"):
+        truth_scorer(replace(SCENARIOS["coffee"], truth=None))
