@@ -199,8 +199,9 @@ TRUTH = {"held_object", "true_pose", "true_position", "labelled", "coffee_in"}
 
 def test_only_the_evaluators_read_the_worlds_truth() -> None:
     for path in sorted((ROOT / "executor").rglob("*.py")):
-        # The evaluators: the experiments' shared machinery and each scenario's.
-        if "experiments" in path.parts or path.name == "experiment.py":
+        # The evaluators: the experiments' shared machinery and each scenario's
+        # (its experiment and the robustness sweep's truth scorer).
+        if "experiments" in path.parts or path.name in ("experiment.py", "truth.py"):
             continue
         tree = ast.parse(path.read_text(), filename=str(path))
         used = {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}

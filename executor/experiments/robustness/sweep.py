@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
@@ -227,7 +228,10 @@ def _run_pool(tasks: Sequence[Task], workers: int, tick: Advance) -> Finished:
     done: list[Done | None] = [None] * len(tasks)
     # spawn: a child never inherits a parent's pybullet client or planner state.
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_ignore_interrupts
+    )
+    try:
         futures: dict[Future[tuple[dict[str, Any], float]], int] = {
             pool.submit(timed_run, task): i for i, task in enumerate(tasks)
         }
@@ -236,7 +240,17 @@ def _run_pool(tasks: Sequence[Task], workers: int, tick: Advance) -> Finished:
             error = future.exception()
             done[i] = future.result() if error is None else _died(tasks[i], error)
             tick()
+    except BaseException:
+        # Ctrl-C or SIGTERM: the runs not started are dropped, not waited for.
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
     return _finished(done)
+
+
+def _ignore_interrupts() -> None:
+    """Leave Ctrl-C to the parent: a worker finishes its run, then the pool stops."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _died(task: Task, error: BaseException) -> Done:
