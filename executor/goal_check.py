@@ -14,8 +14,13 @@ to be known one of three ways:
 :func:`check_goal` senses every goal atom that is not sensed yet and that some
 registered skill can check (its predicate is grounded on an attribute a skill
 senses), going near the object first. A check that cannot measure (the label
-unreadable from there) leaves the atom as it was known. An atom it finds false
-is a contradiction:
+unreadable from there) does not leave it at that: the object is detected again
+in a fresh image (its anchor may have been a spurious percept) and sensed
+again, then from other viewpoints around it (:data:`VIEWPOINTS_DEG`: a label on
+a face turned away is read from another side). An *inferred* atom that still
+cannot be measured fails the run: nothing sensed confirms what the plan
+believed, so the run does not claim it. An atom it finds false is a
+contradiction:
 the knowledge base is corrected (:meth:`KnowledgeBase.correct`) and the caller
 replans, or, when the correction leaves a ``oneof`` that cannot hold, the run
 fails with that cause. A run succeeds only when nothing checked contradicts it.
@@ -23,11 +28,13 @@ fails with that cause. A run succeeds only when nothing checked contradicts it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import anchoring
 import planner
+import worlds
 from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.resolve import ResolutionError
@@ -38,6 +45,12 @@ if TYPE_CHECKING:
 
 #: How a goal atom is known, as reported.
 STATUSES = ("sensed", "inferred", "assumed")
+
+#: Where else to stand when a check cannot measure: bearings (degrees) around
+#: the object, from the line of sight the robot stood on; at the skill's
+#: stand-off distance, facing the object. The camera reads a label turned at
+#: most 50 degrees away, so 45-degree steps leave no side unseen.
+VIEWPOINTS_DEG = (45.0, -45.0, 90.0, -90.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -160,7 +173,8 @@ def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
 
     Raises:
         GoalContradicted: If one is sensed false (``final`` when the knowledge
-            base cannot be corrected consistently).
+            base cannot be corrected consistently), or if an inferred one cannot
+            be measured at all (``final``).
     """
     for goal_atom in goal_report(executor, knowledge):
         if goal_atom.status == "sensed":
@@ -169,9 +183,11 @@ def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
         if skill is None:
             continue
         before, steps = executor.resolver.images, executor.steps
-        value = _sense_atom(executor, goal_atom.atom, skill)
-        executor.verifier.acquisitions += executor.resolver.images - before
-        executor.verifier.steps += executor.steps - steps
+        try:
+            value, why = _measure(executor, goal_atom.atom, skill)
+        finally:
+            executor.verifier.acquisitions += executor.resolver.images - before
+            executor.verifier.steps += executor.steps - steps
         executor.trace.emit(
             "verify",
             executor.world.time,
@@ -180,7 +196,13 @@ def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
             observed=value,
         )
         if value is None:
-            continue  # no evidence either way: it stays inferred or assumed
+            if goal_atom.status == "inferred":
+                raise GoalContradicted(
+                    f"the goal atom {goal_atom.atom} (inferred) could not be "
+                    f"confirmed: {why}",
+                    final=True,
+                )
+            continue  # an assumed atom no sensor could reach stays assumed
         executor.checked.add(goal_atom.atom)
         if value:
             continue
@@ -192,8 +214,72 @@ def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
         raise GoalContradicted(reason, final=False)
 
 
-def _sense_atom(executor: Executor, atom: str, skill: str) -> bool | None:
-    """Go near the atom's object (unless held) and sense it; None if it cannot."""
+def _measure(executor: Executor, atom: str, skill: str) -> tuple[bool | None, str]:
+    """Sense ``atom``; when it cannot be measured, detect again, then move around.
+
+    Returns:
+        The value sensed (None if no attempt measured it) and, for None, why.
+    """
+    _, (symbol,) = split_atom(atom)
+    value, why = _sense_atom(executor, atom, skill)
+    if value is not None or symbol in executor.held:
+        return value, why
+    try:
+        executor.resolver.redetect(symbol)
+    except ResolutionError as error:
+        return None, f"{why}; detecting {symbol} again: {error}"
+    executor.trace.emit("verify", executor.world.time, atom=atom, redetected=symbol)
+    value, why = _sense_atom(executor, atom, skill)
+    if value is not None or "gonear" not in executor.skills:
+        return value, why
+    tried = 0
+    origin = _bearing(executor, symbol)
+    for offset in VIEWPOINTS_DEG:
+        if origin is None:
+            break
+        tried += 1
+        _move_around(executor, symbol, origin + math.radians(offset))
+        value, why = _sense_atom(executor, atom, skill, approach=False)
+        if value is not None:
+            return value, why
+    return None, f"{why} (detected again, and from {tried} other viewpoint(s))"
+
+
+def _bearing(executor: Executor, symbol: str) -> float | None:
+    """Return the bearing (rad) from ``symbol``'s anchor to the robot, or None."""
+    anchor = executor.resolver.manager.anchors.get(symbol)
+    if anchor is None or anchor.position is None:
+        return None
+    pose = executor.world.pose_belief()
+    return math.atan2(pose.y - anchor.position[1], pose.x - anchor.position[0])
+
+
+def _move_around(executor: Executor, symbol: str, bearing: float) -> None:
+    """Stand at the stand-off distance from ``symbol`` on ``bearing``, facing it."""
+    anchor = executor.resolver.manager[symbol]
+    assert anchor.position is not None  # _bearing found one
+    x, y = float(anchor.position[0]), float(anchor.position[1])
+    standoff = executor.skill_config.standoff_for(executor.table.types[symbol])
+    goal = worlds.Pose2D(
+        x + standoff * math.cos(bearing),
+        y + standoff * math.sin(bearing),
+        math.remainder(bearing + math.pi, math.tau),  # facing the object
+    )
+    executor.world.apply(worlds.MoveTo(goal))
+    executor.trace.emit(
+        "verify", executor.world.time, viewpoint=symbol, bearing=round(bearing, 4)
+    )
+    executor._robot_moved()  # the images and anchors of the old view go
+
+
+def _sense_atom(
+    executor: Executor, atom: str, skill: str, approach: bool = True
+) -> tuple[bool | None, str]:
+    """Go near the atom's object (unless held) and sense it.
+
+    Returns:
+        The value sensed, or None and why it could not be.
+    """
     from executor.execute import StepFailure
 
     _, (symbol,) = split_atom(atom)
@@ -201,7 +287,7 @@ def _sense_atom(executor: Executor, atom: str, skill: str) -> bool | None:
         f"{skill} {symbol}", (atom,), (((True,), None), ((False,), None))
     )
     plan: planner.Node = sense
-    if "gonear" in executor.skills and symbol not in executor.held:
+    if approach and "gonear" in executor.skills and symbol not in executor.held:
         plan = planner.ActionNode(f"gonear {symbol}", sense)
     executor.observations.pop(atom, None)
     try:
@@ -209,5 +295,5 @@ def _sense_atom(executor: Executor, atom: str, skill: str) -> bool | None:
         executor.walk(plan)
     except (StepFailure, ResolutionError, SetupError) as error:
         executor.trace.emit("verify", executor.world.time, atom=atom, failed=str(error))
-        return None
-    return executor.observations.get(atom)
+        return None, str(error)
+    return executor.observations.get(atom), ""

@@ -379,6 +379,26 @@ class Resolver:
             )
         return result
 
+    def redetect(self, symbol: str) -> anchoring.Anchor:
+        """Find ``symbol`` anew in a fresh image, its current anchor set aside.
+
+        For an anchor that may be wrong (a spurious percept, a look-alike): the
+        last images are dropped and Find runs as the first time did, near the
+        expected position when there is one, so the new anchor does not inherit
+        the old one's place.
+
+        Raises:
+            ResolutionError: If nothing matches, or several candidates do.
+        """
+        self.forget_images()
+        description = self.table.description(symbol)
+        result = self._find(symbol, description, self.category_of(symbol))
+        if isinstance(result, anchoring.Ambiguous):
+            raise ResolutionError(
+                f"{symbol}: detected again, {len(result.candidates)} candidates match"
+            )
+        return result
+
     def unclaimed(
         self, symbol: str, percepts: Sequence[anchoring.Percept]
     ) -> tuple[anchoring.Percept, ...]:

@@ -47,14 +47,19 @@ DESCRIPTIONS = {
 }
 
 
-def crate(name, x, y, label):
+def crate(name, x, y, label, readable=True):
     spec = box(name, "crate", (0.3, 0.4, 0.3), (0.1, 0.3, 0.9, 1.0), label=label)
-    return Placed(replace(spec, readable_front=True), x, y, yaw=math.atan2(-y, -x))
+    return Placed(
+        replace(spec, readable_front=readable), x, y, yaw=math.atan2(-y, -x)
+    )
 
 
-def run(west: bool, east: bool):
+def run(west: bool, east: bool, east_readable: bool = True):
     layout = Layout(
-        objects=(crate("west", 2.0, 0.5, west), crate("east", 2.0, -0.5, east))
+        objects=(
+            crate("west", 2.0, 0.5, west),
+            crate("east", 2.0, -0.5, east, east_readable),
+        )
     )
     with CustomWorld(layout, name="crates", grounding=GROUNDING, seed=0) as world:
         return run_problem(
@@ -84,6 +89,17 @@ def test_the_inferred_box_is_checked_and_reported_sensed():
     status = {g.atom: g.status for g in outcome.goal}
     assert status == {"marked right": "sensed", "near me right": "assumed"}
     assert outcome.verification["sensing"] == 1
+
+
+def test_an_inferred_atom_no_viewpoint_can_measure_fails_the_run():
+    # The east crate is marked, but no reader can see its label from anywhere:
+    # the inference stays unconfirmed after detecting it again and looking from
+    # four other sides, so the run does not claim it.
+    outcome = run(False, True, east_readable=False)
+    assert not outcome.success
+    assert "marked right (inferred) could not be confirmed" in outcome.reason
+    assert "4 other viewpoint(s)" in outcome.reason
+    assert outcome.observations["marked left"] is False
 
 
 def test_a_contradicted_inference_is_corrected_or_refused():

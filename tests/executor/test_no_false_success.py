@@ -43,3 +43,39 @@ def test_a_first_image_without_any_cup_is_looked_at_again():
     assert report.success, report.reason
     assert held == coffee_in
     assert report.replans == 0
+
+
+def suitcase_run(seed: int, **knobs):
+    from executor.scenarios.suitcase.experiment import faced
+
+    faults = worlds.SensorFaults(**knobs)
+    trace = Trace()
+    with worlds.make_world("suitcase", seed=seed, faults=faults) as world:
+        report = run_in_world("suitcase", world, seed, "absolute", trace=trace)
+        return report, faced(world), world.labelled, trace
+
+
+def goal_status(report, atom: str) -> str:
+    return next(g.status for g in report.goal if g.atom == atom)
+
+
+def test_a_spurious_anchor_is_detected_again_before_the_label_is_trusted():
+    # seed 7, one false positive per image: c's anchor went onto a spurious
+    # percept, so the end check could not read the label there; c is detected
+    # again in a fresh image and its label read on the real case.
+    report, before, labelled, trace = suitcase_run(7, false_positives=1.0)
+    assert report.success, report.reason
+    assert before == labelled == "c"
+    assert goal_status(report, "white-label c") == "sensed"
+    assert any(r.get("redetected") == "c" for r in trace.of_kind("verify"))
+
+
+def test_a_label_turned_away_is_read_from_another_viewpoint():
+    # seed 13, default settings: the robot reaches c from b's side and sees its
+    # label face at more than the camera's 50 degrees; it reads it from the side.
+    report, before, labelled, trace = suitcase_run(13)
+    assert report.success, report.reason
+    assert before == labelled == "c"
+    assert goal_status(report, "white-label c") == "sensed"
+    assert any("viewpoint" in r for r in trace.of_kind("verify"))
+    assert report.mv_operations == 3  # verification's images are counted apart
