@@ -19,9 +19,9 @@ import planner
 from executor.acquisition import AccuracyAcquisition
 from executor.configuration import AnchoringConfig
 from executor.context import MODES, Event, Occurrence, Verdict, decide
-from executor.disambiguate import identify_problem, witness
 from executor.errors import SetupError
 from executor.goal_check import GoalAtom, GoalContradicted, check_goal, goal_report
+from executor.identify import disambiguate
 from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
 from executor.plans import plan_symbols, plan_text
 from executor.port import WorldPort
@@ -174,7 +174,8 @@ class Executor:
         self.held: dict[str, tuple[float, float, float]] = {}
         self.observations: dict[str, bool] = {}
         self.steps = 0
-        self._subproblems = 0
+        #: Disambiguation sub-problems stated so far (names their candidates).
+        self.subproblems = 0
         self.verifier = Verifier()
         #: Goal atoms sensed by the goal check at the end of a run.
         self.checked: set[str] = set()
@@ -470,9 +471,11 @@ class Executor:
         if symbol in self.map_symbols:
             return map_anchor(symbol, self.map_symbols[symbol], self.world.time)
         try:
+            if symbol in self.verifier.failed:  # not tried again on a replan
+                raise ResolutionError(self.verifier.failed[symbol])
             result = self.resolver.resolve(symbol, detect)
             if isinstance(result, anchoring.Ambiguous):
-                result = self._disambiguate(symbol, result)
+                result = disambiguate(self, symbol, result)
                 self.verifier.verified.add(symbol)
             elif needs_verification(self, symbol, result):
                 result = verify_partial(self, symbol, result)
@@ -482,74 +485,11 @@ class Executor:
         self._notify(Occurrence(Event.ACQUISITION_SUCCEEDED, symbol))
         return result
 
-    def _disambiguate(
-        self, symbol: str, ambiguous: anchoring.Ambiguous
-    ) -> anchoring.Anchor:
-        description = self.table.description(symbol)
-        self.trace.emit(
-            "ambiguity",
-            self.world.time,
-            symbol=symbol,
-            candidates=len(ambiguous.candidates),
-            distinguishing=ambiguous.distinguishing,
-        )
-        if self.solver is None:
-            raise ResolutionError(f"{symbol} is ambiguous and sub-planning is off")
-        object_type = self.table.types[symbol]
-        predicate, sensing = None, []
-        for name in sorted(ambiguous.distinguishing):
-            attribute = self.table.grounding.lookup(name, object_type).attribute
-            sensing = sorted(n for n, s in self.skills.items() if attribute in s.senses)
-            if sensing:
-                predicate = name
-                break
-        if predicate is None:
-            raise ResolutionError(
-                f"{symbol} is ambiguous ({len(ambiguous.candidates)} candidates) and "
-                f"no registered skill senses {sorted(ambiguous.distinguishing)}"
-            )
-        self._subproblems += 1
-        observed = description.predicates - {predicate}
-        candidates = []
-        for i, candidate in enumerate(ambiguous.candidates):
-            name = f"{symbol}-k{self._subproblems}-{i}"
-            self.describe_candidate(name, symbol, observed or description.predicates)
-            self.resolver.bind(name, candidate.percept)
-            candidates.append(name)
-        move = "gonear" if "gonear" in self.skills else None
-        sub = identify_problem(predicate, candidates, sensing, move)
-        plan = self.solver(sub.domain, sub.problem)
-        self.trace.emit(
-            "plan",
-            self.world.time,
-            purpose=f"disambiguate {symbol}",
-            plan=plan_text(plan),
-        )
-        self.check(plan)
-        self.walk(plan)
-        chosen = witness(sub, self.observations)
-        if chosen is None:
-            raise ResolutionError(f"{symbol}: the observations did not single it out")
-        if not self.observations.get(f"{predicate} {chosen}"):
-            # Singled out by the oneof (the others sensed false), not sensed.
-            self.verifier.inferred.add(f"{predicate} {symbol}")
-        self.observations[f"{predicate} {symbol}"] = True
-        percept = self.resolver.manager[chosen].percept
-        if percept is None:
-            raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
-        self.trace.emit(
-            "anchoring",
-            self.world.time,
-            operation="disambiguated",
-            symbol=symbol,
-            candidate=chosen,
-        )
-        return self.resolver.bind(symbol, percept)
-
     def describe_candidate(
         self, name: str, symbol: str, predicates: frozenset[str]
     ) -> None:
         """Add ``name``, a candidate of ``symbol`` described by ``predicates``."""
+        self.resolver.candidate_of[name] = symbol
         self.table = self.table.with_symbol(
             name,
             anchoring.describe(predicates, object_type=self.table.types[symbol]),

@@ -24,8 +24,8 @@ apart (``Verifier.acquisitions``).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -33,6 +33,7 @@ import numpy as np
 import anchoring
 import planner
 from executor.resolve import ResolutionError
+from executor.skills import Skill, SkillCall, SkillContext, SkillResult
 
 if TYPE_CHECKING:
     from executor.execute import Executor
@@ -42,6 +43,10 @@ SAME_OBJECT = 0.15
 
 #: Readings in a row that must all say that a candidate satisfies the predicate.
 READINGS = 3
+
+#: Readings a disambiguation's sensing step may take to find :data:`READINGS`
+#: agreeing ones in a row before it gives up.
+MAX_READINGS = 3 * READINGS
 
 
 @dataclass(slots=True)
@@ -53,7 +58,8 @@ class Verifier:
         assumed: Atoms a symbol was grounded with, unobserved (no sensor for them).
         inferred: Atoms of a symbol singled out by elimination (a disambiguation
             whose chosen candidate was not itself sensed).
-        failed: Symbol -> why it could not be verified (not tried again on a replan).
+        failed: Symbol -> why it could not be verified or disambiguated (not
+            tried again on a replan).
         acquisitions: Head-camera images taken to verify (counted apart).
         sensed: Candidates sensed to verify partial matches.
         steps: Plan steps run to verify (counted apart from the plan's).
@@ -212,6 +218,48 @@ def _sense(
         "hypothesis", executor.world.time, symbol=symbol, candidate=name, votes=votes
     )
     return holds, name
+
+
+def agreeing(skill: Skill) -> Skill:
+    """Return ``skill`` deciding only on :data:`READINGS` agreeing readings in a row.
+
+    For the sensing steps of a disambiguation sub-plan: one reading of a noisy
+    sensor is not evidence enough to single out the referent of a definite
+    description (one smell picked the chocolate at noise x2), and neither is it
+    enough to exclude a candidate (which singles out the other). The wrapped
+    skill reads until the last :data:`READINGS` readings agree, at most
+    :data:`MAX_READINGS` times; readings that never settle, or one the sensor
+    cannot measure, fail the step, naming the readings.
+    """
+
+    def run(ctx: SkillContext, call: SkillCall) -> SkillResult:
+        readings: list[Mapping[str, bool] | None] = []
+        unmeasured = ""
+        while len(readings) < MAX_READINGS:
+            result = skill.run(ctx, call)
+            if result.moved or result.manipulated or result.replaced:
+                return result  # not a reading that can be repeated in place
+            if not result.success:
+                unmeasured = result.message  # no value: the run of agreement breaks
+            readings.append(dict(result.observations) if result.success else None)
+            last = readings[-READINGS:]
+            first = last[0]
+            if len(last) == READINGS and first is not None and all(
+                r == first for r in last
+            ):
+                return replace(result, observations=first)
+        seen = ", ".join(
+            "?" if r is None else "/".join("T" if v else "F" for v in r.values())
+            for r in readings
+        )
+        why = f"; {unmeasured}" if unmeasured else ""
+        return SkillResult(
+            False,
+            f"{call.name} {' '.join(call.args)}: no {READINGS} agreeing readings "
+            f"in {len(readings)} ({seen}){why}",
+        )
+
+    return replace(skill, run=run)
 
 
 def _search_only(

@@ -36,6 +36,28 @@ def test_the_unsmelled_cup_is_smelled_before_it_is_grasped(seed, knobs):
     assert hypotheses and smells
 
 
+def test_a_cup_singled_out_by_elimination_is_smelled_before_it_is_trusted():
+    # seed 29, noise x2: the nose read the coffee cup as "not coffee" (three
+    # agreeing readings: its error there is a bias, not noise), so by the oneof
+    # the other cup was "the cup of coffee" and was grasped: the chocolate.
+    # Smelled itself, it reads false too, and the run fails saying so.
+    report, held, coffee_in, trace = coffee_run(29, noise_scale=2.0)
+    assert not report.success
+    assert held is None
+    assert "no candidate is coffee" in report.reason
+    confirmed = [r for r in trace.of_kind("hypothesis") if "confirmed" in r]
+    assert [r["confirmed"] for r in confirmed] == [False]
+
+
+def test_a_disambiguation_decides_on_three_agreeing_smells():
+    report, held, coffee_in, trace = coffee_run(0)
+    assert report.success and held == coffee_in
+    smells = [r for r in trace.of_kind("acquisition") if r["sensor"] == "nose"]
+    assert len(smells) >= 3
+    steps = [r for r in trace.of_kind("step") if r["action"].startswith("smell")]
+    assert len(smells) >= 3 * len(steps)
+
+
 def test_a_first_image_without_any_cup_is_looked_at_again():
     # seed 2, miss 0.3: both cups are missed in the first image; Find looks again
     # instead of failing on the same image three replans in a row.
