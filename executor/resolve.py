@@ -48,6 +48,11 @@ _COUNTED = {
 
 
 
+#: Fresh images Find takes (the first after turning toward the expected place)
+#: when the object is not in the current one.
+FIND_LOOKS = 2
+
+
 class ResolutionError(RuntimeError):
     """A symbol could not be anchored (nothing matches its description)."""
 
@@ -181,13 +186,16 @@ class Resolver:
         percepts = acquisition.percepts
         self._latest[category] = acquisition
         live = [
-            s
+            a
             for s, a in self.manager.anchors.items()
             if a.status is not anchoring.AnchorStatus.OBSOLETE
             and self.table.types.get(s) == category
         ]
         if live and self.mode != "none":
             dt = 0.0 if self._last_track is None else now - self._last_track
+            # An anchor reacquired since the last track is newer than that: no
+            # anchor is predicted past the image's time.
+            dt = min(dt, now - max(a.time for a in live))
             self.manager.track_all(percepts, max(dt, 0.0))
             self._last_track = now
         return acquisition
@@ -364,10 +372,14 @@ class Resolver:
             exclude_anchored=True,
             prior=prior,
         )
-        if isinstance(result, anchoring.NotFound):
-            # Toward the expected place, else a fresh look here (misses happen).
-            self.turn_toward(expected)
-            acquisition = self.acquire(category, fresh=expected is None)
+        # Toward the expected place, then fresh looks (misses happen): an image
+        # that missed the object is not looked at again, on a replan neither.
+        for look in range(FIND_LOOKS):
+            if not isinstance(result, anchoring.NotFound):
+                break
+            if look == 0:
+                self.turn_toward(expected)
+            acquisition = self.acquire(category, fresh=True)
             result = self.manager.find(
                 symbol,
                 description,
@@ -394,6 +406,8 @@ class Resolver:
         Raises:
             ResolutionError: If nothing matches, or several candidates do.
         """
+        # Obsolete first, so the fresh image does not track the suspect anchor.
+        self.invalidate(symbol, "detected again")
         self.forget_images()
         description = self.table.description(symbol)
         result = self._find(symbol, description, self.category_of(symbol))

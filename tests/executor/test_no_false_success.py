@@ -101,3 +101,21 @@ def test_a_label_turned_away_is_read_from_another_viewpoint():
     assert goal_status(report, "white-label c") == "sensed"
     assert any("viewpoint" in r for r in trace.of_kind("verify"))
     assert report.mv_operations == 3  # verification's images are counted apart
+
+
+def test_a_suitcase_missed_in_one_image_is_looked_for_in_a_fresh_one():
+    # seed 14, noise x2, miss 0.3: Find missed b and each replan looked at the
+    # same image again ("gave up after 3 replans"); it now takes fresh images.
+    report, before, labelled, _ = suitcase_run(14, noise_scale=2.0, miss=0.3)
+    assert report.success, report.reason
+    assert before == labelled
+
+
+def test_detecting_again_after_a_reacquire_keeps_the_timeline_in_order():
+    # seed 18, noise x2, miss 0.3: an anchor reacquired after the last track was
+    # predicted past the image's time by the next track, and the end check's
+    # fresh Find of it then raised ("time 4.99 before 6.68").
+    report, before, labelled, trace = suitcase_run(18, noise_scale=2.0, miss=0.3)
+    assert report.success, report.reason
+    assert before == labelled
+    assert any(r.get("redetected") for r in trace.of_kind("verify"))
