@@ -489,7 +489,6 @@ class Executor:
         self, name: str, symbol: str, predicates: frozenset[str]
     ) -> None:
         """Add ``name``, a candidate of ``symbol`` described by ``predicates``."""
-        self.resolver.candidate_of[name] = symbol
         self.table = self.table.with_symbol(
             name,
             anchoring.describe(predicates, object_type=self.table.types[symbol]),

@@ -36,8 +36,8 @@ def disambiguate(
 
     Raises:
         ResolutionError: If sub-planning is off, no skill senses what tells the
-            candidates apart, or the observations single out none of them.
-        StepFailure: If a step of the sub-plan fails (readings that never agree).
+            candidates apart, a step of the sub-plan fails (readings that never
+            agree) or the observations single out none of them.
     """
     executor.trace.emit(
         "ambiguity",
@@ -57,7 +57,15 @@ def disambiguate(
         plan=plan_text(plan),
     )
     executor.check(plan)
-    _walk_agreeing(executor, plan, sensing)
+    from executor.execute import StepFailure
+
+    try:
+        _walk_agreeing(executor, plan, sensing)
+    except StepFailure as error:
+        # Its candidates' anchors stay (each claims its object's place), so a
+        # replan could not find the symbol again: the cause is kept instead.
+        executor.verifier.failed[symbol] = f"{symbol}: not told apart: {error}"
+        raise ResolutionError(executor.verifier.failed[symbol]) from None
     chosen = witness(sub, executor.observations)
     if chosen is None:
         raise ResolutionError(f"{symbol}: the observations did not single it out")

@@ -117,10 +117,6 @@ class Resolver:
         self._latest: dict[str, Acquisition] = {}
         self._last_track: float | None = None
         self._displaced: set[str] = set()
-        #: Candidate symbol -> the symbol it is a candidate of (a disambiguation's
-        #: or a verification's): a candidate denotes one of that symbol's objects,
-        #: so its anchor never claims a percept from it.
-        self.candidate_of: dict[str, str] = {}
         self.relative = RelativeAnchors() if mode in ("relative", "accuracy") else None
         self.manager.subscribe(self._on_event)
         config.subscribe(self.manager)
@@ -439,7 +435,6 @@ class Resolver:
             for other, anchor in self.manager.anchors.items()
             if other != symbol
             and other not in self._displaced
-            and self.candidate_of.get(other) != symbol
             and self.table.types.get(other) == category
             and (claim := near_prior(anchor)) is not None
             and not (here is not None and np.hypot(*(claim.mean - here)) < MOVED_STD)

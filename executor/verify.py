@@ -44,6 +44,10 @@ SAME_OBJECT = 0.15
 #: Readings in a row that must all say that a candidate satisfies the predicate.
 READINGS = 3
 
+#: Fresh images taken to see the sensed object where it was sensed, when the
+#: candidate's anchor went elsewhere meanwhile.
+LOOKS_AT_PLACE = 3
+
 #: Readings a disambiguation's sensing step may take to find :data:`READINGS`
 #: agreeing ones in a row before it gives up.
 MAX_READINGS = 3 * READINGS
@@ -133,11 +137,10 @@ def _verify(
             if _seen(percept, tried):
                 continue
             tried.append(_xy(percept))
-            holds, name = _sense(executor, symbol, percept, predicate, sensing[0])
-            if holds:
+            chosen = _sense(executor, symbol, percept, predicate, sensing[0])
+            if chosen is not None:
                 executor.observations[f"{predicate} {symbol}"] = True
-                chosen = executor.resolver.manager[name].percept
-                return executor.resolver.bind(symbol, chosen or percept)
+                return executor.resolver.bind(symbol, chosen)
         if searched:
             raise ResolutionError(
                 f"{symbol}: none of the {len(tried)} candidate(s) found is "
@@ -165,14 +168,17 @@ def _sense(
     percept: anchoring.Percept,
     predicate: str,
     sensing: str,
-) -> tuple[bool, str]:
-    """Go near one candidate and sense ``predicate`` on it: (holds, its name).
+) -> anchoring.Percept | None:
+    """Go near one candidate and sense ``predicate`` on it; its percept if it holds.
 
     It holds only when :data:`READINGS` readings in a row all say so: one
     reading of a noisy sensor is not evidence enough to ground a definite
     description (a noisy nose reads chocolate as coffee now and then). A reading
     the skill could not measure (the nose's unknown) or a disagreement leaves the
-    candidate unverified; the next is tried.
+    candidate unverified; the next is tried. The percept returned lies where
+    the robot went to sense (:func:`_percept_at`), not where the candidate's
+    anchor may have gone since: with its object missed in an image, Reacquire
+    can take the look-alike beside it.
     """
     from executor.execute import StepFailure
 
@@ -192,6 +198,7 @@ def _sense(
             approach = planner.ActionNode(f"gonear {name}", None)
             executor.check(approach)
             executor.walk(approach)
+        smelled_at = _xy(percept)
         executor.check(sense)
         for _ in range(READINGS):
             executor.observations.pop(atom, None)
@@ -211,13 +218,23 @@ def _sense(
         executor.trace.emit(
             "hypothesis", executor.world.time, symbol=symbol, unverified=str(error)
         )
-        return False, name
+        return None
     holds = len(votes) == READINGS and all(v is True for v in votes)
+    chosen = _percept_at(executor, name, smelled_at) if holds else None
+    if holds and chosen is None:
+        executor.trace.emit(
+            "hypothesis",
+            executor.world.time,
+            symbol=symbol,
+            candidate=name,
+            unverified="nothing seen where it was sensed",
+        )
+        holds = False
     executor.observations[atom] = holds
     executor.trace.emit(
         "hypothesis", executor.world.time, symbol=symbol, candidate=name, votes=votes
     )
-    return holds, name
+    return chosen
 
 
 def agreeing(skill: Skill) -> Skill:
@@ -328,6 +345,28 @@ def _search(
                 found.append(percept)
                 places.append(_xy(percept))
     return found
+
+
+def _percept_at(
+    executor: Executor, name: str, place: np.ndarray
+) -> anchoring.Percept | None:
+    """Return a percept of the object at ``place``: ``name``'s, or in fresh images.
+
+    ``name``'s anchor may have gone onto another percept while the robot stood
+    at the candidate (a look-alike taken while its own object was missed);
+    what was sensed there is the object at ``place``, so that is looked for.
+    """
+    anchor = executor.resolver.manager.anchors.get(name)
+    if anchor is not None and anchor.percept is not None:
+        if _seen(anchor.percept, [place]):
+            return anchor.percept
+    resolver = executor.resolver
+    for _ in range(LOOKS_AT_PLACE):
+        acquisition = resolver.acquire(resolver.category_of(name), fresh=True)
+        for percept in acquisition.percepts:
+            if _seen(percept, [place]):
+                return percept
+    return None
 
 
 def _xy(percept: anchoring.Percept) -> np.ndarray:

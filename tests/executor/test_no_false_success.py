@@ -49,6 +49,17 @@ def test_a_cup_singled_out_by_elimination_is_smelled_before_it_is_trusted():
     assert [r["confirmed"] for r in confirmed] == [False]
 
 
+def test_the_cup_smelled_is_the_cup_anchored_not_its_look_alike():
+    # seed 21, noise x2 + miss 0.3: at the candidate the robot smelled coffee
+    # three times, but the cup it stood at was missed in that image and the
+    # candidate's anchor had gone onto the chocolate cup beside it; the symbol
+    # was bound there and the chocolate grasped. It is bound to a percept at the
+    # place smelled now.
+    report, held, coffee_in, trace = coffee_run(21, noise_scale=2.0, miss=0.3)
+    assert report.success, report.reason
+    assert held == coffee_in
+
+
 def test_a_disambiguation_decides_on_three_agreeing_smells():
     report, held, coffee_in, trace = coffee_run(0)
     assert report.success and held == coffee_in
