@@ -24,8 +24,8 @@ apart (``Verifier.acquisitions``).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -33,6 +33,7 @@ import numpy as np
 import anchoring
 import planner
 from executor.resolve import ResolutionError
+from executor.skills import Skill, SkillCall, SkillContext, SkillResult
 
 if TYPE_CHECKING:
     from executor.execute import Executor
@@ -42,6 +43,14 @@ SAME_OBJECT = 0.15
 
 #: Readings in a row that must all say that a candidate satisfies the predicate.
 READINGS = 3
+
+#: Fresh images taken to see the sensed object where it was sensed, when the
+#: candidate's anchor went elsewhere meanwhile.
+LOOKS_AT_PLACE = 3
+
+#: Readings a disambiguation's sensing step may take to find :data:`READINGS`
+#: agreeing ones in a row before it gives up.
+MAX_READINGS = 3 * READINGS
 
 
 @dataclass(slots=True)
@@ -53,7 +62,8 @@ class Verifier:
         assumed: Atoms a symbol was grounded with, unobserved (no sensor for them).
         inferred: Atoms of a symbol singled out by elimination (a disambiguation
             whose chosen candidate was not itself sensed).
-        failed: Symbol -> why it could not be verified (not tried again on a replan).
+        failed: Symbol -> why it could not be verified or disambiguated (not
+            tried again on a replan).
         acquisitions: Head-camera images taken to verify (counted apart).
         sensed: Candidates sensed to verify partial matches.
         steps: Plan steps run to verify (counted apart from the plan's).
@@ -127,11 +137,10 @@ def _verify(
             if _seen(percept, tried):
                 continue
             tried.append(_xy(percept))
-            holds, name = _sense(executor, symbol, percept, predicate, sensing[0])
-            if holds:
+            chosen = _sense(executor, symbol, percept, predicate, sensing[0])
+            if chosen is not None:
                 executor.observations[f"{predicate} {symbol}"] = True
-                chosen = executor.resolver.manager[name].percept
-                return executor.resolver.bind(symbol, chosen or percept)
+                return executor.resolver.bind(symbol, chosen)
         if searched:
             raise ResolutionError(
                 f"{symbol}: none of the {len(tried)} candidate(s) found is "
@@ -159,14 +168,17 @@ def _sense(
     percept: anchoring.Percept,
     predicate: str,
     sensing: str,
-) -> tuple[bool, str]:
-    """Go near one candidate and sense ``predicate`` on it: (holds, its name).
+) -> anchoring.Percept | None:
+    """Go near one candidate and sense ``predicate`` on it; its percept if it holds.
 
     It holds only when :data:`READINGS` readings in a row all say so: one
     reading of a noisy sensor is not evidence enough to ground a definite
     description (a noisy nose reads chocolate as coffee now and then). A reading
     the skill could not measure (the nose's unknown) or a disagreement leaves the
-    candidate unverified; the next is tried.
+    candidate unverified; the next is tried. The percept returned lies where
+    the robot went to sense (:func:`_percept_at`), not where the candidate's
+    anchor may have gone since: with its object missed in an image, Reacquire
+    can take the look-alike beside it.
     """
     from executor.execute import StepFailure
 
@@ -186,6 +198,7 @@ def _sense(
             approach = planner.ActionNode(f"gonear {name}", None)
             executor.check(approach)
             executor.walk(approach)
+        smelled_at = _xy(percept)
         executor.check(sense)
         for _ in range(READINGS):
             executor.observations.pop(atom, None)
@@ -205,13 +218,65 @@ def _sense(
         executor.trace.emit(
             "hypothesis", executor.world.time, symbol=symbol, unverified=str(error)
         )
-        return False, name
+        return None
     holds = len(votes) == READINGS and all(v is True for v in votes)
+    chosen = _percept_at(executor, name, smelled_at) if holds else None
+    if holds and chosen is None:
+        executor.trace.emit(
+            "hypothesis",
+            executor.world.time,
+            symbol=symbol,
+            candidate=name,
+            unverified="nothing seen where it was sensed",
+        )
+        holds = False
     executor.observations[atom] = holds
     executor.trace.emit(
         "hypothesis", executor.world.time, symbol=symbol, candidate=name, votes=votes
     )
-    return holds, name
+    return chosen
+
+
+def agreeing(skill: Skill) -> Skill:
+    """Return ``skill`` deciding only on :data:`READINGS` agreeing readings in a row.
+
+    For the sensing steps of a disambiguation sub-plan: one reading of a noisy
+    sensor is not evidence enough to single out the referent of a definite
+    description (one smell picked the chocolate at noise x2), and neither is it
+    enough to exclude a candidate (which singles out the other). The wrapped
+    skill reads until the last :data:`READINGS` readings agree, at most
+    :data:`MAX_READINGS` times; readings that never settle, or one the sensor
+    cannot measure, fail the step, naming the readings.
+    """
+
+    def run(ctx: SkillContext, call: SkillCall) -> SkillResult:
+        readings: list[Mapping[str, bool] | None] = []
+        unmeasured = ""
+        while len(readings) < MAX_READINGS:
+            result = skill.run(ctx, call)
+            if result.moved or result.manipulated or result.replaced:
+                return result  # not a reading that can be repeated in place
+            if not result.success:
+                unmeasured = result.message  # no value: the run of agreement breaks
+            readings.append(dict(result.observations) if result.success else None)
+            last = readings[-READINGS:]
+            first = last[0]
+            if len(last) == READINGS and first is not None and all(
+                r == first for r in last
+            ):
+                return replace(result, observations=first)
+        seen = ", ".join(
+            "?" if r is None else "/".join("T" if v else "F" for v in r.values())
+            for r in readings
+        )
+        why = f"; {unmeasured}" if unmeasured else ""
+        return SkillResult(
+            False,
+            f"{call.name} {' '.join(call.args)}: no {READINGS} agreeing readings "
+            f"in {len(readings)} ({seen}){why}",
+        )
+
+    return replace(skill, run=run)
 
 
 def _search_only(
@@ -280,6 +345,28 @@ def _search(
                 found.append(percept)
                 places.append(_xy(percept))
     return found
+
+
+def _percept_at(
+    executor: Executor, name: str, place: np.ndarray
+) -> anchoring.Percept | None:
+    """Return a percept of the object at ``place``: ``name``'s, or in fresh images.
+
+    ``name``'s anchor may have gone onto another percept while the robot stood
+    at the candidate (a look-alike taken while its own object was missed);
+    what was sensed there is the object at ``place``, so that is looked for.
+    """
+    anchor = executor.resolver.manager.anchors.get(name)
+    if anchor is not None and anchor.percept is not None:
+        if _seen(anchor.percept, [place]):
+            return anchor.percept
+    resolver = executor.resolver
+    for _ in range(LOOKS_AT_PLACE):
+        acquisition = resolver.acquire(resolver.category_of(name), fresh=True)
+        for percept in acquisition.percepts:
+            if _seen(percept, [place]):
+                return percept
+    return None
 
 
 def _xy(percept: anchoring.Percept) -> np.ndarray:

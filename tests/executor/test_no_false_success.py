@@ -36,6 +36,39 @@ def test_the_unsmelled_cup_is_smelled_before_it_is_grasped(seed, knobs):
     assert hypotheses and smells
 
 
+def test_a_cup_singled_out_by_elimination_is_smelled_before_it_is_trusted():
+    # seed 29, noise x2: the nose read the coffee cup as "not coffee" (three
+    # agreeing readings: its error there is a bias, not noise), so by the oneof
+    # the other cup was "the cup of coffee" and was grasped: the chocolate.
+    # Smelled itself, it reads false too, and the run fails saying so.
+    report, held, coffee_in, trace = coffee_run(29, noise_scale=2.0)
+    assert not report.success
+    assert held is None
+    assert "no candidate is coffee" in report.reason
+    confirmed = [r for r in trace.of_kind("hypothesis") if "confirmed" in r]
+    assert [r["confirmed"] for r in confirmed] == [False]
+
+
+def test_the_cup_smelled_is_the_cup_anchored_not_its_look_alike():
+    # seed 21, noise x2 + miss 0.3: at the candidate the robot smelled coffee
+    # three times, but the cup it stood at was missed in that image and the
+    # candidate's anchor had gone onto the chocolate cup beside it; the symbol
+    # was bound there and the chocolate grasped. It is bound to a percept at the
+    # place smelled now.
+    report, held, coffee_in, trace = coffee_run(21, noise_scale=2.0, miss=0.3)
+    assert report.success, report.reason
+    assert held == coffee_in
+
+
+def test_a_disambiguation_decides_on_three_agreeing_smells():
+    report, held, coffee_in, trace = coffee_run(0)
+    assert report.success and held == coffee_in
+    smells = [r for r in trace.of_kind("acquisition") if r["sensor"] == "nose"]
+    assert len(smells) >= 3
+    steps = [r for r in trace.of_kind("step") if r["action"].startswith("smell")]
+    assert len(smells) >= 3 * len(steps)
+
+
 def test_a_first_image_without_any_cup_is_looked_at_again():
     # seed 2, miss 0.3: both cups are missed in the first image; Find looks again
     # instead of failing on the same image three replans in a row.
@@ -43,3 +76,57 @@ def test_a_first_image_without_any_cup_is_looked_at_again():
     assert report.success, report.reason
     assert held == coffee_in
     assert report.replans == 0
+
+
+def suitcase_run(seed: int, **knobs):
+    from executor.scenarios.suitcase.experiment import faced
+
+    faults = worlds.SensorFaults(**knobs)
+    trace = Trace()
+    with worlds.make_world("suitcase", seed=seed, faults=faults) as world:
+        report = run_in_world("suitcase", world, seed, "absolute", trace=trace)
+        return report, faced(world), world.labelled, trace
+
+
+def goal_status(report, atom: str) -> str:
+    return next(g.status for g in report.goal if g.atom == atom)
+
+
+def test_a_spurious_anchor_is_detected_again_before_the_label_is_trusted():
+    # seed 7, one false positive per image: c's anchor went onto a spurious
+    # percept, so the end check could not read the label there; c is detected
+    # again in a fresh image and its label read on the real case.
+    report, before, labelled, trace = suitcase_run(7, false_positives=1.0)
+    assert report.success, report.reason
+    assert before == labelled == "c"
+    assert goal_status(report, "white-label c") == "sensed"
+    assert any(r.get("redetected") == "c" for r in trace.of_kind("verify"))
+
+
+def test_a_label_turned_away_is_read_from_another_viewpoint():
+    # seed 13, default settings: the robot reaches c from b's side and sees its
+    # label face at more than the camera's 50 degrees; it reads it from the side.
+    report, before, labelled, trace = suitcase_run(13)
+    assert report.success, report.reason
+    assert before == labelled == "c"
+    assert goal_status(report, "white-label c") == "sensed"
+    assert any("viewpoint" in r for r in trace.of_kind("verify"))
+    assert report.mv_operations == 3  # verification's images are counted apart
+
+
+def test_a_suitcase_missed_in_one_image_is_looked_for_in_a_fresh_one():
+    # seed 14, noise x2, miss 0.3: Find missed b and each replan looked at the
+    # same image again ("gave up after 3 replans"); it now takes fresh images.
+    report, before, labelled, _ = suitcase_run(14, noise_scale=2.0, miss=0.3)
+    assert report.success, report.reason
+    assert before == labelled
+
+
+def test_detecting_again_after_a_reacquire_keeps_the_timeline_in_order():
+    # seed 18, noise x2, miss 0.3: an anchor reacquired after the last track was
+    # predicted past the image's time by the next track, and the end check's
+    # fresh Find of it then raised ("time 4.99 before 6.68").
+    report, before, labelled, trace = suitcase_run(18, noise_scale=2.0, miss=0.3)
+    assert report.success, report.reason
+    assert before == labelled
+    assert any(r.get("redetected") for r in trace.of_kind("verify"))
