@@ -40,6 +40,7 @@ import worlds
 from executor.configuration import AnchoringConfig
 from executor.percepts import to_robot_frame, to_world_frame
 from executor.scenarios.library.relation import HolderRelation
+from executor.scenarios.library.shelves import CartLayout, fit_row, on_level
 from executor.skills import (
     Needs,
     Skill,
@@ -201,25 +202,6 @@ NEEDS: dict[str, Needs] = needs(LibraryConfig())
 
 
 @dataclass(slots=True)
-class CartLayout:
-    """What the first look at a cart's first shelf showed (runtime state).
-
-    Attributes:
-        offset: Row centre minus the cart anchor's position (world x, y).
-        axis: Unit vector along the row (world frame).
-        spacing: Distance between neighbouring books (m).
-        books: How many books stood in the row.
-        top: Height of their top faces (m), the first shelf's level.
-    """
-
-    offset: np.ndarray
-    axis: np.ndarray
-    spacing: float
-    books: int
-    top: float
-
-
-@dataclass(slots=True)
 class LibraryState:
     """Runtime state of the library skills over one run."""
 
@@ -302,7 +284,11 @@ class LibrarySkills:
         row: list[np.ndarray] = []
         for point in looks:
             seen = self._look(ctx, (*point, top + self.config.overview_height))
-            row = _level(seen, None if layout is None else layout.top, self.config)
+            row = on_level(
+                seen,
+                None if layout is None else layout.top,
+                self.config.level_tolerance,
+            )
             if row:
                 break
         if not row:
@@ -310,7 +296,7 @@ class LibrarySkills:
         if layout is None:
             percept = call.anchors["cart"].percept
             yaw = None if percept is None else percept.attributes.get("yaw")
-            self.state.layout = layout = _layout(
+            self.state.layout = layout = fit_row(
                 row, cart, self.config.spacing, None if yaw is None else float(yaw)
             )
         self.state.relation.cart_seen(ctx)
@@ -331,17 +317,10 @@ class LibrarySkills:
         also refines the cart–holder relation (relative mode).
         """
         book = call.args[0]
-        holder = position_of(call, "holder")
-        pose = ctx.world.pose_belief()
-        above = to_robot_frame((*holder[:2], holder[2] + 0.3), pose)
-        raw = hand_look(ctx, "holder", _point(above))
-        if not raw:
+        best = self._measure_holder(ctx, position_of(call, "holder"))
+        if best is None:
             return SkillResult(False, "the hand camera does not see the holder")
-        best = min(
-            raw, key=lambda p: float(np.hypot(*(np.array(p.position[:2]) - above[:2])))
-        )
-        self.state.relation.holder_measured(ctx, best)
-        x, y, z = to_world_frame(best.position, pose)
+        x, y, z = to_world_frame(best.position, ctx.world.pose_belief())
         return self._place(ctx, book, (x, y, z + self.config.place_height))
 
     def open_book(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
@@ -357,9 +336,15 @@ class LibrarySkills:
         return _command(ctx, worlds.OperateHolder(False))
 
     def take_from_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
-        """Task 4: coarse approach above the holder, fine approach to the book, grasp."""
+        """Task 4: coarse approach above the holder, fine approach to the book, grasp.
+
+        The coarse approach looks at the holder first: a measurement of the holder
+        itself, independent of Task 2's (the book lies where Task 2's put it, so
+        the book is none), combined with it in the relation net.
+        """
         book = call.args[0]
         holder = position_of(call, "holder")
+        self._measure_holder(ctx, holder)
         top = holder[2] + self.config.book_top
         seen = self._look(ctx, (*holder[:2], top))
         # Only the book on the holder stands there (the holder is no book).
@@ -440,6 +425,26 @@ class LibrarySkills:
         self.state.relation.cart_replaced()
         return SkillResult(True, result.message, replaced=("cart",))
 
+    def _measure_holder(
+        self, ctx: SkillContext, holder: np.ndarray
+    ) -> worlds.Percept | None:
+        """Look at the holder from above its anchor; feed the measurement to the net.
+
+        Returns:
+            The holder's hand-camera percept (the region nearest the anchor), or
+            None if the hand camera does not see it.
+        """
+        pose = ctx.world.pose_belief()
+        above = to_robot_frame((*holder[:2], holder[2] + 0.3), pose)
+        raw = hand_look(ctx, "holder", _point(above))
+        if not raw:
+            return None
+        best = min(
+            raw, key=lambda p: float(np.hypot(*(np.array(p.position[:2]) - above[:2])))
+        )
+        self.state.relation.holder_measured(ctx, best)
+        return best
+
     def _fine_approach(
         self,
         ctx: SkillContext,
@@ -499,68 +504,6 @@ class LibrarySkills:
             return SkillResult(False, result.message or f"{book} was not put down")
         del ctx.held[book]
         return SkillResult(True, manipulated=(book,))
-
-
-def _layout(
-    row: list[np.ndarray], cart: np.ndarray, spacing: float, yaw: float | None
-) -> CartLayout:
-    """Fit the row of books: centre, direction (principal axis) and spacing.
-
-    Faces off the row's line (more than ``_OFF_LINE``) are dropped and faces
-    closer along it than ``_SAME_BOOK`` are one book seen twice (split regions),
-    so the count and the spacing are the books'. With a single book the row
-    shows no direction; the cart's own axis (the head camera's ``yaw`` of its
-    marker board, degrees) stands in for it.
-    """
-    xy = np.array([p[:2] for p in row])
-    angle = math.radians(yaw if yaw is not None else 0.0)
-    axis = np.array([math.cos(angle), math.sin(angle)])
-    for _ in range(2):
-        if len(xy) < 2:
-            break
-        centre = xy.mean(axis=0)
-        _, _, vt = np.linalg.svd(xy - centre)
-        axis = vt[0] / np.linalg.norm(vt[0])
-        across = (xy - centre) @ np.array([-axis[1], axis[0]])
-        keep = np.abs(across - np.median(across)) < _OFF_LINE
-        if keep.all() or keep.sum() < 2:
-            break
-        xy = xy[keep]
-    centre = xy.mean(axis=0)
-    along = np.sort((xy - centre) @ axis)
-    books = [[along[0]]]
-    for a in along[1:]:
-        if a - books[-1][-1] < _SAME_BOOK:
-            books[-1].append(a)
-        else:
-            books.append([a])
-    positions = np.array([np.mean(b) for b in books])
-    if len(positions) >= 2:
-        spacing = float(np.median(np.diff(positions)))
-    top = float(np.median([p[2] for p in row]))
-    return CartLayout(centre - cart[:2], axis, spacing, len(positions), top)
-
-
-#: A face farther than this (m) from the row's line is no book of the row.
-_OFF_LINE = 0.03
-#: Faces closer than this (m) along the row are one book (half its thickness).
-_SAME_BOOK = 0.015
-
-
-def _level(
-    seen: list[np.ndarray], top: float | None, config: LibraryConfig
-) -> list[np.ndarray]:
-    """Return the top faces of the books standing on the first shelf.
-
-    A face is taken when it is within ``level_tolerance`` of the shelf's known
-    level ``top``, or, before the level is known, of the highest face seen (the
-    first shelf is the upper one); a face seen lower is the side of a book whose
-    top is hidden.
-    """
-    if not seen:
-        return []
-    level = top if top is not None else max(float(p[2]) for p in seen)
-    return [p for p in seen if abs(float(p[2]) - level) < config.level_tolerance]
 
 
 def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:

@@ -1,0 +1,95 @@
+"""The cart's rows of books as the hand camera sees them (library, Tasks 1 and 5).
+
+The first overview of a cart's first shelf shows the row of books standing there;
+:func:`fit_row` fits its centre, direction and spacing (:class:`CartLayout`), from
+which the later looks and the second shelf's row are placed. :func:`on_level`
+keeps the top faces seen at a shelf's level.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(slots=True)
+class CartLayout:
+    """What the first look at a cart's first shelf showed (runtime state).
+
+    Attributes:
+        offset: Row centre minus the cart anchor's position (world x, y).
+        axis: Unit vector along the row (world frame).
+        spacing: Distance between neighbouring books (m).
+        books: How many books stood in the row.
+        top: Height of their top faces (m), the first shelf's level.
+    """
+
+    offset: np.ndarray
+    axis: np.ndarray
+    spacing: float
+    books: int
+    top: float
+
+
+def fit_row(
+    row: list[np.ndarray], cart: np.ndarray, spacing: float, yaw: float | None
+) -> CartLayout:
+    """Fit the row of books: centre, direction (principal axis) and spacing.
+
+    Faces off the row's line (more than ``_OFF_LINE``) are dropped and faces
+    closer along it than ``_SAME_BOOK`` are one book seen twice (split regions),
+    so the count and the spacing are the books'. With a single book the row
+    shows no direction; the cart's own axis (the head camera's ``yaw`` of its
+    marker board, degrees) stands in for it.
+    """
+    xy = np.array([p[:2] for p in row])
+    angle = math.radians(yaw if yaw is not None else 0.0)
+    axis = np.array([math.cos(angle), math.sin(angle)])
+    for _ in range(2):
+        if len(xy) < 2:
+            break
+        centre = xy.mean(axis=0)
+        _, _, vt = np.linalg.svd(xy - centre)
+        axis = vt[0] / np.linalg.norm(vt[0])
+        across = (xy - centre) @ np.array([-axis[1], axis[0]])
+        keep = np.abs(across - np.median(across)) < _OFF_LINE
+        if keep.all() or keep.sum() < 2:
+            break
+        xy = xy[keep]
+    centre = xy.mean(axis=0)
+    along = np.sort((xy - centre) @ axis)
+    books = [[along[0]]]
+    for a in along[1:]:
+        if a - books[-1][-1] < _SAME_BOOK:
+            books[-1].append(a)
+        else:
+            books.append([a])
+    positions = np.array([np.mean(b) for b in books])
+    if len(positions) >= 2:
+        spacing = float(np.median(np.diff(positions)))
+    top = float(np.median([p[2] for p in row]))
+    return CartLayout(centre - cart[:2], axis, spacing, len(positions), top)
+
+
+#: A face farther than this (m) from the row's line is no book of the row.
+_OFF_LINE = 0.03
+#: Faces closer than this (m) along the row are one book (half its thickness).
+_SAME_BOOK = 0.015
+
+
+def on_level(
+    seen: list[np.ndarray], top: float | None, tolerance: float
+) -> list[np.ndarray]:
+    """Return the top faces of the books standing on the first shelf.
+
+    A face is taken when it is within ``tolerance`` (m) of the shelf's known
+    level ``top``, or, before the level is known, of the highest face seen (the
+    first shelf is the upper one); a face seen lower is the side of a book whose
+    top is hidden.
+    """
+    if not seen:
+        return []
+    level = top if top is not None else max(float(p[2]) for p in seen)
+    return [p for p in seen if abs(float(p[2]) - level) < tolerance]
