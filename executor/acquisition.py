@@ -6,7 +6,11 @@ predicted from what the run knows, without an image:
 * a pose of the current robot epoch in the relation net (a head-camera detection,
   a hand-camera measurement, or a pose derived through relations) is used as is;
 * otherwise the object's last known pose in the net, its covariance grown by the
-  odometry's over every move since that pose's epoch (:func:`odometry_cov`).
+  odometry's over every move since that pose's epoch (:func:`odometry_cov`); the
+  first move also carries the error of the believed pose the object was seen from
+  (its heading turning the object about the robot's position of then): where
+  each parking's error is independent (the library's user moves) a pose from any
+  earlier epoch differs from the current frame by both epochs' errors.
 
 The head camera acquires only when a prediction falls below the level the skill
 needs (its tolerance ``ε`` per planar axis, :class:`executor.skills.Needs`). Which
@@ -87,6 +91,7 @@ class AccuracyAcquisition:
         self.odometry = odometry
         self.level = level
         self.skipped: set[str] = set()
+        self._robots: dict[int, tuple[float, float]] = {}  # epoch -> believed x, y
 
     def requirement(self, eps: float) -> AccuracyRequirement:
         """Return the Eq. 1 requirement of tolerance ``eps`` per planar axis."""
@@ -103,9 +108,12 @@ class AccuracyAcquisition:
                 return Prediction(symbol, 0.0, None, "unknown")
             robot = self.resolver.world.pose_belief()
             d = float(np.hypot(last.mean[0] - robot.x, last.mean[1] - robot.y))
+            then = self._robots.get(last.epoch, (robot.x, robot.y))
+            d_then = float(np.hypot(last.mean[0] - then[0], last.mean[1] - then[1]))
             cov = np.array(last.cov, dtype=float)
             moves = self.net.epoch - last.epoch
-            cov[:2, :2] += odometry_cov(moves, d, self.odometry)
+            cov[:2, :2] += odometry_cov(min(moves, 1), d_then, self.odometry)
+            cov[:2, :2] += odometry_cov(max(moves - 1, 1), d, self.odometry)
             pose = PoseEstimate(symbol, last.mean, cov, self.net.epoch, last.time)
             source = "predicted"
         accuracy = self.requirement(eps).accuracy(pose.cov[:2, :2])
@@ -170,6 +178,8 @@ class AccuracyAcquisition:
         Returns:
             Symbol -> anchor: current ones, derived or predicted ones.
         """
+        robot = self.resolver.world.pose_belief()
+        self._robots[self.net.epoch] = (robot.x, robot.y)
         detected: set[str] = set()
         for _ in range(len(tolerances) + 1):
             symbol = self.choose(tolerances)

@@ -430,7 +430,7 @@ class Executor:
             return {symbol: self.anchor(symbol) for symbol, _ in needed}
         return self.accuracy.anchors(
             needed,
-            skill.needs.tolerance_of(args),
+            skill.tolerance_of(args),
             lambda symbol: self.anchor(symbol, detect=True),
         )
 

@@ -253,6 +253,10 @@ class Skill:
         tracks: The skill updates its anchors itself, image by image (traffic's
             ``follow``): its context also holds the anchoring manager and a way
             to take images.
+        tolerances: The accuracy the skill needs now, when it depends on the
+            skill's state (arguments -> symbol -> ε, m): e.g. only the first book
+            put on a shelf is placed from the shelf's anchor. None: the fixed
+            ``needs.tolerances``.
     """
 
     run: SkillFn
@@ -260,6 +264,7 @@ class Skill:
     arity: int | None = 1
     needs: Needs | None = None
     tracks: bool = False
+    tolerances: Callable[[tuple[str, ...]], Mapping[str, float]] | None = None
 
     def __post_init__(self) -> None:
         if not callable(self.run):
@@ -267,6 +272,22 @@ class Skill:
         if self.arity is not None and self.arity < 0:
             raise ValueError(f"arity must be >= 0, got {self.arity}")
         object.__setattr__(self, "senses", frozenset(self.senses))
+
+    def tolerance_of(self, args: tuple[str, ...]) -> dict[str, float]:
+        """Return symbol -> the accuracy ε (m) the skill needs of it now on ``args``.
+
+        Raises:
+            SkillError: If a state-dependent tolerance names an object the skill
+                does not need, or is not positive.
+        """
+        fixed = {} if self.needs is None else self.needs.tolerance_of(args)
+        if self.tolerances is None:
+            return fixed
+        now = {symbol: float(eps) for symbol, eps in self.tolerances(args).items()}
+        for symbol, eps in now.items():
+            if symbol not in fixed or not eps > 0.0:
+                raise SkillError(f"bad tolerance {eps!r} of {symbol!r} on {args}")
+        return {**fixed, **now}
 
     def anchored(self, args: tuple[str, ...]) -> tuple[tuple[str, str], ...]:
         """Return the ``(symbol, role)`` pairs to resolve before running on ``args``."""

@@ -247,10 +247,41 @@ class LibrarySkills:
             "put-on-cart": self.put_on_cart,
             "replace-cart": self.replace_cart,
         }
+        states = {"put-on-cart": self.put_on_cart_tolerances}
         return {
-            name: Skill(run, arity=ARITY.get(name, 1), needs=needs(self.config)[name])
+            name: Skill(
+                run,
+                arity=ARITY.get(name, 1),
+                needs=needs(self.config)[name],
+                tolerances=states.get(name),
+            )
             for name, run in runs.items()
         }
+
+    def put_on_cart_tolerances(self, args: tuple[str, ...]) -> dict[str, float]:
+        """Return what Task 5 needs of the cart in the skill's present state.
+
+        Only the row's first book is placed from the cart anchor (``NEEDS``'
+        shelf margin). The next ones are placed beside the row's end book, which
+        must be seen: the overview is taken above where it should stand
+        (``hand_view``), and a book counts as on the shelf within
+        ``shelf_length`` of the shelf's middle (from the cart anchor), so the
+        cart may be off by the end book's margin to the shelf's end, minus half
+        a book.
+        """
+        layout, done = self.state.layout, self.state.on_second_shelf
+        if done == 0 or layout is None:
+            return {}
+        spacing = self._shelf2_spacing(layout)
+        end = abs((done - 1 - 0.5 * (layout.books - 1)) * spacing)
+        margin = self.config.shelf_length - end - 0.5 * self.config.min_spacing
+        return {"cart": max(min(self.config.hand_view, margin), 1e-3)}
+
+    def _shelf2_spacing(self, layout: CartLayout) -> float:
+        """Return the spacing of the books put on the second shelf (m)."""
+        return min(
+            max(layout.spacing, self.config.min_spacing), self.config.shelf2_spacing
+        )
 
     def user_moves_robot(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """The user pushes FRIEND to the other station; the robot knows it moved."""
@@ -386,7 +417,13 @@ class LibrarySkills:
         middle = row + self.config.shelf_step * normal
         level = layout.top - self.config.shelf_drop  # book tops on the second shelf
         shelf = level - self.config.book_top
-        seen = self._look(ctx, (*middle, level + self.config.overview_height))
+        spacing = self._shelf2_spacing(layout)
+        done = self.state.on_second_shelf
+        first = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
+        # Above where the row's end book should stand: it is then in view whatever
+        # the row's length (a full row is nearly as long as the overview is wide).
+        view = first + max(done - 1, 0) * spacing * layout.axis if done else middle
+        seen = self._look(ctx, (*view, level + self.config.overview_height))
         placed = [
             p
             for p in seen
@@ -394,10 +431,6 @@ class LibrarySkills:
             and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
             and abs(float((p[:2] - middle) @ layout.axis)) < self.config.shelf_length
         ]
-        spacing = min(
-            max(layout.spacing, self.config.min_spacing), self.config.shelf2_spacing
-        )
-        done = self.state.on_second_shelf
         if placed and done:
             # Next to the row's end book, looked at closely: seen from afar a
             # book's position is biased toward the middle of the view.
@@ -409,7 +442,7 @@ class LibrarySkills:
                 return SkillResult(False, "the close look lost the row's last book")
             spot = fine[:2] + spacing * layout.axis
         else:
-            spot = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
+            spot = first
         result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
         if result.success:
             self.state.on_second_shelf += 1

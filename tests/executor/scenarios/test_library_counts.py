@@ -206,3 +206,29 @@ def test_library_config_is_checked(bad) -> None:
         LibraryConfig(**bad)
     with pytest.raises(ValueError, match="close_looks"):
         LibraryConfig(close_looks=0)
+
+
+def test_task_5_needs_the_cart_s_accuracy_by_the_row_s_state() -> None:
+    """The first book from the cart anchor; the next by the end book's shelf margin."""
+    import numpy as np
+
+    from executor.scenarios.library.shelves import CartLayout
+    from executor.scenarios.library.skills import LibraryConfig
+
+    config = LibraryConfig()
+    library = LibrarySkills(config)
+    put = library.registry()["put-on-cart"]
+    args = ("book1", "load1")
+    assert (
+        put.tolerance_of(args)["cart"]
+        == NEEDS["put-on-cart"].tolerance_of(args)["cart"]
+    )
+    library.state.layout = CartLayout(np.zeros(2), np.array([1.0, 0.0]), 0.05, 20, 0.9)
+    eps = []
+    for done in (1, 2, 10, 20):
+        library.state.on_second_shelf = done
+        eps.append(put.tolerance_of(args)["cart"])
+    # The row's ends stand 0.3325 m from the middle: 0.42 - 0.3325 - 0.016.
+    assert eps[0] == pytest.approx(0.0715) == eps[3]
+    assert eps[0] < eps[1] < eps[2] == config.hand_view
+    assert put.tolerance_of(args)["holder"] == config.clearance

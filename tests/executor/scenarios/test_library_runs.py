@@ -122,9 +122,14 @@ def test_cli_rejects_bad_library_options(argv, message, capsys) -> None:
 
 
 def test_accuracy_mode_catalogues_every_book_with_fewer_acquisitions(plans) -> None:
-    """The cart and holder once at the start, then the cart once a book (Task 5)."""
+    """The cart and holder once at the start, the cart again for one book only.
+
+    That is the first book put on the second shelf (placed from the cart anchor);
+    the next ones go beside the row's end book, for which the cart predicted
+    through the relation suffices.
+    """
     report, trace, counters = catalogue("accuracy", plans, n=3)
-    assert report.mv_operations == 3 + 1 * (3 - 1) < TABLE_I["relative"](3)
+    assert report.mv_operations == 2 + 1 < TABLE_I["relative"](3)
     assert not trace.of_kind("recovery")
     assert report.anchoring["predicted"] > 0 and report.anchoring["hand"] > 0
 
@@ -139,11 +144,11 @@ def test_accuracy_mode_counts_failed_detections_and_stays_correct(plans) -> None
     )
     failed = [r for r in trace.of_kind("acquisition") if r.get("failed")]
     assert len(failed) == sum(counters.failed.values()) == report.failed_acquisitions
-    assert report.mv_operations == 3 + 1 + len(failed)
+    assert report.mv_operations == 3 + len(failed)
 
 
 @pytest.mark.slow
 def test_twenty_books_in_accuracy_mode_stay_within_the_target(plans) -> None:
     report, trace, _ = catalogue("accuracy", plans, n=20)
-    assert report.mv_operations <= 30
+    assert report.mv_operations <= 10
     assert not [r for r in trace.of_kind("skill") if not r["success"]]
