@@ -574,6 +574,29 @@ def default_skill_set() -> SkillSet:
     return SkillSet(SKILLS)
 
 
+def hand_anchored(ctx: SkillContext, symbol: str, percept: worlds.Percept) -> None:
+    """Trace that a skill grounded ``symbol`` on one hand-camera percept.
+
+    The record names the percept (a report labels its box with the symbol) and
+    its match degree against the symbol's description (a description without
+    predicates matches any percept fully).
+    """
+    description = ctx.table.descriptions.get(symbol)
+    match = None
+    if description is not None:
+        seen = convert(percept, ctx.world.pose_belief(), ctx.table.vectors)
+        result = anchoring.match(description, seen.attributes, ctx.table.grounding)
+        match = [result.necessity, result.possibility]
+    ctx.trace.emit(
+        "anchoring",
+        ctx.world.time,
+        operation="hand",
+        symbol=symbol,
+        percept=f"{percept.sensor}:{percept.percept_id}",
+        match=match,
+    )
+
+
 def hand_look(
     ctx: SkillContext, category: str, point: tuple[float, float, float]
 ) -> tuple[worlds.Percept, ...]:

@@ -21,8 +21,9 @@ import numpy as np
 if TYPE_CHECKING:
     import worlds
 
-#: Anchoring operations that rest an anchor on a percept of the current image.
-GROUNDING_OPERATIONS = ("found", "tracked", "reacquired", "disambiguated")
+#: Anchoring operations that rest an anchor on a percept of the current image
+#: (``hand``: a skill's hand-camera percept, e.g. the book it grasped).
+GROUNDING_OPERATIONS = ("found", "tracked", "reacquired", "disambiguated", "hand")
 
 
 class FrameStore:

@@ -14,6 +14,7 @@ OPERATIONS: dict[str, tuple[str, str]] = {
     "relative": ("relative", "#00838f"),
     "disambiguated": ("disambiguated", "#558b2f"),
     "predicted": ("predicted", "#9e9e9e"),
+    "hand": ("hand camera", "#795548"),
     "obsolete": ("obsolete", "#ef6c00"),
     "vetoed": ("vetoed", "#c62828"),
     "ambiguous": ("ambiguous", "#f9a825"),

@@ -48,6 +48,7 @@ from executor.skills import (
     SkillContext,
     SkillResult,
     SkillSet,
+    hand_anchored,
     hand_look,
     position_of,
 )
@@ -88,8 +89,14 @@ class LibraryConfig:
         shelf_length: Half the second shelf's length (m), along the row.
         holder_radius: A book seen this close (m) to the holder lies on it.
         grasp_depth: The gripper closes this far below a book's top face (m).
-        close_looks: Most close looks of one fine approach.
+        close_looks: Most close looks of one fine approach, unless its estimate
+            is not yet fine enough for the gripper (then up to ``max_looks``).
+        max_looks: Most close looks of one fine approach in any case.
         settle: The fine approach stops when its estimate moves less (m).
+        grasp_tolerance: How far (m) from a book's axis the gripper may close
+            and still hold it (the arm's specification); the fine approach looks
+            again until its estimate is within it at ``grasp_level``.
+        grasp_level: The probability a fine approach's estimate must reach.
         close_drop: A close look is taken this much nearer (m) than the hand
             camera's standard height above the book's top.
         place_height: A book is let go this far above the surface (m).
@@ -123,7 +130,10 @@ class LibraryConfig:
     holder_radius: float = 0.2
     grasp_depth: float = 0.05
     close_looks: int = 3
+    max_looks: int = 6
     settle: float = 0.003
+    grasp_tolerance: float = 0.01
+    grasp_level: float = 0.999
     close_drop: float = 0.15
     place_height: float = 0.12
     spacing: float = 0.05
@@ -150,14 +160,19 @@ class LibraryConfig:
             self.min_spacing,
             self.close_drop,
             self.settle,
+            self.grasp_tolerance,
             *self.move_sd,
             self.hand_view,
             self.clearance,
         )
         if not all(math.isfinite(v) and v > 0.0 for v in values):
             raise ValueError(f"library lengths must be finite and > 0, got {values}")
-        if self.close_looks < 1:
-            raise ValueError(f"close_looks must be >= 1, got {self.close_looks}")
+        if not 1 <= self.close_looks <= self.max_looks:
+            raise ValueError(
+                f"close_looks must be in [1, max_looks], got {self.close_looks}"
+            )
+        if not 0.0 < self.grasp_level < 1.0:
+            raise ValueError(f"grasp_level must be in (0, 1), got {self.grasp_level}")
 
 
 def needs(config: LibraryConfig) -> dict[str, Needs]:
@@ -431,6 +446,12 @@ class LibrarySkills:
             and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
             and abs(float((p[:2] - middle) @ layout.axis)) < self.config.shelf_length
         ]
+        if done and not placed:
+            # The row must be in view: the cart anchor is off (a recovery
+            # detects it and tries again), the book is still in the hand.
+            return SkillResult(
+                False, "the hand camera sees no book of the second shelf's row"
+            )
         if placed and done:
             # Next to the row's end book, looked at closely: seen from afar a
             # book's position is biased toward the middle of the view.
@@ -444,8 +465,21 @@ class LibrarySkills:
         else:
             spot = first
         result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
-        if result.success:
-            self.state.on_second_shelf += 1
+        if not result.success:
+            return result
+        # Let go is no proof: a book let go beyond the shelf's end falls.
+        near = (*spot, level - self.config.close_drop)
+        standing = [
+            p
+            for p in self._look(ctx, near)
+            if abs(p[2] - level) < self.config.level_tolerance
+            and np.hypot(*(p[:2] - spot)) < 0.5 * self.config.min_spacing
+        ]
+        if not standing:
+            return SkillResult(
+                False, f"the hand camera sees no {book} on the second shelf"
+            )
+        self.state.on_second_shelf += 1
         return result
 
     def replace_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
@@ -483,24 +517,44 @@ class LibrarySkills:
         ctx: SkillContext,
         coarse: np.ndarray,
         accept: Callable[[np.ndarray], bool],
+        symbol: str | None = None,
     ) -> np.ndarray | None:
         """Visual servoing: centre the hand camera over the book until it settles.
 
-        Each close look is taken from straight above the last estimate (a book
-        seen off-centre shows its top face partly), the hand lowered by
-        ``close_drop`` (closer is finer); it stops once the estimate moves less
-        than ``settle`` or after ``close_looks`` looks.
+        Each close look is taken from straight above the last estimate, the hand
+        lowered by ``close_drop`` (closer is finer); it stops once the estimate
+        moves less than ``settle`` or after ``close_looks`` looks, and once the
+        estimate is fine enough for the gripper (:func:`fine_enough`, from the
+        percepts' own covariances), at most after ``max_looks``. The first look
+        is taken above the coarse estimate, off-centre (a book seen off-centre
+        shows its top face partly); the estimate is the mean of the looks taken
+        after it, straight above (independent measurements of one book), or the
+        first look if there was only one. Each percept used is traced as
+        ``symbol``'s, when given.
         """
         estimate = coarse
-        for _ in range(self.config.close_looks):
+        straight: list[np.ndarray] = []
+        covs: list[np.ndarray] = []
+        for look in range(self.config.max_looks):
             near = (*estimate[:2], estimate[2] - self.config.close_drop)
-            seen = [p for p in self._look(ctx, near) if accept(p)]
+            seen = [(p, raw) for p, raw in self._faces(ctx, near) if accept(p)]
             if not seen:
                 return None
-            fine = min(seen, key=lambda p: float(np.hypot(*(p[:2] - estimate[:2]))))
+            fine, percept = min(
+                seen, key=lambda face: float(np.hypot(*(face[0][:2] - estimate[:2])))
+            )
             moved = float(np.hypot(*(fine[:2] - estimate[:2])))
-            estimate = fine
-            if moved < self.config.settle:
+            if symbol is not None:
+                hand_anchored(ctx, symbol, percept)
+            if look > 0:
+                straight.append(fine)
+                covs.append(np.asarray(percept.position_cov, dtype=float)[:2, :2])
+            estimate = np.mean(straight, axis=0) if straight else fine
+            settled = moved < self.config.settle or look + 1 >= self.config.close_looks
+            fine_now = bool(covs) and fine_enough(
+                covs, self.config.grasp_tolerance, self.config.grasp_level
+            )
+            if settled and (fine_now or look == 0 and moved < self.config.settle):
                 break
         return estimate
 
@@ -511,10 +565,16 @@ class LibrarySkills:
 
         Positions are in the believed world frame.
         """
+        return [position for position, _ in self._faces(ctx, point)]
+
+    def _faces(
+        self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray
+    ) -> list[tuple[np.ndarray, worlds.Percept]]:
+        """Return the book top faces seen from above a point, with their percepts."""
         pose = ctx.world.pose_belief()
         local = to_robot_frame(point, pose)
         raw = hand_look(ctx, "book", _point(local))
-        return [to_world_frame(p.position, pose) for p in raw]
+        return [(to_world_frame(p.position, pose), p) for p in raw]
 
     def _grasp(self, ctx: SkillContext, book: str, top: np.ndarray) -> SkillResult:
         pose = ctx.world.pose_belief()
@@ -537,6 +597,24 @@ class LibrarySkills:
             return SkillResult(False, result.message or f"{book} was not put down")
         del ctx.held[book]
         return SkillResult(True, manipulated=(book,))
+
+
+def fine_enough(covs: list[np.ndarray], tolerance: float, level: float) -> bool:
+    """Say whether the mean of independent looks lies within ``tolerance`` at ``level``.
+
+    The mean of ``n`` looks has covariance ``Σ̄ = Σ Σᵢ / n²``; its radial error
+    is within ``r`` with probability at least ``1 − exp(−r² / 2λ)`` (Rayleigh,
+    ``λ`` the largest eigenvalue of ``Σ̄``: conservative for an elongated one).
+
+    >>> look = np.diag([4e-6, 4e-6])  # σ = 2 mm
+    >>> fine_enough([look], 0.01, 0.999), fine_enough([4 * look], 0.01, 0.999)
+    (True, False)
+    >>> fine_enough([4 * look] * 3, 0.01, 0.999)
+    True
+    """
+    mean = np.sum(covs, axis=0) / len(covs) ** 2
+    largest = float(np.linalg.eigvalsh(mean)[-1])
+    return bool(tolerance**2 >= -2.0 * largest * math.log(1.0 - level))
 
 
 def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:
