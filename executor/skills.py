@@ -578,8 +578,8 @@ def hand_anchored(ctx: SkillContext, symbol: str, percept: worlds.Percept) -> No
     """Trace that a skill grounded ``symbol`` on one hand-camera percept.
 
     The record names the percept (a report labels its box with the symbol) and
-    its match degree against the symbol's description (a description without
-    predicates matches any percept fully).
+    its match degree against the symbol's description, or None for a symbol
+    described by no predicate (a book: told apart by where it is).
     """
     description = ctx.table.descriptions.get(symbol)
     match = None

@@ -91,8 +91,9 @@ def percept_labels(
 ) -> dict[str, tuple[str, tuple[float, float] | None, str]]:
     """Return percept id -> (symbol, match, note) from the trace's anchoring records.
 
-    The first grounding of a percept names it; a percept that was only vetoed
-    stays unanchored, noted with the symbol that refused it.
+    The first grounding of a percept names it (a skill's hand-camera percept is
+    noted so); a percept that was only vetoed stays unanchored, noted with the
+    symbol that refused it.
 
     >>> labels = percept_labels([
     ...     {"kind": "anchoring", "operation": "found", "symbol": "b",
@@ -101,6 +102,9 @@ def percept_labels(
     ...      "percept": "camera:4", "match": None}])
     >>> labels["camera:3"], labels["camera:4"]
     (('b', (0.9, 1.0), ''), ('', None, 'vetoed for b'))
+    >>> percept_labels([{"kind": "anchoring", "operation": "hand", "symbol": "book1",
+    ...                  "percept": "hand_camera:7", "match": None}])
+    {'hand_camera:7': ('book1', None, 'hand camera')}
     """
     labels: dict[str, tuple[str, tuple[float, float] | None, str]] = {}
     for record in records:
@@ -111,7 +115,8 @@ def percept_labels(
         degree = None if match is None else (float(match[0]), float(match[1]))
         if operation in GROUNDING_OPERATIONS:
             if pid not in labels or not labels[pid][0]:
-                labels[pid] = (str(record["symbol"]), degree, "")
+                note = "hand camera" if operation == "hand" else ""
+                labels[pid] = (str(record["symbol"]), degree, note)
         elif operation == "vetoed" and pid not in labels:
             labels[pid] = ("", None, f"vetoed for {record['symbol']}")
     return labels

@@ -261,6 +261,13 @@ def _add_anchor(add: Any, record: Mapping[str, Any], last: _Last) -> None:
     )
     if position is None:
         return
+    if len(position) < 3:
+        # A planar pose (predicted, or measured by the hand camera): at the
+        # height last known, or not drawn.
+        known = last.positions.get(symbol)
+        if known is None:
+            return
+        position = [*position[:2], known[2]]
     last.positions[symbol] = list(position)
     cov_flat = record.get("position_cov")
     cov = (

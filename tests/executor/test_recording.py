@@ -91,3 +91,20 @@ def test_ellipsoid_axes_follow_the_covariance() -> None:
     axes, (x, y, z, w) = ellipsoid(cov)
     assert sorted(np.round(axes, 3)) == [0.04, 0.4, 0.8]
     assert abs(x * x + y * y + z * z + w * w - 1.0) < 1e-9
+
+
+def test_an_accuracy_run_records_its_planar_anchors_and_hand_labels(tmp_path) -> None:
+    """Predicted and hand-measured poses are planar; hand boxes carry the symbol."""
+    store, trace = FrameStore(), Trace()
+    report = run_scenario(
+        "library", 0, "accuracy", trace=trace, frame_sink=store, options={"books": 1}
+    )
+    path = tmp_path / "run.mcap"
+    replace_atomically(path, mcap_bytes(trace.records, store.frames, report.to_json()))
+    texts = []
+    with open(path, "rb") as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        for _, channel, _, proto in reader.iter_decoded_messages():
+            if channel.topic == "/camera/hand/percepts":
+                texts += [t.text for t in proto.texts]
+    assert "book1 (hand camera)" in texts

@@ -134,6 +134,29 @@ def test_the_report_is_self_contained(suitcase_run) -> None:
         assert f"<th>{key}</th>" in page
 
 
+def test_the_hand_strip_labels_the_percepts_the_skills_used() -> None:
+    """The book a grasp aimed at and the holder a placement measured are named."""
+    store, trace = FrameStore(), Trace()
+    report = run_scenario(
+        "library", 0, "accuracy", trace=trace, frame_sink=store, options={"books": 1}
+    )
+    assert report.success
+    labels = percept_labels(trace.records)
+    hand = [f for f in store.frames if f.sensor == "hand_camera"]
+    drawn = [box for frame in hand for box in boxes(frame, labels)]
+    named = {box.label for box in drawn if box.symbol}
+    assert "book1 (hand camera)" in named
+    assert "holder 1.00 (hand camera)" in named
+    # Only the percepts a skill used are named; the rest of the row stays so.
+    assert any(box.symbol is None for box in drawn)
+    page = build_html(
+        trace.records, store.frames, report.to_json(), scenario="library", status="ok"
+    )
+    strip = page[page.index('<section id="hand">') :]
+    strip = strip[: strip.index("</section>")]
+    assert "book1 (hand camera)" in strip and "holder 1.00 (hand camera)" in strip
+
+
 def test_a_failed_run_shows_where_it_failed() -> None:
     records = [
         {"kind": "plan", "time": 0.0, "purpose": "suitcase", "plan": SUITCASE_PLAN},

@@ -350,7 +350,10 @@ class LibrarySkills:
         chosen = min(row, key=lambda p: float(np.hypot(*(p[:2] - robot))))
         level = float(np.median([p[2] for p in row]))
         fine = self._fine_approach(
-            ctx, chosen, lambda p: abs(p[2] - level) < self.config.level_tolerance
+            ctx,
+            chosen,
+            lambda p: abs(p[2] - level) < self.config.level_tolerance,
+            symbol=book,
         )
         if fine is None:
             return SkillResult(False, "the close look lost the book")
@@ -403,7 +406,10 @@ class LibrarySkills:
             return SkillResult(False, "the hand camera sees no book on the holder")
         coarse = min(on_it, key=lambda p: float(np.hypot(*(p[:2] - holder[:2]))))
         fine = self._fine_approach(
-            ctx, coarse, lambda p: abs(p[2] - coarse[2]) < self.config.level_tolerance
+            ctx,
+            coarse,
+            lambda p: abs(p[2] - coarse[2]) < self.config.level_tolerance,
+            symbol=book,
         )
         if fine is None:
             return SkillResult(False, "the close look lost the book")
@@ -467,13 +473,15 @@ class LibrarySkills:
         result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
         if not result.success:
             return result
-        # Let go is no proof: a book let go beyond the shelf's end falls.
+        # Let go is no proof: a book let go beyond the shelf's end falls. A top
+        # face at the shelf's level within a book's thickness of the spot shows
+        # it stands (a face seen close up is biased by up to about half that).
         near = (*spot, level - self.config.close_drop)
         standing = [
             p
             for p in self._look(ctx, near)
             if abs(p[2] - level) < self.config.level_tolerance
-            and np.hypot(*(p[:2] - spot)) < 0.5 * self.config.min_spacing
+            and np.hypot(*(p[:2] - spot)) < self.config.min_spacing
         ]
         if not standing:
             return SkillResult(
@@ -509,6 +517,7 @@ class LibrarySkills:
         best = min(
             raw, key=lambda p: float(np.hypot(*(np.array(p.position[:2]) - above[:2])))
         )
+        hand_anchored(ctx, "holder", best)
         self.state.relation.holder_measured(ctx, best)
         return best
 
