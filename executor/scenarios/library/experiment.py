@@ -43,7 +43,7 @@ def table_one(mode: str, books: int) -> int:
 PRINTED_TOTALS = {"none": 160, "absolute": 42, "relative": 22}
 
 #: Seeds (the report's first ones) on which ``relative`` and ``accuracy`` are compared.
-COMPARED_SEEDS = 5
+COMPARED_SEEDS = 10
 
 
 def accuracy_target(books: int) -> int:
@@ -271,7 +271,6 @@ class LibraryResult:
             acc, rel = runs.get("accuracy"), runs.get("relative")
             if acc is None or rel is None:
                 continue
-            spread = Counter(acc.per_book)
             rows.append(
                 [
                     acc.seed,
@@ -280,7 +279,8 @@ class LibraryResult:
                     f"{acc.done}/{acc.books}",
                     f"{rel.failed_skills} / {acc.failed_skills}",
                     acc.recoveries,
-                    ", ".join(f"{n}×{k}" for k, n in sorted(spread.items())),
+                    _spread(rel.per_book),
+                    _spread(acc.per_book),
                 ]
             )
         if not rows:
@@ -288,12 +288,15 @@ class LibraryResult:
         return [
             "",
             "`accuracy` (ours, issue 16): before each skill the Eq. 1 accuracy of every "
-            "anchor it needs is predicted (the relation net, the odometry since the "
-            "anchor's epoch, the hand camera's holder measurements) against the "
-            "tolerance the skill states, and the head camera acquires only what falls "
-            "short, choosing which object to detect (Sec. II-C). Per seed, beside "
-            "`relative`; the last column is the per-book distribution of head-camera "
-            "operations (count × operations a book):",
+            "anchor it needs is predicted (the relation net, the parkings since the "
+            "anchor's epoch, the hand camera's holder measurements of Tasks 2 and 4, "
+            "combined) against the tolerance the skill states in its present state "
+            "(Task 5 needs the cart's accuracy for the first book of the second "
+            "shelf's row, and for the next by the end book's margin to the shelf's "
+            "end), and the head camera acquires only what falls short, choosing which "
+            "object to detect (Sec. II-C). Per seed, beside `relative`; the last two "
+            "columns are the per-book distributions of head-camera operations (count "
+            "× operations a book):",
             "",
             table(
                 [
@@ -303,11 +306,22 @@ class LibraryResult:
                     "accuracy books done",
                     "failed skills (relative / accuracy)",
                     "recoveries",
+                    "relative per book",
                     "accuracy per book",
                 ],
                 rows,
             ),
         ]
+
+
+def _spread(per_book: Sequence[int]) -> str:
+    """Return a per-book distribution as ``count×operations``, fewest first.
+
+    >>> _spread((4, 2, 2))
+    '2×2, 1×4'
+    """
+    counts = Counter(per_book)
+    return ", ".join(f"{n}×{k}" for k, n in sorted(counts.items()))
 
 
 def run_library(mode: str, seed: int, books: int, plans: PlanCache) -> LibraryRun:
