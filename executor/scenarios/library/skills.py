@@ -22,8 +22,8 @@ action                    seed task                    target / obstacle
 
 Books are not head-camera objects: the hand camera finds them (fine approach), on the
 cart's first shelf or on the holder. The hand camera also measures the holder while
-placing, which refines the cart–holder relation
-(:mod:`executor.scenarios.library.relation`).
+placing and before taking the book back; the two measurements, combined, refine the
+cart–holder relation (:mod:`executor.scenarios.library.relation`).
 """
 
 from __future__ import annotations
@@ -38,19 +38,30 @@ import numpy as np
 import anchoring
 import worlds
 from executor.configuration import AnchoringConfig
+from executor.hand_camera import hand_anchored, hand_look
 from executor.percepts import to_robot_frame, to_world_frame
+from executor.scenarios.library.config import NEEDS, LibraryConfig, needs
 from executor.scenarios.library.relation import HolderRelation
+from executor.scenarios.library.shelves import CartLayout, fit_row, on_level
 from executor.skills import (
-    Needs,
     Skill,
     SkillCall,
     SkillContext,
     SkillResult,
     SkillSet,
-    hand_look,
     position_of,
 )
-from worlds.library import MAX_BOOKS
+
+__all__ = [
+    "ANCHORING",
+    "ARITY",
+    "NEEDS",
+    "LibraryConfig",
+    "LibrarySkills",
+    "fine_enough",
+    "needs",
+    "skill_set",
+]
 
 #: How the library anchors: a failed head-camera acquisition is repeated up to
 #: five times; Reacquire compares colour only, since a region's size changes with
@@ -69,154 +80,6 @@ ARITY: dict[str, int] = {
     "put-on-cart": 2,
     "replace-cart": 2,
 }
-
-
-@dataclass(frozen=True, slots=True)
-class LibraryConfig:
-    """What the robot knows of the library's furniture, and how it looks.
-
-    Attributes:
-        overview_height: Height (m) above a shelf from which the hand camera
-            takes an overview (it sees a whole row of books from there).
-        shelf_step: How far the second shelf stands out from the first toward
-            the robot (m), and ``shelf_drop`` how much lower it is (m).
-        book_top: Height (m) of a standing book's top above its shelf.
-        level_tolerance: A top face seen within this height (m) of where a
-            standing book's top would be counts as a book on that shelf.
-        shelf_depth: Half the second shelf's depth (m), across the row.
-        shelf_length: Half the second shelf's length (m), along the row.
-        holder_radius: A book seen this close (m) to the holder lies on it.
-        grasp_depth: The gripper closes this far below a book's top face (m).
-        close_looks: Most close looks of one fine approach.
-        settle: The fine approach stops when its estimate moves less (m).
-        close_drop: A close look is taken this much nearer (m) than the hand
-            camera's standard height above the book's top.
-        place_height: A book is let go this far above the surface (m).
-        spacing: Distance (m) between books when the first shelf's row did not
-            show it (a cart of one book).
-        shelf2_spacing: Largest distance (m) between books put on the second
-            shelf: a full row then leaves room at both ends for the error of
-            where the first one goes (it is placed from the cart anchor).
-        min_spacing: Smallest distance (m) between them (a book's thickness).
-        move_sd: How precisely the user parks the robot at a station (m, rad),
-            as the robot believes it.
-        hand_view: How far (m) from where the hand camera looks an object may
-            lie and still be seen whole: half the smallest half-view of its
-            looks (±0.36 m from 0.62 m above the holder, 60° over 72 rows), the
-            rest left to the object's own extent.
-        clearance: How far off (m) an obstacle's anchor may be for the arm to
-            keep clear of it (the cart's shelves and the holder stand over
-            0.5 m apart at either station).
-
-    Raises:
-        ValueError: If a length is not positive and finite.
-    """
-
-    overview_height: float = 0.5
-    shelf_step: float = 0.32
-    shelf_drop: float = 0.35
-    book_top: float = 0.22
-    level_tolerance: float = 0.06
-    shelf_depth: float = 0.2
-    shelf_length: float = 0.42
-    holder_radius: float = 0.2
-    grasp_depth: float = 0.05
-    close_looks: int = 3
-    settle: float = 0.003
-    close_drop: float = 0.15
-    place_height: float = 0.12
-    spacing: float = 0.05
-    shelf2_spacing: float = 0.035
-    min_spacing: float = 0.032
-    move_sd: tuple[float, float] = (0.03, 0.03)
-    hand_view: float = 0.2
-    clearance: float = 0.3
-
-    def __post_init__(self) -> None:
-        values = (
-            self.overview_height,
-            self.shelf_step,
-            self.shelf_drop,
-            self.book_top,
-            self.level_tolerance,
-            self.shelf_depth,
-            self.shelf_length,
-            self.holder_radius,
-            self.grasp_depth,
-            self.place_height,
-            self.spacing,
-            self.shelf2_spacing,
-            self.min_spacing,
-            self.close_drop,
-            self.settle,
-            *self.move_sd,
-            self.hand_view,
-            self.clearance,
-        )
-        if not all(math.isfinite(v) and v > 0.0 for v in values):
-            raise ValueError(f"library lengths must be finite and > 0, got {values}")
-        if self.close_looks < 1:
-            raise ValueError(f"close_looks must be >= 1, got {self.close_looks}")
-
-
-def needs(config: LibraryConfig) -> dict[str, Needs]:
-    """Return action -> the objects it needs anchored, each with its tolerance.
-
-    The tolerances (m) follow from the skills' own: the hand camera must see
-    the cart's row or the holder (``hand_view``); a book is looked for on the
-    holder within ``holder_radius``; the first book on the second shelf is put
-    from the cart anchor, and a full row (:data:`worlds.library.MAX_BOOKS` at
-    ``shelf2_spacing``) leaves ``shelf_length`` minus its half length and half a
-    book at either end; an obstacle is kept clear within ``clearance``.
-
-    >>> needs(LibraryConfig())["put-on-cart"].tolerance_of(("book1", "cart1"))
-    {'cart': 0.0715, 'holder': 0.3}
-    """
-    shelf = config.shelf_length - 0.5 * (
-        (MAX_BOOKS - 1) * config.shelf2_spacing + config.min_spacing
-    )
-    view, clear = config.hand_view, config.clearance
-    return {
-        "take-from-cart": Needs(
-            ("cart",), ("holder",), (("cart", view), ("holder", clear))
-        ),
-        "user-moves-robot": Needs(),
-        "place-on-holder": Needs(
-            ("holder",), ("cart",), (("holder", view), ("cart", clear))
-        ),
-        "open-book": Needs(("holder",), (), (("holder", clear),)),
-        "catalog-book": Needs(),
-        "close-book": Needs(),
-        "take-from-holder": Needs(("holder",), (), (("holder", config.holder_radius),)),
-        "put-on-cart": Needs(
-            ("cart",), ("holder",), (("cart", round(shelf, 6)), ("holder", clear))
-        ),
-        "replace-cart": Needs(),
-    }
-
-
-#: Action -> the objects it needs anchored (targets first, then obstacles) and
-#: the accuracy it needs of each, for the default :class:`LibraryConfig`.
-NEEDS: dict[str, Needs] = needs(LibraryConfig())
-
-
-@dataclass(slots=True)
-class CartLayout:
-    """What the first look at a cart's first shelf showed (runtime state).
-
-    Attributes:
-        offset: Row centre minus the cart anchor's position (world x, y).
-        axis: Unit vector along the row (world frame).
-        spacing: Distance between neighbouring books (m).
-        books: How many books stood in the row.
-        top: Height of their top faces (m), the first shelf's level.
-    """
-
-    offset: np.ndarray
-    axis: np.ndarray
-    spacing: float
-    books: int
-    top: float
 
 
 @dataclass(slots=True)
@@ -265,10 +128,41 @@ class LibrarySkills:
             "put-on-cart": self.put_on_cart,
             "replace-cart": self.replace_cart,
         }
+        states = {"put-on-cart": self.put_on_cart_tolerances}
         return {
-            name: Skill(run, arity=ARITY.get(name, 1), needs=needs(self.config)[name])
+            name: Skill(
+                run,
+                arity=ARITY.get(name, 1),
+                needs=needs(self.config)[name],
+                tolerances=states.get(name),
+            )
             for name, run in runs.items()
         }
+
+    def put_on_cart_tolerances(self, args: tuple[str, ...]) -> dict[str, float]:
+        """Return what Task 5 needs of the cart in the skill's present state.
+
+        Only the row's first book is placed from the cart anchor (``NEEDS``'
+        shelf margin). The next ones are placed beside the row's end book, which
+        must be seen: the overview is taken above where it should stand
+        (``hand_view``), and a book counts as on the shelf within
+        ``shelf_length`` of the shelf's middle (from the cart anchor), so the
+        cart may be off by the end book's margin to the shelf's end, minus half
+        a book.
+        """
+        layout, done = self.state.layout, self.state.on_second_shelf
+        if done == 0 or layout is None:
+            return {}
+        spacing = self._shelf2_spacing(layout)
+        end = abs((done - 1 - 0.5 * (layout.books - 1)) * spacing)
+        margin = self.config.shelf_length - end - 0.5 * self.config.min_spacing
+        return {"cart": max(min(self.config.hand_view, margin), 1e-3)}
+
+    def _shelf2_spacing(self, layout: CartLayout) -> float:
+        """Return the spacing of the books put on the second shelf (m)."""
+        return min(
+            max(layout.spacing, self.config.min_spacing), self.config.shelf2_spacing
+        )
 
     def user_moves_robot(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """The user pushes FRIEND to the other station; the robot knows it moved."""
@@ -302,7 +196,11 @@ class LibrarySkills:
         row: list[np.ndarray] = []
         for point in looks:
             seen = self._look(ctx, (*point, top + self.config.overview_height))
-            row = _level(seen, None if layout is None else layout.top, self.config)
+            row = on_level(
+                seen,
+                None if layout is None else layout.top,
+                self.config.level_tolerance,
+            )
             if row:
                 break
         if not row:
@@ -310,7 +208,7 @@ class LibrarySkills:
         if layout is None:
             percept = call.anchors["cart"].percept
             yaw = None if percept is None else percept.attributes.get("yaw")
-            self.state.layout = layout = _layout(
+            self.state.layout = layout = fit_row(
                 row, cart, self.config.spacing, None if yaw is None else float(yaw)
             )
         self.state.relation.cart_seen(ctx)
@@ -318,7 +216,10 @@ class LibrarySkills:
         chosen = min(row, key=lambda p: float(np.hypot(*(p[:2] - robot))))
         level = float(np.median([p[2] for p in row]))
         fine = self._fine_approach(
-            ctx, chosen, lambda p: abs(p[2] - level) < self.config.level_tolerance
+            ctx,
+            chosen,
+            lambda p: abs(p[2] - level) < self.config.level_tolerance,
+            symbol=book,
         )
         if fine is None:
             return SkillResult(False, "the close look lost the book")
@@ -331,17 +232,10 @@ class LibrarySkills:
         also refines the cart–holder relation (relative mode).
         """
         book = call.args[0]
-        holder = position_of(call, "holder")
-        pose = ctx.world.pose_belief()
-        above = to_robot_frame((*holder[:2], holder[2] + 0.3), pose)
-        raw = hand_look(ctx, "holder", _point(above))
-        if not raw:
+        best = self._measure_holder(ctx, position_of(call, "holder"))
+        if best is None:
             return SkillResult(False, "the hand camera does not see the holder")
-        best = min(
-            raw, key=lambda p: float(np.hypot(*(np.array(p.position[:2]) - above[:2])))
-        )
-        self.state.relation.holder_measured(ctx, best)
-        x, y, z = to_world_frame(best.position, pose)
+        x, y, z = to_world_frame(best.position, ctx.world.pose_belief())
         return self._place(ctx, book, (x, y, z + self.config.place_height))
 
     def open_book(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
@@ -357,9 +251,15 @@ class LibrarySkills:
         return _command(ctx, worlds.OperateHolder(False))
 
     def take_from_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
-        """Task 4: coarse approach above the holder, fine approach to the book, grasp."""
+        """Task 4: coarse approach above the holder, fine approach to the book, grasp.
+
+        The coarse approach looks at the holder first: a measurement of the holder
+        itself, independent of Task 2's (the book lies where Task 2's put it, so
+        the book is none), combined with it in the relation net.
+        """
         book = call.args[0]
         holder = position_of(call, "holder")
+        self._measure_holder(ctx, holder)
         top = holder[2] + self.config.book_top
         seen = self._look(ctx, (*holder[:2], top))
         # Only the book on the holder stands there (the holder is no book).
@@ -372,7 +272,10 @@ class LibrarySkills:
             return SkillResult(False, "the hand camera sees no book on the holder")
         coarse = min(on_it, key=lambda p: float(np.hypot(*(p[:2] - holder[:2]))))
         fine = self._fine_approach(
-            ctx, coarse, lambda p: abs(p[2] - coarse[2]) < self.config.level_tolerance
+            ctx,
+            coarse,
+            lambda p: abs(p[2] - coarse[2]) < self.config.level_tolerance,
+            symbol=book,
         )
         if fine is None:
             return SkillResult(False, "the close look lost the book")
@@ -401,7 +304,13 @@ class LibrarySkills:
         middle = row + self.config.shelf_step * normal
         level = layout.top - self.config.shelf_drop  # book tops on the second shelf
         shelf = level - self.config.book_top
-        seen = self._look(ctx, (*middle, level + self.config.overview_height))
+        spacing = self._shelf2_spacing(layout)
+        done = self.state.on_second_shelf
+        first = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
+        # Above where the row's end book should stand: it is then in view whatever
+        # the row's length (a full row is nearly as long as the overview is wide).
+        view = first + max(done - 1, 0) * spacing * layout.axis if done else middle
+        seen = self._look(ctx, (*view, level + self.config.overview_height))
         placed = [
             p
             for p in seen
@@ -409,10 +318,12 @@ class LibrarySkills:
             and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
             and abs(float((p[:2] - middle) @ layout.axis)) < self.config.shelf_length
         ]
-        spacing = min(
-            max(layout.spacing, self.config.min_spacing), self.config.shelf2_spacing
-        )
-        done = self.state.on_second_shelf
+        if done and not placed:
+            # The row must be in view: the cart anchor is off (a recovery
+            # detects it and tries again), the book is still in the hand.
+            return SkillResult(
+                False, "the hand camera sees no book of the second shelf's row"
+            )
         if placed and done:
             # Next to the row's end book, looked at closely: seen from afar a
             # book's position is biased toward the middle of the view.
@@ -424,10 +335,25 @@ class LibrarySkills:
                 return SkillResult(False, "the close look lost the row's last book")
             spot = fine[:2] + spacing * layout.axis
         else:
-            spot = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
+            spot = first
         result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
-        if result.success:
-            self.state.on_second_shelf += 1
+        if not result.success:
+            return result
+        # Let go is no proof: a book let go beyond the shelf's end falls. A top
+        # face at the shelf's level within a book's thickness of the spot shows
+        # it stands (a face seen close up is biased by up to about half that).
+        near = (*spot, level - self.config.close_drop)
+        standing = [
+            p
+            for p in self._look(ctx, near)
+            if abs(p[2] - level) < self.config.level_tolerance
+            and np.hypot(*(p[:2] - spot)) < self.config.min_spacing
+        ]
+        if not standing:
+            return SkillResult(
+                False, f"the hand camera sees no {book} on the second shelf"
+            )
+        self.state.on_second_shelf += 1
         return result
 
     def replace_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
@@ -440,29 +366,70 @@ class LibrarySkills:
         self.state.relation.cart_replaced()
         return SkillResult(True, result.message, replaced=("cart",))
 
+    def _measure_holder(
+        self, ctx: SkillContext, holder: np.ndarray
+    ) -> worlds.Percept | None:
+        """Look at the holder from above its anchor; feed the measurement to the net.
+
+        Returns:
+            The holder's hand-camera percept (the region nearest the anchor), or
+            None if the hand camera does not see it.
+        """
+        pose = ctx.world.pose_belief()
+        above = to_robot_frame((*holder[:2], holder[2] + 0.3), pose)
+        raw = hand_look(ctx, "holder", _point(above))
+        if not raw:
+            return None
+        best = min(
+            raw, key=lambda p: float(np.hypot(*(np.array(p.position[:2]) - above[:2])))
+        )
+        hand_anchored(ctx, "holder", best)
+        self.state.relation.holder_measured(ctx, best)
+        return best
+
     def _fine_approach(
         self,
         ctx: SkillContext,
         coarse: np.ndarray,
         accept: Callable[[np.ndarray], bool],
+        symbol: str | None = None,
     ) -> np.ndarray | None:
         """Visual servoing: centre the hand camera over the book until it settles.
 
-        Each close look is taken from straight above the last estimate (a book
-        seen off-centre shows its top face partly), the hand lowered by
-        ``close_drop`` (closer is finer); it stops once the estimate moves less
-        than ``settle`` or after ``close_looks`` looks.
+        Each close look is taken from straight above the last estimate, the hand
+        lowered by ``close_drop`` (closer is finer); it stops once the estimate
+        moves less than ``settle`` or after ``close_looks`` looks, and once the
+        estimate is fine enough for the gripper (:func:`fine_enough`, from the
+        percepts' own covariances), at most after ``max_looks``. The first look
+        is taken above the coarse estimate, off-centre (a book seen off-centre
+        shows its top face partly); the estimate is the mean of the looks taken
+        after it, straight above (independent measurements of one book), or the
+        first look if there was only one. Each percept used is traced as
+        ``symbol``'s, when given.
         """
         estimate = coarse
-        for _ in range(self.config.close_looks):
+        straight: list[np.ndarray] = []
+        covs: list[np.ndarray] = []
+        for look in range(self.config.max_looks):
             near = (*estimate[:2], estimate[2] - self.config.close_drop)
-            seen = [p for p in self._look(ctx, near) if accept(p)]
+            seen = [(p, raw) for p, raw in self._faces(ctx, near) if accept(p)]
             if not seen:
                 return None
-            fine = min(seen, key=lambda p: float(np.hypot(*(p[:2] - estimate[:2]))))
+            fine, percept = min(
+                seen, key=lambda face: float(np.hypot(*(face[0][:2] - estimate[:2])))
+            )
             moved = float(np.hypot(*(fine[:2] - estimate[:2])))
-            estimate = fine
-            if moved < self.config.settle:
+            if symbol is not None:
+                hand_anchored(ctx, symbol, percept)
+            if look > 0:
+                straight.append(fine)
+                covs.append(np.asarray(percept.position_cov, dtype=float)[:2, :2])
+            estimate = np.mean(straight, axis=0) if straight else fine
+            settled = moved < self.config.settle or look + 1 >= self.config.close_looks
+            fine_now = bool(covs) and fine_enough(
+                covs, self.config.grasp_tolerance, self.config.grasp_level
+            )
+            if settled and (fine_now or look == 0 and moved < self.config.settle):
                 break
         return estimate
 
@@ -473,10 +440,16 @@ class LibrarySkills:
 
         Positions are in the believed world frame.
         """
+        return [position for position, _ in self._faces(ctx, point)]
+
+    def _faces(
+        self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray
+    ) -> list[tuple[np.ndarray, worlds.Percept]]:
+        """Return the book top faces seen from above a point, with their percepts."""
         pose = ctx.world.pose_belief()
         local = to_robot_frame(point, pose)
         raw = hand_look(ctx, "book", _point(local))
-        return [to_world_frame(p.position, pose) for p in raw]
+        return [(to_world_frame(p.position, pose), p) for p in raw]
 
     def _grasp(self, ctx: SkillContext, book: str, top: np.ndarray) -> SkillResult:
         pose = ctx.world.pose_belief()
@@ -501,66 +474,22 @@ class LibrarySkills:
         return SkillResult(True, manipulated=(book,))
 
 
-def _layout(
-    row: list[np.ndarray], cart: np.ndarray, spacing: float, yaw: float | None
-) -> CartLayout:
-    """Fit the row of books: centre, direction (principal axis) and spacing.
+def fine_enough(covs: list[np.ndarray], tolerance: float, level: float) -> bool:
+    """Say whether the mean of independent looks lies within ``tolerance`` at ``level``.
 
-    Faces off the row's line (more than ``_OFF_LINE``) are dropped and faces
-    closer along it than ``_SAME_BOOK`` are one book seen twice (split regions),
-    so the count and the spacing are the books'. With a single book the row
-    shows no direction; the cart's own axis (the head camera's ``yaw`` of its
-    marker board, degrees) stands in for it.
+    The mean of ``n`` looks has covariance ``Σ̄ = Σ Σᵢ / n²``; its radial error
+    is within ``r`` with probability at least ``1 − exp(−r² / 2λ)`` (Rayleigh,
+    ``λ`` the largest eigenvalue of ``Σ̄``: conservative for an elongated one).
+
+    >>> look = np.diag([4e-6, 4e-6])  # σ = 2 mm
+    >>> fine_enough([look], 0.01, 0.999), fine_enough([4 * look], 0.01, 0.999)
+    (True, False)
+    >>> fine_enough([4 * look] * 3, 0.01, 0.999)
+    True
     """
-    xy = np.array([p[:2] for p in row])
-    angle = math.radians(yaw if yaw is not None else 0.0)
-    axis = np.array([math.cos(angle), math.sin(angle)])
-    for _ in range(2):
-        if len(xy) < 2:
-            break
-        centre = xy.mean(axis=0)
-        _, _, vt = np.linalg.svd(xy - centre)
-        axis = vt[0] / np.linalg.norm(vt[0])
-        across = (xy - centre) @ np.array([-axis[1], axis[0]])
-        keep = np.abs(across - np.median(across)) < _OFF_LINE
-        if keep.all() or keep.sum() < 2:
-            break
-        xy = xy[keep]
-    centre = xy.mean(axis=0)
-    along = np.sort((xy - centre) @ axis)
-    books = [[along[0]]]
-    for a in along[1:]:
-        if a - books[-1][-1] < _SAME_BOOK:
-            books[-1].append(a)
-        else:
-            books.append([a])
-    positions = np.array([np.mean(b) for b in books])
-    if len(positions) >= 2:
-        spacing = float(np.median(np.diff(positions)))
-    top = float(np.median([p[2] for p in row]))
-    return CartLayout(centre - cart[:2], axis, spacing, len(positions), top)
-
-
-#: A face farther than this (m) from the row's line is no book of the row.
-_OFF_LINE = 0.03
-#: Faces closer than this (m) along the row are one book (half its thickness).
-_SAME_BOOK = 0.015
-
-
-def _level(
-    seen: list[np.ndarray], top: float | None, config: LibraryConfig
-) -> list[np.ndarray]:
-    """Return the top faces of the books standing on the first shelf.
-
-    A face is taken when it is within ``level_tolerance`` of the shelf's known
-    level ``top``, or, before the level is known, of the highest face seen (the
-    first shelf is the upper one); a face seen lower is the side of a book whose
-    top is hidden.
-    """
-    if not seen:
-        return []
-    level = top if top is not None else max(float(p[2]) for p in seen)
-    return [p for p in seen if abs(float(p[2]) - level) < config.level_tolerance]
+    mean = np.sum(covs, axis=0) / len(covs) ** 2
+    largest = float(np.linalg.eigvalsh(mean)[-1])
+    return bool(tolerance**2 >= -2.0 * largest * math.log(1.0 - level))
 
 
 def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:
