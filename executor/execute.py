@@ -57,6 +57,15 @@ class StepFailure(RuntimeError):
     """A step could not be carried out; the reason says why."""
 
 
+class PlanFailed(StepFailure):
+    """The walk reached the plan's own ``(:fail)`` leaf: no replanning helps there.
+
+    The planner puts that leaf only where it proved that no plan reaches the
+    goal (``planner.solve(..., allow_fail=True)``); the reason names the
+    observations that led to it.
+    """
+
+
 @dataclass(frozen=True, slots=True)
 class Outcome:
     """The result of executing a plan.
@@ -282,6 +291,8 @@ class Executor:
                 replanned, plan, reason = self._replan(str(error))
                 if not replanned:
                     return self._fail(reason)
+            except PlanFailed as error:
+                return self._fail(str(error))
             except (StepFailure, ResolutionError) as error:
                 replanned, plan, reason = self._replan(str(error))
                 if not replanned:
@@ -339,12 +350,18 @@ class Executor:
 
         Raises:
             StepFailure: If a skill fails or an observation has no branch.
+            PlanFailed: At the plan's ``(:fail)`` leaf.
             ResolutionError: If a symbol cannot be anchored.
         """
         node = plan
+        observed: list[str] = []  # on the way here, for a (:fail) leaf's reason
         while node is not None:
-            if isinstance(node, planner.FailNode):  # the plan's own (:fail) leaf
-                raise StepFailure("the plan ends in (:fail): this world admits no plan")
+            if isinstance(node, planner.FailNode):
+                seen = ", ".join(observed) or "nothing"
+                raise PlanFailed(
+                    f"the plan's (:fail) leaf: observed {seen}, and from there no "
+                    "plan reaches the goal"
+                )
             name, args = split_atom(node.action)
             if knowledge is not None:
                 unmet = knowledge.check(node.action)
@@ -405,6 +422,10 @@ class Executor:
                     except KnowledgeError as error:
                         raise StepFailure(f"{node.action}: {error}") from None
                 found, child = node.branch(outcome)
+                observed.extend(
+                    f"({a}) {str(v).lower()}"
+                    for a, v in zip(node.observes, outcome, strict=True)
+                )
                 self.trace.emit(
                     "branch",
                     self.world.time,

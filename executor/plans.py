@@ -23,21 +23,31 @@ class PlanCache:
     def __init__(self, engine: str = planner.DEFAULT_ENGINE, timeout: float = 60.0):
         self.engine = engine
         self.timeout = timeout
-        self._plans: dict[tuple[str, str], planner.Node | None] = {}
+        self._plans: dict[tuple[str, str, bool], planner.Node | None] = {}
 
-    def __call__(self, domain: str, problem: str) -> planner.Node | None:
+    def __call__(
+        self, domain: str, problem: str, *, allow_fail: bool = False
+    ) -> planner.Node | None:
         """Return the conditional plan of a problem given as text.
+
+        Args:
+            domain: Domain text.
+            problem: Problem text.
+            allow_fail: End in ``(:fail)`` in the worlds that admit no plan
+                (``planner.solve(..., allow_fail=True)``) instead of giving up.
 
         Raises:
             SetupError: If the problem does not parse or has no plan.
         """
-        key = (domain, problem)
+        key = (domain, problem, allow_fail)
         if key not in self._plans:
             try:
                 parsed = planner.read_problem_text(domain, problem)
             except planner.PddlError as error:
                 raise SetupError(f"bad PDDL: {error}") from None
-            result = planner.solve(parsed, engine=self.engine, timeout=self.timeout)
+            result = planner.solve(
+                parsed, engine=self.engine, timeout=self.timeout, allow_fail=allow_fail
+            )
             if result.status is not planner.Status.SOLVED:
                 raise SetupError(f"no plan: {result.status.value}: {result.message}")
             self._plans[key] = result.plan

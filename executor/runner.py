@@ -271,6 +271,7 @@ def run_in_world(
         expected=world.expected_positions(),
         anchoring_config=config,
         map_symbols=None if extension is None else extension.map_symbols,
+        allow_fail=spec.allow_fail,
     )
     counters = world.counters
     return RunReport(
@@ -307,6 +308,7 @@ def execute_problem(
     plans: PlanCache | None = None,
     trace: Trace | None = None,
     on_plan: Callable[[planner.Node | None], None] | None = None,
+    allow_fail: bool = False,
     **options: Any,
 ) -> tuple[Executor, Outcome, planner.Node | None]:
     """Plan a problem and carry the plan out in ``world``: the one run assembly.
@@ -320,6 +322,8 @@ def execute_problem(
         plans: Plan cache (shared between runs); a fresh one by default.
         trace: Where to record the run; a fresh one by default.
         on_plan: Called with the plan before execution starts.
+        allow_fail: Plan with ``(:fail)`` leaves where the problem's worlds admit
+            no plan (the run fails there, see :class:`~executor.execute.PlanFailed`).
         **options: The rest of :class:`~executor.execute.Executor`'s
             configuration (skills, actions, mode, anchoring_config, ...).
 
@@ -331,7 +335,7 @@ def execute_problem(
     """
     plans = plans or PlanCache()
     trace = trace or Trace()
-    plan = plans(domain, problem)
+    plan = plans(domain, problem, allow_fail=allow_fail)
     try:
         knowledge = KnowledgeBase(domain, problem)
     except KnowledgeError as error:

@@ -98,6 +98,11 @@ class RunOption:
 RUN_OPTIONS: dict[str, RunOption] = {
     "books": RunOption("books per cart (1-20)", int, "n"),
     "carts": RunOption("carts, catalogued one after another", int, "carts"),
+    "variant": RunOption(
+        "the problem's formulation (suitcase: seed, labels unknown on every case)",
+        str,
+        "variant",
+    ),
     "noise_scale": RunOption(
         "every sensor's σ times K (cameras, odometry, nose)",
         float,
@@ -187,6 +192,9 @@ class Scenario:
             otherwise.
         experiments: The seed papers' experiments run on it, in report order.
         planner_benchmark: Whether ``anchorplan bench planner`` plans its PDDL.
+        allow_fail: Plan with ``planner.solve(..., allow_fail=True)``: worlds of
+            its problem where no plan exists end in ``(:fail)``, and a run that
+            reaches that leaf fails naming what it observed on the way.
         trainers: Name -> entry point of a function ``(seed, worlds, per_world,
             out) -> result`` that learns a grounding of the scenario from its
             world (``anchorplan experiment nose`` runs coffee's ``nose``).
@@ -212,6 +220,7 @@ class Scenario:
     world_params: Mapping[str, Any] = field(default_factory=dict)
     experiments: tuple[Experiment, ...] = ()
     planner_benchmark: bool = True
+    allow_fail: bool = False
     trainers: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:

@@ -1,8 +1,9 @@
-"""Three suitcases: A large and green, B and C small and black, one labelled."""
+"""Three suitcases: A large and green, B and C small and black, one labelled (or none)."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -60,27 +61,74 @@ _GREEN = (0.1, 0.55, 0.15, 1.0)
 _BLACK = (0.06, 0.06, 0.07, 1.0)
 _WHITE = (0.97, 0.97, 0.97, 1.0)
 
+#: The problem formulations: variant -> problem file beside ``domain.pddl``.
+#: ``default`` states that exactly one of b and c is labelled (``oneof``);
+#: ``seed`` is the seed paper's (labels unknown on every case, none may have one).
+VARIANTS: dict[str, str] = {"default": "problem.pddl", "seed": "problem-seed.pddl"}
+
+#: Where the label may be put: on b, on c, on neither, or drawn (``random``).
+LABELS: tuple[str, ...] = ("b", "c", "none", "random")
+
 
 class SuitcaseWorld(LaidOutWorld):
     """A room with suitcases a, b, c whose positions and label vary with the seed.
 
-    The label is on the suitcase's front face, which faces the robot's start.
+    The label is on the suitcase's front face, which faces the robot's start. Each
+    reset makes one uniform draw *u* for the label, whatever ``label`` says (so the
+    positions of a seed do not depend on it): ``random`` puts it on b when *u* <
+    1/2 and on c otherwise in the default variant (whose problem says one of them
+    has it), and on b, c or neither by thirds of *u* in the ``seed`` variant.
 
     Args:
         prior_sd: Error of the world model's expected positions (m).
+        variant: The problem the world states (a key of :data:`VARIANTS`).
+        label: Where the label is (one of :data:`LABELS`).
         **kwargs: Passed to :class:`~worlds.world.BulletWorld`.
 
     Raises:
-        ValueError: If ``prior_sd`` is negative or not finite.
+        ValueError: If ``prior_sd`` is negative or not finite, the variant or
+            label is unknown, or ``label`` is ``none`` in the default variant
+            (its problem says that b or c has the label).
     """
 
     name = "suitcase"
 
-    def __init__(self, *, prior_sd: float = 0.15, **kwargs) -> None:
+    def __init__(
+        self,
+        *,
+        prior_sd: float = 0.15,
+        variant: str = "default",
+        label: str = "random",
+        **kwargs,
+    ) -> None:
         if not math.isfinite(prior_sd) or prior_sd < 0.0:
             raise ValueError(f"prior_sd must be finite and >= 0, got {prior_sd}")
+        if variant not in VARIANTS:
+            raise ValueError(
+                f"unknown suitcase variant {variant!r}; known: {', '.join(VARIANTS)}"
+            )
+        if label not in LABELS:
+            raise ValueError(
+                f"unknown suitcase label {label!r}; choose from {', '.join(LABELS)}"
+            )
+        if label == "none" and variant == "default":
+            raise ValueError(
+                "the default suitcase problem says b or c has the label: "
+                "label 'none' needs variant 'seed'"
+            )
         self.prior_sd = prior_sd
+        self.variant = variant
+        self.label = label
+        self.labelled: str | None = None
         super().__init__(**kwargs)
+
+    def _draw_label(self, u: float) -> str | None:
+        """Return the case the label is on for the draw ``u`` in [0, 1), or None."""
+        if self.label != "random":
+            return None if self.label == "none" else self.label
+        if self.variant == "default":
+            return "b" if u < 0.5 else "c"
+        return "b" if u < 1.0 / 3.0 else "c" if u < 2.0 / 3.0 else None
 
     @classmethod
     def default_robot(cls) -> RobotConfig:
@@ -93,7 +141,7 @@ class SuitcaseWorld(LaidOutWorld):
         bearings = rng.permutation(np.radians([-22.0, 0.0, 22.0])) + rng.uniform(
             -0.05, 0.05, 3
         )
-        labelled = "b" if rng.random() < 0.5 else "c"
+        labelled = self._draw_label(float(rng.random()))
         self.labelled = labelled
         objects: list[Placed] = []
         expected: dict[str, tuple[float, float]] = {}
@@ -115,6 +163,11 @@ class SuitcaseWorld(LaidOutWorld):
             e = rng.normal(0.0, self.prior_sd, 2)
             expected[name] = (x + float(e[0]), y + float(e[1]))
         return Layout(tuple(objects), (floor,), Pose2D(0.0, 0.0, 0.0), expected)
+
+    def pddl_files(self) -> tuple[Path, Path]:
+        """Return ``domain.pddl`` and the variant's problem file."""
+        domain, problem = super().pddl_files()
+        return domain, problem.with_name(VARIANTS[self.variant])
 
     def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
         """Return :data:`GROUNDING`."""

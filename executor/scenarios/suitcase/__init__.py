@@ -1,4 +1,10 @@
-"""The suitcase scenario (seed 001, Sec. 4.1): the default skills, one experiment."""
+"""The suitcase scenario (seed 001, Sec. 4.1): the default skills, one experiment.
+
+``--variant seed`` plans the seed paper's own formulation
+(``worlds/suitcase/problem-seed.pddl``: labels unknown on every case, none
+stated to have one) with ``(:fail)`` leaves, in a world where b, c or neither
+carries the label; the default variant's problem and world are unchanged.
+"""
 
 from executor.scenario import Experiment, Scenario, worlds_folder
 
@@ -8,6 +14,8 @@ SCENARIO = Scenario(
     world="suitcase",
     pddl=worlds_folder("suitcase"),
     standoff={"suitcase": 1.0},
+    options=("variant",),
+    allow_fail=True,
     experiments=(
         Experiment(
             "suitcase",
