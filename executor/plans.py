@@ -45,8 +45,14 @@ class PlanCache:
                 parsed = planner.read_problem_text(domain, problem)
             except planner.PddlError as error:
                 raise SetupError(f"bad PDDL: {error}") from None
+            # The engine alone (no in-process search first): the scenarios' plans, and
+            # so their seeded results, stay those of the engine.
             result = planner.solve(
-                parsed, engine=self.engine, timeout=self.timeout, allow_fail=allow_fail
+                parsed,
+                engine=self.engine,
+                timeout=self.timeout,
+                allow_fail=allow_fail,
+                in_process=False,
             )
             if result.status is not planner.Status.SOLVED:
                 raise SetupError(f"no plan: {result.status.value}: {result.message}")

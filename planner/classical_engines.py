@@ -68,8 +68,15 @@ class ClassicalEngine(Protocol):
         product: at most this many queries are planned in one call.
     """
 
-    calls: int
-    product: int
+    @property
+    def calls(self) -> int:
+        """Return the engine calls made so far."""
+        ...
+
+    @property
+    def product(self) -> int:
+        """Return how many queries are planned in one call, at most."""
+        ...
 
     def solve(self, queries: Sequence[Query], timeout: float) -> list[CallResult]:
         """Return one result per query, in order; ``timeout`` bounds each call (seconds)."""

@@ -41,7 +41,7 @@ from planner.belief import (
     uncertain_mask,
 )
 from planner.belief_check import BeliefChecker
-from planner.classical import CallStatus, ClassicalPlanner, Query
+from planner.classical_engines import CallStatus, ClassicalEngine, Query
 from planner.grounding import GroundAction, GroundTask
 from planner.plan import FAIL, ActionNode, Plan, SenseNode
 from planner.plan_cache import SuffixCache
@@ -114,12 +114,13 @@ class ConditionalSearch:
 
     Args:
         task: the ground task.
-        classical: the classical planner facade.
+        classical: the classical engine (:class:`planner.classical_first.FirstSearch` over
+            :class:`planner.classical.ClassicalPlanner` in :func:`planner.solve`).
         limits: time and size bounds.
     """
 
     def __init__(
-        self, task: GroundTask, classical: ClassicalPlanner, limits: SearchLimits
+        self, task: GroundTask, classical: ClassicalEngine, limits: SearchLimits
     ):
         self.task = task
         self.classical = classical

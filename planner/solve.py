@@ -12,7 +12,8 @@ from unified_planning.model import Problem
 
 from planner.belief import TooManyWorlds, initial_belief
 from planner.classical import DEFAULT_MEMORY_LIMIT, ClassicalPlanner
-from planner.classical_engines import DEFAULT_ENGINE, check_engine
+from planner.classical_engines import DEFAULT_ENGINE, ClassicalEngine, check_engine
+from planner.classical_first import FirstSearch
 from planner.deadline import DeadlineReached, check_timeout, time_limit
 from planner.grounding import GroundTask, boolean_problem, ground
 from planner.pddl import read_problem
@@ -46,7 +47,9 @@ class PlanResult:
         time_s: wall-clock seconds of the whole call.
         plan: the conditional plan (``None`` if not solved, or if the goal holds initially).
         nodes, sensing, depth: size of the plan (distinct nodes, sensing nodes, longest path).
-        classical_calls: classical planner calls made.
+        classical_calls: classical engine calls made (child processes).
+        searched: classical queries answered by the in-process search instead
+            (:mod:`planner.classical_first`).
         worlds: initial worlds in the belief.
         failed_worlds: initial worlds whose path ends in a fail leaf (``allow_fail``);
             each was shown to admit no plan (counted on every world; on the validator's
@@ -64,6 +67,7 @@ class PlanResult:
     sensing: int = 0
     depth: int = 0
     classical_calls: int = 0
+    searched: int = 0
     worlds: int = 0
     failed_worlds: int = 0
     message: str = ""
@@ -79,6 +83,7 @@ def solve(
     allow_fail: bool = False,
     adaptive_by_time: bool = False,
     started: float | None = None,
+    in_process: bool = True,
 ) -> PlanResult:
     """Find a conditional plan that reaches the goal in every initial world of ``problem``.
 
@@ -98,6 +103,9 @@ def solve(
             problem gives the same plan, byte for byte.
         started: the ``time.monotonic()`` instant ``timeout`` counts from (default: now),
             e.g. when the command started, so that reading the files counts too.
+        in_process: search each classical query in this process first, within a budget
+            of counts (:mod:`planner.classical_first`); False hands every query to
+            ``engine``.
 
     Returns:
         The result; never raises for unsolvable problems or timeouts.
@@ -119,6 +127,7 @@ def solve(
                 memory_limit,
                 adaptive_by_time,
                 allow_fail=allow_fail,
+                in_process=in_process,
             )
     except DeadlineReached:
         return _timed_out(engine, start, timeout)
@@ -141,6 +150,7 @@ def _solve(
     memory_limit: int,
     adaptive_by_time: bool,
     allow_fail: bool = False,
+    in_process: bool = True,
 ) -> PlanResult:
     """Do the work of :func:`solve` (the alarm of its time limit armed)."""
     check_engine(engine)
@@ -162,12 +172,20 @@ def _solve(
         )
     except ValueError as error:
         return result(Status.UNSOLVABLE, message=str(error), proven=True)
-    classical = ClassicalPlanner(
+    planner_: ClassicalEngine = ClassicalPlanner(
         problem, task, engine, memory_limit, adaptive_by_time=adaptive_by_time
     )
+    classical = FirstSearch(task, planner_) if in_process else planner_
     limits = SearchLimits(deadline=start + timeout, allow_fail=allow_fail)
     search = ConditionalSearch(task, classical, limits)
-    common = {"worlds": worlds.count}
+
+    def counts() -> dict[str, int]:
+        searched = classical.searched if isinstance(classical, FirstSearch) else 0
+        return {
+            "worlds": worlds.count,
+            "classical_calls": classical.calls,
+            "searched": searched,
+        }
     try:
         plan = search.run(worlds)
     except Unsolvable as error:
@@ -175,22 +193,19 @@ def _solve(
             Status.UNSOLVABLE,
             message=f"no conditional plan exists: {error}",
             proven=True,
-            classical_calls=classical.calls,
-            **common,
+            **counts(),
         )
     except SearchFailed as error:
         return result(
             Status.UNSOLVABLE,
             message=f"no conditional plan found (the search is incomplete): {error}",
-            classical_calls=classical.calls,
-            **common,
+            **counts(),
         )
     except SearchTimeout as error:
         return result(
             Status.TIMEOUT,
             message=str(error),
-            classical_calls=classical.calls,
-            **common,
+            **counts(),
         )
     failed, note = 0, ""
     if allow_fail:
@@ -200,8 +215,7 @@ def _solve(
                 Status.UNSOLVABLE,
                 message=problem_text,
                 proven=isinstance(plan, FailNode),
-                classical_calls=classical.calls,
-                **common,
+                **counts(),
             )
     assert not isinstance(plan, FailNode)  # a fail leaf at the root is unsolvable
     stats = plan_stats(plan)
@@ -211,10 +225,9 @@ def _solve(
         nodes=stats.nodes,
         sensing=stats.sensing,
         depth=stats.depth,
-        classical_calls=classical.calls,
         failed_worlds=failed,
         message=note,
-        **common,
+        **counts(),
     )
 
 
