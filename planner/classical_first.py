@@ -60,7 +60,7 @@ class Budget:
 
     Attributes:
         tests: precondition tests (an expanded state costs one per action keyed on
-            one of its true atoms, see :func:`_index`).
+            one of its true atoms, see :func:`key_actions`).
         states: states stored.
 
     Raises:
@@ -82,6 +82,8 @@ class FirstSearch:
         task: the ground task whose states the queries name.
         engine: the engine for the queries the budget does not settle.
         budget: what one query may spend here.
+        later_first: among shortest plans, take the first found with the later actions
+            (higher index) tried first; False: the earlier ones.
 
     Attributes:
         searched: queries answered here (solved, or proven unsolvable).
@@ -89,15 +91,20 @@ class FirstSearch:
     """
 
     def __init__(
-        self, task: GroundTask, engine: ClassicalEngine, budget: Budget | None = None
+        self,
+        task: GroundTask,
+        engine: ClassicalEngine,
+        budget: Budget | None = None,
+        later_first: bool = True,
     ) -> None:
         self.task = task
         self.engine = engine
         self.budget = budget or Budget()
+        self.later_first = later_first
         self.searched = 0
         self.handed_on = 0
         self._gave_up = 0
-        self._always, self._by_atom = _index([a for a in task.actions if not a.is_sensing])
+        self._always, self._by_atom = key_actions([a for a in task.actions if not a.is_sensing])
         self._goals: dict[object, object] = {}
 
     @property
@@ -174,7 +181,7 @@ class FirstSearch:
                     if keyed is not None:
                         candidates.extend(keyed)
                 tests += len(candidates)
-                candidates.sort(key=_index_of, reverse=True)
+                candidates.sort(key=_index_of, reverse=self.later_first)
                 for action in candidates:
                     if not action.test(state):
                         continue
@@ -196,7 +203,7 @@ class FirstSearch:
 _index_of = operator.attrgetter("index")
 
 
-def _index(
+def key_actions(
     actions: list[GroundAction],
 ) -> tuple[list[GroundAction], dict[int, list[GroundAction]]]:
     """Key each action on one atom its precondition needs true, the rarest one.
@@ -207,6 +214,13 @@ def _index(
     Returns:
         The actions tested in every state, and atom -> the actions keyed on it (both
         in index order).
+
+    >>> from planner.grounding import GroundAction
+    >>> a = GroundAction("a", (), ("atom", 0), 0, 0, (), (), 0)
+    >>> b = GroundAction("b", (), ("and", (("atom", 0), ("atom", 1))), 0, 0, (), (), 1)
+    >>> always, by_atom = key_actions([a, b])
+    >>> always, sorted((k, [x.name for x in v]) for k, v in by_atom.items())
+    ([], [(0, ['a']), (1, ['b'])])
     """
     needs: list[list[int]] = []
     uses: dict[int, int] = {}

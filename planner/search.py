@@ -321,6 +321,9 @@ class ConditionalSearch:
         candidates = [s for s in self.sensing if self.observe_mask[s.index] & wanted]
         if not candidates:
             raise SearchFailed("an uncertain precondition cannot be observed")
+        way = self.senses.way_to(b, wanted)  # safe in the belief, found in-process
+        if way is not None:
+            return self._follow(b, way, depth)
         goal = fm.disjoin(s.pre for s in candidates)
         if fm.compile_test(goal)(world):
             raise SearchFailed("sensing applies in the sample world but tells nothing")
@@ -329,10 +332,12 @@ class ConditionalSearch:
             raise SearchFailed(
                 f"no way to an informative sensing position ({result.status.value})"
             )
+        return self._follow(b, [self.task.actions[i] for i in result.plan], depth)
+
+    def _follow(self, b: Belief, way: list[GroundAction], depth: int) -> Plan:
+        """Take ``way`` (to a sensing position) in ``b``, then solve what follows."""
         steps: list[tuple[Belief, GroundAction]] = []
-        acts = self.task.actions
-        for index in result.plan:
-            action = acts[index]
+        for action in way:
             if not known_applicable(action, b):
                 raise SearchFailed(
                     "the way to a sensing position is not known to be safe"

@@ -18,7 +18,11 @@ from planner.belief import (
     split,
     uncertain_mask,
 )
+from planner.classical_first import key_actions
 from planner.grounding import GroundAction, GroundTask
+
+#: Beliefs :meth:`SensingChoice.way_to` may visit before it gives up.
+WAY_BELIEFS = 2000
 
 
 class SensingChoice:
@@ -38,6 +42,60 @@ class SensingChoice:
                 self.observers.setdefault(atom, []).append(sensing)
         self.observed_any = _mask(self.observers)
         self.sense_masks = {a.index: fm.literal_masks(a.pre) for a in self.sensing}
+        self._always, self._by_atom = key_actions(
+            [a for a in task.actions if not a.is_sensing]
+        )
+
+    def way_to(
+        self, b: Belief, wanted: int, max_beliefs: int = WAY_BELIEFS
+    ) -> list[GroundAction] | None:
+        """Return a shortest way, safe in ``b``, to where sensing a ``wanted`` atom informs.
+
+        Breadth-first over beliefs: every step is an ordinary action known to apply in the
+        belief it is taken in, and after the last one a sensing action that observes a
+        ``wanted`` atom applies and splits the belief (wumpus: moves through cells known
+        to be safe only, to a cell where a stench or a breeze tells something). Later
+        actions are tried first, as in :mod:`planner.classical_first`.
+
+        Returns:
+            The actions (at least one), or None when no such way exists among the first
+            ``max_beliefs`` beliefs reached.
+        """
+        targets = [s for s in self.sensing if self.observe_mask[s.index] & wanted]
+        if not targets:
+            return None
+        parent: dict[Belief, tuple[Belief, GroundAction] | None] = {b: None}
+        layer = [b]
+        while layer and len(parent) <= max_beliefs:
+            following: list[Belief] = []
+            for x in layer:
+                for action in self._keyed(known_true_mask(x)):
+                    if not known_applicable(action, x):
+                        continue
+                    y = progress(action, x)
+                    if y in parent:
+                        continue
+                    parent[y] = (x, action)
+                    if any(
+                        known_applicable(s, y) and len(split(s, y)) > 1 for s in targets
+                    ):
+                        return _way(parent, y)
+                    following.append(y)
+            layer = following
+        return None
+
+    def _keyed(self, true: int) -> list[GroundAction]:
+        """Return the actions keyed on an atom of ``true`` and the unkeyed ones, later first."""
+        found = list(self._always)
+        rest = true
+        while rest:
+            low = rest & -rest
+            rest ^= low
+            keyed = self._by_atom.get(low.bit_length() - 1)
+            if keyed is not None:
+                found.extend(keyed)
+        found.sort(key=lambda a: a.index, reverse=True)
+        return found
 
     def passing(self, b: Belief, needed: int, unknown: int) -> GroundAction | None:
         """Return an applicable sensing action that settles a needed atom in some outcome.
@@ -123,6 +181,18 @@ class SensingChoice:
             if mine.count - satisfying(mine, blocking) < bad:
                 return s
         return None
+
+
+def _way(
+    parent: dict[Belief, tuple[Belief, GroundAction] | None], b: Belief
+) -> list[GroundAction]:
+    steps: list[GroundAction] = []
+    link = parent[b]
+    while link is not None:
+        b, action = link
+        steps.append(action)
+        link = parent[b]
+    return steps[::-1]
 
 
 def _mask(atoms) -> int:  # type: ignore[no-untyped-def]

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from unified_planning.model import Problem
 
-from planner.belief import TooManyWorlds, initial_belief
+from planner.belief import Belief, TooManyWorlds, initial_belief
 from planner.classical import DEFAULT_MEMORY_LIMIT, ClassicalPlanner
 from planner.classical_engines import DEFAULT_ENGINE, ClassicalEngine, check_engine
 from planner.classical_first import FirstSearch
@@ -175,19 +175,18 @@ def _solve(
     planner_: ClassicalEngine = ClassicalPlanner(
         problem, task, engine, memory_limit, adaptive_by_time=adaptive_by_time
     )
-    classical = FirstSearch(task, planner_) if in_process else planner_
+    first = FirstSearch(task, planner_) if in_process else None
     limits = SearchLimits(deadline=start + timeout, allow_fail=allow_fail)
-    search = ConditionalSearch(task, classical, limits)
 
     def counts() -> dict[str, int]:
-        searched = classical.searched if isinstance(classical, FirstSearch) else 0
         return {
             "worlds": worlds.count,
-            "classical_calls": classical.calls,
-            "searched": searched,
+            "classical_calls": planner_.calls,
+            "searched": 0 if first is None else first.searched,
         }
+
     try:
-        plan = search.run(worlds)
+        plan = _search(task, worlds, first, planner_, limits)
     except Unsolvable as error:
         return result(
             Status.UNSOLVABLE,
@@ -229,6 +228,36 @@ def _solve(
         message=note,
         **counts(),
     )
+
+
+def _search(
+    task: GroundTask,
+    worlds: Belief,
+    first: FirstSearch | None,
+    engine: ClassicalEngine,
+    limits: SearchLimits,
+) -> Plan:
+    """Run the conditional search: with ``first`` (the in-process search), then without.
+
+    The search is incomplete and follows the sample worlds' plans, so which of several
+    shortest plans the in-process search returns can decide whether it finds a conditional
+    plan (wumpus05). When it gives up with ties broken toward the later actions, it runs
+    again with ties broken toward the earlier ones, then on the engine's plans alone, in
+    the time left: the in-process search never loses a problem the engine solves.
+
+    Raises:
+        Unsolvable: some initial world has no plan (a proof: by either engine).
+        SearchFailed: neither run found a plan.
+        SearchTimeout: the deadline passed.
+    """
+    if first is not None:
+        for later_first in (True, False):
+            first.later_first = later_first
+            try:
+                return ConditionalSearch(task, first, limits).run(worlds)
+            except SearchFailed:
+                pass
+    return ConditionalSearch(task, engine, limits).run(worlds)
 
 
 def _check_fail_leaves(task: GroundTask, plan: Plan) -> tuple[int, str, str]:

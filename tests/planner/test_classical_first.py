@@ -93,3 +93,38 @@ def test_doors7_is_planned_without_an_engine_call_and_is_valid() -> None:
     result = solve(read)
     assert result.status is Status.SOLVED and result.classical_calls == 0
     assert result.searched > 0 and validate(result.task, result.plan).valid
+
+
+LINE_DOMAIN = """(define (domain line) (:requirements :strips :typing)
+  (:types cell) (:constants c0 c1 c2 - cell) (:predicates (at ?c - cell) (adj ?a ?b - cell) (p) (done))
+  (:action move :parameters (?a ?b - cell) :precondition (and (adj ?a ?b) (at ?a))
+    :effect (and (not (at ?a)) (at ?b)))
+  (:action look :parameters () :precondition (at c2) :observe (p))
+  (:action yes :parameters () :precondition (and (p) (at c2)) :effect (done))
+  (:action no :parameters () :precondition (and (not (p)) (at c2)) :effect (done)))"""
+LINE_PROBLEM = """(define (problem l) (:domain line)
+  (:init (at c0) (adj c0 c1) (adj c1 c2) (unknown (p))) (:goal (done)))"""
+
+
+def test_the_way_to_a_sensing_position_is_found_in_the_belief(tmp_path) -> None:
+    from planner.belief import initial_belief
+    from planner.grounding import ground
+    from planner.sensing import SensingChoice
+
+    (tmp_path / "d.pddl").write_text(LINE_DOMAIN)
+    (tmp_path / "p.pddl").write_text(LINE_PROBLEM)
+    task = ground(read_problem(tmp_path / "d.pddl", tmp_path / "p.pddl"))
+    p = 1 << task.atoms.index(("p", ()))
+    way = SensingChoice(task).way_to(initial_belief(task), p)
+    assert way is not None and [a.label for a in way] == ["move c0 c1", "move c1 c2"]
+    result = solve(read_problem(tmp_path / "d.pddl", tmp_path / "p.pddl"))
+    assert result.status is Status.SOLVED and result.classical_calls == 0
+    assert validate(result.task, result.plan).valid
+
+
+@pytest.mark.skipif(not (BENCH / "wumpus").is_dir(), reason="no shared benchmark set")
+def test_wumpus05_is_planned_in_process_with_the_other_tie_break() -> None:
+    read = read_problem(BENCH / "wumpus/wumpus05/d.pddl", BENCH / "wumpus/wumpus05/p.pddl")
+    result = solve(read)
+    assert result.status is Status.SOLVED and result.classical_calls == 0
+    assert validate(result.task, result.plan).valid
