@@ -16,12 +16,15 @@ it has proven dead; the validator accepts every fail leaf here and decides them 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from planner import formula as fm
 from planner.belief import Belief, known, known_applicable, progress, split
 from planner.grounding import GroundTask
 from planner.plan import ActionNode, FailNode, Node, Plan
+
+#: The one failure that may turn into a pass later (the search proves more states dead).
+FAIL_LEAF = "a fail leaf where a plan may exist"
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,6 +64,11 @@ class BeliefChecker:
         ]
         self._reads: dict[Node, int] = {}
         self._passed: set[tuple[Plan, Belief]] = set()
+        # (node, projected belief) pairs that failed whatever ``fail_ok`` says, with the
+        # failure's step counted from the pair: the search tries the same candidate nodes on
+        # the same beliefs again and again (doors15: three checks in four repeat one that
+        # failed).
+        self._failed: dict[tuple[Plan, Belief], BeliefFailure] = {}
 
     def reads(self, node: Plan) -> int:
         """Return the atoms that ``node``'s sub-plan reads (its goal leaves included)."""
@@ -101,61 +109,91 @@ class BeliefChecker:
 
     def check(self, plan: Plan, belief: Belief) -> BeliefFailure | None:
         """Return the first failure of ``plan`` on ``belief``, or ``None`` if it is valid."""
-        acts = self.task.actions
         seen: set[tuple[Plan, Belief]] = set()
-        stack: list[tuple[Plan, Belief, int]] = [(plan, belief, 0)]
+        # Every (node, belief) pair entered, with its step and the index of its parent: a
+        # failure fails its ancestors too, and is remembered for each of them.
+        trail: list[tuple[tuple[Plan, Belief], int, int]] = []
+        stack: list[tuple[Plan, Belief, int, int]] = [(plan, belief, 0, -1)]
         while stack:
-            node, b, step = stack.pop()
+            node, b, step, parent = stack.pop()
             if isinstance(node, FailNode):
                 if not self.fail_ok(b):
-                    return BeliefFailure(
-                        step, None, "a fail leaf where a plan may exist"
-                    )
+                    return BeliefFailure(step, None, FAIL_LEAF)
                 continue
             b = b.project(self.reads(node))
             key = (node, b)
             if key in self._passed or key in seen:
                 continue
+            known_failure = self._failed.get(key)
+            if known_failure is not None:
+                failure = replace(known_failure, step=step + known_failure.step)
+                self._blame(trail, parent, failure)
+                return failure
             seen.add(key)
-            if node is None:
-                if not known(b, self.task.goal):
-                    return BeliefFailure(step, None, "the goal is not known to hold")
-                continue
-            index = self.task.by_label.get(node.action)
-            if index is None:
-                return BeliefFailure(
-                    step, node.action, "unknown or never applicable action"
-                )
-            action = acts[index]
-            if not known_applicable(action, b):
-                return BeliefFailure(
-                    step, node.action, "precondition not known to hold"
-                )
-            if isinstance(node, ActionNode):
-                if action.is_sensing:
-                    return BeliefFailure(
-                        step, node.action, "sensing action without branches"
-                    )
-                stack.append((node.next, progress(action, b), step + 1))
-                continue
-            if node.observes != tuple(self.task.atom_label(a) for a in action.observes):
-                return BeliefFailure(
-                    step, node.action, "observes other atoms than the action senses"
-                )
-            parts = split(action, b)
-            if len(parts) < 2:
-                return BeliefFailure(
-                    step, node.action, "senses an outcome already known"
-                )
-            for outcome, part in parts.items():
-                found, child = node.branch(outcome)
-                if not found:
-                    return BeliefFailure(
-                        step, node.action, f"no branch for observation {outcome}"
-                    )
-                stack.append((child, part, step + 1))
+            trail.append((key, step, parent))
+            children, failed = self._step(node, b, step)
+            if failed is not None:
+                self._blame(trail, len(trail) - 1, failed)
+                return failed
+            me = len(trail) - 1
+            stack.extend((child, part, step + 1, me) for child, part in children)
         self._passed |= seen
         return None
+
+    def _blame(
+        self,
+        trail: list[tuple[tuple[Plan, Belief], int, int]],
+        index: int,
+        failure: BeliefFailure,
+    ) -> None:
+        """Remember ``failure`` for the pair at ``index`` and each of its ancestors."""
+        while index >= 0:
+            key, step, parent = trail[index]
+            self._failed[key] = replace(failure, step=failure.step - step)
+            index = parent
+
+    def _step(
+        self, node: Node | None, b: Belief, step: int
+    ) -> tuple[list[tuple[Plan, Belief]], BeliefFailure | None]:
+        """Check one node on its (projected) belief.
+
+        Returns:
+            The children with the beliefs they are reached with, or the failure.
+        """
+        if node is None:
+            if not known(b, self.task.goal):
+                return [], BeliefFailure(step, None, "the goal is not known to hold")
+            return [], None
+        index = self.task.by_label.get(node.action)
+        if index is None:
+            return [], BeliefFailure(
+                step, node.action, "unknown or never applicable action"
+            )
+        action = self.task.actions[index]
+        if not known_applicable(action, b):
+            return [], BeliefFailure(step, node.action, "precondition not known to hold")
+        if isinstance(node, ActionNode):
+            if action.is_sensing:
+                return [], BeliefFailure(
+                    step, node.action, "sensing action without branches"
+                )
+            return [(node.next, progress(action, b))], None
+        if node.observes != tuple(self.task.atom_label(a) for a in action.observes):
+            return [], BeliefFailure(
+                step, node.action, "observes other atoms than the action senses"
+            )
+        parts = split(action, b)
+        if len(parts) < 2:
+            return [], BeliefFailure(step, node.action, "senses an outcome already known")
+        children: list[tuple[Plan, Belief]] = []
+        for outcome, part in parts.items():
+            found, child = node.branch(outcome)
+            if not found:
+                return [], BeliefFailure(
+                    step, node.action, f"no branch for observation {outcome}"
+                )
+            children.append((child, part))
+        return children, None
 
 
 def _mask(atoms) -> int:  # type: ignore[no-untyped-def]

@@ -96,7 +96,8 @@ def test_doors7_is_planned_without_an_engine_call_and_is_valid() -> None:
 
 
 LINE_DOMAIN = """(define (domain line) (:requirements :strips :typing)
-  (:types cell) (:constants c0 c1 c2 - cell) (:predicates (at ?c - cell) (adj ?a ?b - cell) (p) (done))
+  (:types cell) (:constants c0 c1 c2 - cell)
+  (:predicates (at ?c - cell) (adj ?a ?b - cell) (p) (done))
   (:action move :parameters (?a ?b - cell) :precondition (and (adj ?a ?b) (at ?a))
     :effect (and (not (at ?a)) (at ?b)))
   (:action look :parameters () :precondition (at c2) :observe (p))
@@ -128,3 +129,22 @@ def test_wumpus05_is_planned_in_process_with_the_other_tie_break() -> None:
     result = solve(read)
     assert result.status is Status.SOLVED and result.classical_calls == 0
     assert validate(result.task, result.plan).valid
+
+
+def test_a_remembered_failure_keeps_its_step_for_every_root(corridor) -> None:  # noqa: F811
+    from planner.belief import initial_belief, progress
+    from planner.belief_check import BeliefChecker
+    from planner.plan import ActionNode
+
+    checker = BeliefChecker(corridor)
+    start = initial_belief(corridor)
+    inner = ActionNode("move c2 c3", ActionNode("pickup c3", None))  # ball may be elsewhere
+    plan = ActionNode("move c1 c2", inner)
+    first = checker.check(plan, start)
+    assert first is not None and first.step == 2 and first.action == "pickup c3"
+    assert checker.check(plan, start) == first  # remembered, same answer
+    moved = progress(corridor.actions[corridor.by_label["move c1 c2"]], start)
+    again = checker.check(inner, moved)  # an ancestor's failure, counted from here
+    assert again is not None and again.step == 1 and again.reason == first.reason
+    fresh = BeliefChecker(corridor).check(inner, moved)
+    assert fresh == again
