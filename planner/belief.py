@@ -101,6 +101,7 @@ class Belief:
     known: int
     factors: tuple[Factor, ...]
     free: int = field(default=0, compare=False, hash=False)
+    _hash: int = field(default=0, compare=False, hash=False, repr=False)
 
     def __post_init__(self) -> None:
         free = 0
@@ -111,6 +112,12 @@ class Belief:
         if self.known & free:
             raise ValueError("the known part sets bits of a factor")
         object.__setattr__(self, "free", free)
+        # Beliefs key the search's memos and are hashed far more often than built.
+        object.__setattr__(self, "_hash", hash((self.known, self.factors)))
+
+    def __hash__(self) -> int:
+        """Return the hash of (known, factors), computed once."""
+        return self._hash
 
     @classmethod
     def make(cls, known: int, factors: Iterable[Factor]) -> Belief:

@@ -40,7 +40,7 @@ from planner.belief import (
     split,
     uncertain_mask,
 )
-from planner.belief_check import BeliefChecker
+from planner.belief_check import FAIL_LEAF, BeliefChecker
 from planner.classical_engines import CallStatus, ClassicalEngine, Query
 from planner.grounding import GroundAction, GroundTask
 from planner.plan import FAIL, ActionNode, Plan, SenseNode
@@ -140,6 +140,7 @@ class ConditionalSearch:
         self.visible = ~hidden & ((1 << len(task.atoms)) - 1)
         self.cache = SuffixCache(task, self.visible)
         self.checker = BeliefChecker(task, fail_ok=self._all_dead)
+        self.not_working: set[tuple[Plan, Belief]] = set()  # reuse tried, and failed
         self.pre_mask = [
             self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
         ]
@@ -500,7 +501,12 @@ class ConditionalSearch:
 
     def _works(self, node: Plan, b: Belief) -> bool:
         """Return whether ``node`` reaches the goal from every state of ``b``, soundly."""
-        return self.checker.check(node, b) is None
+        if (node, b) in self.not_working:
+            return False
+        failure = self.checker.check(node, b)
+        if failure is not None and failure.reason != FAIL_LEAF:
+            self.not_working.add((node, b))  # it fails whatever becomes known dead later
+        return failure is None
 
     def _all_dead(self, b: Belief) -> bool:
         """Return whether every state of ``b`` is known to admit no plan (allow_fail)."""

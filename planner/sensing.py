@@ -45,6 +45,7 @@ class SensingChoice:
         self._always, self._by_atom = key_actions(
             [a for a in task.actions if not a.is_sensing]
         )
+        self._sense_always, self._sense_by_atom = key_actions(self.sensing)
 
     def way_to(
         self, b: Belief, wanted: int, max_beliefs: int = WAY_BELIEFS
@@ -69,7 +70,7 @@ class SensingChoice:
         while layer and len(parent) <= max_beliefs:
             following: list[Belief] = []
             for x in layer:
-                for action in self._keyed(known_true_mask(x)):
+                for action in _keyed(known_true_mask(x), self._always, self._by_atom):
                     if not known_applicable(action, x):
                         continue
                     y = progress(action, x)
@@ -84,19 +85,6 @@ class SensingChoice:
             layer = following
         return None
 
-    def _keyed(self, true: int) -> list[GroundAction]:
-        """Return the actions keyed on an atom of ``true`` and the unkeyed ones, later first."""
-        found = list(self._always)
-        rest = true
-        while rest:
-            low = rest & -rest
-            rest ^= low
-            keyed = self._by_atom.get(low.bit_length() - 1)
-            if keyed is not None:
-                found.extend(keyed)
-        found.sort(key=lambda a: a.index, reverse=True)
-        return found
-
     def passing(self, b: Belief, needed: int, unknown: int) -> GroundAction | None:
         """Return an applicable sensing action that settles a needed atom in some outcome.
 
@@ -108,7 +96,7 @@ class SensingChoice:
         """
         known = known_true_mask(b)
         never = ~(known | unknown)
-        for s in self.sensing:
+        for s in _keyed(known, self._sense_always, self._sense_by_atom, False):
             if not self.observe_mask[s.index] & unknown:
                 continue
             masks = self.sense_masks[s.index]
@@ -181,6 +169,29 @@ class SensingChoice:
             if mine.count - satisfying(mine, blocking) < bad:
                 return s
         return None
+
+
+def _keyed(
+    true: int,
+    always: list[GroundAction],
+    by_atom: dict[int, list[GroundAction]],
+    later_first: bool = True,
+) -> list[GroundAction]:
+    """Return the actions keyed on an atom of ``true`` and the unkeyed ones, by index.
+
+    Only these can be known to apply where the atoms of ``true`` are the known true ones
+    (see :func:`planner.classical_first.key_actions`).
+    """
+    found = list(always)
+    rest = true
+    while rest:
+        low = rest & -rest
+        rest ^= low
+        keyed = by_atom.get(low.bit_length() - 1)
+        if keyed is not None:
+            found.extend(keyed)
+    found.sort(key=lambda a: a.index, reverse=later_first)
+    return found
 
 
 def _way(
