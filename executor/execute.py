@@ -23,7 +23,7 @@ from executor.disambiguate import identify_problem, witness
 from executor.errors import SetupError
 from executor.goal_check import GoalAtom, GoalContradicted, check_goal, goal_report
 from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
-from executor.plans import plan_symbols, plan_text
+from executor.plans import fail_leaf_reason, plan_symbols, plan_text
 from executor.port import WorldPort
 from executor.resolve import ResolutionError, Resolver
 from executor.skills import (
@@ -58,12 +58,7 @@ class StepFailure(RuntimeError):
 
 
 class PlanFailed(StepFailure):
-    """The walk reached the plan's own ``(:fail)`` leaf: no replanning helps there.
-
-    The planner puts that leaf only where it proved that no plan reaches the
-    goal (``planner.solve(..., allow_fail=True)``); the reason names the
-    observations that led to it.
-    """
+    """The plan's own ``(:fail)`` leaf, put where no plan exists: never replanned."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -354,14 +349,10 @@ class Executor:
             ResolutionError: If a symbol cannot be anchored.
         """
         node = plan
-        observed: list[str] = []  # on the way here, for a (:fail) leaf's reason
+        observed: list[tuple[str, bool]] = []  # on the way, for a (:fail) leaf
         while node is not None:
             if isinstance(node, planner.FailNode):
-                seen = ", ".join(observed) or "nothing"
-                raise PlanFailed(
-                    f"the plan's (:fail) leaf: observed {seen}, and from there no "
-                    "plan reaches the goal"
-                )
+                raise PlanFailed(fail_leaf_reason(observed))
             name, args = split_atom(node.action)
             if knowledge is not None:
                 unmet = knowledge.check(node.action)
@@ -422,10 +413,7 @@ class Executor:
                     except KnowledgeError as error:
                         raise StepFailure(f"{node.action}: {error}") from None
                 found, child = node.branch(outcome)
-                observed.extend(
-                    f"({a}) {str(v).lower()}"
-                    for a, v in zip(node.observes, outcome, strict=True)
-                )
+                observed.extend(zip(node.observes, outcome, strict=True))
                 self.trace.emit(
                     "branch",
                     self.world.time,

@@ -60,6 +60,24 @@ class PlanCache:
         return self._plans[key]
 
 
+def fail_leaf_reason(observed: list[tuple[str, bool]]) -> str:
+    """Return why a run ends at the plan's ``(:fail)`` leaf, after ``observed``.
+
+    The planner puts that leaf only where it proved that no plan reaches the goal
+    (``planner.solve(..., allow_fail=True)``); the reason names the observations
+    that led there.
+
+    >>> fail_leaf_reason([("white-label c", False), ("white-label b", False)])
+    "the plan's (:fail) leaf: observed (white-label c) false, (white-label b) false, \
+and from there no plan reaches the goal"
+    """
+    seen = ", ".join(f"({a}) {str(v).lower()}" for a, v in observed) or "nothing"
+    return (
+        f"the plan's (:fail) leaf: observed {seen}, and from there no plan "
+        "reaches the goal"
+    )
+
+
 def plan_symbols(plan: planner.Node | None) -> tuple[set[str], set[str]]:
     """Return the action names and the symbol arguments used anywhere in ``plan``."""
     names: set[str] = set()

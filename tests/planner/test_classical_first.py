@@ -148,3 +148,32 @@ def test_a_remembered_failure_keeps_its_step_for_every_root(corridor) -> None:  
     assert again is not None and again.step == 1 and again.reason == first.reason
     fresh = BeliefChecker(corridor).check(inner, moved)
     assert fresh == again
+
+
+def test_a_failed_search_runs_again_with_the_other_tie_break_then_the_engine(
+    monkeypatch,
+    corridor,  # noqa: F811
+) -> None:
+    import importlib
+    import time
+
+    from planner.belief import initial_belief
+    from planner.search import ConditionalSearch, SearchFailed, SearchLimits
+
+    solve_module = importlib.import_module("planner.solve")
+    attempts = []
+
+    def run(self, worlds):  # type: ignore[no-untyped-def]
+        attempts.append(getattr(self.classical, "later_first", "engine"))
+        if len(attempts) < 3:
+            raise SearchFailed("scripted failure")
+        return "the plan"
+
+    monkeypatch.setattr(ConditionalSearch, "run", run)
+    engine = never()
+    limits = SearchLimits(deadline=time.monotonic() + 10)
+    first = FirstSearch(corridor, engine)
+    found = solve_module._search(
+        corridor, initial_belief(corridor), first, engine, limits
+    )
+    assert found == "the plan" and attempts == [True, False, "engine"]
