@@ -166,6 +166,7 @@ class AnchorplanEngine(Engine, OneshotPlannerMixin):
             "time_s": f"{result.time_s:.3f}",
             "nodes": str(result.nodes),
             "classical_calls": str(result.classical_calls),
+            "searched": str(result.searched),
             "worlds": str(result.worlds),
             "failed_worlds": str(result.failed_worlds),
         }

@@ -118,7 +118,8 @@ def run(args: argparse.Namespace) -> int:
             print(
                 f"; solved in {result.time_s:.3f} s: {result.nodes} nodes, "
                 f"{result.sensing} sensing, depth {result.depth}, "
-                f"{result.classical_calls} classical calls, {result.worlds} worlds"
+                f"{result.classical_calls} classical calls, {result.searched} "
+                f"searched in-process, {result.worlds} worlds"
                 + (
                     f", {result.failed_worlds} of them end in (:fail)"
                     if result.failed_worlds
