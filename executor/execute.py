@@ -23,7 +23,7 @@ from executor.errors import SetupError
 from executor.goal_check import GoalAtom, GoalContradicted, check_goal, goal_report
 from executor.identify import disambiguate
 from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
-from executor.plans import plan_symbols, plan_text
+from executor.plans import fail_leaf_reason, plan_symbols, plan_text
 from executor.port import WorldPort
 from executor.resolve import ResolutionError, Resolver
 from executor.skills import (
@@ -55,6 +55,10 @@ class Status(enum.Enum):
 
 class StepFailure(RuntimeError):
     """A step could not be carried out; the reason says why."""
+
+
+class PlanFailed(StepFailure):
+    """The plan's own ``(:fail)`` leaf, put where no plan exists: never replanned."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -283,6 +287,8 @@ class Executor:
                 replanned, plan, reason = self._replan(str(error))
                 if not replanned:
                     return self._fail(reason)
+            except PlanFailed as error:
+                return self._fail(str(error))
             except (StepFailure, ResolutionError) as error:
                 replanned, plan, reason = self._replan(str(error))
                 if not replanned:
@@ -340,12 +346,14 @@ class Executor:
 
         Raises:
             StepFailure: If a skill fails or an observation has no branch.
+            PlanFailed: At the plan's ``(:fail)`` leaf.
             ResolutionError: If a symbol cannot be anchored.
         """
         node = plan
+        observed: list[tuple[str, bool]] = []  # on the way, for a (:fail) leaf
         while node is not None:
-            if isinstance(node, planner.FailNode):  # the plan's own (:fail) leaf
-                raise StepFailure("the plan ends in (:fail): this world admits no plan")
+            if isinstance(node, planner.FailNode):
+                raise PlanFailed(fail_leaf_reason(observed))
             name, args = split_atom(node.action)
             if knowledge is not None:
                 unmet = knowledge.check(node.action)
@@ -406,6 +414,7 @@ class Executor:
                     except KnowledgeError as error:
                         raise StepFailure(f"{node.action}: {error}") from None
                 found, child = node.branch(outcome)
+                observed.extend(zip(node.observes, outcome, strict=True))
                 self.trace.emit(
                     "branch",
                     self.world.time,

@@ -40,8 +40,8 @@ from planner.belief import (
     split,
     uncertain_mask,
 )
-from planner.belief_check import BeliefChecker
-from planner.classical import CallStatus, ClassicalPlanner, Query
+from planner.belief_check import FAIL_LEAF, BeliefChecker
+from planner.classical_engines import CallStatus, ClassicalEngine, Query
 from planner.grounding import GroundAction, GroundTask
 from planner.plan import FAIL, ActionNode, Plan, SenseNode
 from planner.plan_cache import SuffixCache
@@ -114,12 +114,13 @@ class ConditionalSearch:
 
     Args:
         task: the ground task.
-        classical: the classical planner facade.
+        classical: the classical engine (:class:`planner.classical_first.FirstSearch` over
+            :class:`planner.classical.ClassicalPlanner` in :func:`planner.solve`).
         limits: time and size bounds.
     """
 
     def __init__(
-        self, task: GroundTask, classical: ClassicalPlanner, limits: SearchLimits
+        self, task: GroundTask, classical: ClassicalEngine, limits: SearchLimits
     ):
         self.task = task
         self.classical = classical
@@ -139,6 +140,7 @@ class ConditionalSearch:
         self.visible = ~hidden & ((1 << len(task.atoms)) - 1)
         self.cache = SuffixCache(task, self.visible)
         self.checker = BeliefChecker(task, fail_ok=self._all_dead)
+        self.not_working: set[tuple[Plan, Belief]] = set()  # reuse tried, and failed
         self.pre_mask = [
             self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
         ]
@@ -320,6 +322,9 @@ class ConditionalSearch:
         candidates = [s for s in self.sensing if self.observe_mask[s.index] & wanted]
         if not candidates:
             raise SearchFailed("an uncertain precondition cannot be observed")
+        way = self.senses.way_to(b, wanted)  # safe in the belief, found in-process
+        if way is not None:
+            return self._follow(b, way, depth)
         goal = fm.disjoin(s.pre for s in candidates)
         if fm.compile_test(goal)(world):
             raise SearchFailed("sensing applies in the sample world but tells nothing")
@@ -328,10 +333,12 @@ class ConditionalSearch:
             raise SearchFailed(
                 f"no way to an informative sensing position ({result.status.value})"
             )
+        return self._follow(b, [self.task.actions[i] for i in result.plan], depth)
+
+    def _follow(self, b: Belief, way: list[GroundAction], depth: int) -> Plan:
+        """Take ``way`` (to a sensing position) in ``b``, then solve what follows."""
         steps: list[tuple[Belief, GroundAction]] = []
-        acts = self.task.actions
-        for index in result.plan:
-            action = acts[index]
+        for action in way:
             if not known_applicable(action, b):
                 raise SearchFailed(
                     "the way to a sensing position is not known to be safe"
@@ -494,7 +501,12 @@ class ConditionalSearch:
 
     def _works(self, node: Plan, b: Belief) -> bool:
         """Return whether ``node`` reaches the goal from every state of ``b``, soundly."""
-        return self.checker.check(node, b) is None
+        if (node, b) in self.not_working:
+            return False
+        failure = self.checker.check(node, b)
+        if failure is not None and failure.reason != FAIL_LEAF:
+            self.not_working.add((node, b))  # it fails whatever becomes known dead later
+        return failure is None
 
     def _all_dead(self, b: Belief) -> bool:
         """Return whether every state of ``b`` is known to admit no plan (allow_fail)."""

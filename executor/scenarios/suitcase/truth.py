@@ -16,6 +16,9 @@ from executor.scenarios.suitcase.experiment import faced
 def truth(world: Any, trace: Any, report: Any) -> Verdict:
     """Return whether the robot truly stands before the labelled case.
 
+    In a world where no case carries the label (``--variant seed``), nothing
+    is the labelled case, so no end pose is a success.
+
     Args:
         world: The open suitcase world (its evaluator-only truth).
         trace: The run's trace (unused: the end pose says it all).
@@ -23,6 +26,6 @@ def truth(world: Any, trace: Any, report: Any) -> Verdict:
     """
     before = faced(world)
     return Verdict(
-        before == world.labelled,
+        before is not None and before == world.labelled,
         f"label on {world.labelled}, robot before {before or 'no case'}",
     )
