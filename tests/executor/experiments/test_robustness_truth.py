@@ -88,3 +88,13 @@ def test_honest_failures_are_grouped_by_cause() -> None:
 def test_a_scenario_without_a_truth_scorer_cannot_be_swept() -> None:
     with pytest.raises(SetupError, match="no truth scorer"):
         truth_scorer(replace(SCENARIOS["coffee"], truth=None))
+
+
+def test_no_end_pose_is_a_success_where_no_case_is_labelled() -> None:
+    import worlds
+    from executor.scenarios.suitcase.truth import truth
+
+    with worlds.make_world("suitcase", seed=0, variant="seed", label="none") as world:
+        assert world.labelled is None
+        verdict = truth(world, None, None)
+    assert verdict.holds is False and "label on None" in verdict.detail
