@@ -24,6 +24,8 @@ contradiction:
 the knowledge base is corrected (:meth:`KnowledgeBase.correct`) and the caller
 replans, or, when the correction leaves a ``oneof`` that cannot hold, the run
 fails with that cause. A run succeeds only when nothing checked contradicts it.
+Last, the pose before the last approach target is measured and corrected
+(:func:`executor.settle.settle`): "near" is an action's effect, assumed.
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ import worlds
 from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.resolve import ResolutionError
+from executor.settle import settle
 from executor.skills import split_atom
 
 if TYPE_CHECKING:
@@ -212,6 +215,7 @@ def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
         except KnowledgeError as error:
             raise GoalContradicted(f"{reason}: {error}", final=True) from None
         raise GoalContradicted(reason, final=False)
+    settle(executor, goal_report(executor, knowledge))
 
 
 def _measure(executor: Executor, atom: str, skill: str) -> tuple[bool | None, str]:

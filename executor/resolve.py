@@ -192,9 +192,46 @@ class Resolver:
             # An anchor reacquired since the last track is newer than that: no
             # anchor is predicted past the image's time.
             dt = min(dt, now - max(a.time for a in live))
-            self.manager.track_all(percepts, max(dt, 0.0))
+            trackable = self._trackable(category, percepts, live)
+            self.manager.track_all(trackable, max(dt, 0.0))
             self._last_track = now
         return acquisition
+
+    def _trackable(
+        self,
+        category: str,
+        percepts: tuple[anchoring.Percept, ...],
+        live: Sequence[anchoring.Anchor],
+    ) -> tuple[anchoring.Percept, ...]:
+        """Return the percepts the live anchors may be tracked onto.
+
+        Not those lying where an obsolete anchor of another object places it
+        (see :meth:`unclaimed`): with its own object missed in an image, a
+        predicted anchor would otherwise take the look-alike beside it (the
+        chocolate cup, which a candidate's anchor had been excluded on). An
+        obsolete anchor where a live one is claims nothing: both are one object.
+        """
+        here = [a.position[:2] for a in live if a.position is not None]
+        claims = [
+            claim
+            for symbol, anchor in self.manager.anchors.items()
+            if anchor.status is anchoring.AnchorStatus.OBSOLETE
+            and self.table.types.get(symbol) == category
+            and symbol not in self._displaced
+            and (claim := near_prior(anchor)) is not None
+            and not any(np.hypot(*(claim.mean - h)) < MOVED_STD for h in here)
+        ]
+        if not claims:
+            return percepts
+        free = []
+        for percept in percepts:
+            position = percept.position()
+            if position is not None:
+                cov = position_covariance(percept, self.manager.find_params)
+                if any(claim.admits(position, cov) for claim in claims):
+                    continue
+            free.append(percept)
+        return tuple(free)
 
     def forget_images(self) -> None:
         """Drop the current images (the scene changed in front of the camera)."""

@@ -60,6 +60,15 @@ def test_the_cup_smelled_is_the_cup_anchored_not_its_look_alike():
     assert held == coffee_in
 
 
+def test_a_predicted_cup_is_not_tracked_onto_the_cup_excluded_beside_it():
+    # seed 21, miss 0.3: the coffee cup, verified, was missed in the image after
+    # the approach, and Track took the only cup in view: the chocolate, where
+    # the excluded candidate's anchor was. Such a percept is not trackable now.
+    report, held, coffee_in, trace = coffee_run(21, miss=0.3)
+    assert report.success, report.reason
+    assert held == coffee_in
+
+
 def test_a_disambiguation_decides_on_three_agreeing_smells():
     report, held, coffee_in, trace = coffee_run(0)
     assert report.success and held == coffee_in
@@ -130,3 +139,14 @@ def test_detecting_again_after_a_reacquire_keeps_the_timeline_in_order():
     assert report.success, report.reason
     assert before == labelled
     assert any(r.get("redetected") for r in trace.of_kind("verify"))
+
+
+@pytest.mark.parametrize("seed", [12, 15])
+def test_the_last_approach_is_measured_before_success_is_reported(seed):
+    # noise x3: the label of b was read, but odometry and one noisy detection
+    # left the robot 1.30 m from b (seed 12) or 22 degrees off it (seed 15);
+    # the pose is measured over fresh images and corrected before reporting.
+    report, before, labelled, trace = suitcase_run(seed, noise_scale=3.0)
+    assert report.success, report.reason
+    assert before == labelled
+    assert any(r.get("settled") == labelled for r in trace.of_kind("verify"))

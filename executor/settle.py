@@ -1,0 +1,114 @@
+"""The last approach, measured: stand where the goal says, not where odometry does.
+
+``gonear`` drives to a stand-off pose computed from one noisy detection, and the
+base's odometry drifts on the way, so "near the case, facing it" is an *assumed*
+effect. At three times the seeds' noise a run read the right label and still
+ended 1.3 m away or 22 degrees off the case. Before a run reports success,
+:func:`settle` measures that pose: it takes :data:`IMAGES` fresh images of the
+last approach target, averages where they place it (so one image's error is
+not followed), and, when the robot stands more than :data:`DISTANCE_M` off the
+stand-off distance or :data:`BEARING_RAD` off facing it, drives to the stand-off
+pose of that average (a short move, from close). Images and moves are
+verification's, counted apart. With no measurement (the target not in view) the
+pose stays assumed, as it was.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+import worlds
+from executor.resolve import ResolutionError
+from executor.skills import split_atom, standoff_pose
+
+if TYPE_CHECKING:
+    from executor.execute import Executor
+    from executor.goal_check import GoalAtom
+
+#: Fresh images averaged to measure the target's place.
+IMAGES = 3
+#: The robot re-approaches when its measured distance is this far (m) from the
+#: stand-off distance...
+DISTANCE_M = 0.15
+#: ...or when the target's measured bearing is this far off its heading.
+BEARING_RAD = math.radians(8.0)
+
+
+def last_approach(executor: Executor) -> str | None:
+    """Return the symbol the last successful ``gonear`` step went to, or None."""
+    for record in reversed(executor.trace.of_kind("skill")):
+        name, args = split_atom(record["action"])
+        binding = executor.binding(name)
+        if binding.skill != "gonear":
+            continue
+        if not record["success"]:
+            return None
+        (symbol,) = binding.skill_args(args)
+        return symbol
+    return None
+
+
+def settle(executor: Executor, goal: tuple[GoalAtom, ...]) -> None:
+    """Measure the pose before the last approach target; re-approach if it is off.
+
+    Only when an assumed goal atom is about that target (``near me right``) and
+    the robot does not hold it.
+    """
+    symbol = last_approach(executor)
+    if symbol is None or symbol in executor.held or "gonear" not in executor.skills:
+        return
+    if not any(
+        g.status == "assumed" and symbol in split_atom(g.atom)[1] for g in goal
+    ):
+        return
+    before = executor.resolver.images
+    try:
+        place = _measure(executor, symbol)
+        if place is not None:
+            _correct(executor, symbol, place)
+    finally:
+        executor.verifier.acquisitions += executor.resolver.images - before
+
+
+def _measure(executor: Executor, symbol: str) -> np.ndarray | None:
+    """Return the mean (x, y) of ``symbol`` over fresh images, None if seen in < 2."""
+    resolver = executor.resolver
+    category = resolver.category_of(symbol)
+    seen = []
+    for _ in range(IMAGES):
+        resolver.acquire(category, fresh=True)
+        try:
+            percept = resolver.current_percept(symbol)
+        except ResolutionError:
+            percept = None
+        position = None if percept is None else percept.position()
+        if position is not None:
+            seen.append(np.asarray(position[:2], dtype=float))
+    executor.trace.emit(
+        "verify", executor.world.time, settle=symbol, images=IMAGES, seen=len(seen)
+    )
+    return np.mean(seen, axis=0) if len(seen) >= 2 else None
+
+
+def _correct(executor: Executor, symbol: str, place: np.ndarray) -> None:
+    """Drive to the stand-off pose of ``place`` if the robot is off it."""
+    pose = executor.world.pose_belief()
+    standoff = executor.skill_config.standoff_for(executor.table.types[symbol])
+    dx, dy = float(place[0] - pose.x), float(place[1] - pose.y)
+    off_distance = abs(math.hypot(dx, dy) - standoff)
+    off_bearing = abs(math.remainder(math.atan2(dy, dx) - pose.yaw, math.tau))
+    if off_distance <= DISTANCE_M and off_bearing <= BEARING_RAD:
+        return
+    goal = standoff_pose((pose.x, pose.y), (float(place[0]), float(place[1])), standoff)
+    executor.world.apply(worlds.MoveTo(goal))
+    executor.trace.emit(
+        "verify",
+        executor.world.time,
+        settled=symbol,
+        off_distance=round(off_distance, 3),
+        off_bearing=round(off_bearing, 4),
+    )
+    executor._robot_moved()  # the images and anchors of the old view go
