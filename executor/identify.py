@@ -70,6 +70,9 @@ def disambiguate(
     if chosen is None:
         raise ResolutionError(f"{symbol}: the observations did not single it out")
     atom = f"{sub.predicate} {chosen}"
+    # The percept the sub-plan chose by: sensing it again re-anchors it, and a
+    # fresher position would only move the plan's next approach by centimetres.
+    percept = executor.resolver.manager[chosen].percept
     if not executor.observations.get(atom):
         # Singled out by the oneof (the others sensed false), not sensed: sense it.
         if _confirm(executor, atom, sensing[0]) is False:
@@ -82,7 +85,6 @@ def disambiguate(
         if not executor.observations.get(atom):
             executor.verifier.inferred.add(f"{sub.predicate} {symbol}")
     executor.observations[f"{sub.predicate} {symbol}"] = True
-    percept = executor.resolver.manager[chosen].percept
     if percept is None:
         raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
     executor.trace.emit(
@@ -142,7 +144,7 @@ def _walk_agreeing(
 
 
 def _confirm(executor: Executor, atom: str, sensing: str) -> bool | None:
-    """Sense ``atom`` on its candidate (near it first); None if it cannot be measured.
+    """Sense ``atom`` on its candidate, from where it is; None if it cannot be measured.
 
     Its steps are verification's, counted apart from the plan's.
     """
@@ -152,9 +154,10 @@ def _confirm(executor: Executor, atom: str, sensing: str) -> bool | None:
     sense = planner.SenseNode(
         f"{sensing} {candidate}", (atom,), (((True,), None), ((False,), None))
     )
+    # The sub-plan's goal left the robot near the candidate: it senses from
+    # there (another approach would move the robot, and the plan's own later
+    # steps with it).
     plan: planner.Node = sense
-    if "gonear" in executor.skills:
-        plan = planner.ActionNode(f"gonear {candidate}", sense)
     steps, images = executor.steps, executor.resolver.images
     executor.verifier.sensed += 1
     try:
