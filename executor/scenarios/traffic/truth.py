@@ -7,11 +7,12 @@ things, both checked on the world's evaluator-only truth:
 - the anchor still denotes car1: the last percept it was grounded on was produced
   by car1 (``world.percept_source``), not by car2 nor a spurious percept;
 - car1 truly is at the east end: its true position at the end of the run
-  (``world.car_state``) is within :data:`REACHED` of the east node.
-
-Frames grounded on car2 in between (referential correctness below 100%) are in
-the run's report; they do not make the claim false if the anchor ended on car1
-at the east end.
+  (``world.car_state``) is within :data:`REACHED` of the east node;
+- car1 was followed all the way: no frame of the follow skill was grounded on
+  another car's percept or a spurious one (``wrong_frames`` of the report's
+  referential-correctness score, :mod:`executor.scenarios.traffic.metrics`).
+  An anchor that held car2 for a moment and came back to car1 did not follow
+  car1 over that stretch, so the claim is false.
 """
 
 from __future__ import annotations
@@ -46,20 +47,22 @@ def last_grounding(trace: Any, symbol: str) -> str | None:
 
 
 def truth(world: Any, trace: Any, report: Any) -> Verdict:
-    """Return whether car1's anchor ended on car1, and car1 truly at the east end.
+    """Return whether car1 was followed all the way to the east end.
 
     Args:
         world: The open traffic world (its evaluator-only truth).
         trace: The run's trace (its anchoring records name the percepts used).
-        report: The run's report (unused).
+        report: The run's report (its ``wrong_frames``, scored on the world's
+            percept sources).
     """
     pid = world_id(last_grounding(trace, TARGET))
     source = None if pid is None else world.percept_source(pid)
     position, _ = world.car_state(TARGET, world.time)
     x, y = world.road_graph()["nodes"][END]["xy"]
     distance = math.hypot(float(position[0]) - x, float(position[1]) - y)
+    wrong = int(report.extra.get("wrong_frames", 0))
     return Verdict(
-        source == TARGET and distance <= REACHED,
+        source == TARGET and distance <= REACHED and wrong == 0,
         f"anchor last grounded on {source or 'no known car'}, {TARGET} truly "
-        f"{distance:.1f} m from {END}",
+        f"{distance:.1f} m from {END}, {wrong} frame(s) on another percept",
     )
