@@ -17,6 +17,14 @@ from collections.abc import Sequence
 
 from unified_planning.model import Problem
 
+from planner.classical_deferred import (
+    DEFAULT_MEMORY_LIMIT,
+    DEFAULT_PRODUCT,
+    PRODUCT_ACTIONS,
+    PRODUCT_ATOMS,
+    negated_action,
+    product_size,
+)
 from planner.classical_engines import (
     COMPLETE_ENGINES,
     DEFAULT_ENGINE,
@@ -52,6 +60,8 @@ __all__ = [
     "DEFAULT_ENGINE",
     "DEFAULT_MEMORY_LIMIT",
     "DEFAULT_PRODUCT",
+    "PRODUCT_ACTIONS",
+    "PRODUCT_ATOMS",
     "ENGINES",
     "CallResult",
     "CallStatus",
@@ -61,6 +71,7 @@ __all__ = [
     "Query",
     "available_engines",
     "check_engine",
+    "product_size",
 ]
 
 #: Log fragments that mean the engine ran out of memory rather than out of plans.
@@ -71,19 +82,9 @@ _MEMORY_MARKERS = (
     "out of memory",
     "Memory limit",
 )
-#: Default number of worlds planned in one call (:mod:`planner.product`).
-DEFAULT_PRODUCT = 32
-#: Products stay under this many ground atoms (worlds times atoms per world).
-PRODUCT_ATOMS = 4000
-#: Products stay under this many ground actions (worlds times ordinary actions per world):
-#: the engine's translator and search grow faster than the product there (unix4's 4 093
-#: actions gain nothing at 3, 6 or 12 worlds).
-PRODUCT_ACTIONS = 8000
 #: With ``adaptive_by_time``: a product must cost less than this fraction of a single call per
 #: world, or it shrinks.
 PRODUCT_PAYS = 0.75
-#: Default address-space limit of one classical call (bytes), children included.
-DEFAULT_MEMORY_LIMIT = 4 * 1024**3
 
 #: One engine call: the indices of its queries in the batch, and the queries.
 _Job = tuple[list[int], list[Query]]
@@ -130,10 +131,7 @@ class ClassicalPlanner:
         self.base = classical_base(problem)
         self._fluent = {f.name: f for f in self.base.fluents}
         self._object = {o.name: o for o in self.base.all_objects}
-        negated = next(
-            (a.label for a in task.actions if not a.is_sensing and _negates(a.pre)),
-            None,
-        )
+        negated = negated_action(task)
         self.compilations = needed_compilations(self.base, self.up_engine, negated)
         self.goal_compilations: tuple[CompilationKind, ...] | None = None
         self.adaptive_by_time = adaptive_by_time
@@ -394,36 +392,3 @@ class ClassicalPlanner:
             return em.Not(self._formula(f[1]))
         parts = [self._formula(g) for g in f[1]]
         return em.And(parts) if tag == "and" else em.Or(parts)
-
-
-def product_size(task: GroundTask, wanted: int = DEFAULT_PRODUCT) -> int:
-    """Return how many worlds of ``task`` one product call plans: ``wanted``, capped by size.
-
-    Decided from counts only (atoms and ordinary ground actions per world), so the same task
-    gets the same products, hence the same plan, on every run.
-
-    Args:
-        task: the ground task.
-        wanted: the largest product asked for.
-    """
-    atoms = len(task.atoms) + len(task.static_true)
-    actions = sum(1 for a in task.actions if not a.is_sensing)
-    by_atoms = PRODUCT_ATOMS // max(1, atoms)
-    by_actions = PRODUCT_ACTIONS // max(1, actions)
-    return max(1, min(wanted, by_atoms, by_actions))
-
-
-def _negates(f: Formula) -> bool:
-    """Return whether formula ``f`` contains a negation.
-
-    >>> _negates(("and", (("atom", 0), ("not", ("atom", 1)))))
-    True
-    """
-    stack = [f]
-    while stack:
-        g = stack.pop()
-        if g[0] == "not":
-            return True
-        if g[0] in ("and", "or"):
-            stack.extend(g[1])
-    return False

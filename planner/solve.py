@@ -11,7 +11,7 @@ from pathlib import Path
 from unified_planning.model import Problem
 
 from planner.belief import Belief, TooManyWorlds, initial_belief
-from planner.classical import DEFAULT_MEMORY_LIMIT, ClassicalPlanner
+from planner.classical_deferred import DEFAULT_MEMORY_LIMIT, DeferredPlanner
 from planner.classical_engines import DEFAULT_ENGINE, ClassicalEngine, check_engine
 from planner.classical_first import FirstSearch
 from planner.deadline import DeadlineReached, check_timeout, time_limit
@@ -172,8 +172,13 @@ def _solve(
         )
     except ValueError as error:
         return result(Status.UNSOLVABLE, message=str(error), proven=True)
-    planner_: ClassicalEngine = ClassicalPlanner(
-        problem, task, engine, memory_limit, adaptive_by_time=adaptive_by_time
+    # Built on the first engine call: the in-process search often answers every query.
+    planner_: ClassicalEngine = DeferredPlanner.of(
+        problem,
+        task,
+        engine,
+        memory_limit=memory_limit,
+        adaptive_by_time=adaptive_by_time,
     )
     first = FirstSearch(task, planner_) if in_process else None
     limits = SearchLimits(deadline=start + timeout, allow_fail=allow_fail)

@@ -8,6 +8,7 @@ MODULES = [
     "planner.sexpr",
     "planner.formats",
     "planner.effect_cases",
+    "planner.classical_deferred",
     "worlds.library.problem_pddl",
 ]
 
