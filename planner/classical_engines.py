@@ -6,7 +6,7 @@ through unified-planning in supervised child processes; :class:`planner.classica
 ScriptedEngine` does it in-process from a script, for tests. The search talks to either
 through :class:`ClassicalEngine`.
 
-This module imports nothing of unified-planning until an engine's availability is asked.
+This module imports nothing of unified-planning until the available engines are listed.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
+from importlib.util import find_spec
 from typing import Protocol
 
 from planner.formula import Formula
@@ -30,6 +31,13 @@ ENGINES: dict[str, str] = {
 #: "incompletely" also covers a crashed driver, so it proves nothing.
 COMPLETE_ENGINES = frozenset({"pyperplan"})
 DEFAULT_ENGINE = "fast-downward"
+#: CLI engine name -> the Python package that provides it (as unified-planning's factory
+#: table says): :func:`check_engine` looks for it without loading the factory.
+PACKAGES: dict[str, str] = {
+    "fast-downward": "up_fast_downward",
+    "pyperplan": "up_pyperplan",
+    "tamer": "up_tamer",
+}
 
 
 class CallStatus(Enum):
@@ -105,9 +113,16 @@ def available_engines() -> list[str]:
 def check_engine(name: str) -> str:
     """Return the unified-planning name of engine ``name``.
 
+    The engine's package is looked for (:data:`PACKAGES`), not imported: unified-planning's
+    factory, which imports every installed engine, is loaded only to name the available ones
+    when ``name`` is not one of them.
+
     Raises:
         EngineUnavailable: naming the available engines.
     """
+    package = PACKAGES.get(name)
+    if name in ENGINES and package is not None and find_spec(package) is not None:
+        return ENGINES[name]
     available = available_engines()
     if name not in ENGINES or name not in available:
         raise EngineUnavailable(

@@ -13,7 +13,7 @@ import re
 import warnings
 from pathlib import Path
 
-from unified_planning.environment import Environment, get_environment
+from unified_planning.environment import Environment
 from unified_planning.io import PDDLReader
 from unified_planning.model import Problem
 
@@ -25,6 +25,7 @@ from planner.pddl_checks import (
     problem_defect,
 )
 from planner.sexpr import SExpr, SExprError, parse_all, to_text
+from planner.up_environment import global_environment
 
 _DOMAIN_ORDER = (":requirements", ":types", ":constants", ":predicates", ":functions")
 _CONTINGENT_WORDS = (":observe", "oneof", "unknown")
@@ -222,7 +223,9 @@ def make_environment() -> Environment:
     The global environment is used: the 1.3 reader builds quantifier variables in it whatever
     environment it is given ("type of variable does not belong to the same environment").
     """
-    env = get_environment()
+    env = (
+        global_environment()
+    )  # its engine factory is built only if an engine is called
     env.credits_stream = None
     env.error_used_name = False
     return env
