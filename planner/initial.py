@@ -12,10 +12,12 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterator
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from planner.grounding import GroundTask
+
+if TYPE_CHECKING:  # numpy is imported by whoever makes the generator, not here
+    import numpy as np
 
 
 class TooManyWorlds(ValueError):

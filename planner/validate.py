@@ -18,8 +18,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from planner.belief import (
     count_worlds,
     initial_belief,
@@ -206,6 +204,8 @@ def _worlds_to_run(
     if not max_worlds:
         return []
     if sampled:
+        import numpy as np  # only a sample needs it: not paid by every validation
+
         return sample_worlds(task, min(max_worlds, SAMPLE), np.random.default_rng(seed))
     return list(iter_worlds(task))
 

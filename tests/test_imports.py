@@ -44,6 +44,54 @@ def test_plan_help_loads_no_engine_layer():
     assert "planner.classical" not in loaded
 
 
+#: What planning a small problem never needs: unified-planning's engine layer (its factory,
+#: every installed engine, asyncio, ConfigSpace and scipy for engine tuning), and numpy.
+ENGINE_LAYER = (
+    "unified_planning.engines",
+    "unified_planning.shortcuts",
+    "up_fast_downward",
+    "up_pyperplan",
+    "ConfigSpace",
+    "scipy",
+    "asyncio",
+    "numpy",
+    "pybullet",
+)
+
+
+def _engine_layer(loaded: set[str]) -> set[str]:
+    return {
+        m for m in loaded if any(m == e or m.startswith(f"{e}.") for e in ENGINE_LAYER)
+    }
+
+
+def test_plan_answered_in_process_loads_no_engine_layer():
+    # The suitcase scenario: every classical query is answered by the in-process search.
+    loaded = _modules_after("plan")
+    assert "planner.search" in loaded  # it did plan
+    assert not _engine_layer(loaded)
+    assert "planner.classical" not in loaded
+
+
+def test_import_planner_and_read_a_problem_load_no_engine_layer():
+    probe = (
+        "import json, sys, planner; "
+        "from executor.scenarios_pddl import DEFAULT_SCENARIO, scenario_files; "
+        "planner.read_problem(*scenario_files(DEFAULT_SCENARIO)); "
+        "import planner.solve, planner.validate; "
+        "print(json.dumps(sorted(sys.modules)))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+        check=True,
+    )
+    assert not _engine_layer(set(json.loads(done.stdout.splitlines()[-1])))
+
+
 def test_the_facade_keeps_its_functions_when_their_modules_are_imported():
     probe = (
         "import planner, planner.solve, planner.validate; "
