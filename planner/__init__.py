@@ -100,6 +100,15 @@ if TYPE_CHECKING:  # the names as the type checker sees them
     from planner.validate import ValidationReport, WorldFailure, validate  # noqa: F401
 
 
+def _defer_networkx() -> None:
+    from planner import lazy_networkx
+
+    lazy_networkx.defer()  # before anything imports unified-planning
+
+
+_defer_networkx()
+
+
 def __getattr__(name: str) -> Any:
     module = _EXPORTS.get(name)
     if module is None:

@@ -45,7 +45,8 @@ def test_plan_help_loads_no_engine_layer():
 
 
 #: What planning a small problem never needs: unified-planning's engine layer (its factory,
-#: every installed engine, asyncio, ConfigSpace and scipy for engine tuning), and numpy.
+#: every installed engine, asyncio, ConfigSpace and scipy for engine tuning), numpy, and
+#: networkx (unified-planning imports it for causal graphs and partial-order plans).
 ENGINE_LAYER = (
     "unified_planning.engines",
     "unified_planning.shortcuts",
@@ -55,6 +56,7 @@ ENGINE_LAYER = (
     "scipy",
     "asyncio",
     "numpy",
+    "networkx",
     "pybullet",
 )
 
@@ -107,3 +109,25 @@ def test_the_facade_keeps_its_functions_when_their_modules_are_imported():
         check=True,
     )
     assert done.stdout.split() == ["True", "True", "True"]
+
+
+def test_unified_planning_gets_networkx_when_it_uses_it():
+    probe = (
+        "import sys, planner; "
+        "import unified_planning.model.problem as problem; "
+        "from unified_planning.plans import partial_order_plan as po; "
+        "assert 'networkx' not in sys.modules; "
+        "g = problem.nx.DiGraph(); g.add_edge(1, 2); "
+        "import networkx as real; "
+        "print(type(g) is real.DiGraph, list(po.nx.topological_sort(g)) == [1, 2], "
+        "problem.nx.DiGraph is real.DiGraph, sys.modules['networkx'] is real)"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+        check=True,
+    )
+    assert done.stdout.split() == ["True"] * 4
