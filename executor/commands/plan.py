@@ -15,7 +15,6 @@ from executor.errors import (
     EXIT_UNSOLVABLE,
     CliError,
 )
-from executor.scenarios_pddl import DEFAULT_SCENARIO, scenario_files
 from planner.deadline import DeadlineReached, time_limit
 
 HELP = "compute a conditional plan for a PDDL domain and problem"
@@ -52,6 +51,9 @@ def problem_files(domain: str | None, problem: str | None) -> tuple[str, str]:
             "give both DOMAIN and PROBLEM, or neither (the suitcase scenario)"
         )
     if domain is None or problem is None:
+        # Only the default needs the scenario registry (not paid when files are given).
+        from executor.scenarios_pddl import DEFAULT_SCENARIO, scenario_files
+
         d, p = scenario_files(DEFAULT_SCENARIO)
         return str(d), str(p)
     return domain, problem
