@@ -14,12 +14,14 @@ unchanged.
 from __future__ import annotations
 
 import importlib
-import importlib.abc
-import importlib.machinery
 import importlib.util
 import sys
 import types
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # importlib.abc costs more than the rest of ``import planner``
+    from importlib.abc import Loader
+    from importlib.machinery import ModuleSpec
 
 _NAME = "networkx"
 _PREFIX = "unified_planning"
@@ -61,10 +63,10 @@ def _real() -> types.ModuleType:
             sys.modules[_NAME] = _STAND_IN
 
 
-class _Loader(importlib.abc.Loader):
+class _Loader:
     """Runs a unified-planning module with the stand-in as its networkx."""
 
-    def __init__(self, loader: importlib.abc.Loader) -> None:
+    def __init__(self, loader: Loader) -> None:
         self.loader = loader
 
     def __getattr__(
@@ -72,7 +74,7 @@ class _Loader(importlib.abc.Loader):
     ) -> Any:  # get_source, get_code, ...: the real loader's
         return getattr(self.loader, name)
 
-    def create_module(self, spec: importlib.machinery.ModuleSpec) -> Any:
+    def create_module(self, spec: ModuleSpec) -> Any:
         return self.loader.create_module(spec)
 
     def exec_module(self, module: types.ModuleType) -> None:
@@ -89,7 +91,7 @@ class _Loader(importlib.abc.Loader):
                 del sys.modules[_NAME]
 
 
-class _Finder(importlib.abc.MetaPathFinder):
+class _Finder:
     """Finds unified-planning modules as the other finders do, with :class:`_Loader`."""
 
     def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
@@ -101,7 +103,7 @@ class _Finder(importlib.abc.MetaPathFinder):
             spec = finder.find_spec(fullname, path, target)
             if spec is not None:
                 if spec.loader is not None and hasattr(spec.loader, "exec_module"):
-                    spec.loader = _Loader(spec.loader)
+                    spec.loader = _Loader(spec.loader)  # type: ignore[assignment]
                 return spec
         return None
 
