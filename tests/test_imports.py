@@ -44,6 +44,56 @@ def test_plan_help_loads_no_engine_layer():
     assert "planner.classical" not in loaded
 
 
+#: What planning a small problem never needs: unified-planning's engine layer (its factory,
+#: every installed engine, asyncio, ConfigSpace and scipy for engine tuning), numpy, and
+#: networkx (unified-planning imports it for causal graphs and partial-order plans).
+ENGINE_LAYER = (
+    "unified_planning.engines",
+    "unified_planning.shortcuts",
+    "up_fast_downward",
+    "up_pyperplan",
+    "ConfigSpace",
+    "scipy",
+    "asyncio",
+    "numpy",
+    "networkx",
+    "pybullet",
+)
+
+
+def _engine_layer(loaded: set[str]) -> set[str]:
+    return {
+        m for m in loaded if any(m == e or m.startswith(f"{e}.") for e in ENGINE_LAYER)
+    }
+
+
+def test_plan_answered_in_process_loads_no_engine_layer():
+    # The suitcase scenario: every classical query is answered by the in-process search.
+    loaded = _modules_after("plan")
+    assert "planner.search" in loaded  # it did plan
+    assert not _engine_layer(loaded)
+    assert "planner.classical" not in loaded
+
+
+def test_import_planner_and_read_a_problem_load_no_engine_layer():
+    probe = (
+        "import json, sys, planner; "
+        "from executor.scenarios_pddl import DEFAULT_SCENARIO, scenario_files; "
+        "planner.read_problem(*scenario_files(DEFAULT_SCENARIO)); "
+        "import planner.solve, planner.validate; "
+        "print(json.dumps(sorted(sys.modules)))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+        check=True,
+    )
+    assert not _engine_layer(set(json.loads(done.stdout.splitlines()[-1])))
+
+
 def test_the_facade_keeps_its_functions_when_their_modules_are_imported():
     probe = (
         "import planner, planner.solve, planner.validate; "
@@ -59,3 +109,25 @@ def test_the_facade_keeps_its_functions_when_their_modules_are_imported():
         check=True,
     )
     assert done.stdout.split() == ["True", "True", "True"]
+
+
+def test_unified_planning_gets_networkx_when_it_uses_it():
+    probe = (
+        "import sys, planner; "
+        "import unified_planning.model.problem as problem; "
+        "from unified_planning.plans import partial_order_plan as po; "
+        "assert 'networkx' not in sys.modules; "
+        "g = problem.nx.DiGraph(); g.add_edge(1, 2); "
+        "import networkx as real; "
+        "print(type(g) is real.DiGraph, list(po.nx.topological_sort(g)) == [1, 2], "
+        "problem.nx.DiGraph is real.DiGraph, sys.modules['networkx'] is real)"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+        check=True,
+    )
+    assert done.stdout.split() == ["True"] * 4
