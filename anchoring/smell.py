@@ -15,7 +15,12 @@ classifier over a nose's reading vector, kept as plain parameters:
   the nearer class of the training readings (``Λ_k`` the inverse of class k's
   covariance). A reading with ``D²`` above the model's threshold is unlike every
   training reading: its degree is *unknown* (NaN, which matching reports as an
-  unobserved predicate, :mod:`anchoring.matching`), never a confident number.
+  unobserved predicate, :mod:`anchoring.matching`), never a confident number;
+* nothing to smell (optional): ``D²_0 = (x̃ - μ_0)ᵀ Λ_0 (x̃ - μ_0)`` to the
+  Gaussian fit of readings of clean air; a reading nearer clean air than either
+  class (``D²_0 < D²``) smells of neither, and is unknown too. A noisy nose's
+  readings of a drink spread far from the class means, so a threshold wide enough
+  to admit them would admit clean air on its own.
 
 Models are written as JSON (:func:`save_model`) and read back by
 :func:`load_model`, which names the file and what is wrong with it; the format is
@@ -86,10 +91,15 @@ class SmellModel:
         class_precisions: (2, C, C) inverse covariance of each class.
         threshold: Largest ``D²`` of a reading the model knows (> 0).
         training: How the model was made and what it measured (informational).
+        background_mean: (C,) standardised feature mean of clean-air readings,
+            or None (no nothing-to-smell gate).
+        background_precision: (C, C) inverse covariance of those readings, or
+            None; given together with ``background_mean``.
 
     Raises:
         ValueError: If the parameters' shapes disagree with the layout, a value is
-            not finite, a scale is not positive or the classes are not two names.
+            not finite, a scale is not positive, the classes are not two names
+            or only one of the background's two parameters is given.
     """
 
     channels: tuple[str, ...]
@@ -104,6 +114,8 @@ class SmellModel:
     class_precisions: np.ndarray
     threshold: float
     training: Mapping[str, Any] = field(default_factory=dict)
+    background_mean: np.ndarray | None = None
+    background_precision: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         c = len(self.channels)
@@ -111,13 +123,18 @@ class SmellModel:
             raise ValueError(f"channels must be distinct names, got {self.channels}")
         if len(self.classes) != 2 or len(set(self.classes)) != 2:
             raise ValueError(f"classes must be two distinct labels: {self.classes}")
-        shapes = {
+        shapes: dict[str, tuple[np.ndarray | None, tuple[int, ...]]] = {
             "mean": (self.mean, (c,)),
             "scale": (self.scale, (c,)),
             "coef": (self.coef, (c,)),
             "class_means": (self.class_means, (2, c)),
             "class_precisions": (self.class_precisions, (2, c, c)),
         }
+        if (self.background_mean is None) != (self.background_precision is None):
+            raise ValueError("background_mean and background_precision go together")
+        if self.background_mean is not None:
+            shapes["background_mean"] = (self.background_mean, (c,))
+            shapes["background_precision"] = (self.background_precision, (c, c))
         for name, (value, shape) in shapes.items():
             array = np.asarray(value, dtype=float)
             if array.shape != shape:
@@ -161,9 +178,20 @@ class SmellModel:
         d2 = np.einsum("nki,kij,nkj->nk", delta, self.class_precisions, delta)
         return np.min(d2, axis=1)
 
+    def background(self, readings: np.ndarray) -> np.ndarray:
+        """Return ``D²_0``, the Mahalanobis distance² to clean air (inf: no gate)."""
+        if self.background_mean is None or self.background_precision is None:
+            return np.full(len(np.atleast_2d(readings)), np.inf)
+        delta = self.standardised(readings) - self.background_mean
+        return np.einsum("ni,ij,nj->n", delta, self.background_precision, delta)
+
     def known(self, readings: np.ndarray) -> np.ndarray:
-        """Return True where a reading is like the training readings (D² <= threshold)."""
-        return self.novelty(readings) <= self.threshold
+        """Return True where a reading is like the training readings of a class.
+
+        That is ``D² <= threshold`` and, with a background, ``D² <= D²_0``.
+        """
+        d2 = self.novelty(readings)
+        return (d2 <= self.threshold) & (d2 <= self.background(readings))
 
     def degrees(self, readings: np.ndarray, label: str) -> np.ndarray:
         """Return P(label) per reading, NaN (unknown) where the reading is novel.
@@ -200,6 +228,15 @@ class SmellModel:
                 "class_means": self.class_means.tolist(),
                 "class_precisions": self.class_precisions.tolist(),
                 "threshold": self.threshold,
+                **(
+                    {}
+                    if self.background_mean is None
+                    or self.background_precision is None
+                    else {
+                        "background_mean": self.background_mean.tolist(),
+                        "background_precision": self.background_precision.tolist(),
+                    }
+                ),
             },
             "training": dict(self.training),
         }
@@ -213,6 +250,14 @@ def _get(data: Mapping[str, Any], path: str) -> Any:
             raise KeyError(path)
         value = value[key]
     return value
+
+
+def _optional(data: Mapping[str, Any], path: str) -> np.ndarray | None:
+    """Return the array at ``path``, None if the file has none."""
+    try:
+        return np.array(_get(data, path), dtype=float)
+    except KeyError:
+        return None
 
 
 def from_json(data: object, path: str | Path = "<data>") -> SmellModel:
@@ -250,6 +295,8 @@ def from_json(data: object, path: str | Path = "<data>") -> SmellModel:
             ),
             threshold=float(_get(data, "novelty.threshold")),
             training=data.get("training", {}),
+            background_mean=_optional(data, "novelty.background_mean"),
+            background_precision=_optional(data, "novelty.background_precision"),
         )
     except KeyError as error:
         raise SmellModelError(path, f"missing key {error.args[0]!r}") from None

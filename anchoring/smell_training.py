@@ -13,7 +13,8 @@ The report is measured by grouped cross-validation: the readings of one group
 training and the held-out folds, so the figures say how the model does on a nose
 it has not seen. It gives the accuracy, the Brier score and reliability bins on the
 held-out readings the model knows, and how many held-out readings it called
-unknown.
+unknown; given strata (the sensor condition of each reading, such as its noise
+scale), the same figures for each stratum.
 """
 
 from __future__ import annotations
@@ -132,6 +133,55 @@ def calibration_error(bins: Sequence[ReliabilityBin]) -> float:
 
 
 @dataclass(frozen=True, slots=True)
+class StratumFigures:
+    """The held-out figures of the readings of one stratum (one sensor condition).
+
+    Attributes:
+        stratum: The stratum's value (e.g. the noise scale).
+        readings: Its held-out readings.
+        accuracy: Accuracy at 0.5 on those the models knew (NaN if none).
+        brier: Brier score, same readings (NaN if none).
+        calibration_error: Expected calibration error, same readings.
+        unknown: Fraction of its readings the models called unknown.
+    """
+
+    stratum: float | int | str
+    readings: int
+    accuracy: float
+    brier: float
+    calibration_error: float
+    unknown: float
+
+
+def held_out_figures(
+    stratum: float | int | str,
+    p: np.ndarray,
+    y: np.ndarray,
+    known: np.ndarray,
+    bins: int,
+) -> StratumFigures:
+    """Return the figures of held-out predictions ``p`` of outcomes ``y``.
+
+    Only the readings marked ``known`` count for accuracy and calibration.
+
+    >>> f = held_out_figures(1.0, np.array([0.9, 0.2, 0.5]), np.array([1, 0, 1]),
+    ...                      np.array([True, True, False]), 10)
+    >>> f.accuracy, round(f.brier, 3), round(f.unknown, 3)
+    (1.0, 0.025, 0.333)
+    """
+    p, y = np.asarray(p, dtype=float), np.asarray(y, dtype=float)
+    known = np.asarray(known, dtype=bool)
+    return StratumFigures(
+        stratum=stratum,
+        readings=len(y),
+        accuracy=_mean((p[known] >= 0.5) == (y[known] == 1)),
+        brier=_mean((p[known] - y[known]) ** 2),
+        calibration_error=calibration_error(reliability(p[known], y[known], bins)),
+        unknown=float(1.0 - known.mean()) if len(y) else math.nan,
+    )
+
+
+@dataclass(frozen=True, slots=True)
 class TrainingReport:
     """What grouped cross-validation measured.
 
@@ -146,6 +196,8 @@ class TrainingReport:
         reliability: The reliability bins.
         unknown: Fraction of held-out readings the models called unknown.
         positive_rate: Fraction of positive labels.
+        strata: The same figures per stratum, in sorted order (empty when no
+            strata were given).
     """
 
     readings: int
@@ -157,13 +209,16 @@ class TrainingReport:
     reliability: tuple[ReliabilityBin, ...]
     unknown: float
     positive_rate: float
+    strata: tuple[StratumFigures, ...] = ()
 
     def to_json(self) -> dict[str, Any]:
         """Return the report as plain data (NaN, nothing measured, as None)."""
-        data = {k: _plain(v) for k, v in asdict(self).items() if k != "reliability"}
-        data["reliability"] = [
-            {k: _plain(v) for k, v in b.items()} for b in asdict(self)["reliability"]
-        ]
+        plain = asdict(self)
+        data = {
+            k: _plain(v) for k, v in plain.items() if k not in ("reliability", "strata")
+        }
+        for key in ("reliability", "strata"):
+            data[key] = [{k: _plain(v) for k, v in b.items()} for b in plain[key]]
         return data
 
 
@@ -195,6 +250,7 @@ def fit(
     positive: str,
     config: TrainingConfig = TrainingConfig(),
     training: Mapping[str, Any] | None = None,
+    background: np.ndarray | None = None,
 ) -> SmellModel:
     """Fit a calibrated smell model on labelled readings.
 
@@ -205,9 +261,12 @@ def fit(
         positive: The label whose probability the logistic models.
         config: Fitting parameters.
         training: Provenance to store in the model.
+        background: (m, C) raw readings of clean air (nothing to smell) for the
+            model's nothing-to-smell gate; None fits no such gate.
 
     Raises:
-        ValueError: On mismatched shapes or labels that are not two classes.
+        ValueError: On mismatched shapes, labels that are not two classes, or
+            fewer than two background readings.
     """
     from sklearn.calibration import CalibratedClassifierCV
     from sklearn.linear_model import LogisticRegression
@@ -235,12 +294,18 @@ def fit(
     standard = (x - scaler.mean_) / scaler.scale_
     means, precisions = [], []
     for k in (0, 1):
-        rows = standard[y == k]
-        cov = np.atleast_2d(np.cov(rows, rowvar=False)) + config.ridge * np.eye(
-            z.shape[1]
-        )
-        means.append(rows.mean(axis=0))
-        precisions.append(np.linalg.inv(cov))  # Λ_k = Σ_k⁻¹
+        mean, precision = _gaussian(standard[y == k], config.ridge)
+        means.append(mean)
+        precisions.append(precision)
+    air: tuple[np.ndarray, np.ndarray] | tuple[None, None] = (None, None)
+    if background is not None:
+        b = np.asarray(background, dtype=float)
+        if b.ndim != 2 or b.shape[1] != len(channels) or len(b) < 2:
+            raise ValueError(
+                f"need (m >= 2, {len(channels)}) background readings, got {b.shape}"
+            )
+        standard_air = (features(b, config.floor) - scaler.mean_) / scaler.scale_
+        air = _gaussian(standard_air, config.ridge)
     model = SmellModel(
         channels=tuple(channels),
         classes=(negative, positive),
@@ -254,9 +319,17 @@ def fit(
         class_precisions=np.array(precisions),
         threshold=1.0,  # replaced below, once D² of the training readings is known
         training=dict(training or {}),
+        background_mean=air[0],
+        background_precision=air[1],
     )
     largest = float(model.novelty(z).max())
     return _with_threshold(model, config.novelty_margin * largest)
+
+
+def _gaussian(rows: np.ndarray, ridge: float) -> tuple[np.ndarray, np.ndarray]:
+    """Return the mean and precision ``Λ = (Σ + ridge I)⁻¹`` of standardised rows."""
+    cov = np.atleast_2d(np.cov(rows, rowvar=False)) + ridge * np.eye(rows.shape[1])
+    return rows.mean(axis=0), np.linalg.inv(cov)
 
 
 def _with_threshold(model: SmellModel, threshold: float) -> SmellModel:
@@ -273,6 +346,8 @@ def _with_threshold(model: SmellModel, threshold: float) -> SmellModel:
         model.class_precisions,
         threshold,
         model.training,
+        model.background_mean,
+        model.background_precision,
     )
 
 
@@ -283,8 +358,22 @@ def cross_validate(
     channels: Sequence[str],
     positive: str,
     config: TrainingConfig = TrainingConfig(),
+    strata: np.ndarray | None = None,
+    background: np.ndarray | None = None,
 ) -> TrainingReport:
     """Measure the fit by grouped cross-validation (no group in two folds).
+
+    Args:
+        readings: (n, C) raw readings.
+        labels: (n,) class labels.
+        groups: (n,) the group (sensor unit) of each reading.
+        channels: The attribute of each column.
+        positive: The label whose probability the logistic models.
+        config: Fitting parameters.
+        strata: (n,) the sensor condition of each reading (such as its noise
+            scale), to report the held-out figures of each; None reports none.
+        background: Clean-air readings for every fold's nothing-to-smell gate
+            (:func:`fit`), or None.
 
     Raises:
         ValueError: With fewer groups than folds, or as :func:`fit`.
@@ -301,7 +390,14 @@ def cross_validate(
     p = np.empty(len(y))
     known = np.empty(len(y), dtype=bool)
     for train, test in GroupKFold(config.folds).split(z, y, groups):
-        model = fit(z[train], np.asarray(labels)[train], channels, positive, config)
+        model = fit(
+            z[train],
+            np.asarray(labels)[train],
+            channels,
+            positive,
+            config,
+            background=background,
+        )
         p[test] = model.probability(z[test])
         known[test] = model.known(z[test])
     bins = reliability(p[known], y[known], config.bins)
@@ -315,7 +411,28 @@ def cross_validate(
         reliability=bins,
         unknown=float(1.0 - known.mean()),
         positive_rate=float(y.mean()),
+        strata=_strata(strata, p, y, known, config.bins),
     )
+
+
+def _strata(
+    strata: np.ndarray | None,
+    p: np.ndarray,
+    y: np.ndarray,
+    known: np.ndarray,
+    bins: int,
+) -> tuple[StratumFigures, ...]:
+    """Return the held-out figures of each stratum, in sorted order."""
+    if strata is None:
+        return ()
+    strata = np.asarray(strata)
+    if strata.shape != y.shape:
+        raise ValueError(f"need one stratum per reading, got {strata.shape}")
+    out = []
+    for value in sorted(set(strata.tolist())):
+        s = strata == value
+        out.append(held_out_figures(value, p[s], y[s], known[s], bins))
+    return tuple(out)
 
 
 def train(
@@ -326,18 +443,26 @@ def train(
     positive: str,
     config: TrainingConfig = TrainingConfig(),
     provenance: Mapping[str, Any] | None = None,
+    strata: np.ndarray | None = None,
+    background: np.ndarray | None = None,
 ) -> tuple[SmellModel, TrainingReport]:
     """Cross-validate, then fit on every reading; the model carries the report.
+
+    ``strata`` (one sensor condition per reading, or None) is passed to
+    :func:`cross_validate` for the per-stratum figures; ``background`` (clean-air
+    readings, or None) to every fit for its nothing-to-smell gate.
 
     Returns:
         The model fitted on all readings (its ``training`` holds ``provenance``,
         the config and the report) and the report.
     """
-    report = cross_validate(readings, labels, groups, channels, positive, config)
+    report = cross_validate(
+        readings, labels, groups, channels, positive, config, strata, background
+    )
     training = {
         **dict(provenance or {}),
         "config": asdict(config),
         "report": report.to_json(),
     }
-    model = fit(readings, labels, channels, positive, config, training)
+    model = fit(readings, labels, channels, positive, config, training, background)
     return model, report

@@ -18,7 +18,18 @@ def add_nose_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``experiment nose``."""
     parser.add_argument("--seed", type=int, default=0, help="collection seed")
     parser.add_argument(
-        "--worlds", type=int, default=60, help="coffee worlds (sensor units)"
+        "--worlds",
+        type=int,
+        default=36,
+        help="coffee worlds (sensor units) at each noise scale",
+    )
+    parser.add_argument(
+        "--noise-scales",
+        type=float,
+        nargs="+",
+        metavar="K",
+        default=None,
+        help="sensor noise scales to collect at (default 1 1.5 2 2.5 3)",
     )
     parser.add_argument("--per-world", type=int, default=20, help="readings per world")
     parser.add_argument(
@@ -44,7 +55,11 @@ def run_nose(args: argparse.Namespace) -> int:
     if out is not None and (out.is_dir() or not out.resolve().parent.is_dir()):
         raise CliError(f"experiment nose: cannot write --out {args.out!r}")
     try:
-        result = train(args.seed, args.worlds, args.per_world, out)
+        if args.noise_scales is None:
+            result = train(args.seed, args.worlds, args.per_world, out)
+        else:
+            scales = tuple(args.noise_scales)
+            result = train(args.seed, args.worlds, args.per_world, out, scales)
     except ValueError as error:
         raise CliError(f"experiment nose: {error}") from None
     except OSError as error:

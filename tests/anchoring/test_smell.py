@@ -240,3 +240,53 @@ def test_missing_corrupt_and_incompatible_files_are_errors(tmp_path, model) -> N
     with pytest.raises(SmellModelError, match="not a smell model"):
         from_json([1, 2, 3])
     assert isinstance(caught.value, ValueError)
+
+
+def _air(n: int, seed: int) -> np.ndarray:
+    """Tight readings at the edge of both classes' spread: 'clean air'."""
+    centre = np.array([0.0, 0.0, -0.8])  # in log space; within the D² threshold
+    return np.exp(centre + np.random.default_rng(seed).normal(0.0, 0.03, (n, 3)))
+
+
+def test_readings_nearer_clean_air_than_either_class_are_unknown(data) -> None:
+    readings, labels, _ = data
+    plain = fit(readings, labels, CHANNELS, "yes")
+    gated = fit(readings, labels, CHANNELS, "yes", background=_air(200, 1))
+    probe = _air(50, 2)
+    assert plain.known(probe).mean() > 0.8  # within the D² threshold: admitted
+    assert not gated.known(probe).any()  # nearer clean air than either class
+    assert np.isnan(gated.degrees(probe, "yes")).all()
+    # the readings of the classes stay known, with the same probabilities
+    assert gated.known(readings).mean() > 0.99
+    assert np.allclose(gated.probability(readings), plain.probability(readings))
+
+
+def test_a_model_with_a_background_round_trips(tmp_path, data) -> None:
+    readings, labels, _ = data
+    gated = fit(readings, labels, CHANNELS, "yes", background=_air(200, 1))
+    path = tmp_path / "gated.json"
+    save_model(gated, path)
+    again = load_model(path, CHANNELS)
+    assert again.to_json() == gated.to_json()
+    assert "background_mean" in json.loads(path.read_text())["novelty"]
+    probe = np.vstack([readings[:20], _air(5, 3)])
+    assert np.array_equal(
+        again.degrees(probe, "yes"), gated.degrees(probe, "yes"), equal_nan=True
+    )
+
+
+def test_a_background_needs_both_parameters_and_two_readings(data, model) -> None:
+    readings, labels, _ = data
+    with pytest.raises(ValueError, match="go together"):
+        anchoring.SmellModel(
+            **{
+                k: getattr(model, k)
+                for k in (
+                    "channels classes floor mean scale coef intercept calibration "
+                    "class_means class_precisions threshold"
+                ).split()
+            },
+            background_mean=np.zeros(3),
+        )
+    with pytest.raises(ValueError, match="background readings"):
+        fit(readings, labels, CHANNELS, "yes", background=_air(1, 1))

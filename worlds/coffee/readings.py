@@ -17,6 +17,7 @@ import numpy as np
 
 from worlds.coffee.scenario import CoffeeWorld
 from worlds.contract import MoveTo, NoseRequest, Wait
+from worlds.faults import SensorFaults
 from worlds.geometry import Pose2D
 from worlds.nose import ATTRIBUTES
 
@@ -87,6 +88,7 @@ def collect_readings(
     per_world: int = 20,
     max_offset: float = 0.15,
     max_wait: float = 30.0,
+    noise_scale: float = 1.0,
 ) -> LabelledReadings:
     """Smell near the cups of many coffee worlds and label every reading.
 
@@ -97,12 +99,15 @@ def collect_readings(
         max_offset: The nose ends within about this horizontal distance (m) of
             the cup it visits.
         max_wait: Up to this much world time passes between readings (s).
+        noise_scale: The worlds' sensor noise scale K (``SensorFaults``): the
+            nose's noise, offset, gain and drift deviations times K.
 
     Returns:
         The readings, in the order they were taken (deterministic for ``seed``).
 
     Raises:
-        ValueError: On non-positive counts or a negative offset or wait.
+        ValueError: On non-positive counts, a negative offset or wait, or a bad
+            noise scale.
     """
     if worlds < 1 or per_world < 1:
         raise ValueError(
@@ -113,7 +118,8 @@ def collect_readings(
     rng = np.random.default_rng(seed)
     world_seeds = rng.integers(FIRST_WORLD_SEED, 2**31 - 1, size=worlds)
     rows, labels, groups, distances, times = [], [], [], [], []
-    world = CoffeeWorld(seed=int(world_seeds[0]))
+    faults = SensorFaults(noise_scale=noise_scale)
+    world = CoffeeWorld(seed=int(world_seeds[0]), faults=faults)
     try:
         for world_seed in world_seeds:
             world.reset(int(world_seed))
@@ -137,6 +143,58 @@ def collect_readings(
         np.array(distances, dtype=float),
         np.array(times, dtype=float),
     )
+
+
+def collect_air(
+    seed: int,
+    worlds: int = 30,
+    per_world: int = 4,
+    max_wait: float = 30.0,
+    noise_scale: float = 1.0,
+) -> np.ndarray:
+    """Smell clean air (no cup within the nose's reach) in many coffee worlds.
+
+    The readings of a nose with nothing to smell: each world's sensor unit with
+    its drift and room humidity, the robot at its start pose, time passing
+    between readings. They train the smell model's nothing-to-smell gate.
+
+    Args:
+        seed: Seeds the world seeds and the waits.
+        worlds: How many worlds (sensor units) to visit.
+        per_world: Readings per world.
+        max_wait: Up to this much world time passes before each reading (s).
+        noise_scale: The worlds' sensor noise scale K (as :func:`collect_readings`).
+
+    Returns:
+        (worlds x per_world, C) raw readings, columns as ``ATTRIBUTES``.
+
+    Raises:
+        ValueError: On non-positive counts or a negative wait.
+        RuntimeError: If a cup is within the nose's reach at the start pose.
+    """
+    if worlds < 1 or per_world < 1 or max_wait < 0.0:
+        raise ValueError(
+            f"need worlds >= 1, per_world >= 1 and max_wait >= 0, got "
+            f"{worlds}, {per_world}, {max_wait}"
+        )
+    rng = np.random.default_rng(seed)
+    world_seeds = rng.integers(FIRST_WORLD_SEED, 2**31 - 1, size=worlds)
+    faults = SensorFaults(noise_scale=noise_scale)
+    rows = []
+    world = CoffeeWorld(seed=int(world_seeds[0]), faults=faults)
+    try:
+        for world_seed in world_seeds:
+            world.reset(int(world_seed))
+            _, d = _nearest_cup(world)
+            if d < world.robot_config.nose_range:
+                raise RuntimeError(f"world {world_seed}: a cup within the nose's reach")
+            for _ in range(per_world):
+                world.apply(Wait(float(rng.uniform(0.0, max_wait))))
+                (percept,) = world.sense(NoseRequest())
+                rows.append([percept.attributes[a] for a in ATTRIBUTES])
+    finally:
+        world.close()
+    return np.array(rows, dtype=float)
 
 
 def _nearest_cup(world: CoffeeWorld) -> tuple[str, float]:

@@ -2,8 +2,12 @@
 
 Readings are collected in coffee worlds (``worlds.coffee.readings``: seeded, each
 labelled from the world's evaluator-only truth, which only this offline training
-sees), a calibrated classifier is fitted (``anchoring.smell_training``), measured
-by cross-validation grouped by sensor unit, and written as the JSON model the
+sees) at several sensor noise scales (:data:`NOISE_SCALES`: as a real e-nose is
+trained across drift, humidity and unit variation, so that its calibrated
+probability and its novelty gate hold for a noisier unit than the factory's), a
+calibrated classifier is fitted (``anchoring.smell_training``), measured by
+cross-validation grouped by sensor unit and reported per noise scale, and
+written as the JSON model the
 coffee scenario's ``coffee`` and ``chocolate`` predicates read
 (``worlds.coffee.SMELL_MODEL``). ``anchorplan experiment nose`` calls
 :func:`train_nose`; the shipped model is its output for :data:`DEFAULT_SEED`.
@@ -11,14 +15,23 @@ coffee scenario's ``coffee`` and ``chocolate`` predicates read
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from anchoring.smell import SmellModel, save_model
 from anchoring.smell_training import TrainingConfig, TrainingReport, train
 
 #: The seed of the shipped model (``worlds/coffee/smell_model.json``).
 DEFAULT_SEED = 0
+
+#: The sensor noise scales (``SensorFaults.noise_scale``: the nose's noise,
+#: offset, gain and drift deviations times K) readings are collected at. A model
+#: trained at x1 alone gates most readings of a x3 nose as novel and is
+#: overconfident at x2 (``docs/experiments.md``, the learned nose).
+NOISE_SCALES: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -27,22 +40,39 @@ class NoseSettings:
 
     Attributes:
         seed: Seeds the training worlds and the nose's placements.
-        worlds: Coffee worlds (sensor units) to collect in.
+        worlds: Coffee worlds (sensor units) to collect in at each noise scale.
         per_world: Readings per world.
+        noise_scales: The sensor noise scales to collect at (distinct, > 0).
         training: The fit's parameters.
+
+    Raises:
+        ValueError: On a negative seed, fewer worlds in all than folds, fewer than
+            two readings per world, or no, repeated or non-positive noise scales.
     """
 
     seed: int = DEFAULT_SEED
-    worlds: int = 60
+    worlds: int = 36
     per_world: int = 20
+    noise_scales: tuple[float, ...] = NOISE_SCALES
     training: TrainingConfig = TrainingConfig()
 
     def __post_init__(self) -> None:
-        if self.seed < 0 or self.worlds < self.training.folds or self.per_world < 2:
+        folds = self.training.folds
+        total = self.worlds * len(self.noise_scales)
+        if self.seed < 0 or self.worlds < 1 or total < folds or self.per_world < 2:
             raise ValueError(
-                f"need seed >= 0, worlds >= {self.training.folds} (the folds) and "
-                f"per_world >= 2, got {self.seed}, {self.worlds}, {self.per_world}"
+                f"need seed >= 0, worlds >= 1 with worlds x noise scales >= {folds} "
+                f"(the folds) and per_world >= 2, got {self.seed}, {self.worlds} x "
+                f"{len(self.noise_scales)}, {self.per_world}"
             )
+        scales = tuple(float(k) for k in self.noise_scales)
+        if not scales or len(set(scales)) != len(scales) or not all(
+            math.isfinite(k) and k > 0.0 for k in scales
+        ):
+            raise ValueError(
+                f"need distinct noise scales > 0, got {list(self.noise_scales)}"
+            )
+        object.__setattr__(self, "noise_scales", scales)
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,10 +96,11 @@ class NoseResult:
     def text(self) -> str:
         """Return the result as a few lines and a reliability table."""
         r = self.report
+        scales = ", ".join(f"{k:g}" for k in self.settings.noise_scales)
         lines = [
             f"nose: {self.readings} readings ({self.coffee} coffee) in "
-            f"{self.settings.worlds} coffee worlds, seed {self.settings.seed}; "
-            f"{len(self.model.channels)} channels",
+            f"{self.settings.worlds} coffee worlds at each noise scale ({scales}), "
+            f"seed {self.settings.seed}; {len(self.model.channels)} channels",
             f"{r.folds}-fold cross-validation grouped by sensor unit: accuracy "
             f"{r.accuracy:.3f}, Brier {r.brier:.4f}, calibration error "
             f"{r.calibration_error:.4f}, unknown {r.unknown:.2%} of held-out readings",
@@ -81,6 +112,12 @@ class NoseResult:
                     f"  [{b.low:.1f}, {b.high:.1f})  {b.count}  "
                     f"{b.predicted:.3f}  {b.observed:.3f}"
                 )
+        lines.append("per noise scale (held-out):  K  n  accuracy  Brier  ECE  unknown")
+        for f in r.strata:
+            lines.append(
+                f"  x{f.stratum:g}  {f.readings}  {f.accuracy:.3f}  {f.brier:.4f}  "
+                f"{f.calibration_error:.4f}  {f.unknown:.2%}"
+            )
         return "\n".join(lines)
 
 
@@ -96,34 +133,78 @@ def train_nose(
     Raises:
         OSError: If ``out`` cannot be written.
     """
-    from worlds.coffee.readings import collect_readings
+    from worlds.coffee.readings import collect_air, collect_readings
 
-    data = collect_readings(settings.seed, settings.worlds, settings.per_world)
+    parts = [
+        collect_readings(
+            _scale_seed(settings.seed, i),
+            settings.worlds,
+            settings.per_world,
+            noise_scale=k,
+        )
+        for i, k in enumerate(settings.noise_scales)
+    ]
+    # clean air in other worlds (the next seeds): the nothing-to-smell gate
+    air = np.concatenate(
+        [
+            collect_air(
+                _scale_seed(settings.seed, len(settings.noise_scales) + i),
+                settings.worlds,
+                noise_scale=k,
+            )
+            for i, k in enumerate(settings.noise_scales)
+        ]
+    )
+    labels = np.concatenate([d.labels for d in parts])
+    # a group is one sensor unit: its world seed, kept apart per noise scale
+    groups = np.concatenate(
+        [d.worlds + np.int64(i) * 2**31 for i, d in enumerate(parts)]
+    )
+    strata = np.concatenate(
+        [np.full(len(d), k) for k, d in zip(settings.noise_scales, parts, strict=True)]
+    )
     provenance = {
         "made_by": "anchorplan experiment nose",
         "seed": settings.seed,
         "worlds": settings.worlds,
         "per_world": settings.per_world,
-        "readings": len(data),
-        "max_distance_m": round(float(data.distances.max()), 4),
+        "noise_scales": list(settings.noise_scales),
+        "readings": len(labels),
+        "air_readings": len(air),
+        "max_distance_m": round(max(float(d.distances.max()) for d in parts), 4),
     }
     model, report = train(
-        data.readings,
-        data.labels,
-        data.worlds,
-        data.channels,
+        np.concatenate([d.readings for d in parts]),
+        labels,
+        groups,
+        parts[0].channels,
         "coffee",
         settings.training,
         provenance,
+        strata,
+        air,
     )
     if out is not None:
         save_model(model, out)
-    coffee = int((data.labels == "coffee").sum())
-    return NoseResult(settings, model, report, len(data), coffee)
+    coffee = int((labels == "coffee").sum())
+    return NoseResult(settings, model, report, len(labels), coffee)
+
+
+def _scale_seed(seed: int, index: int) -> int:
+    """Return the collection seed of the ``index``-th noise scale of ``seed``.
+
+    >>> _scale_seed(0, 0) == _scale_seed(0, 0) != _scale_seed(0, 1)
+    True
+    """
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
 
 
 def train_command(
-    seed: int, worlds: int, per_world: int, out: Path | None
+    seed: int,
+    worlds: int,
+    per_world: int,
+    out: Path | None,
+    noise_scales: tuple[float, ...] = NOISE_SCALES,
 ) -> NoseResult:
     """Train as ``anchorplan experiment nose`` asks (the coffee record's trainer).
 
@@ -131,4 +212,4 @@ def train_command(
         ValueError: If the settings are out of range (before anything is collected).
         OSError: If ``out`` cannot be written.
     """
-    return train_nose(NoseSettings(seed, worlds, per_world), out)
+    return train_nose(NoseSettings(seed, worlds, per_world, noise_scales), out)

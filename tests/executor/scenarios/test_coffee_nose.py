@@ -17,7 +17,7 @@ from executor.skills import truth_of
 from executor.symbols import SymbolTableError, symbol_table
 from worlds import MoveTo, NoseRequest, Pose2D, make_world
 from worlds.coffee import DESCRIPTIONS, GROUNDING, SMELL_MODEL
-from worlds.coffee.readings import collect_readings
+from worlds.coffee.readings import collect_air, collect_readings
 from worlds.nose import ATTRIBUTES
 
 
@@ -38,25 +38,53 @@ def test_retraining_with_the_default_seed_reproduces_the_shipped_model(
         for key, value in theirs[section].items():
             if key != "method":
                 assert np.allclose(again[section][key], value, rtol=1e-9), key
-    assert result.report.accuracy > 0.95 and result.report.brier < 0.03
+    report = result.report
+    assert report.accuracy > 0.9 and report.brier < 0.07
+    assert report.calibration_error < 0.03
+    scales = [f.stratum for f in report.strata]
+    assert scales == list(result.settings.noise_scales) == [1.0, 1.5, 2.0, 2.5, 3.0]
+    assert report.strata[0].accuracy > 0.99  # the factory's noise
+    assert all(f.unknown < 0.02 for f in report.strata)  # noisy is not novel
+    assert result.model.background_mean is not None  # the nothing-to-smell gate
 
 
-def test_the_shipped_model_is_calibrated_on_held_out_worlds(shipped) -> None:
-    held_out = collect_readings(seed=12345, worlds=20, per_world=20)
+@pytest.mark.parametrize(
+    ("scale", "accuracy", "ece"), [(1.0, 0.99, 0.08), (2.0, 0.92, 0.08), (3.0, 0.8, 0.1)]
+)
+def test_the_shipped_model_holds_on_held_out_worlds_per_noise_scale(
+    shipped, scale, accuracy, ece
+) -> None:
+    held_out = collect_readings(seed=12345, worlds=20, per_world=20, noise_scale=scale)
     p = shipped.degrees(held_out.readings, "coffee")
     known = ~np.isnan(p)
-    assert known.mean() >= 0.98
+    assert known.mean() >= 0.98  # a noisier nose is not a novel one
     y = held_out.labels[known] == "coffee"
-    assert np.mean((p[known] >= 0.5) == y) > 0.95
-    assert brier(p[known], y) < 0.04
+    assert np.mean((p[known] >= 0.5) == y) > accuracy
     bins = reliability(p[known], y, 10)
-    assert calibration_error(bins) < 0.05
+    assert calibration_error(bins) < ece
     for b in bins:
         if b.count >= 30:
-            assert abs(b.predicted - b.observed) < 0.1, b
-    # where the executor smells (the nose over the cup) it is right and sure
-    close = known & (held_out.distances < 0.1)
-    assert np.all((p[close] > 0.9) == (held_out.labels[close] == "coffee"))
+            assert abs(b.predicted - b.observed) < 0.15, b
+    if scale == 1.0:
+        assert brier(p[known], y) < 0.02
+        # where the executor smells (the nose over the cup) it is right
+        close = known & (held_out.distances < 0.1)
+        assert np.all((p[close] >= 0.5) == (held_out.labels[close] == "coffee"))
+
+
+def test_held_out_readings_pooled_over_the_noise_scales_are_calibrated(
+    shipped,
+) -> None:
+    parts = [
+        collect_readings(seed=54321, worlds=12, per_world=20, noise_scale=k)
+        for k in (1.0, 1.5, 2.0, 2.5, 3.0)
+    ]
+    p = np.concatenate([shipped.degrees(d.readings, "coffee") for d in parts])
+    y = np.concatenate([d.labels for d in parts]) == "coffee"
+    known = ~np.isnan(p)
+    assert known.mean() >= 0.98
+    assert calibration_error(reliability(p[known], y[known], 10)) < 0.05
+    assert brier(p[known], y[known]) < 0.08
 
 
 def test_clean_air_and_a_strange_smell_are_unknown_not_chocolate(shipped) -> None:
@@ -84,6 +112,12 @@ def test_the_coffee_scenario_grounds_smell_in_the_learned_model() -> None:
     assert [(v.name, v.channels, v.normalise) for v in table.vectors] == [
         ("odour", ATTRIBUTES, False)
     ]
+
+
+@pytest.mark.parametrize("scale", [1.0, 2.0, 3.0])
+def test_clean_air_is_unknown_at_every_noise_scale(shipped, scale) -> None:
+    air = collect_air(seed=4242, worlds=10, per_world=3, noise_scale=scale)
+    assert np.isnan(shipped.degrees(air, "coffee")).all()
 
 
 def _grounding_with(path: str) -> dict:
@@ -168,7 +202,12 @@ def test_experiment_nose_writes_a_model_the_grounding_reads(tmp_path, capsys) ->
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["experiment", "nose", "--worlds", "2"], "worlds >= 5"),
+        (
+            ["experiment", "nose", "--worlds", "2", "--noise-scales", "1"],
+            "noise scales >= 5",
+        ),
+        (["experiment", "nose", "--noise-scales", "1", "1"], "distinct noise scales"),
+        (["experiment", "nose", "--noise-scales", "0"], "distinct noise scales"),
         (["experiment", "nose", "--out", "/nonexistent/dir/m.json"], "cannot write"),
     ],
 )
