@@ -20,7 +20,13 @@ classifier over a nose's reading vector, kept as plain parameters:
   Gaussian fit of readings of clean air; a reading nearer clean air than either
   class (``D²_0 < D²``) smells of neither, and is unknown too. A noisy nose's
   readings of a drink spread far from the class means, so a threshold wide enough
-  to admit them would admit clean air on its own.
+  to admit them would admit clean air on its own;
+* undecided (optional): a degree within ``undecided`` of 0.5 (``|P - 0.5| <
+  undecided``) is unknown too. The probability is calibrated over the sensor
+  conditions the model was trained in, so a noisy unit's reading of the wrong cup
+  can hover near 0.5 (0.6, 0.7, 0.55...); a consumer that thresholds each degree
+  at 0.5 would read "coffee" in a run of them. Such a reading is reported as one
+  the nose cannot judge.
 
 Models are written as JSON (:func:`save_model`) and read back by
 :func:`load_model`, which names the file and what is wrong with it; the format is
@@ -95,6 +101,8 @@ class SmellModel:
             or None (no nothing-to-smell gate).
         background_precision: (C, C) inverse covariance of those readings, or
             None; given together with ``background_mean``.
+        undecided: Half-width of the band around 0.5 in which a degree is
+            unknown (0: none; < 0.5).
 
     Raises:
         ValueError: If the parameters' shapes disagree with the layout, a value is
@@ -116,6 +124,7 @@ class SmellModel:
     training: Mapping[str, Any] = field(default_factory=dict)
     background_mean: np.ndarray | None = None
     background_precision: np.ndarray | None = None
+    undecided: float = 0.0
 
     def __post_init__(self) -> None:
         c = len(self.channels)
@@ -148,6 +157,8 @@ class SmellModel:
             raise ValueError("floor, intercept, calibration (a, b), threshold: finite")
         if self.floor <= 0.0 or self.threshold <= 0.0 or np.any(self.scale <= 0.0):
             raise ValueError("floor, threshold and every scale must be > 0")
+        if not 0.0 <= self.undecided < 0.5:
+            raise ValueError(f"undecided must be in [0, 0.5), got {self.undecided}")
         object.__setattr__(self, "training", MappingProxyType(dict(self.training)))
 
     def standardised(self, readings: np.ndarray) -> np.ndarray:
@@ -194,7 +205,7 @@ class SmellModel:
         return (d2 <= self.threshold) & (d2 <= self.background(readings))
 
     def degrees(self, readings: np.ndarray, label: str) -> np.ndarray:
-        """Return P(label) per reading, NaN (unknown) where the reading is novel.
+        """Return P(label) per reading, NaN (unknown) where novel or undecided.
 
         Raises:
             ValueError: If ``label`` is not one of the model's classes.
@@ -204,7 +215,8 @@ class SmellModel:
         p = self.probability(readings)
         if label == self.classes[0]:
             p = 1.0 - p
-        return np.where(self.known(readings), p, np.nan)
+        decided = np.abs(p - 0.5) >= self.undecided
+        return np.where(self.known(readings) & decided, p, np.nan)
 
     def to_json(self) -> dict[str, Any]:
         """Return the model as the plain data of its file."""
@@ -223,6 +235,7 @@ class SmellModel:
                 "method": "sigmoid",
                 "a": self.calibration[0],
                 "b": self.calibration[1],
+                **({"undecided": self.undecided} if self.undecided else {}),
             },
             "novelty": {
                 "class_means": self.class_means.tolist(),
@@ -297,6 +310,7 @@ def from_json(data: object, path: str | Path = "<data>") -> SmellModel:
             training=data.get("training", {}),
             background_mean=_optional(data, "novelty.background_mean"),
             background_precision=_optional(data, "novelty.background_precision"),
+            undecided=float(data["calibration"].get("undecided", 0.0)),
         )
     except KeyError as error:
         raise SmellModelError(path, f"missing key {error.args[0]!r}") from None

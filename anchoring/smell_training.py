@@ -42,6 +42,8 @@ class TrainingConfig:
             a training reading (>= 1).
         ridge: Added to each class covariance's diagonal before inverting (> 0).
         bins: Reliability bins over [0, 1] (>= 1).
+        undecided: The model's band around 0.5 in which a degree is unknown
+            (``SmellModel.undecided``, in [0, 0.5)).
 
     Raises:
         ValueError: On a value outside its range.
@@ -54,6 +56,7 @@ class TrainingConfig:
     novelty_margin: float = 1.2
     ridge: float = 1e-6
     bins: int = 10
+    undecided: float = 0.0
 
     def __post_init__(self) -> None:
         if self.folds < 2 or self.calibration_folds < 2 or self.bins < 1:
@@ -62,6 +65,8 @@ class TrainingConfig:
             raise ValueError("regularisation, floor and ridge must be > 0")
         if not self.novelty_margin >= 1.0:
             raise ValueError(f"novelty_margin must be >= 1, got {self.novelty_margin}")
+        if not 0.0 <= self.undecided < 0.5:
+            raise ValueError(f"undecided must be in [0, 0.5), got {self.undecided}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -321,6 +326,7 @@ def fit(
         training=dict(training or {}),
         background_mean=air[0],
         background_precision=air[1],
+        undecided=config.undecided,
     )
     largest = float(model.novelty(z).max())
     return _with_threshold(model, config.novelty_margin * largest)
@@ -348,6 +354,7 @@ def _with_threshold(model: SmellModel, threshold: float) -> SmellModel:
         model.training,
         model.background_mean,
         model.background_precision,
+        model.undecided,
     )
 
 

@@ -290,3 +290,20 @@ def test_a_background_needs_both_parameters_and_two_readings(data, model) -> Non
         )
     with pytest.raises(ValueError, match="background readings"):
         fit(readings, labels, CHANNELS, "yes", background=_air(1, 1))
+
+
+def test_a_degree_near_one_half_is_undecided_and_round_trips(tmp_path, data) -> None:
+    readings, labels, _ = data
+    plain = fit(readings, labels, CHANNELS, "yes")
+    banded = fit(readings, labels, CHANNELS, "yes", TrainingConfig(undecided=0.2))
+    p = plain.probability(readings)
+    yes = banded.degrees(readings, "yes")
+    near = np.abs(p - 0.5) < 0.2
+    assert near.any() and (~near).any()
+    assert np.isnan(yes[near]).all() and np.allclose(yes[~near], p[~near])
+    assert np.array_equal(np.isnan(banded.degrees(readings, "no")), near)
+    path = tmp_path / "banded.json"
+    save_model(banded, path)
+    assert load_model(path, CHANNELS).undecided == 0.2
+    with pytest.raises(ValueError, match="undecided"):
+        TrainingConfig(undecided=0.5)

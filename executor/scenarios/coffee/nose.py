@@ -33,6 +33,12 @@ DEFAULT_SEED = 0
 #: overconfident at x2 (``docs/experiments.md``, the learned nose).
 NOISE_SCALES: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0)
 
+#: The shipped model's band around 0.5 in which a degree is unknown
+#: (``SmellModel.undecided``): a degree of "coffee" between 0.2 and 0.8 is a
+#: reading the nose cannot judge, not a verdict (at x3 a biased unit's readings of
+#: the chocolate hover there, and a run of three above 0.5 grasped it).
+UNDECIDED = 0.2
+
 
 @dataclass(frozen=True, slots=True)
 class NoseSettings:
@@ -54,7 +60,7 @@ class NoseSettings:
     worlds: int = 36
     per_world: int = 20
     noise_scales: tuple[float, ...] = NOISE_SCALES
-    training: TrainingConfig = TrainingConfig()
+    training: TrainingConfig = TrainingConfig(undecided=UNDECIDED)
 
     def __post_init__(self) -> None:
         folds = self.training.folds

@@ -12,7 +12,12 @@ from anchoring.smell import load_model
 from anchoring.smell_training import brier, calibration_error, reliability
 from executor.cli import main
 from executor.percepts import convert
-from executor.scenarios.coffee.nose import DEFAULT_SEED, NoseSettings, train_nose
+from executor.scenarios.coffee.nose import (
+    DEFAULT_SEED,
+    UNDECIDED,
+    NoseSettings,
+    train_nose,
+)
 from executor.skills import truth_of
 from executor.symbols import SymbolTableError, symbol_table
 from worlds import MoveTo, NoseRequest, Pose2D, make_world
@@ -46,6 +51,7 @@ def test_retraining_with_the_default_seed_reproduces_the_shipped_model(
     assert report.strata[0].accuracy > 0.99  # the factory's noise
     assert all(f.unknown < 0.02 for f in report.strata)  # noisy is not novel
     assert result.model.background_mean is not None  # the nothing-to-smell gate
+    assert result.model.undecided == UNDECIDED
 
 
 @pytest.mark.parametrize(
@@ -55,9 +61,14 @@ def test_the_shipped_model_holds_on_held_out_worlds_per_noise_scale(
     shipped, scale, accuracy, ece
 ) -> None:
     held_out = collect_readings(seed=12345, worlds=20, per_world=20, noise_scale=scale)
-    p = shipped.degrees(held_out.readings, "coffee")
-    known = ~np.isnan(p)
+    p = shipped.probability(held_out.readings)  # calibrated P(coffee)
+    known = shipped.known(held_out.readings)
     assert known.mean() >= 0.98  # a noisier nose is not a novel one
+    # the degree is that probability, unknown where novel or undecided
+    degree = shipped.degrees(held_out.readings, "coffee")
+    decided = known & (np.abs(p - 0.5) >= UNDECIDED)
+    assert np.array_equal(np.isnan(degree), ~decided)
+    assert np.allclose(degree[decided], p[decided])
     y = held_out.labels[known] == "coffee"
     assert np.mean((p[known] >= 0.5) == y) > accuracy
     bins = reliability(p[known], y, 10)
@@ -79,9 +90,9 @@ def test_held_out_readings_pooled_over_the_noise_scales_are_calibrated(
         collect_readings(seed=54321, worlds=12, per_world=20, noise_scale=k)
         for k in (1.0, 1.5, 2.0, 2.5, 3.0)
     ]
-    p = np.concatenate([shipped.degrees(d.readings, "coffee") for d in parts])
+    p = np.concatenate([shipped.probability(d.readings) for d in parts])
     y = np.concatenate([d.labels for d in parts]) == "coffee"
-    known = ~np.isnan(p)
+    known = np.concatenate([shipped.known(d.readings) for d in parts])
     assert known.mean() >= 0.98
     assert calibration_error(reliability(p[known], y[known], 10)) < 0.05
     assert brier(p[known], y[known]) < 0.08
