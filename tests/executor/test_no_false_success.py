@@ -37,11 +37,11 @@ def test_the_unsmelled_cup_is_smelled_before_it_is_grasped(seed, knobs):
 
 
 def test_a_cup_singled_out_by_elimination_is_smelled_before_it_is_trusted():
-    # seed 29, noise x2: the nose read the coffee cup as "not coffee" (three
+    # seed 4, noise x2: the nose reads the coffee cup as "not coffee" (three
     # agreeing readings: its error there is a bias, not noise), so by the oneof
-    # the other cup was "the cup of coffee" and was grasped: the chocolate.
+    # the other cup would be "the cup of coffee", and grasped: the chocolate.
     # Smelled itself, it reads false too, and the run fails saying so.
-    report, held, coffee_in, trace = coffee_run(29, noise_scale=2.0)
+    report, held, coffee_in, trace = coffee_run(4, noise_scale=2.0)
     assert not report.success
     assert held is None
     assert "no candidate is coffee" in report.reason
