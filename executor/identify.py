@@ -94,6 +94,7 @@ def disambiguate(
         symbol=symbol,
         candidate=chosen,
     )
+    executor.resolver.places.pin(symbol, percept)
     return executor.resolver.bind(symbol, percept)
 
 

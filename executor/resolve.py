@@ -26,6 +26,7 @@ from executor.anchor_records import event_fields, related_symbols
 from executor.configuration import AnchoringConfig
 from executor.context import MODES
 from executor.percepts import convert_all
+from executor.places import SensedPlaces
 from executor.port import WorldPort
 from executor.priors import (
     MOVED_STD,
@@ -117,6 +118,8 @@ class Resolver:
         self._latest: dict[str, Acquisition] = {}
         self._last_track: float | None = None
         self._displaced: set[str] = set()
+        #: Where sensing established a symbol's identity (its anchor stays there).
+        self.places = SensedPlaces()
         self.relative = RelativeAnchors() if mode in ("relative", "accuracy") else None
         self.manager.subscribe(self._on_event)
         config.subscribe(self.manager)
@@ -242,12 +245,22 @@ class Resolver:
     ) -> anchoring.Anchor | anchoring.Ambiguous:
         """Return the anchor of ``symbol``: Find, Reacquire or the tracked anchor.
 
-        ``detect``: acquire even if the relations could re-anchor it.
+        ``detect``: acquire even if the relations could re-anchor it. An anchor
+        away from where the symbol's identity was sensed is refused
+        (:meth:`executor.places.SensedPlaces.hold`).
 
         Raises:
             ResolutionError: If nothing in view or at the expected place matches.
             SymbolTableError: If the symbol has no description.
         """
+        found = self._resolve(symbol, detect)
+        if isinstance(found, anchoring.Anchor):
+            return self.places.hold(self, symbol, found)
+        return found
+
+    def _resolve(
+        self, symbol: str, detect: bool
+    ) -> anchoring.Anchor | anchoring.Ambiguous:
         description = self.table.description(symbol)
         category = self.category_of(symbol)
         anchor = self.manager.anchors.get(symbol)
@@ -519,6 +532,7 @@ class Resolver:
         The relations are deleted in relative mode.
         """
         self._displaced.add(symbol)
+        self.places.forget(symbol)
         if self.relative is not None:
             self.relative.manipulated(symbol)
 

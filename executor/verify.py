@@ -140,6 +140,7 @@ def _verify(
             chosen = _sense(executor, symbol, percept, predicate, sensing[0])
             if chosen is not None:
                 executor.observations[f"{predicate} {symbol}"] = True
+                executor.resolver.places.pin(symbol, chosen)
                 return executor.resolver.bind(symbol, chosen)
         if searched:
             raise ResolutionError(

@@ -69,6 +69,22 @@ def test_a_predicted_cup_is_not_tracked_onto_the_cup_excluded_beside_it():
     assert held == coffee_in
 
 
+def test_a_reacquired_cup_away_from_where_coffee_was_smelled_is_refused():
+    # seed 30, noise x2 + miss 0.3: the only cup in the first image was smelled
+    # (coffee, three readings) and the symbol bound there; after the approach
+    # the coffee cup was missed and Reacquire took the chocolate 0.3 m away,
+    # never smelled, and it was grasped. The anchor is held to the place sensed.
+    report, held, coffee_in, trace = coffee_run(30, noise_scale=2.0, miss=0.3)
+    assert report.success, report.reason
+    assert held == coffee_in
+    refused = [
+        r
+        for r in trace.of_kind("anchoring")
+        if r["operation"] == "refused" and r["symbol"] == "the-coffee-cup"
+    ]
+    assert refused and "was sensed" in refused[0]["detail"]
+
+
 def test_a_disambiguation_decides_on_three_agreeing_smells():
     report, held, coffee_in, trace = coffee_run(0)
     assert report.success and held == coffee_in

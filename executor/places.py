@@ -1,0 +1,119 @@
+"""Where a symbol's identity was sensed: its anchor may not leave that place.
+
+A definite description settled by sensing ("the cup of coffee": this cup smelled
+of coffee, three readings in a row) holds of the object *at the place sensed*,
+not of whatever percept the anchor is on later. After a robot move, Reacquire
+predicts the anchor with a wide gate (odometry, change of viewpoint); when the
+sensed object is missed in that image, the gate can take the look-alike beside
+it, which was never sensed. :class:`SensedPlaces` remembers, per symbol, the
+place where its identity was established and, each time the executor resolves
+the symbol, refuses an anchor grounded away from it: it looks for the object at
+that place in fresh images, and fails the resolution when it is not seen there.
+A symbol whose object the robot moved (grasped, placed) has no sensed place any
+more.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+import anchoring
+
+if TYPE_CHECKING:
+    from executor.resolve import Resolver
+
+#: A percept within this planar distance (m) of the sensed place is the sensed
+#: object (as :data:`executor.verify.SAME_OBJECT`: look-alikes stand further apart).
+SAME_PLACE = 0.15
+
+#: Fresh images taken to see the object at its sensed place again.
+LOOKS = 3
+
+
+def planar(percept: anchoring.Percept) -> np.ndarray | None:
+    """Return the percept's planar position, or None if it has none.
+
+    >>> p = anchoring.Percept("camera:1", "camera", 0.0, {"position": (1.0, 2.0, 0.8)})
+    >>> planar(p).tolist()
+    [1.0, 2.0]
+    """
+    position = percept.position()
+    if position is None:
+        return None
+    return np.asarray(position[:2], dtype=float)
+
+
+@dataclass
+class SensedPlaces:
+    """Symbol -> planar place where its identity was sensed (see the module).
+
+    Attributes:
+        places: The places, in the world frame of the robot's belief.
+    """
+
+    places: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def pin(self, symbol: str, percept: anchoring.Percept) -> None:
+        """Remember that ``symbol`` is the object of ``percept``, where it was sensed."""
+        place = planar(percept)
+        if place is not None:
+            self.places[symbol] = place
+
+    def forget(self, symbol: str) -> None:
+        """The object was moved by the robot: its sensed place no longer holds."""
+        self.places.pop(symbol, None)
+
+    def at_place(self, symbol: str, percept: anchoring.Percept | None) -> bool:
+        """Return True if ``percept`` lies at ``symbol``'s sensed place (or it has none).
+
+        >>> places = SensedPlaces()
+        >>> def cup(pid, x, y):
+        ...     return anchoring.Percept(pid, "camera", 0.0, {"position": (x, y, 0.8)})
+        >>> cup, other = cup("camera:1", 0.83, 0.15), cup("camera:2", 0.92, -0.14)
+        >>> places.pin("the-cup", cup)
+        >>> places.at_place("the-cup", cup), places.at_place("the-cup", other)
+        (True, False)
+        >>> places.at_place("another", other)
+        True
+        """
+        place = self.places.get(symbol)
+        if place is None or percept is None:
+            return True
+        here = planar(percept)
+        return here is not None and float(np.hypot(*(here - place))) < SAME_PLACE
+
+    def hold(
+        self, resolver: Resolver, symbol: str, anchor: anchoring.Anchor
+    ) -> anchoring.Anchor:
+        """Return ``anchor`` if it lies at the sensed place, else the object there.
+
+        Raises:
+            ResolutionError: If the object is not seen at its sensed place in
+                :data:`LOOKS` fresh images.
+        """
+        from executor.resolve import ResolutionError
+
+        if self.at_place(symbol, anchor.percept):
+            return anchor
+        place = self.places[symbol]
+        resolver.trace.emit(
+            "anchoring",
+            resolver.world.time,
+            operation="refused",
+            symbol=symbol,
+            position=anchor.position,
+            detail=f"not where {symbol} was sensed ({place[0]:.2f}, {place[1]:.2f})",
+        )
+        category = resolver.category_of(symbol)
+        for _ in range(LOOKS):
+            for percept in resolver.acquire(category, fresh=True).percepts:
+                if self.at_place(symbol, percept):
+                    return resolver.bind(symbol, percept)
+        raise ResolutionError(
+            f"{symbol}: nothing seen at ({place[0]:.2f}, {place[1]:.2f}), where it "
+            f"was sensed, in {LOOKS} fresh images (the {category} its anchor "
+            "went to was never sensed)"
+        )
