@@ -292,9 +292,11 @@ class RoadTopology:
     ``axis_tolerance`` of the road's direction; a compact region (a car half hidden)
     gives no axis and is along every road it is near. The percept is vetoed when it is
     along some other road and not along the car's, unless it is within
-    ``crossing_radius`` of a node both roads share. Cars the map does not place on a
-    road, and percepts along no road at all, are never vetoed: the knowledge says
-    nothing about them.
+    ``crossing_radius`` of a node both roads share. A region along the car's road
+    and along a road that crosses it at another level (no shared node) is vetoed
+    too: there its position cannot say which of the two cars it is. Cars the map
+    does not place on a road, and percepts along no road at all, are never vetoed:
+    the knowledge says nothing about them.
 
     Attributes:
         roads: The road map.
@@ -347,10 +349,12 @@ class RoadTopology:
             return None
         along = self.along(percept)
         others = sorted(along - {road})
-        if road in along or not others:
+        if not others:
             return None
         position = percept.position()
         assert position is not None  # along() is empty without a position
+        if road in along:
+            return self._crossing(anchor.symbol, road, others, position)
         for other in others:
             for node in self.roads.shared_nodes(road, other):
                 if (
@@ -365,6 +369,28 @@ class RoadTopology:
             f"{anchor.symbol} is on the {road} road (running at {own:.0f}°); this car "
             f"lies along the {others[0]} road{seen}, and cars change road only at "
             "shared nodes"
+        )
+
+
+    def _crossing(
+        self, symbol: str, road: str, others: list[str], position: np.ndarray
+    ) -> str | None:
+        """Veto a region along the car's road and a road crossing it at another level.
+
+        Where two roads cross with no shared node (one over the other), a region
+        that gives no axis lies along both, and its position cannot say whose car
+        it is: the car on the bridge passes right above the one under it. Such a
+        region is refused; the car's anchor is predicted through the crossing
+        (:class:`BridgeExit`) and taken up again beyond it. Near a node the roads
+        share, the car may be changing road, and nothing is refused.
+        """
+        for other in others:
+            if self.roads.shared_nodes(road, other):
+                return None
+        return (
+            f"{symbol} is on the {road} road; this region (no axis) lies where the "
+            f"{others[0]} road crosses it at another level, so it may be either "
+            "road's car"
         )
 
 

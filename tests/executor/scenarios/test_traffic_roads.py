@@ -99,6 +99,17 @@ def test_a_half_hidden_car_gives_no_axis_and_is_not_vetoed():
     assert veto(anchored("car1", 5.0, 0.0), stub) is None
 
 
+def test_a_compact_region_where_the_roads_cross_is_either_cars():
+    veto = RoadTopology(ROAD_MAP)
+    # Right where the bridge passes over car1's road, a region with no axis:
+    # car2 on the deck above car1 looks the same (noise x3, seeds 20 and 32).
+    stub = car_percept("stub", 0.5, -0.6, 0.0, length=2.0, width=1.7)
+    assert veto.along(stub) == {"lower", "upper"}
+    reason = veto(anchored("car1", 0.0, 0.0), stub)
+    assert reason is not None and "crosses it at another level" in reason
+    assert veto(anchored("car2", 0.0, -2.0, 0.0, 5.0), stub) is not None
+
+
 def test_car2_may_not_take_car1s_percept_either():
     veto = RoadTopology(ROAD_MAP)
     reason = veto(
