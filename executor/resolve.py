@@ -224,8 +224,16 @@ class Resolver:
             and (claim := near_prior(anchor)) is not None
             and not any(np.hypot(*(claim.mean - h)) < MOVED_STD for h in here)
         ]
+        return self._outside(percepts, claims)
+
+    def _outside(
+        self,
+        percepts: Sequence[anchoring.Percept],
+        claims: Sequence[anchoring.SpatialPrior],
+    ) -> tuple[anchoring.Percept, ...]:
+        """Return the percepts inside no claim's planar χ² gate (in order)."""
         if not claims:
-            return percepts
+            return tuple(percepts)
         free = []
         for percept in percepts:
             position = percept.position()
@@ -489,17 +497,7 @@ class Resolver:
             and (claim := near_prior(anchor)) is not None
             and not (here is not None and np.hypot(*(claim.mean - here)) < MOVED_STD)
         ]
-        if not claims:
-            return tuple(percepts)
-        free = []
-        for percept in percepts:
-            position = percept.position()
-            if position is not None:
-                cov = position_covariance(percept, self.manager.find_params)
-                if any(claim.admits(position, cov) for claim in claims):
-                    continue
-            free.append(percept)
-        return tuple(free)
+        return self._outside(percepts, claims)
 
     def turn_toward(self, point: object) -> None:
         """Turn the robot on the spot toward ``point`` (x, y); None: stay."""
