@@ -26,11 +26,29 @@ if TYPE_CHECKING:
     from executor.resolve import Resolver
 
 #: A percept within this planar distance (m) of the sensed place is the sensed
-#: object (as :data:`executor.verify.SAME_OBJECT`: look-alikes stand further apart).
+#: object (look-alikes stand further apart); also what
+#: :mod:`executor.verify` takes as one object across images.
 SAME_PLACE = 0.15
 
 #: Fresh images taken to see the object at its sensed place again.
 LOOKS = 3
+
+
+def near(percept: anchoring.Percept, place: np.ndarray) -> bool:
+    """Return True if ``percept`` lies within :data:`SAME_PLACE` of ``place``."""
+    here = planar(percept)
+    return here is not None and float(np.hypot(*(here - place))) < SAME_PLACE
+
+
+def look_at(
+    resolver: Resolver, category: str, place: np.ndarray
+) -> anchoring.Percept | None:
+    """Return a percept at ``place`` in up to :data:`LOOKS` fresh images, or None."""
+    for _ in range(LOOKS):
+        for percept in resolver.acquire(category, fresh=True).percepts:
+            if near(percept, place):
+                return percept
+    return None
 
 
 def planar(percept: anchoring.Percept) -> np.ndarray | None:
@@ -80,10 +98,7 @@ class SensedPlaces:
         True
         """
         place = self.places.get(symbol)
-        if place is None or percept is None:
-            return True
-        here = planar(percept)
-        return here is not None and float(np.hypot(*(here - place))) < SAME_PLACE
+        return place is None or percept is None or near(percept, place)
 
     def hold(
         self, resolver: Resolver, symbol: str, anchor: anchoring.Anchor
@@ -108,10 +123,9 @@ class SensedPlaces:
             detail=f"not where {symbol} was sensed ({place[0]:.2f}, {place[1]:.2f})",
         )
         category = resolver.category_of(symbol)
-        for _ in range(LOOKS):
-            for percept in resolver.acquire(category, fresh=True).percepts:
-                if self.at_place(symbol, percept):
-                    return resolver.bind(symbol, percept)
+        percept = look_at(resolver, category, place)
+        if percept is not None:
+            return resolver.bind(symbol, percept)
         raise ResolutionError(
             f"{symbol}: nothing seen at ({place[0]:.2f}, {place[1]:.2f}), where it "
             f"was sensed, in {LOOKS} fresh images (the {category} its anchor "

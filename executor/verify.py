@@ -32,21 +32,15 @@ import numpy as np
 
 import anchoring
 import planner
+from executor.places import look_at, near
 from executor.resolve import ResolutionError
 from executor.skills import Skill, SkillCall, SkillContext, SkillResult
 
 if TYPE_CHECKING:
     from executor.execute import Executor
 
-#: Two percepts of different images closer than this (m) are taken as one object.
-SAME_OBJECT = 0.15
-
 #: Readings in a row that must all say that a candidate satisfies the predicate.
 READINGS = 3
-
-#: Fresh images taken to see the sensed object where it was sensed, when the
-#: candidate's anchor went elsewhere meanwhile.
-LOOKS_AT_PLACE = 3
 
 #: Readings a disambiguation's sensing step may take to find :data:`READINGS`
 #: agreeing ones in a row before it gives up.
@@ -362,12 +356,7 @@ def _percept_at(
         if _seen(anchor.percept, [place]):
             return anchor.percept
     resolver = executor.resolver
-    for _ in range(LOOKS_AT_PLACE):
-        acquisition = resolver.acquire(resolver.category_of(name), fresh=True)
-        for percept in acquisition.percepts:
-            if _seen(percept, [place]):
-                return percept
-    return None
+    return look_at(resolver, resolver.category_of(name), place)
 
 
 def _xy(percept: anchoring.Percept) -> np.ndarray:
@@ -379,5 +368,4 @@ def _xy(percept: anchoring.Percept) -> np.ndarray:
 
 def _seen(percept: anchoring.Percept, places: Sequence[np.ndarray]) -> bool:
     """Return True if ``percept`` lies where one of ``places`` is (one object)."""
-    here = _xy(percept)
-    return any(float(np.hypot(*(here - p))) < SAME_OBJECT for p in places)
+    return any(near(percept, p) for p in places)
