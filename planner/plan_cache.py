@@ -19,7 +19,7 @@ from planner.grounding import GroundTask
 
 @dataclass(frozen=True, slots=True)
 class Suffix:
-    """A plan suffix that reaches the goal from ``start``, reading only ``reads`` first."""
+    """A plan suffix that reaches the cache's goal from ``start``, reading only ``reads`` first."""
 
     actions: tuple[int, ...]
     start: int
@@ -37,9 +37,16 @@ class SuffixCache:
         task: the ground task.
         visible: bit mask of the atoms that are not hidden.
         per_key: how many suffixes to keep per group and start values (newest first).
+        goal: the goal the plans reach (default: the task's).
     """
 
-    def __init__(self, task: GroundTask, visible: int, per_key: int = 64) -> None:
+    def __init__(
+        self,
+        task: GroundTask,
+        visible: int,
+        per_key: int = 64,
+        goal: fm.Formula | None = None,
+    ) -> None:
         self.task = task
         self.visible = visible
         self.per_key = per_key
@@ -49,10 +56,10 @@ class SuffixCache:
             | _mask(a for cond, _, _ in a.conditional for a in fm.atoms_of(cond))
             for a in task.actions
         ]
-        self._goal_reads = _mask(fm.atoms_of(task.goal))
+        self._goal_reads = _mask(fm.atoms_of(task.goal if goal is None else goal))
 
     def add(self, state: int, plan: tuple[int, ...]) -> None:
-        """Store every suffix of ``plan``, which reaches the goal from ``state``."""
+        """Store every suffix of ``plan``, which reaches the cache's goal from ``state``."""
         acts = self.task.actions
         states = [state]
         writes = []

@@ -28,7 +28,6 @@ from __future__ import annotations
 import itertools
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 from planner import formula as fm
 from planner.belief import (
@@ -45,68 +44,26 @@ from planner.classical_engines import CallStatus, ClassicalEngine, Query
 from planner.grounding import GroundAction, GroundTask
 from planner.plan import FAIL, ActionNode, Plan, SenseNode
 from planner.plan_cache import SuffixCache
+from planner.search_limits import (
+    SearchExhausted,
+    SearchFailed,
+    SearchLimits,
+    SearchTimeout,
+    Unsolvable,
+)
 from planner.sensing import SensingChoice
+from planner.subgoals import serial_goals
+
+__all__ = [
+    "ConditionalSearch",
+    "SearchExhausted",
+    "SearchFailed",
+    "SearchLimits",
+    "SearchTimeout",
+    "Unsolvable",
+]
 
 _GOAL = object()  # memo marker for "the goal holds here" (plan node None)
-
-
-class SearchFailed(Exception):
-    """No plan was found for some belief (the search is incomplete: not a proof).
-
-    Args:
-        message: why.
-        loop: whether the failure depends on the current path (a loop, or the depth bound),
-            so the same belief reached by another path may still succeed.
-    """
-
-    def __init__(self, message: str, *, loop: bool = False) -> None:
-        super().__init__(message)
-        self.loop = loop
-
-
-class SearchExhausted(SearchFailed):
-    """Too many walks failed (``SearchLimits.max_failures``): the search gives up as a whole."""
-
-
-class Unsolvable(Exception):
-    """A world admits no classical plan at all, so no conditional plan exists."""
-
-
-class SearchTimeout(Exception):
-    """The time limit ran out."""
-
-
-@dataclass(frozen=True, slots=True)
-class SearchLimits:
-    """Bounds and switches of one search.
-
-    Attributes:
-        deadline: wall-clock end (``time.monotonic()``).
-        call_timeout: limit of one classical call, seconds.
-        max_depth: longest plan path before a branch counts as looping.
-        world_tries: sample worlds tried per belief before it fails.
-        reuse_candidates: nodes with the same visible knowledge tried for reuse.
-        lookahead: levels of open outcomes planned ahead in batches.
-        frontier: open beliefs per look-ahead level, at most.
-        max_failures: failed sample-world plans before the whole search gives up.
-        guides: worlds planned for the largest open belief of a look-ahead batch (capped
-            by the product size), the walk of each traced and the one that senses most kept.
-        passing: sense, on the way, atoms that settle what the plan needs.
-        allow_fail: a belief whose states all admit no classical plan (proven by the
-            engine) gets a fail leaf instead of making the problem unsolvable.
-    """
-
-    deadline: float
-    call_timeout: float = 60.0
-    max_depth: int = 2000
-    world_tries: int = 3
-    reuse_candidates: int = 6
-    lookahead: int = 8
-    frontier: int = 256
-    max_failures: int = 100
-    guides: int = 8
-    passing: bool = True
-    allow_fail: bool = False
 
 
 class ConditionalSearch:
@@ -139,6 +96,11 @@ class ConditionalSearch:
             hidden |= 1 << a
         self.visible = ~hidden & ((1 << len(task.atoms)) - 1)
         self.cache = SuffixCache(task, self.visible)
+        # Independent goal atoms planned one at a time (planner.subgoals), each with the
+        # suffixes of the plans that reach it; ``whole``: beliefs where that failed.
+        self.serial = serial_goals(task) if limits.serial else None
+        self.caches: dict[int | None, SuffixCache] = {None: self.cache}
+        self.whole: set[Belief] = set()
         self.checker = BeliefChecker(task, fail_ok=self._all_dead)
         self.not_working: set[tuple[Plan, Belief]] = set()  # reuse tried, and failed
         self.pre_mask = [
@@ -194,22 +156,23 @@ class ConditionalSearch:
         try:
             last: SearchFailed | None = None
             on_path = False
-            for world, guide in self._guides(belief):
-                try:
-                    node = self._walk(belief, world, guide, depth)
-                except SearchExhausted:
-                    raise
-                except SearchFailed as failure:
-                    last = failure
-                    on_path = on_path or failure.loop
-                    self.failures += 1
-                    if self.failures > self.limits.max_failures:
-                        raise SearchExhausted(
-                            f"{self.failures} sample-world plans failed; last: {failure}"
-                        ) from None
-                    continue
-                self._remember(belief, node)
-                return node
+            while True:
+                serial = self._target(belief) is not None
+                for world, guide in self._guides(belief):
+                    try:
+                        node = self._walk(belief, world, guide, depth)
+                    except SearchExhausted:
+                        raise
+                    except SearchFailed as failure:
+                        last = failure
+                        on_path = on_path or failure.loop
+                        self._failed_walk(failure)
+                        continue
+                    self._remember(belief, node)
+                    return node
+                if not serial:
+                    break
+                self.whole.add(belief)  # one goal atom at a time failed: all at once
             if self.limits.allow_fail and self._all_dead(belief):
                 self._remember(belief, FAIL)  # no world here can reach the goal
                 return FAIL
@@ -221,19 +184,31 @@ class ConditionalSearch:
         finally:
             self.in_progress.discard(belief)
 
+    def _failed_walk(self, failure: SearchFailed) -> None:
+        self.failures += 1
+        if self.failures > self.limits.max_failures:
+            raise SearchExhausted(
+                f"{self.failures} sample-world plans failed; last: {failure}"
+            ) from None
+
     def _walk(
         self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
     ) -> Plan:
         """Follow ``guide`` (a plan for ``world``) in ``belief``; see the module docstring."""
         steps, end = self._trace(belief, world, guide, depth)
+        # The other outcomes are solved after the walk, so that one batch of classical
+        # calls plans for all of them, and for what their own walks will need.
+        opened = [p for _, _, o, _ in steps if o for p in o.values()]
         if end[0] == "stuck":
             _, b, world, wanted = end
             tail = self._to_sensing_position(b, world, wanted, depth + len(steps))
+            self._prefetch(opened)
+        elif end[0] == "open":  # the walk's goal atom is known: plan the rest anew
+            self._prefetch([end[1], *opened])
+            tail = self.solve(end[1], depth + len(steps))
         else:
             tail = end[1]
-        # The other outcomes are solved after the walk, so that one batch of classical
-        # calls plans for all of them, and for what their own walks will need.
-        self._prefetch([p for _, _, o, _ in steps if o for p in o.values()])
+            self._prefetch(opened)
         # Built from the end, each node remembered before the other outcomes of the steps
         # above it are solved, so those can share it.
         node: Plan = None if tail is _GOAL else tail  # type: ignore[assignment]
@@ -259,12 +234,21 @@ class ConditionalSearch:
     ) -> tuple[list, tuple]:
         """Walk ``guide`` in ``belief``, leaving the other outcomes of sensing unsolved.
 
+        ``guide`` reaches the goal, or the belief's target (:meth:`_target`): then the walk
+        ends where the target is known.
+
         Returns:
             The steps ``(belief, action, other outcomes or None, own outcome)`` and how the
-            walk ended: ``("node", tail)`` (the goal, or a node built before) or
+            walk ended: ``("node", tail)`` (the goal, or a node built before),
+            ``("open", belief)`` (the target is known there, the goal is not) or
             ``("stuck", belief, world, wanted atoms)`` where sensing must be reached first.
         """
         acts = self.task.actions
+        target = self._target(belief)
+        if target is None:
+            end_mask, end_goal = self.goal_mask, self.task.goal
+        else:
+            end_mask, end_goal = 1 << target, fm.atom(target)
         steps: list[
             tuple[Belief, GroundAction, dict | None, tuple[bool, ...] | None]
         ] = []
@@ -281,10 +265,12 @@ class ConditionalSearch:
                     return steps, ("node", _GOAL if node is None else node)
             if self._goal_known(b):
                 return steps, ("node", _GOAL)
+            if target is not None and known_true_mask(b) >> target & 1:
+                return steps, ("open", b)
             unknown = uncertain_mask(b)
-            needed = (suffix[i] | self.goal_mask) & unknown
+            needed = (suffix[i] | end_mask) & unknown
             # The condition holding the plan up (a precondition, or the goal).
-            blocking = acts[guide[i]].pre if i < len(guide) else self.task.goal
+            blocking = acts[guide[i]].pre if i < len(guide) else end_goal
             sensing = self.senses.pick(b, world, needed, blocking) if unknown else None
             applicable = False
             if sensing is None:
@@ -355,17 +341,19 @@ class ConditionalSearch:
 
     def _guides(self, belief: Belief):  # type: ignore[no-untyped-def]
         """Yield (world, classical plan) pairs for ``belief``: cached ones first, then calls."""
+        target = self._target(belief)
+        cache = self._cache(target)
         preferred = self.preferred.pop(belief, None)
         if preferred is not None:
             yield preferred
-        for world, suffix in self.cache.find(belief, self.limits.world_tries):
+        for world, suffix in cache.find(belief, self.limits.world_tries):
             if preferred is None or suffix.actions != preferred[1]:
                 yield world, suffix.actions
         picks = _ends(belief)
-        results = self._call([Query(w) for w in picks])
+        results = self._call([_query(w, target) for w in picks])
         for world, result in zip(picks, results, strict=True):
             if result.status is CallStatus.SOLVED:
-                self.cache.add(world, result.plan)
+                cache.add(world, result.plan)
             elif result.status is CallStatus.UNSOLVABLE and self.limits.allow_fail:
                 self.dead.add(world)
             elif (
@@ -392,10 +380,11 @@ class ConditionalSearch:
         rest = self._live(belief, self.limits.frontier)
         if not rest:
             return
-        results = self._call([Query(w) for w in rest])
+        target = self._target(belief)
+        results = self._call([_query(w, target) for w in rest])
         for world, result in zip(rest, results, strict=True):
             if result.status is CallStatus.SOLVED:
-                self.cache.add(world, result.plan)
+                self._cache(target).add(world, result.plan)
                 yield world, result.plan
             elif result.status is CallStatus.UNSOLVABLE:
                 self.dead.add(world)
@@ -417,7 +406,7 @@ class ConditionalSearch:
                 known_node, _ = self._lookup(b)
                 if known_node:
                     continue
-                hits = self.cache.find(b, 1)
+                hits = self._cache(self._target(b)).find(b, 1)
                 if hits:
                     world, suffix = hits[0]
                     guided.append((b, world, suffix.actions))
@@ -435,7 +424,8 @@ class ConditionalSearch:
                     for b in need
                     for w in (_candidates(b, k) if b is largest else _ends(b))
                 ]
-                results = self._call([Query(w) for _, w in picks])
+                targets = {b: self._target(b) for b in need}
+                results = self._call([_query(w, targets[b]) for b, w in picks])
                 allow_fail = self.limits.allow_fail
                 found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
                 for (b, world), result in zip(picks, results, strict=True):
@@ -443,7 +433,7 @@ class ConditionalSearch:
                         self.dead.add(world)
                     if result.status is not CallStatus.SOLVED:
                         continue
-                    self.cache.add(world, result.plan)
+                    self._cache(targets[b]).add(world, result.plan)
                     found.setdefault(b, []).append((world, result.plan))
                 guided.extend(
                     (b, *pair) for b, pairs in found.items() for pair in pairs
@@ -454,10 +444,12 @@ class ConditionalSearch:
             best: dict[Belief, tuple[int, list]] = {}
             for b, world, guide in guided:
                 try:
-                    steps, _ = self._trace(b, world, guide, 0)
+                    steps, end = self._trace(b, world, guide, 0)
                 except SearchFailed:
                     continue
                 opened = [p for _, _, o, _ in steps if o for p in o.values()]
+                if end[0] == "open":
+                    opened.append(end[1])
                 if b not in best or len(opened) > best[b][0]:
                     best[b] = (len(opened), opened)
                     self.preferred[b] = (world, guide)
@@ -518,6 +510,28 @@ class ConditionalSearch:
         """Return up to ``n`` states of ``b`` not known to be dead, in the belief's order."""
         return list(itertools.islice((s for s in b if s not in self.dead), n))
 
+    def _target(self, b: Belief) -> int | None:
+        """Return the goal atom the walks of ``b`` plan for, ``None`` for the whole goal.
+
+        With independent goal atoms (:func:`planner.subgoals.serial_goals`), the first one
+        not known in ``b``, while another one is not known either.
+        """
+        if self.serial is None or b in self.whole:
+            return None
+        true = known_true_mask(b)
+        pending = [g for g in self.serial if not true >> g & 1]
+        return pending[0] if len(pending) > 1 else None
+
+    def _cache(self, target: int | None) -> SuffixCache:
+        """Return the suffixes of the plans that reach ``target`` (or the goal)."""
+        cache = self.caches.get(target)
+        if cache is None:
+            assert target is not None  # the whole goal's cache is built with the search
+            cache = self.caches[target] = SuffixCache(
+                self.task, self.visible, goal=fm.atom(target)
+            )
+        return cache
+
     def _goal_known(self, b: Belief) -> bool:
         return known(b, self.task.goal)
 
@@ -542,6 +556,10 @@ def _candidates(belief: Belief, k: int) -> list[int]:
     if belief.count <= 2 * k:
         return ends
     return ends + [w for w in belief.spread(k) if w not in ends][: k - 2]
+
+
+def _query(state: int, target: int | None) -> Query:
+    return Query(state, None if target is None else fm.atom(target))
 
 
 def _outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
