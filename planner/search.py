@@ -12,7 +12,9 @@ plan is then walked in the belief:
   part is planned recursively. A sensing action whose outcome is already known never splits,
   so it is never added;
 * when a needed precondition is uncertain and nothing applicable can tell, a classical call
-  plans a way to a state where an informative sensing action applies.
+  plans a way to a state where an informative sensing action applies;
+* with independent goal atoms (:mod:`planner.subgoals`), the sample world's plan reaches the
+  first goal atom not yet known, and the belief where it becomes known is planned anew.
 
 Plans stay compact: a belief met before gets the node built for it, and a node built for a
 belief with the same known non-hidden atoms is reused when simulating it on the new belief
