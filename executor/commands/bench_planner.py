@@ -68,14 +68,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def benchmark_pairs(folder: Path) -> list[tuple[str, Path, Path]]:
-    """Read INDEX.md of the benchmark folder: ``(domain/instance, domain, problem)``."""
+    """Read INDEX.md of the benchmark folder: ``(domain/instance, domain, problem)``.
+
+    A pair is a table row whose third cell names a ``.pddl`` domain file; the
+    problem file (fourth cell) may have any name (elog's are ``pfile5``,
+    ``pfile7``). The header and separator rows name no such file.
+    """
     index = folder / "INDEX.md"
     if not index.is_file():
         raise CliError(f"{index}: no benchmark index there (use --dir)")
     pairs = []
     for line in index.read_text().splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) > 4 and cells[2].endswith(".pddl") and cells[3].endswith(".pddl"):
+        if len(cells) > 4 and cells[2].endswith(".pddl") and "/" in cells[3]:
             pairs.append(
                 (f"{cells[0]}/{cells[1]}", folder / cells[2], folder / cells[3])
             )

@@ -29,3 +29,27 @@ def test_bad_bench_parameters_exit_2(boxes, runs, capsys) -> None:
     argv = ["bench", "executor", "--boxes", str(boxes), "--runs", str(runs)]
     assert main(argv) == 2
     assert capsys.readouterr().err
+
+
+def test_benchmark_pairs_take_problem_files_of_any_name(tmp_path) -> None:
+    from executor.commands.bench_planner import benchmark_pairs
+
+    (tmp_path / "INDEX.md").write_text(
+        "| domain | instance | domain file | problem file | as-is |\n"
+        "| --- | --- | --- | --- | --- |\n"
+        "| clog | clog5 | clog/clog5/d.pddl | clog/clog5/p.pddl | ok |\n"
+        "| elog | elog5 | elog/elog5/domain.pddl | elog/elog5/pfile5 | ok |\n"
+    )
+    pairs = benchmark_pairs(tmp_path)
+    assert [name for name, _, _ in pairs] == ["clog/clog5", "elog/elog5"]
+    assert pairs[1][2] == tmp_path / "elog/elog5/pfile5"
+
+
+def test_the_shared_index_lists_all_112_pairs() -> None:
+    from executor.commands.bench_planner import DEFAULT_DIR, benchmark_pairs
+
+    if not (DEFAULT_DIR / "INDEX.md").is_file():
+        pytest.skip("the shared benchmark set is not beside the checkout")
+    pairs = benchmark_pairs(DEFAULT_DIR)
+    assert len(pairs) == 112
+    assert all(d.is_file() and p.is_file() for _, d, p in pairs)
