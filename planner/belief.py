@@ -31,6 +31,7 @@ from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 from planner import formula as fm
+from planner.derived import Definitions
 from planner.formula import Formula
 from planner.grounding import GroundAction, GroundTask
 from planner.initial import (
@@ -40,7 +41,7 @@ from planner.initial import (
     initial_worlds,
     iter_worlds,
     sample_worlds,
-    world_components,
+    world_structure,
 )
 
 __all__ = [
@@ -96,10 +97,17 @@ class Belief:
         known: the values of the atoms outside every factor (bits inside factors are 0).
         factors: factors over disjoint atom sets, ordered by mask; every atom of a factor
             takes both values in it.
+        lazy: defined atoms (:mod:`planner.derived`) not yet in a factor: each is a
+            function of the factors' atoms, takes both values, and joins a factor (the
+            merge of the factors it reads) only when something asks for it.
+        defs: the task's definitions (needed when ``lazy`` is not 0).
+        free: the uncertain atoms: the factors' and the lazy ones.
     """
 
     known: int
     factors: tuple[Factor, ...]
+    lazy: int = 0
+    defs: Definitions | None = field(default=None, compare=False, repr=False)
     free: int = field(default=0, compare=False, hash=False)
     _hash: int = field(default=0, compare=False, hash=False, repr=False)
 
@@ -109,19 +117,33 @@ class Belief:
             if f.mask & free:
                 raise ValueError("factors overlap")
             free |= f.mask
+        if self.lazy & free:
+            raise ValueError("a lazy defined atom is in a factor")
+        if self.lazy and (self.defs is None or self.lazy & ~self.defs.mask):
+            raise ValueError("a lazy atom has no definition")
+        free |= self.lazy
         if self.known & free:
             raise ValueError("the known part sets bits of a factor")
         object.__setattr__(self, "free", free)
         # Beliefs key the search's memos and are hashed far more often than built.
-        object.__setattr__(self, "_hash", hash((self.known, self.factors)))
+        object.__setattr__(self, "_hash", hash((self.known, self.factors, self.lazy)))
 
     def __hash__(self) -> int:
         """Return the hash of (known, factors), computed once."""
         return self._hash
 
     @classmethod
-    def make(cls, known: int, factors: Iterable[Factor]) -> Belief:
-        """Return the belief with the constant atoms of ``factors`` moved into ``known``."""
+    def make(
+        cls,
+        known: int,
+        factors: Iterable[Factor],
+        lazy: int = 0,
+        defs: Definitions | None = None,
+    ) -> Belief:
+        """Return the belief with the constant atoms of ``factors`` moved into ``known``.
+
+        A lazy defined atom that is constant over the factors it reads moves there too.
+        """
         out: list[Factor] = []
         for f in factors:
             it = iter(f.values)
@@ -138,16 +160,43 @@ class Belief:
             else:
                 out.append(Factor(varying, frozenset(v & varying for v in f.values)))
         out.sort(key=lambda f: f.mask)
-        return cls(known & ~_union(out), tuple(out))
+        known &= ~_union(out)
+        if lazy:
+            known, lazy = _settle(known, out, lazy, defs, -1)
+        return cls(known, tuple(out), lazy, defs)
 
     @classmethod
     def rebuilt(
-        cls, known: int, kept: Sequence[Factor], changed: Iterable[Factor]
+        cls,
+        known: int,
+        kept: Sequence[Factor],
+        changed: Iterable[Factor],
+        lazy: int = 0,
+        defs: Definitions | None = None,
     ) -> Belief:
-        """Return :meth:`make` of ``kept + changed`` where ``kept`` is already normalised."""
+        """Return :meth:`make` of ``kept + changed`` where ``kept`` is already normalised.
+
+        Only the lazy atoms that read a changed factor (or an atom made known) can have
+        become constant; ``lazy`` must hold no other constant atom.
+        """
+        changed = list(changed)
         fresh = cls.make(known, changed)
         factors = sorted((*kept, *fresh.factors), key=lambda f: f.mask)
-        return cls(fresh.known & ~_union(kept), tuple(factors))
+        known = fresh.known & ~_union(kept)
+        if lazy:
+            touched = _union(changed)
+            known, lazy = _settle(known, factors, lazy, defs, touched)
+        return cls(known, tuple(factors), lazy, defs)
+
+    def _derive(self, state: int) -> int:
+        """Return ``state`` with the lazy atoms set to their values."""
+        if not self.lazy:
+            return state
+        assert self.defs is not None
+        for d in self.defs.items:
+            if self.lazy >> d.atom & 1:
+                state = d.complete(state)
+        return state
 
     @classmethod
     def of_states(cls, states: Iterable[int]) -> Belief:
@@ -168,22 +217,24 @@ class Belief:
     def __iter__(self) -> Iterator[int]:
         """Yield every state (all combinations: only for small beliefs)."""
         for combo in itertools.product(*(f.ordered() for f in self.factors)):
-            yield self.known | sum(combo)
+            yield self._derive(self.known | sum(combo))
 
     def __contains__(self, state: object) -> bool:
         if not isinstance(state, int):
             return False
         if state & ~self.free != self.known:
             return False
-        return all(state & f.mask in f.values for f in self.factors)
+        if not all(state & f.mask in f.values for f in self.factors):
+            return False
+        return self._derive(state) == state
 
     def first(self) -> int:
         """Return the state made of every factor's smallest value."""
-        return self.known | sum(min(f.values) for f in self.factors)
+        return self._derive(self.known | sum(min(f.values) for f in self.factors))
 
     def last(self) -> int:
         """Return the state made of every factor's largest value."""
-        return self.known | sum(max(f.values) for f in self.factors)
+        return self._derive(self.known | sum(max(f.values) for f in self.factors))
 
     def nth(self, index: int) -> int:
         """Return state ``index`` in the mixed-radix order of the factors' sorted values."""
@@ -192,7 +243,7 @@ class Belief:
             ordered = f.ordered()
             index, digit = divmod(index, len(ordered))
             state |= ordered[digit]
-        return state
+        return self._derive(state)
 
     def spread(self, k: int) -> list[int]:
         """Return up to ``k`` distinct states spread evenly over the order of :meth:`nth`."""
@@ -206,6 +257,8 @@ class Belief:
 
         Factors are independent, so each one picks its smallest agreeing value.
         """
+        if reads & self.lazy:
+            return materialize(self, reads & self.lazy).matching(start, reads)
         if (self.known ^ start) & reads & ~self.free:
             return None
         state = self.known
@@ -219,7 +272,7 @@ class Belief:
             if not pick:
                 return None
             state |= min(pick)
-        return state
+        return self._derive(state)
 
     def project(self, mask: int) -> Belief:
         """Return the belief over the atoms of ``mask`` only (the others read as false).
@@ -227,7 +280,14 @@ class Belief:
         Factors are independent, so what a plan that reads only ``mask`` does is the same
         on the projection as on the belief; projections make beliefs that differ only in
         atoms nobody reads any more equal (ctp: which of two crossed edges was open).
+        A lazy defined atom kept keeps the atoms it reads.
         """
+        lazy = self.lazy & mask
+        if lazy:
+            assert self.defs is not None
+            for d in self.defs.items:
+                if lazy >> d.atom & 1:
+                    mask |= d.reads
         if not self.free & ~mask and not self.known & ~mask:
             return self
         kept = [
@@ -237,11 +297,13 @@ class Belief:
             for f in self.factors
             if f.mask & mask
         ]
-        return Belief.make(self.known & mask, kept)
+        return Belief.make(self.known & mask, kept, lazy, self.defs)
 
     def restrict(self, formula: Formula) -> Belief | None:
         """Return the states of the belief that satisfy ``formula`` (``None`` if none)."""
         mask = _atoms_mask(formula)
+        if mask & self.lazy:
+            return materialize(self, mask & self.lazy).restrict(formula)
         touched = [f for f in self.factors if f.mask & mask]
         test = _test(formula)
         if not touched:
@@ -251,7 +313,80 @@ class Belief:
         if not values:
             return None
         rest = [f for f in self.factors if not f.mask & mask]
-        return Belief.make(self.known, [*rest, Factor(merged.mask, values)])
+        return Belief.rebuilt(
+            self.known, rest, [Factor(merged.mask, values)], self.lazy, self.defs
+        )
+
+
+def _settle(
+    known: int,
+    factors: Sequence[Factor],
+    lazy: int,
+    defs: Definitions | None,
+    changed: int,
+) -> tuple[int, int]:
+    """Move the lazy atoms constant over the factors they read into ``known``.
+
+    Only the atoms reading ``changed`` are checked (-1: all); whether a definition is
+    constant over given factors is remembered in ``defs.constant``.
+
+    Returns:
+        The new known part and lazy mask.
+    """
+    assert defs is not None
+    free = _union(factors)
+    for d in defs.items:
+        bit = 1 << d.atom
+        if not lazy & bit or not d.reads & changed:
+            continue
+        if not d.reads & free:
+            value: bool | None = d.value(known)
+        else:
+            touched = tuple(f for f in factors if f.mask & d.reads)
+            part = known & d.reads & ~free
+            key = (d.atom, part, touched)
+            if key in defs.constant:
+                value = defs.constant[key]
+            else:
+                seen = {
+                    d.value(part | sum(combo))
+                    for combo in itertools.product(*(f.values for f in touched))
+                }
+                value = seen.pop() if len(seen) == 1 else None
+                defs.constant[key] = value
+        if value is None:
+            continue
+        lazy &= ~bit
+        if value:
+            known |= bit
+    return known, lazy
+
+
+def materialize(belief: Belief, atoms: int) -> Belief:
+    """Return ``belief`` with the lazy atoms of ``atoms`` put into factors.
+
+    Each joins the merge of the factors it reads, its value computed in every joint
+    value: the same states, now with the atom in a factor.
+    """
+    atoms &= belief.lazy
+    if not atoms:
+        return belief
+    defs = belief.defs
+    assert defs is not None
+    factors = list(belief.factors)
+    for d in defs.items:
+        bit = 1 << d.atom
+        if not atoms & bit:
+            continue
+        touched = [f for f in factors if f.mask & d.reads]
+        merged = _merge(touched)
+        values = frozenset(
+            v | bit if d.value(belief.known | v) else v for v in merged.values
+        )
+        factors = [f for f in factors if not f.mask & d.reads]
+        factors.append(Factor(merged.mask | bit, values))
+    factors.sort(key=lambda f: f.mask)
+    return Belief(belief.known, tuple(factors), belief.lazy & ~atoms, defs)
 
 
 def _union(factors: Iterable[Factor]) -> int:
@@ -307,7 +442,8 @@ def initial_belief(task: GroundTask, limit: int = GROUP_LIMIT) -> Belief:
         ValueError: if the constraints admit no world.
     """
     factors = []
-    for masks in world_components(task, limit):
+    components, definitions = world_structure(task, limit)
+    for masks in components:
         if not masks:
             raise ValueError("the initial constraints admit no world")
         mask = 0
@@ -317,7 +453,9 @@ def initial_belief(task: GroundTask, limit: int = GROUP_LIMIT) -> Belief:
     hidden = 0
     for a in task.hidden:
         hidden |= 1 << a
-    return Belief.make(task.init & ~hidden, factors)
+    if not definitions.items:
+        return Belief.make(task.init & ~hidden, factors)
+    return Belief.make(task.init & ~hidden, factors, definitions.mask, definitions)
 
 
 def known(belief: Belief, formula: Formula) -> bool:
@@ -328,6 +466,8 @@ def known(belief: Belief, formula: Formula) -> bool:
     literals = _literals(formula)
     if literals is not None:
         return False  # a literal on a factor atom: that atom takes both values
+    if mask & belief.lazy:
+        belief = materialize(belief, mask)
     tag = formula[0]
     if tag == "and":
         return all(known(belief, part) for part in formula[1])
@@ -366,6 +506,8 @@ def _independent(parts: Sequence[Formula], factors: Sequence[Factor]) -> list[li
 def satisfying(belief: Belief, formula: Formula) -> int:
     """Return how many states of ``belief`` satisfy ``formula`` (independent parts apart)."""
     mask = _atoms_mask(formula)
+    if mask & belief.lazy:
+        belief = materialize(belief, mask)
     touched = [f for f in belief.factors if f.mask & mask]
     total = belief.count
     if not touched:
@@ -395,7 +537,13 @@ def known_applicable(action: GroundAction, belief: Belief) -> bool:
 
 def progress(action: GroundAction, belief: Belief) -> Belief:
     """Apply ``action`` to every state of ``belief``."""
+    if belief.lazy:
+        reads = 0
+        for cond, _, _ in action.conditional:
+            reads |= _atoms_mask(cond)
+        belief = materialize(belief, reads)
     free = belief.free
+    lazy, defs = belief.lazy, belief.defs
     uncertain = [
         (cond, c_add | c_del)
         for cond, c_add, c_del in action.conditional
@@ -410,14 +558,16 @@ def progress(action: GroundAction, belief: Belief) -> Belief:
             if test(belief.known):
                 written |= c_add | c_del
         if not written & free:
-            return Belief(after, belief.factors)
+            return Belief(after, belief.factors, lazy, defs)
         kept = [f for f in belief.factors if not f.mask & written]
         cut = [
             Factor(f.mask & ~written, frozenset(v & ~written for v in f.values))
             for f in belief.factors
             if f.mask & written and f.mask & ~written
         ]
-        return Belief.rebuilt(after & ~_union(kept) & ~_union(cut), kept, cut)
+        return Belief.rebuilt(
+            after & ~_union(kept) & ~_union(cut), kept, cut, lazy, defs
+        )
     reach = 0
     for cond, effects in uncertain:
         reach |= _atoms_mask(cond) | effects
@@ -444,7 +594,7 @@ def progress(action: GroundAction, belief: Belief) -> Belief:
         if f.mask & written and f.mask & ~written
     ]
     known_part = probe & ~mask & ~_union(kept) & ~_union(cut)
-    return Belief.rebuilt(known_part, kept, [*cut, Factor(mask, values)])
+    return Belief.rebuilt(known_part, kept, [*cut, Factor(mask, values)], lazy, defs)
 
 
 def _effect_atoms(uncertain: Sequence[tuple[Formula, int]]) -> int:
@@ -468,6 +618,8 @@ def split(action: GroundAction, belief: Belief) -> dict[tuple[bool, ...], Belief
     observed = 0
     for a in action.observes:
         observed |= 1 << a
+    if observed & belief.lazy:
+        belief = materialize(belief, observed)
     touched = [f for f in belief.factors if f.mask & observed]
     if not touched:
         return {outcome(action, belief.known): belief}
@@ -488,7 +640,7 @@ def split(action: GroundAction, belief: Belief) -> dict[tuple[bool, ...], Belief
     for combo in itertools.product(*partitions):
         seen = belief.known | sum(s for s, _ in combo)
         out[outcome(action, seen)] = Belief.rebuilt(
-            belief.known, rest, [f for _, f in combo]
+            belief.known, rest, [f for _, f in combo], belief.lazy, belief.defs
         )
     return dict(sorted(out.items(), reverse=True))
 

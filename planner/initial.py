@@ -2,7 +2,8 @@
 
 Hidden atoms linked by a ``oneof`` or ``or`` constraint form a group; the initial worlds are the
 cartesian product of the groups' admissible assignments, so they are counted, sampled and
-(when few) listed without ever listing the product. The groups are also the initial factors of
+(when few) listed without ever listing the product. Hidden atoms the constraints define as a
+function of others (:mod:`planner.derived`) are in no group: each world computes them. The groups are also the initial factors of
 a :class:`planner.belief.Belief`. States are ``int`` bit sets over the atoms of a
 :class:`GroundTask`.
 """
@@ -14,6 +15,7 @@ import math
 from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
+from planner.derived import Definitions, find_definitions
 from planner.grounding import GroundTask
 
 if TYPE_CHECKING:  # numpy is imported by whoever makes the generator, not here
@@ -36,10 +38,23 @@ def world_components(task: GroundTask, limit: int = GROUP_LIMIT) -> list[list[in
     """Return, per group of hidden atoms linked by constraints, its admissible bit masks.
 
     The initial worlds are the cartesian product of these groups (each world ORs one mask
-    of every group onto ``task.init``), so their number is the product of the group sizes
-    and a uniform sample draws one mask per group uniformly.
+    of every group onto ``task.init``, then sets the defined atoms of
+    :mod:`planner.derived`), so their number is the product of the group sizes and a
+    uniform sample draws one mask per group uniformly.
     """
-    hidden = list(task.hidden)
+    return world_structure(task, limit)[0]
+
+
+def world_structure(
+    task: GroundTask, limit: int = GROUP_LIMIT
+) -> tuple[list[list[int]], Definitions]:
+    """Return :func:`world_components` and the defined atoms kept out of them.
+
+    Raises:
+        TooManyWorlds: if one group alone has more than ``limit`` assignments.
+    """
+    definitions, disjunctions = find_definitions(task)
+    hidden = [a for a in task.hidden if not definitions.mask >> a & 1]
     parent = {a: a for a in hidden}
 
     def find(a: int) -> int:
@@ -48,9 +63,7 @@ def world_components(task: GroundTask, limit: int = GROUP_LIMIT) -> list[list[in
             a = parent[a]
         return a
 
-    constraints = [("oneof", c) for c in task.oneof] + [
-        ("or", c) for c in task.disjunctions
-    ]
+    constraints = [("oneof", c) for c in task.oneof] + [("or", c) for c in disjunctions]
     for _, lits in constraints:
         atoms = [a for a, _ in lits]
         for a in atoms[1:]:
@@ -61,10 +74,11 @@ def world_components(task: GroundTask, limit: int = GROUP_LIMIT) -> list[list[in
     by_group: dict[int, list[tuple[str, tuple[tuple[int, bool], ...]]]] = {}
     for kind, lits in constraints:
         by_group.setdefault(find(lits[0][0]), []).append((kind, lits))
-    return [
+    groups_masks = [
         _solve_group(atoms, by_group.get(root, []), limit)
         for root, atoms in groups.items()
     ]
+    return groups_masks, definitions
 
 
 def _solve_group(
@@ -155,18 +169,20 @@ def iter_worlds(task: GroundTask) -> Iterator[int]:
 
     Hidden atoms in no constraint take both values. The order is deterministic.
     """
-    components = world_components(task)
+    components, definitions = world_structure(task)
     for choice in itertools.product(*components):
-        yield task.init | sum(choice)
+        yield definitions.complete(task.init | sum(choice))
 
 
 def sample_worlds(task: GroundTask, n: int, rng: np.random.Generator) -> list[int]:
     """Draw ``n`` initial worlds uniformly at random (with replacement)."""
-    components = world_components(task)
+    components, definitions = world_structure(task)
     picks = [rng.integers(0, len(masks), size=n) for masks in components]
     return [
-        task.init
-        | sum(masks[int(p[i])] for masks, p in zip(components, picks, strict=True))
+        definitions.complete(
+            task.init
+            | sum(masks[int(p[i])] for masks, p in zip(components, picks, strict=True))
+        )
         for i in range(n)
     ]
 
