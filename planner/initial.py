@@ -3,9 +3,9 @@
 Hidden atoms linked by a ``oneof`` or ``or`` constraint form a group; the initial worlds are the
 cartesian product of the groups' admissible assignments, so they are counted, sampled and
 (when few) listed without ever listing the product. Hidden atoms the constraints define as a
-function of others (:mod:`planner.derived`) are in no group: each world computes them. The groups are also the initial factors of
-a :class:`planner.belief.Belief`. States are ``int`` bit sets over the atoms of a
-:class:`GroundTask`.
+function of others (:mod:`planner.derived`) are in no group: each world computes them. The
+groups are also the initial factors of a :class:`planner.belief.Belief`. States are ``int``
+bit sets over the atoms of a :class:`GroundTask`.
 """
 
 from __future__ import annotations

@@ -15,6 +15,7 @@ from planner.classical_deferred import DEFAULT_MEMORY_LIMIT, DeferredPlanner
 from planner.classical_engines import DEFAULT_ENGINE, ClassicalEngine, check_engine
 from planner.classical_first import FirstSearch
 from planner.deadline import DeadlineReached, check_timeout, time_limit
+from planner.fatal import without_fatal_effects
 from planner.grounding import GroundTask, boolean_problem, ground
 from planner.pddl import read_problem
 from planner.plan import FailNode, Node, Plan, plan_stats
@@ -180,7 +181,11 @@ def _solve(
         memory_limit=memory_limit,
         adaptive_by_time=adaptive_by_time,
     )
-    first = FirstSearch(task, planner_) if in_process else None
+    # The search plans for the task with goal-destroying effects made preconditions (an
+    # exact rewrite for plans that reach the goal, `fatal.py`); the plan is validated on
+    # the task as given.
+    searched = task if allow_fail else without_fatal_effects(task)
+    first = FirstSearch(searched, planner_) if in_process else None
     limits = SearchLimits(deadline=start + timeout, allow_fail=allow_fail)
 
     def counts() -> dict[str, int]:
@@ -191,7 +196,7 @@ def _solve(
         }
 
     try:
-        plan = _search(task, worlds, first, planner_, limits)
+        plan = _search(searched, worlds, first, planner_, limits)
     except Unsolvable as error:
         return result(
             Status.UNSOLVABLE,
