@@ -14,9 +14,9 @@ import warnings
 from pathlib import Path
 
 from unified_planning.environment import Environment
-from unified_planning.io import PDDLReader
 from unified_planning.model import Problem
 
+from planner.lazy_io import pddl_reader
 from planner.pddl_checks import (
     at_line,
     domain_defect,
@@ -285,7 +285,7 @@ def read_problem_text(
     domain, domain_changed = normalise_domain(domain_text)
     problem, problem_changed = normalise_problem(problem_text)
     note = " (after dialect normalisation)" if domain_changed or problem_changed else ""
-    reader = PDDLReader(environment=env)
+    reader = pddl_reader()(environment=env)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # "Name ... already defined" (medpks)
         try:

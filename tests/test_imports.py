@@ -131,3 +131,24 @@ def test_unified_planning_gets_networkx_when_it_uses_it():
         check=True,
     )
     assert done.stdout.split() == ["True"] * 4
+
+
+def test_reading_pddl_loads_no_writer_until_one_is_asked_for():
+    probe = (
+        "import sys, planner; "
+        "from executor.scenarios_pddl import DEFAULT_SCENARIO, scenario_files; "
+        "planner.read_problem(*scenario_files(DEFAULT_SCENARIO)); "
+        "before = {m for m in sys.modules if 'writer' in m or 'anml' in m}; "
+        "from unified_planning.io import PDDLWriter, PDDLReader; "
+        "import unified_planning.io as io; "
+        "print(sorted(before) == [], PDDLWriter.__name__, 'ANMLReader' in vars(io))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+        check=True,
+    )
+    assert done.stdout.split() == ["True", "PDDLWriter", "True"]
