@@ -31,7 +31,7 @@ from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 from planner import formula as fm
-from planner.derived import Definitions
+from planner.derived import Definitions, materialize, settle
 from planner.formula import Formula
 from planner.grounding import GroundAction, GroundTask
 from planner.initial import (
@@ -162,7 +162,7 @@ class Belief:
         out.sort(key=lambda f: f.mask)
         known &= ~_union(out)
         if lazy:
-            known, lazy = _settle(known, out, lazy, defs, -1)
+            known, lazy = settle(known, out, lazy, defs, -1)
         return cls(known, tuple(out), lazy, defs)
 
     @classmethod
@@ -185,7 +185,7 @@ class Belief:
         known = fresh.known & ~_union(kept)
         if lazy:
             touched = _union(changed)
-            known, lazy = _settle(known, factors, lazy, defs, touched)
+            known, lazy = settle(known, factors, lazy, defs, touched)
         return cls(known, tuple(factors), lazy, defs)
 
     def _derive(self, state: int) -> int:
@@ -193,10 +193,7 @@ class Belief:
         if not self.lazy:
             return state
         assert self.defs is not None
-        for d in self.defs.items:
-            if self.lazy >> d.atom & 1:
-                state = d.complete(state)
-        return state
+        return self.defs.complete(state, self.lazy)
 
     @classmethod
     def of_states(cls, states: Iterable[int]) -> Belief:
@@ -308,7 +305,7 @@ class Belief:
         test = _test(formula)
         if not touched:
             return self if test(self.known) else None
-        merged = _merge(touched)
+        merged = merge(touched)
         values = frozenset(v for v in merged.values if test(self.known | v))
         if not values:
             return None
@@ -318,77 +315,6 @@ class Belief:
         )
 
 
-def _settle(
-    known: int,
-    factors: Sequence[Factor],
-    lazy: int,
-    defs: Definitions | None,
-    changed: int,
-) -> tuple[int, int]:
-    """Move the lazy atoms constant over the factors they read into ``known``.
-
-    Only the atoms reading ``changed`` are checked (-1: all); whether a definition is
-    constant over given factors is remembered in ``defs.constant``.
-
-    Returns:
-        The new known part and lazy mask.
-    """
-    assert defs is not None
-    free = _union(factors)
-    for d in defs.items:
-        bit = 1 << d.atom
-        if not lazy & bit or not d.reads & changed:
-            continue
-        if not d.reads & free:
-            value: bool | None = d.value(known)
-        else:
-            touched = tuple(f for f in factors if f.mask & d.reads)
-            part = known & d.reads & ~free
-            key = (d.atom, part, touched)
-            if key in defs.constant:
-                value = defs.constant[key]
-            else:
-                seen = {
-                    d.value(part | sum(combo))
-                    for combo in itertools.product(*(f.values for f in touched))
-                }
-                value = seen.pop() if len(seen) == 1 else None
-                defs.constant[key] = value
-        if value is None:
-            continue
-        lazy &= ~bit
-        if value:
-            known |= bit
-    return known, lazy
-
-
-def materialize(belief: Belief, atoms: int) -> Belief:
-    """Return ``belief`` with the lazy atoms of ``atoms`` put into factors.
-
-    Each joins the merge of the factors it reads, its value computed in every joint
-    value: the same states, now with the atom in a factor.
-    """
-    atoms &= belief.lazy
-    if not atoms:
-        return belief
-    defs = belief.defs
-    assert defs is not None
-    factors = list(belief.factors)
-    for d in defs.items:
-        bit = 1 << d.atom
-        if not atoms & bit:
-            continue
-        touched = [f for f in factors if f.mask & d.reads]
-        merged = _merge(touched)
-        values = frozenset(
-            v | bit if d.value(belief.known | v) else v for v in merged.values
-        )
-        factors = [f for f in factors if not f.mask & d.reads]
-        factors.append(Factor(merged.mask | bit, values))
-    factors.sort(key=lambda f: f.mask)
-    return Belief(belief.known, tuple(factors), belief.lazy & ~atoms, defs)
-
-
 def _union(factors: Iterable[Factor]) -> int:
     m = 0
     for f in factors:
@@ -396,7 +322,7 @@ def _union(factors: Iterable[Factor]) -> int:
     return m
 
 
-def _merge(factors: Sequence[Factor]) -> Factor:
+def merge(factors: Sequence[Factor]) -> Factor:
     """Return the product of ``factors`` as one factor."""
     if len(factors) == 1:
         return factors[0]

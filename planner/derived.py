@@ -12,14 +12,23 @@ A definition says ``lit ↔ AND(¬l1, ..., ¬lk)`` for the clauses ``lit ∨ l1 
 ``¬lit ∨ ¬li`` (each i), the only clauses that mention the atom. An atom is taken as defined
 only when nothing can change the definition: no action writes it or what it reads, it is in
 no ``oneof``, and it reads no defined atom (nor is read by one).
+
+In a :class:`planner.belief.Belief` such an atom is *lazy*: :func:`settle` moves it to the
+known part when it is constant over the factors it reads, :func:`materialize` puts it into
+a factor (the merge of those it reads) when a query, an observation or a condition reads it.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from planner.grounding import GroundTask
+
+if TYPE_CHECKING:  # belief.py imports this module
+    from planner.belief import Belief, Factor
 
 Literal = tuple[int, bool]
 Clause = tuple[Literal, ...]
@@ -96,10 +105,11 @@ class Definitions:
         object.__setattr__(self, "mask", mask)
         self.by_atom.update((d.atom, d) for d in self.items)
 
-    def complete(self, state: int) -> int:
-        """Return ``state`` with every defined atom set to its value."""
+    def complete(self, state: int, atoms: int = -1) -> int:
+        """Return ``state`` with the defined atoms (of ``atoms``) set to their values."""
         for d in self.items:
-            state = d.complete(state)
+            if atoms >> d.atom & 1:
+                state = d.complete(state)
         return state
 
 
@@ -170,3 +180,84 @@ def _definition(atom: int, clauses: Sequence[Clause]) -> Definition | None:
         # lit ∨ l1 ∨ ... ∨ lk and ¬lit ∨ ¬li: lit ↔ ¬(l1 ∨ ... ∨ lk).
         return Definition(atom, pos, neg, negated=lit)
     return None
+
+
+#: Entries of :attr:`planner.derived.Definitions.constant` kept before it is emptied.
+CONSTANT_MEMO = 200_000
+
+
+def settle(
+    known: int,
+    factors: Sequence[Factor],
+    lazy: int,
+    defs: Definitions | None,
+    changed: int,
+) -> tuple[int, int]:
+    """Move the lazy atoms constant over the factors they read into ``known``.
+
+    Only the atoms reading ``changed`` are checked (-1: all); whether a definition is
+    constant over given factors is remembered in ``defs.constant``.
+
+    Returns:
+        The new known part and lazy mask.
+    """
+    assert defs is not None
+    free = 0
+    for f in factors:
+        free |= f.mask
+    for d in defs.items:
+        bit = 1 << d.atom
+        if not lazy & bit or not d.reads & changed:
+            continue
+        if not d.reads & free:
+            value: bool | None = d.value(known)
+        else:
+            touched = tuple(f for f in factors if f.mask & d.reads)
+            part = known & d.reads & ~free
+            key = (d.atom, part, touched)
+            if key in defs.constant:
+                value = defs.constant[key]
+            else:
+                seen = {
+                    d.value(part | sum(combo))
+                    for combo in itertools.product(*(f.values for f in touched))
+                }
+                value = seen.pop() if len(seen) == 1 else None
+                if len(defs.constant) >= CONSTANT_MEMO:
+                    defs.constant.clear()  # a memo, not a record: bound its memory
+                defs.constant[key] = value
+        if value is None:
+            continue
+        lazy &= ~bit
+        if value:
+            known |= bit
+    return known, lazy
+
+
+def materialize(belief: Belief, atoms: int) -> Belief:
+    """Return ``belief`` with the lazy atoms of ``atoms`` put into factors.
+
+    Each joins the merge of the factors it reads, its value computed in every joint
+    value: the same states, now with the atom in a factor.
+    """
+    from planner.belief import Belief, Factor, merge  # belief.py imports this module
+
+    atoms &= belief.lazy
+    if not atoms:
+        return belief
+    defs = belief.defs
+    assert defs is not None
+    factors = list(belief.factors)
+    for d in defs.items:
+        bit = 1 << d.atom
+        if not atoms & bit:
+            continue
+        touched = [f for f in factors if f.mask & d.reads]
+        merged = merge(touched)
+        values = frozenset(
+            v | bit if d.value(belief.known | v) else v for v in merged.values
+        )
+        factors = [f for f in factors if not f.mask & d.reads]
+        factors.append(Factor(merged.mask | bit, values))
+    factors.sort(key=lambda f: f.mask)
+    return Belief(belief.known, tuple(factors), belief.lazy & ~atoms, defs)
