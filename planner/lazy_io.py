@@ -8,6 +8,11 @@ spec, so its submodules import as usual) and imports ``unified_planning.io.pddl_
 alone. The first attribute asked of the stand-in that is not a loaded submodule (``from
 unified_planning.io import PDDLWriter``) runs the package's real ``__init__`` in it, so the
 package then is what it always is.
+
+It also keeps pyparsing's packrat cache off: ``unified_planning/io/anml_grammar.py`` turns it
+on for every grammar of the process when it is imported, and unified-planning's PDDL grammar
+parses 2-2.7 times slower with it (CPU seconds reading wumpus10: 1.6 with, 0.6 without;
+localize13: 2.8 and 1.5). The parse is the same: packrat only memoises.
 """
 
 from __future__ import annotations
