@@ -139,9 +139,11 @@ def test_reading_pddl_loads_no_writer_until_one_is_asked_for():
         "from executor.scenarios_pddl import DEFAULT_SCENARIO, scenario_files; "
         "planner.read_problem(*scenario_files(DEFAULT_SCENARIO)); "
         "before = {m for m in sys.modules if 'writer' in m or 'anml' in m}; "
+        "import pyparsing; packrat = pyparsing.ParserElement._packratEnabled; "
         "from unified_planning.io import PDDLWriter, PDDLReader; "
         "import unified_planning.io as io; "
-        "print(sorted(before) == [], PDDLWriter.__name__, 'ANMLReader' in vars(io))"
+        "print(sorted(before) == [], packrat, PDDLWriter.__name__, "
+        "'ANMLReader' in vars(io))"
     )
     done = subprocess.run(
         [sys.executable, "-c", probe],
@@ -151,4 +153,5 @@ def test_reading_pddl_loads_no_writer_until_one_is_asked_for():
         timeout=300,
         check=True,
     )
-    assert done.stdout.split() == ["True", "PDDLWriter", "True"]
+    # The ANML grammar turns pyparsing's packrat cache on: reading PDDL did not load it.
+    assert done.stdout.split() == ["True", "False", "PDDLWriter", "True"]
