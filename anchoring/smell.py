@@ -103,6 +103,11 @@ class SmellModel:
             None; given together with ``background_mean``.
         undecided: Half-width of the band around 0.5 in which a degree is
             unknown (0: none; < 0.5).
+        comparison_margin: How much one object's mean degree must beat another's,
+            both smelled by the same unit, for the comparison to tell them apart
+            (the unit's bias is common to both), or None (no comparison). Set from
+            training readings: same-odour pairs of means almost never differ by
+            more (``anchoring.smell_training.comparison_margin``).
 
     Raises:
         ValueError: If the parameters' shapes disagree with the layout, a value is
@@ -125,6 +130,7 @@ class SmellModel:
     background_mean: np.ndarray | None = None
     background_precision: np.ndarray | None = None
     undecided: float = 0.0
+    comparison_margin: float | None = None
 
     def __post_init__(self) -> None:
         c = len(self.channels)
@@ -159,6 +165,9 @@ class SmellModel:
             raise ValueError("floor, threshold and every scale must be > 0")
         if not 0.0 <= self.undecided < 0.5:
             raise ValueError(f"undecided must be in [0, 0.5), got {self.undecided}")
+        margin = self.comparison_margin
+        if margin is not None and not 0.0 < margin < 1.0:
+            raise ValueError(f"comparison_margin must be in (0, 1), got {margin}")
         object.__setattr__(self, "training", MappingProxyType(dict(self.training)))
 
     def standardised(self, readings: np.ndarray) -> np.ndarray:
@@ -204,8 +213,21 @@ class SmellModel:
         d2 = self.novelty(readings)
         return (d2 <= self.threshold) & (d2 <= self.background(readings))
 
-    def degrees(self, readings: np.ndarray, label: str) -> np.ndarray:
-        """Return P(label) per reading, NaN (unknown) where novel or undecided.
+    def clean_air(self, readings: np.ndarray) -> np.ndarray:
+        """Return True where a reading is nearer clean air than either class.
+
+        That is ``D²_0 < D²``: nothing to smell there (always False without a
+        background). A novel reading that is not clean air is unlike anything.
+        """
+        return self.background(readings) < self.novelty(readings)
+
+    def evidence(self, readings: np.ndarray, label: str) -> np.ndarray:
+        """Return P(label) per reading, NaN where novel or nearer clean air.
+
+        Unlike :meth:`degrees`, a degree inside the undecided band is kept: such a
+        reading judges nothing on its own, but it is still a measurement of the
+        odour (the mean of several is evidence). A reading either gate rejects is
+        no evidence at all.
 
         Raises:
             ValueError: If ``label`` is not one of the model's classes.
@@ -215,8 +237,18 @@ class SmellModel:
         p = self.probability(readings)
         if label == self.classes[0]:
             p = 1.0 - p
-        decided = np.abs(p - 0.5) >= self.undecided
-        return np.where(self.known(readings) & decided, p, np.nan)
+        return np.where(self.known(readings), p, np.nan)
+
+    def degrees(self, readings: np.ndarray, label: str) -> np.ndarray:
+        """Return P(label) per reading, NaN (unknown) where novel or undecided.
+
+        Raises:
+            ValueError: If ``label`` is not one of the model's classes.
+        """
+        p = self.evidence(readings, label)
+        with np.errstate(invalid="ignore"):
+            decided = np.abs(p - 0.5) >= self.undecided
+        return np.where(decided, p, np.nan)
 
     def to_json(self) -> dict[str, Any]:
         """Return the model as the plain data of its file."""
@@ -243,14 +275,18 @@ class SmellModel:
                 "threshold": self.threshold,
                 **(
                     {}
-                    if self.background_mean is None
-                    or self.background_precision is None
+                    if self.background_mean is None or self.background_precision is None
                     else {
                         "background_mean": self.background_mean.tolist(),
                         "background_precision": self.background_precision.tolist(),
                     }
                 ),
             },
+            **(
+                {}
+                if self.comparison_margin is None
+                else {"comparison": {"margin": self.comparison_margin}}
+            ),
             "training": dict(self.training),
         }
 
@@ -269,6 +305,14 @@ def _optional(data: Mapping[str, Any], path: str) -> np.ndarray | None:
     """Return the array at ``path``, None if the file has none."""
     try:
         return np.array(_get(data, path), dtype=float)
+    except KeyError:
+        return None
+
+
+def _margin(data: Mapping[str, Any]) -> float | None:
+    """Return the file's comparison margin, None if it has none."""
+    try:
+        return float(_get(data, "comparison.margin"))
     except KeyError:
         return None
 
@@ -311,6 +355,7 @@ def from_json(data: object, path: str | Path = "<data>") -> SmellModel:
             background_mean=_optional(data, "novelty.background_mean"),
             background_precision=_optional(data, "novelty.background_precision"),
             undecided=float(data["calibration"].get("undecided", 0.0)),
+            comparison_margin=_margin(data),
         )
     except KeyError as error:
         raise SmellModelError(path, f"missing key {error.args[0]!r}") from None
@@ -393,3 +438,16 @@ class SmellMembership:
     def __call__(self, values: np.ndarray) -> np.ndarray:
         """Return the degree of each (n, C) reading, NaN where it is unknown."""
         return self.model.degrees(values, self.label)
+
+    def evidence(self, values: np.ndarray) -> np.ndarray:
+        """Return P(label) of each reading, undecided ones too; NaN where gated."""
+        return self.model.evidence(values, self.label)
+
+    def clean_air(self, values: np.ndarray) -> np.ndarray:
+        """Return True where a reading smells of nothing (nearer clean air)."""
+        return self.model.clean_air(values)
+
+    @property
+    def margin(self) -> float | None:
+        """Return the model's comparison margin (None: it was fitted without one)."""
+        return self.model.comparison_margin

@@ -355,6 +355,7 @@ def _with_threshold(model: SmellModel, threshold: float) -> SmellModel:
         model.background_mean,
         model.background_precision,
         model.undecided,
+        model.comparison_margin,
     )
 
 
@@ -473,3 +474,109 @@ def train(
     }
     model = fit(readings, labels, channels, positive, config, training, background)
     return model, report
+
+
+@dataclass(frozen=True, slots=True)
+class ComparisonFigures:
+    """The comparison margin and how it splits same-unit pairs of mean degrees.
+
+    Attributes:
+        margin: The margin: the ``quantile`` of same-odour differences.
+        per_mean: Readings averaged into each mean.
+        quantile: The quantile of same-odour differences taken as the margin.
+        same_pairs: Same-unit pairs of means of the same odour.
+        same_exceed: Fraction of them whose difference exceeds the margin.
+        different_pairs: Same-unit pairs of a positive and a negative mean.
+        separated: Fraction of those the positive one beats by more than it.
+        reversed: Fraction the negative one beats by more than it (a wrong pick).
+    """
+
+    margin: float
+    per_mean: int
+    quantile: float
+    same_pairs: int
+    same_exceed: float
+    different_pairs: int
+    separated: float
+    reversed: float
+
+
+def _chunk_means(values: np.ndarray, size: int) -> list[float]:
+    """Return the means of consecutive chunks of ``size`` values (rest dropped).
+
+    >>> _chunk_means(np.array([0.1, 0.3, 0.5, 0.7, 0.9]), 2)
+    [0.2, 0.6]
+    """
+    whole = len(values) // size * size
+    return [float(v) for v in values[:whole].reshape(-1, size).mean(axis=1)]
+
+
+def comparison_margin(
+    degrees: np.ndarray,
+    labels: np.ndarray,
+    groups: np.ndarray,
+    positive: str,
+    per_mean: int = 3,
+    quantile: float = 0.995,
+) -> ComparisonFigures:
+    """Set the margin by which one mean degree must beat another's, same sensor unit.
+
+    Per group (one sensor unit) and label, the degrees that are evidence (not
+    NaN) are averaged in consecutive chunks of ``per_mean``, in the order given.
+    Pairs of means of the same label in the same group are what two objects of
+    one odour smelled by one unit look like: the margin is the ``quantile`` of
+    their absolute differences, so that such a pair almost never exceeds it.
+    Pairs of a positive and a negative mean of one group say how often the
+    margin separates two different odours, and how often the wrong way round.
+
+    Args:
+        degrees: (n,) P(positive) of each reading, NaN where it is no evidence.
+        labels: (n,) the true label of each reading.
+        groups: (n,) the sensor unit of each reading.
+        positive: The label whose probability the degrees are.
+        per_mean: Readings per mean (>= 1).
+        quantile: In (0, 1].
+
+    Raises:
+        ValueError: On mismatched lengths, a bad ``per_mean`` or ``quantile``,
+            or no same-odour pair.
+
+    >>> d = np.array([0.9, 0.8, 0.2, 0.1, 0.85, 0.85, 0.15, 0.15])
+    >>> y = np.array(["c", "c", "k", "k"] * 2)
+    >>> f = comparison_margin(d, y, np.zeros(8), "c", per_mean=2, quantile=1.0)
+    >>> round(f.margin, 3), f.same_pairs, f.different_pairs, f.separated
+    (0.0, 2, 4, 1.0)
+    """
+    degrees = np.asarray(degrees, dtype=float)
+    labels, groups = np.asarray(labels), np.asarray(groups)
+    if not len(degrees) == len(labels) == len(groups):
+        raise ValueError("need one label and one group per degree")
+    if per_mean < 1 or not 0.0 < quantile <= 1.0:
+        raise ValueError(
+            f"need per_mean >= 1 and quantile in (0, 1], got {per_mean}, {quantile}"
+        )
+    same: list[float] = []
+    different: list[float] = []
+    for group in sorted(set(groups.tolist())):
+        means: dict[bool, list[float]] = {}
+        for is_positive in (True, False):
+            rows = (groups == group) & ((labels == positive) == is_positive)
+            kept = degrees[rows][~np.isnan(degrees[rows])]
+            means[is_positive] = _chunk_means(kept, per_mean)
+        for chunk in means.values():
+            same += [abs(a - b) for i, a in enumerate(chunk) for b in chunk[i + 1 :]]
+        different += [a - b for a in means[True] for b in means[False]]
+    if not same:
+        raise ValueError("no two means of one odour in one group: no margin")
+    margin = float(np.quantile(same, quantile, method="higher"))
+    gaps = np.array(different)
+    return ComparisonFigures(
+        margin=margin,
+        per_mean=per_mean,
+        quantile=quantile,
+        same_pairs=len(same),
+        same_exceed=float(np.mean(np.array(same) > margin)),
+        different_pairs=len(different),
+        separated=float(np.mean(gaps > margin)) if len(gaps) else math.nan,
+        reversed=float(np.mean(gaps < -margin)) if len(gaps) else math.nan,
+    )

@@ -16,13 +16,19 @@ coffee scenario's ``coffee`` and ``chocolate`` predicates read
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from anchoring.smell import SmellModel, save_model
-from anchoring.smell_training import TrainingConfig, TrainingReport, train
+from anchoring.smell_training import (
+    ComparisonFigures,
+    TrainingConfig,
+    TrainingReport,
+    comparison_margin,
+    train,
+)
 
 #: The seed of the shipped model (``worlds/coffee/smell_model.json``).
 DEFAULT_SEED = 0
@@ -38,6 +44,13 @@ NOISE_SCALES: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0)
 #: reading the nose cannot judge, not a verdict (at x3 a biased unit's readings of
 #: the chocolate hover there, and a run of three above 0.5 grasped it).
 UNDECIDED = 0.2
+
+#: Readings averaged into each mean of the comparison margin's pairs: the fewest
+#: evidence readings a candidate's mean needs (``executor.comparison``).
+COMPARISON_READINGS = 3
+
+#: The quantile of same-odour differences taken as the comparison margin.
+COMPARISON_QUANTILE = 0.995
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,8 +85,10 @@ class NoseSettings:
                 f"{len(self.noise_scales)}, {self.per_world}"
             )
         scales = tuple(float(k) for k in self.noise_scales)
-        if not scales or len(set(scales)) != len(scales) or not all(
-            math.isfinite(k) and k > 0.0 for k in scales
+        if (
+            not scales
+            or len(set(scales)) != len(scales)
+            or not all(math.isfinite(k) and k > 0.0 for k in scales)
         ):
             raise ValueError(
                 f"need distinct noise scales > 0, got {list(self.noise_scales)}"
@@ -91,6 +106,7 @@ class NoseResult:
         report: Grouped cross-validation of the fit.
         readings: Readings collected.
         coffee: How many of them were labelled coffee.
+        comparison: How the model's comparison margin was set and what it splits.
     """
 
     settings: NoseSettings
@@ -98,6 +114,7 @@ class NoseResult:
     report: TrainingReport
     readings: int
     coffee: int
+    comparison: ComparisonFigures
 
     def text(self) -> str:
         """Return the result as a few lines and a reliability table."""
@@ -124,6 +141,13 @@ class NoseResult:
                 f"  x{f.stratum:g}  {f.readings}  {f.accuracy:.3f}  {f.brier:.4f}  "
                 f"{f.calibration_error:.4f}  {f.unknown:.2%}"
             )
+        c = self.comparison
+        lines.append(
+            f"comparison margin {c.margin:.3f} (quantile {c.quantile:g} of "
+            f"{c.same_pairs} same-unit same-odour pairs of means of {c.per_mean}; "
+            f"{c.same_exceed:.2%} exceed it): of {c.different_pairs} coffee / "
+            f"chocolate pairs {c.separated:.1%} separated, {c.reversed:.1%} reversed"
+        )
         return "\n".join(lines)
 
 
@@ -190,10 +214,22 @@ def train_nose(
         strata,
         air,
     )
+    readings = np.concatenate([d.readings for d in parts])
+    # in-sample: the fitted model's degrees on every training reading, per unit
+    figures = comparison_margin(
+        model.evidence(readings, "coffee"),
+        labels,
+        groups,
+        "coffee",
+        COMPARISON_READINGS,
+        COMPARISON_QUANTILE,
+    )
+    training = {**dict(model.training), "comparison": asdict(figures)}
+    model = replace(model, comparison_margin=figures.margin, training=training)
     if out is not None:
         save_model(model, out)
     coffee = int((labels == "coffee").sum())
-    return NoseResult(settings, model, report, len(labels), coffee)
+    return NoseResult(settings, model, report, len(labels), coffee, figures)
 
 
 def _scale_seed(seed: int, index: int) -> int:
