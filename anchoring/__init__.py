@@ -38,6 +38,7 @@ from anchoring.hypotheses import (
     Observed,
     Reacquired,
     SensingOption,
+    Vacant,
     rank_sensing,
 )
 from anchoring.hypotheses_follow import follow as follow_hypotheses
@@ -132,6 +133,7 @@ __all__ = [
     "Hypothesis",
     "HypothesisStatus",
     "Observed",
+    "Vacant",
     "Reacquired",
     "SensingOption",
     "find_hypotheses",

@@ -10,7 +10,10 @@ the degree interval (necessity, possibility) of the symbol's description on it
 * :class:`Reacquired` - a Reacquire matched the candidate again: the predicates
   that match observed take its degrees;
 * :class:`Excluded` - the candidate is refused (a track constraint's veto, or it
-  was found to be something else).
+  was found to be something else);
+* :class:`Vacant` - a sensor found nothing where the candidate is (the nose
+  smells clean air at a "cup"): no object with that attribute is there, so the
+  candidate is no referent at all (a spurious percept).
 
 A candidate whose possibility falls below ``min_degree`` is pruned; evidence never
 adds a candidate (:meth:`Hypotheses.extended` does, explicitly, for percepts a
@@ -118,8 +121,21 @@ class Excluded:
     reason: str
 
 
+@dataclass(frozen=True, slots=True)
+class Vacant:
+    """A sensor found nothing with ``attribute`` where the candidate is.
+
+    Attributes:
+        percept_id: The candidate.
+        attribute: What was sensed there and not found (e.g. ``"odour"``).
+    """
+
+    percept_id: str
+    attribute: str
+
+
 #: Every kind of evidence :meth:`Hypotheses.updated` accepts.
-Evidence = Observed | Reacquired | Excluded
+Evidence = Observed | Reacquired | Excluded | Vacant
 
 
 def rematch(
@@ -322,7 +338,7 @@ class Hypotheses:
                     f"held: {sorted(held)}"
                 )
             hypothesis = held[item.percept_id]
-            if isinstance(item, Excluded):
+            if isinstance(item, Excluded | Vacant):
                 match = None
             elif isinstance(item, Observed):
                 match = rematch(

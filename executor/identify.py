@@ -16,10 +16,12 @@ holds and the symbol cannot be anchored; not measurable, the predicate stays
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import anchoring
 import planner
+from executor.comparison import ReadingLog, compare, margin_of
 from executor.disambiguate import SubProblem, identify_problem, witness
 from executor.plans import plan_text
 from executor.resolve import ResolutionError
@@ -36,8 +38,8 @@ def disambiguate(
 
     Raises:
         ResolutionError: If sub-planning is off, no skill senses what tells the
-            candidates apart, a step of the sub-plan fails (readings that never
-            agree) or the observations single out none of them.
+            candidates apart, or neither the readings nor their comparison
+            single out one candidate (naming why).
     """
     executor.trace.emit(
         "ambiguity",
@@ -59,31 +61,32 @@ def disambiguate(
     executor.check(plan)
     from executor.execute import StepFailure
 
+    log = ReadingLog()
+    margin = margin_of(executor.table, sub.predicate, executor.table.types[symbol])
     try:
-        _walk_agreeing(executor, plan, sensing)
+        _walk_agreeing(executor, plan, sensing, log)
     except StepFailure as error:
         # Its candidates' anchors stay (each claims its object's place), so a
         # replan could not find the symbol again: the cause is kept instead.
-        executor.verifier.failed[symbol] = f"{symbol}: not told apart: {error}"
-        raise ResolutionError(executor.verifier.failed[symbol]) from None
-    chosen = witness(sub, executor.observations)
-    if chosen is None:
-        raise ResolutionError(f"{symbol}: the observations did not single it out")
-    atom = f"{sub.predicate} {chosen}"
-    # The percept the sub-plan chose by: sensing it again re-anchors it, and a
-    # fresher position would only move the plan's next approach by centimetres.
+        cause = f"{symbol}: not told apart: {error}"
+        vacant = any(log.vacant(f"{sub.predicate} {c}") for c in sub.candidates)
+        if margin is None and not vacant:
+            executor.verifier.failed[symbol] = cause
+            raise ResolutionError(cause) from None
+        chosen = _kept(
+            executor,
+            symbol,
+            lambda: _settle(
+                executor, symbol, sub, ambiguous, sensing[0], log, margin, cause
+            ),
+        )
+    else:
+        chosen = _kept(
+            executor,
+            symbol,
+            lambda: _walked(executor, symbol, sub, ambiguous, sensing[0], log, margin),
+        )
     percept = executor.resolver.manager[chosen].percept
-    if not executor.observations.get(atom):
-        # Singled out by the oneof (the others sensed false), not sensed: sense it.
-        if _confirm(executor, atom, sensing[0]) is False:
-            reason = (
-                f"{symbol}: no candidate is {sub.predicate}: every one of the "
-                f"{len(sub.candidates)} was sensed false ({sensing[0]})"
-            )
-            executor.verifier.failed[symbol] = reason
-            raise ResolutionError(reason)
-        if not executor.observations.get(atom):
-            executor.verifier.inferred.add(f"{sub.predicate} {symbol}")
     executor.observations[f"{sub.predicate} {symbol}"] = True
     if percept is None:
         raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
@@ -96,6 +99,157 @@ def disambiguate(
     )
     executor.resolver.places.pin(symbol, percept)
     return executor.resolver.bind(symbol, percept)
+
+
+def _kept(executor: Executor, symbol: str, decide: Callable[[], str]) -> str:
+    """Return what ``decide`` chose; its failure is kept as the symbol's cause."""
+    try:
+        return decide()
+    except ResolutionError as error:
+        executor.verifier.failed[symbol] = str(error)
+        raise
+
+
+def _walked(
+    executor: Executor,
+    symbol: str,
+    sub: SubProblem,
+    ambiguous: anchoring.Ambiguous,
+    sensing: str,
+    log: ReadingLog,
+    margin: float | None,
+) -> str:
+    """Return the candidate a sub-plan walked to the end singled out.
+
+    Singled out by the ``oneof`` (the others sensed false), not sensed, it is
+    sensed itself; sensed false too, the candidates are compared (when the
+    grounding has a margin), or the symbol cannot be anchored.
+
+    Raises:
+        ResolutionError: If none can be singled out.
+    """
+    chosen = witness(sub, executor.observations)
+    if chosen is None:
+        raise ResolutionError(f"{symbol}: the observations did not single it out")
+    atom = f"{sub.predicate} {chosen}"
+    if executor.observations.get(atom):
+        return chosen
+    confirmed = _confirm(executor, atom, sensing, log)
+    if confirmed is None:
+        executor.verifier.inferred.add(f"{sub.predicate} {symbol}")
+        return chosen
+    if confirmed:
+        return chosen
+    reason = (
+        f"{symbol}: no candidate is {sub.predicate}: every one of the "
+        f"{len(sub.candidates)} was sensed false ({sensing})"
+    )
+    if margin is None:
+        raise ResolutionError(reason)
+    return _settle(executor, symbol, sub, ambiguous, sensing, log, margin, reason)
+
+
+def _settle(
+    executor: Executor,
+    symbol: str,
+    sub: SubProblem,
+    ambiguous: anchoring.Ambiguous,
+    sensing: str,
+    log: ReadingLog,
+    margin: float | None,
+    cause: str,
+) -> str:
+    """Return the candidate every candidate's readings single out, compared if need be.
+
+    Candidates whose readings smell nothing there are pruned (no object there).
+    Every other one not yet smelled is smelled. Then: one sensed true is the
+    referent (two contradict the ``oneof``); one left open with every other
+    sensed false, none pruned, is singled out by elimination (*inferred*);
+    otherwise the one whose mean degree beats every other's by the margin is
+    *inferred by comparison*.
+
+    Raises:
+        ResolutionError: If no candidate can be singled out, naming ``cause``
+            and what the comparison found.
+    """
+    predicate = sub.predicate
+    left = _pruned(executor, symbol, sub, ambiguous, log)
+    for candidate in left:
+        atom = f"{predicate} {candidate}"
+        if not log.readings(atom) and executor.observations.get(atom) is None:
+            _approach_and_sense(executor, candidate, atom, sensing, log)
+    left = _pruned(executor, symbol, sub, ambiguous, log)
+    values = {c: executor.observations.get(f"{predicate} {c}") for c in left}
+    true = [c for c, v in values.items() if v is True]
+    if len(true) > 1:
+        raise ResolutionError(
+            f"{symbol}: {len(true)} candidates were sensed {predicate}, but a "
+            f"definite description denotes one: the world contradicts the oneof"
+        )
+    if true:
+        return true[0]
+    open_ = [c for c, v in values.items() if v is None]
+    others_false = len(left) - 1 == sum(v is False for v in values.values())
+    if len(open_) == 1 and others_false and len(left) == len(sub.candidates):
+        # By the oneof, as a sub-plan would; not after a pruning: a candidate
+        # with nothing there says the candidates came from a faulty image.
+        executor.verifier.inferred.add(f"{predicate} {symbol}")
+        return open_[0]
+    if not left:
+        raise ResolutionError(f"{cause}; nothing to sense at any candidate")
+    if margin is None or len(left) < 2:
+        raise ResolutionError(cause)
+    result = compare({c: log.degrees.get(f"{predicate} {c}", []) for c in left}, margin)
+    executor.trace.emit(
+        "hypothesis",
+        executor.world.time,
+        symbol=symbol,
+        compared={c: round(m, 4) for c, m in result.means.items()},
+        margin=margin,
+        chosen=result.chosen,
+    )
+    if result.chosen is None:
+        raise ResolutionError(f"{cause}; compared: {result.why} ({result.text()})")
+    executor.verifier.inferred.add(f"{predicate} {symbol}")
+    executor.verifier.compared.add(f"{predicate} {symbol}")
+    return result.chosen
+
+
+def _pruned(
+    executor: Executor,
+    symbol: str,
+    sub: SubProblem,
+    ambiguous: anchoring.Ambiguous,
+    log: ReadingLog,
+) -> list[str]:
+    """Return the candidates left once those smelling of nothing are pruned."""
+    floor = min(c.match.possibility for c in ambiguous.candidates)
+    held = anchoring.Hypotheses.of(
+        symbol,
+        executor.table.description(symbol),
+        [(c.percept, c.match) for c in ambiguous.candidates],
+        min_degree=max(floor, 1e-9),
+    )
+    ids = (c.percept.id for c in ambiguous.candidates)
+    names = dict(zip(ids, sub.candidates, strict=True))
+    attribute = executor.table.grounding.lookup(
+        sub.predicate, executor.table.types[symbol]
+    ).attribute
+    vacant = [
+        anchoring.Vacant(pid, attribute)
+        for pid, name in names.items()
+        if log.vacant(f"{sub.predicate} {name}")
+    ]
+    if vacant:
+        executor.trace.emit(
+            "hypothesis",
+            executor.world.time,
+            symbol=symbol,
+            pruned=sorted(names[v.percept_id] for v in vacant),
+            why=f"nothing to sense there ({attribute})",
+        )
+    kept = set(held.updated(*vacant).ids)
+    return [name for pid, name in names.items() if pid in kept]
 
 
 def _sub_problem(
@@ -133,40 +287,63 @@ def _sub_problem(
 
 
 def _walk_agreeing(
-    executor: Executor, plan: planner.Plan, sensing: list[str]
+    executor: Executor, plan: planner.Plan, sensing: list[str], log: ReadingLog
 ) -> None:
     """Walk ``plan`` with its sensing skills deciding on agreeing readings only."""
     skills = executor.skills
-    executor.skills = {**skills, **{n: agreeing(skills[n]) for n in sensing}}
+    executor.skills = {**skills, **{n: agreeing(skills[n], log) for n in sensing}}
     try:
         executor.walk(plan)
     finally:
         executor.skills = skills
 
 
-def _confirm(executor: Executor, atom: str, sensing: str) -> bool | None:
+def _confirm(
+    executor: Executor, atom: str, sensing: str, log: ReadingLog
+) -> bool | None:
     """Sense ``atom`` on its candidate, from where it is; None if it cannot be measured.
+
+    The sub-plan's goal left the robot near the candidate: it senses from there
+    (another approach would move the robot, and the plan's own later steps with
+    it).
+    """
+    return _verification(executor, atom, sensing, log, approach=False)
+
+
+def _approach_and_sense(
+    executor: Executor, candidate: str, atom: str, sensing: str, log: ReadingLog
+) -> bool | None:
+    """Go near a candidate the sub-plan did not smell and sense ``atom`` on it."""
+    del candidate  # named by the atom
+    return _verification(executor, atom, sensing, log, approach=True)
+
+
+def _verification(
+    executor: Executor, atom: str, sensing: str, log: ReadingLog, approach: bool
+) -> bool | None:
+    """Sense ``atom`` (after an approach, if asked); None if it cannot be measured.
 
     Its steps are verification's, counted apart from the plan's.
     """
     from executor.execute import StepFailure
 
     _, candidate = atom.split(" ", 1)
-    sense = planner.SenseNode(
+    plan: planner.Node = planner.SenseNode(
         f"{sensing} {candidate}", (atom,), (((True,), None), ((False,), None))
     )
-    # The sub-plan's goal left the robot near the candidate: it senses from
-    # there (another approach would move the robot, and the plan's own later
-    # steps with it).
-    plan: planner.Node = sense
+    if approach and "gonear" in executor.skills:
+        plan = planner.ActionNode(f"gonear {candidate}", plan)
     steps, images = executor.steps, executor.resolver.images
     executor.verifier.sensed += 1
     try:
         executor.check(plan)
-        _walk_agreeing(executor, plan, [sensing])
+        _walk_agreeing(executor, plan, [sensing], log)
     except (StepFailure, ResolutionError) as error:
         executor.trace.emit(
-            "hypothesis", executor.world.time, candidate=candidate, unverified=str(error)
+            "hypothesis",
+            executor.world.time,
+            candidate=candidate,
+            unverified=str(error),
         )
         return None
     finally:

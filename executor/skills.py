@@ -89,6 +89,12 @@ class SkillResult:
         success: Whether it did what it was asked.
         message: Why not, or a note.
         observations: Atom -> truth value, for sensing skills.
+        degrees: Atom -> the degree the reading gave it, for sensing skills
+            whose grounding can say: a learned grounding's undecided readings
+            (no truth value) too; NaN where the reading is no evidence (novel,
+            or nothing to sense there).
+        nothing: The reading says there is nothing to sense there (a learned
+            smell's clean air), so no object with the attribute is there.
         moved: The robot's base moved.
         pushed: Someone else moved it (the user's push): the anchors are obsolete
             from the move's start, so Reacquire predicts over the whole move. A move
@@ -101,6 +107,8 @@ class SkillResult:
     success: bool
     message: str = ""
     observations: Mapping[str, bool] = field(default_factory=dict)
+    degrees: Mapping[str, float] = field(default_factory=dict)
+    nothing: bool = False
     moved: bool = False
     pushed: bool = False
     manipulated: tuple[str, ...] = ()
@@ -112,6 +120,7 @@ class SkillResult:
         object.__setattr__(
             self, "observations", MappingProxyType(dict(self.observations))
         )
+        object.__setattr__(self, "degrees", MappingProxyType(dict(self.degrees)))
 
 
 @dataclass(frozen=True, slots=True)
@@ -407,6 +416,31 @@ def truth_of(atom: str, percept: anchoring.Percept, table: SymbolTable) -> bool 
     return degree >= TRUTH_THRESHOLD
 
 
+def evidence_of(
+    atom: str, percept: anchoring.Percept, table: SymbolTable
+) -> tuple[float, bool]:
+    """Return the reading's degree of a unary ``atom`` and whether it sensed nothing.
+
+    The degree is the grounding's evidence (a learned smell's probability,
+    undecided readings included; NaN where its gates reject the reading); a
+    grounding without that distinction gives its degree. The flag is a learned
+    smell's clean air: nothing odorous where the reading was taken.
+    """
+    predicate, args = split_atom(atom)
+    grounding = table.grounding.lookup(predicate, table.types.get(args[0]))
+    value = percept.attributes.get(grounding.attribute)
+    if value is None or isinstance(value, str):
+        return math.nan, False
+    membership = grounding.membership
+    evidence = getattr(membership, "evidence", None)
+    if evidence is None:
+        return grounding.degree(value), False
+    values = grounding.select(np.asarray(value, dtype=float)[None, ...])
+    clean_air = getattr(membership, "clean_air", None)
+    nothing = bool(clean_air(values)[0]) if clean_air is not None else False
+    return float(evidence(values)[0]), nothing
+
+
 def position_of(call: SkillCall, symbol: str) -> np.ndarray:
     """Return the position of ``symbol``'s anchor in the call, as floats.
 
@@ -487,12 +521,20 @@ def _observations(
     ctx: SkillContext, call: SkillCall, percept: anchoring.Percept, sensor: str
 ) -> SkillResult:
     values: dict[str, bool] = {}
+    degrees: dict[str, float] = {}
+    nothing = False
+    for atom in call.observes:
+        degrees[atom], empty = evidence_of(atom, percept, ctx.table)
+        nothing = nothing or empty
     for atom in call.observes:
         truth = truth_of(atom, percept, ctx.table)
         if truth is None:
-            return SkillResult(False, f"the {sensor} could not measure {atom}")
+            why = "senses nothing there to measure" if nothing else "could not measure"
+            return SkillResult(
+                False, f"the {sensor} {why} {atom}", degrees=degrees, nothing=nothing
+            )
         values[atom] = truth
-    return SkillResult(True, observations=values)
+    return SkillResult(True, observations=values, degrees=degrees)
 
 
 def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:

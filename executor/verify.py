@@ -9,9 +9,10 @@ on it):
 
 * If a registered skill senses the missing predicate's attribute (the nose:
   smell), the candidates are sensed one by one, best first (go near the
-  candidate, sense it :data:`READINGS` times). The first one that every reading
-  says satisfies the predicate is the anchor; any other is excluded. When every
-  candidate in view was excluded, the robot searches for more.
+  candidate, read until :func:`sequential_verdict` decides, at most
+  :data:`MAX_READINGS` readings). The first one the readings say satisfies the
+  predicate is the anchor; any other is excluded. When every candidate in view
+  was excluded, the robot searches for more.
 * Otherwise it searches for further candidates: it looks again, then turns toward
   where the other objects of the class are expected. A single candidate left is
   grounded with the predicate *assumed* (reported as such); several are ambiguous.
@@ -24,7 +25,8 @@ apart (``Verifier.acquisitions``).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections import Counter
+from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
@@ -32,6 +34,7 @@ import numpy as np
 
 import anchoring
 import planner
+from executor.comparison import ReadingLog, compare, margin_of
 from executor.places import look_at, near
 from executor.resolve import ResolutionError
 from executor.skills import Skill, SkillCall, SkillContext, SkillResult
@@ -39,12 +42,36 @@ from executor.skills import Skill, SkillCall, SkillContext, SkillResult
 if TYPE_CHECKING:
     from executor.execute import Executor
 
-#: Readings in a row that must all say that a candidate satisfies the predicate.
+#: The lead a verdict's readings must have over the other verdict's (a
+#: sequential probability-ratio test under a symmetric error rate e: a wrong
+#: verdict has odds (e / (1 - e))^READINGS, the bound of three agreeing
+#: readings in a row; readings the sensor cannot judge count for neither).
 READINGS = 3
 
-#: Readings a disambiguation's sensing step may take to find :data:`READINGS`
-#: agreeing ones in a row before it gives up.
+#: Readings a sensing step takes at most before it gives up undecided.
 MAX_READINGS = 3 * READINGS
+
+
+def sequential_verdict(
+    readings: Sequence[Hashable | None], lead: int = READINGS
+) -> Hashable | None:
+    """Return the verdict the readings decide, or None while they do not.
+
+    Unknown readings (None) are ignored; a verdict is decided once its count
+    exceeds every other verdict's by ``lead``.
+
+    >>> sequential_verdict([None, True, True, None, True, True, None, None, True])
+    True
+    >>> sequential_verdict([True, False, True, True]) is None
+    True
+    >>> sequential_verdict([False, None, False, False])
+    False
+    """
+    counts = Counter(r for r in readings if r is not None)
+    if not counts:
+        return None
+    (best, n), *rest = counts.most_common()
+    return best if n - (rest[0][1] if rest else 0) >= lead else None
 
 
 @dataclass(slots=True)
@@ -55,7 +82,9 @@ class Verifier:
         verified: Symbols whose partial match was verified (or searched).
         assumed: Atoms a symbol was grounded with, unobserved (no sensor for them).
         inferred: Atoms of a symbol singled out by elimination (a disambiguation
-            whose chosen candidate was not itself sensed).
+            whose chosen candidate was not itself sensed) or by comparison.
+        compared: Those of them inferred by comparing the candidates' readings
+            (:mod:`executor.comparison`).
         failed: Symbol -> why it could not be verified or disambiguated (not
             tried again on a replan).
         acquisitions: Head-camera images taken to verify (counted apart).
@@ -66,6 +95,7 @@ class Verifier:
     verified: set[str] = field(default_factory=set)
     assumed: set[str] = field(default_factory=set)
     inferred: set[str] = field(default_factory=set)
+    compared: set[str] = field(default_factory=set)
     failed: dict[str, str] = field(default_factory=dict)
     acquisitions: int = 0
     sensed: int = 0
@@ -126,23 +156,105 @@ def _verify(
     tried: list[np.ndarray] = []
     candidates = [anchor.percept, *_others(executor, symbol, [anchor.percept])]
     searched = False
+    log = ReadingLog()
+    smelled: list[Smelled] = []
     while True:
         for percept in candidates:
             if _seen(percept, tried):
                 continue
             tried.append(_xy(percept))
-            chosen = _sense(executor, symbol, percept, predicate, sensing[0])
+            chosen = _sense(executor, symbol, percept, predicate, sensing[0], log)
+            if isinstance(chosen, Smelled):
+                smelled.append(chosen)
+                continue
             if chosen is not None:
                 executor.observations[f"{predicate} {symbol}"] = True
                 executor.resolver.places.pin(symbol, chosen)
                 return executor.resolver.bind(symbol, chosen)
         if searched:
-            raise ResolutionError(
+            reason = (
                 f"{symbol}: none of the {len(tried)} candidate(s) found is "
                 f"{predicate} (sensed by {sensing[0]})"
             )
+            chosen = _inferred(executor, symbol, predicate, smelled, log, reason)
+            executor.observations[f"{predicate} {symbol}"] = True
+            executor.resolver.places.pin(symbol, chosen)
+            return executor.resolver.bind(symbol, chosen)
         candidates = _search(executor, symbol, tried)
         searched = True
+
+
+@dataclass(frozen=True, slots=True)
+class Smelled:
+    """A candidate sensed while verifying that its readings did not show to hold.
+
+    Attributes:
+        name: Its candidate symbol.
+        place: Where it was sensed (x, y).
+        verdict: What the readings decided (None: undecided).
+    """
+
+    name: str
+    place: np.ndarray
+    verdict: bool | None
+
+
+def _inferred(
+    executor: Executor,
+    symbol: str,
+    predicate: str,
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
+    reason: str,
+) -> anchoring.Percept:
+    """Return the candidate that elimination or comparison singles out.
+
+    Only when every object of the class the world model knows was found and
+    sensed (so the definite description denotes one of them) and none smells
+    of nothing there: one left undecided with every other sensed false is
+    inferred by elimination, else the one whose mean degree beats every other's
+    by the grounding's margin is inferred by comparison.
+
+    Raises:
+        ResolutionError: ``reason``, and what the comparison found, if neither.
+    """
+    resolver = executor.resolver
+    category = resolver.category_of(symbol)
+    known = [
+        o
+        for o in resolver.expected
+        if o != symbol and executor.table.types.get(o) == category
+    ]
+    atoms = {s.name: f"{predicate} {s.name}" for s in smelled}
+    if len(smelled) < 2 or len(smelled) != len(known):
+        raise ResolutionError(reason)
+    if any(log.vacant(a) for a in atoms.values()):
+        raise ResolutionError(f"{reason}; one smells of nothing there")
+    open_ = [s for s in smelled if s.verdict is None]
+    margin = margin_of(executor.table, predicate, category)
+    if len(open_) == 1 and all(s.verdict is False for s in smelled if s not in open_):
+        chosen = open_[0]
+    elif margin is not None:
+        result = compare({n: log.degrees.get(a, []) for n, a in atoms.items()}, margin)
+        executor.trace.emit(
+            "hypothesis",
+            executor.world.time,
+            symbol=symbol,
+            compared={c: round(m, 4) for c, m in result.means.items()},
+            margin=margin,
+            chosen=result.chosen,
+        )
+        if result.chosen is None:
+            raise ResolutionError(f"{reason}; compared: {result.why} ({result.text()})")
+        chosen = next(s for s in smelled if s.name == result.chosen)
+        executor.verifier.compared.add(f"{predicate} {symbol}")
+    else:
+        raise ResolutionError(reason)
+    percept = _percept_at(executor, chosen.name, chosen.place)
+    if percept is None:
+        raise ResolutionError(f"{reason}; nothing seen where {chosen.name} was sensed")
+    executor.verifier.inferred.add(f"{predicate} {symbol}")
+    return percept
 
 
 def _sensable(
@@ -163,13 +275,18 @@ def _sense(
     percept: anchoring.Percept,
     predicate: str,
     sensing: str,
-) -> anchoring.Percept | None:
+    log: ReadingLog,
+) -> anchoring.Percept | Smelled | None:
     """Go near one candidate and sense ``predicate`` on it; its percept if it holds.
 
-    It holds only when :data:`READINGS` readings in a row all say so: one
-    reading of a noisy sensor is not evidence enough to ground a definite
-    description (a noisy nose reads chocolate as coffee now and then). A reading
-    the skill could not measure (the nose's unknown) or a disagreement leaves the
+    Every reading goes to ``log``; a candidate sensed that did not show to hold
+    is returned as :class:`Smelled` (None: it could not be sensed).
+
+    It holds only when the readings decide so (:func:`sequential_verdict`: true
+    readings ahead of false ones by :data:`READINGS`, unknown ones ignored, at
+    most :data:`MAX_READINGS`): one reading of a noisy sensor is not evidence
+    enough to ground a definite description (a noisy nose reads chocolate as
+    coffee now and then). Readings that decide false, or never decide, leave the
     candidate unverified; the next is tried. The percept returned lies where
     the robot went to sense (:func:`_percept_at`), not where the candidate's
     anchor may have gone since: with its object missed in an image, Reacquire
@@ -195,26 +312,20 @@ def _sense(
             executor.walk(approach)
         smelled_at = _xy(percept)
         executor.check(sense)
-        for _ in range(READINGS):
-            executor.observations.pop(atom, None)
-            try:
-                executor.walk(sense)
-            except StepFailure as error:
-                executor.trace.emit(
-                    "hypothesis",
-                    executor.world.time,
-                    symbol=symbol,
-                    unmeasured=str(error),
-                )
-            votes.append(executor.observations.get(atom))
-            if votes[-1] is not True:
-                break
+        skills = executor.skills
+        executor.skills = {**skills, sensing: recording(skills[sensing], log)}
+        try:
+            _read(executor, symbol, atom, sense, votes)
+        finally:
+            executor.skills = skills
     except (StepFailure, ResolutionError) as error:
         executor.trace.emit(
             "hypothesis", executor.world.time, symbol=symbol, unverified=str(error)
         )
         return None
-    holds = len(votes) == READINGS and all(v is True for v in votes)
+    verdict = sequential_verdict(votes)
+    assert verdict is None or isinstance(verdict, bool)
+    holds = verdict is True
     chosen = _percept_at(executor, name, smelled_at) if holds else None
     if holds and chosen is None:
         executor.trace.emit(
@@ -229,49 +340,117 @@ def _sense(
     executor.trace.emit(
         "hypothesis", executor.world.time, symbol=symbol, candidate=name, votes=votes
     )
-    return chosen
+    return chosen if holds else Smelled(name, smelled_at, verdict)
 
 
-def agreeing(skill: Skill) -> Skill:
-    """Return ``skill`` deciding only on :data:`READINGS` agreeing readings in a row.
+def _read(
+    executor: Executor,
+    symbol: str,
+    atom: str,
+    sense: planner.SenseNode,
+    votes: list[bool | None],
+) -> None:
+    """Sense ``atom`` until the readings decide, or cannot decide that it holds."""
+    from executor.execute import StepFailure
+
+    while len(votes) < MAX_READINGS and _may_hold(votes):
+        executor.observations.pop(atom, None)
+        try:
+            executor.walk(sense)
+        except StepFailure as error:
+            executor.trace.emit(
+                "hypothesis",
+                executor.world.time,
+                symbol=symbol,
+                unmeasured=str(error),
+            )
+        votes.append(executor.observations.get(atom))
+        if sequential_verdict(votes) is not None:
+            break
+
+
+def recording(skill: Skill, log: ReadingLog) -> Skill:
+    """Return ``skill`` with every reading it takes also written to ``log``."""
+
+    def run(ctx: SkillContext, call: SkillCall) -> SkillResult:
+        result = skill.run(ctx, call)
+        log.add(call.observes, result)
+        return result
+
+    return replace(skill, run=run)
+
+
+def _may_hold(votes: Sequence[bool | None]) -> bool:
+    """Return True if the readings left could still decide that the predicate holds.
+
+    >>> _may_hold([False, False]), _may_hold([False, False, False, False, None])
+    (True, False)
+    """
+    left = MAX_READINGS - len(votes)
+    return votes.count(True) + left - votes.count(False) >= READINGS
+
+
+def agreeing(skill: Skill, log: ReadingLog | None = None) -> Skill:
+    """Return ``skill`` deciding only when :func:`sequential_verdict` decides.
 
     For the sensing steps of a disambiguation sub-plan: one reading of a noisy
     sensor is not evidence enough to single out the referent of a definite
     description (one smell picked the chocolate at noise x2), and neither is it
     enough to exclude a candidate (which singles out the other). The wrapped
-    skill reads until the last :data:`READINGS` readings agree, at most
-    :data:`MAX_READINGS` times; readings that never settle, or one the sensor
-    cannot measure, fail the step, naming the readings.
+    skill reads until one verdict leads the other by :data:`READINGS` readings,
+    readings it cannot judge ignored, at most :data:`MAX_READINGS` times; readings
+    that never decide fail the step, naming them. So do readings that smell
+    nothing there (clean air) outnumbering the others by :data:`READINGS`: the
+    result then says so (``nothing``). Every reading goes to ``log``, if given.
     """
 
     def run(ctx: SkillContext, call: SkillCall) -> SkillResult:
         readings: list[Mapping[str, bool] | None] = []
         unmeasured = ""
+        local = ReadingLog()
         while len(readings) < MAX_READINGS:
             result = skill.run(ctx, call)
             if result.moved or result.manipulated or result.replaced:
                 return result  # not a reading that can be repeated in place
+            for record in (local, log):
+                if record is not None:
+                    record.add(call.observes, result)
             if not result.success:
-                unmeasured = result.message  # no value: the run of agreement breaks
+                unmeasured = result.message
             readings.append(dict(result.observations) if result.success else None)
-            last = readings[-READINGS:]
-            first = last[0]
-            if len(last) == READINGS and first is not None and all(
-                r == first for r in last
-            ):
-                return replace(result, observations=first)
-        seen = ", ".join(
-            "?" if r is None else "/".join("T" if v else "F" for v in r.values())
-            for r in readings
-        )
+            verdict = sequential_verdict(
+                [None if r is None else tuple(sorted(r.items())) for r in readings]
+            )
+            if verdict is not None:
+                assert isinstance(verdict, tuple)
+                return replace(result, observations=dict(verdict))
+            if call.observes and all(local.vacant(a) for a in call.observes):
+                return SkillResult(
+                    False,
+                    f"{call.name} {' '.join(call.args)}: nothing to sense there in "
+                    f"{len(readings)} readings ({_seen_text(readings)})",
+                    nothing=True,
+                )
         why = f"; {unmeasured}" if unmeasured else ""
         return SkillResult(
             False,
-            f"{call.name} {' '.join(call.args)}: no {READINGS} agreeing readings "
-            f"in {len(readings)} ({seen}){why}",
+            f"{call.name} {' '.join(call.args)}: no verdict ahead by {READINGS} "
+            f"in {len(readings)} readings ({_seen_text(readings)}){why}",
         )
 
     return replace(skill, run=run)
+
+
+def _seen_text(readings: Sequence[Mapping[str, bool] | None]) -> str:
+    """Return readings as ``?, T, F`` (one letter per atom, ``?``: unknown).
+
+    >>> _seen_text([None, {"coffee k0": True}, {"coffee k0": False}])
+    '?, T, F'
+    """
+    return ", ".join(
+        "?" if r is None else "/".join("T" if v else "F" for v in r.values())
+        for r in readings
+    )
 
 
 def _search_only(

@@ -1,0 +1,170 @@
+"""Tell candidates apart by comparing their readings when no reading decides alone.
+
+A noisy sensor unit carries a bias of its own (the nose's per-unit offset and
+gain, drawn once per run): a coffee cup can read "not coffee" as reliably as the
+chocolate does, and then every candidate is sensed false, which contradicts the
+definite description's ``oneof``; or every reading of a cup hovers in the
+model's undecided band. The bias is common to every object the same unit
+smells, so a **comparison** of the candidates' mean degrees cancels much of it:
+the candidate whose mean beats every other's by the grounding's margin (set from
+training readings so that two objects of one odour almost never differ by more,
+``anchoring.smell_training.comparison_margin``) is the referent, *inferred by
+comparison*, never reported as sensed.
+
+:class:`ReadingLog` is the runtime record of every reading a disambiguation took
+(per observed atom: the evidence degrees, and how many readings smelled nothing
+there); :func:`compare` is the pure decision.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from executor.skills import SkillResult
+from executor.symbols import SymbolTable
+
+#: Evidence readings (a degree, not NaN) a candidate needs for its mean to count.
+MIN_EVIDENCE = 3
+
+#: Readings of nothing there (clean air) must outnumber the others by this for
+#: a candidate to be taken for no object at all (the lead of a verdict,
+#: ``executor.verify.READINGS``).
+VACANT_LEAD = 3
+
+
+@dataclass(slots=True)
+class ReadingLog:
+    """Every reading of the atoms a disambiguation sensed (runtime state).
+
+    Attributes:
+        degrees: Atom -> the degree of each reading that was evidence.
+        nothing: Atom -> readings that sensed nothing there (clean air).
+        unknown: Atom -> readings that were neither (novel, unmeasured).
+    """
+
+    degrees: dict[str, list[float]] = field(default_factory=dict)
+    nothing: dict[str, int] = field(default_factory=dict)
+    unknown: dict[str, int] = field(default_factory=dict)
+
+    def add(self, atoms: Sequence[str], result: SkillResult) -> None:
+        """Record one reading of ``atoms`` (a sensing skill's result)."""
+        for atom in atoms:
+            degree = result.degrees.get(atom, math.nan)
+            if not math.isnan(degree):
+                self.degrees.setdefault(atom, []).append(degree)
+            elif result.nothing:
+                self.nothing[atom] = self.nothing.get(atom, 0) + 1
+            else:
+                self.unknown[atom] = self.unknown.get(atom, 0) + 1
+
+    def evidence(self, atom: str) -> int:
+        """Return how many readings of ``atom`` were evidence."""
+        return len(self.degrees.get(atom, ()))
+
+    def readings(self, atom: str) -> int:
+        """Return how many readings of ``atom`` were taken."""
+        return (
+            self.evidence(atom) + self.nothing.get(atom, 0) + self.unknown.get(atom, 0)
+        )
+
+    def vacant(self, atom: str, lead: int = VACANT_LEAD) -> bool:
+        """Return True if readings of nothing there outnumber the others by ``lead``.
+
+        >>> log = ReadingLog(nothing={"coffee k0": 4}, unknown={"coffee k0": 1})
+        >>> log.vacant("coffee k0"), log.vacant("coffee k1")
+        (True, False)
+        """
+        others = self.evidence(atom) + self.unknown.get(atom, 0)
+        return self.nothing.get(atom, 0) - others >= lead
+
+    def mean(self, atom: str) -> float:
+        """Return the mean evidence degree of ``atom`` (NaN: none)."""
+        values = self.degrees.get(atom, ())
+        return math.fsum(values) / len(values) if values else math.nan
+
+
+@dataclass(frozen=True, slots=True)
+class Comparison:
+    """What comparing the candidates' mean degrees decided.
+
+    Attributes:
+        chosen: The candidate whose mean beats every other's by the margin, or
+            None.
+        means: Candidate -> mean evidence degree (NaN: too few readings).
+        margin: The margin it had to beat them by.
+        why: Why none was chosen ("" when one was).
+    """
+
+    chosen: str | None
+    means: Mapping[str, float]
+    margin: float
+    why: str = ""
+
+    def text(self) -> str:
+        """Return the means and the margin, for a message.
+
+        >>> Comparison(None, {"a": 0.4, "b": 0.25}, 0.5).text()
+        'means a 0.40, b 0.25; margin 0.50'
+        """
+        means = ", ".join(f"{c} {m:.2f}" for c, m in self.means.items())
+        return f"means {means}; margin {self.margin:.2f}"
+
+
+def compare(
+    degrees: Mapping[str, Sequence[float]],
+    margin: float,
+    min_evidence: int = MIN_EVIDENCE,
+) -> Comparison:
+    """Return the candidate whose mean degree beats every other's by ``margin``.
+
+    Args:
+        degrees: Candidate -> the evidence degrees of its readings (two or more
+            candidates, all smelled by the same sensor unit).
+        margin: How much the best mean must exceed every other (> 0).
+        min_evidence: Readings each candidate's mean needs.
+
+    Raises:
+        ValueError: On fewer than two candidates or a margin not > 0.
+
+    >>> compare({"a": [0.45, 0.5, 0.4], "b": [0.0, 0.05, 0.1]}, 0.3).chosen
+    'a'
+    >>> compare({"a": [0.45, 0.5, 0.4], "b": [0.3, 0.3, 0.3]}, 0.3).chosen is None
+    True
+    >>> compare({"a": [0.9, 0.9, 0.9], "b": [0.1]}, 0.3).why
+    'b has 1 evidence reading(s), fewer than 3'
+    """
+    if len(degrees) < 2:
+        raise ValueError(f"need two or more candidates to compare, got {len(degrees)}")
+    if not margin > 0.0:
+        raise ValueError(f"the margin must be > 0, got {margin}")
+    means = {
+        c: math.fsum(v) / len(v) if len(v) >= min_evidence else math.nan
+        for c, v in degrees.items()
+    }
+    short = [c for c, v in degrees.items() if len(v) < min_evidence]
+    if short:
+        n = len(degrees[short[0]])
+        return Comparison(
+            None,
+            means,
+            margin,
+            f"{short[0]} has {n} evidence reading(s), fewer than {min_evidence}",
+        )
+    best = max(means, key=lambda c: (means[c], c))
+    runner_up = max(m for c, m in means.items() if c != best)
+    if means[best] - runner_up <= margin:
+        return Comparison(None, means, margin, "no mean beats the others by the margin")
+    return Comparison(best, means, margin)
+
+
+def margin_of(table: SymbolTable, predicate: str, object_type: str) -> float | None:
+    """Return the comparison margin of ``predicate``'s grounding (None: it has none).
+
+    A learned smell's model carries the margin it was trained with; a grounding
+    without one cannot be compared, only sensed.
+    """
+    grounding = table.grounding.lookup(predicate, object_type)
+    margin = getattr(grounding.membership, "margin", None)
+    return None if margin is None else float(margin)
