@@ -448,6 +448,11 @@ class SmellMembership:
         return self.model.clean_air(values)
 
     @property
+    def undecided(self) -> float:
+        """Return the half-width of the band around 0.5 where a degree is unknown."""
+        return self.model.undecided
+
+    @property
     def margin(self) -> float | None:
         """Return the model's comparison margin (None: it was fitted without one)."""
         return self.model.comparison_margin

@@ -482,7 +482,7 @@ class ComparisonFigures:
 
     Attributes:
         margin: The margin: the ``quantile`` of same-odour differences.
-        per_mean: Readings averaged into each mean.
+        per_mean: Readings of each mean (one placement of the nose).
         quantile: The quantile of same-odour differences taken as the margin.
         same_pairs: Same-unit pairs of means of the same odour.
         same_exceed: Fraction of them whose difference exceeds the margin.
@@ -502,13 +502,18 @@ class ComparisonFigures:
 
 
 def _chunk_means(values: np.ndarray, size: int) -> list[float]:
-    """Return the means of consecutive chunks of ``size`` values (rest dropped).
+    """Return the means of the evidence (not NaN) in consecutive chunks of ``size``.
 
-    >>> _chunk_means(np.array([0.1, 0.3, 0.5, 0.7, 0.9]), 2)
-    [0.2, 0.6]
+    The rest after the last whole chunk is dropped, and so is a chunk with no
+    evidence.
+
+    >>> _chunk_means(np.array([0.1, 0.3, np.nan, 0.7, np.nan, np.nan, 0.9]), 2)
+    [0.2, 0.7]
     """
     whole = len(values) // size * size
-    return [float(v) for v in values[:whole].reshape(-1, size).mean(axis=1)]
+    chunks = values[:whole].reshape(-1, size)
+    kept = chunks[~np.all(np.isnan(chunks), axis=1)]
+    return [float(v) for v in np.nanmean(kept, axis=1)] if len(kept) else []
 
 
 def comparison_margin(
@@ -518,14 +523,16 @@ def comparison_margin(
     positive: str,
     per_mean: int = 3,
     quantile: float = 0.995,
+    margin: float | None = None,
 ) -> ComparisonFigures:
     """Set the margin by which one mean degree must beat another's, same sensor unit.
 
-    Per group (one sensor unit) and label, the degrees that are evidence (not
-    NaN) are averaged in consecutive chunks of ``per_mean``, in the order given.
-    Pairs of means of the same label in the same group are what two objects of
-    one odour smelled by one unit look like: the margin is the ``quantile`` of
-    their absolute differences, so that such a pair almost never exceeds it.
+    Per group (one sensor unit) and label, the degrees are cut, in the order
+    given, in consecutive chunks of ``per_mean`` (the readings of one placement
+    of the nose), and each chunk's evidence (not NaN) averaged. Pairs of means
+    of the same label in the same group are what two objects of one odour
+    smelled by one unit look like: the margin is the ``quantile`` of their
+    absolute differences, so that such a pair almost never exceeds it.
     Pairs of a positive and a negative mean of one group say how often the
     margin separates two different odours, and how often the wrong way round.
 
@@ -536,12 +543,13 @@ def comparison_margin(
         positive: The label whose probability the degrees are.
         per_mean: Readings per mean (>= 1).
         quantile: In (0, 1].
+        margin: The margin to measure instead of the quantile's (None: set it).
 
     Raises:
         ValueError: On mismatched lengths, a bad ``per_mean`` or ``quantile``,
             or no same-odour pair.
 
-    >>> d = np.array([0.9, 0.8, 0.2, 0.1, 0.85, 0.85, 0.15, 0.15])
+    >>> d = np.array([0.9, 0.8, 0.2, 0.1, 0.85, 0.85, 0.15, np.nan])
     >>> y = np.array(["c", "c", "k", "k"] * 2)
     >>> f = comparison_margin(d, y, np.zeros(8), "c", per_mean=2, quantile=1.0)
     >>> round(f.margin, 3), f.same_pairs, f.different_pairs, f.separated
@@ -561,14 +569,14 @@ def comparison_margin(
         means: dict[bool, list[float]] = {}
         for is_positive in (True, False):
             rows = (groups == group) & ((labels == positive) == is_positive)
-            kept = degrees[rows][~np.isnan(degrees[rows])]
-            means[is_positive] = _chunk_means(kept, per_mean)
+            means[is_positive] = _chunk_means(degrees[rows], per_mean)
         for chunk in means.values():
             same += [abs(a - b) for i, a in enumerate(chunk) for b in chunk[i + 1 :]]
         different += [a - b for a in means[True] for b in means[False]]
     if not same:
         raise ValueError("no two means of one odour in one group: no margin")
-    margin = float(np.quantile(same, quantile, method="higher"))
+    if margin is None:
+        margin = float(np.quantile(same, quantile, method="higher"))
     gaps = np.array(different)
     return ComparisonFigures(
         margin=margin,

@@ -22,7 +22,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-from executor.skills import SkillResult
+from executor.skills import SkillResult, split_atom
 from executor.symbols import SymbolTable
 
 #: Evidence readings (a degree, not NaN) a candidate needs for its mean to count.
@@ -168,3 +168,30 @@ def margin_of(table: SymbolTable, predicate: str, object_type: str) -> float | N
     grounding = table.grounding.lookup(predicate, object_type)
     margin = getattr(grounding.membership, "margin", None)
     return None if margin is None else float(margin)
+
+
+def band_of(table: SymbolTable, atom: str) -> float:
+    """Return the undecided band of a unary ``atom``'s grounding (0: none)."""
+    predicate, (symbol,) = split_atom(atom)
+    grounding = table.grounding.lookup(predicate, table.types.get(symbol))
+    return float(getattr(grounding.membership, "undecided", 0.0))
+
+
+def mean_agrees(degrees: Sequence[float], verdict: bool, band: float) -> bool:
+    """Return True unless the mean degree of the readings contradicts ``verdict``.
+
+    A verdict of readings is only as good as their mean: a biased unit can read
+    the wrong object decidedly now and then and undecided in between (0.34,
+    0.50, 0.83, 0.59, 0.80, 0.83: three decided true, none false). The mean of
+    every evidence degree must itself be decided the same way, outside the
+    grounding's undecided band; no degrees (a sensor that gives none) agree.
+
+    >>> mean_agrees([0.34, 0.50, 0.83, 0.59, 0.80, 0.83], True, 0.2)
+    False
+    >>> mean_agrees([0.9, 0.6, 0.85], True, 0.2), mean_agrees([], False, 0.2)
+    (True, True)
+    """
+    if not degrees:
+        return True
+    mean = math.fsum(degrees) / len(degrees)
+    return mean >= 0.5 + band if verdict else mean <= 0.5 - band

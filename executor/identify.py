@@ -80,13 +80,22 @@ def disambiguate(
                 executor, symbol, sub, ambiguous, sensing[0], log, margin, cause
             ),
         )
+        percept = executor.resolver.manager[chosen].percept
     else:
+        # The percept the sub-plan chose by: sensing it again re-anchors it, and
+        # a fresher position would only move the plan's next approach by
+        # centimetres (a comparison's choice takes the latest one).
+        walked = {c: executor.resolver.manager[c].percept for c in sub.candidates}
         chosen = _kept(
             executor,
             symbol,
             lambda: _walked(executor, symbol, sub, ambiguous, sensing[0], log, margin),
         )
-    percept = executor.resolver.manager[chosen].percept
+        percept = (
+            executor.resolver.manager[chosen].percept
+            if f"{sub.predicate} {symbol}" in executor.verifier.compared
+            else walked[chosen]
+        )
     executor.observations[f"{sub.predicate} {symbol}"] = True
     if percept is None:
         raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
@@ -133,6 +142,7 @@ def _walked(
         raise ResolutionError(f"{symbol}: the observations did not single it out")
     atom = f"{sub.predicate} {chosen}"
     if executor.observations.get(atom):
+        _unique(executor, symbol, sub, chosen, sensing, log, margin)
         return chosen
     confirmed = _confirm(executor, atom, sensing, log)
     if confirmed is None:
@@ -147,6 +157,76 @@ def _walked(
     if margin is None:
         raise ResolutionError(reason)
     return _settle(executor, symbol, sub, ambiguous, sensing, log, margin, reason)
+
+
+def _unique(
+    executor: Executor,
+    symbol: str,
+    sub: SubProblem,
+    chosen: str,
+    sensing: str,
+    log: ReadingLog,
+    margin: float | None,
+) -> None:
+    """Check that no other candidate holds too: a definite description denotes one.
+
+    Every candidate the sub-plan did not sense is sensed (verification's steps).
+    One sensed true as well contradicts the ``oneof``; one left undecided must
+    trail the chosen one's mean degree by the margin (when the grounding has
+    one), else the two are not told apart.
+
+    Raises:
+        ResolutionError: If another candidate holds too or is not told apart.
+    """
+    predicate = sub.predicate
+    mine = f"{predicate} {chosen}"
+    away = False
+    for other in sub.candidates:
+        atom = f"{predicate} {other}"
+        if other == chosen:
+            continue
+        if executor.observations.get(atom) is None and not log.readings(atom):
+            _approach_and_sense(executor, other, atom, sensing, log)
+            away = True
+        value = executor.observations.get(atom)
+        if value is True:
+            raise ResolutionError(
+                f"{symbol}: {chosen} and {other} were both sensed {predicate}, but "
+                f"a definite description denotes one: the world contradicts the oneof"
+            )
+        if value is None and margin is not None and not log.vacant(atom):
+            degrees = {
+                chosen: log.degrees.get(mine, []),
+                other: log.degrees.get(atom, []),
+            }
+            result = compare(degrees, margin)
+            if result.chosen != chosen:
+                raise ResolutionError(
+                    f"{symbol}: {other} is not told from {chosen}, sensed "
+                    f"{predicate} ({result.text()})"
+                )
+    if away:
+        _go_back(executor, chosen)
+
+
+def _go_back(executor: Executor, candidate: str) -> None:
+    """Go near ``candidate`` again, where the sub-plan's goal had left the robot.
+
+    Its steps and images are verification's, so the plan's own count is the one
+    it would have been without the check.
+    """
+    from executor.execute import StepFailure
+
+    if "gonear" not in executor.skills:
+        return
+    steps, images = executor.steps, executor.resolver.images
+    try:
+        executor.walk(planner.ActionNode(f"gonear {candidate}", None))
+    except StepFailure as error:
+        raise ResolutionError(f"going back to {candidate} failed: {error}") from None
+    finally:
+        executor.verifier.steps += executor.steps - steps
+        executor.verifier.acquisitions += executor.resolver.images - images
 
 
 def _settle(

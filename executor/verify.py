@@ -34,7 +34,7 @@ import numpy as np
 
 import anchoring
 import planner
-from executor.comparison import ReadingLog, compare, margin_of
+from executor.comparison import ReadingLog, band_of, compare, margin_of, mean_agrees
 from executor.places import look_at, near
 from executor.resolve import ResolutionError
 from executor.skills import Skill, SkillCall, SkillContext, SkillResult
@@ -50,6 +50,10 @@ READINGS = 3
 
 #: Readings a sensing step takes at most before it gives up undecided.
 MAX_READINGS = 3 * READINGS
+
+#: Rounds of fresh looks a verification's search takes while it finds nothing
+#: new and has seen fewer objects than the world model has of the class.
+SEARCH_ROUNDS = 3
 
 
 def sequential_verdict(
@@ -180,7 +184,7 @@ def _verify(
             executor.observations[f"{predicate} {symbol}"] = True
             executor.resolver.places.pin(symbol, chosen)
             return executor.resolver.bind(symbol, chosen)
-        candidates = _search(executor, symbol, tried)
+        candidates = _search(executor, symbol, tried, SEARCH_ROUNDS)
         searched = True
 
 
@@ -315,7 +319,7 @@ def _sense(
         skills = executor.skills
         executor.skills = {**skills, sensing: recording(skills[sensing], log)}
         try:
-            _read(executor, symbol, atom, sense, votes)
+            _read(executor, symbol, atom, sense, votes, log)
         finally:
             executor.skills = skills
     except (StepFailure, ResolutionError) as error:
@@ -323,8 +327,7 @@ def _sense(
             "hypothesis", executor.world.time, symbol=symbol, unverified=str(error)
         )
         return None
-    verdict = sequential_verdict(votes)
-    assert verdict is None or isinstance(verdict, bool)
+    verdict = _decided(executor, atom, votes, log)
     holds = verdict is True
     chosen = _percept_at(executor, name, smelled_at) if holds else None
     if holds and chosen is None:
@@ -349,6 +352,7 @@ def _read(
     atom: str,
     sense: planner.SenseNode,
     votes: list[bool | None],
+    log: ReadingLog,
 ) -> None:
     """Sense ``atom`` until the readings decide, or cannot decide that it holds."""
     from executor.execute import StepFailure
@@ -365,8 +369,19 @@ def _read(
                 unmeasured=str(error),
             )
         votes.append(executor.observations.get(atom))
-        if sequential_verdict(votes) is not None:
+        if _decided(executor, atom, votes, log) is not None:
             break
+
+
+def _decided(
+    executor: Executor, atom: str, votes: Sequence[bool | None], log: ReadingLog
+) -> bool | None:
+    """Return the verdict of ``votes`` if their mean degree agrees, else None."""
+    verdict = sequential_verdict(votes)
+    if not isinstance(verdict, bool):
+        return None
+    band = band_of(executor.table, atom)
+    return verdict if mean_agrees(log.degrees.get(atom, []), verdict, band) else None
 
 
 def recording(skill: Skill, log: ReadingLog) -> Skill:
@@ -398,7 +413,9 @@ def agreeing(skill: Skill, log: ReadingLog | None = None) -> Skill:
     description (one smell picked the chocolate at noise x2), and neither is it
     enough to exclude a candidate (which singles out the other). The wrapped
     skill reads until one verdict leads the other by :data:`READINGS` readings,
-    readings it cannot judge ignored, at most :data:`MAX_READINGS` times; readings
+    readings it cannot judge ignored, and the mean degree of the readings agrees
+    (:func:`executor.comparison.mean_agrees`), at most :data:`MAX_READINGS`
+    times; readings
     that never decide fail the step, naming them. So do readings that smell
     nothing there (clean air) outnumbering the others by :data:`READINGS`: the
     result then says so (``nothing``). Every reading goes to ``log``, if given.
@@ -421,8 +438,10 @@ def agreeing(skill: Skill, log: ReadingLog | None = None) -> Skill:
             verdict = sequential_verdict(
                 [None if r is None else tuple(sorted(r.items())) for r in readings]
             )
-            if verdict is not None:
-                assert isinstance(verdict, tuple)
+            if isinstance(verdict, tuple) and all(
+                mean_agrees(local.degrees.get(a, []), v, band_of(ctx.table, a))
+                for a, v in verdict
+            ):
                 return replace(result, observations=dict(verdict))
             if call.observes and all(local.vacant(a) for a in call.observes):
                 return SkillResult(
@@ -492,9 +511,13 @@ def _others(
 
 
 def _search(
-    executor: Executor, symbol: str, tried: Sequence[np.ndarray]
+    executor: Executor, symbol: str, tried: Sequence[np.ndarray], rounds: int = 1
 ) -> list[anchoring.Percept]:
     """Look again, then toward where the other objects of the class are expected.
+
+    Up to ``rounds`` times, while a round finds nothing new and fewer places
+    were seen than the world model has objects of the class (each image may
+    miss an object).
 
     Returns:
         The new candidates (not where a tried one was), best first per image.
@@ -504,20 +527,22 @@ def _search(
     executor.trace.emit("hypothesis", executor.world.time, symbol=symbol, search=True)
     found: list[anchoring.Percept] = []
     places = list(tried)
-    resolver.acquire(category, fresh=True)
     targets = [None] + [
         xy
         for other, xy in sorted(resolver.expected.items())
         if other != symbol and executor.table.types.get(other) == category
     ]
-    for target in targets:
-        if target is not None:
-            resolver.turn_toward(target)
+    for _ in range(rounds):
+        for target in targets:
+            if target is not None:
+                resolver.turn_toward(target)
             resolver.acquire(category, fresh=True)
-        for percept in _others(executor, symbol, []):
-            if not _seen(percept, places):
-                found.append(percept)
-                places.append(_xy(percept))
+            for percept in _others(executor, symbol, []):
+                if not _seen(percept, places):
+                    found.append(percept)
+                    places.append(_xy(percept))
+        if found or len(places) >= len(targets) - 1:
+            break
     return found
 
 

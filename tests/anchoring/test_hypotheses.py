@@ -6,6 +6,7 @@ from hypothesis import strategies as st
 
 from anchoring.description import a, the
 from anchoring.hypotheses import (
+    Vacant,
     Excluded,
     Hypotheses,
     HypothesisStatus,
@@ -234,3 +235,21 @@ def test_sensing_gain_is_between_zero_and_the_entropy(cands):
         assert 0.0 <= option.expected_count <= len(h)
         hyp = next(c for c in h.candidates if c.id == option.percept_id)
         assert option.predicate in hyp.match.unobserved
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.lists(candidate, min_size=1, max_size=5),
+    st.lists(st.sampled_from([f"c{i}" for i in range(5)]), max_size=5),
+    st.lists(evidence_item, max_size=6),
+)
+def test_a_vacant_candidate_is_pruned_and_only_it(cands, vacant, items):
+    h = build(cands).updated(*applicable(build(cands), items))
+    empty = [Vacant(pid, "odour") for pid in vacant if pid in set(h.ids)]
+    after = h.updated(*empty)
+    gone = {v.percept_id for v in empty}
+    assert set(after.ids) == set(h.ids) - gone  # every other candidate stays
+    assert after.pruned == h.pruned | gone
+    kept = {c.id: c.match for c in h.candidates if c.id not in gone}
+    assert {c.id: c.match for c in after.candidates} == kept  # degrees untouched
+    assert after.updated(*empty).ids == after.ids  # pruning again changes nothing

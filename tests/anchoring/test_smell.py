@@ -22,6 +22,7 @@ from anchoring.smell_training import (
     TrainingConfig,
     brier,
     calibration_error,
+    comparison_margin,
     cross_validate,
     fit,
     reliability,
@@ -307,3 +308,63 @@ def test_a_degree_near_one_half_is_undecided_and_round_trips(tmp_path, data) -> 
     assert load_model(path, CHANNELS).undecided == 0.2
     with pytest.raises(ValueError, match="undecided"):
         TrainingConfig(undecided=0.5)
+
+
+def test_evidence_keeps_undecided_degrees_and_drops_gated_readings(data) -> None:
+    readings, labels, _ = data
+    model = fit(
+        readings,
+        labels,
+        CHANNELS,
+        "yes",
+        TrainingConfig(undecided=0.2),
+        background=_air(200, 1),
+    )
+    p = model.probability(readings)
+    evidence = model.evidence(readings, "yes")
+    near = np.abs(p - 0.5) < 0.2
+    assert near.any()
+    assert np.allclose(evidence[near], p[near])  # undecided, but still measured
+    assert np.isnan(model.degrees(readings, "yes")[near]).all()
+    air = _air(20, 2)
+    assert model.clean_air(air).all() and not model.clean_air(readings).mean() > 0.01
+    assert np.isnan(model.evidence(air, "yes")).all()  # clean air is no evidence
+    membership = SmellMembership(model, "no")
+    assert np.allclose(membership.evidence(readings), 1.0 - p)
+    assert membership.undecided == 0.2 and membership.margin is None
+
+
+def test_a_comparison_margin_round_trips_and_is_checked(tmp_path, model) -> None:
+    data = model.to_json()
+    data["comparison"] = {"margin": 0.4}
+    path = tmp_path / "margin.json"
+    path.write_text(json.dumps(data))
+    again = load_model(path, CHANNELS)
+    assert again.comparison_margin == 0.4
+    assert again.to_json()["comparison"] == {"margin": 0.4}
+    assert "comparison" not in model.to_json()
+    data["comparison"] = {"margin": 1.5}
+    path.write_text(json.dumps(data))
+    with pytest.raises(SmellModelError, match="comparison_margin"):
+        load_model(path)
+
+
+def test_the_comparison_margin_separates_same_from_different_odours() -> None:
+    rng = np.random.default_rng(0)
+    degrees, labels, groups = [], [], []
+    for unit in range(40):
+        bias = rng.normal(0.0, 0.15)  # one unit's bias, common to both odours
+        for k in range(24):
+            positive = (k // 3) % 2 == 0  # placements of 3 readings, alternating
+            centre = (0.8 if positive else 0.2) + bias
+            degrees.append(float(np.clip(centre + rng.normal(0.0, 0.05), 0, 1)))
+            labels.append("yes" if positive else "no")
+            groups.append(unit)
+    figures = comparison_margin(
+        np.array(degrees), np.array(labels), np.array(groups), "yes", 3, 0.995
+    )
+    assert 0.0 < figures.margin < 0.3
+    assert figures.same_exceed <= 0.005 + 1e-9
+    assert figures.separated > 0.99 and figures.reversed == 0.0
+    with pytest.raises(ValueError, match="no two means"):
+        comparison_margin(np.array([0.5]), np.array(["yes"]), np.zeros(1), "yes")

@@ -89,6 +89,7 @@ def collect_readings(
     max_offset: float = 0.15,
     max_wait: float = 30.0,
     noise_scale: float = 1.0,
+    per_placement: int = 1,
 ) -> LabelledReadings:
     """Smell near the cups of many coffee worlds and label every reading.
 
@@ -101,6 +102,10 @@ def collect_readings(
         max_wait: Up to this much world time passes between readings (s).
         noise_scale: The worlds' sensor noise scale K (``SensorFaults``): the
             nose's noise, offset, gain and drift deviations times K.
+        per_placement: Readings taken in a row, no time passing, at each
+            placement of the nose (as a robot smells one object several times);
+            a placement's readings are consecutive. ``per_world`` counts
+            placements.
 
     Returns:
         The readings, in the order they were taken (deterministic for ``seed``).
@@ -109,9 +114,10 @@ def collect_readings(
         ValueError: On non-positive counts, a negative offset or wait, or a bad
             noise scale.
     """
-    if worlds < 1 or per_world < 1:
+    if worlds < 1 or per_world < 1 or per_placement < 1:
         raise ValueError(
-            f"need worlds >= 1 and per_world >= 1, got {worlds}, {per_world}"
+            f"need worlds, per_world and per_placement >= 1, got {worlds}, "
+            f"{per_world}, {per_placement}"
         )
     if max_offset < 0.0 or max_wait < 0.0:
         raise ValueError("max_offset and max_wait must be >= 0")
@@ -126,13 +132,16 @@ def collect_readings(
             for k in range(per_world):
                 _nose_near(world, ("cup1", "cup2")[k % 2], rng, max_offset)
                 world.apply(Wait(float(rng.uniform(0.0, max_wait))))
-                (percept,) = world.sense(NoseRequest())
-                rows.append([percept.attributes[a] for a in ATTRIBUTES])
-                cup, d = _nearest_cup(world)
-                labels.append("coffee" if cup == world.coffee_in else "chocolate")
-                groups.append(int(world_seed))
-                distances.append(d)
-                times.append(world.time)
+                for _ in range(per_placement):
+                    (percept,) = world.sense(NoseRequest())
+                    rows.append([percept.attributes[a] for a in ATTRIBUTES])
+                    cup, d = _nearest_cup(world)
+                    labels.append(
+                        "coffee" if cup == world.coffee_in else "chocolate"
+                    )
+                    groups.append(int(world_seed))
+                    distances.append(d)
+                    times.append(world.time)
     finally:
         world.close()
     return LabelledReadings(

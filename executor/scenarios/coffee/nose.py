@@ -45,9 +45,15 @@ NOISE_SCALES: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0)
 #: the chocolate hover there, and a run of three above 0.5 grasped it).
 UNDECIDED = 0.2
 
-#: Readings averaged into each mean of the comparison margin's pairs: the fewest
-#: evidence readings a candidate's mean needs (``executor.comparison``).
+#: Readings taken at each placement of the nose for the comparison margin: a
+#: mean of them is what a robot gets from one object (it smells it several
+#: times from where it stands); the fewest evidence readings a candidate's mean
+#: needs (``executor.comparison``).
 COMPARISON_READINGS = 3
+
+#: Placements of the nose per world for the comparison margin, alternating
+#: between the two cups (so pairs of one cup's placements are same-odour pairs).
+COMPARISON_PLACEMENTS = 8
 
 #: The quantile of same-odour differences taken as the comparison margin.
 COMPARISON_QUANTILE = 0.995
@@ -143,8 +149,9 @@ class NoseResult:
             )
         c = self.comparison
         lines.append(
-            f"comparison margin {c.margin:.3f} (quantile {c.quantile:g} of "
-            f"{c.same_pairs} same-unit same-odour pairs of means of {c.per_mean}; "
+            f"comparison margin {c.margin:.3f} (the largest quantile "
+            f"{c.quantile:g} of a noise scale's same-unit same-odour pairs of "
+            f"placements, means of {c.per_mean} readings; of all {c.same_pairs} "
             f"{c.same_exceed:.2%} exceed it): of {c.different_pairs} coffee / "
             f"chocolate pairs {c.separated:.1%} separated, {c.reversed:.1%} reversed"
         )
@@ -214,22 +221,54 @@ def train_nose(
         strata,
         air,
     )
-    readings = np.concatenate([d.readings for d in parts])
-    # in-sample: the fitted model's degrees on every training reading, per unit
-    figures = comparison_margin(
-        model.evidence(readings, "coffee"),
-        labels,
-        groups,
-        "coffee",
-        COMPARISON_READINGS,
-        COMPARISON_QUANTILE,
-    )
+    figures = _comparison(settings, model)
     training = {**dict(model.training), "comparison": asdict(figures)}
     model = replace(model, comparison_margin=figures.margin, training=training)
     if out is not None:
         save_model(model, out)
     coffee = int((labels == "coffee").sum())
     return NoseResult(settings, model, report, len(labels), coffee, figures)
+
+
+def _comparison(settings: NoseSettings, model: SmellModel) -> ComparisonFigures:
+    """Set the model's comparison margin on readings of further worlds.
+
+    Each placement of the nose gives :data:`COMPARISON_READINGS` readings in a
+    row; their mean is one object's as a robot smells it. Pairs of placements
+    at one cup of one unit are same-odour pairs (two positions, one bias). The
+    margin is the largest of the noise scales' :data:`COMPARISON_QUANTILE`
+    quantiles (the robot does not know its nose's noise); the figures returned
+    measure it on the readings of every scale.
+    """
+    from worlds.coffee.readings import collect_readings
+
+    offset = 2 * len(settings.noise_scales)
+    parts = [
+        collect_readings(
+            _scale_seed(settings.seed, offset + i),
+            settings.worlds,
+            COMPARISON_PLACEMENTS,
+            noise_scale=k,
+            per_placement=COMPARISON_READINGS,
+        )
+        for i, k in enumerate(settings.noise_scales)
+    ]
+    degrees = [model.evidence(d.readings, "coffee") for d in parts]
+    margin = max(
+        comparison_margin(
+            e, d.labels, d.worlds, "coffee", COMPARISON_READINGS, COMPARISON_QUANTILE
+        ).margin
+        for e, d in zip(degrees, parts, strict=True)
+    )
+    return comparison_margin(
+        np.concatenate(degrees),
+        np.concatenate([d.labels for d in parts]),
+        np.concatenate([d.worlds + np.int64(i) * 2**31 for i, d in enumerate(parts)]),
+        "coffee",
+        COMPARISON_READINGS,
+        COMPARISON_QUANTILE,
+        margin,
+    )
 
 
 def _scale_seed(seed: int, index: int) -> int:
