@@ -20,7 +20,13 @@ from executor.acquisition import AccuracyAcquisition
 from executor.configuration import AnchoringConfig
 from executor.context import MODES, Event, Occurrence, Verdict, decide
 from executor.errors import SetupError
-from executor.goal_check import GoalAtom, GoalContradicted, check_goal, goal_report
+from executor.goal_check import (
+    GoalAtom,
+    GoalContradicted,
+    check_goal,
+    goal_report,
+    referents,
+)
 from executor.identify import disambiguate
 from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
 from executor.plans import fail_leaf_reason, plan_symbols, plan_text
@@ -304,6 +310,7 @@ class Executor:
 
     def _outcome(self, status: Status, reason: str) -> Outcome:
         goal = () if self.knowledge is None else goal_report(self, self.knowledge)
+        goal += referents(self, goal)
         return Outcome(
             status,
             self.steps - self.verifier.steps,

@@ -31,6 +31,7 @@ Last, the pose before the last approach target is measured and corrected
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -145,6 +146,25 @@ def goal_report(executor: Executor, knowledge: KnowledgeBase) -> tuple[GoalAtom,
             out.append(GoalAtom(atom, "inferred", "inferred", holds))
         else:
             out.append(GoalAtom(atom, "assumed", source, holds))
+    return tuple(out)
+
+
+def referents(executor: Executor, goal: Sequence[GoalAtom]) -> tuple[GoalAtom, ...]:
+    """Return the inferred description atoms of the goal's symbols, not in ``goal``.
+
+    "The cup of coffee" grasped: the goal is ``holding the-coffee-cup``, but the
+    run knows *which* cup only as well as it knows ``coffee the-coffee-cup``. An
+    atom inferred by elimination says ``inferred``; one inferred by comparing
+    the candidates' readings, ``inferred by comparison``.
+    """
+    symbols = {arg for g in goal for arg in split_atom(g.atom)[1]}
+    listed = {g.atom for g in goal}
+    out = []
+    for atom in sorted(executor.verifier.inferred - listed):
+        if not set(split_atom(atom)[1]) & symbols:
+            continue
+        how = "inferred by comparison" if atom in executor.verifier.compared else None
+        out.append(GoalAtom(atom, "inferred", how or "inferred", True))
     return tuple(out)
 
 

@@ -6,12 +6,12 @@ from hypothesis import strategies as st
 
 from anchoring.description import a, the
 from anchoring.hypotheses import (
-    Vacant,
     Excluded,
     Hypotheses,
     HypothesisStatus,
     Observed,
     Reacquired,
+    Vacant,
     rank_sensing,
     rematch,
 )
