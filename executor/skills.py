@@ -19,6 +19,7 @@ import numpy as np
 
 import anchoring
 import worlds
+from executor.evidence import evidence_of
 from executor.percepts import convert, to_robot_frame
 from executor.port import WorldPort
 from executor.resolve import Acquisition
@@ -414,31 +415,6 @@ def truth_of(atom: str, percept: anchoring.Percept, table: SymbolTable) -> bool 
     if math.isnan(degree):
         return None  # a learned grounding that does not know this reading
     return degree >= TRUTH_THRESHOLD
-
-
-def evidence_of(
-    atom: str, percept: anchoring.Percept, table: SymbolTable
-) -> tuple[float, bool]:
-    """Return the reading's degree of a unary ``atom`` and whether it sensed nothing.
-
-    The degree is the grounding's evidence (a learned smell's probability,
-    undecided readings included; NaN where its gates reject the reading); a
-    grounding without that distinction gives its degree. The flag is a learned
-    smell's clean air: nothing odorous where the reading was taken.
-    """
-    predicate, args = split_atom(atom)
-    grounding = table.grounding.lookup(predicate, table.types.get(args[0]))
-    value = percept.attributes.get(grounding.attribute)
-    if value is None or isinstance(value, str):
-        return math.nan, False
-    membership = grounding.membership
-    evidence = getattr(membership, "evidence", None)
-    if evidence is None:
-        return grounding.degree(value), False
-    values = grounding.select(np.asarray(value, dtype=float)[None, ...])
-    clean_air = getattr(membership, "clean_air", None)
-    nothing = bool(clean_air(values)[0]) if clean_air is not None else False
-    return float(evidence(values)[0]), nothing
 
 
 def position_of(call: SkillCall, symbol: str) -> np.ndarray:

@@ -116,8 +116,8 @@ def collect_readings(
     """
     if worlds < 1 or per_world < 1 or per_placement < 1:
         raise ValueError(
-            f"need worlds, per_world and per_placement >= 1, got {worlds}, "
-            f"{per_world}, {per_placement}"
+            f"need worlds >= 1, per_world >= 1 and per_placement >= 1, got "
+            f"{worlds}, {per_world}, {per_placement}"
         )
     if max_offset < 0.0 or max_wait < 0.0:
         raise ValueError("max_offset and max_wait must be >= 0")
