@@ -19,6 +19,7 @@ import numpy as np
 
 import anchoring
 import worlds
+from executor.evidence import evidence_of
 from executor.percepts import convert, to_robot_frame
 from executor.port import WorldPort
 from executor.resolve import Acquisition
@@ -89,6 +90,12 @@ class SkillResult:
         success: Whether it did what it was asked.
         message: Why not, or a note.
         observations: Atom -> truth value, for sensing skills.
+        degrees: Atom -> the degree the reading gave it, for sensing skills
+            whose grounding can say: a learned grounding's undecided readings
+            (no truth value) too; NaN where the reading is no evidence (novel,
+            or nothing to sense there).
+        nothing: The reading says there is nothing to sense there (a learned
+            smell's clean air), so no object with the attribute is there.
         moved: The robot's base moved.
         pushed: Someone else moved it (the user's push): the anchors are obsolete
             from the move's start, so Reacquire predicts over the whole move. A move
@@ -101,6 +108,8 @@ class SkillResult:
     success: bool
     message: str = ""
     observations: Mapping[str, bool] = field(default_factory=dict)
+    degrees: Mapping[str, float] = field(default_factory=dict)
+    nothing: bool = False
     moved: bool = False
     pushed: bool = False
     manipulated: tuple[str, ...] = ()
@@ -112,6 +121,7 @@ class SkillResult:
         object.__setattr__(
             self, "observations", MappingProxyType(dict(self.observations))
         )
+        object.__setattr__(self, "degrees", MappingProxyType(dict(self.degrees)))
 
 
 @dataclass(frozen=True, slots=True)
@@ -487,12 +497,20 @@ def _observations(
     ctx: SkillContext, call: SkillCall, percept: anchoring.Percept, sensor: str
 ) -> SkillResult:
     values: dict[str, bool] = {}
+    degrees: dict[str, float] = {}
+    nothing = False
+    for atom in call.observes:
+        degrees[atom], empty = evidence_of(atom, percept, ctx.table)
+        nothing = nothing or empty
     for atom in call.observes:
         truth = truth_of(atom, percept, ctx.table)
         if truth is None:
-            return SkillResult(False, f"the {sensor} could not measure {atom}")
+            why = "senses nothing there to measure" if nothing else "could not measure"
+            return SkillResult(
+                False, f"the {sensor} {why} {atom}", degrees=degrees, nothing=nothing
+            )
         values[atom] = truth
-    return SkillResult(True, observations=values)
+    return SkillResult(True, observations=values, degrees=degrees)
 
 
 def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:

@@ -16,13 +16,19 @@ coffee scenario's ``coffee`` and ``chocolate`` predicates read
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from anchoring.smell import SmellModel, save_model
-from anchoring.smell_training import TrainingConfig, TrainingReport, train
+from anchoring.smell_training import (
+    ComparisonFigures,
+    TrainingConfig,
+    TrainingReport,
+    comparison_margin,
+    train,
+)
 
 #: The seed of the shipped model (``worlds/coffee/smell_model.json``).
 DEFAULT_SEED = 0
@@ -38,6 +44,19 @@ NOISE_SCALES: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0)
 #: reading the nose cannot judge, not a verdict (at x3 a biased unit's readings of
 #: the chocolate hover there, and a run of three above 0.5 grasped it).
 UNDECIDED = 0.2
+
+#: Readings taken at each placement of the nose for the comparison margin: a
+#: mean of them is what a robot gets from one object (it smells it several
+#: times from where it stands); the fewest evidence readings a candidate's mean
+#: needs (``executor.comparison``).
+COMPARISON_READINGS = 3
+
+#: Placements of the nose per world for the comparison margin, alternating
+#: between the two cups (so pairs of one cup's placements are same-odour pairs).
+COMPARISON_PLACEMENTS = 8
+
+#: The quantile of same-odour differences taken as the comparison margin.
+COMPARISON_QUANTILE = 0.995
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,8 +91,10 @@ class NoseSettings:
                 f"{len(self.noise_scales)}, {self.per_world}"
             )
         scales = tuple(float(k) for k in self.noise_scales)
-        if not scales or len(set(scales)) != len(scales) or not all(
-            math.isfinite(k) and k > 0.0 for k in scales
+        if (
+            not scales
+            or len(set(scales)) != len(scales)
+            or not all(math.isfinite(k) and k > 0.0 for k in scales)
         ):
             raise ValueError(
                 f"need distinct noise scales > 0, got {list(self.noise_scales)}"
@@ -91,6 +112,7 @@ class NoseResult:
         report: Grouped cross-validation of the fit.
         readings: Readings collected.
         coffee: How many of them were labelled coffee.
+        comparison: How the model's comparison margin was set and what it splits.
     """
 
     settings: NoseSettings
@@ -98,6 +120,7 @@ class NoseResult:
     report: TrainingReport
     readings: int
     coffee: int
+    comparison: ComparisonFigures
 
     def text(self) -> str:
         """Return the result as a few lines and a reliability table."""
@@ -124,6 +147,14 @@ class NoseResult:
                 f"  x{f.stratum:g}  {f.readings}  {f.accuracy:.3f}  {f.brier:.4f}  "
                 f"{f.calibration_error:.4f}  {f.unknown:.2%}"
             )
+        c = self.comparison
+        lines.append(
+            f"comparison margin {c.margin:.3f} (the largest quantile "
+            f"{c.quantile:g} of a noise scale's same-unit same-odour pairs of "
+            f"placements, means of {c.per_mean} readings; of all {c.same_pairs} "
+            f"{c.same_exceed:.2%} exceed it): of {c.different_pairs} coffee / "
+            f"chocolate pairs {c.separated:.1%} separated, {c.reversed:.1%} reversed"
+        )
         return "\n".join(lines)
 
 
@@ -190,10 +221,54 @@ def train_nose(
         strata,
         air,
     )
+    figures = _comparison(settings, model)
+    training = {**dict(model.training), "comparison": asdict(figures)}
+    model = replace(model, comparison_margin=figures.margin, training=training)
     if out is not None:
         save_model(model, out)
     coffee = int((labels == "coffee").sum())
-    return NoseResult(settings, model, report, len(labels), coffee)
+    return NoseResult(settings, model, report, len(labels), coffee, figures)
+
+
+def _comparison(settings: NoseSettings, model: SmellModel) -> ComparisonFigures:
+    """Set the model's comparison margin on readings of further worlds.
+
+    Each placement of the nose gives :data:`COMPARISON_READINGS` readings in a
+    row; their mean is one object's as a robot smells it. Pairs of placements
+    at one cup of one unit are same-odour pairs (two positions, one bias). The
+    margin is the largest of the noise scales' :data:`COMPARISON_QUANTILE`
+    quantiles (the robot does not know its nose's noise); the figures returned
+    measure it on the readings of every scale.
+    """
+    from worlds.coffee.readings import collect_readings
+
+    offset = 2 * len(settings.noise_scales)
+    parts = [
+        collect_readings(
+            _scale_seed(settings.seed, offset + i),
+            settings.worlds,
+            COMPARISON_PLACEMENTS,
+            noise_scale=k,
+            per_placement=COMPARISON_READINGS,
+        )
+        for i, k in enumerate(settings.noise_scales)
+    ]
+    degrees = [model.evidence(d.readings, "coffee") for d in parts]
+    margin = max(
+        comparison_margin(
+            e, d.labels, d.worlds, "coffee", COMPARISON_READINGS, COMPARISON_QUANTILE
+        ).margin
+        for e, d in zip(degrees, parts, strict=True)
+    )
+    return comparison_margin(
+        np.concatenate(degrees),
+        np.concatenate([d.labels for d in parts]),
+        np.concatenate([d.worlds + np.int64(i) * 2**31 for i, d in enumerate(parts)]),
+        "coffee",
+        COMPARISON_READINGS,
+        COMPARISON_QUANTILE,
+        margin,
+    )
 
 
 def _scale_seed(seed: int, index: int) -> int:
