@@ -41,6 +41,7 @@ from anchoring.hypotheses import (
     rank_sensing,
 )
 from anchoring.hypotheses_follow import follow as follow_hypotheses
+from anchoring.initiation import Confirmation, Tentative
 from anchoring.manager import AnchorEvent, Anchoring, AnchoringSnapshot, EventKind
 from anchoring.matching import (
     TNORMS,
@@ -75,6 +76,7 @@ from anchoring.reacquire import (
     ReacquireParams,
     SymbolicPrediction,
     reacquire,
+    reacquire_confirmed,
     reacquire_many,
 )
 from anchoring.relations.net import RelationNet
@@ -152,6 +154,8 @@ __all__ = [
     "PerceptTable",
     "PredicateGrounding",
     "ReacquireParams",
+    "Confirmation",
+    "Tentative",
     "Rejection",
     "SmellMembership",
     "SmellModel",
@@ -177,6 +181,7 @@ __all__ = [
     "percepts_from_records",
     "position_accuracy",
     "reacquire",
+    "reacquire_confirmed",
     "reacquire_many",
     "run_cycle",
     "save_smell_model",

@@ -202,6 +202,48 @@ def assign_pairs(
     return result
 
 
+def drop_ambiguous(
+    pairs: Pairs, score: np.ndarray, chosen: np.ndarray, n_cols: int, ratio: float
+) -> np.ndarray:
+    """Unassign every anchor whose chosen pair has a close rival.
+
+    A rival is another candidate pair of the same anchor whose percept no anchor
+    was assigned; it is close when its score is at least ``ratio`` times the
+    chosen pair's. Such a frame cannot say which of the two percepts is the
+    anchor's object (one may be a false positive), so the anchor gets none.
+
+    Args:
+        pairs: Candidate pairs.
+        score: (k,) score of each pair in [0, 1] (higher is better).
+        chosen: Per anchor, the index of its chosen pair or -1
+            (:func:`assign_pairs`).
+        n_cols: Number of percepts.
+        ratio: Closeness, in (0, 1].
+
+    Returns:
+        ``chosen`` with -1 for the ambiguous anchors (a new array).
+
+    >>> pairs = Pairs(np.array([0, 0, 1]), np.array([0, 1, 2]), np.zeros(3))
+    >>> drop_ambiguous(pairs, np.array([0.9, 0.8, 0.9]), np.array([0, 2]), 3, 0.5)
+    array([-1,  2])
+    >>> drop_ambiguous(pairs, np.array([0.9, 0.3, 0.9]), np.array([0, 2]), 3, 0.5)
+    array([0, 2])
+    """
+    out = np.array(chosen, dtype=int, copy=True)
+    hit = out >= 0
+    if not hit.any():
+        return out
+    taken = np.zeros(n_cols, dtype=bool)
+    taken[pairs.cols[out[hit]]] = True
+    best = np.zeros(out.size)
+    best[hit] = score[out[hit]]
+    rival = np.zeros(out.size)
+    free = ~taken[pairs.cols]
+    np.maximum.at(rival, pairs.rows[free], score[free])  # best free rival per anchor
+    out[hit & (rival >= ratio * best) & (rival > 0.0)] = -1
+    return out
+
+
 #: Largest number of anchors solved as one dense block without splitting components.
 DENSE_LIMIT = 64
 

@@ -19,7 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from anchoring.association import Pairs, assign_pairs, gate, pair_columns
+from anchoring.association import (
+    Pairs,
+    assign_pairs,
+    drop_ambiguous,
+    gate,
+    pair_columns,
+)
 from anchoring.description import SymbolicDescription
 from anchoring.kalman import (
     constant_velocity,
@@ -53,12 +59,18 @@ class CycleParams:
         gate_probability: Probability that the gate keeps the true percept.
         min_degree: Least description possibility for a percept to be a candidate.
         tnorm: Name of the t-norm.
+        ambiguity: A frame is ambiguous for an anchor when a rival candidate (a
+            percept no other anchor took) scores at least this fraction of its
+            chosen one: the anchor is then updated by prediction only, not by a
+            choice between look-alikes (:func:`anchoring.association.drop_ambiguous`).
+            0 (the default) always chooses.
     """
 
     accel_std: float = 1.0
     gate_probability: float = 0.99
     min_degree: float = 0.5
     tnorm: str = "min"
+    ambiguity: float = 0.0
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.accel_std) and self.accel_std >= 0):
@@ -69,6 +81,8 @@ class CycleParams:
             )
         if not 0.0 < self.min_degree <= 1.0:
             raise ValueError(f"min_degree must be in (0, 1], got {self.min_degree}")
+        if not 0.0 <= self.ambiguity <= 1.0:
+            raise ValueError(f"ambiguity must be in [0, 1], got {self.ambiguity}")
         if self.tnorm not in TNORMS:
             raise ValueError(
                 f"unknown t-norm {self.tnorm!r}; choose from {sorted(TNORMS)}"
@@ -252,6 +266,8 @@ def run_cycle(
         extra = np.asarray(extra_score(pairs.rows, pairs.cols), float)
         score = op(score, np.minimum(np.maximum(extra, 0.0), 1.0))
     chosen = assign_pairs(pairs, 1.0 - score, n_a, len(table))
+    if params.ambiguity > 0.0:
+        chosen = drop_ambiguous(pairs, score, chosen, len(table), params.ambiguity)
     assigned = pair_columns(pairs, chosen)
     x_new, P_new, best_score, best_d2 = _correct_assigned(
         xp, Pp, has_state, table, pairs, score, chosen, assigned

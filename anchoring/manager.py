@@ -25,9 +25,14 @@ from anchoring.find import (
     find_verified,
 )
 from anchoring.hypotheses import Hypotheses
+from anchoring.initiation import Tentative
 from anchoring.percept import Percept, check_unique_ids
 from anchoring.predicates import Grounding
-from anchoring.reacquire import ReacquireParams, SymbolicPrediction, reacquire_many
+from anchoring.reacquire import (
+    ReacquireParams,
+    SymbolicPrediction,
+    reacquire_confirmed,
+)
 from anchoring.track import Constraint, TrackOutcome, TrackParams, check_dt, track_many
 
 
@@ -113,6 +118,8 @@ class Anchoring:
         self.constraints = tuple(constraints)
         self.prediction = prediction
         self._timelines: dict[str, AnchorTimeline] = {}
+        #: Tentative tracks of lost anchors awaiting confirmation (M of N).
+        self._tentatives: dict[str, tuple[Tentative, ...]] = {}
         self._subscribers: list[tuple[Subscriber, frozenset[EventKind] | None]] = []
 
     def subscribe(
@@ -168,7 +175,14 @@ class Anchoring:
             raise KeyError(f"symbol {symbol!r} is not anchored")
         return self._timelines[symbol]
 
+    def tentatives(self, symbol: str) -> tuple[Tentative, ...]:
+        """Return the tentative tracks awaiting confirmation for ``symbol``."""
+        return self._tentatives.get(symbol, ())
+
     def _record(self, anchor: Anchor) -> None:
+        if anchor.status is not AnchorStatus.PREDICTED:
+            # Grounded, tracked or given up: a pending reacquisition is moot.
+            self._tentatives.pop(anchor.symbol, None)
         self._timelines.setdefault(anchor.symbol, AnchorTimeline(anchor.symbol)).append(
             anchor
         )
@@ -297,6 +311,9 @@ class Anchoring:
 
         Percepts that are the current percept of another anchor are left out, so
         Reacquire can follow ``track_all`` on the same percepts of one cycle.
+        Under an M-of-N confirmation rule (``reacquire_params.confirmation``) an
+        accepted percept starts a tentative track and the anchor stays predicted
+        until a later frame confirms it (:func:`anchoring.reacquire.reacquire_confirmed`).
 
         Args:
             percepts: The percepts of this cycle.
@@ -327,16 +344,22 @@ class Anchoring:
             if a.symbol not in targets and a.percept is not None
         }
         percepts = tuple(p for p in percepts if id(p) not in used)
-        outcomes = reacquire_many(
+        outcomes, tentatives = reacquire_confirmed(
             lost,
+            self._tentatives,
             percepts,
             elapsed,
             self.grounding,
             self.reacquire_params,
+            self.track_params,
             self.prediction if prediction is None else prediction,
             self.constraints,
         )
-        return self._commit(outcomes)
+        committed = self._commit(outcomes)
+        for anchor in lost:
+            self._tentatives.pop(anchor.symbol, None)
+        self._tentatives.update(tentatives)
+        return committed
 
     def invalidate(self, symbol: str, time: float, reason: str) -> Anchor:
         """Mark the anchor of ``symbol`` OBSOLETE (e.g. the object was moved unseen).
@@ -373,5 +396,6 @@ class Anchoring:
             if timeline is not None and timeline.latest is not None:
                 now = max(now, timeline.latest.time)
             restored = anchor.evolve(self.track_params.epsilon, time=now)
+            self._tentatives.pop(symbol, None)
             self._record(restored)
             self._emit(AnchorEvent(EventKind.RESTORED, symbol, restored))

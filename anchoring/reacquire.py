@@ -19,6 +19,7 @@ import numpy as np
 
 from anchoring.anchor import Anchor, AnchorStatus
 from anchoring.cycle import CycleParams, predict_states
+from anchoring.initiation import Confirmation, Tentative, advance
 from anchoring.percept import Percept, validate_covariance
 from anchoring.predicates import Grounding
 from anchoring.track import (
@@ -59,12 +60,16 @@ class ReacquireParams:
             the remembered signature; overrides ``track``'s, None keeps them. The
             default names the camera attributes of the worlds (colour as hsv, size
             in metres); attributes a percept lacks are simply not compared.
+        confirmation: The M-of-N rule a reacquisition is confirmed by over
+            consecutive frames (:mod:`anchoring.initiation`); the default, 1 of 1,
+            grounds the anchor on the first accepted percept.
     """
 
     track: TrackParams = field(default_factory=_default_track)
     signature_tolerances: Mapping[str, float] | None = field(
         default_factory=lambda: dict(DEFAULT_TOLERANCES)
     )
+    confirmation: Confirmation = field(default_factory=Confirmation)
 
     def effective_track(self) -> TrackParams:
         """Return the track parameters with this configuration's tolerances."""
@@ -184,3 +189,98 @@ def reacquire(
     return reacquire_many(
         [anchor], percepts, elapsed, grounding, params, hook, constraints
     )[0]
+
+
+def reacquire_confirmed(
+    anchors: Sequence[Anchor],
+    tentatives: Mapping[str, Sequence[Tentative]],
+    percepts: Sequence[Percept],
+    elapsed: float,
+    grounding: Grounding,
+    params: ReacquireParams,
+    track_params: TrackParams,
+    hook: SymbolicPrediction | None = None,
+    constraints: Sequence[Constraint] = (),
+) -> tuple[list[TrackOutcome], dict[str, tuple[Tentative, ...]]]:
+    """Reacquire lost anchors one frame, each grounded only once M of N confirm it.
+
+    First every anchor's tentatives are followed one frame with Track
+    (:func:`anchoring.initiation.advance`); an anchor with a confirmed tentative
+    is grounded on it (status GROUNDED, its percept the one of this frame). The
+    other anchors run Reacquire on the percepts no tentative took: a percept it
+    accepts starts a new tentative (while fewer than ``max_tentatives`` are
+    kept), and the anchor itself is updated by prediction only, keeping the
+    vetoes Reacquire recorded. Tentatives that can no longer be confirmed are
+    dropped.
+
+    Args:
+        anchors: The lost anchors (of distinct symbols).
+        tentatives: Symbol -> its tentatives so far, oldest first.
+        percepts: The percepts of this frame.
+        elapsed: Seconds since the anchors' time, >= 0 (the frame's time is
+            each anchor's time plus ``elapsed``).
+        grounding: The predicate grounding relation g.
+        params: Reacquire's configuration, its ``confirmation`` the rule.
+        track_params: How tentatives are followed (Track's configuration).
+        hook: Optional symbolic prediction of where each object reappears.
+        constraints: Symbolic constraints that may veto a pair.
+
+    Returns:
+        One outcome per anchor (in input order) and every symbol's tentatives
+        after this frame (none for a symbol grounded now).
+
+    Raises:
+        ValueError: On negative ``elapsed`` or an invalid hook result.
+    """
+    elapsed = check_dt(elapsed)
+    rule = params.confirmation
+    percepts = tuple(percepts)
+    outcomes: dict[int, TrackOutcome] = {}
+    kept: dict[str, tuple[Tentative, ...]] = {}
+    taken: set[str] = set()
+    for i, anchor in enumerate(anchors):
+        followed, used = advance(
+            tentatives.get(anchor.symbol, ()),
+            [p for p in percepts if p.id not in taken],
+            anchor.time + elapsed,
+            grounding,
+            track_params,
+            constraints,
+        )
+        taken |= used
+        confirmed = [t for t in followed if t.confirmed(rule)]
+        if confirmed:
+            best = max(confirmed, key=lambda t: t.hits(rule))  # the oldest on ties
+            value = best.anchor.evolve(
+                track_params.epsilon,
+                status=AnchorStatus.GROUNDED,
+                accuracy=best.anchor.accuracy,
+            )
+            assert value.percept is not None  # its last frame was a hit
+            outcomes[i] = TrackOutcome(value, value.percept.id)
+            continue
+        kept[anchor.symbol] = tuple(t for t in followed if t.alive(rule))
+    rest = [i for i in range(len(anchors)) if i not in outcomes]
+    if rest:
+        lost = [anchors[i] for i in rest]
+        free = [p for p in percepts if p.id not in taken]
+        accepted = reacquire_many(
+            lost, free, elapsed, grounding, params, hook, constraints
+        )
+        predicted = (
+            accepted
+            if rule.immediate
+            else reacquire_many(lost, (), elapsed, grounding, params, hook)
+        )
+        for i, found, alone in zip(rest, accepted, predicted, strict=True):
+            symbol = anchors[i].symbol
+            if rule.immediate:
+                outcomes[i] = found
+                kept.pop(symbol, None)
+                continue
+            if found.percept_id is not None and len(kept[symbol]) < rule.max_tentatives:
+                kept[symbol] = (*kept[symbol], Tentative(found.anchor))
+            outcomes[i] = TrackOutcome(alone.anchor, None, found.vetoes)
+    return [outcomes[i] for i in range(len(anchors))], {
+        s: t for s, t in kept.items() if t
+    }

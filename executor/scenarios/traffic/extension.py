@@ -24,19 +24,30 @@ from executor.scenarios.traffic.metrics import score
 from executor.scenarios.traffic.roads import BridgeExit, RoadMap, RoadTopology
 from executor.skills import Skill
 
+#: A rival percept in Track's gate scoring this fraction of the best makes a frame
+#: ambiguous (see :attr:`anchoring.CycleParams.ambiguity`).
+AMBIGUITY = 0.5
+
 #: The traffic scenario's anchoring parameters (the road hooks, which need the
 #: world's road graph, are added by :meth:`TrafficExtension.anchoring_config`).
 ANCHORING = AnchoringConfig(
     # Find: a car's speed is unknown at first sight, but may well be 15 m/s.
     find=anchoring.FindParams(velocity_std=15.0),
     # Track: a car brakes and swerves (and its visible centroid shifts as the
-    # helicopter moves over it) more than a walking-pace object.
-    track=anchoring.TrackParams(cycle=anchoring.CycleParams(accel_std=3.0)),
+    # helicopter moves over it) more than a walking-pace object. Two percepts in
+    # the gate that score alike (a false positive beside the car) make the frame
+    # ambiguous: the anchor is predicted through it rather than choose.
+    track=anchoring.TrackParams(
+        cycle=anchoring.CycleParams(accel_std=3.0, ambiguity=AMBIGUITY)
+    ),
     # Reacquire: compare colour (saturation, value) with what was perceived
     # before. Hue is left out (red wraps around 0°), and so is size: a car coming
-    # out from under the bridge is seen only in part.
+    # out from under the bridge is seen only in part. A reacquisition is
+    # confirmed in 2 of 3 consecutive frames before it grounds the anchor: a
+    # false positive is not there again where it predicts its object.
     reacquire=anchoring.ReacquireParams(
-        signature_tolerances={"saturation": 0.1, "value": 0.1}
+        signature_tolerances={"saturation": 0.1, "value": 0.1},
+        confirmation=anchoring.Confirmation(hits=2, frames=3),
     ),
 )
 

@@ -1,0 +1,161 @@
+"""Track (re)initiation, M of N: a new track is confirmed before it grounds an anchor.
+
+A detector's false positive does not persist: it is not there in the next image at
+the place predicted from it, while a real object is. So the percept that Reacquire
+accepts for a lost anchor only starts a *tentative* track (an anchor value of its
+own, grounded on that percept), which is then followed through the next images on
+its own prediction, as Track would follow it. The rule of M-of-N track initiation
+(standard practice in multi-target tracking) decides: the tentative is *confirmed*
+once it has hit in M of its first N frames, and *dropped* once it no longer can;
+only a confirmed tentative re-grounds the anchor. The record of a tentative is its
+hits frame by frame, the first (its initiation) always a hit.
+
+:class:`Confirmation` is the rule, :class:`Tentative` one tentative track, and
+:func:`advance` follows tentatives one frame with Track;
+:func:`anchoring.reacquire.reacquire_confirmed` combines them with Reacquire.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from anchoring.anchor import Anchor
+from anchoring.percept import Percept
+from anchoring.predicates import Grounding
+from anchoring.track import Constraint, TrackParams, track_many
+
+
+@dataclass(frozen=True, slots=True)
+class Confirmation:
+    """The M-of-N rule of track initiation.
+
+    Attributes:
+        hits: M, the hits a tentative needs (its initiating percept included).
+        frames: N, the frames (from its initiation on) it has to get them in.
+        max_tentatives: Most tentatives kept per anchor at once (the oldest
+            first; a newer percept waits until one is dropped or confirmed).
+
+    Raises:
+        ValueError: Unless 1 <= hits <= frames and max_tentatives >= 1.
+
+    >>> Confirmation().immediate, Confirmation(2, 3).immediate
+    (True, False)
+    """
+
+    hits: int = 1
+    frames: int = 1
+    max_tentatives: int = 4
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.hits <= self.frames:
+            raise ValueError(
+                f"need 1 <= hits <= frames, got {self.hits} of {self.frames}"
+            )
+        if self.max_tentatives < 1:
+            raise ValueError(f"max_tentatives must be >= 1, got {self.max_tentatives}")
+
+    @property
+    def immediate(self) -> bool:
+        """Return whether the initiating percept confirms at once (1 of N)."""
+        return self.hits == 1
+
+
+@dataclass(frozen=True, slots=True)
+class Tentative:
+    """A tentative track: its current anchor value and its hits frame by frame.
+
+    Attributes:
+        anchor: The tentative's value (grounded on its last hit's percept).
+        record: Hit (True) or miss per frame since its initiation, the first True.
+
+    Raises:
+        ValueError: If the record is empty or does not start with a hit.
+    """
+
+    anchor: Anchor
+    record: tuple[bool, ...] = (True,)
+
+    def __post_init__(self) -> None:
+        record = tuple(bool(hit) for hit in self.record)
+        if not record or not record[0]:
+            raise ValueError("a tentative's record starts with its initiating hit")
+        object.__setattr__(self, "record", record)
+
+    def after(self, anchor: Anchor, hit: bool) -> Tentative:
+        """Return the tentative one frame on: its new value, hit or missed."""
+        return Tentative(anchor, (*self.record, bool(hit)))
+
+    def hits(self, rule: Confirmation) -> int:
+        """Return the hits within the rule's first N frames."""
+        return sum(self.record[: rule.frames])
+
+    def confirmed(self, rule: Confirmation) -> bool:
+        """Return whether M of the first N frames hit (:func:`confirmed`)."""
+        return confirmed(self.record, rule)
+
+    def alive(self, rule: Confirmation) -> bool:
+        """Return whether it can still be confirmed (:func:`alive`)."""
+        return alive(self.record, rule)
+
+
+def confirmed(record: Sequence[bool], rule: Confirmation) -> bool:
+    """Return whether a record of hits holds M hits within its first N frames.
+
+    >>> rule = Confirmation(2, 3)
+    >>> confirmed((True,), rule), confirmed((True, False, True), rule)
+    (False, True)
+    >>> confirmed((True, False, False, True), rule)
+    False
+    """
+    return sum(bool(hit) for hit in record[: rule.frames]) >= rule.hits
+
+
+def alive(record: Sequence[bool], rule: Confirmation) -> bool:
+    """Return whether M hits within the first N frames can still be reached.
+
+    >>> rule = Confirmation(2, 3)
+    >>> alive((True, False), rule), alive((True, False, False), rule)
+    (True, False)
+    """
+    remaining = max(rule.frames - len(record), 0)
+    return sum(bool(hit) for hit in record[: rule.frames]) + remaining >= rule.hits
+
+
+def advance(
+    tentatives: Sequence[Tentative],
+    percepts: Sequence[Percept],
+    now: float,
+    grounding: Grounding,
+    params: TrackParams,
+    constraints: Sequence[Constraint] = (),
+) -> tuple[list[Tentative], set[str]]:
+    """Follow every tentative one frame: Track it on its own prediction.
+
+    The tentatives go oldest first, each on the percepts the ones before it did
+    not take, so no percept feeds two of them.
+
+    Args:
+        tentatives: The tentatives (of any anchors), oldest first.
+        percepts: The percepts of this frame.
+        now: The frame's time (no earlier than any tentative's).
+        grounding: The predicate grounding relation g.
+        params: Track's configuration (gate, motion model, tolerances).
+        constraints: Symbolic constraints that may veto a percept.
+
+    Returns:
+        The tentatives one frame on (in input order) and the ids of the percepts
+        they took.
+    """
+    free = list(percepts)
+    used: set[str] = set()
+    out = []
+    for tentative in tentatives:
+        dt = max(now - tentative.anchor.time, 0.0)
+        outcome = track_many([tentative.anchor], free, dt, grounding, params, constraints)[0]
+        hit = outcome.percept_id is not None
+        if hit:
+            used.add(str(outcome.percept_id))
+            free = [p for p in free if p.id != outcome.percept_id]
+        out.append(tentative.after(outcome.anchor, hit))
+    return out, used
