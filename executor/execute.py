@@ -39,6 +39,7 @@ from executor.skills import (
 )
 from executor.symbols import SymbolTable, SymbolTableError, map_anchor
 from executor.trace import Trace
+from executor.transient import rule_out
 from executor.verify import Verifier, needs_verification, verify_partial
 from planner.plan import iter_nodes
 
@@ -315,6 +316,7 @@ class Executor:
                 "acquisitions": self.verifier.acquisitions,
                 "steps": self.verifier.steps,
                 "sensing": self.verifier.sensed + len(self.checked),
+                "looks": self.verifier.looks,
             },
         )
 
@@ -483,6 +485,8 @@ class Executor:
             if symbol in self.verifier.failed:  # not tried again on a replan
                 raise ResolutionError(self.verifier.failed[symbol])
             result = self.resolver.resolve(symbol, detect)
+            if isinstance(result, anchoring.Ambiguous):
+                result = rule_out(self, symbol, result)  # spurious candidates
             if isinstance(result, anchoring.Ambiguous):
                 result = disambiguate(self, symbol, result)
                 self.verifier.verified.add(symbol)

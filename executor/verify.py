@@ -32,9 +32,10 @@ import numpy as np
 
 import anchoring
 import planner
-from executor.places import look_at, near
+from executor.places import LOOKS, look_at, near
 from executor.resolve import ResolutionError
 from executor.skills import Skill, SkillCall, SkillContext, SkillResult
+from executor.transient import seen_again
 
 if TYPE_CHECKING:
     from executor.execute import Executor
@@ -61,6 +62,9 @@ class Verifier:
         acquisitions: Head-camera images taken to verify (counted apart).
         sensed: Candidates sensed to verify partial matches.
         steps: Plan steps run to verify (counted apart from the plan's).
+        looks: Of ``acquisitions``, the fresh images taken to see candidates
+            again at their places before declaring a description ambiguous.
+        transient: Candidates ruled out so (not seen again: spurious percepts).
     """
 
     verified: set[str] = field(default_factory=set)
@@ -70,6 +74,8 @@ class Verifier:
     acquisitions: int = 0
     sensed: int = 0
     steps: int = 0
+    looks: int = 0
+    transient: int = 0
 
 
 def needs_verification(
@@ -280,18 +286,33 @@ def _search_only(
     anchor: anchoring.Anchor,
     missing: Sequence[str],
 ) -> anchoring.Anchor:
-    """Ground on the only candidate a search finds, the predicates assumed."""
+    """Ground on the only candidate a search finds, the predicates assumed.
+
+    Several candidates are looked at again first
+    (:func:`executor.transient.seen_again`): one that is not there in fresh
+    images at its place was a spurious percept, not a second object, and does
+    not make the description ambiguous.
+    """
     assert anchor.percept is not None
     seen = [anchor.percept, *_others(executor, symbol, [anchor.percept])]
     if len(seen) == 1:
         seen += _search(executor, symbol, [_xy(anchor.percept)])
-    if len(seen) > 1:
+    if len(seen) == 1:
+        executor.verifier.assumed.update(f"{p} {symbol}" for p in missing)
+        return executor.resolver.bind(symbol, anchor.percept)
+    kept = [again for _, again in seen_again(executor, symbol, seen)]
+    if not kept:
         raise ResolutionError(
-            f"{symbol}: {len(seen)} candidates match partially and no registered "
-            f"skill senses {list(missing)}"
+            f"{symbol}: none of the {len(seen)} candidates matching partially was "
+            f"seen again at its place in {LOOKS} fresh images"
+        )
+    if len(kept) > 1:
+        raise ResolutionError(
+            f"{symbol}: {len(kept)} candidates match partially (each seen again at "
+            f"its place) and no registered skill senses {list(missing)}"
         )
     executor.verifier.assumed.update(f"{p} {symbol}" for p in missing)
-    return executor.resolver.bind(symbol, anchor.percept)
+    return executor.resolver.bind(symbol, kept[0])
 
 
 def _others(

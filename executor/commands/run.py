@@ -122,6 +122,12 @@ def account(report: RunReport, trace: Trace) -> str:
             f"verification (apart from the above): {verification.get('steps', 0)} "
             f"steps, {verification.get('acquisitions', 0)} head-camera acquisitions, "
             f"{verification.get('sensing', 0)} sensed"
+            + (
+                f" ({verification['looks']} of the acquisitions looked again at "
+                "candidates)"
+                if verification.get("looks")
+                else ""
+            )
         )
     if report.goal:
         lines.append(f"goal: {goal_summary(report.goal)}")

@@ -75,7 +75,7 @@ def test_report_json_has_the_issue_keys(plans) -> None:
         "verification",
     }
     assert {g["status"] for g in data["goal"]} <= {"sensed", "inferred", "assumed"}
-    assert set(data["verification"]) == {"acquisitions", "steps", "sensing"}
+    assert set(data["verification"]) == {"acquisitions", "steps", "sensing", "looks"}
     assert set(data["anchoring"]) == {"find", "track", "reacquire", "relative"}
 
 

@@ -1,0 +1,114 @@
+"""Candidates seen again: a spurious percept is not a second object.
+
+A detector's false positive (a spurious percept of the requested class, with
+plausible attributes) is not there in a fresh image at its place; an object is,
+unless missed in that image too. So before a definite description is declared
+ambiguous between candidates that nothing can tell apart (no registered skill
+senses what differs, or nothing differs), each candidate is looked at again at
+its place (:func:`executor.places.look_at`, the robot turned toward it): those
+not seen again are ruled out, and a single one left is the referent.
+
+These looks happen only where the run would otherwise fail on the ambiguity, so
+a run without false positives takes none of them. They are verification's
+images, counted apart from the MV operations (``Verifier.acquisitions``) and
+among them as ``Verifier.looks``; the candidates ruled out as
+``Verifier.transient``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import anchoring
+from executor.places import look_at, planar
+
+if TYPE_CHECKING:
+    from executor.execute import Executor
+
+
+def seen_again(
+    executor: Executor, symbol: str, candidates: Sequence[anchoring.Percept]
+) -> list[tuple[int, anchoring.Percept]]:
+    """Return (index, fresh percept) of every candidate seen again at its place.
+
+    Each candidate gets up to :data:`executor.places.LOOKS` fresh images, the
+    robot turned toward it first (a search may have found it at another
+    heading). The images are counted in ``Verifier.looks`` (the caller counts
+    them among verification's acquisitions), the candidates not seen again in
+    ``Verifier.transient``.
+    """
+    resolver, verifier = executor.resolver, executor.verifier
+    category = resolver.category_of(symbol)
+    before = resolver.images
+    kept = []
+    try:
+        for i, candidate in enumerate(candidates):
+            place = planar(candidate)
+            if place is None:
+                kept.append((i, candidate))  # no place to look at: not ruled out
+                continue
+            resolver.turn_toward(place)
+            again = look_at(resolver, category, place)
+            if again is None:
+                verifier.transient += 1
+                executor.trace.emit(
+                    "hypothesis",
+                    executor.world.time,
+                    symbol=symbol,
+                    transient=(round(float(place[0]), 3), round(float(place[1]), 3)),
+                )
+            else:
+                kept.append((i, again))
+    finally:
+        verifier.looks += resolver.images - before
+    return kept
+
+
+def unsensable(executor: Executor, symbol: str, predicates: frozenset[str]) -> bool:
+    """Return True if no registered skill senses any of ``predicates``."""
+    object_type = executor.table.types[symbol]
+    for name in predicates:
+        attribute = executor.table.grounding.lookup(name, object_type).attribute
+        if any(attribute in skill.senses for skill in executor.skills.values()):
+            return False
+    return True
+
+
+def rule_out(
+    executor: Executor, symbol: str, ambiguous: anchoring.Ambiguous
+) -> anchoring.Anchor | anchoring.Ambiguous:
+    """Rule out the transient candidates of an ambiguity nothing can resolve.
+
+    An ambiguity a registered skill can resolve by sensing is returned as it is
+    (the disambiguation senses its candidates). Otherwise the candidates are
+    looked at again: one left is anchored (to its fresh percept), several are
+    still ambiguous (only those).
+
+    Raises:
+        ResolutionError: If none of the candidates is seen again.
+    """
+    from executor.resolve import ResolutionError
+
+    if not unsensable(executor, symbol, ambiguous.distinguishing):
+        return ambiguous
+    percepts = [c.percept for c in ambiguous.candidates]
+    before = executor.resolver.images
+    try:
+        kept = seen_again(executor, symbol, percepts)
+    finally:
+        executor.verifier.acquisitions += executor.resolver.images - before
+    if not kept:
+        raise ResolutionError(
+            f"{symbol}: none of its {len(percepts)} candidates was seen again at "
+            "its place in fresh images (spurious percepts)"
+        )
+    if len(kept) == 1:
+        return executor.resolver.bind(symbol, kept[0][1])
+    if len(kept) == len(percepts):
+        return ambiguous
+    return anchoring.Ambiguous(
+        symbol,
+        tuple(ambiguous.candidates[i] for i, _ in kept),
+        ambiguous.distinguishing,
+    )
