@@ -116,3 +116,16 @@ def test_twenty_seeds(constraint, plans):
         assert all(r.success for r in reports) and min(correct) == 1.0
     else:
         assert all(r.extra["wrong_switches"] >= 1 for r in reports)
+
+
+def test_false_positives_are_not_taken_for_car1():
+    # Issue 13's last false success (false positives 1, seed 32): after the
+    # bridge Reacquire took a spurious percept and Track another one. A
+    # reacquisition is now confirmed in 2 of 3 frames, and the spurious percept
+    # is not there again where it predicts its car.
+    from executor.experiments.robustness.conditions import Condition
+    from executor.experiments.robustness.sweep import Task, run_task
+
+    row = run_task(Task("traffic", 32, Condition(false_positives=1.0)))
+    assert row["outcome"] == "true_success", row["truth_detail"]
+    assert "0 frame(s) on another percept" in row["truth_detail"]
