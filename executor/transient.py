@@ -4,12 +4,14 @@ A detector's false positive (a spurious percept of the requested class, with
 plausible attributes) is not there in a fresh image at its place; an object is,
 unless missed in that image too. So before a definite description is declared
 ambiguous between candidates that nothing can tell apart (no registered skill
-senses what differs, or nothing differs), each candidate is looked at again at
-its place (:func:`executor.places.look_at`, the robot turned toward it): those
-not seen again are ruled out, and a single one left is the referent.
+senses what differs, or nothing differs), or between more candidates than the
+world model has objects of that class, each candidate is looked at again at its
+place (:func:`executor.places.look_at`, the robot turned toward it): those not
+seen again are ruled out, and a single one left is the referent.
 
-These looks happen only where the run would otherwise fail on the ambiguity, so
-a run without false positives takes none of them. They are verification's
+These looks happen only where the candidates cannot all be objects, or the run
+would otherwise fail on the ambiguity, so a run without false positives takes
+none of them. They are verification's
 images, counted apart from the MV operations (``Verifier.acquisitions``) and
 among them as ``Verifier.looks``; the candidates ruled out as
 ``Verifier.transient``.
@@ -75,22 +77,42 @@ def unsensable(executor: Executor, symbol: str, predicates: frozenset[str]) -> b
     return True
 
 
+def expected_objects(executor: Executor, symbol: str) -> int:
+    """Return how many objects of ``symbol``'s class the world model places (>= 1).
+
+    The symbols of that class with an expected position: the coffee world's
+    two cups. More candidates than that cannot all be objects.
+    """
+    category = executor.table.types[symbol]
+    return max(
+        1,
+        sum(
+            executor.table.types.get(other) == category
+            for other in executor.resolver.expected
+        ),
+    )
+
+
 def rule_out(
     executor: Executor, symbol: str, ambiguous: anchoring.Ambiguous
 ) -> anchoring.Anchor | anchoring.Ambiguous:
-    """Rule out the transient candidates of an ambiguity nothing can resolve.
+    """Rule out the transient candidates of an ambiguity sensing cannot resolve.
 
-    An ambiguity a registered skill can resolve by sensing is returned as it is
-    (the disambiguation senses its candidates). Otherwise the candidates are
-    looked at again: one left is anchored (to its fresh percept), several are
-    still ambiguous (only those).
+    The candidates are looked at again when no registered skill senses what
+    differs between them, or when they outnumber the objects of the class the
+    world model expects (:func:`expected_objects`). Otherwise the ambiguity is
+    returned as it is: the disambiguation senses its candidates, as without
+    false positives. One candidate left is anchored (to its fresh percept),
+    several are still ambiguous (only those).
 
     Raises:
         ResolutionError: If none of the candidates is seen again.
     """
     from executor.resolve import ResolutionError
 
-    if not unsensable(executor, symbol, ambiguous.distinguishing):
+    if not unsensable(executor, symbol, ambiguous.distinguishing) and len(
+        ambiguous.candidates
+    ) <= expected_objects(executor, symbol):
         return ambiguous
     percepts = [c.percept for c in ambiguous.candidates]
     before = executor.resolver.images
