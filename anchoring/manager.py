@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 from anchoring.anchor import Anchor, AnchorStatus, AnchorTimeline
+from anchoring.coasting import coasting, track_confirmed
 from anchoring.description import SymbolicDescription
 from anchoring.find import (
     Ambiguous,
@@ -286,6 +287,11 @@ class Anchoring:
     ) -> dict[str, TrackOutcome]:
         """Run Track on every anchor that is not obsolete, assigning percepts globally.
 
+        With ``track_params.reconfirm_after`` set, a hit on an anchor that has
+        coasted that long only starts a tentative track, which grounds the anchor
+        once confirmed by ``reacquire_params.confirmation``
+        (:func:`anchoring.coasting.track_confirmed`).
+
         Returns:
             Symbol -> outcome for every tracked anchor.
         """
@@ -294,10 +300,27 @@ class Anchoring:
         live = [
             a for a in self.anchors.values() if a.status is not AnchorStatus.OBSOLETE
         ]
-        outcomes = track_many(
-            live, percepts, dt, self.grounding, self.track_params, self.constraints
+        if self.track_params.reconfirm_after is None:
+            outcomes = track_many(
+                live, percepts, dt, self.grounding, self.track_params, self.constraints
+            )
+            return self._commit(outcomes)
+        outcomes, tentatives = track_confirmed(
+            live,
+            self._tentatives,
+            percepts,
+            dt,
+            self.grounding,
+            self.track_params,
+            self.reacquire_params.confirmation,
+            self.constraints,
         )
-        return self._commit(outcomes)
+        committed = self._commit(outcomes)
+        for anchor in live:
+            if coasting(anchor, dt, self.track_params):
+                self._tentatives.pop(anchor.symbol, None)
+        self._tentatives.update(tentatives)
+        return committed
 
     def reacquire(
         self,

@@ -58,6 +58,10 @@ class TrackParams:
         position: Name of the spatial attribute.
         default_position_std: Per-axis std (m) for a position without covariance.
         epsilon: ε (m) of the accuracy P(|O - μ| < ε).
+        reconfirm_after: Seconds an anchor may coast (be predicted only) after
+            which a Track hit is not taken at once but starts a tentative track,
+            confirmed as a reacquisition is (:mod:`anchoring.coasting`); None
+            (the default) takes every hit at once.
     """
 
     cycle: CycleParams = field(default_factory=CycleParams)
@@ -66,8 +70,15 @@ class TrackParams:
     position: str = POSITION
     default_position_std: float = 0.05
     epsilon: float = DEFAULT_EPSILON
+    reconfirm_after: float | None = None
 
     def __post_init__(self) -> None:
+        if self.reconfirm_after is not None and not (
+            np.isfinite(self.reconfirm_after) and self.reconfirm_after >= 0
+        ):
+            raise ValueError(
+                f"reconfirm_after must be None or >= 0, got {self.reconfirm_after}"
+            )
         for name, tol in self.signature_tolerances.items():
             if not (np.isfinite(tol) and tol > 0):
                 raise ValueError(f"tolerance of {name!r} must be positive, got {tol}")

@@ -19,7 +19,7 @@ class BenchRow:
 
     name: str
     solved: bool
-    status: str
+    status: str  # "gave up" for an unproven "unsolvable"
     time_s: float
     validate_s: float
     nodes: int
@@ -73,7 +73,11 @@ def bench_one(
     return BenchRow(
         name=name,
         solved=result.status is Status.SOLVED,
-        status=result.status.value,
+        status=(
+            "gave up"  # the incomplete search found no plan: not a proof
+            if result.status is Status.UNSOLVABLE and not result.proven
+            else result.status.value
+        ),
         time_s=result.time_s,
         validate_s=v_time,
         nodes=result.nodes,

@@ -28,6 +28,11 @@ from executor.skills import Skill
 #: ambiguous (see :attr:`anchoring.CycleParams.ambiguity`).
 AMBIGUITY = 0.5
 
+#: Seconds of prediction only (three frames at 10 Hz) after which a Track hit
+#: must be confirmed 2 of 3 before it grounds car1
+#: (:attr:`anchoring.TrackParams.reconfirm_after`).
+RECONFIRM_AFTER = 0.3
+
 #: The traffic scenario's anchoring parameters (the road hooks, which need the
 #: world's road graph, are added by :meth:`TrafficExtension.anchoring_config`).
 ANCHORING = AnchoringConfig(
@@ -37,8 +42,11 @@ ANCHORING = AnchoringConfig(
     # helicopter moves over it) more than a walking-pace object. Two percepts in
     # the gate that score alike (a false positive beside the car) make the frame
     # ambiguous: the anchor is predicted through it rather than choose.
+    # A hit after the anchor has coasted RECONFIRM_AFTER is confirmed as a
+    # reacquisition is (a false positive in the grown gate, no rival beside it).
     track=anchoring.TrackParams(
-        cycle=anchoring.CycleParams(accel_std=3.0, ambiguity=AMBIGUITY)
+        cycle=anchoring.CycleParams(accel_std=3.0, ambiguity=AMBIGUITY),
+        reconfirm_after=RECONFIRM_AFTER,
     ),
     # Reacquire: compare colour (saturation, value) with what was perceived
     # before. Hue is left out (red wraps around 0°), and so is size: a car coming

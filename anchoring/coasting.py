@@ -1,0 +1,108 @@
+"""Track after coasting: a hit on an anchor predicted for a while is confirmed first.
+
+While an anchor is predicted only (no acceptable percept), its gate grows with its
+covariance, and so does the chance that a detector's false positive falls in it
+with no rival beside it (traffic, noise x3 with false positives, seed 28: after five
+predicted frames Track took a lone spurious percept 3 m from the car). A percept
+taken then is in effect a reacquisition, so it is treated as one: with
+``TrackParams.reconfirm_after`` set, a Track hit on an anchor that has gone unseen
+that long starts a :class:`~anchoring.initiation.Tentative` instead of grounding
+the anchor, and only a tentative confirmed by the M-of-N rule (the same rule as
+Reacquire's, :class:`~anchoring.initiation.Confirmation`) grounds it. A hit on an
+anchor seen recently is taken at once, as before.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+
+from anchoring.anchor import Anchor, AnchorStatus
+from anchoring.initiation import Confirmation, Tentative, advance
+from anchoring.percept import Percept
+from anchoring.predicates import Grounding
+from anchoring.track import Constraint, TrackOutcome, TrackParams, track_many
+
+
+def coasting(anchor: Anchor, dt: float, params: TrackParams) -> bool:
+    """Return whether a hit on ``anchor`` ``dt`` s on must be confirmed first.
+
+    >>> from anchoring.description import SymbolicDescription
+    >>> a = Anchor("car", SymbolicDescription(frozenset({"car"})), None, {}, None,
+    ...            time=1.0, time_grounded=0.5, status=AnchorStatus.PREDICTED)
+    >>> coasting(a, 0.1, TrackParams(reconfirm_after=0.5))
+    True
+    >>> coasting(a, 0.1, TrackParams()), coasting(a, 0.1, TrackParams(reconfirm_after=1))
+    (False, False)
+    """
+    limit = params.reconfirm_after
+    return (
+        limit is not None
+        and anchor.status is AnchorStatus.PREDICTED
+        and anchor.unseen_for + dt >= limit
+    )
+
+
+def track_confirmed(
+    anchors: Sequence[Anchor],
+    tentatives: Mapping[str, Sequence[Tentative]],
+    percepts: Sequence[Percept],
+    dt: float,
+    grounding: Grounding,
+    params: TrackParams,
+    rule: Confirmation,
+    constraints: Sequence[Constraint] = (),
+) -> tuple[list[TrackOutcome], dict[str, tuple[Tentative, ...]]]:
+    """Track ``anchors`` one frame, a hit after coasting confirmed M of N first.
+
+    First the tentatives of coasting anchors are followed one frame
+    (:func:`anchoring.initiation.advance`); an anchor with a confirmed one is
+    grounded on it (status TRACKED). Then every other anchor is tracked together
+    on the percepts left (:func:`anchoring.track.track_many`, exactly as without
+    this rule when no anchor coasts). A coasting anchor's hit starts a new
+    tentative (while fewer than ``rule.max_tentatives`` are kept) and the anchor
+    itself is updated by prediction only, keeping the vetoes of the frame.
+
+    Returns:
+        One outcome per anchor (in input order), and the tentatives of every
+        coasting anchor after this frame (none for one grounded now).
+    """
+    outcomes: dict[int, TrackOutcome] = {}
+    kept: dict[str, tuple[Tentative, ...]] = {}
+    taken: set[str] = set()
+    for i, anchor in enumerate(anchors):
+        if rule.immediate or not coasting(anchor, dt, params):
+            continue
+        followed, used = advance(
+            tentatives.get(anchor.symbol, ()),
+            [p for p in percepts if p.id not in taken],
+            anchor.time + dt,
+            grounding,
+            params,
+            constraints,
+        )
+        taken |= used
+        confirmed = [t for t in followed if t.confirmed(rule)]
+        if confirmed:
+            best = max(confirmed, key=lambda t: t.hits(rule))  # the oldest on ties
+            value = best.anchor.evolve(params.epsilon, accuracy=best.anchor.accuracy)
+            assert value.percept is not None  # its last frame was a hit
+            outcomes[i] = TrackOutcome(value, value.percept.id)
+        else:
+            kept[anchor.symbol] = tuple(t for t in followed if t.alive(rule))
+    rest = [i for i in range(len(anchors)) if i not in outcomes]
+    free = [p for p in percepts if p.id not in taken]
+    tracked = track_many(
+        [anchors[i] for i in rest], free, dt, grounding, params, constraints
+    )
+    for i, outcome in zip(rest, tracked, strict=True):
+        anchor = anchors[i]
+        if anchor.symbol not in kept or outcome.percept_id is None:
+            outcomes[i] = outcome
+            continue
+        pending = kept[anchor.symbol]
+        if len(pending) < rule.max_tentatives:
+            kept[anchor.symbol] = (*pending, Tentative(outcome.anchor))
+        predicted = track_many([anchor], (), dt, grounding, params)[0]
+        outcomes[i] = replace(predicted, vetoes=outcome.vetoes)
+    return [outcomes[i] for i in range(len(anchors))], kept
