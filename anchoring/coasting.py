@@ -14,7 +14,7 @@ anchor seen recently is taken at once, as before.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import replace
 
 from anchoring.anchor import Anchor, AnchorStatus
@@ -52,6 +52,7 @@ def track_confirmed(
     params: TrackParams,
     rule: Confirmation,
     constraints: Sequence[Constraint] = (),
+    eligible: Collection[str] | None = None,
 ) -> tuple[list[TrackOutcome], dict[str, tuple[Tentative, ...]]]:
     """Track ``anchors`` one frame, a hit after coasting confirmed M of N first.
 
@@ -63,6 +64,21 @@ def track_confirmed(
     tentative (while fewer than ``rule.max_tentatives`` are kept) and the anchor
     itself is updated by prediction only, keeping the vetoes of the frame.
 
+    Args:
+        anchors: The anchors to track (of distinct symbols).
+        tentatives: Symbol -> its tentatives so far, oldest first.
+        percepts: The percepts of this frame.
+        dt: Seconds since the anchors' time, >= 0.
+        grounding: The predicate grounding relation g.
+        params: Track's configuration; its ``reconfirm_after`` says when an
+            anchor coasts (:func:`coasting`).
+        rule: The M-of-N rule a coasting anchor's hit is confirmed by.
+        constraints: Symbolic constraints that may veto a percept.
+        eligible: The symbols the rule applies to (None: all). The manager
+            passes those whose coasting follows a Track hit: right after Find or
+            a reacquisition the motion is not yet estimated and the rule would
+            hold the anchor in prediction while its gate is widest.
+
     Returns:
         One outcome per anchor (in input order), and the tentatives of every
         coasting anchor after this frame (none for one grounded now).
@@ -72,6 +88,8 @@ def track_confirmed(
     taken: set[str] = set()
     for i, anchor in enumerate(anchors):
         if rule.immediate or not coasting(anchor, dt, params):
+            continue
+        if eligible is not None and anchor.symbol not in eligible:
             continue
         followed, used = advance(
             tentatives.get(anchor.symbol, ()),

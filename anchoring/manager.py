@@ -305,6 +305,7 @@ class Anchoring:
                 live, percepts, dt, self.grounding, self.track_params, self.constraints
             )
             return self._commit(outcomes)
+        eligible = {a.symbol for a in live if self._last_hit_tracked(a)}
         outcomes, tentatives = track_confirmed(
             live,
             self._tentatives,
@@ -314,13 +315,20 @@ class Anchoring:
             self.track_params,
             self.reacquire_params.confirmation,
             self.constraints,
+            eligible,
         )
         committed = self._commit(outcomes)
         for anchor in live:
-            if coasting(anchor, dt, self.track_params):
+            if anchor.symbol in eligible and coasting(anchor, dt, self.track_params):
                 self._tentatives.pop(anchor.symbol, None)
         self._tentatives.update(tentatives)
         return committed
+
+    def _last_hit_tracked(self, anchor: Anchor) -> bool:
+        """Return whether the anchor's last grounding was a Track hit (motion known)."""
+        timeline = self._timelines.get(anchor.symbol)
+        grounded = None if timeline is None else timeline.at(anchor.time_grounded)
+        return grounded is not None and grounded.status is AnchorStatus.TRACKED
 
     def reacquire(
         self,
