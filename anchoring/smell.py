@@ -21,6 +21,13 @@ classifier over a nose's reading vector, kept as plain parameters:
   class (``D²_0 < D²``) smells of neither, and is unknown too. A noisy nose's
   readings of a drink spread far from the class means, so a threshold wide enough
   to admit them would admit clean air on its own;
+* comparison (optional): a margin in log-odds, ``ln(P / (1 - P))`` of each
+  degree clipped to ``[LOG_ODDS_CLIP, 1 - LOG_ODDS_CLIP]`` (:func:`log_odds`),
+  by which one object's mean must beat another's for two objects smelled by one
+  unit to be told apart. The calibrated probability saturates near 0 and 1,
+  just where a biased unit's readings sit (a mean of 0.13 against 0.00 is a
+  small difference of probabilities and a large one of log-odds); the clip
+  keeps one extreme reading from carrying a mean;
 * undecided (optional): a degree within ``undecided`` of 0.5 (``|P - 0.5| <
   undecided``) is unknown too. The probability is calibrated over the sensor
   conditions the model was trained in, so a noisy unit's reading of the wrong cup
@@ -51,6 +58,11 @@ FORMAT = "anchorplan-smell-model"
 #: The format version this code reads and writes.
 VERSION = 1
 
+#: Degrees are clipped to ``[LOG_ODDS_CLIP, 1 - LOG_ODDS_CLIP]`` before their
+#: log-odds are taken (so a log-odds lies within about ±9.2): a calibrated
+#: probability is not trusted to finer than one in ten thousand.
+LOG_ODDS_CLIP = 1e-4
+
 
 class SmellModelError(ValueError):
     """A smell model file that is missing, corrupt or does not fit its use."""
@@ -68,6 +80,18 @@ def features(readings: np.ndarray, floor: float) -> np.ndarray:
     [[0.0, -0.6931]]
     """
     return np.log(np.maximum(np.asarray(readings, dtype=float), floor))
+
+
+def log_odds(degrees: np.ndarray, clip: float = LOG_ODDS_CLIP) -> np.ndarray:
+    """Return ``ln(p / (1 - p))`` of each degree clipped to ``[clip, 1 - clip]``.
+
+    NaN stays NaN.
+
+    >>> log_odds(np.array([0.5, 0.9, 0.0, np.nan])).round(3).tolist()
+    [0.0, 2.197, -9.21, nan]
+    """
+    p = np.clip(np.asarray(degrees, dtype=float), clip, 1.0 - clip)
+    return np.log(p) - np.log1p(-p)
 
 
 def _expit(t: np.ndarray) -> np.ndarray:
@@ -103,11 +127,12 @@ class SmellModel:
             None; given together with ``background_mean``.
         undecided: Half-width of the band around 0.5 in which a degree is
             unknown (0: none; < 0.5).
-        comparison_margin: How much one object's mean degree must beat another's,
-            both smelled by the same unit, for the comparison to tell them apart
-            (the unit's bias is common to both), or None (no comparison). Set from
-            training readings: same-odour pairs of means almost never differ by
-            more (``anchoring.smell_training.comparison_margin``).
+        comparison_margin: How much one object's mean log-odds (:func:`log_odds`
+            of its degrees) must beat another's, both smelled by the same unit,
+            for the comparison to tell them apart (the unit's bias is common to
+            both), or None (no comparison). Set from training readings:
+            same-odour pairs of means almost never differ by more
+            (``anchoring.smell_training.comparison_margin``).
 
     Raises:
         ValueError: If the parameters' shapes disagree with the layout, a value is
@@ -166,8 +191,8 @@ class SmellModel:
         if not 0.0 <= self.undecided < 0.5:
             raise ValueError(f"undecided must be in [0, 0.5), got {self.undecided}")
         margin = self.comparison_margin
-        if margin is not None and not 0.0 < margin < 1.0:
-            raise ValueError(f"comparison_margin must be in (0, 1), got {margin}")
+        if margin is not None and not (math.isfinite(margin) and margin > 0.0):
+            raise ValueError(f"comparison_margin must be finite and > 0, got {margin}")
         object.__setattr__(self, "training", MappingProxyType(dict(self.training)))
 
     def standardised(self, readings: np.ndarray) -> np.ndarray:
@@ -285,7 +310,7 @@ class SmellModel:
             **(
                 {}
                 if self.comparison_margin is None
-                else {"comparison": {"margin": self.comparison_margin}}
+                else {"comparison": {"log_odds_margin": self.comparison_margin}}
             ),
             "training": dict(self.training),
         }
@@ -310,11 +335,15 @@ def _optional(data: Mapping[str, Any], path: str) -> np.ndarray | None:
 
 
 def _margin(data: Mapping[str, Any]) -> float | None:
-    """Return the file's comparison margin, None if it has none."""
-    try:
-        return float(_get(data, "comparison.margin"))
-    except KeyError:
+    """Return the file's comparison margin (log-odds), None if it has none.
+
+    Raises:
+        KeyError: If the file has a comparison without a log-odds margin (a
+            margin of probabilities, of an older model).
+    """
+    if "comparison" not in data:
         return None
+    return float(_get(data, "comparison.log_odds_margin"))
 
 
 def from_json(data: object, path: str | Path = "<data>") -> SmellModel:

@@ -537,7 +537,9 @@ def comparison_margin(
     margin separates two different odours, and how often the wrong way round.
 
     Args:
-        degrees: (n,) P(positive) of each reading, NaN where it is no evidence.
+        degrees: (n,) P(positive) of each reading, or what the means are taken
+            of (the smell model compares log-odds, ``anchoring.smell.log_odds``),
+            NaN where it is no evidence.
         labels: (n,) the true label of each reading.
         groups: (n,) the sensor unit of each reading.
         positive: The label whose probability the degrees are.

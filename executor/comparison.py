@@ -5,11 +5,14 @@ gain, drawn once per run): a coffee cup can read "not coffee" as reliably as the
 chocolate does, and then every candidate is sensed false, which contradicts the
 definite description's ``oneof``; or every reading of a cup hovers in the
 model's undecided band. The bias is common to every object the same unit
-smells, so a **comparison** of the candidates' mean degrees cancels much of it:
-the candidate whose mean beats every other's by the grounding's margin (set from
+smells, so a **comparison** of the candidates' mean log-odds (``ln(p / (1 - p))`` of each
+degree, clipped: :func:`anchoring.smell.log_odds`) cancels much of it: the
+candidate whose mean beats every other's by the grounding's margin (set from
 training readings so that two objects of one odour almost never differ by more,
 ``anchoring.smell_training.comparison_margin``) is the referent, *inferred by
-comparison*, never reported as sensed.
+comparison*, never reported as sensed. Log-odds, not probabilities: a biased
+unit's readings sit where the calibrated probability saturates (0.13 against
+0.00 is a small gap of probabilities and a large one of log-odds).
 
 :class:`ReadingLog` is the runtime record of every reading a disambiguation took
 (per observed atom: the evidence degrees, and how many readings smelled nothing
@@ -22,6 +25,9 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from anchoring.smell import log_odds
 from executor.skills import SkillResult, split_atom
 from executor.symbols import SymbolTable
 
@@ -87,12 +93,13 @@ class ReadingLog:
 
 @dataclass(frozen=True, slots=True)
 class Comparison:
-    """What comparing the candidates' mean degrees decided.
+    """What comparing the candidates' mean log-odds decided.
 
     Attributes:
         chosen: The candidate whose mean beats every other's by the margin, or
             None.
-        means: Candidate -> mean evidence degree (NaN: too few readings).
+        means: Candidate -> mean log-odds of its evidence degrees (NaN: too few
+            readings).
         margin: The margin it had to beat them by.
         why: Why none was chosen ("" when one was).
     """
@@ -105,11 +112,11 @@ class Comparison:
     def text(self) -> str:
         """Return the means and the margin, for a message.
 
-        >>> Comparison(None, {"a": 0.4, "b": 0.25}, 0.5).text()
-        'means a 0.40, b 0.25; margin 0.50'
+        >>> Comparison(None, {"a": 0.4, "b": -2.25}, 3.5).text()
+        'mean log-odds a 0.40, b -2.25; margin 3.50'
         """
         means = ", ".join(f"{c} {m:.2f}" for c, m in self.means.items())
-        return f"means {means}; margin {self.margin:.2f}"
+        return f"mean log-odds {means}; margin {self.margin:.2f}"
 
 
 def compare(
@@ -117,20 +124,20 @@ def compare(
     margin: float,
     min_evidence: int = MIN_EVIDENCE,
 ) -> Comparison:
-    """Return the candidate whose mean degree beats every other's by ``margin``.
+    """Return the candidate whose mean log-odds beats every other's by ``margin``.
 
     Args:
         degrees: Candidate -> the evidence degrees of its readings (two or more
             candidates, all smelled by the same sensor unit).
-        margin: How much the best mean must exceed every other (> 0).
+        margin: How much the best mean log-odds must exceed every other (> 0).
         min_evidence: Readings each candidate's mean needs.
 
     Raises:
         ValueError: On fewer than two candidates or a margin not > 0.
 
-    >>> compare({"a": [0.45, 0.5, 0.4], "b": [0.0, 0.05, 0.1]}, 0.3).chosen
+    >>> compare({"a": [0.13, 0.2, 0.1], "b": [0.0, 0.001, 0.0]}, 4.0).chosen
     'a'
-    >>> compare({"a": [0.45, 0.5, 0.4], "b": [0.3, 0.3, 0.3]}, 0.3).chosen is None
+    >>> compare({"a": [0.45, 0.5, 0.4], "b": [0.3, 0.3, 0.3]}, 4.0).chosen is None
     True
     >>> compare({"a": [0.9, 0.9, 0.9], "b": [0.1]}, 0.3).why
     'b has 1 evidence reading(s), fewer than 3'
@@ -140,7 +147,9 @@ def compare(
     if not margin > 0.0:
         raise ValueError(f"the margin must be > 0, got {margin}")
     means = {
-        c: math.fsum(v) / len(v) if len(v) >= min_evidence else math.nan
+        c: math.fsum(log_odds(np.array(v)).tolist()) / len(v)
+        if len(v) >= min_evidence
+        else math.nan
         for c, v in degrees.items()
     }
     short = [c for c, v in degrees.items() if len(v) < min_evidence]

@@ -10,11 +10,13 @@ import anchoring
 from anchoring.matching import degree_matrix, match
 from anchoring.smell import (
     FORMAT,
+    LOG_ODDS_CLIP,
     VERSION,
     SmellMembership,
     SmellModelError,
     from_json,
     load_model,
+    log_odds,
     save_model,
 )
 from anchoring.smell_training import (
@@ -336,17 +338,30 @@ def test_evidence_keeps_undecided_degrees_and_drops_gated_readings(data) -> None
 
 def test_a_comparison_margin_round_trips_and_is_checked(tmp_path, model) -> None:
     data = model.to_json()
-    data["comparison"] = {"margin": 0.4}
+    data["comparison"] = {"log_odds_margin": 4.5}
     path = tmp_path / "margin.json"
     path.write_text(json.dumps(data))
     again = load_model(path, CHANNELS)
-    assert again.comparison_margin == 0.4
-    assert again.to_json()["comparison"] == {"margin": 0.4}
+    assert again.comparison_margin == 4.5
+    assert again.to_json()["comparison"] == {"log_odds_margin": 4.5}
     assert "comparison" not in model.to_json()
-    data["comparison"] = {"margin": 1.5}
+    data["comparison"] = {"log_odds_margin": -1.0}
     path.write_text(json.dumps(data))
     with pytest.raises(SmellModelError, match="comparison_margin"):
         load_model(path)
+    data["comparison"] = {"margin": 0.4}  # a margin of probabilities: not read
+    path.write_text(json.dumps(data))
+    with pytest.raises(SmellModelError, match="log_odds_margin"):
+        load_model(path)
+
+
+def test_log_odds_are_clipped_and_odd() -> None:
+    p = np.array([0.0, 1e-6, 0.13, 0.5, 0.87, 1.0, np.nan])
+    t = log_odds(p)
+    floor = np.log(LOG_ODDS_CLIP / (1 - LOG_ODDS_CLIP))
+    assert t[0] == t[1] == pytest.approx(floor) and t[5] == pytest.approx(-floor)
+    assert t[2] == pytest.approx(-t[4]) and t[3] == 0.0 and np.isnan(t[6])
+    assert np.all(np.diff(t[:6]) >= 0.0)
 
 
 def test_the_comparison_margin_separates_same_from_different_odours() -> None:

@@ -88,12 +88,24 @@ def test_every_reading_goes_to_the_log_undecided_degrees_included():
 
 
 def test_the_comparison_needs_the_margin_and_enough_readings():
-    assert compare({"a": [0.5, 0.4, 0.45], "b": [0.0, 0.02, 0.01]}, 0.4).chosen == "a"
-    close = compare({"a": [0.5, 0.4, 0.45], "b": [0.2, 0.2, 0.2]}, 0.4)
+    assert compare({"a": [0.5, 0.4, 0.45], "b": [0.0, 0.02, 0.01]}, 4.0).chosen == "a"
+    close = compare({"a": [0.5, 0.4, 0.45], "b": [0.2, 0.2, 0.2]}, 4.0)
     assert close.chosen is None and "margin" in close.why
-    assert compare({"a": [0.9] * 3, "b": [0.0] * 2}, 0.4).chosen is None
+    assert compare({"a": [0.9] * 3, "b": [0.0] * 2}, 4.0).chosen is None
     same = compare({"a": [0.1] * 3, "b": [0.1] * 3, "c": [0.1] * 3}, 0.4)
     assert same.chosen is None  # two of one odour are never told apart
+
+
+def test_the_comparison_is_in_log_odds_where_probabilities_saturate():
+    # a biased unit: coffee 0.13, chocolate 0.00 (a gap of 0.13 in probability)
+    low = compare({"cup": [0.13, 0.15, 0.11], "choc": [1e-6, 1e-5, 0.0]}, 4.0)
+    assert low.chosen == "cup" and low.means["cup"] - low.means["choc"] > 7.0
+    # the same gap of probabilities mid-range is no evidence
+    mid = compare({"cup": [0.63, 0.65, 0.61], "choc": [0.5, 0.52, 0.48]}, 4.0)
+    assert mid.chosen is None
+    # one extreme reading does not carry a mean (log-odds are clipped)
+    one = compare({"cup": [0.3, 0.3, 0.3], "choc": [0.3, 0.3, 0.0]}, 4.0)
+    assert one.chosen is None
     with pytest.raises(ValueError, match="two or more"):
         compare({"a": [0.5] * 3}, 0.4)
     with pytest.raises(ValueError, match="margin"):

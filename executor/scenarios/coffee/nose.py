@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from anchoring.smell import SmellModel, save_model
+from anchoring.smell import SmellModel, log_odds, save_model
 from anchoring.smell_training import (
     ComparisonFigures,
     TrainingConfig,
@@ -149,7 +149,7 @@ class NoseResult:
             )
         c = self.comparison
         lines.append(
-            f"comparison margin {c.margin:.3f} (the largest quantile "
+            f"comparison margin {c.margin:.3f} log-odds (the largest quantile "
             f"{c.quantile:g} of a noise scale's same-unit same-odour pairs of "
             f"placements, means of {c.per_mean} readings; of all {c.same_pairs} "
             f"{c.same_exceed:.2%} exceed it): of {c.different_pairs} coffee / "
@@ -234,7 +234,8 @@ def _comparison(settings: NoseSettings, model: SmellModel) -> ComparisonFigures:
     """Set the model's comparison margin on readings of further worlds.
 
     Each placement of the nose gives :data:`COMPARISON_READINGS` readings in a
-    row; their mean is one object's as a robot smells it. Pairs of placements
+    row; the mean of their log-odds (:func:`anchoring.smell.log_odds`) is one
+    object's as a robot smells it. Pairs of placements
     at one cup of one unit are same-odour pairs (two positions, one bias). The
     margin is the largest of the noise scales' :data:`COMPARISON_QUANTILE`
     quantiles (the robot does not know its nose's noise); the figures returned
@@ -253,7 +254,7 @@ def _comparison(settings: NoseSettings, model: SmellModel) -> ComparisonFigures:
         )
         for i, k in enumerate(settings.noise_scales)
     ]
-    degrees = [model.evidence(d.readings, "coffee") for d in parts]
+    degrees = [log_odds(model.evidence(d.readings, "coffee")) for d in parts]
     margin = max(
         comparison_margin(
             e, d.labels, d.worlds, "coffee", COMPARISON_READINGS, COMPARISON_QUANTILE
