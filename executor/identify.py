@@ -11,7 +11,10 @@ symbol is anchored to it: the readings that excluded the others may share one
 bias (the same nose, the same drift), and the ``oneof`` that turned them into
 an inference is an assumption about the world. Sensed false too, no candidate
 holds and the symbol cannot be anchored; not measurable, the predicate stays
-*inferred* (so reported).
+*inferred* (so reported). Two or more candidates sensed true (a biased unit can
+read the chocolate "coffee" as well as the coffee) contradict the ``oneof``: the
+candidates are compared (:mod:`executor.comparison`), and the symbol is anchored
+only when one beats every other by the margin, *inferred by comparison*.
 """
 
 from __future__ import annotations
@@ -142,8 +145,7 @@ def _walked(
         raise ResolutionError(f"{symbol}: the observations did not single it out")
     atom = f"{sub.predicate} {chosen}"
     if executor.observations.get(atom):
-        _unique(executor, symbol, sub, chosen, sensing, log, margin)
-        return chosen
+        return _unique(executor, symbol, sub, chosen, sensing, log, margin)
     confirmed = _confirm(executor, atom, sensing, log)
     if confirmed is None:
         executor.verifier.inferred.add(f"{sub.predicate} {symbol}")
@@ -167,34 +169,46 @@ def _unique(
     sensing: str,
     log: ReadingLog,
     margin: float | None,
-) -> None:
-    """Check that no other candidate holds too: a definite description denotes one.
+) -> str:
+    """Return the one candidate that holds: a definite description denotes one.
 
     Every candidate the sub-plan did not sense is sensed (verification's steps).
-    One sensed true as well contradicts the ``oneof``; one left undecided must
-    trail the chosen one's mean degree by the margin (when the grounding has
-    one), else the two are not told apart.
+    One sensed true as well contradicts the ``oneof``: the candidates are then
+    compared (when the grounding has a margin), and the one whose mean beats
+    every other's is *inferred by comparison* (a biased unit can read the
+    chocolate "coffee" as well as the coffee). One left undecided must trail
+    the chosen one's mean by the margin, else the two are not told apart.
 
     Raises:
-        ResolutionError: If another candidate holds too or is not told apart.
+        ResolutionError: If another candidate holds too and the comparison
+            does not single one out, or one is not told apart.
     """
     predicate = sub.predicate
     mine = f"{predicate} {chosen}"
+    others = [c for c in sub.candidates if c != chosen]
     away = False
-    for other in sub.candidates:
+    for other in others:
         atom = f"{predicate} {other}"
-        if other == chosen:
-            continue
         if executor.observations.get(atom) is None and not log.readings(atom):
             _approach_and_sense(executor, other, atom, sensing, log)
             away = True
-        value = executor.observations.get(atom)
-        if value is True:
-            raise ResolutionError(
-                f"{symbol}: {chosen} and {other} were both sensed {predicate}, but "
-                f"a definite description denotes one: the world contradicts the oneof"
-            )
-        if value is None and margin is not None and not log.vacant(atom):
+    both = [o for o in others if executor.observations.get(f"{predicate} {o}")]
+    if both:
+        cause = (
+            f"{symbol}: {chosen} and {both[0]} were both sensed {predicate}, but "
+            f"a definite description denotes one: the world contradicts the oneof"
+        )
+        if margin is None:
+            raise ResolutionError(cause)
+        left = [c for c in sub.candidates if not log.vacant(f"{predicate} {c}")]
+        chosen = _by_comparison(executor, symbol, predicate, left, log, margin, cause)
+    else:
+        for other in others:
+            atom = f"{predicate} {other}"
+            if executor.observations.get(atom) is not None or margin is None:
+                continue
+            if log.vacant(atom):
+                continue
             degrees = {
                 chosen: log.degrees.get(mine, []),
                 other: log.degrees.get(atom, []),
@@ -205,8 +219,9 @@ def _unique(
                     f"{symbol}: {other} is not told from {chosen}, sensed "
                     f"{predicate} ({result.text()})"
                 )
-    if away:
+    if away or both:
         _go_back(executor, chosen)
+    return chosen
 
 
 def _go_back(executor: Executor, candidate: str) -> None:
@@ -243,9 +258,10 @@ def _settle(
 
     Candidates whose readings smell nothing there are pruned (no object there).
     Every other one not yet smelled is smelled. Then: one sensed true is the
-    referent (two contradict the ``oneof``); one left open with every other
+    referent (two or more contradict the ``oneof`` and are compared, below);
+    one left open with every other
     sensed false, none pruned, is singled out by elimination (*inferred*);
-    otherwise the one whose mean degree beats every other's by the margin is
+    otherwise the one whose mean log-odds beats every other's by the margin is
     *inferred by comparison*.
 
     Raises:
@@ -262,10 +278,13 @@ def _settle(
     values = {c: executor.observations.get(f"{predicate} {c}") for c in left}
     true = [c for c, v in values.items() if v is True]
     if len(true) > 1:
-        raise ResolutionError(
+        cause = (
             f"{symbol}: {len(true)} candidates were sensed {predicate}, but a "
             f"definite description denotes one: the world contradicts the oneof"
         )
+        if margin is None:
+            raise ResolutionError(cause)
+        return _by_comparison(executor, symbol, predicate, left, log, margin, cause)
     if true:
         return true[0]
     open_ = [c for c, v in values.items() if v is None]
@@ -279,7 +298,29 @@ def _settle(
         raise ResolutionError(f"{cause}; nothing to sense at any candidate")
     if margin is None or len(left) < 2:
         raise ResolutionError(cause)
-    result = compare({c: log.degrees.get(f"{predicate} {c}", []) for c in left}, margin)
+    return _by_comparison(executor, symbol, predicate, left, log, margin, cause)
+
+
+def _by_comparison(
+    executor: Executor,
+    symbol: str,
+    predicate: str,
+    candidates: list[str],
+    log: ReadingLog,
+    margin: float,
+    cause: str,
+) -> str:
+    """Return the candidate whose mean beats every other's by ``margin`` (inferred).
+
+    Raises:
+        ResolutionError: If there are fewer than two to compare or none beats
+            the others by the margin, naming ``cause`` and what was found.
+    """
+    if len(candidates) < 2:
+        raise ResolutionError(cause)
+    result = compare(
+        {c: log.degrees.get(f"{predicate} {c}", []) for c in candidates}, margin
+    )
     executor.trace.emit(
         "hypothesis",
         executor.world.time,

@@ -166,3 +166,21 @@ def test_the_last_approach_is_measured_before_success_is_reported(seed):
     assert report.success, report.reason
     assert before == labelled
     assert any(r.get("settled") == labelled for r in trace.of_kind("verify"))
+
+
+@pytest.mark.parametrize("seed", [28, 40])
+def test_the_chocolate_sensed_coffee_too_is_told_apart_by_comparison(seed):
+    # seeds 28 and 40, noise x2 + miss 0.3: a biased unit read the chocolate
+    # "coffee" (0.71-0.85) as well as the coffee cup; the uniqueness check
+    # compares the two cups' mean log-odds and takes the coffee cup, reported
+    # inferred by comparison, never sensed.
+    report, held, coffee_in, trace = coffee_run(seed, noise_scale=2.0, miss=0.3)
+    assert report.success, report.reason
+    assert held == coffee_in
+    goal = {g.atom: g.to_json() for g in report.goal}
+    assert goal["coffee the-coffee-cup"]["source"] == "inferred by comparison"
+    assert goal["coffee the-coffee-cup"]["status"] == "inferred"
+    compared = [r for r in trace.of_kind("hypothesis") if "compared" in r]
+    assert compared and compared[-1]["chosen"] is not None
+    sensed = {a for r in trace.of_kind("branch") for a, v in r["observed"].items() if v}
+    assert len(sensed) >= 2  # both cups were sensed coffee
