@@ -40,13 +40,16 @@ def test_a_cup_singled_out_by_elimination_is_smelled_before_it_is_trusted():
     # seed 4, noise x2: the nose reads the coffee cup as "not coffee" (three
     # agreeing readings: its error there is a bias, not noise), so by the oneof
     # the other cup would be "the cup of coffee", and grasped: the chocolate.
-    # Smelled itself, it reads false too, and the run fails saying so.
+    # Smelled itself, it reads false too: no cup is sensed coffee, and the
+    # cups' mean log-odds are compared (the unit's bias is common to both): the
+    # coffee cup's beats the chocolate's by the margin, inferred by comparison.
     report, held, coffee_in, trace = coffee_run(4, noise_scale=2.0)
-    assert not report.success
-    assert held is None
-    assert "no candidate is coffee" in report.reason
     confirmed = [r for r in trace.of_kind("hypothesis") if "confirmed" in r]
     assert [r["confirmed"] for r in confirmed] == [False]
+    assert report.success, report.reason
+    assert held == coffee_in
+    goal = {g.atom: g.to_json() for g in report.goal}
+    assert goal["coffee the-coffee-cup"]["source"] == "inferred by comparison"
 
 
 def test_the_cup_smelled_is_the_cup_anchored_not_its_look_alike():

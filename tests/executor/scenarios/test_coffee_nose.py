@@ -39,6 +39,9 @@ def test_retraining_with_the_default_seed_reproduces_the_shipped_model(
     assert result.model.training["seed"] == DEFAULT_SEED
     again, theirs = json.loads(out.read_text()), shipped.to_json()
     assert again["training"] == theirs["training"]  # provenance and metrics
+    margin = theirs["comparison"]["log_odds_margin"]
+    assert again["comparison"]["log_odds_margin"] == pytest.approx(margin, rel=1e-9)
+    assert result.comparison.separated > 0.9 and result.comparison.same_exceed < 0.005
     for section in ("standardise", "logistic", "calibration", "novelty"):
         for key, value in theirs[section].items():
             if key != "method":
