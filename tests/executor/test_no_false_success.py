@@ -40,13 +40,16 @@ def test_a_cup_singled_out_by_elimination_is_smelled_before_it_is_trusted():
     # seed 4, noise x2: the nose reads the coffee cup as "not coffee" (three
     # agreeing readings: its error there is a bias, not noise), so by the oneof
     # the other cup would be "the cup of coffee", and grasped: the chocolate.
-    # Smelled itself, it reads false too, and the run fails saying so.
+    # Smelled itself, it reads false too: no cup is sensed coffee, and the
+    # cups' mean log-odds are compared (the unit's bias is common to both): the
+    # coffee cup's beats the chocolate's by the margin, inferred by comparison.
     report, held, coffee_in, trace = coffee_run(4, noise_scale=2.0)
-    assert not report.success
-    assert held is None
-    assert "no candidate is coffee" in report.reason
     confirmed = [r for r in trace.of_kind("hypothesis") if "confirmed" in r]
     assert [r["confirmed"] for r in confirmed] == [False]
+    assert report.success, report.reason
+    assert held == coffee_in
+    goal = {g.atom: g.to_json() for g in report.goal}
+    assert goal["coffee the-coffee-cup"]["source"] == "inferred by comparison"
 
 
 def test_the_cup_smelled_is_the_cup_anchored_not_its_look_alike():
@@ -166,3 +169,21 @@ def test_the_last_approach_is_measured_before_success_is_reported(seed):
     assert report.success, report.reason
     assert before == labelled
     assert any(r.get("settled") == labelled for r in trace.of_kind("verify"))
+
+
+@pytest.mark.parametrize("seed", [28, 40])
+def test_the_chocolate_sensed_coffee_too_is_told_apart_by_comparison(seed):
+    # seeds 28 and 40, noise x2 + miss 0.3: a biased unit read the chocolate
+    # "coffee" (0.71-0.85) as well as the coffee cup; the uniqueness check
+    # compares the two cups' mean log-odds and takes the coffee cup, reported
+    # inferred by comparison, never sensed.
+    report, held, coffee_in, trace = coffee_run(seed, noise_scale=2.0, miss=0.3)
+    assert report.success, report.reason
+    assert held == coffee_in
+    goal = {g.atom: g.to_json() for g in report.goal}
+    assert goal["coffee the-coffee-cup"]["source"] == "inferred by comparison"
+    assert goal["coffee the-coffee-cup"]["status"] == "inferred"
+    compared = [r for r in trace.of_kind("hypothesis") if "compared" in r]
+    assert compared and compared[-1]["chosen"] is not None
+    sensed = {a for r in trace.of_kind("branch") for a, v in r["observed"].items() if v}
+    assert len(sensed) >= 2  # both cups were sensed coffee
