@@ -18,7 +18,7 @@ from collections.abc import Collection, Mapping, Sequence
 from dataclasses import replace
 
 from anchoring.anchor import Anchor, AnchorStatus
-from anchoring.initiation import Confirmation, Tentative, advance
+from anchoring.initiation import Confirmation, Tentative, follow_and_confirm
 from anchoring.percept import Percept
 from anchoring.predicates import Grounding
 from anchoring.track import Constraint, TrackOutcome, TrackParams, track_many
@@ -91,23 +91,23 @@ def track_confirmed(
             continue
         if eligible is not None and anchor.symbol not in eligible:
             continue
-        followed, used = advance(
+        value, alive_, used = follow_and_confirm(
+            anchor,
             tentatives.get(anchor.symbol, ()),
             [p for p in percepts if p.id not in taken],
             anchor.time + dt,
             grounding,
             params,
+            rule,
+            AnchorStatus.TRACKED,
             constraints,
         )
         taken |= used
-        confirmed = [t for t in followed if t.confirmed(rule)]
-        if confirmed:
-            best = max(confirmed, key=lambda t: t.hits(rule))  # the oldest on ties
-            value = best.anchor.evolve(params.epsilon, accuracy=best.anchor.accuracy)
-            assert value.percept is not None  # its last frame was a hit
+        if value is not None:
+            assert value.percept is not None
             outcomes[i] = TrackOutcome(value, value.percept.id)
         else:
-            kept[anchor.symbol] = tuple(t for t in followed if t.alive(rule))
+            kept[anchor.symbol] = alive_
     rest = [i for i in range(len(anchors)) if i not in outcomes]
     free = [p for p in percepts if p.id not in taken]
     tracked = track_many(

@@ -20,7 +20,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from anchoring.anchor import Anchor
+from anchoring.anchor import Anchor, AnchorStatus
 from anchoring.percept import Percept
 from anchoring.predicates import Grounding
 from anchoring.track import Constraint, TrackParams, track_many
@@ -152,10 +152,54 @@ def advance(
     out = []
     for tentative in tentatives:
         dt = max(now - tentative.anchor.time, 0.0)
-        outcome = track_many([tentative.anchor], free, dt, grounding, params, constraints)[0]
+        outcome = track_many(
+            [tentative.anchor], free, dt, grounding, params, constraints
+        )[0]
         hit = outcome.percept_id is not None
         if hit:
             used.add(str(outcome.percept_id))
             free = [p for p in free if p.id != outcome.percept_id]
         out.append(tentative.after(outcome.anchor, hit))
     return out, used
+
+
+def follow_and_confirm(
+    anchor: Anchor,
+    tentatives: Sequence[Tentative],
+    percepts: Sequence[Percept],
+    now: float,
+    grounding: Grounding,
+    params: TrackParams,
+    rule: Confirmation,
+    status: AnchorStatus,
+    constraints: Sequence[Constraint] = (),
+) -> tuple[Anchor | None, tuple[Tentative, ...], set[str]]:
+    """Follow one anchor's tentatives a frame and confirm the best, M of N.
+
+    Args:
+        anchor: The anchor the tentatives are for (its symbol's value now).
+        tentatives: Its tentatives, oldest first.
+        percepts: The percepts of this frame not yet taken.
+        now: The frame's time.
+        grounding: The predicate grounding relation g.
+        params: How tentatives are followed (Track's configuration).
+        rule: The M-of-N rule.
+        status: The status a confirmed value gets (GROUNDED for a
+            reacquisition, TRACKED for a Track hit after coasting).
+        constraints: Symbolic constraints that may veto a percept.
+
+    Returns:
+        The anchor's new value grounded on the confirmed tentative (the one with
+        the most hits, the oldest on ties), or None; the tentatives still alive
+        when none is confirmed (else none); the ids of the percepts they took.
+    """
+    followed, used = advance(tentatives, percepts, now, grounding, params, constraints)
+    confirmed_ = [t for t in followed if t.confirmed(rule)]
+    if not confirmed_:
+        return None, tuple(t for t in followed if t.alive(rule)), used
+    best = max(confirmed_, key=lambda t: t.hits(rule))  # the oldest on ties
+    value = best.anchor.evolve(
+        params.epsilon, status=status, accuracy=best.anchor.accuracy
+    )
+    assert value.percept is not None  # its last frame was a hit
+    return value, (), used

@@ -19,7 +19,7 @@ import numpy as np
 
 from anchoring.anchor import Anchor, AnchorStatus
 from anchoring.cycle import CycleParams, predict_states
-from anchoring.initiation import Confirmation, Tentative, advance
+from anchoring.initiation import Confirmation, Tentative, follow_and_confirm
 from anchoring.percept import Percept, validate_covariance
 from anchoring.predicates import Grounding
 from anchoring.track import (
@@ -239,27 +239,23 @@ def reacquire_confirmed(
     kept: dict[str, tuple[Tentative, ...]] = {}
     taken: set[str] = set()
     for i, anchor in enumerate(anchors):
-        followed, used = advance(
+        value, alive_, used = follow_and_confirm(
+            anchor,
             tentatives.get(anchor.symbol, ()),
             [p for p in percepts if p.id not in taken],
             anchor.time + elapsed,
             grounding,
             track_params,
+            rule,
+            AnchorStatus.GROUNDED,
             constraints,
         )
         taken |= used
-        confirmed = [t for t in followed if t.confirmed(rule)]
-        if confirmed:
-            best = max(confirmed, key=lambda t: t.hits(rule))  # the oldest on ties
-            value = best.anchor.evolve(
-                track_params.epsilon,
-                status=AnchorStatus.GROUNDED,
-                accuracy=best.anchor.accuracy,
-            )
-            assert value.percept is not None  # its last frame was a hit
+        if value is not None:
+            assert value.percept is not None
             outcomes[i] = TrackOutcome(value, value.percept.id)
             continue
-        kept[anchor.symbol] = tuple(t for t in followed if t.alive(rule))
+        kept[anchor.symbol] = alive_
     rest = [i for i in range(len(anchors)) if i not in outcomes]
     if rest:
         lost = [anchors[i] for i in rest]
