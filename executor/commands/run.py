@@ -187,7 +187,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         if args.trace:
             try:
-                sink = open(args.trace, "w", encoding="utf-8")  # noqa: SIM115
+                # Line-buffered: each record is in the file as it happens (a trace
+                # is read while the run goes on, `tail -f`, and kept if it is killed).
+                sink = open(args.trace, "w", encoding="utf-8", buffering=1)  # noqa: SIM115
             except OSError as error:
                 raise CliError(f"cannot write trace {args.trace}: {error}") from None
         steps = StepProgress(f"{args.scenario}: plan steps", minimum=LONG_PLAN)
