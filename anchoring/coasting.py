@@ -18,7 +18,7 @@ from collections.abc import Collection, Mapping, Sequence
 from dataclasses import replace
 
 from anchoring.anchor import Anchor, AnchorStatus
-from anchoring.initiation import Confirmation, Tentative, follow_and_confirm
+from anchoring.initiation import Confirmation, Tentative, confirm_pending
 from anchoring.percept import Percept
 from anchoring.predicates import Grounding
 from anchoring.track import Constraint, TrackOutcome, TrackParams, track_many
@@ -83,31 +83,25 @@ def track_confirmed(
         One outcome per anchor (in input order), and the tentatives of every
         coasting anchor after this frame (none for one grounded now).
     """
-    outcomes: dict[int, TrackOutcome] = {}
-    kept: dict[str, tuple[Tentative, ...]] = {}
-    taken: set[str] = set()
-    for i, anchor in enumerate(anchors):
-        if rule.immediate or not coasting(anchor, dt, params):
-            continue
-        if eligible is not None and anchor.symbol not in eligible:
-            continue
-        value, alive_, used = follow_and_confirm(
-            anchor,
-            tentatives.get(anchor.symbol, ()),
-            [p for p in percepts if p.id not in taken],
-            anchor.time + dt,
-            grounding,
-            params,
-            rule,
-            AnchorStatus.TRACKED,
-            constraints,
-        )
-        taken |= used
-        if value is not None:
-            assert value.percept is not None
-            outcomes[i] = TrackOutcome(value, value.percept.id)
-        else:
-            kept[anchor.symbol] = alive_
+    pending = [
+        i
+        for i, anchor in enumerate(anchors)
+        if not rule.immediate
+        and coasting(anchor, dt, params)
+        and (eligible is None or anchor.symbol in eligible)
+    ]
+    confirmed, kept, taken = confirm_pending(
+        [anchors[i] for i in pending],
+        tentatives,
+        percepts,
+        dt,
+        grounding,
+        params,
+        rule,
+        AnchorStatus.TRACKED,
+        constraints,
+    )
+    outcomes = {pending[j]: outcome for j, outcome in confirmed.items()}
     rest = [i for i in range(len(anchors)) if i not in outcomes]
     free = [p for p in percepts if p.id not in taken]
     tracked = track_many(
@@ -118,9 +112,9 @@ def track_confirmed(
         if anchor.symbol not in kept or outcome.percept_id is None:
             outcomes[i] = outcome
             continue
-        pending = kept[anchor.symbol]
-        if len(pending) < rule.max_tentatives:
-            kept[anchor.symbol] = (*pending, Tentative(outcome.anchor))
+        waiting = kept[anchor.symbol]
+        if len(waiting) < rule.max_tentatives:
+            kept[anchor.symbol] = (*waiting, Tentative(outcome.anchor))
         predicted = track_many([anchor], (), dt, grounding, params)[0]
         outcomes[i] = replace(predicted, vetoes=outcome.vetoes)
     return [outcomes[i] for i in range(len(anchors))], kept

@@ -17,13 +17,13 @@ hits frame by frame, the first (its initiation) always a hit.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from anchoring.anchor import Anchor, AnchorStatus
 from anchoring.percept import Percept
 from anchoring.predicates import Grounding
-from anchoring.track import Constraint, TrackParams, track_many
+from anchoring.track import Constraint, TrackOutcome, TrackParams, track_many
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,24 +163,27 @@ def advance(
     return out, used
 
 
-def follow_and_confirm(
-    anchor: Anchor,
-    tentatives: Sequence[Tentative],
+def confirm_pending(
+    anchors: Sequence[Anchor],
+    tentatives: Mapping[str, Sequence[Tentative]],
     percepts: Sequence[Percept],
-    now: float,
+    elapsed: float,
     grounding: Grounding,
     params: TrackParams,
     rule: Confirmation,
     status: AnchorStatus,
     constraints: Sequence[Constraint] = (),
-) -> tuple[Anchor | None, tuple[Tentative, ...], set[str]]:
-    """Follow one anchor's tentatives a frame and confirm the best, M of N.
+) -> tuple[dict[int, TrackOutcome], dict[str, tuple[Tentative, ...]], set[str]]:
+    """Follow each anchor's tentatives one frame and confirm the best, M of N.
+
+    The anchors go in order, each on the percepts the ones before did not take.
 
     Args:
-        anchor: The anchor the tentatives are for (its symbol's value now).
-        tentatives: Its tentatives, oldest first.
-        percepts: The percepts of this frame not yet taken.
-        now: The frame's time.
+        anchors: The anchors whose tentatives to follow (of distinct symbols).
+        tentatives: Symbol -> its tentatives so far, oldest first.
+        percepts: The percepts of this frame.
+        elapsed: Seconds since the anchors' time (the frame's time is each
+            anchor's time plus ``elapsed``).
         grounding: The predicate grounding relation g.
         params: How tentatives are followed (Track's configuration).
         rule: The M-of-N rule.
@@ -189,17 +192,31 @@ def follow_and_confirm(
         constraints: Symbolic constraints that may veto a percept.
 
     Returns:
-        The anchor's new value grounded on the confirmed tentative (the one with
-        the most hits, the oldest on ties), or None; the tentatives still alive
-        when none is confirmed (else none); the ids of the percepts they took.
+        Index -> outcome of each anchor grounded on a confirmed tentative (the
+        one with the most hits, the oldest on ties); symbol -> the tentatives
+        still alive of every other anchor; the ids of the percepts taken.
     """
-    followed, used = advance(tentatives, percepts, now, grounding, params, constraints)
-    confirmed_ = [t for t in followed if t.confirmed(rule)]
-    if not confirmed_:
-        return None, tuple(t for t in followed if t.alive(rule)), used
-    best = max(confirmed_, key=lambda t: t.hits(rule))  # the oldest on ties
-    value = best.anchor.evolve(
-        params.epsilon, status=status, accuracy=best.anchor.accuracy
-    )
-    assert value.percept is not None  # its last frame was a hit
-    return value, (), used
+    outcomes: dict[int, TrackOutcome] = {}
+    kept: dict[str, tuple[Tentative, ...]] = {}
+    taken: set[str] = set()
+    for i, anchor in enumerate(anchors):
+        followed, used = advance(
+            tentatives.get(anchor.symbol, ()),
+            [p for p in percepts if p.id not in taken],
+            anchor.time + elapsed,
+            grounding,
+            params,
+            constraints,
+        )
+        taken |= used
+        confirmed_ = [t for t in followed if t.confirmed(rule)]
+        if not confirmed_:
+            kept[anchor.symbol] = tuple(t for t in followed if t.alive(rule))
+            continue
+        best = max(confirmed_, key=lambda t: t.hits(rule))  # the oldest on ties
+        value = best.anchor.evolve(
+            params.epsilon, status=status, accuracy=best.anchor.accuracy
+        )
+        assert value.percept is not None  # its last frame was a hit
+        outcomes[i] = TrackOutcome(value, value.percept.id)
+    return outcomes, kept, taken

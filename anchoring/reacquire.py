@@ -19,7 +19,7 @@ import numpy as np
 
 from anchoring.anchor import Anchor, AnchorStatus
 from anchoring.cycle import CycleParams, predict_states
-from anchoring.initiation import Confirmation, Tentative, follow_and_confirm
+from anchoring.initiation import Confirmation, Tentative, confirm_pending
 from anchoring.percept import Percept, validate_covariance
 from anchoring.predicates import Grounding
 from anchoring.track import (
@@ -235,27 +235,17 @@ def reacquire_confirmed(
     elapsed = check_dt(elapsed)
     rule = params.confirmation
     percepts = tuple(percepts)
-    outcomes: dict[int, TrackOutcome] = {}
-    kept: dict[str, tuple[Tentative, ...]] = {}
-    taken: set[str] = set()
-    for i, anchor in enumerate(anchors):
-        value, alive_, used = follow_and_confirm(
-            anchor,
-            tentatives.get(anchor.symbol, ()),
-            [p for p in percepts if p.id not in taken],
-            anchor.time + elapsed,
-            grounding,
-            track_params,
-            rule,
-            AnchorStatus.GROUNDED,
-            constraints,
-        )
-        taken |= used
-        if value is not None:
-            assert value.percept is not None
-            outcomes[i] = TrackOutcome(value, value.percept.id)
-            continue
-        kept[anchor.symbol] = alive_
+    outcomes, kept, taken = confirm_pending(
+        anchors,
+        tentatives,
+        percepts,
+        elapsed,
+        grounding,
+        track_params,
+        rule,
+        AnchorStatus.GROUNDED,
+        constraints,
+    )
     rest = [i for i in range(len(anchors)) if i not in outcomes]
     if rest:
         lost = [anchors[i] for i in rest]

@@ -16,7 +16,8 @@ unit's readings sit where the calibrated probability saturates (0.13 against
 
 :class:`ReadingLog` is the runtime record of every reading a disambiguation took
 (per observed atom: the evidence degrees, and how many readings smelled nothing
-there); :func:`compare` is the pure decision.
+there); :func:`compare` is the pure decision, and :func:`decide_by_comparison`
+takes it for a symbol during a run (traced, and a failure to decide raised).
 """
 
 from __future__ import annotations
@@ -24,12 +25,16 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from anchoring.smell import log_odds
 from executor.skills import SkillResult, split_atom
 from executor.symbols import SymbolTable
+
+if TYPE_CHECKING:
+    from executor.execute import Executor
 
 #: Evidence readings (a degree, not NaN) a candidate needs for its mean to count.
 MIN_EVIDENCE = 3
@@ -166,6 +171,41 @@ def compare(
     if means[best] - runner_up <= margin:
         return Comparison(None, means, margin, "no mean beats the others by the margin")
     return Comparison(best, means, margin)
+
+
+def decide_by_comparison(
+    executor: Executor,
+    symbol: str,
+    predicate: str,
+    degrees: Mapping[str, Sequence[float]],
+    margin: float,
+    cause: str,
+) -> str:
+    """Return the candidate of ``symbol`` the comparison of ``degrees`` chooses.
+
+    The comparison is traced (a ``hypothesis`` record with every mean) and the
+    atom ``predicate symbol`` counted as compared (``verifier.compared``); the
+    caller says what it infers from the choice.
+
+    Raises:
+        ResolutionError: If no candidate beats the others by ``margin``: ``cause``
+            and what the comparison found.
+    """
+    from executor.resolve import ResolutionError
+
+    result = compare(degrees, margin)
+    executor.trace.emit(
+        "hypothesis",
+        executor.world.time,
+        symbol=symbol,
+        compared={c: round(m, 4) for c, m in result.means.items()},
+        margin=margin,
+        chosen=result.chosen,
+    )
+    if result.chosen is None:
+        raise ResolutionError(f"{cause}; compared: {result.why} ({result.text()})")
+    executor.verifier.compared.add(f"{predicate} {symbol}")
+    return result.chosen
 
 
 def margin_of(table: SymbolTable, predicate: str, object_type: str) -> float | None:

@@ -24,7 +24,12 @@ from typing import TYPE_CHECKING
 
 import anchoring
 import planner
-from executor.comparison import ReadingLog, compare, margin_of
+from executor.comparison import (
+    ReadingLog,
+    compare,
+    decide_by_comparison,
+    margin_of,
+)
 from executor.disambiguate import SubProblem, identify_problem, witness
 from executor.plans import plan_text
 from executor.resolve import ResolutionError
@@ -318,22 +323,10 @@ def _by_comparison(
     """
     if len(candidates) < 2:
         raise ResolutionError(cause)
-    result = compare(
-        {c: log.degrees.get(f"{predicate} {c}", []) for c in candidates}, margin
-    )
-    executor.trace.emit(
-        "hypothesis",
-        executor.world.time,
-        symbol=symbol,
-        compared={c: round(m, 4) for c, m in result.means.items()},
-        margin=margin,
-        chosen=result.chosen,
-    )
-    if result.chosen is None:
-        raise ResolutionError(f"{cause}; compared: {result.why} ({result.text()})")
+    degrees = {c: log.degrees.get(f"{predicate} {c}", []) for c in candidates}
+    chosen = decide_by_comparison(executor, symbol, predicate, degrees, margin, cause)
     executor.verifier.inferred.add(f"{predicate} {symbol}")
-    executor.verifier.compared.add(f"{predicate} {symbol}")
-    return result.chosen
+    return chosen
 
 
 def _pruned(

@@ -34,7 +34,13 @@ import numpy as np
 
 import anchoring
 import planner
-from executor.comparison import ReadingLog, band_of, compare, margin_of, mean_agrees
+from executor.comparison import (
+    ReadingLog,
+    band_of,
+    decide_by_comparison,
+    margin_of,
+    mean_agrees,
+)
 from executor.places import LOOKS, look_at, near
 from executor.resolve import ResolutionError
 from executor.skills import Skill, SkillCall, SkillContext, SkillResult
@@ -245,19 +251,11 @@ def _inferred(
     if len(open_) == 1 and all(s.verdict is False for s in smelled if s not in open_):
         chosen = open_[0]
     elif margin is not None:
-        result = compare({n: log.degrees.get(a, []) for n, a in atoms.items()}, margin)
-        executor.trace.emit(
-            "hypothesis",
-            executor.world.time,
-            symbol=symbol,
-            compared={c: round(m, 4) for c, m in result.means.items()},
-            margin=margin,
-            chosen=result.chosen,
+        degrees = {n: log.degrees.get(a, []) for n, a in atoms.items()}
+        name = decide_by_comparison(
+            executor, symbol, predicate, degrees, margin, reason
         )
-        if result.chosen is None:
-            raise ResolutionError(f"{reason}; compared: {result.why} ({result.text()})")
-        chosen = next(s for s in smelled if s.name == result.chosen)
-        executor.verifier.compared.add(f"{predicate} {symbol}")
+        chosen = next(s for s in smelled if s.name == name)
     else:
         raise ResolutionError(reason)
     percept = _percept_at(executor, chosen.name, chosen.place)
