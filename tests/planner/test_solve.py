@@ -92,5 +92,6 @@ def test_timeout_is_reported():
     problem = read_problem(
         BENCH / "ebtcs/ebtcs-30/d.pddl", BENCH / "ebtcs/ebtcs-30/p.pddl"
     )
-    result = solve(problem, engine="pyperplan", timeout=0.05)
+    # ebtcs-30 is solved in about 0.03 s on an idle machine: a bound far below that
+    result = solve(problem, engine="pyperplan", timeout=1e-3)
     assert result.status is Status.TIMEOUT

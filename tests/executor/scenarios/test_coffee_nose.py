@@ -26,6 +26,22 @@ from worlds.coffee.readings import collect_air, collect_readings
 from worlds.nose import ATTRIBUTES
 
 
+def assert_same_tree(ours: object, theirs: object, path: str = "") -> None:
+    """Assert two JSON trees are equal, their floats to a relative 1e-6."""
+    if isinstance(theirs, dict):
+        assert isinstance(ours, dict) and ours.keys() == theirs.keys(), path
+        for key, value in theirs.items():
+            assert_same_tree(ours[key], value, f"{path}.{key}")
+    elif isinstance(theirs, list):
+        assert isinstance(ours, list) and len(ours) == len(theirs), path
+        for i, (a, b) in enumerate(zip(ours, theirs, strict=True)):
+            assert_same_tree(a, b, f"{path}[{i}]")
+    elif isinstance(theirs, float):
+        assert ours == pytest.approx(theirs, rel=1e-6, abs=1e-12), path
+    else:
+        assert ours == theirs, path
+
+
 @pytest.fixture(scope="module")
 def shipped():
     return load_model(SMELL_MODEL, ATTRIBUTES)
@@ -38,14 +54,16 @@ def test_retraining_with_the_default_seed_reproduces_the_shipped_model(
     result = train_nose(NoseSettings(seed=DEFAULT_SEED), out)
     assert result.model.training["seed"] == DEFAULT_SEED
     again, theirs = json.loads(out.read_text()), shipped.to_json()
-    assert again["training"] == theirs["training"]  # provenance and metrics
+    # provenance and metrics; the floats agree to within what another BLAS or
+    # scikit-learn release changes in the last digits
+    assert_same_tree(again["training"], theirs["training"])
     margin = theirs["comparison"]["log_odds_margin"]
-    assert again["comparison"]["log_odds_margin"] == pytest.approx(margin, rel=1e-9)
+    assert again["comparison"]["log_odds_margin"] == pytest.approx(margin, rel=1e-6)
     assert result.comparison.separated > 0.9 and result.comparison.same_exceed < 0.005
     for section in ("standardise", "logistic", "calibration", "novelty"):
         for key, value in theirs[section].items():
             if key != "method":
-                assert np.allclose(again[section][key], value, rtol=1e-9), key
+                assert np.allclose(again[section][key], value, rtol=1e-6), key
     report = result.report
     assert report.accuracy > 0.9 and report.brier < 0.07
     assert report.calibration_error < 0.03
