@@ -175,8 +175,17 @@ def _sensed_for_symbol(executor: Executor, atom: str) -> bool:
     )
 
 
-def checkable(executor: Executor, atom: str) -> str | None:
-    """Return a registered skill that can sense ``atom``, or None."""
+def checkable(
+    executor: Executor, atom: str, knowledge: KnowledgeBase | None = None
+) -> str | None:
+    """Return the step that senses ``atom``, or None if no skill can.
+
+    For each registered skill that senses the attribute ``atom``'s predicate is
+    grounded on (by name): the problem's own action observing ``atom`` that the
+    action table binds to it (a skill of any arity then gets that action's
+    arguments: ``look-in me box``), else the skill itself on the atom's object
+    when it takes one argument (``observe box``).
+    """
     predicate, args = split_atom(atom)
     if len(args) != 1 or not executor.needs_description(args[0]):
         return None
@@ -188,7 +197,14 @@ def checkable(executor: Executor, atom: str) -> str | None:
     except anchoring.UnknownPredicateError:
         return None
     skills = sorted(n for n, s in executor.skills.items() if attribute in s.senses)
-    return skills[0] if skills else None
+    actions = () if knowledge is None else knowledge.sensing_actions(atom)
+    for skill in skills:
+        for action in actions:
+            if executor.binding(split_atom(action)[0]).skill == skill:
+                return action
+        if executor.skills[skill].arity in (1, None):
+            return f"{skill} {args[0]}"
+    return None
 
 
 def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
@@ -202,12 +218,12 @@ def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
     for goal_atom in goal_report(executor, knowledge):
         if goal_atom.status == "sensed":
             continue
-        skill = checkable(executor, goal_atom.atom)
-        if skill is None:
+        step = checkable(executor, goal_atom.atom, knowledge)
+        if step is None:
             continue
         before, steps = executor.resolver.images, executor.steps
         try:
-            value, why = _measure(executor, goal_atom.atom, skill)
+            value, why = _measure(executor, goal_atom.atom, step)
         finally:
             executor.verifier.acquisitions += executor.resolver.images - before
             executor.verifier.steps += executor.steps - steps
@@ -238,14 +254,14 @@ def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
     settle(executor, goal_report(executor, knowledge))
 
 
-def _measure(executor: Executor, atom: str, skill: str) -> tuple[bool | None, str]:
-    """Sense ``atom``; when it cannot be measured, detect again, then move around.
+def _measure(executor: Executor, atom: str, step: str) -> tuple[bool | None, str]:
+    """Sense ``atom`` by ``step``; when it cannot be measured, detect again, then move.
 
     Returns:
         The value sensed (None if no attempt measured it) and, for None, why.
     """
     _, (symbol,) = split_atom(atom)
-    value, why = _sense_atom(executor, atom, skill)
+    value, why = _sense_atom(executor, atom, step)
     if value is not None or symbol in executor.held:
         return value, why
     try:
@@ -253,7 +269,7 @@ def _measure(executor: Executor, atom: str, skill: str) -> tuple[bool | None, st
     except ResolutionError as error:
         return None, f"{why}; detecting {symbol} again: {error}"
     executor.trace.emit("verify", executor.world.time, atom=atom, redetected=symbol)
-    value, why = _sense_atom(executor, atom, skill)
+    value, why = _sense_atom(executor, atom, step)
     if value is not None or "gonear" not in executor.skills:
         return value, why
     tried = 0
@@ -263,7 +279,7 @@ def _measure(executor: Executor, atom: str, skill: str) -> tuple[bool | None, st
             break
         tried += 1
         _move_around(executor, symbol, origin + math.radians(offset))
-        value, why = _sense_atom(executor, atom, skill, approach=False)
+        value, why = _sense_atom(executor, atom, step, approach=False)
         if value is not None:
             return value, why
     return None, f"{why} (detected again, and from {tried} other viewpoint(s))"
@@ -297,9 +313,9 @@ def _move_around(executor: Executor, symbol: str, bearing: float) -> None:
 
 
 def _sense_atom(
-    executor: Executor, atom: str, skill: str, approach: bool = True
+    executor: Executor, atom: str, step: str, approach: bool = True
 ) -> tuple[bool | None, str]:
-    """Go near the atom's object (unless held) and sense it.
+    """Go near the atom's object (unless held) and sense it by ``step``.
 
     Returns:
         The value sensed, or None and why it could not be.
@@ -307,9 +323,7 @@ def _sense_atom(
     from executor.execute import StepFailure
 
     _, (symbol,) = split_atom(atom)
-    sense = planner.SenseNode(
-        f"{skill} {symbol}", (atom,), (((True,), None), ((False,), None))
-    )
+    sense = planner.SenseNode(step, (atom,), (((True,), None), ((False,), None)))
     plan: planner.Node = sense
     if approach and "gonear" in executor.skills and symbol not in executor.held:
         plan = planner.ActionNode(f"gonear {symbol}", sense)

@@ -143,6 +143,20 @@ class KnowledgeBase:
         self.source[index] = "observed"
         self._propagate()
 
+    def sensing_actions(self, atom: str) -> tuple[str, ...]:
+        """Return the labels of the problem's actions that observe ``atom``, sorted.
+
+        Unknown atoms have none.
+        """
+        index = self._atoms.get(atom)
+        return tuple(
+            sorted(
+                label
+                for label, action in self._actions.items()
+                if index is not None and index in action.observes
+            )
+        )
+
     def how_known(self, atom: str) -> str | None:
         """Return how ``atom`` came to be known (see ``source``), None if unknown."""
         index = self._atoms.get(atom)

@@ -266,6 +266,7 @@ def run_in_world(
         trace=trace,
         on_plan=on_plan,
         skills=skills,
+        actions=spec.actions,
         mode=mode,
         skill_config=SkillConfig(standoff=spec.standoff),
         expected=world.expected_positions(),

@@ -48,6 +48,33 @@ def _check_entry(entry: str | None, what: str) -> None:
         )
 
 
+def _check_binding(action: str, entry: object) -> None:
+    """Refuse an action-table entry that is neither a skill name nor a pair.
+
+    >>> _check_binding("pick-up", ("grasp", (1,)))
+    >>> _check_binding("pick-up", ("grasp", 1))
+    Traceback (most recent call last):
+    ...
+    ValueError: action 'pick-up': expected a skill name or (skill, positions), got ('grasp', 1)
+    """
+    if isinstance(entry, str) and entry:
+        return
+    if (
+        isinstance(entry, tuple)
+        and len(entry) == 2
+        and isinstance(entry[0], str)
+        and entry[0]
+        and isinstance(entry[1], tuple)
+        and all(
+            isinstance(i, int) and not isinstance(i, bool) and i >= 0 for i in entry[1]
+        )
+    ):
+        return
+    raise ValueError(
+        f"action {action!r}: expected a skill name or (skill, positions), got {entry!r}"
+    )
+
+
 def worlds_folder(name: str) -> Path:
     """Return ``worlds/<name>``, located without importing ``worlds`` (pybullet)."""
     spec = find_spec("worlds")
@@ -176,6 +203,11 @@ class Scenario:
         standoff: Object type -> stand-off distance (m) of ``gonear``.
         skills: Entry point of a factory ``() -> SkillSet``: a fresh skill table
             per run (skills may keep state over a run).
+        actions: Action name -> the skill that carries it out: a skill name
+            (the action's arguments passed as they are) or ``(skill, argument
+            positions)``: ``{"pick-up": ("grasp", (1,))}`` runs ``(pick-up me
+            cup)`` as ``grasp cup``. An action not listed runs the skill of its
+            own name.
         anchoring: Entry point of its :class:`executor.configuration.AnchoringConfig`
             (Find / Track / Reacquire parameters, retries); None for the defaults.
         extension: Entry point of a class ``(world, mode=, constraint=)`` adding
@@ -217,6 +249,9 @@ class Scenario:
     descriptions: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     standoff: Mapping[str, float] = field(default_factory=dict)
     skills: str = DEFAULT_SKILLS
+    actions: Mapping[str, str | tuple[str, tuple[int, ...]]] = field(
+        default_factory=dict
+    )
     anchoring: str | None = None
     extension: str | None = None
     figures: str | None = None
@@ -239,13 +274,16 @@ class Scenario:
             bad = sorted(set(self.faults) - set(FAULT_OPTIONS))
             raise ValueError(f"unknown fault knobs {bad}")
         _check_entry(self.skills, "skills")
+        for action, entry in self.actions.items():
+            _check_binding(action, entry)
         _check_entry(self.anchoring, "anchoring")
         _check_entry(self.extension, "extension")
         for entry in self.trainers.values():
             _check_entry(entry, "trainer")
         _check_entry(self.figures, "figures")
         _check_entry(self.truth, "truth")
-        for name in ("world_params", "descriptions", "standoff", "trainers"):
+        names = ("world_params", "descriptions", "standoff", "trainers", "actions")
+        for name in names:
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, "experiments", tuple(self.experiments))
 

@@ -106,6 +106,8 @@ def test_a_bad_record_is_refused() -> None:
         Scenario("x", "help", "suitcase", Path("."), options=("wheels",))
     with pytest.raises(ValueError, match="entry point"):
         Scenario("x", "help", "suitcase", Path("."), skills="executor.skills")
+    with pytest.raises(ValueError, match="action 'pick-up': expected a skill name"):
+        Scenario("x", "help", "suitcase", Path("."), actions={"pick-up": ("grasp", 1)})
     from executor.configuration import AnchoringConfig
 
     with pytest.raises(ValueError, match="retries"):
