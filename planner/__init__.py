@@ -18,28 +18,28 @@ from typing import TYPE_CHECKING, Any
 
 #: Public name -> the module that defines it (the one table of the facade).
 _EXPORTS: dict[str, str] = {
-    "DEFAULT_ENGINE": "planner.classical_engines",
-    "ENGINES": "planner.classical_engines",
-    "EngineLimitation": "planner.classical_engines",
-    "EngineUnavailable": "planner.classical_engines",
-    "available_engines": "planner.classical_engines",
-    "FORMATS": "planner.formats",
-    "PlanFormatError": "planner.formats",
-    "json_text": "planner.formats",
-    "node_from_json": "planner.formats",
-    "node_to_json": "planner.formats",
-    "plan_from_document": "planner.formats",
-    "result_to_json": "planner.formats",
-    "to_dot": "planner.formats",
-    "to_lisp": "planner.formats",
-    "to_tree": "planner.formats",
-    "GroundTask": "planner.grounding",
-    "GroundingError": "planner.grounding",
-    "ground": "planner.grounding",
-    "PddlError": "planner.pddl",
-    "PddlWarning": "planner.pddl",
-    "read_problem": "planner.pddl",
-    "read_problem_text": "planner.pddl",
+    "DEFAULT_ENGINE": "planner.classical.engines",
+    "ENGINES": "planner.classical.engines",
+    "EngineLimitation": "planner.classical.engines",
+    "EngineUnavailable": "planner.classical.engines",
+    "available_engines": "planner.classical.engines",
+    "FORMATS": "planner.formats.common",
+    "PlanFormatError": "planner.formats.common",
+    "json_text": "planner.formats.json_plan",
+    "node_from_json": "planner.formats.json_plan",
+    "node_to_json": "planner.formats.json_plan",
+    "plan_from_document": "planner.formats.document",
+    "result_to_json": "planner.formats.json_plan",
+    "to_dot": "planner.formats.text",
+    "to_lisp": "planner.formats.lisp",
+    "to_tree": "planner.formats.text",
+    "GroundTask": "planner.grounding.ground",
+    "GroundingError": "planner.grounding.ground",
+    "ground": "planner.grounding.ground",
+    "PddlError": "planner.reading.pddl",
+    "PddlWarning": "planner.reading.pddl",
+    "read_problem": "planner.reading.pddl",
+    "read_problem_text": "planner.reading.pddl",
     "ActionNode": "planner.plan",
     "FAIL": "planner.plan",
     "FailNode": "planner.plan",
@@ -51,41 +51,33 @@ _EXPORTS: dict[str, str] = {
     "Status": "planner.solve",
     "solve": "planner.solve",
     "solve_files": "planner.solve",
-    "ValidationReport": "planner.validate",
-    "WorldFailure": "planner.validate",
-    "validate": "planner.validate",
-    "register_engine": "planner.up_engine",
+    "ValidationReport": "planner.validation.validate",
+    "WorldFailure": "planner.validation.validate",
+    "validate": "planner.validation.validate",
+    "register_engine": "planner.up.engine",
 }
 
 __all__ = sorted(_EXPORTS)
 
 if TYPE_CHECKING:  # the names as the type checker sees them
-    from planner.classical_engines import (  # noqa: F401
+    from planner.classical.engines import (  # noqa: F401
         DEFAULT_ENGINE,
         ENGINES,
         EngineLimitation,
         EngineUnavailable,
         available_engines,
     )
-    from planner.formats import (  # noqa: F401
-        FORMATS,
-        PlanFormatError,
+    from planner.formats.common import FORMATS, PlanFormatError  # noqa: F401
+    from planner.formats.document import plan_from_document  # noqa: F401
+    from planner.formats.json_plan import (  # noqa: F401
         json_text,
         node_from_json,
         node_to_json,
-        plan_from_document,
         result_to_json,
-        to_dot,
-        to_lisp,
-        to_tree,
     )
-    from planner.grounding import GroundingError, GroundTask, ground  # noqa: F401
-    from planner.pddl import (  # noqa: F401
-        PddlError,
-        PddlWarning,
-        read_problem,
-        read_problem_text,
-    )
+    from planner.formats.lisp import to_lisp  # noqa: F401
+    from planner.formats.text import to_dot, to_tree  # noqa: F401
+    from planner.grounding.ground import GroundingError, GroundTask, ground  # noqa: F401
     from planner.plan import (  # noqa: F401
         FAIL,
         ActionNode,
@@ -95,15 +87,21 @@ if TYPE_CHECKING:  # the names as the type checker sees them
         SenseNode,
         plan_stats,
     )
+    from planner.reading.pddl import (  # noqa: F401
+        PddlError,
+        PddlWarning,
+        read_problem,
+        read_problem_text,
+    )
     from planner.solve import PlanResult, Status, solve, solve_files  # noqa: F401
-    from planner.up_engine import register_engine  # noqa: F401
-    from planner.validate import ValidationReport, WorldFailure, validate  # noqa: F401
+    from planner.up.engine import register_engine  # noqa: F401
+    from planner.validation.validate import ValidationReport, WorldFailure, validate  # noqa: F401
 
 
 def _defer_networkx() -> None:
-    from planner import lazy_networkx
+    from planner.lazy import networkx_hook
 
-    lazy_networkx.defer()  # before anything imports unified-planning
+    networkx_hook.defer()  # before anything imports unified-planning
 
 
 _defer_networkx()

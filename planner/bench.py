@@ -7,10 +7,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from planner.grounding import GroundingError
-from planner.pddl import PddlError, read_problem
+from planner.grounding.ground import GroundingError
+from planner.reading.pddl import PddlError, read_problem
 from planner.solve import Status, solve
-from planner.validate import validate
+from planner.validation.validate import validate
 
 
 @dataclass(frozen=True, slots=True)

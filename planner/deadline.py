@@ -4,7 +4,7 @@ The search checks its deadline between steps, but reading a large PDDL file, gro
 unified-planning's compilations run for seconds to minutes without a check. :func:`time_limit`
 arms a real-time alarm (``SIGALRM``) that raises :class:`DeadlineReached` wherever the main
 thread is at the deadline; supervised children are killed on the way out
-(:mod:`planner.classical_process`). Forked children do not inherit the alarm.
+(:mod:`planner.classical.process`). Forked children do not inherit the alarm.
 """
 
 from __future__ import annotations

@@ -4,29 +4,32 @@ from __future__ import annotations
 
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
+from typing import Any
 
 from unified_planning.model import Problem
 
-from planner.belief import Belief, TooManyWorlds, initial_belief
-from planner.classical_deferred import DEFAULT_MEMORY_LIMIT, DeferredPlanner
-from planner.classical_engines import DEFAULT_ENGINE, ClassicalEngine, check_engine
-from planner.classical_first import FirstSearch
+from planner.belief.factored import Belief, TooManyWorlds, initial_belief
+from planner.classical.bounds import DEFAULT_MEMORY_LIMIT
+from planner.classical.deferred import DeferredPlanner
+from planner.classical.engines import DEFAULT_ENGINE, ClassicalEngine, check_engine
+from planner.classical.in_process import FirstSearch
 from planner.deadline import DeadlineReached, check_timeout, time_limit
-from planner.fatal import without_fatal_effects
-from planner.grounding import GroundTask, boolean_problem, ground
-from planner.pddl import read_problem
+from planner.grounding.ground import GroundTask, boolean_problem, ground
 from planner.plan import FailNode, Node, Plan, plan_stats
-from planner.search import (
+from planner.reading.pddl import read_problem
+from planner.search.conditional import (
     ConditionalSearch,
     SearchFailed,
     SearchLimits,
     SearchTimeout,
     Unsolvable,
 )
-from planner.validate import DEFAULT_MAX_WORLDS, validate
+from planner.search.fatal import without_fatal_effects
+from planner.validation.validate import DEFAULT_MAX_WORLDS, validate
 
 
 class Status(Enum):
@@ -50,7 +53,7 @@ class PlanResult:
         nodes, sensing, depth: size of the plan (distinct nodes, sensing nodes, longest path).
         classical_calls: classical engine calls made (child processes).
         searched: classical queries answered by the in-process search instead
-            (:mod:`planner.classical_first`).
+            (:mod:`planner.classical.in_process`).
         worlds: initial worlds in the belief.
         failed_worlds: initial worlds whose path ends in a fail leaf (``allow_fail``);
             each was shown to admit no plan (counted on every world; on the validator's
@@ -94,7 +97,7 @@ def solve(
 
     Args:
         problem: a unified-planning ``Problem`` or ``ContingentProblem``.
-        engine: classical engine (a key of ``planner.classical_engines.ENGINES``).
+        engine: classical engine (a key of ``planner.classical.engines.ENGINES``).
         timeout: wall-clock limit in seconds for the whole call: grounding and the
             engine's compilations too, not only the search (a positive, finite number).
         memory_limit: address-space limit of each classical call (bytes, children included).
@@ -105,7 +108,7 @@ def solve(
         started: the ``time.monotonic()`` instant ``timeout`` counts from (default: now),
             e.g. when the command started, so that reading the files counts too.
         in_process: search each classical query in this process first, within a budget
-            of counts (:mod:`planner.classical_first`); False hands every query to
+            of counts (:mod:`planner.classical.in_process`); False hands every query to
             ``engine``.
 
     Returns:
@@ -113,8 +116,8 @@ def solve(
 
     Raises:
         ValueError: for a timeout that is not a positive, finite number.
-        planner.classical_engines.EngineUnavailable: for an unknown or missing engine.
-        planner.grounding.GroundingError: for unsupported problem features.
+        planner.classical.engines.EngineUnavailable: for an unknown or missing engine.
+        planner.grounding.ground.GroundingError: for unsupported problem features.
     """
     check_timeout(timeout)
     start = time.monotonic() if started is None else started
@@ -174,12 +177,15 @@ def _solve(
     except ValueError as error:
         return result(Status.UNSOLVABLE, message=str(error), proven=True)
     # Built on the first engine call: the in-process search often answers every query.
-    planner_: ClassicalEngine = DeferredPlanner.of(
-        problem,
+    planner_: ClassicalEngine = DeferredPlanner(
+        _engine_calls(
+            problem,
+            task,
+            engine,
+            memory_limit=memory_limit,
+            adaptive_by_time=adaptive_by_time,
+        ),
         task,
-        engine,
-        memory_limit=memory_limit,
-        adaptive_by_time=adaptive_by_time,
     )
     # The search plans for the task with goal-destroying effects made preconditions (an
     # exact rewrite for plans that reach the goal, `fatal.py`); the plan is validated on
@@ -238,6 +244,23 @@ def _solve(
         message=note,
         **counts(),
     )
+
+
+def _engine_calls(
+    problem: Problem, task: GroundTask, engine: str, **kw: Any
+) -> Callable[[], ClassicalEngine]:
+    """Return what builds the engine-calling ``ClassicalPlanner`` when it is first needed.
+
+    The import is inside: it loads unified-planning's engine layer, which a problem that the
+    in-process search answers never needs.
+    """
+
+    def build() -> ClassicalEngine:
+        from planner.classical.calls import ClassicalPlanner
+
+        return ClassicalPlanner(problem, task, engine, **kw)
+
+    return build
 
 
 def _search(
@@ -315,7 +338,7 @@ def solve_files(
     instant, default now: a command passes its own start, so imports count as well).
 
     Raises:
-        planner.pddl.PddlError: for a file that cannot be read or parsed.
+        planner.reading.pddl.PddlError: for a file that cannot be read or parsed.
     """
     check_timeout(timeout)
     start = time.monotonic() if started is None else started

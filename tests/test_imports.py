@@ -35,13 +35,13 @@ def _modules_after(*argv: str) -> set[str]:
 def test_help_loads_neither_the_planner_nor_unified_planning():
     loaded = _modules_after("--help")
     assert not {m for m in loaded if m.startswith("unified_planning")}
-    assert not {"planner.solve", "planner.search", "planner.classical"} & loaded
+    assert not {"planner.solve", "planner.search.conditional", "planner.classical.calls"} & loaded
 
 
 def test_plan_help_loads_no_engine_layer():
     loaded = _modules_after("plan", "--help")
     assert "unified_planning.engines" not in loaded
-    assert "planner.classical" not in loaded
+    assert "planner.classical.calls" not in loaded
 
 
 #: What planning a small problem never needs: unified-planning's engine layer (its factory,
@@ -70,9 +70,9 @@ def _engine_layer(loaded: set[str]) -> set[str]:
 def test_plan_answered_in_process_loads_no_engine_layer():
     # The suitcase scenario: every classical query is answered by the in-process search.
     loaded = _modules_after("plan")
-    assert "planner.search" in loaded  # it did plan
+    assert "planner.search.conditional" in loaded  # it did plan
     assert not _engine_layer(loaded)
-    assert "planner.classical" not in loaded
+    assert "planner.classical.calls" not in loaded
 
 
 def test_import_planner_and_read_a_problem_load_no_engine_layer():
@@ -80,7 +80,7 @@ def test_import_planner_and_read_a_problem_load_no_engine_layer():
         "import json, sys, planner; "
         "from executor.scenarios_pddl import DEFAULT_SCENARIO, scenario_files; "
         "planner.read_problem(*scenario_files(DEFAULT_SCENARIO)); "
-        "import planner.solve, planner.validate; "
+        "import planner.solve, planner.validation.validate; "
         "print(json.dumps(sorted(sys.modules)))"
     )
     done = subprocess.run(
@@ -96,7 +96,7 @@ def test_import_planner_and_read_a_problem_load_no_engine_layer():
 
 def test_the_facade_keeps_its_functions_when_their_modules_are_imported():
     probe = (
-        "import planner, planner.solve, planner.validate; "
+        "import planner, planner.solve, planner.validation.validate; "
         "from planner.solve import Status; "
         "print(callable(planner.solve), callable(planner.validate), planner.Status is Status)"
     )

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.pddl import read_problem
+from planner.reading.pddl import read_problem
 from planner.solve import solve
 
 _cache: dict = {}

@@ -6,12 +6,12 @@ import json
 
 import pytest
 
-from planner.formats import node_from_json, node_to_json, to_dot, to_lisp, to_tree
-from planner.grounding import ground
-from planner.pddl import read_problem
+from planner import node_from_json, node_to_json, to_dot, to_lisp, to_tree
+from planner.grounding.ground import ground
 from planner.plan import FAIL, ActionNode, SenseNode, has_fail, plan_stats
+from planner.reading.pddl import read_problem
 from planner.solve import Status, solve
-from planner.validate import validate
+from planner.validation.validate import validate
 
 from .cases import WORLDS
 
@@ -101,8 +101,8 @@ def test_fail_is_a_leaf_not_a_node():
 
 
 def test_the_dead_end_search_says_unknown_beyond_its_limit():
-    from planner.belief import iter_worlds
-    from planner.dead_ends import has_plan
+    from planner.belief.factored import iter_worlds
+    from planner.validation.dead_ends import has_plan
 
     task = ground(read_problem(DOMAIN, SEED))
     verdicts = sorted(str(has_plan(task, w)) for w in iter_worlds(task))
@@ -113,15 +113,15 @@ def test_the_dead_end_search_says_unknown_beyond_its_limit():
 def _seed_search(task, engine):
     import time
 
-    from planner.search import ConditionalSearch, SearchLimits
+    from planner.search.conditional import ConditionalSearch, SearchLimits
 
     limits = SearchLimits(deadline=time.monotonic() + 60, allow_fail=True)
     return ConditionalSearch(task, engine, limits)
 
 
 def test_the_search_puts_fail_where_the_scripted_engine_proves_no_plan():
-    from planner.belief import initial_worlds
-    from planner.classical_script import ScriptedEngine, breadth_first
+    from planner.belief.factored import initial_worlds
+    from planner.classical.script import ScriptedEngine, breadth_first
 
     task = ground(read_problem(DOMAIN, SEED))
     engine = ScriptedEngine(breadth_first(task))
@@ -133,9 +133,9 @@ def test_the_search_puts_fail_where_the_scripted_engine_proves_no_plan():
 
 def test_an_engine_that_wrongly_proves_no_plan_is_caught_by_the_validator():
     """A state the engine calls dead although it has a plan: the fail leaf is rejected."""
-    from planner.belief import initial_worlds
-    from planner.classical_engines import CallResult, CallStatus
-    from planner.classical_script import ScriptedEngine, breadth_first
+    from planner.belief.factored import initial_worlds
+    from planner.classical.engines import CallResult, CallStatus
+    from planner.classical.script import ScriptedEngine, breadth_first
 
     task = ground(read_problem(DOMAIN, SEED))
     honest = breadth_first(task)

@@ -11,7 +11,7 @@ import time
 import pytest
 
 from planner.deadline import DeadlineReached, check_timeout, time_limit
-from planner.pddl import read_problem
+from planner.reading.pddl import read_problem
 from planner.solve import Status, solve, solve_files
 
 from .cases import WORLDS

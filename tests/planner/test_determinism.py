@@ -11,13 +11,13 @@ from pathlib import Path
 
 import pytest
 
-from planner.belief import initial_worlds
-from planner.classical import PRODUCT_ACTIONS, PRODUCT_ATOMS, product_size
-from planner.classical_script import ScriptedEngine, breadth_first
-from planner.formats import node_to_json
-from planner.grounding import ground
-from planner.pddl import read_problem_text
-from planner.search import ConditionalSearch, SearchLimits
+from planner import node_to_json
+from planner.belief.factored import initial_worlds
+from planner.classical.calls import PRODUCT_ACTIONS, PRODUCT_ATOMS, product_size
+from planner.classical.script import ScriptedEngine, breadth_first
+from planner.grounding.ground import ground
+from planner.reading.pddl import read_problem_text
+from planner.search.conditional import ConditionalSearch, SearchLimits
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -69,7 +69,7 @@ PROBLEM = """
 SOLVE = """
 import json, sys
 import planner
-from planner.formats import node_to_json
+from planner import node_to_json
 result = planner.solve_files(sys.argv[1], sys.argv[2], engine=sys.argv[3], timeout=120)
 assert result.status is planner.Status.SOLVED, result.message
 print(json.dumps(node_to_json(result.plan), sort_keys=False))
@@ -110,8 +110,8 @@ def test_the_same_problem_gives_the_same_plan_bytes(keybox, engine):
 def test_grounding_does_not_follow_string_hashing(keybox):
     domain, problem = keybox
     probe = (
-        "import sys; from planner.pddl import read_problem; "
-        "from planner.grounding import ground; "
+        "import sys; from planner.reading.pddl import read_problem; "
+        "from planner.grounding.ground import ground; "
         "t = ground(read_problem(sys.argv[1], sys.argv[2])); "
         "print([a.label for a in t.actions], t.atoms)"
     )

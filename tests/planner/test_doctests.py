@@ -6,9 +6,11 @@ import pytest
 MODULES = [
     "planner.formula",
     "planner.sexpr",
-    "planner.formats",
-    "planner.effect_cases",
-    "planner.classical_deferred",
+    "planner.formats.lisp",
+    "planner.formats.text",
+    "planner.formats.json_plan",
+    "planner.classical.effect_cases",
+    "planner.classical.bounds",
     "worlds.library.problem_pddl",
 ]
 

@@ -9,17 +9,17 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from planner import json_deep
-from planner.classical_engines import EngineLimitation
-from planner.formats import (
+from planner import (
     json_text,
     node_from_json,
     node_to_json,
     plan_from_document,
     to_tree,
 )
-from planner.pddl import PddlError, PddlWarning, read_problem_text
+from planner.classical.engines import EngineLimitation
+from planner.formats import json_deep
 from planner.plan import ActionNode, SenseNode, plan_stats
+from planner.reading.pddl import PddlError, PddlWarning, read_problem_text
 from planner.solve import solve
 
 DOMAIN = """(define (domain lamp)

@@ -14,7 +14,7 @@ from unified_planning.shortcuts import (
 )
 
 from planner.solve import Status, solve
-from planner.validate import validate
+from planner.validation.validate import validate
 
 
 def treasure_hunt(n: int, candidates: list[int], blind: list[int], noise: int):

@@ -1,9 +1,9 @@
 import pytest
 
-from planner.formats import to_lisp
+from planner import to_lisp
 from planner.plan import ActionNode, SenseNode, iter_nodes
 from planner.solve import Status
-from planner.validate import validate
+from planner.validation.validate import validate
 
 from .cases import BENCH, CASES, WORLDS
 
@@ -69,7 +69,7 @@ def test_ctp_plans_grow_linearly(solve_cached):
 
 
 def test_impossible_goal_is_unsolvable(tmp_path):
-    from planner.pddl import read_problem
+    from planner.reading.pddl import read_problem
     from planner.solve import solve
 
     problem = tmp_path / "p.pddl"
@@ -86,7 +86,7 @@ def test_impossible_goal_is_unsolvable(tmp_path):
 
 
 def test_timeout_is_reported():
-    from planner.pddl import read_problem
+    from planner.reading.pddl import read_problem
     from planner.solve import solve
 
     problem = read_problem(

@@ -1,0 +1,1 @@
+"""Factored beliefs: the initial worlds, defined atoms, progression and splitting."""

@@ -1,0 +1,1 @@
+"""Classical engines: the in-process search, engine calls in supervised children, world products."""

@@ -1,0 +1,329 @@
+"""Read classical and contingent PDDL, including the CLG / K-replanner dialect as distributed.
+
+unified-planning's reader wants ``:contingent`` among the requirements, the domain sections in
+a fixed order, ``:parameters`` on every action, every type declared, and no ``(:hidden ...)``
+forms. The public benchmark files break each of these rules, so :func:`normalise_domain` and
+:func:`normalise_problem` rewrite the text (never the files) before it reaches the reader.
+Text that already suits the reader is parsed unchanged, so the reader's line numbers stay true.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+from pathlib import Path
+
+from unified_planning.environment import Environment
+from unified_planning.model import Problem
+
+from planner.lazy.environment import global_environment
+from planner.lazy.up_io import pddl_reader
+from planner.reading.checks import (
+    at_line,
+    domain_defect,
+    domain_mismatch,
+    line_of,
+    problem_defect,
+)
+from planner.sexpr import SExpr, SExprError, parse_all, to_text
+
+_DOMAIN_ORDER = (":requirements", ":types", ":constants", ":predicates", ":functions")
+_CONTINGENT_WORDS = (":observe", "oneof", "unknown")
+
+
+class PddlError(ValueError):
+    """PDDL that cannot be read: names the file and, where known, the line.
+
+    Not a frozen dataclass: Python writes ``__traceback__`` into every exception it
+    propagates (through a ``with`` block, for one), which a frozen instance refuses.
+
+    Args:
+        path: the file at fault.
+        message: what is wrong, one line (it may start with ``line N:``).
+    """
+
+    def __init__(self, path: str, message: str) -> None:
+        super().__init__(path, message)
+        self.path = path
+        self.message = message
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.message}"
+
+
+def _head(expr: SExpr) -> str | None:
+    if isinstance(expr, list) and expr and isinstance(expr[0], str):
+        return expr[0]
+    return None
+
+
+def _contains(expr: SExpr, words: tuple[str, ...]) -> bool:
+    if isinstance(expr, str):
+        return expr in words
+    return any(_contains(e, words) for e in expr)
+
+
+def _typed_names(items: list[SExpr]) -> tuple[set[str], set[str]]:
+    """Split a typed list ``a b - t c - u`` into (names, type names)."""
+    names: set[str] = set()
+    types: set[str] = set()
+    expect_type = False
+    for item in items:
+        if not isinstance(item, str):
+            if expect_type and _head(item) == "either":
+                types.update(t for t in item[1:] if isinstance(t, str))
+            expect_type = False
+            continue
+        if item == "-":
+            expect_type = True
+        elif expect_type:
+            types.add(item)
+            expect_type = False
+        else:
+            names.add(item)
+    return names, types
+
+
+def _used_types(expr: SExpr) -> set[str]:
+    """Collect every type named after a ``-`` anywhere in ``expr``."""
+    if isinstance(expr, str):
+        return set()
+    found: set[str] = set()
+    for i, item in enumerate(expr):
+        if item == "-" and i + 1 < len(expr):
+            nxt = expr[i + 1]
+            if isinstance(nxt, str):
+                found.add(nxt)
+            elif _head(nxt) == "either":
+                found.update(t for t in nxt[1:] if isinstance(t, str))
+        elif isinstance(item, list):
+            found |= _used_types(item)
+    return found
+
+
+def normalise_domain(text: str) -> tuple[str, bool]:
+    """Rewrite a domain into the reader's dialect.
+
+    Args:
+        text: the domain's PDDL text.
+
+    Returns:
+        The text to read and whether it was rewritten (``False``: unchanged).
+
+    Raises:
+        SExprError: if the parentheses do not balance.
+    """
+    exprs = parse_all(text)
+    define = next((e for e in exprs if _head(e) == "define"), None)
+    if not isinstance(define, list):
+        return text, False
+    body = define[1:]
+    name = [e for e in body if _head(e) == "domain"]
+    sections = {h: e for e in body if (h := _head(e)) in _DOMAIN_ORDER}
+    actions = [
+        e for e in body if _head(e) not in _DOMAIN_ORDER and _head(e) != "domain"
+    ]
+    changed = False
+    contingent = _contains(define, _CONTINGENT_WORDS)
+    requirements = sections.get(":requirements", [":requirements"])
+    assert isinstance(requirements, list)
+    if contingent and ":contingent" not in requirements:
+        requirements = [*requirements, ":contingent"]
+        changed = True
+    if ":typing" not in requirements and ":types" in sections:
+        requirements = [*requirements, ":typing"]
+        changed = True
+    if len(requirements) > 1:
+        sections[":requirements"] = requirements
+    declared_names, declared_parents = _typed_names(
+        list(sections.get(":types", []))[1:]
+    )
+    missing = sorted(
+        _used_types(define) - declared_names - declared_parents - {"object"}
+    )
+    if missing:
+        types = list(sections.get(":types", [":types"]))
+        sections[":types"] = [*types, *missing]
+        changed = True
+        if ":typing" not in sections[":requirements"]:
+            req = sections[":requirements"]
+            assert isinstance(req, list)
+            sections[":requirements"] = [*req, ":typing"]
+    new_actions: list[SExpr] = []
+    for action in actions:
+        if isinstance(action, list) and _head(action) == ":action":
+            keys = [k for k in action[2:] if isinstance(k, str) and k.startswith(":")]
+            if ":parameters" not in keys:
+                action = [action[0], action[1], ":parameters", [], *action[2:]]
+                changed = True
+            action = _order_action_keys(action)
+        new_actions.append(action)
+    present = [h for h in (_head(e) for e in body) if h in _DOMAIN_ORDER]
+    if present != [h for h in _DOMAIN_ORDER if h in present]:
+        changed = True
+    if actions and body.index(actions[0]) < max(
+        (body.index(e) for e in body if _head(e) in _DOMAIN_ORDER), default=-1
+    ):
+        changed = True
+    if not changed:
+        return text, False
+    ordered = [sections[h] for h in _DOMAIN_ORDER if h in sections]
+    rebuilt: SExpr = ["define", *name, *ordered, *new_actions]
+    return to_text(rebuilt) + "\n", True
+
+
+def _order_action_keys(action: list[SExpr]) -> list[SExpr]:
+    order = (":parameters", ":precondition", ":effect", ":observe")
+    pairs: dict[str, SExpr] = {}
+    rest = action[2:]
+    for i in range(0, len(rest) - 1, 2):
+        key = rest[i]
+        if isinstance(key, str):
+            pairs[key] = rest[i + 1]
+    if list(pairs) == [k for k in order if k in pairs] and len(rest) == 2 * len(pairs):
+        return action
+    out: list[SExpr] = [action[0], action[1]]
+    for key in order:
+        if key in pairs:
+            out += [key, pairs[key]]
+    return out
+
+
+def normalise_problem(text: str) -> tuple[str, bool]:
+    """Drop ``(:hidden ...)`` forms (K-replanner test worlds) from a problem.
+
+    Several ``define`` forms may share a file (a hidden-world preamble, then the problem); the
+    one with ``:init`` is kept.
+
+    Returns:
+        The text to read and whether it was rewritten.
+
+    Raises:
+        SExprError: if the parentheses do not balance.
+    """
+    exprs = parse_all(text)
+    defines = [e for e in exprs if _head(e) == "define"]
+    hidden = _contains(exprs, (":hidden",))
+    if len(defines) <= 1 and not hidden:
+        return text, False
+
+    def has_init(e: SExpr) -> bool:
+        return isinstance(e, list) and any(_head(x) == ":init" for x in e)
+
+    chosen = next((e for e in defines if has_init(e)), defines[-1] if defines else None)
+    if not isinstance(chosen, list):
+        return text, False
+    kept = [x for x in chosen if _head(x) != ":hidden"]
+    return to_text(kept) + "\n", True
+
+
+def make_environment() -> Environment:
+    """Return the unified-planning environment, quiet (no credits) and lenient on names.
+
+    The global environment is used: the 1.3 reader builds quantifier variables in it whatever
+    environment it is given ("type of variable does not belong to the same environment").
+    """
+    env = (
+        global_environment()
+    )  # its engine factory is built only if an engine is called
+    env.credits_stream = None
+    env.error_used_name = False
+    return env
+
+
+def read_problem(
+    domain_path: str | Path,
+    problem_path: str | Path,
+    environment: Environment | None = None,
+) -> Problem:
+    """Parse a PDDL domain and problem (classical or contingent) into a UP problem.
+
+    Args:
+        domain_path: the domain file.
+        problem_path: the problem file.
+        environment: the UP environment to build in (a fresh quiet one by default).
+
+    Returns:
+        A ``Problem`` or ``ContingentProblem``.
+
+    Raises:
+        PddlError: naming the file (and line, where known) of the first defect.
+    """
+    domain_text = _read(domain_path)
+    problem_text = _read(problem_path)
+    return read_problem_text(
+        domain_text, problem_text, str(domain_path), str(problem_path), environment
+    )
+
+
+def read_problem_text(
+    domain_text: str,
+    problem_text: str,
+    domain_name: str = "<domain>",
+    problem_name: str = "<problem>",
+    environment: Environment | None = None,
+) -> Problem:
+    """Parse PDDL text; see :func:`read_problem`.
+
+    A defect is blamed on the file it is in: the domain is read (and built) alone before the
+    problem when the pair fails, and checks the reader words misleadingly run first
+    (:mod:`planner.reading.checks`). A problem naming another domain gets a
+    :class:`PddlWarning` and is read on.
+    """
+    env = environment or make_environment()
+    domain_exprs = _parsed(domain_text, domain_name)
+    problem_exprs = _parsed(problem_text, problem_name)
+    defect = domain_defect(domain_text, domain_exprs)
+    if defect is not None:
+        raise PddlError(domain_name, defect)
+    defect = problem_defect(problem_text, problem_exprs)
+    if defect is not None:
+        raise PddlError(problem_name, defect)
+    mismatch = domain_mismatch(domain_exprs, problem_exprs)
+    if mismatch is not None:
+        warnings.warn(f"{problem_name}: {mismatch}", PddlWarning, stacklevel=2)
+    domain, domain_changed = normalise_domain(domain_text)
+    problem, problem_changed = normalise_problem(problem_text)
+    note = " (after dialect normalisation)" if domain_changed or problem_changed else ""
+    reader = pddl_reader()(environment=env)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "Name ... already defined" (medpks)
+        try:
+            return reader.parse_problem_string(domain, problem)
+        except Exception as error:  # the reader raises many kinds, some bare
+            failure = error
+        try:  # whose fault: the domain alone, or the problem
+            reader.parse_problem_string(domain)
+        except Exception as error:
+            raise PddlError(domain_name, _message(error, domain) + note) from None
+    raise PddlError(problem_name, _message(failure, problem) + note) from None
+
+
+class PddlWarning(UserWarning):
+    """Readable PDDL with a defect worth telling (a problem naming another domain)."""
+
+
+def _parsed(text: str, name: str) -> list[SExpr]:
+    try:
+        return parse_all(text)
+    except SExprError as error:
+        raise PddlError(name, str(error)) from None
+
+
+def _message(error: Exception, text: str) -> str:
+    """Return the reader's whole message on one line, with the line of a bare name."""
+    if isinstance(error, KeyError) and error.args and isinstance(error.args[0], str):
+        name = error.args[0]
+        line = line_of(text, r"(?<![\w-])" + re.escape(name) + r"(?![\w-])")
+        return at_line(line, f"undefined name {name!r} (a type, object or predicate)")
+    words = " ".join(str(error).split())
+    return words or type(error).__name__
+
+
+def _read(path: str | Path) -> str:
+    try:
+        return Path(path).read_text()
+    except OSError as error:
+        raise PddlError(str(path), error.strerror or "cannot be read") from None
+    except UnicodeDecodeError:
+        raise PddlError(str(path), "is not a text file") from None

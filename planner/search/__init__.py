@@ -1,0 +1,1 @@
+"""The conditional search: per-branch replanning walked in the belief."""

@@ -1,0 +1,568 @@
+"""Offline conditional planning by per-branch replanning over explicit beliefs.
+
+The belief at a plan node is the set of states of the initial worlds that reach it. For a
+belief, a classical planner (through unified-planning) plans for one *sample world* in it; the
+plan is then walked in the belief:
+
+* an action is added only when its precondition holds in **every** state of the belief (so the
+  plan is sound by construction);
+* before each action, if an atom that a remaining step's precondition (or the goal) depends on
+  is uncertain and an applicable sensing action observes it, that sensing action is added and
+  the belief split by its outcomes: the sample world's part goes on with the plan, each other
+  part is planned recursively. A sensing action whose outcome is already known never splits,
+  so it is never added;
+* when a needed precondition is uncertain and nothing applicable can tell, a classical call
+  plans a way to a state where an informative sensing action applies;
+* with independent goal atoms (:mod:`planner.search.subgoals`), the sample world's plan reaches the
+  first goal atom not yet known, and the belief where it becomes known is planned anew.
+
+Plans stay compact: a belief met before gets the node built for it, and a node built for a
+belief with the same known non-hidden atoms is reused when simulating it on the new belief
+succeeds (knowledge about facts the rest of the plan never uses does not fork the plan). Classical
+plans are cached and a cached plan (or any suffix) that reaches the goal from a world's state is
+used instead of a new call. Calls are batched level by level (the open outcomes of a walk, then
+those of their traced walks) into product problems that plan many worlds per engine call
+(:mod:`planner.classical.product`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from collections.abc import Sequence
+
+from planner import formula as fm
+from planner.belief.factored import (
+    Belief,
+    known,
+    known_applicable,
+    known_true_mask,
+    progress,
+    split,
+    uncertain_mask,
+)
+from planner.classical.engines import CallStatus, ClassicalEngine, Query
+from planner.grounding.ground import GroundAction, GroundTask
+from planner.plan import FAIL, ActionNode, Plan, SenseNode
+from planner.search.limits import (
+    SearchExhausted,
+    SearchFailed,
+    SearchLimits,
+    SearchTimeout,
+    Unsolvable,
+)
+from planner.search.plan_cache import SuffixCache
+from planner.search.sensing import SensingChoice
+from planner.search.subgoals import serial_goals
+from planner.validation.belief_check import FAIL_LEAF, BeliefChecker
+
+__all__ = [
+    "ConditionalSearch",
+    "SearchExhausted",
+    "SearchFailed",
+    "SearchLimits",
+    "SearchTimeout",
+    "Unsolvable",
+]
+
+_GOAL = object()  # memo marker for "the goal holds here" (plan node None)
+
+
+class ConditionalSearch:
+    """Build a conditional plan for a ground task; see the module docstring.
+
+    Args:
+        task: the ground task.
+        classical: the classical engine (:class:`planner.classical.in_process.FirstSearch` over
+            :class:`planner.classical.calls.ClassicalPlanner` in :func:`planner.solve`).
+        limits: time and size bounds.
+    """
+
+    def __init__(
+        self, task: GroundTask, classical: ClassicalEngine, limits: SearchLimits
+    ):
+        self.task = task
+        self.classical = classical
+        self.limits = limits
+        self.memo: dict[Belief, object] = {}
+        self.failed: dict[Belief, str] = {}  # beliefs that failed, not by the path: why
+        self.failures = 0
+        self.by_key: dict[tuple[int, int], list[object]] = {}
+        self.in_progress: set[Belief] = set()
+        # The guide a look-ahead chose for a belief: the plan whose walk senses the most.
+        self.preferred: dict[Belief, tuple[int, tuple[int, ...]]] = {}
+        self.initial: Belief | None = None
+        self.dead: set[int] = set()  # states proven to admit no plan (allow_fail)
+        hidden = 0
+        for a in task.hidden:
+            hidden |= 1 << a
+        self.visible = ~hidden & ((1 << len(task.atoms)) - 1)
+        self.cache = SuffixCache(task, self.visible)
+        # Independent goal atoms planned one at a time (planner.search.subgoals), each with the
+        # suffixes of the plans that reach it; ``whole``: beliefs where that failed.
+        self.serial = serial_goals(task) if limits.serial else None
+        self.caches: dict[int | None, SuffixCache] = {None: self.cache}
+        self.whole: set[Belief] = set()
+        self.checker = BeliefChecker(task, fail_ok=self._all_dead)
+        self.not_working: set[tuple[Plan, Belief]] = set()  # reuse tried, and failed
+        self.pre_mask = [
+            self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
+        ]
+        self.goal_mask = self._mask(fm.atoms_of(task.goal))
+        self.senses = SensingChoice(task)
+        self.sensing = self.senses.sensing
+        self.observe_mask = self.senses.observe_mask
+
+    @staticmethod
+    def _mask(atoms) -> int:  # type: ignore[no-untyped-def]
+        m = 0
+        for a in atoms:
+            m |= 1 << a
+        return m
+
+    def _cond_mask(self, action: GroundAction) -> int:
+        m = 0
+        for cond, _, _ in action.conditional:
+            m |= self._mask(fm.atoms_of(cond))
+        return m
+
+    def run(self, worlds: Belief | Sequence[int]) -> Plan:
+        """Return a plan that reaches the goal from every state of ``worlds``.
+
+        Args:
+            worlds: the initial belief, or its states listed (one explicit factor).
+
+        Raises:
+            Unsolvable: some initial world has no classical plan (proven by the engine).
+            SearchFailed: the search gave up (incomplete, not a proof).
+            SearchTimeout: the deadline passed.
+        """
+        belief = worlds if isinstance(worlds, Belief) else Belief.of_states(worlds)
+        self.initial = belief
+        return self.solve(belief, 0)
+
+    # The AND/OR recursion.
+
+    def solve(self, belief: Belief, depth: int) -> Plan:
+        """Return a plan node for ``belief`` (``None`` when the goal already holds)."""
+        self._check(depth)
+        found, node = self._lookup(belief)
+        if found:
+            return node
+        if belief in self.in_progress:
+            raise SearchFailed("the plan would loop", loop=True)
+        failed = self.failed.get(belief)
+        if failed is not None:  # tried before from elsewhere in the tree: fail fast
+            raise SearchFailed(failed)
+        self.in_progress.add(belief)
+        try:
+            last: SearchFailed | None = None
+            on_path = False
+            while True:
+                serial = self._target(belief) is not None
+                for world, guide in self._guides(belief):
+                    try:
+                        node = self._walk(belief, world, guide, depth)
+                    except SearchExhausted:
+                        raise
+                    except SearchFailed as failure:
+                        last = failure
+                        on_path = on_path or failure.loop
+                        self._failed_walk(failure)
+                        continue
+                    self._remember(belief, node)
+                    return node
+                if not serial:
+                    break
+                self.whole.add(belief)  # one goal atom at a time failed: all at once
+            if self.limits.allow_fail and self._all_dead(belief):
+                self._remember(belief, FAIL)  # no world here can reach the goal
+                return FAIL
+            message = str(last or "no classical plan leads anywhere from this belief")
+            if on_path:  # the failure depends on the path here, not on the belief alone
+                raise SearchFailed(message, loop=True)
+            self.failed[belief] = message
+            raise SearchFailed(message)
+        finally:
+            self.in_progress.discard(belief)
+
+    def _failed_walk(self, failure: SearchFailed) -> None:
+        self.failures += 1
+        if self.failures > self.limits.max_failures:
+            raise SearchExhausted(
+                f"{self.failures} sample-world plans failed; last: {failure}"
+            ) from None
+
+    def _walk(
+        self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
+    ) -> Plan:
+        """Follow ``guide`` (a plan for ``world``) in ``belief``; see the module docstring."""
+        steps, end = self._trace(belief, world, guide, depth)
+        # The other outcomes are solved after the walk, so that one batch of classical
+        # calls plans for all of them, and for what their own walks will need.
+        opened = [p for _, _, o, _ in steps if o for p in o.values()]
+        if end[0] == "stuck":
+            _, b, world, wanted = end
+            tail = self._to_sensing_position(b, world, wanted, depth + len(steps))
+            self._prefetch(opened)
+        elif end[0] == "open":  # the walk's goal atom is known: plan the rest anew
+            self._prefetch([end[1], *opened])
+            tail = self.solve(end[1], depth + len(steps))
+        else:
+            tail = end[1]
+            self._prefetch(opened)
+        # Built from the end, each node remembered before the other outcomes of the steps
+        # above it are solved, so those can share it.
+        node: Plan = None if tail is _GOAL else tail  # type: ignore[assignment]
+        for k in range(len(steps) - 1, -1, -1):
+            b_k, action, others, mine = steps[k]
+            if others is None:
+                node = ActionNode(action.label, node)
+            else:
+                branches = {
+                    key: self.solve(part, depth + k + 1) for key, part in others.items()
+                }
+                branches[mine] = node
+                node = SenseNode(
+                    action.label,
+                    tuple(self.task.atom_label(a) for a in action.observes),
+                    tuple(sorted(branches.items(), reverse=True)),
+                )
+            self._remember(b_k, node)
+        return node
+
+    def _trace(
+        self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
+    ) -> tuple[list, tuple]:
+        """Walk ``guide`` in ``belief``, leaving the other outcomes of sensing unsolved.
+
+        ``guide`` reaches the goal, or the belief's target (:meth:`_target`): then the walk
+        ends where the target is known.
+
+        Returns:
+            The steps ``(belief, action, other outcomes or None, own outcome)`` and how the
+            walk ended: ``("node", tail)`` (the goal, or a node built before),
+            ``("open", belief)`` (the target is known there, the goal is not) or
+            ``("stuck", belief, world, wanted atoms)`` where sensing must be reached first.
+        """
+        acts = self.task.actions
+        target = self._target(belief)
+        if target is None:
+            end_mask, end_goal = self.goal_mask, self.task.goal
+        else:
+            end_mask, end_goal = 1 << target, fm.atom(target)
+        steps: list[
+            tuple[Belief, GroundAction, dict | None, tuple[bool, ...] | None]
+        ] = []
+        suffix = [0] * (len(guide) + 1)
+        for i in range(len(guide) - 1, -1, -1):
+            suffix[i] = suffix[i + 1] | self.pre_mask[guide[i]]
+        i = 0
+        b = belief
+        while True:
+            self._check(depth + len(steps))
+            if b is not belief:
+                found, node = self._lookup(b)
+                if found:
+                    return steps, ("node", _GOAL if node is None else node)
+            if self._goal_known(b):
+                return steps, ("node", _GOAL)
+            if target is not None and known_true_mask(b) >> target & 1:
+                return steps, ("open", b)
+            unknown = uncertain_mask(b)
+            needed = (suffix[i] | end_mask) & unknown
+            # The condition holding the plan up (a precondition, or the goal).
+            blocking = acts[guide[i]].pre if i < len(guide) else end_goal
+            sensing = self.senses.pick(b, world, needed, blocking) if unknown else None
+            applicable = False
+            if sensing is None:
+                applicable = i < len(guide) and known_applicable(acts[guide[i]], b)
+                if applicable and needed and self.limits.passing:
+                    sensing = self.senses.passing(b, needed, unknown)
+            if sensing is not None:
+                parts = split(sensing, b)
+                mine = _outcome(sensing, world)
+                others = {key: part for key, part in parts.items() if key != mine}
+                steps.append((b, sensing, others, mine))
+                b = parts[mine]
+                continue
+            if applicable:
+                action = acts[guide[i]]
+                steps.append((b, action, None, None))
+                b = progress(action, b)
+                world = action.apply(world)
+                i += 1
+                continue
+            # Stuck: the next step (or the goal) is uncertain and no applicable sensing helps.
+            # One safe action may make a sensing action informative (stain, then inspect).
+            informing = self.senses.informing(b, world, needed, blocking)
+            if informing is not None:
+                steps.append((b, informing, None, None))
+                b = progress(informing, b)
+                world = informing.apply(world)
+                continue
+            return steps, ("stuck", b, world, needed | unknown)
+
+    def _to_sensing_position(
+        self, b: Belief, world: int, wanted: int, depth: int
+    ) -> Plan:
+        """Plan (for ``world``) a way to where a sensing action on ``wanted`` atoms applies."""
+        candidates = [s for s in self.sensing if self.observe_mask[s.index] & wanted]
+        if not candidates:
+            raise SearchFailed("an uncertain precondition cannot be observed")
+        way = self.senses.way_to(b, wanted)  # safe in the belief, found in-process
+        if way is not None:
+            return self._follow(b, way, depth)
+        goal = fm.disjoin(s.pre for s in candidates)
+        if fm.compile_test(goal)(world):
+            raise SearchFailed("sensing applies in the sample world but tells nothing")
+        result = self._call([Query(world, goal)])[0]
+        if result.status is not CallStatus.SOLVED or not result.plan:
+            raise SearchFailed(
+                f"no way to an informative sensing position ({result.status.value})"
+            )
+        return self._follow(b, [self.task.actions[i] for i in result.plan], depth)
+
+    def _follow(self, b: Belief, way: list[GroundAction], depth: int) -> Plan:
+        """Take ``way`` (to a sensing position) in ``b``, then solve what follows."""
+        steps: list[tuple[Belief, GroundAction]] = []
+        for action in way:
+            if not known_applicable(action, b):
+                raise SearchFailed(
+                    "the way to a sensing position is not known to be safe"
+                )
+            steps.append((b, action))
+            b = progress(action, b)
+        node = self.solve(b, depth + len(steps))
+        for b_k, action in reversed(steps):
+            node = ActionNode(action.label, node)
+            self._remember(b_k, node)
+        return node
+
+    # Plans for sample worlds.
+
+    def _guides(self, belief: Belief):  # type: ignore[no-untyped-def]
+        """Yield (world, classical plan) pairs for ``belief``: cached ones first, then calls."""
+        target = self._target(belief)
+        cache = self._cache(target)
+        preferred = self.preferred.pop(belief, None)
+        if preferred is not None:
+            yield preferred
+        for world, suffix in cache.find(belief, self.limits.world_tries):
+            if preferred is None or suffix.actions != preferred[1]:
+                yield world, suffix.actions
+        picks = _ends(belief)
+        results = self._call([_query(w, target) for w in picks])
+        for world, result in zip(picks, results, strict=True):
+            if result.status is CallStatus.SOLVED:
+                cache.add(world, result.plan)
+            elif result.status is CallStatus.UNSOLVABLE and self.limits.allow_fail:
+                self.dead.add(world)
+            elif (
+                result.status is CallStatus.UNSOLVABLE
+                and self.initial is not None
+                and world in self.initial
+            ):
+                raise Unsolvable("an initial world admits no plan")
+            elif result.status is CallStatus.TIMEOUT:
+                raise SearchTimeout(result.message)
+            elif result.status is CallStatus.ERROR:
+                raise SearchFailed(f"classical engine error: {result.message}")
+        solved = [
+            (w, r.plan)
+            for w, r in zip(picks, results, strict=True)
+            if r.status is CallStatus.SOLVED
+        ]
+        yield from solved
+        if self.limits.allow_fail and not solved:
+            yield from self._live_guides(belief)
+
+    def _live_guides(self, belief: Belief):  # type: ignore[no-untyped-def]
+        """Plan, in one batch, every state of ``belief`` not known to be dead (allow_fail)."""
+        rest = self._live(belief, self.limits.frontier)
+        if not rest:
+            return
+        target = self._target(belief)
+        results = self._call([_query(w, target) for w in rest])
+        for world, result in zip(rest, results, strict=True):
+            if result.status is CallStatus.SOLVED:
+                self._cache(target).add(world, result.plan)
+                yield world, result.plan
+            elif result.status is CallStatus.UNSOLVABLE:
+                self.dead.add(world)
+
+    def _prefetch(self, beliefs: list[Belief]) -> None:
+        """Plan, in batched calls, for beliefs the search will solve next.
+
+        ``beliefs`` are the other outcomes of a walk. Those no memo or cached plan covers get a
+        plan for one of their worlds; then each one's own walk is traced (without solving
+        anything) to find the outcomes *it* will leave open, and so on for ``limits.lookahead``
+        levels: one product call (:mod:`planner.classical.product`) plans a whole level of the
+        AND/OR tree instead of one call per leaf.
+        """
+        frontier = beliefs
+        for level in range(self.limits.lookahead + 1):
+            need: list[Belief] = []
+            guided: list[tuple[Belief, int, tuple[int, ...]]] = []
+            for b in frontier:
+                known_node, _ = self._lookup(b)
+                if known_node:
+                    continue
+                hits = self._cache(self._target(b)).find(b, 1)
+                if hits:
+                    world, suffix = hits[0]
+                    guided.append((b, world, suffix.actions))
+                else:
+                    need.append(b)
+            if need:
+                # Both ends of each belief, as _guides picks them (in a chain of single
+                # outcomes the other end's plan serves a later belief), and more worlds
+                # of the largest one while products make them cheap: the walk of each
+                # is traced and the one that senses the most guides the belief.
+                k = min(self.limits.guides, getattr(self.classical, "product", 1))
+                largest = max(need, key=lambda b: b.count)
+                picks = [
+                    (b, w)
+                    for b in need
+                    for w in (_candidates(b, k) if b is largest else _ends(b))
+                ]
+                targets = {b: self._target(b) for b in need}
+                results = self._call([_query(w, targets[b]) for b, w in picks])
+                allow_fail = self.limits.allow_fail
+                found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
+                for (b, world), result in zip(picks, results, strict=True):
+                    if result.status is CallStatus.UNSOLVABLE and allow_fail:
+                        self.dead.add(world)
+                    if result.status is not CallStatus.SOLVED:
+                        continue
+                    self._cache(targets[b]).add(world, result.plan)
+                    found.setdefault(b, []).append((world, result.plan))
+                guided.extend(
+                    (b, *pair) for b, pairs in found.items() for pair in pairs
+                )
+            if level == self.limits.lookahead:
+                return
+            frontier = []
+            best: dict[Belief, tuple[int, list]] = {}
+            for b, world, guide in guided:
+                try:
+                    steps, end = self._trace(b, world, guide, 0)
+                except SearchFailed:
+                    continue
+                opened = [p for _, _, o, _ in steps if o for p in o.values()]
+                if end[0] == "open":
+                    opened.append(end[1])
+                if b not in best or len(opened) > best[b][0]:
+                    best[b] = (len(opened), opened)
+                    self.preferred[b] = (world, guide)
+            for _, opened in best.values():
+                frontier.extend(opened)
+                if len(frontier) > self.limits.frontier:
+                    return  # the tree fans out: plan it level by level later
+            if not frontier:
+                return
+
+    def _call(self, queries: list[Query]):  # type: ignore[no-untyped-def]
+        remaining = self.limits.deadline - time.monotonic()
+        if remaining <= 0:
+            raise SearchTimeout("time limit reached")
+        return self.classical.solve(queries, min(self.limits.call_timeout, remaining))
+
+    # Memo and reuse.
+
+    def _key(self, b: Belief) -> tuple[int, int]:
+        return known_true_mask(b) & self.visible, uncertain_mask(b) & self.visible
+
+    def _lookup(self, b: Belief) -> tuple[bool, Plan]:
+        if self._goal_known(b):
+            return True, None
+        hit = self.memo.get(b)
+        if hit is not None:
+            return True, None if hit is _GOAL else hit  # type: ignore[return-value]
+        for candidate in reversed(
+            self.by_key.get(self._key(b), [])[-self.limits.reuse_candidates :]
+        ):
+            node = None if candidate is _GOAL else candidate
+            if self._works(node, b):  # type: ignore[arg-type]
+                self.memo[b] = candidate
+                return True, node  # type: ignore[return-value]
+        return False, None
+
+    def _remember(self, b: Belief, node: Plan) -> None:
+        value = _GOAL if node is None else node
+        self.memo[b] = value
+        self.by_key.setdefault(self._key(b), []).append(value)
+
+    def _works(self, node: Plan, b: Belief) -> bool:
+        """Return whether ``node`` reaches the goal from every state of ``b``, soundly."""
+        if (node, b) in self.not_working:
+            return False
+        failure = self.checker.check(node, b)
+        if failure is not None and failure.reason != FAIL_LEAF:
+            self.not_working.add((node, b))  # it fails whatever becomes known dead later
+        return failure is None
+
+    def _all_dead(self, b: Belief) -> bool:
+        """Return whether every state of ``b`` is known to admit no plan (allow_fail)."""
+        if b.count > len(self.dead):
+            return False
+        return all(s in self.dead for s in b)
+
+    def _live(self, b: Belief, n: int) -> list[int]:
+        """Return up to ``n`` states of ``b`` not known to be dead, in the belief's order."""
+        return list(itertools.islice((s for s in b if s not in self.dead), n))
+
+    def _target(self, b: Belief) -> int | None:
+        """Return the goal atom the walks of ``b`` plan for, ``None`` for the whole goal.
+
+        With independent goal atoms (:func:`planner.search.subgoals.serial_goals`), the first one
+        not known in ``b``, while another one is not known either.
+        """
+        if self.serial is None or b in self.whole:
+            return None
+        true = known_true_mask(b)
+        pending = [g for g in self.serial if not true >> g & 1]
+        return pending[0] if len(pending) > 1 else None
+
+    def _cache(self, target: int | None) -> SuffixCache:
+        """Return the suffixes of the plans that reach ``target`` (or the goal)."""
+        cache = self.caches.get(target)
+        if cache is None:
+            assert target is not None  # the whole goal's cache is built with the search
+            cache = self.caches[target] = SuffixCache(
+                self.task, self.visible, goal=fm.atom(target)
+            )
+        return cache
+
+    def _goal_known(self, b: Belief) -> bool:
+        return known(b, self.task.goal)
+
+    def _check(self, depth: int) -> None:
+        if time.monotonic() > self.limits.deadline:
+            raise SearchTimeout("time limit reached")
+        if depth > self.limits.max_depth:
+            raise SearchFailed(
+                f"plan deeper than {self.limits.max_depth} steps", loop=True
+            )
+
+
+def _ends(belief: Belief) -> list[int]:
+    """Return the first and the last state of ``belief`` (one if it has one)."""
+    low, high = belief.first(), belief.last()
+    return [low] if low == high else [low, high]
+
+
+def _candidates(belief: Belief, k: int) -> list[int]:
+    """Return both ends of ``belief`` and, for a larger one, ``k`` states spread over it."""
+    ends = _ends(belief)
+    if belief.count <= 2 * k:
+        return ends
+    return ends + [w for w in belief.spread(k) if w not in ends][: k - 2]
+
+
+def _query(state: int, target: int | None) -> Query:
+    return Query(state, None if target is None else fm.atom(target))
+
+
+def _outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
+    return tuple(bool(state >> a & 1) for a in action.observes)

@@ -1,0 +1,1 @@
+"""The unified-planning engine ``anchorplan`` and its plans."""

@@ -1,0 +1,1 @@
+"""Validation at the belief level, with a world-by-world cross-check."""

@@ -1,0 +1,109 @@
+"""Defined hidden atoms (wumpus's stench and breeze) kept out of the belief's factors."""
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planner.belief.derived import Definition, find_definitions
+from planner.belief.factored import (
+    initial_belief,
+    iter_worlds,
+    known,
+    known_applicable,
+    progress,
+    satisfying,
+    split,
+)
+from planner.belief.initial import _solve_group, world_structure
+from planner.formula import compile_test
+from planner.grounding.ground import ground
+from planner.reading.pddl import read_problem
+
+from ..cases import BENCH
+
+WUMPUS = BENCH / "wumpus"
+
+pytestmark = pytest.mark.skipif(
+    not WUMPUS.is_dir(), reason="the shared benchmark set is not here"
+)
+
+
+def wumpus(n: str, domain: str = "d.pddl"):
+    return ground(read_problem(WUMPUS / n / domain, WUMPUS / n / "p.pddl"))
+
+
+@pytest.fixture(scope="module")
+def w05():
+    return wumpus("wumpus05")
+
+
+def test_stench_and_breeze_are_definitions_and_the_diagonals_the_factors(w05):
+    definitions, kept = find_definitions(w05)
+    labels = {w05.atom_label(d.atom).split()[0] for d in definitions.items}
+    assert labels == {"stench", "breeze"}
+    assert len(definitions.items) == 20
+    components, _ = world_structure(w05)
+    assert sorted(len(c) for c in components) == [6, 6, 6]  # one per diagonal
+    assert len(kept) < len(w05.disjunctions)
+
+
+def test_the_worlds_are_those_of_all_constraints_enumerated_jointly(w05):
+    cons = [("oneof", c) for c in w05.oneof] + [("or", c) for c in w05.disjunctions]
+    joint = {w05.init | m for m in _solve_group(list(w05.hidden), cons, 1 << 17)}
+    assert set(iter_worlds(w05)) == joint and len(joint) == 216
+
+
+def test_wumpus25_has_6_to_the_23_worlds_in_23_factors():
+    task = wumpus("wumpus25")
+    belief = initial_belief(task)
+    assert belief.count == 6**23
+    assert len(belief.factors) == 23
+    assert belief.lazy and belief.lazy & belief.free == belief.lazy
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(st.lists(st.integers(0, 10_000), max_size=10))
+def test_lazy_atoms_give_the_same_belief_as_the_listed_worlds(choices):
+    task = W05
+    belief = initial_belief(task)
+    states = set(iter_worlds(task))
+    useful = [a for a in task.actions if a.name != "grab"]
+    for choice in choices:
+        assert set(belief) == states and belief.count == len(states)
+        for s in states:
+            assert s in belief
+        for f in (task.goal, *(a.pre for a in useful[:12])):
+            test = compile_test(f)
+            assert known(belief, f) == all(test(s) for s in states)
+            assert satisfying(belief, f) == sum(test(s) for s in states)
+        applicable = [a for a in useful if known_applicable(a, belief)]
+        action = applicable[choice % len(applicable)]
+        if action.is_sensing:
+            parts = split(action, belief)
+            key = sorted(parts)[choice % len(parts)]
+            belief = parts[key]
+            states = {
+                s
+                for s in states
+                if tuple(bool(s >> a & 1) for a in action.observes) == key
+            }
+        else:
+            belief = progress(action, belief)
+            states = {action.apply(s) for s in states}
+    assert set(belief) == states
+    mask = sum(1 << a for a in task.hidden[: len(task.hidden) // 2])
+    projected = belief.project(mask)
+    for s in states:
+        found = projected.matching(s, mask)
+        assert found is not None and found in projected
+        assert (found ^ s) & mask == 0
+
+
+W05 = wumpus("wumpus05") if WUMPUS.is_dir() else None
+
+
+def test_a_definition_checks_what_it_reads():
+    with pytest.raises(ValueError, match="at least one"):
+        Definition(atom=1, pos=0, neg=0, negated=False)
+    with pytest.raises(ValueError, match="its own atom"):
+        Definition(atom=1, pos=0b10, neg=0, negated=False)
