@@ -1,10 +1,11 @@
-"""Run a plan in a world: the one run assembly, and running a registered scenario.
+"""Run a plan in a world: the one run assembly, and running a scenario.
 
 :func:`execute_problem` is the assembly every run goes through (the scenarios here
 and :func:`executor.api.run_problem` for custom domains): plan the problem, state
 its knowledge base, build the executor with its whole configuration, execute.
-:func:`run_in_world` and :func:`run_scenario` run a registered scenario
-(:data:`executor.scenarios.SCENARIOS`) with it and make its report.
+:func:`run_in_world` and :func:`run_scenario` run a scenario, given its record
+(:class:`executor.scenario.Scenario`; the command line looks it up in
+:data:`executor.scenarios.SCENARIOS`), with it and make its report.
 """
 
 from __future__ import annotations
@@ -23,7 +24,6 @@ from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import PlanCache, plan_text
 from executor.port import WorldPort
 from executor.scenario import FAULT_OPTIONS, RUN_OPTIONS, Scenario, load
-from executor.scenarios import scenario
 from executor.skills import Skill, SkillConfig, SkillSet
 from executor.symbols import SymbolTable, symbol_table
 from executor.trace import Trace
@@ -35,7 +35,6 @@ __all__ = [
     "execute_problem",
     "run_in_world",
     "run_scenario",
-    "scenario",
     "world_params",
 ]
 
@@ -134,7 +133,7 @@ def world_params(
         if not spec.takes(name):
             if name in FAULT_OPTIONS:
                 raise SetupError(
-                    f"the {spec.world} world cannot apply {flag} "
+                    f"the {spec.name} world cannot apply {flag} "
                     f"(it applies: {', '.join(spec.faults) or 'none'})"
                 )
             takes = ", ".join(spec.options) or "none"
@@ -144,7 +143,7 @@ def world_params(
             knobs[option.fault_field] = value
             continue
         try:
-            params[option.world_param] = option.world_value(value, spec.world)
+            params[option.world_param] = option.world_value(value, spec)
         except ValueError as error:
             raise SetupError(str(error)) from None
     if knobs:
@@ -166,7 +165,7 @@ def flag_list(knobs: Mapping[str, Any]) -> str:
 
 
 def run_scenario(
-    name: str,
+    spec: Scenario,
     seed: int = 0,
     mode: str = "absolute",
     *,
@@ -181,7 +180,7 @@ def run_scenario(
     """Plan and run one scenario for one seed.
 
     Args:
-        name: A key of :data:`executor.scenarios.SCENARIOS`.
+        spec: The scenario's record.
         seed: The world's seed.
         mode: Anchoring mode.
         trace: Where to record the run.
@@ -195,20 +194,19 @@ def run_scenario(
             or a recording); None keeps no image.
 
     Raises:
-        SetupError: For an unknown scenario, a plan that cannot be executed, a
-            problem without a plan, or a bad option.
+        SetupError: For a plan that cannot be executed, a problem without a
+            plan, or a bad option.
     """
-    spec = scenario(name)
     params = world_params(spec, options)
     if frame_sink is not None:
         params["frame_sink"] = frame_sink
     try:
-        world = worlds.make_world(spec.world, seed=seed, gui=gui, **params)
+        world = spec.make_world(seed=seed, gui=gui, **params)
     except ValueError as error:
         raise SetupError(str(error)) from None
     with world:
         return run_in_world(
-            name,
+            spec,
             world,
             seed,
             mode,
@@ -220,7 +218,7 @@ def run_scenario(
 
 
 def run_in_world(
-    name: str,
+    spec: Scenario,
     world: worlds.Scenario,
     seed: int,
     mode: str = "absolute",
@@ -230,13 +228,13 @@ def run_in_world(
     on_plan: Callable[[planner.Node | None], None] | None = None,
     constraint: bool = True,
 ) -> RunReport:
-    """Run scenario ``name`` in a world the caller made (and will close).
+    """Run the scenario of record ``spec`` in a world the caller made (and will close).
 
     Raises:
         SetupError: As :func:`run_scenario`, or ``constraint=False`` for a
             scenario without symbolic constraints.
     """
-    spec = scenario(name)
+    name = spec.name
     if spec.extension is None and not constraint:
         raise SetupError(f"scenario {name!r} has no symbolic constraint to switch off")
     extension: Extension | None = (

@@ -1,9 +1,9 @@
 """A scenario as one frozen record, and the run options, defined once.
 
-A :class:`Scenario` holds everything about one scenario: its world factory (a name
-in ``worlds.WORLDS``), its PDDL, the descriptions its task adds, its skill table,
-its anchoring configuration (Find / Track / Reacquire parameters, retries and, via
-its extension, constraints and prediction), its run options and its experiments.
+A :class:`Scenario` holds everything about one scenario: its world factory, its
+PDDL, the descriptions its task adds, its skill table and action table, its
+anchoring configuration (Find / Track / Reacquire parameters, retries and, via its
+extension, constraints and prediction), its run options and its experiments.
 Heavy parts are named by *entry points* (``"module:attribute"``, as Gymnasium's
 ``register(entry_point=...)``) and imported only when a run needs them, so listing
 the scenarios loads neither the simulator nor the planner. The registry is
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from importlib.util import find_spec
 from pathlib import Path
 from types import MappingProxyType
@@ -105,8 +105,8 @@ class RunOption:
     metavar: str | None = None
     fault_field: str | None = None
 
-    def world_value(self, value: Any, world: str) -> Any:
-        """Return what the option sets ``world_param`` to in world ``world``.
+    def world_value(self, value: Any, spec: Scenario) -> Any:
+        """Return what the option sets ``world_param`` to in ``spec``'s world.
 
         Raises:
             ValueError: If the value is out of range for the world.
@@ -115,9 +115,7 @@ class RunOption:
             return value
         from dataclasses import replace
 
-        import worlds
-
-        camera = worlds.WORLDS[world].default_camera()  # type: ignore[attr-defined]
+        camera = load(spec.world).default_camera()
         return replace(camera, **{self.camera_field: value})
 
 
@@ -195,7 +193,10 @@ class Scenario:
     Attributes:
         name: Its name in ``anchorplan run NAME``.
         help: One line for ``anchorplan scenarios``.
-        world: Name of its world factory in ``worlds.WORLDS``.
+        world: Entry point of its world factory, called as ``(seed=, gui=,
+            frame_sink=, **world_params)``: a ``worlds`` class
+            (``"worlds.suitcase:SuitcaseWorld"``) or a function beside the
+            record that makes one (a ``worlds.custom.CustomWorld``, say).
         pddl: Folder holding ``domain.pddl`` and ``problem.pddl``.
         task: Problem text over the domain replacing ``problem.pddl``, or None.
         descriptions: Extra symbol -> ``{"type", "predicates"}`` the task uses
@@ -266,7 +267,8 @@ class Scenario:
 
     def __post_init__(self) -> None:
         if not self.name or not self.world or not self.help:
-            raise ValueError("a scenario needs a name, a world name and a help line")
+            raise ValueError("a scenario needs a name, a world factory and a help line")
+        _check_entry(self.world, "world")
         unknown = set(self.options) - set(RUN_OPTIONS)
         if unknown:
             raise ValueError(f"unknown scenario options {sorted(unknown)}")
@@ -287,6 +289,31 @@ class Scenario:
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, "experiments", tuple(self.experiments))
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle as the constructor's arguments (a sweep's workers get records)."""
+        values = {
+            f.name: dict(v) if isinstance(v, MappingProxyType) else v
+            for f in fields(self)
+            for v in (getattr(self, f.name),)
+        }
+        return (_rebuild, (values,))
+
+    def make_world(self, **params: Any) -> Any:
+        """Make the scenario's world with ``params`` (``seed``, ``gui``, ...).
+
+        Raises:
+            ValueError: For parameters the world does not take or values it
+                refuses (the message names the scenario).
+        """
+        factory = load(self.world)
+        try:
+            return factory(**params)
+        except TypeError as error:
+            # An unexpected keyword is bad input, reported as such.
+            raise ValueError(
+                f"invalid parameters for world {self.name!r}: {error}"
+            ) from error
+
     def takes(self, option: str) -> bool:
         """Return True if the scenario takes run option ``option``."""
         return option in self.options or option in self.faults
@@ -304,3 +331,7 @@ class Scenario:
         domain_file, _ = world.pddl_files()
         domain = Path(domain_file).read_text(encoding="utf-8")
         return domain, self.task or world.problem_text()
+
+
+def _rebuild(values: dict[str, Any]) -> Scenario:
+    return Scenario(**values)

@@ -68,9 +68,9 @@ def imported_modules(path: Path) -> set[str]:
 def test_scenario_folders_are_plug_ins() -> None:
     """The core never imports a scenario's folder; scenarios do not import each other.
 
-    Only the registry (``executor/scenarios/__init__.py``) imports the records of
-    the folders; everything else a scenario holds is reached through the entry
-    points of its record.
+    Only the registry (``executor/scenarios/__init__.py``) names the records of
+    the folders, by entry point; everything else a scenario holds is reached
+    through the entry points of its record.
     """
     scenarios = ROOT / "executor" / "scenarios"
     folders = sorted(
@@ -88,6 +88,20 @@ def test_scenario_folders_are_plug_ins() -> None:
             if path == scenarios / "__init__.py" and len(parts) == 3:
                 continue  # the registry imports each folder's record
             assert parts[2] == own, f"{path.relative_to(ROOT)} imports {module}"
+
+
+#: The command line: the only modules that look scenarios up by name.
+CLI = ("executor/cli.py", "executor/commands/", "executor/scenarios_pddl.py")
+
+
+def test_only_the_command_line_imports_the_scenario_registry() -> None:
+    """The runner, the reports and the experiments are handed records, not names."""
+    for path in python_files("executor"):
+        name = path.relative_to(ROOT).as_posix()
+        if name.startswith(CLI) or name == "executor/scenarios/__init__.py":
+            continue
+        registry = {"executor.scenarios"} & imported_modules(path)
+        assert not registry, f"{name} imports the scenario registry"
 
 
 MAX_MODULE_LINES = 600

@@ -242,27 +242,34 @@ def run_report(args: argparse.Namespace) -> int:
         _check_out(args.html, "--html")
     # The simulator is imported only when experiments run.
     from executor.execute import SetupError
-    from executor.experiments import EXPERIMENTS, Settings, report, run_experiments
+    from executor.experiments import (
+        Settings,
+        experiments_of,
+        report,
+        run_experiments,
+    )
     from executor.runner import PlanCache
+    from executor.scenarios import SCENARIOS
     from executor.symbols import SymbolTableError
 
-    names = args.only or list(EXPERIMENTS)
-    unknown = [n for n in names if n not in EXPERIMENTS]
+    known = experiments_of(SCENARIOS.values())
+    names = args.only or list(known)
+    unknown = [n for n in names if n not in known]
     if unknown:
         raise CliError(
             f"experiment report: unknown experiment {unknown[0]!r}; "
-            f"known: {', '.join(EXPERIMENTS)}"
+            f"known: {', '.join(known)}"
         )
     settings = Settings(seeds=tuple(range(args.seeds)))
     start = time.perf_counter()
     plans = PlanCache()
     results = []
-    ordered = [n for n in EXPERIMENTS if n in names]
+    ordered = [n for n in known if n in names]
     try:
         with progress(len(ordered), "experiments") as advance:
             for name in ordered:
                 advance(0, name)
-                results += run_experiments([name], settings, plans)
+                results += run_experiments([name], known, settings, plans)
                 advance()
     except (SetupError, SymbolTableError) as error:  # e.g. a bad smell model
         raise CliError(f"experiment report: {error}") from None

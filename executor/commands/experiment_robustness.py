@@ -174,17 +174,17 @@ def plan_tasks(args: argparse.Namespace) -> list[Any]:
         conditions = product({k: getattr(args, k) for k in KNOBS})
     except ValueError as error:
         raise _bad(str(error)) from None
-    for name in names:
-        spec = scenario(name)
+    specs = [scenario(name) for name in names]
+    for spec in specs:
         try:
             truth_scorer(spec)
             for condition in conditions:
                 books = args.books if spec.takes("books") else None
-                world_params(spec, Task(name, 0, condition, books).options())
+                world_params(spec, Task(spec, 0, condition, books).options())
         except SetupError as error:
-            raise _bad(f"{name}: {error}") from None
+            raise _bad(f"{spec.name}: {error}") from None
     seeds = range(args.first_seed, args.first_seed + args.seeds)
-    return tasks_of(names, conditions, seeds, args.books)
+    return tasks_of(specs, conditions, seeds, args.books)
 
 
 def command_line(args: argparse.Namespace) -> str:

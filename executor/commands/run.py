@@ -12,8 +12,8 @@ from typing import IO, TYPE_CHECKING, Any
 from executor.context import MODES
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
 from executor.progress import StepProgress
-from executor.report.outputs import OutputError, Outputs
-from executor.scenario import RUN_OPTIONS
+from executor.report.outputs import OutputError, Outputs, scenario_figures
+from executor.scenario import RUN_OPTIONS, Scenario
 from executor.scenarios import SCENARIOS
 from executor.trace import Trace
 
@@ -137,6 +137,7 @@ def account(report: RunReport, trace: Trace) -> str:
 
 def _write_outputs(
     outputs: Outputs,
+    spec: Scenario,
     trace: Trace,
     args: argparse.Namespace,
     status: str,
@@ -151,7 +152,11 @@ def _write_outputs(
         summary["reason"] = reason
     try:
         written = outputs.write(
-            trace.records, summary, scenario=args.scenario, status=status
+            trace.records,
+            summary,
+            scenario=spec.name,
+            status=status,
+            figures=scenario_figures(spec),
         )
     except OSError as error:
         raise CliError(f"cannot write the report: {error}") from None
@@ -168,7 +173,8 @@ def plan_length(plan: planner.Node | None) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Run the scenario; exit 0 on success, 1 if the goal was not reached."""
-    if args.scenario not in SCENARIOS:
+    spec = SCENARIOS.get(args.scenario)
+    if spec is None:
         raise CliError(
             f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}",
             EXIT_BAD_INPUT,
@@ -197,7 +203,7 @@ def run(args: argparse.Namespace) -> int:
         try:
             options = {name: getattr(args, name) for name in RUN_OPTIONS}
             report = run_scenario(
-                args.scenario,
+                spec,
                 args.seed,
                 args.mode,
                 trace=trace,
@@ -208,10 +214,10 @@ def run(args: argparse.Namespace) -> int:
                 on_plan=lambda plan: steps.start(plan_length(plan)),
             )
         except (SetupError, SymbolTableError) as error:
-            _write_outputs(outputs, trace, args, "failed", str(error))
+            _write_outputs(outputs, spec, trace, args, "failed", str(error))
             raise CliError(str(error), EXIT_BAD_INPUT) from None
         except (KeyboardInterrupt, SystemExit):  # Ctrl-C, or SIGTERM (cli.py)
-            _write_outputs(outputs, trace, args, "interrupted", "interrupted")
+            _write_outputs(outputs, spec, trace, args, "interrupted", "interrupted")
             raise
         finally:
             steps.close()
@@ -220,6 +226,7 @@ def run(args: argparse.Namespace) -> int:
             sink.close()
     _write_outputs(
         outputs,
+        spec,
         trace,
         args,
         "ok" if report.success else "failed",

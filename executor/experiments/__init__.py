@@ -7,23 +7,19 @@ scores the runs against the world's evaluator-only truth, and returns a frozen
 result (:class:`Result`: class-level ``title`` and ``claim``, ``met``,
 ``measured()``, ``markdown()``). To add one, write its module in the scenario's
 folder (``executor.experiments.runs`` has ``run_seeds``, ``ModeSummary`` and
-``table`` to share) and list it in the scenario's record; :data:`EXPERIMENTS`,
+``table`` to share) and list it in the scenario's record; :func:`experiments_of`,
 :func:`report` and ``anchorplan experiment report`` pick it up.
-
->>> list(EXPERIMENTS)
-['suitcase', 'coffee', 'library', 'variance', 'traffic']
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import ClassVar, Protocol
 
 from executor.experiments.report import report
 from executor.experiments.runs import Settings
 from executor.plans import PlanCache
-from executor.scenario import Experiment, load
-from executor.scenarios import SCENARIOS
+from executor.scenario import Experiment, Scenario, load
 
 
 class Result(Protocol):
@@ -43,22 +39,33 @@ class Result(Protocol):
         """Return the experiment's section (a ``##`` heading, prose, tables)."""
 
 
-#: Experiment name -> its record, in report order: the scenarios' experiments, as
-#: registered in :data:`executor.scenarios.SCENARIOS` (a view, not a registry).
-EXPERIMENTS: dict[str, Experiment] = {
-    experiment.name: experiment
-    for spec in SCENARIOS.values()
-    for experiment in spec.experiments
-}
+def experiments_of(scenarios: Iterable[Scenario]) -> dict[str, Experiment]:
+    """Return experiment name -> its record, in report order: the scenarios' own.
+
+    >>> from pathlib import Path
+    >>> spec = Scenario("s", "help", "m:World", Path("."), experiments=(
+    ...     Experiment("first", "one line", "m:run"),))
+    >>> list(experiments_of([spec]))
+    ['first']
+    """
+    return {
+        experiment.name: experiment
+        for spec in scenarios
+        for experiment in spec.experiments
+    }
 
 
 def run_experiments(
-    names: Sequence[str], settings: Settings, plans: PlanCache | None = None
+    names: Sequence[str],
+    experiments: Mapping[str, Experiment],
+    settings: Settings,
+    plans: PlanCache | None = None,
 ) -> list[tuple[str, Result]]:
-    """Run the named experiments in registry order, sharing one plan cache.
+    """Run the named experiments in the order of ``experiments``, sharing one plan cache.
 
     Args:
-        names: Keys of :data:`EXPERIMENTS`.
+        names: Keys of ``experiments``.
+        experiments: The experiments known (:func:`experiments_of`).
         settings: Seeds, modes and the simulation seed.
         plans: Plan cache to share (a fresh one by default).
 
@@ -66,26 +73,26 @@ def run_experiments(
         (name, result) pairs.
 
     Raises:
-        KeyError: If a name is not registered, naming the known ones.
+        KeyError: If a name is not known, naming the known ones.
     """
-    unknown = [n for n in names if n not in EXPERIMENTS]
+    unknown = [n for n in names if n not in experiments]
     if unknown:
         raise KeyError(
-            f"unknown experiment {unknown[0]!r}; known: {', '.join(EXPERIMENTS)}"
+            f"unknown experiment {unknown[0]!r}; known: {', '.join(experiments)}"
         )
     plans = plans or PlanCache()
     return [
-        (name, load(EXPERIMENTS[name].run)(settings, plans))
-        for name in EXPERIMENTS
+        (name, load(experiments[name].run)(settings, plans))
+        for name in experiments
         if name in names
     ]
 
 
 __all__ = [
-    "EXPERIMENTS",
     "Experiment",
     "Result",
     "Settings",
+    "experiments_of",
     "report",
     "run_experiments",
 ]

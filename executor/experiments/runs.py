@@ -17,7 +17,8 @@ from typing import Any, Generic, TypeVar
 
 import worlds
 from executor.context import MODES
-from executor.runner import PlanCache, RunReport, run_in_world, scenario
+from executor.runner import PlanCache, RunReport, run_in_world
+from executor.scenario import Scenario
 from executor.trace import Trace
 
 E = TypeVar("E")
@@ -77,16 +78,16 @@ Evaluator = Callable[[worlds.Scenario, Trace, RunReport], E]
 
 
 def run_seeds(
-    name: str,
+    spec: Scenario,
     seeds: Iterable[int],
     mode: str,
     plans: PlanCache,
     evaluate: Evaluator[E],
 ) -> tuple[SeedRun[E], ...]:
-    """Run scenario ``name`` once per seed and score each run before closing its world.
+    """Run a scenario once per seed and score each run before closing its world.
 
     Args:
-        name: A registered scenario.
+        spec: The scenario's record.
         seeds: World seeds.
         mode: Anchoring mode.
         plans: Plan cache shared by all runs (the plan does not depend on the seed).
@@ -96,14 +97,13 @@ def run_seeds(
         One :class:`SeedRun` per seed, in order.
 
     Raises:
-        SetupError: If the scenario is unknown or cannot be planned.
+        SetupError: If the scenario cannot be planned.
     """
-    spec = scenario(name)
     runs = []
     for seed in seeds:
-        with worlds.make_world(spec.world, seed=seed) as world:
+        with spec.make_world(seed=seed) as world:
             trace = Trace()
-            report = run_in_world(name, world, seed, mode, trace=trace, plans=plans)
+            report = run_in_world(spec, world, seed, mode, trace=trace, plans=plans)
             runs.append(SeedRun(report, evaluate(world, trace, report)))
     return tuple(runs)
 

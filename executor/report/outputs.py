@@ -19,6 +19,7 @@ from typing import Any
 
 from executor.report.figures import FigureFunction
 from executor.report.frames import FrameStore
+from executor.scenario import Scenario, load
 
 STATUSES = ("ok", "failed", "interrupted")
 
@@ -64,13 +65,9 @@ def replace_atomically(path: str | Path, data: bytes) -> Path:
     return target
 
 
-def scenario_figures(name: str) -> FigureFunction | None:
-    """Return the figures a registered scenario draws in its report, or None."""
-    from executor.scenario import load
-    from executor.scenarios import SCENARIOS
-
-    spec = SCENARIOS.get(name)
-    if spec is None or spec.figures is None:
+def scenario_figures(spec: Scenario) -> FigureFunction | None:
+    """Return the figures the scenario of record ``spec`` draws in its report, or None."""
+    if spec.figures is None:
         return None
     figures: FigureFunction = load(spec.figures)
     return figures
@@ -122,6 +119,7 @@ class Outputs:
         *,
         scenario: str,
         status: str,
+        figures: FigureFunction | None = None,
     ) -> list[str]:
         """Write every requested output; return the paths written.
 
@@ -130,6 +128,7 @@ class Outputs:
             summary: The run's summary (or what is known of it).
             scenario: The scenario's name.
             status: ``ok``, ``failed`` or ``interrupted``.
+            figures: The scenario's figures (:func:`scenario_figures`), or None.
 
         Raises:
             ValueError: For an unknown status.
@@ -148,7 +147,7 @@ class Outputs:
                 summary,
                 scenario=scenario,
                 status=status,
-                figures=scenario_figures(scenario),
+                figures=figures,
             )
             replace_atomically(self.report, page.encode("utf-8"))
             written.append(self.report)

@@ -12,6 +12,7 @@ import pytest
 
 import worlds
 from executor.runner import run_in_world
+from executor.scenarios import scenario
 from executor.trace import Trace
 from worlds.coffee import DESCRIPTIONS, GROUNDING, ODOURS, CoffeeWorld
 from worlds.custom import CustomWorld, box, cylinder
@@ -65,7 +66,7 @@ def run_kitchen(drink: str, seed: int, noise_scale: float):
     )
     trace = Trace()
     with world:
-        report = run_in_world("coffee", world, seed, "absolute", trace=trace)
+        report = run_in_world(scenario("coffee"), world, seed, "absolute", trace=trace)
         return report, world.held_object(), trace
 
 

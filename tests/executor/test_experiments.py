@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from executor.cli import main
-from executor.experiments import EXPERIMENTS, Experiment, Settings
+from executor.experiments import Experiment, Settings, experiments_of
 from executor.experiments.runs import ModeSummary
 from executor.plans import PlanCache
 from executor.scenarios.coffee import experiment as coffee
@@ -166,15 +166,16 @@ def test_settings_and_summaries_check_their_values() -> None:
         Experiment("", "", "executor.scenarios.suitcase.experiment:run")
 
 
-def test_every_registered_experiment_has_help() -> None:
-    assert list(EXPERIMENTS) == [
-        "suitcase",
-        "coffee",
-        "library",
-        "variance",
-        "traffic",
+def test_every_registered_experiment_has_help_and_loads() -> None:
+    from executor.scenario import load
+    from executor.scenarios import SCENARIOS
+
+    experiments = experiments_of(SCENARIOS.values())
+    assert list(experiments) == [
+        e.name for spec in SCENARIOS.values() for e in spec.experiments
     ]
-    assert all(e.help for e in EXPERIMENTS.values())
+    assert {"suitcase", "coffee", "library", "variance", "traffic"} <= set(experiments)
+    assert all(e.help and callable(load(e.run)) for e in experiments.values())
 
 
 @pytest.mark.parametrize(

@@ -8,6 +8,7 @@ import pytest
 
 import worlds
 from executor.runner import run_in_world
+from executor.scenarios import scenario
 from executor.trace import Trace
 
 
@@ -15,7 +16,7 @@ def coffee_run(seed: int, **knobs):
     faults = worlds.SensorFaults(**knobs)
     trace = Trace()
     with worlds.make_world("coffee", seed=seed, faults=faults) as world:
-        report = run_in_world("coffee", world, seed, "absolute", trace=trace)
+        report = run_in_world(scenario("coffee"), world, seed, "absolute", trace=trace)
         return report, world.held_object(), world.coffee_in, trace
 
 
@@ -112,7 +113,9 @@ def suitcase_run(seed: int, **knobs):
     faults = worlds.SensorFaults(**knobs)
     trace = Trace()
     with worlds.make_world("suitcase", seed=seed, faults=faults) as world:
-        report = run_in_world("suitcase", world, seed, "absolute", trace=trace)
+        report = run_in_world(
+            scenario("suitcase"), world, seed, "absolute", trace=trace
+        )
         return report, faced(world), world.labelled, trace
 
 

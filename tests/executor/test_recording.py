@@ -11,6 +11,7 @@ from executor.report.frames import FrameStore
 from executor.report.outputs import replace_atomically
 from executor.report.recording import ellipsoid, mcap_bytes
 from executor.runner import run_scenario
+from executor.scenarios import scenario
 from executor.trace import Trace
 
 SCHEMAS = {
@@ -31,7 +32,12 @@ SCHEMAS = {
 def recording(tmp_path_factory):
     store, trace = FrameStore(), Trace()
     report = run_scenario(
-        "library", 0, "relative", trace=trace, frame_sink=store, options={"books": 2}
+        scenario("library"),
+        0,
+        "relative",
+        trace=trace,
+        frame_sink=store,
+        options={"books": 2},
     )
     path = tmp_path_factory.mktemp("mcap") / "run.mcap"
     replace_atomically(path, mcap_bytes(trace.records, store.frames, report.to_json()))
@@ -97,7 +103,12 @@ def test_an_accuracy_run_records_its_planar_anchors_and_hand_labels(tmp_path) ->
     """Predicted and hand-measured poses are planar; hand boxes carry the symbol."""
     store, trace = FrameStore(), Trace()
     report = run_scenario(
-        "library", 0, "accuracy", trace=trace, frame_sink=store, options={"books": 1}
+        scenario("library"),
+        0,
+        "accuracy",
+        trace=trace,
+        frame_sink=store,
+        options={"books": 1},
     )
     path = tmp_path / "run.mcap"
     replace_atomically(path, mcap_bytes(trace.records, store.frames, report.to_json()))

@@ -11,6 +11,7 @@ from executor.report.html import build_html
 from executor.report.plan_svg import PlanTextError, mark_taken, parse_plan, plan_svg
 from executor.report.timeline import timeline_svg
 from executor.runner import run_scenario
+from executor.scenarios import scenario
 from executor.trace import Trace
 
 SUITCASE_PLAN = (
@@ -22,7 +23,9 @@ SUITCASE_PLAN = (
 @pytest.fixture(scope="module")
 def suitcase_run():
     store, trace = FrameStore(), Trace()
-    report = run_scenario("suitcase", 0, "absolute", trace=trace, frame_sink=store)
+    report = run_scenario(
+        scenario("suitcase"), 0, "absolute", trace=trace, frame_sink=store
+    )
     return report, trace.records, store.frames
 
 
@@ -138,7 +141,12 @@ def test_the_hand_strip_labels_the_percepts_the_skills_used() -> None:
     """The book a grasp aimed at and the holder a placement measured are named."""
     store, trace = FrameStore(), Trace()
     report = run_scenario(
-        "library", 0, "accuracy", trace=trace, frame_sink=store, options={"books": 1}
+        scenario("library"),
+        0,
+        "accuracy",
+        trace=trace,
+        frame_sink=store,
+        options={"books": 1},
     )
     assert report.success
     labels = percept_labels(trace.records)
@@ -198,9 +206,11 @@ def test_every_scenario_figure_entry_point_loads() -> None:
     from executor.report.outputs import scenario_figures
     from executor.scenarios import SCENARIOS
 
-    drawn = {name for name in SCENARIOS if scenario_figures(name) is not None}
-    assert drawn == {"library", "traffic", "coffee"}
-    assert scenario_figures("no-such-scenario") is None
+    for spec in SCENARIOS.values():
+        figures = scenario_figures(spec)
+        assert (figures is None) == (spec.figures is None), spec.name
+        assert figures is None or callable(figures)
+    assert scenario_figures(scenario("suitcase")) is None  # it draws none
 
 
 def test_scenario_figures_draw_what_the_trace_holds() -> None:
@@ -252,14 +262,14 @@ def test_scenario_figures_draw_what_the_trace_holds() -> None:
             "position": [-3.0, 0.2, 0.0],
         },
     ]
-    library = scenario_figures("library")(records, [])
+    library = scenario_figures(scenario("library"))(records, [])
     assert [c for c, _ in library] == [
         "library: the relation net",
         "library: the holder's variance per book",
     ]
     assert all(svg.startswith("<svg") for _, svg in library)
-    (coffee,) = scenario_figures("coffee")(records, [])
+    (coffee,) = scenario_figures(scenario("coffee"))(records, [])
     assert "smell" in coffee[0]
-    (traffic,) = scenario_figures("traffic")(records, [])
+    (traffic,) = scenario_figures(scenario("traffic"))(records, [])
     assert "vetoed (1)" in traffic[1]
-    assert scenario_figures("coffee")([], []) == []
+    assert scenario_figures(scenario("coffee"))([], []) == []

@@ -33,7 +33,7 @@ def test_every_scenario_passes_the_knobs_to_its_world(name: str) -> None:
     spec = SCENARIOS[name]
     params = world_params(spec, KNOBS)
     assert params["faults"] == worlds.SensorFaults(**KNOBS)
-    with worlds.make_world(spec.world, seed=0, **params) as world:
+    with spec.make_world(seed=0, **params) as world:
         assert world.faults == worlds.SensorFaults(**KNOBS)
         assert world.camera_config.miss_probability >= 0.1
         assert world.camera_config.failure_probability >= 0.2

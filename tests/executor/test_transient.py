@@ -8,7 +8,6 @@ not there. Scored against the world's evaluator-only truth.
 
 import pytest
 
-import worlds
 from executor.experiments.robustness.conditions import Condition
 from executor.experiments.robustness.truth import truth_scorer
 from executor.runner import run_in_world, world_params
@@ -20,8 +19,8 @@ def library_run(seed: int, condition: Condition):
     spec = scenario("library")
     params = world_params(spec, {**condition.options(), "books": 1})
     trace = Trace()
-    with worlds.make_world(spec.world, seed=seed, **params) as world:
-        report = run_in_world("library", world, seed, "absolute", trace=trace)
+    with spec.make_world(seed=seed, **params) as world:
+        report = run_in_world(scenario("library"), world, seed, "absolute", trace=trace)
         verdict = truth_scorer(spec)(world, trace, report)
     return report, verdict, trace
 

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from worlds import CameraRequest, NoseRequest, Percept, Technique, make_world
+from worlds import CameraRequest, Percept, Technique, make_world
 from worlds.percepts import diagonal_cov
 
 GOOD = dict(
@@ -65,33 +65,6 @@ def test_a_valid_percept_is_frozen_hashable_and_picklable() -> None:
 def test_invalid_percepts_are_rejected(change: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         Percept(**{**GOOD, **change})
-
-
-def _body_ids(world) -> set[int]:
-    return {o.body for o in world._objects.values()} | {
-        o.label for o in world._objects.values() if o.label is not None
-    }
-
-
-@pytest.mark.parametrize("name", ["suitcase", "coffee", "library", "traffic"])
-def test_no_percept_field_holds_a_body_id_or_an_object_name(name: str) -> None:
-    with make_world(name, seed=2) as world:
-        names = set(world.object_names()) - set(world.categories)
-        bodies = _body_ids(world)
-        percepts = [p for c in world.categories for p in world.sense(CameraRequest(c))]
-        if world.robot_config.nose_offset is not None:
-            percepts += world.sense(NoseRequest())
-    assert percepts
-    for percept in percepts:
-        for f in dataclasses.fields(percept):
-            value = getattr(percept, f.name)
-            if isinstance(value, str):
-                assert value not in names, f.name
-            if isinstance(value, int) and not isinstance(value, bool):
-                assert value not in bodies, f.name
-        for key, value in percept.attributes.items():
-            assert key not in names
-            assert isinstance(value, float)
 
 
 def test_percept_ids_are_fresh_every_cycle(coffee) -> None:

@@ -12,7 +12,6 @@ from worlds import (
     OperateHolder,
     Place,
     Pose2D,
-    Scenario,
     UserMoveRobot,
     Wait,
     make_world,
@@ -168,22 +167,6 @@ def test_the_helicopter_cannot_grasp() -> None:
     with make_world("traffic", seed=0) as world:
         result = world.apply(Grasp((0.0, 0.0, 0.0)))
     assert not result.success and "no manipulator" in result.message
-
-
-@pytest.mark.parametrize("name", ["suitcase", "coffee", "library", "traffic"])
-def test_scenarios_expose_their_grounding_and_descriptions(name: str) -> None:
-    with make_world(name, seed=0) as world:
-        assert isinstance(world, Scenario)
-        table, described = world.grounding(), world.descriptions()
-        names = set(world.object_names())
-    assert set(described) <= names
-    for symbol, description in described.items():
-        assert description["type"] in table, symbol
-        assert isinstance(description["predicates"], frozenset)
-        assert description["predicates"] <= set(table[description["type"]]), symbol
-    for entries in table.values():
-        for entry in entries.values():
-            assert {"attribute", "membership", "params"} <= set(entry)
 
 
 def test_missing_pddl_is_named(tmp_path) -> None:

@@ -31,6 +31,7 @@ from executor.experiments.robustness.truth import (
     truth_scorer,
 )
 from executor.plans import PlanCache
+from executor.scenario import Scenario
 
 #: The anchoring mode of every swept run (the scenarios' default).
 MODE = "absolute"
@@ -51,7 +52,8 @@ class Task:
     """One run of the sweep.
 
     Attributes:
-        scenario: A registered scenario with a truth scorer.
+        scenario: The record of a scenario with a truth scorer (pickled to the
+            worker that runs the task).
         seed: The world seed (>= 0).
         condition: The knob settings.
         books: Books per cart, for a scenario that takes ``books``; else None.
@@ -60,7 +62,7 @@ class Task:
         ValueError: For a negative seed or fewer than one book.
     """
 
-    scenario: str
+    scenario: Scenario
     seed: int
     condition: Condition
     books: int | None = None
@@ -80,7 +82,7 @@ class Task:
 
 
 def tasks_of(
-    scenarios: Sequence[str],
+    scenarios: Sequence[Scenario],
     conditions: Sequence[Condition],
     seeds: Sequence[int],
     books: int,
@@ -89,11 +91,9 @@ def tasks_of(
 
     ``books`` goes to the scenarios that take the ``books`` option.
     """
-    from executor.scenarios import scenario
-
     return [
-        Task(name, seed, condition, books if scenario(name).takes("books") else None)
-        for name in scenarios
+        Task(spec, seed, condition, books if spec.takes("books") else None)
+        for spec in scenarios
         for condition in conditions
         for seed in seeds
     ]
@@ -101,7 +101,11 @@ def tasks_of(
 
 def base_row(task: Task) -> dict[str, Any]:
     """Return the columns that say which run a row is."""
-    return {"scenario": task.scenario, "seed": task.seed, **task.condition.knobs()}
+    return {
+        "scenario": task.scenario.name,
+        "seed": task.seed,
+        **task.condition.knobs(),
+    }
 
 
 def run_task(task: Task) -> dict[str, Any]:
@@ -119,20 +123,16 @@ def run_task(task: Task) -> dict[str, Any]:
 
 
 def _run(task: Task) -> dict[str, Any]:
-    import worlds
     from executor.runner import run_in_world, world_params
-    from executor.scenarios import scenario
     from executor.trace import Trace
 
-    spec = scenario(task.scenario)
+    spec = task.scenario
     score = truth_scorer(spec)
     params = world_params(spec, task.options())
-    plans = _PLANS.setdefault(task.scenario, PlanCache())
+    plans = _PLANS.setdefault(spec.name, PlanCache())
     trace = Trace()
-    with worlds.make_world(spec.world, seed=task.seed, **params) as world:
-        report = run_in_world(
-            task.scenario, world, task.seed, MODE, trace=trace, plans=plans
-        )
+    with spec.make_world(seed=task.seed, **params) as world:
+        report = run_in_world(spec, world, task.seed, MODE, trace=trace, plans=plans)
         verdict = score(world, trace, report)
     return {
         **base_row(task),

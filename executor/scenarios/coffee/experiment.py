@@ -23,6 +23,7 @@ from executor.experiments.runs import (
     tick,
 )
 from executor.runner import PlanCache, RunReport
+from executor.scenarios.coffee import SCENARIO
 from executor.trace import Trace
 
 #: The task's symbol for the cup to fetch (``executor.scenarios.coffee.TASK``).
@@ -274,6 +275,6 @@ def run(settings: Settings, plans: PlanCache) -> CoffeeResult:
     runs = [
         CoffeeRun(seed_run.report.seed, mode, seed_run.evidence, seed_run.report)
         for mode in settings.modes
-        for seed_run in run_seeds("coffee", settings.seeds, mode, plans, evaluate)
+        for seed_run in run_seeds(SCENARIO, settings.seeds, mode, plans, evaluate)
     ]
     return CoffeeResult(tuple(runs), settings.seeds, settings.modes)

@@ -10,7 +10,7 @@ from executor.scenario import Experiment, Scenario, worlds_folder
 SCENARIO = Scenario(
     name="library",
     help="catalogue the books of a cart, Tasks 1-5 per book (seed 000, Sec. III)",
-    world="library",
+    world="worlds.library:LibraryWorld",
     figures="executor.scenarios.library.figures:figures",
     pddl=worlds_folder("library"),
     skills="executor.scenarios.library.skills:skill_set",

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import ClassVar
 
-import worlds
 from executor.experiments.runs import Settings, table, tick
-from executor.runner import PlanCache, run_in_world, scenario, world_params
+from executor.runner import PlanCache, run_in_world, world_params
+from executor.scenarios.library import SCENARIO
 from executor.trace import Trace
 from worlds.library import LibraryWorld
 
@@ -326,12 +326,11 @@ def _spread(per_book: Sequence[int]) -> str:
 
 def run_library(mode: str, seed: int, books: int, plans: PlanCache) -> LibraryRun:
     """Run one cart of ``books`` books in ``mode`` and score it on the world's truth."""
-    spec = scenario("library")
-    params = world_params(spec, {"books": books})
+    params = world_params(SCENARIO, {"books": books})
     trace = Trace()
-    with worlds.make_world(spec.world, seed=seed, **params) as world:
+    with SCENARIO.make_world(seed=seed, **params) as world:
         assert isinstance(world, LibraryWorld)
-        report = run_in_world("library", world, seed, mode, trace=trace, plans=plans)
+        report = run_in_world(SCENARIO, world, seed, mode, trace=trace, plans=plans)
         states = world.book_states()
     extra = report.extra
     failed = sum(not r["success"] for r in trace.of_kind("skill"))

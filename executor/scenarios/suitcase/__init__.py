@@ -11,7 +11,7 @@ from executor.scenario import Experiment, Scenario, worlds_folder
 SCENARIO = Scenario(
     name="suitcase",
     help="find the small black suitcase with a white label (seed 001, Sec. 4.1)",
-    world="suitcase",
+    world="worlds.suitcase:SuitcaseWorld",
     pddl=worlds_folder("suitcase"),
     standoff={"suitcase": 1.0},
     options=("variant",),

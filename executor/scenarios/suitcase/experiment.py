@@ -27,6 +27,7 @@ from executor.experiments.runs import (
     tick,
 )
 from executor.runner import PlanCache, RunReport
+from executor.scenarios.suitcase import SCENARIO
 from executor.trace import Trace
 
 #: The plan printed in the seed paper (Sec. 4.1), for comparison with ours.
@@ -288,7 +289,7 @@ def run(settings: Settings, plans: PlanCache) -> SuitcaseResult:
     """
     runs = []
     for mode in settings.modes:
-        for seed_run in run_seeds("suitcase", settings.seeds, mode, plans, evaluate):
+        for seed_run in run_seeds(SCENARIO, settings.seeds, mode, plans, evaluate):
             labelled, found_first, before = seed_run.evidence
             runs.append(
                 SuitcaseRun(

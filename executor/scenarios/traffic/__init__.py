@@ -11,7 +11,7 @@ SCENARIO = Scenario(
     name="traffic",
     help="follow car1 under the bridge while its twin crosses over it (seed 001, "
     "Sec. 4.2)",
-    world="traffic",
+    world="worlds.traffic:TrafficWorld",
     figures="executor.scenarios.traffic.figures:figures",
     pddl=worlds_folder("traffic"),
     anchoring="executor.scenarios.traffic.extension:ANCHORING",

@@ -16,6 +16,7 @@ from typing import Any, ClassVar
 
 from executor.experiments.runs import Settings, table
 from executor.runner import PlanCache, run_scenario
+from executor.scenarios.traffic import SCENARIO
 from executor.scenarios.traffic.seeds import summarise
 
 
@@ -103,7 +104,7 @@ def run(settings: Settings, plans: PlanCache) -> TrafficResult:
     for constraint in (True, False):
         rows = []
         for seed in settings.seeds:
-            report = run_scenario("traffic", seed, plans=plans, constraint=constraint)
+            report = run_scenario(SCENARIO, seed, plans=plans, constraint=constraint)
             row = report.to_json()
             row["seconds"] = 0.0
             rows.append(row)

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from executor.runner import PlanCache, run_scenario
+from executor.scenarios.traffic import SCENARIO
 
 
 def run_seeds(seeds: Sequence[int], constraint: bool) -> list[dict[str, Any]]:
@@ -24,7 +25,7 @@ def run_seeds(seeds: Sequence[int], constraint: bool) -> list[dict[str, Any]]:
     rows = []
     for seed in seeds:
         start = time.perf_counter()
-        report = run_scenario("traffic", seed, plans=plans, constraint=constraint)
+        report = run_scenario(SCENARIO, seed, plans=plans, constraint=constraint)
         row = report.to_json()
         row["seconds"] = round(time.perf_counter() - start, 2)
         rows.append(row)

@@ -4,12 +4,14 @@ import pytest
 
 from executor.experiments.robustness.conditions import Condition
 from executor.experiments.robustness.sweep import run_tasks, tasks_of
+from executor.scenarios import scenario
 
 pytest.importorskip("ray")
 
 
 def test_ray_and_local_workers_give_the_same_rows() -> None:
-    tasks = tasks_of(["suitcase", "coffee"], [Condition(miss=0.1)], [0, 1], books=1)
+    specs = [scenario("suitcase"), scenario("coffee")]
+    tasks = tasks_of(specs, [Condition(miss=0.1)], [0, 1], books=1)
     seen: list[int] = []
     on_ray = run_tasks(
         tasks, workers=2, ray="local", advance=lambda: seen.append(1)

@@ -10,7 +10,7 @@ from executor.experiments.robustness.conditions import Condition
 from executor.experiments.robustness.summary import summarise
 from executor.experiments.robustness.sweep import Task, run_task
 from executor.experiments.robustness.truth import Verdict, truth_scorer
-from executor.scenarios import SCENARIOS
+from executor.scenarios import SCENARIOS, scenario
 
 #: What the truth scorer says of seed 0 at default settings (the seeds' claims hold).
 DETAIL = {
@@ -24,7 +24,7 @@ DETAIL = {
 @pytest.mark.parametrize("name", list(SCENARIOS))
 def test_every_scenario_is_scored_on_its_worlds_truth(name: str) -> None:
     books = 1 if SCENARIOS[name].takes("books") else None
-    row = run_task(Task(name, 0, Condition(), books))
+    row = run_task(Task(scenario(name), 0, Condition(), books))
     assert row["outcome"] == "true_success", row
     assert row["success"] is True and row["truth"] is True
     assert DETAIL[name] in row["truth_detail"]
@@ -36,7 +36,7 @@ def test_a_reported_success_the_truth_denies_is_a_false_success(monkeypatch) -> 
         return Verdict(False, f"{world.held_object()} held, truth says no")
 
     monkeypatch.setattr(sweep, "truth_scorer", lambda spec: denies)
-    row = run_task(Task("coffee", 0, Condition()))
+    row = run_task(Task(scenario("coffee"), 0, Condition()))
     assert (row["success"], row["truth"], row["outcome"]) == (
         True,
         False,
@@ -52,7 +52,7 @@ def test_a_run_that_raises_is_an_error_row_counted_apart(monkeypatch) -> None:
         raise RuntimeError("scorer bug\nsecond line")
 
     monkeypatch.setattr(sweep, "truth_scorer", lambda spec: broken)
-    row = run_task(Task("coffee", 3, Condition(miss=0.1)))
+    row = run_task(Task(scenario("coffee"), 3, Condition(miss=0.1)))
     assert row["outcome"] == "error" and row["success"] is None
     assert row["reason"] == "RuntimeError: scorer bug"
     (entry,) = summarise([row])

@@ -5,6 +5,7 @@ import pytest
 import worlds
 from executor.cli import main
 from executor.runner import PlanCache, run_in_world
+from executor.scenarios import scenario
 from executor.trace import Trace
 
 TABLE_I = {
@@ -22,7 +23,9 @@ def plans() -> PlanCache:
 def catalogue(mode, plans, *, seed=0, **params):
     trace = Trace()
     with worlds.make_world("library", seed=seed, **params) as world:
-        report = run_in_world("library", world, seed, mode, trace=trace, plans=plans)
+        report = run_in_world(
+            scenario("library"), world, seed, mode, trace=trace, plans=plans
+        )
         states = world.book_states()
         counters = world.counters
     assert report.success, report.reason

@@ -8,7 +8,7 @@ import pytest
 import worlds
 from executor.runner import PlanCache, run_in_world
 from executor.scenario import Scenario
-from executor.scenarios import SCENARIOS
+from executor.scenarios import SCENARIOS, scenario
 from executor.trace import Trace
 
 
@@ -27,7 +27,9 @@ def near(world, name: str) -> float:
 def test_suitcase_ends_before_the_labelled_suitcase(seed, mode, plans) -> None:
     with worlds.make_world("suitcase", seed=seed) as world:
         trace = Trace()
-        report = run_in_world("suitcase", world, seed, mode, trace=trace, plans=plans)
+        report = run_in_world(
+            scenario("suitcase"), world, seed, mode, trace=trace, plans=plans
+        )
         assert report.success, report.reason
         assert near(world, world.labelled) < 1.3
         # b and c are alike in the world model: symbol b denotes whichever small
@@ -46,7 +48,7 @@ def test_coffee_grasps_the_coffee_and_never_the_chocolate(seed, plans) -> None:
     with worlds.make_world("coffee", seed=seed) as world:
         trace = Trace()
         report = run_in_world(
-            "coffee", world, seed, "absolute", trace=trace, plans=plans
+            scenario("coffee"), world, seed, "absolute", trace=trace, plans=plans
         )
         assert report.success, report.reason
         held = [n for n in ("cup1", "cup2") if world._objects[n].held]
@@ -59,7 +61,7 @@ def test_coffee_grasps_the_coffee_and_never_the_chocolate(seed, plans) -> None:
 
 def test_report_json_has_the_issue_keys(plans) -> None:
     with worlds.make_world("suitcase", seed=0) as world:
-        data = run_in_world("suitcase", world, 0, plans=plans).to_json()
+        data = run_in_world(scenario("suitcase"), world, 0, plans=plans).to_json()
     assert set(data) == {
         "scenario",
         "seed",
@@ -79,10 +81,27 @@ def test_report_json_has_the_issue_keys(plans) -> None:
     assert set(data["anchoring"]) == {"find", "track", "reacquire", "relative"}
 
 
-def test_every_scenario_names_a_registered_world() -> None:
-    assert all(spec.world in worlds.WORLDS for spec in SCENARIOS.values())
-    with pytest.raises(ValueError, match="world name"):
+def test_a_record_needs_a_name_and_a_world_factory() -> None:
+    with pytest.raises(ValueError, match="world factory"):
         Scenario("", "", "", Path("."))
+    with pytest.raises(ValueError, match="world must be an entry point"):
+        Scenario("x", "help", "suitcase", Path("."))
+
+
+def test_a_record_pickles_to_an_equal_record() -> None:
+    import pickle
+
+    for spec in SCENARIOS.values():
+        assert pickle.loads(pickle.dumps(spec)) == spec
+
+
+def test_the_registry_refuses_a_second_record_of_a_name() -> None:
+    from executor.scenarios import register
+
+    with pytest.raises(ValueError, match="registered already"):
+        register(SCENARIOS["suitcase"])
+    with pytest.raises(ValueError, match="not a scenario record"):
+        register("executor.scenario:DEFAULT_SKILLS")
 
 
 def test_every_entry_point_of_every_record_loads() -> None:
@@ -103,11 +122,25 @@ def test_every_entry_point_of_every_record_loads() -> None:
 
 def test_a_bad_record_is_refused() -> None:
     with pytest.raises(ValueError, match="unknown scenario options"):
-        Scenario("x", "help", "suitcase", Path("."), options=("wheels",))
+        Scenario(
+            "x", "help", "worlds.suitcase:SuitcaseWorld", Path("."), options=("wheels",)
+        )
     with pytest.raises(ValueError, match="entry point"):
-        Scenario("x", "help", "suitcase", Path("."), skills="executor.skills")
+        Scenario(
+            "x",
+            "help",
+            "worlds.suitcase:SuitcaseWorld",
+            Path("."),
+            skills="executor.skills",
+        )
     with pytest.raises(ValueError, match="action 'pick-up': expected a skill name"):
-        Scenario("x", "help", "suitcase", Path("."), actions={"pick-up": ("grasp", 1)})
+        Scenario(
+            "x",
+            "help",
+            "worlds.suitcase:SuitcaseWorld",
+            Path("."),
+            actions={"pick-up": ("grasp", 1)},
+        )
     from executor.configuration import AnchoringConfig
 
     with pytest.raises(ValueError, match="retries"):

@@ -9,6 +9,7 @@ import pytest
 import worlds
 from executor.cli import main
 from executor.runner import PlanCache, run_in_world, run_scenario
+from executor.scenarios import scenario
 
 from ...planner.test_allow_fail import SEED_PLAN
 
@@ -21,7 +22,7 @@ def plans() -> PlanCache:
 def run_with_label(label: str, seed: int, plans: PlanCache):
     with worlds.make_world("suitcase", seed=seed, variant="seed", label=label) as w:
         assert w.labelled == (None if label == "none" else label)
-        return run_in_world("suitcase", w, seed, plans=plans)
+        return run_in_world(scenario("suitcase"), w, seed, plans=plans)
 
 
 def test_the_seed_variant_plans_the_seeds_plan_and_fails_where_no_case_is_labelled(
@@ -54,9 +55,11 @@ def test_the_cli_exits_1_in_a_world_without_a_label(capsys) -> None:
 
 
 def test_the_default_variant_keeps_its_oneof_plan(plans) -> None:
-    report = run_scenario("suitcase", 0, plans=plans, options={"variant": "default"})
+    report = run_scenario(
+        scenario("suitcase"), 0, plans=plans, options={"variant": "default"}
+    )
     assert report.success and "(:fail)" not in report.plan
-    assert report.plan == run_scenario("suitcase", 0, plans=plans).plan
+    assert report.plan == run_scenario(scenario("suitcase"), 0, plans=plans).plan
 
 
 @pytest.mark.parametrize(
@@ -72,7 +75,9 @@ def test_a_bad_variant_exits_2(argv, message, capsys) -> None:
     assert message in err and len(err.strip().splitlines()) == 1
 
 
-def test_the_world_draws_b_c_or_none_in_the_seed_variant_and_keeps_the_default() -> None:
+def test_the_world_draws_b_c_or_none_in_the_seed_variant_and_keeps_the_default() -> (
+    None
+):
     drawn = set()
     for seed in range(12):
         with worlds.make_world("suitcase", seed=seed, variant="seed") as seeded:

@@ -12,6 +12,7 @@ from executor.cli import main
 from executor.commands.run import account
 from executor.execute import SetupError
 from executor.runner import PlanCache, run_in_world
+from executor.scenarios import scenario
 from executor.trace import Trace
 from worlds.camera import CameraConfig
 from worlds.traffic import TrafficWorld
@@ -43,7 +44,12 @@ def runs(plans):
 def run(seed, plans, constraint=True, trace=None):
     with TrafficWorld(seed=seed, camera=SMALL) as world:
         return run_in_world(
-            "traffic", world, seed, plans=plans, constraint=constraint, trace=trace
+            scenario("traffic"),
+            world,
+            seed,
+            plans=plans,
+            constraint=constraint,
+            trace=trace,
         )
 
 
@@ -99,7 +105,7 @@ def test_the_run_json_has_the_standard_and_the_traffic_keys(runs):
 def test_traffic_runs_in_absolute_mode_only(plans):
     with TrafficWorld(seed=0, camera=SMALL) as world:
         with pytest.raises(SetupError, match="absolute mode only"):
-            run_in_world("traffic", world, 0, "relative", plans=plans)
+            run_in_world(scenario("traffic"), world, 0, "relative", plans=plans)
 
 
 def test_no_constraint_is_refused_for_a_scenario_without_one(capsys):
@@ -126,6 +132,6 @@ def test_false_positives_are_not_taken_for_car1():
     from executor.experiments.robustness.conditions import Condition
     from executor.experiments.robustness.sweep import Task, run_task
 
-    row = run_task(Task("traffic", 32, Condition(false_positives=1.0)))
+    row = run_task(Task(scenario("traffic"), 32, Condition(false_positives=1.0)))
     assert row["outcome"] == "true_success", row["truth_detail"]
     assert "0 frame(s) on another percept" in row["truth_detail"]
