@@ -11,7 +11,7 @@ its knowledge base, build the executor with its whole configuration, execute.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import planner
@@ -116,9 +116,8 @@ def world_params(
     """Return the world's parameters: the scenario's, overridden by run options.
 
     Options are the names of :data:`executor.scenario.RUN_OPTIONS` (``books``
-    sets the library world's ``n``); the fault knobs (``noise_scale``, ``miss``,
-    ``detection_failure``, ``false_positives``) make the world's
-    ``worlds.SensorFaults``. None values are ignored.
+    sets the library world's ``n``); the fault knobs (:data:`worlds.knobs.KNOBS`)
+    make the world's ``worlds.Faults``. None values are ignored.
 
     Raises:
         SetupError: If the scenario (or its world, for a fault knob) does not
@@ -147,9 +146,9 @@ def world_params(
         except ValueError as error:
             raise SetupError(str(error)) from None
     if knobs:
-        base = params.get("faults") or worlds.SensorFaults()
+        base = params.get("faults") or worlds.Faults()
         try:
-            params["faults"] = replace(base, **knobs)
+            params["faults"] = base.replace(**knobs)
         except ValueError as error:
             raise SetupError(f"{error} ({flag_list(knobs)})") from None
     return params

@@ -20,6 +20,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from worlds.knobs import KNOBS
+
 #: The default skill table (:data:`executor.skills.SKILLS`), as an entry point.
 DEFAULT_SKILLS = "executor.skills:default_skill_set"
 
@@ -93,9 +95,10 @@ class RunOption:
         camera_field: If set, the option sets this field of the world's default
             camera, and ``world_param`` names the camera parameter.
         metavar: Placeholder in ``--help``.
-        fault_field: If set, the option is a sensor-fault knob: it sets this
-            field of the world's ``worlds.SensorFaults`` (``world_param``
-            ``faults``), and every scenario whose world applies it takes it.
+        fault_field: If set, the option is a fault knob
+            (:data:`worlds.knobs.KNOBS`): it sets this knob of the world's
+            ``worlds.Faults`` (``world_param`` ``faults``), and every scenario
+            whose world applies it takes it.
     """
 
     help: str
@@ -119,7 +122,8 @@ class RunOption:
         return replace(camera, **{self.camera_field: value})
 
 
-#: Every run option: name -> what it sets. The CLI's ``run`` flags come from here.
+#: Every run option: name -> what it sets. The CLI's ``run`` flags come from here;
+#: the fault knobs' from the knob table.
 RUN_OPTIONS: dict[str, RunOption] = {
     "books": RunOption("books per cart (1-20)", int, "n"),
     "carts": RunOption("carts, catalogued one after another", int, "carts"),
@@ -128,41 +132,21 @@ RUN_OPTIONS: dict[str, RunOption] = {
         str,
         "variant",
     ),
-    "noise_scale": RunOption(
-        "every sensor's σ times K (cameras, odometry, nose)",
-        float,
-        "faults",
-        metavar="K",
-        fault_field="noise_scale",
-    ),
-    "miss": RunOption(
-        "chance that an object in view yields no percept, per image",
-        float,
-        "faults",
-        metavar="P",
-        fault_field="miss",
-    ),
-    "detection_failure": RunOption(
-        "chance that a head-camera acquisition fails (retried)",
-        float,
-        "faults",
-        metavar="P",
-        fault_field="detection_failure",
-    ),
-    "false_positives": RunOption(
-        "mean spurious percepts per head-camera image (Poisson)",
-        float,
-        "faults",
-        metavar="R",
-        fault_field="false_positives",
-    ),
+    **{
+        knob.name: RunOption(
+            knob.help,
+            knob.type,
+            "faults",
+            metavar=knob.metavar,
+            fault_field=knob.name,
+        )
+        for knob in KNOBS
+    },
 }
 
-#: The sensor-fault knobs (``worlds.SensorFaults`` fields), taken by every
-#: scenario whose world applies them (``Scenario.faults``).
-FAULT_OPTIONS: tuple[str, ...] = tuple(
-    name for name, option in RUN_OPTIONS.items() if option.fault_field is not None
-)
+#: The fault knobs (:data:`worlds.knobs.KNOBS`), taken by every scenario whose
+#: world applies them (``Scenario.faults``).
+FAULT_OPTIONS: tuple[str, ...] = tuple(knob.name for knob in KNOBS)
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,9 +20,9 @@ print(json.dumps(sorted(sys.modules)))
 """
 
 
-def _modules_after(*argv: str) -> set[str]:
+def _modules_after(*argv: str, probe: str = PROBE) -> set[str]:
     done = subprocess.run(
-        [sys.executable, "-c", PROBE, *argv],
+        [sys.executable, "-c", probe, *argv],
         capture_output=True,
         text=True,
         cwd=ROOT,
@@ -155,3 +155,10 @@ def test_reading_pddl_loads_no_writer_until_one_is_asked_for():
     )
     # The ANML grammar turns pyparsing's packrat cache on: reading PDDL did not load it.
     assert done.stdout.split() == ["True", "False", "PDDLWriter", "True"]
+
+
+def test_the_knob_table_and_the_scenario_records_load_no_simulator() -> None:
+    loaded = _modules_after(
+        "scenarios", probe="import worlds.knobs, executor.scenarios\n" + PROBE
+    )
+    assert not {"pybullet", "numpy"} & loaded

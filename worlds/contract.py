@@ -75,6 +75,25 @@ class UserMoveObject:
 
 
 @dataclass(frozen=True, slots=True)
+class UserSwapObjects:
+    """A person exchanges the places of two objects unseen by the robot."""
+
+    first: str
+    second: str
+
+    def __post_init__(self) -> None:
+        if self.first == self.second:
+            raise ValueError(f"a swap needs two objects, got {self.first!r} twice")
+
+
+@dataclass(frozen=True, slots=True)
+class UserRemoveObject:
+    """A person takes an object out of the scene unseen by the robot."""
+
+    name: str
+
+
+@dataclass(frozen=True, slots=True)
 class OperateHolder:
     """Open or close the book on the book holder (library only)."""
 
@@ -102,6 +121,8 @@ Command = (
     | Wait
     | UserMoveRobot
     | UserMoveObject
+    | UserSwapObjects
+    | UserRemoveObject
     | OperateHolder
     | CatalogueBook
     | ReplaceCart

@@ -19,7 +19,7 @@ from dataclasses import replace
 import numpy as np
 
 from worlds.camera import CameraConfig, Frame, Target
-from worlds.faults import SensorFaults
+from worlds.faults import Faults
 from worlds.geometry import focal_px, tan_half_fovs
 
 #: Regions whose image boxes are at most this many pixels apart are adjacent.
@@ -32,7 +32,7 @@ def corrupt(
     frame: Frame,
     targets: Sequence[Target],
     others: Sequence[Target],
-    faults: SensorFaults,
+    faults: Faults,
     config: CameraConfig,
     rng: np.random.Generator,
 ) -> tuple[Frame, list[Target]]:

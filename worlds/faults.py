@@ -1,9 +1,10 @@
-"""The robustness knobs of every world: noise scale and detector fault rates.
+"""The fault settings of a world: one value of every knob of :mod:`worlds.knobs`.
 
-One frozen :class:`SensorFaults` value is taken by every world factory
-(``make_world(name, faults=SensorFaults(...))``). Its defaults change nothing: a
-world made with them draws the same random numbers and emits the same percepts
-as one made without, so the seed experiments keep their published settings.
+One frozen :class:`Faults` value is taken by every world factory
+(``make_world(name, faults=Faults(...))``). Its settings are the knobs of
+:data:`worlds.knobs.KNOBS`, checked there. Its defaults change nothing: a world
+made with them draws the same random numbers and emits the same percepts as one
+made without, so the seed experiments keep their published settings.
 
 * ``noise_scale`` K multiplies every sensor's standard deviation: the head and
   hand cameras' attribute and position noise (variances by K², and the percept's
@@ -15,6 +16,9 @@ as one made without, so the seed experiments keep their published settings.
 * ``confusion``, ``merge``, ``split``: per image, an object of another class fires
   the requested detector; two adjacent look-alikes merge into one region; an
   object is split in two by an occluding strip (see :mod:`worlds.detector_faults`).
+* ``disturb`` and ``disturb_rate``: a person swaps look-alikes, moves or removes an
+  object the robot does not see, ``disturb_rate`` times a run on average (see
+  :mod:`worlds.disturbances`).
 
 Misses, false positives and the segmentation faults act on the head camera; the
 hand camera's fine approach takes the noise scale only.
@@ -22,67 +26,30 @@ hand camera's fine approach takes the noise scale only.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields, replace
+import dataclasses
 
 from worlds.camera import CameraConfig
+from worlds.knobs import Settings
 from worlds.noise import NoiseModel, scaled_noise
 from worlds.robot import MotionNoise, RobotConfig
 
-#: The knobs that are probabilities in [0, 1] (detection failure: [0, 1)).
-_PROBABILITIES = ("miss", "confusion", "merge", "split")
 
+class Faults(Settings):
+    """The fault knobs of one world (all off by default); immutable and hashable.
 
-@dataclass(frozen=True, slots=True)
-class SensorFaults:
-    """Noise scale and fault rates of a world's sensors (all off by default).
-
-    Attributes:
-        noise_scale: K, the factor on every sensor's standard deviation (>= 0).
-        miss: Probability that a visible object yields no percept, per image.
-        detection_failure: Probability that a head-camera acquisition fails.
-        false_positives: Mean number of spurious percepts per image (Poisson).
-        confusion: Probability, per object of another class and image, that it
-            fires the requested detector.
-        merge: Probability, per pair of adjacent look-alikes and image, that
-            they are segmented as one region.
-        split: Probability, per object and image, that an occluder splits its
-            region in two.
+    ``Faults(miss=0.3)`` sets the knobs named (each a knob of
+    :data:`worlds.knobs.KNOBS`) and leaves the others at their defaults; a knob
+    reads as an attribute (``faults.miss``).
 
     Raises:
-        ValueError: On a rate out of range or a non-finite value, naming it.
+        ValueError: For an unknown knob, a value out of range or not finite, or
+            a knob set while the knob it needs is off, naming it.
 
-    >>> SensorFaults().default, SensorFaults(miss=0.3).default
-    (True, False)
+    >>> Faults().default, Faults(miss=0.3).default, Faults(miss=0.3).miss
+    (True, False, 0.3)
     """
 
-    noise_scale: float = 1.0
-    miss: float = 0.0
-    detection_failure: float = 0.0
-    false_positives: float = 0.0
-    confusion: float = 0.0
-    merge: float = 0.0
-    split: float = 0.0
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"{f.name} must be a number, got {value!r}")
-            if not math.isfinite(value) or value < 0.0:
-                raise ValueError(f"{f.name} must be finite and >= 0, got {value}")
-        for name in _PROBABILITIES:
-            if getattr(self, name) > 1.0:
-                raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
-        if self.detection_failure >= 1.0:
-            raise ValueError(
-                f"detection_failure must be in [0, 1), got {self.detection_failure}"
-            )
-
-    @property
-    def default(self) -> bool:
-        """Return True if every knob is at its default (nothing changes)."""
-        return self == SensorFaults()
+    __slots__ = ()
 
     @property
     def corrupts_segmentation(self) -> bool:
@@ -104,10 +71,10 @@ class SensorFaults:
         """
         if self.miss:
             miss = _either(config.miss_probability, self.miss)
-            config = replace(config, miss_probability=miss)
+            config = dataclasses.replace(config, miss_probability=miss)
         if self.detection_failure:
             failure = _either(config.failure_probability, self.detection_failure)
-            config = replace(config, failure_probability=failure)
+            config = dataclasses.replace(config, failure_probability=failure)
         return config
 
     def robot(self, config: RobotConfig) -> RobotConfig:
@@ -124,7 +91,7 @@ class SensorFaults:
             m.trans_sd_per_m * k, m.rot_sd_per_rad * k, m.rot_sd_per_m * k
         )
         push = (config.user_move_sd[0] * k, config.user_move_sd[1] * k)
-        return replace(
+        return dataclasses.replace(
             config, motion=motion, nose=config.nose.scaled(k), user_move_sd=push
         )
 

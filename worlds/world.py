@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
+from worlds import arm, disturbances
 from worlds.camera import CameraConfig, Frame, Target, detect, render
 from worlds.capture import CapturedFrame, FrameSink
 from worlds.connection import connect
@@ -32,15 +33,18 @@ from worlds.contract import (
     SenseRequest,
     UserMoveObject,
     UserMoveRobot,
+    UserRemoveObject,
+    UserSwapObjects,
     Wait,
 )
 from worlds.detector_faults import corrupt
-from worlds.faults import SensorFaults
+from worlds.disturbances import STREAM, Disturbance, Person, look_alikes
+from worlds.faults import Faults
 from worlds.geometry import Pose2D, camera_basis
 from worlds.noise import HAND_CAMERA_NOISE, NoiseModel
 from worlds.nose import concentrations, draw_drift, nose_percept, odour_reading
 from worlds.percepts import Percept, Technique
-from worlds.robot import HAND_CAMERA, RobotConfig, grasp_reaches, move
+from worlds.robot import HAND_CAMERA, RobotConfig, move
 from worlds.scene import ObjectSpec, add_static, place_label, spawn
 
 
@@ -72,6 +76,9 @@ class BulletWorld:
 
     name = "base"
 
+    #: Seconds of world time over which disturbances fall due (about a run).
+    disturbance_horizon = 5.0
+
     def __init__(
         self,
         *,
@@ -79,13 +86,13 @@ class BulletWorld:
         camera: CameraConfig | None = None,
         robot: RobotConfig | None = None,
         gui: bool = False,
-        faults: SensorFaults | None = None,
+        faults: Faults | None = None,
         frame_sink: FrameSink | None = None,
     ) -> None:
         self.frame_sink = frame_sink
-        if faults is not None and not isinstance(faults, SensorFaults):
-            raise ValueError(f"faults must be a SensorFaults, got {faults!r}")
-        self.faults = faults or SensorFaults()
+        if faults is not None and not isinstance(faults, Faults):
+            raise ValueError(f"faults must be a Faults, got {faults!r}")
+        self.faults = faults or Faults()
         self.camera_config = self.faults.camera(camera or self.default_camera())
         self.robot_config = self.faults.robot(robot or self.default_robot())
         self.counters = AcquisitionCounter()
@@ -201,6 +208,14 @@ class BulletWorld:
         self._nose_rng = np.random.default_rng((seed, 0x0D0))
         self._nose_drift = draw_drift(self.robot_config.nose, self._nose_rng)
         self._fault_rng = np.random.default_rng((seed, 0xFA17))  # detector faults
+        f = self.faults
+        self._person = Person(
+            f.disturb,
+            f.disturb_rate,
+            self.disturbance_horizon,
+            np.random.default_rng((seed, STREAM)),
+        )
+        self.removed: set[str] = set()  # taken away by a person
         self._objects = {}
         self._time = 0.0
         # Ids start at a random large offset so they cannot be mistaken for body ids.
@@ -329,6 +344,8 @@ class BulletWorld:
             Wait: self._wait,
             UserMoveRobot: self._user_move_robot,
             UserMoveObject: self._user_move_object,
+            UserSwapObjects: self._user_swap_objects,
+            UserRemoveObject: self._user_remove_object,
             OperateHolder: self._operate_holder,
             CatalogueBook: self._catalogue_book,
             ReplaceCart: self._replace_cart,
@@ -336,7 +353,10 @@ class BulletWorld:
         handler = handlers.get(type(command))
         if handler is None:
             raise TypeError(f"unknown command {command!r}")
-        return handler(command)
+        result = handler(command)
+        if isinstance(command, (MoveTo, Wait, UserMoveRobot)):
+            self._person.act(self)  # a boundary: a person may have acted unseen
+        return result
 
     def _move_to(self, command: MoveTo) -> CommandResult:
         before = self._truth
@@ -372,13 +392,28 @@ class BulletWorld:
         return CommandResult(True, f"moved to {command.station}")
 
     def _user_move_object(self, command: UserMoveObject) -> CommandResult:
-        obj = self._lookup(command.name)
-        if obj.held:
-            return CommandResult(False, "the robot is holding it")
-        self._set_object(
-            obj, np.array([command.x, command.y, obj.position[2]]), obj.yaw
+        return disturbances.move(self, command)
+
+    def _user_swap_objects(self, command: UserSwapObjects) -> CommandResult:
+        return disturbances.swap(self, command)
+
+    def _user_remove_object(self, command: UserRemoveObject) -> CommandResult:
+        return disturbances.remove(self, command)
+
+    @property
+    def disturbances(self) -> tuple[Disturbance, ...]:
+        """Return what a person changed since the reset. EVALUATOR ONLY."""
+        return tuple(self._person.done)
+
+    def disturbable(self) -> tuple[str, ...]:
+        """Return the objects a person may touch: not surfaces, not held."""
+        return tuple(
+            n for n, o in self._objects.items() if not o.spec.surface and not o.held
         )
-        return CommandResult(True)
+
+    def swappable(self, first: str, second: str) -> bool:
+        """Return True if a person may exchange two objects (look-alikes)."""
+        return look_alikes(self._lookup(first).spec, self._lookup(second).spec)
 
     def _operate_holder(self, command: OperateHolder) -> CommandResult:
         return CommandResult(False, f"{self.name} has no book holder")
@@ -393,57 +428,13 @@ class BulletWorld:
         return next((o for o in self._objects.values() if o.held), None)
 
     def _arm_point(self, point: tuple[float, float, float]) -> tuple[np.ndarray, str]:
-        arm = self.robot_config.arm
-        if arm is None:
-            return np.zeros(3), "this robot has no manipulator"
-        if math.hypot(point[0], point[1]) > arm.reach:
-            return np.zeros(3), f"point {point} is beyond the arm's reach {arm.reach} m"
-        return self._truth.from_frame(np.array([point], dtype=float))[0], ""
+        return arm.reach_point(self, point)
 
     def _grasp(self, command: Grasp) -> CommandResult:
-        gripper, why = self._arm_point(command.point)
-        if why:
-            return CommandResult(False, why)
-        if self._held() is not None:
-            return CommandResult(False, "the gripper is already holding an object")
-        arm = self.robot_config.arm
-        assert arm is not None
-        for obj in self._objects.values():
-            if obj.spec.graspable and grasp_reaches(
-                gripper,
-                obj.position,
-                obj.spec.half_extents[2] + arm.tolerance,
-                arm.tolerance,
-            ):
-                if obj.open:
-                    return CommandResult(False, "the book is open on the holder")
-                obj.held = True
-                self._sync_robot()
-                return CommandResult(True)
-        return CommandResult(False, "the gripper closed on nothing")
+        return arm.grasp(self, command)
 
     def _place(self, command: Place) -> CommandResult:
-        held = self._held()
-        if held is None:
-            return CommandResult(False, "the gripper is empty")
-        point, why = self._arm_point(command.point)
-        if why:
-            return CommandResult(False, why)
-        # Park the held object out of the way so the ray sees what lies below.
-        self._set_object(held, np.array([0.0, 0.0, -50.0]), held.yaw)
-        hit = p.rayTest(
-            (point[0], point[1], point[2] + 0.3),
-            (point[0], point[1], -1.0),
-            physicsClientId=self.client,
-        )[0]
-        surfaces = {o.body for o in self._objects.values() if o.spec.surface}
-        if hit[0] not in surfaces | set(self._surfaces):
-            self._sync_robot()
-            return CommandResult(False, "there is no surface below the place point")
-        held.held = False
-        z = hit[3][2] + held.spec.half_extents[2]
-        self._set_object(held, np.array([point[0], point[1], z]), self._truth.yaw)
-        return CommandResult(True)
+        return arm.place(self, command)
 
     def sense(self, request: SenseRequest) -> tuple[Percept, ...]:
         """Acquire once from a sensor and return its percepts.
@@ -521,10 +512,13 @@ class BulletWorld:
         targets = self._targets(category)
         self.counters.camera[category] += 1
         failure = self.camera_config.failure_probability
+        min_pixels = self.camera_config.min_pixels
         if failure > 0.0 and self._failure_rng.random() < failure:
             self.counters.failed[category] += 1
+            self._person.saw(None, targets, min_pixels)
             return ()
         frame = self.head_frame()
+        self._person.saw(frame, targets, min_pixels)
         if self.faults.corrupts_segmentation:
             others = self._targets(category, others=True)
             frame, targets = corrupt(

@@ -1,12 +1,14 @@
-"""``anchorplan experiment robustness``: every scenario under sensor faults, scored on truth.
+"""``anchorplan experiment robustness``: every scenario under the fault knobs, scored on truth.
 
-Runs each scenario over seeds and conditions of the four sensor-fault knobs
-(issue 13's presets, or the product of the values given), scores every run
-against its world's evaluator-only truth, and prints per scenario and
-condition the true successes, false successes (reported success, truth says
-no) and honest failures; ``--out`` writes the markdown report, ``--plot`` the
-figure. Exit 0 when no run was a false success or an error, 1 otherwise, 2 for
-bad input (checked before anything runs).
+Runs each scenario over seeds and conditions of the fault knobs (the presets, or
+the product of the values given), scores every claim of every run against its
+world's evaluator-only truth, and prints per scenario and condition the true
+successes, false successes (reported success, truth says no), false claims
+(goal atoms reported sensed that the truth denies), honest and dishonest
+failures (a stated cause the truth denies) and errors; ``--out`` writes the
+markdown report, ``--plot`` the figure. Exit 0 when no run was a false success,
+made a false claim, failed dishonestly or raised, 1 otherwise, 2 for bad input
+(checked before anything runs).
 """
 
 from __future__ import annotations
@@ -25,8 +27,9 @@ from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
 from executor.progress import progress
 
 HELP = (
-    "issue 13's sweep: every scenario under sensor faults, scored against the "
-    "world's truth (true / false successes, honest failures)"
+    "the robustness sweep: every scenario under the fault knobs, every claim "
+    "scored against the world's truth (true / false successes, false claims, "
+    "honest / dishonest failures, errors)"
 )
 
 #: Seeds per scenario and condition unless told otherwise.
@@ -35,18 +38,10 @@ SEEDS = 50
 #: Books per cart of the library's runs unless told otherwise.
 BOOKS = 3
 
-#: Knob -> its flag's metavar.
-_KNOB_FLAGS = {
-    "noise_scale": "K",
-    "miss": "P",
-    "detection_failure": "P",
-    "false_positives": "R",
-}
-
-
 def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the options of ``experiment robustness``."""
+    """Add the options of ``experiment robustness`` (a flag per fault knob)."""
     from executor.scenarios import SCENARIOS
+    from worlds.knobs import KNOBS
 
     parser.add_argument(
         "--scenarios",
@@ -63,14 +58,15 @@ def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--first-seed", type=int, default=0, metavar="S", help="first seed (default 0)"
     )
-    for knob, metavar in _KNOB_FLAGS.items():
+    for knob in KNOBS:
         parser.add_argument(
-            f"--{knob.replace('_', '-')}",
-            dest=knob,
-            type=float,
+            knob.flag,
+            dest=knob.name,
+            type=knob.type,
             nargs="+",
-            metavar=metavar,
-            help="values to sweep (the product of all given; none given: the presets)",
+            metavar=knob.metavar,
+            help=f"{knob.help}: values to sweep (the product of all given; none "
+            "given: the presets)",
         )
     parser.add_argument(
         "--books",
@@ -189,18 +185,16 @@ def plan_tasks(args: argparse.Namespace) -> list[Any]:
 
 def command_line(args: argparse.Namespace) -> str:
     """Return the command line that reproduces the sweep (for its report)."""
-    from executor.experiments.robustness.conditions import KNOBS
+    from worlds.knobs import KNOBS
 
     words = ["anchorplan experiment robustness"]
     if args.scenarios:
         words.append(f"--scenarios {args.scenarios}")
     words += [f"--seeds {args.seeds}", f"--first-seed {args.first_seed}"]
     for knob in KNOBS:
-        values = getattr(args, knob)
+        values = getattr(args, knob.name)
         if values:
-            words.append(
-                f"--{knob.replace('_', '-')} " + " ".join(f"{v:g}" for v in values)
-            )
+            words.append(f"{knob.flag} " + " ".join(knob.text(v) for v in values))
     words += [f"--books {args.books}", f"--workers {args.workers}"]
     for option in ("ray", "out", "plot"):
         if getattr(args, option):
@@ -230,7 +224,8 @@ def run_robustness(args: argparse.Namespace) -> int:
     """Run the sweep; print the table (or JSON); write the report and figure.
 
     Returns:
-        0 when no run was a false success or an error, else 1.
+        0 when no run was a false success, made a false claim, failed
+        dishonestly or raised, else 1.
 
     Raises:
         CliError: For bad input (exit 2), checked before any run.
@@ -257,7 +252,10 @@ def run_robustness(args: argparse.Namespace) -> int:
     else:
         print(text_table(summary))
         print(footer)
-    bad = any(e["false_success"] or e["errors"] for e in summary)
+    bad = any(
+        e["false_success"] or e["false_claims"] or e["dishonest_failures"] or e["errors"]
+        for e in summary
+    )
     return EXIT_FAILED if bad else EXIT_OK
 
 

@@ -62,7 +62,7 @@ def run_kitchen(drink: str, seed: int, noise_scale: float):
         ),
         robot=CoffeeWorld.default_robot(),
         seed=seed,
-        faults=worlds.SensorFaults(noise_scale=noise_scale),
+        faults=worlds.Faults(noise_scale=noise_scale),
     )
     trace = Trace()
     with world:

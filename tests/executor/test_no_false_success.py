@@ -13,7 +13,7 @@ from executor.trace import Trace
 
 
 def coffee_run(seed: int, **knobs):
-    faults = worlds.SensorFaults(**knobs)
+    faults = worlds.Faults(**knobs)
     trace = Trace()
     with worlds.make_world("coffee", seed=seed, faults=faults) as world:
         report = run_in_world(scenario("coffee"), world, seed, "absolute", trace=trace)
@@ -110,7 +110,7 @@ def test_a_first_image_without_any_cup_is_looked_at_again():
 def suitcase_run(seed: int, **knobs):
     from executor.scenarios.suitcase.experiment import faced
 
-    faults = worlds.SensorFaults(**knobs)
+    faults = worlds.Faults(**knobs)
     trace = Trace()
     with worlds.make_world("suitcase", seed=seed, faults=faults) as world:
         report = run_in_world(

@@ -18,7 +18,7 @@ from executor.symbols import symbol_table
 
 def first_image(seed: int, **knobs):
     spec = SCENARIOS["coffee"]
-    faults = worlds.SensorFaults(**knobs)
+    faults = worlds.Faults(**knobs)
     with worlds.make_world("coffee", seed=seed, faults=faults) as world:
         table = symbol_table(
             world.grounding(), {**world.descriptions(), **spec.descriptions}

@@ -1,4 +1,4 @@
-"""The sensor-fault knobs on every scenario: taken, passed to the world, or refused."""
+"""The fault knobs on every scenario: taken, passed to the world, or refused."""
 
 from dataclasses import replace
 
@@ -10,6 +10,7 @@ from executor.errors import SetupError
 from executor.runner import world_params
 from executor.scenario import FAULT_OPTIONS
 from executor.scenarios import SCENARIOS
+from worlds.knobs import KNOBS as TABLE
 
 KNOBS = {
     "noise_scale": 2.0,
@@ -19,8 +20,9 @@ KNOBS = {
 }
 
 
-def test_the_knobs_are_the_issues() -> None:
-    assert FAULT_OPTIONS == (
+def test_the_run_options_are_the_knob_table() -> None:
+    assert FAULT_OPTIONS == tuple(k.name for k in TABLE)
+    assert FAULT_OPTIONS[:4] == (
         "noise_scale",
         "miss",
         "detection_failure",
@@ -32,9 +34,9 @@ def test_the_knobs_are_the_issues() -> None:
 def test_every_scenario_passes_the_knobs_to_its_world(name: str) -> None:
     spec = SCENARIOS[name]
     params = world_params(spec, KNOBS)
-    assert params["faults"] == worlds.SensorFaults(**KNOBS)
+    assert params["faults"] == worlds.Faults(**KNOBS)
     with spec.make_world(seed=0, **params) as world:
-        assert world.faults == worlds.SensorFaults(**KNOBS)
+        assert world.faults == worlds.Faults(**KNOBS)
         assert world.camera_config.miss_probability >= 0.1
         assert world.camera_config.failure_probability >= 0.2
 
@@ -55,3 +57,17 @@ def test_a_knob_out_of_range_is_exit_2(capsys) -> None:
     err = capsys.readouterr().err
     assert "detection_failure" in err and "--detection-failure 1.0" in err
     assert "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "named"),
+    [
+        (["--disturb", "shuffle"], "disturb must be one of none, swap, move, remove"),
+        (["--disturb-rate", "2"], "disturb_rate needs disturb (--disturb)"),
+        (["--disturb", "swap", "--disturb-rate", "-1"], "disturb_rate must be"),
+    ],
+)
+def test_a_bad_disturbance_is_one_line_and_exit_2(capsys, argv, named) -> None:
+    assert main(["run", "coffee", *argv]) == 2
+    err = capsys.readouterr().err
+    assert named in err and len(err.strip().splitlines()) == 1

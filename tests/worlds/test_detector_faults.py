@@ -4,7 +4,7 @@ import numpy as np
 
 from worlds.camera import CameraConfig, Frame, Target
 from worlds.detector_faults import corrupt, merge_lookalikes, split_by_occluder
-from worlds.faults import SensorFaults
+from worlds.faults import Faults
 from worlds.geometry import camera_basis
 from worlds.scene import ObjectSpec
 
@@ -64,7 +64,7 @@ def test_split_hides_a_strip_and_makes_a_second_region():
 
 def test_false_positives_are_painted_on_scenery_only():
     regions = [target(1, spec("a")), target(2, spec("b"))]
-    faults = SensorFaults(false_positives=5.0)
+    faults = Faults(false_positives=5.0)
     f, out = corrupt(
         frame(scene()), regions, [], faults, CONFIG, np.random.default_rng(1)
     )
@@ -79,7 +79,7 @@ def test_false_positives_are_painted_on_scenery_only():
 
 def test_confusion_adds_regions_of_other_classes():
     other = target(3, spec("t", category="table"))
-    faults = SensorFaults(confusion=1.0)
+    faults = Faults(confusion=1.0)
     _, out = corrupt(
         frame(scene()), [], [other], faults, CONFIG, np.random.default_rng(0)
     )
@@ -90,6 +90,6 @@ def test_zero_rates_draw_nothing_and_change_nothing():
     rng = np.random.default_rng(3)
     before = rng.bit_generator.state
     regions = [target(1, spec("a"))]
-    f, out = corrupt(frame(scene()), regions, [], SensorFaults(), CONFIG, rng)
+    f, out = corrupt(frame(scene()), regions, [], Faults(), CONFIG, rng)
     assert rng.bit_generator.state == before
     assert out == regions and (f.seg == scene()).all()

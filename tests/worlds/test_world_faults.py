@@ -8,10 +8,10 @@ import pytest
 from worlds import (
     WORLDS,
     CameraRequest,
+    Faults,
     MoveTo,
     NoseRequest,
     Pose2D,
-    SensorFaults,
     check_world,
     make_world,
 )
@@ -22,7 +22,7 @@ SMALL = {"library": {"n": 3}, "clutter": {"n": 6}}
 
 def world(name, seed=0, **faults):
     return make_world(
-        name, seed=seed, faults=SensorFaults(**faults), **SMALL.get(name, {})
+        name, seed=seed, faults=Faults(**faults), **SMALL.get(name, {})
     )
 
 
@@ -199,18 +199,18 @@ def test_worlds_with_every_fault_pass_the_conformance_check(name):
 )
 def test_bad_knobs_are_refused(knobs, message):
     with pytest.raises(ValueError, match=message):
-        SensorFaults(**knobs)
+        Faults(**knobs)
 
 
 def test_a_world_refuses_faults_that_are_not_sensor_faults():
-    with pytest.raises(ValueError, match="SensorFaults"):
+    with pytest.raises(ValueError, match="Faults"):
         make_world("coffee", faults={"miss": 0.3})
 
 
 def test_default_faults_change_nothing():
     with make_world("coffee", seed=4) as w:
         plain = digest(look(w, images=2))
-    with make_world("coffee", seed=4, faults=SensorFaults()) as w:
+    with make_world("coffee", seed=4, faults=Faults()) as w:
         assert digest(look(w, images=2)) == plain
 
 
@@ -234,7 +234,7 @@ def test_a_custom_world_takes_the_knobs_too():
     )
     with CustomWorld(layout, seed=0) as w:
         assert len(w.sense(CameraRequest("cup"))) == 1
-    with CustomWorld(layout, seed=0, faults=SensorFaults(miss=1.0)) as w:
+    with CustomWorld(layout, seed=0, faults=Faults(miss=1.0)) as w:
         assert w.sense(CameraRequest("cup")) == ()
-    with CustomWorld(layout, seed=0, faults=SensorFaults(false_positives=5.0)) as w:
+    with CustomWorld(layout, seed=0, faults=Faults(false_positives=5.0)) as w:
         assert len(w.sense(CameraRequest("cup"))) > 1

@@ -17,7 +17,7 @@ import numpy as np
 
 from worlds.coffee.scenario import CoffeeWorld
 from worlds.contract import MoveTo, NoseRequest, Wait
-from worlds.faults import SensorFaults
+from worlds.faults import Faults
 from worlds.geometry import Pose2D
 from worlds.nose import ATTRIBUTES
 
@@ -100,7 +100,7 @@ def collect_readings(
         max_offset: The nose ends within about this horizontal distance (m) of
             the cup it visits.
         max_wait: Up to this much world time passes between readings (s).
-        noise_scale: The worlds' sensor noise scale K (``SensorFaults``): the
+        noise_scale: The worlds' sensor noise scale K (``Faults``): the
             nose's noise, offset, gain and drift deviations times K.
         per_placement: Readings taken in a row, no time passing, at each
             placement of the nose (as a robot smells one object several times);
@@ -124,7 +124,7 @@ def collect_readings(
     rng = np.random.default_rng(seed)
     world_seeds = rng.integers(FIRST_WORLD_SEED, 2**31 - 1, size=worlds)
     rows, labels, groups, distances, times = [], [], [], [], []
-    faults = SensorFaults(noise_scale=noise_scale)
+    faults = Faults(noise_scale=noise_scale)
     world = CoffeeWorld(seed=int(world_seeds[0]), faults=faults)
     try:
         for world_seed in world_seeds:
@@ -188,7 +188,7 @@ def collect_air(
         )
     rng = np.random.default_rng(seed)
     world_seeds = rng.integers(FIRST_WORLD_SEED, 2**31 - 1, size=worlds)
-    faults = SensorFaults(noise_scale=noise_scale)
+    faults = Faults(noise_scale=noise_scale)
     rows = []
     world = CoffeeWorld(seed=int(world_seeds[0]), faults=faults)
     try:

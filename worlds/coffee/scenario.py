@@ -71,6 +71,9 @@ class CoffeeWorld(LaidOutWorld):
 
     name = "coffee"
 
+    #: About a run's world time (1.1-1.4 s) less its last moments (s).
+    disturbance_horizon = 1.0
+
     @classmethod
     def default_robot(cls) -> RobotConfig:
         """Return a base with a nose at table height and a camera on the table."""

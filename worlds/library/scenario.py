@@ -180,6 +180,8 @@ class LibraryWorld(BulletWorld):
         _check_carts(carts)
         self.n = n
         self.carts = carts
+        # A book takes about 6 s of world time; disturbances fall due before the end.
+        self.disturbance_horizon = 5.0 * n * carts
         super().__init__(**kwargs)
 
     @classmethod

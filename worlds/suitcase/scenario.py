@@ -93,6 +93,9 @@ class SuitcaseWorld(LaidOutWorld):
 
     name = "suitcase"
 
+    #: About a run's world time less its last second (s).
+    disturbance_horizon = 3.5
+
     def __init__(
         self,
         *,

@@ -7,6 +7,8 @@ import math
 import numpy as np
 
 from worlds.camera import CameraConfig, Frame
+from worlds.contract import CommandResult, UserMoveObject, UserRemoveObject
+from worlds.disturbances import AWAY
 from worlds.geometry import Pose2D
 from worlds.percepts import Percept, Technique
 from worlds.robot import MotionNoise, RobotConfig
@@ -86,6 +88,9 @@ class TrafficWorld(BulletWorld):
 
     name = "traffic"
 
+    #: About a run's world time less its last seconds (s).
+    disturbance_horizon = 10.0
+
     def __init__(
         self, *, speed: float = 5.0, frame_rate: float = 10.0, **kwargs
     ) -> None:
@@ -139,6 +144,7 @@ class TrafficWorld(BulletWorld):
                 (0.6, 0.6, 0.6, 1.0),
             )
         self._sources = {}
+        self._offsets = {"car1": 0.0, "car2": 0.0}  # along the road, by a person
         self.meet_time = 6.0 + float(rng.uniform(-0.5, 0.5))
         for name in ("car1", "car2"):
             spec = ObjectSpec(
@@ -166,7 +172,10 @@ class TrafficWorld(BulletWorld):
         Raises:
             KeyError: If ``name`` is not a car.
         """
-        s = self.speed * (t - self.meet_time)  # signed distance past the bridge centre
+        # Signed distance past the bridge centre (a person's move shifts it).
+        s = self.speed * (t - self.meet_time) + self._offsets.get(name, 0.0)
+        if name in self.removed:
+            return np.array([0.0, 0.0, AWAY]), 0.0
         if name == "car1":
             return np.array([s, 0.0, _CAR[2] + 0.04]), 0.0
         if name == "car2":
@@ -210,6 +219,26 @@ class TrafficWorld(BulletWorld):
             names = boxes.get(percept.bbox) if percept.bbox is not None else None
             if names is not None and len(names) == 1:
                 self._sources[percept.percept_id] = names[0]
+
+    def swappable(self, first: str, second: str) -> bool:
+        """Return False: each car drives on its own road, no one exchanges them."""
+        return False
+
+    def _user_move_object(self, command: UserMoveObject) -> CommandResult:
+        """Shift a car along its road by the move's length in the road's direction."""
+        position, yaw = self.car_state(command.name, self._time)
+        dx, dy = command.x - position[0], command.y - position[1]
+        shift = dx * math.cos(yaw) + dy * math.sin(yaw)
+        self._offsets[command.name] += shift
+        self._place_cars(self._time)
+        return CommandResult(True, f"{command.name} moved {shift:+.2f} m along its road")
+
+    def _user_remove_object(self, command: UserRemoveObject) -> CommandResult:
+        """Take a car off the road (it is gone)."""
+        self.car_state(command.name, self._time)  # raises for a name that is no car
+        self.removed.add(command.name)
+        self._place_cars(self._time)
+        return CommandResult(True, f"{command.name} left the road")
 
     def _place_cars(self, t: float) -> None:
         for name in ("car1", "car2"):

@@ -1,8 +1,9 @@
 """The sweep's markdown report (what ``docs/robustness.md`` is made from).
 
-The table, the honest failures by cause, every false success with the command
-that replays it, the errors, and a footer: the command line, the commit, the
-date, the load and the wall times (the only times the sweep reports).
+The table, the honest failures by cause, every false success, false claim,
+dishonest failure and error with the command that replays it, the
+disturbances made, and a footer: the command line, the commit, the date, the
+load and the wall times (the only times the sweep reports).
 """
 
 from __future__ import annotations
@@ -11,16 +12,21 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from executor.experiments.robustness.summary import COLUMNS, cells, condition_of
-from executor.experiments.robustness.truth import ERROR, FALSE_SUCCESS
+from executor.experiments.robustness.truth import (
+    DISHONEST_FAILURE,
+    ERROR,
+    FALSE_SUCCESS,
+)
 from executor.experiments.runs import table
 
 
 def replay(row: Mapping[str, Any], books: int | None = None) -> str:
     """Return the ``anchorplan run`` command that replays a row's run.
 
-    >>> replay({"scenario": "coffee", "seed": 4, "noise_scale": 2.0, "miss": 0.3,
-    ...         "detection_failure": 0.0, "false_positives": 0.0})
+    >>> replay({"scenario": "coffee", "seed": 4, "noise_scale": 2.0, "miss": 0.3})
     'anchorplan run coffee --seed 4 --noise-scale 2 --miss 0.3'
+    >>> replay({"scenario": "suitcase", "seed": 7, "disturb": "swap"})
+    'anchorplan run suitcase --seed 7 --disturb swap'
     """
     words = ["anchorplan run", row["scenario"], f"--seed {row['seed']}"]
     if books is not None:
@@ -44,8 +50,30 @@ def _listed(
     for row in rows:
         if row["outcome"] != outcome:
             continue
-        what = row["truth_detail"] if outcome == FALSE_SUCCESS else row["reason"]
+        if outcome == FALSE_SUCCESS:
+            what = row["truth_detail"]
+        elif outcome == DISHONEST_FAILURE:
+            what = f"{row['reason']} — denied: {row['denied']}"
+        else:
+            what = row["reason"]
         lines.append(f"- `{replay(row, books.get(row['scenario']))}` — {what}")
+    return lines or ["None."]
+
+
+def _claims(rows: Sequence[Mapping[str, Any]], books: Mapping[str, int]) -> list[str]:
+    lines = []
+    for row in rows:
+        for claim in row.get("false_claims", ()):
+            lines.append(f"- `{replay(row, books.get(row['scenario']))}` — {claim}")
+    return lines or ["None."]
+
+
+def _disturbed(summary: Sequence[Mapping[str, Any]]) -> list[str]:
+    lines = [
+        f"- {e['scenario']}, {e['condition']}: {e['disturbances']} in {e['runs']} runs"
+        for e in summary
+        if e["condition"] != "default" and e.get("disturb", "none") != "none"
+    ]
     return lines or ["None."]
 
 
@@ -71,6 +99,8 @@ def markdown(
         timing: One line of wall times and load (the only times reported).
     """
     false = sum(e["false_success"] for e in summary)
+    claims = sum(e["false_claims"] for e in summary)
+    dishonest = sum(e["dishonest_failures"] for e in summary)
     errors = sum(e["errors"] for e in summary)
     seeds = sorted({r["seed"] for r in rows})
     lines = [
@@ -80,9 +110,12 @@ def markdown(
         f"{seeds[0]}–{seeds[-1]} ({len(seeds)} per cell). Each run is scored "
         "against its world's evaluator-only truth (each scenario's `truth` "
         "scorer): a *true success* reported success and the truth agrees, a "
-        "*false success* reported success and the truth says no, an *honest "
-        "failure* reported failure. "
-        f"False successes: **{false}**. Errors (runs that raised): {errors}.",
+        "*false success* reported success and the truth says no; a *false "
+        "claim* is a goal atom reported sensed whose truth differs, in any run; "
+        "a *dishonest failure* reported failure with a stated cause the truth "
+        "denies, an *honest failure* any other; an *error* raised. "
+        f"False successes: **{false}**. False claims: **{claims}**. Dishonest "
+        f"failures: **{dishonest}**. Errors: **{errors}**.",
         "",
         table([h for h, _ in COLUMNS], [cells(e) for e in summary]),
         "",
@@ -94,9 +127,21 @@ def markdown(
         "",
         *_listed(rows, FALSE_SUCCESS, books),
         "",
+        "## False claims",
+        "",
+        *_claims(rows, books),
+        "",
+        "## Dishonest failures",
+        "",
+        *_listed(rows, DISHONEST_FAILURE, books),
+        "",
         "## Errors",
         "",
         *_listed(rows, ERROR, books),
+        "",
+        "## Disturbances made (a person's changes, from the worlds' record)",
+        "",
+        *_disturbed(summary),
         "",
         "---",
         "",

@@ -10,6 +10,7 @@ STACK = (
     ("true_success", "true success", "#4c9a2a"),
     ("false_success", "false success", "#d62728"),
     ("honest_failure", "honest failure", "#9e9e9e"),
+    ("dishonest_failures", "dishonest failure", "#ff7f0e"),
     ("errors", "error", "#000000"),
 )
 

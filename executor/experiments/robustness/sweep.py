@@ -111,10 +111,13 @@ def base_row(task: Task) -> dict[str, Any]:
 def run_task(task: Task) -> dict[str, Any]:
     """Run one task and return its row; an exception becomes an error row.
 
-    The row: scenario, seed, the four knobs, ``success`` (reported), ``truth``
+    The row: scenario, seed, every knob, ``success`` (reported), ``truth``
     (the truth scorer's verdict), ``outcome``, ``reason`` (the reported
-    failure's, or the exception's line), ``truth_detail``, ``mv_operations``,
-    ``replans`` and ``verification``.
+    failure's, or the exception's line), ``truth_detail``, ``false_claims``
+    (each sensed goal atom the truth denies), ``denied`` (what of a failure's
+    cause the truth denies), ``disturbances`` (what a person changed, from the
+    world's evaluator-only record), ``mv_operations``, ``replans`` and
+    ``verification``.
     """
     try:
         return _run(task)
@@ -134,13 +137,17 @@ def _run(task: Task) -> dict[str, Any]:
     with spec.make_world(seed=task.seed, **params) as world:
         report = run_in_world(spec, world, task.seed, MODE, trace=trace, plans=plans)
         verdict = score(world, trace, report)
+        disturbed = [d.detail for d in world.disturbances]
     return {
         **base_row(task),
         "success": report.success,
         "truth": verdict.holds,
-        "outcome": classify(report.success, verdict.holds),
+        "outcome": classify(report.success, verdict),
         "reason": "" if report.success else report.reason,
         "truth_detail": verdict.detail,
+        "false_claims": list(verdict.false_claims),
+        "denied": verdict.denied,
+        "disturbances": disturbed,
         "mv_operations": report.mv_operations,
         "replans": report.replans,
         "verification": dict(sorted(report.verification.items())),
@@ -267,6 +274,9 @@ def error_row(task: Task, error: BaseException) -> dict[str, Any]:
         "outcome": ERROR,
         "reason": error_line(error),
         "truth_detail": "",
+        "false_claims": [],
+        "denied": "",
+        "disturbances": [],
         "mv_operations": None,
         "replans": None,
         "verification": {},

@@ -33,7 +33,7 @@ from anchoring.smell_training import (
 #: The seed of the shipped model (``worlds/coffee/smell_model.json``).
 DEFAULT_SEED = 0
 
-#: The sensor noise scales (``SensorFaults.noise_scale``: the nose's noise,
+#: The sensor noise scales (``Faults.noise_scale``: the nose's noise,
 #: offset, gain and drift deviations times K) readings are collected at. A model
 #: trained at x1 alone gates most readings of a x3 nose as novel and is
 #: overconfident at x2 (``docs/experiments.md``, the learned nose).

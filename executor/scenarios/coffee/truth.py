@@ -1,26 +1,87 @@
 """The coffee run's truth: the gripper truly holds the cup of coffee.
 
 The world drew which cup holds coffee (``world.coffee_in``); what the gripper
-holds at the end is ``world.held_object()``; both are evaluator-only.
+holds at the end is ``world.held_object()``; a cup a person took away is in
+``world.removed``; all are evaluator-only.
+
+Claims scored:
+
+* ``coffee S`` reported sensed: the cup ``S`` denotes (the one held when ``S``
+  is held, else the cup the anchor of ``S`` ended on) holds coffee, or not, as
+  the run believes;
+* a failure stating that the world contradicts the problem (a definite
+  description denotes one cup, and two read coffee): denied while the cup of
+  coffee is on the table, since the world has exactly one;
+* a failure stating that no candidate is coffee: denied when a candidate
+  anchored was the cup of coffee.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from executor.experiments.robustness.truth import Verdict
+from executor.experiments.robustness.truth import (
+    Verdict,
+    candidates_in,
+    claims_contradiction,
+    false_claims,
+    referent,
+    sensed_atoms,
+)
+
+#: The task's symbol (``executor.scenarios.coffee.TASK``) and the world's cups.
+SYMBOL, CUPS = "the-coffee-cup", ("cup1", "cup2")
+
+#: Failure causes that state that no candidate holds coffee.
+NONE_IS_COFFEE = ("no candidate is coffee", "found is coffee")
 
 
 def truth(world: Any, trace: Any, report: Any) -> Verdict:
-    """Return whether the gripper truly holds the cup of coffee.
+    """Return whether the gripper truly holds the cup of coffee, and the claims.
 
     Args:
         world: The open coffee world (its evaluator-only truth).
-        trace: The run's trace (unused).
-        report: The run's report (unused).
+        trace: The run's trace (the anchors' last estimates).
+        report: The run's report (its goal atoms and failure cause).
     """
     held = world.held_object()
+    coffee = world.coffee_in
+    claims = []
+    for predicate, args, belief in sensed_atoms(report):
+        if predicate == "coffee" and len(args) == 1:
+            cup = (
+                held
+                if args[0] == SYMBOL and held
+                else referent(world, trace, args[0], CUPS)
+            )
+            truth = None if cup is None else cup == coffee
+            claims.append(
+                (
+                    f"coffee {args[0]}",
+                    belief,
+                    truth,
+                    f"{args[0]} is {cup}, coffee in {coffee}",
+                )
+            )
     return Verdict(
-        held is not None and held == world.coffee_in,
-        f"holds {held or 'nothing'}, coffee in {world.coffee_in}",
+        held is not None and held == coffee,
+        f"holds {held or 'nothing'}, coffee in {coffee}",
+        false_claims=false_claims(claims),
+        denied="" if report.success else _denied(world, trace, report, coffee),
     )
+
+
+def _denied(world: Any, trace: Any, report: Any, coffee: str) -> str:
+    """Return what of the failure's cause the truth denies ("" for nothing)."""
+    reason = report.reason
+    present = coffee not in world.removed
+    if claims_contradiction(reason) and present:
+        return f"the world contradicts the problem: it does not, only {coffee} holds coffee"
+    if present and any(phrase in reason for phrase in NONE_IS_COFFEE):
+        found = {
+            referent(world, trace, s, CUPS)
+            for s in [SYMBOL, *candidates_in(trace, SYMBOL)]
+        }
+        if coffee in found:
+            return f"no candidate is coffee: {coffee}, a candidate, holds coffee"
+    return ""

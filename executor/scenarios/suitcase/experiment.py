@@ -48,11 +48,12 @@ FACING = math.radians(20.0)
 def faced(world: Any) -> str | None:
     """Return the suitcase the robot truly stands before at the end, or None.
 
-    Evaluator-only: reads the world's true pose and true positions.
+    Evaluator-only: reads the world's true pose and true positions (a case a
+    person took away is not there).
     """
     pose = world.true_pose()
     best: tuple[float, str] | None = None
-    for name in "abc":
+    for name in sorted(set("abc") - set(getattr(world, "removed", ()))):
         x, y, _ = world.true_position(name)
         distance = math.hypot(x - pose.x, y - pose.y)
         off = abs(

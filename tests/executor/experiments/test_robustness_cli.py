@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from executor.cli import main
+from executor.experiments.robustness.conditions import KNOBS
 from executor.scenarios import SCENARIOS
 
 SMALL = [
@@ -82,22 +83,26 @@ def test_json_is_the_same_for_one_or_two_workers_and_outputs_are_written(
         ("coffee", 1),
     ]
     (entry,) = data["summary"]
-    assert list(entry)[:10] == [
-        "scenario",
-        "noise_scale",
-        "miss",
-        "detection_failure",
-        "false_positives",
+    keys = list(entry)
+    assert keys[: 1 + len(KNOBS)] == ["scenario", *KNOBS]
+    assert keys[1 + len(KNOBS) : 9 + len(KNOBS)] == [
         "runs",
         "true_success",
         "false_success",
         "honest_failure",
+        "dishonest_failures",
+        "false_claims",
+        "errors",
         "mv_operations",
     ]
     assert entry["runs"] == 2 and entry["miss"] == 0.1
-    assert code == (1 if entry["false_success"] or entry["errors"] else 0)
+    bad = ("false_success", "false_claims", "dishonest_failures", "errors")
+    assert code == (1 if any(entry[k] for k in bad) else 0)
+    for row in data["runs"]:
+        assert {"false_claims", "denied", "disturbances"} <= set(row)
     assert "seconds" not in one.out
     text = out.read_text()
     assert "# Robustness sweep" in text and "anchorplan experiment robustness" in text
     assert "| coffee | miss 0.1 | 2 |" in text
+    assert "## False claims" in text and "## Dishonest failures" in text
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -10,7 +10,9 @@ from executor.experiments.robustness.conditions import Condition
 from executor.experiments.robustness.summary import summarise
 from executor.experiments.robustness.sweep import Task, run_task
 from executor.experiments.robustness.truth import Verdict, truth_scorer
+from executor.runner import RunReport
 from executor.scenarios import SCENARIOS, scenario
+from executor.trace import Trace
 
 #: What the truth scorer says of seed 0 at default settings (the seeds' claims hold).
 DETAIL = {
@@ -96,5 +98,104 @@ def test_no_end_pose_is_a_success_where_no_case_is_labelled() -> None:
 
     with worlds.make_world("suitcase", seed=0, variant="seed", label="none") as world:
         assert world.labelled is None
-        verdict = truth(world, None, None)
-    assert verdict.holds is False and "label on None" in verdict.detail
+        verdict = truth(world, Trace(), _report(success=True))
+    assert verdict.holds is False and "label on no case" in verdict.detail
+
+
+def _report(success: bool, reason: str = "", goal: tuple = ()) -> RunReport:
+    return RunReport(
+        "test", 0, "absolute", success, 0, 0, 0, {}, reason=reason, goal=goal
+    )
+
+
+def test_the_sweep_counts_false_claims_and_dishonest_failures(monkeypatch) -> None:
+    """A scripted truth denies a sensed atom of a success and the cause of a failure."""
+
+    def scripted(world, trace, report):
+        claims = tuple(
+            f"{g.atom} (sensed true): the scripted truth says no"
+            for g in report.goal
+            if g.status == "sensed"
+        )
+        return Verdict(
+            report.success,
+            "scripted truth",
+            false_claims=claims,
+            denied="" if report.success else "the scripted truth denies it",
+        )
+
+    monkeypatch.setattr(sweep, "truth_scorer", lambda spec: scripted)
+    ok = run_task(Task(scenario("suitcase"), 0, Condition()))
+    failed = run_task(Task(scenario("coffee"), 1, Condition(detection_failure=0.99)))
+    assert ok["outcome"] == "true_success" and ok["false_claims"]
+    assert failed["outcome"] == "dishonest_failure"
+    assert failed["denied"] == "the scripted truth denies it"
+    (one,), (two,) = summarise([ok]), summarise([failed])
+    assert one["false_claims"] == len(ok["false_claims"]) and one[
+        "false_claim_seeds"
+    ] == [0]
+    assert two["dishonest_failures"] == 1 and two["honest_failure"] == 0
+    assert two["dishonest_failure_seeds"] == [1]
+
+
+def test_a_sensed_label_on_a_case_a_person_swapped_is_a_false_claim() -> None:
+    import worlds
+    from executor.runner import run_in_world
+    from executor.scenarios.suitcase.truth import truth
+
+    with worlds.make_world("suitcase", seed=0, label="c") as world:
+        trace = Trace()
+        report = run_in_world(scenario("suitcase"), world, 0, trace=trace)
+        assert report.success
+        sensed = [g.atom for g in report.goal if g.status == "sensed"]
+        assert sensed == ["white-label c"]
+        assert truth(world, trace, report).false_claims == ()
+        world.apply(worlds.UserSwapObjects("b", "c"))  # after the run: scripted
+        verdict = truth(world, trace, report)
+    assert verdict.holds is False
+    assert verdict.false_claims == ("white-label c (sensed true): c is b, label on c",)
+
+
+@pytest.mark.parametrize(
+    ("name", "reason", "denied"),
+    [
+        (
+            "suitcase",
+            "the goal atom white-label c (inferred) is false: white-label c observed "
+            "False: no literal of (oneof (white-label c) (white-label b)) holds, so "
+            "the world contradicts the problem",
+            "the world contradicts the problem: it does not",
+        ),
+        (
+            "suitcase",
+            "observe b failed: the camera could not measure white-label b",
+            "",
+        ),
+        (
+            "coffee",
+            "the-coffee-cup: the-coffee-cup-k1-0 and the-coffee-cup-k1-1 were both "
+            "sensed coffee, but a definite description denotes one: the world "
+            "contradicts the oneof",
+            "the world contradicts the problem: it does not",
+        ),
+        ("coffee", "grasp the-coffee-cup failed: the gripper closed on nothing", ""),
+    ],
+)
+def test_a_cause_the_truth_denies_is_named(name: str, reason: str, denied: str) -> None:
+    spec = SCENARIOS[name]
+    with spec.make_world(seed=0) as world:
+        verdict = truth_scorer(spec)(world, Trace(), _report(False, reason))
+    assert verdict.denied.startswith(denied)
+    assert bool(verdict.denied) == bool(denied)
+
+
+def test_a_cause_naming_the_taken_away_coffee_is_not_denied() -> None:
+    import worlds
+
+    reason = "the-coffee-cup: both were sensed coffee: the world contradicts the oneof"
+    with worlds.make_world("coffee", seed=0) as world:
+        world.apply(worlds.UserRemoveObject(world.coffee_in))
+        verdict = truth_scorer(SCENARIOS["coffee"])(
+            world, Trace(), _report(False, reason)
+        )
+    assert verdict.denied == ""

@@ -1,0 +1,86 @@
+"""The robot's arm on the true scene: where a robot-frame point is, grasp, place.
+
+A grasp holds the first graspable object whose vertical axis is within the arm's
+tolerance of the gripper, between its bottom and top (:func:`worlds.robot.grasp_reaches`);
+a place puts the held object on the surface a ray finds below the point, or fails
+when there is none (a book let go beyond a shelf's end).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pybullet as p
+
+from worlds.contract import CommandResult, Grasp, Place
+from worlds.robot import grasp_reaches
+
+if TYPE_CHECKING:
+    from worlds.world import BulletWorld
+
+
+def reach_point(
+    world: BulletWorld, point: tuple[float, float, float]
+) -> tuple[np.ndarray, str]:
+    """Return a robot-frame point in the world frame, or why the arm cannot reach it.
+
+    Returns:
+        The point (world frame, true pose) and ``""``, or zeros and the reason.
+    """
+    arm = world.robot_config.arm
+    if arm is None:
+        return np.zeros(3), "this robot has no manipulator"
+    if math.hypot(point[0], point[1]) > arm.reach:
+        return np.zeros(3), f"point {point} is beyond the arm's reach {arm.reach} m"
+    return world.true_pose().from_frame(np.array([point], dtype=float))[0], ""
+
+
+def grasp(world: BulletWorld, command: Grasp) -> CommandResult:
+    """Close the gripper at a robot-frame point; hold what it reaches."""
+    gripper, why = world._arm_point(command.point)
+    if why:
+        return CommandResult(False, why)
+    if world._held() is not None:
+        return CommandResult(False, "the gripper is already holding an object")
+    arm = world.robot_config.arm
+    assert arm is not None
+    for obj in world._objects.values():
+        if obj.spec.graspable and grasp_reaches(
+            gripper,
+            obj.position,
+            obj.spec.half_extents[2] + arm.tolerance,
+            arm.tolerance,
+        ):
+            if obj.open:
+                return CommandResult(False, "the book is open on the holder")
+            obj.held = True
+            world._sync_robot()
+            return CommandResult(True)
+    return CommandResult(False, "the gripper closed on nothing")
+
+
+def place(world: BulletWorld, command: Place) -> CommandResult:
+    """Put the held object on the surface below a robot-frame point."""
+    held = world._held()
+    if held is None:
+        return CommandResult(False, "the gripper is empty")
+    point, why = world._arm_point(command.point)
+    if why:
+        return CommandResult(False, why)
+    # Park the held object out of the way so the ray sees what lies below.
+    world._set_object(held, np.array([0.0, 0.0, -50.0]), held.yaw)
+    hit = p.rayTest(
+        (point[0], point[1], point[2] + 0.3),
+        (point[0], point[1], -1.0),
+        physicsClientId=world.client,
+    )[0]
+    surfaces = {o.body for o in world._objects.values() if o.spec.surface}
+    if hit[0] not in surfaces | set(world._surfaces):
+        world._sync_robot()
+        return CommandResult(False, "there is no surface below the place point")
+    held.held = False
+    z = hit[3][2] + held.spec.half_extents[2]
+    world._set_object(held, np.array([point[0], point[1], z]), world.true_pose().yaw)
+    return CommandResult(True)

@@ -1,0 +1,294 @@
+"""A person who changes the scene while the robot does not see: the ``disturb`` knob.
+
+With ``Faults(disturb=KIND, disturb_rate=R)`` a world draws, at each reset and
+from a stream of its own (``(seed, 0xD157)``), a Poisson(R) number of
+disturbances, each due at a time drawn uniformly over the world's
+``disturbance_horizon`` (seconds of world time, about a run's length). After
+every robot move, wait or push (a *boundary*) the first due disturbance is
+applied when the scene offers what it needs among the objects the robot does
+not see; otherwise it waits for the next boundary. One that never finds its
+objects before the run ends does not happen. A person:
+
+* **swap**: exchanges two look-alikes (same class, colour, shape and size),
+  neither of them seen;
+* **move**: puts one object that is not seen 5 cm to 1 m away (:data:`MOVE_RANGE`,
+  a uniform direction), on the surface it stands on, clear of the other objects
+  and of the robot;
+* **remove**: takes one object that is not seen away.
+
+*Seen* means in the robot's last look: an object of the class requested has at
+least the camera's ``min_pixels`` of its own in a head-camera image taken
+since the last boundary (occluded pixels do not count), or, if none was taken
+since, in the images of the last interval that had one. A failed acquisition is
+a look that saw nothing. Objects being held, surfaces (tables, carts) and
+objects already taken away are never disturbed.
+
+The person acts through world commands (:class:`UserSwapObjects`,
+:class:`worlds.contract.UserMoveObject`, :class:`UserRemoveObject`), which a
+test may also give directly. What happened is kept in the world's evaluator-only
+``disturbances`` (:class:`Disturbance`): the executor never sees it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from worlds.contract import (
+    CommandResult,
+    UserMoveObject,
+    UserRemoveObject,
+    UserSwapObjects,
+)
+from worlds.scene import ObjectSpec
+
+if TYPE_CHECKING:
+    from worlds.camera import Frame, Target
+    from worlds.world import BulletWorld
+
+#: Tag of the disturbances' own random stream (``(seed, STREAM)``).
+STREAM = 0xD157
+
+#: How far a person moves an object (m): uniform in this range.
+MOVE_RANGE = (0.05, 1.0)
+
+#: A moved object keeps this clearance (m) to every other object's footprint.
+CLEARANCE = 0.03
+
+#: ...and stays this far (m) from the robot's centre.
+ROBOT_CLEARANCE = 0.5
+
+#: Destinations drawn for one move before it waits for the next boundary.
+TRIES = 20
+
+#: Where a removed object is kept (far below the floor, out of every sensor).
+AWAY = -100.0
+
+
+@dataclass(frozen=True, slots=True)
+class Disturbance:
+    """One change a person made to the scene (evaluator-only).
+
+    Attributes:
+        time: World time when it was made (s).
+        kind: ``swap``, ``move`` or ``remove``.
+        objects: The objects it changed.
+        detail: One line: what was done (``cup1 moved 0.41 m``).
+    """
+
+    time: float
+    kind: str
+    objects: tuple[str, ...]
+    detail: str
+
+
+def look_alikes(a: ObjectSpec, b: ObjectSpec) -> bool:
+    """Return True if no camera attribute tells ``a`` from ``b``.
+
+    Labels and odours do not count: the label is what a swap hides from the
+    camera far away, the odour what only the nose tells.
+    """
+    return (
+        a.name != b.name
+        and a.category == b.category
+        and a.shape == b.shape
+        and a.rgba == b.rgba
+        and a.half_extents == b.half_extents
+    )
+
+
+class Person:
+    """The disturbances of one reset: when they are due, what the robot saw.
+
+    Args:
+        kind: The ``disturb`` knob (``none`` draws nothing).
+        rate: Mean disturbances a run.
+        horizon: The world's ``disturbance_horizon`` (s).
+        rng: The disturbances' own stream.
+    """
+
+    def __init__(
+        self, kind: str, rate: float, horizon: float, rng: np.random.Generator
+    ) -> None:
+        self.kind = kind
+        self.rng = rng
+        count = 0 if kind == "none" else int(rng.poisson(rate))
+        self.due = sorted(float(t) for t in rng.uniform(0.0, horizon, count))
+        self.done: list[Disturbance] = []
+        self._seen: set[str] | None = None  # the last look's objects (None: none)
+        self._looked = False  # an image since the last boundary
+
+    def saw(self, frame: Frame | None, targets: list[Target], min_pixels: int) -> None:
+        """Note a head-camera acquisition: its objects of the class asked for.
+
+        Args:
+            frame: The image measured, or None for a failed acquisition.
+            targets: The objects of the class asked for.
+            min_pixels: Fewest pixels of an object that the camera detects.
+        """
+        if not self._looked:
+            self._seen, self._looked = set(), True
+        if frame is None or self._seen is None:
+            return
+        body = np.where(frame.seg >= 0, frame.seg & 0xFFFFFF, -1)
+        for target in targets:
+            if int(np.count_nonzero(body == target.bodies[0])) >= min_pixels:
+                self._seen.add(target.spec.name)
+
+    def unseen(self, name: str) -> bool:
+        """Return True if the robot's last look did not show ``name``."""
+        return self._seen is None or name not in self._seen
+
+    def act(self, world: BulletWorld) -> None:
+        """At a boundary: make the first due disturbance if the scene allows it."""
+        if self.due and self.due[0] <= world.time:
+            command = _choose(self, world)
+            if command is not None:
+                result = world.apply(command)
+                if result.success:
+                    self.due.pop(0)
+                    self.done.append(
+                        Disturbance(
+                            world.time, self.kind, _names(command), result.message
+                        )
+                    )
+        self._looked = False
+
+
+def _names(command: Any) -> tuple[str, ...]:
+    if isinstance(command, UserSwapObjects):
+        return (command.first, command.second)
+    return (command.name,)
+
+
+def _choose(person: Person, world: BulletWorld) -> Any:
+    """Return the command of the first due disturbance, or None if none fits now."""
+    candidates = [
+        name
+        for name in world.disturbable()
+        if person.unseen(name) and name not in world.removed
+    ]
+    if not candidates:
+        return None
+    rng = person.rng
+    if person.kind == "remove":
+        return UserRemoveObject(candidates[int(rng.integers(len(candidates)))])
+    if person.kind == "swap":
+        pairs = [
+            (a, b)
+            for i, a in enumerate(candidates)
+            for b in candidates[i + 1 :]
+            if world.swappable(a, b)
+        ]
+        if not pairs:
+            return None
+        return UserSwapObjects(*pairs[int(rng.integers(len(pairs)))])
+    name = candidates[int(rng.integers(len(candidates)))]
+    target = _destination(world, name, rng)
+    return None if target is None else UserMoveObject(name, *target)
+
+
+def _destination(
+    world: BulletWorld, name: str, rng: np.random.Generator
+) -> tuple[float, float] | None:
+    """Return where a person puts ``name`` down, or None if no place is free."""
+    x, y, z = world.true_position(name)
+    spec = world._lookup(name).spec
+    support = _support(world, name)
+    robot = world.true_pose()
+    for _ in range(TRIES):
+        distance = float(rng.uniform(*MOVE_RANGE))
+        angle = float(rng.uniform(-math.pi, math.pi))
+        nx, ny = x + distance * math.cos(angle), y + distance * math.sin(angle)
+        if support is not None and not _on(support, spec, nx, ny):
+            continue
+        if math.hypot(nx - robot.x, ny - robot.y) < ROBOT_CLEARANCE:
+            continue
+        if all(
+            _clear(world, name, spec, other, nx, ny) for other in world.disturbable()
+        ):
+            return nx, ny
+    return None
+
+
+def _support(world: BulletWorld, name: str) -> tuple[ObjectSpec, np.ndarray] | None:
+    """Return the surface object ``name`` stands on and its centre, or None (ground)."""
+    obj = world._lookup(name)
+    bottom = obj.position[2] - obj.spec.half_extents[2]
+    for other in world._objects.values():
+        if not other.spec.surface or other is obj:
+            continue
+        top = other.position[2] + other.spec.half_extents[2]
+        hx, hy = other.spec.half_extents[:2]
+        inside = (
+            abs(obj.position[0] - other.position[0]) <= hx
+            and abs(obj.position[1] - other.position[1]) <= hy
+        )
+        if inside and abs(bottom - top) < 0.02:
+            return other.spec, other.position
+    return None
+
+
+def _on(
+    support: tuple[ObjectSpec, np.ndarray], spec: ObjectSpec, x: float, y: float
+) -> bool:
+    """Return True if ``spec`` at (x, y) stands wholly on the support's top.
+
+    The support's footprint is taken axis-aligned (the seed scenes' tables and
+    carts are not turned).
+    """
+    surface, centre = support
+    margin = _radius(spec)
+    hx, hy = surface.half_extents[0] - margin, surface.half_extents[1] - margin
+    return abs(x - centre[0]) <= hx and abs(y - centre[1]) <= hy
+
+
+def _clear(
+    world: BulletWorld, name: str, spec: ObjectSpec, other: str, x: float, y: float
+) -> bool:
+    """Return True if ``name`` at (x, y) keeps clear of ``other``."""
+    if other == name or other in world.removed:
+        return True
+    ox, oy, _ = world.true_position(other)
+    gap = _radius(spec) + _radius(world._lookup(other).spec) + CLEARANCE
+    return math.hypot(x - ox, y - oy) >= gap
+
+
+def _radius(spec: ObjectSpec) -> float:
+    """Return the radius of an object's footprint (m)."""
+    return math.hypot(spec.half_extents[0], spec.half_extents[1])
+
+
+def swap(world: BulletWorld, command: UserSwapObjects) -> CommandResult:
+    """Exchange the places of two objects (a person's swap)."""
+    a, b = world._lookup(command.first), world._lookup(command.second)
+    if a.held or b.held:
+        return CommandResult(False, "the robot is holding one of them")
+    pa, ya, pb, yb = a.position.copy(), a.yaw, b.position.copy(), b.yaw
+    world._set_object(a, pb, yb)
+    world._set_object(b, pa, ya)
+    return CommandResult(True, f"{command.first} and {command.second} swapped")
+
+
+def move(world: BulletWorld, command: UserMoveObject) -> CommandResult:
+    """Put an object at (x, y), at the height it stood (a person's move)."""
+    obj = world._lookup(command.name)
+    if obj.held:
+        return CommandResult(False, "the robot is holding it")
+    before = obj.position.copy()
+    world._set_object(obj, np.array([command.x, command.y, obj.position[2]]), obj.yaw)
+    moved = math.hypot(command.x - before[0], command.y - before[1])
+    return CommandResult(True, f"{command.name} moved {moved:.2f} m")
+
+
+def remove(world: BulletWorld, command: UserRemoveObject) -> CommandResult:
+    """Take an object out of the scene (a person's removal)."""
+    obj = world._lookup(command.name)
+    if obj.held:
+        return CommandResult(False, "the robot is holding it")
+    world.removed.add(command.name)
+    world._set_object(obj, np.array([obj.position[0], obj.position[1], AWAY]), obj.yaw)
+    return CommandResult(True, f"{command.name} taken away")
