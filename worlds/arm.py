@@ -9,20 +9,50 @@ when there is none (a book let go beyond a shelf's end).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Mapping
+from typing import Any, Protocol
 
 import numpy as np
 import pybullet as p
 
 from worlds.contract import CommandResult, Grasp, Place
-from worlds.robot import grasp_reaches
+from worlds.geometry import Pose2D
+from worlds.robot import RobotConfig, grasp_reaches
 
-if TYPE_CHECKING:
-    from worlds.world import BulletWorld
+
+class ArmScene(Protocol):
+    """What the arm needs of its world (:class:`worlds.world.BulletWorld`)."""
+
+    robot_config: RobotConfig
+
+    @property
+    def _objects(self) -> Mapping[str, Any]:
+        """Return every object's runtime state by name."""
+
+    _surfaces: list[int]
+
+    @property
+    def client(self) -> int:
+        """Return the pybullet client."""
+
+    def true_pose(self) -> Pose2D:
+        """Return the robot's true pose."""
+
+    def _held(self) -> Any:
+        """Return the object held, or None."""
+
+    def _arm_point(self, point: tuple[float, float, float]) -> tuple[np.ndarray, str]:
+        """Return a robot-frame point in the world, or why it is out of reach."""
+
+    def _sync_robot(self) -> None:
+        """Move what the robot holds with it."""
+
+    def _set_object(self, obj: Any, position: np.ndarray, yaw: float) -> None:
+        """Put an object at a position and heading."""
 
 
 def reach_point(
-    world: BulletWorld, point: tuple[float, float, float]
+    world: ArmScene, point: tuple[float, float, float]
 ) -> tuple[np.ndarray, str]:
     """Return a robot-frame point in the world frame, or why the arm cannot reach it.
 
@@ -37,7 +67,7 @@ def reach_point(
     return world.true_pose().from_frame(np.array([point], dtype=float))[0], ""
 
 
-def grasp(world: BulletWorld, command: Grasp) -> CommandResult:
+def grasp(world: ArmScene, command: Grasp) -> CommandResult:
     """Close the gripper at a robot-frame point; hold what it reaches."""
     gripper, why = world._arm_point(command.point)
     if why:
@@ -61,7 +91,7 @@ def grasp(world: BulletWorld, command: Grasp) -> CommandResult:
     return CommandResult(False, "the gripper closed on nothing")
 
 
-def place(world: BulletWorld, command: Place) -> CommandResult:
+def place(world: ArmScene, command: Place) -> CommandResult:
     """Put the held object on the surface below a robot-frame point."""
     held = world._held()
     if held is None:

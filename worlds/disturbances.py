@@ -32,22 +32,58 @@ test may also give directly. What happened is kept in the world's evaluator-only
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
+from worlds.camera import Frame, Target
 from worlds.contract import (
+    Command,
     CommandResult,
     UserMoveObject,
     UserRemoveObject,
     UserSwapObjects,
 )
+from worlds.geometry import Pose2D
 from worlds.scene import ObjectSpec
 
-if TYPE_CHECKING:
-    from worlds.camera import Frame, Target
-    from worlds.world import BulletWorld
+
+class Scene(Protocol):
+    """What a person needs of the world (:class:`worlds.world.BulletWorld`)."""
+
+    removed: set[str]
+
+    @property
+    def _objects(self) -> Mapping[str, Any]:
+        """Return every object's runtime state by name."""
+
+    @property
+    def time(self) -> float:
+        """Return the world time (s)."""
+
+    def apply(self, command: Command) -> CommandResult:
+        """Carry out a command."""
+
+    def disturbable(self) -> tuple[str, ...]:
+        """Return the objects a person may touch."""
+
+    def swappable(self, first: str, second: str) -> bool:
+        """Return True if a person may exchange the two."""
+
+    def true_position(self, name: str) -> tuple[float, float, float]:
+        """Return an object's true centre."""
+
+    def true_pose(self) -> Pose2D:
+        """Return the robot's true pose."""
+
+    def _lookup(self, name: str) -> Any:
+        """Return an object's runtime state."""
+
+    def _set_object(self, obj: Any, position: np.ndarray, yaw: float) -> None:
+        """Put an object at a position and heading."""
+
 
 #: Tag of the disturbances' own random stream (``(seed, STREAM)``).
 STREAM = 0xD157
@@ -129,6 +165,8 @@ class Person:
             targets: The objects of the class asked for.
             min_pixels: Fewest pixels of an object that the camera detects.
         """
+        if not self.due:
+            return  # nothing left to make: what the robot saw no longer matters
         if not self._looked:
             self._seen, self._looked = set(), True
         if frame is None or self._seen is None:
@@ -142,7 +180,7 @@ class Person:
         """Return True if the robot's last look did not show ``name``."""
         return self._seen is None or name not in self._seen
 
-    def act(self, world: BulletWorld) -> None:
+    def act(self, world: Scene) -> None:
         """At a boundary: make the first due disturbance if the scene allows it."""
         if self.due and self.due[0] <= world.time:
             command = _choose(self, world)
@@ -164,7 +202,7 @@ def _names(command: Any) -> tuple[str, ...]:
     return (command.name,)
 
 
-def _choose(person: Person, world: BulletWorld) -> Any:
+def _choose(person: Person, world: Scene) -> Any:
     """Return the command of the first due disturbance, or None if none fits now."""
     candidates = [
         name
@@ -192,7 +230,7 @@ def _choose(person: Person, world: BulletWorld) -> Any:
 
 
 def _destination(
-    world: BulletWorld, name: str, rng: np.random.Generator
+    world: Scene, name: str, rng: np.random.Generator
 ) -> tuple[float, float] | None:
     """Return where a person puts ``name`` down, or None if no place is free."""
     x, y, z = world.true_position(name)
@@ -214,7 +252,7 @@ def _destination(
     return None
 
 
-def _support(world: BulletWorld, name: str) -> tuple[ObjectSpec, np.ndarray] | None:
+def _support(world: Scene, name: str) -> tuple[ObjectSpec, np.ndarray] | None:
     """Return the surface object ``name`` stands on and its centre, or None (ground)."""
     obj = world._lookup(name)
     bottom = obj.position[2] - obj.spec.half_extents[2]
@@ -247,7 +285,7 @@ def _on(
 
 
 def _clear(
-    world: BulletWorld, name: str, spec: ObjectSpec, other: str, x: float, y: float
+    world: Scene, name: str, spec: ObjectSpec, other: str, x: float, y: float
 ) -> bool:
     """Return True if ``name`` at (x, y) keeps clear of ``other``."""
     if other == name or other in world.removed:
@@ -262,7 +300,7 @@ def _radius(spec: ObjectSpec) -> float:
     return math.hypot(spec.half_extents[0], spec.half_extents[1])
 
 
-def swap(world: BulletWorld, command: UserSwapObjects) -> CommandResult:
+def swap(world: Scene, command: UserSwapObjects) -> CommandResult:
     """Exchange the places of two objects (a person's swap)."""
     a, b = world._lookup(command.first), world._lookup(command.second)
     if a.held or b.held:
@@ -273,7 +311,7 @@ def swap(world: BulletWorld, command: UserSwapObjects) -> CommandResult:
     return CommandResult(True, f"{command.first} and {command.second} swapped")
 
 
-def move(world: BulletWorld, command: UserMoveObject) -> CommandResult:
+def move(world: Scene, command: UserMoveObject) -> CommandResult:
     """Put an object at (x, y), at the height it stood (a person's move)."""
     obj = world._lookup(command.name)
     if obj.held:
@@ -284,7 +322,7 @@ def move(world: BulletWorld, command: UserMoveObject) -> CommandResult:
     return CommandResult(True, f"{command.name} moved {moved:.2f} m")
 
 
-def remove(world: BulletWorld, command: UserRemoveObject) -> CommandResult:
+def remove(world: Scene, command: UserRemoveObject) -> CommandResult:
     """Take an object out of the scene (a person's removal)."""
     obj = world._lookup(command.name)
     if obj.held:
