@@ -417,6 +417,7 @@ class Executor:
                 outcome = tuple(result.observations[a] for a in node.observes)
                 self.observations.update(result.observations)
                 if knowledge is not None:
+                    knowledge.apply(node.action)  # its effects, then what it observed
                     try:
                         for atom, value in zip(node.observes, outcome, strict=True):
                             knowledge.observe(atom, value)

@@ -519,16 +519,19 @@ def _effect_atoms(uncertain: Sequence[tuple[Formula, int]]) -> int:
 
 
 def outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
-    """Return the values of the atoms ``action`` observes in ``state``."""
+    """Return the values of the atoms ``action`` observes in ``state`` (read, not applied)."""
     return tuple(bool(state >> a & 1) for a in action.observes)
 
 
 def split(action: GroundAction, belief: Belief) -> dict[tuple[bool, ...], Belief]:
-    """Partition ``belief`` by the outcome of sensing ``action`` (outcomes ordered high first).
+    """Return the beliefs after sensing ``action`` in ``belief``, by outcome (high first).
 
-    Factors are independent, so the outcomes are the combinations of each touched factor's
-    own partition by the observed atoms it holds.
+    The action's effects apply first (:func:`progress`); the outcome is what it observes in
+    the states after them. Factors are independent, so the outcomes are the combinations
+    of each touched factor's own partition by the observed atoms it holds.
     """
+    if action.has_effects:
+        belief = progress(action, belief)
     observed = 0
     for a in action.observes:
         observed |= 1 << a

@@ -32,7 +32,7 @@ def product_size(task: GroundTask, wanted: int = DEFAULT_PRODUCT) -> int:
         wanted: the largest product asked for.
     """
     atoms = len(task.atoms) + len(task.static_true)
-    actions = sum(1 for a in task.actions if not a.is_sensing)
+    actions = sum(1 for a in task.actions if a.is_classical)
     by_atoms = PRODUCT_ATOMS // max(1, atoms)
     by_actions = PRODUCT_ACTIONS // max(1, actions)
     return max(1, min(wanted, by_atoms, by_actions))
@@ -59,6 +59,6 @@ def negates(f: Formula) -> bool:
 def negated_action(task: GroundTask) -> str | None:
     """Return the label of the first ordinary ground action with a negated precondition."""
     return next(
-        (a.label for a in task.actions if not a.is_sensing and negates(a.pre)),
+        (a.label for a in task.actions if a.is_classical and negates(a.pre)),
         None,
     )

@@ -104,7 +104,7 @@ class FirstSearch:
         self.searched = 0
         self.handed_on = 0
         self._gave_up = 0
-        self._always, self._by_atom = key_actions([a for a in task.actions if not a.is_sensing])
+        self._always, self._by_atom = key_actions([a for a in task.actions if a.is_classical])
         self._goals: dict[object, object] = {}
 
     @property

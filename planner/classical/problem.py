@@ -1,7 +1,7 @@
 """The unified-planning side of a classical call: the problem, its compilations, plans back.
 
 A query of a ground task becomes a unified-planning classical :class:`ClosedWorldProblem` (the
-contingent problem without sensing actions and uncertainty, the query's state as its initial
+contingent problem without observations and uncertainty, the query's state as its initial
 state); :func:`needed_compilations` finds, once per task, what the engine needs it compiled
 by; :func:`mapped_back` turns a compiled plan back into the task's actions.
 """
@@ -90,7 +90,12 @@ def copy_base(base: Problem) -> Problem:
 
 
 def classical_base(problem: Problem) -> Problem:
-    """Copy ``problem`` without sensing actions, initial state or uncertainty."""
+    """Copy ``problem`` without observations, initial state or uncertainty.
+
+    A sensing action with effects stays as an ordinary action with the same precondition
+    and effects (in one known world its observation tells nothing); one without effects
+    changes nothing and is left out.
+    """
     from unified_planning.model import InstantaneousAction
     from unified_planning.model.action import SensingAction
 
@@ -102,7 +107,9 @@ def classical_base(problem: Problem) -> Problem:
     base.add_objects(problem.all_objects)
     for action in problem.actions:
         if isinstance(action, SensingAction):
-            continue
+            if not action.effects:
+                continue
+            action = _without_observation(action)
         if isinstance(action, InstantaneousAction):
             base.add_actions(split_cases(action))  # what the translator grounds fast
         else:
@@ -110,6 +117,21 @@ def classical_base(problem: Problem) -> Problem:
     for goal in problem.goals:
         base.add_goal(goal)
     return base
+
+
+def _without_observation(action):  # type: ignore[no-untyped-def]
+    """Return an ordinary action with ``action``'s name, parameters, precondition, effects."""
+    from collections import OrderedDict
+
+    from unified_planning.model import InstantaneousAction
+
+    params = OrderedDict((p.name, p.type) for p in action.parameters)
+    plain = InstantaneousAction(action.name, params, action.environment)
+    for pre in action.preconditions:
+        plain.add_precondition(pre)
+    for effect in action.effects:
+        plain._add_effect_instance(effect.clone())
+    return plain
 
 
 def needed_compilations(

@@ -87,7 +87,7 @@ def breadth_first(task: GroundTask, max_states: int = 100_000) -> Script:
         task: the ground task whose states the queries name.
         max_states: states visited per query before giving up.
     """
-    actions = [a for a in task.actions if not a.is_sensing]
+    actions = [a for a in task.actions if a.is_classical]
 
     def script(query: Query) -> CallResult:
         goal = task.goal_test if query.goal is None else fm.compile_test(query.goal)

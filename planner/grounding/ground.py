@@ -30,7 +30,10 @@ class GroundingError(ValueError):
 
 @dataclass(frozen=True, slots=True)
 class GroundAction:
-    """A ground action; a sensing action has ``observes`` (atom indices) and no effects.
+    """A ground action; a sensing action has ``observes`` (atom indices), and may have effects.
+
+    A sensing action applies its effects, like any action, and then observes: the outcome is
+    the values of the ``observes`` atoms in the state after its effects.
 
     Attributes:
         name: the action's name, lower case.
@@ -65,6 +68,25 @@ class GroundAction:
     def is_sensing(self) -> bool:
         """Return whether the action senses something."""
         return bool(self.observes)
+
+    @property
+    def has_effects(self) -> bool:
+        """Return whether the action may change a state."""
+        return bool(self.add or self.delete or self.conditional)
+
+    @property
+    def is_classical(self) -> bool:
+        """Return whether a classical plan (one known world) may use the action.
+
+        Every ordinary action, and a sensing action with effects: in a known world its
+        observation tells nothing, but its effects are those of an ordinary action.
+        """
+        return not self.observes or self.has_effects
+
+    def observation(self, state: int) -> tuple[bool, ...]:
+        """Return what the action observes when taken in ``state`` (after its effects)."""
+        after = self.apply(state) if self.has_effects else state
+        return tuple(bool(after >> a & 1) for a in self.observes)
 
     def apply(self, state: int) -> int:
         """Return the successor state (deletes first, then adds, PDDL semantics)."""
@@ -334,8 +356,12 @@ def ground(problem: Problem) -> GroundTask:
     for action in problem.actions:
         if not isinstance(action, InstantaneousAction):
             raise GroundingError(f"action {action.name} is not instantaneous")
-        observed = (
-            list(action.observed_fluents) if isinstance(action, SensingAction) else []
+        observed = (  # a 0-ary Fluent given as it is, too
+            problem.environment.expression_manager.auto_promote(
+                action.observed_fluents
+            )
+            if isinstance(action, SensingAction)
+            else []
         )
         for binding in g.bindings(action):
             pre = fm.conjoin(g.ground(p, binding) for p in action.preconditions)
@@ -371,8 +397,8 @@ def ground(problem: Problem) -> GroundTask:
                 key = (node.fluent().name, tuple(g.arg(a, binding) for a in node.args))
                 if not g.is_static_known(key):
                     observes.append(g.index_of(key))
-            if observed and not observes:
-                continue  # senses only constants: never informative
+            if observed and not observes and not (add or delete or conditional):
+                continue  # senses only constants and changes nothing: never of use
             args = tuple(binding[p.name] for p in action.parameters)
             actions.append(
                 GroundAction(

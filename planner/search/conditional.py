@@ -281,15 +281,28 @@ class ConditionalSearch:
                     sensing = self.senses.passing(b, needed, unknown)
             if sensing is not None:
                 parts = split(sensing, b)
-                mine = _outcome(sensing, world)
+                mine = sensing.observation(world)
                 others = {key: part for key, part in parts.items() if key != mine}
                 steps.append((b, sensing, others, mine))
                 b = parts[mine]
+                if sensing.has_effects:
+                    world = sensing.apply(world)
+                    if i < len(guide) and guide[i] == sensing.index:
+                        i += 1  # the guide's own next step
+                    elif not _still_leads(acts, guide[i:], world, end_goal):
+                        return steps, ("open", b)  # its effects change the way: plan anew
                 continue
             if applicable:
                 action = acts[guide[i]]
-                steps.append((b, action, None, None))
-                b = progress(action, b)
+                if action.is_sensing:  # in the guide for its effects: its outcome is open
+                    parts = split(action, b)
+                    mine = action.observation(world)
+                    others = {key: part for key, part in parts.items() if key != mine}
+                    steps.append((b, action, others, mine))
+                    b = parts[mine]
+                else:
+                    steps.append((b, action, None, None))
+                    b = progress(action, b)
                 world = action.apply(world)
                 i += 1
                 continue
@@ -564,5 +577,13 @@ def _query(state: int, target: int | None) -> Query:
     return Query(state, None if target is None else fm.atom(target))
 
 
-def _outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
-    return tuple(bool(state >> a & 1) for a in action.observes)
+def _still_leads(
+    actions: Sequence[GroundAction], rest: Sequence[int], state: int, goal: fm.Formula
+) -> bool:
+    """Return whether the plan ``rest`` still applies from ``state`` and ends in ``goal``."""
+    for index in rest:
+        action = actions[index]
+        if not action.test(state):
+            return False
+        state = action.apply(state)
+    return fm.evaluate(goal, state)

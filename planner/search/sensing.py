@@ -165,7 +165,7 @@ class SensingChoice:
             parts = split(s, b)
             if len(parts) < 2:
                 continue
-            mine = parts[_outcome(s, world)]
+            mine = parts[s.observation(world)]
             if mine.count - satisfying(mine, blocking) < bad:
                 return s
         return None
@@ -212,6 +212,3 @@ def _mask(atoms) -> int:  # type: ignore[no-untyped-def]
         m |= 1 << a
     return m
 
-
-def _outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
-    return tuple(bool(state >> a & 1) for a in action.observes)

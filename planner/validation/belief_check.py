@@ -1,8 +1,9 @@
 """Execute a conditional plan on a belief: exact for any number of worlds, linear in the plan.
 
-A plan is valid for a belief when every step's precondition is known in the belief that
-reaches it, every sensing step can have more than one outcome there and has a branch for each
-possible one, and the goal is known at every leaf. :class:`BeliefChecker` walks the plan with
+A plan is valid for a belief when every step's precondition is known in the belief that reaches
+it, every sensing step can have more than one outcome there (one is enough for a sensing action
+with effects, taken for them) and has a branch for each possible one, its outcome read after its
+effects, and the goal is known at every leaf. :class:`BeliefChecker` walks the plan with
 :class:`planner.belief.factored.Belief` values, never with worlds. Before a node, the belief is
 projected onto the atoms that the node's sub-plan reads (preconditions, conditions of effects,
 observed atoms, the goal): independent factors nobody reads any more are dropped, so a shared
@@ -183,7 +184,7 @@ class BeliefChecker:
                 step, node.action, "observes other atoms than the action senses"
             )
         parts = split(action, b)
-        if len(parts) < 2:
+        if len(parts) < 2 and not action.has_effects:  # taken for its effects, else
             return [], BeliefFailure(step, node.action, "senses an outcome already known")
         children: list[tuple[Plan, Belief]] = []
         for outcome, part in parts.items():

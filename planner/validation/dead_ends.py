@@ -18,7 +18,7 @@ DEFAULT_LIMIT = 200_000
 
 
 def has_plan(task: GroundTask, state: int, limit: int = DEFAULT_LIMIT) -> bool | None:
-    """Return whether some sequence of non-sensing actions leads ``state`` to the goal.
+    """Return whether some sequence of actions leads ``state`` to the goal (its world known).
 
     Args:
         task: the ground task.
@@ -38,7 +38,7 @@ def has_plan(task: GroundTask, state: int, limit: int = DEFAULT_LIMIT) -> bool |
     """
     if task.goal_test(state):
         return True
-    actions = [a for a in task.actions if not a.is_sensing]
+    actions = [a for a in task.actions if a.is_classical]
     seen = {state}
     queue = deque([state])
     while queue:

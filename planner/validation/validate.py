@@ -1,17 +1,18 @@
 """Validate a conditional plan: exactly at the belief level, and world by world as a check.
 
 The verdict is the belief-level check (:mod:`planner.validation.belief_check`): every step's
-precondition known in its belief, every sensing step informative and with a branch per outcome,
-the goal known at every leaf. It is exact for any number of worlds and linear in the plan. As a
-cross-check the plan is also executed in the initial worlds themselves: all of them while there
-are at most ``max_worlds`` (2^16 by default), beyond that a seeded uniform sample of
-``min(max_worlds, SAMPLE)``; the report says which was done. Worlds that follow the same path
-form the belief of that path; a sensing node whose outcome is the same in every world of the
-path's belief is reported too (a plan must never sense what it already knows). A fail leaf
-(``(:fail)``) is accepted only in a world that truly has no plan: search in that world's states
-(:mod:`planner.validation.dead_ends`) must show that no state reachable from its initial state
-satisfies the goal. That is decided world by world (the belief-level check lets fail leaves
-through), so beyond ``max_worlds`` it holds on the sample only.
+precondition known in its belief, every sensing step informative (unless it has effects, taken
+for them) and with a branch per outcome (read after its effects), the goal known at every leaf.
+It is exact for any number of worlds and linear in the plan. As a cross-check the plan is also
+executed in the initial worlds themselves: all of them while there are at most ``max_worlds``
+(2^16 by default), beyond that a seeded uniform sample of ``min(max_worlds, SAMPLE)``; the
+report says which was done. Worlds that follow the same path form the belief of that path; a
+sensing node whose outcome is the same in every world of the path's belief is reported too (a
+plan must never sense what it already knows, unless for the sensing action's effects). A fail
+leaf (``(:fail)``) is accepted only in a world that truly has no plan: search in that world's
+states (:mod:`planner.validation.dead_ends`) must show that no state reachable from its initial
+state satisfies the goal. That is decided world by world (the belief-level check lets fail
+leaves through), so beyond ``max_worlds`` it holds on the sample only.
 """
 
 from __future__ import annotations
@@ -268,8 +269,9 @@ def _sense(  # type: ignore[no-untyped-def]
         return out
     parts: dict[tuple[bool, ...], list[tuple[int, int]]] = {}
     for w, s in ok:
-        parts.setdefault(outcome(action, s), []).append((w, s))
-    if len(parts) == 1 and len(ok) > 1 and not sampled:
+        after = action.apply(s)  # the effects first, then what it observes
+        parts.setdefault(outcome(action, after), []).append((w, after))
+    if len(parts) == 1 and len(ok) > 1 and not sampled and not action.has_effects:
         w0 = ok[0][0]
         failures.append(
             WorldFailure(w0, step, node.action, "senses an outcome already known")
