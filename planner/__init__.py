@@ -6,7 +6,9 @@ The only package of anchorplan that imports ``unified_planning``. The facade is
 
 Names are imported when first used (``planner.FORMATS`` loads the plan formats only, not
 unified-planning): ``import planner`` costs nothing, so a command that never plans never pays
-for the planner, and one that plans pays for the engine layer only when it calls it.
+for the planner, and one that plans pays for the engine layer only when it calls it. It also
+makes the planner one of unified-planning's engines, ``OneshotPlanner(name="anchorplan")``
+(:mod:`planner.up.table`), still without importing unified-planning.
 """
 
 from __future__ import annotations
@@ -51,6 +53,7 @@ _EXPORTS: dict[str, str] = {
     "Status": "planner.solve",
     "solve": "planner.solve",
     "solve_files": "planner.solve",
+    "UnsolvableProof": "planner.search.limits",
     "ValidationReport": "planner.validation.validate",
     "WorldFailure": "planner.validation.validate",
     "validate": "planner.validation.validate",
@@ -93,18 +96,21 @@ if TYPE_CHECKING:  # the names as the type checker sees them
         read_problem,
         read_problem_text,
     )
+    from planner.search.limits import UnsolvableProof  # noqa: F401
     from planner.solve import PlanResult, Status, solve, solve_files  # noqa: F401
     from planner.up.engine import register_engine  # noqa: F401
     from planner.validation.validate import ValidationReport, WorldFailure, validate  # noqa: F401
 
 
-def _defer_networkx() -> None:
+def _prepare_unified_planning() -> None:
     from planner.lazy import networkx_hook
+    from planner.up import table
 
     networkx_hook.defer()  # before anything imports unified-planning
+    table.announce()  # OneshotPlanner(name="anchorplan") from now on
 
 
-_defer_networkx()
+_prepare_unified_planning()
 
 
 def __getattr__(name: str) -> Any:

@@ -29,6 +29,7 @@ from planner.search.conditional import (
     Unsolvable,
 )
 from planner.search.fatal import without_fatal_effects
+from planner.search.limits import UnsolvableProof
 from planner.validation.validate import DEFAULT_MAX_WORLDS, validate
 
 
@@ -59,8 +60,12 @@ class PlanResult:
             each was shown to admit no plan (counted on every world; on the validator's
             sample beyond its limit, and then ``message`` says so).
         message: why the plan is missing, when it is.
-        proven: for ``unsolvable``: whether it is proven (a world has no classical plan) or
-            only that the incomplete search found none.
+        proof: for a proven ``unsolvable``: the initial world that admits no plan, the
+            relaxation shown to have none and the search that showed it; ``None`` when the
+            incomplete search only gave up.
+
+    Raises:
+        ValueError: for a proof on a status other than ``unsolvable``.
     """
 
     status: Status
@@ -75,8 +80,17 @@ class PlanResult:
     worlds: int = 0
     failed_worlds: int = 0
     message: str = ""
-    proven: bool = False
+    proof: UnsolvableProof | None = None
     task: GroundTask | None = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.proof is not None and self.status is not Status.UNSOLVABLE:
+            raise ValueError(f"a proof of unsolvability on a {self.status.value} result")
+
+    @property
+    def proven(self) -> bool:
+        """Return whether ``unsolvable`` is proven (see :attr:`proof`), not a give-up."""
+        return self.proof is not None
 
 
 def solve(
@@ -174,8 +188,8 @@ def _solve(
             message=f"one group of linked hidden atoms has {error}: a factor lists "
             "its values",
         )
-    except ValueError as error:
-        return result(Status.UNSOLVABLE, message=str(error), proven=True)
+    except ValueError as error:  # no initial world: the problem states nothing to plan for
+        return result(Status.ERROR, message=f"{error}: the problem has no initial world")
     # Built on the first engine call: the in-process search often answers every query.
     planner_: ClassicalEngine = DeferredPlanner(
         _engine_calls(
@@ -207,7 +221,7 @@ def _solve(
         return result(
             Status.UNSOLVABLE,
             message=f"no conditional plan exists: {error}",
-            proven=True,
+            proof=error.proof,
             **counts(),
         )
     except SearchFailed as error:
@@ -226,12 +240,7 @@ def _solve(
     if allow_fail:
         failed, problem_text, note = _check_fail_leaves(task, plan)
         if problem_text:
-            return result(
-                Status.UNSOLVABLE,
-                message=problem_text,
-                proven=isinstance(plan, FailNode),
-                **counts(),
-            )
+            return result(Status.UNSOLVABLE, message=problem_text, **counts())
     assert not isinstance(plan, FailNode)  # a fail leaf at the root is unsolvable
     stats = plan_stats(plan)
     return result(
@@ -304,8 +313,7 @@ def _check_fail_leaves(task: GroundTask, plan: Plan) -> tuple[int, str, str]:
         The worlds that fail, why the plan cannot stand (empty if it can), and a note
         when the count is of a sample of the worlds only.
     """
-    if isinstance(plan, FailNode):
-        return 0, "no conditional plan exists: no initial world admits a plan", ""
+    assert not isinstance(plan, FailNode)  # every world dead: the search's Unsolvable
     report = validate(task, plan, max_worlds=DEFAULT_MAX_WORLDS)
     if not report.valid:
         first = report.first_failure()

@@ -362,10 +362,17 @@ class ClassicalPlanner:
                 indices.append(self.task.by_label[label])
             return CallResult(CallStatus.SOLVED, tuple(indices))
         if status == PlanGenerationResultStatus.UNSOLVABLE_PROVEN:
-            return CallResult(CallStatus.UNSOLVABLE)
+            return CallResult(
+                CallStatus.UNSOLVABLE, message=f"{self.engine} proved it unsolvable"
+            )
         if status == PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY:
-            proven = self.engine in COMPLETE_ENGINES
-            return CallResult(CallStatus.UNSOLVABLE if proven else CallStatus.GAVE_UP)
+            if self.engine in COMPLETE_ENGINES:
+                return CallResult(
+                    CallStatus.UNSOLVABLE,
+                    message=f"{self.engine}'s search exhausted the states its delete "
+                    "relaxation does not rule out",
+                )
+            return CallResult(CallStatus.GAVE_UP)
         if status == PlanGenerationResultStatus.TIMEOUT:
             return CallResult(CallStatus.TIMEOUT)
         if status == PlanGenerationResultStatus.MEMOUT:

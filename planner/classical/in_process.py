@@ -197,7 +197,11 @@ class FirstSearch:
                         CallStatus.GAVE_UP, message="over the in-process budget"
                     )
             layer = following
-        return CallResult(CallStatus.UNSOLVABLE, message="no reachable goal state")
+        return CallResult(
+            CallStatus.UNSOLVABLE,
+            message="breadth-first search in this process exhausted its "
+            f"{len(parent)} reachable states",
+        )
 
 
 _index_of = operator.attrgetter("index")

@@ -77,7 +77,7 @@ def from_table(
 
 
 def breadth_first(task: GroundTask, max_states: int = 100_000) -> Script:
-    """Return a script that plans by breadth-first search over ``task``'s ordinary actions.
+    """Return a script that plans by breadth-first search over ``task``'s classical actions.
 
     The plan is a shortest one, and the same for the same query (actions are tried in index
     order). A search that exhausts the reachable states answers ``UNSOLVABLE`` (a proof);
@@ -110,7 +110,10 @@ def breadth_first(task: GroundTask, max_states: int = 100_000) -> Script:
                         CallStatus.GAVE_UP, message=f"over {max_states} states"
                     )
             layer = following
-        return CallResult(CallStatus.UNSOLVABLE, message="no reachable goal state")
+        return CallResult(
+            CallStatus.UNSOLVABLE,
+            message=f"breadth-first search exhausted its {len(parent)} reachable states",
+        )
 
     return script
 

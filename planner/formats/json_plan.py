@@ -158,5 +158,16 @@ def result_to_json(result: Any) -> dict[str, Any]:
             ),
         },
         **({"message": result.message} if result.message else {}),
+        **(
+            {
+                "proof": {
+                    "world": list(proof.world),
+                    "relaxation": proof.relaxation,
+                    "by": proof.by,
+                }
+            }
+            if (proof := getattr(result, "proof", None)) is not None
+            else {}
+        ),
     }
 

@@ -364,56 +364,9 @@ def ground(problem: Problem) -> GroundTask:
             else []
         )
         for binding in g.bindings(action):
-            pre = fm.conjoin(g.ground(p, binding) for p in action.preconditions)
-            if pre == fm.FALSE:
-                continue
-            add = delete = 0
-            conditional: list[tuple[Formula, int, int]] = []
-            for eff in action.effects:
-                for values in _effect_bindings(g, eff, binding):
-                    cond = (
-                        g.ground(eff.condition, values)
-                        if eff.is_conditional()
-                        else fm.TRUE
-                    )
-                    if cond == fm.FALSE:
-                        continue
-                    if not eff.value.is_bool_constant():
-                        raise GroundingError(f"non-Boolean effect in {action.name}")
-                    key = (
-                        eff.fluent.fluent().name,
-                        tuple(g.arg(a, values) for a in eff.fluent.args),
-                    )
-                    bit = 1 << g.index_of(key)
-                    c_add, c_del = (
-                        (bit, 0) if eff.value.bool_constant_value() else (0, bit)
-                    )
-                    if cond == fm.TRUE:
-                        add, delete = add | c_add, delete | c_del
-                    else:
-                        conditional.append((cond, c_add, c_del))
-            observes: list[int] = []
-            for node in observed:
-                key = (node.fluent().name, tuple(g.arg(a, binding) for a in node.args))
-                if not g.is_static_known(key):
-                    observes.append(g.index_of(key))
-            if observed and not observes and not (add or delete or conditional):
-                continue  # senses only constants and changes nothing: never of use
-            args = tuple(binding[p.name] for p in action.parameters)
-            actions.append(
-                GroundAction(
-                    name=action.name.lower(),
-                    args=args,
-                    pre=pre,
-                    add=add,
-                    delete=delete,
-                    conditional=tuple(conditional),
-                    observes=tuple(observes),
-                    index=len(actions),
-                    test=fm.compile_test(pre),
-                    cond_tests=tuple(fm.compile_test(c) for c, _, _ in conditional),
-                )
-            )
+            grounded = _ground_action(g, action, binding, observed, len(actions))
+            if grounded is not None:
+                actions.append(grounded)
     goal = fm.conjoin(g.ground(goal, {}) for goal in problem.goals)
     init = 0
     for key in g.init_true:
@@ -444,6 +397,64 @@ def ground(problem: Problem) -> GroundTask:
         by_label={a.label: a.index for a in actions},
     )
     return task
+
+
+def _ground_action(  # type: ignore[no-untyped-def]
+    g: _Grounder, action, binding: dict[str, str], observed, index: int
+) -> GroundAction | None:
+    """Return the ground instance of ``action`` under ``binding``, or None if it is of no use.
+
+    None for a precondition that is false, and for a sensing action that observes only
+    constants and has no effect.
+    """
+    pre = fm.conjoin(g.ground(p, binding) for p in action.preconditions)
+    if pre == fm.FALSE:
+        return None
+    add = delete = 0
+    conditional: list[tuple[Formula, int, int]] = []
+    for eff in action.effects:
+        for values in _effect_bindings(g, eff, binding):
+            cond = (
+                g.ground(eff.condition, values)
+                if eff.is_conditional()
+                else fm.TRUE
+            )
+            if cond == fm.FALSE:
+                continue
+            if not eff.value.is_bool_constant():
+                raise GroundingError(f"non-Boolean effect in {action.name}")
+            key = (
+                eff.fluent.fluent().name,
+                tuple(g.arg(a, values) for a in eff.fluent.args),
+            )
+            bit = 1 << g.index_of(key)
+            c_add, c_del = (
+                (bit, 0) if eff.value.bool_constant_value() else (0, bit)
+            )
+            if cond == fm.TRUE:
+                add, delete = add | c_add, delete | c_del
+            else:
+                conditional.append((cond, c_add, c_del))
+    observes: list[int] = []
+    for node in observed:
+        key = (node.fluent().name, tuple(g.arg(a, binding) for a in node.args))
+        if not g.is_static_known(key):
+            observes.append(g.index_of(key))
+    if observed and not observes and not (add or delete or conditional):
+        return None  # senses only constants and changes nothing: never of use
+    args = tuple(binding[p.name] for p in action.parameters)
+    return GroundAction(
+        name=action.name.lower(),
+        args=args,
+        pre=pre,
+        add=add,
+        delete=delete,
+        conditional=tuple(conditional),
+        observes=tuple(observes),
+        index=index,
+        test=fm.compile_test(pre),
+        cond_tests=tuple(fm.compile_test(c) for c, _, _ in conditional),
+    )
 
 
 def _effect_bindings(

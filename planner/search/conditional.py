@@ -50,9 +50,10 @@ from planner.search.limits import (
     SearchLimits,
     SearchTimeout,
     Unsolvable,
+    UnsolvableProof,
 )
 from planner.search.plan_cache import SuffixCache
-from planner.search.sensing import SensingChoice
+from planner.search.sensing import SensingChoice, still_leads
 from planner.search.subgoals import serial_goals
 from planner.validation.belief_check import FAIL_LEAF, BeliefChecker
 
@@ -92,7 +93,8 @@ class ConditionalSearch:
         # The guide a look-ahead chose for a belief: the plan whose walk senses the most.
         self.preferred: dict[Belief, tuple[int, tuple[int, ...]]] = {}
         self.initial: Belief | None = None
-        self.dead: set[int] = set()  # states proven to admit no plan (allow_fail)
+        # States proven to admit no plan (allow_fail), with what proved it.
+        self.dead: dict[int, str] = {}
         hidden = 0
         for a in task.hidden:
             hidden |= 1 << a
@@ -133,13 +135,20 @@ class ConditionalSearch:
             worlds: the initial belief, or its states listed (one explicit factor).
 
         Raises:
-            Unsolvable: some initial world has no classical plan (proven by the engine).
+            Unsolvable: some initial world has no classical plan (proven by a complete
+                search; the exception's ``proof`` says which world and which search).
             SearchFailed: the search gave up (incomplete, not a proof).
             SearchTimeout: the deadline passed.
         """
         belief = worlds if isinstance(worlds, Belief) else Belief.of_states(worlds)
         self.initial = belief
-        return self.solve(belief, 0)
+        plan = self.solve(belief, 0)
+        if plan is FAIL:  # allow_fail, and every initial world is dead
+            world = belief.first()
+            raise Unsolvable(
+                UnsolvableProof.of_world(self.task, world, None, self.dead[world])
+            )
+        return plan
 
     # The AND/OR recursion.
 
@@ -211,9 +220,12 @@ class ConditionalSearch:
         else:
             tail = end[1]
             self._prefetch(opened)
+        return self._build(steps, None if tail is _GOAL else tail, depth)  # type: ignore[arg-type]
+
+    def _build(self, steps: list, node: Plan, depth: int) -> Plan:
+        """Return the nodes of ``steps`` ending in ``node``, the other outcomes solved."""
         # Built from the end, each node remembered before the other outcomes of the steps
         # above it are solved, so those can share it.
-        node: Plan = None if tail is _GOAL else tail  # type: ignore[assignment]
         for k in range(len(steps) - 1, -1, -1):
             b_k, action, others, mine = steps[k]
             if others is None:
@@ -279,6 +291,8 @@ class ConditionalSearch:
                 applicable = i < len(guide) and known_applicable(acts[guide[i]], b)
                 if applicable and needed and self.limits.passing:
                     sensing = self.senses.passing(b, needed, unknown)
+            if sensing is None and applicable and acts[guide[i]].is_sensing:
+                sensing = acts[guide[i]]  # in the guide for its effects: outcome open
             if sensing is not None:
                 parts = split(sensing, b)
                 mine = sensing.observation(world)
@@ -289,20 +303,13 @@ class ConditionalSearch:
                     world = sensing.apply(world)
                     if i < len(guide) and guide[i] == sensing.index:
                         i += 1  # the guide's own next step
-                    elif not _still_leads(acts, guide[i:], world, end_goal):
+                    elif not still_leads(acts, guide[i:], world, end_goal):
                         return steps, ("open", b)  # its effects change the way: plan anew
                 continue
             if applicable:
                 action = acts[guide[i]]
-                if action.is_sensing:  # in the guide for its effects: its outcome is open
-                    parts = split(action, b)
-                    mine = action.observation(world)
-                    others = {key: part for key, part in parts.items() if key != mine}
-                    steps.append((b, action, others, mine))
-                    b = parts[mine]
-                else:
-                    steps.append((b, action, None, None))
-                    b = progress(action, b)
+                steps.append((b, action, None, None))
+                b = progress(action, b)
                 world = action.apply(world)
                 i += 1
                 continue
@@ -325,7 +332,7 @@ class ConditionalSearch:
             raise SearchFailed("an uncertain precondition cannot be observed")
         way = self.senses.way_to(b, wanted)  # safe in the belief, found in-process
         if way is not None:
-            return self._follow(b, way, depth)
+            return self._follow(b, world, way, depth)
         goal = fm.disjoin(s.pre for s in candidates)
         if fm.compile_test(goal)(world):
             raise SearchFailed("sensing applies in the sample world but tells nothing")
@@ -334,23 +341,30 @@ class ConditionalSearch:
             raise SearchFailed(
                 f"no way to an informative sensing position ({result.status.value})"
             )
-        return self._follow(b, [self.task.actions[i] for i in result.plan], depth)
+        return self._follow(
+            b, world, [self.task.actions[i] for i in result.plan], depth
+        )
 
-    def _follow(self, b: Belief, way: list[GroundAction], depth: int) -> Plan:
-        """Take ``way`` (to a sensing position) in ``b``, then solve what follows."""
-        steps: list[tuple[Belief, GroundAction]] = []
+    def _follow(
+        self, b: Belief, world: int, way: list[GroundAction], depth: int
+    ) -> Plan:
+        """Take ``way`` (to a sensing position, for ``world``) in ``b``, then solve on."""
+        steps: list[tuple[Belief, GroundAction, dict | None, tuple[bool, ...] | None]] = []
         for action in way:
             if not known_applicable(action, b):
                 raise SearchFailed(
                     "the way to a sensing position is not known to be safe"
                 )
-            steps.append((b, action))
-            b = progress(action, b)
-        node = self.solve(b, depth + len(steps))
-        for b_k, action in reversed(steps):
-            node = ActionNode(action.label, node)
-            self._remember(b_k, node)
-        return node
+            if action.is_sensing:
+                parts = split(action, b)
+                mine = action.observation(world)
+                steps.append((b, action, {k: p for k, p in parts.items() if k != mine}, mine))
+                b = parts[mine]
+            else:
+                steps.append((b, action, None, None))
+                b = progress(action, b)
+            world = action.apply(world)
+        return self._build(steps, self.solve(b, depth + len(steps)), depth)
 
     # Plans for sample worlds.
 
@@ -370,13 +384,15 @@ class ConditionalSearch:
             if result.status is CallStatus.SOLVED:
                 cache.add(world, result.plan)
             elif result.status is CallStatus.UNSOLVABLE and self.limits.allow_fail:
-                self.dead.add(world)
+                self.dead[world] = result.message
             elif (
                 result.status is CallStatus.UNSOLVABLE
                 and self.initial is not None
                 and world in self.initial
             ):
-                raise Unsolvable("an initial world admits no plan")
+                raise Unsolvable(
+                    UnsolvableProof.of_world(self.task, world, target, result.message)
+                )
             elif result.status is CallStatus.TIMEOUT:
                 raise SearchTimeout(result.message)
             elif result.status is CallStatus.ERROR:
@@ -402,7 +418,7 @@ class ConditionalSearch:
                 self._cache(target).add(world, result.plan)
                 yield world, result.plan
             elif result.status is CallStatus.UNSOLVABLE:
-                self.dead.add(world)
+                self.dead[world] = result.message
 
     def _prefetch(self, beliefs: list[Belief]) -> None:
         """Plan, in batched calls, for beliefs the search will solve next.
@@ -445,7 +461,7 @@ class ConditionalSearch:
                 found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
                 for (b, world), result in zip(picks, results, strict=True):
                     if result.status is CallStatus.UNSOLVABLE and allow_fail:
-                        self.dead.add(world)
+                        self.dead[world] = result.message
                     if result.status is not CallStatus.SOLVED:
                         continue
                     self._cache(targets[b]).add(world, result.plan)
@@ -575,15 +591,3 @@ def _candidates(belief: Belief, k: int) -> list[int]:
 
 def _query(state: int, target: int | None) -> Query:
     return Query(state, None if target is None else fm.atom(target))
-
-
-def _still_leads(
-    actions: Sequence[GroundAction], rest: Sequence[int], state: int, goal: fm.Formula
-) -> bool:
-    """Return whether the plan ``rest`` still applies from ``state`` and ends in ``goal``."""
-    for index in rest:
-        action = actions[index]
-        if not action.test(state):
-            return False
-        state = action.apply(state)
-    return fm.evaluate(goal, state)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from planner.grounding.ground import GroundTask
+
 
 class SearchFailed(Exception):
     """No plan was found for some belief (the search is incomplete: not a proof).
@@ -23,8 +25,81 @@ class SearchExhausted(SearchFailed):
     """Too many walks failed (``SearchLimits.max_failures``): the search gives up as a whole."""
 
 
+@dataclass(frozen=True, slots=True)
+class UnsolvableProof:
+    """Why no conditional plan exists: an initial world that admits no plan at all.
+
+    A conditional plan carried out in one initial world is a sequence of actions. So when
+    the *relaxation* of that world alone, fully known (a classical problem: its initial
+    state, the task's actions, a sensing action for its effects, and a goal the task's goal
+    implies), has no plan, no conditional plan exists. ``by`` names the complete search that
+    exhausted it.
+
+    Attributes:
+        world: the hidden atoms true in that initial world (the others are false).
+        relaxation: the classical problem shown to have no plan.
+        by: what showed it.
+
+    Raises:
+        ValueError: for an empty ``relaxation`` or ``by``.
+    """
+
+    world: tuple[str, ...]
+    relaxation: str
+    by: str
+
+    def __post_init__(self) -> None:
+        if not self.relaxation or not self.by:
+            raise ValueError("a proof names its relaxation and what showed it")
+
+    @classmethod
+    def of_world(
+        cls, task: GroundTask, world: int, target: int | None, by: str
+    ) -> UnsolvableProof:
+        """Return the proof that initial state ``world`` of ``task`` admits no plan.
+
+        Args:
+            task: the ground task.
+            world: the initial world's state.
+            target: the goal atom the classical query asked for (one the goal needs), or
+                ``None`` for the whole goal.
+            by: what showed the query unsolvable (the classical result's message).
+        """
+        hidden = tuple(sorted(task.atom_label(a) for a in task.hidden if world >> a & 1))
+        goal = (
+            "the goal"
+            if target is None
+            else f"the goal atom ({task.atom_label(target)}) the goal needs"
+        )
+        return cls(
+            world=hidden,
+            relaxation=(
+                "that world alone, fully known, with every action (a sensing action for "
+                f"its effects), has no plan that reaches {goal}"
+            ),
+            by=by or "the classical engine proved it",
+        )
+
+    def __str__(self) -> str:
+        """Return the proof in one line (the CLI's message)."""
+        world = (
+            ", ".join(self.world) + " hold (every other hidden atom false)"
+            if self.world
+            else "no hidden atom holds"
+        )
+        return f"in the initial world where {world}, {self.relaxation}: {self.by}"
+
+
 class Unsolvable(Exception):
-    """A world admits no classical plan at all, so no conditional plan exists."""
+    """An initial world admits no plan at all, so no conditional plan exists.
+
+    Args:
+        proof: the world and the relaxation shown to have no plan.
+    """
+
+    def __init__(self, proof: UnsolvableProof) -> None:
+        super().__init__(str(proof))
+        self.proof = proof
 
 
 class SearchTimeout(Exception):

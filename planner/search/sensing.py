@@ -8,6 +8,8 @@ one safe step makes a sensing action informative.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from planner import formula as fm
 from planner.belief.factored import (
     Belief,
@@ -212,3 +214,18 @@ def _mask(atoms) -> int:  # type: ignore[no-untyped-def]
         m |= 1 << a
     return m
 
+
+def still_leads(
+    actions: Sequence[GroundAction], rest: Sequence[int], state: int, goal: fm.Formula
+) -> bool:
+    """Return whether the plan ``rest`` still applies from ``state`` and ends in ``goal``.
+
+    The walk asks it of the sample world after a sensing action with effects that the plan
+    did not have: its effects may have changed the way.
+    """
+    for index in rest:
+        action = actions[index]
+        if not action.test(state):
+            return False
+        state = action.apply(state)
+    return fm.evaluate(goal, state)

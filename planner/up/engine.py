@@ -1,12 +1,13 @@
 """anchorplan as a unified-planning engine: ``OneshotPlanner(name="anchorplan")``.
 
-unified-planning 1.3 finds engines in its factory's table; a package outside its default list
-adds itself with ``factory.add_engine(name, module, class)``, which is what
-:func:`register_engine` does (once per environment)::
+``import planner`` puts the engine into unified-planning's engine table
+(:mod:`planner.up.table`), so every environment built afterwards has it::
 
-    planner.register_engine()
+    import planner
     with OneshotPlanner(name="anchorplan") as engine:
         result = engine.solve(contingent_problem)  # result.plan: a ContingentPlan
+
+:func:`register_engine` adds it to an environment built before (``factory.add_engine``).
 
 The engine declares the problem kinds it supports (:meth:`AnchorplanEngine.supported_kind`),
 so ``OneshotPlanner(problem_kind=problem.kind)`` picks it for a contingent problem.
@@ -32,9 +33,7 @@ from planner.classical.engines import DEFAULT_ENGINE, EngineUnavailable
 from planner.grounding.ground import GroundingError
 from planner.solve import Status, solve
 from planner.up.plans import to_contingent_plan
-
-#: The engine's name in unified-planning's factory.
-ENGINE_NAME = "anchorplan"
+from planner.up.table import ENGINE_NAME
 
 _CREDITS = Credits(
     name="anchorplan",
@@ -183,7 +182,10 @@ def _log(text: str):  # type: ignore[no-untyped-def]
 
 
 def register_engine(environment: Environment | None = None) -> None:
-    """Add ``"anchorplan"`` to unified-planning's engine factory (once; idempotent).
+    """Add ``"anchorplan"`` to an environment's engine factory (idempotent).
+
+    Environments built after ``import planner`` have it already; this is for one built
+    before, or one whose factory was configured without it.
 
     Args:
         environment: the unified-planning environment (default: the global one).
