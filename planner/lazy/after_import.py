@@ -51,15 +51,28 @@ class _Finder:
             return None
         if not self.watched:
             sys.meta_path.remove(self)
-        for finder in sys.meta_path:
-            if finder is self or not hasattr(finder, "find_spec"):
-                continue
-            spec = finder.find_spec(fullname, path, target)
-            if spec is not None:
-                if spec.loader is not None and hasattr(spec.loader, "exec_module"):
-                    spec.loader = _Loader(spec.loader, callbacks)  # type: ignore[assignment]
-                return spec
-        return None
+        return wrapped_spec(
+            self, fullname, path, target, lambda loader: _Loader(loader, callbacks)
+        )
+
+
+def wrapped_spec(  # type: ignore[no-untyped-def]
+    finder, fullname: str, path: Any, target: Any, wrap
+) -> Any:
+    """Return the spec the other finders give ``fullname``, its loader wrapped by ``wrap``.
+
+    For a finder that runs a module in its own way but finds it as usual: every finder on
+    ``sys.meta_path`` but ``finder`` is asked, in order.
+    """
+    for other in sys.meta_path:
+        if other is finder or not hasattr(other, "find_spec"):
+            continue
+        spec = other.find_spec(fullname, path, target)
+        if spec is not None:
+            if spec.loader is not None and hasattr(spec.loader, "exec_module"):
+                spec.loader = wrap(spec.loader)
+            return spec
+    return None
 
 
 _FINDER = _Finder()

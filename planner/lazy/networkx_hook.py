@@ -19,6 +19,8 @@ import sys
 import types
 from typing import TYPE_CHECKING, Any
 
+from planner.lazy.after_import import wrapped_spec
+
 if TYPE_CHECKING:  # importlib.abc costs more than the rest of ``import planner``
     from importlib.abc import Loader
     from importlib.machinery import ModuleSpec
@@ -97,15 +99,7 @@ class _Finder:
     def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
         if fullname != _PREFIX and not fullname.startswith(f"{_PREFIX}."):
             return None
-        for finder in sys.meta_path:
-            if finder is self or not hasattr(finder, "find_spec"):
-                continue
-            spec = finder.find_spec(fullname, path, target)
-            if spec is not None:
-                if spec.loader is not None and hasattr(spec.loader, "exec_module"):
-                    spec.loader = _Loader(spec.loader)  # type: ignore[assignment]
-                return spec
-        return None
+        return wrapped_spec(self, fullname, path, target, _Loader)
 
 
 _FINDER = _Finder()
