@@ -23,7 +23,7 @@ from executor.goal_check import GoalAtom
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import PlanCache, plan_text
 from executor.port import WorldPort
-from executor.scenario import FAULT_OPTIONS, RUN_OPTIONS, Scenario, load
+from executor.scenario import FAULT_OPTIONS, RunOption, Scenario, load
 from executor.skills import Skill, SkillConfig, SkillSet
 from executor.symbols import SymbolTable, symbol_table
 from executor.trace import Trace
@@ -33,6 +33,7 @@ __all__ = [
     "PlanCache",
     "RunReport",
     "execute_problem",
+    "extension_params",
     "run_in_world",
     "run_scenario",
     "world_params",
@@ -42,7 +43,9 @@ __all__ = [
 class Extension(Protocol):
     """What a scenario adds to a run that needs its world, and its extra figures.
 
-    Built as ``(world, mode=..., constraint=...)`` (see ``Scenario.extension``).
+    Built as ``(world, mode=..., **keywords)``, the keywords those of the run
+    options that set one (traffic's ``--no-constraint``: ``constraint=False``;
+    see ``Scenario.extension`` and ``RunOption.extension_param``).
     """
 
     @property
@@ -110,21 +113,16 @@ class RunReport:
         return data
 
 
-def world_params(
-    spec: Scenario, options: Mapping[str, Any] | None = None
-) -> dict[str, Any]:
-    """Return the world's parameters: the scenario's, overridden by run options.
-
-    Options are the names of :data:`executor.scenario.RUN_OPTIONS` (``books``
-    sets the library world's ``n``); the fault knobs (:data:`worlds.knobs.KNOBS`)
-    make the world's ``worlds.Faults``. None values are ignored.
+def taken_options(
+    spec: Scenario, options: Mapping[str, Any] | None
+) -> list[tuple[RunOption, Any]]:
+    """Return each run option given (not None) with the value it sets.
 
     Raises:
         SetupError: If the scenario (or its world, for a fault knob) does not
-            take an option given, or its value is out of range.
+            take an option given.
     """
-    params: dict[str, Any] = dict(spec.world_params)
-    knobs: dict[str, Any] = {}
+    taken = []
     for name, value in (options or {}).items():
         if value is None:
             continue
@@ -137,14 +135,36 @@ def world_params(
                 )
             takes = ", ".join(spec.options) or "none"
             raise SetupError(f"this scenario takes no {flag} (its options: {takes})")
-        option = RUN_OPTIONS[name]
+        option = spec.option(name)
+        taken.append((option, option.value(value)))
+    return taken
+
+
+def world_params(
+    spec: Scenario, options: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
+    """Return the world's parameters: the scenario's, overridden by run options.
+
+    Options are the names of the scenario's own run options (``Scenario.options``:
+    the library's ``books`` sets its world's ``n``) and of the fault knobs
+    (:data:`executor.scenario.RUN_OPTIONS`, from :data:`worlds.knobs.KNOBS`:
+    they make the world's ``worlds.Faults``). None values are ignored, and so
+    are the options that set an extension's keyword (:func:`extension_params`).
+
+    Raises:
+        SetupError: If the scenario (or its world, for a fault knob) does not
+            take an option given, or its value is out of range.
+    """
+    params: dict[str, Any] = dict(spec.world_params)
+    knobs: dict[str, Any] = {}
+    for option, value in taken_options(spec, options):
         if option.fault_field is not None:
             knobs[option.fault_field] = value
-            continue
-        try:
-            params[option.world_param] = option.world_value(value, spec)
-        except ValueError as error:
-            raise SetupError(str(error)) from None
+        elif option.world_param is not None:
+            try:
+                params[option.world_param] = option.world_value(value, spec)
+            except ValueError as error:
+                raise SetupError(str(error)) from None
     if knobs:
         base = params.get("faults") or worlds.Faults()
         try:
@@ -152,6 +172,21 @@ def world_params(
         except ValueError as error:
             raise SetupError(f"{error} ({flag_list(knobs)})") from None
     return params
+
+
+def extension_params(
+    spec: Scenario, options: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
+    """Return the keywords the run options give the scenario's extension.
+
+    Raises:
+        SetupError: As :func:`world_params`.
+    """
+    return {
+        option.extension_param: value
+        for option, value in taken_options(spec, options)
+        if option.extension_param is not None
+    }
 
 
 def flag_list(knobs: Mapping[str, Any]) -> str:
@@ -173,7 +208,6 @@ def run_scenario(
     plans: PlanCache | None = None,
     on_plan: Callable[[planner.Node | None], None] | None = None,
     options: Mapping[str, Any] | None = None,
-    constraint: bool = True,
     frame_sink: worlds.FrameSink | None = None,
 ) -> RunReport:
     """Plan and run one scenario for one seed.
@@ -186,9 +220,9 @@ def run_scenario(
         gui: Open the pybullet GUI (headless without a display).
         plans: Plan cache to share between runs.
         on_plan: Called with the plan before execution starts.
-        options: Run options the scenario takes (see :func:`world_params`).
-        constraint: Use the scenario's symbolic constraints (traffic: the road
-            topology); False measures what happens without them.
+        options: Run options the scenario takes (see :func:`world_params`):
+            ``{"books": 3}``, ``{"no_constraint": True}`` (traffic without its
+            road-topology constraint, to measure what it prevents).
         frame_sink: Given every camera image the world renders (for a report
             or a recording); None keeps no image.
 
@@ -212,7 +246,7 @@ def run_scenario(
             trace=trace,
             plans=plans,
             on_plan=on_plan,
-            constraint=constraint,
+            options=options,
         )
 
 
@@ -225,21 +259,23 @@ def run_in_world(
     trace: Trace | None = None,
     plans: PlanCache | None = None,
     on_plan: Callable[[planner.Node | None], None] | None = None,
-    constraint: bool = True,
+    options: Mapping[str, Any] | None = None,
 ) -> RunReport:
     """Run the scenario of record ``spec`` in a world the caller made (and will close).
 
+    ``options`` are the run's options (see :func:`run_scenario`); the world was
+    made with their world parameters, and those that set an extension keyword
+    are given to the extension here.
+
     Raises:
-        SetupError: As :func:`run_scenario`, or ``constraint=False`` for a
-            scenario without symbolic constraints.
+        SetupError: As :func:`run_scenario`.
     """
     name = spec.name
-    if spec.extension is None and not constraint:
-        raise SetupError(f"scenario {name!r} has no symbolic constraint to switch off")
+    keywords = extension_params(spec, options)
     extension: Extension | None = (
         None
         if spec.extension is None
-        else load(spec.extension)(world, mode=mode, constraint=constraint)
+        else load(spec.extension)(world, mode=mode, **keywords)
     )
     domain, problem = spec.texts(world)
     table = symbol_table(

@@ -13,7 +13,7 @@ the scenarios loads neither the simulator nor the planner. The registry is
 from __future__ import annotations
 
 import importlib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from importlib.util import find_spec
 from pathlib import Path
@@ -48,6 +48,20 @@ def _check_entry(entry: str | None, what: str) -> None:
         raise ValueError(
             f"{what} must be an entry point 'module:attribute', got {entry!r}"
         )
+
+
+def _check_options(options: Mapping[str, RunOption], extension: str | None) -> None:
+    """Refuse a scenario's options that clash with a knob or have no extension."""
+    for name, option in options.items():
+        if name in RUN_OPTIONS:
+            raise ValueError(f"the option {name!r} is a fault knob: name it otherwise")
+        if not isinstance(option, RunOption):
+            raise ValueError(f"option {name!r} is not a RunOption: {option!r}")
+        if option.extension_param is not None and extension is None:
+            raise ValueError(
+                f"option {name!r} sets the extension's {option.extension_param!r} "
+                "but the scenario has no extension"
+            )
 
 
 def _check_binding(action: str, entry: object) -> None:
@@ -86,12 +100,17 @@ def worlds_folder(name: str) -> Path:
 
 @dataclass(frozen=True, slots=True)
 class RunOption:
-    """A run option a scenario may take (``anchorplan run --NAME``, ``options=``).
+    """A run option a scenario takes (``anchorplan run --NAME``, ``options=``).
+
+    A scenario declares its own in its record (``Scenario.options``: name ->
+    option); the fault knobs (:data:`RUN_OPTIONS`) are every scenario's whose
+    world applies them. The CLI makes ``--NAME`` (``_`` as ``-``) of each.
 
     Attributes:
         help: One line for ``--help``.
-        type: The value's type (``int`` or ``float``).
-        world_param: The world parameter it sets.
+        type: Parses the flag's text (``int``, ``float``, ``str``...).
+        world_param: The world parameter it sets; None when it sets
+            ``extension_param``.
         camera_field: If set, the option sets this field of the world's default
             camera, and ``world_param`` names the camera parameter.
         metavar: Placeholder in ``--help``.
@@ -99,14 +118,44 @@ class RunOption:
             (:data:`worlds.knobs.KNOBS`): it sets this knob of the world's
             ``worlds.Faults`` (``world_param`` ``faults``), and every scenario
             whose world applies it takes it.
+        extension_param: The keyword of the scenario's extension it sets
+            instead of a world parameter (traffic's ``constraint``).
+        flag: The option takes no value (``--no-constraint``): given, it sets
+            its parameter to ``constant``.
+        constant: What a flag sets its parameter to.
+
+    Raises:
+        ValueError: If it sets both or neither of a world parameter and an
+            extension keyword.
+
+    >>> RunOption("books per cart", int, "n").flag
+    False
+    >>> RunOption("no roads", bool, extension_param="constraint", flag=True,
+    ...           constant=False).value(True)
+    False
     """
 
     help: str
-    type: type
-    world_param: str
+    type: Callable[[str], Any]
+    world_param: str | None = None
     camera_field: str | None = None
     metavar: str | None = None
     fault_field: str | None = None
+    extension_param: str | None = None
+    flag: bool = False
+    constant: Any = True
+
+    def __post_init__(self) -> None:
+        if not self.help:
+            raise ValueError("a run option needs a help line")
+        if (self.world_param is None) == (self.extension_param is None):
+            raise ValueError(
+                "a run option sets either a world parameter or an extension keyword"
+            )
+
+    def value(self, given: Any) -> Any:
+        """Return the value the option sets from the value given on the command line."""
+        return self.constant if self.flag else given
 
     def world_value(self, value: Any, spec: Scenario) -> Any:
         """Return what the option sets ``world_param`` to in ``spec``'s world.
@@ -122,31 +171,62 @@ class RunOption:
         return replace(camera, **{self.camera_field: value})
 
 
-#: Every run option: name -> what it sets. The CLI's ``run`` flags come from here;
-#: the fault knobs' from the knob table.
+#: The run options every scenario takes whose world applies them, the fault
+#: knobs (from the knob table, :data:`worlds.knobs.KNOBS`): name -> what it
+#: sets. A scenario's own are in its record.
 RUN_OPTIONS: dict[str, RunOption] = {
-    "books": RunOption("books per cart (1-20)", int, "n"),
-    "carts": RunOption("carts, catalogued one after another", int, "carts"),
-    "variant": RunOption(
-        "the problem's formulation (suitcase: seed, labels unknown on every case)",
-        str,
-        "variant",
-    ),
-    **{
-        knob.name: RunOption(
-            knob.help,
-            knob.type,
-            "faults",
-            metavar=knob.metavar,
-            fault_field=knob.name,
-        )
-        for knob in KNOBS
-    },
+    knob.name: RunOption(
+        knob.help, knob.type, "faults", metavar=knob.metavar, fault_field=knob.name
+    )
+    for knob in KNOBS
 }
 
 #: The fault knobs (:data:`worlds.knobs.KNOBS`), taken by every scenario whose
 #: world applies them (``Scenario.faults``).
 FAULT_OPTIONS: tuple[str, ...] = tuple(knob.name for knob in KNOBS)
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """A sub-command of ``anchorplan experiment`` that a scenario brings.
+
+    Attributes:
+        name: ``anchorplan experiment NAME``.
+        help: One line for ``--help``.
+        arguments: Entry point of ``(parser) -> None``, adding its options.
+        run: Entry point of ``(args) -> int``, the exit code; a bad input is
+            an ``executor.errors.CliError``.
+
+    Raises:
+        ValueError: If the name or the help is empty, or an entry point is
+            malformed.
+    """
+
+    name: str
+    help: str
+    arguments: str
+    run: str
+
+    def __post_init__(self) -> None:
+        if not self.name or not self.help:
+            raise ValueError("a command needs a name and a help line")
+        _check_entry(self.arguments, "a command's arguments")
+        _check_entry(self.run, "a command's run")
+
+
+@dataclass(frozen=True, slots=True)
+class SummaryLines:
+    """The lines a scenario adds to the account ``anchorplan run`` prints.
+
+    Attributes:
+        record: ``(trace record) -> line or None``: the line of a record of the
+            scenario's own kind (traffic's ``follow``), in the order of the trace.
+        outcome: ``(report) -> lines``: lines after the outcome's (traffic's
+            referential correctness), from the report's scenario keys.
+    """
+
+    record: Callable[[Mapping[str, Any]], str | None] = lambda record: None
+    outcome: Callable[[Any], Sequence[str]] = lambda report: ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -201,8 +281,8 @@ class Scenario:
         figures: Entry point of ``(records, frames) -> [(caption, svg)]``: the
             scenario's figures in a run's HTML report (see
             :mod:`executor.report.figures`); None for none.
-        options: Names in :data:`RUN_OPTIONS` the scenario takes besides the
-            fault knobs.
+        options: Name -> :class:`RunOption`: the run options the scenario
+            takes besides the fault knobs (``anchorplan run --NAME``).
         faults: The fault knobs (:data:`FAULT_OPTIONS`) its world applies; a
             knob not listed is refused with a message (never ignored).
         world_params: Parameters its world is made with unless an option says
@@ -212,9 +292,11 @@ class Scenario:
         allow_fail: Plan with ``planner.solve(..., allow_fail=True)``: worlds of
             its problem where no plan exists end in ``(:fail)``, and a run that
             reaches that leaf fails naming what it observed on the way.
-        trainers: Name -> entry point of a function ``(seed, worlds, per_world,
-            out) -> result`` that learns a grounding of the scenario from its
-            world (``anchorplan experiment nose`` runs coffee's ``nose``).
+        commands: Sub-commands of ``anchorplan experiment`` it brings
+            (coffee's ``nose``, which trains its smell grounding; the library's
+            ``variance`` simulation).
+        summary: Entry point of its :class:`SummaryLines`: what it adds to the
+            account ``anchorplan run`` prints; None for nothing.
         truth: Entry point of ``(world, trace, report) -> Verdict``
             (:class:`executor.experiments.robustness.truth.Verdict`): whether
             what the run reports as done holds on the world's evaluator-only
@@ -222,8 +304,10 @@ class Scenario:
             be swept (``anchorplan experiment robustness``).
 
     Raises:
-        ValueError: If a name, the help or the world is empty, an option is
-            unknown, or an entry point is malformed.
+        ValueError: If a name, the help or the world is empty, an option has
+            the name of a fault knob or sets an extension keyword without an
+            extension, a command's name is repeated, or an entry point is
+            malformed.
     """
 
     name: str
@@ -240,22 +324,21 @@ class Scenario:
     anchoring: str | None = None
     extension: str | None = None
     figures: str | None = None
-    options: tuple[str, ...] = ()
+    options: Mapping[str, RunOption] = field(default_factory=dict)
     faults: tuple[str, ...] = FAULT_OPTIONS
     world_params: Mapping[str, Any] = field(default_factory=dict)
     experiments: tuple[Experiment, ...] = ()
     planner_benchmark: bool = True
     allow_fail: bool = False
-    trainers: Mapping[str, str] = field(default_factory=dict)
+    commands: tuple[Command, ...] = ()
+    summary: str | None = None
     truth: str | None = None
 
     def __post_init__(self) -> None:
         if not self.name or not self.world or not self.help:
             raise ValueError("a scenario needs a name, a world factory and a help line")
         _check_entry(self.world, "world")
-        unknown = set(self.options) - set(RUN_OPTIONS)
-        if unknown:
-            raise ValueError(f"unknown scenario options {sorted(unknown)}")
+        _check_options(self.options, self.extension)
         if set(self.faults) - set(FAULT_OPTIONS):
             bad = sorted(set(self.faults) - set(FAULT_OPTIONS))
             raise ValueError(f"unknown fault knobs {bad}")
@@ -264,14 +347,17 @@ class Scenario:
             _check_binding(action, entry)
         _check_entry(self.anchoring, "anchoring")
         _check_entry(self.extension, "extension")
-        for entry in self.trainers.values():
-            _check_entry(entry, "trainer")
+        commands = [c.name for c in self.commands]
+        if len(set(commands)) != len(commands):
+            raise ValueError(f"repeated command names {commands}")
+        _check_entry(self.summary, "summary")
         _check_entry(self.figures, "figures")
         _check_entry(self.truth, "truth")
-        names = ("world_params", "descriptions", "standoff", "trainers", "actions")
+        names = ("world_params", "descriptions", "standoff", "options", "actions")
         for name in names:
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, "experiments", tuple(self.experiments))
+        object.__setattr__(self, "commands", tuple(self.commands))
 
     def __reduce__(self) -> tuple[Any, ...]:
         """Pickle as the constructor's arguments (a sweep's workers get records)."""
@@ -301,6 +387,18 @@ class Scenario:
     def takes(self, option: str) -> bool:
         """Return True if the scenario takes run option ``option``."""
         return option in self.options or option in self.faults
+
+    def option(self, name: str) -> RunOption:
+        """Return the run option ``name`` the scenario takes (its own or a knob).
+
+        Raises:
+            KeyError: If it does not take one of that name.
+        """
+        if name in self.options:
+            return self.options[name]
+        if name in self.faults:
+            return RUN_OPTIONS[name]
+        raise KeyError(name)
 
     def pddl_files(self) -> tuple[Path, Path]:
         """Return the paths of (domain, problem)."""

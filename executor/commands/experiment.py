@@ -1,13 +1,14 @@
 """``anchorplan experiment NAME``: reproduce a paper's experiment, print its table.
 
-``anchorplan experiment report`` runs every registered experiment of
-:mod:`executor.experiments` and writes the markdown of ``docs/experiments.md``.
+``anchorplan experiment report`` runs every registered scenario's experiments
+(:mod:`executor.experiments`) and writes the markdown of ``docs/experiments.md``;
+``experiment robustness`` sweeps the scenarios under sensor faults. The other
+sub-commands are the scenarios' own (``Scenario.commands``).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import time
@@ -15,161 +16,14 @@ from collections.abc import Callable
 from datetime import datetime, timezone
 from pathlib import Path
 
-import numpy as np
-
-from anchoring.accuracy import region_accuracy
-from anchoring.variance import VarianceConfig, VarianceRun, simulate, summarise
-from executor.commands import experiment_nose, experiment_robustness
-from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.commands import experiment_robustness
+from executor.errors import EXIT_FAILED, EXIT_OK, CliError
 from executor.progress import progress
 
 HELP = "run a paper's experiment and print its table (variance, report, ...)"
 
 #: World seeds of the report's scenario experiments unless told otherwise.
 REPORT_SEEDS = 20
-
-
-def add_variance_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the options of ``experiment variance``."""
-    defaults = VarianceConfig()
-    parser.add_argument(
-        "--runs", type=int, default=defaults.runs, help="Monte Carlo runs"
-    )
-    parser.add_argument(
-        "--iterations", type=int, default=defaults.iterations, help="iterations per run"
-    )
-    parser.add_argument("--seed", type=int, default=0, help="random seed")
-    parser.add_argument(
-        "--confidence",
-        type=float,
-        default=defaults.confidence,
-        help="level of the chi-square intervals",
-    )
-    parser.add_argument(
-        "--eye-in-hand-var",
-        type=float,
-        nargs=3,
-        metavar=("VX", "VY", "VTHETA"),
-        default=defaults.eye_in_hand_var,
-        help="eye-in-hand observation variances (m², m², deg²)",
-    )
-    parser.add_argument(
-        "--epsilon", type=float, default=defaults.epsilon, help="Eq. 1 tolerance (m)"
-    )
-    parser.add_argument("--json", action="store_true", help="print JSON")
-    parser.add_argument("--plot", metavar="FILE.png", help="write the Figs. 5-7 figure")
-
-
-def run_variance(args: argparse.Namespace) -> int:
-    """Run the variance simulation of the relative-anchors paper."""
-    try:
-        config = VarianceConfig(
-            eye_in_hand_var=tuple(args.eye_in_hand_var),
-            runs=args.runs,
-            iterations=args.iterations,
-            confidence=args.confidence,
-            epsilon=args.epsilon,
-        )
-    except ValueError as error:
-        raise CliError(f"experiment variance: {error}", EXIT_BAD_INPUT) from None
-    if args.plot and not Path(args.plot).resolve().parent.is_dir():
-        message = f"experiment variance: no directory for --plot {args.plot!r}"
-        raise CliError(message, EXIT_BAD_INPUT)
-    run = simulate(config, np.random.default_rng(args.seed))
-    result = summarise(run, config)
-    result["seed"] = args.seed
-    if args.plot:
-        plot_variance(run, result, config, args.plot)
-    if args.json:
-        print(json.dumps(result, indent=2))
-    else:
-        print(format_variance(result))
-    return 0
-
-
-def format_variance(result: dict) -> str:
-    """Format the variance table for the terminal."""
-    pct = round(100 * result["confidence"])
-    lines = [
-        f"Book holder O2: sample variance over {result['runs']} runs "
-        f"(seed {result['seed']}), {pct}% chi-square intervals, analytic beside (m²)",
-        f"{'k':>3} {'var_x':>10} {'ci_x':>23} {'analytic_x':>10} "
-        f"{'var_y':>10} {'ci_y':>23} {'analytic_y':>10} {'acc':>6}",
-    ]
-    for row in result["iterations"]:
-        ci_x = f"[{row['ci_x'][0]:.6f}, {row['ci_x'][1]:.6f}]"
-        ci_y = f"[{row['ci_y'][0]:.6f}, {row['ci_y'][1]:.6f}]"
-        lines.append(
-            f"{row['k']:>3} {row['var_x']:>10.6f} {ci_x:>23} "
-            f"{row['analytic_var_x']:>10.6f} {row['var_y']:>10.6f} {ci_y:>23} "
-            f"{row['analytic_var_y']:>10.6f} {row['accuracy']:>6.3f}"
-        )
-    lines.append(
-        "floor (cart variance through the lever arm): "
-        f"var_x {result['floor_var_x']:.6f}, var_y {result['floor_var_y']:.6f}; "
-        "analytic within the interval: "
-        f"{result['within_ci']}/{result['compared']}; acc = P(|e_x|,|e_y| < "
-        f"{result['epsilon']} m)"
-    )
-    return "\n".join(lines)
-
-
-def plot_variance(
-    run: VarianceRun, result: dict, config: VarianceConfig, path: str
-) -> None:
-    """Write a figure like the paper's Figs. 5-7 (positions, accuracy, variance)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    rows = result["iterations"]
-    ks = np.array([r["k"] for r in rows])
-    fig, (ax5, ax6, ax7) = plt.subplots(1, 3, figsize=(15, 4.5))
-    shown = slice(0, min(300, config.runs))
-    ax5.scatter(*run.cart[:, shown, :2].reshape(-1, 2).T, s=2, c="red", label="cart O1")
-    derived = run.holder[1:, shown, :2].reshape(-1, 2)
-    ax5.scatter(*derived.T, s=2, c="blue", label="holder O2 via ρ")
-    ax5.plot(0, 0, "k*", markersize=12, label="robot")
-    ax5.set(xlabel="x (m)", ylabel="y (m)", title="Fig. 5: sampled positions")
-    ax5.axis("equal")
-    ax5.legend(loc="best", fontsize=8)
-    eps = np.array([config.epsilon, config.epsilon])
-    cart_acc = region_accuracy(np.diag(config.cart_var[:2]), eps)
-    ax6.plot(ks, [r["accuracy"] for r in rows], "b-o", label="holder, analytic")
-    ax6.plot(ks, [r["empirical_accuracy"] for r in rows], "bx", label="holder, sampled")
-    ax6.axhline(cart_acc, color="red", label="cart (detected)")
-    ax6.set(
-        xlabel="iteration",
-        ylabel=f"P(|e| < {config.epsilon} m)",
-        title="Fig. 6: accuracy (Eq. 1)",
-    )
-    ax6.legend(loc="best", fontsize=8)
-    for axis, colour in (("x", "red"), ("y", "blue")):
-        var = np.array([r[f"var_{axis}"] for r in rows])
-        ci = np.array([r[f"ci_{axis}"] for r in rows])
-        ax7.errorbar(
-            ks,
-            var,
-            yerr=[var - ci[:, 0], ci[:, 1] - var],
-            fmt="o",
-            color=colour,
-            capsize=3,
-            label=f"{axis}: sampled, χ² CI",
-        )
-        ax7.plot(
-            ks,
-            [r[f"analytic_var_{axis}"] for r in rows],
-            "-",
-            color=colour,
-            label=f"{axis}: analytic",
-        )
-        ax7.axhline(result[f"floor_var_{axis}"], color=colour, linestyle=":")
-    ax7.set(xlabel="iteration", ylabel="variance (m²)", title="Fig. 7: holder variance")
-    ax7.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def add_report_arguments(parser: argparse.ArgumentParser) -> None:
@@ -307,26 +161,16 @@ def run_report(args: argparse.Namespace) -> int:
     return EXIT_OK if all(r.met for _, r in results) else EXIT_FAILED
 
 
-#: Experiment name -> (help, add_arguments, run).
+#: The sub-commands that go over the scenarios: name -> (help, add_arguments, run).
 SUBCOMMANDS: dict[
     str,
     tuple[str, Callable[[argparse.ArgumentParser], None], Callable[..., int]],
 ] = {
-    "variance": (
-        "relative-anchors paper, Section III: O2 variance over iterations",
-        add_variance_arguments,
-        run_variance,
-    ),
     "report": (
         "run the registered experiments (suitcase, coffee, variance, ...) and "
         "write their markdown (docs/experiments.md)",
         add_report_arguments,
         run_report,
-    ),
-    "nose": (
-        experiment_nose.HELP,
-        experiment_nose.add_nose_arguments,
-        experiment_nose.run_nose,
     ),
     "robustness": (
         experiment_robustness.HELP,
@@ -336,10 +180,39 @@ SUBCOMMANDS: dict[
 }
 
 
+def subcommands() -> dict[
+    str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[..., int]]
+]:
+    """Return every sub-command: the report, the sweep, then the scenarios' own.
+
+    A scenario brings its commands in its record (``Scenario.commands``: coffee's
+    ``nose``, the library's ``variance``), in registry order.
+
+    Raises:
+        ValueError: If a scenario's command has the name of another.
+    """
+    from executor.scenario import load
+    from executor.scenarios import SCENARIOS
+
+    commands = dict(SUBCOMMANDS)
+    for spec in SCENARIOS.values():
+        for command in spec.commands:
+            if command.name in commands:
+                raise ValueError(
+                    f"scenario {spec.name!r}: a command {command.name!r} exists already"
+                )
+            commands[command.name] = (
+                command.help,
+                load(command.arguments),
+                load(command.run),
+            )
+    return commands
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add one sub-parser per experiment."""
     sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", required=True)
-    for name, (help_text, add, run_fn) in SUBCOMMANDS.items():
+    for name, (help_text, add, run_fn) in subcommands().items():
         exp_parser = sub.add_parser(name, help=help_text, description=help_text)
         add(exp_parser)
         exp_parser.set_defaults(_experiment=run_fn)

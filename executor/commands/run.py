@@ -13,7 +13,7 @@ from executor.context import MODES
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
 from executor.progress import StepProgress
 from executor.report.outputs import OutputError, Outputs, scenario_figures
-from executor.scenario import RUN_OPTIONS, Scenario
+from executor.scenario import RUN_OPTIONS, RunOption, Scenario, SummaryLines, load
 from executor.scenarios import SCENARIOS
 from executor.trace import Trace
 
@@ -42,26 +42,50 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--mcap", metavar="FILE.mcap", help="write an MCAP recording (Foxglove)"
     )
-    parser.add_argument(
-        "--no-constraint",
-        action="store_true",
-        help="traffic: switch the road-topology constraint off (to measure it)",
-    )
-    for name, option in RUN_OPTIONS.items():
+    for name, option in run_options().items():
         takers = [s for s, spec in SCENARIOS.items() if spec.takes(name)]
         if len(takers) == len(SCENARIOS):
             takers = ["every scenario"]
-        parser.add_argument(
+        flag, text = (
             f"--{name.replace('_', '-')}",
-            dest=name,
-            type=option.type,
-            metavar=option.metavar,
-            help=f"{', '.join(takers)}: {option.help}",
+            f"{', '.join(takers)}: {option.help}",
         )
+        if option.flag:
+            parser.add_argument(
+                flag, dest=name, action="store_const", const=True, help=text
+            )
+        else:
+            parser.add_argument(
+                flag, dest=name, type=option.type, metavar=option.metavar, help=text
+            )
 
 
-def account(report: RunReport, trace: Trace) -> str:
-    """Return a readable account of a run: the plan, each step, the outcome."""
+def run_options() -> dict[str, RunOption]:
+    """Return every run option a scenario takes: each scenario's own, then the knobs.
+
+    Raises:
+        ValueError: If two scenarios declare options of one name that differ.
+    """
+    options: dict[str, RunOption] = {}
+    for spec in SCENARIOS.values():
+        for name, option in spec.options.items():
+            if options.setdefault(name, option) != option:
+                raise ValueError(
+                    f"scenario {spec.name!r} declares --{name.replace('_', '-')} "
+                    "unlike another scenario"
+                )
+    return {**options, **RUN_OPTIONS}
+
+
+def account(
+    report: RunReport, trace: Trace, summary: SummaryLines | None = None
+) -> str:
+    """Return a readable account of a run: the plan, each step, the outcome.
+
+    ``summary`` is what the scenario adds (``Scenario.summary``): the lines of
+    its own trace records, and lines after the outcome.
+    """
+    summary = summary or SummaryLines()
     lines = [f"scenario {report.scenario} (seed {report.seed}, mode {report.mode})"]
     for record in trace.records:
         kind = record["kind"]
@@ -87,30 +111,17 @@ def account(report: RunReport, trace: Trace) -> str:
             )
         elif kind == "anchoring" and record["operation"] == "disambiguated":
             lines.append(f"           {record['symbol']} is {record['candidate']}")
-        elif kind == "follow":
-            lines.append(f"  t={record['start']:6.2f}    {record['summary']}")
-        elif kind == "holder_variance":
-            vx, vy = record["variance"]
-            lines.append(
-                f"           holder for {record['book']} ({record['source']}): "
-                f"σ² x {vx:.6f} y {vy:.6f} m², accuracy {record['accuracy']:.3f}"
-            )
         elif kind == "acquisition" and record.get("failed"):
             lines.append(f"           {record['category']}: acquisition failed, again")
+        elif (line := summary.record(record)) is not None:
+            lines.append(line)
     counts = ", ".join(f"{k} {v}" for k, v in report.anchoring.items())
     outcome = "success" if report.success else f"FAILED: {report.reason}"
     lines.append(
         f"{outcome}: {report.steps} steps, {report.replans} replans; anchoring: "
         f"{counts}; hand camera {report.hand_camera}"
     )
-    if "referential_correctness" in report.extra:
-        x = report.extra
-        lines.append(
-            f"referential correctness {x['referential_correctness']:.1%} over "
-            f"{x['frames']} frames (constraint {'on' if x['constraint'] else 'off'}): "
-            f"{x['wrong_switches']} wrong switches, {x['vetoed']} vetoes, "
-            f"{x['reacquired']} reacquisitions"
-        )
+    lines += summary.outcome(report)
     failed = (
         f" ({report.failed_acquisitions} failed and repeated)"
         if report.failed_acquisitions
@@ -201,7 +212,7 @@ def run(args: argparse.Namespace) -> int:
         steps = StepProgress(f"{args.scenario}: plan steps", minimum=LONG_PLAN)
         trace = Trace(sink, on_record=steps.record)
         try:
-            options = {name: getattr(args, name) for name in RUN_OPTIONS}
+            options = {name: getattr(args, name) for name in run_options()}
             report = run_scenario(
                 spec,
                 args.seed,
@@ -209,7 +220,6 @@ def run(args: argparse.Namespace) -> int:
                 trace=trace,
                 gui=args.gui,
                 options=options,
-                constraint=not args.no_constraint,
                 frame_sink=outputs.frames if outputs.wanted else None,
                 on_plan=lambda plan: steps.start(plan_length(plan)),
             )
@@ -236,7 +246,9 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(report.to_json()))
     else:
-        print(account(report, trace))
+        print(
+            account(report, trace, None if spec.summary is None else load(spec.summary))
+        )
     if not report.success:
         if args.json:
             print(f"anchorplan: run failed: {report.reason}", file=sys.stderr)

@@ -1,6 +1,6 @@
 """The coffee scenario (seed 001, Sec. 1): a task stated over the world's domain."""
 
-from executor.scenario import Experiment, Scenario, worlds_folder
+from executor.scenario import Command, Experiment, Scenario, worlds_folder
 
 #: The task: "fetch my cup of coffee". The symbol is new to the world model: a
 #: definite description whose odour the camera cannot see.
@@ -23,7 +23,15 @@ SCENARIO = Scenario(
     },
     standoff={"cup": 0.45},
     truth="executor.scenarios.coffee.truth:truth",
-    trainers={"nose": "executor.scenarios.coffee.nose:train_command"},
+    commands=(
+        Command(
+            "nose",
+            "seed 001, Sec. 5.2: collect labelled nose readings in coffee worlds, "
+            "train the calibrated smell classifier, report it and write the model",
+            "executor.scenarios.coffee.command:add_arguments",
+            "executor.scenarios.coffee.command:run",
+        ),
+    ),
     experiments=(
         Experiment(
             "coffee",

@@ -288,7 +288,7 @@ def train_command(
     out: Path | None,
     noise_scales: tuple[float, ...] = NOISE_SCALES,
 ) -> NoseResult:
-    """Train as ``anchorplan experiment nose`` asks (the coffee record's trainer).
+    """Train as ``anchorplan experiment nose`` asks (:mod:`.command`).
 
     Raises:
         ValueError: If the settings are out of range (before anything is collected).

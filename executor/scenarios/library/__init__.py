@@ -5,7 +5,7 @@ relation of :mod:`executor.scenarios.library.relation`); its anchoring
 configuration is :data:`executor.scenarios.library.skills.ANCHORING`.
 """
 
-from executor.scenario import Experiment, Scenario, worlds_folder
+from executor.scenario import Command, Experiment, RunOption, Scenario, worlds_folder
 
 SCENARIO = Scenario(
     name="library",
@@ -15,7 +15,19 @@ SCENARIO = Scenario(
     pddl=worlds_folder("library"),
     skills="executor.scenarios.library.skills:skill_set",
     anchoring="executor.scenarios.library.skills:ANCHORING",
-    options=("books", "carts"),
+    options={
+        "books": RunOption("books per cart (1-20)", int, "n"),
+        "carts": RunOption("carts, catalogued one after another", int, "carts"),
+    },
+    summary="executor.scenarios.library.summary:SUMMARY",
+    commands=(
+        Command(
+            "variance",
+            "relative-anchors paper, Section III: O2 variance over iterations",
+            "executor.scenarios.library.variance_command:add_arguments",
+            "executor.scenarios.library.variance_command:run",
+        ),
+    ),
     world_params={"n": 20},
     truth="executor.scenarios.library.truth:truth",
     experiments=(

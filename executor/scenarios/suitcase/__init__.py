@@ -6,7 +6,7 @@ stated to have one) with ``(:fail)`` leaves, in a world where b, c or neither
 carries the label; the default variant's problem and world are unchanged.
 """
 
-from executor.scenario import Experiment, Scenario, worlds_folder
+from executor.scenario import Experiment, RunOption, Scenario, worlds_folder
 
 SCENARIO = Scenario(
     name="suitcase",
@@ -14,7 +14,13 @@ SCENARIO = Scenario(
     world="worlds.suitcase:SuitcaseWorld",
     pddl=worlds_folder("suitcase"),
     standoff={"suitcase": 1.0},
-    options=("variant",),
+    options={
+        "variant": RunOption(
+            "the problem's formulation (suitcase: seed, labels unknown on every case)",
+            str,
+            "variant",
+        )
+    },
     allow_fail=True,
     truth="executor.scenarios.suitcase.truth:truth",
     experiments=(

@@ -5,7 +5,7 @@ skill, the road nodes as map symbols, the road-topology constraint and the
 bridge-exit prediction, all of which need the world's road graph.
 """
 
-from executor.scenario import Experiment, Scenario, worlds_folder
+from executor.scenario import Experiment, RunOption, Scenario, worlds_folder
 
 SCENARIO = Scenario(
     name="traffic",
@@ -16,6 +16,16 @@ SCENARIO = Scenario(
     pddl=worlds_folder("traffic"),
     anchoring="executor.scenarios.traffic.extension:ANCHORING",
     extension="executor.scenarios.traffic.extension:TrafficExtension",
+    options={
+        "no_constraint": RunOption(
+            "switch the road-topology constraint off (to measure it)",
+            bool,
+            extension_param="constraint",
+            flag=True,
+            constant=False,
+        )
+    },
+    summary="executor.scenarios.traffic.summary:SUMMARY",
     experiments=(
         Experiment(
             "traffic",

@@ -104,7 +104,8 @@ def run(settings: Settings, plans: PlanCache) -> TrafficResult:
     for constraint in (True, False):
         rows = []
         for seed in settings.seeds:
-            report = run_scenario(SCENARIO, seed, plans=plans, constraint=constraint)
+            options = None if constraint else {"no_constraint": True}
+            report = run_scenario(SCENARIO, seed, plans=plans, options=options)
             row = report.to_json()
             row["seconds"] = 0.0
             rows.append(row)

@@ -25,7 +25,8 @@ def run_seeds(seeds: Sequence[int], constraint: bool) -> list[dict[str, Any]]:
     rows = []
     for seed in seeds:
         start = time.perf_counter()
-        report = run_scenario(SCENARIO, seed, plans=plans, constraint=constraint)
+        options = None if constraint else {"no_constraint": True}
+        report = run_scenario(SCENARIO, seed, plans=plans, options=options)
         row = report.to_json()
         row["seconds"] = round(time.perf_counter() - start, 2)
         rows.append(row)

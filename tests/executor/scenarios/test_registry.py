@@ -7,7 +7,7 @@ import pytest
 
 import worlds
 from executor.runner import PlanCache, run_in_world
-from executor.scenario import Scenario
+from executor.scenario import Command, RunOption, Scenario, SummaryLines
 from executor.scenarios import SCENARIOS, scenario
 from executor.trace import Trace
 
@@ -116,15 +116,30 @@ def test_every_entry_point_of_every_record_loads() -> None:
         if spec.extension is not None:
             assert callable(load(spec.extension))
         assert all(callable(load(e.run)) for e in spec.experiments)
+        for command in spec.commands:
+            assert callable(load(command.arguments)) and callable(load(command.run))
+        if spec.summary is not None:
+            assert isinstance(load(spec.summary), SummaryLines)
         domain, problem = spec.pddl_files()
         assert domain.is_file() and problem.is_file()
 
 
 def test_a_bad_record_is_refused() -> None:
-    with pytest.raises(ValueError, match="unknown scenario options"):
+    world = "worlds.suitcase:SuitcaseWorld"
+    with pytest.raises(ValueError, match="is not a RunOption"):
+        Scenario("x", "help", world, Path("."), options={"wheels": 4})
+    with pytest.raises(ValueError, match="'miss' is a fault knob"):
         Scenario(
-            "x", "help", "worlds.suitcase:SuitcaseWorld", Path("."), options=("wheels",)
+            "x", "help", world, Path("."), options={"miss": RunOption("h", float, "m")}
         )
+    roads = RunOption("h", bool, extension_param="constraint", flag=True)
+    with pytest.raises(ValueError, match="has no extension"):
+        Scenario("x", "help", world, Path("."), options={"no_roads": roads})
+    with pytest.raises(ValueError, match="either a world parameter"):
+        RunOption("h", int)
+    twice = (Command("a", "h", "m:add", "m:run"),) * 2
+    with pytest.raises(ValueError, match="repeated command names"):
+        Scenario("x", "help", world, Path("."), commands=twice)
     with pytest.raises(ValueError, match="entry point"):
         Scenario(
             "x",
@@ -176,3 +191,25 @@ def test_the_library_run_gets_its_anchoring_at_construction() -> None:
     manager = run.resolver.manager
     assert manager.reacquire_params is ANCHORING.reacquire
     assert run.resolver.retries == 5
+
+
+def help_of(argv: list[str], capsys) -> str:
+    from executor.cli import main
+
+    with pytest.raises(SystemExit):
+        main([*argv, "--help"])
+    return capsys.readouterr().out
+
+
+def test_the_cli_makes_every_scenario_option_and_command(capsys) -> None:
+    run_help = help_of(["run"], capsys)
+    experiment_help = help_of(["experiment"], capsys)
+    for spec in SCENARIOS.values():
+        assert spec.name in run_help
+        for name in spec.options:
+            assert f"--{name.replace('_', '-')}" in run_help, spec.name
+        for command in spec.commands:
+            assert command.name in experiment_help, spec.name
+            assert "usage: anchorplan experiment" in help_of(
+                ["experiment", command.name], capsys
+            )

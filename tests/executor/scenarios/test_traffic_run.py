@@ -12,6 +12,7 @@ from executor.cli import main
 from executor.commands.run import account
 from executor.execute import SetupError
 from executor.runner import PlanCache, run_in_world
+from executor.scenario import load
 from executor.scenarios import scenario
 from executor.trace import Trace
 from worlds.camera import CameraConfig
@@ -48,7 +49,7 @@ def run(seed, plans, constraint=True, trace=None):
             world,
             seed,
             plans=plans,
-            constraint=constraint,
+            options=None if constraint else {"no_constraint": True},
             trace=trace,
         )
 
@@ -74,7 +75,7 @@ def test_with_the_road_constraint_car1_is_followed_without_a_wrong_frame(seed, r
     assert reacquired["start"] > predicted[0]["start"]
     vetoes = [r for r in trace.of_kind("anchoring") if r["operation"] == "vetoed"]
     assert "car1 is on the lower road" in vetoes[0]["detail"]
-    text = account(report, trace)
+    text = account(report, trace, load(scenario("traffic").summary))
     assert "predicted only by reacquire" in text and "vetoed" in text
     assert "referential correctness 100.0%" in text
 
@@ -110,7 +111,7 @@ def test_traffic_runs_in_absolute_mode_only(plans):
 
 def test_no_constraint_is_refused_for_a_scenario_without_one(capsys):
     assert main(["run", "suitcase", "--no-constraint"]) == 2
-    assert "no symbolic constraint" in capsys.readouterr().err
+    assert "takes no --no-constraint" in capsys.readouterr().err
 
 
 @pytest.mark.slow

@@ -1,4 +1,8 @@
-"""``anchorplan experiment nose``: train the learned smell grounding and report it."""
+"""``anchorplan experiment nose``, the coffee scenario's command: train the smell grounding.
+
+The coffee record declares it (``Scenario.commands``); the CLI makes the
+sub-command from :func:`add_arguments` and :func:`run`.
+"""
 
 from __future__ import annotations
 
@@ -8,13 +12,8 @@ from pathlib import Path
 
 from executor.errors import EXIT_OK, CliError
 
-HELP = (
-    "seed 001, Sec. 5.2: collect labelled nose readings in coffee worlds, train the "
-    "calibrated smell classifier, report it and write the model"
-)
 
-
-def add_nose_arguments(parser: argparse.ArgumentParser) -> None:
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``experiment nose``."""
     parser.add_argument("--seed", type=int, default=0, help="collection seed")
     parser.add_argument(
@@ -41,16 +40,14 @@ def add_nose_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
 
 
-def run_nose(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Train, print the report and write the model if asked.
 
     Raises:
         CliError: On bad settings or an ``--out`` that cannot be written (exit 2).
     """
-    from executor.scenario import load
-    from executor.scenarios import SCENARIOS
+    from executor.scenarios.coffee.nose import train_command as train
 
-    train = load(SCENARIOS["coffee"].trainers["nose"])
     out = Path(args.out) if args.out else None
     if out is not None and (out.is_dir() or not out.resolve().parent.is_dir()):
         raise CliError(f"experiment nose: cannot write --out {args.out!r}")
