@@ -8,7 +8,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import Any
+from typing import Any, get_args
 
 import numpy as np
 import pybullet as p
@@ -20,16 +20,13 @@ from worlds.connection import connect
 from worlds.contract import (
     AcquisitionCounter,
     CameraRequest,
-    CatalogueBook,
     Command,
     CommandResult,
     Grasp,
     HandCameraRequest,
     MoveTo,
     NoseRequest,
-    OperateHolder,
     Place,
-    ReplaceCart,
     SenseRequest,
     UserMoveObject,
     UserMoveRobot,
@@ -329,15 +326,13 @@ class BulletWorld:
             )
         return self._objects[name]
 
-    def apply(self, command: Command) -> CommandResult:
-        """Carry out one command and let the time it takes pass.
+    def _handlers(self) -> dict[type, Callable[[Any], CommandResult]]:
+        """Return command type -> the method that carries it out in this world.
 
-        Raises:
-            TypeError: If ``command`` is not a known command.
-            RuntimeError: If the world is closed.
+        Every world moves, waits, grasps and places; a world with more
+        (the library's book holder and cart) adds its own.
         """
-        self.client  # noqa: B018 - raises once closed
-        handlers: dict[type, Callable[[Any], CommandResult]] = {
+        return {
             MoveTo: self._move_to,
             Grasp: self._grasp,
             Place: self._place,
@@ -346,13 +341,26 @@ class BulletWorld:
             UserMoveObject: self._user_move_object,
             UserSwapObjects: self._user_swap_objects,
             UserRemoveObject: self._user_remove_object,
-            OperateHolder: self._operate_holder,
-            CatalogueBook: self._catalogue_book,
-            ReplaceCart: self._replace_cart,
         }
-        handler = handlers.get(type(command))
-        if handler is None:
+
+    def apply(self, command: Command) -> CommandResult:
+        """Carry out one command and let the time it takes pass.
+
+        A command of the contract this world has no use for (a book holder's in
+        a world without one) is a failed result saying so.
+
+        Raises:
+            TypeError: If ``command`` is not a command of the contract.
+            RuntimeError: If the world is closed.
+        """
+        self.client  # noqa: B018 - raises once closed
+        if not isinstance(command, get_args(Command)):
             raise TypeError(f"unknown command {command!r}")
+        handler = self._handlers().get(type(command))
+        if handler is None:
+            return CommandResult(
+                False, f"{self.name} cannot carry out {type(command).__name__}"
+            )
         result = handler(command)
         if isinstance(command, (MoveTo, Wait, UserMoveRobot)):
             self._person.act(self)  # a boundary: a person may have acted unseen
@@ -414,15 +422,6 @@ class BulletWorld:
     def swappable(self, first: str, second: str) -> bool:
         """Return True if a person may exchange two objects (look-alikes)."""
         return look_alikes(self._lookup(first).spec, self._lookup(second).spec)
-
-    def _operate_holder(self, command: OperateHolder) -> CommandResult:
-        return CommandResult(False, f"{self.name} has no book holder")
-
-    def _catalogue_book(self, command: CatalogueBook) -> CommandResult:
-        return CommandResult(False, f"{self.name} has no book holder")
-
-    def _replace_cart(self, command: ReplaceCart) -> CommandResult:
-        return CommandResult(False, f"{self.name} has no book cart")
 
     def _held(self) -> _Object | None:
         return next((o for o in self._objects.values() if o.held), None)

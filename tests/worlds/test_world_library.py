@@ -97,3 +97,15 @@ def test_library_parameters_are_checked() -> None:
     with pytest.raises(ValueError, match="1 <= n <= 20"):
         descriptions(21)
     assert "book4" in descriptions(2, carts=2)
+
+
+@pytest.mark.parametrize(
+    "command", [OperateHolder(True), CatalogueBook(), ReplaceCart()]
+)
+def test_a_world_without_a_book_holder_refuses_its_commands(command) -> None:
+    with make_world("coffee", seed=0) as world:
+        result = world.apply(command)
+        assert not result.success
+        assert result.message == f"coffee cannot carry out {type(command).__name__}"
+        with pytest.raises(TypeError, match="unknown command"):
+            world.apply("open the holder")  # type: ignore[arg-type]

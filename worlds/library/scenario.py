@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import colorsys
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pybullet as p
@@ -316,6 +318,15 @@ class LibraryWorld(BulletWorld):
         elif self._on_holder(held):
             self._set_object(held, held.position, self._objects["holder"].yaw)
         return result
+
+    def _handlers(self) -> dict[type, Callable[[Any], CommandResult]]:
+        """Return the base world's handlers and the book holder's and cart's."""
+        return {
+            **super()._handlers(),
+            OperateHolder: self._operate_holder,
+            CatalogueBook: self._catalogue_book,
+            ReplaceCart: self._replace_cart,
+        }
 
     def _replace_cart(self, command: ReplaceCart) -> CommandResult:
         if self.load >= self.carts:
