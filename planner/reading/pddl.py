@@ -18,6 +18,7 @@ from unified_planning.model import Problem
 
 from planner.lazy.environment import global_environment
 from planner.lazy.up_io import pddl_reader
+from planner.reading.builder import build_problem
 from planner.reading.checks import (
     at_line,
     domain_defect,
@@ -265,8 +266,11 @@ def read_problem_text(
 ) -> Problem:
     """Parse PDDL text; see :func:`read_problem`.
 
-    A defect is blamed on the file it is in: the domain is read (and built) alone before the
-    problem when the pair fails, and checks the reader words misleadingly run first
+    The problem is built directly from the S-expressions when
+    :mod:`planner.reading.builder` covers the text (the same problem unified-planning's
+    reader would build, without pyparsing); otherwise the reader reads it. A defect is
+    blamed on the file it is in: the domain is read (and built) alone before the problem
+    when the pair fails, and checks the reader words misleadingly run first
     (:mod:`planner.reading.checks`). A problem naming another domain gets a
     :class:`PddlWarning` and is read on.
     """
@@ -285,9 +289,12 @@ def read_problem_text(
     domain, domain_changed = normalise_domain(domain_text)
     problem, problem_changed = normalise_problem(problem_text)
     note = " (after dialect normalisation)" if domain_changed or problem_changed else ""
-    reader = pddl_reader()(environment=env)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # "Name ... already defined" (medpks)
+        built = build_problem(domain, problem, env)  # what the reader would build
+        if built is not None:
+            return built
+        reader = pddl_reader()(environment=env)
         try:
             return reader.parse_problem_string(domain, problem)
         except Exception as error:  # the reader raises many kinds, some bare
