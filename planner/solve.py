@@ -30,7 +30,6 @@ from planner.search.conditional import (
 )
 from planner.search.fatal import without_fatal_effects
 from planner.search.limits import UnsolvableProof
-from planner.validation.validate import DEFAULT_MAX_WORLDS, validate
 
 
 class Status(Enum):
@@ -314,6 +313,11 @@ def _check_fail_leaves(task: GroundTask, plan: Plan) -> tuple[int, str, str]:
         when the count is of a sample of the worlds only.
     """
     assert not isinstance(plan, FailNode)  # every world dead: the search's Unsolvable
+    from planner.validation.validate import (  # allow_fail only
+        DEFAULT_MAX_WORLDS,
+        validate,
+    )
+
     report = validate(task, plan, max_worlds=DEFAULT_MAX_WORLDS)
     if not report.valid:
         first = report.first_failure()
