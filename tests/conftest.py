@@ -1,6 +1,19 @@
-"""Shared pytest configuration: the opt-in ``--slow`` flag."""
+"""Shared pytest configuration: the opt-in ``--slow`` flag, the tests' own scenario.
+
+The crates scenario (``tests/executor/scenarios/crates/``) is registered for the
+whole session, with the line a shipped scenario has in ``REGISTERED``: the tests
+that go over the registry run it as they run the shipped ones.
+"""
 
 import pytest
+
+from executor.scenarios import SCENARIOS, register
+
+#: The tests' scenario, by the entry point of its record (not shipped).
+TEST_SCENARIO = "tests.executor.scenarios.crates:SCENARIO"
+
+if "crates" not in SCENARIOS:
+    register(TEST_SCENARIO)
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:

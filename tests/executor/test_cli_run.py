@@ -8,15 +8,13 @@ from executor.cli import main
 
 
 def test_scenarios_lists_one_line_each(capsys) -> None:
+    from executor.scenarios import SCENARIOS
+
     assert main(["scenarios"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
-    assert [line.split()[0] for line in lines] == [
-        "suitcase",
-        "coffee",
-        "library",
-        "traffic",
-    ]
-    assert "--books" in lines[2] and "--books" not in lines[0]
+    assert [line.split()[0] for line in lines] == list(SCENARIOS)
+    library, suitcase = lines[list(SCENARIOS).index("library")], lines[0]
+    assert "[--books] [--carts]" in library and "--books" not in suitcase
 
 
 def test_run_json_and_trace(tmp_path, capsys) -> None:

@@ -25,37 +25,13 @@ from executor.skills import (
     gonear,
     observe,
 )
+from tests.executor.scenarios.crates.world import DESCRIPTIONS, GROUNDING, HERE
 from worlds.custom import CustomWorld, box
 from worlds.layout import Layout, Placed
 
-DOMAIN = """(define (domain crates)
-  (:requirements :strips :typing :conditional-effects :contingent)
-  (:types robot crate)
-  (:predicates (blue ?x - crate) (marked ?x - crate) (near ?r - robot ?x - crate))
-  (:action drive-to :parameters (?r - robot ?x - crate)
-    :effect (and (near ?r ?x)
-                 (forall (?y - crate) (when (not (= ?y ?x)) (not (near ?r ?y))))))
-  (:action look-at :parameters (?r - robot ?x - crate) :precondition (near ?r ?x)
-    :observe (marked ?x)))"""
-PROBLEM = """(define (problem crates-1) (:domain crates)
-  (:objects me - robot left right - crate)
-  (:init (blue left) (blue right) (oneof (marked left) (marked right)))
-  (:goal (exists (?x - crate) (and (marked ?x) (near me ?x)))))"""
-GROUNDING = {
-    "crate": {
-        "blue": {
-            "attribute": "hue",
-            "membership": "trapezoid",
-            "params": (200.0, 210.0, 240.0, 250.0),
-            "period": 360.0,
-        },
-        "marked": {"attribute": "label", "membership": "flag", "params": (0.5,)},
-    }
-}
-DESCRIPTIONS = {
-    name: {"type": "crate", "predicates": frozenset({"blue"})}
-    for name in ("left", "right")
-}
+#: The crates' domain, problem and tables (the tests' crates scenario's).
+DOMAIN = (HERE / "domain.pddl").read_text(encoding="utf-8")
+PROBLEM = (HERE / "problem.pddl").read_text(encoding="utf-8")
 
 
 def crate(name, x, y, label, readable=True):
