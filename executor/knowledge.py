@@ -173,8 +173,10 @@ class KnowledgeBase:
 
         Raises:
             KnowledgeError: If the problem has no such atom, or the observation
-                leaves a ``oneof`` with no literal that can hold (the world
-                contradicts the problem).
+                leaves a ``oneof`` with no literal that can hold: the
+                observations contradict the problem (one of them is wrong, or
+                the world is not as the problem states; the executor cannot
+                tell which, so it says no more).
         """
         index = self._atoms.get(atom)
         if index is None:
@@ -193,7 +195,7 @@ class KnowledgeBase:
                 literals = " ".join(self._fact(a, p) for a, p in group)
                 raise KnowledgeError(
                     f"{atom} observed {value}: no literal of (oneof {literals}) "
-                    "holds, so the world contradicts the problem"
+                    "can hold, so the observations contradict the problem"
                 )
         self._propagate()
 

@@ -87,7 +87,7 @@ def test_no_key_in_any_box_is_an_honest_failure():
     outcome = run(False, False)
     assert not outcome.success
     assert (
-        "marked right" in outcome.reason and "contradicts the problem" in outcome.reason
+        "marked right" in outcome.reason and "contradict the problem" in outcome.reason
     )
     assert outcome.observations == {"marked left": False, "marked right": False}
 
@@ -116,7 +116,7 @@ def test_a_contradicted_inference_is_corrected_or_refused():
     kb = KnowledgeBase(DOMAIN, PROBLEM)
     kb.observe("marked left", False)
     assert kb.how_known("marked right") == "inferred"
-    with pytest.raises(KnowledgeError, match="contradicts the problem"):
+    with pytest.raises(KnowledgeError, match="contradict the problem"):
         kb.correct("marked right", False)
 
 

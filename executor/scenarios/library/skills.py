@@ -354,6 +354,48 @@ class LibrarySkills:
                 False, f"the hand camera sees no {book} on the second shelf"
             )
         self.state.on_second_shelf += 1
+        if self.state.on_second_shelf >= layout.books:
+            return self._row_done(ctx, middle, normal, layout, level, result)
+        return result
+
+    def _row_done(
+        self,
+        ctx: SkillContext,
+        middle: np.ndarray,
+        normal: np.ndarray,
+        layout: CartLayout,
+        level: float,
+        result: SkillResult,
+    ) -> SkillResult:
+        """Look at the whole second-shelf row once the cart's last book is on it.
+
+        The books put there earlier were out of the robot's sight since (a
+        person may have moved one, or taken it away), so the claim that they all
+        stand on the second shelf rests on this last overview, not on each
+        book's own check look.
+        """
+        seen = self._look(ctx, (*middle, level + self.config.overview_height))
+        row: list[np.ndarray] = []
+        for p in seen:
+            if (
+                abs(p[2] - level) < self.config.level_tolerance
+                and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
+                and abs(float((p[:2] - middle) @ layout.axis))
+                < self.config.shelf_length
+                # One book's face seen twice (a split region) is one book.
+                and all(
+                    np.hypot(*(p[:2] - q[:2])) >= 0.5 * self.config.min_spacing
+                    for q in row
+                )
+            ):
+                row.append(p)
+        put = self.state.on_second_shelf
+        if len(row) < put:
+            return SkillResult(
+                False,
+                f"the hand camera's overview of the second shelf shows {len(row)} "
+                f"of the {put} books put there",
+            )
         return result
 
     def replace_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:

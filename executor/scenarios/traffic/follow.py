@@ -12,7 +12,10 @@ anchor says the car will be, takes one image, and updates the anchor:
   prediction (its symbolic hook: "it reappears at the far end of the bridge") and
   the remembered signature decide, until a percept re-grounds the anchor.
 
-The action ends when the anchor's estimate reaches the edge's end node. Each frame
+The action ends when the anchor's estimate reaches the edge's end node in a frame
+that saw the car: an anchor only predicted there claims nothing (the car may have
+stopped, or left the road, unseen), so the skill follows on; an end node a bridge
+hides from the camera is reached by prediction. Each frame
 is reported to an optional observer as a :class:`FrameRecord`, and runs of alike
 frames are summarised in the trace (kind ``follow``).
 """
@@ -27,7 +30,7 @@ import numpy as np
 
 import anchoring
 import worlds
-from executor.scenarios.traffic.roads import RoadMap, RoadMapError
+from executor.scenarios.traffic.roads import RoadMap, RoadMapError, Segment
 from executor.skills import SkillCall, SkillContext, SkillError, SkillResult
 
 #: The modality of a frame: updated by Track, or by Reacquire.
@@ -133,6 +136,9 @@ class Follow:
         deadline = world.time + edge.length / self.params.min_speed
         summary = _Summary(ctx, car)
         frames = 0
+        # Arrival is seen, not predicted, unless a bridge hides the end node
+        # from above (there the car can only be predicted).
+        hidden_end = self._hidden_end(edge)
         while True:
             anchor = manager[car]
             if (
@@ -143,13 +149,20 @@ class Follow:
                 return SkillResult(
                     False, f"lost {car} (unseen for {anchor.unseen_for:.1f} s)"
                 )
-            if (
-                edge.along(anchor.position)
-                >= edge.length - self.params.arrive_tolerance
+            if edge.along(
+                anchor.position
+            ) >= edge.length - self.params.arrive_tolerance and (
+                hidden_end or anchor.status is not anchoring.AnchorStatus.PREDICTED
             ):
                 break
             if edge.distance(anchor.position) > self.params.off_road:
                 summary.flush()
+                if anchor.status is anchoring.AnchorStatus.PREDICTED:
+                    return SkillResult(
+                        False,
+                        f"lost {car}: unseen for {anchor.unseen_for:.1f} s, its "
+                        f"prediction left the road from {start} to {end}",
+                    )
                 return SkillResult(
                     False, f"the anchor of {car} left the road from {start} to {end}"
                 )
@@ -166,6 +179,17 @@ class Follow:
         # The anchor was updated in every frame, during the flight: moving did not
         # leave it stale, so the move is not reported to the context rules.
         return SkillResult(True, f"followed {car} to {end} in {frames} frames")
+
+    def _hidden_end(self, edge: Segment) -> bool:
+        """Return True if a bridge hides the edge's end node from the camera."""
+        for bridge in self.roads.bridges:
+            span = bridge.hidden_span(edge) if bridge.over == edge.road else None
+            if (
+                span is not None
+                and span[1] >= edge.length - self.params.arrive_tolerance
+            ):
+                return True
+        return False
 
     def _fly(self, world, anchor: anchoring.Anchor) -> None:
         """Fly toward where the car will be at the next image; wait for the image."""

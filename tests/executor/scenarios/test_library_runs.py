@@ -155,3 +155,34 @@ def test_twenty_books_in_accuracy_mode_stay_within_the_target(plans) -> None:
     report, trace, _ = catalogue("accuracy", plans, n=20)
     assert report.mv_operations <= 10
     assert not [r for r in trace.of_kind("skill") if not r["success"]]
+
+
+def test_a_book_taken_from_the_second_shelf_unseen_fails_the_run(plans) -> None:
+    """The last book's overview of the row shows one book fewer than were put there."""
+    with worlds.make_world("library", seed=0, n=3) as world:
+        done: list[str] = []
+
+        def on_record(record: dict) -> None:
+            # While the robot takes the last book, a person takes the first one
+            # back off the second shelf (the head camera never sees books).
+            if record["kind"] == "step" and record["action"].startswith(
+                "take-from-cart book3"
+            ):
+                shelved = [
+                    n for n, s in world.book_states().items() if s.on_second_shelf
+                ]
+                world.apply(worlds.UserRemoveObject(shelved[0]))
+                done.append(shelved[0])
+
+        trace = Trace(on_record=on_record)
+        report = run_in_world(
+            scenario("library"),
+            world,
+            0,
+            "absolute",
+            trace=trace,
+            plans=plans,
+        )
+    assert done and not report.success
+    first = next(r for r in trace.records if r["kind"] == "skill" and not r["success"])
+    assert "overview of the second shelf shows 2 of the 3 books" in first["message"]

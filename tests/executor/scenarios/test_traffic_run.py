@@ -136,3 +136,17 @@ def test_false_positives_are_not_taken_for_car1():
     row = run_task(Task(scenario("traffic"), 32, Condition(false_positives=1.0)))
     assert row["outcome"] == "true_success", row["truth_detail"]
     assert "0 frame(s) on another percept" in row["truth_detail"]
+
+
+def test_a_car_that_left_the_road_unseen_is_lost_not_followed() -> None:
+    """A prediction that reaches the east end alone does not say car1 arrived."""
+    from executor.experiments.robustness.conditions import Condition
+    from executor.experiments.robustness.sweep import Task, run_task
+    from executor.scenarios import scenario
+
+    row = run_task(
+        Task(scenario("traffic"), 3000, Condition(disturb="remove", disturb_rate=3.0))
+    )
+    assert "car1 left the road" in row["disturbances"]
+    assert row["outcome"] == "honest_failure", row
+    assert "lost car1: unseen for" in row["reason"]
