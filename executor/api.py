@@ -10,7 +10,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from executor.configuration import AnchoringConfig
-from executor.execute import Outcome
+from executor.core.outcome import Outcome
 from executor.knowledge import DEFAULT_MAX_REPLANS
 from executor.plans import PlanCache
 from executor.port import WorldPort

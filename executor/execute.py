@@ -10,23 +10,22 @@ contingent sub-problem (:mod:`executor.disambiguate`).
 
 from __future__ import annotations
 
-import enum
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
 
 import anchoring
 import planner
 from executor.acquisition import AccuracyAcquisition
 from executor.configuration import AnchoringConfig
 from executor.context import MODES, Event, Occurrence, Verdict, decide
-from executor.errors import SetupError
-from executor.goal_check import (
-    GoalAtom,
+from executor.core.outcome import (
     GoalContradicted,
-    check_goal,
-    goal_report,
-    referents,
+    Outcome,
+    PlanFailed,
+    Status,
+    StepFailure,
 )
+from executor.errors import SetupError
+from executor.goal_check import check_goal, goal_report, referents
 from executor.identify import disambiguate
 from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
 from executor.plans import fail_leaf_reason, plan_symbols, plan_text
@@ -51,54 +50,6 @@ from planner.plan import iter_nodes
 
 #: Plans a contingent problem given as (domain text, problem text).
 Solver = Callable[[str, str], "planner.Node | None"]
-
-
-class Status(enum.Enum):
-    """How a run ended."""
-
-    SUCCEEDED = "succeeded"
-    FAILED = "failed"
-
-
-class StepFailure(RuntimeError):
-    """A step could not be carried out; the reason says why."""
-
-
-class PlanFailed(StepFailure):
-    """The plan's own ``(:fail)`` leaf, put where no plan exists: never replanned."""
-
-
-@dataclass(frozen=True, slots=True)
-class Outcome:
-    """The result of executing a plan.
-
-    Attributes:
-        status: Succeeded or failed.
-        steps: Plan actions carried out (sub-plans included; the steps of
-            verification are counted apart, in ``verification``).
-        reason: Why the run failed (empty on success).
-        observations: Atom -> observed truth value.
-        replans: Plans made from the knowledge base after a failure.
-        goal: How each atom of the goal's witness is known (sensed, inferred
-            or assumed; empty for a plan run without a knowledge base).
-        verification: What verifying cost, counted apart from the plan's:
-            ``acquisitions`` (head-camera images taken to verify partial
-            matches and to check the goal), ``steps`` (actions run for it) and
-            ``sensing`` (candidates and goal atoms sensed).
-    """
-
-    status: Status
-    steps: int
-    reason: str = ""
-    observations: Mapping[str, bool] = field(default_factory=dict)
-    replans: int = 0
-    goal: tuple[GoalAtom, ...] = ()
-    verification: Mapping[str, int] = field(default_factory=dict)
-
-    @property
-    def success(self) -> bool:
-        """Return True if the goal was reached."""
-        return self.status is Status.SUCCEEDED
 
 
 class Executor:

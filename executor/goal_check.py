@@ -32,12 +32,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import anchoring
 import planner
 import worlds
+from executor.core.outcome import GoalAtom, GoalContradicted, StepFailure
 from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.resolve import ResolutionError
@@ -47,54 +47,11 @@ from executor.skills import split_atom
 if TYPE_CHECKING:
     from executor.execute import Executor
 
-#: How a goal atom is known, as reported.
-STATUSES = ("sensed", "inferred", "assumed")
-
 #: Where else to stand when a check cannot measure: bearings (degrees) around
 #: the object, from the line of sight the robot stood on; at the skill's
 #: stand-off distance, facing the object. The camera reads a label turned at
 #: most 50 degrees away, so 45-degree steps leave no side unseen.
 VIEWPOINTS_DEG = (45.0, -45.0, 90.0, -90.0)
-
-
-@dataclass(frozen=True, slots=True)
-class GoalAtom:
-    """One atom of the goal and how the run knows it.
-
-    Attributes:
-        atom: The atom (``"holding the-coffee-cup"``).
-        status: One of :data:`STATUSES`.
-        source: How, in a few words (``"init"``, ``"effect"``, ``"observed"``,
-            ``"inferred"``, ``"checked at the end"``).
-        holds: What the run believes of it at the end (None: unknown); False
-            only in a run that did not reach its goal.
-    """
-
-    atom: str
-    status: str
-    source: str
-    holds: bool | None = True
-
-    def __post_init__(self) -> None:
-        if self.status not in STATUSES:
-            raise ValueError(f"status must be one of {STATUSES}, got {self.status!r}")
-
-    def to_json(self) -> dict[str, Any]:
-        """Return the atom as JSON."""
-        return {
-            "atom": self.atom,
-            "status": self.status,
-            "source": self.source,
-            "holds": self.holds,
-        }
-
-
-class GoalContradicted(RuntimeError):
-    """A goal atom was sensed false at the end; ``final`` if replanning cannot help."""
-
-    def __init__(self, message: str, final: bool) -> None:
-        super().__init__(message)
-        self.final = final
 
 
 def witness_atoms(knowledge: KnowledgeBase) -> list[str]:
@@ -320,8 +277,6 @@ def _sense_atom(
     Returns:
         The value sensed, or None and why it could not be.
     """
-    from executor.execute import StepFailure
-
     _, (symbol,) = split_atom(atom)
     sense = planner.SenseNode(step, (atom,), (((True,), None), ((False,), None)))
     plan: planner.Node = sense

@@ -30,6 +30,7 @@ from executor.comparison import (
     decide_by_comparison,
     margin_of,
 )
+from executor.core.outcome import StepFailure
 from executor.disambiguate import SubProblem, identify_problem, witness
 from executor.plans import plan_text
 from executor.resolve import ResolutionError
@@ -67,8 +68,6 @@ def disambiguate(
         plan=plan_text(plan),
     )
     executor.check(plan)
-    from executor.execute import StepFailure
-
     log = ReadingLog()
     margin = margin_of(executor.table, sub.predicate, executor.table.types[symbol])
     try:
@@ -235,8 +234,6 @@ def _go_back(executor: Executor, candidate: str) -> None:
     Its steps and images are verification's, so the plan's own count is the one
     it would have been without the check.
     """
-    from executor.execute import StepFailure
-
     if "gonear" not in executor.skills:
         return
     steps, images = executor.steps, executor.resolver.images
@@ -439,8 +436,6 @@ def _verification(
 
     Its steps are verification's, counted apart from the plan's.
     """
-    from executor.execute import StepFailure
-
     _, candidate = atom.split(" ", 1)
     plan: planner.Node = planner.SenseNode(
         f"{sensing} {candidate}", (atom,), (((True,), None), ((False,), None))

@@ -17,9 +17,9 @@ from typing import Any, Protocol
 import planner
 import worlds
 from executor.configuration import AnchoringConfig
+from executor.core.outcome import GoalAtom, Outcome
 from executor.errors import SetupError
-from executor.execute import Executor, Outcome
-from executor.goal_check import GoalAtom
+from executor.execute import Executor
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import PlanCache, plan_text
 from executor.port import WorldPort
@@ -357,7 +357,7 @@ def execute_problem(
         trace: Where to record the run; a fresh one by default.
         on_plan: Called with the plan before execution starts.
         allow_fail: Plan with ``(:fail)`` leaves where the problem's worlds admit
-            no plan (the run fails there, see :class:`~executor.execute.PlanFailed`).
+            no plan (the run fails there, see :class:`~executor.core.outcome.PlanFailed`).
         **options: The rest of :class:`~executor.execute.Executor`'s
             configuration (skills, actions, mode, anchoring_config, ...).
 

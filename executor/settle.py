@@ -21,12 +21,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import worlds
+from executor.core.outcome import GoalAtom
 from executor.resolve import ResolutionError
 from executor.skills import split_atom, standoff_pose
 
 if TYPE_CHECKING:
     from executor.execute import Executor
-    from executor.goal_check import GoalAtom
 
 #: Fresh images averaged to measure the target's place.
 IMAGES = 3

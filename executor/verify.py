@@ -41,6 +41,7 @@ from executor.comparison import (
     margin_of,
     mean_agrees,
 )
+from executor.core.outcome import StepFailure
 from executor.places import LOOKS, look_at, near
 from executor.resolve import ResolutionError
 from executor.skills import Skill, SkillCall, SkillContext, SkillResult
@@ -300,8 +301,6 @@ def _sense(
     anchor may have gone since: with its object missed in an image, Reacquire
     can take the look-alike beside it.
     """
-    from executor.execute import StepFailure
-
     executor.verifier.sensed += 1
     description = executor.table.description(symbol)
     observed = description.predicates - {predicate}
@@ -359,8 +358,6 @@ def _read(
     log: ReadingLog,
 ) -> None:
     """Sense ``atom`` until the readings decide, or cannot decide that it holds."""
-    from executor.execute import StepFailure
-
     while len(votes) < MAX_READINGS and _may_hold(votes):
         executor.observations.pop(atom, None)
         try:

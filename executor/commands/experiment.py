@@ -95,7 +95,7 @@ def run_report(args: argparse.Namespace) -> int:
     if args.html:
         _check_out(args.html, "--html")
     # The simulator is imported only when experiments run.
-    from executor.execute import SetupError
+    from executor.errors import SetupError
     from executor.experiments import (
         Settings,
         experiments_of,

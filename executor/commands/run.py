@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from typing import IO, TYPE_CHECKING, Any
 
 from executor.context import MODES
+from executor.core.outcome import STATUSES, GoalAtom
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
 from executor.progress import StepProgress
 from executor.report.outputs import OutputError, Outputs, scenario_figures
@@ -19,7 +20,6 @@ from executor.trace import Trace
 
 if TYPE_CHECKING:
     import planner
-    from executor.goal_check import GoalAtom
     from executor.runner import RunReport
 
 #: Plans at least this long (e.g. the library's 3 books) get a progress bar.
@@ -259,14 +259,11 @@ def run(args: argparse.Namespace) -> int:
 def goal_summary(goal: Sequence[GoalAtom], listed: int = 4) -> str:
     """Return how the goal atoms are known, each (up to ``listed``) or counted.
 
-    >>> from executor.goal_check import GoalAtom
     >>> goal_summary([GoalAtom("near b", "assumed", "effect")])
     '(near b) assumed'
     >>> goal_summary([GoalAtom(f"done b{i}", "assumed", "effect") for i in range(5)])
     '5 atoms: 5 assumed'
     """
-    from executor.goal_check import STATUSES  # imports the simulator
-
     if len(goal) <= listed:
         return ", ".join(
             f"({g.atom}) {g.status}" + ("" if g.holds else f", holds: {g.holds}")

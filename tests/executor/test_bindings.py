@@ -3,7 +3,8 @@
 import pytest
 
 import anchoring
-from executor.execute import Executor, SetupError
+from executor.errors import SetupError
+from executor.execute import Executor
 from executor.skills import (
     SKILLS,
     Binding,

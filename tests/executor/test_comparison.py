@@ -113,7 +113,8 @@ def test_the_comparison_is_in_log_odds_where_probabilities_saturate():
 
 
 def test_an_atom_inferred_by_comparison_is_reported_so_never_sensed():
-    from executor.goal_check import GoalAtom, referents
+    from executor.core.outcome import GoalAtom
+    from executor.goal_check import referents
     from executor.verify import Verifier
 
     verifier = Verifier(

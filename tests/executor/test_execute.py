@@ -3,7 +3,8 @@ import math
 
 import pytest
 
-from executor.execute import Executor, SetupError
+from executor.errors import SetupError
+from executor.execute import Executor
 from executor.runner import PlanCache
 from executor.skills import SKILLS, SkillConfig
 from planner import ActionNode, SenseNode

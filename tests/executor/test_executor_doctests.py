@@ -5,6 +5,7 @@ import pytest
 
 MODULES = [
     "executor.configuration",
+    "executor.core.outcome",
     "executor.context",
     "executor.disambiguate",
     "executor.knowledge",

@@ -10,7 +10,7 @@ import pytest
 
 from executor.cli import main
 from executor.commands.run import account
-from executor.execute import SetupError
+from executor.errors import SetupError
 from executor.runner import PlanCache, run_in_world
 from executor.scenario import load
 from executor.scenarios import scenario
