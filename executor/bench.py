@@ -13,10 +13,12 @@ import time
 from dataclasses import dataclass
 
 import worlds
+from executor.core.config import ExecutorConfig
+from executor.core.executor import Executor
 from executor.double import ScriptedObject, ScriptedWorld
-from executor.execute import Executor
 from executor.skills import SkillConfig
 from executor.symbols import symbol_table
+from executor.verification import PHASES
 from planner import ActionNode, SenseNode
 
 _GROUNDING: dict[str, dict[str, dict[str, object]]] = {
@@ -136,7 +138,8 @@ def run_bench(boxes: int = 3, runs: int = 50) -> BenchResult:
             for i in range(boxes)
         ]
         port = TimedPort(ScriptedWorld(objects, fov_deg=120.0))
-        executor = Executor(port, table, skill_config=SkillConfig(default_standoff=1.0))
+        config = ExecutorConfig(skill_config=SkillConfig(default_standoff=1.0))
+        executor = Executor(port, table, config, phases=PHASES)
         start = time.process_time()
         outcome = executor.execute(plan)
         total += time.process_time() - start

@@ -25,16 +25,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from anchoring.smell import log_odds
+from executor.core.phases import PhasePort
+from executor.resolve import ResolutionError
 from executor.skills import SkillResult, split_atom
 from executor.symbols import SymbolTable
-
-if TYPE_CHECKING:
-    from executor.execute import Executor
 
 #: Evidence readings (a degree, not NaN) a candidate needs for its mean to count.
 MIN_EVIDENCE = 3
@@ -174,7 +172,7 @@ def compare(
 
 
 def decide_by_comparison(
-    executor: Executor,
+    port: PhasePort,
     symbol: str,
     predicate: str,
     degrees: Mapping[str, Sequence[float]],
@@ -184,19 +182,17 @@ def decide_by_comparison(
     """Return the candidate of ``symbol`` the comparison of ``degrees`` chooses.
 
     The comparison is traced (a ``hypothesis`` record with every mean) and the
-    atom ``predicate symbol`` counted as compared (``verifier.compared``); the
+    atom ``predicate symbol`` counted as compared (``Verification.compared``); the
     caller says what it infers from the choice.
 
     Raises:
         ResolutionError: If no candidate beats the others by ``margin``: ``cause``
             and what the comparison found.
     """
-    from executor.resolve import ResolutionError
-
     result = compare(degrees, margin)
-    executor.trace.emit(
+    port.trace.emit(
         "hypothesis",
-        executor.world.time,
+        port.time,
         symbol=symbol,
         compared={c: round(m, 4) for c, m in result.means.items()},
         margin=margin,
@@ -204,7 +200,7 @@ def decide_by_comparison(
     )
     if result.chosen is None:
         raise ResolutionError(f"{cause}; compared: {result.why} ({result.text()})")
-    executor.verifier.compared.add(f"{predicate} {symbol}")
+    port.state.verification.compared.add(f"{predicate} {symbol}")
     return result.chosen
 
 

@@ -24,28 +24,26 @@ contradiction:
 the knowledge base is corrected (:meth:`KnowledgeBase.correct`) and the caller
 replans, or, when the correction leaves a ``oneof`` that cannot hold, the run
 fails with that cause. A run succeeds only when nothing checked contradicts it.
-Last, the pose before the last approach target is measured and corrected
-(:func:`executor.settle.settle`): "near" is an action's effect, assumed.
+The final phase after it measures and corrects the pose before the last approach
+target (:mod:`executor.settle`): "near" is an action's effect, assumed.
+:func:`report_goal` is how the outcome reports each atom.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import anchoring
 import planner
 import worlds
 from executor.core.outcome import GoalAtom, GoalContradicted, StepFailure
+from executor.core.phases import PhasePort
 from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.resolve import ResolutionError
-from executor.settle import settle
 from executor.skills import split_atom
-
-if TYPE_CHECKING:
-    from executor.execute import Executor
 
 #: Where else to stand when a check cannot measure: bearings (degrees) around
 #: the object, from the line of sight the robot stood on; at the skill's
@@ -89,24 +87,24 @@ def _witness(formula: Any, state: int) -> set[int] | None:
     return set() if planner.formula.evaluate(formula, state) else None
 
 
-def goal_report(executor: Executor, knowledge: KnowledgeBase) -> tuple[GoalAtom, ...]:
+def goal_report(port: PhasePort, knowledge: KnowledgeBase) -> tuple[GoalAtom, ...]:
     """Return how each atom of the goal's witness is known."""
     out = []
     for atom in witness_atoms(knowledge):
         source = knowledge.how_known(atom) or "unknown"
         holds = knowledge.holds(atom)
-        if atom in executor.checked:
+        if atom in port.state.verification.checked:
             out.append(GoalAtom(atom, "sensed", "checked at the end", holds))
-        elif source == "observed" or _sensed_for_symbol(executor, atom):
+        elif source == "observed" or _sensed_for_symbol(port, atom):
             out.append(GoalAtom(atom, "sensed", "observed", holds))
-        elif source == "inferred" or atom in executor.verifier.inferred:
+        elif source == "inferred" or atom in port.state.verification.inferred:
             out.append(GoalAtom(atom, "inferred", "inferred", holds))
         else:
             out.append(GoalAtom(atom, "assumed", source, holds))
     return tuple(out)
 
 
-def referents(executor: Executor, goal: Sequence[GoalAtom]) -> tuple[GoalAtom, ...]:
+def referents(port: PhasePort, goal: Sequence[GoalAtom]) -> tuple[GoalAtom, ...]:
     """Return the inferred description atoms of the goal's symbols, not in ``goal``.
 
     "The cup of coffee" grasped: the goal is ``holding the-coffee-cup``, but the
@@ -117,23 +115,39 @@ def referents(executor: Executor, goal: Sequence[GoalAtom]) -> tuple[GoalAtom, .
     symbols = {arg for g in goal for arg in split_atom(g.atom)[1]}
     listed = {g.atom for g in goal}
     out = []
-    for atom in sorted(executor.verifier.inferred - listed):
+    for atom in sorted(port.state.verification.inferred - listed):
         if not set(split_atom(atom)[1]) & symbols:
             continue
-        how = "inferred by comparison" if atom in executor.verifier.compared else None
+        how = (
+            "inferred by comparison"
+            if atom in port.state.verification.compared
+            else None
+        )
         out.append(GoalAtom(atom, "inferred", how or "inferred", True))
     return tuple(out)
 
 
-def _sensed_for_symbol(executor: Executor, atom: str) -> bool:
+def report_goal(
+    port: PhasePort, knowledge: KnowledgeBase | None
+) -> tuple[GoalAtom, ...]:
+    """Return how each goal atom is known, and the referents inferred (the report).
+
+    Without a knowledge base (a plan run on its own) only the referents.
+    """
+    goal = () if knowledge is None else goal_report(port, knowledge)
+    return goal + referents(port, goal)
+
+
+def _sensed_for_symbol(port: PhasePort, atom: str) -> bool:
     """Return True if a disambiguation or verification sensed ``atom`` itself."""
     return bool(
-        executor.observations.get(atom) and atom not in executor.verifier.inferred
+        port.state.observations.get(atom)
+        and atom not in port.state.verification.inferred
     )
 
 
 def checkable(
-    executor: Executor, atom: str, knowledge: KnowledgeBase | None = None
+    port: PhasePort, atom: str, knowledge: KnowledgeBase | None = None
 ) -> str | None:
     """Return the step that senses ``atom``, or None if no skill can.
 
@@ -144,27 +158,27 @@ def checkable(
     when it takes one argument (``observe box``).
     """
     predicate, args = split_atom(atom)
-    if len(args) != 1 or not executor.needs_description(args[0]):
+    if len(args) != 1 or not port.needs_description(args[0]):
         return None
-    object_type = executor.table.types.get(args[0])
+    object_type = port.table.types.get(args[0])
     if object_type is None:
         return None
     try:
-        attribute = executor.table.grounding.lookup(predicate, object_type).attribute
+        attribute = port.table.grounding.lookup(predicate, object_type).attribute
     except anchoring.UnknownPredicateError:
         return None
-    skills = sorted(n for n, s in executor.skills.items() if attribute in s.senses)
+    skills = sorted(n for n, s in port.skills.items() if attribute in s.senses)
     actions = () if knowledge is None else knowledge.sensing_actions(atom)
     for skill in skills:
         for action in actions:
-            if executor.binding(split_atom(action)[0]).skill == skill:
+            if port.binding(split_atom(action)[0]).skill == skill:
                 return action
-        if executor.skills[skill].arity in (1, None):
+        if port.skills[skill].arity in (1, None):
             return f"{skill} {args[0]}"
     return None
 
 
-def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
+def check_goal(port: PhasePort, knowledge: KnowledgeBase) -> None:
     """Sense every goal atom that is not sensed yet and that a skill can check.
 
     Raises:
@@ -172,21 +186,23 @@ def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
             base cannot be corrected consistently), or if an inferred one cannot
             be measured at all (``final``).
     """
-    for goal_atom in goal_report(executor, knowledge):
+    for goal_atom in goal_report(port, knowledge):
         if goal_atom.status == "sensed":
             continue
-        step = checkable(executor, goal_atom.atom, knowledge)
+        step = checkable(port, goal_atom.atom, knowledge)
         if step is None:
             continue
-        before, steps = executor.resolver.images, executor.steps
+        before, steps = port.resolver.images, port.state.steps
         try:
-            value, why = _measure(executor, goal_atom.atom, step)
+            value, why = _measure(port, goal_atom.atom, step)
         finally:
-            executor.verifier.acquisitions += executor.resolver.images - before
-            executor.verifier.steps += executor.steps - steps
-        executor.trace.emit(
+            port.state.verification.spent(
+                acquisitions=port.resolver.images - before,
+                steps=port.state.steps - steps,
+            )
+        port.trace.emit(
             "verify",
-            executor.world.time,
+            port.time,
             atom=goal_atom.atom,
             was=goal_atom.status,
             observed=value,
@@ -199,7 +215,7 @@ def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
                     final=True,
                 )
             continue  # an assumed atom no sensor could reach stays assumed
-        executor.checked.add(goal_atom.atom)
+        port.state.verification.checked.add(goal_atom.atom)
         if value:
             continue
         reason = f"the goal atom {goal_atom.atom} ({goal_atom.status}) is false"
@@ -208,69 +224,64 @@ def check_goal(executor: Executor, knowledge: KnowledgeBase) -> None:
         except KnowledgeError as error:
             raise GoalContradicted(f"{reason}: {error}", final=True) from None
         raise GoalContradicted(reason, final=False)
-    settle(executor, goal_report(executor, knowledge))
 
 
-def _measure(executor: Executor, atom: str, step: str) -> tuple[bool | None, str]:
+def _measure(port: PhasePort, atom: str, step: str) -> tuple[bool | None, str]:
     """Sense ``atom`` by ``step``; when it cannot be measured, detect again, then move.
 
     Returns:
         The value sensed (None if no attempt measured it) and, for None, why.
     """
     _, (symbol,) = split_atom(atom)
-    value, why = _sense_atom(executor, atom, step)
-    if value is not None or symbol in executor.held:
+    value, why = _sense_atom(port, atom, step)
+    if value is not None or symbol in port.state.held:
         return value, why
     try:
-        executor.resolver.redetect(symbol)
+        port.resolver.redetect(symbol)
     except ResolutionError as error:
         return None, f"{why}; detecting {symbol} again: {error}"
-    executor.trace.emit("verify", executor.world.time, atom=atom, redetected=symbol)
-    value, why = _sense_atom(executor, atom, step)
-    if value is not None or "gonear" not in executor.skills:
+    port.trace.emit("verify", port.time, atom=atom, redetected=symbol)
+    value, why = _sense_atom(port, atom, step)
+    if value is not None or "gonear" not in port.skills:
         return value, why
     tried = 0
-    origin = _bearing(executor, symbol)
+    origin = _bearing(port, symbol)
     for offset in VIEWPOINTS_DEG:
         if origin is None:
             break
         tried += 1
-        _move_around(executor, symbol, origin + math.radians(offset))
-        value, why = _sense_atom(executor, atom, step, approach=False)
+        _move_around(port, symbol, origin + math.radians(offset))
+        value, why = _sense_atom(port, atom, step, approach=False)
         if value is not None:
             return value, why
     return None, f"{why} (detected again, and from {tried} other viewpoint(s))"
 
 
-def _bearing(executor: Executor, symbol: str) -> float | None:
+def _bearing(port: PhasePort, symbol: str) -> float | None:
     """Return the bearing (rad) from ``symbol``'s anchor to the robot, or None."""
-    anchor = executor.resolver.manager.anchors.get(symbol)
+    anchor = port.resolver.manager.anchors.get(symbol)
     if anchor is None or anchor.position is None:
         return None
-    pose = executor.world.pose_belief()
+    pose = port.pose()
     return math.atan2(pose.y - anchor.position[1], pose.x - anchor.position[0])
 
 
-def _move_around(executor: Executor, symbol: str, bearing: float) -> None:
+def _move_around(port: PhasePort, symbol: str, bearing: float) -> None:
     """Stand at the stand-off distance from ``symbol`` on ``bearing``, facing it."""
-    anchor = executor.resolver.manager[symbol]
+    anchor = port.resolver.manager[symbol]
     assert anchor.position is not None  # _bearing found one
     x, y = float(anchor.position[0]), float(anchor.position[1])
-    standoff = executor.skill_config.standoff_for(executor.table.types[symbol])
+    standoff = port.skill_config.standoff_for(port.table.types[symbol])
     goal = worlds.Pose2D(
         x + standoff * math.cos(bearing),
         y + standoff * math.sin(bearing),
         math.remainder(bearing + math.pi, math.tau),  # facing the object
     )
-    executor.world.apply(worlds.MoveTo(goal))
-    executor.trace.emit(
-        "verify", executor.world.time, viewpoint=symbol, bearing=round(bearing, 4)
-    )
-    executor._robot_moved()  # the images and anchors of the old view go
+    port.move(goal, viewpoint=symbol, bearing=round(bearing, 4))
 
 
 def _sense_atom(
-    executor: Executor, atom: str, step: str, approach: bool = True
+    port: PhasePort, atom: str, step: str, approach: bool = True
 ) -> tuple[bool | None, str]:
     """Go near the atom's object (unless held) and sense it by ``step``.
 
@@ -280,13 +291,13 @@ def _sense_atom(
     _, (symbol,) = split_atom(atom)
     sense = planner.SenseNode(step, (atom,), (((True,), None), ((False,), None)))
     plan: planner.Node = sense
-    if approach and "gonear" in executor.skills and symbol not in executor.held:
+    if approach and "gonear" in port.skills and symbol not in port.state.held:
         plan = planner.ActionNode(f"gonear {symbol}", sense)
-    executor.observations.pop(atom, None)
+    port.state.observations.pop(atom, None)
     try:
-        executor.check(plan)
-        executor.walk(plan)
+        port.check(plan)
+        port.walk(plan)
     except (StepFailure, ResolutionError, SetupError) as error:
-        executor.trace.emit("verify", executor.world.time, atom=atom, failed=str(error))
+        port.trace.emit("verify", port.time, atom=atom, failed=str(error))
         return None, str(error)
-    return executor.observations.get(atom), ""
+    return port.state.observations.get(atom), ""

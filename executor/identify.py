@@ -20,7 +20,6 @@ only when one beats every other by the margin, *inferred by comparison*.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import anchoring
 import planner
@@ -31,103 +30,107 @@ from executor.comparison import (
     margin_of,
 )
 from executor.core.outcome import StepFailure
+from executor.core.phases import Found, PhasePort
 from executor.disambiguate import SubProblem, identify_problem, witness
 from executor.plans import plan_text
 from executor.resolve import ResolutionError
 from executor.verify import agreeing
 
-if TYPE_CHECKING:
-    from executor.execute import Executor
 
-
-def disambiguate(
-    executor: Executor, symbol: str, ambiguous: anchoring.Ambiguous
-) -> anchoring.Anchor:
+def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     """Return the anchor of ``symbol`` once a sub-plan has told its candidates apart.
+
+    A grounding phase: an anchor is left as it is; a symbol anchored so counts
+    as verified.
 
     Raises:
         ResolutionError: If sub-planning is off, no skill senses what tells the
             candidates apart, or neither the readings nor their comparison
             single out one candidate (naming why).
     """
-    executor.trace.emit(
+    if not isinstance(found, anchoring.Ambiguous):
+        return found
+    ambiguous = found
+    port.trace.emit(
         "ambiguity",
-        executor.world.time,
+        port.time,
         symbol=symbol,
         candidates=len(ambiguous.candidates),
         distinguishing=ambiguous.distinguishing,
     )
-    if executor.solver is None:
+    if port.solver is None:
         raise ResolutionError(f"{symbol} is ambiguous and sub-planning is off")
-    sub, sensing = _sub_problem(executor, symbol, ambiguous)
-    plan = executor.solver(sub.domain, sub.problem)
-    executor.trace.emit(
+    sub, sensing = _sub_problem(port, symbol, ambiguous)
+    plan = port.solver(sub.domain, sub.problem)
+    port.trace.emit(
         "plan",
-        executor.world.time,
+        port.time,
         purpose=f"disambiguate {symbol}",
         plan=plan_text(plan),
     )
-    executor.check(plan)
+    port.check(plan)
     log = ReadingLog()
-    margin = margin_of(executor.table, sub.predicate, executor.table.types[symbol])
+    margin = margin_of(port.table, sub.predicate, port.table.types[symbol])
     try:
-        _walk_agreeing(executor, plan, sensing, log)
+        _walk_agreeing(port, plan, sensing, log)
     except StepFailure as error:
         # Its candidates' anchors stay (each claims its object's place), so a
         # replan could not find the symbol again: the cause is kept instead.
         cause = f"{symbol}: not told apart: {error}"
         vacant = any(log.vacant(f"{sub.predicate} {c}") for c in sub.candidates)
         if margin is None and not vacant:
-            executor.verifier.failed[symbol] = cause
+            port.state.verification.failed[symbol] = cause
             raise ResolutionError(cause) from None
         chosen = _kept(
-            executor,
+            port,
             symbol,
             lambda: _settle(
-                executor, symbol, sub, ambiguous, sensing[0], log, margin, cause
+                port, symbol, sub, ambiguous, sensing[0], log, margin, cause
             ),
         )
-        percept = executor.resolver.manager[chosen].percept
+        percept = port.resolver.manager[chosen].percept
     else:
         # The percept the sub-plan chose by: sensing it again re-anchors it, and
         # a fresher position would only move the plan's next approach by
         # centimetres (a comparison's choice takes the latest one).
-        walked = {c: executor.resolver.manager[c].percept for c in sub.candidates}
+        walked = {c: port.resolver.manager[c].percept for c in sub.candidates}
         chosen = _kept(
-            executor,
+            port,
             symbol,
-            lambda: _walked(executor, symbol, sub, ambiguous, sensing[0], log, margin),
+            lambda: _walked(port, symbol, sub, ambiguous, sensing[0], log, margin),
         )
         percept = (
-            executor.resolver.manager[chosen].percept
-            if f"{sub.predicate} {symbol}" in executor.verifier.compared
+            port.resolver.manager[chosen].percept
+            if f"{sub.predicate} {symbol}" in port.state.verification.compared
             else walked[chosen]
         )
-    executor.observations[f"{sub.predicate} {symbol}"] = True
+    port.state.observations[f"{sub.predicate} {symbol}"] = True
     if percept is None:
         raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
-    executor.trace.emit(
+    port.trace.emit(
         "anchoring",
-        executor.world.time,
+        port.time,
         operation="disambiguated",
         symbol=symbol,
         candidate=chosen,
     )
-    executor.resolver.places.pin(symbol, percept)
-    return executor.resolver.bind(symbol, percept)
+    port.resolver.places.pin(symbol, percept)
+    anchor = port.resolver.bind(symbol, percept)
+    port.state.verification.verified.add(symbol)
+    return anchor
 
 
-def _kept(executor: Executor, symbol: str, decide: Callable[[], str]) -> str:
+def _kept(port: PhasePort, symbol: str, decide: Callable[[], str]) -> str:
     """Return what ``decide`` chose; its failure is kept as the symbol's cause."""
     try:
         return decide()
     except ResolutionError as error:
-        executor.verifier.failed[symbol] = str(error)
+        port.state.verification.failed[symbol] = str(error)
         raise
 
 
 def _walked(
-    executor: Executor,
+    port: PhasePort,
     symbol: str,
     sub: SubProblem,
     ambiguous: anchoring.Ambiguous,
@@ -144,15 +147,15 @@ def _walked(
     Raises:
         ResolutionError: If none can be singled out.
     """
-    chosen = witness(sub, executor.observations)
+    chosen = witness(sub, port.state.observations)
     if chosen is None:
         raise ResolutionError(f"{symbol}: the observations did not single it out")
     atom = f"{sub.predicate} {chosen}"
-    if executor.observations.get(atom):
-        return _unique(executor, symbol, sub, chosen, sensing, log, margin)
-    confirmed = _confirm(executor, atom, sensing, log)
+    if port.state.observations.get(atom):
+        return _unique(port, symbol, sub, chosen, sensing, log, margin)
+    confirmed = _confirm(port, atom, sensing, log)
     if confirmed is None:
-        executor.verifier.inferred.add(f"{sub.predicate} {symbol}")
+        port.state.verification.inferred.add(f"{sub.predicate} {symbol}")
         return chosen
     if confirmed:
         return chosen
@@ -162,11 +165,11 @@ def _walked(
     )
     if margin is None:
         raise ResolutionError(reason)
-    return _settle(executor, symbol, sub, ambiguous, sensing, log, margin, reason)
+    return _settle(port, symbol, sub, ambiguous, sensing, log, margin, reason)
 
 
 def _unique(
-    executor: Executor,
+    port: PhasePort,
     symbol: str,
     sub: SubProblem,
     chosen: str,
@@ -193,10 +196,10 @@ def _unique(
     away = False
     for other in others:
         atom = f"{predicate} {other}"
-        if executor.observations.get(atom) is None and not log.readings(atom):
-            _approach_and_sense(executor, other, atom, sensing, log)
+        if port.state.observations.get(atom) is None and not log.readings(atom):
+            _approach_and_sense(port, other, atom, sensing, log)
             away = True
-    both = [o for o in others if executor.observations.get(f"{predicate} {o}")]
+    both = [o for o in others if port.state.observations.get(f"{predicate} {o}")]
     if both:
         cause = (
             f"{symbol}: {chosen} and {both[0]} were both sensed {predicate}, but "
@@ -205,11 +208,11 @@ def _unique(
         if margin is None:
             raise ResolutionError(cause)
         left = [c for c in sub.candidates if not log.vacant(f"{predicate} {c}")]
-        chosen = _by_comparison(executor, symbol, predicate, left, log, margin, cause)
+        chosen = _by_comparison(port, symbol, predicate, left, log, margin, cause)
     else:
         for other in others:
             atom = f"{predicate} {other}"
-            if executor.observations.get(atom) is not None or margin is None:
+            if port.state.observations.get(atom) is not None or margin is None:
                 continue
             if log.vacant(atom):
                 continue
@@ -224,30 +227,31 @@ def _unique(
                     f"{predicate} ({result.text()})"
                 )
     if away or both:
-        _go_back(executor, chosen)
+        _go_back(port, chosen)
     return chosen
 
 
-def _go_back(executor: Executor, candidate: str) -> None:
+def _go_back(port: PhasePort, candidate: str) -> None:
     """Go near ``candidate`` again, where the sub-plan's goal had left the robot.
 
     Its steps and images are verification's, so the plan's own count is the one
     it would have been without the check.
     """
-    if "gonear" not in executor.skills:
+    if "gonear" not in port.skills:
         return
-    steps, images = executor.steps, executor.resolver.images
+    steps, images = port.state.steps, port.resolver.images
     try:
-        executor.walk(planner.ActionNode(f"gonear {candidate}", None))
+        port.walk(planner.ActionNode(f"gonear {candidate}", None))
     except StepFailure as error:
         raise ResolutionError(f"going back to {candidate} failed: {error}") from None
     finally:
-        executor.verifier.steps += executor.steps - steps
-        executor.verifier.acquisitions += executor.resolver.images - images
+        port.state.verification.spent(
+            acquisitions=port.resolver.images - images, steps=port.state.steps - steps
+        )
 
 
 def _settle(
-    executor: Executor,
+    port: PhasePort,
     symbol: str,
     sub: SubProblem,
     ambiguous: anchoring.Ambiguous,
@@ -271,13 +275,13 @@ def _settle(
             and what the comparison found.
     """
     predicate = sub.predicate
-    left = _pruned(executor, symbol, sub, ambiguous, log)
+    left = _pruned(port, symbol, sub, ambiguous, log)
     for candidate in left:
         atom = f"{predicate} {candidate}"
-        if not log.readings(atom) and executor.observations.get(atom) is None:
-            _approach_and_sense(executor, candidate, atom, sensing, log)
-    left = _pruned(executor, symbol, sub, ambiguous, log)
-    values = {c: executor.observations.get(f"{predicate} {c}") for c in left}
+        if not log.readings(atom) and port.state.observations.get(atom) is None:
+            _approach_and_sense(port, candidate, atom, sensing, log)
+    left = _pruned(port, symbol, sub, ambiguous, log)
+    values = {c: port.state.observations.get(f"{predicate} {c}") for c in left}
     true = [c for c, v in values.items() if v is True]
     if len(true) > 1:
         cause = (
@@ -286,7 +290,7 @@ def _settle(
         )
         if margin is None:
             raise ResolutionError(cause)
-        return _by_comparison(executor, symbol, predicate, left, log, margin, cause)
+        return _by_comparison(port, symbol, predicate, left, log, margin, cause)
     if true:
         return true[0]
     open_ = [c for c, v in values.items() if v is None]
@@ -294,17 +298,17 @@ def _settle(
     if len(open_) == 1 and others_false and len(left) == len(sub.candidates):
         # By the oneof, as a sub-plan would; not after a pruning: a candidate
         # with nothing there says the candidates came from a faulty image.
-        executor.verifier.inferred.add(f"{predicate} {symbol}")
+        port.state.verification.inferred.add(f"{predicate} {symbol}")
         return open_[0]
     if not left:
         raise ResolutionError(f"{cause}; nothing to sense at any candidate")
     if margin is None or len(left) < 2:
         raise ResolutionError(cause)
-    return _by_comparison(executor, symbol, predicate, left, log, margin, cause)
+    return _by_comparison(port, symbol, predicate, left, log, margin, cause)
 
 
 def _by_comparison(
-    executor: Executor,
+    port: PhasePort,
     symbol: str,
     predicate: str,
     candidates: list[str],
@@ -321,13 +325,13 @@ def _by_comparison(
     if len(candidates) < 2:
         raise ResolutionError(cause)
     degrees = {c: log.degrees.get(f"{predicate} {c}", []) for c in candidates}
-    chosen = decide_by_comparison(executor, symbol, predicate, degrees, margin, cause)
-    executor.verifier.inferred.add(f"{predicate} {symbol}")
+    chosen = decide_by_comparison(port, symbol, predicate, degrees, margin, cause)
+    port.state.verification.inferred.add(f"{predicate} {symbol}")
     return chosen
 
 
 def _pruned(
-    executor: Executor,
+    port: PhasePort,
     symbol: str,
     sub: SubProblem,
     ambiguous: anchoring.Ambiguous,
@@ -337,14 +341,14 @@ def _pruned(
     floor = min(c.match.possibility for c in ambiguous.candidates)
     held = anchoring.Hypotheses.of(
         symbol,
-        executor.table.description(symbol),
+        port.table.description(symbol),
         [(c.percept, c.match) for c in ambiguous.candidates],
         min_degree=max(floor, 1e-9),
     )
     ids = (c.percept.id for c in ambiguous.candidates)
     names = dict(zip(ids, sub.candidates, strict=True))
-    attribute = executor.table.grounding.lookup(
-        sub.predicate, executor.table.types[symbol]
+    attribute = port.table.grounding.lookup(
+        sub.predicate, port.table.types[symbol]
     ).attribute
     vacant = [
         anchoring.Vacant(pid, attribute)
@@ -352,9 +356,9 @@ def _pruned(
         if log.vacant(f"{sub.predicate} {name}")
     ]
     if vacant:
-        executor.trace.emit(
+        port.trace.emit(
             "hypothesis",
-            executor.world.time,
+            port.time,
             symbol=symbol,
             pruned=sorted(names[v.percept_id] for v in vacant),
             why=f"nothing to sense there ({attribute})",
@@ -364,18 +368,18 @@ def _pruned(
 
 
 def _sub_problem(
-    executor: Executor, symbol: str, ambiguous: anchoring.Ambiguous
+    port: PhasePort, symbol: str, ambiguous: anchoring.Ambiguous
 ) -> tuple[SubProblem, list[str]]:
     """Anchor the candidates to symbols of their own; the sub-problem and its sensors.
 
     Raises:
         ResolutionError: If no registered skill senses a distinguishing predicate.
     """
-    object_type = executor.table.types[symbol]
+    object_type = port.table.types[symbol]
     predicate, sensing = None, []
     for name in sorted(ambiguous.distinguishing):
-        attribute = executor.table.grounding.lookup(name, object_type).attribute
-        sensing = sorted(n for n, s in executor.skills.items() if attribute in s.senses)
+        attribute = port.table.grounding.lookup(name, object_type).attribute
+        sensing = sorted(n for n, s in port.skills.items() if attribute in s.senses)
         if sensing:
             predicate = name
             break
@@ -384,53 +388,46 @@ def _sub_problem(
             f"{symbol} is ambiguous ({len(ambiguous.candidates)} candidates) and "
             f"no registered skill senses {sorted(ambiguous.distinguishing)}"
         )
-    executor.subproblems += 1
-    description = executor.table.description(symbol)
+    number = port.state.subproblem()
+    description = port.table.description(symbol)
     observed = description.predicates - {predicate}
     candidates = []
     for i, candidate in enumerate(ambiguous.candidates):
-        name = f"{symbol}-k{executor.subproblems}-{i}"
-        executor.describe_candidate(name, symbol, observed or description.predicates)
-        executor.resolver.bind(name, candidate.percept)
+        name = f"{symbol}-k{number}-{i}"
+        port.describe_candidate(name, symbol, observed or description.predicates)
+        port.resolver.bind(name, candidate.percept)
         candidates.append(name)
-    move = "gonear" if "gonear" in executor.skills else None
+    move = "gonear" if "gonear" in port.skills else None
     return identify_problem(predicate, candidates, sensing, move), sensing
 
 
 def _walk_agreeing(
-    executor: Executor, plan: planner.Plan, sensing: list[str], log: ReadingLog
+    port: PhasePort, plan: planner.Plan, sensing: list[str], log: ReadingLog
 ) -> None:
     """Walk ``plan`` with its sensing skills deciding on agreeing readings only."""
-    skills = executor.skills
-    executor.skills = {**skills, **{n: agreeing(skills[n], log) for n in sensing}}
-    try:
-        executor.walk(plan)
-    finally:
-        executor.skills = skills
+    port.walk(plan, {n: agreeing(port.skills[n], log) for n in sensing})
 
 
-def _confirm(
-    executor: Executor, atom: str, sensing: str, log: ReadingLog
-) -> bool | None:
+def _confirm(port: PhasePort, atom: str, sensing: str, log: ReadingLog) -> bool | None:
     """Sense ``atom`` on its candidate, from where it is; None if it cannot be measured.
 
     The sub-plan's goal left the robot near the candidate: it senses from there
     (another approach would move the robot, and the plan's own later steps with
     it).
     """
-    return _verification(executor, atom, sensing, log, approach=False)
+    return _verification(port, atom, sensing, log, approach=False)
 
 
 def _approach_and_sense(
-    executor: Executor, candidate: str, atom: str, sensing: str, log: ReadingLog
+    port: PhasePort, candidate: str, atom: str, sensing: str, log: ReadingLog
 ) -> bool | None:
     """Go near a candidate the sub-plan did not smell and sense ``atom`` on it."""
     del candidate  # named by the atom
-    return _verification(executor, atom, sensing, log, approach=True)
+    return _verification(port, atom, sensing, log, approach=True)
 
 
 def _verification(
-    executor: Executor, atom: str, sensing: str, log: ReadingLog, approach: bool
+    port: PhasePort, atom: str, sensing: str, log: ReadingLog, approach: bool
 ) -> bool | None:
     """Sense ``atom`` (after an approach, if asked); None if it cannot be measured.
 
@@ -440,26 +437,25 @@ def _verification(
     plan: planner.Node = planner.SenseNode(
         f"{sensing} {candidate}", (atom,), (((True,), None), ((False,), None))
     )
-    if approach and "gonear" in executor.skills:
+    if approach and "gonear" in port.skills:
         plan = planner.ActionNode(f"gonear {candidate}", plan)
-    steps, images = executor.steps, executor.resolver.images
-    executor.verifier.sensed += 1
+    steps, images = port.state.steps, port.resolver.images
+    port.state.verification.sense()
     try:
-        executor.check(plan)
-        _walk_agreeing(executor, plan, [sensing], log)
+        port.check(plan)
+        _walk_agreeing(port, plan, [sensing], log)
     except (StepFailure, ResolutionError) as error:
-        executor.trace.emit(
+        port.trace.emit(
             "hypothesis",
-            executor.world.time,
+            port.time,
             candidate=candidate,
             unverified=str(error),
         )
         return None
     finally:
-        executor.verifier.steps += executor.steps - steps
-        executor.verifier.acquisitions += executor.resolver.images - images
-    value = executor.observations.get(atom)
-    executor.trace.emit(
-        "hypothesis", executor.world.time, candidate=candidate, confirmed=value
-    )
+        port.state.verification.spent(
+            acquisitions=port.resolver.images - images, steps=port.state.steps - steps
+        )
+    value = port.state.observations.get(atom)
+    port.trace.emit("hypothesis", port.time, candidate=candidate, confirmed=value)
     return value

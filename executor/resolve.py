@@ -133,6 +133,10 @@ class Resolver:
                 self.relative.grounded(event.anchor)
         self.trace.emit("anchoring", self.world.time, **event_fields(event))
 
+    def describe(self, symbol: str, description: anchoring.SymbolicDescription) -> None:
+        """Describe one more symbol (a disambiguation's candidate) for this run."""
+        self.table = self.table.with_symbol(symbol, description)
+
     def category_of(self, symbol: str) -> str:
         """Return the object class whose detector perceives ``symbol``."""
         return self.table.types[symbol]

@@ -17,9 +17,10 @@ from typing import Any, Protocol
 import planner
 import worlds
 from executor.configuration import AnchoringConfig
+from executor.core.config import ExecutorConfig
+from executor.core.executor import Executor
 from executor.core.outcome import GoalAtom, Outcome
 from executor.errors import SetupError
-from executor.execute import Executor
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import PlanCache, plan_text
 from executor.port import WorldPort
@@ -27,6 +28,7 @@ from executor.scenario import FAULT_OPTIONS, RunOption, Scenario, load
 from executor.skills import Skill, SkillConfig, SkillSet
 from executor.symbols import SymbolTable, symbol_table
 from executor.trace import Trace
+from executor.verification import PHASES
 
 __all__ = [
     "Extension",
@@ -358,8 +360,9 @@ def execute_problem(
         on_plan: Called with the plan before execution starts.
         allow_fail: Plan with ``(:fail)`` leaves where the problem's worlds admit
             no plan (the run fails there, see :class:`~executor.core.outcome.PlanFailed`).
-        **options: The rest of :class:`~executor.execute.Executor`'s
-            configuration (skills, actions, mode, anchoring_config, ...).
+        **options: The rest of the run's configuration, the fields of
+            :class:`~executor.core.config.ExecutorConfig` (skills, actions,
+            mode, anchoring_config, ...); None values take the defaults.
 
     Returns:
         The executor (for its counters), the outcome and the plan.
@@ -377,7 +380,9 @@ def execute_problem(
     trace.emit("plan", world.time, purpose=purpose, plan=plan_text(plan))
     if on_plan is not None:
         on_plan(plan)
+    given = {k: v for k, v in options.items() if v is not None}
+    config = ExecutorConfig(solver=plans, **given)
     executor = Executor(
-        world, table, trace=trace, solver=plans, knowledge=knowledge, **options
+        world, table, config, knowledge=knowledge, trace=trace, phases=PHASES
     )
     return executor, executor.execute(plan), plan

@@ -16,17 +16,15 @@ pose stays assumed, as it was.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-import worlds
 from executor.core.outcome import GoalAtom
+from executor.core.phases import PhasePort
+from executor.goal_check import goal_report
+from executor.knowledge import KnowledgeBase
 from executor.resolve import ResolutionError
 from executor.skills import split_atom, standoff_pose
-
-if TYPE_CHECKING:
-    from executor.execute import Executor
 
 #: Fresh images averaged to measure the target's place.
 IMAGES = 3
@@ -37,11 +35,11 @@ DISTANCE_M = 0.15
 BEARING_RAD = math.radians(8.0)
 
 
-def last_approach(executor: Executor) -> str | None:
+def last_approach(port: PhasePort) -> str | None:
     """Return the symbol the last successful ``gonear`` step went to, or None."""
-    for record in reversed(executor.trace.of_kind("skill")):
+    for record in reversed(port.trace.of_kind("skill")):
         name, args = split_atom(record["action"])
-        binding = executor.binding(name)
+        binding = port.binding(name)
         if binding.skill != "gonear":
             continue
         if not record["success"]:
@@ -51,31 +49,29 @@ def last_approach(executor: Executor) -> str | None:
     return None
 
 
-def settle(executor: Executor, goal: tuple[GoalAtom, ...]) -> None:
+def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> None:
     """Measure the pose before the last approach target; re-approach if it is off.
 
     Only when an assumed goal atom is about that target (``near me right``) and
     the robot does not hold it.
     """
-    symbol = last_approach(executor)
-    if symbol is None or symbol in executor.held or "gonear" not in executor.skills:
+    symbol = last_approach(port)
+    if symbol is None or symbol in port.state.held or "gonear" not in port.skills:
         return
-    if not any(
-        g.status == "assumed" and symbol in split_atom(g.atom)[1] for g in goal
-    ):
+    if not any(g.status == "assumed" and symbol in split_atom(g.atom)[1] for g in goal):
         return
-    before = executor.resolver.images
+    before = port.resolver.images
     try:
-        place = _measure(executor, symbol)
+        place = _measure(port, symbol)
         if place is not None:
-            _correct(executor, symbol, place)
+            _correct(port, symbol, place)
     finally:
-        executor.verifier.acquisitions += executor.resolver.images - before
+        port.state.verification.spent(acquisitions=port.resolver.images - before)
 
 
-def _measure(executor: Executor, symbol: str) -> np.ndarray | None:
+def _measure(port: PhasePort, symbol: str) -> np.ndarray | None:
     """Return the mean (x, y) of ``symbol`` over fresh images, None if seen in < 2."""
-    resolver = executor.resolver
+    resolver = port.resolver
     category = resolver.category_of(symbol)
     seen = []
     for _ in range(IMAGES):
@@ -87,28 +83,28 @@ def _measure(executor: Executor, symbol: str) -> np.ndarray | None:
         position = None if percept is None else percept.position()
         if position is not None:
             seen.append(np.asarray(position[:2], dtype=float))
-    executor.trace.emit(
-        "verify", executor.world.time, settle=symbol, images=IMAGES, seen=len(seen)
-    )
+    port.trace.emit("verify", port.time, settle=symbol, images=IMAGES, seen=len(seen))
     return np.mean(seen, axis=0) if len(seen) >= 2 else None
 
 
-def _correct(executor: Executor, symbol: str, place: np.ndarray) -> None:
+def _correct(port: PhasePort, symbol: str, place: np.ndarray) -> None:
     """Drive to the stand-off pose of ``place`` if the robot is off it."""
-    pose = executor.world.pose_belief()
-    standoff = executor.skill_config.standoff_for(executor.table.types[symbol])
+    pose = port.pose()
+    standoff = port.skill_config.standoff_for(port.table.types[symbol])
     dx, dy = float(place[0] - pose.x), float(place[1] - pose.y)
     off_distance = abs(math.hypot(dx, dy) - standoff)
     off_bearing = abs(math.remainder(math.atan2(dy, dx) - pose.yaw, math.tau))
     if off_distance <= DISTANCE_M and off_bearing <= BEARING_RAD:
         return
     goal = standoff_pose((pose.x, pose.y), (float(place[0]), float(place[1])), standoff)
-    executor.world.apply(worlds.MoveTo(goal))
-    executor.trace.emit(
-        "verify",
-        executor.world.time,
+    port.move(
+        goal,
         settled=symbol,
         off_distance=round(off_distance, 3),
         off_bearing=round(off_bearing, 4),
     )
-    executor._robot_moved()  # the images and anchors of the old view go
+
+
+def settle_last_approach(port: PhasePort, knowledge: KnowledgeBase) -> None:
+    """Settle the last approach against the goal as the run knows it (a final phase)."""
+    settle(port, goal_report(port, knowledge))

@@ -20,17 +20,15 @@ among them as ``Verifier.looks``; the candidates ruled out as
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import anchoring
+from executor.core.phases import Found, PhasePort
 from executor.places import look_at, planar
-
-if TYPE_CHECKING:
-    from executor.execute import Executor
+from executor.resolve import ResolutionError
 
 
 def seen_again(
-    executor: Executor, symbol: str, candidates: Sequence[anchoring.Percept]
+    port: PhasePort, symbol: str, candidates: Sequence[anchoring.Percept]
 ) -> list[tuple[int, anchoring.Percept]]:
     """Return (index, fresh percept) of every candidate seen again at its place.
 
@@ -40,7 +38,7 @@ def seen_again(
     them among verification's acquisitions), the candidates not seen again in
     ``Verifier.transient``.
     """
-    resolver, verifier = executor.resolver, executor.verifier
+    resolver, verifier = port.resolver, port.state.verification
     category = resolver.category_of(symbol)
     before = resolver.images
     kept = []
@@ -53,50 +51,49 @@ def seen_again(
             resolver.turn_toward(place)
             again = look_at(resolver, category, place)
             if again is None:
-                verifier.transient += 1
-                executor.trace.emit(
+                verifier.rule_out()
+                port.trace.emit(
                     "hypothesis",
-                    executor.world.time,
+                    port.time,
                     symbol=symbol,
                     transient=(round(float(place[0]), 3), round(float(place[1]), 3)),
                 )
             else:
                 kept.append((i, again))
     finally:
-        verifier.looks += resolver.images - before
+        verifier.spent(looks=resolver.images - before)
     return kept
 
 
-def unsensable(executor: Executor, symbol: str, predicates: frozenset[str]) -> bool:
+def unsensable(port: PhasePort, symbol: str, predicates: frozenset[str]) -> bool:
     """Return True if no registered skill senses any of ``predicates``."""
-    object_type = executor.table.types[symbol]
+    object_type = port.table.types[symbol]
     for name in predicates:
-        attribute = executor.table.grounding.lookup(name, object_type).attribute
-        if any(attribute in skill.senses for skill in executor.skills.values()):
+        attribute = port.table.grounding.lookup(name, object_type).attribute
+        if any(attribute in skill.senses for skill in port.skills.values()):
             return False
     return True
 
 
-def expected_objects(executor: Executor, symbol: str) -> int:
+def expected_objects(port: PhasePort, symbol: str) -> int:
     """Return how many objects of ``symbol``'s class the world model places (>= 1).
 
     The symbols of that class with an expected position: the coffee world's
     two cups. More candidates than that cannot all be objects.
     """
-    category = executor.table.types[symbol]
+    category = port.table.types[symbol]
     return max(
         1,
         sum(
-            executor.table.types.get(other) == category
-            for other in executor.resolver.expected
+            port.table.types.get(other) == category for other in port.resolver.expected
         ),
     )
 
 
-def rule_out(
-    executor: Executor, symbol: str, ambiguous: anchoring.Ambiguous
-) -> anchoring.Anchor | anchoring.Ambiguous:
+def rule_out(port: PhasePort, symbol: str, found: Found) -> Found:
     """Rule out the transient candidates of an ambiguity sensing cannot resolve.
+
+    A grounding phase: an anchor is left as it is.
 
     The candidates are looked at again when no registered skill senses what
     differs between them, or when they outnumber the objects of the class the
@@ -108,25 +105,26 @@ def rule_out(
     Raises:
         ResolutionError: If none of the candidates is seen again.
     """
-    from executor.resolve import ResolutionError
-
-    if not unsensable(executor, symbol, ambiguous.distinguishing) and len(
+    if not isinstance(found, anchoring.Ambiguous):
+        return found
+    ambiguous = found
+    if not unsensable(port, symbol, ambiguous.distinguishing) and len(
         ambiguous.candidates
-    ) <= expected_objects(executor, symbol):
+    ) <= expected_objects(port, symbol):
         return ambiguous
     percepts = [c.percept for c in ambiguous.candidates]
-    before = executor.resolver.images
+    before = port.resolver.images
     try:
-        kept = seen_again(executor, symbol, percepts)
+        kept = seen_again(port, symbol, percepts)
     finally:
-        executor.verifier.acquisitions += executor.resolver.images - before
+        port.state.verification.spent(acquisitions=port.resolver.images - before)
     if not kept:
         raise ResolutionError(
             f"{symbol}: none of its {len(percepts)} candidates was seen again at "
             "its place in fresh images (spurious percepts)"
         )
     if len(kept) == 1:
-        return executor.resolver.bind(symbol, kept[0][1])
+        return port.resolver.bind(symbol, kept[0][1])
     if len(kept) == len(percepts):
         return ambiguous
     return anchoring.Ambiguous(

@@ -27,8 +27,7 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Hashable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -42,13 +41,11 @@ from executor.comparison import (
     mean_agrees,
 )
 from executor.core.outcome import StepFailure
+from executor.core.phases import Found, PhasePort
 from executor.places import LOOKS, look_at, near
 from executor.resolve import ResolutionError
 from executor.skills import Skill, SkillCall, SkillContext, SkillResult
 from executor.transient import seen_again
-
-if TYPE_CHECKING:
-    from executor.execute import Executor
 
 #: The lead a verdict's readings must have over the other verdict's (a
 #: sequential probability-ratio test under a symmetric error rate e: a wrong
@@ -86,82 +83,52 @@ def sequential_verdict(
     return best if n - (rest[0][1] if rest else 0) >= lead else None
 
 
-@dataclass(slots=True)
-class Verifier:
-    """What verification learned in one run (the executor holds one).
-
-    Attributes:
-        verified: Symbols whose partial match was verified (or searched).
-        assumed: Atoms a symbol was grounded with, unobserved (no sensor for them).
-        inferred: Atoms of a symbol singled out by elimination (a disambiguation
-            whose chosen candidate was not itself sensed) or by comparison.
-        compared: Those of them inferred by comparing the candidates' readings
-            (:mod:`executor.comparison`).
-        failed: Symbol -> why it could not be verified or disambiguated (not
-            tried again on a replan).
-        acquisitions: Head-camera images taken to verify (counted apart).
-        sensed: Candidates sensed to verify partial matches.
-        steps: Plan steps run to verify (counted apart from the plan's).
-        looks: Of ``acquisitions``, the fresh images taken to see candidates
-            again at their places before declaring a description ambiguous.
-        transient: Candidates ruled out so (not seen again: spurious percepts).
-    """
-
-    verified: set[str] = field(default_factory=set)
-    assumed: set[str] = field(default_factory=set)
-    inferred: set[str] = field(default_factory=set)
-    compared: set[str] = field(default_factory=set)
-    failed: dict[str, str] = field(default_factory=dict)
-    acquisitions: int = 0
-    sensed: int = 0
-    steps: int = 0
-    looks: int = 0
-    transient: int = 0
-
-
-def needs_verification(
-    executor: Executor, symbol: str, anchor: anchoring.Anchor
-) -> bool:
+def needs_verification(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> bool:
     """Return True if ``anchor`` is a partial match of a definite description."""
-    if symbol in executor.verifier.verified:
+    if symbol in port.state.verification.verified:
         return False
-    description = executor.table.description(symbol)
+    description = port.table.description(symbol)
     return description.definite and bool(anchoring.missing_predicates(anchor))
 
 
-def verify_partial(
-    executor: Executor, symbol: str, anchor: anchoring.Anchor
-) -> anchoring.Anchor:
+def verify_partial(port: PhasePort, symbol: str, found: Found) -> Found:
     """Return the anchor of ``symbol`` once its partial match is verified.
+
+    A grounding phase: an ambiguity, a full match and a symbol verified before
+    are left as they are.
 
     Raises:
         ResolutionError: If no candidate can be shown to satisfy the description.
     """
-    verifier = executor.verifier
+    if not isinstance(found, anchoring.Anchor) or not needs_verification(
+        port, symbol, found
+    ):
+        return found
+    anchor = found
+    verifier = port.state.verification
     if symbol in verifier.failed:
         raise ResolutionError(verifier.failed[symbol])
-    before, steps = executor.resolver.images, executor.steps
+    before, steps = port.resolver.images, port.state.steps
     try:
-        result = _verify(executor, symbol, anchor)
+        result = _verify(port, symbol, anchor)
     except ResolutionError as error:
         verifier.failed[symbol] = str(error)
         raise
     finally:
-        verifier.acquisitions += executor.resolver.images - before
-        verifier.steps += executor.steps - steps
+        verifier.spent(
+            acquisitions=port.resolver.images - before, steps=port.state.steps - steps
+        )
     verifier.verified.add(symbol)
     return result
 
 
-def _verify(
-    executor: Executor, symbol: str, anchor: anchoring.Anchor
-) -> anchoring.Anchor:
+def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring.Anchor:
     missing = sorted(anchoring.missing_predicates(anchor))
-    object_type = executor.table.types[symbol]
-    predicate, sensing = _sensable(executor, missing, object_type)
-    executor.trace.emit(
+    object_type = port.table.types[symbol]
+    predicate, sensing = _sensable(port, missing, object_type)
+    port.trace.emit(
         "hypothesis",
-        executor.world.time,
+        port.time,
         symbol=symbol,
         missing=missing,
         sensing=sensing,
@@ -169,9 +136,9 @@ def _verify(
     if anchor.percept is None:
         raise ResolutionError(f"{symbol}: a partial match without a percept")
     if predicate is None:
-        return _search_only(executor, symbol, anchor, missing)
+        return _search_only(port, symbol, anchor, missing)
     tried: list[np.ndarray] = []
-    candidates = [anchor.percept, *_others(executor, symbol, [anchor.percept])]
+    candidates = [anchor.percept, *_others(port, symbol, [anchor.percept])]
     searched = False
     log = ReadingLog()
     smelled: list[Smelled] = []
@@ -180,24 +147,24 @@ def _verify(
             if _seen(percept, tried):
                 continue
             tried.append(_xy(percept))
-            chosen = _sense(executor, symbol, percept, predicate, sensing[0], log)
+            chosen = _sense(port, symbol, percept, predicate, sensing[0], log)
             if isinstance(chosen, Smelled):
                 smelled.append(chosen)
                 continue
             if chosen is not None:
-                executor.observations[f"{predicate} {symbol}"] = True
-                executor.resolver.places.pin(symbol, chosen)
-                return executor.resolver.bind(symbol, chosen)
+                port.state.observations[f"{predicate} {symbol}"] = True
+                port.resolver.places.pin(symbol, chosen)
+                return port.resolver.bind(symbol, chosen)
         if searched:
             reason = (
                 f"{symbol}: none of the {len(tried)} candidate(s) found is "
                 f"{predicate} (sensed by {sensing[0]})"
             )
-            chosen = _inferred(executor, symbol, predicate, smelled, log, reason)
-            executor.observations[f"{predicate} {symbol}"] = True
-            executor.resolver.places.pin(symbol, chosen)
-            return executor.resolver.bind(symbol, chosen)
-        candidates = _search(executor, symbol, tried, SEARCH_ROUNDS)
+            chosen = _inferred(port, symbol, predicate, smelled, log, reason)
+            port.state.observations[f"{predicate} {symbol}"] = True
+            port.resolver.places.pin(symbol, chosen)
+            return port.resolver.bind(symbol, chosen)
+        candidates = _search(port, symbol, tried, SEARCH_ROUNDS)
         searched = True
 
 
@@ -217,7 +184,7 @@ class Smelled:
 
 
 def _inferred(
-    executor: Executor,
+    port: PhasePort,
     symbol: str,
     predicate: str,
     smelled: Sequence[Smelled],
@@ -235,12 +202,12 @@ def _inferred(
     Raises:
         ResolutionError: ``reason``, and what the comparison found, if neither.
     """
-    resolver = executor.resolver
+    resolver = port.resolver
     category = resolver.category_of(symbol)
     known = [
         o
         for o in resolver.expected
-        if o != symbol and executor.table.types.get(o) == category
+        if o != symbol and port.table.types.get(o) == category
     ]
     atoms = {s.name: f"{predicate} {s.name}" for s in smelled}
     if len(smelled) < 2 or len(smelled) != len(known):
@@ -248,38 +215,36 @@ def _inferred(
     if any(log.vacant(a) for a in atoms.values()):
         raise ResolutionError(f"{reason}; one smells of nothing there")
     open_ = [s for s in smelled if s.verdict is None]
-    margin = margin_of(executor.table, predicate, category)
+    margin = margin_of(port.table, predicate, category)
     if len(open_) == 1 and all(s.verdict is False for s in smelled if s not in open_):
         chosen = open_[0]
     elif margin is not None:
         degrees = {n: log.degrees.get(a, []) for n, a in atoms.items()}
-        name = decide_by_comparison(
-            executor, symbol, predicate, degrees, margin, reason
-        )
+        name = decide_by_comparison(port, symbol, predicate, degrees, margin, reason)
         chosen = next(s for s in smelled if s.name == name)
     else:
         raise ResolutionError(reason)
-    percept = _percept_at(executor, chosen.name, chosen.place)
+    percept = _percept_at(port, chosen.name, chosen.place)
     if percept is None:
         raise ResolutionError(f"{reason}; nothing seen where {chosen.name} was sensed")
-    executor.verifier.inferred.add(f"{predicate} {symbol}")
+    port.state.verification.inferred.add(f"{predicate} {symbol}")
     return percept
 
 
 def _sensable(
-    executor: Executor, missing: Sequence[str], object_type: str
+    port: PhasePort, missing: Sequence[str], object_type: str
 ) -> tuple[str | None, list[str]]:
     """Return the first missing predicate a registered skill senses, and those skills."""
     for name in missing:
-        attribute = executor.table.grounding.lookup(name, object_type).attribute
-        skills = sorted(n for n, s in executor.skills.items() if attribute in s.senses)
+        attribute = port.table.grounding.lookup(name, object_type).attribute
+        skills = sorted(n for n, s in port.skills.items() if attribute in s.senses)
         if skills:
             return name, skills
     return None, []
 
 
 def _sense(
-    executor: Executor,
+    port: PhasePort,
     symbol: str,
     percept: anchoring.Percept,
     predicate: str,
@@ -301,87 +266,83 @@ def _sense(
     anchor may have gone since: with its object missed in an image, Reacquire
     can take the look-alike beside it.
     """
-    executor.verifier.sensed += 1
-    description = executor.table.description(symbol)
+    number = port.state.verification.sense()
+    description = port.table.description(symbol)
     observed = description.predicates - {predicate}
-    name = f"{symbol}-h{executor.verifier.sensed}"
-    executor.describe_candidate(name, symbol, observed or description.predicates)
-    executor.resolver.bind(name, percept)
+    name = f"{symbol}-h{number}"
+    port.describe_candidate(name, symbol, observed or description.predicates)
+    port.resolver.bind(name, percept)
     atom = f"{predicate} {name}"
     sense = planner.SenseNode(
         f"{sensing} {name}", (atom,), (((True,), None), ((False,), None))
     )
     votes: list[bool | None] = []
     try:
-        if "gonear" in executor.skills:
+        if "gonear" in port.skills:
             approach = planner.ActionNode(f"gonear {name}", None)
-            executor.check(approach)
-            executor.walk(approach)
+            port.check(approach)
+            port.walk(approach)
         smelled_at = _xy(percept)
-        executor.check(sense)
-        skills = executor.skills
-        executor.skills = {**skills, sensing: recording(skills[sensing], log)}
-        try:
-            _read(executor, symbol, atom, sense, votes, log)
-        finally:
-            executor.skills = skills
+        port.check(sense)
+        recorded = {sensing: recording(port.skills[sensing], log)}
+        _read(port, symbol, atom, sense, votes, log, recorded)
     except (StepFailure, ResolutionError) as error:
-        executor.trace.emit(
-            "hypothesis", executor.world.time, symbol=symbol, unverified=str(error)
-        )
+        port.trace.emit("hypothesis", port.time, symbol=symbol, unverified=str(error))
         return None
-    verdict = _decided(executor, atom, votes, log)
+    verdict = _decided(port, atom, votes, log)
     holds = verdict is True
-    chosen = _percept_at(executor, name, smelled_at) if holds else None
+    chosen = _percept_at(port, name, smelled_at) if holds else None
     if holds and chosen is None:
-        executor.trace.emit(
+        port.trace.emit(
             "hypothesis",
-            executor.world.time,
+            port.time,
             symbol=symbol,
             candidate=name,
             unverified="nothing seen where it was sensed",
         )
         holds = False
-    executor.observations[atom] = holds
-    executor.trace.emit(
-        "hypothesis", executor.world.time, symbol=symbol, candidate=name, votes=votes
-    )
+    port.state.observations[atom] = holds
+    port.trace.emit("hypothesis", port.time, symbol=symbol, candidate=name, votes=votes)
     return chosen if holds else Smelled(name, smelled_at, verdict)
 
 
 def _read(
-    executor: Executor,
+    port: PhasePort,
     symbol: str,
     atom: str,
     sense: planner.SenseNode,
     votes: list[bool | None],
     log: ReadingLog,
+    skills: Mapping[str, Skill],
 ) -> None:
-    """Sense ``atom`` until the readings decide, or cannot decide that it holds."""
+    """Sense ``atom`` until the readings decide, or cannot decide that it holds.
+
+    The sensing step runs with ``skills`` (its skill recording into ``log``).
+    """
     while len(votes) < MAX_READINGS and _may_hold(votes):
-        executor.observations.pop(atom, None)
+        port.state.observations.pop(atom, None)
         try:
-            executor.walk(sense)
+            port.walk(sense, skills)
         except StepFailure as error:
-            executor.trace.emit(
+            port.trace.emit(
                 "hypothesis",
-                executor.world.time,
+                port.time,
                 symbol=symbol,
                 unmeasured=str(error),
             )
-        votes.append(executor.observations.get(atom))
-        if _decided(executor, atom, votes, log) is not None:
+        votes.append(port.state.observations.get(atom))
+        if _decided(port, atom, votes, log) is not None:
             break
 
 
 def _decided(
-    executor: Executor, atom: str, votes: Sequence[bool | None], log: ReadingLog
+    port: PhasePort, atom: str, votes: Sequence[bool | None], log: ReadingLog
 ) -> bool | None:
     """Return the verdict of ``votes`` if their mean degree agrees, else None."""
     verdict = sequential_verdict(votes)
     if not isinstance(verdict, bool):
         return None
-    band = band_of(executor.table, atom)
+    band = band_of(port.table, atom)
     return verdict if mean_agrees(log.degrees.get(atom, []), verdict, band) else None
 
 
@@ -474,7 +435,7 @@ def _seen_text(readings: Sequence[Mapping[str, bool] | None]) -> str:
 
 
 def _search_only(
-    executor: Executor,
+    port: PhasePort,
     symbol: str,
     anchor: anchoring.Anchor,
     missing: Sequence[str],
@@ -487,13 +448,13 @@ def _search_only(
     not make the description ambiguous.
     """
     assert anchor.percept is not None
-    seen = [anchor.percept, *_others(executor, symbol, [anchor.percept])]
+    seen = [anchor.percept, *_others(port, symbol, [anchor.percept])]
     if len(seen) == 1:
-        seen += _search(executor, symbol, [_xy(anchor.percept)])
+        seen += _search(port, symbol, [_xy(anchor.percept)])
     if len(seen) == 1:
-        executor.verifier.assumed.update(f"{p} {symbol}" for p in missing)
-        return executor.resolver.bind(symbol, anchor.percept)
-    kept = [again for _, again in seen_again(executor, symbol, seen)]
+        port.state.verification.assumed.update(f"{p} {symbol}" for p in missing)
+        return port.resolver.bind(symbol, anchor.percept)
+    kept = [again for _, again in seen_again(port, symbol, seen)]
     if not kept:
         raise ResolutionError(
             f"{symbol}: none of the {len(seen)} candidates matching partially was "
@@ -504,22 +465,22 @@ def _search_only(
             f"{symbol}: {len(kept)} candidates match partially (each seen again at "
             f"its place) and no registered skill senses {list(missing)}"
         )
-    executor.verifier.assumed.update(f"{p} {symbol}" for p in missing)
-    return executor.resolver.bind(symbol, kept[0])
+    port.state.verification.assumed.update(f"{p} {symbol}" for p in missing)
+    return port.resolver.bind(symbol, kept[0])
 
 
 def _others(
-    executor: Executor, symbol: str, known: Sequence[anchoring.Percept]
+    port: PhasePort, symbol: str, known: Sequence[anchoring.Percept]
 ) -> list[anchoring.Percept]:
     """Return the candidates in the current image other than ``known``, best first."""
-    resolver = executor.resolver
+    resolver = port.resolver
     category = resolver.category_of(symbol)
     percepts = resolver.unclaimed(symbol, resolver.acquire(category).percepts)
     held = anchoring.find_hypotheses(
         symbol,
-        executor.table.description(symbol),
+        port.table.description(symbol),
         percepts,
-        executor.table.grounding,
+        port.table.grounding,
         resolver.manager.find_params,
     )
     places = [_xy(p) for p in known]
@@ -527,7 +488,7 @@ def _others(
 
 
 def _search(
-    executor: Executor, symbol: str, tried: Sequence[np.ndarray], rounds: int = 1
+    port: PhasePort, symbol: str, tried: Sequence[np.ndarray], rounds: int = 1
 ) -> list[anchoring.Percept]:
     """Look again, then toward where the other objects of the class are expected.
 
@@ -538,22 +499,22 @@ def _search(
     Returns:
         The new candidates (not where a tried one was), best first per image.
     """
-    resolver = executor.resolver
+    resolver = port.resolver
     category = resolver.category_of(symbol)
-    executor.trace.emit("hypothesis", executor.world.time, symbol=symbol, search=True)
+    port.trace.emit("hypothesis", port.time, symbol=symbol, search=True)
     found: list[anchoring.Percept] = []
     places = list(tried)
     targets = [None] + [
         xy
         for other, xy in sorted(resolver.expected.items())
-        if other != symbol and executor.table.types.get(other) == category
+        if other != symbol and port.table.types.get(other) == category
     ]
     for _ in range(rounds):
         for target in targets:
             if target is not None:
                 resolver.turn_toward(target)
             resolver.acquire(category, fresh=True)
-            for percept in _others(executor, symbol, []):
+            for percept in _others(port, symbol, []):
                 if not _seen(percept, places):
                     found.append(percept)
                     places.append(_xy(percept))
@@ -563,7 +524,7 @@ def _search(
 
 
 def _percept_at(
-    executor: Executor, name: str, place: np.ndarray
+    port: PhasePort, name: str, place: np.ndarray
 ) -> anchoring.Percept | None:
     """Return a percept of the object at ``place``: ``name``'s, or in fresh images.
 
@@ -571,11 +532,11 @@ def _percept_at(
     at the candidate (a look-alike taken while its own object was missed);
     what was sensed there is the object at ``place``, so that is looked for.
     """
-    anchor = executor.resolver.manager.anchors.get(name)
+    anchor = port.resolver.manager.anchors.get(name)
     if anchor is not None and anchor.percept is not None:
         if _seen(anchor.percept, [place]):
             return anchor.percept
-    resolver = executor.resolver
+    resolver = port.resolver
     return look_at(resolver, resolver.category_of(name), place)
 
 

@@ -2,8 +2,16 @@
 
 from __future__ import annotations
 
+from typing import Any
+
+from executor.core.config import ExecutorConfig
+from executor.core.executor import Executor
 from executor.double import ScriptedObject, ScriptedWorld
+from executor.knowledge import KnowledgeBase
+from executor.port import WorldPort
 from executor.symbols import SymbolTable, symbol_table
+from executor.trace import Trace
+from executor.verification import PHASES
 
 GROUNDING = {
     "box": {
@@ -99,3 +107,22 @@ PROBLEM = """(define (problem boxes-1)
   (:init (small p) (red p) (small q) (red q) (oneof (tagged p) (tagged q)))
   (:goal (exists (?x - box) (and (small ?x) (tagged ?x) (near ?x)))))
 """
+
+
+def build(
+    world: WorldPort,
+    table: SymbolTable,
+    *,
+    knowledge: KnowledgeBase | None = None,
+    trace: Trace | None = None,
+    **config: Any,
+) -> Executor:
+    """Return an executor with the default phases; ``config``: ExecutorConfig's fields."""
+    return Executor(
+        world,
+        table,
+        ExecutorConfig(**config),
+        knowledge=knowledge,
+        trace=trace,
+        phases=PHASES,
+    )

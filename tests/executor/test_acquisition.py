@@ -14,11 +14,11 @@ from anchoring.poses import PoseEstimate
 from executor.acquisition import LEVEL, odometry_cov
 from executor.cli import main
 from executor.configuration import AnchoringConfig
-from executor.execute import Executor
 from executor.runner import PlanCache
 from executor.scenarios.library.skills import ARITY, NEEDS, LibrarySkills
 from executor.skills import Needs, Skill, SkillResult
 from executor.symbols import symbol_table
+from tests.executor import cases
 from tests.executor.scenarios.test_library_counts import double, replace, succeed
 from worlds.library import descriptions, grounding
 from worlds.library.problem_pddl import library_problem
@@ -49,13 +49,13 @@ def skills(runs=None) -> dict[str, Skill]:
     }
 
 
-def executor_for(n, plans, domain, runs=None, mode="accuracy"):
+def executor_for(n, plans, domain, runs=None, mode="accuracy", extra=None):
     world = double()
     table = symbol_table(grounding(n), descriptions(n, 1))
-    executor = Executor(
+    executor = cases.build(
         world,
         table,
-        skills=skills(runs),
+        skills={**skills(runs), **(extra or {})},
         mode=mode,
         anchoring_config=AnchoringConfig(retries=3, odometry=ODOMETRY),
     )
@@ -147,13 +147,13 @@ def test_each_skill_acquires_only_when_its_tolerance_needs_it(
     assert sum(later) == 0
     assert sum(world.counters.camera.values()) == 2 + 3
     assert executor.resolver.counts["predicted"] > 0
-    assert executor.recoveries == 0
+    assert executor.state.recoveries == 0
 
 
 def test_a_tight_tolerance_makes_the_skill_acquire(plans, domain) -> None:
-    _, executor, plan = executor_for(2, plans, domain)
     tight = Needs(("holder",), (), (("holder", 0.005),))
-    executor.skills["take-from-holder"] = Skill(succeed, needs=tight)
+    extra = {"take-from-holder": Skill(succeed, needs=tight)}
+    _, executor, plan = executor_for(2, plans, domain, extra=extra)
     assert executor.execute(plan).success
     steps = camera_before_each_step(executor)
     assert all(images >= 1 for action, images in steps if action == "take-from-holder")
@@ -177,7 +177,7 @@ def test_a_wrongly_skipped_acquisition_is_recovered_and_counted(
     world, executor, plan = executor_for(2, plans, domain, {"place-on-holder": place})
     outcome = executor.execute(plan)
     assert outcome.success and outcome.replans == 0
-    assert executor.recoveries == 1
+    assert executor.state.recoveries == 1
     (recovery,) = executor.trace.of_kind("recovery")
     assert recovery["skipped"] == ["cart", "holder"]
     assert recovery["reason"] == "the book landed off the holder"
@@ -197,7 +197,7 @@ def test_a_failure_with_detected_anchors_is_no_recovery(plans, domain) -> None:
     _, executor, plan = executor_for(1, plans, domain, {"take-from-cart": take})
     executor.solver = None  # no replan: the failure ends the run
     outcome = executor.execute(plan)
-    assert not outcome.success and executor.recoveries == 0
+    assert not outcome.success and executor.state.recoveries == 0
 
 
 def test_accuracy_mode_on_skills_without_tolerances_exits_2(capsys) -> None:

@@ -3,8 +3,8 @@
 import pytest
 
 import anchoring
+from executor.core.executor import Executor
 from executor.errors import SetupError
-from executor.execute import Executor
 from executor.skills import (
     SKILLS,
     Binding,
@@ -35,7 +35,7 @@ TABLE = {"drive": ("gonear", (1,)), "look": ("observe", (1,))}
 
 
 def executor(world, **kwargs) -> Executor:
-    return Executor(
+    return cases.build(
         world,
         cases.table(),
         skill_config=SkillConfig(default_standoff=0.45),

@@ -114,15 +114,16 @@ def test_the_comparison_is_in_log_odds_where_probabilities_saturate():
 
 def test_an_atom_inferred_by_comparison_is_reported_so_never_sensed():
     from executor.core.outcome import GoalAtom
+    from executor.core.state import RunState, Verification
     from executor.goal_check import referents
-    from executor.verify import Verifier
 
-    verifier = Verifier(
+    verification = Verification(
         inferred={"coffee the-coffee-cup", "coffee other"},
         compared={"coffee the-coffee-cup"},
     )
     goal = (GoalAtom("holding the-coffee-cup", "assumed", "effect"),)
-    extra = referents(SimpleNamespace(verifier=verifier), goal)
+    port = SimpleNamespace(state=RunState(verification=verification))
+    extra = referents(port, goal)
     assert [g.to_json() for g in extra] == [
         {
             "atom": "coffee the-coffee-cup",

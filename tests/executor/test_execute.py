@@ -3,8 +3,8 @@ import math
 
 import pytest
 
+from executor.core.executor import Executor
 from executor.errors import SetupError
-from executor.execute import Executor
 from executor.runner import PlanCache
 from executor.skills import SKILLS, SkillConfig
 from planner import ActionNode, SenseNode
@@ -31,7 +31,7 @@ def plans() -> PlanCache:
 
 
 def executor(world, mode="absolute", **kwargs) -> Executor:
-    return Executor(
+    return cases.build(
         world,
         cases.table(),
         mode=mode,
@@ -134,7 +134,7 @@ def test_an_object_out_of_sight_fails_with_the_reason() -> None:
 def test_the_label_out_of_range_is_a_failed_observation() -> None:
     world = cases.boxes()
     far = SkillConfig(default_standoff=2.5)
-    run = Executor(world, cases.table(), skill_config=far, expected=PRIOR)
+    run = cases.build(world, cases.table(), skill_config=far, expected=PRIOR)
     outcome = run.execute(TAGGED)
     assert not outcome.success and "could not measure tagged p" in outcome.reason
 

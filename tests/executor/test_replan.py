@@ -2,7 +2,7 @@
 
 import pytest
 
-from executor.execute import Executor
+from executor.core.executor import Executor
 from executor.knowledge import KnowledgeBase
 from executor.runner import PlanCache
 from executor.skills import SkillConfig
@@ -17,7 +17,7 @@ def plans() -> PlanCache:
 
 
 def executor(world, plans, **kwargs) -> Executor:
-    return Executor(
+    return cases.build(
         world,
         cases.table(),
         skill_config=SkillConfig(default_standoff=0.45),
@@ -72,6 +72,6 @@ def test_a_persistent_failure_gives_up_after_the_limit(plans) -> None:
 
 def test_without_a_knowledge_base_a_failure_ends_the_run(plans) -> None:
     world = cases.boxes(fail_commands={0: "wheels stuck"})
-    run = Executor(world, cases.table(), expected=PRIOR, solver=plans)
+    run = cases.build(world, cases.table(), expected=PRIOR, solver=plans)
     outcome = run.execute(TAGGED)
     assert not outcome.success and outcome.replans == 0

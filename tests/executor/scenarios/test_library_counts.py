@@ -12,11 +12,11 @@ import pytest
 import worlds
 from executor.configuration import AnchoringConfig
 from executor.double import ScriptedObject, ScriptedWorld
-from executor.execute import Executor
 from executor.runner import PlanCache
 from executor.scenarios.library.skills import ARITY, NEEDS, LibrarySkills
 from executor.skills import Needs, Skill, SkillResult
 from executor.symbols import symbol_table
+from tests.executor import cases
 from worlds.library import descriptions, grounding
 from worlds.library.problem_pddl import library_problem
 from worlds.library.scenario import book_names
@@ -76,7 +76,7 @@ def run(mode, n, plans, domain, *, carts=1, needs=NEEDS, world=None):
     world = world or double()
     table = symbol_table(grounding(n), descriptions(n, carts))
     plan = plans(domain, library_problem(n, carts))
-    executor = Executor(
+    executor = cases.build(
         world,
         table,
         skills=skills(needs),

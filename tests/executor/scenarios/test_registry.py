@@ -183,11 +183,10 @@ def test_no_module_assigns_configuration_into_a_built_manager() -> None:
 
 
 def test_the_library_run_gets_its_anchoring_at_construction() -> None:
-    from executor.execute import Executor
     from executor.scenarios.library.skills import ANCHORING
     from tests.executor import cases
 
-    run = Executor(cases.boxes(), cases.table(), anchoring_config=ANCHORING)
+    run = cases.build(cases.boxes(), cases.table(), anchoring_config=ANCHORING)
     manager = run.resolver.manager
     assert manager.reacquire_params is ANCHORING.reacquire
     assert run.resolver.retries == 5

@@ -1,22 +1,27 @@
-"""The execution core: walk a conditional plan, anchoring every symbol before use.
+"""The step runner: walk a conditional plan, anchoring every symbol before use.
 
 Before each action the executor resolves its symbol arguments to anchors (Find the
-first time, the tracked anchor while it is current, Reacquire once it is obsolete),
-runs the registered skill, reports what happened to the context-aware module and
-applies its decisions. A sensing action's truth values pick the branch. A definite
-description that Find finds ambiguous is disambiguated by planning and running a
-contingent sub-problem (:mod:`executor.disambiguate`).
+first time, the tracked anchor while it is current, Reacquire once it is obsolete)
+and hands what the resolver found to the grounding phases it was built with (a
+partial match verified, an ambiguity told apart; :mod:`executor.core.phases`).
+It runs the skill bound to the action, reports what happened to the
+context-aware module and applies its decisions. A sensing action's truth values
+pick the branch. At the plan's goal leaf the final phases check what the plan
+assumed; a failure makes it plan again from its knowledge base.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
 
 import anchoring
 import planner
+import worlds
 from executor.acquisition import AccuracyAcquisition
-from executor.configuration import AnchoringConfig
-from executor.context import MODES, Event, Occurrence, Verdict, decide
+from executor.context import Event, Occurrence, Verdict, decide
+from executor.core.config import ExecutorConfig, Solver
 from executor.core.outcome import (
     GoalContradicted,
     Outcome,
@@ -24,32 +29,25 @@ from executor.core.outcome import (
     Status,
     StepFailure,
 )
+from executor.core.phases import Phases
+from executor.core.plan_check import check_plan
+from executor.core.state import RunState
 from executor.errors import SetupError
-from executor.goal_check import check_goal, goal_report, referents
-from executor.identify import disambiguate
-from executor.knowledge import DEFAULT_MAX_REPLANS, KnowledgeBase, KnowledgeError
-from executor.plans import fail_leaf_reason, plan_symbols, plan_text
+from executor.knowledge import KnowledgeBase, KnowledgeError
+from executor.plans import fail_leaf_reason, plan_text
 from executor.port import WorldPort
 from executor.resolve import ResolutionError, Resolver
 from executor.skills import (
-    SKILLS,
     Binding,
     Skill,
     SkillCall,
     SkillConfig,
     SkillContext,
     SkillError,
-    bindings,
     split_atom,
 )
-from executor.symbols import SymbolTable, SymbolTableError, map_anchor
+from executor.symbols import SymbolTable, map_anchor
 from executor.trace import Trace
-from executor.transient import rule_out
-from executor.verify import Verifier, needs_verification, verify_partial
-from planner.plan import iter_nodes
-
-#: Plans a contingent problem given as (domain text, problem text).
-Solver = Callable[[str, str], "planner.Node | None"]
 
 
 class Executor:
@@ -58,153 +56,67 @@ class Executor:
     Args:
         world: The world port.
         table: Groundings and descriptions of the symbols.
-        skills: Skill name -> skill (default :data:`executor.skills.SKILLS`).
-        actions: Action name -> the skill that carries it out (a skill name, a
-            ``(skill, argument positions)`` pair or a
-            :class:`~executor.skills.Binding`); an action not listed is the
-            skill of its own name.
-        mode: One of :data:`executor.context.MODES`.
-        skill_config: Parameters of the default skills.
-        trace: Where every step and operation is recorded.
-        expected: Prior (x, y) of symbols, to look toward when not in view.
-        solver: Plans contingent problems (the ambiguity sub-problems and the
-            replans); None disables both.
+        config: Skills, action table, mode, priors, planner and anchoring
+            parameters (:class:`~executor.core.config.ExecutorConfig`; None for
+            the defaults).
         knowledge: The knowledge base of the plan's problem: preconditions are
             monitored against it and replans are stated from it. None runs the
             plan unmonitored.
-        max_replans: Replans allowed before the run gives up.
-        anchoring_config: Find / Track / Reacquire parameters, constraints, prediction,
-            retries and event observers; None for the defaults.
-        map_symbols: Symbol -> (x, y) of symbols anchored to map coordinates,
-            never perceived (traffic's road nodes).
-
-    Raises:
-        SetupError: For a bad mode, ``max_replans`` or action table.
+        trace: Where every step and operation is recorded.
+        phases: The verification phases (see :mod:`executor.core.phases`;
+            :data:`executor.verification.PHASES` composes the default ones).
+            None runs none: a partial match is taken as it is and an ambiguity
+            fails the resolution.
     """
 
     def __init__(
         self,
         world: WorldPort,
         table: SymbolTable,
+        config: ExecutorConfig | None = None,
         *,
-        skills: Mapping[str, Skill] | None = None,
-        actions: Mapping[str, str | Binding | tuple[str, tuple[int, ...]]]
-        | None = None,
-        mode: str = "absolute",
-        skill_config: SkillConfig | None = None,
-        trace: Trace | None = None,
-        expected: Mapping[str, tuple[float, float]] | None = None,
-        solver: Solver | None = None,
         knowledge: KnowledgeBase | None = None,
-        max_replans: int = DEFAULT_MAX_REPLANS,
-        anchoring_config: AnchoringConfig | None = None,
-        map_symbols: Mapping[str, tuple[float, float]] | None = None,
+        trace: Trace | None = None,
+        phases: Phases | None = None,
     ) -> None:
-        if max_replans < 0:
-            raise SetupError(f"max_replans must be >= 0, got {max_replans}")
-        if mode not in MODES:
-            raise SetupError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
         self.world = world
-        self.table = table
-        self.skills = dict(SKILLS if skills is None else skills)
-        try:
-            self.actions = bindings(actions)
-        except ValueError as error:
-            raise SetupError(str(error)) from None
-        self.map_symbols = dict(map_symbols or {})
-        self.mode = mode
-        self.skill_config = skill_config or SkillConfig()
-        self.trace = trace or Trace()
-        self.solver = solver
+        self.config = config or ExecutorConfig()
         self.knowledge = knowledge
-        self.max_replans = max_replans
-        self.replans = 0
+        self.trace = trace or Trace()
+        self.phases = phases or Phases()
+        self.state = RunState()
         self.resolver = Resolver(
             world,
             table,
-            mode,
+            self.config.mode,
             self.trace,
-            expected,
-            config=anchoring_config,
+            self.config.expected,
+            config=self.config.anchoring_config,
             on_moved=self._robot_moved,
         )
-        odometry = (anchoring_config or AnchoringConfig()).odometry
+        odometry = self.config.anchoring_config.odometry
         self.accuracy = (
-            AccuracyAcquisition(self.resolver, odometry) if mode == "accuracy" else None
+            AccuracyAcquisition(self.resolver, odometry)
+            if self.config.mode == "accuracy"
+            else None
         )
-        self.recoveries = 0
-        self.held: dict[str, tuple[float, float, float]] = {}
-        self.observations: dict[str, bool] = {}
-        self.steps = 0
-        #: Disambiguation sub-problems stated so far (names their candidates).
-        self.subproblems = 0
-        self.verifier = Verifier()
-        #: Goal atoms sensed by the goal check at the end of a run.
-        self.checked: set[str] = set()
 
-    def binding(self, action: str) -> Binding:
-        """Return how the action named ``action`` is carried out."""
-        return self.actions.get(action) or Binding(action)
-
-    def check(self, plan: planner.Node | None) -> None:
+    def check(
+        self, plan: planner.Node | None, skills: Mapping[str, Skill] | None = None
+    ) -> None:
         """Check that every action has a skill and every symbol a description.
+
+        Args:
+            plan: The plan.
+            skills: The skills it would run with (default: the configured ones).
 
         Raises:
             SetupError: Naming every action without a skill at once, or the
                 first action whose skill takes other arguments, or the first
                 object that cannot be anchored.
         """
-        names, _ = plan_symbols(plan)
-        missing = sorted(n for n in names if self.binding(n).skill not in self.skills)
-        if missing:
-            listed = ", ".join(
-                repr(n)
-                if self.binding(n).skill == n
-                else f"{n!r} (as {self.binding(n).skill!r})"
-                for n in missing
-            )
-            raise SetupError(
-                f"no skill registered for action{'s' if len(missing) > 1 else ''} "
-                f"{listed} (registered: {', '.join(sorted(self.skills))})"
-            )
-        anchored: set[str] = set()
-        unstated: set[str] = set()
-        for node in iter_nodes(plan):
-            name, args = split_atom(node.action)
-            binding = self.binding(name)
-            skill = self.skills[binding.skill]
-            try:
-                skill_args = binding.skill_args(args)
-                if skill.arity is not None and len(skill_args) != skill.arity:
-                    raise SkillError(
-                        f"skill {binding.skill!r} takes {skill.arity} argument(s), "
-                        f"given {len(skill_args)}"
-                    )
-                needed = skill.anchored(skill_args)
-                anchored.update(s for s, _ in needed)
-            except SkillError as error:
-                raise SetupError(f"action {node.action!r}: {error}") from None
-            if needed and not (skill.needs is not None and skill.needs.stated):
-                unstated.add(binding.skill)
-        if self.accuracy is not None and unstated:
-            raise SetupError(
-                "--mode accuracy: skill(s) "
-                f"{', '.join(map(repr, sorted(unstated)))} state no tolerance for "
-                "the objects they need (Needs.tolerances)"
-            )
-        # Only what a skill needs anchored must have a perceptual description.
-        for symbol in sorted(s for s in anchored if self.needs_description(s)):
-            try:
-                self.table.description(symbol)
-            except SymbolTableError as error:
-                raise SetupError(str(error)) from None
-
-    def needs_description(self, symbol: str) -> bool:
-        """Return whether ``symbol`` must have a perceptual description to be anchored.
-
-        Every anchored symbol but the map symbols (anchored to coordinates).
-        """
-        return symbol not in self.map_symbols
+        skills = self.config.skills if skills is None else skills
+        check_plan(plan, self.config, skills, self.resolver.table)
 
     def context(self, skill: Skill) -> SkillContext:
         """Return what ``skill`` sees of this run (never the executor itself)."""
@@ -212,9 +124,9 @@ class Executor:
         return SkillContext(
             world=self.world,
             trace=self.trace,
-            table=self.table,
-            skill_config=self.skill_config,
-            held=self.held,
+            table=self.resolver.table,
+            skill_config=self.config.skill_config,
+            held=self.state.held,
             current_percept=self.resolver.current_percept,
             relations=None if relative is None else relative.net,
             image=self.resolver.image if skill.tracks else None,
@@ -237,7 +149,9 @@ class Executor:
             try:
                 self.walk(plan, self.knowledge)
                 if self.knowledge is not None:
-                    check_goal(self, self.knowledge)
+                    port = self._port(self.config.skills)
+                    for phase in self.phases.final:
+                        phase(port, self.knowledge)
                 break
             except GoalContradicted as error:
                 if error.final:
@@ -261,34 +175,35 @@ class Executor:
         return self._outcome(Status.FAILED, reason)
 
     def _outcome(self, status: Status, reason: str) -> Outcome:
-        goal = () if self.knowledge is None else goal_report(self, self.knowledge)
-        goal += referents(self, goal)
+        report = self.phases.report
+        goal = (
+            ()
+            if report is None
+            else report(self._port(self.config.skills), self.knowledge)
+        )
+        verification = self.state.verification
         return Outcome(
             status,
-            self.steps - self.verifier.steps,
+            self.state.steps - verification.steps,
             reason,
-            dict(self.observations),
-            self.replans,
+            dict(self.state.observations),
+            self.state.replans,
             goal,
-            {
-                "acquisitions": self.verifier.acquisitions,
-                "steps": self.verifier.steps,
-                "sensing": self.verifier.sensed + len(self.checked),
-                "looks": self.verifier.looks,
-            },
+            verification.costs(),
         )
 
     def _replan(self, reason: str) -> tuple[bool, planner.Node | None, str]:
         """Return (True, new plan, reason) from the knowledge base, or (False, ...)."""
-        if self.knowledge is None or self.solver is None:
+        solver = self.config.solver
+        if self.knowledge is None or solver is None:
             return False, None, reason
-        if self.replans >= self.max_replans:
+        if self.state.replans >= self.config.max_replans:
             self.trace.emit("replan", self.world.time, reason=reason, given_up=True)
-            return False, None, f"{reason} (gave up after {self.replans} replans)"
-        self.replans += 1
-        self.trace.emit("replan", self.world.time, reason=reason, number=self.replans)
+            return False, None, f"{reason} (gave up after {self.state.replans} replans)"
+        number = self.state.replan()
+        self.trace.emit("replan", self.world.time, reason=reason, number=number)
         try:
-            plan = self.solver(self.knowledge.domain, self.knowledge.problem_text())
+            plan = solver(self.knowledge.domain, self.knowledge.problem_text())
             self.check(plan)
         except (SetupError, KnowledgeError) as error:
             self.trace.emit("replan", self.world.time, reason=str(error), given_up=True)
@@ -296,19 +211,27 @@ class Executor:
         self.trace.emit("plan", self.world.time, purpose="replan", plan=plan_text(plan))
         return True, plan, reason
 
-    def walk(self, plan: planner.Plan, knowledge: KnowledgeBase | None = None) -> None:
+    def walk(
+        self,
+        plan: planner.Plan,
+        knowledge: KnowledgeBase | None = None,
+        skills: Mapping[str, Skill] | None = None,
+    ) -> None:
         """Carry out ``plan`` (already checked) until its goal leaf.
 
         Args:
             plan: The plan.
             knowledge: Monitor preconditions against it and record effects and
                 observations in it (None for sub-plans outside the problem).
+            skills: The skills to run (default: the configured ones); a symbol
+                anchored on the way goes through the grounding phases with them.
 
         Raises:
             StepFailure: If a skill fails or an observation has no branch.
             PlanFailed: At the plan's ``(:fail)`` leaf.
             ResolutionError: If a symbol cannot be anchored.
         """
+        skills = self.config.skills if skills is None else skills
         node = plan
         observed: list[tuple[str, bool]] = []  # on the way, for a (:fail) leaf
         while node is not None:
@@ -319,11 +242,11 @@ class Executor:
                 unmet = knowledge.check(node.action)
                 if unmet is not None:
                     raise StepFailure(unmet)
-            binding = self.binding(name)
-            skill = self.skills[binding.skill]
+            binding = self.config.binding(name)
+            skill = skills[binding.skill]
             skill_args = binding.skill_args(args)
             needed = skill.anchored(skill_args)
-            anchors = self._anchors(skill, skill_args, needed)
+            anchors = self._anchors(skill, skill_args, needed, skills)
             observes = node.observes if isinstance(node, planner.SenseNode) else ()
             call = SkillCall(name, skill_args, anchors, observes)
             self.trace.emit(
@@ -337,11 +260,11 @@ class Executor:
             try:
                 result = skill.run(self.context(skill), call)
                 if not result.success and self._skipped(anchors):
-                    call = self._recover(node.action, call, result.message)
+                    call = self._recover(node.action, call, result.message, skills)
                     result = skill.run(self.context(skill), call)
             except SkillError as error:
                 raise StepFailure(f"{node.action}: {error}") from None
-            self.steps += 1
+            self.state.step()
             self.trace.emit(
                 "skill",
                 self.world.time,
@@ -366,7 +289,7 @@ class Executor:
                 if missing:
                     raise StepFailure(f"{node.action} did not observe {missing}")
                 outcome = tuple(result.observations[a] for a in node.observes)
-                self.observations.update(result.observations)
+                self.state.observations.update(result.observations)
                 if knowledge is not None:
                     knowledge.apply(node.action)  # its effects, then what it observed
                     try:
@@ -394,15 +317,19 @@ class Executor:
                 node = node.next
 
     def _anchors(
-        self, skill: Skill, args: tuple[str, ...], needed: tuple[tuple[str, str], ...]
+        self,
+        skill: Skill,
+        args: tuple[str, ...],
+        needed: tuple[tuple[str, str], ...],
+        skills: Mapping[str, Skill],
     ) -> dict[str, anchoring.Anchor]:
         """Return the anchors a skill needs (``accuracy``: detecting only what falls short)."""
         if self.accuracy is None or skill.needs is None:
-            return {symbol: self.anchor(symbol) for symbol, _ in needed}
+            return {symbol: self.anchor(symbol, skills=skills) for symbol, _ in needed}
         return self.accuracy.anchors(
             needed,
             skill.tolerance_of(args),
-            lambda symbol: self.anchor(symbol, detect=True),
+            lambda symbol: self.anchor(symbol, detect=True, skills=skills),
         )
 
     def _skipped(self, anchors: Mapping[str, anchoring.Anchor]) -> list[str]:
@@ -411,61 +338,84 @@ class Executor:
             return []
         return sorted(s for s in anchors if s in self.accuracy.skipped)
 
-    def _recover(self, action: str, call: SkillCall, message: str) -> SkillCall:
+    def _recover(
+        self, action: str, call: SkillCall, message: str, skills: Mapping[str, Skill]
+    ) -> SkillCall:
         """Detect what a failed skill was given without an image; the call to retry.
 
         The skipped acquisition proved needed: it is recorded (``recovery`` in the
-        trace, :attr:`recoveries`), the objects are detected and the skill is
+        trace, ``state.recoveries``), the objects are detected and the skill is
         run once more with their fresh anchors.
         """
         skipped = self._skipped(call.anchors)
-        self.recoveries += 1
+        self.state.recover()
         self.trace.emit(
             "recovery", self.world.time, action=action, skipped=skipped, reason=message
         )
         anchors = dict(call.anchors)
         for symbol in skipped:
             self.accuracy.skipped.discard(symbol)  # type: ignore[union-attr]
-            anchors[symbol] = self.anchor(symbol, detect=True)
+            anchors[symbol] = self.anchor(symbol, detect=True, skills=skills)
         return SkillCall(call.name, call.args, anchors, call.observes)
 
-    def anchor(self, symbol: str, detect: bool = False) -> anchoring.Anchor:
-        """Return the anchor of ``symbol``, disambiguating an ambiguous Find.
+    def anchor(
+        self,
+        symbol: str,
+        detect: bool = False,
+        skills: Mapping[str, Skill] | None = None,
+    ) -> anchoring.Anchor:
+        """Return the anchor of ``symbol``, through the grounding phases.
 
         A map symbol is anchored to its coordinates (a fixed, exact anchor that
-        no percept ever updates).
+        no percept ever updates). A symbol whose verification failed is not
+        tried again (on a replan neither).
+
+        Args:
+            symbol: The symbol.
+            detect: Acquire even if the relations could re-anchor it.
+            skills: The skills of the walk it is anchored in (the phases sense
+                and move with them).
 
         Raises:
             ResolutionError: If the symbol cannot be anchored.
         """
-        if symbol in self.map_symbols:
-            return map_anchor(symbol, self.map_symbols[symbol], self.world.time)
+        map_symbols = self.config.map_symbols
+        if symbol in map_symbols:
+            return map_anchor(symbol, map_symbols[symbol], self.world.time)
         try:
-            if symbol in self.verifier.failed:  # not tried again on a replan
-                raise ResolutionError(self.verifier.failed[symbol])
-            result = self.resolver.resolve(symbol, detect)
-            if isinstance(result, anchoring.Ambiguous):
-                result = rule_out(self, symbol, result)  # spurious candidates
-            if isinstance(result, anchoring.Ambiguous):
-                result = disambiguate(self, symbol, result)
-                self.verifier.verified.add(symbol)
-            elif needs_verification(self, symbol, result):
-                result = verify_partial(self, symbol, result)
+            failed = self.state.verification.failed
+            if symbol in failed:  # not tried again on a replan
+                raise ResolutionError(failed[symbol])
+            found: anchoring.Anchor | anchoring.Ambiguous = self.resolver.resolve(
+                symbol, detect
+            )
+            port = self._port(self.config.skills if skills is None else skills)
+            for phase in self.phases.grounding:
+                found = phase(port, symbol, found)
+            if isinstance(found, anchoring.Ambiguous):
+                raise ResolutionError(
+                    f"{symbol} is ambiguous ({len(found.candidates)} candidates) and "
+                    "no phase tells them apart"
+                )
         except ResolutionError:
             self._notify(Occurrence(Event.ACQUISITION_FAILED, symbol))
             raise
         self._notify(Occurrence(Event.ACQUISITION_SUCCEEDED, symbol))
-        return result
+        return found
 
-    def describe_candidate(
-        self, name: str, symbol: str, predicates: frozenset[str]
-    ) -> None:
-        """Add ``name``, a candidate of ``symbol`` described by ``predicates``."""
-        self.table = self.table.with_symbol(
-            name,
-            anchoring.describe(predicates, object_type=self.table.types[symbol]),
+    def _port(self, skills: Mapping[str, Skill]) -> RunPort:
+        """Return the phases' port onto this run, walking with ``skills``."""
+        return RunPort(
+            self.world,
+            self.trace,
+            self.resolver,
+            self.state,
+            self.config,
+            skills,
+            self.walk,
+            self.check,
+            self._robot_moved,
         )
-        self.resolver.table = self.table
 
     def _robot_moved(self, since: float | None = None) -> None:
         self.resolver.robot_moved()
@@ -473,7 +423,7 @@ class Executor:
 
     def _notify(self, occurrence: Occurrence, since: float | None = None) -> None:
         anchored = list(self.resolver.manager.anchors)
-        decisions = decide(occurrence, self.mode, anchored)
+        decisions = decide(occurrence, self.config.mode, anchored)
         self.trace.emit(
             "event",
             self.world.time,
@@ -485,3 +435,85 @@ class Executor:
             self.resolver.invalidate(decision.symbol, decision.reason, since)
             if decision.relations:
                 self.resolver.manipulated(decision.symbol)
+
+
+@dataclass(frozen=True, slots=True)
+class RunPort:
+    """The :class:`~executor.core.phases.PhasePort` of one run, for one walk's skills.
+
+    Built by the executor for each phase call; it holds the run's parts a phase
+    may use and the executor's walk, check and move services, nothing else.
+    """
+
+    _world: WorldPort
+    trace: Trace
+    resolver: Resolver
+    state: RunState
+    _config: ExecutorConfig
+    skills: Mapping[str, Skill]
+    _walk: Callable[
+        [planner.Plan, KnowledgeBase | None, Mapping[str, Skill] | None], None
+    ]
+    _check: Callable[[planner.Node | None, Mapping[str, Skill] | None], None]
+    _moved: Callable[[], None]
+
+    @property
+    def time(self) -> float:
+        """Return the world time (s)."""
+        return self._world.time
+
+    def pose(self) -> worlds.Pose2D:
+        """Return where the robot believes it is."""
+        return self._world.pose_belief()
+
+    @property
+    def table(self) -> SymbolTable:
+        """Return the symbols of the run, the candidates described so far included."""
+        return self.resolver.table
+
+    @property
+    def skill_config(self) -> SkillConfig:
+        """Return the parameters of the default skills."""
+        return self._config.skill_config
+
+    @property
+    def solver(self) -> Solver | None:
+        """Return the planner of sub-problems (None: sub-planning is off)."""
+        return self._config.solver
+
+    def binding(self, action: str) -> Binding:
+        """Return how the action named ``action`` is carried out."""
+        return self._config.binding(action)
+
+    def needs_description(self, symbol: str) -> bool:
+        """Return whether ``symbol`` is anchored by perception (not a map symbol)."""
+        return self._config.needs_description(symbol)
+
+    def describe_candidate(
+        self, name: str, symbol: str, predicates: frozenset[str]
+    ) -> None:
+        """Add ``name``, a candidate of ``symbol`` described by ``predicates``."""
+        object_type = self.resolver.table.types[symbol]
+        self.resolver.describe(
+            name, anchoring.describe(predicates, object_type=object_type)
+        )
+
+    def check(self, plan: planner.Node | None) -> None:
+        """Check that the current skills can carry ``plan`` out."""
+        self._check(plan, self.skills)
+
+    def walk(
+        self, plan: planner.Plan, skills: Mapping[str, Skill] | None = None
+    ) -> None:
+        """Carry out a checked sub-plan, with ``skills`` in place of those named."""
+        self._walk(plan, None, {**self.skills, **(skills or {})})
+
+    def move(self, goal: worlds.Pose2D, **why: Any) -> None:
+        """Drive the robot to ``goal``, trace why, and drop the old view.
+
+        The ``verify`` record (``why``) is written once the robot stands there;
+        then the images and anchors of the old view go.
+        """
+        self._world.apply(worlds.MoveTo(goal))
+        self.trace.emit("verify", self._world.time, **why)
+        self._moved()

@@ -1,0 +1,147 @@
+"""The port a verification phase sees, and the phases a run is composed of.
+
+A phase (verifying a partial match, telling candidates apart, ruling out
+spurious percepts, checking the goal, measuring the last approach) gets a
+:class:`PhasePort`, as a skill gets a :class:`~executor.skills.SkillContext`:
+what the run knows and a few services (walk a sub-plan, with other skills if it
+asks; anchor through the resolver; move the robot; trace), never the executor
+that runs it. The executor is handed its :class:`Phases` when it is built and
+calls them at their points of a run:
+
+* ``grounding``: in order, on what the resolver found for a symbol (an anchor or
+  an ambiguity) before any action uses it; each returns what it leaves (an
+  anchor, an ambiguity, or the same thing untouched);
+* ``final``: in order, once a plan reached its goal leaf, with the knowledge
+  base (a contradiction raises :class:`~executor.core.outcome.GoalContradicted`);
+* ``report``: how each goal atom is known, for the outcome.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import anchoring
+import planner
+import worlds
+from executor.core.config import Solver
+from executor.core.outcome import GoalAtom
+from executor.core.state import RunState
+from executor.knowledge import KnowledgeBase
+from executor.resolve import Resolver
+from executor.skills import Binding, Skill, SkillConfig
+from executor.symbols import SymbolTable
+from executor.trace import Trace
+
+
+class PhasePort(Protocol):
+    """What a verification phase sees of the run it is in."""
+
+    @property
+    def trace(self) -> Trace:
+        """Return the run's trace."""
+
+    @property
+    def time(self) -> float:
+        """Return the world time (s)."""
+
+    def pose(self) -> worlds.Pose2D:
+        """Return where the robot believes it is."""
+
+    @property
+    def table(self) -> SymbolTable:
+        """Return the symbols of the run, the candidates described so far included."""
+
+    @property
+    def skills(self) -> Mapping[str, Skill]:
+        """Return the skills the current walk runs with."""
+
+    @property
+    def skill_config(self) -> SkillConfig:
+        """Return the parameters of the default skills."""
+
+    @property
+    def solver(self) -> Solver | None:
+        """Return the planner of sub-problems (None: sub-planning is off)."""
+
+    @property
+    def resolver(self) -> Resolver:
+        """Return the run's resolver: its anchors, images and place claims."""
+
+    @property
+    def state(self) -> RunState:
+        """Return the run's state (observations, held objects, verification)."""
+
+    def binding(self, action: str) -> Binding:
+        """Return how the action named ``action`` is carried out."""
+
+    def needs_description(self, symbol: str) -> bool:
+        """Return whether ``symbol`` is anchored by perception (not a map symbol)."""
+
+    def describe_candidate(
+        self, name: str, symbol: str, predicates: frozenset[str]
+    ) -> None:
+        """Add ``name``, a candidate of ``symbol`` described by ``predicates``."""
+
+    def check(self, plan: planner.Node | None) -> None:
+        """Check that the current skills can carry ``plan`` out.
+
+        Raises:
+            SetupError: As :meth:`executor.core.executor.Executor.check`.
+        """
+
+    def walk(
+        self, plan: planner.Plan, skills: Mapping[str, Skill] | None = None
+    ) -> None:
+        """Carry out a checked sub-plan, with ``skills`` in place of those named.
+
+        Steps taken count among the run's; a symbol anchored on the way goes
+        through the grounding phases with the same skills.
+
+        Raises:
+            StepFailure: If a skill fails or an observation has no branch.
+            ResolutionError: If a symbol cannot be anchored.
+        """
+
+    def move(self, goal: worlds.Pose2D, **why: Any) -> None:
+        """Drive the robot to ``goal``, trace why, and drop the old view.
+
+        The ``verify`` record (``why``) is written once the robot stands there;
+        then the images and anchors of the old view go.
+        """
+
+
+#: What the resolver found for a symbol, and what a grounding phase leaves.
+Found = anchoring.Anchor | anchoring.Ambiguous
+
+#: A grounding phase: (port, symbol, what was found so far) -> what it leaves.
+GroundingPhase = Callable[[PhasePort, str, Found], Found]
+
+#: A final phase: (port, knowledge base) at the plan's goal leaf.
+FinalPhase = Callable[[PhasePort, KnowledgeBase], None]
+
+#: The goal report: (port, knowledge base or None) -> how each goal atom is known.
+GoalReport = Callable[[PhasePort, "KnowledgeBase | None"], tuple[GoalAtom, ...]]
+
+
+@dataclass(frozen=True, slots=True)
+class Phases:
+    """The verification phases of a run, called by the executor (see the module).
+
+    Attributes:
+        grounding: Applied in order to what the resolver found for a symbol.
+        final: Run in order when a plan reaches its goal leaf.
+        report: How each goal atom is known (None: the outcome reports none).
+    """
+
+    grounding: tuple[GroundingPhase, ...] = ()
+    final: tuple[FinalPhase, ...] = ()
+    report: GoalReport | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "grounding", tuple(self.grounding))
+        object.__setattr__(self, "final", tuple(self.final))
+        for phase in (*self.grounding, *self.final):
+            if not callable(phase):
+                raise TypeError(f"a phase must be callable, got {phase!r}")

@@ -1,0 +1,123 @@
+"""What changes while a plan runs: the run's state, apart from its configuration.
+
+One :class:`RunState` per executor: steps taken, observations, what the hand
+holds, replans and recoveries, and what verification learned and cost
+(:class:`Verification`, written by the verification phases and reported in the
+outcome, counted apart from the plan's own steps and images).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(slots=True)
+class Verification:
+    """What verification learned in one run, and what it cost.
+
+    Attributes:
+        verified: Symbols whose partial match was verified (or searched).
+        assumed: Atoms a symbol was grounded with, unobserved (no sensor for them).
+        inferred: Atoms of a symbol singled out by elimination (a disambiguation
+            whose chosen candidate was not itself sensed) or by comparison.
+        compared: Those of them inferred by comparing the candidates' readings.
+        failed: Symbol -> why it could not be verified or disambiguated (not
+            tried again on a replan).
+        checked: Goal atoms sensed by the goal check at the end of a run.
+        acquisitions: Head-camera images taken to verify (counted apart).
+        sensed: Candidates sensed to verify partial matches.
+        steps: Plan steps run to verify (counted apart from the plan's).
+        looks: Of ``acquisitions``, the fresh images taken to see candidates
+            again at their places before declaring a description ambiguous.
+        transient: Candidates ruled out so (not seen again: spurious percepts).
+    """
+
+    verified: set[str] = field(default_factory=set)
+    assumed: set[str] = field(default_factory=set)
+    inferred: set[str] = field(default_factory=set)
+    compared: set[str] = field(default_factory=set)
+    failed: dict[str, str] = field(default_factory=dict)
+    checked: set[str] = field(default_factory=set)
+    acquisitions: int = 0
+    sensed: int = 0
+    steps: int = 0
+    looks: int = 0
+    transient: int = 0
+
+    def spent(self, acquisitions: int = 0, steps: int = 0, looks: int = 0) -> None:
+        """Count images and steps taken for verification, apart from the plan's.
+
+        >>> record = Verification()
+        >>> record.spent(acquisitions=2, steps=1)
+        >>> record.acquisitions, record.steps, record.looks
+        (2, 1, 0)
+        """
+        self.acquisitions += acquisitions
+        self.steps += steps
+        self.looks += looks
+
+    def sense(self) -> int:
+        """Count one candidate or atom sensed to verify; return how many so far."""
+        self.sensed += 1
+        return self.sensed
+
+    def rule_out(self) -> None:
+        """Count one candidate ruled out as a spurious percept."""
+        self.transient += 1
+
+    def costs(self) -> dict[str, int]:
+        """Return what verifying cost, as an outcome reports it.
+
+        >>> Verification(checked={"near me b"}, sensed=1, looks=3).costs()
+        {'acquisitions': 0, 'steps': 0, 'sensing': 2, 'looks': 3}
+        """
+        return {
+            "acquisitions": self.acquisitions,
+            "steps": self.steps,
+            "sensing": self.sensed + len(self.checked),
+            "looks": self.looks,
+        }
+
+
+@dataclass(slots=True)
+class RunState:
+    """What one executor's runs changed so far.
+
+    Attributes:
+        held: Symbol -> robot-frame point of each object in the hand (a grasp
+            adds to it, a release removes from it).
+        observations: Atom -> the truth value last observed.
+        verification: What verification learned and cost.
+        steps: Plan steps carried out (verification's included).
+        replans: Plans made from the knowledge base after a failure.
+        recoveries: Skills run again after a skipped acquisition proved needed
+            (``--mode accuracy``).
+        subproblems: Disambiguation sub-problems stated so far (names their
+            candidates).
+    """
+
+    held: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    observations: dict[str, bool] = field(default_factory=dict)
+    verification: Verification = field(default_factory=Verification)
+    steps: int = 0
+    replans: int = 0
+    recoveries: int = 0
+    subproblems: int = 0
+
+    def step(self) -> None:
+        """Count one step carried out."""
+        self.steps += 1
+
+    def replan(self) -> int:
+        """Count one replan; return how many so far."""
+        self.replans += 1
+        return self.replans
+
+    def recover(self) -> None:
+        """Count one recovery."""
+        self.recoveries += 1
+
+    def subproblem(self) -> int:
+        """Count one disambiguation sub-problem; return its number."""
+        self.subproblems += 1
+        return self.subproblems
