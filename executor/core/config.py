@@ -17,7 +17,9 @@ from executor.configuration import AnchoringConfig
 from executor.context import MODES
 from executor.errors import SetupError
 from executor.knowledge import DEFAULT_MAX_REPLANS
-from executor.skills import SKILLS, Binding, Skill, SkillConfig, bindings
+from executor.skills.binding import Binding, bindings
+from executor.skills.contract import Skill, SkillConfig
+from executor.skills.defaults import SKILLS
 
 #: Plans a contingent problem given as (domain text, problem text).
 Solver = Callable[[str, str], "planner.Node | None"]

@@ -12,16 +12,12 @@ assumed; a failure makes it plan again from its knowledge base.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
-from typing import Any
+from collections.abc import Mapping
 
 import anchoring
 import planner
-import worlds
-from executor.acquisition import AccuracyAcquisition
 from executor.context import Event, Occurrence, Verdict, decide
-from executor.core.config import ExecutorConfig, Solver
+from executor.core.config import ExecutorConfig
 from executor.core.outcome import (
     GoalContradicted,
     Outcome,
@@ -29,22 +25,23 @@ from executor.core.outcome import (
     Status,
     StepFailure,
 )
-from executor.core.phases import Phases
+from executor.core.phases import Phases, RunPort
 from executor.core.plan_check import check_plan
 from executor.core.state import RunState
 from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import fail_leaf_reason, plan_text
 from executor.port import WorldPort
-from executor.resolve import ResolutionError, Resolver
-from executor.skills import (
-    Binding,
+from executor.resolution import ResolutionError
+from executor.resolution.accuracy import AccuracyAcquisition
+from executor.resolution.resolver import Resolver
+from executor.skills.binding import split_atom
+from executor.skills.contract import (
     Skill,
     SkillCall,
-    SkillConfig,
     SkillContext,
     SkillError,
-    split_atom,
+    SkillResult,
 )
 from executor.symbols import SymbolTable, map_anchor
 from executor.trace import Trace
@@ -237,84 +234,113 @@ class Executor:
         while node is not None:
             if isinstance(node, planner.FailNode):
                 raise PlanFailed(fail_leaf_reason(observed))
-            name, args = split_atom(node.action)
-            if knowledge is not None:
-                unmet = knowledge.check(node.action)
-                if unmet is not None:
-                    raise StepFailure(unmet)
-            binding = self.config.binding(name)
-            skill = skills[binding.skill]
-            skill_args = binding.skill_args(args)
-            needed = skill.anchored(skill_args)
-            anchors = self._anchors(skill, skill_args, needed, skills)
-            observes = node.observes if isinstance(node, planner.SenseNode) else ()
-            call = SkillCall(name, skill_args, anchors, observes)
-            self.trace.emit(
-                "step",
-                self.world.time,
-                action=node.action,
-                anchors={s: a.position for s, a in anchors.items()},
-                roles=dict(needed),
-            )
-            started = self.world.time
-            try:
-                result = skill.run(self.context(skill), call)
-                if not result.success and self._skipped(anchors):
-                    call = self._recover(node.action, call, result.message, skills)
-                    result = skill.run(self.context(skill), call)
-            except SkillError as error:
-                raise StepFailure(f"{node.action}: {error}") from None
-            self.state.step()
-            self.trace.emit(
-                "skill",
-                self.world.time,
-                action=node.action,
-                success=result.success,
-                message=result.message,
-                observations=dict(result.observations),
-            )
-            if result.moved:
-                self._robot_moved(since=started if result.pushed else None)
-            for symbol in result.manipulated:
-                self._notify(Occurrence(Event.OBJECT_MANIPULATED, symbol))
-            if result.replaced:
-                # The images show the old object: none of them is current now.
-                self.resolver.forget_images()
-            for symbol in result.replaced:
-                self._notify(Occurrence(Event.OBJECT_REPLACED, symbol))
-            if not result.success:
-                raise StepFailure(f"{node.action} failed: {result.message}")
+            result = self._step(node, knowledge, skills)
             if isinstance(node, planner.SenseNode):
-                missing = [a for a in node.observes if a not in result.observations]
-                if missing:
-                    raise StepFailure(f"{node.action} did not observe {missing}")
-                outcome = tuple(result.observations[a] for a in node.observes)
-                self.state.observations.update(result.observations)
-                if knowledge is not None:
-                    knowledge.apply(node.action)  # its effects, then what it observed
-                    try:
-                        for atom, value in zip(node.observes, outcome, strict=True):
-                            knowledge.observe(atom, value)
-                    except KnowledgeError as error:
-                        raise StepFailure(f"{node.action}: {error}") from None
-                found, child = node.branch(outcome)
-                observed.extend(zip(node.observes, outcome, strict=True))
-                self.trace.emit(
-                    "branch",
-                    self.world.time,
-                    action=node.action,
-                    observed=dict(zip(node.observes, outcome, strict=True)),
-                )
-                if not found:
-                    raise StepFailure(
-                        f"{node.action}: observed {outcome}, for which the plan has "
-                        "no branch"
-                    )
-                node = child
+                node = self._branch(node, result, knowledge, observed)
             else:
                 if knowledge is not None:
                     knowledge.apply(node.action)
                 node = node.next
+
+    def _step(
+        self,
+        node: planner.Node,
+        knowledge: KnowledgeBase | None,
+        skills: Mapping[str, Skill],
+    ) -> SkillResult:
+        """Run the skill of one plan node on its anchored arguments; its result.
+
+        Raises:
+            StepFailure: If a precondition is unmet or the skill failed.
+            ResolutionError: If a symbol cannot be anchored.
+        """
+        name, args = split_atom(node.action)
+        if knowledge is not None:
+            unmet = knowledge.check(node.action)
+            if unmet is not None:
+                raise StepFailure(unmet)
+        binding = self.config.binding(name)
+        skill = skills[binding.skill]
+        skill_args = binding.skill_args(args)
+        needed = skill.anchored(skill_args)
+        anchors = self._anchors(skill, skill_args, needed, skills)
+        observes = node.observes if isinstance(node, planner.SenseNode) else ()
+        call = SkillCall(name, skill_args, anchors, observes)
+        self.trace.emit(
+            "step",
+            self.world.time,
+            action=node.action,
+            anchors={s: a.position for s, a in anchors.items()},
+            roles=dict(needed),
+        )
+        started = self.world.time
+        try:
+            result = skill.run(self.context(skill), call)
+            if not result.success and self._skipped(anchors):
+                call = self._recover(node.action, call, result.message, skills)
+                result = skill.run(self.context(skill), call)
+        except SkillError as error:
+            raise StepFailure(f"{node.action}: {error}") from None
+        self.state.step()
+        self.trace.emit(
+            "skill",
+            self.world.time,
+            action=node.action,
+            success=result.success,
+            message=result.message,
+            observations=dict(result.observations),
+        )
+        if result.moved:
+            self._robot_moved(since=started if result.pushed else None)
+        for symbol in result.manipulated:
+            self._notify(Occurrence(Event.OBJECT_MANIPULATED, symbol))
+        if result.replaced:
+            # The images show the old object: none of them is current now.
+            self.resolver.forget_images()
+        for symbol in result.replaced:
+            self._notify(Occurrence(Event.OBJECT_REPLACED, symbol))
+        if not result.success:
+            raise StepFailure(f"{node.action} failed: {result.message}")
+        return result
+
+    def _branch(
+        self,
+        node: planner.SenseNode,
+        result: SkillResult,
+        knowledge: KnowledgeBase | None,
+        observed: list[tuple[str, bool]],
+    ) -> planner.Plan:
+        """Record a sensing step's observations; the child of the branch they pick.
+
+        Raises:
+            StepFailure: If an atom was not observed, the knowledge base refuses
+                an observation, or the plan has no branch for them.
+        """
+        missing = [a for a in node.observes if a not in result.observations]
+        if missing:
+            raise StepFailure(f"{node.action} did not observe {missing}")
+        outcome = tuple(result.observations[a] for a in node.observes)
+        self.state.observations.update(result.observations)
+        if knowledge is not None:
+            knowledge.apply(node.action)  # its effects, then what it observed
+            try:
+                for atom, value in zip(node.observes, outcome, strict=True):
+                    knowledge.observe(atom, value)
+            except KnowledgeError as error:
+                raise StepFailure(f"{node.action}: {error}") from None
+        found, child = node.branch(outcome)
+        observed.extend(zip(node.observes, outcome, strict=True))
+        self.trace.emit(
+            "branch",
+            self.world.time,
+            action=node.action,
+            observed=dict(zip(node.observes, outcome, strict=True)),
+        )
+        if not found:
+            raise StepFailure(
+                f"{node.action}: observed {outcome}, for which the plan has no branch"
+            )
+        return child
 
     def _anchors(
         self,
@@ -435,85 +461,3 @@ class Executor:
             self.resolver.invalidate(decision.symbol, decision.reason, since)
             if decision.relations:
                 self.resolver.manipulated(decision.symbol)
-
-
-@dataclass(frozen=True, slots=True)
-class RunPort:
-    """The :class:`~executor.core.phases.PhasePort` of one run, for one walk's skills.
-
-    Built by the executor for each phase call; it holds the run's parts a phase
-    may use and the executor's walk, check and move services, nothing else.
-    """
-
-    _world: WorldPort
-    trace: Trace
-    resolver: Resolver
-    state: RunState
-    _config: ExecutorConfig
-    skills: Mapping[str, Skill]
-    _walk: Callable[
-        [planner.Plan, KnowledgeBase | None, Mapping[str, Skill] | None], None
-    ]
-    _check: Callable[[planner.Node | None, Mapping[str, Skill] | None], None]
-    _moved: Callable[[], None]
-
-    @property
-    def time(self) -> float:
-        """Return the world time (s)."""
-        return self._world.time
-
-    def pose(self) -> worlds.Pose2D:
-        """Return where the robot believes it is."""
-        return self._world.pose_belief()
-
-    @property
-    def table(self) -> SymbolTable:
-        """Return the symbols of the run, the candidates described so far included."""
-        return self.resolver.table
-
-    @property
-    def skill_config(self) -> SkillConfig:
-        """Return the parameters of the default skills."""
-        return self._config.skill_config
-
-    @property
-    def solver(self) -> Solver | None:
-        """Return the planner of sub-problems (None: sub-planning is off)."""
-        return self._config.solver
-
-    def binding(self, action: str) -> Binding:
-        """Return how the action named ``action`` is carried out."""
-        return self._config.binding(action)
-
-    def needs_description(self, symbol: str) -> bool:
-        """Return whether ``symbol`` is anchored by perception (not a map symbol)."""
-        return self._config.needs_description(symbol)
-
-    def describe_candidate(
-        self, name: str, symbol: str, predicates: frozenset[str]
-    ) -> None:
-        """Add ``name``, a candidate of ``symbol`` described by ``predicates``."""
-        object_type = self.resolver.table.types[symbol]
-        self.resolver.describe(
-            name, anchoring.describe(predicates, object_type=object_type)
-        )
-
-    def check(self, plan: planner.Node | None) -> None:
-        """Check that the current skills can carry ``plan`` out."""
-        self._check(plan, self.skills)
-
-    def walk(
-        self, plan: planner.Plan, skills: Mapping[str, Skill] | None = None
-    ) -> None:
-        """Carry out a checked sub-plan, with ``skills`` in place of those named."""
-        self._walk(plan, None, {**self.skills, **(skills or {})})
-
-    def move(self, goal: worlds.Pose2D, **why: Any) -> None:
-        """Drive the robot to ``goal``, trace why, and drop the old view.
-
-        The ``verify`` record (``why``) is written once the robot stands there;
-        then the images and anchors of the old view go.
-        """
-        self._world.apply(worlds.MoveTo(goal))
-        self.trace.emit("verify", self._world.time, **why)
-        self._moved()

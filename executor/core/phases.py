@@ -25,12 +25,14 @@ from typing import Any, Protocol
 import anchoring
 import planner
 import worlds
-from executor.core.config import Solver
+from executor.core.config import ExecutorConfig, Solver
 from executor.core.outcome import GoalAtom
 from executor.core.state import RunState
 from executor.knowledge import KnowledgeBase
-from executor.resolve import Resolver
-from executor.skills import Binding, Skill, SkillConfig
+from executor.port import WorldPort
+from executor.resolution.resolver import Resolver
+from executor.skills.binding import Binding
+from executor.skills.contract import Skill, SkillConfig
 from executor.symbols import SymbolTable
 from executor.trace import Trace
 
@@ -145,3 +147,85 @@ class Phases:
         for phase in (*self.grounding, *self.final):
             if not callable(phase):
                 raise TypeError(f"a phase must be callable, got {phase!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class RunPort:
+    """The :class:`~executor.core.phases.PhasePort` of one run, for one walk's skills.
+
+    Built by the executor for each phase call; it holds the run's parts a phase
+    may use and the executor's walk, check and move services, nothing else.
+    """
+
+    _world: WorldPort
+    trace: Trace
+    resolver: Resolver
+    state: RunState
+    _config: ExecutorConfig
+    skills: Mapping[str, Skill]
+    _walk: Callable[
+        [planner.Plan, KnowledgeBase | None, Mapping[str, Skill] | None], None
+    ]
+    _check: Callable[[planner.Node | None, Mapping[str, Skill] | None], None]
+    _moved: Callable[[], None]
+
+    @property
+    def time(self) -> float:
+        """Return the world time (s)."""
+        return self._world.time
+
+    def pose(self) -> worlds.Pose2D:
+        """Return where the robot believes it is."""
+        return self._world.pose_belief()
+
+    @property
+    def table(self) -> SymbolTable:
+        """Return the symbols of the run, the candidates described so far included."""
+        return self.resolver.table
+
+    @property
+    def skill_config(self) -> SkillConfig:
+        """Return the parameters of the default skills."""
+        return self._config.skill_config
+
+    @property
+    def solver(self) -> Solver | None:
+        """Return the planner of sub-problems (None: sub-planning is off)."""
+        return self._config.solver
+
+    def binding(self, action: str) -> Binding:
+        """Return how the action named ``action`` is carried out."""
+        return self._config.binding(action)
+
+    def needs_description(self, symbol: str) -> bool:
+        """Return whether ``symbol`` is anchored by perception (not a map symbol)."""
+        return self._config.needs_description(symbol)
+
+    def describe_candidate(
+        self, name: str, symbol: str, predicates: frozenset[str]
+    ) -> None:
+        """Add ``name``, a candidate of ``symbol`` described by ``predicates``."""
+        object_type = self.resolver.table.types[symbol]
+        self.resolver.describe(
+            name, anchoring.describe(predicates, object_type=object_type)
+        )
+
+    def check(self, plan: planner.Node | None) -> None:
+        """Check that the current skills can carry ``plan`` out."""
+        self._check(plan, self.skills)
+
+    def walk(
+        self, plan: planner.Plan, skills: Mapping[str, Skill] | None = None
+    ) -> None:
+        """Carry out a checked sub-plan, with ``skills`` in place of those named."""
+        self._walk(plan, None, {**self.skills, **(skills or {})})
+
+    def move(self, goal: worlds.Pose2D, **why: Any) -> None:
+        """Drive the robot to ``goal``, trace why, and drop the old view.
+
+        The ``verify`` record (``why``) is written once the robot stands there;
+        then the images and anchors of the old view go.
+        """
+        self._world.apply(worlds.MoveTo(goal))
+        self.trace.emit("verify", self._world.time, **why)
+        self._moved()

@@ -13,7 +13,8 @@ import planner
 from executor.core.config import ExecutorConfig
 from executor.errors import SetupError
 from executor.plans import plan_symbols
-from executor.skills import Skill, SkillError, split_atom
+from executor.skills.binding import split_atom
+from executor.skills.contract import Skill, SkillError
 from executor.symbols import SymbolTable, SymbolTableError
 from planner.plan import iter_nodes
 

@@ -4,7 +4,7 @@ Each experiment belongs to the scenario it runs (``Scenario.experiments``: a nam
 a help line and the entry point of a function ``(settings, plans) -> result``); it
 runs its scenario in-process through the public runner (or a pure simulation),
 scores the runs against the world's evaluator-only truth, and returns a frozen
-result (:class:`Result`: class-level ``title`` and ``claim``, ``met``,
+result (:class:`~executor.experiments.runs.Result`: class-level ``title`` and ``claim``, ``met``,
 ``measured()``, ``markdown()``). To add one, write its module in the scenario's
 folder (``executor.experiments.runs`` has ``run_seeds``, ``ModeSummary`` and
 ``table`` to share) and list it in the scenario's record; :func:`experiments_of`,
@@ -14,29 +14,11 @@ folder (``executor.experiments.runs`` has ``run_seeds``, ``ModeSummary`` and
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-from typing import ClassVar, Protocol
 
 from executor.experiments.report import report
-from executor.experiments.runs import Settings
+from executor.experiments.runs import Result, Settings
 from executor.plans import PlanCache
 from executor.scenario import Experiment, Scenario, load
-
-
-class Result(Protocol):
-    """What an experiment returns."""
-
-    title: ClassVar[str]
-    claim: ClassVar[str]
-
-    @property
-    def met(self) -> bool:
-        """Return whether the measurement meets the seed's claim."""
-
-    def measured(self) -> str:
-        """Return the headline figures in one line."""
-
-    def markdown(self) -> str:
-        """Return the experiment's section (a ``##`` heading, prose, tables)."""
 
 
 def experiments_of(scenarios: Iterable[Scenario]) -> dict[str, Experiment]:

@@ -3,12 +3,8 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
-from executor.experiments.runs import Settings, table, tick
-
-if TYPE_CHECKING:
-    from executor.experiments import Result
+from executor.experiments.runs import Result, Settings, table, tick
 
 
 def seed_span(seeds: Sequence[int]) -> str:

@@ -13,13 +13,31 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any, Generic, TypeVar
+from typing import Any, ClassVar, Generic, Protocol, TypeVar
 
 import worlds
 from executor.context import MODES
 from executor.runner import PlanCache, RunReport, run_in_world
 from executor.scenario import Scenario
 from executor.trace import Trace
+
+
+class Result(Protocol):
+    """What an experiment returns."""
+
+    title: ClassVar[str]
+    claim: ClassVar[str]
+
+    @property
+    def met(self) -> bool:
+        """Return whether the measurement meets the seed's claim."""
+
+    def measured(self) -> str:
+        """Return the headline figures in one line."""
+
+    def markdown(self) -> str:
+        """Return the experiment's section (a ``##`` heading, prose, tables)."""
+
 
 E = TypeVar("E")
 

@@ -3,22 +3,26 @@
 :data:`PHASES` is the one place the default phases are put together and handed
 to the executor (see :mod:`executor.core.phases` for where each kind is called):
 
-* grounding, in order: spurious candidates ruled out (:mod:`executor.transient`),
-  an ambiguity told apart by a sub-plan (:mod:`executor.identify`), a partial
-  match verified (:mod:`executor.verify`);
-* final, in order: the goal atoms checked (:mod:`executor.goal_check`), the last
-  approach measured (:mod:`executor.settle`);
-* report: how each goal atom is known (:func:`executor.goal_check.report_goal`).
+* grounding, in order: spurious candidates ruled out (:mod:`.transient`), an
+  ambiguity told apart by a sub-plan (:mod:`.identify`, its sub-problem in
+  :mod:`.subproblem`), a partial match verified (:mod:`.partial`);
+* final, in order: the goal atoms checked (:mod:`.goal_check`), the last
+  approach measured (:mod:`.settle`);
+* report: how each goal atom is known (:func:`.goal_check.report_goal`).
+
+What they share: how many readings decide (:mod:`.readings`), comparing the
+candidates' readings (:mod:`.comparison`), the candidates in view and the search
+for more (:mod:`.search`).
 """
 
 from __future__ import annotations
 
 from executor.core.phases import Phases
-from executor.goal_check import check_goal, report_goal
-from executor.identify import disambiguate
-from executor.settle import settle_last_approach
-from executor.transient import rule_out
-from executor.verify import verify_partial
+from executor.verification.goal_check import check_goal, report_goal
+from executor.verification.identify import disambiguate
+from executor.verification.partial import verify_partial
+from executor.verification.settle import settle_last_approach
+from executor.verification.transient import rule_out
 
 #: The default verification phases of a run.
 PHASES = Phases(

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from anchoring.poses import PoseEstimate
-from executor.acquisition import LEVEL, odometry_cov
 from executor.cli import main
 from executor.configuration import AnchoringConfig
+from executor.resolution.accuracy import LEVEL, odometry_cov
 from executor.runner import PlanCache
 from executor.scenarios.library.skills import ARITY, NEEDS, LibrarySkills
 from executor.skills import Needs, Skill, SkillResult

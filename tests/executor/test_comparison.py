@@ -5,10 +5,15 @@ from types import SimpleNamespace
 
 import pytest
 
-from executor.comparison import ReadingLog, compare, mean_agrees
 from executor.skills import Skill, SkillCall, SkillResult
 from executor.symbols import symbol_table
-from executor.verify import MAX_READINGS, READINGS, agreeing, sequential_verdict
+from executor.verification.comparison import ReadingLog, compare, mean_agrees
+from executor.verification.readings import (
+    MAX_READINGS,
+    READINGS,
+    agreeing,
+    sequential_verdict,
+)
 from worlds.coffee import DESCRIPTIONS, GROUNDING
 
 ATOM = "coffee k0"
@@ -115,7 +120,7 @@ def test_the_comparison_is_in_log_odds_where_probabilities_saturate():
 def test_an_atom_inferred_by_comparison_is_reported_so_never_sensed():
     from executor.core.outcome import GoalAtom
     from executor.core.state import RunState, Verification
-    from executor.goal_check import referents
+    from executor.verification.goal_check import referents
 
     verification = Verification(
         inferred={"coffee the-coffee-cup", "coffee other"},

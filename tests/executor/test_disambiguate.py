@@ -1,7 +1,7 @@
 import pytest
 
 import planner
-from executor.disambiguate import identify_problem, witness
+from executor.verification.subproblem import identify_problem, witness
 
 
 def test_the_sub_problem_plans_sensing_and_branches() -> None:

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import anchoring
-from executor.relative import RelativeAnchors, pose_of, with_pose
+from executor.resolution.relative import RelativeAnchors, pose_of, with_pose
 from tests.executor import cases
 from tests.executor.test_execute import FETCH, executor
 

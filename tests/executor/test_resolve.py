@@ -6,7 +6,8 @@ import pytest
 import anchoring
 import worlds
 from executor.double import ScriptedObject, ScriptedWorld
-from executor.resolve import ResolutionError, Resolver
+from executor.resolution import ResolutionError
+from executor.resolution.resolver import Resolver
 from executor.trace import Trace
 from tests.executor import cases
 

@@ -55,8 +55,8 @@ def test_a_hand_camera_look_out_of_reach_is_a_failed_skill_not_a_crash() -> None
     """The world refuses a hand-camera point beyond the arm's reach (ValueError)."""
     from types import SimpleNamespace
 
-    from executor.hand_camera import hand_look
     from executor.skills import SkillError
+    from executor.skills.hand_camera import hand_look
     from executor.trace import Trace
 
     def sense(request):

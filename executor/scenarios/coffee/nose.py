@@ -48,7 +48,7 @@ UNDECIDED = 0.2
 #: Readings taken at each placement of the nose for the comparison margin: a
 #: mean of them is what a robot gets from one object (it smells it several
 #: times from where it stands); the fewest evidence readings a candidate's mean
-#: needs (``executor.comparison``).
+#: needs (``executor.verification.comparison``).
 COMPARISON_READINGS = 3
 
 #: Placements of the nose per world for the comparison margin, alternating

@@ -46,7 +46,7 @@ from anchoring.accuracy import AccuracyRequirement
 from anchoring.poses import GROUPS, PoseEstimate, Space
 from anchoring.relations.relation import Relation
 from executor.percepts import convert
-from executor.relative import THETA_VARIANCE
+from executor.resolution.relative import THETA_VARIANCE
 from executor.skills import SkillContext
 
 #: Eq. 1 tolerance of the recorded accuracy: a book is placed within 1 cm (Sec. II-A).

@@ -38,7 +38,6 @@ import numpy as np
 import anchoring
 import worlds
 from executor.configuration import AnchoringConfig
-from executor.hand_camera import hand_anchored, hand_look
 from executor.percepts import to_robot_frame, to_world_frame
 from executor.scenarios.library.config import NEEDS, LibraryConfig, needs
 from executor.scenarios.library.relation import HolderRelation
@@ -51,6 +50,7 @@ from executor.skills import (
     SkillSet,
     position_of,
 )
+from executor.skills.hand_camera import hand_anchored, hand_look
 
 __all__ = [
     "ANCHORING",

@@ -1,5 +1,6 @@
 """End to end: plan, anchor and execute the seed scenarios in their pybullet worlds."""
 
+import ast
 import math
 from pathlib import Path
 
@@ -180,6 +181,53 @@ def test_no_module_assigns_configuration_into_a_built_manager() -> None:
                 ):
                     assert isinstance(target.value, ast.Name), path
                     assert target.value.id == "self", f"{path}: {ast.unparse(node)}"
+
+
+#: The executor's internals: configuration reaches them through constructors,
+#: and run state changes only through the methods of the object that holds it.
+INTERNALS = ("core", "resolution", "skills", "verification")
+
+
+def assigned_attributes(tree: ast.AST) -> list[ast.Attribute]:
+    """Return every attribute an assignment (plain, augmented, annotated) writes."""
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Assign):
+            targets = node.targets
+        elif isinstance(node, (ast.AugAssign, ast.AnnAssign)):
+            targets = [node.target]
+        else:
+            continue
+        for target in targets:
+            out.extend(
+                a
+                for a in ast.walk(target)
+                if isinstance(a, ast.Attribute) and isinstance(a.ctx, ast.Store)
+            )
+    return out
+
+
+def test_the_executor_internals_assign_only_into_self() -> None:
+    """No ``resolver.table = ...``, no swapped ``executor.skills``, no ``a.b.c = ...``."""
+    root = Path(__file__).resolve().parents[3] / "executor"
+    paths = [p for part in INTERNALS for p in sorted((root / part).rglob("*.py"))]
+    assert len(paths) > 20
+    for path in paths:
+        tree = ast.parse(path.read_text(), filename=str(path))
+        for attribute in assigned_attributes(tree):
+            owner = attribute.value
+            assert isinstance(owner, ast.Name) and owner.id == "self", (
+                f"{path.relative_to(root.parent)}:{attribute.lineno} assigns "
+                f"{ast.unparse(attribute)}"
+            )
+
+
+def test_the_assignment_checker_sees_assignments_into_collaborators() -> None:
+    tree = ast.parse(
+        "self.n += 1\nexecutor.skills = {}\nself.resolver.table = t\nx: int = 0\n"
+    )
+    written = [ast.unparse(a) for a in assigned_attributes(tree)]
+    assert written == ["self.n", "executor.skills", "self.resolver.table"]
 
 
 def test_the_library_run_gets_its_anchoring_at_construction() -> None:

@@ -32,8 +32,8 @@ import anchoring
 from anchoring.accuracy import AccuracyRequirement
 from anchoring.poses import PoseEstimate
 from anchoring.relations.select import DetectionTechnique, rank_detections
-from executor.relative import THETA_VARIANCE, with_pose
-from executor.resolve import Resolver
+from executor.resolution.relative import THETA_VARIANCE, with_pose
+from executor.resolution.resolver import Resolver
 
 #: Level of Eq. 1 a needed anchor must reach.
 LEVEL = 0.95

@@ -16,27 +16,24 @@ from __future__ import annotations
 import math
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 import anchoring
 import worlds
-from executor.anchor_records import event_fields, related_symbols
 from executor.configuration import AnchoringConfig
 from executor.context import MODES
-from executor.percepts import convert_all
-from executor.places import SensedPlaces
 from executor.port import WorldPort
-from executor.priors import (
-    MOVED_STD,
+from executor.resolution import ResolutionError
+from executor.resolution.camera import Acquisition, HeadCamera
+from executor.resolution.claims import claims, outside
+from executor.resolution.find import Finder
+from executor.resolution.places import LOOKS, SensedPlaces, near
+from executor.resolution.priors import (
     after_move,
-    distance2,
-    expected_prior,
-    near_prior,
-    position_covariance,
 )
-from executor.relative import RelativeAnchors
+from executor.resolution.records import event_fields, related_symbols
+from executor.resolution.relative import RelativeAnchors
 from executor.symbols import SymbolTable
 from executor.trace import Trace
 
@@ -45,27 +42,6 @@ _COUNTED = {
     anchoring.EventKind.TRACKED: "track",
     anchoring.EventKind.REACQUIRED: "reacquire",
 }
-
-
-
-
-#: Fresh images Find takes (the first after turning toward the expected place)
-#: when the object is not in the current one.
-FIND_LOOKS = 2
-
-
-class ResolutionError(RuntimeError):
-    """A symbol could not be anchored (nothing matches its description)."""
-
-
-@dataclass(frozen=True, slots=True)
-class Acquisition:
-    """One head-camera cycle, in the believed world frame."""
-
-    category: str
-    time: float
-    pose: worlds.Pose2D
-    percepts: tuple[anchoring.Percept, ...]
 
 
 class Resolver:
@@ -103,6 +79,7 @@ class Resolver:
             raise ValueError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
         config = config or AnchoringConfig()
         self.retries = config.retries
+        self.camera = HeadCamera(world, trace, table.vectors, config.retries)
         self.world = world
         self.table = table
         self.mode = mode
@@ -110,12 +87,10 @@ class Resolver:
         self.expected = dict(expected or {})
         self.on_moved = on_moved
         self.manager = config.manager(table.grounding)
+        self.finder = Finder(self.manager, self.expected, self)
         self.counts: Counter[str] = Counter(
             {"find": 0, "track": 0, "reacquire": 0, "relative": 0}
         )
-        #: Head-camera images taken (failed ones included), for counting apart.
-        self.images = 0
-        self._latest: dict[str, Acquisition] = {}
         self._last_track: float | None = None
         self._displaced: set[str] = set()
         #: Where sensing established a symbol's identity (its anchor stays there).
@@ -141,6 +116,11 @@ class Resolver:
         """Return the object class whose detector perceives ``symbol``."""
         return self.table.types[symbol]
 
+    @property
+    def images(self) -> int:
+        """Return the head-camera images taken (failed ones included)."""
+        return self.camera.images
+
     def image(self, category: str) -> Acquisition:
         """Take one new head-camera image of ``category`` and record it in the trace.
 
@@ -149,27 +129,7 @@ class Resolver:
         anchors: :meth:`acquire` does both; a skill that updates its anchor
         itself, frame by frame (traffic's ``follow``), takes its images here.
         """
-        pose, now = self.world.pose_belief(), self.world.time
-        raw = self.world.sense(worlds.CameraRequest(category))
-        self.images += 1
-        for _ in range(self.retries):
-            if raw:
-                break
-            self.trace.emit(
-                "acquisition",
-                now,
-                sensor="camera",
-                category=category,
-                percepts=0,
-                failed=True,
-            )
-            raw = self.world.sense(worlds.CameraRequest(category))
-            self.images += 1
-        percepts = convert_all(raw, pose, self.table.vectors)
-        self.trace.emit(
-            "acquisition", now, sensor="camera", category=category, percepts=len(raw)
-        )
-        return Acquisition(category, now, pose, percepts)
+        return self.camera.image(category)
 
     def acquire(self, category: str, fresh: bool = False) -> Acquisition:
         """Return the current head-camera cycle for ``category``, acquiring if needed.
@@ -182,12 +142,12 @@ class Resolver:
             fresh: Acquire even if the last image is still current.
         """
         pose, now = self.world.pose_belief(), self.world.time
-        last = self._latest.get(category)
-        if not fresh and last is not None and last.time == now and last.pose == pose:
+        last = self.camera.current(category, pose, now)
+        if not fresh and last is not None:
             return last
-        acquisition = self.image(category)
+        acquisition = self.camera.image(category)
         percepts = acquisition.percepts
-        self._latest[category] = acquisition
+        self.camera.keep(acquisition)
         live = [
             a
             for s, a in self.manager.anchors.items()
@@ -219,38 +179,19 @@ class Resolver:
         obsolete anchor where a live one is claims nothing: both are one object.
         """
         here = [a.position[:2] for a in live if a.position is not None]
-        claims = [
-            claim
-            for symbol, anchor in self.manager.anchors.items()
-            if anchor.status is anchoring.AnchorStatus.OBSOLETE
-            and self.table.types.get(symbol) == category
-            and symbol not in self._displaced
-            and (claim := near_prior(anchor)) is not None
-            and not any(np.hypot(*(claim.mean - h)) < MOVED_STD for h in here)
-        ]
-        return self._outside(percepts, claims)
-
-    def _outside(
-        self,
-        percepts: Sequence[anchoring.Percept],
-        claims: Sequence[anchoring.SpatialPrior],
-    ) -> tuple[anchoring.Percept, ...]:
-        """Return the percepts inside no claim's planar χ² gate (in order)."""
-        if not claims:
-            return tuple(percepts)
-        free = []
-        for percept in percepts:
-            position = percept.position()
-            if position is not None:
-                cov = position_covariance(percept, self.manager.find_params)
-                if any(claim.admits(position, cov) for claim in claims):
-                    continue
-            free.append(percept)
-        return tuple(free)
+        claimed = claims(
+            self.manager.anchors,
+            self.table.types,
+            category,
+            skip=self._displaced,
+            obsolete_only=True,
+            near=here,
+        )
+        return outside(percepts, claimed, self.manager.find_params)
 
     def forget_images(self) -> None:
         """Drop the current images (the scene changed in front of the camera)."""
-        self._latest.clear()
+        self.camera.forget()
 
     def resolve(
         self, symbol: str, detect: bool = False
@@ -259,7 +200,7 @@ class Resolver:
 
         ``detect``: acquire even if the relations could re-anchor it. An anchor
         away from where the symbol's identity was sensed is refused
-        (:meth:`executor.places.SensedPlaces.hold`).
+        (:meth:`executor.resolution.places.SensedPlaces.hold`).
 
         Raises:
             ResolutionError: If nothing in view or at the expected place matches.
@@ -267,8 +208,46 @@ class Resolver:
         """
         found = self._resolve(symbol, detect)
         if isinstance(found, anchoring.Anchor):
-            return self.places.hold(self, symbol, found)
+            return self._at_sensed_place(symbol, found)
         return found
+
+    def _at_sensed_place(
+        self, symbol: str, anchor: anchoring.Anchor
+    ) -> anchoring.Anchor:
+        """Return ``anchor`` if it lies at the symbol's sensed place, else the object there.
+
+        Raises:
+            ResolutionError: If the object is not seen at its sensed place in
+                :data:`~executor.resolution.places.LOOKS` fresh images.
+        """
+        if self.places.at_place(symbol, anchor.percept):
+            return anchor
+        place = self.places.places[symbol]
+        self.trace.emit(
+            "anchoring",
+            self.world.time,
+            operation="refused",
+            symbol=symbol,
+            position=anchor.position,
+            detail=f"not where {symbol} was sensed ({place[0]:.2f}, {place[1]:.2f})",
+        )
+        category = self.category_of(symbol)
+        percept = self.look_at(category, place)
+        if percept is not None:
+            return self.bind(symbol, percept)
+        raise ResolutionError(
+            f"{symbol}: nothing seen at ({place[0]:.2f}, {place[1]:.2f}), where it "
+            f"was sensed, in {LOOKS} fresh images (the {category} its anchor "
+            "went to was never sensed)"
+        )
+
+    def look_at(self, category: str, place: np.ndarray) -> anchoring.Percept | None:
+        """Return a percept at ``place`` in up to ``LOOKS`` fresh images, or None."""
+        for _ in range(LOOKS):
+            for percept in self.acquire(category, fresh=True).percepts:
+                if near(percept, place):
+                    return percept
+        return None
 
     def _resolve(
         self, symbol: str, detect: bool
@@ -277,7 +256,7 @@ class Resolver:
         category = self.category_of(symbol)
         anchor = self.manager.anchors.get(symbol)
         if anchor is None:
-            return self._find(symbol, description, category)
+            return self.finder.find(symbol, description, category)
         current = anchor.status in (
             anchoring.AnchorStatus.GROUNDED,
             anchoring.AnchorStatus.TRACKED,
@@ -302,7 +281,7 @@ class Resolver:
                 )
                 return derived
         if self.mode == "none":
-            return self._detect_again(symbol, description, category, anchor)
+            return self.finder.detect_again(symbol, description, category, anchor)
         anchor = self._reacquire(symbol, self.acquire(category))
         if not _grounded(anchor):
             # Not in that image: look again before giving up (a replan, too,
@@ -344,115 +323,6 @@ class Resolver:
         )
         return self.manager[symbol]
 
-    def _detect_again(
-        self,
-        symbol: str,
-        description: anchoring.SymbolicDescription,
-        category: str,
-        previous: anchoring.Anchor,
-    ) -> anchoring.Anchor:
-        """Detect ``symbol`` afresh (no anchoring): a new image and a new Find.
-
-        Nothing is tracked or predicted; look-alikes are told apart only by where
-        they were. So only the percepts near where the symbol was last detected are
-        candidates, the nearest first; a match elsewhere is another object (the
-        chocolate cup in view while the coffee is out of it). When none is near,
-        the robot turns toward that spot and looks again.
-
-        Raises:
-            ResolutionError: If nothing matching is near the last position.
-        """
-        prior = near_prior(previous)
-        expected = self.expected.get(symbol)
-        # Near where it was last detected; failing that near the world model's
-        # expected place: seen from elsewhere (the user pushed the robot to another
-        # station) an object's detected centre moves with the viewpoint by more than
-        # the last detection's spread.
-        priors = [p for p in (prior, expected and expected_prior(expected)) if p]
-        acquisition = self.acquire(category, fresh=True)
-        result = self._findnear_prior(symbol, description, acquisition.percepts, priors)
-        if isinstance(result, anchoring.NotFound) and prior is not None:
-            self.turn_toward(prior.mean)
-            acquisition = self.acquire(category, fresh=True)
-            result = self._findnear_prior(symbol, description, acquisition.percepts, priors)
-        if isinstance(result, anchoring.Ambiguous):
-            # Several look-alikes near the spot: the nearest is taken.
-            nearest = result.candidates[0].percept
-            if prior is not None:
-                params = self.manager.find_params
-                nearest = min(
-                    (c.percept for c in result.candidates),
-                    key=lambda p: distance2(prior, p, params),
-                )
-            result = self.manager.find(symbol, description, [nearest])
-        if not isinstance(result, anchoring.Anchor):
-            where = "" if prior is None else f" near {tuple(prior.mean.round(2))}"
-            raise ResolutionError(
-                f"{symbol}: nothing in view{where} matches {description}"
-            )
-        return result
-
-    def _findnear_prior(
-        self,
-        symbol: str,
-        description: anchoring.SymbolicDescription,
-        percepts: tuple[anchoring.Percept, ...],
-        priors: list[anchoring.SpatialPrior],
-    ) -> anchoring.Anchor | anchoring.Ambiguous | anchoring.NotFound:
-        """Find ``symbol`` under the first prior that admits a match (none: anywhere)."""
-        if not priors:
-            return self.manager.find(symbol, description, percepts)
-        for prior in priors:
-            result = self.manager.find(symbol, description, percepts, prior=prior)
-            if not isinstance(result, anchoring.NotFound):
-                break
-        return result
-
-    def _find(
-        self,
-        symbol: str,
-        description: anchoring.SymbolicDescription,
-        category: str,
-    ) -> anchoring.Anchor | anchoring.Ambiguous:
-        """Find ``symbol`` in the current image, else toward its expected position.
-
-        With an expected position only the percepts near it are candidates (the
-        nearest first), so of two look-alikes each symbol takes its own; percepts
-        where another symbol's anchor places its object are left out either way.
-        """
-        expected = self.expected.get(symbol)
-        prior = None if expected is None else expected_prior(expected)
-        acquisition = self.acquire(category)
-        result = self.manager.find(
-            symbol,
-            description,
-            self.unclaimed(symbol, acquisition.percepts),
-            exclude_anchored=True,
-            prior=prior,
-        )
-        # Toward the expected place, then fresh looks (misses happen): an image
-        # that missed the object is not looked at again, on a replan neither.
-        for look in range(FIND_LOOKS):
-            if not isinstance(result, anchoring.NotFound):
-                break
-            if look == 0:
-                self.turn_toward(expected)
-            acquisition = self.acquire(category, fresh=True)
-            result = self.manager.find(
-                symbol,
-                description,
-                self.unclaimed(symbol, acquisition.percepts),
-                exclude_anchored=True,
-                prior=prior,
-            )
-        if isinstance(result, anchoring.NotFound):
-            where = "" if expected is None else f" near {tuple(expected)}"
-            raise ResolutionError(
-                f"{symbol}: nothing in view matches {description}{where} "
-                f"(best degree {result.best:.2f})"
-            )
-        return result
-
     def redetect(self, symbol: str) -> anchoring.Anchor:
         """Find ``symbol`` anew in a fresh image, its current anchor set aside.
 
@@ -468,7 +338,7 @@ class Resolver:
         self.invalidate(symbol, "detected again")
         self.forget_images()
         description = self.table.description(symbol)
-        result = self._find(symbol, description, self.category_of(symbol))
+        result = self.finder.find(symbol, description, self.category_of(symbol))
         if isinstance(result, anchoring.Ambiguous):
             raise ResolutionError(
                 f"{symbol}: detected again, {len(result.candidates)} candidates match"
@@ -484,24 +354,22 @@ class Resolver:
         (a robot move makes an anchor obsolete, not its object gone), except those
         of objects the robot moved since (:meth:`manipulated`): their last position
         is stale. A percept is claimed when it lies inside the planar χ² gate of
-        the anchor's position (:func:`executor.priors.near_prior`). An anchor
+        the anchor's position (:func:`executor.resolution.priors.near_prior`). An anchor
         within :data:`MOVED_STD` of the symbol's own anchor claims nothing from it:
         both denote one object
         (a disambiguation candidate and the symbol it was chosen for).
         """
         category = self.category_of(symbol)
         own = self.manager.anchors.get(symbol)
-        here = None if own is None or own.position is None else own.position[:2]
-        claims = [
-            claim
-            for other, anchor in self.manager.anchors.items()
-            if other != symbol
-            and other not in self._displaced
-            and self.table.types.get(other) == category
-            and (claim := near_prior(anchor)) is not None
-            and not (here is not None and np.hypot(*(claim.mean - here)) < MOVED_STD)
-        ]
-        return self._outside(percepts, claims)
+        here = [] if own is None or own.position is None else [own.position[:2]]
+        claimed = claims(
+            self.manager.anchors,
+            self.table.types,
+            category,
+            skip={symbol, *self._displaced},
+            near=here,
+        )
+        return outside(percepts, claimed, self.manager.find_params)
 
     def turn_toward(self, point: object) -> None:
         """Turn the robot on the spot toward ``point`` (x, y); None: stay."""
@@ -524,7 +392,7 @@ class Resolver:
         user parks the robot at a station it believes exactly, without a clock
         tick, and an image from the earlier visit there is not the current one.
         """
-        self._latest.clear()
+        self.camera.forget()
         if self.relative is not None:
             self.relative.robot_moved()
 

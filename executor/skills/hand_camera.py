@@ -10,7 +10,7 @@ from __future__ import annotations
 import anchoring
 import worlds
 from executor.percepts import convert
-from executor.skills import SkillContext, SkillError
+from executor.skills.contract import SkillContext, SkillError
 
 
 def hand_anchored(ctx: SkillContext, symbol: str, percept: worlds.Percept) -> None:

@@ -1,10 +1,10 @@
-"""Run a disambiguation: the executor's side of :mod:`executor.disambiguate`.
+"""Run a disambiguation: the executor's side of :mod:`executor.verification.subproblem`.
 
 When Find answers Ambiguous for a definite description, :func:`disambiguate`
 anchors each candidate to a symbol of its own, states the contingent
 sub-problem "get near the candidate for which the predicate holds", plans it and
 walks the plan. Its sensing steps decide only on agreeing readings
-(:func:`executor.verify.agreeing`, the rule of partial-match verification): one
+(:func:`executor.verification.readings.agreeing`, the rule of partial-match verification): one
 reading of a noisy nose once picked the chocolate. A candidate singled out by
 elimination (every other one sensed false) is then sensed itself before the
 symbol is anchored to it: the readings that excluded the others may share one
@@ -13,7 +13,7 @@ an inference is an assumption about the world. Sensed false too, no candidate
 holds and the symbol cannot be anchored; not measurable, the predicate stays
 *inferred* (so reported). Two or more candidates sensed true (a biased unit can
 read the chocolate "coffee" as well as the coffee) contradict the ``oneof``: the
-candidates are compared (:mod:`executor.comparison`), and the symbol is anchored
+candidates are compared (:mod:`executor.verification.comparison`), and the symbol is anchored
 only when one beats every other by the margin, *inferred by comparison*.
 """
 
@@ -23,18 +23,18 @@ from collections.abc import Callable
 
 import anchoring
 import planner
-from executor.comparison import (
+from executor.core.outcome import StepFailure
+from executor.core.phases import Found, PhasePort
+from executor.plans import plan_text
+from executor.resolution import ResolutionError
+from executor.verification.comparison import (
     ReadingLog,
     compare,
     decide_by_comparison,
     margin_of,
 )
-from executor.core.outcome import StepFailure
-from executor.core.phases import Found, PhasePort
-from executor.disambiguate import SubProblem, identify_problem, witness
-from executor.plans import plan_text
-from executor.resolve import ResolutionError
-from executor.verify import agreeing
+from executor.verification.readings import agreeing
+from executor.verification.subproblem import SubProblem, identify_problem, witness
 
 
 def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:

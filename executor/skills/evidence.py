@@ -1,7 +1,7 @@
 """What one reading says of an atom beyond its truth value: its degree, or nothing.
 
 A sensing skill reports each observed atom's truth value; comparing candidates
-(``executor.comparison``) also needs the degree a reading gave it, undecided
+(``executor.verification.comparison``) also needs the degree a reading gave it, undecided
 ones too, and whether the reading found nothing to sense there at all.
 """
 

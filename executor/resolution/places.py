@@ -6,9 +6,11 @@ not of whatever percept the anchor is on later. After a robot move, Reacquire
 predicts the anchor with a wide gate (odometry, change of viewpoint); when the
 sensed object is missed in that image, the gate can take the look-alike beside
 it, which was never sensed. :class:`SensedPlaces` remembers, per symbol, the
-place where its identity was established and, each time the executor resolves
-the symbol, refuses an anchor grounded away from it: it looks for the object at
-that place in fresh images, and fails the resolution when it is not seen there.
+place where its identity was established; each time the resolver resolves the
+symbol it refuses an anchor grounded away from it
+(:meth:`executor.resolution.resolver.Resolver.resolve`): it looks for the object
+at that place in fresh images, and fails the resolution when it is not seen
+there.
 A symbol whose object the robot moved (grasped, placed) has no sensed place any
 more.
 """
@@ -16,18 +18,14 @@ more.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 import anchoring
 
-if TYPE_CHECKING:
-    from executor.resolve import Resolver
-
 #: A percept within this planar distance (m) of the sensed place is the sensed
 #: object (look-alikes stand further apart); also what
-#: :mod:`executor.verify` takes as one object across images.
+#: :mod:`executor.verification.search` takes as one object across images.
 SAME_PLACE = 0.15
 
 #: Fresh images taken to see the object at its sensed place again.
@@ -38,17 +36,6 @@ def near(percept: anchoring.Percept, place: np.ndarray) -> bool:
     """Return True if ``percept`` lies within :data:`SAME_PLACE` of ``place``."""
     here = planar(percept)
     return here is not None and float(np.hypot(*(here - place))) < SAME_PLACE
-
-
-def look_at(
-    resolver: Resolver, category: str, place: np.ndarray
-) -> anchoring.Percept | None:
-    """Return a percept at ``place`` in up to :data:`LOOKS` fresh images, or None."""
-    for _ in range(LOOKS):
-        for percept in resolver.acquire(category, fresh=True).percepts:
-            if near(percept, place):
-                return percept
-    return None
 
 
 def planar(percept: anchoring.Percept) -> np.ndarray | None:
@@ -99,35 +86,3 @@ class SensedPlaces:
         """
         place = self.places.get(symbol)
         return place is None or percept is None or near(percept, place)
-
-    def hold(
-        self, resolver: Resolver, symbol: str, anchor: anchoring.Anchor
-    ) -> anchoring.Anchor:
-        """Return ``anchor`` if it lies at the sensed place, else the object there.
-
-        Raises:
-            ResolutionError: If the object is not seen at its sensed place in
-                :data:`LOOKS` fresh images.
-        """
-        from executor.resolve import ResolutionError
-
-        if self.at_place(symbol, anchor.percept):
-            return anchor
-        place = self.places[symbol]
-        resolver.trace.emit(
-            "anchoring",
-            resolver.world.time,
-            operation="refused",
-            symbol=symbol,
-            position=anchor.position,
-            detail=f"not where {symbol} was sensed ({place[0]:.2f}, {place[1]:.2f})",
-        )
-        category = resolver.category_of(symbol)
-        percept = look_at(resolver, category, place)
-        if percept is not None:
-            return resolver.bind(symbol, percept)
-        raise ResolutionError(
-            f"{symbol}: nothing seen at ({place[0]:.2f}, {place[1]:.2f}), where it "
-            f"was sensed, in {LOOKS} fresh images (the {category} its anchor "
-            "went to was never sensed)"
-        )

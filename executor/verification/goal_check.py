@@ -25,7 +25,7 @@ the knowledge base is corrected (:meth:`KnowledgeBase.correct`) and the caller
 replans, or, when the correction leaves a ``oneof`` that cannot hold, the run
 fails with that cause. A run succeeds only when nothing checked contradicts it.
 The final phase after it measures and corrects the pose before the last approach
-target (:mod:`executor.settle`): "near" is an action's effect, assumed.
+target (:mod:`executor.verification.settle`): "near" is an action's effect, assumed.
 :func:`report_goal` is how the outcome reports each atom.
 """
 
@@ -42,8 +42,8 @@ from executor.core.outcome import GoalAtom, GoalContradicted, StepFailure
 from executor.core.phases import PhasePort
 from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
-from executor.resolve import ResolutionError
-from executor.skills import split_atom
+from executor.resolution import ResolutionError
+from executor.skills.binding import split_atom
 
 #: Where else to stand when a check cannot measure: bearings (degrees) around
 #: the object, from the line of sight the robot stood on; at the skill's

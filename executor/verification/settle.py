@@ -21,10 +21,11 @@ import numpy as np
 
 from executor.core.outcome import GoalAtom
 from executor.core.phases import PhasePort
-from executor.goal_check import goal_report
 from executor.knowledge import KnowledgeBase
-from executor.resolve import ResolutionError
-from executor.skills import split_atom, standoff_pose
+from executor.resolution import ResolutionError
+from executor.skills.binding import split_atom
+from executor.skills.defaults import standoff_pose
+from executor.verification.goal_check import goal_report
 
 #: Fresh images averaged to measure the target's place.
 IMAGES = 3

@@ -6,15 +6,16 @@ unless missed in that image too. So before a definite description is declared
 ambiguous between candidates that nothing can tell apart (no registered skill
 senses what differs, or nothing differs), or between more candidates than the
 world model has objects of that class, each candidate is looked at again at its
-place (:func:`executor.places.look_at`, the robot turned toward it): those not
+place (:meth:`~executor.resolution.resolver.Resolver.look_at`, the robot turned
+toward it): those not
 seen again are ruled out, and a single one left is the referent.
 
 These looks happen only where the candidates cannot all be objects, or the run
 would otherwise fail on the ambiguity, so a run without false positives takes
 none of them. They are verification's
-images, counted apart from the MV operations (``Verifier.acquisitions``) and
-among them as ``Verifier.looks``; the candidates ruled out as
-``Verifier.transient``.
+images, counted apart from the MV operations (``Verification.acquisitions``) and
+among them as ``Verification.looks``; the candidates ruled out as
+``Verification.transient``.
 """
 
 from __future__ import annotations
@@ -23,8 +24,8 @@ from collections.abc import Sequence
 
 import anchoring
 from executor.core.phases import Found, PhasePort
-from executor.places import look_at, planar
-from executor.resolve import ResolutionError
+from executor.resolution import ResolutionError
+from executor.resolution.places import planar
 
 
 def seen_again(
@@ -32,11 +33,11 @@ def seen_again(
 ) -> list[tuple[int, anchoring.Percept]]:
     """Return (index, fresh percept) of every candidate seen again at its place.
 
-    Each candidate gets up to :data:`executor.places.LOOKS` fresh images, the
+    Each candidate gets up to :data:`executor.resolution.places.LOOKS` fresh images, the
     robot turned toward it first (a search may have found it at another
-    heading). The images are counted in ``Verifier.looks`` (the caller counts
+    heading). The images are counted in ``Verification.looks`` (the caller counts
     them among verification's acquisitions), the candidates not seen again in
-    ``Verifier.transient``.
+    ``Verification.transient``.
     """
     resolver, verifier = port.resolver, port.state.verification
     category = resolver.category_of(symbol)
@@ -49,7 +50,7 @@ def seen_again(
                 kept.append((i, candidate))  # no place to look at: not ruled out
                 continue
             resolver.turn_toward(place)
-            again = look_at(resolver, category, place)
+            again = resolver.look_at(category, place)
             if again is None:
                 verifier.rule_out()
                 port.trace.emit(

@@ -30,8 +30,9 @@ import numpy as np
 
 from anchoring.smell import log_odds
 from executor.core.phases import PhasePort
-from executor.resolve import ResolutionError
-from executor.skills import SkillResult, split_atom
+from executor.resolution import ResolutionError
+from executor.skills.binding import split_atom
+from executor.skills.contract import SkillResult
 from executor.symbols import SymbolTable
 
 #: Evidence readings (a degree, not NaN) a candidate needs for its mean to count.
@@ -39,7 +40,7 @@ MIN_EVIDENCE = 3
 
 #: Readings of nothing there (clean air) must outnumber the others by this for
 #: a candidate to be taken for no object at all (the lead of a verdict,
-#: ``executor.verify.READINGS``).
+#: ``executor.verification.readings.READINGS``).
 VACANT_LEAD = 3
 
 

@@ -109,7 +109,9 @@ def distance2(
     return prior.distance2(position, position_covariance(percept, params))
 
 
-def position_covariance(percept: anchoring.Percept, params: anchoring.FindParams) -> np.ndarray:
+def position_covariance(
+    percept: anchoring.Percept, params: anchoring.FindParams
+) -> np.ndarray:
     """Return the percept's position covariance (Find's default if it has none)."""
     position = percept.position(params.position)
     size = 3 if position is None else position.size

@@ -1,0 +1,15 @@
+"""Resolution: plan symbols to anchors, over the head camera's images.
+
+:class:`~executor.resolution.resolver.Resolver` holds one run's anchors and
+images: Find the first time (:mod:`.find`), the tracked anchor while it is
+current, Reacquire once it is obsolete, relations in ``relative`` mode
+(:mod:`.relative`) and accuracy-driven acquisition in ``accuracy`` mode
+(:mod:`.accuracy`). What it builds on: the images (:mod:`.camera`), the places
+other anchors claim (:mod:`.claims`), the priors of where to look
+(:mod:`.priors`), the places where sensing established an identity
+(:mod:`.places`), the trace fields of an anchoring event (:mod:`.records`).
+"""
+
+
+class ResolutionError(RuntimeError):
+    """A symbol could not be anchored (nothing matches its description)."""

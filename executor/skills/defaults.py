@@ -1,0 +1,220 @@
+"""The default skills :data:`SKILLS`: drive near, read a label, smell, grasp, release.
+
+Each is a plain function of a :class:`~executor.skills.contract.SkillContext` and
+a :class:`~executor.skills.contract.SkillCall`; a sensing skill computes the
+truth of each observed atom by the predicate grounding on what the sensor
+measured (:func:`truth_of`), and its degree as evidence
+(:func:`~executor.skills.evidence.evidence_of`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import anchoring
+import worlds
+from executor.percepts import convert, to_robot_frame
+from executor.skills.binding import split_atom
+from executor.skills.contract import (
+    Skill,
+    SkillCall,
+    SkillContext,
+    SkillError,
+    SkillResult,
+    SkillSet,
+)
+from executor.skills.evidence import evidence_of
+from executor.symbols import SymbolTable
+
+#: Degree at or above which an observed fuzzy predicate counts as true.
+TRUTH_THRESHOLD = 0.5
+
+#: A stand-off pose this close to the robot's (m, rad) is already reached.
+ALREADY_THERE_M = 0.03
+ALREADY_THERE_RAD = math.radians(3.0)
+
+
+def truth_of(atom: str, percept: anchoring.Percept, table: SymbolTable) -> bool | None:
+    """Return the truth of a unary ``atom`` on a percept, or None if not known.
+
+    None when the percept does not carry the attribute, or when the grounding
+    declares the value unknown (a NaN degree: a learned model's novel reading).
+
+    Raises:
+        SkillError: If the atom is not unary.
+    """
+    predicate, args = split_atom(atom)
+    if len(args) != 1:
+        raise SkillError(f"cannot observe the non-unary atom {atom!r}")
+    grounding = table.grounding.lookup(predicate, table.types.get(args[0]))
+    value = percept.attributes.get(grounding.attribute)
+    if value is None:
+        return None
+    degree = grounding.degree(value)
+    if math.isnan(degree):
+        return None  # a learned grounding that does not know this reading
+    return degree >= TRUTH_THRESHOLD
+
+
+def position_of(call: SkillCall, symbol: str) -> np.ndarray:
+    """Return the position of ``symbol``'s anchor in the call, as floats.
+
+    Raises:
+        SkillError: If the anchor has no position (the step fails, the run
+            replans; it is no crash).
+    """
+    anchor = call.anchors[symbol]
+    if anchor.position is None:
+        raise SkillError(f"the anchor of {symbol} has no position")
+    return np.asarray(anchor.position, dtype=float)
+
+
+def standoff_pose(
+    robot: tuple[float, float], target: tuple[float, float], distance: float
+) -> worlds.Pose2D:
+    """Return the pose ``distance`` short of ``target`` on the line of sight, facing it.
+
+    >>> p = standoff_pose((0.0, 0.0), (3.0, 0.0), 1.0)
+    >>> round(p.x, 6), round(p.y, 6), round(p.yaw, 6)
+    (2.0, 0.0, 0.0)
+    """
+    dx, dy = target[0] - robot[0], target[1] - robot[1]
+    norm = math.hypot(dx, dy)
+    u = (dx / norm, dy / norm) if norm > 1e-9 else (1.0, 0.0)
+    # p = t - d û, heading û
+    return worlds.Pose2D(
+        target[0] - distance * u[0], target[1] - distance * u[1], math.atan2(u[1], u[0])
+    )
+
+
+def gonear(ctx: SkillContext, call: SkillCall) -> SkillResult:
+    """Drive to a stand-off pose in front of the object (line of sight), facing it."""
+    (symbol,) = call.args
+    target = position_of(call, symbol)
+    pose = ctx.world.pose_belief()
+    standoff = ctx.skill_config.standoff_for(ctx.table.types[symbol])
+    goal = standoff_pose(
+        (pose.x, pose.y), (float(target[0]), float(target[1])), standoff
+    )
+    if (
+        math.hypot(goal.x - pose.x, goal.y - pose.y) < ALREADY_THERE_M
+        and abs(math.remainder(goal.yaw - pose.yaw, math.tau)) < ALREADY_THERE_RAD
+    ):
+        # Not moving keeps the anchors current (no new image is needed).
+        return SkillResult(True, "already there")
+    result = ctx.world.apply(worlds.MoveTo(goal))
+    if not result.success:
+        return SkillResult(False, result.message or "the base did not move")
+    return SkillResult(True, f"stand-off {standoff:.2f} m", moved=True)
+
+
+def observe(ctx: SkillContext, call: SkillCall) -> SkillResult:
+    """Read the close-range feature (the label) of the object in the current image."""
+    (symbol,) = call.args
+    percept = ctx.current_percept(symbol)
+    if percept is None:
+        return SkillResult(False, f"{symbol} is not in the current image")
+    return _observations(ctx, call, percept, "camera")
+
+
+def smell(ctx: SkillContext, call: SkillCall) -> SkillResult:
+    """Take one electronic-nose reading near the object."""
+    readings = ctx.world.sense(worlds.NoseRequest())
+    ctx.trace.emit(
+        "acquisition",
+        ctx.world.time,
+        sensor="nose",
+        percepts=1,
+        reading=dict(readings[0].attributes),
+    )
+    pose = ctx.world.pose_belief()
+    percept = convert(readings[0], pose, ctx.table.vectors)
+    return _observations(ctx, call, percept, "nose")
+
+
+def _observations(
+    ctx: SkillContext, call: SkillCall, percept: anchoring.Percept, sensor: str
+) -> SkillResult:
+    values: dict[str, bool] = {}
+    degrees: dict[str, float] = {}
+    nothing = False
+    for atom in call.observes:
+        degrees[atom], empty = evidence_of(atom, percept, ctx.table)
+        nothing = nothing or empty
+    for atom in call.observes:
+        truth = truth_of(atom, percept, ctx.table)
+        if truth is None:
+            why = "senses nothing there to measure" if nothing else "could not measure"
+            return SkillResult(
+                False, f"the {sensor} {why} {atom}", degrees=degrees, nothing=nothing
+            )
+        values[atom] = truth
+    return SkillResult(True, observations=values, degrees=degrees)
+
+
+def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
+    """Send the gripper to the object: hand-camera fine approach, then close."""
+    (symbol,) = call.args
+    pose = ctx.world.pose_belief()
+    estimate = to_robot_frame(position_of(call, symbol), pose)
+    category = ctx.table.types[symbol]
+    try:
+        seen = ctx.world.sense(
+            worlds.HandCameraRequest(
+                category, (float(estimate[0]), float(estimate[1]), float(estimate[2]))
+            )
+        )
+    except ValueError as error:
+        return SkillResult(False, f"fine approach impossible: {error}")
+    ctx.trace.emit(
+        "acquisition", ctx.world.time, sensor="hand_camera", percepts=len(seen)
+    )
+    description = ctx.table.description(symbol)
+    best, best_d = None, math.inf
+    for raw in seen:
+        percept = convert(raw, pose, ctx.table.vectors)
+        degree = anchoring.match(description, percept.attributes, ctx.table.grounding)
+        if degree.possibility < TRUTH_THRESHOLD:
+            continue
+        # the neighbour of the right colour closest to the head-camera estimate
+        d = math.hypot(raw.position[0] - estimate[0], raw.position[1] - estimate[1])
+        if d < best_d:
+            best, best_d = raw, d
+    if best is None:
+        return SkillResult(False, f"the hand camera does not see {symbol}")
+    point = tuple(float(v) for v in best.position)
+    result = ctx.world.apply(worlds.Grasp(point))  # type: ignore[arg-type]
+    if not result.success:
+        return SkillResult(False, result.message or "the grasp failed")
+    ctx.held[symbol] = point  # type: ignore[assignment]
+    return SkillResult(True, manipulated=(symbol,))
+
+
+def release(ctx: SkillContext, call: SkillCall) -> SkillResult:
+    """Put the held object down where it was picked up (robot frame)."""
+    (symbol,) = call.args
+    point = ctx.held.get(symbol)
+    if point is None:
+        return SkillResult(False, f"the robot is not holding {symbol}")
+    result = ctx.world.apply(worlds.Place(point))
+    if not result.success:
+        return SkillResult(False, result.message or "the release failed")
+    del ctx.held[symbol]
+    return SkillResult(True, manipulated=(symbol,))
+
+
+#: The default skills: action name -> skill.
+SKILLS: dict[str, Skill] = {
+    "gonear": Skill(gonear),
+    "observe": Skill(observe, senses=frozenset({"label"})),
+    "smell": Skill(smell, senses=frozenset({"odour"})),
+    "grasp": Skill(grasp),
+    "release": Skill(release),
+}
+
+
+def default_skill_set() -> SkillSet:
+    """Return the default skills (:data:`SKILLS`) as one run's skill set."""
+    return SkillSet(SKILLS)

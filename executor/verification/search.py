@@ -1,0 +1,111 @@
+"""Candidates of a description in view, and a search for more.
+
+A verification needs every candidate of a definite description, not only the
+one Find grounded: :func:`others_in_view` lists the other candidates of the
+current image, :func:`search` looks again and then toward where the other
+objects of the class are expected, and :func:`percept_at` finds the object at
+the place a candidate was sensed. Candidates are one object when they lie
+within :data:`executor.resolution.places.SAME_PLACE` of each other (:func:`at_any`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+import anchoring
+from executor.core.phases import PhasePort
+from executor.resolution.places import near
+
+#: Rounds of fresh looks a verification's search takes while it finds nothing
+#: new and has seen fewer objects than the world model has of the class.
+SEARCH_ROUNDS = 3
+
+
+def others_in_view(
+    port: PhasePort, symbol: str, known: Sequence[anchoring.Percept]
+) -> list[anchoring.Percept]:
+    """Return the candidates in the current image other than ``known``, best first."""
+    resolver = port.resolver
+    category = resolver.category_of(symbol)
+    percepts = resolver.unclaimed(symbol, resolver.acquire(category).percepts)
+    held = anchoring.find_hypotheses(
+        symbol,
+        port.table.description(symbol),
+        percepts,
+        port.table.grounding,
+        resolver.manager.find_params,
+    )
+    places = [xy(p) for p in known]
+    return [c.percept for c in held.candidates if not at_any(c.percept, places)]
+
+
+def search(
+    port: PhasePort, symbol: str, tried: Sequence[np.ndarray], rounds: int = 1
+) -> list[anchoring.Percept]:
+    """Look again, then toward where the other objects of the class are expected.
+
+    Up to ``rounds`` times, while a round finds nothing new and fewer places
+    were seen than the world model has objects of the class (each image may
+    miss an object).
+
+    Returns:
+        The new candidates (not where a tried one was), best first per image.
+    """
+    resolver = port.resolver
+    category = resolver.category_of(symbol)
+    port.trace.emit("hypothesis", port.time, symbol=symbol, search=True)
+    found: list[anchoring.Percept] = []
+    places = list(tried)
+    targets = [None] + [
+        xy
+        for other, xy in sorted(resolver.expected.items())
+        if other != symbol and port.table.types.get(other) == category
+    ]
+    for _ in range(rounds):
+        for target in targets:
+            if target is not None:
+                resolver.turn_toward(target)
+            resolver.acquire(category, fresh=True)
+            for percept in others_in_view(port, symbol, []):
+                if not at_any(percept, places):
+                    found.append(percept)
+                    places.append(xy(percept))
+        if found or len(places) >= len(targets) - 1:
+            break
+    return found
+
+
+def percept_at(
+    port: PhasePort, name: str, place: np.ndarray
+) -> anchoring.Percept | None:
+    """Return a percept of the object at ``place``: ``name``'s, or in fresh images.
+
+    ``name``'s anchor may have gone onto another percept while the robot stood
+    at the candidate (a look-alike taken while its own object was missed);
+    what was sensed there is the object at ``place``, so that is looked for.
+    """
+    anchor = port.resolver.manager.anchors.get(name)
+    if anchor is not None and anchor.percept is not None:
+        if at_any(anchor.percept, [place]):
+            return anchor.percept
+    resolver = port.resolver
+    return resolver.look_at(resolver.category_of(name), place)
+
+
+def xy(percept: anchoring.Percept) -> np.ndarray:
+    """Return the percept's planar position (NaN where it has none).
+
+    >>> xy(anchoring.Percept("camera:1", "camera", 0.0, {"position": (1, 2, 0)}))
+    array([1., 2.])
+    """
+    position = percept.position()
+    if position is None:
+        return np.full(2, np.nan)
+    return np.asarray(position[:2], dtype=float)
+
+
+def at_any(percept: anchoring.Percept, places: Sequence[np.ndarray]) -> bool:
+    """Return True if ``percept`` lies where one of ``places`` is (one object)."""
+    return any(near(percept, p) for p in places)
