@@ -14,6 +14,10 @@ calls them at their points of a run:
 * ``final``: in order, once a plan reached its goal leaf, with the knowledge
   base (a contradiction raises :class:`~executor.core.outcome.GoalContradicted`);
 * ``report``: how each goal atom is known, for the outcome.
+
+:class:`RunPort` is the port the executor builds for each call: the run's parts
+a phase may use and the executor's walk, check and move, with the skills of the
+walk the phase is called in.
 """
 
 from __future__ import annotations
