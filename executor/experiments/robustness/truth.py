@@ -116,7 +116,7 @@ def sensed_atoms(report: Any) -> list[tuple[str, list[str], bool]]:
     An atom sensed but of unknown truth to the run (``holds`` None) claims
     nothing and is left out.
 
-    >>> from executor.goal_check import GoalAtom
+    >>> from executor.core.outcome import GoalAtom
     >>> class R: goal = (GoalAtom("near c", "assumed", "effect"),
     ...                  GoalAtom("white-label c", "sensed", "observed", False))
     >>> sensed_atoms(R())
