@@ -1,7 +1,6 @@
 """A sensing action with effects, run on the scripted double: its effects are known after it."""
 
 import planner
-from executor.execute import Executor
 from executor.knowledge import KnowledgeBase
 from executor.skills import SkillConfig
 from tests.executor import cases
@@ -43,7 +42,7 @@ def test_a_run_reaches_a_goal_that_needs_the_sensing_effect() -> None:
     result = planner.solve(problem, engine="pyperplan")
     assert result.status is planner.Status.SOLVED, result.message
     world = cases.boxes(tagged="q")
-    run = Executor(
+    run = cases.build(
         world,
         cases.table(),
         skill_config=SkillConfig(default_standoff=0.45),
