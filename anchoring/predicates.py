@@ -103,6 +103,60 @@ def _check_finite(name: str, *values: float) -> None:
         raise ValueError(f"{name}: parameters must be finite, got {values}")
 
 
+def unwrap_corners(
+    name: str, corners: tuple[float, ...], period: float | None
+) -> tuple[float, ...]:
+    """Return a membership's corners in increasing order, going round a circle.
+
+    Without a period the corners must already be in order. With one (a hue, an
+    angle) a corner below the one before it is taken one period further on, as
+    often as needed, so an interval may cross the period's start: red hues from
+    340 through 360 to 20 degrees are ``(340, 350, 10, 20)``. The corners may
+    then span at most one period.
+
+    Args:
+        name: The membership's name (for the message).
+        corners: Its corners, first foot first.
+        period: The period of a circular quantity, or None.
+
+    Returns:
+        The corners, each at least the one before it.
+
+    Raises:
+        ValueError: If the corners are out of order without a period, or span
+            more than one period (or none) with it.
+
+    >>> unwrap_corners("Trapezoid", (340.0, 350.0, 10.0, 20.0), 360.0)
+    (340.0, 350.0, 370.0, 380.0)
+    >>> unwrap_corners("Trapezoid", (-20.0, -10.0, 10.0, 20.0), 360.0)
+    (-20.0, -10.0, 10.0, 20.0)
+    """
+    _check_finite(name, *corners)
+    letters = "abcd"[: len(corners)]
+    plain = tuple(float(c) for c in corners)
+    if period is None:
+        if any(lo > hi for lo, hi in zip(plain, plain[1:], strict=False)):
+            raise ValueError(
+                f"{name} needs {' <= '.join(letters)}, got {plain} (a circular "
+                "quantity such as hue takes a period, and its corners may then "
+                "wrap around)"
+            )
+        return plain
+    if not (np.isfinite(period) and period > 0.0):
+        raise ValueError(f"{name} period must be positive, got {period}")
+    out = [plain[0]]
+    for corner in plain[1:]:
+        if corner < out[-1]:
+            corner += period * float(np.ceil((out[-1] - corner) / period))
+        out.append(corner)
+    if not 0.0 < out[-1] - out[0] <= period:
+        raise ValueError(
+            f"{name} corners {plain} must span more than nothing and at most one "
+            f"period {period}"
+        )
+    return tuple(out)
+
+
 def _wrap(x: np.ndarray, start: float, period: float | None) -> np.ndarray:
     """Map a circular quantity (e.g. hue) into [start, start + period)."""
     if period is None:
@@ -112,7 +166,15 @@ def _wrap(x: np.ndarray, start: float, period: float | None) -> np.ndarray:
 
 @dataclass(frozen=True, slots=True)
 class Trapezoid:
-    """Trapezoidal membership, optionally on a circular quantity of the given period."""
+    """Trapezoidal membership, optionally on a circular quantity of the given period.
+
+    With a period the corners may wrap around (:func:`unwrap_corners`); they are
+    stored unwrapped, each at least the one before it.
+
+    >>> red = Trapezoid(340.0, 350.0, 10.0, 20.0, period=360.0)
+    >>> (red.c, red.d), red(np.array([345.0, 0.0, 15.0, 180.0])).tolist()
+    ((370.0, 380.0), [0.5, 1.0, 0.5, 0.0])
+    """
 
     a: float
     b: float
@@ -122,16 +184,11 @@ class Trapezoid:
     kind: str = field(default="numeric", init=False)
 
     def __post_init__(self) -> None:
-        _check_finite("Trapezoid", self.a, self.b, self.c, self.d)
-        if not self.a <= self.b <= self.c <= self.d:
-            raise ValueError(
-                "Trapezoid needs a <= b <= c <= d, got "
-                f"{self.a, self.b, self.c, self.d}"
-            )
-        if self.period is not None and not 0 < self.d - self.a <= self.period:
-            raise ValueError(
-                f"Trapezoid period must be positive and cover [a, d], got {self.period}"
-            )
+        corners = unwrap_corners(
+            "Trapezoid", (self.a, self.b, self.c, self.d), self.period
+        )
+        for letter, value in zip("abcd", corners, strict=True):
+            object.__setattr__(self, letter, value)
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
         """Return the degree of each value."""
@@ -141,7 +198,10 @@ class Trapezoid:
 
 @dataclass(frozen=True, slots=True)
 class Triangle:
-    """Triangular membership with feet ``a``, ``c`` and peak ``b``."""
+    """Triangular membership with feet ``a``, ``c`` and peak ``b``.
+
+    With a period the corners may wrap around, as a :class:`Trapezoid`'s.
+    """
 
     a: float
     b: float
@@ -150,15 +210,11 @@ class Triangle:
     kind: str = field(default="numeric", init=False)
 
     def __post_init__(self) -> None:
-        _check_finite("Triangle", self.a, self.b, self.c)
-        if not self.a <= self.b <= self.c or self.a == self.c:
-            raise ValueError(
-                f"Triangle needs a <= b <= c and a < c, got {self.a, self.b, self.c}"
-            )
-        if self.period is not None and not 0 < self.c - self.a <= self.period:
-            raise ValueError(
-                f"Triangle period must be positive and cover [a, c], got {self.period}"
-            )
+        corners = unwrap_corners("Triangle", (self.a, self.b, self.c), self.period)
+        if corners[0] == corners[2]:
+            raise ValueError(f"Triangle needs a < c, got {corners}")
+        for letter, value in zip("abc", corners, strict=True):
+            object.__setattr__(self, letter, value)
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
         """Return the degree of each value."""

@@ -59,6 +59,21 @@ def test_periodic_red_wraps_around_the_hue_circle(hue):
     assert red(np.array([0.5]))[0] == 0.0
 
 
+@pytest.mark.parametrize("hue", [345.0, 355.0, 0.0, 10.0, 19.0, 705.0, -5.0])
+def test_a_hue_interval_may_wrap_around_zero(hue):
+    red = Trapezoid(340.0, 350.0, 10.0, 20.0, period=360.0)
+    same = Trapezoid(-20.0, -10.0, 10.0, 20.0, period=360.0)
+    assert red(np.array([hue]))[0] == pytest.approx(same(np.array([hue]))[0])
+    assert red(np.array([hue]))[0] > 0.0
+    assert red(np.array([180.0]))[0] == 0.0
+
+
+def test_a_wrapped_triangle_peaks_past_the_period_start():
+    mu = Triangle(350.0, 0.0, 10.0, period=360.0)
+    assert (mu.a, mu.b, mu.c) == (350.0, 360.0, 370.0)
+    assert mu(np.array([0.0, 355.0, 5.0])).tolist() == [1.0, 0.5, 0.5]
+
+
 def test_categorical_maps_labels_and_defaults():
     mu = Categorical({"cup": 1.0, "mug": 0.8}, default=0.1)
     assert mu(np.array(["cup", "mug", "box"], dtype=object)).tolist() == [1.0, 0.8, 0.1]
@@ -71,6 +86,8 @@ def test_categorical_maps_labels_and_defaults():
         (lambda: Trapezoid(0.0, 1.0, 2.0, np.nan), "finite"),
         (lambda: Trapezoid(0.0, 1.0, 2.0, 3.0, period=2.0), "period"),
         (lambda: Trapezoid(0.0, 0.0, 0.0, 0.0, period=1.0), "period"),
+        (lambda: Trapezoid(340.0, 350.0, 10.0, 20.0), "takes a period"),
+        (lambda: Trapezoid(0.0, 300.0, 200.0, 10.0, period=360.0), "one period"),
         (lambda: Triangle(0.0, 0.0, 0.0), "a < c"),
         (lambda: Triangle(0.0, 2.0, 1.0), "a <= b <= c"),
         (lambda: Gaussian(0.0, 0.0), "sigma"),
