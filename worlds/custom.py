@@ -38,6 +38,7 @@ def _spec(
     colour: Colour,
     *,
     label: bool,
+    readable_front: bool,
     odour: tuple[float, ...] | None,
     graspable: bool,
     surface: bool,
@@ -56,7 +57,7 @@ def _spec(
         graspable=graspable,
         surface=surface,
         label_rgba=WHITE_LABEL if label else None,
-        readable_front=label,
+        readable_front=label or readable_front,
         odour=odour,
         urdf=urdf_file,
     )
@@ -69,6 +70,7 @@ def box(
     colour: Colour,
     *,
     label: bool = False,
+    readable_front: bool = False,
     odour: tuple[float, ...] | None = None,
     graspable: bool = False,
     surface: bool = False,
@@ -83,7 +85,11 @@ def box(
         size: Full sizes along x, y, z (m).
         colour: RGBA in [0, 1].
         label: Whether a white label is on its front (+x) face; the camera reads
-            it (attribute ``label`` 1/0) within ``label_range`` when facing it.
+            it (attribute ``label`` 1.0) within ``label_range`` when facing it.
+        readable_front: Whether the camera reads the front face of an object
+            without a label too (attribute ``label`` 0.0 there), so that "no
+            label" can be observed; a labelled object's front is always read.
+            Give it to every object a sensing action may look at.
         odour: What it emits over ``worlds.nose.COMPOUNDS`` (furans, pyrazines,
             aldehydes, acids, alcohols, water), or ``None``.
         graspable: Whether the arm can pick it up (no grasp succeeds otherwise).
@@ -96,6 +102,9 @@ def box(
 
     >>> box("crate", "crate", (0.4, 0.3, 0.2), (0.8, 0.1, 0.1, 1.0)).half_extents
     (0.2, 0.15, 0.1)
+    >>> box("crate", "crate", (0.4, 0.3, 0.2), (0.8, 0.1, 0.1, 1.0),
+    ...     readable_front=True).readable_front
+    True
     """
     x, y, z = size
     return _spec(
@@ -105,6 +114,7 @@ def box(
         (x / 2.0, y / 2.0, z / 2.0),
         colour,
         label=label,
+        readable_front=readable_front,
         odour=odour,
         graspable=graspable,
         surface=surface,
@@ -121,6 +131,7 @@ def cylinder(
     colour: Colour,
     *,
     label: bool = False,
+    readable_front: bool = False,
     odour: tuple[float, ...] | None = None,
     graspable: bool = False,
     surface: bool = False,
@@ -139,6 +150,7 @@ def cylinder(
         (radius, radius, height / 2.0),
         colour,
         label=label,
+        readable_front=readable_front,
         odour=odour,
         graspable=graspable,
         surface=surface,
@@ -154,6 +166,7 @@ def sphere(
     colour: Colour,
     *,
     label: bool = False,
+    readable_front: bool = False,
     odour: tuple[float, ...] | None = None,
     graspable: bool = False,
     technique: Technique = Technique.COLOUR_SEGMENTATION,
@@ -171,6 +184,7 @@ def sphere(
         (radius, radius, radius),
         colour,
         label=label,
+        readable_front=readable_front,
         odour=odour,
         graspable=graspable,
         surface=False,
@@ -187,6 +201,7 @@ def urdf(
     *,
     half_extents: tuple[float, float, float] | None = None,
     label: bool = False,
+    readable_front: bool = False,
     odour: tuple[float, ...] | None = None,
     graspable: bool = False,
     surface: bool = False,
@@ -208,6 +223,7 @@ def urdf(
         half_extents: The model's half sizes about its origin; measured from the
             file (:func:`~worlds.scene.urdf_half_extents`) when ``None``.
         label: As :func:`box`.
+        readable_front: As :func:`box`.
         odour: As :func:`box`.
         graspable: As :func:`box`.
         surface: As :func:`box`.
@@ -228,6 +244,7 @@ def urdf(
         half_extents,
         colour,
         label=label,
+        readable_front=readable_front,
         odour=odour,
         graspable=graspable,
         surface=surface,
@@ -253,8 +270,11 @@ class CustomWorld(LaidOutWorld):
             has its category as type and no predicates.
         pddl: The ``(domain, problem)`` files, or ``None`` (then
             :meth:`pddl_files` raises ``FileNotFoundError``).
-        **kwargs: ``seed``, ``camera``, ``robot``, ``gui``, ``faults`` of
-            :class:`~worlds.world.BulletWorld`.
+        **kwargs: ``seed``, ``camera``, ``robot``, ``gui``, ``faults`` and
+            ``frame_sink`` of :class:`~worlds.world.BulletWorld`. A scenario's
+            world factory is called with ``seed=``, ``gui=`` and, for a report
+            or a recording, ``frame_sink=`` (every camera image goes to it), and
+            with ``faults=`` under the fault knobs: pass them all on here.
 
     Raises:
         ValueError: If a PDDL file does not exist (naming it), or the layout is

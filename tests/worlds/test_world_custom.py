@@ -138,6 +138,19 @@ def test_the_label_is_read_from_close_by_and_facing_it(can_file: Path) -> None:
         assert near.attributes["label"] == 1.0
 
 
+def test_a_readable_front_without_a_label_reads_no_label() -> None:
+    plain = box("crate", "crate", (0.3, 0.4, 0.3), (0.8, 0.2, 0.1, 1.0))
+    read = box(
+        "crate", "crate", (0.3, 0.4, 0.3), (0.8, 0.2, 0.1, 1.0), readable_front=True
+    )
+    assert not plain.readable_front and plain.label_rgba is None
+    for spec, expected in ((plain, None), (read, 0.0)):
+        layout = Layout((Placed(spec, 1.0, 0.0, yaw=math.pi),), (FLOOR,))
+        with CustomWorld(layout, robot=ROBOT, seed=0) as world:
+            (seen,) = world.sense(CameraRequest("crate"))
+            assert seen.attributes.get("label") == expected
+
+
 def test_the_nose_smells_the_mug_from_behind_it(can_file: Path) -> None:
     with desk_world(can_file) as world:
         def smell() -> np.ndarray:
