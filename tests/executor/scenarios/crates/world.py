@@ -8,7 +8,6 @@ world factory. Which crate carries the label is drawn from the seed, or given
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -52,9 +51,13 @@ def layout(marked: str) -> Layout:
     objects = []
     for name, (x, y) in PLACES.items():
         spec = box(
-            name, "crate", (0.3, 0.4, 0.3), (0.1, 0.3, 0.9, 1.0), label=name == marked
+            name,
+            "crate",
+            (0.3, 0.4, 0.3),
+            (0.1, 0.3, 0.9, 1.0),
+            label=name == marked,
+            readable_front=True,
         )
-        spec = replace(spec, readable_front=True)
         objects.append(Placed(spec, x, y, yaw=math.atan2(-y, -x)))
     return Layout(objects=tuple(objects))
 
