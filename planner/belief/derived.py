@@ -21,7 +21,6 @@ an observation or a condition reads it.
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -92,7 +91,7 @@ class Definitions:
     by_atom: dict[int, Definition] = field(
         default_factory=dict, compare=False, hash=False, repr=False
     )
-    constant: dict[tuple, bool | None] = field(
+    constant: dict[tuple, bool] = field(
         default_factory=dict, compare=False, hash=False, repr=False
     )
 
@@ -210,23 +209,47 @@ def settle(
         if not d.reads & free:
             value: bool | None = d.value(known)
         else:
-            touched = tuple(f for f in factors if f.mask & d.reads)
-            part = known & d.reads & ~free
-            key = (d.atom, part, touched)
-            if key in defs.constant:
-                value = defs.constant[key]
-            else:
-                seen = {
-                    d.value(part | sum(combo))
-                    for combo in itertools.product(*(f.values for f in touched))
-                }
-                value = seen.pop() if len(seen) == 1 else None
-                if len(defs.constant) >= CONSTANT_MEMO:
-                    defs.constant.clear()  # a memo, not a record: bound its memory
-                defs.constant[key] = value
+            value = _constant(d, known, factors, defs)
         if value is None:
             continue
         lazy &= ~bit
         if value:
             known |= bit
     return known, lazy
+
+
+def _constant(
+    d: Definition, known: int, factors: Sequence[Factor], defs: Definitions
+) -> bool | None:
+    """Return the value of ``d`` if it is the same in every state, else None.
+
+    ``d`` reads a factor atom, and every factor atom takes both values, so its disjunction
+    cannot be false everywhere: it is constant (true) exactly when one literal holds in
+    the known part, or when one of the factors it reads makes a literal true in each of
+    its values (the factors are independent: otherwise a value falsifying every literal
+    could be picked from each).
+    """
+    outside = d.reads & ~_union(factors)
+    if known & d.pos & outside or ~known & d.neg & outside:
+        return not d.negated
+    for f in factors:
+        if not f.mask & d.reads:
+            continue
+        key = (d.atom, f)
+        always = defs.constant.get(key)
+        if always is None:
+            pos, neg = d.pos & f.mask, d.neg & f.mask
+            always = all(v & pos or ~v & neg for v in f.values)
+            if len(defs.constant) >= CONSTANT_MEMO:
+                defs.constant.clear()  # a memo, not a record: bound its memory
+            defs.constant[key] = always
+        if always:
+            return not d.negated
+    return None
+
+
+def _union(factors: Sequence[Factor]) -> int:
+    m = 0
+    for f in factors:
+        m |= f.mask
+    return m

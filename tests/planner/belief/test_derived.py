@@ -107,3 +107,56 @@ def test_a_definition_checks_what_it_reads():
         Definition(atom=1, pos=0, neg=0, negated=False)
     with pytest.raises(ValueError, match="its own atom"):
         Definition(atom=1, pos=0b10, neg=0, negated=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(
+        st.sets(st.integers(0, 7), min_size=1, max_size=8), min_size=1, max_size=3
+    ),
+    st.integers(0, 2**9 - 1),
+    st.integers(0, 2**9 - 1),
+    st.integers(0, 2**9 - 1),
+    st.booleans(),
+)
+def test_settle_finds_a_definition_constant_exactly_when_it_is(
+    factor_values, known, pos, neg, negated
+):
+    from itertools import product
+
+    from planner.belief.derived import Definitions, settle
+    from planner.belief.factor import Factor
+
+    # Factors over disjoint 3-atom blocks (atoms 0-8), values given as 3-bit patterns;
+    # the defined atom is 9 and reads any of atoms 0-8 (pos and neg disjoint).
+    factors = []
+    for k, values in enumerate(factor_values):
+        shifted = frozenset(v << 3 * k for v in values)
+        mask = 0
+        for v in shifted:
+            mask |= v
+        both = [a for a in range(3 * k, 3 * k + 3) if any(v >> a & 1 for v in shifted)
+                and not all(v >> a & 1 for v in shifted)]
+        if not both:
+            continue
+        keep = sum(1 << a for a in both)
+        factors.append(Factor(keep, frozenset(v & keep for v in shifted)))
+    free = 0
+    for f in factors:
+        free |= f.mask
+    known &= ~free & (2**9 - 1)
+    neg &= ~pos
+    if not (pos | neg):
+        pos = 1
+    d = Definition(atom=9, pos=pos, neg=neg, negated=negated)
+    if not d.reads & free:
+        return
+    seen = {
+        d.value(known | sum(combo)) for combo in product(*(f.values for f in factors))
+    }
+    defs = Definitions((d,))
+    after_known, lazy = settle(known, factors, 1 << 9, defs, -1)
+    if len(seen) == 1:
+        assert lazy == 0 and bool(after_known >> 9 & 1) == seen.pop()
+    else:
+        assert lazy == 1 << 9 and not after_known >> 9 & 1
