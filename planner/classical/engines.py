@@ -52,10 +52,16 @@ class CallStatus(Enum):
 
 @dataclass(frozen=True, slots=True)
 class Query:
-    """One classical problem: a fully known state and a goal (``None``: the task's)."""
+    """One classical problem: a fully known state and a goal (``None``: the task's).
+
+    ``avoid``: atoms whose value the asker does not know; among shortest plans, one with
+    the fewest actions whose precondition reads them is preferred (a hint: engines that
+    cannot weigh it ignore it).
+    """
 
     state: int
     goal: Formula | None = None
+    avoid: int = 0
 
 
 @dataclass(frozen=True, slots=True)

@@ -41,6 +41,8 @@ from dataclasses import dataclass
 
 from planner import formula as fm
 from planner.classical.engines import CallResult, CallStatus, ClassicalEngine, Query
+from planner.classical.greedy import MAX_EXPANSIONS, GreedySearch
+from planner.classical.state_space import key_actions, keyed, plan_path, written_atoms
 from planner.grounding.ground import GroundAction, GroundTask
 
 #: Precondition tests one query may spend here (a few tenths of a second in this process).
@@ -60,18 +62,22 @@ class Budget:
 
     Attributes:
         tests: precondition tests (an expanded state costs one per action keyed on
-            one of its true atoms, see :func:`key_actions`).
+            one of its true atoms, see
+            :func:`planner.classical.state_space.key_actions`).
         states: states stored.
+        greedy: states the greedy search (:mod:`planner.classical.greedy`) may expand
+            once the breadth-first search is over its budget (0: none).
 
     Raises:
-        ValueError: for a budget below 1.
+        ValueError: for a breadth-first budget below 1 or a negative greedy one.
     """
 
     tests: int = MAX_TESTS
     states: int = MAX_STATES
+    greedy: int = MAX_EXPANSIONS
 
     def __post_init__(self) -> None:
-        if self.tests < 1 or self.states < 1:
+        if self.tests < 1 or self.states < 1 or self.greedy < 0:
             raise ValueError(f"a search budget is at least 1, got {self}")
 
 
@@ -104,8 +110,18 @@ class FirstSearch:
         self.searched = 0
         self.handed_on = 0
         self._gave_up = 0
-        self._always, self._by_atom = key_actions([a for a in task.actions if a.is_classical])
+        # Queries breadth-first search gave up on (then searched greedily), and those it
+        # settled: past GIVE_UP_AFTER, once the former outnumber the latter, the greedy
+        # search is tried at once.
+        self._wide = 0
+        self._narrow = 0
+        ordinary = [a for a in task.actions if a.is_classical]
+        self._always, self._by_atom = key_actions(ordinary, written_atoms(task.actions))
+        self._greedy = GreedySearch(
+            ordinary, len(task.atoms), self._candidates, max(self.budget.greedy, 1)
+        )
         self._goals: dict[object, object] = {}
+        self._reads = [_atoms_mask(a.pre) for a in task.actions]
 
     @property
     def calls(self) -> int:
@@ -157,45 +173,86 @@ class FirstSearch:
         return test
 
     def _search(self, query: Query, deadline: float) -> CallResult:
-        """Breadth-first search from ``query.state``; GAVE_UP past the budget."""
+        """Breadth-first, then greedy search from ``query.state``; GAVE_UP past both budgets."""
+        atoms = _positive_atoms(self.task.goal if query.goal is None else query.goal)
+        greedy = self._greedy.usable and atoms is not None and self.budget.greedy > 0
+        if not greedy or not (
+            self._wide >= GIVE_UP_AFTER and self._wide > self._narrow
+        ):
+            answer = self._breadth_first(query, deadline)
+            if answer.status is not CallStatus.GAVE_UP or not greedy:
+                self._narrow += answer.status is not CallStatus.GAVE_UP
+                return answer
+            self._wide += 1
+        else:
+            answer = CallResult(CallStatus.GAVE_UP)
+        assert atoms is not None
+        found = self._greedy.search(query.state, atoms, deadline)
+        if found.status is CallStatus.GAVE_UP:
+            return answer
+        return found
+
+    def _candidates(self, state: int) -> list[GroundAction]:
+        """Return the actions keyed on an atom true in ``state`` and the unkeyed ones."""
+        return keyed(state, self._always, self._by_atom)
+
+    def _breadth_first(self, query: Query, deadline: float) -> CallResult:
+        """Breadth-first search from ``query.state``; GAVE_UP past the budget.
+
+        With ``query.avoid``, among the shortest plans, the one with the fewest steps whose
+        precondition reads those atoms: each state keeps the parent with the fewest such
+        steps (the first found on ties), and the layer where the goal is first reached is
+        finished before its cheapest goal state is taken. Without, the first goal state
+        found ends the search.
+        """
         goal = self._goal(query)
         if goal(query.state):  # type: ignore[operator]
             return CallResult(CallStatus.SOLVED, ())
         always, by_atom = self._always, self._by_atom
+        avoid, reads = query.avoid, self._reads
         parent: dict[int, tuple[int, int] | None] = {query.state: None}
+        cost = {query.state: 0}
         layer = [query.state]
         tests = 0
         expanded = 0
         while layer:
             following: list[int] = []
+            fresh: set[int] = set()  # reached from this layer (avoid only)
+            goals: list[int] = []
             for state in layer:
                 expanded += 1
                 if expanded % CLOCK_EVERY == 0 and time.monotonic() > deadline:
                     return CallResult(CallStatus.TIMEOUT, message="time limit reached")
-                candidates = list(always)
-                rest = state
-                while rest:  # the actions keyed on an atom true in ``state``
-                    low = rest & -rest
-                    rest ^= low
-                    keyed = by_atom.get(low.bit_length() - 1)
-                    if keyed is not None:
-                        candidates.extend(keyed)
+                candidates = keyed(state, always, by_atom)
                 tests += len(candidates)
                 candidates.sort(key=_index_of, reverse=self.later_first)
+                here = cost[state]
                 for action in candidates:
                     if not action.test(state):
                         continue
                     after = action.apply(state)
+                    c = here + 1 if reads[action.index] & avoid else here
                     if after in parent:
+                        if avoid and after in fresh and c < cost[after]:
+                            parent[after] = (state, action.index)
+                            cost[after] = c
                         continue
                     parent[after] = (state, action.index)
+                    cost[after] = c
+                    if avoid:
+                        fresh.add(after)
                     if goal(after):  # type: ignore[operator]
-                        return CallResult(CallStatus.SOLVED, _path(parent, after))
+                        if not avoid:
+                            return CallResult(CallStatus.SOLVED, plan_path(parent, after))
+                        goals.append(after)
                     following.append(after)
                 if tests > self.budget.tests or len(parent) > self.budget.states:
                     return CallResult(
                         CallStatus.GAVE_UP, message="over the in-process budget"
                     )
+            if goals:
+                best = min(goals, key=lambda g: cost[g])
+                return CallResult(CallStatus.SOLVED, plan_path(parent, best))
             layer = following
         return CallResult(
             CallStatus.UNSOLVABLE,
@@ -204,61 +261,25 @@ class FirstSearch:
         )
 
 
+def _positive_atoms(goal: fm.Formula) -> tuple[int, ...] | None:
+    """Return the atoms of a conjunction of positive atoms (or of one atom), else None.
+
+    >>> _positive_atoms(("and", (("atom", 3), ("atom", 1))))
+    (3, 1)
+    >>> _positive_atoms(("or", (("atom", 3), ("atom", 1)))) is None
+    True
+    """
+    parts = goal[1] if goal[0] == "and" else (goal,)
+    if any(p[0] != "atom" for p in parts):
+        return None
+    return tuple(p[1] for p in parts)
+
+
+def _atoms_mask(f: fm.Formula) -> int:
+    m = 0
+    for a in fm.atoms_of(f):
+        m |= 1 << a
+    return m
+
+
 _index_of = operator.attrgetter("index")
-
-
-def key_actions(
-    actions: list[GroundAction],
-) -> tuple[list[GroundAction], dict[int, list[GroundAction]]]:
-    """Key each action on one atom its precondition needs true, the rarest one.
-
-    An expanded state then tests only the actions keyed on its true atoms (a doors move
-    is keyed on the robot's cell), plus those whose precondition needs no atom true.
-
-    Returns:
-        The actions tested in every state, and atom -> the actions keyed on it (both
-        in index order).
-
-    >>> from planner.grounding.ground import GroundAction
-    >>> a = GroundAction("a", (), ("atom", 0), 0, 0, (), (), 0)
-    >>> b = GroundAction("b", (), ("and", (("atom", 0), ("atom", 1))), 0, 0, (), (), 1)
-    >>> always, by_atom = key_actions([a, b])
-    >>> always, sorted((k, [x.name for x in v]) for k, v in by_atom.items())
-    ([], [(0, ['a']), (1, ['b'])])
-    """
-    needs: list[list[int]] = []
-    uses: dict[int, int] = {}
-    for action in actions:
-        masks = fm.literal_masks(action.pre)
-        atoms = [] if masks is None else _bits(masks[0])
-        needs.append(atoms)
-        for atom in atoms:
-            uses[atom] = uses.get(atom, 0) + 1
-    always: list[GroundAction] = []
-    by_atom: dict[int, list[GroundAction]] = {}
-    for action, atoms in zip(actions, needs, strict=True):
-        if not atoms:
-            always.append(action)
-            continue
-        key = min(atoms, key=lambda a: (uses[a], a))
-        by_atom.setdefault(key, []).append(action)
-    return always, by_atom
-
-
-def _bits(mask: int) -> list[int]:
-    """Return the indices of the set bits of ``mask``, lowest first.
-
-    >>> _bits(0b10110)
-    [1, 2, 4]
-    """
-    return [i for i in range(mask.bit_length()) if mask >> i & 1]
-
-
-def _path(parent: dict[int, tuple[int, int] | None], state: int) -> tuple[int, ...]:
-    steps: list[int] = []
-    link = parent[state]
-    while link is not None:
-        state, index = link
-        steps.append(index)
-        link = parent[state]
-    return tuple(reversed(steps))

@@ -13,7 +13,7 @@ assertions.
 >>> [r.status.value for r in engine.solve([Query(5), Query(6)], timeout=1.0)]
 ['solved', 'unsolvable']
 >>> engine.calls, engine.asked
-(2, [Query(state=5, goal=None), Query(state=6, goal=None)])
+(2, [Query(state=5, goal=None, avoid=0), Query(state=6, goal=None, avoid=0)])
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 from planner import formula as fm
 from planner.classical.engines import CallResult, CallStatus, Query
+from planner.classical.state_space import plan_path
 from planner.grounding.ground import GroundTask
 
 #: A script answers one query.
@@ -97,7 +98,7 @@ def breadth_first(task: GroundTask, max_states: int = 100_000) -> Script:
             following: list[int] = []
             for state in layer:
                 if goal(state):
-                    return CallResult(CallStatus.SOLVED, _path(parent, state))
+                    return CallResult(CallStatus.SOLVED, plan_path(parent, state))
                 for action in actions:
                     if not action.test(state):
                         continue
@@ -116,13 +117,3 @@ def breadth_first(task: GroundTask, max_states: int = 100_000) -> Script:
         )
 
     return script
-
-
-def _path(parent: Mapping[int, tuple[int, int] | None], state: int) -> tuple[int, ...]:
-    steps: list[int] = []
-    link = parent[state]
-    while link is not None:
-        state, index = link
-        steps.append(index)
-        link = parent[state]
-    return tuple(reversed(steps))

@@ -20,7 +20,7 @@ from planner.belief.factored import (
     split,
     uncertain_mask,
 )
-from planner.classical.in_process import key_actions
+from planner.classical.state_space import key_actions, keyed, written_atoms
 from planner.grounding.ground import GroundAction, GroundTask
 
 #: Beliefs :meth:`SensingChoice.way_to` may visit before it gives up.
@@ -44,10 +44,11 @@ class SensingChoice:
                 self.observers.setdefault(atom, []).append(sensing)
         self.observed_any = _mask(self.observers)
         self.sense_masks = {a.index: fm.literal_masks(a.pre) for a in self.sensing}
+        changing = written_atoms(task.actions)
         self._always, self._by_atom = key_actions(
-            [a for a in task.actions if not a.is_sensing]
+            [a for a in task.actions if not a.is_sensing], changing
         )
-        self._sense_always, self._sense_by_atom = key_actions(self.sensing)
+        self._sense_always, self._sense_by_atom = key_actions(self.sensing, changing)
 
     def way_to(
         self, b: Belief, wanted: int, max_beliefs: int = WAY_BELIEFS
@@ -182,16 +183,9 @@ def _keyed(
     """Return the actions keyed on an atom of ``true`` and the unkeyed ones, by index.
 
     Only these can be known to apply where the atoms of ``true`` are the known true ones
-    (see :func:`planner.classical.in_process.key_actions`).
+    (see :func:`planner.classical.state_space.key_actions`).
     """
-    found = list(always)
-    rest = true
-    while rest:
-        low = rest & -rest
-        rest ^= low
-        keyed = by_atom.get(low.bit_length() - 1)
-        if keyed is not None:
-            found.extend(keyed)
+    found = keyed(true, always, by_atom)
     found.sort(key=lambda a: a.index, reverse=later_first)
     return found
 

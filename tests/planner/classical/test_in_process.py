@@ -17,6 +17,16 @@ from ..cases import BENCH, WORLDS
 from .test_script import corridor  # noqa: F401  (a fixture)
 
 
+def assert_reaches_goal(task, world: int, plan: tuple[int, ...]) -> None:  # type: ignore[no-untyped-def]
+    """Assert that ``plan`` applies step by step from ``world`` and ends in the goal."""
+    state = world
+    for index in plan:
+        action = task.actions[index]
+        assert not action.is_sensing and action.test(state)
+        state = action.apply(state)
+    assert task.goal_test(state)
+
+
 def never() -> ScriptedEngine:
     """Return an engine that proves every query unsolvable (and records them)."""
     return ScriptedEngine(from_table({}))
@@ -31,12 +41,7 @@ def test_it_finds_shortest_plans_without_calling_the_engine(corridor) -> None:  
     for world, result in zip(worlds, results, strict=True):
         assert result.status is CallStatus.SOLVED
         assert len(result.plan) == len(shortest(Query(world)).plan)
-        state = world
-        for index in result.plan:
-            action = corridor.actions[index]
-            assert not action.is_sensing and action.test(state)
-            state = action.apply(state)
-        assert corridor.goal_test(state)
+        assert_reaches_goal(corridor, world, result.plan)
     assert engine.calls == 0 and first.searched == len(worlds)
 
 
@@ -61,7 +66,7 @@ def test_past_the_budget_a_query_goes_to_the_engine_and_then_every_query_does(
     corridor,  # noqa: F811
 ) -> None:
     engine = never()
-    first = FirstSearch(corridor, engine, Budget(tests=1))
+    first = FirstSearch(corridor, engine, Budget(tests=1, greedy=0))
     worlds = [w for w in initial_worlds(corridor) if not corridor.goal_test(w)]
     queries = [Query(w) for w in worlds] * GIVE_UP_AFTER
     results = first.solve(queries, timeout=10.0)
@@ -177,3 +182,46 @@ def test_a_failed_search_runs_again_with_the_other_tie_break_then_the_engine(
         corridor, initial_belief(corridor), first, engine, limits
     )
     assert found == "the plan" and attempts == [True, False, "engine"]
+
+
+def test_over_the_breadth_first_budget_the_greedy_search_settles_a_query(
+    corridor,  # noqa: F811
+) -> None:
+    engine = never()
+    first = FirstSearch(corridor, engine, Budget(tests=1))
+    worlds = [w for w in initial_worlds(corridor) if not corridor.goal_test(w)]
+    results = first.solve([Query(w) for w in worlds], timeout=10.0)
+    for world, result in zip(worlds, results, strict=True):
+        assert result.status is CallStatus.SOLVED
+        assert_reaches_goal(corridor, world, result.plan)
+    assert engine.calls == 0 and first.searched == len(worlds)
+
+
+def test_among_shortest_plans_the_one_avoiding_unknown_atoms_is_taken(tmp_path) -> None:
+    from planner.grounding.ground import ground
+
+    # Two ways of two steps from a to d, through b or c (whose `open` is unknown).
+    (tmp_path / "d.pddl").write_text(
+        """(define (domain two) (:requirements :strips :typing) (:types cell)
+      (:predicates (at ?c - cell) (adj ?a ?b - cell) (open ?c - cell))
+      (:action move :parameters (?a ?b - cell)
+        :precondition (and (adj ?a ?b) (at ?a) (open ?b))
+        :effect (and (not (at ?a)) (at ?b)))
+      (:action look :parameters (?c - cell) :precondition (at ?c) :observe (open ?c)))"""
+    )
+    (tmp_path / "p.pddl").write_text(
+        """(define (problem p) (:domain two) (:objects a b c d - cell)
+      (:init (at a) (adj a b) (adj b d) (adj a c) (adj c d) (open b) (open d)
+        (unknown (open c)))
+      (:goal (at d)))"""
+    )
+    task = ground(read_problem(tmp_path / "d.pddl", tmp_path / "p.pddl"))
+    open_c = 1 << task.atoms.index(("open", ("c",)))
+    world = task.init | open_c  # the world where c is open
+    first = FirstSearch(task, never())
+    via = {}
+    for avoid in (0, open_c):
+        [result] = first.solve([Query(world, None, avoid)], timeout=10.0)
+        via[avoid] = [task.actions[i].label for i in result.plan]
+    assert via[0] == ["move a c", "move c d"]  # the tie-break alone: the later action
+    assert via[open_c] == ["move a b", "move b d"]
