@@ -129,6 +129,28 @@ def literal_masks(f: Formula) -> tuple[int, int] | None:
     return pos, neg
 
 
+def assign(f: Formula, fixed: int, state: int) -> Formula:
+    """Return ``f`` with the atoms of ``fixed`` (a mask) replaced by their value in ``state``.
+
+    >>> assign(("and", (atom(0), atom(1))), 0b01, 0b01)
+    ('atom', 1)
+    >>> assign(("and", (atom(0), atom(1))), 0b01, 0b00)
+    ('F',)
+    """
+    tag = f[0]
+    if tag == "atom":
+        if fixed >> f[1] & 1:
+            return TRUE if state >> f[1] & 1 else FALSE
+        return f
+    if tag == "not":
+        return negate(assign(f[1], fixed, state))
+    if tag == "and":
+        return conjoin(assign(g, fixed, state) for g in f[1])
+    if tag == "or":
+        return disjoin(assign(g, fixed, state) for g in f[1])
+    return f
+
+
 def evaluate(f: Formula, state: int) -> bool:
     """Evaluate ``f`` on ``state`` (slow path; :func:`compile_test` is faster).
 

@@ -41,7 +41,8 @@ from planner.belief.factored import (
     split,
     uncertain_mask,
 )
-from planner.classical.engines import CallStatus, ClassicalEngine, Query
+from planner.classical.engines import CallResult, CallStatus, ClassicalEngine, Query
+from planner.classical.state_space import written_atoms
 from planner.grounding.ground import GroundAction, GroundTask
 from planner.plan import FAIL, ActionNode, Plan, SenseNode
 from planner.search.limits import (
@@ -54,8 +55,11 @@ from planner.search.limits import (
 )
 from planner.search.plan_cache import SuffixCache
 from planner.search.sensing import SensingChoice, still_leads
+from planner.search.sharing import SharedNodes
+from planner.search.stuck import StuckWalk
 from planner.search.subgoals import serial_goals
-from planner.validation.belief_check import FAIL_LEAF, BeliefChecker
+from planner.search.telling import Telling
+from planner.validation.belief_check import BeliefChecker
 
 __all__ = [
     "ConditionalSearch",
@@ -85,10 +89,8 @@ class ConditionalSearch:
         self.task = task
         self.classical = classical
         self.limits = limits
-        self.memo: dict[Belief, object] = {}
         self.failed: dict[Belief, str] = {}  # beliefs that failed, not by the path: why
         self.failures = 0
-        self.by_key: dict[tuple[int, int], list[object]] = {}
         self.in_progress: set[Belief] = set()
         # The guide a look-ahead chose for a belief: the plan whose walk senses the most.
         self.preferred: dict[Belief, tuple[int, tuple[int, ...]]] = {}
@@ -106,12 +108,16 @@ class ConditionalSearch:
         self.caches: dict[int | None, SuffixCache] = {None: self.cache}
         self.whole: set[Belief] = set()
         self.checker = BeliefChecker(task, fail_ok=self._all_dead)
-        self.not_working: set[tuple[Plan, Belief]] = set()  # reuse tried, and failed
+        self.nodes = SharedNodes(
+            task, self.visible, self.checker, limits.reuse_candidates
+        )
         self.pre_mask = [
             self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
         ]
         self.goal_mask = self._mask(fm.atoms_of(task.goal))
+        self.unwritten = ~written_atoms(task.actions)
         self.senses = SensingChoice(task)
+        self.stuck = StuckWalk(self, Telling(task))
         self.sensing = self.senses.sensing
         self.observe_mask = self.senses.observe_mask
 
@@ -154,8 +160,8 @@ class ConditionalSearch:
 
     def solve(self, belief: Belief, depth: int) -> Plan:
         """Return a plan node for ``belief`` (``None`` when the goal already holds)."""
-        self._check(depth)
-        found, node = self._lookup(belief)
+        self.check(depth)
+        found, node = self.lookup(belief)
         if found:
             return node
         if belief in self.in_progress:
@@ -179,13 +185,13 @@ class ConditionalSearch:
                         on_path = on_path or failure.loop
                         self._failed_walk(failure)
                         continue
-                    self._remember(belief, node)
+                    self.remember(belief, node)
                     return node
                 if not serial:
                     break
                 self.whole.add(belief)  # one goal atom at a time failed: all at once
             if self.limits.allow_fail and self._all_dead(belief):
-                self._remember(belief, FAIL)  # no world here can reach the goal
+                self.remember(belief, FAIL)  # no world here can reach the goal
                 return FAIL
             message = str(last or "no classical plan leads anywhere from this belief")
             if on_path:  # the failure depends on the path here, not on the belief alone
@@ -211,18 +217,20 @@ class ConditionalSearch:
         # calls plans for all of them, and for what their own walks will need.
         opened = [p for _, _, o, _ in steps if o for p in o.values()]
         if end[0] == "stuck":
-            _, b, world, wanted = end
-            tail = self._to_sensing_position(b, world, wanted, depth + len(steps))
-            self._prefetch(opened)
+            _, b, world, wanted, blocking = end
+            tail = self.stuck.to_sensing_position(
+                b, world, wanted, blocking, depth + len(steps)
+            )
+            self.prefetch(opened)
         elif end[0] == "open":  # the walk's goal atom is known: plan the rest anew
-            self._prefetch([end[1], *opened])
+            self.prefetch([end[1], *opened])
             tail = self.solve(end[1], depth + len(steps))
         else:
             tail = end[1]
-            self._prefetch(opened)
-        return self._build(steps, None if tail is _GOAL else tail, depth)  # type: ignore[arg-type]
+            self.prefetch(opened)
+        return self.build(steps, None if tail is _GOAL else tail, depth)  # type: ignore[arg-type]
 
-    def _build(self, steps: list, node: Plan, depth: int) -> Plan:
+    def build(self, steps: list, node: Plan, depth: int) -> Plan:
         """Return the nodes of ``steps`` ending in ``node``, the other outcomes solved."""
         # Built from the end, each node remembered before the other outcomes of the steps
         # above it are solved, so those can share it.
@@ -240,7 +248,7 @@ class ConditionalSearch:
                     tuple(self.task.atom_label(a) for a in action.observes),
                     tuple(sorted(branches.items(), reverse=True)),
                 )
-            self._remember(b_k, node)
+            self.remember(b_k, node)
         return node
 
     def _trace(
@@ -262,7 +270,8 @@ class ConditionalSearch:
         if target is None:
             end_mask, end_goal = self.goal_mask, self.task.goal
         else:
-            end_mask, end_goal = 1 << target, fm.atom(target)
+            end_goal = self._target_goal(target)
+            end_mask = self._mask(fm.atoms_of(end_goal))
         steps: list[
             tuple[Belief, GroundAction, dict | None, tuple[bool, ...] | None]
         ] = []
@@ -272,14 +281,14 @@ class ConditionalSearch:
         i = 0
         b = belief
         while True:
-            self._check(depth + len(steps))
+            self.check(depth + len(steps))
             if b is not belief:
-                found, node = self._lookup(b)
+                found, node = self.lookup(b)
                 if found:
                     return steps, ("node", _GOAL if node is None else node)
             if self._goal_known(b):
                 return steps, ("node", _GOAL)
-            if target is not None and known_true_mask(b) >> target & 1:
+            if target is not None and known_true_mask(b) & end_mask == end_mask:
                 return steps, ("open", b)
             unknown = uncertain_mask(b)
             needed = (suffix[i] | end_mask) & unknown
@@ -321,50 +330,7 @@ class ConditionalSearch:
                 b = progress(informing, b)
                 world = informing.apply(world)
                 continue
-            return steps, ("stuck", b, world, needed | unknown)
-
-    def _to_sensing_position(
-        self, b: Belief, world: int, wanted: int, depth: int
-    ) -> Plan:
-        """Plan (for ``world``) a way to where a sensing action on ``wanted`` atoms applies."""
-        candidates = [s for s in self.sensing if self.observe_mask[s.index] & wanted]
-        if not candidates:
-            raise SearchFailed("an uncertain precondition cannot be observed")
-        way = self.senses.way_to(b, wanted)  # safe in the belief, found in-process
-        if way is not None:
-            return self._follow(b, world, way, depth)
-        goal = fm.disjoin(s.pre for s in candidates)
-        if fm.compile_test(goal)(world):
-            raise SearchFailed("sensing applies in the sample world but tells nothing")
-        result = self._call([Query(world, goal)])[0]
-        if result.status is not CallStatus.SOLVED or not result.plan:
-            raise SearchFailed(
-                f"no way to an informative sensing position ({result.status.value})"
-            )
-        return self._follow(
-            b, world, [self.task.actions[i] for i in result.plan], depth
-        )
-
-    def _follow(
-        self, b: Belief, world: int, way: list[GroundAction], depth: int
-    ) -> Plan:
-        """Take ``way`` (to a sensing position, for ``world``) in ``b``, then solve on."""
-        steps: list[tuple[Belief, GroundAction, dict | None, tuple[bool, ...] | None]] = []
-        for action in way:
-            if not known_applicable(action, b):
-                raise SearchFailed(
-                    "the way to a sensing position is not known to be safe"
-                )
-            if action.is_sensing:
-                parts = split(action, b)
-                mine = action.observation(world)
-                steps.append((b, action, {k: p for k, p in parts.items() if k != mine}, mine))
-                b = parts[mine]
-            else:
-                steps.append((b, action, None, None))
-                b = progress(action, b)
-            world = action.apply(world)
-        return self._build(steps, self.solve(b, depth + len(steps)), depth)
+            return steps, ("stuck", b, world, needed | unknown, blocking)
 
     # Plans for sample worlds.
 
@@ -379,7 +345,7 @@ class ConditionalSearch:
             if preferred is None or suffix.actions != preferred[1]:
                 yield world, suffix.actions
         picks = _ends(belief)
-        results = self._call([_query(w, target) for w in picks])
+        results = self.call([self._query(w, target, belief) for w in picks])
         for world, result in zip(picks, results, strict=True):
             if result.status is CallStatus.SOLVED:
                 cache.add(world, result.plan)
@@ -412,7 +378,7 @@ class ConditionalSearch:
         if not rest:
             return
         target = self._target(belief)
-        results = self._call([_query(w, target) for w in rest])
+        results = self.call([self._query(w, target, belief) for w in rest])
         for world, result in zip(rest, results, strict=True):
             if result.status is CallStatus.SOLVED:
                 self._cache(target).add(world, result.plan)
@@ -420,7 +386,7 @@ class ConditionalSearch:
             elif result.status is CallStatus.UNSOLVABLE:
                 self.dead[world] = result.message
 
-    def _prefetch(self, beliefs: list[Belief]) -> None:
+    def prefetch(self, beliefs: list[Belief]) -> None:
         """Plan, in batched calls, for beliefs the search will solve next.
 
         ``beliefs`` are the other outcomes of a walk. Those no memo or cached plan covers get a
@@ -434,7 +400,7 @@ class ConditionalSearch:
             need: list[Belief] = []
             guided: list[tuple[Belief, int, tuple[int, ...]]] = []
             for b in frontier:
-                known_node, _ = self._lookup(b)
+                known_node, _ = self.lookup(b)
                 if known_node:
                     continue
                 hits = self._cache(self._target(b)).find(b, 1)
@@ -456,7 +422,7 @@ class ConditionalSearch:
                     for w in (_candidates(b, k) if b is largest else _ends(b))
                 ]
                 targets = {b: self._target(b) for b in need}
-                results = self._call([_query(w, targets[b]) for b, w in picks])
+                results = self.call([self._query(w, targets[b], b) for b, w in picks])
                 allow_fail = self.limits.allow_fail
                 found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
                 for (b, world), result in zip(picks, results, strict=True):
@@ -491,45 +457,24 @@ class ConditionalSearch:
             if not frontier:
                 return
 
-    def _call(self, queries: list[Query]):  # type: ignore[no-untyped-def]
+    def call(self, queries: list[Query]) -> list[CallResult]:
+        """Return the classical engine's answers to ``queries``, within the time left."""
         remaining = self.limits.deadline - time.monotonic()
         if remaining <= 0:
             raise SearchTimeout("time limit reached")
         return self.classical.solve(queries, min(self.limits.call_timeout, remaining))
 
-    # Memo and reuse.
+    # Nodes built before.
 
-    def _key(self, b: Belief) -> tuple[int, int]:
-        return known_true_mask(b) & self.visible, uncertain_mask(b) & self.visible
-
-    def _lookup(self, b: Belief) -> tuple[bool, Plan]:
+    def lookup(self, b: Belief) -> tuple[bool, Plan]:
+        """Return ``(True, node)`` for a node valid for ``b`` (``None``: the goal), if any."""
         if self._goal_known(b):
             return True, None
-        hit = self.memo.get(b)
-        if hit is not None:
-            return True, None if hit is _GOAL else hit  # type: ignore[return-value]
-        for candidate in reversed(
-            self.by_key.get(self._key(b), [])[-self.limits.reuse_candidates :]
-        ):
-            node = None if candidate is _GOAL else candidate
-            if self._works(node, b):  # type: ignore[arg-type]
-                self.memo[b] = candidate
-                return True, node  # type: ignore[return-value]
-        return False, None
+        return self.nodes.find(b)
 
-    def _remember(self, b: Belief, node: Plan) -> None:
-        value = _GOAL if node is None else node
-        self.memo[b] = value
-        self.by_key.setdefault(self._key(b), []).append(value)
-
-    def _works(self, node: Plan, b: Belief) -> bool:
-        """Return whether ``node`` reaches the goal from every state of ``b``, soundly."""
-        if (node, b) in self.not_working:
-            return False
-        failure = self.checker.check(node, b)
-        if failure is not None and failure.reason != FAIL_LEAF:
-            self.not_working.add((node, b))  # it fails whatever becomes known dead later
-        return failure is None
+    def remember(self, b: Belief, node: Plan) -> None:
+        """Record ``node`` (``None``: the goal) as the plan for ``b``."""
+        self.nodes.remember(b, node)
 
     def _all_dead(self, b: Belief) -> bool:
         """Return whether every state of ``b`` is known to admit no plan (allow_fail)."""
@@ -553,20 +498,42 @@ class ConditionalSearch:
         pending = [g for g in self.serial if not true >> g & 1]
         return pending[0] if len(pending) > 1 else None
 
+    def _target_goal(self, target: int) -> fm.Formula:
+        """Return what the walks for ``target`` plan to reach: it and the goal atoms before.
+
+        The goal atoms before it are known where it is the target; planned for with it, a
+        plan that undoes one (a package loaded again) also puts it back.
+        """
+        assert self.serial is not None
+        upto = self.serial[: self.serial.index(target) + 1]
+        return fm.conjoin(fm.atom(g) for g in upto)
+
     def _cache(self, target: int | None) -> SuffixCache:
         """Return the suffixes of the plans that reach ``target`` (or the goal)."""
         cache = self.caches.get(target)
         if cache is None:
             assert target is not None  # the whole goal's cache is built with the search
             cache = self.caches[target] = SuffixCache(
-                self.task, self.visible, goal=fm.atom(target)
+                self.task, self.visible, goal=self._target_goal(target)
             )
         return cache
+
+    def _query(self, world: int, target: int | None, b: Belief) -> Query:
+        """Return the classical query for ``world`` of ``b``, planning for ``target``.
+
+        Its ``avoid`` hint names the atoms uncertain in ``b`` that no action changes: among
+        shortest plans, the in-process search prefers one whose steps the belief knows to
+        apply (wumpus: along cells known safe, to the one uncertain cell next to the gold,
+        rather than through the diagonals of uncertain cells).
+        """
+        goal = None if target is None else self._target_goal(target)
+        return Query(world, goal, b.free & self.unwritten)
 
     def _goal_known(self, b: Belief) -> bool:
         return known(b, self.task.goal)
 
-    def _check(self, depth: int) -> None:
+    def check(self, depth: int) -> None:
+        """Raise when the deadline is passed, or the plan deeper than the bound."""
         if time.monotonic() > self.limits.deadline:
             raise SearchTimeout("time limit reached")
         if depth > self.limits.max_depth:
@@ -587,7 +554,3 @@ def _candidates(belief: Belief, k: int) -> list[int]:
     if belief.count <= 2 * k:
         return ends
     return ends + [w for w in belief.spread(k) if w not in ends][: k - 2]
-
-
-def _query(state: int, target: int | None) -> Query:
-    return Query(state, None if target is None else fm.atom(target))

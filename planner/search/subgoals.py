@@ -1,4 +1,4 @@
-"""Goals that can be planned one at a time: independent, never-undone goal atoms.
+"""Goals that can be planned one at a time: independent goal atoms.
 
 A per-branch replanner follows a classical plan for one sample world, and that plan reaches
 *all* the goal atoms at once: in colorballs it collects every ball on one tour, so the walk
@@ -6,18 +6,17 @@ senses every ball's cell and colour along the way, and the beliefs after the fir
 differ by what was learnt about the others. None of them is shared, and the conditional plan
 grows with the product of the balls' positions (colorballs-04-3: 38 059 nodes).
 
-When the goal is a conjunction of atoms that
-
-* no action ever deletes (once reached, a goal atom stays reached), and
-* depend on disjoint groups of hidden atoms (the hidden atoms *relevant* to one goal atom,
-  closed under the constraints that link hidden atoms, share nothing with another's, and
-  each goal atom has some),
-
-the goal atoms are planned in goal order, one at a time: a walk's classical plan reaches the
-next goal atom not yet known, the walk senses only what that plan needs, and the belief where
-that atom becomes known is planned anew for the rest. What the walk learns is then about the
-current goal atom only, so the sub-plans for the remaining ones are shared between all the
-branches that reach the same state (colorballs: one per garbage cell and ball).
+When the goal is a conjunction of positive atoms that depend on disjoint groups of hidden
+atoms (the hidden atoms *relevant* to one goal atom, closed under the constraints that link
+hidden atoms, share nothing with another's, and each goal atom has some), the goal atoms are
+planned in goal order, one at a time: a walk's classical plan reaches the next goal atom not
+yet known together with those before it (known where it is the next), the walk senses only
+what that plan needs, and the belief where they are all known is planned anew for the rest.
+What the walk learns is then about the current goal atom only, so the sub-plans for the
+remaining ones are shared between all the branches that reach the same state (colorballs:
+one per garbage cell and ball; clog: once a package is delivered, its truck and the airplane
+stand where they do in every branch). A goal atom that an action can undo (clog: a delivered
+package loaded again) is in every later plan's goal, so a plan that undoes it puts it back.
 
 An atom is relevant to a goal atom when some action that adds or deletes an atom relevant
 to it reads it (precondition, condition of an effect), or when a sensing action that
@@ -33,20 +32,13 @@ from planner.grounding.ground import GroundTask
 def serial_goals(task: GroundTask) -> tuple[int, ...] | None:
     """Return the goal atoms to plan one at a time, in goal order, or ``None``.
 
-    ``None`` unless the goal is a conjunction of at least two positive atoms, none deleted by
-    any action, each with relevant hidden atoms (see the module docstring), and those of two
-    goal atoms in disjoint groups (a goal atom that no hidden atom bears on gains nothing
-    from being planned alone: the library's 40 books keep their one classical plan).
+    ``None`` unless the goal is a conjunction of at least two positive atoms, each with
+    relevant hidden atoms (see the module docstring), and those of two goal atoms in
+    disjoint groups (a goal atom that no hidden atom bears on gains nothing from being
+    planned alone: the library's 40 books keep their one classical plan).
     """
     atoms = _positive_conjuncts(task.goal)
     if atoms is None or len(atoms) < 2:
-        return None
-    deleted = 0
-    for a in task.actions:
-        deleted |= a.delete
-        for _, _, c_del in a.conditional:
-            deleted |= c_del
-    if any(deleted >> g & 1 for g in atoms):
         return None
     group = _hidden_groups(task)
     used: set[int] = set()

@@ -11,7 +11,10 @@ from planner.classical.calls import CallResult, CallStatus, ClassicalPlanner, Qu
 from planner.grounding.ground import ground
 from planner.reading.pddl import read_problem
 from planner.search.conditional import ConditionalSearch, SearchLimits
+from planner.search.sharing import SharedNodes
 from planner.validation.validate import validate
+
+from ..cases import BENCH
 
 DOMAIN = """
 (define (domain corridor)
@@ -163,3 +166,18 @@ def test_a_batch_is_regrouped_when_its_first_products_do_not_pay(corridor):
     # batch ran in products of 2 or alone.
     assert classical.product < 4
     assert classical.calls > 4
+
+
+@pytest.mark.skipif(not (BENCH / "wumpus").is_dir(), reason="no shared benchmark set")
+def test_the_quick_rejection_of_reuse_candidates_changes_no_plan(monkeypatch) -> None:
+    import json
+
+    from planner import node_to_json
+    from planner import solve as solve_problem
+
+    folder = BENCH / "wumpus" / "wumpus07"
+    problem = read_problem(folder / "d.pddl", folder / "p.pddl")
+    quick = json.dumps(node_to_json(solve_problem(problem).plan))
+    monkeypatch.setattr(SharedNodes, "fails_early", lambda self, node, b: False)
+    checked = json.dumps(node_to_json(solve_problem(problem).plan))
+    assert quick == checked

@@ -81,7 +81,7 @@ def _atom(task, name, *args):
     return task.atoms.index((name, args))
 
 
-def test_independent_never_deleted_goal_atoms_are_serial(tmp_path):
+def test_independent_goal_atoms_are_serial(tmp_path):
     task = _task(tmp_path)
     assert serial_goals(task) == (
         _atom(task, "delivered", "b1"),
@@ -92,12 +92,6 @@ def test_independent_never_deleted_goal_atoms_are_serial(tmp_path):
 @pytest.mark.parametrize(
     ("old", "new", "why"),
     [
-        (
-            ":effect (delivered ?b)))",
-            ":effect (delivered ?b))\n  (:action spill :parameters (?b - ball)"
-            " :precondition (delivered ?b) :effect (not (delivered ?b))))",
-            "a goal atom can be undone",
-        ),
         (
             "(oneof (colour b2 red) (colour b2 blue)))",
             "(oneof (colour b2 red) (colour b2 blue))"
@@ -114,6 +108,25 @@ def test_goal_atoms_that_interact_are_planned_together(tmp_path, old, new, why):
         assert old in problem
         problem = problem.replace(old, new)
     assert serial_goals(_task(tmp_path, domain, problem)) is None, why
+
+
+SPILL = (
+    ":effect (delivered ?b))\n  (:action spill :parameters (?b - ball)"
+    " :precondition (delivered ?b) :effect (not (delivered ?b))))"
+)
+
+
+def test_a_goal_atom_that_can_be_undone_stays_in_the_later_walks_goal(tmp_path):
+    task = _task(tmp_path, DOMAIN.replace(":effect (delivered ?b)))", SPILL))
+    b1, b2 = _atom(task, "delivered", "b1"), _atom(task, "delivered", "b2")
+    assert serial_goals(task) == (b1, b2)
+    search = _search(task)
+    # Where b2 is the target, b1 (known delivered there) is planned for as well.
+    assert search._target_goal(b2) == ("and", (atom(b1), atom(b2)))
+    assert search._target_goal(b1) == atom(b1)
+    plan = search.run(initial_worlds(task))
+    report = validate(task, plan)
+    assert report.valid and report.checked == report.total_worlds == 36
 
 
 def test_goal_atoms_no_hidden_atom_bears_on_are_planned_together(tmp_path):
