@@ -25,7 +25,10 @@ DEFAULT_DIR = (
     / "contingent"
 )
 
-#: The instances the default run covers (``--all`` runs every pair of INDEX.md).
+#: The instances the default run covers (``--all`` runs every pair of INDEX.md): a row or
+#: more per family, the same small instances ``tests/planner/test_families.py`` checks, and
+#: cloghuge and wumpus10 (both domains), the smallest of those only the in-process greedy
+#: search and the information-directed sensing positions plan.
 DEFAULT_SELECTION = (
     "blocks/*",
     "ebtcs/*",
@@ -40,7 +43,9 @@ DEFAULT_SELECTION = (
     "colorballs/colorballs-1?-1",
     "colorballs/colorballs-0[34]-2",
     "localize/localize[35]",
+    "rocksample/RockSample4-2",
     "wumpus/wumpus05",
+    "wumpus/wumpus10*",
     "clog/*",
     "elog/*",
 )
