@@ -7,6 +7,7 @@ reports stay as they were; in a pipe or a log file the bar is silent.
 from __future__ import annotations
 
 import sys
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import IO, Any, Protocol
@@ -52,43 +53,77 @@ def progress(
 
 
 class StepProgress:
-    """A bar over a run's plan steps, started once the plan (its length) is known.
+    """A run's progress line: shown once the run has taken ``delay`` seconds.
+
+    Before the plan is known it says the run is setting up (reading, planning,
+    building the world); once :meth:`start` gives the plan's length it counts
+    plan steps, with the step under way. A run shorter than ``delay`` shows
+    nothing; so does one whose stream is not a terminal.
 
     Args:
-        description: What is being done.
-        minimum: Show no bar for a plan shorter than this many steps.
+        description: What is being done (``traffic``).
+        delay: Seconds before the line appears.
         stream: Where to draw; None is ``sys.stderr``.
     """
 
     def __init__(
-        self, description: str, minimum: int = 1, stream: IO[str] | None = None
+        self, description: str, delay: float = 2.0, stream: IO[str] | None = None
     ) -> None:
         self.description = description
-        self.minimum = minimum
         self._stream = sys.stderr if stream is None else stream
+        self._lock = threading.Lock()
         self._bar: Any = None
         self._task: Any = None
+        self._total: int | None = None
+        self._done = 0
+        self._note = "setting up"
+        self._closed = False
+        self._timer: threading.Timer | None = None
+        if _is_terminal(self._stream):
+            self._timer = threading.Timer(delay, self._show)
+            self._timer.daemon = True
+            self._timer.start()
+
+    def _show(self) -> None:
+        with self._lock:
+            if self._closed or self._bar is not None:
+                return
+            self._bar = _bar(self._stream)
+            self._bar.start()
+            self._task = self._bar.add_task(
+                self.description,
+                total=self._total,
+                completed=self._done,
+                note=self._note,
+            )
 
     def start(self, total: int) -> None:
-        """Start the bar for ``total`` steps (if long enough and on a terminal)."""
-        if self._bar is not None or total < self.minimum:
-            return
-        if not _is_terminal(self._stream):
-            return
-        self._bar = _bar(self._stream)
-        self._bar.start()
-        self._task = self._bar.add_task(self.description, total=total, note="")
+        """Count ``total`` plan steps from now on (the plan's longest branch)."""
+        with self._lock:
+            self._total = total
+            self._note = ""
+            if self._bar is not None:
+                self._bar.update(self._task, total=total, note="")
 
     def record(self, record: dict[str, Any]) -> None:
         """Advance on each plan step of the trace (a ``Trace`` listener)."""
-        if self._bar is not None and record.get("kind") == "step":
-            self._bar.update(self._task, advance=1, note=str(record.get("action")))
+        if record.get("kind") != "step":
+            return
+        with self._lock:
+            self._done += 1
+            self._note = str(record.get("action"))
+            if self._bar is not None:
+                self._bar.update(self._task, advance=1, note=self._note)
 
     def close(self) -> None:
-        """Remove the bar."""
-        if self._bar is not None:
-            self._bar.stop()
-            self._bar = None
+        """Remove the line (and never show it)."""
+        with self._lock:
+            self._closed = True
+            if self._timer is not None:
+                self._timer.cancel()
+            if self._bar is not None:
+                self._bar.stop()
+                self._bar = None
 
 
 def _bar(out: IO[str]) -> Any:

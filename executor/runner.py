@@ -24,7 +24,7 @@ from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import PlanCache, plan_text
 from executor.port import WorldPort
-from executor.scenario import FAULT_OPTIONS, RunOption, Scenario, load
+from executor.scenario import RunOption, Scenario, load
 from executor.skills import Skill, SkillConfig, SkillSet
 from executor.symbols import SymbolTable, symbol_table
 from executor.trace import Trace
@@ -122,22 +122,23 @@ def taken_options(
 
     Raises:
         SetupError: If the scenario (or its world, for a fault knob) does not
-            take an option given.
+            take an option given, or a value is outside the option's own bounds
+            (its flag's, for ``options=`` given in Python).
     """
+    refused = spec.untaken(options or {})
+    if refused is not None:
+        raise SetupError(refused)
     taken = []
     for name, value in (options or {}).items():
         if value is None:
             continue
-        flag = f"--{name.replace('_', '-')}"
-        if not spec.takes(name):
-            if name in FAULT_OPTIONS:
-                raise SetupError(
-                    f"the {spec.name} world cannot apply {flag} "
-                    f"(it applies: {', '.join(spec.faults) or 'none'})"
-                )
-            takes = ", ".join(spec.options) or "none"
-            raise SetupError(f"this scenario takes no {flag} (its options: {takes})")
         option = spec.option(name)
+        check = getattr(option.type, "check", None)
+        if check is not None and option.fault_field is None and not option.flag:
+            try:
+                value = check(value)
+            except ValueError as error:
+                raise SetupError(f"{name} {error}") from None
         taken.append((option, option.value(value)))
     return taken
 

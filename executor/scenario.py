@@ -20,6 +20,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from executor.arguments import Checked
 from worlds.knobs import KNOBS
 
 #: The default skill table (:data:`executor.skills.SKILLS`), as an entry point.
@@ -107,8 +108,12 @@ class RunOption:
     world applies them. The CLI makes ``--NAME`` (``_`` as ``-``) of each.
 
     Attributes:
-        help: One line for ``--help``.
-        type: Parses the flag's text (``int``, ``float``, ``str``...).
+        help: One line for ``--help`` (its bounds included).
+        type: Parses and checks the flag's text (an :mod:`executor.arguments`
+            validator, e.g. ``count(1, 20)``; a fault knob's is its entry's own
+            check): a value out of bounds is refused as the command line is
+            read, and :func:`executor.runner.world_params` applies its ``check``
+            to ``options=`` given in Python.
         world_param: The world parameter it sets; None when it sets
             ``extension_param``.
         camera_field: If set, the option sets this field of the world's default
@@ -176,7 +181,11 @@ class RunOption:
 #: sets. A scenario's own are in its record.
 RUN_OPTIONS: dict[str, RunOption] = {
     knob.name: RunOption(
-        knob.help, knob.type, "faults", metavar=knob.metavar, fault_field=knob.name
+        f"{knob.help}, {knob.bounds()}",
+        Checked(knob.type, knob.check, knob.bounds()),
+        "faults",
+        metavar=knob.metavar,
+        fault_field=knob.name,
     )
     for knob in KNOBS
 }
@@ -387,6 +396,27 @@ class Scenario:
     def takes(self, option: str) -> bool:
         """Return True if the scenario takes run option ``option``."""
         return option in self.options or option in self.faults
+
+    def untaken(self, options: Mapping[str, Any]) -> str | None:
+        """Return why the scenario refuses one of ``options`` (None values aside).
+
+        Returns:
+            The first option it does not take, in words, or None if it takes
+            them all.
+        """
+        for name, value in options.items():
+            if value is None or self.takes(name):
+                continue
+            flag = f"--{name.replace('_', '-')}"
+            if name in FAULT_OPTIONS:
+                applied = ", ".join(self.faults) or "none"
+                return (
+                    f"the {self.name} world cannot apply {flag} (it applies: "
+                    f"{applied})"
+                )
+            takes = ", ".join(self.options) or "none"
+            return f"this scenario takes no {flag} (its options: {takes})"
+        return None
 
     def option(self, name: str) -> RunOption:
         """Return the run option ``name`` the scenario takes (its own or a knob).

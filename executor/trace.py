@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Mapping
-from typing import IO, Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -56,6 +56,13 @@ def _plain(value: Any) -> Any:
     return value
 
 
+class Sink(Protocol):
+    """Where a trace writes its JSON lines (a text stream)."""
+
+    def write(self, text: str, /) -> int:
+        """Write ``text``."""
+
+
 class Trace:
     """Collects records in memory and, optionally, writes them as JSON lines.
 
@@ -67,7 +74,7 @@ class Trace:
 
     def __init__(
         self,
-        sink: IO[str] | None = None,
+        sink: Sink | None = None,
         on_record: Callable[[dict[str, Any]], None] | None = None,
     ) -> None:
         self.records: list[dict[str, Any]] = []

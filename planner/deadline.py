@@ -17,24 +17,32 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+#: The longest time limit (s), about 11.6 days: a longer one overflows the alarm's
+#: timer on some platforms (``time_t``), and no job here is meant to run that long.
+MAX_TIMEOUT = 1_000_000.0
+
 
 class DeadlineReached(BaseException):
     """The time limit passed (a ``BaseException``, so no ``except Exception`` swallows it)."""
 
 
 def check_timeout(timeout: float) -> float:
-    """Return ``timeout`` if it is a positive, finite number of seconds.
+    """Return ``timeout`` if it is a positive number of seconds, at most :data:`MAX_TIMEOUT`.
 
     >>> check_timeout(2.5)
     2.5
 
     Raises:
-        ValueError: for zero, negative, NaN or infinite values.
+        ValueError: for zero, negative, NaN, infinite or too large values.
     """
     if not isinstance(timeout, (int, float)) or not math.isfinite(timeout):
         raise ValueError(f"timeout must be a finite number of seconds, got {timeout!r}")
     if timeout <= 0:
         raise ValueError(f"timeout must be positive, got {timeout!r}")
+    if timeout > MAX_TIMEOUT:
+        raise ValueError(
+            f"timeout must be at most {MAX_TIMEOUT:.0f} s, got {timeout!r}"
+        )
     return float(timeout)
 
 
@@ -78,7 +86,8 @@ def time_limit(deadline: float) -> Iterator[None]:
             outer_hook(unraisable)
 
     sys.unraisablehook = ring_again
-    signal.setitimer(signal.ITIMER_REAL, max(deadline - now, 1e-4))
+    # No timer here counts further than MAX_TIMEOUT (longer ones overflow time_t).
+    signal.setitimer(signal.ITIMER_REAL, min(max(deadline - now, 1e-4), MAX_TIMEOUT))
     try:
         yield
     finally:

@@ -30,26 +30,46 @@ def strip_comments(text: str) -> str:
     return "\n".join(line.split(";", 1)[0] for line in text.split("\n"))
 
 
-def parse_all(text: str) -> list[SExpr]:
+#: The deepest PDDL text may nest its parentheses (the public benchmarks nest 7
+#: deep). unified-planning's reader recurses about fourteen frames a level and fails
+#: near 70; a file nested deeper is refused, naming the line, before it is read.
+MAX_NESTING = 48
+
+
+def parse_all(text: str, max_depth: int = MAX_NESTING) -> list[SExpr]:
     """Parse every top-level s-expression of ``text`` (comments removed).
+
+    Iterative: text nested any depth is read, or refused, without recursing.
 
     Args:
         text: PDDL text.
+        max_depth: The deepest the parentheses may nest.
 
     Returns:
         The top-level expressions; atoms are lower-cased strings.
 
     Raises:
-        SExprError: on unbalanced parentheses, with the line where it shows.
+        SExprError: on unbalanced parentheses, or nesting deeper than
+            ``max_depth``, with the line where it shows.
 
     >>> parse_all("(define (Domain d))")
     [['define', ['domain', 'd']]]
+    >>> parse_all("(a (b (c)))", max_depth=2)
+    Traceback (most recent call last):
+    ...
+    planner.sexpr.SExprError: line 1: parentheses nest deeper than 2 levels (the most allowed)
     """
     stack: list[list[SExpr]] = [[]]
     opened_at: list[int] = []
     for line_no, line in enumerate(strip_comments(text).split("\n"), start=1):
         for token in _TOKEN.findall(line):
             if token == "(":
+                if len(stack) > max_depth:
+                    raise SExprError(
+                        f"parentheses nest deeper than {max_depth} levels (the most "
+                        "allowed)",
+                        line_no,
+                    )
                 stack.append([])
                 opened_at.append(line_no)
             elif token == ")":

@@ -156,17 +156,20 @@ EXECUTOR_LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
         "foundation",
         (
             "executor",
+            "executor.arguments",
             "executor.configuration",
             "executor.context",
             "executor.double",
             "executor.errors",
             "executor.knowledge",
+            "executor.output_files",
             "executor.percepts",
             "executor.plans",
             "executor.port",
             "executor.progress",
             "executor.symbols",
             "executor.trace",
+            "executor.workers",
         ),
     ),
     ("resolution", ("executor.resolution",)),
@@ -364,3 +367,15 @@ def test_no_function_takes_the_whole_executor() -> None:
     ]
     given = [*init.args.args[1:], *init.args.kwonlyargs]
     assert len(given) <= 6, [a.arg for a in given]
+
+
+def test_pybullet_is_imported_through_worlds_bullet_only():
+    """Its import prints a banner on stderr, which worlds/bullet.py keeps off."""
+    offenders = [
+        str(path.relative_to(ROOT))
+        for package in PACKAGES
+        for path in python_files(package)
+        if path != ROOT / "worlds" / "bullet.py"
+        and "pybullet" in imported_top_levels(path)
+    ]
+    assert offenders == []

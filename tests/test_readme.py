@@ -49,3 +49,21 @@ def test_python_example_runs(capsys):
     finally:
         os.chdir(cwd)
     assert "smell" in capsys.readouterr().out
+
+
+def test_the_suitcase_plan_is_told_in_the_order_the_planner_makes_it():
+    import planner
+    from planner.plan import ActionNode, SenseNode
+
+    folder = ROOT / "worlds" / "suitcase"
+    problem = planner.read_problem(folder / "domain.pddl", folder / "problem.pddl")
+    plan = planner.solve(problem).plan
+    assert isinstance(plan, ActionNode) and isinstance(plan.next, SenseNode)
+    otherwise = dict(plan.next.branches)[(False,)]
+    assert isinstance(otherwise, ActionNode)
+    first, second = (n.action.split()[1].upper() for n in (plan, otherwise))
+    told = (
+        f'"go near {first}, look for the white label; if there is none, go near '
+        f'{second}"'
+    )
+    assert told in " ".join(section("Run the main job").split())

@@ -13,8 +13,8 @@ from collections.abc import Mapping
 from typing import Any, Protocol
 
 import numpy as np
-import pybullet as p
 
+from worlds.bullet import pybullet as p
 from worlds.contract import CommandResult, Grasp, Place
 from worlds.geometry import Pose2D
 from worlds.robot import RobotConfig, grasp_reaches

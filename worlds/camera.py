@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
+from worlds.bullet import pybullet as p
 from worlds.geometry import (
     Pose2D,
     focal_px,

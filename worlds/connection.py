@@ -6,7 +6,7 @@ import os
 import sys
 import warnings
 
-import pybullet as p
+from worlds.bullet import pybullet as p
 
 
 def has_display() -> bool:

@@ -114,6 +114,29 @@ class Knob:
             )
         return number
 
+    def bounds(self) -> str:
+        """Return the values the knob takes, in words (for ``--help``).
+
+        >>> KNOB["miss"].bounds(), KNOB["detection_failure"].bounds()
+        ('in [0, 1]', 'in [0, 1)')
+        >>> KNOB["disturb"].bounds()
+        'one of none, swap, move, remove'
+        """
+        if self.choices:
+            return f"one of {', '.join(self.choices)}"
+        interval = self.interval()
+        return ">= 0" if interval is None else f"in {interval}"
+
+    def interval(self) -> str | None:
+        """Return a bounded number knob's values as an interval, else None.
+
+        >>> KNOB["detection_failure"].interval(), KNOB["disturb"].interval()
+        ('[0, 1)', None)
+        """
+        if self.choices or self.high is None:
+            return None
+        return f"[0, {self.high:g}{')' if self.below_high else ']'}"
+
     def text(self, value: Value) -> str:
         """Return a value as flags and labels write it (no needless ``.0``).
 
@@ -137,6 +160,7 @@ KNOBS: tuple[Knob, ...] = (
         "head and hand camera attribute and position noise (the percept's "
         "`position_cov` says the scaled variance), odometry, the user's push, "
         "the nose (every deviation)",
+        high=100.0,  # beyond it the nose's readings overflow
         sweep=(2.0, 3.0, 4.0),
     ),
     Knob(
@@ -169,6 +193,7 @@ KNOBS: tuple[Knob, ...] = (
         "false positives ",
         "head camera: a Poisson(R) number of spurious regions per image, of the "
         "requested class",
+        high=100.0,  # beyond it an image takes seconds and holds nothing else
         sweep=(1.0,),
     ),
     Knob(
@@ -220,6 +245,7 @@ KNOBS: tuple[Knob, ...] = (
         "R",
         "rate ",
         "the scene: the mean number of disturbances in a run",
+        high=100.0,
         needs="disturb",
     ),
 )
@@ -352,12 +378,7 @@ def markdown() -> str:
         "|---|---|---|---|---|",
     ]
     for k in KNOBS:
-        if k.choices:
-            values = " / ".join(k.choices)
-        elif k.high is None:
-            values = "≥ 0"
-        else:
-            values = f"[0, {k.high:g}{')' if k.below_high else ']'}"
+        values = " / ".join(k.choices) if k.choices else k.interval() or "≥ 0"
         lines.append(
             f"| `{k.name}` | `{k.flag} {k.metavar}` | {k.text(k.default)} | "
             f"{values} | {k.acts_on} |"

@@ -8,8 +8,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
+from worlds.bullet import pybullet as p
 from worlds.geometry import check_finite_point
 from worlds.noise import NoiseModel
 from worlds.nose import COMPOUNDS

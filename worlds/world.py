@@ -11,9 +11,9 @@ from types import TracebackType
 from typing import Any, get_args
 
 import numpy as np
-import pybullet as p
 
 from worlds import arm, disturbances
+from worlds.bullet import pybullet as p
 from worlds.camera import CameraConfig, Frame, Target, detect, render
 from worlds.capture import CapturedFrame, FrameSink
 from worlds.connection import connect

@@ -148,24 +148,42 @@ def format_results(result: dict) -> str:
 HELP = "time re-anchoring N = 10, 100, 1000 related objects after a robot move"
 
 
-def _positive_int(text: str) -> int:
-    """Parse a positive integer option (argparse reports the error, exit code 2)."""
+#: The most timed runs per N, and the largest seed.
+MAX_REPEATS = 100_000
+MAX_SEED = 2**32 - 1
+
+
+def _integer(text: str, low: int, high: int) -> int:
+    """Parse an integer option in ``low..high`` (argparse reports the error, exit 2)."""
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+        raise argparse.ArgumentTypeError(f"not an integer: {text[:40]!r}") from None
+    if not low <= value <= high:
+        raise argparse.ArgumentTypeError(f"must be in {low}..{high}, got {value}")
     return value
+
+
+def _repeats(text: str) -> int:
+    return _integer(text, 1, MAX_REPEATS)
+
+
+def _seed(text: str) -> int:
+    return _integer(text, 0, MAX_SEED)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the benchmark's options (also used by ``anchorplan bench relations``)."""
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument(
-        "--repeats", type=_positive_int, default=20, help="timed runs per N"
+        "--repeats",
+        type=_repeats,
+        default=20,
+        help=f"timed runs per N, 1..{MAX_REPEATS} (default 20)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="random seed")
+    parser.add_argument(
+        "--seed", type=_seed, default=0, help=f"random seed, 0..{MAX_SEED} (default 0)"
+    )
 
 
 def run(args: argparse.Namespace) -> int:

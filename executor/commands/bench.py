@@ -17,10 +17,19 @@ TARGETS: dict[str, str] = {
 }
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add one sub-parser per benchmark target."""
+def add_arguments(parser: argparse.ArgumentParser, only: str | None = None) -> None:
+    """Add one sub-parser per benchmark target.
+
+    Args:
+        parser: The ``bench`` parser.
+        only: The target about to run: only its module is imported (the others
+            get a bare entry); None, or a word that is no target, imports all.
+    """
     sub = parser.add_subparsers(dest="target", metavar="TARGET", required=True)
     for name, path in TARGETS.items():
+        if only in TARGETS and name != only:
+            sub.add_parser(name)
+            continue
         module = importlib.import_module(path)
         target_parser = sub.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(target_parser)

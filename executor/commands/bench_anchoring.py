@@ -5,38 +5,46 @@ from __future__ import annotations
 import argparse
 import json
 
-from anchoring.bench import DEFAULT_SIZES, run_benchmark
-from executor.errors import EXIT_BAD_INPUT, CliError
+from executor import arguments
 
 HELP = "time one anchoring cycle (fuzzy match, gate, assign, Kalman update)"
+
+#: The most anchors and percepts in one cycle (the match is N x N), and repeats.
+MAX_SIZE = 10_000
+MAX_REPEATS = 100_000
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of the anchoring benchmark."""
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
+    size = arguments.count(1, MAX_SIZE)
     parser.add_argument(
         "--sizes",
-        type=int,
+        type=size,
         nargs="+",
-        default=list(DEFAULT_SIZES),
+        default=None,
         metavar="N",
-        help="numbers of anchors and percepts (default: 10 100 1000)",
+        help=f"numbers of anchors and percepts, each {size.bounds()} (default: 10 "
+        "100 1000)",
     )
-    parser.add_argument(
-        "--repeats", type=int, default=None, help="timed repeats per size"
+    repeats = arguments.count(1, MAX_REPEATS)
+    arguments.add_number(
+        parser,
+        "--repeats",
+        repeats,
+        None,
+        "timed repeats per size",
+        shown_default="by size",
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the scene")
+    arguments.add_seed(parser, "seed of the scene")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark and print a table, or JSON with ``--json``."""
-    if any(n < 1 for n in args.sizes):
-        raise CliError(f"--sizes must be positive, got {args.sizes}", EXIT_BAD_INPUT)
-    if args.repeats is not None and args.repeats < 1:
-        raise CliError(
-            f"--repeats must be positive, got {args.repeats}", EXIT_BAD_INPUT
-        )
-    figures = run_benchmark(args.sizes, args.repeats, args.seed)
+    from anchoring.bench import DEFAULT_SIZES, run_benchmark
+
+    sizes = list(DEFAULT_SIZES) if args.sizes is None else args.sizes
+    figures = run_benchmark(sizes, args.repeats, args.seed)
     if args.json:
         print(json.dumps(figures))
         return 0

@@ -5,14 +5,21 @@ from __future__ import annotations
 import argparse
 import json
 
+from executor import arguments
+
 HELP = "executor overhead per plan step, world and planning time excluded"
+
+#: The most boxes in the chain plan, and repetitions.
+MAX_BOXES = 1000
+MAX_RUNS = 100_000
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add ``--json``, ``--boxes`` and ``--runs``."""
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--boxes", type=int, default=3, help="boxes in the chain plan")
-    parser.add_argument("--runs", type=int, default=50, help="repetitions")
+    add = arguments.add_number
+    add(parser, "--boxes", arguments.count(2, MAX_BOXES), 3, "boxes in the chain plan")
+    add(parser, "--runs", arguments.count(1, MAX_RUNS), 50, "repetitions")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -13,27 +13,38 @@ import json
 import os
 import time
 
+from executor import arguments
 from executor.errors import CliError
 
 HELP = "camera percept cycle (render + extraction) rate with N objects in view"
 
 TARGET_HZ = 30.0
 
+#: Bounds of the image's sides (px): the renderer's smallest useful image, and
+#: the largest it renders without running out of memory (far larger ones crash
+#: the simulator).
+MIN_SIDE = 8
+MAX_SIDE = 4096
+SIDE = arguments.count(MIN_SIDE, MAX_SIDE)
+
+#: The most objects in the clutter scene, and timed cycles.
+MAX_OBJECTS = 200
+MAX_CYCLES = 100_000
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the benchmark's options."""
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--objects", type=int, default=20, help="objects in view")
-    parser.add_argument("--cycles", type=int, default=60, help="timed cycles")
-    parser.add_argument("--width", type=int, default=320, help="image width (px)")
-    parser.add_argument("--height", type=int, default=240, help="image height (px)")
-    parser.add_argument("--seed", type=int, default=0, help="scene seed")
+    add = arguments.add_number
+    add(parser, "--objects", arguments.count(1, MAX_OBJECTS), 20, "objects in view")
+    add(parser, "--cycles", arguments.count(1, MAX_CYCLES), 60, "timed cycles")
+    add(parser, "--width", SIDE, 320, "image width (px)", metavar="PX")
+    add(parser, "--height", SIDE, 240, "image height (px)", metavar="PX")
+    arguments.add_seed(parser, "scene seed")
 
 
 def run(args: argparse.Namespace) -> int:
     """Time camera acquisitions on the clutter scene and print the rate."""
-    if args.objects < 1 or args.cycles < 1:
-        raise CliError("--objects and --cycles must be >= 1")
     pinned = hasattr(os, "sched_setaffinity")
     if pinned:
         # The target is for one core: pin so the renderer cannot spread out.

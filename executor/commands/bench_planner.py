@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 
 import planner
+from executor import arguments
+from executor.commands.plan import add_engine_argument
 from executor.errors import EXIT_OK, CliError
 from executor.progress import progress
 from executor.scenarios_pddl import PDDL_SCENARIOS
@@ -54,18 +56,23 @@ DEFAULT_SELECTION = (
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the arguments of ``anchorplan bench planner``."""
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument(
-        "--timeout", type=float, default=60.0, help="seconds per instance"
+    arguments.add_number(
+        parser, "--timeout", arguments.seconds, 60, "seconds per instance", metavar="S"
     )
+    add_engine_argument(parser)
     parser.add_argument(
-        "--engine", default=planner.DEFAULT_ENGINE, help="classical engine"
-    )
-    parser.add_argument(
-        "--dir", type=Path, default=DEFAULT_DIR, help="benchmark folder"
+        "--dir",
+        type=Path,
+        default=DEFAULT_DIR,
+        help="benchmark folder, holding INDEX.md (default %(default)s)",
     )
     parser.add_argument("--all", action="store_true", help="every pair of INDEX.md")
     parser.add_argument(
-        "--only", action="append", default=[], help="glob on DOMAIN/INSTANCE"
+        "--only",
+        action="append",
+        default=[],
+        metavar="GLOB",
+        help="glob on DOMAIN/INSTANCE or a shipped domain's name (repeatable)",
     )
     parser.add_argument(
         "--no-shipped", action="store_true", help="skip the shipped domains"
@@ -110,6 +117,11 @@ def run(args: argparse.Namespace) -> int:
         selected = [
             s for s in selected if any(fnmatch.fnmatch(s[0], pat) for pat in args.only)
         ]
+        if not selected:
+            raise CliError(
+                f"--only {' '.join(args.only)} matches no instance (shipped domains "
+                f"by name, benchmarks as DOMAIN/INSTANCE in {args.dir / 'INDEX.md'})"
+            )
     if args.engine not in planner.available_engines():
         raise CliError(
             f"unknown or unavailable engine {args.engine!r}; "

@@ -14,10 +14,16 @@ import sys
 import time
 from collections.abc import Callable
 from datetime import datetime, timezone
-from pathlib import Path
 
+from executor import arguments
 from executor.commands import experiment_robustness
 from executor.errors import EXIT_FAILED, EXIT_OK, CliError
+from executor.output_files import (
+    OutputError,
+    check_distinct,
+    check_output,
+    write_output,
+)
 from executor.progress import progress
 
 HELP = "run a paper's experiment and print its table (variance, report, ...)"
@@ -25,16 +31,15 @@ HELP = "run a paper's experiment and print its table (variance, report, ...)"
 #: World seeds of the report's scenario experiments unless told otherwise.
 REPORT_SEEDS = 20
 
+#: The most world seeds a report runs per scenario.
+MAX_REPORT_SEEDS = 10_000
+
 
 def add_report_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``experiment report``."""
-    parser.add_argument(
-        "--seeds",
-        type=int,
-        default=REPORT_SEEDS,
-        metavar="N",
-        help=f"world seeds 0..N-1 per scenario (default {REPORT_SEEDS})",
-    )
+    seeds = arguments.count(1, MAX_REPORT_SEEDS)
+    what = "world seeds per scenario (0..N-1)"
+    arguments.add_number(parser, "--seeds", seeds, REPORT_SEEDS, what)
     parser.add_argument(
         "--only",
         nargs="+",
@@ -43,24 +48,32 @@ def add_report_arguments(parser: argparse.ArgumentParser) -> None:
         "coffee, variance, ...)",
     )
     parser.add_argument(
-        "--out", metavar="FILE", help="write the markdown here (default: stdout)"
+        "--out",
+        type=arguments.file_name,
+        metavar="FILE",
+        help="write the markdown here (default: stdout)",
     )
     parser.add_argument(
-        "--html", metavar="FILE", help="also write the report as one HTML page"
+        "--html",
+        type=arguments.file_name,
+        metavar="FILE",
+        help="also write the report as one HTML page",
     )
 
 
-def _check_out(path: str, option: str = "--out") -> None:
-    """Refuse an ``--out`` that cannot be written, before anything runs.
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Refuse ``--out`` and ``--html`` paths that cannot be written, before anything runs.
 
     Raises:
-        CliError: If the path is a directory, its directory is missing, or either
-            is not writable.
+        CliError: As :func:`executor.output_files.check_output` refuses them, or
+            for both naming one file.
     """
-    from executor.report.outputs import OutputError, check_writable
-
     try:
-        check_writable(path, option)
+        check_distinct({"--out": args.out, "--html": args.html})
+        if args.out is not None:
+            check_output(args.out, "--out")
+        if args.html is not None:
+            check_output(args.html, "--html")
     except OutputError as error:
         raise CliError(f"experiment report: {error}") from None
 
@@ -88,23 +101,9 @@ def run_report(args: argparse.Namespace) -> int:
         CliError: For an unknown experiment, ``--seeds`` below 1, an unwritable
             ``--out``, or a scenario that cannot be set up (exit 2).
     """
-    if args.seeds < 1:
-        raise CliError(f"experiment report: --seeds must be >= 1, got {args.seeds}")
-    if args.out:
-        _check_out(args.out)
-    if args.html:
-        _check_out(args.html, "--html")
-    # The simulator is imported only when experiments run.
-    from executor.errors import SetupError
-    from executor.experiments import (
-        Settings,
-        experiments_of,
-        report,
-        run_experiments,
-    )
-    from executor.runner import PlanCache
+    _check_outputs(args)
+    from executor.experiments import experiments_of
     from executor.scenarios import SCENARIOS
-    from executor.symbols import SymbolTableError
 
     known = experiments_of(SCENARIOS.values())
     names = args.only or list(known)
@@ -114,6 +113,12 @@ def run_report(args: argparse.Namespace) -> int:
             f"experiment report: unknown experiment {unknown[0]!r}; "
             f"known: {', '.join(known)}"
         )
+    # The simulator is imported only when experiments run.
+    from executor.errors import SetupError
+    from executor.experiments import Settings, report, run_experiments
+    from executor.runner import PlanCache
+    from executor.symbols import SymbolTableError
+
     settings = Settings(seeds=tuple(range(args.seeds)))
     start = time.perf_counter()
     plans = PlanCache()
@@ -136,27 +141,19 @@ def run_report(args: argparse.Namespace) -> int:
         load=load,
         seconds=time.perf_counter() - start,
     )
-    if args.html:
-        from executor.report.experiments_html import experiments_html
+    try:
+        if args.html is not None:
+            from executor.report.experiments_html import experiments_html
 
-        try:
-            Path(args.html).write_text(
-                experiments_html(text, results), encoding="utf-8"
-            )
-        except OSError as error:
-            raise CliError(
-                f"experiment report: cannot write {args.html}: {error}"
-            ) from None
-        print(f"wrote {args.html}", file=sys.stderr)
-    if args.out:
-        try:
-            Path(args.out).write_text(text, encoding="utf-8")
-        except OSError as error:
-            raise CliError(
-                f"experiment report: cannot write {args.out}: {error}"
-            ) from None
-        print(f"wrote {args.out}: {', '.join(n for n, _ in results)}")
-    else:
+            page = experiments_html(text, results)
+            write_output(args.html, "--html", page.encode("utf-8"))
+            print(f"wrote {args.html}", file=sys.stderr)
+        if args.out is not None:
+            write_output(args.out, "--out", text.encode("utf-8"))
+            print(f"wrote {args.out}: {', '.join(n for n, _ in results)}")
+    except OutputError as error:
+        raise CliError(f"experiment report: {error}") from None
+    if args.out is None:
         print(text, end="")
     return EXIT_OK if all(r.met for _, r in results) else EXIT_FAILED
 
@@ -180,39 +177,81 @@ SUBCOMMANDS: dict[
 }
 
 
-def subcommands() -> dict[
-    str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[..., int]]
-]:
+#: A sub-command's ``(add_arguments, run)``, loaded when its parser is made.
+Loader = Callable[
+    [], tuple[Callable[[argparse.ArgumentParser], None], Callable[..., int]]
+]
+
+
+def _ready(
+    add: Callable[[argparse.ArgumentParser], None], run: Callable[..., int]
+) -> Loader:
+    """Return the loader of a sub-command whose functions are at hand."""
+
+    def loader() -> tuple[
+        Callable[[argparse.ArgumentParser], None], Callable[..., int]
+    ]:
+        return add, run
+
+    return loader
+
+
+def _entry_points(arguments_entry: str, run_entry: str) -> Loader:
+    """Return the loader of a scenario's sub-command, named by entry points."""
+
+    def loader() -> tuple[
+        Callable[[argparse.ArgumentParser], None], Callable[..., int]
+    ]:
+        from executor.scenario import load
+
+        return load(arguments_entry), load(run_entry)
+
+    return loader
+
+
+def subcommands() -> dict[str, tuple[str, Loader]]:
     """Return every sub-command: the report, the sweep, then the scenarios' own.
 
     A scenario brings its commands in its record (``Scenario.commands``: coffee's
-    ``nose``, the library's ``variance``), in registry order.
+    ``nose``, the library's ``variance``), in registry order; their modules are
+    imported only when their parser is made.
 
     Raises:
         ValueError: If a scenario's command has the name of another.
     """
-    from executor.scenario import load
     from executor.scenarios import SCENARIOS
 
-    commands = dict(SUBCOMMANDS)
+    commands = {
+        name: (help_text, _ready(add, run))
+        for name, (help_text, add, run) in SUBCOMMANDS.items()
+    }
     for spec in SCENARIOS.values():
         for command in spec.commands:
             if command.name in commands:
                 raise ValueError(
                     f"scenario {spec.name!r}: a command {command.name!r} exists already"
                 )
-            commands[command.name] = (
-                command.help,
-                load(command.arguments),
-                load(command.run),
-            )
+            loader = _entry_points(command.arguments, command.run)
+            commands[command.name] = (command.help, loader)
     return commands
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add one sub-parser per experiment."""
+def add_arguments(parser: argparse.ArgumentParser, only: str | None = None) -> None:
+    """Add one sub-parser per experiment.
+
+    Args:
+        parser: The ``experiment`` parser.
+        only: The experiment about to run: only its options are declared and
+            its module imported (the others get a bare entry); None, or another
+            word, declares all.
+    """
     sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", required=True)
-    for name, (help_text, add, run_fn) in subcommands().items():
+    commands = subcommands()
+    for name, (help_text, loader) in commands.items():
+        if only in commands and name != only:
+            sub.add_parser(name)
+            continue
+        add, run_fn = loader()
         exp_parser = sub.add_parser(name, help=help_text, description=help_text)
         add(exp_parser)
         exp_parser.set_defaults(_experiment=run_fn)

@@ -23,24 +23,50 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
-from executor.progress import progress
-
-HELP = (
-    "the robustness sweep: every scenario under the fault knobs, every claim "
-    "scored against the world's truth (true / false successes, false claims, "
-    "honest / dishonest failures, errors)"
+from executor import arguments
+from executor.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_FAILED,
+    EXIT_OK,
+    CliError,
+    interruption,
 )
+from executor.experiments.robustness.conditions import PRESETS
+from executor.output_files import (
+    OutputError,
+    check_distinct,
+    check_figure,
+    check_output,
+    write_output,
+)
+from executor.progress import progress
+from executor.scenario import RUN_OPTIONS
+from executor.scenarios import SCENARIOS
 
 #: Seeds per scenario and condition unless told otherwise.
 SEEDS = 50
 
+HELP = (
+    "the robustness sweep: every scenario under the fault knobs, every claim "
+    "scored against the world's truth (true / false successes, false claims, "
+    "honest / dishonest failures, errors); with no options, "
+    f"{SEEDS} seeds x {len(PRESETS)} conditions x {len(SCENARIOS)} scenarios = "
+    f"{SEEDS * len(PRESETS) * len(SCENARIOS)} runs"
+)
+
 #: Books per cart of the library's runs unless told otherwise.
 BOOKS = 3
 
+#: The most seeds per cell, and runs in one sweep.
+MAX_SEEDS = 10_000
+MAX_RUNS = 1_000_000
+
+#: The most local worker processes.
+MAX_WORKERS = 256
+
+
 def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``experiment robustness`` (a flag per fault knob)."""
-    from executor.scenarios import SCENARIOS
     from worlds.knobs import KNOBS
 
     parser.add_argument(
@@ -48,39 +74,36 @@ def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="A,B",
         help=f"comma-separated scenarios (default: all: {','.join(SCENARIOS)})",
     )
-    parser.add_argument(
-        "--seeds",
-        type=int,
-        default=SEEDS,
-        metavar="N",
-        help=f"seeds per cell (default {SEEDS})",
-    )
-    parser.add_argument(
-        "--first-seed", type=int, default=0, metavar="S", help="first seed (default 0)"
-    )
+    add = arguments.add_number
+    add(parser, "--seeds", arguments.count(1, MAX_SEEDS), SEEDS, "seeds per cell")
+    add(parser, "--first-seed", arguments.seed, 0, "first seed", metavar="S")
     for knob in KNOBS:
+        option = RUN_OPTIONS[knob.name]
         parser.add_argument(
             knob.flag,
             dest=knob.name,
-            type=knob.type,
+            type=option.type,
             nargs="+",
             metavar=knob.metavar,
-            help=f"{knob.help}: values to sweep (the product of all given; none "
+            help=f"{option.help}: values to sweep (the product of all given; none "
             "given: the presets)",
         )
+    books = SCENARIOS["library"].options["books"]
     parser.add_argument(
         "--books",
-        type=int,
+        type=books.type,
         default=BOOKS,
         metavar="N",
-        help=f"library: books per cart (default {BOOKS})",
+        help=f"library: {books.help} (default {BOOKS})",
     )
+    workers = arguments.count(1, MAX_WORKERS)
     parser.add_argument(
         "--workers",
-        type=int,
+        type=workers,
         default=os.cpu_count() or 1,
         metavar="N",
-        help="local worker processes (default: the core count; 1: in-process)",
+        help=f"local worker processes, {workers.bounds()} (default: the core count; "
+        "1: in-process)",
     )
     parser.add_argument(
         "--ray",
@@ -91,9 +114,17 @@ def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--json", action="store_true", help="print the rows and summary"
     )
-    parser.add_argument("--out", metavar="FILE", help="write the markdown report")
     parser.add_argument(
-        "--plot", metavar="FILE.png", help="write the stacked-bar figure"
+        "--out",
+        type=arguments.file_name,
+        metavar="FILE",
+        help="write the markdown report (not written if the sweep is interrupted)",
+    )
+    parser.add_argument(
+        "--plot",
+        type=arguments.file_name,
+        metavar="FILE.png",
+        help="write the stacked-bar figure (.png, .svg or .pdf)",
     )
 
 
@@ -107,11 +138,11 @@ def scenarios_of(text: str | None) -> list[str]:
     Raises:
         CliError: For an unknown or empty name.
     """
-    from executor.scenarios import SCENARIOS
-
     if text is None:
         return list(SCENARIOS)
     names = [n.strip() for n in text.split(",")]
+    if not all(names):
+        raise _bad(f"--scenarios {text!r} has an empty name (give A,B)")
     for name in names:
         if name not in SCENARIOS:
             raise _bad(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
@@ -119,29 +150,33 @@ def scenarios_of(text: str | None) -> list[str]:
 
 
 def check_settings(args: argparse.Namespace) -> None:
-    """Refuse bad counts, books and outputs before anything runs.
+    """Refuse bad seeds, sizes and outputs before anything runs.
+
+    (Each flag's own bounds are checked as the command line is read.)
 
     Raises:
         CliError: Exit 2, naming the option.
     """
-    from executor.report.outputs import OutputError, check_writable
-    from worlds.library.scenario import MAX_BOOKS
-
-    if args.seeds < 1:
-        raise _bad(f"--seeds must be >= 1, got {args.seeds}")
-    if args.first_seed < 0:
-        raise _bad(f"--first-seed must be >= 0, got {args.first_seed}")
-    if args.workers < 1:
-        raise _bad(f"--workers must be >= 1, got {args.workers}")
-    if not 1 <= args.books <= MAX_BOOKS:
-        raise _bad(f"--books must be in 1..{MAX_BOOKS}, got {args.books}")
-    for option in ("out", "plot"):
-        path = getattr(args, option)
-        if path:
-            try:
-                check_writable(path, f"--{option}")
-            except OutputError as error:
-                raise _bad(str(error)) from None
+    last = args.first_seed + args.seeds - 1
+    if last > arguments.MAX_SEED:
+        raise _bad(
+            f"--first-seed {args.first_seed} with --seeds {args.seeds} goes past "
+            f"the last seed, {arguments.MAX_SEED}"
+        )
+    runs = sweep_size(args)
+    if runs > MAX_RUNS:
+        raise _bad(
+            f"{runs} runs (scenarios x conditions x --seeds) is more than "
+            f"{MAX_RUNS}; sweep fewer knob values or seeds"
+        )
+    try:
+        check_distinct({"--out": args.out, "--plot": args.plot})
+        if args.out is not None:
+            check_output(args.out, "--out")
+        if args.plot is not None:
+            check_figure(args.plot, "--plot")
+    except OutputError as error:
+        raise _bad(str(error)) from None
     if args.ray is not None:
         from executor.experiments.robustness.sweep import SweepError, import_ray
 
@@ -149,6 +184,23 @@ def check_settings(args: argparse.Namespace) -> None:
             import_ray()
         except SweepError as error:
             raise _bad(str(error)) from None
+
+
+def sweep_size(args: argparse.Namespace) -> int:
+    """Return how many runs the sweep asks for (counted, not listed).
+
+    Raises:
+        CliError: For an unknown scenario.
+    """
+    from executor.experiments.robustness.conditions import KNOBS
+
+    values = [set(getattr(args, k) or ()) for k in KNOBS]
+    conditions = len(PRESETS)
+    if any(values):
+        conditions = 1
+        for given in values:
+            conditions *= max(1, len(given))
+    return len(scenarios_of(args.scenarios)) * conditions * args.seeds
 
 
 def plan_tasks(args: argparse.Namespace) -> list[Any]:
@@ -235,14 +287,33 @@ def run_robustness(args: argparse.Namespace) -> int:
     from executor.experiments.robustness.summary import summarise, text_table
     from executor.experiments.robustness.sweep import SweepError, run_tasks
 
+    where = f"Ray ({args.ray})" if args.ray else f"{args.workers} worker(s)"
+    print(
+        f"anchorplan: experiment robustness: {len(tasks)} runs on {where}; Ctrl-C "
+        "stops it (no report is written then)",
+        file=sys.stderr,
+    )
     start = time.perf_counter()
+    finished_runs = 0
+
+    def tick(advance: Any) -> None:
+        nonlocal finished_runs
+        finished_runs += 1
+        advance()
+
     with progress(len(tasks), "robustness runs") as advance:
         try:
             finished = run_tasks(
-                tasks, workers=args.workers, ray=args.ray, advance=lambda: advance()
+                tasks,
+                workers=args.workers,
+                ray=args.ray,
+                advance=lambda: tick(advance),
             )
         except SweepError as error:
             raise _bad(str(error)) from None
+        except KeyboardInterrupt as error:  # Ctrl-C, SIGTERM, a worker stopped
+            detail = f"after {finished_runs} of {len(tasks)} runs; no report written"
+            raise interruption(error, detail) from None
     rows = list(finished.rows)
     summary = summarise(rows)
     footer = timing(args, len(rows), time.perf_counter() - start, finished)
@@ -282,7 +353,7 @@ def _write_outputs(
     from executor.scenarios import scenario
 
     try:
-        if args.out:
+        if args.out is not None:
             books = {
                 s["scenario"]: args.books
                 for s in summary
@@ -297,10 +368,10 @@ def _write_outputs(
                 commit=git_commit(),
                 timing=footer,
             )
-            Path(args.out).write_text(text, encoding="utf-8")
+            write_output(args.out, "--out", text.encode("utf-8"))
             print(f"anchorplan: wrote {args.out}", file=sys.stderr)
-        if args.plot:
+        if args.plot is not None:
             plot(summary, args.plot)
             print(f"anchorplan: wrote {args.plot}", file=sys.stderr)
-    except OSError as error:
-        raise CliError(f"experiment robustness: cannot write: {error}") from None
+    except OutputError as error:
+        raise _bad(str(error)) from None

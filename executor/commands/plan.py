@@ -8,6 +8,7 @@ import sys
 import time
 
 import planner
+from executor import arguments
 from executor.errors import (
     EXIT_BAD_INPUT,
     EXIT_OK,
@@ -23,16 +24,22 @@ HELP = "compute a conditional plan for a PDDL domain and problem"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the arguments of ``anchorplan plan``."""
     parser.add_argument(
-        "domain", nargs="?", help="domain file (default: the suitcase scenario)"
-    )
-    parser.add_argument("problem", nargs="?", help="problem file")
-    parser.add_argument(
-        "--engine",
-        default=planner.DEFAULT_ENGINE,
-        help="classical engine (default %(default)s)",
+        "domain",
+        nargs="?",
+        type=arguments.file_name,
+        help="domain file (default: the suitcase scenario)",
     )
     parser.add_argument(
-        "--timeout", type=float, default=60.0, help="seconds (default 60)"
+        "problem", nargs="?", type=arguments.file_name, help="problem file"
+    )
+    add_engine_argument(parser)
+    arguments.add_number(
+        parser,
+        "--timeout",
+        arguments.seconds,
+        60,
+        "seconds for the whole job, reading the files included (exit 4 when reached)",
+        metavar="S",
     )
     parser.add_argument(
         "--format", choices=planner.FORMATS, default="tree", help="output form"
@@ -41,6 +48,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--allow-fail",
         action="store_true",
         help="end in (:fail) where the worlds admit no plan, instead of giving up",
+    )
+
+
+def add_engine_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--engine``, its values listed (an engine not installed exits 2)."""
+    names = list(planner.ENGINES)
+    parser.add_argument(
+        "--engine",
+        choices=names,
+        default=planner.DEFAULT_ENGINE,
+        metavar="NAME",
+        help=f"classical engine: {', '.join(names)} (default %(default)s; one "
+        "that is not installed is refused)",
     )
 
 
@@ -73,9 +93,9 @@ def plan_problem(args: argparse.Namespace) -> planner.PlanResult:
     ``--timeout`` covers reading, grounding and translation, not only the search.
     """
     started = time.monotonic()  # before the planner is imported: that counts too
-    if not math.isfinite(args.timeout) or args.timeout <= 0:
+    if not math.isfinite(args.timeout) or not 0 < args.timeout <= arguments.MAX_SECONDS:
         raise CliError(
-            f"--timeout must be a positive number of seconds, got {args.timeout}"
+            f"--timeout must be {arguments.seconds.bounds()} seconds, got {args.timeout}"
         )
     domain, problem = problem_files(args.domain, args.problem)
     try:

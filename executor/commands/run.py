@@ -7,14 +7,28 @@ import json
 import sys
 from collections import Counter
 from collections.abc import Sequence
-from typing import IO, TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any
 
+from executor import arguments
 from executor.context import MODES
 from executor.core.outcome import STATUSES, GoalAtom
 from executor.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, CliError
+from executor.output_files import (
+    OutputError,
+    StreamOutput,
+    check_distinct,
+    open_stream,
+)
 from executor.progress import StepProgress
-from executor.report.outputs import OutputError, Outputs, scenario_figures
-from executor.scenario import RUN_OPTIONS, RunOption, Scenario, SummaryLines, load
+from executor.report.outputs import Outputs, scenario_figures
+from executor.scenario import (
+    FAULT_OPTIONS,
+    RUN_OPTIONS,
+    RunOption,
+    Scenario,
+    SummaryLines,
+    load,
+)
 from executor.scenarios import SCENARIOS
 from executor.trace import Trace
 
@@ -22,25 +36,42 @@ if TYPE_CHECKING:
     import planner
     from executor.runner import RunReport
 
-#: Plans at least this long (e.g. the library's 3 books) get a progress bar.
-LONG_PLAN = 24
-
 HELP = "run a scenario: plan, anchor every symbol, execute (suitcase, coffee, ...)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the scenario, seed, mode and output options."""
     parser.add_argument("scenario", metavar="SCENARIO", help=", ".join(SCENARIOS))
-    parser.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
-    parser.add_argument("--mode", choices=MODES, default="absolute")
+    arguments.add_seed(parser, "world seed")
+    parser.add_argument(
+        "--mode",
+        choices=MODES,
+        default="absolute",
+        help="how symbols stay anchored (default absolute): none, a fresh image "
+        "and Find for every use of a symbol; absolute, anchors kept and "
+        "reacquired after the robot moves; relative, as absolute, and re-anchored "
+        "through the relations between objects; accuracy, as relative, but "
+        "acquired only when a skill needs an anchor more accurate than it is",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines)")
+    parser.add_argument(
+        "--trace",
+        type=arguments.file_name,
+        metavar="FILE",
+        help="write the trace (JSON lines) as the run goes on",
+    )
     parser.add_argument("--gui", action="store_true", help="open the pybullet GUI")
     parser.add_argument(
-        "--report", metavar="FILE.html", help="write a self-contained HTML report"
+        "--report",
+        type=arguments.file_name,
+        metavar="FILE.html",
+        help="write a self-contained HTML report",
     )
     parser.add_argument(
-        "--mcap", metavar="FILE.mcap", help="write an MCAP recording (Foxglove)"
+        "--mcap",
+        type=arguments.file_name,
+        metavar="FILE.mcap",
+        help="write an MCAP recording (Foxglove)",
     )
     for name, option in run_options().items():
         takers = [s for s, spec in SCENARIOS.items() if spec.takes(name)]
@@ -169,10 +200,43 @@ def _write_outputs(
             status=status,
             figures=scenario_figures(spec),
         )
-    except OSError as error:
-        raise CliError(f"cannot write the report: {error}") from None
+    except OutputError as error:
+        raise CliError(str(error)) from None
     for path in written:
         print(f"anchorplan: wrote {path} ({status})", file=sys.stderr)
+
+
+def _check_knobs(args: argparse.Namespace) -> None:
+    """Refuse fault knobs that do not go together (one needing another off), at once.
+
+    Raises:
+        CliError: Naming the knobs (exit 2).
+    """
+    from worlds import knobs
+
+    given = {
+        name: getattr(args, name)
+        for name in FAULT_OPTIONS
+        if getattr(args, name) is not None
+    }
+    try:
+        knobs.check(given)
+    except ValueError as error:
+        raise CliError(str(error)) from None
+
+
+def _close_trace(sink: StreamOutput | None) -> None:
+    """Close ``--trace``; a write that failed during the run is bad output (exit 2).
+
+    Raises:
+        CliError: If the trace could not be written (a full disk, say).
+    """
+    if sink is None:
+        return
+    try:
+        sink.close()
+    except OutputError as error:
+        raise CliError(str(error)) from None
 
 
 def plan_length(plan: planner.Node | None) -> int:
@@ -190,50 +254,24 @@ def run(args: argparse.Namespace) -> int:
             f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}",
             EXIT_BAD_INPUT,
         )
+    refused = spec.untaken({name: getattr(args, name) for name in run_options()})
+    if refused is not None:
+        raise CliError(refused)
+    _check_knobs(args)
     outputs = Outputs(report=args.report, mcap=args.mcap)
     try:
         outputs.check()
+        given = {"--report": args.report, "--mcap": args.mcap, "--trace": args.trace}
+        check_distinct(given)
+        sink = open_stream(args.trace, "--trace") if args.trace else None
     except OutputError as error:
         raise CliError(str(error), EXIT_BAD_INPUT) from None
-    # The simulator is imported only by the commands that simulate.
-    from executor.errors import SetupError
-    from executor.runner import run_scenario
-    from executor.symbols import SymbolTableError
-
-    sink: IO[str] | None = None
     try:
-        if args.trace:
-            try:
-                # Line-buffered: each record is in the file as it happens (a trace
-                # is read while the run goes on, `tail -f`, and kept if it is killed).
-                sink = open(args.trace, "w", encoding="utf-8", buffering=1)  # noqa: SIM115
-            except OSError as error:
-                raise CliError(f"cannot write trace {args.trace}: {error}") from None
-        steps = StepProgress(f"{args.scenario}: plan steps", minimum=LONG_PLAN)
-        trace = Trace(sink, on_record=steps.record)
-        try:
-            options = {name: getattr(args, name) for name in run_options()}
-            report = run_scenario(
-                spec,
-                args.seed,
-                args.mode,
-                trace=trace,
-                gui=args.gui,
-                options=options,
-                frame_sink=outputs.frames if outputs.wanted else None,
-                on_plan=lambda plan: steps.start(plan_length(plan)),
-            )
-        except (SetupError, SymbolTableError) as error:
-            _write_outputs(outputs, spec, trace, args, "failed", str(error))
-            raise CliError(str(error), EXIT_BAD_INPUT) from None
-        except (KeyboardInterrupt, SystemExit):  # Ctrl-C, or SIGTERM (cli.py)
-            _write_outputs(outputs, spec, trace, args, "interrupted", "interrupted")
-            raise
-        finally:
-            steps.close()
-    finally:
+        report, trace = _run(args, spec, outputs, sink)
+    except BaseException:
         if sink is not None:
-            sink.close()
+            sink.close(check=False)  # the run's own error is the one to report
+        raise
     _write_outputs(
         outputs,
         spec,
@@ -249,11 +287,53 @@ def run(args: argparse.Namespace) -> int:
         print(
             account(report, trace, None if spec.summary is None else load(spec.summary))
         )
+    _close_trace(sink)
     if not report.success:
         if args.json:
             print(f"anchorplan: run failed: {report.reason}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
+
+
+def _run(
+    args: argparse.Namespace,
+    spec: Scenario,
+    outputs: Outputs,
+    sink: StreamOutput | None,
+) -> tuple[RunReport, Trace]:
+    """Run the scenario; write the outputs of a run that fails to start or is cut.
+
+    Raises:
+        CliError: If the scenario cannot be set up (exit 2).
+    """
+    # The simulator is imported only by the commands that simulate.
+    from executor.errors import SetupError
+    from executor.runner import run_scenario
+    from executor.symbols import SymbolTableError
+
+    steps = StepProgress(f"{args.scenario}: plan steps")
+    trace = Trace(sink, on_record=steps.record)
+    try:
+        options = {name: getattr(args, name) for name in run_options()}
+        report = run_scenario(
+            spec,
+            args.seed,
+            args.mode,
+            trace=trace,
+            gui=args.gui,
+            options=options,
+            frame_sink=outputs.frames if outputs.wanted else None,
+            on_plan=lambda plan: steps.start(plan_length(plan)),
+        )
+    except (SetupError, SymbolTableError) as error:
+        _write_outputs(outputs, spec, trace, args, "failed", str(error))
+        raise CliError(str(error), EXIT_BAD_INPUT) from None
+    except (KeyboardInterrupt, SystemExit):  # Ctrl-C, or SIGTERM (cli.py)
+        _write_outputs(outputs, spec, trace, args, "interrupted", "interrupted")
+        raise
+    finally:
+        steps.close()
+    return report, trace
 
 
 def goal_summary(goal: Sequence[GoalAtom], listed: int = 4) -> str:

@@ -3,39 +3,42 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import planner
+from executor import arguments
 from executor.commands.plan import load_problem
 from executor.errors import EXIT_FAILED, EXIT_OK, CliError
+from planner.reading.files import FileTextError, read_text
 
 HELP = "check a JSON conditional plan against every initial world of a problem"
+
+#: The most initial worlds executed one by one.
+MAX_WORLDS = 1 << 20
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Declare the arguments of ``anchorplan validate``."""
-    parser.add_argument("domain", help="domain file")
-    parser.add_argument("problem", help="problem file")
+    parser.add_argument("domain", type=arguments.file_name, help="domain file")
+    parser.add_argument("problem", type=arguments.file_name, help="problem file")
     parser.add_argument(
-        "plan", help="plan file (JSON, as written by `anchorplan plan --format json`)"
+        "plan",
+        type=arguments.file_name,
+        help="plan file: JSON, as `anchorplan plan --format json` writes it (any "
+        "depth), or the Lisp form of `--format lisp` (at most 200 parentheses deep)",
     )
-    parser.add_argument(
-        "--max-worlds", type=int, default=1 << 16, help="sample beyond this"
-    )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the world sample")
+    worlds = arguments.count(1, MAX_WORLDS)
+    what = "initial worlds executed one by one; a sample of this many beyond it"
+    arguments.add_number(parser, "--max-worlds", worlds, 1 << 16, what)
+    arguments.add_seed(parser, "seed of the world sample")
 
 
 def run(args: argparse.Namespace) -> int:
     """Validate and print one summary line (and the first bad step)."""
-    if args.max_worlds < 1:
-        raise CliError(f"--max-worlds must be at least 1, got {args.max_worlds}")
     problem = load_problem(args.domain, args.problem)
     try:
-        text = Path(args.plan).read_text()
-    except OSError as error:
-        raise CliError(f"{args.plan}: {error.strerror}") from None
-    except UnicodeDecodeError:
-        raise CliError(f"{args.plan}: not a text file (a JSON plan is)") from None
+        text = read_text(args.plan)
+    except FileTextError as error:
+        raise CliError(str(error)) from None
     try:
         plan = planner.plan_from_document(text)
     except planner.PlanFormatError as error:

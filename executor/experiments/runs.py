@@ -13,13 +13,15 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any, ClassVar, Generic, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, ClassVar, Generic, Protocol, TypeVar
 
-import worlds
 from executor.context import MODES
-from executor.runner import PlanCache, RunReport, run_in_world
 from executor.scenario import Scenario
 from executor.trace import Trace
+
+if TYPE_CHECKING:  # the runner (and the simulator) load when a run starts
+    import worlds
+    from executor.runner import PlanCache, RunReport
 
 
 class Result(Protocol):
@@ -92,7 +94,7 @@ class SeedRun(Generic[E]):
 
 
 #: Scores a finished run: (open world, its trace, the report) -> evidence.
-Evaluator = Callable[[worlds.Scenario, Trace, RunReport], E]
+Evaluator = Callable[["worlds.Scenario", Trace, "RunReport"], E]
 
 
 def run_seeds(
@@ -117,6 +119,8 @@ def run_seeds(
     Raises:
         SetupError: If the scenario cannot be planned.
     """
+    from executor.runner import run_in_world
+
     runs = []
     for seed in seeds:
         with spec.make_world(seed=seed) as world:

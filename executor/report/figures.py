@@ -31,6 +31,28 @@ def svg_of(figure: Figure) -> str:
     return text[text.index("<svg") :]
 
 
+def write_figure(figure: Figure, path: str, option: str, dpi: int = 100) -> None:
+    """Write a matplotlib figure to ``path`` in the format its suffix names.
+
+    The image is drawn in memory and written by
+    :func:`executor.output_files.write_output` (a temporary file renamed over
+    ``path``).
+
+    Raises:
+        executor.output_files.OutputError: For a suffix that names no image
+            format, or a path that cannot be written (naming ``option``).
+    """
+    from executor.output_files import OutputError, figure_format, write_output
+
+    try:
+        kind = figure_format(path)
+    except OutputError as error:
+        raise OutputError(f"{option}: {error}") from None
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format=kind, dpi=dpi)
+    write_output(path, option, buffer.getvalue())
+
+
 def last_positions(records: Records) -> dict[str, tuple[float, float]]:
     """Return each symbol's last anchored (x, y), believed frame.
 

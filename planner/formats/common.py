@@ -19,6 +19,49 @@ class PlanFormatError(ValueError):
     """A plan document that does not describe a plan."""
 
 
+def shown(value: object, limit: int = 60) -> str:
+    """Return a short text of a JSON value or an s-expression, for a message.
+
+    Walks with a stack (a value nested thousands deep is shown without recursing)
+    and stops at ``limit`` characters.
+
+    >>> shown({"action": ["a", 1, None]})
+    "{'action': ['a', 1, None]}"
+    >>> shown([[[[[["x"]]]]]], limit=6)
+    '[[[[[[...'
+    """
+    out: list[str] = []
+    size = 0
+    stack: list[object] = [value]
+    while stack and size <= limit:
+        item = stack.pop()
+        if isinstance(item, _Raw):
+            text = str(item)
+        elif isinstance(item, dict):
+            text = "{"
+            parts: list[object] = []
+            for i, (key, val) in enumerate(item.items()):
+                parts += [_Raw(", ")] if i else []
+                parts += [_Raw(f"{key!r}: "), val]
+            stack += [_Raw("}"), *reversed(parts)]
+        elif isinstance(item, (list, tuple)):
+            text = "["
+            parts = []
+            for i, val in enumerate(item):
+                parts += [_Raw(", ")] if i else []
+                parts.append(val)
+            stack += [_Raw("]"), *reversed(parts)]
+        else:
+            text = repr(item)[:limit]
+        out.append(text)
+        size += len(text)
+    whole = "".join(out)
+    return whole if size <= limit and not stack else whole[:limit] + "..."
+
+
+class _Raw(str):
+    """Punctuation on :func:`shown`'s stack (as opposed to a value to show)."""
+
 
 def shared_nodes(plan: Plan) -> dict[int, int]:
     """Number the nodes with more than one parent: ``id(node) -> label``."""
@@ -49,4 +92,3 @@ def parse_outcome_key(key: str) -> Outcome:
             raise PlanFormatError(f"bad branch label {key!r}")
         values.append(part == "true")
     return tuple(values)
-

@@ -16,6 +16,7 @@ from planner.formats.common import (
     outcome_key,
     parse_outcome_key,
     shared_nodes,
+    shown,
 )
 from planner.plan import FAIL, ActionNode, FailNode, Node, Plan, SenseNode
 
@@ -99,7 +100,9 @@ def node_from_json(value: Any) -> Plan:
         if v is None:
             continue
         if not isinstance(v, dict):
-            raise PlanFormatError(f"a plan node must be an object or null, not {v!r}")
+            raise PlanFormatError(
+                f"a plan node must be an object or null, not {shown(v)}"
+            )
         if v.get("fail") is True and len(v) == 1:
             slots[index] = FAIL
             continue
@@ -111,7 +114,7 @@ def node_from_json(value: Any) -> Plan:
             continue
         action = v.get("action")
         if not isinstance(action, str) or not action.strip():
-            raise PlanFormatError(f"a plan node needs an action, got {v!r}")
+            raise PlanFormatError(f"a plan node needs an action, got {shown(v)}")
         action = " ".join(action.lower().split())
         if "branches" not in v:
             after: list[Plan] = [None]
@@ -170,4 +173,3 @@ def result_to_json(result: Any) -> dict[str, Any]:
             else {}
         ),
     }
-

@@ -13,7 +13,7 @@ True
 
 from __future__ import annotations
 
-from planner.formats.common import PlanFormatError, shared_nodes
+from planner.formats.common import PlanFormatError, shared_nodes, shown
 from planner.plan import FAIL, ActionNode, FailNode, Node, Plan, SenseNode
 from planner.sexpr import SExpr, SExprError, parse_all
 
@@ -64,15 +64,21 @@ def to_lisp(plan: Plan) -> str:
 
 _LEAVES: dict[str, Plan] = {":success": None, ":fail": FAIL}
 
+#: The deepest a Lisp plan nests its parentheses (a sensing step's branches are
+#: two levels below it, so about 100 sensing steps in a row); the reader recurses
+#: once per branch. A deeper plan is written and read as JSON, at any depth.
+MAX_DEPTH = 200
+
 
 def from_lisp(text: str) -> Plan:
     """Return the plan written in ``text``.
 
     Raises:
-        PlanFormatError: for text that is not a plan in this form.
+        PlanFormatError: for text that is not a plan in this form, or that nests
+            deeper than :data:`MAX_DEPTH`.
     """
     try:
-        exprs = parse_all(text)
+        exprs = parse_all(text, max_depth=MAX_DEPTH)
     except SExprError as error:
         raise PlanFormatError(f"not a Lisp plan: {error}") from None
     if len(exprs) != 1 or not isinstance(exprs[0], list):
@@ -92,7 +98,9 @@ class _Reader:
         if not isinstance(expr, list) or not all(
             isinstance(e, list) and e for e in expr
         ):
-            raise PlanFormatError(f"a sub-plan must be a list of steps, not {expr!r}")
+            raise PlanFormatError(
+                f"a sub-plan must be a list of steps, not {shown(expr)}"
+            )
         steps: list[tuple[str | None, str, list[list[SExpr]]]] = []
         label: str | None = None
         tail: Plan = None
@@ -113,7 +121,9 @@ class _Reader:
             elif isinstance(head, str) and head in _LEAVES and len(item) == 1:
                 tail, ended = _LEAVES[head], True
             elif head == "if" or not all(isinstance(a, str) for a in item):
-                raise PlanFormatError(f"a step must be (action args...), not {item!r}")
+                raise PlanFormatError(
+                    f"a step must be (action args...), not {shown(item)}"
+                )
             else:
                 branches: list[list[SExpr]] = []
                 while (
@@ -125,7 +135,9 @@ class _Reader:
                 label = None
                 ended = bool(branches)  # a sensing step's branches end the list
         if i < len(expr):
-            raise PlanFormatError(f"steps after the end of a sub-plan: {expr[i]!r}")
+            raise PlanFormatError(
+                f"steps after the end of a sub-plan: {shown(expr[i])}"
+            )
         if not ended:
             raise PlanFormatError(
                 "a sub-plan ends without (:success), (:fail) or a branch"
@@ -150,13 +162,15 @@ class _Reader:
         out = []
         for branch in branches:
             if len(branch) != 3 or not isinstance(branch[1], list):
-                raise PlanFormatError(f"a branch must be (if (facts) plan): {branch!r}")
+                raise PlanFormatError(
+                    f"a branch must be (if (facts) plan): {shown(branch)}"
+                )
             atoms, values = [], []
             for fact in branch[1]:
                 ok = isinstance(fact, list) and len(fact) >= 3 and fact[-2] == "."
                 if not ok or fact[-1] not in ("true", "false"):  # type: ignore[index]
                     raise PlanFormatError(
-                        f"a fact must be (atom . true|false): {fact!r}"
+                        f"a fact must be (atom . true|false): {shown(fact)}"
                     )
                 atoms.append(" ".join(fact[:-2]))  # type: ignore[arg-type,index]
                 values.append(fact[-1] == "true")  # type: ignore[index]

@@ -49,6 +49,32 @@ def at_line(line: int | None, message: str) -> str:
     return message if line is None else f"line {line}: {message}"
 
 
+def non_ascii(text: str) -> str | None:
+    """Return where the text (comments aside) has a character no PDDL name may hold.
+
+    unified-planning's reader takes names of ASCII letters, digits, ``-`` and ``_``
+    (a letter first); any other character makes it report a section it expected.
+
+    >>> non_ascii("(:objects café - cup) ; the comment may say né")
+    "line 1: the name 'café' holds 'é'; a name is ASCII letters, digits, '-' and '_'"
+    >>> non_ascii("(:objects cup)") is None
+    True
+    """
+    stripped = strip_comments(text)
+    found = re.search(r"[^\x00-\x7f]", stripped)
+    if found is None:
+        return None
+    start = max(stripped.rfind(c, 0, found.start()) for c in " \t\n()") + 1
+    token = re.match(r"[^\s()]*", stripped[start:])
+    name = token.group(0) if token else found.group(0)
+    line = stripped.count("\n", 0, found.start()) + 1
+    return at_line(
+        line,
+        f"the name {name!r} holds {found.group(0)!r}; a name is ASCII letters, "
+        "digits, '-' and '_'",
+    )
+
+
 def _define(exprs: list[SExpr], kind: str) -> list[SExpr] | None:
     for e in exprs:
         if isinstance(e, list) and e and e[0] == "define":
@@ -65,6 +91,9 @@ def domain_defect(text: str, exprs: list[SExpr]) -> str | None:
         if not strip_comments(text).strip():
             return "the domain file is empty"
         return "no (define (domain ...)) form"
+    odd = non_ascii(text)
+    if odd is not None:
+        return odd
     for section in define[2:]:
         if isinstance(section, list) and section and section[0] == ":requirements":
             for word in section[1:]:
@@ -92,6 +121,9 @@ def problem_defect(text: str, exprs: list[SExpr]) -> str | None:
         if not strip_comments(text).strip():
             return "the problem file is empty"
         return "no (define (problem ...)) form"
+    odd = non_ascii(text)
+    if odd is not None:
+        return odd
     heads = [s[0] for s in define[2:] if isinstance(s, list) and s]
     for key in _ONCE:
         if heads.count(key) > 1:

@@ -26,6 +26,7 @@ from planner.reading.checks import (
     line_of,
     problem_defect,
 )
+from planner.reading.files import FileTextError, read_text
 from planner.sexpr import SExpr, SExprError, parse_all, to_text
 
 _DOMAIN_ORDER = (":requirements", ":types", ":constants", ":predicates", ":functions")
@@ -329,8 +330,6 @@ def _message(error: Exception, text: str) -> str:
 
 def _read(path: str | Path) -> str:
     try:
-        return Path(path).read_text()
-    except OSError as error:
-        raise PddlError(str(path), error.strerror or "cannot be read") from None
-    except UnicodeDecodeError:
-        raise PddlError(str(path), "is not a text file") from None
+        return read_text(path)
+    except FileTextError as error:
+        raise PddlError(error.path, error.message) from None

@@ -10,7 +10,6 @@ from anchoring.matching import index_descriptions
 from anchoring.table import PerceptTable
 from anchoring.track import stack_states
 from executor.commands import bench_anchoring
-from executor.errors import CliError
 
 
 def test_benchmark_cycle_assigns_every_anchor_its_own_percept():
@@ -52,7 +51,8 @@ def test_cli_prints_a_table(capsys):
 
 
 @pytest.mark.parametrize("argv", [("--sizes", "0"), ("--repeats", "0")])
-def test_cli_bad_input_is_exit_code_2(argv):
-    with pytest.raises(CliError) as error:
-        bench_anchoring.run(parse(*argv))
-    assert error.value.exit_code == 2
+def test_cli_bad_input_is_exit_code_2(argv, capsys):
+    with pytest.raises(SystemExit) as error:
+        parse(*argv)
+    assert error.value.code == 2
+    assert f"argument {argv[0]}: must be in 1.." in capsys.readouterr().err

@@ -129,10 +129,11 @@ def test_cli_prints_a_table_and_writes_the_figure(
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_cli_bad_input_exits_2() -> None:
-    with pytest.raises(CliError, match="runs must be at least 2") as info:
-        experiment.run(parse("variance", "--runs", "1"))
-    assert info.value.exit_code == 2
+def test_cli_bad_input_exits_2(capsys) -> None:
+    with pytest.raises(SystemExit) as info:
+        parse("variance", "--runs", "1")
+    assert info.value.code == 2
+    assert "argument --runs: must be in 2..100000, got 1" in capsys.readouterr().err
 
 
 def test_cli_refuses_a_plot_in_a_missing_directory(tmp_path: Path) -> None:

@@ -125,7 +125,7 @@ def test_timeout_exit_4(capsys):
 
 def test_unknown_engine_lists_available_ones(capsys):
     code, _, err = run_cli(capsys, "plan", "--engine", "nosuch")
-    assert code == 2 and "available: " in err and "fast-downward" in err
+    assert code == 2 and "--engine" in err and "fast-downward" in err
 
 
 def test_bad_plan_file_is_a_clear_error(capsys, tmp_path):

@@ -33,7 +33,7 @@ def lamp(tmp_path):
 def test_a_timeout_that_is_no_number_of_seconds_is_refused(capsys, value):
     code, out, err = run_cli(capsys, "plan", "--timeout", value)
     assert code == 2 and out == ""
-    assert err.count("\n") == 1 and "--timeout must be a positive number" in err
+    assert err.count("\n") == 1 and "argument --timeout: " in err
 
 
 @pytest.mark.parametrize("value", ["-1", "0"])
@@ -50,7 +50,8 @@ def test_validate_refuses_to_check_no_world(capsys, tmp_path, value):
         value,
     )
     assert code == 2 and out == ""
-    assert err == f"anchorplan: error: --max-worlds must be at least 1, got {value}\n"
+    assert err.count("\n") == 1
+    assert f"argument --max-worlds: must be in 1..1048576, got {value}" in err
 
 
 def test_validate_on_a_binary_plan_file_is_one_line(capsys, tmp_path):
@@ -60,7 +61,7 @@ def test_validate_on_a_binary_plan_file_is_one_line(capsys, tmp_path):
         capsys, "validate", SUITCASE / "domain.pddl", SUITCASE / "problem.pddl", plan
     )
     assert code == 2
-    assert err == f"anchorplan: error: {plan}: not a text file (a JSON plan is)\n"
+    assert err.startswith(f"anchorplan: error: {plan}: is not a text file")
 
 
 def test_a_problem_defect_names_the_problem_file_and_line(capsys, lamp):

@@ -41,7 +41,7 @@ def test_run_prints_a_readable_account(capsys) -> None:
         (["run", "nowhere"], "unknown scenario 'nowhere'"),
         (
             ["run", "suitcase", "--trace", "/nonexistent/dir/t.jsonl"],
-            "cannot write trace",
+            "no directory for --trace",
         ),
     ],
 )

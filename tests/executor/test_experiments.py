@@ -137,7 +137,7 @@ def test_report_only_prints_the_chosen_experiment(capsys) -> None:
     ("argv", "message"),
     [
         (["--only", "nowhere"], "unknown experiment 'nowhere'"),
-        (["--seeds", "0"], "--seeds must be >= 1"),
+        (["--seeds", "0"], "argument --seeds: must be in 1..10000, got 0"),
         (["--out", "/nonexistent/dir/e.md"], "no directory for --out"),
         (["--out", "."], "is a directory"),
     ],

@@ -1,8 +1,9 @@
 """The progress bar: on a terminal's stderr only, never on stdout."""
 
 import io
+import time
 
-from executor.progress import progress
+from executor.progress import StepProgress, progress
 
 
 class FakeTerminal(io.StringIO):
@@ -27,3 +28,33 @@ def test_on_a_terminal_the_bar_goes_to_that_stream_only(capsys) -> None:
         advance(4, "book4")
     assert "books" in stream.getvalue()
     assert capsys.readouterr().out == ""
+
+
+def wait_for(condition, seconds: float = 10.0) -> bool:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline and not condition():
+        time.sleep(0.01)
+    return condition()
+
+
+def test_a_run_line_appears_after_its_delay_setting_up_then_counting_steps() -> None:
+    stream = FakeTerminal()
+    line = StepProgress("traffic: plan steps", delay=0.0, stream=stream)
+    assert wait_for(lambda: "setting up" in stream.getvalue())
+    line.start(2)
+    line.record({"kind": "step", "action": "follow car1 west under-bridge"})
+    line.record({"kind": "anchoring"})
+    assert wait_for(lambda: "follow car1 west under-bridge" in stream.getvalue())
+    line.close()
+    assert "1/2" in stream.getvalue()
+
+
+def test_a_short_run_shows_no_line() -> None:
+    stream = FakeTerminal()
+    line = StepProgress("suitcase: plan steps", delay=60.0, stream=stream)
+    line.start(3)
+    line.close()
+    assert stream.getvalue() == ""
+    off = io.StringIO()  # not a terminal: never a line
+    StepProgress("x", delay=0.0, stream=off).close()
+    assert off.getvalue() == ""

@@ -7,8 +7,8 @@ import pytest
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
+from executor.output_files import write_output
 from executor.report.frames import FrameStore
-from executor.report.outputs import replace_atomically
 from executor.report.recording import ellipsoid, mcap_bytes
 from executor.runner import run_scenario
 from executor.scenarios import scenario
@@ -40,7 +40,9 @@ def recording(tmp_path_factory):
         options={"books": 2},
     )
     path = tmp_path_factory.mktemp("mcap") / "run.mcap"
-    replace_atomically(path, mcap_bytes(trace.records, store.frames, report.to_json()))
+    write_output(
+        path, "--mcap", mcap_bytes(trace.records, store.frames, report.to_json())
+    )
     return path, trace.records, store.frames
 
 
@@ -111,7 +113,9 @@ def test_an_accuracy_run_records_its_planar_anchors_and_hand_labels(tmp_path) ->
         options={"books": 1},
     )
     path = tmp_path / "run.mcap"
-    replace_atomically(path, mcap_bytes(trace.records, store.frames, report.to_json()))
+    write_output(
+        path, "--mcap", mcap_bytes(trace.records, store.frames, report.to_json())
+    )
     texts = []
     with open(path, "rb") as stream:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])

@@ -55,7 +55,7 @@ def test_a_world_that_cannot_apply_a_knob_says_so() -> None:
 def test_a_knob_out_of_range_is_exit_2(capsys) -> None:
     assert main(["run", "traffic", "--detection-failure", "1.0"]) == 2
     err = capsys.readouterr().err
-    assert "detection_failure" in err and "--detection-failure 1.0" in err
+    assert "argument --detection-failure: detection_failure must be in [0, 1)" in err
     assert "Traceback" not in err
 
 

@@ -92,8 +92,10 @@ def test_failure_probability_is_checked(bad) -> None:
 
 
 def test_library_parameters_are_checked() -> None:
-    with pytest.raises(ValueError, match="at least 1 cart"):
+    with pytest.raises(ValueError, match="1 <= carts <= 10"):
         make_world("library", n=2, carts=0)
+    with pytest.raises(ValueError, match="1 <= carts <= 10"):
+        descriptions(2, carts=11)
     with pytest.raises(ValueError, match="1 <= n <= 20"):
         descriptions(21)
     assert "book4" in descriptions(2, carts=2)
@@ -109,3 +111,10 @@ def test_a_world_without_a_book_holder_refuses_its_commands(command) -> None:
         assert result.message == f"coffee cannot carry out {type(command).__name__}"
         with pytest.raises(TypeError, match="unknown command"):
             world.apply("open the holder")  # type: ignore[arg-type]
+
+
+def test_the_run_options_bounds_are_the_worlds():
+    from executor.scenarios.library import MAX_BOOKS, MAX_CARTS
+    from worlds.library import scenario
+
+    assert (MAX_BOOKS, MAX_CARTS) == (scenario.MAX_BOOKS, scenario.MAX_CARTS)

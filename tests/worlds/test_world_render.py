@@ -8,7 +8,6 @@ import pytest
 
 import worlds
 from executor.commands import bench_perception
-from executor.errors import CliError
 from worlds import make_world, render
 from worlds.connection import connect, has_display
 from worlds.render import encode_png
@@ -69,11 +68,16 @@ def test_bench_perception_prints_its_figures_as_json(capsys) -> None:
     assert result["objects"] == 3 and result["width"] == 320 and result["hz"] > 0
 
 
-@pytest.mark.parametrize("overrides", [{"objects": 0}, {"cycles": 0}, {"width": 2}])
-def test_bench_perception_bad_input_is_a_cli_error(overrides: dict) -> None:
-    with pytest.raises(CliError) as error:
-        bench_perception.run(bench_args(**overrides))
-    assert error.value.exit_code == 2
+@pytest.mark.parametrize(
+    "argv", [["--objects", "0"], ["--cycles", "0"], ["--width", "2"]]
+)
+def test_bench_perception_bad_input_is_refused_naming_the_flag(argv, capsys) -> None:
+    parser = argparse.ArgumentParser()
+    bench_perception.add_arguments(parser)
+    with pytest.raises(SystemExit) as error:
+        parser.parse_args(argv)
+    assert error.value.code == 2
+    assert f"argument {argv[0]}: must be in" in capsys.readouterr().err
 
 
 def test_bench_perception_prints_a_readable_line(capsys) -> None:

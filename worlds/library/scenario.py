@@ -9,8 +9,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
+from worlds.bullet import pybullet as p
 from worlds.contract import (
     CatalogueBook,
     CommandResult,
@@ -42,6 +42,7 @@ HOLDER_MU = (1.6, -0.2, 5.0)
 USER_MOVES: dict[int, str] = {1: "holder", 4: "cart"}
 
 MAX_BOOKS = 20  # one shelf row at a 3.7 cm pitch; Table I counts 20 books
+MAX_CARTS = 10  # carts replaced one after another in one run
 _CART = (0.4, 0.22, 0.015)  # the upper shelf board: the marker-tagged part
 _HOLDER = (0.12, 0.16, 0.09)
 _TABLE = (0.35, 0.5, 0.36)
@@ -141,8 +142,12 @@ def _check_n(n: int) -> None:
 
 
 def _check_carts(carts: int) -> None:
-    if isinstance(carts, bool) or not isinstance(carts, int) or carts < 1:
-        raise ValueError(f"the library needs at least 1 cart, got {carts!r}")
+    if (
+        isinstance(carts, bool)
+        or not isinstance(carts, int)
+        or not 1 <= carts <= MAX_CARTS
+    ):
+        raise ValueError(f"the library needs 1 <= carts <= {MAX_CARTS}, got {carts!r}")
 
 
 @dataclass(frozen=True, slots=True)

@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from executor.report.figures import write_figure
+
 #: Outcome -> (legend, colour), bottom to top of a bar.
 STACK = (
     ("true_success", "true success", "#4c9a2a"),
@@ -15,12 +17,17 @@ STACK = (
 )
 
 
-def plot(summary: Sequence[Mapping[str, Any]], path: str) -> None:
-    """Write the stacked-bar figure of a summary to ``path`` (PNG, headless).
+def plot(
+    summary: Sequence[Mapping[str, Any]], path: str, option: str = "--plot"
+) -> None:
+    """Write the stacked-bar figure of a summary to ``path`` (headless).
+
+    The format is the one the suffix names (``.png``, ``.svg``, ``.pdf``).
 
     Raises:
         ValueError: If the summary is empty.
-        OSError: If the file cannot be written.
+        executor.output_files.OutputError: If the file cannot be written
+            (naming ``option``).
     """
     if not summary:
         raise ValueError("nothing to plot: the summary is empty")
@@ -53,5 +60,5 @@ def plot(summary: Sequence[Mapping[str, Any]], path: str) -> None:
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", ncols=len(STACK), fontsize=9)
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / fig.get_figheight()))
-    fig.savefig(path, dpi=100)
     plt.close(fig)
+    write_figure(fig, path, option, dpi=100)

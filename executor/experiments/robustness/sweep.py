@@ -6,19 +6,17 @@ scenario through :func:`executor.runner.run_in_world`, scores it with the
 scenario's truth scorer while the world is open, and returns the run's row (a
 plain JSON-able dict). A run that raises is an error row, never the end of the
 sweep. :func:`run_tasks` runs the tasks in-process (``workers=1``), in local
-worker processes (started with ``spawn``, so each creates its own simulator),
-or as Ray tasks, and returns the rows in task order whatever order they
+worker processes (:mod:`executor.workers`: started with
+``spawn``, so each creates its own simulator, and stopped at once when the sweep
+is interrupted), or as Ray tasks, and returns the rows in task order whatever order they
 finish in.
 """
 
 from __future__ import annotations
 
-import multiprocessing
 import os
-import signal
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -231,33 +229,16 @@ def run_tasks(
 
 
 def _run_pool(tasks: Sequence[Task], workers: int, tick: Advance) -> Finished:
-    """Run the tasks in ``workers`` spawned processes."""
-    done: list[Done | None] = [None] * len(tasks)
-    # spawn: a child never inherits a parent's pybullet client or planner state.
-    context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(
-        max_workers=workers, mp_context=context, initializer=_ignore_interrupts
-    )
-    try:
-        futures: dict[Future[tuple[dict[str, Any], float]], int] = {
-            pool.submit(timed_run, task): i for i, task in enumerate(tasks)
-        }
-        for future in as_completed(futures):
-            i = futures[future]
-            error = future.exception()
-            done[i] = future.result() if error is None else _died(tasks[i], error)
-            tick()
-    except BaseException:
-        # Ctrl-C or SIGTERM: the runs not started are dropped, not waited for.
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
-    pool.shutdown()
+    """Run the tasks in ``workers`` spawned processes (stopped at once on Ctrl-C)."""
+    from executor.workers import run_pool
+
+    done: list[Done] = run_pool(timed_run, tasks, workers, died=_died_of, done=tick)
     return _finished(done)
 
 
-def _ignore_interrupts() -> None:
-    """Leave Ctrl-C to the parent: a worker finishes its run, then the pool stops."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+def _died_of(task: Task, why: str) -> Done:
+    """Return the error row of a run whose worker died (``why``)."""
+    return error_row(task, RuntimeError(why)), None
 
 
 def _died(task: Task, error: BaseException) -> Done:

@@ -100,6 +100,29 @@ class NoseSettings:
                 f"need distinct noise scales > 0, got {list(self.noise_scales)}"
             )
         object.__setattr__(self, "noise_scales", scales)
+        per_class = self.fold_readings()
+        needed = self.training.calibration_folds
+        if per_class < needed:
+            raise ValueError(
+                f"too few readings: a training fold holds {per_class} of each odour "
+                f"(worlds {self.worlds} x {len(scales)} noise scales, per_world "
+                f"{self.per_world}) and its calibration needs {needed}; raise worlds "
+                "or per_world"
+            )
+
+    def fold_readings(self) -> int:
+        """Return the fewest readings of one odour in a cross-validation training fold.
+
+        Readings alternate between the two cups, so a unit gives
+        ``per_world // 2`` of each; the largest held-out fold has
+        ``ceil(units / folds)`` units.
+
+        >>> NoseSettings(worlds=2, per_world=2).fold_readings()
+        8
+        """
+        units = self.worlds * len(self.noise_scales)
+        held_out = -(-units // self.training.folds)
+        return (units - held_out) * (self.per_world // 2)
 
 
 @dataclass(frozen=True, slots=True)
@@ -168,6 +191,8 @@ def train_nose(
         out: Where to write the model's JSON; None writes nothing.
 
     Raises:
+        ValueError: If the readings collected are too few to set the model's
+            comparison margin.
         OSError: If ``out`` cannot be written.
     """
     from worlds.coffee.readings import collect_air, collect_readings
@@ -221,7 +246,13 @@ def train_nose(
         strata,
         air,
     )
-    figures = _comparison(settings, model)
+    try:
+        figures = _comparison(settings, model)
+    except ValueError as error:
+        raise ValueError(
+            f"too few readings to set the comparison margin ({error}); raise "
+            "worlds or per_world"
+        ) from None
     training = {**dict(model.training), "comparison": asdict(figures)}
     model = replace(model, comparison_margin=figures.margin, training=training)
     if out is not None:

@@ -5,7 +5,17 @@ relation of :mod:`executor.scenarios.library.relation`); its anchoring
 configuration is :data:`executor.scenarios.library.skills.ANCHORING`.
 """
 
+from executor.arguments import count
 from executor.scenario import Command, Experiment, RunOption, Scenario, worlds_folder
+
+#: Bounds of the counts (``worlds.library.scenario``'s ``MAX_BOOKS`` and
+#: ``MAX_CARTS``, which importing would load the simulator; a test keeps them equal).
+MAX_BOOKS = 20
+MAX_CARTS = 10
+
+#: The flags' types: a count outside them is refused as the command line is read.
+BOOKS = count(1, MAX_BOOKS)
+CARTS = count(1, MAX_CARTS)
 
 SCENARIO = Scenario(
     name="library",
@@ -16,8 +26,15 @@ SCENARIO = Scenario(
     skills="executor.scenarios.library.skills:skill_set",
     anchoring="executor.scenarios.library.skills:ANCHORING",
     options={
-        "books": RunOption("books per cart (1-20)", int, "n"),
-        "carts": RunOption("carts, catalogued one after another", int, "carts"),
+        "books": RunOption(
+            f"books per cart, {BOOKS.bounds()}", BOOKS, "n", metavar="N"
+        ),
+        "carts": RunOption(
+            f"carts, catalogued one after another, {CARTS.bounds()}",
+            CARTS,
+            "carts",
+            metavar="K",
+        ),
     },
     summary="executor.scenarios.library.summary:SUMMARY",
     commands=(

@@ -10,44 +10,60 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
+import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from anchoring.accuracy import region_accuracy
 from anchoring.variance import VarianceConfig, VarianceRun, simulate, summarise
+from executor import arguments
 from executor.errors import EXIT_BAD_INPUT, CliError
+from executor.output_files import OutputError, check_figure
+from executor.report.figures import write_figure
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+#: Bounds of the simulation's counts (memory: runs x iterations poses).
+MAX_RUNS = 100_000
+MAX_ITERATIONS = 100
+
+#: A variance flag's value (> 0, finite).
+VARIANCE = arguments.Number(float, 0.0, 1e6, low_open=True)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``experiment variance``."""
     defaults = VarianceConfig()
-    parser.add_argument(
-        "--runs", type=int, default=defaults.runs, help="Monte Carlo runs"
-    )
-    parser.add_argument(
-        "--iterations", type=int, default=defaults.iterations, help="iterations per run"
-    )
-    parser.add_argument("--seed", type=int, default=0, help="random seed")
-    parser.add_argument(
-        "--confidence",
-        type=float,
-        default=defaults.confidence,
-        help="level of the chi-square intervals",
-    )
+    add = arguments.add_number
+    runs = arguments.count(2, MAX_RUNS)
+    add(parser, "--runs", runs, defaults.runs, "Monte Carlo runs")
+    iterations = arguments.count(1, MAX_ITERATIONS)
+    add(parser, "--iterations", iterations, defaults.iterations, "iterations per run")
+    arguments.add_seed(parser, "random seed")
+    level = arguments.Number(float, 0.0, 1.0, low_open=True, high_open=True)
+    what = "level of the chi-square intervals"
+    add(parser, "--confidence", level, defaults.confidence, what, metavar="C")
     parser.add_argument(
         "--eye-in-hand-var",
-        type=float,
+        type=VARIANCE,
         nargs=3,
         metavar=("VX", "VY", "VTHETA"),
         default=defaults.eye_in_hand_var,
-        help="eye-in-hand observation variances (m², m², deg²)",
+        help="eye-in-hand observation variances (m², m², deg²), each "
+        f"{VARIANCE.bounds()}",
     )
-    parser.add_argument(
-        "--epsilon", type=float, default=defaults.epsilon, help="Eq. 1 tolerance (m)"
-    )
+    tolerance = arguments.Number(float, 0.0, 10.0, low_open=True)
+    what = "Eq. 1 tolerance (m)"
+    add(parser, "--epsilon", tolerance, defaults.epsilon, what, metavar="M")
     parser.add_argument("--json", action="store_true", help="print JSON")
-    parser.add_argument("--plot", metavar="FILE.png", help="write the Figs. 5-7 figure")
+    parser.add_argument(
+        "--plot",
+        type=arguments.file_name,
+        metavar="FILE.png",
+        help="write the Figs. 5-7 figure (.png, .svg or .pdf)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -62,14 +78,21 @@ def run(args: argparse.Namespace) -> int:
         )
     except ValueError as error:
         raise CliError(f"experiment variance: {error}", EXIT_BAD_INPUT) from None
-    if args.plot and not Path(args.plot).resolve().parent.is_dir():
-        message = f"experiment variance: no directory for --plot {args.plot!r}"
-        raise CliError(message, EXIT_BAD_INPUT)
+    if args.plot is not None:
+        try:
+            check_figure(args.plot, "--plot")
+        except OutputError as error:
+            raise CliError(f"experiment variance: {error}") from None
     run = simulate(config, np.random.default_rng(args.seed))
     result = summarise(run, config)
     result["seed"] = args.seed
-    if args.plot:
-        plot_variance(run, result, config, args.plot)
+    if args.plot is not None:
+        figure = plot_variance(run, result, config)
+        try:
+            write_figure(figure, args.plot, "--plot", dpi=110)
+        except OutputError as error:
+            raise CliError(f"experiment variance: {error}") from None
+        print(f"anchorplan: wrote {args.plot}", file=sys.stderr)
     if args.json:
         print(json.dumps(result, indent=2))
     else:
@@ -104,10 +127,8 @@ def format_variance(result: dict) -> str:
     return "\n".join(lines)
 
 
-def plot_variance(
-    run: VarianceRun, result: dict, config: VarianceConfig, path: str
-) -> None:
-    """Write a figure like the paper's Figs. 5-7 (positions, accuracy, variance)."""
+def plot_variance(run: VarianceRun, result: dict, config: VarianceConfig) -> Figure:
+    """Return a figure like the paper's Figs. 5-7 (positions, accuracy, variance)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -158,5 +179,5 @@ def plot_variance(
     ax7.set(xlabel="iteration", ylabel="variance (m²)", title="Fig. 7: holder variance")
     ax7.legend(loc="best", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
     plt.close(fig)
+    return fig

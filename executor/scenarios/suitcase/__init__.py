@@ -6,7 +6,12 @@ stated to have one) with ``(:fail)`` leaves, in a world where b, c or neither
 carries the label; the default variant's problem and world are unchanged.
 """
 
+from executor.arguments import Choice
 from executor.scenario import Experiment, RunOption, Scenario, worlds_folder
+
+#: The problem formulations (``worlds.suitcase.scenario``'s ``VARIANTS``, which
+#: importing would load the simulator; a test keeps them equal).
+VARIANT = Choice(("default", "seed"))
 
 SCENARIO = Scenario(
     name="suitcase",
@@ -16,9 +21,11 @@ SCENARIO = Scenario(
     standoff={"suitcase": 1.0},
     options={
         "variant": RunOption(
-            "the problem's formulation (suitcase: seed, labels unknown on every case)",
-            str,
+            f"the problem's formulation, {VARIANT.bounds()} (seed: the seed paper's, "
+            "labels unknown on every case)",
+            VARIANT,
             "variant",
+            metavar="NAME",
         )
     },
     allow_fail=True,

@@ -239,8 +239,8 @@ def test_experiment_nose_writes_a_model_the_grounding_reads(tmp_path, capsys) ->
             "noise scales >= 5",
         ),
         (["experiment", "nose", "--noise-scales", "1", "1"], "distinct noise scales"),
-        (["experiment", "nose", "--noise-scales", "0"], "distinct noise scales"),
-        (["experiment", "nose", "--out", "/nonexistent/dir/m.json"], "cannot write"),
+        (["experiment", "nose", "--noise-scales", "0"], "argument --noise-scales"),
+        (["experiment", "nose", "--out", "/nonexistent/dir/m.json"], "no directory"),
     ],
 )
 def test_experiment_nose_bad_input_exits_2(argv, message, capsys) -> None:

@@ -113,8 +113,8 @@ def test_cli_account_ends_with_the_mv_count(capsys) -> None:
     ("argv", "message"),
     [
         (["run", "suitcase", "--books", "2"], "takes no --books"),
-        (["run", "library", "--books", "0"], "1 <= n <= 20"),
-        (["run", "library", "--carts", "0"], "at least 1 cart"),
+        (["run", "library", "--books", "0"], "argument --books: must be in 1..20"),
+        (["run", "library", "--carts", "0"], "argument --carts: must be in 1..10"),
         (["run", "library", "--detection-failure", "1.5"], "detection_failure"),
     ],
 )
