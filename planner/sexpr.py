@@ -31,8 +31,10 @@ def strip_comments(text: str) -> str:
 
 
 #: The deepest PDDL text may nest its parentheses (the public benchmarks nest 7
-#: deep). unified-planning's reader recurses about fourteen frames a level and fails
-#: near 70; a file nested deeper is refused, naming the line, before it is read.
+#: deep). unified-planning's reader, which reads what the builder does not (and
+#: tells a defect's place), recurses about fourteen frames a level and fails near
+#: 70; the grounding and the search recurse per level of a formula too. A file
+#: nested deeper is refused, naming the line, before it is read.
 MAX_NESTING = 48
 
 

@@ -243,8 +243,7 @@ def test_the_library_run_gets_its_anchoring_at_construction() -> None:
 def help_of(argv: list[str], capsys) -> str:
     from executor.cli import main
 
-    with pytest.raises(SystemExit):
-        main([*argv, "--help"])
+    assert main([*argv, "--help"]) == 0
     return capsys.readouterr().out
 
 
