@@ -14,7 +14,9 @@ MODULES = [
     "executor.resolution.priors",
     "executor.scenario",
     "executor.scenarios",
-    "executor.skills",
+    "executor.skills.binding",
+    "executor.skills.contract",
+    "executor.skills.defaults",
 ]
 
 
