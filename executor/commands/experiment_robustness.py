@@ -210,18 +210,19 @@ def plan_tasks(args: argparse.Namespace) -> list[Any]:
         CliError: Exit 2 for a bad knob value, a knob a scenario's world does
             not apply, or a scenario without a truth scorer.
     """
-    from executor.errors import SetupError
     from executor.experiments.robustness.conditions import KNOBS, product
+
+    names = scenarios_of(args.scenarios)
+    try:  # the knob table's checks, before the simulator is imported
+        conditions = product({k: getattr(args, k) for k in KNOBS})
+    except ValueError as error:
+        raise _bad(str(error)) from None
+    from executor.errors import SetupError
     from executor.experiments.robustness.sweep import Task, tasks_of
     from executor.experiments.robustness.truth import truth_scorer
     from executor.runner import world_params
     from executor.scenarios import scenario
 
-    names = scenarios_of(args.scenarios)
-    try:
-        conditions = product({k: getattr(args, k) for k in KNOBS})
-    except ValueError as error:
-        raise _bad(str(error)) from None
     specs = [scenario(name) for name in names]
     for spec in specs:
         try:
