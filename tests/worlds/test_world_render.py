@@ -86,6 +86,22 @@ def test_bench_perception_prints_a_readable_line(capsys) -> None:
     assert out.startswith("perception: ") and "2 objects in view at 320x240" in out
 
 
+def test_gui_with_a_display_no_x_server_answers_warns_and_runs_headless(
+    monkeypatch,
+) -> None:
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the X server is probed on Linux")
+    monkeypatch.setenv("DISPLAY", ":9731")  # no server there: pybullet would exit(1)
+    with pytest.warns(RuntimeWarning, match="no X server answers.*headless"):
+        client = connect(gui=True)
+    import pybullet as p
+
+    assert p.getConnectionInfo(client)["connectionMethod"] == p.DIRECT
+    p.disconnect(physicsClientId=client)
+
+
 def test_make_world_with_gui_but_no_display_runs_headless(monkeypatch) -> None:
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
