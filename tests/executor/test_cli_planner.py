@@ -116,7 +116,7 @@ def test_timeout_exit_4(capsys):
         str(bench / "d.pddl"),
         str(bench / "p.pddl"),
         "--timeout",
-        "0.05",
+        "0.001",  # ebtcs-30 is solved in about 0.03 s on an idle machine
         "--engine",
         "pyperplan",
     )
