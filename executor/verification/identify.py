@@ -4,8 +4,8 @@ When Find answers Ambiguous for a definite description, :func:`disambiguate`
 anchors each candidate to a symbol of its own, states the contingent
 sub-problem "get near the candidate for which the predicate holds", plans it and
 walks the plan. Its sensing steps decide only on agreeing readings
-(:func:`executor.verification.readings.agreeing`, the rule of partial-match verification): one
-reading of a noisy nose once picked the chocolate. A candidate singled out by
+(:func:`executor.verification.readings.agreeing`, the rule of partial-match
+verification): one reading of a noisy nose can pick the chocolate. A candidate singled out by
 elimination (every other one sensed false) is then sensed itself before the
 symbol is anchored to it: the readings that excluded the others may share one
 bias (the same nose, the same drift), and the ``oneof`` that turned them into

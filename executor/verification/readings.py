@@ -78,7 +78,7 @@ def agreeing(skill: Skill, log: ReadingLog | None = None) -> Skill:
 
     For the sensing steps of a disambiguation sub-plan: one reading of a noisy
     sensor is not evidence enough to single out the referent of a definite
-    description (one smell picked the chocolate at noise x2), and neither is it
+    description (one smell can pick the chocolate at noise x2), and neither is it
     enough to exclude a candidate (which singles out the other). The wrapped
     skill reads until one verdict leads the other by :data:`READINGS` readings,
     readings it cannot judge ignored, and the mean degree of the readings agrees

@@ -2,8 +2,8 @@
 
 ``gonear`` drives to a stand-off pose computed from one noisy detection, and the
 base's odometry drifts on the way, so "near the case, facing it" is an *assumed*
-effect. At three times the seeds' noise a run read the right label and still
-ended 1.3 m away or 22 degrees off the case. Before a run reports success,
+effect: at three times the seeds' noise a run can read the right label and
+still end 1.3 m away or 22 degrees off the case. Before a run reports success,
 :func:`settle` measures that pose: it takes :data:`IMAGES` fresh images of the
 last approach target, averages where they place it (so one image's error is
 not followed), and, when the robot stands more than :data:`DISTANCE_M` off the

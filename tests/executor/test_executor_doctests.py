@@ -5,18 +5,22 @@ import pytest
 
 MODULES = [
     "executor.configuration",
-    "executor.core.outcome",
     "executor.context",
-    "executor.verification.subproblem",
+    "executor.core.config",
+    "executor.core.outcome",
+    "executor.core.state",
     "executor.knowledge",
     "executor.percepts",
-    "executor.resolution.relative",
     "executor.resolution.priors",
+    "executor.resolution.relative",
     "executor.scenario",
     "executor.scenarios",
     "executor.skills.binding",
     "executor.skills.contract",
     "executor.skills.defaults",
+    "executor.verification.comparison",
+    "executor.verification.readings",
+    "executor.verification.subproblem",
 ]
 
 
