@@ -26,40 +26,53 @@ def to_lisp(plan: Plan) -> str:
     """
     labels = shared_nodes(plan)
     seen: set[int] = set()
-
-    def seq(node: Plan) -> str:
+    out: list[str] = []
+    # Depth first with a stack (a plan thousands of sensing steps deep is written
+    # without recursing): text to write, or a sub-plan to write there.
+    stack: list[str | Plan] = [plan]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, str):
+            out.append(item)
+            continue
+        node = item
         if node is None:
-            return "(:success)"
+            out.append("(:success)")
+            continue
         if isinstance(node, FailNode):
-            return "(:fail)"
-        items: list[str] = []
+            out.append("(:fail)")
+            continue
+        items: list[list[str | Plan]] = []
         while node is not None:
             if isinstance(node, FailNode):
-                items.append("(:fail)")
+                items.append(["(:fail)"])
                 break
             tag = labels.get(id(node))
             if tag is not None:
                 if id(node) in seen:
-                    items.append(f"(:goto {tag})")
+                    items.append([f"(:goto {tag})"])
                     break
                 seen.add(id(node))
-                items.append(f"(:label {tag})")
-            items.append(f"({node.action})")
+                items.append([f"(:label {tag})"])
+            items.append([f"({node.action})"])
             if isinstance(node, ActionNode):
                 node = node.next
                 if node is None:
-                    items.append("(:success)")
+                    items.append(["(:success)"])
                 continue
             for outcome, child in node.branches:
                 facts = " ".join(
                     f"({atom} . {'true' if v else 'false'})"
                     for atom, v in zip(node.observes, outcome, strict=True)
                 )
-                items.append(f"(if ({facts}) {seq(child)})")
+                items.append([f"(if ({facts}) ", child, ")"])
             break
-        return "(" + " ".join(items) + ")"
-
-    return seq(plan)
+        pieces: list[str | Plan] = ["("]
+        for i, parts in enumerate(items):
+            pieces += ([" "] if i else []) + parts
+        pieces.append(")")
+        stack.extend(reversed(pieces))
+    return "".join(out)
 
 
 _LEAVES: dict[str, Plan] = {":success": None, ":fail": FAIL}

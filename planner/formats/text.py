@@ -23,19 +23,26 @@ def to_tree(plan: Plan) -> str:
     labels = shared_nodes(plan)
     seen: set[int] = set()
     lines: list[str] = []
-
-    def walk(node: Plan, indent: str) -> None:
+    # Depth first with a stack (a plan thousands of sensing steps deep is written
+    # without recursing): a line to write, or a sub-plan and its indent.
+    stack: list[str | tuple[Plan, str]] = [(plan, "")]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, str):
+            lines.append(item)
+            continue
+        node, indent = item
         while True:
             if node is None:
                 lines.append(f"{indent}(goal)")
-                return
+                break
             if isinstance(node, FailNode):
                 lines.append(f"{indent}(fail)")
-                return
+                break
             tag = labels.get(id(node))
             if tag is not None and id(node) in seen:
                 lines.append(f"{indent}goto @{tag}")
-                return
+                break
             seen.add(id(node))
             prefix = f"@{tag}: " if tag is not None else ""
             if isinstance(node, ActionNode):
@@ -43,12 +50,14 @@ def to_tree(plan: Plan) -> str:
                 node = node.next
                 continue
             lines.append(f"{indent}{prefix}{node.action}  ? {', '.join(node.observes)}")
+            pending: list[str | tuple[Plan, str]] = []
             for outcome, child in node.branches:
-                lines.append(f"{indent}  if {outcome_key(outcome)}:")
-                walk(child, indent + "    ")
-            return
-
-    walk(plan, "")
+                pending += [
+                    f"{indent}  if {outcome_key(outcome)}:",
+                    (child, indent + "    "),
+                ]
+            stack.extend(reversed(pending))
+            break
     return "\n".join(lines)
 
 
@@ -82,4 +91,3 @@ def _dot_target(plan: Plan, index: dict[int, int]) -> str:
     if isinstance(plan, FailNode):
         return "fail"
     return f"n{index[id(plan)]}"
-

@@ -4,6 +4,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planner import (
+    json_text,
     node_from_json,
     node_to_json,
     plan_from_document,
@@ -108,3 +109,15 @@ def test_json_round_trip_property(plan):
 
 def test_bench_folder_is_there():
     assert (BENCH / "INDEX.md").is_file()
+
+
+def test_a_plan_thousands_of_sensing_steps_deep_is_written_in_every_form():
+    plan = None
+    for i in range(2000):
+        branches = (((True,), None), ((False,), plan))
+        plan = SenseNode(f"observe b{i}", (f"tagged b{i}",), branches)
+    lisp = to_lisp(plan)
+    assert lisp.count("(if ") == 4000
+    assert to_tree(plan).count("if false:") == 2000
+    assert to_dot(plan).count("->") == 4001
+    assert to_lisp(plan_from_document(json_text(node_to_json(plan)))) == lisp
