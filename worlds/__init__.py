@@ -48,6 +48,7 @@ _EXPORTS: dict[str, str] = {
     "NOISE": "worlds.noise",
     "NoiseModel": "worlds.noise",
     "Percept": "worlds.percepts",
+    "RobotPoint": "worlds.percepts",
     "Technique": "worlds.percepts",
     "WORLDS": "worlds.registry",
     "make_world": "worlds.registry",
@@ -119,6 +120,7 @@ if TYPE_CHECKING:  # the names for type checkers (re-exported as X as X)
     from worlds.noise import NOISE as NOISE
     from worlds.noise import NoiseModel as NoiseModel
     from worlds.percepts import Percept as Percept
+    from worlds.percepts import RobotPoint as RobotPoint
     from worlds.percepts import Technique as Technique
     from worlds.registry import WORLDS as WORLDS
     from worlds.registry import make_world as make_world

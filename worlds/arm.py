@@ -62,14 +62,19 @@ def reach_point(
     arm = world.robot_config.arm
     if arm is None:
         return np.zeros(3), "this robot has no manipulator"
-    if math.hypot(point[0], point[1]) > arm.reach:
-        return np.zeros(3), f"point {point} is beyond the arm's reach {arm.reach} m"
+    distance = math.hypot(point[0], point[1])
+    if distance > arm.reach:
+        x, y, z = (float(v) for v in point)
+        return np.zeros(3), (
+            f"robot-frame point ({x:.2f}, {y:.2f}, {z:.2f}) is {distance:.2f} m "
+            f"from the base, beyond the arm's reach {arm.reach} m"
+        )
     return world.true_pose().from_frame(np.array([point], dtype=float))[0], ""
 
 
 def grasp(world: ArmScene, command: Grasp) -> CommandResult:
     """Close the gripper at a robot-frame point; hold what it reaches."""
-    gripper, why = world._arm_point(command.point)
+    gripper, why = world._arm_point(command.robot_point)
     if why:
         return CommandResult(False, why)
     if world._held() is not None:
@@ -96,7 +101,7 @@ def place(world: ArmScene, command: Place) -> CommandResult:
     held = world._held()
     if held is None:
         return CommandResult(False, "the gripper is empty")
-    point, why = world._arm_point(command.point)
+    point, why = world._arm_point(command.robot_point)
     if why:
         return CommandResult(False, why)
     # Park the held object out of the way so the ray sees what lies below.

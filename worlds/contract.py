@@ -1,4 +1,19 @@
-"""The world contract: commands in, percepts out, one protocol for every world."""
+"""The world contract: commands in, percepts out, one protocol for every world.
+
+Three frames, each named where it is used:
+
+* the **robot frame** (:data:`RobotPoint`): x ahead, y to the left, z up from
+  the floor below the base's centre. Percepts' positions, and the points the
+  arm and the hand camera take (:class:`Grasp`, :class:`Place`,
+  :class:`HandCameraRequest`: ``robot_point``);
+* the robot's **believed world frame**, where its odometry says it is
+  (:meth:`World.pose_belief`; :class:`MoveTo`'s ``believed_pose``). The
+  executor's anchors live there; ``executor.percepts.to_robot_frame(point,
+  world.pose_belief())`` turns an anchor's estimate into a robot-frame point;
+* the **true world frame**, the simulator's: only a person's commands
+  (:class:`UserMoveObject`'s ``true_x``, ``true_y``) and evaluator-only
+  truth use it.
+"""
 
 from __future__ import annotations
 
@@ -10,34 +25,59 @@ from types import TracebackType
 from typing import Protocol, runtime_checkable
 
 from worlds.geometry import Pose2D, check_finite_point
-from worlds.percepts import Percept
+from worlds.percepts import Percept, RobotPoint
+
+
+def _robot_point(name: str, point: object) -> RobotPoint:
+    """Return a robot-frame point as three plain floats.
+
+    >>> _robot_point("grasp point", (1, 0.5, 0.25))
+    (1.0, 0.5, 0.25)
+
+    Raises:
+        ValueError: If it is not three finite numbers (naming ``name``).
+    """
+    try:
+        x, y, z = (float(v) for v in point)  # type: ignore[attr-defined]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be 3 numbers (x, y, z), got {point!r}") from None
+    check_finite_point(name, (x, y, z))
+    return (x, y, z)
 
 
 @dataclass(frozen=True, slots=True)
 class MoveTo:
     """Drive the base to a pose given in the robot's *believed* world frame."""
 
-    target: Pose2D
+    believed_pose: Pose2D
 
 
 @dataclass(frozen=True, slots=True)
 class Grasp:
-    """Close the gripper at a point in the robot frame (an anchor's estimate)."""
+    """Close the gripper at a point in the robot frame.
 
-    point: tuple[float, float, float]
+    An anchor's estimate is in the believed world frame:
+    ``executor.percepts.to_robot_frame(anchor.position, world.pose_belief())``.
+    """
+
+    robot_point: RobotPoint
 
     def __post_init__(self) -> None:
-        check_finite_point("grasp point", self.point)
+        object.__setattr__(
+            self, "robot_point", _robot_point("grasp point", self.robot_point)
+        )
 
 
 @dataclass(frozen=True, slots=True)
 class Place:
     """Put the held object down on the surface below a point in the robot frame."""
 
-    point: tuple[float, float, float]
+    robot_point: RobotPoint
 
     def __post_init__(self) -> None:
-        check_finite_point("place point", self.point)
+        object.__setattr__(
+            self, "robot_point", _robot_point("place point", self.robot_point)
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,14 +104,14 @@ class UserMoveRobot:
 
 @dataclass(frozen=True, slots=True)
 class UserMoveObject:
-    """The scripted user moves an object unseen by the robot (world coordinates)."""
+    """A person moves an object unseen by the robot, to a place of the true world frame."""
 
     name: str
-    x: float
-    y: float
+    true_x: float
+    true_y: float
 
     def __post_init__(self) -> None:
-        check_finite_point("object target", (self.x, self.y))
+        check_finite_point("object target", (self.true_x, self.true_y))
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,13 +178,15 @@ class CameraRequest:
 
 @dataclass(frozen=True, slots=True)
 class HandCameraRequest:
-    """Look down from above a robot-frame point with the hand camera."""
+    """Look down with the hand camera from above a point in the robot frame."""
 
     category: str
-    point: tuple[float, float, float]
+    robot_point: RobotPoint
 
     def __post_init__(self) -> None:
-        check_finite_point("hand camera point", self.point)
+        object.__setattr__(
+            self, "robot_point", _robot_point("hand camera point", self.robot_point)
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -195,10 +237,10 @@ class World(Protocol):
         """Carry out one command."""
 
     def sense(self, request: SenseRequest) -> tuple[Percept, ...]:
-        """Acquire once from a sensor and return its percepts."""
+        """Acquire once from a sensor and return its percepts (robot frame)."""
 
     def pose_belief(self) -> Pose2D:
-        """Return where the robot believes it is (not the truth)."""
+        """Return where the robot believes it is (not the truth): the believed world frame."""
 
     @property
     def time(self) -> float:
@@ -234,7 +276,11 @@ class Scenario(World, Protocol):
         """Return symbol -> ``{"type": str, "predicates": frozenset[str]}``."""
 
     def expected_positions(self) -> dict[str, tuple[float, float]]:
-        """Return the world model's prior (x, y) per symbol, world frame."""
+        """Return the world model's prior (x, y) per symbol, believed world frame.
+
+        The robot starts where it believes it is, so at the start this is the
+        true world frame too.
+        """
 
     def pddl_files(self) -> tuple[Path, Path]:
         """Return the scenario's domain and problem files."""

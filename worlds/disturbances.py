@@ -317,8 +317,8 @@ def move(world: Scene, command: UserMoveObject) -> CommandResult:
     if obj.held:
         return CommandResult(False, "the robot is holding it")
     before = obj.position.copy()
-    world._set_object(obj, np.array([command.x, command.y, obj.position[2]]), obj.yaw)
-    moved = math.hypot(command.x - before[0], command.y - before[1])
+    world._set_object(obj, np.array([command.true_x, command.true_y, obj.position[2]]), obj.yaw)
+    moved = math.hypot(command.true_x - before[0], command.true_y - before[1])
     return CommandResult(True, f"{command.name} moved {moved:.2f} m")
 
 

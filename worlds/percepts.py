@@ -51,6 +51,16 @@ class Attributes(Mapping[str, float]):
         return (Attributes, (self._data,))
 
 
+#: A point in the robot frame (m): x ahead, y to the left, z up from the floor
+#: below the base's centre. Percepts' positions and the arm's points are in it.
+RobotPoint = tuple[float, float, float]
+
+#: A percept's measured position in the robot frame (three coordinates, m).
+RobotPosition = tuple[float, ...]
+
+#: The 3×3 covariance (m²) of a robot-frame position, row by row.
+RobotCovariance = tuple[tuple[float, ...], ...]
+
 #: Coarse shape classes the camera assigns from a region's measured aspect ratio.
 SHAPES = ("tall", "compact", "flat", "none")
 
@@ -71,7 +81,7 @@ class Percept:
             present only when the label was within reading range and facing),
             ``odour_0``… for the nose.
         position: Measured centroid in the robot frame (m).
-        position_cov: Covariance of ``position`` (3×3, m²).
+        position_cov: Covariance of ``position`` (3×3, m², robot frame).
         bbox: Image bounding box ``(u_min, v_min, u_max, v_max)`` or ``None``.
         shape: A coarse shape class from :data:`SHAPES`.
 
@@ -86,8 +96,8 @@ class Percept:
     technique: Technique
     category: str
     attributes: Mapping[str, float]
-    position: tuple[float, ...]
-    position_cov: tuple[tuple[float, ...], ...]
+    position: RobotPosition
+    position_cov: RobotCovariance
     bbox: tuple[int, int, int, int] | None = None
     shape: str = field(default="none")
 

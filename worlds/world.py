@@ -371,7 +371,7 @@ class BulletWorld:
         self._truth, self._belief = move(
             self._truth,
             self._belief,
-            command.target,
+            command.believed_pose,
             self.robot_config.motion,
             self._rng,
         )
@@ -532,7 +532,7 @@ class BulletWorld:
 
     def _hand_camera(self, request: HandCameraRequest) -> tuple[Percept, ...]:
         targets = self._targets(request.category)
-        point, why = self._arm_point(request.point)
+        point, why = self._arm_point(request.robot_point)
         if why:
             raise ValueError(f"hand camera: {why}")
         arm = self.robot_config.arm

@@ -42,9 +42,10 @@ class Binding:
         if not self.skill:
             raise ValueError("a binding needs a skill name")
         if self.args is not None:
-            object.__setattr__(self, "args", tuple(self.args))
-            if any(isinstance(a, bool) or a < 0 for a in self.args):
-                raise ValueError(f"argument positions must be >= 0, got {self.args}")
+            args = tuple(self.args)
+            if any(isinstance(a, bool) or int(a) != a or a < 0 for a in args):
+                raise ValueError(f"argument positions must be ints >= 0, got {args}")
+            object.__setattr__(self, "args", tuple(int(a) for a in args))
 
     def skill_args(self, args: tuple[str, ...]) -> tuple[str, ...]:
         """Return the skill's arguments from the action's.

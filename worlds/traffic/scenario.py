@@ -227,7 +227,7 @@ class TrafficWorld(BulletWorld):
     def _user_move_object(self, command: UserMoveObject) -> CommandResult:
         """Shift a car along its road by the move's length in the road's direction."""
         position, yaw = self.car_state(command.name, self._time)
-        dx, dy = command.x - position[0], command.y - position[1]
+        dx, dy = command.true_x - position[0], command.true_y - position[1]
         shift = dx * math.cos(yaw) + dy * math.sin(yaw)
         self._offsets[command.name] += shift
         self._place_cars(self._time)
