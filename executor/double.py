@@ -58,6 +58,7 @@ class ScriptedWorld:
     Args:
         objects: The objects.
         fov_deg: Horizontal field of view of the head camera.
+        camera_range: Distance (m) within which the head camera sees objects.
         label_range: Distance (m) within which labels are read.
         nose_offset: Nose position in the robot frame.
         nose_range: Distance (m) within which the nose smells a source.
@@ -81,6 +82,7 @@ class ScriptedWorld:
         objects: Iterable[ScriptedObject],
         *,
         fov_deg: float = 60.0,
+        camera_range: float = math.inf,
         label_range: float = 1.5,
         nose_offset: tuple[float, float, float] = (0.45, 0.0, 0.8),
         nose_range: float = 0.3,
@@ -97,9 +99,12 @@ class ScriptedWorld:
             raise ValueError("a scripted world needs objects")
         if not 0.0 < fov_deg < 360.0 or label_range <= 0 or speed <= 0:
             raise ValueError("fov, label range and speed must be positive")
+        if not camera_range > 0.0:
+            raise ValueError(f"camera range must be > 0, got {camera_range}")
         if noise < 0 or (noise > 0 and rng is None):
             raise ValueError("noise needs a seeded rng and must be >= 0")
         self.fov = math.radians(fov_deg)
+        self.camera_range = camera_range
         self.label_range = label_range
         self.nose_offset = nose_offset
         self.nose_range = nose_range
@@ -138,7 +143,7 @@ class ScriptedWorld:
         if number in self.fail_commands:
             return worlds.CommandResult(False, self.fail_commands[number])
         if isinstance(command, worlds.MoveTo):
-            t = command.target
+            t = command.believed_pose
             self._time += (
                 math.hypot(t.x - self._pose.x, t.y - self._pose.y) / self.speed
             )
@@ -148,9 +153,9 @@ class ScriptedWorld:
             self._time += command.seconds
             return worlds.CommandResult(True)
         if isinstance(command, worlds.Grasp):
-            return self._grasp(command.point)
+            return self._grasp(command.robot_point)
         if isinstance(command, worlds.Place):
-            return self._place(command.point)
+            return self._place(command.robot_point)
         if (
             isinstance(command, worlds.UserMoveRobot)
             and command.station in self.stations
@@ -239,6 +244,8 @@ class ScriptedWorld:
             if abs(math.atan2(rel[1], rel[0])) > self.fov / 2 or rel[0] <= 0:
                 continue
             distance = math.hypot(rel[0], rel[1])
+            if distance > self.camera_range:
+                continue
             attributes = {**obj.attributes, "distance": distance}
             if obj.label is not None and distance <= self.label_range:
                 attributes["label"] = 1.0 if obj.label else 0.0
@@ -246,7 +253,7 @@ class ScriptedWorld:
         return out
 
     def _hand(self, request: worlds.HandCameraRequest) -> list[worlds.Percept]:
-        centre = self._world_point(request.point)
+        centre = self._world_point(request.robot_point)
         out = []
         for obj in self.objects.values():
             if obj.category != request.category or obj.name == self.held:

@@ -17,6 +17,7 @@ from executor.configuration import AnchoringConfig
 from executor.context import MODES
 from executor.errors import SetupError
 from executor.knowledge import DEFAULT_MAX_REPLANS
+from executor.resolution.priors import expected_all
 from executor.skills.binding import Binding, bindings
 from executor.skills.contract import Skill, SkillConfig
 from executor.skills.defaults import SKILLS
@@ -41,7 +42,11 @@ class ExecutorConfig:
             listed is the skill of its own name.
         mode: One of :data:`executor.context.MODES`.
         skill_config: Parameters of the default skills.
-        expected: Prior (x, y) of symbols, to look toward when not in view.
+        expected: Where symbols are expected: ``(x, y)`` (σ
+            :data:`~executor.resolution.priors.PRIOR_STD`), ``((x, y), sigma)``
+            or a :class:`~executor.resolution.priors.Region`, kept as
+            :class:`~executor.resolution.priors.Expected`; a hint for Find, never
+            a gate. A symbol without one that is not in view is searched for.
         solver: Plans contingent problems (the ambiguity sub-problems and the
             replans); None disables both.
         max_replans: Replans allowed before the run gives up.
@@ -63,7 +68,7 @@ class ExecutorConfig:
     actions: Mapping[str, ActionEntry] = field(default_factory=dict)
     mode: str = "absolute"
     skill_config: SkillConfig = field(default_factory=SkillConfig)
-    expected: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    expected: Mapping[str, object] = field(default_factory=dict)
     solver: Solver | None = None
     max_replans: int = DEFAULT_MAX_REPLANS
     anchoring_config: AnchoringConfig = field(default_factory=AnchoringConfig)
@@ -81,6 +86,11 @@ class ExecutorConfig:
         except ValueError as error:
             raise SetupError(str(error)) from None
         object.__setattr__(self, "actions", MappingProxyType(actions))
+        try:
+            expected = expected_all(self.expected)
+        except ValueError as error:
+            raise SetupError(str(error)) from None
+        object.__setattr__(self, "expected", expected)
         for name in ("skills", "expected", "map_symbols"):
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
 

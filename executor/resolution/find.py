@@ -2,10 +2,16 @@
 
 The first time a symbol is anchored, and in mode ``none`` every time it is used,
 the resolver finds it in an image. With an expected position (the world model's
-prior) only the percepts near it are candidates, nearest first, so of two
-look-alikes each symbol takes its own; percepts where another symbol's anchor
-places its object are left out (:mod:`executor.resolution.claims`). Not in view,
-the robot turns toward where it is expected and looks again.
+prior, or the user's: :class:`~executor.resolution.priors.Expected`) the
+percepts near it are the candidates, nearest first, so of two look-alikes each
+symbol takes its own; the prior is a hint, not a gate: a match outside it is
+taken when no other symbol's description fits it as well. Percepts where
+another symbol's anchor places a look-alike are left out
+(:mod:`executor.resolution.claims`). Not in view, the robot turns toward where
+the symbol is expected and looks again; with no expected position it looks
+where a match was seen before, around, and then from elsewhere
+(:mod:`executor.resolution.explore`). When nothing is found, the message says
+what was left out and why.
 """
 
 from __future__ import annotations
@@ -14,10 +20,16 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
+import numpy as np
+
 import anchoring
+import worlds
+from anchoring.find import Candidate, candidates
 from executor.resolution import ResolutionError
 from executor.resolution.camera import Acquisition
-from executor.resolution.priors import distance2, expected_prior, near_prior
+from executor.resolution.claims import LeftOut
+from executor.resolution.explore import Answer, SearchParams, Sightings, search
+from executor.resolution.priors import Expected, distance2, near_prior
 
 #: Fresh images Find takes (the first after turning toward the expected place)
 #: when the object is not in the current one.
@@ -25,18 +37,34 @@ FIND_LOOKS = 2
 
 
 class Looks(Protocol):
-    """What Find needs of the resolver: images, unclaimed percepts, a turn."""
+    """What Find needs of the resolver: images, unclaimed percepts, turns, drives."""
 
     def acquire(self, category: str, fresh: bool = False) -> Acquisition:
         """Return the current image of ``category`` (a new one if ``fresh``)."""
 
-    def unclaimed(
+    def partition(
         self, symbol: str, percepts: Sequence[anchoring.Percept]
-    ) -> tuple[anchoring.Percept, ...]:
-        """Return the percepts no other symbol's anchor claims."""
+    ) -> tuple[tuple[anchoring.Percept, ...], tuple[LeftOut, ...]]:
+        """Return the percepts ``symbol`` may take, and those another anchor claims."""
 
     def turn_toward(self, point: object) -> None:
         """Turn the robot toward ``point`` (None: stay)."""
+
+    @property
+    def descriptions(self) -> Mapping[str, anchoring.SymbolicDescription]:
+        """Return every symbol's description (the candidates described so far too)."""
+
+    def pose(self) -> worlds.Pose2D:
+        """Return where the robot believes it is."""
+
+    def look(self, category: str) -> worlds.Pose2D:
+        """Take a fresh image of ``category``; the pose it was taken at."""
+
+    def turn_to(self, yaw: float, symbol: str, why: str) -> None:
+        """Turn on the spot to heading ``yaw`` (rad) and trace why."""
+
+    def drive_to(self, pose: worlds.Pose2D, symbol: str, why: str) -> None:
+        """Drive to ``pose`` and trace why."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,13 +73,17 @@ class Finder:
 
     Attributes:
         manager: The anchoring manager (Find's parameters, the anchors).
-        expected: Prior (x, y) per symbol.
-        looks: The resolver's images, claims and turns.
+        expected: Where each symbol with a prior is expected.
+        looks: The resolver's images, claims, turns, drives and descriptions.
+        sightings: What the head camera has seen (the places to look first).
+        search: How a symbol without an expected position is searched for.
     """
 
     manager: anchoring.Anchoring
-    expected: Mapping[str, tuple[float, float]]
+    expected: Mapping[str, Expected]
     looks: Looks
+    sightings: Sightings
+    search: SearchParams = SearchParams()
 
     def detect_again(
         self,
@@ -77,7 +109,7 @@ class Finder:
         # expected place: seen from elsewhere (the user pushed the robot to another
         # station) an object's detected centre moves with the viewpoint by more than
         # the last detection's spread.
-        priors = [p for p in (prior, expected and expected_prior(expected)) if p]
+        priors = [p for p in (prior, expected and expected.prior()) if p]
         acquisition = self.looks.acquire(category, fresh=True)
         result = self._near_priors(symbol, description, acquisition.percepts, priors)
         if isinstance(result, anchoring.NotFound) and prior is not None:
@@ -97,7 +129,11 @@ class Finder:
                 )
             result = self.manager.find(symbol, description, [nearest])
         if not isinstance(result, anchoring.Anchor):
-            where = "" if prior is None else f" near {tuple(prior.mean.round(2))}"
+            where = (
+                ""
+                if prior is None
+                else f" near ({prior.mean[0]:.2f}, {prior.mean[1]:.2f})"
+            )
             raise ResolutionError(
                 f"{symbol}: nothing in view{where} matches {description}"
             )
@@ -125,41 +161,150 @@ class Finder:
         description: anchoring.SymbolicDescription,
         category: str,
     ) -> anchoring.Anchor | anchoring.Ambiguous:
-        """Find ``symbol`` in the current image, else toward its expected position.
+        """Find ``symbol`` in the current image, else toward where it may be.
 
-        With an expected position only the percepts near it are candidates (the
-        nearest first), so of two look-alikes each symbol takes its own; percepts
-        where another symbol's anchor places its object are left out either way.
+        With an expected position the percepts near it come first (nearest
+        first), so of two look-alikes each symbol takes its own; a match outside
+        it is taken only when it is no look-alike of another symbol. Percepts
+        where another symbol's anchor places a look-alike are left out. Not in
+        view, the robot turns toward the expected place (without one, toward
+        where a match was seen before) and takes :data:`FIND_LOOKS` fresh
+        images; without an expected position it then searches
+        (:func:`~executor.resolution.explore.search`).
+
+        Raises:
+            ResolutionError: If nothing matches, naming what was left out and why.
         """
         expected = self.expected.get(symbol)
-        prior = None if expected is None else expected_prior(expected)
-        acquisition = self.looks.acquire(category)
-        result = self.manager.find(
-            symbol,
-            description,
-            self.looks.unclaimed(symbol, acquisition.percepts),
-            exclude_anchored=True,
-            prior=prior,
-        )
+        prior = None if expected is None else expected.prior()
+        left: list[LeftOut] = []
+
+        def attempt() -> Answer:
+            acquisition = self.looks.acquire(category)
+            free, out = self.looks.partition(symbol, acquisition.percepts)
+            left[:] = out
+            return self._in_view(symbol, description, free, prior)
+
+        result = attempt()
+        places: list[np.ndarray] = []
+        toward: object = None if expected is None else expected.mean
+        if isinstance(result, anchoring.NotFound) and expected is None:
+            places = self._seen_at(symbol, description)
+            toward = places.pop(0) if places else None
         # Toward the expected place, then fresh looks (misses happen): an image
         # that missed the object is not looked at again, on a replan neither.
         for look in range(FIND_LOOKS):
             if not isinstance(result, anchoring.NotFound):
                 break
             if look == 0:
-                self.looks.turn_toward(expected)
-            acquisition = self.looks.acquire(category, fresh=True)
-            result = self.manager.find(
-                symbol,
-                description,
-                self.looks.unclaimed(symbol, acquisition.percepts),
-                exclude_anchored=True,
-                prior=prior,
+                self.looks.turn_toward(toward)
+            self.looks.acquire(category, fresh=True)
+            result = attempt()
+        searched = ""
+        if isinstance(result, anchoring.NotFound) and expected is None:
+            result, searched = search(
+                self.search, self.looks, symbol, category, attempt, places
             )
         if isinstance(result, anchoring.NotFound):
-            where = "" if expected is None else f" near {tuple(expected)}"
             raise ResolutionError(
-                f"{symbol}: nothing in view matches {description}{where} "
-                f"(best degree {result.best:.2f})"
+                self._not_found(symbol, description, result, expected, left, searched)
             )
         return result
+
+    def _seen_at(
+        self, symbol: str, description: anchoring.SymbolicDescription
+    ) -> list[np.ndarray]:
+        """Return where a percept matching ``symbol`` and no other's anchor was seen."""
+        params = self.manager.find_params
+        category = description.object_type or ""
+
+        def fits(percept: anchoring.Percept) -> float:
+            if self.looks.partition(symbol, [percept])[1]:
+                return 0.0  # where another symbol's anchor places a look-alike
+            result = anchoring.match(
+                description, percept.attributes, self.manager.grounding, params.tnorm
+            )
+            return result.possibility
+
+        return self.sightings.places(category, fits, params.min_degree)
+
+    def _in_view(
+        self,
+        symbol: str,
+        description: anchoring.SymbolicDescription,
+        percepts: tuple[anchoring.Percept, ...],
+        prior: anchoring.SpatialPrior | None,
+    ) -> Answer:
+        """Find ``symbol`` among ``percepts``: near its prior, else a unique match.
+
+        A match outside the prior's gate is the symbol's only when no other
+        symbol of its class is described so that it fits the percept as well (a
+        look-alike, which only the prior tells apart).
+        """
+        result = self.manager.find(
+            symbol, description, percepts, exclude_anchored=True, prior=prior
+        )
+        if prior is None or not isinstance(result, anchoring.NotFound):
+            return result
+        params = self.manager.find_params
+        found, _ = candidates(description, percepts, self.manager.grounding, params)
+        if len(found) != 1 or self._look_alike(symbol, description, found[0]):
+            return result
+        chosen = found[0].percept
+        anchor = self.manager.find(symbol, description, [chosen], exclude_anchored=True)
+        return anchor if not isinstance(anchor, anchoring.NotFound) else result
+
+    def _look_alike(
+        self,
+        symbol: str,
+        description: anchoring.SymbolicDescription,
+        candidate: Candidate,
+    ) -> bool:
+        """Return True if another symbol of the class fits ``candidate`` as well."""
+        params = self.manager.find_params
+        own = candidate.match.possibility
+        for other, theirs in self.looks.descriptions.items():
+            if other == symbol or theirs.object_type != description.object_type:
+                continue
+            fit = anchoring.match(
+                theirs,
+                candidate.percept.attributes,
+                self.manager.grounding,
+                params.tnorm,
+            )
+            if fit.possibility >= own - params.margin:
+                return True
+        return False
+
+    def _not_found(
+        self,
+        symbol: str,
+        description: anchoring.SymbolicDescription,
+        result: anchoring.NotFound,
+        expected: Expected | None,
+        left: Sequence[LeftOut],
+        searched: str,
+    ) -> str:
+        """Return why ``symbol`` was not found: the best degree, what was left out."""
+        params = self.manager.find_params
+        where = "" if expected is None else f" ({expected.describe()})"
+        parts = [
+            f"{symbol}: nothing in view matches {description}{where} "
+            f"(best degree {result.best:.2f})"
+        ]
+        for item in left:
+            fit = anchoring.match(
+                description,
+                item.percept.attributes,
+                self.manager.grounding,
+                params.tnorm,
+            )
+            if fit.possibility >= params.min_degree:
+                parts.append(
+                    f"a percept matching {fit.possibility:.2f} was left out: "
+                    f"{item.claimant}'s anchor places its object there and "
+                    f"{item.claimant}'s description fits it as well"
+                )
+        if searched:
+            parts.append(searched)
+        return "; ".join(parts)

@@ -26,12 +26,11 @@ from executor.context import MODES
 from executor.port import WorldPort
 from executor.resolution import ResolutionError
 from executor.resolution.camera import Acquisition, HeadCamera
-from executor.resolution.claims import claims, outside
+from executor.resolution.claims import Keeps, LeftOut, claims, outside, partition
+from executor.resolution.explore import Sightings
 from executor.resolution.find import Finder
 from executor.resolution.places import LOOKS, SensedPlaces, near
-from executor.resolution.priors import (
-    after_move,
-)
+from executor.resolution.priors import Expected, after_move, expected_all
 from executor.resolution.records import event_fields, related_symbols
 from executor.resolution.relative import RelativeAnchors
 from executor.symbols import SymbolTable
@@ -53,8 +52,10 @@ class Resolver:
         mode: ``none`` (acquire and re-anchor before every use), ``absolute``,
             ``relative`` or ``accuracy`` (the relation net, as ``relative``).
         trace: Where operations are recorded.
-        expected: Prior (x, y) per symbol, to turn toward when a symbol is not in
-            view.
+        expected: Where each symbol with a prior is expected (``(x, y)``,
+            ``((x, y), sigma)``, a :class:`~executor.resolution.priors.Region` or
+            an :class:`~executor.resolution.priors.Expected`); a symbol without
+            one that is not in view is searched for.
         config: Find / Track / Reacquire parameters, constraints, prediction,
             retries and observers of the anchoring manager (see
             :class:`executor.configuration.AnchoringConfig`).
@@ -71,7 +72,7 @@ class Resolver:
         table: SymbolTable,
         mode: str,
         trace: Trace,
-        expected: Mapping[str, tuple[float, float]] | None = None,
+        expected: Mapping[str, object] | None = None,
         config: AnchoringConfig | None = None,
         on_moved: Callable[[], None] | None = None,
     ) -> None:
@@ -84,10 +85,14 @@ class Resolver:
         self.table = table
         self.mode = mode
         self.trace = trace
-        self.expected = dict(expected or {})
+        self.expected: dict[str, Expected] = expected_all(expected or {})
         self.on_moved = on_moved
         self.manager = config.manager(table.grounding)
-        self.finder = Finder(self.manager, self.expected, self)
+        #: Every percept the head camera saw (where to look for a symbol first).
+        self.sightings = Sightings()
+        self.finder = Finder(
+            self.manager, self.expected, self, self.sightings, config.search
+        )
         self.counts: Counter[str] = Counter(
             {"find": 0, "track": 0, "reacquire": 0, "relative": 0}
         )
@@ -148,6 +153,7 @@ class Resolver:
         acquisition = self.camera.image(category)
         percepts = acquisition.percepts
         self.camera.keep(acquisition)
+        self.sightings.remember(category, percepts)
         live = [
             a
             for s, a in self.manager.anchors.items()
@@ -350,14 +356,25 @@ class Resolver:
     ) -> tuple[anchoring.Percept, ...]:
         """Return the percepts not lying where another symbol's anchor places its object.
 
+        See :meth:`partition`, whose first half this is.
+        """
+        return self.partition(symbol, percepts)[0]
+
+    def partition(
+        self, symbol: str, percepts: Sequence[anchoring.Percept]
+    ) -> tuple[tuple[anchoring.Percept, ...], tuple[LeftOut, ...]]:
+        """Return the percepts ``symbol`` may take, and those another anchor claims.
+
         Every anchor of another symbol of the same class counts, obsolete ones too
         (a robot move makes an anchor obsolete, not its object gone), except those
         of objects the robot moved since (:meth:`manipulated`): their last position
         is stale. A percept is claimed when it lies inside the planar χ² gate of
-        the anchor's position (:func:`executor.resolution.priors.near_prior`). An anchor
-        within :data:`MOVED_STD` of the symbol's own anchor claims nothing from it:
-        both denote one object
-        (a disambiguation candidate and the symbol it was chosen for).
+        the anchor's position (:func:`executor.resolution.priors.near_prior`)
+        and the claimant's description fits it at least as well as ``symbol``'s
+        does (a look-alike; the green box beside the red box's anchor is the
+        green box's). An anchor within :data:`MOVED_STD` of the symbol's own
+        anchor claims nothing from it: both denote one object (a disambiguation
+        candidate and the symbol it was chosen for).
         """
         category = self.category_of(symbol)
         own = self.manager.anchors.get(symbol)
@@ -369,7 +386,56 @@ class Resolver:
             skip={symbol, *self._displaced},
             near=here,
         )
-        return outside(percepts, claimed, self.manager.find_params)
+        return partition(
+            percepts, claimed, self.manager.find_params, self._keeps(symbol)
+        )
+
+    def _keeps(self, symbol: str) -> Keeps:
+        """Return whether a claimant keeps a percept from ``symbol`` (see :meth:`partition`)."""
+        mine = self.table.descriptions.get(symbol)
+        grounding, tnorm = self.manager.grounding, self.manager.find_params.tnorm
+
+        def keeps(claimant: str, percept: anchoring.Percept) -> bool:
+            theirs = self.table.descriptions.get(claimant)
+            if mine is None or theirs is None:
+                return True
+            fit = anchoring.match(theirs, percept.attributes, grounding, tnorm)
+            own = anchoring.match(mine, percept.attributes, grounding, tnorm)
+            return fit.possibility >= own.possibility
+
+        return keeps
+
+    @property
+    def descriptions(self) -> Mapping[str, anchoring.SymbolicDescription]:
+        """Return every symbol's description (the candidates described so far too)."""
+        return self.table.descriptions
+
+    def pose(self) -> worlds.Pose2D:
+        """Return where the robot believes it is."""
+        return self.world.pose_belief()
+
+    def look(self, category: str) -> worlds.Pose2D:
+        """Take a fresh image of ``category`` (the current one after); its pose."""
+        return self.acquire(category, fresh=True).pose
+
+    def turn_to(self, yaw: float, symbol: str, why: str) -> None:
+        """Turn on the spot to heading ``yaw`` (rad), for a search, and trace why."""
+        pose = self.world.pose_belief()
+        self.drive_to(worlds.Pose2D(pose.x, pose.y, yaw), symbol, why)
+
+    def drive_to(self, pose: worlds.Pose2D, symbol: str, why: str) -> None:
+        """Drive to ``pose``, for a search, and trace why (an ``anchoring`` search record)."""
+        result = self.world.apply(worlds.MoveTo(pose))
+        self.trace.emit(
+            "anchoring",
+            self.world.time,
+            operation="search",
+            symbol=symbol,
+            position=(pose.x, pose.y),
+            detail=why if result.success else f"{why}: {result.message}",
+        )
+        if self.on_moved is not None:
+            self.on_moved()
 
     def turn_toward(self, point: object) -> None:
         """Turn the robot on the spot toward ``point`` (x, y); None: stay."""

@@ -59,8 +59,8 @@ def search(
     found: list[anchoring.Percept] = []
     places = list(tried)
     targets = [None] + [
-        xy
-        for other, xy in sorted(resolver.expected.items())
+        where.mean
+        for other, where in sorted(resolver.expected.items())
         if other != symbol and port.table.types.get(other) == category
     ]
     for _ in range(rounds):
