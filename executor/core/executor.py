@@ -25,7 +25,7 @@ from executor.core.outcome import (
     Status,
     StepFailure,
 )
-from executor.core.phases import Phases, RunPort
+from executor.core.phases import Phases, RunPort, Step
 from executor.core.plan_check import check_plan
 from executor.core.state import RunState
 from executor.errors import SetupError
@@ -253,6 +253,7 @@ class Executor:
         Raises:
             StepFailure: If a precondition is unmet or the skill failed.
             ResolutionError: If a symbol cannot be anchored.
+            GoalContradicted: If a phase before the step finds a goal atom false.
         """
         name, args = split_atom(node.action)
         if knowledge is not None:
@@ -262,6 +263,10 @@ class Executor:
         binding = self.config.binding(name)
         skill = skills[binding.skill]
         skill_args = binding.skill_args(args)
+        if knowledge is not None and self.phases.before:
+            port = self._port(skills)
+            for phase in self.phases.before:
+                phase(port, knowledge, Step(node, skill, skill_args))
         needed = skill.anchored(skill_args)
         anchors = self._anchors(skill, skill_args, needed, skills)
         observes = node.observes if isinstance(node, planner.SenseNode) else ()
@@ -294,8 +299,9 @@ class Executor:
             self._robot_moved(since=started if result.pushed else None)
         for symbol in result.manipulated:
             self._notify(Occurrence(Event.OBJECT_MANIPULATED, symbol))
-        if result.replaced:
-            # The images show the old object: none of them is current now.
+        if result.replaced or result.manipulated:
+            # The images show the old object, or an object where it was before
+            # the skill moved it (a box now in the gripper): none is current.
             self.resolver.forget_images()
         for symbol in result.replaced:
             self._notify(Occurrence(Event.OBJECT_REPLACED, symbol))

@@ -11,6 +11,10 @@ calls them at their points of a run:
 * ``grounding``: in order, on what the resolver found for a symbol (an anchor or
   an ambiguity) before any action uses it; each returns what it leaves (an
   anchor, an ambiguity, or the same thing untouched);
+* ``before``: in order, before a step of the plan (not of a sub-plan), with
+  the knowledge base and the :class:`Step` about to run (its arguments not yet
+  anchored): the goal atoms an object taken into the hand would hide are
+  checked there;
 * ``final``: in order, once a plan reached its goal leaf, with the knowledge
   base (a contradiction raises :class:`~executor.core.outcome.GoalContradicted`);
 * ``report``: how each goal atom is known, for the outcome.
@@ -118,11 +122,29 @@ class PhasePort(Protocol):
         """
 
 
+@dataclass(frozen=True, slots=True)
+class Step:
+    """A plan step about to run: its node, its skill and the skill's arguments.
+
+    Attributes:
+        node: The plan node (``node.next`` or its branches: what follows).
+        skill: The skill bound to its action.
+        args: The skill's arguments (the action table applied).
+    """
+
+    node: planner.ActionNode | planner.SenseNode
+    skill: Skill
+    args: tuple[str, ...]
+
+
 #: What the resolver found for a symbol, and what a grounding phase leaves.
 Found = anchoring.Anchor | anchoring.Ambiguous
 
 #: A grounding phase: (port, symbol, what was found so far) -> what it leaves.
 GroundingPhase = Callable[[PhasePort, str, Found], Found]
+
+#: A phase before a plan step: (port, knowledge base, the step about to run).
+BeforePhase = Callable[[PhasePort, KnowledgeBase, Step], None]
 
 #: A final phase: (port, knowledge base) at the plan's goal leaf.
 FinalPhase = Callable[[PhasePort, KnowledgeBase], None]
@@ -137,18 +159,21 @@ class Phases:
 
     Attributes:
         grounding: Applied in order to what the resolver found for a symbol.
+        before: Run in order before each step of the plan.
         final: Run in order when a plan reaches its goal leaf.
         report: How each goal atom is known (None: the outcome reports none).
     """
 
     grounding: tuple[GroundingPhase, ...] = ()
+    before: tuple[BeforePhase, ...] = ()
     final: tuple[FinalPhase, ...] = ()
     report: GoalReport | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "grounding", tuple(self.grounding))
+        object.__setattr__(self, "before", tuple(self.before))
         object.__setattr__(self, "final", tuple(self.final))
-        for phase in (*self.grounding, *self.final):
+        for phase in (*self.grounding, *self.before, *self.final):
             if not callable(phase):
                 raise TypeError(f"a phase must be callable, got {phase!r}")
 

@@ -23,7 +23,9 @@ class Verification:
         compared: Those of them inferred by comparing the candidates' readings.
         failed: Symbol -> why it could not be verified or disambiguated (not
             tried again on a replan).
-        checked: Goal atoms sensed by the goal check at the end of a run.
+        checked: Goal atoms sensed by the goal check.
+        checked_before: Those of them checked before a step that took their
+            object into the hand: atom -> that step's action.
         acquisitions: Head-camera images taken to verify (counted apart).
         sensed: Candidates sensed to verify partial matches.
         steps: Plan steps run to verify (counted apart from the plan's).
@@ -38,6 +40,7 @@ class Verification:
     compared: set[str] = field(default_factory=set)
     failed: dict[str, str] = field(default_factory=dict)
     checked: set[str] = field(default_factory=set)
+    checked_before: dict[str, str] = field(default_factory=dict)
     acquisitions: int = 0
     sensed: int = 0
     steps: int = 0

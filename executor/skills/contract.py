@@ -17,6 +17,7 @@ from types import MappingProxyType
 from typing import Any
 
 import anchoring
+import worlds
 from executor.port import WorldPort
 from executor.resolution.camera import Acquisition
 from executor.symbols import SymbolTable
@@ -61,7 +62,10 @@ class SkillCall:
     Attributes:
         name: The action's name (``"gonear"``).
         args: Its symbol arguments.
-        anchors: The anchor resolved for each argument.
+        anchors: The anchor resolved for each argument; its position is in the
+            robot's believed world frame (``Grasp``, ``Place`` and
+            ``HandCameraRequest`` take robot-frame points:
+            :func:`executor.percepts.to_robot_frame` converts).
         observes: For a sensing action, the atoms whose values it must return.
     """
 
@@ -125,8 +129,9 @@ class SkillContext:
         trace: The run's trace.
         table: Groundings, descriptions and types of the symbols.
         skill_config: Parameters of the default skills.
-        held: Symbol -> robot-frame point of each object in the hand (kept over
-            the run; a grasp adds to it, a release removes from it).
+        held: Symbol -> robot-frame point (:data:`worlds.RobotPoint`) where each
+            object in the hand was taken (kept over the run; a grasp adds to
+            it, a release removes from it).
         current_percept: Symbol -> its percept in the current head-camera image
             (a new image is taken, and the anchor tracked, if the last is
             stale), or None.
@@ -141,7 +146,7 @@ class SkillContext:
     trace: Trace
     table: SymbolTable
     skill_config: SkillConfig
-    held: dict[str, tuple[float, float, float]]
+    held: dict[str, worlds.RobotPoint]
     current_percept: Callable[[str], anchoring.Percept | None]
     relations: anchoring.RelationNet | None = None
     image: Callable[[str], Acquisition] | None = None
@@ -256,6 +261,11 @@ class Skill:
             skill's state (arguments -> symbol -> ε, m): e.g. only the first book
             put on a shelf is placed from the shelf's anchor. None: the fixed
             ``needs.tolerances``.
+        holds: Positions of the arguments whose objects the skill takes into
+            the hand (``grasp``: ``(0,)``). Held, an object may not be sensed as
+            before (the head camera does not see a box's front in the gripper),
+            so the goal atoms about it are checked before such a step when the
+            plan goes on to its goal without sensing.
     """
 
     run: SkillFn
@@ -264,6 +274,7 @@ class Skill:
     needs: Needs | None = None
     tracks: bool = False
     tolerances: Callable[[tuple[str, ...]], Mapping[str, float]] | None = None
+    holds: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         if not callable(self.run):
@@ -271,6 +282,24 @@ class Skill:
         if self.arity is not None and self.arity < 0:
             raise ValueError(f"arity must be >= 0, got {self.arity}")
         object.__setattr__(self, "senses", frozenset(self.senses))
+        holds = tuple(self.holds)
+        for position in holds:
+            if isinstance(position, bool) or not isinstance(position, int):
+                raise ValueError(f"holds names argument positions, got {position!r}")
+            if position < 0 or (self.arity is not None and position >= self.arity):
+                raise ValueError(
+                    f"holds position {position} is not an argument of a skill of "
+                    f"arity {self.arity}"
+                )
+        object.__setattr__(self, "holds", holds)
+
+    def held(self, args: tuple[str, ...]) -> tuple[str, ...]:
+        """Return the symbols among ``args`` whose objects the skill takes in hand.
+
+        >>> Skill(lambda ctx, call: None, arity=2, holds=(1,)).held(("me", "box"))
+        ('box',)
+        """
+        return tuple(args[i] for i in self.holds if i < len(args))
 
     def tolerance_of(self, args: tuple[str, ...]) -> dict[str, float]:
         """Return symbol -> the accuracy ε (m) the skill needs of it now on ``args``.

@@ -210,7 +210,7 @@ SKILLS: dict[str, Skill] = {
     "gonear": Skill(gonear),
     "observe": Skill(observe, senses=frozenset({"label"})),
     "smell": Skill(smell, senses=frozenset({"odour"})),
-    "grasp": Skill(grasp),
+    "grasp": Skill(grasp, holds=(0,)),
     "release": Skill(release),
 }
 

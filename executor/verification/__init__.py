@@ -6,6 +6,8 @@ to the executor (see :mod:`executor.core.phases` for where each kind is called):
 * grounding, in order: spurious candidates ruled out (:mod:`.transient`), an
   ambiguity told apart by a sub-plan (:mod:`.identify`, its sub-problem in
   :mod:`.subproblem`), a partial match verified (:mod:`.partial`);
+* before a step: the goal atoms about what it takes into the hand checked
+  (:func:`.goal_check.check_before_holding`);
 * final, in order: the goal atoms checked (:mod:`.goal_check`), the last
   approach measured (:mod:`.settle`);
 * report: how each goal atom is known (:func:`.goal_check.report_goal`).
@@ -18,7 +20,11 @@ for more (:mod:`.search`).
 from __future__ import annotations
 
 from executor.core.phases import Phases
-from executor.verification.goal_check import check_goal, report_goal
+from executor.verification.goal_check import (
+    check_before_holding,
+    check_goal,
+    report_goal,
+)
 from executor.verification.identify import disambiguate
 from executor.verification.partial import verify_partial
 from executor.verification.settle import settle_last_approach
@@ -27,6 +33,7 @@ from executor.verification.transient import rule_out
 #: The default verification phases of a run.
 PHASES = Phases(
     grounding=(rule_out, disambiguate, verify_partial),
+    before=(check_before_holding,),
     final=(check_goal, settle_last_approach),
     report=report_goal,
 )

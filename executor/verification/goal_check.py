@@ -12,7 +12,9 @@ to be known one of three ways:
   skill succeeded.
 
 :func:`check_goal` senses every goal atom that is not sensed yet and that some
-registered skill can check (its predicate is grounded on an attribute a skill
+registered skill can check (:func:`check_before_holding` does it earlier for the
+atoms about an object the plan's last steps take into the hand, which may not
+be sensed as before once held) (its predicate is grounded on an attribute a skill
 senses), going near the object first. A check that cannot measure (the label
 unreadable from there) does not leave it at that: the object is detected again
 in a fresh image (its anchor may have been a spurious percept) and sensed
@@ -39,7 +41,7 @@ import anchoring
 import planner
 import worlds
 from executor.core.outcome import GoalAtom, GoalContradicted, StepFailure
-from executor.core.phases import PhasePort
+from executor.core.phases import PhasePort, Step
 from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.resolution import ResolutionError
@@ -89,19 +91,28 @@ def _witness(formula: Any, state: int) -> set[int] | None:
 
 def goal_report(port: PhasePort, knowledge: KnowledgeBase) -> tuple[GoalAtom, ...]:
     """Return how each atom of the goal's witness is known."""
-    out = []
-    for atom in witness_atoms(knowledge):
-        source = knowledge.how_known(atom) or "unknown"
-        holds = knowledge.holds(atom)
-        if atom in port.state.verification.checked:
-            out.append(GoalAtom(atom, "sensed", "checked at the end", holds))
-        elif source == "observed" or _sensed_for_symbol(port, atom):
-            out.append(GoalAtom(atom, "sensed", "observed", holds))
-        elif source == "inferred" or atom in port.state.verification.inferred:
-            out.append(GoalAtom(atom, "inferred", "inferred", holds))
-        else:
-            out.append(GoalAtom(atom, "assumed", source, holds))
-    return tuple(out)
+    return tuple(known_as(port, knowledge, atom) for atom in witness_atoms(knowledge))
+
+
+def known_as(port: PhasePort, knowledge: KnowledgeBase, atom: str) -> GoalAtom:
+    """Return how one goal atom is known: sensed, inferred or assumed.
+
+    An atom the goal check sensed before a step that took its object into the
+    hand says so (``checked before pick-up me box``): nothing sensed after
+    contradicted it, or the run would have replanned or failed.
+    """
+    source = knowledge.how_known(atom) or "unknown"
+    holds = knowledge.holds(atom)
+    verification = port.state.verification
+    if atom in verification.checked:
+        before = verification.checked_before.get(atom)
+        how = "checked at the end" if before is None else f"checked before {before}"
+        return GoalAtom(atom, "sensed", how, holds)
+    if source == "observed" or _sensed_for_symbol(port, atom):
+        return GoalAtom(atom, "sensed", "observed", holds)
+    if source == "inferred" or atom in verification.inferred:
+        return GoalAtom(atom, "inferred", "inferred", holds)
+    return GoalAtom(atom, "assumed", source, holds)
 
 
 def referents(port: PhasePort, goal: Sequence[GoalAtom]) -> tuple[GoalAtom, ...]:
@@ -186,7 +197,65 @@ def check_goal(port: PhasePort, knowledge: KnowledgeBase) -> None:
             base cannot be corrected consistently), or if an inferred one cannot
             be measured at all (``final``).
     """
-    for goal_atom in goal_report(port, knowledge):
+    _check(port, knowledge, goal_report(port, knowledge))
+
+
+def check_before_holding(port: PhasePort, knowledge: KnowledgeBase, step: Step) -> None:
+    """Check the goal atoms about what a step takes into the hand, before it runs.
+
+    Held, an object may not be sensed as before (a box's front is not in the
+    head camera's view in the gripper), so the end-of-run check could not
+    confirm what the plan believes of it. When the plan goes on from this step
+    to its goal without sensing anything, every positive goal atom that holds
+    now, names an object the step's skill holds (:attr:`Skill.holds`), is not
+    sensed yet and a skill can check is checked here, as :func:`check_goal`
+    would at the end; it then counts as sensed (``checked before ...``).
+
+    Raises:
+        GoalContradicted: As :func:`check_goal`.
+    """
+    held = set(step.skill.held(step.args)) - set(port.state.held)
+    if not held or not _straight_to_goal(step.node):
+        return
+    task = knowledge.task
+    atoms = [task.atom_label(i) for i in sorted(planner.formula.atoms_of(task.goal))]
+    about = [
+        known_as(port, knowledge, atom)
+        for atom in atoms
+        if set(split_atom(atom)[1]) & held and knowledge.holds(atom)
+    ]
+    checked = _check(port, knowledge, about)
+    for atom in checked:
+        port.state.verification.checked_before[atom] = step.node.action
+
+
+def _straight_to_goal(node: planner.Node) -> bool:
+    """Return True if the plan goes from ``node`` to its goal without sensing.
+
+    >>> _straight_to_goal(planner.ActionNode("pick-up me b", None))
+    True
+    """
+    if not isinstance(node, planner.ActionNode):
+        return False
+    rest: planner.Plan = node.next
+    while isinstance(rest, planner.ActionNode):
+        rest = rest.next
+    return rest is None
+
+
+def _check(
+    port: PhasePort, knowledge: KnowledgeBase, goal: Sequence[GoalAtom]
+) -> list[str]:
+    """Sense the atoms of ``goal`` not sensed yet that a skill can check.
+
+    Returns:
+        The atoms sensed (true).
+
+    Raises:
+        GoalContradicted: As :func:`check_goal`.
+    """
+    sensed = []
+    for goal_atom in goal:
         if goal_atom.status == "sensed":
             continue
         step = checkable(port, goal_atom.atom, knowledge)
@@ -217,6 +286,7 @@ def check_goal(port: PhasePort, knowledge: KnowledgeBase) -> None:
             continue  # an assumed atom no sensor could reach stays assumed
         port.state.verification.checked.add(goal_atom.atom)
         if value:
+            sensed.append(goal_atom.atom)
             continue
         reason = f"the goal atom {goal_atom.atom} ({goal_atom.status}) is false"
         try:
@@ -224,6 +294,7 @@ def check_goal(port: PhasePort, knowledge: KnowledgeBase) -> None:
         except KnowledgeError as error:
             raise GoalContradicted(f"{reason}: {error}", final=True) from None
         raise GoalContradicted(reason, final=False)
+    return sensed
 
 
 def _measure(port: PhasePort, atom: str, step: str) -> tuple[bool | None, str]:
