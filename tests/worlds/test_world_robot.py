@@ -95,7 +95,7 @@ def test_placing_over_nothing_fails_and_keeps_the_object(coffee) -> None:
     # Facing away from the table, beyond the edge of the floor patch (x < -0.7).
     result = coffee.apply(Place((0.95, 0.0, 0.5)))
     assert not result.success and "surface" in result.message
-    assert "beyond the arm.s reach" in coffee.apply(Place((5.0, 0.0, 0.5))).message
+    assert "beyond the arm's reach" in coffee.apply(Place((5.0, 0.0, 0.5))).message
     assert np.allclose(in_robot_frame(coffee, "cup1")[:2], (0.35, 0.0), atol=1e-6)
 
 
