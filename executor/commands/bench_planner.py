@@ -14,6 +14,7 @@ from executor.commands.plan import add_engine_argument
 from executor.errors import EXIT_OK, CliError
 from executor.progress import progress
 from executor.scenarios_pddl import PDDL_SCENARIOS
+from planner.reading.files import FileTextError, read_text
 
 HELP = "run the planner on the shipped domains and the public contingent benchmarks"
 REPO = Path(__file__).resolve().parents[2]
@@ -89,8 +90,12 @@ def benchmark_pairs(folder: Path) -> list[tuple[str, Path, Path]]:
     index = folder / "INDEX.md"
     if not index.is_file():
         raise CliError(f"{index}: no benchmark index there (use --dir)")
+    try:
+        text = read_text(index)
+    except FileTextError as error:
+        raise CliError(f"{error} (--dir)") from None
     pairs = []
-    for line in index.read_text().splitlines():
+    for line in text.splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) > 4 and cells[2].endswith(".pddl") and "/" in cells[3]:
             pairs.append(
@@ -122,6 +127,11 @@ def run(args: argparse.Namespace) -> int:
                 f"--only {' '.join(args.only)} matches no instance (shipped domains "
                 f"by name, benchmarks as DOMAIN/INSTANCE in {args.dir / 'INDEX.md'})"
             )
+    if not selected:
+        raise CliError(
+            f"nothing to benchmark: --no-shipped, and no instance of "
+            f"{args.dir / 'INDEX.md'} selected"
+        )
     if args.engine not in planner.available_engines():
         raise CliError(
             f"unknown or unavailable engine {args.engine!r}; "

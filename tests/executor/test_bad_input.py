@@ -113,6 +113,8 @@ CASES: dict[str, tuple[str, int, str]] = {
         2,
         "--only",
     ),
+    "bench-index-binary": ("bench planner --dir {d}/binary-index --all", 2, "INDEX.md"),
+    "bench-nothing": ("bench planner --dir {d} --no-shipped --all", 2, "--no-shipped"),
     "bench-huge-image": ("bench perception --width 1000000 --height 1000000", 2, "--width"),
     "bench-no-image": ("bench perception --height 0", 2, "--height"),
     "bench-objects": ("bench perception --objects 0", 2, "--objects"),
@@ -190,6 +192,8 @@ def inputs(tmp_path_factory) -> Path:
     (d / "open.json").write_text("[" * 5000)
     (d / "open.lisp").write_text("((gonear b) (:success)")
     (d / "INDEX.md").write_text("| domain | instance | domain file | problem file |\n")
+    (d / "binary-index").mkdir()
+    (d / "binary-index" / "INDEX.md").write_bytes(b"\xff\xfe| a | b |")
     (d / "target.html").write_text("kept")
     (d / "link.html").symlink_to(d / "target.html")
     os.mkfifo(d / "fifo")
