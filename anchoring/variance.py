@@ -111,12 +111,59 @@ class VarianceRun:
     truth: np.ndarray
 
 
-def simulate(config: VarianceConfig, rng: np.random.Generator) -> VarianceRun:
+@dataclass(frozen=True, slots=True, eq=False)
+class DetectionErrors:
+    """Measured detection errors to draw the detections from, instead of Gaussians.
+
+    Attributes:
+        cart: Errors of detected cart poses ``[x, y, theta]`` (m, m, rad), m×3.
+        holder: Errors of detected holder poses, the same.
+
+    Raises:
+        ValueError: If either is not an m×3 finite array with m >= 2.
+    """
+
+    cart: np.ndarray
+    holder: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name in ("cart", "holder"):
+            errors = np.asarray(getattr(self, name), dtype=float)
+            if errors.ndim != 2 or errors.shape[1] != 3 or len(errors) < 2:
+                raise ValueError(f"{name} errors must be an m×3 array, m >= 2")
+            if not np.all(np.isfinite(errors)):
+                raise ValueError(f"{name} errors must be finite")
+            object.__setattr__(self, name, errors)
+
+
+def _detect(
+    mean: np.ndarray,
+    cov: np.ndarray,
+    errors: np.ndarray | None,
+    n: int,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Draw n detections: ``μ + e``, ``e ~ N(0, Σ)`` or resampled measured errors."""
+    if errors is None:
+        return rng.multivariate_normal(mean, cov, size=n)
+    return mean + errors[rng.integers(len(errors), size=n)]
+
+
+def simulate(
+    config: VarianceConfig,
+    rng: np.random.Generator,
+    errors: DetectionErrors | None = None,
+) -> VarianceRun:
     """Run the Monte Carlo simulation, vectorised over runs.
 
     Args:
         config: The parameters.
         rng: The random generator (the only source of randomness).
+        errors: Measured detection errors: each detection is the mean plus one
+            of them drawn with replacement, while the analytic variances still
+            come from ``config`` (the calibrated covariances). The χ² agreement
+            then tests the calibration against the detector. None: Gaussian
+            detections with the variances of ``config``.
 
     Returns:
         The sampled poses and the analytic covariances.
@@ -131,8 +178,9 @@ def simulate(config: VarianceConfig, rng: np.random.Generator) -> VarianceRun:
     holder = np.empty((k_max, n, 3))
     analytic = np.empty((k_max, 3, 3))
     # Iteration 1: both detected; ρ = ⊖c₁ ⊕ h₁, P_ρ = J_c Σ₁ J_cᵀ + J_h Σ₂ J_hᵀ.
-    cart[0] = rng.multivariate_normal(mu1, s1, size=n)
-    holder[0] = rng.multivariate_normal(mu2, s2, size=n)
+    cart_errors = None if errors is None else errors.cart
+    cart[0] = _detect(mu1, s1, cart_errors, n, rng)
+    holder[0] = _detect(mu2, s2, None if errors is None else errors.holder, n, rng)
     rho, jc, jh = se2_relative(cart[0], holder[0])
     p_rho = propagate([jc, jh], [s1, s2])
     p_rho_true = jc_true @ s1 @ jc_true.T + jh_true @ s2 @ jh_true.T
@@ -141,7 +189,7 @@ def simulate(config: VarianceConfig, rng: np.random.Generator) -> VarianceRun:
     floor = ja_true @ s1 @ ja_true.T  # Σ_floor = J_c Σ₁ J_cᵀ
     for k in range(k_max):
         if k > 0:
-            cart[k] = rng.multivariate_normal(mu1, s1, size=n)
+            cart[k] = _detect(mu1, s1, cart_errors, n, rng)
             holder[k] = se2_compose(cart[k], rho)[0]  # h_k = c_k ⊕ ρ
             analytic[k] = floor + jr_true @ p_rho_true @ jr_true.T  # + J_ρ P_ρ J_ρᵀ
         # Manipulation: the eye-in-hand camera observes z = γρ ⊞ v, fused into ρ.

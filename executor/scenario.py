@@ -128,6 +128,7 @@ class RunOption:
         flag: The option takes no value (``--no-constraint``): given, it sets
             its parameter to ``constant``.
         constant: What a flag sets its parameter to.
+        choices: The values it takes, if they are a fixed set.
 
     Raises:
         ValueError: If it sets both or neither of a world parameter and an
@@ -149,6 +150,7 @@ class RunOption:
     extension_param: str | None = None
     flag: bool = False
     constant: Any = True
+    choices: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         if not self.help:
@@ -193,6 +195,19 @@ RUN_OPTIONS: dict[str, RunOption] = {
 #: The fault knobs (:data:`worlds.knobs.KNOBS`), taken by every scenario whose
 #: world applies them (``Scenario.faults``).
 FAULT_OPTIONS: tuple[str, ...] = tuple(knob.name for knob in KNOBS)
+
+#: Run options every scenario takes: world parameters every world has.
+WORLD_OPTIONS: dict[str, RunOption] = {
+    "detector": RunOption(
+        "the camera detector: pixels (colour and depth pixels only) or oracle "
+        "(the renderer's id buffer and true classes); default: the world's "
+        "(oracle)",
+        str,
+        "detector",
+        metavar="pixels|oracle",
+        choices=("pixels", "oracle"),
+    ),
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -395,7 +410,9 @@ class Scenario:
 
     def takes(self, option: str) -> bool:
         """Return True if the scenario takes run option ``option``."""
-        return option in self.options or option in self.faults
+        return (
+            option in self.options or option in self.faults or option in WORLD_OPTIONS
+        )
 
     def untaken(self, options: Mapping[str, Any]) -> str | None:
         """Return why the scenario refuses one of ``options`` (None values aside).
@@ -428,6 +445,8 @@ class Scenario:
             return self.options[name]
         if name in self.faults:
             return RUN_OPTIONS[name]
+        if name in WORLD_OPTIONS:
+            return WORLD_OPTIONS[name]
         raise KeyError(name)
 
     def pddl_files(self) -> tuple[Path, Path]:

@@ -17,6 +17,7 @@ import numpy as np
 from worlds.bullet import pybullet as p
 from worlds.contract import CommandResult, Grasp, Place
 from worlds.geometry import Pose2D
+from worlds.percepts import Percept
 from worlds.robot import RobotConfig, grasp_reaches
 
 
@@ -46,6 +47,9 @@ class ArmScene(Protocol):
 
     def _sync_robot(self) -> None:
         """Move what the robot holds with it."""
+
+    def _in_hand(self) -> Percept | None:
+        """Return the gripper camera's percept of what the hand holds."""
 
     def _set_object(self, obj: Any, position: np.ndarray, yaw: float) -> None:
         """Put an object at a position and heading."""
@@ -92,7 +96,8 @@ def grasp(world: ArmScene, command: Grasp) -> CommandResult:
                 return CommandResult(False, "the book is open on the holder")
             obj.held = True
             world._sync_robot()
-            return CommandResult(True)
+            # What the gripper camera sees in the hand: what it closed on.
+            return CommandResult(True, observation=world._in_hand())
     return CommandResult(False, "the gripper closed on nothing")
 
 

@@ -1,14 +1,15 @@
-"""The simulated camera: render with TinyRenderer, then measure regions from pixels.
+"""The simulated camera: its configuration, rendering, and packing regions as percepts.
 
-The segmentation buffer is used only to say which pixels form one region; every
-attribute on a percept is computed from the colour and depth pixels of that
-region, and percepts get fresh ids in a shuffled order, so nothing on them
+:func:`render` draws colour and depth with TinyRenderer, and the renderer's
+object-id buffer only when asked (the evaluator and the oracle detector use it;
+the pixel detector, :mod:`worlds.pixel_detector`, never does). Both detectors
+hand their measured regions to :func:`noisy_percepts`, which draws the sensor
+noise and gives fresh ids in a shuffled order, so nothing on a percept
 identifies a body.
 """
 
 from __future__ import annotations
 
-import colorsys
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -17,21 +18,15 @@ import numpy as np
 
 from worlds.bullet import pybullet as p
 from worlds.geometry import (
-    Pose2D,
-    focal_px,
     linear_depth,
-    project,
-    tan_half_fovs,
 )
 from worlds.noise import (
-    NOISE,
     NoiseModel,
     perturb_attributes,
     perturb_position,
-    scaled_noise,
 )
-from worlds.percepts import Percept, Technique, diagonal_cov
-from worlds.scene import ObjectSpec, surface_triangles
+from worlds.percepts import Percept, Technique
+from worlds.scene import ObjectSpec
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,11 +101,15 @@ class CameraConfig:
 
 @dataclass(frozen=True, slots=True)
 class Frame:
-    """One rendered image with the camera pose it was taken from (world frame)."""
+    """One rendered image with the camera pose it was taken from (world frame).
+
+    ``seg`` is the renderer's object-id buffer, for the evaluator and the
+    oracle detector only; None when it was not rendered.
+    """
 
     rgb: np.ndarray
     depth: np.ndarray
-    seg: np.ndarray
+    seg: np.ndarray | None
     eye: np.ndarray
     basis: np.ndarray
 
@@ -126,15 +125,22 @@ class Target:
 
 
 def render(
-    client: int, eye: np.ndarray, basis: np.ndarray, config: CameraConfig
+    client: int,
+    eye: np.ndarray,
+    basis: np.ndarray,
+    config: CameraConfig,
+    *,
+    segmentation: bool = True,
 ) -> Frame:
-    """Render colour, linear depth and segmentation from a camera pose.
+    """Render colour, linear depth and (if asked) the object-id buffer.
 
     Args:
         client: The pybullet client id.
         eye: Camera centre (world frame).
         basis: Rows forward, right, up (world frame).
         config: Image size and optics.
+        segmentation: Render the object-id buffer (``Frame.seg``); without it
+            pybullet skips the mask (``ER_NO_SEGMENTATION_MASK``).
 
     Returns:
         The frame; ``depth`` is metric distance along the optical axis.
@@ -158,6 +164,7 @@ def render(
         view,
         proj,
         renderer=p.ER_TINY_RENDERER,
+        flags=0 if segmentation else p.ER_NO_SEGMENTATION_MASK,
         physicsClientId=client,
     )
     shape = (config.height, config.width)
@@ -165,106 +172,8 @@ def render(
     z = linear_depth(
         np.asarray(depth, dtype=np.float64).reshape(shape), config.near, config.far
     )
-    return Frame(rgb, z, np.asarray(seg, dtype=np.int64).reshape(shape), eye, basis)
-
-
-def region_stats(
-    frame: Frame, lut: np.ndarray, count: int, config: CameraConfig
-) -> dict:
-    """Measure every region of the frame at once (no per-pixel Python loops).
-
-    Args:
-        frame: The rendered frame.
-        lut: Maps a segmentation value (body id) to a region index or -1.
-        count: Number of regions.
-        config: The camera that took the frame.
-
-    Returns:
-        Arrays indexed by region: ``pixels``, ``rgb`` (mean), ``centroid``
-        (world, m), ``depth`` (mean), ``bbox`` (u0, v0, u1, v1), ``moments``
-        (xx, yy, xy of world x, y) and ``white`` (label-coloured pixel count).
-    """
-    h, w = frame.seg.shape
-    seg = frame.seg.ravel()
-    body = np.where(seg >= 0, seg & 0xFFFFFF, lut.size - 1)
-    region = lut[np.minimum(body, lut.size - 1)]
-    sel = np.flatnonzero(region >= 0)
-    idx = region[sel]
-    pixels = np.bincount(idx, minlength=count).astype(float)
-    safe = np.maximum(pixels, 1.0)
-    rgb = frame.rgb.reshape(-1, 3)[sel].astype(float)
-    mean_rgb = (
-        np.stack(
-            [np.bincount(idx, rgb[:, k], minlength=count) for k in range(3)], axis=1
-        )
-        / safe[:, None]
-    )
-    # Back-project each pixel: P = eye + z (f + x_n tan(h/2) r + y_n tan(v/2) u).
-    th, tv = tan_half_fovs(config.fov_deg, w, h)
-    v_px, u_px = np.divmod(sel, w)
-    xn = (2.0 * (u_px + 0.5) / w - 1.0) * th
-    yn = (1.0 - 2.0 * (v_px + 0.5) / h) * tv
-    f, r, up = frame.basis
-    rays = f + xn[:, None] * r + yn[:, None] * up  # unit forward component
-    if config.monocular:
-        # Flat-ground assumption: eye_z + t ray_z = 0, t is also the axial depth.
-        down = np.minimum(rays[:, 2], -1e-9)
-        z = -frame.eye[2] / down
-    else:
-        z = frame.depth.ravel()[sel]
-    pts = frame.eye + z[:, None] * rays
-    if config.top_surface is not None:
-        # Keep each region's top face only (within the tolerance of its highest
-        # point): seen from above, its centroid is the axis of an upright object.
-        top = np.full(count, -np.inf)
-        np.maximum.at(top, idx, pts[:, 2])
-        keep = pts[:, 2] >= top[idx] - config.top_surface
-        c_idx, c_pts = idx[keep], pts[keep]
-    else:
-        c_idx, c_pts = idx, pts
-    c_safe = np.maximum(np.bincount(c_idx, minlength=count), 1.0)
-    centroid = (
-        np.stack(
-            [np.bincount(c_idx, c_pts[:, k], minlength=count) for k in range(3)],
-            axis=1,
-        )
-        / c_safe[:, None]
-    )  # c = Σ P / n
-    dx = c_pts[:, 0] - centroid[c_idx, 0]
-    dy = c_pts[:, 1] - centroid[c_idx, 1]
-    moments = (
-        np.stack(
-            [
-                np.bincount(c_idx, a, minlength=count)
-                for a in (dx * dx, dy * dy, dx * dy)
-            ],
-            axis=1,
-        )
-        / c_safe[:, None]
-    )  # second central moments of the measured surface in x, y
-    mean_depth = np.bincount(idx, z, minlength=count) / safe
-    # A region's rows and columns, via presence counts per (region, column).
-    cols = np.bincount(idx * w + u_px, minlength=count * w).reshape(count, w) > 0
-    rows = np.bincount(idx * h + v_px, minlength=count * h).reshape(count, h) > 0
-    bbox = np.zeros((count, 4), dtype=int)
-    bbox[:, 0] = cols.argmax(axis=1)
-    bbox[:, 2] = w - 1 - cols[:, ::-1].argmax(axis=1)
-    bbox[:, 1] = rows.argmax(axis=1)
-    bbox[:, 3] = h - 1 - rows[:, ::-1].argmax(axis=1)
-    hi, lo = rgb.max(axis=1), rgb.min(axis=1)
-    is_white = (hi > 150.0) & (
-        hi - lo < 0.2 * hi
-    )  # bright and unsaturated (V > 0.6, S < 0.2)
-    white = np.bincount(idx, is_white.astype(float), minlength=count)
-    return {
-        "pixels": pixels,
-        "rgb": mean_rgb,
-        "centroid": centroid,
-        "depth": mean_depth,
-        "bbox": bbox,
-        "moments": moments,
-        "white": white,
-    }
+    ids = np.asarray(seg, dtype=np.int64).reshape(shape) if segmentation else None
+    return Frame(rgb, z, ids, eye, basis)
 
 
 def shape_class(width: float, height: float) -> str:
@@ -281,205 +190,59 @@ def shape_class(width: float, height: float) -> str:
     return "compact"
 
 
-def visible_fraction(pixels: float, area: float, config: CameraConfig) -> float:
-    """Return the share of the silhouette that shows: visible pixels over its area.
+@dataclass(frozen=True, slots=True)
+class Measured:
+    """One region as a detector measured it, before the sensor noise is drawn.
 
-    Parts hidden by other bodies or outside the image both count as not
-    visible; with an unbounded silhouette the image size is the reference.
-
-    >>> visible_fraction(50.0, 100.0, CameraConfig())
-    0.5
+    Attributes:
+        technique: How it was detected.
+        attributes: Measured values (hue, size, yaw, ...; see ``Percept``).
+        position: Measured centroid (robot frame, m).
+        bbox: Image box ``(u0, v0, u1, v1)``.
+        noise: The sensor noise drawn on the attributes and the position.
+        cov: The position covariance the percept reports (3×3, m²).
     """
-    reference = config.width * config.height if math.isinf(area) else max(area, 1.0)
-    return float(min(1.0, pixels / reference))
+
+    technique: Technique
+    attributes: dict[str, float]
+    position: np.ndarray
+    bbox: tuple[int, int, int, int]
+    noise: NoiseModel
+    cov: tuple[tuple[float, ...], ...]
 
 
-def silhouette_areas(
-    targets: Sequence[Target], frame: Frame, config: CameraConfig
-) -> np.ndarray:
-    """Return each object's unoccluded silhouette area in pixels (all at once).
-
-    The projected faces of a closed convex surface cover its silhouette exactly
-    twice (once by the faces toward the camera, once by those away), so the
-    area is half the sum of the projected triangle areas. An object reaching
-    behind the camera gets ``inf`` (its silhouette is unbounded).
-
-    Args:
-        targets: The objects.
-        frame: The camera pose.
-        config: The camera's optics.
-
-    Returns:
-        Areas (len(targets),) in square pixels.
-    """
-    tris = [surface_triangles(t.spec) for t in targets]
-    owner = np.repeat(np.arange(len(targets)), [len(t) for t in tris])
-    local = np.concatenate(tris)  # (T, 3, 3)
-    yaw = np.array([t.yaw for t in targets])[owner]
-    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-    world = np.empty_like(local)
-    world[..., 0] = c * local[..., 0] - s * local[..., 1]  # R(yaw) p
-    world[..., 1] = s * local[..., 0] + c * local[..., 1]
-    world[..., 2] = local[..., 2]
-    world += np.stack([t.position for t in targets])[owner][:, None, :]  # + t
-    uv, z = project(
-        world.reshape(-1, 3),
-        frame.eye,
-        frame.basis,
-        config.fov_deg,
-        config.width,
-        config.height,
-    )
-    uv = uv.reshape(-1, 3, 2)
-    e1, e2 = uv[:, 1] - uv[:, 0], uv[:, 2] - uv[:, 0]
-    tri_area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])  # ½|e1 × e2|
-    area = 0.5 * np.bincount(owner, tri_area, minlength=len(targets))  # A = ½ Σ|Aᵢ|
-    behind = (
-        np.bincount(
-            owner, (z.reshape(-1, 3) <= config.near).any(axis=1), minlength=len(targets)
-        )
-        > 0
-    )
-    return np.where(behind, np.inf, area)
-
-
-def detect(
-    frame: Frame,
-    targets: Sequence[Target],
-    robot: Pose2D,
-    config: CameraConfig,
-    rng: np.random.Generator,
-    *,
-    sensor: str,
-    category: str,
-    timestamp: float,
-    first_id: int,
-    noise: NoiseModel | None = None,
-    technique: Technique | None = None,
-    noise_scale: float = 1.0,
-) -> list[Percept]:
-    """Turn a frame into noisy percepts of the targets that are visible.
-
-    Args:
-        frame: The rendered frame.
-        targets: Objects of the requested category.
-        robot: The robot's true pose (the camera is calibrated to the base).
-        config: The camera.
-        rng: Source of noise, misses and the shuffle of percept order.
-        sensor: Sensor name on the percepts.
-        category: The requested detector.
-        timestamp: World time.
-        first_id: Id of the first percept of this cycle.
-        noise: Noise for every detection (``None``: per technique or spec).
-        technique: Technique for every detection (``None``: the spec's).
-        noise_scale: Factor on every deviation of the noise (and the reported
-            covariance), the robustness knob K.
-
-    Returns:
-        Percepts in random order with consecutive fresh ids.
-    """
-    if not targets:
-        return []
-    top = max(b for t in targets for b in t.bodies) + 2
-    lut = np.full(max(top, int(frame.seg.max()) + 2), -1, dtype=np.int64)
-    for i, target in enumerate(targets):
-        lut[list(target.bodies)] = i
-    stats = region_stats(frame, lut, len(targets), config)
-    focal = focal_px(config.fov_deg, config.height)
-    eye_robot = robot.to_frame(frame.eye[None, :])[0]
-    # Per-region maths for all regions at once; the loop below only packs values.
-    bbox = stats["bbox"]
-    extent_px = (bbox[:, 2:] - bbox[:, :2] + 1).astype(float)
-    metric = extent_px * stats["depth"][:, None] / focal  # length = pixels · z / f
-    sxx, syy, sxy = stats["moments"].T
-    yaw_world = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)  # principal axis of the surface
-    yaw_robot = np.degrees(yaw_world - robot.yaw) % 180.0
-    centroids = robot.to_frame(stats["centroid"])
-    distances = np.linalg.norm(centroids - eye_robot, axis=1)
-    areas = silhouette_areas(targets, frame, config)
-    found: list[_Found] = []
-    for i, target in enumerate(targets):
-        n = float(stats["pixels"][i])
-        if n < config.min_pixels or rng.random() < config.miss_probability:
-            continue
-        hue, sat, val = colorsys.rgb_to_hsv(*(stats["rgb"][i] / 255.0))
-        width, height = float(metric[i, 0]), float(metric[i, 1])
-        attributes = {
-            "hue": hue * 360.0,
-            "saturation": sat,
-            "value": val,
-            "width": width,
-            "height": height,
-            "size": max(width, height),
-            "yaw": float(yaw_robot[i]),
-            "visible_fraction": visible_fraction(n, float(areas[i]), config),
-            "distance": float(distances[i]),
-        }
-        if target.spec.readable_front and _label_readable(
-            target, frame, attributes["distance"], config
-        ):
-            attributes["label"] = float(stats["white"][i] >= max(4.0, 0.01 * n))
-        model = scaled_noise(
-            noise or target.spec.noise or NOISE[target.spec.technique], noise_scale
-        )
-        box = tuple(int(v) for v in bbox[i])
-        found.append((target, attributes, centroids[i], box, model))
-    return _noisy_percepts(
-        found,
-        rng,
-        first_id=first_id,
-        sensor=sensor,
-        timestamp=timestamp,
-        technique=technique,
-        category=category,
-    )
-
-
-#: One measured region: its target, attributes, centroid, box and noise model.
-_Found = tuple[Target, dict[str, float], np.ndarray, tuple, NoiseModel]
-
-
-def _noisy_percepts(
-    found: Sequence[_Found],
+def noisy_percepts(
+    found: Sequence[Measured],
     rng: np.random.Generator,
     *,
     first_id: int,
     sensor: str,
     timestamp: float,
-    technique: Technique | None,
     category: str,
 ) -> list[Percept]:
-    """Return the measured regions as noisy percepts, in a random order."""
+    """Return the measured regions as noisy percepts, in a random order.
+
+    The order is one permutation draw, then each region draws its attribute
+    noise and its position noise, in that order.
+    """
     order = rng.permutation(len(found))
     percepts = []
     for k, j in enumerate(order):
-        target, attributes, centroid, box, model = found[j]
-        noisy = perturb_attributes(attributes, model, rng)
-        position = perturb_position(centroid, model, rng)
+        region = found[j]
+        noisy = perturb_attributes(region.attributes, region.noise, rng)
+        position = perturb_position(region.position, region.noise, rng)
         percepts.append(
             Percept(
                 percept_id=first_id + k,
                 sensor=sensor,
                 timestamp=timestamp,
-                technique=technique or target.spec.technique,
+                technique=region.technique,
                 category=category,
                 attributes=noisy,
                 position=tuple(float(c) for c in position),
-                position_cov=diagonal_cov(model.position_var),
-                bbox=box,
+                position_cov=region.cov,
+                bbox=region.bbox,
                 shape=shape_class(noisy["width"], noisy["height"]),
             )
         )
     return percepts
-
-
-def _label_readable(
-    target: Target, frame: Frame, distance: float, config: CameraConfig
-) -> bool:
-    """Say whether the front face is near enough and turned toward the camera."""
-    if distance > config.label_range:
-        return False
-    normal = np.array([math.cos(target.yaw), math.sin(target.yaw)])
-    to_eye = frame.eye[:2] - target.position[:2]
-    cos_angle = normal @ to_eye / max(float(np.linalg.norm(to_eye)), 1e-9)
-    return bool(cos_angle >= math.cos(math.radians(config.label_facing_deg)))

@@ -199,10 +199,20 @@ SenseRequest = CameraRequest | HandCameraRequest | NoseRequest
 
 @dataclass(frozen=True, slots=True)
 class CommandResult:
-    """Whether a command did what it was asked, and why not."""
+    """Whether a command did what it was asked, and why not.
+
+    Attributes:
+        success: Whether it did.
+        message: Why not (or what happened).
+        observation: What the robot's own sensors saw of the outcome, if
+            anything: after a grasp, the gripper camera's percept of what is
+            in the hand (colour and size, measured from pixels), so a skill
+            can check what it closed on.
+    """
 
     success: bool
     message: str = ""
+    observation: Percept | None = None
 
 
 @dataclass(slots=True)

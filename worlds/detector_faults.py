@@ -50,6 +50,7 @@ def corrupt(
         A frame whose segmentation may hold split and spurious regions, and
         the regions to measure (some merged, some confused, some spurious).
     """
+    assert frame.seg is not None, "the faulty oracle corrupts the id buffer"
     regions = list(targets)
     if faults.confusion and others:
         fired = rng.random(len(others)) < faults.confusion

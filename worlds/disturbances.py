@@ -171,6 +171,7 @@ class Person:
             self._seen, self._looked = set(), True
         if frame is None or self._seen is None:
             return
+        assert frame.seg is not None, "the person reads the id buffer"
         body = np.where(frame.seg >= 0, frame.seg & 0xFFFFFF, -1)
         for target in targets:
             if int(np.count_nonzero(body == target.bodies[0])) >= min_pixels:

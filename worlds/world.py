@@ -14,8 +14,9 @@ import numpy as np
 
 from worlds import arm, disturbances
 from worlds.bullet import pybullet as p
-from worlds.camera import CameraConfig, Frame, Target, detect, render
-from worlds.capture import CapturedFrame, FrameSink
+from worlds.camera import CameraConfig
+from worlds.camera_sensing import CameraSensing
+from worlds.capture import FrameSink
 from worlds.connection import connect
 from worlds.contract import (
     AcquisitionCounter,
@@ -34,14 +35,14 @@ from worlds.contract import (
     UserSwapObjects,
     Wait,
 )
-from worlds.detector_faults import corrupt
+from worlds.detectors import DETECTORS, pixel_detector_for
 from worlds.disturbances import STREAM, Disturbance, Person, look_alikes
 from worlds.faults import Faults
-from worlds.geometry import Pose2D, camera_basis
-from worlds.noise import HAND_CAMERA_NOISE, NoiseModel
+from worlds.geometry import Pose2D
 from worlds.nose import concentrations, draw_drift, nose_percept, odour_reading
-from worlds.percepts import Percept, Technique
-from worlds.robot import HAND_CAMERA, RobotConfig, move
+from worlds.percepts import Percept
+from worlds.pixel_detector import PixelDetector
+from worlds.robot import RobotConfig, move
 from worlds.scene import ObjectSpec, add_static, place_label, spawn
 
 
@@ -58,7 +59,7 @@ class _Object:
     open: bool = False
 
 
-class BulletWorld:
+class BulletWorld(CameraSensing):
     """A pybullet scene with one robot; scenarios override :meth:`_build`.
 
     Args:
@@ -69,9 +70,19 @@ class BulletWorld:
         frame_sink: Given every camera image taken (:mod:`worlds.capture`), or None.
         faults: Noise scale and detector fault rates (default: none), applied
             to ``camera`` and ``robot`` (see :mod:`worlds.faults`).
+        detector: ``pixels`` (regions, classes, labels and covariances from the
+            colour and depth pixels, :mod:`worlds.pixel_detector`) or
+            ``oracle`` (the renderer's id buffer and the true classes,
+            :mod:`worlds.oracle`); None: the world's :attr:`default_detector`.
+
+    Raises:
+        ValueError: On an unknown detector, or ``pixels`` in a world that has
+            no trained pixel detector.
     """
 
     name = "base"
+    #: The detector a world uses unless told otherwise.
+    default_detector = "oracle"
 
     #: Seconds of world time over which disturbances fall due (about a run).
     disturbance_horizon = 5.0
@@ -85,8 +96,15 @@ class BulletWorld:
         gui: bool = False,
         faults: Faults | None = None,
         frame_sink: FrameSink | None = None,
+        detector: str | None = None,
     ) -> None:
         self.frame_sink = frame_sink
+        self.detector = detector or self.default_detector
+        if self.detector not in DETECTORS:
+            raise ValueError(
+                f"unknown detector {self.detector!r}; choose from {', '.join(DETECTORS)}"
+            )
+        self._pixels: PixelDetector | None = None
         if faults is not None and not isinstance(faults, Faults):
             raise ValueError(f"faults must be a Faults, got {faults!r}")
         self.faults = faults or Faults()
@@ -179,6 +197,8 @@ class BulletWorld:
     @property
     def categories(self) -> tuple[str, ...]:
         """Object classes the head camera has detectors for."""
+        if self._pixels is not None:
+            return self._pixels.categories
         return tuple(sorted({o.spec.category for o in self._objects.values()}))
 
     def reset(self, seed: int) -> None:
@@ -221,6 +241,12 @@ class BulletWorld:
         self._robot_body: int | None = None
         self._surfaces: list[int] = []  # static scenery things may be placed on
         start = self._build(self._rng)
+        if self.detector == "pixels" and self._pixels is None:
+            # The detector's configuration: the world's trained classifier and
+            # calibration, and each class's technique, noise and label reader.
+            self._pixels = pixel_detector_for(
+                self.name, [o.spec for o in self._objects.values()]
+            )
         self._truth = start
         self._belief = start
         if self.robot_config.body:
@@ -306,6 +332,14 @@ class BulletWorld:
         """
         x, y, z = self._lookup(name).position
         return float(x), float(y), float(z)
+
+    def true_yaw(self, name: str) -> float:
+        """Return an object's true heading (rad; for tests and scoring only).
+
+        Raises:
+            KeyError: If ``name`` is not an object of this world.
+        """
+        return float(self._lookup(name).yaw)
 
     def held_object(self) -> str | None:
         """Return the name of the object the gripper truly holds, or None.
@@ -450,106 +484,6 @@ class BulletWorld:
         if isinstance(request, NoseRequest):
             return self._nose()
         raise TypeError(f"unknown sense request {request!r}")
-
-    def _targets(self, category: str, *, others: bool = False) -> list[Target]:
-        """Return the objects of ``category`` (``others``: of every other class)."""
-        if category not in self.categories:
-            raise ValueError(
-                f"no detector for {category!r} in {self.name}; "
-                f"known: {list(self.categories)}"
-            )
-        return [
-            Target(
-                o.spec,
-                (o.body,) if o.label is None else (o.body, o.label),
-                o.position,
-                o.yaw,
-            )
-            for o in self._objects.values()
-            if (o.spec.category == category) != others
-        ]
-
-    def head_frame(self) -> Frame:
-        """Render the head camera's current image."""
-        rc, t = self.robot_config, self._truth
-        eye = t.from_frame(np.array([[rc.camera_forward, 0.0, rc.camera_height]]))[0]
-        basis = camera_basis(t.yaw, math.radians(rc.camera_pitch_deg))
-        return render(self.client, eye, basis, self.camera_config)
-
-    def _detect(
-        self,
-        frame: Frame,
-        targets: list[Target],
-        config: CameraConfig,
-        sensor: str,
-        category: str,
-        noise: NoiseModel | None = None,
-        technique: Technique | None = None,
-    ) -> tuple[Percept, ...]:
-        percepts = detect(
-            frame,
-            targets,
-            self._truth,
-            config,
-            self._rng,
-            sensor=sensor,
-            category=category,
-            timestamp=self._time,
-            first_id=self._next_id,
-            noise=noise,
-            technique=technique,
-            noise_scale=self.faults.noise_scale,
-        )
-        self._next_id += len(percepts)
-        if self.frame_sink is not None:
-            image = np.array(frame.rgb)  # a copy: the sink may keep it
-            args = (sensor, category, self._time, image, tuple(percepts))
-            self.frame_sink(CapturedFrame(*args, self._belief, self._truth))
-        return tuple(percepts)
-
-    def _camera(self, category: str) -> tuple[Percept, ...]:
-        targets = self._targets(category)
-        self.counters.camera[category] += 1
-        failure = self.camera_config.failure_probability
-        min_pixels = self.camera_config.min_pixels
-        if failure > 0.0 and self._failure_rng.random() < failure:
-            self.counters.failed[category] += 1
-            self._person.saw(None, targets, min_pixels)
-            return ()
-        frame = self.head_frame()
-        self._person.saw(frame, targets, min_pixels)
-        if self.faults.corrupts_segmentation:
-            others = self._targets(category, others=True)
-            frame, targets = corrupt(
-                frame, targets, others, self.faults, self.camera_config, self._fault_rng
-            )
-        percepts = self._detect(frame, targets, self.camera_config, "camera", category)
-        self._acquired(frame, percepts)
-        return percepts
-
-    def _acquired(self, frame: Frame, percepts: tuple[Percept, ...]) -> None:
-        """Let a scenario record a head-camera acquisition (the frame measured)."""
-
-    def _hand_camera(self, request: HandCameraRequest) -> tuple[Percept, ...]:
-        targets = self._targets(request.category)
-        point, why = self._arm_point(request.robot_point)
-        if why:
-            raise ValueError(f"hand camera: {why}")
-        arm = self.robot_config.arm
-        assert arm is not None
-        self.counters.hand_camera[request.category] += 1
-        eye = point + np.array([0.0, 0.0, arm.hand_height])
-        basis = camera_basis(self._truth.yaw, -math.pi / 2.0)
-        frame = render(self.client, eye, basis, HAND_CAMERA)
-        return self._detect(
-            frame,
-            targets,
-            HAND_CAMERA,
-            "hand_camera",
-            request.category,
-            noise=HAND_CAMERA_NOISE,  # scaled by K in _detect
-            technique=Technique.STEREO,  # disparity-based fine approach (Task 1.4)
-        )
 
     def _nose(self) -> tuple[Percept, ...]:
         rc = self.robot_config

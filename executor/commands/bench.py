@@ -11,6 +11,7 @@ HELP = "run a benchmark and print its figures (planner, perception, relations, .
 TARGETS: dict[str, str] = {
     "planner": "executor.commands.bench_planner",
     "perception": "executor.commands.bench_perception",
+    "detector": "executor.commands.bench_detector",
     "relations": "anchoring.relations.bench",
     "anchoring": "executor.commands.bench_anchoring",
     "executor": "executor.commands.bench_executor",

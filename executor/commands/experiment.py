@@ -16,7 +16,7 @@ from collections.abc import Callable
 from datetime import datetime, timezone
 
 from executor import arguments
-from executor.commands import experiment_robustness
+from executor.commands import experiment_detector, experiment_robustness
 from executor.errors import EXIT_FAILED, EXIT_OK, CliError
 from executor.output_files import (
     OutputError,
@@ -168,6 +168,11 @@ SUBCOMMANDS: dict[
         "write their markdown (docs/experiments.md)",
         add_report_arguments,
         run_report,
+    ),
+    "detector": (
+        experiment_detector.HELP,
+        experiment_detector.add_detector_arguments,
+        experiment_detector.run_detector,
     ),
     "robustness": (
         experiment_robustness.HELP,

@@ -24,6 +24,7 @@ from executor.report.outputs import Outputs, scenario_figures
 from executor.scenario import (
     FAULT_OPTIONS,
     RUN_OPTIONS,
+    WORLD_OPTIONS,
     RunOption,
     Scenario,
     SummaryLines,
@@ -87,12 +88,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
             )
         else:
             parser.add_argument(
-                flag, dest=name, type=option.type, metavar=option.metavar, help=text
+                flag,
+                dest=name,
+                type=option.type,
+                metavar=option.metavar,
+                choices=option.choices,
+                help=text,
             )
 
 
 def run_options() -> dict[str, RunOption]:
-    """Return every run option a scenario takes: each scenario's own, then the knobs.
+    """Return every run option a scenario takes: each scenario's own, the knobs, the detector.
 
     Raises:
         ValueError: If two scenarios declare options of one name that differ.
@@ -105,7 +111,7 @@ def run_options() -> dict[str, RunOption]:
                     f"scenario {spec.name!r} declares --{name.replace('_', '-')} "
                     "unlike another scenario"
                 )
-    return {**options, **RUN_OPTIONS}
+    return {**options, **RUN_OPTIONS, **WORLD_OPTIONS}
 
 
 def account(

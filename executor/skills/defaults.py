@@ -26,6 +26,7 @@ from executor.skills.contract import (
     SkillSet,
 )
 from executor.skills.evidence import evidence_of
+from executor.skills.hand_camera import closed_on
 from executor.symbols import SymbolTable
 
 #: Degree at or above which an observed fuzzy predicate counts as true.
@@ -188,6 +189,10 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
     result = ctx.world.apply(worlds.Grasp(point))  # type: ignore[arg-type]
     if not result.success:
         return SkillResult(False, result.message or "the grasp failed")
+    wrong = closed_on(best, result.observation)
+    if wrong is not None:  # put it back where it was taken from
+        ctx.world.apply(worlds.Place(point))  # type: ignore[arg-type]
+        return SkillResult(False, f"closed on something else than {symbol}: {wrong}")
     ctx.held[symbol] = point  # type: ignore[assignment]
     return SkillResult(True, manipulated=(symbol,))
 

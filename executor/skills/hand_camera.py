@@ -2,7 +2,9 @@
 
 :func:`hand_look` takes one hand-camera image (a point beyond the arm's reach is a
 failed skill, not a crash); :func:`hand_anchored` traces which percept a skill
-grounded a symbol on, so a report labels that box.
+grounded a symbol on, so a report labels that box; :func:`closed_on` compares
+what the gripper camera sees in the hand after a grasp with the percept the
+grasp aimed at ("what did I close on").
 """
 
 from __future__ import annotations
@@ -57,3 +59,48 @@ def hand_look(
         percepts=len(raw),
     )
     return raw
+
+
+#: A grasped object looks like the one aimed at when its hue is within this
+#: many degrees (both saturated) and its saturation and value within
+#: :data:`SAME_SHADE`.
+SAME_HUE = 30.0
+#: See :data:`SAME_HUE`.
+SAME_SHADE = 0.3
+
+
+def closed_on(aimed: worlds.Percept, held: worlds.Percept | None) -> str | None:
+    """Return why the held object is not the one aimed at, or None if it looks so.
+
+    ``held`` is the gripper camera's percept after the grasp (the world's
+    ``CommandResult.observation``); None (nothing seen in the hand) is no
+    contradiction by itself: the grasp's own success says something is held.
+
+    >>> a = worlds.Percept(1, "hand_camera", 0.0, worlds.Technique.STEREO, "cup",
+    ...     {"hue": 200.0, "saturation": 0.7, "value": 0.7}, (0, 0, 0),
+    ...     ((0, 0, 0), (0, 0, 0), (0, 0, 0)))
+    >>> closed_on(a, a) is None
+    True
+    >>> b = worlds.Percept(2, "gripper", 0.0, worlds.Technique.STEREO, "held",
+    ...     {"hue": 20.0, "saturation": 0.7, "value": 0.7}, (0, 0, 0),
+    ...     ((0, 0, 0), (0, 0, 0), (0, 0, 0)))
+    >>> closed_on(a, b)
+    'the hand holds something of hue 20°, not 200° as aimed at'
+    """
+    if held is None:
+        return None
+    a, h = aimed.attributes, held.attributes
+    if min(a.get("saturation", 0.0), h.get("saturation", 0.0)) >= 0.25:
+        gap = abs((a["hue"] - h["hue"] + 180.0) % 360.0 - 180.0)
+        if gap > SAME_HUE:
+            return (
+                f"the hand holds something of hue {h['hue']:.0f}°, not "
+                f"{a['hue']:.0f}° as aimed at"
+            )
+    for key in ("saturation", "value"):
+        if key in a and key in h and abs(a[key] - h[key]) > SAME_SHADE:
+            return (
+                f"the hand holds something of {key} {h[key]:.2f}, not "
+                f"{a[key]:.2f} as aimed at"
+            )
+    return None

@@ -122,10 +122,12 @@ def test_cli_prints_a_table_and_writes_the_figure(
 ) -> None:
     figure = tmp_path / "variance.png"
     args = parse("variance", "--runs", "100", "--iterations", "3")
+    args.covariances = "seed"
     args.plot = str(figure)
     assert experiment.run(args) == 0
     table = capsys.readouterr().out
-    assert "floor" in table and len(table.splitlines()) == 6
+    assert "floor" in table and len(table.splitlines()) == 7
+    assert "the seed's variances" in table
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -142,3 +144,34 @@ def test_cli_refuses_a_plot_in_a_missing_directory(tmp_path: Path) -> None:
     with pytest.raises(CliError, match="no directory") as info:
         experiment.run(args)
     assert info.value.exit_code == 2
+
+
+def test_measured_errors_that_match_the_variances_pass_the_chi2_check() -> None:
+    from anchoring.variance import DetectionErrors
+
+    config = VarianceConfig(runs=1000, iterations=5)
+    rng = np.random.default_rng(5)
+    scale = np.radians(1.0)
+
+    def measured(var: tuple[float, float, float]) -> np.ndarray:
+        sd = np.sqrt([var[0], var[1], var[2] * scale**2])
+        return rng.normal(0.0, 1.0, (20000, 3)) * sd
+
+    errors = DetectionErrors(measured(config.cart_var), measured(config.holder_var))
+    result = variance.summarise(
+        variance.simulate(config, np.random.default_rng(1), errors), config
+    )
+    assert result["within_ci"] >= 0.8 * result["compared"]
+    # Errors twice as large as the stated variances fail it.
+    wide = DetectionErrors(2.0 * errors.cart, 2.0 * errors.holder)
+    result = variance.summarise(
+        variance.simulate(config, np.random.default_rng(1), wide), config
+    )
+    assert result["within_ci"] <= 0.2 * result["compared"]
+
+
+def test_detection_errors_check_their_shape() -> None:
+    from anchoring.variance import DetectionErrors
+
+    with pytest.raises(ValueError, match="m×3"):
+        DetectionErrors(np.zeros((5, 2)), np.zeros((5, 3)))

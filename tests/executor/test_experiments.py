@@ -3,10 +3,12 @@
 import ast
 import doctest
 import importlib
+import json
 from pathlib import Path
 
 import pytest
 
+from anchoring.variance import VarianceConfig
 from executor.cli import main
 from executor.experiments import Experiment, Settings, experiments_of
 from executor.experiments.runs import ModeSummary
@@ -149,8 +151,17 @@ def test_report_bad_input_exits_2_with_one_line(argv, message, capsys) -> None:
 
 
 def test_the_variance_experiment_still_runs(capsys) -> None:
-    assert main(["experiment", "variance", "--runs", "50", "--iterations", "3"]) == 0
+    argv = ["experiment", "variance", "--runs", "50", "--iterations", "3"]
+    assert main([*argv, "--covariances", "seed"]) == 0
     assert "Book holder O2" in capsys.readouterr().out
+
+
+def test_the_variance_experiment_tests_the_calibrated_variances(capsys) -> None:
+    argv = ["experiment", "variance", "--runs", "50", "--iterations", "2", "--json"]
+    assert main([*argv, "--detections", "6"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["covariances"] == "calibrated"
+    assert result["cart_var"] != list(VarianceConfig().cart_var)  # the detector's
 
 
 def test_settings_and_summaries_check_their_values() -> None:

@@ -1,7 +1,9 @@
 """End to end: the issue's false successes are now true successes or honest failures.
 
 Each run is scored against the world's evaluator-only truth (``held_object``,
-``coffee_in``), read here in the test only, never by the executor.
+``coffee_in``), read here in the test only, never by the executor. The situations
+are the oracle detector's (its draws made them on these seeds and knobs), so the
+worlds run it.
 """
 
 import pytest
@@ -15,7 +17,9 @@ from executor.trace import Trace
 def coffee_run(seed: int, **knobs):
     faults = worlds.Faults(**knobs)
     trace = Trace()
-    with worlds.make_world("coffee", seed=seed, faults=faults) as world:
+    with worlds.make_world(
+        "coffee", seed=seed, faults=faults, detector="oracle"
+    ) as world:
         report = run_in_world(scenario("coffee"), world, seed, "absolute", trace=trace)
         return report, world.held_object(), world.coffee_in, trace
 
@@ -112,7 +116,9 @@ def suitcase_run(seed: int, **knobs):
 
     faults = worlds.Faults(**knobs)
     trace = Trace()
-    with worlds.make_world("suitcase", seed=seed, faults=faults) as world:
+    with worlds.make_world(
+        "suitcase", seed=seed, faults=faults, detector="oracle"
+    ) as world:
         report = run_in_world(
             scenario("suitcase"), world, seed, "absolute", trace=trace
         )

@@ -4,7 +4,8 @@ The coffee world with the issue's knobs shows, in its first image, either one cu
 of two (miss 0.3, seeds 4 and 7) or a noisy saturation that puts one cup outside
 Find's margin (noise x2, seed 3). ``find`` grounds a cup there without smelling it
 (what made the executor grasp chocolate); ``find_verified`` answers Hypotheses that
-name the unsmelled "coffee".
+name the unsmelled "coffee". The images are the oracle detector's (its draws
+made these situations on these seeds and knobs).
 """
 
 import pytest
@@ -19,7 +20,9 @@ from executor.symbols import symbol_table
 def first_image(seed: int, **knobs):
     spec = SCENARIOS["coffee"]
     faults = worlds.Faults(**knobs)
-    with worlds.make_world("coffee", seed=seed, faults=faults) as world:
+    with worlds.make_world(
+        "coffee", seed=seed, faults=faults, detector="oracle"
+    ) as world:
         table = symbol_table(
             world.grounding(), {**world.descriptions(), **spec.descriptions}
         )

@@ -6,8 +6,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from worlds import CameraRequest, MoveTo, Pose2D, UserMoveObject
-from worlds.camera import CameraConfig, Frame, Target, shape_class, silhouette_areas
+from worlds.camera import CameraConfig, Frame, Target, shape_class
 from worlds.geometry import camera_basis, focal_px
+from worlds.oracle import silhouette_areas
 from worlds.percepts import Technique
 from worlds.scene import ObjectSpec
 from worlds.world import BulletWorld

@@ -55,7 +55,12 @@ def can_file(tmp_path: Path) -> Path:
 def desk_layout(can_file: Path) -> Layout:
     desk = box("desk", "desk", (0.8, 1.2, 0.7), (0.55, 0.35, 0.2, 1.0), surface=True)
     mug = cylinder(
-        "mug", "cup", 0.04, 0.1, (0.92, 0.92, 0.9, 1.0), graspable=True,
+        "mug",
+        "cup",
+        0.04,
+        0.1,
+        (0.92, 0.92, 0.9, 1.0),
+        graspable=True,
         odour=(1.5, 0.5, 0.2, 1.0, 0.2, 1.0),
     )
     ball = sphere("ball", "ball", 0.06, (0.1, 0.3, 0.9, 1.0))
@@ -153,6 +158,7 @@ def test_a_readable_front_without_a_label_reads_no_label() -> None:
 
 def test_the_nose_smells_the_mug_from_behind_it(can_file: Path) -> None:
     with desk_world(can_file) as world:
+
         def smell() -> np.ndarray:
             (reading,) = world.sense(NoseRequest())
             channels = sorted(k for k in reading.attributes if k.startswith("odour_"))
@@ -191,7 +197,8 @@ def test_noise_is_on_by_default_and_seeded(can_file: Path) -> None:
 @pytest.mark.parametrize("world_class", [SuitcaseWorld, CoffeeWorld, ClutterWorld])
 def test_scenarios_and_custom_worlds_share_one_code_path(world_class) -> None:
     assert issubclass(world_class, LaidOutWorld)
-    with world_class(seed=5) as scenario:
+    # A custom world's default detector is the oracle (it has no trained one).
+    with world_class(seed=5, detector="oracle") as scenario:
         expected = [
             (p.category, p.position, sorted(p.attributes.items()))
             for c in scenario.categories
@@ -271,7 +278,9 @@ def test_the_sphere_silhouette_is_a_closed_polyhedron_inside_the_ball() -> None:
     edges = {}
     for t in tris:
         for i in range(3):
-            key = tuple(sorted((tuple(np.round(t[i], 9)), tuple(np.round(t[i - 1], 9)))))
+            key = tuple(
+                sorted((tuple(np.round(t[i], 9)), tuple(np.round(t[i - 1], 9))))
+            )
             edges[key] = edges.get(key, 0) + 1
     assert set(edges.values()) == {2}  # every edge is shared by two faces: closed
 

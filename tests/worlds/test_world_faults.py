@@ -20,9 +20,13 @@ NAMES = sorted(WORLDS)
 SMALL = {"library": {"n": 3}, "clutter": {"n": 6}}
 
 
-def world(name, seed=0, **faults):
+def world(name, seed=0, detector=None, **faults):
     return make_world(
-        name, seed=seed, faults=Faults(**faults), **SMALL.get(name, {})
+        name,
+        seed=seed,
+        faults=Faults(**faults),
+        detector=detector,
+        **SMALL.get(name, {}),
     )
 
 
@@ -43,11 +47,12 @@ def digest(percepts) -> str:
     return h.hexdigest()
 
 
+@pytest.mark.parametrize("detector", ["pixels", "oracle"])
 @pytest.mark.parametrize("name", NAMES)
-def test_noise_scale_multiplies_every_deviation(name):
+def test_noise_scale_multiplies_every_deviation(name, detector):
     positions, covs = {}, {}
     for k in (0.0, 1.0, 2.0):
-        with world(name, noise_scale=k) as w:
+        with world(name, noise_scale=k, detector=detector) as w:
             percepts = look(w)
             positions[k] = np.array([p.position for p in percepts])
             covs[k] = np.array([p.position_cov for p in percepts])
@@ -72,8 +77,12 @@ def test_noise_scale_multiplies_every_deviation(name):
         2.0 * (positions[1.0] - positions[0.0]),
         atol=1e-9,
     )
-    np.testing.assert_allclose(covs[2.0], 4.0 * covs[1.0])
-    assert np.all(covs[0.0] == 0.0)
+    if detector == "oracle":  # the injected noise's variance, scaled
+        np.testing.assert_allclose(covs[2.0], 4.0 * covs[1.0])
+        assert np.all(covs[0.0] == 0.0)
+    else:  # calibrated at K = 1, plus the variance a larger K adds
+        assert np.all(np.linalg.eigvalsh(covs[2.0] - covs[1.0]) > -1e-12)
+        np.testing.assert_allclose(covs[0.0], covs[1.0])
 
 
 def test_noise_scale_reaches_odometry_and_the_nose():
@@ -142,25 +151,57 @@ def test_spurious_cups_look_like_cups():
     assert all(p.attributes["saturation"] < 0.3 for p in noisy)  # white, as cups are
 
 
-def test_confusion_lets_the_table_fire_the_cup_detector():
-    with world("coffee") as w:
+@pytest.mark.parametrize("detector", ["pixels", "oracle"])
+def test_confusion_lets_the_table_fire_the_cup_detector(detector):
+    with world("coffee", detector=detector) as w:
         clean = w.sense(CameraRequest("cup"))
-    with world("coffee", confusion=1.0) as w:
+    with world("coffee", confusion=1.0, detector=detector) as w:
         confused = w.sense(CameraRequest("cup"))
     assert len(confused) == len(clean) + 1
     big = max(confused, key=lambda p: p.attributes["size"])
     assert big.category == "cup" and big.attributes["size"] > 0.5  # the table
 
 
-def test_split_cuts_an_object_in_two():
-    with world("suitcase") as w:
+@pytest.mark.parametrize("detector", ["pixels", "oracle"])
+def test_split_cuts_an_object_in_two(detector):
+    with world("suitcase", detector=detector) as w:
         clean = w.sense(CameraRequest("suitcase"))
-    with world("suitcase", split=1.0) as w:
+    with world("suitcase", split=1.0, detector=detector) as w:
         split = w.sense(CameraRequest("suitcase"))
     assert len(split) == 2 * len(clean)
     assert max(p.attributes["size"] for p in split) < max(
         p.attributes["size"] for p in clean
     )
+
+
+def test_merge_joins_touching_look_alikes_of_the_pixel_detector():
+    # Two cups side by side: the segmenter keeps them apart, the knob joins them.
+    from worlds.custom import CustomWorld, cylinder
+    from worlds.layout import Layout, Placed, Scenery
+
+    def cups(**faults):
+        white = (0.92, 0.92, 0.9, 1.0)
+        layout = Layout(
+            (
+                Placed(cylinder("a", "thing", 0.05, 0.12, white), 1.2, 0.052),
+                Placed(cylinder("b", "thing", 0.05, 0.12, white), 1.2, -0.052),
+            ),
+            (Scenery((0.6, 0.6, 0.01), (1.3, 0.0, -0.01), (0.55, 0.55, 0.5, 1.0)),),
+        )
+        # Named clutter: the clutter world's trained detector ("thing").
+        return CustomWorld(
+            layout,
+            name="clutter",
+            seed=0,
+            detector="pixels",
+            faults=Faults(**faults),
+        )
+
+    with cups() as w:
+        clean = w.sense(CameraRequest("thing"))
+    with cups(merge=1.0) as w:
+        merged = w.sense(CameraRequest("thing"))
+    assert len(clean) == 2 and len(merged) == 1
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -218,8 +259,8 @@ def test_traffic_sources_follow_the_measured_segmentation():
     with world("traffic", split=1.0, false_positives=3.0) as w:
         percepts = w.sense(CameraRequest("car"))
         sources = [w.percept_source(p.percept_id) for p in percepts]
-    assert {"car1", "car2"} & set(sources)  # the part that keeps a car's pixels
-    assert None in sources  # cut-off parts and spurious cars have no source
+    assert {"car1", "car2"} & set(sources)  # the parts of a split car
+    assert None in sources  # spurious cars have no source
     assert len(percepts) > sum(s is not None for s in sources)
 
 

@@ -38,7 +38,9 @@ def fine_approach(world, coarse):
 @pytest.mark.parametrize("n", [1, 3, pytest.param(20, marks=pytest.mark.slow)])
 def test_the_cataloguing_cycle_runs_for_every_book(n: int) -> None:
     """Tasks 1-5 for each book, with the user's moves from the task list."""
-    with make_world("library", n=n, seed=9) as world:
+    # One hand look at the head camera's estimate, no servoing: the oracle's
+    # exact top faces (the executor's skill servos the pixel detector's).
+    with make_world("library", n=n, seed=9, detector="oracle") as world:
         for i in range(1, n + 1):
             # Task 1: the head camera finds the book (the test knows its colour; the
             # executor would have it from the anchor), the hand camera finely.

@@ -83,10 +83,23 @@ def test_percept_order_does_not_follow_the_bodies(coffee) -> None:
     assert 0 < sum(lefts) < len(lefts)
 
 
-def test_covariance_reports_the_technique_variance(coffee) -> None:
-    (table,) = coffee.sense(CameraRequest("table"))
+def test_the_oracle_reports_the_technique_variance() -> None:
+    with make_world("coffee", seed=5, detector="oracle") as coffee:
+        (table,) = coffee.sense(CameraRequest("table"))
     assert table.technique is Technique.COLOUR_SEGMENTATION
     assert np.allclose(np.diag(table.position_cov), (0.001, 0.0008, 0.001))
+
+
+def test_the_pixel_detector_reports_the_calibrated_covariance() -> None:
+    with make_world("coffee", seed=5, detector="pixels") as coffee:
+        (table,) = coffee.sense(CameraRequest("table"))
+        errors = coffee._pixels.errors("camera", "table")
+    assert table.technique is Technique.COLOUR_SEGMENTATION
+    errors = errors.at(table.attributes["distance"])
+    cov = np.asarray(table.position_cov)
+    # The calibration's variances along and across the ray, and vertically.
+    assert np.trace(cov) == pytest.approx(sum(errors.var), rel=1e-6)
+    assert cov[2, 2] == pytest.approx(errors.var[2])
 
 
 @given(st.tuples(*[st.floats(0.0, 10.0)] * 3), st.integers(0, 10**9))

@@ -83,7 +83,8 @@ def test_bench_perception_bad_input_is_refused_naming_the_flag(argv, capsys) -> 
 def test_bench_perception_prints_a_readable_line(capsys) -> None:
     assert bench_perception.run(bench_args(objects=2, cycles=2)) == 0
     out = capsys.readouterr().out
-    assert out.startswith("perception: ") and "2 objects in view at 320x240" in out
+    assert out.startswith("perception (pixels): ")
+    assert "2 objects detected at 320x240" in out and "oracle" in out
 
 
 def test_gui_with_a_display_no_x_server_answers_warns_and_runs_headless(

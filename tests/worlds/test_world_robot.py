@@ -58,7 +58,17 @@ def test_a_grasp_at_a_stale_estimate_fails_after_the_cup_was_moved(coffee) -> No
     assert not coffee.apply(Grasp(tuple(stale))).success
 
 
-def test_the_head_camera_is_too_coarse_and_the_hand_camera_fine_enough(coffee) -> None:
+@pytest.fixture()
+def oracle_coffee():
+    with make_world("coffee", seed=1, detector="oracle") as world:
+        yield world
+
+
+def test_the_head_camera_is_too_coarse_and_the_hand_camera_fine_enough(
+    oracle_coffee,
+) -> None:
+    # The oracle's head camera: the visible centroid, uncorrected.
+    coffee = oracle_coffee
     drive_to_cup(coffee, "cup1")
     truth = in_robot_frame(coffee, "cup1")
     head = min(
@@ -72,6 +82,20 @@ def test_the_head_camera_is_too_coarse_and_the_hand_camera_fine_enough(coffee) -
     assert coffee.counters.hand_camera == {"cup": 1}
     assert fine.technique is Technique.STEREO and fine.sensor == "hand_camera"
     assert coffee.apply(Grasp(fine.position)).success
+
+
+def test_the_pixel_hand_camera_is_fine_enough_to_grasp() -> None:
+    coffee = make_world("coffee", seed=1, detector="pixels")
+    drive_to_cup(coffee, "cup1")
+    truth = in_robot_frame(coffee, "cup1")
+    head = min(
+        coffee.sense(CameraRequest("cup")),
+        key=lambda p: np.hypot(*(np.array(p.position[:2]) - truth[:2])),
+    )
+    (fine,) = coffee.sense(HandCameraRequest("cup", head.position))
+    assert np.hypot(*(np.array(fine.position[:2]) - truth[:2])) < 0.008
+    assert coffee.apply(Grasp(fine.position)).success
+    coffee.close()
 
 
 def test_a_held_object_moves_with_the_robot_and_is_placed_on_a_surface(coffee) -> None:

@@ -80,8 +80,10 @@ def test_library_objects_and_seed_variances(library) -> None:
     names = set(library.object_names())
     assert names == {"cart", "holder", "table"} | {f"book{i}" for i in range(1, 7)}
     assert set(descriptions(6)) == names
-    (cart,) = library.sense(CameraRequest("cart"))
-    (holder,) = library.sense(CameraRequest("holder"))
+    with make_world("library", n=6, seed=2, detector="oracle") as oracle:
+        (cart,) = oracle.sense(CameraRequest("cart"))
+        (holder,) = oracle.sense(CameraRequest("holder"))
+    # The oracle reports the seed's variances, the noise it draws.
     assert np.diag(cart.position_cov).tolist()[:2] == list(CART_NOISE.position_var[:2])
     assert np.diag(holder.position_cov).tolist()[:2] == list(
         HOLDER_NOISE.position_var[:2]

@@ -51,9 +51,18 @@ def test_near_an_unlabelled_suitcase_the_reader_says_no_label(suitcases) -> None
     assert nearest(suitcases, other).attributes["label"] == 0.0
 
 
-def test_the_label_is_unreadable_when_not_facing_it(suitcases) -> None:
-    stand_before(suitcases, suitcases.labelled, 1.0, behind=True)
-    assert "label" not in nearest(suitcases, suitcases.labelled).attributes
+def test_the_oracle_cannot_read_the_label_from_behind() -> None:
+    with make_world("suitcase", seed=7, detector="oracle") as oracle:
+        stand_before(oracle, oracle.labelled, 1.0, behind=True)
+        assert "label" not in nearest(oracle, oracle.labelled).attributes
+
+
+def test_the_pixel_reader_sees_no_label_on_the_back() -> None:
+    # The back face is as wide as the front: a reader of pixels cannot tell
+    # them apart and reads the face it sees, which has no label.
+    with make_world("suitcase", seed=7, detector="pixels") as pixels:
+        stand_before(pixels, pixels.labelled, 1.0, behind=True)
+        assert nearest(pixels, pixels.labelled).attributes.get("label") == 0.0
 
 
 def test_colour_and_size_separate_a_from_b_and_c(suitcases) -> None:

@@ -66,13 +66,31 @@ _CUP = (0.04, 0.04, 0.05)
 _TABLE = (0.4, 0.6, 0.36)
 
 
+#: The distractor scenery: a shelf beside the table and a third white mug on it,
+#: which no PDDL symbol names (``distractors=True``).
+_SHELF = Scenery((0.15, 0.25, 0.36), (1.35, 0.95, 0.36), (0.45, 0.3, 0.2, 1.0))
+_THIRD_MUG = Scenery((0.04, 0.04, 0.05), (1.3, 0.9, 0.77), (0.92, 0.92, 0.9, 1.0))
+
+
 class CoffeeWorld(LaidOutWorld):
-    """A kitchen table with cup1 and cup2; which holds coffee varies with the seed."""
+    """A kitchen table with cup1 and cup2; which holds coffee varies with the seed.
+
+    Args:
+        distractors: Add persistent scenery that looks like a cup: a shelf
+            beside the table with a third white mug on it, in view from the
+            start. The mug is scenery (no PDDL object, no odour): the oracle
+            never detects it, a detector that sees pixels does.
+        **kwargs: Passed to :class:`~worlds.world.BulletWorld`.
+    """
 
     name = "coffee"
 
     #: About a run's world time (1.1-1.4 s) less its last moments (s).
     disturbance_horizon = 1.0
+
+    def __init__(self, *, distractors: bool = False, **kwargs) -> None:
+        self.distractors = bool(distractors)
+        super().__init__(**kwargs)
 
     @classmethod
     def default_robot(cls) -> RobotConfig:
@@ -104,7 +122,8 @@ class CoffeeWorld(LaidOutWorld):
             y = side * 0.22 + float(rng.uniform(-0.05, 0.05))
             objects.append(Placed(spec, x, y, on="table"))
             expected[name] = (1.0, 0.0)  # "on the kitchen table"
-        return Layout(tuple(objects), (floor,), Pose2D(0.0, 0.0, 0.0), expected)
+        scenery = (floor, _SHELF, _THIRD_MUG) if self.distractors else (floor,)
+        return Layout(tuple(objects), scenery, Pose2D(0.0, 0.0, 0.0), expected)
 
     def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
         """Return :data:`GROUNDING`."""

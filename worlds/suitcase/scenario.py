@@ -61,6 +61,15 @@ _GREEN = (0.1, 0.55, 0.15, 1.0)
 _BLACK = (0.06, 0.06, 0.07, 1.0)
 _WHITE = (0.97, 0.97, 0.97, 1.0)
 
+#: The distractor: a black board the size of a small case's front, standing on
+#: the floor 4 m out at a bearing of 31°, beyond the cases (``distractors=True``).
+_POSTER = Scenery(
+    (0.02, 0.22, 0.2),
+    (4.0 * math.cos(math.radians(31.0)), 4.0 * math.sin(math.radians(31.0)), 0.2),
+    _BLACK,
+    yaw=math.radians(31.0),
+)
+
 #: The problem formulations: variant -> problem file beside ``domain.pddl``.
 #: ``default`` states that exactly one of b and c is labelled (``oneof``);
 #: ``seed`` is the seed paper's (labels unknown on every case, none may have one).
@@ -83,6 +92,10 @@ class SuitcaseWorld(LaidOutWorld):
         prior_sd: Error of the world model's expected positions (m).
         variant: The problem the world states (a key of :data:`VARIANTS`).
         label: Where the label is (one of :data:`LABELS`).
+        distractors: Add persistent scenery that looks like a suitcase: a
+            black poster-sized board standing on the floor beside the cases.
+            It is scenery (no PDDL object): the oracle never detects it, a
+            detector that sees pixels does.
         **kwargs: Passed to :class:`~worlds.world.BulletWorld`.
 
     Raises:
@@ -102,8 +115,10 @@ class SuitcaseWorld(LaidOutWorld):
         prior_sd: float = 0.15,
         variant: str = "default",
         label: str = "random",
+        distractors: bool = False,
         **kwargs,
     ) -> None:
+        self.distractors = bool(distractors)
         if not math.isfinite(prior_sd) or prior_sd < 0.0:
             raise ValueError(f"prior_sd must be finite and >= 0, got {prior_sd}")
         if variant not in VARIANTS:
@@ -165,7 +180,8 @@ class SuitcaseWorld(LaidOutWorld):
             objects.append(Placed(spec, x, y, yaw))
             e = rng.normal(0.0, self.prior_sd, 2)
             expected[name] = (x + float(e[0]), y + float(e[1]))
-        return Layout(tuple(objects), (floor,), Pose2D(0.0, 0.0, 0.0), expected)
+        scenery = (floor, _POSTER) if self.distractors else (floor,)
+        return Layout(tuple(objects), scenery, Pose2D(0.0, 0.0, 0.0), expected)
 
     def pddl_files(self) -> tuple[Path, Path]:
         """Return ``domain.pddl`` and the variant's problem file."""

@@ -198,27 +198,43 @@ class TrafficWorld(BulletWorld):
         """
         return self._sources.get(int(percept_id))
 
+    #: The evaluator records every head-camera image's id buffer.
+    evaluates_frames = True
+
     def _acquired(self, frame: Frame, percepts: tuple[Percept, ...]) -> None:
         """Record which car produced each percept (see :meth:`percept_source`)."""
-        # A percept's bbox is its region's exact pixel box (noise perturbs the
-        # attributes and the position, not the box), so the segmentation says
-        # which body's pixels have that box.
+        # Evaluator only: noise perturbs a percept's attributes and position, not
+        # its box. The car owning most of the id buffer's pixels inside the box
+        # produced it, if they fill at least a quarter of the box and are at
+        # least 30% of that car's pixels in view, and no other car's box holds
+        # as much of it: a spurious patch holds no car, a merged region two.
+        # Either part of a car split by an occluder is that car's.
+        assert frame.seg is not None
         body = np.where(frame.seg >= 0, frame.seg & 0xFFFFFF, -1)
-        boxes: dict[tuple[int, int, int, int], list[str]] = {}
-        for name, obj in self._objects.items():
-            rows, cols = np.nonzero(body == obj.body)
-            if rows.size:
-                box = (
-                    int(cols.min()),
-                    int(rows.min()),
-                    int(cols.max()),
-                    int(rows.max()),
-                )
-                boxes.setdefault(box, []).append(name)
+        cars = {name: body == obj.body for name, obj in self._objects.items()}
+        shown = {name: int(mask.sum()) for name, mask in cars.items()}
         for percept in percepts:
-            names = boxes.get(percept.bbox) if percept.bbox is not None else None
-            if names is not None and len(names) == 1:
-                self._sources[percept.percept_id] = names[0]
+            if percept.bbox is None:
+                continue
+            u0, v0, u1, v1 = percept.bbox
+            area = (u1 - u0 + 1) * (v1 - v0 + 1)
+            inside = {
+                name: int(mask[v0 : v1 + 1, u0 : u1 + 1].sum())
+                for name, mask in cars.items()
+            }
+            best = max(inside, key=inside.__getitem__)
+            others = [
+                n
+                for n in inside
+                if n != best and shown[n] and inside[n] >= 0.3 * shown[n]
+            ]
+            if (
+                inside[best] > 0
+                and inside[best] >= 0.25 * area
+                and inside[best] >= 0.3 * shown[best]
+                and not others
+            ):
+                self._sources[percept.percept_id] = best
 
     def swappable(self, first: str, second: str) -> bool:
         """Return False: each car drives on its own road, no one exchanges them."""

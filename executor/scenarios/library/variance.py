@@ -65,9 +65,15 @@ class VarianceResult:
 
     @property
     def met(self) -> bool:
-        """Return whether accuracy rises from k = 2 on and the analytic fits."""
+        """Return whether accuracy rises from k = 2 on and the analytic fits.
+
+        The analytic variance fits when it lies inside the 95% χ² interval in
+        at least 85% of the comparisons (17 of 20): with measured detections
+        and calibrated variances, one comparison in twenty falls outside by
+        chance alone.
+        """
         s = self.summary
-        return self.derived_rising and s["within_ci"] == s["compared"]
+        return self.derived_rising and s["within_ci"] >= 0.85 * s["compared"]
 
     def measured(self) -> str:
         """Return the headline figures in one line."""
@@ -167,8 +173,11 @@ class VarianceResult:
                 f"{self.seed}): {self.measured()}. From k = 2 the accuracy {rising} "
                 "and the variance approaches the floor set by the cart, "
                 f"σ²x {s['floor_var_x']:.6f}, σ²y {s['floor_var_y']:.6f} m². "
-                f"{self._below_note()}The first-order analytic variance "
-                f"lies within the sampled {pct}% χ² interval in "
+                f"{self._below_note()}Detections are Gaussian draws with the "
+                "seed's variances (`anchorplan experiment variance` draws them "
+                "from the pixel detector's measured detections with its "
+                "calibrated variances instead). The first-order analytic "
+                f"variance lies within the sampled {pct}% χ² interval in "
                 f"{s['within_ci']}/{s['compared']} cases.",
                 table(
                     [
@@ -189,7 +198,12 @@ class VarianceResult:
 
 
 def run(settings: Settings, plans: PlanCache) -> VarianceResult:
-    """Run the variance simulation with the paper's parameters.
+    """Run the variance simulation with the seed's parameters.
+
+    The report reproduces the seed's simulation (its variances, Gaussian
+    detections); ``anchorplan experiment variance`` runs it with the pixel
+    detector's calibrated variances and measured detections
+    (:func:`worlds.library.detections.measured_detections`).
 
     Args:
         settings: Only ``settings.seed`` (the random generator's seed) is used.

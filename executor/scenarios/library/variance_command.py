@@ -11,12 +11,19 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from anchoring.accuracy import region_accuracy
-from anchoring.variance import VarianceConfig, VarianceRun, simulate, summarise
+from anchoring.variance import (
+    DetectionErrors,
+    VarianceConfig,
+    VarianceRun,
+    simulate,
+    summarise,
+)
 from executor import arguments
 from executor.errors import EXIT_BAD_INPUT, CliError
 from executor.output_files import OutputError, check_figure
@@ -57,6 +64,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     tolerance = arguments.Number(float, 0.0, 10.0, low_open=True)
     what = "Eq. 1 tolerance (m)"
     add(parser, "--epsilon", tolerance, defaults.epsilon, what, metavar="M")
+    parser.add_argument(
+        "--covariances",
+        choices=("calibrated", "seed"),
+        default="calibrated",
+        help="calibrated: the pixel detector's reported variances, detections drawn "
+        "from measured ones (the χ² agreement tests the calibration); seed: the "
+        "seed's variances, Gaussian detections",
+    )
+    parser.add_argument(
+        "--detections",
+        type=int,
+        default=200,
+        help="measured detections (library worlds) for --covariances calibrated",
+    )
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument(
         "--plot",
@@ -83,9 +104,23 @@ def run(args: argparse.Namespace) -> int:
             check_figure(args.plot, "--plot")
         except OutputError as error:
             raise CliError(f"experiment variance: {error}") from None
-    run = simulate(config, np.random.default_rng(args.seed))
+    errors = None
+    if args.covariances == "calibrated":
+        if args.detections < 2:
+            message = "experiment variance: --detections must be >= 2"
+            raise CliError(message, EXIT_BAD_INPUT)
+        from worlds.library.detections import measured_detections
+
+        detections = measured_detections(args.detections)
+        errors = DetectionErrors(detections.cart_errors, detections.holder_errors)
+        config = replace(
+            config, cart_var=detections.cart_var, holder_var=detections.holder_var
+        )
+    run = simulate(config, np.random.default_rng(args.seed), errors)
     result = summarise(run, config)
     result["seed"] = args.seed
+    result["covariances"] = args.covariances
+    result["cart_var"], result["holder_var"] = config.cart_var, config.holder_var
     if args.plot is not None:
         figure = plot_variance(run, result, config)
         try:
@@ -103,9 +138,16 @@ def run(args: argparse.Namespace) -> int:
 def format_variance(result: dict) -> str:
     """Format the variance table for the terminal."""
     pct = round(100 * result["confidence"])
+    source = (
+        "the pixel detector's calibrated variances, detections drawn from measured"
+        if result.get("covariances") == "calibrated"
+        else "the seed's variances, Gaussian detections"
+    )
     lines = [
         f"Book holder O2: sample variance over {result['runs']} runs "
         f"(seed {result['seed']}), {pct}% chi-square intervals, analytic beside (m²)",
+        f"{source}: cart {_vars(result['cart_var'])}, holder "
+        f"{_vars(result['holder_var'])} (m², m², deg²)",
         f"{'k':>3} {'var_x':>10} {'ci_x':>23} {'analytic_x':>10} "
         f"{'var_y':>10} {'ci_y':>23} {'analytic_y':>10} {'acc':>6}",
     ]
@@ -125,6 +167,11 @@ def format_variance(result: dict) -> str:
         f"{result['epsilon']} m)"
     )
     return "\n".join(lines)
+
+
+def _vars(values: object) -> str:
+    """Format three variances."""
+    return ", ".join(f"{float(v):.6g}" for v in values)  # type: ignore[attr-defined]
 
 
 def plot_variance(run: VarianceRun, result: dict, config: VarianceConfig) -> Figure:

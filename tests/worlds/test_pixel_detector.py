@@ -1,0 +1,100 @@
+"""The pixel detector: labels read from pixels, held-out classification, calibration.
+
+Truth (poses, the id buffer) is used here to place the robot and to score; the
+detector itself sees the rendered colour and depth only (``test_no_oracle``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import worlds
+from worlds.contract import CameraRequest
+from worlds.detector_score import score
+from worlds.detector_training import BENCH_SEEDS, collect
+from worlds.geometry import Pose2D
+
+
+def _stand_before(world, name: str, distance: float, off_deg: float) -> None:
+    """Put the robot ``distance`` m from the object, ``off_deg`` off its front."""
+    obj = world._objects[name]
+    bearing = obj.yaw + math.radians(off_deg)
+    x = obj.position[0] + distance * math.cos(bearing)
+    y = obj.position[1] + distance * math.sin(bearing)
+    heading = math.atan2(obj.position[1] - y, obj.position[0] - x)
+    world._truth = world._belief = Pose2D(x, y, heading)
+    world._sync_robot()
+
+
+def _percept_of(world, name: str, category: str):
+    """Return the percept nearest to the object's true centre (the test's truth)."""
+    truth = world._truth.to_frame(world._objects[name].position[None, :])[0]
+    percepts = world.sense(CameraRequest(category))
+    assert percepts, "nothing seen"
+    return min(percepts, key=lambda p: np.linalg.norm(np.subtract(p.position, truth)))
+
+
+@pytest.fixture(scope="module")
+def suitcases():
+    world = worlds.make_world("suitcase", seed=5, label="b", detector="pixels")
+    yield world
+    world.close()
+
+
+@pytest.mark.parametrize("off_deg", [0.0, 25.0, -25.0])
+def test_a_facing_label_is_read(suitcases, off_deg: float) -> None:
+    _stand_before(suitcases, "b", 1.0, off_deg)
+    assert _percept_of(suitcases, "b", "suitcase").attributes.get("label") == 1.0
+
+
+def test_no_label_is_read_as_none(suitcases) -> None:
+    _stand_before(suitcases, "c", 1.0, 0.0)
+    assert _percept_of(suitcases, "c", "suitcase").attributes.get("label") == 0.0
+
+
+@pytest.mark.parametrize("off_deg", [65.0, -70.0])
+def test_a_label_at_a_grazing_angle_is_not_readable(suitcases, off_deg: float) -> None:
+    _stand_before(suitcases, "b", 1.0, off_deg)
+    assert "label" not in _percept_of(suitcases, "b", "suitcase").attributes
+
+
+def test_a_label_too_far_is_not_readable(suitcases) -> None:
+    _stand_before(suitcases, "b", 2.2, 0.0)
+    assert "label" not in _percept_of(suitcases, "b", "suitcase").attributes
+
+
+@pytest.mark.parametrize(
+    ("name", "params"),
+    [("suitcase", {}), ("coffee", {}), ("library", {"n": 20}), ("traffic", {})],
+)
+def test_the_classifier_holds_on_held_out_renders(name: str, params: dict) -> None:
+    """Seeds it was never trained or calibrated on: most regions classed right."""
+    with worlds.make_world(name, seed=0, detector="pixels", **params) as world:
+        classifier = world._pixels.classifier
+        right = total = 0
+        for _, view in collect(
+            world, range(BENCH_SEEDS + 50, BENCH_SEEDS + 52), views=4
+        ):
+            predicted = classifier.predict(view.features)
+            big = view.stats["pixels"] >= 50
+            right += sum(
+                p == t for p, t, b in zip(predicted, view.truth, big, strict=True) if b
+            )
+            total += int(big.sum())
+    assert total > 10
+    assert right / total >= 0.9
+
+
+def test_the_calibration_covers_the_errors() -> None:
+    """About 95% of position errors fall inside the reported 95% ellipse."""
+    with worlds.make_world("coffee", seed=0, detector="pixels") as world:
+        result = score(
+            world, world._pixels, range(BENCH_SEEDS + 60, BENCH_SEEDS + 64), 6
+        )
+    inside = sum(c.inside for c in result.classes.values())
+    located = sum(c.located for c in result.classes.values())
+    assert located >= 30
+    assert 0.8 <= inside / located <= 1.0
