@@ -87,14 +87,7 @@ def measure(
         / c_safe[:, None]
     )  # second central moments of the measured surface in x, y
     mean_depth = np.bincount(idx, z, minlength=count) / safe
-    # A region's rows and columns, via presence counts per (region, column).
-    cols = np.bincount(idx * w + u_px, minlength=count * w).reshape(count, w) > 0
-    rows = np.bincount(idx * h + v_px, minlength=count * h).reshape(count, h) > 0
-    bbox = np.zeros((count, 4), dtype=int)
-    bbox[:, 0] = cols.argmax(axis=1)
-    bbox[:, 2] = w - 1 - cols[:, ::-1].argmax(axis=1)
-    bbox[:, 1] = rows.argmax(axis=1)
-    bbox[:, 3] = h - 1 - rows[:, ::-1].argmax(axis=1)
+    bbox = _boxes(idx, u_px, v_px, count, w, h)
     hi, lo = rgb.max(axis=1), rgb.min(axis=1)
     is_white = (hi > 150.0) & (
         hi - lo < 0.2 * hi
@@ -115,6 +108,23 @@ def measure(
         "moments": moments,
         "white": white,
     }
+
+
+def _boxes(
+    idx: np.ndarray, u: np.ndarray, v: np.ndarray, count: int, w: int, h: int
+) -> np.ndarray:
+    """Return each region's pixel box (u0, v0, u1, v1) from its pixels' columns, rows.
+
+    Presence counts per (region, column) and per (region, row), all at once.
+    """
+    cols = np.bincount(idx * w + u, minlength=count * w).reshape(count, w) > 0
+    rows = np.bincount(idx * h + v, minlength=count * h).reshape(count, h) > 0
+    bbox = np.zeros((count, 4), dtype=int)
+    bbox[:, 0] = cols.argmax(axis=1)
+    bbox[:, 2] = w - 1 - cols[:, ::-1].argmax(axis=1)
+    bbox[:, 1] = rows.argmax(axis=1)
+    bbox[:, 3] = h - 1 - rows[:, ::-1].argmax(axis=1)
+    return bbox
 
 
 def summarise(

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import worlds
-import worlds.world as world_module
+import worlds.camera_sensing as world_module
 from worlds.contract import CameraRequest, HandCameraRequest
 from worlds.geometry import Pose2D
 
@@ -141,4 +141,4 @@ def test_the_watch_catches_the_oracle(monkeypatch: pytest.MonkeyPatch) -> None:
         world.sense(CameraRequest("cup"))
         modules = {module for module, _ in READS}
     assert "worlds.oracle" in modules
-    assert "worlds.world" in modules  # _targets: the true classes and bodies
+    assert "worlds.camera_sensing" in modules  # _targets: true classes and bodies

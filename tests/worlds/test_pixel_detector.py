@@ -51,8 +51,15 @@ def test_a_facing_label_is_read(suitcases, off_deg: float) -> None:
 
 
 def test_no_label_is_read_as_none(suitcases) -> None:
-    _stand_before(suitcases, "c", 1.0, 0.0)
+    _stand_before(suitcases, "c", 1.2, 0.0)  # the whole front in view
     assert _percept_of(suitcases, "c", "suitcase").attributes.get("label") == 0.0
+
+
+def test_a_face_cut_by_the_border_without_a_label_showing_is_unreadable(
+    suitcases,
+) -> None:
+    _stand_before(suitcases, "c", 0.95, 0.0)  # the lower half below the image
+    assert "label" not in _percept_of(suitcases, "c", "suitcase").attributes
 
 
 @pytest.mark.parametrize("off_deg", [65.0, -70.0])
