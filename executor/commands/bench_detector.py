@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from executor import arguments
 from executor.errors import EXIT_BAD_INPUT, CliError
 
 HELP = "pixel detector precision/recall per class, calibration coverage, speed"
@@ -27,12 +28,20 @@ WORLDS: dict[str, dict[str, object]] = {
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the benchmark's options."""
-    parser.add_argument("--seeds", type=int, default=10, help="world seeds a world")
-    parser.add_argument("--views", type=int, default=10, help="head views a seed")
+    add = arguments.add_number
+    add(parser, "--seeds", arguments.count(1, 1000), 10, "world seeds a world")
+    add(parser, "--views", arguments.count(1, 100), 10, "head views a seed")
     parser.add_argument(
         "--worlds", default=",".join(WORLDS), help="comma-separated worlds"
     )
-    parser.add_argument("--first-seed", type=int, default=None, help="first seed")
+    add(
+        parser,
+        "--first-seed",
+        arguments.seed,
+        None,
+        "first world seed",
+        shown_default="30000",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

@@ -15,6 +15,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from executor import arguments
 from executor.errors import EXIT_BAD_INPUT, EXIT_OK, CliError
 
 HELP = (
@@ -34,8 +35,9 @@ TRAINED: dict[str, dict[str, object]] = {
 
 def add_detector_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``experiment detector``."""
-    parser.add_argument("--seeds", type=int, default=30, help="world seeds per use")
-    parser.add_argument("--views", type=int, default=12, help="head views per seed")
+    add = arguments.add_number
+    add(parser, "--seeds", arguments.count(2, 1000), 16, "world seeds per use")
+    add(parser, "--views", arguments.count(1, 100), 10, "head views per seed")
     parser.add_argument(
         "--worlds",
         default=",".join(TRAINED),

@@ -72,11 +72,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "from measured ones (the χ² agreement tests the calibration); seed: the "
         "seed's variances, Gaussian detections",
     )
-    parser.add_argument(
+    add(
+        parser,
         "--detections",
-        type=int,
-        default=200,
-        help="measured detections (library worlds) for --covariances calibrated",
+        arguments.count(2, 100_000),
+        200,
+        "measured detections (library worlds) for --covariances calibrated",
     )
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument(
