@@ -17,8 +17,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
+from worlds.bullet import pybullet as p
 from worlds.camera import CameraConfig, Frame, render
 from worlds.classifier import NONE
 from worlds.contract import Wait
