@@ -1,15 +1,15 @@
-"""The custom-domain example of executor/README.md runs as written."""
+"""The example of docs/custom-domain.md runs as written."""
 
 import contextlib
 import io
 import re
 from pathlib import Path
 
-README = Path(__file__).resolve().parents[2] / "executor" / "README.md"
+PAGE = Path(__file__).resolve().parents[2] / "docs" / "custom-domain.md"
 
 
 def example() -> str:
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
+    blocks = re.findall(r"```python\n(.*?)```", PAGE.read_text(), re.S)
     assert len(blocks) == 1
     return blocks[0]
 
@@ -22,7 +22,7 @@ def test_the_custom_domain_example_runs_and_reaches_its_goal() -> None:
     namespace: dict = {}
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        exec(compile(example(), str(README), "exec"), namespace)  # noqa: S102
+        exec(compile(example(), str(PAGE), "exec"), namespace)  # noqa: S102
     outcome = namespace["outcome"]
     assert outcome.success, outcome.reason
     # the unlabelled crate was looked at, then the robot drove to the other one
