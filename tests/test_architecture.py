@@ -107,9 +107,9 @@ def test_only_the_command_line_imports_the_scenario_registry() -> None:
 
 MAX_MODULE_LINES = 600
 MAX_FUNCTION_LINES = 100
-#: Over the limits while another branch splits them: empty now. An entry that is no
-#: longer over the limit fails the test below, so the list cannot go stale.
-OVER_THE_LIMIT_FOR_NOW: set[str] = set()
+#: Modules and functions allowed over the limits (none). An entry within the limits
+#: fails the test below, so the list cannot go stale.
+OVER_THE_LIMIT: set[str] = set()
 
 
 def size_violations(path: Path, root: Path = ROOT) -> set[str]:
@@ -133,9 +133,9 @@ def test_no_module_over_600_lines_no_function_over_100() -> None:
     found = set().union(
         *(size_violations(p) for k in PACKAGES for p in python_files(k))
     )
-    assert found - OVER_THE_LIMIT_FOR_NOW == set(), "split these"
-    stale = OVER_THE_LIMIT_FOR_NOW - found
-    assert not stale, f"within the limits now: drop {sorted(stale)} from the allow-list"
+    assert found - OVER_THE_LIMIT == set(), "split these"
+    stale = OVER_THE_LIMIT - found
+    assert not stale, f"within the limits: drop {sorted(stale)} from the allow-list"
 
 
 def test_the_size_checker_sees_long_modules_and_functions(tmp_path: Path) -> None:

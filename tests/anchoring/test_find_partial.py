@@ -27,7 +27,7 @@ COFFEE_CUP = the("cup", "white", "coffee")
 
 def test_one_visible_cup_is_grounded_by_default_but_says_what_is_missing():
     result = find("c", COFFEE_CUP, [cup("p1", [1.0, 0.2, 0.8], saturation=0.1)], G)
-    assert isinstance(result, Anchor)  # what today's executor relies on
+    assert isinstance(result, Anchor)  # the executor's partial-match phase verifies it
     assert missing_predicates(result) == {"coffee"}
 
 
@@ -43,7 +43,7 @@ def test_one_visible_cup_is_a_hypothesis_when_partial_matches_are_not_grounded()
 
 
 def test_a_noisy_saturation_outside_the_margin_still_leaves_two_hypotheses():
-    # 1.0 against 0.53 "white": the old rule grounds the first, never smelling.
+    # 1.0 against 0.53 "white": ``find`` would ground the first, never smelling.
     cups = [
         cup("p1", [1.0, 0.2, 0.8], saturation=0.1),
         cup("p2", [1.0, -0.2, 0.8], saturation=0.22),
@@ -100,7 +100,7 @@ def test_manager_reports_a_hypothesis_event():
     assert isinstance(manager.find_verified("c", COFFEE_CUP, cups), Hypotheses)
     assert [e.kind for e in events] == [EventKind.HYPOTHESIS]
     assert "c" not in manager.anchors
-    assert isinstance(manager.find("c", COFFEE_CUP, cups), Anchor)  # unchanged
+    assert isinstance(manager.find("c", COFFEE_CUP, cups), Anchor)  # find grounds it
     assert manager.anchors["c"].match.unobserved == {"coffee"}
 
 

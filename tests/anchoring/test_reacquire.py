@@ -101,8 +101,8 @@ def test_negative_elapsed_is_an_error():
 
 
 def test_reacquire_updates_the_best_scoring_anchor_in_the_full_anchor_list():
-    # Regression: the best index among the lost anchors must be mapped back to the
-    # anchor it belongs to, not used to index the full list of anchors.
+    # The best index among the lost anchors is mapped back to the anchor it
+    # belongs to, not used to index the full list of anchors.
     manager = Anchoring(
         G, reacquire_params=ReacquireParams(signature_tolerances={"hsv": 0.1})
     )

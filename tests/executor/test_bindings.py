@@ -119,8 +119,8 @@ def test_an_anchor_without_a_position_fails_the_step_not_the_run() -> None:
     call = SkillCall("take-from-cart", ("book1", "l1"), {"cart": anchor})
     with pytest.raises(SkillError, match="has no position"):
         position_of(call, "cart")
-    # The library's skills use the same helper (they raised ValueError, which
-    # escaped ``except SkillError`` and ended the run in a traceback).
+    # The library's skills use the same helper: a SkillError, which the executor
+    # reports as the step's failure (a ValueError would end the run in a traceback).
     from executor.scenarios.library.skills import LibrarySkills
 
     with pytest.raises(SkillError, match="has no position"):

@@ -22,7 +22,7 @@ def test_report_and_recording_are_written(tmp_path, capsys) -> None:
     argv = ["run", "suitcase", "--json", "--report", str(html), "--mcap", str(mcap)]
     assert main(argv) == 0
     captured = capsys.readouterr()
-    assert captured.out.count("\n") == 1  # --json output unchanged: one object
+    assert captured.out.count("\n") == 1  # --json output, with outputs too: one object
     assert f"wrote {html} (ok)" in captured.err
     assert 'class="status-ok"' in html.read_text(encoding="utf-8")
     umask = os.umask(0)

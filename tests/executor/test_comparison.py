@@ -63,7 +63,7 @@ def test_a_verdict_leads_the_other_by_readings_unknowns_ignored(votes, verdict):
 
 
 def test_undecided_readings_between_decided_ones_do_not_stop_a_verdict():
-    # the (?, T, T, ?, T, T, ...): five T, no F; three in a row never came
+    # (?, T, T, ?, T, T, ...): five T, no F, though never three in a row
     result = read([0.6, 0.9, 0.95, 0.55, 0.9, 0.9, 0.6, 0.6, 0.9])
     assert result.success and result.observations == {ATOM: True}
 

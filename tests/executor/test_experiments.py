@@ -21,17 +21,14 @@ from executor.scenarios.traffic import experiment as traffic
 ROOT = Path(__file__).resolve().parents[2]
 SEEDS = range(20)
 #: Mode ``none`` (a fresh Find at every use) is the baseline; half the seeds keep the
-#: test time down and still contain two seeds it once missed (1, 9).
+#: test time down and include seeds 1 and 9, where the current image shows only the
+#: chocolate cup when the second candidate is detected again (Find turns back to
+#: where that candidate was anchored instead of taking the cup in view).
 NONE_SEEDS = range(10)
 
-#: Seeds on which the executor is known to miss, with the cause. Strict: once the
-#: executor is fixed the test passes unexpectedly and fails, so remove the entry.
-#: (Fixed: seeds 3 and 16 anchored c to the case b denoted, compared by percept
-#: id across images; seed 12 failed to reacquire b after gonear b, its gate too
-#: tight for the move, and every replan retried the same image.)
+#: Seeds on which the executor is known to miss, with the cause (none). Strict: an
+#: entry whose seed passes makes the test fail, so the table cannot go stale.
 SUITCASE_KNOWN: dict[int, str] = {}
-#: (Mode none used to re-detect the second candidate in the current image, where
-#: only the first, chocolate cup was in view, and grasp it: seeds 1 and 9 here.)
 COFFEE_NONE_KNOWN: dict[int, str] = {}
 
 
@@ -150,7 +147,7 @@ def test_report_bad_input_exits_2_with_one_line(argv, message, capsys) -> None:
     assert message in err and len(err.strip().splitlines()) == 1
 
 
-def test_the_variance_experiment_still_runs(capsys) -> None:
+def test_the_variance_experiment_runs_with_the_seeds_variances(capsys) -> None:
     argv = ["experiment", "variance", "--runs", "50", "--iterations", "3"]
     assert main([*argv, "--covariances", "seed"]) == 0
     assert "Book holder O2" in capsys.readouterr().out

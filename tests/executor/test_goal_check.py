@@ -1,6 +1,6 @@
 """End to end: a world that contradicts the problem's ``oneof`` is no success.
 
-The README's crates: ``(oneof (marked left) (marked right))``, but neither crate
+The crates of docs/custom-domain.md: ``(oneof (marked left) (marked right))``, but neither crate
 carries a label here. Looking at one and finding no label, the plan infers that
 the other is marked and drives to it; that inferred goal atom is checked at the
 end, found false, and the run fails naming the contradiction. The check runs

@@ -1,4 +1,4 @@
-"""End to end: the issue's false successes are now true successes or honest failures.
+"""End to end: runs that tempt a false success end in a true success or an honest failure.
 
 Each run is scored against the world's evaluator-only truth (``held_object``,
 ``coffee_in``), read here in the test only, never by the executor. The situations
@@ -58,30 +58,30 @@ def test_a_cup_singled_out_by_elimination_is_smelled_before_it_is_trusted():
 
 
 def test_the_cup_smelled_is_the_cup_anchored_not_its_look_alike():
-    # seed 21, noise x2 + miss 0.3: at the candidate the robot smelled coffee
-    # three times, but the cup it stood at was missed in that image and the
-    # candidate's anchor had gone onto the chocolate cup beside it; the symbol
-    # was bound there and the chocolate grasped. It is bound to a percept at the
-    # place smelled now.
+    # seed 21, noise x2 + miss 0.3: at the candidate the robot smells coffee
+    # three times, but the cup it stands at is missed in that image and the
+    # candidate's anchor goes onto the chocolate cup beside it. The symbol is
+    # bound to a percept at the place smelled, so the chocolate is not grasped.
     report, held, coffee_in, trace = coffee_run(21, noise_scale=2.0, miss=0.3)
     assert report.success, report.reason
     assert held == coffee_in
 
 
 def test_a_predicted_cup_is_not_tracked_onto_the_cup_excluded_beside_it():
-    # seed 21, miss 0.3: the coffee cup, verified, was missed in the image after
-    # the approach, and Track took the only cup in view: the chocolate, where
-    # the excluded candidate's anchor was. Such a percept is not trackable now.
+    # seed 21, miss 0.3: the coffee cup, verified, is missed in the image after
+    # the approach, and the only cup in view is the chocolate, where the
+    # excluded candidate's anchor is: Track does not take that percept.
     report, held, coffee_in, trace = coffee_run(21, miss=0.3)
     assert report.success, report.reason
     assert held == coffee_in
 
 
 def test_a_reacquired_cup_away_from_where_coffee_was_smelled_is_refused():
-    # seed 30, noise x2 + miss 0.3: the only cup in the first image was smelled
+    # seed 30, noise x2 + miss 0.3: the only cup in the first image is smelled
     # (coffee, three readings) and the symbol bound there; after the approach
-    # the coffee cup was missed and Reacquire took the chocolate 0.3 m away,
-    # never smelled, and it was grasped. The anchor is held to the place sensed.
+    # the coffee cup is missed and the chocolate, never smelled, is in view
+    # 0.3 m away. Reacquire may not take it: the anchor is held to the place
+    # sensed.
     report, held, coffee_in, trace = coffee_run(30, noise_scale=2.0, miss=0.3)
     assert report.success, report.reason
     assert held == coffee_in
@@ -103,8 +103,8 @@ def test_a_disambiguation_decides_on_three_agreeing_smells():
 
 
 def test_a_first_image_without_any_cup_is_looked_at_again():
-    # seed 2, miss 0.3: both cups are missed in the first image; Find looks again
-    # instead of failing on the same image three replans in a row.
+    # seed 2, miss 0.3: both cups are missed in the first image; Find looks
+    # again in a fresh image, without a replan.
     report, held, coffee_in, trace = coffee_run(2, miss=0.3)
     assert report.success, report.reason
     assert held == coffee_in
@@ -130,8 +130,8 @@ def goal_status(report, atom: str) -> str:
 
 
 def test_a_spurious_anchor_is_detected_again_before_the_label_is_trusted():
-    # seed 7, one false positive per image: c's anchor went onto a spurious
-    # percept, so the end check could not read the label there; c is detected
+    # seed 7, one false positive per image: c's anchor goes onto a spurious
+    # percept, so the end check cannot read the label there; c is detected
     # again in a fresh image and its label read on the real case.
     report, before, labelled, trace = suitcase_run(7, false_positives=1.0)
     assert report.success, report.reason
@@ -152,17 +152,17 @@ def test_a_label_turned_away_is_read_from_another_viewpoint():
 
 
 def test_a_suitcase_missed_in_one_image_is_looked_for_in_a_fresh_one():
-    # seed 14, noise x2, miss 0.3: Find missed b and each replan looked at the
-    # same image again ("gave up after 3 replans"); it now takes fresh images.
+    # seed 14, noise x2, miss 0.3: Find misses b in the current image; it takes
+    # fresh images, and a replan never looks at the image that missed b again.
     report, before, labelled, _ = suitcase_run(14, noise_scale=2.0, miss=0.3)
     assert report.success, report.reason
     assert before == labelled
 
 
 def test_detecting_again_after_a_reacquire_keeps_the_timeline_in_order():
-    # seed 18, noise x2, miss 0.3: an anchor reacquired after the last track was
-    # predicted past the image's time by the next track, and the end check's
-    # fresh Find of it then raised ("time 4.99 before 6.68").
+    # seed 18, noise x2, miss 0.3: an anchor reacquired after the last track is
+    # predicted past the image's time by the next track; the end check's fresh
+    # Find of it must keep the anchor's timeline in order (times never go back).
     report, before, labelled, trace = suitcase_run(18, noise_scale=2.0, miss=0.3)
     assert report.success, report.reason
     assert before == labelled
@@ -171,8 +171,8 @@ def test_detecting_again_after_a_reacquire_keeps_the_timeline_in_order():
 
 @pytest.mark.parametrize("seed", [12, 15])
 def test_the_last_approach_is_measured_before_success_is_reported(seed):
-    # noise x3: the label of b was read, but odometry and one noisy detection
-    # left the robot 1.30 m from b (seed 12) or 22 degrees off it (seed 15);
+    # noise x3: the label of b is read, but odometry and one noisy detection
+    # leave the robot 1.30 m from b (seed 12) or 22 degrees off it (seed 15);
     # the pose is measured over fresh images and corrected before reporting.
     report, before, labelled, trace = suitcase_run(seed, noise_scale=3.0)
     assert report.success, report.reason
@@ -182,7 +182,7 @@ def test_the_last_approach_is_measured_before_success_is_reported(seed):
 
 @pytest.mark.parametrize("seed", [28, 40])
 def test_the_chocolate_sensed_coffee_too_is_told_apart_by_comparison(seed):
-    # seeds 28 and 40, noise x2 + miss 0.3: a biased unit read the chocolate
+    # seeds 28 and 40, noise x2 + miss 0.3: a biased unit reads the chocolate
     # "coffee" (0.71-0.85) as well as the coffee cup; the uniqueness check
     # compares the two cups' mean log-odds and takes the coffee cup, reported
     # inferred by comparison, never sensed.

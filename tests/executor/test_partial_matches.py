@@ -1,11 +1,12 @@
-"""The issue's false successes, seen from anchoring: a partial match is a hypothesis.
+"""Runs that tempt a false success, seen from anchoring: a partial match is a hypothesis.
 
-The coffee world with the issue's knobs shows, in its first image, either one cup
-of two (miss 0.3, seeds 4 and 7) or a noisy saturation that puts one cup outside
+The coffee world under these knobs shows, in its first image, either one cup of
+two (miss 0.3, seeds 4 and 7) or a noisy saturation that puts one cup outside
 Find's margin (noise x2, seed 3). ``find`` grounds a cup there without smelling it
-(what made the executor grasp chocolate); ``find_verified`` answers Hypotheses that
-name the unsmelled "coffee". The images are the oracle detector's (its draws
-made these situations on these seeds and knobs).
+(taken as it is, the robot would grasp the chocolate on some seeds);
+``find_verified`` answers Hypotheses that name the unsmelled "coffee". The images
+are the oracle detector's (its draws make these situations on these seeds and
+knobs).
 """
 
 import pytest
@@ -38,9 +39,9 @@ def first_image(seed: int, **knobs):
 def test_the_unsmelled_cup_is_a_hypothesis_not_an_anchor(seed, knobs, visible):
     table, description, percepts = first_image(seed, **knobs)
     assert len(percepts) == visible
-    legacy = anchoring.find("c", description, percepts, table.grounding)
-    assert isinstance(legacy, anchoring.Anchor)  # the old false grounding
-    assert anchoring.missing_predicates(legacy) == {"coffee"}
+    partial = anchoring.find("c", description, percepts, table.grounding)
+    assert isinstance(partial, anchoring.Anchor)  # grounded, "coffee" unobserved
+    assert anchoring.missing_predicates(partial) == {"coffee"}
     strict = anchoring.find_verified("c", description, percepts, table.grounding)
     assert isinstance(strict, anchoring.Hypotheses)
     assert strict.status is anchoring.HypothesisStatus.HYPOTHESIS

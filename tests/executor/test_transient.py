@@ -1,9 +1,9 @@
 """End to end: a spurious percept does not make a description ambiguous.
 
 Library, false positives 1 per image: a spurious cart (or holder) percept beside
-the real one made Find ambiguous and nothing can sense them apart, so the run
-failed. Each candidate is now looked at again at its place; the spurious one is
-not there. Scored against the world's evaluator-only truth.
+the real one makes Find ambiguous, and nothing can sense them apart. Each
+candidate is looked at again at its place; the spurious one is not there, and the
+run goes on. Scored against the world's evaluator-only truth.
 """
 
 import pytest

@@ -22,7 +22,8 @@ from planner.search.conditional import ConditionalSearch, SearchLimits
 ROOT = Path(__file__).resolve().parents[2]
 
 # A key in one of five boxes, a lamp nobody needs, two rooms: several worlds, sensing on the
-# way, products of many worlds per call (the problem that once gave 19 to 22 nodes).
+# way, products of many worlds per call: a plan whose node count would vary with any
+# choice made by the clock or by hashing.
 DOMAIN = """
 (define (domain keybox)
   (:requirements :strips :typing)

@@ -124,7 +124,7 @@ def test_detection_failure_empties_whole_acquisitions(name):
             got = w.sense(CameraRequest(w.categories[0]))
             empty += not got
         assert w.counters.failed[w.categories[0]] == empty
-        assert 0 < empty < 10  # traffic used to ignore the rate
+        assert 0 < empty < 10  # every world applies the rate, traffic's too
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -60,7 +60,7 @@ def test_coffee_grasps_the_coffee_and_never_the_chocolate(seed, plans) -> None:
         assert world.counters.nose >= 1
 
 
-def test_report_json_has_the_issue_keys(plans) -> None:
+def test_report_json_has_the_run_keys(plans) -> None:
     with worlds.make_world("suitcase", seed=0) as world:
         data = run_in_world(scenario("suitcase"), world, 0, plans=plans).to_json()
     assert set(data) == {

@@ -126,10 +126,10 @@ def test_twenty_seeds(constraint, plans):
 
 
 def test_false_positives_are_not_taken_for_car1():
-    # Issue 13's last false success (false positives 1, seed 32): after the
-    # bridge Reacquire took a spurious percept and Track another one. A
-    # reacquisition is now confirmed in 2 of 3 frames, and the spurious percept
-    # is not there again where it predicts its car.
+    # false positives 1, seed 32: after the bridge a spurious percept lies where
+    # Reacquire looks, and another where Track looks. A reacquisition is confirmed
+    # in 2 of 3 frames, and a spurious percept is not there again where it
+    # predicts its car, so neither grounds the anchor.
     from executor.experiments.robustness.conditions import Condition
     from executor.experiments.robustness.sweep import Task, run_task
 
