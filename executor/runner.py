@@ -86,7 +86,7 @@ class RunReport:
     verification: Mapping[str, int] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
-        """Return the JSON object of the issue (and ``reason`` when it failed).
+        """Return the JSON object of the run (and ``reason`` when it failed).
 
         ``mv_operations`` counts the head camera's (stereo) acquisitions, failed
         ones included; the hand camera's fine approaches are ``hand_camera``;

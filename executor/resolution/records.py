@@ -1,7 +1,7 @@
 """The trace record of an anchoring event: what a report draws of it.
 
 Besides the operation, the symbol and the position, a record names the percept
-the anchor now rests on (a veto names the percept it refused), the match degree
+the anchor rests on after the event (a veto names the percept it refused), the match degree
 interval and the position covariance: a report labels the percept's box on the
 image with them, and a recording draws the covariance.
 """

@@ -108,7 +108,7 @@ class Resolver:
         name = _COUNTED.get(event.kind)
         if name is not None:
             self.counts[name] += 1
-            self._displaced.discard(event.symbol)  # seen again where it is now
+            self._displaced.discard(event.symbol)  # seen again at its present place
             if self.relative is not None and event.anchor is not None:
                 self.relative.grounded(event.anchor)
         self.trace.emit("anchoring", self.world.time, **event_fields(event))
@@ -181,7 +181,7 @@ class Resolver:
         Not those lying where an obsolete anchor of another object places it
         (see :meth:`unclaimed`): with its own object missed in an image, a
         predicted anchor would otherwise take the look-alike beside it (the
-        chocolate cup, which a candidate's anchor had been excluded on). An
+        chocolate cup, where the anchor of a candidate excluded by smell lies). An
         obsolete anchor where a live one is claims nothing: both are one object.
         """
         here = [a.position[:2] for a in live if a.position is not None]

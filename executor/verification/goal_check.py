@@ -13,8 +13,8 @@ to be known one of three ways:
 
 :func:`check_goal` senses every goal atom that is not sensed yet and that some
 registered skill can check (:func:`check_before_holding` does it earlier for the
-atoms about an object the plan's last steps take into the hand, which may not
-be sensed as before once held) (its predicate is grounded on an attribute a skill
+atoms about an object the plan's last steps take into the hand: held, it may
+not be sensed the way it was in view) (its predicate is grounded on an attribute a skill
 senses), going near the object first. A check that cannot measure (the label
 unreadable from there) does not leave it at that: the object is detected again
 in a fresh image (its anchor may have been a spurious percept) and sensed
@@ -203,9 +203,9 @@ def check_goal(port: PhasePort, knowledge: KnowledgeBase) -> None:
 def check_before_holding(port: PhasePort, knowledge: KnowledgeBase, step: Step) -> None:
     """Check the goal atoms about what a step takes into the hand, before it runs.
 
-    Held, an object may not be sensed as before (a box's front is not in the
-    head camera's view in the gripper), so the end-of-run check could not
-    confirm what the plan believes of it. When the plan goes on from this step
+    Held, an object may not be sensed the way it was in view (a box's front is
+    not in the head camera's view in the gripper), so the end-of-run check could
+    not confirm what the plan believes of it. When the plan goes on from this step
     to its goal without sensing anything, every positive goal atom that holds
     now, names an object the step's skill holds (:attr:`Skill.holds`), is not
     sensed yet and a skill can check is checked here, as :func:`check_goal`

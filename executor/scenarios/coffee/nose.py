@@ -40,9 +40,10 @@ DEFAULT_SEED = 0
 NOISE_SCALES: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0)
 
 #: The shipped model's band around 0.5 in which a degree is unknown
-#: (``SmellModel.undecided``): a degree of "coffee" between 0.2 and 0.8 is a
-#: reading the nose cannot judge, not a verdict (at x3 a biased unit's readings of
-#: the chocolate hover there, and a run of three above 0.5 grasped it).
+#: (``SmellModel.undecided``, its half-width): a degree of "coffee" between 0.3 and
+#: 0.7 is a reading the nose cannot judge, not a verdict (at x3 a biased unit's
+#: readings of the chocolate hover there: three above 0.5 would have the robot
+#: grasp it).
 UNDECIDED = 0.2
 
 #: Readings taken at each placement of the nose for the comparison margin: a

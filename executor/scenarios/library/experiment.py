@@ -47,7 +47,7 @@ COMPARED_SEEDS = 10
 
 
 def accuracy_target(books: int) -> int:
-    """Return the ``accuracy`` mode's most head-camera operations (issue 16).
+    """Return the most head-camera operations ``accuracy`` mode claims: 1.5 a book.
 
     >>> accuracy_target(20)
     30
@@ -287,7 +287,7 @@ class LibraryResult:
             return []
         return [
             "",
-            "`accuracy` (ours, issue 16): before each skill the Eq. 1 accuracy of every "
+            "`accuracy` (ours): before each skill the Eq. 1 accuracy of every "
             "anchor it needs is predicted (the relation net, the parkings since the "
             "anchor's epoch, the hand camera's holder measurements of Tasks 2 and 4, "
             "combined) against the tolerance the skill states in its present state "

@@ -3,7 +3,8 @@
 ``--variant seed`` plans the seed paper's own formulation
 (``worlds/suitcase/problem-seed.pddl``: labels unknown on every case, none
 stated to have one) with ``(:fail)`` leaves, in a world where b, c or neither
-carries the label; the default variant's problem and world are unchanged.
+carries the label. The default variant's problem states that exactly one of b
+and c is labelled (a ``oneof``), and its world labels one of them.
 """
 
 from executor.arguments import Choice

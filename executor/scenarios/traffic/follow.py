@@ -53,7 +53,7 @@ class FollowParams:
         min_speed: Slowest plausible car (m/s): the action fails if the edge takes
             longer than its length at this speed.
         off_road: The action fails once the anchor's estimate is this far from the
-            edge (m): whatever it follows now is not on the car's road.
+            edge (m): whatever it follows then is not on the car's road.
     """
 
     frame_period: float = 0.1
