@@ -3,13 +3,13 @@
 While an anchor is predicted only (no acceptable percept), its gate grows with its
 covariance, and so does the chance that a detector's false positive falls in it
 with no rival beside it (traffic, noise x3 with false positives, seed 28: after five
-predicted frames Track took a lone spurious percept 3 m from the car). A percept
+predicted frames a lone spurious percept lies in the gate, 3 m from the car). A percept
 taken then is in effect a reacquisition, so it is treated as one: with
 ``TrackParams.reconfirm_after`` set, a Track hit on an anchor that has gone unseen
 that long starts a :class:`~anchoring.initiation.Tentative` instead of grounding
 the anchor, and only a tentative confirmed by the M-of-N rule (the same rule as
 Reacquire's, :class:`~anchoring.initiation.Confirmation`) grounds it. A hit on an
-anchor seen recently is taken at once, as before.
+anchor seen recently is taken at once, as without the rule.
 """
 
 from __future__ import annotations

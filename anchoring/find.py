@@ -15,8 +15,9 @@ told apart by where they are expected ("turned toward the expected position of B
 
 Partial matches (seed 001, Sec. 5.2): a candidate on which a predicate of the
 description is unobserved (the smell of a cup not yet smelled) has necessity 0 <
-possibility. :func:`find` (what the executor has always used) still grounds such a
-candidate, and the anchor's ``match.unobserved`` names what is missing.
+possibility. :func:`find` grounds such a candidate, and the anchor's
+``match.unobserved`` names what is missing: the caller verifies it (the executor's
+partial-match phase senses it before any action uses the anchor).
 :func:`find_verified` never does: it answers
 :class:`~anchoring.hypotheses.Hypotheses` (every candidate with its degrees and the
 missing predicates) unless a fully observed candidate is unrivalled, so one visible

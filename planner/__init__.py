@@ -130,7 +130,7 @@ class _Facade(types.ModuleType):
     """The package module: a submodule import never hides a facade function of its name.
 
     Importing ``planner.solve`` (the module) sets the package attribute ``solve``; the
-    facade's ``planner.solve`` is the function, as it was when the package imported it.
+    facade's ``planner.solve`` stays the function the package names.
     """
 
     def __setattr__(self, name: str, value: Any) -> None:

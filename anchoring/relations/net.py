@@ -70,7 +70,7 @@ class GroundReport:
         distance: Mahalanobis ``d²`` between detection and derived pose, if derived.
         dropped: The relations deleted, as ``(reference, target)`` pairs.
         created: The relations created or refined to other directly grounded anchors.
-        derived: The anchors whose pose is now derived through relations.
+        derived: The anchors whose pose the grounding leaves derived through relations.
     """
 
     symbol: str

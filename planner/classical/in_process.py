@@ -8,7 +8,7 @@ costs a child process, unified-planning's compilation and fast-downward's transl
 the least, about 1 s for a product of five doors11 worlds). :class:`FirstSearch` wraps an engine:
 each query is searched here first, within a budget counted in precondition tests (never in
 seconds, so the plan is the same on every run), and only the queries the budget does not settle
-are handed to the engine, in one batch (its products and processes as before).
+are handed to the engine, in one batch (in its products and processes).
 
 The search is exact for the ground task the belief uses (our grounder's actions, conditional
 effects included), finds a shortest plan, and proves unsolvability when it exhausts the

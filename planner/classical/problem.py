@@ -169,7 +169,7 @@ def needed_compilations(
 
 
 #: Features that grounding hides from the problem kind although the engine still meets them
-#: (unified-planning 1.3: a grounded ``(not (lit kitchen))`` no longer counts as a negative
+#: (in unified-planning 1.3 a grounded ``(not (lit kitchen))`` does not count as a negative
 #: condition, and pyperplan then fails on it), with the compilation that removes each.
 _HIDDEN_BY_GROUNDING = {
     "NEGATIVE_CONDITIONS": (
