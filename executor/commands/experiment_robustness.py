@@ -1,6 +1,7 @@
 """``anchorplan experiment robustness``: every scenario under the fault knobs, scored on truth.
 
-Runs each scenario over seeds and conditions of the fault knobs (the presets, or
+Runs each scenario over seeds and conditions of the fault knobs (by default the
+seeds' settings, each knob's sweep values on their own and three combinations; or
 the product of the values given), scores every claim of every run against its
 world's evaluator-only truth, and prints per scenario and condition the true
 successes, false successes (reported success, truth says no), false claims
@@ -50,8 +51,9 @@ HELP = (
     "the robustness sweep: every scenario under the fault knobs, every claim "
     "scored against the world's truth (true / false successes, false claims, "
     "honest / dishonest failures, errors); with no options, "
-    f"{SEEDS} seeds x {len(PRESETS)} conditions x {len(SCENARIOS)} scenarios = "
-    f"{SEEDS * len(PRESETS) * len(SCENARIOS)} runs"
+    f"{SEEDS} seeds x {len(PRESETS)} conditions (the seeds' settings, each knob's "
+    "sweep values on their own, three combinations) x "
+    f"{len(SCENARIOS)} scenarios = {SEEDS * len(PRESETS) * len(SCENARIOS)} runs"
 )
 
 #: Books per cart of the library's runs unless told otherwise.
@@ -86,7 +88,7 @@ def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
             nargs="+",
             metavar=knob.metavar,
             help=f"{option.help}: values to sweep (the product of all given; none "
-            "given: the presets)",
+            "given: the default conditions)",
         )
     books = SCENARIOS["library"].options["books"]
     parser.add_argument(

@@ -73,7 +73,7 @@ def hunts(draw):
     suppress_health_check=[HealthCheck.too_slow],
 )
 @given(hunts())
-@example((5, [0, 1, 2, 3, 4], [0, 4], 0))  # unknowable: once searched until the timeout
+@example((5, [0, 1, 2, 3, 4], [0, 4], 0))  # unknowable: the search must give up in time
 def test_returned_plans_validate_on_every_world(params):
     n, candidates, blind, noise = params
     problem = treasure_hunt(n, candidates, blind, noise)
