@@ -2,7 +2,8 @@
 
 One record for every plan step, branch taken, anchoring operation, camera
 acquisition, context event and replan; the library adds relation refinements and
-the holder's variance per book.
+the holder's variance per book. Positions in records (an anchor's, a step's
+anchors, where a search looked from) are in the robot's believed world frame (m).
 """
 
 from __future__ import annotations
