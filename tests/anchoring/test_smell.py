@@ -18,6 +18,7 @@ from anchoring.smell import (
     load_model,
     log_odds,
     save_model,
+    to_json,
 )
 from anchoring.smell_training import (
     ReliabilityBin,
@@ -162,7 +163,7 @@ def test_training_is_deterministic_and_reports_grouped_cross_validation() -> Non
     readings, labels, groups = synthetic(10, 30, seed=2)
     a, report = train(readings, labels, groups, CHANNELS, "yes", provenance={"s": 1})
     b, again = train(readings, labels, groups, CHANNELS, "yes", provenance={"s": 1})
-    assert a.to_json() == b.to_json() and report == again
+    assert to_json(a) == to_json(b) and report == again
     assert report.readings == 300 and report.groups == 10 and report.folds == 5
     assert 0.8 < report.accuracy <= 1.0 and report.brier < 0.15
     assert sum(b.count for b in report.reliability) <= report.readings
@@ -191,7 +192,7 @@ def test_a_model_file_round_trips(tmp_path, model) -> None:
     path = tmp_path / "model.json"
     save_model(model, path)
     again = load_model(path, CHANNELS)
-    assert again.to_json() == model.to_json()
+    assert to_json(again) == to_json(model)
     probe = np.exp(np.random.default_rng(3).normal(0.0, 0.3, (20, 3)))
     assert np.array_equal(
         again.degrees(probe, "yes"), model.degrees(probe, "yes"), equal_nan=True
@@ -221,7 +222,7 @@ def _corrupt(data: dict, change) -> dict:
 )
 def test_a_bad_model_file_is_named_with_its_problem(tmp_path, model, change, problem):
     path = tmp_path / "bad.json"
-    path.write_text(json.dumps(_corrupt(model.to_json(), change)))
+    path.write_text(json.dumps(_corrupt(to_json(model), change)))
     with pytest.raises(SmellModelError, match=problem) as caught:
         load_model(path)
     assert str(path) in str(caught.value)
@@ -270,7 +271,7 @@ def test_a_model_with_a_background_round_trips(tmp_path, data) -> None:
     path = tmp_path / "gated.json"
     save_model(gated, path)
     again = load_model(path, CHANNELS)
-    assert again.to_json() == gated.to_json()
+    assert to_json(again) == to_json(gated)
     assert "background_mean" in json.loads(path.read_text())["novelty"]
     probe = np.vstack([readings[:20], _air(5, 3)])
     assert np.array_equal(
@@ -337,14 +338,14 @@ def test_evidence_keeps_undecided_degrees_and_drops_gated_readings(data) -> None
 
 
 def test_a_comparison_margin_round_trips_and_is_checked(tmp_path, model) -> None:
-    data = model.to_json()
+    data = to_json(model)
     data["comparison"] = {"log_odds_margin": 4.5}
     path = tmp_path / "margin.json"
     path.write_text(json.dumps(data))
     again = load_model(path, CHANNELS)
     assert again.comparison_margin == 4.5
-    assert again.to_json()["comparison"] == {"log_odds_margin": 4.5}
-    assert "comparison" not in model.to_json()
+    assert to_json(again)["comparison"] == {"log_odds_margin": 4.5}
+    assert "comparison" not in to_json(model)
     data["comparison"] = {"log_odds_margin": -1.0}
     path.write_text(json.dumps(data))
     with pytest.raises(SmellModelError, match="comparison_margin"):

@@ -8,7 +8,7 @@ import pytest
 
 import anchoring
 import worlds.coffee.scenario as coffee_scenario
-from anchoring.smell import load_model
+from anchoring.smell import load_model, to_json
 from anchoring.smell_training import brier, calibration_error, reliability
 from executor.cli import main
 from executor.percepts import convert
@@ -53,7 +53,7 @@ def test_retraining_with_the_default_seed_reproduces_the_shipped_model(
     out = tmp_path / "model.json"
     result = train_nose(NoseSettings(seed=DEFAULT_SEED), out)
     assert result.model.training["seed"] == DEFAULT_SEED
-    again, theirs = json.loads(out.read_text()), shipped.to_json()
+    again, theirs = json.loads(out.read_text()), to_json(shipped)
     # provenance and metrics; the floats agree to within what another BLAS or
     # scikit-learn release changes in the last digits
     assert_same_tree(again["training"], theirs["training"])

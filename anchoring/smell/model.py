@@ -1,4 +1,4 @@
-"""A learned grounding: a smell predicate's degree is a calibrated probability.
+"""The smell model: a fitted, calibrated binary classifier with its gates.
 
 Seed 001 (Section 5.2): for the electronic nose "there is no well-established
 numerical model of the sensor", so the grounding of smell predicates "has to be
@@ -35,42 +35,25 @@ classifier over a nose's reading vector, kept as plain parameters:
   at 0.5 would read "coffee" in a run of them. Such a reading is reported as one
   the nose cannot judge.
 
-Models are written as JSON (:func:`save_model`) and read back by
-:func:`load_model`, which names the file and what is wrong with it; the format is
-in ``anchoring/README.md``. The numbers are rebuilt into numpy here, so reading a
-model runs no stored code and does not need scikit-learn.
+The model's file is :mod:`anchoring.smell.file`; its membership in a predicate
+grounding is :mod:`anchoring.smell.membership`; it is fitted by
+:mod:`anchoring.smell_training`.
 """
 
 from __future__ import annotations
 
-import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 
-#: What the ``format`` key of a model file says.
-FORMAT = "anchorplan-smell-model"
-#: The format version this code reads and writes.
-VERSION = 1
-
 #: Degrees are clipped to ``[LOG_ODDS_CLIP, 1 - LOG_ODDS_CLIP]`` before their
 #: log-odds are taken (so a log-odds lies within about ±9.2): a calibrated
 #: probability is not trusted to finer than one in ten thousand.
 LOG_ODDS_CLIP = 1e-4
-
-
-class SmellModelError(ValueError):
-    """A smell model file that is missing, corrupt or does not fit its use."""
-
-    def __init__(self, path: str | Path, problem: str) -> None:
-        super().__init__(f"smell model {path}: {problem}")
-        self.path = str(path)
-        self.problem = problem
 
 
 def features(readings: np.ndarray, floor: float) -> np.ndarray:
@@ -274,214 +257,3 @@ class SmellModel:
         with np.errstate(invalid="ignore"):
             decided = np.abs(p - 0.5) >= self.undecided
         return np.where(decided, p, np.nan)
-
-    def to_json(self) -> dict[str, Any]:
-        """Return the model as the plain data of its file."""
-        return {
-            "format": FORMAT,
-            "version": VERSION,
-            "features": {
-                "channels": list(self.channels),
-                "transform": "log",
-                "floor": self.floor,
-            },
-            "classes": list(self.classes),
-            "standardise": {"mean": self.mean.tolist(), "scale": self.scale.tolist()},
-            "logistic": {"coef": self.coef.tolist(), "intercept": self.intercept},
-            "calibration": {
-                "method": "sigmoid",
-                "a": self.calibration[0],
-                "b": self.calibration[1],
-                **({"undecided": self.undecided} if self.undecided else {}),
-            },
-            "novelty": {
-                "class_means": self.class_means.tolist(),
-                "class_precisions": self.class_precisions.tolist(),
-                "threshold": self.threshold,
-                **(
-                    {}
-                    if self.background_mean is None or self.background_precision is None
-                    else {
-                        "background_mean": self.background_mean.tolist(),
-                        "background_precision": self.background_precision.tolist(),
-                    }
-                ),
-            },
-            **(
-                {}
-                if self.comparison_margin is None
-                else {"comparison": {"log_odds_margin": self.comparison_margin}}
-            ),
-            "training": dict(self.training),
-        }
-
-
-def _get(data: Mapping[str, Any], path: str) -> Any:
-    """Return ``data[a][b]`` for ``path`` ``"a.b"``, naming the missing key."""
-    value: Any = data
-    for key in path.split("."):
-        if not isinstance(value, Mapping) or key not in value:
-            raise KeyError(path)
-        value = value[key]
-    return value
-
-
-def _optional(data: Mapping[str, Any], path: str) -> np.ndarray | None:
-    """Return the array at ``path``, None if the file has none."""
-    try:
-        return np.array(_get(data, path), dtype=float)
-    except KeyError:
-        return None
-
-
-def _margin(data: Mapping[str, Any]) -> float | None:
-    """Return the file's comparison margin (log-odds), None if it has none.
-
-    Raises:
-        KeyError: If the file has a comparison without a log-odds margin (a
-            margin of probabilities, of an older model).
-    """
-    if "comparison" not in data:
-        return None
-    return float(_get(data, "comparison.log_odds_margin"))
-
-
-def from_json(data: object, path: str | Path = "<data>") -> SmellModel:
-    """Return the model of a file's plain data.
-
-    Raises:
-        SmellModelError: On another format or version, a missing key or bad values.
-    """
-    if not isinstance(data, Mapping) or data.get("format") != FORMAT:
-        raise SmellModelError(path, f'not a smell model (no "format": "{FORMAT}")')
-    if data.get("version") != VERSION:
-        raise SmellModelError(
-            path, f"format version {data.get('version')!r}; this code reads {VERSION}"
-        )
-    try:
-        if _get(data, "features.transform") != "log":
-            raise SmellModelError(path, 'features.transform must be "log"')
-        if _get(data, "calibration.method") != "sigmoid":
-            raise SmellModelError(path, 'calibration.method must be "sigmoid"')
-        return SmellModel(
-            channels=tuple(_get(data, "features.channels")),
-            classes=tuple(_get(data, "classes")),  # type: ignore[arg-type]
-            floor=float(_get(data, "features.floor")),
-            mean=np.array(_get(data, "standardise.mean"), dtype=float),
-            scale=np.array(_get(data, "standardise.scale"), dtype=float),
-            coef=np.array(_get(data, "logistic.coef"), dtype=float),
-            intercept=float(_get(data, "logistic.intercept")),
-            calibration=(
-                float(_get(data, "calibration.a")),
-                float(_get(data, "calibration.b")),
-            ),
-            class_means=np.array(_get(data, "novelty.class_means"), dtype=float),
-            class_precisions=np.array(
-                _get(data, "novelty.class_precisions"), dtype=float
-            ),
-            threshold=float(_get(data, "novelty.threshold")),
-            training=data.get("training", {}),
-            background_mean=_optional(data, "novelty.background_mean"),
-            background_precision=_optional(data, "novelty.background_precision"),
-            undecided=float(data["calibration"].get("undecided", 0.0)),
-            comparison_margin=_margin(data),
-        )
-    except KeyError as error:
-        raise SmellModelError(path, f"missing key {error.args[0]!r}") from None
-    except (TypeError, ValueError) as error:
-        if isinstance(error, SmellModelError):
-            raise
-        raise SmellModelError(path, f"bad parameters: {error}") from None
-
-
-def save_model(model: SmellModel, path: str | Path) -> None:
-    """Write ``model`` as JSON (keys sorted, so equal models give equal files).
-
-    Raises:
-        OSError: If the file cannot be written.
-    """
-    text = json.dumps(model.to_json(), indent=1, sort_keys=True)
-    Path(path).write_text(text + "\n", encoding="utf-8")
-
-
-def load_model(path: str | Path, channels: Sequence[str] | None = None) -> SmellModel:
-    """Read a smell model, checking it reads the given feature layout.
-
-    Args:
-        path: The JSON file.
-        channels: The attribute of each column the caller will pass, in order;
-            None accepts the file's layout.
-
-    Raises:
-        SmellModelError: If the file is missing or unreadable, is not valid JSON,
-            is not a smell model of this version, has bad parameters, or was
-            trained on another feature layout (naming the file and the problem).
-    """
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SmellModelError(path, "no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise SmellModelError(path, f"cannot be read: {error}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise SmellModelError(path, f"not valid JSON ({error})") from None
-    model = from_json(data, path)
-    if channels is not None and tuple(channels) != model.channels:
-        raise SmellModelError(
-            path,
-            f"trained on channels {list(model.channels)}, "
-            f"but the readings have {list(channels)}",
-        )
-    return model
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class SmellMembership:
-    """The membership of a learned smell predicate: P(label), NaN when unknown.
-
-    Attributes:
-        model: The fitted model.
-        label: The class whose probability is the degree.
-
-    Raises:
-        ValueError: If ``label`` is not a class of the model.
-    """
-
-    model: SmellModel
-    label: str
-    kind: str = field(default="numeric", init=False)
-
-    def __post_init__(self) -> None:
-        if self.label not in self.model.classes:
-            raise ValueError(
-                f"the smell model knows {self.model.classes}, not {self.label!r}"
-            )
-
-    @property
-    def width(self) -> int:
-        """Return how many channels a reading must have."""
-        return len(self.model.channels)
-
-    def __call__(self, values: np.ndarray) -> np.ndarray:
-        """Return the degree of each (n, C) reading, NaN where it is unknown."""
-        return self.model.degrees(values, self.label)
-
-    def evidence(self, values: np.ndarray) -> np.ndarray:
-        """Return P(label) of each reading, undecided ones too; NaN where gated."""
-        return self.model.evidence(values, self.label)
-
-    def clean_air(self, values: np.ndarray) -> np.ndarray:
-        """Return True where a reading smells of nothing (nearer clean air)."""
-        return self.model.clean_air(values)
-
-    @property
-    def undecided(self) -> float:
-        """Return the half-width of the band around 0.5 where a degree is unknown."""
-        return self.model.undecided
-
-    @property
-    def margin(self) -> float | None:
-        """Return the model's comparison margin (None: it was fitted without one)."""
-        return self.model.comparison_margin
