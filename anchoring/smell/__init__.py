@@ -8,9 +8,14 @@ Modules:
   a predicate membership, NaN where it is unknown.
 * :mod:`~anchoring.smell.file`: the model's JSON file (:func:`save_model`,
   :func:`load_model`, :class:`SmellModelError`).
+* :mod:`~anchoring.smell.fit`: fitting a model with scikit-learn (imported only there).
+* :mod:`~anchoring.smell.evaluation`: grouped cross-validation, its scores and report,
+  and :func:`~anchoring.smell.evaluation.train`.
+* :mod:`~anchoring.smell.comparison`: the margin by which one object's mean must beat
+  another's, both smelled by one unit.
 
-This package re-exports their names; :mod:`anchoring.smell_training` fits and measures
-models with scikit-learn.
+This package re-exports the names of the model, its membership and its file;
+``anchoring.smell_training`` those of fitting, evaluation and comparison.
 """
 
 from anchoring.smell.file import (

@@ -37,7 +37,7 @@ classifier over a nose's reading vector, kept as plain parameters:
 
 The model's file is :mod:`anchoring.smell.file`; its membership in a predicate
 grounding is :mod:`anchoring.smell.membership`; it is fitted by
-:mod:`anchoring.smell_training`.
+:mod:`anchoring.smell.fit`.
 """
 
 from __future__ import annotations
@@ -115,7 +115,7 @@ class SmellModel:
             for the comparison to tell them apart (the unit's bias is common to
             both), or None (no comparison). Set from training readings:
             same-odour pairs of means almost never differ by more
-            (``anchoring.smell_training.comparison_margin``).
+            (:func:`anchoring.smell.comparison.comparison_margin`).
 
     Raises:
         ValueError: If the parameters' shapes disagree with the layout, a value is
