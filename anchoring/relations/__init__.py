@@ -7,9 +7,12 @@ Modules:
   relations.
 * :mod:`~anchoring.relations.net`: :class:`RelationNet`, the networkx graph of relations
   and its invalidation rules.
-* :mod:`~anchoring.relations.reanchor`: re-anchoring over paths (multi-hop composition and
-  path fusion), the error types.
+* :mod:`~anchoring.relations.reanchor`: re-anchoring over paths (multi-hop composition,
+  the fusion of parallel paths, the contradiction gate).
 * :mod:`~anchoring.relations.tree`: tree-path estimates (prefix sums over a spanning tree).
+* :mod:`~anchoring.relations.fusion`: path estimates of unknown correlation fused by
+  covariance intersection.
+* :mod:`~anchoring.relations.errors`: :class:`RelationError`, :class:`ContradictionError`.
 * :mod:`~anchoring.relations.select`: choosing a detection technique, relative fallback.
 * :mod:`~anchoring.relations.bench`: the re-anchoring benchmark (``anchorplan bench
   relations``).

@@ -43,6 +43,7 @@ import networkx as nx
 import numpy as np
 
 from anchoring.poses import GROUPS, PoseEstimate, Space, check_covariance, check_mean
+from anchoring.relations.errors import ContradictionError, RelationError
 from anchoring.relations.reanchor import (
     RELATION,
     EdgeTable,
@@ -51,10 +52,8 @@ from anchoring.relations.reanchor import (
     reanchor,
 )
 from anchoring.relations.relation import (
-    ContradictionError,
     NetConfig,
     Relation,
-    RelationError,
     fuse_relation,
     relation_from,
 )

@@ -13,40 +13,32 @@ compositions are computed by pointer jumping, ``⌈log₂ k⌉`` vectorised roun
 whole net (re-anchoring 1000 objects is a handful of array operations, not 1000 small
 ones; see :mod:`anchoring.relations.tree`, whose SE(2) path uses path sums).
 
-How several paths are fused, and why. An anchor at hop ``k`` with several neighbours
-at hop ``k − 1`` gets one estimate through each (``x_p ⊕ γρ(p, c)``, with ``x_p`` the
-parent's tree-path pose). Those estimates are *not* independent: paths share the
-roots' detection errors and their common edges, and relations created in the same
-epoch share detection errors. A Kalman/information-form fusion would count the shared
-errors twice and report a variance below the truth. They are therefore fused by
-**covariance intersection** (Julier & Uhlmann 1997), ``P⁻¹ = Σ ω_i P_i⁻¹`` with convex
-weights, which is consistent for *any* unknown cross-correlation whatever the weights.
-The weights are closed form, ``ω_i ∝ det(P_i)^(−1/d)`` (the fast CI of Niehsen 2002
-with the determinant instead of the trace, which would add metres² to radians²); if
-the result is less tight (larger ``det``) than the best single path, that path is kept
-instead. Fused poses are not propagated further (descendants use tree paths), and
-longer paths and edges within one hop layer are not used: each would add error and
-more correlation, and the fusion would have to run hop by hop.
+Several paths. An anchor at hop ``k`` with several neighbours at hop ``k − 1`` gets one
+estimate through each (``x_p ⊕ γρ(p, c)``, with ``x_p`` the parent's tree-path pose).
+They share errors, so they are fused by covariance intersection
+(:mod:`anchoring.relations.fusion`, which says why). Fused poses are not propagated
+further (descendants use tree paths), and longer paths and edges within one hop layer
+are not used: each would add error and more correlation, and the fusion would have to
+run hop by hop.
 
-Contradictions. Before path estimates are fused, each is gated against the first:
-``Cov(e₁ − e₂) = P₁ + P₂ − C − Cᵀ ⪯ 2 (P₁ + P₂)`` for any cross-covariance ``C``, so
-``d² = δᵀ (2 (P₁ + P₂))⁻¹ δ`` above the χ² quantile means the cycle's relations cannot
-all hold (an object moved unseen). That raises :class:`ContradictionError` naming the
-anchor and the relations; no fused pose is returned.
+Contradictions. Before path estimates are fused, each is gated against the first
+(``d² = δᵀ (2 (P₁ + P₂))⁻¹ δ``, a bound that holds whatever their correlation): above the
+χ² quantile, the cycle's relations cannot all hold (an object moved unseen). That raises
+:class:`ContradictionError` naming the anchor and the relations; no fused pose is
+returned.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import networkx as nx
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import shortest_path
-from scipy.stats import chi2
 
+from anchoring.kalman import gate_threshold
 from anchoring.poses import (
     GROUPS,
     Group,
@@ -54,46 +46,12 @@ from anchoring.poses import (
     Space,
     propagate,
 )
+from anchoring.relations.errors import ContradictionError, RelationError
+from anchoring.relations.fusion import fuse_paths
 from anchoring.relations.tree import se2_tree_estimates, tree_estimates
 
 #: Edge attribute key holding the Relation of an edge.
 RELATION = "relation"
-
-
-@lru_cache(maxsize=64)
-def gate_threshold(probability: float, dim: int) -> float:
-    """Return the χ² quantile of a gate (cached: scipy's ppf costs milliseconds).
-
-    Args:
-        probability: The gate's probability, in ``(0, 1)``.
-        dim: Degrees of freedom (the tangent dimension).
-
-    Returns:
-        ``χ²_dim⁻¹(probability)``.
-
-    >>> round(gate_threshold(0.95, 1), 3)
-    3.841
-    """
-    return float(chi2.ppf(probability, dim))
-
-
-class RelationError(ValueError):
-    """A relation or a net operation is refused; the message names the cause."""
-
-
-class ContradictionError(RelationError):
-    """Relations of a cycle disagree beyond the gate (an object moved unseen)."""
-
-    def __init__(self, symbol: str, sources: tuple[str, ...], distance: float) -> None:
-        super().__init__(
-            f"estimates of {symbol!r} through relations with "
-            f"{', '.join(repr(s) for s in sources)} contradict each other "
-            f"(Mahalanobis d² = {distance:.1f}); an object moved unseen: re-detect it "
-            "and drop its relations (RelationNet.unseen_movement)"
-        )
-        self.symbol = symbol
-        self.sources = sources
-        self.distance = distance
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -251,88 +209,6 @@ class Reanchoring:
         )
 
 
-def _inverse_logdet(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Return ``(p⁻¹, log det p)`` for a batch ``(m, d, d)`` of SPD matrices.
-
-    3x3 batches (SE(2)) use the closed-form adjugate: on the small batches of one
-    re-anchoring layer it costs a third of LAPACK's per-call overhead.
-    """
-    if p.shape[-1] != 3:
-        return np.linalg.inv(p), np.linalg.slogdet(p)[1]
-    a, b, c, d, e, f, g, h, i = p.reshape(-1, 9).T
-    co_a, co_b, co_c = e * i - f * h, f * g - d * i, d * h - e * g  # cofactors
-    det = a * co_a + b * co_b + c * co_c  # det p = a A + b B + c C
-    adj = np.stack(
-        [
-            co_a,
-            c * h - b * i,
-            b * f - c * e,
-            co_b,
-            a * i - c * g,
-            c * d - a * f,
-            co_c,
-            b * g - a * h,
-            a * e - b * d,
-        ],
-        axis=-1,
-    )  # adj p = cof(p)ᵀ, row by row
-    return (adj / det[:, None]).reshape(p.shape), np.log(det)  # p⁻¹ = adj p / det p
-
-
-def fuse_paths(
-    means: np.ndarray, covs: np.ndarray, starts: np.ndarray, group: Group
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Fuse groups of path estimates of unknown correlation by covariance intersection.
-
-    Args:
-        means: Estimates ``(m, 3)`` or ``(m, 4, 4)``, grouped: the estimates of one
-            anchor are contiguous.
-        covs: Their covariances ``(m, d, d)``.
-        starts: Index of the first estimate of each group, increasing, ``starts[0]``
-            is 0.
-        group: The pose space operations.
-
-    Returns:
-        ``(x, P, d2)``: one fused mean and covariance per group, and for every input
-        the gate distance ``d² = δᵀ (2 (P₁ + P_i))⁻¹ δ`` to its group's first estimate.
-
-    >>> covs = np.stack([np.eye(3), np.eye(3)])
-    >>> x, p, d2 = fuse_paths(np.array([[0.0, 0, 0], [0.2, 0, 0]]), covs,
-    ...                       np.array([0]), GROUPS[Space.SE2])
-    >>> x.round(3).tolist(), np.diag(p[0]).tolist(), d2.round(3).tolist()
-    ([[0.1, 0.0, 0.0]], [1.0, 1.0, 1.0], [0.0, 0.01])
-    """
-    m, dim = len(covs), group.dim
-    counts = np.diff(np.append(starts, m))
-    grp = np.repeat(np.arange(len(starts)), counts)  # group of every row
-    first = starts[grp]
-    delta = group.difference(means[first], means)  # x_i = x₁ ⊞ δ_i
-    gate_info, _ = _inverse_logdet(
-        2.0 * (covs[first] + covs)
-    )  # 2(P₁+P_i) ⪰ Cov(e₁−e_i)
-    d2 = (delta * (gate_info @ delta[..., None])[..., 0]).sum(-1)  # δᵀ (2(P₁+P_i))⁻¹ δ
-    info, logdet = _inverse_logdet(covs)
-    raw = np.exp((logdet.min() - logdet) / dim)  # ω_i ∝ det(P_i)^(−1/d), rescaled
-    weight = raw / np.add.reduceat(raw, starts)[grp]
-    w_info = info * weight[:, None, None]  # ω_i P_i⁻¹
-    info_sum = np.add.reduceat(w_info, starts)  # Σ ω_i P_i⁻¹
-    vec_sum = np.add.reduceat((w_info @ delta[..., None])[..., 0], starts)
-    cov, neg_logdet = _inverse_logdet(info_sum)  # P = (Σ ω_i P_i⁻¹)⁻¹
-    cov = 0.5 * (cov + np.swapaxes(cov, -1, -2))
-    fused = group.retract(means[starts], (cov @ vec_sum[..., None])[..., 0])
-    # x = x₁ ⊞ P Σ ω_i P_i⁻¹ δ_i. Single paths are copied exactly, and a fusion less
-    # tight than its best single path gives way to that path.
-    single = counts == 1
-    fused[single], cov[single] = means[starts[single]], covs[starts[single]]
-    best_log = np.minimum.reduceat(logdet, starts)
-    worse = ~single & (-neg_logdet > best_log)
-    if worse.any():
-        is_best = logdet <= best_log[grp]
-        best = np.minimum.reduceat(np.where(is_best, np.arange(m), m), starts)
-        fused[worse], cov[worse] = means[best[worse]], covs[best[worse]]
-    return fused, cov, d2
-
-
 def reanchor(
     table: EdgeTable | nx.Graph,
     roots: Mapping[str, PoseEstimate],
@@ -353,6 +229,7 @@ def reanchor(
     Raises:
         RelationError: If roots are missing from the graph, or mix epochs or spaces.
         ContradictionError: If two paths to one anchor disagree beyond the gate.
+        ValueError: If ``gate_probability`` is not in ``(0, 1)``.
     """
     if not roots:
         raise RelationError("re-anchoring needs at least one grounded anchor")

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from anchoring.accuracy import AccuracyRequirement
+from anchoring.kalman import gate_threshold
 from anchoring.poses import (
     GROUPS,
     PoseEstimate,
@@ -24,11 +25,7 @@ from anchoring.poses import (
     propagate,
     space_of,
 )
-from anchoring.relations.reanchor import (
-    ContradictionError,
-    RelationError,
-    gate_threshold,
-)
+from anchoring.relations.errors import ContradictionError, RelationError
 
 __all__ = [
     "ContradictionError",

@@ -19,9 +19,9 @@ import numpy as np
 
 from anchoring.accuracy import AccuracyRequirement
 from anchoring.poses import GROUPS, PoseEstimate, Space, check_covariance
+from anchoring.relations.errors import RelationError
 from anchoring.relations.net import GroundReport, RelationNet
 from anchoring.relations.reanchor import reanchor
-from anchoring.relations.relation import RelationError
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -12,10 +12,12 @@ from hypothesis import strategies as st
 
 from anchoring.poses import GROUPS, PoseEstimate, Space, se2_compose, se2_relative
 from anchoring.poses_se3 import se3_exp
+from anchoring.relations import fusion as relations_fusion
 from anchoring.relations import reanchor as relations_reanchor
 from anchoring.relations import relation
+from anchoring.relations.fusion import fuse_paths
 from anchoring.relations.net import RelationNet
-from anchoring.relations.reanchor import fuse_paths, reanchor
+from anchoring.relations.reanchor import reanchor
 from anchoring.relations.relation import (
     ContradictionError,
     NetConfig,
@@ -499,8 +501,8 @@ def test_mixing_pose_spaces_is_refused_before_any_change() -> None:
         net.ground(PoseEstimate("arm", np.eye(4), np.eye(6) * 1e-4, 1))
 
 
-def test_reanchor_doctests_pass() -> None:
-    result = doctest.testmod(relations_reanchor)
+def test_fusion_doctests_pass() -> None:
+    result = doctest.testmod(relations_fusion)
     assert result.attempted > 0
     assert result.failed == 0
 
