@@ -13,10 +13,9 @@ A definition says ``lit ↔ AND(¬l1, ..., ¬lk)`` for the clauses ``lit ∨ l1 
 only when nothing can change the definition: no action writes it or what it reads, it is in
 no ``oneof``, and it reads no defined atom (nor is read by one).
 
-In a :class:`planner.belief.factored.Belief` such an atom is *lazy*: :func:`settle` moves it to
-the known part when it is constant over the factors it reads, :func:`materialize` puts it into a
-factor (the merge of those it reads; :func:`planner.belief.factored.materialize`) when a query,
-an observation or a condition reads it.
+In a :class:`planner.belief.factored.Belief` such an atom is *lazy*: in no factor, settled into
+the known part when it is constant over the factors it reads, put into a factor when something
+reads it (:func:`planner.belief.factored.settle`, :func:`planner.belief.factored.materialize`).
 """
 
 from __future__ import annotations
@@ -24,7 +23,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from planner.belief.factor import Factor
 from planner.grounding.ground import GroundTask
 
 Literal = tuple[int, bool]
@@ -177,79 +175,3 @@ def _definition(atom: int, clauses: Sequence[Clause]) -> Definition | None:
         # lit ∨ l1 ∨ ... ∨ lk and ¬lit ∨ ¬li: lit ↔ ¬(l1 ∨ ... ∨ lk).
         return Definition(atom, pos, neg, negated=lit)
     return None
-
-
-#: Entries of :attr:`planner.belief.derived.Definitions.constant` kept before it is emptied.
-CONSTANT_MEMO = 200_000
-
-
-def settle(
-    known: int,
-    factors: Sequence[Factor],
-    lazy: int,
-    defs: Definitions | None,
-    changed: int,
-) -> tuple[int, int]:
-    """Move the lazy atoms constant over the factors they read into ``known``.
-
-    Only the atoms reading ``changed`` are checked (-1: all); whether a definition is
-    constant over given factors is remembered in ``defs.constant``.
-
-    Returns:
-        The new known part and lazy mask.
-    """
-    assert defs is not None
-    free = 0
-    for f in factors:
-        free |= f.mask
-    for d in defs.items:
-        bit = 1 << d.atom
-        if not lazy & bit or not d.reads & changed:
-            continue
-        if not d.reads & free:
-            value: bool | None = d.value(known)
-        else:
-            value = _constant(d, known, factors, defs)
-        if value is None:
-            continue
-        lazy &= ~bit
-        if value:
-            known |= bit
-    return known, lazy
-
-
-def _constant(
-    d: Definition, known: int, factors: Sequence[Factor], defs: Definitions
-) -> bool | None:
-    """Return the value of ``d`` if it is the same in every state, else None.
-
-    ``d`` reads a factor atom, and every factor atom takes both values, so its disjunction
-    cannot be false everywhere: it is constant (true) exactly when one literal holds in
-    the known part, or when one of the factors it reads makes a literal true in each of
-    its values (the factors are independent: otherwise a value falsifying every literal
-    could be picked from each).
-    """
-    outside = d.reads & ~_union(factors)
-    if known & d.pos & outside or ~known & d.neg & outside:
-        return not d.negated
-    for f in factors:
-        if not f.mask & d.reads:
-            continue
-        key = (d.atom, f)
-        always = defs.constant.get(key)
-        if always is None:
-            pos, neg = d.pos & f.mask, d.neg & f.mask
-            always = all(v & pos or ~v & neg for v in f.values)
-            if len(defs.constant) >= CONSTANT_MEMO:
-                defs.constant.clear()  # a memo, not a record: bound its memory
-            defs.constant[key] = always
-        if always:
-            return not d.negated
-    return None
-
-
-def _union(factors: Sequence[Factor]) -> int:
-    m = 0
-    for f in factors:
-        m |= f.mask
-    return m

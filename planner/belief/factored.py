@@ -9,18 +9,18 @@ combinations. The initial factors are the constraint-linked groups of hidden ato
 (:mod:`planner.belief.initial`): ctp's 100 edges give 100 factors of two values (2^100 worlds in
 200 values), colorballs one factor per ball position and per ball colour.
 
-Factors merge only when an action's conditional effect has an uncertain condition (the merged
-factor is the joint values of the factors its condition and effects touch), and they shrink
-when an effect or an observation makes an atom known, so the size follows the problem's
-*width* — how many hidden atoms interact — not its number of worlds. The operations are exact:
+**Invariant**: every atom of a factor takes both values in it (constant atoms move to the known
+part, :meth:`Belief.make`), so a conjunction of literals is known exactly when it mentions no
+factor atom and holds in the known part.
 
-* **invariant**: every atom of a factor takes both values in it (constant atoms move to the
-  known part), so a conjunction of literals is known exactly when it mentions no factor atom
-  and holds in the known part — the common precondition costs two mask tests;
-* :func:`known` decides any formula: conjunctions part by part, a disjunction by independent
-  groups of disjuncts (a clause fails in some world iff each factor can falsify its part), the
-  rest by enumerating the joint values of the factors it touches;
-* :func:`progress` applies an action to all states, :func:`split` partitions by an outcome.
+**Lazy atoms**: a hidden atom the constraints define as a function of others
+(:mod:`planner.belief.derived`) is in no factor. It is uncertain, its value computed in every
+state the belief yields; :func:`settle` moves it to the known part once it is constant over the
+factors it reads, and :func:`materialize` puts it into a factor (the merge of those it reads)
+when a query, an observation or a condition reads it.
+
+What a belief knows is decided in :mod:`planner.belief.queries`; what an action does to it in
+:mod:`planner.belief.progression`.
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ import math
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
-from planner import formula as fm
-from planner.belief.derived import Definitions, settle
+from planner.belief.compiled import atoms_mask, test_of
+from planner.belief.derived import Definition, Definitions
 from planner.belief.factor import Factor, mask_of, merge
 from planner.belief.initial import (
     GROUP_LIMIT,
@@ -43,9 +43,10 @@ from planner.belief.initial import (
     world_structure,
 )
 from planner.formula import Formula
-from planner.grounding.ground import GroundAction, GroundTask
+from planner.grounding.ground import GroundTask
 
 __all__ = [
+    "CONSTANT_MEMO",
     "GROUP_LIMIT",
     "Belief",
     "Factor",
@@ -54,13 +55,10 @@ __all__ = [
     "initial_belief",
     "initial_worlds",
     "iter_worlds",
-    "known",
-    "known_applicable",
     "known_true_mask",
-    "outcome",
-    "progress",
+    "materialize",
     "sample_worlds",
-    "split",
+    "settle",
     "uncertain_mask",
 ]
 
@@ -276,11 +274,11 @@ class Belief:
 
     def restrict(self, formula: Formula) -> Belief | None:
         """Return the states of the belief that satisfy ``formula`` (``None`` if none)."""
-        mask = _atoms_mask(formula)
+        mask = atoms_mask(formula)
         if mask & self.lazy:
             return materialize(self, mask & self.lazy).restrict(formula)
         touched = [f for f in self.factors if f.mask & mask]
-        test = _test(formula)
+        test = test_of(formula)
         if not touched:
             return self if test(self.known) else None
         merged = merge(touched)
@@ -320,32 +318,71 @@ def materialize(belief: Belief, atoms: int) -> Belief:
     return Belief(belief.known, tuple(factors), belief.lazy & ~atoms, defs)
 
 
-_ATOMS: dict[Formula, int] = {}
-_TESTS: dict[Formula, fm.Test] = {}
-_LITERALS: dict[Formula, tuple[int, int] | None] = {}
+#: Entries of :attr:`planner.belief.derived.Definitions.constant` kept before it is emptied.
+CONSTANT_MEMO = 200_000
 
 
-def _atoms_mask(f: Formula) -> int:
-    m = _ATOMS.get(f)
-    if m is None:
-        m = 0
-        for a in fm.atoms_of(f):
-            m |= 1 << a
-        _ATOMS[f] = m
-    return m
+def settle(
+    known: int,
+    factors: Sequence[Factor],
+    lazy: int,
+    defs: Definitions | None,
+    changed: int,
+) -> tuple[int, int]:
+    """Move the lazy atoms constant over the factors they read into ``known``.
+
+    Only the atoms reading ``changed`` are checked (-1: all); whether a definition is
+    constant over given factors is remembered in ``defs.constant``.
+
+    Returns:
+        The new known part and lazy mask.
+    """
+    assert defs is not None
+    free = mask_of(factors)
+    for d in defs.items:
+        bit = 1 << d.atom
+        if not lazy & bit or not d.reads & changed:
+            continue
+        if not d.reads & free:
+            value: bool | None = d.value(known)
+        else:
+            value = _constant(d, known, factors, defs)
+        if value is None:
+            continue
+        lazy &= ~bit
+        if value:
+            known |= bit
+    return known, lazy
 
 
-def _test(f: Formula) -> fm.Test:
-    t = _TESTS.get(f)
-    if t is None:
-        t = _TESTS[f] = fm.compile_test(f)
-    return t
+def _constant(
+    d: Definition, known: int, factors: Sequence[Factor], defs: Definitions
+) -> bool | None:
+    """Return the value of ``d`` if it is the same in every state, else None.
 
-
-def _literals(f: Formula) -> tuple[int, int] | None:
-    if f not in _LITERALS:
-        _LITERALS[f] = fm.literal_masks(f)
-    return _LITERALS[f]
+    ``d`` reads a factor atom, and every factor atom takes both values, so its disjunction
+    cannot be false everywhere: it is constant (true) exactly when one literal holds in
+    the known part, or when one of the factors it reads makes a literal true in each of
+    its values (the factors are independent: otherwise a value falsifying every literal
+    could be picked from each).
+    """
+    outside = d.reads & ~mask_of(factors)
+    if known & d.pos & outside or ~known & d.neg & outside:
+        return not d.negated
+    for f in factors:
+        if not f.mask & d.reads:
+            continue
+        key = (d.atom, f)
+        always = defs.constant.get(key)
+        if always is None:
+            pos, neg = d.pos & f.mask, d.neg & f.mask
+            always = all(v & pos or ~v & neg for v in f.values)
+            if len(defs.constant) >= CONSTANT_MEMO:
+                defs.constant.clear()  # a memo, not a record: bound its memory
+            defs.constant[key] = always
+        if always:
+            return not d.negated
+    return None
 
 
 def initial_belief(task: GroundTask, limit: int = GROUP_LIMIT) -> Belief:
@@ -370,196 +407,6 @@ def initial_belief(task: GroundTask, limit: int = GROUP_LIMIT) -> Belief:
     if not definitions.items:
         return Belief.make(task.init & ~hidden, factors)
     return Belief.make(task.init & ~hidden, factors, definitions.mask, definitions)
-
-
-def known(belief: Belief, formula: Formula) -> bool:
-    """Return whether ``formula`` holds in every state of ``belief`` (exactly)."""
-    mask = _atoms_mask(formula)
-    if not mask & belief.free:
-        return _test(formula)(belief.known)
-    literals = _literals(formula)
-    if literals is not None:
-        return False  # a literal on a factor atom: that atom takes both values
-    if mask & belief.lazy:
-        belief = materialize(belief, mask)
-    tag = formula[0]
-    if tag == "and":
-        return all(known(belief, part) for part in formula[1])
-    touched = [f for f in belief.factors if f.mask & mask]
-    if tag == "or" and len(touched) > 1:
-        groups = _independent(formula[1], touched)
-        if len(groups) > 1:
-            return any(known(belief, fm.disjoin(g)) for g in groups)
-    test = _test(formula)
-    base = belief.known
-    return all(
-        test(base | sum(combo))
-        for combo in itertools.product(*(f.values for f in touched))
-    )
-
-
-def _independent(parts: Sequence[Formula], factors: Sequence[Factor]) -> list[list]:
-    """Group ``parts`` so that no two groups touch the same factor."""
-    groups: list[tuple[int, list[Formula]]] = []  # (factor atoms touched, parts)
-    for part in parts:
-        m = _atoms_mask(part)
-        reach = mask_of(f for f in factors if f.mask & m)
-        joined = [part]
-        keep = []
-        for g_mask, g_parts in groups:
-            if reach and g_mask & reach:
-                reach |= g_mask
-                joined = g_parts + joined
-            else:
-                keep.append((g_mask, g_parts))
-        keep.append((reach, joined))
-        groups = keep
-    return [g for _, g in groups]
-
-
-def satisfying(belief: Belief, formula: Formula) -> int:
-    """Return how many states of ``belief`` satisfy ``formula`` (independent parts apart)."""
-    mask = _atoms_mask(formula)
-    if mask & belief.lazy:
-        belief = materialize(belief, mask)
-    touched = [f for f in belief.factors if f.mask & mask]
-    total = belief.count
-    if not touched:
-        return total if _test(formula)(belief.known) else 0
-    parts = formula[1] if formula[0] == "and" else (formula,)
-    untouched = math.prod(len(f.values) for f in belief.factors if not f.mask & mask)
-    count = untouched
-    for group in _independent(parts, touched):
-        g = fm.conjoin(group)
-        g_mask = _atoms_mask(g)
-        g_factors = [f for f in touched if f.mask & g_mask]
-        test = _test(g)
-        count *= sum(
-            1
-            for combo in itertools.product(*(f.values for f in g_factors))
-            if test(belief.known | sum(combo))
-        )
-        if not count:
-            return 0
-    return count
-
-
-def known_applicable(action: GroundAction, belief: Belief) -> bool:
-    """Return whether ``action``'s precondition holds in every state of ``belief``."""
-    return known(belief, action.pre)
-
-
-def progress(action: GroundAction, belief: Belief) -> Belief:
-    """Apply ``action`` to every state of ``belief``."""
-    if belief.lazy:
-        reads = 0
-        for cond, _, _ in action.conditional:
-            reads |= _atoms_mask(cond)
-        belief = materialize(belief, reads)
-    free = belief.free
-    lazy, defs = belief.lazy, belief.defs
-    uncertain = [
-        (cond, c_add | c_del)
-        for cond, c_add, c_del in action.conditional
-        if _atoms_mask(cond) & free
-    ]
-    if not uncertain:
-        after = action.apply(belief.known)
-        written = action.add | action.delete
-        for test, (_, c_add, c_del) in zip(
-            action.cond_tests, action.conditional, strict=True
-        ):
-            if test(belief.known):
-                written |= c_add | c_del
-        if not written & free:
-            return Belief(after, belief.factors, lazy, defs)
-        kept = [f for f in belief.factors if not f.mask & written]
-        cut = [
-            Factor(f.mask & ~written, frozenset(v & ~written for v in f.values))
-            for f in belief.factors
-            if f.mask & written and f.mask & ~written
-        ]
-        return Belief.rebuilt(
-            after & ~mask_of(kept) & ~mask_of(cut), kept, cut, lazy, defs
-        )
-    reach = 0
-    for cond, effects in uncertain:
-        reach |= _atoms_mask(cond) | effects
-    touched = [f for f in belief.factors if f.mask & reach]
-    rest = [f for f in belief.factors if not f.mask & reach]
-    mask = mask_of(touched) | (reach & ~free) & _effect_atoms(uncertain)
-    values = frozenset(
-        action.apply(belief.known | sum(combo)) & mask
-        for combo in itertools.product(*(f.values for f in touched))
-    )
-    # The other atoms change the same way in every state: take them from one.
-    probe = action.apply(belief.known | sum(min(f.values) for f in touched))
-    written = action.add | action.delete
-    for test, (_, c_add, c_del) in zip(
-        action.cond_tests, action.conditional, strict=True
-    ):
-        if test(belief.known):
-            written |= c_add | c_del
-    written &= ~mask
-    kept = [f for f in rest if not f.mask & written]
-    cut = [
-        Factor(f.mask & ~written, frozenset(v & ~written for v in f.values))
-        for f in rest
-        if f.mask & written and f.mask & ~written
-    ]
-    known_part = probe & ~mask & ~mask_of(kept) & ~mask_of(cut)
-    return Belief.rebuilt(known_part, kept, [*cut, Factor(mask, values)], lazy, defs)
-
-
-def _effect_atoms(uncertain: Sequence[tuple[Formula, int]]) -> int:
-    m = 0
-    for _, effects in uncertain:
-        m |= effects
-    return m
-
-
-def outcome(action: GroundAction, state: int) -> tuple[bool, ...]:
-    """Return the values of the atoms ``action`` observes in ``state`` (read, not applied)."""
-    return tuple(bool(state >> a & 1) for a in action.observes)
-
-
-def split(action: GroundAction, belief: Belief) -> dict[tuple[bool, ...], Belief]:
-    """Return the beliefs after sensing ``action`` in ``belief``, by outcome (high first).
-
-    The action's effects apply first (:func:`progress`); the outcome is what it observes in
-    the states after them. Factors are independent, so the outcomes are the combinations
-    of each touched factor's own partition by the observed atoms it holds.
-    """
-    if action.has_effects:
-        belief = progress(action, belief)
-    observed = 0
-    for a in action.observes:
-        observed |= 1 << a
-    if observed & belief.lazy:
-        belief = materialize(belief, observed)
-    touched = [f for f in belief.factors if f.mask & observed]
-    if not touched:
-        return {outcome(action, belief.known): belief}
-    rest = [f for f in belief.factors if not f.mask & observed]
-    partitions = []
-    for f in touched:
-        parts: dict[int, set[int]] = {}
-        r = f.mask & observed
-        for v in f.values:
-            parts.setdefault(v & r, set()).add(v)
-        partitions.append(
-            [
-                (seen, Factor(f.mask, frozenset(vs)))
-                for seen, vs in sorted(parts.items())
-            ]
-        )
-    out: dict[tuple[bool, ...], Belief] = {}
-    for combo in itertools.product(*partitions):
-        seen = belief.known | sum(s for s, _ in combo)
-        out[outcome(action, seen)] = Belief.rebuilt(
-            belief.known, rest, [f for _, f in combo], belief.lazy, belief.defs
-        )
-    return dict(sorted(out.items(), reverse=True))
 
 
 def uncertain_mask(belief: Belief) -> int:

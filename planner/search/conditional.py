@@ -32,15 +32,9 @@ import time
 from collections.abc import Sequence
 
 from planner import formula as fm
-from planner.belief.factored import (
-    Belief,
-    known,
-    known_applicable,
-    known_true_mask,
-    progress,
-    split,
-    uncertain_mask,
-)
+from planner.belief.factored import Belief, known_true_mask, uncertain_mask
+from planner.belief.progression import progress, split
+from planner.belief.queries import known, known_applicable
 from planner.classical.engines import CallResult, CallStatus, ClassicalEngine, Query
 from planner.classical.state_space import written_atoms
 from planner.grounding.ground import GroundAction, GroundTask

@@ -11,15 +11,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from planner import formula as fm
-from planner.belief.factored import (
-    Belief,
-    known_applicable,
-    known_true_mask,
-    progress,
-    satisfying,
-    split,
-    uncertain_mask,
-)
+from planner.belief.factored import Belief, known_true_mask, uncertain_mask
+from planner.belief.progression import progress, split
+from planner.belief.queries import known_applicable, satisfying
 from planner.classical.state_space import key_actions, keyed, written_atoms
 from planner.grounding.ground import GroundAction, GroundTask
 

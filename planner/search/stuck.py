@@ -20,7 +20,9 @@ from collections.abc import Callable, Sequence
 from typing import Protocol
 
 from planner import formula as fm
-from planner.belief.factored import Belief, known_applicable, progress, split
+from planner.belief.factored import Belief
+from planner.belief.progression import progress, split
+from planner.belief.queries import known_applicable
 from planner.classical.engines import CallResult, CallStatus, Query
 from planner.grounding.ground import GroundAction, GroundTask
 from planner.plan import ActionNode, Plan, SenseNode

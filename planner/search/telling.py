@@ -27,7 +27,8 @@ from dataclasses import dataclass
 
 from planner import formula as fm
 from planner.belief.factor import Factor
-from planner.belief.factored import Belief, known_applicable
+from planner.belief.factored import Belief
+from planner.belief.queries import known_applicable
 from planner.classical.state_space import key_actions, keyed, written_atoms
 from planner.grounding.ground import GroundAction, GroundTask
 from planner.search.sensing import WAY_BELIEFS

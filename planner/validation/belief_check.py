@@ -20,7 +20,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from planner import formula as fm
-from planner.belief.factored import Belief, known, known_applicable, progress, split
+from planner.belief.factored import Belief
+from planner.belief.progression import progress, split
+from planner.belief.queries import known, known_applicable
 from planner.grounding.ground import GroundTask
 from planner.plan import ActionNode, FailNode, Node, Plan
 

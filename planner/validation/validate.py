@@ -23,9 +23,9 @@ from planner.belief.factored import (
     count_worlds,
     initial_belief,
     iter_worlds,
-    outcome,
     sample_worlds,
 )
+from planner.belief.progression import outcome
 from planner.grounding.ground import GroundTask
 from planner.plan import ActionNode, FailNode, Plan, SenseNode, has_fail
 from planner.validation.belief_check import BeliefChecker, BeliefFailure

@@ -29,7 +29,8 @@ from planner import (
     solve,
     validate,
 )
-from planner.belief.factored import initial_belief, split
+from planner.belief.factored import initial_belief
+from planner.belief.progression import split
 from planner.validation.dead_ends import has_plan
 
 DOMAIN = """(define (domain keyhunt)

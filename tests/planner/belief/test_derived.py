@@ -5,16 +5,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planner.belief.derived import Definition, find_definitions
-from planner.belief.factored import (
-    initial_belief,
-    iter_worlds,
-    known,
-    known_applicable,
-    progress,
-    satisfying,
-    split,
-)
+from planner.belief.factored import initial_belief, iter_worlds
 from planner.belief.initial import _solve_group, world_structure
+from planner.belief.progression import progress, split
+from planner.belief.queries import known, known_applicable, satisfying
 from planner.formula import compile_test
 from planner.grounding.ground import ground
 from planner.reading.pddl import read_problem
@@ -124,8 +118,9 @@ def test_settle_finds_a_definition_constant_exactly_when_it_is(
 ):
     from itertools import product
 
-    from planner.belief.derived import Definitions, settle
+    from planner.belief.derived import Definitions
     from planner.belief.factor import Factor
+    from planner.belief.factored import settle
 
     # Factors over disjoint 3-atom blocks (atoms 0-8), values given as 3-bit patterns;
     # the defined atom is 9 and reads any of atoms 0-8 (pos and neg disjoint).

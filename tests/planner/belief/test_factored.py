@@ -16,17 +16,9 @@ from unified_planning.shortcuts import (
     UserType,
 )
 
-from planner.belief.factored import (
-    Belief,
-    Factor,
-    initial_belief,
-    initial_worlds,
-    known,
-    known_applicable,
-    progress,
-    satisfying,
-    split,
-)
+from planner.belief.factored import Belief, Factor, initial_belief, initial_worlds
+from planner.belief.progression import progress, split
+from planner.belief.queries import known, known_applicable, satisfying
 from planner.grounding.ground import ground
 from planner.plan import ActionNode, SenseNode
 from planner.reading.pddl import read_problem

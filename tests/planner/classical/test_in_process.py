@@ -137,7 +137,8 @@ def test_wumpus05_is_planned_in_process_with_the_other_tie_break() -> None:
 
 
 def test_a_remembered_failure_keeps_its_step_for_every_root(corridor) -> None:  # noqa: F811
-    from planner.belief.factored import initial_belief, progress
+    from planner.belief.factored import initial_belief
+    from planner.belief.progression import progress
     from planner.plan import ActionNode
     from planner.validation.belief_check import BeliefChecker
 

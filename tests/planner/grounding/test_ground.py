@@ -1,6 +1,7 @@
 import pytest
 
-from planner.belief.factored import count_worlds, initial_belief, initial_worlds, split
+from planner.belief.factored import count_worlds, initial_belief, initial_worlds
+from planner.belief.progression import split
 from planner.grounding.ground import GroundingError, ground
 from planner.reading.pddl import read_problem
 
