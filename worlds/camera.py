@@ -14,6 +14,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 from worlds.bullet import pybullet as p
@@ -168,7 +169,11 @@ def render(
         physicsClientId=client,
     )
     shape = (config.height, config.width)
-    rgb = np.asarray(rgba, dtype=np.uint8).reshape(*shape, 4)[..., :3]
+    # A contiguous copy without the alpha channel: every detector reads the
+    # colour planes, and strided reads of the fresh buffer cost more than this.
+    rgb = cv2.cvtColor(
+        np.asarray(rgba, dtype=np.uint8).reshape(*shape, 4), cv2.COLOR_RGBA2RGB
+    )
     z = linear_depth(
         np.asarray(depth, dtype=np.float64).reshape(shape), config.near, config.far
     )

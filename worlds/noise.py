@@ -104,14 +104,13 @@ def perturb_attributes(
     [0, 1]; lengths stay positive.
     """
     out = dict(attributes)
-    eps = rng.normal(0.0, 1.0, 6)
-    out["hue"] = (attributes["hue"] + model.hue_sd * eps[0]) % 360.0
-    out["saturation"] = float(
-        np.clip(attributes["saturation"] + model.sv_sd * eps[1], 0, 1)
-    )
-    out["value"] = float(np.clip(attributes["value"] + model.sv_sd * eps[2], 0, 1))
+    e = rng.normal(0.0, 1.0, 6).tolist()  # floats: scalar maths, no array calls
+    out["hue"] = (attributes["hue"] + model.hue_sd * e[0]) % 360.0
+    saturation = attributes["saturation"] + model.sv_sd * e[1]
+    out["saturation"] = min(1.0, max(0.0, saturation))
+    out["value"] = min(1.0, max(0.0, attributes["value"] + model.sv_sd * e[2]))
     for i, key in enumerate(("width", "height")):
-        out[key] = attributes[key] * max(1e-3, 1.0 + model.size_rel_sd * eps[3 + i])
+        out[key] = attributes[key] * max(1e-3, 1.0 + model.size_rel_sd * e[3 + i])
     out["size"] = max(out["width"], out["height"])
-    out["yaw"] = (attributes["yaw"] + math.sqrt(model.yaw_var) * eps[5]) % 180.0
+    out["yaw"] = (attributes["yaw"] + math.sqrt(model.yaw_var) * e[5]) % 180.0
     return out

@@ -115,10 +115,9 @@ class Percept:
         for key, value in self.attributes.items():
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"attribute {key!r} is not finite: {value}")
-        cov = np.asarray(self.position_cov, dtype=float)
-        if cov.shape != (3, 3) or not np.all(np.isfinite(cov)):
+        if not _finite_3x3(self.position_cov):
             raise ValueError("position_cov must be a finite 3×3 matrix")
-        if np.abs(cov - cov.T).max() > 1e-12 or np.linalg.eigvalsh(cov).min() < -1e-12:
+        if not symmetric_psd(self.position_cov):
             raise ValueError("position_cov must be symmetric positive semi-definite")
         if self.shape not in SHAPES:
             raise ValueError(f"shape must be one of {SHAPES}, got {self.shape!r}")
@@ -130,6 +129,47 @@ class Percept:
             raise ValueError(f"bbox must be (u_min, v_min, u_max, v_max): {self.bbox}")
         # Freeze the mapping so a percept cannot be edited after the fact.
         object.__setattr__(self, "attributes", Attributes(self.attributes))
+
+
+def _finite_3x3(cov: RobotCovariance) -> bool:
+    """Say whether a covariance is three rows of three finite numbers."""
+    try:
+        return len(cov) == 3 and all(
+            len(row) == 3 and all(map(math.isfinite, row)) for row in cov
+        )
+    except TypeError:  # not numbers, or not rows
+        return False
+
+
+def symmetric_psd(cov: RobotCovariance, tol: float = 1e-12) -> bool:
+    """Say whether a finite 3×3 matrix is symmetric positive semi-definite.
+
+    Symmetric within ``tol``, and no eigenvalue below ``-tol``. A matrix whose
+    seven principal minors are all positive is positive definite (Sylvester's
+    criterion), which settles most covariances without an eigen-decomposition;
+    the others (singular or nearly so, or indefinite) go to ``eigvalsh``.
+
+    >>> symmetric_psd(((2.0, 1.0, 0.0), (1.0, 2.0, 0.0), (0.0, 0.0, 1.0)))
+    True
+    >>> symmetric_psd(((1.0, 2.0, 0.0), (2.0, 1.0, 0.0), (0.0, 0.0, 1.0)))
+    False
+    >>> symmetric_psd(((1.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
+    True
+    """
+    (a, b, c), (d, e, f), (g, h, i) = cov
+    if abs(b - d) > tol or abs(c - g) > tol or abs(f - h) > tol:
+        return False
+    if (
+        a > 0.0
+        and e > 0.0
+        and i > 0.0
+        and a * e - b * b > 0.0
+        and a * i - c * c > 0.0
+        and e * i - f * f > 0.0
+        and a * (e * i - f * f) - b * (b * i - f * c) + c * (b * f - e * c) > 0.0
+    ):
+        return True
+    return bool(np.linalg.eigvalsh(np.asarray(cov, dtype=float)).min() >= -tol)
 
 
 def diagonal_cov(

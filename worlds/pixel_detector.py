@@ -45,7 +45,7 @@ from worlds.noise import NoiseModel, scaled_noise
 from worlds.percepts import Percept, Technique
 from worlds.pixel_faults import corrupt_regions
 from worlds.regions import measure, summarise
-from worlds.segmentation import SegmenterConfig, segment
+from worlds.segmentation import SegmenterConfig, outline_pairs, segment
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,7 +125,7 @@ def segment_regions(
         monocular=config.monocular,
         config=replace(segmenter, min_pixels=config.min_pixels),
     )
-    stats = summarise(seg.labels, seg.count, frame.rgb, seg.depth, seg.heights)
+    stats = summarise(seg, frame.rgb)
     features = region_features(stats, frame.basis, config.fov_deg, seg.labels.shape)
     return seg.labels, seg.depth, stats, features
 
@@ -145,24 +145,30 @@ def visible_outlines(
     """Return each listed region's share of outline pixels nothing nearer hides.
 
     An outline pixel is hidden when its outside neighbour is beyond the image
-    border or a pixel of another region more than 3% nearer.
+    border or a pixel of another region more than 3% nearer. Only the outline's
+    pixel pairs (:func:`worlds.segmentation.outline_pairs`) and the border are
+    read.
     """
-    h, w = labels.shape
+    n = len(indices)
     lut = np.full(int(labels.max()) + 2, -1, dtype=np.int64)
-    lut[np.asarray(indices, dtype=np.int64) + 1] = np.arange(len(indices))
-    mine = lut[labels + 1]
-    outline = np.zeros(len(indices))
-    hidden = np.zeros(len(indices))
-    padded = np.pad(labels, 1, constant_values=-3)  # -3: beyond the image
-    depth = np.pad(z, 1, constant_values=0.0)
-    inside = mine >= 0
-    for dv, du in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-        nb = padded[1 + dv : 1 + dv + h, 1 + du : 1 + du + w]
-        nz = depth[1 + dv : 1 + dv + h, 1 + du : 1 + du + w]
-        edge = inside & (nb != labels)
-        occluded = edge & ((nb == -3) | ((nb >= 0) & (nz < 0.97 * z)))
-        outline += np.bincount(mine[edge], minlength=len(indices))
-        hidden += np.bincount(mine[occluded], minlength=len(indices))
+    lut[np.asarray(indices, dtype=np.int64) + 1] = np.arange(n)
+    flat, zf = labels.reshape(-1), z.reshape(-1)
+    outline = np.zeros(n)
+    hidden = np.zeros(n)
+    for at, other in outline_pairs(labels):
+        la, lb, za, zb = flat[at], flat[other], zf[at], zf[other]
+        for own, nb, z_own, z_nb in ((la, lb, za, zb), (lb, la, zb, za)):
+            mine = lut[own + 1]
+            inside = mine >= 0
+            mine = mine[inside]
+            occluded = (nb[inside] >= 0) & (z_nb[inside] < 0.97 * z_own[inside])
+            outline += np.bincount(mine, minlength=n)
+            hidden += np.bincount(mine[occluded], minlength=n)
+    for border in (labels[0], labels[-1], labels[:, 0], labels[:, -1]):
+        mine = lut[border + 1]
+        beyond = np.bincount(mine[mine >= 0], minlength=n)  # a side off the image
+        outline += beyond
+        hidden += beyond
     return 1.0 - hidden / np.maximum(outline, 1.0)
 
 

@@ -8,10 +8,10 @@ an index per pixel; nothing here knows what a region is of.
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from worlds.camera import CameraConfig, Frame
 from worlds.geometry import tan_half_fovs
+from worlds.segmentation import Segmentation
 
 
 def measure(
@@ -36,46 +36,44 @@ def measure(
     idx = region[sel]
     pixels = np.bincount(idx, minlength=count).astype(float)
     safe = np.maximum(pixels, 1.0)
-    rgb = frame.rgb.reshape(-1, 3)[sel].astype(float)
+    picked = frame.rgb.reshape(-1, 3)[sel]
+    r, g, b = (picked[:, k].astype(np.float64) for k in range(3))
     mean_rgb = (
-        np.stack(
-            [np.bincount(idx, rgb[:, k], minlength=count) for k in range(3)], axis=1
-        )
+        np.stack([np.bincount(idx, c, minlength=count) for c in (r, g, b)], axis=1)
         / safe[:, None]
     )
     # Back-project each pixel: P = eye + z (f + x_n tan(h/2) r + y_n tan(v/2) u).
+    # The ray is a column term plus a row term: two table look-ups a coordinate.
     th, tv = tan_half_fovs(config.fov_deg, w, h)
     v_px, u_px = np.divmod(sel, w)
-    xn = (2.0 * (u_px + 0.5) / w - 1.0) * th
-    yn = (1.0 - 2.0 * (v_px + 0.5) / h) * tv
-    f, r, up = frame.basis
-    rays = f + xn[:, None] * r + yn[:, None] * up  # unit forward component
+    xn = (2.0 * (np.arange(w) + 0.5) / w - 1.0) * th
+    yn = (1.0 - 2.0 * (np.arange(h) + 0.5) / h) * tv
+    f, right, up = frame.basis
+    rays = [
+        (f[k] + xn * right[k])[u_px] + (yn * up[k])[v_px] for k in range(3)
+    ]  # unit forward component
     if config.monocular:
         # Flat-ground assumption: eye_z + t ray_z = 0, t is also the axial depth.
-        down = np.minimum(rays[:, 2], -1e-9)
-        z = -frame.eye[2] / down
+        z = -frame.eye[2] / np.minimum(rays[2], -1e-9)
     else:
-        z = frame.depth.ravel()[sel]
-    pts = frame.eye + z[:, None] * rays
+        z = frame.depth.reshape(-1)[sel]
+    pts = [frame.eye[k] + z * rays[k] for k in range(3)]
     if config.top_surface is not None:
         # Keep each region's top face only (within the tolerance of its highest
         # point): seen from above, its centroid is the axis of an upright object.
         top = np.full(count, -np.inf)
-        np.maximum.at(top, idx, pts[:, 2])
-        keep = pts[:, 2] >= top[idx] - config.top_surface
-        c_idx, c_pts = idx[keep], pts[keep]
+        np.maximum.at(top, idx, pts[2])
+        keep = pts[2] >= top[idx] - config.top_surface
+        c_idx, c_pts = idx[keep], [c[keep] for c in pts]
     else:
         c_idx, c_pts = idx, pts
     c_safe = np.maximum(np.bincount(c_idx, minlength=count), 1.0)
     centroid = (
-        np.stack(
-            [np.bincount(c_idx, c_pts[:, k], minlength=count) for k in range(3)],
-            axis=1,
-        )
+        np.stack([np.bincount(c_idx, c, minlength=count) for c in c_pts], axis=1)
         / c_safe[:, None]
     )  # c = Σ P / n
-    dx = c_pts[:, 0] - centroid[c_idx, 0]
-    dy = c_pts[:, 1] - centroid[c_idx, 1]
+    dx = c_pts[0] - centroid[c_idx, 0]
+    dy = c_pts[1] - centroid[c_idx, 1]
     moments = (
         np.stack(
             [
@@ -88,15 +86,16 @@ def measure(
     )  # second central moments of the measured surface in x, y
     mean_depth = np.bincount(idx, z, minlength=count) / safe
     bbox = _boxes(idx, u_px, v_px, count, w, h)
-    hi, lo = rgb.max(axis=1), rgb.min(axis=1)
+    hi = np.maximum(np.maximum(r, g), b)
+    lo = np.minimum(np.minimum(r, g), b)
     is_white = (hi > 150.0) & (
         hi - lo < 0.2 * hi
     )  # bright and unsaturated (V > 0.6, S < 0.2)
     white = np.bincount(idx, is_white.astype(float), minlength=count)
     low = np.full(count, np.inf)
     high = np.full(count, -np.inf)
-    np.minimum.at(low, idx, pts[:, 2])
-    np.maximum.at(high, idx, pts[:, 2])
+    np.minimum.at(low, idx, pts[2])
+    np.maximum.at(high, idx, pts[2])
     return {
         "low": low,
         "high": high,
@@ -127,67 +126,61 @@ def _boxes(
     return bbox
 
 
-def summarise(
-    labels: np.ndarray,
-    count: int,
-    rgb: np.ndarray,
-    depth: np.ndarray,
-    height_z: np.ndarray,
-) -> dict[str, np.ndarray]:
+def summarise(seg: Segmentation, rgb: np.ndarray) -> dict[str, np.ndarray]:
     """Summarise every region cheaply, for the classifier: all regions at once.
 
-    Pixel counts and boxes are exact; the means (colour, depth), the share of
-    label-white pixels and the lowest and highest point are taken over every
-    ``stride``-th pixel in both directions, the stride keeping about 320×240
-    samples (1 up to that size, 2 at 640×480).
+    Pixel counts and boxes are the segmentation's (exact); the means (colour,
+    depth), the share of label-white pixels and the lowest and highest point
+    are taken over every ``stride``-th pixel in both directions, the stride
+    keeping about 320×240 samples (1 up to that size, 2 at 640×480).
 
     Args:
-        labels: Region index per pixel (H×W), -1 for none.
-        count: Number of regions.
+        seg: The regions (labels, depth and heights per pixel, counts, boxes).
         rgb: Colour image (H×W×3).
-        depth: Axial depth (H×W, m).
-        height_z: World height of each pixel's point (H×W, m).
 
     Returns:
         Arrays indexed by region: ``pixels``, ``rgb`` (mean), ``depth`` (mean),
         ``bbox`` (u0, v0, u1, v1), ``white`` (label-white pixels, scaled to
         the full image), ``low`` and ``high`` (m).
     """
+    labels, count = seg.labels, seg.count
     h, w = labels.shape
-    pixels = np.bincount((labels + 1).ravel(), minlength=count + 1)[1:].astype(float)
-    bbox = np.zeros((count, 4), dtype=int)
-    for k, found in enumerate(ndimage.find_objects(labels + 1, max_label=count)):
-        if found is not None:
-            rows, cols = found
-            bbox[k] = (cols.start, rows.start, cols.stop - 1, rows.stop - 1)
+    pixels = seg.pixels.astype(float)
     stride = max(1, round(w / 320))
     sub = labels[::stride, ::stride].ravel()
     sel = np.flatnonzero(sub >= 0)
     idx = sub[sel]
     n = np.maximum(np.bincount(idx, minlength=count).astype(float), 1.0)
-    colour = rgb[::stride, ::stride].reshape(-1, 3)[sel].astype(np.float32)
+    # One contiguous plane per channel: a maximum over three planes is far
+    # cheaper than over an axis of length three, and bincount is given the
+    # float64 weights it sums in (float32 ones take a slow conversion).
+    channels = [
+        rgb[::stride, ::stride, k].ravel()[sel].astype(np.float32) for k in range(3)
+    ]
     mean_rgb = (
         np.stack(
-            [np.bincount(idx, colour[:, k], minlength=count) for k in range(3)], axis=1
+            [np.bincount(idx, c.astype(np.float64), minlength=count) for c in channels],
+            axis=1,
         )
         / n[:, None]
     )
-    mean_depth = (
-        np.bincount(idx, depth[::stride, ::stride].ravel()[sel], minlength=count) / n
-    )
-    hi, lo = colour.max(axis=1), colour.min(axis=1)
+    zs = seg.depth[::stride, ::stride].ravel()[sel].astype(np.float64)
+    mean_depth = np.bincount(idx, zs, minlength=count) / n
+    r, g, b = channels
+    hi = np.maximum(np.maximum(r, g), b)
+    lo = np.minimum(np.minimum(r, g), b)
     is_white = (hi > 150.0) & (hi - lo < 0.2 * hi)  # bright and unsaturated
     white = np.bincount(idx, is_white, minlength=count) / n * pixels
-    zs = height_z[::stride, ::stride].ravel()[sel]
+    heights = seg.heights[::stride, ::stride].ravel()[sel]
     low = np.full(count, np.inf)
     high = np.full(count, -np.inf)
-    np.minimum.at(low, idx, zs)
-    np.maximum.at(high, idx, zs)
+    np.minimum.at(low, idx, heights)
+    np.maximum.at(high, idx, heights)
     return {
         "pixels": pixels,
         "rgb": mean_rgb,
         "depth": mean_depth,
-        "bbox": bbox,
+        "bbox": seg.bbox.astype(int),
         "white": white,
         "low": low,
         "high": high,

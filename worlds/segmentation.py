@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from scipy import ndimage
 
 from worlds.geometry import focal_px, tan_half_fovs
 
@@ -85,12 +86,16 @@ class Segmentation:
             monocular camera where the pixel's ray meets the ground.
         heights: World height of each pixel's point (H×W, m; 0 on the ground
             plane of a monocular camera).
+        pixels: Each region's pixel count (``count``,).
+        bbox: Each region's pixel box ``(u0, v0, u1, v1)`` (``count`` × 4).
     """
 
     labels: np.ndarray
     count: int
     depth: np.ndarray
     heights: np.ndarray
+    pixels: np.ndarray
+    bbox: np.ndarray
 
 
 @functools.lru_cache(maxsize=16)
@@ -130,17 +135,33 @@ def ground_depth(
 def _chroma(
     rgb: np.ndarray, brightness: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """Return the two chroma planes and (if asked) the log brightness (H×W each)."""
-    c = rgb.astype(np.float32)
-    r, g, b = c[..., 0], c[..., 1], c[..., 2]
+    """Return the two chroma planes and (if asked) the log brightness (H×W each).
+
+    Computed in place on a few float32 planes: every image-sized temporary is
+    memory the allocator must fault in again on the next frame.
+    """
+    r, g, b = cv2.split(np.ascontiguousarray(rgb))  # three contiguous planes
     hi = np.maximum(np.maximum(r, g), b)
     lo = np.minimum(np.minimum(r, g), b)
-    scale = 1.0 / np.maximum(hi, 1.0)
+    hi_f = hi.astype(np.float32)
+    scale = np.maximum(hi_f, 1.0)
+    np.divide(1.0, scale, out=scale)
     # Opponent axes scaled by saturation: a grey of any brightness is (0, 0).
-    weight = np.minimum((hi - lo) * scale * 4.0, 1.0) * scale
-    o1 = (r - g) * weight
-    o2 = (r + g - 2.0 * b) * (weight / 1.7320508)
-    return o1, o2, np.log(np.maximum(hi, 1.0)) if brightness else None
+    weight = np.subtract(hi, lo, dtype=np.float32)
+    weight *= scale
+    weight *= 4.0
+    np.minimum(weight, 1.0, out=weight)
+    weight *= scale
+    o1 = np.subtract(r, g, dtype=np.float32)
+    o1 *= weight
+    o2 = np.add(r, g, dtype=np.float32)
+    o2 -= 2.0 * b.astype(np.float32)
+    weight /= 1.7320508
+    o2 *= weight
+    log_b = None
+    if brightness:
+        log_b = np.log(np.maximum(hi_f, 1.0, out=hi_f), out=hi_f)
+    return o1, o2, log_b
 
 
 def _pair(axis: int, lo: int | None, hi: int | None) -> tuple[slice, ...]:
@@ -158,9 +179,12 @@ def _slope(z: np.ndarray, height_z: np.ndarray, focal: float) -> np.ndarray:
     vertical one (a box's side).
     """
     rise = np.empty_like(height_z)
-    rise[1:-1] = np.abs(height_z[:-2] - height_z[2:])
+    np.subtract(height_z[:-2], height_z[2:], out=rise[1:-1])
+    np.abs(rise, out=rise)
     rise[0], rise[-1] = rise[1], rise[-2]
-    return rise * (0.5 * focal) / np.maximum(z, 1e-6)
+    rise *= 0.5 * focal
+    rise /= np.maximum(z, 1e-6)
+    return rise
 
 
 def _cuts(
@@ -187,7 +211,8 @@ def _cuts(
     """
     o1, o2, log_b = _chroma(rgb, monocular)
     chroma2 = config.chroma * config.chroma
-    w = 1.0 / np.maximum(z, 1e-6)
+    w = np.maximum(z, 1e-6)
+    np.divide(1.0, w, out=w)
     step = 1.0 / focal  # one pixel's angle
     jump = config.depth_jump * step
     crease = config.crease * step
@@ -198,27 +223,53 @@ def _cuts(
     out = []
     for axis in (1, 0):
         a, b = _pair(axis, None, -1), _pair(axis, 1, None)
-        d1, d2 = o1[a] - o1[b], o2[a] - o2[b]
-        cut = d1 * d1 + d2 * d2 > chroma2
+        d1 = np.subtract(o1[a], o1[b])
+        d1 *= d1
+        d2 = np.subtract(o2[a], o2[b])
+        d2 *= d2
+        d1 += d2
+        cut = d1 > chroma2
         if log_b is not None:
-            cut |= np.abs(log_b[a] - log_b[b]) > math.log(config.brightness)
+            np.subtract(log_b[a], log_b[b], out=d1)
+            cut |= np.abs(d1, out=d1) > math.log(config.brightness)
             out.append(cut)
             continue
         wa, wb = w[a], w[b]
-        near = np.maximum(wa, wb)
-        cut |= np.abs(wa - wb) > jump * near  # |Δw| / w > k / f
+        near = np.maximum(wa, wb, out=d2)
+        np.subtract(wa, wb, out=d1)
+        cut |= np.abs(d1, out=d1) > np.multiply(near, jump)  # |Δw| / w > k / f
         # Kink across the pair (k, k + 1): slope right of it minus slope left.
         n = z.shape[axis]
-        kink = (w[_pair(axis, 3, n)] - w[_pair(axis, 2, n - 1)]) - (
-            w[_pair(axis, 1, n - 2)] - w[_pair(axis, 0, n - 3)]
-        )
         inner = _pair(axis, 1, n - 2)
-        cut[inner] |= kink > crease * near[inner]
+        kink = d1[inner]  # d1's buffer, reused
+        np.subtract(w[_pair(axis, 3, n)], w[_pair(axis, 2, n - 1)], out=kink)
+        kink -= np.subtract(w[_pair(axis, 1, n - 2)], w[_pair(axis, 0, n - 3)])
+        bound = near[inner] * crease
+        cut[inner] |= kink > bound
         if flat is not None and upright is not None:
             mixed = (flat[a] & upright[b]) | (upright[a] & flat[b])
-            cut[inner] |= mixed[inner] & (kink > -crease * near[inner])
+            np.negative(bound, out=bound)
+            cut[inner] |= mixed[inner] & (kink > bound)
         out.append(cut)
     return out[0], out[1]
+
+
+def point_heights(
+    eye: np.ndarray, basis: np.ndarray, z: np.ndarray, fov_deg: float
+) -> np.ndarray:
+    """Return the world height of each pixel's point at axial depth ``z`` (H×W, m).
+
+    ``Z = eye_z + z (f_z + x_n r_z + y_n u_z)``; the ray's vertical component is
+    a column term plus a row term, so it is one broadcast sum, not three
+    image-sized products.
+    """
+    height, width = z.shape
+    xn, yn = ray_grid(width, height, fov_deg)
+    f, r, up = basis
+    ray_z = (f[2] + xn[0] * r[2])[None, :] + (yn[:, 0] * up[2])[:, None]
+    ray_z *= z
+    ray_z += float(eye[2])
+    return ray_z
 
 
 def segment(
@@ -249,15 +300,12 @@ def segment(
     """
     config = config or SegmenterConfig()
     height, width = depth.shape
+    height_z = None
     if monocular:
         z = ground_depth(eye, basis, depth.shape, fov_deg)
     else:
         z = depth.astype(np.float32)
-    height_z = None
-    if not monocular:
-        xn, yn = ray_grid(width, height, fov_deg)
-        f, r, up = basis
-        height_z = float(eye[2]) + z * (f[2] + xn * r[2] + yn * up[2])
+        height_z = point_heights(eye, basis, z, fov_deg)
     cut_h, cut_v = _cuts(z, rgb, config, focal_px(fov_deg, height), monocular, height_z)
     edge = np.zeros((height, width), dtype=bool)
     # The farther pixel of a cut pair is the cut one.
@@ -269,40 +317,51 @@ def segment(
     edge[:-1] |= cut_v & ~far_v
     sky = depth >= 0.999 * far if not monocular else np.zeros_like(edge)
     keep = (~edge & ~sky).view(np.uint8)
-    count, labels = cv2.connectedComponents(keep, connectivity=4, ltype=cv2.CV_32S)
+    count, components = cv2.connectedComponents(keep, connectivity=4, ltype=cv2.CV_32S)
+    labels = np.asarray(components, dtype=np.int32)  # no copy: already int32
     labels -= 1  # background (cut or sky) becomes -1
     labels[sky] = -2  # never filled
     _fill_cut_pixels(labels, z, rgb)
+    # Components are numbered 1 .. count - 1 (the label + 1); 0 is no region.
+    target = np.arange(count)
     if not monocular:  # without depth every region is at the ground's
-        _merge_markings(labels, z, count)
-    # Drop tiny regions, renumber the rest 0..k-1 (-1: no region).
-    sizes = np.bincount((labels + 2).ravel(), minlength=count + 1)[2:]
+        target = _markings(labels, z, count)
+    area = np.bincount((labels + 2).ravel(), minlength=count + 1)[1:]
+    area[0] = 0
+    sizes = np.bincount(target, area, minlength=count)  # after the merge
     kept = np.flatnonzero(sizes >= config.min_pixels)
-    lut = np.full(count + 1, -1, dtype=np.int32)
-    lut[kept + 2] = np.arange(kept.size, dtype=np.int32)
-    labels = lut[(labels + 2).astype(np.intp)]
+    kept = kept[kept > 0]
+    renumber = np.full(count, -1, dtype=np.int32)
+    renumber[kept] = np.arange(kept.size, dtype=np.int32)
+    # Index by label + 2: sky (-2) and unlabelled (-1) are no region.
+    lut = np.concatenate([np.array([-1], dtype=np.int32), renumber[target]])
+    labels = lut.take(labels + 2)
+    bbox = np.zeros((kept.size, 4), dtype=int)
+    for k, (rows, cols) in enumerate(ndimage.find_objects(labels + 1, kept.size)):
+        bbox[k] = (cols.start, rows.start, cols.stop - 1, rows.stop - 1)
     if height_z is None:
         height_z = np.zeros_like(z)
-    return Segmentation(labels, int(kept.size), z, height_z)
+    return Segmentation(labels, int(kept.size), z, height_z, sizes[kept], bbox)
 
 
 def _fill_cut_pixels(labels: np.ndarray, z: np.ndarray, rgb: np.ndarray) -> None:
     """Give each unlabelled pixel (-1) the label of its most similar 4-neighbour.
 
     Two passes, so a cut line two pixels wide is filled too; similarity is the
-    relative depth difference plus the colour difference.
+    relative depth difference plus the colour difference. Only the cut pixels
+    and their neighbours are read.
     """
     h, w = labels.shape
     flat = labels.reshape(-1)  # a view: labels is C-contiguous
     zf = z.reshape(-1)
-    colour = rgb.reshape(-1, 3).astype(np.int16)
+    colour = rgb.reshape(-1, 3)
+    idx = np.flatnonzero(flat == -1)
     for _ in range(2):
-        idx = np.flatnonzero(flat == -1)
         if not idx.size:
             return
         u = idx % w
         zi = np.maximum(zf[idx], 1e-6)
-        ci = colour[idx]
+        ci = colour[idx].astype(np.int16)
         best = np.full(idx.size, np.inf, dtype=np.float32)
         choice = np.full(idx.size, -1, dtype=np.int32)
         for offset, ok in (
@@ -314,11 +373,32 @@ def _fill_cut_pixels(labels: np.ndarray, z: np.ndarray, rgb: np.ndarray) -> None
             j = np.where(ok, idx + offset, idx)
             lab = flat[j]
             cost = np.abs(zf[j] - zi) / zi
-            cost += np.abs(colour[j] - ci).sum(axis=1) * (1.0 / 255.0)
+            d = np.abs(colour[j].astype(np.int16) - ci)
+            cost += (d[:, 0] + d[:, 1] + d[:, 2]) * (1.0 / 255.0)
             better = ok & (lab >= 0) & (cost < best)
             best[better] = cost[better]
             choice[better] = lab[better]
         flat[idx] = choice
+        idx = idx[choice < 0]  # still unlabelled: the second pass's
+
+
+def outline_pairs(labels: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Return the neighbouring pixel pairs of different labels, per direction.
+
+    Two pairs of flat-index arrays: each pixel and its right neighbour, each
+    pixel and the one below, where the two labels differ (an outline). Found
+    on the flattened image, so every array is contiguous.
+
+    >>> [(a.tolist(), b.tolist()) for a, b in outline_pairs(np.array([[0, 1], [0, 0]]))]
+    [([0], [1]), ([1], [3])]
+    """
+    h, w = labels.shape
+    flat = labels.reshape(-1)
+    across = flat[:-1] != flat[1:]
+    across[w - 1 :: w] = False  # a row's last pixel has no right neighbour
+    right = np.flatnonzero(across)
+    down = np.flatnonzero(flat[:-w] != flat[w:])
+    return [(right, right + 1), (down, down + w)]
 
 
 #: A region enclosed by one other whose outline lies within this share of its
@@ -326,55 +406,47 @@ def _fill_cut_pixels(labels: np.ndarray, z: np.ndarray, rgb: np.ndarray) -> None
 MARKING_DEPTH = 0.02
 
 
-def _merge_markings(labels: np.ndarray, z: np.ndarray, count: int) -> None:
-    """Merge every region that is a marking on a surface into that surface.
+def _markings(labels: np.ndarray, z: np.ndarray, count: int) -> np.ndarray:
+    """Return the component each component merges into (itself unless a marking).
 
     A marking (a label, a sticker) is a region whose whole outline borders one
     single other region at the same depth (within :data:`MARKING_DEPTH`): no
     occluding edge anywhere around it. An object in front of a surface has
     one (a depth jump along its top at least); a label does not, though a cut
     may separate it (it stands a few millimetres proud of its face).
+
+    Args:
+        labels: Component label per pixel (H×W): ``k - 1`` for component k,
+            -1 unlabelled, -2 sky.
+        z: Axial depth per pixel.
+        count: Number of components, with the background (0).
+
+    Returns:
+        An array (``count``,): component -> the component it joins.
     """
-    h, w = labels.shape
-    neighbour = np.full(count + 1, -1, dtype=np.int64)  # the one neighbour seen
-    several = np.zeros(count + 1, dtype=bool)
-    stepped = np.zeros(count + 1, dtype=bool)
-    offset = labels.astype(np.int64) + 1  # -2 (sky) -> -1, -1 -> 0, k -> k + 1
-    for axis in (0, 1):
-        a = (
-            (slice(None, -1), slice(None))
-            if axis == 0
-            else (slice(None), slice(None, -1))
-        )
-        b = (
-            (slice(1, None), slice(None))
-            if axis == 0
-            else (slice(None), slice(1, None))
-        )
-        la, lb = offset[a], offset[b]
-        edge = la != lb
-        far = np.abs(z[a] - z[b]) > MARKING_DEPTH * np.minimum(z[a], z[b])
-        for mine, other in ((la, lb), (lb, la)):
-            own = mine[edge]
-            nb = other[edge]
+    offset = labels + 1  # -2 (sky) -> -1, -1 -> 0, component k -> k
+    lowest = np.full(count, count, dtype=np.int64)  # neighbours seen, min / max
+    highest = np.full(count, -1, dtype=np.int64)
+    stepped = np.zeros(count, dtype=bool)
+    zf = z.reshape(-1)
+    for at, other in outline_pairs(offset):
+        la, lb = offset.reshape(-1)[at], offset.reshape(-1)[other]
+        za, zb = zf[at], zf[other]
+        step = np.abs(za - zb) > MARKING_DEPTH * np.minimum(za, zb)
+        for own, nb in ((la, lb), (lb, la)):
             valid = own > 0
-            own, nb, step = own[valid], nb[valid], far[edge][valid]
-            np.logical_or.at(stepped, own, step | (nb <= 0))
-            first = neighbour[own]
-            unset = first < 0
-            neighbour[own[unset]] = nb[unset]
-            np.logical_or.at(several, own, neighbour[own] != nb)
+            own, nb, far = own[valid], nb[valid], step[valid]
+            np.logical_or.at(stepped, own, far | (nb <= 0))
+            np.minimum.at(lowest, own, nb)
+            np.maximum.at(highest, own, nb)
     # Border regions are not enclosed: the image edge is part of their outline.
     for border in (offset[0], offset[-1], offset[:, 0], offset[:, -1]):
         stepped[border[border > 0]] = True
-    marking = (neighbour > 0) & ~several & ~stepped
+    marking = (highest > 0) & (lowest == highest) & ~stepped
     marking[0] = False
-    if not marking.any():
-        return
-    target = np.arange(count + 1)
-    target[marking] = neighbour[marking]
+    target = np.arange(count)
+    target[marking] = highest[marking]
     # A marking on a marking goes to the surface under both.
     for _ in range(3):
         target = target[target]
-    merged = target[offset.clip(min=0)] - 1
-    labels[...] = np.where(offset > 0, merged, labels)
+    return target

@@ -22,7 +22,9 @@ from executor.errors import CliError
 
 HELP = "camera percept cycle (render + extraction) rate with N objects in view"
 
-TARGET_HZ = 30.0
+#: The rate targets (Hz, one core, 20 objects) by image size; 30 Hz for the rest.
+TARGETS_HZ = {(320, 240): 100.0, (640, 480): 30.0}
+DEFAULT_TARGET_HZ = 30.0
 
 #: Bounds of the image's sides (px): the renderer's smallest useful image, and
 #: the largest it renders without running out of memory (far larger ones crash
@@ -82,12 +84,13 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result))
     else:
-        verdict = "meets" if cpu_hz >= TARGET_HZ else "misses"
+        target = TARGETS_HZ.get((args.width, args.height), DEFAULT_TARGET_HZ)
+        verdict = "meets" if cpu_hz >= target else "misses"
         line = (
             f"perception ({args.detector}): {cpu_hz:.1f} Hz ({1000.0 / cpu_hz:.1f} ms "
             f"CPU a cycle) with {in_view} objects detected at "
             f"{args.width}x{args.height} on one core ({verdict} the "
-            f"{TARGET_HZ:.0f} Hz target); wall-clock {hz:.1f} Hz"
+            f"{target:.0f} Hz target); wall-clock {hz:.1f} Hz"
         )
         if "oracle_ratio" in result:
             line += f"; oracle {result['oracle_hz']} Hz, ratio {result['oracle_ratio']}"

@@ -12,7 +12,7 @@ import worlds
 from worlds.camera import Frame
 from worlds.custom import CustomWorld, box, cylinder
 from worlds.layout import Layout, Placed, Scenery
-from worlds.segmentation import SegmenterConfig, segment
+from worlds.segmentation import Segmentation, SegmenterConfig, segment
 
 FLOOR = Scenery((3.0, 3.0, 0.01), (1.5, 0.0, -0.01), (0.6, 0.6, 0.55, 1.0))
 ROBOT = worlds.RobotConfig(camera_pitch_deg=-20.0, nose_offset=None)
@@ -27,8 +27,8 @@ def _frame(*objects: Placed) -> tuple[Frame, dict[str, int], worlds.CameraConfig
         return frame, bodies, world.camera_config
 
 
-def _regions(frame: Frame, config: worlds.CameraConfig) -> np.ndarray:
-    seg = segment(
+def _segment(frame: Frame, config: worlds.CameraConfig) -> Segmentation:
+    return segment(
         frame.rgb,
         frame.depth,
         frame.eye,
@@ -37,7 +37,10 @@ def _regions(frame: Frame, config: worlds.CameraConfig) -> np.ndarray:
         config.far,
         config=SegmenterConfig(min_pixels=config.min_pixels),
     )
-    return seg.labels
+
+
+def _regions(frame: Frame, config: worlds.CameraConfig) -> np.ndarray:
+    return _segment(frame, config).labels
 
 
 def _cover(labels: np.ndarray, frame: Frame, body: int) -> dict[int, float]:
@@ -115,3 +118,15 @@ def test_an_object_on_the_floor_is_cut_from_it_at_the_crease() -> None:
     assert frame.seg is not None
     floor = (frame.seg & 0xFFFFFF) != bodies["crate"]
     assert np.mean(labels[floor] == region) < 0.01
+
+
+def test_region_counts_and_boxes_are_those_of_the_labels() -> None:
+    a = box("a", "crate", (0.3, 0.3, 0.3), WHITE)
+    pole = cylinder("pole", "pole", 0.03, 0.9, (0.8, 0.2, 0.1, 1.0))
+    frame, _, config = _frame(Placed(a, 2.0, 0.4), Placed(pole, 1.5, 0.0))
+    seg = _segment(frame, config)
+    assert seg.count >= 3 and seg.labels.max() == seg.count - 1
+    assert seg.pixels.tolist() == np.bincount(seg.labels[seg.labels >= 0]).tolist()
+    for k in range(seg.count):
+        rows, cols = np.nonzero(seg.labels == k)
+        assert seg.bbox[k].tolist() == [cols.min(), rows.min(), cols.max(), rows.max()]

@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from worlds import CameraRequest, Percept, Technique, make_world
-from worlds.percepts import diagonal_cov
+from worlds.percepts import diagonal_cov, symmetric_psd
 
 GOOD = dict(
     percept_id=7,
@@ -109,3 +109,14 @@ def test_diagonal_covariances_are_valid_percept_covariances(variances, pid) -> N
     )
     cov = np.asarray(percept.position_cov)
     assert np.allclose(cov, cov.T) and np.linalg.eigvalsh(cov).min() >= 0.0
+
+
+@given(
+    st.lists(st.floats(-1.0, 1.0), min_size=9, max_size=9),
+    st.floats(-0.5, 0.5),
+)
+def test_the_psd_check_agrees_with_the_eigenvalues(entries, shift) -> None:
+    a = np.reshape(entries, (3, 3))
+    cov = a @ a.T + shift * np.eye(3)  # symmetric; definite, singular or not
+    rows = tuple(tuple(float(v) for v in row) for row in cov)
+    assert symmetric_psd(rows) == bool(np.linalg.eigvalsh(cov).min() >= -1e-12)
