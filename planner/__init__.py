@@ -32,9 +32,9 @@ _EXPORTS: dict[str, str] = {
     "node_to_json": "planner.formats.json_plan",
     "plan_from_document": "planner.formats.document",
     "result_to_json": "planner.formats.json_plan",
-    "to_dot": "planner.formats.text",
+    "to_dot": "planner.formats.dot",
     "to_lisp": "planner.formats.lisp",
-    "to_tree": "planner.formats.text",
+    "to_tree": "planner.formats.tree",
     "GroundTask": "planner.grounding.ground",
     "GroundingError": "planner.grounding.ground",
     "ground": "planner.grounding.ground",
@@ -72,6 +72,7 @@ if TYPE_CHECKING:  # the names as the type checker sees them
     )
     from planner.formats.common import FORMATS, PlanFormatError  # noqa: F401
     from planner.formats.document import plan_from_document  # noqa: F401
+    from planner.formats.dot import to_dot  # noqa: F401
     from planner.formats.json_plan import (  # noqa: F401
         json_text,
         node_from_json,
@@ -79,7 +80,7 @@ if TYPE_CHECKING:  # the names as the type checker sees them
         result_to_json,
     )
     from planner.formats.lisp import to_lisp  # noqa: F401
-    from planner.formats.text import to_dot, to_tree  # noqa: F401
+    from planner.formats.tree import to_tree  # noqa: F401
     from planner.grounding.ground import GroundingError, GroundTask, ground  # noqa: F401
     from planner.plan import (  # noqa: F401
         FAIL,

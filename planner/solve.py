@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import sys
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -291,14 +293,39 @@ def _search(
         SearchFailed: neither run found a plan.
         SearchTimeout: the deadline passed.
     """
-    if first is not None:
-        for later_first in (True, False):
-            first.later_first = later_first
-            try:
-                return ConditionalSearch(task, first, limits).run(worlds)
-            except SearchFailed:
-                pass
-    return ConditionalSearch(task, engine, limits).run(worlds)
+    with _recursion_room(FRAMES_PER_LEVEL * limits.max_depth):
+        if first is not None:
+            for later_first in (True, False):
+                first.later_first = later_first
+                try:
+                    return ConditionalSearch(task, first, limits).run(worlds)
+                except SearchFailed:
+                    pass
+        return ConditionalSearch(task, engine, limits).run(worlds)
+
+
+#: Python frames the conditional search takes per level of nested sub-plans, at most
+#: (a belief's search, its walk, the nodes built after it, the stuck walk's way).
+FRAMES_PER_LEVEL = 6
+
+
+@contextmanager
+def _recursion_room(frames: int) -> Iterator[None]:
+    """Let the recursion go ``frames`` deeper than it may now, for the ``with`` block.
+
+    The search recurses once per level of sub-plans that the sample worlds' plans do not
+    walk (a sensing outcome planned anew); ``SearchLimits.max_depth`` bounds those levels,
+    not Python's default limit of a thousand frames. From CPython 3.11 on, Python-to-Python
+    calls take no C stack, so the deeper limit costs memory only where it is used; before,
+    they do, and the limit stays as it is (a deeper search ends in ``RecursionError``).
+    """
+    before = sys.getrecursionlimit()
+    if sys.version_info >= (3, 11):
+        sys.setrecursionlimit(before + frames)
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(before)
 
 
 def _check_fail_leaves(task: GroundTask, plan: Plan) -> tuple[int, str, str]:

@@ -1,4 +1,4 @@
-"""``anchorplan validate``: execute a JSON plan in every initial world of a problem."""
+"""``anchorplan validate``: execute a plan file in every initial world of a problem."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from executor.commands.plan import load_problem
 from executor.errors import EXIT_FAILED, EXIT_OK, CliError
 from planner.reading.files import FileTextError, read_text
 
-HELP = "check a JSON conditional plan against every initial world of a problem"
+HELP = "check a conditional plan file against every initial world of a problem"
 
 #: The most initial worlds executed one by one.
 MAX_WORLDS = 1 << 20
@@ -23,8 +23,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "plan",
         type=arguments.file_name,
-        help="plan file: JSON, as `anchorplan plan --format json` writes it (any "
-        "depth), or the Lisp form of `--format lisp` (at most 200 parentheses deep)",
+        help="plan file in any form `anchorplan plan --format` writes (json, lisp, "
+        "tree, dot), at any depth",
     )
     worlds = arguments.count(1, MAX_WORLDS)
     what = "initial worlds executed one by one; a sample of this many beyond it"

@@ -92,7 +92,12 @@ def bits(mask: int) -> list[int]:
     >>> bits(0b10110)
     [1, 2, 4]
     """
-    return [i for i in range(mask.bit_length()) if mask >> i & 1]
+    found: list[int] = []
+    while mask:  # one step per set bit (a shift per index is quadratic in the atoms)
+        low = mask & -mask
+        found.append(low.bit_length() - 1)
+        mask ^= low
+    return found
 
 
 def plan_path(

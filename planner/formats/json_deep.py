@@ -28,17 +28,36 @@ class _Text(str):
     """Literal output text on the encoder's stack (as opposed to a value to encode)."""
 
 
-def dumps(value: Any, indent: int | None = None) -> str:
+def dumps(value: Any, indent: int | None = None, max_levels: int | None = None) -> str:
     """Return ``value`` as JSON text, as ``json.dumps(value, indent=indent)`` would.
+
+    With ``max_levels``, what nests deeper than that many levels is written on one line
+    (as without ``indent``), so the text of a value thousands of levels deep grows with
+    its size, not with its size times its depth.
 
     Args:
         value: dicts (string keys), lists, tuples, strings, numbers, booleans and ``None``.
         indent: spaces per level, or ``None`` for one line.
-    """
-    item_sep = "," if indent is not None else ", "
+        max_levels: the deepest level indented (``None``: every level).
 
-    def newline(level: int) -> str:
-        return "" if indent is None else "\n" + " " * (indent * level)
+    >>> print(dumps({"a": {"b": [1, 2]}}, indent=1, max_levels=1))
+    {
+     "a": {"b": [1, 2]}
+    }
+    """
+
+    def flat(level: int) -> bool:
+        return indent is None or max_levels is not None and level > max_levels
+
+    def lead(level: int, first: bool) -> str:
+        """Return what comes before an item at ``level``: a comma, then a new line."""
+        if flat(level):
+            return "" if first else ", "
+        return ("" if first else ",") + "\n" + " " * (indent or 0) * level
+
+    def close(level: int) -> str:
+        """Return what comes before the end of a container whose items are at ``level``."""
+        return "" if flat(level) else "\n" + " " * (indent or 0) * (level - 1)
 
     out: list[str] = []
     stack: list[tuple[Any, int]] = [(value, 0)]
@@ -54,10 +73,10 @@ def dumps(value: Any, indent: int | None = None) -> str:
             out.append("{")
             pieces: list[tuple[Any, int]] = []
             for i, (key, child) in enumerate(item.items()):
-                lead = (item_sep if i else "") + newline(level + 1)
-                pieces.append((_Text(lead + json.dumps(str(key)) + ": "), level + 1))
+                text = lead(level + 1, i == 0) + json.dumps(str(key)) + ": "
+                pieces.append((_Text(text), level + 1))
                 pieces.append((child, level + 1))
-            pieces.append((_Text(newline(level) + "}"), level))
+            pieces.append((_Text(close(level + 1) + "}"), level))
             stack.extend(reversed(pieces))
         elif isinstance(item, (list, tuple)):
             if not item:
@@ -66,9 +85,9 @@ def dumps(value: Any, indent: int | None = None) -> str:
             out.append("[")
             pieces = []
             for i, child in enumerate(item):
-                pieces.append((_Text((item_sep if i else "") + newline(level + 1)), 0))
+                pieces.append((_Text(lead(level + 1, i == 0)), 0))
                 pieces.append((child, level + 1))
-            pieces.append((_Text(newline(level) + "]"), level))
+            pieces.append((_Text(close(level + 1) + "]"), level))
             stack.extend(reversed(pieces))
         else:
             out.append(json.dumps(item))

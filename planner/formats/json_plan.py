@@ -137,9 +137,17 @@ def node_from_json(value: Any) -> Plan:
     return root[0]
 
 
+#: The deepest level :func:`json_text` indents; deeper, a plan goes on in one line (a
+#: plan node nests its successor, so indenting every level grows as depth times size).
+INDENTED_LEVELS = 64
+
+
 def json_text(value: Any, indent: int | None = 2) -> str:
-    """Return JSON text of ``value`` (as ``json.dumps`` writes it) for plans of any depth."""
-    return json_deep.dumps(value, indent=indent)
+    """Return JSON text of ``value`` for plans of any depth.
+
+    As ``json.dumps`` writes it, down to :data:`INDENTED_LEVELS` levels; deeper, on one line.
+    """
+    return json_deep.dumps(value, indent=indent, max_levels=INDENTED_LEVELS)
 
 
 def result_to_json(result: Any) -> dict[str, Any]:

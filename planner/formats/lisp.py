@@ -13,13 +13,22 @@ True
 
 from __future__ import annotations
 
-from planner.formats.common import PlanFormatError, shared_nodes, shown
-from planner.plan import FAIL, ActionNode, FailNode, Node, Plan, SenseNode
+from planner.formats.common import (
+    Link,
+    PlanFormatError,
+    Proto,
+    assemble,
+    shared_nodes,
+    shown,
+)
+from planner.plan import FAIL, FailNode, Plan, SenseNode
 from planner.sexpr import SExpr, SExprError, parse_all
 
 
 def to_lisp(plan: Plan) -> str:
     """Return ``plan`` in the Lisp-like form of the seed paper (Section 4.1).
+
+    Written without recursion: a plan of any depth.
 
     >>> to_lisp(SenseNode("observe c", ("white-label c",), (((True,), None),)))
     '((observe c) (if ((white-label c . true)) (:success)))'
@@ -27,84 +36,101 @@ def to_lisp(plan: Plan) -> str:
     labels = shared_nodes(plan)
     seen: set[int] = set()
     out: list[str] = []
-    # Depth first with a stack (a plan thousands of sensing steps deep is written
-    # without recursing): text to write, or a sub-plan to write there.
-    stack: list[str | Plan] = [plan]
+    # A text to write, or a sub-plan to write in its place (in the order a recursive
+    # writer meets them, so a shared node is written whole where it is first met).
+    stack: list[str | tuple[Plan]] = [(plan,)]
     while stack:
         item = stack.pop()
         if isinstance(item, str):
             out.append(item)
             continue
-        node = item
+        (node,) = item
         if node is None:
             out.append("(:success)")
             continue
         if isinstance(node, FailNode):
             out.append("(:fail)")
             continue
-        items: list[list[str | Plan]] = []
+        items: list[str] = []
+        later: list[str | tuple[Plan]] = []
         while node is not None:
             if isinstance(node, FailNode):
-                items.append(["(:fail)"])
+                items.append("(:fail)")
                 break
             tag = labels.get(id(node))
             if tag is not None:
                 if id(node) in seen:
-                    items.append([f"(:goto {tag})"])
+                    items.append(f"(:goto {tag})")
                     break
                 seen.add(id(node))
-                items.append([f"(:label {tag})"])
-            items.append([f"({node.action})"])
-            if isinstance(node, ActionNode):
+                items.append(f"(:label {tag})")
+            items.append(f"({node.action})")
+            if not isinstance(node, SenseNode):
                 node = node.next
                 if node is None:
-                    items.append(["(:success)"])
+                    items.append("(:success)")
                 continue
             for outcome, child in node.branches:
                 facts = " ".join(
                     f"({atom} . {'true' if v else 'false'})"
                     for atom, v in zip(node.observes, outcome, strict=True)
                 )
-                items.append([f"(if ({facts}) ", child, ")"])
+                later += [f" (if ({facts}) ", (child,), ")"]
             break
-        pieces: list[str | Plan] = ["("]
-        for i, parts in enumerate(items):
-            pieces += ([" "] if i else []) + parts
-        pieces.append(")")
-        stack.extend(reversed(pieces))
+        out.append("(" + " ".join(items))
+        stack.append(")")
+        stack.extend(reversed(later))
     return "".join(out)
 
 
-_LEAVES: dict[str, Plan] = {":success": None, ":fail": FAIL}
-
-#: The deepest a Lisp plan nests its parentheses (a sensing step's branches are
-#: two levels below it, so about 100 sensing steps in a row); the reader recurses
-#: once per branch. A deeper plan is written and read as JSON, at any depth.
-MAX_DEPTH = 200
+_LEAVES: dict[str, Link] = {":success": None, ":fail": FAIL}
 
 
 def from_lisp(text: str) -> Plan:
     """Return the plan written in ``text``.
 
+    Read without recursion: a plan of any depth. A ``(:goto N)`` names a label written
+    before it.
+
     Raises:
-        PlanFormatError: for text that is not a plan in this form, or that nests
-            deeper than :data:`MAX_DEPTH`.
+        PlanFormatError: for text that is not a plan in this form.
     """
     try:
-        exprs = parse_all(text, max_depth=MAX_DEPTH)
+        exprs = parse_all(text, max_depth=text.count("(") + 1)
     except SExprError as error:
         raise PlanFormatError(f"not a Lisp plan: {error}") from None
     if len(exprs) != 1 or not isinstance(exprs[0], list):
         raise PlanFormatError("a Lisp plan is one parenthesised list of steps")
-    return _Reader().seq(exprs[0])
+    return _Reader().read(exprs[0])
 
 
 class _Reader:
-    def __init__(self) -> None:
-        self.labelled: dict[str, Node] = {}
+    """The steps of a Lisp plan as protos, sub-plans in the order they are written."""
 
-    def seq(self, expr: SExpr) -> Plan:
-        """Read one sub-plan: a leaf keyword, or a list of steps."""
+    def __init__(self) -> None:
+        self.protos: dict[int, Proto] = {}
+        self.labelled: dict[str, int] = {}
+
+    def read(self, expr: SExpr) -> Plan:
+        """Return the plan of the whole list ``expr``."""
+        root: list[Link] = [None]
+        # (sub-plan expression, where its link goes: a proto's branch list and index)
+        todo: list[tuple[SExpr, list[Link], int]] = [(expr, root, 0)]
+        branches: dict[int, tuple[str, tuple[str, ...], list, list[Link]]] = {}
+        while todo:
+            sub, slots, index = todo.pop()
+            slots[index] = self.seq(sub, branches, todo)
+        for key, (action, observes, outcomes, links) in branches.items():
+            self.protos[key] = Proto(
+                action, observes, tuple(zip(outcomes, links, strict=True))
+            )
+        return assemble(self.protos, root[0])
+
+    def seq(self, expr: SExpr, branches: dict, todo: list) -> Link:  # type: ignore[type-arg]
+        """Read one sub-plan: a leaf keyword, or a list of steps; return its first link.
+
+        The sub-plans of its last step's branches go on ``todo``, first one on top.
+        """
         if isinstance(expr, list) and len(expr) == 1 and isinstance(expr[0], str):
             if expr[0] in _LEAVES:
                 return _LEAVES[expr[0]]
@@ -114,10 +140,11 @@ class _Reader:
             raise PlanFormatError(
                 f"a sub-plan must be a list of steps, not {shown(expr)}"
             )
-        steps: list[tuple[str | None, str, list[list[SExpr]]]] = []
-        label: str | None = None
-        tail: Plan = None
+        keys: list[int] = []
+        tail: Link = None
         ended = False
+        label: str | None = None
+        sensing: list[list[SExpr]] = []
         i = 0
         while i < len(expr) and not ended:
             item = expr[i]
@@ -138,15 +165,22 @@ class _Reader:
                     f"a step must be (action args...), not {shown(item)}"
                 )
             else:
-                branches: list[list[SExpr]] = []
+                key = len(self.protos) + len(branches)
                 while (
                     i < len(expr) and isinstance(expr[i], list) and expr[i][0] == "if"
                 ):
-                    branches.append(expr[i])  # type: ignore[arg-type]
+                    sensing.append(expr[i])  # type: ignore[arg-type]
                     i += 1
-                steps.append((label, " ".join(item), branches))  # type: ignore[arg-type]
+                action = " ".join(item)  # type: ignore[arg-type]
+                if sensing:
+                    branches[key] = (action, (), [], [])
+                else:
+                    self.protos[key] = Proto(action, (), (((), None),))
+                keys.append(key)
+                if label is not None:
+                    self.labelled[label] = key
                 label = None
-                ended = bool(branches)  # a sensing step's branches end the list
+                ended = bool(sensing)  # a sensing step's branches end the list
         if i < len(expr):
             raise PlanFormatError(
                 f"steps after the end of a sub-plan: {shown(expr[i])}"
@@ -155,25 +189,25 @@ class _Reader:
             raise PlanFormatError(
                 "a sub-plan ends without (:success), (:fail) or a branch"
             )
-        node = tail
-        for label, action, branches in reversed(steps):
-            try:
-                node = (
-                    self.sense(action, branches)
-                    if branches
-                    else ActionNode(action, node)
-                )
-            except ValueError as error:
-                raise PlanFormatError(str(error)) from None
-            if label is not None:
-                self.labelled[label] = node
-        return node
+        for key, after in zip(keys, [*keys[1:], tail][: len(keys)], strict=True):
+            if key not in branches:
+                self.protos[key] = Proto(self.protos[key].action, (), (((), after),))
+        if sensing:
+            self._branches(keys[-1], sensing, branches, todo)
+        return keys[0] if keys else tail
 
-    def sense(self, action: str, branches: list[list[SExpr]]) -> SenseNode:
+    def _branches(
+        self,
+        key: int,
+        sensing: list[list[SExpr]],
+        branches: dict,
+        todo: list,  # type: ignore[type-arg]
+    ) -> None:
         """Read a sensing step's ``(if (facts) sub-plan)`` branches, in order."""
+        action, _, outcomes, links = branches[key]
         observes: tuple[str, ...] | None = None
-        out = []
-        for branch in branches:
+        subs = []
+        for branch in sensing:
             if len(branch) != 3 or not isinstance(branch[1], list):
                 raise PlanFormatError(
                     f"a branch must be (if (facts) plan): {shown(branch)}"
@@ -191,6 +225,9 @@ class _Reader:
                 observes = tuple(atoms)
             elif tuple(atoms) != observes:
                 raise PlanFormatError(f"the branches of {action!r} observe other atoms")
-            out.append((tuple(values), self.seq(branch[2])))
+            outcomes.append(tuple(values))
+            links.append(None)
+            subs.append(branch[2])
         assert observes is not None
-        return SenseNode(action, observes, tuple(out))
+        branches[key] = (action, observes, outcomes, links)
+        todo.extend((subs[j], links, j) for j in reversed(range(len(subs))))

@@ -141,6 +141,9 @@ class _Builder:
         self.em = env.expression_manager
         self.tm = env.type_manager
         self.types: dict[str, Any] = {}
+        # The problem's objects by name, as they are added (the problem's own lookup
+        # scans its list: quadratic in the objects over a whole problem).
+        self.objects: dict[str, Object] = {}
         self.ops = {
             "and": self.em.And,
             "or": self.em.Or,
@@ -176,14 +179,16 @@ class _Builder:
         for section in d.get(":constants", []):
             for names, kind in _names(section[1:], False):
                 for name in names:
-                    out.add_object(Object(name, self._type(kind), self.env))
+                    self._add_object(out, Object(name, self._type(kind), self.env))
         for section in d.get(":action", []):
             out.add_action(self._action(out, section))
         out.name = p["name"]
         for section in p.get(":objects", []):
             for names, kind in _names(section[1:], False):
                 for name in names:
-                    out.add_object(Object(name, self._type(kind), out.environment))
+                    self._add_object(
+                        out, Object(name, self._type(kind), out.environment)
+                    )
         (init,) = p.get(":init", [None])
         if init is None:
             raise _Outside("no :init")
@@ -193,6 +198,10 @@ class _Builder:
             raise _Outside("no goal, or not one")
         out.add_goal(self._exp(out, None, goals[0][1], {}))
         return out
+
+    def _add_object(self, problem: Problem, obj: Object) -> None:
+        problem.add_object(obj)
+        self.objects.setdefault(obj.name, obj)
 
     def _define(
         self, expr: SExpr, kind: str, allowed: tuple[str, ...]
@@ -421,8 +430,8 @@ class _Builder:
                 solved.append(self.em.ParameterExp(act.parameter(exp[1:])))
             elif problem.has_fluent(exp):
                 solved.append(self.em.FluentExp(problem.fluent(exp)))
-            elif problem.has_object(exp):
-                solved.append(self.em.ObjectExp(problem.object(exp)))
+            elif exp in self.objects:
+                solved.append(self.em.ObjectExp(self.objects[exp]))
             else:
                 raise _Outside(f"unknown name {exp}")
         (result,) = solved

@@ -129,7 +129,7 @@ class SearchLimits:
 
     deadline: float
     call_timeout: float = 60.0
-    max_depth: int = 2000
+    max_depth: int = 100_000
     world_tries: int = 3
     reuse_candidates: int = 6
     lookahead: int = 8

@@ -5,16 +5,20 @@ from __future__ import annotations
 from unified_planning.model import Problem
 from unified_planning.plans import ActionInstance, ContingentPlan, ContingentPlanNode
 
-from planner.plan import ActionNode, Node, Plan, is_leaf
+from planner.plan import ActionNode, Node, Plan, is_leaf, iter_nodes
 
 
 def to_contingent_plan(plan: Plan, problem: Problem) -> ContingentPlan:
     """Return ``plan`` as a unified-planning ``ContingentPlan`` over ``problem``'s actions.
 
-    A branch that ends in the goal has no child node in unified-planning's tree, and shared
-    sub-plans are expanded (unified-planning's plan is a tree). unified-planning's plan has no
-    failure leaf: a branch that ends in ``FAIL`` has no child either (the engine's result
-    counts the worlds that fail in ``metrics["failed_worlds"]``).
+    A branch that ends in the goal has no child node in unified-planning's tree. A sub-plan
+    shared by several branches is one ``ContingentPlanNode``, the child of each (as many
+    nodes as the plan has: a plan whose every path is written out can be exponentially
+    larger; unified-planning's ``visit_tree`` meets each node once). unified-planning's plan
+    has no failure leaf: a branch that ends in ``FAIL`` has no child either (the engine's
+    result counts the worlds that fail in ``metrics["failed_worlds"]``). Built without
+    recursion: a plan of any depth (unified-planning's own ``hash``, ``==`` and ``str`` of
+    a ``ContingentPlanNode`` recurse through its children).
 
     Raises:
         ValueError: if ``plan`` is empty (the goal holds initially) or names an unknown action
@@ -48,12 +52,14 @@ def to_contingent_plan(plan: Plan, problem: Problem) -> ContingentPlan:
         obj = em.ObjectExp(objects[args[-1]])
         return (term, obj) if value else (em.Equals(term, obj), em.FALSE())
 
-    def build(node: Node) -> ContingentPlanNode:
-        out = ContingentPlanNode(instance(node.action))
+    nodes = list(iter_nodes(plan))  # parents before children
+    built = {id(node): ContingentPlanNode(instance(node.action)) for node in nodes}
+    for node in nodes:
+        out = built[id(node)]
         if isinstance(node, ActionNode):
             if not is_leaf(node.next):
-                out.add_child({}, build(node.next))  # type: ignore[arg-type]
-            return out
+                out.add_child({}, built[id(node.next)])
+            continue
         for outcome, child in node.branches:
             if is_leaf(child):
                 continue
@@ -67,7 +73,6 @@ def to_contingent_plan(plan: Plan, problem: Problem) -> ContingentPlan:
                 for k, v in observation.items()
                 if not (k.is_equals() and k.arg(0) in valued)
             }
-            out.add_child(observation, build(child))  # type: ignore[arg-type]
-        return out
-
-    return ContingentPlan(build(plan), problem.environment)  # type: ignore[arg-type]
+            out.add_child(observation, built[id(child)])
+    root: Node = plan  # type: ignore[assignment]
+    return ContingentPlan(built[id(root)], problem.environment)
