@@ -437,6 +437,12 @@ def _ground_action(  # type: ignore[no-untyped-def]
                 conditional.append((cond, c_add, c_del))
     observes: list[int] = []
     for node in observed:
+        node = _strip_not(node)  # observing not p is observing p
+        if not node.is_fluent_exp():
+            raise GroundingError(
+                f"sensing action {action.name} observes {node}, which is no fluent "
+                "(observe a predicate's atom or an object fluent)"
+            )
         key = (node.fluent().name, tuple(g.arg(a, binding) for a in node.args))
         if not g.is_static_known(key):
             observes.append(g.index_of(key))

@@ -14,7 +14,14 @@ is rewritten first, into an equivalent problem of the same class:
 * hidden facts ``Equals(f(x̄), o)`` (as in ``oneof`` constraints) become hidden atoms
   ``f(x̄, o)``, and a ``oneof`` over the hidden values of each hidden ``f(x̄)`` keeps the
   fluent single-valued in every initial world;
-* a fluent whose default is true (or an object) gets its default as explicit initial values.
+* a fluent whose default is true (or an object) gets its default as explicit initial values;
+* a Boolean fluent assigned an expression, ``p := e`` (``here := Equals(robot_at, r2)``),
+  becomes two conditional effects, ``when e: p := true`` and ``when ¬e: p := false``
+  (``e`` read in the state before the action, as every effect condition is).
+
+An object fluent has a value in every state: one that has neither an initial value, nor a
+default, nor values named as hidden is refused (the Boolean atoms would all be false, a state
+of no world of the problem).
 
 unified-planning's own ``USER_TYPE_FLUENTS_REMOVING`` compiler accepts only classical
 (``ACTION_BASED``) problems, so it cannot rewrite a ``ContingentProblem`` with its hidden facts.
@@ -47,7 +54,8 @@ class VocabularyError(ValueError):
 
 
 def needs_rewrite(problem: Problem) -> bool:
-    """Return whether ``problem`` has object-valued fluents or true defaults."""
+    """Return whether ``problem`` has object-valued fluents, true defaults, or a Boolean
+    fluent assigned an expression."""
     for fluent in problem.fluents:
         if fluent.type.is_user_type():
             return True
@@ -59,7 +67,14 @@ def needs_rewrite(problem: Problem) -> bool:
             and default.bool_constant_value()
         ):
             return True
-    return False
+    return any(
+        isinstance(action, InstantaneousAction)
+        and any(
+            eff.fluent.type.is_bool_type() and not eff.value.is_bool_constant()
+            for eff in action.effects
+        )
+        for action in problem.actions
+    )
 
 
 def to_boolean(problem: Problem) -> Problem:
@@ -68,8 +83,9 @@ def to_boolean(problem: Problem) -> Problem:
     A problem that already is so is returned as it is (the same object).
 
     Raises:
-        VocabularyError: for an object-valued fluent nested inside an effect's fluent or an
-            observed fluent, or an object fluent whose value is hidden without naming values.
+        VocabularyError: for an object-valued fluent nested inside an observed fluent, an
+            object fluent whose value is hidden without naming values, or one that has no
+            initial value at all.
     """
     if not needs_rewrite(problem):
         return problem
@@ -127,6 +143,12 @@ class _Rewriter:
     def _is_valued(self, node: FNode) -> bool:
         return node.is_fluent_exp() and node.fluent().name in self.valued
 
+    def _is_term(self, node: FNode) -> bool:
+        """Return whether ``node`` is an object fluent of objects, parameters or variables."""
+        return self._is_valued(node) and not any(
+            self._object_terms(a) for a in node.args
+        )
+
     def _object_terms(self, node: FNode) -> list[FNode]:
         """Return the object-fluent terms of ``node``, innermost first."""
         found: list[FNode] = []
@@ -154,9 +176,9 @@ class _Rewriter:
             return em.Iff(self.expr(node.arg(0)), self.expr(node.arg(1)))
         if node.is_equals():
             left, right = node.args
-            if self._is_valued(left) and not self._object_terms(right):
+            if self._is_term(left) and not self._object_terms(right):
                 return self.atom(left, right)
-            if self._is_valued(right) and not self._object_terms(left):
+            if self._is_term(right) and not self._object_terms(left):
                 return self.atom(right, left)
         terms = [t for a in node.args for t in self._object_terms(a)]
         if not terms:
@@ -178,6 +200,12 @@ class _Rewriter:
             new = SensingAction(action.name, params, env)
             for node in self.em.auto_promote(action.observed_fluents):
                 if self._is_valued(node):
+                    if not self._is_term(node):
+                        raise VocabularyError(
+                            f"sensing action {action.name} observes {node}, an object "
+                            "fluent of an object fluent: observe a fluent of objects or "
+                            "parameters"
+                        )
                     for value in self.values(node.fluent().type):
                         new.add_observed_fluent(self.atom(node, value))
                 else:
@@ -211,16 +239,24 @@ class _Rewriter:
         cond = self.expr(eff.condition) if eff.is_conditional() else em.TRUE()
         kind, forall = eff.kind, eff.forall
         if not self._is_valued(eff.fluent):
-            if self._object_terms(eff.fluent) or self._object_terms(eff.value):
-                raise VocabularyError(f"object fluent inside the effect {eff}")
-            yield Effect(self.expr(eff.fluent), eff.value, cond, kind, forall)
+            if self._object_terms(eff.fluent):  # unified-planning refuses it too
+                raise VocabularyError(f"object fluent inside the effect's fluent: {eff}")
+            fluent = self.expr(eff.fluent)
+            if eff.value.is_bool_constant():
+                yield Effect(fluent, eff.value, cond, kind, forall)
+                return
+            # p := e: true where e holds before the action, false where it does not.
+            value = self.expr(eff.value)
+            for new, holds in ((em.TRUE(), value), (em.FALSE(), em.Not(value))):
+                yield Effect(fluent, new, em.And(cond, holds).simplify(), kind, forall)
             return
         values = self.values(eff.fluent.fluent().type)
         true, false = em.TRUE(), em.FALSE()
         if self._is_valued(eff.value):
-            # f(x̄) := g(ȳ): for each v, g(ȳ, v) sets f(x̄, v) and ¬g(ȳ, v) clears it.
+            # f(x̄) := g(ȳ): for each v, g(ȳ) = v sets f(x̄, v) and g(ȳ) ≠ v clears it
+            # (g(ȳ) = v is the atom g(ȳ, v), expanded when ȳ holds an object fluent).
             for v in values:
-                source = self.atom(eff.value, v)
+                source = self.expr(em.Equals(eff.value, v))
                 target = self.atom(eff.fluent, v)
                 yield Effect(
                     target, true, em.And(cond, source).simplify(), kind, forall
@@ -279,6 +315,8 @@ class _Rewriter:
         for fluent in source.fluents:
             default = source.fluents_defaults.get(fluent)
             if default is None:
+                if fluent.name in self.valued:
+                    self._check_valued(fluent, explicit, hidden)
                 continue
             if fluent.type.is_bool_type() and not default.bool_constant_value():
                 continue
@@ -290,6 +328,18 @@ class _Rewriter:
         for term, value in explicit.items():
             if term not in hidden:
                 self._set(term, value)
+
+    def _check_valued(self, fluent: Fluent, explicit, hidden) -> None:  # type: ignore[no-untyped-def]
+        """Refuse an object fluent with a term that has no initial value, known or hidden."""
+        domains = [list(self.source.objects(p.type)) for p in fluent.signature]
+        for combo in itertools.product(*domains):
+            term = self.em.FluentExp(fluent, combo)
+            if term not in explicit and term not in hidden:
+                raise VocabularyError(
+                    f"object fluent {term} has no initial value: set one, give "
+                    f"{fluent.name} a default, or name its hidden values in a oneof "
+                    f"of Equals({term}, ...)"
+                )
 
     def _set(self, term: FNode, value: FNode) -> None:
         if self._is_valued(term):
