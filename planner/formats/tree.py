@@ -126,140 +126,156 @@ def from_tree(text: str) -> Plan:
     """
     if text.strip() == EMPTY:
         return None
-    protos: dict[int, Proto] = {}
-    labels: dict[str, int] = {}
-    gotos: dict[int, str] = {}  # link key of a goto -> the label it names
-    sections: list[
-        tuple[str, int]
-    ] = []  # (label, line) of each section after the first
-    # Slots waiting for a sub-plan, innermost last: (indent, proto key or None for a
-    # section's root, branch index); a sensing step waiting for its branches is
-    # (indent, key, -1).
-    slots: list[tuple[int, int | None, int]] = []
-    links: dict[int, list[Link]] = {}
-    outcomes: dict[int, list[tuple[bool, ...]]] = {}
-    root: Link = None
-    started = False
-    fresh = itertools.count(-1, -1)  # keys of goto links (negative: never a proto)
-
-    def fill(slot: tuple[int, int | None, int], link: Link) -> None:
-        nonlocal root
-        _, key, index = slot
-        if key is None:
-            if not sections:
-                root = link
-        else:
-            links[key][index] = link
-
+    reader = _TreeReader()
     for number, raw in enumerate(text.split("\n"), start=1):
-        if not raw.strip():
-            continue
+        if raw.strip():
+            reader.line(number, raw)
+    return reader.plan()
+
+
+#: A place waiting for a sub-plan: (its indentation, the step whose link it is or None
+#: for a section's first step, the link's index); a sensing step waiting for its
+#: branches is (its indentation, its key, -1).
+_Slot = tuple[int, int | None, int]
+
+
+class _TreeReader:
+    """The lines of a tree, read one by one into steps (:class:`Proto`) and their links."""
+
+    def __init__(self) -> None:
+        self.actions: dict[int, tuple[str, tuple[str, ...]]] = {}  # key -> step
+        self.links: dict[int, list[Link]] = {}
+        self.outcomes: dict[int, list[tuple[bool, ...]]] = {}
+        self.labels: dict[str, int] = {}
+        self.gotos: dict[int, str] = {}  # link key of a goto (negative) -> its label
+        self.sections: list[tuple[str, int]] = []  # (label, line) after the tree
+        self.slots: list[_Slot] = []  # innermost last
+        self.root: Link = None
+        self.started = False
+
+    def line(self, number: int, raw: str) -> None:
+        """Read one line that is not blank."""
         match = _LINE.match(raw)
-        if match is None:  # pragma: no cover (every non-blank line matches)
-            raise PlanFormatError(f"line {number}: not a plan step")
+        assert match is not None  # every line with a character matches
         indent, tag, body = len(match["indent"]), match["tag"], match["body"]
         bad = functools.partial(_bad, number, raw)
-
-        while slots and slots[-1][2] == -1:  # a sensing step: another branch, or done
-            s_indent, s_key, _ = slots[-1]
+        while self.slots and self.slots[-1][2] == -1:  # another branch, or done
+            s_indent, s_key, _ = self.slots[-1]
             if indent == s_indent + 2 and body.startswith("if ") and body.endswith(":"):
-                break
-            if s_key is not None and not outcomes[s_key]:
+                if tag is not None:
+                    raise bad("a label on a branch")
+                self._branch(s_indent, s_key, body, bad)
+                return
+            if s_key is not None and not self.outcomes[s_key]:
                 raise bad("a sensing step without an 'if' branch before")
-            slots.pop()
-        if slots and slots[-1][2] == -1:
-            s_indent, s_key, _ = slots[-1]
-            assert s_key is not None
-            if tag is not None:
-                raise bad("a label on a branch")
-            try:
-                outcome = parse_outcome_key(body[3:-1].strip())
-            except PlanFormatError as error:
-                raise bad(str(error)) from None
-            outcomes[s_key].append(outcome)
-            links[s_key].append(None)
-            slots.append((s_indent + 4, s_key, len(links[s_key]) - 1))
-            continue
-        if not slots:  # the tree, or a section of its own after it
+            self.slots.pop()
+        if not self.slots:  # the tree, or a section of its own after it
             if indent != 0:
                 raise bad("a step indented where a section starts")
-            if started:
+            if self.started:
                 if tag is None:
                     raise bad("a section after the tree that has no @N: label")
-                sections.append((tag, number))
-            started = True
-            slots.append((0, None, 0))
-        slot = slots.pop()
+                self.sections.append((tag, number))
+            self.started = True
+            self.slots.append((0, None, 0))
+        slot = self.slots.pop()
         if indent != slot[0]:
             raise bad(f"indented {indent} spaces where {slot[0]} are due")
         if body.startswith("if "):
             raise bad("an 'if' branch where a step is due")
         leaf = _leaf(body)
-        if leaf is not None:
-            if tag is not None:
-                raise bad("a label on a leaf")
-            kind, label = leaf
-            if kind == "goto":
-                key = next(fresh)
-                gotos[key] = label
-                fill(slot, key)
-            else:
-                fill(slot, None if kind == "goal" else FAIL)
-            continue
-        action, senses, observed = body.partition(_SENSES)
-        key = len(protos)
-        protos[key] = Proto(action_label(action), (), ())  # filled in below
+        if leaf is None:
+            self._step(slot, indent, tag, body, bad)
+            return
         if tag is not None:
-            if tag in labels:
-                raise bad(f"label @{tag} written twice")
-            labels[tag] = key
-        fill(slot, key)
-        links[key] = []
-        outcomes[key] = []
-        if senses:
-            atoms = tuple(action_label(a) for a in observed.split(","))
-            if not all(atoms):
-                raise bad("a sensing step with an empty observed atom")
-            protos[key] = Proto(protos[key].action, atoms, ())
-            slots.append((indent, key, -1))
+            raise bad("a label on a leaf")
+        kind, label = leaf
+        if kind == "goto":
+            key = -1 - len(self.gotos)
+            self.gotos[key] = label
+            self._fill(slot, key)
         else:
-            links[key].append(None)
-            slots.append((indent, key, 0))
-    while slots and slots[-1][2] == -1:
-        s_key = slots.pop()[1]
-        if s_key is not None and not outcomes[s_key]:
-            raise PlanFormatError("the tree ends at a sensing step without branches")
-    if slots or not started:
-        raise PlanFormatError("the tree ends without (goal), (fail) or a goto")
-    resolved: dict[int, int] = {}
-    for key, tag in gotos.items():
-        if tag not in labels:
-            raise PlanFormatError(f"goto @{tag} names no label")
-        resolved[key] = labels[tag]
+            self._fill(slot, None if kind == "goal" else FAIL)
 
-    def target(link: Link) -> Link:
-        return resolved[link] if isinstance(link, int) and link < 0 else link
+    def _branch(self, indent: int, key: int | None, body: str, bad) -> None:  # type: ignore[no-untyped-def]
+        """Read ``if outcome:`` of the sensing step ``key``; its sub-plan is due next."""
+        assert key is not None
+        try:
+            outcome = parse_outcome_key(body[3:-1].strip())
+        except PlanFormatError as error:
+            raise bad(str(error)) from None
+        self.outcomes[key].append(outcome)
+        self.links[key].append(None)
+        self.slots.append((indent + 4, key, len(self.links[key]) - 1))
 
-    whole = {
-        key: Proto(
-            proto.action,
-            proto.observes,
-            tuple(
-                zip(
-                    outcomes[key] if proto.observes else [()],
-                    (target(link) for link in links[key]),
-                    strict=True,
+    def _step(self, slot: _Slot, indent: int, tag: str | None, body: str, bad) -> None:  # type: ignore[no-untyped-def]
+        """Read an action or a sensing step into ``slot``."""
+        action, senses, observed = body.partition(_SENSES)
+        key = len(self.actions)
+        atoms = tuple(action_label(a) for a in observed.split(",")) if senses else ()
+        if not all(atoms):
+            raise bad("a sensing step with an empty observed atom")
+        self.actions[key] = (action_label(action), atoms)
+        if tag is not None:
+            if tag in self.labels:
+                raise bad(f"label @{tag} written twice")
+            self.labels[tag] = key
+        self._fill(slot, key)
+        self.links[key] = []
+        self.outcomes[key] = []
+        if senses:
+            self.slots.append((indent, key, -1))
+        else:
+            self.links[key].append(None)
+            self.slots.append((indent, key, 0))
+
+    def _fill(self, slot: _Slot, link: Link) -> None:
+        _, key, index = slot
+        if key is not None:
+            self.links[key][index] = link
+        elif not self.sections:  # the tree's first step (a section's has its label)
+            self.root = link
+
+    def plan(self) -> Plan:
+        """Return the plan of the lines read."""
+        while self.slots and self.slots[-1][2] == -1:
+            key = self.slots.pop()[1]
+            if key is not None and not self.outcomes[key]:
+                raise PlanFormatError(
+                    "the tree ends at a sensing step without branches"
                 )
-            ),
-        )
-        for key, proto in protos.items()
-    }
-    plan = assemble(whole, target(root))
-    reached = _reached(whole, target(root))
-    for tag, number in sections:
-        if labels[tag] not in reached:
-            raise PlanFormatError(f"line {number}: nothing goes to section @{tag}")
-    return plan
+        if self.slots or not self.started:
+            raise PlanFormatError("the tree ends without (goal), (fail) or a goto")
+        for tag in self.gotos.values():
+            if tag not in self.labels:
+                raise PlanFormatError(f"goto @{tag} names no label")
+
+        def target(link: Link) -> Link:
+            if isinstance(link, int) and link < 0:
+                return self.labels[self.gotos[link]]
+            return link
+
+        protos = {
+            key: Proto(
+                action,
+                atoms,
+                tuple(
+                    zip(
+                        self.outcomes[key] if atoms else [()],
+                        (target(link) for link in self.links[key]),
+                        strict=True,
+                    )
+                ),
+            )
+            for key, (action, atoms) in self.actions.items()
+        }
+        root = target(self.root)
+        plan = assemble(protos, root)
+        reached = _reached(protos, root)
+        for tag, number in self.sections:
+            if self.labels[tag] not in reached:
+                raise PlanFormatError(f"line {number}: nothing goes to section @{tag}")
+        return plan
 
 
 def _bad(number: int, line: str, why: str) -> PlanFormatError:

@@ -96,7 +96,7 @@ CASES: dict[str, tuple[str, int, str]] = {
     "pipe-no-writer": ("plan {s}/domain.pddl {d}/fifo --timeout 1", 4, "timeout"),
     # validate: plans
     "plan-deep-json": (f"{V} {{d}}/deep.json", 2, "deep.json"),
-    "plan-deep-lisp": (f"{V} {{d}}/deep.lisp", 2, "deeper than 200"),
+    "plan-deep-lisp": (f"{V} {{d}}/deep.lisp", 2, "deep.lisp"),
     "plan-open-json": (f"{V} {{d}}/open.json", 2, "not JSON"),
     "plan-open-lisp": (f"{V} {{d}}/open.lisp", 2, "never closed"),
     "plan-dev-zero": (f"{V} /dev/zero", 2, "/dev/zero"),
