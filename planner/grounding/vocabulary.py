@@ -54,8 +54,10 @@ class VocabularyError(ValueError):
 
 
 def needs_rewrite(problem: Problem) -> bool:
-    """Return whether ``problem`` has object-valued fluents, true defaults, or a Boolean
-    fluent assigned an expression."""
+    """Return whether ``problem`` has what the grounder does not read as it is.
+
+    Object-valued fluents, true defaults, or a Boolean fluent assigned an expression.
+    """
     for fluent in problem.fluents:
         if fluent.type.is_user_type():
             return True
