@@ -199,6 +199,31 @@ class KnowledgeBase:
                 )
         self._propagate()
 
+    def forget(self, atom: str) -> None:
+        """Make an observed ``atom`` unknown again: what observed it no longer holds.
+
+        Every atom inferred from a ``oneof`` it is in is unknown again too, and
+        the constraints are propagated anew from what is still known. An atom
+        that is not observed stays as it is.
+
+        Raises:
+            KnowledgeError: If the problem has no such atom.
+        """
+        index = self._atoms.get(atom)
+        if index is None:
+            raise KnowledgeError(f"the problem has no atom {atom!r}")
+        if self.source.get(index) != "observed":
+            return
+        for group in self.task.oneof:
+            if any(a == index for a, _ in group):
+                for a, _ in group:
+                    if self.source.get(a) == "inferred":
+                        self.unknown |= 1 << a
+                        self.source.pop(a, None)
+        self.unknown |= 1 << index
+        self.source.pop(index, None)
+        self._propagate()
+
     def _set(self, index: int, value: bool) -> None:
         self.unknown &= ~(1 << index)
         if value:

@@ -26,6 +26,7 @@ KINDS = (
     "ambiguity",
     "hypothesis",
     "verify",
+    "recheck",
     "replan",
     "recovery",
     "refine",

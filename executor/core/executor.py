@@ -18,6 +18,7 @@ import anchoring
 import planner
 from executor.context import Event, Occurrence, Verdict, decide
 from executor.core.config import ExecutorConfig
+from executor.core.freshness import Freshness
 from executor.core.outcome import (
     GoalContradicted,
     Outcome,
@@ -32,7 +33,7 @@ from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import fail_leaf_reason, plan_text
 from executor.port import WorldPort
-from executor.resolution import ResolutionError
+from executor.resolution import IdentityLost, ResolutionError
 from executor.resolution.accuracy import AccuracyAcquisition
 from executor.resolution.resolver import Resolver
 from executor.skills.binding import split_atom
@@ -76,20 +77,30 @@ class Executor:
         trace: Trace | None = None,
         phases: Phases | None = None,
     ) -> None:
-        self.world = world
         self.config = config or ExecutorConfig()
         self.knowledge = knowledge
         self.trace = trace or Trace()
         self.phases = phases or Phases()
         self.state = RunState()
+        #: The age of identities (:mod:`executor.core.freshness`); the world
+        #: port is watched for it (what each image showed, each move or wait).
+        self.freshness = Freshness(
+            self.state,
+            self.trace,
+            self.config.skills,
+            self.config.map_symbols,
+            lambda: self.resolver,
+        )
+        self.world: WorldPort = self.freshness.watch(world)
         self.resolver = Resolver(
-            world,
+            self.world,
             table,
             self.config.mode,
             self.trace,
             self.config.expected,
             config=self.config.anchoring_config,
             on_moved=self._robot_moved,
+            place_unsure=self.freshness.unseen.place_unsure_since,
         )
         odometry = self.config.anchoring_config.odometry
         self.accuracy = (
@@ -269,6 +280,8 @@ class Executor:
                 phase(port, knowledge, Step(node, skill, skill_args))
         needed = skill.anchored(skill_args)
         anchors = self._anchors(skill, skill_args, needed, skills)
+        if skill.commits:
+            anchors = self._recheck(skill, skill_args, needed, skills, anchors)
         observes = node.observes if isinstance(node, planner.SenseNode) else ()
         call = SkillCall(name, skill_args, anchors, observes)
         self.trace.emit(
@@ -306,8 +319,36 @@ class Executor:
         for symbol in result.replaced:
             self._notify(Occurrence(Event.OBJECT_REPLACED, symbol))
         if not result.success:
+            if skill.commits:
+                self.freshness.not_there(anchors, self.world.time, result.message)
             raise StepFailure(f"{node.action} failed: {result.message}")
         return result
+
+    def _recheck(
+        self,
+        skill: Skill,
+        args: tuple[str, ...],
+        needed: tuple[tuple[str, str], ...],
+        skills: Mapping[str, Skill],
+        anchors: dict[str, anchoring.Anchor],
+    ) -> dict[str, anchoring.Anchor]:
+        """Return the anchors a committing skill acts on, re-established if need be.
+
+        A target whose identity may have changed since it was sensed (it and a
+        look-alike out of sight together), or that a committing skill found not
+        there and no fresh image has shown since, is found anew: Find and the
+        grounding phases run as they did the first time.
+        """
+        lost = {
+            s: why
+            for s, a in anchors.items()
+            if (why := self.freshness.lost(s, a)) is not None
+        }
+        if not lost:
+            return anchors
+        for symbol, why in lost.items():
+            self.freshness.forget(symbol, self.world.time, why)
+        return self._anchors(skill, args, needed, skills)
 
     def _branch(
         self,
@@ -327,6 +368,8 @@ class Executor:
             raise StepFailure(f"{node.action} did not observe {missing}")
         outcome = tuple(result.observations[a] for a in node.observes)
         self.state.observations.update(result.observations)
+        for atom in result.observations:
+            self.state.observed_at[atom] = self.world.time
         if knowledge is not None:
             knowledge.apply(node.action)  # its effects, then what it observed
             try:
@@ -418,12 +461,22 @@ class Executor:
             failed = self.state.verification.failed
             if symbol in failed:  # not tried again on a replan
                 raise ResolutionError(failed[symbol])
-            found: anchoring.Anchor | anchoring.Ambiguous = self.resolver.resolve(
-                symbol, detect
-            )
+            try:
+                found: anchoring.Anchor | anchoring.Ambiguous = self.resolver.resolve(
+                    symbol, detect
+                )
+            except IdentityLost as lost:
+                self.freshness.forget(lost.symbol, self.world.time, str(lost))
+                found = self.resolver.resolve(symbol, detect)
             port = self._port(self.config.skills if skills is None else skills)
+            verified, began = (
+                symbol in self.state.verification.verified,
+                self.world.time,
+            )
             for phase in self.phases.grounding:
                 found = phase(port, symbol, found)
+            if not verified and symbol in self.state.verification.verified:
+                self.freshness.identified(symbol, began)
             if isinstance(found, anchoring.Ambiguous):
                 raise ResolutionError(
                     f"{symbol} is ambiguous ({len(found.candidates)} candidates) and "
@@ -442,6 +495,7 @@ class Executor:
             self.trace,
             self.resolver,
             self.state,
+            self.freshness.unseen,
             self.config,
             skills,
             self.walk,

@@ -39,6 +39,7 @@ from executor.core.state import RunState
 from executor.knowledge import KnowledgeBase
 from executor.port import WorldPort
 from executor.resolution.resolver import Resolver
+from executor.resolution.unseen import Unseen
 from executor.skills.binding import Binding
 from executor.skills.contract import Skill, SkillConfig
 from executor.symbols import SymbolTable
@@ -82,6 +83,10 @@ class PhasePort(Protocol):
     @property
     def state(self) -> RunState:
         """Return the run's state (observations, held objects, verification)."""
+
+    @property
+    def unseen(self) -> Unseen:
+        """Return when each anchored object may have changed, unseen."""
 
     def binding(self, action: str) -> Binding:
         """Return how the action named ``action`` is carried out."""
@@ -190,6 +195,7 @@ class RunPort:
     trace: Trace
     resolver: Resolver
     state: RunState
+    unseen: Unseen
     _config: ExecutorConfig
     skills: Mapping[str, Skill]
     _walk: Callable[

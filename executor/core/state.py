@@ -32,6 +32,9 @@ class Verification:
         looks: Of ``acquisitions``, the fresh images taken to see candidates
             again at their places before declaring a description ambiguous.
         transient: Candidates ruled out so (not seen again: spurious percepts).
+        rechecks: Identities established again because what established them
+            may have changed unseen (:mod:`executor.resolution.unseen`); their
+            images and steps are among ``acquisitions`` and ``steps``.
     """
 
     verified: set[str] = field(default_factory=set)
@@ -46,6 +49,7 @@ class Verification:
     steps: int = 0
     looks: int = 0
     transient: int = 0
+    rechecks: int = 0
 
     def spent(self, acquisitions: int = 0, steps: int = 0, looks: int = 0) -> None:
         """Count images and steps taken for verification, apart from the plan's.
@@ -68,17 +72,22 @@ class Verification:
         """Count one candidate ruled out as a spurious percept."""
         self.transient += 1
 
+    def recheck(self) -> None:
+        """Count one identity or observation established again (see ``rechecks``)."""
+        self.rechecks += 1
+
     def costs(self) -> dict[str, int]:
         """Return what verifying cost, as an outcome reports it.
 
         >>> Verification(checked={"near me b"}, sensed=1, looks=3).costs()
-        {'acquisitions': 0, 'steps': 0, 'sensing': 2, 'looks': 3}
+        {'acquisitions': 0, 'steps': 0, 'sensing': 2, 'looks': 3, 'rechecks': 0}
         """
         return {
             "acquisitions": self.acquisitions,
             "steps": self.steps,
             "sensing": self.sensed + len(self.checked),
             "looks": self.looks,
+            "rechecks": self.rechecks,
         }
 
 
@@ -97,10 +106,19 @@ class RunState:
             (``--mode accuracy``).
         subproblems: Disambiguation sub-problems stated so far (names their
             candidates).
+        evidence: Symbol -> when the sensing that established its identity
+            began (a verification or a disambiguation): evidence from before
+            an interval in which it may have changed unseen is not relied on.
+        observed_at: Atom -> when a plan's sensing step or the goal check
+            observed it.
+        missing: Targets a committing skill found not there, not seen since.
     """
 
     held: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     observations: dict[str, bool] = field(default_factory=dict)
+    evidence: dict[str, float] = field(default_factory=dict)
+    observed_at: dict[str, float] = field(default_factory=dict)
+    missing: set[str] = field(default_factory=set)
     verification: Verification = field(default_factory=Verification)
     steps: int = 0
     replans: int = 0

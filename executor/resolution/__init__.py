@@ -13,3 +13,19 @@ other anchors claim (:mod:`.claims`), the priors of where to look
 
 class ResolutionError(RuntimeError):
     """A symbol could not be anchored (nothing matches its description)."""
+
+
+class IdentityLost(ResolutionError):
+    """What established a symbol's identity no longer holds: it must be found anew.
+
+    The object is not at the place where its identity was sensed, and the robot
+    did not see it since (a person may have moved or swapped it), or a skill
+    that acted on it found nothing there.
+
+    Attributes:
+        symbol: The symbol.
+    """
+
+    def __init__(self, symbol: str, message: str) -> None:
+        super().__init__(message)
+        self.symbol = symbol

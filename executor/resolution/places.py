@@ -57,19 +57,26 @@ class SensedPlaces:
 
     Attributes:
         places: The places, in the world frame of the robot's belief.
+        since: When each place was seen (the time of the percept pinned).
     """
 
     places: dict[str, np.ndarray] = field(default_factory=dict)
+    since: dict[str, float] = field(default_factory=dict)
 
     def pin(self, symbol: str, percept: anchoring.Percept) -> None:
-        """Remember that ``symbol`` is the object of ``percept``, where it was sensed."""
+        """Remember that ``symbol`` is the object of ``percept``, where it was sensed.
+
+        The place holds from the percept's time (``since``).
+        """
         place = planar(percept)
         if place is not None:
             self.places[symbol] = place
+            self.since[symbol] = percept.timestamp
 
     def forget(self, symbol: str) -> None:
-        """The object was moved by the robot: its sensed place no longer holds."""
+        """The object was moved: its sensed place no longer holds."""
         self.places.pop(symbol, None)
+        self.since.pop(symbol, None)
 
     def at_place(self, symbol: str, percept: anchoring.Percept | None) -> bool:
         """Return True if ``percept`` lies at ``symbol``'s sensed place (or it has none).

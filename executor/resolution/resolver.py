@@ -24,12 +24,12 @@ import worlds
 from executor.configuration import AnchoringConfig
 from executor.context import MODES
 from executor.port import WorldPort
-from executor.resolution import ResolutionError
+from executor.resolution import IdentityLost, ResolutionError
 from executor.resolution.camera import Acquisition, HeadCamera
 from executor.resolution.claims import Keeps, LeftOut, claims, outside, partition
 from executor.resolution.explore import Sightings
 from executor.resolution.find import Finder
-from executor.resolution.places import LOOKS, SensedPlaces, near
+from executor.resolution.places import LOOKS, SensedPlaces, near, planar
 from executor.resolution.priors import Expected, after_move, expected_all
 from executor.resolution.records import event_fields, related_symbols
 from executor.resolution.relative import RelativeAnchors
@@ -61,6 +61,10 @@ class Resolver:
             :class:`executor.configuration.AnchoringConfig`).
         on_moved: Called after the resolver turned the robot (the executor applies
             the context rules).
+        place_unsure: Whether a symbol may have been moved, unseen, since a
+            time (:meth:`executor.resolution.unseen.Unseen.place_unsure_since`):
+            an object not at the place its identity was sensed, unseen since,
+            has lost that identity (:class:`~executor.resolution.IdentityLost`).
 
     Raises:
         ValueError: If ``mode`` is unknown.
@@ -75,6 +79,7 @@ class Resolver:
         expected: Mapping[str, object] | None = None,
         config: AnchoringConfig | None = None,
         on_moved: Callable[[], None] | None = None,
+        place_unsure: Callable[[str, float], bool] | None = None,
     ) -> None:
         if mode not in MODES:
             raise ValueError(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
@@ -100,6 +105,11 @@ class Resolver:
         self._displaced: set[str] = set()
         #: Where sensing established a symbol's identity (its anchor stays there).
         self.places = SensedPlaces()
+        #: Symbols to Find afresh at their next resolution (identity lost).
+        self._refind: set[str] = set()
+        #: Whether a symbol may have been moved, unseen, since a time
+        #: (:meth:`executor.resolution.unseen.Unseen.place_unsure_since`).
+        self.place_unsure = place_unsure or _never
         self.relative = RelativeAnchors() if mode in ("relative", "accuracy") else None
         self.manager.subscribe(self._on_event)
         config.subscribe(self.manager)
@@ -229,6 +239,7 @@ class Resolver:
         if self.places.at_place(symbol, anchor.percept):
             return anchor
         place = self.places.places[symbol]
+        since = self.places.since.get(symbol, 0.0)
         self.trace.emit(
             "anchoring",
             self.world.time,
@@ -241,6 +252,12 @@ class Resolver:
         percept = self.look_at(category, place)
         if percept is not None:
             return self.bind(symbol, percept)
+        if self.place_unsure(symbol, since):
+            raise IdentityLost(
+                symbol,
+                f"{symbol}: nothing seen at ({place[0]:.2f}, {place[1]:.2f}), where "
+                "it was sensed, and the robot did not see it since",
+            )
         raise ResolutionError(
             f"{symbol}: nothing seen at ({place[0]:.2f}, {place[1]:.2f}), where it "
             f"was sensed, in {LOOKS} fresh images (the {category} its anchor "
@@ -261,7 +278,8 @@ class Resolver:
         description = self.table.description(symbol)
         category = self.category_of(symbol)
         anchor = self.manager.anchors.get(symbol)
-        if anchor is None:
+        if anchor is None or symbol in self._refind:
+            self._refind.discard(symbol)
             return self.finder.find(symbol, description, category)
         current = anchor.status in (
             anchoring.AnchorStatus.GROUNDED,
@@ -488,17 +506,52 @@ class Resolver:
         time = self.world.time if since is None else since
         self.manager.invalidate(symbol, max(time, anchor.time), reason)
 
+    def refind(self, symbol: str) -> None:
+        """Find ``symbol`` afresh at its next resolution; its sensed place goes.
+
+        For a symbol whose identity no longer holds (:class:`IdentityLost`):
+        its anchor stays in the history, but the next resolution runs Find, as
+        the first one did.
+        """
+        self._refind.add(symbol)
+        self.places.forget(symbol)
+
     def bind(self, symbol: str, percept: anchoring.Percept) -> anchoring.Anchor:
         """Anchor ``symbol`` to one chosen percept (after disambiguation).
 
+        A percept older than the symbol's anchor (the candidate's percept of an
+        image taken before the symbol was last anchored) is not bound as it is:
+        the object is looked for at its place in the current image, then in
+        fresh ones, and the symbol is anchored to what is seen there now.
+
         Raises:
-            ResolutionError: If the percept does not match the symbol's description.
+            ResolutionError: If the percept does not match the symbol's
+                description, or the object is not seen at its place again.
         """
+        percept = self._current(symbol, percept)
         description = self.table.description(symbol)
         result = self.manager.find(symbol, description, [percept])
         if not isinstance(result, anchoring.Anchor):
             raise ResolutionError(f"{symbol}: the chosen percept does not match")
         return result
+
+    def _current(self, symbol: str, percept: anchoring.Percept) -> anchoring.Percept:
+        """Return ``percept``, or the object at its place now if it is out of date."""
+        anchor = self.manager.anchors.get(symbol)
+        if anchor is None or percept.timestamp >= anchor.time:
+            return percept
+        place = planar(percept)
+        category = self.category_of(symbol)
+        if place is not None:
+            for seen in self.acquire(category).percepts:
+                if near(seen, place):
+                    return seen
+            again = self.look_at(category, place)
+            if again is not None:
+                return again
+        raise ResolutionError(
+            f"{symbol}: the object chosen was not seen again at its place"
+        )
 
     def current_percept(self, symbol: str) -> anchoring.Percept | None:
         """Return the percept of ``symbol`` in the current image, or None.
@@ -519,6 +572,11 @@ class Resolver:
             if anchor.percept is not None and id(anchor.percept) in in_image:
                 return anchor.percept
         return None
+
+
+def _never(symbol: str, since: float) -> bool:
+    """Return False: no object ever changes unseen (nothing kept)."""
+    return False
 
 
 def _grounded(anchor: anchoring.Anchor) -> bool:

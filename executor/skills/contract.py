@@ -266,6 +266,10 @@ class Skill:
             before (the head camera does not see a box's front in the gripper),
             so the goal atoms about it are checked before such a step when the
             plan goes on to its goal without sensing.
+        commits: The skill acts on its targets' identity (a grasp takes *this*
+            cup): before it runs, an identity that may have changed unseen since
+            it was sensed is established again, and after it failed its targets
+            are looked for anew (never the same call repeated blindly).
     """
 
     run: SkillFn
@@ -275,6 +279,7 @@ class Skill:
     tracks: bool = False
     tolerances: Callable[[tuple[str, ...]], Mapping[str, float]] | None = None
     holds: tuple[int, ...] = ()
+    commits: bool = False
 
     def __post_init__(self) -> None:
         if not callable(self.run):

@@ -215,8 +215,8 @@ SKILLS: dict[str, Skill] = {
     "gonear": Skill(gonear),
     "observe": Skill(observe, senses=frozenset({"label"})),
     "smell": Skill(smell, senses=frozenset({"odour"})),
-    "grasp": Skill(grasp, holds=(0,)),
-    "release": Skill(release),
+    "grasp": Skill(grasp, holds=(0,), commits=True),
+    "release": Skill(release, commits=True),
 }
 
 

@@ -116,25 +116,40 @@ def known_as(port: PhasePort, knowledge: KnowledgeBase, atom: str) -> GoalAtom:
 
 
 def referents(port: PhasePort, goal: Sequence[GoalAtom]) -> tuple[GoalAtom, ...]:
-    """Return the inferred description atoms of the goal's symbols, not in ``goal``.
+    """Return the description atoms of the goal's symbols, not in ``goal``.
 
     "The cup of coffee" grasped: the goal is ``holding the-coffee-cup``, but the
-    run knows *which* cup only as well as it knows ``coffee the-coffee-cup``. An
-    atom inferred by elimination says ``inferred``; one inferred by comparing
-    the candidates' readings, ``inferred by comparison``.
+    run knows *which* cup only as well as it knows ``coffee the-coffee-cup``: each
+    such atom a verification or a disambiguation established is reported with
+    how: *sensed* (the candidate's readings, every other one ruled out),
+    *inferred* (by elimination; ``inferred by comparison`` when the candidates'
+    readings were compared) or *assumed* (no sensor for it).
     """
     symbols = {arg for g in goal for arg in split_atom(g.atom)[1]}
     listed = {g.atom for g in goal}
+    verification = port.state.verification
+    sensed = {
+        a
+        for a, v in port.state.observations.items()
+        if v and a not in verification.inferred
+    }
     out = []
-    for atom in sorted(port.state.verification.inferred - listed):
-        if not set(split_atom(atom)[1]) & symbols:
+    for atom in sorted(
+        (verification.inferred | verification.assumed | sensed) - listed
+    ):
+        if split_atom(atom)[1] != () and not set(split_atom(atom)[1]) <= symbols:
             continue
-        how = (
-            "inferred by comparison"
-            if atom in port.state.verification.compared
-            else None
-        )
-        out.append(GoalAtom(atom, "inferred", how or "inferred", True))
+        if atom in verification.inferred:
+            how = (
+                "inferred by comparison"
+                if atom in verification.compared
+                else "inferred"
+            )
+            out.append(GoalAtom(atom, "inferred", how, True))
+        elif atom in verification.assumed:
+            out.append(GoalAtom(atom, "assumed", "assumed", True))
+        else:
+            out.append(GoalAtom(atom, "sensed", "observed", True))
     return tuple(out)
 
 
@@ -256,7 +271,7 @@ def _check(
     """
     sensed = []
     for goal_atom in goal:
-        if goal_atom.status == "sensed":
+        if goal_atom.status == "sensed" and not stale(port, goal_atom.atom):
             continue
         step = checkable(port, goal_atom.atom, knowledge)
         if step is None:
@@ -288,13 +303,60 @@ def _check(
         if value:
             sensed.append(goal_atom.atom)
             continue
-        reason = f"the goal atom {goal_atom.atom} ({goal_atom.status}) is false"
+        reason = (
+            f"the goal atom {goal_atom.atom} ({goal_atom.status}) was observed false"
+        )
         try:
-            knowledge.correct(goal_atom.atom, False)
+            correct(port, knowledge, goal_atom.atom, False)
         except KnowledgeError as error:
             raise GoalContradicted(f"{reason}: {error}", final=True) from None
         raise GoalContradicted(reason, final=False)
     return sensed
+
+
+def stale(port: PhasePort, atom: str) -> bool:
+    """Return True if ``atom``'s object may have been swapped since it was sensed.
+
+    The atom was observed at some time (a plan's sensing step, the goal check)
+    or established with its symbol's identity; a look-alike out of sight with
+    it since then (:mod:`executor.resolution.unseen`) makes it evidence of
+    another object, perhaps.
+    """
+    _, args = split_atom(atom)
+    if len(args) != 1:
+        return False
+    since = port.state.observed_at.get(atom, port.state.evidence.get(args[0]))
+    return since is not None and port.unseen.identity_unsure_since(args[0], since)
+
+
+def correct(port: PhasePort, knowledge: KnowledgeBase, atom: str, value: bool) -> None:
+    """Correct ``atom`` by an observation; on a contradiction, drop stale evidence first.
+
+    Observations contradicting the problem (a ``oneof`` with no literal left) are
+    not all to be believed: an observation of an object that may have been
+    swapped since (:func:`stale`) is forgotten (counted as a re-check), and the
+    correction is tried again.
+
+    Raises:
+        KnowledgeError: If the observations still contradict the problem.
+    """
+    try:
+        knowledge.correct(atom, value)
+        return
+    except KnowledgeError:
+        old = [
+            a
+            for a in port.state.observed_at
+            if a != atom and knowledge.how_known(a) == "observed" and stale(port, a)
+        ]
+        if not old:
+            raise
+    for other in old:
+        knowledge.forget(other)
+        port.state.observations.pop(other, None)
+        port.state.verification.recheck()
+        port.trace.emit("recheck", port.time, atom=other, why="observed before a swap")
+    knowledge.correct(atom, value)
 
 
 def _measure(port: PhasePort, atom: str, step: str) -> tuple[bool | None, str]:

@@ -27,6 +27,7 @@ from executor.core.outcome import StepFailure
 from executor.core.phases import Found, PhasePort
 from executor.plans import plan_text
 from executor.resolution import ResolutionError
+from executor.resolution.places import planar
 from executor.verification.comparison import (
     ReadingLog,
     compare,
@@ -152,7 +153,7 @@ def _walked(
         raise ResolutionError(f"{symbol}: the observations did not single it out")
     atom = f"{sub.predicate} {chosen}"
     if port.state.observations.get(atom):
-        return _unique(port, symbol, sub, chosen, sensing, log, margin)
+        return _unique(port, symbol, sub, ambiguous, chosen, sensing, log, margin)
     confirmed = _confirm(port, atom, sensing, log)
     if confirmed is None:
         port.state.verification.inferred.add(f"{sub.predicate} {symbol}")
@@ -160,8 +161,8 @@ def _walked(
     if confirmed:
         return chosen
     reason = (
-        f"{symbol}: no candidate is {sub.predicate}: every one of the "
-        f"{len(sub.candidates)} was sensed false ({sensing})"
+        f"{symbol}: no candidate was sensed {sub.predicate}: every one of the "
+        f"{len(sub.candidates)} read false ({sensing})"
     )
     if margin is None:
         raise ResolutionError(reason)
@@ -172,6 +173,7 @@ def _unique(
     port: PhasePort,
     symbol: str,
     sub: SubProblem,
+    ambiguous: anchoring.Ambiguous,
     chosen: str,
     sensing: str,
     log: ReadingLog,
@@ -184,7 +186,10 @@ def _unique(
     compared (when the grounding has a margin), and the one whose mean beats
     every other's is *inferred by comparison* (a biased unit can read the
     chocolate "coffee" as well as the coffee). One left undecided must trail
-    the chosen one's mean by the margin, else the two are not told apart.
+    the chosen one's mean by the margin, else the two are not told apart. One
+    that smells of nothing while the camera still sees it there is sensed once
+    more; smelling of nothing again, it is not ruled out, so the chosen one is
+    not shown to be the only one.
 
     Raises:
         ResolutionError: If another candidate holds too and the comparison
@@ -194,16 +199,29 @@ def _unique(
     mine = f"{predicate} {chosen}"
     others = [c for c in sub.candidates if c != chosen]
     away = False
+    seen: dict[str, bool] = {}
+    ids = {
+        n: c.percept.id
+        for n, c in zip(sub.candidates, ambiguous.candidates, strict=True)
+    }
     for other in others:
         atom = f"{predicate} {other}"
         if port.state.observations.get(atom) is None and not log.readings(atom):
             _approach_and_sense(port, other, atom, sensing, log)
             away = True
+        if log.vacant(atom) and _still_seen(port, other, ambiguous, ids[other], seen):
+            _approach_and_sense(port, other, atom, sensing, log)
+            if port.state.observations.get(atom) is None:
+                raise ResolutionError(
+                    f"{symbol}: {other}, which the camera still sees, smelled of "
+                    f"nothing twice: {chosen}, read {predicate}, is not shown to be "
+                    "the only one"
+                )
     both = [o for o in others if port.state.observations.get(f"{predicate} {o}")]
     if both:
         cause = (
-            f"{symbol}: {chosen} and {both[0]} were both sensed {predicate}, but "
-            f"a definite description denotes one: the world contradicts the oneof"
+            f"{symbol}: {chosen} and {both[0]} both read {predicate}, but a "
+            "definite description denotes one: the readings contradict the oneof"
         )
         if margin is None:
             raise ResolutionError(cause)
@@ -275,18 +293,19 @@ def _settle(
             and what the comparison found.
     """
     predicate = sub.predicate
-    left = _pruned(port, symbol, sub, ambiguous, log)
+    seen: dict[str, bool] = {}
+    left = _pruned(port, symbol, sub, ambiguous, log, seen)
     for candidate in left:
         atom = f"{predicate} {candidate}"
         if not log.readings(atom) and port.state.observations.get(atom) is None:
             _approach_and_sense(port, candidate, atom, sensing, log)
-    left = _pruned(port, symbol, sub, ambiguous, log)
+    left = _pruned(port, symbol, sub, ambiguous, log, seen)
     values = {c: port.state.observations.get(f"{predicate} {c}") for c in left}
     true = [c for c, v in values.items() if v is True]
     if len(true) > 1:
         cause = (
-            f"{symbol}: {len(true)} candidates were sensed {predicate}, but a "
-            f"definite description denotes one: the world contradicts the oneof"
+            f"{symbol}: {len(true)} candidates read {predicate}, but a definite "
+            "description denotes one: the readings contradict the oneof"
         )
         if margin is None:
             raise ResolutionError(cause)
@@ -336,8 +355,15 @@ def _pruned(
     sub: SubProblem,
     ambiguous: anchoring.Ambiguous,
     log: ReadingLog,
+    seen: dict[str, bool],
 ) -> list[str]:
-    """Return the candidates left once those smelling of nothing are pruned."""
+    """Return the candidates left once those smelling of nothing are pruned.
+
+    A candidate whose readings smell of nothing is pruned only when the camera
+    no longer sees an object at its place (:func:`_still_seen`; ``seen`` keeps
+    what was looked at): clean air where the camera sees a cup is a reading
+    that failed, not a cup that is not there.
+    """
     floor = min(c.match.possibility for c in ambiguous.candidates)
     held = anchoring.Hypotheses.of(
         symbol,
@@ -354,6 +380,7 @@ def _pruned(
         anchoring.Vacant(pid, attribute)
         for pid, name in names.items()
         if log.vacant(f"{sub.predicate} {name}")
+        and not _still_seen(port, name, ambiguous, pid, seen)
     ]
     if vacant:
         port.trace.emit(
@@ -365,6 +392,41 @@ def _pruned(
         )
     kept = set(held.updated(*vacant).ids)
     return [name for pid, name in names.items() if pid in kept]
+
+
+def _still_seen(
+    port: PhasePort,
+    name: str,
+    ambiguous: anchoring.Ambiguous,
+    percept_id: str,
+    seen: dict[str, bool],
+) -> bool:
+    """Return True if the camera sees an object at candidate ``name``'s place now.
+
+    Looked for in fresh images (counted as verification's looks) once per
+    candidate; ``seen`` keeps the answer.
+    """
+    if name not in seen:
+        percept = next(
+            c.percept for c in ambiguous.candidates if c.percept.id == percept_id
+        )
+        place = planar(percept)
+        images = port.resolver.images
+        found = (
+            None
+            if place is None
+            else port.resolver.look_at(port.table.types[name], place)
+        )
+        port.state.verification.spent(looks=port.resolver.images - images)
+        seen[name] = found is not None
+        if seen[name]:
+            port.trace.emit(
+                "hypothesis",
+                port.time,
+                candidate=name,
+                kept="nothing to smell there, but the camera still sees it",
+            )
+    return seen[name]
 
 
 def _sub_problem(

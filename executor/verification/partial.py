@@ -122,6 +122,8 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
     searched = False
     log = ReadingLog()
     smelled: list[Smelled] = []
+    held: list[tuple[str, anchoring.Percept]] = []  # candidates sensed to hold
+    known = len(_known(port, symbol))
     while True:
         for percept in candidates:
             if at_any(percept, tried):
@@ -130,22 +132,85 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
             chosen = _sense(port, symbol, percept, predicate, sensing[0], log)
             if isinstance(chosen, Smelled):
                 smelled.append(chosen)
-                continue
-            if chosen is not None:
-                port.state.observations[f"{predicate} {symbol}"] = True
-                port.resolver.places.pin(symbol, chosen)
-                return port.resolver.bind(symbol, chosen)
+            elif chosen is not None:
+                held.append((f"{symbol}-h{port.state.verification.sensed}", chosen))
+        if held and (searched or len(tried) >= known):
+            return _unique(
+                port, symbol, predicate, held, smelled, log, len(tried) >= known
+            )
         if searched:
             reason = (
-                f"{symbol}: none of the {len(tried)} candidate(s) found is "
-                f"{predicate} (sensed by {sensing[0]})"
+                f"{symbol}: none of the {len(tried)} candidate(s) found was sensed "
+                f"{predicate} (by {sensing[0]})"
             )
+            if len(tried) < known:
+                category = port.resolver.category_of(symbol)
+                reason += (
+                    f"; {known - len(tried)} of the {known} objects of class "
+                    f"{category} the world model has were not found where they were "
+                    "expected, nor anywhere looked (gone, or out of sight)"
+                )
             chosen = _inferred(port, symbol, predicate, smelled, log, reason)
             port.state.observations[f"{predicate} {symbol}"] = True
             port.resolver.places.pin(symbol, chosen)
             return port.resolver.bind(symbol, chosen)
+        # A definite description holds of one object: the others of its class
+        # are looked for (and sensed) before one sensed true is taken for it.
         candidates = search(port, symbol, tried, SEARCH_ROUNDS)
         searched = True
+
+
+def _known(port: PhasePort, symbol: str) -> list[str]:
+    """Return the objects of ``symbol``'s class the world model knows of."""
+    category = port.resolver.category_of(symbol)
+    return [
+        o
+        for o in port.resolver.expected
+        if o != symbol and port.table.types.get(o) == category
+    ]
+
+
+def _unique(
+    port: PhasePort,
+    symbol: str,
+    predicate: str,
+    held: Sequence[tuple[str, anchoring.Percept]],
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
+    every_one: bool,
+) -> anchoring.Anchor:
+    """Ground ``symbol`` on the one candidate sensed to hold.
+
+    Sensed only when every object of its class the world model knows was found
+    and the others were sensed not to hold (``every_one``, none left
+    undecided); otherwise the atom is *inferred*, so reported: an object never
+    sensed could be the referent too. Two sensed to hold are compared (the
+    grounding's margin), as a disambiguation's are.
+
+    Raises:
+        ResolutionError: If two hold and their readings are not told apart.
+    """
+    atom = f"{predicate} {symbol}"
+    name, chosen = held[0]
+    if len(held) > 1:
+        cause = (
+            f"{symbol}: {len(held)} candidates read {predicate}, but a definite "
+            "description denotes one"
+        )
+        category = port.resolver.category_of(symbol)
+        margin = margin_of(port.table, predicate, category)
+        if margin is None:
+            raise ResolutionError(cause)
+        names = [n for n, _ in held] + [s.name for s in smelled]
+        degrees = {n: log.degrees.get(f"{predicate} {n}", []) for n in names}
+        name = decide_by_comparison(port, symbol, predicate, degrees, margin, cause)
+        chosen = next((p for n, p in held if n == name), chosen)
+        port.state.verification.inferred.add(atom)
+    elif not every_one or any(s.verdict is None for s in smelled):
+        port.state.verification.inferred.add(atom)
+    port.state.observations[atom] = True
+    port.resolver.places.pin(symbol, chosen)
+    return port.resolver.bind(symbol, chosen)
 
 
 @dataclass(frozen=True, slots=True)
@@ -182,13 +247,8 @@ def _inferred(
     Raises:
         ResolutionError: ``reason``, and what the comparison found, if neither.
     """
-    resolver = port.resolver
-    category = resolver.category_of(symbol)
-    known = [
-        o
-        for o in resolver.expected
-        if o != symbol and port.table.types.get(o) == category
-    ]
+    category = port.resolver.category_of(symbol)
+    known = _known(port, symbol)
     atoms = {s.name: f"{predicate} {s.name}" for s in smelled}
     if len(smelled) < 2 or len(smelled) != len(known):
         raise ResolutionError(reason)

@@ -19,7 +19,8 @@ import math
 
 import numpy as np
 
-from executor.core.outcome import GoalAtom
+import anchoring
+from executor.core.outcome import GoalAtom, GoalContradicted
 from executor.core.phases import PhasePort
 from executor.knowledge import KnowledgeBase
 from executor.resolution import ResolutionError
@@ -50,28 +51,34 @@ def last_approach(port: PhasePort) -> str | None:
     return None
 
 
-def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> None:
+def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> list[anchoring.Percept]:
     """Measure the pose before the last approach target; re-approach if it is off.
 
     Only when an assumed goal atom is about that target (``near me right``) and
     the robot does not hold it.
+
+    Returns:
+        The target's percepts in the fresh images (none if not measured).
     """
     symbol = last_approach(port)
     if symbol is None or symbol in port.state.held or "gonear" not in port.skills:
-        return
+        return []
     if not any(g.status == "assumed" and symbol in split_atom(g.atom)[1] for g in goal):
-        return
+        return []
     before = port.resolver.images
     try:
-        place = _measure(port, symbol)
-        if place is not None:
+        percepts = _measure(port, symbol)
+        seen = [q for q in (p.position() for p in percepts) if q is not None]
+        if len(seen) >= 2:
+            place = np.mean([np.asarray(q[:2], dtype=float) for q in seen], axis=0)
             _correct(port, symbol, place)
     finally:
         port.state.verification.spent(acquisitions=port.resolver.images - before)
+    return percepts
 
 
-def _measure(port: PhasePort, symbol: str) -> np.ndarray | None:
-    """Return the mean (x, y) of ``symbol`` over fresh images, None if seen in < 2."""
+def _measure(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
+    """Return the percepts of ``symbol`` in :data:`IMAGES` fresh images."""
     resolver = port.resolver
     category = resolver.category_of(symbol)
     seen = []
@@ -81,11 +88,10 @@ def _measure(port: PhasePort, symbol: str) -> np.ndarray | None:
             percept = resolver.current_percept(symbol)
         except ResolutionError:
             percept = None
-        position = None if percept is None else percept.position()
-        if position is not None:
-            seen.append(np.asarray(position[:2], dtype=float))
+        if percept is not None and percept.position() is not None:
+            seen.append(percept)
     port.trace.emit("verify", port.time, settle=symbol, images=IMAGES, seen=len(seen))
-    return np.mean(seen, axis=0) if len(seen) >= 2 else None
+    return seen
 
 
 def _correct(port: PhasePort, symbol: str, place: np.ndarray) -> None:
@@ -107,5 +113,54 @@ def _correct(port: PhasePort, symbol: str, place: np.ndarray) -> None:
 
 
 def settle_last_approach(port: PhasePort, knowledge: KnowledgeBase) -> None:
-    """Settle the last approach against the goal as the run knows it (a final phase)."""
-    settle(port, goal_report(port, knowledge))
+    """Settle the last approach against the goal as the run knows it (a final phase).
+
+    Raises:
+        GoalContradicted: If the fresh images contradict a goal atom sensed of
+            the target (:func:`contradicted`): the atom is unknown again and the
+            run plans again to sense it.
+    """
+    goal = goal_report(port, knowledge)
+    percepts = settle(port, goal)
+    for atom in contradicted(port, goal, percepts):
+        knowledge.forget(atom)
+        port.state.observations.pop(atom, None)
+        port.state.verification.checked.discard(atom)
+        port.state.verification.recheck()
+        port.trace.emit("recheck", port.time, atom=atom, why="the last images deny it")
+        raise GoalContradicted(
+            f"the last images of its object contradict the goal atom {atom}, sensed "
+            "before: it is sensed again",
+            final=False,
+        )
+
+
+def contradicted(
+    port: PhasePort, goal: tuple[GoalAtom, ...], percepts: list[anchoring.Percept]
+) -> list[str]:
+    """Return the goal atoms sensed of the last approach target its last images deny.
+
+    The latest evidence counts: a predicate the head camera measured on the
+    target in the images of :func:`settle` (``percepts``: a label read from
+    close by) whose degree, in most of them, says the opposite of what was
+    sensed before.
+    """
+    symbol = last_approach(port)
+    if symbol is None:
+        return []
+    kind = port.table.types.get(symbol)
+    out = []
+    for g in goal:
+        predicate, args = split_atom(g.atom)
+        if g.status != "sensed" or args != (symbol,) or g.holds is None or kind is None:
+            continue
+        grounding = port.table.grounding.lookup(predicate, kind)
+        degrees = [
+            grounding.degree(p.attributes[grounding.attribute])
+            for p in percepts
+            if grounding.attribute in p.attributes
+        ]
+        denied = [d for d in degrees if (d >= 0.5) != g.holds]
+        if degrees and 2 * len(denied) > len(degrees):
+            out.append(g.atom)
+    return out

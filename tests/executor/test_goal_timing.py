@@ -115,7 +115,7 @@ def test_no_key_in_any_box_fails_before_anything_is_picked_up() -> None:
     world = boxes(None)
     outcome = run(world)
     assert not outcome.success
-    assert "is false" in outcome.reason and "contradict" in outcome.reason
+    assert "observed false" in outcome.reason and "contradict" in outcome.reason
     assert world.held is None
 
 

@@ -61,3 +61,22 @@ def test_replace_init_needs_an_init() -> None:
 def test_bad_pddl_is_a_knowledge_error() -> None:
     with pytest.raises(KnowledgeError):
         KnowledgeBase(cases.DOMAIN, "(define (problem")
+
+
+def test_a_forgotten_observation_is_unknown_and_so_is_what_it_implied(kb) -> None:
+    kb.observe("tagged p", False)
+    assert kb.holds("tagged q") is True
+    kb.forget("tagged p")
+    assert kb.holds("tagged p") is None and kb.holds("tagged q") is None
+    kb.forget("tagged q")  # not observed: nothing changes
+    with pytest.raises(KnowledgeError, match="no atom"):
+        kb.forget("tagged z")
+
+
+def test_a_contradiction_forgotten_away_is_corrected(kb) -> None:
+    kb.observe("tagged p", False)
+    with pytest.raises(KnowledgeError, match="observations contradict the problem"):
+        kb.correct("tagged q", False)
+    kb.forget("tagged p")
+    kb.correct("tagged q", False)
+    assert kb.holds("tagged p") is True

@@ -371,29 +371,32 @@ class LibrarySkills:
 
         The books put there earlier were out of the robot's sight since (a
         person may have moved one, or taken it away), so the claim that they all
-        stand on the second shelf rests on this last overview, not on each
-        book's own check look.
+        stand on the second shelf rests on this last look at the row (two
+        hand-camera overviews), not on each book's own check look.
         """
-        seen = self._look(ctx, (*middle, level + self.config.overview_height))
+        # Two overviews, above each half of the row: one, above its middle,
+        # may cut off a full row's end books.
+        quarter = 0.25 * layout.books * self._shelf2_spacing(layout) * layout.axis
         row: list[np.ndarray] = []
-        for p in seen:
-            if (
-                abs(p[2] - level) < self.config.level_tolerance
-                and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
-                and abs(float((p[:2] - middle) @ layout.axis))
-                < self.config.shelf_length
-                # One book's face seen twice (a split region) is one book.
-                and all(
-                    np.hypot(*(p[:2] - q[:2])) >= 0.5 * self.config.min_spacing
-                    for q in row
-                )
-            ):
-                row.append(p)
+        for centre in (middle - quarter, middle + quarter):
+            for p in self._look(ctx, (*centre, level + self.config.overview_height)):
+                # At the second shelf's level and depth, not along it: a cart
+                # predicted off by centimetres (accuracy mode) shifts its ends.
+                # A book seen twice (both looks, or a split region) is one book.
+                if (
+                    abs(p[2] - level) < self.config.level_tolerance
+                    and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
+                    and all(
+                        np.hypot(*(p[:2] - q[:2])) >= 0.5 * self.config.min_spacing
+                        for q in row
+                    )
+                ):
+                    row.append(p)
         put = self.state.on_second_shelf
         if len(row) < put:
             return SkillResult(
                 False,
-                f"the hand camera's overview of the second shelf shows {len(row)} "
+                f"the hand camera's overviews of the second shelf show {len(row)} "
                 f"of the {put} books put there",
             )
         return result

@@ -158,7 +158,7 @@ def test_twenty_books_in_accuracy_mode_stay_within_the_target(plans) -> None:
 
 
 def test_a_book_taken_from_the_second_shelf_unseen_fails_the_run(plans) -> None:
-    """The last book's overview of the row shows one book fewer than were put there."""
+    """The last book's overviews of the row show one book fewer than were put there."""
     with worlds.make_world("library", seed=0, n=3) as world:
         done: list[str] = []
 
@@ -185,4 +185,4 @@ def test_a_book_taken_from_the_second_shelf_unseen_fails_the_run(plans) -> None:
         )
     assert done and not report.success
     first = next(r for r in trace.records if r["kind"] == "skill" and not r["success"])
-    assert "overview of the second shelf shows 2 of the 3 books" in first["message"]
+    assert "overviews of the second shelf show 2 of the 3 books" in first["message"]

@@ -78,7 +78,13 @@ def test_report_json_has_the_run_keys(plans) -> None:
         "verification",
     }
     assert {g["status"] for g in data["goal"]} <= {"sensed", "inferred", "assumed"}
-    assert set(data["verification"]) == {"acquisitions", "steps", "sensing", "looks"}
+    assert set(data["verification"]) == {
+        "acquisitions",
+        "steps",
+        "sensing",
+        "looks",
+        "rechecks",
+    }
     assert set(data["anchoring"]) == {"find", "track", "reacquire", "relative"}
 
 

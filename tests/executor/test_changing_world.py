@@ -1,0 +1,137 @@
+"""End to end: a run claims no more than it knows, in a world that changes.
+
+Each case runs a scenario through the sweep's own runner and scores every claim
+on the world's evaluator-only truth (:mod:`executor.experiments.robustness`):
+the run is a true success or an honest failure, and no goal atom it reports
+sensed is false. The seeds are development seeds (3000 on), never the
+reported ones.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from executor.experiments.robustness.conditions import Condition
+from executor.experiments.robustness.sweep import Task, run_task
+from executor.runner import run_in_world, world_params
+from executor.scenarios import scenario
+from executor.trace import Trace
+
+HONEST = ("true_success", "honest_failure")
+
+
+def _run(name: str, seed: int, **knobs) -> dict:
+    row = run_task(Task(scenario(name), seed, Condition(**knobs)))
+    assert row["outcome"] in HONEST, row
+    assert row["false_claims"] == [], row
+    return row
+
+
+@pytest.mark.parametrize(
+    ("seed", "knobs"),
+    [
+        # One cup in view and a nose biased toward coffee: the chocolate smelled
+        # "coffee", and no other cup was smelled before the grasp.
+        (
+            3015,
+            {
+                "noise_scale": 3.0,
+                "miss": 0.3,
+                "detection_failure": 0.2,
+                "false_positives": 1.0,
+            },
+        ),
+        (
+            3015,
+            {
+                "noise_scale": 4.0,
+                "miss": 0.5,
+                "detection_failure": 0.3,
+                "false_positives": 2.0,
+            },
+        ),
+        # Both cups in view, the same path.
+        (3003, {"noise_scale": 4.0}),
+    ],
+)
+def test_a_single_cup_sensed_under_a_biased_nose_is_no_false_success(
+    seed: int, knobs: dict
+) -> None:
+    row = _run("coffee", seed, **knobs)
+    if row["success"]:
+        assert row["truth"] is True
+
+
+def test_a_candidate_the_camera_sees_is_not_skipped_for_clean_air() -> None:
+    # The nose read "clean air" at the real cup of coffee three times while the
+    # camera kept seeing it there.
+    row = _run("coffee", 3014, noise_scale=4.0)
+    if row["success"]:
+        assert row["truth"] is True
+
+
+@pytest.mark.parametrize(
+    ("seed", "knobs"),
+    [
+        (3006, {"noise_scale": 2.0, "miss": 0.3}),
+        (3006, {"noise_scale": 2.0, "miss": 0.3, "detection_failure": 0.2}),
+        (3017, {"miss": 0.5, "detection_failure": 0.3}),
+    ],
+)
+def test_binding_to_an_out_of_date_percept_raises_nothing(
+    seed: int, knobs: dict
+) -> None:
+    _run("coffee", seed, **knobs)
+
+
+@pytest.mark.parametrize("seed", [3000, 3006, 3021, 3038])
+def test_cups_swapped_before_the_grasp_are_smelled_again(seed: int) -> None:
+    # The camera failed while the robot went back to the cup it smelled: a
+    # person swapped the cups unseen, and the robot must not grasp the
+    # chocolate where it smelled coffee.
+    row = _run("coffee", seed, disturb="swap", disturb_rate=3.0, detection_failure=0.5)
+    assert "cup1 and cup2 swapped" in row["disturbances"]
+
+
+@pytest.mark.parametrize("seed", [3003, 3009, 3029, 3039])
+def test_cups_swapped_between_smells_are_no_dishonest_failure(seed: int) -> None:
+    # Both cups smelled coffee (or neither), because they were swapped in
+    # between: the robot says what it read, not that the world contradicts
+    # the task.
+    _run("coffee", seed, disturb="swap", disturb_rate=3.0, detection_failure=0.5)
+
+
+def test_cases_swapped_after_the_label_was_read_are_read_again() -> None:
+    # b read unlabelled, then b and c swapped unseen: the case at c's place
+    # reads unlabelled too, and b's old reading is no longer evidence.
+    row = _run(
+        "suitcase", 3014, disturb="swap", disturb_rate=3.0, detection_failure=0.5
+    )
+    assert row["disturbances"] == ["b and c swapped"]
+
+
+@pytest.mark.parametrize("seed", [3000, 3001, 3007, 3012, 3013])
+def test_a_cup_moved_before_the_grasp_is_found_again(seed: int) -> None:
+    # The cup to grasp was moved unseen: the grasp finds nothing there, and the
+    # robot looks for the cup again (and tells it from the other once more)
+    # instead of repeating the same grasp.
+    row = _run("coffee", seed, disturb="move")
+    assert row["outcome"] == "true_success", row
+
+
+def test_a_failed_grasp_is_never_repeated_without_a_new_look() -> None:
+    trace = Trace()
+    spec = scenario("coffee")
+    with spec.make_world(seed=3003, **world_params(spec, {"disturb": "move"})) as world:
+        report = run_in_world(spec, world, 3003, trace=trace)
+        assert not report.success or world.held_object() == world.coffee_in
+    grasps = [
+        r for r in trace.records if r["kind"] == "step" and "grasp" in r["action"]
+    ]
+    for before, after in zip(grasps, grasps[1:], strict=False):
+        between = trace.records[
+            trace.records.index(before) : trace.records.index(after)
+        ]
+        assert any(
+            r["kind"] == "acquisition" and r["sensor"] == "camera" for r in between
+        )
