@@ -51,7 +51,7 @@ from planner.search.plan_cache import SuffixCache
 from planner.search.sensing import SensingChoice, still_leads
 from planner.search.sharing import SharedNodes
 from planner.search.stuck import StuckWalk
-from planner.search.subgoals import serial_goals
+from planner.search.subgoals import Targets
 from planner.search.telling import Telling
 from planner.validation.belief_check import BeliefChecker
 
@@ -97,10 +97,9 @@ class ConditionalSearch:
         self.visible = ~hidden & ((1 << len(task.atoms)) - 1)
         self.cache = SuffixCache(task, self.visible)
         # Independent goal atoms planned one at a time (planner.search.subgoals), each with the
-        # suffixes of the plans that reach it; ``whole``: beliefs where that failed.
-        self.serial = serial_goals(task) if limits.serial else None
+        # suffixes of the plans that reach it.
+        self.targets = Targets(task, limits.serial)
         self.caches: dict[int | None, SuffixCache] = {None: self.cache}
-        self.whole: set[Belief] = set()
         self.checker = BeliefChecker(task, fail_ok=self._all_dead)
         self.nodes = SharedNodes(
             task, self.visible, self.checker, limits.reuse_candidates
@@ -168,7 +167,7 @@ class ConditionalSearch:
             last: SearchFailed | None = None
             on_path = False
             while True:
-                serial = self._target(belief) is not None
+                serial = self.targets.of(belief) is not None
                 for world, guide in self._guides(belief):
                     try:
                         node = self._walk(belief, world, guide, depth)
@@ -183,7 +182,7 @@ class ConditionalSearch:
                     return node
                 if not serial:
                     break
-                self.whole.add(belief)  # one goal atom at a time failed: all at once
+                self.targets.plan_whole(belief)  # one goal atom at a time failed
             if self.limits.allow_fail and self._all_dead(belief):
                 self.remember(belief, FAIL)  # no world here can reach the goal
                 return FAIL
@@ -250,7 +249,7 @@ class ConditionalSearch:
     ) -> tuple[list, tuple]:
         """Walk ``guide`` in ``belief``, leaving the other outcomes of sensing unsolved.
 
-        ``guide`` reaches the goal, or the belief's target (:meth:`_target`): then the walk
+        ``guide`` reaches the goal, or the belief's target (:class:`Targets`): then the walk
         ends where the target is known.
 
         Returns:
@@ -260,11 +259,11 @@ class ConditionalSearch:
             ``("stuck", belief, world, wanted atoms)`` where sensing must be reached first.
         """
         acts = self.task.actions
-        target = self._target(belief)
+        target = self.targets.of(belief)
         if target is None:
             end_mask, end_goal = self.goal_mask, self.task.goal
         else:
-            end_goal = self._target_goal(target)
+            end_goal = self.targets.goal(target)
             end_mask = self._mask(fm.atoms_of(end_goal))
         steps: list[
             tuple[Belief, GroundAction, dict | None, tuple[bool, ...] | None]
@@ -330,7 +329,7 @@ class ConditionalSearch:
 
     def _guides(self, belief: Belief):  # type: ignore[no-untyped-def]
         """Yield (world, classical plan) pairs for ``belief``: cached ones first, then calls."""
-        target = self._target(belief)
+        target = self.targets.of(belief)
         cache = self._cache(target)
         preferred = self.preferred.pop(belief, None)
         if preferred is not None:
@@ -371,7 +370,7 @@ class ConditionalSearch:
         rest = self._live(belief, self.limits.frontier)
         if not rest:
             return
-        target = self._target(belief)
+        target = self.targets.of(belief)
         results = self.call([self._query(w, target, belief) for w in rest])
         for world, result in zip(rest, results, strict=True):
             if result.status is CallStatus.SOLVED:
@@ -397,7 +396,7 @@ class ConditionalSearch:
                 known_node, _ = self.lookup(b)
                 if known_node:
                     continue
-                hits = self._cache(self._target(b)).find(b, 1)
+                hits = self._cache(self.targets.of(b)).find(b, 1)
                 if hits:
                     world, suffix = hits[0]
                     guided.append((b, world, suffix.actions))
@@ -415,7 +414,7 @@ class ConditionalSearch:
                     for b in need
                     for w in (_candidates(b, k) if b is largest else _ends(b))
                 ]
-                targets = {b: self._target(b) for b in need}
+                targets = {b: self.targets.of(b) for b in need}
                 results = self.call([self._query(w, targets[b], b) for b, w in picks])
                 allow_fail = self.limits.allow_fail
                 found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
@@ -480,35 +479,13 @@ class ConditionalSearch:
         """Return up to ``n`` states of ``b`` not known to be dead, in the belief's order."""
         return list(itertools.islice((s for s in b if s not in self.dead), n))
 
-    def _target(self, b: Belief) -> int | None:
-        """Return the goal atom the walks of ``b`` plan for, ``None`` for the whole goal.
-
-        With independent goal atoms (:func:`planner.search.subgoals.serial_goals`), the first one
-        not known in ``b``, while another one is not known either.
-        """
-        if self.serial is None or b in self.whole:
-            return None
-        true = known_true_mask(b)
-        pending = [g for g in self.serial if not true >> g & 1]
-        return pending[0] if len(pending) > 1 else None
-
-    def _target_goal(self, target: int) -> fm.Formula:
-        """Return what the walks for ``target`` plan to reach: it and the goal atoms before.
-
-        The goal atoms before it are known where it is the target; planned for with it, a
-        plan that undoes one (a package loaded again) also puts it back.
-        """
-        assert self.serial is not None
-        upto = self.serial[: self.serial.index(target) + 1]
-        return fm.conjoin(fm.atom(g) for g in upto)
-
     def _cache(self, target: int | None) -> SuffixCache:
         """Return the suffixes of the plans that reach ``target`` (or the goal)."""
         cache = self.caches.get(target)
         if cache is None:
             assert target is not None  # the whole goal's cache is built with the search
             cache = self.caches[target] = SuffixCache(
-                self.task, self.visible, goal=self._target_goal(target)
+                self.task, self.visible, goal=self.targets.goal(target)
             )
         return cache
 
@@ -520,7 +497,7 @@ class ConditionalSearch:
         apply (wumpus: along cells known safe, to the one uncertain cell next to the gold,
         rather than through the diagonals of uncertain cells).
         """
-        goal = None if target is None else self._target_goal(target)
+        goal = None if target is None else self.targets.goal(target)
         return Query(world, goal, b.free & self.unwritten)
 
     def _goal_known(self, b: Belief) -> bool:

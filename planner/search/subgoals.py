@@ -18,6 +18,9 @@ one per garbage cell and ball; clog: once a package is delivered, its truck and 
 stand where they do in every branch). A goal atom that an action can undo (clog: a delivered
 package loaded again) is in every later plan's goal, so a plan that undoes it puts it back.
 
+:func:`serial_goals` finds such goal atoms; :class:`Targets` says which goal the walks of
+each belief plan for, and where planning them one at a time failed.
+
 An atom is relevant to a goal atom when some action that adds or deletes an atom relevant
 to it reads it (precondition, condition of an effect), or when a sensing action that
 observes a relevant atom reads it; the goal atom is relevant to itself.
@@ -26,6 +29,7 @@ observes a relevant atom reads it; the goal atom is relevant to itself.
 from __future__ import annotations
 
 from planner import formula as fm
+from planner.belief.factored import Belief, known_true_mask
 from planner.grounding.ground import GroundTask
 
 
@@ -48,6 +52,47 @@ def serial_goals(task: GroundTask) -> tuple[int, ...] | None:
             return None  # nothing to sense for it, or sensed together with another
         used |= mine
     return atoms
+
+
+class Targets:
+    """The goal the walks of each belief plan for: the next serial goal atom, or the goal.
+
+    Args:
+        task: the ground task.
+        serial: plan independent goal atoms one at a time when the task has them
+            (:func:`serial_goals`); False: every walk plans for the whole goal.
+    """
+
+    def __init__(self, task: GroundTask, serial: bool) -> None:
+        self.atoms = serial_goals(task) if serial else None
+        # Beliefs where planning one goal atom at a time failed: the whole goal there.
+        self.whole: set[Belief] = set()
+
+    def of(self, b: Belief) -> int | None:
+        """Return the goal atom the walks of ``b`` plan for, ``None`` for the whole goal.
+
+        With independent goal atoms, the first one not known in ``b``, while another one
+        is not known either.
+        """
+        if self.atoms is None or b in self.whole:
+            return None
+        true = known_true_mask(b)
+        pending = [g for g in self.atoms if not true >> g & 1]
+        return pending[0] if len(pending) > 1 else None
+
+    def goal(self, target: int) -> fm.Formula:
+        """Return what the walks for ``target`` plan to reach: it and the goal atoms before.
+
+        The goal atoms before it are known where it is the target; planned for with it, a
+        plan that undoes one (a package loaded again) also puts it back.
+        """
+        assert self.atoms is not None
+        upto = self.atoms[: self.atoms.index(target) + 1]
+        return fm.conjoin(fm.atom(g) for g in upto)
+
+    def plan_whole(self, b: Belief) -> None:
+        """Plan ``b`` for the whole goal from now on (one goal atom at a time failed)."""
+        self.whole.add(b)
 
 
 def _positive_conjuncts(goal: fm.Formula) -> tuple[int, ...] | None:

@@ -122,8 +122,8 @@ def test_a_goal_atom_that_can_be_undone_stays_in_the_later_walks_goal(tmp_path):
     assert serial_goals(task) == (b1, b2)
     search = _search(task)
     # Where b2 is the target, b1 (known delivered there) is planned for as well.
-    assert search._target_goal(b2) == ("and", (atom(b1), atom(b2)))
-    assert search._target_goal(b1) == atom(b1)
+    assert search.targets.goal(b2) == ("and", (atom(b1), atom(b2)))
+    assert search.targets.goal(b1) == atom(b1)
     plan = search.run(initial_worlds(task))
     report = validate(task, plan)
     assert report.valid and report.checked == report.total_worlds == 36
@@ -141,7 +141,7 @@ def test_the_walk_for_the_first_ball_senses_nothing_of_the_second(tmp_path):
     search = _search(task)
     belief = initial_belief(task)
     world = belief.last()
-    target = search._target(belief)
+    target = search.targets.of(belief)
     assert target == _atom(task, "delivered", "b1")
     guide = breadth_first(task)(Query(world, atom(target))).plan
     steps, end = search._trace(belief, world, guide, 0)
@@ -219,4 +219,4 @@ def test_when_one_goal_atom_at_a_time_fails_the_whole_goal_is_planned(tmp_path):
     search = _search(task)
     plan = search.run(initial_worlds(task))
     assert validate(task, plan).valid
-    assert search.whole  # the serial walks failed, the whole goal's plan did not
+    assert search.targets.whole  # the serial walks failed, the whole goal's plan did not
