@@ -22,12 +22,12 @@ succeeds (knowledge about facts the rest of the plan never uses does not fork th
 plans are cached and a cached plan (or any suffix) that reaches the goal from a world's state is
 used instead of a new call. Calls are batched level by level (the open outcomes of a walk, then
 those of their traced walks) into product problems that plan many worlds per engine call
-(:mod:`planner.classical.product`).
+(:mod:`planner.classical.product`). Where the walks' classical plans come from, cached or
+called, is :mod:`planner.search.guides`; this module is the AND/OR recursion and the walk.
 """
 
 from __future__ import annotations
 
-import itertools
 import time
 from collections.abc import Sequence
 
@@ -35,10 +35,10 @@ from planner import formula as fm
 from planner.belief.factored import Belief, known_true_mask, uncertain_mask
 from planner.belief.progression import progress, split
 from planner.belief.queries import known, known_applicable
-from planner.classical.engines import CallResult, CallStatus, ClassicalEngine, Query
-from planner.classical.state_space import written_atoms
+from planner.classical.engines import CallResult, ClassicalEngine, Query
 from planner.grounding.ground import GroundAction, GroundTask
 from planner.plan import FAIL, ActionNode, Plan, SenseNode
+from planner.search.guides import Guides
 from planner.search.limits import (
     SearchExhausted,
     SearchFailed,
@@ -47,7 +47,6 @@ from planner.search.limits import (
     Unsolvable,
     UnsolvableProof,
 )
-from planner.search.plan_cache import SuffixCache
 from planner.search.sensing import SensingChoice, still_leads
 from planner.search.sharing import SharedNodes
 from planner.search.stuck import StuckWalk
@@ -81,38 +80,26 @@ class ConditionalSearch:
         self, task: GroundTask, classical: ClassicalEngine, limits: SearchLimits
     ):
         self.task = task
-        self.classical = classical
         self.limits = limits
         self.failed: dict[Belief, str] = {}  # beliefs that failed, not by the path: why
         self.failures = 0
         self.in_progress: set[Belief] = set()
-        # The guide a look-ahead chose for a belief: the plan whose walk senses the most.
-        self.preferred: dict[Belief, tuple[int, tuple[int, ...]]] = {}
         self.initial: Belief | None = None
-        # States proven to admit no plan (allow_fail), with what proved it.
-        self.dead: dict[int, str] = {}
         hidden = 0
         for a in task.hidden:
             hidden |= 1 << a
-        self.visible = ~hidden & ((1 << len(task.atoms)) - 1)
-        self.cache = SuffixCache(task, self.visible)
-        # Independent goal atoms planned one at a time (planner.search.subgoals), each with the
-        # suffixes of the plans that reach it.
+        visible = ~hidden & ((1 << len(task.atoms)) - 1)
+        # Independent goal atoms planned one at a time (planner.search.subgoals).
         self.targets = Targets(task, limits.serial)
-        self.caches: dict[int | None, SuffixCache] = {None: self.cache}
-        self.checker = BeliefChecker(task, fail_ok=self._all_dead)
-        self.nodes = SharedNodes(
-            task, self.visible, self.checker, limits.reuse_candidates
-        )
+        self.guides = Guides(task, classical, limits, self.targets, visible, self)
+        self.checker = BeliefChecker(task, fail_ok=self.guides.all_dead)
+        self.nodes = SharedNodes(task, visible, self.checker, limits.reuse_candidates)
         self.pre_mask = [
             self._mask(fm.atoms_of(a.pre)) | self._cond_mask(a) for a in task.actions
         ]
         self.goal_mask = self._mask(fm.atoms_of(task.goal))
-        self.unwritten = ~written_atoms(task.actions)
         self.senses = SensingChoice(task)
         self.stuck = StuckWalk(self, Telling(task))
-        self.sensing = self.senses.sensing
-        self.observe_mask = self.senses.observe_mask
 
     @staticmethod
     def _mask(atoms) -> int:  # type: ignore[no-untyped-def]
@@ -145,7 +132,9 @@ class ConditionalSearch:
         if plan is FAIL:  # allow_fail, and every initial world is dead
             world = belief.first()
             raise Unsolvable(
-                UnsolvableProof.of_world(self.task, world, None, self.dead[world])
+                UnsolvableProof.of_world(
+                    self.task, world, None, self.guides.dead[world]
+                )
             )
         return plan
 
@@ -168,7 +157,7 @@ class ConditionalSearch:
             on_path = False
             while True:
                 serial = self.targets.of(belief) is not None
-                for world, guide in self._guides(belief):
+                for world, guide in self.guides.of(belief):
                     try:
                         node = self._walk(belief, world, guide, depth)
                     except SearchExhausted:
@@ -183,7 +172,7 @@ class ConditionalSearch:
                 if not serial:
                     break
                 self.targets.plan_whole(belief)  # one goal atom at a time failed
-            if self.limits.allow_fail and self._all_dead(belief):
+            if self.limits.allow_fail and self.guides.all_dead(belief):
                 self.remember(belief, FAIL)  # no world here can reach the goal
                 return FAIL
             message = str(last or "no classical plan leads anywhere from this belief")
@@ -205,7 +194,7 @@ class ConditionalSearch:
         self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
     ) -> Plan:
         """Follow ``guide`` (a plan for ``world``) in ``belief``; see the module docstring."""
-        steps, end = self._trace(belief, world, guide, depth)
+        steps, end = self.trace(belief, world, guide, depth)
         # The other outcomes are solved after the walk, so that one batch of classical
         # calls plans for all of them, and for what their own walks will need.
         opened = [p for _, _, o, _ in steps if o for p in o.values()]
@@ -214,13 +203,13 @@ class ConditionalSearch:
             tail = self.stuck.to_sensing_position(
                 b, world, wanted, blocking, depth + len(steps)
             )
-            self.prefetch(opened)
+            self.guides.prefetch(opened)
         elif end[0] == "open":  # the walk's goal atom is known: plan the rest anew
-            self.prefetch([end[1], *opened])
+            self.guides.prefetch([end[1], *opened])
             tail = self.solve(end[1], depth + len(steps))
         else:
             tail = end[1]
-            self.prefetch(opened)
+            self.guides.prefetch(opened)
         return self.build(steps, None if tail is _GOAL else tail, depth)  # type: ignore[arg-type]
 
     def build(self, steps: list, node: Plan, depth: int) -> Plan:
@@ -244,7 +233,7 @@ class ConditionalSearch:
             self.remember(b_k, node)
         return node
 
-    def _trace(
+    def trace(
         self, belief: Belief, world: int, guide: tuple[int, ...], depth: int
     ) -> tuple[list, tuple]:
         """Walk ``guide`` in ``belief``, leaving the other outcomes of sensing unsolved.
@@ -306,7 +295,10 @@ class ConditionalSearch:
                     if i < len(guide) and guide[i] == sensing.index:
                         i += 1  # the guide's own next step
                     elif not still_leads(acts, guide[i:], world, end_goal):
-                        return steps, ("open", b)  # its effects change the way: plan anew
+                        return steps, (
+                            "open",
+                            b,
+                        )  # its effects change the way: plan anew
                 continue
             if applicable:
                 action = acts[guide[i]]
@@ -325,137 +317,13 @@ class ConditionalSearch:
                 continue
             return steps, ("stuck", b, world, needed | unknown, blocking)
 
-    # Plans for sample worlds.
-
-    def _guides(self, belief: Belief):  # type: ignore[no-untyped-def]
-        """Yield (world, classical plan) pairs for ``belief``: cached ones first, then calls."""
-        target = self.targets.of(belief)
-        cache = self._cache(target)
-        preferred = self.preferred.pop(belief, None)
-        if preferred is not None:
-            yield preferred
-        for world, suffix in cache.find(belief, self.limits.world_tries):
-            if preferred is None or suffix.actions != preferred[1]:
-                yield world, suffix.actions
-        picks = _ends(belief)
-        results = self.call([self._query(w, target, belief) for w in picks])
-        for world, result in zip(picks, results, strict=True):
-            if result.status is CallStatus.SOLVED:
-                cache.add(world, result.plan)
-            elif result.status is CallStatus.UNSOLVABLE and self.limits.allow_fail:
-                self.dead[world] = result.message
-            elif (
-                result.status is CallStatus.UNSOLVABLE
-                and self.initial is not None
-                and world in self.initial
-            ):
-                raise Unsolvable(
-                    UnsolvableProof.of_world(self.task, world, target, result.message)
-                )
-            elif result.status is CallStatus.TIMEOUT:
-                raise SearchTimeout(result.message)
-            elif result.status is CallStatus.ERROR:
-                raise SearchFailed(f"classical engine error: {result.message}")
-        solved = [
-            (w, r.plan)
-            for w, r in zip(picks, results, strict=True)
-            if r.status is CallStatus.SOLVED
-        ]
-        yield from solved
-        if self.limits.allow_fail and not solved:
-            yield from self._live_guides(belief)
-
-    def _live_guides(self, belief: Belief):  # type: ignore[no-untyped-def]
-        """Plan, in one batch, every state of ``belief`` not known to be dead (allow_fail)."""
-        rest = self._live(belief, self.limits.frontier)
-        if not rest:
-            return
-        target = self.targets.of(belief)
-        results = self.call([self._query(w, target, belief) for w in rest])
-        for world, result in zip(rest, results, strict=True):
-            if result.status is CallStatus.SOLVED:
-                self._cache(target).add(world, result.plan)
-                yield world, result.plan
-            elif result.status is CallStatus.UNSOLVABLE:
-                self.dead[world] = result.message
-
     def prefetch(self, beliefs: list[Belief]) -> None:
-        """Plan, in batched calls, for beliefs the search will solve next.
-
-        ``beliefs`` are the other outcomes of a walk. Those no memo or cached plan covers get a
-        plan for one of their worlds; then each one's own walk is traced (without solving
-        anything) to find the outcomes *it* will leave open, and so on for ``limits.lookahead``
-        levels: one product call (:mod:`planner.classical.product`) plans a whole level of the
-        AND/OR tree instead of one call per leaf.
-        """
-        frontier = beliefs
-        for level in range(self.limits.lookahead + 1):
-            need: list[Belief] = []
-            guided: list[tuple[Belief, int, tuple[int, ...]]] = []
-            for b in frontier:
-                known_node, _ = self.lookup(b)
-                if known_node:
-                    continue
-                hits = self._cache(self.targets.of(b)).find(b, 1)
-                if hits:
-                    world, suffix = hits[0]
-                    guided.append((b, world, suffix.actions))
-                else:
-                    need.append(b)
-            if need:
-                # Both ends of each belief, as _guides picks them (in a chain of single
-                # outcomes the other end's plan serves a later belief), and more worlds
-                # of the largest one while products make them cheap: the walk of each
-                # is traced and the one that senses the most guides the belief.
-                k = min(self.limits.guides, getattr(self.classical, "product", 1))
-                largest = max(need, key=lambda b: b.count)
-                picks = [
-                    (b, w)
-                    for b in need
-                    for w in (_candidates(b, k) if b is largest else _ends(b))
-                ]
-                targets = {b: self.targets.of(b) for b in need}
-                results = self.call([self._query(w, targets[b], b) for b, w in picks])
-                allow_fail = self.limits.allow_fail
-                found: dict[Belief, list[tuple[int, tuple[int, ...]]]] = {}
-                for (b, world), result in zip(picks, results, strict=True):
-                    if result.status is CallStatus.UNSOLVABLE and allow_fail:
-                        self.dead[world] = result.message
-                    if result.status is not CallStatus.SOLVED:
-                        continue
-                    self._cache(targets[b]).add(world, result.plan)
-                    found.setdefault(b, []).append((world, result.plan))
-                guided.extend(
-                    (b, *pair) for b, pairs in found.items() for pair in pairs
-                )
-            if level == self.limits.lookahead:
-                return
-            frontier = []
-            best: dict[Belief, tuple[int, list]] = {}
-            for b, world, guide in guided:
-                try:
-                    steps, end = self._trace(b, world, guide, 0)
-                except SearchFailed:
-                    continue
-                opened = [p for _, _, o, _ in steps if o for p in o.values()]
-                if end[0] == "open":
-                    opened.append(end[1])
-                if b not in best or len(opened) > best[b][0]:
-                    best[b] = (len(opened), opened)
-                    self.preferred[b] = (world, guide)
-            for _, opened in best.values():
-                frontier.extend(opened)
-                if len(frontier) > self.limits.frontier:
-                    return  # the tree fans out: plan it level by level later
-            if not frontier:
-                return
+        """Plan, in batched classical calls, for beliefs the search will solve next."""
+        self.guides.prefetch(beliefs)
 
     def call(self, queries: list[Query]) -> list[CallResult]:
         """Return the classical engine's answers to ``queries``, within the time left."""
-        remaining = self.limits.deadline - time.monotonic()
-        if remaining <= 0:
-            raise SearchTimeout("time limit reached")
-        return self.classical.solve(queries, min(self.limits.call_timeout, remaining))
+        return self.guides.call(queries)
 
     # Nodes built before.
 
@@ -469,37 +337,6 @@ class ConditionalSearch:
         """Record ``node`` (``None``: the goal) as the plan for ``b``."""
         self.nodes.remember(b, node)
 
-    def _all_dead(self, b: Belief) -> bool:
-        """Return whether every state of ``b`` is known to admit no plan (allow_fail)."""
-        if b.count > len(self.dead):
-            return False
-        return all(s in self.dead for s in b)
-
-    def _live(self, b: Belief, n: int) -> list[int]:
-        """Return up to ``n`` states of ``b`` not known to be dead, in the belief's order."""
-        return list(itertools.islice((s for s in b if s not in self.dead), n))
-
-    def _cache(self, target: int | None) -> SuffixCache:
-        """Return the suffixes of the plans that reach ``target`` (or the goal)."""
-        cache = self.caches.get(target)
-        if cache is None:
-            assert target is not None  # the whole goal's cache is built with the search
-            cache = self.caches[target] = SuffixCache(
-                self.task, self.visible, goal=self.targets.goal(target)
-            )
-        return cache
-
-    def _query(self, world: int, target: int | None, b: Belief) -> Query:
-        """Return the classical query for ``world`` of ``b``, planning for ``target``.
-
-        Its ``avoid`` hint names the atoms uncertain in ``b`` that no action changes: among
-        shortest plans, the in-process search prefers one whose steps the belief knows to
-        apply (wumpus: along cells known safe, to the one uncertain cell next to the gold,
-        rather than through the diagonals of uncertain cells).
-        """
-        goal = None if target is None else self.targets.goal(target)
-        return Query(world, goal, b.free & self.unwritten)
-
     def _goal_known(self, b: Belief) -> bool:
         return known(b, self.task.goal)
 
@@ -511,17 +348,3 @@ class ConditionalSearch:
             raise SearchFailed(
                 f"plan deeper than {self.limits.max_depth} steps", loop=True
             )
-
-
-def _ends(belief: Belief) -> list[int]:
-    """Return the first and the last state of ``belief`` (one if it has one)."""
-    low, high = belief.first(), belief.last()
-    return [low] if low == high else [low, high]
-
-
-def _candidates(belief: Belief, k: int) -> list[int]:
-    """Return both ends of ``belief`` and, for a larger one, ``k`` states spread over it."""
-    ends = _ends(belief)
-    if belief.count <= 2 * k:
-        return ends
-    return ends + [w for w in belief.spread(k) if w not in ends][: k - 2]

@@ -170,7 +170,7 @@ def test_a_failed_search_runs_again_with_the_other_tie_break_then_the_engine(
     attempts = []
 
     def run(self, worlds):  # type: ignore[no-untyped-def]
-        attempts.append(getattr(self.classical, "later_first", "engine"))
+        attempts.append(getattr(self.guides.classical, "later_first", "engine"))
         if len(attempts) < 3:
             raise SearchFailed("scripted failure")
         return "the plan"

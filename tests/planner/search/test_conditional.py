@@ -78,7 +78,7 @@ def test_the_walk_senses_the_cells_it_passes(corridor):
     search = _search(problem, task)
     belief = initial_belief(task)
     world, guide = _far_world_and_guide(task)
-    steps, end = search._trace(belief, world, guide, 0)
+    steps, end = search.trace(belief, world, guide, 0)
     sensed = [action.label for _, action, others, _ in steps if others]
     # The ball is looked for in every cell on the way; the lamp, which no step needs and
     # which tells nothing about the ball, is never checked. Once c2-c4 are empty the ball
@@ -92,7 +92,7 @@ def test_without_passing_sensing_the_walk_senses_only_what_it_needs(corridor):
     search = _search(problem, task, passing=False)
     belief = initial_belief(task)
     world, guide = _far_world_and_guide(task)
-    steps, _ = search._trace(belief, world, guide, 0)
+    steps, _ = search.trace(belief, world, guide, 0)
     assert [a.label for _, a, others, _ in steps if others] == ["look c5"]
 
 

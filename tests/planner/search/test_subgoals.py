@@ -144,7 +144,7 @@ def test_the_walk_for_the_first_ball_senses_nothing_of_the_second(tmp_path):
     target = search.targets.of(belief)
     assert target == _atom(task, "delivered", "b1")
     guide = breadth_first(task)(Query(world, atom(target))).plan
-    steps, end = search._trace(belief, world, guide, 0)
+    steps, end = search.trace(belief, world, guide, 0)
     sensed = [a.label for _, a, others, _ in steps if others]
     assert sensed and all(" b1" in label for label in sensed)
     assert end[0] == "open"  # b1 is delivered there; the rest is planned anew
