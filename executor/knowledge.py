@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import planner
+from executor.sensing import SensingAction, sensing_actions
 from planner import sexpr
 
 #: Replans a run may make before it gives up.
@@ -83,6 +84,11 @@ class KnowledgeBase:
             for i in range(len(self.task.atoms))
             if not hidden >> i & 1 and self.task.init >> i & 1
         }
+        #: The domain's sensing actions, to sense an atom on any object the
+        #: way the plan would (a candidate standing in for a symbol too).
+        self.sensing: tuple[SensingAction, ...] = sensing_actions(
+            domain, problem, ((a.name, a.args) for a in self.task.actions)
+        )
 
     def _action(self, label: str):  # type: ignore[no-untyped-def]
         action = self._actions.get(label)

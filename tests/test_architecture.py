@@ -167,6 +167,7 @@ EXECUTOR_LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "executor.plans",
             "executor.port",
             "executor.progress",
+            "executor.sensing",
             "executor.symbols",
             "executor.trace",
             "executor.workers",

@@ -501,6 +501,7 @@ class Executor:
             self.walk,
             self.check,
             self._robot_moved,
+            sensing_actions=() if self.knowledge is None else self.knowledge.sensing,
         )
 
     def _robot_moved(self, since: float | None = None) -> None:

@@ -40,6 +40,7 @@ from executor.knowledge import KnowledgeBase
 from executor.port import WorldPort
 from executor.resolution.resolver import Resolver
 from executor.resolution.unseen import Unseen
+from executor.sensing import SensingAction
 from executor.skills.binding import Binding
 from executor.skills.contract import Skill, SkillConfig
 from executor.symbols import SymbolTable
@@ -90,6 +91,10 @@ class PhasePort(Protocol):
 
     def binding(self, action: str) -> Binding:
         """Return how the action named ``action`` is carried out."""
+
+    @property
+    def sensing_actions(self) -> tuple[SensingAction, ...]:
+        """Return the problem's sensing actions (none for a plan run on its own)."""
 
     def needs_description(self, symbol: str) -> bool:
         """Return whether ``symbol`` is anchored by perception (not a map symbol)."""
@@ -188,7 +193,8 @@ class RunPort:
     """The :class:`~executor.core.phases.PhasePort` of one run, for one walk's skills.
 
     Built by the executor for each phase call; it holds the run's parts a phase
-    may use and the executor's walk, check and move services, nothing else.
+    may use (the problem's sensing actions among them) and the executor's walk,
+    check and move services, nothing else.
     """
 
     _world: WorldPort
@@ -203,6 +209,7 @@ class RunPort:
     ]
     _check: Callable[[planner.Node | None, Mapping[str, Skill] | None], None]
     _moved: Callable[[], None]
+    sensing_actions: tuple[SensingAction, ...] = ()
 
     @property
     def time(self) -> float:

@@ -37,7 +37,6 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-import anchoring
 import planner
 import worlds
 from executor.core.outcome import GoalAtom, GoalContradicted, StepFailure
@@ -46,6 +45,7 @@ from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.resolution import ResolutionError
 from executor.skills.binding import split_atom
+from executor.verification.sensors import sensors
 
 #: Where else to stand when a check cannot measure: bearings (degrees) around
 #: the object, from the line of sight the robot stood on; at the skill's
@@ -177,11 +177,11 @@ def checkable(
 ) -> str | None:
     """Return the step that senses ``atom``, or None if no skill can.
 
-    For each registered skill that senses the attribute ``atom``'s predicate is
-    grounded on (by name): the problem's own action observing ``atom`` that the
-    action table binds to it (a skill of any arity then gets that action's
-    arguments: ``look-in me box``), else the skill itself on the atom's object
-    when it takes one argument (``observe box``).
+    The first of the atom's sensors (:func:`~executor.verification.sensors.sensors`:
+    the skills that sense the attribute ``atom``'s predicate is grounded on,
+    each through the problem's own sensing action the action table binds to it,
+    ``look-in me box``, else by its own name on one argument, ``observe box``);
+    the problem's ground action observing ``atom`` when there is one.
     """
     predicate, args = split_atom(atom)
     if len(args) != 1 or not port.needs_description(args[0]):
@@ -189,18 +189,12 @@ def checkable(
     object_type = port.table.types.get(args[0])
     if object_type is None:
         return None
-    try:
-        attribute = port.table.grounding.lookup(predicate, object_type).attribute
-    except anchoring.UnknownPredicateError:
-        return None
-    skills = sorted(n for n, s in port.skills.items() if attribute in s.senses)
-    actions = () if knowledge is None else knowledge.sensing_actions(atom)
-    for skill in skills:
-        for action in actions:
-            if port.binding(split_atom(action)[0]).skill == skill:
+    ground = () if knowledge is None else knowledge.sensing_actions(atom)
+    for sensor in sensors(port, predicate, object_type):
+        for action in ground:
+            if split_atom(action)[0] == sensor.name:
                 return action
-        if port.skills[skill].arity in (1, None):
-            return f"{skill} {args[0]}"
+        return sensor.step(args[0])
     return None
 
 

@@ -19,7 +19,7 @@ only when one beats every other by the margin, *inferred by comparison*.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import anchoring
 import planner
@@ -35,6 +35,12 @@ from executor.verification.comparison import (
     margin_of,
 )
 from executor.verification.readings import agreeing
+from executor.verification.sensors import (
+    Sensor,
+    concrete_plan,
+    distinct_sensors,
+    sensors,
+)
 from executor.verification.subproblem import SubProblem, identify_problem, witness
 
 
@@ -62,7 +68,7 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     if port.solver is None:
         raise ResolutionError(f"{symbol} is ambiguous and sub-planning is off")
     sub, sensing = _sub_problem(port, symbol, ambiguous)
-    plan = port.solver(sub.domain, sub.problem)
+    plan = concrete_plan(port.solver(sub.domain, sub.problem), sensing)
     port.trace.emit(
         "plan",
         port.time,
@@ -93,18 +99,25 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     else:
         # The percept the sub-plan chose by: sensing it again re-anchors it, and
         # a fresher position would only move the plan's next approach by
-        # centimetres (a comparison's choice takes the latest one).
+        # centimetres. A comparison's choice, and a candidate the sub-plan
+        # singled out without sensing it (sensed after it, from where it
+        # stands), take the latest one: the percept it was sensed on.
         walked = {c: port.resolver.manager[c].percept for c in sub.candidates}
+        unsensed = {
+            c
+            for c in sub.candidates
+            if port.state.observations.get(f"{sub.predicate} {c}") is None
+        }
         chosen = _kept(
             port,
             symbol,
             lambda: _walked(port, symbol, sub, ambiguous, sensing[0], log, margin),
         )
-        percept = (
-            port.resolver.manager[chosen].percept
-            if f"{sub.predicate} {symbol}" in port.state.verification.compared
-            else walked[chosen]
+        latest = (
+            f"{sub.predicate} {symbol}" in port.state.verification.compared
+            or chosen in unsensed
         )
+        percept = port.resolver.manager[chosen].percept if latest else walked[chosen]
     port.state.observations[f"{sub.predicate} {symbol}"] = True
     if percept is None:
         raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
@@ -135,7 +148,7 @@ def _walked(
     symbol: str,
     sub: SubProblem,
     ambiguous: anchoring.Ambiguous,
-    sensing: str,
+    sensing: Sensor,
     log: ReadingLog,
     margin: float | None,
 ) -> str:
@@ -162,7 +175,7 @@ def _walked(
         return chosen
     reason = (
         f"{symbol}: no candidate was sensed {sub.predicate}: every one of the "
-        f"{len(sub.candidates)} read false ({sensing})"
+        f"{len(sub.candidates)} read false ({sensing.skill})"
     )
     if margin is None:
         raise ResolutionError(reason)
@@ -175,7 +188,7 @@ def _unique(
     sub: SubProblem,
     ambiguous: anchoring.Ambiguous,
     chosen: str,
-    sensing: str,
+    sensing: Sensor,
     log: ReadingLog,
     margin: float | None,
 ) -> str:
@@ -273,7 +286,7 @@ def _settle(
     symbol: str,
     sub: SubProblem,
     ambiguous: anchoring.Ambiguous,
-    sensing: str,
+    sensing: Sensor,
     log: ReadingLog,
     margin: float | None,
     cause: str,
@@ -431,18 +444,20 @@ def _still_seen(
 
 def _sub_problem(
     port: PhasePort, symbol: str, ambiguous: anchoring.Ambiguous
-) -> tuple[SubProblem, list[str]]:
+) -> tuple[SubProblem, list[Sensor]]:
     """Anchor the candidates to symbols of their own; the sub-problem and its sensors.
+
+    The sub-problem's sensing actions are named as the sensors' actions are
+    (the problem's own, or a skill's), one parameter each: the candidate.
 
     Raises:
         ResolutionError: If no registered skill senses a distinguishing predicate.
     """
     object_type = port.table.types[symbol]
-    predicate, sensing = None, []
+    predicate, found = None, []
     for name in sorted(ambiguous.distinguishing):
-        attribute = port.table.grounding.lookup(name, object_type).attribute
-        sensing = sorted(n for n, s in port.skills.items() if attribute in s.senses)
-        if sensing:
+        found = distinct_sensors(sensors(port, name, object_type))
+        if found:
             predicate = name
             break
     if predicate is None:
@@ -460,17 +475,21 @@ def _sub_problem(
         port.resolver.bind(name, candidate.percept)
         candidates.append(name)
     move = "gonear" if "gonear" in port.skills else None
-    return identify_problem(predicate, candidates, sensing, move), sensing
+    names = [s.name for s in found]
+    return identify_problem(predicate, candidates, names, move), found
 
 
 def _walk_agreeing(
-    port: PhasePort, plan: planner.Plan, sensing: list[str], log: ReadingLog
+    port: PhasePort, plan: planner.Plan, sensing: Sequence[Sensor], log: ReadingLog
 ) -> None:
     """Walk ``plan`` with its sensing skills deciding on agreeing readings only."""
-    port.walk(plan, {n: agreeing(port.skills[n], log) for n in sensing})
+    skills = {s.skill for s in sensing}
+    port.walk(plan, {n: agreeing(port.skills[n], log) for n in skills})
 
 
-def _confirm(port: PhasePort, atom: str, sensing: str, log: ReadingLog) -> bool | None:
+def _confirm(
+    port: PhasePort, atom: str, sensing: Sensor, log: ReadingLog
+) -> bool | None:
     """Sense ``atom`` on its candidate, from where it is; None if it cannot be measured.
 
     The sub-plan's goal left the robot near the candidate: it senses from there
@@ -481,7 +500,7 @@ def _confirm(port: PhasePort, atom: str, sensing: str, log: ReadingLog) -> bool 
 
 
 def _approach_and_sense(
-    port: PhasePort, candidate: str, atom: str, sensing: str, log: ReadingLog
+    port: PhasePort, candidate: str, atom: str, sensing: Sensor, log: ReadingLog
 ) -> bool | None:
     """Go near a candidate the sub-plan did not smell and sense ``atom`` on it."""
     del candidate  # named by the atom
@@ -489,7 +508,7 @@ def _approach_and_sense(
 
 
 def _verification(
-    port: PhasePort, atom: str, sensing: str, log: ReadingLog, approach: bool
+    port: PhasePort, atom: str, sensing: Sensor, log: ReadingLog, approach: bool
 ) -> bool | None:
     """Sense ``atom`` (after an approach, if asked); None if it cannot be measured.
 
@@ -497,7 +516,7 @@ def _verification(
     """
     _, candidate = atom.split(" ", 1)
     plan: planner.Node = planner.SenseNode(
-        f"{sensing} {candidate}", (atom,), (((True,), None), ((False,), None))
+        sensing.step(candidate), (atom,), (((True,), None), ((False,), None))
     )
     if approach and "gonear" in port.skills:
         plan = planner.ActionNode(f"gonear {candidate}", plan)

@@ -13,7 +13,10 @@ on it):
   :func:`~executor.verification.readings.sequential_verdict` decides, at most
   :data:`~executor.verification.readings.MAX_READINGS` readings). The first
   one the readings say satisfies the predicate is the anchor; any other is
-  excluded. When every candidate in view was excluded, the robot searches for
+  excluded. A candidate is sensed the way the plan would sense the symbol, by
+  the problem's own sensing action bound to that skill
+  (:mod:`executor.verification.sensors`). When every candidate in view was
+  excluded, the robot searches for
   more.
 * Otherwise it searches for further candidates: it looks again, then turns toward
   where the other objects of the class are expected. A single candidate left is
@@ -60,6 +63,7 @@ from executor.verification.search import (
     search,
     xy,
 )
+from executor.verification.sensors import Sensor, sensors
 from executor.verification.transient import seen_again
 
 
@@ -111,7 +115,7 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
         port.time,
         symbol=symbol,
         missing=missing,
-        sensing=sensing,
+        sensing=sorted({s.skill for s in sensing}),
     )
     if anchor.percept is None:
         raise ResolutionError(f"{symbol}: a partial match without a percept")
@@ -141,7 +145,7 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
         if searched:
             reason = (
                 f"{symbol}: none of the {len(tried)} candidate(s) found was sensed "
-                f"{predicate} (by {sensing[0]})"
+                f"{predicate} (by {sensing[0].skill})"
             )
             if len(tried) < known:
                 category = port.resolver.category_of(symbol)
@@ -273,13 +277,12 @@ def _inferred(
 
 def _sensable(
     port: PhasePort, missing: Sequence[str], object_type: str
-) -> tuple[str | None, list[str]]:
-    """Return the first missing predicate a registered skill senses, and those skills."""
+) -> tuple[str | None, list[Sensor]]:
+    """Return the first missing predicate something senses, and its sensors."""
     for name in missing:
-        attribute = port.table.grounding.lookup(name, object_type).attribute
-        skills = sorted(n for n, s in port.skills.items() if attribute in s.senses)
-        if skills:
-            return name, skills
+        found = sensors(port, name, object_type)
+        if found:
+            return name, found
     return None, []
 
 
@@ -288,7 +291,7 @@ def _sense(
     symbol: str,
     percept: anchoring.Percept,
     predicate: str,
-    sensing: str,
+    sensing: Sensor,
     log: ReadingLog,
 ) -> anchoring.Percept | Smelled | None:
     """Go near one candidate and sense ``predicate`` on it; its percept if it holds.
@@ -315,7 +318,7 @@ def _sense(
     port.resolver.bind(name, percept)
     atom = f"{predicate} {name}"
     sense = planner.SenseNode(
-        f"{sensing} {name}", (atom,), (((True,), None), ((False,), None))
+        sensing.step(name), (atom,), (((True,), None), ((False,), None))
     )
     votes: list[bool | None] = []
     try:
@@ -325,7 +328,7 @@ def _sense(
             port.walk(approach)
         smelled_at = xy(percept)
         port.check(sense)
-        recorded = {sensing: recording(port.skills[sensing], log)}
+        recorded = {sensing.skill: recording(port.skills[sensing.skill], log)}
         _read(port, symbol, atom, sense, votes, log, recorded)
     except (StepFailure, ResolutionError) as error:
         port.trace.emit("hypothesis", port.time, symbol=symbol, unverified=str(error))
