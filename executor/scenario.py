@@ -129,10 +129,14 @@ class RunOption:
             its parameter to ``constant``.
         constant: What a flag sets its parameter to.
         choices: The values it takes, if they are a fixed set.
+        sweep: The value ``experiment robustness`` runs the scenario with, which
+            then takes ``--NAME`` to change it (the library's books per cart);
+            None: the sweep has no flag for it and leaves it at the world's
+            default.
 
     Raises:
         ValueError: If it sets both or neither of a world parameter and an
-            extension keyword.
+            extension keyword, or a flag has a sweep value.
 
     >>> RunOption("books per cart", int, "n").flag
     False
@@ -151,6 +155,7 @@ class RunOption:
     flag: bool = False
     constant: Any = True
     choices: tuple[str, ...] | None = None
+    sweep: Any = None
 
     def __post_init__(self) -> None:
         if not self.help:
@@ -159,6 +164,8 @@ class RunOption:
             raise ValueError(
                 "a run option sets either a world parameter or an extension keyword"
             )
+        if self.flag and self.sweep is not None:
+            raise ValueError("a flag has no sweep value")
 
     def value(self, given: Any) -> Any:
         """Return the value the option sets from the value given on the command line."""

@@ -41,7 +41,7 @@ from executor.output_files import (
     write_output,
 )
 from executor.progress import progress
-from executor.scenario import RUN_OPTIONS
+from executor.scenario import RUN_OPTIONS, RunOption
 from executor.scenarios import SCENARIOS
 
 #: Seeds per scenario and condition unless told otherwise.
@@ -55,9 +55,6 @@ HELP = (
     "sweep values on their own, three combinations) x "
     f"{len(SCENARIOS)} scenarios = {SEEDS * len(PRESETS) * len(SCENARIOS)} runs"
 )
-
-#: Books per cart of the library's runs unless told otherwise.
-BOOKS = 3
 
 #: The most seeds per cell, and runs in one sweep.
 MAX_SEEDS = 10_000
@@ -90,14 +87,14 @@ def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
             help=f"{option.help}: values to sweep (the product of all given; none "
             "given: the default conditions)",
         )
-    books = SCENARIOS["library"].options["books"]
-    parser.add_argument(
-        "--books",
-        type=books.type,
-        default=BOOKS,
-        metavar="N",
-        help=f"library: {books.help} (default {BOOKS})",
-    )
+    for name, (option, takers) in _sweep_options().items():
+        parser.add_argument(
+            f"--{name.replace('_', '-')}",
+            dest=f"set_{name}",
+            type=option.type,
+            metavar=option.metavar,
+            help=f"{', '.join(takers)}: {option.help} (default {option.sweep})",
+        )
     workers = arguments.count(1, MAX_WORKERS)
     parser.add_argument(
         "--workers",
@@ -128,6 +125,30 @@ def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="FILE.png",
         help="write the stacked-bar figure (.png, .svg or .pdf)",
     )
+
+
+def _sweep_options() -> dict[str, tuple[RunOption, list[str]]]:
+    """Return the scenarios' own options the sweep sets: name -> (option, scenarios).
+
+    Those a scenario declares with a sweep value (the library's books per cart);
+    the option is the first declaring scenario's, the list names every scenario
+    that declares it.
+    """
+    found: dict[str, tuple[RunOption, list[str]]] = {}
+    for spec in SCENARIOS.values():
+        for name, option in spec.options.items():
+            if option.sweep is not None:
+                found.setdefault(name, (option, []))[1].append(spec.name)
+    return found
+
+
+def _given(args: argparse.Namespace) -> dict[str, Any]:
+    """Return the scenario options given on the command line (name -> value)."""
+    return {
+        name: getattr(args, f"set_{name}")
+        for name in _sweep_options()
+        if getattr(args, f"set_{name}", None) is not None
+    }
 
 
 def _bad(message: str) -> CliError:
@@ -220,22 +241,27 @@ def plan_tasks(args: argparse.Namespace) -> list[Any]:
     except ValueError as error:
         raise _bad(str(error)) from None
     from executor.errors import SetupError
-    from executor.experiments.robustness.sweep import Task, tasks_of
+    from executor.experiments.robustness.sweep import Task, settings_of, tasks_of
     from executor.experiments.robustness.truth import truth_scorer
     from executor.runner import world_params
     from executor.scenarios import scenario
 
     specs = [scenario(name) for name in names]
+    given = _given(args)
+    for name in given:
+        if not any(name in spec.options for spec in specs):
+            flag = "--" + name.replace("_", "-")
+            raise _bad(f"{flag}: none of the scenarios swept takes it")
     for spec in specs:
         try:
             truth_scorer(spec)
+            settings = settings_of(spec, given)
             for condition in conditions:
-                books = args.books if spec.takes("books") else None
-                world_params(spec, Task(spec, 0, condition, books).options())
+                world_params(spec, Task(spec, 0, condition, settings).options())
         except SetupError as error:
             raise _bad(f"{spec.name}: {error}") from None
     seeds = range(args.first_seed, args.first_seed + args.seeds)
-    return tasks_of(specs, conditions, seeds, args.books)
+    return tasks_of(specs, conditions, seeds, given)
 
 
 def command_line(args: argparse.Namespace) -> str:
@@ -250,7 +276,9 @@ def command_line(args: argparse.Namespace) -> str:
         values = getattr(args, knob.name)
         if values:
             words.append(f"{knob.flag} " + " ".join(knob.text(v) for v in values))
-    words += [f"--books {args.books}", f"--workers {args.workers}"]
+    for name, value in _given(args).items():
+        words.append(f"--{name.replace('_', '-')} {value}")
+    words.append(f"--workers {args.workers}")
     for option in ("ray", "out", "plot"):
         if getattr(args, option):
             words.append(f"--{option} {getattr(args, option)}")
@@ -353,20 +381,13 @@ def _write_outputs(
     """Write ``--out`` and ``--plot`` (a note on stderr for each)."""
     from executor.experiments.robustness.markdown import markdown
     from executor.experiments.robustness.plot import plot
-    from executor.scenarios import scenario
 
     try:
         if args.out is not None:
-            books = {
-                s["scenario"]: args.books
-                for s in summary
-                if scenario(s["scenario"]).takes("books")
-            }
             text = markdown(
                 rows,
                 summary,
                 command=command_line(args),
-                books=books,
                 when=datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
                 commit=git_commit(),
                 timing=footer,

@@ -20,17 +20,18 @@ from executor.experiments.robustness.truth import (
 from executor.experiments.runs import table
 
 
-def replay(row: Mapping[str, Any], books: int | None = None) -> str:
+def replay(row: Mapping[str, Any]) -> str:
     """Return the ``anchorplan run`` command that replays a row's run.
 
     >>> replay({"scenario": "coffee", "seed": 4, "noise_scale": 2.0, "miss": 0.3})
     'anchorplan run coffee --seed 4 --noise-scale 2 --miss 0.3'
-    >>> replay({"scenario": "suitcase", "seed": 7, "disturb": "swap"})
-    'anchorplan run suitcase --seed 7 --disturb swap'
+    >>> replay({"scenario": "library", "seed": 7, "disturb": "swap",
+    ...         "options": {"books": 3}})
+    'anchorplan run library --seed 7 --books 3 --disturb swap'
     """
     words = ["anchorplan run", row["scenario"], f"--seed {row['seed']}"]
-    if books is not None:
-        words.append(f"--books {books}")
+    for name, value in row.get("options", {}).items():
+        words.append(f"--{name.replace('_', '-')} {value}")
     flags = condition_of(row).flags()
     return " ".join([*words, flags] if flags else words)
 
@@ -43,9 +44,7 @@ def _causes(summary: Sequence[Mapping[str, Any]]) -> list[str]:
     return lines or ["None."]
 
 
-def _listed(
-    rows: Sequence[Mapping[str, Any]], outcome: str, books: Mapping[str, int]
-) -> list[str]:
+def _listed(rows: Sequence[Mapping[str, Any]], outcome: str) -> list[str]:
     lines = []
     for row in rows:
         if row["outcome"] != outcome:
@@ -56,15 +55,15 @@ def _listed(
             what = f"{row['reason']} — denied: {row['denied']}"
         else:
             what = row["reason"]
-        lines.append(f"- `{replay(row, books.get(row['scenario']))}` — {what}")
+        lines.append(f"- `{replay(row)}` — {what}")
     return lines or ["None."]
 
 
-def _claims(rows: Sequence[Mapping[str, Any]], books: Mapping[str, int]) -> list[str]:
+def _claims(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     lines = []
     for row in rows:
         for claim in row.get("false_claims", ()):
-            lines.append(f"- `{replay(row, books.get(row['scenario']))}` — {claim}")
+            lines.append(f"- `{replay(row)}` — {claim}")
     return lines or ["None."]
 
 
@@ -82,7 +81,6 @@ def markdown(
     summary: Sequence[Mapping[str, Any]],
     *,
     command: str,
-    books: Mapping[str, int],
     when: str,
     commit: str | None,
     timing: str,
@@ -93,7 +91,6 @@ def markdown(
         rows: Every run's row, in order.
         summary: The summary entries.
         command: The command line that made the sweep.
-        books: Scenario -> the books per cart it ran with (for the replays).
         when: The date (UTC).
         commit: The git commit, or None when unknown.
         timing: One line of wall times and load (the only times reported).
@@ -125,19 +122,19 @@ def markdown(
         "",
         "## False successes (each replays with the command shown)",
         "",
-        *_listed(rows, FALSE_SUCCESS, books),
+        *_listed(rows, FALSE_SUCCESS),
         "",
         "## False claims",
         "",
-        *_claims(rows, books),
+        *_claims(rows),
         "",
         "## Dishonest failures",
         "",
-        *_listed(rows, DISHONEST_FAILURE, books),
+        *_listed(rows, DISHONEST_FAILURE),
         "",
         "## Errors",
         "",
-        *_listed(rows, ERROR, books),
+        *_listed(rows, ERROR),
         "",
         "## Disturbances made (a person's changes, from the worlds' record)",
         "",

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -54,56 +54,69 @@ class Task:
             worker that runs the task).
         seed: The world seed (>= 0).
         condition: The knob settings.
-        books: Books per cart, for a scenario that takes ``books``; else None.
+        settings: ``(name, value)`` of the scenario's own run options the sweep
+            sets (those with a :attr:`executor.scenario.RunOption.sweep` value:
+            the library's books per cart).
 
     Raises:
-        ValueError: For a negative seed or fewer than one book.
+        ValueError: For a negative seed or a setting the scenario does not take.
     """
 
     scenario: Scenario
     seed: int
     condition: Condition
-    books: int | None = None
+    settings: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         if self.seed < 0:
             raise ValueError(f"a seed is >= 0, got {self.seed}")
-        if self.books is not None and self.books < 1:
-            raise ValueError(f"books must be >= 1, got {self.books}")
+        for name, _ in self.settings:
+            if name not in self.scenario.options:
+                raise ValueError(f"{self.scenario.name} takes no option {name!r}")
 
     def options(self) -> dict[str, Any]:
-        """Return the run options of this task (the knobs off default, books)."""
-        options: dict[str, Any] = dict(self.condition.options())
-        if self.books is not None:
-            options["books"] = self.books
-        return options
+        """Return the run options of this task (the knobs off default, settings)."""
+        return {**self.condition.options(), **dict(self.settings)}
+
+
+def settings_of(spec: Scenario, given: Mapping[str, Any]) -> tuple[tuple[str, Any], ...]:
+    """Return ``spec``'s sweep settings: each value given, else its sweep value."""
+    return tuple(
+        (name, option.sweep if given.get(name) is None else given[name])
+        for name, option in spec.options.items()
+        if option.sweep is not None
+    )
 
 
 def tasks_of(
     scenarios: Sequence[Scenario],
     conditions: Sequence[Condition],
     seeds: Sequence[int],
-    books: int,
+    given: Mapping[str, Any] | None = None,
 ) -> list[Task]:
     """Return the tasks in row order: scenario, then condition, then seed.
 
-    ``books`` goes to the scenarios that take the ``books`` option.
+    ``given`` (option name -> value, None for the option's sweep value) sets
+    each scenario's own options that have a sweep value.
     """
-    return [
-        Task(spec, seed, condition, books if spec.takes("books") else None)
-        for spec in scenarios
-        for condition in conditions
-        for seed in seeds
-    ]
+    tasks = []
+    for spec in scenarios:
+        settings = settings_of(spec, given or {})
+        for condition in conditions:
+            tasks += [Task(spec, seed, condition, settings) for seed in seeds]
+    return tasks
 
 
 def base_row(task: Task) -> dict[str, Any]:
-    """Return the columns that say which run a row is."""
-    return {
+    """Return the columns that say which run a row is (``options``: its settings)."""
+    row: dict[str, Any] = {
         "scenario": task.scenario.name,
         "seed": task.seed,
         **task.condition.knobs(),
     }
+    if task.settings:
+        row["options"] = dict(task.settings)
+    return row
 
 
 def run_task(task: Task) -> dict[str, Any]:

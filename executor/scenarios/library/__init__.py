@@ -27,7 +27,7 @@ SCENARIO = Scenario(
     anchoring="executor.scenarios.library.skills:ANCHORING",
     options={
         "books": RunOption(
-            f"books per cart, {BOOKS.bounds()}", BOOKS, "n", metavar="N"
+            f"books per cart, {BOOKS.bounds()}", BOOKS, "n", metavar="N", sweep=3
         ),
         "carts": RunOption(
             f"carts, catalogued one after another, {CARTS.bounds()}",

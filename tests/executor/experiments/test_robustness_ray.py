@@ -11,7 +11,7 @@ pytest.importorskip("ray")
 
 def test_ray_and_local_workers_give_the_same_rows() -> None:
     specs = [scenario("suitcase"), scenario("coffee")]
-    tasks = tasks_of(specs, [Condition(miss=0.1)], [0, 1], books=1)
+    tasks = tasks_of(specs, [Condition(miss=0.1)], [0, 1])
     seen: list[int] = []
     on_ray = run_tasks(
         tasks, workers=2, ray="local", advance=lambda: seen.append(1)

@@ -26,8 +26,8 @@ DETAIL = {
 
 @pytest.mark.parametrize("name", [n for n, s in SCENARIOS.items() if s.truth])
 def test_every_scenario_is_scored_on_its_worlds_truth(name: str) -> None:
-    books = 1 if SCENARIOS[name].takes("books") else None
-    row = run_task(Task(scenario(name), 0, Condition(), books))
+    settings = (("books", 1),) if "books" in SCENARIOS[name].options else ()
+    row = run_task(Task(scenario(name), 0, Condition(), settings))
     assert row["outcome"] == "true_success", row
     assert row["success"] is True and row["truth"] is True
     assert DETAIL.get(name, "") in row["truth_detail"]
