@@ -6,15 +6,11 @@ neighbours (so paths are multi-hop and the net has cycles). After a robot move o
 object is detected again and every other object is re-anchored through the net; the
 time of :meth:`RelationNet.ground` (gate, re-anchoring, fusion) is what is measured.
 
-Run ``python -m anchoring.relations.bench [--json]``. The module has the
-``HELP``/``add_arguments``/``run`` of a bench target, so ``anchorplan bench relations``
-is one line in ``executor/commands/bench.py``'s ``TARGETS``.
+``anchorplan bench relations`` runs it (:mod:`executor.commands.bench_relations`).
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
 from collections.abc import Sequence
 
@@ -143,62 +139,3 @@ def format_results(result: dict) -> str:
             f"{row['edges']:>6} {row['max_hops']:>9}"
         )
     return "\n".join(lines)
-
-
-HELP = "time re-anchoring N = 10, 100, 1000 related objects after a robot move"
-
-
-#: The most timed runs per N, and the largest seed.
-MAX_REPEATS = 100_000
-MAX_SEED = 2**32 - 1
-
-
-def _integer(text: str, low: int, high: int) -> int:
-    """Parse an integer option in ``low..high`` (argparse reports the error, exit 2)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text[:40]!r}") from None
-    if not low <= value <= high:
-        raise argparse.ArgumentTypeError(f"must be in {low}..{high}, got {value}")
-    return value
-
-
-def _repeats(text: str) -> int:
-    return _integer(text, 1, MAX_REPEATS)
-
-
-def _seed(text: str) -> int:
-    return _integer(text, 0, MAX_SEED)
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the benchmark's options (also used by ``anchorplan bench relations``)."""
-    parser.add_argument("--json", action="store_true", help="print JSON")
-    parser.add_argument(
-        "--repeats",
-        type=_repeats,
-        default=20,
-        help=f"timed runs per N, 1..{MAX_REPEATS} (default 20)",
-    )
-    parser.add_argument(
-        "--seed", type=_seed, default=0, help=f"random seed, 0..{MAX_SEED} (default 0)"
-    )
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run the benchmark and print its figures; return the exit code."""
-    result = benchmark_reanchor(repeats=args.repeats, seed=args.seed)
-    print(json.dumps(result, indent=2) if args.json else format_results(result))
-    return 0
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the benchmark from the command line."""
-    parser = argparse.ArgumentParser(description=HELP)
-    add_arguments(parser)
-    return run(parser.parse_args(argv))
-
-
-if __name__ == "__main__":  # pragma: no cover
-    raise SystemExit(main())

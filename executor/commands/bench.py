@@ -12,7 +12,7 @@ TARGETS: dict[str, str] = {
     "planner": "executor.commands.bench_planner",
     "perception": "executor.commands.bench_perception",
     "detector": "executor.commands.bench_detector",
-    "relations": "anchoring.relations.bench",
+    "relations": "executor.commands.bench_relations",
     "anchoring": "executor.commands.bench_anchoring",
     "executor": "executor.commands.bench_executor",
 }

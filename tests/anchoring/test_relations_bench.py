@@ -1,15 +1,11 @@
-"""The re-anchoring benchmark script: its net, its figures and its options."""
+"""The re-anchoring benchmark: its net and its figures."""
 
 from __future__ import annotations
-
-import argparse
-import json
 
 import networkx as nx
 import numpy as np
 import pytest
 
-from anchoring.relations import bench as relations_bench
 from anchoring.relations.bench import benchmark_reanchor, build_net
 
 
@@ -32,19 +28,3 @@ def test_benchmark_reports_every_size() -> None:
 def test_build_net_refuses_a_single_object() -> None:
     with pytest.raises(ValueError, match="at least 2"):
         build_net(1, np.random.default_rng(0))
-
-
-def test_cli_options(monkeypatch: pytest.MonkeyPatch, capsys) -> None:
-    parser = argparse.ArgumentParser()
-    relations_bench.add_arguments(parser)
-    with pytest.raises(SystemExit) as info:
-        parser.parse_args(["--repeats", "0"])
-    assert info.value.code == 2
-    monkeypatch.setattr(
-        relations_bench,
-        "benchmark_reanchor",
-        lambda repeats, seed: benchmark_reanchor((10,), repeats, seed),
-    )
-    assert relations_bench.run(parser.parse_args(["--json", "--repeats", "1"])) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert out["results"][0]["n"] == 10

@@ -24,6 +24,18 @@ def test_bench_executor_json(capsys) -> None:
     assert set(data) == {"overhead_ms_per_step"} and data["overhead_ms_per_step"] >= 0
 
 
+def test_bench_relations_json(monkeypatch, capsys) -> None:
+    from anchoring.relations import bench
+
+    real = bench.benchmark_reanchor
+    monkeypatch.setattr(
+        bench, "benchmark_reanchor", lambda repeats, seed: real((10,), repeats, seed)
+    )
+    assert main(["bench", "relations", "--json", "--repeats", "1"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["results"][0]["n"] == 10 and data["results"][0]["reanchor_ms"] > 0
+
+
 @pytest.mark.parametrize(("boxes", "runs"), [(1, 1), (3, 0)])
 def test_bad_bench_parameters_exit_2(boxes, runs, capsys) -> None:
     argv = ["bench", "executor", "--boxes", str(boxes), "--runs", str(runs)]

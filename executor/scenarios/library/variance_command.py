@@ -16,21 +16,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from anchoring.accuracy import region_accuracy
-from anchoring.variance import (
-    DetectionErrors,
-    VarianceConfig,
-    VarianceRun,
-    simulate,
-    summarise,
-)
+from anchoring.variance_config import VarianceConfig
 from executor import arguments
 from executor.errors import EXIT_BAD_INPUT, CliError
 from executor.output_files import OutputError, check_figure
-from executor.report.figures import write_figure
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
+
+    from anchoring.variance import VarianceRun
 
 #: Bounds of the simulation's counts (memory: runs x iterations poses).
 MAX_RUNS = 100_000
@@ -105,6 +99,10 @@ def run(args: argparse.Namespace) -> int:
             check_figure(args.plot, "--plot")
         except OutputError as error:
             raise CliError(f"experiment variance: {error}") from None
+    # The simulation (SciPy) is imported once the flags have been checked.
+    from anchoring.variance import DetectionErrors, simulate, summarise
+    from executor.report.figures import write_figure
+
     errors = None
     if args.covariances == "calibrated":
         if args.detections < 2:
@@ -178,6 +176,8 @@ def _vars(values: object) -> str:
 def plot_variance(run: VarianceRun, result: dict, config: VarianceConfig) -> Figure:
     """Return a figure like the paper's Figs. 5-7 (positions, accuracy, variance)."""
     import matplotlib
+
+    from anchoring.accuracy import region_accuracy
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
