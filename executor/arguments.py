@@ -22,10 +22,12 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, NoReturn
 
+from executor.errors import one_line
 from planner.deadline import MAX_TIMEOUT
 
 #: The longest time limit a flag accepts (s): the planner's, about 11.6 days.
@@ -303,7 +305,9 @@ class Checked:
         try:
             value = self.kind(text)
         except (TypeError, ValueError):
-            raise BadValue(f"expected a value {self.said}, got {_short(text)!r}") from None
+            raise BadValue(
+                f"expected a value {self.said}, got {_short(text)!r}"
+            ) from None
         try:
             return self.check(value)
         except ValueError as error:
@@ -318,9 +322,25 @@ class Parser(argparse.ArgumentParser):
     """The CLI's argument parser: a usage error is one line on stderr, exit 2.
 
     The line names the command and the flag and points at ``--help``; the
-    usage summary is left to ``--help``.
+    usage summary is left to ``--help``. A command or target left out beside
+    a word that is none of the parser's options names that word too.
     """
+
+    _words: list[str] = []
+
+    def parse_known_args(  # type: ignore[override]
+        self, args: Any = None, namespace: Any = None
+    ) -> tuple[argparse.Namespace, list[str]]:
+        """Parse as argparse does, keeping the words for :meth:`error`."""
+        self._words = list(sys.argv[1:] if args is None else args)
+        return super().parse_known_args(args, namespace)
 
     def error(self, message: str) -> NoReturn:
         """Print ``PROG: error: MESSAGE (see PROG --help)`` and exit 2."""
+        if message.startswith("the following arguments are required"):
+            known = self._option_string_actions
+            strange = [w for w in self._words if w.startswith("-") and w not in known]
+            if strange:
+                message += f" ({strange[0]} is no option of {self.prog})"
+        message = one_line(message)
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")

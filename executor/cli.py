@@ -21,6 +21,7 @@ from executor.errors import (
     EXIT_TERMINATED,
     CliError,
     Interrupted,
+    one_line,
 )
 
 
@@ -86,7 +87,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
     # A warning (a problem naming another domain, say) is one line, like an error.
     warnings.formatwarning = lambda message, *_, **__: (
-        f"anchorplan: warning: {message}\n"
+        f"anchorplan: warning: {one_line(str(message))}\n"
     )
     # SIGTERM unwinds like Ctrl-C: running planner calls are killed with their
     # children, sweep workers are stopped, a run writes the report it was asked for.
@@ -102,16 +103,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         if isinstance(failed.error, BrokenPipeError):  # its reader went away (| head)
             return EXIT_PIPE
         reason = failed.error.strerror or str(failed.error)
-        print(f"anchorplan: error: cannot write the output: {reason}", file=sys.stderr)
+        print(
+            f"anchorplan: error: cannot write the output: {one_line(reason)}",
+            file=sys.stderr,
+        )
         return EXIT_BAD_INPUT
     except CliError as error:
-        print(f"anchorplan: error: {error}", file=sys.stderr)
+        print(f"anchorplan: error: {one_line(str(error))}", file=sys.stderr)
         return error.exit_code
     except KeyboardInterrupt as error:
         if standalone:
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             outer = signal.SIG_IGN
-        print(f"anchorplan: {str(error) or 'interrupted'}", file=sys.stderr)
+        print(f"anchorplan: {one_line(str(error)) or 'interrupted'}", file=sys.stderr)
         return int(getattr(error, "exit_code", EXIT_INTERRUPTED))
     finally:
         sys.stdout = stdout

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import unicodedata
+
 #: Exit codes of the CLI.
 EXIT_OK = 0
 EXIT_FAILED = 1  # the job ran but did not succeed (invalid plan, goal not reached)
@@ -19,6 +21,26 @@ EXIT_CODES = (
     "130 interrupted (Ctrl-C), 141 output pipe closed (| head), 143 terminated "
     "(SIGTERM)"
 )
+
+
+def one_line(text: str) -> str:
+    r"""Return ``text`` with each control character written as its escape.
+
+    A message quotes what the user gave (a path with a newline in its name, a
+    terminal escape, a name that is not UTF-8): printed through this, it stays
+    one line and prints as it was given.
+
+    >>> print(one_line("new\nline.pddl: not found"))
+    new\nline.pddl: not found
+    >>> print(one_line("caf\udce9 \x1b[31m"))
+    caf\udce9 \x1b[31m
+    """
+    return "".join(
+        repr(c)[1:-1]
+        if unicodedata.category(c) in ("Cc", "Cs") or c in "\u2028\u2029\x85"
+        else c
+        for c in text
+    )
 
 
 class CliError(Exception):

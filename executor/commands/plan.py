@@ -15,6 +15,7 @@ from executor.errors import (
     EXIT_TIMEOUT,
     EXIT_UNSOLVABLE,
     CliError,
+    one_line,
 )
 from planner.deadline import DeadlineReached, time_limit
 
@@ -151,10 +152,10 @@ def run(args: argparse.Namespace) -> int:
             )
         return EXIT_OK
     if result.status is planner.Status.TIMEOUT:
-        print(f"anchorplan: timeout: {result.message}", file=sys.stderr)
+        print(f"anchorplan: timeout: {one_line(result.message)}", file=sys.stderr)
         return EXIT_TIMEOUT
     if result.status is planner.Status.UNSOLVABLE:
-        print(f"anchorplan: {result.message}", file=sys.stderr)
+        print(f"anchorplan: {one_line(result.message)}", file=sys.stderr)
         return EXIT_UNSOLVABLE
-    print(f"anchorplan: error: {result.message}", file=sys.stderr)
+    print(f"anchorplan: error: {one_line(result.message)}", file=sys.stderr)
     return EXIT_BAD_INPUT

@@ -273,7 +273,8 @@ def read_problem_text(
     blamed on the file it is in: the domain is read (and built) alone before the problem
     when the pair fails, and checks the reader words misleadingly run first
     (:mod:`planner.reading.checks`). A problem naming another domain gets a
-    :class:`PddlWarning` and is read on.
+    :class:`PddlWarning` and is read on; if it then cannot be read, the error
+    says which domain the problem names (one message, not two).
     """
     env = environment or make_environment()
     domain_exprs = _parsed(domain_text, domain_name)
@@ -285,8 +286,26 @@ def read_problem_text(
     if defect is not None:
         raise PddlError(problem_name, defect)
     mismatch = domain_mismatch(domain_exprs, problem_exprs)
+    try:
+        built = _build(domain_text, problem_text, domain_name, problem_name, env)
+    except PddlError as error:
+        if mismatch is None:
+            raise
+        # One line says it all: the defect, and the other domain it may come from.
+        raise PddlError(error.path, f"{error.message} ({mismatch})") from None
     if mismatch is not None:
         warnings.warn(f"{problem_name}: {mismatch}", PddlWarning, stacklevel=2)
+    return built
+
+
+def _build(
+    domain_text: str,
+    problem_text: str,
+    domain_name: str,
+    problem_name: str,
+    env: Environment,
+) -> Problem:
+    """Build the problem of checked PDDL text (the builder, else the reader)."""
     domain, domain_changed = normalise_domain(domain_text)
     problem, problem_changed = normalise_problem(problem_text)
     note = " (after dialect normalisation)" if domain_changed or problem_changed else ""
