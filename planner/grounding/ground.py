@@ -19,6 +19,7 @@ from unified_planning.model.action import InstantaneousAction, SensingAction
 
 from planner import formula as fm
 from planner.formula import Formula, Test
+from planner.grounding.depth import deepest
 from planner.grounding.vocabulary import VocabularyError, to_boolean
 
 AtomKey = tuple[str, tuple[str, ...]]  # (fluent name, object names)
@@ -348,8 +349,13 @@ def ground(problem: Problem) -> GroundTask:
     (:mod:`planner.grounding.vocabulary`).
 
     Raises:
-        GroundingError: for numeric fluents, durative actions and other unsupported features.
+        GroundingError: for numeric fluents, durative actions and other unsupported
+            features, and a formula nested deeper than
+            :data:`~planner.grounding.depth.MAX_DEPTH` levels.
     """
+    too_deep = deepest(problem)  # before anything recurses over the formulas
+    if too_deep is not None:
+        raise GroundingError(too_deep)
     problem = boolean_problem(problem)
     g = _Grounder(problem)
     actions: list[GroundAction] = []

@@ -107,6 +107,17 @@ def test_another_domain_name_warns_and_reads_on():
     assert problem.name == "lamp-1"
 
 
+def test_a_problem_of_another_domain_that_cannot_be_read_is_one_error_saying_so():
+    problem = PROBLEM.replace("(:domain lamp)", "(:domain lamps)")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PddlWarning)  # no warning beside the error
+        error = _error(problem=problem.replace("(lit kitchen)))", "(lit chamber)))"))
+    assert error.path == "p.pddl" and "chamber" in error.message
+    assert error.message.endswith(
+        "(the problem is for domain 'lamps', the domain file defines 'lamp')"
+    )
+
+
 def test_the_same_domain_name_in_other_case_does_not_warn():
     with warnings.catch_warnings():
         warnings.simplefilter("error", PddlWarning)
@@ -201,3 +212,34 @@ def test_json_text_is_what_json_writes_and_reads(value, indent):
 def test_bad_json_is_a_decode_error_with_a_position(text):
     with pytest.raises(json.JSONDecodeError):
         json_deep.loads(text)
+
+
+@pytest.mark.parametrize("where", ["goal", "precondition"])
+def test_a_formula_built_in_python_nested_thousands_deep_is_refused_by_name(where):
+    from unified_planning.shortcuts import (
+        And,
+        BoolType,
+        Fluent,
+        InstantaneousAction,
+        Or,
+    )
+    from unified_planning.shortcuts import Problem as UPProblem
+
+    from planner import GroundingError
+
+    x = Fluent("x", BoolType())
+    deep = x()
+    for i in range(5000):
+        deep = And(deep, x) if i % 2 else Or(deep, x)
+    problem = UPProblem("deep")
+    problem.add_fluent(x, default_initial_value=False)
+    act = InstantaneousAction("act")
+    act.add_effect(x, True)
+    if where == "precondition":
+        act.add_precondition(deep)
+        problem.add_goal(x)
+    else:
+        problem.add_goal(deep)
+    problem.add_action(act)
+    with pytest.raises(GroundingError, match=f"the {where}.* deeper than 48 levels"):
+        solve(problem, timeout=30)
