@@ -23,6 +23,7 @@ regular file, or a pipe, a terminal or ``/dev/null`` written in place.
 
 from __future__ import annotations
 
+import errno
 import os
 import stat
 import tempfile
@@ -224,6 +225,18 @@ def _stream_kind(mode: int, path: Path) -> bool:
     return False
 
 
+def _has_reader(path: Path) -> bool:
+    """Say whether a process has the pipe at ``path`` open for reading."""
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_NONBLOCK)
+    except OSError as error:
+        if error.errno == errno.ENXIO:  # no reader
+            return False
+        raise OutputError(f"cannot write {str(path)!r}: {_reason(error)}") from None
+    os.close(fd)
+    return True
+
+
 def _is_terminal(path: Path) -> bool:
     try:
         fd = os.open(path, os.O_WRONLY | os.O_NOCTTY | os.O_NONBLOCK)
@@ -293,7 +306,8 @@ def open_stream(path: str | Path, option: str) -> StreamOutput:
 
     Raises:
         OutputError: For a directory, another device, a link to a regular file,
-            a missing folder, or a file that cannot be opened.
+            a missing folder, a named pipe no process reads (opening it would
+            wait for a reader), or a file that cannot be opened.
     """
     target = Path(path)
     shown = f"{option} {str(path)!r}"
@@ -307,6 +321,10 @@ def open_stream(path: str | Path, option: str) -> StreamOutput:
     if final is not None and not stat.S_ISREG(final):
         if not _stream_kind(final, target):
             raise OutputError(f"{shown} is {_kind(final)}, not a file to write")
+        if stat.S_ISFIFO(final) and not _has_reader(target):
+            raise OutputError(
+                f"{shown} is a pipe no process reads (opening it would wait for one)"
+            )
     elif target.is_symlink():
         raise OutputError(
             f"{shown} is a symbolic link (to {os.readlink(target)!r}); give the "

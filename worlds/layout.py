@@ -79,7 +79,11 @@ class Layout:
         start: The robot's true and believed pose after a reset.
         expected: The world model's prior (x, y) per object (world frame); by
             default, where each object is placed. Give it to make the prior
-            differ from the truth (the suitcase world adds noise).
+            differ from the truth (the suitcase world adds noise). Points only:
+            a CLI scenario's run takes them with σ 0.2 m
+            (``executor.resolution.priors.PRIOR_STD``); a σ of its own or a
+            region is given to ``executor.api.run_problem``'s ``expected=``,
+            which does not read this.
 
     Raises:
         ValueError: On a repeated name, an ``on`` that is not an earlier surface

@@ -13,7 +13,7 @@ import argparse
 import json
 
 from executor import arguments
-from executor.errors import EXIT_BAD_INPUT, CliError
+from executor.errors import CliError
 
 HELP = "pixel detector precision/recall per class, calibration coverage, speed"
 
@@ -47,20 +47,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Score each world's pixel detector and print the table."""
+    from executor.commands.experiment_detector import world_names
+
+    names = world_names(args.worlds, WORLDS, "bench detector")
+    if args.seeds < 1 or args.views < 1:
+        raise CliError("bench detector: --seeds and --views must be >= 1")
+    given = args.first_seed
+    if given is not None and given + args.seeds - 1 > arguments.MAX_SEED:
+        raise CliError(
+            f"bench detector: --first-seed {given} with --seeds {args.seeds} goes "
+            f"past the last seed, {arguments.MAX_SEED}"
+        )
     import worlds
     from worlds.detector_score import score, summary
     from worlds.detector_training import BENCH_SEEDS
 
-    names = [n for n in args.worlds.split(",") if n]
-    unknown = sorted(set(names) - set(WORLDS))
-    if unknown or not names:
-        raise CliError(
-            f"bench detector: unknown --worlds {unknown}; known: {list(WORLDS)}",
-            EXIT_BAD_INPUT,
-        )
-    if args.seeds < 1 or args.views < 1:
-        raise CliError("bench detector: --seeds and --views must be >= 1")
-    first = BENCH_SEEDS if args.first_seed is None else args.first_seed
+    first = BENCH_SEEDS if given is None else given
+
     rows = []
     for name in names:
         world = worlds.make_world(name, seed=first, detector="pixels", **WORLDS[name])

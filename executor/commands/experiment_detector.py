@@ -17,6 +17,7 @@ from typing import Any
 
 from executor import arguments
 from executor.errors import EXIT_BAD_INPUT, EXIT_OK, CliError
+from executor.output_files import OutputError, check_distinct, check_output
 
 HELP = (
     "train the pixel detector's region classifiers on rendered scenes, calibrate "
@@ -43,9 +44,17 @@ def add_detector_arguments(parser: argparse.ArgumentParser) -> None:
         default=",".join(TRAINED),
         help=f"comma-separated worlds (default {','.join(TRAINED)})",
     )
-    parser.add_argument("--model", metavar="FILE.json", help="write the model here")
     parser.add_argument(
-        "--calibration", metavar="FILE.json", help="write the calibration here"
+        "--model",
+        type=arguments.file_name,
+        metavar="FILE.json",
+        help="write the model here (with --keep-model: read it from here too)",
+    )
+    parser.add_argument(
+        "--calibration",
+        type=arguments.file_name,
+        metavar="FILE.json",
+        help="write the calibration here",
     )
     parser.add_argument(
         "--keep-model",
@@ -59,27 +68,21 @@ def run_detector(args: argparse.Namespace) -> int:
     """Train and calibrate every world's detector; print the report.
 
     Raises:
-        CliError: On bad settings (exit 2).
+        CliError: On bad settings, outputs that cannot be written or a
+            ``--keep-model`` model that cannot be read (exit 2), before
+            anything is rendered.
     """
-    import worlds
-    from worlds.calibration import CALIBRATION_FILE, Calibration, ClassCalibration
-    from worlds.classifier import MODEL_FILE, load_classifiers
-    from worlds.detector_fit import calibrate, train_classifier
-    from worlds.detector_training import CALIBRATION_SEEDS, TRAIN_SEEDS
-
-    names = [n for n in args.worlds.split(",") if n]
-    unknown = sorted(set(names) - set(TRAINED))
-    if unknown or not names:
-        raise CliError(
-            f"experiment detector: unknown --worlds {unknown}; known: {list(TRAINED)}",
-            EXIT_BAD_INPUT,
-        )
+    names = world_names(args.worlds, TRAINED, "experiment detector")
     if args.seeds < 2 or args.views < 1:
         raise CliError(
             "experiment detector: --seeds >= 2, --views >= 1", EXIT_BAD_INPUT
         )
-    model_path = Path(args.model) if args.model else MODEL_FILE
-    calibration_path = Path(args.calibration) if args.calibration else CALIBRATION_FILE
+    model_path, calibration_path, kept_models = _outputs(args, names)
+    import worlds
+    from worlds.calibration import Calibration, ClassCalibration
+    from worlds.detector_fit import calibrate, train_classifier
+    from worlds.detector_training import CALIBRATION_SEEDS, TRAIN_SEEDS
+
     models: dict[str, object] = {}
     entries: dict[str, ClassCalibration] = {}
     report: dict[str, dict[str, Any]] = {}
@@ -87,7 +90,7 @@ def run_detector(args: argparse.Namespace) -> int:
         world = worlds.make_world(name, seed=0, detector="oracle", **TRAINED[name])
         with world:
             if args.keep_model:
-                classifier = load_classifiers(model_path)[name]
+                classifier = kept_models[name]
                 training = None
             else:
                 classifier, training = train_classifier(
@@ -143,3 +146,63 @@ def run_detector(args: argparse.Namespace) -> int:
             print(line)
         print(f"wrote {model_path} and {calibration_path}")
     return EXIT_OK
+
+
+def _outputs(
+    args: argparse.Namespace, names: list[str]
+) -> tuple[Path, Path, dict[str, Any]]:
+    """Return the model's and the calibration's paths, and the models kept.
+
+    Raises:
+        CliError: For outputs that cannot be written, or a ``--keep-model``
+            model file that cannot be read or lacks a world of ``names``.
+    """
+    from worlds.calibration import CALIBRATION_FILE
+    from worlds.classifier import MODEL_FILE, load_classifiers
+
+    model_path = Path(args.model) if args.model else MODEL_FILE
+    calibration_path = Path(args.calibration) if args.calibration else CALIBRATION_FILE
+    try:
+        check_distinct({"--model": model_path, "--calibration": calibration_path})
+        check_output(model_path, "--model")
+        check_output(calibration_path, "--calibration")
+    except OutputError as error:
+        raise CliError(f"experiment detector: {error}") from None
+    kept_models: dict[str, Any] = {}
+    if args.keep_model:
+        try:
+            kept_models = load_classifiers(model_path)
+        except ValueError as error:
+            raise CliError(f"experiment detector: --model: {error}") from None
+        missing = [n for n in names if n not in kept_models]
+        if missing:
+            raise CliError(
+                f"experiment detector: --keep-model: {model_path} holds no model of "
+                f"{', '.join(missing)}"
+            )
+    return model_path, calibration_path, kept_models
+
+
+def world_names(
+    text: str, known: dict[str, dict[str, object]], command: str
+) -> list[str]:
+    """Return the worlds a ``--worlds`` list names, each known, none empty.
+
+    >>> world_names("suitcase,coffee", {"suitcase": {}, "coffee": {}}, "bench")
+    ['suitcase', 'coffee']
+
+    Raises:
+        CliError: For an empty name (``suitcase,``), an unknown one, or none.
+    """
+    names = text.split(",")
+    if not text or "" in names:
+        raise CliError(
+            f"{command}: --worlds {text!r} has an empty name; give names "
+            f"separated by commas, of {', '.join(known)}"
+        )
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise CliError(
+            f"{command}: unknown --worlds {unknown[0]!r}; known: {', '.join(known)}"
+        )
+    return list(dict.fromkeys(names))

@@ -3,17 +3,23 @@
 from __future__ import annotations
 
 import argparse
+import sys
+import time
 
 import planner
 from executor import arguments
 from executor.commands.plan import load_problem
-from executor.errors import EXIT_FAILED, EXIT_OK, CliError
+from executor.errors import EXIT_FAILED, EXIT_OK, EXIT_TIMEOUT, CliError
+from planner.deadline import DeadlineReached, time_limit
 from planner.reading.files import FileTextError, read_text
 
 HELP = "check a conditional plan file against every initial world of a problem"
 
 #: The most initial worlds executed one by one.
 MAX_WORLDS = 1 << 20
+
+#: Seconds a validation may take unless told (reading the files included).
+TIMEOUT = 600
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,10 +36,35 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     what = "initial worlds executed one by one; a sample of this many beyond it"
     arguments.add_number(parser, "--max-worlds", worlds, 1 << 16, what)
     arguments.add_seed(parser, "seed of the world sample")
+    arguments.add_number(
+        parser,
+        "--timeout",
+        arguments.seconds,
+        TIMEOUT,
+        "seconds for the whole job, reading the files included (exit 4 when reached)",
+        metavar="S",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
-    """Validate and print one summary line (and the first bad step)."""
+    """Validate and print one summary line (and the first bad step).
+
+    ``--timeout`` covers reading the files (a pipe no one writes to, a device
+    that never ends) as well as the validation.
+    """
+    started = time.monotonic()
+    try:
+        with time_limit(started + args.timeout):
+            return _validate(args)
+    except DeadlineReached:
+        print(
+            f"anchorplan: timeout: time limit reached ({args.timeout:g} s)",
+            file=sys.stderr,
+        )
+        return EXIT_TIMEOUT
+
+
+def _validate(args: argparse.Namespace) -> int:
     problem = load_problem(args.domain, args.problem)
     try:
         text = read_text(args.plan)

@@ -11,6 +11,7 @@ need a process of their own, are at the end.
 
 import argparse
 import errno
+import json
 import os
 import signal
 import subprocess
@@ -94,6 +95,13 @@ CASES: dict[str, tuple[str, int, str]] = {
     "deep-goal": ("plan {s}/domain.pddl {d}/deep-goal.pddl", 2, "deep-goal.pddl"),
     "unicode-name": ("plan {s}/domain.pddl {d}/unicode.pddl", 2, "'café'"),
     "pipe-no-writer": ("plan {s}/domain.pddl {d}/fifo --timeout 1", 4, "timeout"),
+    "newline-in-path": ("plan {d}/no\nfile.pddl {s}/problem.pddl", 2, "no\\nfile.pddl"),
+    "other-domain-unreadable": (
+        "plan {d}/coffee-domain.pddl {s}/problem.pddl",
+        2,
+        "the problem is for domain 'suitcase', the domain file defines 'coffee'",
+    ),
+    "dangling-link": ("plan {d}/dangling.pddl {s}/problem.pddl", 2, "dangling.pddl"),
     # validate: plans
     "plan-deep-json": (f"{V} {{d}}/deep.json", 2, "deep.json"),
     "plan-deep-lisp": (f"{V} {{d}}/deep.lisp", 2, "deep.lisp"),
@@ -103,6 +111,9 @@ CASES: dict[str, tuple[str, int, str]] = {
     "plan-binary": (f"{V} {{d}}/random.bin", 2, "random.bin"),
     "plan-missing": (f"{V} {{d}}/none.json", 2, "none.json"),
     "max-worlds-0": (f"{V} {{d}}/deep.json --max-worlds 0", 2, "--max-worlds"),
+    "plan-pipe-no-writer": (f"{V} {{d}}/fifo --timeout 1", 4, "timeout"),
+    "validate-timeout-nan": (f"{V} {{d}}/deep.json --timeout nan", 2, "--timeout"),
+    "plan-folder": (f"{V} {{d}}", 2, "Is a directory"),
     # bench
     "bench-timeout-0": ("bench planner --timeout 0", 2, "--timeout"),
     "bench-timeout-nan": ("bench planner --timeout nan", 2, "--timeout"),
@@ -124,6 +135,15 @@ CASES: dict[str, tuple[str, int, str]] = {
     "bench-relations-repeats": ("bench relations --repeats 0", 2, "--repeats"),
     "bench-relations-seed": ("bench relations --seed -1", 2, "--seed"),
     "bench-unknown": ("bench nosuch", 2, "nosuch"),
+    "bench-target-missing": ("bench --json", 2, "--json is no option"),
+    "bench-detector-empty-name": ("bench detector --worlds suitcase,", 2, "--worlds"),
+    "bench-detector-world": ("bench detector --worlds teapot", 2, "teapot"),
+    "bench-detector-seeds-past-last": (
+        "bench detector --first-seed 4294967295 --seeds 2",
+        2,
+        "--first-seed",
+    ),
+    "bench-relations-float": ("bench relations --repeats 1e9", 2, "--repeats"),
     # experiment robustness
     "sweep-seeds-huge": ("experiment robustness --seeds 1000000000000", 2, "--seeds"),
     "sweep-seeds-past-last": (
@@ -144,7 +164,7 @@ CASES: dict[str, tuple[str, int, str]] = {
     "sweep-plot-proc": ("experiment robustness --plot /proc/x.png", 2, "--plot '/proc/x.png'"),
     "sweep-plot-gif": ("experiment robustness --plot {d}/x.gif", 2, "--plot"),
     # other experiments
-    "nose-too-few": ("experiment nose --worlds 1 --per-world 2", 2, "per_world"),
+    "nose-too-few": ("experiment nose --worlds 1 --per-world 2", 2, "--per-world"),
     "nose-per-world": ("experiment nose --per-world 1", 2, "--per-world"),
     "nose-out-proc": ("experiment nose --out /proc/x.json", 2, "--out '/proc/x.json'"),
     "nose-scale-0": ("experiment nose --noise-scales 0", 2, "--noise-scales"),
@@ -161,9 +181,36 @@ CASES: dict[str, tuple[str, int, str]] = {
     "sweep-same-file": ("experiment robustness --out {d}/r.png --plot {d}/r.png", 2, "--plot"),
     "sweep-empty-name": ("experiment robustness --scenarios suitcase,", 2, "--scenarios"),
     "experiment-unknown": ("experiment nosuch", 2, "nosuch"),
+    "detector-model-proc": ("experiment detector --model /proc/x.json", 2, "--model"),
+    "detector-model-null": ("experiment detector --model /dev/null", 2, "--model"),
+    "detector-model-link": ("experiment detector --model {d}/link.html", 2, "--model"),
+    "detector-calibration-full": (
+        "experiment detector --calibration /dev/full",
+        2,
+        "--calibration",
+    ),
+    "detector-same-file": (
+        "experiment detector --model {d}/m.json --calibration {d}/m.json",
+        2,
+        "--calibration",
+    ),
+    "detector-keep-no-model": (
+        "experiment detector --keep-model --model {d}/none.json",
+        2,
+        "none.json",
+    ),
+    "detector-empty-world": ("experiment detector --worlds ,", 2, "--worlds"),
+    "sweep-rate-alone": ("experiment robustness --disturb-rate 2", 2, "--disturb"),
+    "nose-units": ("experiment nose --worlds 2 --noise-scales 1", 2, "--worlds"),
+    "nose-scales-twice": ("experiment nose --noise-scales 1 1", 2, "--noise-scales"),
+    "variance-epsilon-nan": ("experiment variance --epsilon nan", 2, "--epsilon"),
+    "variance-plot-folder": ("experiment variance --plot {d}", 2, "--plot"),
+    "trace-fifo-no-reader": ("run suitcase --trace {d}/fifo", 2, "no process reads"),
+    "report-newline": ("run suitcase --report {d}/no\ndir/r.html", 2, "no\\ndir"),
     # the command itself
     "command-unknown": ("nosuch", 2, "nosuch"),
     "command-missing": ("", 2, "COMMAND"),
+    "command-missing-flag": ("--bogus", 2, "--bogus is no option"),
     "scenarios-extra": ("scenarios extra", 2, "extra"),
 }
 
@@ -184,6 +231,8 @@ def inputs(tmp_path_factory) -> Path:
         f"{head}(:goal {'(and ' * 5000}{goal}{')' * 5000}))\n"
     )
     (d / "unicode.pddl").write_text(problem.replace(" c ", " café ", 1))
+    (d / "coffee-domain.pddl").write_text((ROOT / "worlds/coffee/domain.pddl").read_text())
+    (d / "dangling.pddl").symlink_to(d / "nowhere.pddl")
     (d / "latin1.pddl").write_bytes(problem.replace(" c ", " caf\xe9 ", 1).encode("latin-1"))
     (d / "empty.pddl").write_text("; nothing\n")
     (d / "random.bin").write_bytes(bytes(range(256)) * 64)
@@ -408,3 +457,36 @@ def test_the_python_api_refuses_the_same_options(name, options, said) -> None:
 
     with pytest.raises(SetupError, match=said):
         world_params(scenario(name), options)
+
+
+#: Modules that take seconds to import on a loaded machine: no refusal waits for them.
+HEAVY = ("scipy", "sklearn", "pybullet", "networkx", "matplotlib")
+
+#: Prints the first case (name -> argv, in order) after which a heavy module is loaded.
+_LOADS = """
+import contextlib, io, json, sys
+from executor.cli import main
+for name, argv in json.loads(sys.argv[1]).items():
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        main(argv)
+    loaded = [m for m in json.loads(sys.argv[2]) if m in sys.modules]
+    if loaded:
+        print(name, loaded)
+        break
+"""
+
+
+def test_no_refusal_imports_a_heavy_module(inputs) -> None:
+    argvs = {
+        name: text.format(d=inputs, s=SUITCASE).split(" ") if text else []
+        for name, (text, _, _) in CASES.items()
+    }
+    done = subprocess.run(
+        [sys.executable, "-c", _LOADS, json.dumps(argvs), json.dumps(HEAVY)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+        check=True,
+    )
+    assert done.stdout == "", done.stdout  # the case named, and what it loaded

@@ -18,6 +18,14 @@ from worlds.knobs import KNOB
 MAX_WORLDS = 1000
 MAX_PER_WORLD = 1000
 
+#: The flags that set each of the training's settings (named in its messages).
+FLAGS = {
+    "seed": "--seed",
+    "worlds": "--worlds",
+    "per_world": "--per-world",
+    "noise_scales": "--noise-scales",
+}
+
 #: A noise scale to collect at (> 0, at most the knob's bound).
 NOISE_SCALE = arguments.Number(float, 0.0, KNOB["noise_scale"].high, low_open=True)
 
@@ -65,14 +73,12 @@ def run(args: argparse.Namespace) -> int:
             check_output(out, "--out")
         except OutputError as error:
             raise CliError(f"experiment nose: {error}") from None
+    from executor.scenarios.coffee.nose import NOISE_SCALES
     from executor.scenarios.coffee.nose import train_command as train
 
+    scales = NOISE_SCALES if args.noise_scales is None else tuple(args.noise_scales)
     try:
-        if args.noise_scales is None:
-            result = train(args.seed, args.worlds, args.per_world, out)
-        else:
-            scales = tuple(args.noise_scales)
-            result = train(args.seed, args.worlds, args.per_world, out, scales)
+        result = train(args.seed, args.worlds, args.per_world, out, scales, FLAGS)
     except ValueError as error:
         raise CliError(f"experiment nose: {error}") from None
     except OSError as error:

@@ -16,8 +16,10 @@ coffee scenario's ``coffee`` and ``chocolate`` predicates read
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 
@@ -32,6 +34,16 @@ from anchoring.smell_training import (
 
 #: The seed of the shipped model (``worlds/coffee/smell_model.json``).
 DEFAULT_SEED = 0
+
+#: How a message names each setting (the command line passes its flags instead).
+NAMES: Mapping[str, str] = MappingProxyType(
+    {
+        "seed": "seed",
+        "worlds": "worlds",
+        "per_world": "per_world",
+        "noise_scales": "noise scales",
+    }
+)
 
 #: The sensor noise scales (``Faults.noise_scale``: the nose's noise,
 #: offset, gain and drift deviations times K) readings are collected at. A model
@@ -70,6 +82,8 @@ class NoseSettings:
         per_world: Readings per world.
         noise_scales: The sensor noise scales to collect at (distinct, > 0).
         training: The fit's parameters.
+        names: How messages name the settings (:data:`NAMES`; the command line's
+            flags); not part of the settings' value.
 
     Raises:
         ValueError: On a negative seed, fewer worlds in all than folds, fewer than
@@ -81,15 +95,18 @@ class NoseSettings:
     per_world: int = 20
     noise_scales: tuple[float, ...] = NOISE_SCALES
     training: TrainingConfig = TrainingConfig(undecided=UNDECIDED)
+    names: Mapping[str, str] = field(
+        default_factory=lambda: NAMES, compare=False, repr=False
+    )
 
     def __post_init__(self) -> None:
+        n = {**NAMES, **self.names}
         folds = self.training.folds
         total = self.worlds * len(self.noise_scales)
-        if self.seed < 0 or self.worlds < 1 or total < folds or self.per_world < 2:
+        if self.seed < 0 or self.worlds < 1 or self.per_world < 2:
             raise ValueError(
-                f"need seed >= 0, worlds >= 1 with worlds x noise scales >= {folds} "
-                f"(the folds) and per_world >= 2, got {self.seed}, {self.worlds} x "
-                f"{len(self.noise_scales)}, {self.per_world}"
+                f"need {n['seed']} >= 0, {n['worlds']} >= 1 and {n['per_world']} "
+                f">= 2, got {self.seed}, {self.worlds}, {self.per_world}"
             )
         scales = tuple(float(k) for k in self.noise_scales)
         if (
@@ -98,7 +115,13 @@ class NoseSettings:
             or not all(math.isfinite(k) and k > 0.0 for k in scales)
         ):
             raise ValueError(
-                f"need distinct noise scales > 0, got {list(self.noise_scales)}"
+                f"need distinct {n['noise_scales']} > 0, got {list(self.noise_scales)}"
+            )
+        if total < folds:
+            raise ValueError(
+                f"{n['worlds']} {self.worlds} x {len(scales)} {n['noise_scales']} "
+                f"give {total} sensor units, fewer than the {folds} folds; raise "
+                f"{n['worlds']}"
             )
         object.__setattr__(self, "noise_scales", scales)
         per_class = self.fold_readings()
@@ -106,9 +129,9 @@ class NoseSettings:
         if per_class < needed:
             raise ValueError(
                 f"too few readings: a training fold holds {per_class} of each odour "
-                f"(worlds {self.worlds} x {len(scales)} noise scales, per_world "
-                f"{self.per_world}) and its calibration needs {needed}; raise worlds "
-                "or per_world"
+                f"({n['worlds']} {self.worlds} x {len(scales)} {n['noise_scales']}, "
+                f"{n['per_world']} {self.per_world}) and its calibration needs "
+                f"{needed}; raise {n['worlds']} or {n['per_world']}"
             )
 
     def fold_readings(self) -> int:
@@ -250,9 +273,10 @@ def train_nose(
     try:
         figures = _comparison(settings, model)
     except ValueError as error:
+        n = {**NAMES, **settings.names}
         raise ValueError(
             f"too few readings to set the comparison margin ({error}); raise "
-            "worlds or per_world"
+            f"{n['worlds']} or {n['per_world']}"
         ) from None
     training = {**dict(model.training), "comparison": asdict(figures)}
     model = replace(model, comparison_margin=figures.margin, training=training)
@@ -319,11 +343,14 @@ def train_command(
     per_world: int,
     out: Path | None,
     noise_scales: tuple[float, ...] = NOISE_SCALES,
+    names: Mapping[str, str] = NAMES,
 ) -> NoseResult:
     """Train as ``anchorplan experiment nose`` asks (:mod:`.command`).
 
     Raises:
-        ValueError: If the settings are out of range (before anything is collected).
+        ValueError: If the settings are out of range (before anything is
+            collected), each named as ``names`` says.
         OSError: If ``out`` cannot be written.
     """
-    return train_nose(NoseSettings(seed, worlds, per_world, noise_scales), out)
+    settings = NoseSettings(seed, worlds, per_world, noise_scales, names=names)
+    return train_nose(settings, out)

@@ -236,9 +236,13 @@ def test_experiment_nose_writes_a_model_the_grounding_reads(tmp_path, capsys) ->
     [
         (
             ["experiment", "nose", "--worlds", "2", "--noise-scales", "1"],
-            "noise scales >= 5",
+            "--worlds 2 x 1 --noise-scales give 2 sensor units, fewer than the 5 folds",
         ),
-        (["experiment", "nose", "--noise-scales", "1", "1"], "distinct noise scales"),
+        (
+            ["experiment", "nose", "--worlds", "1", "--per-world", "2"],
+            "raise --worlds or --per-world",
+        ),
+        (["experiment", "nose", "--noise-scales", "1", "1"], "distinct --noise-scales"),
         (["experiment", "nose", "--noise-scales", "0"], "argument --noise-scales"),
         (["experiment", "nose", "--out", "/nonexistent/dir/m.json"], "no directory"),
     ],
