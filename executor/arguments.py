@@ -88,6 +88,10 @@ class Number:
         except (TypeError, ValueError):
             what = "an integer" if self.kind is int else "a number"
             raise BadValue(f"expected {what}, got {_short(text)!r}") from None
+        if isinstance(value, float) and not math.isfinite(value):  # 1e400 too
+            raise BadValue(
+                f"must be a finite number {self.bounds()}, got {_short(text)}"
+            )
         return self.check(value)
 
     def check(self, value: int | float) -> int | float:

@@ -79,6 +79,7 @@ CASES: dict[str, tuple[str, int, str]] = {
     # plan: limits, files
     "timeout-1e19": ("plan --timeout 1e19", 2, "--timeout"),
     "timeout-1e308": ("plan --timeout 1e308", 2, "--timeout"),
+    "timeout-1e400": ("plan --timeout 1e400", 2, "got 1e400"),
     "timeout-0": ("plan --timeout 0", 2, "--timeout"),
     "timeout-nan": ("plan --timeout nan", 2, "--timeout"),
     "timeout-inf": ("plan --timeout inf", 2, "--timeout"),
