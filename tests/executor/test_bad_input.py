@@ -60,6 +60,7 @@ CASES: dict[str, tuple[str, int, str]] = {
     "variant-untaken": ("run coffee --variant seed", 2, "--variant"),
     "scenario-unknown": ("run nowhere", 2, "nowhere"),
     "scenario-missing": ("run", 2, "SCENARIO"),
+    "scenario-escape": ("run \x1b[31mred", 2, "'\\x1b[31mred'"),
     "flag-unknown": ("run suitcase --nosuch", 2, "--nosuch"),
     # run: outputs, checked before the run (as root too)
     "report-proc": ("run suitcase --report /proc/x.html", 2, "--report '/proc/x.html'"),
@@ -102,6 +103,7 @@ CASES: dict[str, tuple[str, int, str]] = {
         2,
         "the problem is for domain 'suitcase', the domain file defines 'coffee'",
     ),
+    "name-not-utf-8": ("plan {d}/\udcff.pddl {s}/problem.pddl", 2, "\\udcff.pddl"),
     "dangling-link": ("plan {d}/dangling.pddl {s}/problem.pddl", 2, "dangling.pddl"),
     # validate: plans
     "plan-deep-json": (f"{V} {{d}}/deep.json", 2, "deep.json"),
