@@ -97,8 +97,11 @@ class Finder:
         Nothing is tracked or predicted; look-alikes are told apart only by where
         they were. So only the percepts near where the symbol was last detected are
         candidates, the nearest first; a match elsewhere is another object (the
-        chocolate cup in view while the coffee is out of it). When none is near,
-        the robot turns toward that spot and looks again.
+        chocolate cup in view while the coffee is out of it), and so is a percept
+        nearer where another symbol's anchor places a look-alike than where this
+        symbol was (the candidate just smelled, the only cup in view beside the
+        robot). When none is near, the robot turns toward that spot and looks
+        again.
 
         Raises:
             ResolutionError: If nothing matching is near the last position.
@@ -111,13 +114,13 @@ class Finder:
         # the last detection's spread.
         priors = [p for p in (prior, expected and expected.prior()) if p]
         acquisition = self.looks.acquire(category, fresh=True)
-        result = self._near_priors(symbol, description, acquisition.percepts, priors)
+        free = self._nearer_own(symbol, acquisition.percepts, prior)
+        result = self._near_priors(symbol, description, free, priors)
         if isinstance(result, anchoring.NotFound) and prior is not None:
             self.looks.turn_toward(prior.mean)
             acquisition = self.looks.acquire(category, fresh=True)
-            result = self._near_priors(
-                symbol, description, acquisition.percepts, priors
-            )
+            free = self._nearer_own(symbol, acquisition.percepts, prior)
+            result = self._near_priors(symbol, description, free, priors)
         if isinstance(result, anchoring.Ambiguous):
             # Several look-alikes near the spot: the nearest is taken.
             nearest = result.candidates[0].percept
@@ -138,6 +141,38 @@ class Finder:
                 f"{symbol}: nothing in view{where} matches {description}"
             )
         return result
+
+    def _nearer_own(
+        self,
+        symbol: str,
+        percepts: tuple[anchoring.Percept, ...],
+        prior: anchoring.SpatialPrior | None,
+    ) -> tuple[anchoring.Percept, ...]:
+        """Return the percepts but those nearer another anchor's look-alike than ``prior``.
+
+        A percept another symbol's anchor claims (:meth:`Looks.partition`) stays
+        when it lies nearer (χ² distance) where ``symbol`` was last detected than
+        where the claimant places its object: of two close look-alikes each
+        keeps its own. A symbol and the candidates it was told from
+        (``symbol-k…``, ``symbol-h…``) claim nothing from each other: the chosen
+        one denotes the symbol's object.
+        """
+        _, left = self.looks.partition(symbol, percepts)
+        if not left:
+            return percepts
+        params = self.manager.find_params
+        out = set()
+        for item in left:
+            if _kin(symbol, item.claimant):
+                continue
+            theirs = near_prior(self.manager.anchors[item.claimant])
+            if theirs is None or prior is None:
+                out.add(item.percept.id)
+            elif distance2(theirs, item.percept, params) < distance2(
+                prior, item.percept, params
+            ):
+                out.add(item.percept.id)
+        return tuple(p for p in percepts if p.id not in out)
 
     def _near_priors(
         self,
@@ -308,3 +343,14 @@ class Finder:
         if searched:
             parts.append(searched)
         return "; ".join(parts)
+
+
+def _kin(symbol: str, other: str) -> bool:
+    """Return True if one symbol is a disambiguation candidate of the other.
+
+    >>> _kin("cup", "cup-k1-0"), _kin("cup-k1-0", "cup"), _kin("cup-k1-0", "cup-k1-1")
+    (True, True, False)
+    """
+    return other.startswith((f"{symbol}-k", f"{symbol}-h")) or symbol.startswith(
+        (f"{other}-k", f"{other}-h")
+    )

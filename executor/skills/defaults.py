@@ -10,6 +10,7 @@ measured (:func:`truth_of`), and its degree as evidence
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -112,12 +113,36 @@ def gonear(ctx: SkillContext, call: SkillCall) -> SkillResult:
 
 
 def observe(ctx: SkillContext, call: SkillCall) -> SkillResult:
-    """Read the close-range feature (the label) of the object in the current image."""
+    """Read the close-range feature (the label) of the object in the current image.
+
+    When the camera cannot read it from here (the object cut by the image
+    border, or beyond reading range: the approach drove to a stand-off from an
+    estimate made far away), the robot drives once more to the stand-off from
+    the object's position in the current image, a close view's estimate, and
+    reads again from there.
+    """
     (symbol,) = call.args
     percept = ctx.current_percept(symbol)
     if percept is None:
         return SkillResult(False, f"{symbol} is not in the current image")
-    return _observations(ctx, call, percept, "camera")
+    result = _observations(ctx, call, percept, "camera")
+    seen = percept.position()
+    if result.success or result.nothing or seen is None:
+        return result
+    pose = ctx.world.pose_belief()
+    standoff = ctx.skill_config.standoff_for(ctx.table.types[symbol])
+    goal = standoff_pose((pose.x, pose.y), (float(seen[0]), float(seen[1])), standoff)
+    if math.hypot(goal.x - pose.x, goal.y - pose.y) < ALREADY_THERE_M:
+        return result  # the stand-off is here: another look would see the same
+    if not ctx.world.apply(worlds.MoveTo(goal)).success:
+        return result
+    again = ctx.current_percept(symbol)  # a new image from there
+    if again is None:
+        return SkillResult(
+            False, f"{symbol} is not in the image from the closer stand-off", moved=True
+        )
+    second = _observations(ctx, call, again, "camera")
+    return replace(second, moved=True)
 
 
 def smell(ctx: SkillContext, call: SkillCall) -> SkillResult:

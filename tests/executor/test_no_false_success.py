@@ -130,10 +130,10 @@ def goal_status(report, atom: str) -> str:
 
 
 def test_a_spurious_anchor_is_detected_again_before_the_label_is_trusted():
-    # seed 7, one false positive per image: c's anchor goes onto a spurious
+    # seed 9, one false positive per image: c's anchor goes onto a spurious
     # percept, so the end check cannot read the label there; c is detected
     # again in a fresh image and its label read on the real case.
-    report, before, labelled, trace = suitcase_run(7, false_positives=1.0)
+    report, before, labelled, trace = suitcase_run(9, false_positives=1.0)
     assert report.success, report.reason
     assert before == labelled == "c"
     assert goal_status(report, "white-label c") == "sensed"
@@ -160,20 +160,20 @@ def test_a_suitcase_missed_in_one_image_is_looked_for_in_a_fresh_one():
 
 
 def test_detecting_again_after_a_reacquire_keeps_the_timeline_in_order():
-    # seed 18, noise x2, miss 0.3: an anchor reacquired after the last track is
+    # seed 40, noise x2, miss 0.3: an anchor reacquired after the last track is
     # predicted past the image's time by the next track; the end check's fresh
     # Find of it must keep the anchor's timeline in order (times never go back).
-    report, before, labelled, trace = suitcase_run(18, noise_scale=2.0, miss=0.3)
+    report, before, labelled, trace = suitcase_run(40, noise_scale=2.0, miss=0.3)
     assert report.success, report.reason
     assert before == labelled
     assert any(r.get("redetected") for r in trace.of_kind("verify"))
 
 
-@pytest.mark.parametrize("seed", [12, 15])
+@pytest.mark.parametrize("seed", [15, 21])
 def test_the_last_approach_is_measured_before_success_is_reported(seed):
-    # noise x3: the label of b is read, but odometry and one noisy detection
-    # leave the robot 1.30 m from b (seed 12) or 22 degrees off it (seed 15);
-    # the pose is measured over fresh images and corrected before reporting.
+    # noise x3: the label is read, but odometry and one noisy detection leave
+    # the robot off its stand-off or its bearing; the pose is measured over
+    # fresh images and corrected before reporting.
     report, before, labelled, trace = suitcase_run(seed, noise_scale=3.0)
     assert report.success, report.reason
     assert before == labelled

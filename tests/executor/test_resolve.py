@@ -103,6 +103,33 @@ def test_none_mode_fails_rather_than_take_the_look_alike() -> None:
         run.resolve("p")
 
 
+def test_none_mode_does_not_take_the_look_alike_another_symbol_denotes() -> None:
+    # q is expected loosely (its prior covers both twins). With q's own object out
+    # of sight the only twin in view is p's, nearer p's anchor than where q was:
+    # re-detecting q fails instead of taking it.
+    world = twins((3.0, 0.0), (3.0, -0.5))
+    expected = {"p": (3.0, 0.0), "q": ((3.0, -0.5), 0.5)}
+    run = resolver(world, "none", expected=expected)
+    assert planar(run.resolve("p")) == (3.0, 0.0)
+    assert planar(run.resolve("q")) == (3.0, -0.5)
+    world.hidden.add("t1")
+    with pytest.raises(ResolutionError, match="nothing in view near"):
+        run.resolve("q")
+
+
+def test_none_mode_close_look_alikes_each_keep_their_own() -> None:
+    # 0.25 m apart, each twin lies inside the other's re-detection gate (as two
+    # cups told apart by smell): each symbol takes the one nearer its anchor.
+    world = twins((3.0, 0.0), (3.0, -0.25))
+    run = resolver(world, "none")
+    by_y = sorted(run.acquire("box").percepts, key=lambda p: -p.position()[1])
+    run.bind("p", by_y[0])
+    run.bind("q", by_y[1])
+    for _ in range(2):
+        assert planar(run.resolve("q")) == (3.0, -0.25)
+        assert planar(run.resolve("p")) == (3.0, 0.0)
+
+
 def test_none_mode_falls_back_to_the_expected_place_when_the_view_moved() -> None:
     # Seen from another station the detected centre moved 0.45 m from where it was
     # detected (the library's cart once books have left it): too far for the last

@@ -60,9 +60,82 @@ def test_a_hand_camera_look_out_of_reach_is_a_failed_skill_not_a_crash() -> None
     from executor.trace import Trace
 
     def sense(request):
-        raise ValueError("hand camera: point (1.3, -0.7, 0.8) is beyond the arm's reach")
+        raise ValueError(
+            "hand camera: point (1.3, -0.7, 0.8) is beyond the arm's reach"
+        )
 
     world = SimpleNamespace(sense=sense, time=0.0)
     ctx = SimpleNamespace(world=world, trace=Trace())
     with pytest.raises(SkillError, match="fine approach impossible: hand camera"):
         hand_look(ctx, "book", (1.3, -0.7, 0.8))  # type: ignore[arg-type]
+
+
+class _Port:
+    """A world port of one robot pose: moves are recorded and always succeed."""
+
+    def __init__(self) -> None:
+        import worlds
+
+        self.pose = worlds.Pose2D(0.0, 0.0, 0.0)
+        self.moves: list = []
+        self.time = 0.0
+
+    def pose_belief(self):
+        return self.pose
+
+    def apply(self, command):
+        from worlds import CommandResult
+
+        self.moves.append(command.believed_pose)
+        self.pose = command.believed_pose
+        return CommandResult(True, "moved")
+
+
+def _observe(images):
+    """Run the default observe of ``tagged p`` on a scripted sequence of images."""
+    from types import SimpleNamespace
+
+    import anchoring
+    from executor.skills import SkillCall
+    from executor.skills.defaults import observe
+    from tests.executor import cases
+
+    seen = iter(images)
+
+    def percept(attributes):
+        return anchoring.Percept("c:1", "camera", 0.0, attributes)
+
+    port = _Port()
+    ctx = SimpleNamespace(
+        world=port,
+        table=cases.table(),
+        skill_config=SkillConfig(standoff={"box": 1.0}),
+        current_percept=lambda symbol: percept(next(seen)),
+    )
+    call = SkillCall("observe", ("p",), {}, observes=("tagged p",))
+    return observe(ctx, call), port.moves  # type: ignore[arg-type]
+
+
+def test_observe_reads_again_from_the_stand_off_of_the_closer_view() -> None:
+    # The first image holds the box 1.6 m ahead without its label (too far to
+    # read): the robot drives to 1 m short of where that image places it.
+    import numpy as np
+
+    result, moves = _observe(
+        [
+            {"position": np.array([1.6, 0.2, 0.3])},
+            {"position": np.array([1.6, 0.2, 0.3]), "label": 1.0},
+        ]
+    )
+    assert result.success and result.moved
+    assert result.observations == {"tagged p": True}
+    (goal,) = moves
+    assert math.hypot(1.6 - goal.x, 0.2 - goal.y) == pytest.approx(1.0)
+
+
+def test_observe_from_the_stand_off_already_does_not_move() -> None:
+    import numpy as np
+
+    result, moves = _observe([{"position": np.array([1.0, 0.0, 0.3])}])
+    assert not result.success and not moves
+    assert "could not measure tagged p" in result.message

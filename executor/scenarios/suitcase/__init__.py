@@ -19,7 +19,11 @@ SCENARIO = Scenario(
     help="find the small black suitcase with a white label (seed 001, Sec. 4.1)",
     world="worlds.suitcase:SuitcaseWorld",
     pddl=worlds_folder("suitcase"),
-    standoff={"suitcase": 1.0},
+    # From 1.15 m a small case is in full view (its region ends some 20 px above
+    # the head camera's lower image border) and its front within the 1.5 m
+    # reading range; from 1 m the border cuts its bottom, and the pixel
+    # detector reads no label on a face cut by the border.
+    standoff={"suitcase": 1.15},
     options={
         "variant": RunOption(
             f"the problem's formulation, {VARIANT.bounds()} (seed: the seed paper's, "

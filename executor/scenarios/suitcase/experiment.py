@@ -39,9 +39,9 @@ SEED_PLAN = """((gonear C) (observe C)
       (if ((white-mark B . false)) (:fail))))))"""
 
 #: The robot is *before* a suitcase when its true centre is this close (m, planar)
-#: and within :data:`FACING` of the robot's true heading: the stand-off is 1.0 m,
-#: and labels are read only from within 1.5 m, facing the front face.
-NEAR = 1.3
+#: and within :data:`FACING` of the robot's true heading: 0.3 m beyond the
+#: stand-off (1.15 m), still within the 1.5 m from which labels are read.
+NEAR = SCENARIO.standoff["suitcase"] + 0.3
 FACING = math.radians(20.0)
 
 
@@ -268,7 +268,7 @@ class SuitcaseResult:
                     placement_rows,
                 ),
                 "Per seed (*before* = the case the robot truly stands before at the "
-                f"end: within {NEAR} m and {math.degrees(FACING):.0f}° of its heading; "
+                f"end: within {NEAR:.2f} m and {math.degrees(FACING):.0f}° of its heading; "
                 "st. = plan steps, acq. = camera acquisitions):",
                 table(
                     ["seed", "label on", "found at visit", *self.modes],
