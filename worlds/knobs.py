@@ -269,7 +269,7 @@ def check(values: Mapping[str, object]) -> dict[str, Value]:
     >>> check({"disturb_rate": 2.0})
     Traceback (most recent call last):
     ...
-    ValueError: disturb_rate needs disturb (--disturb) to be set
+    ValueError: disturb_rate (--disturb-rate) needs disturb (--disturb) to be set
     """
     unknown = sorted(set(values) - set(KNOB))
     if unknown:
@@ -281,8 +281,8 @@ def check(values: Mapping[str, object]) -> dict[str, Value]:
         if knob.needs is not None and out[knob.name] != knob.default:
             if out[knob.needs] == KNOB[knob.needs].default:
                 raise ValueError(
-                    f"{knob.name} needs {knob.needs} ({KNOB[knob.needs].flag}) "
-                    "to be set"
+                    f"{knob.name} ({knob.flag}) needs {knob.needs} "
+                    f"({KNOB[knob.needs].flag}) to be set"
                 )
     return out
 

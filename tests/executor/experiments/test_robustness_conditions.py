@@ -59,7 +59,7 @@ def test_a_disturbance_is_a_word_and_its_rate_a_number() -> None:
         "disturb move + rate 2",
     ]
     assert grid[0].flags() == "--disturb swap --disturb-rate 2"
-    with pytest.raises(ValueError, match="disturb_rate needs disturb"):
+    with pytest.raises(ValueError, match="disturb_rate .--disturb-rate. needs disturb"):
         product({"disturb_rate": [2.0]})
 
 
