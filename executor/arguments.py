@@ -339,6 +339,16 @@ class Parser(argparse.ArgumentParser):
         self._words = list(sys.argv[1:] if args is None else args)
         return super().parse_known_args(args, namespace)
 
+    def parse_args(  # type: ignore[override]
+        self, args: Any = None, namespace: Any = None
+    ) -> argparse.Namespace:
+        """Parse as argparse does; words left over are named, an empty one quoted."""
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            shown = " ".join(w if w and " " not in w else repr(w) for w in extras)
+            self.error(f"unrecognized arguments: {shown}")
+        return parsed
+
     def error(self, message: str) -> NoReturn:
         """Print ``PROG: error: MESSAGE (see PROG --help)`` and exit 2."""
         if message.startswith("the following arguments are required"):

@@ -215,6 +215,7 @@ CASES: dict[str, tuple[str, int, str]] = {
     "command-missing": ("", 2, "COMMAND"),
     "command-missing-flag": ("--bogus", 2, "--bogus is no option"),
     "scenarios-extra": ("scenarios extra", 2, "extra"),
+    "scenarios-empty-word": ("scenarios ", 2, "arguments: ''"),
 }
 
 
