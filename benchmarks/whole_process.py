@@ -1,7 +1,8 @@
 """Whole-process time of ``anchorplan plan`` against CPOR's ``Run.exe``, side by side.
 
-For every pair of the shared contingent set (``INDEX.md``) that both planners solve, the two
-commands run in turn, ours then CPOR's, ``--runs`` times (``--runs-small`` for the
+For every pair of the shared contingent set (``INDEX.md``, read as ``anchorplan bench planner``
+reads it: a ``wumpus/wumpus05 (d-dead)`` row on its own domain file) that both planners solve,
+the two commands run in turn, ours then CPOR's, ``--runs`` times (``--runs-small`` for the
 ``--small`` instances), and each run's CPU time (user + system, the operating system's
 accounting of the finished process and of the processes it waited for: Mono's, the
 classical engine's) and wall time are taken. Each pair gives a ratio, ours / CPOR's; a
@@ -119,13 +120,19 @@ def timed(argv: list[str], env: dict[str, str], out: Path, timeout: float) -> Ru
     return Run(child.returncode, usage.ru_utime + usage.ru_stime, wall)
 
 
-def instances(bench: Path) -> list[str]:
-    """Return ``family/instance`` for every pair of the set's ``INDEX.md``."""
+def benchmark_pairs(bench: Path) -> list[tuple[str, Path, Path]]:
+    """Return ``(family/instance, domain, problem)`` for every pair of the set's ``INDEX.md``.
+
+    The rule of ``anchorplan bench planner``: a row whose third cell names a ``.pddl``
+    domain file and whose fourth a file in a folder (elog's problems are ``pfile5``,
+    ``pfile7``). Read here, not imported: importing the checkout's packages would write
+    their bytecode, which the ``without`` condition must not find.
+    """
     found = []
     for line in (bench / "INDEX.md").read_text().splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) > 4 and cells[2].endswith(".pddl") and cells[3].endswith(".pddl"):
-            found.append(str(Path(cells[2]).parent))
+        if len(cells) > 4 and cells[2].endswith(".pddl") and "/" in cells[3]:
+            found.append((f"{cells[0]}/{cells[1]}", bench / cells[2], bench / cells[3]))
     return found
 
 
@@ -186,10 +193,9 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[Row] = []
     skipped: list[str] = []
     try:
-        for name in instances(args.set):
+        for name, domain, problem in benchmark_pairs(args.set):
             if not fnmatch.fnmatch(name, args.only):
                 continue
-            domain, problem = args.set / name / "d.pddl", args.set / name / "p.pddl"
             ours_argv = [ours, "plan", "--format", "dot", str(domain), str(problem)]
             cpor_dot = scratch / "cpor.dot"
             cpor_argv = [
