@@ -10,9 +10,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
-from typing import Any
-
-from unified_planning.model import Problem
+from typing import TYPE_CHECKING, Any
 
 from planner.belief.factored import Belief, TooManyWorlds, initial_belief
 from planner.classical.bounds import DEFAULT_MEMORY_LIMIT
@@ -20,9 +18,10 @@ from planner.classical.deferred import DeferredPlanner
 from planner.classical.engines import DEFAULT_ENGINE, ClassicalEngine, check_engine
 from planner.classical.in_process import FirstSearch
 from planner.deadline import DeadlineReached, check_timeout, time_limit
-from planner.grounding.ground import GroundTask, boolean_problem, ground
+from planner.grounding.ground import GroundTask, ground_lifted
+from planner.grounding.lifted import LiftedProblem
 from planner.plan import FailNode, Node, Plan, plan_stats
-from planner.reading.pddl import read_problem
+from planner.reading.pddl import read_pair
 from planner.search.conditional import (
     ConditionalSearch,
     SearchFailed,
@@ -32,6 +31,9 @@ from planner.search.conditional import (
 )
 from planner.search.fatal import without_fatal_effects
 from planner.search.limits import UnsolvableProof
+
+if TYPE_CHECKING:
+    from unified_planning.model import Problem
 
 
 class Status(Enum):
@@ -138,8 +140,12 @@ def solve(
     start = time.monotonic() if started is None else started
     try:
         with time_limit(start + timeout):
+            from planner.grounding.from_up import boolean_problem, lifted_of
+
+            boolean = boolean_problem(problem)
             return _solve(
-                problem,
+                lambda: lifted_of(boolean),
+                lambda: boolean,
                 engine,
                 start,
                 timeout,
@@ -162,7 +168,8 @@ def _timed_out(engine: str, start: float, timeout: float) -> PlanResult:
 
 
 def _solve(
-    problem: Problem,
+    lifted: Callable[[], LiftedProblem],
+    problem: Callable[[], Problem],
     engine: str,
     start: float,
     timeout: float,
@@ -171,12 +178,17 @@ def _solve(
     allow_fail: bool = False,
     in_process: bool = True,
 ) -> PlanResult:
-    """Do the work of :func:`solve` (the alarm of its time limit armed)."""
+    """Do the work of :func:`solve` (the alarm of its time limit armed).
+
+    ``lifted`` gives the problem as the grounder reads it; ``problem`` the problem in
+    Boolean fluents as a unified-planning ``Problem``, for engine calls (called at the first
+    of them only); ``start`` is the ``time.monotonic()`` instant ``timeout`` counts from; the
+    other arguments are :func:`solve`'s.
+    """
     check_engine(engine)
-    problem = boolean_problem(problem)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        task = ground(problem)
+        task = ground_lifted(lifted())
 
     def result(status: Status, **kw) -> PlanResult:  # type: ignore[no-untyped-def]
         return PlanResult(status, engine, time.monotonic() - start, task=task, **kw)
@@ -257,18 +269,19 @@ def _solve(
 
 
 def _engine_calls(
-    problem: Problem, task: GroundTask, engine: str, **kw: Any
+    problem: Callable[[], Problem], task: GroundTask, engine: str, **kw: Any
 ) -> Callable[[], ClassicalEngine]:
     """Return what builds the engine-calling ``ClassicalPlanner`` when it is first needed.
 
-    The import is inside: it loads unified-planning's engine layer, which a problem that the
-    in-process search answers never needs.
+    The import is inside, and so is the unified-planning problem: they load
+    unified-planning and its engine layer, which a problem that the in-process search
+    answers never needs.
     """
 
     def build() -> ClassicalEngine:
         from planner.classical.calls import ClassicalPlanner
 
-        return ClassicalPlanner(problem, task, engine, **kw)
+        return ClassicalPlanner(problem(), task, engine, **kw)
 
     return build
 
@@ -383,9 +396,34 @@ def solve_files(
     start = time.monotonic() if started is None else started
     try:
         with time_limit(start + timeout):
-            read = read_problem(domain, problem)
+            pair = read_pair(domain, problem)
+            lifted = pair.lifted()
+            if lifted is None:  # beyond the lifted builder: unified-planning reads it
+                return solve(
+                    pair.problem(),
+                    engine=engine,
+                    timeout=timeout,
+                    started=start,
+                    allow_fail=allow_fail,
+                )
+            built: list[Problem] = []
+
+            def boolean() -> Problem:  # for engine calls only, read once
+                if not built:
+                    from planner.grounding.from_up import boolean_problem
+
+                    built.append(boolean_problem(pair.problem(warn=False)))
+                return built[0]
+
+            return _solve(
+                lambda: lifted,
+                boolean,
+                engine,
+                start,
+                timeout,
+                DEFAULT_MEMORY_LIMIT,
+                False,
+                allow_fail=allow_fail,
+            )
     except DeadlineReached:
         return _timed_out(engine, start, timeout)
-    return solve(
-        read, engine=engine, timeout=timeout, started=start, allow_fail=allow_fail
-    )

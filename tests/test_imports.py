@@ -73,9 +73,10 @@ def test_plan_answered_in_process_loads_no_engine_layer():
     assert "planner.search.conditional" in loaded  # it did plan
     assert not _engine_layer(loaded)
     assert "planner.classical.calls" not in loaded
-    # The problem is built from its S-expressions: no PDDL grammar, no pyparsing.
+    # The problem is read from its S-expressions into what the grounder reads, and no
+    # engine is called: no unified-planning at all, so no PDDL grammar and no pyparsing.
+    assert not {m for m in loaded if m.split(".")[0] == "unified_planning"}
     assert not {m for m in loaded if m.split(".")[0] == "pyparsing"}
-    assert "unified_planning.io.pddl_reader" not in loaded
 
 
 def test_import_planner_and_read_a_problem_load_no_engine_layer():

@@ -1,4 +1,4 @@
-"""Ground a unified-planning (contingent) problem into a compact propositional task.
+"""Ground a (contingent) planning problem into a compact propositional task.
 
 unified-planning's grounder accepts only classical problems and folds hidden fluents away
 as static (see ``notes/unified-planning.md``), so anchorplan grounds contingent problems
@@ -6,6 +6,11 @@ itself: parameters are bound by a join over the true instances of static predica
 precondition, the rest by type; atoms whose value is the same in every initial world and that
 no action changes are folded into constants. What remains are the *dynamic* and *hidden* atoms,
 one bit each in an ``int`` state.
+
+The grounder reads a :class:`~planner.grounding.lifted.LiftedProblem`: :func:`ground_lifted`
+takes one (as :mod:`planner.reading.lifted_builder` reads it from PDDL, without
+unified-planning), :func:`ground` a unified-planning problem, through
+:func:`planner.grounding.from_up.lifted_of`.
 """
 
 from __future__ import annotations
@@ -13,20 +18,31 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterator
 from dataclasses import dataclass, field
-
-from unified_planning.model import FNode, Problem
-from unified_planning.model.action import InstantaneousAction, SensingAction
+from typing import TYPE_CHECKING
 
 from planner import formula as fm
 from planner.formula import Formula, Test
-from planner.grounding.depth import deepest
-from planner.grounding.vocabulary import VocabularyError, to_boolean
+from planner.grounding.lifted import (
+    AtomKey,
+    Expr,
+    GroundingError,
+    LiftedAction,
+    LiftedEffect,
+    LiftedProblem,
+    show,
+)
 
-AtomKey = tuple[str, tuple[str, ...]]  # (fluent name, object names)
+if TYPE_CHECKING:
+    from unified_planning.model import Problem
 
-
-class GroundingError(ValueError):
-    """The problem uses a feature the contingent planner does not support."""
+__all__ = [
+    "AtomKey",
+    "GroundAction",
+    "GroundTask",
+    "GroundingError",
+    "ground",
+    "ground_lifted",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,47 +158,23 @@ class GroundTask:
 
 
 class _Grounder:
-    def __init__(self, problem: Problem) -> None:
+    def __init__(self, problem: LiftedProblem) -> None:
         self.problem = problem
         self.atom_index: dict[AtomKey, int] = {}
         self.atoms: list[AtomKey] = []
-        self.objects_of: dict[str, list[str]] = {}
-        for t in problem.user_types:
-            self.objects_of[t.name] = [o.name for o in problem.objects(t)]
-        self.all_objects = [o.name for o in problem.all_objects]
-        hidden_keys = {self.key_of(_strip_not(h)) for h in _hidden_literals(problem)}
-        self.hidden_keys = hidden_keys
-        self.hidden_names = {name for name, _ in hidden_keys}
-        affected: set[str] = set()
-        for action in problem.actions:
-            for eff in action.effects:
-                affected.add(eff.fluent.fluent().name)
-        self.affected = affected
-        for fl in problem.fluents:
-            if not fl.type.is_bool_type():
-                raise GroundingError(
-                    f"fluent {fl.name} is not Boolean but {fl.type} (numeric planning)"
-                )
-            default = problem.fluents_defaults.get(fl)
-            if default is not None and default.bool_constant_value():
-                raise GroundingError(f"fluent {fl.name} defaults to true")
-        init_true: set[AtomKey] = set()
-        for fl, value in problem.explicit_initial_values.items():
-            if not value.is_bool_constant():
-                raise GroundingError(f"non-Boolean initial value for {fl}")
-            if value.bool_constant_value():
-                init_true.add(self.key_of(fl))
-        self.init_true = init_true - hidden_keys
-        static_names = {fl.name for fl in problem.fluents} - affected
-        self.static_names = static_names
+        self.hidden_keys = {key for key, _ in problem.hidden}
+        self.hidden_names = {name for name, _ in self.hidden_keys}
+        self.affected = {
+            eff.atom[1] for action in problem.actions for eff in action.effects
+        }
+        self.init_true = set(problem.init) - self.hidden_keys
+        self.static_names = set(problem.fluents) - self.affected
         self.static_instances: dict[str, list[tuple[str, ...]]] = {}
         # Sorted: bindings (hence atom and action order) must not follow string hashing.
         for name, args in sorted(self.init_true):
-            if name in static_names:
+            if name in self.static_names:
                 self.static_instances.setdefault(name, []).append(args)
-
-    def key_of(self, node: FNode) -> AtomKey:
-        return (node.fluent().name, tuple(a.object().name for a in node.args))
+        self._type_sets: dict[str, frozenset[str]] = {}
 
     def index_of(self, key: AtomKey) -> int:
         idx = self.atom_index.get(key)
@@ -195,72 +187,74 @@ class _Grounder:
     def is_static_known(self, key: AtomKey) -> bool:
         return key[0] in self.static_names and key not in self.hidden_keys
 
-    def objects(self, type_name: str) -> list[str]:
-        return self.objects_of.get(type_name, self.all_objects)
+    def objects(self, type_name: str) -> tuple[str, ...]:
+        return self.problem.objects_for(type_name)
 
-    def ground(self, node: FNode, binding: dict[str, str]) -> Formula:
-        if node.is_fluent_exp():
-            key = (node.fluent().name, tuple(self.arg(a, binding) for a in node.args))
+    def ground(self, node: Expr, binding: dict[str, str]) -> Formula:
+        kind = node[0]
+        if kind == "atom":
+            key = (node[1], tuple(self.arg(a, binding) for a in node[2]))
             if self.is_static_known(key):
                 return fm.TRUE if key in self.init_true else fm.FALSE
             return fm.atom(self.index_of(key))
-        if node.is_and():
-            return fm.conjoin(self.ground(a, binding) for a in node.args)
-        if node.is_or():
-            return fm.disjoin(self.ground(a, binding) for a in node.args)
-        if node.is_not():
-            return fm.negate(self.ground(node.arg(0), binding))
-        if node.is_implies():
+        if kind == "and":
+            return fm.conjoin(self.ground(a, binding) for a in node[1])
+        if kind == "or":
+            return fm.disjoin(self.ground(a, binding) for a in node[1])
+        if kind == "not":
+            return fm.negate(self.ground(node[1], binding))
+        if kind == "imply":
             return fm.disjoin(
                 [
-                    fm.negate(self.ground(node.arg(0), binding)),
-                    self.ground(node.arg(1), binding),
+                    fm.negate(self.ground(node[1], binding)),
+                    self.ground(node[2], binding),
                 ]
             )
-        if node.is_iff():
-            a, b = self.ground(node.arg(0), binding), self.ground(node.arg(1), binding)
+        if kind == "iff":
+            a, b = self.ground(node[1], binding), self.ground(node[2], binding)
             return fm.disjoin(
                 [fm.conjoin([a, b]), fm.conjoin([fm.negate(a), fm.negate(b)])]
             )
-        if node.is_equals():
-            left, right = (self.arg(a, binding) for a in node.args)
+        if kind == "=":
+            left, right = self.arg(node[1], binding), self.arg(node[2], binding)
             return fm.TRUE if left == right else fm.FALSE
-        if node.is_bool_constant():
-            return fm.TRUE if node.bool_constant_value() else fm.FALSE
-        if node.is_exists() or node.is_forall():
-            parts = []
-            for values in self.assignments(node.variables()):
-                parts.append(self.ground(node.arg(0), {**binding, **values}))
-            return fm.disjoin(parts) if node.is_exists() else fm.conjoin(parts)
-        raise GroundingError(f"unsupported expression {node}")
+        if kind == "const":
+            return fm.TRUE if node[1] else fm.FALSE
+        if kind in ("exists", "forall"):
+            parts = [
+                self.ground(node[2], {**binding, **values})
+                for values in self.assignments(node[1])
+            ]
+            return fm.disjoin(parts) if kind == "exists" else fm.conjoin(parts)
+        raise GroundingError(f"unsupported expression {show(node)}")
 
-    def arg(self, node: FNode, binding: dict[str, str]) -> str:
-        if node.is_object_exp():
-            return node.object().name
-        if node.is_parameter_exp():
-            return binding[node.parameter().name]
-        if node.is_variable_exp():
-            return binding[node.variable().name]
-        raise GroundingError(f"unsupported argument {node}")
+    def arg(self, node: Expr, binding: dict[str, str]) -> str:
+        if node[0] == "o":
+            return node[1]  # type: ignore[no-any-return]
+        if node[0] in ("p", "v"):
+            return binding[node[1]]
+        raise GroundingError(f"unsupported argument {show(node)}")
 
-    def assignments(self, variables) -> Iterator[dict[str, str]]:  # type: ignore[no-untyped-def]
-        names = [v.name for v in variables]
-        domains = [self.objects(v.type.name) for v in variables]
+    def assignments(
+        self, variables: tuple[tuple[str, str], ...]
+    ) -> Iterator[dict[str, str]]:
+        names = [name for name, _ in variables]
+        domains = [self.objects(kind) for _, kind in variables]
         for combo in itertools.product(*domains):
             yield dict(zip(names, combo, strict=True))
 
-    def bindings(self, action: InstantaneousAction) -> Iterator[dict[str, str]]:
+    def bindings(self, action: LiftedAction) -> Iterator[dict[str, str]]:
         """Bind parameters by joining static positive conjuncts, then by type."""
-        params = [(p.name, p.type.name) for p in action.parameters]
+        params = list(action.parameters)
         types = dict(params)
-        conjuncts: list[FNode] = []
+        conjuncts: list[Expr] = []
         for pre in action.preconditions:
-            conjuncts.extend(pre.args if pre.is_and() else [pre])
+            conjuncts.extend(pre[1] if pre[0] == "and" else [pre])
         joins = []
         for c in conjuncts:
-            name = c.fluent().name if c.is_fluent_exp() else None
+            name = c[1] if c[0] == "atom" else None
             if name in self.static_names and name not in self.hidden_names:
-                if not any(a.is_parameter_exp() for a in c.args):
+                if not any(a[0] == "p" for a in c[2]):
                     continue
                 joins.append(c)
         yield from self._join(joins, {}, params, types)
@@ -273,13 +267,13 @@ class _Grounder:
                 yield {**binding, **dict(zip((n for n, _ in free), combo, strict=True))}
             return
         first, rest = joins[0], joins[1:]
-        instances = self.static_instances.get(first.fluent().name, [])
+        instances = self.static_instances.get(first[1], [])
         for args in instances:
             new = dict(binding)
             ok = True
-            for node, value in zip(first.args, args, strict=True):
-                if node.is_parameter_exp():
-                    name = node.parameter().name
+            for node, value in zip(first[2], args, strict=True):
+                if node[0] == "p":
+                    name = node[1]
                     if name in new and new[name] != value:
                         ok = False
                         break
@@ -288,58 +282,17 @@ class _Grounder:
                             ok = False
                             break
                         new[name] = value
-                elif node.is_object_exp() and node.object().name != value:
+                elif node[0] == "o" and node[1] != value:
                     ok = False
                     break
             if ok:
                 yield from self._join(rest, new, params, types)
 
     def _type_set(self, type_name: str) -> frozenset[str]:
-        cache = self.__dict__.setdefault("_type_sets", {})
-        if type_name not in cache:
-            cache[type_name] = frozenset(self.objects(type_name))
-        return cache[type_name]
-
-
-def _strip_not(node: FNode) -> FNode:
-    return node.arg(0) if node.is_not() else node
-
-
-def _hidden_literals(problem: Problem) -> list[FNode]:
-    hidden = list(getattr(problem, "hidden_fluents", ()) or ())
-    for group in list(getattr(problem, "oneof_constraints", ())) + list(
-        getattr(problem, "or_constraints", ())
-    ):
-        hidden.extend(group)
-    return hidden
-
-
-#: Problem features outside the planner, with the ``Problem`` attribute that holds them.
-_OUTSIDE = (
-    ("durative actions", "durative_actions"),
-    ("quality metrics (the planner does not optimise)", "quality_metrics"),
-    ("timed effects", "timed_effects"),
-    ("timed goals", "timed_goals"),
-    ("trajectory constraints", "trajectory_constraints"),
-)
-
-
-def boolean_problem(problem: Problem) -> Problem:
-    """Return ``problem`` in Boolean fluents (:func:`planner.grounding.vocabulary.to_boolean`).
-
-    Raises:
-        GroundingError: for a feature outside the planner (durative actions, quality
-            metrics, timed effects or goals, trajectory constraints), or a use of
-            object-valued fluents the rewriting does not cover.
-    """
-    for feature, attribute in _OUTSIDE:
-        present = getattr(problem, attribute, None)
-        if present is not None and list(present):
-            raise GroundingError(f"{feature} are not supported")
-    try:
-        return to_boolean(problem)
-    except VocabularyError as error:
-        raise GroundingError(str(error)) from None
+        found = self._type_sets.get(type_name)
+        if found is None:
+            found = self._type_sets[type_name] = frozenset(self.objects(type_name))
+        return found
 
 
 def ground(problem: Problem) -> GroundTask:
@@ -353,24 +306,24 @@ def ground(problem: Problem) -> GroundTask:
             features, and a formula nested deeper than
             :data:`~planner.grounding.depth.MAX_DEPTH` levels.
     """
-    too_deep = deepest(problem)  # before anything recurses over the formulas
-    if too_deep is not None:
-        raise GroundingError(too_deep)
-    problem = boolean_problem(problem)
+    from planner.grounding.from_up import (
+        lifted_of,  # unified-planning: only for its problems
+    )
+
+    return ground_lifted(lifted_of(problem))
+
+
+def ground_lifted(problem: LiftedProblem) -> GroundTask:
+    """Ground a :class:`~planner.grounding.lifted.LiftedProblem` into a :class:`GroundTask`.
+
+    Raises:
+        GroundingError: for an expression or an observation the grounder does not read.
+    """
     g = _Grounder(problem)
     actions: list[GroundAction] = []
     for action in problem.actions:
-        if not isinstance(action, InstantaneousAction):
-            raise GroundingError(f"action {action.name} is not instantaneous")
-        observed = (  # a 0-ary Fluent given as it is, too
-            problem.environment.expression_manager.auto_promote(
-                action.observed_fluents
-            )
-            if isinstance(action, SensingAction)
-            else []
-        )
         for binding in g.bindings(action):
-            grounded = _ground_action(g, action, binding, observed, len(actions))
+            grounded = _ground_action(g, action, binding, len(actions))
             if grounded is not None:
                 actions.append(grounded)
     goal = fm.conjoin(g.ground(goal, {}) for goal in problem.goals)
@@ -381,32 +334,29 @@ def ground(problem: Problem) -> GroundTask:
     for key in sorted(g.hidden_keys):
         g.index_of(key)
 
-    def literals(group: list[FNode]) -> tuple[tuple[int, bool], ...]:
-        return tuple(
-            (g.index_of(g.key_of(_strip_not(n))), not n.is_not()) for n in group
-        )
+    def literals(
+        group: tuple[tuple[AtomKey, bool], ...],
+    ) -> tuple[tuple[int, bool], ...]:
+        return tuple((g.index_of(key), positive) for key, positive in group)
 
-    oneof = tuple(literals(c) for c in getattr(problem, "oneof_constraints", ()))
-    disj = tuple(literals(c) for c in getattr(problem, "or_constraints", ()))
     hidden = tuple(sorted(g.atom_index[k] for k in g.hidden_keys))
     static_true = frozenset(k for k in g.init_true if g.is_static_known(k))
-    task = GroundTask(
+    return GroundTask(
         atoms=tuple(g.atoms),
         actions=tuple(actions),
         goal=goal,
         init=init,
         hidden=hidden,
-        oneof=oneof,
-        disjunctions=disj,
+        oneof=tuple(literals(c) for c in problem.oneof),
+        disjunctions=tuple(literals(c) for c in problem.disjunctions),
         static_true=static_true,
         goal_test=fm.compile_test(goal),
         by_label={a.label: a.index for a in actions},
     )
-    return task
 
 
-def _ground_action(  # type: ignore[no-untyped-def]
-    g: _Grounder, action, binding: dict[str, str], observed, index: int
+def _ground_action(
+    g: _Grounder, action: LiftedAction, binding: dict[str, str], index: int
 ) -> GroundAction | None:
     """Return the ground instance of ``action`` under ``binding``, or None if it is of no use.
 
@@ -420,41 +370,32 @@ def _ground_action(  # type: ignore[no-untyped-def]
     conditional: list[tuple[Formula, int, int]] = []
     for eff in action.effects:
         for values in _effect_bindings(g, eff, binding):
-            cond = (
-                g.ground(eff.condition, values)
-                if eff.is_conditional()
-                else fm.TRUE
-            )
+            cond = fm.TRUE if eff.condition is None else g.ground(eff.condition, values)
             if cond == fm.FALSE:
                 continue
-            if not eff.value.is_bool_constant():
-                raise GroundingError(f"non-Boolean effect in {action.name}")
-            key = (
-                eff.fluent.fluent().name,
-                tuple(g.arg(a, values) for a in eff.fluent.args),
-            )
+            atom = eff.atom
+            key = (atom[1], tuple(g.arg(a, values) for a in atom[2]))
             bit = 1 << g.index_of(key)
-            c_add, c_del = (
-                (bit, 0) if eff.value.bool_constant_value() else (0, bit)
-            )
+            c_add, c_del = (bit, 0) if eff.value else (0, bit)
             if cond == fm.TRUE:
                 add, delete = add | c_add, delete | c_del
             else:
                 conditional.append((cond, c_add, c_del))
     observes: list[int] = []
+    observed = action.observed or ()
     for node in observed:
-        node = _strip_not(node)  # observing not p is observing p
-        if not node.is_fluent_exp():
+        node = node[1] if node[0] == "not" else node  # observing not p is observing p
+        if node[0] != "atom":
             raise GroundingError(
-                f"sensing action {action.name} observes {node}, which is no fluent "
+                f"sensing action {action.name} observes {show(node)}, which is no fluent "
                 "(observe a predicate's atom or an object fluent)"
             )
-        key = (node.fluent().name, tuple(g.arg(a, binding) for a in node.args))
+        key = (node[1], tuple(g.arg(a, binding) for a in node[2]))
         if not g.is_static_known(key):
             observes.append(g.index_of(key))
     if observed and not observes and not (add or delete or conditional):
         return None  # senses only constants and changes nothing: never of use
-    args = tuple(binding[p.name] for p in action.parameters)
+    args = tuple(binding[name] for name, _ in action.parameters)
     return GroundAction(
         name=action.name.lower(),
         args=args,
@@ -470,9 +411,9 @@ def _ground_action(  # type: ignore[no-untyped-def]
 
 
 def _effect_bindings(
-    g: _Grounder, eff, binding: dict[str, str]
-) -> Iterator[dict[str, str]]:  # type: ignore[no-untyped-def]
-    if eff.is_forall():
+    g: _Grounder, eff: LiftedEffect, binding: dict[str, str]
+) -> Iterator[dict[str, str]]:
+    if eff.forall:
         for values in g.assignments(eff.forall):
             yield {**binding, **values}
     else:

@@ -242,7 +242,9 @@ class _Rewriter:
         kind, forall = eff.kind, eff.forall
         if not self._is_valued(eff.fluent):
             if self._object_terms(eff.fluent):  # unified-planning refuses it too
-                raise VocabularyError(f"object fluent inside the effect's fluent: {eff}")
+                raise VocabularyError(
+                    f"object fluent inside the effect's fluent: {eff}"
+                )
             fluent = self.expr(eff.fluent)
             if eff.value.is_bool_constant():
                 yield Effect(fluent, eff.value, cond, kind, forall)

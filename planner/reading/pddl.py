@@ -11,14 +11,11 @@ from __future__ import annotations
 
 import re
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from unified_planning.environment import Environment
-from unified_planning.model import Problem
-
-from planner.lazy.environment import global_environment
-from planner.lazy.up_io import pddl_reader
-from planner.reading.builder import build_problem
+from planner.grounding.lifted import LiftedProblem
 from planner.reading.checks import (
     at_line,
     domain_defect,
@@ -27,7 +24,12 @@ from planner.reading.checks import (
     problem_defect,
 )
 from planner.reading.files import FileTextError, read_text
+from planner.reading.lifted_builder import build_lifted
 from planner.sexpr import SExpr, SExprError, parse_all, to_text
+
+if TYPE_CHECKING:
+    from unified_planning.environment import Environment
+    from unified_planning.model import Problem
 
 _DOMAIN_ORDER = (":requirements", ":types", ":constants", ":predicates", ":functions")
 _CONTINGENT_WORDS = (":observe", "oneof", "unknown")
@@ -225,9 +227,9 @@ def make_environment() -> Environment:
     The global environment is used: the 1.3 reader builds quantifier variables in it whatever
     environment it is given ("type of variable does not belong to the same environment").
     """
-    env = (
-        global_environment()
-    )  # its engine factory is built only if an engine is called
+    from planner.lazy.environment import global_environment
+
+    env = global_environment()  # its engine factory is built only if an engine is called
     env.credits_stream = None
     env.error_used_name = False
     return env
@@ -251,11 +253,7 @@ def read_problem(
     Raises:
         PddlError: naming the file (and line, where known) of the first defect.
     """
-    domain_text = _read(domain_path)
-    problem_text = _read(problem_path)
-    return read_problem_text(
-        domain_text, problem_text, str(domain_path), str(problem_path), environment
-    )
+    return read_pair(domain_path, problem_path).problem(environment)
 
 
 def read_problem_text(
@@ -276,7 +274,29 @@ def read_problem_text(
     :class:`PddlWarning` and is read on; if it then cannot be read, the error
     says which domain the problem names (one message, not two).
     """
-    env = environment or make_environment()
+    pair = check_pair(domain_text, problem_text, domain_name, problem_name)
+    return pair.problem(environment)
+
+
+def read_pair(domain_path: str | Path, problem_path: str | Path) -> PddlPair:
+    """Read and check a domain and problem file; see :func:`check_pair`."""
+    domain_text = _read(domain_path)
+    problem_text = _read(problem_path)
+    return check_pair(domain_text, problem_text, str(domain_path), str(problem_path))
+
+
+def check_pair(
+    domain_text: str,
+    problem_text: str,
+    domain_name: str = "<domain>",
+    problem_name: str = "<problem>",
+) -> PddlPair:
+    """Check PDDL text as :func:`read_problem_text` does, and normalise its dialect.
+
+    Raises:
+        PddlError: for a defect the checks find (:mod:`planner.reading.checks`); what only
+            unified-planning's reader finds is raised by :meth:`PddlPair.problem`.
+    """
     domain_exprs = _parsed(domain_text, domain_name)
     problem_exprs = _parsed(problem_text, problem_name)
     defect = domain_defect(domain_text, domain_exprs)
@@ -286,44 +306,98 @@ def read_problem_text(
     if defect is not None:
         raise PddlError(problem_name, defect)
     mismatch = domain_mismatch(domain_exprs, problem_exprs)
-    try:
-        built = _build(domain_text, problem_text, domain_name, problem_name, env)
-    except PddlError as error:
-        if mismatch is None:
-            raise
-        # One line says it all: the defect, and the other domain it may come from.
-        raise PddlError(error.path, f"{error.message} ({mismatch})") from None
-    if mismatch is not None:
-        warnings.warn(f"{problem_name}: {mismatch}", PddlWarning, stacklevel=2)
-    return built
-
-
-def _build(
-    domain_text: str,
-    problem_text: str,
-    domain_name: str,
-    problem_name: str,
-    env: Environment,
-) -> Problem:
-    """Build the problem of checked PDDL text (the builder, else the reader)."""
     domain, domain_changed = normalise_domain(domain_text)
     problem, problem_changed = normalise_problem(problem_text)
     note = " (after dialect normalisation)" if domain_changed or problem_changed else ""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # "Name ... already defined" (medpks)
-        built = build_problem(domain, problem, env)  # what the reader would build
-        if built is not None:
-            return built
-        reader = pddl_reader()(environment=env)
+    return PddlPair(domain, problem, domain_name, problem_name, note, mismatch)
+
+
+@dataclass(frozen=True, slots=True)
+class PddlPair:
+    """A domain and a problem, checked and normalised, to be read into a problem.
+
+    Attributes:
+        domain_text: the domain's text in the reader's dialect.
+        problem_text: the problem's text in the reader's dialect.
+        domain_name: the domain's file, for messages.
+        problem_name: the problem's file, for messages.
+        note: what messages add when the texts were rewritten (empty if they were not).
+        mismatch: what a problem naming another domain is told (``None`` if it names the
+            domain): a :class:`PddlWarning` once the pair is read, else the end of the one
+            error that says why it cannot be.
+    """
+
+    domain_text: str
+    problem_text: str
+    domain_name: str
+    problem_name: str
+    note: str = ""
+    mismatch: str | None = None
+
+    def lifted(self) -> LiftedProblem | None:
+        """Return the pair as the grounder reads it, without unified-planning.
+
+        ``None`` for what :mod:`planner.reading.lifted_builder` leaves to unified-planning
+        (:meth:`problem` reads it, and warns or fails).
+        """
+        lifted = build_lifted(self.domain_text, self.problem_text)
+        if lifted is not None:
+            self._warn()
+        return lifted
+
+    def problem(
+        self, environment: Environment | None = None, *, warn: bool = True
+    ) -> Problem:
+        """Return the pair as a unified-planning ``Problem`` or ``ContingentProblem``.
+
+        ``warn=False`` for a pair :meth:`lifted` has read (and warned of) already.
+
+        Raises:
+            PddlError: naming the file (and line, where known) of the first defect (and,
+                for a problem naming another domain, that domain).
+        """
         try:
-            return reader.parse_problem_string(domain, problem)
-        except Exception as error:  # the reader raises many kinds, some bare
-            failure = error
-        try:  # whose fault: the domain alone, or the problem
-            reader.parse_problem_string(domain)
-        except Exception as error:
-            raise PddlError(domain_name, _message(error, domain) + note) from None
-    raise PddlError(problem_name, _message(failure, problem) + note) from None
+            built = self._build(environment)
+        except PddlError as error:
+            if self.mismatch is None:
+                raise
+            # One line says it all: the defect, and the other domain it may come from.
+            raise PddlError(error.path, f"{error.message} ({self.mismatch})") from None
+        if warn:
+            self._warn()
+        return built
+
+    def _warn(self) -> None:
+        if self.mismatch is not None:
+            warnings.warn(
+                f"{self.problem_name}: {self.mismatch}", PddlWarning, stacklevel=4
+            )
+
+    def _build(self, environment: Environment | None) -> Problem:
+        """Build the problem (the builder, else the reader)."""
+        from planner.lazy.up_io import pddl_reader
+        from planner.reading.builder import build_problem
+
+        env = environment or make_environment()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "Name ... already defined" (medpks)
+            built = build_problem(self.domain_text, self.problem_text, env)  # as the reader would
+            if built is not None:
+                return built
+            reader = pddl_reader()(environment=env)
+            try:
+                return reader.parse_problem_string(self.domain_text, self.problem_text)  # type: ignore[no-any-return]
+            except Exception as error:  # the reader raises many kinds, some bare
+                failure = error
+            try:  # whose fault: the domain alone, or the problem
+                reader.parse_problem_string(self.domain_text)
+            except Exception as error:
+                raise PddlError(
+                    self.domain_name, _message(error, self.domain_text) + self.note
+                ) from None
+        raise PddlError(
+            self.problem_name, _message(failure, self.problem_text) + self.note
+        ) from None
 
 
 class PddlWarning(UserWarning):

@@ -29,7 +29,7 @@ def _stall(*args, **kwargs):
 
 def test_a_stalled_grounding_ends_at_the_time_limit(monkeypatch):
     problem = read_problem(*SUITCASE)
-    monkeypatch.setattr(solve_module, "ground", _stall)
+    monkeypatch.setattr(solve_module, "ground_lifted", _stall)
     started = time.monotonic()
     result = solve(problem, engine="pyperplan", timeout=0.5)
     assert result.status is Status.TIMEOUT
@@ -38,7 +38,7 @@ def test_a_stalled_grounding_ends_at_the_time_limit(monkeypatch):
 
 
 def test_reading_counts_against_the_time_limit(monkeypatch):
-    monkeypatch.setattr(solve_module, "read_problem", _stall)
+    monkeypatch.setattr(solve_module, "read_pair", _stall)
     result = solve_files(*SUITCASE, engine="pyperplan", timeout=0.5)
     assert result.status is Status.TIMEOUT
 
