@@ -12,8 +12,9 @@ objects before the run ends does not happen. A person:
 * **swap**: exchanges two look-alikes (same class, colour, shape and size),
   neither of them seen;
 * **move**: puts one object that is not seen 5 cm to 1 m away (:data:`MOVE_RANGE`,
-  a uniform direction), on the surface it stands on, clear of the other objects
-  and of the robot;
+  a uniform direction), wholly on the surface it stands on (rays down at the new
+  place meet that table, shelf or floor at the same height), clear of the other
+  objects and of the robot;
 * **remove**: takes one object that is not seen away.
 
 *Seen* means in the robot's last look: an object of the class requested has at
@@ -37,6 +38,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
+import pybullet as p
 
 from worlds.camera import Frame, Target
 from worlds.contract import (
@@ -54,6 +56,10 @@ class Scene(Protocol):
     """What a person needs of the world (:class:`worlds.world.BulletWorld`)."""
 
     removed: set[str]
+
+    @property
+    def client(self) -> int:
+        """Return the pybullet client id."""
 
     @property
     def _objects(self) -> Mapping[str, Any]:
@@ -102,6 +108,15 @@ TRIES = 20
 
 #: Where a removed object is kept (far below the floor, out of every sensor).
 AWAY = -100.0
+
+#: A ray finding the surface under an object starts this far (m) above its bottom.
+PROBE = 0.02
+
+#: A moved object's new surface is the old one at the same height, within this (m).
+LEVEL = 0.005
+
+#: The footprint's corner rays stand at its radius times this along each axis.
+SQRT_HALF = math.sqrt(0.5)
 
 
 @dataclass(frozen=True, slots=True)
@@ -233,56 +248,75 @@ def _choose(person: Person, world: Scene) -> Any:
 def _destination(
     world: Scene, name: str, rng: np.random.Generator
 ) -> tuple[float, float] | None:
-    """Return where a person puts ``name`` down, or None if no place is free."""
-    x, y, z = world.true_position(name)
-    spec = world._lookup(name).spec
-    support = _support(world, name)
-    robot = world.true_pose()
-    for _ in range(TRIES):
-        distance = float(rng.uniform(*MOVE_RANGE))
-        angle = float(rng.uniform(-math.pi, math.pi))
-        nx, ny = x + distance * math.cos(angle), y + distance * math.sin(angle)
-        if support is not None and not _on(support, spec, nx, ny):
-            continue
-        if math.hypot(nx - robot.x, ny - robot.y) < ROBOT_CLEARANCE:
-            continue
-        if all(
-            _clear(world, name, spec, other, nx, ny) for other in world.disturbable()
-        ):
-            return nx, ny
-    return None
+    """Return where a person puts ``name`` down, or None if no place is free.
 
-
-def _support(world: Scene, name: str) -> tuple[ObjectSpec, np.ndarray] | None:
-    """Return the surface object ``name`` stands on and its centre, or None (ground)."""
-    obj = world._lookup(name)
-    bottom = obj.position[2] - obj.spec.half_extents[2]
-    for other in world._objects.values():
-        if not other.spec.surface or other is obj:
-            continue
-        top = other.position[2] + other.spec.half_extents[2]
-        hx, hy = other.spec.half_extents[:2]
-        inside = (
-            abs(obj.position[0] - other.position[0]) <= hx
-            and abs(obj.position[1] - other.position[1]) <= hy
-        )
-        if inside and abs(bottom - top) < 0.02:
-            return other.spec, other.position
-    return None
-
-
-def _on(
-    support: tuple[ObjectSpec, np.ndarray], spec: ObjectSpec, x: float, y: float
-) -> bool:
-    """Return True if ``spec`` at (x, y) stands wholly on the support's top.
-
-    The support's footprint is taken axis-aligned (the seed scenes' tables and
-    carts are not turned).
+    The place is on the surface the object stands on (a table, a cart's shelf,
+    the floor): rays down at the new place must meet that surface at the height
+    it has under the object, so nothing is left in mid-air beside a shelf or
+    half over a table's edge.
     """
-    surface, centre = support
-    margin = _radius(spec)
-    hx, hy = surface.half_extents[0] - margin, surface.half_extents[1] - margin
-    return abs(x - centre[0]) <= hx and abs(y - centre[1]) <= hy
+    x, y, z = world.true_position(name)
+    obj = world._lookup(name)
+    spec = obj.spec
+    bottom = z - spec.half_extents[2]
+    robot = world.true_pose()
+    # Out of the way, so that the rays see what lies below it.
+    world._set_object(obj, np.array([x, y, AWAY]), obj.yaw)
+    try:
+        support = _below(world, x, y, bottom)
+        for _ in range(TRIES):
+            distance = float(rng.uniform(*MOVE_RANGE))
+            angle = float(rng.uniform(-math.pi, math.pi))
+            nx, ny = x + distance * math.cos(angle), y + distance * math.sin(angle)
+            if math.hypot(nx - robot.x, ny - robot.y) < ROBOT_CLEARANCE:
+                continue
+            if not all(
+                _clear(world, name, spec, other, nx, ny)
+                for other in world.disturbable()
+            ):
+                continue
+            if _stands(world, spec, support, bottom, nx, ny):
+                return nx, ny
+        return None
+    finally:
+        world._set_object(obj, np.array([x, y, z]), obj.yaw)
+
+
+def _below(world: Scene, x: float, y: float, bottom: float) -> tuple[int, float]:
+    """Return the body a ray down from just above ``bottom`` meets, and where.
+
+    ``(-1, nan)`` when the ray meets nothing.
+    """
+    hit = p.rayTest(
+        (x, y, bottom + PROBE), (x, y, bottom - 1.0), physicsClientId=world.client
+    )[0]
+    if hit[0] < 0:
+        return -1, math.nan
+    return int(hit[0]), float(hit[3][2])
+
+
+def _stands(
+    world: Scene,
+    spec: ObjectSpec,
+    support: tuple[int, float],
+    bottom: float,
+    x: float,
+    y: float,
+) -> bool:
+    """Return True if ``spec`` at (x, y) stands wholly on the surface ``support``.
+
+    Rays at the footprint's centre and at four points of its rim must all meet
+    the same body at the same height.
+    """
+    body, top = support
+    if body < 0:
+        return False
+    r = _radius(spec) * SQRT_HALF
+    for dx, dy in ((0.0, 0.0), (r, r), (r, -r), (-r, r), (-r, -r)):
+        hit, height = _below(world, x + dx, y + dy, bottom)
+        if hit != body or abs(height - top) > LEVEL:
+            return False
+    return True
 
 
 def _clear(

@@ -135,3 +135,19 @@ def test_a_failed_grasp_is_never_repeated_without_a_new_look() -> None:
         assert any(
             r["kind"] == "acquisition" and r["sensor"] == "camera" for r in between
         )
+
+
+def test_a_book_moved_after_it_was_shelved_stays_on_the_shelf() -> None:
+    # A person moved a book the robot had put on the second shelf while it
+    # fetched the next one: it stands elsewhere on that shelf, and the row's
+    # last look finds it there.
+    row = run_task(
+        Task(
+            scenario("library"),
+            123456,
+            Condition(disturb="move", disturb_rate=1.0),
+            books=3,
+        )
+    )
+    assert row["outcome"] == "true_success", row
+    assert row["disturbances"] == ["book3 moved 0.24 m"]

@@ -13,6 +13,7 @@ from worlds import (
     NoseRequest,
     Pose2D,
     UserMoveObject,
+    UserMoveRobot,
     UserRemoveObject,
     UserSwapObjects,
     Wait,
@@ -127,3 +128,24 @@ def test_a_car_is_moved_along_its_road_or_leaves_it() -> None:
         assert w.apply(UserRemoveObject("car1")).success
         w.apply(Wait(0.1))
         assert w.car_state("car1", w.time)[0][2] < -50.0
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_moved_book_stays_on_the_turned_cart_it_stood_on(seed: int) -> None:
+    # The cart stands turned by 90 degrees: a place within its unturned
+    # footprint would leave a book in mid-air beside it.
+    faults = Faults(disturb="move", disturb_rate=4.0)
+    with make_world("library", seed=seed, n=3, faults=faults) as w:
+        heights = {n: w.true_position(n)[2] for n in ("book1", "book2", "book3")}
+        for station in ("holder", "cart", "holder", "cart"):
+            w.apply(UserMoveRobot(station))  # pushes: boundaries, nothing seen
+        cart = w._lookup("cart")
+        frame = Pose2D(cart.position[0], cart.position[1], cart.yaw)
+        hx, hy, _ = cart.spec.half_extents
+        assert w.disturbances
+        for d in w.disturbances:
+            (name,) = d.objects
+            x, y, z = w.true_position(name)
+            local = frame.to_frame(np.array([[x, y, z]]))[0]
+            assert abs(local[0]) <= hx and abs(local[1]) <= hy, d.detail
+            assert z == pytest.approx(heights[name])
