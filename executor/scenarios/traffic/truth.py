@@ -6,8 +6,11 @@ things, both checked on the world's evaluator-only truth:
 
 - the anchor still denotes car1: the last percept it was grounded on was produced
   by car1 (``world.percept_source``), not by car2 nor a spurious percept;
-- car1 truly is at the east end: its true position at the end of the run
-  (``world.car_state``) is within :data:`REACHED` of the east node;
+- car1 truly reached the east end: at the end of the run its true centre
+  (``world.car_state``) is on the road into the east node (within
+  :data:`REACHED` of its line) no more than :data:`REACHED` short of the node,
+  or beyond it (the car drives on: a follow that saw it last past the node
+  followed it there);
 - car1 was followed all the way: no frame of the follow skill was grounded on
   another car's percept or a spurious one (``wrong_frames`` of the report's
   referential-correctness score, :mod:`executor.scenarios.traffic.metrics`).
@@ -26,8 +29,37 @@ from executor.scenarios.traffic.metrics import world_id
 #: The followed car and the node the task follows it to (``worlds/traffic``'s problem).
 TARGET, END = "car1", "east"
 
-#: car1 has truly reached the end node when its true centre is this close (m).
+#: car1 has truly reached the end node when its true centre is at most this far
+#: short of it along the road, and this close to the road's line (m).
 REACHED = 3.0
+
+
+def reached(graph: dict[str, Any], end: str, xy: tuple[float, float]) -> float:
+    """Return how far short of ``end`` a point is along the road into it (m).
+
+    Zero when the point is at the node or beyond it; ``inf`` when the point is
+    more than :data:`REACHED` off the line of every road into ``end``.
+
+    >>> from worlds.traffic.scenario import ROAD_GRAPH
+    >>> reached(ROAD_GRAPH, "east", (38.5, 0.4)), reached(ROAD_GRAPH, "east", (49.0, 0.0))
+    (1.5, 0.0)
+    >>> reached(ROAD_GRAPH, "east", (0.0, 30.0))
+    inf
+    """
+    nodes = graph["nodes"]
+    ex, ey = nodes[end]["xy"]
+    short = math.inf
+    for edge in graph["edges"]:
+        if edge["to"] != end:
+            continue
+        sx, sy = nodes[edge["from"]]["xy"]
+        length = math.hypot(ex - sx, ey - sy)
+        ux, uy = (ex - sx) / length, (ey - sy) / length
+        along = (xy[0] - sx) * ux + (xy[1] - sy) * uy
+        across = abs(-(xy[0] - sx) * uy + (xy[1] - sy) * ux)
+        if across <= REACHED and along >= 0.0:
+            short = min(short, max(length - along, 0.0))
+    return short
 
 
 def last_grounding(trace: Any, symbol: str) -> str | None:
@@ -58,11 +90,22 @@ def truth(world: Any, trace: Any, report: Any) -> Verdict:
     pid = world_id(last_grounding(trace, TARGET))
     source = None if pid is None else world.percept_source(pid)
     position, _ = world.car_state(TARGET, world.time)
+    xy = (float(position[0]), float(position[1]))
+    short = reached(world.road_graph(), END, xy)
     x, y = world.road_graph()["nodes"][END]["xy"]
-    distance = math.hypot(float(position[0]) - x, float(position[1]) - y)
+    distance = math.hypot(xy[0] - x, xy[1] - y)
+    where = (
+        f"off the road into {END}, {distance:.1f} m from it"
+        if math.isinf(short)
+        else f"{short:.1f} m short of {END}"
+        if short > 0.0
+        else f"past {END} by {distance:.1f} m"
+        if distance > REACHED
+        else f"{distance:.1f} m from {END}"
+    )
     wrong = int(report.extra.get("wrong_frames", 0))
     return Verdict(
-        source == TARGET and distance <= REACHED and wrong == 0,
+        source == TARGET and short <= REACHED and wrong == 0,
         f"anchor last grounded on {source or 'no known car'}, {TARGET} truly "
-        f"{distance:.1f} m from {END}, {wrong} frame(s) on another percept",
+        f"{where}, {wrong} frame(s) on another percept",
     )

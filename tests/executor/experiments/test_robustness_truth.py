@@ -200,3 +200,46 @@ def test_a_cause_naming_the_taken_away_coffee_is_not_denied() -> None:
             world, Trace(), _report(False, reason)
         )
     assert verdict.denied == ""
+
+
+class _Cars:
+    """A scripted traffic world: car1 truly at ``xy``, its percepts car1's own."""
+
+    def __init__(self, xy: tuple[float, float]) -> None:
+        import numpy as np
+
+        from worlds.traffic.scenario import ROAD_GRAPH
+
+        self.xy, self.graph, self.time, self.np = xy, ROAD_GRAPH, 10.0, np
+
+    def road_graph(self):
+        return self.graph
+
+    def car_state(self, name, t):
+        return self.np.array([*self.xy, 0.74]), 0.0
+
+    def percept_source(self, pid):
+        return "car1"
+
+
+@pytest.mark.parametrize(
+    ("xy", "holds", "where"),
+    [
+        ((38.0, 0.5), True, "2.0 m short of east"),
+        ((49.3, 0.0), True, "past east by 9.3 m"),
+        ((35.0, 0.0), False, "5.0 m short of east"),
+        ((40.0, 8.0), False, "off the road into east"),
+    ],
+)
+def test_a_car_followed_past_the_end_node_reached_it(xy, holds, where) -> None:
+    # The car drives on: the robot that saw it last beyond the end node
+    # followed it there; one that stopped short of it did not.
+    from executor.scenarios.traffic.truth import truth
+
+    trace = Trace()
+    trace.emit("anchoring", 9.9, operation="tracked", symbol="car1", percept="camera:3")
+    report = RunReport(
+        "traffic", 0, "absolute", True, 0, 0, 0, {}, extra={"wrong_frames": 0}
+    )
+    verdict = truth(_Cars(xy), trace, report)
+    assert verdict.holds is holds and where in verdict.detail, verdict
