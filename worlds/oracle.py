@@ -207,6 +207,11 @@ def detect(
     )
 
 
+#: Half the label's width and height on a front face, as shares of the face's
+#: half width and half height (:func:`worlds.scene.spawn` draws it so).
+LABEL_AREA = (0.45, 0.3)
+
+
 def _label_readable(
     target: Target, frame: Frame, distance: float, config: CameraConfig
 ) -> bool:
@@ -216,4 +221,21 @@ def _label_readable(
     normal = np.array([math.cos(target.yaw), math.sin(target.yaw)])
     to_eye = frame.eye[:2] - target.position[:2]
     cos_angle = normal @ to_eye / max(float(np.linalg.norm(to_eye)), 1e-9)
-    return bool(cos_angle >= math.cos(math.radians(config.label_facing_deg)))
+    if cos_angle < math.cos(math.radians(config.label_facing_deg)):
+        return False
+    # Where a label stands on the face (it is there or not) must be in the image:
+    # a reader says nothing of a part of the face the image cut off.
+    _, hy, hz = target.spec.half_extents
+    face = target.position + (target.spec.half_extents[0]) * np.array(
+        [normal[0], normal[1], 0.0]
+    )
+    side = np.array([-normal[1], normal[0], 0.0]) * LABEL_AREA[0] * hy
+    up = np.array([0.0, 0.0, 1.0]) * LABEL_AREA[1] * hz
+    corners = np.array([face + a * side + b * up for a in (-1, 1) for b in (-1, 1)])
+    height, width = frame.depth.shape
+    uv, z = project(corners, frame.eye, frame.basis, config.fov_deg, width, height)
+    return bool(
+        np.all(z > 0.0)
+        and np.all((uv[:, 0] >= 0.0) & (uv[:, 0] <= width))
+        and np.all((uv[:, 1] >= 0.0) & (uv[:, 1] <= height))
+    )

@@ -151,3 +151,16 @@ def test_a_book_moved_after_it_was_shelved_stays_on_the_shelf() -> None:
     )
     assert row["outcome"] == "true_success", row
     assert row["disturbances"] == ["book3 moved 0.24 m"]
+
+
+@pytest.mark.parametrize(
+    ("seed", "knobs"),
+    [(6015, {"noise_scale": 2.0}), (6003, {"noise_scale": 4.0})],
+)
+def test_a_label_cut_off_by_the_image_border_is_not_read_absent(
+    seed: int, knobs: dict
+) -> None:
+    # The robot stood so near b (odometry noise) that the part of the front
+    # face where a label stands was below the image: the reader says nothing
+    # of it, where it said "no label" on the labelled case.
+    _run("suitcase", seed, **knobs)
