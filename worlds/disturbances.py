@@ -38,8 +38,8 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
-import pybullet as p
 
+from worlds.bullet import pybullet as p
 from worlds.camera import Frame, Target
 from worlds.contract import (
     Command,

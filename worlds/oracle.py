@@ -179,10 +179,9 @@ def detect(
             "visible_fraction": visible_fraction(n, float(areas[i]), config),
             "distance": float(distances[i]),
         }
-        if target.spec.readable_front and _label_readable(
-            target, frame, attributes["distance"], config
-        ):
-            attributes["label"] = float(stats["white"][i] >= max(4.0, 0.01 * n))
+        label = _label(target, frame, config, attributes["distance"], stats, i)
+        if label is not None:
+            attributes["label"] = label
         model = scaled_noise(
             noise or target.spec.noise or NOISE[target.spec.technique], noise_scale
         )
@@ -212,6 +211,29 @@ def detect(
 LABEL_AREA = (0.45, 0.3)
 
 
+def _label(
+    target: Target,
+    frame: Frame,
+    config: CameraConfig,
+    distance: float,
+    stats: dict[str, np.ndarray],
+    i: int,
+) -> float | None:
+    """Return the label reader's flag for region ``i`` (1, 0), or None (unread).
+
+    A label that shows is read; no label is said only where the whole of where
+    a label stands is in the image.
+    """
+    if not target.spec.readable_front or not _label_readable(
+        target, frame, distance, config
+    ):
+        return None
+    label = bool(stats["white"][i] >= max(4.0, 0.01 * float(stats["pixels"][i])))
+    if label or _label_area_in_view(target, frame, config):
+        return float(label)
+    return None
+
+
 def _label_readable(
     target: Target, frame: Frame, distance: float, config: CameraConfig
 ) -> bool:
@@ -221,16 +243,20 @@ def _label_readable(
     normal = np.array([math.cos(target.yaw), math.sin(target.yaw)])
     to_eye = frame.eye[:2] - target.position[:2]
     cos_angle = normal @ to_eye / max(float(np.linalg.norm(to_eye)), 1e-9)
-    if cos_angle < math.cos(math.radians(config.label_facing_deg)):
-        return False
-    # Where a label stands on the face (it is there or not) must be in the image:
-    # a reader says nothing of a part of the face the image cut off.
-    _, hy, hz = target.spec.half_extents
-    face = target.position + (target.spec.half_extents[0]) * np.array(
-        [normal[0], normal[1], 0.0]
-    )
+    return bool(cos_angle >= math.cos(math.radians(config.label_facing_deg)))
+
+
+def _label_area_in_view(target: Target, frame: Frame, config: CameraConfig) -> bool:
+    """Say whether where a label stands on the front face lies wholly in the image.
+
+    The same rectangle on every readable front, labelled or not: a reader says
+    nothing of a part of the face the image cut off.
+    """
+    hx, hy, hz = target.spec.half_extents
+    normal = np.array([math.cos(target.yaw), math.sin(target.yaw), 0.0])
+    face = target.position + hx * normal
     side = np.array([-normal[1], normal[0], 0.0]) * LABEL_AREA[0] * hy
-    up = np.array([0.0, 0.0, 1.0]) * LABEL_AREA[1] * hz
+    up = np.array([0.0, 0.0, LABEL_AREA[1] * hz])
     corners = np.array([face + a * side + b * up for a in (-1, 1) for b in (-1, 1)])
     height, width = frame.depth.shape
     uv, z = project(corners, frame.eye, frame.basis, config.fov_deg, width, height)

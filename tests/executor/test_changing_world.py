@@ -146,7 +146,7 @@ def test_a_book_moved_after_it_was_shelved_stays_on_the_shelf() -> None:
             scenario("library"),
             123456,
             Condition(disturb="move", disturb_rate=1.0),
-            books=3,
+            settings=(("books", 3),),
         )
     )
     assert row["outcome"] == "true_success", row
