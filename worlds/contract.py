@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
@@ -285,8 +286,11 @@ class Scenario(World, Protocol):
     def descriptions(self) -> dict[str, dict[str, object]]:
         """Return symbol -> ``{"type": str, "predicates": frozenset[str]}``."""
 
-    def expected_positions(self) -> dict[str, tuple[float, float]]:
-        """Return the world model's prior (x, y) per symbol, believed world frame.
+    def expected_positions(self) -> Mapping[str, object]:
+        """Return the world model's prior per symbol, believed world frame.
+
+        Each is an (x, y), or ``((x, y), sigma)`` for a prior wider or narrower
+        than the executor's default.
 
         The robot starts where it believes it is, so at the start this is the
         true world frame too.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import inspect
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -157,8 +157,8 @@ class BulletWorld(CameraSensing):
         """
         return {}
 
-    def expected_positions(self) -> dict[str, tuple[float, float]]:
-        """Return the world model's prior (x, y) per object (world frame)."""
+    def expected_positions(self) -> Mapping[str, object]:
+        """Return the world model's prior per object (world frame; see the contract)."""
         return {}
 
     def pddl_files(self) -> tuple[Path, Path]:

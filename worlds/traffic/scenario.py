@@ -63,6 +63,13 @@ DESCRIPTIONS: dict[str, dict[str, object]] = {
 #: Symbolic knowledge of which road each car drives on (not perceivable).
 ROADS: dict[str, str] = {"car1": "lower", "car2": "upper"}
 
+#: The node each car enters at (the problem's ``(at car node)``).
+START_NODES: dict[str, str] = {"car1": "west", "car2": "south"}
+
+#: How far from its start node a car may be when the task starts (m): a quarter of
+#: its 40 m edge, the prior's σ per axis.
+START_SD = 10.0
+
 DECK_HEIGHT = 5.0
 _CAR = (2.2, 0.9, 0.7)
 _RED = (0.8, 0.1, 0.1, 1.0)
@@ -161,6 +168,22 @@ class TrafficWorld(BulletWorld):
     def descriptions(self) -> dict[str, dict[str, object]]:
         """Return :data:`DESCRIPTIONS`."""
         return DESCRIPTIONS
+
+    def expected_positions(self) -> dict[str, tuple[tuple[float, float], float]]:
+        """Return each car's start node with σ :data:`START_SD`: where Find looks first.
+
+        The two cars look alike; the problem places car1 at the west end of the
+        lower road and car2 at the south end of the upper one. With this prior,
+        Find takes the look-alike near car1's start node, not the one on the far
+        road (whose region, cut by the image border, can show either axis).
+        """
+        nodes = ROAD_GRAPH["nodes"]
+        assert isinstance(nodes, dict)
+        out = {}
+        for car, node in START_NODES.items():
+            x, y = nodes[node]["xy"]
+            out[car] = ((float(x), float(y)), START_SD)
+        return out
 
     def road_graph(self) -> dict[str, object]:
         """Return :data:`ROAD_GRAPH`, the symbolic knowledge of the roads."""
