@@ -8,8 +8,10 @@ the test part). :func:`calibrate` runs the trained detector over fresh seeds and
 measures, per sensor, class and distance bin, the error of every correctly
 classified region's position (with the sensor noise drawn as at run time)
 against the object's true centre, and of its yaw and size; each class's
-variances are then scaled so that 95% of its calibration errors fall inside the
-95% ellipse. ``anchorplan experiment detector`` runs both for every world.
+variances are then scaled, per distance bin where it has enough errors, so
+that 95% of its calibration errors, each scored against the moments of the
+other seeds, fall inside the 95% ellipse.
+``anchorplan experiment detector`` runs both for every world.
 """
 
 from __future__ import annotations
@@ -184,6 +186,7 @@ class Sample:
     error: np.ndarray  # position error in ray axes (range, lateral, vertical)
     yaw_error: float
     size_error: float
+    seed: int  # the world seed of its view
 
 
 def reference(truth: Truth, view: View) -> np.ndarray:
@@ -202,7 +205,11 @@ def reference(truth: Truth, view: View) -> np.ndarray:
 
 
 def errors_of(
-    view: View, detector: PixelDetector, classes: list[str], rng: np.random.Generator
+    view: View,
+    detector: PixelDetector,
+    classes: list[str],
+    rng: np.random.Generator,
+    seed: int = 0,
 ) -> list[Sample]:
     """Return the errors of a view's correctly classified regions.
 
@@ -254,13 +261,69 @@ def errors_of(
                 axes.T @ (measured - centre),
                 yaw_error,
                 size_error,
+                seed,
             )
         )
     return out
 
 
+def _moments(members: list[Sample]) -> tuple[np.ndarray, np.ndarray] | None:
+    """Return the mean and variance (per ray axis) of some errors, None if < 2."""
+    if len(members) < 2:
+        return None
+    e = np.array([m.error for m in members])
+    return e.mean(axis=0), np.maximum(e.var(axis=0, ddof=1), 1e-6)
+
+
+#: A distance bin with at least this many held-out errors gets a scale of its
+#: own; a sparser one takes its class's.
+MIN_BIN_ERRORS = 20
+
+
+def held_out_d2(group: list[Sample]) -> dict[int, list[float]]:
+    """Return, per distance bin, each error's d² against the moments fitted without its seed.
+
+    Leave one world seed out: an error is scored against the bias and variance
+    of its distance bin fitted on the other seeds' errors (their whole class
+    when its bin has fewer than two of them), as a fresh seed's error will be.
+    Errors of a class seen on one seed only are scored in-sample.
+    """
+    seeds = sorted({s.seed for s in group})
+    d2: dict[int, list[float]] = defaultdict(list)
+    for seed in seeds:
+        rest = [s for s in group if s.seed != seed] if len(seeds) > 1 else group
+        pooled = _moments(rest)
+        if pooled is None:
+            continue
+        by_bin: dict[int, list[Sample]] = defaultdict(list)
+        for s in rest:
+            by_bin[distance_bin(s.distance)].append(s)
+        moments = {k: _moments(members) for k, members in by_bin.items()}
+        for s in group:
+            if s.seed != seed:
+                continue
+            k = distance_bin(s.distance)
+            bias, var = moments.get(k) or pooled
+            d2[k].append(float((((s.error - bias) ** 2) / var).sum()))
+    return d2
+
+
+def _scale(d2: list[float]) -> float:
+    """Return the variance factor that puts 95% of these d² inside the 95% ellipse."""
+    return max(float(np.quantile(d2, 0.95)) / CHI2_95, 1e-3)
+
+
 def fit_calibration(samples: list[Sample], world: str) -> dict[str, ClassCalibration]:
-    """Return the calibration entries of one world from its error samples."""
+    """Return the calibration entries of one world from its error samples.
+
+    Per sensor, class and distance bin the errors' mean (the bias) and
+    variance, scaled so that 95% of the errors, each scored against the
+    moments of the other seeds (:func:`held_out_d2`), lie in the 95% ellipse:
+    the coverage a fresh seed sees, not the fit's own. A bin with at least
+    :data:`MIN_BIN_ERRORS` errors has a factor of its own (the errors of a
+    close view and of a far one spread differently); the others share their
+    class's.
+    """
     grouped: dict[tuple[str, str], list[Sample]] = defaultdict(list)
     for s in samples:
         grouped[(s.sensor, s.category)].append(s)
@@ -271,21 +334,17 @@ def fit_calibration(samples: list[Sample], world: str) -> dict[str, ClassCalibra
             by_bin[distance_bin(s.distance)].append(s)
         raw: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         for k, members in by_bin.items():
-            e = np.array([m.error for m in members])
-            if len(e) < 2:
-                continue
-            raw[k] = (e.mean(axis=0), np.maximum(e.var(axis=0, ddof=1), 1e-6))
-        if not raw:
+            found = _moments(members)
+            if found is not None:
+                raw[k] = found
+        d2 = held_out_d2(group)
+        if not raw or not d2:
             continue
-        # One scale per class so that 95% of its errors lie in the 95% ellipse.
-        d2 = []
-        for k, members in by_bin.items():
-            if k not in raw:
-                continue
-            bias, var = raw[k]
-            e = np.array([m.error for m in members])
-            d2.extend((((e - bias) ** 2) / var).sum(axis=1))
-        scale = max(float(np.quantile(d2, 0.95)) / CHI2_95, 1e-3)
+        pooled = _scale([v for values in d2.values() for v in values])
+        scales = {
+            k: _scale(values) if len(values) >= MIN_BIN_ERRORS else pooled
+            for k, values in d2.items()
+        }
         bins: list[ErrorBin | None] = []
         for k in range(len(DISTANCE_BINS) + 1):
             if k not in raw:
@@ -299,7 +358,7 @@ def fit_calibration(samples: list[Sample], world: str) -> dict[str, ClassCalibra
                 ErrorBin(
                     len(members),
                     tuple(round(float(b), 6) for b in bias),  # type: ignore[arg-type]
-                    tuple(float(f"{v * scale:.4g}") for v in var),  # type: ignore[arg-type]
+                    tuple(float(f"{v * scales.get(k, pooled):.4g}") for v in var),  # type: ignore[arg-type]
                     float(f"{float(np.mean(yaw**2)):.4g}"),
                     float(f"{float(np.var(size)):.4g}"),
                 )
@@ -328,7 +387,7 @@ def calibrate(
     )
     samples: list[Sample] = []
     rng = np.random.default_rng((seeds.start, 0xCA11))
-    for _, view in collect(world, seeds, views=views):
+    for seed, view in collect(world, seeds, views=views):
         classes = classifier.predict(view.features)
-        samples += errors_of(view, detector, classes, rng)
+        samples += errors_of(view, detector, classes, rng, seed)
     return fit_calibration(samples, world.name), samples

@@ -105,3 +105,37 @@ def test_the_calibration_covers_the_errors() -> None:
     located = sum(c.located for c in result.classes.values())
     assert located >= 30
     assert 0.8 <= inside / located <= 1.0
+
+
+def _seed_biased_errors(seeds: range, rng: np.random.Generator) -> list:
+    """Errors that share a per-seed offset (5 cm) around a 1 cm spread, at 1.2 m."""
+    from worlds.detector_fit import Sample
+
+    out = []
+    for seed in seeds:
+        offset = rng.normal(0.0, 0.05, 3)
+        for _ in range(5):
+            error = offset + rng.normal(0.0, 0.01, 3)
+            out.append(Sample("camera", "box", 1.2, error, 0.0, 0.0, seed))
+    return out
+
+
+def test_the_calibration_scale_is_what_a_fresh_seed_sees() -> None:
+    """Errors correlated within a seed, ten calibration seeds: fresh seeds covered.
+
+    Scored in-sample, the scale would leave about 85% of fresh errors inside.
+    """
+    from worlds.calibration import distance_bin
+    from worlds.detector_fit import CHI2_95, fit_calibration
+
+    coverage = []
+    for draw in range(10):
+        rng = np.random.default_rng(draw)
+        fitted = fit_calibration(_seed_biased_errors(range(10), rng), "w")
+        found = fitted["w/camera/box"].bins[distance_bin(1.2)]
+        assert found is not None
+        bias, var = np.array(found.bias), np.array(found.var)
+        fresh = _seed_biased_errors(range(100, 200), rng)
+        d2 = np.array([(((s.error - bias) ** 2) / var).sum() for s in fresh])
+        coverage.append(float(np.mean(d2 < CHI2_95)))
+    assert 0.92 <= float(np.mean(coverage)) <= 0.99
