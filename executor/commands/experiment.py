@@ -25,6 +25,7 @@ from executor.output_files import (
     write_output,
 )
 from executor.progress import progress
+from executor.scenario import WORLD_OPTIONS
 
 HELP = "run a paper's experiment and print its table (variance, report, ...)"
 
@@ -34,12 +35,31 @@ REPORT_SEEDS = 20
 #: The most world seeds a report runs per scenario.
 MAX_REPORT_SEEDS = 10_000
 
+#: The camera detectors a report may run every scenario world with.
+DETECTORS = WORLD_OPTIONS["detector"].choices
+
+#: The largest first world seed (world seeds are 32-bit).
+MAX_FIRST_SEED = 2**32 - 1 - MAX_REPORT_SEEDS
+
 
 def add_report_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``experiment report``."""
     seeds = arguments.count(1, MAX_REPORT_SEEDS)
-    what = "world seeds per scenario (0..N-1)"
+    what = "world seeds per scenario (F..F+N-1, F the --first-seed)"
     arguments.add_number(parser, "--seeds", seeds, REPORT_SEEDS, what)
+    arguments.add_number(
+        parser,
+        "--first-seed",
+        arguments.count(0, MAX_FIRST_SEED),
+        0,
+        "the scenario experiments' first world seed",
+    )
+    parser.add_argument(
+        "--detector",
+        choices=DETECTORS,
+        help="the camera detector of every scenario world (default: each "
+        "world's, the oracle)",
+    )
     parser.add_argument(
         "--only",
         nargs="+",
@@ -81,6 +101,10 @@ def _check_outputs(args: argparse.Namespace) -> None:
 def report_command(args: argparse.Namespace) -> str:
     """Return the command line that reproduces a report (for its header)."""
     words = ["anchorplan experiment report", f"--seeds {args.seeds}"]
+    if args.first_seed:
+        words.append(f"--first-seed {args.first_seed}")
+    if args.detector:
+        words.append(f"--detector {args.detector}")
     if args.only:
         words.append("--only " + " ".join(args.only))
     if args.out:
@@ -119,7 +143,10 @@ def run_report(args: argparse.Namespace) -> int:
     from executor.runner import PlanCache
     from executor.symbols import SymbolTableError
 
-    settings = Settings(seeds=tuple(range(args.seeds)))
+    first = args.first_seed
+    settings = Settings(
+        seeds=tuple(range(first, first + args.seeds)), detector=args.detector
+    )
     start = time.perf_counter()
     plans = PlanCache()
     results = []

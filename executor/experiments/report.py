@@ -53,8 +53,14 @@ def report(
         "run the command again. Every figure comes from runs made in-process "
         "through the public runner (`executor.runner.run_in_world`), scored after "
         "each run against the world's evaluator-only ground truth (never the "
-        "percepts). The camera detector is each world's default, the oracle "
-        "(`--detector`: `worlds/README.md`, Detectors).",
+        "percepts). "
+        + (
+            "The camera detector is each world's default, the oracle"
+            if settings.detector is None
+            else f"The camera detector is the `{settings.detector}` detector in "
+            "every scenario world"
+        )
+        + " (`--detector`: `worlds/README.md`, Detectors).",
         f"Scenario experiments: {len(settings.seeds)} world seeds "
         f"({seed_span(settings.seeds)}) in the modes "
         f"{', '.join(f'`{m}`' for m in settings.modes)}; simulations: random "

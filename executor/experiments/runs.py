@@ -16,7 +16,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, ClassVar, Generic, Protocol, TypeVar
 
 from executor.context import MODES
-from executor.scenario import Scenario
+from executor.scenario import WORLD_OPTIONS, Scenario
 from executor.trace import Trace
 
 if TYPE_CHECKING:  # the runner (and the simulator) load when a run starts
@@ -46,6 +46,9 @@ E = TypeVar("E")
 #: The modes the seeds compare (``accuracy`` is ours: the library runs it besides).
 SEED_MODES = ("none", "absolute", "relative")
 
+#: The camera detectors a report may run every world with.
+DETECTORS: tuple[str, ...] = tuple(WORLD_OPTIONS["detector"].choices or ())
+
 #: Anchoring operations counted by the resolver, in the order tables show them.
 OPERATIONS = ("find", "track", "reacquire", "relative")
 
@@ -58,15 +61,18 @@ class Settings:
         seeds: World seeds of the scenario experiments (distinct, >= 0).
         modes: Anchoring modes to run each scenario seed in.
         seed: Seed of the random generator of pure simulations (variance).
+        detector: The camera detector of every scenario world (``pixels`` or
+            ``oracle``); None: each world's default.
 
     Raises:
-        ValueError: If there are no seeds, a seed is negative or repeated, or a
-            mode is unknown.
+        ValueError: If there are no seeds, a seed is negative or repeated, a
+            mode is unknown, or the detector is none of the two.
     """
 
     seeds: tuple[int, ...] = tuple(range(20))
     modes: tuple[str, ...] = SEED_MODES
     seed: int = 0
+    detector: str | None = None
 
     def __post_init__(self) -> None:
         if not self.seeds:
@@ -78,6 +84,18 @@ class Settings:
             raise ValueError(f"modes must be some of {', '.join(MODES)}, got {unknown}")
         if self.seed < 0:
             raise ValueError(f"seed must be >= 0, got {self.seed}")
+        if self.detector not in (None, *DETECTORS):
+            raise ValueError(
+                f"detector must be one of {', '.join(DETECTORS)}, got {self.detector!r}"
+            )
+
+    def world(self) -> dict[str, str]:
+        """Return the world parameters the settings fix (the detector, if given).
+
+        >>> Settings(detector="pixels").world(), Settings().world()
+        ({'detector': 'pixels'}, {})
+        """
+        return {} if self.detector is None else {"detector": self.detector}
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,6 +121,7 @@ def run_seeds(
     mode: str,
     plans: PlanCache,
     evaluate: Evaluator[E],
+    world: Mapping[str, Any] | None = None,
 ) -> tuple[SeedRun[E], ...]:
     """Run a scenario once per seed and score each run before closing its world.
 
@@ -112,6 +131,7 @@ def run_seeds(
         mode: Anchoring mode.
         plans: Plan cache shared by all runs (the plan does not depend on the seed).
         evaluate: The evaluator, called with the world still open.
+        world: Further world parameters (:meth:`Settings.world`).
 
     Returns:
         One :class:`SeedRun` per seed, in order.
@@ -123,10 +143,10 @@ def run_seeds(
 
     runs = []
     for seed in seeds:
-        with spec.make_world(seed=seed) as world:
+        with spec.make_world(seed=seed, **(world or {})) as made:
             trace = Trace()
-            report = run_in_world(spec, world, seed, mode, trace=trace, plans=plans)
-            runs.append(SeedRun(report, evaluate(world, trace, report)))
+            report = run_in_world(spec, made, seed, mode, trace=trace, plans=plans)
+            runs.append(SeedRun(report, evaluate(made, trace, report)))
     return tuple(runs)
 
 

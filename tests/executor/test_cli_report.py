@@ -110,3 +110,21 @@ def test_experiment_report_html_beside_its_markdown(tmp_path, capsys) -> None:
 def test_experiment_report_refuses_an_unwritable_html(capsys) -> None:
     assert main(["experiment", "report", "--html", "/nonexistent/d/e.html"]) == 2
     assert "no directory for --html" in capsys.readouterr().err
+
+
+def test_experiment_report_runs_the_seeds_and_detector_it_is_given(tmp_path) -> None:
+    out = tmp_path / "e.md"
+    # Seeds 12 and 13 put the label on b and on c: the claim can be met.
+    argv = ["experiment", "report", "--only", "suitcase", "--seeds", "2"]
+    argv += ["--first-seed", "12", "--detector", "pixels", "--out", str(out)]
+    assert main(argv) == 0
+    text = out.read_text(encoding="utf-8")
+    assert "--seeds 2 --first-seed 12 --detector pixels" in text  # as run
+    assert "the `pixels` detector in every scenario world" in text
+    assert "2 world seeds (12, 13)" in text
+    assert "| 12 | b |" in text and "| 13 | c |" in text
+
+
+def test_experiment_report_refuses_an_unknown_detector(capsys) -> None:
+    assert main(["experiment", "report", "--detector", "ids"]) == 2
+    assert "--detector" in capsys.readouterr().err

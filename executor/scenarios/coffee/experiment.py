@@ -275,6 +275,8 @@ def run(settings: Settings, plans: PlanCache) -> CoffeeResult:
     runs = [
         CoffeeRun(seed_run.report.seed, mode, seed_run.evidence, seed_run.report)
         for mode in settings.modes
-        for seed_run in run_seeds(SCENARIO, settings.seeds, mode, plans, evaluate)
+        for seed_run in run_seeds(
+            SCENARIO, settings.seeds, mode, plans, evaluate, settings.world()
+        )
     ]
     return CoffeeResult(tuple(runs), settings.seeds, settings.modes)

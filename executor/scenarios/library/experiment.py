@@ -324,9 +324,18 @@ def _spread(per_book: Sequence[int]) -> str:
     return ", ".join(f"{n}×{k}" for k, n in sorted(counts.items()))
 
 
-def run_library(mode: str, seed: int, books: int, plans: PlanCache) -> LibraryRun:
-    """Run one cart of ``books`` books in ``mode`` and score it on the world's truth."""
-    params = world_params(SCENARIO, {"books": books})
+def run_library(
+    mode: str,
+    seed: int,
+    books: int,
+    plans: PlanCache,
+    detector: str | None = None,
+) -> LibraryRun:
+    """Run one cart of ``books`` books in ``mode`` and score it on the world's truth.
+
+    ``detector``: the camera detector (None: the world's default).
+    """
+    params = world_params(SCENARIO, {"books": books, "detector": detector})
     trace = Trace()
     with SCENARIO.make_world(seed=seed, **params) as world:
         assert isinstance(world, LibraryWorld)
@@ -361,11 +370,16 @@ def run(settings: Settings, plans: PlanCache) -> LibraryResult:
     modes = tuple(dict.fromkeys((*settings.modes, "accuracy")))
     compared = tuple(
         {
-            mode: run_library(mode, other, BOOKS, plans)
+            mode: run_library(mode, other, BOOKS, plans, settings.detector)
             for mode in ("relative", "accuracy")
         }
         for other in settings.seeds[1:COMPARED_SEEDS]
     )
     return LibraryResult(
-        {mode: run_library(mode, seed, BOOKS, plans) for mode in modes}, seed, compared
+        {
+            mode: run_library(mode, seed, BOOKS, plans, settings.detector)
+            for mode in modes
+        },
+        seed,
+        compared,
     )

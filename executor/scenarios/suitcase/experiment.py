@@ -290,7 +290,9 @@ def run(settings: Settings, plans: PlanCache) -> SuitcaseResult:
     """
     runs = []
     for mode in settings.modes:
-        for seed_run in run_seeds(SCENARIO, settings.seeds, mode, plans, evaluate):
+        for seed_run in run_seeds(
+            SCENARIO, settings.seeds, mode, plans, evaluate, settings.world()
+        ):
             labelled, found_first, before = seed_run.evidence
             runs.append(
                 SuitcaseRun(

@@ -104,8 +104,11 @@ def run(settings: Settings, plans: PlanCache) -> TrafficResult:
     for constraint in (True, False):
         rows = []
         for seed in settings.seeds:
-            options = None if constraint else {"no_constraint": True}
-            report = run_scenario(SCENARIO, seed, plans=plans, options=options)
+            options = {
+                **settings.world(),
+                **({} if constraint else {"no_constraint": True}),
+            }
+            report = run_scenario(SCENARIO, seed, plans=plans, options=options or None)
             row = report.to_json()
             row["seconds"] = 0.0
             rows.append(row)
