@@ -63,6 +63,12 @@ __all__ = [
     "skill_set",
 ]
 
+#: The head camera's objects (cart, holder, table) are furniture that nobody moves
+#: while the robot works (a finished cart is replaced, and found anew): their
+#: velocity (m/s) and acceleration (m/s²) deviations are those of a still object.
+FURNITURE_SPEED = 1e-3
+FURNITURE_ACCEL = 1e-4
+
 #: How the library anchors: a failed head-camera acquisition is repeated up to
 #: five times; Reacquire compares colour only, since a region's size changes with
 #: the viewpoint (the holder is seen close up from its station, far off from the
@@ -70,7 +76,16 @@ __all__ = [
 ANCHORING = AnchoringConfig(
     retries=5,
     odometry=(0.03, 0.03),  # the user's parking, as LibraryConfig.move_sd
-    reacquire=anchoring.ReacquireParams(signature_tolerances={"hsv": 0.1}),
+    find=anchoring.FindParams(velocity_std=FURNITURE_SPEED),
+    reacquire=anchoring.ReacquireParams(
+        signature_tolerances={"hsv": 0.1},
+        track=anchoring.TrackParams(
+            cycle=anchoring.CycleParams(
+                accel_std=FURNITURE_ACCEL, gate_probability=0.999, min_degree=0.5
+            ),
+            obsolete_after=600.0,
+        ),
+    ),
 )
 
 #: Action -> number of PDDL arguments.
@@ -208,9 +223,8 @@ class LibrarySkills:
         if layout is None:
             percept = call.anchors["cart"].percept
             yaw = None if percept is None else percept.attributes.get("yaw")
-            self.state.layout = layout = fit_row(
-                row, cart, self.config.spacing, None if yaw is None else float(yaw)
-            )
+            heading = None if yaw is None else float(yaw)
+            self.state.layout = layout = self._fit_layout(ctx, row, cart, heading)
         self.state.relation.cart_seen(ctx)
         robot = np.array([pose.x, pose.y])
         chosen = min(row, key=lambda p: float(np.hypot(*(p[:2] - robot))))
@@ -224,6 +238,31 @@ class LibrarySkills:
         if fine is None:
             return SkillResult(False, "the close look lost the book")
         return self._grasp(ctx, book, fine)
+
+    def _fit_layout(
+        self,
+        ctx: SkillContext,
+        row: list[np.ndarray],
+        cart: np.ndarray,
+        heading: float | None,
+    ) -> CartLayout:
+        """Fit the first shelf's row from the first overview and two more.
+
+        A full row is about as long as one overview is wide: its end books may
+        be cut by the view's border and not seen, and a row fitted without them
+        is too short and off-centre (the second shelf's row is placed from it).
+        Two more overviews, above each half of the row the first one shows,
+        see them; the faces of all three are fitted together (a book seen twice
+        is one, :func:`fit_row`).
+        """
+        layout = fit_row(row, cart, self.config.spacing, heading)
+        middle = cart[:2] + layout.offset
+        half = 0.25 * layout.books * layout.spacing * layout.axis
+        faces = list(row)
+        for point in (middle - half, middle + half):
+            seen = self._look(ctx, (*point, layout.top + self.config.overview_height))
+            faces += on_level(seen, layout.top, self.config.level_tolerance)
+        return fit_row(faces, cart, self.config.spacing, heading)
 
     def place_on_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """Task 2: place the held book on the holder (hand camera + force control).
@@ -328,12 +367,10 @@ class LibrarySkills:
             # Next to the row's end book, looked at closely: seen from afar a
             # book's position is biased toward the middle of the view.
             end = max(placed, key=lambda p: float((p[:2] - middle) @ layout.axis))
-            fine = self._fine_approach(
-                ctx, end, lambda p: abs(p[2] - level) < self.config.level_tolerance
-            )
-            if fine is None:
-                return SkillResult(False, "the close look lost the row's last book")
-            spot = fine[:2] + spacing * layout.axis
+            found = self._row_end(ctx, end, level, spacing, layout)
+            if isinstance(found, SkillResult):
+                return found
+            spot = found
         else:
             spot = first
         result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
@@ -357,6 +394,36 @@ class LibrarySkills:
         if self.state.on_second_shelf >= layout.books:
             return self._row_done(ctx, middle, normal, layout, level, result)
         return result
+
+    def _row_end(
+        self,
+        ctx: SkillContext,
+        end: np.ndarray,
+        level: float,
+        spacing: float,
+        layout: CartLayout,
+    ) -> np.ndarray | SkillResult:
+        """Return the spot beside the row's end book, found by close looks.
+
+        The overview may miss the end book (its region merged with a
+        neighbour's, or cut by the view's border): the close looks at the book
+        taken for the end then show a book standing where the next one would
+        go, and that one is approached in turn, until the spot is free.
+        """
+        accept = lambda p: abs(p[2] - level) < self.config.level_tolerance  # noqa: E731
+        for _ in range(layout.books):
+            faces: list[np.ndarray] = []
+            fine = self._fine_approach(ctx, end, accept, faces=faces)
+            if fine is None:
+                return SkillResult(False, "the close look lost the row's last book")
+            spot = fine[:2] + spacing * layout.axis
+            beyond = [q for q in faces if _next_in_row(q, fine, spacing, layout.axis)]
+            if not beyond:
+                return spot
+            end = min(beyond, key=lambda q: float(np.hypot(*(q[:2] - spot))))
+        return SkillResult(
+            False, "the close looks find no free spot at the second shelf row's end"
+        )
 
     def _row_done(
         self,
@@ -438,6 +505,7 @@ class LibrarySkills:
         coarse: np.ndarray,
         accept: Callable[[np.ndarray], bool],
         symbol: str | None = None,
+        faces: list[np.ndarray] | None = None,
     ) -> np.ndarray | None:
         """Visual servoing: centre the hand camera over the book until it settles.
 
@@ -450,7 +518,8 @@ class LibrarySkills:
         shows its top face partly); the estimate is the mean of the looks taken
         after it, straight above (independent measurements of one book), or the
         first look if there was only one. Each percept used is traced as
-        ``symbol``'s, when given.
+        ``symbol``'s, when given; ``faces``, when given, receives every accepted
+        face of the last look (the book's neighbours in view).
         """
         estimate = coarse
         straight: list[np.ndarray] = []
@@ -460,6 +529,8 @@ class LibrarySkills:
             seen = [(p, raw) for p, raw in self._faces(ctx, near) if accept(p)]
             if not seen:
                 return None
+            if faces is not None:
+                faces[:] = [p for p, _ in seen]
             fine, percept = min(
                 seen, key=lambda face: float(np.hypot(*(face[0][:2] - estimate[:2])))
             )
@@ -551,3 +622,26 @@ def _command(ctx: SkillContext, command: worlds.Command) -> SkillResult:
 def skill_set() -> SkillSet:
     """Return a fresh library skill set (its state starts clean every run)."""
     return LibrarySkills().skill_set()
+
+
+def _next_in_row(
+    face: np.ndarray, end: np.ndarray, spacing: float, axis: np.ndarray
+) -> bool:
+    """Say whether a book's top face stands where the row's next book would go.
+
+    That is one ``spacing`` beyond ``end`` along the row (more than half a
+    spacing, less than one and a half), and within half a spacing across it.
+
+    >>> axis = np.array([1.0, 0.0])
+    >>> _next_in_row(np.array([0.035, 0.002]), np.zeros(2), 0.035, axis)
+    True
+    >>> _next_in_row(np.array([0.004, 0.0]), np.zeros(2), 0.035, axis)
+    False
+    >>> _next_in_row(np.array([-0.035, 0.0]), np.zeros(2), 0.035, axis)
+    False
+    """
+    offset = np.asarray(face[:2], dtype=float) - np.asarray(end[:2], dtype=float)
+    along = float(offset @ axis)
+    across = abs(float(offset @ np.array([-axis[1], axis[0]])))
+    return 0.5 * spacing < along < 1.5 * spacing and across < 0.5 * spacing
+

@@ -1,0 +1,81 @@
+"""The library's rows of books seen by a hand camera with a limited view.
+
+A scripted hand camera shows the books whose top faces lie within ``VIEW`` of
+the point it looks down on (as a real one cuts the row at its border, or a
+segmenter misses a book), so the skills' handling of what is not seen is tested
+without a world.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from executor.scenarios.library.shelves import CartLayout
+from executor.scenarios.library.skills import LibrarySkills
+
+#: Half the width (m) of the scripted hand camera's view along the row.
+VIEW = 0.3
+#: The first shelf's level and the books' spacing (m).
+TOP, SPACING = 1.0, 0.037
+
+
+@dataclass(frozen=True)
+class Face:
+    """A top face's percept as the fine approach reads it."""
+
+    position_cov: tuple = ((1e-6, 0.0, 0.0), (0.0, 1e-6, 0.0), (0.0, 0.0, 1e-6))
+
+
+class ScriptedCamera(LibrarySkills):
+    """The library skills over a hand camera that sees ``books`` within ``VIEW``."""
+
+    def __init__(self, books: list[np.ndarray], hidden: tuple[int, ...] = ()) -> None:
+        super().__init__()
+        self.books = books
+        self.hidden = hidden
+        self.looks: list[np.ndarray] = []
+
+    def _faces(self, ctx, point):
+        self.looks.append(np.asarray(point[:2], dtype=float))
+        return [
+            (b.copy(), Face())
+            for i, b in enumerate(self.books)
+            if abs(b[0] - point[0]) < VIEW and i not in self.hidden
+        ]
+
+
+def row(n: int, centre: float = 0.0) -> list[np.ndarray]:
+    """Return ``n`` book top faces along x, ``SPACING`` apart, centred on ``centre``."""
+    return [
+        np.array([centre + (i - 0.5 * (n - 1)) * SPACING, 0.0, TOP]) for i in range(n)
+    ]
+
+
+def test_a_full_row_wider_than_one_overview_is_fitted_with_its_end_books() -> None:
+    books = row(20)  # 0.70 m long, one overview sees 0.6 m of it
+    skills = ScriptedCamera(books)
+    first = [b for b in books if abs(b[0]) < VIEW]
+    assert len(first) < 20
+    layout = skills._fit_layout(None, first, np.array([0.0, 0.0, 0.8]), 0.0)  # type: ignore[arg-type]
+    assert layout.books == 20
+    assert abs(layout.spacing - SPACING) < 1e-9
+    assert np.allclose(layout.offset, 0.0, atol=1e-9)
+
+
+def test_the_spot_beside_the_row_is_past_an_end_book_the_overview_missed() -> None:
+    books = row(3, centre=SPACING)  # at 0, s, 2s
+    skills = ScriptedCamera(books)
+    layout = CartLayout(np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP)
+    # The overview missed the book at 2s: the one at s was taken for the end.
+    spot = skills._row_end(None, books[1], TOP, SPACING, layout)  # type: ignore[arg-type]
+    assert isinstance(spot, np.ndarray)
+    assert np.allclose(spot, [3 * SPACING, 0.0])
+
+
+def test_the_spot_beside_a_row_end_seen_is_the_next_slot() -> None:
+    books = row(3, centre=SPACING)
+    skills = ScriptedCamera(books)
+    layout = CartLayout(np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP)
+    spot = skills._row_end(None, books[2], TOP, SPACING, layout)  # type: ignore[arg-type]
+    assert isinstance(spot, np.ndarray)
+    assert np.allclose(spot, [3 * SPACING, 0.0])
