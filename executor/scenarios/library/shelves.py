@@ -36,7 +36,7 @@ class CartLayout:
 def fit_row(
     row: list[np.ndarray], cart: np.ndarray, spacing: float, yaw: float | None
 ) -> CartLayout:
-    """Fit the row of books: centre, direction (principal axis) and spacing.
+    """Fit the row of books: centre, direction (principal axis), spacing and count.
 
     Faces off the row's line (more than ``_OFF_LINE``) are dropped and faces
     closer along it than ``_SAME_BOOK`` are one book seen twice (split regions),
@@ -67,10 +67,16 @@ def fit_row(
         else:
             books.append([a])
     positions = np.array([np.mean(b) for b in books])
-    if len(positions) >= 2:
+    count = len(positions)
+    if count >= 2:
         spacing = float(np.median(np.diff(positions)))
+        # A book missed inside the row (merged with a neighbour, or not seen)
+        # neither shortens the row nor moves its centre: both come from its
+        # two end books and the spacing.
+        count = round(float(positions[-1] - positions[0]) / spacing) + 1
+        centre = centre + 0.5 * float(positions[0] + positions[-1]) * axis
     top = float(np.median([p[2] for p in row]))
-    return CartLayout(centre - cart[:2], axis, spacing, len(positions), top)
+    return CartLayout(centre - cart[:2], axis, spacing, count, top)
 
 
 #: A face farther than this (m) from the row's line is no book of the row.

@@ -246,22 +246,39 @@ class LibrarySkills:
         cart: np.ndarray,
         heading: float | None,
     ) -> CartLayout:
-        """Fit the first shelf's row from the first overview and two more.
+        """Fit the first shelf's row from the first overview, extended at its ends.
 
         A full row is about as long as one overview is wide: its end books may
         be cut by the view's border and not seen, and a row fitted without them
         is too short and off-centre (the second shelf's row is placed from it).
-        Two more overviews, above each half of the row the first one shows,
-        see them; the faces of all three are fitted together (a book seen twice
-        is one, :func:`fit_row`).
+        When the row seen reaches farther than ``hand_view`` from the look's
+        centre, two more overviews, above each half of it, are taken, and the
+        faces on the row's line beyond its seen ends (by more than half a
+        spacing) are added to it, each book once; the row's middle keeps the
+        first overview's measurements.
         """
         layout = fit_row(row, cart, self.config.spacing, heading)
-        middle = cart[:2] + layout.offset
-        half = 0.25 * layout.books * layout.spacing * layout.axis
+        centre = cart[:2] + layout.offset
+        axis = layout.axis
+        normal = np.array([-axis[1], axis[0]])
+        along = [float((p[:2] - centre) @ axis) for p in row]
+        low, high = min(along), max(along)
+        if max(-low, high) <= self.config.hand_view:
+            return layout
+        half = 0.25 * layout.books * layout.spacing * axis
         faces = list(row)
-        for point in (middle - half, middle + half):
+        gap = 0.5 * layout.spacing
+        for point in (centre - half, centre + half):
             seen = self._look(ctx, (*point, layout.top + self.config.overview_height))
-            faces += on_level(seen, layout.top, self.config.level_tolerance)
+            for p in on_level(seen, layout.top, self.config.level_tolerance):
+                a = float((p[:2] - centre) @ axis)
+                if (
+                    abs(float((p[:2] - centre) @ normal)) > gap
+                    or low - gap <= a <= high + gap
+                ):
+                    continue
+                if all(abs(a - float((q[:2] - centre) @ axis)) >= gap for q in faces):
+                    faces.append(p)
         return fit_row(faces, cart, self.config.spacing, heading)
 
     def place_on_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
@@ -644,4 +661,3 @@ def _next_in_row(
     along = float(offset @ axis)
     across = abs(float(offset @ np.array([-axis[1], axis[0]])))
     return 0.5 * spacing < along < 1.5 * spacing and across < 0.5 * spacing
-

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from executor.scenarios.library.shelves import CartLayout
+from executor.scenarios.library.shelves import CartLayout, fit_row
 from executor.scenarios.library.skills import LibrarySkills
 
 #: Half the width (m) of the scripted hand camera's view along the row.
@@ -79,3 +79,14 @@ def test_the_spot_beside_a_row_end_seen_is_the_next_slot() -> None:
     spot = skills._row_end(None, books[2], TOP, SPACING, layout)  # type: ignore[arg-type]
     assert isinstance(spot, np.ndarray)
     assert np.allclose(spot, [3 * SPACING, 0.0])
+
+
+def test_a_book_missed_inside_the_row_neither_shortens_it_nor_moves_its_centre() -> (
+    None
+):
+    books = row(20)
+    seen = [b for i, b in enumerate(books) if i not in (3, 4, 12)]
+    layout = fit_row(seen, np.array([0.0, 0.0, 0.8]), 0.05, 0.0)
+    assert layout.books == 20
+    assert abs(layout.spacing - SPACING) < 1e-9
+    assert np.allclose(layout.offset, 0.0, atol=1e-9)
