@@ -435,8 +435,7 @@ class Scenario:
             if name in FAULT_OPTIONS:
                 applied = ", ".join(self.faults) or "none"
                 return (
-                    f"the {self.name} world cannot apply {flag} (it applies: "
-                    f"{applied})"
+                    f"the {self.name} world cannot apply {flag} (it applies: {applied})"
                 )
             takes = ", ".join(self.options) or "none"
             return f"this scenario takes no {flag} (its options: {takes})"

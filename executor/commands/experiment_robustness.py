@@ -355,7 +355,10 @@ def run_robustness(args: argparse.Namespace) -> int:
         print(text_table(summary))
         print(footer)
     bad = any(
-        e["false_success"] or e["false_claims"] or e["dishonest_failures"] or e["errors"]
+        e["false_success"]
+        or e["false_claims"]
+        or e["dishonest_failures"]
+        or e["errors"]
         for e in summary
     )
     return EXIT_FAILED if bad else EXIT_OK

@@ -9,6 +9,10 @@ grasp aimed at ("what did I close on").
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
 import anchoring
 import worlds
 from executor.percepts import convert
@@ -104,3 +108,21 @@ def closed_on(aimed: worlds.Percept, held: worlds.Percept | None) -> str | None:
                 f"{a[key]:.2f} as aimed at"
             )
     return None
+
+
+def fine_enough(covs: list[np.ndarray], tolerance: float, level: float) -> bool:
+    """Say whether the mean of independent looks lies within ``tolerance`` at ``level``.
+
+    The mean of ``n`` looks has covariance ``Σ̄ = Σ Σᵢ / n²``; its radial error
+    is within ``r`` with probability at least ``1 − exp(−r² / 2λ)`` (Rayleigh,
+    ``λ`` the largest eigenvalue of ``Σ̄``: conservative for an elongated one).
+
+    >>> look = np.diag([4e-6, 4e-6])  # σ = 2 mm
+    >>> fine_enough([look], 0.01, 0.999), fine_enough([4 * look], 0.01, 0.999)
+    (True, False)
+    >>> fine_enough([4 * look] * 3, 0.01, 0.999)
+    True
+    """
+    mean = np.sum(covs, axis=0) / len(covs) ** 2
+    largest = float(np.linalg.eigvalsh(mean)[-1])
+    return bool(tolerance**2 >= -2.0 * largest * math.log(1.0 - level))

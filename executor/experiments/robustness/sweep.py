@@ -79,7 +79,9 @@ class Task:
         return {**self.condition.options(), **dict(self.settings)}
 
 
-def settings_of(spec: Scenario, given: Mapping[str, Any]) -> tuple[tuple[str, Any], ...]:
+def settings_of(
+    spec: Scenario, given: Mapping[str, Any]
+) -> tuple[tuple[str, Any], ...]:
     """Return ``spec``'s sweep settings: each value given, else its sweep value."""
     return tuple(
         (name, option.sweep if given.get(name) is None else given[name])

@@ -9,6 +9,7 @@ keeps the top faces seen at a shelf's level.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,3 +100,87 @@ def on_level(
         return []
     level = top if top is not None else max(float(p[2]) for p in seen)
     return [p for p in seen if abs(float(p[2]) - level) < tolerance]
+
+
+def beyond_ends(
+    row: list[np.ndarray],
+    seen: list[np.ndarray],
+    centre: np.ndarray,
+    axis: np.ndarray,
+    spacing: float,
+) -> list[np.ndarray]:
+    """Return the faces of ``seen`` that extend ``row`` past its ends, each book once.
+
+    A face is taken when it lies on the row's line (within half a spacing
+    across it) and more than half a spacing beyond the row's ends along it, and
+    is no book already taken (half a spacing apart along the row); the faces
+    inside the row are left out, so its middle keeps the first measurements.
+
+    >>> axis, row = np.array([1.0, 0.0]), [np.array([x, 0.0, 1.0]) for x in (-0.1, 0.1)]
+    >>> seen = [np.array([x, 0.0, 1.0]) for x in (0.0, 0.14, 0.141, 0.3)]
+    >>> [float(f[0]) for f in beyond_ends(row, seen, np.zeros(2), axis, 0.04)]
+    [0.14, 0.3]
+    """
+    normal = np.array([-axis[1], axis[0]])
+    gap = 0.5 * spacing
+    along = [float((p[:2] - centre) @ axis) for p in row]
+    low, high = min(along), max(along)
+    out: list[np.ndarray] = []
+    for p in seen:
+        a = float((p[:2] - centre) @ axis)
+        if abs(float((p[:2] - centre) @ normal)) > gap or low - gap <= a <= high + gap:
+            continue
+        if all(abs(a - float((q[:2] - centre) @ axis)) >= gap for q in out):
+            out.append(p)
+    return out
+
+
+def next_in_row(
+    face: np.ndarray, end: np.ndarray, spacing: float, axis: np.ndarray
+) -> bool:
+    """Say whether a book's top face stands where the row's next book would go.
+
+    That is one ``spacing`` beyond ``end`` along the row (more than half a
+    spacing, less than one and a half), and within half a spacing across it.
+
+    >>> axis = np.array([1.0, 0.0])
+    >>> next_in_row(np.array([0.035, 0.002]), np.zeros(2), 0.035, axis)
+    True
+    >>> next_in_row(np.array([0.004, 0.0]), np.zeros(2), 0.035, axis)
+    False
+    >>> next_in_row(np.array([-0.035, 0.0]), np.zeros(2), 0.035, axis)
+    False
+    """
+    offset = np.asarray(face[:2], dtype=float) - np.asarray(end[:2], dtype=float)
+    along = float(offset @ axis)
+    across = abs(float(offset @ np.array([-axis[1], axis[0]])))
+    return 0.5 * spacing < along < 1.5 * spacing and across < 0.5 * spacing
+
+
+def row_end(
+    approach: Callable[[np.ndarray, list[np.ndarray]], np.ndarray | None],
+    end: np.ndarray,
+    spacing: float,
+    layout: CartLayout,
+) -> np.ndarray | str:
+    """Return the spot beside the second shelf row's end book, or why there is none.
+
+    ``approach(start, faces)`` is the close looks' fine approach to the book
+    at ``start``; it fills ``faces`` with the last look's book faces. The
+    overview may miss the end book (its region merged with a neighbour's, or
+    cut by the view's border): the close looks at the book taken for the end
+    then show a book standing where the next one would go
+    (:func:`next_in_row`), and that one is approached in turn, until the spot
+    is free.
+    """
+    for _ in range(layout.books):
+        faces: list[np.ndarray] = []
+        fine = approach(end, faces)
+        if fine is None:
+            return "the close look lost the row's last book"
+        spot = fine[:2] + spacing * layout.axis
+        beyond = [q for q in faces if next_in_row(q, fine, spacing, layout.axis)]
+        if not beyond:
+            return spot
+        end = min(beyond, key=lambda q: float(np.hypot(*(q[:2] - spot))))
+    return "the close looks find no free spot at the second shelf row's end"

@@ -28,7 +28,6 @@ cart–holder relation (:mod:`executor.scenarios.library.relation`).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -41,7 +40,13 @@ from executor.configuration import AnchoringConfig
 from executor.percepts import to_robot_frame, to_world_frame
 from executor.scenarios.library.config import NEEDS, LibraryConfig, needs
 from executor.scenarios.library.relation import HolderRelation
-from executor.scenarios.library.shelves import CartLayout, fit_row, on_level
+from executor.scenarios.library.shelves import (
+    CartLayout,
+    beyond_ends,
+    fit_row,
+    on_level,
+    row_end,
+)
 from executor.skills import (
     Skill,
     SkillCall,
@@ -50,7 +55,7 @@ from executor.skills import (
     SkillSet,
     position_of,
 )
-from executor.skills.hand_camera import hand_anchored, hand_look
+from executor.skills.hand_camera import fine_enough, hand_anchored, hand_look
 
 __all__ = [
     "ANCHORING",
@@ -63,9 +68,8 @@ __all__ = [
     "skill_set",
 ]
 
-#: The head camera's objects (cart, holder, table) are furniture that nobody moves
-#: while the robot works (a finished cart is replaced, and found anew): their
-#: velocity (m/s) and acceleration (m/s²) deviations are those of a still object.
+#: The head camera's objects (cart, holder, table) are furniture nobody moves while
+#: the robot works (a replaced cart is found anew): velocity (m/s), acceleration (m/s²).
 FURNITURE_SPEED = 1e-3
 FURNITURE_ACCEL = 1e-4
 
@@ -249,36 +253,21 @@ class LibrarySkills:
         """Fit the first shelf's row from the first overview, extended at its ends.
 
         A full row is about as long as one overview is wide: its end books may
-        be cut by the view's border and not seen, and a row fitted without them
-        is too short and off-centre (the second shelf's row is placed from it).
-        When the row seen reaches farther than ``hand_view`` from the look's
-        centre, two more overviews, above each half of it, are taken, and the
-        faces on the row's line beyond its seen ends (by more than half a
-        spacing) are added to it, each book once; the row's middle keeps the
-        first overview's measurements.
+        be cut off. When the row seen reaches past ``hand_view``, two more
+        overviews above each half of it add the books beyond its ends
+        (:func:`beyond_ends`).
         """
         layout = fit_row(row, cart, self.config.spacing, heading)
         centre = cart[:2] + layout.offset
-        axis = layout.axis
-        normal = np.array([-axis[1], axis[0]])
-        along = [float((p[:2] - centre) @ axis) for p in row]
-        low, high = min(along), max(along)
-        if max(-low, high) <= self.config.hand_view:
+        along = [float((p[:2] - centre) @ layout.axis) for p in row]
+        if max(-min(along), max(along)) <= self.config.hand_view:
             return layout
-        half = 0.25 * layout.books * layout.spacing * axis
+        half = 0.25 * layout.books * layout.spacing * layout.axis
         faces = list(row)
-        gap = 0.5 * layout.spacing
         for point in (centre - half, centre + half):
             seen = self._look(ctx, (*point, layout.top + self.config.overview_height))
-            for p in on_level(seen, layout.top, self.config.level_tolerance):
-                a = float((p[:2] - centre) @ axis)
-                if (
-                    abs(float((p[:2] - centre) @ normal)) > gap
-                    or low - gap <= a <= high + gap
-                ):
-                    continue
-                if all(abs(a - float((q[:2] - centre) @ axis)) >= gap for q in faces):
-                    faces.append(p)
+            level = on_level(seen, layout.top, self.config.level_tolerance)
+            faces += beyond_ends(faces, level, centre, layout.axis, layout.spacing)
         return fit_row(faces, cart, self.config.spacing, heading)
 
     def place_on_holder(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
@@ -420,27 +409,14 @@ class LibrarySkills:
         spacing: float,
         layout: CartLayout,
     ) -> np.ndarray | SkillResult:
-        """Return the spot beside the row's end book, found by close looks.
+        """Return the spot beside the row's end book (:func:`row_end`), or why not."""
 
-        The overview may miss the end book (its region merged with a
-        neighbour's, or cut by the view's border): the close looks at the book
-        taken for the end then show a book standing where the next one would
-        go, and that one is approached in turn, until the spot is free.
-        """
-        accept = lambda p: abs(p[2] - level) < self.config.level_tolerance  # noqa: E731
-        for _ in range(layout.books):
-            faces: list[np.ndarray] = []
-            fine = self._fine_approach(ctx, end, accept, faces=faces)
-            if fine is None:
-                return SkillResult(False, "the close look lost the row's last book")
-            spot = fine[:2] + spacing * layout.axis
-            beyond = [q for q in faces if _next_in_row(q, fine, spacing, layout.axis)]
-            if not beyond:
-                return spot
-            end = min(beyond, key=lambda q: float(np.hypot(*(q[:2] - spot))))
-        return SkillResult(
-            False, "the close looks find no free spot at the second shelf row's end"
-        )
+        def approach(start: np.ndarray, faces: list[np.ndarray]) -> np.ndarray | None:
+            near = lambda p: abs(p[2] - level) < self.config.level_tolerance  # noqa: E731
+            return self._fine_approach(ctx, start, near, faces=faces)
+
+        spot = row_end(approach, end, spacing, layout)
+        return SkillResult(False, spot) if isinstance(spot, str) else spot
 
     def _row_done(
         self,
@@ -607,24 +583,6 @@ class LibrarySkills:
         return SkillResult(True, manipulated=(book,))
 
 
-def fine_enough(covs: list[np.ndarray], tolerance: float, level: float) -> bool:
-    """Say whether the mean of independent looks lies within ``tolerance`` at ``level``.
-
-    The mean of ``n`` looks has covariance ``Σ̄ = Σ Σᵢ / n²``; its radial error
-    is within ``r`` with probability at least ``1 − exp(−r² / 2λ)`` (Rayleigh,
-    ``λ`` the largest eigenvalue of ``Σ̄``: conservative for an elongated one).
-
-    >>> look = np.diag([4e-6, 4e-6])  # σ = 2 mm
-    >>> fine_enough([look], 0.01, 0.999), fine_enough([4 * look], 0.01, 0.999)
-    (True, False)
-    >>> fine_enough([4 * look] * 3, 0.01, 0.999)
-    True
-    """
-    mean = np.sum(covs, axis=0) / len(covs) ** 2
-    largest = float(np.linalg.eigvalsh(mean)[-1])
-    return bool(tolerance**2 >= -2.0 * largest * math.log(1.0 - level))
-
-
 def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:
     return (float(v[0]), float(v[1]), float(v[2]))
 
@@ -639,25 +597,3 @@ def _command(ctx: SkillContext, command: worlds.Command) -> SkillResult:
 def skill_set() -> SkillSet:
     """Return a fresh library skill set (its state starts clean every run)."""
     return LibrarySkills().skill_set()
-
-
-def _next_in_row(
-    face: np.ndarray, end: np.ndarray, spacing: float, axis: np.ndarray
-) -> bool:
-    """Say whether a book's top face stands where the row's next book would go.
-
-    That is one ``spacing`` beyond ``end`` along the row (more than half a
-    spacing, less than one and a half), and within half a spacing across it.
-
-    >>> axis = np.array([1.0, 0.0])
-    >>> _next_in_row(np.array([0.035, 0.002]), np.zeros(2), 0.035, axis)
-    True
-    >>> _next_in_row(np.array([0.004, 0.0]), np.zeros(2), 0.035, axis)
-    False
-    >>> _next_in_row(np.array([-0.035, 0.0]), np.zeros(2), 0.035, axis)
-    False
-    """
-    offset = np.asarray(face[:2], dtype=float) - np.asarray(end[:2], dtype=float)
-    along = float(offset @ axis)
-    across = abs(float(offset @ np.array([-axis[1], axis[0]])))
-    return 0.5 * spacing < along < 1.5 * spacing and across < 0.5 * spacing

@@ -371,7 +371,6 @@ class RoadTopology:
             "shared nodes"
         )
 
-
     def _crossing(
         self, symbol: str, road: str, others: list[str], position: np.ndarray
     ) -> str | None:
