@@ -60,6 +60,7 @@ from executor.verification.search import (
     at_any,
     others_in_view,
     percept_at,
+    rivals,
     search,
     xy,
 )
@@ -225,11 +226,13 @@ class Smelled:
         name: Its candidate symbol.
         place: Where it was sensed (x, y).
         verdict: What the readings decided (None: undecided).
+        seen: The candidate's percept where it was sensed.
     """
 
     name: str
     place: np.ndarray
     verdict: bool | None
+    seen: anchoring.Percept
 
 
 def _inferred(
@@ -271,6 +274,11 @@ def _inferred(
     percept = percept_at(port, chosen.name, chosen.place)
     if percept is None:
         raise ResolutionError(f"{reason}; nothing seen where {chosen.name} was sensed")
+    if rivals(port, chosen.name, percept, chosen.seen):
+        raise ResolutionError(
+            f"{reason}; another object seen may be the one where {chosen.name} "
+            "was sensed (a look-alike beside it)"
+        )
     port.state.verification.inferred.add(f"{predicate} {symbol}")
     return percept
 
@@ -308,7 +316,11 @@ def _sense(
     candidate unverified; the next is tried. The percept returned lies where
     the robot went to sense (:func:`~executor.verification.search.percept_at`),
     not where the candidate's anchor may have gone since: with its object
-    missed in an image, Reacquire can take the look-alike beside it.
+    missed in an image, Reacquire can take the look-alike beside it. A place
+    that another percept of the image may be at too
+    (:func:`~executor.verification.search.rivals`: look-alikes side by side
+    under a noisy camera) does not say which of the two was sensed: the
+    candidate is then not shown to hold.
     """
     number = port.state.verification.sense()
     description = port.table.description(symbol)
@@ -326,7 +338,6 @@ def _sense(
             approach = planner.ActionNode(f"gonear {name}", None)
             port.check(approach)
             port.walk(approach)
-        smelled_at = xy(percept)
         port.check(sense)
         recorded = {sensing.skill: recording(port.skills[sensing.skill], log)}
         _read(port, symbol, atom, sense, votes, log, recorded)
@@ -334,20 +345,35 @@ def _sense(
         port.trace.emit("hypothesis", port.time, symbol=symbol, unverified=str(error))
         return None
     verdict = _decided(port, atom, votes, log)
-    holds = verdict is True
-    chosen = percept_at(port, name, smelled_at) if holds else None
-    if holds and chosen is None:
-        port.trace.emit(
-            "hypothesis",
-            port.time,
-            symbol=symbol,
-            candidate=name,
-            unverified="nothing seen where it was sensed",
-        )
-        holds = False
+    chosen = None
+    if verdict is True:
+        chosen = _sensed_there(port, symbol, name, percept)
+    holds = chosen is not None
     port.state.observations[atom] = holds
     port.trace.emit("hypothesis", port.time, symbol=symbol, candidate=name, votes=votes)
-    return chosen if holds else Smelled(name, smelled_at, verdict)
+    return chosen if holds else Smelled(name, xy(percept), verdict, percept)
+
+
+def _sensed_there(
+    port: PhasePort, symbol: str, name: str, place: anchoring.Percept
+) -> anchoring.Percept | None:
+    """Return the percept of the object candidate ``name`` was sensed at, or None.
+
+    None (and why, in the trace) when nothing is seen there, or when another
+    percept may be at the place as well.
+    """
+    chosen = percept_at(port, name, xy(place))
+    if chosen is None:
+        unverified = "nothing seen where it was sensed"
+    elif rivals(port, name, chosen, place):
+        unverified = "another object seen may be the one sensed (a look-alike beside it)"
+        chosen = None
+    else:
+        return chosen
+    port.trace.emit(
+        "hypothesis", port.time, symbol=symbol, candidate=name, unverified=unverified
+    )
+    return None
 
 
 def _read(

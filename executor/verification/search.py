@@ -6,6 +6,7 @@ current image, :func:`search` looks again and then toward where the other
 objects of the class are expected, and :func:`percept_at` finds the object at
 the place a candidate was sensed. Candidates are one object when they lie
 within :data:`executor.resolution.places.SAME_PLACE` of each other (:func:`at_any`).
+:func:`rivals` are the other percepts a sensed place cannot be told from.
 """
 
 from __future__ import annotations
@@ -15,8 +16,13 @@ from collections.abc import Sequence
 import numpy as np
 
 import anchoring
+from anchoring.kalman import gate_threshold, mahalanobis2
 from executor.core.phases import PhasePort
 from executor.resolution.places import near
+
+#: The probability with which the object at a place lies within its gate
+#: (:func:`consistent`: chi-square, 2 degrees of freedom, 9.21).
+GATE = 0.99
 
 #: Rounds of fresh looks a verification's search takes while it finds nothing
 #: new and has seen fewer objects than the world model has of the class.
@@ -92,6 +98,54 @@ def percept_at(
             return anchor.percept
     resolver = port.resolver
     return resolver.look_at(resolver.category_of(name), place)
+
+
+def rivals(
+    port: PhasePort,
+    name: str,
+    chosen: anchoring.Percept,
+    place: anchoring.Percept,
+) -> list[anchoring.Percept]:
+    """Return the other percepts of the current image that may be at ``place``.
+
+    A percept other than ``chosen`` (and not where it is) that lies within the
+    two positions' uncertainty of ``place`` (:func:`consistent`) may be the
+    object sensed there just as well: with one, nothing tells which of the two
+    was sensed.
+    """
+    category = port.resolver.category_of(name)
+    return [
+        p
+        for p in port.resolver.acquire(category).percepts
+        if p is not chosen and not at_any(p, [xy(chosen)]) and consistent(p, place)
+    ]
+
+
+def consistent(percept: anchoring.Percept, place: anchoring.Percept) -> bool:
+    """Return True if ``percept`` may be of the object seen at ``place``.
+
+    Their planar squared Mahalanobis distance under the sum of both position
+    covariances is within the :data:`GATE` quantile of chi-square; without
+    covariances, within :data:`executor.resolution.places.SAME_PLACE`.
+
+    >>> def cup(pid, x, var):
+    ...     cov = np.eye(3) * var
+    ...     return anchoring.Percept(
+    ...         pid, "camera", 0.0, {"position": (x, 0.0, 0.8)}, {"position": cov}
+    ...     )
+    >>> consistent(cup("camera:1", 0.3, 0.016), cup("camera:2", 0.0, 0.008))
+    True
+    >>> consistent(cup("camera:1", 0.3, 0.001), cup("camera:2", 0.0, 0.001))
+    False
+    """
+    a, b = percept.covariances.get("position"), place.covariances.get("position")
+    if a is None or b is None:
+        return at_any(percept, [xy(place)])
+    delta = xy(percept) - xy(place)
+    if not np.all(np.isfinite(delta)):
+        return False
+    cov = np.asarray(a)[:2, :2] + np.asarray(b)[:2, :2]
+    return float(mahalanobis2(delta, cov)) <= gate_threshold(GATE, 2)
 
 
 def xy(percept: anchoring.Percept) -> np.ndarray:

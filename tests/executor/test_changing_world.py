@@ -70,6 +70,18 @@ def test_a_candidate_the_camera_sees_is_not_skipped_for_clean_air() -> None:
         assert row["truth"] is True
 
 
+def test_a_cup_smelled_beside_a_look_alike_is_not_taken_for_the_one_smelled() -> None:
+    # Noise x4: the cup of coffee was seen 0.16 m off from afar, and from where
+    # the robot stood to smell it the chocolate's percept lies nearer that first
+    # place than the coffee's own, both within the places' uncertainty. The nose
+    # read coffee, but which cup it read is not known: not the chocolate grasped,
+    # an honest failure saying so.
+    row = _run("coffee", 6001, noise_scale=4.0)
+    assert row["outcome"] in HONEST, row
+    if not row["success"]:
+        assert "a look-alike beside it" in row["reason"], row
+
+
 @pytest.mark.parametrize(
     ("seed", "knobs"),
     [
