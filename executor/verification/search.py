@@ -111,14 +111,20 @@ def rivals(
     A percept other than ``chosen`` (and not where it is) that lies within the
     two positions' uncertainty of ``place`` (:func:`consistent`) may be the
     object sensed there just as well: with one, nothing tells which of the two
-    was sensed.
+    was sensed. When ``chosen`` is of an older image and nothing of the current
+    one lies where it is, one such percept is ``chosen``'s object seen again;
+    two are rivals.
     """
     category = port.resolver.category_of(name)
-    return [
+    current = port.resolver.acquire(category).percepts
+    here = [xy(chosen)]
+    seen = any(p is chosen or at_any(p, here) for p in current)
+    others = [
         p
-        for p in port.resolver.acquire(category).percepts
-        if p is not chosen and not at_any(p, [xy(chosen)]) and consistent(p, place)
+        for p in current
+        if p is not chosen and not at_any(p, here) and consistent(p, place)
     ]
+    return others if seen or len(others) > 1 else []
 
 
 def consistent(percept: anchoring.Percept, place: anchoring.Percept) -> bool:
