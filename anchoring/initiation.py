@@ -133,7 +133,10 @@ def advance(
     """Follow every tentative one frame: Track it on its own prediction.
 
     The tentatives go oldest first, each on the percepts the ones before it did
-    not take, so no percept feeds two of them.
+    not take, so no percept feeds two of them. A frame is counted once: a
+    tentative whose last hit is one of these very percepts (the image that
+    started it, offered again by a second call on the same image) is left as it
+    is, and that percept taken, so one image cannot confirm M of N on its own.
 
     Args:
         tentatives: The tentatives (of any anchors), oldest first.
@@ -151,6 +154,13 @@ def advance(
     used: set[str] = set()
     out = []
     for tentative in tentatives:
+        last = tentative.anchor.percept
+        if any(p is last for p in free):  # this image fed it already
+            assert last is not None
+            used.add(last.id)
+            free = [p for p in free if p is not last]
+            out.append(tentative)
+            continue
         dt = max(now - tentative.anchor.time, 0.0)
         outcome = track_many(
             [tentative.anchor], free, dt, grounding, params, constraints

@@ -53,6 +53,37 @@ def test_a_percept_that_does_not_persist_never_grounds_the_anchor():
     assert manager.tentatives("cup") == ()  # dropped once 2 of 3 could not be met
 
 
+def test_one_image_offered_twice_is_one_frame_of_the_confirmation():
+    """Track then Reacquire on the same image: its percept starts a tentative once.
+
+    The executor tracks the live anchors on a new image and then reacquires a
+    predicted one on that image's percepts; counting the image twice would let a
+    single false positive confirm 2 of 3 and ground the anchor.
+    """
+    manager = coasting_manager()
+    image = [cup("spurious", AT)]
+    first = manager.track_all(image, 0.1)["cup"]
+    assert first.anchor.status is AnchorStatus.PREDICTED
+    again = manager.reacquire(image, 0.0, ["cup"])["cup"]
+    assert again.anchor.status is AnchorStatus.PREDICTED and again.percept_id is None
+    assert [t.record for t in manager.tentatives("cup")] == [(True,)]
+    for _ in range(2):  # the false positive is not there again
+        out = manager.track_all([], 0.1)["cup"]
+        assert out.anchor.status is AnchorStatus.PREDICTED
+    assert manager.tentatives("cup") == ()
+    assert manager["cup"].percept is not None
+    assert manager["cup"].percept.id == "t2"  # still the last true hit
+
+
+def test_a_hit_in_the_next_image_confirms_the_tentative():
+    manager = coasting_manager()
+    image = [cup("q1", AT)]
+    manager.track_all(image, 0.1)
+    manager.reacquire(image, 0.0, ["cup"])
+    out = manager.track_all([cup("q2", AT)], 0.1)["cup"]
+    assert out.anchor.status is AnchorStatus.TRACKED and out.percept_id == "q2"
+
+
 def test_a_short_gap_is_tracked_through_at_once():
     manager = coasting_manager(frames=1)  # 0.1 s unseen, below reconfirm_after
     out = manager.track_all([cup("q", AT)], 0.1)["cup"]
