@@ -30,6 +30,15 @@ from typing import Any, NoReturn
 from executor.errors import one_line
 from planner.deadline import MAX_TIMEOUT
 
+
+def flag_of(name: str) -> str:
+    """Return the command-line flag of an option or knob name (``_`` as ``-``).
+
+    >>> flag_of("noise_scale")
+    '--noise-scale'
+    """
+    return "--" + name.replace("_", "-")
+
 #: The longest time limit a flag accepts (s): the planner's, about 11.6 days.
 MAX_SECONDS = MAX_TIMEOUT
 

@@ -16,6 +16,7 @@ from typing import Any, Protocol
 
 import planner
 import worlds
+from executor.arguments import flag_of
 from executor.configuration import AnchoringConfig
 from executor.core.config import ExecutorConfig
 from executor.core.executor import Executor
@@ -198,7 +199,7 @@ def flag_list(knobs: Mapping[str, Any]) -> str:
     >>> flag_list({"miss": 0.3, "noise_scale": 2.0})
     '--miss 0.3 --noise-scale 2.0'
     """
-    return " ".join(f"--{k.replace('_', '-')} {v}" for k, v in knobs.items())
+    return " ".join(f"{flag_of(k)} {v}" for k, v in knobs.items())
 
 
 def run_scenario(

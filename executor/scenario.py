@@ -20,7 +20,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from executor.arguments import Checked
+from executor.arguments import Checked, flag_of
 from worlds.knobs import KNOBS
 
 #: The default skill table (:data:`executor.skills.SKILLS`), as an entry point.
@@ -431,7 +431,7 @@ class Scenario:
         for name, value in options.items():
             if value is None or self.takes(name):
                 continue
-            flag = f"--{name.replace('_', '-')}"
+            flag = flag_of(name)
             if name in FAULT_OPTIONS:
                 applied = ", ".join(self.faults) or "none"
                 return (

@@ -89,7 +89,7 @@ def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
         )
     for name, (option, takers) in _sweep_options().items():
         parser.add_argument(
-            f"--{name.replace('_', '-')}",
+            arguments.flag_of(name),
             dest=f"set_{name}",
             type=option.type,
             metavar=option.metavar,
@@ -250,7 +250,7 @@ def plan_tasks(args: argparse.Namespace) -> list[Any]:
     given = _given(args)
     for name in given:
         if not any(name in spec.options for spec in specs):
-            flag = "--" + name.replace("_", "-")
+            flag = arguments.flag_of(name)
             raise _bad(f"{flag}: none of the scenarios swept takes it")
     for spec in specs:
         try:
@@ -277,7 +277,7 @@ def command_line(args: argparse.Namespace) -> str:
         if values:
             words.append(f"{knob.flag} " + " ".join(knob.text(v) for v in values))
     for name, value in _given(args).items():
-        words.append(f"--{name.replace('_', '-')} {value}")
+        words.append(f"{arguments.flag_of(name)} {value}")
     words.append(f"--workers {args.workers}")
     for option in ("ray", "out", "plot"):
         if getattr(args, option):

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from executor.arguments import flag_of
 from executor.experiments.robustness.summary import COLUMNS, cells, condition_of
 from executor.experiments.robustness.truth import (
     DISHONEST_FAILURE,
@@ -31,7 +32,7 @@ def replay(row: Mapping[str, Any]) -> str:
     """
     words = ["anchorplan run", row["scenario"], f"--seed {row['seed']}"]
     for name, value in row.get("options", {}).items():
-        words.append(f"--{name.replace('_', '-')} {value}")
+        words.append(f"{flag_of(name)} {value}")
     flags = condition_of(row).flags()
     return " ".join([*words, flags] if flags else words)
 
