@@ -13,6 +13,7 @@ import enum
 from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import TypeVar
 
 from anchoring.anchor import Anchor, AnchorStatus, AnchorTimeline
 from anchoring.coasting import coasting, track_confirmed
@@ -34,7 +35,17 @@ from anchoring.reacquire import (
     SymbolicPrediction,
     reacquire_confirmed,
 )
-from anchoring.track import Constraint, TrackOutcome, TrackParams, check_dt, track_many
+from anchoring.track import (
+    Constraint,
+    TrackOutcome,
+    TrackParams,
+    Veto,
+    check_dt,
+    track_many,
+)
+
+#: What a Find answers (:meth:`Anchoring.find`, :meth:`Anchoring.find_verified`).
+_Found = TypeVar("_Found", bound="Anchor | Ambiguous | NotFound | Hypotheses")
 
 
 class EventKind(enum.Enum):
@@ -98,7 +109,7 @@ class Anchoring:
         find_params: Configuration of Find.
         track_params: Configuration of Track.
         reacquire_params: Configuration of Reacquire.
-        constraints: Symbolic constraints consulted by Track and Reacquire.
+        constraints: Symbolic constraints consulted by Find, Track and Reacquire.
         prediction: Symbolic prediction hook consulted by Reacquire.
     """
 
@@ -210,18 +221,9 @@ class Anchoring:
         Returns:
             The anchor, or the :class:`Ambiguous` / :class:`NotFound` result.
         """
-        exclude = self._anchored_elsewhere(symbol) if exclude_anchored else ()
-        result = find(
-            symbol,
-            description,
-            percepts,
-            self.grounding,
-            self.find_params,
-            exclude,
-            prior,
+        return self._allowed(
+            find, symbol, description, percepts, exclude_anchored, prior
         )
-        self._found(symbol, result)
-        return result
 
     def find_verified(
         self,
@@ -237,16 +239,58 @@ class Anchoring:
         The arguments are those of :meth:`find`. A :class:`Hypotheses` answer
         publishes a HYPOTHESIS event and stores no anchor.
         """
-        exclude = self._anchored_elsewhere(symbol) if exclude_anchored else ()
-        result = find_verified(
-            symbol,
-            description,
-            percepts,
-            self.grounding,
-            self.find_params,
-            exclude,
-            prior,
+        return self._allowed(
+            find_verified, symbol, description, percepts, exclude_anchored, prior
         )
+
+    def _allowed(
+        self,
+        finder: Callable[..., _Found],
+        symbol: str,
+        description: SymbolicDescription,
+        percepts: Sequence[Percept],
+        exclude_anchored: bool,
+        prior: SpatialPrior | None,
+    ) -> _Found:
+        """Run ``finder`` (a Find) for an anchor no constraint vetoes; publish it.
+
+        An anchor grounded on a percept that a constraint refuses to it (asked
+        as Track asks, with the anchor Find would make) is not made: the percept
+        is left out, a VETOED event says why, and Find runs again on the rest.
+        """
+        left = set(self._anchored_elsewhere(symbol) if exclude_anchored else ())
+
+        def run(excluded: Collection[str]) -> _Found:
+            return finder(
+                symbol,
+                description,
+                percepts,
+                self.grounding,
+                self.find_params,
+                excluded,
+                prior,
+            )
+
+        result = run(left)
+        while isinstance(result, Anchor) and result.percept is not None:
+            percept = result.percept
+            reason = next(
+                (
+                    str(why) or f"vetoed by {constraint!r}"
+                    for constraint in self.constraints
+                    if (why := constraint(result, percept)) is not None
+                ),
+                None,
+            )
+            if reason is None or percept.id in left:
+                break
+            left.add(percept.id)
+            self._emit(
+                AnchorEvent(
+                    EventKind.VETOED, symbol, None, Veto(symbol, percept.id, reason)
+                )
+            )
+            result = run(left)
         self._found(symbol, result)
         return result
 

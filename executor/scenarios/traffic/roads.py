@@ -294,9 +294,13 @@ class RoadTopology:
     along some other road and not along the car's, unless it is within
     ``crossing_radius`` of a node both roads share. A region along the car's road
     and along a road that crosses it at another level (no shared node) is vetoed
-    too: there its position cannot say which of the two cars it is. Cars the map
-    does not place on a road, and percepts along no road at all, are never vetoed:
-    the knowledge says nothing about them.
+    too: there its position cannot say which of the two cars it is. An elongated
+    region that lies on the car's road (within ``lateral_tolerance``) but whose long
+    axis crosses it is vetoed as well, away from a node where the car may be
+    turning onto another road: a car on its road lies along it. Cars the map does not place on a
+    road, and percepts farther than ``lateral_tolerance`` from every road, are never
+    vetoed: the knowledge says nothing about them (a monocular placement error can
+    put the car itself there).
 
     Attributes:
         roads: The road map.
@@ -349,6 +353,8 @@ class RoadTopology:
             return None
         along = self.along(percept)
         others = sorted(along - {road})
+        if not along:
+            return self._across(anchor.symbol, road, percept)
         if not others:
             return None
         position = percept.position()
@@ -369,6 +375,34 @@ class RoadTopology:
             f"{anchor.symbol} is on the {road} road (running at {own:.0f}°); this car "
             f"lies along the {others[0]} road{seen}, and cars change road only at "
             "shared nodes"
+        )
+
+    def _across(self, symbol: str, road: str, percept: anchoring.Percept) -> str | None:
+        """Veto a region on the car's road whose long axis crosses the road.
+
+        Called for a percept along no road. It is vetoed when it lies within
+        ``lateral_tolerance`` of the car's road, gives an axis, and is not within
+        ``crossing_radius`` of a node the road shares with another (where the car
+        may be turning onto it).
+        """
+        position = percept.position()
+        axis = _axis(percept, self.min_elongation)
+        if position is None or axis is None:
+            return None
+        segment = self.roads.nearest(road, position)
+        if segment.distance(position) > self.lateral_tolerance:
+            return None
+        for other in self.roads.roads - {road}:
+            for node in self.roads.shared_nodes(road, other):
+                if (
+                    math.dist(self.roads.nodes[node], position[:2])
+                    <= self.crossing_radius
+                ):
+                    return None
+        return (
+            f"{symbol} is on the {road} road (running at {segment.heading_deg():.0f}°); "
+            f"this region lies across it (axis {axis:.0f}°), and a car on its road "
+            "lies along it"
         )
 
     def _crossing(

@@ -118,6 +118,41 @@ def test_car2_may_not_take_car1s_percept_either():
     assert reason is not None and reason.startswith("car2 is on the upper road")
 
 
+def test_a_region_lying_across_car1s_road_is_vetoed():
+    veto = RoadTopology(ROAD_MAP)
+    # On the lower road, 1.8 m to the side, its long axis north-south; the
+    # upper road is 4.2 m away: the region lies along no road.
+    across = car_percept("fp", -4.2, -1.8, 92.0, length=5.7)
+    assert veto.along(across) == frozenset()
+    reason = veto(anchored("car1", -4.4, -0.4), across)
+    assert reason is not None and "lies across it (axis 92°)" in reason
+
+
+def test_a_region_far_from_every_road_is_not_vetoed():
+    veto = RoadTopology(ROAD_MAP)
+    # A monocular placement error can put car1 itself 5 m off its road.
+    far = car_percept("c", 36.0, 5.0, 170.0)
+    assert veto.along(far) == frozenset()
+    assert veto(anchored("car1", 35.5, 0.0), far) is None
+
+
+def test_find_leaves_out_a_percept_a_constraint_vetoes():
+    manager = anchoring.Anchoring(
+        TABLE.grounding, constraints=(RoadTopology(ROAD_MAP),)
+    )
+    events = []
+    manager.subscribe(events.append, [anchoring.EventKind.VETOED])
+    across = car_percept("fp", -30.0, 1.5, 90.0, length=5.0)
+    car = car_percept("car", -28.0, 0.3, 2.0)
+    prior = anchoring.SpatialPrior(np.array([-30.0, 1.5, 0.0]), np.eye(3) * 100.0)
+    found = manager.find("car1", TABLE.description("car1"), [across, car], prior=prior)
+    assert isinstance(found, anchoring.Anchor) and found.percept is not None
+    assert found.percept.id == "car"
+    assert [e.detail.percept_id for e in events] == ["fp"]
+    alone = manager.find("car1", TABLE.description("car1"), [across], prior=prior)
+    assert isinstance(alone, anchoring.NotFound)
+
+
 def test_symbols_the_map_does_not_place_are_never_vetoed():
     roads = RoadMap.from_graph(ROAD_GRAPH, {})
     assert (

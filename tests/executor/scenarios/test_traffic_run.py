@@ -150,3 +150,19 @@ def test_a_car_that_left_the_road_unseen_is_lost_not_followed() -> None:
     assert "car1 left the road" in row["disturbances"]
     assert row["outcome"] == "honest_failure", row
     assert "lost car1: unseen for" in row["reason"]
+
+
+def test_a_spurious_car_lying_across_the_road_is_not_tracked_as_car1() -> None:
+    """Every camera fault at once, seed 9109: where car1 goes under the deck, a
+    spurious region lies on its road, 1.8 m to the side, its long axis across
+    the road. The road-topology constraint refuses it, so car1 is predicted
+    through the bridge and reacquired at the far end, every frame on car1."""
+    from executor.experiments.robustness.conditions import Condition
+    from executor.experiments.robustness.sweep import Task, run_task
+
+    knobs = Condition(
+        noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0
+    )
+    row = run_task(Task(scenario("traffic"), 9109, knobs))
+    assert row["outcome"] == "true_success", row["truth_detail"]
+    assert "0 frame(s) on another percept" in row["truth_detail"]
