@@ -485,10 +485,18 @@ class Resolver:
 
         The relations are deleted in relative mode.
         """
-        self._displaced.add(symbol)
-        self.places.forget(symbol)
+        self.release(symbol)
         if self.relative is not None:
             self.relative.manipulated(symbol)
+
+    def release(self, symbol: str) -> None:
+        """Note that the anchor's last position no longer says where its object is.
+
+        It claims no place from other symbols (:meth:`partition`), and its
+        sensed place goes: the object may have been moved since.
+        """
+        self._displaced.add(symbol)
+        self.places.forget(symbol)
 
     def invalidate(self, symbol: str, reason: str, since: float | None = None) -> None:
         """Make the anchor of ``symbol`` obsolete (the context rules decided so).

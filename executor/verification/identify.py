@@ -21,14 +21,17 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+import numpy as np
+
 import anchoring
 import planner
 from executor.core.outcome import StepFailure
 from executor.core.phases import Found, PhasePort
 from executor.plans import plan_text
-from executor.resolution import ResolutionError
-from executor.resolution.places import planar
+from executor.resolution import IdentityLost, ResolutionError
+from executor.resolution.places import SAME_PLACE, near, planar
 from executor.verification.comparison import (
+    Comparison,
     ReadingLog,
     compare,
     decide_by_comparison,
@@ -118,9 +121,10 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
             or chosen in unsensed
         )
         percept = port.resolver.manager[chosen].percept if latest else walked[chosen]
-    port.state.observations[f"{sub.predicate} {symbol}"] = True
     if percept is None:
         raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
+    _seen_at_place(port, symbol, sub, ambiguous, chosen, percept)
+    port.state.observations[f"{sub.predicate} {symbol}"] = True
     port.trace.emit(
         "anchoring",
         port.time,
@@ -134,10 +138,93 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     return anchor
 
 
+def _seen_at_place(
+    port: PhasePort,
+    symbol: str,
+    sub: SubProblem,
+    ambiguous: anchoring.Ambiguous,
+    chosen: str,
+    percept: anchoring.Percept,
+) -> None:
+    """Check that the chosen candidate is still seen where it was sensed, if in doubt.
+
+    In doubt when its percept is of an image from before the robot last moved
+    (the sub-plan went on to the other candidates, then came back) and a
+    candidate was seen since :data:`~executor.resolution.places.SAME_PLACE`
+    or more from where it was found (:func:`_strayed`): that object was moved,
+    or its first estimate was off, and either way the place sensed may now
+    hold its look-alike (a person moves what the robot does not see). The
+    object must then be in an image of now at the percept's place (looked for
+    in up to :data:`~executor.resolution.places.LOOKS` fresh ones,
+    verification's looks). Bound as it is, the percept keeps the approach the
+    sub-plan made.
+
+    Raises:
+        ResolutionError: If nothing is seen there. The candidates' anchors
+            then claim no place (any of their objects may have been moved), so
+            that the replan finds them anew.
+    """
+    anchor = port.resolver.manager.anchors.get(chosen)
+    place = planar(percept)
+    if anchor is None or place is None or percept.timestamp >= anchor.time:
+        return
+    if not _strayed(port, sub, ambiguous):
+        return
+    resolver = port.resolver
+    category = port.table.types[chosen]
+    images = resolver.images
+    try:
+        if any(near(p, place) for p in resolver.acquire(category).percepts):
+            return
+        if resolver.look_at(category, place) is not None:
+            return
+    finally:
+        port.state.verification.spent(
+            acquisitions=resolver.images - images, looks=resolver.images - images
+        )
+    _release(port, sub)
+    raise ResolutionError(
+        f"{symbol}: {chosen}, chosen, is no longer seen where it was sensed "
+        f"({place[0]:.2f}, {place[1]:.2f})"
+    )
+
+
+def _strayed(port: PhasePort, sub: SubProblem, ambiguous: anchoring.Ambiguous) -> bool:
+    """Return True if a candidate was last seen away from where it was found.
+
+    Its anchor's last percept lies :data:`~executor.resolution.places.SAME_PLACE`
+    or more from the percept it was found on (the same object stands within
+    it, look-alikes further apart).
+    """
+    for name, candidate in zip(sub.candidates, ambiguous.candidates, strict=True):
+        last = port.resolver.manager[name].percept
+        found = planar(candidate.percept)
+        if last is None or found is None or near(last, found):
+            continue
+        if planar(last) is not None:
+            return True
+    return False
+
+
+def _release(port: PhasePort, sub: SubProblem) -> None:
+    """Let the candidates' anchors claim no place: their objects may have moved.
+
+    So that the replan's Find sees every object in view as a candidate anew.
+    """
+    for candidate in sub.candidates:
+        port.resolver.release(candidate)
+
+
 def _kept(port: PhasePort, symbol: str, decide: Callable[[], str]) -> str:
-    """Return what ``decide`` chose; its failure is kept as the symbol's cause."""
+    """Return what ``decide`` chose; its failure is kept as the symbol's cause.
+
+    Not when the candidates are to be found anew (:class:`IdentityLost`): the
+    replan tries again.
+    """
     try:
         return decide()
+    except IdentityLost:
+        raise
     except ResolutionError as error:
         port.state.verification.failed[symbol] = str(error)
         raise
@@ -155,8 +242,12 @@ def _walked(
     """Return the candidate a sub-plan walked to the end singled out.
 
     Singled out by the ``oneof`` (the others sensed false), not sensed, it is
-    sensed itself; sensed false too, the candidates are compared (when the
-    grounding has a margin), or the symbol cannot be anchored.
+    sensed itself, and sensed true it must be told apart from the others
+    (:func:`_told_apart`); smelling of nothing there, it is sensed once more
+    after an approach to where the camera sees it now, and smelling of nothing
+    again it is not shown to hold. Sensed false too, the candidates are
+    compared (when the grounding has a margin), or the symbol cannot be
+    anchored.
 
     Raises:
         ResolutionError: If none can be singled out.
@@ -168,10 +259,30 @@ def _walked(
     if port.state.observations.get(atom):
         return _unique(port, symbol, sub, ambiguous, chosen, sensing, log, margin)
     confirmed = _confirm(port, atom, sensing, log)
+    if confirmed is None and log.vacant(atom):
+        # Clean air where the others' readings put the referent: the nose
+        # stood off the cup (an estimate from far), or no cup is there. Only
+        # sensed again from its place in a fresh image may it hold.
+        if not _still_seen(port, chosen, ambiguous, _ids(sub, ambiguous)[chosen], {}):
+            _release(port, sub)
+            raise IdentityLost(
+                symbol,
+                f"{symbol}: {chosen}, singled out by the others' readings, smelled "
+                "of nothing there and is not seen there any more: the candidates "
+                "are found anew",
+            )
+        confirmed = _approach_and_sense(port, chosen, atom, sensing, log)
+        if confirmed is None:
+            raise ResolutionError(
+                f"{symbol}: {chosen}, singled out by the others' readings, smelled "
+                f"of nothing there twice: it is not shown to be {sub.predicate}"
+            )
     if confirmed is None:
         port.state.verification.inferred.add(f"{sub.predicate} {symbol}")
         return chosen
     if confirmed:
+        others = [c for c in sub.candidates if c != chosen]
+        _told_apart(port, symbol, sub.predicate, chosen, others, sensing, log, margin)
         return chosen
     reason = (
         f"{symbol}: no candidate was sensed {sub.predicate}: every one of the "
@@ -198,25 +309,21 @@ def _unique(
     One sensed true as well contradicts the ``oneof``: the candidates are then
     compared (when the grounding has a margin), and the one whose mean beats
     every other's is *inferred by comparison* (a biased unit can read the
-    chocolate "coffee" as well as the coffee). One left undecided must trail
-    the chosen one's mean by the margin, else the two are not told apart. One
-    that smells of nothing while the camera still sees it there is sensed once
-    more; smelling of nothing again, it is not ruled out, so the chosen one is
-    not shown to be the only one.
+    chocolate "coffee" as well as the coffee). One sensed false, or left
+    undecided, must trail the chosen one's mean by the margin, else the two are
+    not told apart (:func:`_told_apart`). One that smells of nothing while the
+    camera still sees it there is sensed once more; smelling of nothing again,
+    it is not ruled out, so the chosen one is not shown to be the only one.
 
     Raises:
         ResolutionError: If another candidate holds too and the comparison
             does not single one out, or one is not told apart.
     """
     predicate = sub.predicate
-    mine = f"{predicate} {chosen}"
     others = [c for c in sub.candidates if c != chosen]
     away = False
     seen: dict[str, bool] = {}
-    ids = {
-        n: c.percept.id
-        for n, c in zip(sub.candidates, ambiguous.candidates, strict=True)
-    }
+    ids = _ids(sub, ambiguous)
     for other in others:
         atom = f"{predicate} {other}"
         if port.state.observations.get(atom) is None and not log.readings(atom):
@@ -241,25 +348,74 @@ def _unique(
         left = [c for c in sub.candidates if not log.vacant(f"{predicate} {c}")]
         chosen = _by_comparison(port, symbol, predicate, left, log, margin, cause)
     else:
-        for other in others:
-            atom = f"{predicate} {other}"
-            if port.state.observations.get(atom) is not None or margin is None:
-                continue
-            if log.vacant(atom):
-                continue
-            degrees = {
-                chosen: log.degrees.get(mine, []),
-                other: log.degrees.get(atom, []),
-            }
-            result = compare(degrees, margin)
-            if result.chosen != chosen:
-                raise ResolutionError(
-                    f"{symbol}: {other} is not told from {chosen}, sensed "
-                    f"{predicate} ({result.text()})"
-                )
+        _told_apart(port, symbol, predicate, chosen, others, sensing, log, margin)
     if away or both:
         _go_back(port, chosen)
     return chosen
+
+
+def _told_apart(
+    port: PhasePort,
+    symbol: str,
+    predicate: str,
+    chosen: str,
+    others: Sequence[str],
+    sensing: Sensor,
+    log: ReadingLog,
+    margin: float | None,
+) -> None:
+    """Check that the comparison puts ``chosen`` ahead of every other candidate.
+
+    ``chosen`` was sensed to hold. Another one is ruled out only when its
+    readings and ``chosen``'s, same nose, differ by the margin the
+    grounding's training set for two different odours
+    (:func:`executor.verification.comparison.compare`): a reading left
+    undecided rules out nothing, and a unit with a bias of its own can read
+    both cups alike, one a little above the verdict's threshold, the other a
+    little below. When they are not told apart, both are smelled once more,
+    each after an approach to where the camera sees it now (the first
+    approach may have stood off the cup, where the odour is faint), ``chosen``
+    last, and compared on every reading. One that smells of nothing there is
+    left to the caller. Without a margin (a grounding that cannot be compared)
+    the verdicts stand.
+
+    Raises:
+        ResolutionError: If one is not told from ``chosen``.
+    """
+    if margin is None:
+        return
+    mine = f"{predicate} {chosen}"
+    for other in others:
+        atom = f"{predicate} {other}"
+        if port.state.observations.get(atom) is True or log.vacant(atom):
+            continue
+        result = _compared(chosen, other, mine, atom, log, margin)
+        if result.chosen == chosen:
+            continue
+        _approach_and_sense(port, other, atom, sensing, log)
+        _approach_and_sense(port, chosen, mine, sensing, log)
+        result = _compared(chosen, other, mine, atom, log, margin)
+        if result.chosen != chosen or not port.state.observations.get(mine):
+            raise ResolutionError(
+                f"{symbol}: {other} is not told from {chosen}, sensed "
+                f"{predicate}, smelled twice from close by ({result.text()})"
+            )
+
+
+def _compared(
+    chosen: str, other: str, mine: str, atom: str, log: ReadingLog, margin: float
+) -> Comparison:
+    """Return the comparison of two candidates' readings (atoms ``mine``, ``atom``)."""
+    degrees = {chosen: log.degrees.get(mine, []), other: log.degrees.get(atom, [])}
+    return compare(degrees, margin)
+
+
+def _ids(sub: SubProblem, ambiguous: anchoring.Ambiguous) -> dict[str, str]:
+    """Return candidate symbol -> the id of the percept it was found on."""
+    return {
+        n: c.percept.id
+        for n, c in zip(sub.candidates, ambiguous.candidates, strict=True)
+    }
 
 
 def _go_back(port: PhasePort, candidate: str) -> None:
@@ -295,8 +451,9 @@ def _settle(
 
     Candidates whose readings smell nothing there are pruned (no object there).
     Every other one not yet smelled is smelled. Then: one sensed true is the
-    referent (two or more contradict the ``oneof`` and are compared, below);
-    one left open with every other
+    referent once told apart from the others (:func:`_told_apart`; two or more
+    sensed true contradict the ``oneof`` and are compared, below); one left
+    open with every other
     sensed false, none pruned, is singled out by elimination (*inferred*);
     otherwise the one whose mean log-odds beats every other's by the margin is
     *inferred by comparison*.
@@ -324,6 +481,8 @@ def _settle(
             raise ResolutionError(cause)
         return _by_comparison(port, symbol, predicate, left, log, margin, cause)
     if true:
+        others = [c for c in left if c != true[0]]
+        _told_apart(port, symbol, predicate, true[0], others, sensing, log, margin)
         return true[0]
     open_ = [c for c, v in values.items() if v is None]
     others_false = len(left) - 1 == sum(v is False for v in values.values())
@@ -416,19 +575,24 @@ def _still_seen(
 ) -> bool:
     """Return True if the camera sees an object at candidate ``name``'s place now.
 
-    Looked for in fresh images (counted as verification's looks) once per
-    candidate; ``seen`` keeps the answer.
+    Its place is where its anchor's latest estimate puts it (an image from
+    close by places it better than the far one it was found in), and where it
+    was found: an object at either is one the nose may have missed. Looked for
+    in fresh images (counted as verification's looks) once per candidate;
+    ``seen`` keeps the answer.
     """
     if name not in seen:
         percept = next(
             c.percept for c in ambiguous.candidates if c.percept.id == percept_id
         )
-        place = planar(percept)
+        places = [p for p in (_estimate(port, name), planar(percept)) if p is not None]
+        if len(places) == 2 and float(np.hypot(*(places[0] - places[1]))) < SAME_PLACE:
+            places.pop()
         images = port.resolver.images
-        found = (
-            None
-            if place is None
-            else port.resolver.look_at(port.table.types[name], place)
+        category = port.table.types[name]
+        found = next(
+            (f for f in (port.resolver.look_at(category, p) for p in places) if f),
+            None,
         )
         port.state.verification.spent(looks=port.resolver.images - images)
         seen[name] = found is not None
@@ -440,6 +604,14 @@ def _still_seen(
                 kept="nothing to smell there, but the camera still sees it",
             )
     return seen[name]
+
+
+def _estimate(port: PhasePort, name: str) -> np.ndarray | None:
+    """Return the planar position of candidate ``name``'s anchor now, or None."""
+    anchor = port.resolver.manager.anchors.get(name)
+    if anchor is None or anchor.position is None:
+        return None
+    return np.asarray(anchor.position[:2], dtype=float)
 
 
 def _sub_problem(

@@ -1,0 +1,69 @@
+"""End to end: the cup of coffee is bound only to what the nose and the camera show.
+
+Each case runs the coffee scenario through the sweep's own runner and scores
+every claim on the world's evaluator-only truth
+(:mod:`executor.experiments.robustness`): the run is a true success or an
+honest failure, and no goal atom it reports sensed is false. The seeds are
+development seeds, never the reported ones; each case names what went wrong
+in it when the binding trusted too little evidence.
+"""
+
+from __future__ import annotations
+
+from executor.experiments.robustness.conditions import Condition
+from executor.experiments.robustness.sweep import Task, run_task
+from executor.scenarios import scenario
+
+HONEST = ("true_success", "honest_failure")
+
+
+def _run(seed: int, **knobs) -> dict:
+    row = run_task(Task(scenario("coffee"), seed, Condition(**knobs)))
+    assert row["outcome"] in HONEST, row
+    assert row["false_claims"] == [], row
+    assert row["denied"] == "", row
+    return row
+
+
+def test_a_cup_seen_again_from_close_by_is_smelled_again_there() -> None:
+    # Noise x3: the cup of coffee, placed 0.24 m off from afar, smelled of clean
+    # air from the stand-off of that estimate; the camera saw it again from
+    # there, at a better place. It is smelled again from there, not skipped,
+    # and the chocolate (read "coffee" five times) is not taken.
+    _run(9125, noise_scale=3.0)
+
+
+def test_a_referent_by_elimination_that_smells_of_nothing_is_not_inferred() -> None:
+    # Noise x4: the coffee read "not coffee" (the unit's bias) and the
+    # chocolate, singled out by the oneof, smelled of nothing there: the
+    # chocolate was inferred to be the coffee and grasped. Not seen where it
+    # was either, the candidates are found and smelled anew, and the nose
+    # tells them apart no better: an honest failure.
+    row = _run(9128, noise_scale=4.0)
+    assert not row["success"], row
+
+
+def test_a_cup_sensed_coffee_is_told_apart_from_an_undecided_one() -> None:
+    # Noise x4: the coffee's readings decided nothing, the chocolate's read
+    # "coffee"; one sensed true is not the only one while the other may be.
+    row = _run(6037, noise_scale=4.0)
+    assert not row["success"], row
+    assert "is not told from" in row["reason"], row
+
+
+def test_cups_moved_unseen_are_found_anew_before_the_grasp() -> None:
+    # Both cups moved while the robot looked elsewhere (0.37 m and 0.62 m):
+    # the chocolate ended where the coffee had been smelled, and the robot
+    # took it. The cup sensed is looked for at its place before it is bound;
+    # not there, the candidates are found and smelled anew.
+    row = _run(9140, disturb="move", disturb_rate=1.0)
+    assert len(row["disturbances"]) == 2, row
+    assert row["outcome"] == "true_success", row
+
+
+def test_a_referent_moved_away_is_found_anew() -> None:
+    # The cup of coffee was moved 0.41 m while the robot smelled the other:
+    # where the oneof placed it, the nose smells nothing and the camera sees
+    # nothing. The candidates are found anew instead of failing for good.
+    row = _run(9117, disturb="move", disturb_rate=1.0)
+    assert row["outcome"] == "true_success", row
