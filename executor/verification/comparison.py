@@ -52,11 +52,15 @@ class ReadingLog:
         degrees: Atom -> the degree of each reading that was evidence.
         nothing: Atom -> readings that sensed nothing there (clean air).
         unknown: Atom -> readings that were neither (novel, unmeasured).
+        places: Atom -> the planar place (believed world frame) its object's
+            anchor gave when the atom was last sensed: where the nose was
+            sent to smell it.
     """
 
     degrees: dict[str, list[float]] = field(default_factory=dict)
     nothing: dict[str, int] = field(default_factory=dict)
     unknown: dict[str, int] = field(default_factory=dict)
+    places: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     def add(self, atoms: Sequence[str], result: SkillResult) -> None:
         """Record one reading of ``atoms`` (a sensing skill's result)."""
@@ -68,6 +72,11 @@ class ReadingLog:
                 self.nothing[atom] = self.nothing.get(atom, 0) + 1
             else:
                 self.unknown[atom] = self.unknown.get(atom, 0) + 1
+
+    def sensed_at(self, atom: str, place: Sequence[float] | np.ndarray | None) -> None:
+        """Note where ``atom``'s object was believed to be when it was sensed."""
+        if place is not None:
+            self.places[atom] = (float(place[0]), float(place[1]))
 
     def evidence(self, atom: str) -> int:
         """Return how many readings of ``atom`` were evidence."""

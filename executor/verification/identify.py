@@ -21,15 +21,23 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-import numpy as np
-
 import anchoring
 import planner
 from executor.core.outcome import StepFailure
 from executor.core.phases import Found, PhasePort
 from executor.plans import plan_text
 from executor.resolution import IdentityLost, ResolutionError
-from executor.resolution.places import SAME_PLACE, near, planar
+from executor.verification.candidates import (
+    approach_and_sense,
+    at_smelled_place,
+    candidate_ids,
+    confirm,
+    release,
+    seen_at_place,
+    seen_where,
+    still_seen,
+    walk_agreeing,
+)
 from executor.verification.comparison import (
     Comparison,
     ReadingLog,
@@ -37,7 +45,6 @@ from executor.verification.comparison import (
     decide_by_comparison,
     margin_of,
 )
-from executor.verification.readings import agreeing
 from executor.verification.sensors import (
     Sensor,
     concrete_plan,
@@ -82,7 +89,7 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     log = ReadingLog()
     margin = margin_of(port.table, sub.predicate, port.table.types[symbol])
     try:
-        _walk_agreeing(port, plan, sensing, log)
+        walk_agreeing(port, plan, sensing, log)
     except StepFailure as error:
         # Its candidates' anchors stay (each claims its object's place), so a
         # replan could not find the symbol again: the cause is kept instead.
@@ -123,7 +130,8 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
         percept = port.resolver.manager[chosen].percept if latest else walked[chosen]
     if percept is None:
         raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
-    _seen_at_place(port, symbol, sub, ambiguous, chosen, percept)
+    percept = at_smelled_place(port, symbol, sub, chosen, percept, log)
+    seen_at_place(port, symbol, sub, ambiguous, chosen, percept)
     port.state.observations[f"{sub.predicate} {symbol}"] = True
     port.trace.emit(
         "anchoring",
@@ -136,83 +144,6 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     anchor = port.resolver.bind(symbol, percept)
     port.state.verification.verified.add(symbol)
     return anchor
-
-
-def _seen_at_place(
-    port: PhasePort,
-    symbol: str,
-    sub: SubProblem,
-    ambiguous: anchoring.Ambiguous,
-    chosen: str,
-    percept: anchoring.Percept,
-) -> None:
-    """Check that the chosen candidate is still seen where it was sensed, if in doubt.
-
-    In doubt when its percept is of an image from before the robot last moved
-    (the sub-plan went on to the other candidates, then came back) and a
-    candidate was seen since :data:`~executor.resolution.places.SAME_PLACE`
-    or more from where it was found (:func:`_strayed`): that object was moved,
-    or its first estimate was off, and either way the place sensed may now
-    hold its look-alike (a person moves what the robot does not see). The
-    object must then be in an image of now at the percept's place (looked for
-    in up to :data:`~executor.resolution.places.LOOKS` fresh ones,
-    verification's looks). Bound as it is, the percept keeps the approach the
-    sub-plan made.
-
-    Raises:
-        ResolutionError: If nothing is seen there. The candidates' anchors
-            then claim no place (any of their objects may have been moved), so
-            that the replan finds them anew.
-    """
-    anchor = port.resolver.manager.anchors.get(chosen)
-    place = planar(percept)
-    if anchor is None or place is None or percept.timestamp >= anchor.time:
-        return
-    if not _strayed(port, sub, ambiguous):
-        return
-    resolver = port.resolver
-    category = port.table.types[chosen]
-    images = resolver.images
-    try:
-        if any(near(p, place) for p in resolver.acquire(category).percepts):
-            return
-        if resolver.look_at(category, place) is not None:
-            return
-    finally:
-        port.state.verification.spent(
-            acquisitions=resolver.images - images, looks=resolver.images - images
-        )
-    _release(port, sub)
-    raise ResolutionError(
-        f"{symbol}: {chosen}, chosen, is no longer seen where it was sensed "
-        f"({place[0]:.2f}, {place[1]:.2f})"
-    )
-
-
-def _strayed(port: PhasePort, sub: SubProblem, ambiguous: anchoring.Ambiguous) -> bool:
-    """Return True if a candidate was last seen away from where it was found.
-
-    Its anchor's last percept lies :data:`~executor.resolution.places.SAME_PLACE`
-    or more from the percept it was found on (the same object stands within
-    it, look-alikes further apart).
-    """
-    for name, candidate in zip(sub.candidates, ambiguous.candidates, strict=True):
-        last = port.resolver.manager[name].percept
-        found = planar(candidate.percept)
-        if last is None or found is None or near(last, found):
-            continue
-        if planar(last) is not None:
-            return True
-    return False
-
-
-def _release(port: PhasePort, sub: SubProblem) -> None:
-    """Let the candidates' anchors claim no place: their objects may have moved.
-
-    So that the replan's Find sees every object in view as a candidate anew.
-    """
-    for candidate in sub.candidates:
-        port.resolver.release(candidate)
 
 
 def _kept(port: PhasePort, symbol: str, decide: Callable[[], str]) -> str:
@@ -258,20 +189,25 @@ def _walked(
     atom = f"{sub.predicate} {chosen}"
     if port.state.observations.get(atom):
         return _unique(port, symbol, sub, ambiguous, chosen, sensing, log, margin)
-    confirmed = _confirm(port, atom, sensing, log)
+    confirmed = confirm(port, atom, sensing, log)
     if confirmed is None and log.vacant(atom):
         # Clean air where the others' readings put the referent: the nose
         # stood off the cup (an estimate from far), or no cup is there. Only
         # sensed again from its place in a fresh image may it hold.
-        if not _still_seen(port, chosen, ambiguous, _ids(sub, ambiguous)[chosen], {}):
-            _release(port, sub)
+        if (
+            seen_where(
+                port, chosen, ambiguous, candidate_ids(sub, ambiguous)[chosen], {}
+            )
+            is None
+        ):
+            release(port, sub)
             raise IdentityLost(
                 symbol,
                 f"{symbol}: {chosen}, singled out by the others' readings, smelled "
                 "of nothing there and is not seen there any more: the candidates "
                 "are found anew",
             )
-        confirmed = _approach_and_sense(port, chosen, atom, sensing, log)
+        confirmed = approach_and_sense(port, chosen, atom, sensing, log)
         if confirmed is None:
             raise ResolutionError(
                 f"{symbol}: {chosen}, singled out by the others' readings, smelled "
@@ -322,15 +258,18 @@ def _unique(
     predicate = sub.predicate
     others = [c for c in sub.candidates if c != chosen]
     away = False
-    seen: dict[str, bool] = {}
-    ids = _ids(sub, ambiguous)
+    seen: dict[str, str | None] = {}
+    ids = candidate_ids(sub, ambiguous)
     for other in others:
         atom = f"{predicate} {other}"
         if port.state.observations.get(atom) is None and not log.readings(atom):
-            _approach_and_sense(port, other, atom, sensing, log)
+            approach_and_sense(port, other, atom, sensing, log)
             away = True
-        if log.vacant(atom) and _still_seen(port, other, ambiguous, ids[other], seen):
-            _approach_and_sense(port, other, atom, sensing, log)
+        if not log.vacant(atom):
+            continue
+        where = seen_where(port, other, ambiguous, ids[other], seen)
+        if where is not None:
+            approach_and_sense(port, other, atom, sensing, log)
             if port.state.observations.get(atom) is None:
                 raise ResolutionError(
                     f"{symbol}: {other}, which the camera still sees, smelled of "
@@ -392,8 +331,8 @@ def _told_apart(
         result = _compared(chosen, other, mine, atom, log, margin)
         if result.chosen == chosen:
             continue
-        _approach_and_sense(port, other, atom, sensing, log)
-        _approach_and_sense(port, chosen, mine, sensing, log)
+        approach_and_sense(port, other, atom, sensing, log)
+        approach_and_sense(port, chosen, mine, sensing, log)
         result = _compared(chosen, other, mine, atom, log, margin)
         if result.chosen != chosen or not port.state.observations.get(mine):
             raise ResolutionError(
@@ -408,14 +347,6 @@ def _compared(
     """Return the comparison of two candidates' readings (atoms ``mine``, ``atom``)."""
     degrees = {chosen: log.degrees.get(mine, []), other: log.degrees.get(atom, [])}
     return compare(degrees, margin)
-
-
-def _ids(sub: SubProblem, ambiguous: anchoring.Ambiguous) -> dict[str, str]:
-    """Return candidate symbol -> the id of the percept it was found on."""
-    return {
-        n: c.percept.id
-        for n, c in zip(sub.candidates, ambiguous.candidates, strict=True)
-    }
 
 
 def _go_back(port: PhasePort, candidate: str) -> None:
@@ -463,12 +394,12 @@ def _settle(
             and what the comparison found.
     """
     predicate = sub.predicate
-    seen: dict[str, bool] = {}
+    seen: dict[str, str | None] = {}
     left = _pruned(port, symbol, sub, ambiguous, log, seen)
     for candidate in left:
         atom = f"{predicate} {candidate}"
         if not log.readings(atom) and port.state.observations.get(atom) is None:
-            _approach_and_sense(port, candidate, atom, sensing, log)
+            approach_and_sense(port, candidate, atom, sensing, log)
     left = _pruned(port, symbol, sub, ambiguous, log, seen)
     values = {c: port.state.observations.get(f"{predicate} {c}") for c in left}
     true = [c for c, v in values.items() if v is True]
@@ -527,12 +458,12 @@ def _pruned(
     sub: SubProblem,
     ambiguous: anchoring.Ambiguous,
     log: ReadingLog,
-    seen: dict[str, bool],
+    seen: dict[str, str | None],
 ) -> list[str]:
     """Return the candidates left once those smelling of nothing are pruned.
 
     A candidate whose readings smell of nothing is pruned only when the camera
-    no longer sees an object at its place (:func:`_still_seen`; ``seen`` keeps
+    no longer sees an object at its place (:func:`still_seen`; ``seen`` keeps
     what was looked at): clean air where the camera sees a cup is a reading
     that failed, not a cup that is not there.
     """
@@ -552,7 +483,7 @@ def _pruned(
         anchoring.Vacant(pid, attribute)
         for pid, name in names.items()
         if log.vacant(f"{sub.predicate} {name}")
-        and not _still_seen(port, name, ambiguous, pid, seen)
+        and not still_seen(port, name, ambiguous, pid, seen)
     ]
     if vacant:
         port.trace.emit(
@@ -564,54 +495,6 @@ def _pruned(
         )
     kept = set(held.updated(*vacant).ids)
     return [name for pid, name in names.items() if pid in kept]
-
-
-def _still_seen(
-    port: PhasePort,
-    name: str,
-    ambiguous: anchoring.Ambiguous,
-    percept_id: str,
-    seen: dict[str, bool],
-) -> bool:
-    """Return True if the camera sees an object at candidate ``name``'s place now.
-
-    Its place is where its anchor's latest estimate puts it (an image from
-    close by places it better than the far one it was found in), and where it
-    was found: an object at either is one the nose may have missed. Looked for
-    in fresh images (counted as verification's looks) once per candidate;
-    ``seen`` keeps the answer.
-    """
-    if name not in seen:
-        percept = next(
-            c.percept for c in ambiguous.candidates if c.percept.id == percept_id
-        )
-        places = [p for p in (_estimate(port, name), planar(percept)) if p is not None]
-        if len(places) == 2 and float(np.hypot(*(places[0] - places[1]))) < SAME_PLACE:
-            places.pop()
-        images = port.resolver.images
-        category = port.table.types[name]
-        found = next(
-            (f for f in (port.resolver.look_at(category, p) for p in places) if f),
-            None,
-        )
-        port.state.verification.spent(looks=port.resolver.images - images)
-        seen[name] = found is not None
-        if seen[name]:
-            port.trace.emit(
-                "hypothesis",
-                port.time,
-                candidate=name,
-                kept="nothing to smell there, but the camera still sees it",
-            )
-    return seen[name]
-
-
-def _estimate(port: PhasePort, name: str) -> np.ndarray | None:
-    """Return the planar position of candidate ``name``'s anchor now, or None."""
-    anchor = port.resolver.manager.anchors.get(name)
-    if anchor is None or anchor.position is None:
-        return None
-    return np.asarray(anchor.position[:2], dtype=float)
 
 
 def _sub_problem(
@@ -649,66 +532,3 @@ def _sub_problem(
     move = "gonear" if "gonear" in port.skills else None
     names = [s.name for s in found]
     return identify_problem(predicate, candidates, names, move), found
-
-
-def _walk_agreeing(
-    port: PhasePort, plan: planner.Plan, sensing: Sequence[Sensor], log: ReadingLog
-) -> None:
-    """Walk ``plan`` with its sensing skills deciding on agreeing readings only."""
-    skills = {s.skill for s in sensing}
-    port.walk(plan, {n: agreeing(port.skills[n], log) for n in skills})
-
-
-def _confirm(
-    port: PhasePort, atom: str, sensing: Sensor, log: ReadingLog
-) -> bool | None:
-    """Sense ``atom`` on its candidate, from where it is; None if it cannot be measured.
-
-    The sub-plan's goal left the robot near the candidate: it senses from there
-    (another approach would move the robot, and the plan's own later steps with
-    it).
-    """
-    return _verification(port, atom, sensing, log, approach=False)
-
-
-def _approach_and_sense(
-    port: PhasePort, candidate: str, atom: str, sensing: Sensor, log: ReadingLog
-) -> bool | None:
-    """Go near a candidate the sub-plan did not smell and sense ``atom`` on it."""
-    del candidate  # named by the atom
-    return _verification(port, atom, sensing, log, approach=True)
-
-
-def _verification(
-    port: PhasePort, atom: str, sensing: Sensor, log: ReadingLog, approach: bool
-) -> bool | None:
-    """Sense ``atom`` (after an approach, if asked); None if it cannot be measured.
-
-    Its steps are verification's, counted apart from the plan's.
-    """
-    _, candidate = atom.split(" ", 1)
-    plan: planner.Node = planner.SenseNode(
-        sensing.step(candidate), (atom,), (((True,), None), ((False,), None))
-    )
-    if approach and "gonear" in port.skills:
-        plan = planner.ActionNode(f"gonear {candidate}", plan)
-    steps, images = port.state.steps, port.resolver.images
-    port.state.verification.sense()
-    try:
-        port.check(plan)
-        _walk_agreeing(port, plan, [sensing], log)
-    except (StepFailure, ResolutionError) as error:
-        port.trace.emit(
-            "hypothesis",
-            port.time,
-            candidate=candidate,
-            unverified=str(error),
-        )
-        return None
-    finally:
-        port.state.verification.spent(
-            acquisitions=port.resolver.images - images, steps=port.state.steps - steps
-        )
-    value = port.state.observations.get(atom)
-    port.trace.emit("hypothesis", port.time, candidate=candidate, confirmed=value)
-    return value

@@ -16,6 +16,7 @@ from collections import Counter
 from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import replace
 
+from executor.skills.binding import split_atom
 from executor.skills.contract import Skill, SkillCall, SkillContext, SkillResult
 from executor.verification.comparison import ReadingLog, band_of, mean_agrees
 
@@ -86,13 +87,19 @@ def agreeing(skill: Skill, log: ReadingLog | None = None) -> Skill:
     times; readings
     that never decide fail the step, naming them. So do readings that smell
     nothing there (clean air) outnumbering the others by :data:`READINGS`: the
-    result then says so (``nothing``). Every reading goes to ``log``, if given.
+    result then says so (``nothing``). Every reading goes to ``log``, if given,
+    and where the observed object's anchor placed it (``ReadingLog.places``).
     """
 
     def run(ctx: SkillContext, call: SkillCall) -> SkillResult:
         readings: list[Mapping[str, bool] | None] = []
         unmeasured = ""
         local = ReadingLog()
+        if log is not None:
+            for atom in call.observes:
+                args = split_atom(atom)[1]
+                anchor = call.anchors.get(args[-1]) if args else None
+                log.sensed_at(atom, None if anchor is None else anchor.position)
         while len(readings) < MAX_READINGS:
             result = skill.run(ctx, call)
             if result.moved or result.manipulated or result.replaced:

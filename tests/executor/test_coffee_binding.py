@@ -67,3 +67,17 @@ def test_a_referent_moved_away_is_found_anew() -> None:
     # nothing. The candidates are found anew instead of failing for good.
     row = _run(9117, disturb="move", disturb_rate=1.0)
     assert row["outcome"] == "true_success", row
+
+
+def test_the_cup_bound_is_the_one_the_nose_was_sent_to() -> None:
+    # Noise x3, misses, failures, false positives: the nose was sent to a far
+    # estimate between the cups and smelled the coffee; tracked after, the
+    # candidate's anchor went to the chocolate 0.19 m away, and the comparison's
+    # choice was bound to that percept and grasped.
+    _run(
+        9143,
+        noise_scale=3.0,
+        miss=0.3,
+        detection_failure=0.2,
+        false_positives=1.0,
+    )

@@ -1,0 +1,310 @@
+"""A disambiguation's candidates looked at again and sensed: where each one stands.
+
+:mod:`executor.verification.identify` tells the candidates of an ambiguous
+definite description apart; what it needs of where they stand is here:
+
+* sensing one candidate, after an approach or from where the robot stands,
+  its steps verification's (:func:`approach_and_sense`, :func:`confirm`), and
+  walking a sub-plan on agreeing readings (:func:`walk_agreeing`);
+* whether the camera still sees a candidate that smelled of clean air, where it
+  was found or where its latest estimate puts it (:func:`seen_where`);
+* the percept of the object the nose smelled, when the chosen candidate's
+  anchor has gone elsewhere since (:func:`at_smelled_place`), and the chosen
+  cup seen again at its place before it is bound, when a candidate was seen
+  away from where it was found (:func:`seen_at_place`);
+* the candidates' anchors made to claim no place when their objects may have
+  moved (:func:`release`), so that a replan finds them anew.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+import anchoring
+import planner
+from executor.core.outcome import StepFailure
+from executor.core.phases import PhasePort
+from executor.resolution import ResolutionError
+from executor.resolution.places import LOOKS, SAME_PLACE, near, planar
+from executor.verification.comparison import ReadingLog
+from executor.verification.readings import agreeing
+from executor.verification.sensors import Sensor
+from executor.verification.subproblem import SubProblem
+
+
+def seen_at_place(
+    port: PhasePort,
+    symbol: str,
+    sub: SubProblem,
+    ambiguous: anchoring.Ambiguous,
+    chosen: str,
+    percept: anchoring.Percept,
+) -> None:
+    """Check that the chosen candidate is still seen where it was sensed, if in doubt.
+
+    In doubt when its percept is of an image from before the robot last moved
+    (the sub-plan went on to the other candidates, then came back) and a
+    candidate was seen since :data:`~executor.resolution.places.SAME_PLACE`
+    or more from where it was found (:func:`_strayed`): that object was moved,
+    or its first estimate was off, and either way the place sensed may now
+    hold its look-alike (a person moves what the robot does not see). The
+    object must then be in an image of now at the percept's place (looked for
+    in up to :data:`~executor.resolution.places.LOOKS` fresh ones,
+    verification's looks). Bound as it is, the percept keeps the approach the
+    sub-plan made.
+
+    Raises:
+        ResolutionError: If nothing is seen there. The candidates' anchors
+            then claim no place (any of their objects may have been moved), so
+            that the replan finds them anew.
+    """
+    anchor = port.resolver.manager.anchors.get(chosen)
+    place = planar(percept)
+    if anchor is None or place is None or percept.timestamp >= anchor.time:
+        return
+    if not _strayed(port, sub, ambiguous):
+        return
+    resolver = port.resolver
+    category = port.table.types[chosen]
+    images = resolver.images
+    try:
+        if any(near(p, place) for p in resolver.acquire(category).percepts):
+            return
+        if resolver.look_at(category, place) is not None:
+            return
+    finally:
+        port.state.verification.spent(
+            acquisitions=resolver.images - images, looks=resolver.images - images
+        )
+    release(port, sub)
+    raise ResolutionError(
+        f"{symbol}: {chosen}, chosen, is no longer seen where it was sensed "
+        f"({place[0]:.2f}, {place[1]:.2f})"
+    )
+
+
+def at_smelled_place(
+    port: PhasePort,
+    symbol: str,
+    sub: SubProblem,
+    chosen: str,
+    percept: anchoring.Percept,
+    log: ReadingLog,
+) -> anchoring.Percept:
+    """Return the percept of the object the nose smelled as the chosen candidate.
+
+    The readings are of what stood where the candidate's anchor sent the nose
+    (``ReadingLog.places``); an anchor tracked since onto a percept
+    :data:`~executor.resolution.places.SAME_PLACE` or more from there (the
+    look-alike beside it, under a noisy camera) is not the object smelled.
+    Then the object is looked for at the smelled place in fresh images
+    (verification's looks): one percept there is it.
+
+    Raises:
+        ResolutionError: If none or two percepts lie there: which cup was
+            smelled is not known.
+    """
+    place = log.places.get(f"{sub.predicate} {chosen}")
+    if place is None or near(percept, np.asarray(place)):
+        return percept
+    resolver = port.resolver
+    category = port.table.types[chosen]
+    images = resolver.images
+    there: list[anchoring.Percept] = []
+    try:
+        for _ in range(LOOKS):
+            seen = resolver.acquire(category, fresh=True).percepts
+            there = [p for p in seen if near(p, np.asarray(place))]
+            if there:
+                break
+    finally:
+        port.state.verification.spent(
+            acquisitions=resolver.images - images, looks=resolver.images - images
+        )
+    if len(there) == 1:
+        return there[0]
+    raise ResolutionError(
+        f"{symbol}: {chosen} was smelled at ({place[0]:.2f}, {place[1]:.2f}), its "
+        f"anchor has gone to another percept since, and {len(there)} percepts "
+        "lie there now: which cup was smelled is not known"
+    )
+
+
+def _strayed(port: PhasePort, sub: SubProblem, ambiguous: anchoring.Ambiguous) -> bool:
+    """Return True if a candidate was last seen away from where it was found.
+
+    Its anchor's last percept lies :data:`~executor.resolution.places.SAME_PLACE`
+    or more from the percept it was found on (the same object stands within
+    it, look-alikes further apart).
+    """
+    for name, candidate in zip(sub.candidates, ambiguous.candidates, strict=True):
+        last = port.resolver.manager[name].percept
+        found = planar(candidate.percept)
+        if last is None or found is None or near(last, found):
+            continue
+        if planar(last) is not None:
+            return True
+    return False
+
+
+def release(port: PhasePort, sub: SubProblem) -> None:
+    """Let the candidates' anchors claim no place: their objects may have moved.
+
+    So that the replan's Find sees every object in view as a candidate anew.
+    """
+    for candidate in sub.candidates:
+        port.resolver.release(candidate)
+
+
+def candidate_ids(sub: SubProblem, ambiguous: anchoring.Ambiguous) -> dict[str, str]:
+    """Return candidate symbol -> the id of the percept it was found on."""
+    return {
+        n: c.percept.id
+        for n, c in zip(sub.candidates, ambiguous.candidates, strict=True)
+    }
+
+
+def still_seen(
+    port: PhasePort,
+    name: str,
+    ambiguous: anchoring.Ambiguous,
+    percept_id: str,
+    seen: dict[str, str | None],
+) -> bool:
+    """Return True if the camera sees an object where candidate ``name`` was found.
+
+    See :func:`seen_where`.
+    """
+    return seen_where(port, name, ambiguous, percept_id, seen) == FOUND
+
+
+#: Where :func:`seen_where` saw a candidate: where it was found...
+FOUND = "found"
+#: ...or only where its anchor's latest estimate places it.
+LATEST = "latest"
+
+
+def seen_where(
+    port: PhasePort,
+    name: str,
+    ambiguous: anchoring.Ambiguous,
+    percept_id: str,
+    seen: dict[str, str | None],
+) -> str | None:
+    """Return where the camera sees an object of candidate ``name`` now, or None.
+
+    :data:`FOUND`: at the place it was found; else :data:`LATEST`: where its
+    anchor's latest estimate puts it once the robot looked (an image from close
+    by can place a cup better than the far one it was found in), when that is
+    :data:`~executor.resolution.places.SAME_PLACE` or more away. The robot turns
+    toward each place and looks in fresh images (counted as verification's
+    looks); the candidate is anchored to what it sees there, so that an
+    approach goes where the object stands (after a move its anchor can have
+    taken a spurious percept elsewhere). Once per candidate; ``seen`` keeps the
+    answer.
+    """
+    if name not in seen:
+        percept = next(
+            c.percept for c in ambiguous.candidates if c.percept.id == percept_id
+        )
+        images = port.resolver.images
+        category = port.table.types[name]
+        where = None
+        found = planar(percept)
+        for label in (FOUND, LATEST):
+            place = found if label == FOUND else _estimate(port, name)
+            if place is None:
+                continue
+            if label == LATEST and found is not None:
+                if float(np.hypot(*(place - found))) < SAME_PLACE:
+                    continue
+            port.resolver.turn_toward(place)
+            there = port.resolver.look_at(category, place)
+            if there is not None:
+                port.resolver.bind(name, there)
+                where = label
+                break
+        port.state.verification.spent(looks=port.resolver.images - images)
+        seen[name] = where
+        if where is not None:
+            port.trace.emit(
+                "hypothesis",
+                port.time,
+                candidate=name,
+                kept="nothing to smell there, but the camera still sees it",
+                where=where,
+            )
+    return seen[name]
+
+
+def _estimate(port: PhasePort, name: str) -> np.ndarray | None:
+    """Return the planar position of candidate ``name``'s anchor now, or None."""
+    anchor = port.resolver.manager.anchors.get(name)
+    if anchor is None or anchor.position is None:
+        return None
+    return np.asarray(anchor.position[:2], dtype=float)
+
+
+def walk_agreeing(
+    port: PhasePort, plan: planner.Plan, sensing: Sequence[Sensor], log: ReadingLog
+) -> None:
+    """Walk ``plan`` with its sensing skills deciding on agreeing readings only."""
+    skills = {s.skill for s in sensing}
+    port.walk(plan, {n: agreeing(port.skills[n], log) for n in skills})
+
+
+def confirm(
+    port: PhasePort, atom: str, sensing: Sensor, log: ReadingLog
+) -> bool | None:
+    """Sense ``atom`` on its candidate, from where it is; None if it cannot be measured.
+
+    The sub-plan's goal left the robot near the candidate: it senses from there
+    (another approach would move the robot, and the plan's own later steps with
+    it).
+    """
+    return _verification(port, atom, sensing, log, approach=False)
+
+
+def approach_and_sense(
+    port: PhasePort, candidate: str, atom: str, sensing: Sensor, log: ReadingLog
+) -> bool | None:
+    """Go near a candidate the sub-plan did not smell and sense ``atom`` on it."""
+    del candidate  # named by the atom
+    return _verification(port, atom, sensing, log, approach=True)
+
+
+def _verification(
+    port: PhasePort, atom: str, sensing: Sensor, log: ReadingLog, approach: bool
+) -> bool | None:
+    """Sense ``atom`` (after an approach, if asked); None if it cannot be measured.
+
+    Its steps are verification's, counted apart from the plan's.
+    """
+    _, candidate = atom.split(" ", 1)
+    plan: planner.Node = planner.SenseNode(
+        sensing.step(candidate), (atom,), (((True,), None), ((False,), None))
+    )
+    if approach and "gonear" in port.skills:
+        plan = planner.ActionNode(f"gonear {candidate}", plan)
+    steps, images = port.state.steps, port.resolver.images
+    port.state.verification.sense()
+    try:
+        port.check(plan)
+        walk_agreeing(port, plan, [sensing], log)
+    except (StepFailure, ResolutionError) as error:
+        port.trace.emit(
+            "hypothesis",
+            port.time,
+            candidate=candidate,
+            unverified=str(error),
+        )
+        return None
+    finally:
+        port.state.verification.spent(
+            acquisitions=port.resolver.images - images, steps=port.state.steps - steps
+        )
+    value = port.state.observations.get(atom)
+    port.trace.emit("hypothesis", port.time, candidate=candidate, confirmed=value)
+    return value
