@@ -89,9 +89,16 @@ class Freshness:
         since then is a swap of the object ``symbol`` denotes.
         """
         self._state.evidence[symbol] = began
-        for other in self._resolver().manager.anchors:
-            if other.startswith((f"{symbol}-k", f"{symbol}-h")):
-                self.unseen.alias(symbol, other)
+        for other in self._candidates_of(symbol):
+            self.unseen.alias(symbol, other)
+
+    def _candidates_of(self, symbol: str) -> list[str]:
+        """Return the candidate symbols anchored while ``symbol`` was told apart."""
+        return [
+            other
+            for other in self._resolver().manager.anchors
+            if other.startswith((f"{symbol}-k", f"{symbol}-h"))
+        ]
 
     def stale(self, symbol: str) -> bool:
         """Return True if ``symbol``'s identity may have changed since it was sensed."""
@@ -134,7 +141,9 @@ class Freshness:
 
         Its verification, the atoms sensed or inferred of it and its sensed
         place go; the next resolution runs Find (and the phases) as the first
-        did. Counted in ``verification.rechecks``.
+        did. The candidates it was told from claim no place any more (their
+        objects may have moved as well), so that Find sees every object in view
+        again. Counted in ``verification.rechecks``.
         """
         verification = self._state.verification
         verification.verified.discard(symbol)
@@ -149,6 +158,9 @@ class Freshness:
         for atom in [a for a in observations if split_atom(a)[1] == (symbol,)]:
             observations.pop(atom, None)
         self._state.evidence.pop(symbol, None)
-        self._resolver().refind(symbol)
+        resolver = self._resolver()
+        for candidate in self._candidates_of(symbol):
+            resolver.release(candidate)
+        resolver.refind(symbol)
         verification.recheck()
         self._trace.emit("recheck", time, symbol=symbol, why=why)

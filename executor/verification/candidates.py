@@ -30,6 +30,7 @@ from executor.resolution import ResolutionError
 from executor.resolution.places import LOOKS, SAME_PLACE, near, planar
 from executor.verification.comparison import ReadingLog
 from executor.verification.readings import agreeing
+from executor.verification.search import consistent, xy
 from executor.verification.sensors import Sensor
 from executor.verification.subproblem import SubProblem
 
@@ -41,8 +42,10 @@ def seen_at_place(
     ambiguous: anchoring.Ambiguous,
     chosen: str,
     percept: anchoring.Percept,
-) -> None:
-    """Check that the chosen candidate is still seen where it was sensed, if in doubt.
+    sensing: Sensor,
+    log: ReadingLog,
+) -> anchoring.Percept:
+    """Return the chosen candidate's percept once it is seen where it was sensed.
 
     In doubt when its percept is of an image from before the robot last moved
     (the sub-plan went on to the other candidates, then came back) and a
@@ -52,36 +55,55 @@ def seen_at_place(
     hold its look-alike (a person moves what the robot does not see). The
     object must then be in an image of now at the percept's place (looked for
     in up to :data:`~executor.resolution.places.LOOKS` fresh ones,
-    verification's looks). Bound as it is, the percept keeps the approach the
-    sub-plan made.
+    verification's looks); bound as it is, the percept keeps the approach the
+    sub-plan made. Not there, an object the camera sees within the two
+    positions' uncertainty of it (:func:`executor.verification.search.consistent`:
+    the same cup placed off by a noisy camera, or a look-alike put there) is
+    smelled again, and taken only if it reads the predicate again.
 
     Raises:
-        ResolutionError: If nothing is seen there. The candidates' anchors
-            then claim no place (any of their objects may have been moved), so
-            that the replan finds them anew.
+        ResolutionError: If nothing is seen there, or what is seen does not
+            read the predicate again. The candidates' anchors then claim no
+            place (any of their objects may have been moved), so that the
+            replan finds them anew.
     """
     anchor = port.resolver.manager.anchors.get(chosen)
     place = planar(percept)
     if anchor is None or place is None or percept.timestamp >= anchor.time:
-        return
+        return percept
     if not _strayed(port, sub, ambiguous):
-        return
+        return percept
     resolver = port.resolver
     category = port.table.types[chosen]
     images = resolver.images
+    nearby: list[anchoring.Percept] = []
     try:
-        if any(near(p, place) for p in resolver.acquire(category).percepts):
-            return
+        seen = resolver.acquire(category).percepts
+        if any(near(p, place) for p in seen):
+            return percept
         if resolver.look_at(category, place) is not None:
-            return
+            return percept
+        seen = resolver.acquire(category).percepts
+        nearby = sorted(
+            (p for p in seen if consistent(p, percept)),
+            key=lambda p: float(np.hypot(*(xy(p) - place))),
+        )
     finally:
         port.state.verification.spent(
             acquisitions=resolver.images - images, looks=resolver.images - images
         )
+    if nearby:
+        atom = f"{sub.predicate} {chosen}"
+        resolver.bind(chosen, nearby[0])
+        if approach_and_sense(port, chosen, atom, sensing, log):
+            again = resolver.manager[chosen].percept
+            if again is not None:
+                return again
     release(port, sub)
     raise ResolutionError(
         f"{symbol}: {chosen}, chosen, is no longer seen where it was sensed "
         f"({place[0]:.2f}, {place[1]:.2f})"
+        + ("" if not nearby else ", and the cup seen nearest it does not read so")
     )
 
 

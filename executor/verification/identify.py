@@ -131,8 +131,9 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     if percept is None:
         raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
     percept = at_smelled_place(port, symbol, sub, chosen, percept, log)
-    seen_at_place(port, symbol, sub, ambiguous, chosen, percept)
-    port.state.observations[f"{sub.predicate} {symbol}"] = True
+    percept = seen_at_place(
+        port, symbol, sub, ambiguous, chosen, percept, sensing[0], log
+    )
     port.trace.emit(
         "anchoring",
         port.time,
@@ -142,6 +143,7 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     )
     port.resolver.places.pin(symbol, percept)
     anchor = port.resolver.bind(symbol, percept)
+    port.state.observations[f"{sub.predicate} {symbol}"] = True
     port.state.verification.verified.add(symbol)
     return anchor
 

@@ -156,9 +156,10 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
                     "expected, nor anywhere looked (gone, or out of sight)"
                 )
             chosen = _inferred(port, symbol, predicate, smelled, log, reason)
-            port.state.observations[f"{predicate} {symbol}"] = True
             port.resolver.places.pin(symbol, chosen)
-            return port.resolver.bind(symbol, chosen)
+            bound = port.resolver.bind(symbol, chosen)
+            port.state.observations[f"{predicate} {symbol}"] = True
+            return bound
         # A definite description holds of one object: the others of its class
         # are looked for (and sensed) before one sensed true is taken for it.
         candidates = search(port, symbol, tried, SEARCH_ROUNDS)
@@ -190,17 +191,21 @@ def _unique(
     and the others were sensed not to hold (``every_one``, none left
     undecided); otherwise the atom is *inferred*, so reported: an object never
     sensed could be the referent too. Two sensed to hold are compared (the
-    grounding's margin), as a disambiguation's are.
+    grounding's margin), as a disambiguation's are; so is one whose readings
+    held but whose place was not sure (a look-alike beside it): it may be the
+    referent as well, and the comparison must choose one of those placed.
 
     Raises:
-        ResolutionError: If two hold and their readings are not told apart.
+        ResolutionError: If two hold and their readings are not told apart,
+            or the comparison chooses one whose place is not sure.
     """
     atom = f"{predicate} {symbol}"
     name, chosen = held[0]
-    if len(held) > 1:
+    unplaced = [s for s in smelled if s.verdict is True]
+    if len(held) > 1 or unplaced:
         cause = (
-            f"{symbol}: {len(held)} candidates read {predicate}, but a definite "
-            "description denotes one"
+            f"{symbol}: {len(held) + len(unplaced)} candidates read {predicate}, "
+            "but a definite description denotes one"
         )
         category = port.resolver.category_of(symbol)
         margin = margin_of(port.table, predicate, category)
@@ -209,13 +214,19 @@ def _unique(
         names = [n for n, _ in held] + [s.name for s in smelled]
         degrees = {n: log.degrees.get(f"{predicate} {n}", []) for n in names}
         name = decide_by_comparison(port, symbol, predicate, degrees, margin, cause)
+        if name not in {n for n, _ in held}:
+            raise ResolutionError(
+                f"{cause}; {name}, whose readings beat the others', was not "
+                "placed: another object seen may be the one sensed"
+            )
         chosen = next((p for n, p in held if n == name), chosen)
         port.state.verification.inferred.add(atom)
     elif not every_one or any(s.verdict is None for s in smelled):
         port.state.verification.inferred.add(atom)
-    port.state.observations[atom] = True
     port.resolver.places.pin(symbol, chosen)
-    return port.resolver.bind(symbol, chosen)
+    bound = port.resolver.bind(symbol, chosen)
+    port.state.observations[atom] = True
+    return bound
 
 
 @dataclass(frozen=True, slots=True)
@@ -366,7 +377,9 @@ def _sensed_there(
     if chosen is None:
         unverified = "nothing seen where it was sensed"
     elif rivals(port, name, chosen, place):
-        unverified = "another object seen may be the one sensed (a look-alike beside it)"
+        unverified = (
+            "another object seen may be the one sensed (a look-alike beside it)"
+        )
         chosen = None
     else:
         return chosen

@@ -81,3 +81,21 @@ def test_the_cup_bound_is_the_one_the_nose_was_sent_to() -> None:
         detection_failure=0.2,
         false_positives=1.0,
     )
+
+
+def test_a_cup_found_anew_is_not_hidden_by_its_candidates_anchors() -> None:
+    # Noise x2, misses: the cup of coffee, sensed, was seen 0.17 m off its
+    # sensed place from the next stand-off and refused; found anew, it was
+    # left out of Find because the disambiguation's candidates still claimed
+    # its place, and the run searched the room and failed.
+    row = _run(9122, noise_scale=2.0, miss=0.3)
+    assert row["outcome"] == "true_success", row
+    assert row["verification"]["rechecks"] == 1, row
+
+
+def test_a_cup_read_coffee_where_it_could_not_be_placed_is_not_ruled_out() -> None:
+    # Noise x4, one cup in view after a failed grasp: the coffee read "coffee"
+    # three times but nothing was seen where it was smelled; the chocolate,
+    # read "coffee" as well, was taken for the only one and reported sensed.
+    row = _run(9100, noise_scale=4.0)
+    assert not row["success"], row
