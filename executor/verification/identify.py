@@ -252,6 +252,9 @@ def _unique(
     not told apart (:func:`_told_apart`). One that smells of nothing while the
     camera still sees it there is sensed once more; smelling of nothing again,
     it is not ruled out, so the chosen one is not shown to be the only one.
+    One that smells of nothing where the camera sees nothing either is taken
+    for a spurious percept, and the chosen one's predicate is then *inferred*
+    (unique only if that percept was spurious), never sensed.
 
     Raises:
         ResolutionError: If another candidate holds too and the comparison
@@ -259,7 +262,7 @@ def _unique(
     """
     predicate = sub.predicate
     others = [c for c in sub.candidates if c != chosen]
-    away = False
+    away = unseen = False
     seen: dict[str, str | None] = {}
     ids = candidate_ids(sub, ambiguous)
     for other in others:
@@ -270,14 +273,20 @@ def _unique(
         if not log.vacant(atom):
             continue
         where = seen_where(port, other, ambiguous, ids[other], seen)
-        if where is not None:
-            approach_and_sense(port, other, atom, sensing, log)
-            if port.state.observations.get(atom) is None:
-                raise ResolutionError(
-                    f"{symbol}: {other}, which the camera still sees, smelled of "
-                    f"nothing twice: {chosen}, read {predicate}, is not shown to be "
-                    "the only one"
-                )
+        if where is None:
+            # Taken for a spurious percept: nothing smelled there, nothing seen
+            # there. A cup the camera missed from here (placed far off from
+            # afar) is not ruled out so: the chosen one is unique only if it
+            # was spurious, which is inferred, not sensed.
+            unseen = True
+            continue
+        approach_and_sense(port, other, atom, sensing, log)
+        if port.state.observations.get(atom) is None:
+            raise ResolutionError(
+                f"{symbol}: {other}, which the camera still sees, smelled of "
+                f"nothing twice: {chosen}, read {predicate}, is not shown to be "
+                "the only one"
+            )
     both = [o for o in others if port.state.observations.get(f"{predicate} {o}")]
     if both:
         cause = (
@@ -290,6 +299,8 @@ def _unique(
         chosen = _by_comparison(port, symbol, predicate, left, log, margin, cause)
     else:
         _told_apart(port, symbol, predicate, chosen, others, sensing, log, margin)
+        if unseen:
+            port.state.verification.inferred.add(f"{predicate} {symbol}")
     if away or both:
         _go_back(port, chosen)
     return chosen
@@ -416,6 +427,9 @@ def _settle(
     if true:
         others = [c for c in left if c != true[0]]
         _told_apart(port, symbol, predicate, true[0], others, sensing, log, margin)
+        if len(left) < len(sub.candidates):
+            # Unique only if the pruned ones were spurious percepts: inferred.
+            port.state.verification.inferred.add(f"{predicate} {symbol}")
         return true[0]
     open_ = [c for c, v in values.items() if v is None]
     others_false = len(left) - 1 == sum(v is False for v in values.values())

@@ -122,7 +122,8 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
         raise ResolutionError(f"{symbol}: a partial match without a percept")
     if predicate is None:
         return _search_only(port, symbol, anchor, missing)
-    tried: list[np.ndarray] = []
+    tried: list[np.ndarray] = []  # one place per candidate sensed
+    covered: list[np.ndarray] = []  # where the camera placed them from close by
     candidates = [anchor.percept, *others_in_view(port, symbol, [anchor.percept])]
     searched = False
     log = ReadingLog()
@@ -131,10 +132,12 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
     known = len(_known(port, symbol))
     while True:
         for percept in candidates:
-            if at_any(percept, tried):
+            if at_any(percept, tried + covered):
                 continue
             tried.append(xy(percept))
             chosen = _sense(port, symbol, percept, predicate, sensing[0], log)
+            name = f"{symbol}-h{port.state.verification.sensed}"
+            covered += _placed(port, name, tried[-1])
             if isinstance(chosen, Smelled):
                 smelled.append(chosen)
             elif chosen is not None:
@@ -162,8 +165,24 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
             return bound
         # A definite description holds of one object: the others of its class
         # are looked for (and sensed) before one sensed true is taken for it.
-        candidates = search(port, symbol, tried, SEARCH_ROUNDS)
+        candidates = search(port, symbol, tried, SEARCH_ROUNDS, covered)
         searched = True
+
+
+def _placed(port: PhasePort, name: str, found: np.ndarray) -> list[np.ndarray]:
+    """Return where candidate ``name``'s anchor placed its object from close by.
+
+    Seen from close by while it was sensed, a cup is placed better than from
+    afar: a search's percept there is the same cup, not another candidate.
+    Only a place within :data:`~executor.resolution.places.SAME_PLACE` of
+    where it was ``found`` counts (else the anchor may have gone onto the
+    look-alike beside it, which must still be sensed); [] for none.
+    """
+    anchor = port.resolver.manager.anchors.get(name)
+    if anchor is None or anchor.percept is None or not at_any(anchor.percept, [found]):
+        return []
+    place = xy(anchor.percept)
+    return [place] if np.all(np.isfinite(place)) else []
 
 
 def _known(port: PhasePort, symbol: str) -> list[str]:

@@ -48,13 +48,25 @@ def others_in_view(
 
 
 def search(
-    port: PhasePort, symbol: str, tried: Sequence[np.ndarray], rounds: int = 1
+    port: PhasePort,
+    symbol: str,
+    tried: Sequence[np.ndarray],
+    rounds: int = 1,
+    covered: Sequence[np.ndarray] = (),
 ) -> list[anchoring.Percept]:
     """Look again, then toward where the other objects of the class are expected.
 
     Up to ``rounds`` times, while a round finds nothing new and fewer places
     were seen than the world model has objects of the class (each image may
     miss an object).
+
+    Args:
+        port: The phases' port.
+        symbol: The symbol whose candidates are searched for.
+        tried: One place per object tried (they count the objects seen).
+        rounds: Rounds at most.
+        covered: Further places of the objects tried (where the camera placed
+            them from close by): a percept there is no new candidate either.
 
     Returns:
         The new candidates (not where a tried one was), best first per image.
@@ -64,6 +76,7 @@ def search(
     port.trace.emit("hypothesis", port.time, symbol=symbol, search=True)
     found: list[anchoring.Percept] = []
     places = list(tried)
+    elsewhere = list(covered)
     targets = [None] + [
         where.mean
         for other, where in sorted(resolver.expected.items())
@@ -75,7 +88,7 @@ def search(
                 resolver.turn_toward(target)
             resolver.acquire(category, fresh=True)
             for percept in others_in_view(port, symbol, []):
-                if not at_any(percept, places):
+                if not at_any(percept, places + elsewhere):
                     found.append(percept)
                     places.append(xy(percept))
         if found or len(places) >= len(targets) - 1:

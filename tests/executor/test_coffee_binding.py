@@ -99,3 +99,20 @@ def test_a_cup_read_coffee_where_it_could_not_be_placed_is_not_ruled_out() -> No
     # read "coffee" as well, was taken for the only one and reported sensed.
     row = _run(9100, noise_scale=4.0)
     assert not row["success"], row
+
+
+def test_a_cup_seen_again_beside_its_close_estimate_is_not_a_second_candidate() -> None:
+    # Noise x2, misses, failures: one cup in view, smelled "coffee"; the search
+    # saw it again 0.16 m from where it was found from afar (0.10 m from where
+    # the camera placed it from close by) and took it for the other cup: two
+    # candidates read coffee, not told apart, and the run failed.
+    row = _run(9132, noise_scale=2.0, miss=0.3, detection_failure=0.2)
+    assert row["outcome"] == "true_success", row
+
+
+def test_a_cup_unique_only_beside_one_taken_for_spurious_is_not_sensed() -> None:
+    # Noise x4: the chocolate read "coffee"; the cup of coffee, placed far off
+    # from afar, smelled of clean air there and was not seen at either of its
+    # places, so it was taken for a spurious percept and the chocolate
+    # reported sensed to be the cup of coffee (a false claim).
+    _run(9125, noise_scale=4.0)
