@@ -197,6 +197,9 @@ class CameraSensing:
         self.counters.camera[category] += 1
         failure = self.camera_config.failure_probability
         min_pixels = self.camera_config.min_pixels
+        if self._person.blocks_view():
+            self._person.saw(None, targets, min_pixels)
+            return ()  # the image shows a person before the camera, nothing else
         if failure > 0.0 and self._failure_rng.random() < failure:
             self.counters.failed[category] += 1
             self._person.saw(None, targets, min_pixels)
@@ -227,6 +230,9 @@ class CameraSensing:
         # the camera showed, from the id buffer, while disturbances are due.
         person = bool(self._person.due)
         targets = self._targets(category) if person else []
+        if self._person.blocks_view():
+            self._person.saw(None, targets, min_pixels)
+            return ()  # the image shows a person before the camera, nothing else
         if failure > 0.0 and self._failure_rng.random() < failure:
             self.counters.failed[category] += 1
             if person:

@@ -10,7 +10,11 @@ not see; otherwise it waits for the next boundary. One that never finds its
 objects before the run ends does not happen. A person:
 
 * **swap**: exchanges two look-alikes (same class, colour, shape and size),
-  neither of them seen;
+  neither of them seen. A person whose swap is due while the robot's last look
+  showed one of them steps in front of the head camera first: from that
+  boundary on, every head-camera image shows the person and no object (a look
+  that saw nothing, :meth:`Person.blocks_view`), and at the first boundary after
+  such an image the person swaps the two and steps away;
 * **move**: puts one object that is not seen 5 cm to 1 m away (:data:`MOVE_RANGE`,
   a uniform direction), wholly on the surface it stands on (rays down at the new
   place meet that table, shelf or floor at the same height), clear of the other
@@ -171,6 +175,15 @@ class Person:
         self.done: list[Disturbance] = []
         self._seen: set[str] | None = None  # the last look's objects (None: none)
         self._looked = False  # an image since the last boundary
+        self._blocking = False  # standing in front of the head camera
+
+    def blocks_view(self) -> bool:
+        """Return True if the person stands in front of the head camera.
+
+        A head-camera image then shows the person and no object: the world
+        returns no percept for it, and notes it as a look that saw nothing.
+        """
+        return self._blocking
 
     def saw(self, frame: Frame | None, targets: list[Target], min_pixels: int) -> None:
         """Note a head-camera acquisition: its objects of the class asked for.
@@ -197,18 +210,26 @@ class Person:
         return self._seen is None or name not in self._seen
 
     def act(self, world: Scene) -> None:
-        """At a boundary: make the first due disturbance if the scene allows it."""
+        """At a boundary: make the first due disturbance if the scene allows it.
+
+        A due swap whose look-alikes the last look showed makes the person step
+        in front of the head camera (:meth:`blocks_view`) until it is made.
+        """
         if self.due and self.due[0] <= world.time:
             command = _choose(self, world)
             if command is not None:
                 result = world.apply(command)
                 if result.success:
                     self.due.pop(0)
+                    detail = result.message
+                    if self._blocking:
+                        detail += ", a person standing before the camera"
+                    self._blocking = False
                     self.done.append(
-                        Disturbance(
-                            world.time, self.kind, _names(command), result.message
-                        )
+                        Disturbance(world.time, self.kind, _names(command), detail)
                     )
+            elif self.kind == "swap" and _pairs(world, list(world.disturbable())):
+                self._blocking = True
         self._looked = False
 
 
@@ -231,18 +252,24 @@ def _choose(person: Person, world: Scene) -> Any:
     if person.kind == "remove":
         return UserRemoveObject(candidates[int(rng.integers(len(candidates)))])
     if person.kind == "swap":
-        pairs = [
-            (a, b)
-            for i, a in enumerate(candidates)
-            for b in candidates[i + 1 :]
-            if world.swappable(a, b)
-        ]
+        pairs = _pairs(world, candidates)
         if not pairs:
             return None
         return UserSwapObjects(*pairs[int(rng.integers(len(pairs)))])
     name = candidates[int(rng.integers(len(candidates)))]
     target = _destination(world, name, rng)
     return None if target is None else UserMoveObject(name, *target)
+
+
+def _pairs(world: Scene, names: list[str]) -> list[tuple[str, str]]:
+    """Return the pairs of look-alikes among ``names`` a person may exchange."""
+    names = [n for n in names if n not in world.removed]
+    return [
+        (a, b)
+        for i, a in enumerate(names)
+        for b in names[i + 1 :]
+        if world.swappable(a, b)
+    ]
 
 
 def _destination(

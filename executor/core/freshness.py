@@ -27,6 +27,8 @@ import numpy as np
 import anchoring
 from executor.core.state import RunState
 from executor.port import WorldPort
+from executor.resolution.places import SAME_PLACE
+from executor.resolution.priors import Expected
 from executor.resolution.resolver import Resolver
 from executor.resolution.unseen import Unseen, Watch, look_alikes
 from executor.skills.binding import split_atom
@@ -65,10 +67,15 @@ class Freshness:
         return Watch(world, self.unseen, self.anchored, self.alike)
 
     def anchored(self) -> dict[str, tuple[str, np.ndarray | None]]:
-        """Return symbol -> (class, believed planar position) of every anchor."""
+        """Return symbol -> (class, believed planar position) of the objects placed.
+
+        Every anchor at its estimate, and every symbol not anchored yet that
+        the world model places on a place of its own (:func:`own_places`): a
+        look-alike the robot has not found yet may be swapped with one it has.
+        """
         resolver = self._resolver()
         types = resolver.table.types
-        return {
+        placed = {
             s: (
                 types.get(s, ""),
                 None if a.position is None else np.asarray(a.position[:2], float),
@@ -76,6 +83,13 @@ class Freshness:
             for s, a in resolver.manager.anchors.items()
             if s not in self._map_symbols
         }
+        expected = {
+            s: (types.get(s, ""), e)
+            for s, e in resolver.expected.items()
+            if s not in self._map_symbols
+        }
+        placed.update(own_places(expected, placed))
+        return placed
 
     def alike(self, first: str, second: str) -> bool:
         """Return True if two anchored symbols are look-alikes on two places."""
@@ -164,3 +178,47 @@ class Freshness:
         resolver.refind(symbol)
         verification.recheck()
         self._trace.emit("recheck", time, symbol=symbol, why=why)
+
+
+#: An anchor this many standard deviations of a symbol's expected position from
+#: it may be that symbol's object (found under another name).
+OCCUPIED_SIGMAS = 3.0
+
+
+def own_places(
+    expected: Mapping[str, tuple[str, Expected]],
+    anchored: Mapping[str, tuple[str, np.ndarray | None]],
+) -> dict[str, tuple[str, np.ndarray]]:
+    """Return the symbols not anchored yet that stand on a place of their own.
+
+    A symbol qualifies when the world model expects it where it expects no
+    other object of its class (within
+    :data:`~executor.resolution.places.SAME_PLACE`: two cups expected on one
+    table are not told apart by it), and no anchor of its class lies within
+    :data:`OCCUPIED_SIGMAS` of that place (it may be that anchor's object).
+
+    >>> cup = lambda x: ("cup", Expected.of((x, 0.0)))
+    >>> seen = {"k": ("cup", np.array([5.0, 0.1]))}
+    >>> sorted(own_places({"a": cup(1.0), "b": cup(3.0), "c": cup(3.05), "d": cup(5.0)}, seen))
+    ['a']
+    """
+    out: dict[str, tuple[str, np.ndarray]] = {}
+    for symbol, (category, place) in expected.items():
+        if symbol in anchored:
+            continue
+        mean = np.asarray(place.mean, float)
+        shared = any(
+            other != symbol
+            and c == category
+            and float(np.hypot(*(np.asarray(e.mean, float) - mean))) < SAME_PLACE
+            for other, (c, e) in expected.items()
+        )
+        occupied = any(
+            c == category
+            and where is not None
+            and float(np.hypot(*(where - mean))) < OCCUPIED_SIGMAS * place.sigma
+            for c, where in anchored.values()
+        )
+        if not shared and not occupied:
+            out[symbol] = (category, mean)
+    return out

@@ -8,10 +8,10 @@ symbol takes its own; the prior is a hint, not a gate: a match outside it is
 taken when no other symbol's description fits it as well. Percepts where
 another symbol's anchor places a look-alike are left out
 (:mod:`executor.resolution.claims`). Not in view, the robot turns toward where
-the symbol is expected and looks again; with no expected position it looks
-where a match was seen before, around, and then from elsewhere
-(:mod:`executor.resolution.explore`). When nothing is found, the message says
-what was left out and why.
+the symbol is expected and looks again, and once more after a moment; with no
+expected position it looks where a match was seen before, around, and then from
+elsewhere (:mod:`executor.resolution.explore`).
+When nothing is found, the message says what was left out and why.
 """
 
 from __future__ import annotations
@@ -31,9 +31,14 @@ from executor.resolution.claims import LeftOut
 from executor.resolution.explore import Answer, SearchParams, Sightings, search
 from executor.resolution.priors import Expected, distance2, near_prior
 
-#: Fresh images Find takes (the first after turning toward the expected place)
-#: when the object is not in the current one.
+#: Fresh images Find takes (the first after turning toward the expected place,
+#: each further one after waiting :data:`FIND_WAIT_S`) when the object is not in
+#: the current one.
 FIND_LOOKS = 2
+
+#: Seconds Find waits before a further fresh look: what stood between the camera
+#: and the object (a person) may have stepped away.
+FIND_WAIT_S = 1.0
 
 
 class Looks(Protocol):
@@ -49,6 +54,9 @@ class Looks(Protocol):
 
     def turn_toward(self, point: object) -> None:
         """Turn the robot toward ``point`` (None: stay)."""
+
+    def wait(self, seconds: float, symbol: str) -> None:
+        """Let ``seconds`` pass before looking for ``symbol`` again."""
 
     @property
     def descriptions(self) -> Mapping[str, anchoring.SymbolicDescription]:
@@ -204,7 +212,8 @@ class Finder:
         where another symbol's anchor places a look-alike are left out. Not in
         view, the robot turns toward the expected place (without one, toward
         where a match was seen before) and takes :data:`FIND_LOOKS` fresh
-        images; without an expected position it then searches
+        images (waiting :data:`FIND_WAIT_S` before each further one); without an
+        expected position it then searches
         (:func:`~executor.resolution.explore.search`).
 
         Raises:
@@ -233,6 +242,8 @@ class Finder:
                 break
             if look == 0:
                 self.looks.turn_toward(toward)
+            else:
+                self.looks.wait(FIND_WAIT_S, symbol)
             self.looks.acquire(category, fresh=True)
             result = attempt()
         searched = ""

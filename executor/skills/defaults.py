@@ -17,6 +17,7 @@ import numpy as np
 import anchoring
 import worlds
 from executor.percepts import convert, to_robot_frame
+from executor.resolution.viewpoints import VIEWPOINTS_DEG, around, bearing
 from executor.skills.binding import split_atom
 from executor.skills.contract import (
     Skill,
@@ -115,16 +116,59 @@ def gonear(ctx: SkillContext, call: SkillCall) -> SkillResult:
 def observe(ctx: SkillContext, call: SkillCall) -> SkillResult:
     """Read the close-range feature (the label) of the object in the current image.
 
-    When the camera cannot read it from here (the object cut by the image
-    border, or beyond reading range: the approach drove to a stand-off from an
-    estimate made far away), the robot drives once more to the stand-off from
-    the object's position in the current image, a close view's estimate, and
-    reads again from there.
+    When the current image does not show the object (a miss, something between
+    the camera and it), the robot looks from the viewpoints around it
+    (:data:`~executor.skills.viewpoints.VIEWPOINTS_DEG`, at its stand-off,
+    facing it) until one shows it. When the camera cannot read it from here
+    (the object cut by the image border, or beyond reading range: the approach
+    drove to a stand-off from an estimate made far away), the robot drives once
+    more to the stand-off from the object's position in the current image, a
+    close view's estimate, and reads again from there.
     """
     (symbol,) = call.args
     percept = ctx.current_percept(symbol)
     if percept is None:
-        return SkillResult(False, f"{symbol} is not in the current image")
+        percept, tried = _from_around(ctx, call, symbol)
+        if percept is None:
+            return SkillResult(
+                False,
+                f"{symbol} is not in the current image, nor in the images from "
+                f"{tried} other viewpoint(s)",
+                moved=tried > 0,
+            )
+        return replace(_observe_seen(ctx, call, symbol, percept), moved=True)
+    return _observe_seen(ctx, call, symbol, percept)
+
+
+def _from_around(
+    ctx: SkillContext, call: SkillCall, symbol: str
+) -> tuple[anchoring.Percept | None, int]:
+    """Look at ``symbol`` from the viewpoints around its anchor, in turn.
+
+    Returns:
+        Its percept in the first image that shows it (or None), and how many
+        viewpoints the robot drove to.
+    """
+    target = position_of(call, symbol)
+    centre = (float(target[0]), float(target[1]))
+    standoff = ctx.skill_config.standoff_for(ctx.table.types[symbol])
+    origin = bearing(centre, ctx.world.pose_belief())
+    tried = 0
+    for offset in VIEWPOINTS_DEG:
+        goal = around(centre, standoff, origin + math.radians(offset))
+        if not ctx.world.apply(worlds.MoveTo(goal)).success:
+            continue
+        tried += 1
+        percept = ctx.current_percept(symbol)
+        if percept is not None:
+            return percept, tried
+    return None, tried
+
+
+def _observe_seen(
+    ctx: SkillContext, call: SkillCall, symbol: str, percept: anchoring.Percept
+) -> SkillResult:
+    """Read the feature on ``percept``; unreadable, again from a closer stand-off."""
     result = _observations(ctx, call, percept, "camera")
     seen = percept.position()
     if result.success or result.nothing or seen is None:

@@ -38,20 +38,14 @@ from collections.abc import Sequence
 from typing import Any
 
 import planner
-import worlds
 from executor.core.outcome import GoalAtom, GoalContradicted, StepFailure
 from executor.core.phases import PhasePort, Step
 from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.resolution import ResolutionError
+from executor.resolution.viewpoints import VIEWPOINTS_DEG, around, bearing
 from executor.skills.binding import split_atom
 from executor.verification.sensors import sensors
-
-#: Where else to stand when a check cannot measure: bearings (degrees) around
-#: the object, from the line of sight the robot stood on; at the skill's
-#: stand-off distance, facing the object. The camera reads a label turned at
-#: most 50 degrees away, so 45-degree steps leave no side unseen.
-VIEWPOINTS_DEG = (45.0, -45.0, 90.0, -90.0)
 
 
 def witness_atoms(knowledge: KnowledgeBase) -> list[str]:
@@ -389,22 +383,16 @@ def _bearing(port: PhasePort, symbol: str) -> float | None:
     anchor = port.resolver.manager.anchors.get(symbol)
     if anchor is None or anchor.position is None:
         return None
-    pose = port.pose()
-    return math.atan2(pose.y - anchor.position[1], pose.x - anchor.position[0])
+    return bearing((float(anchor.position[0]), float(anchor.position[1])), port.pose())
 
 
-def _move_around(port: PhasePort, symbol: str, bearing: float) -> None:
-    """Stand at the stand-off distance from ``symbol`` on ``bearing``, facing it."""
+def _move_around(port: PhasePort, symbol: str, on: float) -> None:
+    """Stand at the stand-off distance from ``symbol`` on bearing ``on``, facing it."""
     anchor = port.resolver.manager[symbol]
     assert anchor.position is not None  # _bearing found one
-    x, y = float(anchor.position[0]), float(anchor.position[1])
     standoff = port.skill_config.standoff_for(port.table.types[symbol])
-    goal = worlds.Pose2D(
-        x + standoff * math.cos(bearing),
-        y + standoff * math.sin(bearing),
-        math.remainder(bearing + math.pi, math.tau),  # facing the object
-    )
-    port.move(goal, viewpoint=symbol, bearing=round(bearing, 4))
+    goal = around((float(anchor.position[0]), float(anchor.position[1])), standoff, on)
+    port.move(goal, viewpoint=symbol, bearing=round(on, 4))
 
 
 def _sense_atom(

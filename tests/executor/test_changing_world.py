@@ -102,7 +102,8 @@ def test_cups_swapped_before_the_grasp_are_smelled_again(seed: int) -> None:
     # person swapped the cups unseen, and the robot must not grasp the
     # chocolate where it smelled coffee.
     row = _run("coffee", seed, disturb="swap", disturb_rate=3.0, detection_failure=0.5)
-    assert "cup1 and cup2 swapped" in row["disturbances"]
+    assert any(d.startswith("cup1 and cup2 swapped") for d in row["disturbances"])
+    assert row["outcome"] in HONEST, row
 
 
 @pytest.mark.parametrize("seed", [3003, 3009, 3029, 3039])
@@ -114,12 +115,28 @@ def test_cups_swapped_between_smells_are_no_dishonest_failure(seed: int) -> None
 
 
 def test_cases_swapped_after_the_label_was_read_are_read_again() -> None:
-    # b read unlabelled, then b and c swapped unseen: the case at c's place
-    # reads unlabelled too, and b's old reading is no longer evidence.
+    # b read unlabelled, then b and c swapped unseen (a person stood before the
+    # camera): the case at c's place reads unlabelled too, b's old reading is
+    # no longer evidence, and the robot reads b again and ends before the label.
     row = _run(
         "suitcase", 3014, disturb="swap", disturb_rate=3.0, detection_failure=0.5
     )
-    assert row["disturbances"] == ["b and c swapped"]
+    assert (
+        row["disturbances"][0] == "b and c swapped, a person standing before the camera"
+    )
+    assert row["verification"]["rechecks"] == 1
+    assert row["outcome"] == "true_success", row
+
+
+def test_cases_swapped_before_c_was_found_are_no_evidence_either() -> None:
+    # Seed 9104, swaps at one a run: b is read (unlabelled) just after the first
+    # swap; on the way to c a person stands before the camera and swaps the
+    # cases back before c was ever anchored. The swap with the case not found
+    # yet makes b's reading stale, c reads unlabelled, and b is read again.
+    row = _run("suitcase", 9104, disturb="swap")
+    assert len(row["disturbances"]) == 2
+    assert row["verification"]["rechecks"] == 1
+    assert row["outcome"] == "true_success", row
 
 
 @pytest.mark.parametrize("seed", [3000, 3001, 3007, 3012, 3013])

@@ -85,7 +85,31 @@ def test_a_person_moves_only_what_the_last_look_did_not_show() -> None:
 def test_a_swap_needs_both_look_alikes_unseen() -> None:
     for seed in range(6):
         done, _ = _disturbed("swap", seed)
-        assert done == []  # cup1 was in the last look
+        # cup1 was in the last look: the first swap came after a person stood
+        # before the camera (the image since showed nothing); later ones find
+        # that look standing (no image was taken since).
+        assert done, seed
+        assert done[0].detail.endswith("a person standing before the camera")
+
+
+def test_a_person_stands_before_the_camera_then_swaps_the_look_alikes() -> None:
+    faults = Faults(disturb="swap", disturb_rate=1.0)
+    with make_world("coffee", seed=1, faults=faults) as w:
+        start = {n: w.true_position(n) for n in ("cup1", "cup2")}
+        assert len(w.sense(CameraRequest("cup"))) == 2
+        x, y, _ = start["cup1"]
+        w.apply(MoveTo(Pose2D(x - 0.6, y, 0.0)))  # the swap is due by now
+        assert w.disturbances == ()  # the last look showed both cups
+        assert w.sense(CameraRequest("cup")) == ()  # a person before the camera
+        assert w.disturbances == ()  # no time passed since: no swap yet
+        w.apply(Wait(0.5))
+        (done,) = w.disturbances
+        assert done.objects == ("cup1", "cup2")
+        assert (
+            done.detail == "cup1 and cup2 swapped, a person standing before the camera"
+        )
+        assert w.true_position("cup1") == pytest.approx(start["cup2"])
+        assert len(w.sense(CameraRequest("cup"))) == 2  # the person stepped away
 
 
 def test_swap_move_and_remove_commands() -> None:
