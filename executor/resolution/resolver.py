@@ -458,13 +458,7 @@ class Resolver:
     def wait(self, seconds: float, symbol: str) -> None:
         """Let ``seconds`` of world time pass (the robot stands still), and trace it."""
         self.world.apply(worlds.Wait(seconds))
-        self.trace.emit(
-            "event",
-            self.world.time,
-            event="robot_waited",
-            symbol=symbol,
-            seconds=seconds,
-        )
+        self.trace.emit("event", self.world.time, event="robot_waited", symbol=symbol)
 
     def turn_toward(self, point: object) -> None:
         """Turn the robot on the spot toward ``point`` (x, y); None: stay."""
