@@ -45,6 +45,7 @@ from executor.skills.contract import Skill
 from executor.verification.comparison import (
     ReadingLog,
     band_of,
+    compare,
     decide_by_comparison,
     margin_of,
     mean_agrees,
@@ -214,9 +215,14 @@ def _unique(
     held but whose place was not sure (a look-alike beside it): it may be the
     referent as well, and the comparison must choose one of those placed.
 
+    One left undecided must trail the one that holds by the margin (a unit
+    with a bias of its own reads both cups alike), else the two are not told
+    apart.
+
     Raises:
         ResolutionError: If two hold and their readings are not told apart,
-            or the comparison chooses one whose place is not sure.
+            the comparison chooses one whose place is not sure, or one left
+            undecided is not told from the one that holds.
     """
     atom = f"{predicate} {symbol}"
     name, chosen = held[0]
@@ -241,11 +247,45 @@ def _unique(
         chosen = next((p for n, p in held if n == name), chosen)
         port.state.verification.inferred.add(atom)
     elif not every_one or any(s.verdict is None for s in smelled):
+        _undecided_trail(port, symbol, predicate, name, smelled, log)
         port.state.verification.inferred.add(atom)
     port.resolver.places.pin(symbol, chosen)
     bound = port.resolver.bind(symbol, chosen)
     port.state.observations[atom] = True
     return bound
+
+
+def _undecided_trail(
+    port: PhasePort,
+    symbol: str,
+    predicate: str,
+    name: str,
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
+) -> None:
+    """Check that every candidate left undecided trails ``name`` by the margin.
+
+    One smelling of nothing there is left to the rules of the caller; without
+    a margin (a grounding that cannot be compared) nothing is checked.
+
+    Raises:
+        ResolutionError: If one is not told from ``name``.
+    """
+    category = port.resolver.category_of(symbol)
+    margin = margin_of(port.table, predicate, category)
+    if margin is None:
+        return
+    mine = log.degrees.get(f"{predicate} {name}", [])
+    for other in smelled:
+        atom = f"{predicate} {other.name}"
+        if other.verdict is not None or log.vacant(atom):
+            continue
+        result = compare({name: mine, other.name: log.degrees.get(atom, [])}, margin)
+        if result.chosen != name:
+            raise ResolutionError(
+                f"{symbol}: {other.name}, left undecided, is not told from "
+                f"{name}, sensed {predicate} ({result.text()})"
+            )
 
 
 @dataclass(frozen=True, slots=True)

@@ -116,3 +116,12 @@ def test_a_cup_unique_only_beside_one_taken_for_spurious_is_not_sensed() -> None
     # places, so it was taken for a spurious percept and the chocolate
     # reported sensed to be the cup of coffee (a false claim).
     _run(9125, noise_scale=4.0)
+
+
+def test_a_cup_read_coffee_is_told_apart_from_an_undecided_one_seen_alone() -> None:
+    # Noise x3, found anew after a recheck with one cup in view: the chocolate
+    # read "coffee" three times, the next candidate's readings decided
+    # nothing, and the chocolate was inferred to be the cup of coffee and
+    # grasped.
+    row = _run(8002, noise_scale=3.0)
+    assert not row["success"], row
