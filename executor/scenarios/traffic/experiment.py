@@ -55,13 +55,24 @@ class TrafficResult:
         )
 
     def measured(self) -> str:
-        """Return the headline figures."""
+        """Return the headline figures (runs with no followed frame said apart)."""
         on, off = self.on, self.off
-        return (
-            f"correctness {100 * on['referential_correctness']:.1f}% with the constraint, "
-            f"{100 * off['referential_correctness']:.1f}% without "
+        text = (
+            f"correctness {_pct(on['referential_correctness'])} with the constraint, "
+            f"{_pct(off['referential_correctness'])} without "
             f"({off['seeds_with_wrong_switch']}/{off['seeds']} seeds switch to car 2)"
         )
+        undefined = [
+            f"{arm.get('undefined', 0)} {name}"
+            for name, arm in (("with", on), ("without", off))
+            if arm.get("undefined", 0)
+        ]
+        if undefined:
+            text += (
+                "; runs that followed no frame (correctness undefined, left out): "
+                + ", ".join(undefined)
+            )
+        return text
 
     def markdown(self) -> str:
         """Return the section: both arms side by side."""
@@ -70,6 +81,7 @@ class TrafficResult:
             ("runs reaching the east end", "successes", "{}"),
             ("referential correctness (all frames)", "referential_correctness", "pct"),
             ("worst seed's correctness", "min_correctness", "pct"),
+            ("runs that followed no frame (undefined, left out)", "undefined", "{}"),
             ("seeds whose anchor switched to car 2", "seeds_with_wrong_switch", "{}"),
             ("share of frames grounded on car 2", "wrong_frame_share", "pct"),
             ("vetoes per run", "vetoes_per_run", "{}"),
@@ -77,10 +89,8 @@ class TrafficResult:
         ):
             cells = []
             for arm in (self.on, self.off):
-                value = arm[key]
-                cells.append(
-                    f"{100 * value:.1f}%" if fmt == "pct" else fmt.format(value)
-                )
+                value = arm.get(key, 0)
+                cells.append(_pct(value) if fmt == "pct" else fmt.format(value))
             rows.append([label, *cells])
         seeds = self.on["seeds"]
         return "\n".join(
@@ -96,6 +106,15 @@ class TrafficResult:
                 "seed's Fig. 10, and the anchor denotes car 2 until car 2 leaves the gate.",
             ]
         )
+
+
+def _pct(value: float | None) -> str:
+    """Format a share as a percentage; None (no frame to score) as undefined.
+
+    >>> _pct(0.5), _pct(None)
+    ('50.0%', 'undefined')
+    """
+    return "undefined" if value is None else f"{100 * value:.1f}%"
 
 
 def run(settings: Settings, plans: PlanCache) -> TrafficResult:

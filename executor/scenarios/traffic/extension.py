@@ -137,7 +137,10 @@ class TrafficExtension:
         return {
             "constraint": self.constraint,
             "frames": s.frames,
-            "referential_correctness": round(s.correctness, 4),
+            # None: no frame followed, the correctness is undefined.
+            "referential_correctness": (
+                None if s.correctness is None else round(s.correctness, 4)
+            ),
             "wrong_switches": s.wrong_switches,
             "wrong_frames": s.wrong_frames,
             "first_wrong_by": s.first_wrong_by,

@@ -54,9 +54,16 @@ class FollowScore:
     first_wrong_by: str | None = None
 
     @property
-    def correctness(self) -> float:
-        """Return the share of correct frames (1.0 for no frames)."""
-        return 1.0 if self.frames == 0 else self.correct / self.frames
+    def correctness(self) -> float | None:
+        """Return the share of correct frames; None (undefined) for no frames.
+
+        A run that followed no frame says nothing of whether its anchor kept
+        referring to the car: its correctness is undefined, not 100%.
+
+        >>> FollowScore(0, 0, 0, 0, None).correctness is None
+        True
+        """
+        return None if self.frames == 0 else self.correct / self.frames
 
 
 def score(records: Sequence[FrameRecord], source: Source, target: str) -> FollowScore:

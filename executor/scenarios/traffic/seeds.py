@@ -36,21 +36,32 @@ def run_seeds(seeds: Sequence[int], constraint: bool) -> list[dict[str, Any]]:
 def summarise(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Return the summary of one arm of the experiment.
 
-    >>> summarise([{"success": True, "frames": 10, "referential_correctness": 1.0,
-    ...   "wrong_frames": 0, "wrong_switches": 0, "vetoed": 3, "seconds": 2.0}])["seeds"]
-    1
+    A run that followed no frame has no correctness (None): it is counted in
+    ``undefined`` and left out of the correctness figures, which are None when
+    no run followed a frame.
+
+    >>> row = {"success": True, "frames": 10, "referential_correctness": 1.0,
+    ...   "wrong_frames": 0, "wrong_switches": 0, "vetoed": 3, "seconds": 2.0}
+    >>> empty = {**row, "frames": 0, "referential_correctness": None}
+    >>> s = summarise([row, empty])
+    >>> s["seeds"], s["undefined"], s["referential_correctness"], s["min_correctness"]
+    (2, 1, 1.0, 1.0)
     """
     frames = sum(r["frames"] for r in rows)
     wrong = sum(r["wrong_frames"] for r in rows)
     n = len(rows)
+    defined = [
+        r["referential_correctness"]
+        for r in rows
+        if r["referential_correctness"] is not None
+    ]
     return {
         "seeds": n,
         "successes": sum(bool(r["success"]) for r in rows),
         "frames": frames,
-        "referential_correctness": round(1.0 - wrong / frames, 4) if frames else 1.0,
-        "min_correctness": min(
-            (r["referential_correctness"] for r in rows), default=1.0
-        ),
+        "referential_correctness": round(1.0 - wrong / frames, 4) if frames else None,
+        "min_correctness": min(defined, default=None),
+        "undefined": n - len(defined),
         "seeds_with_wrong_switch": sum(r["wrong_switches"] > 0 for r in rows),
         "switched_by_reacquire": sum(
             r.get("first_wrong_by") == "reacquire" for r in rows
@@ -82,8 +93,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name, arm in result.items():
         print(f"{name}:")
         for r in arm["runs"]:
+            value = r["referential_correctness"]
+            shown = "undefined" if value is None else f"{value:.3f}"
             print(
-                f"  seed {r['seed']:>2}: correct {r['referential_correctness']:.3f} "
+                f"  seed {r['seed']:>2}: correct {shown} "
                 f"switches {r['wrong_switches']} vetoes {r['vetoed']:>2} "
                 f"reacquired {r['reacquired']} frames {r['frames']} "
                 f"{r['seconds']:.1f} s {'' if r['success'] else 'FAILED'}"

@@ -34,8 +34,10 @@ def correctness_lines(report: RunReport) -> list[str]:
     x = report.extra
     if "referential_correctness" not in x:
         return []
+    value = x["referential_correctness"]
+    shown = "undefined (no frame followed)" if value is None else f"{value:.1%}"
     return [
-        f"referential correctness {x['referential_correctness']:.1%} over "
+        f"referential correctness {shown} over "
         f"{x['frames']} frames (constraint {'on' if x['constraint'] else 'off'}): "
         f"{x['wrong_switches']} wrong switches, {x['vetoed']} vetoes, "
         f"{x['reacquired']} reacquisitions"
