@@ -206,6 +206,8 @@ class Measured:
         bbox: Image box ``(u0, v0, u1, v1)``.
         noise: The sensor noise drawn on the attributes and the position.
         cov: The position covariance the percept reports (3×3, m²).
+        yaw_var: The yaw variance the detector reports (deg²); None: the
+            noise model's.
     """
 
     technique: Technique
@@ -214,6 +216,7 @@ class Measured:
     bbox: tuple[int, int, int, int]
     noise: NoiseModel
     cov: tuple[tuple[float, ...], ...]
+    yaw_var: float | None = None
 
 
 def noisy_percepts(
@@ -224,13 +227,16 @@ def noisy_percepts(
     sensor: str,
     timestamp: float,
     category: str,
+    order: np.ndarray | None = None,
 ) -> list[Percept]:
     """Return the measured regions as noisy percepts, in a random order.
 
-    The order is one permutation draw, then each region draws its attribute
+    The order is one permutation draw (``order``: drawn by the caller, the
+    percept ``k`` is region ``order[k]``), then each region draws its attribute
     noise and its position noise, in that order.
     """
-    order = rng.permutation(len(found))
+    if order is None:
+        order = rng.permutation(len(found))
     percepts = []
     for k, j in enumerate(order):
         region = found[j]

@@ -57,6 +57,9 @@ class CameraSensing:
     _time: float
     _next_id: int
     _person: Person
+    #: The pixel detector's yaw variance of each percept of the latest
+    #: acquisition (deg², by percept id).
+    _yaw_vars: dict[int, float]
 
     @property
     def client(self) -> int:
@@ -71,21 +74,26 @@ class CameraSensing:
     def _arm_point(self, point: tuple[float, float, float]) -> tuple[np.ndarray, str]:
         raise NotImplementedError
 
-    def reported_yaw_variance(
-        self, sensor: str, category: str, distance: float
-    ) -> float:
-        """Return the yaw variance (deg²) the detector reports for a class.
+    def reported_yaw_variance(self, percept: Percept) -> float:
+        """Return the yaw variance (deg²) the detector reports for a percept.
 
-        The pixel detector's calibrated variance at a measured distance; the
+        The pixel detector's calibrated variance of the percept's view (its
+        distance and aspect; a percept of the latest camera acquisition); the
         oracle's drawn noise variance (the class's technique, or its objects'
         own noise). Neither is on a percept (percepts carry the position's
         covariance only).
 
         Raises:
-            ValueError: If the class has no detector.
+            ValueError: If the class has no detector, or the pixel detector's
+                percept is not of the latest acquisition.
         """
+        category = percept.category
         if self._pixels is not None:
-            return float(self._pixels.errors(sensor, category).at(distance).yaw_var)
+            if percept.percept_id not in self._yaw_vars:
+                raise ValueError(
+                    f"percept {percept.percept_id} is not of the latest acquisition"
+                )
+            return self._yaw_vars[percept.percept_id]
         spec = next(
             (o.spec for o in self._objects.values() if o.spec.category == category),
             None,
@@ -244,7 +252,7 @@ class CameraSensing:
         spurious = 0
         if self.faults.false_positives:
             spurious = int(self._fault_rng.poisson(self.faults.false_positives))
-        percepts, seen = detect_pixels(
+        percepts, seen, self._yaw_vars = detect_pixels(
             frame,
             self._truth,
             self.camera_config,
@@ -298,7 +306,7 @@ class CameraSensing:
             self.client, eye, basis, HAND_CAMERA, segmentation=pixels is None
         )
         if pixels is not None:
-            percepts, seen = detect_pixels(
+            percepts, seen, self._yaw_vars = detect_pixels(
                 frame,
                 self._truth,
                 HAND_CAMERA,

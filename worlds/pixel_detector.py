@@ -33,6 +33,7 @@ import numpy as np
 from worlds.calibration import (
     Calibration,
     ClassCalibration,
+    aspect_of,
     ray_axes_many,
     touches_border,
 )
@@ -189,7 +190,7 @@ def detect(
     spurious: int = 0,
     fault_rng: np.random.Generator | None = None,
     faults: Faults | None = None,
-) -> tuple[list[Percept], Frame]:
+) -> tuple[list[Percept], Frame, dict[int, float]]:
     """Turn one image into percepts of the requested class.
 
     Args:
@@ -212,8 +213,9 @@ def detect(
             :mod:`worlds.pixel_faults`), or None.
 
     Returns:
-        The percepts in random order with consecutive fresh ids, and the frame
-        as measured (with any spurious regions painted in).
+        The percepts in random order with consecutive fresh ids, the frame as
+        measured (with any spurious regions painted in), and each percept's
+        calibrated yaw variance (deg², by percept id).
     """
     if category not in detector.categories:
         raise ValueError(
@@ -250,6 +252,7 @@ def detect(
             noise_scale=noise_scale,
         )
     ]
+    order = rng.permutation(len(found))
     percepts = noisy_percepts(
         found,
         rng,
@@ -257,8 +260,13 @@ def detect(
         sensor=sensor,
         timestamp=timestamp,
         category=category,
+        order=order,
     )
-    return percepts, frame
+    yaw_vars = {
+        p.percept_id: float(found[j].yaw_var)  # type: ignore[arg-type]
+        for p, j in zip(percepts, order, strict=True)
+    }
+    return percepts, frame, yaw_vars
 
 
 def measure_regions(
@@ -304,9 +312,9 @@ def measure_class(
     class_sensor = detector.sensors[category]
     base = noise or class_sensor.noise
     model = scaled_noise(base, noise_scale)
-    # The calibration was measured at K = 1: add the sensor variance a K > 1
-    # adds (a K < 1 keeps the calibrated covariance, which then overstates).
-    extra = np.diag(np.maximum(np.subtract(model.position_var, base.position_var), 0))
+    # The calibration holds the estimate's own error; the sensor noise drawn
+    # on top (scaled by K) adds its variance.
+    noise_cov = np.diag(model.position_var)
     whole = detector.errors(sensor, category)
     cut = detector.errors(sensor, category, cut=True)
     stats = measure_regions(frame, regions, indices, config)
@@ -317,15 +325,18 @@ def measure_class(
     visible = visible_outlines(regions.labels, regions.depth, indices)
     # The calibrated correction and covariance of every region at once.
     axes = ray_axes_many(eye_robot, centroids)  # (n, 3, 3), columns r, l, v
+    yaws = [attributes_of(stats, j, focal, robot, 1.0)["yaw"] for j in range(len(indices))]
     bins = [
-        (cut if touches_border(box, config) else whole).at(float(d))
-        for box, d in zip(stats["bbox"], distances, strict=True)
+        (cut if touches_border(box, config) else whole).at(
+            float(d), aspect_of(yaw, eye_robot, c)
+        )
+        for box, d, yaw, c in zip(stats["bbox"], distances, yaws, centroids, strict=True)
     ]
     bias = np.array([b.bias for b in bins]).reshape(-1, 3)
     var = np.array([b.var for b in bins]).reshape(-1, 3)
     positions = centroids - np.einsum("nij,nj->ni", axes, bias)  # p = c − R b
     covs = np.einsum("nij,nj,nkj->nik", axes, var, axes)  # Σ = R diag(σ²) Rᵀ
-    covs += extra
+    covs += noise_cov
     found: list[tuple[int, Measured]] = []
     for j, i in enumerate(indices):
         n = float(stats["pixels"][j])
@@ -334,6 +345,7 @@ def measure_class(
         box = tuple(int(v) for v in stats["bbox"][j])
         attributes = attributes_of(stats, j, focal, robot, float(visible[j]))
         attributes["distance"] = float(distances[j])
+        attributes["yaw"] = (attributes["yaw"] - bins[j].yaw_bias) % 180.0
         if category in detector.label_classes:
             u0, v0, u1, v1 = box
             mask = regions.labels[v0 : v1 + 1, u0 : u1 + 1] == i
@@ -348,6 +360,7 @@ def measure_class(
             box,  # type: ignore[arg-type]
             model,
             tuple(tuple(float(c) for c in row) for row in cov),
+            bins[j].yaw_var + model.yaw_var,
         )
         found.append((i, measured))
     return found
@@ -358,14 +371,16 @@ def attributes_of(
 ) -> dict[str, float]:
     """Return the measured attributes of region ``i`` of full measurements.
 
-    As the oracle measures them: colour from the mean RGB, metric extents from
-    the box and the mean depth, yaw from the principal axis of the surface.
+    As the oracle measures them (colour from the mean RGB, metric extents from
+    the box and the mean depth) but the yaw: the principal axis of the region's
+    top face (a box's top shows its footprint undistorted, while its front face
+    seen from above is a line across it), before the calibration's correction.
     """
     hue, sat, val = colorsys.rgb_to_hsv(*(stats["rgb"][i] / 255.0))
     u0, v0, u1, v1 = stats["bbox"][i]
     scale = float(stats["depth"][i]) / focal  # length = pixels · z / f
     width, height = (u1 - u0 + 1) * scale, (v1 - v0 + 1) * scale
-    sxx, syy, sxy = stats["moments"][i]
+    sxx, syy, sxy = stats["top_moments"][i]
     yaw_world = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)  # principal axis
     return {
         "hue": hue * 360.0,

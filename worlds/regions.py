@@ -13,6 +13,9 @@ from worlds.camera import CameraConfig, Frame
 from worlds.geometry import tan_half_fovs
 from worlds.segmentation import Segmentation
 
+#: The top face of a region: its points at most this far below its highest (m).
+TOP_FACE = 0.02
+
 
 def measure(
     frame: Frame, region: np.ndarray, count: int, config: CameraConfig
@@ -28,7 +31,9 @@ def measure(
     Returns:
         Arrays indexed by region: ``pixels``, ``rgb`` (mean), ``centroid``
         (world, m), ``depth`` (mean), ``bbox`` (u0, v0, u1, v1), ``moments``
-        (xx, yy, xy of world x, y), ``white`` (label-coloured pixel count),
+        (xx, yy, xy of world x, y), ``top_moments`` (the same of the points
+        within :data:`TOP_FACE` of its highest point; ``top_pixels`` their
+        count), ``white`` (label-coloured pixel count),
         ``low`` and ``high`` (lowest and highest world z of its points, m).
     """
     h, w = frame.depth.shape
@@ -58,13 +63,13 @@ def measure(
     else:
         z = frame.depth.reshape(-1)[sel]
     pts = [frame.eye[k] + z * rays[k] for k in range(3)]
+    top = np.full(count, -np.inf)
+    np.maximum.at(top, idx, pts[2])
+    on_top = pts[2] >= top[idx] - (config.top_surface or TOP_FACE)
     if config.top_surface is not None:
         # Keep each region's top face only (within the tolerance of its highest
         # point): seen from above, its centroid is the axis of an upright object.
-        top = np.full(count, -np.inf)
-        np.maximum.at(top, idx, pts[2])
-        keep = pts[2] >= top[idx] - config.top_surface
-        c_idx, c_pts = idx[keep], [c[keep] for c in pts]
+        c_idx, c_pts = idx[on_top], [c[on_top] for c in pts]
     else:
         c_idx, c_pts = idx, pts
     c_safe = np.maximum(np.bincount(c_idx, minlength=count), 1.0)
@@ -72,18 +77,12 @@ def measure(
         np.stack([np.bincount(c_idx, c, minlength=count) for c in c_pts], axis=1)
         / c_safe[:, None]
     )  # c = Σ P / n
-    dx = c_pts[0] - centroid[c_idx, 0]
-    dy = c_pts[1] - centroid[c_idx, 1]
-    moments = (
-        np.stack(
-            [
-                np.bincount(c_idx, a, minlength=count)
-                for a in (dx * dx, dy * dy, dx * dy)
-            ],
-            axis=1,
-        )
-        / c_safe[:, None]
-    )  # second central moments of the measured surface in x, y
+    # Second central moments of the measured surface in x, y.
+    moments, _ = _moments_xy(c_idx, c_pts[0], c_pts[1], count)
+    # The same of the top face: a box's top shows its footprint undistorted.
+    top_moments, top_pixels = _moments_xy(
+        idx[on_top], pts[0][on_top], pts[1][on_top], count
+    )
     mean_depth = np.bincount(idx, z, minlength=count) / safe
     bbox = _boxes(idx, u_px, v_px, count, w, h)
     hi = np.maximum(np.maximum(r, g), b)
@@ -105,8 +104,30 @@ def measure(
         "depth": mean_depth,
         "bbox": bbox,
         "moments": moments,
+        "top_moments": top_moments,
+        "top_pixels": top_pixels,
         "white": white,
     }
+
+
+def _moments_xy(
+    idx: np.ndarray, x: np.ndarray, y: np.ndarray, count: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return each region's second central moments (xx, yy, xy) and point count.
+
+    >>> m, n = _moments_xy(np.array([0, 0]), np.array([0.0, 2.0]), np.zeros(2), 1)
+    >>> m.tolist(), n.tolist()
+    ([[1.0, 0.0, 0.0]], [2.0])
+    """
+    n = np.bincount(idx, minlength=count).astype(float)
+    safe = np.maximum(n, 1.0)
+    dx = x - np.bincount(idx, x, minlength=count)[idx] / safe[idx]
+    dy = y - np.bincount(idx, y, minlength=count)[idx] / safe[idx]
+    moments = np.stack(
+        [np.bincount(idx, a, minlength=count) for a in (dx * dx, dy * dy, dx * dy)],
+        axis=1,
+    )
+    return moments / safe[:, None], n
 
 
 def _boxes(

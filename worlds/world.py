@@ -237,6 +237,7 @@ class BulletWorld(CameraSensing):
         self._time = 0.0
         # Ids start at a random large offset so they cannot be mistaken for body ids.
         self._next_id = int(self._rng.integers(1_000_000, 2_000_000))
+        self._yaw_vars = {}
         self.counters = AcquisitionCounter()
         self._robot_body: int | None = None
         self._surfaces: list[int] = []  # static scenery things may be placed on
@@ -340,6 +341,19 @@ class BulletWorld(CameraSensing):
             KeyError: If ``name`` is not an object of this world.
         """
         return float(self._lookup(name).yaw)
+
+    def true_long_axis(self, name: str) -> float:
+        """Return the heading of an object's long horizontal axis (rad; scoring only).
+
+        Its heading, turned by 90° when the object is longer along its own y
+        than along its x: the axis a percept's yaw measures (mod 180°).
+
+        Raises:
+            KeyError: If ``name`` is not an object of this world.
+        """
+        obj = self._lookup(name)
+        hx, hy, _ = obj.spec.half_extents
+        return float(obj.yaw) + (math.pi / 2.0 if hy > hx else 0.0)
 
     def held_object(self) -> str | None:
         """Return the name of the object the gripper truly holds, or None.

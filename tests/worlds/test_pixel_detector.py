@@ -108,7 +108,10 @@ def test_the_calibration_covers_the_errors() -> None:
 
 
 def _seed_biased_errors(seeds: range, rng: np.random.Generator) -> list:
-    """Errors that share a per-seed offset (5 cm) around a 1 cm spread, at 1.2 m."""
+    """Errors that share a per-seed offset (5 cm) around a 1 cm spread, at 1.2 m.
+
+    The estimate's own errors, no sensor noise on top.
+    """
     from worlds.detector_fit import Sample
 
     out = []
@@ -116,7 +119,9 @@ def _seed_biased_errors(seeds: range, rng: np.random.Generator) -> list:
         offset = rng.normal(0.0, 0.05, 3)
         for _ in range(5):
             error = offset + rng.normal(0.0, 0.01, 3)
-            out.append(Sample("camera", "box", 1.2, error, 0.0, 0.0, seed))
+            out.append(
+                Sample("camera", "box", 1.2, error, 0.0, 0.0, seed, clean=error)
+            )
     return out
 
 
@@ -139,3 +144,70 @@ def test_the_calibration_scale_is_what_a_fresh_seed_sees() -> None:
         d2 = np.array([(((s.error - bias) ** 2) / var).sum() for s in fresh])
         coverage.append(float(np.mean(d2 < CHI2_95)))
     assert 0.92 <= float(np.mean(coverage)) <= 0.99
+
+
+@pytest.fixture(scope="module")
+def library():
+    world = worlds.make_world("library", n=20, seed=7, detector="pixels")
+    yield world
+    world.close()
+
+
+@pytest.mark.parametrize("name", ["holder", "cart"])
+def test_a_box_yaw_is_its_long_axis_from_the_station(library, name: str) -> None:
+    """The top face's principal axis: the holder's front face does not turn it."""
+    (percept,) = library.sense(CameraRequest(name))
+    truth = math.degrees(library.true_long_axis(name) - library.true_pose().yaw)
+    error = (percept.attributes["yaw"] - truth + 90.0) % 180.0 - 90.0
+    assert abs(error) < 15.0
+
+
+def test_the_yaw_variance_is_the_calibrated_one_of_the_view(library) -> None:
+    (percept,) = library.sense(CameraRequest("cart"))
+    reported = library.reported_yaw_variance(percept)
+    noise = library._pixels.sensors["cart"].noise
+    entry = library._pixels.errors("camera", "cart")
+    views = {b.yaw_var for row in entry.views for b in row if b is not None}
+    # A bin's estimate variance, the sensor's noise on top.
+    assert min(abs(reported - noise.yaw_var - v) for v in views) < 1e-9
+    assert reported - noise.yaw_var != pytest.approx(
+        entry.at(percept.attributes["distance"]).yaw_var
+    )  # the view's, not the distance's over every aspect
+
+
+def test_a_percept_of_an_older_image_has_no_yaw_variance(library) -> None:
+    (old,) = library.sense(CameraRequest("cart"))
+    library.sense(CameraRequest("holder"))
+    with pytest.raises(ValueError, match="latest acquisition"):
+        library.reported_yaw_variance(old)
+
+
+def test_a_view_bin_needs_enough_errors_else_its_distance_bin_answers() -> None:
+    from worlds.calibration import (
+        ASPECT_BINS,
+        DISTANCE_BINS,
+        MIN_VIEW_SAMPLES,
+        VIEW_DISTANCE_BINS,
+        ClassCalibration,
+        ErrorBin,
+        aspect_bin,
+        distance_bin,
+    )
+
+    def error_bin(count: int, yaw_var: float) -> ErrorBin:
+        return ErrorBin(count, (0.0, 0.0, 0.0), (1e-4, 1e-4, 1e-4), yaw_var, 0.0)
+
+    bins = [None] * (len(DISTANCE_BINS) + 1)
+    bins[distance_bin(1.2)] = error_bin(100, 50.0)
+    views = [[None] * (len(ASPECT_BINS) + 1) for _ in range(len(VIEW_DISTANCE_BINS) + 1)]
+    views[distance_bin(1.2, VIEW_DISTANCE_BINS)][aspect_bin(10.0)] = error_bin(
+        MIN_VIEW_SAMPLES, 2.0
+    )
+    views[distance_bin(1.2, VIEW_DISTANCE_BINS)][aspect_bin(80.0)] = error_bin(
+        MIN_VIEW_SAMPLES - 1, 3.0
+    )
+    entry = ClassCalibration(tuple(bins), tuple(tuple(row) for row in views))
+    assert entry.at(1.2, 10.0).yaw_var == 2.0
+    assert entry.at(1.2, 80.0).yaw_var == 50.0  # too few errors in that view
+    assert entry.at(1.2).yaw_var == 50.0
+    assert entry.at(3.0, 10.0).yaw_var == 50.0  # no view there: the nearest distance

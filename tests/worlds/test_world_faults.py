@@ -80,9 +80,11 @@ def test_noise_scale_multiplies_every_deviation(name, detector):
     if detector == "oracle":  # the injected noise's variance, scaled
         np.testing.assert_allclose(covs[2.0], 4.0 * covs[1.0])
         assert np.all(covs[0.0] == 0.0)
-    else:  # calibrated at K = 1, plus the variance a larger K adds
-        assert np.all(np.linalg.eigvalsh(covs[2.0] - covs[1.0]) > -1e-12)
-        np.testing.assert_allclose(covs[0.0], covs[1.0])
+    else:  # the estimate's calibrated covariance plus K² times the sensor noise's
+        assert np.all(np.linalg.eigvalsh(covs[1.0] - covs[0.0]) > 0.0)
+        np.testing.assert_allclose(
+            covs[2.0] - covs[0.0], 4.0 * (covs[1.0] - covs[0.0]), atol=1e-12
+        )
 
 
 def test_noise_scale_reaches_odometry_and_the_nose():

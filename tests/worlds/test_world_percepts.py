@@ -93,13 +93,21 @@ def test_the_oracle_reports_the_technique_variance() -> None:
 def test_the_pixel_detector_reports_the_calibrated_covariance() -> None:
     with make_world("coffee", seed=5, detector="pixels") as coffee:
         (table,) = coffee.sense(CameraRequest("table"))
-        errors = coffee._pixels.errors("camera", "table")
+        entry = coffee._pixels.errors("camera", "table")
+        noise = coffee._pixels.sensors["table"].noise
     assert table.technique is Technique.COLOUR_SEGMENTATION
-    errors = errors.at(table.attributes["distance"])
     cov = np.asarray(table.position_cov)
-    # The calibration's variances along and across the ray, and vertically.
-    assert np.trace(cov) == pytest.approx(sum(errors.var), rel=1e-6)
-    assert cov[2, 2] == pytest.approx(errors.var[2])
+    # A bin's estimate variances along and across the ray and vertically (its
+    # view's, or its distance's), the sensor noise's on top.
+    bins = [b for row in entry.views for b in row if b is not None]
+    bins += [b for b in entry.bins if b is not None]
+    match = [
+        b
+        for b in bins
+        if np.trace(cov) == pytest.approx(sum(b.var) + sum(noise.position_var))
+        and cov[2, 2] == pytest.approx(b.var[2] + noise.position_var[2])
+    ]
+    assert match
 
 
 @given(st.tuples(*[st.floats(0.0, 10.0)] * 3), st.integers(0, 10**9))

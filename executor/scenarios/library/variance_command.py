@@ -70,8 +70,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         parser,
         "--detections",
         arguments.count(2, 100_000),
-        200,
-        "measured detections (library worlds) for --covariances calibrated",
+        1000,
+        "measured detections (library worlds) for --covariances calibrated; as "
+        "many as --runs, or the runs repeat detections and the χ² interval of "
+        "that many runs is too narrow",
+    )
+    first_seed = arguments.count(0, 2**32 - 100_001)
+    parser.add_argument(
+        "--detection-seed",
+        type=first_seed,
+        metavar="N",
+        default=None,
+        help="first library world seed of the measured detections, "
+        f"{first_seed.bounds()} (default 40000, the first no training, calibration "
+        "or experiment uses)",
     )
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument(
@@ -108,9 +120,13 @@ def run(args: argparse.Namespace) -> int:
         if args.detections < 2:
             message = "experiment variance: --detections must be >= 2"
             raise CliError(message, EXIT_BAD_INPUT)
-        from worlds.library.detections import measured_detections
+        from worlds.library.detections import FIRST_SEED, measured_detections
 
-        detections = measured_detections(args.detections)
+        if args.detection_seed is None:
+            args.detection_seed = FIRST_SEED
+        detections = measured_detections(
+            args.detections, first_seed=args.detection_seed
+        )
         errors = DetectionErrors(detections.cart_errors, detections.holder_errors)
         config = replace(
             config, cart_var=detections.cart_var, holder_var=detections.holder_var
@@ -120,6 +136,12 @@ def run(args: argparse.Namespace) -> int:
     result["seed"] = args.seed
     result["covariances"] = args.covariances
     result["cart_var"], result["holder_var"] = config.cart_var, config.holder_var
+    if args.covariances == "calibrated":
+        result["detection_seeds"] = [
+            args.detection_seed,
+            args.detection_seed + args.detections - 1,
+        ]
+        result["cart_split"] = detections.split
     if args.plot is not None:
         figure = plot_variance(run, result, config)
         try:
@@ -142,6 +164,12 @@ def format_variance(result: dict) -> str:
         if result.get("covariances") == "calibrated"
         else "the seed's variances, Gaussian detections"
     )
+    if "detection_seeds" in result:
+        first, last = result["detection_seeds"]
+        source += (
+            f" (library seeds {first}-{last}; {result['cart_split']} images showing "
+            "the cart as two regions left out)"
+        )
     lines = [
         f"Book holder O2: sample variance over {result['runs']} runs "
         f"(seed {result['seed']}), {pct}% chi-square intervals, analytic beside (m²)",
