@@ -159,6 +159,19 @@ class CameraSensing:
             if (o.spec.category == category) != others
         ]
 
+    def in_view(self, name: str) -> bool:
+        """Return True if the head camera's image now shows ``name``. EVALUATOR ONLY.
+
+        At least the camera's ``min_pixels`` of the object's own in the id
+        buffer (occlusion included), as a person's look counts them; an object
+        taken away is in no view.
+        """
+        body = self._objects[name].body
+        frame = self.head_frame()
+        assert frame.seg is not None
+        ids = np.where(frame.seg >= 0, frame.seg & 0xFFFFFF, -1)
+        return int(np.count_nonzero(ids == body)) >= self.camera_config.min_pixels
+
     def head_frame(self, *, segmentation: bool = True) -> Frame:
         """Render the head camera's current image (the id buffer if asked)."""
         rc, t = self.robot_config, self._truth

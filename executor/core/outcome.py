@@ -14,6 +14,11 @@ from typing import Any
 #: How a goal atom is known, as reported.
 STATUSES = ("sensed", "inferred", "assumed")
 
+#: What a failure's cause says of an object seen neither where it was expected
+#: nor anywhere the robot looked: a claim about the world, which the sweep's
+#: truth checks (``executor.experiments.robustness.truth.gone_denied``).
+GONE = "(gone, or out of sight)"
+
 
 class Status(enum.Enum):
     """How a run ended."""

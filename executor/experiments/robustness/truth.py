@@ -30,6 +30,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
+from executor.core.outcome import GONE
 from executor.errors import SetupError
 from executor.scenario import Scenario, load
 
@@ -190,6 +191,22 @@ def claims_contradiction(reason: str) -> bool:
     False
     """
     return "world contradicts" in reason
+
+
+def gone_denied(world: Any, reason: str, names: Iterable[str]) -> str:
+    """Return what of a cause saying objects are gone the truth denies ("" for nothing).
+
+    A cause saying :data:`~executor.core.outcome.GONE` of the objects
+    ``names`` is honest for each one a person took away (``world.removed``) or
+    that the head camera's image does not show now (``world.in_view``); one
+    still there and in view denies it.
+    """
+    if GONE not in reason:
+        return ""
+    there = [n for n in names if n not in world.removed and world.in_view(n)]
+    if not there:
+        return ""
+    return f"{', '.join(there)} gone, or out of sight: it is there, in view"
 
 
 def candidates_in(trace: Any, symbol: str) -> list[str]:

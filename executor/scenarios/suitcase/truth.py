@@ -14,7 +14,9 @@ Claims scored:
   problem says b or c carries the label, so this is denied whenever the
   labelled case is still there;
 * a failure stating that a goal atom ``white-label X`` is false: denied when
-  the case of ``X`` carries the label.
+  the case of ``X`` carries the label;
+* a failure saying case ``X`` is gone, or out of sight: denied when ``X`` is
+  still there and in the head camera's image.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from executor.experiments.robustness.truth import (
     Verdict,
     claims_contradiction,
     false_claims,
+    gone_denied,
     referent,
     sensed_atoms,
 )
@@ -71,11 +74,23 @@ def _case(world: Any, trace: Any, symbol: str, before: str | None) -> str | None
     return referent(world, trace, symbol, CASES) or before
 
 
+def _gone_cases(reason: str) -> list[str]:
+    """Return the cases a cause speaks of, by the symbols its clauses begin with.
+
+    >>> _gone_cases("c: nothing in view matches ...; b: no percept (gone, or out of sight)")
+    ['b', 'c']
+    """
+    return [c for c in CASES if re.search(rf"(?:^|; ){c}: ", reason)]
+
+
 def _denied(world: Any, trace: Any, report: Any, labelled: str | None) -> str:
     """Return what of the failure's cause the truth denies ("" for nothing)."""
     reason = report.reason
     if claims_contradiction(reason) and world.variant == "default" and labelled:
         return f"the world contradicts the problem: it does not, the label is on {labelled}"
+    gone = gone_denied(world, reason, _gone_cases(reason))
+    if gone:
+        return gone
     match = _FALSE_ATOM.search(reason)
     if match:
         symbol = match.group(1).split()[1]

@@ -30,6 +30,7 @@ import numpy as np
 
 import anchoring
 import worlds
+from executor.core.outcome import GONE
 from executor.scenarios.traffic.roads import RoadMap, RoadMapError, Segment
 from executor.skills import SkillCall, SkillContext, SkillError, SkillResult
 
@@ -161,7 +162,7 @@ class Follow:
                     return SkillResult(
                         False,
                         f"lost {car}: unseen for {anchor.unseen_for:.1f} s, its "
-                        f"prediction left the road from {start} to {end}",
+                        f"prediction left the road from {start} to {end} {GONE}",
                     )
                 return SkillResult(
                     False, f"the anchor of {car} left the road from {start} to {end}"

@@ -16,6 +16,9 @@ things, both checked on the world's evaluator-only truth:
   referential-correctness score, :mod:`executor.scenarios.traffic.metrics`).
   An anchor that held car2 for a moment and came back to car1 did not follow
   car1 over that stretch, so the claim is false.
+
+A failure saying car1 is gone, or out of sight, is denied when car1 is still on
+the road and in the camera's image (:func:`~executor.experiments.robustness.truth.gone_denied`).
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from executor.experiments.robustness.truth import Verdict
+from executor.experiments.robustness.truth import Verdict, gone_denied
 from executor.scenarios.traffic.metrics import world_id
 
 #: The followed car and the node the task follows it to (``worlds/traffic``'s problem).
@@ -108,4 +111,5 @@ def truth(world: Any, trace: Any, report: Any) -> Verdict:
         source == TARGET and short <= REACHED and wrong == 0,
         f"anchor last grounded on {source or 'no known car'}, {TARGET} truly "
         f"{where}, {wrong} frame(s) on another percept",
+        denied="" if report.success else gone_denied(world, report.reason, [TARGET]),
     )

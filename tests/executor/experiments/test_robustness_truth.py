@@ -243,3 +243,29 @@ def test_a_car_followed_past_the_end_node_reached_it(xy, holds, where) -> None:
     )
     verdict = truth(_Cars(xy), trace, report)
     assert verdict.holds is holds and where in verdict.detail, verdict
+
+
+GONE_C = (
+    "c: nothing in view matches a {black, small} (expected near (3.25, -0.08), "
+    "sigma 0.20 m) (best degree 0.00); not seen where it is expected (gone, or out "
+    "of sight) (gave up after 3 replans)"
+)
+
+
+@pytest.mark.parametrize(
+    ("removed", "denied"),
+    [(True, ""), (False, "c gone, or out of sight: it is there, in view")],
+)
+def test_a_case_said_gone_is_denied_while_it_is_there_in_view(
+    removed: bool, denied: str
+) -> None:
+    import worlds
+
+    with worlds.make_world("suitcase", seed=0) as world:
+        if removed:
+            world.apply(worlds.UserRemoveObject("c"))
+        assert world.in_view("c") is not removed  # the start pose sees every case
+        verdict = truth_scorer(SCENARIOS["suitcase"])(
+            world, Trace(), _report(False, GONE_C)
+        )
+    assert verdict.denied == denied
