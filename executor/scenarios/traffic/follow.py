@@ -159,10 +159,13 @@ class Follow:
             if edge.distance(anchor.position) > self.params.off_road:
                 summary.flush()
                 if anchor.status is anchoring.AnchorStatus.PREDICTED:
+                    # Followed, unseen, past the road's end: it is nowhere on it.
+                    past = edge.along(anchor.position) >= edge.length
                     return SkillResult(
                         False,
                         f"lost {car}: unseen for {anchor.unseen_for:.1f} s, its "
-                        f"prediction left the road from {start} to {end} {GONE}",
+                        f"prediction left the road from {start} to {end}"
+                        + (f" past {end} {GONE}" if past else ""),
                     )
                 return SkillResult(
                     False, f"the anchor of {car} left the road from {start} to {end}"
