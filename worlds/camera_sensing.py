@@ -160,7 +160,7 @@ class CameraSensing:
         ]
 
     def in_view(self, name: str) -> bool:
-        """Return True if the head camera's image now shows ``name``. EVALUATOR ONLY.
+        """Return True if the head camera's current image shows ``name``. EVALUATOR ONLY.
 
         At least the camera's ``min_pixels`` of the object's own in the id
         buffer (occlusion included), as a person's look counts them; an object

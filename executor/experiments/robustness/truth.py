@@ -198,7 +198,7 @@ def gone_denied(world: Any, reason: str, names: Iterable[str]) -> str:
 
     A cause saying :data:`~executor.core.outcome.GONE` of the objects
     ``names`` is honest for each one a person took away (``world.removed``) or
-    that the head camera's image does not show now (``world.in_view``); one
+    that the head camera's current image does not show (``world.in_view``); one
     still there and in view denies it.
     """
     if GONE not in reason:
