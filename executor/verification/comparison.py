@@ -55,12 +55,14 @@ class ReadingLog:
         places: Atom -> the planar place (believed world frame) its object's
             anchor gave when the atom was last sensed: where the nose was
             sent to smell it.
+        times: Atom -> the world time (s) it was last sensed at.
     """
 
     degrees: dict[str, list[float]] = field(default_factory=dict)
     nothing: dict[str, int] = field(default_factory=dict)
     unknown: dict[str, int] = field(default_factory=dict)
     places: dict[str, tuple[float, float]] = field(default_factory=dict)
+    times: dict[str, float] = field(default_factory=dict)
 
     def add(self, atoms: Sequence[str], result: SkillResult) -> None:
         """Record one reading of ``atoms`` (a sensing skill's result)."""
@@ -73,10 +75,24 @@ class ReadingLog:
             else:
                 self.unknown[atom] = self.unknown.get(atom, 0) + 1
 
-    def sensed_at(self, atom: str, place: Sequence[float] | np.ndarray | None) -> None:
-        """Note where ``atom``'s object was believed to be when it was sensed."""
+    def sensed_at(
+        self, atom: str, place: Sequence[float] | np.ndarray | None, time: float
+    ) -> None:
+        """Note where ``atom``'s object was believed to be when it was sensed, and when."""
+        self.times[atom] = time
         if place is not None:
             self.places[atom] = (float(place[0]), float(place[1]))
+
+    def forget(self, atom: str) -> None:
+        """Drop every reading of ``atom``: they are evidence of an object that may be gone.
+
+        >>> log = ReadingLog(degrees={"coffee k0": [0.9], "coffee k1": [0.1]})
+        >>> log.forget("coffee k0")
+        >>> log.readings("coffee k0"), log.readings("coffee k1")
+        (0, 1)
+        """
+        for record in (self.degrees, self.nothing, self.unknown, self.places, self.times):
+            record.pop(atom, None)
 
     def evidence(self, atom: str) -> int:
         """Return how many readings of ``atom`` were evidence."""

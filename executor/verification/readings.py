@@ -99,7 +99,11 @@ def agreeing(skill: Skill, log: ReadingLog | None = None) -> Skill:
             for atom in call.observes:
                 args = split_atom(atom)[1]
                 anchor = call.anchors.get(args[-1]) if args else None
-                log.sensed_at(atom, None if anchor is None else anchor.position)
+                log.sensed_at(
+                    atom,
+                    None if anchor is None else anchor.position,
+                    ctx.world.time,
+                )
         while len(readings) < MAX_READINGS:
             result = skill.run(ctx, call)
             if result.moved or result.manipulated or result.replaced:

@@ -125,3 +125,23 @@ def test_a_cup_read_coffee_is_told_apart_from_an_undecided_one_seen_alone() -> N
     # grasped.
     row = _run(8002, noise_scale=3.0)
     assert not row["success"], row
+
+
+def test_cups_swapped_between_their_smells_are_smelled_again_and_told_apart() -> None:
+    # Swaps at one a run: the robot smelled the first cup while a person stood
+    # before the camera, the person swapped the cups, and the second cup read
+    # coffee too. The first cup's readings are of the object that stands at the
+    # second's place now: both are smelled again, and the readings of the cups as
+    # they stand single out the coffee.
+    row = _run(9104, disturb="swap", disturb_rate=1.0)
+    assert row["disturbances"], row
+    assert row["outcome"] == "true_success", row
+    assert row["verification"]["rechecks"] >= 1, row
+
+
+def test_cups_swapped_again_while_they_are_smelled_again_are_an_honest_failure() -> None:
+    # The person swaps the cups four times: every round of smelling again
+    # leaves one reading older than a swap, and the readings never agree.
+    row = _run(9120, disturb="swap", disturb_rate=1.0)
+    assert len(row["disturbances"]) == 4, row
+    assert not row["success"], row
