@@ -35,6 +35,7 @@ from executor.verification.candidates import (
     release,
     seen_at_place,
     seen_where,
+    sensed_again,
     still_seen,
     walk_agreeing,
 )
@@ -226,7 +227,7 @@ def _walked(
         f"{symbol}: no candidate was sensed {sub.predicate}: every one of the "
         f"{len(sub.candidates)} read false ({sensing.skill})"
     )
-    if _sensed_again(port, sub.predicate, sub.candidates, sensing, log):
+    if sensed_again(port, sub.predicate, sub.candidates, sensing, log):
         return _settle(port, symbol, sub, ambiguous, sensing, log, margin, reason)
     if margin is None:
         raise ResolutionError(reason)
@@ -295,7 +296,7 @@ def _unique(
             f"{symbol}: {chosen} and {both[0]} both read {predicate}, but a "
             "definite description denotes one: the readings contradict the oneof"
         )
-        if _sensed_again(port, predicate, [chosen, *both], sensing, log):
+        if sensed_again(port, predicate, [chosen, *both], sensing, log):
             chosen = _settle(port, symbol, sub, ambiguous, sensing, log, margin, cause)
         elif margin is None:
             raise ResolutionError(cause)
@@ -309,61 +310,6 @@ def _unique(
     if away or both:
         _go_back(port, chosen)
     return chosen
-
-
-#: How many times the candidates whose readings may be of another object are
-#: gone over before the readings are taken as they are (:func:`_sensed_again`).
-RECHECK_ROUNDS = 3
-
-
-def _sensed_again(
-    port: PhasePort,
-    predicate: str,
-    candidates: Sequence[str],
-    sensing: Sensor,
-    log: ReadingLog,
-) -> bool:
-    """Sense again each candidate whose readings may be of another object now.
-
-    Called when the readings contradict the ``oneof`` (two read the predicate,
-    or none does). A candidate that, since it was sensed, was out of the
-    robot's sight together with a look-alike
-    (:meth:`executor.resolution.unseen.Unseen.identity_unsure_since`) may have
-    been exchanged with it: its readings may be of the object that stands
-    elsewhere now. They are dropped, and it is sensed again after an approach
-    to where it is seen now, so that what decides is evidence of the objects
-    as they stand. Each is a re-check (``verification.rechecks``); a candidate
-    seen throughout keeps its readings.
-
-    Going to one candidate can leave the others out of sight in turn: the
-    candidates are gone over again while any is unsure, at most
-    :data:`RECHECK_ROUNDS` times (a person who keeps exchanging them leaves the
-    readings to contradict each other, and the caller fails).
-
-    Returns:
-        True if any candidate was sensed again.
-    """
-    again = False
-    for _ in range(RECHECK_ROUNDS):
-        unsure = [
-            c
-            for c in candidates
-            if (since := log.times.get(f"{predicate} {c}")) is not None
-            and port.unseen.identity_unsure_since(c, since)
-        ]
-        for candidate in unsure:
-            atom = f"{predicate} {candidate}"
-            why = (
-                f"{candidate} and a look-alike were out of sight together since "
-                f"it was sensed {predicate}"
-            )
-            port.trace.emit("recheck", port.time, symbol=candidate, why=why)
-            port.state.verification.recheck()
-            log.forget(atom)
-            port.state.observations.pop(atom, None)
-            approach_and_sense(port, candidate, atom, sensing, log)
-        again = again or bool(unsure)
-    return again
 
 
 def _told_apart(

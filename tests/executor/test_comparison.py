@@ -44,7 +44,8 @@ def scripted(readings):
 def read(readings, log=None):
     skill = agreeing(scripted(readings), log)
     call = SkillCall("smell", ("k0",), {}, (ATOM,))
-    return skill.run(SimpleNamespace(table=TABLE), call)
+    ctx = SimpleNamespace(table=TABLE, world=SimpleNamespace(time=0.0))
+    return skill.run(ctx, call)
 
 
 @pytest.mark.parametrize(
