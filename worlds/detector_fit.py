@@ -301,6 +301,7 @@ MAD_SIGMA = 1.4826
 #: sparser one takes its class's.
 MIN_BIN_ERRORS = 20
 
+
 def _moments(members: list[Sample]) -> tuple[np.ndarray, np.ndarray] | None:
     """Return the bias and variance (per ray axis) of some errors, None if < 2.
 
@@ -352,8 +353,8 @@ def held_out_residuals(
     if key is None:
         key = _distance_key
     seeds = sorted({s.seed for s in group})
-    out: dict[Hashable, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = (
-        defaultdict(list)
+    out: dict[Hashable, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = defaultdict(
+        list
     )
     for seed in seeds:
         rest = [s for s in group if s.seed != seed] if len(seeds) > 1 else group
@@ -382,11 +383,14 @@ def held_out_d2(
     noise (:func:`held_out_residuals`), unscaled.
     """
     return {
-        k: _d2(items, 1.0).tolist() for k, items in held_out_residuals(group, key).items()
+        k: _d2(items, 1.0).tolist()
+        for k, items in held_out_residuals(group, key).items()
     }
 
 
-def _d2(items: list[tuple[np.ndarray, np.ndarray, np.ndarray]], scale: float) -> np.ndarray:
+def _d2(
+    items: list[tuple[np.ndarray, np.ndarray, np.ndarray]], scale: float
+) -> np.ndarray:
     """Return the d² of residuals against ``scale`` × their variance plus their noise."""
     r = np.array([i[0] for i in items])
     cov = np.array([np.diag(i[1]) for i in items]) * scale + np.array(
@@ -501,14 +505,20 @@ def fit_calibration(samples: list[Sample], world: str) -> dict[str, ClassCalibra
             _error_bin(by_bin[k], scales.get(k, pooled)) if k in by_bin else None
             for k in range(len(DISTANCE_BINS) + 1)
         )
-        views = tuple(
-            tuple(
-                _error_bin(by_view[(k, a)], view_scales.get((k, a), pooled))
-                if (k, a) in by_view
-                else None
-                for a in range(len(ASPECT_BINS) + 1)
+        # The hand camera looks straight down: a ray has no bearing there, so
+        # no aspect, and its entries have distance bins only.
+        views = (
+            ()
+            if sensor == "hand_camera"
+            else tuple(
+                tuple(
+                    _error_bin(by_view[(k, a)], view_scales.get((k, a), pooled))
+                    if (k, a) in by_view
+                    else None
+                    for a in range(len(ASPECT_BINS) + 1)
+                )
+                for k in range(len(VIEW_DISTANCE_BINS) + 1)
             )
-            for k in range(len(VIEW_DISTANCE_BINS) + 1)
         )
         try:
             entries[f"{world}/{sensor}/{category}"] = ClassCalibration(bins, views)

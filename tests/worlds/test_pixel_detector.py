@@ -175,6 +175,12 @@ def test_the_yaw_variance_is_the_calibrated_one_of_the_view(library) -> None:
     )  # the view's, not the distance's over every aspect
 
 
+def test_the_hand_camera_is_calibrated_by_distance_only(library) -> None:
+    """Looking straight down, a ray has no bearing: no aspect, no view bins."""
+    assert library._pixels.errors("hand_camera", "book").views == ()
+    assert library._pixels.errors("camera", "book").views
+
+
 def test_a_percept_of_an_older_image_has_no_yaw_variance(library) -> None:
     (old,) = library.sense(CameraRequest("cart"))
     library.sense(CameraRequest("holder"))
