@@ -188,20 +188,6 @@ def candidate_ids(sub: SubProblem, ambiguous: anchoring.Ambiguous) -> dict[str, 
     }
 
 
-def still_seen(
-    port: PhasePort,
-    name: str,
-    ambiguous: anchoring.Ambiguous,
-    percept_id: str,
-    seen: dict[str, str | None],
-) -> bool:
-    """Return True if the camera sees an object where candidate ``name`` was found.
-
-    See :func:`seen_where`.
-    """
-    return seen_where(port, name, ambiguous, percept_id, seen) == FOUND
-
-
 #: Where :func:`seen_where` saw a candidate: where it was found...
 FOUND = "found"
 #: ...or only where its anchor's latest estimate places it.
@@ -243,10 +229,14 @@ def seen_where(
                 if float(np.hypot(*(place - found))) < SAME_PLACE:
                     continue
             port.resolver.turn_toward(place)
+            began = port.time
             there = port.resolver.look_at(category, place)
             if there is not None:
                 port.resolver.bind(name, there)
                 where = label
+                break
+            if _tracked_since(port, name, began):
+                where = LATEST  # the looks' images fed its anchor, off the place
                 break
         port.state.verification.spent(looks=port.resolver.images - images)
         seen[name] = where
@@ -259,6 +249,22 @@ def seen_where(
                 where=where,
             )
     return seen[name]
+
+
+def _tracked_since(port: PhasePort, name: str, began: float) -> bool:
+    """Return True if an image from ``began`` on updated candidate ``name``'s anchor.
+
+    Track associates a percept to the anchor within the anchor's own
+    uncertainty, wider than a look's fixed radius: a noisy image can place the
+    cup beyond :data:`~executor.resolution.places.SAME_PLACE` of where it was
+    found and still be the cup.
+    """
+    anchor = port.resolver.manager.anchors.get(name)
+    return (
+        anchor is not None
+        and anchor.percept is not None
+        and anchor.time_grounded >= began
+    )
 
 
 def _estimate(port: PhasePort, name: str) -> np.ndarray | None:

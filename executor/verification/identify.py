@@ -36,7 +36,6 @@ from executor.verification.candidates import (
     seen_at_place,
     seen_where,
     sensed_again,
-    still_seen,
     walk_agreeing,
 )
 from executor.verification.comparison import (
@@ -399,7 +398,10 @@ def _settle(
 ) -> str:
     """Return the candidate every candidate's readings single out, compared if need be.
 
-    Candidates whose readings smell nothing there are pruned (no object there).
+    Candidates whose readings smell nothing there are pruned (no object there)
+    when the camera no longer sees them; one it still sees is smelled once
+    more from there, and clean air again fails the identification (it is not
+    ruled out).
     Every other one not yet smelled is smelled. Then: one sensed true is the
     referent once told apart from the others (:func:`_told_apart`; two or more
     sensed true contradict the ``oneof`` and are compared, below); one left
@@ -420,6 +422,16 @@ def _settle(
         if not log.readings(atom) and port.state.observations.get(atom) is None:
             approach_and_sense(port, candidate, atom, sensing, log)
     left = _pruned(port, symbol, sub, ambiguous, log, seen)
+    for candidate in left:
+        atom = f"{predicate} {candidate}"
+        if log.vacant(atom) and port.state.observations.get(atom) is None:
+            # Clean air where the camera still sees it: once more from there.
+            approach_and_sense(port, candidate, atom, sensing, log)
+            if port.state.observations.get(atom) is None:
+                raise ResolutionError(
+                    f"{cause}; {candidate}, which the camera still sees, smelled "
+                    "of nothing twice: it is not ruled out"
+                )
     values = {c: port.state.observations.get(f"{predicate} {c}") for c in left}
     true = [c for c, v in values.items() if v is True]
     if len(true) > 1:
@@ -485,9 +497,10 @@ def _pruned(
     """Return the candidates left once those smelling of nothing are pruned.
 
     A candidate whose readings smell of nothing is pruned only when the camera
-    no longer sees an object at its place (:func:`still_seen`; ``seen`` keeps
-    what was looked at): clean air where the camera sees a cup is a reading
-    that failed, not a cup that is not there.
+    no longer sees an object at its place, where it was found or where its
+    latest estimate puts it (:func:`seen_where`; ``seen`` keeps what was looked
+    at): clean air where the camera sees a cup is a reading that failed, not a
+    cup that is not there.
     """
     floor = min(c.match.possibility for c in ambiguous.candidates)
     held = anchoring.Hypotheses.of(
@@ -505,7 +518,7 @@ def _pruned(
         anchoring.Vacant(pid, attribute)
         for pid, name in names.items()
         if log.vacant(f"{sub.predicate} {name}")
-        and not still_seen(port, name, ambiguous, pid, seen)
+        and seen_where(port, name, ambiguous, pid, seen) is None
     ]
     if vacant:
         port.trace.emit(

@@ -145,3 +145,13 @@ def test_cups_swapped_again_while_they_are_smelled_again_are_an_honest_failure()
     row = _run(9120, disturb="swap", disturb_rate=1.0)
     assert len(row["disturbances"]) == 4, row
     assert not row["success"], row
+
+
+def test_a_cup_the_tracker_still_sees_is_not_pruned_for_clean_air() -> None:
+    # All knobs at once: the coffee smelled of clean air from a stand-off, and
+    # the looks at its place placed it 0.15 m or more off (noise x3), so it was
+    # pruned as no cup at all; the chocolate read coffee and was grasped with
+    # coffee reported inferred. An image of the looks fed the cup's anchor: it
+    # is still there, smelled once more, and read coffee too.
+    row = _run(9219, noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0)
+    assert not row["success"], row
