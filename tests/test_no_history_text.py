@@ -3,7 +3,7 @@
 History lives in git (the commit messages). This test walks the shipped tree: the
 four packages, ``tests/``, ``README.md``, ``docs/`` and ``pyproject.toml``, every
 text file in them (docs, ``--help`` texts, comments, docstrings, test names). It
-fails on a cited issue ("issue 13", "the issue's targets") and on the patterns of
+fails on a cited issue (its number, or a reference to "the" issue) and on the patterns of
 a before/after account ("was 3, now 5", "(was 3)", "before and after (abc1234 ->
 def5678)", "is now", "as before", "once missed", "Fixed: ..."). Write what the
 product does now, and the reason where there is one.

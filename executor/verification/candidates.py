@@ -18,7 +18,8 @@ definite description apart; what it needs of where they stand is here:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -75,9 +76,7 @@ def seen_at_place(
         return percept
     resolver = port.resolver
     category = port.table.types[chosen]
-    images = resolver.images
-    nearby: list[anchoring.Percept] = []
-    try:
+    with _looking(port):
         seen = resolver.acquire(category).percepts
         if any(near(p, place) for p in seen):
             return percept
@@ -87,10 +86,6 @@ def seen_at_place(
         nearby = sorted(
             (p for p in seen if consistent(p, percept)),
             key=lambda p: float(np.hypot(*(xy(p) - place))),
-        )
-    finally:
-        port.state.verification.spent(
-            acquisitions=resolver.images - images, looks=resolver.images - images
         )
     if nearby:
         atom = f"{sub.predicate} {chosen}"
@@ -131,20 +126,14 @@ def at_smelled_place(
     place = log.places.get(f"{sub.predicate} {chosen}")
     if place is None or near(percept, np.asarray(place)):
         return percept
-    resolver = port.resolver
     category = port.table.types[chosen]
-    images = resolver.images
     there: list[anchoring.Percept] = []
-    try:
+    with _looking(port):
         for _ in range(LOOKS):
-            seen = resolver.acquire(category, fresh=True).percepts
+            seen = port.resolver.acquire(category, fresh=True).percepts
             there = [p for p in seen if near(p, np.asarray(place))]
             if there:
                 break
-    finally:
-        port.state.verification.spent(
-            acquisitions=resolver.images - images, looks=resolver.images - images
-        )
     if len(there) == 1:
         return there[0]
     raise ResolutionError(
@@ -217,28 +206,27 @@ def seen_where(
         percept = next(
             c.percept for c in ambiguous.candidates if c.percept.id == percept_id
         )
-        images = port.resolver.images
         category = port.table.types[name]
         where = None
         found = planar(percept)
-        for label in (FOUND, LATEST):
-            place = found if label == FOUND else _estimate(port, name)
-            if place is None:
-                continue
-            if label == LATEST and found is not None:
-                if float(np.hypot(*(place - found))) < SAME_PLACE:
+        with _looking(port, acquisitions=False):
+            for label in (FOUND, LATEST):
+                place = found if label == FOUND else _estimate(port, name)
+                if place is None:
                     continue
-            port.resolver.turn_toward(place)
-            began = port.time
-            there = port.resolver.look_at(category, place)
-            if there is not None:
-                port.resolver.bind(name, there)
-                where = label
-                break
-            if _tracked_since(port, name, began):
-                where = LATEST  # the looks' images fed its anchor, off the place
-                break
-        port.state.verification.spent(looks=port.resolver.images - images)
+                if label == LATEST and found is not None:
+                    if float(np.hypot(*(place - found))) < SAME_PLACE:
+                        continue
+                port.resolver.turn_toward(place)
+                began = port.time
+                there = port.resolver.look_at(category, place)
+                if there is not None:
+                    port.resolver.bind(name, there)
+                    where = label
+                    break
+                if _tracked_since(port, name, began):
+                    where = LATEST  # the looks' images fed its anchor, off the place
+                    break
         seen[name] = where
         if where is not None:
             port.trace.emit(
@@ -249,6 +237,22 @@ def seen_where(
                 where=where,
             )
     return seen[name]
+
+
+@contextmanager
+def _looking(port: PhasePort, acquisitions: bool = True) -> Iterator[None]:
+    """Count the images taken inside as verification's looks (and acquisitions).
+
+    Counted even when the block returns or raises early.
+    """
+    before = port.resolver.images
+    try:
+        yield
+    finally:
+        taken = port.resolver.images - before
+        port.state.verification.spent(
+            acquisitions=taken if acquisitions else 0, looks=taken
+        )
 
 
 def _tracked_since(port: PhasePort, name: str, began: float) -> bool:
