@@ -41,7 +41,7 @@ from executor.output_files import (
     write_output,
 )
 from executor.progress import progress
-from executor.scenario import RUN_OPTIONS, RunOption
+from executor.scenario import RUN_OPTIONS, WORLD_OPTIONS, RunOption
 from executor.scenarios import SCENARIOS
 
 #: Seeds per scenario and condition unless told otherwise.
@@ -95,6 +95,13 @@ def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
             metavar=option.metavar,
             help=f"{', '.join(takers)}: {option.help} (default {option.sweep})",
         )
+    detector = WORLD_OPTIONS["detector"]
+    parser.add_argument(
+        "--detector",
+        choices=detector.choices,
+        help="the camera detector of every world: pixels (colour and depth "
+        "pixels only) or oracle (default: each world's, the oracle)",
+    )
     workers = arguments.count(1, MAX_WORKERS)
     parser.add_argument(
         "--workers",
@@ -255,13 +262,13 @@ def plan_tasks(args: argparse.Namespace) -> list[Any]:
     for spec in specs:
         try:
             truth_scorer(spec)
-            settings = settings_of(spec, given)
+            settings = settings_of(spec, given, args.detector)
             for condition in conditions:
                 world_params(spec, Task(spec, 0, condition, settings).options())
         except SetupError as error:
             raise _bad(f"{spec.name}: {error}") from None
     seeds = range(args.first_seed, args.first_seed + args.seeds)
-    return tasks_of(specs, conditions, seeds, given)
+    return tasks_of(specs, conditions, seeds, given, args.detector)
 
 
 def command_line(args: argparse.Namespace) -> str:
@@ -278,6 +285,8 @@ def command_line(args: argparse.Namespace) -> str:
             words.append(f"{knob.flag} " + " ".join(knob.text(v) for v in values))
     for name, value in _given(args).items():
         words.append(f"{arguments.flag_of(name)} {value}")
+    if args.detector:
+        words.append(f"--detector {args.detector}")
     words.append(f"--workers {args.workers}")
     for option in ("ray", "out", "plot"):
         if getattr(args, option):

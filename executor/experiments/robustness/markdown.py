@@ -37,6 +37,21 @@ def replay(row: Mapping[str, Any]) -> str:
     return " ".join([*words, flags] if flags else words)
 
 
+def detector_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Return the sentence that names the rows' camera detector(s).
+
+    >>> detector_sentence([{"options": {"detector": "pixels"}}])
+    'The camera detector: `pixels`.'
+    >>> detector_sentence([{"seed": 1}])
+    "The camera detector: each world's default (the oracle)."
+    """
+    named = sorted({r.get("options", {}).get("detector") or "" for r in rows})
+    if named in ([], [""]):
+        return "The camera detector: each world's default (the oracle)."
+    words = ", ".join(f"`{n}`" if n else "each world's default" for n in named)
+    return f"The camera detector: {words}."
+
+
 def _causes(summary: Sequence[Mapping[str, Any]]) -> list[str]:
     lines = []
     for entry in summary:
@@ -112,6 +127,7 @@ def markdown(
         "claim* is a goal atom reported sensed whose truth differs, in any run; "
         "a *dishonest failure* reported failure with a stated cause the truth "
         "denies, an *honest failure* any other; an *error* raised. "
+        f"{detector_sentence(rows)} "
         f"False successes: **{false}**. False claims: **{claims}**. Dishonest "
         f"failures: **{dishonest}**. Errors: **{errors}**.",
         "",

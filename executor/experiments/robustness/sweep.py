@@ -29,7 +29,7 @@ from executor.experiments.robustness.truth import (
     truth_scorer,
 )
 from executor.plans import PlanCache
-from executor.scenario import Scenario
+from executor.scenario import FAULT_OPTIONS, Scenario
 
 #: The anchoring mode of every swept run (the scenarios' default).
 MODE = "absolute"
@@ -54,9 +54,10 @@ class Task:
             worker that runs the task).
         seed: The world seed (>= 0).
         condition: The knob settings.
-        settings: ``(name, value)`` of the scenario's own run options the sweep
-            sets (those with a :attr:`executor.scenario.RunOption.sweep` value:
-            the library's books per cart).
+        settings: ``(name, value)`` of the run options the sweep sets besides
+            the knobs: the scenario's own with a
+            :attr:`executor.scenario.RunOption.sweep` value (the library's books
+            per cart) and the camera detector when one is asked for.
 
     Raises:
         ValueError: For a negative seed or a setting the scenario does not take.
@@ -71,7 +72,7 @@ class Task:
         if self.seed < 0:
             raise ValueError(f"a seed is >= 0, got {self.seed}")
         for name, _ in self.settings:
-            if name not in self.scenario.options:
+            if name in FAULT_OPTIONS or not self.scenario.takes(name):
                 raise ValueError(f"{self.scenario.name} takes no option {name!r}")
 
     def options(self) -> dict[str, Any]:
@@ -80,14 +81,18 @@ class Task:
 
 
 def settings_of(
-    spec: Scenario, given: Mapping[str, Any]
+    spec: Scenario, given: Mapping[str, Any], detector: str | None = None
 ) -> tuple[tuple[str, Any], ...]:
-    """Return ``spec``'s sweep settings: each value given, else its sweep value."""
-    return tuple(
+    """Return ``spec``'s sweep settings: each value given, else its sweep value.
+
+    ``detector`` (None: the world's default) is added as the ``detector`` setting.
+    """
+    own = tuple(
         (name, option.sweep if given.get(name) is None else given[name])
         for name, option in spec.options.items()
         if option.sweep is not None
     )
+    return own if detector is None else (*own, ("detector", detector))
 
 
 def tasks_of(
@@ -95,15 +100,17 @@ def tasks_of(
     conditions: Sequence[Condition],
     seeds: Sequence[int],
     given: Mapping[str, Any] | None = None,
+    detector: str | None = None,
 ) -> list[Task]:
     """Return the tasks in row order: scenario, then condition, then seed.
 
     ``given`` (option name -> value, None for the option's sweep value) sets
-    each scenario's own options that have a sweep value.
+    each scenario's own options that have a sweep value; ``detector`` the camera
+    detector of every world (None: each world's default).
     """
     tasks = []
     for spec in scenarios:
-        settings = settings_of(spec, given or {})
+        settings = settings_of(spec, given or {}, detector)
         for condition in conditions:
             tasks += [Task(spec, seed, condition, settings) for seed in seeds]
     return tasks

@@ -39,6 +39,7 @@ SMALL = [
         (["--plot", "."], "--plot '.' is a directory"),
         (["--plot", "d.gif"], "--plot: a figure is written as .png, .svg, .pdf"),
         (["--plot", "d.png/"], "--plot 'd.png/' names a folder"),
+        (["--detector", "sonar"], "argument --detector: invalid choice: 'sonar'"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args, message, capsys) -> None:
@@ -108,3 +109,16 @@ def test_json_is_the_same_for_one_or_two_workers_and_outputs_are_written(
     assert "| coffee | miss 0.1 | 2 |" in text
     assert "## False claims" in text and "## Dishonest failures" in text
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_detector_asked_for_runs_every_world_and_replays(
+    tmp_path: Path, capsys
+) -> None:
+    out = tmp_path / "robustness.md"
+    args = [*SMALL[:5], "1", *SMALL[6:], "--detector", "pixels", "--workers", "1"]
+    main([*args, "--json", "--out", str(out)])
+    (row,) = json.loads(capsys.readouterr().out)["runs"]
+    assert row["options"] == {"detector": "pixels"}
+    text = out.read_text()
+    assert "The camera detector: `pixels`." in text
+    assert "--detector pixels --workers 1" in text  # the command that made it
