@@ -19,9 +19,11 @@ senses), going near the object first. A check that cannot measure (the label
 unreadable from there) does not leave it at that: the object is detected again
 in a fresh image (its anchor may have been a spurious percept) and sensed
 again, then from other viewpoints around it (:data:`VIEWPOINTS_DEG`: a label on
-a face turned away is read from another side). An *inferred* atom that still
-cannot be measured fails the run: nothing sensed confirms what the plan
-believed, so the run does not claim it. An atom it finds false is a
+a face turned away is read from another side). A *sensed* atom whose object was
+out of sight with a look-alike since the reading (:func:`stale`) is sensed
+again too: the reading may be another object's. An *inferred* atom, or a stale
+one, that still cannot be measured fails the run: nothing sensed confirms what
+the plan believed, so the run does not claim it. An atom it finds false is a
 contradiction:
 the knowledge base is corrected (:meth:`KnowledgeBase.correct`) and the caller
 replans, or, when the correction leaves a ``oneof`` that cannot hold, the run
@@ -93,11 +95,21 @@ def known_as(port: PhasePort, knowledge: KnowledgeBase, atom: str) -> GoalAtom:
 
     An atom the goal check sensed before a step that took its object into the
     hand says so (``checked before pick-up me box``): nothing sensed after
-    contradicted it, or the run would have replanned or failed.
+    contradicted it, or the run would have replanned or failed. A reading of an
+    object that was out of sight with a look-alike since (:func:`stale`: it
+    may have been another object's) is no longer sensed: it is reported
+    assumed, ``observed before a possible swap``.
     """
     source = knowledge.how_known(atom) or "unknown"
     holds = knowledge.holds(atom)
     verification = port.state.verification
+    sensed = (
+        atom in verification.checked
+        or source == "observed"
+        or _sensed_for_symbol(port, atom)
+    )
+    if sensed and stale(port, atom):
+        return GoalAtom(atom, "assumed", STALE, holds)
     if atom in verification.checked:
         before = verification.checked_before.get(atom)
         how = "checked at the end" if before is None else f"checked before {before}"
@@ -109,6 +121,10 @@ def known_as(port: PhasePort, knowledge: KnowledgeBase, atom: str) -> GoalAtom:
     return GoalAtom(atom, "assumed", source, holds)
 
 
+#: How a goal atom last sensed before a possible swap of its object is known.
+STALE = "observed before a possible swap"
+
+
 def referents(port: PhasePort, goal: Sequence[GoalAtom]) -> tuple[GoalAtom, ...]:
     """Return the description atoms of the goal's symbols, not in ``goal``.
 
@@ -117,7 +133,8 @@ def referents(port: PhasePort, goal: Sequence[GoalAtom]) -> tuple[GoalAtom, ...]
     such atom a verification or a disambiguation established is reported with
     how: *sensed* (the candidate's readings, every other one ruled out),
     *inferred* (by elimination; ``inferred by comparison`` when the candidates'
-    readings were compared) or *assumed* (no sensor for it).
+    readings were compared) or *assumed* (no sensor for it, or sensed before
+    a possible swap of its object: :data:`STALE`).
     """
     symbols = {arg for g in goal for arg in split_atom(g.atom)[1]}
     listed = {g.atom for g in goal}
@@ -133,7 +150,9 @@ def referents(port: PhasePort, goal: Sequence[GoalAtom]) -> tuple[GoalAtom, ...]
     ):
         if split_atom(atom)[1] != () and not set(split_atom(atom)[1]) <= symbols:
             continue
-        if atom in verification.inferred:
+        if atom in sensed and stale(port, atom):
+            out.append(GoalAtom(atom, "assumed", STALE, True))
+        elif atom in verification.inferred:
             how = (
                 "inferred by comparison"
                 if atom in verification.compared
@@ -280,10 +299,10 @@ def _check(
             observed=value,
         )
         if value is None:
-            if goal_atom.status == "inferred":
+            if goal_atom.status == "inferred" or goal_atom.source == STALE:
                 raise GoalContradicted(
-                    f"the goal atom {goal_atom.atom} (inferred) could not be "
-                    f"confirmed: {why}",
+                    f"the goal atom {goal_atom.atom} ({goal_atom.source}) could "
+                    f"not be confirmed: {why}",
                     final=True,
                 )
             continue  # an assumed atom no sensor could reach stays assumed

@@ -8,9 +8,13 @@ still end 1.3 m away or 22 degrees off the case. Before a run reports success,
 last approach target, averages where they place it (so one image's error is
 not followed), and, when the robot stands more than :data:`DISTANCE_M` off the
 stand-off distance or :data:`BEARING_RAD` off facing it, drives to the stand-off
-pose of that average (a short move, from close). Images and moves are
-verification's, counted apart. With no measurement (the target not in view) the
-pose stays assumed, as it was.
+pose of that average (a short move, from close). A place measured takes
+:data:`MEASURED` images showing the target: when the first :data:`IMAGES` show
+it fewer times, up to :data:`MORE_IMAGES` more are taken (a missed detection, a
+failed acquisition); a target still shown once only is no measurement, and the
+run does not claim to stand before it (:class:`GoalContradicted`, final). Images
+and moves are verification's, counted apart. With no measurement at all (the
+target never in view) the pose stays assumed, as it was.
 """
 
 from __future__ import annotations
@@ -30,6 +34,10 @@ from executor.verification.goal_check import goal_report
 
 #: Fresh images averaged to measure the target's place.
 IMAGES = 3
+#: Images showing the target that measure its place.
+MEASURED = 2
+#: Fresh images taken beyond :data:`IMAGES` while fewer than :data:`MEASURED` show it.
+MORE_IMAGES = 3
 #: The robot re-approaches when its measured distance is this far (m) from the
 #: stand-off distance...
 DISTANCE_M = 0.15
@@ -59,6 +67,10 @@ def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> list[anchoring.Percep
 
     Returns:
         The target's percepts in the fresh images (none if not measured).
+
+    Raises:
+        GoalContradicted: If the target was seen in one fresh image only
+            (``final``): where the robot stands before it is not measured.
     """
     symbol = last_approach(port)
     if symbol is None or symbol in port.state.held or "gonear" not in port.skills:
@@ -69,7 +81,7 @@ def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> list[anchoring.Percep
     try:
         percepts = _measure(port, symbol)
         seen = [q for q in (p.position() for p in percepts) if q is not None]
-        if len(seen) >= 2:
+        if len(seen) >= MEASURED:
             place = np.mean([np.asarray(q[:2], dtype=float) for q in seen], axis=0)
             _correct(port, symbol, place)
     finally:
@@ -78,11 +90,23 @@ def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> list[anchoring.Percep
 
 
 def _measure(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
-    """Return the percepts of ``symbol`` in :data:`IMAGES` fresh images."""
+    """Return the percepts of ``symbol`` in fresh images.
+
+    :data:`IMAGES` of them, and up to :data:`MORE_IMAGES` more while fewer than
+    :data:`MEASURED` show the target, once one has.
+
+    Raises:
+        GoalContradicted: If the target was shown, but in one image only
+            (``final``): where the robot stands before it is not measured.
+    """
     resolver = port.resolver
     category = resolver.category_of(symbol)
-    seen = []
-    for _ in range(IMAGES):
+    seen: list[anchoring.Percept] = []
+    images = 0
+    while images < IMAGES or (
+        0 < len(seen) < MEASURED and images < IMAGES + MORE_IMAGES
+    ):
+        images += 1
         resolver.acquire(category, fresh=True)
         try:
             percept = resolver.current_percept(symbol)
@@ -90,7 +114,13 @@ def _measure(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
             percept = None
         if percept is not None and percept.position() is not None:
             seen.append(percept)
-    port.trace.emit("verify", port.time, settle=symbol, images=IMAGES, seen=len(seen))
+    port.trace.emit("verify", port.time, settle=symbol, images=images, seen=len(seen))
+    if 0 < len(seen) < MEASURED:
+        raise GoalContradicted(
+            f"the robot's place before {symbol} is not measured: {symbol} was seen "
+            f"in {len(seen)} of {images} fresh images from there",
+            final=True,
+        )
     return seen
 
 
@@ -118,7 +148,7 @@ def settle_last_approach(port: PhasePort, knowledge: KnowledgeBase) -> None:
     Raises:
         GoalContradicted: If the fresh images contradict a goal atom sensed of
             the target (:func:`contradicted`): the atom is unknown again and the
-            run plans again to sense it.
+            run plans again to sense it; or as :func:`settle` (``final``).
     """
     goal = goal_report(port, knowledge)
     percepts = settle(port, goal)

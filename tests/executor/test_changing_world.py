@@ -16,6 +16,7 @@ from executor.experiments.robustness.sweep import Task, run_task
 from executor.runner import run_in_world, world_params
 from executor.scenarios import scenario
 from executor.trace import Trace
+from executor.verification.goal_check import STALE
 
 HONEST = ("true_success", "honest_failure")
 
@@ -137,6 +138,22 @@ def test_cases_swapped_before_c_was_found_are_no_evidence_either() -> None:
     assert len(row["disturbances"]) == 2
     assert row["verification"]["rechecks"] == 1
     assert row["outcome"] == "true_success", row
+
+
+def test_a_label_read_between_two_swaps_is_not_reported_sensed() -> None:
+    # Seed 9261, swaps at one a run: b and c were swapped on the way to b, b's
+    # place read unlabelled (case c's), and the person swapped them back
+    # while the robot looked for c. The run fails; b's reading is no evidence
+    # of b any more, and the report says so instead of "sensed, false".
+    spec = scenario("suitcase")
+    params = world_params(spec, {"disturb": "swap", "disturb_rate": 1.0})
+    with spec.make_world(seed=9261, **params) as world:
+        report = run_in_world(spec, world, 9261)
+        swaps = len(world.disturbances)
+    assert swaps == 2
+    label = {g.atom: g for g in report.goal}["white-label b"]
+    assert (label.status, label.source) == ("assumed", STALE)
+    _run("suitcase", 9261, disturb="swap", disturb_rate=1.0)
 
 
 @pytest.mark.parametrize("seed", [3000, 3001, 3007, 3012, 3013])

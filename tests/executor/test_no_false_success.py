@@ -184,6 +184,23 @@ def test_the_last_approach_is_measured_before_success_is_reported(seed):
     assert any(r.get("settled") == labelled for r in trace.of_kind("verify"))
 
 
+def test_a_target_seen_in_one_final_image_is_looked_at_again():
+    # seed 9224, every knob (noise x3, miss 0.3, failure 0.2, false positives
+    # 1): of the three images that measure the last approach, one showed the
+    # case. One image is no measurement: more are taken, and the robot stands
+    # before the case they place, or the run does not claim it does.
+    report, before, labelled, trace = suitcase_run(
+        9224, noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0
+    )
+    assert not (report.success and before != labelled), "a false success"
+    settles = [r for r in trace.of_kind("verify") if "settle" in r]
+    assert settles[-1]["images"] > 3
+    if report.success:
+        assert settles[-1]["seen"] >= 2
+    else:
+        assert "is not measured" in report.reason
+
+
 @pytest.mark.parametrize("seed", [28, 40])
 def test_the_chocolate_sensed_coffee_too_is_told_apart_by_comparison(seed):
     # seeds 28 and 40, noise x2 + miss 0.3: a biased unit reads the chocolate
