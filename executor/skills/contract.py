@@ -96,6 +96,10 @@ class SkillResult:
             objects stood still, only the robot's odometry moved.
         manipulated: Symbols of objects the skill moved.
         replaced: Symbols whose object was swapped for another one (unseen).
+        at: Where the sensor stood when it took the reading (believed world
+            frame, x and y), for sensing skills whose sensor reads what is
+            around it (the nose): what was sensed is the object there, not
+            where the symbol's anchor may place it. None: not said.
     """
 
     success: bool
@@ -107,10 +111,13 @@ class SkillResult:
     pushed: bool = False
     manipulated: tuple[str, ...] = ()
     replaced: tuple[str, ...] = ()
+    at: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if not self.success and not self.message:
             raise ValueError("a failed skill must say why")
+        if self.at is not None and not all(math.isfinite(v) for v in self.at):
+            raise ValueError(f"the place of a reading must be finite, got {self.at}")
         object.__setattr__(
             self, "observations", MappingProxyType(dict(self.observations))
         )

@@ -190,7 +190,11 @@ def _observe_seen(
 
 
 def smell(ctx: SkillContext, call: SkillCall) -> SkillResult:
-    """Take one electronic-nose reading near the object."""
+    """Take one electronic-nose reading near the object.
+
+    The nose reads the air where it stands, whatever the symbol's anchor says:
+    the result says where that was (``at``, the nose's believed place).
+    """
     readings = ctx.world.sense(worlds.NoseRequest())
     ctx.trace.emit(
         "acquisition",
@@ -201,7 +205,11 @@ def smell(ctx: SkillContext, call: SkillCall) -> SkillResult:
     )
     pose = ctx.world.pose_belief()
     percept = convert(readings[0], pose, ctx.table.vectors)
-    return _observations(ctx, call, percept, "nose")
+    result = _observations(ctx, call, percept, "nose")
+    where = percept.position()
+    if where is None:
+        return result
+    return replace(result, at=(float(where[0]), float(where[1])))
 
 
 def _observations(

@@ -13,7 +13,10 @@ definite description apart; what it needs of where they stand is here:
   cup seen again at its place before it is bound, when a candidate was seen
   away from where it was found (:func:`seen_at_place`);
 * the candidates' anchors made to claim no place when their objects may have
-  moved (:func:`release`), so that a replan finds them anew.
+  moved (:func:`release`), so that a replan finds them anew;
+* the objects of the class no candidate stood for, searched for and sensed
+  when a candidate was taken for a spurious percept (:func:`others_searched`),
+  and the robot sent back to the one chosen (:func:`go_back`).
 """
 
 from __future__ import annotations
@@ -29,9 +32,16 @@ from executor.core.outcome import StepFailure
 from executor.core.phases import PhasePort
 from executor.resolution import ResolutionError
 from executor.resolution.places import LOOKS, SAME_PLACE, near, planar
-from executor.verification.comparison import ReadingLog
+from executor.verification.comparison import ReadingLog, decide_by_comparison
+from executor.verification.partial import sense_candidate
 from executor.verification.readings import agreeing
-from executor.verification.search import consistent, xy
+from executor.verification.search import (
+    SEARCH_ROUNDS,
+    consistent,
+    known_objects,
+    search,
+    xy,
+)
 from executor.verification.sensors import Sensor
 from executor.verification.subproblem import SubProblem
 
@@ -395,3 +405,105 @@ def sensed_again(
             approach_and_sense(port, candidate, atom, sensing, log)
         again = again or bool(unsure)
     return again
+
+
+def others_searched(
+    port: PhasePort,
+    symbol: str,
+    sub: SubProblem,
+    ambiguous: anchoring.Ambiguous,
+    chosen: str,
+    sensing: Sensor,
+    log: ReadingLog,
+    margin: float | None,
+) -> str:
+    """Return the candidate that holds once the objects no candidate stood for are sensed.
+
+    For ``chosen``, sensed to hold, whose uniqueness rests on a candidate taken
+    for a spurious percept (nothing smelled there, nothing seen there): the
+    candidates were then fewer objects than they seemed, and a look-alike the
+    first image did not show (missed, or placed far off) may be the referent
+    as well (a biased nose can read the chocolate "coffee" three times in a
+    row). The robot looks for the objects of the class the world model has
+    (:func:`executor.verification.search.search`) and senses each one it finds
+    where no candidate was (:func:`executor.verification.partial.sense_candidate`,
+    a candidate of its own); one that smells of nothing there is no object.
+    The readings of every other one are compared with ``chosen``'s (the
+    grounding's margin): one trailing it is ruled out; one sensed to hold,
+    placed, whose readings beat ``chosen``'s by the margin is the referent
+    instead (*inferred by comparison*). Without a margin, every other one must
+    be sensed not to hold. The robot then goes back to the one returned. None
+    found, ``chosen`` stands (the caller reports it inferred).
+
+    Raises:
+        ResolutionError: If a candidate found cannot be sensed, or the
+            comparison tells it and ``chosen`` apart neither way.
+    """
+    if len(known_objects(port, symbol)) < 2:
+        return chosen
+    found = [xy(c.percept) for c in ambiguous.candidates]
+    latest = [
+        xy(percept)
+        for c in sub.candidates
+        if (percept := port.resolver.manager[c].percept) is not None
+    ]
+    predicate = sub.predicate
+    best = chosen
+    sensed = False
+    for percept in search(port, symbol, found + latest, SEARCH_ROUNDS):
+        held = sense_candidate(port, symbol, percept, predicate, sensing, log)
+        sensed = True
+        name = f"{symbol}-h{port.state.verification.sensed}"
+        atom = f"{predicate} {name}"
+        if held is None:
+            raise ResolutionError(
+                f"{symbol}: {name}, a cup found by the search, could not be "
+                f"sensed: {best}, read {predicate}, is not shown to be the only one"
+            )
+        if log.vacant(atom):
+            continue
+        if margin is None:
+            if port.state.observations.get(atom) is False:
+                continue
+            raise ResolutionError(
+                f"{symbol}: {name}, a cup found by the search, is not sensed not "
+                f"{predicate}: {best} is not shown to be the only one"
+            )
+        degrees = {
+            best: log.degrees.get(f"{predicate} {best}", []),
+            name: log.degrees.get(atom, []),
+        }
+        cause = (
+            f"{symbol}: {name}, a cup found by the search, is not told from "
+            f"{best}, sensed {predicate}"
+        )
+        winner = decide_by_comparison(port, symbol, predicate, degrees, margin, cause)
+        if winner == name:
+            if not isinstance(held, anchoring.Percept):
+                raise ResolutionError(
+                    f"{cause}: its readings beat {best}'s, but it was not sensed "
+                    f"{predicate} where it was seen"
+                )
+            best = name
+    if sensed:
+        go_back(port, best)
+    return best
+
+
+def go_back(port: PhasePort, candidate: str) -> None:
+    """Go near ``candidate`` again, where the sub-plan's goal had left the robot.
+
+    Its steps and images are verification's, so the plan's own count is the one
+    it would have been without the check.
+    """
+    if "gonear" not in port.skills:
+        return
+    steps, images = port.state.steps, port.resolver.images
+    try:
+        port.walk(planner.ActionNode(f"gonear {candidate}", None))
+    except StepFailure as error:
+        raise ResolutionError(f"going back to {candidate} failed: {error}") from None
+    finally:
+        port.state.verification.spent(
+            acquisitions=port.resolver.images - images, steps=port.state.steps - steps
+        )

@@ -55,6 +55,9 @@ class ReadingLog:
         places: Atom -> the planar place (believed world frame) its object's
             anchor gave when the atom was last sensed: where the nose was
             sent to smell it.
+        at: Atom -> where the sensor stood when it last read the atom, when
+            the reading says so (``SkillResult.at``; believed world frame): the
+            nose reads the air where it is, whatever the object's anchor says.
         times: Atom -> the world time (s) it was last sensed at.
     """
 
@@ -63,10 +66,13 @@ class ReadingLog:
     unknown: dict[str, int] = field(default_factory=dict)
     places: dict[str, tuple[float, float]] = field(default_factory=dict)
     times: dict[str, float] = field(default_factory=dict)
+    at: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     def add(self, atoms: Sequence[str], result: SkillResult) -> None:
-        """Record one reading of ``atoms`` (a sensing skill's result)."""
+        """Record one reading of ``atoms`` (a sensing skill's result), and where."""
         for atom in atoms:
+            if result.at is not None:
+                self.at[atom] = (float(result.at[0]), float(result.at[1]))
             degree = result.degrees.get(atom, math.nan)
             if not math.isnan(degree):
                 self.degrees.setdefault(atom, []).append(degree)
@@ -91,7 +97,14 @@ class ReadingLog:
         >>> log.readings("coffee k0"), log.readings("coffee k1")
         (0, 1)
         """
-        for record in (self.degrees, self.nothing, self.unknown, self.places, self.times):
+        for record in (
+            self.degrees,
+            self.nothing,
+            self.unknown,
+            self.places,
+            self.times,
+            self.at,
+        ):
             record.pop(atom, None)
 
     def evidence(self, atom: str) -> int:

@@ -22,7 +22,6 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 import anchoring
-import planner
 from executor.core.outcome import StepFailure
 from executor.core.phases import Found, PhasePort
 from executor.plans import plan_text
@@ -32,6 +31,8 @@ from executor.verification.candidates import (
     at_smelled_place,
     candidate_ids,
     confirm,
+    go_back,
+    others_searched,
     release,
     seen_at_place,
     seen_where,
@@ -127,7 +128,10 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
             f"{sub.predicate} {symbol}" in port.state.verification.compared
             or chosen in unsensed
         )
-        percept = port.resolver.manager[chosen].percept if latest else walked[chosen]
+        if latest or chosen not in walked:
+            percept = port.resolver.manager[chosen].percept
+        else:
+            percept = walked[chosen]
     if percept is None:
         raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
     percept = at_smelled_place(port, symbol, sub, chosen, percept, log)
@@ -305,9 +309,12 @@ def _unique(
     else:
         _told_apart(port, symbol, predicate, chosen, others, sensing, log, margin)
         if unseen:
+            chosen = others_searched(
+                port, symbol, sub, ambiguous, chosen, sensing, log, margin
+            )
             port.state.verification.inferred.add(f"{predicate} {symbol}")
     if away or both:
-        _go_back(port, chosen)
+        go_back(port, chosen)
     return chosen
 
 
@@ -365,25 +372,6 @@ def _compared(
     """Return the comparison of two candidates' readings (atoms ``mine``, ``atom``)."""
     degrees = {chosen: log.degrees.get(mine, []), other: log.degrees.get(atom, [])}
     return compare(degrees, margin)
-
-
-def _go_back(port: PhasePort, candidate: str) -> None:
-    """Go near ``candidate`` again, where the sub-plan's goal had left the robot.
-
-    Its steps and images are verification's, so the plan's own count is the one
-    it would have been without the check.
-    """
-    if "gonear" not in port.skills:
-        return
-    steps, images = port.state.steps, port.resolver.images
-    try:
-        port.walk(planner.ActionNode(f"gonear {candidate}", None))
-    except StepFailure as error:
-        raise ResolutionError(f"going back to {candidate} failed: {error}") from None
-    finally:
-        port.state.verification.spent(
-            acquisitions=port.resolver.images - images, steps=port.state.steps - steps
-        )
 
 
 def _settle(
@@ -447,7 +435,11 @@ def _settle(
         _told_apart(port, symbol, predicate, true[0], others, sensing, log, margin)
         if len(left) < len(sub.candidates):
             # Unique only if the pruned ones were spurious percepts: inferred.
+            chosen = others_searched(
+                port, symbol, sub, ambiguous, true[0], sensing, log, margin
+            )
             port.state.verification.inferred.add(f"{predicate} {symbol}")
+            return chosen
         return true[0]
     open_ = [c for c, v in values.items() if v is None]
     others_false = len(left) - 1 == sum(v is False for v in values.values())

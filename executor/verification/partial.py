@@ -59,6 +59,7 @@ from executor.verification.readings import (
 from executor.verification.search import (
     SEARCH_ROUNDS,
     at_any,
+    known_objects,
     others_in_view,
     percept_at,
     rivals,
@@ -130,13 +131,13 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
     log = ReadingLog()
     smelled: list[Smelled] = []
     held: list[tuple[str, anchoring.Percept]] = []  # candidates sensed to hold
-    known = len(_known(port, symbol))
+    known = len(known_objects(port, symbol))
     while True:
         for percept in candidates:
             if at_any(percept, tried + covered):
                 continue
             tried.append(xy(percept))
-            chosen = _sense(port, symbol, percept, predicate, sensing[0], log)
+            chosen = sense_candidate(port, symbol, percept, predicate, sensing[0], log)
             name = f"{symbol}-h{port.state.verification.sensed}"
             covered += _placed(port, name, tried[-1])
             if isinstance(chosen, Smelled):
@@ -176,24 +177,21 @@ def _placed(port: PhasePort, name: str, found: np.ndarray) -> list[np.ndarray]:
     Seen from close by while it was sensed, a cup is placed better than from
     afar: a search's percept there is the same cup, not another candidate.
     Only a place within :data:`~executor.resolution.places.SAME_PLACE` of
-    where it was ``found`` counts (else the anchor may have gone onto the
-    look-alike beside it, which must still be sensed); [] for none.
+    where it was ``found`` counts; [] for none. An anchor that went further
+    (Reacquire or Track took the look-alike beside it while its own cup was
+    missed) is no longer the candidate's: it is made obsolete (no image tracks
+    it on) and released (it claims no place), so that the cup it went onto,
+    never sensed, is a candidate for the search like any other.
     """
     anchor = port.resolver.manager.anchors.get(name)
-    if anchor is None or anchor.percept is None or not at_any(anchor.percept, [found]):
+    if anchor is None or anchor.percept is None:
+        return []
+    if not at_any(anchor.percept, [found]):
+        port.resolver.invalidate(name, "it went onto another object than the one sensed")
+        port.resolver.release(name)
         return []
     place = xy(anchor.percept)
     return [place] if np.all(np.isfinite(place)) else []
-
-
-def _known(port: PhasePort, symbol: str) -> list[str]:
-    """Return the objects of ``symbol``'s class the world model knows of."""
-    category = port.resolver.category_of(symbol)
-    return [
-        o
-        for o in port.resolver.expected
-        if o != symbol and port.table.types.get(o) == category
-    ]
 
 
 def _unique(
@@ -325,7 +323,7 @@ def _inferred(
         ResolutionError: ``reason``, and what the comparison found, if neither.
     """
     category = port.resolver.category_of(symbol)
-    known = _known(port, symbol)
+    known = known_objects(port, symbol)
     atoms = {s.name: f"{predicate} {s.name}" for s in smelled}
     if len(smelled) < 2 or len(smelled) != len(known):
         raise ResolutionError(reason)
@@ -364,7 +362,7 @@ def _sensable(
     return None, []
 
 
-def _sense(
+def sense_candidate(
     port: PhasePort,
     symbol: str,
     percept: anchoring.Percept,
@@ -415,25 +413,35 @@ def _sense(
         port.trace.emit("hypothesis", port.time, symbol=symbol, unverified=str(error))
         return None
     verdict = _decided(port, atom, votes, log)
+    where = log.at.get(atom)
+    there = xy(percept) if where is None else np.asarray(where, dtype=float)
     chosen = None
     if verdict is True:
-        chosen = _sensed_there(port, symbol, name, percept)
+        chosen = _sensed_there(port, symbol, name, percept, there)
     holds = chosen is not None
     port.state.observations[atom] = holds
     port.trace.emit("hypothesis", port.time, symbol=symbol, candidate=name, votes=votes)
-    return chosen if holds else Smelled(name, xy(percept), verdict, percept)
+    return chosen if holds else Smelled(name, there, verdict, percept)
 
 
 def _sensed_there(
-    port: PhasePort, symbol: str, name: str, place: anchoring.Percept
+    port: PhasePort,
+    symbol: str,
+    name: str,
+    place: anchoring.Percept,
+    there: np.ndarray,
 ) -> anchoring.Percept | None:
     """Return the percept of the object candidate ``name`` was sensed at, or None.
 
-    None (and why, in the trace) when nothing is seen there, or when another
-    percept may be at the place as well.
+    ``place`` is the candidate's percept, ``there`` where the readings were
+    taken. None (and why, in the trace) when the sensor stood away from the
+    candidate (what it read is not the candidate's), when nothing is seen
+    there, or when another percept may be at the place as well.
     """
-    chosen = percept_at(port, name, xy(place))
-    if chosen is None:
+    chosen = None
+    if not at_any(place, [there]):
+        unverified = "the sensor read away from it"
+    elif (chosen := percept_at(port, name, there)) is None:
         unverified = "nothing seen where it was sensed"
     elif rivals(port, name, chosen, place):
         unverified = (

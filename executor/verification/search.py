@@ -47,6 +47,16 @@ def others_in_view(
     return [c.percept for c in held.candidates if not at_any(c.percept, places)]
 
 
+def known_objects(port: PhasePort, symbol: str) -> list[str]:
+    """Return the objects of ``symbol``'s class the world model knows of."""
+    category = port.resolver.category_of(symbol)
+    return [
+        o
+        for o in port.resolver.expected
+        if o != symbol and port.table.types.get(o) == category
+    ]
+
+
 def search(
     port: PhasePort,
     symbol: str,
