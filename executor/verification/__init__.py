@@ -5,7 +5,8 @@ to the executor (see :mod:`executor.core.phases` for where each kind is called):
 
 * grounding, in order: spurious candidates ruled out (:mod:`.transient`), an
   ambiguity told apart by a sub-plan (:mod:`.identify`, its sub-problem in
-  :mod:`.subproblem`), a partial match verified (:mod:`.partial`);
+  :mod:`.subproblem`), a partial match verified (:mod:`.partial`, the
+  candidate its readings single out in :mod:`.referent`);
 * before a step: the goal atoms about what it takes into the hand checked
   (:func:`.goal_check.check_before_holding`);
 * final, in order: the goal atoms checked (:mod:`.goal_check`), the last

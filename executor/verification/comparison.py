@@ -189,9 +189,7 @@ def compare(
     if not margin > 0.0:
         raise ValueError(f"the margin must be > 0, got {margin}")
     means = {
-        c: math.fsum(log_odds(np.array(v)).tolist()) / len(v)
-        if len(v) >= min_evidence
-        else math.nan
+        c: mean_log_odds(v) if len(v) >= min_evidence else math.nan
         for c, v in degrees.items()
     }
     short = [c for c, v in degrees.items() if len(v) < min_evidence]
@@ -208,6 +206,17 @@ def compare(
     if means[best] - runner_up <= margin:
         return Comparison(None, means, margin, "no mean beats the others by the margin")
     return Comparison(best, means, margin)
+
+
+def mean_log_odds(degrees: Sequence[float]) -> float:
+    """Return the mean log-odds of evidence degrees (NaN for none).
+
+    >>> round(mean_log_odds([0.5, 0.5]), 3), math.isnan(mean_log_odds([]))
+    (0.0, True)
+    """
+    if not degrees:
+        return math.nan
+    return math.fsum(log_odds(np.array(degrees)).tolist()) / len(degrees)
 
 
 def decide_by_comparison(

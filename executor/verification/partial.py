@@ -12,7 +12,8 @@ on it):
   candidate, read until
   :func:`~executor.verification.readings.sequential_verdict` decides, at most
   :data:`~executor.verification.readings.MAX_READINGS` readings). The first
-  one the readings say satisfies the predicate is the anchor; any other is
+  one the readings say satisfies the predicate is the anchor, once told apart
+  from the others (:mod:`executor.verification.referent`); any other is
   excluded. A candidate is sensed the way the plan would sense the symbol, by
   the problem's own sensing action bound to that skill
   (:mod:`executor.verification.sensors`). When every candidate in view was
@@ -31,7 +32,6 @@ apart (``Verification.acquisitions``).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -45,9 +45,6 @@ from executor.skills.contract import Skill
 from executor.verification.comparison import (
     ReadingLog,
     band_of,
-    compare,
-    decide_by_comparison,
-    margin_of,
     mean_agrees,
 )
 from executor.verification.readings import (
@@ -55,6 +52,12 @@ from executor.verification.readings import (
     may_hold,
     recording,
     sequential_verdict,
+)
+from executor.verification.referent import (
+    Smelled,
+    bind_chosen,
+    ground_unique,
+    single_out,
 )
 from executor.verification.search import (
     SEARCH_ROUNDS,
@@ -145,7 +148,7 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
             elif chosen is not None:
                 held.append((f"{symbol}-h{port.state.verification.sensed}", chosen))
         if held and (searched or len(tried) >= known):
-            return _unique(
+            return ground_unique(
                 port, symbol, predicate, held, smelled, log, len(tried) >= known
             )
         if searched:
@@ -160,9 +163,9 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
                     f"{category} the world model has were not found where they were "
                     "expected, nor anywhere looked (gone, or out of sight)"
                 )
-            chosen = _inferred(port, symbol, predicate, smelled, log, reason)
+            chosen = single_out(port, symbol, predicate, smelled, log, reason)
             port.resolver.places.pin(symbol, chosen)
-            bound = port.resolver.bind(symbol, chosen)
+            bound = bind_chosen(port, symbol, chosen)
             port.state.observations[f"{predicate} {symbol}"] = True
             return bound
         # A definite description holds of one object: the others of its class
@@ -192,163 +195,6 @@ def _placed(port: PhasePort, name: str, found: np.ndarray) -> list[np.ndarray]:
         return []
     place = xy(anchor.percept)
     return [place] if np.all(np.isfinite(place)) else []
-
-
-def _unique(
-    port: PhasePort,
-    symbol: str,
-    predicate: str,
-    held: Sequence[tuple[str, anchoring.Percept]],
-    smelled: Sequence[Smelled],
-    log: ReadingLog,
-    every_one: bool,
-) -> anchoring.Anchor:
-    """Ground ``symbol`` on the one candidate sensed to hold.
-
-    Sensed only when every object of its class the world model knows was found
-    and the others were sensed not to hold (``every_one``, none left
-    undecided); otherwise the atom is *inferred*, so reported: an object never
-    sensed could be the referent too. Two sensed to hold are compared (the
-    grounding's margin), as a disambiguation's are; so is one whose readings
-    held but whose place was not sure (a look-alike beside it): it may be the
-    referent as well, and the comparison must choose one of those placed.
-
-    One left undecided must trail the one that holds by the margin (a unit
-    with a bias of its own reads both cups alike), else the two are not told
-    apart.
-
-    Raises:
-        ResolutionError: If two hold and their readings are not told apart,
-            the comparison chooses one whose place is not sure, or one left
-            undecided is not told from the one that holds.
-    """
-    atom = f"{predicate} {symbol}"
-    name, chosen = held[0]
-    unplaced = [s for s in smelled if s.verdict is True]
-    if len(held) > 1 or unplaced:
-        cause = (
-            f"{symbol}: {len(held) + len(unplaced)} candidates read {predicate}, "
-            "but a definite description denotes one"
-        )
-        category = port.resolver.category_of(symbol)
-        margin = margin_of(port.table, predicate, category)
-        if margin is None:
-            raise ResolutionError(cause)
-        names = [n for n, _ in held] + [s.name for s in smelled]
-        degrees = {n: log.degrees.get(f"{predicate} {n}", []) for n in names}
-        name = decide_by_comparison(port, symbol, predicate, degrees, margin, cause)
-        if name not in {n for n, _ in held}:
-            raise ResolutionError(
-                f"{cause}; {name}, whose readings beat the others', was not "
-                "placed: another object seen may be the one sensed"
-            )
-        chosen = next((p for n, p in held if n == name), chosen)
-        port.state.verification.inferred.add(atom)
-    elif not every_one or any(s.verdict is None for s in smelled):
-        _undecided_trail(port, symbol, predicate, name, smelled, log)
-        port.state.verification.inferred.add(atom)
-    port.resolver.places.pin(symbol, chosen)
-    bound = port.resolver.bind(symbol, chosen)
-    port.state.observations[atom] = True
-    return bound
-
-
-def _undecided_trail(
-    port: PhasePort,
-    symbol: str,
-    predicate: str,
-    name: str,
-    smelled: Sequence[Smelled],
-    log: ReadingLog,
-) -> None:
-    """Check that every candidate left undecided trails ``name`` by the margin.
-
-    One smelling of nothing there is left to the rules of the caller; without
-    a margin (a grounding that cannot be compared) nothing is checked.
-
-    Raises:
-        ResolutionError: If one is not told from ``name``.
-    """
-    category = port.resolver.category_of(symbol)
-    margin = margin_of(port.table, predicate, category)
-    if margin is None:
-        return
-    mine = log.degrees.get(f"{predicate} {name}", [])
-    for other in smelled:
-        atom = f"{predicate} {other.name}"
-        if other.verdict is not None or log.vacant(atom):
-            continue
-        result = compare({name: mine, other.name: log.degrees.get(atom, [])}, margin)
-        if result.chosen != name:
-            raise ResolutionError(
-                f"{symbol}: {other.name}, left undecided, is not told from "
-                f"{name}, sensed {predicate} ({result.text()})"
-            )
-
-
-@dataclass(frozen=True, slots=True)
-class Smelled:
-    """A candidate sensed while verifying that its readings did not show to hold.
-
-    Attributes:
-        name: Its candidate symbol.
-        place: Where it was sensed (x, y).
-        verdict: What the readings decided (None: undecided).
-        seen: The candidate's percept where it was sensed.
-    """
-
-    name: str
-    place: np.ndarray
-    verdict: bool | None
-    seen: anchoring.Percept
-
-
-def _inferred(
-    port: PhasePort,
-    symbol: str,
-    predicate: str,
-    smelled: Sequence[Smelled],
-    log: ReadingLog,
-    reason: str,
-) -> anchoring.Percept:
-    """Return the candidate that elimination or comparison singles out.
-
-    Only when every object of the class the world model knows was found and
-    sensed (so the definite description denotes one of them) and none smells
-    of nothing there: one left undecided with every other sensed false is
-    inferred by elimination, else the one whose mean degree beats every other's
-    by the grounding's margin is inferred by comparison.
-
-    Raises:
-        ResolutionError: ``reason``, and what the comparison found, if neither.
-    """
-    category = port.resolver.category_of(symbol)
-    known = known_objects(port, symbol)
-    atoms = {s.name: f"{predicate} {s.name}" for s in smelled}
-    if len(smelled) < 2 or len(smelled) != len(known):
-        raise ResolutionError(reason)
-    if any(log.vacant(a) for a in atoms.values()):
-        raise ResolutionError(f"{reason}; one smells of nothing there")
-    open_ = [s for s in smelled if s.verdict is None]
-    margin = margin_of(port.table, predicate, category)
-    if len(open_) == 1 and all(s.verdict is False for s in smelled if s not in open_):
-        chosen = open_[0]
-    elif margin is not None:
-        degrees = {n: log.degrees.get(a, []) for n, a in atoms.items()}
-        name = decide_by_comparison(port, symbol, predicate, degrees, margin, reason)
-        chosen = next(s for s in smelled if s.name == name)
-    else:
-        raise ResolutionError(reason)
-    percept = percept_at(port, chosen.name, chosen.place)
-    if percept is None:
-        raise ResolutionError(f"{reason}; nothing seen where {chosen.name} was sensed")
-    if rivals(port, chosen.name, percept, chosen.seen):
-        raise ResolutionError(
-            f"{reason}; another object seen may be the one where {chosen.name} "
-            "was sensed (a look-alike beside it)"
-        )
-    port.state.verification.inferred.add(f"{predicate} {symbol}")
-    return percept
 
 
 def _sensable(

@@ -113,14 +113,21 @@ def percept_at(
 
     ``name``'s anchor may have gone onto another percept while the robot stood
     at the candidate (a look-alike taken while its own object was missed);
-    what was sensed there is the object at ``place``, so that is looked for.
+    what was sensed there is the object at ``place``, so that is looked for,
+    from where the robot faces, then turned toward the place (the robot went
+    on to sense another candidate since, and faces that one).
     """
     anchor = port.resolver.manager.anchors.get(name)
     if anchor is not None and anchor.percept is not None:
         if at_any(anchor.percept, [place]):
             return anchor.percept
     resolver = port.resolver
-    return resolver.look_at(resolver.category_of(name), place)
+    category = resolver.category_of(name)
+    seen = resolver.look_at(category, place)
+    if seen is None:
+        resolver.turn_toward(place)
+        seen = resolver.look_at(category, place)
+    return seen
 
 
 def rivals(

@@ -172,3 +172,29 @@ def test_a_cup_unique_beside_a_spurious_one_is_compared_with_one_searched_for() 
         9259, noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0
     )
     assert row["verification"]["sensing"] == 2, row
+
+
+def test_one_cup_read_coffee_from_two_viewpoints_is_one_object() -> None:
+    # Noise x2, misses, one cup in view: the coffee, smelled, was seen again
+    # 0.22 m off from the next viewpoint and smelled as a second candidate;
+    # both read coffee and could not be told apart, though the chocolate,
+    # placed clearly apart, trailed both by the margin.
+    row = _run(9214, noise_scale=2.0, miss=0.3)
+    assert row["outcome"] == "true_success", row
+
+
+def test_a_cup_smelled_twice_is_no_elimination_of_the_other() -> None:
+    # Noise x2, misses, failures, found anew after a recheck: the chocolate,
+    # seen from two viewpoints 0.17 m apart, was two candidates, one read
+    # "not coffee", the other undecided; by elimination the undecided one
+    # was taken for the coffee and grasped.
+    row = _run(9202, noise_scale=2.0, miss=0.3, detection_failure=0.2)
+    assert not row["success"], row
+
+
+def test_the_cup_chosen_is_looked_for_where_it_stands() -> None:
+    # Noise x2, misses: the comparison chose the first cup smelled, but the
+    # robot, standing at the second one, looked for it without turning
+    # toward it and failed, saying nothing was seen where it was sensed.
+    row = _run(9266, noise_scale=2.0, miss=0.3)
+    assert row["outcome"] == "true_success", row

@@ -1,0 +1,289 @@
+"""Which candidate sensed while verifying a partial match is the referent.
+
+:func:`executor.verification.partial.verify_partial` senses the candidates
+of a definite description one by one; what the readings single out is
+decided here: the one sensed to hold, told apart from the others
+(:func:`ground_unique`: compared when two hold, or when the ones that hold
+are one object seen twice), or, none sensed to hold, the one elimination
+or comparison singles out (:func:`single_out`, inferred). The symbol is
+then anchored to it (:func:`bind_chosen`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+import anchoring
+from executor.core.phases import PhasePort
+from executor.resolution import ResolutionError
+from executor.verification.comparison import (
+    ReadingLog,
+    compare,
+    decide_by_comparison,
+    margin_of,
+    mean_log_odds,
+)
+from executor.verification.search import (
+    consistent,
+    known_objects,
+    percept_at,
+    rivals,
+    xy,
+)
+
+
+def bind_chosen(
+    port: PhasePort, symbol: str, percept: anchoring.Percept
+) -> anchoring.Anchor:
+    """Anchor ``symbol`` to the candidate chosen, turned toward it if need be.
+
+    The percept chosen can be of an image from before the robot went on to
+    sense the other candidates: the object is then looked for at its place
+    (:meth:`~executor.resolution.resolver.Resolver.bind`), from where the
+    robot faces, and once more turned toward the place.
+
+    Raises:
+        ResolutionError: If it is not seen there either.
+    """
+    try:
+        return port.resolver.bind(symbol, percept)
+    except ResolutionError:
+        place = xy(percept)
+        if not np.all(np.isfinite(place)):
+            raise
+        port.resolver.turn_toward(place)
+        return port.resolver.bind(symbol, percept)
+
+
+def ground_unique(
+    port: PhasePort,
+    symbol: str,
+    predicate: str,
+    held: Sequence[tuple[str, anchoring.Percept]],
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
+    every_one: bool,
+) -> anchoring.Anchor:
+    """Ground ``symbol`` on the one candidate sensed to hold.
+
+    Sensed only when every object of its class the world model knows was found
+    and the others were sensed not to hold (``every_one``, none left
+    undecided); otherwise the atom is *inferred*, so reported: an object never
+    sensed could be the referent too. Two sensed to hold are compared (the
+    grounding's margin), as a disambiguation's are; so is one whose readings
+    held but whose place was not sure (a look-alike beside it): it may be the
+    referent as well, and the comparison must choose one of those placed.
+
+    One left undecided must trail the one that holds by the margin (a unit
+    with a bias of its own reads both cups alike), else the two are not told
+    apart.
+
+    Raises:
+        ResolutionError: If two hold and their readings are not told apart,
+            the comparison chooses one whose place is not sure, or one left
+            undecided is not told from the one that holds.
+    """
+    atom = f"{predicate} {symbol}"
+    name, chosen = held[0]
+    unplaced = [s for s in smelled if s.verdict is True]
+    if len(held) > 1 or unplaced:
+        cause = (
+            f"{symbol}: {len(held) + len(unplaced)} candidates read {predicate}, "
+            "but a definite description denotes one"
+        )
+        category = port.resolver.category_of(symbol)
+        margin = margin_of(port.table, predicate, category)
+        if margin is None:
+            raise ResolutionError(cause)
+        names = [n for n, _ in held] + [s.name for s in smelled]
+        degrees = {n: log.degrees.get(f"{predicate} {n}", []) for n in names}
+        try:
+            name = decide_by_comparison(
+                port, symbol, predicate, degrees, margin, cause
+            )
+        except ResolutionError:
+            one = _one_object(port, symbol, predicate, held, smelled, log, margin)
+            if one is None:
+                raise
+            name = one
+        if name not in {n for n, _ in held}:
+            raise ResolutionError(
+                f"{cause}; {name}, whose readings beat the others', was not "
+                "placed: another object seen may be the one sensed"
+            )
+        chosen = next((p for n, p in held if n == name), chosen)
+        port.state.verification.inferred.add(atom)
+    elif not every_one or any(s.verdict is None for s in smelled):
+        _undecided_trail(port, symbol, predicate, name, smelled, log)
+        port.state.verification.inferred.add(atom)
+    port.resolver.places.pin(symbol, chosen)
+    bound = bind_chosen(port, symbol, chosen)
+    port.state.observations[atom] = True
+    return bound
+
+
+def _one_object(
+    port: PhasePort,
+    symbol: str,
+    predicate: str,
+    held: Sequence[tuple[str, anchoring.Percept]],
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
+    margin: float,
+) -> str | None:
+    """Return the candidate sensed to hold when all those that read so are one object.
+
+    One cup seen from two viewpoints can be placed 0.15 to 0.27 m apart by a
+    noisy camera, and is then two candidates that read alike: the comparison
+    cannot tell them apart, and need not. They are taken for one object only
+    when each two of the candidates that read ``predicate`` lie within their
+    positions' uncertainty of each other
+    (:func:`~executor.verification.search.consistent`), another candidate
+    (sensed, not smelling of nothing) lies beyond that uncertainty of each of
+    them (a second object, sensed), and every candidate that did not read so
+    trails each of them by the grounding's margin. The one returned is the
+    best-reading one placed where it was sensed (``held``); the atom is
+    counted compared, so reported inferred. None when the readings do not
+    allow it.
+    """
+    seen = {n: p for n, p in held} | {s.name: s.seen for s in smelled}
+    group = [n for n, _ in held] + [s.name for s in smelled if s.verdict is True]
+    others = [
+        s.name
+        for s in smelled
+        if s.verdict is not True and not log.vacant(f"{predicate} {s.name}")
+    ]
+    pairs = [(a, b) for i, a in enumerate(group) for b in group[i + 1 :]]
+    if not others or not all(consistent(seen[a], seen[b]) for a, b in pairs):
+        return None
+    if not any(all(not consistent(seen[o], seen[g]) for g in group) for o in others):
+        return None
+    degrees = {n: log.degrees.get(f"{predicate} {n}", []) for n in group + others}
+    for other in others:
+        for one in group:
+            pair = {one: degrees[one], other: degrees[other]}
+            if compare(pair, margin).chosen != one:
+                return None
+    means = {n: mean_log_odds(degrees[n]) for n, _ in held}
+    chosen = max(means, key=lambda n: (means[n], n))
+    port.trace.emit(
+        "hypothesis",
+        port.time,
+        symbol=symbol,
+        one_object=group,
+        ahead_of=others,
+        chosen=chosen,
+    )
+    port.state.verification.compared.add(f"{predicate} {symbol}")
+    return chosen
+
+
+def _undecided_trail(
+    port: PhasePort,
+    symbol: str,
+    predicate: str,
+    name: str,
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
+) -> None:
+    """Check that every candidate left undecided trails ``name`` by the margin.
+
+    One smelling of nothing there is left to the rules of the caller; without
+    a margin (a grounding that cannot be compared) nothing is checked.
+
+    Raises:
+        ResolutionError: If one is not told from ``name``.
+    """
+    category = port.resolver.category_of(symbol)
+    margin = margin_of(port.table, predicate, category)
+    if margin is None:
+        return
+    mine = log.degrees.get(f"{predicate} {name}", [])
+    for other in smelled:
+        atom = f"{predicate} {other.name}"
+        if other.verdict is not None or log.vacant(atom):
+            continue
+        result = compare({name: mine, other.name: log.degrees.get(atom, [])}, margin)
+        if result.chosen != name:
+            raise ResolutionError(
+                f"{symbol}: {other.name}, left undecided, is not told from "
+                f"{name}, sensed {predicate} ({result.text()})"
+            )
+
+
+@dataclass(frozen=True, slots=True)
+class Smelled:
+    """A candidate sensed while verifying that its readings did not show to hold.
+
+    Attributes:
+        name: Its candidate symbol.
+        place: Where it was sensed (x, y).
+        verdict: What the readings decided (None: undecided).
+        seen: The candidate's percept where it was sensed.
+    """
+
+    name: str
+    place: np.ndarray
+    verdict: bool | None
+    seen: anchoring.Percept
+
+
+def single_out(
+    port: PhasePort,
+    symbol: str,
+    predicate: str,
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
+    reason: str,
+) -> anchoring.Percept:
+    """Return the candidate that elimination or comparison singles out.
+
+    Only when every object of the class the world model knows was found and
+    sensed (so the definite description denotes one of them), none smells
+    of nothing there, and no two lie within their places' uncertainty of each
+    other (:func:`~executor.verification.search.consistent`: one cup seen
+    from two viewpoints is two candidates, and the other cup is then not
+    among them): one left undecided with every other sensed false is
+    inferred by elimination, else the one whose mean degree beats every other's
+    by the grounding's margin is inferred by comparison.
+
+    Raises:
+        ResolutionError: ``reason``, and what the comparison found, if neither.
+    """
+    category = port.resolver.category_of(symbol)
+    known = known_objects(port, symbol)
+    atoms = {s.name: f"{predicate} {s.name}" for s in smelled}
+    if len(smelled) < 2 or len(smelled) != len(known):
+        raise ResolutionError(reason)
+    if any(log.vacant(a) for a in atoms.values()):
+        raise ResolutionError(f"{reason}; one smells of nothing there")
+    if any(
+        consistent(a.seen, b.seen) for i, a in enumerate(smelled) for b in smelled[i + 1 :]
+    ):
+        raise ResolutionError(
+            f"{reason}; two of them lie within their places' uncertainty of each "
+            "other: one object seen twice, maybe, and another not found"
+        )
+    open_ = [s for s in smelled if s.verdict is None]
+    margin = margin_of(port.table, predicate, category)
+    if len(open_) == 1 and all(s.verdict is False for s in smelled if s not in open_):
+        chosen = open_[0]
+    elif margin is not None:
+        degrees = {n: log.degrees.get(a, []) for n, a in atoms.items()}
+        name = decide_by_comparison(port, symbol, predicate, degrees, margin, reason)
+        chosen = next(s for s in smelled if s.name == name)
+    else:
+        raise ResolutionError(reason)
+    percept = percept_at(port, chosen.name, chosen.place)
+    if percept is None:
+        raise ResolutionError(f"{reason}; nothing seen where {chosen.name} was sensed")
+    if rivals(port, chosen.name, percept, chosen.seen):
+        raise ResolutionError(
+            f"{reason}; another object seen may be the one where {chosen.name} "
+            "was sensed (a look-alike beside it)"
+        )
+    port.state.verification.inferred.add(f"{predicate} {symbol}")
+    return percept
