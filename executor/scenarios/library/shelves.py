@@ -184,3 +184,69 @@ def row_end(
             return spot
         end = min(beyond, key=lambda q: float(np.hypot(*(q[:2] - spot))))
     return "the close looks find no free spot at the second shelf row's end"
+
+
+def _books_along(along: list[float]) -> list[float]:
+    """Return the books' positions along a row from its faces', each book once."""
+    books: list[list[float]] = []
+    for a in sorted(along):
+        if books and a - books[-1][-1] < _SAME_BOOK:
+            books[-1].append(a)
+        else:
+            books.append([a])
+    return [float(np.mean(b)) for b in books]
+
+
+def far_end(layout: CartLayout, side: int, cart: np.ndarray) -> np.ndarray:
+    """Return where the first shelf row's end book on ``side`` stands (x, y).
+
+    ``side`` is +1 for the end along ``layout.axis``, -1 for the other; the row
+    is placed from the cart anchor ``cart``.
+
+    >>> layout = CartLayout(np.array([0.1, 0.0]), np.array([1.0, 0.0]), 0.04, 5, 1.0)
+    >>> far_end(layout, -1, np.zeros(3)).round(3).tolist()
+    [0.02, 0.0]
+    """
+    half = 0.5 * (layout.books - 1) * layout.spacing
+    return np.asarray(cart[:2], dtype=float) + layout.offset + side * half * layout.axis
+
+
+def end_shift(
+    seen: list[np.ndarray], end: np.ndarray, layout: CartLayout, side: int
+) -> np.ndarray | None:
+    """Return how far the row's end book on ``side`` stands from where it should.
+
+    The seen faces are grouped into books along the row; from the book nearest
+    ``end``, the row runs on while neighbours are less than 2.5 spacings apart
+    (a book missed inside it leaves a gap of two), and its last book on
+    ``side`` is the end book. The shift is that book's offset along the row
+    and the row's median offset across it. None when no face is seen.
+
+    >>> layout = CartLayout(np.zeros(2), np.array([1.0, 0.0]), 0.04, 5, 1.0)
+    >>> seen = [np.array([x, 0.01, 1.0]) for x in (-0.01, 0.03, 0.11, 0.6)]
+    >>> end_shift(seen, np.zeros(2), layout, -1).round(3).tolist()
+    [-0.01, 0.01]
+    >>> end_shift(seen, np.zeros(2), layout, 1).round(3).tolist()
+    [0.11, 0.01]
+    """
+    if not seen:
+        return None
+    normal = np.array([-layout.axis[1], layout.axis[0]])
+    books = _books_along([float((p[:2] - end) @ layout.axis) for p in seen])
+    start = int(np.argmin(np.abs(books)))
+    low = high = start
+    while low > 0 and books[low] - books[low - 1] < 2.5 * layout.spacing:
+        low -= 1
+    while (
+        high + 1 < len(books) and books[high + 1] - books[high] < 2.5 * layout.spacing
+    ):
+        high += 1
+    along = books[high] if side > 0 else books[low]
+    row = [
+        float((p[:2] - end) @ normal)
+        for p in seen
+        if books[low] - _SAME_BOOK
+        <= float((p[:2] - end) @ layout.axis)
+        <= books[high] + _SAME_BOOK
+    ]
+    return along * layout.axis + float(np.median(row)) * normal

@@ -36,13 +36,17 @@ import numpy as np
 
 import anchoring
 import worlds
+from anchoring.accuracy import AccuracyRequirement
 from executor.configuration import AnchoringConfig
 from executor.percepts import to_robot_frame, to_world_frame
+from executor.resolution.accuracy import LEVEL
 from executor.scenarios.library.config import NEEDS, LibraryConfig, needs
 from executor.scenarios.library.relation import HolderRelation
 from executor.scenarios.library.shelves import (
     CartLayout,
     beyond_ends,
+    end_shift,
+    far_end,
     fit_row,
     on_level,
     row_end,
@@ -106,6 +110,8 @@ class LibraryState:
     """Runtime state of the library skills over one run."""
 
     layout: CartLayout | None = None
+    far: int = 0
+    taken: int = 0
     on_second_shelf: int = 0
     relation: HolderRelation = field(default_factory=HolderRelation)
 
@@ -241,7 +247,14 @@ class LibrarySkills:
         )
         if fine is None:
             return SkillResult(False, "the close look lost the book")
-        return self._grasp(ctx, book, fine)
+        result = self._grasp(ctx, book, fine)
+        if result.success:
+            if self.state.taken == 0:
+                # The row's other end stays: books are taken from the near one.
+                along = float((chosen[:2] - cart[:2] - layout.offset) @ layout.axis)
+                self.state.far = -1 if along > 0.0 else 1
+            self.state.taken += 1
+        return result
 
     def _fit_layout(
         self,
@@ -341,6 +354,8 @@ class LibrarySkills:
         layout = self.state.layout
         if layout is None:
             return SkillResult(False, "the cart's shelves were never looked at")
+        if not self._cart_fine(call):
+            cart = self._cart_from_row(ctx, cart, layout)
         pose = ctx.world.pose_belief()
         normal = np.array([-layout.axis[1], layout.axis[0]])
         row = cart[:2] + layout.offset
@@ -400,6 +415,55 @@ class LibrarySkills:
         if self.state.on_second_shelf >= layout.books:
             return self._row_done(ctx, middle, normal, layout, level, result)
         return result
+
+    def _cart_fine(self, call: SkillCall) -> bool:
+        """Say whether the cart anchor is as accurate as Task 5 needs it now.
+
+        Eq. 1 of its reported covariance at the tolerance the skill states in
+        its present state (:meth:`put_on_cart_tolerances`, else ``NEEDS``'),
+        against the accuracy mode's level.
+        """
+        anchor = call.anchors["cart"]
+        if anchor.state is None:
+            return False
+        eps = {
+            **needs(self.config)["put-on-cart"].tolerance_of(call.args),
+            **self.put_on_cart_tolerances(call.args),
+        }["cart"]
+        cov = np.asarray(anchor.state.position_cov, dtype=float)[:2, :2]
+        return AccuracyRequirement((eps, eps), LEVEL).accuracy(cov) >= LEVEL
+
+    def _cart_from_row(
+        self, ctx: SkillContext, cart: np.ndarray, layout: CartLayout
+    ) -> np.ndarray:
+        """Return the cart's position from the first shelf's row, by hand camera.
+
+        Books are taken from the row's end nearest the robot, so its other end
+        book stands where the first look saw it, in the cart's frame. One
+        overview above where the cart anchor puts it finds it
+        (:func:`end_shift`) and moves the cart by as much. The cart anchor as it
+        is when no book is left there or none is seen.
+        """
+        state = self.state
+        if state.taken >= layout.books or state.far == 0:
+            return cart
+        end = far_end(layout, state.far, cart)
+        seen = self._look(ctx, (*end, layout.top + self.config.overview_height))
+        row = on_level(seen, layout.top, self.config.level_tolerance)
+        shift = end_shift(row, end, layout, state.far)
+        if shift is None:
+            return cart
+        moved = np.array(cart, dtype=float)
+        moved[:2] += shift
+        ctx.trace.emit(
+            "anchoring",
+            ctx.world.time,
+            operation="hand",
+            symbol="cart",
+            position=moved.tolist(),
+            detail="from the first shelf's end book",
+        )
+        return moved
 
     def _row_end(
         self,
@@ -467,6 +531,8 @@ class LibrarySkills:
         if not result.success:
             return SkillResult(False, result.message or "the cart was not replaced")
         self.state.layout = None
+        self.state.far = 0
+        self.state.taken = 0
         self.state.on_second_shelf = 0
         self.state.relation.cart_replaced()
         return SkillResult(True, result.message, replaced=("cart",))
