@@ -110,6 +110,7 @@ class LibraryState:
     """Runtime state of the library skills over one run."""
 
     layout: CartLayout | None = None
+    layout_cov: np.ndarray | None = None
     far: int = 0
     taken: int = 0
     on_second_shelf: int = 0
@@ -235,6 +236,7 @@ class LibrarySkills:
             yaw = None if percept is None else percept.attributes.get("yaw")
             heading = None if yaw is None else float(yaw)
             self.state.layout = layout = self._fit_layout(ctx, row, cart, heading)
+            self.state.layout_cov = _planar_cov(call.anchors["cart"])
         self.state.relation.cart_seen(ctx)
         robot = np.array([pose.x, pose.y])
         chosen = min(row, key=lambda p: float(np.hypot(*(p[:2] - robot))))
@@ -417,20 +419,22 @@ class LibrarySkills:
         return result
 
     def _cart_fine(self, call: SkillCall) -> bool:
-        """Say whether the cart anchor is as accurate as Task 5 needs it now.
+        """Say whether the cart anchor places the shelves' rows as Task 5 needs.
 
-        Eq. 1 of its reported covariance at the tolerance the skill states in
+        The rows are placed from the cart anchor plus the layout's offset,
+        which carries the error of the cart anchor it was measured from: their
+        covariances add. Eq. 1 of the sum at the tolerance the skill states in
         its present state (:meth:`put_on_cart_tolerances`, else ``NEEDS``'),
         against the accuracy mode's level.
         """
-        anchor = call.anchors["cart"]
-        if anchor.state is None:
+        cov = _planar_cov(call.anchors["cart"])
+        if cov is None or self.state.layout_cov is None:
             return False
         eps = {
             **needs(self.config)["put-on-cart"].tolerance_of(call.args),
             **self.put_on_cart_tolerances(call.args),
         }["cart"]
-        cov = np.asarray(anchor.state.position_cov, dtype=float)[:2, :2]
+        cov = cov + self.state.layout_cov
         return AccuracyRequirement((eps, eps), LEVEL).accuracy(cov) >= LEVEL
 
     def _cart_from_row(
@@ -531,6 +535,7 @@ class LibrarySkills:
         if not result.success:
             return SkillResult(False, result.message or "the cart was not replaced")
         self.state.layout = None
+        self.state.layout_cov = None
         self.state.far = 0
         self.state.taken = 0
         self.state.on_second_shelf = 0
@@ -647,6 +652,13 @@ class LibrarySkills:
             return SkillResult(False, result.message or f"{book} was not put down")
         del ctx.held[book]
         return SkillResult(True, manipulated=(book,))
+
+
+def _planar_cov(anchor: anchoring.Anchor) -> np.ndarray | None:
+    """Return the anchor's planar position covariance, or None without a state."""
+    if anchor.state is None:
+        return None
+    return np.asarray(anchor.state.position_cov, dtype=float)[:2, :2]
 
 
 def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:
