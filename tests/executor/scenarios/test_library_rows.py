@@ -7,11 +7,14 @@ without a world.
 """
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from executor.scenarios.library.shelves import CartLayout, fit_row
 from executor.scenarios.library.skills import LibrarySkills
+from executor.trace import Trace
 
 #: Half the width (m) of the scripted hand camera's view along the row.
 VIEW = 0.3
@@ -90,3 +93,46 @@ def test_a_book_missed_inside_the_row_neither_shortens_it_nor_moves_its_centre()
     assert layout.books == 20
     assert abs(layout.spacing - SPACING) < 1e-9
     assert np.allclose(layout.offset, 0.0, atol=1e-9)
+
+
+def _context() -> SimpleNamespace:
+    return SimpleNamespace(trace=Trace(), world=SimpleNamespace(time=0.0))
+
+
+def test_a_cart_anchor_off_is_corrected_from_the_first_shelf_s_far_end_book() -> None:
+    # Five books taken from the row's +x end: the far end book stays at -9.5 s.
+    books = row(20)[:15]
+    skills = ScriptedCamera(books)
+    skills.state.far, skills.state.taken = -1, 5
+    layout = CartLayout(np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP)
+    off = np.array([0.08, -0.03, 0.8])  # the cart anchor, 8 cm and 3 cm off
+    ctx = _context()
+    cart = skills._cart_from_row(ctx, off, layout)  # type: ignore[arg-type]
+    assert np.allclose(cart, [0.0, 0.0, 0.8], atol=1e-9)
+    assert len(skills.looks) == 1  # one overview, above where the far end should be
+    assert np.allclose(skills.looks[0], [0.08 - 9.5 * SPACING, -0.03])
+    (record,) = ctx.trace.of_kind("anchoring")
+    assert record["symbol"] == "cart" and record["operation"] == "hand"
+
+
+def test_the_cart_anchor_stays_when_the_first_shelf_is_empty() -> None:
+    skills = ScriptedCamera([])
+    skills.state.far, skills.state.taken = -1, 20
+    layout = CartLayout(np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP)
+    off = np.array([0.08, 0.0, 0.8])
+    assert skills._cart_from_row(_context(), off, layout) is off  # type: ignore[arg-type]
+    assert skills.looks == []
+
+
+@pytest.mark.parametrize(("sd", "fine"), [(0.02, True), (0.04, False)])
+def test_the_cart_is_fine_for_the_row_s_first_book_by_both_covariances(
+    sd: float, fine: bool
+) -> None:
+    # Anchor and layout covariances add: two 2 cm detections leave 2.8 cm, which
+    # the 7 cm margin of the row's first book takes at 0.95; 4 cm does not.
+    skills = LibrarySkills()
+    skills.state.layout_cov = np.diag([sd**2, sd**2])
+    cov = np.diag([sd**2, sd**2, sd**2])
+    anchor = SimpleNamespace(state=SimpleNamespace(position_cov=cov))
+    call = SimpleNamespace(args=("book1", "load1"), anchors={"cart": anchor})
+    assert skills._cart_fine(call) is fine  # type: ignore[arg-type]
