@@ -402,13 +402,17 @@ class LibrarySkills:
         # Let go is no proof: a book let go beyond the shelf's end falls. A top
         # face at the shelf's level within a book's thickness of the spot shows
         # it stands (a face seen close up is biased by up to about half that).
-        near = (*spot, level - self.config.close_drop)
-        standing = [
-            p
-            for p in self._look(ctx, near)
-            if abs(p[2] - level) < self.config.level_tolerance
-            and np.hypot(*(p[:2] - spot)) < self.config.min_spacing
-        ]
+        # A close look that shows none (the face not segmented apart from its
+        # neighbour's) is followed by one from the overview's height.
+        for height in (-self.config.close_drop, self.config.overview_height):
+            standing = [
+                p
+                for p in self._look(ctx, (*spot, level + height))
+                if abs(p[2] - level) < self.config.level_tolerance
+                and np.hypot(*(p[:2] - spot)) < self.config.min_spacing
+            ]
+            if standing:
+                break
         if not standing:
             return SkillResult(
                 False, f"the hand camera sees no {book} on the second shelf"
@@ -504,27 +508,37 @@ class LibrarySkills:
         """
         # Two overviews, above each half of the row: one, above its middle,
         # may cut off a full row's end books.
-        quarter = 0.25 * layout.books * self._shelf2_spacing(layout) * layout.axis
+        spacing = self._shelf2_spacing(layout)
+        quarter = 0.25 * layout.books * spacing * layout.axis
+        faces: list[np.ndarray] = []
         row: list[np.ndarray] = []
         for centre in (middle - quarter, middle + quarter):
             for p in self._look(ctx, (*centre, level + self.config.overview_height)):
                 # At the second shelf's level and depth, not along it: a cart
                 # predicted off by centimetres (accuracy mode) shifts its ends.
-                # A book seen twice (both looks, or a split region) is one book.
                 if (
                     abs(p[2] - level) < self.config.level_tolerance
                     and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
-                    and all(
+                ):
+                    faces.append(p)
+                    # A book seen twice (both looks, or a split region) is one.
+                    if all(
                         np.hypot(*(p[:2] - q[:2])) >= 0.5 * self.config.min_spacing
                         for q in row
-                    )
-                ):
-                    row.append(p)
+                    ):
+                        row.append(p)
+        # A book's top face may show as several regions across the shelf's depth,
+        # each counted above: the row's length, from its end books and spacing
+        # (:func:`fit_row`), bounds the count too (a book fallen off an end
+        # shortens it).
+        seen = (
+            min(len(row), fit_row(faces, middle, spacing, None).books) if faces else 0
+        )
         put = self.state.on_second_shelf
-        if len(row) < put:
+        if seen < put:
             return SkillResult(
                 False,
-                f"the hand camera's overviews of the second shelf show {len(row)} "
+                f"the hand camera's overviews of the second shelf show {seen} "
                 f"of the {put} books put there",
             )
         return result
