@@ -197,6 +197,21 @@ def _books_along(along: list[float]) -> list[float]:
     return [float(np.mean(b)) for b in books]
 
 
+def count_books(faces: list[np.ndarray], axis: np.ndarray) -> int:
+    """Return how many books the top faces of one look show along a row.
+
+    Faces closer along the row than ``_SAME_BOOK`` are one book's (a face split
+    into regions across the shelf's depth).
+
+    >>> faces = [np.array([x, y, 1.0]) for x, y in ((0.0, 0.0), (0.004, 0.1), (0.035, 0.0))]
+    >>> count_books(faces, np.array([1.0, 0.0]))
+    2
+    """
+    if not faces:
+        return 0
+    return len(_books_along([float(p[:2] @ axis) for p in faces]))
+
+
 def far_end(layout: CartLayout, side: int, cart: np.ndarray) -> np.ndarray:
     """Return where the first shelf row's end book on ``side`` stands (x, y).
 

@@ -45,6 +45,7 @@ from executor.scenarios.library.relation import HolderRelation
 from executor.scenarios.library.shelves import (
     CartLayout,
     beyond_ends,
+    count_books,
     end_shift,
     far_end,
     fit_row,
@@ -508,32 +509,31 @@ class LibrarySkills:
         """
         # Two overviews, above each half of the row: one, above its middle,
         # may cut off a full row's end books.
-        spacing = self._shelf2_spacing(layout)
-        quarter = 0.25 * layout.books * spacing * layout.axis
-        faces: list[np.ndarray] = []
+        quarter = 0.25 * layout.books * self._shelf2_spacing(layout) * layout.axis
         row: list[np.ndarray] = []
+        each: list[int] = []  # the books each overview shows
         for centre in (middle - quarter, middle + quarter):
-            for p in self._look(ctx, (*centre, level + self.config.overview_height)):
+            faces = [
+                p
+                for p in self._look(ctx, (*centre, level + self.config.overview_height))
                 # At the second shelf's level and depth, not along it: a cart
                 # predicted off by centimetres (accuracy mode) shifts its ends.
-                if (
-                    abs(p[2] - level) < self.config.level_tolerance
-                    and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
+                if abs(p[2] - level) < self.config.level_tolerance
+                and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
+            ]
+            each.append(count_books(faces, layout.axis))
+            for p in faces:
+                # A book seen twice (both looks, or a split region) is one book.
+                if all(
+                    np.hypot(*(p[:2] - q[:2])) >= 0.5 * self.config.min_spacing
+                    for q in row
                 ):
-                    faces.append(p)
-                    # A book seen twice (both looks, or a split region) is one.
-                    if all(
-                        np.hypot(*(p[:2] - q[:2])) >= 0.5 * self.config.min_spacing
-                        for q in row
-                    ):
-                        row.append(p)
-        # A book's top face may show as several regions across the shelf's depth,
-        # each counted above: the row's length, from its end books and spacing
-        # (:func:`fit_row`), bounds the count too (a book fallen off an end
-        # shortens it).
-        seen = (
-            min(len(row), fit_row(faces, middle, spacing, None).books) if faces else 0
-        )
+                    row.append(p)
+        # A book's top face may show as several regions across the shelf's
+        # depth, counted apart above; along the row, one look shows each book
+        # once, and the two looks see it with different biases: no more books
+        # stand there than the look that shows most.
+        seen = min(len(row), max(each))
         put = self.state.on_second_shelf
         if seen < put:
             return SkillResult(
