@@ -197,19 +197,30 @@ def _books_along(along: list[float]) -> list[float]:
     return [float(np.mean(b)) for b in books]
 
 
-def count_books(faces: list[np.ndarray], axis: np.ndarray) -> int:
-    """Return how many books the top faces of one look show along a row.
+def row_count(looks: list[list[np.ndarray]], axis: np.ndarray, spacing: float) -> int:
+    """Return how many books some looks at a row show, each book once.
 
-    Faces closer along the row than ``_SAME_BOOK`` are one book's (a face split
-    into regions across the shelf's depth).
+    One look shows a book's faces within a centimetre along the row, however
+    many regions its top face splits into across the shelf; faces closer
+    along it than ``_SAME_BOOK`` are one book's. Two looks see a book with
+    different biases (up to two centimetres apart), so the look that shows
+    most books is counted, and of the others only the books more than half
+    a ``spacing`` beyond its ends (a row it cut off at the view's border).
 
-    >>> faces = [np.array([x, y, 1.0]) for x, y in ((0.0, 0.0), (0.004, 0.1), (0.035, 0.0))]
-    >>> count_books(faces, np.array([1.0, 0.0]))
-    2
+    >>> axis = np.array([1.0, 0.0])
+    >>> a = [np.array([x, y, 1.0]) for x, y in ((0.0, 0.0), (0.004, 0.1), (0.035, 0.0))]
+    >>> b = [np.array([x, 0.0, 1.0]) for x in (0.036, 0.072)]
+    >>> row_count([a, b], axis, 0.035)
+    3
     """
-    if not faces:
+    along = [sorted(float(p[:2] @ axis) for p in faces) for faces in looks if faces]
+    if not along:
         return 0
-    return len(_books_along([float(p[:2] @ axis) for p in faces]))
+    base = max(along, key=lambda a: len(_books_along(a)))
+    low, high = base[0] - 0.5 * spacing, base[-1] + 0.5 * spacing
+    beyond = [a for other in along if other is not base for a in other]
+    extra = [a for a in beyond if a < low or a > high]
+    return len(_books_along(base)) + (len(_books_along(extra)) if extra else 0)
 
 
 def far_end(layout: CartLayout, side: int, cart: np.ndarray) -> np.ndarray:

@@ -45,11 +45,11 @@ from executor.scenarios.library.relation import HolderRelation
 from executor.scenarios.library.shelves import (
     CartLayout,
     beyond_ends,
-    count_books,
     end_shift,
     far_end,
     fit_row,
     on_level,
+    row_count,
     row_end,
 )
 from executor.skills import (
@@ -511,7 +511,7 @@ class LibrarySkills:
         # may cut off a full row's end books.
         quarter = 0.25 * layout.books * self._shelf2_spacing(layout) * layout.axis
         row: list[np.ndarray] = []
-        each: list[int] = []  # the books each overview shows
+        looks: list[list[np.ndarray]] = []  # the faces each overview shows
         for centre in (middle - quarter, middle + quarter):
             faces = [
                 p
@@ -521,7 +521,7 @@ class LibrarySkills:
                 if abs(p[2] - level) < self.config.level_tolerance
                 and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
             ]
-            each.append(count_books(faces, layout.axis))
+            looks.append(faces)
             for p in faces:
                 # A book seen twice (both looks, or a split region) is one book.
                 if all(
@@ -530,10 +530,9 @@ class LibrarySkills:
                 ):
                     row.append(p)
         # A book's top face may show as several regions across the shelf's
-        # depth, counted apart above; along the row, one look shows each book
-        # once, and the two looks see it with different biases: no more books
-        # stand there than the look that shows most.
-        seen = min(len(row), max(each))
+        # depth, counted apart above: no more books stand there than one look
+        # shows along the row (:func:`row_count`).
+        seen = min(len(row), row_count(looks, layout.axis, layout.spacing))
         put = self.state.on_second_shelf
         if seen < put:
             return SkillResult(

@@ -14,6 +14,7 @@ import pytest
 
 from executor.scenarios.library.shelves import CartLayout, fit_row
 from executor.scenarios.library.skills import LibrarySkills
+from executor.skills import SkillResult
 from executor.trace import Trace
 
 #: Half the width (m) of the scripted hand camera's view along the row.
@@ -136,3 +137,27 @@ def test_the_cart_is_fine_for_the_row_s_first_book_by_both_covariances(
     anchor = SimpleNamespace(state=SimpleNamespace(position_cov=cov))
     call = SimpleNamespace(args=("book1", "load1"), anchors={"cart": anchor})
     assert skills._cart_fine(call) is fine  # type: ignore[arg-type]
+
+
+def _split(books: list[np.ndarray]) -> list[np.ndarray]:
+    """Return each book's top face as three regions across the shelf's depth."""
+    return [
+        b + np.array([dx, dy, 0.0])
+        for b in books
+        for dx, dy in ((0.0, -0.06), (0.003, 0.0), (-0.002, 0.07))
+    ]
+
+
+@pytest.mark.parametrize(("standing", "done"), [(20, True), (19, False)])
+def test_the_row_s_last_look_counts_books_not_their_split_faces(
+    standing: int, done: bool
+) -> None:
+    books = row(20)[:standing]  # the row's last book fell off its end, or not
+    skills = ScriptedCamera(_split(books))
+    skills.state.on_second_shelf = 20
+    layout = CartLayout(np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP)
+    result = SkillResult(True)
+    normal = np.array([0.0, 1.0])
+    out = skills._row_done(None, np.zeros(2), normal, layout, TOP, result)  # type: ignore[arg-type]
+    assert out.success is done
+    assert len(skills.looks) == 2
