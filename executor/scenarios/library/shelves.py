@@ -203,24 +203,40 @@ def row_count(looks: list[list[np.ndarray]], axis: np.ndarray, spacing: float) -
     One look shows a book's faces within a centimetre along the row, however
     many regions its top face splits into across the shelf; faces closer
     along it than ``_SAME_BOOK`` are one book's. Two looks see a book with
-    different biases (up to two centimetres apart), so the look that shows
-    most books is counted, and of the others only the books more than half
-    a ``spacing`` beyond its ends (a row it cut off at the view's border).
+    different biases (up to about two centimetres apart), so books are
+    matched by their order, not by where each look puts them: the look that
+    shows most books is counted whole, and another one adds the books it
+    shows beyond its own view of that look's end books (the one nearest each
+    end, within a ``spacing``; past the end by more than half a spacing when
+    it shows none there). Of several other looks, the one that adds most at
+    each end counts.
 
     >>> axis = np.array([1.0, 0.0])
     >>> a = [np.array([x, y, 1.0]) for x, y in ((0.0, 0.0), (0.004, 0.1), (0.035, 0.0))]
-    >>> b = [np.array([x, 0.0, 1.0]) for x in (0.036, 0.072)]
+    >>> b = [np.array([x, 0.0, 1.0]) for x in (0.055, 0.09)]  # biased 2 cm
     >>> row_count([a, b], axis, 0.035)
     3
     """
-    along = [sorted(float(p[:2] @ axis) for p in faces) for faces in looks if faces]
-    if not along:
+    rows = [
+        _books_along([float(p[:2] @ axis) for p in faces]) for faces in looks if faces
+    ]
+    if not rows:
         return 0
-    base = max(along, key=lambda a: len(_books_along(a)))
-    low, high = base[0] - 0.5 * spacing, base[-1] + 0.5 * spacing
-    beyond = [a for other in along if other is not base for a in other]
-    extra = [a for a in beyond if a < low or a > high]
-    return len(_books_along(base)) + (len(_books_along(extra)) if extra else 0)
+    base = max(rows, key=len)
+    ends = [0, 0]  # books beyond the base's low and high ends
+    for other in rows:
+        if other is base:
+            continue
+        for side, end in ((0, base[0]), (1, base[-1])):
+            near = min(range(len(other)), key=lambda k: abs(other[k] - end))
+            if abs(other[near] - end) < spacing:
+                extra = near if side == 0 else len(other) - 1 - near
+            elif side == 0:
+                extra = sum(1 for a in other if a < end - 0.5 * spacing)
+            else:
+                extra = sum(1 for a in other if a > end + 0.5 * spacing)
+            ends[side] = max(ends[side], extra)
+    return len(base) + ends[0] + ends[1]
 
 
 def far_end(layout: CartLayout, side: int, cart: np.ndarray) -> np.ndarray:

@@ -507,13 +507,11 @@ class LibrarySkills:
         stand on the second shelf rests on this last look at the row (two
         hand-camera overviews), not on each book's own check look.
         """
-        # Two overviews, above each half of the row: one, above its middle,
-        # may cut off a full row's end books.
-        quarter = 0.25 * layout.books * self._shelf2_spacing(layout) * layout.axis
-        row: list[np.ndarray] = []
-        looks: list[list[np.ndarray]] = []  # the faces each overview shows
-        for centre in (middle - quarter, middle + quarter):
-            faces = [
+
+        def overview(along: float) -> list[np.ndarray]:
+            """The second shelf's faces seen from above the row, ``along`` it."""
+            centre = middle + along * layout.axis
+            return [
                 p
                 for p in self._look(ctx, (*centre, level + self.config.overview_height))
                 # At the second shelf's level and depth, not along it: a cart
@@ -521,19 +519,22 @@ class LibrarySkills:
                 if abs(p[2] - level) < self.config.level_tolerance
                 and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
             ]
-            looks.append(faces)
-            for p in faces:
-                # A book seen twice (both looks, or a split region) is one book.
-                if all(
-                    np.hypot(*(p[:2] - q[:2])) >= 0.5 * self.config.min_spacing
-                    for q in row
-                ):
-                    row.append(p)
-        # A book's top face may show as several regions across the shelf's
-        # depth, counted apart above: no more books stand there than one look
-        # shows along the row (:func:`row_count`).
-        seen = min(len(row), row_count(looks, layout.axis, layout.spacing))
+
+        # Two overviews, above each half of the row: one, above its middle,
+        # may cut off a full row's end books.
+        spacing = self._shelf2_spacing(layout)
+        quarter = 0.25 * layout.books * spacing
+        looks = [overview(-quarter), overview(quarter)]
         put = self.state.on_second_shelf
+        seen = self._books_seen(looks, layout.axis, spacing)
+        faces = [p for look in looks for p in look]
+        if seen < put and faces:
+            # An end book may be cut off by both views' borders: one more
+            # overview above each end of the row seen, and the books counted
+            # again over all four.
+            along = [float((p[:2] - middle) @ layout.axis) for p in faces]
+            looks += [overview(min(along)), overview(max(along))]
+            seen = self._books_seen(looks, layout.axis, spacing)
         if seen < put:
             return SkillResult(
                 False,
@@ -541,6 +542,24 @@ class LibrarySkills:
                 f"of the {put} books put there",
             )
         return result
+
+    def _books_seen(
+        self, looks: list[list[np.ndarray]], axis: np.ndarray, spacing: float
+    ) -> int:
+        """Return how many books some overviews of a row show.
+
+        Faces closer than half a book's thickness are one book's (a book seen
+        twice, or a split region); a book's top face may also split into
+        regions across the shelf's depth, so no more books stand there than
+        the looks show along the row (:func:`row_count`).
+        """
+        row: list[np.ndarray] = []
+        for p in (p for look in looks for p in look):
+            if all(
+                np.hypot(*(p[:2] - q[:2])) >= 0.5 * self.config.min_spacing for q in row
+            ):
+                row.append(p)
+        return min(len(row), row_count(looks, axis, spacing))
 
     def replace_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """The finished cart is replaced; its anchor and relations no longer hold."""

@@ -148,10 +148,12 @@ def _split(books: list[np.ndarray]) -> list[np.ndarray]:
     ]
 
 
-@pytest.mark.parametrize(("standing", "done"), [(20, True), (19, False)])
+@pytest.mark.parametrize(("standing", "done", "looks"), [(20, True, 2), (19, False, 4)])
 def test_the_row_s_last_look_counts_books_not_their_split_faces(
-    standing: int, done: bool
+    standing: int, done: bool, looks: int
 ) -> None:
+    # Each overview sees 13 of a full row's 20 books; one short, two more
+    # overviews above the ends of the row seen count them again.
     books = row(20)[:standing]  # the row's last book fell off its end, or not
     skills = ScriptedCamera(_split(books))
     skills.state.on_second_shelf = 20
@@ -160,4 +162,4 @@ def test_the_row_s_last_look_counts_books_not_their_split_faces(
     normal = np.array([0.0, 1.0])
     out = skills._row_done(None, np.zeros(2), normal, layout, TOP, result)  # type: ignore[arg-type]
     assert out.success is done
-    assert len(skills.looks) == 2
+    assert len(skills.looks) == looks
