@@ -197,46 +197,31 @@ def _books_along(along: list[float]) -> list[float]:
     return [float(np.mean(b)) for b in books]
 
 
-def row_count(looks: list[list[np.ndarray]], axis: np.ndarray, spacing: float) -> int:
-    """Return how many books some looks at a row show, each book once.
+def row_count(looks: list[list[np.ndarray]], axis: np.ndarray) -> int:
+    """Return how many books the look that shows most of a row shows.
 
     One look shows a book's faces within a centimetre along the row, however
-    many regions its top face splits into across the shelf; faces closer
+    many regions its top face splits into across the shelf: faces closer
     along it than ``_SAME_BOOK`` are one book's. Two looks see a book with
-    different biases (up to about two centimetres apart), so books are
-    matched by their order, not by where each look puts them: the look that
-    shows most books is counted whole, and another one adds the books it
-    shows beyond its own view of that look's end books (the one nearest each
-    end, within a ``spacing``; past the end by more than half a spacing when
-    it shows none there). Of several other looks, the one that adds most at
-    each end counts.
+    different biases and scales (two centimetres apart at a row's end), so
+    their books are not added up: a book one look misses (merged with a
+    neighbour, or beyond its view's border) is counted only if another look
+    shows the whole row.
 
     >>> axis = np.array([1.0, 0.0])
     >>> a = [np.array([x, y, 1.0]) for x, y in ((0.0, 0.0), (0.004, 0.1), (0.035, 0.0))]
-    >>> b = [np.array([x, 0.0, 1.0]) for x in (0.055, 0.09)]  # biased 2 cm
-    >>> row_count([a, b], axis, 0.035)
+    >>> b = [np.array([x, 0.0, 1.0]) for x in (0.02, 0.055, 0.09)]
+    >>> row_count([a, b], axis)
     3
     """
-    rows = [
-        _books_along([float(p[:2] @ axis) for p in faces]) for faces in looks if faces
-    ]
-    if not rows:
-        return 0
-    base = max(rows, key=len)
-    ends = [0, 0]  # books beyond the base's low and high ends
-    for other in rows:
-        if other is base:
-            continue
-        for side, end in ((0, base[0]), (1, base[-1])):
-            near = min(range(len(other)), key=lambda k: abs(other[k] - end))
-            if abs(other[near] - end) < spacing:
-                extra = near if side == 0 else len(other) - 1 - near
-            elif side == 0:
-                extra = sum(1 for a in other if a < end - 0.5 * spacing)
-            else:
-                extra = sum(1 for a in other if a > end + 0.5 * spacing)
-            ends[side] = max(ends[side], extra)
-    return len(base) + ends[0] + ends[1]
+    return max(
+        (
+            len(_books_along([float(p[:2] @ axis) for p in faces]))
+            for faces in looks
+            if faces
+        ),
+        default=0,
+    )
 
 
 def far_end(layout: CartLayout, side: int, cart: np.ndarray) -> np.ndarray:

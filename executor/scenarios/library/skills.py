@@ -526,7 +526,7 @@ class LibrarySkills:
         quarter = 0.25 * layout.books * spacing
         looks = [overview(-quarter), overview(quarter)]
         put = self.state.on_second_shelf
-        seen = self._books_seen(looks, layout.axis, spacing)
+        seen = self._books_seen(looks, layout.axis)
         faces = [p for look in looks for p in look]
         if seen < put and faces:
             # An end book may be cut off by both views' borders: one more
@@ -534,7 +534,7 @@ class LibrarySkills:
             # again over all four.
             along = [float((p[:2] - middle) @ layout.axis) for p in faces]
             looks += [overview(min(along)), overview(max(along))]
-            seen = self._books_seen(looks, layout.axis, spacing)
+            seen = self._books_seen(looks, layout.axis)
         if seen < put:
             return SkillResult(
                 False,
@@ -543,15 +543,13 @@ class LibrarySkills:
             )
         return result
 
-    def _books_seen(
-        self, looks: list[list[np.ndarray]], axis: np.ndarray, spacing: float
-    ) -> int:
+    def _books_seen(self, looks: list[list[np.ndarray]], axis: np.ndarray) -> int:
         """Return how many books some overviews of a row show.
 
         Faces closer than half a book's thickness are one book's (a book seen
         twice, or a split region); a book's top face may also split into
         regions across the shelf's depth, so no more books stand there than
-        the looks show along the row (:func:`row_count`).
+        one look shows along the row (:func:`row_count`).
         """
         row: list[np.ndarray] = []
         for p in (p for look in looks for p in look):
@@ -559,7 +557,7 @@ class LibrarySkills:
                 np.hypot(*(p[:2] - q[:2])) >= 0.5 * self.config.min_spacing for q in row
             ):
                 row.append(p)
-        return min(len(row), row_count(looks, axis, spacing))
+        return min(len(row), row_count(looks, axis))
 
     def replace_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """The finished cart is replaced; its anchor and relations no longer hold."""

@@ -33,10 +33,13 @@ class Face:
 class ScriptedCamera(LibrarySkills):
     """The library skills over a hand camera that sees ``books`` within ``VIEW``."""
 
-    def __init__(self, books: list[np.ndarray], hidden: tuple[int, ...] = ()) -> None:
+    def __init__(
+        self, books: list[np.ndarray], hidden: tuple[int, ...] = (), view: float = VIEW
+    ) -> None:
         super().__init__()
         self.books = books
         self.hidden = hidden
+        self.view = view
         self.looks: list[np.ndarray] = []
 
     def _faces(self, ctx, point):
@@ -44,7 +47,7 @@ class ScriptedCamera(LibrarySkills):
         return [
             (b.copy(), Face())
             for i, b in enumerate(self.books)
-            if abs(b[0] - point[0]) < VIEW and i not in self.hidden
+            if abs(b[0] - point[0]) < self.view and i not in self.hidden
         ]
 
 
@@ -152,10 +155,10 @@ def _split(books: list[np.ndarray]) -> list[np.ndarray]:
 def test_the_row_s_last_look_counts_books_not_their_split_faces(
     standing: int, done: bool, looks: int
 ) -> None:
-    # Each overview sees 13 of a full row's 20 books; one short, two more
-    # overviews above the ends of the row seen count them again.
+    # Each overview sees the whole row; one short, two more overviews above
+    # the ends of the row seen count it again.
     books = row(20)[:standing]  # the row's last book fell off its end, or not
-    skills = ScriptedCamera(_split(books))
+    skills = ScriptedCamera(_split(books), view=0.8)
     skills.state.on_second_shelf = 20
     layout = CartLayout(np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP)
     result = SkillResult(True)
