@@ -1,0 +1,327 @@
+"""Task 5 of the library: a book goes on the cart's second shelf (seed 000, Sec. III).
+
+:class:`SecondShelf` holds the skill and what it needs: where the second shelf's
+row is (from the cart anchor and the first shelf's layout, corrected by the hand
+camera when the anchor is less accurate than the row needs), the spot beside the
+row's end book, the check that a book let go stands, and the last look at the
+whole row once a cart's last book is on it. :class:`LibrarySkills
+<executor.scenarios.library.skills.LibrarySkills>` mixes it in; the hand camera's
+looks, the fine approach and the place command are its.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+import anchoring
+from anchoring.accuracy import AccuracyRequirement
+from executor.resolution.accuracy import LEVEL
+from executor.scenarios.library.config import LibraryConfig, needs
+from executor.scenarios.library.relation import HolderRelation
+from executor.scenarios.library.shelves import (
+    CartLayout,
+    end_shift,
+    far_end,
+    on_level,
+    row_count,
+    row_end,
+)
+from executor.skills import SkillCall, SkillContext, SkillResult, position_of
+
+__all__ = ["LibraryState", "SecondShelf", "planar_cov"]
+
+
+@dataclass(slots=True)
+class LibraryState:
+    """Runtime state of the library skills over one run."""
+
+    layout: CartLayout | None = None
+    layout_cov: np.ndarray | None = None
+    far: int = 0
+    taken: int = 0
+    on_second_shelf: int = 0
+    relation: HolderRelation = field(default_factory=HolderRelation)
+
+
+def planar_cov(anchor: anchoring.Anchor) -> np.ndarray | None:
+    """Return the anchor's planar position covariance, or None without a state."""
+    if anchor.state is None:
+        return None
+    return np.asarray(anchor.state.position_cov, dtype=float)[:2, :2]
+
+
+class SecondShelf:
+    """Task 5 and its checks, mixed into the library's skills.
+
+    Attributes:
+        config: The robot's knowledge of the furniture and its look heights.
+        state: The run's state of the skills.
+    """
+
+    config: LibraryConfig
+    state: LibraryState
+
+    if TYPE_CHECKING:  # the library's skills provide the hand camera and the arm
+
+        def _look(
+            self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray
+        ) -> list[np.ndarray]: ...
+
+        def _fine_approach(
+            self,
+            ctx: SkillContext,
+            coarse: np.ndarray,
+            accept: Callable[[np.ndarray], bool],
+            symbol: str | None = None,
+            faces: list[np.ndarray] | None = None,
+        ) -> np.ndarray | None: ...
+
+        def _place(
+            self, ctx: SkillContext, book: str, spot: tuple[float, ...]
+        ) -> SkillResult: ...
+
+    def put_on_cart_tolerances(self, args: tuple[str, ...]) -> dict[str, float]:
+        """Return what Task 5 needs of the cart in the skill's present state.
+
+        Only the row's first book is placed from the cart anchor (``NEEDS``'
+        shelf margin). The next ones are placed beside the row's end book, which
+        must be seen: the overview is taken above where it should stand
+        (``hand_view``), and a book counts as on the shelf within
+        ``shelf_length`` of the shelf's middle (from the cart anchor), so the
+        cart may be off by the end book's margin to the shelf's end, minus half
+        a book.
+        """
+        layout, done = self.state.layout, self.state.on_second_shelf
+        if done == 0 or layout is None:
+            return {}
+        spacing = self._shelf2_spacing(layout)
+        end = abs((done - 1 - 0.5 * (layout.books - 1)) * spacing)
+        margin = self.config.shelf_length - end - 0.5 * self.config.min_spacing
+        return {"cart": max(min(self.config.hand_view, margin), 1e-3)}
+
+    def _shelf2_spacing(self, layout: CartLayout) -> float:
+        """Return the spacing of the books put on the second shelf (m)."""
+        return min(
+            max(layout.spacing, self.config.min_spacing), self.config.shelf2_spacing
+        )
+
+    def put_on_cart(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
+        """Task 5: put the book on the cart's second shelf, next to the ones there.
+
+        The hand camera's overview of the second shelf shows the books already
+        put there; a close look at the last of their row places the new one
+        beside it. The first goes where the row must start to end up centred on
+        the shelf (from the cart anchor and the first shelf's layout).
+        """
+        book = call.args[0]
+        cart = position_of(call, "cart")
+        self.state.relation.cart_seen(ctx)
+        self.state.relation.record_holder(ctx, book, call.anchors["holder"])
+        layout = self.state.layout
+        if layout is None:
+            return SkillResult(False, "the cart's shelves were never looked at")
+        if not self._cart_fine(call):
+            cart = self._cart_from_row(ctx, cart, layout)
+        pose = ctx.world.pose_belief()
+        normal = np.array([-layout.axis[1], layout.axis[0]])
+        row = cart[:2] + layout.offset
+        if float(normal @ (np.array([pose.x, pose.y]) - row)) < 0.0:
+            normal = -normal
+        middle = row + self.config.shelf_step * normal
+        level = layout.top - self.config.shelf_drop  # book tops on the second shelf
+        shelf = level - self.config.book_top
+        spacing = self._shelf2_spacing(layout)
+        done = self.state.on_second_shelf
+        first = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
+        # Above where the row's end book should stand: it is then in view whatever
+        # the row's length (a full row is nearly as long as the overview is wide).
+        view = first + max(done - 1, 0) * spacing * layout.axis if done else middle
+        seen = self._look(ctx, (*view, level + self.config.overview_height))
+        placed = [
+            p
+            for p in seen
+            if abs(p[2] - level) < self.config.level_tolerance
+            and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
+            and abs(float((p[:2] - middle) @ layout.axis)) < self.config.shelf_length
+        ]
+        if done and not placed:
+            # The row must be in view: the cart anchor is off (a recovery
+            # detects it and tries again), the book is still in the hand.
+            return SkillResult(
+                False, "the hand camera sees no book of the second shelf's row"
+            )
+        if placed and done:
+            # Next to the row's end book, looked at closely: seen from afar a
+            # book's position is biased toward the middle of the view.
+            end = max(placed, key=lambda p: float((p[:2] - middle) @ layout.axis))
+            found = self._row_end(ctx, end, level, spacing, layout)
+            if isinstance(found, SkillResult):
+                return found
+            spot = found
+        else:
+            spot = first
+        result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
+        if not result.success:
+            return result
+        # Let go is no proof: a book let go beyond the shelf's end falls. A top
+        # face at the shelf's level within a book's thickness of the spot shows
+        # it stands (a face seen close up is biased by up to about half that).
+        # A close look that shows none (the face not segmented apart from its
+        # neighbour's) is followed by one from the overview's height.
+        for height in (-self.config.close_drop, self.config.overview_height):
+            standing = [
+                p
+                for p in self._look(ctx, (*spot, level + height))
+                if abs(p[2] - level) < self.config.level_tolerance
+                and np.hypot(*(p[:2] - spot)) < self.config.min_spacing
+            ]
+            if standing:
+                break
+        if not standing:
+            return SkillResult(
+                False, f"the hand camera sees no {book} on the second shelf"
+            )
+        self.state.on_second_shelf += 1
+        if self.state.on_second_shelf >= layout.books:
+            return self._row_done(ctx, middle, normal, layout, level, result)
+        return result
+
+    def _cart_fine(self, call: SkillCall) -> bool:
+        """Say whether the cart anchor places the shelves' rows as Task 5 needs.
+
+        The rows are placed from the cart anchor plus the layout's offset,
+        which carries the error of the cart anchor it was measured from: their
+        covariances add. Eq. 1 of the sum at the tolerance the skill states in
+        its present state (:meth:`put_on_cart_tolerances`, else ``NEEDS``'),
+        against the accuracy mode's level.
+        """
+        cov = planar_cov(call.anchors["cart"])
+        if cov is None or self.state.layout_cov is None:
+            return False
+        eps = {
+            **needs(self.config)["put-on-cart"].tolerance_of(call.args),
+            **self.put_on_cart_tolerances(call.args),
+        }["cart"]
+        cov = cov + self.state.layout_cov
+        return AccuracyRequirement((eps, eps), LEVEL).accuracy(cov) >= LEVEL
+
+    def _cart_from_row(
+        self, ctx: SkillContext, cart: np.ndarray, layout: CartLayout
+    ) -> np.ndarray:
+        """Return the cart's position from the first shelf's row, by hand camera.
+
+        Books are taken from the row's end nearest the robot, so its other end
+        book stands where the first look saw it, in the cart's frame. One
+        overview above where the cart anchor puts it finds it
+        (:func:`end_shift`) and moves the cart by as much. The cart anchor as it
+        is when no book is left there or none is seen.
+        """
+        state = self.state
+        if state.taken >= layout.books or state.far == 0:
+            return cart
+        end = far_end(layout, state.far, cart)
+        seen = self._look(ctx, (*end, layout.top + self.config.overview_height))
+        row = on_level(seen, layout.top, self.config.level_tolerance)
+        shift = end_shift(row, end, layout, state.far)
+        if shift is None:
+            return cart
+        moved = np.array(cart, dtype=float)
+        moved[:2] += shift
+        ctx.trace.emit(
+            "anchoring",
+            ctx.world.time,
+            operation="hand",
+            symbol="cart",
+            position=moved.tolist(),
+            detail="from the first shelf's end book",
+        )
+        return moved
+
+    def _row_end(
+        self,
+        ctx: SkillContext,
+        end: np.ndarray,
+        level: float,
+        spacing: float,
+        layout: CartLayout,
+    ) -> np.ndarray | SkillResult:
+        """Return the spot beside the row's end book (:func:`row_end`), or why not."""
+
+        def approach(start: np.ndarray, faces: list[np.ndarray]) -> np.ndarray | None:
+            near = lambda p: abs(p[2] - level) < self.config.level_tolerance  # noqa: E731
+            return self._fine_approach(ctx, start, near, faces=faces)
+
+        spot = row_end(approach, end, spacing, layout)
+        return SkillResult(False, spot) if isinstance(spot, str) else spot
+
+    def _row_done(
+        self,
+        ctx: SkillContext,
+        middle: np.ndarray,
+        normal: np.ndarray,
+        layout: CartLayout,
+        level: float,
+        result: SkillResult,
+    ) -> SkillResult:
+        """Look at the whole second-shelf row once the cart's last book is on it.
+
+        The books put there earlier were out of the robot's sight since (a
+        person may have moved one, or taken it away), so the claim that they all
+        stand on the second shelf rests on this last look at the row (two
+        hand-camera overviews), not on each book's own check look.
+        """
+
+        def overview(along: float) -> list[np.ndarray]:
+            """The second shelf's faces seen from above the row, ``along`` it."""
+            centre = middle + along * layout.axis
+            return [
+                p
+                for p in self._look(ctx, (*centre, level + self.config.overview_height))
+                # At the second shelf's level and depth, not along it: a cart
+                # predicted off by centimetres (accuracy mode) shifts its ends.
+                if abs(p[2] - level) < self.config.level_tolerance
+                and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
+            ]
+
+        # Two overviews, above each half of the row: one, above its middle,
+        # may cut off a full row's end books.
+        spacing = self._shelf2_spacing(layout)
+        quarter = 0.25 * layout.books * spacing
+        looks = [overview(-quarter), overview(quarter)]
+        put = self.state.on_second_shelf
+        seen = self._books_seen(looks, layout.axis)
+        faces = [p for look in looks for p in look]
+        if seen < put and faces:
+            # An end book may be cut off by both views' borders: one more
+            # overview above each end of the row seen, and the books counted
+            # again over all four.
+            along = [float((p[:2] - middle) @ layout.axis) for p in faces]
+            looks += [overview(min(along)), overview(max(along))]
+            seen = self._books_seen(looks, layout.axis)
+        if seen < put:
+            return SkillResult(
+                False,
+                f"the hand camera's overviews of the second shelf show {seen} "
+                f"of the {put} books put there",
+            )
+        return result
+
+    def _books_seen(self, looks: list[list[np.ndarray]], axis: np.ndarray) -> int:
+        """Return how many books some overviews of a row show.
+
+        Faces closer than half a book's thickness are one book's (a book seen
+        twice, or a split region); a book's top face may also split into
+        regions across the shelf's depth, so no more books stand there than
+        one look shows along the row (:func:`row_count`).
+        """
+        row: list[np.ndarray] = []
+        for p in (p for look in looks for p in look):
+            if all(
+                np.hypot(*(p[:2] - q[:2])) >= 0.5 * self.config.min_spacing for q in row
+            ):
+                row.append(p)
+        return min(len(row), row_count(looks, axis))
