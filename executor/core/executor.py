@@ -13,6 +13,8 @@ assumed; a failure makes it plan again from its knowledge base.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
+from functools import partial
 
 import anchoring
 import planner
@@ -224,6 +226,7 @@ class Executor:
         plan: planner.Plan,
         knowledge: KnowledgeBase | None = None,
         skills: Mapping[str, Skill] | None = None,
+        planned: bool = True,
     ) -> None:
         """Carry out ``plan`` (already checked) until its goal leaf.
 
@@ -233,6 +236,8 @@ class Executor:
                 observations in it (None for sub-plans outside the problem).
             skills: The skills to run (default: the configured ones); a symbol
                 anchored on the way goes through the grounding phases with them.
+            planned: The run's own plan; False for a verification phase's
+                sub-plan (:attr:`SkillCall.planned`).
 
         Raises:
             StepFailure: If a skill fails or an observation has no branch.
@@ -245,7 +250,7 @@ class Executor:
         while node is not None:
             if isinstance(node, planner.FailNode):
                 raise PlanFailed(fail_leaf_reason(observed))
-            result = self._step(node, knowledge, skills)
+            result = self._step(node, knowledge, skills, planned)
             if isinstance(node, planner.SenseNode):
                 node = self._branch(node, result, knowledge, observed)
             else:
@@ -258,6 +263,7 @@ class Executor:
         node: planner.Node,
         knowledge: KnowledgeBase | None,
         skills: Mapping[str, Skill],
+        planned: bool = True,
     ) -> SkillResult:
         """Run the skill of one plan node on its anchored arguments; its result.
 
@@ -283,7 +289,7 @@ class Executor:
         if skill.commits:
             anchors = self._recheck(skill, skill_args, needed, skills, anchors)
         observes = node.observes if isinstance(node, planner.SenseNode) else ()
-        call = SkillCall(name, skill_args, anchors, observes)
+        call = SkillCall(name, skill_args, anchors, observes, planned)
         self.trace.emit(
             "step",
             self.world.time,
@@ -431,7 +437,7 @@ class Executor:
         for symbol in skipped:
             self.accuracy.skipped.discard(symbol)  # type: ignore[union-attr]
             anchors[symbol] = self.anchor(symbol, detect=True, skills=skills)
-        return SkillCall(call.name, call.args, anchors, call.observes)
+        return replace(call, anchors=anchors)
 
     def anchor(
         self,
@@ -498,7 +504,7 @@ class Executor:
             self.freshness.unseen,
             self.config,
             skills,
-            self.walk,
+            partial(self.walk, planned=False),
             self.check,
             self._robot_moved,
             sensing_actions=() if self.knowledge is None else self.knowledge.sensing,

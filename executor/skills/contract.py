@@ -67,12 +67,16 @@ class SkillCall:
             ``HandCameraRequest`` take robot-frame points:
             :func:`executor.percepts.to_robot_frame` converts).
         observes: For a sensing action, the atoms whose values it must return.
+        planned: A step of the run's plan; False for a step of a sub-plan a
+            verification phase walks (the goal check's reading, a
+            disambiguation's smell), which looks again its own way.
     """
 
     name: str
     args: tuple[str, ...]
     anchors: Mapping[str, anchoring.Anchor]
     observes: tuple[str, ...] = ()
+    planned: bool = True
 
 
 @dataclass(frozen=True, slots=True)

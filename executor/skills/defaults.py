@@ -120,10 +120,13 @@ def observe(ctx: SkillContext, call: SkillCall) -> SkillResult:
     the camera and it), the robot looks from the viewpoints around it
     (:data:`~executor.skills.viewpoints.VIEWPOINTS_DEG`, at its stand-off,
     facing it) until one shows it. When the camera cannot read it from here
-    (the object cut by the image border, or beyond reading range: the approach
-    drove to a stand-off from an estimate made far away), the robot drives once
-    more to the stand-off from the object's position in the current image, a
-    close view's estimate, and reads again from there.
+    (the object cut by the image border, beyond reading range, or a noisy
+    image), the robot drives once more to the stand-off from the object's
+    position in the current image, a close view's estimate, and reads again
+    from there; standing there already, a step of the plan reads from a nearer
+    or farther stand-off (:data:`READ_AGAIN_AT`); a verification's reading does
+    not (the goal check looks again its own way: it detects the object again,
+    then moves around it).
     """
     (symbol,) = call.args
     percept = ctx.current_percept(symbol)
@@ -165,28 +168,47 @@ def _from_around(
     return None, tried
 
 
+#: Stand-offs, as shares of the object's, from which a step of the plan reads a
+#: label it cannot read from the stand-off it stands at, in turn (on the line of
+#: sight: the same face, nearer and farther; a face seen from another side may
+#: be one without the label).
+READ_AGAIN_AT = (0.8, 1.25)
+
+
 def _observe_seen(
     ctx: SkillContext, call: SkillCall, symbol: str, percept: anchoring.Percept
 ) -> SkillResult:
-    """Read the feature on ``percept``; unreadable, again from a closer stand-off."""
+    """Read the feature on ``percept``; unreadable, again from another stand-off.
+
+    The robot drives to the stand-off from the object's position in the current
+    image (a close view's estimate) and reads again; when it stands there
+    already (a replan would read from the same spot), a step of the plan
+    (:attr:`SkillCall.planned`) reads from the first stand-off of
+    :data:`READ_AGAIN_AT` it does not stand at.
+    """
     result = _observations(ctx, call, percept, "camera")
     seen = percept.position()
     if result.success or result.nothing or seen is None:
         return result
-    pose = ctx.world.pose_belief()
     standoff = ctx.skill_config.standoff_for(ctx.table.types[symbol])
-    goal = standoff_pose((pose.x, pose.y), (float(seen[0]), float(seen[1])), standoff)
-    if math.hypot(goal.x - pose.x, goal.y - pose.y) < ALREADY_THERE_M:
-        return result  # the stand-off is here: another look would see the same
-    if not ctx.world.apply(worlds.MoveTo(goal)).success:
-        return result
-    again = ctx.current_percept(symbol)  # a new image from there
-    if again is None:
-        return SkillResult(
-            False, f"{symbol} is not in the image from the closer stand-off", moved=True
-        )
-    second = _observations(ctx, call, again, "camera")
-    return replace(second, moved=True)
+    target = (float(seen[0]), float(seen[1]))
+    for share in (1.0, *READ_AGAIN_AT) if call.planned else (1.0,):
+        pose = ctx.world.pose_belief()
+        goal = standoff_pose((pose.x, pose.y), target, share * standoff)
+        if math.hypot(goal.x - pose.x, goal.y - pose.y) < ALREADY_THERE_M:
+            continue  # the stand-off is here: another look would see the same
+        if not ctx.world.apply(worlds.MoveTo(goal)).success:
+            return result
+        again = ctx.current_percept(symbol)  # a new image from there
+        if again is None:
+            where = "closer" if share == 1.0 else f"{share * standoff:.2f} m"
+            return SkillResult(
+                False,
+                f"{symbol} is not in the image from the {where} stand-off",
+                moved=True,
+            )
+        return replace(_observations(ctx, call, again, "camera"), moved=True)
+    return result
 
 
 def smell(ctx: SkillContext, call: SkillCall) -> SkillResult:

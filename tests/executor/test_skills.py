@@ -91,7 +91,7 @@ class _Port:
         return CommandResult(True, "moved")
 
 
-def _observe(images):
+def _observe(images, planned=True):
     """Run the default observe of ``tagged p`` on a scripted sequence of images."""
     from types import SimpleNamespace
 
@@ -112,7 +112,7 @@ def _observe(images):
         skill_config=SkillConfig(standoff={"box": 1.0}),
         current_percept=lambda symbol: percept(next(seen)),
     )
-    call = SkillCall("observe", ("p",), {}, observes=("tagged p",))
+    call = SkillCall("observe", ("p",), {}, observes=("tagged p",), planned=planned)
     return observe(ctx, call), port.moves  # type: ignore[arg-type]
 
 
@@ -133,9 +133,27 @@ def test_observe_reads_again_from_the_stand_off_of_the_closer_view() -> None:
     assert math.hypot(1.6 - goal.x, 0.2 - goal.y) == pytest.approx(1.0)
 
 
-def test_observe_from_the_stand_off_already_does_not_move() -> None:
+def test_a_verification_observe_from_the_stand_off_already_does_not_move() -> None:
+    # The goal check looks again its own way (detects again, moves around).
     import numpy as np
 
-    result, moves = _observe([{"position": np.array([1.0, 0.0, 0.3])}])
+    result, moves = _observe([{"position": np.array([1.0, 0.0, 0.3])}], planned=False)
     assert not result.success and not moves
     assert "could not measure tagged p" in result.message
+
+
+def test_the_plan_observe_from_the_stand_off_already_reads_from_nearer() -> None:
+    # Standing at the stand-off already, the plan's own reading that measured
+    # nothing is taken again from 0.8 of it, on the line of sight.
+    import numpy as np
+
+    result, moves = _observe(
+        [
+            {"position": np.array([1.0, 0.0, 0.3])},
+            {"position": np.array([1.0, 0.0, 0.3]), "label": 1.0},
+        ]
+    )
+    assert result.success and result.moved
+    assert result.observations == {"tagged p": True}
+    (goal,) = moves
+    assert math.hypot(1.0 - goal.x, 0.0 - goal.y) == pytest.approx(0.8)
