@@ -160,6 +160,25 @@ def test_a_label_read_between_two_swaps_is_not_reported_sensed() -> None:
     _run("suitcase", 9261, disturb="swap", disturb_rate=1.0)
 
 
+def test_a_case_unseen_through_a_long_search_keeps_a_narrow_gate() -> None:
+    # Seed 9113, swaps at one a run: b was out of view some 20 s while the
+    # robot looked for c and waited for the person before the camera. b's
+    # predicted place keeps its own uncertainty (a case stands still), so its
+    # gate does not grow to hold every case in the room.
+    trace = Trace()
+    spec = scenario("suitcase")
+    params = world_params(spec, {"disturb": "swap", "disturb_rate": 1.0})
+    with spec.make_world(seed=9113, **params) as world:
+        run_in_world(spec, world, 9113, trace=trace)
+    variances = [
+        max(r["position_cov"][0], r["position_cov"][4])
+        for r in trace.of_kind("anchoring")
+        if r.get("position_cov") is not None
+    ]
+    assert max(variances) < 0.05
+    _run("suitcase", 9113, disturb="swap", disturb_rate=1.0)
+
+
 @pytest.mark.parametrize("seed", [3000, 3001, 3007, 3012, 3013])
 def test_a_cup_moved_before_the_grasp_is_found_again(seed: int) -> None:
     # The cup to grasp was moved unseen: the grasp finds nothing there, and the

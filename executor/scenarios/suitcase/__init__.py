@@ -34,6 +34,7 @@ SCENARIO = Scenario(
         )
     },
     allow_fail=True,
+    anchoring="executor.scenarios.suitcase.motion:ANCHORING",
     truth="executor.scenarios.suitcase.truth:truth",
     experiments=(
         Experiment(
