@@ -184,6 +184,18 @@ def test_the_last_approach_is_measured_before_success_is_reported(seed):
     assert any(r.get("settled") == labelled for r in trace.of_kind("verify"))
 
 
+def test_a_label_unreadable_from_the_stand_off_is_read_from_a_nearer_one():
+    # seed 9271, every knob: the plan's own observe stands at b's stand-off
+    # already and cannot measure the label there (a noisy image); it reads
+    # again from 0.8 of the stand-off, on the line of sight, and the run ends
+    # before the labelled case.
+    report, before, labelled, trace = suitcase_run(
+        9271, noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0
+    )
+    assert report.success, report.reason
+    assert before == labelled
+
+
 def test_a_target_seen_in_one_final_image_is_looked_at_again():
     # seed 9224, every knob (noise x3, miss 0.3, failure 0.2, false positives
     # 1): of the three images that measure the last approach, one showed the
