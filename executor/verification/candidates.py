@@ -14,6 +14,8 @@ definite description apart; what it needs of where they stand is here:
   away from where it was found (:func:`seen_at_place`);
 * the candidates' anchors made to claim no place when their objects may have
   moved (:func:`release`), so that a replan finds them anew;
+* a candidate whose reading is older than a possible move of it looked for
+  again where it was sensed (:func:`seen_since_sensed`);
 * the objects of the class no candidate stood for, searched for and sensed
   when a candidate was taken for a spurious percept (:func:`others_searched`),
   and the robot sent back to the one chosen (:func:`go_back`).
@@ -21,6 +23,7 @@ definite description apart; what it needs of where they stand is here:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 
@@ -30,7 +33,7 @@ import anchoring
 import planner
 from executor.core.outcome import StepFailure
 from executor.core.phases import PhasePort
-from executor.resolution import ResolutionError
+from executor.resolution import IdentityLost, ResolutionError
 from executor.resolution.places import LOOKS, SAME_PLACE, near, planar
 from executor.verification.comparison import ReadingLog, decide_by_comparison
 from executor.verification.partial import sense_candidate
@@ -177,6 +180,72 @@ def release(port: PhasePort, sub: SubProblem) -> None:
     """
     for candidate in sub.candidates:
         port.resolver.release(candidate)
+
+
+def seen_since_sensed(
+    port: PhasePort,
+    symbol: str,
+    sub: SubProblem,
+    chosen: str,
+    others: Sequence[str],
+    log: ReadingLog,
+) -> None:
+    """Look again for each other candidate that may have moved beside ``chosen``.
+
+    A candidate's reading rules it out of being ``symbol`` at the place where
+    it was taken. One that was out of the robot's sight since, and may have been
+    moved (:meth:`executor.resolution.unseen.Unseen.place_unsure_since`), can
+    stand anywhere now: when the image ``chosen`` was sensed on shows another
+    object of its class (:func:`_beside`), that one may be it, within the
+    nose's reach when ``chosen`` was read, or the cup ``chosen``'s anchor went
+    onto. The robot then turns toward where the other's anchor places it and
+    looks in fresh images (a re-check, ``verification.rechecks``; the images
+    are verification's looks): seen there, its reading stands and it is
+    anchored to what is seen.
+
+    Raises:
+        IdentityLost: If one is not seen there: the readings no longer say which
+            object is which, and the candidates are found anew.
+    """
+    for other in others:
+        since = log.times.get(f"{sub.predicate} {other}")
+        # A reading takes no world time: a boundary at its own time is the
+        # approach that brought the nose there, before it.
+        if since is None or not port.unseen.place_unsure_since(
+            other, math.nextafter(since, math.inf)
+        ):
+            continue
+        category = port.table.types[other]
+        if not _beside(port, chosen, category):
+            continue
+        place = _estimate(port, other)
+        why = f"{other} was out of sight, and may have been moved, since it was sensed"
+        port.trace.emit("recheck", port.time, symbol=other, why=why)
+        port.state.verification.recheck()
+        there = None
+        if place is not None:
+            with _looking(port):
+                port.resolver.turn_toward(place)
+                there = port.resolver.look_at(category, place)
+        if there is not None:
+            port.resolver.bind(other, there)
+            continue
+        release(port, sub)
+        raise IdentityLost(
+            symbol,
+            f"{symbol}: {other}, sensed not {sub.predicate}, is not seen where it "
+            "was sensed and may be the look-alike seen beside "
+            f"{chosen}: the candidates are found anew",
+        )
+
+
+def _beside(port: PhasePort, chosen: str, category: str) -> bool:
+    """Return True if the current image shows an object of ``category`` besides ``chosen``'s."""
+    anchor = port.resolver.manager.anchors.get(chosen)
+    mine = None if anchor is None or anchor.percept is None else anchor.percept.id
+    with _looking(port):
+        percepts = port.resolver.acquire(category).percepts
+    return any(p.id != mine for p in percepts)
 
 
 def candidate_ids(sub: SubProblem, ambiguous: anchoring.Ambiguous) -> dict[str, str]:

@@ -35,6 +35,7 @@ from executor.verification.candidates import (
     others_searched,
     release,
     seen_at_place,
+    seen_since_sensed,
     seen_where,
     sensed_again,
     walk_agreeing,
@@ -180,11 +181,12 @@ def _walked(
 
     Singled out by the ``oneof`` (the others sensed false), not sensed, it is
     sensed itself, and sensed true it must be told apart from the others
-    (:func:`_told_apart`); smelling of nothing there, it is sensed once more
-    after an approach to where the camera sees it now, and smelling of nothing
-    again it is not shown to hold. Sensed false too, the candidates are
-    compared (when the grounding has a margin), or the symbol cannot be
-    anchored.
+    (:func:`_told_apart`; one that may have been moved since it was sensed is
+    first looked for again where it was, :func:`seen_since_sensed`); smelling
+    of nothing there, it is sensed once more after an approach to where the
+    camera sees it now, and smelling of nothing again it is not shown to hold.
+    Sensed false too, the candidates are compared (when the grounding has a
+    margin), or the symbol cannot be anchored.
 
     Raises:
         ResolutionError: If none can be singled out.
@@ -224,6 +226,7 @@ def _walked(
         return chosen
     if confirmed:
         others = [c for c in sub.candidates if c != chosen]
+        seen_since_sensed(port, symbol, sub, chosen, others, log)
         _told_apart(port, symbol, sub.predicate, chosen, others, sensing, log, margin)
         return chosen
     reason = (
@@ -260,11 +263,15 @@ def _unique(
     it is not ruled out, so the chosen one is not shown to be the only one.
     One that smells of nothing where the camera sees nothing either is taken
     for a spurious percept, and the chosen one's predicate is then *inferred*
-    (unique only if that percept was spurious), never sensed.
+    (unique only if that percept was spurious), never sensed. One read false
+    before it was out of sight, and may have been moved, is looked for again
+    where it was sensed (:func:`seen_since_sensed`).
 
     Raises:
         ResolutionError: If another candidate holds too and the comparison
             does not single one out, or one is not told apart.
+        IdentityLost: If one that may have been moved is not seen where it
+            was sensed (the candidates are found anew).
     """
     predicate = sub.predicate
     others = [c for c in sub.candidates if c != chosen]
@@ -307,6 +314,7 @@ def _unique(
             left = [c for c in sub.candidates if not log.vacant(f"{predicate} {c}")]
             chosen = _by_comparison(port, symbol, predicate, left, log, margin, cause)
     else:
+        seen_since_sensed(port, symbol, sub, chosen, others, log)
         _told_apart(port, symbol, predicate, chosen, others, sensing, log, margin)
         if unseen:
             chosen = others_searched(

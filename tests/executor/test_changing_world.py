@@ -188,6 +188,21 @@ def test_a_cup_moved_before_the_grasp_is_found_again(seed: int) -> None:
     assert row["outcome"] == "true_success", row
 
 
+def test_an_old_reading_does_not_rule_out_a_cup_moved_unseen() -> None:
+    # The chocolate smelled "not coffee" at its place; while the robot went
+    # twice to the coffee (moved unseen), a person put the chocolate beside it.
+    # The nose then read coffee there, and the coffee cup's anchor had gone onto
+    # the chocolate. The old reading rules the chocolate out only where it was
+    # taken: with a second cup in the image the coffee was smelled on, the
+    # chocolate is looked for there, not seen, and the cups are told apart anew
+    # (a re-check), never the chocolate grasped as the coffee.
+    row = _run("coffee", 9205, disturb="move")
+    assert len(row["disturbances"]) == 2, row
+    assert row["verification"]["rechecks"] >= 1, row
+    if row["success"]:
+        assert row["truth"] is True
+
+
 def test_a_failed_grasp_is_never_repeated_without_a_new_look() -> None:
     trace = Trace()
     spec = scenario("coffee")
