@@ -195,13 +195,14 @@ def seen_since_sensed(
     A candidate's reading rules it out of being ``symbol`` at the place where
     it was taken. One that was out of the robot's sight since, and may have been
     moved (:meth:`executor.resolution.unseen.Unseen.place_unsure_since`), can
-    stand anywhere now: when the image ``chosen`` was sensed on shows another
-    object of its class (:func:`_beside`), that one may be it, within the
-    nose's reach when ``chosen`` was read, or the cup ``chosen``'s anchor went
-    onto. The robot then turns toward where the other's anchor places it and
-    looks in fresh images (a re-check, ``verification.rechecks``; the images
-    are verification's looks): seen there, its reading stands and it is
-    anchored to what is seen.
+    stand anywhere now: when a fresh image from where the robot stands shows
+    an object of its class other than the percept ``chosen``'s anchor is on
+    (:func:`_beside`; right after ``chosen``'s reading, the view it was read
+    from), that one may be it, within the nose's reach when ``chosen`` was
+    read, or the cup ``chosen``'s anchor went onto. The robot then turns
+    toward where the other's anchor places it and looks in fresh images (a
+    re-check, ``verification.rechecks``; the images are verification's
+    looks): seen there, its reading stands and it is anchored to what is seen.
 
     Raises:
         IdentityLost: If one is not seen there: the readings no longer say which
@@ -240,7 +241,7 @@ def seen_since_sensed(
 
 
 def _beside(port: PhasePort, chosen: str, category: str) -> bool:
-    """Return True if the current image shows an object of ``category`` besides ``chosen``'s."""
+    """Return True if a fresh image shows an object of ``category`` besides ``chosen``'s."""
     anchor = port.resolver.manager.anchors.get(chosen)
     mine = None if anchor is None or anchor.percept is None else anchor.percept.id
     with _looking(port):
