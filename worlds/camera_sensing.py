@@ -298,6 +298,13 @@ class CameraSensing:
     def _acquired(self, frame: Frame, percepts: tuple[Percept, ...]) -> None:
         """Let a scenario record a head-camera acquisition (the frame measured)."""
 
+    #: Whether the world's evaluator records every hand-camera image's id
+    #: buffer (:meth:`_hand_acquired`); the pixel detector never reads it.
+    evaluates_hand_frames = False
+
+    def _hand_acquired(self, frame: Frame) -> None:
+        """Let a scenario record a hand-camera image (its id buffer, evaluator only)."""
+
     def _hand_camera(self, request: HandCameraRequest) -> tuple[Percept, ...]:
         if self._pixels is None:
             targets = self._targets(request.category)
@@ -316,8 +323,14 @@ class CameraSensing:
         basis = camera_basis(self._truth.yaw, -math.pi / 2.0)
         pixels = self._pixels
         frame = render(
-            self.client, eye, basis, HAND_CAMERA, segmentation=pixels is None
+            self.client,
+            eye,
+            basis,
+            HAND_CAMERA,
+            segmentation=pixels is None or self.evaluates_hand_frames,
         )
+        if self.evaluates_hand_frames:
+            self._hand_acquired(frame)
         if pixels is not None:
             percepts, seen, self._yaw_vars = detect_pixels(
                 frame,

@@ -11,13 +11,21 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from executor.resolution import GONE
+
 #: How a goal atom is known, as reported.
 STATUSES = ("sensed", "inferred", "assumed")
 
-#: What a failure's cause says of an object seen neither where it was expected
-#: nor anywhere the robot looked: a claim about the world, which the sweep's
-#: truth checks (``executor.experiments.robustness.truth.gone_denied``).
-GONE = "(gone, or out of sight)"
+__all__ = [
+    "GONE",
+    "STATUSES",
+    "GoalAtom",
+    "GoalContradicted",
+    "Outcome",
+    "PlanFailed",
+    "Status",
+    "StepFailure",
+]
 
 
 class Status(enum.Enum):

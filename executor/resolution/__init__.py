@@ -7,8 +7,14 @@ current, Reacquire once it is obsolete, relations in ``relative`` mode
 (:mod:`.accuracy`). What it builds on: the images (:mod:`.camera`), the places
 other anchors claim (:mod:`.claims`), the priors of where to look
 (:mod:`.priors`), the places where sensing established an identity
-(:mod:`.places`), the trace fields of an anchoring event (:mod:`.records`).
+(:mod:`.places`), the trace fields of an anchoring event (:mod:`.records`), the
+images that showed an expected place empty (:mod:`.absence`).
 """
+
+#: What a failure's cause says of an object seen neither where it was expected
+#: nor anywhere the robot looked: a claim about the world, which the sweep's
+#: truth checks (``executor.experiments.robustness.truth.gone_denied``).
+GONE = "(gone, or out of sight)"
 
 
 class ResolutionError(RuntimeError):

@@ -17,7 +17,7 @@ When nothing is found, the message says what was left out and why.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -25,7 +25,15 @@ import numpy as np
 import anchoring
 import worlds
 from anchoring.find import Candidate, candidates
-from executor.resolution import ResolutionError
+from executor.resolution import GONE, ResolutionError
+from executor.resolution.absence import (
+    GONE_AFTER,
+    GONE_LOOKS,
+    Absences,
+    empty_near,
+    radius,
+    shows_place,
+)
 from executor.resolution.camera import Acquisition
 from executor.resolution.claims import LeftOut
 from executor.resolution.explore import Answer, SearchParams, Sightings, search
@@ -85,6 +93,7 @@ class Finder:
         looks: The resolver's images, claims, turns, drives and descriptions.
         sightings: What the head camera has seen (the places to look first).
         search: How a symbol without an expected position is searched for.
+        absences: The images that showed each symbol's expected place empty.
     """
 
     manager: anchoring.Anchoring
@@ -92,6 +101,7 @@ class Finder:
     looks: Looks
     sightings: Sightings
     search: SearchParams = SearchParams()
+    absences: Absences = field(default_factory=Absences)
 
     def detect_again(
         self,
@@ -227,6 +237,16 @@ class Finder:
             acquisition = self.looks.acquire(category)
             free, out = self.looks.partition(symbol, acquisition.percepts)
             left[:] = out
+            if expected is not None:
+                self.absences.note(
+                    symbol,
+                    acquisition,
+                    # An image with no percept says nothing from a detector that
+                    # has shown nothing of the class yet.
+                    bool(acquisition.percepts or self.sightings.seen.get(category))
+                    and shows_place(acquisition.pose, expected.mean, self.search),
+                    empty_near(expected.mean, radius(expected.sigma), free, out),
+                )
             return self._in_view(symbol, description, free, prior)
 
         result = attempt()
@@ -246,6 +266,18 @@ class Finder:
                 self.looks.wait(FIND_WAIT_S, symbol)
             self.looks.acquire(category, fresh=True)
             result = attempt()
+        # Looked for over several Finds and its place shown empty each time: more
+        # looks, before the place is said to be empty (a run failing anyway).
+        if expected is not None and self.absences.of(symbol) >= GONE_AFTER:
+            for _ in range(GONE_LOOKS - self.absences.of(symbol)):
+                if not isinstance(result, anchoring.NotFound):
+                    break
+                before = self.absences.of(symbol)
+                self.looks.wait(FIND_WAIT_S, symbol)
+                self.looks.acquire(category, fresh=True)
+                result = attempt()
+                if self.absences.of(symbol) <= before:
+                    break  # the place not in view, or something of its class near it
         searched = ""
         if isinstance(result, anchoring.NotFound) and expected is None:
             result, searched = search(
@@ -253,8 +285,11 @@ class Finder:
             )
         if isinstance(result, anchoring.NotFound):
             raise ResolutionError(
-                self._not_found(symbol, description, result, expected, left, searched)
+                self._not_found(
+                    symbol, description, category, result, expected, left, searched
+                )
             )
+        self.absences.clear(symbol)
         return result
 
     def _seen_at(
@@ -326,12 +361,19 @@ class Finder:
         self,
         symbol: str,
         description: anchoring.SymbolicDescription,
+        category: str,
         result: anchoring.NotFound,
         expected: Expected | None,
         left: Sequence[LeftOut],
         searched: str,
     ) -> str:
-        """Return why ``symbol`` was not found: the best degree, what was left out."""
+        """Return why ``symbol`` was not found: the best degree, what was left out.
+
+        After :data:`~executor.resolution.absence.GONE_LOOKS` consecutive images
+        that showed its expected place with nothing of its class near it, the
+        message says so, and that the object is
+        :data:`~executor.resolution.GONE`.
+        """
         params = self.manager.find_params
         where = "" if expected is None else f" ({expected.describe()})"
         parts = [
@@ -353,6 +395,12 @@ class Finder:
                 )
         if searched:
             parts.append(searched)
+        empty = self.absences.of(symbol)
+        if expected is not None and empty >= GONE_LOOKS:
+            parts.append(
+                f"{empty} images in a row showed {symbol}'s expected place with no "
+                f"{category} near it {GONE}"
+            )
         return "; ".join(parts)
 
 

@@ -11,9 +11,11 @@ from typing import Any
 import numpy as np
 
 from worlds.bullet import pybullet as p
+from worlds.camera import Frame
 from worlds.contract import (
     CatalogueBook,
     CommandResult,
+    Grasp,
     OperateHolder,
     Place,
     ReplaceCart,
@@ -24,7 +26,7 @@ from worlds.geometry import Pose2D
 from worlds.library.problem_pddl import library_problem
 from worlds.noise import NoiseModel
 from worlds.percepts import Technique
-from worlds.robot import ArmConfig, RobotConfig
+from worlds.robot import HAND_CAMERA, ArmConfig, RobotConfig
 from worlds.scene import ObjectSpec
 from worlds.world import BulletWorld, _Object
 
@@ -214,6 +216,10 @@ class LibraryWorld(BulletWorld):
         jitter = rng.uniform(-0.02, 0.02, 4)
         self.load = 1
         self.catalogued: set[str] = set()
+        #: Evaluator only: each hand-camera image's objects (:meth:`_hand_acquired`)
+        #: and each book a grasp took, in order.
+        self.hand_views: list[frozenset[str]] = []
+        self.grasped: list[str] = []
         self._finished: dict[str, BookState] = {}
         self._spawn_cart(jitter[:2], rng.uniform(0.0, 1.0))
         hx, hy = HOLDER_MU[0] + jitter[2], HOLDER_MU[1] + jitter[3]
@@ -305,6 +311,35 @@ class LibraryWorld(BulletWorld):
         result = super()._user_move_robot(command)
         dist = math.hypot(self._truth.x - before.x, self._truth.y - before.y)
         self._wait(Wait(dist / self.robot_config.speed))
+        return result
+
+    #: The hand camera's images are recorded for the truth (:attr:`hand_views`).
+    evaluates_hand_frames = True
+
+    def _hand_acquired(self, frame: Frame) -> None:
+        """Record the objects a hand-camera image shows. EVALUATOR ONLY.
+
+        An object counts with at least the hand camera's ``min_pixels`` of its
+        own in the id buffer (occlusion included), as the detector needs.
+        """
+        assert frame.seg is not None
+        ids = np.where(frame.seg >= 0, frame.seg & 0xFFFFFF, -1)
+        bodies, counts = np.unique(ids, return_counts=True)
+        shown = {
+            int(b)
+            for b, n in zip(bodies, counts, strict=True)
+            if n >= HAND_CAMERA.min_pixels
+        }
+        self.hand_views.append(
+            frozenset(n for n, o in self._objects.items() if o.body in shown)
+        )
+
+    def _grasp(self, command: Grasp) -> CommandResult:
+        """Grasp, and record which book the gripper took (evaluator only)."""
+        result = super()._grasp(command)
+        held = self._held()
+        if result.success and held is not None:
+            self.grasped.append(held.spec.name)
         return result
 
     def _place(self, command: Place) -> CommandResult:

@@ -19,6 +19,7 @@ import numpy as np
 
 import anchoring
 from anchoring.accuracy import AccuracyRequirement
+from executor.core.outcome import GONE
 from executor.resolution.accuracy import LEVEL
 from executor.scenarios.library.config import LibraryConfig, needs
 from executor.scenarios.library.relation import HolderRelation
@@ -32,7 +33,12 @@ from executor.scenarios.library.shelves import (
 )
 from executor.skills import SkillCall, SkillContext, SkillResult, position_of
 
-__all__ = ["LibraryState", "SecondShelf", "planar_cov"]
+__all__ = ["GONE_LEVEL", "LibraryState", "SecondShelf", "planar_cov"]
+
+#: A hand-camera face within this height (m) of a shelf's level, though off the
+#: level's tolerance, may be a book there: no overview showing one says a book
+#: is gone (the second shelf is 0.35 m below the first).
+GONE_LEVEL = 0.15
 
 
 @dataclass(slots=True)
@@ -45,6 +51,8 @@ class LibraryState:
     taken: int = 0
     on_second_shelf: int = 0
     relation: HolderRelation = field(default_factory=HolderRelation)
+    #: The books put on the cart's second shelf, in the order of the row.
+    put: list[str] = field(default_factory=list)
 
 
 def planar_cov(anchor: anchoring.Anchor) -> np.ndarray | None:
@@ -119,11 +127,15 @@ class SecondShelf:
         """
         book = call.args[0]
         cart = position_of(call, "cart")
-        self.state.relation.cart_seen(ctx)
-        self.state.relation.record_holder(ctx, book, call.anchors["holder"])
         layout = self.state.layout
         if layout is None:
             return SkillResult(False, "the cart's shelves were never looked at")
+        done = self.state.on_second_shelf
+        if book in self.state.put and done >= layout.books and book not in ctx.held:
+            # Put there already, the row's last look failed: it looks again.
+            return self._row_again(ctx, cart, layout, SkillResult(True))
+        self.state.relation.cart_seen(ctx)
+        self.state.relation.record_holder(ctx, book, call.anchors["holder"])
         if not self._cart_fine(call):
             cart = self._cart_from_row(ctx, cart, layout)
         pose = ctx.world.pose_belief()
@@ -135,7 +147,6 @@ class SecondShelf:
         level = layout.top - self.config.shelf_drop  # book tops on the second shelf
         shelf = level - self.config.book_top
         spacing = self._shelf2_spacing(layout)
-        done = self.state.on_second_shelf
         first = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
         # Above where the row's end book should stand: it is then in view whatever
         # the row's length (a full row is nearly as long as the overview is wide).
@@ -151,9 +162,14 @@ class SecondShelf:
         if done and not placed:
             # The row must be in view: the cart anchor is off (a recovery
             # detects it and tries again), the book is still in the hand.
-            return SkillResult(
-                False, "the hand camera sees no book of the second shelf's row"
-            )
+            why = "the hand camera sees no book of the second shelf's row"
+            if not on_level(seen, level, GONE_LEVEL):
+                end_book = self.state.put[-1]
+                why += (
+                    ": none near its level in 1 hand-camera overview, above the "
+                    f"row's end, where {end_book} was put: {end_book} {GONE}"
+                )
+            return SkillResult(False, why)
         if placed and done:
             # Next to the row's end book, looked at closely: seen from afar a
             # book's position is biased toward the middle of the view.
@@ -186,9 +202,27 @@ class SecondShelf:
                 False, f"the hand camera sees no {book} on the second shelf"
             )
         self.state.on_second_shelf += 1
+        self.state.put.append(book)
         if self.state.on_second_shelf >= layout.books:
             return self._row_done(ctx, middle, normal, layout, level, result)
         return result
+
+    def _row_again(
+        self,
+        ctx: SkillContext,
+        cart: np.ndarray,
+        layout: CartLayout,
+        result: SkillResult,
+    ) -> SkillResult:
+        """Look at the whole second-shelf row again (:meth:`_row_done`)."""
+        pose = ctx.world.pose_belief()
+        normal = np.array([-layout.axis[1], layout.axis[0]])
+        row = cart[:2] + layout.offset
+        if float(normal @ (np.array([pose.x, pose.y]) - row)) < 0.0:
+            normal = -normal
+        middle = row + self.config.shelf_step * normal
+        level = layout.top - self.config.shelf_drop
+        return self._row_done(ctx, middle, normal, layout, level, result)
 
     def _cart_fine(self, call: SkillCall) -> bool:
         """Say whether the cart anchor places the shelves' rows as Task 5 needs.
@@ -274,13 +308,20 @@ class SecondShelf:
         stand on the second shelf rests on this last look at the row (two
         hand-camera overviews), not on each book's own check look.
         """
+        off: list[np.ndarray] = []  # faces near the shelf's level, off it
 
         def overview(along: float) -> list[np.ndarray]:
             """The second shelf's faces seen from above the row, ``along`` it."""
             centre = middle + along * layout.axis
+            seen = self._look(ctx, (*centre, level + self.config.overview_height))
+            off.extend(
+                p
+                for p in seen
+                if self.config.level_tolerance <= abs(p[2] - level) < GONE_LEVEL
+            )
             return [
                 p
-                for p in self._look(ctx, (*centre, level + self.config.overview_height))
+                for p in seen
                 # At the second shelf's level and depth, not along it: a cart
                 # predicted off by centimetres (accuracy mode) shifts its ends.
                 if abs(p[2] - level) < self.config.level_tolerance
@@ -303,11 +344,18 @@ class SecondShelf:
             looks += [overview(min(along)), overview(max(along))]
             seen = self._books_seen(looks, layout.axis)
         if seen < put:
-            return SkillResult(
-                False,
+            why = (
                 f"the hand camera's overviews of the second shelf show {seen} "
-                f"of the {put} books put there",
+                f"of the {put} books put there"
             )
+            if not off:
+                # Every face near the shelf's level is on it: the others are not.
+                names = ", ".join(self.state.put)
+                why += (
+                    f": in {len(looks)} hand-camera overviews, {put - seen} of "
+                    f"{names} not seen {GONE}"
+                )
+            return SkillResult(False, why)
         return result
 
     def _books_seen(self, looks: list[list[np.ndarray]], axis: np.ndarray) -> int:

@@ -36,10 +36,12 @@ import numpy as np
 import anchoring
 import worlds
 from executor.configuration import AnchoringConfig
+from executor.core.outcome import GONE
 from executor.percepts import to_robot_frame, to_world_frame
 from executor.scenarios.library.config import NEEDS, LibraryConfig, needs
 from executor.scenarios.library.relation import HolderRelation
 from executor.scenarios.library.second_shelf import (
+    GONE_LEVEL,
     LibraryState,
     SecondShelf,
     planar_cov,
@@ -182,6 +184,7 @@ class LibrarySkills(SecondShelf):
             half = 0.5 * (layout.books - 1) * layout.spacing * layout.axis
             looks += [centre + half, centre - half]
         row: list[np.ndarray] = []
+        near_level = False  # a face near the row's height, off its level
         for point in looks:
             seen = self._look(ctx, (*point, top + self.config.overview_height))
             row = on_level(
@@ -191,8 +194,19 @@ class LibrarySkills(SecondShelf):
             )
             if row:
                 break
+            near_level |= bool(on_level(seen, top, GONE_LEVEL))
         if not row:
-            return SkillResult(False, "the hand camera sees no book on the first shelf")
+            why = "the hand camera sees no book on the first shelf"
+            left = 0 if layout is None else layout.books - self.state.taken
+            if layout is not None and left > 0 and not near_level:
+                # Where the first look saw the row, the books not taken yet stand
+                # still: none near the shelf's level in every overview.
+                why += (
+                    f": none near its level in {len(looks)} hand-camera overviews, "
+                    f"where {left} of the {layout.books} books the first look showed "
+                    f"should still stand: {book}{_more(left)} {GONE}"
+                )
+            return SkillResult(False, why)
         if layout is None:
             percept = call.anchors["cart"].percept
             yaw = None if percept is None else percept.attributes.get("yaw")
@@ -313,6 +327,7 @@ class LibrarySkills(SecondShelf):
         self.state.far = 0
         self.state.taken = 0
         self.state.on_second_shelf = 0
+        self.state.put = []
         self.state.relation.cart_replaced()
         return SkillResult(True, result.message, replaced=("cart",))
 
@@ -426,6 +441,15 @@ class LibrarySkills(SecondShelf):
             return SkillResult(False, result.message or f"{book} was not put down")
         del ctx.held[book]
         return SkillResult(True, manipulated=(book,))
+
+
+def _more(left: int) -> str:
+    """Return the books still to take besides the current one, in words.
+
+    >>> _more(1), _more(3)
+    ('', ' and 2 more')
+    """
+    return "" if left <= 1 else f" and {left - 1} more"
 
 
 def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:

@@ -1,0 +1,134 @@
+"""An object a person took away: the failure names it gone, and the truth checks it."""
+
+from dataclasses import dataclass, field
+
+import pytest
+
+from executor.core.outcome import GONE
+from executor.experiments.robustness.conditions import Condition
+from executor.experiments.robustness.sweep import Task, run_task, settings_of
+from executor.scenarios import scenario
+from executor.scenarios.library.truth import truth as library_truth
+from executor.trace import Trace
+from worlds.library.scenario import BookState
+
+REMOVE = Condition(disturb="remove", disturb_rate=1.0)
+
+
+def _row(name: str, seed: int, condition: Condition = REMOVE) -> dict:
+    spec = scenario(name)
+    return run_task(Task(spec, seed, condition, settings_of(spec, {})))
+
+
+def test_a_case_taken_away_is_said_gone_after_images_of_its_empty_place() -> None:
+    """Seed 11201: c is taken away before the robot looks for it; every image
+    toward its expected place shows nothing of the class near c's place."""
+    row = _row("suitcase", 11201)
+    assert row["disturbances"] == ["c taken away"]
+    assert row["outcome"] == "honest_failure", row
+    assert row["reason"].startswith("c: nothing in view matches")
+    assert (
+        f"images in a row showed c's expected place with no suitcase near it {GONE}"
+        in row["reason"]
+    )
+    assert row["denied"] == ""
+
+
+def test_a_detector_that_never_fires_says_nothing_is_gone() -> None:
+    """Every object missed in every image (miss 1): Find fails on b, but a
+    detector that has shown nothing of the class says nothing of b's place, so
+    b is not said gone while it stands in view."""
+    row = _row("suitcase", 11201, Condition(miss=1.0))
+    assert not row["success"] and row["reason"].startswith("b: nothing in view")
+    assert GONE not in row["reason"]
+    assert row["outcome"] == "honest_failure", row
+
+
+@pytest.mark.parametrize(
+    ("seed", "taken", "said"),
+    [
+        # The book the robot put on the second shelf first (its book1) is
+        # taken away: the next book's overview of the row shows no book.
+        (11201, "book3", "where book1 was put: book1 " + GONE),
+        # The first shelf's last book is taken away before the robot takes it.
+        (11207, "book1", "should still stand: book3 " + GONE),
+    ],
+)
+def test_a_book_taken_away_is_named_gone(seed: int, taken: str, said: str) -> None:
+    row = _row("library", seed)
+    assert row["disturbances"] == [f"{taken} taken away"]
+    assert row["outcome"] == "honest_failure", row
+    assert said in row["reason"]
+    assert row["denied"] == ""
+
+
+@dataclass
+class _Shelf:
+    """The library world's evaluator-only record, as the truth reads it."""
+
+    hand_views: list[frozenset[str]]
+    grasped: list[str]
+    removed: set[str] = field(default_factory=set)
+
+    def book_states(self) -> dict[str, BookState]:
+        return {f"book{i}": BookState(False, False) for i in (1, 2, 3)}
+
+    def held_object(self) -> str | None:
+        return None
+
+
+@dataclass
+class _Report:
+    reason: str
+    success: bool = False
+
+
+ROW_END = (
+    "put-on-cart book2 load1 failed: the hand camera sees no book of the second "
+    "shelf's row: none near its level in 1 hand-camera overview, above the row's "
+    f"end, where book1 was put: book1 {GONE}"
+)
+FIRST_SHELF = (
+    "take-from-cart book3 load1 failed: the hand camera sees no book on the first "
+    "shelf: none near its level in 3 hand-camera overviews, where 1 of the 3 books "
+    f"the first look showed should still stand: book3 {GONE}"
+)
+ROW = (
+    "put-on-cart book3 load1 failed: the hand camera's overviews of the second "
+    "shelf show 2 of the 3 books put there: in 2 hand-camera overviews, 1 of book1, "
+    f"book2, book3 not seen {GONE}"
+)
+
+
+def _trace(*books: str) -> Trace:
+    trace = Trace()
+    for book in books:
+        for action in ("take-from-cart", "take-from-holder"):
+            trace.emit("skill", 0.0, action=f"{action} {book} load1", success=True)
+    return trace
+
+
+@pytest.mark.parametrize(
+    ("reason", "views", "removed", "denied"),
+    [
+        # The robot's book1 is the world's book3 (the grasps say so).
+        (ROW_END, [{"book3", "cart"}], set(), "book3 there"),
+        (ROW_END, [{"book3", "cart"}], {"book3"}, ""),
+        (ROW_END, [{"book2"}, {"cart"}], set(), ""),  # out of the overview's sight
+        # No grasp took book1: it is the first shelf's book the robot speaks of.
+        (FIRST_SHELF, [{"cart"}, {"book1"}, {"cart"}], set(), "book1 there"),
+        (FIRST_SHELF, [{"cart"}] * 3, set(), ""),
+        (ROW, [{"book1", "book2"}, {"book2", "book3"}], set(), "book3, book2, book1"),
+        (ROW, [{"book1", "book2"}, {"book2"}], set(), ""),
+    ],
+)
+def test_books_said_gone_are_denied_while_there_in_the_overviews(
+    reason: str, views: list[set[str]], removed: set[str], denied: str
+) -> None:
+    world = _Shelf(
+        [frozenset(v) for v in views], ["book3", "book3", "book2", "book2"], removed
+    )
+    if reason is ROW:
+        world.grasped += ["book1", "book1"]
+    verdict = library_truth(world, _trace("book1", "book2", "book3"), _Report(reason))
+    assert (denied in verdict.denied) if denied else verdict.denied == "", verdict
