@@ -133,18 +133,13 @@ class SecondShelf:
         done = self.state.on_second_shelf
         if book in self.state.put and done >= layout.books and book not in ctx.held:
             # Put there already, the row's last look failed: it looks again.
-            return self._row_again(ctx, cart, layout, SkillResult(True))
+            middle, normal, level = self._second_row(ctx, cart, layout)
+            return self._row_done(ctx, middle, normal, layout, level, SkillResult(True))
         self.state.relation.cart_seen(ctx)
         self.state.relation.record_holder(ctx, book, call.anchors["holder"])
         if not self._cart_fine(call):
             cart = self._cart_from_row(ctx, cart, layout)
-        pose = ctx.world.pose_belief()
-        normal = np.array([-layout.axis[1], layout.axis[0]])
-        row = cart[:2] + layout.offset
-        if float(normal @ (np.array([pose.x, pose.y]) - row)) < 0.0:
-            normal = -normal
-        middle = row + self.config.shelf_step * normal
-        level = layout.top - self.config.shelf_drop  # book tops on the second shelf
+        middle, normal, level = self._second_row(ctx, cart, layout)
         shelf = level - self.config.book_top
         spacing = self._shelf2_spacing(layout)
         first = middle - 0.5 * (layout.books - 1) * spacing * layout.axis
@@ -207,22 +202,20 @@ class SecondShelf:
             return self._row_done(ctx, middle, normal, layout, level, result)
         return result
 
-    def _row_again(
-        self,
-        ctx: SkillContext,
-        cart: np.ndarray,
-        layout: CartLayout,
-        result: SkillResult,
-    ) -> SkillResult:
-        """Look at the whole second-shelf row again (:meth:`_row_done`)."""
+    def _second_row(
+        self, ctx: SkillContext, cart: np.ndarray, layout: CartLayout
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """Return the second shelf row's middle, its normal toward the robot, its level.
+
+        The level is the height of the book tops standing there.
+        """
         pose = ctx.world.pose_belief()
         normal = np.array([-layout.axis[1], layout.axis[0]])
         row = cart[:2] + layout.offset
         if float(normal @ (np.array([pose.x, pose.y]) - row)) < 0.0:
             normal = -normal
         middle = row + self.config.shelf_step * normal
-        level = layout.top - self.config.shelf_drop
-        return self._row_done(ctx, middle, normal, layout, level, result)
+        return middle, normal, layout.top - self.config.shelf_drop
 
     def _cart_fine(self, call: SkillCall) -> bool:
         """Say whether the cart anchor places the shelves' rows as Task 5 needs.
