@@ -11,11 +11,13 @@ only when
 * the detector works: an image with no percept at all counts only once the
   run's images have shown something of the class (a detector that never fires
   says nothing of the place);
-* nothing of the object's class lay near the place (:func:`empty_near`): no
-  percept of the class within :func:`radius` of it but the single one each
-  other symbol's anchor claims there (its own object). A percept of the class
-  near the place, matching the description or not (a noisy view of the object
-  itself), breaks the count.
+* nothing in it may be the object (:func:`empty_near`): no percept of the
+  class within :func:`radius` of the place, matching the description or not (a
+  noisy view of the object itself), unless another symbol's description fits
+  it and the object's not at all (that other object beside its place), and
+  none anywhere that matches it (the object moved), but the single one each
+  other symbol's anchor claims (its own object). Such a percept breaks the
+  count.
 
 Only consecutive empty images count (:class:`Absences`), and only
 :data:`GONE_LOOKS` of them make Find's message say that the object is
@@ -27,7 +29,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,8 +49,8 @@ GONE_LOOKS = 12
 GONE_AFTER = 6
 
 #: A percept of the class this far (m) beyond three σ of the expected place is
-#: still near it: a noisy detection of the object, or the object a little moved.
-MARGIN = 0.3
+#: still near it: a noisy detection of the object.
+MARGIN = 0.15
 
 #: The expected place counts as in an image this many degrees inside the field
 #: of view's edge, and this far (m) inside its near and far ranges.
@@ -60,7 +62,7 @@ def radius(sigma: float) -> float:
     """Return how near (m) the expected place a percept of the class breaks the count.
 
     >>> radius(0.2)
-    0.9
+    0.75
     """
     return round(3.0 * sigma + MARGIN, 6)
 
@@ -91,33 +93,49 @@ def empty_near(
     within: float,
     free: Sequence[anchoring.Percept],
     left: Sequence[LeftOut],
+    fits: Callable[[anchoring.Percept], bool],
+    other: Callable[[anchoring.Percept], bool] = lambda percept: False,
 ) -> bool:
-    """Return True if nothing of the class but other symbols' own objects is near ``place``.
+    """Return True if no percept but other symbols' own objects may be the object.
 
     Args:
         place: The expected (x, y).
-        within: How near counts (m).
+        within: How near the place a percept of the class may be the object (m).
         free: The image's percepts no other symbol's anchor claims.
         left: Those another symbol's anchor claims, with the claimant.
+        fits: Whether a percept matches the object's description.
+        other: Whether a percept is another described object's, not this one's
+            (another symbol's description fits it, this one's not at all): near
+            the place, it is no noisy view of the object.
 
     >>> p = lambda pid, x: anchoring.Percept(pid, "camera", 0.0, {"position": (x, 0.0, 0.2)})
-    >>> empty_near((0.0, 0.0), 0.9, [p("c:1", 3.0)], [])
+    >>> never = lambda percept: False
+    >>> empty_near((0.0, 0.0), 0.75, [p("c:1", 3.0)], [], never)
     True
-    >>> empty_near((0.0, 0.0), 0.9, [p("c:1", 0.5)], [])
+    >>> empty_near((0.0, 0.0), 0.75, [p("c:1", 0.5)], [], never)
     False
+    >>> empty_near((0.0, 0.0), 0.75, [p("c:1", 3.0)], [], lambda percept: True)
+    False
+    >>> empty_near((0.0, 0.0), 0.75, [p("c:1", 0.5)], [], never, lambda percept: True)
+    True
     >>> b = [LeftOut(p("c:2", 0.6), "b")]
-    >>> empty_near((0.0, 0.0), 0.9, [], b), empty_near((0.0, 0.0), 0.9, [], b + b)
+    >>> empty_near((0.0, 0.0), 0.75, [], b, never), empty_near((0.0, 0.0), 0.75, [], b + b, never)
     (True, False)
     """
 
-    def near(percept: anchoring.Percept) -> bool:
+    def maybe(percept: anchoring.Percept) -> bool:
         xy = planar(percept)
-        return xy is None or float(np.hypot(*(xy - np.asarray(place[:2])))) <= within
+        if xy is None:
+            return True
+        if fits(percept):
+            return True
+        near = float(np.hypot(*(xy - np.asarray(place[:2])))) <= within
+        return near and not other(percept)
 
-    if any(near(p) for p in free):
+    if any(maybe(p) for p in free):
         return False
-    # A claimant's own object is one percept; a second one near it may be ours.
-    claimed = Counter(item.claimant for item in left if near(item.percept))
+    # A claimant's own object is one percept; a second one may be ours.
+    claimed = Counter(item.claimant for item in left if maybe(item.percept))
     return all(n <= 1 for n in claimed.values())
 
 

@@ -233,6 +233,24 @@ class Finder:
         prior = None if expected is None else expected.prior()
         left: list[LeftOut] = []
 
+        params = self.manager.find_params
+
+        def fits(percept: anchoring.Percept) -> float:
+            return anchoring.match(
+                description, percept.attributes, self.manager.grounding, params.tnorm
+            ).possibility
+
+        def other(percept: anchoring.Percept) -> bool:
+            """Return True if another symbol's description fits it and ours not at all."""
+            return fits(percept) == 0.0 and any(
+                anchoring.match(
+                    theirs, percept.attributes, self.manager.grounding, params.tnorm
+                ).possibility
+                >= params.min_degree
+                for name, theirs in self.looks.descriptions.items()
+                if name != symbol and theirs.object_type == description.object_type
+            )
+
         def attempt() -> Answer:
             acquisition = self.looks.acquire(category)
             free, out = self.looks.partition(symbol, acquisition.percepts)
@@ -245,7 +263,14 @@ class Finder:
                     # has shown nothing of the class yet.
                     bool(acquisition.percepts or self.sightings.seen.get(category))
                     and shows_place(acquisition.pose, expected.mean, self.search),
-                    empty_near(expected.mean, radius(expected.sigma), free, out),
+                    empty_near(
+                        expected.mean,
+                        radius(expected.sigma),
+                        free,
+                        out,
+                        lambda p: fits(p) >= params.min_degree,
+                        other,
+                    ),
                 )
             return self._in_view(symbol, description, free, prior)
 
@@ -285,9 +310,7 @@ class Finder:
             )
         if isinstance(result, anchoring.NotFound):
             raise ResolutionError(
-                self._not_found(
-                    symbol, description, category, result, expected, left, searched
-                )
+                self._not_found(symbol, description, result, expected, left, searched)
             )
         self.absences.clear(symbol)
         return result
@@ -361,7 +384,6 @@ class Finder:
         self,
         symbol: str,
         description: anchoring.SymbolicDescription,
-        category: str,
         result: anchoring.NotFound,
         expected: Expected | None,
         left: Sequence[LeftOut],
@@ -398,8 +420,8 @@ class Finder:
         empty = self.absences.of(symbol)
         if expected is not None and empty >= GONE_LOOKS:
             parts.append(
-                f"{empty} images in a row showed {symbol}'s expected place with no "
-                f"{category} near it {GONE}"
+                f"{empty} images in a row showed {symbol}'s expected place and "
+                f"nothing that may be {symbol} {GONE}"
             )
         return "; ".join(parts)
 

@@ -38,7 +38,7 @@ __all__ = ["GONE_LEVEL", "LibraryState", "SecondShelf", "planar_cov"]
 #: A hand-camera face within this height (m) of a shelf's level, though off the
 #: level's tolerance, may be a book there: no overview showing one says a book
 #: is gone (the second shelf is 0.35 m below the first).
-GONE_LEVEL = 0.15
+GONE_LEVEL = 0.12
 
 
 @dataclass(slots=True)

@@ -28,7 +28,7 @@ def test_a_case_taken_away_is_said_gone_after_images_of_its_empty_place() -> Non
     assert row["outcome"] == "honest_failure", row
     assert row["reason"].startswith("c: nothing in view matches")
     assert (
-        f"images in a row showed c's expected place with no suitcase near it {GONE}"
+        f"images in a row showed c's expected place and nothing that may be c {GONE}"
         in row["reason"]
     )
     assert row["denied"] == ""
