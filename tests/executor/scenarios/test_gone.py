@@ -52,6 +52,9 @@ def test_a_detector_that_never_fires_says_nothing_is_gone() -> None:
         (11201, "book3", "where book1 was put: book1 " + GONE),
         # The first shelf's last book is taken away before the robot takes it.
         (11207, "book1", "should still stand: book3 " + GONE),
+        # A book put on the second shelf is taken away before the row's last
+        # look; the replan's put-on-cart of the book already put looks again.
+        (11212, "book3", "1 of book1, book2, book3 not seen " + GONE),
     ],
 )
 def test_a_book_taken_away_is_named_gone(seed: int, taken: str, said: str) -> None:
