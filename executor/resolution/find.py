@@ -16,7 +16,7 @@ When nothing is found, the message says what was left out and why.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -233,44 +233,13 @@ class Finder:
         prior = None if expected is None else expected.prior()
         left: list[LeftOut] = []
 
-        params = self.manager.find_params
-
-        def fits(percept: anchoring.Percept) -> float:
-            return anchoring.match(
-                description, percept.attributes, self.manager.grounding, params.tnorm
-            ).possibility
-
-        def other(percept: anchoring.Percept) -> bool:
-            """Return True if another symbol's description fits it and ours not at all."""
-            return fits(percept) == 0.0 and any(
-                anchoring.match(
-                    theirs, percept.attributes, self.manager.grounding, params.tnorm
-                ).possibility
-                >= params.min_degree
-                for name, theirs in self.looks.descriptions.items()
-                if name != symbol and theirs.object_type == description.object_type
-            )
-
         def attempt() -> Answer:
             acquisition = self.looks.acquire(category)
             free, out = self.looks.partition(symbol, acquisition.percepts)
             left[:] = out
             if expected is not None:
-                self.absences.note(
-                    symbol,
-                    acquisition,
-                    # An image with no percept says nothing from a detector that
-                    # has shown nothing of the class yet.
-                    bool(acquisition.percepts or self.sightings.seen.get(category))
-                    and shows_place(acquisition.pose, expected.mean, self.search),
-                    empty_near(
-                        expected.mean,
-                        radius(expected.sigma),
-                        free,
-                        out,
-                        lambda p: fits(p) >= params.min_degree,
-                        other,
-                    ),
+                self._note_absence(
+                    symbol, description, expected, acquisition, free, out
                 )
             return self._in_view(symbol, description, free, prior)
 
@@ -291,18 +260,8 @@ class Finder:
                 self.looks.wait(FIND_WAIT_S, symbol)
             self.looks.acquire(category, fresh=True)
             result = attempt()
-        # Looked for over several Finds and its place shown empty each time: more
-        # looks, before the place is said to be empty (a run failing anyway).
-        if expected is not None and self.absences.of(symbol) >= GONE_AFTER:
-            for _ in range(GONE_LOOKS - self.absences.of(symbol)):
-                if not isinstance(result, anchoring.NotFound):
-                    break
-                before = self.absences.of(symbol)
-                self.looks.wait(FIND_WAIT_S, symbol)
-                self.looks.acquire(category, fresh=True)
-                result = attempt()
-                if self.absences.of(symbol) <= before:
-                    break  # the place not in view, or something of its class near it
+        if expected is not None and isinstance(result, anchoring.NotFound):
+            result = self._look_longer(symbol, category, attempt, result)
         searched = ""
         if isinstance(result, anchoring.NotFound) and expected is None:
             result, searched = search(
@@ -313,6 +272,79 @@ class Finder:
                 self._not_found(symbol, description, result, expected, left, searched)
             )
         self.absences.clear(symbol)
+        return result
+
+    def _note_absence(
+        self,
+        symbol: str,
+        description: anchoring.SymbolicDescription,
+        expected: Expected,
+        acquisition: Acquisition,
+        free: Sequence[anchoring.Percept],
+        left: Sequence[LeftOut],
+    ) -> None:
+        """Count an image that showed ``symbol``'s expected place empty (:mod:`.absence`).
+
+        An image with no percept says nothing from a detector that has shown
+        nothing of the class yet.
+        """
+        params = self.manager.find_params
+
+        def fits(
+            percept: anchoring.Percept, theirs: anchoring.SymbolicDescription
+        ) -> float:
+            return anchoring.match(
+                theirs, percept.attributes, self.manager.grounding, params.tnorm
+            ).possibility
+
+        def other(percept: anchoring.Percept) -> bool:
+            """Return True if another symbol's description fits it and ours not at all."""
+            return fits(percept, description) == 0.0 and any(
+                fits(percept, theirs) >= params.min_degree
+                for name, theirs in self.looks.descriptions.items()
+                if name != symbol and theirs.object_type == description.object_type
+            )
+
+        category = acquisition.category
+        shown = bool(
+            acquisition.percepts or self.sightings.seen.get(category)
+        ) and shows_place(acquisition.pose, expected.mean, self.search)
+        empty = empty_near(
+            expected.mean,
+            radius(expected.sigma),
+            free,
+            left,
+            lambda p: fits(p, description) >= params.min_degree,
+            other,
+        )
+        self.absences.note(symbol, acquisition, shown, empty)
+
+    def _look_longer(
+        self,
+        symbol: str,
+        category: str,
+        attempt: Callable[[], Answer],
+        result: Answer,
+    ) -> Answer:
+        """Return Find's answer after more looks at a place shown empty over several Finds.
+
+        After :data:`~executor.resolution.absence.GONE_AFTER` empty images in a
+        row (a run failing anyway), fresh images, :data:`FIND_WAIT_S` apart,
+        up to :data:`~executor.resolution.absence.GONE_LOOKS`, before the place
+        is said to be empty; they stop once one does not add to the count (the
+        place not in view, or something in it that may be the object).
+        """
+        if self.absences.of(symbol) < GONE_AFTER:
+            return result
+        for _ in range(GONE_LOOKS - self.absences.of(symbol)):
+            if not isinstance(result, anchoring.NotFound):
+                break
+            before = self.absences.of(symbol)
+            self.looks.wait(FIND_WAIT_S, symbol)
+            self.looks.acquire(category, fresh=True)
+            result = attempt()
+            if self.absences.of(symbol) <= before:
+                break
         return result
 
     def _seen_at(
