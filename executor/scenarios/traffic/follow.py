@@ -15,7 +15,11 @@ anchor says the car will be, takes one image, and updates the anchor:
 The action ends when the anchor's estimate reaches the edge's end node in a frame
 that saw the car: an anchor only predicted there claims nothing (the car may have
 stopped, or left the road, unseen), so the skill follows on; an end node a bridge
-hides from the camera is reached by prediction. Each frame
+hides from the camera is reached by prediction. A follow that loses the car says it
+is gone, or out of sight, only when no image since the anchor was last grounded
+held a car percept on its road that the anchor did not take; otherwise it says
+where that car was seen and why it was not taken
+(:mod:`executor.scenarios.traffic.sightings`). Each frame
 is reported to an optional observer as a :class:`FrameRecord`, and runs of alike
 frames are summarised in the trace (kind ``follow``).
 """
@@ -24,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -32,6 +36,7 @@ import anchoring
 import worlds
 from executor.core.outcome import GONE
 from executor.scenarios.traffic.roads import RoadMap, RoadMapError, Segment
+from executor.scenarios.traffic.sightings import Sightings, account, on_road
 from executor.skills import SkillCall, SkillContext, SkillError, SkillResult
 
 #: The modality of a frame: updated by Track, or by Reacquire.
@@ -115,11 +120,14 @@ class Follow:
         roads: The road map the edges come from.
         params: Timing and motion.
         on_frame: Called with every frame's record (e.g. an evaluator).
+        sightings: The run's car percepts on a followed car's road that its
+            anchor did not take (runtime state, kept across follow actions).
     """
 
     roads: RoadMap
     params: FollowParams = FollowParams()
     on_frame: Callable[[FrameRecord], None] | None = None
+    sightings: Sightings = field(default_factory=Sightings)
 
     def __call__(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """Follow the car along the edge until its anchor reaches the end node."""
@@ -148,7 +156,9 @@ class Follow:
             ):
                 summary.flush()
                 return SkillResult(
-                    False, f"lost {car} (unseen for {anchor.unseen_for:.1f} s)"
+                    False,
+                    f"lost {car} (unseen for {anchor.unseen_for:.1f} s)"
+                    + self._seen(car, anchor),
                 )
             if edge.along(
                 anchor.position
@@ -159,13 +169,16 @@ class Follow:
             if edge.distance(anchor.position) > self.params.off_road:
                 summary.flush()
                 if anchor.status is anchoring.AnchorStatus.PREDICTED:
-                    # Followed, unseen, past the road's end: it is nowhere on it.
+                    # Followed, unseen, past the road's end: it is nowhere on it,
+                    # unless a car the anchor did not take was seen on its road.
                     past = edge.along(anchor.position) >= edge.length
+                    seen = self._seen(car, anchor)
                     return SkillResult(
                         False,
                         f"lost {car}: unseen for {anchor.unseen_for:.1f} s, its "
                         f"prediction left the road from {start} to {end}"
-                        + (f" past {end} {GONE}" if past else ""),
+                        + (f" past {end}" if past else "")
+                        + (seen or (f" {GONE}" if past else "")),
                     )
                 return SkillResult(
                     False, f"the anchor of {car} left the road from {start} to {end}"
@@ -183,6 +196,10 @@ class Follow:
         # The anchor was updated in every frame, during the flight: moving did not
         # leave it stale, so the move is not reported to the context rules.
         return SkillResult(True, f"followed {car} to {end} in {frames} frames")
+
+    def _seen(self, car: str, anchor: anchoring.Anchor) -> str:
+        """Return what the failure says of cars seen on the car's road, or ""."""
+        return account(car, self.sightings.since(car, anchor.time_grounded))
 
     def _hidden_end(self, edge: Segment) -> bool:
         """Return True if a bridge hides the edge's end node from the camera."""
@@ -239,6 +256,21 @@ class Follow:
             outcome = manager.reacquire(percepts, dt, [car])[car]
         new = outcome.anchor
         assert new.state is not None
+        road = self.roads.car_roads.get(car)
+        if road is not None:
+            self.sightings.note(
+                car,
+                new.time_grounded,
+                on_road(
+                    self.roads,
+                    road,
+                    percepts,
+                    outcome.percept_id,
+                    {v.percept_id: v.reason for v in outcome.vetoes},
+                    now,
+                    self.params.off_road,
+                ),
+            )
         cov = new.state.position_cov[:2, :2]
         return FrameRecord(
             time=now,
