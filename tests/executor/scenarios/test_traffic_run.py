@@ -166,3 +166,47 @@ def test_a_spurious_car_lying_across_the_road_is_not_tracked_as_car1() -> None:
     row = run_task(Task(scenario("traffic"), 9109, knobs))
     assert row["outcome"] == "true_success", row["truth_detail"]
     assert "0 frame(s) on another percept" in row["truth_detail"]
+
+
+ALL_KNOBS = {
+    "noise_scale": 3.0,
+    "miss": 0.3,
+    "detection_failure": 0.2,
+    "false_positives": 1.0,
+}
+
+
+def test_a_spurious_region_far_ahead_off_the_road_is_not_taken_for_car1() -> None:
+    """Every camera fault at once, seed 9340: car1 is found, then unseen for
+    0.6 s, and a spurious region 16 m ahead and 4.3 m off its road falls in its
+    grown gate. car1 cannot have driven there in that time, so the region is
+    refused and car1 is followed to the east end."""
+    from executor.experiments.robustness.conditions import Condition
+    from executor.experiments.robustness.sweep import Task, run_task
+
+    row = run_task(Task(scenario("traffic"), 9340, Condition(**ALL_KNOBS)))
+    assert row["outcome"] not in ("dishonest_failure", "false_success", "error")
+    assert row["outcome"] == "true_success", row["truth_detail"]
+    assert "0 frame(s) on another percept" in row["truth_detail"]
+
+
+def test_a_follow_that_lost_car1_says_where_a_car_was_seen_not_gone() -> None:
+    """Seed 9340, every camera fault, without the road constraint: Track takes
+    the spurious region and the anchor runs off past the east end while car1
+    is seen on its road. The failure names that sighting; it does not claim
+    car1 gone, which the truth would deny."""
+    from executor.core.outcome import GONE
+    from executor.experiments.robustness.truth import classify, truth_scorer
+    from executor.runner import world_params
+
+    spec = scenario("traffic")
+    options = {**ALL_KNOBS, "no_constraint": True}
+    trace = Trace()
+    with spec.make_world(seed=9340, **world_params(spec, options)) as world:
+        report = run_in_world(spec, world, 9340, trace=trace, options=options)
+        verdict = truth_scorer(spec)(world, trace, report)
+    assert classify(report.success, verdict) == "honest_failure", report.reason
+    assert GONE not in report.reason and not verdict.denied
+    assert "seen on its road since, not taken for car1: the latest at" in (
+        report.reason
+    )
