@@ -35,6 +35,7 @@ import numpy as np
 import anchoring
 import worlds
 from executor.core.outcome import GONE
+from executor.scenarios.traffic.checks import require_positive
 from executor.scenarios.traffic.roads import RoadMap, RoadMapError, Segment
 from executor.scenarios.traffic.sightings import Sightings, account, on_road
 from executor.skills import SkillCall, SkillContext, SkillError, SkillResult
@@ -70,17 +71,15 @@ class FollowParams:
     off_road: float = 10.0
 
     def __post_init__(self) -> None:
-        for name in (
+        require_positive(
+            self,
             "frame_period",
             "max_speed",
             "track_horizon",
             "arrive_tolerance",
             "min_speed",
             "off_road",
-        ):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be finite and > 0, got {value}")
+        )
 
 
 @dataclass(frozen=True, slots=True)

@@ -4,8 +4,8 @@ A car drives along its road: in ``dt`` seconds it moves at most ``max_speed · d
 along it and ``max_lateral_speed · dt`` across it (a lane change, a swerve). A
 percept that would have the car move farther than that since the last percept
 its anchor was grounded on is not that car. :func:`displacement` measures the
-move in the road's own axes, and :func:`unreachable` tests it, as a Mahalanobis
-distance of the excess over those bounds.
+move in the road's own axes, and the Mahalanobis distance of its excess over those
+bounds, which :meth:`Displacement.beyond` tests.
 
 The test is *relative*: it compares two percepts, both in the robot's believed
 (odometry) frame, rather than placing one percept against the map. The map is in
@@ -20,13 +20,13 @@ the detector's covariance does not say.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 import anchoring
+from executor.scenarios.traffic.checks import require_positive
 
 if TYPE_CHECKING:
     from executor.scenarios.traffic.roads import RoadMap
@@ -63,10 +63,7 @@ class CarMotion:
     gate: float = GATE
 
     def __post_init__(self) -> None:
-        for name in ("max_speed", "max_lateral_speed", "placement_sd", "gate"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be finite and > 0, got {value}")
+        require_positive(self, "max_speed", "max_lateral_speed", "placement_sd", "gate")
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,6 +82,10 @@ class Displacement:
     along: float
     across: float
     excess: float
+
+    def beyond(self, motion: CarMotion) -> bool:
+        """Return True if no car moving within ``motion`` makes this move."""
+        return self.excess > motion.gate
 
 
 def displacement(
@@ -116,7 +117,7 @@ def displacement(
     ...         {anchoring.POSITION: np.eye(3) * 0.01})
     >>> move = displacement(roads, "lower", car("a", 0.0, -31.3, -0.1),
     ...                     car("b", 0.6, -15.4, -4.3), CarMotion())
-    >>> round(move.along, 1), round(move.across, 1), move.excess > GATE
+    >>> round(move.along, 1), round(move.across, 1), move.beyond(CarMotion())
     (15.9, -4.2, True)
     >>> displacement(roads, "lower", car("a", 0.0, -31.3, -0.1),
     ...              car("b", 0.6, -28.3, 0.2), CarMotion()).excess
@@ -139,23 +140,6 @@ def displacement(
     e_n = max(abs(across) - motion.max_lateral_speed * dt, 0.0)
     excess = e_s * e_s / var_s + e_n * e_n / var_n  # d² = e_s²/σ_s² + e_n²/σ_n²
     return Displacement(dt, along, across, excess)
-
-
-def unreachable(
-    roads: RoadMap,
-    road: str,
-    seen: anchoring.Percept,
-    percept: anchoring.Percept,
-    motion: CarMotion,
-) -> Displacement | None:
-    """Return the move if a car on ``road`` seen as ``seen`` cannot be ``percept``.
-
-    None when it can, or when :func:`displacement` cannot say.
-    """
-    move = displacement(roads, road, seen, percept, motion)
-    if move is None or move.excess <= motion.gate:
-        return None
-    return move
 
 
 def _planar(percept: anchoring.Percept) -> np.ndarray:

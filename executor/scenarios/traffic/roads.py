@@ -28,7 +28,8 @@ from typing import Any
 import numpy as np
 
 import anchoring
-from executor.scenarios.traffic.reach import CarMotion, unreachable
+from executor.scenarios.traffic.checks import require_positive
+from executor.scenarios.traffic.reach import CarMotion, displacement
 
 
 class RoadMapError(ValueError):
@@ -292,7 +293,7 @@ class RoadTopology:
     percept for the anchor, or None. First, a car drives along its road: a percept
     that would have the car move farther along or across its road, since the
     percept its anchor was last grounded on, than a car can in that time
-    (``motion``, :func:`~executor.scenarios.traffic.reach.unreachable`: a
+    (``motion``, :func:`~executor.scenarios.traffic.reach.displacement`: a
     Mahalanobis test of the two percepts' measured covariances against those
     bounds) is vetoed, away from a node where the car may be turning onto another
     road. That test compares two sightings in the robot's own frame, so it holds
@@ -334,10 +335,7 @@ class RoadTopology:
     motion: CarMotion = CarMotion()
 
     def __post_init__(self) -> None:
-        for name in ("lateral_tolerance", "crossing_radius", "min_elongation"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be finite and > 0, got {value}")
+        require_positive(self, "lateral_tolerance", "crossing_radius", "min_elongation")
         if not 0.0 < self.axis_tolerance < 90.0:
             raise ValueError(
                 f"axis_tolerance must be in (0, 90), got {self.axis_tolerance}"
@@ -412,8 +410,8 @@ class RoadTopology:
             return None
         if self._turning(road, position):
             return None
-        move = unreachable(self.roads, road, seen, percept, self.motion)
-        if move is None:
+        move = displacement(self.roads, road, seen, percept, self.motion)
+        if move is None or not move.beyond(self.motion):
             return None
         return (
             f"{anchor.symbol} was last seen on the {road} road {move.dt:.1f} s "
@@ -520,10 +518,7 @@ class BridgeExit:
     min_speed: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("along_sd", "across_sd", "patience", "min_speed"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be finite and > 0, got {value}")
+        require_positive(self, "along_sd", "across_sd", "patience", "min_speed")
 
     def far_end(
         self, anchor: anchoring.Anchor
