@@ -21,15 +21,11 @@ the detector's covariance does not say.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 import anchoring
 from executor.scenarios.traffic.checks import require_positive
-
-if TYPE_CHECKING:
-    from executor.scenarios.traffic.roads import RoadMap
 
 #: χ²(2) at 0.999: a displacement beyond the bounds by more than this (squared
 #: Mahalanobis distance) is not a car's.
@@ -89,18 +85,18 @@ class Displacement:
 
 
 def displacement(
-    roads: RoadMap,
-    road: str,
+    direction: np.ndarray,
     seen: anchoring.Percept,
     percept: anchoring.Percept,
     motion: CarMotion,
 ) -> Displacement | None:
-    """Return the move from ``seen`` to ``percept`` of a car on ``road``.
+    """Return the move from ``seen`` to ``percept`` of a car on a road.
 
-    The axes are those of the road where ``seen`` lies (its nearest segment).
-    The excess over the bounds is ``e_s = max(|Δs| − v dt, 0)`` along and
-    ``e_n = max(|Δn| − w dt, 0)`` across, weighed by the variance of the
-    difference in each axis: ``d² = e_s² / σ_s² + e_n² / σ_n²`` with
+    The axes are the road's ``direction`` (a unit (x, y) vector) where ``seen``
+    lies, and its normal. The excess over the bounds is
+    ``e_s = max(|Δs| − v dt, 0)`` along and ``e_n = max(|Δn| − w dt, 0)``
+    across, weighed by the variance of the difference in each axis:
+    ``d² = e_s² / σ_s² + e_n² / σ_n²`` with
     ``σ² = uᵀ (Σ_seen + Σ_percept) u + 2 placement_sd²``.
 
     Returns:
@@ -108,18 +104,16 @@ def displacement(
         is not later than ``seen`` (a percept of the same instant is left to
         the other tests).
 
-    >>> from executor.scenarios.traffic.roads import RoadMap
-    >>> from worlds.traffic import ROAD_GRAPH, ROADS
-    >>> roads = RoadMap.from_graph(ROAD_GRAPH, ROADS)
     >>> def car(pid, t, x, y):
     ...     return anchoring.Percept(pid, "camera", t, {
     ...         anchoring.POSITION: np.array([x, y, 0.0])},
     ...         {anchoring.POSITION: np.eye(3) * 0.01})
-    >>> move = displacement(roads, "lower", car("a", 0.0, -31.3, -0.1),
+    >>> east = np.array([1.0, 0.0])
+    >>> move = displacement(east, car("a", 0.0, -31.3, -0.1),
     ...                     car("b", 0.6, -15.4, -4.3), CarMotion())
     >>> round(move.along, 1), round(move.across, 1), move.beyond(CarMotion())
     (15.9, -4.2, True)
-    >>> displacement(roads, "lower", car("a", 0.0, -31.3, -0.1),
+    >>> displacement(east, car("a", 0.0, -31.3, -0.1),
     ...              car("b", 0.6, -28.3, 0.2), CarMotion()).excess
     0.0
     """
@@ -127,8 +121,7 @@ def displacement(
     dt = percept.timestamp - seen.timestamp
     if p0 is None or p1 is None or not dt > 0.0:
         return None
-    segment = roads.nearest(road, p0)
-    d = segment.direction
+    d = np.asarray(direction, dtype=float)[:2]
     n = np.array([-d[1], d[0]])
     delta = np.asarray(p1[:2], float) - np.asarray(p0[:2], float)
     along, across = float(delta @ d), float(delta @ n)

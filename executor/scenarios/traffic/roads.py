@@ -410,7 +410,11 @@ class RoadTopology:
             return None
         if self._turning(road, position):
             return None
-        move = displacement(self.roads, road, seen, percept, self.motion)
+        start = seen.position()
+        if start is None:
+            return None
+        direction = self.roads.nearest(road, start).direction
+        move = displacement(direction, seen, percept, self.motion)
         if move is None or not move.beyond(self.motion):
             return None
         return (
