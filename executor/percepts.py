@@ -122,6 +122,10 @@ def convert(
     if "yaw" in attributes:
         # an axis (mod 180°) measured in the robot frame, kept in the believed frame
         attributes["yaw"] = (float(attributes["yaw"]) + math.degrees(pose.yaw)) % 180.0
+    if "label_face" in attributes:
+        # a heading (mod 360°): the outward normal of the face a label reader read
+        face = float(attributes["label_face"]) + math.degrees(pose.yaw)
+        attributes["label_face"] = face % 360.0
     for vector in vectors:
         present = [c in percept.attributes for c in vector.channels]
         if not any(present):

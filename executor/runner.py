@@ -305,7 +305,7 @@ def run_in_world(
         skills=skills,
         actions=spec.actions,
         mode=mode,
-        skill_config=SkillConfig(standoff=spec.standoff),
+        skill_config=SkillConfig(standoff=spec.standoff, label_side=spec.label_side),
         expected=world.expected_positions(),
         anchoring_config=config,
         map_symbols=None if extension is None else extension.map_symbols,

@@ -297,6 +297,8 @@ class Scenario:
         descriptions: Extra symbol -> ``{"type", "predicates"}`` the task uses
             (the groundings and the other descriptions are the world's).
         standoff: Object type -> stand-off distance (m) of ``gonear``.
+        label_side: Object type -> the map point (x, y) the face carrying its
+            label turns toward (:attr:`executor.skills.SkillConfig.label_side`).
         skills: Entry point of a factory ``() -> SkillSet``: a fresh skill table
             per run (skills may keep state over a run).
         actions: Action name -> the skill that carries it out: a skill name
@@ -348,6 +350,7 @@ class Scenario:
     task: str | None = None
     descriptions: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     standoff: Mapping[str, float] = field(default_factory=dict)
+    label_side: Mapping[str, tuple[float, float]] = field(default_factory=dict)
     skills: str = DEFAULT_SKILLS
     actions: Mapping[str, str | tuple[str, tuple[int, ...]]] = field(
         default_factory=dict
@@ -384,7 +387,14 @@ class Scenario:
         _check_entry(self.summary, "summary")
         _check_entry(self.figures, "figures")
         _check_entry(self.truth, "truth")
-        names = ("world_params", "descriptions", "standoff", "options", "actions")
+        names = (
+            "world_params",
+            "descriptions",
+            "standoff",
+            "label_side",
+            "options",
+            "actions",
+        )
         for name in names:
             object.__setattr__(self, name, MappingProxyType(dict(getattr(self, name))))
         object.__setattr__(self, "experiments", tuple(self.experiments))

@@ -25,6 +25,7 @@ training colour and size.
 from __future__ import annotations
 
 import colorsys
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
@@ -350,8 +351,14 @@ def measure_class(
             u0, v0, u1, v1 = box
             mask = regions.labels[v0 : v1 + 1, u0 : u1 + 1] == i
             label = read_label(frame, mask, box, config)  # type: ignore[arg-type]
-            if label is not None:
-                attributes["label"] = label
+            if label.value is not None:
+                attributes["label"] = label.value
+            if label.face_yaw is not None:
+                # the face read, robot frame: a face without a label is the
+                # label's only if it is the face the label would be on
+                attributes["label_face"] = (
+                    label.face_yaw - math.degrees(robot.yaw)
+                ) % 360.0
         cov = 0.5 * (covs[j] + covs[j].T)
         measured = Measured(
             technique or class_sensor.technique,

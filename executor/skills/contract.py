@@ -36,10 +36,15 @@ class SkillConfig:
         standoff: Object type -> distance (m) at which ``gonear`` stops in front of
             the object; ``default_standoff`` for other types.
         default_standoff: Stand-off for types not listed.
+        label_side: Object type -> the map point (x, y) the face an object of
+            that type carries its label on turns toward. A reading that shows
+            no label on a face is the label's absence only on that face
+            (:func:`executor.skills.label_face.face_unread`).
     """
 
     standoff: Mapping[str, float] = field(default_factory=dict)
     default_standoff: float = 1.0
+    label_side: Mapping[str, tuple[float, float]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for name, value in {
@@ -49,10 +54,21 @@ class SkillConfig:
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"stand-off for {name} must be > 0, got {value}")
         object.__setattr__(self, "standoff", MappingProxyType(dict(self.standoff)))
+        sides = {}
+        for name, point in self.label_side.items():
+            x, y = (float(v) for v in point)
+            if not (math.isfinite(x) and math.isfinite(y)):
+                raise ValueError(f"label side of {name} must be finite, got {point}")
+            sides[name] = (x, y)
+        object.__setattr__(self, "label_side", MappingProxyType(sides))
 
     def standoff_for(self, object_type: str) -> float:
         """Return the stand-off distance for ``object_type``."""
         return self.standoff.get(object_type, self.default_standoff)
+
+    def label_side_of(self, object_type: str) -> tuple[float, float] | None:
+        """Return the point the label face of ``object_type`` turns toward, or None."""
+        return self.label_side.get(object_type)
 
 
 @dataclass(frozen=True, slots=True)

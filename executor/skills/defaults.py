@@ -29,6 +29,7 @@ from executor.skills.contract import (
 )
 from executor.skills.evidence import evidence_of
 from executor.skills.hand_camera import closed_on
+from executor.skills.label_face import face_unread
 from executor.symbols import SymbolTable
 
 #: Degree at or above which an observed fuzzy predicate counts as true.
@@ -181,7 +182,9 @@ def _observe_seen(
     """Read the feature on ``percept``; unreadable, again from another stand-off.
 
     The robot drives to the stand-off from the object's position in the current
-    image (a close view's estimate) and reads again; when it stands there
+    image (a close view's estimate), on the line of sight or, for a type whose
+    label side is known (:attr:`SkillConfig.label_side`), on the line from that
+    side, and reads again; when it stands there
     already (a replan would read from the same spot), a step of the plan
     (:attr:`SkillCall.planned`) reads from the first stand-off of
     :data:`READ_AGAIN_AT` it does not stand at.
@@ -190,11 +193,15 @@ def _observe_seen(
     seen = percept.position()
     if result.success or result.nothing or seen is None:
         return result
-    standoff = ctx.skill_config.standoff_for(ctx.table.types[symbol])
+    kind = ctx.table.types[symbol]
+    standoff = ctx.skill_config.standoff_for(kind)
+    side = ctx.skill_config.label_side_of(kind)
     target = (float(seen[0]), float(seen[1]))
     for share in (1.0, *READ_AGAIN_AT) if call.planned else (1.0,):
         pose = ctx.world.pose_belief()
-        goal = standoff_pose((pose.x, pose.y), target, share * standoff)
+        # on the line of sight, or on the line from the side the label is on
+        origin = (pose.x, pose.y) if side is None else side
+        goal = standoff_pose(origin, target, share * standoff)
         if math.hypot(goal.x - pose.x, goal.y - pose.y) < ALREADY_THERE_M:
             continue  # the stand-off is here: another look would see the same
         if not ctx.world.apply(worlds.MoveTo(goal)).success:
@@ -245,13 +252,34 @@ def _observations(
         nothing = nothing or empty
     for atom in call.observes:
         truth = truth_of(atom, percept, ctx.table)
-        if truth is None:
+        unread = None if truth is not False else _label_unread(ctx, atom, percept)
+        if truth is None or unread is not None:
             why = "senses nothing there to measure" if nothing else "could not measure"
+            because = "" if unread is None else f": {unread}"
             return SkillResult(
-                False, f"the {sensor} {why} {atom}", degrees=degrees, nothing=nothing
+                False,
+                f"the {sensor} {why} {atom}{because}",
+                degrees=degrees,
+                nothing=nothing,
             )
         values[atom] = truth
     return SkillResult(True, observations=values, degrees=degrees)
+
+
+def _label_unread(
+    ctx: SkillContext, atom: str, percept: anchoring.Percept
+) -> str | None:
+    """Return why a false reading of a label atom is not measured, or None.
+
+    A reader's *no label* on a face other than the label's
+    (:func:`~executor.skills.label_face.face_unread`) says nothing of the label.
+    """
+    predicate, args = split_atom(atom)
+    kind = ctx.table.types.get(args[0]) if len(args) == 1 else None
+    grounding = ctx.table.grounding.lookup(predicate, kind)
+    if grounding.attribute != "label" or kind is None:
+        return None
+    return face_unread(percept, ctx.skill_config.label_side_of(kind))
 
 
 def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:

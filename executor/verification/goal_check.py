@@ -398,11 +398,19 @@ def _measure(port: PhasePort, atom: str, step: str) -> tuple[bool | None, str]:
 
 
 def _bearing(port: PhasePort, symbol: str) -> float | None:
-    """Return the bearing (rad) from ``symbol``'s anchor to the robot, or None."""
+    """Return the bearing (rad) from ``symbol``'s anchor to where to look from, or None.
+
+    Toward the side its type's label is on when that is known
+    (:attr:`~executor.skills.SkillConfig.label_side`), else toward the robot.
+    """
     anchor = port.resolver.manager.anchors.get(symbol)
     if anchor is None or anchor.position is None:
         return None
-    return bearing((float(anchor.position[0]), float(anchor.position[1])), port.pose())
+    at = (float(anchor.position[0]), float(anchor.position[1]))
+    side = port.skill_config.label_side_of(port.table.types[symbol])
+    if side is not None:
+        return math.atan2(side[1] - at[1], side[0] - at[0])
+    return bearing(at, port.pose())
 
 
 def _move_around(port: PhasePort, symbol: str, on: float) -> None:

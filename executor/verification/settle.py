@@ -30,6 +30,7 @@ from executor.knowledge import KnowledgeBase
 from executor.resolution import ResolutionError
 from executor.skills.binding import split_atom
 from executor.skills.defaults import standoff_pose
+from executor.skills.label_face import face_unread
 from executor.verification.goal_check import goal_report
 
 #: Fresh images averaged to measure the target's place.
@@ -185,10 +186,16 @@ def contradicted(
         if g.status != "sensed" or args != (symbol,) or g.holds is None or kind is None:
             continue
         grounding = port.table.grounding.lookup(predicate, kind)
+        side = port.skill_config.label_side_of(kind)
         degrees = [
-            grounding.degree(p.attributes[grounding.attribute])
+            degree
             for p in percepts
             if grounding.attribute in p.attributes
+            for degree in (grounding.degree(p.attributes[grounding.attribute]),)
+            # no label on a face not the label's denies nothing
+            if degree >= 0.5
+            or grounding.attribute != "label"
+            or face_unread(p, side) is None
         ]
         denied = [d for d in degrees if (d >= 0.5) != g.holds]
         if degrees and 2 * len(denied) > len(degrees):

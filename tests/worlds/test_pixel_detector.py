@@ -68,6 +68,27 @@ def test_a_label_at_a_grazing_angle_is_not_readable(suitcases, off_deg: float) -
     assert "label" not in _percept_of(suitcases, "b", "suitcase").attributes
 
 
+@pytest.mark.parametrize("off_deg", [40.0, -45.0])
+def test_a_front_without_a_label_turned_away_is_not_read_absent(
+    suitcases, off_deg: float
+) -> None:
+    # the label's pixels thin out at a steep angle: no label there is unsure
+    _stand_before(suitcases, "c", 1.15, off_deg)
+    assert "label" not in _percept_of(suitcases, "c", "suitcase").attributes
+
+
+@pytest.mark.parametrize(("name", "off_deg"), [("b", 20.0), ("c", 0.0), ("c", 180.0)])
+def test_the_reading_gives_the_heading_of_the_face_read(
+    suitcases, name: str, off_deg: float
+) -> None:
+    _stand_before(suitcases, name, 1.15, off_deg)
+    percept = _percept_of(suitcases, name, "suitcase")
+    robot = suitcases._truth.yaw
+    face = math.radians(percept.attributes["label_face"]) + robot
+    normal = suitcases._objects[name].yaw + math.radians(0.0 if off_deg < 90 else 180.0)
+    assert abs(math.remainder(face - normal, 2 * math.pi)) < math.radians(10.0)
+
+
 def test_a_label_too_far_is_not_readable(suitcases) -> None:
     _stand_before(suitcases, "b", 2.2, 0.0)
     assert "label" not in _percept_of(suitcases, "b", "suitcase").attributes

@@ -62,7 +62,12 @@ def test_the_pixel_reader_sees_no_label_on_the_back() -> None:
     # them apart and reads the face it sees, which has no label.
     with make_world("suitcase", seed=7, detector="pixels") as pixels:
         stand_before(pixels, pixels.labelled, 1.0, behind=True)
-        assert nearest(pixels, pixels.labelled).attributes.get("label") == 0.0
+        attributes = nearest(pixels, pixels.labelled).attributes
+        assert attributes.get("label") == 0.0
+        # ...and says which face it read: the back, turned away from the start
+        back = pixels._objects[pixels.labelled].yaw + math.pi
+        face = math.radians(attributes["label_face"]) + pixels._truth.yaw
+        assert abs(math.remainder(face - back, 2 * math.pi)) < math.radians(10.0)
 
 
 def test_colour_and_size_separate_a_from_b_and_c(suitcases) -> None:

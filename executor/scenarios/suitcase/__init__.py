@@ -24,6 +24,10 @@ SCENARIO = Scenario(
     # reading range; from 1 m the border cuts its bottom, and the pixel
     # detector reads no label on a face cut by the border.
     standoff={"suitcase": 1.15},
+    # The cases stand with their fronts, where a label is, toward the robot's
+    # start (worlds/suitcase): a face turned elsewhere shows no label whether
+    # the case has one or not.
+    label_side={"suitcase": (0.0, 0.0)},
     options={
         "variant": RunOption(
             f"the problem's formulation, {VARIANT.bounds()} (seed: the seed paper's, "
