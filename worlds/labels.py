@@ -46,9 +46,9 @@ MIN_ABSENT_FACE_PIXELS = 1000
 #: the label's pixels thin out and a colour edge can cut the label off the
 #: face's region: the labelled front then shows no label. Calibrated on
 #: development runs (suitcase seeds 11400-11599, pixel detector): every face
-#: read without a label that was the labelled front was turned 45° or more;
-#: every unlabelled front read as such was turned at most 20° and showed more
-#: than 2 600 pixels.
+#: read without a label that was the labelled front was turned 48° or more;
+#: 153 of the 161 readings of a bare front were turned at most 35°, and all
+#: showed 1 900 pixels or more.
 MAX_ABSENT_FACING_DEG = 35.0
 #: Vertical faces: normals at most this far from horizontal (|n_z| below it).
 VERTICAL = 0.5
