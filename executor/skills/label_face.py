@@ -51,6 +51,31 @@ def face_turn(
     return abs((face_deg - toward + 180.0) % 360.0 - 180.0)
 
 
+def read_from(
+    robot: tuple[float, float],
+    target: tuple[float, float],
+    side: tuple[float, float] | None,
+) -> tuple[float, float]:
+    """Return the point on whose line to ``target`` a label is read again.
+
+    The robot's own place while it looks at the face turned toward the label
+    side (within :data:`LABEL_SIDE_DEG`: the same face, nearer or farther), or
+    where the side is not known; else the label side (from a case's back or
+    its side, the line of sight shows no label face).
+
+    >>> read_from((1.0, 0.2), (3.0, 0.0), (0.0, 0.0))
+    (1.0, 0.2)
+    >>> read_from((4.0, 0.0), (3.0, 0.0), (0.0, 0.0))
+    (0.0, 0.0)
+    >>> read_from((4.0, 0.0), (3.0, 0.0), None)
+    (4.0, 0.0)
+    """
+    if side is None:
+        return robot
+    looking = math.degrees(math.atan2(robot[1] - target[1], robot[0] - target[0]))
+    return robot if face_turn(looking, target, side) <= LABEL_SIDE_DEG else side
+
+
 def face_unread(
     percept: anchoring.Percept, side: tuple[float, float] | None
 ) -> str | None:
