@@ -26,6 +26,12 @@ import anchoring
 #: up to a metre still turns within it, its sides turn 90° away, its back 180°.
 LABEL_SIDE_DEG = 60.0
 
+#: A label is read again on the line of sight while the robot looks at the
+#: label's face at most this far (°) off its normal (nearly head-on: a pixel
+#: reader says *no label* only on a face turned at most 35° toward it); from
+#: farther round, on the line from the label side.
+READ_ALONG_DEG = 30.0
+
 #: The attribute of the label reader's face heading (degrees, mod 360).
 FACE = "label_face"
 
@@ -59,12 +65,15 @@ def read_from(
     """Return the point on whose line to ``target`` a label is read again.
 
     The robot's own place while it looks at the face turned toward the label
-    side (within :data:`LABEL_SIDE_DEG`: the same face, nearer or farther), or
-    where the side is not known; else the label side (from a case's back or
-    its side, the line of sight shows no label face).
+    side nearly head-on (within :data:`READ_ALONG_DEG`: the same face, nearer
+    or farther), or where the side is not known; else the label side (from a
+    case's back or side the line of sight shows another face, and at a steep
+    angle a reader says nothing of a face without a label).
 
     >>> read_from((1.0, 0.2), (3.0, 0.0), (0.0, 0.0))
     (1.0, 0.2)
+    >>> read_from((2.0, -0.8), (3.0, 0.0), (0.0, 0.0))
+    (0.0, 0.0)
     >>> read_from((4.0, 0.0), (3.0, 0.0), (0.0, 0.0))
     (0.0, 0.0)
     >>> read_from((4.0, 0.0), (3.0, 0.0), None)
@@ -73,7 +82,7 @@ def read_from(
     if side is None:
         return robot
     looking = math.degrees(math.atan2(robot[1] - target[1], robot[0] - target[0]))
-    return robot if face_turn(looking, target, side) <= LABEL_SIDE_DEG else side
+    return robot if face_turn(looking, target, side) <= READ_ALONG_DEG else side
 
 
 def face_unread(
