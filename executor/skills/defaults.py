@@ -29,7 +29,7 @@ from executor.skills.contract import (
 )
 from executor.skills.evidence import evidence_of
 from executor.skills.hand_camera import closed_on
-from executor.skills.label_face import face_unread, read_from
+from executor.skills.label_face import FACE, face_unread, read_from
 from executor.symbols import SymbolTable
 
 #: Degree at or above which an observed fuzzy predicate counts as true.
@@ -182,9 +182,9 @@ def _observe_seen(
     """Read the feature on ``percept``; unreadable, again from another stand-off.
 
     The robot drives to the stand-off from the object's position in the current
-    image (a close view's estimate), on the line of sight or, when the robot
-    looks at a face other than the one toward its type's label side
-    (:attr:`SkillConfig.label_side`,
+    image (a close view's estimate), on the line of sight or, when the reading
+    saw a face other than the one toward its type's label side, or saw it at a
+    steep angle (:attr:`SkillConfig.label_side`,
     :func:`~executor.skills.label_face.read_from`), on the line from that side,
     and reads again; when it stands there
     already (a replan would read from the same spot), a step of the plan
@@ -201,7 +201,9 @@ def _observe_seen(
     target = (float(seen[0]), float(seen[1]))
     for share in (1.0, *READ_AGAIN_AT) if call.planned else (1.0,):
         pose = ctx.world.pose_belief()
-        origin = read_from((pose.x, pose.y), target, side)
+        face = percept.attributes.get(FACE)
+        faced = None if face is None else float(face)  # type: ignore[arg-type]
+        origin = read_from((pose.x, pose.y), target, side, faced)
         goal = standoff_pose(origin, target, share * standoff)
         if math.hypot(goal.x - pose.x, goal.y - pose.y) < ALREADY_THERE_M:
             continue  # the stand-off is here: another look would see the same

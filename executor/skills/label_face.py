@@ -26,7 +26,7 @@ import anchoring
 #: up to a metre still turns within it, its sides turn 90° away, its back 180°.
 LABEL_SIDE_DEG = 60.0
 
-#: A label is read again on the line of sight while the robot looks at the
+#: A label is read again on the line of sight while the reading saw the
 #: label's face at most this far (°) off its normal (nearly head-on: a pixel
 #: reader says *no label* only on a face turned at most 35° toward it); from
 #: farther round, on the line from the label side.
@@ -61,28 +61,36 @@ def read_from(
     robot: tuple[float, float],
     target: tuple[float, float],
     side: tuple[float, float] | None,
+    face_deg: float | None,
 ) -> tuple[float, float]:
     """Return the point on whose line to ``target`` a label is read again.
 
-    The robot's own place while it looks at the face turned toward the label
-    side nearly head-on (within :data:`READ_ALONG_DEG`: the same face, nearer
-    or farther), or where the side is not known; else the label side (from a
+    The reading that could not measure it says which face it read
+    (``face_deg``, its normal's heading). When that face is the label's
+    (within :data:`LABEL_SIDE_DEG` of the label side) seen nearly head-on
+    (within :data:`READ_ALONG_DEG` of the line to the robot), the robot's own
+    place: the same face, nearer or farther. Otherwise, the label side: from a
     case's back or side the line of sight shows another face, and at a steep
-    angle a reader says nothing of a face without a label).
+    angle a reader says nothing of a face without a label. A reading that
+    measured no face, or a type whose label side is not known, reads again on
+    the line of sight.
 
-    >>> read_from((1.0, 0.2), (3.0, 0.0), (0.0, 0.0))
+    >>> read_from((1.0, 0.2), (3.0, 0.0), (0.0, 0.0), 174.0)
     (1.0, 0.2)
-    >>> read_from((2.0, -0.8), (3.0, 0.0), (0.0, 0.0))
+    >>> read_from((2.0, -0.8), (3.0, 0.0), (0.0, 0.0), 180.0)
     (0.0, 0.0)
-    >>> read_from((4.0, 0.0), (3.0, 0.0), (0.0, 0.0))
+    >>> read_from((4.0, 0.0), (3.0, 0.0), (0.0, 0.0), 0.0)
     (0.0, 0.0)
-    >>> read_from((4.0, 0.0), (3.0, 0.0), None)
+    >>> read_from((4.0, 0.0), (3.0, 0.0), (0.0, 0.0), None)
     (4.0, 0.0)
     """
-    if side is None:
+    if side is None or face_deg is None:
         return robot
-    looking = math.degrees(math.atan2(robot[1] - target[1], robot[0] - target[0]))
-    return robot if face_turn(looking, target, side) <= READ_ALONG_DEG else side
+    if face_turn(face_deg, target, side) <= LABEL_SIDE_DEG and (
+        face_turn(face_deg, target, robot) <= READ_ALONG_DEG
+    ):
+        return robot
+    return side
 
 
 def face_unread(

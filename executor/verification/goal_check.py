@@ -45,9 +45,8 @@ from executor.core.phases import PhasePort, Step
 from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.resolution import ResolutionError
-from executor.resolution.viewpoints import VIEWPOINTS_DEG, around
+from executor.resolution.viewpoints import VIEWPOINTS_DEG, around, bearing
 from executor.skills.binding import split_atom
-from executor.skills.label_face import read_from
 from executor.verification.sensors import sensors
 
 
@@ -399,19 +398,11 @@ def _measure(port: PhasePort, atom: str, step: str) -> tuple[bool | None, str]:
 
 
 def _bearing(port: PhasePort, symbol: str) -> float | None:
-    """Return the bearing (rad) from ``symbol``'s anchor to where to look from, or None.
-
-    Toward the robot, or toward the side its type's label is on when the robot
-    looks at another face (:func:`~executor.skills.label_face.read_from`).
-    """
+    """Return the bearing (rad) from ``symbol``'s anchor to the robot, or None."""
     anchor = port.resolver.manager.anchors.get(symbol)
     if anchor is None or anchor.position is None:
         return None
-    at = (float(anchor.position[0]), float(anchor.position[1]))
-    pose = port.pose()
-    side = port.skill_config.label_side_of(port.table.types[symbol])
-    origin = read_from((pose.x, pose.y), at, side)
-    return math.atan2(origin[1] - at[1], origin[0] - at[0])
+    return bearing((float(anchor.position[0]), float(anchor.position[1])), port.pose())
 
 
 def _move_around(port: PhasePort, symbol: str, on: float) -> None:
