@@ -14,7 +14,7 @@ import pytest
 
 import anchoring
 from executor.skills import SkillConfig
-from executor.skills.label_face import LABEL_SIDE_DEG, face_turn, face_unread
+from executor.skills.label_face import LABEL_SIDE_DEG, face_turn, face_unread, read_from
 
 START = (0.0, 0.0)
 
@@ -69,3 +69,12 @@ def test_the_skill_config_keeps_label_sides_and_refuses_non_finite_ones() -> Non
     assert config.label_side_of("cup") is None
     with pytest.raises(ValueError, match="label side of suitcase"):
         SkillConfig(label_side={"suitcase": (math.nan, 0.0)})
+
+
+def test_a_label_is_read_again_along_the_line_of_sight_only_head_on() -> None:
+    case, robot = (3.0, 0.0), (1.85, 0.0)
+    assert read_from(robot, case, START, 180.0) == robot  # the front, head-on
+    assert read_from(robot, case, START, 180.0 + 40.0) == START  # steep
+    assert read_from(robot, case, START, 0.0) == START  # the back
+    assert read_from(robot, case, None, 0.0) == robot  # side not known
+    assert read_from(robot, case, START, None) == robot  # no face measured
