@@ -16,9 +16,9 @@ The action ends when the anchor's estimate reaches the edge's end node in a fram
 that saw the car: an anchor only predicted there claims nothing (the car may have
 stopped, or left the road, unseen), so the skill follows on; an end node a bridge
 hides from the camera is reached by prediction. A follow that loses the car says it
-is gone, or out of sight, only when no image since the anchor was last grounded
-held a car percept on its road that the anchor did not take; otherwise it says
-where that car was seen and why it was not taken
+is gone, or out of sight, only when no image of the last ``recent`` seconds since
+the anchor was last grounded held a car percept on its road that the anchor did
+not take; otherwise it says where that car was seen and why it was not taken
 (:mod:`executor.scenarios.traffic.sightings`). Each frame
 is reported to an optional observer as a :class:`FrameRecord`, and runs of alike
 frames are summarised in the trace (kind ``follow``).
@@ -61,6 +61,10 @@ class FollowParams:
             longer than its length at this speed.
         off_road: The action fails once the anchor's estimate is this far from the
             edge (m): whatever it follows then is not on the car's road.
+        recent: How long before a failure a car percept seen on the car's road
+            and not taken stops the failure from saying the car is gone (s): one
+            seen earlier says nothing of where the car is now (it may have been
+            the car itself, before it left the road).
     """
 
     frame_period: float = 0.1
@@ -69,6 +73,7 @@ class FollowParams:
     arrive_tolerance: float = 0.5
     min_speed: float = 1.0
     off_road: float = 10.0
+    recent: float = 2.0
 
     def __post_init__(self) -> None:
         require_positive(
@@ -79,6 +84,7 @@ class FollowParams:
             "arrive_tolerance",
             "min_speed",
             "off_road",
+            "recent",
         )
 
 
@@ -157,7 +163,7 @@ class Follow:
                 return SkillResult(
                     False,
                     f"lost {car} (unseen for {anchor.unseen_for:.1f} s)"
-                    + self._seen(car, anchor),
+                    + self._seen(car, anchor, world.time),
                 )
             if edge.along(
                 anchor.position
@@ -171,7 +177,7 @@ class Follow:
                     # Followed, unseen, past the road's end: it is nowhere on it,
                     # unless a car the anchor did not take was seen on its road.
                     past = edge.along(anchor.position) >= edge.length
-                    seen = self._seen(car, anchor)
+                    seen = self._seen(car, anchor, world.time)
                     return SkillResult(
                         False,
                         f"lost {car}: unseen for {anchor.unseen_for:.1f} s, its "
@@ -196,9 +202,12 @@ class Follow:
         # leave it stale, so the move is not reported to the context rules.
         return SkillResult(True, f"followed {car} to {end} in {frames} frames")
 
-    def _seen(self, car: str, anchor: anchoring.Anchor) -> str:
-        """Return what the failure says of cars seen on the car's road, or ""."""
-        return account(car, self.sightings.since(car, anchor.time_grounded))
+    def _seen(self, car: str, anchor: anchoring.Anchor, now: float) -> str:
+        """Return what a failure says of cars seen on the car's road lately, or ""."""
+        recent = self.sightings.since(
+            car, anchor.time_grounded, now - self.params.recent
+        )
+        return account(car, recent)
 
     def _hidden_end(self, edge: Segment) -> bool:
         """Return True if a bridge hides the edge's end node from the camera."""

@@ -4,7 +4,7 @@ A follow that loses its car may only say the car is gone when its own images
 hold nothing that could be it. :class:`Sightings` keeps, per car, the car
 percepts seen on the car's road since its anchor was last grounded that the
 anchor did not take (a constraint vetoed them, or Track did not match them), so
-that the failure can say where a car was seen instead. It is runtime state of
+that the failure can say where a car was seen recently instead. It is runtime state of
 one run, kept across the follow actions and replans of that run.
 """
 
@@ -103,10 +103,17 @@ class Sightings:
         kept.extend(sightings)
         self._by_car[car] = (grounded_at, kept)
 
-    def since(self, car: str, grounded_at: float) -> tuple[Sighting, ...]:
-        """Return the sightings of ``car`` since its anchor was grounded at that time."""
+    def since(
+        self, car: str, grounded_at: float, after: float = -math.inf
+    ) -> tuple[Sighting, ...]:
+        """Return the sightings of ``car`` since its anchor was grounded then.
+
+        Only those later than ``after`` are returned (the recent ones).
+        """
         since, kept = self._by_car.get(car, (grounded_at, []))
-        return tuple(kept) if since == grounded_at else ()
+        if since != grounded_at:
+            return ()
+        return tuple(s for s in kept if s.time > after)
 
 
 def account(car: str, sightings: Sequence[Sighting]) -> str:

@@ -326,3 +326,16 @@ def test_bridge_exit_parameter_checks_fire():
 def test_doctests(name):
     result = doctest.testmod(importlib.import_module(name))
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_sightings_are_kept_since_the_last_grounding_and_read_when_recent():
+    from executor.scenarios.traffic.sightings import UNMATCHED, Sighting, Sightings
+
+    log = Sightings()
+    log.note("car1", 0.0, [Sighting(1.0, (-20.0, 0.1), UNMATCHED)])
+    log.note("car1", 0.0, [Sighting(5.0, (-5.0, 0.0), "vetoed")])
+    assert [s.time for s in log.since("car1", 0.0)] == [1.0, 5.0]
+    assert [s.time for s in log.since("car1", 0.0, after=4.0)] == [5.0]
+    assert log.since("car1", 6.0) == ()  # grounded again since: none
+    log.note("car1", 6.0, [])
+    assert log.since("car1", 0.0) == () and log.since("car2", 0.0) == ()
