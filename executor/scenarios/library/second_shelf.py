@@ -30,6 +30,7 @@ from executor.scenarios.library.shelves import (
     on_level,
     row_count,
     row_end,
+    row_middle,
 )
 from executor.skills import SkillCall, SkillContext, SkillResult, position_of
 
@@ -43,7 +44,12 @@ GONE_LEVEL = 0.12
 
 @dataclass(slots=True)
 class LibraryState:
-    """Runtime state of the library skills over one run."""
+    """Runtime state of the library skills over one run.
+
+    ``lost`` maps a book let go on the second shelf that the check looks did
+    not show standing there to why: it is no longer in the hand, and a later
+    attempt to put it there says so.
+    """
 
     layout: CartLayout | None = None
     layout_cov: np.ndarray | None = None
@@ -53,6 +59,7 @@ class LibraryState:
     relation: HolderRelation = field(default_factory=HolderRelation)
     #: The books put on the cart's second shelf, in the order of the row.
     put: list[str] = field(default_factory=list)
+    lost: dict[str, str] = field(default_factory=dict)
 
 
 def planar_cov(anchor: anchoring.Anchor) -> np.ndarray | None:
@@ -126,6 +133,8 @@ class SecondShelf:
         the shelf (from the cart anchor and the first shelf's layout).
         """
         book = call.args[0]
+        if book in self.state.lost and book not in ctx.held:
+            return SkillResult(False, self.state.lost[book])
         cart = position_of(call, "cart")
         layout = self.state.layout
         if layout is None:
@@ -193,13 +202,23 @@ class SecondShelf:
             if standing:
                 break
         if not standing:
-            return SkillResult(
-                False, f"the hand camera sees no {book} on the second shelf"
+            # The book is out of the hand: say where it went, for every attempt.
+            self.state.lost[book] = (
+                f"{book} was let go on the second shelf, and the hand camera does "
+                "not see it standing there (it may have fallen off the shelf)"
             )
+            return SkillResult(False, self.state.lost[book])
         self.state.on_second_shelf += 1
         self.state.put.append(book)
         if self.state.on_second_shelf >= layout.books:
-            return self._row_done(ctx, middle, normal, layout, level, result)
+            # The row ends at the book just put (seen standing there), and runs
+            # back along the axis: its middle as the books stand, not as the
+            # cart anchor puts it (a cart seen with its first shelf emptied is
+            # off by centimetres, and would shift the last looks off the row).
+            books = row_middle(
+                spot, middle, layout.axis, self.state.on_second_shelf, spacing
+            )
+            return self._row_done(ctx, books, normal, layout, level, result)
         return result
 
     def _second_row(
@@ -296,7 +315,8 @@ class SecondShelf:
     ) -> SkillResult:
         """Look at the whole second-shelf row once the cart's last book is on it.
 
-        The books put there earlier were out of the robot's sight since (a
+        ``middle`` is the row's middle (:func:`row_middle`, from where its last
+        book stands). The books put there earlier were out of the robot's sight since (a
         person may have moved one, or taken it away), so the claim that they all
         stand on the second shelf rests on this last look at the row (two
         hand-camera overviews), not on each book's own check look.

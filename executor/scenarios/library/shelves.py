@@ -224,6 +224,23 @@ def row_count(looks: list[list[np.ndarray]], axis: np.ndarray) -> int:
     )
 
 
+def row_middle(
+    last: np.ndarray, middle: np.ndarray, axis: np.ndarray, put: int, spacing: float
+) -> np.ndarray:
+    """Return the middle of a row of ``put`` books that ends at ``last`` (x, y).
+
+    The row runs back from ``last`` along ``-axis`` at ``spacing``; the middle
+    is taken on the line through ``middle`` along ``axis`` (the shelf's middle
+    as the cart anchor puts it: only the position along the row is the books').
+
+    >>> axis = np.array([1.0, 0.0])
+    >>> row_middle(np.array([0.4, 0.02]), np.zeros(2), axis, 3, 0.05).round(3).tolist()
+    [0.35, 0.0]
+    """
+    along = float((np.asarray(last[:2]) - middle) @ axis) - 0.5 * (put - 1) * spacing
+    return np.asarray(middle, dtype=float) + along * axis
+
+
 def far_end(layout: CartLayout, side: int, cart: np.ndarray) -> np.ndarray:
     """Return where the first shelf row's end book on ``side`` stands (x, y).
 

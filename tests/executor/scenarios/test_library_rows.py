@@ -166,3 +166,18 @@ def test_the_row_s_last_look_counts_books_not_their_split_faces(
     out = skills._row_done(None, np.zeros(2), normal, layout, TOP, result)  # type: ignore[arg-type]
     assert out.success is done
     assert len(skills.looks) == looks
+
+
+def test_a_book_let_go_that_the_check_looks_missed_is_said_lost_at_every_attempt() -> (
+    None
+):
+    # The book was let go on the second shelf and not seen standing there: a
+    # later attempt to put it says why it is not in the hand, without a look.
+    skills = ScriptedCamera(row(3))
+    skills.state.lost["book9"] = "book9 was let go on the second shelf, and ..."
+    call = SimpleNamespace(args=("book9", "load1"), anchors={})
+    ctx = SimpleNamespace(held={}, trace=Trace(), world=SimpleNamespace(time=0.0))
+    result = skills.put_on_cart(ctx, call)  # type: ignore[arg-type]
+    assert not result.success
+    assert result.message == skills.state.lost["book9"]
+    assert skills.looks == []
