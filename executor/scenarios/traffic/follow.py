@@ -62,9 +62,9 @@ class FollowParams:
         off_road: The action fails once the anchor's estimate is this far from the
             edge (m): whatever it follows then is not on the car's road.
         recent: How long before a failure a car percept seen on the car's road
-            and not taken stops the failure from saying the car is gone (s): one
-            seen earlier says nothing of where the car is now (it may have been
-            the car itself, before it left the road).
+            and not taken stops the failure from saying the car is gone (s): an
+            older sighting says nothing of the car's present place (it may have
+            been the car itself, before it left the road).
     """
 
     frame_period: float = 0.1
