@@ -151,11 +151,14 @@ def _run(task: Task) -> dict[str, Any]:
 
     spec = task.scenario
     score = truth_scorer(spec)
-    params = world_params(spec, task.options())
+    options = task.options()
+    params = world_params(spec, options)
     plans = _PLANS.setdefault(spec.name, PlanCache())
     trace = Trace()
     with spec.make_world(seed=task.seed, **params) as world:
-        report = run_in_world(spec, world, task.seed, MODE, trace=trace, plans=plans)
+        report = run_in_world(
+            spec, world, task.seed, MODE, trace=trace, plans=plans, options=options
+        )
         verdict = score(world, trace, report)
         disturbed = [d.detail for d in world.disturbances]
     return {

@@ -269,3 +269,20 @@ def test_a_case_said_gone_is_denied_while_it_is_there_in_view(
             world, Trace(), _report(False, GONE_C)
         )
     assert verdict.denied == denied
+
+
+def test_a_task_gives_its_run_options_to_the_run(monkeypatch) -> None:
+    import executor.runner
+
+    given: list[object] = []
+    real = executor.runner.run_in_world
+
+    def recording(*args, **kwargs):
+        given.append(kwargs.get("options"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(executor.runner, "run_in_world", recording)
+    settings = (("no_constraint", True),)
+    row = run_task(Task(scenario("traffic"), 0, Condition(), settings))
+    assert given == [{"no_constraint": True}]
+    assert row["options"] == {"no_constraint": True}
