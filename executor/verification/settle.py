@@ -12,7 +12,12 @@ pose of that average (a short move, from close). A place measured takes
 :data:`MEASURED` images showing the target: when the first :data:`IMAGES` show
 it fewer times, up to :data:`MORE_IMAGES` more are taken (a missed detection, a
 failed acquisition); a target still shown once only is no measurement, and the
-run does not claim to stand before it (:class:`GoalContradicted`, final). Images
+run does not claim to stand before it (:class:`GoalContradicted`, final).
+Sightings that scatter beyond their own covariances (a χ² test of their planar
+scatter, :data:`AGREEMENT`) measure no place either: at heavy noise a look-alike
+beside the target can take its place in an image, and the average of two cases'
+sightings is a place before neither; the robot does not drive there, and the
+pose stays assumed (the disagreement is traced). Images
 and moves are verification's, counted apart. With no measurement at all (the
 target never in view) the pose stays assumed, as it was.
 """
@@ -22,6 +27,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.stats import chi2
 
 import anchoring
 from executor.core.outcome import GoalAtom, GoalContradicted
@@ -44,6 +50,10 @@ MORE_IMAGES = 3
 DISTANCE_M = 0.15
 #: ...or when the target's measured bearing is this far off its heading.
 BEARING_RAD = math.radians(8.0)
+#: Sightings whose planar scatter about their weighted mean exceeds this
+#: quantile of χ² (2 per sighting beyond the first) disagree with their own
+#: covariances: they are not one measured place.
+AGREEMENT = 0.99
 
 
 def last_approach(port: PhasePort) -> str | None:
@@ -84,7 +94,8 @@ def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> list[anchoring.Percep
         seen = [q for q in (p.position() for p in percepts) if q is not None]
         if len(seen) >= MEASURED:
             place = np.mean([np.asarray(q[:2], dtype=float) for q in seen], axis=0)
-            _correct(port, symbol, place)
+            if _agree(port, symbol, percepts):
+                _correct(port, symbol, place)
     finally:
         port.state.verification.spent(acquisitions=port.resolver.images - before)
     return percepts
@@ -123,6 +134,57 @@ def _measure(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
             final=True,
         )
     return seen
+
+
+def scatter(points: np.ndarray, covs: np.ndarray) -> float:
+    """Return the χ² statistic of points about their information-weighted mean.
+
+    ``Σᵢ (xᵢ − m)ᵀ Σᵢ⁻¹ (xᵢ − m)`` with ``m = (Σᵢ Σᵢ⁻¹)⁻¹ Σᵢ Σᵢ⁻¹ xᵢ``: for n
+    measurements of one point with these covariances it is χ² with d(n − 1)
+    degrees of freedom (d the points' dimension).
+
+    >>> eye = np.stack([np.eye(2)] * 2)
+    >>> scatter(np.array([[0.0, 0.0], [2.0, 0.0]]), eye)
+    2.0
+    """
+    info = np.linalg.inv(covs)
+    mean = np.linalg.solve(info.sum(axis=0), np.einsum("nij,nj->i", info, points))
+    e = points - mean
+    return float(np.einsum("ni,nij,nj->", e, info, e))
+
+
+def _agree(port: PhasePort, symbol: str, percepts: list[anchoring.Percept]) -> bool:
+    """Return whether the sightings of ``symbol`` agree with their covariances.
+
+    Under heavy noise a look-alike beside the target can take its place in an
+    image (its percept is the one the anchor took); the sightings then scatter
+    far beyond what their covariances allow, and their mean is a place between
+    two objects. They agree when their planar scatter (:func:`scatter`) is
+    within the :data:`AGREEMENT` quantile of χ²; a disagreement is traced
+    (``verify``: ``disagree``, the statistic and its bound). Sightings without
+    a covariance are not tested (they agree).
+    """
+    params = port.resolver.manager.find_params
+    points, covs = [], []
+    for p in percepts:
+        q, cov = p.position(params.position), p.covariances.get(params.position)
+        if q is None or cov is None:
+            return True
+        points.append(np.asarray(q[:2], dtype=float))
+        covs.append(np.asarray(cov, dtype=float)[:2, :2])
+    dof = 2 * (len(points) - 1)
+    value = scatter(np.array(points), np.array(covs))
+    bound = float(chi2.ppf(AGREEMENT, dof))
+    agree = value <= bound
+    if not agree:
+        port.trace.emit(
+            "verify",
+            port.time,
+            disagree=symbol,
+            chi2=round(value, 2),
+            bound=round(bound, 2),
+        )
+    return agree
 
 
 def _correct(port: PhasePort, symbol: str, place: np.ndarray) -> None:
