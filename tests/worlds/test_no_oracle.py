@@ -4,8 +4,9 @@ Every registered world runs its head camera (each class) and its hand camera
 with ``detector="pixels"`` while two watches are on: the id buffer of every
 rendered frame is an array that records which module touches it, and the
 world's object table (bodies, label bodies, true poses) records which function
-reads it. Only the evaluator (the traffic world's percept-source record) and
-the oracle detector may read either.
+reads it. Only the evaluators (the traffic world's percept-source record, the library
+world's record of what each hand-camera image showed) and the oracle detector
+may read either.
 """
 
 from __future__ import annotations
@@ -25,7 +26,10 @@ from worlds.geometry import Pose2D
 #: Who may read the id buffer or the object table during ``sense``: the oracle,
 #: its faults, the simulated person (worlds.disturbances) and the evaluators.
 ALLOWED_MODULES = {"worlds.oracle", "worlds.detector_faults", "worlds.disturbances"}
-ALLOWED_FUNCTIONS = {("worlds.traffic.scenario", "_acquired")}
+ALLOWED_FUNCTIONS = {
+    ("worlds.traffic.scenario", "_acquired"),
+    ("worlds.library.scenario", "_hand_acquired"),
+}
 
 READS: list[tuple[str, str]] = []
 
