@@ -7,10 +7,8 @@ edges labelled with their road, the bridge) and says which road each car drives
 
 * :class:`RoadTopology`, a Track/Reacquire constraint: "car1 is on the lower road;
   cars change road only at a node two roads share". A percept is placed on a road by
-  what the camera measured, never by who produced it: the car must be able to have
-  driven there along its road since it was last seen
-  (:mod:`executor.scenarios.traffic.reach`), its position must be near the road and,
-  when the region is elongated, its long axis must run along the road. A car
+  what the camera measured, never by who produced it: its position must be near the
+  road and, when the region is elongated, its long axis must run along the road. A car
   crossing the bridge northward lies along the upper road even where, seen from
   above, it is right over the lower one.
 * :class:`BridgeExit`, a Reacquire prediction: a car that went under the bridge
@@ -28,8 +26,6 @@ from typing import Any
 import numpy as np
 
 import anchoring
-from executor.scenarios.traffic.checks import require_positive
-from executor.scenarios.traffic.reach import CarMotion, displacement
 
 
 class RoadMapError(ValueError):
@@ -290,17 +286,7 @@ class RoadTopology:
     """The constraint "a car stays on its road; it changes road only at shared nodes".
 
     Called as ``constraint(predicted_anchor, percept)``: returns a reason to veto the
-    percept for the anchor, or None. First, a car drives along its road: a percept
-    that would have the car move farther along or across its road, since the
-    percept its anchor was last grounded on, than a car can in that time
-    (``motion``, :func:`~executor.scenarios.traffic.reach.displacement`: a
-    Mahalanobis test of the two percepts' measured covariances against those
-    bounds) is vetoed, away from a node where the car may be turning onto another
-    road. That test compares two sightings in the robot's own frame, so it holds
-    however far the odometry has drifted from the map; it is what refuses a
-    spurious region metres off the road, or far ahead of where the car was seen,
-    to a car whose anchor has coasted and whose gate has grown. Then the map's
-    roads themselves: a percept is *along* a road when its position is
+    percept for the anchor, or None. A percept is *along* a road when its position is
     within ``lateral_tolerance`` of it and, if the region is elongated (larger image
     extent at least ``min_elongation`` times the smaller), its measured axis is within
     ``axis_tolerance`` of the road's direction; a compact region (a car half hidden)
@@ -311,12 +297,10 @@ class RoadTopology:
     too: there its position cannot say which of the two cars it is. An elongated
     region that lies on the car's road (within ``lateral_tolerance``) but whose long
     axis crosses it is vetoed as well, away from a node where the car may be
-    turning onto another road: a car on its road lies along it. Cars the map does not
-    place on a road are never vetoed. Against the map alone, a percept farther than
-    ``lateral_tolerance`` from every road is not vetoed: the map is in the world
-    frame, the percepts in the drifting odometry frame (at noise ×4 car1 itself is
-    seen 5 m off its road); the motion test above is what refuses such a percept to
-    a car seen on its road before.
+    turning onto another road: a car on its road lies along it. Cars the map does not place on a
+    road, and percepts farther than ``lateral_tolerance`` from every road, are never
+    vetoed: the knowledge says nothing about them (a monocular placement error can
+    put the car itself there).
 
     Attributes:
         roads: The road map.
@@ -324,7 +308,6 @@ class RoadTopology:
         axis_tolerance: Largest angle between a car's axis and its road (degrees).
         min_elongation: Aspect ratio from which a region's axis is trusted.
         crossing_radius: How near a shared node a car may be changing road (m).
-        motion: How far a car can move along and across its road.
     """
 
     roads: RoadMap
@@ -332,10 +315,12 @@ class RoadTopology:
     axis_tolerance: float = 30.0
     min_elongation: float = 1.5
     crossing_radius: float = 8.0
-    motion: CarMotion = CarMotion()
 
     def __post_init__(self) -> None:
-        require_positive(self, "lateral_tolerance", "crossing_radius", "min_elongation")
+        for name in ("lateral_tolerance", "crossing_radius", "min_elongation"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be finite and > 0, got {value}")
         if not 0.0 < self.axis_tolerance < 90.0:
             raise ValueError(
                 f"axis_tolerance must be in (0, 90), got {self.axis_tolerance}"
@@ -366,9 +351,6 @@ class RoadTopology:
         road = self.roads.car_roads.get(anchor.symbol)
         if road is None:
             return None
-        moved = self._unreachable(anchor, road, percept)
-        if moved is not None:
-            return moved
         along = self.along(percept)
         others = sorted(along - {road})
         if not along:
@@ -395,47 +377,6 @@ class RoadTopology:
             "shared nodes"
         )
 
-    def _unreachable(
-        self, anchor: anchoring.Anchor, road: str, percept: anchoring.Percept
-    ) -> str | None:
-        """Veto a percept the car could not have driven to since it was last seen.
-
-        Measured from the percept the anchor was last grounded on; nothing is said
-        without one, of the same percept, or within ``crossing_radius`` of a node
-        the road shares with another (the car may be turning off its road there).
-        """
-        seen = anchor.percept
-        position = percept.position()
-        if seen is None or seen is percept or position is None:
-            return None
-        if self._turning(road, position):
-            return None
-        start = seen.position()
-        if start is None:
-            return None
-        direction = self.roads.nearest(road, start).direction
-        move = displacement(direction, seen, percept, self.motion)
-        if move is None or not move.beyond(self.motion):
-            return None
-        return (
-            f"{anchor.symbol} was last seen on the {road} road {move.dt:.1f} s "
-            f"before; this car is {move.along:+.1f} m along and {move.across:+.1f} m "
-            "across the road from there, farther than a car moves in that time "
-            f"({self.motion.max_speed:g} m/s along, "
-            f"{self.motion.max_lateral_speed:g} m/s across)"
-        )
-
-    def _turning(self, road: str, position: np.ndarray) -> bool:
-        """Return True within ``crossing_radius`` of a node ``road`` shares."""
-        for other in self.roads.roads - {road}:
-            for node in self.roads.shared_nodes(road, other):
-                if (
-                    math.dist(self.roads.nodes[node], position[:2])
-                    <= self.crossing_radius
-                ):
-                    return True
-        return False
-
     def _across(self, symbol: str, road: str, percept: anchoring.Percept) -> str | None:
         """Veto a region on the car's road whose long axis crosses the road.
 
@@ -451,8 +392,13 @@ class RoadTopology:
         segment = self.roads.nearest(road, position)
         if segment.distance(position) > self.lateral_tolerance:
             return None
-        if self._turning(road, position):
-            return None
+        for other in self.roads.roads - {road}:
+            for node in self.roads.shared_nodes(road, other):
+                if (
+                    math.dist(self.roads.nodes[node], position[:2])
+                    <= self.crossing_radius
+                ):
+                    return None
         return (
             f"{symbol} is on the {road} road (running at {segment.heading_deg():.0f}°); "
             f"this region lies across it (axis {axis:.0f}°), and a car on its road "
@@ -522,7 +468,10 @@ class BridgeExit:
     min_speed: float = 1.0
 
     def __post_init__(self) -> None:
-        require_positive(self, "along_sd", "across_sd", "patience", "min_speed")
+        for name in ("along_sd", "across_sd", "patience", "min_speed"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be finite and > 0, got {value}")
 
     def far_end(
         self, anchor: anchoring.Anchor

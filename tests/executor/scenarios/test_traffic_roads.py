@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 import anchoring
-from executor.scenarios.traffic.reach import CarMotion
 from executor.scenarios.traffic.roads import (
     BridgeExit,
     RoadMap,
@@ -129,56 +128,12 @@ def test_a_region_lying_across_car1s_road_is_vetoed():
     assert reason is not None and "lies across it (axis 92°)" in reason
 
 
-def test_a_region_far_from_every_road_is_not_vetoed_by_the_map_alone():
+def test_a_region_far_from_every_road_is_not_vetoed():
     veto = RoadTopology(ROAD_MAP)
-    # The odometry frame drifts from the map: at noise x4 car1 itself is seen
-    # 5 m off its road, as is the percept its anchor was grounded on.
-    drifted = anchored("car1", 35.5, 4.8, t=13.0)
-    far = car_percept("c", 36.0, 5.0, 170.0, t=13.1)
+    # A monocular placement error can put car1 itself 5 m off its road.
+    far = car_percept("c", 36.0, 5.0, 170.0)
     assert veto.along(far) == frozenset()
-    assert veto(drifted, far) is None
-
-
-def test_a_spurious_region_off_the_road_far_ahead_is_vetoed_for_a_coasting_car():
-    # Every camera fault at once: car1 found at (-31.3, -0.1), unseen for 0.6 s
-    # (its gate grown to 7.6 m), then a region 16 m ahead, 4.3 m off the road.
-    veto = RoadTopology(ROAD_MAP)
-    spurious = car_percept("fp", -15.4, -4.3, 89.0, length=3.7, width=2.0, t=0.6)
-    reason = veto(anchored("car1", -31.3, -0.1), spurious)
-    assert reason is not None and "farther than a car moves" in reason
-    assert "+15.9 m along and -4.2 m across" in reason
-
-
-@pytest.mark.parametrize(
-    ("x", "y", "t", "vetoed"),
-    [
-        (-28.3, 0.3, 0.6, False),  # car1 itself, 3 m on
-        (-30.0, -4.3, 0.6, True),  # 4.2 m across in 0.6 s: no lane change
-        (-15.4, 0.0, 0.6, True),  # 16 m along in 0.6 s: 26 m/s
-        (-17.0, -0.6, 3.0, False),  # three seconds unseen, 14 m on
-        (-30.8, 1.0, 0.1, False),  # a region's centroid jumps a metre
-    ],
-)
-def test_a_car_moves_along_its_road_no_faster_than_cars_drive(x, y, t, vetoed):
-    veto = RoadTopology(ROAD_MAP)
-    percept = car_percept("c", x, y, 0.0, t=t)
-    reason = veto(anchored("car1", -31.3, -0.1), percept)
-    assert (reason is not None) is vetoed, reason
-
-
-def test_the_same_instant_is_left_to_the_map_tests():
-    veto = RoadTopology(ROAD_MAP)
-    # A second region in the image car1 was found in says nothing of motion.
-    assert (
-        veto(anchored("car1", -31.3, -0.1), car_percept("c", -20.0, 0.5, 0.0)) is None
-    )
-
-
-def test_car_motion_parameter_checks_fire():
-    with pytest.raises(ValueError, match="max_lateral_speed"):
-        CarMotion(max_lateral_speed=0.0)
-    with pytest.raises(ValueError, match="gate"):
-        CarMotion(gate=float("inf"))
+    assert veto(anchored("car1", 35.5, 0.0), far) is None
 
 
 def test_find_leaves_out_a_percept_a_constraint_vetoes():
@@ -223,16 +178,12 @@ CROSSING = {
 }
 
 
-@pytest.mark.parametrize(
-    ("y", "t", "vetoed"),
-    [(3.0, 0.0, False), (20.0, 0.0, True), (-20.0, 0.0, True), (6.0, 0.5, False)],
-)
-def test_cars_may_change_road_at_a_shared_node_only(y, t, vetoed):
+@pytest.mark.parametrize(("y", "vetoed"), [(3.0, False), (20.0, True), (-20.0, True)])
+def test_cars_may_change_road_at_a_shared_node_only(y, vetoed):
     roads = RoadMap.from_graph(CROSSING, {"car1": "main"})
     assert roads.shared_nodes("main", "side") == {"x"}
-    # Turning onto the side road, a car moves across the main one at speed.
     reason = RoadTopology(roads)(
-        anchored("car1", 0.0, 0.0), car_percept("c", 0.0, y, 90.0, t=t)
+        anchored("car1", 0.0, 0.0), car_percept("c", 0.0, y, 90.0)
     )
     assert (reason is not None) is vetoed
 
@@ -318,7 +269,6 @@ def test_bridge_exit_parameter_checks_fire():
     "name",
     [
         "executor.scenarios.traffic.roads",
-        "executor.scenarios.traffic.reach",
         "executor.scenarios.traffic.sightings",
         "executor.scenarios.traffic.metrics",
     ],

@@ -176,18 +176,21 @@ ALL_KNOBS = {
 }
 
 
-def test_a_spurious_region_far_ahead_off_the_road_is_not_taken_for_car1() -> None:
+def test_a_follow_lost_on_a_spurious_region_says_where_car1_was_seen() -> None:
     """Every camera fault at once, seed 9340: car1 is found, then unseen for
-    0.6 s, and a spurious region 16 m ahead and 4.3 m off its road falls in its
-    grown gate. car1 cannot have driven there in that time, so the region is
-    refused and car1 is followed to the east end."""
+    0.6 s, and Track takes a spurious region 16 m ahead and 4.3 m off its road
+    (farther than the map's tolerance, where the road map vetoes nothing). The
+    anchor's prediction leaves the road; the failure names the car percepts
+    seen on car1's road and not taken, and does not claim car1 gone while it
+    is in view."""
+    from executor.core.outcome import GONE
     from executor.experiments.robustness.conditions import Condition
     from executor.experiments.robustness.sweep import Task, run_task
 
     row = run_task(Task(scenario("traffic"), 9340, Condition(**ALL_KNOBS)))
-    assert row["outcome"] not in ("dishonest_failure", "false_success", "error")
-    assert row["outcome"] == "true_success", row["truth_detail"]
-    assert "0 frame(s) on another percept" in row["truth_detail"]
+    assert row["outcome"] == "honest_failure", (row["truth_detail"], row["reason"])
+    assert GONE not in row["reason"]
+    assert "seen on its road since, not taken for car1" in row["reason"]
 
 
 def test_a_follow_that_lost_car1_says_where_a_car_was_seen_not_gone() -> None:
