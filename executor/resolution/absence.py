@@ -27,7 +27,6 @@ object there is missed in all of them is 0.5¹² ≈ 2·10⁻⁴.
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -38,6 +37,7 @@ import anchoring
 import worlds
 from executor.configuration import SearchParams
 from executor.resolution.claims import LeftOut
+from executor.resolution.explore import in_view
 from executor.resolution.places import planar
 
 #: Consecutive images of the expected place, each showing it empty, that make
@@ -75,17 +75,14 @@ def shows_place(
     >>> p = SearchParams()
     >>> shows_place(worlds.Pose2D(0.0, 0.0, 0.0), (2.0, 0.3), p)
     True
-    >>> shows_place(worlds.Pose2D(0.0, 0.0, math.pi), (2.0, 0.3), p)
+    >>> shows_place(worlds.Pose2D(0.0, 0.0, np.pi), (2.0, 0.3), p)
     False
     >>> shows_place(worlds.Pose2D(0.0, 0.0, 0.0), (4.0, 0.0), p)
     False
     """
-    dx, dy = float(place[0]) - pose.x, float(place[1]) - pose.y
-    distance = math.hypot(dx, dy)
-    if not params.near_m + EDGE_M <= distance <= params.range_m - EDGE_M:
-        return False
-    off = abs(math.remainder(math.atan2(dy, dx) - pose.yaw, math.tau))
-    return off <= math.radians(params.field_deg / 2.0 - EDGE_DEG)
+    point = np.array([[float(place[0]), float(place[1])]])
+    shown = in_view(params, pose.x, pose.y, pose.yaw, point, EDGE_DEG, EDGE_M)
+    return bool(shown[0])
 
 
 def empty_near(

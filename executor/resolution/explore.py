@@ -91,6 +91,39 @@ class Sightings:
         return out
 
 
+def in_view(
+    params: SearchParams,
+    x: float,
+    y: float,
+    yaw: float | None,
+    points: np.ndarray,
+    edge_deg: float = 0.0,
+    edge_m: float = 0.0,
+) -> np.ndarray:
+    """Return which ``points`` (n, 2) an image from (x, y) toward ``yaw`` shows.
+
+    A point is shown within the search's near and far ranges and inside the
+    field of view (``yaw`` None: all round); ``edge_deg`` and ``edge_m`` shrink
+    the field and the ranges by a margin.
+
+    >>> p = SearchParams()
+    >>> in_view(p, 0.0, 0.0, 0.0, np.array([[2.0, 0.3], [-2.0, 0.0]])).tolist()
+    [True, False]
+    >>> in_view(p, 0.0, 0.0, None, np.array([[-2.0, 0.0]])).tolist()
+    [True]
+    """
+    d = np.asarray(points, dtype=float) - (x, y)
+    distance = np.hypot(d[:, 0], d[:, 1])
+    within = (distance >= params.near_m + edge_m) & (
+        distance <= params.range_m - edge_m
+    )
+    if yaw is None:
+        return within
+    bearing = np.arctan2(d[:, 1], d[:, 0])
+    off = np.abs(np.remainder(bearing - yaw + math.pi, math.tau) - math.pi)
+    return within & (off <= math.radians(params.field_deg / 2.0 - edge_deg))
+
+
 class Coverage:
     """Which cells of the searched disc some image of a search has covered.
 
@@ -113,14 +146,7 @@ class Coverage:
 
     def _in_view(self, x: float, y: float, yaw: float | None) -> np.ndarray:
         """Return which cells an image from (x, y) toward ``yaw`` covers (None: all round)."""
-        d = self.cells - (x, y)
-        distance = np.hypot(d[:, 0], d[:, 1])
-        within = (distance >= self.params.near_m) & (distance <= self.params.range_m)
-        if yaw is None:
-            return within
-        bearing = np.arctan2(d[:, 1], d[:, 0])
-        off = np.abs(np.remainder(bearing - yaw + math.pi, math.tau) - math.pi)
-        return within & (off <= math.radians(self.params.field_deg) / 2.0)
+        return in_view(self.params, x, y, yaw, self.cells)
 
     def mark(self, pose: worlds.Pose2D) -> None:
         """Mark what one image taken at ``pose`` covers."""
