@@ -15,11 +15,12 @@ anchor says the car will be, takes one image, and updates the anchor:
 The action ends when the anchor's estimate reaches the edge's end node in a frame
 that saw the car: an anchor only predicted there claims nothing (the car may have
 stopped, or left the road, unseen), so the skill follows on; an end node a bridge
-hides from the camera is reached by prediction. A follow that loses the car says it
-is gone, or out of sight, only when no image of the last ``recent`` seconds since
-the anchor was last grounded held a car percept on its road that the anchor did
-not take; otherwise it says where that car was seen and why it was not taken
-(:mod:`executor.scenarios.traffic.sightings`). Each frame
+hides from the camera is reached by prediction. A follow that loses the car says
+where a car percept on its road that the anchor did not take was seen in the last
+``recent`` seconds, and why it was not taken
+(:mod:`executor.scenarios.traffic.sightings`); with none, it says the car is gone,
+or out of sight, when the car has been unseen for ``recent`` seconds at least (or
+its prediction went past the road's end unseen). Each frame
 is reported to an optional observer as a :class:`FrameRecord`, and runs of alike
 frames are summarised in the trace (kind ``follow``).
 """
@@ -163,7 +164,7 @@ class Follow:
                 return SkillResult(
                     False,
                     f"lost {car} (unseen for {anchor.unseen_for:.1f} s)"
-                    + self._seen(car, anchor, world.time),
+                    + self._lost(car, anchor, world.time),
                 )
             if edge.along(
                 anchor.position
@@ -174,16 +175,13 @@ class Follow:
             if edge.distance(anchor.position) > self.params.off_road:
                 summary.flush()
                 if anchor.status is anchoring.AnchorStatus.PREDICTED:
-                    # Followed, unseen, past the road's end: it is nowhere on it,
-                    # unless a car the anchor did not take was seen on its road.
                     past = edge.along(anchor.position) >= edge.length
-                    seen = self._seen(car, anchor, world.time)
                     return SkillResult(
                         False,
                         f"lost {car}: unseen for {anchor.unseen_for:.1f} s, its "
                         f"prediction left the road from {start} to {end}"
                         + (f" past {end}" if past else "")
-                        + (seen or (f" {GONE}" if past else "")),
+                        + self._lost(car, anchor, world.time, past),
                     )
                 return SkillResult(
                     False, f"the anchor of {car} left the road from {start} to {end}"
@@ -202,12 +200,25 @@ class Follow:
         # leave it stale, so the move is not reported to the context rules.
         return SkillResult(True, f"followed {car} to {end} in {frames} frames")
 
-    def _seen(self, car: str, anchor: anchoring.Anchor, now: float) -> str:
-        """Return what a failure says of cars seen on the car's road lately, or ""."""
+    def _lost(
+        self, car: str, anchor: anchoring.Anchor, now: float, past: bool = False
+    ) -> str:
+        """Return what a lost car's failure says of where the car may be.
+
+        The car percepts seen on its road lately and not taken, if any (one of
+        them may be the car). Otherwise the car is said gone, or out of sight,
+        when the robot's images back it: the prediction went past the road's
+        end unseen, or every image of the last ``recent`` seconds came after
+        the anchor's last grounding and held no car on its road. A car lost
+        sooner after its last sighting is said lost only: so few images say
+        nothing of where it is.
+        """
         recent = self.sightings.since(
             car, anchor.time_grounded, now - self.params.recent
         )
-        return account(car, recent)
+        if recent:
+            return account(car, recent)
+        return f" {GONE}" if past or anchor.unseen_for >= self.params.recent else ""
 
     def _hidden_end(self, edge: Segment) -> bool:
         """Return True if a bridge hides the edge's end node from the camera."""

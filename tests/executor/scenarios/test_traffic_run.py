@@ -152,6 +152,25 @@ def test_a_car_that_left_the_road_unseen_is_lost_not_followed() -> None:
     assert "lost car1: unseen for" in row["reason"]
 
 
+def test_a_car_taken_away_under_the_bridge_is_said_gone() -> None:
+    """Seed 9404, the oracle detector, one removal: car1 is taken away under the
+    bridge. Reacquire predicts it on for 19.7 s, no car is seen on its road, and
+    the prediction leaves the road to the side, short of the east end: the
+    failure says car1 is gone, or out of sight, and the truth does not deny it."""
+    from executor.core.outcome import GONE
+    from executor.experiments.robustness.conditions import Condition
+    from executor.experiments.robustness.sweep import Task, run_task, settings_of
+
+    spec = scenario("traffic")
+    row = run_task(
+        Task(spec, 9404, Condition(disturb="remove"), settings_of(spec, {}, "oracle"))
+    )
+    assert row["disturbances"] == ["car1 left the road"]
+    assert row["outcome"] == "honest_failure", row
+    assert "prediction left the road from under-bridge to east (" in row["reason"]
+    assert GONE in row["reason"] and not row["denied"]
+
+
 def test_a_spurious_car_lying_across_the_road_is_not_tracked_as_car1() -> None:
     """Every camera fault at once, seed 9109: where car1 goes under the deck, a
     spurious region lies on its road, 1.8 m to the side, its long axis across
