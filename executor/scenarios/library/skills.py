@@ -38,6 +38,7 @@ import worlds
 from executor.configuration import AnchoringConfig
 from executor.core.outcome import GONE
 from executor.percepts import to_robot_frame, to_world_frame
+from executor.resolution.absence import GONE_LOOKS
 from executor.scenarios.library.config import NEEDS, LibraryConfig, needs
 from executor.scenarios.library.relation import HolderRelation
 from executor.scenarios.library.second_shelf import (
@@ -168,7 +169,8 @@ class LibrarySkills(SecondShelf):
         The coarse approach is the arm's: it brings the hand camera above the
         cart's first shelf (the cart anchor), whose overview shows the books
         standing there (if none, it looks above the row's two ends, where the
-        last ones stand); the nearest one is looked at closely and grasped.
+        last ones stand, and along the row: :meth:`_first_row`); the nearest one
+        is looked at closely and grasped.
         """
         book = call.args[0]
         cart = position_of(call, "cart")
@@ -178,23 +180,7 @@ class LibrarySkills(SecondShelf):
         # The row's height as the hand camera measured it (heights do not change
         # with the robot's parking); the head camera's cart height for the first.
         top = layout.top if layout is not None else cart[2] + self.config.book_top
-        looks = [centre]
-        if layout is not None:
-            # The last books stand at the row's ends: look there if not in view.
-            half = 0.5 * (layout.books - 1) * layout.spacing * layout.axis
-            looks += [centre + half, centre - half]
-        row: list[np.ndarray] = []
-        near_level = False  # a face near the row's height, off its level
-        for point in looks:
-            seen = self._look(ctx, (*point, top + self.config.overview_height))
-            row = on_level(
-                seen,
-                None if layout is None else layout.top,
-                self.config.level_tolerance,
-            )
-            if row:
-                break
-            near_level |= bool(on_level(seen, top, GONE_LEVEL))
+        row, looks, near_level, refit = self._first_row(ctx, centre, top)
         if not row:
             why = "the hand camera sees no book on the first shelf"
             left = 0 if layout is None else layout.books - self.state.taken
@@ -202,12 +188,12 @@ class LibrarySkills(SecondShelf):
                 # Where the first look saw the row, the books not taken yet stand
                 # still: none near the shelf's level in every overview.
                 why += (
-                    f": none near its level in {len(looks)} hand-camera overviews, "
+                    f": none near its level in {looks} hand-camera overviews, "
                     f"where {left} of the {layout.books} books the first look showed "
                     f"should still stand: {book}{_more(left)} {GONE}"
                 )
             return SkillResult(False, why)
-        if layout is None:
+        if layout is None or refit:
             percept = call.anchors["cart"].percept
             yaw = None if percept is None else percept.attributes.get("yaw")
             heading = None if yaw is None else float(yaw)
@@ -233,6 +219,54 @@ class LibrarySkills(SecondShelf):
                 self.state.far = -1 if along > 0.0 else 1
             self.state.taken += 1
         return result
+
+    def _first_row(
+        self, ctx: SkillContext, centre: np.ndarray, top: float
+    ) -> tuple[list[np.ndarray], int, bool, bool]:
+        """Look for the first shelf's row from above ``centre``, then its ends.
+
+        Returns the top faces of the row seen (empty if none), how many
+        overviews were taken, whether one showed a face near the shelf's level
+        or above it (within ``GONE_LEVEL`` below it, or higher: the first shelf
+        is the upper one), and whether the row was seen above the level the
+        first look measured, before any book was taken (that look measured no
+        book of the row: the layout is fitted again from this one).
+
+        Overviews that show nothing near the level are no evidence that the
+        books are gone while a book in view may be missed in each: more are
+        taken, spread along the row, up to :data:`GONE_LOOKS` in all (a book
+        missed with probability 0.5 in each image is missed in all of them
+        about twice in 10 000); one that shows the row ends the search.
+        """
+        layout = self.state.layout
+        looks = [centre]
+        if layout is not None:
+            # The last books stand at the row's ends: look there if not in view.
+            half = 0.5 * (layout.books - 1) * layout.spacing * layout.axis
+            looks += [centre + half, centre - half]
+        near = False  # a face near the row's height or above it, off its level
+        tolerance = self.config.level_tolerance
+        taken = 0
+        while taken < len(looks):
+            point = looks[taken]
+            taken += 1
+            seen = self._look(ctx, (*point, top + self.config.overview_height))
+            row = on_level(seen, None if layout is None else layout.top, tolerance)
+            if row:
+                return row, taken, True, False
+            if layout is None:
+                continue
+            above = [p for p in seen if float(p[2]) >= layout.top + tolerance]
+            if above and self.state.taken == 0:
+                return on_level(above, None, tolerance), taken, True, True
+            near |= any(float(p[2]) > top - GONE_LEVEL for p in seen)
+            if taken == len(looks) and not near and len(looks) < GONE_LOOKS:
+                reach = max(0.5 * (layout.books - 1) * layout.spacing, layout.spacing)
+                looks += [
+                    centre + t * reach * layout.axis
+                    for t in np.linspace(-1.0, 1.0, GONE_LOOKS - len(looks))
+                ]
+        return [], taken, near, False
 
     def _fit_layout(
         self,

@@ -135,3 +135,19 @@ def test_books_said_gone_are_denied_while_there_in_the_overviews(
         world.grasped += ["book1", "book1"]
     verdict = library_truth(world, _trace("book1", "book2", "book3"), _Report(reason))
     assert (denied in verdict.denied) if denied else verdict.denied == "", verdict
+
+
+def test_a_first_look_that_measured_no_book_of_the_row_is_not_taken_for_absence() -> (
+    None
+):
+    """Seed 9428, every knob: the cart anchor is a spurious detection, and the
+    first overview from above it measured one face 0.2 m below the first
+    shelf's row. The row seen above that level in the next attempt's overview
+    is the first shelf's (the upper one): the layout is fitted again from it,
+    not the books said gone."""
+    every = Condition(
+        noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0
+    )
+    row = _row("library", 9428, every)
+    assert row["outcome"] in ("true_success", "honest_failure"), row
+    assert GONE not in row["reason"] and row["denied"] == ""

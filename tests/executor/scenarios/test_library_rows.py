@@ -12,6 +12,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from executor.resolution.absence import GONE_LOOKS
 from executor.scenarios.library.shelves import CartLayout, fit_row
 from executor.scenarios.library.skills import LibrarySkills
 from executor.skills import SkillResult
@@ -181,3 +182,54 @@ def test_a_book_let_go_that_the_check_looks_missed_is_said_lost_at_every_attempt
     assert not result.success
     assert result.message == skills.state.lost["book9"]
     assert skills.looks == []
+
+
+def test_overviews_that_show_no_book_are_taken_until_they_are_evidence_of_absence() -> (
+    None
+):
+    # Every book missed: the centre and the row's ends, then more overviews
+    # spread along the row, GONE_LOOKS in all, before the books are said gone.
+    skills = ScriptedCamera(row(20), hidden=tuple(range(20)))
+    skills.state.layout = CartLayout(
+        np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP
+    )
+    skills.state.taken = 19
+    found, looks, near, refit = skills._first_row(None, np.zeros(2), TOP)  # type: ignore[arg-type]
+    assert (found, looks, near, refit) == ([], GONE_LOOKS, False, False)
+    along = sorted(float(p[0]) for p in skills.looks[3:])
+    assert np.isclose(along[0], -9.5 * SPACING) and np.isclose(along[-1], 9.5 * SPACING)
+
+
+def test_an_overview_that_shows_the_row_ends_the_search() -> None:
+    books = row(20)
+    skills = ScriptedCamera(books, hidden=tuple(range(1, 20)), view=0.05)
+    skills.state.layout = CartLayout(
+        np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP
+    )
+    skills.state.taken = 19  # book 0 is left, at the row's -x end
+    found, looks, near, _ = skills._first_row(None, np.zeros(2), TOP)  # type: ignore[arg-type]
+    assert len(found) == 1 and np.allclose(found[0], books[0])
+    assert looks == 3 and near
+
+
+def test_a_row_seen_above_the_first_look_s_level_is_the_first_shelf_s() -> None:
+    # The first look measured a face 0.2 m below the row (no book of it): the
+    # row seen above that level, before any book is taken, is fitted again.
+    skills = ScriptedCamera(row(20), view=0.8)
+    skills.state.layout = CartLayout(
+        np.zeros(2), np.array([1.0, 0.0]), SPACING, 1, TOP - 0.2
+    )
+    found, looks, near, refit = skills._first_row(None, np.zeros(2), TOP - 0.2)  # type: ignore[arg-type]
+    assert len(found) == 20 and looks == 1 and near and refit
+
+
+def test_faces_above_the_level_once_books_are_taken_are_no_evidence_of_absence() -> (
+    None
+):
+    skills = ScriptedCamera(row(20), view=0.8)
+    skills.state.layout = CartLayout(
+        np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP - 0.2
+    )
+    skills.state.taken = 3
+    found, looks, near, refit = skills._first_row(None, np.zeros(2), TOP - 0.2)  # type: ignore[arg-type]
+    assert (found, looks, near, refit) == ([], 3, True, False)
