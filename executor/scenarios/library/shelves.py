@@ -70,18 +70,43 @@ def fit_row(
     positions = np.array([np.mean(b) for b in books])
     count = len(positions)
     if count >= 2:
-        spacing = float(np.median(np.diff(positions)))
         # A book missed inside the row (merged with a neighbour, or not seen)
         # neither shortens the row nor moves its centre: both come from its
         # two end books and the spacing.
-        count = round(float(positions[-1] - positions[0]) / spacing) + 1
+        count = _grid_count(positions, float(np.median(np.diff(positions))))
+        spacing = float(positions[-1] - positions[0]) / (count - 1)
         centre = centre + 0.5 * float(positions[0] + positions[-1]) * axis
     top = float(np.median([p[2] for p in row]))
     return CartLayout(centre - cart[:2], axis, spacing, count, top)
 
 
-#: A face farther than this (m) from the row's line is no book of the row.
-_OFF_LINE = 0.03
+def _grid_count(positions: np.ndarray, spacing: float) -> int:
+    """Return how many books stand from the row's first book to its last.
+
+    ``positions`` are the books seen along the row (sorted), ``spacing`` a first
+    estimate of their spacing (the median gap, which a top face split along
+    the row or a book missed skews by some millimetres, a book over 20). The
+    count taken is the one, of the nearest and its two neighbours, whose even
+    grid from the first book to the last the books seen fit best.
+
+    >>> _grid_count(np.arange(6) * 0.037, 0.046)  # round(0.185 / 0.046) + 1 = 5
+    6
+    """
+    span = float(positions[-1] - positions[0])
+    first = max(round(span / spacing) + 1, 2)
+
+    def misfit(count: int) -> float:
+        step = span / (count - 1)
+        slots = (positions - positions[0]) / step
+        return float(np.sum(((slots - np.round(slots)) * step) ** 2))
+
+    return min((n for n in (first - 1, first, first + 1) if n >= 2), key=misfit)
+
+
+#: A face farther than this (m) from the row's line is no book of the row: a
+#: book's top face splits into regions across the shelf's depth, up to half
+#: the book's depth (9 cm) from its line.
+_OFF_LINE = 0.09
 #: Faces closer than this (m) along the row are one book (half its thickness).
 _SAME_BOOK = 0.015
 
