@@ -17,7 +17,10 @@ only when
   it and the object's not at all (that other object beside its place), and
   none anywhere that matches it (the object moved), but the single one each
   other symbol's anchor claims (its own object). Such a percept breaks the
-  count.
+  count, and so does a percept matching the description within
+  :func:`radius` of the place that another symbol's anchor claims
+  (:func:`conflict`): the object may be there, and the claimant's anchor on it
+  (its grounding wrong), so the image is no evidence of absence.
 
 Only consecutive empty images count (:class:`Absences`), and only
 :data:`GONE_LOOKS` of them make Find's message say that the object is
@@ -118,6 +121,10 @@ def empty_near(
     >>> b = [LeftOut(p("c:2", 0.6), "b")]
     >>> empty_near((0.0, 0.0), 0.75, [], b, never), empty_near((0.0, 0.0), 0.75, [], b + b, never)
     (True, False)
+    >>> always = lambda percept: True
+    >>> far = [LeftOut(p("c:3", 2.0), "b")]
+    >>> empty_near((0.0, 0.0), 0.75, [], b, always), empty_near((0.0, 0.0), 0.75, [], far, always)
+    (False, True)
     """
 
     def maybe(percept: anchoring.Percept) -> bool:
@@ -131,9 +138,40 @@ def empty_near(
 
     if any(maybe(p) for p in free):
         return False
+    if conflict(place, within, left, fits):
+        return False
     # A claimant's own object is one percept; a second one may be ours.
     claimed = Counter(item.claimant for item in left if maybe(item.percept))
     return all(n <= 1 for n in claimed.values())
+
+
+def conflict(
+    place: Sequence[float],
+    within: float,
+    left: Sequence[LeftOut],
+    fits: Callable[[anchoring.Percept], bool],
+) -> tuple[LeftOut, ...]:
+    """Return the claimed percepts that match the description near its place.
+
+    Another symbol's anchor holds each (:mod:`.claims`), but it lies within
+    ``within`` of where this object is expected and matches it: it may be this
+    object, the claimant's anchor on it.
+
+    >>> p = lambda pid, x: anchoring.Percept(pid, "camera", 0.0, {"position": (x, 0.0, 0.2)})
+    >>> left = [LeftOut(p("c:1", 0.5), "b"), LeftOut(p("c:2", 2.0), "a")]
+    >>> [item.claimant for item in conflict((0.0, 0.0), 0.75, left, lambda q: True)]
+    ['b']
+    >>> conflict((0.0, 0.0), 0.75, left, lambda q: False)
+    ()
+    """
+    out = []
+    for item in left:
+        xy = planar(item.percept)
+        if xy is None or not fits(item.percept):
+            continue
+        if float(np.hypot(*(xy - np.asarray(place[:2])))) <= within:
+            out.append(item)
+    return tuple(out)
 
 
 @dataclass

@@ -30,6 +30,7 @@ from executor.resolution.absence import (
     GONE_AFTER,
     GONE_LOOKS,
     Absences,
+    conflict,
     empty_near,
     radius,
     shows_place,
@@ -434,16 +435,36 @@ class Finder:
             f"{symbol}: nothing in view matches {description}{where} "
             f"(best degree {result.best:.2f})"
         ]
+
+        def fit(percept: anchoring.Percept) -> float:
+            return anchoring.match(
+                description, percept.attributes, self.manager.grounding, params.tnorm
+            ).possibility
+
+        at_place = (
+            set()
+            if expected is None
+            else {
+                id(item.percept)
+                for item in conflict(
+                    expected.mean,
+                    radius(expected.sigma),
+                    left,
+                    lambda p: fit(p) >= params.min_degree,
+                )
+            }
+        )
         for item in left:
-            fit = anchoring.match(
-                description,
-                item.percept.attributes,
-                self.manager.grounding,
-                params.tnorm,
-            )
-            if fit.possibility >= params.min_degree:
+            degree = fit(item.percept)
+            if id(item.percept) in at_place:
                 parts.append(
-                    f"a percept matching {fit.possibility:.2f} was left out: "
+                    f"a percept matching {degree:.2f} at {symbol}'s expected place "
+                    f"was left out: {item.claimant}'s anchor holds it (it may be "
+                    f"{symbol}, and {item.claimant}'s anchor on it)"
+                )
+            elif degree >= params.min_degree:
+                parts.append(
+                    f"a percept matching {degree:.2f} was left out: "
                     f"{item.claimant}'s anchor places its object there and "
                     f"{item.claimant}'s description fits it as well"
                 )

@@ -13,13 +13,20 @@ pose of that average (a short move, from close). A place measured takes
 it fewer times, up to :data:`MORE_IMAGES` more are taken (a missed detection, a
 failed acquisition); a target still shown once only is no measurement, and the
 run does not claim to stand before it (:class:`GoalContradicted`, final).
+When none of them shows the target, the robot turns toward where its anchor
+places it and looks again; the target in none of those images either, the
+run does not claim to stand before it. The final check rests on the latest
+images: after each re-approach the place is measured again from where the
+robot now stands, and again corrected if off, up to :data:`APPROACHES`
+re-approaches; still off by more than :data:`ACCEPT_DISTANCE_M` or
+:data:`ACCEPT_BEARING_RAD` after the last, the run does not claim to stand
+before it.
 Sightings that scatter beyond their own covariances (a χ² test of their planar
 scatter, :data:`AGREEMENT`) measure no place either: at heavy noise a look-alike
 beside the target can take its place in an image, and the average of two cases'
 sightings is a place before neither; the robot does not drive there, and the
 pose stays assumed (the disagreement is traced). Images
-and moves are verification's, counted apart. With no measurement at all (the
-target never in view) the pose stays assumed, as it was.
+and moves are verification's, counted apart.
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ import numpy as np
 from scipy.stats import chi2
 
 import anchoring
+import worlds
 from executor.core.outcome import GoalAtom, GoalContradicted
 from executor.core.phases import PhasePort
 from executor.knowledge import KnowledgeBase
@@ -50,6 +58,13 @@ MORE_IMAGES = 3
 DISTANCE_M = 0.15
 #: ...or when the target's measured bearing is this far off its heading.
 BEARING_RAD = math.radians(8.0)
+#: Re-approaches at most; each is followed by a new measurement.
+APPROACHES = 2
+#: After the last re-approach, the robot stands before the target when its
+#: measured distance is within this (m) of the stand-off distance...
+ACCEPT_DISTANCE_M = 2.0 * DISTANCE_M
+#: ...and its measured bearing within this of the heading.
+ACCEPT_BEARING_RAD = 2.0 * BEARING_RAD
 #: Sightings whose planar scatter about their weighted mean exceeds this
 #: quantile of χ² (2 per sighting beyond the first) disagree with their own
 #: covariances: they are not one measured place.
@@ -77,11 +92,14 @@ def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> list[anchoring.Percep
     the robot does not hold it.
 
     Returns:
-        The target's percepts in the fresh images (none if not measured).
+        The target's percepts in the latest fresh images (from where the robot
+        stands at the end).
 
     Raises:
-        GoalContradicted: If the target was seen in one fresh image only
-            (``final``): where the robot stands before it is not measured.
+        GoalContradicted: If the latest images do not show the robot before
+            the target (``final``): it was seen in one fresh image only, in
+            none (nor after turning toward it), or still off after
+            :data:`APPROACHES` re-approaches.
     """
     symbol = last_approach(port)
     if symbol is None or symbol in port.state.held or "gonear" not in port.skills:
@@ -90,14 +108,63 @@ def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> list[anchoring.Percep
         return []
     before = port.resolver.images
     try:
-        percepts = _measure(port, symbol)
-        seen = [q for q in (p.position() for p in percepts) if q is not None]
-        if len(seen) >= MEASURED:
+        percepts = _measure_seen(port, symbol)
+        for approach in range(APPROACHES + 1):
+            seen = [q for q in (p.position() for p in percepts) if q is not None]
             place = np.mean([np.asarray(q[:2], dtype=float) for q in seen], axis=0)
-            if _agree(port, symbol, percepts):
-                _correct(port, symbol, place)
+            if not _agree(port, symbol, percepts):
+                break
+            off_distance, off_bearing = _off(port, symbol, place)
+            if off_distance <= DISTANCE_M and off_bearing <= BEARING_RAD:
+                break
+            if approach == APPROACHES:
+                if (
+                    off_distance <= ACCEPT_DISTANCE_M
+                    and off_bearing <= ACCEPT_BEARING_RAD
+                ):
+                    break
+                raise GoalContradicted(
+                    f"the robot does not stand before {symbol}: after {APPROACHES} "
+                    f"re-approaches its last images place {symbol} "
+                    f"{off_distance:.2f} m off the stand-off distance and "
+                    f"{math.degrees(off_bearing):.0f} degrees off the heading",
+                    final=True,
+                )
+            _correct(port, symbol, place, off_distance, off_bearing)
+            percepts = _measure_seen(port, symbol)
     finally:
         port.state.verification.spent(acquisitions=port.resolver.images - before)
+    return percepts
+
+
+def _measure_seen(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
+    """Return the percepts of ``symbol`` in fresh images that show it.
+
+    When none of them shows it, the robot turns toward where the symbol's
+    anchor places it and looks again.
+
+    Raises:
+        GoalContradicted: As :func:`_measure`, or if no image shows the target,
+            after the turn either (``final``).
+    """
+    percepts = _measure(port, symbol)
+    if percepts:
+        return percepts
+    anchor = port.resolver.manager.anchors.get(symbol)
+    where = None if anchor is None else anchor.position
+    if where is not None:
+        pose = port.pose()
+        yaw = math.atan2(float(where[1]) - pose.y, float(where[0]) - pose.x)
+        if abs(math.remainder(yaw - pose.yaw, math.tau)) > 1e-3:
+            port.move(worlds.Pose2D(pose.x, pose.y, yaw), turned=symbol)
+        percepts = _measure(port, symbol)
+    if not percepts:
+        raise GoalContradicted(
+            f"the robot's place before {symbol} is not measured: {symbol} was in "
+            "none of the fresh images from there, nor after turning toward where "
+            "its anchor places it",
+            final=True,
+        )
     return percepts
 
 
@@ -187,15 +254,26 @@ def _agree(port: PhasePort, symbol: str, percepts: list[anchoring.Percept]) -> b
     return agree
 
 
-def _correct(port: PhasePort, symbol: str, place: np.ndarray) -> None:
-    """Drive to the stand-off pose of ``place`` if the robot is off it."""
+def _off(port: PhasePort, symbol: str, place: np.ndarray) -> tuple[float, float]:
+    """Return how far the robot is off the stand-off distance (m) and facing ``place``."""
     pose = port.pose()
     standoff = port.skill_config.standoff_for(port.table.types[symbol])
     dx, dy = float(place[0] - pose.x), float(place[1] - pose.y)
     off_distance = abs(math.hypot(dx, dy) - standoff)
     off_bearing = abs(math.remainder(math.atan2(dy, dx) - pose.yaw, math.tau))
-    if off_distance <= DISTANCE_M and off_bearing <= BEARING_RAD:
-        return
+    return off_distance, off_bearing
+
+
+def _correct(
+    port: PhasePort,
+    symbol: str,
+    place: np.ndarray,
+    off_distance: float,
+    off_bearing: float,
+) -> None:
+    """Drive to the stand-off pose of ``place`` (the robot is off it by these)."""
+    pose = port.pose()
+    standoff = port.skill_config.standoff_for(port.table.types[symbol])
     goal = standoff_pose((pose.x, pose.y), (float(place[0]), float(place[1])), standoff)
     port.move(
         goal,

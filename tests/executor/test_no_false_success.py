@@ -206,7 +206,7 @@ def test_a_target_seen_in_one_final_image_is_looked_at_again():
     )
     assert not (report.success and before != labelled), "a false success"
     settles = [r for r in trace.of_kind("verify") if "settle" in r]
-    assert settles[-1]["images"] > 3
+    assert settles[0]["images"] > 3
     if report.success:
         assert settles[-1]["seen"] >= 2
     else:

@@ -44,6 +44,17 @@ def test_a_detector_that_never_fires_says_nothing_is_gone() -> None:
     assert row["outcome"] == "honest_failure", row
 
 
+def test_a_match_another_anchor_holds_at_the_place_is_no_absence() -> None:
+    """Seed 9429, noise x4: b's anchor went onto c (a Track over the drive of
+    observe b) and holds c's percept at c's expected place. Images that show it
+    there are no evidence that c is gone: the failure does not say so."""
+    row = _row("suitcase", 9429, Condition(noise_scale=4.0))
+    assert not row["success"] and row["reason"].startswith("c: nothing in view")
+    assert "b's anchor" in row["reason"]
+    assert GONE not in row["reason"]
+    assert row["outcome"] == "honest_failure", row
+
+
 @pytest.mark.parametrize(
     ("seed", "taken", "said"),
     [
