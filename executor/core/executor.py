@@ -35,7 +35,7 @@ from executor.errors import SetupError
 from executor.knowledge import KnowledgeBase, KnowledgeError
 from executor.plans import fail_leaf_reason, plan_text
 from executor.port import WorldPort
-from executor.resolution import IdentityLost, ResolutionError
+from executor.resolution import AnchorConflict, IdentityLost, ResolutionError
 from executor.resolution.accuracy import AccuracyAcquisition
 from executor.resolution.resolver import Resolver
 from executor.skills.binding import split_atom
@@ -474,6 +474,9 @@ class Executor:
             except IdentityLost as lost:
                 self.freshness.forget(lost.symbol, self.world.time, str(lost))
                 found = self.resolver.resolve(symbol, detect)
+            except AnchorConflict as conflict:
+                self._reground(conflict.claimant, str(conflict))
+                raise
             port = self._port(self.config.skills if skills is None else skills)
             verified, began = (
                 symbol in self.state.verification.verified,
@@ -493,6 +496,29 @@ class Executor:
             raise
         self._notify(Occurrence(Event.ACQUISITION_SUCCEEDED, symbol))
         return found
+
+    def _reground(self, claimant: str, why: str) -> None:
+        """Find ``claimant`` anew, once: its anchor may hold another symbol's object.
+
+        What was sensed through that anchor may be of the other object (a
+        label read on it): the atoms observed of ``claimant`` are unknown again
+        in the knowledge base and the run's observations, and its anchor claims
+        no place, so that the replan senses them again and the other symbol's
+        Find may take the percept the anchor held.
+        """
+        if claimant in self.state.verification.regrounded:
+            return
+        self.state.verification.regrounded.add(claimant)
+        for atom in [
+            a for a in self.state.observations if split_atom(a)[1] == (claimant,)
+        ]:
+            if self.knowledge is not None:
+                try:
+                    self.knowledge.forget(atom)
+                except KnowledgeError:
+                    pass  # an atom of a verification, not of the problem
+        self.freshness.forget(claimant, self.world.time, why)
+        self.resolver.release(claimant)
 
     def _port(self, skills: Mapping[str, Skill]) -> RunPort:
         """Return the phases' port onto this run, walking with ``skills``."""

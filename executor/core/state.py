@@ -35,6 +35,9 @@ class Verification:
         rechecks: Identities established again because what established them
             may have changed unseen (:mod:`executor.resolution.unseen`); their
             images and steps are among ``acquisitions`` and ``steps``.
+        regrounded: Symbols found anew because their anchor held, away from
+            their own expected place, a percept matching another symbol at its
+            place (:class:`~executor.resolution.AnchorConflict`; once each).
     """
 
     verified: set[str] = field(default_factory=set)
@@ -44,6 +47,7 @@ class Verification:
     failed: dict[str, str] = field(default_factory=dict)
     checked: set[str] = field(default_factory=set)
     checked_before: dict[str, str] = field(default_factory=dict)
+    regrounded: set[str] = field(default_factory=set)
     acquisitions: int = 0
     sensed: int = 0
     steps: int = 0

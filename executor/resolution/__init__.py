@@ -35,3 +35,23 @@ class IdentityLost(ResolutionError):
     def __init__(self, symbol: str, message: str) -> None:
         super().__init__(message)
         self.symbol = symbol
+
+
+class AnchorConflict(ResolutionError):
+    """Another symbol's anchor holds what may be this symbol's object, off its own place.
+
+    Find found nothing for ``symbol``, but left out a percept matching it at its
+    expected place because ``claimant``'s anchor holds it, and that anchor lies
+    away from where the world model expects the claimant: its grounding may be
+    wrong (a look-alike taken on the way), and what was sensed through it may be
+    of this symbol's object.
+
+    Attributes:
+        symbol: The symbol not found.
+        claimant: The symbol whose anchor holds the percept.
+    """
+
+    def __init__(self, symbol: str, claimant: str, message: str) -> None:
+        super().__init__(message)
+        self.symbol = symbol
+        self.claimant = claimant

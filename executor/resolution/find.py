@@ -25,7 +25,7 @@ import numpy as np
 import anchoring
 import worlds
 from anchoring.find import Candidate, candidates
-from executor.resolution import GONE, ResolutionError
+from executor.resolution import GONE, AnchorConflict, ResolutionError
 from executor.resolution.absence import (
     GONE_AFTER,
     GONE_LOOKS,
@@ -233,6 +233,8 @@ class Finder:
         expected = self.expected.get(symbol)
         prior = None if expected is None else expected.prior()
         left: list[LeftOut] = []
+        #: Claimant -> a percept it holds that matches at the expected place.
+        held: dict[str, LeftOut] = {}
 
         def attempt() -> Answer:
             acquisition = self.looks.acquire(category)
@@ -242,6 +244,9 @@ class Finder:
                 self._note_absence(
                     symbol, description, expected, acquisition, free, out
                 )
+                fits = self._fits(description)
+                for item in conflict(expected.mean, radius(expected.sigma), out, fits):
+                    held[item.claimant] = item
             return self._in_view(symbol, description, free, prior)
 
         result = attempt()
@@ -269,11 +274,49 @@ class Finder:
                 self.search, self.looks, symbol, category, attempt, places
             )
         if isinstance(result, anchoring.NotFound):
-            raise ResolutionError(
-                self._not_found(symbol, description, result, expected, left, searched)
+            message = self._not_found(
+                symbol, description, result, expected, left, searched, held
             )
+            for claimant in held:
+                off = self._off_place(claimant)
+                if off is not None:
+                    raise AnchorConflict(
+                        symbol,
+                        claimant,
+                        f"{message}; {claimant}'s anchor lies {off:.2f} m from where "
+                        f"{claimant} is expected: {claimant} is found anew",
+                    )
+            raise ResolutionError(message)
         self.absences.clear(symbol)
         return result
+
+    def _fits(
+        self, description: anchoring.SymbolicDescription
+    ) -> Callable[[anchoring.Percept], bool]:
+        """Return whether a percept matches ``description`` (Find's least degree)."""
+        params = self.manager.find_params
+
+        def fits(percept: anchoring.Percept) -> bool:
+            fit = anchoring.match(
+                description, percept.attributes, self.manager.grounding, params.tnorm
+            )
+            return fit.possibility >= params.min_degree
+
+        return fits
+
+    def _off_place(self, symbol: str) -> float | None:
+        """Return how far (m) ``symbol``'s anchor lies beyond its expected place, or None.
+
+        None when it lies within :func:`~executor.resolution.absence.radius` of
+        it (or either is unknown): the anchor is where its object is expected.
+        """
+        expected = self.expected.get(symbol)
+        anchor = self.manager.anchors.get(symbol)
+        if expected is None or anchor is None or anchor.position is None:
+            return None
+        here = np.asarray(anchor.position[:2], dtype=float)
+        off = float(np.hypot(*(here - np.asarray(expected.mean[:2], dtype=float))))
+        return off if off > radius(expected.sigma) else None
 
     def _note_absence(
         self,
@@ -421,8 +464,13 @@ class Finder:
         expected: Expected | None,
         left: Sequence[LeftOut],
         searched: str,
+        held: Mapping[str, LeftOut],
     ) -> str:
         """Return why ``symbol`` was not found: the best degree, what was left out.
+
+        A percept matching it at its expected place that another symbol's
+        anchor holds (``held``, by claimant) is named as such: it may be the
+        object, the claimant's anchor on it.
 
         After :data:`~executor.resolution.absence.GONE_LOOKS` consecutive images
         that showed its expected place with nothing of its class near it, the
@@ -441,28 +489,17 @@ class Finder:
                 description, percept.attributes, self.manager.grounding, params.tnorm
             ).possibility
 
-        at_place = (
-            set()
-            if expected is None
-            else {
-                id(item.percept)
-                for item in conflict(
-                    expected.mean,
-                    radius(expected.sigma),
-                    left,
-                    lambda p: fit(p) >= params.min_degree,
-                )
-            }
-        )
+        for claimant, item in held.items():
+            parts.append(
+                f"a percept matching {fit(item.percept):.2f} at {symbol}'s expected "
+                f"place was left out: {claimant}'s anchor holds it (it may be "
+                f"{symbol}, and {claimant}'s anchor on it)"
+            )
         for item in left:
             degree = fit(item.percept)
-            if id(item.percept) in at_place:
-                parts.append(
-                    f"a percept matching {degree:.2f} at {symbol}'s expected place "
-                    f"was left out: {item.claimant}'s anchor holds it (it may be "
-                    f"{symbol}, and {item.claimant}'s anchor on it)"
-                )
-            elif degree >= params.min_degree:
+            if item.claimant in held:
+                continue
+            if degree >= params.min_degree:
                 parts.append(
                     f"a percept matching {degree:.2f} was left out: "
                     f"{item.claimant}'s anchor places its object there and "

@@ -46,13 +46,32 @@ def test_a_detector_that_never_fires_says_nothing_is_gone() -> None:
 
 def test_a_match_another_anchor_holds_at_the_place_is_no_absence() -> None:
     """Seed 9429, noise x4: b's anchor went onto c (a Track over the drive of
-    observe b) and holds c's percept at c's expected place. Images that show it
-    there are no evidence that c is gone: the failure does not say so."""
+    observe b), read c's front as b's, and holds c's percept at c's expected
+    place, 1.8 m from where b is expected. Find(c) does not call c gone: b is
+    found anew, its label read again, and the run ends before b, the labelled
+    case."""
     row = _row("suitcase", 9429, Condition(noise_scale=4.0))
-    assert not row["success"] and row["reason"].startswith("c: nothing in view")
-    assert "b's anchor" in row["reason"]
-    assert GONE not in row["reason"]
-    assert row["outcome"] == "honest_failure", row
+    assert row["outcome"] == "true_success", row
+    assert row["truth_detail"] == "label on b, robot before b", row
+
+
+def test_a_conflict_names_the_anchor_that_holds_the_match() -> None:
+    """The message of a Find that left out a match at its expected place names
+    the anchor that holds it, and says nothing is gone."""
+    from executor.runner import run_in_world, world_params
+    from executor.trace import Trace
+
+    spec = scenario("suitcase")
+    options = Condition(noise_scale=4.0).options()
+    trace = Trace()
+    with spec.make_world(seed=9429, **world_params(spec, options)) as world:
+        run_in_world(spec, world, 9429, "absolute", trace=trace, options=options)
+    reasons = [r["reason"] for r in trace.of_kind("replan")]
+    assert reasons and reasons[0].startswith("c: nothing in view"), reasons
+    assert "at c's expected place was left out: b's anchor holds it" in reasons[0]
+    assert "b is found anew" in reasons[0]
+    assert all(GONE not in r for r in reasons)
+    assert any(r.get("symbol") == "b" for r in trace.of_kind("recheck"))
 
 
 @pytest.mark.parametrize(
