@@ -95,6 +95,8 @@ class Finder:
         sightings: What the head camera has seen (the places to look first).
         search: How a symbol without an expected position is searched for.
         absences: The images that showed each symbol's expected place empty.
+        moved: Symbols whose objects the robot moved: the world model's
+            expected place no longer says where they are.
     """
 
     manager: anchoring.Anchoring
@@ -103,6 +105,7 @@ class Finder:
     sightings: Sightings
     search: SearchParams = SearchParams()
     absences: Absences = field(default_factory=Absences)
+    moved: set[str] = field(default_factory=set)
 
     def detect_again(
         self,
@@ -308,8 +311,11 @@ class Finder:
         """Return how far (m) ``symbol``'s anchor lies beyond its expected place, or None.
 
         None when it lies within :func:`~executor.resolution.absence.radius` of
-        it (or either is unknown): the anchor is where its object is expected.
+        it, or either is unknown, or the robot moved the object (its expected
+        place is stale).
         """
+        if symbol in self.moved:
+            return None
         expected = self.expected.get(symbol)
         anchor = self.manager.anchors.get(symbol)
         if expected is None or anchor is None or anchor.position is None:
