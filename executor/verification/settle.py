@@ -15,7 +15,8 @@ failed acquisition); a target still shown once only is no measurement, and the
 run does not claim to stand before it (:class:`GoalContradicted`, final).
 When none of them shows the target, the robot turns toward where its anchor
 places it and looks again; the target in none of those images either, the
-run does not claim to stand before it. The final check rests on the latest
+run does not claim to stand before it (in mode ``none``, which matches no
+image to an anchor, the pose stays assumed). The final check rests on the latest
 images: after each re-approach the place is measured again from where the
 robot now stands, and again corrected if off, up to :data:`APPROACHES`
 re-approaches; still off by more than :data:`ACCEPT_DISTANCE_M` or
@@ -110,6 +111,8 @@ def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> list[anchoring.Percep
     try:
         percepts = _measure_seen(port, symbol)
         for approach in range(APPROACHES + 1):
+            if not percepts:
+                break  # mode none: nothing measured, the pose stays assumed
             seen = [q for q in (p.position() for p in percepts) if q is not None]
             place = np.mean([np.asarray(q[:2], dtype=float) for q in seen], axis=0)
             if not _agree(port, symbol, percepts):
@@ -141,14 +144,16 @@ def _measure_seen(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
     """Return the percepts of ``symbol`` in fresh images that show it.
 
     When none of them shows it, the robot turns toward where the symbol's
-    anchor places it and looks again.
+    anchor places it and looks again. Not in mode ``none``: it keeps no anchor
+    from one image to the next (each use detects afresh), so its images are
+    not matched to the target here, and the pose stays assumed.
 
     Raises:
         GoalContradicted: As :func:`_measure`, or if no image shows the target,
             after the turn either (``final``).
     """
     percepts = _measure(port, symbol)
-    if percepts:
+    if percepts or port.resolver.mode == "none":
         return percepts
     anchor = port.resolver.manager.anchors.get(symbol)
     where = None if anchor is None else anchor.position
