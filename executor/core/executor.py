@@ -554,3 +554,4 @@ class Executor:
             self.resolver.invalidate(decision.symbol, decision.reason, since)
             if decision.relations:
                 self.resolver.manipulated(decision.symbol)
+                self.resolver.finder.moved.add(decision.symbol)  # its place is stale

@@ -491,7 +491,6 @@ class Resolver:
         The relations are deleted in relative mode.
         """
         self.release(symbol)
-        self.finder.moved.add(symbol)
         if self.relative is not None:
             self.relative.manipulated(symbol)
 
