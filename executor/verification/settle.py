@@ -18,7 +18,7 @@ places it and looks again; the target in none of those images either, the
 run does not claim to stand before it (in mode ``none``, which matches no
 image to an anchor, the pose stays assumed). The final check rests on the latest
 images: after each re-approach the place is measured again from where the
-robot now stands, and again corrected if off, up to :data:`APPROACHES`
+robot stands then, and again corrected if off, up to :data:`APPROACHES`
 re-approaches; still off by more than :data:`ACCEPT_DISTANCE_M` or
 :data:`ACCEPT_BEARING_RAD` after the last, the run does not claim to stand
 before it.
