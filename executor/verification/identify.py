@@ -53,6 +53,7 @@ from executor.verification.sensors import (
     distinct_sensors,
     sensors,
 )
+from executor.verification.smelled import smelled_object
 from executor.verification.subproblem import SubProblem, identify_problem, witness
 
 
@@ -139,6 +140,7 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     percept = seen_at_place(
         port, symbol, sub, ambiguous, chosen, percept, sensing[0], log
     )
+    percept = smelled_object(port, symbol, sub, chosen, percept, log)
     port.trace.emit(
         "anchoring",
         port.time,

@@ -14,11 +14,11 @@ from executor.scenarios import scenario
 from executor.trace import Trace
 
 
-def coffee_run(seed: int, **knobs):
+def coffee_run(seed: int, detector: str = "oracle", **knobs):
     faults = worlds.Faults(**knobs)
     trace = Trace()
     with worlds.make_world(
-        "coffee", seed=seed, faults=faults, detector="oracle"
+        "coffee", seed=seed, faults=faults, detector=detector
     ) as world:
         report = run_in_world(scenario("coffee"), world, seed, "absolute", trace=trace)
         return report, world.held_object(), world.coffee_in, trace
@@ -229,3 +229,55 @@ def test_the_chocolate_sensed_coffee_too_is_told_apart_by_comparison(seed):
     assert compared and compared[-1]["chosen"] is not None
     sensed = {a for r in trace.of_kind("branch") for a, v in r["observed"].items() if v}
     assert len(sensed) >= 2  # both cups were sensed coffee
+
+
+#: Every knob at once: noise x3, miss 0.3, failure 0.2, one false positive an image.
+EVERY_KNOB = {
+    "noise_scale": 3.0,
+    "miss": 0.3,
+    "detection_failure": 0.2,
+    "false_positives": 1.0,
+}
+
+
+def _sensed_coffee(report) -> bool:
+    return any(
+        g.atom == "coffee the-coffee-cup" and g.status == "sensed" for g in report.goal
+    )
+
+
+@pytest.mark.parametrize(
+    "seed, knobs, detector",
+    [
+        # noise x3: both cups read "not coffee", the comparison takes the one
+        # the nose stood at, and a noisy image then places the other cup as
+        # near that place as the cup itself
+        (9418, {"noise_scale": 3.0}, "oracle"),
+        # the chosen cup's percept is from an image two moves old, in a pose
+        # belief that has turned 0.2 rad since
+        (9448, EVERY_KNOB, "oracle"),
+        # after the approach the candidate's anchor went onto the look-alike
+        # 0.2 m from where the nose stood: the readings are not of it
+        (9449, EVERY_KNOB, "oracle"),
+        # the pixel detector places the chocolate cup within 0.1 m of the
+        # place smelled, the coffee cup 0.16 m from it
+        (9458, {"noise_scale": 3.0}, "pixels"),
+    ],
+)
+def test_the_cup_grasped_is_the_one_its_readings_were_taken_at(seed, knobs, detector):
+    report, held, coffee_in, trace = coffee_run(seed, detector=detector, **knobs)
+    assert not (report.success and held != coffee_in), "a false success"
+    assert not (_sensed_coffee(report) and held != coffee_in), "a false claim"
+    if not report.success:
+        assert "coffee" not in (held or "")
+        assert report.reason
+
+
+def test_readings_taken_away_from_the_candidate_do_not_bind_it():
+    # seed 9449, every knob: the nose stood at the coffee cup, the candidate's
+    # anchor had gone onto the chocolate 0.2 m away; the robot does not grasp
+    # the chocolate on the strength of the coffee read beside it.
+    report, held, coffee_in, trace = coffee_run(9449, **EVERY_KNOB)
+    assert not (report.success and held != coffee_in)
+    replans = [r["reason"] for r in trace.of_kind("replan")]
+    assert any("from where its anchor placed it then" in r for r in replans)
