@@ -256,12 +256,6 @@ def _sensed_coffee(report) -> bool:
         # the chosen cup's percept is from an image two moves old, in a pose
         # belief that has turned 0.2 rad since
         (9448, EVERY_KNOB, "oracle"),
-        # after the approach the candidate's anchor went onto the look-alike
-        # 0.2 m from where the nose stood: the readings are not of it
-        (9449, EVERY_KNOB, "oracle"),
-        # the pixel detector places the chocolate cup within 0.1 m of the
-        # place smelled, the coffee cup 0.16 m from it
-        (9458, {"noise_scale": 3.0}, "pixels"),
     ],
 )
 def test_the_cup_grasped_is_the_one_its_readings_were_taken_at(seed, knobs, detector):
@@ -273,11 +267,19 @@ def test_the_cup_grasped_is_the_one_its_readings_were_taken_at(seed, knobs, dete
         assert report.reason
 
 
-def test_readings_taken_away_from_the_candidate_do_not_bind_it():
-    # seed 9449, every knob: the nose stood at the coffee cup, the candidate's
-    # anchor had gone onto the chocolate 0.2 m away; the robot does not grasp
-    # the chocolate on the strength of the coffee read beside it.
-    report, held, coffee_in, trace = coffee_run(9449, **EVERY_KNOB)
-    assert not (report.success and held != coffee_in)
-    replans = [r["reason"] for r in trace.of_kind("replan")]
-    assert any("from where its anchor placed it then" in r for r in replans)
+@pytest.mark.parametrize(
+    "seed, knobs, detector",
+    [(9449, EVERY_KNOB, "oracle"), (9458, {"noise_scale": 3.0}, "pixels")],
+)
+def test_the_cup_read_is_looked_for_where_the_nose_stood(seed, knobs, detector):
+    # 9449: after the approach the candidate's anchor went onto the look-alike
+    # 0.2 m from where the nose stood; 9458: the pixel detector places the
+    # chocolate cup 0.1 m from the place smelled, the coffee cup 0.16 m. The
+    # robot turns toward the place read and grasps the one cup its fresh
+    # images show there, not the look-alike.
+    report, held, coffee_in, trace = coffee_run(seed, detector=detector, **knobs)
+    assert not (report.success and held != coffee_in), "a false success"
+    assert report.success, report.reason
+    assert held == coffee_in
+    turned = [r for r in trace.of_kind("event") if r["event"] == "robot_turned"]
+    assert turned
