@@ -20,6 +20,7 @@ import numpy as np
 import anchoring
 from anchoring.accuracy import AccuracyRequirement
 from executor.core.outcome import GONE
+from executor.resolution.absence import GONE_LOOKS
 from executor.resolution.accuracy import LEVEL
 from executor.scenarios.library.config import LibraryConfig, needs
 from executor.scenarios.library.relation import HolderRelation
@@ -155,23 +156,17 @@ class SecondShelf:
         # Above where the row's end book should stand: it is then in view whatever
         # the row's length (a full row is nearly as long as the overview is wide).
         view = first + max(done - 1, 0) * spacing * layout.axis if done else middle
-        seen = self._look(ctx, (*view, level + self.config.overview_height))
-        placed = [
-            p
-            for p in seen
-            if abs(p[2] - level) < self.config.level_tolerance
-            and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
-            and abs(float((p[:2] - middle) @ layout.axis)) < self.config.shelf_length
-        ]
+        placed, looks, near = self._row_seen(ctx, view, middle, normal, level, done)
         if done and not placed:
             # The row must be in view: the cart anchor is off (a recovery
             # detects it and tries again), the book is still in the hand.
             why = "the hand camera sees no book of the second shelf's row"
-            if not on_level(seen, level, GONE_LEVEL):
+            if not near:
                 end_book = self.state.put[-1]
                 why += (
-                    ": none near its level in 1 hand-camera overview, above the "
-                    f"row's end, where {end_book} was put: {end_book} {GONE}"
+                    f": none near its level in {looks} hand-camera overviews, "
+                    f"above the row's end, where {end_book} was put: {end_book} "
+                    f"{GONE}"
                 )
             return SkillResult(False, why)
         if placed and done:
@@ -220,6 +215,51 @@ class SecondShelf:
             )
             return self._row_done(ctx, books, normal, layout, level, result)
         return result
+
+    def _row_seen(
+        self,
+        ctx: SkillContext,
+        view: np.ndarray,
+        middle: np.ndarray,
+        normal: np.ndarray,
+        level: float,
+        done: int,
+    ) -> tuple[list[np.ndarray], int, bool]:
+        """Return the second shelf's faces seen from above ``view``, and how.
+
+        Returns the faces at the second shelf's level, depth and length, how
+        many overviews were taken and whether one showed a face near the level
+        (within ``GONE_LEVEL``). Once books stand there (``done``), overviews
+        that show none are no evidence that they are gone while a book in view
+        may be missed in each: more are taken, spread along the row within
+        ``hand_view`` of ``view``, up to :data:`GONE_LOOKS` in all; one that
+        shows the row ends the search.
+        """
+        axis = self.state.layout.axis if self.state.layout is not None else normal
+        points = [view]
+        near = False
+        taken = 0
+        while taken < len(points):
+            point = points[taken]
+            taken += 1
+            seen = self._look(ctx, (*point, level + self.config.overview_height))
+            placed = [
+                p
+                for p in seen
+                if abs(p[2] - level) < self.config.level_tolerance
+                and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
+                and abs(float((p[:2] - middle) @ axis)) < self.config.shelf_length
+            ]
+            if placed or not done:
+                return placed, taken, True
+            near |= bool(on_level(seen, level, GONE_LEVEL))
+            if taken == 1:
+                reach = 0.5 * self.config.hand_view
+                points += [
+                    view + t * reach * axis
+                    for t in np.linspace(-1.0, 1.0, GONE_LOOKS - 1)
+                ]
+        return [], taken, near
 
     def _second_row(
         self, ctx: SkillContext, cart: np.ndarray, layout: CartLayout

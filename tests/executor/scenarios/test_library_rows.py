@@ -233,3 +233,30 @@ def test_faces_above_the_level_once_books_are_taken_are_no_evidence_of_absence()
     skills.state.taken = 3
     found, looks, near, refit = skills._first_row(None, np.zeros(2), TOP - 0.2)  # type: ignore[arg-type]
     assert (found, looks, near, refit) == ([], 3, True, False)
+
+
+def test_the_second_shelf_s_row_end_is_said_gone_only_after_gone_looks_overviews() -> (
+    None
+):
+    skills = ScriptedCamera(row(3), hidden=(0, 1, 2))
+    skills.state.layout = CartLayout(
+        np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP
+    )
+    normal = np.array([0.0, 1.0])
+    found, looks, near = skills._row_seen(
+        None, np.zeros(2), np.zeros(2), normal, TOP, 3
+    )  # type: ignore[arg-type]
+    assert (found, looks, near) == ([], GONE_LOOKS, False)
+
+
+def test_an_overview_beside_the_row_end_that_shows_a_book_ends_the_search() -> None:
+    # The book stands 9 cm from where the first overview looks, beyond its view.
+    skills = ScriptedCamera([np.array([0.09, 0.0, TOP])], view=0.02)
+    skills.state.layout = CartLayout(
+        np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP
+    )
+    normal = np.array([0.0, 1.0])
+    found, looks, near = skills._row_seen(
+        None, np.zeros(2), np.zeros(2), normal, TOP, 1
+    )  # type: ignore[arg-type]
+    assert len(found) == 1 and 1 < looks <= GONE_LOOKS and near
