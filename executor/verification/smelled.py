@@ -23,11 +23,13 @@ candidate's anchor either placed it where the nose stood or went beyond that
 uncertainty too); else it looks at the current image, then,
 turned toward the place read, at up to
 :data:`~executor.resolution.places.LOOKS` fresh ones (verification's looks):
-the first in which exactly one percept lies at the place gives the object. In
-none, which cup was smelled is not known: the candidates' anchors claim no
-place any more and the replan finds and smells them anew (within the run's
-replans), rather than grasping one of two cups the readings do not tell
-apart.
+the first in which exactly one percept lies within that uncertainty, and
+within :data:`~executor.resolution.places.SAME_PLACE` of the place itself,
+gives the object (alone in an image only because the look-alike was missed
+there, a percept 0.3 m off is the look-alike as likely as not). In none, which
+cup was smelled is not known: the candidates' anchors claim no place any more
+and the replan finds and smells them anew (within the run's replans), rather
+than grasping one of two cups the readings do not tell apart.
 """
 
 from __future__ import annotations
@@ -142,13 +144,13 @@ def smelled_object(
     current = resolver.camera.current(category, port.pose(), port.time)
     if current is not None:
         there = at_place(current.percepts, place)
-        if len(there) == 1:
+        if len(there) == 1 and near(there[0], np.asarray(where, dtype=float)):
             return percept if _same(percept, there[0]) else there[0]
     with _looking(port):
         resolver.turn_toward(where)
         for _ in range(LOOKS):
             there = at_place(resolver.acquire(category, fresh=True).percepts, place)
-            if len(there) == 1:
+            if len(there) == 1 and near(there[0], np.asarray(where, dtype=float)):
                 return there[0]
     release(port, sub)
     raise ResolutionError(

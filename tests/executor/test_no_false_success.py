@@ -256,6 +256,9 @@ def _sensed_coffee(report) -> bool:
         # the chosen cup's percept is from an image two moves old, in a pose
         # belief that has turned 0.2 rad since
         (9448, EVERY_KNOB, "oracle"),
+        # after the approach the candidate's anchor went onto the look-alike
+        # 0.2 m from where the nose stood
+        (9449, EVERY_KNOB, "oracle"),
     ],
 )
 def test_the_cup_grasped_is_the_one_its_readings_were_taken_at(seed, knobs, detector):
@@ -267,17 +270,14 @@ def test_the_cup_grasped_is_the_one_its_readings_were_taken_at(seed, knobs, dete
         assert report.reason
 
 
-@pytest.mark.parametrize(
-    "seed, knobs, detector",
-    [(9449, EVERY_KNOB, "oracle"), (9458, {"noise_scale": 3.0}, "pixels")],
-)
-def test_the_cup_read_is_looked_for_where_the_nose_stood(seed, knobs, detector):
-    # 9449: after the approach the candidate's anchor went onto the look-alike
-    # 0.2 m from where the nose stood; 9458: the pixel detector places the
-    # chocolate cup 0.1 m from the place smelled, the coffee cup 0.16 m. The
-    # robot turns toward the place read and grasps the one cup its fresh
-    # images show there, not the look-alike.
-    report, held, coffee_in, trace = coffee_run(seed, detector=detector, **knobs)
+def test_the_cup_read_is_looked_for_where_the_nose_stood():
+    # seed 9458, noise x3, pixel detector: it places the chocolate cup 0.1 m
+    # from the place smelled, the coffee cup 0.16 m. The robot turns toward
+    # the place read and grasps the one cup its fresh images show there, not
+    # the look-alike.
+    report, held, coffee_in, trace = coffee_run(
+        9458, detector="pixels", noise_scale=3.0
+    )
     assert not (report.success and held != coffee_in), "a false success"
     assert report.success, report.reason
     assert held == coffee_in
