@@ -297,15 +297,19 @@ class Finder:
         self, description: anchoring.SymbolicDescription
     ) -> Callable[[anchoring.Percept], bool]:
         """Return whether a percept matches ``description`` (Find's least degree)."""
-        params = self.manager.find_params
+        least = self.manager.find_params.min_degree
+        return lambda percept: self._degree(description, percept) >= least
 
-        def fits(percept: anchoring.Percept) -> bool:
-            fit = anchoring.match(
-                description, percept.attributes, self.manager.grounding, params.tnorm
-            )
-            return fit.possibility >= params.min_degree
-
-        return fits
+    def _degree(
+        self, description: anchoring.SymbolicDescription, percept: anchoring.Percept
+    ) -> float:
+        """Return how well ``percept`` matches ``description`` (its possibility)."""
+        return anchoring.match(
+            description,
+            percept.attributes,
+            self.manager.grounding,
+            self.manager.find_params.tnorm,
+        ).possibility
 
     def _off_place(self, symbol: str) -> float | None:
         """Return how far (m) ``symbol``'s anchor lies beyond its expected place, or None.
@@ -340,17 +344,10 @@ class Finder:
         """
         params = self.manager.find_params
 
-        def fits(
-            percept: anchoring.Percept, theirs: anchoring.SymbolicDescription
-        ) -> float:
-            return anchoring.match(
-                theirs, percept.attributes, self.manager.grounding, params.tnorm
-            ).possibility
-
         def other(percept: anchoring.Percept) -> bool:
             """Return True if another symbol's description fits it and ours not at all."""
-            return fits(percept, description) == 0.0 and any(
-                fits(percept, theirs) >= params.min_degree
+            return self._degree(description, percept) == 0.0 and any(
+                self._degree(theirs, percept) >= params.min_degree
                 for name, theirs in self.looks.descriptions.items()
                 if name != symbol and theirs.object_type == description.object_type
             )
@@ -364,7 +361,7 @@ class Finder:
             radius(expected.sigma),
             free,
             left,
-            lambda p: fits(p, description) >= params.min_degree,
+            self._fits(description),
             other,
         )
         self.absences.note(symbol, acquisition, shown, empty)
@@ -407,10 +404,7 @@ class Finder:
         def fits(percept: anchoring.Percept) -> float:
             if self.looks.partition(symbol, [percept])[1]:
                 return 0.0  # where another symbol's anchor places a look-alike
-            result = anchoring.match(
-                description, percept.attributes, self.manager.grounding, params.tnorm
-            )
-            return result.possibility
+            return self._degree(description, percept)
 
         return self.sightings.places(category, fits, params.min_degree)
 
@@ -452,13 +446,7 @@ class Finder:
         for other, theirs in self.looks.descriptions.items():
             if other == symbol or theirs.object_type != description.object_type:
                 continue
-            fit = anchoring.match(
-                theirs,
-                candidate.percept.attributes,
-                self.manager.grounding,
-                params.tnorm,
-            )
-            if fit.possibility >= own - params.margin:
+            if self._degree(theirs, candidate.percept) >= own - params.margin:
                 return True
         return False
 
@@ -489,22 +477,17 @@ class Finder:
             f"{symbol}: nothing in view matches {description}{where} "
             f"(best degree {result.best:.2f})"
         ]
-
-        def fit(percept: anchoring.Percept) -> float:
-            return anchoring.match(
-                description, percept.attributes, self.manager.grounding, params.tnorm
-            ).possibility
-
         for claimant, item in held.items():
+            degree = self._degree(description, item.percept)
             parts.append(
-                f"a percept matching {fit(item.percept):.2f} at {symbol}'s expected "
+                f"a percept matching {degree:.2f} at {symbol}'s expected "
                 f"place was left out: {claimant}'s anchor holds it (it may be "
                 f"{symbol}, and {claimant}'s anchor on it)"
             )
         for item in left:
-            degree = fit(item.percept)
             if item.claimant in held:
                 continue
+            degree = self._degree(description, item.percept)
             if degree >= params.min_degree:
                 parts.append(
                     f"a percept matching {degree:.2f} was left out: "
