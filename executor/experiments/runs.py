@@ -150,6 +150,69 @@ def run_seeds(
     return tuple(runs)
 
 
+class ScoredRun(Protocol):
+    """One scored run of a scenario experiment, as :class:`ModeRuns` reads it."""
+
+    @property
+    def mode(self) -> str:
+        """Return the anchoring mode of the run."""
+
+    @property
+    def report(self) -> RunReport:
+        """Return the executor's report."""
+
+    @property
+    def success(self) -> bool:
+        """Return whether the executor succeeded and the truth agrees."""
+
+
+R = TypeVar("R", bound=ScoredRun)
+
+
+@dataclass(frozen=True, slots=True)
+class ModeRuns(Generic[R]):
+    """Scored runs of one experiment, one per seed and mode.
+
+    Attributes:
+        runs: Every run, mode by mode, seed by seed.
+        seeds: The seeds.
+        modes: The modes.
+
+    Raises:
+        ValueError: If there is not one run per seed and mode.
+    """
+
+    runs: tuple[R, ...]
+    seeds: tuple[int, ...]
+    modes: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        if len(self.runs) != len(self.seeds) * len(self.modes):
+            raise ValueError("one run per seed and mode is needed")
+
+    def of_mode(self, mode: str) -> tuple[R, ...]:
+        """Return the runs of one mode, in seed order."""
+        return tuple(r for r in self.runs if r.mode == mode)
+
+    def successes(self) -> str:
+        """Return the true successes of every mode, e.g. ``none 20/20, absolute 19/20``."""
+        return ", ".join(
+            f"{m} {sum(r.success for r in self.of_mode(m))}/{len(self.seeds)}"
+            for m in self.modes
+        )
+
+    def summaries(self) -> list[ModeSummary]:
+        """Return one :class:`ModeSummary` per mode, successes as the truth judged them."""
+        return [
+            ModeSummary.of(
+                m,
+                [r.report for r in self.of_mode(m)],
+                sum(r.success for r in self.of_mode(m)),
+            )
+            for m in self.modes
+        ]
+
+
 @dataclass(frozen=True, slots=True)
 class ModeSummary:
     """Means over the runs of one mode.

@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 
 from executor.experiments.runs import (
     MODE_HEADERS,
-    ModeSummary,
+    ModeRuns,
     Settings,
     run_seeds,
     table,
@@ -104,32 +104,14 @@ class CoffeeRun:
 
 
 @dataclass(frozen=True, slots=True)
-class CoffeeResult:
-    """The coffee experiment over seeds and modes.
-
-    Attributes:
-        runs: Every run, mode by mode, seed by seed.
-        seeds: The seeds.
-        modes: The modes.
-    """
-
-    runs: tuple[CoffeeRun, ...]
-    seeds: tuple[int, ...]
-    modes: tuple[str, ...]
+class CoffeeResult(ModeRuns[CoffeeRun]):
+    """The coffee experiment over seeds and modes (:class:`ModeRuns`)."""
 
     title: ClassVar[str] = "Coffee (seed 001, Sec. 1)"
     claim: ClassVar[str] = (
         "Find is Ambiguous, the nose disambiguates, the coffee is grasped on every "
         "seed, the chocolate never"
     )
-
-    def __post_init__(self) -> None:
-        if len(self.runs) != len(self.seeds) * len(self.modes):
-            raise ValueError("one run per seed and mode is needed")
-
-    def of_mode(self, mode: str) -> tuple[CoffeeRun, ...]:
-        """Return the runs of one mode, in seed order."""
-        return tuple(r for r in self.runs if r.mode == mode)
 
     @property
     def chocolate_grasps(self) -> int:
@@ -145,13 +127,9 @@ class CoffeeResult:
 
     def measured(self) -> str:
         """Return the headline figures in one line."""
-        parts = [
-            f"{m} {sum(r.success for r in self.of_mode(m))}/{len(self.seeds)}"
-            for m in self.modes
-        ]
         nosed = sum(r.nose_disambiguated for r in self.runs)
         return (
-            f"success {', '.join(parts)}; chocolate held in {self.chocolate_grasps} "
+            f"success {self.successes()}; chocolate held in {self.chocolate_grasps} "
             f"of {len(self.runs)} runs; Ambiguous and settled by the nose in "
             f"{nosed}/{len(self.runs)}"
         )
@@ -192,14 +170,7 @@ class CoffeeResult:
 
     def markdown(self) -> str:
         """Render the section: per-mode table, per-seed table, verdict."""
-        summaries = [
-            ModeSummary.of(
-                m,
-                [r.report for r in self.of_mode(m)],
-                sum(r.success for r in self.of_mode(m)),
-            )
-            for m in self.modes
-        ]
+        summaries = self.summaries()
         nose_rows = []
         for mode in self.modes:
             runs = self.of_mode(mode)

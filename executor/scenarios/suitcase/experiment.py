@@ -20,7 +20,7 @@ from typing import Any, ClassVar
 
 from executor.experiments.runs import (
     MODE_HEADERS,
-    ModeSummary,
+    ModeRuns,
     Settings,
     run_seeds,
     table,
@@ -101,31 +101,13 @@ def evaluate(
 
 
 @dataclass(frozen=True, slots=True)
-class SuitcaseResult:
-    """The suitcase experiment over seeds and modes.
-
-    Attributes:
-        runs: Every run, mode by mode, seed by seed.
-        seeds: The seeds.
-        modes: The modes.
-    """
-
-    runs: tuple[SuitcaseRun, ...]
-    seeds: tuple[int, ...]
-    modes: tuple[str, ...]
+class SuitcaseResult(ModeRuns[SuitcaseRun]):
+    """The suitcase experiment over seeds and modes (:class:`ModeRuns`)."""
 
     title: ClassVar[str] = "Suitcase (seed 001, Sec. 4.1)"
     claim: ClassVar[str] = (
         "near the small black labelled suitcase on every seed, either placement"
     )
-
-    def __post_init__(self) -> None:
-        if len(self.runs) != len(self.seeds) * len(self.modes):
-            raise ValueError("one run per seed and mode is needed")
-
-    def of_mode(self, mode: str) -> tuple[SuitcaseRun, ...]:
-        """Return the runs of one mode, in seed order."""
-        return tuple(r for r in self.runs if r.mode == mode)
 
     @property
     def plans(self) -> tuple[str, ...]:
@@ -148,13 +130,9 @@ class SuitcaseResult:
 
     def measured(self) -> str:
         """Return the headline figures in one line."""
-        parts = []
-        for mode in self.modes:
-            ok = sum(r.success for r in self.of_mode(mode))
-            parts.append(f"{mode} {ok}/{len(self.seeds)}")
         placed = self.placements(self.modes[0])
         return (
-            f"success {', '.join(parts)}; label on b in {placed['b'][1]} seeds, "
+            f"success {self.successes()}; label on b in {placed['b'][1]} seeds, "
             f"on c in {placed['c'][1]}"
         )
 
@@ -187,14 +165,7 @@ class SuitcaseResult:
     def markdown(self) -> str:
         """Render the section: plan, per-mode table, per-seed table, verdict."""
         first = self.modes[0]
-        summaries = [
-            ModeSummary.of(
-                m,
-                [r.report for r in self.of_mode(m)],
-                sum(r.success for r in self.of_mode(m)),
-            )
-            for m in self.modes
-        ]
+        summaries = self.summaries()
         placement_rows = []
         for mode in self.modes:
             placed = self.placements(mode)
