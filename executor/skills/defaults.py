@@ -28,7 +28,7 @@ from executor.skills.contract import (
     SkillSet,
 )
 from executor.skills.evidence import evidence_of
-from executor.skills.hand_camera import closed_on
+from executor.skills.hand_camera import closed_on, near_anchor
 from executor.skills.label_face import FACE, face_unread, read_from
 from executor.symbols import SymbolTable
 
@@ -303,7 +303,7 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
         "acquisition", ctx.world.time, sensor="hand_camera", percepts=len(seen)
     )
     description = ctx.table.description(symbol)
-    best, best_d = None, math.inf
+    best, best_d, away = None, math.inf, math.inf
     for raw in seen:
         percept = convert(raw, pose, ctx.table.vectors)
         degree = anchoring.match(description, percept.attributes, ctx.table.grounding)
@@ -311,10 +311,15 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
             continue
         # the neighbour of the right colour closest to the head-camera estimate
         d = math.hypot(raw.position[0] - estimate[0], raw.position[1] - estimate[1])
-        if d < best_d:
+        if not near_anchor(call.anchors[symbol], percept):
+            away = min(away, d)  # another object of its look, elsewhere
+        elif d < best_d:
             best, best_d = raw, d
     if best is None:
-        return SkillResult(False, f"the hand camera does not see {symbol}")
+        elsewhere = "" if math.isinf(away) else (
+            f" where its anchor places it (the nearest that fits lies {away:.2f} m off)"
+        )
+        return SkillResult(False, f"the hand camera does not see {symbol}{elsewhere}")
     point = tuple(float(v) for v in best.position)
     result = ctx.world.apply(worlds.Grasp(point))  # type: ignore[arg-type]
     if not result.success:

@@ -2,9 +2,11 @@
 
 :func:`hand_look` takes one hand-camera image (a point beyond the arm's reach is a
 failed skill, not a crash); :func:`hand_anchored` traces which percept a skill
-grounded a symbol on, so a report labels that box; :func:`closed_on` compares
-what the gripper camera sees in the hand after a grasp with the percept the
-grasp aimed at ("what did I close on").
+grounded a symbol on, so a report labels that box; :func:`near_anchor` says
+whether a hand-camera percept may be of the object an anchor places (a grasp
+closes only on such a one); :func:`closed_on` compares what the gripper camera
+sees in the hand after a grasp with the percept the grasp aimed at ("what did
+I close on").
 """
 
 from __future__ import annotations
@@ -15,7 +17,9 @@ import numpy as np
 
 import anchoring
 import worlds
+from anchoring.kalman import gate_threshold, mahalanobis2
 from executor.percepts import convert
+from executor.resolution.places import SAME_PLACE
 from executor.skills.contract import SkillContext, SkillError
 
 
@@ -63,6 +67,48 @@ def hand_look(
         percepts=len(raw),
     )
     return raw
+
+
+#: A hand-camera percept may be of the anchored object when their planar squared
+#: Mahalanobis distance, under the sum of both position covariances, is within
+#: this quantile of chi-square (2 degrees of freedom).
+NEAR_GATE = 0.999
+
+
+def near_anchor(anchor: anchoring.Anchor, percept: anchoring.Percept) -> bool:
+    """Return True if ``percept`` (believed world frame) may be of ``anchor``'s object.
+
+    Within :data:`~executor.resolution.places.SAME_PLACE` of the anchor's
+    estimate, or within the :data:`NEAR_GATE` quantile of the two positions'
+    uncertainty (a head-camera estimate from far, under a noisy camera). A
+    look-alike standing elsewhere on the table is neither: the object anchored
+    is not where the anchor says (a person moved it, unseen), and closing on
+    what the hand camera sees there would grasp another object under the
+    anchor's identity.
+
+    >>> import numpy as np
+    >>> cup = anchoring.Percept("hand_camera:1", "hand_camera", 0.0,
+    ...     {"position": (1.0, 0.2, 0.8)}, {"position": np.eye(3) * 1e-4})
+    >>> state = anchoring.SpatialState(np.array([1.0, -0.2, 0.8, 0, 0, 0]), np.eye(6) * 1e-3)
+    >>> anchor = anchoring.Anchor("cup", anchoring.the("cup"), None, {}, state,
+    ...     0.0, 0.0, anchoring.AnchorStatus.GROUNDED)
+    >>> near_anchor(anchor, cup)  # 0.4 m off, the estimate's sigma 3 cm
+    False
+    >>> near_anchor(anchor.evolve(state=anchoring.SpatialState(state.x, np.eye(6) * 0.04)), cup)
+    True
+    """
+    position = percept.attributes.get("position")
+    if anchor.state is None or position is None:
+        return True  # nothing to compare: the closest one in view is taken
+    delta = np.asarray(position, dtype=float)[:2] - anchor.state.position[:2]
+    if float(np.hypot(*delta)) < SAME_PLACE:
+        return True
+    cov = np.asarray(anchor.state.position_cov, dtype=float)[:2, :2]
+    own = percept.covariances.get("position")
+    if own is not None:
+        cov = cov + np.asarray(own, dtype=float)[:2, :2]
+    squared = float(mahalanobis2(delta, cov))
+    return squared <= gate_threshold(NEAR_GATE, 2)
 
 
 #: A grasped object looks like the one aimed at when its hue is within this

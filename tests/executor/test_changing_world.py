@@ -203,6 +203,27 @@ def test_an_old_reading_does_not_rule_out_a_cup_moved_unseen() -> None:
         assert row["truth"] is True
 
 
+@pytest.mark.parametrize("kind", ["move", "remove"])
+def test_a_cup_taken_unseen_after_its_smell_is_not_grasped_as_its_look_alike(
+    kind: str,
+) -> None:
+    # Pixel detector: the coffee smelled, the robot went to smell the chocolate,
+    # and on its way back a person moved (or took away) the coffee, unseen. The
+    # hand camera at the coffee's old place saw only the chocolate, 0.4 m off:
+    # not where the anchor places the coffee, so it is not grasped as the coffee.
+    task = Task(
+        scenario("coffee"),
+        9569,
+        Condition(disturb=kind, disturb_rate=1.0),
+        (("detector", "pixels"),),
+    )
+    row = run_task(task)
+    assert row["disturbances"], row
+    assert row["outcome"] in HONEST, row
+    assert row["false_claims"] == [], row
+    assert "holds cup" not in row["truth_detail"] or row["truth"], row
+
+
 def test_a_failed_grasp_is_never_repeated_without_a_new_look() -> None:
     trace = Trace()
     spec = scenario("coffee")
