@@ -285,7 +285,8 @@ def run_in_world(
     table = symbol_table(
         world.grounding(), {**world.descriptions(), **spec.descriptions}
     )
-    skill_set: SkillSet = load(spec.skills)()
+    # The skills know the robot as its world publishes it (the arm's reach).
+    skill_set: SkillSet = load(spec.skills)(world.robot_config)
     config: AnchoringConfig = (
         AnchoringConfig() if spec.anchoring is None else load(spec.anchoring)
     )

@@ -299,8 +299,10 @@ class Scenario:
         standoff: Object type -> stand-off distance (m) of ``gonear``.
         label_side: Object type -> the map point (x, y) the face carrying its
             label turns toward (:attr:`executor.skills.SkillConfig.label_side`).
-        skills: Entry point of a factory ``() -> SkillSet``: a fresh skill table
-            per run (skills may keep state over a run).
+        skills: Entry point of a factory ``(robot) -> SkillSet``: a fresh skill
+            table per run (skills may keep state over a run), given the spec the
+            world publishes of its robot (``worlds.RobotConfig``: its arm's
+            reach, its base's odometry error).
         actions: Action name -> the skill that carries it out: a skill name
             (the action's arguments passed as they are) or ``(skill, argument
             positions)``: ``{"pick-up": ("grasp", (1,))}`` runs ``(pick-up me

@@ -33,6 +33,7 @@ KINDS = (
     "holder_variance",
     "outcome",
     "follow",
+    "parking",
 )
 
 

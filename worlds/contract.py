@@ -23,10 +23,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from worlds.geometry import Pose2D, check_finite_point
 from worlds.percepts import Percept, RobotPoint
+
+if TYPE_CHECKING:
+    from worlds.robot import RobotConfig
 
 
 def _robot_point(name: str, point: object) -> RobotPoint:
@@ -278,7 +281,14 @@ class World(Protocol):
 
 @runtime_checkable
 class Scenario(World, Protocol):
-    """A world that also ships the symbolic side of its scenario (plain data)."""
+    """A world that also ships the symbolic side of its scenario (plain data).
+
+    It publishes its robot's spec (``robot_config``: the arm's reach, the
+    base's odometry error, the sensors' placement): what the robot knows of
+    itself, no truth about the world.
+    """
+
+    robot_config: RobotConfig
 
     def grounding(self) -> dict[str, dict[str, dict[str, object]]]:
         """Return type -> predicate -> ``{"attribute", "membership", "params"}``."""

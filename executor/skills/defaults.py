@@ -355,6 +355,11 @@ SKILLS: dict[str, Skill] = {
 }
 
 
-def default_skill_set() -> SkillSet:
-    """Return the default skills (:data:`SKILLS`) as one run's skill set."""
+def default_skill_set(robot: worlds.RobotConfig | None = None) -> SkillSet:
+    """Return the default skills (:data:`SKILLS`) as one run's skill set.
+
+    Args:
+        robot: The spec the world publishes of its robot; the default skills
+            use none of it (a point out of reach is the world's refusal).
+    """
     return SkillSet(SKILLS)

@@ -56,6 +56,9 @@ class LibraryConfig:
         clearance: How far off (m) an obstacle's anchor may be for the arm to
             keep clear of it (the cart's shelves and the holder stand over
             0.5 m apart at either station).
+        reach_margin: A point beyond the arm's reach moves the base until the
+            point lies this far (m) inside it: the close looks' estimate and
+            the grasp point move by centimetres from the overview's.
 
     Raises:
         ValueError: If a length is not positive and finite.
@@ -83,6 +86,7 @@ class LibraryConfig:
     move_sd: tuple[float, float] = (0.03, 0.03)
     hand_view: float = 0.2
     clearance: float = 0.3
+    reach_margin: float = 0.05
 
     def __post_init__(self) -> None:
         values = (
@@ -105,6 +109,7 @@ class LibraryConfig:
             *self.move_sd,
             self.hand_view,
             self.clearance,
+            self.reach_margin,
         )
         if not all(math.isfinite(v) and v > 0.0 for v in values):
             raise ValueError(f"library lengths must be finite and > 0, got {values}")

@@ -49,7 +49,8 @@ class LibraryState:
 
     ``lost`` maps a book let go on the second shelf that the check looks did
     not show standing there to why: it is no longer in the hand, and a later
-    attempt to put it there says so.
+    attempt to put it there says so. ``parked`` says whether the base moved
+    closer during the current skill to keep a point within the arm's reach.
     """
 
     layout: CartLayout | None = None
@@ -61,6 +62,7 @@ class LibraryState:
     #: The books put on the cart's second shelf, in the order of the row.
     put: list[str] = field(default_factory=list)
     lost: dict[str, str] = field(default_factory=dict)
+    parked: bool = False
 
 
 def planar_cov(anchor: anchoring.Anchor) -> np.ndarray | None:

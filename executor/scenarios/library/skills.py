@@ -29,6 +29,7 @@ cart–holder relation (:mod:`executor.scenarios.library.relation`).
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,7 @@ from executor.core.outcome import GONE
 from executor.percepts import to_robot_frame, to_world_frame
 from executor.resolution.absence import GONE_LOOKS
 from executor.scenarios.library.config import NEEDS, LibraryConfig, needs
+from executor.scenarios.library.reach import parking
 from executor.scenarios.library.relation import HolderRelation
 from executor.scenarios.library.second_shelf import (
     GONE_LEVEL,
@@ -57,6 +59,7 @@ from executor.skills import (
     Skill,
     SkillCall,
     SkillContext,
+    SkillError,
     SkillResult,
     SkillSet,
     position_of,
@@ -110,12 +113,24 @@ ARITY: dict[str, int] = {
 class LibrarySkills(SecondShelf):
     """The skills of the library actions, sharing one run's state.
 
+    Every point the hand camera looks at, the gripper closes at or a book is
+    let go at lies within the arm's reach as the robot's published spec states
+    it: a point beyond it moves the base toward it first (:func:`parking`), and
+    the skill then reports that the robot moved.
+
     Args:
         config: The robot's knowledge of the furniture and its look heights.
+        robot: The robot's published spec (its arm's reach, its base's
+            odometry error); None: the library's robot, FRIEND.
     """
 
-    def __init__(self, config: LibraryConfig | None = None) -> None:
+    def __init__(
+        self,
+        config: LibraryConfig | None = None,
+        robot: worlds.RobotConfig | None = None,
+    ) -> None:
         self.config = config or LibraryConfig()
+        self.robot = robot or _friend()
         self.state = LibraryState(relation=HolderRelation(self.config.move_sd))
 
     def report(self) -> dict[str, Any]:
@@ -147,13 +162,65 @@ class LibrarySkills(SecondShelf):
         states = {"put-on-cart": self.put_on_cart_tolerances}
         return {
             name: Skill(
-                run,
+                self._noting_parking(run),
                 arity=ARITY.get(name, 1),
                 needs=needs(self.config)[name],
                 tolerances=states.get(name),
             )
             for name, run in runs.items()
         }
+
+    def _noting_parking(
+        self, run: Callable[[SkillContext, SkillCall], SkillResult]
+    ) -> Callable[[SkillContext, SkillCall], SkillResult]:
+        """Return ``run`` reporting that the robot moved when it parked closer."""
+
+        def noted(ctx: SkillContext, call: SkillCall) -> SkillResult:
+            self.state.parked = False
+            result = run(ctx, call)
+            if self.state.parked and not result.moved:
+                result = replace(result, moved=True)
+            return result
+
+        return noted
+
+    def _within_reach(
+        self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray
+    ) -> np.ndarray:
+        """Return a believed-world point in the robot frame, parked within reach.
+
+        A point beyond the arm's reach moves the base toward it first
+        (:func:`parking`, ``reach_margin`` inside the reach), so the look or
+        the grasp is asked from a new parking, never again from one whose
+        reach it exceeds.
+        """
+        arm = self.robot.arm
+        local = to_robot_frame(point, ctx.world.pose_belief())
+        if arm is None:
+            return local
+        move = parking(
+            _point(local), arm.reach, self.config.reach_margin, self.robot.motion
+        )
+        if move is None:
+            return local
+        target = ctx.world.pose_belief().compose(move)
+        result = ctx.world.apply(worlds.MoveTo(target))
+        if not result.success:
+            raise SkillError(
+                f"the base did not park within the arm's reach of "
+                f"({', '.join(f'{v:.2f}' for v in point[:2])}): "
+                f"{result.message or 'the move failed'}"
+            )
+        self.state.parked = True
+        ctx.trace.emit(
+            "parking",
+            ctx.world.time,
+            point=[float(v) for v in point[:3]],
+            distance=float(np.hypot(local[0], local[1])),
+            reach=arm.reach,
+            pose=[target.x, target.y, target.yaw],
+        )
+        return to_robot_frame(point, ctx.world.pose_belief())
 
     def user_moves_robot(self, ctx: SkillContext, call: SkillCall) -> SkillResult:
         """The user pushes FRIEND to the other station; the robot knows it moved."""
@@ -374,8 +441,7 @@ class LibrarySkills(SecondShelf):
             The holder's hand-camera percept (the region nearest the anchor), or
             None if the hand camera does not see it.
         """
-        pose = ctx.world.pose_belief()
-        above = to_robot_frame((*holder[:2], holder[2] + 0.3), pose)
+        above = self._within_reach(ctx, (*holder[:2], holder[2] + 0.3))
         raw = hand_look(ctx, "holder", _point(above))
         if not raw:
             return None
@@ -449,14 +515,13 @@ class LibrarySkills(SecondShelf):
         self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray
     ) -> list[tuple[np.ndarray, worlds.Percept]]:
         """Return the book top faces seen from above a point, with their percepts."""
+        local = self._within_reach(ctx, point)
         pose = ctx.world.pose_belief()
-        local = to_robot_frame(point, pose)
         raw = hand_look(ctx, "book", _point(local))
         return [(to_world_frame(p.position, pose), p) for p in raw]
 
     def _grasp(self, ctx: SkillContext, book: str, top: np.ndarray) -> SkillResult:
-        pose = ctx.world.pose_belief()
-        point = to_robot_frame((*top[:2], top[2] - self.config.grasp_depth), pose)
+        point = self._within_reach(ctx, (*top[:2], top[2] - self.config.grasp_depth))
         result = ctx.world.apply(worlds.Grasp(_point(point)))
         if not result.success:
             return SkillResult(False, result.message or f"{book} was not grasped")
@@ -468,8 +533,7 @@ class LibrarySkills(SecondShelf):
     ) -> SkillResult:
         if book not in ctx.held:
             return SkillResult(False, f"the robot is not holding {book}")
-        pose = ctx.world.pose_belief()
-        local = to_robot_frame(spot, pose)
+        local = self._within_reach(ctx, spot)
         result = ctx.world.apply(worlds.Place(_point(local)))
         if not result.success:
             return SkillResult(False, result.message or f"{book} was not put down")
@@ -497,6 +561,18 @@ def _command(ctx: SkillContext, command: worlds.Command) -> SkillResult:
     return SkillResult(True, result.message)
 
 
-def skill_set() -> SkillSet:
-    """Return a fresh library skill set (its state starts clean every run)."""
-    return LibrarySkills().skill_set()
+def _friend() -> worlds.RobotConfig:
+    """Return FRIEND's spec as the library's world publishes it."""
+    from worlds.library import LibraryWorld  # loads the simulator: only here
+
+    return LibraryWorld.default_robot()
+
+
+def skill_set(robot: worlds.RobotConfig | None = None) -> SkillSet:
+    """Return a fresh library skill set (its state starts clean every run).
+
+    Args:
+        robot: The spec the world publishes of its robot (the arm's reach);
+            None: FRIEND's.
+    """
+    return LibrarySkills(robot=robot).skill_set()
