@@ -20,10 +20,10 @@ import numpy as np
 import anchoring
 from anchoring.accuracy import AccuracyRequirement
 from executor.core.outcome import GONE
-from executor.resolution.absence import GONE_LOOKS
 from executor.resolution.accuracy import LEVEL
 from executor.scenarios.library.config import LibraryConfig, needs
 from executor.scenarios.library.relation import HolderRelation
+from executor.scenarios.library.row_search import along_row, search_row
 from executor.scenarios.library.shelves import (
     CartLayout,
     end_shift,
@@ -31,6 +31,7 @@ from executor.scenarios.library.shelves import (
     on_level,
     row_count,
     row_end,
+    row_length,
     row_middle,
 )
 from executor.skills import SkillCall, SkillContext, SkillResult, position_of
@@ -231,37 +232,36 @@ class SecondShelf:
 
         Returns the faces at the second shelf's level, depth and length, how
         many overviews were taken and whether one showed a face near the level
-        (within ``GONE_LEVEL``). Once books stand there (``done``), overviews
-        that show none are no evidence that they are gone while a book in view
-        may be missed in each: more are taken, spread along the row within
-        ``hand_view`` of ``view``, up to :data:`GONE_LOOKS` in all; one that
-        shows the row ends the search.
+        (within ``GONE_LEVEL``). Once books stand there (``done``), the
+        overviews are a row search (:func:`search_row`): above ``view``, then
+        spread along the row within ``hand_view`` of it, until one shows a
+        face there, up to :data:`GONE_LOOKS` in all. Before, one overview.
         """
         axis = self.state.layout.axis if self.state.layout is not None else normal
-        points = [view]
         near = False
-        taken = 0
-        while taken < len(points):
-            point = points[taken]
-            taken += 1
+
+        def overview(point: np.ndarray) -> list[np.ndarray]:
+            nonlocal near
             seen = self._look(ctx, (*point, level + self.config.overview_height))
-            placed = [
+            near |= bool(on_level(seen, level, GONE_LEVEL))
+            return [
                 p
                 for p in seen
                 if abs(p[2] - level) < self.config.level_tolerance
                 and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
                 and abs(float((p[:2] - middle) @ axis)) < self.config.shelf_length
             ]
-            if placed or not done:
-                return placed, taken, True
-            near |= bool(on_level(seen, level, GONE_LEVEL))
-            if taken == 1:
-                reach = 0.5 * self.config.hand_view
-                points += [
-                    view + t * reach * axis
-                    for t in np.linspace(-1.0, 1.0, GONE_LOOKS - 1)
-                ]
-        return [], taken, near
+
+        def shows_row(looks: list[list[np.ndarray]]) -> bool:
+            return bool(looks[-1]) or not done
+
+        def spread(_: list[list[np.ndarray]], left: int) -> list[np.ndarray]:
+            return along_row(view, axis, 0.5 * self.config.hand_view, left)
+
+        search = search_row(overview, [view], spread, shows_row)
+        if search.found:
+            return search.last, search.taken, True
+        return [], search.taken, near
 
     def _second_row(
         self, ctx: SkillContext, cart: np.ndarray, layout: CartLayout
@@ -360,50 +360,78 @@ class SecondShelf:
         ``middle`` is the row's middle (:func:`row_middle`, from where its last
         book stands). The books put there earlier were out of the robot's sight since (a
         person may have moved one, or taken it away), so the claim that they all
-        stand on the second shelf rests on this last look at the row (two
-        hand-camera overviews), not on each book's own check look.
+        stand on the second shelf rests on this last look at the row (a row
+        search of hand-camera overviews, :func:`search_row`), not on each
+        book's own check look. Books not seen are said gone only once the
+        search spent its budget and no face near the level lay off it.
         """
-        off: list[np.ndarray] = []  # faces near the shelf's level, off it
+        # Faces near the shelf's level off it, or at its level beyond its
+        # depth (the row placed from a cart anchor off by decimetres): a book
+        # may stand there, so none is said gone.
+        off: list[np.ndarray] = []
 
         def overview(along: float) -> list[np.ndarray]:
             """The second shelf's faces seen from above the row, ``along`` it."""
             centre = middle + along * layout.axis
             seen = self._look(ctx, (*centre, level + self.config.overview_height))
-            off.extend(
-                p
-                for p in seen
-                if self.config.level_tolerance <= abs(p[2] - level) < GONE_LEVEL
-            )
-            return [
-                p
-                for p in seen
+            on: list[np.ndarray] = []
+            for p in seen:
+                at_level = abs(p[2] - level) < self.config.level_tolerance
                 # At the second shelf's level and depth, not along it: a cart
                 # predicted off by centimetres (accuracy mode) shifts its ends.
-                if abs(p[2] - level) < self.config.level_tolerance
-                and abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
-            ]
+                deep = abs(float((p[:2] - middle) @ normal)) < self.config.shelf_depth
+                if at_level and deep:
+                    on.append(p)
+                elif abs(p[2] - level) < GONE_LEVEL:
+                    off.append(p)
+            return on
 
         # Two overviews, above each half of the row: one, above its middle,
-        # may cut off a full row's end books.
+        # may cut off a full row's end books. An end book may be cut off by
+        # both views' borders: one more overview above each end of the row
+        # seen, and the books counted again over all. Then more, spread along
+        # the row, until every book put there is seen (:func:`search_row`).
         spacing = self._shelf2_spacing(layout)
         quarter = 0.25 * layout.books * spacing
-        looks = [overview(-quarter), overview(quarter)]
         put = self.state.on_second_shelf
+        # The books are counted once both overviews of a pair are taken (the
+        # halves', the ends'): the looks after a pair's first are listed here.
+        pending = {1}
+        ends_taken = False
+
+        def every_book(looks: list[list[np.ndarray]]) -> bool:
+            if len(looks) in pending:
+                return False
+            return self._books_seen(looks, layout.axis) >= put
+
+        def more(looks: list[list[np.ndarray]], left: int) -> list[float]:
+            nonlocal ends_taken
+            faces = [p for look in looks for p in look]
+            if not ends_taken and faces:
+                ends_taken = True
+                pending.add(len(looks) + 1)
+                along = [float((p[:2] - middle) @ layout.axis) for p in faces]
+                return [min(along), max(along)]
+            ends_taken = True
+            return [float(t) * 2.0 * quarter for t in np.linspace(-1.0, 1.0, left)]
+
+        search = search_row(overview, [-quarter, quarter], more, every_book)
+        looks = [list(look) for look in search.looks]
         seen = self._books_seen(looks, layout.axis)
-        faces = [p for look in looks for p in look]
-        if seen < put and faces:
-            # An end book may be cut off by both views' borders: one more
-            # overview above each end of the row seen, and the books counted
-            # again over all four.
-            along = [float((p[:2] - middle) @ layout.axis) for p in faces]
-            looks += [overview(min(along)), overview(max(along))]
-            seen = self._books_seen(looks, layout.axis)
         if seen < put:
             why = (
                 f"the hand camera's overviews of the second shelf show {seen} "
                 f"of the {put} books put there"
             )
-            if not off:
+            if seen >= 2 and row_length(looks, layout.axis) >= (put - 1.5) * spacing:
+                # Books seen at both ends of a row as long as every book put
+                # there makes: those not seen stand between them, their top
+                # faces merged with a neighbour's or missed in every image.
+                why += (
+                    ": the books seen stretch over the whole row, and the others "
+                    "may stand between them unseen"
+                )
+            elif not off and search.spent:
                 # Every face near the shelf's level is on it: the others are not.
                 names = ", ".join(self.state.put)
                 why += (

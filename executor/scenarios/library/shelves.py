@@ -249,6 +249,28 @@ def row_count(looks: list[list[np.ndarray]], axis: np.ndarray) -> int:
     )
 
 
+def row_length(looks: list[list[np.ndarray]], axis: np.ndarray) -> float:
+    """Return the longest stretch along a row (m) that one look shows books over.
+
+    From the first face to the last along ``axis``, in the look that shows the
+    longest (two looks see a row with different biases, so their faces are not
+    put together).
+
+    >>> axis = np.array([1.0, 0.0])
+    >>> a = [np.array([x, 0.0, 1.0]) for x in (0.0, 0.07)]
+    >>> round(row_length([a, a[:1], []], axis), 3)
+    0.07
+    """
+    return max(
+        (
+            float(np.ptp([float(p[:2] @ axis) for p in faces]))
+            for faces in looks
+            if faces
+        ),
+        default=0.0,
+    )
+
+
 def row_middle(
     last: np.ndarray, middle: np.ndarray, axis: np.ndarray, put: int, spacing: float
 ) -> np.ndarray:

@@ -39,10 +39,10 @@ import worlds
 from executor.configuration import AnchoringConfig
 from executor.core.outcome import GONE
 from executor.percepts import to_robot_frame, to_world_frame
-from executor.resolution.absence import GONE_LOOKS
 from executor.scenarios.library.config import NEEDS, LibraryConfig, needs
 from executor.scenarios.library.reach import parking
 from executor.scenarios.library.relation import HolderRelation
+from executor.scenarios.library.row_search import along_row, search_row
 from executor.scenarios.library.second_shelf import (
     GONE_LEVEL,
     LibraryState,
@@ -299,41 +299,52 @@ class LibrarySkills(SecondShelf):
         first look measured, before any book was taken (that look measured no
         book of the row: the layout is fitted again from this one).
 
-        Overviews that show nothing near the level are no evidence that the
-        books are gone while a book in view may be missed in each: more are
-        taken, spread along the row, up to :data:`GONE_LOOKS` in all (a book
-        missed with probability 0.5 in each image is missed in all of them
-        about twice in 10 000); one that shows the row ends the search.
+        The overviews are a row search (:func:`search_row`): above the row's
+        centre and its two ends (the last books stand there), then spread
+        along the row, until one shows the row, up to :data:`GONE_LOOKS` in
+        all. Before the first look measured the row there is no row to search
+        along: one overview.
         """
         layout = self.state.layout
-        looks = [centre]
+        first = [centre]
         if layout is not None:
             # The last books stand at the row's ends: look there if not in view.
             half = 0.5 * (layout.books - 1) * layout.spacing * layout.axis
-            looks += [centre + half, centre - half]
+            first += [centre + half, centre - half]
         near = False  # a face near the row's height or above it, off its level
         tolerance = self.config.level_tolerance
-        taken = 0
-        while taken < len(looks):
-            point = looks[taken]
-            taken += 1
+
+        def overview(point: np.ndarray) -> list[np.ndarray]:
+            nonlocal near
             seen = self._look(ctx, (*point, top + self.config.overview_height))
-            row = on_level(seen, None if layout is None else layout.top, tolerance)
-            if row:
-                return row, taken, True, False
+            if layout is not None:
+                near |= any(float(p[2]) > top - GONE_LEVEL for p in seen)
+            return seen
+
+        def above(seen: list[np.ndarray]) -> list[np.ndarray]:
+            """The faces above the measured level, before any book is taken."""
+            if layout is None or self.state.taken > 0:
+                return []
+            return [p for p in seen if float(p[2]) >= layout.top + tolerance]
+
+        def shows_row(looks: list[list[np.ndarray]]) -> bool:
+            level = None if layout is None else layout.top
+            return bool(on_level(looks[-1], level, tolerance) or above(looks[-1]))
+
+        def spread(_: list[list[np.ndarray]], left: int) -> list[np.ndarray]:
             if layout is None:
-                continue
-            above = [p for p in seen if float(p[2]) >= layout.top + tolerance]
-            if above and self.state.taken == 0:
-                return on_level(above, None, tolerance), taken, True, True
-            near |= any(float(p[2]) > top - GONE_LEVEL for p in seen)
-            if taken == len(looks) and not near and len(looks) < GONE_LOOKS:
-                reach = max(0.5 * (layout.books - 1) * layout.spacing, layout.spacing)
-                looks += [
-                    centre + t * reach * layout.axis
-                    for t in np.linspace(-1.0, 1.0, GONE_LOOKS - len(looks))
-                ]
-        return [], taken, near, False
+                return []
+            reach = max(0.5 * (layout.books - 1) * layout.spacing, layout.spacing)
+            return along_row(centre, layout.axis, reach, left)
+
+        search = search_row(overview, first, spread, shows_row)
+        if not search.found:
+            return [], search.taken, near, False
+        seen = search.last
+        row = on_level(seen, None if layout is None else layout.top, tolerance)
+        if row:
+            return row, search.taken, True, False
+        return on_level(above(seen), None, tolerance), search.taken, True, True
 
     def _fit_layout(
         self,

@@ -152,12 +152,15 @@ def _split(books: list[np.ndarray]) -> list[np.ndarray]:
     ]
 
 
-@pytest.mark.parametrize(("standing", "done", "looks"), [(20, True, 2), (19, False, 4)])
+@pytest.mark.parametrize(
+    ("standing", "done", "looks"), [(20, True, 2), (19, False, GONE_LOOKS)]
+)
 def test_the_row_s_last_look_counts_books_not_their_split_faces(
     standing: int, done: bool, looks: int
 ) -> None:
     # Each overview sees the whole row; one short, two more overviews above
-    # the ends of the row seen count it again.
+    # the ends of the row seen count it again, then more along the row until
+    # the search's budget is spent.
     books = row(20)[:standing]  # the row's last book fell off its end, or not
     skills = ScriptedCamera(_split(books), view=0.8)
     skills.state.on_second_shelf = 20
@@ -232,7 +235,7 @@ def test_faces_above_the_level_once_books_are_taken_are_no_evidence_of_absence()
     )
     skills.state.taken = 3
     found, looks, near, refit = skills._first_row(None, np.zeros(2), TOP - 0.2)  # type: ignore[arg-type]
-    assert (found, looks, near, refit) == ([], 3, True, False)
+    assert (found, looks, near, refit) == ([], GONE_LOOKS, True, False)
 
 
 def test_the_second_shelf_s_row_end_is_said_gone_only_after_gone_looks_overviews() -> (
@@ -260,3 +263,32 @@ def test_an_overview_beside_the_row_end_that_shows_a_book_ends_the_search() -> N
         None, np.zeros(2), np.zeros(2), normal, TOP, 1
     )  # type: ignore[arg-type]
     assert len(found) == 1 and 1 < looks <= GONE_LOOKS and near
+
+
+def _last_look(books: list[np.ndarray], put: int, view: float) -> tuple[str, int]:
+    """Return the second shelf row's last look's message and how many overviews."""
+    skills = ScriptedCamera(books, view=view)
+    skills.state.on_second_shelf = put
+    skills.state.put = [f"book{i + 1}" for i in range(put)]
+    layout = CartLayout(np.zeros(2), np.array([1.0, 0.0]), SPACING, put, TOP)
+    normal = np.array([0.0, 1.0])
+    out = skills._row_done(None, np.zeros(2), normal, layout, TOP, SkillResult(True))  # type: ignore[arg-type]
+    assert not out.success
+    return out.message, len(skills.looks)
+
+
+def test_the_row_s_last_look_says_books_gone_only_after_gone_looks_overviews() -> None:
+    # No book of three in any overview: the two first, then more along the
+    # row, GONE_LOOKS in all, as the first shelf's and the row end's searches.
+    message, looks = _last_look([], 3, VIEW)
+    assert looks == GONE_LOOKS
+    assert "in 12 hand-camera overviews, 3 of book1, book2, book3 not seen" in message
+
+
+def test_a_book_unseen_between_the_row_s_seen_ends_is_not_said_gone() -> None:
+    # The middle book of three is never segmented apart from its neighbours:
+    # the books seen stretch over the whole row, so it may stand between them.
+    books = row(3)
+    message, looks = _last_look([books[0], books[2]], 3, VIEW)
+    assert looks == GONE_LOOKS
+    assert "stretch over the whole row" in message and "gone" not in message
