@@ -31,12 +31,17 @@ from executor.scenarios.library.shelves import (
     on_level,
     row_count,
     row_end,
-    row_length,
+    row_gap,
     row_middle,
 )
 from executor.skills import SkillCall, SkillContext, SkillResult, position_of
 
 __all__ = ["GONE_LEVEL", "LibraryState", "SecondShelf", "planar_cov"]
+
+#: A gap between neighbouring books seen on the second shelf this many
+#: spacings wide may hold a book the overviews did not tell apart: a merged
+#: pair's face lies 1.5 spacings from its neighbours, a missing book leaves 2.
+GAP = 1.25
 
 #: A hand-camera face within this height (m) of a shelf's level, though off the
 #: level's tolerance, may be a book there: no overview showing one says a book
@@ -423,13 +428,14 @@ class SecondShelf:
                 f"the hand camera's overviews of the second shelf show {seen} "
                 f"of the {put} books put there"
             )
-            if seen >= 2 and row_length(looks, layout.axis) >= (put - 1.5) * spacing:
-                # Books seen at both ends of a row as long as every book put
-                # there makes: those not seen stand between them, their top
-                # faces merged with a neighbour's or missed in every image.
+            if row_gap(looks, layout.axis) >= GAP * spacing:
+                # A gap between two books seen, wider than the spacing they
+                # were put at: a book there may be seen merged with a
+                # neighbour (one face between the two books' places) or
+                # missed in every image, so none is said gone.
                 why += (
-                    ": the books seen stretch over the whole row, and the others "
-                    "may stand between them unseen"
+                    ": the overviews show a gap between books of the row, where "
+                    "one may stand unseen"
                 )
             elif not off and search.spent:
                 # Every face near the shelf's level is on it: the others are not.

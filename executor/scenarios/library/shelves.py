@@ -249,26 +249,26 @@ def row_count(looks: list[list[np.ndarray]], axis: np.ndarray) -> int:
     )
 
 
-def row_length(looks: list[list[np.ndarray]], axis: np.ndarray) -> float:
-    """Return the longest stretch along a row (m) that one look shows books over.
+def row_gap(looks: list[list[np.ndarray]], axis: np.ndarray) -> float:
+    """Return the widest gap (m) between neighbouring books one look shows along a row.
 
-    From the first face to the last along ``axis``, in the look that shows the
-    longest (two looks see a row with different biases, so their faces are not
-    put together).
+    Each look's faces are grouped into books along ``axis`` (faces closer than
+    ``_SAME_BOOK`` are one book's); the gap is the largest distance between
+    two neighbours in any one look (two looks see a row with different
+    biases, so their faces are not put together). 0 when no look shows two
+    books.
 
     >>> axis = np.array([1.0, 0.0])
-    >>> a = [np.array([x, 0.0, 1.0]) for x in (0.0, 0.07)]
-    >>> round(row_length([a, a[:1], []], axis), 3)
+    >>> a = [np.array([x, 0.0, 1.0]) for x in (0.0, 0.035, 0.105)]
+    >>> round(row_gap([a, a[:1], []], axis), 3)
     0.07
     """
-    return max(
-        (
-            float(np.ptp([float(p[:2] @ axis) for p in faces]))
-            for faces in looks
-            if faces
-        ),
-        default=0.0,
-    )
+    gaps = [
+        float(np.max(np.diff(books)))
+        for books in (_books_along([float(p[:2] @ axis) for p in f]) for f in looks)
+        if len(books) >= 2
+    ]
+    return max(gaps, default=0.0)
 
 
 def row_middle(

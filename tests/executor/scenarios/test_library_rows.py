@@ -285,10 +285,13 @@ def test_the_row_s_last_look_says_books_gone_only_after_gone_looks_overviews() -
     assert "in 12 hand-camera overviews, 3 of book1, book2, book3 not seen" in message
 
 
-def test_a_book_unseen_between_the_row_s_seen_ends_is_not_said_gone() -> None:
-    # The middle book of three is never segmented apart from its neighbours:
-    # the books seen stretch over the whole row, so it may stand between them.
-    books = row(3)
-    message, looks = _last_look([books[0], books[2]], 3, VIEW)
+@pytest.mark.parametrize("merged", [False, True])
+def test_a_book_unseen_between_books_seen_is_not_said_gone(merged: bool) -> None:
+    # The middle book of five is missed in every overview, or its top face is
+    # merged with a neighbour's (one face between their places): the gap
+    # between the books seen may hold it.
+    books = row(5)
+    middle = [0.5 * (books[1] + books[2])] if merged else [books[1]]
+    message, looks = _last_look([books[0], *middle, books[3], books[4]], 5, VIEW)
     assert looks == GONE_LOOKS
-    assert "stretch over the whole row" in message and "gone" not in message
+    assert "a gap between books of the row" in message and "gone" not in message
