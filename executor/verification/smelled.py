@@ -15,7 +15,11 @@ place's, since the nose was driven to that estimate. When the sensor stood
 :data:`~executor.resolution.places.SAME_PLACE` or more from where the
 candidate's anchor placed it as the readings were taken, and still within the
 uncertainty of that place, the anchor may have gone onto the look-alike after
-the approach: what was read is the object at the sensor, whichever it is.
+the approach: what was read is the object at the sensor, whichever it is. A
+candidate singled out by the others' readings whose own readings decided
+nothing was not chosen by what the nose read where it stood (off the cup,
+between the two, it reads a mixture): its place is where its anchor placed it
+as it was sensed.
 
 :func:`smelled_object` takes no image when nothing is in doubt (every
 look-alike is known to stand beyond that uncertainty of the place, and the
@@ -121,10 +125,10 @@ def smelled_object(
             them again.
     """
     atom = f"{sub.predicate} {chosen}"
-    where = place_read(log, atom)
+    anchored = log.places.get(atom)
+    where = place_read(log, atom) if _readings_chose(port, symbol, atom) else anchored
     if where is None:
         return percept
-    anchored = log.places.get(atom)
     # The anchor went elsewhere after the approach, and the place read is within
     # the uncertainty of where it went: it may be on the object read, or on the
     # look-alike beside it.
@@ -157,6 +161,25 @@ def smelled_object(
         f"{symbol}: {chosen} was sensed at ({where[0]:.2f}, {where[1]:.2f}), and "
         f"{len(there)} objects lie within the uncertainty of that place in "
         f"{LOOKS} images turned toward it: which one was sensed is not known"
+    )
+
+
+def _readings_chose(port: PhasePort, symbol: str, atom: str) -> bool:
+    """Return True if ``atom``'s own readings chose its candidate.
+
+    They did when they sensed it to hold, or when the candidates' readings
+    were compared. A candidate singled out by the others' readings (the
+    ``oneof``) whose own readings decided nothing was not chosen by what the
+    nose read where it stood: standing off the cup, between the two, the nose
+    reads a mixture, and the object nearest that place may be the look-alike
+    the others' readings excluded. Its place is then where its anchor placed
+    it as it was sensed.
+    """
+    verification = port.state.verification
+    predicate = atom.split(" ", 1)[0]
+    return (
+        port.state.observations.get(atom) is True
+        or f"{predicate} {symbol}" in verification.compared
     )
 
 

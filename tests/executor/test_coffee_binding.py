@@ -198,3 +198,12 @@ def test_the_cup_chosen_is_looked_for_where_it_stands() -> None:
     # toward it and failed, saying nothing was seen where it was sensed.
     row = _run(9266, noise_scale=2.0, miss=0.3)
     assert row["outcome"] == "true_success", row
+
+
+def test_a_cup_singled_out_whose_readings_decided_nothing_is_bound_at_its_anchor() -> None:
+    # Noise x2, misses: the chocolate read "not coffee"; sent to the coffee's
+    # estimate from afar, the nose stood between the cups, 0.25 m off the
+    # coffee, and its readings there decided nothing. The chocolate, the one
+    # object the camera placed near where the nose stood, was bound and grasped.
+    row = _run(14160, noise_scale=2.0, miss=0.3)
+    assert row["outcome"] == "true_success", row
