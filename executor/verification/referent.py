@@ -11,7 +11,7 @@ then anchored to it (:func:`bind_chosen`).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,6 +77,11 @@ def ground_unique(
     held but whose place was not sure (a look-alike beside it): it may be the
     referent as well, and the comparison must choose one of those placed.
 
+    Two that hold and are not told apart may be one object seen twice
+    (:func:`_one_object`), or, with more candidates than the world model has
+    objects of the class, every object seen once or more (:func:`_pooled`:
+    the objects' pooled readings compared).
+
     One left undecided must trail the one that holds by the margin (a unit
     with a bias of its own reads both cups alike), else the two are not told
     apart.
@@ -106,6 +111,10 @@ def ground_unique(
             )
         except ResolutionError:
             one = _one_object(port, symbol, predicate, held, smelled, log, margin)
+            if one is None:
+                seen = [Smelled(n, xy(p), True, p) for n, p in held] + list(smelled)
+                placed = {n for n, _ in held}
+                one = _pooled(port, symbol, predicate, seen, placed, log, margin)
             if one is None:
                 raise
             name = one
@@ -181,6 +190,55 @@ def _one_object(
     return chosen
 
 
+def _pooled(
+    port: PhasePort,
+    symbol: str,
+    predicate: str,
+    everyone: Sequence[Smelled],
+    placed: set[str],
+    log: ReadingLog,
+    margin: float,
+) -> str | None:
+    """Return the candidate sensed to hold whose object's pooled readings beat the others'.
+
+    More candidates than the world model has objects of the class, none
+    smelling of nothing there, are those objects seen twice or more only when
+    they fall into as many groups apart (:func:`_seen_twice`). Each group is
+    then one object, its readings pooled; the group whose mean log-odds beats
+    every other's by the margin is the referent, and the best-reading
+    candidate of it placed where it was sensed (in ``placed``) is returned, the
+    atom counted compared, so reported inferred. None when the readings do
+    not allow it.
+    """
+    known = known_objects(port, symbol)
+    atoms = {s.name: f"{predicate} {s.name}" for s in everyone}
+    if len(everyone) <= len(known) or any(log.vacant(a) for a in atoms.values()):
+        return None
+    groups = _seen_twice(everyone, len(known))
+    if groups is None:
+        return None
+    named = {"+".join(s.name for s in g): g for g in groups}
+    result = compare(_pooled_degrees(named, atoms, log), margin)
+    group = [] if result.chosen is None else named[result.chosen]
+    means = {
+        s.name: mean_log_odds(log.degrees.get(atoms[s.name], []))
+        for s in group
+        if s.name in placed
+    }
+    port.trace.emit(
+        "hypothesis",
+        port.time,
+        symbol=symbol,
+        one_object=list(named),
+        compared={c: round(m, 4) for c, m in result.means.items()},
+        chosen=result.chosen,
+    )
+    if not means:
+        return None
+    port.state.verification.compared.add(f"{predicate} {symbol}")
+    return max(means, key=lambda n: (means[n], n))
+
+
 def _undecided_trail(
     port: PhasePort,
     symbol: str,
@@ -250,40 +308,110 @@ def single_out(
     inferred by elimination, else the one whose mean degree beats every other's
     by the grounding's margin is inferred by comparison.
 
+    More candidates than the world model has objects of the class are those
+    objects seen twice or more (a noisy camera places one cup 0.15 to 0.27 m
+    apart from two viewpoints) only when they fall into exactly as many
+    groups, the candidates of a group each within the others' places'
+    uncertainty and every two of different groups beyond it
+    (:func:`_seen_twice`): each group is then one object, its readings
+    pooled, and elimination or comparison singles out a group; it is bound
+    to a percept where one of its candidates was sensed (the latest first).
+
     Raises:
         ResolutionError: ``reason``, and what the comparison found, if neither.
     """
     category = port.resolver.category_of(symbol)
     known = known_objects(port, symbol)
     atoms = {s.name: f"{predicate} {s.name}" for s in smelled}
-    if len(smelled) < 2 or len(smelled) != len(known):
+    if len(smelled) < 2 or len(smelled) < len(known):
         raise ResolutionError(reason)
     if any(log.vacant(a) for a in atoms.values()):
         raise ResolutionError(f"{reason}; one smells of nothing there")
-    if any(
-        consistent(a.seen, b.seen) for i, a in enumerate(smelled) for b in smelled[i + 1 :]
-    ):
-        raise ResolutionError(
-            f"{reason}; two of them lie within their places' uncertainty of each "
-            "other: one object seen twice, maybe, and another not found"
+    if len(smelled) == len(known):
+        if any(
+            consistent(a.seen, b.seen)
+            for i, a in enumerate(smelled)
+            for b in smelled[i + 1 :]
+        ):
+            raise ResolutionError(
+                f"{reason}; two of them lie within their places' uncertainty of "
+                "each other: one object seen twice, maybe, and another not found"
+            )
+        groups = {s.name: [s] for s in smelled}
+    else:
+        seen_twice = _seen_twice(smelled, len(known))
+        if seen_twice is None:
+            raise ResolutionError(reason)
+        groups = {"+".join(s.name for s in g): g for g in seen_twice}
+        port.trace.emit(
+            "hypothesis", port.time, symbol=symbol, one_object=list(groups)
         )
-    open_ = [s for s in smelled if s.verdict is None]
+    verdicts = {n: {s.verdict for s in g} for n, g in groups.items()}
+    open_ = [n for n, v in verdicts.items() if v == {None}]
     margin = margin_of(port.table, predicate, category)
-    if len(open_) == 1 and all(s.verdict is False for s in smelled if s not in open_):
+    if len(open_) == 1 and all(v == {False} for n, v in verdicts.items() if n != open_[0]):
         chosen = open_[0]
     elif margin is not None:
-        degrees = {n: log.degrees.get(a, []) for n, a in atoms.items()}
-        name = decide_by_comparison(port, symbol, predicate, degrees, margin, reason)
-        chosen = next(s for s in smelled if s.name == name)
+        degrees = _pooled_degrees(groups, atoms, log)
+        chosen = decide_by_comparison(port, symbol, predicate, degrees, margin, reason)
     else:
         raise ResolutionError(reason)
-    percept = percept_at(port, chosen.name, chosen.place)
-    if percept is None:
-        raise ResolutionError(f"{reason}; nothing seen where {chosen.name} was sensed")
-    if rivals(port, chosen.name, percept, chosen.seen):
-        raise ResolutionError(
-            f"{reason}; another object seen may be the one where {chosen.name} "
-            "was sensed (a look-alike beside it)"
-        )
+    percept = _placed_percept(port, groups[chosen], reason)
     port.state.verification.inferred.add(f"{predicate} {symbol}")
     return percept
+
+
+def _pooled_degrees(
+    groups: Mapping[str, Sequence[Smelled]], atoms: Mapping[str, str], log: ReadingLog
+) -> dict[str, list[float]]:
+    """Return each group's evidence degrees: those of all its candidates' readings."""
+    return {
+        n: [d for s in g for d in log.degrees.get(atoms[s.name], [])]
+        for n, g in groups.items()
+    }
+
+
+def _seen_twice(smelled: Sequence[Smelled], count: int) -> list[list[Smelled]] | None:
+    """Return the candidates as ``count`` objects, each seen once or more; None if not.
+
+    Two candidates are of one object when each lies within the other's
+    place's uncertainty (:func:`~executor.verification.search.consistent`).
+    The groups are the candidates linked so; they stand for objects only
+    when there are ``count`` of them, every two candidates of a group are so
+    linked, and none of another group is.
+    """
+    groups: list[list[Smelled]] = []
+    for one in smelled:
+        linked = [g for g in groups if any(consistent(one.seen, s.seen) for s in g)]
+        merged = [one] + [s for g in linked for s in g]
+        groups = [g for g in groups if not any(g is h for h in linked)] + [merged]
+    if len(groups) != count:
+        return None
+    for group in groups:
+        if not all(consistent(a.seen, b.seen) for a in group for b in group if a is not b):
+            return None
+    return groups
+
+
+def _placed_percept(
+    port: PhasePort, group: Sequence[Smelled], reason: str
+) -> anchoring.Percept:
+    """Return the percept of the object where one of ``group`` was sensed, latest first.
+
+    Raises:
+        ResolutionError: If nothing is seen where any was sensed, or another
+            object seen may be the one there (a look-alike beside it).
+    """
+    why = ""
+    for chosen in reversed(group):
+        percept = percept_at(port, chosen.name, chosen.place)
+        if percept is None:
+            why = f"{reason}; nothing seen where {chosen.name} was sensed"
+        elif rivals(port, chosen.name, percept, chosen.seen):
+            why = (
+                f"{reason}; another object seen may be the one where {chosen.name} "
+                "was sensed (a look-alike beside it)"
+            )
+        else:
+            return percept
+    raise ResolutionError(why)

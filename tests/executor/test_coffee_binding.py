@@ -207,3 +207,24 @@ def test_a_cup_singled_out_whose_readings_decided_nothing_is_bound_at_its_anchor
     # object the camera placed near where the nose stood, was bound and grasped.
     row = _run(14160, noise_scale=2.0, miss=0.3)
     assert row["outcome"] == "true_success", row
+
+
+def test_more_candidates_than_cups_in_as_many_groups_are_the_cups_seen_twice() -> None:
+    # Noise x2, misses: the coffee cup, placed 0.18 m apart from two
+    # viewpoints, was two candidates, and with the chocolate every one of the
+    # three read "not coffee" (the unit's bias): three candidates for two
+    # cups ended the run. Two groups, each within its places' uncertainty and
+    # apart from the other, are the two cups; their pooled readings compared,
+    # the coffee is inferred and grasped.
+    row = _run(14067, noise_scale=2.0, miss=0.3)
+    assert row["outcome"] == "true_success", row
+
+
+def test_two_cups_each_seen_twice_are_compared_on_their_pooled_readings() -> None:
+    # Noise x2, misses: the coffee cup was two candidates that read "coffee"
+    # (mean log-odds 2.83 and 4.39), the chocolate one that did not (-1.02);
+    # the first coffee candidate did not beat the chocolate by the
+    # margin on its own, and the run failed. The two groups apart are the two
+    # cups; the coffee's pooled readings beat the chocolate's by the margin.
+    row = _run(14084, noise_scale=2.0, miss=0.3)
+    assert row["outcome"] == "true_success", row
