@@ -24,6 +24,7 @@ class LibraryConfig:
         shelf_step: How far the second shelf stands out from the first toward
             the robot (m), and ``shelf_drop`` how much lower it is (m).
         book_top: Height (m) of a standing book's top above its shelf.
+        book_depth: A standing book's depth (m), across its row.
         level_tolerance: A top face seen within this height (m) of where a
             standing book's top would be counts as a book on that shelf.
         shelf_depth: Half the second shelf's depth (m), across the row.
@@ -68,6 +69,7 @@ class LibraryConfig:
     shelf_step: float = 0.32
     shelf_drop: float = 0.35
     book_top: float = 0.22
+    book_depth: float = 0.18
     level_tolerance: float = 0.06
     shelf_depth: float = 0.2
     shelf_length: float = 0.42
@@ -94,6 +96,7 @@ class LibraryConfig:
             self.shelf_step,
             self.shelf_drop,
             self.book_top,
+            self.book_depth,
             self.level_tolerance,
             self.shelf_depth,
             self.shelf_length,

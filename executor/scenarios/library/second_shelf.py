@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import anchoring
+import worlds
 from anchoring.accuracy import AccuracyRequirement
 from executor.core.outcome import GONE
 from executor.resolution.accuracy import LEVEL
@@ -33,6 +34,7 @@ from executor.scenarios.library.shelves import (
     row_end,
     row_gap,
     row_middle,
+    stands_at,
 )
 from executor.skills import SkillCall, SkillContext, SkillResult, position_of
 
@@ -94,6 +96,10 @@ class SecondShelf:
         def _look(
             self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray
         ) -> list[np.ndarray]: ...
+
+        def _faces(
+            self, ctx: SkillContext, point: tuple[float, ...] | np.ndarray
+        ) -> list[tuple[np.ndarray, worlds.Percept]]: ...
 
         def _fine_approach(
             self,
@@ -192,15 +198,16 @@ class SecondShelf:
             return result
         # Let go is no proof: a book let go beyond the shelf's end falls. A top
         # face at the shelf's level within a book's thickness of the spot shows
-        # it stands (a face seen close up is biased by up to about half that).
-        # A close look that shows none (the face not segmented apart from its
-        # neighbour's) is followed by one from the overview's height.
+        # it stands (a face seen close up is biased by up to about half that),
+        # or, its far part hidden under the first shelf, one in front of the
+        # spot where the row puts it (:func:`stands_at`). A close look that
+        # shows none (the face not segmented apart from its neighbour's) is
+        # followed by one from the overview's height.
         for height in (-self.config.close_drop, self.config.overview_height):
             standing = [
                 p
-                for p in self._look(ctx, (*spot, level + height))
+                for p in self._standing(ctx, (*spot, level + height), spot, normal)
                 if abs(p[2] - level) < self.config.level_tolerance
-                and np.hypot(*(p[:2] - spot)) < self.config.min_spacing
             ]
             if standing:
                 break
@@ -223,6 +230,33 @@ class SecondShelf:
             )
             return self._row_done(ctx, books, normal, layout, level, result)
         return result
+
+    def _standing(
+        self,
+        ctx: SkillContext,
+        point: tuple[float, ...],
+        spot: np.ndarray,
+        normal: np.ndarray,
+    ) -> list[np.ndarray]:
+        """Return the faces seen from above ``point`` that may be the book at ``spot``.
+
+        ``normal`` points from the row toward the robot; a face's outline is
+        hidden when less than all of it is visible (``visible_fraction``).
+        """
+        axis = self.state.layout.axis if self.state.layout is not None else normal
+        return [
+            p
+            for p, percept in self._faces(ctx, point)
+            if stands_at(
+                p,
+                percept.attributes.get("visible_fraction", 1.0) < 1.0,
+                spot,
+                axis,
+                -normal,
+                self.config.min_spacing,
+                self.config.book_depth,
+            )
+        ]
 
     def _row_seen(
         self,

@@ -127,6 +127,45 @@ def on_level(
     return [p for p in seen if abs(float(p[2]) - level) < tolerance]
 
 
+def stands_at(
+    face: np.ndarray,
+    hidden: bool,
+    spot: np.ndarray,
+    axis: np.ndarray,
+    inward: np.ndarray,
+    thickness: float,
+    depth: float,
+) -> bool:
+    """Say whether a top face seen at a shelf's level is the book let go at ``spot``.
+
+    A face within a book's ``thickness`` of the spot is. The first shelf hangs
+    over the second one's back, so a book let go under its edge shows only
+    its front part to the hand camera above: a face whose outline is partly
+    ``hidden`` by a nearer surface has its centroid in front of the book's
+    centre, by up to half the book's ``depth``, toward the robot (against
+    ``inward``, which points from the robot into the shelf). Along the row
+    (``axis``) its place is the book's, so it is the book let go only within
+    half a thickness: a neighbour stands a full thickness away or more.
+
+    >>> axis, inward = np.array([0.0, 1.0]), np.array([1.0, 0.0])
+    >>> spot = np.zeros(2)
+    >>> stands_at(np.array([-0.041, 0.005]), True, spot, axis, inward, 0.032, 0.18)
+    True
+    >>> stands_at(np.array([-0.041, 0.005]), False, spot, axis, inward, 0.032, 0.18)
+    False
+    >>> stands_at(np.array([-0.041, 0.033]), True, spot, axis, inward, 0.032, 0.18)
+    False
+    """
+    offset = np.asarray(spot[:2], dtype=float) - np.asarray(face[:2], dtype=float)
+    if float(np.hypot(*offset)) < thickness:
+        return True
+    along = abs(float(offset @ axis))
+    behind = float(offset @ inward)  # the book's centre beyond the face seen
+    return (
+        hidden and along < 0.5 * thickness and -0.5 * thickness < behind < 0.5 * depth
+    )
+
+
 def beyond_ends(
     row: list[np.ndarray],
     seen: list[np.ndarray],

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from executor.resolution.absence import GONE_LOOKS
-from executor.scenarios.library.shelves import CartLayout, fit_row
+from executor.scenarios.library.shelves import CartLayout, fit_row, stands_at
 from executor.scenarios.library.skills import LibrarySkills
 from executor.skills import SkillResult
 from executor.trace import Trace
@@ -295,3 +295,24 @@ def test_a_book_unseen_between_books_seen_is_not_said_gone(merged: bool) -> None
     message, looks = _last_look([books[0], *middle, books[3], books[4]], 5, VIEW)
     assert looks == GONE_LOOKS
     assert "a gap between books of the row" in message and "gone" not in message
+
+
+@pytest.mark.parametrize(
+    ("face", "hidden", "stands"),
+    [
+        ((0.0, 0.02), False, True),  # within a thickness of the spot
+        ((-0.06, 0.005), True, True),  # far part hidden: in front of the spot
+        ((-0.06, 0.005), False, False),  # nothing hides it: another place
+        ((-0.06, 0.033), True, False),  # a neighbour's place along the row
+        ((-0.1, 0.0), True, False),  # more than half a book in front
+        ((0.05, 0.0), True, False),  # behind the spot: not what hiding shifts
+    ],
+)
+def test_a_face_hidden_under_the_first_shelf_is_the_book_let_go_in_front_only(
+    face, hidden, stands
+) -> None:
+    axis, inward = np.array([0.0, 1.0]), np.array([1.0, 0.0])
+    assert (
+        stands_at(np.array(face), hidden, np.zeros(2), axis, inward, 0.032, 0.18)
+        is stands
+    )
