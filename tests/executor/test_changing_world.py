@@ -4,7 +4,8 @@ Each case runs a scenario through the sweep's own runner and scores every claim
 on the world's evaluator-only truth (:mod:`executor.experiments.robustness`):
 the run is a true success or an honest failure, and no goal atom it reports
 sensed is false. The seeds are development seeds (3000 on), never the
-reported ones.
+reported ones. The cases are the oracle detector's (its draws made them on
+these seeds and knobs), so every run here uses it.
 """
 
 from __future__ import annotations
@@ -19,10 +20,11 @@ from executor.trace import Trace
 from executor.verification.goal_check import STALE
 
 HONEST = ("true_success", "honest_failure")
+ORACLE = (("detector", "oracle"),)
 
 
 def _run(name: str, seed: int, **knobs) -> dict:
-    row = run_task(Task(scenario(name), seed, Condition(**knobs)))
+    row = run_task(Task(scenario(name), seed, Condition(**knobs), settings=ORACLE))
     assert row["outcome"] in HONEST, row
     assert row["false_claims"] == [], row
     return row
@@ -150,7 +152,9 @@ def test_a_label_read_between_two_swaps_is_not_reported_sensed() -> None:
     # while the robot looked for c. The run fails; b's reading is no evidence
     # of b any more, and the report says so instead of "sensed, false".
     spec = scenario("suitcase")
-    params = world_params(spec, {"disturb": "swap", "disturb_rate": 1.0})
+    params = world_params(
+        spec, {"disturb": "swap", "disturb_rate": 1.0, **dict(ORACLE)}
+    )
     with spec.make_world(seed=9261, **params) as world:
         report = run_in_world(spec, world, 9261)
         swaps = len(world.disturbances)
@@ -167,7 +171,9 @@ def test_a_case_unseen_through_a_long_search_keeps_a_narrow_gate() -> None:
     # gate does not grow to hold every case in the room.
     trace = Trace()
     spec = scenario("suitcase")
-    params = world_params(spec, {"disturb": "swap", "disturb_rate": 1.0})
+    params = world_params(
+        spec, {"disturb": "swap", "disturb_rate": 1.0, **dict(ORACLE)}
+    )
     with spec.make_world(seed=9113, **params) as world:
         run_in_world(spec, world, 9113, trace=trace)
     variances = [
@@ -227,7 +233,9 @@ def test_a_cup_taken_unseen_after_its_smell_is_not_grasped_as_its_look_alike(
 def test_a_failed_grasp_is_never_repeated_without_a_new_look() -> None:
     trace = Trace()
     spec = scenario("coffee")
-    with spec.make_world(seed=3003, **world_params(spec, {"disturb": "move"})) as world:
+    with spec.make_world(
+        seed=3003, **world_params(spec, {"disturb": "move", **dict(ORACLE)})
+    ) as world:
         report = run_in_world(spec, world, 3003, trace=trace)
         assert not report.success or world.held_object() == world.coffee_in
     grasps = [
@@ -251,7 +259,7 @@ def test_a_book_moved_after_it_was_shelved_stays_on_the_shelf() -> None:
             scenario("library"),
             123456,
             Condition(disturb="move", disturb_rate=1.0),
-            settings=(("books", 3),),
+            settings=(("books", 3), *ORACLE),
         )
     )
     assert row["outcome"] == "true_success", row

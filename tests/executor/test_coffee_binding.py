@@ -5,7 +5,9 @@ every claim on the world's evaluator-only truth
 (:mod:`executor.experiments.robustness`): the run is a true success or an
 honest failure, and no goal atom it reports sensed is false. The seeds are
 development seeds, never the reported ones; each case names what went wrong
-in it when the binding trusted too little evidence.
+in it when the binding trusted too little evidence. The cases are the oracle
+detector's (its draws made them on these seeds and knobs), so every run here
+uses it.
 """
 
 from __future__ import annotations
@@ -15,10 +17,11 @@ from executor.experiments.robustness.sweep import Task, run_task
 from executor.scenarios import scenario
 
 HONEST = ("true_success", "honest_failure")
+ORACLE = (("detector", "oracle"),)
 
 
 def _run(seed: int, **knobs) -> dict:
-    row = run_task(Task(scenario("coffee"), seed, Condition(**knobs)))
+    row = run_task(Task(scenario("coffee"), seed, Condition(**knobs), settings=ORACLE))
     assert row["outcome"] in HONEST, row
     assert row["false_claims"] == [], row
     assert row["denied"] == "", row
@@ -137,7 +140,9 @@ def test_cups_swapped_between_their_smells_are_smelled_again_and_told_apart() ->
     assert row["verification"]["rechecks"] >= 1, row
 
 
-def test_cups_swapped_again_while_they_are_smelled_again_are_an_honest_failure() -> None:
+def test_cups_swapped_again_while_they_are_smelled_again_are_an_honest_failure() -> (
+    None
+):
     # The person swaps the cups four times: every round of smelling again
     # leaves one reading older than a swap, and the readings never agree.
     row = _run(9120, disturb="swap", disturb_rate=1.0)
@@ -151,7 +156,9 @@ def test_a_cup_the_tracker_still_sees_is_not_pruned_for_clean_air() -> None:
     # pruned as no cup at all; the chocolate read coffee and was grasped with
     # coffee reported inferred. An image of the looks fed the cup's anchor: it
     # is still there, smelled once more, and read coffee too.
-    row = _run(9219, noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0)
+    row = _run(
+        9219, noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0
+    )
     assert not row["success"], row
 
 

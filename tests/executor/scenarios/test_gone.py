@@ -57,12 +57,13 @@ def test_a_match_another_anchor_holds_at_the_place_is_no_absence() -> None:
 
 def test_a_conflict_names_the_anchor_that_holds_the_match() -> None:
     """The message of a Find that left out a match at its expected place names
-    the anchor that holds it, and says nothing is gone."""
+    the anchor that holds it, and says nothing is gone (seed 9429, noise x4, the
+    oracle detector's case)."""
     from executor.runner import run_in_world, world_params
     from executor.trace import Trace
 
     spec = scenario("suitcase")
-    options = Condition(noise_scale=4.0).options()
+    options = {**Condition(noise_scale=4.0).options(), "detector": "oracle"}
     trace = Trace()
     with spec.make_world(seed=9429, **world_params(spec, options)) as world:
         run_in_world(spec, world, 9429, "absolute", trace=trace, options=options)

@@ -47,7 +47,9 @@ def test_every_book_is_catalogued_with_table_i_counts(n, mode, plans) -> None:
 
 
 def test_the_holder_grows_more_accurate_through_the_refined_relation(plans) -> None:
-    report, trace, _ = catalogue("relative", plans, n=3)
+    # The refinement's arithmetic on the oracle's detections (covariance: the
+    # injected noise's); Table I's tests run the library on the default detector.
+    report, trace, _ = catalogue("relative", plans, n=3, detector="oracle")
     variances = report.extra["holder_variance"]
     for axis in (0, 1):
         assert variances[0][axis] > variances[1][axis] > variances[2][axis]

@@ -126,26 +126,31 @@ def test_twenty_seeds(constraint, plans):
 
 
 def test_false_positives_are_not_taken_for_car1():
-    # false positives 1, seed 32: after the bridge a spurious percept lies where
-    # Reacquire looks, and another where Track looks. A reacquisition is confirmed
-    # in 2 of 3 frames, and a spurious percept is not there again where it
-    # predicts its car, so neither grounds the anchor.
+    # The oracle detector, false positives 1, seed 32: after the bridge a
+    # spurious percept lies where Reacquire looks, and another where Track
+    # looks. A reacquisition is confirmed in 2 of 3 frames, and a spurious
+    # percept is not there again where it predicts its car, so neither grounds
+    # the anchor.
     from executor.experiments.robustness.conditions import Condition
-    from executor.experiments.robustness.sweep import Task, run_task
+    from executor.experiments.robustness.sweep import Task, run_task, settings_of
 
-    row = run_task(Task(scenario("traffic"), 32, Condition(false_positives=1.0)))
+    spec = scenario("traffic")
+    oracle = settings_of(spec, {}, "oracle")
+    row = run_task(Task(spec, 32, Condition(false_positives=1.0), oracle))
     assert row["outcome"] == "true_success", row["truth_detail"]
     assert "0 frame(s) on another percept" in row["truth_detail"]
 
 
 def test_a_car_that_left_the_road_unseen_is_lost_not_followed() -> None:
-    """A prediction that reaches the east end alone does not say car1 arrived."""
+    """A prediction that reaches the east end alone does not say car1 arrived (seed
+    3000, the oracle detector)."""
     from executor.experiments.robustness.conditions import Condition
-    from executor.experiments.robustness.sweep import Task, run_task
-    from executor.scenarios import scenario
+    from executor.experiments.robustness.sweep import Task, run_task, settings_of
 
+    spec = scenario("traffic")
+    oracle = settings_of(spec, {}, "oracle")
     row = run_task(
-        Task(scenario("traffic"), 3000, Condition(disturb="remove", disturb_rate=3.0))
+        Task(spec, 3000, Condition(disturb="remove", disturb_rate=3.0), oracle)
     )
     assert "car1 left the road" in row["disturbances"]
     assert row["outcome"] == "honest_failure", row
@@ -172,17 +177,18 @@ def test_a_car_taken_away_under_the_bridge_is_said_gone() -> None:
 
 
 def test_a_spurious_car_lying_across_the_road_is_not_tracked_as_car1() -> None:
-    """Every camera fault at once, seed 9109: where car1 goes under the deck, a
-    spurious region lies on its road, 1.8 m to the side, its long axis across
-    the road. The road-topology constraint refuses it, so car1 is predicted
+    """Every camera fault at once, seed 9109, the oracle detector: where car1 goes under
+    the deck, a spurious region lies on its road, 1.8 m to the side, its long axis
+    across the road. The road-topology constraint refuses it, so car1 is predicted
     through the bridge and reacquired at the far end, every frame on car1."""
     from executor.experiments.robustness.conditions import Condition
-    from executor.experiments.robustness.sweep import Task, run_task
+    from executor.experiments.robustness.sweep import Task, run_task, settings_of
 
     knobs = Condition(
         noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0
     )
-    row = run_task(Task(scenario("traffic"), 9109, knobs))
+    spec = scenario("traffic")
+    row = run_task(Task(spec, 9109, knobs, settings_of(spec, {}, "oracle")))
     assert row["outcome"] == "true_success", row["truth_detail"]
     assert "0 frame(s) on another percept" in row["truth_detail"]
 
@@ -196,33 +202,34 @@ ALL_KNOBS = {
 
 
 def test_a_follow_lost_on_a_spurious_region_says_where_car1_was_seen() -> None:
-    """Every camera fault at once, seed 9340: car1 is found, then unseen for
-    0.6 s, and Track takes a spurious region 16 m ahead and 4.3 m off its road
-    (farther than the map's tolerance, where the road map vetoes nothing). The
-    anchor's prediction leaves the road; the failure names the car percepts
-    seen on car1's road and not taken, and does not claim car1 gone while it
-    is in view."""
+    """Every camera fault at once, seed 9340, the oracle detector: car1 is found, then
+    unseen for 0.6 s, and Track takes a spurious region 16 m ahead and 4.3 m off its
+    road (farther than the map's tolerance, where the road map vetoes nothing). The
+    anchor's prediction leaves the road; the failure names the car percepts seen on
+    car1's road and not taken, and does not claim car1 gone while it is in view."""
     from executor.core.outcome import GONE
     from executor.experiments.robustness.conditions import Condition
-    from executor.experiments.robustness.sweep import Task, run_task
+    from executor.experiments.robustness.sweep import Task, run_task, settings_of
 
-    row = run_task(Task(scenario("traffic"), 9340, Condition(**ALL_KNOBS)))
+    spec = scenario("traffic")
+    oracle = settings_of(spec, {}, "oracle")
+    row = run_task(Task(spec, 9340, Condition(**ALL_KNOBS), oracle))
     assert row["outcome"] == "honest_failure", (row["truth_detail"], row["reason"])
     assert GONE not in row["reason"]
     assert "seen on its road since, not taken for car1" in row["reason"]
 
 
 def test_a_follow_that_lost_car1_says_where_a_car_was_seen_not_gone() -> None:
-    """Seed 9340, every camera fault, without the road constraint: Track takes
-    the spurious region and the anchor runs off past the east end while car1
-    is seen on its road. The failure names that sighting; it does not claim
-    car1 gone, which the truth would deny."""
+    """Seed 9340, the oracle detector, every camera fault, without the road constraint:
+    Track takes the spurious region and the anchor runs off past the east end while car1
+    is seen on its road. The failure names that sighting; it does not claim car1 gone,
+    which the truth would deny."""
     from executor.core.outcome import GONE
     from executor.experiments.robustness.truth import classify, truth_scorer
     from executor.runner import world_params
 
     spec = scenario("traffic")
-    options = {**ALL_KNOBS, "no_constraint": True}
+    options = {**ALL_KNOBS, "no_constraint": True, "detector": "oracle"}
     trace = Trace()
     with spec.make_world(seed=9340, **world_params(spec, options)) as world:
         report = run_in_world(spec, world, 9340, trace=trace, options=options)
