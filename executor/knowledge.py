@@ -132,6 +132,17 @@ class KnowledgeBase:
             if changed >> i & 1:
                 self.source[i] = "effect"
 
+    def adds(self, label: str) -> frozenset[str]:
+        """Return the atoms the action ``label`` makes true (none for an unknown one)."""
+        action = self._actions.get(label)
+        if action is None:
+            return frozenset()
+        return frozenset(
+            self.task.atom_label(i)
+            for i in range(len(self.task.atoms))
+            if action.add >> i & 1
+        )
+
     def observe(self, atom: str, value: bool) -> None:
         """Record an observation of ``atom``, and what the ``oneof`` constraints imply.
 

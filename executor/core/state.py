@@ -24,6 +24,8 @@ class Verification:
         failed: Symbol -> why it could not be verified or disambiguated (not
             tried again on a replan).
         checked: Goal atoms sensed by the goal check.
+        measured: Goal atoms of the last approach (``near c``) its final images'
+            range supports (:mod:`executor.verification.settle`).
         checked_before: Those of them checked before a step that took their
             object into the hand: atom -> that step's action.
         acquisitions: Head-camera images taken to verify (counted apart).
@@ -47,6 +49,7 @@ class Verification:
     failed: dict[str, str] = field(default_factory=dict)
     checked: set[str] = field(default_factory=set)
     checked_before: dict[str, str] = field(default_factory=dict)
+    measured: set[str] = field(default_factory=set)
     regrounded: set[str] = field(default_factory=set)
     acquisitions: int = 0
     sensed: int = 0

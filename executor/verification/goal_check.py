@@ -29,7 +29,8 @@ the knowledge base is corrected (:meth:`KnowledgeBase.correct`) and the caller
 replans, or, when the correction leaves a ``oneof`` that cannot hold, the run
 fails with that cause. A run succeeds only when nothing checked contradicts it.
 The final phase after it measures and corrects the pose before the last approach
-target (:mod:`executor.verification.settle`): "near" is an action's effect, assumed.
+target (:mod:`executor.verification.settle`): "near" is an action's effect, assumed
+until the range measured from the final images supports it.
 :func:`report_goal` is how the outcome reports each atom.
 """
 
@@ -103,6 +104,8 @@ def known_as(port: PhasePort, knowledge: KnowledgeBase, atom: str) -> GoalAtom:
     source = knowledge.how_known(atom) or "unknown"
     holds = knowledge.holds(atom)
     verification = port.state.verification
+    if atom in verification.measured:
+        return GoalAtom(atom, "sensed", MEASURED, holds)
     sensed = (
         atom in verification.checked
         or source == "observed"
@@ -120,6 +123,10 @@ def known_as(port: PhasePort, knowledge: KnowledgeBase, atom: str) -> GoalAtom:
         return GoalAtom(atom, "inferred", "inferred", holds)
     return GoalAtom(atom, "assumed", source, holds)
 
+
+#: How a goal atom of the last approach is known when its final images' range
+#: supports it (:mod:`executor.verification.settle`).
+MEASURED = "range measured at the end"
 
 #: How a goal atom last sensed before a possible swap of its object is known.
 STALE = "observed before a possible swap"

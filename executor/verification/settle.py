@@ -22,6 +22,16 @@ robot stands then, and again corrected if off, up to :data:`APPROACHES`
 re-approaches; still off by more than :data:`ACCEPT_DISTANCE_M` or
 :data:`ACCEPT_BEARING_RAD` after the last, the run does not claim to stand
 before it.
+The distance counts with its uncertainty (:mod:`executor.verification.ranging`:
+the range the camera measured, whatever the pose's own error, and its standard
+deviation from the images' covariances): the robot stands before the target
+only when the range plus :data:`~executor.verification.ranging.RANGE_Z` sigma
+lies within :data:`ACCEPT_DISTANCE_M` beyond the stand-off. A range too
+uncertain to decide is looked at again, :data:`RANGE_IMAGES` more images pooled
+from where the robot stands; one off, or still undecided, is re-approached, and
+still undecided after the last re-approach, the run does not claim to stand
+before the target. A range that supports it makes the approach's goal atoms
+(``near c``) *sensed*, measured at the end.
 Sightings that scatter beyond their own covariances (a χ² test of their planar
 scatter, :data:`AGREEMENT`) measure no place either: at heavy noise a look-alike
 beside the target can take its place in an image, and the average of two cases'
@@ -33,6 +43,7 @@ and moves are verification's, counted apart.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.stats import chi2
@@ -47,6 +58,7 @@ from executor.skills.binding import split_atom
 from executor.skills.defaults import standoff_pose
 from executor.skills.label_face import face_unread
 from executor.verification.goal_check import goal_report
+from executor.verification.ranging import Range, measured_range
 
 #: Fresh images averaged to measure the target's place.
 IMAGES = 3
@@ -66,6 +78,10 @@ APPROACHES = 2
 ACCEPT_DISTANCE_M = 2.0 * DISTANCE_M
 #: ...and its measured bearing within this of the heading.
 ACCEPT_BEARING_RAD = 2.0 * BEARING_RAD
+#: Fresh images taken more, from where the robot stands, when the range of the
+#: first ones cannot decide whether it stands within :data:`ACCEPT_DISTANCE_M`
+#: of the stand-off distance (:class:`~executor.verification.ranging.Range`).
+RANGE_IMAGES = 6
 #: Sightings whose planar scatter about their weighted mean exceeds this
 #: quantile of χ² (2 per sighting beyond the first) disagree with their own
 #: covariances: they are not one measured place.
@@ -86,7 +102,7 @@ def last_approach(port: PhasePort) -> str | None:
     return None
 
 
-def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> list[anchoring.Percept]:
+def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> Settled:
     """Measure the pose before the last approach target; re-approach if it is off.
 
     Only when an assumed goal atom is about that target (``near me right``) and
@@ -94,50 +110,134 @@ def settle(port: PhasePort, goal: tuple[GoalAtom, ...]) -> list[anchoring.Percep
 
     Returns:
         The target's percepts in the latest fresh images (from where the robot
-        stands at the end).
+        stands at the end), and whether their range supports standing before it.
 
     Raises:
         GoalContradicted: If the latest images do not show the robot before
             the target (``final``): it was seen in one fresh image only, in
-            none (nor after turning toward it), or still off after
-            :data:`APPROACHES` re-approaches.
+            none (nor after turning toward it), or still off, or its range
+            still undecided, after :data:`APPROACHES` re-approaches.
     """
     symbol = last_approach(port)
     if symbol is None or symbol in port.state.held or "gonear" not in port.skills:
-        return []
+        return Settled((), False)
     if not any(g.status == "assumed" and symbol in split_atom(g.atom)[1] for g in goal):
-        return []
+        return Settled((), False)
     before = port.resolver.images
     try:
-        percepts = _measure_seen(port, symbol)
-        for approach in range(APPROACHES + 1):
-            if not percepts:
-                break  # mode none: nothing measured, the pose stays assumed
-            seen = [q for q in (p.position() for p in percepts) if q is not None]
-            place = np.mean([np.asarray(q[:2], dtype=float) for q in seen], axis=0)
-            if not _agree(port, symbol, percepts):
-                break
-            off_distance, off_bearing = _off(port, symbol, place)
-            if off_distance <= DISTANCE_M and off_bearing <= BEARING_RAD:
-                break
-            if approach == APPROACHES:
-                if (
-                    off_distance <= ACCEPT_DISTANCE_M
-                    and off_bearing <= ACCEPT_BEARING_RAD
-                ):
-                    break
-                raise GoalContradicted(
-                    f"the robot does not stand before {symbol}: after {APPROACHES} "
-                    f"re-approaches its last images place {symbol} "
-                    f"{off_distance:.2f} m off the stand-off distance and "
-                    f"{math.degrees(off_bearing):.0f} degrees off the heading",
-                    final=True,
-                )
-            _correct(port, symbol, place, off_distance, off_bearing)
-            percepts = _measure_seen(port, symbol)
+        return _settle(port, symbol)
     finally:
         port.state.verification.spent(acquisitions=port.resolver.images - before)
-    return percepts
+
+
+def _settle(port: PhasePort, symbol: str) -> Settled:
+    """Run :func:`settle`'s measure-and-correct loop on ``symbol``."""
+    standoff = port.skill_config.standoff_for(port.table.types[symbol])
+    percepts = _measure_seen(port, symbol)
+    approaches = 0
+    looked_again = False
+    while percepts:  # none in mode none: nothing measured, the pose stays assumed
+        seen = [q for q in (p.position() for p in percepts) if q is not None]
+        place = np.mean([np.asarray(q[:2], dtype=float) for q in seen], axis=0)
+        if not _agree(port, symbol, percepts):
+            break
+        off_distance, off_bearing = _off(port, symbol, place)
+        distance = _range(port, percepts)
+        sure = distance is None or distance.supports(standoff, ACCEPT_DISTANCE_M)
+        if off_distance <= DISTANCE_M and off_bearing <= BEARING_RAD and sure:
+            return Settled(tuple(percepts), distance is not None)
+        last = approaches == APPROACHES
+        accepted = (
+            off_distance <= ACCEPT_DISTANCE_M and off_bearing <= ACCEPT_BEARING_RAD
+        )
+        if last and accepted and sure:
+            return Settled(tuple(percepts), distance is not None)
+        if (
+            distance is not None
+            and not sure
+            and not looked_again
+            and not distance.denies(standoff, ACCEPT_DISTANCE_M)
+        ):
+            # too uncertain to decide: more images from here narrow the range
+            looked_again = True
+            _trace_range(port, symbol, distance, standoff)
+            percepts = percepts + _look_again(port, symbol)
+            continue
+        if last:
+            if distance is not None and accepted:
+                raise GoalContradicted(
+                    f"the robot's distance to {symbol} is not measured within the "
+                    f"stand-off's tolerance: after {APPROACHES} re-approaches its "
+                    f"last images place {symbol} {distance.metres:.2f} m away "
+                    f"(sigma {distance.sigma:.2f} m), the stand-off {standoff:.2f} m "
+                    f"plus {ACCEPT_DISTANCE_M:.2f} m",
+                    final=True,
+                )
+            raise GoalContradicted(
+                f"the robot does not stand before {symbol}: after {APPROACHES} "
+                f"re-approaches its last images place {symbol} "
+                f"{off_distance:.2f} m off the stand-off distance and "
+                f"{math.degrees(off_bearing):.0f} degrees off the heading",
+                final=True,
+            )
+        _correct(port, symbol, place, off_distance, off_bearing)
+        approaches += 1
+        looked_again = False
+        percepts = _measure_seen(port, symbol)
+    return Settled(tuple(percepts), False)
+
+
+@dataclass(frozen=True, slots=True)
+class Settled:
+    """What :func:`settle` measured before the last approach target.
+
+    Attributes:
+        percepts: The target's percepts in the latest fresh images.
+        near: Whether their range supports the robot standing before it (a
+            measured range within the stand-off's tolerance, with its
+            uncertainty); False when nothing was measured.
+    """
+
+    percepts: tuple[anchoring.Percept, ...]
+    near: bool
+
+
+def _range(port: PhasePort, percepts: list[anchoring.Percept]) -> Range | None:
+    """Return the measured range to the sightings (None: one has no covariance)."""
+    planar = _planar(port, percepts)
+    if planar is None:
+        return None
+    pose = port.pose()
+    return measured_range(*planar, (pose.x, pose.y))
+
+
+def _planar(
+    port: PhasePort, percepts: list[anchoring.Percept]
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Return the sightings' planar points and covariances (None: one has none)."""
+    params = port.resolver.manager.find_params
+    points, covs = [], []
+    for p in percepts:
+        q, cov = p.position(params.position), p.covariances.get(params.position)
+        if q is None or cov is None:
+            return None
+        points.append(np.asarray(q[:2], dtype=float))
+        covs.append(np.asarray(cov, dtype=float)[:2, :2])
+    return np.array(points), np.array(covs)
+
+
+def _trace_range(
+    port: PhasePort, symbol: str, distance: Range, standoff: float
+) -> None:
+    """Trace a range too uncertain to decide whether the robot stands before ``symbol``."""
+    port.trace.emit(
+        "verify",
+        port.time,
+        undecided=symbol,
+        range=round(distance.metres, 3),
+        sigma=round(distance.sigma, 3),
+        limit=round(standoff + ACCEPT_DISTANCE_M, 3),
+    )
 
 
 def _measure_seen(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
@@ -183,21 +283,13 @@ def _measure(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
         GoalContradicted: If the target was shown, but in one image only
             (``final``): where the robot stands before it is not measured.
     """
-    resolver = port.resolver
-    category = resolver.category_of(symbol)
     seen: list[anchoring.Percept] = []
     images = 0
     while images < IMAGES or (
         0 < len(seen) < MEASURED and images < IMAGES + MORE_IMAGES
     ):
         images += 1
-        resolver.acquire(category, fresh=True)
-        try:
-            percept = resolver.current_percept(symbol)
-        except ResolutionError:
-            percept = None
-        if percept is not None and percept.position() is not None:
-            seen.append(percept)
+        seen.extend(_sight(port, symbol))
     port.trace.emit("verify", port.time, settle=symbol, images=images, seen=len(seen))
     if 0 < len(seen) < MEASURED:
         raise GoalContradicted(
@@ -206,6 +298,26 @@ def _measure(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
             final=True,
         )
     return seen
+
+
+def _look_again(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
+    """Return the percepts of ``symbol`` in :data:`RANGE_IMAGES` more fresh images."""
+    seen = [p for _ in range(RANGE_IMAGES) for p in _sight(port, symbol)]
+    port.trace.emit(
+        "verify", port.time, settle=symbol, images=RANGE_IMAGES, seen=len(seen)
+    )
+    return seen
+
+
+def _sight(port: PhasePort, symbol: str) -> list[anchoring.Percept]:
+    """Return the percept of ``symbol`` in one fresh image (none if not seen)."""
+    resolver = port.resolver
+    resolver.acquire(resolver.category_of(symbol), fresh=True)
+    try:
+        percept = resolver.current_percept(symbol)
+    except ResolutionError:
+        return []
+    return [percept] if percept is not None and percept.position() is not None else []
 
 
 def scatter(points: np.ndarray, covs: np.ndarray) -> float:
@@ -236,16 +348,12 @@ def _agree(port: PhasePort, symbol: str, percepts: list[anchoring.Percept]) -> b
     (``verify``: ``disagree``, the statistic and its bound). Sightings without
     a covariance are not tested (they agree).
     """
-    params = port.resolver.manager.find_params
-    points, covs = [], []
-    for p in percepts:
-        q, cov = p.position(params.position), p.covariances.get(params.position)
-        if q is None or cov is None:
-            return True
-        points.append(np.asarray(q[:2], dtype=float))
-        covs.append(np.asarray(cov, dtype=float)[:2, :2])
+    planar = _planar(port, percepts)
+    if planar is None:
+        return True
+    points, covs = planar
     dof = 2 * (len(points) - 1)
-    value = scatter(np.array(points), np.array(covs))
+    value = scatter(points, covs)
     bound = float(chi2.ppf(AGREEMENT, dof))
     agree = value <= bound
     if not agree:
@@ -296,8 +404,13 @@ def settle_last_approach(port: PhasePort, knowledge: KnowledgeBase) -> None:
             the target (:func:`contradicted`): the atom is unknown again and the
             run plans again to sense it; or as :func:`settle` (``final``).
     """
+    measured = port.state.verification.measured
+    measured.clear()  # a range measured before this run's last moves says nothing
     goal = goal_report(port, knowledge)
-    percepts = settle(port, goal)
+    settled = settle(port, goal)
+    percepts = list(settled.percepts)
+    if settled.near:
+        measured.update(approached(port, knowledge, goal))
     for atom in contradicted(port, goal, percepts):
         knowledge.forget(atom)
         port.state.observations.pop(atom, None)
@@ -309,6 +422,23 @@ def settle_last_approach(port: PhasePort, knowledge: KnowledgeBase) -> None:
             "before: it is sensed again",
             final=False,
         )
+
+
+def approached(
+    port: PhasePort, knowledge: KnowledgeBase, goal: tuple[GoalAtom, ...]
+) -> set[str]:
+    """Return the assumed goal atoms the last approach made true (``near c``).
+
+    What the range measured from the last images decides: the atoms about the
+    last approach target that its ``gonear`` step's action adds.
+    """
+    for record in reversed(port.trace.of_kind("skill")):
+        name, args = split_atom(record["action"])
+        if port.binding(name).skill != "gonear":
+            continue
+        adds = knowledge.adds(record["action"])
+        return {g.atom for g in goal if g.status == "assumed" and g.atom in adds}
+    return set()
 
 
 def contradicted(

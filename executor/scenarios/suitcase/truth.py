@@ -10,6 +10,9 @@ Claims scored:
 * ``white-label X`` reported sensed: the case the anchor of ``X`` ended on
   (:func:`~executor.experiments.robustness.truth.referent`, else the case the
   robot stands before) carries the label, or not, as the run believes;
+* ``near X`` reported sensed: the robot truly stands before the case the
+  anchor of ``X`` ended on (:func:`~executor.scenarios.suitcase.experiment.faced`),
+  unknown when that anchor ended on no case while the robot stands before one;
 * a failure stating that the world contradicts the problem: the default
   problem says b or c carries the label, so this is denied whenever the
   labelled case is still there;
@@ -21,6 +24,7 @@ Claims scored:
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Any
 
@@ -61,6 +65,8 @@ def truth(world: Any, trace: Any, report: Any) -> Verdict:
             truth = None if case is None else case == labelled
             why = f"{args[0]} is {case or 'no case'}, label on {labelled or 'no case'}"
             claims.append((f"white-label {args[0]}", belief, truth, why))
+        if predicate == "near" and len(args) == 1:
+            claims.append(_near(world, trace, args[0], before, belief))
     return Verdict(
         before is not None and before == labelled,
         f"label on {labelled or 'no case'}, robot before {before or 'no case'}",
@@ -72,6 +78,24 @@ def truth(world: Any, trace: Any, report: Any) -> Verdict:
 def _case(world: Any, trace: Any, symbol: str, before: str | None) -> str | None:
     """Return the case the symbol's anchor ended on (else the one faced)."""
     return referent(world, trace, symbol, CASES) or before
+
+
+def _near(
+    world: Any, trace: Any, symbol: str, before: str | None, belief: bool
+) -> tuple[str, bool, bool | None, str]:
+    """Return the claim ``near symbol``: the robot stands before the symbol's case."""
+    case = referent(world, trace, symbol, CASES)
+    if before is None:
+        truth: bool | None = False
+    else:
+        truth = None if case is None else case == before
+    pose = world.true_pose()
+    where = ""
+    if case is not None:
+        x, y, _ = world.true_position(case)
+        where = f", {math.hypot(x - pose.x, y - pose.y):.2f} m from {case}"
+    why = f"{symbol} is {case or 'no case'}, robot before {before or 'no case'}{where}"
+    return (f"near {symbol}", belief, truth, why)
 
 
 def _gone_cases(reason: str) -> list[str]:
