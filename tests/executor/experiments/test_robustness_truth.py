@@ -149,11 +149,13 @@ def test_a_sensed_label_on_a_case_a_person_swapped_is_a_false_claim() -> None:
         report = run_in_world(scenario("suitcase"), world, 0, trace=trace)
         assert report.success
         sensed = [g.atom for g in report.goal if g.status == "sensed"]
-        assert sensed == ["white-label c"]
+        # near c: the range measured from the final images supports it
+        assert sensed == ["near c", "white-label c"]
         assert truth(world, trace, report).false_claims == ()
         world.apply(worlds.UserSwapObjects("b", "c"))  # after the run: scripted
         verdict = truth(world, trace, report)
     assert verdict.holds is False
+    # the robot still stands before the case c's anchor ended on (b, now)
     assert verdict.false_claims == ("white-label c (sensed true): c is b, label on c",)
 
 
