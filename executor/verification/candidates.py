@@ -1,11 +1,10 @@
 """A disambiguation's candidates looked at again and sensed: where each one stands.
 
 :mod:`executor.verification.identify` tells the candidates of an ambiguous
-definite description apart; what it needs of where they stand is here:
+definite description apart (sensing one of them:
+:mod:`executor.verification.approach`); what it needs of where they stand is
+here:
 
-* sensing one candidate, after an approach or from where the robot stands,
-  its steps verification's (:func:`approach_and_sense`, :func:`confirm`), and
-  walking a sub-plan on agreeing readings (:func:`walk_agreeing`);
 * whether the camera still sees a candidate that smelled of clean air, where it
   was found or where its latest estimate puts it (:func:`seen_where`);
 * the percept of the object the nose smelled, when the chosen candidate's
@@ -35,9 +34,9 @@ from executor.core.outcome import StepFailure
 from executor.core.phases import PhasePort
 from executor.resolution import IdentityLost, ResolutionError
 from executor.resolution.places import LOOKS, SAME_PLACE, near, planar
+from executor.verification.approach import approach_and_sense
 from executor.verification.comparison import ReadingLog, decide_by_comparison
 from executor.verification.partial import sense_candidate
-from executor.verification.readings import agreeing
 from executor.verification.search import (
     SEARCH_ROUNDS,
     consistent,
@@ -357,69 +356,6 @@ def _estimate(port: PhasePort, name: str) -> np.ndarray | None:
     if anchor is None or anchor.position is None:
         return None
     return np.asarray(anchor.position[:2], dtype=float)
-
-
-def walk_agreeing(
-    port: PhasePort, plan: planner.Plan, sensing: Sequence[Sensor], log: ReadingLog
-) -> None:
-    """Walk ``plan`` with its sensing skills deciding on agreeing readings only."""
-    skills = {s.skill for s in sensing}
-    port.walk(plan, {n: agreeing(port.skills[n], log) for n in skills})
-
-
-def confirm(
-    port: PhasePort, atom: str, sensing: Sensor, log: ReadingLog
-) -> bool | None:
-    """Sense ``atom`` on its candidate, from where it is; None if it cannot be measured.
-
-    The sub-plan's goal left the robot near the candidate: it senses from there
-    (another approach would move the robot, and the plan's own later steps with
-    it).
-    """
-    return _verification(port, atom, sensing, log, approach=False)
-
-
-def approach_and_sense(
-    port: PhasePort, candidate: str, atom: str, sensing: Sensor, log: ReadingLog
-) -> bool | None:
-    """Go near a candidate the sub-plan did not smell and sense ``atom`` on it."""
-    del candidate  # named by the atom
-    return _verification(port, atom, sensing, log, approach=True)
-
-
-def _verification(
-    port: PhasePort, atom: str, sensing: Sensor, log: ReadingLog, approach: bool
-) -> bool | None:
-    """Sense ``atom`` (after an approach, if asked); None if it cannot be measured.
-
-    Its steps are verification's, counted apart from the plan's.
-    """
-    _, candidate = atom.split(" ", 1)
-    plan: planner.Node = planner.SenseNode(
-        sensing.step(candidate), (atom,), (((True,), None), ((False,), None))
-    )
-    if approach and "gonear" in port.skills:
-        plan = planner.ActionNode(f"gonear {candidate}", plan)
-    steps, images = port.state.steps, port.resolver.images
-    port.state.verification.sense()
-    try:
-        port.check(plan)
-        walk_agreeing(port, plan, [sensing], log)
-    except (StepFailure, ResolutionError) as error:
-        port.trace.emit(
-            "hypothesis",
-            port.time,
-            candidate=candidate,
-            unverified=str(error),
-        )
-        return None
-    finally:
-        port.state.verification.spent(
-            acquisitions=port.resolver.images - images, steps=port.state.steps - steps
-        )
-    value = port.state.observations.get(atom)
-    port.trace.emit("hypothesis", port.time, candidate=candidate, confirmed=value)
-    return value
 
 
 #: How many times the candidates whose readings may be of another object are

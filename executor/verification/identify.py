@@ -26,11 +26,14 @@ from executor.core.outcome import StepFailure
 from executor.core.phases import Found, PhasePort
 from executor.plans import plan_text
 from executor.resolution import IdentityLost, ResolutionError
-from executor.verification.candidates import (
+from executor.verification.approach import (
     approach_and_sense,
+    confirm,
+    walk_agreeing,
+)
+from executor.verification.candidates import (
     at_smelled_place,
     candidate_ids,
-    confirm,
     go_back,
     others_searched,
     release,
@@ -38,7 +41,6 @@ from executor.verification.candidates import (
     seen_since_sensed,
     seen_where,
     sensed_again,
-    walk_agreeing,
 )
 from executor.verification.comparison import (
     Comparison,
