@@ -107,6 +107,42 @@ class ReadingLog:
         ):
             record.pop(atom, None)
 
+    def kept(self, atom: str) -> ReadingLog:
+        """Return a copy of what the log holds of ``atom`` (for :meth:`restore`)."""
+        kept = ReadingLog()
+        kept.merge(self, atom)
+        return kept
+
+    def restore(self, atom: str, kept: ReadingLog) -> None:
+        """Put back what the log held of ``atom`` when ``kept`` was taken.
+
+        >>> log = ReadingLog(degrees={"coffee k0": [0.9]})
+        >>> kept = log.kept("coffee k0")
+        >>> log.degrees["coffee k0"].append(0.1)
+        >>> log.nothing["coffee k0"] = 1
+        >>> log.restore("coffee k0", kept)
+        >>> log.degrees, log.nothing
+        ({'coffee k0': [0.9]}, {})
+        """
+        self.forget(atom)
+        self.merge(kept, atom)
+
+    def merge(self, other: ReadingLog, atom: str) -> None:
+        """Set what this log holds of ``atom`` to what ``other`` holds (copied)."""
+        if atom in other.degrees:
+            self.degrees[atom] = list(other.degrees[atom])
+        for count, counts in (
+            (self.nothing, other.nothing),
+            (self.unknown, other.unknown),
+        ):
+            if atom in counts:
+                count[atom] = counts[atom]
+        if atom in other.times:
+            self.times[atom] = other.times[atom]
+        for place, others in ((self.places, other.places), (self.at, other.at)):
+            if atom in others:
+                place[atom] = others[atom]
+
     def evidence(self, atom: str) -> int:
         """Return how many readings of ``atom`` were evidence."""
         return len(self.degrees.get(atom, ()))

@@ -49,6 +49,7 @@ from executor.verification.comparison import (
     decide_by_comparison,
     margin_of,
 )
+from executor.verification.resense import compare_again
 from executor.verification.sensors import (
     Sensor,
     concrete_plan,
@@ -316,7 +317,9 @@ def _unique(
             raise ResolutionError(cause)
         else:
             left = [c for c in sub.candidates if not log.vacant(f"{predicate} {c}")]
-            chosen = _by_comparison(port, symbol, predicate, left, log, margin, cause)
+            chosen = _by_comparison(
+                port, symbol, predicate, left, sensing, log, margin, cause
+            )
     else:
         seen_since_sensed(port, symbol, sub, chosen, others, log)
         _told_apart(port, symbol, predicate, chosen, others, sensing, log, margin)
@@ -348,10 +351,13 @@ def _told_apart(
     (:func:`executor.verification.comparison.compare`): a reading left
     undecided rules out nothing, and a unit with a bias of its own can read
     both cups alike, one a little above the verdict's threshold, the other a
-    little below. When they are not told apart, both are smelled once more,
-    each after an approach to where the camera sees it now (the first
-    approach may have stood off the cup, where the odour is faint), ``chosen``
-    last, and compared on every reading. One that smells of nothing there is
+    little below. When they are not told apart, both are smelled again, each
+    after an approach to where the camera sees it now (the first approach may
+    have stood off the cup, where the odour is faint), ``chosen`` last, and
+    compared on every reading, round after round until the comparison puts
+    ``chosen`` ahead or the rounds are spent
+    (:func:`executor.verification.resense.compare_again`). One that smells of
+    nothing there is
     left to the caller. Without a margin (a grounding that cannot be compared)
     the verdicts stand.
 
@@ -368,13 +374,13 @@ def _told_apart(
         result = _compared(chosen, other, mine, atom, log, margin)
         if result.chosen == chosen:
             continue
-        approach_and_sense(port, other, atom, sensing, log)
-        approach_and_sense(port, chosen, mine, sensing, log)
-        result = _compared(chosen, other, mine, atom, log, margin)
+        result = compare_again(
+            port, {other: atom, chosen: mine}, {}, sensing, log, margin, chosen
+        )
         if result.chosen != chosen or not port.state.observations.get(mine):
             raise ResolutionError(
                 f"{symbol}: {other} is not told from {chosen}, sensed "
-                f"{predicate}, smelled twice from close by ({result.text()})"
+                f"{predicate}, smelled again from close by ({result.text()})"
             )
 
 
@@ -441,7 +447,9 @@ def _settle(
         )
         if margin is None:
             raise ResolutionError(cause)
-        return _by_comparison(port, symbol, predicate, left, log, margin, cause)
+        return _by_comparison(
+            port, symbol, predicate, left, sensing, log, margin, cause
+        )
     if true:
         others = [c for c in left if c != true[0]]
         _told_apart(port, symbol, predicate, true[0], others, sensing, log, margin)
@@ -464,7 +472,7 @@ def _settle(
         raise ResolutionError(f"{cause}; nothing to sense at any candidate")
     if margin is None or len(left) < 2:
         raise ResolutionError(cause)
-    return _by_comparison(port, symbol, predicate, left, log, margin, cause)
+    return _by_comparison(port, symbol, predicate, left, sensing, log, margin, cause)
 
 
 def _by_comparison(
@@ -472,11 +480,17 @@ def _by_comparison(
     symbol: str,
     predicate: str,
     candidates: list[str],
+    sensing: Sensor,
     log: ReadingLog,
     margin: float,
     cause: str,
 ) -> str:
     """Return the candidate whose mean beats every other's by ``margin`` (inferred).
+
+    While no mean does, every candidate is smelled again, each after an
+    approach to where its anchor places it now, round after round until one
+    does or the rounds are spent
+    (:func:`executor.verification.resense.compare_again`).
 
     Raises:
         ResolutionError: If there are fewer than two to compare or none beats
@@ -484,7 +498,9 @@ def _by_comparison(
     """
     if len(candidates) < 2:
         raise ResolutionError(cause)
-    degrees = {c: log.degrees.get(f"{predicate} {c}", []) for c in candidates}
+    atoms = {c: f"{predicate} {c}" for c in candidates}
+    compare_again(port, atoms, {}, sensing, log, margin)
+    degrees = {c: log.degrees.get(a, []) for c, a in atoms.items()}
     chosen = decide_by_comparison(port, symbol, predicate, degrees, margin, cause)
     port.state.verification.inferred.add(f"{predicate} {symbol}")
     return chosen

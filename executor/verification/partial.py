@@ -62,6 +62,7 @@ from executor.verification.referent import (
 from executor.verification.search import (
     SEARCH_ROUNDS,
     at_any,
+    consistent,
     known_objects,
     others_in_view,
     percept_at,
@@ -130,7 +131,7 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
     tried: list[np.ndarray] = []  # one place per candidate sensed
     covered: list[np.ndarray] = []  # where the camera placed them from close by
     candidates = [anchor.percept, *others_in_view(port, symbol, [anchor.percept])]
-    searched = False
+    searched = seen_twice_searched = False
     log = ReadingLog()
     smelled: list[Smelled] = []
     held: list[tuple[str, anchoring.Percept]] = []  # candidates sensed to hold
@@ -148,8 +149,25 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
             elif chosen is not None:
                 held.append((f"{symbol}-h{port.state.verification.sensed}", chosen))
         if held and (searched or len(tried) >= known):
+            if not seen_twice_searched and (
+                objects := _held_once(predicate, held, smelled, log, known)
+            ):
+                # The ones sensed to hold may be one object seen twice: the
+                # others of its class are looked for before they are compared.
+                seen_twice_searched = True
+                candidates = search(
+                    port, symbol, objects, SEARCH_ROUNDS, tried + covered
+                )
+                continue
             return ground_unique(
-                port, symbol, predicate, held, smelled, log, len(tried) >= known
+                port,
+                symbol,
+                predicate,
+                held,
+                smelled,
+                sensing[0],
+                log,
+                len(tried) >= known,
             )
         if searched:
             reason = (
@@ -174,6 +192,36 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
         searched = True
 
 
+def _held_once(
+    predicate: str,
+    held: Sequence[tuple[str, anchoring.Percept]],
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
+    known: int,
+) -> list[np.ndarray]:
+    """Return one place per object tried, if those sensed to hold may be one object.
+
+    Two or more candidates sensed to hold, each within the others' places'
+    uncertainty (:func:`~executor.verification.search.consistent`: a noisy
+    camera places one cup apart from two viewpoints), are counted one object,
+    and each candidate sensed otherwise beyond them (not smelling of nothing)
+    one more. [] when they may not be one object, or the objects so counted
+    are as many as the world model has of the class (``known``).
+    """
+    percepts = [p for _, p in held]
+    if len(percepts) < 2 or not all(
+        consistent(a, b) for i, a in enumerate(percepts) for b in percepts[i + 1 :]
+    ):
+        return []
+    others = [
+        s.place
+        for s in smelled
+        if not log.vacant(f"{predicate} {s.name}")
+        and not any(consistent(s.seen, p) for p in percepts)
+    ]
+    return [xy(percepts[0]), *others] if 1 + len(others) < known else []
+
+
 def _placed(port: PhasePort, name: str, found: np.ndarray) -> list[np.ndarray]:
     """Return where candidate ``name``'s anchor placed its object from close by.
 
@@ -190,7 +238,9 @@ def _placed(port: PhasePort, name: str, found: np.ndarray) -> list[np.ndarray]:
     if anchor is None or anchor.percept is None:
         return []
     if not at_any(anchor.percept, [found]):
-        port.resolver.invalidate(name, "it went onto another object than the one sensed")
+        port.resolver.invalidate(
+            name, "it went onto another object than the one sensed"
+        )
         port.resolver.release(name)
         return []
     place = xy(anchor.percept)

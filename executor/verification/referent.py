@@ -26,6 +26,7 @@ from executor.verification.comparison import (
     margin_of,
     mean_log_odds,
 )
+from executor.verification.resense import compare_again
 from executor.verification.search import (
     consistent,
     known_objects,
@@ -33,6 +34,7 @@ from executor.verification.search import (
     rivals,
     xy,
 )
+from executor.verification.sensors import Sensor
 
 
 def bind_chosen(
@@ -64,6 +66,7 @@ def ground_unique(
     predicate: str,
     held: Sequence[tuple[str, anchoring.Percept]],
     smelled: Sequence[Smelled],
+    sensing: Sensor,
     log: ReadingLog,
     every_one: bool,
 ) -> anchoring.Anchor:
@@ -83,8 +86,8 @@ def ground_unique(
     the objects' pooled readings compared).
 
     One left undecided must trail the one that holds by the margin (a unit
-    with a bias of its own reads both cups alike), else the two are not told
-    apart.
+    with a bias of its own reads both cups alike), smelled again if need be
+    (:func:`_undecided_trail`), else the two are not told apart.
 
     Raises:
         ResolutionError: If two hold and their readings are not told apart,
@@ -106,9 +109,7 @@ def ground_unique(
         names = [n for n, _ in held] + [s.name for s in smelled]
         degrees = {n: log.degrees.get(f"{predicate} {n}", []) for n in names}
         try:
-            name = decide_by_comparison(
-                port, symbol, predicate, degrees, margin, cause
-            )
+            name = decide_by_comparison(port, symbol, predicate, degrees, margin, cause)
         except ResolutionError:
             one = _one_object(port, symbol, predicate, held, smelled, log, margin)
             if one is None:
@@ -126,7 +127,15 @@ def ground_unique(
         chosen = next((p for n, p in held if n == name), chosen)
         port.state.verification.inferred.add(atom)
     elif not every_one or any(s.verdict is None for s in smelled):
-        _undecided_trail(port, symbol, predicate, name, smelled, log)
+        try:
+            _undecided_trail(
+                port, symbol, predicate, name, xy(chosen), smelled, sensing, log
+            )
+        except ResolutionError:
+            if not _undecided_alike(
+                port, symbol, predicate, name, chosen, smelled, log
+            ):
+                raise
         port.state.verification.inferred.add(atom)
     port.resolver.places.pin(symbol, chosen)
     bound = bind_chosen(port, symbol, chosen)
@@ -244,11 +253,19 @@ def _undecided_trail(
     symbol: str,
     predicate: str,
     name: str,
+    place: np.ndarray,
     smelled: Sequence[Smelled],
+    sensing: Sensor,
     log: ReadingLog,
 ) -> None:
     """Check that every candidate left undecided trails ``name`` by the margin.
 
+    ``name`` was sensed to hold at ``place``. One left undecided that it does
+    not beat by the margin is smelled again, and ``name`` after it, each where
+    it was sensed, round after round until the comparison of every reading
+    puts ``name`` ahead or the rounds are spent
+    (:func:`executor.verification.resense.compare_again`; an undecided cup
+    most of whose readings measured nothing stood where the odour is faint).
     One smelling of nothing there is left to the rules of the caller; without
     a margin (a grounding that cannot be compared) nothing is checked.
 
@@ -259,17 +276,89 @@ def _undecided_trail(
     margin = margin_of(port.table, predicate, category)
     if margin is None:
         return
-    mine = log.degrees.get(f"{predicate} {name}", [])
+    mine = f"{predicate} {name}"
     for other in smelled:
         atom = f"{predicate} {other.name}"
         if other.verdict is not None or log.vacant(atom):
             continue
-        result = compare({name: mine, other.name: log.degrees.get(atom, [])}, margin)
+        atoms = {other.name: atom, name: mine}
+        verdicts = {a: port.state.observations.get(a) for a in atoms.values()}
+        result = compare_again(
+            port,
+            atoms,
+            {other.name: other.place, name: place},
+            sensing,
+            log,
+            margin,
+            name,
+        )
+        for a, verdict in verdicts.items():
+            # What the first readings decided stands: the new ones only compare.
+            port.state.observations.pop(a, None)
+            if verdict is not None:
+                port.state.observations[a] = verdict
         if result.chosen != name:
             raise ResolutionError(
                 f"{symbol}: {other.name}, left undecided, is not told from "
                 f"{name}, sensed {predicate} ({result.text()})"
             )
+
+
+def _undecided_alike(
+    port: PhasePort,
+    symbol: str,
+    predicate: str,
+    name: str,
+    chosen: anchoring.Percept,
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
+) -> bool:
+    """Return True if the candidates left undecided are ``name``'s object seen again.
+
+    ``name`` was sensed to hold at ``chosen``, and a candidate left undecided
+    is not told from it: one cup seen from two viewpoints is placed apart by
+    a noisy camera, and smelled from where its second estimate puts it the
+    odour is faint (most readings measure nothing). The comparison cannot
+    tell a cup from itself, and need not when the candidates fall into as many
+    objects as the world model has of the class (:func:`_seen_twice`), the
+    undecided ones in ``name``'s group, every other group sensed not to hold
+    and trailing ``name`` by the grounding's margin (a second object, sensed).
+    The atom is counted compared, so reported inferred. False when the
+    readings do not allow it (a candidate smelling of nothing there among
+    them).
+    """
+    margin = margin_of(port.table, predicate, port.resolver.category_of(symbol))
+    atoms = {s.name: f"{predicate} {s.name}" for s in smelled}
+    if margin is None or any(log.vacant(a) for a in atoms.values()):
+        return False
+    held = Smelled(name, xy(chosen), True, chosen)
+    groups = _seen_twice([held, *smelled], len(known_objects(port, symbol)))
+    if groups is None:
+        return False
+    mine = next(g for g in groups if any(s is held for s in g))
+    if any(s.verdict is False for s in mine):
+        return False
+    mine_degrees = log.degrees.get(f"{predicate} {name}", [])
+    for group in groups:
+        if group is mine:
+            continue
+        for other in group:
+            degrees = {
+                name: mine_degrees,
+                other.name: log.degrees.get(atoms[other.name], []),
+            }
+            if other.verdict is not False or compare(degrees, margin).chosen != name:
+                return False
+    port.trace.emit(
+        "hypothesis",
+        port.time,
+        symbol=symbol,
+        one_object=[s.name for s in mine],
+        ahead_of=[s.name for g in groups if g is not mine for s in g],
+        chosen=name,
+    )
+    port.state.verification.compared.add(f"{predicate} {symbol}")
+    return True
 
 
 @dataclass(frozen=True, slots=True)
@@ -343,13 +432,13 @@ def single_out(
         if seen_twice is None:
             raise ResolutionError(reason)
         groups = {"+".join(s.name for s in g): g for g in seen_twice}
-        port.trace.emit(
-            "hypothesis", port.time, symbol=symbol, one_object=list(groups)
-        )
+        port.trace.emit("hypothesis", port.time, symbol=symbol, one_object=list(groups))
     verdicts = {n: {s.verdict for s in g} for n, g in groups.items()}
     open_ = [n for n, v in verdicts.items() if v == {None}]
     margin = margin_of(port.table, predicate, category)
-    if len(open_) == 1 and all(v == {False} for n, v in verdicts.items() if n != open_[0]):
+    if len(open_) == 1 and all(
+        v == {False} for n, v in verdicts.items() if n != open_[0]
+    ):
         chosen = open_[0]
     elif margin is not None:
         degrees = _pooled_degrees(groups, atoms, log)
@@ -388,7 +477,9 @@ def _seen_twice(smelled: Sequence[Smelled], count: int) -> list[list[Smelled]] |
     if len(groups) != count:
         return None
     for group in groups:
-        if not all(consistent(a.seen, b.seen) for a in group for b in group if a is not b):
+        if not all(
+            consistent(a.seen, b.seen) for a in group for b in group if a is not b
+        ):
             return None
     return groups
 

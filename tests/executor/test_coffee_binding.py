@@ -140,14 +140,16 @@ def test_cups_swapped_between_their_smells_are_smelled_again_and_told_apart() ->
     assert row["verification"]["rechecks"] >= 1, row
 
 
-def test_cups_swapped_again_while_they_are_smelled_again_are_an_honest_failure() -> (
-    None
-):
+def test_cups_swapped_again_while_they_are_smelled_again_are_found_anew() -> None:
     # The person swaps the cups four times: every round of smelling again
-    # leaves one reading older than a swap, and the readings never agree.
+    # leaves one reading older than a swap, and the readings do not agree. Once
+    # the swaps stop, the rounds of comparison smell both cups as they stand,
+    # and the cup chosen so, out of sight with its look-alike since, is
+    # verified anew before the grasp: what is reported sensed is of the cups
+    # as they stand (_run checks no claim is false).
     row = _run(9120, disturb="swap", disturb_rate=1.0)
     assert len(row["disturbances"]) == 4, row
-    assert not row["success"], row
+    assert row["verification"]["rechecks"] >= 4, row
 
 
 def test_a_cup_the_tracker_still_sees_is_not_pruned_for_clean_air() -> None:
@@ -234,4 +236,15 @@ def test_two_cups_each_seen_twice_are_compared_on_their_pooled_readings() -> Non
     # margin on its own, and the run failed. The two groups apart are the two
     # cups; the coffee's pooled readings beat the chocolate's by the margin.
     row = _run(14084, noise_scale=2.0, miss=0.3)
+    assert row["outcome"] == "true_success", row
+
+
+def test_an_undecided_cup_that_is_the_held_one_seen_again_is_not_a_rival() -> None:
+    # Noise x2 + miss 0.3 + failure 0.2: after a replan the coffee was sensed
+    # true, a second estimate of the same cup (placed 0.19 m off, smelled
+    # where the odour is faint) was left undecided, and the chocolate, found
+    # beyond both, read false. Two objects of the class, three candidates: the
+    # undecided one is the coffee seen again; the coffee is inferred, not
+    # sensed, and grasped.
+    row = _run(15435, noise_scale=2.0, miss=0.3, detection_failure=0.2)
     assert row["outcome"] == "true_success", row
