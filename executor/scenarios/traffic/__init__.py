@@ -18,7 +18,7 @@ SCENARIO = Scenario(
     extension="executor.scenarios.traffic.extension:TrafficExtension",
     options={
         "no_constraint": RunOption(
-            "switch the road-topology constraint off (to measure it)",
+            "switch the road constraints off (topology and footprint; to measure them)",
             bool,
             extension_param="constraint",
             flag=True,

@@ -2,9 +2,10 @@
 
 :class:`TrafficExtension` is what :mod:`executor.runner` builds when it runs
 ``traffic``: from the world's road graph it makes the ``follow`` skill, the road
-nodes as map symbols, and the anchoring hooks (the road-topology constraint, the
-bridge-exit prediction, an observer counting vetoes and reacquisitions), all given
-to the executor at construction; after the run, the extra figures of the report.
+nodes as map symbols, and the anchoring hooks (the road-topology and footprint
+constraints, the bridge-exit prediction, an observer counting vetoes and
+reacquisitions), all given to the executor at construction; after the run, the
+extra figures of the report.
 The road knowledge (``ROAD_GRAPH``, ``ROADS``) is the scenario's symbolic side, like
 its groundings; the evaluator's percept sources are read only by
 :meth:`TrafficExtension.results`, after the decisions were made.
@@ -20,6 +21,7 @@ import anchoring
 from executor.configuration import AnchoringConfig
 from executor.errors import SetupError
 from executor.scenarios.traffic.follow import Follow, FollowParams, FrameRecord
+from executor.scenarios.traffic.footprint import WholeFootprint
 from executor.scenarios.traffic.metrics import score
 from executor.scenarios.traffic.roads import BridgeExit, RoadMap, RoadTopology
 from executor.skills import Skill
@@ -67,8 +69,8 @@ class TrafficExtension:
         world: A ``TrafficWorld`` (road graph, frame rate, evaluator's sources).
         mode: The anchoring mode; the follow skill tracks continuously, so only
             ``absolute`` makes sense.
-        constraint: Install the road-topology constraint (False: measure what
-            happens without it).
+        constraint: Install the road-topology and footprint constraints
+            (False: measure what happens without them).
         target: The car the task follows.
 
     Raises:
@@ -119,7 +121,11 @@ class TrafficExtension:
         return replace(
             base,
             prediction=BridgeExit(self.roads),
-            constraints=(RoadTopology(self.roads),) if self.constraint else (),
+            constraints=(
+                (RoadTopology(self.roads), WholeFootprint(self.roads.car_roads))
+                if self.constraint
+                else ()
+            ),
             observers=(*base.observers, (self._count, _COUNTED)),
         )
 

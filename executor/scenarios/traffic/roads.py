@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 import anchoring
+from executor.scenarios.traffic.footprint import aspect, numbers
 
 
 class RoadMapError(ValueError):
@@ -429,13 +430,12 @@ class RoadTopology:
 
 def _axis(percept: anchoring.Percept, min_elongation: float) -> float | None:
     """Return the percept's long axis (deg mod 180) if its region is elongated."""
-    attrs = percept.attributes
-    values = [attrs.get(k) for k in ("yaw", "width", "height")]
-    if not all(isinstance(v, (int, float)) for v in values):
+    found = numbers(percept, ("yaw", "width", "height"))
+    if found is None:
         return None
-    yaw, width, height = (float(v) for v in values)  # type: ignore[arg-type]
-    short, long = min(width, height), max(width, height)
-    if short <= 0.0 or long / short < min_elongation:
+    yaw, width, height = found
+    ratio = aspect(width, height)
+    if ratio is None or ratio < min_elongation:
         return None
     return yaw % 180.0
 

@@ -21,10 +21,15 @@ TABLE = symbol_table(GROUNDING, DESCRIPTIONS)
 ROAD_MAP = RoadMap.from_graph(ROAD_GRAPH, ROADS)
 
 
-def car_percept(pid, x, y, axis, length=4.6, width=1.9, t=0.0):
-    """A red car seen from above: ``axis`` is its long axis (degrees mod 180)."""
+def car_percept(pid, x, y, axis, length=4.6, width=1.9, t=0.0, visible=None, sd=0.1):
+    """A red car seen from above: ``axis`` is its long axis (degrees mod 180).
+
+    ``visible`` is the share of its outline that shows (no attribute: None);
+    ``sd`` its position's standard deviation per axis (m).
+    """
     along_x = axis_difference(axis, 0.0) < 45.0
     w, h = (length, width) if along_x else (width, length)
+    shown = {} if visible is None else {"visible_fraction": visible}
     return anchoring.Percept(
         pid,
         "camera",
@@ -38,8 +43,9 @@ def car_percept(pid, x, y, axis, length=4.6, width=1.9, t=0.0):
             "height": h,
             "yaw": axis,
             anchoring.POSITION: np.array([x, y, 0.0]),
+            **shown,
         },
-        {anchoring.POSITION: np.eye(3) * 0.01},
+        {anchoring.POSITION: np.eye(3) * sd**2},
     )
 
 
@@ -271,6 +277,7 @@ def test_bridge_exit_parameter_checks_fire():
         "executor.scenarios.traffic.roads",
         "executor.scenarios.traffic.sightings",
         "executor.scenarios.traffic.metrics",
+        "executor.scenarios.traffic.footprint",
     ],
 )
 def test_doctests(name):

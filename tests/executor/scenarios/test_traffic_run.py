@@ -239,3 +239,23 @@ def test_a_follow_that_lost_car1_says_where_a_car_was_seen_not_gone() -> None:
     assert "seen on its road since, not taken for car1: the latest at" in (
         report.reason
     )
+
+
+@pytest.mark.parametrize("seed", [9668, 9688])
+def test_a_compact_spurious_region_is_not_taken_for_car1_by_the_pixel_detector(
+    seed,
+) -> None:
+    """Every camera fault at once, the pixel detector, seeds 9668 and 9688: spurious
+    patches of car colour, whole in the image and compact, lie where car1's anchor
+    looks for it (9668: beside car1 in a frame that missed car1, 2.9 m behind it;
+    9688: two off the road beyond the bridge, which would confirm a reacquisition
+    between them). A car seen whole is elongated, so the anchor is refused them,
+    and car1 is followed to the east end with every frame on car1."""
+    from executor.experiments.robustness.conditions import Condition
+    from executor.experiments.robustness.sweep import Task, run_task, settings_of
+
+    spec = scenario("traffic")
+    pixels = settings_of(spec, {}, "pixels")
+    row = run_task(Task(spec, seed, Condition(**ALL_KNOBS), pixels))
+    assert row["outcome"] == "true_success", row["truth_detail"]
+    assert "0 frame(s) on another percept" in row["truth_detail"]
