@@ -72,7 +72,7 @@ class LibraryConfig:
     book_depth: float = 0.18
     level_tolerance: float = 0.06
     shelf_depth: float = 0.2
-    shelf_length: float = 0.42
+    shelf_length: float = 0.40
     holder_radius: float = 0.2
     grasp_depth: float = 0.05
     close_looks: int = 3
@@ -135,7 +135,7 @@ def needs(config: LibraryConfig) -> dict[str, Needs]:
     book at either end; an obstacle is kept clear within ``clearance``.
 
     >>> needs(LibraryConfig())["put-on-cart"].tolerance_of(("book1", "cart1"))
-    {'cart': 0.0715, 'holder': 0.3}
+    {'cart': 0.0515, 'holder': 0.3}
     """
     shelf = config.shelf_length - 0.5 * (
         (MAX_BOOKS - 1) * config.shelf2_spacing + config.min_spacing

@@ -27,8 +27,10 @@ from executor.scenarios.library.relation import HolderRelation
 from executor.scenarios.library.row_search import along_row, search_row
 from executor.scenarios.library.shelves import (
     CartLayout,
+    count_with_close_looks,
     end_shift,
     far_end,
+    gap_windows,
     on_level,
     row_count,
     row_end,
@@ -59,6 +61,10 @@ class LibraryState:
     not show standing there to why: it is no longer in the hand, and a later
     attempt to put it there says so. ``parked`` says whether the base moved
     closer during the current skill to keep a point within the arm's reach.
+    ``hand_offsets`` are, for each book seen standing by a close look straight
+    above where it was let go, how far along the row the hand camera saw it
+    from where the arm let it go (m): the hand camera's offset from the arm
+    (:meth:`hand_offset`).
     """
 
     layout: CartLayout | None = None
@@ -71,6 +77,23 @@ class LibraryState:
     put: list[str] = field(default_factory=list)
     lost: dict[str, str] = field(default_factory=dict)
     parked: bool = False
+    hand_offsets: list[float] = field(default_factory=list)
+
+    def hand_offset(self) -> float:
+        """Return the hand camera's offset from the arm along the second shelf's row (m).
+
+        The mean of the measured offsets and one of zero (none assumed before
+        any is measured), so one noisy look moves a spot by half its error.
+        The spot beside the row's end book takes it off: a close look that
+        sees books a few millimetres off where the arm puts them would
+        otherwise lengthen the row by as much at every book, and its last
+        books would be let go beyond the shelf's end.
+
+        >>> state = LibraryState(hand_offsets=[0.004, 0.002])
+        >>> round(state.hand_offset(), 4)
+        0.002
+        """
+        return sum(self.hand_offsets) / (len(self.hand_offsets) + 1)
 
 
 def planar_cov(anchor: anchoring.Anchor) -> np.ndarray | None:
@@ -190,9 +213,13 @@ class SecondShelf:
             found = self._row_end(ctx, end, level, spacing, layout)
             if isinstance(found, SkillResult):
                 return found
-            spot = found
+            # Where the hand camera sees the end book, less its offset from
+            # the arm, is where the arm put it.
+            spot = found - self.state.hand_offset() * layout.axis
+            # The row's end book, looked at closely, stands a spacing back.
+            beside: np.ndarray | None = spot - spacing * layout.axis
         else:
-            spot = first
+            spot, beside = first, None
         result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
         if not result.success:
             return result
@@ -208,8 +235,16 @@ class SecondShelf:
                 p
                 for p in self._standing(ctx, (*spot, level + height), spot, normal)
                 if abs(p[2] - level) < self.config.level_tolerance
+                # nearer the end book than the spot: the end book's face
+                and (
+                    beside is None
+                    or np.hypot(*(p[:2] - spot)) < np.hypot(*(p[:2] - beside))
+                )
             ]
             if standing:
+                if height < 0.0:
+                    seen = min(standing, key=lambda p: float(np.hypot(*(p[:2] - spot))))
+                    self.state.hand_offsets.append(float((seen[:2] - spot) @ layout.axis))
                 break
         if not standing:
             # The book is out of the hand: say where it went, for every attempt.
@@ -409,10 +444,15 @@ class SecondShelf:
         # may stand there, so none is said gone.
         off: list[np.ndarray] = []
 
-        def overview(along: float) -> list[np.ndarray]:
-            """The second shelf's faces seen from above the row, ``along`` it."""
+        def overview(along: float, height: float | None = None) -> list[np.ndarray]:
+            """The second shelf's faces seen from above the row, ``along`` it.
+
+            From the overview's height above the level, or ``height``.
+            """
             centre = middle + along * layout.axis
-            seen = self._look(ctx, (*centre, level + self.config.overview_height))
+            if height is None:
+                height = self.config.overview_height
+            seen = self._look(ctx, (*centre, level + height))
             on: list[np.ndarray] = []
             for p in seen:
                 at_level = abs(p[2] - level) < self.config.level_tolerance
@@ -457,19 +497,36 @@ class SecondShelf:
         search = search_row(overview, [-quarter, quarter], more, every_book)
         looks = [list(look) for look in search.looks]
         seen = self._books_seen(looks, layout.axis)
+        gap = seen < put and row_gap(looks, layout.axis) >= GAP * spacing
+        if gap:
+            # A gap between two books seen, wider than the spacing they were
+            # put at: a book there may be seen merged with a neighbour (one
+            # face between the two books' places) or missed in every image.
+            # A close look above each such stretch of the look that shows
+            # most books tells neighbours apart; the row is counted again.
+            best = max(looks, key=lambda f: len(gap_windows(f, layout.axis, 0.0)[0]))
+            books, windows = gap_windows(best, layout.axis, GAP * spacing)
+            base = float(middle @ layout.axis)
+            close = [
+                overview(0.5 * (a + b) - base, -self.config.close_drop)
+                for a, b in windows
+            ]
+            counted = count_with_close_looks(
+                books, windows, close, layout.axis, spacing
+            )
+            seen = max(seen, min(counted, put))
         if seen < put:
             why = (
                 f"the hand camera's overviews of the second shelf show {seen} "
                 f"of the {put} books put there"
             )
-            if row_gap(looks, layout.axis) >= GAP * spacing:
-                # A gap between two books seen, wider than the spacing they
-                # were put at: a book there may be seen merged with a
-                # neighbour (one face between the two books' places) or
-                # missed in every image, so none is said gone.
+            if gap:
+                # Neither the overviews nor the close looks tell apart a book
+                # the gap may hold, so none is said gone.
                 why += (
                     ": the overviews show a gap between books of the row, where "
-                    "one may stand unseen"
+                    "one may stand unseen, and the close looks there do not "
+                    "show it"
                 )
             elif not off and search.spent:
                 # Every face near the shelf's level is on it: the others are not.

@@ -310,6 +310,71 @@ def row_gap(looks: list[list[np.ndarray]], axis: np.ndarray) -> float:
     return max(gaps, default=0.0)
 
 
+def gap_windows(
+    faces: list[np.ndarray], axis: np.ndarray, width: float
+) -> tuple[list[float], list[tuple[float, float]]]:
+    """Return a look's books along a row and the stretches of its wide gaps.
+
+    The books are grouped as :func:`row_count` groups them (positions along
+    ``axis``); a stretch runs from the book before a gap at least ``width``
+    wide to the book after it, neighbouring gaps joined into one (a merged
+    pair's face leaves a wide gap on either side).
+
+    >>> axis = np.array([1.0, 0.0])
+    >>> faces = [np.array([x, 0.0, 1.0]) for x in (0.0, 0.035, 0.0875, 0.14, 0.175)]
+    >>> books, windows = gap_windows(faces, axis, 0.044)
+    >>> len(books), [tuple(round(v, 3) for v in w) for w in windows]
+    (5, [(0.035, 0.14)])
+    """
+    books = _books_along([float(p[:2] @ axis) for p in faces])
+    windows: list[tuple[float, float]] = []
+    for a, b in zip(books, books[1:], strict=False):
+        if b - a < width:
+            continue
+        if windows and windows[-1][1] == a:
+            windows[-1] = (windows[-1][0], b)
+        else:
+            windows.append((a, b))
+    return books, windows
+
+
+def count_with_close_looks(
+    books: list[float],
+    windows: list[tuple[float, float]],
+    close: list[list[np.ndarray]],
+    axis: np.ndarray,
+    spacing: float,
+) -> int:
+    """Return how many books a row holds, its wide gaps counted from close looks.
+
+    ``books`` are an overview's books along the row and ``windows`` the
+    stretches of its wide gaps (:func:`gap_windows`); ``close[k]`` are the
+    faces of a close look above the middle of ``windows[k]``, near enough to
+    tell neighbouring books apart. Each stretch counts the books its close
+    look shows in it (a quarter spacing of margin at its ends, which hold the
+    overview's books either side of the gap); the rest of the row counts the
+    overview's books outside every stretch. No book is counted from both
+    kinds of look: a book's place in the two differs by less than a quarter
+    spacing near the middle of the view, where the close look is taken.
+
+    >>> axis = np.array([1.0, 0.0])
+    >>> books = [0.0, 0.035, 0.0875, 0.14, 0.175]  # the pair at 0.07, 0.105 merged
+    >>> near = [np.array([x, 0.0, 1.0]) for x in (0.036, 0.071, 0.104, 0.139)]
+    >>> count_with_close_looks(books, [(0.035, 0.14)], [near], axis, 0.035)
+    6
+    >>> count_with_close_looks(books, [(0.035, 0.14)], [near[:2]], axis, 0.035)
+    4
+    """
+    margin = 0.25 * spacing
+    spans = [(a - margin, b + margin) for a, b in windows]
+    outside = [t for t in books if not any(lo <= t <= hi for lo, hi in spans)]
+    inside = 0
+    for (lo, hi), faces in zip(spans, close, strict=True):
+        along = [float(p[:2] @ axis) for p in faces]
+        inside += len(_books_along([t for t in along if lo <= t <= hi]))
+    return len(outside) + inside
+
+
 def row_middle(
     last: np.ndarray, middle: np.ndarray, axis: np.ndarray, put: int, spacing: float
 ) -> np.ndarray:

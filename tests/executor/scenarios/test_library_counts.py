@@ -228,7 +228,7 @@ def test_task_5_needs_the_cart_s_accuracy_by_the_row_s_state() -> None:
     for done in (1, 2, 10, 20):
         library.state.on_second_shelf = done
         eps.append(put.tolerance_of(args)["cart"])
-    # The row's ends stand 0.3325 m from the middle: 0.42 - 0.3325 - 0.016.
-    assert eps[0] == pytest.approx(0.0715) == eps[3]
+    # The row's ends stand 0.3325 m from the middle: 0.40 - 0.3325 - 0.016.
+    assert eps[0] == pytest.approx(0.0515) == eps[3]
     assert eps[0] < eps[1] < eps[2] == config.hand_view
     assert put.tolerance_of(args)["holder"] == config.clearance

@@ -129,12 +129,12 @@ def test_the_cart_anchor_stays_when_the_first_shelf_is_empty() -> None:
     assert skills.looks == []
 
 
-@pytest.mark.parametrize(("sd", "fine"), [(0.02, True), (0.04, False)])
+@pytest.mark.parametrize(("sd", "fine"), [(0.015, True), (0.03, False)])
 def test_the_cart_is_fine_for_the_row_s_first_book_by_both_covariances(
     sd: float, fine: bool
 ) -> None:
-    # Anchor and layout covariances add: two 2 cm detections leave 2.8 cm, which
-    # the 7 cm margin of the row's first book takes at 0.95; 4 cm does not.
+    # Anchor and layout covariances add: two 1.5 cm detections leave 2.1 cm, which
+    # the 5 cm margin of the row's first book takes at 0.95; two 3 cm do not.
     skills = LibrarySkills()
     skills.state.layout_cov = np.diag([sd**2, sd**2])
     cov = np.diag([sd**2, sd**2, sd**2])
@@ -289,12 +289,14 @@ def test_the_row_s_last_look_says_books_gone_only_after_gone_looks_overviews() -
 def test_a_book_unseen_between_books_seen_is_not_said_gone(merged: bool) -> None:
     # The middle book of five is missed in every overview, or its top face is
     # merged with a neighbour's (one face between their places): the gap
-    # between the books seen may hold it.
+    # between the books seen may hold it. One close look above the gap does
+    # not show it either (the scripted camera shows the same faces).
     books = row(5)
     middle = [0.5 * (books[1] + books[2])] if merged else [books[1]]
     message, looks = _last_look([books[0], *middle, books[3], books[4]], 5, VIEW)
-    assert looks == GONE_LOOKS
+    assert looks == GONE_LOOKS + 1
     assert "a gap between books of the row" in message and "gone" not in message
+    assert "the close looks there do not show it" in message
 
 
 @pytest.mark.parametrize(
