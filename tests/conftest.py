@@ -1,13 +1,20 @@
 """Shared pytest configuration: the opt-in ``--slow`` flag, the tests' own scenario.
 
+Property tests run without Hypothesis's per-example deadline: speed is measured
+in the benchmarks, and a loaded machine must not fail a correct property.
+
 The crates scenario (``tests/executor/scenarios/crates/``) is registered for the
 whole session, with the line a shipped scenario has in ``REGISTERED``: the tests
 that go over the registry run it as they run the shipped ones.
 """
 
 import pytest
+from hypothesis import settings
 
 from executor.scenarios import SCENARIOS, register
+
+settings.register_profile("anchorplan", deadline=None)
+settings.load_profile("anchorplan")
 
 #: The tests' scenario, by the entry point of its record (not shipped).
 TEST_SCENARIO = "tests.executor.scenarios.crates:SCENARIO"
