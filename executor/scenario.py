@@ -208,7 +208,8 @@ WORLD_OPTIONS: dict[str, RunOption] = {
     "detector": RunOption(
         "the camera detector: pixels (colour and depth pixels only) or oracle "
         "(the renderer's id buffer and true classes); default: the world's "
-        "(oracle)",
+        "(pixels in the scenario worlds, the oracle in a world no detector is "
+        "trained for)",
         str,
         "detector",
         metavar="pixels|oracle",

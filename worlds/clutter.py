@@ -25,6 +25,8 @@ class ClutterWorld(LaidOutWorld):
     """
 
     name = "clutter"
+    #: A detector is trained for this world (worlds/detector_model.json).
+    default_detector = "pixels"
 
     def __init__(self, *, n: int = 20, **kwargs) -> None:
         if n < 1:

@@ -270,8 +270,11 @@ class CustomWorld(LaidOutWorld):
             has its category as type and no predicates.
         pddl: The ``(domain, problem)`` files, or ``None`` (then
             :meth:`pddl_files` raises ``FileNotFoundError``).
-        **kwargs: ``seed``, ``camera``, ``robot``, ``gui``, ``faults`` and
-            ``frame_sink`` of :class:`~worlds.world.BulletWorld`. A scenario's
+        **kwargs: ``seed``, ``camera``, ``robot``, ``gui``, ``faults``,
+            ``frame_sink`` and ``detector`` of :class:`~worlds.world.BulletWorld`.
+            The detector defaults to the oracle: no pixel detector is trained on
+            a user's scene. ``detector="pixels"`` runs the trained detector of the
+            scenario world the world is named after (its classes and colours). A scenario's
             world factory is called with ``seed=``, ``gui=`` and, for a report
             or a recording, ``frame_sink=`` (every camera image goes to it), and
             with ``faults=`` under the fault knobs: pass them all on here.

@@ -81,7 +81,9 @@ class BulletWorld(CameraSensing):
     """
 
     name = "base"
-    #: The detector a world uses unless told otherwise.
+    #: The detector a world uses unless told otherwise. The pixel detector
+    #: needs a classifier and calibration trained on the world's scenes, so a
+    #: world runs the oracle unless it says ``pixels`` (the scenario worlds do).
     default_detector = "oracle"
 
     #: Seconds of world time over which disturbances fall due (about a run).

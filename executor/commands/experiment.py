@@ -58,7 +58,7 @@ def add_report_arguments(parser: argparse.ArgumentParser) -> None:
         "--detector",
         choices=DETECTORS,
         help="the camera detector of every scenario world (default: each "
-        "world's, the oracle)",
+        "world's, pixels)",
     )
     parser.add_argument(
         "--only",

@@ -100,7 +100,8 @@ def add_robustness_arguments(parser: argparse.ArgumentParser) -> None:
         "--detector",
         choices=detector.choices,
         help="the camera detector of every world: pixels (colour and depth "
-        "pixels only) or oracle (default: each world's, the oracle)",
+        "pixels only) or oracle (default: each world's: pixels in the scenario "
+        "worlds)",
     )
     workers = arguments.count(1, MAX_WORKERS)
     parser.add_argument(

@@ -55,7 +55,7 @@ def report(
         "each run against the world's evaluator-only ground truth (never the "
         "percepts). "
         + (
-            "The camera detector is each world's default, the oracle"
+            "The camera detector is each world's default, the pixel detector"
             if settings.detector is None
             else f"The camera detector is the `{settings.detector}` detector in "
             "every scenario world"

@@ -84,6 +84,8 @@ class CoffeeWorld(LaidOutWorld):
     """
 
     name = "coffee"
+    #: A detector is trained for this world (worlds/detector_model.json).
+    default_detector = "pixels"
 
     #: About a run's world time (1.1-1.4 s) less its last moments (s).
     disturbance_horizon = 1.0

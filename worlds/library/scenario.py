@@ -183,6 +183,8 @@ class LibraryWorld(BulletWorld):
     """
 
     name = "library"
+    #: A detector is trained for this world (worlds/detector_model.json).
+    default_detector = "pixels"
 
     def __init__(self, *, n: int = 4, carts: int = 1, **kwargs) -> None:
         _check_n(n)

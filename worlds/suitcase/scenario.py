@@ -105,6 +105,8 @@ class SuitcaseWorld(LaidOutWorld):
     """
 
     name = "suitcase"
+    #: A detector is trained for this world (worlds/detector_model.json).
+    default_detector = "pixels"
 
     #: About a run's world time less its last second (s).
     disturbance_horizon = 3.5

@@ -94,6 +94,8 @@ class TrafficWorld(BulletWorld):
     """
 
     name = "traffic"
+    #: A detector is trained for this world (worlds/detector_model.json).
+    default_detector = "pixels"
 
     #: About a run's world time less its last seconds (s).
     disturbance_horizon = 10.0

@@ -43,11 +43,13 @@ def detector_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
     >>> detector_sentence([{"options": {"detector": "pixels"}}])
     'The camera detector: `pixels`.'
     >>> detector_sentence([{"seed": 1}])
-    "The camera detector: each world's default (the oracle)."
+    "The camera detector: each world's default (pixels in the scenario worlds)."
     """
     named = sorted({r.get("options", {}).get("detector") or "" for r in rows})
     if named in ([], [""]):
-        return "The camera detector: each world's default (the oracle)."
+        return (
+            "The camera detector: each world's default (pixels in the scenario worlds)."
+        )
     words = ", ".join(f"`{n}`" if n else "each world's default" for n in named)
     return f"The camera detector: {words}."
 
