@@ -45,10 +45,23 @@ def test_the_label_is_readable_from_near(suitcases) -> None:
     assert nearest(suitcases, suitcases.labelled).attributes["label"] == 1.0
 
 
-def test_near_an_unlabelled_suitcase_the_reader_says_no_label(suitcases) -> None:
+def test_at_the_stand_off_the_reader_says_no_label_on_an_unlabelled_suitcase(
+    suitcases,
+) -> None:
     other = "c" if suitcases.labelled == "b" else "b"
-    stand_before(suitcases, other, 1.0)
+    stand_before(suitcases, other, 1.15)
     assert nearest(suitcases, other).attributes["label"] == 0.0
+
+
+def test_near_an_unlabelled_suitcase_the_oracle_says_no_label() -> None:
+    # From 1 m the lower image border cuts the small case: the oracle says no
+    # label where the part of the front a label stands on is in the image; the
+    # pixel reader says nothing of a face the border cuts (the scenario stands
+    # 1.15 m off).
+    with make_world("suitcase", seed=7, detector="oracle") as oracle:
+        other = "c" if oracle.labelled == "b" else "b"
+        stand_before(oracle, other, 1.0)
+        assert nearest(oracle, other).attributes["label"] == 0.0
 
 
 def test_the_oracle_cannot_read_the_label_from_behind() -> None:
