@@ -74,7 +74,9 @@ def test_with_the_road_constraint_car1_is_followed_without_a_wrong_frame(seed, r
     reacquired = next(r for r in follow if r["status"] == "grounded")
     assert reacquired["start"] > predicted[0]["start"]
     vetoes = [r for r in trace.of_kind("anchoring") if r["operation"] == "vetoed"]
-    assert "car1 is on the lower road" in vetoes[0]["detail"]
+    # The road topology's veto; the footprint's may come first (a compact region
+    # showing its whole outline, which the pixel detector measures near the deck).
+    assert any("car1 is on the lower road" in v["detail"] for v in vetoes)
     text = account(report, trace, load(scenario("traffic").summary))
     assert "predicted only by reacquire" in text and "vetoed" in text
     assert "referential correctness 100.0%" in text
