@@ -223,30 +223,7 @@ class SecondShelf:
         result = self._place(ctx, book, (*spot, shelf + self.config.place_height))
         if not result.success:
             return result
-        # Let go is no proof: a book let go beyond the shelf's end falls. A top
-        # face at the shelf's level within a book's thickness of the spot shows
-        # it stands (a face seen close up is biased by up to about half that),
-        # or, its far part hidden under the first shelf, one in front of the
-        # spot where the row puts it (:func:`stands_at`). A close look that
-        # shows none (the face not segmented apart from its neighbour's) is
-        # followed by one from the overview's height.
-        for height in (-self.config.close_drop, self.config.overview_height):
-            standing = [
-                p
-                for p in self._standing(ctx, (*spot, level + height), spot, normal)
-                if abs(p[2] - level) < self.config.level_tolerance
-                # nearer the end book than the spot: the end book's face
-                and (
-                    beside is None
-                    or np.hypot(*(p[:2] - spot)) < np.hypot(*(p[:2] - beside))
-                )
-            ]
-            if standing:
-                if height < 0.0:
-                    seen = min(standing, key=lambda p: float(np.hypot(*(p[:2] - spot))))
-                    self.state.hand_offsets.append(float((seen[:2] - spot) @ layout.axis))
-                break
-        if not standing:
+        if not self._stands(ctx, spot, beside, level, normal, layout.axis):
             # The book is out of the hand: say where it went, for every attempt.
             self.state.lost[book] = (
                 f"{book} was let go on the second shelf, and the hand camera does "
@@ -265,6 +242,45 @@ class SecondShelf:
             )
             return self._row_done(ctx, books, normal, layout, level, result)
         return result
+
+    def _stands(
+        self,
+        ctx: SkillContext,
+        spot: np.ndarray,
+        beside: np.ndarray | None,
+        level: float,
+        normal: np.ndarray,
+        axis: np.ndarray,
+    ) -> bool:
+        """Say whether the book just let go at ``spot`` is seen standing there.
+
+        Let go is no proof: a book let go beyond the shelf's end falls. A top
+        face at the shelf's level within a book's thickness of the spot shows
+        it stands (a face seen close up is biased by up to about half that),
+        or, its far part hidden under the first shelf, one in front of the
+        spot where the row puts it (:func:`stands_at`); no face nearer the
+        row's end book (``beside``) than the spot, which is the end book's. A
+        close look that shows none (the face not segmented apart from its
+        neighbour's) is followed by one from the overview's height. A face the
+        close look, straight above the spot, shows is one measurement of the
+        hand camera's offset from the arm along the row (``axis``).
+        """
+        for height in (-self.config.close_drop, self.config.overview_height):
+            standing = [
+                p
+                for p in self._standing(ctx, (*spot, level + height), spot, normal)
+                if abs(p[2] - level) < self.config.level_tolerance
+                and (
+                    beside is None
+                    or np.hypot(*(p[:2] - spot)) < np.hypot(*(p[:2] - beside))
+                )
+            ]
+            if standing:
+                if height < 0.0:
+                    seen = min(standing, key=lambda p: float(np.hypot(*(p[:2] - spot))))
+                    self.state.hand_offsets.append(float((seen[:2] - spot) @ axis))
+                return True
+        return False
 
     def _standing(
         self,
@@ -499,44 +515,62 @@ class SecondShelf:
         seen = self._books_seen(looks, layout.axis)
         gap = seen < put and row_gap(looks, layout.axis) >= GAP * spacing
         if gap:
-            # A gap between two books seen, wider than the spacing they were
-            # put at: a book there may be seen merged with a neighbour (one
-            # face between the two books' places) or missed in every image.
-            # A close look above each such stretch of the look that shows
-            # most books tells neighbours apart; the row is counted again.
-            best = max(looks, key=lambda f: len(gap_windows(f, layout.axis, 0.0)[0]))
-            books, windows = gap_windows(best, layout.axis, GAP * spacing)
-            base = float(middle @ layout.axis)
-            close = [
-                overview(0.5 * (a + b) - base, -self.config.close_drop)
-                for a, b in windows
-            ]
-            counted = count_with_close_looks(
-                books, windows, close, layout.axis, spacing
-            )
+            counted = self._count_gaps(looks, layout.axis, middle, spacing, overview)
             seen = max(seen, min(counted, put))
         if seen < put:
-            why = (
-                f"the hand camera's overviews of the second shelf show {seen} "
-                f"of the {put} books put there"
-            )
-            if gap:
-                # Neither the overviews nor the close looks tell apart a book
-                # the gap may hold, so none is said gone.
-                why += (
-                    ": the overviews show a gap between books of the row, where "
-                    "one may stand unseen, and the close looks there do not "
-                    "show it"
-                )
-            elif not off and search.spent:
-                # Every face near the shelf's level is on it: the others are not.
-                names = ", ".join(self.state.put)
-                why += (
-                    f": in {len(looks)} hand-camera overviews, {put - seen} of "
-                    f"{names} not seen {GONE}"
-                )
-            return SkillResult(False, why)
+            gone = not gap and not off and search.spent
+            return SkillResult(False, self._row_short(seen, put, gap, gone, len(looks)))
         return result
+
+    def _row_short(self, seen: int, put: int, gap: bool, gone: bool, looks: int) -> str:
+        """Say why the row's last look fails: ``seen`` of the ``put`` books.
+
+        With a ``gap`` neither the overviews nor the close looks tell apart a
+        book the gap may hold, so none is said gone; books are said ``gone``
+        when every face near the shelf's level was on it after ``looks``
+        overviews, the search's whole budget.
+        """
+        why = (
+            f"the hand camera's overviews of the second shelf show {seen} "
+            f"of the {put} books put there"
+        )
+        if gap:
+            return why + (
+                ": the overviews show a gap between books of the row, where "
+                "one may stand unseen, and the close looks there do not show it"
+            )
+        if gone:
+            names = ", ".join(self.state.put)
+            why += (
+                f": in {looks} hand-camera overviews, {put - seen} of "
+                f"{names} not seen {GONE}"
+            )
+        return why
+
+    def _count_gaps(
+        self,
+        looks: list[list[np.ndarray]],
+        axis: np.ndarray,
+        middle: np.ndarray,
+        spacing: float,
+        overview: Callable[[float, float], list[np.ndarray]],
+    ) -> int:
+        """Return how many books a row holds, its wide gaps counted by close looks.
+
+        A gap between two books seen, wider than the spacing they were put at:
+        a book there may be seen merged with a neighbour (one face between the
+        two books' places) or missed in every image. A close look above each
+        such stretch of the look that shows most books (``overview(along,
+        height)``, ``along`` the row from ``middle``) tells neighbours apart
+        (:func:`count_with_close_looks`).
+        """
+        best = max(looks, key=lambda f: len(gap_windows(f, axis, 0.0)[0]))
+        books, windows = gap_windows(best, axis, GAP * spacing)
+        base = float(middle @ axis)
+        close = [
+            overview(0.5 * (a + b) - base, -self.config.close_drop) for a, b in windows
+        ]
+        return count_with_close_looks(books, windows, close, axis, spacing)
 
     def _books_seen(self, looks: list[list[np.ndarray]], axis: np.ndarray) -> int:
         """Return how many books some overviews of a row show.
