@@ -4,7 +4,7 @@ An anchoring cycle needs the degree of every predicate key of the anchors'
 descriptions on every percept, a (K, P) array. Going through
 :meth:`~anchoring.predicates.PredicateGrounding.degrees` key by key costs a dozen
 Python calls per key (shape checks, wrapping, dispatch), which at a hundred anchors
-was a third of the cycle. Keys are therefore grouped once, when the descriptions are
+is a third of the cycle. Keys are therefore grouped once, when the descriptions are
 indexed, by the attribute (and component) they read and the family of their
 membership, and each group is evaluated with its checks done once:
 

@@ -564,7 +564,7 @@ class SecondShelf:
         height)``, ``along`` the row from ``middle``) tells neighbours apart
         (:func:`count_with_close_looks`).
         """
-        best = max(looks, key=lambda f: len(gap_windows(f, axis, 0.0)[0]))
+        best = max(looks, key=lambda f: row_count([f], axis))
         books, windows = gap_windows(best, axis, GAP * spacing)
         base = float(middle @ axis)
         close = [
