@@ -28,7 +28,12 @@ from executor.skills.contract import (
     SkillSet,
 )
 from executor.skills.evidence import evidence_of
-from executor.skills.hand_camera import closed_on, near_anchor
+from executor.skills.hand_camera import (
+    anchor_distance2,
+    closed_on,
+    near_anchor,
+    told_apart,
+)
 from executor.skills.label_face import FACE, face_unread, read_from
 from executor.symbols import SymbolTable
 
@@ -303,23 +308,40 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
         "acquisition", ctx.world.time, sensor="hand_camera", percepts=len(seen)
     )
     description = ctx.table.description(symbol)
-    best, best_d, away = None, math.inf, math.inf
+    anchor = call.anchors[symbol]
+    fits: list[tuple[float, float, worlds.Percept]] = []
+    away = math.inf
     for raw in seen:
         percept = convert(raw, pose, ctx.table.vectors)
         degree = anchoring.match(description, percept.attributes, ctx.table.grounding)
         if degree.possibility < TRUTH_THRESHOLD:
             continue
-        # the neighbour of the right colour closest to the head-camera estimate
         d = math.hypot(raw.position[0] - estimate[0], raw.position[1] - estimate[1])
-        if not near_anchor(call.anchors[symbol], percept):
+        if not near_anchor(anchor, percept):
             away = min(away, d)  # another object of its look, elsewhere
-        elif d < best_d:
-            best, best_d = raw, d
-    if best is None:
-        elsewhere = "" if math.isinf(away) else (
-            f" where its anchor places it (the nearest that fits lies {away:.2f} m off)"
+        else:
+            fits.append((d, anchor_distance2(anchor, percept), raw))
+    if not fits:
+        elsewhere = (
+            ""
+            if math.isinf(away)
+            else (
+                f" where its anchor places it (the nearest that fits lies {away:.2f} m off)"
+            )
         )
         return SkillResult(False, f"the hand camera does not see {symbol}{elsewhere}")
+    # the neighbour of the right look closest to the head-camera estimate, if
+    # the anchor's uncertainty tells it apart from every other one that fits
+    fits.sort(key=lambda fit: fit[0])
+    best = fits[0][2]
+    if any(not told_apart(fits[0][1], other) for _, other, _ in fits[1:]):
+        spread = ", ".join(f"{d:.2f}" for d, _, _ in fits)
+        return SkillResult(
+            False,
+            f"the hand camera sees {len(fits)} objects that fit {symbol} within "
+            f"its anchor's uncertainty ({spread} m from the estimate): which one "
+            "it is, is not known",
+        )
     point = tuple(float(v) for v in best.position)
     result = ctx.world.apply(worlds.Grasp(point))  # type: ignore[arg-type]
     if not result.success:

@@ -103,12 +103,52 @@ def near_anchor(anchor: anchoring.Anchor, percept: anchoring.Percept) -> bool:
     delta = np.asarray(position, dtype=float)[:2] - anchor.state.position[:2]
     if float(np.hypot(*delta)) < SAME_PLACE:
         return True
+    return anchor_distance2(anchor, percept) <= gate_threshold(NEAR_GATE, 2)
+
+
+def anchor_distance2(anchor: anchoring.Anchor, percept: anchoring.Percept) -> float:
+    """Return the planar squared Mahalanobis distance of ``percept`` from ``anchor``.
+
+    Under the sum of both position covariances; infinite when either has no
+    position.
+
+    >>> import numpy as np
+    >>> cup = anchoring.Percept("hand_camera:1", "hand_camera", 0.0,
+    ...     {"position": (1.0, 0.1, 0.8)}, {"position": np.eye(3) * 0.005})
+    >>> state = anchoring.SpatialState(np.array([1.0, 0.0, 0.8, 0, 0, 0]), np.eye(6) * 0.005)
+    >>> anchor = anchoring.Anchor("cup", anchoring.the("cup"), None, {}, state,
+    ...     0.0, 0.0, anchoring.AnchorStatus.GROUNDED)
+    >>> round(anchor_distance2(anchor, cup), 6)  # 0.1 m off, sigma 0.1 m in all
+    1.0
+    """
+    position = percept.attributes.get("position")
+    if anchor.state is None or position is None:
+        return math.inf
+    delta = np.asarray(position, dtype=float)[:2] - anchor.state.position[:2]
     cov = np.asarray(anchor.state.position_cov, dtype=float)[:2, :2]
     own = percept.covariances.get("position")
     if own is not None:
         cov = cov + np.asarray(own, dtype=float)[:2, :2]
-    squared = float(mahalanobis2(delta, cov))
-    return squared <= gate_threshold(NEAR_GATE, 2)
+    return float(mahalanobis2(delta, cov))
+
+
+#: Two look-alikes the hand camera sees within an anchor's uncertainty are told
+#: apart by position only when the nearer one is this much likelier to be the
+#: anchored object (equal priors, Gaussian position error: odds
+#: ``exp((d2_other - d2_nearer) / 2)``).
+TOLD_APART_ODDS = 99.0
+
+
+def told_apart(nearer: float, other: float) -> bool:
+    """Say whether squared distances ``nearer`` and ``other`` single the nearer one out.
+
+    The odds of the nearer percept being the anchored object against the other,
+    ``exp((other - nearer) / 2)``, must reach :data:`TOLD_APART_ODDS`.
+
+    >>> told_apart(1.0, 30.0), told_apart(1.0, 4.0), told_apart(2.0, math.inf)
+    (True, False, True)
+    """
+    return (other - nearer) / 2.0 >= math.log(TOLD_APART_ODDS)
 
 
 #: A grasped object looks like the one aimed at when its hue is within this

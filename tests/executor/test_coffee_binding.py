@@ -248,3 +248,13 @@ def test_an_undecided_cup_that_is_the_held_one_seen_again_is_not_a_rival() -> No
     # sensed, and grasped.
     row = _run(15435, noise_scale=2.0, miss=0.3, detection_failure=0.2)
     assert row["outcome"] == "true_success", row
+
+
+def test_two_cups_within_the_anchors_uncertainty_are_no_grasp_target() -> None:
+    # Noise x4: the comparison chose the coffee, but the one image taken toward
+    # where it was smelled placed it 0.3 m off, between the cups; at the grasp
+    # the hand camera saw both within the anchor's uncertainty and closed on
+    # the one nearer that estimate, the chocolate. Two that fit, neither
+    # singled out by position, are no target: the replan smells them anew.
+    row = _run(9704, noise_scale=4.0)
+    assert row["outcome"] == "true_success", row
