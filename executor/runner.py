@@ -287,6 +287,7 @@ def run_in_world(
     )
     # The skills know the robot as its world publishes it (the arm's reach).
     skill_set: SkillSet = load(spec.skills)(world.robot_config)
+    arm = world.robot_config.arm
     config: AnchoringConfig = (
         AnchoringConfig() if spec.anchoring is None else load(spec.anchoring)
     )
@@ -306,7 +307,11 @@ def run_in_world(
         skills=skills,
         actions=spec.actions,
         mode=mode,
-        skill_config=SkillConfig(standoff=spec.standoff, label_side=spec.label_side),
+        skill_config=SkillConfig(
+            standoff=spec.standoff,
+            label_side=spec.label_side,
+            grasp_tolerance=None if arm is None else arm.tolerance,
+        ),
         expected=world.expected_positions(),
         anchoring_config=config,
         map_symbols=None if extension is None else extension.map_symbols,

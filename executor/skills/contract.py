@@ -40,13 +40,22 @@ class SkillConfig:
             that type carries its label on turns toward. A reading that shows
             no label on a face is the label's absence only on that face
             (:func:`executor.skills.label_face.face_unread`).
+        grasp_tolerance: How far (m) from an object's axis the gripper may
+            close and still hold it: the arm's (``worlds.ArmConfig.tolerance``).
+            ``grasp`` looks again with the hand camera until its estimate lies
+            within it (:func:`executor.skills.hand_camera.centred`); None: it
+            closes on its first look.
     """
 
     standoff: Mapping[str, float] = field(default_factory=dict)
     default_standoff: float = 1.0
     label_side: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    grasp_tolerance: float | None = None
 
     def __post_init__(self) -> None:
+        tolerance = self.grasp_tolerance
+        if tolerance is not None and not (math.isfinite(tolerance) and tolerance > 0):
+            raise ValueError(f"grasp tolerance must be > 0, got {tolerance}")
         for name, value in {
             **self.standoff,
             "<default>": self.default_standoff,

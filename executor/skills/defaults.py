@@ -30,6 +30,7 @@ from executor.skills.contract import (
 from executor.skills.evidence import evidence_of
 from executor.skills.hand_camera import (
     anchor_distance2,
+    centred,
     closed_on,
     near_anchor,
     told_apart,
@@ -307,15 +308,13 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
     ctx.trace.emit(
         "acquisition", ctx.world.time, sensor="hand_camera", percepts=len(seen)
     )
-    description = ctx.table.description(symbol)
     anchor = call.anchors[symbol]
     fits: list[tuple[float, float, worlds.Percept]] = []
     away = math.inf
     for raw in seen:
-        percept = convert(raw, pose, ctx.table.vectors)
-        degree = anchoring.match(description, percept.attributes, ctx.table.grounding)
-        if degree.possibility < TRUTH_THRESHOLD:
+        if not _fits(ctx, raw, pose, symbol):
             continue
+        percept = convert(raw, pose, ctx.table.vectors)
         d = math.hypot(raw.position[0] - estimate[0], raw.position[1] - estimate[1])
         if not near_anchor(anchor, percept):
             away = min(away, d)  # another object of its look, elsewhere
@@ -342,7 +341,9 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
             f"its anchor's uncertainty ({spread} m from the estimate): which one "
             "it is, is not known",
         )
-    point = tuple(float(v) for v in best.position)
+    best, point = centred(
+        ctx, category, best, lambda raw: _fits(ctx, raw, pose, symbol)
+    )
     result = ctx.world.apply(worlds.Grasp(point))  # type: ignore[arg-type]
     if not result.success:
         return SkillResult(False, result.message or "the grasp failed")
@@ -352,6 +353,17 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
         return SkillResult(False, f"closed on something else than {symbol}: {wrong}")
     ctx.held[symbol] = point  # type: ignore[assignment]
     return SkillResult(True, manipulated=(symbol,))
+
+
+def _fits(
+    ctx: SkillContext, raw: worlds.Percept, pose: worlds.Pose2D, symbol: str
+) -> bool:
+    """Return True if a hand-camera percept matches ``symbol``'s description."""
+    percept = convert(raw, pose, ctx.table.vectors)
+    degree = anchoring.match(
+        ctx.table.description(symbol), percept.attributes, ctx.table.grounding
+    )
+    return degree.possibility >= TRUTH_THRESHOLD
 
 
 def release(ctx: SkillContext, call: SkillCall) -> SkillResult:

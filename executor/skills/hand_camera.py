@@ -12,6 +12,7 @@ I close on").
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -194,6 +195,90 @@ def closed_on(aimed: worlds.Percept, held: worlds.Percept | None) -> str | None:
                 f"{a[key]:.2f} as aimed at"
             )
     return None
+
+
+#: Most further hand-camera looks a grasp takes, each from straight above its
+#: estimate so far, before it closes.
+GRASP_LOOKS = 3
+
+#: The probability with which a grasp's estimate must lie within the arm's
+#: tolerance (:func:`fine_enough`) for no further look to be taken.
+GRASP_LEVEL = 0.999
+
+
+def centred(
+    ctx: SkillContext,
+    category: str,
+    first: worlds.Percept,
+    fits: Callable[[worlds.Percept], bool],
+) -> tuple[worlds.Percept, tuple[float, float, float]]:
+    """Return the finest look at ``first``'s object and the point to close on.
+
+    While the estimate may lie beyond the arm's tolerance (the skill config's
+    ``grasp_tolerance``; none given, no further look; :func:`fine_enough`
+    at :data:`GRASP_LEVEL`, on the estimate's covariance: an object at the
+    image's edge, partly in view, its region's centroid centimetres off, says
+    so), the hand camera looks again from straight above the estimate, the
+    object then whole in view, up to :data:`GRASP_LOOKS` times. Each look's
+    percept nearest the estimate (one that ``fits``, within
+    :data:`~executor.resolution.places.SAME_PLACE`) is one more independent
+    measurement of the object: the estimate is the looks' inverse-covariance
+    weighted mean (a look partly in view weighs little), its covariance their
+    combined one. Positions are robot-frame: the base does not move between
+    looks. At default settings one whole look is fine enough: no further look.
+
+    Returns:
+        The look with the smallest uncertainty (what the hand is to hold looks
+        like it) and the estimate.
+    """
+    looks = [first]
+    point, cov = _fused(looks)
+    tolerance = ctx.skill_config.grasp_tolerance
+    for _ in range(GRASP_LOOKS if tolerance is not None else 0):
+        assert tolerance is not None
+        if fine_enough([cov], tolerance, GRASP_LEVEL):
+            break
+        try:
+            seen = hand_look(ctx, category, (point[0], point[1], point[2]))
+        except SkillError:
+            break
+        close = [
+            (float(np.hypot(*(np.asarray(p.position)[:2] - point[:2]))), p)
+            for p in seen
+            if fits(p)
+        ]
+        close = [(d, p) for d, p in close if d < SAME_PLACE]
+        if not close:
+            break
+        looks.append(min(close, key=lambda item: item[0])[1])
+        point, cov = _fused(looks)
+    finest = min(looks, key=lambda look: float(np.linalg.det(_planar_cov(look))))
+    return finest, (float(point[0]), float(point[1]), float(point[2]))
+
+
+def _fused(looks: list[worlds.Percept]) -> tuple[np.ndarray, np.ndarray]:
+    """Return the inverse-covariance weighted mean of the looks, and its planar covariance.
+
+    >>> a = worlds.Percept(1, "hand_camera", 0.0, worlds.Technique.STEREO, "cup",
+    ...     {}, (0.40, 0.0, 0.8), ((1e-4, 0, 0), (0, 1e-4, 0), (0, 0, 1e-4)))
+    >>> b = worlds.Percept(2, "hand_camera", 0.0, worlds.Technique.STEREO, "cup",
+    ...     {}, (0.42, 0.0, 0.8), ((1e-4, 0, 0), (0, 1e-4, 0), (0, 0, 1e-4)))
+    >>> point, cov = _fused([a, b])
+    >>> point.round(3).tolist(), cov.diagonal().round(6).tolist()
+    ([0.41, 0.0, 0.8], [5e-05, 5e-05])
+    """
+    information = np.zeros((3, 3))
+    weighted = np.zeros(3)
+    for look in looks:
+        inverse = np.linalg.inv(np.asarray(look.position_cov, dtype=float))
+        information += inverse
+        weighted += inverse @ np.asarray(look.position, dtype=float)
+    cov = np.linalg.inv(information)
+    return cov @ weighted, cov[:2, :2]
+
+
+def _planar_cov(percept: worlds.Percept) -> np.ndarray:
+    return np.asarray(percept.position_cov, dtype=float)[:2, :2]
 
 
 def fine_enough(covs: list[np.ndarray], tolerance: float, level: float) -> bool:

@@ -6,8 +6,8 @@ every claim on the world's evaluator-only truth
 honest failure, and no goal atom it reports sensed is false. The seeds are
 development seeds, never the reported ones; each case names what went wrong
 in it when the binding trusted too little evidence. The cases are the oracle
-detector's (its draws made them on these seeds and knobs), so every run here
-uses it.
+detector's (its draws made them on these seeds and knobs), and their runs use
+it, except the one a case names as the pixel detector's.
 """
 
 from __future__ import annotations
@@ -257,4 +257,16 @@ def test_two_cups_within_the_anchors_uncertainty_are_no_grasp_target() -> None:
     # the one nearer that estimate, the chocolate. Two that fit, neither
     # singled out by position, are no target: the replan smells them anew.
     row = _run(9704, noise_scale=4.0)
+    assert row["outcome"] == "true_success", row
+
+
+def test_a_grasp_looks_again_until_its_estimate_is_within_the_arms_tolerance() -> None:
+    # The pixel detector, noise x2 + misses: each grasp closed on one hand look,
+    # 9 to 28 mm off the cup's axis (the gripper holds within 10 mm; two of the
+    # looks, the cup partly in view, said so in their covariance), and closed on
+    # nothing four times. Looks from straight above the estimate, fused, until
+    # it is fine enough for the arm.
+    row = run_task(
+        Task(scenario("coffee"), 15458, Condition(noise_scale=2.0, miss=0.3))
+    )
     assert row["outcome"] == "true_success", row
