@@ -29,7 +29,7 @@ from executor.skills.contract import (
 )
 from executor.skills.evidence import evidence_of
 from executor.skills.hand_camera import (
-    anchor_distance2,
+    anchor_log_density,
     centred,
     closed_on,
     near_anchor,
@@ -319,7 +319,7 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
         if not near_anchor(anchor, percept):
             away = min(away, d)  # another object of its look, elsewhere
         else:
-            fits.append((d, anchor_distance2(anchor, percept), raw))
+            fits.append((d, anchor_log_density(anchor, percept), raw))
     if not fits:
         elsewhere = (
             ""
@@ -344,6 +344,15 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
     best, point = centred(
         ctx, category, best, lambda raw: _fits(ctx, raw, pose, symbol)
     )
+    if not near_anchor(anchor, convert(best, pose, ctx.table.vectors)):
+        # seen whole from above it, the object the first look showed at the
+        # image's edge lies beyond the anchor's uncertainty: another object
+        off = math.hypot(best.position[0] - estimate[0], best.position[1] - estimate[1])
+        return SkillResult(
+            False,
+            f"the hand camera does not see {symbol} where its anchor places it "
+            f"(the nearest that fits lies {off:.2f} m off, seen from above it)",
+        )
     result = ctx.world.apply(worlds.Grasp(point))  # type: ignore[arg-type]
     if not result.success:
         return SkillResult(False, result.message or "the grasp failed")

@@ -122,34 +122,78 @@ def anchor_distance2(anchor: anchoring.Anchor, percept: anchoring.Percept) -> fl
     >>> round(anchor_distance2(anchor, cup), 6)  # 0.1 m off, sigma 0.1 m in all
     1.0
     """
-    position = percept.attributes.get("position")
-    if anchor.state is None or position is None:
+    cov = _summed_cov(anchor, percept)
+    if cov is None:
         return math.inf
-    delta = np.asarray(position, dtype=float)[:2] - anchor.state.position[:2]
+    delta = _delta(anchor, percept)
+    return float(mahalanobis2(delta, cov))
+
+
+def anchor_log_density(anchor: anchoring.Anchor, percept: anchoring.Percept) -> float:
+    """Return the log density of ``percept``'s planar position under ``anchor``'s.
+
+    The Gaussian of the two positions' difference, under the sum of both
+    covariances (``-inf`` when either has no position): a percept whose own
+    position is vague (an object at the image's edge, partly in view) has a
+    low density wherever it lies, so it cannot outweigh a sharp percept at
+    the anchor's estimate.
+
+    >>> import numpy as np
+    >>> state = anchoring.SpatialState(np.array([1.0, 0.0, 0.8, 0, 0, 0]), np.eye(6) * 1e-3)
+    >>> anchor = anchoring.Anchor("cup", anchoring.the("cup"), None, {}, state,
+    ...     0.0, 0.0, anchoring.AnchorStatus.GROUNDED)
+    >>> sharp = anchoring.Percept("hand_camera:1", "hand_camera", 0.0,
+    ...     {"position": (1.0, 0.01, 0.8)}, {"position": np.eye(3) * 1e-5})
+    >>> vague = anchoring.Percept("hand_camera:2", "hand_camera", 0.0,
+    ...     {"position": (1.0, 0.45, 0.8)}, {"position": np.eye(3) * 0.16})
+    >>> anchor_distance2(anchor, vague) < 2.0  # within the gate by distance alone
+    True
+    >>> told_apart(anchor_log_density(anchor, sharp), anchor_log_density(anchor, vague))
+    True
+    """
+    cov = _summed_cov(anchor, percept)
+    if cov is None:
+        return -math.inf
+    squared = float(mahalanobis2(_delta(anchor, percept), cov))
+    _, logdet = np.linalg.slogdet(cov)
+    return -0.5 * (squared + float(logdet)) - math.log(2.0 * math.pi)
+
+
+def _summed_cov(
+    anchor: anchoring.Anchor, percept: anchoring.Percept
+) -> np.ndarray | None:
+    if anchor.state is None or percept.attributes.get("position") is None:
+        return None
     cov = np.asarray(anchor.state.position_cov, dtype=float)[:2, :2]
     own = percept.covariances.get("position")
     if own is not None:
         cov = cov + np.asarray(own, dtype=float)[:2, :2]
-    return float(mahalanobis2(delta, cov))
+    return cov
+
+
+def _delta(anchor: anchoring.Anchor, percept: anchoring.Percept) -> np.ndarray:
+    assert anchor.state is not None
+    position = np.asarray(percept.attributes["position"], dtype=float)
+    return position[:2] - anchor.state.position[:2]
 
 
 #: Two look-alikes the hand camera sees within an anchor's uncertainty are told
-#: apart by position only when the nearer one is this much likelier to be the
-#: anchored object (equal priors, Gaussian position error: odds
-#: ``exp((d2_other - d2_nearer) / 2)``).
+#: apart by position only when the one nearer the estimate is this much likelier
+#: to be the anchored object (equal priors, Gaussian position errors: the ratio
+#: of their densities under the anchor's, :func:`anchor_log_density`).
 TOLD_APART_ODDS = 99.0
 
 
 def told_apart(nearer: float, other: float) -> bool:
-    """Say whether squared distances ``nearer`` and ``other`` single the nearer one out.
+    """Say whether log densities ``nearer`` and ``other`` single the nearer one out.
 
     The odds of the nearer percept being the anchored object against the other,
-    ``exp((other - nearer) / 2)``, must reach :data:`TOLD_APART_ODDS`.
+    ``exp(nearer - other)``, must reach :data:`TOLD_APART_ODDS`.
 
-    >>> told_apart(1.0, 30.0), told_apart(1.0, 4.0), told_apart(2.0, math.inf)
+    >>> told_apart(-1.0, -15.0), told_apart(-1.0, -2.5), told_apart(-2.0, -math.inf)
     (True, False, True)
     """
-    return (other - nearer) / 2.0 >= math.log(TOLD_APART_ODDS)
+    return nearer - other >= math.log(TOLD_APART_ODDS)
 
 
 #: A grasped object looks like the one aimed at when its hue is within this
