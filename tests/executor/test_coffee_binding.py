@@ -4,10 +4,10 @@ Each case runs the coffee scenario through the sweep's own runner and scores
 every claim on the world's evaluator-only truth
 (:mod:`executor.experiments.robustness`): the run is a true success or an
 honest failure, and no goal atom it reports sensed is false. The seeds are
-development seeds, never the reported ones; each case names what went wrong
+development seeds and failures that earlier sweeps found; each case names what went wrong
 in it when the binding trusted too little evidence. The cases are the oracle
 detector's (its draws made them on these seeds and knobs), and their runs use
-it, except the one a case names as the pixel detector's.
+it, except those a case names as the pixel detector's.
 """
 
 from __future__ import annotations
@@ -269,4 +269,26 @@ def test_a_grasp_looks_again_until_its_estimate_is_within_the_arms_tolerance() -
     row = run_task(
         Task(scenario("coffee"), 15458, Condition(noise_scale=2.0, miss=0.3))
     )
+    assert row["outcome"] == "true_success", row
+
+
+def test_a_look_alike_at_the_hand_images_edge_is_no_grasp_target() -> None:
+    # The pixel detector, a cup moved unseen: the coffee gone from where the
+    # nose had smelled it, the hand camera's look at the estimate showed only
+    # the chocolate, cut by the image's edge 0.43 m off, its covariance vague
+    # enough to pass the anchor's gate; seen whole from above it, it was
+    # grasped under the coffee's identity. The sharp look is gated again.
+    row = run_task(
+        Task(scenario("coffee"), 9776, Condition(disturb="move", disturb_rate=1.0))
+    )
+    assert row["outcome"] in HONEST, row
+    assert row["false_claims"] == [], row
+
+
+def test_a_cup_cut_by_the_hand_images_edge_does_not_make_the_grasp_ambiguous() -> None:
+    # The pixel detector, default settings: the coffee whole at the estimate,
+    # the chocolate cut by the image's edge 0.45 m off with a position sd of
+    # 0.3-0.5 m, within the anchor's gate by distance alone: the grasp refused
+    # both as one of two it could not tell apart.
+    row = run_task(Task(scenario("coffee"), 9774, Condition()))
     assert row["outcome"] == "true_success", row
