@@ -180,8 +180,10 @@ def _delta(anchor: anchoring.Anchor, percept: anchoring.Percept) -> np.ndarray:
 #: Two look-alikes the hand camera sees within an anchor's uncertainty are told
 #: apart by position only when the one nearer the estimate is this much likelier
 #: to be the anchored object (equal priors, Gaussian position errors: the ratio
-#: of their densities under the anchor's, :func:`anchor_log_density`).
-TOLD_APART_ODDS = 99.0
+#: of their densities under the anchor's, :func:`anchor_log_density`). The
+#: anchor's covariance after an approach is a conservative one (inflated for the
+#: robot's move), so the true odds are better than these.
+TOLD_APART_ODDS = 9.0
 
 
 def told_apart(nearer: float, other: float) -> bool:
@@ -190,7 +192,7 @@ def told_apart(nearer: float, other: float) -> bool:
     The odds of the nearer percept being the anchored object against the other,
     ``exp(nearer - other)``, must reach :data:`TOLD_APART_ODDS`.
 
-    >>> told_apart(-1.0, -15.0), told_apart(-1.0, -2.5), told_apart(-2.0, -math.inf)
+    >>> told_apart(-1.0, -4.0), told_apart(-1.0, -2.5), told_apart(-2.0, -math.inf)
     (True, False, True)
     """
     return nearer - other >= math.log(TOLD_APART_ODDS)
