@@ -312,27 +312,22 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
     fits: list[tuple[float, float, worlds.Percept]] = []
     away = math.inf
     for raw in seen:
-        if not _fits(ctx, raw, pose, symbol):
-            continue
         percept = convert(raw, pose, ctx.table.vectors)
+        if not _fits(ctx, percept, symbol):
+            continue
         d = math.hypot(raw.position[0] - estimate[0], raw.position[1] - estimate[1])
         if not near_anchor(anchor, percept):
             away = min(away, d)  # another object of its look, elsewhere
         else:
             fits.append((d, anchor_log_density(anchor, percept), raw))
     if not fits:
-        elsewhere = (
-            ""
-            if math.isinf(away)
-            else (
-                f" where its anchor places it (the nearest that fits lies {away:.2f} m off)"
-            )
-        )
+        elsewhere = ""
+        if not math.isinf(away):
+            elsewhere = f" where its anchor places it (the nearest that fits lies {away:.2f} m off)"
         return SkillResult(False, f"the hand camera does not see {symbol}{elsewhere}")
     # the neighbour of the right look closest to the head-camera estimate, if
     # the anchor's uncertainty tells it apart from every other one that fits
     fits.sort(key=lambda fit: fit[0])
-    best = fits[0][2]
     if any(not told_apart(fits[0][1], other) for _, other, _ in fits[1:]):
         spread = ", ".join(f"{d:.2f}" for d, _, _ in fits)
         return SkillResult(
@@ -342,7 +337,10 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
             "it is, is not known",
         )
     best, point = centred(
-        ctx, category, best, lambda raw: _fits(ctx, raw, pose, symbol)
+        ctx,
+        category,
+        fits[0][2],
+        lambda raw: _fits(ctx, convert(raw, pose, ctx.table.vectors), symbol),
     )
     if not near_anchor(anchor, convert(best, pose, ctx.table.vectors)):
         # seen whole from above it, the object the first look showed at the
@@ -364,11 +362,8 @@ def grasp(ctx: SkillContext, call: SkillCall) -> SkillResult:
     return SkillResult(True, manipulated=(symbol,))
 
 
-def _fits(
-    ctx: SkillContext, raw: worlds.Percept, pose: worlds.Pose2D, symbol: str
-) -> bool:
-    """Return True if a hand-camera percept matches ``symbol``'s description."""
-    percept = convert(raw, pose, ctx.table.vectors)
+def _fits(ctx: SkillContext, percept: anchoring.Percept, symbol: str) -> bool:
+    """Return True if a percept (believed world frame) matches ``symbol``'s description."""
     degree = anchoring.match(
         ctx.table.description(symbol), percept.attributes, ctx.table.grounding
     )

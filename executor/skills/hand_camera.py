@@ -98,13 +98,13 @@ def near_anchor(anchor: anchoring.Anchor, percept: anchoring.Percept) -> bool:
     >>> near_anchor(anchor.evolve(state=anchoring.SpatialState(state.x, np.eye(6) * 0.04)), cup)
     True
     """
-    position = percept.attributes.get("position")
-    if anchor.state is None or position is None:
+    cov = _summed_cov(anchor, percept)
+    if cov is None:
         return True  # nothing to compare: the closest one in view is taken
-    delta = np.asarray(position, dtype=float)[:2] - anchor.state.position[:2]
+    delta = _delta(anchor, percept)
     if float(np.hypot(*delta)) < SAME_PLACE:
         return True
-    return anchor_distance2(anchor, percept) <= gate_threshold(NEAR_GATE, 2)
+    return float(mahalanobis2(delta, cov)) <= gate_threshold(NEAR_GATE, 2)
 
 
 def anchor_distance2(anchor: anchoring.Anchor, percept: anchoring.Percept) -> float:
@@ -280,20 +280,15 @@ def centred(
     looks = [first]
     point, cov = _fused(looks)
     tolerance = ctx.skill_config.grasp_tolerance
-    for _ in range(GRASP_LOOKS if tolerance is not None else 0):
-        assert tolerance is not None
-        if fine_enough([cov], tolerance, GRASP_LEVEL):
+    for _ in range(GRASP_LOOKS):
+        if tolerance is None or fine_enough([cov], tolerance, GRASP_LEVEL):
             break
         try:
             seen = hand_look(ctx, category, (point[0], point[1], point[2]))
         except SkillError:
             break
-        close = [
-            (float(np.hypot(*(np.asarray(p.position)[:2] - point[:2]))), p)
-            for p in seen
-            if fits(p)
-        ]
-        close = [(d, p) for d, p in close if d < SAME_PLACE]
+        distances = ((float(np.hypot(*(p.position[:2] - point[:2]))), p) for p in seen)
+        close = [(d, p) for d, p in distances if d < SAME_PLACE and fits(p)]
         if not close:
             break
         looks.append(min(close, key=lambda item: item[0])[1])

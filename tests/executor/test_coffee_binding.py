@@ -4,7 +4,7 @@ Each case runs the coffee scenario through the sweep's own runner and scores
 every claim on the world's evaluator-only truth
 (:mod:`executor.experiments.robustness`): the run is a true success or an
 honest failure, and no goal atom it reports sensed is false. The seeds are
-development seeds and failures that earlier sweeps found; each case names what went wrong
+development seeds and failures the sweeps found; each case names what went wrong
 in it when the binding trusted too little evidence. The cases are the oracle
 detector's (its draws made them on these seeds and knobs), and their runs use
 it, except those a case names as the pixel detector's.
