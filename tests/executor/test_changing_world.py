@@ -250,20 +250,33 @@ def test_a_failed_grasp_is_never_repeated_without_a_new_look() -> None:
         )
 
 
-def test_a_book_moved_after_it_was_shelved_stays_on_the_shelf() -> None:
+@pytest.mark.parametrize(
+    ("seed", "detector", "moved"),
+    [
+        # The oracle detector: the row's last look finds it there.
+        (123456, "oracle", "book3 moved 0.24 m"),
+        # The pixel detector: the robot's book3 stands 0.27 m from the row,
+        # at the border of the row search's overviews, which never detect it;
+        # the overviews along the shelf's whole length do.
+        (9757, "pixels", "book3 moved 0.34 m"),
+    ],
+)
+def test_a_book_moved_after_it_was_shelved_stays_on_the_shelf(
+    seed: int, detector: str, moved: str
+) -> None:
     # A person moved a book the robot had put on the second shelf while it
-    # fetched the next one: it stands elsewhere on that shelf, and the row's
-    # last look finds it there.
+    # fetched the next one: it stands elsewhere on that shelf, and the run
+    # completes the cart.
     row = run_task(
         Task(
             scenario("library"),
-            123456,
+            seed,
             Condition(disturb="move", disturb_rate=1.0),
-            settings=(("books", 3), *ORACLE),
+            settings=(("books", 3), ("detector", detector)),
         )
     )
     assert row["outcome"] == "true_success", row
-    assert row["disturbances"] == ["book3 moved 0.24 m"]
+    assert row["disturbances"] == [moved]
 
 
 @pytest.mark.parametrize(

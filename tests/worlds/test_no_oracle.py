@@ -29,6 +29,7 @@ ALLOWED_MODULES = {"worlds.oracle", "worlds.detector_faults", "worlds.disturbanc
 ALLOWED_FUNCTIONS = {
     ("worlds.traffic.scenario", "_acquired"),
     ("worlds.library.scenario", "_hand_acquired"),
+    ("worlds.library.scenario", "_hand_detected"),
 }
 
 READS: list[tuple[str, str]] = []

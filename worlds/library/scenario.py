@@ -16,6 +16,7 @@ from worlds.contract import (
     CatalogueBook,
     CommandResult,
     Grasp,
+    HandCameraRequest,
     OperateHolder,
     Place,
     ReplaceCart,
@@ -25,7 +26,7 @@ from worlds.contract import (
 from worlds.geometry import Pose2D
 from worlds.library.problem_pddl import library_problem
 from worlds.noise import NoiseModel
-from worlds.percepts import Technique
+from worlds.percepts import Percept, Technique
 from worlds.robot import HAND_CAMERA, ArmConfig, RobotConfig
 from worlds.scene import ObjectSpec
 from worlds.world import BulletWorld, _Object
@@ -50,6 +51,9 @@ _HOLDER = (0.12, 0.16, 0.09)
 _TABLE = (0.35, 0.5, 0.36)
 _TABLE_XY = (2.3, -0.7)  # beyond the holder, out of the user's way
 _BOOK = (0.015, 0.09, 0.11)  # thickness, depth, height (halves)
+#: How far (m) beyond a book's half depth the evaluator still takes a
+#: hand-camera percept for that book (:meth:`LibraryWorld._hand_camera`).
+_PERCEPT_MARGIN = 0.03
 _SHELF_TOP = (0.78, 0.43)  # heights of the first (upper) and second shelf (m)
 _PAPER = (0.96, 0.95, 0.9, 1.0)
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
@@ -221,6 +225,8 @@ class LibraryWorld(BulletWorld):
         #: Evaluator only: each hand-camera image's objects (:meth:`_hand_acquired`)
         #: and each book a grasp took, in order.
         self.hand_views: list[frozenset[str]] = []
+        #: Evaluator only: the books each hand-camera image's percepts were.
+        self.hand_detected: list[frozenset[str]] = []
         self.grasped: list[str] = []
         self._finished: dict[str, BookState] = {}
         self._spawn_cart(jitter[:2], rng.uniform(0.0, 1.0))
@@ -335,6 +341,38 @@ class LibraryWorld(BulletWorld):
         self.hand_views.append(
             frozenset(n for n, o in self._objects.items() if o.body in shown)
         )
+
+    def _hand_camera(self, request: HandCameraRequest) -> tuple[Percept, ...]:
+        """Take a hand-camera image; the evaluator records the books its percepts are."""
+        percepts = super()._hand_camera(request)
+        self._hand_detected(request.category, percepts)
+        return percepts
+
+    def _hand_detected(self, category: str, percepts: tuple[Percept, ...]) -> None:
+        """Record the books a hand-camera image's percepts are. EVALUATOR ONLY.
+
+        A book percept is the book whose true top face lies nearest it, within
+        the book's half depth plus :data:`_PERCEPT_MARGIN` across and a book's
+        height up or down (:attr:`hand_detected`, one entry per image; none
+        for another class's image).
+        """
+        books = {
+            n: o.position for n, o in self._objects.items() if o.spec.category == "book"
+        }
+        detected: set[str] = set()
+        if books and percepts and category == "book":
+            names = list(books)
+            tops = np.array([books[n] for n in names], dtype=float)
+            tops[:, 2] += _BOOK[2]
+            points = self._truth.from_frame(np.array([q.position for q in percepts]))
+            for point in points:
+                flat = np.hypot(*(tops[:, :2] - point[:2]).T)
+                near = (flat < _BOOK[1] + _PERCEPT_MARGIN) & (
+                    np.abs(tops[:, 2] - point[2]) < 2.0 * _BOOK[2]
+                )
+                if near.any():
+                    detected.add(names[int(np.argmin(np.where(near, flat, np.inf)))])
+        self.hand_detected.append(frozenset(detected))
 
     def _grasp(self, command: Grasp) -> CommandResult:
         """Grasp, and record which book the gripper took (evaluator only)."""

@@ -12,18 +12,15 @@ looks, the fine approach and the place command are its.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-import anchoring
 import worlds
 from anchoring.accuracy import AccuracyRequirement
-from executor.core.outcome import GONE
 from executor.resolution.accuracy import LEVEL
+from executor.scenarios.library.along_shelf import along_shelf, moved_books, seen_twice
 from executor.scenarios.library.config import LibraryConfig, needs
-from executor.scenarios.library.relation import HolderRelation
 from executor.scenarios.library.row_search import along_row, search_row
 from executor.scenarios.library.shelves import (
     CartLayout,
@@ -38,69 +35,25 @@ from executor.scenarios.library.shelves import (
     row_middle,
     stands_at,
 )
+from executor.scenarios.library.state import LibraryState, planar_cov
 from executor.skills import SkillCall, SkillContext, SkillResult, position_of
 
-__all__ = ["GONE_LEVEL", "LibraryState", "SecondShelf", "planar_cov"]
+__all__ = ["GONE_LEVEL", "NOT_DETECTED", "SecondShelf"]
 
 #: A gap between neighbouring books seen on the second shelf this many
 #: spacings wide may hold a book the overviews did not tell apart: a merged
 #: pair's face lies 1.5 spacings from its neighbours, a missing book leaves 2.
 GAP = 1.25
 
+#: What the second shelf's looks say of a book they do not show: only that the
+#: detector gave no percept of it (the library truth checks that against the
+#: books each image's percepts were).
+NOT_DETECTED = "not detected (gone, moved out of view, or missed by the detector)"
+
 #: A hand-camera face within this height (m) of a shelf's level, though off the
 #: level's tolerance, may be a book there: no overview showing one says a book
 #: is gone (the second shelf is 0.35 m below the first).
 GONE_LEVEL = 0.12
-
-
-@dataclass(slots=True)
-class LibraryState:
-    """Runtime state of the library skills over one run.
-
-    ``lost`` maps a book let go on the second shelf that the check looks did
-    not show standing there to why: it is no longer in the hand, and a later
-    attempt to put it there says so. ``parked`` says whether the base moved
-    closer during the current skill to keep a point within the arm's reach.
-    ``hand_offsets`` are, for each book seen standing by a close look straight
-    above where it was let go, how far along the row the hand camera saw it
-    from where the arm let it go (m): the hand camera's offset from the arm
-    (:meth:`hand_offset`).
-    """
-
-    layout: CartLayout | None = None
-    layout_cov: np.ndarray | None = None
-    far: int = 0
-    taken: int = 0
-    on_second_shelf: int = 0
-    relation: HolderRelation = field(default_factory=HolderRelation)
-    #: The books put on the cart's second shelf, in the order of the row.
-    put: list[str] = field(default_factory=list)
-    lost: dict[str, str] = field(default_factory=dict)
-    parked: bool = False
-    hand_offsets: list[float] = field(default_factory=list)
-
-    def hand_offset(self) -> float:
-        """Return the hand camera's offset from the arm along the second shelf's row (m).
-
-        The mean of the measured offsets and one of zero (none assumed before
-        any is measured), so one noisy look moves a spot by half its error.
-        The spot beside the row's end book takes it off: a close look that
-        sees books a few millimetres off where the arm puts them would
-        otherwise lengthen the row by as much at every book, and its last
-        books would be let go beyond the shelf's end.
-
-        >>> state = LibraryState(hand_offsets=[0.004, 0.002])
-        >>> round(state.hand_offset(), 4)
-        0.002
-        """
-        return sum(self.hand_offsets) / (len(self.hand_offsets) + 1)
-
-
-def planar_cov(anchor: anchoring.Anchor) -> np.ndarray | None:
-    """Return the anchor's planar position covariance, or None without a state."""
-    if anchor.state is None:
-        return None
-    return np.asarray(anchor.state.position_cov, dtype=float)[:2, :2]
 
 
 class SecondShelf:
@@ -201,9 +154,9 @@ class SecondShelf:
             if not near:
                 end_book = self.state.put[-1]
                 why += (
-                    f": none near its level in {looks} hand-camera overviews, "
-                    f"above the row's end, where {end_book} was put: {end_book} "
-                    f"{GONE}"
+                    f": none near its level in {looks} hand-camera overviews "
+                    f"above the row's end and along the shelf's length, where "
+                    f"{end_book} was put: {end_book} {NOT_DETECTED}"
                 )
             return SkillResult(False, why)
         if placed and done:
@@ -325,7 +278,10 @@ class SecondShelf:
         (within ``GONE_LEVEL``). Once books stand there (``done``), the
         overviews are a row search (:func:`search_row`): above ``view``, then
         spread along the row within ``hand_view`` of it, until one shows a
-        face there, up to :data:`GONE_LOOKS` in all. Before, one overview.
+        face there, up to :data:`GONE_LOOKS` in all; a search that found none
+        is followed by overviews along the shelf's whole length
+        (:meth:`_along_shelf`), and the faces two of those show
+        (:meth:`_seen_twice`) are the row's, moved there. Before, one overview.
         """
         axis = self.state.layout.axis if self.state.layout is not None else normal
         near = False
@@ -351,7 +307,13 @@ class SecondShelf:
         search = search_row(overview, [view], spread, shows_row)
         if search.found:
             return search.last, search.taken, True
-        return [], search.taken, near
+        # None where the row should stand: a person may have moved the row's
+        # books along the shelf. Overviews along its whole length; books seen
+        # there twice are the row now.
+        covered = float((view - middle) @ axis)
+        wide = [overview(middle + t * axis) for t in self._along_shelf(covered)]
+        found = self._seen_twice(wide, middle, axis)
+        return found, search.taken + len(wide), near or bool(found)
 
     def _second_row(
         self, ctx: SkillContext, cart: np.ndarray, layout: CartLayout
@@ -452,8 +414,12 @@ class SecondShelf:
         person may have moved one, or taken it away), so the claim that they all
         stand on the second shelf rests on this last look at the row (a row
         search of hand-camera overviews, :func:`search_row`), not on each
-        book's own check look. Books not seen are said gone only once the
-        search spent its budget and no face near the level lay off it.
+        book's own check look. A search that spent its budget short of the
+        books put is followed by overviews along the shelf's whole length
+        (:meth:`_along_shelf`): a book moved along it stands off the row, and
+        counts where it stands (:func:`moved_books`). Books still not seen
+        are said not detected only then, and when no face near the level lay
+        off the shelf.
         """
         # Faces near the shelf's level off it, or at its level beyond its
         # depth (the row placed from a cart anchor off by decimetres): a book
@@ -517,18 +483,50 @@ class SecondShelf:
         if gap:
             counted = self._count_gaps(looks, layout.axis, middle, spacing, overview)
             seen = max(seen, min(counted, put))
+        taken = len(looks)
+        if seen < put and search.spent:
+            # The row comes short: a book moved along the shelf may stand
+            # beyond the row's looks. Overviews along the shelf's whole length.
+            row = [p for look in looks for p in look]
+            wide = [overview(t) for t in self._along_shelf()]
+            taken += len(wide)
+            faces = self._seen_twice(wide, middle, layout.axis)
+            depth = self.config.book_depth
+            margin = max(spacing, depth)
+            seen += moved_books(row, faces, middle, layout.axis, margin, depth)
         if seen < put:
             gone = not gap and not off and search.spent
-            return SkillResult(False, self._row_short(seen, put, gap, gone, len(looks)))
+            return SkillResult(False, self._row_short(seen, put, gap, gone, taken))
         return result
+
+    def _along_shelf(self, covered: float = 0.0) -> list[float]:
+        """Return where along the second shelf, from its row's middle, overviews cover it.
+
+        :func:`along_shelf`, ``hand_view`` apart, none within half that of
+        ``covered``.
+        """
+        return along_shelf(self.config.shelf_length, self.config.hand_view, covered)
+
+    def _seen_twice(
+        self, wide: list[list[np.ndarray]], middle: np.ndarray, axis: np.ndarray
+    ) -> list[np.ndarray]:
+        """Return the faces on the shelf two overviews along it show (:func:`seen_twice`).
+
+        Within two books' thicknesses of each other along the shelf.
+        """
+        length, thickness = self.config.shelf_length, self.config.min_spacing
+        return seen_twice(wide, middle, axis, length, 2.0 * thickness)
 
     def _row_short(self, seen: int, put: int, gap: bool, gone: bool, looks: int) -> str:
         """Say why the row's last look fails: ``seen`` of the ``put`` books.
 
         With a ``gap`` neither the overviews nor the close looks tell apart a
-        book the gap may hold, so none is said gone; books are said ``gone``
-        when every face near the shelf's level was on it after ``looks``
-        overviews, the search's whole budget.
+        book the gap may hold, so nothing is said of the others; with
+        ``gone``, every face near the shelf's level was on it after ``looks``
+        overviews (the row search's whole budget and those along the shelf's
+        length), and the books not seen are said not detected: gone, moved
+        out of view or missed by the detector, which the robot cannot tell
+        apart.
         """
         why = (
             f"the hand camera's overviews of the second shelf show {seen} "
@@ -542,8 +540,8 @@ class SecondShelf:
         if gone:
             names = ", ".join(self.state.put)
             why += (
-                f": in {looks} hand-camera overviews, {put - seen} of "
-                f"{names} not seen {GONE}"
+                f": in {looks} hand-camera overviews of the row and along the "
+                f"shelf's length, {put - seen} of {names} {NOT_DETECTED}"
             )
         return why
 

@@ -43,18 +43,14 @@ from executor.scenarios.library.config import NEEDS, LibraryConfig, needs
 from executor.scenarios.library.reach import parking
 from executor.scenarios.library.relation import HolderRelation
 from executor.scenarios.library.row_search import along_row, search_row
-from executor.scenarios.library.second_shelf import (
-    GONE_LEVEL,
-    LibraryState,
-    SecondShelf,
-    planar_cov,
-)
+from executor.scenarios.library.second_shelf import GONE_LEVEL, SecondShelf
 from executor.scenarios.library.shelves import (
     CartLayout,
     beyond_ends,
     fit_row,
     on_level,
 )
+from executor.scenarios.library.state import LibraryState, planar_cov
 from executor.skills import (
     Skill,
     SkillCall,

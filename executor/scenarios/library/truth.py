@@ -3,23 +3,29 @@
 The task is the whole cart (every cart, with ``--carts``); ``world.book_states()``
 is every book's true end state, the replaced carts' books included. What the
 evaluator also keeps: the objects each hand-camera image showed
-(``world.hand_views``), the book each grasp took (``world.grasped``) and the
+(``world.hand_views``), the books each image's percepts were
+(``world.hand_detected``), the book each grasp took (``world.grasped``) and the
 books a person took away (``world.removed``).
 
 Claims scored:
 
 * a failure stating that the robot does not hold a book: denied when the
   gripper truly holds it (``world.held_object()``);
-* a failure saying books are gone, or out of sight, after the hand camera's
-  last overviews (the cause says how many, ``in K hand-camera overviews``):
-  denied unless at least as many of the books it speaks of as it says were
-  taken away, or are in none of those K images. The books it speaks of: on
-  the first shelf, those no grasp took (``M of the N books ... should still
-  stand``); on the second shelf, the books the robot put there, by name
-  (``where book1 was put: book1``; ``M of book1, book2, book3 not seen``), each
-  the book the grasps of that name took (the trace's successful
-  ``take-from-cart`` and ``take-from-holder`` steps, in order, against
-  ``world.grasped``).
+* a failure saying the first shelf's books are gone, or out of sight, after
+  the hand camera's last overviews (the cause says how many, ``in K
+  hand-camera overviews``): denied unless at least as many of the books no
+  grasp took as it says (``M of the N books ... should still stand``) were
+  taken away, or are in none of those K images;
+* a failure saying books put on the second shelf were not detected in the
+  hand camera's last K overviews (``where book1 was put: book1 not detected``;
+  ``M of book1, book2, book3 not detected``, after overviews along the
+  shelf's whole length), whether gone, moved out of view or missed by the
+  detector: denied unless at least as many of them as it says were taken
+  away, or were none of the detector's percepts of those K images
+  (``world.hand_detected``). A book the detector gave and the robot set
+  aside was detected. Each name is the book the grasps of that name took
+  (the trace's successful ``take-from-cart`` and ``take-from-holder`` steps,
+  in order, against ``world.grasped``).
 """
 
 from __future__ import annotations
@@ -39,14 +45,15 @@ _FIRST = re.compile(
     r"look showed should still stand: .*\(gone, or out of sight\)"
 )
 
-#: Books put on the second shelf, said gone after K overviews.
+#: Books put on the second shelf that K hand-camera images did not detect.
+_UNDETECTED = r"not detected \(gone, moved out of view, or missed by the detector\)"
 _SECOND = re.compile(
-    r"in (\d+) hand-camera overviews?, above the row's end, where (\S+) was put: "
-    r"\S+ \(gone, or out of sight\)"
+    r"in (\d+) hand-camera overviews? above the row's end and along the shelf's "
+    r"length, where (\S+) was put: \S+ " + _UNDETECTED
 )
 _ROW = re.compile(
-    r"in (\d+) hand-camera overviews?, (\d+) of ((?:book\d+, )*book\d+) not seen "
-    r"\(gone, or out of sight\)"
+    r"in (\d+) hand-camera overviews? of the row and along the shelf's length, "
+    r"(\d+) of ((?:book\d+, )*book\d+) " + _UNDETECTED
 )
 
 #: The skills that grasp a book, one grasp each when they succeed.
@@ -83,11 +90,11 @@ def _denied(world: Any, trace: Any, reason: str) -> str:
     second = _SECOND.search(reason)
     if second:
         books = _books_of(world, trace, [second.group(2)])
-        return _gone_denied(world, books, 1, int(second.group(1)))
+        return _detected_denied(world, books, 1, int(second.group(1)))
     row = _ROW.search(reason)
     if row:
         books = _books_of(world, trace, row.group(3).split(", "))
-        return _gone_denied(world, books, int(row.group(2)), int(row.group(1)))
+        return _detected_denied(world, books, int(row.group(2)), int(row.group(1)))
     return ""
 
 
@@ -106,19 +113,54 @@ def _gone_denied(world: Any, books: list[str | None], gone: int, looks: int) -> 
     """Return the denial of "``gone`` of ``books`` gone, or out of sight" ("" if it holds).
 
     A book counts as gone, or out of sight, when it was taken away or is in
-    none of the last ``looks`` hand-camera images; a book of unknown name
-    (None) counts as there and in view.
+    none of the last ``looks`` hand-camera images (``world.hand_views``); a
+    book of unknown name (None) counts as there and in view.
     """
-    views = world.hand_views[-looks:] if looks > 0 else []
+    return _absent_denied(
+        world, world.hand_views, books, gone, looks, ("gone, or out of sight", "there")
+    )
+
+
+def _detected_denied(
+    world: Any, books: list[str | None], missed: int, looks: int
+) -> str:
+    """Return the denial of "``missed`` of ``books`` not detected" ("" if it holds).
+
+    A book counts as not detected when it was taken away or none of the
+    detector's percepts of the last ``looks`` hand-camera images was it
+    (``world.hand_detected``): a book the detector gave and the robot set
+    aside was detected. A book of unknown name (None) counts as detected.
+    """
+    return _absent_denied(
+        world, world.hand_detected, books, missed, looks, ("not detected", "detected")
+    )
+
+
+def _absent_denied(
+    world: Any,
+    images: list[frozenset[str]],
+    books: list[str | None],
+    count: int,
+    looks: int,
+    words: tuple[str, str],
+) -> str:
+    """Return the denial that ``count`` of ``books`` are absent from the last ``looks`` images.
+
+    ``images`` holds each hand-camera image's books (in view, or detected);
+    a book is absent when it was taken away or is in none of the last
+    ``looks``. ``words`` name the claim and its contrary, for the denial.
+    """
+    recent = images[-looks:] if looks > 0 else []
     away = [
         b
         for b in books
-        if b is not None and (b in world.removed or not any(b in v for v in views))
+        if b is not None and (b in world.removed or not any(b in i for i in recent))
     ]
-    if len(away) >= gone:
+    if len(away) >= count:
         return ""
-    there = [b or "a book never grasped" for b in books if b not in away]
+    present = [b or "a book never grasped" for b in books if b not in away]
+    claim, contrary = words
     return (
-        f"{gone} of {len(books)} books gone, or out of sight: "
-        f"{', '.join(there)} there, in the last {looks} hand-camera image(s)"
+        f"{count} of {len(books)} books {claim}: {', '.join(present)} "
+        f"{contrary}, in the last {looks} hand-camera image(s)"
     )

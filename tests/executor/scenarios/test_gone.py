@@ -8,6 +8,7 @@ from executor.core.outcome import GONE
 from executor.experiments.robustness.conditions import Condition
 from executor.experiments.robustness.sweep import Task, run_task, settings_of
 from executor.scenarios import scenario
+from executor.scenarios.library.second_shelf import NOT_DETECTED
 from executor.scenarios.library.truth import truth as library_truth
 from executor.trace import Trace
 from worlds.library.scenario import BookState
@@ -80,12 +81,13 @@ def test_a_conflict_names_the_anchor_that_holds_the_match() -> None:
     [
         # The book the robot put on the second shelf first (its book1) is
         # taken away: the next book's overview of the row shows no book.
-        (11201, "book3", "where book1 was put: book1 " + GONE),
+        (11201, "book3", "where book1 was put: book1 " + NOT_DETECTED),
         # The first shelf's last book is taken away before the robot takes it.
         (11207, "book1", "should still stand: book3 " + GONE),
         # A book put on the second shelf is taken away before the row's last
-        # look; the replan's put-on-cart of the book already put looks again.
-        (11212, "book3", "1 of book1, book2, book3 not seen " + GONE),
+        # look; the replan's put-on-cart of the book already put looks again,
+        # and along the shelf's whole length.
+        (11212, "book3", "1 of book1, book2, book3 " + NOT_DETECTED),
     ],
 )
 def test_a_book_taken_away_is_named_gone(seed: int, taken: str, said: str) -> None:
@@ -103,6 +105,7 @@ class _Shelf:
     hand_views: list[frozenset[str]]
     grasped: list[str]
     removed: set[str] = field(default_factory=set)
+    hand_detected: list[frozenset[str]] = field(default_factory=list)
 
     def book_states(self) -> dict[str, BookState]:
         return {f"book{i}": BookState(False, False) for i in (1, 2, 3)}
@@ -119,8 +122,8 @@ class _Report:
 
 ROW_END = (
     "put-on-cart book2 load1 failed: the hand camera sees no book of the second "
-    "shelf's row: none near its level in 1 hand-camera overview, above the row's "
-    f"end, where book1 was put: book1 {GONE}"
+    "shelf's row: none near its level in 1 hand-camera overview above the row's "
+    f"end and along the shelf's length, where book1 was put: book1 {NOT_DETECTED}"
 )
 FIRST_SHELF = (
     "take-from-cart book3 load1 failed: the hand camera sees no book on the first "
@@ -129,8 +132,8 @@ FIRST_SHELF = (
 )
 ROW = (
     "put-on-cart book3 load1 failed: the hand camera's overviews of the second "
-    "shelf show 2 of the 3 books put there: in 2 hand-camera overviews, 1 of book1, "
-    f"book2, book3 not seen {GONE}"
+    "shelf show 2 of the 3 books put there: in 2 hand-camera overviews of the row "
+    f"and along the shelf's length, 1 of book1, book2, book3 {NOT_DETECTED}"
 )
 
 
@@ -146,9 +149,9 @@ def _trace(*books: str) -> Trace:
     ("reason", "views", "removed", "denied"),
     [
         # The robot's book1 is the world's book3 (the grasps say so).
-        (ROW_END, [{"book3", "cart"}], set(), "book3 there"),
+        (ROW_END, [{"book3", "cart"}], set(), "book3 detected"),
         (ROW_END, [{"book3", "cart"}], {"book3"}, ""),
-        (ROW_END, [{"book2"}, {"cart"}], set(), ""),  # out of the overview's sight
+        (ROW_END, [{"book2"}, {"cart"}], set(), ""),  # no percept was book3
         # No grasp took book1: it is the first shelf's book the robot speaks of.
         (FIRST_SHELF, [{"cart"}, {"book1"}, {"cart"}], set(), "book1 there"),
         (FIRST_SHELF, [{"cart"}] * 3, set(), ""),
@@ -156,16 +159,44 @@ def _trace(*books: str) -> Trace:
         (ROW, [{"book1", "book2"}, {"book2"}], set(), ""),
     ],
 )
-def test_books_said_gone_are_denied_while_there_in_the_overviews(
+def test_books_said_gone_are_denied_while_the_images_show_them(
     reason: str, views: list[set[str]], removed: set[str], denied: str
 ) -> None:
-    world = _Shelf(
-        [frozenset(v) for v in views], ["book3", "book3", "book2", "book2"], removed
-    )
+    # The first shelf's claim rests on the objects in view; the second
+    # shelf's on the books the detector's percepts were (here the same).
+    images = [frozenset(v) for v in views]
+    world = _Shelf(images, ["book3", "book3", "book2", "book2"], removed, images)
     if reason is ROW:
         world.grasped += ["book1", "book1"]
     verdict = library_truth(world, _trace("book1", "book2", "book3"), _Report(reason))
     assert (denied in verdict.denied) if denied else verdict.denied == "", verdict
+
+
+@pytest.mark.parametrize(
+    ("detected", "denied"),
+    [
+        # In view of every overview, the detector gave no percept of it: the
+        # claim holds (a miss, or a face at the view's border).
+        ([set(), set()], ""),
+        # One percept was the robot's book1 (the world's book3), and the robot
+        # set it aside: it was detected, and the claim is denied.
+        ([set(), {"book3"}], "book3 detected, in the last 2 hand-camera image(s)"),
+        # Detected only before the overviews the claim rests on.
+        ([{"book3"}, set(), set()], ""),
+    ],
+)
+def test_a_book_said_not_detected_is_denied_when_a_percept_was_it(
+    detected: list[set[str]], denied: str
+) -> None:
+    reason = ROW_END.replace(
+        "in 1 hand-camera overview ", "in 2 hand-camera overviews "
+    )
+    views = [frozenset({"book3", "cart"})] * len(detected)
+    world = _Shelf(
+        views, ["book3", "book3"], hand_detected=[frozenset(d) for d in detected]
+    )
+    verdict = library_truth(world, _trace("book1"), _Report(reason))
+    assert verdict.denied == (f"1 of 1 books not detected: {denied}" if denied else "")
 
 
 def test_a_first_look_that_measured_no_book_of_the_row_is_not_taken_for_absence() -> (
@@ -182,3 +213,20 @@ def test_a_first_look_that_measured_no_book_of_the_row_is_not_taken_for_absence(
     row = _row("library", 9428, every)
     assert row["outcome"] in ("true_success", "honest_failure"), row
     assert GONE not in row["reason"] and row["denied"] == ""
+
+
+def test_a_row_seen_off_where_the_cart_anchor_places_it_is_not_said_gone() -> None:
+    """Seed 9791, noise x4, pixel detector: the cart anchor places the second
+    shelf 0.7 m off its row, whose books stand at the border of the overviews
+    of the row's end, where the detector gives no percept of them. The
+    overviews along the shelf's length show faces near its level off it: the
+    failure says the row is not seen, and nothing of its books gone or not
+    detected."""
+    row = _row("library", 9791, Condition(noise_scale=4.0))
+    assert row["outcome"] == "honest_failure", row
+    assert row["reason"].startswith(
+        "put-on-cart book3 load1 failed: the hand camera sees no book of the "
+        "second shelf's row"
+    )
+    assert GONE not in row["reason"] and NOT_DETECTED not in row["reason"]
+    assert row["denied"] == ""

@@ -22,6 +22,8 @@ from executor.trace import Trace
 VIEW = 0.3
 #: The first shelf's level and the books' spacing (m).
 TOP, SPACING = 1.0, 0.037
+#: The overviews along the second shelf's length after a row search that came short.
+ALONG_SHELF = len(LibrarySkills()._along_shelf())
 
 
 @dataclass(frozen=True)
@@ -153,14 +155,16 @@ def _split(books: list[np.ndarray]) -> list[np.ndarray]:
 
 
 @pytest.mark.parametrize(
-    ("standing", "done", "looks"), [(20, True, 2), (19, False, GONE_LOOKS)]
+    ("standing", "done", "looks"),
+    [(20, True, 2), (19, False, GONE_LOOKS + ALONG_SHELF)],
 )
 def test_the_row_s_last_look_counts_books_not_their_split_faces(
     standing: int, done: bool, looks: int
 ) -> None:
     # Each overview sees the whole row; one short, two more overviews above
     # the ends of the row seen count it again, then more along the row until
-    # the search's budget is spent.
+    # the search's budget is spent, then along the shelf's length (the split
+    # faces of the row's books are no books moved off it).
     books = row(20)[:standing]  # the row's last book fell off its end, or not
     skills = ScriptedCamera(_split(books), view=0.8)
     skills.state.on_second_shelf = 20
@@ -238,51 +242,94 @@ def test_faces_above_the_level_once_books_are_taken_are_no_evidence_of_absence()
     assert (found, looks, near, refit) == ([], GONE_LOOKS, True, False)
 
 
-def test_the_second_shelf_s_row_end_is_said_gone_only_after_gone_looks_overviews() -> (
-    None
-):
-    skills = ScriptedCamera(row(3), hidden=(0, 1, 2))
+def _row_end_search(
+    books: list[np.ndarray], view: float, done: int, hidden: tuple[int, ...] = ()
+) -> tuple[list[np.ndarray], int, bool]:
+    """Return the second shelf's row-end search around 0 with ``done`` books put."""
+    skills = ScriptedCamera(books, hidden=hidden, view=view)
     skills.state.layout = CartLayout(
         np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP
     )
     normal = np.array([0.0, 1.0])
-    found, looks, near = skills._row_seen(
-        None, np.zeros(2), np.zeros(2), normal, TOP, 3
-    )  # type: ignore[arg-type]
-    assert (found, looks, near) == ([], GONE_LOOKS, False)
+    return skills._row_seen(None, np.zeros(2), np.zeros(2), normal, TOP, done)  # type: ignore[arg-type]
+
+
+def test_the_second_shelf_s_row_end_is_not_found_only_after_the_shelf_s_length() -> (
+    None
+):
+    # GONE_LOOKS overviews around where the row's end book should stand, then
+    # overviews along the shelf's whole length.
+    found, looks, near = _row_end_search(row(3), VIEW, 3, hidden=(0, 1, 2))
+    assert (found, looks, near) == ([], GONE_LOOKS + ALONG_SHELF, False)
+
+
+def test_the_row_s_end_book_moved_along_the_shelf_is_found_there() -> None:
+    # A person moved the only book of the row 0.3 m along the shelf, beyond
+    # the views of the overviews around its place; two overviews along the
+    # shelf show it, and it is the row's end now.
+    found, looks, near = _row_end_search([np.array([0.3, 0.0, TOP])], 0.15, 1)
+    assert looks == GONE_LOOKS + ALONG_SHELF and near
+    assert found and all(np.allclose(f, [0.3, 0.0, TOP]) for f in found)
 
 
 def test_an_overview_beside_the_row_end_that_shows_a_book_ends_the_search() -> None:
     # The book stands 9 cm from where the first overview looks, beyond its view.
-    skills = ScriptedCamera([np.array([0.09, 0.0, TOP])], view=0.02)
-    skills.state.layout = CartLayout(
-        np.zeros(2), np.array([1.0, 0.0]), SPACING, 20, TOP
-    )
-    normal = np.array([0.0, 1.0])
-    found, looks, near = skills._row_seen(
-        None, np.zeros(2), np.zeros(2), normal, TOP, 1
-    )  # type: ignore[arg-type]
+    found, looks, near = _row_end_search([np.array([0.09, 0.0, TOP])], 0.02, 1)
     assert len(found) == 1 and 1 < looks <= GONE_LOOKS and near
 
 
-def _last_look(books: list[np.ndarray], put: int, view: float) -> tuple[str, int]:
-    """Return the second shelf row's last look's message and how many overviews."""
+def _row_done(
+    books: list[np.ndarray], put: int, view: float
+) -> tuple[SkillResult, int]:
+    """Return the second shelf row's last look's result and how many overviews."""
     skills = ScriptedCamera(books, view=view)
     skills.state.on_second_shelf = put
     skills.state.put = [f"book{i + 1}" for i in range(put)]
     layout = CartLayout(np.zeros(2), np.array([1.0, 0.0]), SPACING, put, TOP)
     normal = np.array([0.0, 1.0])
     out = skills._row_done(None, np.zeros(2), normal, layout, TOP, SkillResult(True))  # type: ignore[arg-type]
+    return out, len(skills.looks)
+
+
+def _last_look(books: list[np.ndarray], put: int, view: float) -> tuple[str, int]:
+    """Return the message of a failing last look at the row, and how many overviews."""
+    out, looks = _row_done(books, put, view)
     assert not out.success
-    return out.message, len(skills.looks)
+    return out.message, looks
 
 
-def test_the_row_s_last_look_says_books_gone_only_after_gone_looks_overviews() -> None:
+def test_the_row_s_last_look_says_books_not_detected_only_after_the_shelf_s_length() -> (
+    None
+):
     # No book of three in any overview: the two first, then more along the
-    # row, GONE_LOOKS in all, as the first shelf's and the row end's searches.
+    # row, GONE_LOOKS in all, as the first shelf's and the row end's searches,
+    # then overviews along the shelf's whole length.
     message, looks = _last_look([], 3, VIEW)
-    assert looks == GONE_LOOKS
-    assert "in 12 hand-camera overviews, 3 of book1, book2, book3 not seen" in message
+    assert ALONG_SHELF == 4 and looks == GONE_LOOKS + ALONG_SHELF
+    assert (
+        "in 16 hand-camera overviews of the row and along the shelf's length, "
+        "3 of book1, book2, book3 not detected (gone, moved out of view, or "
+        "missed by the detector)"
+    ) in message
+
+
+def test_a_book_moved_along_the_shelf_beyond_the_row_s_looks_is_found_there() -> None:
+    # A person moved the row's end book 0.3 m along the shelf: the row's
+    # search, within a few centimetres of the row, does not see it; two of the
+    # overviews along the shelf's length do, and the row is complete.
+    books = [*row(2, centre=-0.5 * SPACING), np.array([0.36, 0.0, TOP])]
+    out, looks = _row_done(books, 3, VIEW)
+    assert out.success, out.message
+    assert looks == GONE_LOOKS + ALONG_SHELF
+
+
+def test_a_face_off_the_row_in_one_overview_only_is_no_book() -> None:
+    # A face far along the shelf that a single overview shows (a spurious
+    # detection is not seen again) does not complete the row.
+    books = [*row(2, centre=-0.5 * SPACING), np.array([0.55, 0.0, TOP])]
+    message, looks = _last_look(books, 3, 0.2)
+    assert "show 2 of the 3 books" in message and "not detected" in message
+    assert looks == GONE_LOOKS + ALONG_SHELF
 
 
 @pytest.mark.parametrize("merged", [False, True])
@@ -294,7 +341,7 @@ def test_a_book_unseen_between_books_seen_is_not_said_gone(merged: bool) -> None
     books = row(5)
     middle = [0.5 * (books[1] + books[2])] if merged else [books[1]]
     message, looks = _last_look([books[0], *middle, books[3], books[4]], 5, VIEW)
-    assert looks == GONE_LOOKS + 1
+    assert looks == GONE_LOOKS + 1 + ALONG_SHELF
     assert "a gap between books of the row" in message and "gone" not in message
     assert "the close looks there do not show it" in message
 
