@@ -20,6 +20,7 @@ are verification's, counted apart from the plan's.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable, Mapping
 
 import numpy as np
@@ -30,7 +31,7 @@ from executor.port import WorldPort
 from executor.resolution.places import SAME_PLACE
 from executor.resolution.priors import Expected
 from executor.resolution.resolver import Resolver
-from executor.resolution.unseen import Unseen, Watch, look_alikes
+from executor.resolution.unseen import Unseen, Watch, glance, look_alikes
 from executor.skills.binding import split_atom
 from executor.skills.contract import Skill
 from executor.trace import Trace
@@ -64,7 +65,7 @@ class Freshness:
 
     def watch(self, world: WorldPort) -> Watch:
         """Return ``world`` watched: what each image showed, each boundary."""
-        return Watch(world, self.unseen, self.anchored, self.alike)
+        return Watch(world, self.unseen, self.anchored, self.alike, self.unfound)
 
     def anchored(self) -> dict[str, tuple[str, np.ndarray | None]]:
         """Return symbol -> (class, believed planar position) of the objects placed.
@@ -90,6 +91,49 @@ class Freshness:
         }
         placed.update(own_places(expected, placed))
         return placed
+
+    def unfound(
+        self, anchored: Mapping[str, tuple[str, np.ndarray | None]]
+    ) -> dict[str, int]:
+        """Return symbol -> how many look-alikes of it no anchor places yet.
+
+        The world model's objects of a class, less the places its anchored
+        symbols stand on (symbols within
+        :data:`~executor.resolution.places.SAME_PLACE` of each other are one
+        object), are objects the robot has not found yet; as many of them as
+        share a symbol's glance predicates (:func:`glance`) with no place of
+        their own (two cups expected on one table) may stand anywhere unseen.
+        """
+        resolver = self._resolver()
+        table = resolver.table
+        objects = [
+            (table.types.get(s, ""), s)
+            for s in resolver.expected
+            if s not in self._map_symbols and s not in anchored
+        ]
+        known = Counter(
+            table.types.get(s, "")
+            for s in resolver.expected
+            if s not in self._map_symbols
+        )
+        places: dict[str, list[np.ndarray]] = {}
+        for category, where in anchored.values():
+            seen = places.setdefault(category, [])
+            if where is not None and all(
+                float(np.hypot(*(where - q))) >= SAME_PLACE for q in seen
+            ):
+                seen.append(where)
+        out: dict[str, int] = {}
+        for symbol, (category, where) in anchored.items():
+            mine = glance(table, symbol, self._sensed)
+            alike = sum(
+                c == category and glance(table, o, self._sensed) == mine
+                for c, o in objects
+            )
+            count = min(known[category] - len(places[category]), alike)
+            if where is not None and count > 0:
+                out[symbol] = count
+        return out
 
     def alike(self, first: str, second: str) -> bool:
         """Return True if two anchored symbols are look-alikes on two places."""

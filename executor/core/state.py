@@ -40,6 +40,11 @@ class Verification:
         regrounded: Symbols found anew because their anchor held, away from
             their own expected place, a percept matching another symbol at its
             place (:class:`~executor.resolution.AnchorConflict`; once each).
+        contradicted: Description atoms (``coffee the-coffee-cup``) that two
+            objects, told apart by place, both read true in this run: the
+            sensor's verdicts do not single the referent out, so an object not
+            sensed since cannot be ruled out (kept when the symbol is found
+            anew).
     """
 
     verified: set[str] = field(default_factory=set)
@@ -51,6 +56,7 @@ class Verification:
     checked_before: dict[str, str] = field(default_factory=dict)
     measured: set[str] = field(default_factory=set)
     regrounded: set[str] = field(default_factory=set)
+    contradicted: set[str] = field(default_factory=set)
     acquisitions: int = 0
     sensed: int = 0
     steps: int = 0

@@ -11,7 +11,10 @@ show (the rule the worlds' disturbances follow, :mod:`worlds.disturbances`):
 * at a boundary, every anchored symbol not in the look **may have moved** (or
   been taken away) from then on;
 * two look-alikes (symbols the camera cannot tell apart, on two places) both not
-  in the look **may have been swapped** from then on.
+  in the look **may have been swapped** from then on; so may one not in the look
+  and a look-alike the world model has but the robot has not found yet, when
+  the look showed fewer objects of the class away from the anchors than there
+  are such look-alikes (where they stand is not known: it may be unseen).
 
 :class:`Unseen` keeps these times; the executor asks before an action that
 commits to an identity whether evidence gathered at some time is still good
@@ -35,6 +38,9 @@ from executor.symbols import SymbolTable, SymbolTableError
 
 #: Whether two symbols are look-alikes on two places (the camera cannot tell them apart).
 Alike = Callable[[str, str], bool]
+
+#: Symbol -> how many look-alikes of it no anchor places yet, given the anchored.
+Unfound = Callable[[Mapping[str, tuple[str, np.ndarray | None]]], Mapping[str, int]]
 
 #: The commands after which a person may have acted (the robot moved, time passed).
 BOUNDARIES = (worlds.MoveTo, worlds.Wait, worlds.UserMoveRobot)
@@ -65,6 +71,10 @@ class Unseen:
     >>> s.boundary(2.0, here, lambda a, b: True)
     >>> s.identity_unsure_since("cup1", 1.5), s.identity_unsure_since("cup1", 2.5)
     (True, False)
+    >>> s.saw("cup", [])                       # cup1 alone, one cup not found yet
+    >>> s.boundary(3.0, {"cup1": here["cup1"]}, lambda a, b: True, {"cup1": 1})
+    >>> s.identity_unsure_since("cup1", 2.5)
+    True
     """
 
     _look: dict[str, list[np.ndarray]] | None = None
@@ -94,6 +104,7 @@ class Unseen:
         time: float,
         anchored: Mapping[str, tuple[str, np.ndarray | None]],
         alike: Alike,
+        unfound: Mapping[str, int] | None = None,
     ) -> None:
         """Note a move, wait or push: what the last look did not show may change.
 
@@ -101,6 +112,10 @@ class Unseen:
             time: When it ended (world time, s).
             anchored: Symbol -> (class, believed planar position) of each anchor.
             alike: Whether two symbols are look-alikes on two places.
+            unfound: Symbol -> how many look-alikes of it the world model has
+                that no anchor places yet. An unseen symbol may have been
+                swapped with one of them when the look showed fewer objects of
+                its class away from every anchor (:meth:`strays`) than that.
         """
         self.boundaries += 1
         unseen = [s for s, (c, where) in anchored.items() if not self.seen(c, where)]
@@ -110,7 +125,32 @@ class Unseen:
             for b in unseen[i + 1 :]:
                 if alike(a, b):
                     self._swapped[a] = self._swapped[b] = time
+        for symbol in unseen:
+            count = (unfound or {}).get(symbol, 0)
+            if count and count > self.strays(anchored[symbol][0], anchored):
+                self._swapped[symbol] = time
         self._looked = False
+
+    def strays(
+        self, category: str, anchored: Mapping[str, tuple[str, np.ndarray | None]]
+    ) -> int:
+        """Return how many objects of ``category`` the last look showed away from every anchor.
+
+        Places within :data:`SIGHTING_RADIUS` of each other (one object in
+        several images) count once.
+
+        >>> s = Unseen()
+        >>> s.saw("cup", [np.array([0.9, 0.2]), np.array([0.1, 0.5]), np.array([0.12, 0.5])])
+        >>> s.strays("cup", {"cup1": ("cup", np.array([0.9, 0.21]))})
+        1
+        """
+        mine = [w for c, w in anchored.values() if c == category and w is not None]
+        away: list[np.ndarray] = []
+        for q in (self._look or {}).get(category, ()):
+            near = mine + away
+            if not any(float(np.hypot(*(q - w))) < SIGHTING_RADIUS for w in near):
+                away.append(q)
+        return len(away)
 
     def place_unsure_since(self, symbol: str, since: float) -> bool:
         """Return True if ``symbol`` may have been moved or taken away after ``since``."""
@@ -142,6 +182,8 @@ class Watch:
         anchored: Returns symbol -> (object class, believed planar position)
             of every symbol anchored so far.
         alike: Whether two symbols are look-alikes on two places.
+        unfound: Returns, given those, symbol -> how many look-alikes of it
+            the world model has that no anchor places yet (none if omitted).
     """
 
     def __init__(
@@ -150,12 +192,14 @@ class Watch:
         unseen: Unseen,
         anchored: Callable[[], Mapping[str, tuple[str, np.ndarray | None]]],
         alike: Alike,
+        unfound: Unfound | None = None,
     ) -> None:
         self.world = world
         self.counters: worlds.AcquisitionCounter = world.counters
         self.unseen = unseen
         self._anchored = anchored
         self._alike = alike
+        self._unfound = unfound
 
     @property
     def time(self) -> float:
@@ -174,7 +218,9 @@ class Watch:
         """Carry out a command; after a move, wait or push, note a boundary."""
         result = self.world.apply(command)
         if isinstance(command, BOUNDARIES):
-            self.unseen.boundary(self.world.time, self._anchored(), self._alike)
+            anchored = self._anchored()
+            unfound = None if self._unfound is None else self._unfound(anchored)
+            self.unseen.boundary(self.world.time, anchored, self._alike, unfound)
         return result
 
     def sense(self, request: worlds.SenseRequest) -> tuple[worlds.Percept, ...]:

@@ -307,6 +307,7 @@ def _unique(
             )
     both = [o for o in others if port.state.observations.get(f"{predicate} {o}")]
     if both:
+        port.state.verification.contradicted.add(f"{predicate} {symbol}")
         cause = (
             f"{symbol}: {chosen} and {both[0]} both read {predicate}, but a "
             "definite description denotes one: the readings contradict the oneof"

@@ -89,14 +89,32 @@ def ground_unique(
     with a bias of its own reads both cups alike), smelled again if need be
     (:func:`_undecided_trail`), else the two are not told apart.
 
+    Two objects told apart by place that both read the predicate (here, or
+    earlier in the run: ``verification.contradicted``) show that its verdicts
+    do not single the referent out: an object of the class not sensed now may
+    hold it too, so one sensed to hold, the others not all sensed, is then
+    not the referent, nor are ones taken for one object seen twice.
+
     Raises:
         ResolutionError: If two hold and their readings are not told apart,
-            the comparison chooses one whose place is not sure, or one left
-            undecided is not told from the one that holds.
+            the comparison chooses one whose place is not sure, one left
+            undecided is not told from the one that holds, or the predicate's
+            verdicts were contradicted and not every object was sensed.
     """
     atom = f"{predicate} {symbol}"
     name, chosen = held[0]
     unplaced = [s for s in smelled if s.verdict is True]
+    contradicted = port.state.verification.contradicted
+    if any(
+        not consistent(a, b) for i, (_, a) in enumerate(held) for _, b in held[i + 1 :]
+    ):
+        contradicted.add(atom)
+    if atom in contradicted and not every_one:
+        raise ResolutionError(
+            f"{symbol}: two objects of its class read {predicate} in this run, "
+            f"and {len(held)} candidate(s) read it now with the others not all "
+            "sensed: the readings do not single out the one it denotes"
+        )
     if len(held) > 1 or unplaced:
         cause = (
             f"{symbol}: {len(held) + len(unplaced)} candidates read {predicate}, "

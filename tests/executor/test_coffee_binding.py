@@ -209,7 +209,9 @@ def test_the_cup_chosen_is_looked_for_where_it_stands() -> None:
     assert row["outcome"] == "true_success", row
 
 
-def test_a_cup_singled_out_whose_readings_decided_nothing_is_bound_at_its_anchor() -> None:
+def test_a_cup_singled_out_whose_readings_decided_nothing_is_bound_at_its_anchor() -> (
+    None
+):
     # Noise x2, misses: the chocolate read "not coffee"; sent to the coffee's
     # estimate from afar, the nose stood between the cups, 0.25 m off the
     # coffee, and its readings there decided nothing. The chocolate, the one
@@ -292,3 +294,33 @@ def test_a_cup_cut_by_the_hand_images_edge_does_not_make_the_grasp_ambiguous() -
     # both as one of two it could not tell apart.
     row = run_task(Task(scenario("coffee"), 9774, Condition()))
     assert row["outcome"] == "true_success", row
+
+
+def test_a_cup_out_of_sight_while_the_other_was_not_found_may_be_swapped() -> None:
+    # The pixel detector, noise x3 + miss 0.3, a swap: the first image showed
+    # one cup; a person stood before the camera while the nose read it
+    # "coffee", then exchanged it with the other cup, which the robot had not
+    # found yet. Both places then read "coffee", and the comparison chose the
+    # first, the chocolate by then. A look-alike not found yet, and not in the
+    # look either, may be swapped with the cup out of sight: its identity is
+    # established again before the grasp.
+    row = run_task(
+        Task(
+            scenario("coffee"),
+            12552,
+            Condition(noise_scale=3.0, miss=0.3, disturb="swap", disturb_rate=1.0),
+        )
+    )
+    assert row["outcome"] == "true_success", row
+    assert row["false_claims"] == [], row
+
+
+def test_two_cups_read_coffee_earlier_rule_out_no_cup_left_unsensed() -> None:
+    # The pixel detector, noise x4: the unit reads both cups "coffee" (the
+    # first two candidates both did); after three replans one cup read
+    # "coffee" alone with the other not found, and was taken by elimination:
+    # the chocolate. Once two objects read the predicate, one left unsensed may
+    # read it as well: an honest failure.
+    row = run_task(Task(scenario("coffee"), 9785, Condition(noise_scale=4.0)))
+    assert row["outcome"] == "honest_failure", row
+    assert "two objects of its class read coffee" in row["reason"], row
