@@ -34,6 +34,7 @@ from executor.core.outcome import StepFailure
 from executor.core.phases import PhasePort
 from executor.resolution import IdentityLost, ResolutionError
 from executor.resolution.places import LOOKS, SAME_PLACE, near, planar
+from executor.resolution.viewpoints import around, bearing
 from executor.verification.approach import approach_and_sense
 from executor.verification.comparison import ReadingLog, decide_by_comparison
 from executor.verification.partial import sense_candidate
@@ -278,8 +279,9 @@ def seen_where(
     toward each place and looks in fresh images (counted as verification's
     looks); the candidate is anchored to what it sees there, so that an
     approach goes where the object stands (after a move its anchor can have
-    taken a spurious percept elsewhere). Once per candidate; ``seen`` keeps the
-    answer.
+    taken a spurious percept elsewhere). Not seen from where the robot stands,
+    it is looked for from further back (:func:`_from_afar`). Once per
+    candidate; ``seen`` keeps the answer.
     """
     if name not in seen:
         percept = next(
@@ -306,6 +308,8 @@ def seen_where(
                 if _tracked_since(port, name, began):
                     where = LATEST  # the looks' images fed its anchor, off the place
                     break
+            if where is None and found is not None and _from_afar(port, name, found):
+                where = FOUND
         seen[name] = where
         if where is not None:
             port.trace.emit(
@@ -316,6 +320,34 @@ def seen_where(
                 where=where,
             )
     return seen[name]
+
+
+#: How far (m) from a candidate's place the robot stands for a last look at it
+#: before taking it for a spurious percept: about where the first image saw it.
+FAR_LOOK = 1.0
+
+
+def _from_afar(port: PhasePort, name: str, place: np.ndarray) -> bool:
+    """Return True if the camera sees candidate ``name`` at ``place`` from further back.
+
+    From close by the camera can miss an object it saw from afar: a pose
+    believed a few centimetres wrong puts the object under the image's lower
+    edge, where no look turned toward its place shows it, and the nose,
+    beyond its reach, smells nothing there. Standing nearer the place than
+    :data:`FAR_LOOK`, the robot backs away to that distance on its bearing,
+    facing the place, and looks in fresh images; seen there, the candidate
+    is anchored to what is seen.
+    """
+    pose = port.pose()
+    if float(np.hypot(place[0] - pose.x, place[1] - pose.y)) >= FAR_LOOK:
+        return False
+    target = (float(place[0]), float(place[1]))
+    port.move(around(target, FAR_LOOK, bearing(target, pose)), viewpoint=name)
+    there = port.resolver.look_at(port.table.types[name], place)
+    if there is None:
+        return False
+    port.resolver.bind(name, there)
+    return True
 
 
 @contextmanager

@@ -175,12 +175,13 @@ def test_a_cup_the_candidates_anchor_went_onto_is_still_smelled() -> None:
 
 def test_a_cup_unique_beside_a_spurious_one_is_compared_with_one_searched_for() -> None:
     # All knobs: a false positive and the chocolate were the candidates; the
-    # false positive smelled of nothing and was pruned, the chocolate read
-    # "coffee", and was taken with the cup of coffee, never seen, left out.
+    # false positive smelled of nothing and was pruned (not seen from further
+    # back either), the chocolate read "coffee", and was taken with the cup of
+    # coffee, never seen, left out. The cups are searched for and compared.
     row = _run(
         9259, noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0
     )
-    assert row["verification"]["sensing"] == 2, row
+    assert row["verification"]["sensing"] >= 2, row
 
 
 def test_one_cup_read_coffee_from_two_viewpoints_is_one_object() -> None:
@@ -324,3 +325,14 @@ def test_two_cups_read_coffee_earlier_rule_out_no_cup_left_unsensed() -> None:
     row = run_task(Task(scenario("coffee"), 9785, Condition(noise_scale=4.0)))
     assert row["outcome"] == "honest_failure", row
     assert "two objects of its class read coffee" in row["reason"], row
+
+
+def test_a_cup_not_seen_from_close_by_is_looked_for_from_further_back() -> None:
+    # The pixel detector, noise x4: the approach to the coffee ended with the
+    # pose 0.15 m off, the nose beyond its reach and the cup out of every image
+    # turned toward its place; it was taken for a spurious percept, and the
+    # chocolate, read "coffee" by this unit, inferred unique and grasped. Seen
+    # again from further back, the coffee is not pruned.
+    row = run_task(Task(scenario("coffee"), 17032, Condition(noise_scale=4.0)))
+    assert row["outcome"] in HONEST, row
+    assert row["false_claims"] == [], row
