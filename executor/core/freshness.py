@@ -106,15 +106,12 @@ class Freshness:
         """
         resolver = self._resolver()
         table = resolver.table
-        objects = [
-            (table.types.get(s, ""), s)
-            for s in resolver.expected
-            if s not in self._map_symbols and s not in anchored
-        ]
-        known = Counter(
-            table.types.get(s, "")
-            for s in resolver.expected
-            if s not in self._map_symbols
+        objects = [s for s in resolver.expected if s not in self._map_symbols]
+        known = Counter(table.types.get(s, "") for s in objects)
+        unplaced = Counter(
+            (table.types.get(s, ""), glance(table, s, self._sensed))
+            for s in objects
+            if s not in anchored
         )
         places: dict[str, list[np.ndarray]] = {}
         for category, where in anchored.values():
@@ -125,13 +122,11 @@ class Freshness:
                 seen.append(where)
         out: dict[str, int] = {}
         for symbol, (category, where) in anchored.items():
-            mine = glance(table, symbol, self._sensed)
-            alike = sum(
-                c == category and glance(table, o, self._sensed) == mine
-                for c, o in objects
-            )
+            if where is None:
+                continue
+            alike = unplaced[(category, glance(table, symbol, self._sensed))]
             count = min(known[category] - len(places[category]), alike)
-            if where is not None and count > 0:
+            if count > 0:
                 out[symbol] = count
         return out
 

@@ -308,8 +308,8 @@ def seen_where(
                 if _tracked_since(port, name, began):
                     where = LATEST  # the looks' images fed its anchor, off the place
                     break
-            if where is None and found is not None and _from_afar(port, name, found):
-                where = FOUND
+            if where is None and found is not None:
+                where = FOUND if _from_afar(port, name, category, found) else None
         seen[name] = where
         if where is not None:
             port.trace.emit(
@@ -327,7 +327,7 @@ def seen_where(
 FAR_LOOK = 1.0
 
 
-def _from_afar(port: PhasePort, name: str, place: np.ndarray) -> bool:
+def _from_afar(port: PhasePort, name: str, category: str, place: np.ndarray) -> bool:
     """Return True if the camera sees candidate ``name`` at ``place`` from further back.
 
     From close by the camera can miss an object it saw from afar: a pose
@@ -343,7 +343,7 @@ def _from_afar(port: PhasePort, name: str, place: np.ndarray) -> bool:
         return False
     target = (float(place[0]), float(place[1]))
     port.move(around(target, FAR_LOOK, bearing(target, pose)), viewpoint=name)
-    there = port.resolver.look_at(port.table.types[name], place)
+    there = port.resolver.look_at(category, place)
     if there is None:
         return False
     port.resolver.bind(name, there)
