@@ -16,6 +16,11 @@ Claims scored:
   hand-camera overviews``): denied unless at least as many of the books no
   grasp took as it says (``M of the N books ... should still stand``) were
   taken away, or are in none of those K images;
+* a failure saying a book the first look did not show was not detected in
+  the hand camera's last K overviews of the first shelf, once the ones it
+  showed were taken (``and the 2 books the first look showed are taken:
+  book3 not detected``): denied unless one of the books no grasp took was
+  taken away, or was none of the detector's percepts of those K images;
 * a failure saying books put on the second shelf were not detected in the
   hand camera's last K overviews (``where book1 was put: book1 not detected``;
   ``M of book1, book2, book3 not detected``, after overviews along the
@@ -47,6 +52,11 @@ _FIRST = re.compile(
 
 #: Books put on the second shelf that K hand-camera images did not detect.
 _UNDETECTED = r"not detected \(gone, moved out of view, or missed by the detector\)"
+#: A book the first look did not show, after every one it showed was taken.
+_UNSHOWN = re.compile(
+    r"in (\d+) hand-camera overviews?, and the \d+ books? the first look showed "
+    r"are taken: \S+ " + _UNDETECTED
+)
 _SECOND = re.compile(
     r"in (\d+) hand-camera overviews? above the row's end and along the shelf's "
     r"length, where (\S+) was put: \S+ " + _UNDETECTED
@@ -87,6 +97,10 @@ def _denied(world: Any, trace: Any, reason: str) -> str:
     if first:
         untaken = [n for n in world.book_states() if n not in world.grasped]
         return _gone_denied(world, untaken, int(first.group(2)), int(first.group(1)))
+    unshown = _UNSHOWN.search(reason)
+    if unshown:
+        untaken = [n for n in world.book_states() if n not in world.grasped]
+        return _detected_denied(world, untaken, 1, int(unshown.group(1)))
     second = _SECOND.search(reason)
     if second:
         books = _books_of(world, trace, [second.group(2)])

@@ -88,6 +88,13 @@ def test_a_conflict_names_the_anchor_that_holds_the_match() -> None:
         # look; the replan's put-on-cart of the book already put looks again,
         # and along the shelf's whole length.
         (11212, "book3", "1 of book1, book2, book3 " + NOT_DETECTED),
+        # A book is taken away before the first look: the robot takes the two
+        # the first look showed, and its book3 is none of the overviews' books.
+        (
+            16026,
+            "book1",
+            "the 2 books the first look showed are taken: book3 " + NOT_DETECTED,
+        ),
     ],
 )
 def test_a_book_taken_away_is_named_gone(seed: int, taken: str, said: str) -> None:
@@ -130,6 +137,11 @@ FIRST_SHELF = (
     "shelf: none near its level in 3 hand-camera overviews, where 1 of the 3 books "
     f"the first look showed should still stand: book3 {GONE}"
 )
+UNSHOWN = (
+    "take-from-cart book3 load1 failed: the hand camera sees no book on the first "
+    "shelf: none near its level in 3 hand-camera overviews, and the 2 books the "
+    f"first look showed are taken: book3 {NOT_DETECTED}"
+)
 ROW = (
     "put-on-cart book3 load1 failed: the hand camera's overviews of the second "
     "shelf show 2 of the 3 books put there: in 2 hand-camera overviews of the row "
@@ -155,6 +167,10 @@ def _trace(*books: str) -> Trace:
         # No grasp took book1: it is the first shelf's book the robot speaks of.
         (FIRST_SHELF, [{"cart"}, {"book1"}, {"cart"}], set(), "book1 there"),
         (FIRST_SHELF, [{"cart"}] * 3, set(), ""),
+        # No grasp took book1: the book the first look did not show.
+        (UNSHOWN, [{"cart"}, {"book1"}, {"cart"}], set(), "book1 detected"),
+        (UNSHOWN, [{"cart"}] * 3, set(), ""),
+        (UNSHOWN, [{"book1"}] * 3, {"book1"}, ""),
         (ROW, [{"book1", "book2"}, {"book2", "book3"}], set(), "book3, book2, book1"),
         (ROW, [{"book1", "book2"}, {"book2"}], set(), ""),
     ],
