@@ -95,6 +95,9 @@ class Finder:
         sightings: What the head camera has seen (the places to look first).
         search: How a symbol without an expected position is searched for.
         absences: The images that showed each symbol's expected place empty.
+        vacant: Per world-model object, the images that showed its expected
+            place with nothing of its class in view, while a symbol without an
+            expected place of that class was looked for.
         moved: Symbols whose objects the robot moved: the world model's
             expected place no longer says where they are.
     """
@@ -105,6 +108,7 @@ class Finder:
     sightings: Sightings
     search: SearchParams = SearchParams()
     absences: Absences = field(default_factory=Absences)
+    vacant: Absences = field(default_factory=Absences)
     moved: set[str] = field(default_factory=set)
 
     def detect_again(
@@ -250,6 +254,8 @@ class Finder:
                 fits = self._fits(description)
                 for item in conflict(expected.mean, radius(expected.sigma), out, fits):
                     held[item.claimant] = item
+            else:
+                self._note_vacant(symbol, description, acquisition)
             return self._in_view(symbol, description, free, prior)
 
         result = attempt()
@@ -270,7 +276,21 @@ class Finder:
             self.looks.acquire(category, fresh=True)
             result = attempt()
         if expected is not None and isinstance(result, anchoring.NotFound):
-            result = self._look_longer(symbol, category, attempt, result)
+            result = self._look_longer(
+                symbol, category, attempt, result, lambda: self.absences.of(symbol)
+            )
+        kin = [] if expected is not None else self._kin_places(symbol, description)
+        if kin and isinstance(result, anchoring.NotFound):
+            # Where the class's objects are expected, before the search leads
+            # the robot elsewhere.
+            result = self._look_longer(
+                symbol,
+                category,
+                attempt,
+                result,
+                lambda: self._vacancy(kin),
+                toward=kin[0][1].mean,
+            )
         searched = ""
         if isinstance(result, anchoring.NotFound) and expected is None:
             result, searched = search(
@@ -372,27 +392,70 @@ class Finder:
         category: str,
         attempt: Callable[[], Answer],
         result: Answer,
+        empty: Callable[[], int],
+        toward: object = None,
     ) -> Answer:
         """Return Find's answer after more looks at a place shown empty over several Finds.
 
         After :data:`~executor.resolution.absence.GONE_AFTER` empty images in a
-        row (a run failing anyway), fresh images, :data:`FIND_WAIT_S` apart,
-        up to :data:`~executor.resolution.absence.GONE_LOOKS`, before the place
-        is said to be empty; they stop once one does not add to the count (the
+        row (``empty``; a run failing anyway), fresh images, :data:`FIND_WAIT_S`
+        apart (turned ``toward`` the place first, if given), up to
+        :data:`~executor.resolution.absence.GONE_LOOKS`, before the place is
+        said to be empty; they stop once one does not add to the count (the
         place not in view, or something in it that may be the object).
         """
-        if self.absences.of(symbol) < GONE_AFTER:
+        if empty() < GONE_AFTER or empty() >= GONE_LOOKS:
             return result
-        for _ in range(GONE_LOOKS - self.absences.of(symbol)):
+        if toward is not None:
+            self.looks.turn_toward(toward)
+        for _ in range(GONE_LOOKS - empty()):
             if not isinstance(result, anchoring.NotFound):
                 break
-            before = self.absences.of(symbol)
+            before = empty()
             self.looks.wait(FIND_WAIT_S, symbol)
             self.looks.acquire(category, fresh=True)
             result = attempt()
-            if self.absences.of(symbol) <= before:
+            if empty() <= before:
                 break
         return result
+
+    def _kin_places(
+        self, symbol: str, description: anchoring.SymbolicDescription
+    ) -> list[tuple[str, Expected]]:
+        """Return the world model's objects of ``symbol``'s class, with their expected places.
+
+        Not ``symbol`` itself, nor its disambiguation candidates: the objects
+        a definite description without a place of its own may denote.
+        """
+        return [
+            (name, where)
+            for name, where in sorted(self.expected.items())
+            if name != symbol
+            and not _kin(symbol, name)
+            and (theirs := self.looks.descriptions.get(name)) is not None
+            and theirs.object_type == description.object_type
+        ]
+
+    def _note_vacant(
+        self,
+        symbol: str,
+        description: anchoring.SymbolicDescription,
+        acquisition: Acquisition,
+    ) -> None:
+        """Count an image that showed where the class's objects are expected, and none of them.
+
+        Only an image with no percept of the class at all counts, from a
+        detector that has shown something of the class before; one that does
+        not show an object's expected place leaves its count as it is.
+        """
+        detects = bool(self.sightings.seen.get(acquisition.category))
+        for name, where in self._kin_places(symbol, description):
+            shown = detects and shows_place(acquisition.pose, where.mean, self.search)
+            self.vacant.note(name, acquisition, shown, not acquisition.percepts)
+
+    def _vacancy(self, kin: Sequence[tuple[str, Expected]]) -> int:
+        """Return the fewest images in a row that showed a place of ``kin``, none of the class."""
+        return min(self.vacant.of(name) for name, _ in kin)
 
     def _seen_at(
         self, symbol: str, description: anchoring.SymbolicDescription
@@ -469,7 +532,10 @@ class Finder:
         After :data:`~executor.resolution.absence.GONE_LOOKS` consecutive images
         that showed its expected place with nothing of its class near it, the
         message says so, and that the object is
-        :data:`~executor.resolution.GONE`.
+        :data:`~executor.resolution.GONE`. Without an expected place of its
+        own, the same holds of the world model's objects of its class, after
+        as many images that showed where they are expected and nothing of the
+        class at all.
         """
         params = self.manager.find_params
         where = "" if expected is None else f" ({expected.describe()})"
@@ -501,6 +567,14 @@ class Finder:
             parts.append(
                 f"{empty} images in a row showed {symbol}'s expected place and "
                 f"nothing that may be {symbol} {GONE}"
+            )
+        kin = [] if expected is not None else self._kin_places(symbol, description)
+        if kin and (vacant := self._vacancy(kin)) >= GONE_LOOKS:
+            parts.append(
+                f"{len(kin)} of the {len(kin)} objects of class "
+                f"{description.object_type} the world model has: {vacant} images "
+                f"in a row showed where they are expected and nothing of the class "
+                f"{GONE}"
             )
         return "; ".join(parts)
 

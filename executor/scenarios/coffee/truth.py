@@ -13,13 +13,19 @@ Claims scored:
   description denotes one cup, and two read coffee): denied while the cup of
   coffee is on the table, since the world has exactly one;
 * a failure stating that no candidate is coffee: denied when a candidate
-  anchored was the cup of coffee.
+  anchored was the cup of coffee;
+* a failure saying M of the world model's cups were not found, gone or out
+  of sight (``1 of the 2 objects of class cup the world model has ...
+  (gone, or out of sight)``): denied unless at least M cups were taken away
+  or are not in the head camera's current image (``world.in_view``).
 """
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
+from executor.core.outcome import GONE
 from executor.experiments.robustness.truth import (
     Verdict,
     candidates_in,
@@ -31,6 +37,9 @@ from executor.experiments.robustness.truth import (
 
 #: The task's symbol (``executor.scenarios.coffee.TASK``) and the world's cups.
 SYMBOL, CUPS = "the-coffee-cup", ("cup1", "cup2")
+
+#: A failure saying how many of the world model's cups were not found.
+_CUPS_AWAY = re.compile(r"(\d+) of the \d+ objects of class cup the world model has")
 
 #: Failure causes that state that no candidate holds coffee.
 NONE_IS_COFFEE = ("no candidate is coffee", "found is coffee")
@@ -77,6 +86,14 @@ def _denied(world: Any, trace: Any, report: Any, coffee: str) -> str:
     present = coffee not in world.removed
     if claims_contradiction(reason) and present:
         return f"the world contradicts the problem: it does not, only {coffee} holds coffee"
+    away = _CUPS_AWAY.search(reason)
+    if away and GONE in reason:
+        there = [c for c in CUPS if c not in world.removed and world.in_view(c)]
+        if len(CUPS) - len(there) < int(away.group(1)):
+            return (
+                f"{away.group(1)} of the cups gone, or out of sight: "
+                f"{', '.join(there)} there, in view"
+            )
     if present and any(phrase in reason for phrase in NONE_IS_COFFEE):
         found = {
             referent(world, trace, s, CUPS)

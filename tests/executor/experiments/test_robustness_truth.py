@@ -4,6 +4,7 @@ from dataclasses import replace
 
 import pytest
 
+from executor.core.outcome import GONE
 from executor.errors import SetupError
 from executor.experiments.robustness import sweep
 from executor.experiments.robustness.conditions import Condition
@@ -252,6 +253,37 @@ GONE_C = (
     "sigma 0.20 m) (best degree 0.00); not seen where it is expected (gone, or out "
     "of sight) (gave up after 3 replans)"
 )
+
+
+CUPS_AWAY = (
+    "the-coffee-cup: nothing in view matches the {coffee, white} (best degree "
+    "0.00); {n} of the 2 objects of class cup the world model has: 12 images in a "
+    f"row showed where they are expected and nothing of the class {GONE}"
+)
+
+
+@pytest.mark.parametrize(
+    ("removed", "n", "denied"),
+    [
+        ((), 1, "1 of the cups gone, or out of sight: cup1, cup2 there, in view"),
+        (("cup1",), 1, ""),
+        (("cup1",), 2, "2 of the cups gone, or out of sight: cup2 there, in view"),
+        (("cup1", "cup2"), 2, ""),
+    ],
+)
+def test_cups_said_gone_are_denied_while_the_camera_sees_them(
+    removed: tuple[str, ...], n: int, denied: str
+) -> None:
+    import worlds
+
+    with worlds.make_world("coffee", seed=0) as world:
+        for cup in removed:
+            world.apply(worlds.UserRemoveObject(cup))
+        reason = CUPS_AWAY.replace("{n}", str(n))
+        verdict = truth_scorer(SCENARIOS["coffee"])(
+            world, Trace(), _report(False, reason)
+        )
+    assert verdict.denied == denied
 
 
 @pytest.mark.parametrize(

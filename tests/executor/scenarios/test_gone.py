@@ -76,6 +76,23 @@ def test_a_conflict_names_the_anchor_that_holds_the_match() -> None:
     assert any(r.get("symbol") == "b" for r in trace.of_kind("recheck"))
 
 
+def test_cups_taken_away_are_said_gone_after_images_of_the_table_empty() -> None:
+    """Seed 16022: both cups are taken away while the robot smells them. The
+    cup of coffee has no place of its own; the images toward the table, where
+    the world model's two cups are expected, show no cup, and the search finds
+    none elsewhere: the failure says both are gone, and the truth agrees."""
+    row = _row("coffee", 16022)
+    assert row["disturbances"] == ["cup1 taken away", "cup2 taken away"]
+    assert row["outcome"] == "honest_failure", row
+    assert row["reason"].startswith("the-coffee-cup: nothing in view matches")
+    assert "2 of the 2 objects of class cup the world model has: " in row["reason"]
+    assert (
+        f"showed where they are expected and nothing of the class {GONE}"
+        in (row["reason"])
+    )
+    assert row["denied"] == ""
+
+
 @pytest.mark.parametrize(
     ("seed", "taken", "said"),
     [
