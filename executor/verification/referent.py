@@ -379,6 +379,25 @@ def _undecided_alike(
     return True
 
 
+def _read_apart(
+    a: Smelled,
+    b: Smelled,
+    atoms: Mapping[str, str],
+    log: ReadingLog,
+    margin: float | None,
+) -> bool:
+    """Return True if the readings of ``a`` and ``b`` tell them apart by the margin.
+
+    A cup is not told from itself: one mean log-odds beating the other's by
+    the grounding's margin says that the two were two objects, however near
+    the camera placed them.
+    """
+    if margin is None:
+        return False
+    degrees = {s.name: log.degrees.get(atoms[s.name], []) for s in (a, b)}
+    return compare(degrees, margin).chosen is not None
+
+
 @dataclass(frozen=True, slots=True)
 class Smelled:
     """A candidate sensed while verifying that its readings did not show to hold.
@@ -434,9 +453,10 @@ def single_out(
         raise ResolutionError(reason)
     if any(log.vacant(a) for a in atoms.values()):
         raise ResolutionError(f"{reason}; one smells of nothing there")
+    margin = margin_of(port.table, predicate, category)
     if len(smelled) == len(known):
         if any(
-            consistent(a.seen, b.seen)
+            consistent(a.seen, b.seen) and not _read_apart(a, b, atoms, log, margin)
             for i, a in enumerate(smelled)
             for b in smelled[i + 1 :]
         ):
@@ -453,7 +473,6 @@ def single_out(
         port.trace.emit("hypothesis", port.time, symbol=symbol, one_object=list(groups))
     verdicts = {n: {s.verdict for s in g} for n, g in groups.items()}
     open_ = [n for n, v in verdicts.items() if v == {None}]
-    margin = margin_of(port.table, predicate, category)
     if len(open_) == 1 and all(
         v == {False} for n, v in verdicts.items() if n != open_[0]
     ):
