@@ -336,3 +336,16 @@ def test_a_cup_not_seen_from_close_by_is_looked_for_from_further_back() -> None:
     row = run_task(Task(scenario("coffee"), 17032, Condition(noise_scale=4.0)))
     assert row["outcome"] in HONEST, row
     assert row["false_claims"] == [], row
+
+
+def test_two_cups_placed_near_each_other_but_read_apart_are_two_objects() -> None:
+    # The pixel detector, noise x2 + miss 0.3: the camera placed the two cups
+    # sensed within each other's uncertainty, so they might have been one cup
+    # seen twice; but one read "coffee" and the other "chocolate", by more than
+    # the grounding's margin, and a cup is not told from itself: two objects,
+    # the undecided one singled out by elimination.
+    row = run_task(
+        Task(scenario("coffee"), 19122, Condition(noise_scale=2.0, miss=0.3))
+    )
+    assert row["outcome"] == "true_success", row
+    assert row["false_claims"] == [], row
