@@ -203,7 +203,14 @@ class Executor:
         )
 
     def _replan(self, reason: str) -> tuple[bool, planner.Node | None, str]:
-        """Return (True, new plan, reason) from the knowledge base, or (False, ...)."""
+        """Return (True, new plan, reason) from the knowledge base, or (False, ...).
+
+        A symbol whose verification failed is found anew for the new plan
+        (:meth:`Freshness.forget`): its candidates claim no place any more, and
+        its Find, candidates and readings start again from fresh images, from
+        where the robot stands now (a nose that read nothing it could judge
+        from one stand-off may from another).
+        """
         solver = self.config.solver
         if self.knowledge is None or solver is None:
             return False, None, reason
@@ -212,6 +219,8 @@ class Executor:
             return False, None, f"{reason} (gave up after {self.state.replans} replans)"
         number = self.state.replan()
         self.trace.emit("replan", self.world.time, reason=reason, number=number)
+        for symbol in list(self.state.verification.failed):
+            self.freshness.forget(symbol, self.world.time, "its verification failed")
         try:
             plan = solver(self.knowledge.domain, self.knowledge.problem_text())
             self.check(plan)
@@ -449,7 +458,7 @@ class Executor:
 
         A map symbol is anchored to its coordinates (a fixed, exact anchor that
         no percept ever updates). A symbol whose verification failed is not
-        tried again (on a replan neither).
+        tried again until a replan, which finds it anew.
 
         Args:
             symbol: The symbol.
@@ -465,7 +474,7 @@ class Executor:
             return map_anchor(symbol, map_symbols[symbol], self.world.time)
         try:
             failed = self.state.verification.failed
-            if symbol in failed:  # not tried again on a replan
+            if symbol in failed:  # not tried again before a replan
                 raise ResolutionError(failed[symbol])
             try:
                 found: anchoring.Anchor | anchoring.Ambiguous = self.resolver.resolve(

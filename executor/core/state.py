@@ -22,7 +22,7 @@ class Verification:
             whose chosen candidate was not itself sensed) or by comparison.
         compared: Those of them inferred by comparing the candidates' readings.
         failed: Symbol -> why it could not be verified or disambiguated (not
-            tried again on a replan).
+            tried again before a replan finds it anew).
         checked: Goal atoms sensed by the goal check.
         measured: Goal atoms of the last approach (``near c``) its final images'
             range supports (:mod:`executor.verification.settle`).

@@ -97,8 +97,9 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     try:
         walk_agreeing(port, plan, sensing, log)
     except StepFailure as error:
-        # Its candidates' anchors stay (each claims its object's place), so a
-        # replan could not find the symbol again: the cause is kept instead.
+        # Its candidates' anchors stay (each claims its object's place), so
+        # Find could not find the symbol again in this plan: the cause is kept
+        # until a replan, which finds it anew.
         cause = f"{symbol}: not told apart: {error}"
         vacant = any(log.vacant(f"{sub.predicate} {c}") for c in sub.candidates)
         if margin is None and not vacant:

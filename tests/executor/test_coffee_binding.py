@@ -349,3 +349,17 @@ def test_two_cups_placed_near_each_other_but_read_apart_are_two_objects() -> Non
     )
     assert row["outcome"] == "true_success", row
     assert row["false_claims"] == [], row
+
+
+def test_a_verification_that_failed_is_found_anew_on_a_replan() -> None:
+    # The pixel detector, noise x2 + miss 0.3: two candidates sensed, the
+    # coffee's readings undecided (most could not be judged) and the camera
+    # placing the two within each other's uncertainty: not singled out. The
+    # replan finds the cup anew from where the robot stands, and its fresh
+    # readings decide.
+    row = run_task(
+        Task(scenario("coffee"), 19194, Condition(noise_scale=2.0, miss=0.3))
+    )
+    assert row["outcome"] == "true_success", row
+    assert row["replans"] >= 1, row
+    assert row["verification"]["rechecks"] >= 1, row
