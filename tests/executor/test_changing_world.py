@@ -79,13 +79,14 @@ def test_a_cup_smelled_beside_a_look_alike_is_not_taken_for_the_one_smelled() ->
     # place than the coffee's own, both within the places' uncertainty. The nose
     # read coffee, but which cup it read is not known: not the chocolate grasped,
     # an honest failure saying so (or saying that the cups found after, read
-    # too, are not told apart).
+    # too, are not told apart, on the last replan's readings).
     row = _run("coffee", 6001, noise_scale=4.0)
     assert row["outcome"] in HONEST, row
     if not row["success"]:
         assert (
             "a look-alike beside it" in row["reason"]
             or "a definite description denotes one" in row["reason"]
+            or "is not told from" in row["reason"]
         ), row
 
 

@@ -40,18 +40,19 @@ def test_a_referent_by_elimination_that_smells_of_nothing_is_not_inferred() -> N
     # Noise x4: the coffee read "not coffee" (the unit's bias) and the
     # chocolate, singled out by the oneof, smelled of nothing there: the
     # chocolate was inferred to be the coffee and grasped. Not seen where it
-    # was either, the candidates are found and smelled anew, and the nose
-    # tells them apart no better: an honest failure.
+    # was either, the candidates are found and smelled anew; the nose tells
+    # them apart no better, and the replan finds the cup anew once more, from
+    # where the robot stands then: those readings hold the coffee.
     row = _run(9128, noise_scale=4.0)
-    assert not row["success"], row
+    assert row["outcome"] == "true_success", row
 
 
 def test_a_cup_sensed_coffee_is_told_apart_from_an_undecided_one() -> None:
     # Noise x4: the coffee's readings decided nothing, the chocolate's read
     # "coffee"; one sensed true is not the only one while the other may be.
+    # The replan finds the cup anew, and those readings hold the coffee.
     row = _run(6037, noise_scale=4.0)
-    assert not row["success"], row
-    assert "is not told from" in row["reason"], row
+    assert row["outcome"] == "true_success", row
 
 
 def test_cups_moved_unseen_are_found_anew_before_the_grasp() -> None:
