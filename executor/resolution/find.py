@@ -39,6 +39,14 @@ from executor.resolution.camera import Acquisition
 from executor.resolution.claims import LeftOut
 from executor.resolution.explore import Answer, SearchParams, Sightings, search
 from executor.resolution.priors import Expected, distance2, near_prior
+from executor.resolution.vacancy import (
+    candidate_of,
+    kin_places,
+    note_vacant,
+    vacancy,
+    vacant_clause,
+    view_from,
+)
 
 #: Fresh images Find takes (the first after turning toward the expected place,
 #: each further one after waiting :data:`FIND_WAIT_S`) when the object is not in
@@ -97,7 +105,8 @@ class Finder:
         absences: The images that showed each symbol's expected place empty.
         vacant: Per world-model object, the images that showed its expected
             place with nothing of its class in view, while a symbol without an
-            expected place of that class was looked for.
+            expected place of that class was looked for (:mod:`.vacancy`).
+        misses: Symbol -> its Finds that failed in the run.
         moved: Symbols whose objects the robot moved: the world model's
             expected place no longer says where they are.
     """
@@ -109,6 +118,7 @@ class Finder:
     search: SearchParams = SearchParams()
     absences: Absences = field(default_factory=Absences)
     vacant: Absences = field(default_factory=Absences)
+    misses: dict[str, int] = field(default_factory=dict)
     moved: set[str] = field(default_factory=set)
 
     def detect_again(
@@ -189,7 +199,7 @@ class Finder:
         params = self.manager.find_params
         out = set()
         for item in left:
-            if _kin(symbol, item.claimant):
+            if candidate_of(symbol, item.claimant):
                 continue
             theirs = near_prior(self.manager.anchors[item.claimant])
             if theirs is None or prior is None:
@@ -242,6 +252,8 @@ class Finder:
         left: list[LeftOut] = []
         #: Claimant -> a percept it holds that matches at the expected place.
         held: dict[str, LeftOut] = {}
+        names = self.looks.descriptions
+        kin = [] if expected else kin_places(symbol, description, self.expected, names)
 
         def attempt() -> Answer:
             acquisition = self.looks.acquire(category)
@@ -254,11 +266,21 @@ class Finder:
                 fits = self._fits(description)
                 for item in conflict(expected.mean, radius(expected.sigma), out, fits):
                     held[item.claimant] = item
-            else:
-                self._note_vacant(symbol, description, acquisition)
+            elif kin:
+                note_vacant(
+                    self.vacant,
+                    kin,
+                    acquisition,
+                    acquisition.pose,
+                    acquisition.percepts,
+                    bool(self.sightings.seen.get(acquisition.category)),
+                    self.search,
+                )
             return self._in_view(symbol, description, free, prior)
 
         result = attempt()
+        if kin and self.misses.get(symbol) and isinstance(result, anchoring.NotFound):
+            result = self._view_kin(symbol, category, kin, attempt, result)
         places: list[np.ndarray] = []
         toward: object = None if expected is None else expected.mean
         if isinstance(result, anchoring.NotFound) and expected is None:
@@ -279,7 +301,6 @@ class Finder:
             result = self._look_longer(
                 symbol, category, attempt, result, lambda: self.absences.of(symbol)
             )
-        kin = [] if expected is not None else self._kin_places(symbol, description)
         if kin and isinstance(result, anchoring.NotFound):
             # Where the class's objects are expected, before the search leads
             # the robot elsewhere.
@@ -288,8 +309,10 @@ class Finder:
                 category,
                 attempt,
                 result,
-                lambda: self._vacancy(kin),
+                lambda: vacancy(self.vacant, kin),
                 toward=kin[0][1].mean,
+                # A Find of it failed before: the run is failing anyway.
+                after=1 if self.misses.get(symbol) else GONE_AFTER,
             )
         searched = ""
         if isinstance(result, anchoring.NotFound) and expected is None:
@@ -297,8 +320,9 @@ class Finder:
                 self.search, self.looks, symbol, category, attempt, places
             )
         if isinstance(result, anchoring.NotFound):
+            self.misses[symbol] = self.misses.get(symbol, 0) + 1
             message = self._not_found(
-                symbol, description, result, expected, left, searched, held
+                symbol, description, result, expected, left, searched, held, kin
             )
             for claimant in held:
                 off = self._off_place(claimant)
@@ -394,17 +418,18 @@ class Finder:
         result: Answer,
         empty: Callable[[], int],
         toward: object = None,
+        after: int = GONE_AFTER,
     ) -> Answer:
         """Return Find's answer after more looks at a place shown empty over several Finds.
 
-        After :data:`~executor.resolution.absence.GONE_AFTER` empty images in a
-        row (``empty``; a run failing anyway), fresh images, :data:`FIND_WAIT_S`
+        After ``after`` (:data:`~executor.resolution.absence.GONE_AFTER`) empty
+        images in a row (``empty``; a run failing anyway), fresh images, :data:`FIND_WAIT_S`
         apart (turned ``toward`` the place first, if given), up to
         :data:`~executor.resolution.absence.GONE_LOOKS`, before the place is
         said to be empty; they stop once one does not add to the count (the
         place not in view, or something in it that may be the object).
         """
-        if empty() < GONE_AFTER or empty() >= GONE_LOOKS:
+        if empty() < after or empty() >= GONE_LOOKS:
             return result
         if toward is not None:
             self.looks.turn_toward(toward)
@@ -419,43 +444,26 @@ class Finder:
                 break
         return result
 
-    def _kin_places(
-        self, symbol: str, description: anchoring.SymbolicDescription
-    ) -> list[tuple[str, Expected]]:
-        """Return the world model's objects of ``symbol``'s class, with their expected places.
-
-        Not ``symbol`` itself, nor its disambiguation candidates: the objects
-        a definite description without a place of its own may denote.
-        """
-        return [
-            (name, where)
-            for name, where in sorted(self.expected.items())
-            if name != symbol
-            and not _kin(symbol, name)
-            and (theirs := self.looks.descriptions.get(name)) is not None
-            and theirs.object_type == description.object_type
-        ]
-
-    def _note_vacant(
+    def _view_kin(
         self,
         symbol: str,
-        description: anchoring.SymbolicDescription,
-        acquisition: Acquisition,
-    ) -> None:
-        """Count an image that showed where the class's objects are expected, and none of them.
+        category: str,
+        kin: Sequence[tuple[str, Expected]],
+        attempt: Callable[[], Answer],
+        result: Answer,
+    ) -> Answer:
+        """Return Find's answer after backing away to show where ``kin`` are expected.
 
-        Only an image with no percept of the class at all counts, from a
-        detector that has shown something of the class before; one that does
-        not show an object's expected place leaves its count as it is.
+        Only standing too near the place for an image to show it
+        (:func:`~executor.resolution.vacancy.view_from`); one fresh image there.
         """
-        detects = bool(self.sightings.seen.get(acquisition.category))
-        for name, where in self._kin_places(symbol, description):
-            shown = detects and shows_place(acquisition.pose, where.mean, self.search)
-            self.vacant.note(name, acquisition, shown, not acquisition.percepts)
-
-    def _vacancy(self, kin: Sequence[tuple[str, Expected]]) -> int:
-        """Return the fewest images in a row that showed a place of ``kin``, none of the class."""
-        return min(self.vacant.of(name) for name, _ in kin)
+        place = kin[0][1].mean
+        standing = view_from(self.looks.pose(), place, self.search)
+        if standing is None:
+            return result
+        self.looks.drive_to(standing, symbol, "back from where its class is expected")
+        self.looks.acquire(category, fresh=True)
+        return attempt()
 
     def _seen_at(
         self, symbol: str, description: anchoring.SymbolicDescription
@@ -522,6 +530,7 @@ class Finder:
         left: Sequence[LeftOut],
         searched: str,
         held: Mapping[str, LeftOut],
+        kin: Sequence[tuple[str, Expected]] = (),
     ) -> str:
         """Return why ``symbol`` was not found: the best degree, what was left out.
 
@@ -568,23 +577,6 @@ class Finder:
                 f"{empty} images in a row showed {symbol}'s expected place and "
                 f"nothing that may be {symbol} {GONE}"
             )
-        kin = [] if expected is not None else self._kin_places(symbol, description)
-        if kin and (vacant := self._vacancy(kin)) >= GONE_LOOKS:
-            parts.append(
-                f"{len(kin)} of the {len(kin)} objects of class "
-                f"{description.object_type} the world model has: {vacant} images "
-                f"in a row showed where they are expected and nothing of the class "
-                f"{GONE}"
-            )
+        if kin and (vacant := vacancy(self.vacant, kin)) >= GONE_LOOKS:
+            parts.append(vacant_clause(description.object_type, kin, vacant))
         return "; ".join(parts)
-
-
-def _kin(symbol: str, other: str) -> bool:
-    """Return True if one symbol is a disambiguation candidate of the other.
-
-    >>> _kin("cup", "cup-k1-0"), _kin("cup-k1-0", "cup"), _kin("cup-k1-0", "cup-k1-1")
-    (True, True, False)
-    """
-    return other.startswith((f"{symbol}-k", f"{symbol}-h")) or symbol.startswith(
-        (f"{other}-k", f"{other}-h")
-    )

@@ -93,6 +93,17 @@ def test_cups_taken_away_are_said_gone_after_images_of_the_table_empty() -> None
     assert row["denied"] == ""
 
 
+def test_cups_taken_away_are_looked_for_from_back_where_the_table_shows() -> None:
+    """Seed 16025: both cups are taken away while the robot stands beside the
+    table, too near for an image to show it. The Find that fails again backs
+    away to look at the table, and looks there until the count is made."""
+    row = _row("coffee", 16025)
+    assert row["disturbances"] == ["cup1 taken away", "cup2 taken away"]
+    assert row["outcome"] == "honest_failure", row
+    assert "2 of the 2 objects of class cup the world model has: " in row["reason"]
+    assert GONE in row["reason"] and row["denied"] == ""
+
+
 @pytest.mark.parametrize(
     ("seed", "taken", "said"),
     [
