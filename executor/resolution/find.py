@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Protocol
 
 import numpy as np
@@ -267,15 +268,8 @@ class Finder:
                 for item in conflict(expected.mean, radius(expected.sigma), out, fits):
                     held[item.claimant] = item
             elif kin:
-                note_vacant(
-                    self.vacant,
-                    kin,
-                    acquisition,
-                    acquisition.pose,
-                    acquisition.percepts,
-                    bool(self.sightings.seen.get(acquisition.category)),
-                    self.search,
-                )
+                detects = bool(self.sightings.seen.get(acquisition.category))
+                note_vacant(self.vacant, kin, acquisition, detects, self.search)
             return self._in_view(symbol, description, free, prior)
 
         result = attempt()
@@ -302,17 +296,13 @@ class Finder:
                 symbol, category, attempt, result, lambda: self.absences.of(symbol)
             )
         if kin and isinstance(result, anchoring.NotFound):
-            # Where the class's objects are expected, before the search leads
-            # the robot elsewhere.
+            # Where its class is expected, before the search leads elsewhere;
+            # once a Find of it failed (failing anyway), from the first image.
+            after = 1 if self.misses.get(symbol) else GONE_AFTER
+            empty = partial(vacancy, self.vacant, kin)
+            where = kin[0][1].mean
             result = self._look_longer(
-                symbol,
-                category,
-                attempt,
-                result,
-                lambda: vacancy(self.vacant, kin),
-                toward=kin[0][1].mean,
-                # A Find of it failed before: the run is failing anyway.
-                after=1 if self.misses.get(symbol) else GONE_AFTER,
+                symbol, category, attempt, result, empty, where, after
             )
         searched = ""
         if isinstance(result, anchoring.NotFound) and expected is None:

@@ -25,6 +25,7 @@ import worlds
 from executor.configuration import SearchParams
 from executor.resolution import GONE
 from executor.resolution.absence import EDGE_M, Absences, shows_place
+from executor.resolution.camera import Acquisition
 from executor.resolution.priors import Expected
 from executor.resolution.viewpoints import around, bearing
 
@@ -79,9 +80,7 @@ def kin_places(
 def note_vacant(
     vacant: Absences,
     kin: Sequence[tuple[str, Expected]],
-    image: object,
-    pose: worlds.Pose2D,
-    percepts: Sequence[anchoring.Percept],
+    image: Acquisition,
     detects: bool,
     params: SearchParams,
 ) -> None:
@@ -91,8 +90,8 @@ def note_vacant(
     An image that does not show an object's place leaves its count as it is.
     """
     for name, where in kin:
-        shown = detects and shows_place(pose, where.mean, params)
-        vacant.note(name, image, shown, not percepts)
+        shown = detects and shows_place(image.pose, where.mean, params)
+        vacant.note(name, image, shown, not image.percepts)
 
 
 def vacancy(vacant: Absences, kin: Sequence[tuple[str, Expected]]) -> int:

@@ -37,17 +37,13 @@ import numpy as np
 import anchoring
 import worlds
 from executor.configuration import AnchoringConfig
-from executor.core.outcome import GONE
 from executor.percepts import to_robot_frame, to_world_frame
+from executor.scenarios.library.causes import first_shelf_empty
 from executor.scenarios.library.config import NEEDS, LibraryConfig, needs
 from executor.scenarios.library.reach import parking
 from executor.scenarios.library.relation import HolderRelation
 from executor.scenarios.library.row_search import along_row, search_row
-from executor.scenarios.library.second_shelf import (
-    GONE_LEVEL,
-    NOT_DETECTED,
-    SecondShelf,
-)
+from executor.scenarios.library.second_shelf import GONE_LEVEL, SecondShelf
 from executor.scenarios.library.shelves import (
     CartLayout,
     beyond_ends,
@@ -249,7 +245,8 @@ class LibrarySkills(SecondShelf):
         top = layout.top if layout is not None else cart[2] + self.config.book_top
         row, looks, near_level, refit = self._first_row(ctx, centre, top)
         if not row:
-            return SkillResult(False, self._no_first_row(book, looks, near_level))
+            why = first_shelf_empty(book, looks, near_level, layout, self.state.taken)
+            return SkillResult(False, why)
         if layout is None or refit:
             percept = call.anchors["cart"].percept
             yaw = None if percept is None else percept.attributes.get("yaw")
@@ -276,34 +273,6 @@ class LibrarySkills(SecondShelf):
                 self.state.far = -1 if along > 0.0 else 1
             self.state.taken += 1
         return result
-
-    def _no_first_row(self, book: str, looks: int, near_level: bool) -> str:
-        """Return why the first shelf shows no book to take, and what that says.
-
-        With nothing near the shelf's level in any of the ``looks`` overviews:
-        the books the first look showed and no grasp took yet should still stand
-        there (gone, or out of sight); once every one of them was taken,
-        ``book`` is one the first look did not show, and the hand camera has not
-        detected it since (gone, moved out of view, or missed by the detector).
-        """
-        why = "the hand camera sees no book on the first shelf"
-        layout = self.state.layout
-        if layout is None or near_level:
-            return why
-        left = layout.books - self.state.taken
-        if left > 0:
-            # Where the first look saw the row, the books not taken yet stand
-            # still: none near the shelf's level in every overview.
-            return why + (
-                f": none near its level in {looks} hand-camera overviews, "
-                f"where {left} of the {layout.books} books the first look showed "
-                f"should still stand: {book}{_more(left)} {GONE}"
-            )
-        shown = f"{layout.books} book{'s' if layout.books != 1 else ''}"
-        return why + (
-            f": none near its level in {looks} hand-camera overviews, and the "
-            f"{shown} the first look showed are taken: {book} {NOT_DETECTED}"
-        )
 
     def _first_row(
         self, ctx: SkillContext, centre: np.ndarray, top: float
@@ -568,15 +537,6 @@ class LibrarySkills(SecondShelf):
             return SkillResult(False, result.message or f"{book} was not put down")
         del ctx.held[book]
         return SkillResult(True, manipulated=(book,))
-
-
-def _more(left: int) -> str:
-    """Return the books still to take besides the current one, in words.
-
-    >>> _more(1), _more(3)
-    ('', ' and 2 more')
-    """
-    return "" if left <= 1 else f" and {left - 1} more"
 
 
 def _point(v: np.ndarray | tuple[float, ...]) -> tuple[float, float, float]:
