@@ -39,7 +39,6 @@ def flag_of(name: str) -> str:
     """
     return "--" + name.replace("_", "-")
 
-
 #: The longest time limit a flag accepts (s): the planner's, about 11.6 days.
 MAX_SECONDS = MAX_TIMEOUT
 

@@ -44,9 +44,7 @@ def import_graph(root: Path) -> dict[str, set[str]]:
                     up = package.split(".")[: len(package.split(".")) - node.level + 1]
                     base = ".".join([*up, *([node.module] if node.module else [])])
                 targets = [
-                    f"{base}.{alias.name}"
-                    if f"{base}.{alias.name}" in modules
-                    else base
+                    f"{base}.{alias.name}" if f"{base}.{alias.name}" in modules else base
                     for alias in node.names
                 ]
             graph[name].update(t for t in targets if t in modules and t != name)

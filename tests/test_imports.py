@@ -35,10 +35,7 @@ def _modules_after(*argv: str, probe: str = PROBE) -> set[str]:
 def test_help_loads_neither_the_planner_nor_unified_planning():
     loaded = _modules_after("--help")
     assert not {m for m in loaded if m.startswith("unified_planning")}
-    assert (
-        not {"planner.solve", "planner.search.conditional", "planner.classical.calls"}
-        & loaded
-    )
+    assert not {"planner.solve", "planner.search.conditional", "planner.classical.calls"} & loaded
 
 
 def test_plan_help_loads_no_engine_layer():

@@ -51,7 +51,9 @@ def test_one_of_n_confirms_on_the_initiating_percept(n):
     assert rule.immediate and confirmed((True,), rule)
 
 
-@pytest.mark.parametrize("hits, frames, tentatives", [(0, 1, 4), (3, 2, 4), (1, 1, 0)])
+@pytest.mark.parametrize(
+    "hits, frames, tentatives", [(0, 1, 4), (3, 2, 4), (1, 1, 0)]
+)
 def test_an_impossible_rule_is_refused(hits, frames, tentatives):
     with pytest.raises(ValueError):
         Confirmation(hits, frames, tentatives)

@@ -42,27 +42,15 @@ CASES: dict[str, tuple[str, int, str]] = {
     "carts-huge": ("run library --carts 1000000", 2, "--carts"),
     "carts-float": ("run library --carts 1e3", 2, "--carts"),
     "books-21": ("run library --books 21", 2, "--books"),
-    "false-positives-huge": (
-        "run suitcase --false-positives 1e9",
-        2,
-        "--false-positives",
-    ),
+    "false-positives-huge": ("run suitcase --false-positives 1e9", 2, "--false-positives"),
     "noise-scale-huge": ("run coffee --noise-scale 1e300", 2, "--noise-scale"),
     "noise-scale-nan": ("run suitcase --noise-scale nan", 2, "--noise-scale"),
     "miss-negative": ("run suitcase --miss -0.1", 2, "--miss"),
-    "detection-failure-1": (
-        "run traffic --detection-failure 1",
-        2,
-        "--detection-failure",
-    ),
+    "detection-failure-1": ("run traffic --detection-failure 1", 2, "--detection-failure"),
     "confusion-2": ("run suitcase --confusion 2", 2, "--confusion"),
     "disturb-unknown": ("run suitcase --disturb fire", 2, "--disturb"),
     "disturb-rate-alone": ("run suitcase --disturb-rate 2", 2, "--disturb-rate"),
-    "disturb-rate-huge": (
-        "run suitcase --disturb move --disturb-rate 1e9",
-        2,
-        "--disturb-rate",
-    ),
+    "disturb-rate-huge": ("run suitcase --disturb move --disturb-rate 1e9", 2, "--disturb-rate"),
     "seed-negative": ("run suitcase --seed -1", 2, "--seed"),
     "seed-word": ("run suitcase --seed abc", 2, "--seed"),
     "seed-5000-digits": ("run suitcase --seed " + "9" * 5000, 2, "--seed"),
@@ -141,11 +129,7 @@ CASES: dict[str, tuple[str, int, str]] = {
     ),
     "bench-index-binary": ("bench planner --dir {d}/binary-index --all", 2, "INDEX.md"),
     "bench-nothing": ("bench planner --dir {d} --no-shipped --all", 2, "--no-shipped"),
-    "bench-huge-image": (
-        "bench perception --width 1000000 --height 1000000",
-        2,
-        "--width",
-    ),
+    "bench-huge-image": ("bench perception --width 1000000 --height 1000000", 2, "--width"),
     "bench-no-image": ("bench perception --height 0", 2, "--height"),
     "bench-objects": ("bench perception --objects 0", 2, "--objects"),
     "bench-sizes": ("bench anchoring --sizes 10 100000000", 2, "--sizes"),
@@ -177,56 +161,28 @@ CASES: dict[str, tuple[str, int, str]] = {
         "runs",
     ),
     "sweep-workers-0": ("experiment robustness --workers 0", 2, "--workers"),
-    "sweep-knob": (
-        "experiment robustness --false-positives 1e9",
-        2,
-        "--false-positives",
-    ),
+    "sweep-knob": ("experiment robustness --false-positives 1e9", 2, "--false-positives"),
     "sweep-scenario": ("experiment robustness --scenarios teapot", 2, "teapot"),
-    "sweep-out-proc": (
-        "experiment robustness --out /proc/x.md",
-        2,
-        "--out '/proc/x.md'",
-    ),
-    "sweep-plot-proc": (
-        "experiment robustness --plot /proc/x.png",
-        2,
-        "--plot '/proc/x.png'",
-    ),
+    "sweep-out-proc": ("experiment robustness --out /proc/x.md", 2, "--out '/proc/x.md'"),
+    "sweep-plot-proc": ("experiment robustness --plot /proc/x.png", 2, "--plot '/proc/x.png'"),
     "sweep-plot-gif": ("experiment robustness --plot {d}/x.gif", 2, "--plot"),
     # other experiments
     "nose-too-few": ("experiment nose --worlds 1 --per-world 2", 2, "--per-world"),
     "nose-per-world": ("experiment nose --per-world 1", 2, "--per-world"),
     "nose-out-proc": ("experiment nose --out /proc/x.json", 2, "--out '/proc/x.json'"),
     "nose-scale-0": ("experiment nose --noise-scales 0", 2, "--noise-scales"),
-    "variance-plot-proc": (
-        "experiment variance --plot /proc/x.png",
-        2,
-        "--plot '/proc/x.png'",
-    ),
+    "variance-plot-proc": ("experiment variance --plot /proc/x.png", 2, "--plot '/proc/x.png'"),
     "variance-runs": ("experiment variance --runs 1", 2, "--runs"),
     "variance-confidence": ("experiment variance --confidence 1", 2, "--confidence"),
-    "variance-var": (
-        "experiment variance --eye-in-hand-var 1 1 0",
-        2,
-        "--eye-in-hand-var",
-    ),
+    "variance-var": ("experiment variance --eye-in-hand-var 1 1 0", 2, "--eye-in-hand-var"),
     "report-seeds": ("experiment report --seeds 0", 2, "--seeds"),
     "report-out-null": ("experiment report --out /dev/null", 2, "--out '/dev/null'"),
     "report-html-proc": ("experiment report --html /proc/x.html", 2, "--html"),
     "report-only": ("experiment report --only nosuch", 2, "nosuch"),
     "report-same-file": ("experiment report --out {d}/r.x --html {d}/r.x", 2, "--html"),
     "run-same-file": ("run suitcase --report {d}/r.x --mcap {d}/r.x", 2, "--mcap"),
-    "sweep-same-file": (
-        "experiment robustness --out {d}/r.png --plot {d}/r.png",
-        2,
-        "--plot",
-    ),
-    "sweep-empty-name": (
-        "experiment robustness --scenarios suitcase,",
-        2,
-        "--scenarios",
-    ),
+    "sweep-same-file": ("experiment robustness --out {d}/r.png --plot {d}/r.png", 2, "--plot"),
+    "sweep-empty-name": ("experiment robustness --scenarios suitcase,", 2, "--scenarios"),
     "experiment-unknown": ("experiment nosuch", 2, "nosuch"),
     "detector-model-proc": ("experiment detector --model /proc/x.json", 2, "--model"),
     "detector-model-null": ("experiment detector --model /dev/null", 2, "--model"),
@@ -279,13 +235,9 @@ def inputs(tmp_path_factory) -> Path:
         f"{head}(:goal {'(and ' * 5000}{goal}{')' * 5000}))\n"
     )
     (d / "unicode.pddl").write_text(problem.replace(" c ", " café ", 1))
-    (d / "coffee-domain.pddl").write_text(
-        (ROOT / "worlds/coffee/domain.pddl").read_text()
-    )
+    (d / "coffee-domain.pddl").write_text((ROOT / "worlds/coffee/domain.pddl").read_text())
     (d / "dangling.pddl").symlink_to(d / "nowhere.pddl")
-    (d / "latin1.pddl").write_bytes(
-        problem.replace(" c ", " caf\xe9 ", 1).encode("latin-1")
-    )
+    (d / "latin1.pddl").write_bytes(problem.replace(" c ", " caf\xe9 ", 1).encode("latin-1"))
     (d / "empty.pddl").write_text("; nothing\n")
     (d / "random.bin").write_bytes(bytes(range(256)) * 64)
     (d / "deep.json").write_text("[" * 5000 + "]" * 5000)
@@ -409,9 +361,7 @@ def _processes() -> dict[int, tuple[int, str]]:
     for name in os.listdir("/proc"):
         if name.isdigit():
             try:
-                fields = (
-                    Path(f"/proc/{name}/stat").read_text().rsplit(")", 1)[1].split()
-                )
+                fields = Path(f"/proc/{name}/stat").read_text().rsplit(")", 1)[1].split()
             except OSError:
                 continue
             found[int(name)] = (int(fields[1]), fields[0])

@@ -63,10 +63,7 @@ def test_a_knob_out_of_range_is_exit_2(capsys) -> None:
     ("argv", "named"),
     [
         (["--disturb", "shuffle"], "disturb must be one of none, swap, move, remove"),
-        (
-            ["--disturb-rate", "2"],
-            "disturb_rate (--disturb-rate) needs disturb (--disturb)",
-        ),
+        (["--disturb-rate", "2"], "disturb_rate (--disturb-rate) needs disturb (--disturb)"),
         (["--disturb", "swap", "--disturb-rate", "-1"], "disturb_rate must be"),
     ],
 )

@@ -72,9 +72,7 @@ class Act:
 
     def apply(self, state: frozenset[str]) -> frozenset[str]:
         """Return the successor of ``state``: conditions read before, deletes then adds."""
-        fired = [
-            e.literal for e in self.effects if all(c.holds(state) for c in e.condition)
-        ]
+        fired = [e.literal for e in self.effects if all(c.holds(state) for c in e.condition)]
         deletes = {lit.atom for lit in fired if not lit.positive}
         adds = {lit.atom for lit in fired if lit.positive}
         return frozenset((state - deletes) | adds)
@@ -109,9 +107,7 @@ class RandomProblem:
         """Return the initial states: the hidden assignments the constraints admit."""
         out = []
         for values in itertools.product((False, True), repeat=len(self.hidden)):
-            state = self.init | {
-                h for h, v in zip(self.hidden, values, strict=True) if v
-            }
+            state = self.init | {h for h, v in zip(self.hidden, values, strict=True) if v}
             if all(sum(lit.holds(state) for lit in c) == 1 for c in self.oneof) and all(
                 any(lit.holds(state) for lit in c) for c in self.disjunctions
             ):
@@ -143,9 +139,7 @@ class RandomProblem:
         for a in self.actions:
             lines.append(f"  (:action {a.name}")
             lines.append("    :parameters ()")
-            lines.append(
-                f"    :precondition (and {' '.join(lit.pddl() for lit in a.pre)})"
-            )
+            lines.append(f"    :precondition (and {' '.join(lit.pddl() for lit in a.pre)})")
             effects = []
             for e in a.effects:
                 if e.condition:
@@ -197,15 +191,11 @@ class RandomProblem:
             return node if lit.positive else Not(node)
 
         for a in self.actions:
-            action = (
-                SensingAction(a.name) if a.observes else InstantaneousAction(a.name)
-            )
+            action = SensingAction(a.name) if a.observes else InstantaneousAction(a.name)
             if a.pre:
                 action.add_precondition(And(*(expr(lit) for lit in a.pre)))
             for e in a.effects:
-                condition = (
-                    And(*(expr(c) for c in e.condition)) if e.condition else True
-                )
+                condition = And(*(expr(c) for c in e.condition)) if e.condition else True
                 action.add_effect(
                     fluents[e.literal.atom](), e.literal.positive, condition=condition
                 )
@@ -225,9 +215,7 @@ class RandomProblem:
         return problem
 
 
-def _lits(
-    rng: np.random.Generator, atoms: list[str], k: int, neg: float
-) -> tuple[Lit, ...]:
+def _lits(rng: np.random.Generator, atoms: list[str], k: int, neg: float) -> tuple[Lit, ...]:
     chosen = rng.choice(len(atoms), size=min(k, len(atoms)), replace=False)
     return tuple(Lit(atoms[i], bool(rng.random() >= neg)) for i in sorted(chosen))
 
@@ -268,19 +256,13 @@ def generate(seed: int) -> RandomProblem:
     for i in range(int(rng.integers(2, 6))):
         effects = []
         for _ in range(int(rng.integers(1, 3))):
-            target = (
-                atoms[int(rng.integers(len(atoms)))]
-                if rng.random() < 0.25
-                else (visible[int(rng.integers(len(visible)))])
+            target = atoms[int(rng.integers(len(atoms)))] if rng.random() < 0.25 else (
+                visible[int(rng.integers(len(visible)))]
             )
             condition = _lits(rng, atoms, 1, 0.4) if rng.random() < 0.35 else ()
             effects.append(Effect(condition, Lit(target, bool(rng.random() >= 0.35))))
         actions.append(
-            Act(
-                f"a{i}",
-                _lits(rng, atoms, int(rng.integers(0, 3)), 0.35),
-                tuple(effects),
-            )
+            Act(f"a{i}", _lits(rng, atoms, int(rng.integers(0, 3)), 0.35), tuple(effects))
         )
     for i in range(int(rng.integers(1, 3))):
         observed = _lits(rng, hidden if rng.random() < 0.8 else atoms, 1, 0.0)
@@ -298,9 +280,7 @@ def generate(seed: int) -> RandomProblem:
             )
         )
     init = frozenset(v for v in visible if rng.random() < 0.5)
-    goal = _lits(
-        rng, visible if rng.random() < 0.6 else atoms, int(rng.integers(1, 3)), 0.3
-    )
+    goal = _lits(rng, visible if rng.random() < 0.6 else atoms, int(rng.integers(1, 3)), 0.3)
     return RandomProblem(
         seed,
         tuple(visible),
@@ -400,9 +380,7 @@ def runs(problem: RandomProblem, plan) -> str | None:  # type: ignore[no-untyped
             if action is None:
                 return f"step {step}: unknown action {node.action!r}"
             if not action.applies(state):
-                return (
-                    f"world {sorted(world)}, step {step}: {node.action} not applicable"
-                )
+                return f"world {sorted(world)}, step {step}: {node.action} not applicable"
             state = action.apply(state)
             if isinstance(node, ActionNode):
                 if not set(action.observes) <= problem.constants():

@@ -24,10 +24,7 @@ FAST = {
     ),
     "ctp/p5": ("ctp/domain.pddl", "ctp/chain/p5.pddl"),
     "doors/doors5": ("doors/doors5/d.pddl", "doors/doors5/p.pddl"),
-    "doors-prp/n05-clg": (
-        "doors-prp/domain-clg.pddl",
-        "doors-prp/problems/n05-clg.pddl",
-    ),
+    "doors-prp/n05-clg": ("doors-prp/domain-clg.pddl", "doors-prp/problems/n05-clg.pddl"),
     "ebtcs/ebtcs-10": ("ebtcs/ebtcs-10/d.pddl", "ebtcs/ebtcs-10/p.pddl"),
     "elog/elog5": ("elog/elog5/domain.pddl", "elog/elog5/pfile5"),
     "localize/localize3": ("localize/localize3/d.pddl", "localize/localize3/p.pddl"),
@@ -39,25 +36,16 @@ FAST = {
     "unix/unix1": ("unix/unix1/d.pddl", "unix/unix1/p.pddl"),
     "wumpus/wumpus05": ("wumpus/wumpus05/d.pddl", "wumpus/wumpus05/p.pddl"),
     "wumpus/wumpus10": ("wumpus/wumpus10/d.pddl", "wumpus/wumpus10/p.pddl"),
-    "wumpus/wumpus10 (d-dead)": (
-        "wumpus/wumpus10/d-dead.pddl",
-        "wumpus/wumpus10/p.pddl",
-    ),
+    "wumpus/wumpus10 (d-dead)": ("wumpus/wumpus10/d-dead.pddl", "wumpus/wumpus10/p.pddl"),
 }
 # Planned without any engine call: the greedy search and the one-package-at-a-time plans
 # (cloghuge), the information-directed sensing positions (wumpus).
 SLOW = {
     "clog/cloghuge": ("clog/cloghuge/d.pddl", "clog/cloghuge/p.pddl"),
     "wumpus/wumpus15": ("wumpus/wumpus15/d.pddl", "wumpus/wumpus15/p.pddl"),
-    "wumpus/wumpus20 (d-dead)": (
-        "wumpus/wumpus20/d-dead.pddl",
-        "wumpus/wumpus20/p.pddl",
-    ),
+    "wumpus/wumpus20 (d-dead)": ("wumpus/wumpus20/d-dead.pddl", "wumpus/wumpus20/p.pddl"),
     "wumpus/wumpus25": ("wumpus/wumpus25/d.pddl", "wumpus/wumpus25/p.pddl"),
-    "wumpus/wumpus25 (d-dead)": (
-        "wumpus/wumpus25/d-dead.pddl",
-        "wumpus/wumpus25/p.pddl",
-    ),
+    "wumpus/wumpus25 (d-dead)": ("wumpus/wumpus25/d-dead.pddl", "wumpus/wumpus25/p.pddl"),
 }
 
 pytestmark = pytest.mark.skipif(

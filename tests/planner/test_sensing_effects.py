@@ -173,9 +173,7 @@ def test_a_sensing_action_with_a_known_outcome_is_taken_for_its_effects() -> Non
     assert validate(result.task, plan).valid
 
 
-def test_the_validator_wants_a_branch_for_each_outcome_and_no_branchless_sensing() -> (
-    None
-):
+def test_the_validator_wants_a_branch_for_each_outcome_and_no_branchless_sensing() -> None:
     task = ground(read_problem_text(DOMAIN, problem_text(2)))
     only_true = ActionNode(
         "approach b1",

@@ -140,7 +140,9 @@ def _seed_biased_errors(seeds: range, rng: np.random.Generator) -> list:
         offset = rng.normal(0.0, 0.05, 3)
         for _ in range(5):
             error = offset + rng.normal(0.0, 0.01, 3)
-            out.append(Sample("camera", "box", 1.2, error, 0.0, 0.0, seed, clean=error))
+            out.append(
+                Sample("camera", "box", 1.2, error, 0.0, 0.0, seed, clean=error)
+            )
     return out
 
 
@@ -224,9 +226,7 @@ def test_a_view_bin_needs_enough_errors_else_its_distance_bin_answers() -> None:
 
     bins = [None] * (len(DISTANCE_BINS) + 1)
     bins[distance_bin(1.2)] = error_bin(100, 50.0)
-    views = [
-        [None] * (len(ASPECT_BINS) + 1) for _ in range(len(VIEW_DISTANCE_BINS) + 1)
-    ]
+    views = [[None] * (len(ASPECT_BINS) + 1) for _ in range(len(VIEW_DISTANCE_BINS) + 1)]
     views[distance_bin(1.2, VIEW_DISTANCE_BINS)][aspect_bin(10.0)] = error_bin(
         MIN_VIEW_SAMPLES, 2.0
     )

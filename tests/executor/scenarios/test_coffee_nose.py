@@ -76,8 +76,7 @@ def test_retraining_with_the_default_seed_reproduces_the_shipped_model(
 
 
 @pytest.mark.parametrize(
-    ("scale", "accuracy", "ece"),
-    [(1.0, 0.99, 0.08), (2.0, 0.92, 0.08), (3.0, 0.8, 0.1)],
+    ("scale", "accuracy", "ece"), [(1.0, 0.99, 0.08), (2.0, 0.92, 0.08), (3.0, 0.8, 0.1)]
 )
 def test_the_shipped_model_holds_on_held_out_worlds_per_noise_scale(
     shipped, scale, accuracy, ece

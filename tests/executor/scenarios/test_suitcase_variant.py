@@ -66,10 +66,7 @@ def test_the_default_variant_keeps_its_oneof_plan(plans) -> None:
     ("argv", "message"),
     [
         (["run", "coffee", "--variant", "seed"], "takes no --variant"),
-        (
-            ["run", "suitcase", "--variant", "nope"],
-            "argument --variant: must be one of",
-        ),
+        (["run", "suitcase", "--variant", "nope"], "argument --variant: must be one of"),
     ],
 )
 def test_a_bad_variant_exits_2(argv, message, capsys) -> None:

@@ -130,11 +130,8 @@ def test_settle_finds_a_definition_constant_exactly_when_it_is(
         mask = 0
         for v in shifted:
             mask |= v
-        both = [
-            a
-            for a in range(3 * k, 3 * k + 3)
-            if any(v >> a & 1 for v in shifted) and not all(v >> a & 1 for v in shifted)
-        ]
+        both = [a for a in range(3 * k, 3 * k + 3) if any(v >> a & 1 for v in shifted)
+                and not all(v >> a & 1 for v in shifted)]
         if not both:
             continue
         keep = sum(1 << a for a in both)

@@ -76,8 +76,6 @@ def test_the_deferred_classical_planner_plans_as_the_real_one(corridor):
         ).run(initial_worlds(task))
         return json_text(node_to_json(found))
 
-    deferred = DeferredPlanner(
-        lambda: ClassicalPlanner(problem, task, "pyperplan"), task
-    )
+    deferred = DeferredPlanner(lambda: ClassicalPlanner(problem, task, "pyperplan"), task)
     assert plan(deferred) == plan(ClassicalPlanner(problem, task, "pyperplan"))
     assert deferred.built and deferred.calls > 0

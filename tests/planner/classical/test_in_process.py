@@ -51,23 +51,13 @@ def test_it_proves_unsolvable_by_exhausting_the_states(corridor) -> None:  # noq
     [result] = first.solve([Query(corridor.init, ("and", ()))], timeout=10.0)
     assert result.status is CallStatus.SOLVED and result.plan == ()
     # An atom no action changes cannot be made to flip: proven, not handed on.
-    static = (
-        next(
-            i
-            for i in range(len(corridor.atoms))
-            if not any((a.add | a.delete) >> i & 1 for a in corridor.actions)
-            and not any(
-                c[1] >> i & 1 or c[2] >> i & 1
-                for a in corridor.actions
-                for c in a.conditional
-            )
-        )
-        if unreachable
-        else 0
-    )
-    goal = (
-        ("not", ("atom", static)) if corridor.init >> static & 1 else ("atom", static)
-    )
+    static = next(
+        i
+        for i in range(len(corridor.atoms))
+        if not any((a.add | a.delete) >> i & 1 for a in corridor.actions)
+        and not any(c[1] >> i & 1 or c[2] >> i & 1 for a in corridor.actions for c in a.conditional)
+    ) if unreachable else 0
+    goal = ("not", ("atom", static)) if corridor.init >> static & 1 else ("atom", static)
     [proof] = first.solve([Query(corridor.init, goal)], timeout=10.0)
     assert proof.status is CallStatus.UNSOLVABLE and first.handed_on == 0
 
@@ -99,9 +89,7 @@ def test_the_seed_suitcase_problem_keeps_the_seeds_plan() -> None:
     first = solve(read, allow_fail=True)
     assert first.status is Status.SOLVED and first.searched > 0
     assert first.classical_calls == 0
-    assert to_lisp(first.plan) == to_lisp(
-        solve(read, allow_fail=True, in_process=False).plan
-    )
+    assert to_lisp(first.plan) == to_lisp(solve(read, allow_fail=True, in_process=False).plan)
 
 
 @pytest.mark.skipif(not (BENCH / "doors").is_dir(), reason="no shared benchmark set")
@@ -142,9 +130,7 @@ def test_the_way_to_a_sensing_position_is_found_in_the_belief(tmp_path) -> None:
 
 @pytest.mark.skipif(not (BENCH / "wumpus").is_dir(), reason="no shared benchmark set")
 def test_wumpus05_is_planned_in_process_with_the_other_tie_break() -> None:
-    read = read_problem(
-        BENCH / "wumpus/wumpus05/d.pddl", BENCH / "wumpus/wumpus05/p.pddl"
-    )
+    read = read_problem(BENCH / "wumpus/wumpus05/d.pddl", BENCH / "wumpus/wumpus05/p.pddl")
     result = solve(read)
     assert result.status is Status.SOLVED and result.classical_calls == 0
     assert validate(result.task, result.plan).valid
@@ -158,9 +144,7 @@ def test_a_remembered_failure_keeps_its_step_for_every_root(corridor) -> None:  
 
     checker = BeliefChecker(corridor)
     start = initial_belief(corridor)
-    inner = ActionNode(
-        "move c2 c3", ActionNode("pickup c3", None)
-    )  # ball may be elsewhere
+    inner = ActionNode("move c2 c3", ActionNode("pickup c3", None))  # ball may be elsewhere
     plan = ActionNode("move c1 c2", inner)
     first = checker.check(plan, start)
     assert first is not None and first.step == 2 and first.action == "pickup c3"

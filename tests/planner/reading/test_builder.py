@@ -68,15 +68,7 @@ def _same(domain_text: str, problem_text: str) -> None:
     assert type(built) is type(read)
     assert str(built) == str(read)
     a, b = ground(built), ground(read)
-    for field in (
-        "atoms",
-        "actions",
-        "goal",
-        "init",
-        "hidden",
-        "oneof",
-        "disjunctions",
-    ):
+    for field in ("atoms", "actions", "goal", "init", "hidden", "oneof", "disjunctions"):
         assert getattr(a, field) == getattr(b, field), field
 
 
@@ -138,10 +130,7 @@ def test_quantifiers_equality_implication_and_constraints() -> None:
         (":observe (and (lit ?r) (seen))", ":observe (and (lit ?r) (seen))\n :cost 1"),
         ("(seen) (when", "(increase (cost) 1) (seen) (when"),
         ("(:constants hall - room)", "(:constants 9hall - room)"),  # not a name
-        (
-            "(:types room thing - object box - thing)",
-            "(:types room thing box - (either a b))",
-        ),
+        ("(:types room thing - object box - thing)", "(:types room thing box - (either a b))"),
     ],
 )
 def test_what_it_does_not_read_goes_to_the_reader(old: str, new: str) -> None:
@@ -161,10 +150,7 @@ def _built(domain: str, problem: str):  # type: ignore[no-untyped-def]
     [
         (QUANTIFIED_PROBLEM.replace("(in b2 hall)", "(in b9 hall)"), "b9"),
         (QUANTIFIED_PROBLEM.replace("(open b2)", "(opened b2)"), "opened"),
-        (
-            QUANTIFIED_PROBLEM.replace("(in b1 kitchen)", "(in kitchen b1)"),
-            "not well-formed",
-        ),
+        (QUANTIFIED_PROBLEM.replace("(in b1 kitchen)", "(in kitchen b1)"), "not well-formed"),
     ],
 )
 def test_a_defect_is_still_the_readers_error(problem: str, message: str) -> None:

@@ -219,6 +219,4 @@ def test_when_one_goal_atom_at_a_time_fails_the_whole_goal_is_planned(tmp_path):
     search = _search(task)
     plan = search.run(initial_worlds(task))
     assert validate(task, plan).valid
-    assert (
-        search.targets.whole
-    )  # the serial walks failed, the whole goal's plan did not
+    assert search.targets.whole  # the serial walks failed, the whole goal's plan did not

@@ -98,12 +98,8 @@ def test_without_any_import_an_up_ini_names_the_engine(tmp_path: Path) -> None:
             """
         )
     )
-    script = (
-        "import sys\n"
-        + KEYHUNT
-        + SOLVE.replace(
-            "print(json.dumps(", "LOADED = 'planner' in sys.modules\nprint(json.dumps("
-        )
+    script = "import sys\n" + KEYHUNT + SOLVE.replace(
+        "print(json.dumps(", "LOADED = 'planner' in sys.modules\nprint(json.dumps("
     )
     status, _, picked, loaded = _run(script, tmp_path, tmp_path / "use_engine.py")
     assert (status, picked) == ("SOLVED_SATISFICING", "anchorplan")
