@@ -444,9 +444,12 @@ class Finder:
     ) -> Answer:
         """Return Find's answer after backing away to show where ``kin`` are expected.
 
-        Only standing too near the place for an image to show it
+        Only when the current image shows nothing of the class, standing too
+        near the place for an image to show it
         (:func:`~executor.resolution.vacancy.view_from`); one fresh image there.
         """
+        if self.looks.acquire(category).percepts:
+            return result
         place = kin[0][1].mean
         standing = view_from(self.looks.pose(), place, self.search)
         if standing is None:

@@ -11,8 +11,9 @@ images are counted per object in a row (:class:`~executor.resolution.absence.Abs
 Find's message say that the objects are :data:`~executor.resolution.GONE`.
 
 Standing beside the place (after an approach to one of its objects), the
-camera cannot show it: a Find that failed before backs away to
-:data:`VIEW_M`, facing the place, before it looks (:func:`view_from`).
+camera cannot show it: a Find that failed before, with nothing of the class in
+the current image, backs away to :data:`VIEW_M`, facing the place, before it
+looks (:func:`view_from`).
 """
 
 from __future__ import annotations

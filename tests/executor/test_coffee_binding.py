@@ -198,9 +198,10 @@ def test_a_cup_smelled_twice_is_no_elimination_of_the_other() -> None:
     # Noise x2, misses, failures, found anew after a recheck: the chocolate,
     # seen from two viewpoints 0.17 m apart, was two candidates, one read
     # "not coffee", the other undecided; by elimination the undecided one
-    # was taken for the coffee and grasped.
+    # was taken for the coffee and grasped. Not singled out, the cup is found
+    # anew on the replan, and the coffee is found and read.
     row = _run(9202, noise_scale=2.0, miss=0.3, detection_failure=0.2)
-    assert not row["success"], row
+    assert row["outcome"] == "true_success", row
 
 
 def test_the_cup_chosen_is_looked_for_where_it_stands() -> None:
