@@ -179,7 +179,8 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
                 reason += (
                     f"; {known - len(tried)} of the {known} objects of class "
                     f"{category} the world model has were not found where they were "
-                    "expected, nor anywhere looked (gone, or out of sight)"
+                    "expected, nor anywhere looked: not detected (gone, moved out "
+                    "of view, or missed by the detector)"
                 )
             chosen = single_out(port, symbol, predicate, smelled, log, reason)
             port.resolver.places.pin(symbol, chosen)

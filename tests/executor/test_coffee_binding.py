@@ -365,3 +365,16 @@ def test_a_verification_that_failed_is_found_anew_on_a_replan() -> None:
     assert row["outcome"] == "true_success", row
     assert row["replans"] >= 1, row
     assert row["verification"]["rechecks"] >= 1, row
+
+
+def test_cups_the_detector_missed_are_said_not_detected_not_gone() -> None:
+    # The pixel detector, noise x3: one cup found, smelled not coffee; the
+    # other, in view of the head camera at the end, was missed by the
+    # detector in every look toward where the cups are expected. The failure
+    # says it was not detected, which the images show, not that it is gone.
+    row = run_task(Task(scenario("coffee"), 16153, Condition(noise_scale=3.0)))
+    assert row["outcome"] == "honest_failure", row
+    assert "not detected (gone, moved out of view, or missed by the detector)" in (
+        row["reason"]
+    )
+    assert row["denied"] == "", row

@@ -14,10 +14,13 @@ Claims scored:
   coffee is on the table, since the world has exactly one;
 * a failure stating that no candidate is coffee: denied when a candidate
   anchored was the cup of coffee;
-* a failure saying M of the world model's cups were not found, gone or out
-  of sight (``1 of the 2 objects of class cup the world model has ...
-  (gone, or out of sight)``): denied unless at least M cups were taken away
-  or are not in the head camera's current image (``world.in_view``).
+* a failure saying M of the world model's cups are gone, or out of sight
+  (``2 of the 2 objects of class cup the world model has: 12 images in a
+  row showed where they are expected and nothing of the class (gone, or out
+  of sight)``): denied unless at least M cups were taken away or are not in
+  the head camera's current image (``world.in_view``). Cups said *not
+  detected* (gone, moved out of view, or missed by the detector) are a claim
+  about the robot's own images, not scored here.
 """
 
 from __future__ import annotations
