@@ -41,8 +41,11 @@ from executor.experiments.robustness.truth import (
 #: The task's symbol (``executor.scenarios.coffee.TASK``) and the world's cups.
 SYMBOL, CUPS = "the-coffee-cup", ("cup1", "cup2")
 
-#: A failure saying how many of the world model's cups were not found.
-_CUPS_AWAY = re.compile(r"(\d+) of the \d+ objects of class cup the world model has")
+#: A failure saying the world model's cups gone after images of their places empty.
+_CUPS_AWAY = re.compile(
+    r"(\d+) of the \d+ objects of class cup the world model has: \d+ images in a "
+    r"row showed where they are expected and nothing of the class " + re.escape(GONE)
+)
 
 #: Failure causes that state that no candidate holds coffee.
 NONE_IS_COFFEE = ("no candidate is coffee", "found is coffee")
@@ -90,7 +93,7 @@ def _denied(world: Any, trace: Any, report: Any, coffee: str) -> str:
     if claims_contradiction(reason) and present:
         return f"the world contradicts the problem: it does not, only {coffee} holds coffee"
     away = _CUPS_AWAY.search(reason)
-    if away and GONE in reason:
+    if away:
         there = [c for c in CUPS if c not in world.removed and world.in_view(c)]
         if len(CUPS) - len(there) < int(away.group(1)):
             return (
