@@ -51,6 +51,9 @@ class HeadCamera:
         self.retries = retries
         #: Images taken (failed ones included), for counting apart.
         self.images = 0
+        #: Images taken per class (failed ones included): the run's numbering
+        #: of its images of one class, which a stated cause may cite.
+        self.taken: dict[str, int] = {}
         self._latest: dict[str, Acquisition] = {}
 
     def image(self, category: str) -> Acquisition:
@@ -61,7 +64,7 @@ class HeadCamera:
         """
         pose, now = self.world.pose_belief(), self.world.time
         raw = self.world.sense(worlds.CameraRequest(category))
-        self.images += 1
+        self._count(category)
         for _ in range(self.retries):
             if raw:
                 break
@@ -74,12 +77,23 @@ class HeadCamera:
                 failed=True,
             )
             raw = self.world.sense(worlds.CameraRequest(category))
-            self.images += 1
+            self._count(category)
         percepts = convert_all(raw, pose, self.vectors)
         self.trace.emit(
             "acquisition", now, sensor="camera", category=category, percepts=len(raw)
         )
         return Acquisition(category, now, pose, percepts)
+
+    def images_of(self, category: str) -> int:
+        """Return the images of ``category`` taken (failed ones included).
+
+        The run's images of one class are numbered 1, 2, ... in the order taken.
+        """
+        return self.taken.get(category, 0)
+
+    def _count(self, category: str) -> None:
+        self.images += 1
+        self.taken[category] = self.taken.get(category, 0) + 1
 
     def current(
         self, category: str, pose: worlds.Pose2D, now: float

@@ -40,6 +40,7 @@ import planner
 from executor.core.outcome import StepFailure
 from executor.core.phases import Found, PhasePort
 from executor.resolution import ResolutionError
+from executor.resolution.claims import LeftOut
 from executor.resolution.places import LOOKS
 from executor.skills.contract import Skill
 from executor.verification.comparison import (
@@ -130,12 +131,20 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
         return _search_only(port, symbol, anchor, missing)
     tried: list[np.ndarray] = []  # one place per candidate sensed
     covered: list[np.ndarray] = []  # where the camera placed them from close by
-    candidates = [anchor.percept, *others_in_view(port, symbol, [anchor.percept])]
+    left: list[LeftOut] = []  # percepts of its images other anchors claim
+    candidates = [
+        anchor.percept,
+        *others_in_view(port, symbol, [anchor.percept], left),
+    ]
     searched = seen_twice_searched = False
     log = ReadingLog()
     smelled: list[Smelled] = []
     held: list[tuple[str, anchoring.Percept]] = []  # candidates sensed to hold
     known = len(known_objects(port, symbol))
+    category = port.resolver.category_of(symbol)
+    first = max(
+        1, port.resolver.camera.images_of(category)
+    )  # the image of the candidates
     while True:
         for percept in candidates:
             if at_any(percept, tried + covered):
@@ -156,7 +165,7 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
                 # others of its class are looked for before they are compared.
                 seen_twice_searched = True
                 candidates = search(
-                    port, symbol, objects, SEARCH_ROUNDS, tried + covered
+                    port, symbol, objects, SEARCH_ROUNDS, tried + covered, left
                 )
                 continue
             return ground_unique(
@@ -175,12 +184,13 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
                 f"{predicate} (by {sensing[0].skill})"
             )
             if len(tried) < known:
-                category = port.resolver.category_of(symbol)
-                reason += (
-                    f"; {known - len(tried)} of the {known} objects of class "
-                    f"{category} the world model has were not found where they were "
-                    "expected, nor anywhere looked: not detected (gone, moved out "
-                    "of view, or missed by the detector)"
+                stray = [o for o in left if not at_any(o.percept, tried + covered)]
+                reason += "; " + _not_found(
+                    known - len(tried),
+                    known,
+                    category,
+                    (first, port.resolver.camera.images_of(category)),
+                    stray,
                 )
             chosen = single_out(port, symbol, predicate, smelled, log, reason)
             port.resolver.places.pin(symbol, chosen)
@@ -189,8 +199,55 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
             return bound
         # A definite description holds of one object: the others of its class
         # are looked for (and sensed) before one sensed true is taken for it.
-        candidates = search(port, symbol, tried, SEARCH_ROUNDS, covered)
+        candidates = search(port, symbol, tried, SEARCH_ROUNDS, covered, left)
         searched = True
+
+
+def _not_found(
+    missing: int,
+    known: int,
+    category: str,
+    images: tuple[int, int],
+    stray: Sequence[LeftOut] = (),
+) -> str:
+    """Return the clause saying why ``missing`` objects of the class were not found.
+
+    ``images`` are the first and last of the run's images of ``category`` the
+    candidates were looked for in (the run numbers its images of a class 1,
+    2, ...). With no ``stray`` percept (one another anchor claimed, away from
+    the candidates tried) none of their percepts may have been one of the
+    ``missing`` objects: they were not detected, which a run's truth can check
+    against what the detector gave. Otherwise they may be among the stray
+    percepts, not told from the claimants' objects, and the clause says so.
+
+    >>> print(_not_found(1, 2, "cup", (3, 9)))  # doctest: +NORMALIZE_WHITESPACE
+    1 of the 2 objects of class cup the world model has were not found where
+    they were expected, nor in any of the run's cup images 3 to 9: not detected
+    (gone, moved out of view, or missed by the detector)
+    >>> print(_not_found(1, 2, "cup", (3, 9), [LeftOut(None, "c-h1")] * 2))
+    ... # doctest: +NORMALIZE_WHITESPACE
+    1 of the 2 objects of class cup the world model has were not found where
+    they were expected, nor in any of the run's cup images 3 to 9 but as 2
+    percept(s) lying where c-h1's anchor places its object: not told apart
+    from that object
+    """
+    head = (
+        f"{missing} of the {known} objects of class {category} the world model has "
+        "were not found where they were expected, nor in any of the run's "
+        f"{category} images {images[0]} to {images[1]}"
+    )
+    if not stray:
+        return (
+            f"{head}: not detected (gone, moved out of view, or missed by the detector)"
+        )
+    claimants = sorted({o.claimant for o in stray})
+    where = (
+        f"{claimants[0]}'s anchor places its object: not told apart from that object"
+        if len(claimants) == 1
+        else f"the anchors of {', '.join(claimants)} place their objects: not told "
+        "apart from those objects"
+    )
+    return f"{head} but as {len(stray)} percept(s) lying where {where}"
 
 
 def _held_once(

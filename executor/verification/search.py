@@ -18,6 +18,7 @@ import numpy as np
 import anchoring
 from anchoring.kalman import gate_threshold, mahalanobis2
 from executor.core.phases import PhasePort
+from executor.resolution.claims import LeftOut
 from executor.resolution.places import near
 
 #: The probability with which the object at a place lies within its gate
@@ -30,12 +31,21 @@ SEARCH_ROUNDS = 3
 
 
 def others_in_view(
-    port: PhasePort, symbol: str, known: Sequence[anchoring.Percept]
+    port: PhasePort,
+    symbol: str,
+    known: Sequence[anchoring.Percept],
+    left_out: list[LeftOut] | None = None,
 ) -> list[anchoring.Percept]:
-    """Return the candidates in the current image other than ``known``, best first."""
+    """Return the candidates in the current image other than ``known``, best first.
+
+    Percepts another anchor claims (:meth:`~executor.resolution.resolver.Resolver.partition`)
+    are no candidates; they are added to ``left_out`` if given.
+    """
     resolver = port.resolver
     category = resolver.category_of(symbol)
-    percepts = resolver.unclaimed(symbol, resolver.acquire(category).percepts)
+    percepts, left = resolver.partition(symbol, resolver.acquire(category).percepts)
+    if left_out is not None:
+        left_out.extend(left)
     held = anchoring.find_hypotheses(
         symbol,
         port.table.description(symbol),
@@ -63,6 +73,7 @@ def search(
     tried: Sequence[np.ndarray],
     rounds: int = 1,
     covered: Sequence[np.ndarray] = (),
+    left_out: list[LeftOut] | None = None,
 ) -> list[anchoring.Percept]:
     """Look again, then toward where the other objects of the class are expected.
 
@@ -77,6 +88,8 @@ def search(
         rounds: Rounds at most.
         covered: Further places of the objects tried (where the camera placed
             them from close by): a percept there is no new candidate either.
+        left_out: Where the percepts another anchor claims are added (see
+            :func:`others_in_view`).
 
     Returns:
         The new candidates (not where a tried one was), best first per image.
@@ -97,7 +110,7 @@ def search(
             if target is not None:
                 resolver.turn_toward(target)
             resolver.acquire(category, fresh=True)
-            for percept in others_in_view(port, symbol, []):
+            for percept in others_in_view(port, symbol, [], left_out):
                 if not at_any(percept, places + elsewhere):
                     found.append(percept)
                     places.append(xy(percept))

@@ -367,14 +367,14 @@ def test_a_verification_that_failed_is_found_anew_on_a_replan() -> None:
     assert row["verification"]["rechecks"] >= 1, row
 
 
-def test_cups_the_detector_missed_are_said_not_detected_not_gone() -> None:
+def test_cups_whose_percepts_other_anchors_claim_are_said_not_told_apart() -> None:
     # The pixel detector, noise x3: one cup found, smelled not coffee; the
-    # other, in view of the head camera at the end, was missed by the
-    # detector in every look toward where the cups are expected. The failure
-    # says it was not detected, which the images show, not that it is gone.
+    # detector gave the other in the search's images, but its percepts lay
+    # where the anchors of an earlier Find's candidates place their objects.
+    # The failure says so: not that the cup is gone, nor that the detector
+    # missed it (the truth checks that claim against the detector's percepts).
     row = run_task(Task(scenario("coffee"), 16153, Condition(noise_scale=3.0)))
     assert row["outcome"] == "honest_failure", row
-    assert "not detected (gone, moved out of view, or missed by the detector)" in (
-        row["reason"]
-    )
+    assert "not told apart from" in row["reason"], row
+    assert "not detected" not in row["reason"], row
     assert row["denied"] == "", row

@@ -5,8 +5,9 @@ with ``detector="pixels"`` while two watches are on: the id buffer of every
 rendered frame is an array that records which module touches it, and the
 world's object table (bodies, label bodies, true poses) records which function
 reads it. Only the evaluators (the traffic world's percept-source record, the library
-world's record of what each hand-camera image showed) and the oracle detector
-may read either.
+world's record of what each hand-camera image showed, the coffee world's record
+of the cups each head-camera image's percepts were) and the oracle detector may
+read either.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ ALLOWED_FUNCTIONS = {
     ("worlds.traffic.scenario", "_acquired"),
     ("worlds.library.scenario", "_hand_acquired"),
     ("worlds.library.scenario", "_hand_detected"),
+    ("worlds.coffee.scenario", "_head_detected"),
 }
 
 READS: list[tuple[str, str]] = []

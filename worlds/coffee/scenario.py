@@ -9,7 +9,7 @@ import numpy as np
 from worlds.geometry import Pose2D
 from worlds.layout import LaidOutWorld, Layout, Placed, Scenery
 from worlds.nose import ATTRIBUTES
-from worlds.percepts import Technique
+from worlds.percepts import Percept, Technique
 from worlds.robot import RobotConfig
 from worlds.scene import ObjectSpec
 
@@ -63,6 +63,11 @@ DESCRIPTIONS: dict[str, dict[str, object]] = {
 }
 
 _CUP = (0.04, 0.04, 0.05)
+
+#: How far (m) beyond a cup's radius, across, a head-camera percept of a cup
+#: may lie and still be taken for that cup by the evaluator: a third of the
+#: closest the two cups stand apart, centre to centre (0.34 m).
+_PERCEPT_MARGIN = 0.07
 _TABLE = (0.4, 0.6, 0.36)
 
 
@@ -106,6 +111,10 @@ class CoffeeWorld(LaidOutWorld):
             "table", "table", "box", _TABLE, (0.55, 0.35, 0.2, 1.0), surface=True
         )
         objects = [Placed(table, 1.2, 0.0)]
+        #: Evaluator only: the cups each head-camera image of cups had a
+        #: percept of, in the order taken (one entry per image, failed ones
+        #: empty; :meth:`_head_detected`).
+        self.head_detected: list[frozenset[str]] = []
         self.coffee_in = "cup1" if rng.random() < 0.5 else "cup2"
         expected: dict[str, tuple[float, float]] = {"table": (1.2, 0.0)}
         for name, side in (("cup1", 1.0), ("cup2", -1.0)):
@@ -142,3 +151,36 @@ class CoffeeWorld(LaidOutWorld):
     def overview_camera(self) -> tuple[np.ndarray, np.ndarray]:
         """Return an eye beside and above the table."""
         return np.array([-0.5, -1.5, 2.0]), np.array([1.0, 0.0, 0.6])
+
+    def _camera(self, category: str) -> tuple[Percept, ...]:
+        """Take a head-camera image; the evaluator records the cups its percepts are."""
+        percepts = super()._camera(category)
+        if category == "cup":
+            self._head_detected(percepts)
+        return percepts
+
+    def _head_detected(self, percepts: tuple[Percept, ...]) -> None:
+        """Record the cups a head-camera image's percepts are. EVALUATOR ONLY.
+
+        A percept is the cup (not taken away) whose true centre lies nearest
+        it across, within the cup's radius plus :data:`_PERCEPT_MARGIN`, and
+        within the cup's height up or down (:attr:`head_detected`).
+        """
+        cups = {
+            n: o.position
+            for n, o in self._objects.items()
+            if o.spec.category == "cup" and n not in self.removed
+        }
+        detected: set[str] = set()
+        if cups and percepts:
+            names = list(cups)
+            centres = np.array([cups[n] for n in names], dtype=float)
+            points = self._truth.from_frame(np.array([q.position for q in percepts]))
+            for point in points:
+                flat = np.hypot(*(centres[:, :2] - point[:2]).T)
+                near = (flat < _CUP[0] + _PERCEPT_MARGIN) & (
+                    np.abs(centres[:, 2] - point[2]) < 2.0 * _CUP[2]
+                )
+                if near.any():
+                    detected.add(names[int(np.argmin(np.where(near, flat, np.inf)))])
+        self.head_detected.append(frozenset(detected))

@@ -18,9 +18,16 @@ Claims scored:
   (``2 of the 2 objects of class cup the world model has: 12 images in a
   row showed where they are expected and nothing of the class (gone, or out
   of sight)``): denied unless at least M cups were taken away or are not in
-  the head camera's current image (``world.in_view``). Cups said *not
-  detected* (gone, moved out of view, or missed by the detector) are a claim
-  about the robot's own images, not scored here.
+  the head camera's current image (``world.in_view``);
+* a failure saying M of the world model's cups were not detected in the
+  run's cup images i to j (``1 of the 2 objects of class cup the world model
+  has were not found where they were expected, nor in any of the run's cup
+  images 3 to 9: not detected (gone, moved out of view, or missed by the
+  detector)``): denied unless at least M cups were taken away or had no
+  percept in any of those images (``world.head_detected``, the evaluator's
+  record of the cup each percept was). Cups said *not told apart* from the
+  objects of other anchors (percepts lying where those anchors place their
+  objects) are a statement of the robot's own bookkeeping, not scored here.
 """
 
 from __future__ import annotations
@@ -45,6 +52,13 @@ SYMBOL, CUPS = "the-coffee-cup", ("cup1", "cup2")
 _CUPS_AWAY = re.compile(
     r"(\d+) of the \d+ objects of class cup the world model has: \d+ images in a "
     r"row showed where they are expected and nothing of the class " + re.escape(GONE)
+)
+
+#: A failure saying cups had no percept in a run of the robot's cup images.
+_NOT_DETECTED = re.compile(
+    r"(\d+) of the \d+ objects of class cup the world model has were not found "
+    r"where they were expected, nor in any of the run's cup images (\d+) to (\d+): "
+    r"not detected"
 )
 
 #: Failure causes that state that no candidate holds coffee.
@@ -99,6 +113,16 @@ def _denied(world: Any, trace: Any, report: Any, coffee: str) -> str:
             return (
                 f"{away.group(1)} of the cups gone, or out of sight: "
                 f"{', '.join(there)} there, in view"
+            )
+    missed = _NOT_DETECTED.search(reason)
+    if missed:
+        first, last = int(missed.group(2)), int(missed.group(3))
+        shown = set().union(*world.head_detected[first - 1 : last])
+        unseen = [c for c in CUPS if c in world.removed or c not in shown]
+        if len(unseen) < int(missed.group(1)):
+            return (
+                f"{missed.group(1)} of the cups not detected in cup images "
+                f"{first} to {last}: {', '.join(sorted(shown))} detected there"
             )
     if present and any(phrase in reason for phrase in NONE_IS_COFFEE):
         found = {

@@ -1,5 +1,6 @@
 """Each scenario's truth scorer on a real run, and how a run's outcome is classified."""
 
+import math
 from dataclasses import replace
 
 import pytest
@@ -284,6 +285,48 @@ def test_cups_said_gone_are_denied_while_the_camera_sees_them(
             world, Trace(), _report(False, reason)
         )
     assert verdict.denied == denied
+
+
+CUPS_NOT_DETECTED = (
+    "the-coffee-cup: none of the 1 candidate(s) found was sensed coffee (by "
+    "smell); {n} of the 2 objects of class cup the world model has were not "
+    "found where they were expected, nor in any of the run's cup images {i} to "
+    "{j}: not detected (gone, moved out of view, or missed by the detector)"
+)
+
+
+@pytest.mark.parametrize(
+    ("removed", "n", "images", "denied"),
+    [
+        # Image 1 shows both cups from the start pose, image 2 (facing away) none.
+        ((), 1, (1, 2), "1 of the cups not detected in cup images 1 to 2: cup1, cup2"),
+        ((), 1, (2, 2), ""),
+        ((), 2, (2, 2), ""),
+        (("cup1",), 1, (1, 2), ""),
+        (("cup1",), 2, (1, 2), "2 of the cups not detected in cup images 1 to 2: cup2"),
+    ],
+)
+def test_cups_said_not_detected_are_denied_when_the_detector_gave_them(
+    removed: tuple[str, ...], n: int, images: tuple[int, int], denied: str
+) -> None:
+    import worlds
+
+    with worlds.make_world("coffee", seed=0) as world:
+        for cup in removed:
+            world.apply(worlds.UserRemoveObject(cup))
+        world.sense(worlds.CameraRequest("cup"))
+        world.apply(worlds.MoveTo(worlds.Pose2D(0.0, 0.0, math.pi)))
+        world.sense(worlds.CameraRequest("cup"))
+        assert len(world.head_detected) == 2 and not world.head_detected[1]
+        reason = (
+            CUPS_NOT_DETECTED.replace("{n}", str(n))
+            .replace("{i}", str(images[0]))
+            .replace("{j}", str(images[1]))
+        )
+        verdict = truth_scorer(SCENARIOS["coffee"])(
+            world, Trace(), _report(False, reason)
+        )
+    assert verdict.denied.startswith(denied) and bool(verdict.denied) == bool(denied)
 
 
 @pytest.mark.parametrize(
