@@ -20,6 +20,7 @@ only when one beats every other by the margin, *inferred by comparison*.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from typing import TypeVar
 
 import anchoring
 from executor.core.outcome import StepFailure
@@ -58,6 +59,8 @@ from executor.verification.sensors import (
 )
 from executor.verification.smelled import smelled_object
 from executor.verification.subproblem import SubProblem, identify_problem, witness
+
+T = TypeVar("T")
 
 
 def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
@@ -140,11 +143,13 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
             percept = walked[chosen]
     if percept is None:
         raise ResolutionError(f"{symbol}: the chosen candidate has no percept")
-    percept = at_smelled_place(port, symbol, sub, chosen, percept, log)
-    percept = seen_at_place(
-        port, symbol, sub, ambiguous, chosen, percept, sensing[0], log
+    percept = _kept(
+        port,
+        symbol,
+        lambda: _sensed_object(
+            port, symbol, sub, ambiguous, (chosen, percept), sensing[0], log
+        ),
     )
-    percept = smelled_object(port, symbol, sub, chosen, percept, log)
     port.trace.emit(
         "anchoring",
         port.time,
@@ -159,11 +164,34 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     return anchor
 
 
-def _kept(port: PhasePort, symbol: str, decide: Callable[[], str]) -> str:
+def _sensed_object(
+    port: PhasePort,
+    symbol: str,
+    sub: SubProblem,
+    ambiguous: anchoring.Ambiguous,
+    choice: tuple[str, anchoring.Percept],
+    sensing: Sensor,
+    log: ReadingLog,
+) -> anchoring.Percept:
+    """Return the percept of the object sensed as the chosen candidate.
+
+    ``choice`` is the candidate chosen and its percept; the object is the one
+    at the place it was sensed (:func:`at_smelled_place`,
+    :func:`seen_at_place`, :func:`smelled_object`).
+    """
+    chosen, percept = choice
+    percept = at_smelled_place(port, symbol, sub, chosen, percept, log)
+    percept = seen_at_place(port, symbol, sub, ambiguous, chosen, percept, sensing, log)
+    return smelled_object(port, symbol, sub, chosen, percept, log)
+
+
+def _kept(port: PhasePort, symbol: str, decide: Callable[[], T]) -> T:
     """Return what ``decide`` chose; its failure is kept as the symbol's cause.
 
-    Not when the candidates are to be found anew (:class:`IdentityLost`): the
-    replan tries again.
+    Kept until a replan, which finds the symbol anew (its candidates claim no
+    place then: which object each was may no longer be known). Not when the
+    candidates are to be found anew (:class:`IdentityLost`): the replan tries
+    again.
     """
     try:
         return decide()

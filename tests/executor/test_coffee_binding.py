@@ -368,13 +368,25 @@ def test_a_verification_that_failed_is_found_anew_on_a_replan() -> None:
 
 
 def test_cups_whose_percepts_other_anchors_claim_are_said_not_told_apart() -> None:
-    # The pixel detector, noise x3: one cup found, smelled not coffee; the
-    # detector gave the other in the search's images, but its percepts lay
-    # where the anchors of an earlier Find's candidates place their objects.
-    # The failure says so: not that the cup is gone, nor that the detector
-    # missed it (the truth checks that claim against the detector's percepts).
-    row = run_task(Task(scenario("coffee"), 16153, Condition(noise_scale=3.0)))
+    # The pixel detector, noise x4: the cups found, smelled not coffee; in the
+    # search's images the detector gave both cups, but every percept lay where
+    # a smelled candidate's anchor places its object (its uncertainty spans
+    # both cups). The failure says so: not that the other cup is gone, nor
+    # that the detector missed it (the truth checks that claim against the
+    # cups the detector's percepts were).
+    row = run_task(Task(scenario("coffee"), 16200, Condition(noise_scale=4.0)))
     assert row["outcome"] == "honest_failure", row
-    assert "not told apart from" in row["reason"], row
+    assert "not told apart from that object" in row["reason"], row
     assert "not detected" not in row["reason"], row
     assert row["denied"] == "", row
+
+
+def test_a_disambiguation_whose_smelled_cup_is_lost_is_found_anew_on_replan() -> None:
+    # Pixels, noise x2: the cup smelled first is not found where it was smelled
+    # (its anchor went to the look-alike), so which was smelled is not known.
+    # The replan finds the cup of coffee anew: the first Find's candidates,
+    # placed from a pose believed wrong since, claim no place any more, and
+    # the coffee is found and smelled.
+    row = run_task(Task(scenario("coffee"), 16229, Condition(noise_scale=2.0)))
+    assert row["outcome"] == "true_success", row
+    assert row["replans"] >= 1, row
