@@ -33,12 +33,10 @@ from executor.verification.approach import (
     walk_agreeing,
 )
 from executor.verification.candidates import (
-    at_smelled_place,
     candidate_ids,
     go_back,
     others_searched,
     release,
-    seen_at_place,
     seen_since_sensed,
     seen_where,
     sensed_again,
@@ -57,7 +55,7 @@ from executor.verification.sensors import (
     distinct_sensors,
     sensors,
 )
-from executor.verification.smelled import smelled_object
+from executor.verification.smelled import sensed_object
 from executor.verification.subproblem import SubProblem, identify_problem, witness
 
 T = TypeVar("T")
@@ -146,7 +144,7 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     percept = _kept(
         port,
         symbol,
-        lambda: _sensed_object(
+        lambda: sensed_object(
             port, symbol, sub, ambiguous, (chosen, percept), sensing[0], log
         ),
     )
@@ -162,27 +160,6 @@ def disambiguate(port: PhasePort, symbol: str, found: Found) -> Found:
     port.state.observations[f"{sub.predicate} {symbol}"] = True
     port.state.verification.verified.add(symbol)
     return anchor
-
-
-def _sensed_object(
-    port: PhasePort,
-    symbol: str,
-    sub: SubProblem,
-    ambiguous: anchoring.Ambiguous,
-    choice: tuple[str, anchoring.Percept],
-    sensing: Sensor,
-    log: ReadingLog,
-) -> anchoring.Percept:
-    """Return the percept of the object sensed as the chosen candidate.
-
-    ``choice`` is the candidate chosen and its percept; the object is the one
-    at the place it was sensed (:func:`at_smelled_place`,
-    :func:`seen_at_place`, :func:`smelled_object`).
-    """
-    chosen, percept = choice
-    percept = at_smelled_place(port, symbol, sub, chosen, percept, log)
-    percept = seen_at_place(port, symbol, sub, ambiguous, chosen, percept, sensing, log)
-    return smelled_object(port, symbol, sub, chosen, percept, log)
 
 
 def _kept(port: PhasePort, symbol: str, decide: Callable[[], T]) -> T:

@@ -34,6 +34,8 @@ there, a percept 0.3 m off is the look-alike as likely as not). In none, which
 cup was smelled is not known: the candidates' anchors claim no place any more
 and the replan finds and smells them anew (within the run's replans), rather
 than grasping one of two cups the readings do not tell apart.
+:func:`sensed_object` runs the checks of a chosen candidate in order (its
+percept at the place sensed, an object seen there, then :func:`smelled_object`).
 """
 
 from __future__ import annotations
@@ -44,9 +46,15 @@ import anchoring
 from executor.core.phases import PhasePort
 from executor.resolution import ResolutionError
 from executor.resolution.places import LOOKS, SAME_PLACE, near
-from executor.verification.candidates import _looking, release
+from executor.verification.candidates import (
+    _looking,
+    at_smelled_place,
+    release,
+    seen_at_place,
+)
 from executor.verification.comparison import ReadingLog
 from executor.verification.search import consistent, known_objects
+from executor.verification.sensors import Sensor
 from executor.verification.subproblem import SubProblem
 
 
@@ -215,3 +223,29 @@ def _same(percept: anchoring.Percept, seen: anchoring.Percept) -> bool:
         return True
     here = percept.position()
     return here is not None and near(seen, np.asarray(here[:2], dtype=float))
+
+
+def sensed_object(
+    port: PhasePort,
+    symbol: str,
+    sub: SubProblem,
+    ambiguous: anchoring.Ambiguous,
+    choice: tuple[str, anchoring.Percept],
+    sensing: Sensor,
+    log: ReadingLog,
+) -> anchoring.Percept:
+    """Return the percept of the object sensed as the chosen candidate.
+
+    ``choice`` is the candidate chosen and its percept; the object is the one
+    at the place it was sensed
+    (:func:`~executor.verification.candidates.at_smelled_place`,
+    :func:`~executor.verification.candidates.seen_at_place`,
+    :func:`smelled_object`).
+
+    Raises:
+        ResolutionError: If which object was sensed is not known.
+    """
+    chosen, percept = choice
+    percept = at_smelled_place(port, symbol, sub, chosen, percept, log)
+    percept = seen_at_place(port, symbol, sub, ambiguous, chosen, percept, sensing, log)
+    return smelled_object(port, symbol, sub, chosen, percept, log)

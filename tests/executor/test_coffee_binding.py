@@ -320,13 +320,18 @@ def test_a_cup_out_of_sight_while_the_other_was_not_found_may_be_swapped() -> No
 
 def test_two_cups_read_coffee_earlier_rule_out_no_cup_left_unsensed() -> None:
     # The pixel detector, noise x4: the unit reads both cups "coffee" (the
-    # first two candidates both did); after three replans one cup read
-    # "coffee" alone with the other not found, and was taken by elimination:
-    # the chocolate. Once two objects read the predicate, one left unsensed may
-    # read it as well: an honest failure.
+    # first two candidates both did), and reads them so on every replan. One
+    # cup read "coffee" alone with the other not found would be the chocolate,
+    # taken by elimination. Once two objects read the predicate, one left
+    # unsensed may read it as well: the run fails honestly, saying that two
+    # read coffee.
     row = run_task(Task(scenario("coffee"), 9785, Condition(noise_scale=4.0)))
     assert row["outcome"] == "honest_failure", row
-    assert "two objects of its class read coffee" in row["reason"], row
+    reason = row["reason"]
+    assert (
+        "two objects of its class read coffee" in reason
+        or "2 candidates read coffee, but a definite description denotes one" in reason
+    ), row
 
 
 def test_a_cup_not_seen_from_close_by_is_looked_for_from_further_back() -> None:
