@@ -145,6 +145,7 @@ def ground_unique(
         chosen = next((p for n, p in held if n == name), chosen)
         port.state.verification.inferred.add(atom)
     elif not every_one or any(s.verdict is None for s in smelled):
+        _no_clean_air_beside(symbol, predicate, name, chosen, smelled, log)
         try:
             _undecided_trail(
                 port, symbol, predicate, name, xy(chosen), smelled, sensing, log
@@ -159,6 +160,39 @@ def ground_unique(
     bound = bind_chosen(port, symbol, chosen)
     port.state.observations[atom] = True
     return bound
+
+
+def _no_clean_air_beside(
+    symbol: str,
+    predicate: str,
+    name: str,
+    chosen: anchoring.Percept,
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
+) -> None:
+    """Check that no candidate smelling of nothing lies where ``name``'s object may be.
+
+    ``name`` was sensed to hold at ``chosen``. A candidate that smelled of
+    nothing there (clean air: the nose stood off the cup) within the
+    uncertainty of that place (:func:`~executor.verification.search.consistent`)
+    is that object seen again from another viewpoint, or another object beside
+    it: if the first, the objects found are one fewer than the candidates and
+    another of the class was never smelled; if the second, that object was
+    never measured. Either way the readings do not show ``name`` to be the
+    only one (a biased unit reads the chocolate "coffee"), and nothing the
+    robot sensed rules the other out.
+
+    Raises:
+        ResolutionError: If such a candidate was sensed.
+    """
+    for other in smelled:
+        if log.vacant(f"{predicate} {other.name}") and consistent(other.seen, chosen):
+            raise ResolutionError(
+                f"{symbol}: {name} read {predicate}, and {other.name}, which smelled "
+                "of nothing, lies within its place's uncertainty: that object seen "
+                "again, maybe, with another of its class never smelled, or an "
+                "object beside it not ruled out"
+            )
 
 
 def _one_object(
