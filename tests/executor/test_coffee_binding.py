@@ -395,3 +395,20 @@ def test_a_disambiguation_whose_smelled_cup_is_lost_is_found_anew_on_replan() ->
     row = run_task(Task(scenario("coffee"), 16229, Condition(noise_scale=2.0)))
     assert row["outcome"] == "true_success", row
     assert row["replans"] >= 1, row
+
+
+def test_a_cup_read_coffee_beside_one_that_smelled_of_nothing_is_not_the_coffee() -> (
+    None
+):
+    # The pixel detector, noise x4: the chocolate, read "coffee" by a biased
+    # unit, and a candidate that smelled of nothing within its place's
+    # uncertainty (the same cup, placed 0.2 m apart from another viewpoint);
+    # the coffee cup was never in view. Nothing the robot sensed rules out
+    # that the cup read coffee has a look-alike it never smelled: an honest
+    # failure, not the chocolate grasped.
+    row = run_task(Task(scenario("coffee"), 16287, Condition(noise_scale=4.0)))
+    assert row["outcome"] == "honest_failure", row
+    assert (
+        "which smelled of nothing, lies within its place's uncertainty"
+        in (row["reason"])
+    ), row
