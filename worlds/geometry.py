@@ -178,3 +178,25 @@ def project(
     u = (1.0 + (rel @ basis[1]) / (safe * th)) * width / 2.0  # u = W/2 (1 + x/(z tan))
     v = (1.0 - (rel @ basis[2]) / (safe * tv)) * height / 2.0  # rows grow downward
     return np.stack([u, v], axis=1), z
+
+
+def nearest_within(
+    points: np.ndarray, centres: np.ndarray, across: float, up: float
+) -> list[int]:
+    """Return, per point, the index of the nearest centre within reach (skipped if none).
+
+    A centre is within reach of a point when it lies less than ``across``
+    from it in the plane and less than ``up`` from it in height; the nearest
+    in the plane wins.
+
+    >>> nearest_within(np.array([[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]]),
+    ...                np.array([[0.1, 0.0, 0.0], [0.05, 0.0, 1.0]]), 0.2, 0.5)
+    [0]
+    """
+    found = []
+    for point in points:
+        flat = np.hypot(*(centres[:, :2] - point[:2]).T)
+        near = (flat < across) & (np.abs(centres[:, 2] - point[2]) < up)
+        if near.any():
+            found.append(int(np.argmin(np.where(near, flat, np.inf))))
+    return found

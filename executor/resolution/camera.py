@@ -49,8 +49,6 @@ class HeadCamera:
         self.trace = trace
         self.vectors = vectors
         self.retries = retries
-        #: Images taken (failed ones included), for counting apart.
-        self.images = 0
         #: Images taken per class (failed ones included): the run's numbering
         #: of its images of one class, which a stated cause may cite.
         self.taken: dict[str, int] = {}
@@ -84,6 +82,11 @@ class HeadCamera:
         )
         return Acquisition(category, now, pose, percepts)
 
+    @property
+    def images(self) -> int:
+        """Return the images taken of every class (failed ones included)."""
+        return sum(self.taken.values())
+
     def images_of(self, category: str) -> int:
         """Return the images of ``category`` taken (failed ones included).
 
@@ -92,7 +95,6 @@ class HeadCamera:
         return self.taken.get(category, 0)
 
     def _count(self, category: str) -> None:
-        self.images += 1
         self.taken[category] = self.taken.get(category, 0) + 1
 
     def current(

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from worlds.geometry import Pose2D
+from worlds.geometry import Pose2D, nearest_within
 from worlds.layout import LaidOutWorld, Layout, Placed, Scenery
 from worlds.nose import ATTRIBUTES
 from worlds.percepts import Percept, Technique
@@ -176,11 +176,6 @@ class CoffeeWorld(LaidOutWorld):
             names = list(cups)
             centres = np.array([cups[n] for n in names], dtype=float)
             points = self._truth.from_frame(np.array([q.position for q in percepts]))
-            for point in points:
-                flat = np.hypot(*(centres[:, :2] - point[:2]).T)
-                near = (flat < _CUP[0] + _PERCEPT_MARGIN) & (
-                    np.abs(centres[:, 2] - point[2]) < 2.0 * _CUP[2]
-                )
-                if near.any():
-                    detected.add(names[int(np.argmin(np.where(near, flat, np.inf)))])
+            across, up = _CUP[0] + _PERCEPT_MARGIN, 2.0 * _CUP[2]
+            detected = {names[i] for i in nearest_within(points, centres, across, up)}
         self.head_detected.append(frozenset(detected))

@@ -23,7 +23,7 @@ from worlds.contract import (
     UserMoveRobot,
     Wait,
 )
-from worlds.geometry import Pose2D
+from worlds.geometry import Pose2D, nearest_within
 from worlds.library.problem_pddl import library_problem
 from worlds.noise import NoiseModel
 from worlds.percepts import Percept, Technique
@@ -365,13 +365,8 @@ class LibraryWorld(BulletWorld):
             tops = np.array([books[n] for n in names], dtype=float)
             tops[:, 2] += _BOOK[2]
             points = self._truth.from_frame(np.array([q.position for q in percepts]))
-            for point in points:
-                flat = np.hypot(*(tops[:, :2] - point[:2]).T)
-                near = (flat < _BOOK[1] + _PERCEPT_MARGIN) & (
-                    np.abs(tops[:, 2] - point[2]) < 2.0 * _BOOK[2]
-                )
-                if near.any():
-                    detected.add(names[int(np.argmin(np.where(near, flat, np.inf)))])
+            across, up = _BOOK[1] + _PERCEPT_MARGIN, 2.0 * _BOOK[2]
+            detected = {names[i] for i in nearest_within(points, tops, across, up)}
         self.hand_detected.append(frozenset(detected))
 
     def _grasp(self, command: Grasp) -> CommandResult:
