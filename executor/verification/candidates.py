@@ -73,7 +73,11 @@ def seen_at_place(
     sub-plan made. Not there, an object the camera sees within the two
     positions' uncertainty of it (:func:`executor.verification.search.consistent`:
     the same cup placed off by a noisy camera, or a look-alike put there) is
-    smelled again, and taken only if it reads the predicate again.
+    smelled again, and taken only if it reads the predicate again, and only
+    when no look-alike read it in this run: once two candidates read it (a
+    biased unit reads the chocolate "coffee" too), or the choice was a
+    comparison of close readings, reading it again does not tell the object
+    from its look-alike.
 
     Raises:
         ResolutionError: If nothing is seen there, or what is seen does not
@@ -100,7 +104,10 @@ def seen_at_place(
             (p for p in seen if consistent(p, percept)),
             key=lambda p: float(np.hypot(*(xy(p) - place))),
         )
-    if nearby:
+    atom = f"{sub.predicate} {symbol}"
+    verification = port.state.verification
+    alike = atom in verification.contradicted or atom in verification.compared
+    if nearby and not alike:
         atom = f"{sub.predicate} {chosen}"
         resolver.bind(chosen, nearby[0])
         if approach_and_sense(port, chosen, atom, sensing, log):
@@ -111,7 +118,14 @@ def seen_at_place(
     raise ResolutionError(
         f"{symbol}: {chosen}, chosen, is no longer seen where it was sensed "
         f"({place[0]:.2f}, {place[1]:.2f})"
-        + ("" if not nearby else ", and the cup seen nearest it does not read so")
+        + (
+            ""
+            if not nearby
+            else f", and the cup seen nearest it may be its look-alike: two "
+            f"candidates read {sub.predicate} in this run"
+            if alike
+            else ", and the cup seen nearest it does not read so"
+        )
     )
 
 

@@ -176,7 +176,7 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
                 smelled,
                 sensing[0],
                 log,
-                len(tried) >= known,
+                len(tried) >= known and objects_apart(held, smelled) >= known,
             )
         if searched:
             reason = (
@@ -278,6 +278,25 @@ def _held_once(
         and not any(consistent(s.seen, p) for p in percepts)
     ]
     return [xy(percepts[0]), *others] if 1 + len(others) < known else []
+
+
+def objects_apart(
+    held: Sequence[tuple[str, anchoring.Percept]], smelled: Sequence[Smelled]
+) -> int:
+    """Return how many of the candidates sensed are told apart by place.
+
+    A candidate within the uncertainty of one counted before
+    (:func:`~executor.verification.search.consistent`) may be that object
+    seen again: a noisy camera places one cup 0.2 m apart from two viewpoints,
+    and the two readings are then of one object, whatever they read. Those
+    sensed to hold are counted first. Every object of the class is sensed
+    only when this count reaches the world model's.
+    """
+    counted: list[anchoring.Percept] = []
+    for percept in [p for _, p in held] + [s.seen for s in smelled]:
+        if not any(consistent(percept, c) for c in counted):
+            counted.append(percept)
+    return len(counted)
 
 
 def _placed(port: PhasePort, name: str, found: np.ndarray) -> list[np.ndarray]:

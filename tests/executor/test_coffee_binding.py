@@ -412,3 +412,28 @@ def test_a_cup_read_coffee_beside_one_that_smelled_of_nothing_is_not_the_coffee(
         "which smelled of nothing, lies within its place's uncertainty"
         in (row["reason"])
     ), row
+
+
+def test_a_chosen_cup_not_seen_where_it_was_smelled_is_not_re_smelled_nearby() -> None:
+    # The pixel detector, noise x4: both cups read "coffee" (a biased unit),
+    # the comparison chose the coffee; back at its place no percept lay there,
+    # and the one nearest it, within the place's uncertainty, was the
+    # chocolate. Reading "coffee" there again tells nothing apart: the
+    # candidates are found anew, and the run fails rather than grasp it.
+    row = run_task(Task(scenario("coffee"), 16308, Condition(noise_scale=4.0)))
+    assert row["outcome"] == "honest_failure", row
+    assert row["replans"] >= 1, row
+    assert row["denied"] == "", row
+
+
+def test_candidates_within_each_others_uncertainty_are_not_every_object_sensed() -> (
+    None
+):
+    # The pixel detector, noise x4, one cup in view at a time: two objects
+    # read coffee earlier in the run; at the end, one candidate read coffee
+    # and one beside it (0.26 m off, within its place's uncertainty) read
+    # not coffee. The two may be one cup seen twice, the other cup never
+    # sensed: the readings do not single the referent out.
+    row = run_task(Task(scenario("coffee"), 16341, Condition(noise_scale=4.0)))
+    assert row["outcome"] == "honest_failure", row
+    assert "two objects of its class read coffee in this run" in row["reason"], row
