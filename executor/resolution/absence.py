@@ -55,6 +55,10 @@ GONE_AFTER = 6
 #: still near it: a noisy detection of the object.
 MARGIN = 0.15
 
+#: How far (m) beyond the near range and its margin a robot too near an
+#: expected place to show it backs off to look at it (:func:`backed_off`).
+BACK_OFF_M = 0.5
+
 #: The expected place counts as in an image this many degrees inside the field
 #: of view's edge, and this far (m) inside its near and far ranges.
 EDGE_DEG = 10.0
@@ -86,6 +90,41 @@ def shows_place(
     point = np.array([[float(place[0]), float(place[1])]])
     shown = in_view(params, pose.x, pose.y, pose.yaw, point, EDGE_DEG, EDGE_M)
     return bool(shown[0])
+
+
+def backed_off(
+    pose: worlds.Pose2D, place: Sequence[float], params: SearchParams
+) -> worlds.Pose2D | None:
+    """Return where to stand to show ``place``, when standing at ``pose`` is too near it.
+
+    Too near: the place lies within the head camera's near range and its
+    margin (:data:`EDGE_M`), so no image from here shows it (an object there
+    may stand below the image). The pose returned lies on the line from the
+    place through the robot (straight back from its heading, on the place
+    itself), :data:`BACK_OFF_M` beyond that range, facing the place. None when
+    the place is shown from ``pose``, or lies farther than that range (out of
+    the field of view, or beyond its far range: a turn or a drive toward it,
+    not a step back).
+
+    >>> p = SearchParams()
+    >>> backed_off(worlds.Pose2D(0.0, 0.0, 0.0), (0.5, 0.0), p)
+    Pose2D(x=-0.7, y=0.0, yaw=0.0)
+    >>> backed_off(worlds.Pose2D(0.0, 0.0, 0.0), (2.0, 0.0), p) is None
+    True
+    """
+    if shows_place(pose, place, params):
+        return None
+    dx, dy = pose.x - float(place[0]), pose.y - float(place[1])
+    near = float(np.hypot(dx, dy))
+    if near >= params.near_m + EDGE_M:
+        return None
+    if near < 1e-6:
+        dx, dy, near = -np.cos(pose.yaw), -np.sin(pose.yaw), 1.0
+    back = params.near_m + EDGE_M + BACK_OFF_M
+    x = round(float(place[0]) + dx / near * back, 6)
+    y = round(float(place[1]) + dy / near * back, 6)
+    yaw = round(float(np.arctan2(-dy, -dx)), 6) + 0.0
+    return worlds.Pose2D(x, y, yaw)
 
 
 def empty_near(

@@ -31,6 +31,7 @@ from executor.resolution.absence import (
     GONE_AFTER,
     GONE_LOOKS,
     Absences,
+    backed_off,
     conflict,
     empty_near,
     radius,
@@ -292,8 +293,14 @@ class Finder:
             self.looks.acquire(category, fresh=True)
             result = attempt()
         if expected is not None and isinstance(result, anchoring.NotFound):
+            # Backed off from a place too near to be shown, it looks longer
+            # at once: no image before showed the place.
+            backed = self._step_back(symbol, category, expected)
+            result = attempt() if backed else result
+            empty = partial(self.absences.of, symbol)
+            after = 1 if backed else GONE_AFTER
             result = self._look_longer(
-                symbol, category, attempt, result, lambda: self.absences.of(symbol)
+                symbol, category, attempt, result, empty, None, after
             )
         if kin and isinstance(result, anchoring.NotFound):
             # Where its class is expected, before the search leads elsewhere;
@@ -399,6 +406,24 @@ class Finder:
             other,
         )
         self.absences.note(symbol, acquisition, shown, empty)
+
+    def _step_back(self, symbol: str, category: str, expected: Expected) -> bool:
+        """Back off from ``symbol``'s expected place when too near it to show it.
+
+        Only once a Find of ``symbol`` failed before (a run failing anyway),
+        and only when the robot stands too near the expected place for an
+        image to show it (:func:`~executor.resolution.absence.backed_off`):
+        it backs off, facing the place, and takes a fresh image, so that its
+        images count toward the object's absence. True if it backed off.
+        """
+        if not self.misses.get(symbol):
+            return False
+        pose = backed_off(self.looks.pose(), expected.mean, self.search)
+        if pose is None:
+            return False
+        self.looks.drive_to(pose, symbol, "its expected place too near to be in view")
+        self.looks.acquire(category, fresh=True)
+        return True
 
     def _look_longer(
         self,

@@ -35,6 +35,18 @@ def test_a_case_taken_away_is_said_gone_after_images_of_its_empty_place() -> Non
     assert row["denied"] == ""
 
 
+def test_a_case_whose_place_is_too_near_to_be_in_view_is_looked_at_from_farther() -> (
+    None
+):
+    """Seed 16327: every case is taken away; before b, the robot stands 0.66 m
+    from c's expected place, too near for an image to show it. Once a Find of
+    c failed it backs off, facing the place, and its images then say c gone."""
+    row = _row("suitcase", 16327)
+    assert row["outcome"] == "honest_failure", row
+    assert f"nothing that may be c {GONE}" in row["reason"], row
+    assert row["denied"] == ""
+
+
 def test_a_detector_that_never_fires_says_nothing_is_gone() -> None:
     """Every object missed in every image (miss 1): Find fails on b, but a
     detector that has shown nothing of the class says nothing of b's place, so
