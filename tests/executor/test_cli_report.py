@@ -80,13 +80,16 @@ def test_an_interrupted_run_leaves_a_report_of_what_happened(tmp_path) -> None:
         command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
     trace = tmp_path / "t.jsonl"
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and (
+    # Bounds, not timings: a loaded machine may take minutes to reach step 3.
+    deadline = time.monotonic() + 900
+    while process.poll() is None and (
         not trace.exists() or trace.read_text().count('"kind": "step"') < 3
     ):
+        assert time.monotonic() < deadline, "the run never reached its third step"
         time.sleep(0.2)
+    assert process.poll() is None, "the run ended before it could be interrupted"
     process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=120)
+    _, err = process.communicate(timeout=900)
     assert process.returncode == 130, err
     page = html.read_text(encoding="utf-8")
     assert page.endswith("</html>") and 'class="status-interrupted"' in page

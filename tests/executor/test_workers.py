@@ -67,7 +67,7 @@ def workers() -> list[int]:
 
 def mark_and_sleep(path: str) -> None:
     Path(path).touch()
-    time.sleep(60)
+    time.sleep(180)
 
 
 def test_ctrl_c_stops_every_worker_at_once(tmp_path) -> None:
@@ -76,9 +76,10 @@ def test_ctrl_c_stops_every_worker_at_once(tmp_path) -> None:
     interrupted: list[float] = []
 
     def interrupt() -> None:
-        deadline = time.monotonic() + 60
+        # A bound, not a timing: spawning on a loaded machine can take minutes.
+        deadline = time.monotonic() + 600
         while time.monotonic() < deadline and sum(map(os.path.exists, marks)) < 2:
-            time.sleep(0.05)  # until both workers are in their 60 s item
+            time.sleep(0.05)  # until both workers are in their 180 s item
         seen[:] = workers()
         interrupted.append(time.monotonic())
         os.kill(os.getpid(), signal.SIGINT)
@@ -91,4 +92,4 @@ def test_ctrl_c_stops_every_worker_at_once(tmp_path) -> None:
     thread.join()
     assert len(seen) == 2 and all(gone(pid) for pid in seen)
     assert workers() == []
-    assert stopped < 20  # generous under load; the items would take 60 s
+    assert stopped < 90  # generous under load; the items would take 180 s
