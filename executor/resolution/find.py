@@ -19,12 +19,10 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import partial
-from typing import Protocol
 
 import numpy as np
 
 import anchoring
-import worlds
 from anchoring.find import Candidate, candidates
 from executor.resolution import GONE, AnchorConflict, ResolutionError
 from executor.resolution.absence import (
@@ -40,6 +38,7 @@ from executor.resolution.absence import (
 from executor.resolution.camera import Acquisition
 from executor.resolution.claims import LeftOut
 from executor.resolution.explore import Answer, SearchParams, Sightings, search
+from executor.resolution.looks import Looks
 from executor.resolution.priors import Expected, distance2, near_prior
 from executor.resolution.vacancy import (
     candidate_of,
@@ -58,40 +57,6 @@ FIND_LOOKS = 2
 #: Seconds Find waits before a further fresh look: what stood between the camera
 #: and the object (a person) may have stepped away.
 FIND_WAIT_S = 1.0
-
-
-class Looks(Protocol):
-    """What Find needs of the resolver: images, unclaimed percepts, turns, drives."""
-
-    def acquire(self, category: str, fresh: bool = False) -> Acquisition:
-        """Return the current image of ``category`` (a new one if ``fresh``)."""
-
-    def partition(
-        self, symbol: str, percepts: Sequence[anchoring.Percept]
-    ) -> tuple[tuple[anchoring.Percept, ...], tuple[LeftOut, ...]]:
-        """Return the percepts ``symbol`` may take, and those another anchor claims."""
-
-    def turn_toward(self, point: object) -> None:
-        """Turn the robot toward ``point`` (None: stay)."""
-
-    def wait(self, seconds: float, symbol: str) -> None:
-        """Let ``seconds`` pass before looking for ``symbol`` again."""
-
-    @property
-    def descriptions(self) -> Mapping[str, anchoring.SymbolicDescription]:
-        """Return every symbol's description (the candidates described so far too)."""
-
-    def pose(self) -> worlds.Pose2D:
-        """Return where the robot believes it is."""
-
-    def look(self, category: str) -> worlds.Pose2D:
-        """Take a fresh image of ``category``; the pose it was taken at."""
-
-    def turn_to(self, yaw: float, symbol: str, why: str) -> None:
-        """Turn on the spot to heading ``yaw`` (rad) and trace why."""
-
-    def drive_to(self, pose: worlds.Pose2D, symbol: str, why: str) -> None:
-        """Drive to ``pose`` and trace why."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -293,15 +258,7 @@ class Finder:
             self.looks.acquire(category, fresh=True)
             result = attempt()
         if expected is not None and isinstance(result, anchoring.NotFound):
-            # Backed off from a place too near to be shown, it looks longer
-            # at once: no image before showed the place.
-            backed = self._step_back(symbol, category, expected)
-            result = attempt() if backed else result
-            empty = partial(self.absences.of, symbol)
-            after = 1 if backed else GONE_AFTER
-            result = self._look_longer(
-                symbol, category, attempt, result, empty, None, after
-            )
+            result = self._look_at_place(symbol, category, expected, attempt, result)
         if kin and isinstance(result, anchoring.NotFound):
             # Where its class is expected, before the search leads elsewhere;
             # once a Find of it failed (failing anyway), from the first image.
@@ -407,23 +364,38 @@ class Finder:
         )
         self.absences.note(symbol, acquisition, shown, empty)
 
-    def _step_back(self, symbol: str, category: str, expected: Expected) -> bool:
-        """Back off from ``symbol``'s expected place when too near it to show it.
+    def _look_at_place(
+        self,
+        symbol: str,
+        category: str,
+        expected: Expected,
+        attempt: Callable[[], Answer],
+        result: Answer,
+    ) -> Answer:
+        """Return Find's answer after looking longer at ``symbol``'s expected place.
 
-        Only once a Find of ``symbol`` failed before (a run failing anyway),
-        and only when the robot stands too near the expected place for an
-        image to show it (:func:`~executor.resolution.absence.backed_off`):
-        it backs off, facing the place, and takes a fresh image, so that its
-        images count toward the object's absence. True if it backed off.
+        Once a Find of ``symbol`` failed before (a run failing anyway), a robot
+        standing too near the place for an image to show it
+        (:func:`~executor.resolution.absence.backed_off`) backs off, facing the
+        place, and looks longer at once (no image before showed the place);
+        otherwise it does after :data:`GONE_AFTER` empty images
+        (:meth:`_look_longer`).
         """
-        if not self.misses.get(symbol):
-            return False
-        pose = backed_off(self.looks.pose(), expected.mean, self.search)
-        if pose is None:
-            return False
-        self.looks.drive_to(pose, symbol, "its expected place too near to be in view")
-        self.looks.acquire(category, fresh=True)
-        return True
+        here = self.looks.pose()
+        back = (
+            backed_off(here, expected.mean, self.search)
+            if self.misses.get(symbol)
+            else None
+        )
+        if back is not None:
+            self.looks.drive_to(
+                back, symbol, "its expected place too near to be in view"
+            )
+            self.looks.acquire(category, fresh=True)
+            result = attempt()
+        empty = partial(self.absences.of, symbol)
+        after = GONE_AFTER if back is None else 1
+        return self._look_longer(symbol, category, attempt, result, empty, None, after)
 
     def _look_longer(
         self,
