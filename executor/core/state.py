@@ -41,7 +41,8 @@ class Verification:
             their own expected place, a percept matching another symbol at its
             place (:class:`~executor.resolution.AnchorConflict`; once each).
         contradicted: Description atoms (``coffee the-coffee-cup``) that two
-            objects, told apart by place, both read true in this run: the
+            objects, told apart by place, both read true in this run, or whose
+            readings the comparison did not tell apart: the
             sensor's verdicts do not single the referent out, so an object not
             sensed since cannot be ruled out (kept when the symbol is found
             anew).

@@ -529,7 +529,15 @@ def others_searched(
             f"{symbol}: {name}, a cup found by the search, is not told from "
             f"{best}, sensed {predicate}"
         )
-        winner = decide_by_comparison(port, symbol, predicate, degrees, margin, cause)
+        try:
+            winner = decide_by_comparison(
+                port, symbol, predicate, degrees, margin, cause
+            )
+        except ResolutionError:
+            # Two objects apart by place the readings do not tell apart: an
+            # object not sensed later in the run may be the referent too.
+            port.state.verification.contradicted.add(f"{predicate} {symbol}")
+            raise
         if winner == name:
             if not isinstance(held, anchoring.Percept):
                 raise ResolutionError(

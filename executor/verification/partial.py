@@ -176,7 +176,8 @@ def _verify(port: PhasePort, symbol: str, anchor: anchoring.Anchor) -> anchoring
                 smelled,
                 sensing[0],
                 log,
-                len(tried) >= known and objects_apart(held, smelled) >= known,
+                len(tried) >= known
+                and objects_apart(predicate, held, smelled, log) >= known,
             )
         if searched:
             reason = (
@@ -281,19 +282,25 @@ def _held_once(
 
 
 def objects_apart(
-    held: Sequence[tuple[str, anchoring.Percept]], smelled: Sequence[Smelled]
+    predicate: str,
+    held: Sequence[tuple[str, anchoring.Percept]],
+    smelled: Sequence[Smelled],
+    log: ReadingLog,
 ) -> int:
-    """Return how many of the candidates sensed are told apart by place.
+    """Return how many objects the candidates sensed are, told apart by place.
 
     A candidate within the uncertainty of one counted before
     (:func:`~executor.verification.search.consistent`) may be that object
     seen again: a noisy camera places one cup 0.2 m apart from two viewpoints,
     and the two readings are then of one object, whatever they read. Those
-    sensed to hold are counted first. Every object of the class is sensed
-    only when this count reaches the world model's.
+    sensed to hold are counted first; one that smelled of nothing is no
+    object sensed (no odour there: a spurious percept, or the nose off the
+    cup). Every object of the class is sensed only when this count reaches
+    the world model's.
     """
     counted: list[anchoring.Percept] = []
-    for percept in [p for _, p in held] + [s.seen for s in smelled]:
+    sensed = [s.seen for s in smelled if not log.vacant(f"{predicate} {s.name}")]
+    for percept in [p for _, p in held] + sensed:
         if not any(consistent(percept, c) for c in counted):
             counted.append(percept)
     return len(counted)

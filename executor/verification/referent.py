@@ -89,9 +89,10 @@ def ground_unique(
     with a bias of its own reads both cups alike), smelled again if need be
     (:func:`_undecided_trail`), else the two are not told apart.
 
-    Two objects told apart by place that both read the predicate (here, or
-    earlier in the run: ``verification.contradicted``) show that its verdicts
-    do not single the referent out: an object of the class not sensed now may
+    Two objects told apart by place that both read the predicate, or whose
+    readings the comparison did not tell apart (here, or earlier in the run:
+    ``verification.contradicted``), show that its verdicts do not single the
+    referent out: an object of the class not sensed now may
     hold it too, so one sensed to hold, the others not all sensed, is then
     not the referent, nor are ones taken for one object seen twice.
 
@@ -104,17 +105,7 @@ def ground_unique(
     atom = f"{predicate} {symbol}"
     name, chosen = held[0]
     unplaced = [s for s in smelled if s.verdict is True]
-    contradicted = port.state.verification.contradicted
-    if any(
-        not consistent(a, b) for i, (_, a) in enumerate(held) for _, b in held[i + 1 :]
-    ):
-        contradicted.add(atom)
-    if atom in contradicted and not every_one:
-        raise ResolutionError(
-            f"{symbol}: two objects of its class read {predicate} in this run, "
-            f"and {len(held)} candidate(s) read it now with the others not all "
-            "sensed: the readings do not single out the one it denotes"
-        )
+    _verdicts_single_out(port, symbol, predicate, held, every_one)
     if len(held) > 1 or unplaced:
         cause = (
             f"{symbol}: {len(held) + len(unplaced)} candidates read {predicate}, "
@@ -160,6 +151,33 @@ def ground_unique(
     bound = bind_chosen(port, symbol, chosen)
     port.state.observations[atom] = True
     return bound
+
+
+def _verdicts_single_out(
+    port: PhasePort,
+    symbol: str,
+    predicate: str,
+    held: Sequence[tuple[str, anchoring.Percept]],
+    every_one: bool,
+) -> None:
+    """Raise ResolutionError if the verdicts were contradicted and not ``every_one`` sensed.
+
+    Two candidates that hold, told apart by place, contradict them (the atom
+    is kept in ``verification.contradicted`` for the run).
+    """
+    atom = f"{predicate} {symbol}"
+    contradicted = port.state.verification.contradicted
+    if any(
+        not consistent(a, b) for i, (_, a) in enumerate(held) for _, b in held[i + 1 :]
+    ):
+        contradicted.add(atom)
+    if atom in contradicted and not every_one:
+        raise ResolutionError(
+            f"{symbol}: {predicate} did not tell two objects of its class apart "
+            f"in this run (both read it, or their readings were not told apart), "
+            f"and {len(held)} candidate(s) read it now with the others not all "
+            "sensed: the readings do not single out the one it denotes"
+        )
 
 
 def _no_clean_air_beside(

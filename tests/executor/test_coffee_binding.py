@@ -323,13 +323,13 @@ def test_two_cups_read_coffee_earlier_rule_out_no_cup_left_unsensed() -> None:
     # first two candidates both did), and reads them so on every replan. One
     # cup read "coffee" alone with the other not found would be the chocolate,
     # taken by elimination. Once two objects read the predicate, one left
-    # unsensed may read it as well: the run fails honestly, saying that two
-    # read coffee.
+    # unsensed may read it as well: the run fails honestly, saying that
+    # coffee did not tell two apart.
     row = run_task(Task(scenario("coffee"), 9785, Condition(noise_scale=4.0)))
     assert row["outcome"] == "honest_failure", row
     reason = row["reason"]
     assert (
-        "two objects of its class read coffee" in reason
+        "coffee did not tell two objects of its class apart" in reason
         or "2 candidates read coffee, but a definite description denotes one" in reason
     ), row
 
@@ -436,4 +436,21 @@ def test_candidates_within_each_others_uncertainty_are_not_every_object_sensed()
     # sensed: the readings do not single the referent out.
     row = run_task(Task(scenario("coffee"), 16341, Condition(noise_scale=4.0)))
     assert row["outcome"] == "honest_failure", row
-    assert "two objects of its class read coffee in this run" in row["reason"], row
+    assert "coffee did not tell two objects of its class apart" in row["reason"], row
+
+
+def test_a_cup_not_told_apart_earlier_keeps_a_later_lone_reading_from_the_referent() -> (
+    None
+):
+    # The pixel detector, noise x3 + miss 0.3 + failure 0.2 + false positives
+    # 1: a cup found by a search was not told apart from the one read coffee
+    # (the comparison within the margin); on the replan only the chocolate,
+    # read "coffee" by a biased unit, and spurious percepts that smelled of
+    # nothing were found. The cup not sensed since may be the referent: an
+    # honest failure, not the chocolate grasped.
+    knobs = Condition(
+        noise_scale=3.0, miss=0.3, detection_failure=0.2, false_positives=1.0
+    )
+    row = run_task(Task(scenario("coffee"), 15048, knobs))
+    assert row["outcome"] == "honest_failure", row
+    assert "coffee did not tell two objects of its class apart" in row["reason"], row
