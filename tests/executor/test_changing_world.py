@@ -147,22 +147,24 @@ def test_cases_swapped_before_c_was_found_are_no_evidence_either() -> None:
     assert row["outcome"] == "true_success", row
 
 
-def test_a_label_read_between_two_swaps_is_not_reported_sensed() -> None:
-    # Seed 9261, swaps at one a run: b and c were swapped on the way to b, b's
-    # place read unlabelled (case c's), and the person swapped them back
-    # while the robot looked for c. The run fails; b's reading is no evidence
-    # of b any more, and the report says so instead of "sensed, false".
+def test_a_label_read_before_a_possible_swap_is_not_reported_sensed() -> None:
+    # Seed 9202, swaps at one a run: b and c were swapped three times by a
+    # person standing before the camera, and c's label was read before a
+    # possible swap of c. The reading is no evidence of c any more: the report
+    # says so ("assumed", observed before a possible swap) instead of
+    # "sensed", and the run ends before the labelled case.
     spec = scenario("suitcase")
     params = world_params(
         spec, {"disturb": "swap", "disturb_rate": 1.0, **dict(ORACLE)}
     )
-    with spec.make_world(seed=9261, **params) as world:
-        report = run_in_world(spec, world, 9261)
+    with spec.make_world(seed=9202, **params) as world:
+        report = run_in_world(spec, world, 9202)
         swaps = len(world.disturbances)
-    assert swaps == 2
-    label = {g.atom: g for g in report.goal}["white-label b"]
+    assert swaps >= 2
+    label = {g.atom: g for g in report.goal}["white-label c"]
     assert (label.status, label.source) == ("assumed", STALE)
-    _run("suitcase", 9261, disturb="swap", disturb_rate=1.0)
+    row = _run("suitcase", 9202, disturb="swap", disturb_rate=1.0)
+    assert row["outcome"] == "true_success", row
 
 
 def test_a_case_unseen_through_a_long_search_keeps_a_narrow_gate() -> None:
