@@ -30,6 +30,7 @@ object there is missed in all of them is 0.5¹² ≈ 2·10⁻⁴.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -42,6 +43,7 @@ from executor.configuration import SearchParams
 from executor.resolution.claims import LeftOut
 from executor.resolution.explore import in_view
 from executor.resolution.places import planar
+from executor.resolution.viewpoints import around, bearing
 
 #: Consecutive images of the expected place, each showing it empty, that make
 #: Find say the object is gone, or out of sight.
@@ -101,7 +103,8 @@ def backed_off(
     margin (:data:`EDGE_M`), so no image from here shows it (an object there
     may stand below the image). The pose returned lies on the line from the
     place through the robot (straight back from its heading, on the place
-    itself), :data:`BACK_OFF_M` beyond that range, facing the place. None when
+    itself), :data:`BACK_OFF_M` beyond that range, facing the place
+    (:func:`~executor.resolution.viewpoints.around`). None when
     the place is shown from ``pose``, or lies farther than that range (out of
     the field of view, or beyond its far range: a turn or a drive toward it,
     not a step back).
@@ -114,17 +117,12 @@ def backed_off(
     """
     if shows_place(pose, place, params):
         return None
-    dx, dy = pose.x - float(place[0]), pose.y - float(place[1])
-    near = float(np.hypot(dx, dy))
-    if near >= params.near_m + EDGE_M:
+    target = (float(place[0]), float(place[1]))
+    if math.hypot(pose.x - target[0], pose.y - target[1]) >= params.near_m + EDGE_M:
         return None
-    if near < 1e-6:
-        dx, dy, near = -np.cos(pose.yaw), -np.sin(pose.yaw), 1.0
-    back = params.near_m + EDGE_M + BACK_OFF_M
-    x = round(float(place[0]) + dx / near * back, 6)
-    y = round(float(place[1]) + dy / near * back, 6)
-    yaw = round(float(np.arctan2(-dy, -dx)), 6) + 0.0
-    return worlds.Pose2D(x, y, yaw)
+    on = bearing(target, pose) if (pose.x, pose.y) != target else pose.yaw + math.pi
+    back = around(target, params.near_m + EDGE_M + BACK_OFF_M, on)
+    return worlds.Pose2D(round(back.x, 6), round(back.y, 6), round(back.yaw, 6) + 0.0)
 
 
 def empty_near(

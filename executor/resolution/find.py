@@ -381,12 +381,9 @@ class Finder:
         otherwise it does after :data:`GONE_AFTER` empty images
         (:meth:`_look_longer`).
         """
-        here = self.looks.pose()
-        back = (
-            backed_off(here, expected.mean, self.search)
-            if self.misses.get(symbol)
-            else None
-        )
+        back = None
+        if self.misses.get(symbol):
+            back = backed_off(self.looks.pose(), expected.mean, self.search)
         if back is not None:
             self.looks.drive_to(
                 back, symbol, "its expected place too near to be in view"

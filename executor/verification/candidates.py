@@ -104,9 +104,9 @@ def seen_at_place(
             (p for p in seen if consistent(p, percept)),
             key=lambda p: float(np.hypot(*(xy(p) - place))),
         )
-    atom = f"{sub.predicate} {symbol}"
+    described = f"{sub.predicate} {symbol}"
     verification = port.state.verification
-    alike = atom in verification.contradicted or atom in verification.compared
+    alike = described in verification.contradicted or described in verification.compared
     if nearby and not alike:
         atom = f"{sub.predicate} {chosen}"
         resolver.bind(chosen, nearby[0])
